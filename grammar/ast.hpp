@@ -1,0 +1,198 @@
+// The syntax tree of a `.rwd` spec, as the parser produces it: no names resolved, no types,
+// every node carrying the byte span it was parsed from so that later phases can point at it.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <boost/optional.hpp>
+#include <boost/spirit/home/x3/support/ast/variant.hpp>
+
+namespace rewardc::ast {
+
+// Byte offsets into the source text, [begin, end).
+struct Span {
+  std::uint32_t begin = 0;
+  std::uint32_t end = 0;
+};
+
+// Base of every node the parser annotates with its span on success.
+struct Located {
+  Span span;
+};
+
+struct Identifier : Located {
+  std::string name;
+};
+
+// The literal's text is kept so that the resolver can report out-of-range numbers where they
+// are written, instead of the parser silently producing infinity.
+struct Number : Located {
+  std::string text;
+};
+
+struct BoolLiteral : Located {
+  bool value = false;
+};
+
+// The keyword `action`: the action just taken.
+struct ActionKeyword : Located {};
+
+struct Unary;
+struct Chain;
+struct If;
+struct Call;
+struct Sum;
+struct NameRef;
+
+struct Expr : boost::spirit::x3::variant<Number, BoolLiteral, ActionKeyword,
+                                         boost::spirit::x3::forward_ast<NameRef>,
+                                         boost::spirit::x3::forward_ast<Unary>,
+                                         boost::spirit::x3::forward_ast<Chain>,
+                                         boost::spirit::x3::forward_ast<If>,
+                                         boost::spirit::x3::forward_ast<Call>,
+                                         boost::spirit::x3::forward_ast<Sum>> {
+  using base_type::base_type;
+  using base_type::operator=;
+};
+
+// A name, optionally indexed: a const, let, binder, enumeration member or sensor element.
+struct NameRef : Located {
+  Identifier name;
+  std::vector<Expr> indices;
+};
+
+enum class UnaryOp : std::uint8_t { negate, logical_not };
+
+struct Unary : Located {
+  UnaryOp op = UnaryOp::negate;
+  Expr operand;
+};
+
+enum class BinaryOp : std::uint8_t {
+  add,
+  subtract,
+  multiply,
+  divide,
+  equal,
+  not_equal,
+  less,
+  less_equal,
+  greater,
+  greater_equal,
+  logical_and,
+  logical_or,
+};
+
+struct Operation : Located {
+  BinaryOp op = BinaryOp::add;
+  Expr operand;
+};
+
+// `first op1 operand1 op2 operand2 ...`, all operators of one precedence level, left to
+// right; the resolver folds it left-associatively.
+struct Chain : Located {
+  Expr first;
+  std::vector<Operation> rest;
+};
+
+struct Branch : Located {
+  Expr condition;
+  Expr value;
+};
+
+// `if c1 then v1 elif c2 then v2 ... else e`: branches in order, then the else value.
+struct If : Located {
+  std::vector<Branch> branches;
+  Expr otherwise;
+};
+
+enum class Function : std::uint8_t { min, max, abs };
+
+struct Call : Located {
+  Function function = Function::min;
+  std::vector<Expr> arguments;
+};
+
+struct Range : Located {
+  Expr low;
+  Expr high;
+};
+
+struct Binder : Located {
+  Identifier name;
+  Range range;
+};
+
+struct Sum : Located {
+  std::vector<Binder> binders;
+  Expr body;
+};
+
+// ---- Declarations ----------------------------------------------------------------------
+
+struct TaskDecl : Located {
+  Identifier name;
+};
+
+struct ConstDecl : Located {
+  Identifier name;
+  Expr value;
+};
+
+// `[EXPR]` is a count (indices 0 .. EXPR-1), `[LO .. HI]` an inclusive range; either may
+// name its index (`[i : 10]`).
+struct Dimension : Located {
+  boost::optional<Identifier> index_name;
+  Expr first;
+  boost::optional<Expr> last;
+};
+
+struct BoolDomain : Located {};
+
+// A keyword that only marks something, kept for its location.
+struct Keyword : Located {};
+
+struct EnumDomain : Located {
+  std::vector<Identifier> members;
+};
+
+struct Domain : boost::spirit::x3::variant<BoolDomain, Range, EnumDomain> {
+  using base_type::base_type;
+  using base_type::operator=;
+};
+
+struct SensorDecl : Located {
+  Identifier name;
+  std::vector<Dimension> dimensions;
+  Domain domain;
+  boost::optional<Keyword> latched;
+  // Empty when the declaration has no `depends on` clause (the clause names at least one).
+  std::vector<NameRef> depends_on;
+};
+
+struct ActionDecl : Located {
+  std::vector<Identifier> names;
+};
+
+struct LetDecl : Located {
+  Identifier name;
+  Expr value;
+};
+
+struct RewardDecl : Located {
+  Expr value;
+};
+
+struct Declaration
+    : boost::spirit::x3::variant<TaskDecl, ConstDecl, SensorDecl, ActionDecl, LetDecl, RewardDecl> {
+  using base_type::base_type;
+  using base_type::operator=;
+};
+
+struct Spec {
+  std::vector<Declaration> declarations;
+};
+
+}  // namespace rewardc::ast

@@ -1,0 +1,128 @@
+#include "grammar/diagnostics.hpp"
+
+#include <algorithm>
+
+#include <fmt/format.h>
+
+namespace rewardc::grammar {
+
+Diagnostic& Diagnostics::error(ast::Span span, std::string message) {
+  ++error_count_;
+  return diagnostics_.emplace_back(Diagnostic{Severity::error, span, std::move(message), {}});
+}
+
+Diagnostic& Diagnostics::error(std::string message) {
+  ++error_count_;
+  return diagnostics_.emplace_back(
+      Diagnostic{Severity::error, std::nullopt, std::move(message), {}});
+}
+
+Diagnostic& Diagnostics::warning(ast::Span span, std::string message) {
+  return diagnostics_.emplace_back(Diagnostic{Severity::warning, span, std::move(message), {}});
+}
+
+namespace {
+
+const char* severity_name(Severity severity) {
+  switch (severity) {
+    case Severity::error:
+      return "error";
+    case Severity::warning:
+      return "warning";
+    case Severity::note:
+      return "note";
+  }
+  return "error";
+}
+
+void append_located(std::string& out, const SourceFile& file, Severity severity,
+                    const std::optional<ast::Span>& span, const std::string& message) {
+  if (!span) {
+    out += fmt::format("rewardc: {}: {}\n", severity_name(severity), message);
+    return;
+  }
+  LineColumn where = file.locate(span->begin);
+  out += fmt::format("{}:{}:{}: {}: {}\n", file.name(), where.line, where.column,
+                     severity_name(severity), message);
+  std::string_view line = file.line_text(where.line);
+  out += " ";
+  out += line;
+  out += "\n ";
+  // Keep tabs so that the caret lines up under the token whatever the tab width.
+  std::size_t caret_at = std::min<std::size_t>(where.column - 1, line.size());
+  for (std::size_t i = 0; i < caret_at; ++i) {
+    out += line[i] == '\t' ? '\t' : ' ';
+  }
+  out += '^';
+  std::size_t length = span->end > span->begin ? span->end - span->begin : 1;
+  std::size_t room = line.size() > caret_at ? line.size() - caret_at : 1;
+  length = std::min(length, room);
+  out.append(length > 1 ? length - 1 : 0, '~');
+  out += '\n';
+}
+
+}  // namespace
+
+std::string format_diagnostic(const SourceFile& file, const Diagnostic& diagnostic) {
+  std::string out;
+  append_located(out, file, diagnostic.severity, diagnostic.span, diagnostic.message);
+  for (const Note& note : diagnostic.notes) {
+    append_located(out, file, Severity::note, note.span, note.message);
+  }
+  return out;
+}
+
+std::string format_diagnostics(const SourceFile& file, const Diagnostics& diagnostics) {
+  std::string out;
+  for (const Diagnostic& diagnostic : diagnostics.all()) {
+    out += format_diagnostic(file, diagnostic);
+  }
+  return out;
+}
+
+namespace {
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> previous(b.size() + 1);
+  std::vector<std::size_t> current(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) {
+    previous[j] = j;
+  }
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    current[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      std::size_t substitute = previous[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1);
+      current[j] = std::min({previous[j] + 1, current[j - 1] + 1, substitute});
+    }
+    std::swap(previous, current);
+  }
+  return previous[b.size()];
+}
+
+}  // namespace
+
+std::optional<std::string> closest_name(const std::string& name,
+                                        const std::vector<std::string>& candidates) {
+  // A third of the name's length, at least one edit: 'visted' finds 'visited', 'x' never
+  // finds 'y'.
+  std::size_t limit = std::max<std::size_t>(1, name.size() / 3);
+  std::optional<std::string> best;
+  std::size_t best_distance = limit + 1;
+  for (const std::string& candidate : candidates) {
+    if (candidate == name || candidate.size() > name.size() + limit ||
+        name.size() > candidate.size() + limit) {
+      continue;
+    }
+    std::size_t distance = edit_distance(name, candidate);
+    if (distance < best_distance || (distance == best_distance && best && candidate < *best)) {
+      best = candidate;
+      best_distance = distance;
+    }
+  }
+  if (best && name.size() == 1 && best->size() == 1) {
+    return std::nullopt;
+  }
+  return best;
+}
+
+}  // namespace rewardc::grammar

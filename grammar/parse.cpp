@@ -1,0 +1,90 @@
+#include "grammar/parse.hpp"
+
+#include <cctype>
+
+#include <fmt/format.h>
+
+#include "grammar/lexical_check.hpp"
+#include "grammar/spec_grammar.hpp"
+
+namespace rewardc::grammar {
+
+namespace {
+
+bool is_word_char(char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; }
+
+// The span of the token starting at `at`, as a user would delimit it.
+ast::Span token_at(const std::string& text, std::size_t at) {
+  std::size_t end = at;
+  if (at >= text.size()) {
+    return {static_cast<std::uint32_t>(at), static_cast<std::uint32_t>(at)};
+  }
+  if (is_word_char(text[at])) {
+    while (end < text.size() && (is_word_char(text[end]) || text[end] == '.')) {
+      if (text[end] == '.' && !std::isdigit(static_cast<unsigned char>(text[at]))) {
+        break;
+      }
+      if (text[end] == '.' && end + 1 < text.size() && text[end + 1] == '.') {
+        break;
+      }
+      ++end;
+    }
+  } else {
+    static const char* const pairs[] = {"==", "!=", "<=", ">=", ".."};
+    end = at + 1;
+    for (const char* pair : pairs) {
+      if (text.compare(at, 2, pair) == 0) {
+        end = at + 2;
+      }
+    }
+  }
+  return {static_cast<std::uint32_t>(at), static_cast<std::uint32_t>(end)};
+}
+
+std::string describe(const std::string& text, ast::Span token) {
+  if (token.begin >= text.size()) {
+    return "end of file";
+  }
+  return fmt::format("'{}'", text.substr(token.begin, token.end - token.begin));
+}
+
+}  // namespace
+
+std::optional<ast::Spec> parse(const SourceFile& file, Diagnostics& diagnostics) {
+  namespace x3 = boost::spirit::x3;
+  if (!lexical_check(file, diagnostics)) {
+    return std::nullopt;
+  }
+  const std::string& text = file.text();
+  x3_rules::ParseState state{text.data(), 0};
+  x3_rules::Iterator first = text.data();
+  x3_rules::Iterator last = text.data() + text.size();
+  ast::Spec spec;
+  try {
+    bool ok = x3::phrase_parse(first, last, x3::with<x3_rules::state_tag>(state)[x3_rules::spec()],
+                               x3_rules::skipper, spec.declarations);
+    if (ok && first == last) {
+      return spec;
+    }
+    // The grammar ends in an expectation of end of input, so this is not reached; report it
+    // as a syntax error rather than trusting that.
+    ast::Span token = token_at(text, static_cast<std::size_t>(first - text.data()));
+    diagnostics.error(token, fmt::format("unexpected {}", describe(text, token)));
+  } catch (const x3_rules::SyntaxError& error) {
+    ast::Span token = token_at(text, static_cast<std::size_t>(error.where - text.data()));
+    if (error.complete) {
+      diagnostics.error(token, error.message);
+    } else {
+      diagnostics.error(token,
+                        fmt::format("expected {}, found {}", error.message, describe(text, token)));
+    }
+  } catch (const x3_rules::NestingTooDeep& error) {
+    ast::Span token = token_at(text, static_cast<std::size_t>(error.where - text.data()));
+    diagnostics.error(token, fmt::format("expressions nest more than {} levels deep; simplify "
+                                         "the expression or split it with 'let'",
+                                         x3_rules::max_nesting_depth));
+  }
+  return std::nullopt;
+}
+
+}  // namespace rewardc::grammar

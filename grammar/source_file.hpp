@@ -1,0 +1,34 @@
+// A spec's text with its name and line table, so that byte offsets can be shown as
+// `file:line:col` and the line they fall on.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace rewardc::grammar {
+
+struct LineColumn {
+  std::uint32_t line = 1;    // 1-based
+  std::uint32_t column = 1;  // 1-based, in bytes
+};
+
+class SourceFile {
+ public:
+  SourceFile(std::string name, std::string text);
+
+  const std::string& name() const { return name_; }
+  const std::string& text() const { return text_; }
+
+  LineColumn locate(std::uint32_t offset) const;
+  // The text of the given 1-based line, without its line terminator.
+  std::string_view line_text(std::uint32_t line) const;
+
+ private:
+  std::string name_;
+  std::string text_;
+  std::vector<std::uint32_t> line_starts_;
+};
+
+}  // namespace rewardc::grammar

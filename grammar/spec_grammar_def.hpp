@@ -1,0 +1,416 @@
+// The definition of the `.rwd` grammar (see docs/language.md). Included by exactly one
+// translation unit, spec_grammar.cpp, which instantiates it.
+#pragma once
+
+#include <boost/fusion/include/adapt_struct.hpp>
+#include <boost/spirit/home/x3.hpp>
+
+#include "grammar/ast.hpp"
+#include "grammar/spec_grammar.hpp"
+
+BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::NameRef, name, indices)
+BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::Unary, op, operand)
+BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::Operation, op, operand)
+BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::Chain, first, rest)
+BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::Branch, condition, value)
+BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::If, branches, otherwise)
+BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::Call, function, arguments)
+BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::Range, low, high)
+BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::Binder, name, range)
+BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::Sum, binders, body)
+BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::ConstDecl, name, value)
+BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::Dimension, index_name, first, last)
+BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::SensorDecl, name, dimensions, domain, latched, depends_on)
+BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::LetDecl, name, value)
+
+namespace rewardc::grammar::x3_rules {
+
+// ---- Parser building blocks ------------------------------------------------------------
+
+// `expect(p, "';'")`: p must match here; otherwise parsing stops with "expected ';'".
+// Unlike X3's `>`, the message is ours, so it reads as a sentence to the user.
+template <typename Subject>
+struct ExpectDirective : x3::unary_parser<Subject, ExpectDirective<Subject>> {
+  using base_type = x3::unary_parser<Subject, ExpectDirective<Subject>>;
+  static bool const is_pass_through_unary = true;
+  static bool const handles_container = Subject::handles_container;
+
+  constexpr ExpectDirective(Subject const& subject, const char* what)
+      : base_type(subject), what(what) {}
+
+  template <typename It, typename Context, typename RContext, typename Attribute>
+  bool parse(It& first, It const& last, Context const& context, RContext& rcontext,
+             Attribute& attr) const {
+    if (this->subject.parse(first, last, context, rcontext, attr)) {
+      return true;
+    }
+    It where = first;
+    x3::skip_over(where, last, context);
+    throw SyntaxError{where, what};
+  }
+
+  const char* what;
+};
+
+template <typename Subject>
+constexpr auto expect(Subject const& subject, const char* what) {
+  return ExpectDirective<typename x3::extension::as_parser<Subject>::value_type>(
+      x3::as_parser(subject), what);
+}
+
+// Counts nesting so that pathological input (10^5 parentheses) is an error, not a stack
+// overflow.
+template <typename Subject>
+struct DepthGuard : x3::unary_parser<Subject, DepthGuard<Subject>> {
+  using base_type = x3::unary_parser<Subject, DepthGuard<Subject>>;
+  static bool const is_pass_through_unary = true;
+  static bool const handles_container = Subject::handles_container;
+
+  constexpr explicit DepthGuard(Subject const& subject) : base_type(subject) {}
+
+  template <typename It, typename Context, typename RContext, typename Attribute>
+  bool parse(It& first, It const& last, Context const& context, RContext& rcontext,
+             Attribute& attr) const {
+    ParseState& state = x3::get<state_tag>(context);
+    if (state.depth >= max_nesting_depth) {
+      It where = first;
+      x3::skip_over(where, last, context);
+      throw NestingTooDeep{where};
+    }
+    ++state.depth;
+    struct Restore {
+      ParseState& state;
+      ~Restore() { --state.depth; }
+    } restore{state};
+    return this->subject.parse(first, last, context, rcontext, attr);
+  }
+};
+
+struct DepthGen {
+  template <typename Subject>
+  constexpr auto operator[](Subject const& subject) const {
+    return DepthGuard<typename x3::extension::as_parser<Subject>::value_type>(
+        x3::as_parser(subject));
+  }
+};
+inline constexpr DepthGen nested{};
+
+// Fails the parse with a fixed message where a construct is recognised but not allowed.
+struct Refuse : x3::parser<Refuse> {
+  using attribute_type = x3::unused_type;
+  static bool const has_attribute = false;
+
+  constexpr explicit Refuse(const char* message) : message(message) {}
+
+  template <typename It, typename Context, typename RContext, typename Attribute>
+  bool parse(It& first, It const& last, Context const& context, RContext&, Attribute&) const {
+    It where = first;
+    x3::skip_over(where, last, context);
+    throw SyntaxError{where, message, true};
+  }
+
+  const char* message;
+};
+
+// Sets a node's span once its rule has matched. X3 calls this after skipping leading
+// whitespace, so the span starts at the node's first token.
+struct Annotate {
+  template <typename It, typename Attribute, typename Context>
+  void on_success(It const& first, It const& last, Attribute& attr, Context const& context) const {
+    if constexpr (std::is_base_of_v<ast::Located, Attribute>) {
+      const ParseState& state = x3::get<state_tag>(context);
+      attr.span = {static_cast<std::uint32_t>(first - state.begin),
+                   static_cast<std::uint32_t>(last - state.begin)};
+    }
+  }
+};
+
+inline const auto word_char = x3::alnum | x3::char_('_');
+
+// A keyword matches only as a whole word: `if` in `iffy` is not the keyword.
+inline auto kw(const char* word) { return x3::lexeme[x3::lit(word) >> !word_char]; }
+
+inline const auto keyword =
+    x3::lexeme[(x3::lit("task") | "const" | "sensor" | "action" | "let" | "reward" | "bool" |
+                "latched" | "depends" | "on" | "if" | "then" | "elif" | "else" | "sum" | "and" |
+                "or" | "not" | "true" | "false" | "min" | "max" | "abs") >>
+               !word_char];
+
+template <auto Member>
+inline constexpr auto set_member = [](auto& ctx) {
+  x3::_val(ctx).*Member = std::move(x3::_attr(ctx));
+};
+
+inline constexpr auto set_name = [](auto& ctx) {
+  auto const& range = x3::_attr(ctx);
+  x3::_val(ctx).name.assign(range.begin(), range.end());
+};
+
+inline constexpr auto set_text = [](auto& ctx) {
+  auto const& range = x3::_attr(ctx);
+  x3::_val(ctx).text.assign(range.begin(), range.end());
+};
+
+inline constexpr auto nothing = [](auto&) {};
+
+// ---- Rules ----------------------------------------------------------------------------
+
+// Rule tags derive from Annotate so that every node gets its span.
+struct identifier_class : Annotate {};
+struct number_class : Annotate {};
+struct bool_literal_class : Annotate {};
+struct action_keyword_class : Annotate {};
+struct name_ref_class : Annotate {};
+struct negation_class : Annotate {};
+struct negation_operation_class : Annotate {};
+struct multiplicative_class : Annotate {};
+struct multiplicative_operation_class : Annotate {};
+struct additive_class : Annotate {};
+struct additive_operation_class : Annotate {};
+struct comparison_class : Annotate {};
+struct comparison_operation_class : Annotate {};
+struct not_class : Annotate {};
+struct and_class : Annotate {};
+struct and_operation_class : Annotate {};
+struct or_class : Annotate {};
+struct or_operation_class : Annotate {};
+struct if_branch_class : Annotate {};
+struct elif_branch_class : Annotate {};
+struct if_class : Annotate {};
+struct if_branches_class : Annotate {};
+struct arithmetic_class : Annotate {};
+struct call_class : Annotate {};
+struct range_class : Annotate {};
+struct binder_class : Annotate {};
+struct sum_class : Annotate {};
+struct primary_class : Annotate {};
+struct unary_class : Annotate {};
+struct not_level_class : Annotate {};
+struct expression_class : Annotate {};
+struct task_class : Annotate {};
+struct const_class : Annotate {};
+struct dimension_class : Annotate {};
+struct bool_domain_class : Annotate {};
+struct enum_domain_class : Annotate {};
+struct domain_class : Annotate {};
+struct sensor_class : Annotate {};
+struct action_class : Annotate {};
+struct let_class : Annotate {};
+struct reward_class : Annotate {};
+struct declaration_class : Annotate {};
+struct latched_class : Annotate {};
+
+const x3::rule<identifier_class, ast::Identifier> identifier = "name";
+const x3::rule<number_class, ast::Number> number = "number";
+const x3::rule<bool_literal_class, ast::BoolLiteral> bool_literal = "bool literal";
+const x3::rule<action_keyword_class, ast::ActionKeyword> action_keyword = "action";
+const x3::rule<name_ref_class, ast::NameRef> name_ref = "name";
+const x3::rule<negation_class, ast::Unary> negation = "negation";
+const x3::rule<negation_operation_class, ast::Unary> logical_not = "not";
+const x3::rule<multiplicative_class, ast::Chain> multiplicative = "product";
+const x3::rule<multiplicative_operation_class, ast::Operation> multiplicative_operation = "product";
+const x3::rule<additive_class, ast::Chain> additive = "sum";
+const x3::rule<additive_operation_class, ast::Operation> additive_operation = "sum";
+const x3::rule<comparison_class, ast::Chain> comparison = "comparison";
+const x3::rule<comparison_operation_class, ast::Operation> comparison_operation = "comparison";
+const x3::rule<and_class, ast::Chain> conjunction = "and";
+const x3::rule<and_operation_class, ast::Operation> and_operation = "and";
+const x3::rule<or_class, ast::Chain> disjunction = "or";
+const x3::rule<or_operation_class, ast::Operation> or_operation = "or";
+const x3::rule<if_branch_class, ast::Branch> if_branch = "if";
+const x3::rule<elif_branch_class, ast::Branch> elif_branch = "elif";
+const x3::rule<if_class, ast::If> if_expression = "if";
+const x3::rule<if_branches_class, std::vector<ast::Branch>> if_branches = "if";
+const x3::rule<arithmetic_class, ast::Expr> arithmetic = "arithmetic";
+const x3::rule<call_class, ast::Call> call = "call";
+const x3::rule<range_class, ast::Range> range = "range";
+const x3::rule<binder_class, ast::Binder> binder = "binder";
+const x3::rule<sum_class, ast::Sum> sum = "sum";
+const x3::rule<primary_class, ast::Expr> primary = "operand";
+const x3::rule<unary_class, ast::Expr> unary = "operand";
+const x3::rule<not_level_class, ast::Expr> not_level = "operand";
+const x3::rule<expression_class, ast::Expr> expression = "expression";
+const x3::rule<task_class, ast::TaskDecl> task_declaration = "task declaration";
+const x3::rule<const_class, ast::ConstDecl> const_declaration = "const declaration";
+const x3::rule<dimension_class, ast::Dimension> dimension = "dimension";
+const x3::rule<bool_domain_class, ast::BoolDomain> bool_domain = "bool";
+const x3::rule<enum_domain_class, ast::EnumDomain> enum_domain = "enumeration";
+const x3::rule<domain_class, ast::Domain> domain = "domain";
+const x3::rule<sensor_class, ast::SensorDecl> sensor_declaration = "sensor declaration";
+const x3::rule<action_class, ast::ActionDecl> action_declaration = "action declaration";
+const x3::rule<let_class, ast::LetDecl> let_declaration = "let declaration";
+const x3::rule<reward_class, ast::RewardDecl> reward_declaration = "reward declaration";
+const x3::rule<declaration_class, ast::Declaration> declaration = "declaration";
+const x3::rule<latched_class, ast::Keyword> latched_keyword = "latched";
+const spec_type spec_rule = "spec";
+
+// ---- Lexemes
+
+const auto identifier_def =
+    x3::raw[x3::lexeme[!keyword >> (x3::alpha | x3::char_('_')) >> *word_char]][set_name];
+
+const auto number_def =
+    x3::raw[x3::lexeme[+x3::digit >> -('.' >> +x3::digit) >>
+                       -(x3::char_("eE") >> -x3::char_("+-") >> +x3::digit)]][set_text];
+
+const auto bool_literal_def = kw("true")[([](auto& ctx) { x3::_val(ctx).value = true; })] |
+                              kw("false")[([](auto& ctx) { x3::_val(ctx).value = false; })];
+
+const auto action_keyword_def = kw("action")[nothing];
+
+// ---- Expressions, loosest binding last
+
+const auto name_ref_def =
+    identifier >> *('[' >> expect(expression, "an index expression") >> expect(']', "']'"));
+
+const auto function_name = kw("min") >> x3::attr(ast::Function::min) |
+                           kw("max") >> x3::attr(ast::Function::max) |
+                           kw("abs") >> x3::attr(ast::Function::abs);
+
+const auto call_def = function_name >> expect('(', "'(' after the function name") >>
+                      expect(expression % ',', "an argument") >>
+                      expect(')', "')' or ',' in the argument list");
+
+const auto range_def =
+    additive >> expect("..", "'..' in the range") >> expect(additive, "the end of the range");
+
+const auto binder_def =
+    identifier >> expect(':', "':' after the binder's name") >> expect(range, "a range");
+
+const auto sum_def = kw("sum") >> expect('(', "'(' after 'sum'") >>
+                     expect(binder % ',', "a binder such as 'i : 0 .. N-1'") >>
+                     expect(')', "')' or ',' after the binders") >>
+                     expect(nested[multiplicative], "the body of the sum");
+
+const auto primary_def =
+    number | bool_literal | action_keyword | call | nested[sum] | name_ref |
+    ('(' >> expect(expression, "an expression") >> expect(')', "')'")) |
+    (&kw("if") >> Refuse("an 'if' inside a larger expression must be in parentheses"));
+
+const auto negation_def = '-' >> x3::attr(ast::UnaryOp::negate) >> expect(unary, "an operand");
+const auto unary_def = nested[negation] | primary;
+
+const auto multiplicative_operation_def =
+    (x3::lit('*') >> x3::attr(ast::BinaryOp::multiply) |
+     x3::lit('/') >> x3::attr(ast::BinaryOp::divide)) >>
+    expect(unary, "an operand");
+const auto multiplicative_def = unary >> *multiplicative_operation;
+
+const auto additive_operation_def =
+    (x3::lit('+') >> x3::attr(ast::BinaryOp::add) |
+     x3::lit('-') >> x3::attr(ast::BinaryOp::subtract)) >>
+    expect(multiplicative, "an operand");
+const auto additive_def = multiplicative >> *additive_operation;
+const auto arithmetic_def = additive;
+
+const auto comparison_operator =
+    x3::lit("==") >> x3::attr(ast::BinaryOp::equal) |
+    x3::lit("!=") >> x3::attr(ast::BinaryOp::not_equal) |
+    x3::lit("<=") >> x3::attr(ast::BinaryOp::less_equal) |
+    x3::lit(">=") >> x3::attr(ast::BinaryOp::greater_equal) |
+    x3::lit('<') >> x3::attr(ast::BinaryOp::less) | x3::lit('>') >> x3::attr(ast::BinaryOp::greater);
+
+const auto comparison_operator_ahead =
+    x3::lit("==") | "!=" | "<=" | ">=" | '<' | '>';
+
+const auto comparison_operation_def =
+    comparison_operator >> expect(additive, "an operand after the comparison");
+
+const auto comparison_def =
+    additive >> x3::repeat(0, 1)[comparison_operation] >>
+    (!comparison_operator_ahead |
+     Refuse("comparisons do not chain; combine them with 'and'"));
+
+const auto logical_not_def =
+    kw("not") >> x3::attr(ast::UnaryOp::logical_not) >> expect(not_level, "an operand of 'not'");
+const auto not_level_def = nested[logical_not] | comparison;
+
+const auto and_operation_def =
+    kw("and") >> x3::attr(ast::BinaryOp::logical_and) >> expect(not_level, "an operand of 'and'");
+const auto conjunction_def = not_level >> *and_operation;
+
+const auto or_operation_def =
+    kw("or") >> x3::attr(ast::BinaryOp::logical_or) >> expect(conjunction, "an operand of 'or'");
+const auto disjunction_def = conjunction >> *or_operation;
+
+const auto if_branch_def = kw("if") >> expect(expression, "a condition after 'if'") >>
+                           expect(kw("then"), "'then'") >>
+                           expect(expression, "a value after 'then'");
+const auto elif_branch_def = kw("elif") >> expect(expression, "a condition after 'elif'") >>
+                             expect(kw("then"), "'then'") >>
+                             expect(expression, "a value after 'then'");
+const auto if_branches_def = if_branch >> *elif_branch;
+const auto if_expression_def = if_branches >>
+                               expect(kw("else"), "'elif' or 'else': every 'if' needs an 'else'") >>
+                               expect(expression, "a value after 'else'");
+
+const auto expression_def = nested[if_expression | disjunction];
+
+// ---- Declarations
+
+const auto task_declaration_def =
+    (kw("task") >> expect(identifier, "the task's name") >> expect(';', "';' after the task name"))
+        [set_member<&ast::TaskDecl::name>];
+
+const auto const_declaration_def =
+    kw("const") >> expect(identifier, "the constant's name") >>
+    expect('=', "'=' after the constant's name") >> expect(expression, "the constant's value") >>
+    expect(';', "';' at the end of the const declaration");
+
+const auto dimension_def = '[' >> -(identifier >> ':') >> expect(arithmetic, "a dimension size") >>
+                           -(".." >> expect(arithmetic, "the end of the index range")) >>
+                           expect(']', "']' or '..' in the dimension");
+
+const auto bool_domain_def = kw("bool")[nothing];
+const auto latched_keyword_def = kw("latched")[nothing];
+
+const auto enum_domain_def = ('{' >> expect(identifier % ',', "an enumeration member") >>
+                              expect('}', "'}' or ',' in the enumeration"))
+    [set_member<&ast::EnumDomain::members>];
+
+const auto domain_def = bool_domain | enum_domain | range;
+
+const auto sensor_declaration_def =
+    kw("sensor") >> expect(identifier, "the sensor's name") >> *dimension >>
+    expect(':', "':' and the sensor's domain") >>
+    expect(domain, "a domain: 'bool', a range 'LO .. HI' or an enumeration '{a, b}'") >>
+    -latched_keyword >>
+    -(kw("depends") >> expect(kw("on"), "'on' after 'depends'") >>
+      expect(name_ref % ',', "a sensor name")) >>
+    expect(';', "';' at the end of the sensor declaration");
+
+const auto action_declaration_def =
+    (kw("action") >> expect(identifier % ',', "an action name") >>
+     expect(';', "';' or ',' in the action declaration"))[set_member<&ast::ActionDecl::names>];
+
+const auto let_declaration_def = kw("let") >> expect(identifier, "the name being defined") >>
+                                 expect('=', "'=' after the let's name") >>
+                                 expect(expression, "the let's value") >>
+                                 expect(';', "';' at the end of the let declaration");
+
+const auto reward_declaration_def =
+    (kw("reward") >> expect('=', "'=' after 'reward'") >>
+     expect(expression, "the reward expression") >>
+     expect(';', "';' at the end of the reward declaration"))[set_member<&ast::RewardDecl::value>];
+
+const auto declaration_def = task_declaration | const_declaration | sensor_declaration |
+                             action_declaration | let_declaration | reward_declaration;
+
+const auto spec_rule_def =
+    *declaration >>
+    expect(x3::eoi,
+           "a declaration: 'task', 'const', 'sensor', 'action', 'let' or 'reward'");
+
+BOOST_SPIRIT_DEFINE(identifier, number, bool_literal, action_keyword, name_ref, negation,
+                    logical_not, multiplicative, multiplicative_operation, additive,
+                    additive_operation, comparison, comparison_operation, conjunction,
+                    and_operation, disjunction, or_operation, if_branch, elif_branch,
+                    if_expression, if_branches, arithmetic, call, range, binder, sum, primary, unary, not_level,
+                    expression, task_declaration, const_declaration, dimension, bool_domain,
+                    enum_domain, domain, sensor_declaration, action_declaration,
+                    let_declaration, reward_declaration, declaration, latched_keyword)
+
+// The public rule is a distinct object so that the header can declare it.
+BOOST_SPIRIT_DEFINE(spec_rule)
+
+}  // namespace rewardc::grammar::x3_rules
