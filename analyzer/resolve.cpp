@@ -24,20 +24,11 @@ constexpr std::int64_t max_index_checks = std::int64_t{1} << 24;
 constexpr std::int64_t max_expanded_nodes = 1'000'000;
 constexpr std::int64_t max_division_checks = std::int64_t{1} << 20;
 
-Span span_of(const ast::Expr& expr) {
-  return boost::apply_visitor(
-      [](const auto& node) -> Span {
-        using T = std::decay_t<decltype(node)>;
-        if constexpr (std::is_base_of_v<ast::Located, T>) {
-          return node.span;
-        } else {
-          return node.get().span;
-        }
-      },
-      expr);
-}
+using ast::span_of;
 
-Span join(Span a, Span b) { return {std::min(a.begin, b.begin), std::max(a.end, b.end)}; }
+Span join(Span a, Span b) {
+  return {std::min(a.begin, b.begin), std::max(a.end, b.end)};
+}
 
 bool is_numeric(const Type& type) {
   return type.kind == TypeKind::number || type.kind == TypeKind::boolean;
@@ -251,8 +242,8 @@ bool Resolver::declare_global(const ast::Identifier& name, NameKind kind, std::i
   }
   if (kind != NameKind::action) {
     if (auto it = members_.find(name.name); it != members_.end()) {
-      auto& d = diagnostics_.error(
-          name.span, fmt::format("'{}' is already an enumeration member", name.name));
+      auto& d = diagnostics_.error(name.span,
+                                   fmt::format("'{}' is already an enumeration member", name.name));
       d.notes.push_back({it->second.front().second, "declared as a member here"});
       return false;
     }
@@ -381,8 +372,7 @@ std::int32_t Resolver::intern_enumeration(const ast::EnumDomain& domain) {
   Enumeration enumeration;
   bool ok = true;
   for (const ast::Identifier& member : domain.members) {
-    auto duplicate =
-        std::find(enumeration.members.begin(), enumeration.members.end(), member.name);
+    auto duplicate = std::find(enumeration.members.begin(), enumeration.members.end(), member.name);
     if (duplicate != enumeration.members.end()) {
       diagnostics_.error(member.span,
                          fmt::format("'{}' appears twice in this enumeration", member.name));
@@ -436,9 +426,9 @@ std::optional<Domain> Resolver::resolve_domain(const ast::Domain& domain) {
       return std::nullopt;
     }
     if (*high < *low) {
-      diagnostics_.error(range->span,
-                         fmt::format("empty domain {} .. {}: the upper bound is below the lower",
-                                     *low, *high));
+      diagnostics_.error(
+          range->span,
+          fmt::format("empty domain {} .. {}: the upper bound is below the lower", *low, *high));
       return std::nullopt;
     }
     Domain result{DomainKind::integer, *low, *high, -1};
@@ -455,7 +445,8 @@ std::optional<Domain> Resolver::resolve_domain(const ast::Domain& domain) {
   if (id < 0) {
     return std::nullopt;
   }
-  auto count = static_cast<std::int32_t>(model_.enumerations[static_cast<std::size_t>(id)].members.size());
+  auto count =
+      static_cast<std::int32_t>(model_.enumerations[static_cast<std::size_t>(id)].members.size());
   return Domain{DomainKind::enumeration, 0, count - 1, id};
 }
 
@@ -469,8 +460,9 @@ void Resolver::declare_sensor(const ast::SensorDecl& decl) {
     Dimension dim;
     if (dimension.index_name) {
       const ast::Identifier& index_name = *dimension.index_name;
-      bool unique = std::none_of(sensor.dimensions.begin(), sensor.dimensions.end(),
-                                 [&](const Dimension& d) { return d.index_name == index_name.name; });
+      bool unique =
+          std::none_of(sensor.dimensions.begin(), sensor.dimensions.end(),
+                       [&](const Dimension& d) { return d.index_name == index_name.name; });
       if (!unique) {
         diagnostics_.error(index_name.span, fmt::format("index name '{}' is used twice in this "
                                                         "declaration",
@@ -489,8 +481,7 @@ void Resolver::declare_sensor(const ast::SensorDecl& decl) {
         continue;
       }
       if (*high < *low) {
-        diagnostics_.error(dimension.span,
-                           fmt::format("empty index range {} .. {}", *low, *high));
+        diagnostics_.error(dimension.span, fmt::format("empty index range {} .. {}", *low, *high));
         ok = false;
         continue;
       }
@@ -513,9 +504,8 @@ void Resolver::declare_sensor(const ast::SensorDecl& decl) {
     }
     count *= std::int64_t{dim.high} - dim.low + 1;
     if (count > max_slots) {
-      diagnostics_.error(decl.name.span,
-                         fmt::format("sensor '{}' has more than {} elements", sensor.name,
-                                     max_slots));
+      diagnostics_.error(decl.name.span, fmt::format("sensor '{}' has more than {} elements",
+                                                     sensor.name, max_slots));
       ok = false;
       break;
     }
@@ -530,14 +520,12 @@ void Resolver::declare_sensor(const ast::SensorDecl& decl) {
   if (decl.latched) {
     sensor.latched = true;
     if (domain && domain->kind != DomainKind::boolean) {
-      auto& d = diagnostics_.error(decl.latched->span,
-                                   fmt::format("'latched' applies only to bool sensors, and '{}' "
-                                               "is {}",
-                                               sensor.name,
-                                               domain->kind == DomainKind::integer
-                                                   ? "an integer range"
-                                                   : "an enumeration"));
-      d.notes.push_back({std::nullopt, "a latched sensor turns true once and stays true"});
+      auto& d = diagnostics_.error(
+          decl.latched->span,
+          fmt::format("'latched' applies only to bool sensors, and '{}' "
+                      "is {}",
+                      sensor.name,
+                      domain->kind == DomainKind::integer ? "an integer range" : "an enumeration"));
       ok = false;
     }
   }
@@ -607,6 +595,10 @@ void Resolver::resolve_depends(std::int32_t sensor_id, const ast::SensorDecl& de
   std::vector<Target> targets;
   for (const ast::NameRef& ref : decl.depends_on) {
     std::optional<std::int32_t> target = model_.find_sensor(ref.name.name);
+    if (auto it = globals_.find(ref.name.name);
+        !target && it != globals_.end() && it->second.kind == NameKind::failed) {
+      continue;  // a sensor whose declaration has errors, already reported
+    }
     if (!target) {
       std::vector<std::string> names;
       for (const Sensor& s : model_.sensors) {
@@ -621,12 +613,12 @@ void Resolver::resolve_depends(std::int32_t sensor_id, const ast::SensorDecl& de
     }
     const Sensor& t = model_.sensors[static_cast<std::size_t>(*target)];
     if (!ref.indices.empty() && ref.indices.size() != t.dimensions.size()) {
-      diagnostics_.error(ref.span,
-                         fmt::format("'{}' has {} dimension{} but {} index{} given; name all "
-                                     "of its elements with '{}' alone",
-                                     t.name, t.dimensions.size(),
-                                     t.dimensions.size() == 1 ? "" : "s", ref.indices.size(),
-                                     ref.indices.size() == 1 ? " is" : "es are", t.name));
+      diagnostics_.error(
+          ref.span,
+          fmt::format("'{}' has {} dimension{} but {} index{} given; name all "
+                      "of its elements with '{}' alone",
+                      t.name, t.dimensions.size(), t.dimensions.size() == 1 ? "" : "s",
+                      ref.indices.size(), ref.indices.size() == 1 ? " is" : "es are", t.name));
       continue;
     }
     Target entry{*target, {}, {}};
@@ -746,8 +738,8 @@ ExprId Resolver::resolve(const ast::Expr& expr, Place place, std::optional<Type>
       return self.add(Node{Op::constant, {TypeKind::number}, number.span, value, -1, {}});
     }
     ExprId operator()(const ast::BoolLiteral& literal) const {
-      return self.add(Node{Op::constant, {TypeKind::boolean}, literal.span,
-                           literal.value ? 1.0 : 0.0, -1, {}});
+      return self.add(
+          Node{Op::constant, {TypeKind::boolean}, literal.span, literal.value ? 1.0 : 0.0, -1, {}});
     }
     ExprId operator()(const ast::ActionKeyword& keyword) const {
       if (place != Place::reward) {
@@ -775,9 +767,8 @@ ExprId Resolver::resolve(const ast::Expr& expr, Place place, std::optional<Type>
         return self.add(Node{Op::negate, {TypeKind::number}, unary.span, 0, -1, {operand}});
       }
       if (type.kind != TypeKind::boolean) {
-        self.diagnostics_.error(span_of(unary.operand),
-                                fmt::format("'not' needs a bool, not {}",
-                                            self.model_.type_name(type)));
+        self.diagnostics_.error(span_of(unary.operand), fmt::format("'not' needs a bool, not {}",
+                                                                    self.model_.type_name(type)));
         return no_expr;
       }
       return self.add(Node{Op::logical_not, {TypeKind::boolean}, unary.span, 0, -1, {operand}});
@@ -841,8 +832,12 @@ ExprId Resolver::resolve_name(const ast::NameRef& ref, Place place, std::optiona
         return resolve_sensor(ref, global.index, place);
       case NameKind::action:
         if (context && context->kind == TypeKind::action) {
-          return add(Node{Op::constant, {TypeKind::action}, ref.span,
-                          static_cast<double>(global.index), -1, {}});
+          return add(Node{Op::constant,
+                          {TypeKind::action},
+                          ref.span,
+                          static_cast<double>(global.index),
+                          -1,
+                          {}});
         }
         diagnostics_.error(ref.span,
                            fmt::format("action name '{}' can only be compared with 'action', "
@@ -875,22 +870,27 @@ ExprId Resolver::resolve_name(const ast::NameRef& ref, Place place, std::optiona
                                   "sensor to say which",
                                   name));
         for (const auto& entry : enums) {
-          d.notes.push_back({entry.second, fmt::format("a member of {}",
-                                                       model_.type_name({TypeKind::enumeration,
-                                                                         entry.first}))});
+          d.notes.push_back(
+              {entry.second, fmt::format("a member of {}",
+                                         model_.type_name({TypeKind::enumeration, entry.first}))});
         }
         return no_expr;
       }
       const auto& members = model_.enumerations[static_cast<std::size_t>(chosen)].members;
       auto ordinal = std::find(members.begin(), members.end(), name) - members.begin();
-      return add(Node{Op::constant, {TypeKind::enumeration, chosen}, ref.span,
-                      static_cast<double>(ordinal), -1, {}});
+      return add(Node{Op::constant,
+                      {TypeKind::enumeration, chosen},
+                      ref.span,
+                      static_cast<double>(ordinal),
+                      -1,
+                      {}});
     }
   }
   if (context && context->kind == TypeKind::enumeration) {
-    std::string message = fmt::format("'{}' is not a member of {}", name,
-                                      model_.type_name(*context));
-    const auto& members = model_.enumerations[static_cast<std::size_t>(context->enumeration)].members;
+    std::string message =
+        fmt::format("'{}' is not a member of {}", name, model_.type_name(*context));
+    const auto& members =
+        model_.enumerations[static_cast<std::size_t>(context->enumeration)].members;
     if (auto suggestion = grammar::closest_name(name, members)) {
       message += fmt::format("; did you mean '{}'?", *suggestion);
     }
@@ -909,8 +909,8 @@ ExprId Resolver::resolve_name(const ast::NameRef& ref, Place place, std::optiona
     diagnostics_.error(ref.span, message);
     return no_expr;
   }
-  std::string message = fmt::format("unknown {} '{}'", ref.indices.empty() ? "name" : "sensor",
-                                    name);
+  std::string message =
+      fmt::format("unknown {} '{}'", ref.indices.empty() ? "name" : "sensor", name);
   if (auto suggestion = grammar::closest_name(name, visible_names())) {
     message += fmt::format("; did you mean '{}'?", *suggestion);
   }
@@ -921,10 +921,10 @@ ExprId Resolver::resolve_name(const ast::NameRef& ref, Place place, std::optiona
 ExprId Resolver::resolve_sensor(const ast::NameRef& ref, std::int32_t sensor_id, Place place) {
   const Sensor& sensor = model_.sensors[static_cast<std::size_t>(sensor_id)];
   if (place != Place::reward) {
-    diagnostics_.error(ref.span, fmt::format("sensor '{}' cannot be used in {}", sensor.name,
-                                             place == Place::constant
-                                                 ? "a constant expression"
-                                                 : "an index, which must be constant"));
+    diagnostics_.error(ref.span,
+                       fmt::format("sensor '{}' cannot be used in {}", sensor.name,
+                                   place == Place::constant ? "a constant expression"
+                                                            : "an index, which must be constant"));
     return no_expr;
   }
   if (ref.indices.size() != sensor.dimensions.size()) {
@@ -936,12 +936,10 @@ ExprId Resolver::resolve_sensor(const ast::NameRef& ref, std::int32_t sensor_id,
                                      sensor.dimensions.size() == 1 ? "" : "es", sensor.name,
                                      sensor.dimensions.front().low));
     } else {
-      diagnostics_.error(ref.span,
-                         fmt::format("'{}' has {} dimension{}, but {} index{} given",
-                                     sensor.name, sensor.dimensions.size(),
-                                     sensor.dimensions.size() == 1 ? "" : "s",
-                                     ref.indices.size(),
-                                     ref.indices.size() == 1 ? " is" : "es are"));
+      diagnostics_.error(
+          ref.span, fmt::format("'{}' has {} dimension{}, but {} index{} given", sensor.name,
+                                sensor.dimensions.size(), sensor.dimensions.size() == 1 ? "" : "s",
+                                ref.indices.size(), ref.indices.size() == 1 ? " is" : "es are"));
     }
     return no_expr;
   }
@@ -1007,8 +1005,8 @@ std::string Resolver::describe_binders(const std::vector<std::int32_t>& binders,
                                        const std::vector<std::int32_t>& values) const {
   std::vector<std::string> parts;
   for (std::size_t i = 0; i < binders.size(); ++i) {
-    parts.push_back(fmt::format("{} = {}", model_.binders[static_cast<std::size_t>(binders[i])].name,
-                                values[i]));
+    parts.push_back(fmt::format(
+        "{} = {}", model_.binders[static_cast<std::size_t>(binders[i])].name, values[i]));
   }
   return fmt::format("{}", fmt::join(parts, ", "));
 }
@@ -1019,8 +1017,8 @@ bool Resolver::check_index_ranges(ExprId index, Span span, std::int32_t sensor_i
   const Sensor& sensor = model_.sensors[static_cast<std::size_t>(sensor_id)];
   const Dimension& dim = sensor.dimensions[dimension];
   if (!is_numeric(type_of(index))) {
-    diagnostics_.error(span, fmt::format("an index must be a number, not {}",
-                                         model_.type_name(type_of(index))));
+    diagnostics_.error(
+        span, fmt::format("an index must be a number, not {}", model_.type_name(type_of(index))));
     return false;
   }
   std::vector<std::int32_t> binders;
@@ -1051,14 +1049,14 @@ bool Resolver::check_index_ranges(ExprId index, Span span, std::int32_t sensor_i
     double value = evaluator.evaluate(index, {}, 0);
     std::string when = binders.empty() ? "" : " when " + describe_binders(binders, values);
     if (value != std::floor(value)) {
-      diagnostics_.error(span, fmt::format("index of '{}' is {}, not an integer{}", sensor.name,
-                                           value, when));
+      diagnostics_.error(
+          span, fmt::format("index of '{}' is {}, not an integer{}", sensor.name, value, when));
       return false;
     }
     if (value < dim.low || value > dim.high) {
-      diagnostics_.error(span, fmt::format("index {} is out of range {} .. {} of '{}'{}",
-                                           format_number(value), dim.low, dim.high, sensor.name,
-                                           when));
+      diagnostics_.error(
+          span, fmt::format("index {} is out of range {} .. {} of '{}'{}", format_number(value),
+                            dim.low, dim.high, sensor.name, when));
       return false;
     }
     for (std::size_t i = binders.size(); i-- > 0;) {
@@ -1074,15 +1072,12 @@ bool Resolver::check_index_ranges(ExprId index, Span span, std::int32_t sensor_i
 }
 
 ExprId Resolver::resolve_chain(const ast::Chain& chain, Place place) {
-  if (chain.rest.empty()) {
-    return resolve(chain.first, place);
-  }
   const ast::BinaryOp first_op = chain.rest.front().op;
-  const bool comparison = first_op >= ast::BinaryOp::equal && first_op <= ast::BinaryOp::greater_equal;
+  const bool comparison =
+      first_op >= ast::BinaryOp::equal && first_op <= ast::BinaryOp::greater_equal;
   if (comparison) {
     // The grammar allows one comparison per chain.
-    return resolve_comparison(chain.first, first_op, chain.rest.front().operand, chain.span,
-                              place);
+    return resolve_comparison(chain.first, first_op, chain.rest.front().operand, chain.span, place);
   }
   ExprId left = resolve(chain.first, place);
   Span left_span = span_of(chain.first);
@@ -1119,13 +1114,12 @@ ExprId Resolver::resolve_binary(ast::BinaryOp op, Span span, ExprId left, ExprId
   bool ok = true;
   for (auto [type, where] : {std::pair{lt, left_span}, std::pair{rt, right_span}}) {
     if (!is_numeric(type)) {
-      diagnostics_.error(where,
-                         type.kind == TypeKind::enumeration
-                             ? fmt::format("no arithmetic on enumeration values: '{}' needs "
-                                           "numbers, not {}",
-                                           op_text(op), model_.type_name(type))
-                             : fmt::format("'{}' needs numbers, not {}", op_text(op),
-                                           model_.type_name(type)));
+      diagnostics_.error(where, type.kind == TypeKind::enumeration
+                                    ? fmt::format("no arithmetic on enumeration values: '{}' needs "
+                                                  "numbers, not {}",
+                                                  op_text(op), model_.type_name(type))
+                                    : fmt::format("'{}' needs numbers, not {}", op_text(op),
+                                                  model_.type_name(type)));
       ok = false;
     }
   }
@@ -1160,12 +1154,11 @@ ExprId Resolver::resolve_comparison(const ast::Expr& left_expr, ast::BinaryOp op
   Type rt = type_of(right);
   bool ok = (is_numeric(lt) && is_numeric(rt)) || lt == rt;
   if (!ok) {
-    diagnostics_.error(span, fmt::format("cannot compare {} with {}", model_.type_name(lt),
-                                         model_.type_name(rt)));
+    diagnostics_.error(
+        span, fmt::format("cannot compare {} with {}", model_.type_name(lt), model_.type_name(rt)));
     return no_expr;
   }
-  if (lt.kind == TypeKind::action && op != ast::BinaryOp::equal &&
-      op != ast::BinaryOp::not_equal) {
+  if (lt.kind == TypeKind::action && op != ast::BinaryOp::equal && op != ast::BinaryOp::not_equal) {
     diagnostics_.error(span, "actions have no order; compare them with '==' or '!='");
     return no_expr;
   }
@@ -1196,9 +1189,9 @@ ExprId Resolver::resolve_if(const ast::If& node, Place place) {
       return;
     }
     if (!(*result == type)) {
-      auto& d = diagnostics_.error(where, fmt::format("this branch is {}, but an earlier one is {}",
-                                                      model_.type_name(type),
-                                                      model_.type_name(*result)));
+      auto& d =
+          diagnostics_.error(where, fmt::format("this branch is {}, but an earlier one is {}",
+                                                model_.type_name(type), model_.type_name(*result)));
       d.notes.push_back({result_span, "the earlier branch"});
       ok = false;
     }
@@ -1207,9 +1200,9 @@ ExprId Resolver::resolve_if(const ast::If& node, Place place) {
     ExprId condition = resolve(branch.condition, place);
     ExprId value = resolve(branch.value, place);
     if (condition != no_expr && type_of(condition).kind != TypeKind::boolean) {
-      diagnostics_.error(span_of(branch.condition),
-                         fmt::format("a condition must be a bool, not {}",
-                                     model_.type_name(type_of(condition))));
+      diagnostics_.error(
+          span_of(branch.condition),
+          fmt::format("a condition must be a bool, not {}", model_.type_name(type_of(condition))));
       ok = false;
     }
     if (condition == no_expr || value == no_expr) {
@@ -1230,7 +1223,8 @@ ExprId Resolver::resolve_if(const ast::If& node, Place place) {
   // `if a then x elif b then y else z` is select(a, x, select(b, y, z)).
   ExprId result_id = otherwise;
   for (auto it = branches.rbegin(); it != branches.rend(); ++it) {
-    result_id = add(Node{Op::select, *result, node.span, 0, -1, {it->first, it->second, result_id}});
+    result_id =
+        add(Node{Op::select, *result, node.span, 0, -1, {it->first, it->second, result_id}});
   }
   return result_id;
 }
@@ -1310,8 +1304,8 @@ ExprId Resolver::resolve_sum(const ast::Sum& sum, Place place) {
     return no_expr;
   }
   if (!is_numeric(type_of(body))) {
-    diagnostics_.error(span_of(sum.body), fmt::format("a sum adds numbers, not {}",
-                                                      model_.type_name(type_of(body))));
+    diagnostics_.error(span_of(sum.body),
+                       fmt::format("a sum adds numbers, not {}", model_.type_name(type_of(body))));
     return no_expr;
   }
   ExprId result = body;
@@ -1438,13 +1432,15 @@ void Resolver::check_divisor(const Node& division,
       }
     }
     if (points > budget) {
-      diagnostics_.warning(where, "could not check that this divisor is never zero: it reads "
-                                  "too many sensor values; guard it with 'if'");
+      diagnostics_.warning(where,
+                           "could not check that this divisor is never zero: it reads "
+                           "too many sensor values; guard it with 'if'");
       return;
     }
     budget -= points;
     for (SlotId s : slots) {
-      observation[static_cast<std::size_t>(s)] = model_.slots[static_cast<std::size_t>(s)].domain.low;
+      observation[static_cast<std::size_t>(s)] =
+          model_.slots[static_cast<std::size_t>(s)].domain.low;
     }
     std::int32_t action = 0;
     for (std::int64_t p = 0; p < points; ++p) {
@@ -1463,20 +1459,22 @@ void Resolver::check_divisor(const Node& division,
                                         binder_values[i]));
         }
         for (SlotId s : slots) {
-          witness.push_back(fmt::format("{} = {}", model_.slots[static_cast<std::size_t>(s)].name,
-                                        model_.format_value(s, observation[static_cast<std::size_t>(s)])));
+          witness.push_back(
+              fmt::format("{} = {}", model_.slots[static_cast<std::size_t>(s)].name,
+                          model_.format_value(s, observation[static_cast<std::size_t>(s)])));
         }
         if (uses_action) {
-          witness.push_back(fmt::format("action = {}",
-                                        model_.actions[static_cast<std::size_t>(action)].name));
+          witness.push_back(
+              fmt::format("action = {}", model_.actions[static_cast<std::size_t>(action)].name));
         }
         if (witness.empty()) {
           diagnostics_.error(where, "division by zero");
         } else {
           auto& d = diagnostics_.error(
               where, fmt::format("division by zero when {}", fmt::join(witness, ", ")));
-          d.notes.push_back({std::nullopt, "guard the division, as in 'if d != 0 then x / d "
-                                           "else 0'"});
+          d.notes.push_back({std::nullopt,
+                             "guard the division, as in 'if d != 0 then x / d "
+                             "else 0'"});
         }
         return;
       }
@@ -1495,7 +1493,8 @@ void Resolver::check_divisor(const Node& division,
       }
     }
     for (SlotId s : slots) {
-      observation[static_cast<std::size_t>(s)] = model_.slots[static_cast<std::size_t>(s)].domain.low;
+      observation[static_cast<std::size_t>(s)] =
+          model_.slots[static_cast<std::size_t>(s)].domain.low;
     }
     for (std::size_t i = binders.size(); i-- > 0;) {
       const Binder& binder = model_.binders[static_cast<std::size_t>(binders[i])];
@@ -1557,8 +1556,8 @@ std::optional<Model> Resolver::run(const ast::Spec& spec) {
       for (const Const& c : model_.consts) {
         names.push_back(c.name);
       }
-      std::string message = fmt::format("-D {}: the spec has no const '{}'", overrides_[i].name,
-                                        overrides_[i].name);
+      std::string message =
+          fmt::format("-D {}: the spec has no const '{}'", overrides_[i].name, overrides_[i].name);
       if (auto suggestion = grammar::closest_name(overrides_[i].name, names)) {
         message += fmt::format("; did you mean '{}'?", *suggestion);
       }

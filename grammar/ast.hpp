@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <boost/optional.hpp>
@@ -46,13 +47,11 @@ struct Call;
 struct Sum;
 struct NameRef;
 
-struct Expr : boost::spirit::x3::variant<Number, BoolLiteral, ActionKeyword,
-                                         boost::spirit::x3::forward_ast<NameRef>,
-                                         boost::spirit::x3::forward_ast<Unary>,
-                                         boost::spirit::x3::forward_ast<Chain>,
-                                         boost::spirit::x3::forward_ast<If>,
-                                         boost::spirit::x3::forward_ast<Call>,
-                                         boost::spirit::x3::forward_ast<Sum>> {
+struct Expr : boost::spirit::x3::variant<
+                  Number, BoolLiteral, ActionKeyword, boost::spirit::x3::forward_ast<NameRef>,
+                  boost::spirit::x3::forward_ast<Unary>, boost::spirit::x3::forward_ast<Chain>,
+                  boost::spirit::x3::forward_ast<If>, boost::spirit::x3::forward_ast<Call>,
+                  boost::spirit::x3::forward_ast<Sum>> {
   using base_type::base_type;
   using base_type::operator=;
 };
@@ -91,7 +90,8 @@ struct Operation : Located {
 };
 
 // `first op1 operand1 op2 operand2 ...`, all operators of one precedence level, left to
-// right; the resolver folds it left-associatively.
+// right; the resolver folds it left-associatively. Never empty: a lone operand is not
+// wrapped in a Chain.
 struct Chain : Located {
   Expr first;
   std::vector<Operation> rest;
@@ -194,5 +194,19 @@ struct Declaration
 struct Spec {
   std::vector<Declaration> declarations;
 };
+
+// The span of whatever node an expression holds.
+inline Span span_of(const Expr& expr) {
+  return boost::apply_visitor(
+      [](const auto& node) -> Span {
+        using T = std::decay_t<decltype(node)>;
+        if constexpr (std::is_base_of_v<Located, T>) {
+          return node.span;
+        } else {
+          return node.get().span;
+        }
+      },
+      expr);
+}
 
 }  // namespace rewardc::ast

@@ -67,6 +67,13 @@ std::string format_diagnostic(const SourceFile& file, const Diagnostic& diagnost
   std::string out;
   append_located(out, file, diagnostic.severity, diagnostic.span, diagnostic.message);
   for (const Note& note : diagnostic.notes) {
+    if (!note.span && diagnostic.span) {
+      // A note about the whole diagnostic: at its location, without repeating the source.
+      LineColumn where = file.locate(diagnostic.span->begin);
+      out += fmt::format("{}:{}:{}: note: {}\n", file.name(), where.line, where.column,
+                         note.message);
+      continue;
+    }
     append_located(out, file, Severity::note, note.span, note.message);
   }
   return out;

@@ -11,7 +11,9 @@ namespace rewardc::grammar {
 
 namespace {
 
-bool is_word_char(char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; }
+bool is_word_char(char c) {
+  return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+}
 
 // The span of the token starting at `at`, as a user would delimit it.
 ast::Span token_at(const std::string& text, std::size_t at) {

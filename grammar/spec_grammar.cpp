@@ -5,6 +5,8 @@ namespace rewardc::grammar::x3_rules {
 
 BOOST_SPIRIT_INSTANTIATE(spec_type, Iterator, context_type)
 
-spec_type const& spec() { return spec_rule; }
+spec_type const& spec() {
+  return spec_rule;
+}
 
 }  // namespace rewardc::grammar::x3_rules

@@ -2,8 +2,8 @@
 // that the grammar's definition is compiled once (spec_grammar.cpp) and used elsewhere.
 #pragma once
 
-#include <type_traits>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <boost/spirit/home/x3.hpp>
@@ -40,8 +40,8 @@ struct NestingTooDeep {
 };
 
 // Whitespace and comments; the lexical check has already refused unterminated block comments.
-inline const auto skipper = x3::space | ("//" >> *(x3::char_ - x3::eol)) |
-                            ("/*" >> *(x3::char_ - "*/") >> "*/");
+inline const auto skipper =
+    x3::space | ("//" >> *(x3::char_ - x3::eol)) | ("/*" >> *(x3::char_ - "*/") >> "*/");
 using skipper_type = std::remove_cv_t<decltype(skipper)>;
 
 using phrase_context_type = x3::phrase_parse_context<skipper_type>::type;

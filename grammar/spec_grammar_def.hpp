@@ -128,7 +128,9 @@ struct Annotate {
 inline const auto word_char = x3::alnum | x3::char_('_');
 
 // A keyword matches only as a whole word: `if` in `iffy` is not the keyword.
-inline auto kw(const char* word) { return x3::lexeme[x3::lit(word) >> !word_char]; }
+inline auto kw(const char* word) {
+  return x3::lexeme[x3::lit(word) >> !word_char];
+}
 
 inline const auto keyword =
     x3::lexeme[(x3::lit("task") | "const" | "sensor" | "action" | "let" | "reward" | "bool" |
@@ -136,10 +138,12 @@ inline const auto keyword =
                 "or" | "not" | "true" | "false" | "min" | "max" | "abs") >>
                !word_char];
 
+// X3 neither propagates attributes nor calls on_success with them in a rule whose right-hand
+// side has a semantic action. So each such rule X is `X_action`, and X = X_action is a plain
+// rule that gets its span like every other.
 template <auto Member>
-inline constexpr auto set_member = [](auto& ctx) {
-  x3::_val(ctx).*Member = std::move(x3::_attr(ctx));
-};
+inline constexpr auto set_member =
+    [](auto& ctx) { x3::_val(ctx).*Member = std::move(x3::_attr(ctx)); };
 
 inline constexpr auto set_name = [](auto& ctx) {
   auto const& range = x3::_attr(ctx);
@@ -152,6 +156,22 @@ inline constexpr auto set_text = [](auto& ctx) {
 };
 
 inline constexpr auto nothing = [](auto&) {};
+
+// One precedence level: a lone operand stays itself, operators make a Chain.
+inline constexpr auto build_chain = [](auto& ctx) {
+  auto& attr = x3::_attr(ctx);
+  ast::Expr& first = boost::fusion::at_c<0>(attr);
+  std::vector<ast::Operation>& rest = boost::fusion::at_c<1>(attr);
+  if (rest.empty()) {
+    x3::_val(ctx) = std::move(first);
+    return;
+  }
+  ast::Chain chain;
+  chain.span = {ast::span_of(first).begin, rest.back().span.end};
+  chain.first = std::move(first);
+  chain.rest = std::move(rest);
+  x3::_val(ctx) = std::move(chain);
+};
 
 // ---- Rules ----------------------------------------------------------------------------
 
@@ -207,15 +227,15 @@ const x3::rule<action_keyword_class, ast::ActionKeyword> action_keyword = "actio
 const x3::rule<name_ref_class, ast::NameRef> name_ref = "name";
 const x3::rule<negation_class, ast::Unary> negation = "negation";
 const x3::rule<negation_operation_class, ast::Unary> logical_not = "not";
-const x3::rule<multiplicative_class, ast::Chain> multiplicative = "product";
+const x3::rule<multiplicative_class, ast::Expr> multiplicative = "product";
 const x3::rule<multiplicative_operation_class, ast::Operation> multiplicative_operation = "product";
-const x3::rule<additive_class, ast::Chain> additive = "sum";
+const x3::rule<additive_class, ast::Expr> additive = "sum";
 const x3::rule<additive_operation_class, ast::Operation> additive_operation = "sum";
-const x3::rule<comparison_class, ast::Chain> comparison = "comparison";
+const x3::rule<comparison_class, ast::Expr> comparison = "comparison";
 const x3::rule<comparison_operation_class, ast::Operation> comparison_operation = "comparison";
-const x3::rule<and_class, ast::Chain> conjunction = "and";
+const x3::rule<and_class, ast::Expr> conjunction = "and";
 const x3::rule<and_operation_class, ast::Operation> and_operation = "and";
-const x3::rule<or_class, ast::Chain> disjunction = "or";
+const x3::rule<or_class, ast::Expr> disjunction = "or";
 const x3::rule<or_operation_class, ast::Operation> or_operation = "or";
 const x3::rule<if_branch_class, ast::Branch> if_branch = "if";
 const x3::rule<elif_branch_class, ast::Branch> elif_branch = "elif";
@@ -242,26 +262,64 @@ const x3::rule<let_class, ast::LetDecl> let_declaration = "let declaration";
 const x3::rule<reward_class, ast::RewardDecl> reward_declaration = "reward declaration";
 const x3::rule<declaration_class, ast::Declaration> declaration = "declaration";
 const x3::rule<latched_class, ast::Keyword> latched_keyword = "latched";
+struct identifier_action_class {};
+const x3::rule<identifier_action_class, ast::Identifier> identifier_action = "identifier";
+struct number_action_class {};
+const x3::rule<number_action_class, ast::Number> number_action = "number";
+struct bool_literal_action_class {};
+const x3::rule<bool_literal_action_class, ast::BoolLiteral> bool_literal_action = "bool literal";
+struct action_keyword_action_class {};
+const x3::rule<action_keyword_action_class, ast::ActionKeyword> action_keyword_action =
+    "action keyword";
+struct task_declaration_action_class {};
+const x3::rule<task_declaration_action_class, ast::TaskDecl> task_declaration_action =
+    "task declaration";
+struct bool_domain_action_class {};
+const x3::rule<bool_domain_action_class, ast::BoolDomain> bool_domain_action = "bool domain";
+struct enum_domain_action_class {};
+const x3::rule<enum_domain_action_class, ast::EnumDomain> enum_domain_action = "enum domain";
+struct action_declaration_action_class {};
+const x3::rule<action_declaration_action_class, ast::ActionDecl> action_declaration_action =
+    "action declaration";
+struct reward_declaration_action_class {};
+const x3::rule<reward_declaration_action_class, ast::RewardDecl> reward_declaration_action =
+    "reward declaration";
+struct latched_keyword_action_class {};
+const x3::rule<latched_keyword_action_class, ast::Keyword> latched_keyword_action =
+    "latched keyword";
 const spec_type spec_rule = "spec";
+
+// ---- Spanned wrappers of the rules with actions
+
+const auto identifier_def = identifier_action;
+const auto number_def = number_action;
+const auto bool_literal_def = bool_literal_action;
+const auto action_keyword_def = action_keyword_action;
+const auto task_declaration_def = task_declaration_action;
+const auto bool_domain_def = bool_domain_action;
+const auto enum_domain_def = enum_domain_action;
+const auto action_declaration_def = action_declaration_action;
+const auto reward_declaration_def = reward_declaration_action;
+const auto latched_keyword_def = latched_keyword_action;
 
 // ---- Lexemes
 
-const auto identifier_def =
+const auto identifier_action_def =
     x3::raw[x3::lexeme[!keyword >> (x3::alpha | x3::char_('_')) >> *word_char]][set_name];
 
-const auto number_def =
+const auto number_action_def =
     x3::raw[x3::lexeme[+x3::digit >> -('.' >> +x3::digit) >>
                        -(x3::char_("eE") >> -x3::char_("+-") >> +x3::digit)]][set_text];
 
-const auto bool_literal_def = kw("true")[([](auto& ctx) { x3::_val(ctx).value = true; })] |
-                              kw("false")[([](auto& ctx) { x3::_val(ctx).value = false; })];
+const auto bool_literal_action_def = kw("true")[([](auto& ctx) { x3::_val(ctx).value = true; })] |
+                                     kw("false")[([](auto& ctx) { x3::_val(ctx).value = false; })];
 
-const auto action_keyword_def = kw("action")[nothing];
+const auto action_keyword_action_def = kw("action")[nothing];
 
 // ---- Expressions, loosest binding last
 
-const auto name_ref_def =
-    identifier >> *('[' >> expect(expression, "an index expression") >> expect(']', "']'"));
+const auto name_ref_def = identifier >>
+                          *('[' >> expect(expression, "an index expression") >> expect(']', "']'"));
 
 const auto function_name = kw("min") >> x3::attr(ast::Function::min) |
                            kw("max") >> x3::attr(ast::Function::max) |
@@ -271,11 +329,11 @@ const auto call_def = function_name >> expect('(', "'(' after the function name"
                       expect(expression % ',', "an argument") >>
                       expect(')', "')' or ',' in the argument list");
 
-const auto range_def =
-    additive >> expect("..", "'..' in the range") >> expect(additive, "the end of the range");
+const auto range_def = additive >> expect("..", "'..' in the range") >>
+                       expect(additive, "the end of the range");
 
-const auto binder_def =
-    identifier >> expect(':', "':' after the binder's name") >> expect(range, "a range");
+const auto binder_def = identifier >> expect(':', "':' after the binder's name") >>
+                        expect(range, "a range");
 
 const auto sum_def = kw("sum") >> expect('(', "'(' after 'sum'") >>
                      expect(binder % ',', "a binder such as 'i : 0 .. N-1'") >>
@@ -290,48 +348,45 @@ const auto primary_def =
 const auto negation_def = '-' >> x3::attr(ast::UnaryOp::negate) >> expect(unary, "an operand");
 const auto unary_def = nested[negation] | primary;
 
-const auto multiplicative_operation_def =
-    (x3::lit('*') >> x3::attr(ast::BinaryOp::multiply) |
-     x3::lit('/') >> x3::attr(ast::BinaryOp::divide)) >>
-    expect(unary, "an operand");
-const auto multiplicative_def = unary >> *multiplicative_operation;
+const auto multiplicative_operation_def = (x3::lit('*') >> x3::attr(ast::BinaryOp::multiply) |
+                                           x3::lit('/') >> x3::attr(ast::BinaryOp::divide)) >>
+                                          expect(unary, "an operand");
+const auto multiplicative_def = (unary >> *multiplicative_operation)[build_chain];
 
-const auto additive_operation_def =
-    (x3::lit('+') >> x3::attr(ast::BinaryOp::add) |
-     x3::lit('-') >> x3::attr(ast::BinaryOp::subtract)) >>
-    expect(multiplicative, "an operand");
-const auto additive_def = multiplicative >> *additive_operation;
+const auto additive_operation_def = (x3::lit('+') >> x3::attr(ast::BinaryOp::add) |
+                                     x3::lit('-') >> x3::attr(ast::BinaryOp::subtract)) >>
+                                    expect(multiplicative, "an operand");
+const auto additive_def = (multiplicative >> *additive_operation)[build_chain];
 const auto arithmetic_def = additive;
 
-const auto comparison_operator =
-    x3::lit("==") >> x3::attr(ast::BinaryOp::equal) |
-    x3::lit("!=") >> x3::attr(ast::BinaryOp::not_equal) |
-    x3::lit("<=") >> x3::attr(ast::BinaryOp::less_equal) |
-    x3::lit(">=") >> x3::attr(ast::BinaryOp::greater_equal) |
-    x3::lit('<') >> x3::attr(ast::BinaryOp::less) | x3::lit('>') >> x3::attr(ast::BinaryOp::greater);
+const auto comparison_operator = x3::lit("==") >> x3::attr(ast::BinaryOp::equal) |
+                                 x3::lit("!=") >> x3::attr(ast::BinaryOp::not_equal) |
+                                 x3::lit("<=") >> x3::attr(ast::BinaryOp::less_equal) |
+                                 x3::lit(">=") >> x3::attr(ast::BinaryOp::greater_equal) |
+                                 x3::lit('<') >> x3::attr(ast::BinaryOp::less) |
+                                 x3::lit('>') >> x3::attr(ast::BinaryOp::greater);
 
-const auto comparison_operator_ahead =
-    x3::lit("==") | "!=" | "<=" | ">=" | '<' | '>';
+const auto comparison_operator_ahead = x3::lit("==") | "!=" | "<=" | ">=" | '<' | '>';
 
-const auto comparison_operation_def =
-    comparison_operator >> expect(additive, "an operand after the comparison");
+const auto comparison_operation_def = comparison_operator >>
+                                      expect(additive, "an operand after the comparison");
 
 const auto comparison_def =
-    additive >> x3::repeat(0, 1)[comparison_operation] >>
-    (!comparison_operator_ahead |
-     Refuse("comparisons do not chain; combine them with 'and'"));
+    (additive >> x3::repeat(0, 1)[comparison_operation] >>
+     ((!comparison_operator_ahead) |
+      Refuse("comparisons do not chain; combine them with 'and'")))[build_chain];
 
-const auto logical_not_def =
-    kw("not") >> x3::attr(ast::UnaryOp::logical_not) >> expect(not_level, "an operand of 'not'");
+const auto logical_not_def = kw("not") >> x3::attr(ast::UnaryOp::logical_not) >>
+                             expect(not_level, "an operand of 'not'");
 const auto not_level_def = nested[logical_not] | comparison;
 
-const auto and_operation_def =
-    kw("and") >> x3::attr(ast::BinaryOp::logical_and) >> expect(not_level, "an operand of 'and'");
-const auto conjunction_def = not_level >> *and_operation;
+const auto and_operation_def = kw("and") >> x3::attr(ast::BinaryOp::logical_and) >>
+                               expect(not_level, "an operand of 'and'");
+const auto conjunction_def = (not_level >> *and_operation)[build_chain];
 
-const auto or_operation_def =
-    kw("or") >> x3::attr(ast::BinaryOp::logical_or) >> expect(conjunction, "an operand of 'or'");
-const auto disjunction_def = conjunction >> *or_operation;
+const auto or_operation_def = kw("or") >> x3::attr(ast::BinaryOp::logical_or) >>
+                              expect(conjunction, "an operand of 'or'");
+const auto disjunction_def = (conjunction >> *or_operation)[build_chain];
 
 const auto if_branch_def = kw("if") >> expect(expression, "a condition after 'if'") >>
                            expect(kw("then"), "'then'") >>
@@ -348,25 +403,27 @@ const auto expression_def = nested[if_expression | disjunction];
 
 // ---- Declarations
 
-const auto task_declaration_def =
-    (kw("task") >> expect(identifier, "the task's name") >> expect(';', "';' after the task name"))
-        [set_member<&ast::TaskDecl::name>];
+const auto task_declaration_action_def =
+    (kw("task") >> expect(identifier, "the task's name") >>
+     expect(';', "';' after the task name"))[set_member<&ast::TaskDecl::name>];
 
-const auto const_declaration_def =
-    kw("const") >> expect(identifier, "the constant's name") >>
-    expect('=', "'=' after the constant's name") >> expect(expression, "the constant's value") >>
-    expect(';', "';' at the end of the const declaration");
+const auto const_declaration_def = kw("const") >> expect(identifier, "the constant's name") >>
+                                   expect('=', "'=' after the constant's name") >>
+                                   expect(expression, "the constant's value") >>
+                                   expect(';', "';' at the end of the const declaration");
 
-const auto dimension_def = '[' >> -(identifier >> ':') >> expect(arithmetic, "a dimension size") >>
+// The lookahead keeps a failed `name :` attempt from leaving the name in the attribute.
+const auto dimension_def = '[' >> -(&(identifier >> ':') >> identifier >> ':') >>
+                           expect(arithmetic, "a dimension size") >>
                            -(".." >> expect(arithmetic, "the end of the index range")) >>
                            expect(']', "']' or '..' in the dimension");
 
-const auto bool_domain_def = kw("bool")[nothing];
-const auto latched_keyword_def = kw("latched")[nothing];
+const auto bool_domain_action_def = kw("bool")[nothing];
+const auto latched_keyword_action_def = kw("latched")[nothing];
 
-const auto enum_domain_def = ('{' >> expect(identifier % ',', "an enumeration member") >>
-                              expect('}', "'}' or ',' in the enumeration"))
-    [set_member<&ast::EnumDomain::members>];
+const auto enum_domain_action_def =
+    ('{' >> expect(identifier % ',', "an enumeration member") >>
+     expect('}', "'}' or ',' in the enumeration"))[set_member<&ast::EnumDomain::members>];
 
 const auto domain_def = bool_domain | enum_domain | range;
 
@@ -374,12 +431,11 @@ const auto sensor_declaration_def =
     kw("sensor") >> expect(identifier, "the sensor's name") >> *dimension >>
     expect(':', "':' and the sensor's domain") >>
     expect(domain, "a domain: 'bool', a range 'LO .. HI' or an enumeration '{a, b}'") >>
-    -latched_keyword >>
-    -(kw("depends") >> expect(kw("on"), "'on' after 'depends'") >>
-      expect(name_ref % ',', "a sensor name")) >>
+    -latched_keyword >> -(kw("depends") >> expect(kw("on"), "'on' after 'depends'") >>
+                          expect(name_ref % ',', "a sensor name")) >>
     expect(';', "';' at the end of the sensor declaration");
 
-const auto action_declaration_def =
+const auto action_declaration_action_def =
     (kw("action") >> expect(identifier % ',', "an action name") >>
      expect(';', "';' or ',' in the action declaration"))[set_member<&ast::ActionDecl::names>];
 
@@ -388,7 +444,7 @@ const auto let_declaration_def = kw("let") >> expect(identifier, "the name being
                                  expect(expression, "the let's value") >>
                                  expect(';', "';' at the end of the let declaration");
 
-const auto reward_declaration_def =
+const auto reward_declaration_action_def =
     (kw("reward") >> expect('=', "'=' after 'reward'") >>
      expect(expression, "the reward expression") >>
      expect(';', "';' at the end of the reward declaration"))[set_member<&ast::RewardDecl::value>];
@@ -398,17 +454,19 @@ const auto declaration_def = task_declaration | const_declaration | sensor_decla
 
 const auto spec_rule_def =
     *declaration >>
-    expect(x3::eoi,
-           "a declaration: 'task', 'const', 'sensor', 'action', 'let' or 'reward'");
+    expect(x3::eoi, "a declaration: 'task', 'const', 'sensor', 'action', 'let' or 'reward'");
 
 BOOST_SPIRIT_DEFINE(identifier, number, bool_literal, action_keyword, name_ref, negation,
                     logical_not, multiplicative, multiplicative_operation, additive,
                     additive_operation, comparison, comparison_operation, conjunction,
-                    and_operation, disjunction, or_operation, if_branch, elif_branch,
-                    if_expression, if_branches, arithmetic, call, range, binder, sum, primary, unary, not_level,
+                    and_operation, disjunction, or_operation, if_branch, elif_branch, if_expression,
+                    if_branches, arithmetic, call, range, binder, sum, primary, unary, not_level,
                     expression, task_declaration, const_declaration, dimension, bool_domain,
-                    enum_domain, domain, sensor_declaration, action_declaration,
-                    let_declaration, reward_declaration, declaration, latched_keyword)
+                    enum_domain, domain, sensor_declaration, action_declaration, let_declaration,
+                    reward_declaration, declaration, latched_keyword, identifier_action,
+                    number_action, bool_literal_action, action_keyword_action,
+                    task_declaration_action, bool_domain_action, enum_domain_action,
+                    action_declaration_action, reward_declaration_action, latched_keyword_action)
 
 // The public rule is a distinct object so that the header can declare it.
 BOOST_SPIRIT_DEFINE(spec_rule)

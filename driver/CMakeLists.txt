@@ -1,0 +1,8 @@
+add_executable(rewardc
+  commands.cpp
+  main.cpp
+  spec_input.cpp
+)
+target_link_libraries(rewardc PRIVATE
+  rewardc::analyzer rewardc::grammar rewardc::runtime rewardc::options
+  CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)

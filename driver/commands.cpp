@@ -1,0 +1,169 @@
+#include "driver/commands.hpp"
+
+#include <charconv>
+#include <iostream>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "analyzer/evaluator.hpp"
+#include "driver/spec_input.hpp"
+#include "grammar/diagnostics.hpp"
+
+namespace rewardc::driver {
+
+int run_check(const CheckOptions& options) {
+  std::optional<analyzer::Model> model = load_model(options.spec, options.defines);
+  if (!model) {
+    return exit_spec_error;
+  }
+  std::cout << fmt::format("{}: {} sensor{}, {} slot{}, {} action{}\n", model->task,
+                           model->sensors.size(), model->sensors.size() == 1 ? "" : "s",
+                           model->slots.size(), model->slots.size() == 1 ? "" : "s",
+                           model->actions.size(), model->actions.size() == 1 ? "" : "s");
+  return exit_ok;
+}
+
+namespace {
+
+// Applies one `--set` to the observation; throws UsageError naming what is wrong.
+void apply_assignment(const analyzer::Model& model, const std::string& text,
+                      std::vector<std::int32_t>& observation) {
+  auto equals = text.find('=');
+  if (equals == std::string::npos) {
+    throw UsageError{fmt::format("--set {}: expected NAME=VALUE, as in --set 'x=3'", text)};
+  }
+  std::string target = text.substr(0, equals);
+  std::string value = text.substr(equals + 1);
+  std::string name = target.substr(0, target.find('['));
+  std::optional<std::int32_t> sensor_id = model.find_sensor(name);
+  if (!sensor_id) {
+    std::vector<std::string> names;
+    for (const auto& s : model.sensors) {
+      names.push_back(s.name);
+    }
+    std::string message = fmt::format("--set {}: unknown sensor '{}'", text, name);
+    if (auto suggestion = grammar::closest_name(name, names)) {
+      message += fmt::format("; did you mean '{}'?", *suggestion);
+    }
+    throw UsageError{message};
+  }
+  const analyzer::Sensor& sensor = model.sensors[static_cast<std::size_t>(*sensor_id)];
+  std::vector<std::int32_t> index;
+  std::size_t at = name.size();
+  while (at < target.size()) {
+    auto close = target.find(']', at);
+    std::int32_t i = 0;
+    const char* begin = target.data() + at + 1;
+    const char* end = close == std::string::npos ? nullptr : target.data() + close;
+    if (target[at] != '[' || end == nullptr || std::from_chars(begin, end, i).ptr != end ||
+        begin == end) {
+      throw UsageError{
+          fmt::format("--set {}: expected integer indices, as in '{}[0]'", text, name)};
+    }
+    index.push_back(i);
+    at = close + 1;
+  }
+  std::vector<analyzer::SlotId> slots;
+  if (index.empty() && !sensor.dimensions.empty()) {
+    for (std::int32_t k = 0; k < sensor.slot_count; ++k) {
+      slots.push_back(sensor.first_slot + k);  // the whole array
+    }
+  } else if (auto slot = model.find_slot(*sensor_id, index)) {
+    slots.push_back(*slot);
+  } else {
+    std::vector<std::string> ranges;
+    for (const auto& d : sensor.dimensions) {
+      ranges.push_back(fmt::format("[{} .. {}]", d.low, d.high));
+    }
+    throw UsageError{fmt::format("--set {}: '{}' is indexed {}", text, name,
+                                 ranges.empty() ? std::string("without brackets")
+                                                : fmt::format("{}", fmt::join(ranges, "")))};
+  }
+  for (analyzer::SlotId slot : slots) {
+    std::optional<std::int32_t> parsed = model.parse_value(slot, value);
+    if (!parsed) {
+      const analyzer::Domain& domain = model.slots[static_cast<std::size_t>(slot)].domain;
+      std::string expected;
+      switch (domain.kind) {
+        case analyzer::DomainKind::boolean:
+          expected = "true or false";
+          break;
+        case analyzer::DomainKind::integer:
+          expected = fmt::format("an integer in {} .. {}", domain.low, domain.high);
+          break;
+        case analyzer::DomainKind::enumeration:
+          expected = fmt::format(
+              "one of {}",
+              fmt::join(model.enumerations[static_cast<std::size_t>(domain.enumeration)].members,
+                        ", "));
+          break;
+      }
+      throw UsageError{fmt::format("--set {}: '{}' takes {}", text, name, expected)};
+    }
+    observation[static_cast<std::size_t>(slot)] = *parsed;
+  }
+}
+
+}  // namespace
+
+int run_eval(const EvalOptions& options) {
+  std::optional<analyzer::Model> model = load_model(options.spec, options.defines);
+  if (!model) {
+    return exit_spec_error;
+  }
+  std::vector<std::int32_t> observation;
+  for (const analyzer::Slot& slot : model->slots) {
+    observation.push_back(slot.domain.low);
+  }
+  for (const std::string& assignment : options.assignments) {
+    apply_assignment(*model, assignment, observation);
+  }
+  std::int32_t action = 0;
+  if (!options.action.empty()) {
+    std::optional<std::int32_t> found = model->find_action(options.action);
+    if (!found) {
+      std::vector<std::string> names;
+      for (const auto& a : model->actions) {
+        names.push_back(a.name);
+      }
+      std::string message = fmt::format("--action {}: unknown action", options.action);
+      if (auto suggestion = grammar::closest_name(options.action, names)) {
+        message += fmt::format("; did you mean '{}'?", *suggestion);
+      }
+      throw UsageError{message};
+    }
+    action = *found;
+  }
+  analyzer::Evaluator evaluator(*model);
+  double reward = evaluator.reward(observation, action);
+  if (options.format == "json") {
+    nlohmann::ordered_json out;
+    out["task"] = model->task;
+    out["action"] = model->actions[static_cast<std::size_t>(action)].name;
+    nlohmann::ordered_json sensors = nlohmann::ordered_json::object();
+    for (std::size_t s = 0; s < model->slots.size(); ++s) {
+      const analyzer::Slot& slot = model->slots[s];
+      switch (slot.domain.kind) {
+        case analyzer::DomainKind::boolean:
+          sensors[slot.name] = observation[s] != 0;
+          break;
+        case analyzer::DomainKind::integer:
+          sensors[slot.name] = observation[s];
+          break;
+        case analyzer::DomainKind::enumeration:
+          sensors[slot.name] =
+              model->format_value(static_cast<analyzer::SlotId>(s), observation[s]);
+          break;
+      }
+    }
+    out["observation"] = sensors;
+    out["reward"] = reward;
+    std::cout << out.dump(2) << "\n";
+  } else {
+    std::cout << fmt::format("{}\n", reward);
+  }
+  return exit_ok;
+}
+
+}  // namespace rewardc::driver

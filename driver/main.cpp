@@ -1,0 +1,70 @@
+// The `rewardc` command: parses arguments and hands them to a subcommand.
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "driver/commands.hpp"
+#include "driver/spec_input.hpp"
+
+namespace {
+
+std::vector<rewardc::analyzer::ConstOverride> parse_defines(const std::vector<std::string>& texts) {
+  std::vector<rewardc::analyzer::ConstOverride> result;
+  for (const std::string& text : texts) {
+    result.push_back(rewardc::driver::parse_define(text));
+  }
+  return result;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace rewardc::driver;
+  CLI::App app{"rewardc: compiles reinforcement-learning reward specs (.rwd) into modular agents"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "rewardc 0.1.0");
+
+  std::vector<std::string> defines;
+  CheckOptions check;
+  CLI::App* check_command =
+      app.add_subcommand("check", "Parse and check a spec; print a one-line summary");
+  check_command->add_option("spec", check.spec, "The spec file, or - for stdin")->required();
+  check_command->add_option("-D,--define", defines, "Override a const: -D NAME=VALUE");
+
+  EvalOptions eval;
+  CLI::App* eval_command = app.add_subcommand(
+      "eval", "Evaluate the reward on one observation (unset sensors take their lowest value)");
+  eval_command->add_option("spec", eval.spec, "The spec file, or - for stdin")->required();
+  eval_command->add_option("-D,--define", defines, "Override a const: -D NAME=VALUE");
+  eval_command->add_option("--set", eval.assignments,
+                           "Set a sensor: NAME=VALUE, 'NAME[i]=VALUE'; an array name sets all "
+                           "of its elements");
+  eval_command->add_option("--action", eval.action, "The action just taken (default: the first)");
+  eval_command->add_option("--format", eval.format, "Output format")
+      ->check(CLI::IsMember({"text", "json"}));
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);  // help goes to stdout with status 0
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return exit_usage_error;
+  }
+
+  try {
+    if (check_command->parsed()) {
+      check.defines = parse_defines(defines);
+      return run_check(check);
+    }
+    eval.defines = parse_defines(defines);
+    return run_eval(eval);
+  } catch (const UsageError& e) {
+    std::cerr << "rewardc: error: " << e.message << "\n";
+    return exit_usage_error;
+  }
+}

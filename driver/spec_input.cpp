@@ -1,0 +1,69 @@
+#include "driver/spec_input.hpp"
+
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "grammar/parse.hpp"
+
+namespace rewardc::driver {
+
+analyzer::ConstOverride parse_define(const std::string& text) {
+  auto equals = text.find('=');
+  if (equals == std::string::npos || equals == 0) {
+    throw UsageError{fmt::format("-D {}: expected NAME=VALUE, as in -D N=5", text)};
+  }
+  analyzer::ConstOverride result;
+  result.name = text.substr(0, equals);
+  std::string value = text.substr(equals + 1);
+  auto [end, error] = std::from_chars(value.data(), value.data() + value.size(), result.value);
+  if (value.empty() || error != std::errc{} || end != value.data() + value.size() ||
+      !std::isfinite(result.value)) {
+    throw UsageError{fmt::format("-D {}: '{}' is not a number", text, value)};
+  }
+  return result;
+}
+
+std::optional<analyzer::Model> load_model(const std::string& path,
+                                          const std::vector<analyzer::ConstOverride>& overrides) {
+  std::string text;
+  std::string name = path;
+  if (path == "-") {
+    name = "<stdin>";
+    text.assign(std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>());
+  } else {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+      std::cerr << fmt::format("rewardc: error: cannot read '{}': {}\n", path,
+                               std::strerror(errno));
+      return std::nullopt;
+    }
+    std::ostringstream buffer;
+    buffer << in.rdbuf();
+    text = buffer.str();
+  }
+  grammar::SourceFile file(name, std::move(text));
+  grammar::Diagnostics diagnostics;
+  std::optional<analyzer::Model> model;
+  if (std::optional<ast::Spec> spec = grammar::parse(file, diagnostics)) {
+    model = analyzer::resolve(*spec, overrides, diagnostics);
+  }
+  std::cerr << grammar::format_diagnostics(file, diagnostics);
+  if (diagnostics.has_errors()) {
+    std::size_t count = diagnostics.error_count();
+    if (count > 1) {
+      std::cerr << fmt::format("{} errors\n", count);
+    }
+    return std::nullopt;
+  }
+  return model;
+}
+
+}  // namespace rewardc::driver

@@ -1,0 +1,30 @@
+// Reading a spec named on the command line (or `-` for stdin) through the front end, printing
+// its diagnostics, so that every subcommand starts from a Model the same way.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "analyzer/model.hpp"
+#include "analyzer/resolve.hpp"
+
+namespace rewardc::driver {
+
+// Exit statuses of the `rewardc` command.
+inline constexpr int exit_ok = 0;
+inline constexpr int exit_spec_error = 1;
+inline constexpr int exit_usage_error = 2;
+
+struct UsageError {
+  std::string message;
+};
+
+// Parses `NAME=VALUE` from -D; throws UsageError when it is not of that form.
+analyzer::ConstOverride parse_define(const std::string& text);
+
+// Loads, parses and resolves; prints warnings and errors to stderr. Nothing on error.
+std::optional<analyzer::Model> load_model(const std::string& path,
+                                          const std::vector<analyzer::ConstOverride>& overrides);
+
+}  // namespace rewardc::driver

@@ -1,0 +1,30 @@
+find_package(Catch2 2.13 REQUIRED)
+include(Catch)
+
+# One Catch2 main for every test executable, compiled once.
+add_library(rewardc_catch_main STATIC catch_main.cpp)
+target_link_libraries(rewardc_catch_main PUBLIC Catch2::Catch2)
+
+# Helpers shared by the tests: running the rewardc binary, reading test data.
+add_library(rewardc_test_support STATIC support/run_command.cpp)
+target_include_directories(rewardc_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(rewardc_test_support PUBLIC rewardc::options)
+target_compile_definitions(rewardc_test_support PUBLIC
+  REWARDC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  REWARDC_BINARY="$<TARGET_FILE:rewardc>")
+
+function(rewardc_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE
+    rewardc_catch_main rewardc_test_support rewardc::analyzer rewardc::grammar rewardc::runtime
+    rewardc::options)
+  add_dependencies(${name} rewardc)
+  catch_discover_tests(${name} TEST_PREFIX "${name}: ")
+endfunction()
+
+rewardc_add_test(grammar_tests grammar/parse_test.cpp grammar/diagnostics_test.cpp)
+rewardc_add_test(analyzer_tests analyzer/resolve_test.cpp analyzer/evaluator_test.cpp
+  analyzer/examples_test.cpp)
+rewardc_add_test(bad_input_tests bad_input/bad_input_test.cpp)
+rewardc_add_test(cli_tests cli/cli_test.cpp)
+rewardc_add_test(runtime_tests runtime/observation_layout_test.cpp)
