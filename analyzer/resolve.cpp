@@ -520,10 +520,9 @@ void Resolver::declare_sensor(const ast::SensorDecl& decl) {
   if (decl.latched) {
     sensor.latched = true;
     if (domain && domain->kind != DomainKind::boolean) {
-      auto& d = diagnostics_.error(
+      diagnostics_.error(
           decl.latched->span,
-          fmt::format("'latched' applies only to bool sensors, and '{}' "
-                      "is {}",
+          fmt::format("'latched' applies only to bool sensors, and '{}' is {}",
                       sensor.name,
                       domain->kind == DomainKind::integer ? "an integer range" : "an enumeration"));
       ok = false;
