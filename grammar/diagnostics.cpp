@@ -70,8 +70,8 @@ std::string format_diagnostic(const SourceFile& file, const Diagnostic& diagnost
     if (!note.span && diagnostic.span) {
       // A note about the whole diagnostic: at its location, without repeating the source.
       LineColumn where = file.locate(diagnostic.span->begin);
-      out += fmt::format("{}:{}:{}: note: {}\n", file.name(), where.line, where.column,
-                         note.message);
+      out +=
+          fmt::format("{}:{}:{}: note: {}\n", file.name(), where.line, where.column, note.message);
       continue;
     }
     append_located(out, file, Severity::note, note.span, note.message);
@@ -89,21 +89,26 @@ std::string format_diagnostics(const SourceFile& file, const Diagnostics& diagno
 
 namespace {
 
+// Edits counting a swap of neighbours as one (optimal string alignment): 'ligth' is one edit
+// from 'light', as a typist would judge.
 std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> previous(b.size() + 1);
-  std::vector<std::size_t> current(b.size() + 1);
+  std::vector<std::vector<std::size_t>> d(a.size() + 1, std::vector<std::size_t>(b.size() + 1));
+  for (std::size_t i = 0; i <= a.size(); ++i) {
+    d[i][0] = i;
+  }
   for (std::size_t j = 0; j <= b.size(); ++j) {
-    previous[j] = j;
+    d[0][j] = j;
   }
   for (std::size_t i = 1; i <= a.size(); ++i) {
-    current[0] = i;
     for (std::size_t j = 1; j <= b.size(); ++j) {
-      std::size_t substitute = previous[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1);
-      current[j] = std::min({previous[j] + 1, current[j - 1] + 1, substitute});
+      std::size_t cost = a[i - 1] == b[j - 1] ? 0 : 1;
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) {
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+      }
     }
-    std::swap(previous, current);
   }
-  return previous[b.size()];
+  return d[a.size()][b.size()];
 }
 
 }  // namespace

@@ -1,1 +1,193 @@
+// Every construct of the language, resolved and evaluated, against values computed by hand.
 #include <catch2/catch.hpp>
+
+#include "analyzer/evaluator.hpp"
+#include "tests/support/front_end.hpp"
+
+using rewardc::analyzer::Evaluator;
+using rewardc::analyzer::Model;
+using rewardc::testing::run_front_end;
+
+namespace {
+
+Model model_of(const std::string& text) {
+  auto result = run_front_end(text);
+  INFO(result.diagnostics);
+  REQUIRE(result.model);
+  return std::move(*result.model);
+}
+
+// The reward of `task t; <declarations> reward = <expr>;` with every slot at its lowest value
+// unless `values` says otherwise (slot order).
+double reward_of(const std::string& declarations, const std::string& expr,
+                 std::vector<std::int32_t> values = {}, std::int32_t action = 0) {
+  Model model =
+      model_of("task t;\n" + declarations + "\naction a0, a1, a2;\nreward = " + expr + ";\n");
+  std::vector<std::int32_t> observation;
+  for (const auto& slot : model.slots) {
+    observation.push_back(slot.domain.low);
+  }
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    observation[i] = values[i];
+  }
+  Evaluator evaluator(model);
+  return evaluator.reward(observation, action);
+}
+
+}  // namespace
+
+TEST_CASE("arithmetic precedence and associativity") {
+  CHECK(reward_of("", "1 + 2 * 3") == 7);
+  CHECK(reward_of("", "(1 + 2) * 3") == 9);
+  CHECK(reward_of("", "2 - 3 - 4") == -5);
+  CHECK(reward_of("", "8 / 4 / 2") == 1);
+  CHECK(reward_of("", "-2 * 3") == -6);
+  CHECK(reward_of("", "- -2") == 2);
+  CHECK(reward_of("", "10 / 4") == 2.5);
+  CHECK(reward_of("", "1e-3 * 1000") == 1);
+  CHECK(reward_of("", "0.5 + 2.25E1") == 23);
+}
+
+TEST_CASE("consts are numbers computed from earlier consts") {
+  CHECK(reward_of("const a = 10;\nconst b = a / 4 + 1;", "b") == 3.5);
+  CHECK(reward_of("const a = -3;\nconst b = abs(a) * max(a, 2, 1);", "b") == 6);
+}
+
+TEST_CASE("a const override (-D) replaces the value, and later consts see the new value") {
+  auto result = run_front_end(
+      "task t;\nconst N = 2;\nconst M = N * 10;\nsensor s[N] : bool;\n"
+      "action go;\nreward = M;\n",
+      "test.rwd", {{"N", 5}});
+  INFO(result.diagnostics);
+  REQUIRE(result.model);
+  CHECK(result.model->slots.size() == 5);
+  CHECK(result.model->consts[0].overridden);
+  Evaluator evaluator(*result.model);
+  std::vector<std::int32_t> observation(5, 0);
+  CHECK(evaluator.reward(observation, 0) == 50);
+}
+
+TEST_CASE("a const override (-D) with an unknown name is an error with a suggestion") {
+  auto result =
+      run_front_end("task t;\nconst N = 2;\naction go;\nreward = N;\n", "test.rwd", {{"NN", 5}});
+  CHECK_FALSE(result.model);
+  CHECK(result.diagnostics ==
+        "rewardc: error: -D NN: the spec has no const 'NN'; did you mean 'N'?\n");
+}
+
+TEST_CASE("bools are 0 and 1 as numbers; logic short-circuits") {
+  std::string sensors = "sensor p : bool;\nsensor q : bool;";
+  CHECK(reward_of(sensors, "p + q", {1, 1}) == 2);
+  CHECK(reward_of(sensors, "p * 3", {1, 0}) == 3);
+  CHECK(reward_of(sensors, "if p and q then 1 else 0", {1, 0}) == 0);
+  CHECK(reward_of(sensors, "if p or q then 1 else 0", {0, 1}) == 1);
+  CHECK(reward_of(sensors, "if not p then 1 else 0", {0, 0}) == 1);
+  // `not` binds looser than comparisons, tighter than `and`; `and` tighter than `or`.
+  CHECK(reward_of(sensors, "if not p == q then 1 else 0", {1, 0}) == 1);
+  CHECK(reward_of(sensors, "if p or q and false then 1 else 0", {1, 0}) == 1);
+  CHECK(reward_of(sensors, "if (p or q) and false then 1 else 0", {1, 0}) == 0);
+  CHECK(reward_of(sensors, "if p == true then 5 else 6", {1, 0}) == 5);
+}
+
+TEST_CASE("comparisons on numbers") {
+  std::string sensors = "sensor v : -3 .. 3;";
+  CHECK(reward_of(sensors, "if v < 0 then 1 else 0", {-2}) == 1);
+  CHECK(reward_of(sensors, "if v <= -2 then 1 else 0", {-2}) == 1);
+  CHECK(reward_of(sensors, "if v > -2 then 1 else 0", {-2}) == 0);
+  CHECK(reward_of(sensors, "if v >= 3 then 1 else 0", {3}) == 1);
+  CHECK(reward_of(sensors, "if v != 3 then 1 else 0", {3}) == 0);
+  CHECK(reward_of(sensors, "if v + 1 == 4 then 1 else 0", {3}) == 1);
+  CHECK(reward_of(sensors, "v * 2", {-3}) == -6);
+}
+
+TEST_CASE("if / elif / else picks the first true branch") {
+  std::string sensors = "sensor v : 0 .. 3;";
+  std::string expr = "if v == 0 then 10 elif v == 1 then 20 elif v < 3 then 30 else 40";
+  CHECK(reward_of(sensors, expr, {0}) == 10);
+  CHECK(reward_of(sensors, expr, {1}) == 20);
+  CHECK(reward_of(sensors, expr, {2}) == 30);
+  CHECK(reward_of(sensors, expr, {3}) == 40);
+  // A nested `if` in a value needs no parentheses; inside an operand it does.
+  CHECK(reward_of(sensors, "if v > 1 then if v > 2 then 3 else 2 else 1", {2}) == 2);
+  CHECK(reward_of(sensors, "1 + (if v > 1 then 10 else 0)", {3}) == 11);
+}
+
+TEST_CASE("min, max and abs") {
+  std::string sensors = "sensor v : -5 .. 5;";
+  CHECK(reward_of(sensors, "min(v, 2)", {-4}) == -4);
+  CHECK(reward_of(sensors, "min(v, 2, 1)", {4}) == 1);
+  CHECK(reward_of(sensors, "max(v, 2)", {-4}) == 2);
+  CHECK(reward_of(sensors, "max(v)", {-4}) == -4);
+  CHECK(reward_of(sensors, "abs(v)", {-4}) == 4);
+}
+
+TEST_CASE("enumerations compare by member, and order by declaration") {
+  std::string sensors = "sensor e : {low, mid, high};\nsensor f : {none, high};";
+  CHECK(reward_of(sensors, "if e == mid then 1 else 0", {1, 0}) == 1);
+  CHECK(reward_of(sensors, "if mid == e then 1 else 0", {1, 0}) == 1);
+  CHECK(reward_of(sensors, "if e < high then 1 else 0", {1, 0}) == 1);
+  CHECK(reward_of(sensors, "if e >= high then 1 else 0", {1, 0}) == 0);
+  // `high` belongs to both enumerations; the other operand decides which.
+  CHECK(reward_of(sensors, "if f == high then 1 else 0", {0, 1}) == 1);
+  CHECK(reward_of(sensors, "if e == high then 1 else 0", {2, 0}) == 1);
+  // Members only in one enumeration need no context.
+  CHECK(reward_of(sensors, "if (if e == low then mid else low) == e then 1 else 0", {1, 0}) == 0);
+}
+
+TEST_CASE("structurally equal enumerations are one type") {
+  Model model = model_of(
+      "task t;\nsensor a : {x, y};\nsensor b : {x, y};\naction go;\n"
+      "reward = if a == b then 1 else 0;\n");
+  CHECK(model.enumerations.size() == 1);
+}
+
+TEST_CASE("the action just taken compares with action names") {
+  std::string expr = "if action == a1 then -0.1 elif action != a0 then 1 else 0";
+  CHECK(reward_of("", expr, {}, 0) == 0);
+  CHECK(reward_of("", expr, {}, 1) == -0.1);
+  CHECK(reward_of("", expr, {}, 2) == 1);
+}
+
+TEST_CASE("lets expand where they are used") {
+  std::string decls = "sensor v : 0 .. 9;\nlet twice = v * 2;\nlet more = twice + twice;";
+  CHECK(reward_of(decls, "more", {3}) == 12);
+  Model model = model_of("task t;\nsensor v : 0 .. 9;\nlet a = v + 1;\naction go;\nreward = a;\n");
+  REQUIRE(model.lets.size() == 1);
+  CHECK(model.reward == model.lets[0].value);
+}
+
+TEST_CASE("sum: binders, several binders, and the product-term body") {
+  std::string decls = "sensor a[3] : 0 .. 9;";
+  CHECK(reward_of(decls, "sum(i : 0 .. 2) a[i]", {1, 2, 3}) == 6);
+  // The body extends over * and / but not over +.
+  CHECK(reward_of(decls, "sum(i : 0 .. 2) a[i] * 2 + 1", {1, 2, 3}) == 13);
+  CHECK(reward_of(decls, "sum(i : 0 .. 2) (a[i] * 2 + 1)", {1, 2, 3}) == 15);
+  CHECK(reward_of(decls, "sum(i : 0 .. 2) i * a[i]", {1, 2, 3}) == 8);
+  CHECK(reward_of(decls, "sum(i : 1 .. 2) a[i - 1] * a[i]", {1, 2, 3}) == 8);
+  std::string grid = "sensor g[r : 0 .. 1][c : -1 .. 1] : 0 .. 9;";
+  // Row-major slots: g[0][-1], g[0][0], g[0][1], g[1][-1], ...
+  CHECK(reward_of(grid, "sum(i : 0 .. 1, j : -1 .. 1) g[i][j] * (i + 1)", {1, 2, 3, 4, 5, 6}) ==
+        6 + 2 * 15);
+  CHECK(reward_of(grid, "g[1][-1]", {1, 2, 3, 4, 5, 6}) == 4);
+  CHECK(reward_of(decls, "sum(i : 0 .. 2, j : 0 .. 2) (if i == j then a[i] else 0)", {1, 2, 3}) ==
+        6);
+  // The body takes the `/ 2`: 2 * ((1 / 2) + (2 / 2) + (3 / 2)).
+  CHECK(reward_of(decls, "2 * sum(i : 0 .. 2) a[i] / 2", {1, 2, 3}) == 6);
+}
+
+TEST_CASE("an empty sum is 0, with a warning") {
+  auto result = run_front_end("task t;\nconst N = 0;\naction go;\nreward = sum(i : 0 .. N-1) i;\n");
+  REQUIRE(result.model);
+  CHECK(result.diagnostics.find("warning: empty range 0 .. -1: this sum is 0") !=
+        std::string::npos);
+  Evaluator evaluator(*result.model);
+  CHECK(evaluator.reward({}, 0) == 0);
+}
+
+TEST_CASE("a guarded division by a sensor is accepted and evaluates") {
+  std::string decls = "sensor d : 0 .. 4;";
+  CHECK(reward_of(decls, "if d != 0 then 8 / d else 0", {4}) == 2);
+  CHECK(reward_of(decls, "if d == 0 then 0 else 8 / d", {2}) == 4);
+  CHECK(reward_of(decls, "if d > 0 and 8 / d > 3 then 1 else 0", {2}) == 1);
+  CHECK(reward_of(decls, "8 / (d + 1)", {3}) == 2);
+}

@@ -1,1 +1,139 @@
+// The three example specs: their layout, and rewards computed by hand.
 #include <catch2/catch.hpp>
+
+#include "analyzer/evaluator.hpp"
+#include "tests/support/front_end.hpp"
+#include "tests/support/run_command.hpp"
+
+using namespace rewardc::analyzer;
+using rewardc::testing::read_source_file;
+using rewardc::testing::run_front_end;
+
+namespace {
+
+Model load(const std::string& path, const std::vector<ConstOverride>& overrides = {}) {
+  auto result = run_front_end(read_source_file(path), path, overrides);
+  INFO(result.diagnostics);
+  REQUIRE(result.model);
+  CHECK(result.diagnostics.empty());
+  return std::move(*result.model);
+}
+
+std::vector<std::int32_t> lowest(const Model& model) {
+  std::vector<std::int32_t> observation;
+  for (const Slot& slot : model.slots) {
+    observation.push_back(slot.domain.low);
+  }
+  return observation;
+}
+
+void set(const Model& model, std::vector<std::int32_t>& observation, const std::string& slot_name,
+         const std::string& value) {
+  for (std::size_t s = 0; s < model.slots.size(); ++s) {
+    if (model.slots[s].name == slot_name) {
+      auto parsed = model.parse_value(static_cast<SlotId>(s), value);
+      REQUIRE(parsed);
+      observation[s] = *parsed;
+      return;
+    }
+  }
+  FAIL("no slot " << slot_name);
+}
+
+}  // namespace
+
+TEST_CASE("gridworld: layout and rewards") {
+  Model model = load("examples/gridworld.rwd");
+  CHECK(model.task == "gridworld");
+  REQUIRE(model.slots.size() == 12);
+  CHECK(model.slots[0].name == "x");
+  CHECK(model.slots[0].domain.high == 19);
+  CHECK(model.slots[2].name == "visited[0]");
+  CHECK(model.slots[11].name == "visited[9]");
+  CHECK(model.sensors[2].latched);
+  CHECK(model.actions.size() == 4);
+  Evaluator evaluator(model);
+  auto observation = lowest(model);
+  CHECK(evaluator.reward(observation, 0) == 0);
+  set(model, observation, "visited[2]", "true");
+  set(model, observation, "visited[5]", "true");
+  // 0/10 + ... + 1/10 + ... + 1/10 + ...: each term is 0 or 0.1.
+  CHECK(evaluator.reward(observation, 0) == 0.1 + 0.1);
+  for (int i = 0; i < 10; ++i) {
+    set(model, observation, "visited[" + std::to_string(i) + "]", "true");
+  }
+  CHECK(evaluator.reward(observation, 3) == Approx(1.0));
+  // x and y do not enter the reward.
+  set(model, observation, "x", "7");
+  CHECK(evaluator.reward(observation, 3) == Approx(1.0));
+}
+
+TEST_CASE("gridworld with -D N=3") {
+  Model model = load("examples/gridworld.rwd", {{"N", 3}});
+  CHECK(model.slots.size() == 5);
+  Evaluator evaluator(model);
+  auto observation = lowest(model);
+  set(model, observation, "visited[1]", "true");
+  CHECK(evaluator.reward(observation, 0) == 1.0 / 3.0);
+}
+
+TEST_CASE("sid: layout and rewards") {
+  Model model = load("examples/sid.rwd");
+  REQUIRE(model.slots.size() == 20);
+  CHECK(model.slots[0].name == "road[-1][0]");
+  CHECK(model.slots[4].name == "road[0][1]");
+  CHECK(model.slots[9].name == "obst[-1][0]");
+  CHECK(model.slots[18].name == "light");
+  CHECK(model.slots[19].name == "light_dist");
+  CHECK(model.slots[19].domain.high == 3);
+  CHECK(model.actions.size() == 6);
+  CHECK(model.actions[4].name == "jump_left");
+  // road depends on road, obst on obst, light on light_dist; light_dist has no clause.
+  CHECK(model.slots[0].depends_on.size() == 9);
+  CHECK(model.slots[18].depends_on == std::vector<SlotId>{19});
+  CHECK_FALSE(model.sensors[3].has_depends);
+
+  Evaluator evaluator(model);
+  auto observation = lowest(model);
+  // Sidewalk, no obstacle, no light: 0 + 0 + 0.
+  CHECK(evaluator.reward(observation, 0) == 0);
+  set(model, observation, "road[0][0]", "true");
+  CHECK(evaluator.reward(observation, 0) == 1);
+  set(model, observation, "obst[0][0]", "small");
+  CHECK(evaluator.reward(observation, 0) == 1 - 5);
+  set(model, observation, "obst[0][0]", "large");
+  CHECK(evaluator.reward(observation, 0) == 1 - 10);
+  // Obstacles elsewhere do not count.
+  set(model, observation, "obst[0][0]", "none");
+  set(model, observation, "obst[1][1]", "large");
+  CHECK(evaluator.reward(observation, 0) == 1);
+  set(model, observation, "light", "green");
+  CHECK(evaluator.reward(observation, 0) == 1 + 20);
+  set(model, observation, "light", "yellow");
+  CHECK(evaluator.reward(observation, 0) == 1 + 10);
+  set(model, observation, "light", "red");
+  set(model, observation, "obst[0][0]", "large");
+  CHECK(evaluator.reward(observation, 0) == 1 - 10 - 20);
+  // A light at a distance does not count yet.
+  set(model, observation, "light_dist", "2");
+  CHECK(evaluator.reward(observation, 0) == 1 - 10);
+}
+
+TEST_CASE("fruit: layout and rewards") {
+  Model model = load("examples/fruit.rwd");
+  REQUIRE(model.slots.size() == 22);
+  CHECK(model.slots[2].name == "present[0]");
+  CHECK(model.slots[12].name == "eaten[0]");
+  CHECK(model.sensors[3].latched);
+  const Slot& eaten4 = model.slots[16];
+  CHECK(eaten4.name == "eaten[4]");
+  CHECK(eaten4.depends_on == std::vector<SlotId>{0, 1, 6});
+  Evaluator evaluator(model);
+  auto observation = lowest(model);
+  CHECK(evaluator.reward(observation, 0) == 0);
+  set(model, observation, "present[3]", "true");
+  CHECK(evaluator.reward(observation, 0) == 0);
+  set(model, observation, "eaten[3]", "true");
+  set(model, observation, "eaten[9]", "true");
+  CHECK(evaluator.reward(observation, 1) == 2);
+}

@@ -95,7 +95,8 @@ CommandResult run_command(const std::vector<std::string>& argv, const std::strin
         (fds[i].fd == out_pipe[0] ? out_open : err_open) = false;
         continue;
       }
-      (fds[i].fd == out_pipe[0] ? result.out : result.err).append(buffer, static_cast<std::size_t>(k));
+      (fds[i].fd == out_pipe[0] ? result.out : result.err)
+          .append(buffer, static_cast<std::size_t>(k));
     }
   }
   int status = 0;
