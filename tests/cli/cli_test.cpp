@@ -1,1 +1,169 @@
+// The `rewardc` command as a user runs it: exit statuses, stdin, help, -D, --set, formats.
 #include <catch2/catch.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include "tests/support/run_command.hpp"
+
+using rewardc::testing::run_rewardc;
+using rewardc::testing::source_path;
+
+namespace {
+
+const std::string gridworld = source_path("examples/gridworld.rwd");
+const std::string sid = source_path("examples/sid.rwd");
+const std::string fruit = source_path("examples/fruit.rwd");
+
+}  // namespace
+
+TEST_CASE("check accepts the three examples with a one-line summary") {
+  auto grid = run_rewardc({"check", gridworld});
+  CHECK(grid.exit_code == 0);
+  CHECK(grid.out == "gridworld: 3 sensors, 12 slots, 4 actions\n");
+  CHECK(grid.err.empty());
+  auto s = run_rewardc({"check", sid});
+  CHECK(s.exit_code == 0);
+  CHECK(s.out == "sid: 4 sensors, 20 slots, 6 actions\n");
+  auto f = run_rewardc({"check", fruit});
+  CHECK(f.exit_code == 0);
+  CHECK(f.out == "fruit: 4 sensors, 22 slots, 4 actions\n");
+}
+
+TEST_CASE("check with -D changes the layout") {
+  auto result = run_rewardc({"check", gridworld, "-D", "N=25"});
+  CHECK(result.exit_code == 0);
+  CHECK(result.out == "gridworld: 3 sensors, 27 slots, 4 actions\n");
+  auto joined = run_rewardc({"check", "-DN=2", gridworld});
+  CHECK(joined.out == "gridworld: 3 sensors, 4 slots, 4 actions\n");
+}
+
+TEST_CASE("a -D naming no const is an error of the spec, status 1") {
+  auto result = run_rewardc({"check", gridworld, "-D", "NN=3"});
+  CHECK(result.exit_code == 1);
+  CHECK(result.out.empty());
+  CHECK(result.err == "rewardc: error: -D NN: the spec has no const 'NN'; did you mean 'N'?\n");
+}
+
+TEST_CASE("a malformed -D is a usage error, status 2") {
+  auto no_value = run_rewardc({"check", gridworld, "-D", "N"});
+  CHECK(no_value.exit_code == 2);
+  CHECK(no_value.err == "rewardc: error: -D N: expected NAME=VALUE, as in -D N=5\n");
+  auto not_number = run_rewardc({"check", gridworld, "-D", "N=ten"});
+  CHECK(not_number.exit_code == 2);
+  CHECK(not_number.err == "rewardc: error: -D N=ten: 'ten' is not a number\n");
+}
+
+TEST_CASE("- reads the spec from stdin and names it <stdin>") {
+  auto ok = run_rewardc({"check", "-"}, "task t;\naction go;\nreward = 1;\n");
+  CHECK(ok.exit_code == 0);
+  CHECK(ok.out == "t: 0 sensors, 0 slots, 1 action\n");
+  auto bad = run_rewardc({"check", "-"}, "task t;\naction go;\nreward = 1 +;\n");
+  CHECK(bad.exit_code == 1);
+  CHECK(bad.out.empty());
+  CHECK(bad.err == "<stdin>:3:13: error: expected an operand, found ';'\n"
+                   " reward = 1 +;\n"
+                   "             ^\n");
+}
+
+TEST_CASE("errors in a spec: status 1, every error, a count") {
+  auto result = run_rewardc({"check", "-"},
+                            "task t;\nsensor visited[3] : bool;\naction go;\n"
+                            "reward = visted[0] + unknown;\n");
+  CHECK(result.exit_code == 1);
+  CHECK(result.out.empty());
+  CHECK(result.err.find("<stdin>:4:10: error: unknown sensor 'visted'; did you mean 'visited'?") !=
+        std::string::npos);
+  CHECK(result.err.find("<stdin>:4:22: error: unknown name 'unknown'") != std::string::npos);
+  CHECK(result.err.find("2 errors\n") != std::string::npos);
+}
+
+TEST_CASE("a missing file is an error with status 1") {
+  auto result = run_rewardc({"check", "/nonexistent/spec.rwd"});
+  CHECK(result.exit_code == 1);
+  CHECK(result.err == "rewardc: error: cannot read '/nonexistent/spec.rwd': No such file or directory\n");
+}
+
+TEST_CASE("--help goes to stdout with status 0") {
+  auto top = run_rewardc({"--help"});
+  CHECK(top.exit_code == 0);
+  CHECK(top.out.find("check") != std::string::npos);
+  CHECK(top.out.find("eval") != std::string::npos);
+  CHECK(top.err.empty());
+  auto eval = run_rewardc({"eval", "--help"});
+  CHECK(eval.exit_code == 0);
+  CHECK(eval.out.find("--set") != std::string::npos);
+  auto version = run_rewardc({"--version"});
+  CHECK(version.exit_code == 0);
+  CHECK(version.out.find("rewardc 0.1.0") != std::string::npos);
+}
+
+TEST_CASE("usage errors have status 2") {
+  CHECK(run_rewardc({}).exit_code == 2);
+  CHECK(run_rewardc({"frobnicate"}).exit_code == 2);
+  CHECK(run_rewardc({"check"}).exit_code == 2);
+  CHECK(run_rewardc({"check", gridworld, "--no-such-flag"}).exit_code == 2);
+  auto format = run_rewardc({"eval", gridworld, "--format", "xml"});
+  CHECK(format.exit_code == 2);
+  CHECK(format.out.empty());
+}
+
+TEST_CASE("eval prints the reward; unset sensors take their lowest value") {
+  auto zero = run_rewardc({"eval", gridworld});
+  CHECK(zero.exit_code == 0);
+  CHECK(zero.out == "0\n");
+  auto two = run_rewardc({"eval", gridworld, "--set", "visited[2]=true", "--set", "visited[7]=1"});
+  CHECK(two.out == "0.2\n");
+  auto sid_result = run_rewardc({"eval", sid, "--set", "road[0][0]=true", "--set",
+                                 "obst[0][0]=small", "--set", "light=red"});
+  CHECK(sid_result.exit_code == 0);
+  CHECK(sid_result.out == "-24\n");
+  // An array name sets every element.
+  auto all = run_rewardc({"eval", fruit, "--set", "eaten=true"});
+  CHECK(all.out == "10\n");
+}
+
+TEST_CASE("eval --action and a reward that reads it") {
+  std::string spec = "task t;\naction stay, go;\nreward = if action == stay then -0.1 else 1;\n";
+  CHECK(run_rewardc({"eval", "-"}, spec).out == "-0.1\n");
+  CHECK(run_rewardc({"eval", "-", "--action", "go"}, spec).out == "1\n");
+  auto bad = run_rewardc({"eval", "-", "--action", "og"}, spec);
+  CHECK(bad.exit_code == 2);
+  CHECK(bad.err == "rewardc: error: --action og: unknown action; did you mean 'go'?\n");
+}
+
+TEST_CASE("eval --format json has the observation and the reward") {
+  auto result = run_rewardc(
+      {"eval", sid, "--format", "json", "--set", "obst[0][1]=large", "--action", "forward"});
+  REQUIRE(result.exit_code == 0);
+  auto json = nlohmann::json::parse(result.out);
+  CHECK(json["task"] == "sid");
+  CHECK(json["action"] == "forward");
+  CHECK(json["reward"] == 0.0);
+  CHECK(json["observation"]["obst[0][1]"] == "large");
+  CHECK(json["observation"]["road[-1][0]"] == false);
+  CHECK(json["observation"]["light_dist"] == 0);
+  CHECK(json["observation"].size() == 20);
+}
+
+TEST_CASE("bad --set values are usage errors that say what is expected") {
+  auto unknown = run_rewardc({"eval", gridworld, "--set", "visted[2]=true"});
+  CHECK(unknown.exit_code == 2);
+  CHECK(unknown.err ==
+        "rewardc: error: --set visted[2]=true: unknown sensor 'visted'; did you mean 'visited'?\n");
+  auto range = run_rewardc({"eval", gridworld, "--set", "x=20"});
+  CHECK(range.exit_code == 2);
+  CHECK(range.err == "rewardc: error: --set x=20: 'x' takes an integer in 0 .. 19\n");
+  auto index = run_rewardc({"eval", gridworld, "--set", "visited[10]=true"});
+  CHECK(index.exit_code == 2);
+  CHECK(index.err == "rewardc: error: --set visited[10]=true: 'visited' is indexed [0 .. 9]\n");
+  auto member = run_rewardc({"eval", sid, "--set", "light=blue"});
+  CHECK(member.exit_code == 2);
+  CHECK(member.err ==
+        "rewardc: error: --set light=blue: 'light' takes one of none, green, yellow, red\n");
+  auto form = run_rewardc({"eval", gridworld, "--set", "x"});
+  CHECK(form.exit_code == 2);
+  auto garbage_index = run_rewardc({"eval", gridworld, "--set", "visited[a]=true"});
+  CHECK(garbage_index.exit_code == 2);
+  CHECK(garbage_index.err ==
+        "rewardc: error: --set visited[a]=true: expected integer indices, as in 'visited[0]'\n");
+}
