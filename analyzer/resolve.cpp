@@ -23,6 +23,8 @@ constexpr std::int64_t max_sum_range = std::int64_t{1} << 20;
 constexpr std::int64_t max_index_checks = std::int64_t{1} << 24;
 constexpr std::int64_t max_expanded_nodes = 1'000'000;
 constexpr std::int64_t max_division_checks = std::int64_t{1} << 20;
+// Every phase walks the IR recursively; this bounds the stack it needs.
+constexpr std::int32_t max_ir_depth = 2500;
 
 using ast::span_of;
 
@@ -160,6 +162,8 @@ class Resolver {
   std::uint8_t reads(ExprId id) const { return reads_[static_cast<std::size_t>(id)]; }
   std::int64_t expanded_size(ExprId id) const { return sizes_[static_cast<std::size_t>(id)]; }
 
+  bool check_depth(ExprId id);
+
   // ---- Constant evaluation
   std::optional<double> constant_value(const ast::Expr& expr, const char* what);
   std::optional<std::int32_t> constant_integer(const ast::Expr& expr, const char* what);
@@ -170,7 +174,7 @@ class Resolver {
                                const std::vector<std::int32_t>& values) const;
 
   // ---- Division checks
-  void check_divisions(ExprId root);
+  bool check_divisions(ExprId root);  // false when it reported an error
   void check_divisions_in(ExprId id, std::vector<std::pair<ExprId, bool>>& conditions);
   void check_divisor(const Node& division, std::vector<std::pair<ExprId, bool>>& conditions);
   void collect_slots(ExprId id, Evaluator& evaluator, std::vector<SlotId>& slots,
@@ -183,6 +187,7 @@ class Resolver {
   Model model_;
   std::vector<std::uint8_t> reads_;
   std::vector<std::int64_t> sizes_;
+  std::vector<std::int32_t> depths_;
   std::unordered_map<std::string, GlobalName> globals_;
   // Member name -> the enumerations that have it, with where it was first declared.
   std::unordered_map<std::string, std::vector<std::pair<std::int32_t, Span>>> members_;
@@ -198,9 +203,11 @@ class Resolver {
 ExprId Resolver::add(Node node) {
   std::uint8_t flags = 0;
   std::int64_t size = 1;
+  std::int32_t depth = 1;
   for (ExprId operand : node.operands) {
     flags |= reads(operand);
     size = std::min(size + expanded_size(operand), max_expanded_nodes + 1);
+    depth = std::max(depth, depths_[static_cast<std::size_t>(operand)] + 1);
   }
   if (node.op == Op::slot || node.op == Op::indexed_slot) {
     flags |= reads_sensor;
@@ -212,6 +219,7 @@ ExprId Resolver::add(Node node) {
   model_.nodes.push_back(std::move(node));
   reads_.push_back(flags);
   sizes_.push_back(size);
+  depths_.push_back(depth);
   return static_cast<ExprId>(model_.nodes.size() - 1);
 }
 
@@ -245,6 +253,7 @@ bool Resolver::declare_global(const ast::Identifier& name, NameKind kind, std::i
       auto& d = diagnostics_.error(name.span,
                                    fmt::format("'{}' is already an enumeration member", name.name));
       d.notes.push_back({it->second.front().second, "declared as a member here"});
+      globals_.emplace(name.name, GlobalName{NameKind::failed, -1, name.span});
       return false;
     }
   }
@@ -290,6 +299,18 @@ bool Resolver::is_contextual(const ast::Expr& expr) const {
 
 // ---- Constants ---------------------------------------------------------------------------
 
+bool Resolver::check_depth(ExprId id) {
+  if (depths_[static_cast<std::size_t>(id)] <= max_ir_depth) {
+    return true;
+  }
+  diagnostics_.error(model_.node(id).span,
+                     fmt::format("this expression nests more than {} operations deep (each "
+                                 "operator of a chain such as a + b + c adds a level); use 'sum' "
+                                 "for long sums",
+                                 max_ir_depth));
+  return false;
+}
+
 std::optional<double> Resolver::evaluate_constant(ExprId id) {
   Evaluator evaluator(model_);
   double value = evaluator.evaluate(id, {}, 0);
@@ -298,7 +319,7 @@ std::optional<double> Resolver::evaluate_constant(ExprId id) {
 
 std::optional<double> Resolver::constant_value(const ast::Expr& expr, const char* what) {
   ExprId id = resolve(expr, Place::constant);
-  if (id == no_expr) {
+  if (id == no_expr || !check_depth(id)) {
     return std::nullopt;
   }
   if (!is_numeric(type_of(id))) {
@@ -306,7 +327,9 @@ std::optional<double> Resolver::constant_value(const ast::Expr& expr, const char
                                                   model_.type_name(type_of(id))));
     return std::nullopt;
   }
-  check_divisions(id);
+  if (!check_divisions(id)) {
+    return std::nullopt;
+  }
   double value = *evaluate_constant(id);
   if (!std::isfinite(value)) {
     diagnostics_.error(span_of(expr), fmt::format("{} is not a finite number", what));
@@ -372,10 +395,12 @@ std::int32_t Resolver::intern_enumeration(const ast::EnumDomain& domain) {
   Enumeration enumeration;
   bool ok = true;
   for (const ast::Identifier& member : domain.members) {
-    auto duplicate = std::find(enumeration.members.begin(), enumeration.members.end(), member.name);
-    if (duplicate != enumeration.members.end()) {
-      diagnostics_.error(member.span,
-                         fmt::format("'{}' appears twice in this enumeration", member.name));
+    auto duplicate = std::find_if(domain.members.begin(), domain.members.end(),
+                                  [&](const ast::Identifier& m) { return m.name == member.name; });
+    if (&*duplicate != &member) {
+      auto& d = diagnostics_.error(
+          member.span, fmt::format("'{}' appears twice in this enumeration", member.name));
+      d.notes.push_back({duplicate->span, fmt::format("'{}' was first declared here", member.name)});
       ok = false;
       continue;
     }
@@ -624,7 +649,7 @@ void Resolver::resolve_depends(std::int32_t sensor_id, const ast::SensorDecl& de
     bool ok = true;
     for (std::size_t d = 0; d < ref.indices.size(); ++d) {
       ExprId index = resolve(ref.indices[d], Place::depends_index);
-      if (index == no_expr) {
+      if (index == no_expr || !check_depth(index)) {
         ok = false;
         continue;
       }
@@ -680,7 +705,7 @@ void Resolver::declare_actions(const ast::ActionDecl& decl) {
 
 void Resolver::declare_let(const ast::LetDecl& decl) {
   ExprId value = resolve(decl.value, Place::reward);
-  if (value == no_expr) {
+  if (value == no_expr || !check_depth(value)) {
     declare_global(decl.name, NameKind::failed, -1);
     return;
   }
@@ -698,7 +723,7 @@ void Resolver::declare_reward(const ast::RewardDecl& decl) {
   }
   reward_span_ = decl.span;
   ExprId value = resolve(decl.value, Place::reward);
-  if (value == no_expr) {
+  if (value == no_expr || !check_depth(value)) {
     return;
   }
   if (!is_numeric(type_of(value))) {
@@ -713,8 +738,9 @@ void Resolver::declare_reward(const ast::RewardDecl& decl) {
                                    max_expanded_nodes));
     return;
   }
-  check_divisions(value);
-  model_.reward = value;
+  if (check_divisions(value)) {
+    model_.reward = value;
+  }
 }
 
 // ---- Expressions -------------------------------------------------------------------------
@@ -959,7 +985,7 @@ ExprId Resolver::resolve_sensor(const ast::NameRef& ref, std::int32_t sensor_id,
   bool ok = true;
   for (std::size_t d = 0; d < ref.indices.size(); ++d) {
     ExprId index = resolve(ref.indices[d], Place::index);
-    if (index == no_expr) {
+    if (index == no_expr || !check_depth(index)) {
       ok = false;
       continue;
     }
@@ -1152,6 +1178,15 @@ ExprId Resolver::resolve_comparison(const ast::Expr& left_expr, ast::BinaryOp op
   Type lt = type_of(left);
   Type rt = type_of(right);
   bool ok = (is_numeric(lt) && is_numeric(rt)) || lt == rt;
+  if (!ok && (lt.kind == TypeKind::action || rt.kind == TypeKind::action)) {
+    Type other = lt.kind == TypeKind::action ? rt : lt;
+    diagnostics_.error(
+        span, fmt::format("'action' compares only with action names, as in 'action == {}', not "
+                          "with {}",
+                          model_.actions.empty() ? "stay" : model_.actions.front().name,
+                          model_.type_name(other)));
+    return no_expr;
+  }
   if (!ok) {
     diagnostics_.error(
         span, fmt::format("cannot compare {} with {}", model_.type_name(lt), model_.type_name(rt)));
@@ -1316,9 +1351,11 @@ ExprId Resolver::resolve_sum(const ast::Sum& sum, Place place) {
 
 // ---- Division ---------------------------------------------------------------------------
 
-void Resolver::check_divisions(ExprId root) {
+bool Resolver::check_divisions(ExprId root) {
+  std::size_t errors = diagnostics_.error_count();
   std::vector<std::pair<ExprId, bool>> conditions;
   check_divisions_in(root, conditions);
+  return diagnostics_.error_count() == errors;
 }
 
 // Walks the expression with the conditions that hold on the way down (the branch of each

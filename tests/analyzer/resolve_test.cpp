@@ -158,3 +158,33 @@ TEST_CASE("every semantic error of a file is reported in one run") {
   CHECK(result.diagnostics.find("test.rwd:6:18: error: unknown name 'unknown3'") !=
         std::string::npos);
 }
+
+TEST_CASE("long chains are bounded in depth, so no phase overflows its stack") {
+  auto chain = [](int terms) {
+    std::string text = "task t;\nsensor d : 0 .. 3;\naction go;\nreward = d";
+    for (int i = 1; i < terms; ++i) {
+      text += " + d";
+    }
+    return text + ";\n";
+  };
+  auto ok = run_front_end(chain(2400));
+  CHECK(ok.model);
+  auto deep = run_front_end(chain(100000));
+  CHECK_FALSE(deep.model);
+  CHECK(deep.error_count == 1);
+  CHECK(deep.diagnostics.find("test.rwd:4:10: error: this expression nests more than 2500 "
+                              "operations deep") == 0);
+}
+
+TEST_CASE("lets that double at each step are refused before they expand") {
+  std::string text = "task t;\nsensor d : 0 .. 3;\naction go;\nlet a0 = d;\n";
+  for (int i = 1; i <= 30; ++i) {
+    text += "let a" + std::to_string(i) + " = a" + std::to_string(i - 1) + " + a" +
+            std::to_string(i - 1) + ";\n";
+  }
+  text += "reward = a30;\n";
+  auto result = run_front_end(text);
+  CHECK_FALSE(result.model);
+  CHECK(result.diagnostics.find("error: the reward expands to more than 1000000 operations") !=
+        std::string::npos);
+}
