@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <limits>
+#include <set>
 #include <unordered_map>
 
 #include <fmt/format.h>
@@ -23,6 +24,9 @@ constexpr std::int64_t max_sum_range = std::int64_t{1} << 20;
 constexpr std::int64_t max_index_checks = std::int64_t{1} << 24;
 constexpr std::int64_t max_expanded_nodes = 1'000'000;
 constexpr std::int64_t max_division_checks = std::int64_t{1} << 20;
+// Node evaluations that all division checks of a spec may spend together, so that large
+// divisors or many divisions cannot make the check run for minutes.
+constexpr std::int64_t max_division_work = std::int64_t{1} << 25;
 // Every phase walks the IR recursively; this bounds the stack it needs.
 constexpr std::int32_t max_ir_depth = 2500;
 
@@ -105,7 +109,13 @@ std::string format_number(double value) {
 
 // What a node reads, propagated from its operands when it is made, so that questions like
 // "is this constant?" cost nothing even where `let`s are shared many times.
-enum Reads : std::uint8_t { reads_sensor = 1, reads_action = 2, reads_binder = 4 };
+// `has_division`: the node or an operand divides, so the division check must look inside.
+enum Reads : std::uint8_t {
+  reads_sensor = 1,
+  reads_action = 2,
+  reads_binder = 4,
+  has_division = 8
+};
 
 // Where an expression appears decides what it may read.
 enum class Place { reward, constant, index, depends_index };
@@ -156,6 +166,7 @@ class Resolver {
   ExprId resolve_call(const ast::Call& call, Place place);
   ExprId resolve_sum(const ast::Sum& sum, Place place);
   bool is_contextual(const ast::Expr& expr) const;
+  bool report_undeclared_use(const ast::Identifier& name);
 
   ExprId add(Node node);
   Type type_of(ExprId id) const { return model_.node(id).type; }
@@ -196,6 +207,13 @@ class Resolver {
   std::optional<Span> task_span_;
   std::optional<Span> reward_span_;
   std::vector<std::pair<std::int32_t, const ast::SensorDecl*>> pending_depends_;
+  // Const, sensor, let and action names of the whole spec, where each is first declared.
+  std::unordered_map<std::string, Span> declared_anywhere_;
+  // The let whose value is being resolved.
+  const ast::Identifier* defining_ = nullptr;
+  // Divisions already checked, each with the guards it was checked under.
+  std::set<std::pair<ExprId, std::vector<std::pair<ExprId, bool>>>> checked_divisions_;
+  std::int64_t division_work_left_ = max_division_work;
 };
 
 // ---- Nodes ------------------------------------------------------------------------------
@@ -215,6 +233,8 @@ ExprId Resolver::add(Node node) {
     flags |= reads_action;
   } else if (node.op == Op::binder) {
     flags |= reads_binder;
+  } else if (node.op == Op::divide) {
+    flags |= has_division;
   }
   model_.nodes.push_back(std::move(node));
   reads_.push_back(flags);
@@ -277,6 +297,25 @@ bool Resolver::check_local_name(const ast::Identifier& name) {
     d.notes.push_back({it->second.span, fmt::format("'{}' declared here", name.name)});
     return false;
   }
+  return true;
+}
+
+// A name that is not declared yet: one used in its own let, or declared further down.
+bool Resolver::report_undeclared_use(const ast::Identifier& name) {
+  if (defining_ != nullptr && defining_->name == name.name) {
+    diagnostics_.error(name.span, fmt::format("'{}' is used in its own definition; a let names "
+                                              "an expression and cannot refer to itself",
+                                              name.name));
+    return true;
+  }
+  auto later = declared_anywhere_.find(name.name);
+  if (later == declared_anywhere_.end() || later->second.begin < name.span.begin) {
+    return false;
+  }
+  auto& d = diagnostics_.error(
+      name.span,
+      fmt::format("'{}' is used before its declaration; names must be declared first", name.name));
+  d.notes.push_back({later->second, fmt::format("'{}' is declared here", name.name)});
   return true;
 }
 
@@ -704,7 +743,9 @@ void Resolver::declare_actions(const ast::ActionDecl& decl) {
 }
 
 void Resolver::declare_let(const ast::LetDecl& decl) {
+  defining_ = &decl.name;
   ExprId value = resolve(decl.value, Place::reward);
+  defining_ = nullptr;
   if (value == no_expr || !check_depth(value)) {
     declare_global(decl.name, NameKind::failed, -1);
     return;
@@ -822,6 +863,12 @@ ExprId Resolver::resolve_name(const ast::NameRef& ref, Place place, std::optiona
         diagnostics_.error(ref.span, fmt::format("'{}' is a number, not an array", name));
         return no_expr;
       }
+      if (place == Place::constant) {
+        diagnostics_.error(ref.span, fmt::format("'{}' is a sum binder, but the bounds of a sum "
+                                                 "must be constant (numbers and consts)",
+                                                 name));
+        return no_expr;
+      }
       return add(Node{Op::binder, {TypeKind::number}, ref.span, 0, it->binder, {}});
     }
   }
@@ -863,6 +910,10 @@ ExprId Resolver::resolve_name(const ast::NameRef& ref, Place place, std::optiona
                           static_cast<double>(global.index),
                           -1,
                           {}});
+        }
+        if (context && context->kind == TypeKind::enumeration && ref.indices.empty() &&
+            members_.count(name) != 0) {
+          break;  // also a member of an enumeration: resolved as one below
         }
         diagnostics_.error(ref.span,
                            fmt::format("action name '{}' can only be compared with 'action', "
@@ -920,6 +971,9 @@ ExprId Resolver::resolve_name(const ast::NameRef& ref, Place place, std::optiona
       message += fmt::format("; did you mean '{}'?", *suggestion);
     }
     diagnostics_.error(ref.span, message);
+    return no_expr;
+  }
+  if (report_undeclared_use(ref.name)) {
     return no_expr;
   }
   if (context && context->kind == TypeKind::action) {
@@ -1021,6 +1075,17 @@ void Resolver::collect_binders(ExprId id, std::vector<std::int32_t>& binders) co
     }
     return;
   }
+  if (n.op == Op::sum) {
+    // The sum's own binder is bound inside it: only the others are free.
+    std::vector<std::int32_t> inner;
+    collect_binders(n.operands[0], inner);
+    for (std::int32_t b : inner) {
+      if (b != n.index && std::find(binders.begin(), binders.end(), b) == binders.end()) {
+        binders.push_back(b);
+      }
+    }
+    return;
+  }
   for (ExprId operand : n.operands) {
     collect_binders(operand, binders);
   }
@@ -1044,6 +1109,10 @@ bool Resolver::check_index_ranges(ExprId index, Span span, std::int32_t sensor_i
   if (!is_numeric(type_of(index))) {
     diagnostics_.error(
         span, fmt::format("an index must be a number, not {}", model_.type_name(type_of(index))));
+    return false;
+  }
+  // An index that divides by zero would otherwise be reported as the index 'nan'.
+  if (!check_divisions(index)) {
     return false;
   }
   std::vector<std::int32_t> binders;
@@ -1182,8 +1251,9 @@ ExprId Resolver::resolve_comparison(const ast::Expr& left_expr, ast::BinaryOp op
     Type other = lt.kind == TypeKind::action ? rt : lt;
     diagnostics_.error(
         span, fmt::format("'action' compares only with action names, as in 'action == {}', not "
-                          "with {}",
+                          "with {} {}",
                           model_.actions.empty() ? "stay" : model_.actions.front().name,
+                          other.kind == TypeKind::enumeration ? "an" : "a",
                           model_.type_name(other)));
     return no_expr;
   }
@@ -1361,6 +1431,9 @@ bool Resolver::check_divisions(ExprId root) {
 // Walks the expression with the conditions that hold on the way down (the branch of each
 // `if`, the left side of `and`/`or`), so that a guarded division is accepted.
 void Resolver::check_divisions_in(ExprId id, std::vector<std::pair<ExprId, bool>>& conditions) {
+  if ((reads(id) & has_division) == 0) {
+    return;
+  }
   const Node& n = model_.node(id);
   switch (n.op) {
     case Op::select: {
@@ -1386,7 +1459,8 @@ void Resolver::check_divisions_in(ExprId id, std::vector<std::pair<ExprId, bool>
   for (ExprId operand : n.operands) {
     check_divisions_in(operand, conditions);
   }
-  if (n.op == Op::divide) {
+  // A let used many times is one node: check it once for each set of guards.
+  if (n.op == Op::divide && checked_divisions_.emplace(id, conditions).second) {
     check_divisor(n, conditions);
   }
 }
@@ -1416,6 +1490,15 @@ void Resolver::collect_slots(ExprId id, Evaluator& evaluator, std::vector<SlotId
     }
     return;
   }
+  if (n.op == Op::sum) {
+    // A sum reads its body's slots for every value of its binder.
+    const Binder& binder = model_.binders[static_cast<std::size_t>(n.index)];
+    for (std::int32_t v = binder.low; v <= binder.high; ++v) {
+      evaluator.set_binder(n.index, v);
+      collect_slots(n.operands[0], evaluator, slots, uses_action);
+    }
+    return;
+  }
   for (ExprId operand : n.operands) {
     collect_slots(operand, evaluator, slots, uses_action);
   }
@@ -1427,6 +1510,25 @@ void Resolver::check_divisor(const Node& division,
                              std::vector<std::pair<ExprId, bool>>& conditions) {
   ExprId divisor = division.operands[1];
   const Span where = model_.node(divisor).span;
+  // Evaluating the divisor and its guards once, and collecting what they read, costs at most
+  // their expanded size.
+  std::int64_t cost = 1 + expanded_size(divisor);
+  for (const auto& condition : conditions) {
+    cost += expanded_size(condition.first);
+  }
+  auto out_of_work = [&](std::int64_t work) {
+    if (work <= division_work_left_) {
+      division_work_left_ -= work;
+      return false;
+    }
+    diagnostics_.warning(where,
+                         "could not check that this divisor is never zero: the check would "
+                         "take too long; guard it with 'if'");
+    return true;
+  };
+  if (out_of_work(static_cast<std::int64_t>(model_.slots.size()))) {
+    return;
+  }
   std::vector<std::int32_t> binders;
   collect_binders(divisor, binders);
   for (const auto& condition : conditions) {
@@ -1454,6 +1556,9 @@ void Resolver::check_divisor(const Node& division,
     for (std::size_t i = 0; i < binders.size(); ++i) {
       evaluator.set_binder(binders[i], binder_values[i]);
     }
+    if (out_of_work(cost)) {
+      return;
+    }
     std::vector<SlotId> slots;
     bool uses_action = false;
     collect_slots(divisor, evaluator, slots, uses_action);
@@ -1474,6 +1579,10 @@ void Resolver::check_divisor(const Node& division,
       return;
     }
     budget -= points;
+    if (out_of_work(points > division_work_left_ / cost ? division_work_left_ + 1
+                                                        : points * cost)) {
+      return;
+    }
     for (SlotId s : slots) {
       observation[static_cast<std::size_t>(s)] =
           model_.slots[static_cast<std::size_t>(s)].domain.low;
@@ -1551,13 +1660,38 @@ std::optional<Model> Resolver::run(const ast::Spec& spec) {
     diagnostics_.error(Span{0, 0}, "empty spec: expected 'task NAME;' first");
     return std::nullopt;
   }
+  // Every name the spec declares, so that a use before the declaration can say so.
+  std::optional<Span> later_task;
+  for (const ast::Declaration& declaration : spec.declarations) {
+    boost::apply_visitor(
+        [&](const auto& decl) {
+          using T = std::decay_t<decltype(decl)>;
+          if constexpr (std::is_same_v<T, ast::TaskDecl>) {
+            later_task = later_task.value_or(decl.span);
+          } else if constexpr (std::is_same_v<T, ast::ActionDecl>) {
+            for (const ast::Identifier& name : decl.names) {
+              declared_anywhere_.emplace(name.name, name.span);
+            }
+          } else if constexpr (!std::is_same_v<T, ast::RewardDecl>) {
+            declared_anywhere_.emplace(decl.name.name, decl.name.span);
+          }
+        },
+        declaration);
+  }
   bool first = true;
   for (const ast::Declaration& declaration : spec.declarations) {
     boost::apply_visitor(
         [&](const auto& decl) {
           using T = std::decay_t<decltype(decl)>;
           if (first && !std::is_same_v<T, ast::TaskDecl>) {
-            diagnostics_.error(decl.span, "a spec starts with 'task NAME;'");
+            if (later_task) {
+              auto& d = diagnostics_.error(
+                  decl.span, "a spec starts with its 'task NAME;' declaration; move it up here");
+              d.notes.push_back({*later_task, "the task is declared here"});
+            } else {
+              diagnostics_.error(decl.span,
+                                 "a spec starts with 'task NAME;', and this one has no task");
+            }
           }
           if constexpr (std::is_same_v<T, ast::TaskDecl>) {
             declare_task(decl);

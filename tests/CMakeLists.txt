@@ -3,7 +3,7 @@ include(Catch)
 
 # One Catch2 main for every test executable, compiled once.
 add_library(rewardc_catch_main STATIC catch_main.cpp)
-target_link_libraries(rewardc_catch_main PUBLIC Catch2::Catch2)
+target_link_libraries(rewardc_catch_main PUBLIC Catch2::Catch2 PRIVATE rewardc::options)
 
 # Helpers shared by the tests: running the rewardc binary, reading test data.
 add_library(rewardc_test_support STATIC support/run_command.cpp)

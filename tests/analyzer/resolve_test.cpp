@@ -1,6 +1,7 @@
 // The Model the resolver builds: slots, domains, dimensions, latched and depends-on, actions.
 #include <catch2/catch.hpp>
 
+#include "analyzer/evaluator.hpp"
 #include "tests/support/front_end.hpp"
 
 using namespace rewardc::analyzer;
@@ -187,4 +188,43 @@ TEST_CASE("lets that double at each step are refused before they expand") {
   CHECK_FALSE(result.model);
   CHECK(result.diagnostics.find("error: the reward expands to more than 1000000 operations") !=
         std::string::npos);
+}
+
+TEST_CASE("sum bounds may not use binders, of the same sum or an enclosing one") {
+  for (std::string reward :
+       {"sum(i : 0 .. 4) sum(j : 0 .. i) s[j]", "sum(i : 0 .. 4, j : 0 .. i) s[j]"}) {
+    auto result =
+        run_front_end("task t;\nsensor s[5] : bool;\naction go;\nreward = " + reward + ";\n");
+    INFO(reward);
+    CHECK_FALSE(result.model);
+    CHECK(result.diagnostics.find("error: 'i' is a sum binder, but the bounds of a sum must be "
+                                  "constant") != std::string::npos);
+  }
+}
+
+TEST_CASE("a divisor with a sum inside is checked over all of the sum's elements") {
+  auto bad = run_front_end(
+      "task t;\nsensor a[2] : bool;\naction go;\nreward = 1 / (2 - sum(i : 0 .. 1) a[i]);\n");
+  CHECK_FALSE(bad.model);
+  CHECK(bad.diagnostics.find(
+            "test.rwd:4:15: error: division by zero when a[0] = true, a[1] = true") == 0);
+  auto ok = run_front_end(
+      "task t;\nsensor a[2] : bool;\naction go;\nreward = 1 / (3 - sum(i : 0 .. 1) a[i]);\n");
+  CHECK(ok.model);
+}
+
+TEST_CASE("an enumeration member may share its name with an action") {
+  for (std::string order :
+       {"sensor a : {stay, y};\naction stay, go;\n", "action stay, go;\nsensor a : {stay, y};\n"}) {
+    auto result =
+        run_front_end("task t;\n" + order +
+                      "reward = (if a == stay then 1 else 0) + (if action == stay then 10 "
+                      "else 0);\n");
+    INFO(result.diagnostics);
+    REQUIRE(result.model);
+    rewardc::analyzer::Evaluator evaluator(*result.model);
+    std::vector<std::int32_t> observation{0};
+    CHECK(evaluator.reward(observation, 0) == 11);
+    CHECK(evaluator.reward(observation, 1) == 1);
+  }
 }

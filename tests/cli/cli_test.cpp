@@ -53,7 +53,7 @@ TEST_CASE("a malformed -D is a usage error, status 2") {
   CHECK(not_number.err == "rewardc: error: -D N=ten: 'ten' is not a number\n");
 }
 
-TEST_CASE("- reads the spec from stdin and names it <stdin>") {
+TEST_CASE("a spec on stdin (-) is named <stdin>") {
   auto ok = run_rewardc({"check", "-"}, "task t;\naction go;\nreward = 1;\n");
   CHECK(ok.exit_code == 0);
   CHECK(ok.out == "t: 0 sensors, 0 slots, 1 action\n");
