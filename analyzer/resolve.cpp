@@ -27,6 +27,11 @@ constexpr std::int64_t max_division_checks = std::int64_t{1} << 20;
 // Node evaluations that all division checks of a spec may spend together, so that large
 // divisors or many divisions cannot make the check run for minutes.
 constexpr std::int64_t max_division_work = std::int64_t{1} << 25;
+// Node evaluations allowed for computing one constant, or for checking one index for every
+// value of its binders.
+constexpr std::int64_t max_evaluation_work = std::int64_t{1} << 26;
+// Work estimates saturate here, far above every bound they are compared with.
+constexpr std::int64_t work_ceiling = std::int64_t{1} << 40;
 // Every phase walks the IR recursively; this bounds the stack it needs.
 constexpr std::int32_t max_ir_depth = 2500;
 
@@ -172,6 +177,9 @@ class Resolver {
   Type type_of(ExprId id) const { return model_.node(id).type; }
   std::uint8_t reads(ExprId id) const { return reads_[static_cast<std::size_t>(id)]; }
   std::int64_t expanded_size(ExprId id) const { return sizes_[static_cast<std::size_t>(id)]; }
+  // Node evaluations needed to evaluate an expression once: like the expanded size, but a sum
+  // counts its body once for each value of its binder.
+  std::int64_t work(ExprId id) const { return works_[static_cast<std::size_t>(id)]; }
 
   bool check_depth(ExprId id);
 
@@ -198,6 +206,7 @@ class Resolver {
   Model model_;
   std::vector<std::uint8_t> reads_;
   std::vector<std::int64_t> sizes_;
+  std::vector<std::int64_t> works_;
   std::vector<std::int32_t> depths_;
   std::unordered_map<std::string, GlobalName> globals_;
   // Member name -> the enumerations that have it, with where it was first declared.
@@ -222,10 +231,17 @@ ExprId Resolver::add(Node node) {
   std::uint8_t flags = 0;
   std::int64_t size = 1;
   std::int32_t depth = 1;
+  std::int64_t evaluation_work = 1;
   for (ExprId operand : node.operands) {
     flags |= reads(operand);
     size = std::min(size + expanded_size(operand), max_expanded_nodes + 1);
     depth = std::max(depth, depths_[static_cast<std::size_t>(operand)] + 1);
+    evaluation_work = std::min(evaluation_work + work(operand), work_ceiling);
+  }
+  if (node.op == Op::sum) {
+    const Binder& binder = model_.binders[static_cast<std::size_t>(node.index)];
+    std::int64_t values = std::max<std::int64_t>(0, std::int64_t{binder.high} - binder.low + 1);
+    evaluation_work = std::min(1 + values * work(node.operands[0]), work_ceiling);
   }
   if (node.op == Op::slot || node.op == Op::indexed_slot) {
     flags |= reads_sensor;
@@ -239,6 +255,7 @@ ExprId Resolver::add(Node node) {
   model_.nodes.push_back(std::move(node));
   reads_.push_back(flags);
   sizes_.push_back(size);
+  works_.push_back(evaluation_work);
   depths_.push_back(depth);
   return static_cast<ExprId>(model_.nodes.size() - 1);
 }
@@ -364,6 +381,12 @@ std::optional<double> Resolver::constant_value(const ast::Expr& expr, const char
   if (!is_numeric(type_of(id))) {
     diagnostics_.error(span_of(expr), fmt::format("{} must be a number, not {}", what,
                                                   model_.type_name(type_of(id))));
+    return std::nullopt;
+  }
+  if (work(id) > max_evaluation_work) {
+    diagnostics_.error(span_of(expr), fmt::format("{} would take more than {} operations to "
+                                                  "compute; use smaller sums",
+                                                  what, max_evaluation_work));
     return std::nullopt;
   }
   if (!check_divisions(id)) {
@@ -779,6 +802,13 @@ void Resolver::declare_reward(const ast::RewardDecl& decl) {
                                    max_expanded_nodes));
     return;
   }
+  if (work(value) > max_evaluation_work) {
+    diagnostics_.error(span_of(decl.value),
+                       fmt::format("evaluating the reward once would take more than {} "
+                                   "operations; use smaller sums",
+                                   max_evaluation_work));
+    return;
+  }
   if (check_divisions(value)) {
     model_.reward = value;
   }
@@ -1130,6 +1160,12 @@ bool Resolver::check_index_ranges(ExprId index, Span span, std::int32_t sensor_i
   }
   if (combinations == 0) {
     return true;
+  }
+  if (work(index) > max_evaluation_work / combinations) {
+    diagnostics_.error(span, fmt::format("this index would take more than {} operations to check "
+                                         "for every binder value; simplify it",
+                                         max_evaluation_work));
+    return false;
   }
   Evaluator evaluator(model_);
   std::vector<std::int32_t> values(binders.size());
@@ -1512,9 +1548,9 @@ void Resolver::check_divisor(const Node& division,
   const Span where = model_.node(divisor).span;
   // Evaluating the divisor and its guards once, and collecting what they read, costs at most
   // their expanded size.
-  std::int64_t cost = 1 + expanded_size(divisor);
+  std::int64_t cost = 1 + work(divisor);
   for (const auto& condition : conditions) {
-    cost += expanded_size(condition.first);
+    cost = std::min(cost + work(condition.first), work_ceiling);
   }
   auto out_of_work = [&](std::int64_t work) {
     if (work <= division_work_left_) {

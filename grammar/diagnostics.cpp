@@ -35,6 +35,28 @@ const char* severity_name(Severity severity) {
   return "error";
 }
 
+// Bytes of the character at `i` of a source line: a whole UTF-8 sequence, else one byte.
+std::size_t character_length(std::string_view line, std::size_t i) {
+  return std::max<std::size_t>(1, utf8_sequence_length(line, i));
+}
+
+// A source line as it can be shown on a terminal: control characters and bytes that are not
+// UTF-8 become '?', one column each, so the caret still lines up and nothing is sent to the
+// terminal that it would act on (such as ESC).
+void append_printable(std::string& out, std::string_view line) {
+  for (std::size_t i = 0; i < line.size();) {
+    auto c = static_cast<unsigned char>(line[i]);
+    std::size_t length = utf8_sequence_length(line, i);
+    if (length == 0 || (c < 0x20 && c != '\t') || c == 0x7F) {
+      out += '?';
+      ++i;
+      continue;
+    }
+    out.append(line.substr(i, length));
+    i += length;
+  }
+}
+
 void append_located(std::string& out, const SourceFile& file, Severity severity,
                     const std::optional<ast::Span>& span, const std::string& message) {
   if (!span) {
@@ -46,18 +68,23 @@ void append_located(std::string& out, const SourceFile& file, Severity severity,
                      severity_name(severity), message);
   std::string_view line = file.line_text(where.line);
   out += " ";
-  out += line;
+  append_printable(out, line);
   out += "\n ";
   // Keep tabs so that the caret lines up under the token whatever the tab width.
   std::size_t caret_at = std::min<std::size_t>(where.column - 1, line.size());
-  for (std::size_t i = 0; i < caret_at; ++i) {
+  for (std::size_t i = 0; i < caret_at; i += character_length(line, i)) {
     out += line[i] == '\t' ? '\t' : ' ';
   }
   out += '^';
   std::size_t length = span->end > span->begin ? span->end - span->begin : 1;
   std::size_t room = line.size() > caret_at ? line.size() - caret_at : 1;
   length = std::min(length, room);
-  out.append(length > 1 ? length - 1 : 0, '~');
+  // One '~' per character after the first, not per byte.
+  std::size_t token_end = caret_at + length;
+  std::size_t i = caret_at < line.size() ? caret_at + character_length(line, caret_at) : token_end;
+  for (; i < token_end; i += character_length(line, i)) {
+    out += '~';
+  }
   out += '\n';
 }
 

@@ -1,50 +1,32 @@
 #include "grammar/lexical_check.hpp"
 
+#include <string_view>
+
 #include <fmt/format.h>
 
 namespace rewardc::grammar {
 
 namespace {
 
-// Length of the well-formed UTF-8 sequence at `i`, or 0 when it is not one.
-std::size_t utf8_sequence_length(const std::string& text, std::size_t i) {
-  auto byte = [&](std::size_t k) { return static_cast<unsigned char>(text[k]); };
-  unsigned char lead = byte(i);
-  std::size_t length = 0;
-  unsigned int min_code = 0;
-  unsigned int code = 0;
-  if (lead >= 0xC2 && lead <= 0xDF) {
-    length = 2;
-    code = lead & 0x1F;
-    min_code = 0x80;
-  } else if (lead >= 0xE0 && lead <= 0xEF) {
-    length = 3;
-    code = lead & 0x0F;
-    min_code = 0x800;
-  } else if (lead >= 0xF0 && lead <= 0xF4) {
-    length = 4;
-    code = lead & 0x07;
-    min_code = 0x10000;
-  } else {
-    return 0;
-  }
-  if (i + length > text.size()) {
-    return 0;
-  }
-  for (std::size_t k = 1; k < length; ++k) {
-    if ((byte(i + k) & 0xC0) != 0x80) {
-      return 0;
-    }
-    code = (code << 6) | (byte(i + k) & 0x3F);
-  }
-  if (code < min_code || code > 0x10FFFF || (code >= 0xD800 && code <= 0xDFFF)) {
-    return 0;
-  }
-  return length;
-}
-
 ast::Span span_at(std::size_t begin, std::size_t length) {
   return {static_cast<std::uint32_t>(begin), static_cast<std::uint32_t>(begin + length)};
+}
+
+// Printable ASCII that no token of the language contains.
+bool is_stray(char c) {
+  return std::string_view("@#$%^&|~?\\'\"`").find(c) != std::string_view::npos;
+}
+
+std::string stray_message(char c) {
+  std::string message = fmt::format("unexpected character '{}'", c);
+  if (c == '&') {
+    message += "; write 'and' for a logical and";
+  } else if (c == '|') {
+    message += "; write 'or' for a logical or";
+  } else {
+    message += "; it has no meaning in a spec";
+  }
+  return message;
 }
 
 }  // namespace
@@ -75,7 +57,9 @@ bool lexical_check(const SourceFile& file, Diagnostics& diagnostics) {
       } else {
         if (!in_comment) {
           report(i, length,
-                 "non-ASCII character outside a comment: names, numbers and symbols are ASCII");
+                 fmt::format("non-ASCII character '{}' outside a comment: names, numbers and "
+                             "symbols are ASCII",
+                             text.substr(i, length)));
         }
         i += length;
       }
@@ -102,6 +86,11 @@ bool lexical_check(const SourceFile& file, Diagnostics& diagnostics) {
         i += 2;
         continue;
       }
+    }
+    if (!in_comment && is_stray(static_cast<char>(c))) {
+      report(i, 1, stray_message(static_cast<char>(c)));
+      ++i;
+      continue;
     }
     if (block_comment_start != std::string::npos && c == '*' && i + 1 < text.size() &&
         text[i + 1] == '/') {

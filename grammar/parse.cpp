@@ -50,6 +50,17 @@ std::string describe(const std::string& text, ast::Span token) {
   return fmt::format("'{}'", text.substr(token.begin, token.end - token.begin));
 }
 
+// At the end of the file, point just after the last character that is not white space, so
+// that the quoted line is the one the missing token belongs on, not an empty last line.
+ast::Span at_end_of_text(const std::string& text, ast::Span token) {
+  if (token.begin < text.size()) {
+    return token;
+  }
+  std::size_t end = text.find_last_not_of(" \t\r\n\f\v");
+  auto at = static_cast<std::uint32_t>(end == std::string::npos ? 0 : end + 1);
+  return {at, at};
+}
+
 }  // namespace
 
 std::optional<ast::Spec> parse(const SourceFile& file, Diagnostics& diagnostics) {
@@ -74,11 +85,16 @@ std::optional<ast::Spec> parse(const SourceFile& file, Diagnostics& diagnostics)
     diagnostics.error(token, fmt::format("unexpected {}", describe(text, token)));
   } catch (const x3_rules::SyntaxError& error) {
     ast::Span token = token_at(text, static_cast<std::size_t>(error.where - text.data()));
+    std::string found = describe(text, token);
+    if (error.name && token.begin < text.size() &&
+        x3_rules::is_keyword(std::string_view(text).substr(token.begin, token.end - token.begin))) {
+      found += ", which is a reserved keyword and cannot be used as a name";
+    }
     if (error.complete) {
       diagnostics.error(token, error.message);
     } else {
-      diagnostics.error(token,
-                        fmt::format("expected {}, found {}", error.message, describe(text, token)));
+      diagnostics.error(at_end_of_text(text, token),
+                        fmt::format("expected {}, found {}", error.message, found));
     }
   } catch (const x3_rules::NestingTooDeep& error) {
     ast::Span token = token_at(text, static_cast<std::size_t>(error.where - text.data()));

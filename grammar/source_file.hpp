@@ -31,4 +31,8 @@ class SourceFile {
   std::vector<std::uint32_t> line_starts_;
 };
 
+// Length of the well-formed UTF-8 sequence starting at byte `i` of `text` (1 for ASCII), or 0
+// when the bytes there are not one.
+std::size_t utf8_sequence_length(std::string_view text, std::size_t i);
+
 }  // namespace rewardc::grammar

@@ -9,4 +9,9 @@ spec_type const& spec() {
   return spec_rule;
 }
 
+bool is_keyword(std::string_view word) {
+  auto first = word.begin();
+  return x3::parse(first, word.end(), keyword >> x3::eoi);
+}
+
 }  // namespace rewardc::grammar::x3_rules

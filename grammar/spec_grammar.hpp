@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 #include <type_traits>
 #include <vector>
 
@@ -28,11 +29,12 @@ struct ParseState {
 struct state_tag;
 
 // Thrown where the input cannot continue: `message` completes "expected ..., found ...",
-// or is the whole message when `complete`.
+// or is the whole message when `complete`. `name`: what was expected is a name.
 struct SyntaxError {
   Iterator where;
   const char* message;
   bool complete = false;
+  bool name = false;
 };
 
 struct NestingTooDeep {
@@ -54,5 +56,8 @@ using spec_type = x3::rule<spec_class, std::vector<ast::Declaration>>;
 BOOST_SPIRIT_DECLARE(spec_type)
 
 spec_type const& spec();
+
+// Whether `word` is one of the language's reserved keywords.
+bool is_keyword(std::string_view word);
 
 }  // namespace rewardc::grammar::x3_rules

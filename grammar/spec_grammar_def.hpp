@@ -35,8 +35,8 @@ struct ExpectDirective : x3::unary_parser<Subject, ExpectDirective<Subject>> {
   static bool const is_pass_through_unary = true;
   static bool const handles_container = Subject::handles_container;
 
-  constexpr ExpectDirective(Subject const& subject, const char* what)
-      : base_type(subject), what(what) {}
+  constexpr ExpectDirective(Subject const& subject, const char* what, bool name = false)
+      : base_type(subject), what(what), name(name) {}
 
   template <typename It, typename Context, typename RContext, typename Attribute>
   bool parse(It& first, It const& last, Context const& context, RContext& rcontext,
@@ -46,16 +46,25 @@ struct ExpectDirective : x3::unary_parser<Subject, ExpectDirective<Subject>> {
     }
     It where = first;
     x3::skip_over(where, last, context);
-    throw SyntaxError{where, what};
+    throw SyntaxError{where, what, false, name};
   }
 
   const char* what;
+  bool name;
 };
 
 template <typename Subject>
 constexpr auto expect(Subject const& subject, const char* what) {
   return ExpectDirective<typename x3::extension::as_parser<Subject>::value_type>(
       x3::as_parser(subject), what);
+}
+
+// `expect_name(identifier, "the sensor's name")`: as expect, and where a keyword stands in
+// the name's place the message says that keywords are reserved.
+template <typename Subject>
+constexpr auto expect_name(Subject const& subject, const char* what) {
+  return ExpectDirective<typename x3::extension::as_parser<Subject>::value_type>(
+      x3::as_parser(subject), what, true);
 }
 
 // Counts nesting so that pathological input (10^5 parentheses) is an error, not a stack
@@ -326,7 +335,7 @@ const auto function_name = kw("min") >> x3::attr(ast::Function::min) |
                            kw("abs") >> x3::attr(ast::Function::abs);
 
 const auto call_def = function_name >> expect('(', "'(' after the function name") >>
-                      expect(expression % ',', "an argument") >>
+                      (expect(expression, "an argument") % ',') >>
                       expect(')', "')' or ',' in the argument list");
 
 const auto range_def = additive >> expect("..", "'..' in the range") >>
@@ -336,7 +345,7 @@ const auto binder_def = identifier >> expect(':', "':' after the binder's name")
                         expect(range, "a range");
 
 const auto sum_def = kw("sum") >> expect('(', "'(' after 'sum'") >>
-                     expect(binder % ',', "a binder such as 'i : 0 .. N-1'") >>
+                     (expect_name(binder, "a binder such as 'i : 0 .. N-1'") % ',') >>
                      expect(')', "')' or ',' after the binders") >>
                      expect(nested[multiplicative], "the body of the sum");
 
@@ -404,10 +413,10 @@ const auto expression_def = nested[if_expression | disjunction];
 // ---- Declarations
 
 const auto task_declaration_action_def =
-    (kw("task") >> expect(identifier, "the task's name") >>
+    (kw("task") >> expect_name(identifier, "the task's name") >>
      expect(';', "';' after the task name"))[set_member<&ast::TaskDecl::name>];
 
-const auto const_declaration_def = kw("const") >> expect(identifier, "the constant's name") >>
+const auto const_declaration_def = kw("const") >> expect_name(identifier, "the constant's name") >>
                                    expect('=', "'=' after the constant's name") >>
                                    expect(expression, "the constant's value") >>
                                    expect(';', "';' at the end of the const declaration");
@@ -422,24 +431,26 @@ const auto bool_domain_action_def = kw("bool")[nothing];
 const auto latched_keyword_action_def = kw("latched")[nothing];
 
 const auto enum_domain_action_def =
-    ('{' >> expect(identifier % ',', "an enumeration member") >>
+    ('{' >> (expect_name(identifier, "an enumeration member") % ',') >>
      expect('}', "'}' or ',' in the enumeration"))[set_member<&ast::EnumDomain::members>];
 
-const auto domain_def = bool_domain | enum_domain | range;
+// Only what continues with '..' is taken for a range, so that `int` is reported as a bad domain
+// rather than as a range lacking its '..'.
+const auto domain_def = bool_domain | enum_domain | (&(additive >> "..") >> range);
 
 const auto sensor_declaration_def =
-    kw("sensor") >> expect(identifier, "the sensor's name") >> *dimension >>
+    kw("sensor") >> expect_name(identifier, "the sensor's name") >> *dimension >>
     expect(':', "':' and the sensor's domain") >>
     expect(domain, "a domain: 'bool', a range 'LO .. HI' or an enumeration '{a, b}'") >>
     -latched_keyword >> -(kw("depends") >> expect(kw("on"), "'on' after 'depends'") >>
-                          expect(name_ref % ',', "a sensor name")) >>
+                          (expect_name(name_ref, "a sensor name") % ',')) >>
     expect(';', "';' at the end of the sensor declaration");
 
 const auto action_declaration_action_def =
-    (kw("action") >> expect(identifier % ',', "an action name") >>
+    (kw("action") >> (expect_name(identifier, "an action name") % ',') >>
      expect(';', "';' or ',' in the action declaration"))[set_member<&ast::ActionDecl::names>];
 
-const auto let_declaration_def = kw("let") >> expect(identifier, "the name being defined") >>
+const auto let_declaration_def = kw("let") >> expect_name(identifier, "the name being defined") >>
                                  expect('=', "'=' after the let's name") >>
                                  expect(expression, "the let's value") >>
                                  expect(';', "';' at the end of the let declaration");

@@ -1,1 +1,263 @@
+// The bad-input suite: every spec in tests/bad_input/cases/ must be refused, with exactly the
+// diagnostics in its golden `.err` file. A few pathological inputs are generated here instead
+// of being stored (10^5 nested parentheses), and a few checks make sure that what the
+// compiler refuses is not also something it should accept.
+//
+// To regenerate the goldens after an intended change of wording, run the test with
+// REWARDC_UPDATE_GOLDEN=1 and review the diff of tests/bad_input/cases/*.err.
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
 #include <catch2/catch.hpp>
+
+#include "tests/support/front_end.hpp"
+#include "tests/support/run_command.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using rewardc::testing::run_front_end;
+
+// Fewer cases than this means files went missing.
+constexpr std::size_t min_case_count = 45;
+
+std::string read_file(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  REQUIRE(in);
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
+void write_file(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  REQUIRE(out);
+  out << text;
+}
+
+bool updating_goldens() {
+  const char* value = std::getenv("REWARDC_UPDATE_GOLDEN");
+  return value != nullptr && std::string(value) == "1";
+}
+
+std::vector<fs::path> case_files() {
+  fs::path folder = rewardc::testing::source_path("tests/bad_input/cases");
+  std::vector<fs::path> cases;
+  for (const fs::directory_entry& entry : fs::directory_iterator(folder)) {
+    if (entry.is_regular_file() && entry.path().extension() == ".rwd") {
+      cases.push_back(entry.path());
+    }
+  }
+  std::sort(cases.begin(), cases.end());
+  return cases;
+}
+
+// A well-formed spec around one reward expression, for the generated cases.
+std::string spec_with_reward(const std::string& reward) {
+  return "task t;\nsensor b : bool;\naction stay;\nreward = " + reward + ";\n";
+}
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+TEST_CASE("every bad input is refused with its golden diagnostics", "[bad_input]") {
+  const std::vector<fs::path> cases = case_files();
+  REQUIRE(cases.size() >= min_case_count);
+  const bool update = updating_goldens();
+  for (const fs::path& rwd : cases) {
+    const std::string name = rwd.filename().string();
+    DYNAMIC_SECTION(name) {
+      fs::path golden = rwd;
+      golden.replace_extension(".err");
+      auto start = std::chrono::steady_clock::now();
+      rewardc::testing::FrontEndResult result = run_front_end(read_file(rwd), name);
+      double elapsed = seconds_since(start);
+      INFO("diagnostics:\n" << result.diagnostics);
+      CHECK_FALSE(result.model.has_value());
+      CHECK(result.error_count >= 1);
+      CHECK(elapsed < 1.0);
+      if (update) {
+        write_file(golden, result.diagnostics);
+      }
+      REQUIRE(fs::exists(golden));
+      CHECK(result.diagnostics == read_file(golden));
+    }
+  }
+}
+
+TEST_CASE("every golden belongs to a case", "[bad_input]") {
+  fs::path folder = rewardc::testing::source_path("tests/bad_input/cases");
+  for (const fs::directory_entry& entry : fs::directory_iterator(folder)) {
+    if (entry.path().extension() == ".err") {
+      fs::path rwd = entry.path();
+      rwd.replace_extension(".rwd");
+      INFO(entry.path().filename().string());
+      CHECK(fs::exists(rwd));
+    }
+  }
+}
+
+TEST_CASE("every diagnostic is located, quotes its line and has a caret", "[bad_input]") {
+  for (const fs::path& rwd : case_files()) {
+    const std::string name = rwd.filename().string();
+    rewardc::testing::FrontEndResult result = run_front_end(read_file(rwd), name);
+    std::istringstream lines(result.diagnostics);
+    std::string line;
+    std::vector<std::string> all;
+    while (std::getline(lines, line)) {
+      all.push_back(line);
+    }
+    INFO(name << ":\n" << result.diagnostics);
+    REQUIRE_FALSE(all.empty());
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      const std::string& header = all[i];
+      if (header.rfind(" ", 0) == 0) {
+        continue;  // a quoted source line or a caret line, checked with its header
+      }
+      INFO("line: " << header);
+      // `NAME.rwd:LINE:COL: severity: message`
+      REQUIRE(header.rfind(name + ":", 0) == 0);
+      bool is_error = header.find(": error: ") != std::string::npos;
+      bool is_note = header.find(": note: ") != std::string::npos;
+      bool is_warning = header.find(": warning: ") != std::string::npos;
+      REQUIRE((is_error || is_note || is_warning));
+      if (is_note && (i + 1 >= all.size() || all[i + 1].rfind(" ", 0) != 0)) {
+        continue;  // a note about the whole diagnostic, at its location
+      }
+      REQUIRE(i + 2 < all.size());
+      const std::string& caret = all[i + 2];
+      REQUIRE(caret.find('^') != std::string::npos);
+      CHECK(caret.find_first_not_of(" \t~^") == std::string::npos);
+    }
+  }
+}
+
+TEST_CASE("independent semantic errors are all reported in one run", "[bad_input]") {
+  // cases/several_errors.rwd: a latched integer, arithmetic on an enumeration, a misspelt
+  // sensor, an unknown action and an index out of range.
+  const std::string text =
+      read_file(rewardc::testing::source_path("tests/bad_input/cases/several_errors.rwd"));
+  rewardc::testing::FrontEndResult result = run_front_end(text, "several_errors.rwd");
+  INFO(result.diagnostics);
+  CHECK_FALSE(result.model.has_value());
+  CHECK(result.error_count == 5);
+}
+
+TEST_CASE("a guarded division by a sensor that can be zero is accepted", "[bad_input]") {
+  // The same spec as cases/division_by_sensor.rwd, with the guard.
+  const std::string text =
+      "task t;\n"
+      "sensor d : 0 .. 3;\n"
+      "action stay;\n"
+      "reward = if d != 0 then 1 / d else 0;\n";
+  rewardc::testing::FrontEndResult result = run_front_end(text, "guarded.rwd");
+  INFO(result.diagnostics);
+  CHECK(result.model.has_value());
+  CHECK(result.error_count == 0);
+  CHECK(result.diagnostics.empty());
+}
+
+TEST_CASE("10^5 nested parentheses are a nesting error, not a crash", "[bad_input]") {
+  constexpr std::size_t depth = 100000;
+  const std::string reward = std::string(depth, '(') + "1" + std::string(depth, ')');
+  auto start = std::chrono::steady_clock::now();
+  rewardc::testing::FrontEndResult result = run_front_end(spec_with_reward(reward), "deep.rwd");
+  CHECK(seconds_since(start) < 1.0);
+  INFO(result.diagnostics.substr(0, 400));
+  CHECK_FALSE(result.model.has_value());
+  CHECK(result.error_count == 1);
+  CHECK(result.diagnostics.rfind("deep.rwd:4:", 0) == 0);
+  CHECK(result.diagnostics.find("error: expressions nest more than 64 levels deep") !=
+        std::string::npos);
+}
+
+TEST_CASE("10^5 nested negations and nots are a nesting error, not a crash", "[bad_input]") {
+  constexpr std::size_t depth = 100000;
+  for (const std::string& prefix : {std::string("-"), std::string("- "), std::string("not ")}) {
+    std::string reward;
+    reward.reserve(depth * prefix.size() + 1);
+    for (std::size_t i = 0; i < depth; ++i) {
+      reward += prefix;
+    }
+    reward += prefix == "not " ? "b" : "1";
+    DYNAMIC_SECTION("prefix '" << prefix << "'") {
+      auto start = std::chrono::steady_clock::now();
+      rewardc::testing::FrontEndResult result = run_front_end(spec_with_reward(reward), "deep.rwd");
+      CHECK(seconds_since(start) < 1.0);
+      INFO(result.diagnostics.substr(0, 400));
+      CHECK_FALSE(result.model.has_value());
+      CHECK(result.error_count == 1);
+      CHECK(result.diagnostics.rfind("deep.rwd:4:", 0) == 0);
+      CHECK(result.diagnostics.find("error: expressions nest more than 64 levels deep") !=
+            std::string::npos);
+    }
+  }
+}
+
+TEST_CASE("a chain of 10^4 terms is a depth error, not a stack overflow", "[bad_input]") {
+  std::string reward = "b";
+  for (int i = 1; i < 10000; ++i) {
+    reward += " + b";
+  }
+  auto start = std::chrono::steady_clock::now();
+  rewardc::testing::FrontEndResult result = run_front_end(spec_with_reward(reward), "long.rwd");
+  CHECK(seconds_since(start) < 1.0);
+  INFO(result.diagnostics.substr(0, 400));
+  CHECK_FALSE(result.model.has_value());
+  CHECK(result.error_count == 1);
+  CHECK(result.diagnostics.rfind("long.rwd:4:10: error: this expression nests more than", 0) == 0);
+}
+
+TEST_CASE("3000 lets each built on the one before are a depth error, not a crash", "[bad_input]") {
+  std::string text = "task t;\nsensor x : 0 .. 3;\naction stay;\nlet a0 = x;\n";
+  for (int i = 1; i <= 3000; ++i) {
+    text += "let a" + std::to_string(i) + " = a" + std::to_string(i - 1) + " + 1;\n";
+  }
+  text += "reward = a3000;\n";
+  auto start = std::chrono::steady_clock::now();
+  rewardc::testing::FrontEndResult result = run_front_end(text, "lets.rwd");
+  CHECK(seconds_since(start) < 1.0);
+  INFO(result.diagnostics.substr(0, 400));
+  CHECK_FALSE(result.model.has_value());
+  // Reported once, at the first let that is too deep; the lets built on it stay quiet.
+  CHECK(result.error_count == 1);
+  CHECK(result.diagnostics.find("error: this expression nests more than") != std::string::npos);
+}
+
+TEST_CASE("a division too costly to check gives up with a warning, quickly", "[bad_input]") {
+  // a15 is 2^15 copies of x: trying its 4 values for each of 501 binder values would take
+  // seconds in a Debug build without the bound on the work of division checks.
+  std::string text = "task t;\nsensor x : 0 .. 3;\naction stay;\nlet a0 = x;\n";
+  for (int i = 1; i <= 15; ++i) {
+    text += "let a" + std::to_string(i) + " = a" + std::to_string(i - 1) + " + a" +
+            std::to_string(i - 1) + ";\n";
+  }
+  text += "reward = sum(i : 0 .. 500) 1 / (a15 + i + 1);\n";
+  auto start = std::chrono::steady_clock::now();
+  rewardc::testing::FrontEndResult result = run_front_end(text, "costly.rwd");
+  CHECK(seconds_since(start) < 2.0);
+  INFO(result.diagnostics);
+  CHECK(result.model.has_value());
+  CHECK(result.error_count == 0);
+  CHECK(result.diagnostics.find("costly.rwd:20:33: warning: could not check that this divisor is "
+                                "never zero") == 0);
+}
+
+TEST_CASE("the rewardc binary refuses a bad case with status 1 and no output", "[bad_input]") {
+  const std::string path =
+      rewardc::testing::source_path("tests/bad_input/cases/unknown_name_suggestion.rwd");
+  rewardc::testing::CommandResult result = rewardc::testing::run_rewardc({"check", path});
+  CHECK(result.exit_code == 1);
+  CHECK(result.out.empty());
+  CHECK(result.err.find("error: unknown sensor 'visted'; did you mean 'visited'?") !=
+        std::string::npos);
+}
