@@ -212,6 +212,9 @@ class Resolver {
   // Member name -> the enumerations that have it, with where it was first declared.
   std::unordered_map<std::string, std::vector<std::pair<std::int32_t, Span>>> members_;
   std::vector<Local> locals_;
+  // While the bounds of a sum are resolved: how many of locals_ (from the front) they may not
+  // use.
+  std::size_t bound_locals_ = 0;
   std::vector<bool> override_used_;
   std::optional<Span> task_span_;
   std::optional<Span> reward_span_;
@@ -893,7 +896,7 @@ ExprId Resolver::resolve_name(const ast::NameRef& ref, Place place, std::optiona
         diagnostics_.error(ref.span, fmt::format("'{}' is a number, not an array", name));
         return no_expr;
       }
-      if (place == Place::constant) {
+      if (static_cast<std::size_t>(locals_.rend() - it) <= bound_locals_) {
         diagnostics_.error(ref.span, fmt::format("'{}' is a sum binder, but the bounds of a sum "
                                                  "must be constant (numbers and consts)",
                                                  name));
@@ -1409,8 +1412,13 @@ ExprId Resolver::resolve_sum(const ast::Sum& sum, Place place) {
   bool ok = true;
   for (const ast::Binder& binder : sum.binders) {
     // Ranges are constant, so that every index can be checked and a sum is a fixed family.
+    // The binders in scope so far may not appear in these bounds (a sum inside them may
+    // use its own).
+    std::size_t outer_bound_locals = bound_locals_;
+    bound_locals_ = locals_.size();
     std::optional<std::int32_t> low = constant_integer(binder.range.low, "a sum's lower bound");
     std::optional<std::int32_t> high = constant_integer(binder.range.high, "a sum's upper bound");
+    bound_locals_ = outer_bound_locals;
     if (!check_local_name(binder.name)) {
       ok = false;
     }

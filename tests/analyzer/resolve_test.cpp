@@ -228,3 +228,14 @@ TEST_CASE("an enumeration member may share its name with an action") {
     CHECK(evaluator.reward(observation, 1) == 1);
   }
 }
+
+TEST_CASE("a sum in a constant, or in a sum's bounds, may use its own binder") {
+  auto result = run_front_end(
+      "task t;\nconst N = sum(i : 0 .. 3) i;\naction go;\n"
+      "reward = sum(i : 0 .. sum(k : 0 .. 2) k) i;\n");
+  INFO(result.diagnostics);
+  REQUIRE(result.model);
+  CHECK(result.model->consts[0].value == 6);
+  rewardc::analyzer::Evaluator evaluator(*result.model);
+  CHECK(evaluator.reward({}, 0) == 0 + 1 + 2 + 3);
+}
