@@ -694,9 +694,7 @@ void Resolver::resolve_depends(std::int32_t sensor_id, const ast::SensorDecl& de
         names.push_back(s.name);
       }
       std::string message = fmt::format("unknown sensor '{}' in 'depends on'", ref.name.name);
-      if (auto suggestion = grammar::closest_name(ref.name.name, names)) {
-        message += fmt::format("; did you mean '{}'?", *suggestion);
-      }
+      message += grammar::did_you_mean(ref.name.name, names);
       diagnostics_.error(ref.name.span, message);
       continue;
     }
@@ -1000,9 +998,7 @@ ExprId Resolver::resolve_name(const ast::NameRef& ref, Place place, std::optiona
         fmt::format("'{}' is not a member of {}", name, model_.type_name(*context));
     const auto& members =
         model_.enumerations[static_cast<std::size_t>(context->enumeration)].members;
-    if (auto suggestion = grammar::closest_name(name, members)) {
-      message += fmt::format("; did you mean '{}'?", *suggestion);
-    }
+    message += grammar::did_you_mean(name, members);
     diagnostics_.error(ref.span, message);
     return no_expr;
   }
@@ -1015,17 +1011,13 @@ ExprId Resolver::resolve_name(const ast::NameRef& ref, Place place, std::optiona
       names.push_back(a.name);
     }
     std::string message = fmt::format("unknown action '{}'", name);
-    if (auto suggestion = grammar::closest_name(name, names)) {
-      message += fmt::format("; did you mean '{}'?", *suggestion);
-    }
+    message += grammar::did_you_mean(name, names);
     diagnostics_.error(ref.span, message);
     return no_expr;
   }
   std::string message =
       fmt::format("unknown {} '{}'", ref.indices.empty() ? "name" : "sensor", name);
-  if (auto suggestion = grammar::closest_name(name, visible_names())) {
-    message += fmt::format("; did you mean '{}'?", *suggestion);
-  }
+  message += grammar::did_you_mean(name, visible_names());
   diagnostics_.error(ref.name.span, message);
   return no_expr;
 }
@@ -1772,9 +1764,7 @@ std::optional<Model> Resolver::run(const ast::Spec& spec) {
       }
       std::string message =
           fmt::format("-D {}: the spec has no const '{}'", overrides_[i].name, overrides_[i].name);
-      if (auto suggestion = grammar::closest_name(overrides_[i].name, names)) {
-        message += fmt::format("; did you mean '{}'?", *suggestion);
-      }
+      message += grammar::did_you_mean(overrides_[i].name, names);
       diagnostics_.error(message);
     }
   }

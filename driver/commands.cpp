@@ -43,9 +43,7 @@ void apply_assignment(const analyzer::Model& model, const std::string& text,
       names.push_back(s.name);
     }
     std::string message = fmt::format("--set {}: unknown sensor '{}'", text, name);
-    if (auto suggestion = grammar::closest_name(name, names)) {
-      message += fmt::format("; did you mean '{}'?", *suggestion);
-    }
+    message += grammar::did_you_mean(name, names);
     throw UsageError{message};
   }
   const analyzer::Sensor& sensor = model.sensors[static_cast<std::size_t>(*sensor_id)];
@@ -128,9 +126,7 @@ int run_eval(const EvalOptions& options) {
         names.push_back(a.name);
       }
       std::string message = fmt::format("--action {}: unknown action", options.action);
-      if (auto suggestion = grammar::closest_name(options.action, names)) {
-        message += fmt::format("; did you mean '{}'?", *suggestion);
-      }
+      message += grammar::did_you_mean(options.action, names);
       throw UsageError{message};
     }
     action = *found;

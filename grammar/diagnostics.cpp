@@ -164,4 +164,9 @@ std::optional<std::string> closest_name(const std::string& name,
   return best;
 }
 
+std::string did_you_mean(const std::string& name, const std::vector<std::string>& candidates) {
+  std::optional<std::string> suggestion = closest_name(name, candidates);
+  return suggestion ? fmt::format("; did you mean '{}'?", *suggestion) : std::string();
+}
+
 }  // namespace rewardc::grammar

@@ -49,5 +49,7 @@ std::string format_diagnostics(const SourceFile& file, const Diagnostics& diagno
 // "did you mean 'visited'?" support: the closest candidate within a small edit distance.
 std::optional<std::string> closest_name(const std::string& name,
                                         const std::vector<std::string>& candidates);
+// "; did you mean 'visited'?" to append to a message, or nothing when no name is close.
+std::string did_you_mean(const std::string& name, const std::vector<std::string>& candidates);
 
 }  // namespace rewardc::grammar

@@ -9,17 +9,8 @@ cd "$repo"
 
 bash scripts/install_deps.sh
 
-build_dir="$repo/build"
-if [ -f "$build_dir/CMakeCache.txt" ] &&
-  ! grep -q '^CMAKE_GENERATOR:INTERNAL=Ninja$' "$build_dir/CMakeCache.txt"; then
-  rm -rf "$build_dir/CMakeCache.txt" "$build_dir/CMakeFiles"
-fi
 # The same configuration as scripts/test.sh, so that the two commands share one build.
-cmake -S . -B "$build_dir" -G Ninja \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g" \
-  -DREWARDC_WERROR=ON \
-  -DREWARDC_BUILD_TESTS=ON >/dev/null
+build_dir="$(bash scripts/configure.sh)"
 cmake --build "$build_dir" -j2 --target rewardc
 
 export PATH="$build_dir/driver:$PATH"

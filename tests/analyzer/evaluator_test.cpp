@@ -3,26 +3,21 @@
 
 #include "analyzer/evaluator.hpp"
 #include "tests/support/front_end.hpp"
+#include "tests/support/require_model.hpp"
 
 using rewardc::analyzer::Evaluator;
 using rewardc::analyzer::Model;
+using rewardc::testing::require_model;
 using rewardc::testing::run_front_end;
 
 namespace {
-
-Model model_of(const std::string& text) {
-  auto result = run_front_end(text);
-  INFO(result.diagnostics);
-  REQUIRE(result.model);
-  return std::move(*result.model);
-}
 
 // The reward of `task t; <declarations> reward = <expr>;` with every slot at its lowest value
 // unless `values` says otherwise (slot order).
 double reward_of(const std::string& declarations, const std::string& expr,
                  std::vector<std::int32_t> values = {}, std::int32_t action = 0) {
   Model model =
-      model_of("task t;\n" + declarations + "\naction a0, a1, a2;\nreward = " + expr + ";\n");
+      require_model("task t;\n" + declarations + "\naction a0, a1, a2;\nreward = " + expr + ";\n");
   std::vector<std::int32_t> observation;
   for (const auto& slot : model.slots) {
     observation.push_back(slot.domain.low);
@@ -135,7 +130,7 @@ TEST_CASE("enumerations compare by member, and order by declaration") {
 }
 
 TEST_CASE("structurally equal enumerations are one type") {
-  Model model = model_of(
+  Model model = require_model(
       "task t;\nsensor a : {x, y};\nsensor b : {x, y};\naction go;\n"
       "reward = if a == b then 1 else 0;\n");
   CHECK(model.enumerations.size() == 1);
@@ -151,7 +146,8 @@ TEST_CASE("the action just taken compares with action names") {
 TEST_CASE("lets expand where they are used") {
   std::string decls = "sensor v : 0 .. 9;\nlet twice = v * 2;\nlet more = twice + twice;";
   CHECK(reward_of(decls, "more", {3}) == 12);
-  Model model = model_of("task t;\nsensor v : 0 .. 9;\nlet a = v + 1;\naction go;\nreward = a;\n");
+  Model model =
+      require_model("task t;\nsensor v : 0 .. 9;\nlet a = v + 1;\naction go;\nreward = a;\n");
   REQUIRE(model.lets.size() == 1);
   CHECK(model.reward == model.lets[0].value);
 }

@@ -3,18 +3,13 @@
 
 #include "analyzer/evaluator.hpp"
 #include "tests/support/front_end.hpp"
+#include "tests/support/require_model.hpp"
 
 using namespace rewardc::analyzer;
+using rewardc::testing::require_model;
 using rewardc::testing::run_front_end;
 
 namespace {
-
-Model model_of(const std::string& text) {
-  auto result = run_front_end(text);
-  INFO(result.diagnostics);
-  REQUIRE(result.model);
-  return std::move(*result.model);
-}
 
 std::vector<std::string> slot_names(const Model& model, const std::vector<SlotId>& slots) {
   std::vector<std::string> names;
@@ -27,7 +22,7 @@ std::vector<std::string> slot_names(const Model& model, const std::vector<SlotId
 }  // namespace
 
 TEST_CASE("keywords are whole words: iffy, summary, android are names") {
-  Model model = model_of(
+  Model model = require_model(
       "task t;\nsensor iffy : bool;\nsensor summary : 0 .. 2;\nsensor android : bool;\n"
       "sensor notable : bool;\nsensor elsewhere : bool;\naction go;\n"
       "reward = iffy + summary + android + notable + elsewhere;\n");
@@ -37,14 +32,14 @@ TEST_CASE("keywords are whole words: iffy, summary, android are names") {
 }
 
 TEST_CASE("comments and free whitespace") {
-  Model model = model_of(
+  Model model = require_model(
       "// a line comment\ntask /* inline */ t;\n/* a block\n comment */\n"
       "action go;   // trailing\nreward\n=\n1\n;");
   CHECK(model.task == "t");
 }
 
 TEST_CASE("slots are laid out in declaration order, arrays row-major") {
-  Model model = model_of(
+  Model model = require_model(
       "task t;\nsensor a : bool;\nsensor g[-1 .. 1][2] : 0 .. 3;\nsensor b[i : 2] : {p, q};\n"
       "action go;\nreward = 0;\n");
   std::vector<std::string> expected = {"a",       "g[-1][0]", "g[-1][1]", "g[0][0]", "g[0][1]",
@@ -69,7 +64,7 @@ TEST_CASE("slots are laid out in declaration order, arrays row-major") {
 }
 
 TEST_CASE("domains: bool, integer ranges, enumerations") {
-  Model model = model_of(
+  Model model = require_model(
       "task t;\nconst HI = 7;\nsensor a : bool;\nsensor b : -2 .. HI;\nsensor c : {x, y, z};\n"
       "action go;\nreward = 0;\n");
   CHECK(model.slots[0].domain.kind == DomainKind::boolean);
@@ -88,19 +83,19 @@ TEST_CASE("domains: bool, integer ranges, enumerations") {
 }
 
 TEST_CASE("the largest domain, 2^31 values, is accepted") {
-  Model model = model_of("task t;\nsensor s : -2147483648 .. -1;\naction go;\nreward = 0;\n");
+  Model model = require_model("task t;\nsensor s : -2147483648 .. -1;\naction go;\nreward = 0;\n");
   CHECK(model.slots[0].domain.size() == (std::int64_t{1} << 31));
 }
 
 TEST_CASE("actions may be split over several declarations") {
-  Model model = model_of("task t;\naction up, down;\naction stay;\nreward = 0;\n");
+  Model model = require_model("task t;\naction up, down;\naction stay;\nreward = 0;\n");
   REQUIRE(model.actions.size() == 3);
   CHECK(model.actions[2].name == "stay");
   CHECK(model.find_action("down") == 1);
 }
 
 TEST_CASE("latched and depends on, with named indices and later sensors") {
-  Model model = model_of(
+  Model model = require_model(
       "task t;\nsensor x : 0 .. 3;\nsensor eaten[i : 3] : bool latched depends on x, y, "
       "present[i];\nsensor y : 0 .. 3;\nsensor present[3] : bool;\naction go;\nreward = 0;\n");
   const Sensor& eaten = model.sensors[1];
@@ -112,7 +107,7 @@ TEST_CASE("latched and depends on, with named indices and later sensors") {
 }
 
 TEST_CASE("depends on an array name means all of its elements, without duplicates") {
-  Model model = model_of(
+  Model model = require_model(
       "task t;\nsensor road[-1 .. 1] : bool depends on road, road[0];\naction go;\nreward = 0;\n");
   for (SlotId s = 0; s < 3; ++s) {
     CHECK(slot_names(model, model.slots[static_cast<std::size_t>(s)].depends_on) ==
@@ -121,7 +116,7 @@ TEST_CASE("depends on an array name means all of its elements, without duplicate
 }
 
 TEST_CASE("the IR: constant indices become slots, binder indices stay indexed") {
-  Model model = model_of(
+  Model model = require_model(
       "task t;\nsensor a[3] : bool;\naction go;\n"
       "reward = a[1] + sum(i : 0 .. 2) a[i];\n");
   const Node& root = model.node(model.reward);
@@ -138,7 +133,7 @@ TEST_CASE("the IR: constant indices become slots, binder indices stay indexed") 
 }
 
 TEST_CASE("elif chains become nested selects") {
-  Model model = model_of(
+  Model model = require_model(
       "task t;\nsensor v : 0 .. 3;\naction go;\n"
       "reward = if v == 0 then 1 elif v == 1 then 2 else 3;\n");
   const Node& outer = model.node(model.reward);
