@@ -19,7 +19,8 @@ function(rewardc_add_test name)
     rewardc_catch_main rewardc_test_support rewardc::analyzer rewardc::grammar rewardc::runtime
     rewardc::options)
   add_dependencies(${name} rewardc)
-  catch_discover_tests(${name} TEST_PREFIX "${name}: ")
+  # A hang guard, not a speed target: no test comes near it.
+  catch_discover_tests(${name} TEST_PREFIX "${name}: " PROPERTIES TIMEOUT 120)
 endfunction()
 
 rewardc_add_test(grammar_tests grammar/parse_test.cpp grammar/diagnostics_test.cpp)
