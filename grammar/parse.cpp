@@ -90,6 +90,11 @@ std::optional<ast::Spec> parse(const SourceFile& file, Diagnostics& diagnostics)
         x3_rules::is_keyword(std::string_view(text).substr(token.begin, token.end - token.begin))) {
       found += ", which is a reserved keyword and cannot be used as a name";
     }
+    if (error.message == x3_rules::declaration_expected && token.end > token.begin &&
+        is_word_char(text[token.begin])) {
+      found += did_you_mean(text.substr(token.begin, token.end - token.begin),
+                            {"task", "const", "sensor", "action", "let", "reward"});
+    }
     if (error.complete) {
       diagnostics.error(token, error.message);
     } else {

@@ -37,6 +37,11 @@ struct SyntaxError {
   bool name = false;
 };
 
+// What the spec expects where a declaration may start; parse() recognizes it to suggest
+// the declaration keyword a misspelled word was meant to be.
+inline constexpr const char* declaration_expected =
+    "a declaration: 'task', 'const', 'sensor', 'action', 'let' or 'reward'";
+
 struct NestingTooDeep {
   Iterator where;
 };

@@ -465,7 +465,7 @@ const auto declaration_def = task_declaration | const_declaration | sensor_decla
 
 const auto spec_rule_def =
     *declaration >>
-    expect(x3::eoi, "a declaration: 'task', 'const', 'sensor', 'action', 'let' or 'reward'");
+    expect(x3::eoi, declaration_expected);
 
 BOOST_SPIRIT_DEFINE(identifier, number, bool_literal, action_keyword, name_ref, negation,
                     logical_not, multiplicative, multiplicative_operation, additive,
