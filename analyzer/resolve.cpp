@@ -112,6 +112,21 @@ std::string format_number(double value) {
   return fmt::format("{}", value);
 }
 
+// Steps a mixed-radix counter of `n` digits, the last fastest: `digit(i)` is a reference to
+// digit i and `bounds(i)` its inclusive {low, high}. Wraps every digit to its low.
+template <typename Digit, typename Bounds>
+void step_counter(std::size_t n, Digit digit, Bounds bounds) {
+  for (std::size_t i = n; i-- > 0;) {
+    auto [low, high] = bounds(i);
+    std::int32_t& value = digit(i);
+    if (value < high) {
+      ++value;
+      return;
+    }
+    value = low;
+  }
+}
+
 // What a node reads, propagated from its operands when it is made, so that questions like
 // "is this constant?" cost nothing even where `let`s are shared many times.
 // `has_division`: the node or an operand divides, so the division check must look inside.
@@ -465,7 +480,8 @@ std::int32_t Resolver::intern_enumeration(const ast::EnumDomain& domain) {
     if (&*duplicate != &member) {
       auto& d = diagnostics_.error(
           member.span, fmt::format("'{}' appears twice in this enumeration", member.name));
-      d.notes.push_back({duplicate->span, fmt::format("'{}' was first declared here", member.name)});
+      d.notes.push_back(
+          {duplicate->span, fmt::format("'{}' was first declared here", member.name)});
       ok = false;
       continue;
     }
@@ -612,8 +628,7 @@ void Resolver::declare_sensor(const ast::SensorDecl& decl) {
     if (domain && domain->kind != DomainKind::boolean) {
       diagnostics_.error(
           decl.latched->span,
-          fmt::format("'latched' applies only to bool sensors, and '{}' is {}",
-                      sensor.name,
+          fmt::format("'latched' applies only to bool sensors, and '{}' is {}", sensor.name,
                       domain->kind == DomainKind::integer ? "an integer range" : "an enumeration"));
       ok = false;
     }
@@ -650,13 +665,11 @@ void Resolver::declare_sensor(const ast::SensorDecl& decl) {
     slot.domain = sensor.domain;
     model_.slots.push_back(std::move(slot));
     // Row-major: the last index varies fastest.
-    for (std::size_t d = index.size(); d-- > 0;) {
-      if (index[d] < sensor.dimensions[d].high) {
-        ++index[d];
-        break;
-      }
-      index[d] = sensor.dimensions[d].low;
-    }
+    step_counter(
+        index.size(), [&](std::size_t d) -> std::int32_t& { return index[d]; },
+        [&](std::size_t d) {
+          return std::pair{sensor.dimensions[d].low, sensor.dimensions[d].high};
+        });
   }
   model_.sensors.push_back(std::move(sensor));
   if (!decl.depends_on.empty()) {
@@ -1184,14 +1197,12 @@ bool Resolver::check_index_ranges(ExprId index, Span span, std::int32_t sensor_i
                             dim.low, dim.high, sensor.name, when));
       return false;
     }
-    for (std::size_t i = binders.size(); i-- > 0;) {
-      const Binder& binder = model_.binders[static_cast<std::size_t>(binders[i])];
-      if (values[i] < binder.high) {
-        ++values[i];
-        break;
-      }
-      values[i] = binder.low;
-    }
+    step_counter(
+        binders.size(), [&](std::size_t i) -> std::int32_t& { return values[i]; },
+        [&](std::size_t i) {
+          const Binder& binder = model_.binders[static_cast<std::size_t>(binders[i])];
+          return std::pair{binder.low, binder.high};
+        });
   }
   return true;
 }
@@ -1281,11 +1292,11 @@ ExprId Resolver::resolve_comparison(const ast::Expr& left_expr, ast::BinaryOp op
   if (!ok && (lt.kind == TypeKind::action || rt.kind == TypeKind::action)) {
     Type other = lt.kind == TypeKind::action ? rt : lt;
     diagnostics_.error(
-        span, fmt::format("'action' compares only with action names, as in 'action == {}', not "
-                          "with {} {}",
-                          model_.actions.empty() ? "stay" : model_.actions.front().name,
-                          other.kind == TypeKind::enumeration ? "an" : "a",
-                          model_.type_name(other)));
+        span,
+        fmt::format("'action' compares only with action names, as in 'action == {}', not "
+                    "with {} {}",
+                    model_.actions.empty() ? "stay" : model_.actions.front().name,
+                    other.kind == TypeKind::enumeration ? "an" : "a", model_.type_name(other)));
     return no_expr;
   }
   if (!ok) {
@@ -1664,27 +1675,27 @@ void Resolver::check_divisor(const Node& division,
         continue;
       }
       action = 0;
-      for (SlotId s : slots) {
-        std::int32_t& value = observation[static_cast<std::size_t>(s)];
-        if (value < model_.slots[static_cast<std::size_t>(s)].domain.high) {
-          ++value;
-          break;
-        }
-        value = model_.slots[static_cast<std::size_t>(s)].domain.low;
-      }
+      // The first slot is the fastest digit.
+      auto slot_at = [&](std::size_t i) {
+        return static_cast<std::size_t>(slots[slots.size() - 1 - i]);
+      };
+      step_counter(
+          slots.size(), [&](std::size_t i) -> std::int32_t& { return observation[slot_at(i)]; },
+          [&](std::size_t i) {
+            const Domain& domain = model_.slots[slot_at(i)].domain;
+            return std::pair{domain.low, domain.high};
+          });
     }
     for (SlotId s : slots) {
       observation[static_cast<std::size_t>(s)] =
           model_.slots[static_cast<std::size_t>(s)].domain.low;
     }
-    for (std::size_t i = binders.size(); i-- > 0;) {
-      const Binder& binder = model_.binders[static_cast<std::size_t>(binders[i])];
-      if (binder_values[i] < binder.high) {
-        ++binder_values[i];
-        break;
-      }
-      binder_values[i] = binder.low;
-    }
+    step_counter(
+        binders.size(), [&](std::size_t i) -> std::int32_t& { return binder_values[i]; },
+        [&](std::size_t i) {
+          const Binder& binder = model_.binders[static_cast<std::size_t>(binders[i])];
+          return std::pair{binder.low, binder.high};
+        });
   }
 }
 
