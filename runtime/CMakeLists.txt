@@ -1,9 +1,21 @@
-# The header-only part that generated agents use; later also the compiled part (environments,
-# experiments, checkpoints).
-add_library(rewardc_runtime INTERFACE)
-add_library(rewardc::runtime ALIAS rewardc_runtime)
-target_include_directories(rewardc_runtime INTERFACE
+# The runtime in two parts. The header-only part is all that generated agents need (tables,
+# learners, arbiters, agents): its include directory and Eigen. The compiled part holds the
+# environments, which experiments and `rewardc run` link; `rewardc::runtime` carries both.
+add_library(rewardc_runtime_headers INTERFACE)
+add_library(rewardc::runtime_headers ALIAS rewardc_runtime_headers)
+target_include_directories(rewardc_runtime_headers INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
-target_compile_features(rewardc_runtime INTERFACE cxx_std_20)
-target_link_libraries(rewardc_runtime INTERFACE Eigen3::Eigen)
+target_compile_features(rewardc_runtime_headers INTERFACE cxx_std_20)
+target_link_libraries(rewardc_runtime_headers INTERFACE Eigen3::Eigen)
+
+add_library(rewardc_runtime STATIC
+  src/environments.cpp
+  src/fruit.cpp
+  src/gridworld.cpp
+  src/sid.cpp
+)
+add_library(rewardc::runtime ALIAS rewardc_runtime)
+target_link_libraries(rewardc_runtime
+  PUBLIC rewardc::runtime_headers
+  PRIVATE rewardc::options)

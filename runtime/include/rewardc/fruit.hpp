@@ -1,0 +1,68 @@
+// Fruit collection "mini" (van Seijen et al. 2017, Hybrid Reward Architecture) as
+// examples/fruit.rwd describes it: eat the fruits of a 10 x 10 grid. Rules: docs/environments.md.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include <rewardc/environment.hpp>
+#include <rewardc/gridworld.hpp>
+#include <rewardc/rng.hpp>
+
+namespace rewardc {
+
+struct FruitConfig {
+  std::int32_t fruits_present = 5;  // how many of the 10 cells hold a fruit in an episode
+  std::int32_t step_cap = 300;      // the episode is truncated after this many steps
+};
+
+class FruitWorld {
+ public:
+  static constexpr std::int32_t size = 10;
+  static constexpr std::int32_t fruit_count = 10;
+  // Fruit i's cell, as in the HRA paper's public environment; slot `present[i]` and
+  // `eaten[i]` refer to this cell.
+  static constexpr std::array<Cell, fruit_count> fruit_cells = {
+      Cell{0, 0}, Cell{0, 9}, Cell{1, 2}, Cell{3, 6}, Cell{4, 4},
+      Cell{5, 7}, Cell{6, 2}, Cell{7, 7}, Cell{8, 8}, Cell{9, 0}};
+
+  // Throws std::invalid_argument for a configuration that cannot be laid out.
+  explicit FruitWorld(FruitConfig config = {});
+
+  std::span<const std::int32_t> reset(std::uint64_t seed);
+  StepResult step(int action);
+
+  std::span<const std::int32_t> observation() const { return observation_; }
+  const ObservationLayout& layout() const { return layout_; }
+  int action_count() const { return static_cast<int>(grid_action_names.size()); }
+  std::span<const std::string_view> action_names() const { return grid_action_names; }
+
+  const FruitConfig& config() const { return config_; }
+  Cell position() const { return position_; }
+  // Fruit i was placed this episode (stays true after it is eaten).
+  bool present(std::int32_t fruit) const { return observation_[2 + fruit] != 0; }
+  bool eaten(std::int32_t fruit) const { return observation_[2 + fruit_count + fruit] != 0; }
+  std::int32_t eaten_count() const { return eaten_count_; }
+  std::int32_t steps() const { return steps_; }
+  bool episode_over() const { return over_; }
+
+ private:
+  FruitConfig config_;
+  ObservationLayout layout_;
+  Rng rng_;
+  std::vector<std::int32_t> observation_;             // x, y, present[0 .. 9], eaten[0 .. 9]
+  std::vector<Cell> free_cells_;                      // the 90 cells that can never hold a fruit
+  std::array<std::int32_t, size * size> fruit_at_{};  // per cell (y * 10 + x): fruit or -1
+  Cell position_;
+  std::int32_t eaten_count_ = 0;
+  std::int32_t steps_ = 0;
+  bool started_ = false;
+  bool over_ = false;
+};
+
+static_assert(Environment<FruitWorld>);
+
+}  // namespace rewardc

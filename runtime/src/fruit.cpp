@@ -1,0 +1,97 @@
+// The fruit world's rules; docs/environments.md states them for readers.
+#include <rewardc/fruit.hpp>
+
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+namespace rewardc {
+
+FruitWorld::FruitWorld(FruitConfig config) : config_(config) {
+  if (config.fruits_present < 1 || config.fruits_present > fruit_count) {
+    throw std::invalid_argument("fruit world: fruits_present must be in 1 .. 10, got " +
+                                std::to_string(config.fruits_present));
+  }
+  if (config.step_cap < 1) {
+    throw std::invalid_argument("fruit world: step_cap must be at least 1, got " +
+                                std::to_string(config.step_cap));
+  }
+  layout_.push_back(range_slot("x", 0, size - 1));
+  layout_.push_back(range_slot("y", 0, size - 1));
+  for (std::int32_t i = 0; i < fruit_count; ++i) {
+    layout_.push_back(bool_slot(element_name("present", i)));
+  }
+  for (std::int32_t i = 0; i < fruit_count; ++i) {
+    layout_.push_back(bool_slot(element_name("eaten", i)));
+  }
+  observation_.assign(layout_.size(), 0);
+  fruit_at_.fill(-1);
+  for (std::int32_t i = 0; i < fruit_count; ++i) {
+    const Cell cell = fruit_cells[static_cast<std::size_t>(i)];
+    fruit_at_[static_cast<std::size_t>(cell.y * size + cell.x)] = i;
+  }
+  for (std::int32_t y = 0; y < size; ++y) {
+    for (std::int32_t x = 0; x < size; ++x) {
+      if (fruit_at_[static_cast<std::size_t>(y * size + x)] < 0) {
+        free_cells_.push_back({x, y});
+      }
+    }
+  }
+}
+
+std::span<const std::int32_t> FruitWorld::reset(std::uint64_t seed) {
+  rng_ = Rng(seed);
+  observation_.assign(observation_.size(), 0);
+  // Partial Fisher-Yates over the fruit indices: the first `fruits_present` are placed.
+  std::array<std::int32_t, fruit_count> order{};
+  for (std::int32_t i = 0; i < fruit_count; ++i) {
+    order[static_cast<std::size_t>(i)] = i;
+  }
+  for (std::int32_t i = 0; i < config_.fruits_present; ++i) {
+    const auto j =
+        static_cast<std::size_t>(i) +
+        static_cast<std::size_t>(rng_.below(static_cast<std::uint64_t>(fruit_count - i)));
+    std::swap(order[static_cast<std::size_t>(i)], order[j]);
+    observation_[2 + static_cast<std::size_t>(order[static_cast<std::size_t>(i)])] = 1;
+  }
+  position_ = free_cells_[static_cast<std::size_t>(rng_.below(free_cells_.size()))];
+  observation_[0] = position_.x;
+  observation_[1] = position_.y;
+  eaten_count_ = 0;
+  steps_ = 0;
+  started_ = true;
+  over_ = false;
+  return observation_;
+}
+
+StepResult FruitWorld::step(int action) {
+  if (!started_ || over_) {
+    throw std::logic_error(started_ ? "fruit world: step after the episode ended; call reset"
+                                    : "fruit world: step before reset");
+  }
+  if (action < 0 || action >= action_count()) {
+    throw std::out_of_range("fruit world: action " + std::to_string(action) + " is not in 0 .. 3");
+  }
+  position_ = grid_move(position_, action, size);
+  observation_[0] = position_.x;
+  observation_[1] = position_.y;
+  ++steps_;
+  StepResult result;
+  const std::int32_t fruit = fruit_at_[static_cast<std::size_t>(position_.y * size + position_.x)];
+  if (fruit >= 0) {
+    const auto f = static_cast<std::size_t>(fruit);
+    // A fruit is on the board while it is present and not yet eaten; it pays once.
+    if (observation_[2 + f] != 0 && observation_[2 + fruit_count + f] == 0) {
+      observation_[2 + fruit_count + f] = 1;
+      ++eaten_count_;
+      result.reward = 1;
+    }
+  }
+  result.terminated = eaten_count_ == config_.fruits_present;
+  result.truncated = !result.terminated && steps_ >= config_.step_cap;
+  over_ = result.terminated || result.truncated;
+  result.observation = observation_;
+  return result;
+}
+
+}  // namespace rewardc
