@@ -1,0 +1,101 @@
+// Tabular temporal-difference learners for one module: Q-learning (the paper's equation 1),
+// local Sarsa and global-greedy bootstrapping (Russell & Zimdars 2003), and their step sizes.
+#pragma once
+
+#include <algorithm>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+namespace rewardc {
+
+// What a module bootstraps on in the next state s':
+enum class LearnerKind : std::uint8_t {
+  q_learning,     // max_b Q_i(s', b): each module as if it alone chose the actions
+  sarsa,          // Q_i(s', a'), a' the action the agent actually takes next
+  global_greedy,  // Q_i(s', a*), a* the action the arbiter would pick greedily in s'
+};
+
+enum class StepSizeKind : std::uint8_t {
+  constant,        // alpha
+  inverse_visits,  // 1 / n(s, a), n counting this update: the sample mean of the targets
+};
+
+struct LearnerConfig {
+  LearnerKind kind = LearnerKind::q_learning;
+  double gamma = 0.9;
+  StepSizeKind step_size = StepSizeKind::constant;
+  double alpha = 0.1;
+
+  void validate() const {
+    if (!(gamma >= 0.0 && gamma <= 1.0)) {
+      throw std::invalid_argument("the discount gamma must be in [0, 1], not " +
+                                  std::to_string(gamma));
+    }
+    if (step_size == StepSizeKind::constant && !(alpha > 0.0 && alpha <= 1.0)) {
+      throw std::invalid_argument("the step size alpha must be in (0, 1], not " +
+                                  std::to_string(alpha));
+    }
+  }
+};
+
+constexpr std::string_view learner_name(LearnerKind kind) {
+  switch (kind) {
+    case LearnerKind::q_learning:
+      return "q";
+    case LearnerKind::sarsa:
+      return "sarsa";
+    case LearnerKind::global_greedy:
+      return "global_greedy";
+  }
+  return "?";
+}
+
+constexpr std::optional<LearnerKind> parse_learner(std::string_view name) {
+  for (LearnerKind kind :
+       {LearnerKind::q_learning, LearnerKind::sarsa, LearnerKind::global_greedy}) {
+    if (learner_name(kind) == name) {
+      return kind;
+    }
+  }
+  return std::nullopt;
+}
+
+// The value a module bootstraps on in s', given its Q-row there. `next_action` is the
+// agent's next action (Sarsa) or the arbiter's greedy one (global greedy); Q-learning ignores
+// it. Terminal transitions never get here.
+inline double bootstrap_value(LearnerKind kind, const float* next_row, std::int32_t actions,
+                              std::int32_t next_action) {
+  if (kind == LearnerKind::q_learning) {
+    return double(*std::max_element(next_row, next_row + actions));
+  }
+  return double(next_row[next_action]);
+}
+
+// One update Q(s, a) += step (target - Q(s, a)), in double and rounded once to the table's
+// float; `visits` is n(s, a), counted whatever the step size so that statistics and
+// checkpoints do not depend on it (saturating: a count that large no longer moves 1/n).
+inline void td_update(const LearnerConfig& config, float& q, std::uint32_t& visits, double target) {
+  if (visits != std::numeric_limits<std::uint32_t>::max()) {
+    ++visits;
+  }
+  const double step =
+      config.step_size == StepSizeKind::constant ? config.alpha : 1.0 / double(visits);
+  const double old = double(q);
+  q = float(old + step * (target - old));
+}
+
+// The target of a transition with module reward `reward`: r + gamma * bootstrap, or r alone
+// when the module's episode ends with it.
+inline double td_target(const LearnerConfig& config, double reward, bool terminal,
+                        const float* next_row, std::int32_t actions, std::int32_t next_action) {
+  if (terminal) {
+    return reward;
+  }
+  return reward + config.gamma * bootstrap_value(config.kind, next_row, actions, next_action);
+}
+
+}  // namespace rewardc

@@ -1,0 +1,142 @@
+// The ModuleSet concept: what ModularAgent needs to know about its modules. Generated code
+// (through StaticModules) and the compiler's IR-interpreting module set both satisfy it.
+#pragma once
+
+#include <concepts>
+#include <cstdint>
+#include <span>
+#include <utility>
+
+#include "rewardc/observation_layout.hpp"
+
+namespace rewardc {
+
+using Observation = std::span<const std::int32_t>;
+
+// The contract, for a module set `m` (held by value inside the agent):
+//
+//   m.group_count() -> std::int32_t             number of groups G >= 1. A group is one module
+//                                               or one family of modules with the same shape.
+//   m.family_size(g) -> std::int64_t            members of group g (1 for a lone module).
+//   m.states(g) -> std::uint64_t                states of each member of group g (> 0).
+//   m.achievement_slot(g, i) -> std::int32_t    the observation slot of member i's achievement
+//                                               (a latched bool), or -1 if it is not one.
+//   m.action_count() -> std::int32_t            actions A >= 1, in the spec's order.
+//   m.layout() -> ObservationLayout             the sensors the spec expects, slot by slot.
+//   m.index(g, i, obs) -> std::uint64_t         member i's state: a mixed-radix number over
+//                                               its sensors, in [0, states(g)). Must not fail.
+//   m.reward(g, i, obs, a) -> double            member i's reward for the transition that
+//                                               took action a and reached obs.
+//
+// and optionally, for merged modules that supersede others in some states:
+//
+//   m.active(g, i, obs) -> bool                 whether member i votes and learns in obs.
+//                                               Without it every module is active.
+//
+// g is an std::int32_t in [0, G), i an std::int64_t in [0, family_size(g)), obs an
+// Observation (one std::int32_t per slot of layout(), each in its slot's domain), a an
+// std::int32_t in [0, A). index, reward and active are the hot path: called once per module
+// per step, they must not allocate. They may be non-const (an interpreter keeps scratch
+// state); the rest is read once, when the agent is built.
+template <class M>
+concept ModuleSet = requires(M& m, const M& cm, std::int32_t g, std::int64_t i, Observation obs,
+                             std::int32_t a) {
+  { cm.group_count() } -> std::convertible_to<std::int32_t>;
+  { cm.family_size(g) } -> std::convertible_to<std::int64_t>;
+  { cm.states(g) } -> std::convertible_to<std::uint64_t>;
+  { cm.achievement_slot(g, i) } -> std::convertible_to<std::int32_t>;
+  { cm.action_count() } -> std::convertible_to<std::int32_t>;
+  { cm.layout() } -> std::convertible_to<ObservationLayout>;
+  { m.index(g, i, obs) } -> std::convertible_to<std::uint64_t>;
+  { m.reward(g, i, obs, a) } -> std::convertible_to<double>;
+};
+
+template <class M>
+concept HasActiveModules = requires(M& m, std::int32_t g, std::int64_t i, Observation obs) {
+  { m.active(g, i, obs) } -> std::convertible_to<bool>;
+};
+
+// What the code generator emits, one struct per module or module family:
+//
+//   struct VisitGoal {                                        // family `visited[i] / N`
+//     static constexpr std::uint64_t states = 800;
+//     static constexpr std::int64_t family_size = 10;
+//     static constexpr bool achievement = true;
+//     static constexpr std::int32_t achievement_slot(std::int64_t i) { return 2 + i; }
+//     static std::uint64_t index(Observation obs, std::int64_t i);
+//     static double reward(Observation obs, std::int32_t action, std::int64_t i);
+//   };
+//
+// achievement_slot is only read when achievement is true. And one struct for the task:
+//
+//   struct Task {
+//     static constexpr std::int32_t action_count = 4;
+//     static ObservationLayout layout();
+//   };
+template <class M>
+concept StaticModule = requires(Observation obs, std::int32_t a, std::int64_t i) {
+  { M::states } -> std::convertible_to<std::uint64_t>;
+  { M::family_size } -> std::convertible_to<std::int64_t>;
+  { M::achievement } -> std::convertible_to<bool>;
+  { M::index(obs, i) } -> std::convertible_to<std::uint64_t>;
+  { M::reward(obs, a, i) } -> std::convertible_to<double>;
+}
+&&(!M::achievement || requires(std::int64_t i) {
+  { M::achievement_slot(i) } -> std::convertible_to<std::int32_t>;
+});
+
+template <class T>
+concept StaticTask = requires {
+  { T::action_count } -> std::convertible_to<std::int32_t>;
+  { T::layout() } -> std::convertible_to<ObservationLayout>;
+};
+
+// Compile-time module types as a ModuleSet: group g is the g-th type. The group switch is a
+// chain of constant comparisons the compiler folds; a family is a loop over members inside
+// the agent, so nothing grows with N.
+template <StaticTask Task, StaticModule... Modules>
+class StaticModules {
+  static_assert(sizeof...(Modules) > 0, "a task needs at least one module");
+
+ public:
+  static constexpr std::int32_t group_count() { return std::int32_t(sizeof...(Modules)); }
+  static constexpr std::int32_t action_count() { return Task::action_count; }
+  static ObservationLayout layout() { return Task::layout(); }
+
+  static constexpr std::int64_t family_size(std::int32_t g) {
+    return pick<std::int64_t>(g, []<class M>() { return std::int64_t(M::family_size); });
+  }
+  static constexpr std::uint64_t states(std::int32_t g) {
+    return pick<std::uint64_t>(g, []<class M>() { return std::uint64_t(M::states); });
+  }
+  static constexpr std::int32_t achievement_slot(std::int32_t g, std::int64_t i) {
+    return pick<std::int32_t>(g, [i]<class M>() -> std::int32_t {
+      if constexpr (M::achievement) {
+        return std::int32_t(M::achievement_slot(i));
+      } else {
+        return -1;
+      }
+    });
+  }
+  static std::uint64_t index(std::int32_t g, std::int64_t i, Observation obs) {
+    return pick<std::uint64_t>(g, [i, obs]<class M>() { return std::uint64_t(M::index(obs, i)); });
+  }
+  static double reward(std::int32_t g, std::int64_t i, Observation obs, std::int32_t a) {
+    return pick<double>(g, [i, obs, a]<class M>() { return double(M::reward(obs, a, i)); });
+  }
+
+ private:
+  // f.template operator()<M_g>() for the g-th module type.
+  template <class R, class F>
+  static constexpr R pick(std::int32_t g, F&& f) {
+    R result{};
+    [&]<std::size_t... I>(std::index_sequence<I...>) {
+      (void)((g == std::int32_t(I) ? (result = f.template operator()<Modules>(), true) : false) ||
+             ...);
+    }
+    (std::index_sequence_for<Modules...>{});
+    return result;
+  }
+};
+
+}  // namespace rewardc
