@@ -31,4 +31,5 @@ rewardc_add_test(cli_tests cli/cli_test.cpp)
 rewardc_add_test(runtime_tests runtime/observation_layout_test.cpp)
 rewardc_add_test(runtime_core_tests runtime/rng_test.cpp runtime/arbiter_test.cpp
   runtime/learner_test.cpp)
-rewardc_add_test(environment_tests runtime/gridworld_test.cpp runtime/fruit_test.cpp)
+rewardc_add_test(environment_tests runtime/gridworld_test.cpp runtime/fruit_test.cpp
+  runtime/sid_test.cpp)
