@@ -1,0 +1,353 @@
+// ModularAgent over StaticModules (what generated code will look like) and over run-time
+// module sets: layout check, achievements, active sets, determinism, no allocation per step.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cstdlib>
+#include <cstring>
+#include <new>
+#include <vector>
+
+#include <rewardc/modular_agent.hpp>
+
+#include "test_mdp.hpp"
+
+// Counts every allocation of the test program, to show a step allocates nothing.
+namespace {
+std::atomic<std::uint64_t> allocations{0};
+}
+void* operator new(std::size_t size) {
+  ++allocations;
+  if (void* p = std::malloc(size ? size : 1)) {
+    return p;
+  }
+  throw std::bad_alloc();
+}
+// Out of line, so the compiler does not pair the inlined free() with a built-in new.
+[[gnu::noinline]] void operator delete(void* p) noexcept {
+  std::free(p);
+}
+[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+
+using namespace rewardc;
+
+namespace {
+
+// A 4 x 4 grid with goals at (0, 3) and (3, 0), as the code generator would emit it.
+// Observation: x, y, visited[0], visited[1]. Actions: up, down, left, right.
+struct Goal {
+  static constexpr std::uint64_t states = 4 * 4 * 2;
+  static constexpr std::int64_t family_size = 2;
+  static constexpr bool achievement = true;
+  static constexpr std::int32_t achievement_slot(std::int64_t i) { return std::int32_t(2 + i); }
+  static std::uint64_t index(Observation obs, std::int64_t i) {
+    return std::uint64_t((obs[0] * 4 + obs[1]) * 2 + obs[std::size_t(2 + i)]);
+  }
+  static double reward(Observation obs, std::int32_t, std::int64_t i) {
+    return obs[std::size_t(2 + i)] != 0 ? 1.0 : 0.0;
+  }
+};
+struct StepCost {
+  static constexpr std::uint64_t states = 1;
+  static constexpr std::int64_t family_size = 1;
+  static constexpr bool achievement = false;
+  static std::uint64_t index(Observation, std::int64_t) { return 0; }
+  static double reward(Observation, std::int32_t, std::int64_t) { return -0.01; }
+};
+struct Task {
+  static constexpr std::int32_t action_count = 4;
+  static ObservationLayout layout() {
+    return {{"x", 4, 0}, {"y", 4, 0}, {"visited[0]", 2, 0}, {"visited[1]", 2, 0}};
+  }
+};
+using GridModules = StaticModules<Task, Goal, StepCost>;
+static_assert(ModuleSet<GridModules>);
+
+struct Grid {
+  std::array<std::int32_t, 4> obs{};
+  int t = 0;
+  Rng rng;
+  explicit Grid(std::uint64_t seed) : rng(seed, 7) {}
+  Observation reset() {
+    obs = {std::int32_t(rng.below(4)), std::int32_t(rng.below(4)), 0, 0};
+    t = 0;
+    mark();
+    return obs;
+  }
+  void mark() {
+    obs[2] |= obs[0] == 0 && obs[1] == 3;
+    obs[3] |= obs[0] == 3 && obs[1] == 0;
+  }
+  // Returns terminated; sets truncated after 40 steps.
+  bool step(std::int32_t a, bool& truncated) {
+    const std::array<int, 4> dx{0, 0, -1, 1}, dy{1, -1, 0, 0};
+    obs[0] = std::clamp(obs[0] + dx[std::size_t(a)], 0, 3);
+    obs[1] = std::clamp(obs[1] + dy[std::size_t(a)], 0, 3);
+    mark();
+    truncated = ++t == 40;
+    return obs[2] && obs[3];
+  }
+};
+
+AgentConfig grid_config(std::uint64_t seed) {
+  AgentConfig c;
+  c.arbiter = ArbiterKind::greatest_mass;
+  c.learner = {LearnerKind::q_learning, 0.9, StepSizeKind::constant, 0.2};
+  c.exploration = ExplorationConfig::epsilon_greedy(Schedule::constant(0.2));
+  c.seed = seed;
+  return c;
+}
+
+std::vector<std::int32_t> run(ModularAgent<GridModules>& agent, std::uint64_t seed, int steps) {
+  Grid env(seed);
+  std::vector<std::int32_t> actions;
+  actions.reserve(std::size_t(steps));
+  agent.begin_episode(env.reset());
+  for (int i = 0; i < steps; ++i) {
+    const std::int32_t a = agent.act();
+    actions.push_back(a);
+    bool truncated = false;
+    const bool terminated = env.step(a, truncated);
+    agent.observe(env.obs, terminated);
+    if (terminated || truncated) {
+      agent.begin_episode(env.reset());
+    }
+  }
+  return actions;
+}
+
+bool bitwise_equal(const QTable& a, const QTable& b) {
+  return a.rows() == b.rows() && a.actions() == b.actions() &&
+         std::memcmp(a.values().data(), b.values().data(),
+                     std::size_t(a.values().size()) * sizeof(float)) == 0 &&
+         std::memcmp(a.visit_counts().data(), b.visit_counts().data(),
+                     std::size_t(a.visit_counts().size()) * sizeof(std::uint32_t)) == 0;
+}
+
+}  // namespace
+
+TEST_CASE("StaticModules exposes compile-time modules as a ModuleSet") {
+  GridModules m;
+  CHECK(m.group_count() == 2);
+  CHECK(m.family_size(0) == 2);
+  CHECK(m.family_size(1) == 1);
+  CHECK(m.states(0) == 32);
+  CHECK(m.states(1) == 1);
+  CHECK(m.achievement_slot(0, 0) == 2);
+  CHECK(m.achievement_slot(0, 1) == 3);
+  CHECK(m.achievement_slot(1, 0) == -1);
+  const std::array<std::int32_t, 4> obs{2, 1, 0, 1};
+  CHECK(m.index(0, 0, obs) == (2 * 4 + 1) * 2 + 0);
+  CHECK(m.index(0, 1, obs) == (2 * 4 + 1) * 2 + 1);
+  CHECK(m.index(1, 0, obs) == 0);
+  CHECK(m.reward(0, 0, obs, 3) == 0.0);
+  CHECK(m.reward(0, 1, obs, 3) == 1.0);
+  CHECK(m.reward(1, 0, obs, 3) == -0.01);
+  static_assert(GridModules::states(0) == 32);
+}
+
+TEST_CASE("the agent lays out one table per group") {
+  ModularAgent agent(GridModules{}, Task::layout(), grid_config(1));
+  REQUIRE(agent.tables().size() == 2);
+  CHECK(agent.tables()[0].rows() == 64);
+  CHECK(agent.tables()[0].actions() == 4);
+  CHECK(agent.tables()[1].rows() == 1);
+  REQUIRE(agent.module_count() == 3);
+  CHECK(agent.module(1).group == 0);
+  CHECK(agent.module(1).member == 1);
+  CHECK(agent.module(1).achievement_slot == 3);
+  CHECK(agent.module(2).group == 1);
+  // Member 1's row for state s is row 32 + s of the family's block.
+  agent.tables()[0].q(1, 5, 2) = 7;
+  CHECK(agent.tables()[0].values()(37, 2) == 7.0f);
+}
+
+TEST_CASE("a layout mismatch is refused with the first differing sensor") {
+  ObservationLayout wrong = Task::layout();
+  wrong[1].values = 5;
+  try {
+    ModularAgent agent(GridModules{}, wrong, grid_config(1));
+    FAIL("the agent accepted a mismatched layout");
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    CHECK(what.find("does not match") != std::string::npos);
+    CHECK(what.find("observation slot 1") != std::string::npos);
+    CHECK(what.find("'y' (0 .. 4)") != std::string::npos);
+  }
+  ObservationLayout shorter = Task::layout();
+  shorter.pop_back();
+  CHECK_THROWS_AS(ModularAgent(GridModules{}, shorter, grid_config(1)), std::invalid_argument);
+  ModularAgent agent(GridModules{}, Task::layout(), grid_config(1));
+  const std::array<std::int32_t, 3> short_obs{0, 0, 0};
+  CHECK_THROWS_AS(agent.begin_episode(short_obs), std::invalid_argument);
+}
+
+TEST_CASE("an achieved module's last update is terminal, then it neither learns nor votes") {
+  AgentConfig c = grid_config(1);
+  c.arbiter = ArbiterKind::nearest_neighbor;
+  c.learner = {LearnerKind::q_learning, 0.9, StepSizeKind::constant, 0.5};
+  c.exploration = ExplorationConfig::epsilon_greedy(Schedule::constant(0.0));
+  ModularAgent agent(GridModules{}, Task::layout(), c);
+  QTable& goals = agent.tables()[0];
+  // At (1, 3), nothing visited (state 14): goal 0 wants left (10), goal 1 right (1).
+  goals.q(0, 14, 2) = 10;
+  goals.q(1, 14, 3) = 1;
+  // Where left leads, (0, 3) with visited[0] (state 7): a bootstrap would see 100.
+  goals.q(0, 7, 0) = 100;
+  const std::array<std::int32_t, 4> start{1, 3, 0, 0};
+  const std::array<std::int32_t, 4> achieved_zero{1, 3, 1, 0};
+  CHECK(agent.greedy(start) == 2);
+  CHECK(agent.greedy(achieved_zero) == 3);  // goal 0 no longer votes
+
+  REQUIRE(agent.begin_episode(start) == 2);
+  CHECK(agent.module_voting(0));
+  const std::array<std::int32_t, 4> reached{0, 3, 1, 0};
+  agent.observe(reached, false);
+  // Terminal for goal 0: 10 + 0.5 (1 - 10) = 5.5; with a bootstrap it would be 50.5.
+  CHECK(goals.q(0, 14, 2) == 5.5f);
+  CHECK(goals.visits(0, 14, 2) == 1);
+  // Goal 1 bootstrapped on its state 6, all zero: 0 + 0.5 (0 + 0.9 * 0 - 0) = 0.
+  CHECK(goals.q(1, 14, 2) == 0.0f);
+  // The step cost module learned -0.01 * 0.5.
+  CHECK(agent.tables()[1].q(0, 0, 2) == Approx(-0.005));
+  CHECK_FALSE(agent.module_voting(0));
+  CHECK(agent.module_voting(1));
+
+  const QMatrix goal_zero_before = goals.values().topRows(32);
+  const VisitMatrix goal_zero_visits = goals.visit_counts().topRows(32);
+  std::array<std::int32_t, 4> here = reached;
+  for (int i = 0; i < 6; ++i) {
+    here[0] = std::min(here[0] + 1, 3);  // walk right along y = 3
+    agent.observe(here, false);
+    CHECK_FALSE(agent.module_voting(0));
+  }
+  CHECK(goals.values().topRows(32) == goal_zero_before);
+  CHECK(goals.visit_counts().topRows(32) == goal_zero_visits);
+  CHECK(agent.tables()[1].visit_counts().sum() == 7);  // the others went on learning
+
+  // A new episode brings it back; one that starts achieved keeps it out.
+  agent.begin_episode(start);
+  CHECK(agent.module_voting(0));
+  agent.begin_episode(achieved_zero);
+  CHECK_FALSE(agent.module_voting(0));
+  CHECK(agent.module_voting(1));
+}
+
+TEST_CASE("termination ends every module's episode without bootstrapping") {
+  AgentConfig c = grid_config(1);
+  c.learner = {LearnerKind::q_learning, 0.9, StepSizeKind::constant, 1.0};
+  ModularAgent agent(GridModules{}, Task::layout(), c);
+  agent.tables()[1].q(0, 0, 0) = 50;  // a bootstrap of the step cost module would see it
+  const std::array<std::int32_t, 4> start{1, 1, 0, 0};
+  agent.begin_episode(start);
+  agent.override_action(1);
+  CHECK(agent.observe(start, true) == -1);
+  CHECK_FALSE(agent.in_episode());
+  CHECK(agent.tables()[1].q(0, 0, 1) == -0.01f);  // alpha 1: the reward alone
+  CHECK_THROWS_AS(agent.observe(start, false), std::logic_error);
+}
+
+TEST_CASE("the same seed gives the same run and bitwise identical tables") {
+  ModularAgent a(GridModules{}, Task::layout(), grid_config(1));
+  ModularAgent b(GridModules{}, Task::layout(), grid_config(1));
+  const auto actions_a = run(a, 5, 3000);
+  const auto actions_b = run(b, 5, 3000);
+  CHECK(actions_a == actions_b);
+  for (std::size_t g = 0; g < 2; ++g) {
+    CHECK(bitwise_equal(a.tables()[g], b.tables()[g]));
+  }
+  CHECK(a.rng() == b.rng());
+  CHECK(a.steps() == 3000);
+
+  ModularAgent c(GridModules{}, Task::layout(), grid_config(2));
+  CHECK(run(c, 5, 3000) != actions_a);
+  CHECK_FALSE(bitwise_equal(a.tables()[0], c.tables()[0]));
+  AgentConfig other_stream = grid_config(1);
+  other_stream.stream = 1;
+  ModularAgent d(GridModules{}, Task::layout(), other_stream);
+  CHECK(run(d, 5, 3000) != actions_a);
+}
+
+TEST_CASE("the agent learns the grid: both goals, then termination") {
+  ModularAgent agent(GridModules{}, Task::layout(), grid_config(3));
+  run(agent, 9, 30000);
+  // Greedy from (0, 0) with nothing visited: the walk reaches both goals within 12 steps.
+  Grid env(1);
+  env.obs = {0, 0, 0, 0};
+  Rng ties(1);
+  int steps = 0;
+  bool truncated = false;
+  while (steps < 12 && !env.step(agent.greedy(env.obs, ties), truncated)) {
+    ++steps;
+  }
+  CHECK(steps < 12);
+}
+
+TEST_CASE("a step allocates nothing") {
+  ModularAgent agent(GridModules{}, Task::layout(), grid_config(1));
+  Grid env(2);
+  agent.begin_episode(env.reset());
+  const std::uint64_t before = allocations.load();
+  for (int i = 0; i < 2000; ++i) {
+    bool truncated = false;
+    const bool terminated = env.step(agent.act(), truncated);
+    agent.observe(env.obs, terminated);
+    if (terminated || truncated) {
+      agent.begin_episode(env.reset());
+    }
+    (void)agent.greedy(env.obs);
+  }
+  const std::uint64_t after = allocations.load();
+  CHECK(after == before);
+  // The counter does see allocations.
+  auto* probe = new std::vector<int>(3);
+  CHECK(allocations.load() > after);
+  delete probe;
+}
+
+namespace {
+// A run-time module set that hides module 0 in state 1, as a merged module superseding it
+// would; non-const like an interpreter.
+struct Gated : test::MdpModules {
+  int calls = 0;
+  bool active(std::int32_t, std::int64_t i, Observation obs) {
+    ++calls;
+    return !(i == 0 && obs[0] == 1);
+  }
+};
+static_assert(HasActiveModules<Gated>);
+}  // namespace
+
+TEST_CASE("inactive modules neither vote nor learn in that state") {
+  const test::RewardFn r0 = [](int n, int) { return n == 0 ? 1.0 : 0.0; };
+  const test::RewardFn r1 = [](int n, int) { return n == 1 ? 1.0 : 0.0; };
+  Gated gated;
+  gated.state_count = 2;
+  gated.actions = 2;
+  gated.rewards = {r0, r1};
+  AgentConfig c;
+  c.arbiter = ArbiterKind::nearest_neighbor;
+  c.exploration = ExplorationConfig::epsilon_greedy(Schedule::constant(1.0));
+  ModularAgent agent(gated, {{"s", 2, 0}}, c);
+  // Action 0 stays, action 1 switches.
+  test::Mdp mdp{2, 2, {1, 0, 0, 1, 0, 1, 1, 0}, {false, false}};
+  test::train(agent, mdp, 0, 2000, 20, 1);
+  CHECK(agent.modules().calls > 0);
+  const QTable& t = agent.tables()[0];
+  CHECK(t.q(0, 1, 0) == 0.0f);
+  CHECK(t.q(0, 1, 1) == 0.0f);
+  CHECK(t.visits(0, 1, 0) == 0);
+  CHECK(t.q(1, 1, 0) > 0.0f);
+  CHECK(t.q(0, 0, 0) > 0.0f);
+  // In state 1 only module 1 votes: it prefers staying in 1 although module 0 is set to
+  // prefer switching there by far.
+  agent.tables()[0].q(0, 1, 1) = 1000;
+  const std::int32_t one = 1;
+  for (int i = 0; i < 20; ++i) {
+    CHECK(agent.greedy(std::span<const std::int32_t>(&one, 1)) == 0);
+  }
+}
