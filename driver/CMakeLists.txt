@@ -1,6 +1,7 @@
 add_executable(rewardc
   commands.cpp
   main.cpp
+  output_file.cpp
   spec_input.cpp
 )
 target_link_libraries(rewardc PRIVATE

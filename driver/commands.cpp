@@ -6,7 +6,10 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "analyzer/decompose.hpp"
 #include "analyzer/evaluator.hpp"
+#include "analyzer/report.hpp"
+#include "driver/output_file.hpp"
 #include "driver/spec_input.hpp"
 #include "grammar/diagnostics.hpp"
 
@@ -160,6 +163,62 @@ int run_eval(const EvalOptions& options) {
     std::cout << fmt::format("{}\n", reward);
   }
   return exit_ok;
+}
+
+namespace {
+
+// `--max-states 16777216` or `--max-states 2^24`.
+std::uint64_t parse_max_states(const std::string& text) {
+  std::uint64_t value = 0;
+  const char* begin = text.data();
+  const char* end = text.data() + text.size();
+  if (text.rfind("2^", 0) == 0) {
+    unsigned exponent = 0;
+    auto [at, error] = std::from_chars(begin + 2, end, exponent);
+    if (error == std::errc{} && at == end && at != begin + 2 && exponent < 64) {
+      return std::uint64_t{1} << exponent;
+    }
+  } else {
+    auto [at, error] = std::from_chars(begin, end, value);
+    if (error == std::errc{} && at == end && value > 0) {
+      return value;
+    }
+  }
+  throw UsageError{fmt::format(
+      "--max-states {}: expected a positive integer or a power of two such as 2^24", text)};
+}
+
+}  // namespace
+
+int run_analyze(const AnalyzeOptions& options) {
+  analyzer::DecomposeOptions decompose_options;
+  if (!options.max_states.empty()) {
+    decompose_options.max_states = parse_max_states(options.max_states);
+  }
+  if (!options.arbiter.empty()) {
+    decompose_options.arbiter = analyzer::parse_arbiter(options.arbiter);
+  }
+  decompose_options.seed = options.seed;
+  std::optional<LoadedSpec> spec = load_spec(options.spec, options.defines);
+  if (!spec) {
+    return exit_spec_error;
+  }
+  grammar::Diagnostics diagnostics;
+  std::optional<analyzer::Decomposition> decomposition =
+      analyzer::decompose(spec->model, decompose_options, diagnostics);
+  std::cerr << grammar::format_diagnostics(spec->source, diagnostics);
+  if (!decomposition) {
+    return exit_spec_error;
+  }
+  std::string text;
+  if (options.format == "json") {
+    text = analyzer::report_json(spec->model, *decomposition, spec->source);
+  } else if (options.format == "dot") {
+    text = analyzer::report_dot(spec->model, *decomposition);
+  } else {
+    text = analyzer::report_text(spec->model, *decomposition, spec->source);
+  }
+  return write_output(options.output, text) ? exit_ok : exit_spec_error;
 }
 
 }  // namespace rewardc::driver

@@ -1,6 +1,7 @@
 // The subcommands of `rewardc`, each a function from its parsed options to an exit status.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -21,7 +22,18 @@ struct EvalOptions {
   std::string format = "text";
 };
 
+struct AnalyzeOptions {
+  std::string spec;
+  std::vector<analyzer::ConstOverride> defines;
+  std::string format = "text";
+  std::string output = "-";
+  std::string arbiter;     // empty: the recommendation
+  std::string max_states;  // empty: the default; an integer or 2^K
+  std::uint64_t seed = 0;
+};
+
 int run_check(const CheckOptions& options);
 int run_eval(const EvalOptions& options);
+int run_analyze(const AnalyzeOptions& options);
 
 }  // namespace rewardc::driver

@@ -43,6 +43,22 @@ int main(int argc, char** argv) {
   eval_command->add_option("--format", eval.format, "Output format")
       ->check(CLI::IsMember({"text", "json"}));
 
+  AnalyzeOptions analyze;
+  CLI::App* analyze_command = app.add_subcommand(
+      "analyze", "Decompose the reward into independent modules and report the decomposition");
+  analyze_command->add_option("spec", analyze.spec, "The spec file, or - for stdin")->required();
+  analyze_command->add_option("-D,--define", defines, "Override a const: -D NAME=VALUE");
+  analyze_command->add_option("--format", analyze.format, "Report format")
+      ->check(CLI::IsMember({"text", "json", "dot"}));
+  analyze_command->add_option("-o,--output", analyze.output,
+                              "Write the report to FILE (default: stdout)");
+  analyze_command->add_option("--arbiter", analyze.arbiter, "Override the recommended arbiter")
+      ->check(CLI::IsMember({"nearest_neighbor", "greatest_mass", "min_worst_loss"}));
+  analyze_command->add_option("--max-states", analyze.max_states,
+                              "Largest module state count allowed (default 2^24)");
+  analyze_command->add_option("--seed", analyze.seed,
+                              "Seed of the randomized separability tests and verification");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -60,6 +76,10 @@ int main(int argc, char** argv) {
     if (check_command->parsed()) {
       check.defines = parse_defines(defines);
       return run_check(check);
+    }
+    if (analyze_command->parsed()) {
+      analyze.defines = parse_defines(defines);
+      return run_analyze(analyze);
     }
     eval.defines = parse_defines(defines);
     return run_eval(eval);

@@ -31,8 +31,8 @@ analyzer::ConstOverride parse_define(const std::string& text) {
   return result;
 }
 
-std::optional<analyzer::Model> load_model(const std::string& path,
-                                          const std::vector<analyzer::ConstOverride>& overrides) {
+std::optional<LoadedSpec> load_spec(const std::string& path,
+                                    const std::vector<analyzer::ConstOverride>& overrides) {
   std::string text;
   std::string name = path;
   if (path == "-") {
@@ -63,7 +63,16 @@ std::optional<analyzer::Model> load_model(const std::string& path,
     }
     return std::nullopt;
   }
-  return model;
+  return LoadedSpec{std::move(file), std::move(*model)};
+}
+
+std::optional<analyzer::Model> load_model(const std::string& path,
+                                          const std::vector<analyzer::ConstOverride>& overrides) {
+  std::optional<LoadedSpec> spec = load_spec(path, overrides);
+  if (!spec) {
+    return std::nullopt;
+  }
+  return std::move(spec->model);
 }
 
 }  // namespace rewardc::driver

@@ -8,6 +8,7 @@
 
 #include "analyzer/model.hpp"
 #include "analyzer/resolve.hpp"
+#include "grammar/source_file.hpp"
 
 namespace rewardc::driver {
 
@@ -23,7 +24,14 @@ struct UsageError {
 // Parses `NAME=VALUE` from -D; throws UsageError when it is not of that form.
 analyzer::ConstOverride parse_define(const std::string& text);
 
+struct LoadedSpec {
+  grammar::SourceFile source;
+  analyzer::Model model;
+};
+
 // Loads, parses and resolves; prints warnings and errors to stderr. Nothing on error.
+std::optional<LoadedSpec> load_spec(const std::string& path,
+                                    const std::vector<analyzer::ConstOverride>& overrides);
 std::optional<analyzer::Model> load_model(const std::string& path,
                                           const std::vector<analyzer::ConstOverride>& overrides);
 

@@ -1,0 +1,60 @@
+// Semantic refinement: which slots a group of terms really depends on, and whether its sum
+// splits into additively independent parts. Exact by enumeration on small domains, by seeded
+// randomized interaction tests (mixed second differences) on large ones.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "analyzer/decomposition.hpp"
+#include "analyzer/term_evaluator.hpp"
+
+namespace rewardc::analyzer {
+
+// A function f(x, a) = the sum of some terms, over the slots they read (and the action).
+struct GroupFunction {
+  std::vector<std::int32_t> terms;
+  std::vector<SlotId> slots;  // sorted
+  bool reads_action = false;
+};
+
+struct Separation {
+  SplitMethod method = SplitMethod::exact;
+  std::int64_t samples = 0;  // points at which f was evaluated
+  std::vector<SlotId> support;  // the slots f depends on, sorted
+  // The finest partition of the support into additively independent parts, each sorted,
+  // ordered by their first slot: f(x) = sum_k f(x_k, rest at lowest) - (n-1) f(lowest).
+  std::vector<std::vector<SlotId>> components;
+};
+
+// Domains up to this many points (slots x actions) are enumerated; larger ones are sampled.
+inline constexpr std::int64_t exact_points_limit = std::int64_t{1} << 20;
+
+// `observation` holds every slot at its lowest value; it is used as scratch and restored.
+Separation separate(const Model& model, TermEvaluator& evaluator, const GroupFunction& group,
+                    std::span<std::int32_t> observation, std::uint64_t seed);
+
+// SplitMix64: the analyzer's own seeded generator, so proofs repeat on every platform.
+class SplitMix64 {
+ public:
+  explicit SplitMix64(std::uint64_t seed) : state_(seed) {}
+  std::uint64_t next() {
+    std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+  }
+  // Uniform in [0, n); the bias of a 64-bit modulo is far below what sampling could notice.
+  std::int64_t below(std::int64_t n) {
+    return static_cast<std::int64_t>(next() % static_cast<std::uint64_t>(n));
+  }
+
+ private:
+  std::uint64_t state_;
+};
+
+// Whether two reward values differ beyond floating-point noise.
+bool values_differ(double a, double b);
+
+}  // namespace rewardc::analyzer
