@@ -100,7 +100,7 @@ TEST_CASE("fruit: moves and borders are the grid world's") {
   }
 }
 
-TEST_CASE("fruit: eating pays 1 once; absent fruit cells pay nothing; the last fruit ends it") {
+TEST_CASE("fruit: eating pays 1 once, absent fruit cells pay nothing, the last fruit ends it") {
   FruitWorld env;
   env.reset(2024);
   std::vector<int> present;
