@@ -1,0 +1,352 @@
+// Checkpoints: an agent's Q-tables, visit counts, step count and RNG state in one file,
+// written atomically (temporary file, fsync, rename) and checked completely before loading.
+#pragma once
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <array>
+#include <bit>
+#include <cerrno>
+#include <cstdint>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "rewardc/q_table.hpp"
+#include "rewardc/rng.hpp"
+
+namespace rewardc {
+
+// Both agents satisfy it.
+template <class A>
+concept Checkpointable = requires(A& a, const A& ca, std::uint64_t n) {
+  { a.tables() } -> std::same_as<std::vector<QTable>&>;
+  { ca.tables() } -> std::same_as<const std::vector<QTable>&>;
+  { a.rng() } -> std::same_as<Rng&>;
+  { ca.rng() } -> std::same_as<const Rng&>;
+  { ca.steps() } -> std::convertible_to<std::uint64_t>;
+  a.set_steps(n);
+};
+
+class CheckpointError : public std::runtime_error {
+ public:
+  CheckpointError(const std::string& path, const std::string& reason)
+      : std::runtime_error("checkpoint '" + path + "': " + reason) {}
+};
+
+// The file, every integer little-endian:
+//   0   8 bytes  magic "RWDCCKPT"
+//   8   u32      format version (1)
+//   12  u32      0 (reserved)
+//   16  u64      body size in bytes (everything from offset 32)
+//   24  u64      FNV-1a 64 of the body
+//   32  body:    u64 spec fingerprint, u64 table count T, T x (u64 rows, u64 actions),
+//                u64 steps, 4 x u64 RNG state,
+//                then per table rows*actions f32 Q-values (row-major), then as many u32
+//                visit counts.
+namespace checkpoint_detail {
+
+inline constexpr std::array<char, 8> magic{'R', 'W', 'D', 'C', 'C', 'K', 'P', 'T'};
+inline constexpr std::uint32_t version = 1;
+inline constexpr std::size_t header_bytes = 32;
+
+struct Fnv1a {
+  std::uint64_t hash = 0xcbf29ce484222325ULL;
+  void add(const unsigned char* p, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) {
+      hash = (hash ^ p[i]) * 0x100000001b3ULL;
+    }
+  }
+};
+
+inline void put_u64(unsigned char* p, std::uint64_t v) {
+  for (int i = 0; i < 8; ++i) {
+    p[i] = static_cast<unsigned char>(v >> (8 * i));
+  }
+}
+inline void put_u32(unsigned char* p, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) {
+    p[i] = static_cast<unsigned char>(v >> (8 * i));
+  }
+}
+inline std::uint64_t get_u64(const unsigned char* p) {
+  std::uint64_t v = 0;
+  for (int i = 0; i < 8; ++i) {
+    v |= std::uint64_t(p[i]) << (8 * i);
+  }
+  return v;
+}
+inline std::uint32_t get_u32(const unsigned char* p) {
+  std::uint32_t v = 0;
+  for (int i = 0; i < 4; ++i) {
+    v |= std::uint32_t(p[i]) << (8 * i);
+  }
+  return v;
+}
+
+inline std::string errno_text() {
+  return std::strerror(errno);
+}
+
+// Buffered writes of the body to a file descriptor, hashing as it goes.
+class BodyWriter {
+ public:
+  BodyWriter(int fd, const std::string& path) : fd_(fd), path_(path) { buffer_.reserve(1 << 16); }
+  void u64(std::uint64_t v) {
+    unsigned char b[8];
+    put_u64(b, v);
+    bytes(b, 8);
+  }
+  void u32(std::uint32_t v) {
+    unsigned char b[4];
+    put_u32(b, v);
+    bytes(b, 4);
+  }
+  void bytes(const unsigned char* p, std::size_t n) {
+    hash_.add(p, n);
+    size_ += n;
+    buffer_.insert(buffer_.end(), p, p + n);
+    if (buffer_.size() >= (1 << 16)) {
+      flush();
+    }
+  }
+  void flush() {
+    write_all(fd_, path_, buffer_.data(), buffer_.size());
+    buffer_.clear();
+  }
+  std::uint64_t hash() const { return hash_.hash; }
+  std::uint64_t size() const { return size_; }
+
+  static void write_all(int fd, const std::string& path, const unsigned char* p, std::size_t n) {
+    while (n > 0) {
+      const ssize_t w = ::write(fd, p, n);
+      if (w < 0) {
+        if (errno == EINTR) {
+          continue;
+        }
+        throw CheckpointError(path, "cannot write: " + errno_text());
+      }
+      p += w;
+      n -= std::size_t(w);
+    }
+  }
+
+ private:
+  int fd_;
+  const std::string& path_;
+  std::vector<unsigned char> buffer_;
+  Fnv1a hash_;
+  std::uint64_t size_ = 0;
+};
+
+inline std::vector<unsigned char> read_file(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) {
+    throw CheckpointError(path, "cannot open: " + errno_text());
+  }
+  std::vector<unsigned char> data;
+  struct stat st {};
+  if (::fstat(fd, &st) == 0 && st.st_size > 0) {
+    data.reserve(std::size_t(st.st_size));
+  }
+  unsigned char chunk[1 << 16];
+  while (true) {
+    const ssize_t r = ::read(fd, chunk, sizeof chunk);
+    if (r < 0) {
+      if (errno == EINTR) {
+        continue;
+      }
+      const std::string why = errno_text();
+      ::close(fd);
+      throw CheckpointError(path, "cannot read: " + why);
+    }
+    if (r == 0) {
+      break;
+    }
+    data.insert(data.end(), chunk, chunk + r);
+  }
+  ::close(fd);
+  return data;
+}
+
+inline std::string directory_of(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  if (slash == std::string::npos) {
+    return ".";
+  }
+  return slash == 0 ? "/" : path.substr(0, slash);
+}
+
+}  // namespace checkpoint_detail
+
+// Writes `agent` to `path` atomically: the old file, if any, stays whole until the rename.
+// `fingerprint` identifies the spec (and whatever else must match on load).
+template <Checkpointable Agent>
+void save_checkpoint(const Agent& agent, const std::string& path, std::uint64_t fingerprint) {
+  using namespace checkpoint_detail;
+  const std::string temp = path + ".tmp." + std::to_string(::getpid());
+  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    throw CheckpointError(path, "cannot create '" + temp + "': " + errno_text());
+  }
+  bool open = true;
+  try {
+    unsigned char header[header_bytes] = {};
+    BodyWriter::write_all(fd, path, header, header_bytes);  // rewritten once the hash is known
+    BodyWriter body(fd, path);
+    const std::vector<QTable>& tables = agent.tables();
+    body.u64(fingerprint);
+    body.u64(tables.size());
+    for (const QTable& t : tables) {
+      body.u64(std::uint64_t(t.rows()));
+      body.u64(std::uint64_t(t.actions()));
+    }
+    body.u64(agent.steps());
+    for (std::uint64_t word : agent.rng().state()) {
+      body.u64(word);
+    }
+    for (const QTable& t : tables) {
+      const float* q = t.values().data();
+      for (Eigen::Index i = 0; i < t.values().size(); ++i) {
+        body.u32(std::bit_cast<std::uint32_t>(q[i]));
+      }
+      const std::uint32_t* n = t.visit_counts().data();
+      for (Eigen::Index i = 0; i < t.visit_counts().size(); ++i) {
+        body.u32(n[i]);
+      }
+    }
+    body.flush();
+    std::memcpy(header, magic.data(), magic.size());
+    put_u32(header + 8, version);
+    put_u32(header + 12, 0);
+    put_u64(header + 16, body.size());
+    put_u64(header + 24, body.hash());
+    if (::lseek(fd, 0, SEEK_SET) != 0) {
+      throw CheckpointError(path, "cannot seek in '" + temp + "': " + errno_text());
+    }
+    BodyWriter::write_all(fd, path, header, header_bytes);
+    if (::fsync(fd) != 0) {
+      throw CheckpointError(path, "cannot fsync '" + temp + "': " + errno_text());
+    }
+    open = false;
+    if (::close(fd) != 0) {
+      throw CheckpointError(path, "cannot close '" + temp + "': " + errno_text());
+    }
+  } catch (...) {
+    if (open) {
+      ::close(fd);
+    }
+    ::unlink(temp.c_str());
+    throw;
+  }
+  if (::rename(temp.c_str(), path.c_str()) != 0) {
+    const std::string why = errno_text();
+    ::unlink(temp.c_str());
+    throw CheckpointError(path, "cannot rename '" + temp + "' to it: " + why);
+  }
+  // Make the rename itself durable.
+  const int dir = ::open(directory_of(path).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dir >= 0) {
+    ::fsync(dir);
+    ::close(dir);
+  }
+}
+
+// Loads `path` into `agent`, or throws CheckpointError naming the path and the reason with
+// the agent untouched: the whole file is read and checked (magic, version, length, checksum,
+// fingerprint, every table's shape, the RNG state) before the first byte is copied in.
+template <Checkpointable Agent>
+void load_checkpoint(Agent& agent, const std::string& path, std::uint64_t fingerprint) {
+  using namespace checkpoint_detail;
+  const std::vector<unsigned char> data = read_file(path);
+  if (data.size() < header_bytes) {
+    throw CheckpointError(path, "truncated: " + std::to_string(data.size()) +
+                                    " bytes, shorter than the " + std::to_string(header_bytes) +
+                                    "-byte header");
+  }
+  if (std::memcmp(data.data(), magic.data(), magic.size()) != 0) {
+    throw CheckpointError(path, "not a rewardc checkpoint (bad magic)");
+  }
+  if (const std::uint32_t v = get_u32(data.data() + 8); v != version) {
+    throw CheckpointError(path, "format version " + std::to_string(v) + ", this build reads " +
+                                    std::to_string(version));
+  }
+  const std::uint64_t body_size = get_u64(data.data() + 16);
+  const std::uint64_t actual = data.size() - header_bytes;
+  if (actual != body_size) {
+    throw CheckpointError(path, std::string(actual < body_size ? "truncated" : "trailing bytes") +
+                                    ": the header announces " + std::to_string(body_size) +
+                                    " body bytes, the file holds " + std::to_string(actual));
+  }
+  const unsigned char* body = data.data() + header_bytes;
+  Fnv1a hash;
+  hash.add(body, body_size);
+  if (hash.hash != get_u64(data.data() + 24)) {
+    throw CheckpointError(path, "corrupted: the checksum does not match the contents");
+  }
+  // The checksum vouches for the bytes; what follows checks they fit this agent.
+  std::size_t at = 0;
+  auto need = [&](std::uint64_t n) {
+    if (n > body_size - at) {
+      throw CheckpointError(path, "malformed: the body ends inside a field");
+    }
+  };
+  auto next_u64 = [&] {
+    need(8);
+    const std::uint64_t v = get_u64(body + at);
+    at += 8;
+    return v;
+  };
+  if (const std::uint64_t f = next_u64(); f != fingerprint) {
+    throw CheckpointError(path, "written for another spec (fingerprint " + std::to_string(f) +
+                                    ", this agent's is " + std::to_string(fingerprint) + ")");
+  }
+  std::vector<QTable>& tables = agent.tables();
+  if (const std::uint64_t count = next_u64(); count != tables.size()) {
+    throw CheckpointError(path, "holds " + std::to_string(count) + " tables, the agent has " +
+                                    std::to_string(tables.size()));
+  }
+  std::uint64_t entries = 0;
+  for (std::size_t t = 0; t < tables.size(); ++t) {
+    const std::uint64_t rows = next_u64();
+    const std::uint64_t actions = next_u64();
+    if (rows != std::uint64_t(tables[t].rows()) || actions != std::uint64_t(tables[t].actions())) {
+      throw CheckpointError(path, "table " + std::to_string(t) + " is " + std::to_string(rows) +
+                                      " x " + std::to_string(actions) + " in the file, " +
+                                      std::to_string(tables[t].rows()) + " x " +
+                                      std::to_string(tables[t].actions()) + " in the agent");
+    }
+    entries += rows * actions;
+  }
+  const std::uint64_t steps = next_u64();
+  Rng::State state{};
+  for (auto& word : state) {
+    word = next_u64();
+  }
+  if (state == Rng::State{}) {
+    throw CheckpointError(path, "malformed: an all-zero RNG state");
+  }
+  if (body_size - at != entries * 8) {
+    throw CheckpointError(path, "malformed: " + std::to_string(body_size - at) +
+                                    " bytes of tables, their shapes need " +
+                                    std::to_string(entries * 8));
+  }
+  // Everything is checked; from here nothing can fail.
+  for (QTable& t : tables) {
+    float* q = t.values().data();
+    for (Eigen::Index i = 0; i < t.values().size(); ++i, at += 4) {
+      q[i] = std::bit_cast<float>(get_u32(body + at));
+    }
+    std::uint32_t* n = t.visit_counts().data();
+    for (Eigen::Index i = 0; i < t.visit_counts().size(); ++i, at += 4) {
+      n[i] = get_u32(body + at);
+    }
+  }
+  agent.set_steps(steps);
+  agent.rng().set_state(state);
+}
+
+}  // namespace rewardc

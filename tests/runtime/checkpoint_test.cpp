@@ -1,0 +1,212 @@
+// Checkpoints: round trip, and every refusal (another spec, other shapes, truncation,
+// corruption, a missing file) leaves the agent exactly as it was.
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <rewardc/checkpoint.hpp>
+#include <rewardc/modular_agent.hpp>
+#include <rewardc/monolithic_agent.hpp>
+
+#include "test_mdp.hpp"
+
+using namespace rewardc;
+using namespace rewardc::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+const RewardFn right_end = [](int n, int) { return n == 4 ? 1.0 : 0.0; };
+const RewardFn left_end = [](int n, int a) { return n == 0 ? 0.5 : -0.01 * a; };
+
+AgentConfig config(std::uint64_t seed) {
+  AgentConfig c;
+  c.learner = {LearnerKind::q_learning, 0.9, StepSizeKind::inverse_visits, 0};
+  c.exploration = ExplorationConfig::epsilon_greedy(Schedule::constant(0.3));
+  c.seed = seed;
+  return c;
+}
+
+using Agent = ModularAgent<MdpModules>;
+Agent make_agent(std::uint64_t seed) {
+  return Agent(MdpModules{5, 2, {right_end, left_end}}, {{"s", 5, 0}}, config(seed));
+}
+
+struct Snapshot {
+  std::vector<QMatrix> values;
+  std::vector<VisitMatrix> visits;
+  Rng::State rng;
+  std::uint64_t steps;
+  bool operator==(const Snapshot&) const = default;
+};
+template <class A>
+Snapshot snapshot(const A& agent) {
+  Snapshot s;
+  for (const QTable& t : agent.tables()) {
+    s.values.push_back(t.values());
+    s.visits.push_back(t.visit_counts());
+  }
+  s.rng = agent.rng().state();
+  s.steps = agent.steps();
+  return s;
+}
+
+struct TempDir {
+  fs::path path =
+      fs::temp_directory_path() / ("rewardc_checkpoint_test_" + std::to_string(::getpid()));
+  TempDir() {
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+};
+
+std::vector<char> bytes_of(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+void write_bytes(const fs::path& p, const std::vector<char>& data) {
+  std::ofstream out(p, std::ios::binary | std::ios::trunc);
+  out.write(data.data(), std::streamsize(data.size()));
+}
+
+// Loading `file` into a trained agent fails with a message naming the path and `reason`,
+// and the agent is exactly as before.
+void refused(const fs::path& file, std::uint64_t fingerprint, const std::string& reason) {
+  Agent victim = make_agent(77);
+  train(victim, chain(5), 0, 500, 30, 8);
+  const Snapshot before = snapshot(victim);
+  try {
+    load_checkpoint(victim, file.string(), fingerprint);
+    FAIL("the checkpoint was accepted");
+  } catch (const CheckpointError& e) {
+    const std::string what = e.what();
+    INFO(what);
+    CHECK(what.find(file.string()) != std::string::npos);
+    CHECK(what.find(reason) != std::string::npos);
+  }
+  CHECK(snapshot(victim) == before);
+}
+
+}  // namespace
+
+TEST_CASE("a checkpoint round trip restores tables, counts, steps and RNG") {
+  TempDir dir;
+  const fs::path file = dir.path / "agent.ckpt";
+  Agent trained = make_agent(1);
+  train(trained, chain(5), 0, 3000, 30, 2);
+  save_checkpoint(trained, file.string(), 0xfeedULL);
+  // Nothing but the checkpoint is left in the directory.
+  CHECK(std::distance(fs::directory_iterator(dir.path), fs::directory_iterator()) == 1);
+  // 32 header + 8 fingerprint + 8 count + 16 shape + 8 steps + 32 RNG + 10 rows x 2 x 8 bytes.
+  CHECK(fs::file_size(file) == 32 + 8 + 8 + 16 + 8 + 32 + 10 * 2 * 8);
+
+  Agent restored = make_agent(99);
+  CHECK_FALSE(snapshot(restored) == snapshot(trained));
+  load_checkpoint(restored, file.string(), 0xfeedULL);
+  CHECK(snapshot(restored) == snapshot(trained));
+  CHECK(restored.steps() == 3000);
+
+  // Both continue identically from there.
+  train(trained, chain(5), 0, 1000, 30, 3);
+  train(restored, chain(5), 0, 1000, 30, 3);
+  CHECK(snapshot(restored) == snapshot(trained));
+
+  // Saving over an existing checkpoint replaces it.
+  save_checkpoint(trained, file.string(), 0xfeedULL);
+  Agent again = make_agent(5);
+  load_checkpoint(again, file.string(), 0xfeedULL);
+  CHECK(snapshot(again) == snapshot(trained));
+}
+
+TEST_CASE("a monolithic agent round-trips too") {
+  TempDir dir;
+  const fs::path file = dir.path / "mono.ckpt";
+  MonolithicAgent a({{"x", 3, 0}, {"y", 4, -2}}, 3, config(1));
+  a.tables()[0].q(0, 7, 2) = 1.25f;
+  a.tables()[0].visit_counts()(11, 0) = 9;
+  a.set_steps(42);
+  a.rng().next();
+  save_checkpoint(a, file.string(), 7);
+  MonolithicAgent b({{"x", 3, 0}, {"y", 4, -2}}, 3, config(2));
+  load_checkpoint(b, file.string(), 7);
+  CHECK(snapshot(b) == snapshot(a));
+  CHECK(b.tables()[0].q(0, 7, 2) == 1.25f);
+}
+
+TEST_CASE("checkpoints of another spec or shape are refused") {
+  TempDir dir;
+  const fs::path file = dir.path / "agent.ckpt";
+  Agent trained = make_agent(1);
+  train(trained, chain(5), 0, 1000, 30, 2);
+  save_checkpoint(trained, file.string(), 0xfeedULL);
+  refused(file, 0xbeefULL, "written for another spec");
+
+  // Same fingerprint, other shapes: one module instead of two.
+  const fs::path one = dir.path / "one.ckpt";
+  Agent single(MdpModules{5, 2, {right_end}}, {{"s", 5, 0}}, config(1));
+  save_checkpoint(single, one.string(), 0xfeedULL);
+  refused(one, 0xfeedULL, "table 0 is 5 x 2 in the file, 10 x 2 in the agent");
+  const fs::path mono = dir.path / "mono.ckpt";
+  MonolithicAgent m({{"s", 5, 0}, {"t", 2, 0}}, 3, config(1));
+  save_checkpoint(m, mono.string(), 0xfeedULL);
+  refused(mono, 0xfeedULL, "table 0 is 10 x 3 in the file, 10 x 2 in the agent");
+}
+
+TEST_CASE("truncated, corrupted and missing checkpoints are refused") {
+  TempDir dir;
+  const fs::path good = dir.path / "agent.ckpt";
+  Agent trained = make_agent(1);
+  train(trained, chain(5), 0, 1000, 30, 2);
+  save_checkpoint(trained, good.string(), 0xfeedULL);
+  const std::vector<char> data = bytes_of(good);
+  const fs::path bad = dir.path / "bad.ckpt";
+
+  std::vector<char> cut(data.begin(), data.end() - 1);
+  write_bytes(bad, cut);
+  refused(bad, 0xfeedULL, "truncated: the header announces");
+  cut.resize(10);
+  write_bytes(bad, cut);
+  refused(bad, 0xfeedULL, "truncated: 10 bytes");
+  write_bytes(bad, {});
+  refused(bad, 0xfeedULL, "truncated: 0 bytes");
+
+  std::vector<char> longer = data;
+  longer.push_back(0);
+  write_bytes(bad, longer);
+  refused(bad, 0xfeedULL, "trailing bytes");
+
+  // One bit flipped in a Q-value, in the RNG state, in the fingerprint: the checksum sees each.
+  for (std::size_t at :
+       {data.size() - 100, std::size_t(32 + 8 + 8 + 16 + 8 + 3), std::size_t(33)}) {
+    std::vector<char> flipped = data;
+    flipped[at] = char(flipped[at] ^ 0x10);
+    write_bytes(bad, flipped);
+    refused(bad, 0xfeedULL, "corrupted");
+  }
+  std::vector<char> magic = data;
+  magic[0] = 'X';
+  write_bytes(bad, magic);
+  refused(bad, 0xfeedULL, "bad magic");
+  std::vector<char> version = data;
+  version[8] = 2;
+  write_bytes(bad, version);
+  refused(bad, 0xfeedULL, "format version 2");
+
+  refused(dir.path / "missing.ckpt", 0xfeedULL, "cannot open");
+  // The good file still loads after all that.
+  Agent fresh = make_agent(3);
+  load_checkpoint(fresh, good.string(), 0xfeedULL);
+  CHECK(snapshot(fresh) == snapshot(trained));
+}
+
+TEST_CASE("a checkpoint that cannot be written leaves no file behind") {
+  TempDir dir;
+  Agent agent = make_agent(1);
+  const fs::path nowhere = dir.path / "no_such_dir" / "agent.ckpt";
+  CHECK_THROWS_AS(save_checkpoint(agent, nowhere.string(), 1), CheckpointError);
+  CHECK(std::distance(fs::directory_iterator(dir.path), fs::directory_iterator()) == 0);
+}
