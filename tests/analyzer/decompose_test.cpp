@@ -1,0 +1,419 @@
+// The decomposition, rule by rule: normalization, grouping, semantic splits, relevance,
+// families, achievements, ranges, the arbiter, sizes, warnings and the verification.
+#include <algorithm>
+#include <cmath>
+
+#include <catch2/catch.hpp>
+
+#include "analyzer/term_evaluator.hpp"
+#include "analyzer/verification.hpp"
+#include "tests/support/analysis.hpp"
+
+using namespace rewardc::analyzer;
+using rewardc::testing::require_analysis;
+using rewardc::testing::run_analysis;
+
+namespace {
+
+std::vector<std::string> names(const Model& model, const std::vector<SlotId>& slots) {
+  std::vector<std::string> out;
+  for (SlotId s : slots) {
+    out.push_back(model.slots[static_cast<std::size_t>(s)].name);
+  }
+  return out;
+}
+
+std::vector<std::string> sensor_names(const Model& model, const Module& m) {
+  std::vector<SlotId> slots;
+  for (const SensorUse& use : m.sensors) {
+    slots.push_back(use.slot);
+  }
+  return names(model, slots);
+}
+
+const Module& module_named(const Decomposition& d, const std::string& name) {
+  auto it = std::find_if(d.modules.begin(), d.modules.end(),
+                         [&](const Module& m) { return m.name == name; });
+  INFO("module " << name);
+  REQUIRE(it != d.modules.end());
+  return *it;
+}
+
+// The reward-slot sets of all modules, for comparing groupings.
+std::vector<std::vector<std::string>> groupings(const Model& model, const Decomposition& d) {
+  std::vector<std::vector<std::string>> out;
+  for (const Module& m : d.modules) {
+    out.push_back(names(model, m.reward_slots));
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+using Groups = std::vector<std::vector<std::string>>;
+
+// Module rewards evaluated on one observation, summed with the dropped constants.
+double modules_sum(const Model& model, const Decomposition& d, std::vector<std::int32_t> obs,
+                   std::int32_t action) {
+  TermEvaluator evaluator(model, d.terms);
+  double total = d.constant_offset;
+  for (const Module& m : d.modules) {
+    total += evaluator.module(m, obs, action);
+  }
+  return total;
+}
+
+const char* header = "task t;\naction stay, go;\n";
+
+}  // namespace
+
+TEST_CASE("normalization distributes constant factors and flattens + and -", "[decompose]") {
+  auto r = require_analysis(std::string(header) +
+                            "sensor a : 0 .. 3;\nsensor b : 0 .. 3;\nsensor c : 0 .. 3;\n"
+                            "reward = 2 * (a + b) - c / 4;\n");
+  const Decomposition& d = *r.decomposition;
+  REQUIRE(d.terms.size() == 3);
+  CHECK(d.terms[0].scale == std::vector<ScaleStep>{{false, 2}});
+  CHECK(d.terms[1].scale == std::vector<ScaleStep>{{false, 2}});
+  // c / 4 then the minus sign: applied in the order the spec computes them.
+  CHECK(d.terms[2].scale == std::vector<ScaleStep>{{true, 4}, {false, -1}});
+  CHECK(groupings(r.model, d) == Groups{{"a"}, {"b"}, {"c"}});
+  // a=3, b=1, c=2: 2 * 4 - 0.5
+  CHECK(modules_sum(r.model, d, {3, 1, 2}, 0) == 7.5);
+}
+
+TEST_CASE("lets and sums expand into one term per element", "[decompose]") {
+  auto r = require_analysis(std::string(header) +
+                            "sensor a[2] : bool;\nsensor b[3] : 0 .. 2;\n"
+                            "let t = a[0] + a[1];\n"
+                            "reward = t + sum(i : 0 .. 2) b[i] * 3;\n");
+  const Decomposition& d = *r.decomposition;
+  CHECK(d.terms.size() == 5);
+  CHECK(groupings(r.model, d) == Groups{{"a[0]"}, {"a[1]"}, {"b[0]"}, {"b[1]"}, {"b[2]"}});
+  REQUIRE(d.families.size() == 1);
+  CHECK(d.families[0].name == "b[i]");
+  CHECK(d.families[0].size == 3);
+}
+
+TEST_CASE("an if whose condition reads no sensor is resolved", "[decompose]") {
+  auto r = run_analysis(std::string(header) +
+                        "const K = 1;\nsensor a : 0 .. 3;\nsensor b : 0 .. 3;\n"
+                        "reward = if K > 0 then a else b;\n");
+  REQUIRE(r.decomposition);
+  CHECK(groupings(r.model, *r.decomposition) == Groups{{"a"}});
+  // b is never read: the paper's heuristic makes it context of every module
+  CHECK(sensor_names(r.model, r.decomposition->modules[0]) ==
+        std::vector<std::string>{"a", "b"});
+  CHECK(r.decomposition->modules[0].sensors[1].why == Why::context);
+}
+
+TEST_CASE("terms sharing sensors are grouped by union-find", "[decompose]") {
+  auto r = require_analysis(std::string(header) +
+                            "sensor a : 0 .. 3;\nsensor b : 0 .. 3;\nsensor c : 0 .. 3;\n"
+                            "sensor e : 0 .. 3;\nreward = a * b + b * c + e;\n");
+  CHECK(groupings(r.model, *r.decomposition) == Groups{{"a", "b", "c"}, {"e"}});
+  const Module& abc = r.decomposition->modules[0];
+  CHECK(abc.pieces.size() == 2);
+  CHECK(abc.split == SplitMethod::exact);
+  CHECK(abc.split_parts == 1);
+}
+
+TEST_CASE("a term that reads only the action is a module of one state", "[decompose]") {
+  auto r = require_analysis(std::string(header) +
+                            "sensor a : bool;\n"
+                            "reward = a + (if action == stay then -1 else 0);\n");
+  const Module& m = module_named(*r.decomposition, "action");
+  CHECK(m.states == 1);
+  CHECK(m.reward_slots.empty());
+  CHECK(m.reads_action);
+  CHECK(m.reward_low == -1);
+  CHECK(m.reward_high == 0);
+  CHECK(modules_sum(r.model, *r.decomposition, {1}, 0) == 0);
+  CHECK(modules_sum(r.model, *r.decomposition, {1}, 1) == 1);
+}
+
+TEST_CASE("constant terms are dropped with a warning and kept as an offset", "[decompose]") {
+  auto r = require_analysis(std::string(header) + "sensor a : bool;\nreward = a + 5 - 2 * 1;\n");
+  const Decomposition& d = *r.decomposition;
+  CHECK(d.modules.size() == 1);
+  CHECK(d.constant_offset == 3);
+  CHECK(d.constant_terms.size() == 2);
+  CHECK(std::count_if(d.warnings.begin(), d.warnings.end(), [](const Warning& w) {
+          return w.message.find("constant term dropped") != std::string::npos;
+        }) == 2);
+  CHECK_THAT(r.diagnostics, Catch::Contains("test.rwd:4:14: warning: constant term dropped"));
+}
+
+TEST_CASE("semantic refinement splits a term that is separable in fact", "[decompose]") {
+  auto r = require_analysis(std::string(header) +
+                            "sensor a : bool;\nsensor b : 0 .. 3;\n"
+                            "reward = if a then b + 1 else b;\n");
+  const Decomposition& d = *r.decomposition;
+  CHECK(groupings(r.model, d) == Groups{{"a"}, {"b"}});
+  for (const Module& m : d.modules) {
+    CHECK(m.split == SplitMethod::exact);
+    CHECK(m.split_parts == 2);
+    CHECK(m.split_samples == 8);
+  }
+  const Module& a = module_named(d, "a");
+  CHECK(a.reward_low == 0);
+  CHECK(a.reward_high == 1);
+  for (int av = 0; av <= 1; ++av) {
+    for (int bv = 0; bv <= 3; ++bv) {
+      CHECK(modules_sum(r.model, d, {av, bv}, 0) == (av ? bv + 1 : bv));
+    }
+  }
+}
+
+TEST_CASE("semantic refinement finds separations a syntactic grouping misses", "[decompose]") {
+  // One group through shared sensors, three independent parts in fact:
+  // (a+b)^2 - b^2 - a^2 = 2ab couples a and b, but c only adds.
+  auto r = require_analysis(std::string(header) +
+                            "sensor a : 0 .. 3;\nsensor b : 0 .. 3;\nsensor c : 0 .. 3;\n"
+                            "sensor e : 0 .. 3;\n"
+                            "reward = max(a + c, a + c) - a + (a + b) * (a + b) - b * b - a * a"
+                            " + e * (c - c + 1);\n");
+  CHECK(groupings(r.model, *r.decomposition) == Groups{{"a", "b"}, {"c"}, {"e"}});
+}
+
+TEST_CASE("non-separable terms stay together", "[decompose]") {
+  const char* rewards[] = {"a * b", "max(a, b)", "if a > 0 and b > 0 then 1 else 0",
+                           "min(a, b) + abs(a - b)"};
+  for (const char* reward : rewards) {
+    DYNAMIC_SECTION(reward) {
+      auto r = require_analysis(std::string(header) + "sensor a : 0 .. 3;\nsensor b : 0 .. 3;\n" +
+                                "reward = " + reward + ";\n");
+      CHECK(groupings(r.model, *r.decomposition) == Groups{{"a", "b"}});
+      CHECK(r.decomposition->modules[0].split == SplitMethod::exact);
+      CHECK(r.decomposition->modules[0].split_parts == 1);
+    }
+  }
+}
+
+TEST_CASE("a sensor that a term reads but does not depend on is not a reward sensor",
+          "[decompose]") {
+  auto r = require_analysis(std::string(header) +
+                            "sensor a : 0 .. 3;\nsensor b : 0 .. 3;\n"
+                            "reward = a + b - b;\n");
+  CHECK(groupings(r.model, *r.decomposition) == Groups{{"a"}});
+}
+
+TEST_CASE("large domains are split by randomized interaction tests", "[decompose]") {
+  std::string sensors = "sensor a : 0 .. 2000;\nsensor b : 0 .. 2000;\n";
+  SECTION("separable") {
+    auto r = require_analysis(std::string(header) + sensors +
+                              "reward = if a > 1000 then b + 1 else b;\n");
+    CHECK(groupings(r.model, *r.decomposition) == Groups{{"a"}, {"b"}});
+    CHECK(r.decomposition->modules[0].split == SplitMethod::randomized);
+    CHECK(r.decomposition->modules[0].split_samples > 0);
+    CHECK(r.decomposition->verification == VerificationMethod::sampling);
+    CHECK(r.decomposition->verification_states == 100'000);
+  }
+  SECTION("not separable") {
+    auto r = require_analysis(std::string(header) + sensors + "reward = a * b;\n");
+    CHECK(groupings(r.model, *r.decomposition) == Groups{{"a", "b"}});
+    CHECK(r.decomposition->modules[0].split == SplitMethod::randomized);
+  }
+  SECTION("the same seed gives the same samples") {
+    DecomposeOptions seeded;
+    seeded.seed = 7;
+    auto r1 = require_analysis(std::string(header) + sensors + "reward = a * b;\n", seeded);
+    auto r2 = require_analysis(std::string(header) + sensors + "reward = a * b;\n", seeded);
+    CHECK(r1.decomposition->modules[0].split_samples ==
+          r2.decomposition->modules[0].split_samples);
+  }
+}
+
+TEST_CASE("relevance follows depends-on chains", "[decompose]") {
+  auto r = require_analysis(std::string(header) +
+                            "sensor a : bool depends on b;\nsensor b : bool depends on c;\n"
+                            "sensor c : bool;\nsensor e : bool;\nsensor f : bool;\n"
+                            "reward = a + e;\n");
+  const Decomposition& d = *r.decomposition;
+  CHECK(d.uses_depends);
+  const Module& a = module_named(d, "a");
+  CHECK(sensor_names(r.model, a) == std::vector<std::string>{"a", "b", "c"});
+  CHECK(a.sensors[0].why == Why::reward);
+  CHECK(a.sensors[2].why == Why::depends);
+  CHECK(names(r.model, a.sensors[2].chain) == std::vector<std::string>{"a", "b", "c"});
+  // No clause: e depends on itself only, and f is seen by no module.
+  CHECK(sensor_names(r.model, module_named(d, "e")) == std::vector<std::string>{"e"});
+  CHECK_THAT(r.diagnostics, Catch::Contains("sensor 'f' is unused"));
+}
+
+TEST_CASE("without depends-on the paper's heuristic adds the unread sensors", "[decompose]") {
+  auto r = require_analysis(std::string(header) +
+                            "sensor x : 0 .. 4;\nsensor g[2] : bool;\n"
+                            "reward = g[0] + g[1];\n");
+  const Decomposition& d = *r.decomposition;
+  CHECK_FALSE(d.uses_depends);
+  for (const Module& m : d.modules) {
+    REQUIRE(m.sensors.size() == 2);
+    CHECK(r.model.slots[static_cast<std::size_t>(m.sensors[0].slot)].name == "x");
+    CHECK(m.sensors[0].why == Why::context);
+    CHECK(m.states == 10);
+  }
+}
+
+TEST_CASE("grid world: one family of N modules over x, y, visited[i]", "[decompose]") {
+  auto r = require_analysis(
+      "task gridworld;\nconst N = 10;\nconst SIZE = 20;\n"
+      "sensor x : 0 .. SIZE-1;\nsensor y : 0 .. SIZE-1;\n"
+      "sensor visited[N] : bool latched depends on x, y;\n"
+      "action up, down, left, right;\n"
+      "reward = sum(i : 0 .. N-1) visited[i] / N;\n");
+  const Decomposition& d = *r.decomposition;
+  REQUIRE(d.families.size() == 1);
+  const Family& f = d.families[0];
+  CHECK(f.name == "visited[i]");
+  CHECK(f.size == 10);
+  CHECK(f.stride == std::vector<std::int64_t>{0, 0, 1});
+  CHECK(d.modules.size() == 10);
+  for (std::size_t m = 0; m < d.modules.size(); ++m) {
+    const Module& mod = d.modules[m];
+    CHECK(mod.family == 0);
+    CHECK(mod.member == static_cast<std::int32_t>(m));
+    CHECK(mod.states == 800);
+    CHECK(mod.achievement);
+    CHECK(sensor_names(r.model, mod) ==
+          std::vector<std::string>{"x", "y", "visited[" + std::to_string(m) + "]"});
+    CHECK(mod.reward_low == 0);
+    CHECK(mod.reward_high == 0.1);
+  }
+  CHECK(d.recommended == Arbiter::nearest_neighbor);
+  CHECK(d.monolithic_states.exact());
+  CHECK(d.monolithic_states.value() == 400 * 1024);
+  CHECK(d.verification == VerificationMethod::enumeration);
+  CHECK(d.verification_states == 400 * 1024);
+}
+
+TEST_CASE("families need the same shape in every member", "[decompose]") {
+  SECTION("indices that are not affine in the binder make single modules") {
+    auto r = require_analysis(std::string(header) +
+                              "sensor a[5] : bool;\nreward = sum(i : 0 .. 2) a[i * i];\n");
+    CHECK(r.decomposition->families.empty());
+    CHECK(r.decomposition->modules.size() == 3);
+  }
+  SECTION("two families from one sum") {
+    auto r = require_analysis(std::string(header) +
+                              "sensor a[4] : bool;\nsensor b[4] : 0 .. 2;\n"
+                              "reward = sum(i : 0 .. 3) (a[i] - b[3 - i]);\n");
+    const Decomposition& d = *r.decomposition;
+    REQUIRE(d.families.size() == 2);
+    CHECK(d.families[0].name == "a[i]");
+    CHECK(d.families[1].name == "b[-i+3]");
+    CHECK(d.families[1].stride == std::vector<std::int64_t>{-1});
+    CHECK(d.modules.size() == 8);
+    CHECK(d.recommended == Arbiter::greatest_mass);
+  }
+}
+
+TEST_CASE("achievement modules: c * [s] with c > 0 over a latched bool", "[decompose]") {
+  auto kind = [](const std::string& sensor, const std::string& reward) {
+    auto r = require_analysis(std::string(header) + sensor + "reward = " + reward + ";\n");
+    return r.decomposition->modules.at(0).achievement;
+  };
+  CHECK(kind("sensor s : bool latched;\n", "3 * s"));
+  CHECK(kind("sensor s : bool latched;\n", "if s then 2 else 0"));
+  CHECK_FALSE(kind("sensor s : bool;\n", "3 * s"));
+  CHECK_FALSE(kind("sensor s : bool latched;\n", "-3 * s"));
+  CHECK_FALSE(kind("sensor s : bool latched;\n", "if s then 0 else 1"));
+  CHECK_FALSE(kind("sensor s : bool latched;\n", "s * (if action == stay then 1 else 2)"));
+}
+
+TEST_CASE("value ranges: exact by enumeration, else by interval arithmetic", "[decompose]") {
+  SECTION("enumeration") {
+    auto r = require_analysis(std::string(header) +
+                              "sensor a : -3 .. 2;\nreward = a * a * a;\n");
+    const Module& m = r.decomposition->modules[0];
+    CHECK(m.range_method == RangeMethod::enumeration);
+    CHECK(m.reward_low == -27);
+    CHECK(m.reward_high == 8);
+    CHECK(m.sign == SignClass::mixed);
+  }
+  SECTION("interval arithmetic") {
+    DecomposeOptions big;
+    big.max_states = std::uint64_t{1} << 40;
+    auto r = require_analysis(std::string(header) +
+                              "sensor a : 0 .. 3000;\nsensor b : 0 .. 3000;\n"
+                              "reward = -(a * b) / 1000;\n",
+                              big);
+    const Module& m = r.decomposition->modules[0];
+    CHECK(m.range_method == RangeMethod::interval);
+    CHECK(m.reward_low == -9000);
+    CHECK(m.reward_high == 0);
+    CHECK(m.sign == SignClass::non_positive);
+  }
+}
+
+TEST_CASE("the arbiter follows the signs of the module rewards", "[decompose]") {
+  std::string spec = std::string(header) + "sensor a : bool;\nsensor b : bool;\n";
+  auto positive = require_analysis(spec + "reward = a + 2 * b;\n");
+  CHECK(positive.decomposition->recommended == Arbiter::nearest_neighbor);
+  CHECK(positive.decomposition->arbiter == Arbiter::nearest_neighbor);
+  auto mixed = require_analysis(spec + "reward = a - 2 * b;\n");
+  CHECK(mixed.decomposition->recommended == Arbiter::greatest_mass);
+  CHECK_THAT(mixed.decomposition->arbiter_reason, Catch::Contains("'b'"));
+  CHECK_THAT(mixed.decomposition->arbiter_reason, Catch::Contains("-2"));
+  DecomposeOptions override;
+  override.arbiter = Arbiter::min_worst_loss;
+  auto chosen = require_analysis(spec + "reward = a - 2 * b;\n", override);
+  CHECK(chosen.decomposition->recommended == Arbiter::greatest_mass);
+  CHECK(chosen.decomposition->arbiter == Arbiter::min_worst_loss);
+  CHECK(chosen.decomposition->arbiter_overridden);
+}
+
+TEST_CASE("module sizes are checked against --max-states and 64 bits", "[decompose]") {
+  std::string spec = std::string(header) + "sensor o[9] : {none, small, large} depends on o;\n"
+                                           "reward = if o[4] == large then -1 else 0;\n";
+  CHECK(require_analysis(spec).decomposition->modules[0].states == 19683);
+  DecomposeOptions small;
+  small.max_states = 1000;
+  auto refused = run_analysis(spec, small);
+  CHECK_FALSE(refused.decomposition);
+  CHECK_THAT(refused.diagnostics, Catch::Contains("test.rwd:4:10: error: the module of this "
+                                                  "term has 19,683 states, more than "
+                                                  "--max-states 1,000 allows"));
+  CHECK_THAT(refused.diagnostics, Catch::Contains("o (9 elements, 3 values each)"));
+
+  auto overflow = run_analysis(std::string(header) +
+                               "sensor x[7] : 0 .. 1000;\n"
+                               "reward = x[0] * x[1] * x[2] * x[3] * x[4] * x[5] * x[6];\n");
+  CHECK_FALSE(overflow.decomposition);
+  CHECK_THAT(overflow.diagnostics, Catch::Contains("would not fit 64 bits"));
+}
+
+TEST_CASE("state counts past 64 bits are kept as logarithms", "[decompose]") {
+  StateCount count(400);
+  for (int i = 0; i < 100; ++i) {
+    count *= 2;
+  }
+  CHECK_FALSE(count.exact());
+  CHECK(count.log2() == Approx(108.64).epsilon(1e-4));
+  CHECK(count.text() == "about 2^108.6");
+  CHECK(StateCount(1638400).text() == "1,638,400");
+}
+
+TEST_CASE("warnings: latched sensors no term reads, modules that see every sensor",
+          "[decompose]") {
+  auto latched = require_analysis(std::string(header) +
+                                  "sensor s : bool latched;\nsensor a : bool depends on s;\n"
+                                  "reward = a;\n");
+  CHECK_THAT(latched.diagnostics,
+             Catch::Contains("latched sensor 's' is read by no reward term"));
+  auto whole = require_analysis(std::string(header) +
+                                "sensor a : 0 .. 3;\nsensor b : 0 .. 3;\nreward = a * b;\n");
+  CHECK_THAT(whole.diagnostics, Catch::Contains("module 'a, b' sees every sensor"));
+}
+
+TEST_CASE("the verification reports a module sum that differs from the reward",
+          "[decompose]") {
+  auto r = require_analysis(std::string(header) +
+                            "sensor a : 0 .. 3;\nsensor b : 0 .. 3;\nreward = a + b;\n");
+  Decomposition broken = *r.decomposition;
+  broken.modules[1].pieces[0].multiplier = 2;
+  rewardc::grammar::Diagnostics diagnostics;
+  CHECK_FALSE(verify_decomposition(r.model, broken, diagnostics));
+  REQUIRE(diagnostics.has_errors());
+  CHECK_THAT(diagnostics.all()[0].message, Catch::Contains("internal error"));
+  CHECK_THAT(diagnostics.all()[0].message, Catch::Contains("a=0, b=1, action=stay"));
+}

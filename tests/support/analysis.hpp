@@ -1,0 +1,47 @@
+// Runs a spec's text through the front end and the decomposition in-process, for tests that
+// look at the Decomposition or at the diagnostics `rewardc analyze` prints.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include <catch2/catch.hpp>
+
+#include "analyzer/decompose.hpp"
+#include "tests/support/front_end.hpp"
+
+namespace rewardc::testing {
+
+struct AnalysisResult {
+  analyzer::Model model;
+  std::optional<analyzer::Decomposition> decomposition;
+  std::string diagnostics;  // as `rewardc analyze` prints them
+};
+
+inline AnalysisResult run_analysis(const std::string& text,
+                                   const analyzer::DecomposeOptions& options = {},
+                                   const std::string& name = "test.rwd") {
+  grammar::SourceFile file(name, text);
+  grammar::Diagnostics front;
+  std::optional<ast::Spec> spec = grammar::parse(file, front);
+  INFO(grammar::format_diagnostics(file, front));
+  REQUIRE(spec);
+  std::optional<analyzer::Model> model = analyzer::resolve(*spec, {}, front);
+  REQUIRE(model);
+  grammar::Diagnostics diagnostics;
+  AnalysisResult result{std::move(*model), std::nullopt, ""};
+  result.decomposition = analyzer::decompose(result.model, options, diagnostics);
+  result.diagnostics = grammar::format_diagnostics(file, diagnostics);
+  return result;
+}
+
+// The decomposition of a spec that must analyze; fails the test with the diagnostics if not.
+inline AnalysisResult require_analysis(const std::string& text,
+                                       const analyzer::DecomposeOptions& options = {}) {
+  AnalysisResult result = run_analysis(text, options);
+  INFO(result.diagnostics);
+  REQUIRE(result.decomposition);
+  return result;
+}
+
+}  // namespace rewardc::testing
