@@ -101,7 +101,7 @@ TEST_CASE("bounded draws stay in range and are close to uniform") {
   CHECK(upper < 5300);
 }
 
-TEST_CASE("uniform draws are in [0, 1) with 53 bits") {
+TEST_CASE("uniform draws u satisfy 0 <= u < 1 with 53 bits") {
   Rng rng(7);
   CHECK(rng.uniform() == 0.05536043647833311);
   CHECK(rng.uniform() == 0.17211585444811772);
