@@ -12,6 +12,10 @@ namespace {
 std::string quoted(const std::string& text) {
   std::string out = "\"";
   for (char c : text) {
+    if (c == '\n') {
+      out += "\\n";  // DOT's line break inside a label
+      continue;
+    }
     if (c == '"' || c == '\\') {
       out += '\\';
     }
@@ -31,9 +35,9 @@ std::string report_dot(const Model& model, const Decomposition& d) {
   int module_id = 0;
   for (const ModuleView& v : module_views(model, d)) {
     const Module& m = *v.module;
-    std::string label = v.count > 1 ? fmt::format("{}\\n{} modules x {} states", v.name, v.count,
+    std::string label = v.count > 1 ? fmt::format("{}\n{} modules x {} states", v.name, v.count,
                                                   m.states)
-                                    : fmt::format("{}\\n{} states", v.name, m.states);
+                                    : fmt::format("{}\n{} states", v.name, m.states);
     nodes += fmt::format("  m{} [shape=box, style=bold, label={}];\n", module_id,
                          quoted(label));
     for (std::size_t k = 0; k < m.sensors.size(); ++k) {
