@@ -1,5 +1,6 @@
 add_library(rewardc_analyzer STATIC
   decompose.cpp
+  dynamic_modules.cpp
   evaluator.cpp
   interval.cpp
   model.cpp
@@ -17,5 +18,5 @@ add_library(rewardc_analyzer STATIC
 )
 add_library(rewardc::analyzer ALIAS rewardc_analyzer)
 target_link_libraries(rewardc_analyzer
-  PUBLIC rewardc::grammar fmt::fmt Eigen3::Eigen
+  PUBLIC rewardc::grammar rewardc::runtime_headers fmt::fmt Eigen3::Eigen
   PRIVATE rewardc::options nlohmann_json::nlohmann_json)

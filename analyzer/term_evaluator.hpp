@@ -25,6 +25,12 @@ class TermEvaluator {
   // The sum of a module's pieces, in order (the first piece starts the sum).
   double module(const Module& module, std::span<std::int32_t> observation, std::int32_t action);
 
+  // The same as module(), on an observation it does not modify: a pinned piece is evaluated
+  // on a scratch copy of the slots its term reads. Allocates nothing; the dynamic agent's
+  // hot path.
+  double module_at(const Module& module, std::span<const std::int32_t> observation,
+                   std::int32_t action);
+
   // The spec's global reward.
   double reward(std::span<const std::int32_t> observation, std::int32_t action) {
     return evaluator_.reward(observation, action);
@@ -35,6 +41,7 @@ class TermEvaluator {
   const std::vector<Term>* terms_;
   Evaluator evaluator_;
   std::vector<std::int32_t> saved_;
+  std::vector<std::int32_t> scratch_;  // one value per slot
 };
 
 }  // namespace rewardc::analyzer
