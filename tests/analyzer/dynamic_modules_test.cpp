@@ -1,0 +1,123 @@
+// The dynamic module set: groups and families, mixed-radix indices, module rewards that sum to
+// the spec's reward (split terms included), and the runtime agent running on it.
+#include <catch2/catch.hpp>
+
+#include "analyzer/dynamic_modules.hpp"
+#include "analyzer/separability.hpp"
+#include "rewardc/gridworld.hpp"
+#include "rewardc/modular_agent.hpp"
+#include "tests/support/analysis.hpp"
+#include "tests/support/run_command.hpp"
+
+using namespace rewardc::analyzer;
+using rewardc::testing::read_source_file;
+using rewardc::testing::require_analysis;
+
+namespace {
+
+// Every module's reward, summed over groups and members, plus the dropped constants.
+double modules_total(DynamicModules& modules, const Decomposition& d,
+                     std::span<const std::int32_t> obs, std::int32_t action) {
+  double total = d.constant_offset;
+  for (std::int32_t g = 0; g < modules.group_count(); ++g) {
+    for (std::int64_t i = 0; i < modules.family_size(g); ++i) {
+      total += modules.reward(g, i, obs, action);
+    }
+  }
+  return total;
+}
+
+std::vector<std::int32_t> random_observation(const Model& model, SplitMix64& rng) {
+  std::vector<std::int32_t> obs;
+  for (const Slot& slot : model.slots) {
+    obs.push_back(slot.domain.low + static_cast<std::int32_t>(rng.below(slot.domain.size())));
+  }
+  return obs;
+}
+
+}  // namespace
+
+TEST_CASE("dynamic modules: the grid world is one group of ten members", "[dynamic]") {
+  auto r = require_analysis(read_source_file("examples/gridworld.rwd"));
+  DynamicModules modules(r.model, *r.decomposition);
+  REQUIRE(modules.group_count() == 1);
+  CHECK(modules.family_size(0) == 10);
+  CHECK(modules.states(0) == 800);
+  CHECK(modules.action_count() == 4);
+  CHECK(modules.achievement_slot(0, 3) == 2 + 3);
+  CHECK(modules.layout().size() == 12);
+  CHECK(modules.layout()[4].name == "visited[2]");
+  // x = 7, y = 11, visited[3] = 1: ((7 * 20) + 11) * 2 + 1 for member 3, + 0 for member 4
+  std::vector<std::int32_t> obs(12, 0);
+  obs[0] = 7;
+  obs[1] = 11;
+  obs[2 + 3] = 1;
+  CHECK(modules.index(0, 3, obs) == 303);
+  CHECK(modules.index(0, 4, obs) == 302);
+  CHECK(modules.reward(0, 3, obs, 0) == 1.0 / 10);
+  CHECK(modules.reward(0, 4, obs, 0) == 0.0);
+}
+
+TEST_CASE("dynamic modules sum to the reward, split and pinned pieces included",
+          "[dynamic]") {
+  const char* specs[] = {
+      "examples/gridworld.rwd",
+      "examples/sid.rwd",
+      "examples/fruit.rwd",
+  };
+  std::vector<std::string> texts;
+  for (const char* path : specs) {
+    texts.push_back(read_source_file(path));
+  }
+  texts.push_back(
+      "task t;\naction stay, go;\nsensor a : bool;\nsensor b : 0 .. 3;\nsensor c : -2 .. 2;\n"
+      "reward = (if a then b + 1 else b) + c * 3 + (if action == stay then c else 0) + 4;\n");
+  for (const std::string& text : texts) {
+    auto r = require_analysis(text);
+    DynamicModules modules(r.model, *r.decomposition);
+    Evaluator evaluator(r.model);
+    SplitMix64 rng(1);
+    for (int k = 0; k < 2000; ++k) {
+      std::vector<std::int32_t> obs = random_observation(r.model, rng);
+      auto action = static_cast<std::int32_t>(rng.below(modules.action_count()));
+      double expected = evaluator.reward(obs, action);
+      INFO(r.model.task << " sample " << k);
+      CHECK(modules_total(modules, *r.decomposition, obs, action) == Approx(expected));
+      for (std::int32_t g = 0; g < modules.group_count(); ++g) {
+        for (std::int64_t i = 0; i < modules.family_size(g); ++i) {
+          CHECK(modules.index(g, i, obs) < modules.states(g));
+        }
+      }
+    }
+  }
+}
+
+TEST_CASE("the runtime's agent runs on dynamic modules", "[dynamic]") {
+  auto r = require_analysis(read_source_file("examples/gridworld.rwd"));
+  rewardc::GridWorld world;
+  rewardc::AgentConfig config;
+  config.arbiter = rewardc::ArbiterKind::nearest_neighbor;
+  config.seed = 3;
+  config.stream = 1;
+  rewardc::ModularAgent agent(DynamicModules(r.model, *r.decomposition), world.layout(), config);
+  std::int32_t action = agent.begin_episode(world.reset(3));
+  double total = 0;
+  for (int step = 0; step < 5000; ++step) {
+    rewardc::StepResult result = world.step(action);
+    total += result.reward;
+    if (result.terminated || result.truncated) {
+      agent.observe(result.observation, result.terminated);
+      action = agent.begin_episode(world.reset(100 + static_cast<std::uint64_t>(step)));
+    } else {
+      action = agent.observe(result.observation, false);
+    }
+  }
+  CHECK(total > 0);  // it found goals
+  CHECK(agent.steps() == 5000);
+
+  // Built against an environment of another spec, it refuses and names the slot.
+  rewardc::GridWorld small(rewardc::GridWorldConfig{5, 3, 100});
+  CHECK_THROWS_WITH(
+      rewardc::ModularAgent(DynamicModules(r.model, *r.decomposition), small.layout(), config),
+      Catch::Contains("observation slot 0"));
+}
