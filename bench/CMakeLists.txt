@@ -1,0 +1,33 @@
+# Google Benchmark programs for the performance goals of issues 3 and 4 (see README.md here),
+# with smoke-sized ctest entries so that CI shows they still build and run. Added after the
+# tests in the top-level file, so that enable_testing() already applies here.
+option(REWARDC_BUILD_BENCH "Build the benchmarks" ON)
+if(NOT REWARDC_BUILD_BENCH)
+  return()
+endif()
+
+find_package(benchmark REQUIRED)
+
+function(rewardc_add_bench name)
+  add_executable(${name} ${ARGN})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE
+    rewardc::analyzer rewardc::grammar rewardc::runtime benchmark::benchmark rewardc::options)
+  # The benchmarks read the example specs from the source tree, wherever they are run from.
+  target_compile_definitions(${name} PRIVATE REWARDC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endfunction()
+
+rewardc_add_bench(agent_bench agent_bench.cpp)
+rewardc_add_bench(analyze_bench analyze_bench.cpp)
+
+if(REWARDC_BUILD_TESTS)
+  # Smoke runs: one short measurement each (Google Benchmark 1.7 takes --benchmark_min_time as
+  # plain seconds, without the "s" suffix of later versions), and the analyzer only on the
+  # small specs; the 100,000-goal case takes seconds and is for measuring, not for CI.
+  add_test(NAME "bench: agent_bench smoke"
+    COMMAND agent_bench --benchmark_min_time=0.01)
+  add_test(NAME "bench: analyze_bench smoke"
+    COMMAND analyze_bench --benchmark_min_time=0.01 "--benchmark_filter=/(10|1000)$")
+  set_tests_properties("bench: agent_bench smoke" "bench: analyze_bench smoke"
+    PROPERTIES TIMEOUT 120 LABELS bench)
+endif()

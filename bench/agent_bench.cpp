@@ -1,0 +1,385 @@
+// Training speed on the grid world (N = 10, SIZE = 20), issue 4's goal: the dynamic agent, a
+// hand-instantiated ModularAgent and a hand-written reference loop, side by side in one run.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <rewardc/agent_config.hpp>
+#include <rewardc/environment.hpp>
+#include <rewardc/gridworld.hpp>
+#include <rewardc/modular_agent.hpp>
+#include <rewardc/module_set.hpp>
+#include <rewardc/rng.hpp>
+
+#include "analyzer/dynamic_modules.hpp"
+#include "bench/spec_analysis.hpp"
+
+namespace {
+
+using namespace rewardc;
+
+constexpr std::int32_t kSize = 20;
+constexpr std::int32_t kGoals = 10;
+constexpr std::int32_t kActions = 4;
+constexpr std::uint64_t kGoalStates = std::uint64_t(kSize) * kSize * 2;
+// Every iteration is this many environment steps, so that the figures of the three compare.
+constexpr std::uint64_t kStepsPerIteration = 100'000;
+constexpr std::uint64_t kEnvironmentSeed = 1000;  // episode e is reset(kEnvironmentSeed + e)
+
+// The one configuration all three train with.
+AgentConfig training_config() {
+  AgentConfig config;
+  config.arbiter = ArbiterKind::nearest_neighbor;
+  config.learner.kind = LearnerKind::q_learning;
+  config.learner.step_size = StepSizeKind::constant;
+  config.learner.alpha = 0.1;
+  config.learner.gamma = 0.9;
+  config.exploration = ExplorationConfig::epsilon_greedy(Schedule::constant(0.1));
+  config.seed = 42;
+  config.stream = 0;
+  config.initial_q = 0.0f;
+  return config;
+}
+
+GridWorldConfig world_config() {
+  GridWorldConfig config;
+  config.size = kSize;
+  config.goals = kGoals;
+  config.step_cap = 1000;
+  return config;
+}
+
+// What `rewardc compile` would emit for examples/gridworld.rwd, written by hand: the family
+// `visited[i] / N` over x, y, visited[i]. The index is DynamicModules' convention, a mixed
+// radix over the sensors in slot order, the first most significant.
+struct Goal {
+  static constexpr std::uint64_t states = kGoalStates;
+  static constexpr std::int64_t family_size = kGoals;
+  static constexpr bool achievement = true;
+  static constexpr std::int32_t achievement_slot(std::int64_t i) { return std::int32_t(2 + i); }
+  static std::uint64_t index(Observation obs, std::int64_t i) {
+    return (std::uint64_t(obs[0] - 0) * kSize + std::uint64_t(obs[1] - 0)) * 2 +
+           std::uint64_t(obs[std::size_t(2 + i)]);
+  }
+  static double reward(Observation obs, std::int32_t, std::int64_t i) {
+    return double(obs[std::size_t(2 + i)]) / double(kGoals);
+  }
+};
+struct Task {
+  static constexpr std::int32_t action_count = kActions;
+  static ObservationLayout layout() {
+    ObservationLayout layout{range_slot("x", 0, kSize - 1), range_slot("y", 0, kSize - 1)};
+    for (std::int32_t i = 0; i < kGoals; ++i) {
+      layout.push_back(bool_slot(element_name("visited", i)));
+    }
+    return layout;
+  }
+};
+using HandModules = StaticModules<Task, Goal>;
+static_assert(ModuleSet<HandModules>);
+
+// The practical limit: the same task with nothing generic left. One plain table per module,
+// the counts and constants known, and the agent's arithmetic and Rng draws in the agent's
+// order (Q-learning with a constant step, nearest neighbor over the modules not yet
+// achieved, epsilon-greedy with random ties), so that it learns bit for bit like the
+// agents, which the program checks before it measures.
+class ReferenceAgent {
+ public:
+  explicit ReferenceAgent(const AgentConfig& config)
+      : alpha_(config.learner.alpha),
+        gamma_(config.learner.gamma),
+        epsilon_(config.exploration.parameter.start),
+        rng_(config.seed, config.stream) {
+    for (std::size_t k = 0; k < kGoals; ++k) {
+      q_[k].assign(kGoalStates * kActions, config.initial_q);
+      visits_[k].assign(kGoalStates * kActions, 0);
+    }
+  }
+
+  std::int32_t begin_episode(Observation obs) {
+    const std::uint64_t base = cell_index(obs);
+    for (std::size_t k = 0; k < kGoals; ++k) {
+      state_[k] = base + std::uint64_t(obs[2 + k]);
+      done_[k] = obs[2 + k] != 0;
+    }
+    action_ = choose();
+    return action_;
+  }
+
+  std::int32_t observe(Observation next, bool terminated) {
+    ++steps_;
+    const std::uint64_t base = cell_index(next);
+    for (std::size_t k = 0; k < kGoals; ++k) {
+      // An achieved module neither learns nor votes; "active" is exactly "not done" here.
+      if (done_[k]) {
+        continue;
+      }
+      const bool ends = next[2 + k] != 0;
+      const std::uint64_t next_state = base + std::uint64_t(next[2 + k]);
+      const double reward = double(next[2 + k]) / double(kGoals);
+      double target = reward;
+      if (!(terminated || ends)) {
+        const float* next_row = &q_[k][next_state * kActions];
+        target += gamma_ * double(*std::max_element(next_row, next_row + kActions));
+      }
+      const std::size_t at = state_[k] * kActions + std::size_t(action_);
+      if (visits_[k][at] != std::numeric_limits<std::uint32_t>::max()) {
+        ++visits_[k][at];
+      }
+      const double old = double(q_[k][at]);
+      q_[k][at] = float(old + alpha_ * (target - old));
+      state_[k] = next_state;
+      done_[k] = ends;
+    }
+    if (terminated) {
+      action_ = -1;
+      return -1;
+    }
+    action_ = choose();
+    return action_;
+  }
+
+  const std::vector<float>& table(std::size_t k) const { return q_[k]; }
+  const std::vector<std::uint32_t>& visits(std::size_t k) const { return visits_[k]; }
+  const Rng& rng() const { return rng_; }
+  std::uint64_t steps() const { return steps_; }
+
+ private:
+  static std::uint64_t cell_index(Observation obs) {
+    return (std::uint64_t(obs[0]) * kSize + std::uint64_t(obs[1])) * 2;
+  }
+
+  std::int32_t choose() {
+    std::array<double, kActions> scores;
+    scores.fill(-std::numeric_limits<double>::infinity());
+    bool any = false;
+    for (std::size_t k = 0; k < kGoals; ++k) {
+      if (!done_[k]) {
+        any = true;
+        const float* row = &q_[k][state_[k] * kActions];
+        for (std::size_t a = 0; a < kActions; ++a) {
+          scores[a] = std::max(scores[a], double(row[a]));
+        }
+      }
+    }
+    if (!any) {
+      scores.fill(0.0);
+    }
+    // One uniform draw always, then a uniform action or the best with a random tie-break.
+    if (rng_.uniform() < epsilon_) {
+      return std::int32_t(rng_.below(kActions));
+    }
+    double best = scores[0];
+    std::uint64_t ties = 1;
+    for (std::size_t a = 1; a < kActions; ++a) {
+      if (scores[a] > best) {
+        best = scores[a];
+        ties = 1;
+      } else if (scores[a] == best) {
+        ++ties;
+      }
+    }
+    std::uint64_t pick = ties == 1 ? 0 : rng_.below(ties);
+    for (std::size_t a = 0; a < kActions; ++a) {
+      if (scores[a] == best && pick-- == 0) {
+        return std::int32_t(a);
+      }
+    }
+    return 0;
+  }
+
+  double alpha_, gamma_, epsilon_;
+  std::array<std::vector<float>, kGoals> q_;
+  std::array<std::vector<std::uint32_t>, kGoals> visits_;
+  std::array<std::uint64_t, kGoals> state_{};
+  std::array<bool, kGoals> done_{};
+  Rng rng_;
+  std::uint64_t steps_ = 0;
+  std::int32_t action_ = -1;
+};
+
+// The experiment loop every variant runs: step, observe, and on the end of an episode
+// (terminated, or truncated at the step cap) reset with the next seed and begin again.
+template <class Agent>
+class Trainer {
+ public:
+  Trainer(Agent& agent, GridWorld& world) : agent_(agent), world_(world) { start(); }
+
+  void run(std::uint64_t steps) {
+    for (std::uint64_t n = 0; n < steps; ++n) {
+      const StepResult result = world_.step(action_);
+      const std::int32_t next = agent_.observe(result.observation, result.terminated);
+      if (result.terminated || result.truncated) {
+        start();  // a truncated episode's returned action is dropped, as the agent says
+      } else {
+        action_ = next;
+      }
+    }
+  }
+  std::uint64_t episodes() const { return episodes_; }
+
+ private:
+  void start() { action_ = agent_.begin_episode(world_.reset(kEnvironmentSeed + episodes_++)); }
+
+  Agent& agent_;
+  GridWorld& world_;
+  std::int32_t action_ = 0;
+  std::uint64_t episodes_ = 0;
+};
+
+// The grid world spec, analyzed once for the whole program: DynamicModules holds references
+// into it, so it stays put.
+const bench::SpecAnalysis& gridworld_analysis() {
+  static const auto analysis = std::make_unique<bench::SpecAnalysis>(
+      bench::analyze_example("gridworld.rwd", {{"N", kGoals}, {"SIZE", kSize}}));
+  return *analysis;
+}
+
+using DynamicAgent = ModularAgent<analyzer::DynamicModules>;
+using HandAgent = ModularAgent<HandModules>;
+
+std::unique_ptr<DynamicAgent> make_dynamic_agent(const GridWorld& world) {
+  const bench::SpecAnalysis& a = gridworld_analysis();
+  return std::make_unique<DynamicAgent>(analyzer::DynamicModules(a.model, a.decomposition),
+                                        world.layout(), training_config());
+}
+std::unique_ptr<HandAgent> make_hand_agent(const GridWorld& world) {
+  return std::make_unique<HandAgent>(HandModules{}, world.layout(), training_config());
+}
+
+template <class Agent>
+void measure(benchmark::State& state, Agent& agent) {
+  GridWorld world(world_config());
+  Trainer<Agent> trainer(agent, world);
+  for (auto _ : state) {
+    trainer.run(kStepsPerIteration);
+  }
+  state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(kStepsPerIteration));
+  state.counters["episodes"] = double(trainer.episodes());
+}
+
+void BM_dynamic_agent(benchmark::State& state) {
+  GridWorld layout_source(world_config());
+  auto agent = make_dynamic_agent(layout_source);
+  measure(state, *agent);
+}
+void BM_hand_modular_agent(benchmark::State& state) {
+  GridWorld layout_source(world_config());
+  auto agent = make_hand_agent(layout_source);
+  measure(state, *agent);
+}
+void BM_reference_loop(benchmark::State& state) {
+  ReferenceAgent agent(training_config());
+  measure(state, agent);
+}
+
+BENCHMARK(BM_dynamic_agent)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_hand_modular_agent)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_reference_loop)->Unit(benchmark::kMillisecond);
+
+// A ModularAgent's tables and stream against the reference's: a ratio between programs that
+// compute different things would measure nothing.
+template <class Agent>
+bool learns_like_reference(const char* name, Agent& agent, const ReferenceAgent& reference) {
+  const QTable& table = agent.tables().at(0);
+  bool same = agent.tables().size() == 1 && table.members() == kGoals &&
+              table.states() == kGoalStates && agent.rng() == reference.rng() &&
+              agent.steps() == reference.steps();
+  for (std::int64_t k = 0; same && k < kGoals; ++k) {
+    const std::vector<float>& q = reference.table(std::size_t(k));
+    const std::vector<std::uint32_t>& n = reference.visits(std::size_t(k));
+    const std::size_t cells = q.size();
+    same = std::memcmp(table.values().data() + table.row_of(k, 0) * kActions, q.data(),
+                       cells * sizeof(float)) == 0 &&
+           std::memcmp(table.visit_counts().data() + table.row_of(k, 0) * kActions, n.data(),
+                       cells * sizeof(std::uint32_t)) == 0;
+  }
+  if (!same) {
+    std::fprintf(stderr, "agent_bench: the %s does not learn like the reference loop\n", name);
+  }
+  return same;
+}
+
+bool check_same_learning(std::uint64_t steps) {
+  GridWorld world_a(world_config()), world_b(world_config()), world_c(world_config());
+  auto dynamic = make_dynamic_agent(world_a);
+  auto hand = make_hand_agent(world_b);
+  ReferenceAgent reference(training_config());
+  Trainer<DynamicAgent>(*dynamic, world_a).run(steps);
+  Trainer<HandAgent>(*hand, world_b).run(steps);
+  Trainer<ReferenceAgent> reference_trainer(reference, world_c);
+  reference_trainer.run(steps);
+  const bool same = learns_like_reference("dynamic agent", *dynamic, reference) &&
+                    learns_like_reference("hand ModularAgent", *hand, reference);
+  if (same) {
+    std::fprintf(stderr,
+                 "agent_bench: the three learn bit for bit alike over %llu steps (%llu "
+                 "episodes)\n",
+                 static_cast<unsigned long long>(steps),
+                 static_cast<unsigned long long>(reference_trainer.episodes()));
+  }
+  return same;
+}
+
+// The console report, then each agent's speed against the reference loop's: the figure the
+// issue's goal is stated in, and one that holds on a busy machine where absolute times drift.
+class RatioReporter : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    ConsoleReporter::ReportRuns(runs);
+    for (const Run& run : runs) {
+      auto rate = run.counters.find("items_per_second");
+      if (rate == run.counters.end() || run.error_occurred) {
+        continue;
+      }
+      // With repetitions, the median stands for the benchmark.
+      if (run.run_type == Run::RT_Iteration ||
+          (run.run_type == Run::RT_Aggregate && run.aggregate_name == "median")) {
+        rates_[run.run_name.function_name] = rate->second.value;
+      }
+    }
+  }
+  void Finalize() override {
+    ConsoleReporter::Finalize();
+    auto reference = rates_.find("BM_reference_loop");
+    if (reference == rates_.end()) {
+      return;
+    }
+    for (const char* name : {"BM_hand_modular_agent", "BM_dynamic_agent"}) {
+      if (auto it = rates_.find(name); it != rates_.end()) {
+        std::printf("%-24s %.2fx the reference loop's time per step (goal for ModularAgent: "
+                    "<= 1.25x)\n",
+                    name, reference->second / it->second);
+      }
+    }
+    std::fflush(stdout);
+  }
+
+ private:
+  std::map<std::string, double> rates_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) {
+    return 1;
+  }
+  if (!check_same_learning(50'000)) {
+    return 1;
+  }
+  RatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  benchmark::Shutdown();
+  return 0;
+}
