@@ -48,7 +48,9 @@ std::string affine_index(std::int32_t first, std::int32_t second, const std::str
   }
   // index = first + step * (v - low) = step * v + offset
   std::int64_t offset = first - step * low;
-  std::string text = step == 1 ? binder : step == -1 ? "-" + binder : fmt::format("{}*{}", step, binder);
+  std::string text = step == 1    ? binder
+                     : step == -1 ? "-" + binder
+                                  : fmt::format("{}*{}", step, binder);
   if (offset > 0) {
     text += fmt::format("+{}", offset);
   } else if (offset < 0) {
@@ -90,8 +92,7 @@ struct Candidate {
 
 class Decomposer {
  public:
-  Decomposer(const Model& model, const DecomposeOptions& options,
-             grammar::Diagnostics& diagnostics)
+  Decomposer(const Model& model, const DecomposeOptions& options, grammar::Diagnostics& diagnostics)
       : model_(model), options_(options), diagnostics_(diagnostics) {}
 
   std::optional<Decomposition> run() {
@@ -101,9 +102,8 @@ class Decomposer {
     for (const Slot& slot : model_.slots) {
       lowest_.push_back(slot.domain.low);
     }
-    result_.uses_depends =
-        std::any_of(model_.sensors.begin(), model_.sensors.end(),
-                    [](const Sensor& s) { return s.has_depends; });
+    result_.uses_depends = std::any_of(model_.sensors.begin(), model_.sensors.end(),
+                                       [](const Sensor& s) { return s.has_depends; });
     group_terms();
     find_family_candidates();
     build_modules();
@@ -153,7 +153,7 @@ class Decomposer {
         if (constant_count[t.expr]++ == 0) {
           warning(t.span, fmt::format("constant term dropped: its value {} depends on neither "
                                       "the state nor the action",
-                                      value));
+                                      value + 0.0));
         }
         continue;
       }
@@ -314,7 +314,7 @@ class Decomposer {
           if (touches == 0) {
             warning(tm.span, fmt::format("constant term dropped: it reads sensors but its value "
                                          "{} does not depend on them",
-                                         value));
+                                         value + 0.0));  // + 0.0: print -0 as 0
           }
         }
       }
@@ -531,8 +531,8 @@ class Decomposer {
       std::uint64_t states = 1;
       bool overflow = false;
       for (const SensorUse& use : m.sensors) {
-        auto size = static_cast<std::uint64_t>(model_.slots[static_cast<std::size_t>(use.slot)]
-                                                   .domain.size());
+        auto size = static_cast<std::uint64_t>(
+            model_.slots[static_cast<std::size_t>(use.slot)].domain.size());
         overflow = overflow || __builtin_mul_overflow(states, size, &states);
       }
       m.states = overflow ? 0 : states;
@@ -544,12 +544,12 @@ class Decomposer {
       }
       ok = false;
       Span where = m.terms.empty() ? model_.task_span : term(m.terms[0]).span;
-      std::string what = overflow ? "more than 2^64 states: its state index would not fit 64 bits"
-                                  : fmt::format("{} states, more than --max-states {} allows",
-                                                with_separators(states),
-                                                with_separators(options_.max_states));
-      grammar::Diagnostic& d = diagnostics_.error(
-          where, fmt::format("the module of this term has {}", what));
+      std::string what =
+          overflow ? "more than 2^64 states: its state index would not fit 64 bits"
+                   : fmt::format("{} states, more than --max-states {} allows",
+                                 with_separators(states), with_separators(options_.max_states));
+      grammar::Diagnostic& d =
+          diagnostics_.error(where, fmt::format("the module of this term has {}", what));
       d.notes.push_back({std::nullopt, "its state is " + describe_state(m)});
       d.notes.push_back(
           {std::nullopt, overflow ? "split the term, or give its sensors smaller domains"
@@ -570,10 +570,9 @@ class Decomposer {
     std::vector<std::pair<double, std::string>> parts;
     for (const auto& [sensor, info] : per_sensor) {
       const Sensor& s = model_.sensors[static_cast<std::size_t>(sensor)];
-      std::string text = info.first == 1
-                             ? fmt::format("{} ({} values)", s.name, s.domain.size())
-                             : fmt::format("{} ({} elements, {} values each)", s.name, info.first,
-                                           s.domain.size());
+      std::string text = info.first == 1 ? fmt::format("{} ({} values)", s.name, s.domain.size())
+                                         : fmt::format("{} ({} elements, {} values each)", s.name,
+                                                       info.first, s.domain.size());
       parts.emplace_back(info.second, std::move(text));
     }
     std::stable_sort(parts.begin(), parts.end(),

@@ -15,8 +15,8 @@ namespace rewardc::analyzer {
 
 struct DecomposeOptions {
   std::uint64_t max_states = std::uint64_t{1} << 24;  // per module; more is an error
-  std::optional<Arbiter> arbiter;                       // overrides the recommendation
-  std::uint64_t seed = 0;                               // for the randomized tests
+  std::optional<Arbiter> arbiter;                     // overrides the recommendation
+  std::uint64_t seed = 0;                             // for the randomized tests
 };
 
 // Nothing when a module is too large or the verification fails; the errors (and every

@@ -36,10 +36,10 @@ struct Term {
   ExprId expr = no_expr;
   std::vector<Binding> bindings;  // the enclosing sums' binders, outermost first
   std::vector<ScaleStep> scale;
-  Span span;                   // where the term is written, its constant factors included
-  std::vector<SlotId> reads;   // the slots it reads under its bindings, sorted
+  Span span;                  // where the term is written, its constant factors included
+  std::vector<SlotId> reads;  // the slots it reads under its bindings, sorted
   bool reads_action = false;
-  std::int32_t let = -1;       // the `let` whose whole value this term is, if any
+  std::int32_t let = -1;  // the `let` whose whole value this term is, if any
 };
 
 // A term as one module sees it: value = multiplier * term(observation with every slot of

@@ -17,7 +17,9 @@ Interval hull(Interval a, Interval b) {
 }
 
 // 0 * inf is taken as 0: an operand that is exactly zero makes the product zero.
-double product(double a, double b) { return a == 0 || b == 0 ? 0.0 : a * b; }
+double product(double a, double b) {
+  return a == 0 || b == 0 ? 0.0 : a * b;
+}
 
 Interval multiply(Interval a, Interval b) {
   double p[] = {product(a.low, b.low), product(a.low, b.high), product(a.high, b.low),
@@ -37,7 +39,9 @@ const Interval truth_unknown{0, 1};
 const Interval truth_true{1, 1};
 const Interval truth_false{0, 0};
 
-Interval truth(bool value) { return value ? truth_true : truth_false; }
+Interval truth(bool value) {
+  return value ? truth_true : truth_false;
+}
 
 class IntervalEvaluator {
  public:
@@ -78,8 +82,9 @@ class IntervalEvaluator {
       }
       case Op::logical_not: {
         Interval a = operand(0);
-        return a.low == 0 && a.high == 0 ? truth_true : (a.low > 0 || a.high < 0) ? truth_false
-                                                                                   : truth_unknown;
+        return a.low == 0 && a.high == 0   ? truth_true
+               : (a.low > 0 || a.high < 0) ? truth_false
+                                           : truth_unknown;
       }
       case Op::add: {
         Interval a = operand(0);
@@ -152,8 +157,7 @@ class IntervalEvaluator {
         if (b_true) {
           return truth_true;
         }
-        return a.high == 0 && a.low == 0 && b.low == 0 && b.high == 0 ? truth_false
-                                                                      : truth_unknown;
+        return a.high == 0 && a.low == 0 && b.low == 0 && b.high == 0 ? truth_false : truth_unknown;
       }
       case Op::select: {
         Interval c = operand(0);

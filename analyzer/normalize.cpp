@@ -16,7 +16,9 @@ enum Touches : std::uint8_t { touches_slot = 1, touches_action = 2 };
 class Normalizer {
  public:
   explicit Normalizer(const Model& model)
-      : model_(model), evaluator_(model), touches_(model.nodes.size(), 0),
+      : model_(model),
+        evaluator_(model),
+        touches_(model.nodes.size(), 0),
         known_(model.nodes.size(), 0) {
     for (std::size_t l = 0; l < model.lets.size(); ++l) {
       let_of_.emplace_back(model.lets[l].value, static_cast<std::int32_t>(l));
@@ -186,7 +188,9 @@ void collect(const Model& model, ExprId id, Evaluator& evaluator, std::vector<Sl
 
 }  // namespace
 
-std::vector<Term> normalize(const Model& model) { return Normalizer(model).run(); }
+std::vector<Term> normalize(const Model& model) {
+  return Normalizer(model).run();
+}
 
 void collect_reads(const Model& model, ExprId expr, const std::vector<Binding>& bindings,
                    std::vector<SlotId>& slots, bool& reads_action) {

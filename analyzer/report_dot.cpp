@@ -35,11 +35,10 @@ std::string report_dot(const Model& model, const Decomposition& d) {
   int module_id = 0;
   for (const ModuleView& v : module_views(model, d)) {
     const Module& m = *v.module;
-    std::string label = v.count > 1 ? fmt::format("{}\n{} modules x {} states", v.name, v.count,
-                                                  m.states)
-                                    : fmt::format("{}\n{} states", v.name, m.states);
-    nodes += fmt::format("  m{} [shape=box, style=bold, label={}];\n", module_id,
-                         quoted(label));
+    std::string label = v.count > 1
+                            ? fmt::format("{}\n{} modules x {} states", v.name, v.count, m.states)
+                            : fmt::format("{}\n{} states", v.name, m.states);
+    nodes += fmt::format("  m{} [shape=box, style=bold, label={}];\n", module_id, quoted(label));
     for (std::size_t k = 0; k < m.sensors.size(); ++k) {
       const std::string& name = v.sensor_names[k];
       auto [it, fresh] = sensor_ids.emplace(name, static_cast<int>(sensor_ids.size()));

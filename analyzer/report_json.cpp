@@ -132,7 +132,8 @@ std::string report_json(const Model& model, const Decomposition& d,
     module["table_entries"] = m.states * model.actions.size();
     module["table_bytes"] = m.states * model.actions.size() * 4;
     module["reward_range"] = Json::array({m.reward_low, m.reward_high});
-    module["range_method"] = m.range_method == RangeMethod::enumeration ? "enumeration" : "interval";
+    module["range_method"] =
+        m.range_method == RangeMethod::enumeration ? "enumeration" : "interval";
     module["sign"] = sign_name(m.sign);
     module["achievement"] = m.achievement;
     if (m.achievement) {
@@ -141,9 +142,8 @@ std::string report_json(const Model& model, const Decomposition& d,
       module["achievement_sensor"] =
           v.sensor_names[static_cast<std::size_t>(it - m.sensors.begin())];
     }
-    module["split"] = Json{{"method", split_name(m.split)},
-                           {"samples", m.split_samples},
-                           {"parts", m.split_parts}};
+    module["split"] = Json{
+        {"method", split_name(m.split)}, {"samples", m.split_samples}, {"parts", m.split_parts}};
     Json terms = Json::array();
     for (std::int32_t t : m.terms) {
       const Term& term = d.terms[static_cast<std::size_t>(t)];
@@ -170,10 +170,10 @@ std::string report_json(const Model& model, const Decomposition& d,
                         {"reason", d.arbiter_reason},
                         {"chosen", arbiter_name(d.arbiter)},
                         {"overridden", d.arbiter_overridden}};
-  out["verification"] =
-      Json{{"method", d.verification == VerificationMethod::enumeration ? "enumeration" : "sampling"},
-           {"states", d.verification_states},
-           {"seed", d.analysis_seed}};
+  out["verification"] = Json{
+      {"method", d.verification == VerificationMethod::enumeration ? "enumeration" : "sampling"},
+      {"states", d.verification_states},
+      {"seed", d.analysis_seed}};
   Json warnings = Json::array();
   for (const Warning& w : d.warnings) {
     Json entry{{"message", w.message}};

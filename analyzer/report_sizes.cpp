@@ -37,8 +37,8 @@ std::string ratio_text(double ratio_log2) {
   }
   double ratio = std::exp2(ratio_log2);
   if (ratio >= 1) {
-    return ratio >= 10 ? fmt::format("{}x smaller", with_separators(static_cast<std::uint64_t>(
-                                                        std::floor(ratio))))
+    return ratio >= 10 ? fmt::format("{}x smaller",
+                                     with_separators(static_cast<std::uint64_t>(std::floor(ratio))))
                        : fmt::format("{:.1f}x smaller", ratio);
   }
   return fmt::format("{:.1f}x larger", 1 / ratio);

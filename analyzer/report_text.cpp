@@ -38,16 +38,17 @@ std::string split_text(const Module& m) {
       return "none needed: its terms read only its own sensors";
     case SplitMethod::exact:
       return m.split_parts > 1
-                 ? fmt::format("split from one group of terms into {} modules, proved exactly "
-                               "by enumerating {} points",
-                               m.split_parts, samples)
-                 : fmt::format("not separable: proved exactly by enumerating {} points",
-                               samples);
+                 ? fmt::format(
+                       "split from one group of terms into {} modules, proved exactly "
+                       "by enumerating {} points",
+                       m.split_parts, samples)
+                 : fmt::format("not separable: proved exactly by enumerating {} points", samples);
     case SplitMethod::randomized:
       return m.split_parts > 1
-                 ? fmt::format("split from one group of terms into {} modules by randomized "
-                               "interaction tests ({} samples)",
-                               m.split_parts, samples)
+                 ? fmt::format(
+                       "split from one group of terms into {} modules by randomized "
+                       "interaction tests ({} samples)",
+                       m.split_parts, samples)
                  : fmt::format("not separable by randomized interaction tests ({} samples)",
                                samples);
     case SplitMethod::too_large:
@@ -64,10 +65,9 @@ std::string report_text(const Model& model, const Decomposition& d,
   TableSizes sizes = table_sizes(model, d);
   std::size_t actions = model.actions.size();
   std::string out;
-  std::string families = d.families.empty()
-                             ? ""
-                             : fmt::format(" ({} famil{})", d.families.size(),
-                                           d.families.size() == 1 ? "y" : "ies");
+  std::string families = d.families.empty() ? ""
+                                            : fmt::format(" ({} famil{})", d.families.size(),
+                                                          d.families.size() == 1 ? "y" : "ies");
   out += fmt::format("{}: {} module{}{} vs 1 monolithic table: {} vs {} entries", model.task,
                      d.modules.size(), d.modules.size() == 1 ? "" : "s", families,
                      sizes.modular_entries.text(), sizes.monolithic_entries.text());
@@ -109,8 +109,8 @@ std::string report_text(const Model& model, const Decomposition& d,
           why = "context: no reward term reads it";
           break;
       }
-      out += fmt::format("  {:<9} {:<{}}  {}\n", k == 0 ? "sensors" : "", v.sensor_names[k],
-                         width, why);
+      out += fmt::format("  {:<9} {:<{}}  {}\n", k == 0 ? "sensors" : "", v.sensor_names[k], width,
+                         why);
     }
     if (m.sensors.size() > shown_sensors) {
       out += fmt::format("  {:<9} and {} more\n", "", m.sensors.size() - shown_sensors);
@@ -133,8 +133,8 @@ std::string report_text(const Model& model, const Decomposition& d,
           std::find_if(m.sensors.begin(), m.sensors.end(),
                        [&](const SensorUse& u) { return u.slot == m.achievement_slot; }) -
           m.sensors.begin())];
-      out += fmt::format("  {:<9} achievement: its episode ends when {} becomes true\n", "kind",
-                         slot);
+      out +=
+          fmt::format("  {:<9} achievement: its episode ends when {} becomes true\n", "kind", slot);
     }
     out += fmt::format("  {:<9} {}\n", "split", split_text(m));
   }
@@ -146,13 +146,12 @@ std::string report_text(const Model& model, const Decomposition& d,
     out += fmt::format("{:<12} {} (constant terms, dropped)\n", "offset", d.constant_offset);
   }
   out += fmt::format("{:<12} {} ({}): {}\n", "arbiter", arbiter_name(d.arbiter),
-                     d.arbiter_overridden
-                         ? fmt::format("set by --arbiter; recommended: {}",
-                                       arbiter_name(d.recommended))
-                         : "recommended",
+                     d.arbiter_overridden ? fmt::format("set by --arbiter; recommended: {}",
+                                                        arbiter_name(d.recommended))
+                                          : "recommended",
                      d.arbiter_reason);
-  bool reads_action = std::any_of(d.terms.begin(), d.terms.end(),
-                                  [](const Term& t) { return t.reads_action; });
+  bool reads_action =
+      std::any_of(d.terms.begin(), d.terms.end(), [](const Term& t) { return t.reads_action; });
   std::string count = with_separators(static_cast<std::uint64_t>(d.verification_states));
   std::string what = reads_action ? "state-action pairs" : "states";
   std::string verified =

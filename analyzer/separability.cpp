@@ -37,8 +37,7 @@ class Separator {
  public:
   Separator(const Model& model, TermEvaluator& evaluator, const GroupFunction& group,
             std::span<std::int32_t> observation, std::uint64_t seed)
-      : model_(model), evaluator_(evaluator), group_(group), observation_(observation),
-        rng_(seed) {
+      : model_(model), evaluator_(evaluator), group_(group), observation_(observation), rng_(seed) {
     for (SlotId s : group.slots) {
       const Domain& d = model.slots[static_cast<std::size_t>(s)].domain;
       low_.push_back(d.low);
@@ -175,8 +174,8 @@ class Separator {
     auto terms = static_cast<std::int64_t>(group_.terms.size());
     auto pairs = static_cast<std::int64_t>(k * (k - 1) / 2);
     std::int64_t per_test = 64;
-    while (per_test > 4 && (2 * static_cast<std::int64_t>(k) + 4 * pairs) * per_test * terms >
-                               budget) {
+    while (per_test > 4 &&
+           (2 * static_cast<std::int64_t>(k) + 4 * pairs) * per_test * terms > budget) {
       per_test /= 2;
     }
     if ((2 * static_cast<std::int64_t>(k) + 4 * pairs) * per_test * terms > budget) {

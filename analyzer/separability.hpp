@@ -21,7 +21,7 @@ struct GroupFunction {
 
 struct Separation {
   SplitMethod method = SplitMethod::exact;
-  std::int64_t samples = 0;  // points at which f was evaluated
+  std::int64_t samples = 0;     // points at which f was evaluated
   std::vector<SlotId> support;  // the slots f depends on, sorted
   // The finest partition of the support into additively independent parts, each sorted,
   // ordered by their first slot: f(x) = sum_k f(x_k, rest at lowest) - (n-1) f(lowest).

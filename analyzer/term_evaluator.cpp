@@ -69,7 +69,8 @@ double TermEvaluator::module_at(const Module& m, std::span<const std::int32_t> o
         scratch_[static_cast<std::size_t>(r)] = observation[static_cast<std::size_t>(r)];
       }
       for (SlotId s : p.pinned) {
-        scratch_[static_cast<std::size_t>(s)] = model_->slots[static_cast<std::size_t>(s)].domain.low;
+        scratch_[static_cast<std::size_t>(s)] =
+            model_->slots[static_cast<std::size_t>(s)].domain.low;
       }
       value = term(p.term, scratch_, action);
     }

@@ -33,11 +33,10 @@ std::string describe(const Model& model, const std::vector<std::int32_t>& observ
 
 }  // namespace
 
-bool verify_decomposition(const Model& model, Decomposition& d,
-                          grammar::Diagnostics& diagnostics) {
+bool verify_decomposition(const Model& model, Decomposition& d, grammar::Diagnostics& diagnostics) {
   TermEvaluator evaluator(model, d.terms);
-  bool reads_action = std::any_of(d.terms.begin(), d.terms.end(),
-                                  [](const Term& t) { return t.reads_action; });
+  bool reads_action =
+      std::any_of(d.terms.begin(), d.terms.end(), [](const Term& t) { return t.reads_action; });
   std::int64_t actions = reads_action ? static_cast<std::int64_t>(model.actions.size()) : 1;
   std::int64_t points = actions;
   for (const Slot& slot : model.slots) {

@@ -101,8 +101,7 @@ TEST_CASE("an if whose condition reads no sensor is resolved", "[decompose]") {
   REQUIRE(r.decomposition);
   CHECK(groupings(r.model, *r.decomposition) == Groups{{"a"}});
   // b is never read: the paper's heuristic makes it context of every module
-  CHECK(sensor_names(r.model, r.decomposition->modules[0]) ==
-        std::vector<std::string>{"a", "b"});
+  CHECK(sensor_names(r.model, r.decomposition->modules[0]) == std::vector<std::string>{"a", "b"});
   CHECK(r.decomposition->modules[0].sensors[1].why == Why::context);
 }
 
@@ -218,8 +217,7 @@ TEST_CASE("large domains are split by randomized interaction tests", "[decompose
     seeded.seed = 7;
     auto r1 = require_analysis(std::string(header) + sensors + "reward = a * b;\n", seeded);
     auto r2 = require_analysis(std::string(header) + sensors + "reward = a * b;\n", seeded);
-    CHECK(r1.decomposition->modules[0].split_samples ==
-          r2.decomposition->modules[0].split_samples);
+    CHECK(r1.decomposition->modules[0].split_samples == r2.decomposition->modules[0].split_samples);
   }
 }
 
@@ -322,8 +320,7 @@ TEST_CASE("achievement modules: c * [s] with c > 0 over a latched bool", "[decom
 
 TEST_CASE("value ranges: exact by enumeration, else by interval arithmetic", "[decompose]") {
   SECTION("enumeration") {
-    auto r = require_analysis(std::string(header) +
-                              "sensor a : -3 .. 2;\nreward = a * a * a;\n");
+    auto r = require_analysis(std::string(header) + "sensor a : -3 .. 2;\nreward = a * a * a;\n");
     const Module& m = r.decomposition->modules[0];
     CHECK(m.range_method == RangeMethod::enumeration);
     CHECK(m.reward_low == -27);
@@ -334,8 +331,8 @@ TEST_CASE("value ranges: exact by enumeration, else by interval arithmetic", "[d
     DecomposeOptions big;
     big.max_states = std::uint64_t{1} << 40;
     auto r = require_analysis(std::string(header) +
-                              "sensor a : 0 .. 3000;\nsensor b : 0 .. 3000;\n"
-                              "reward = -(a * b) / 1000;\n",
+                                  "sensor a : 0 .. 3000;\nsensor b : 0 .. 3000;\n"
+                                  "reward = -(a * b) / 1000;\n",
                               big);
     const Module& m = r.decomposition->modules[0];
     CHECK(m.range_method == RangeMethod::interval);
@@ -363,8 +360,9 @@ TEST_CASE("the arbiter follows the signs of the module rewards", "[decompose]") 
 }
 
 TEST_CASE("module sizes are checked against --max-states and 64 bits", "[decompose]") {
-  std::string spec = std::string(header) + "sensor o[9] : {none, small, large} depends on o;\n"
-                                           "reward = if o[4] == large then -1 else 0;\n";
+  std::string spec = std::string(header) +
+                     "sensor o[9] : {none, small, large} depends on o;\n"
+                     "reward = if o[4] == large then -1 else 0;\n";
   CHECK(require_analysis(spec).decomposition->modules[0].states == 19683);
   DecomposeOptions small;
   small.max_states = 1000;
@@ -393,20 +391,17 @@ TEST_CASE("state counts past 64 bits are kept as logarithms", "[decompose]") {
   CHECK(StateCount(1638400).text() == "1,638,400");
 }
 
-TEST_CASE("warnings: latched sensors no term reads, modules that see every sensor",
-          "[decompose]") {
+TEST_CASE("warnings: latched sensors no term reads, modules that see every sensor", "[decompose]") {
   auto latched = require_analysis(std::string(header) +
                                   "sensor s : bool latched;\nsensor a : bool depends on s;\n"
                                   "reward = a;\n");
-  CHECK_THAT(latched.diagnostics,
-             Catch::Contains("latched sensor 's' is read by no reward term"));
+  CHECK_THAT(latched.diagnostics, Catch::Contains("latched sensor 's' is read by no reward term"));
   auto whole = require_analysis(std::string(header) +
                                 "sensor a : 0 .. 3;\nsensor b : 0 .. 3;\nreward = a * b;\n");
   CHECK_THAT(whole.diagnostics, Catch::Contains("module 'a, b' sees every sensor"));
 }
 
-TEST_CASE("the verification reports a module sum that differs from the reward",
-          "[decompose]") {
+TEST_CASE("the verification reports a module sum that differs from the reward", "[decompose]") {
   auto r = require_analysis(std::string(header) +
                             "sensor a : 0 .. 3;\nsensor b : 0 .. 3;\nreward = a + b;\n");
   Decomposition broken = *r.decomposition;

@@ -58,8 +58,7 @@ TEST_CASE("dynamic modules: the grid world is one group of ten members", "[dynam
   CHECK(modules.reward(0, 4, obs, 0) == 0.0);
 }
 
-TEST_CASE("dynamic modules sum to the reward, split and pinned pieces included",
-          "[dynamic]") {
+TEST_CASE("dynamic modules sum to the reward, split and pinned pieces included", "[dynamic]") {
   const char* specs[] = {
       "examples/gridworld.rwd",
       "examples/sid.rwd",

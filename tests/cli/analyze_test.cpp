@@ -30,7 +30,7 @@ std::string read_file(const fs::path& path) {
 
 // Reports name the spec as given on the command line; goldens hold it relative to the tree.
 std::string relative(std::string text) {
-  const std::string prefix = source_path("") ;
+  const std::string prefix = source_path("");
   for (std::size_t at; (at = text.find(prefix)) != std::string::npos;) {
     text.erase(at, prefix.size());
   }
