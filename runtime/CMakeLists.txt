@@ -8,6 +8,10 @@ target_include_directories(rewardc_runtime_headers INTERFACE
   $<INSTALL_INTERFACE:include>)
 target_compile_features(rewardc_runtime_headers INTERFACE cxx_std_20)
 target_link_libraries(rewardc_runtime_headers INTERFACE Eigen3::Eigen)
+# Same seed, same result: a consumer compiling generated agents must not fuse a * b + c into
+# an FMA, or its rewards and updates would differ in the last bit from the dynamic agent's.
+target_compile_options(rewardc_runtime_headers INTERFACE
+  $<$<COMPILE_LANG_AND_ID:CXX,GNU,Clang>:-ffp-contract=off>)
 
 add_library(rewardc_runtime STATIC
   src/environments.cpp
