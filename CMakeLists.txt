@@ -27,6 +27,11 @@ add_subdirectory(analyzer)
 add_subdirectory(runtime)
 add_subdirectory(driver)
 
+# rewardc_add_agent() for in-tree users (the consumer example, tests), and `cmake --install`
+# with the CMake package (docs/cmake.md).
+include(cmake/rewardc_add_agent.cmake)
+include(cmake/rewardc_install.cmake)
+
 if(REWARDC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -22,4 +22,5 @@ add_library(rewardc_runtime STATIC
 add_library(rewardc::runtime ALIAS rewardc_runtime)
 target_link_libraries(rewardc_runtime
   PUBLIC rewardc::runtime_headers
-  PRIVATE rewardc::options)
+  # Build-only: the exported (installed) library does not carry the project's warning options.
+  PRIVATE $<BUILD_INTERFACE:rewardc::options>)
