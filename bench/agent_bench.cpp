@@ -31,8 +31,12 @@ constexpr std::int32_t kSize = 20;
 constexpr std::int32_t kGoals = 10;
 constexpr std::int32_t kActions = 4;
 constexpr std::uint64_t kGoalStates = std::uint64_t(kSize) * kSize * 2;
-// Every iteration is this many environment steps, so that the figures of the three compare.
+// Every iteration is this many environment steps, and every benchmark this many iterations
+// of a fresh agent: the three then walk the same trajectory and do the same updates (they
+// learn alike, see check_same_learning), so a step costs each the same work. With a free
+// iteration count a faster variant would train further, into episodes of a different mix.
 constexpr std::uint64_t kStepsPerIteration = 100'000;
+constexpr std::int64_t kIterations = 20;
 constexpr std::uint64_t kEnvironmentSeed = 1000;  // episode e is reset(kEnvironmentSeed + e)
 
 // The one configuration all three train with.
@@ -282,9 +286,9 @@ void BM_reference_loop(benchmark::State& state) {
   measure(state, agent);
 }
 
-BENCHMARK(BM_dynamic_agent)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_hand_modular_agent)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_reference_loop)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_dynamic_agent)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
+BENCHMARK(BM_hand_modular_agent)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
+BENCHMARK(BM_reference_loop)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
 
 // A ModularAgent's tables and stream against the reference's: a ratio between programs that
 // compute different things would measure nothing.
@@ -330,21 +334,19 @@ bool check_same_learning(std::uint64_t steps) {
   return same;
 }
 
-// The console report, then each agent's speed against the reference loop's: the figure the
-// issue's goal is stated in, and one that holds on a busy machine where absolute times drift.
+// The console report, then each agent's time per step against the reference loop's: the
+// figure the goal is stated in, and one that holds on a busy machine where absolute
+// times drift. With --benchmark_repetitions it gives the ratio of the medians and of the
+// fastest runs (the least disturbed by other load); --benchmark_enable_random_interleaving
+// spreads a burst of load over all three.
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
     ConsoleReporter::ReportRuns(runs);
     for (const Run& run : runs) {
       auto rate = run.counters.find("items_per_second");
-      if (rate == run.counters.end() || run.error_occurred) {
-        continue;
-      }
-      // With repetitions, the median stands for the benchmark.
-      if (run.run_type == Run::RT_Iteration ||
-          (run.run_type == Run::RT_Aggregate && run.aggregate_name == "median")) {
-        rates_[run.run_name.function_name] = rate->second.value;
+      if (run.run_type == Run::RT_Iteration && !run.error_occurred && rate != run.counters.end()) {
+        rates_[run.run_name.function_name].push_back(rate->second.value);
       }
     }
   }
@@ -356,16 +358,25 @@ class RatioReporter : public benchmark::ConsoleReporter {
     }
     for (const char* name : {"BM_hand_modular_agent", "BM_dynamic_agent"}) {
       if (auto it = rates_.find(name); it != rates_.end()) {
-        std::printf("%-24s %.2fx the reference loop's time per step (goal for ModularAgent: "
-                    "<= 1.25x)\n",
-                    name, reference->second / it->second);
+        std::printf(
+            "%-22s %5.2fx the reference loop's time per step (median), %5.2fx (fastest "
+            "runs), over %zu runs; goal for ModularAgent: <= 1.25x\n",
+            name, median(reference->second) / median(it->second),
+            best(reference->second) / best(it->second), it->second.size());
       }
     }
     std::fflush(stdout);
   }
 
  private:
-  std::map<std::string, double> rates_;
+  static double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n % 2 == 1 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
+  }
+  static double best(const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); }
+
+  std::map<std::string, std::vector<double>> rates_;
 };
 
 }  // namespace

@@ -63,10 +63,7 @@ void BM_report_text(benchmark::State& state) {
 
 // Few iterations for the large spec: one analysis takes long enough to time on its own.
 BENCHMARK(BM_front_end_and_decompose)->Unit(benchmark::kMillisecond)->Arg(10)->Arg(1000);
-BENCHMARK(BM_front_end_and_decompose)
-    ->Unit(benchmark::kMillisecond)
-    ->Arg(100'000)
-    ->Iterations(3);
+BENCHMARK(BM_front_end_and_decompose)->Unit(benchmark::kMillisecond)->Arg(100'000)->Iterations(3);
 BENCHMARK(BM_front_end)->Unit(benchmark::kMillisecond)->Arg(10)->Arg(1000);
 BENCHMARK(BM_front_end)->Unit(benchmark::kMillisecond)->Arg(100'000)->Iterations(3);
 BENCHMARK(BM_report_text)->Unit(benchmark::kMillisecond)->Arg(10)->Arg(1000);

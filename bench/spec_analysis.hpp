@@ -59,8 +59,7 @@ inline analyzer::Decomposition decompose(const grammar::SourceFile& file,
   std::optional<analyzer::Decomposition> decomposition =
       analyzer::decompose(model, analyzer::DecomposeOptions{}, diagnostics);
   if (!decomposition) {
-    fail(file.name() + " does not decompose:\n" +
-         grammar::format_diagnostics(file, diagnostics));
+    fail(file.name() + " does not decompose:\n" + grammar::format_diagnostics(file, diagnostics));
   }
   return std::move(*decomposition);
 }
