@@ -2,6 +2,7 @@ add_library(rewardc_analyzer STATIC
   decompose.cpp
   dynamic_modules.cpp
   evaluator.cpp
+  fingerprint.cpp
   interval.cpp
   model.cpp
   module_view.cpp

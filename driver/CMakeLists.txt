@@ -2,6 +2,7 @@ add_executable(rewardc
   commands.cpp
   main.cpp
   output_file.cpp
+  run_command.cpp
   spec_input.cpp
 )
 target_link_libraries(rewardc PRIVATE

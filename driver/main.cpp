@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 
 #include "driver/commands.hpp"
+#include "driver/run_command.hpp"
 #include "driver/spec_input.hpp"
 
 namespace {
@@ -59,6 +60,35 @@ int main(int argc, char** argv) {
   analyze_command->add_option("--seed", analyze.seed,
                               "Seed of the randomized separability tests and verification");
 
+  RunOptions run;
+  CLI::App* run_command = app.add_subcommand(
+      "run", "Train the spec's modular agent on a built-in environment; print a learning summary");
+  run_command->add_option("spec", run.spec, "The spec file, or - for stdin")->required();
+  run_command->add_option("-D,--define", defines, "Override a const: -D NAME=VALUE");
+  run_command->add_option("--env", run.env, "The environment: gridworld, sid or fruit")->required();
+  run_command->add_option("--steps", run.steps, "Training steps (default 100000)");
+  run_command->add_option("--arbiter", run.arbiter,
+                          "nearest_neighbor, greatest_mass or min_worst_loss (default: the "
+                          "recommended one)");
+  run_command->add_option("--learner", run.learner, "q, sarsa or global_greedy (default q)");
+  run_command->add_option("--alpha", run.alpha, "Step size in (0, 1], or 1/n (default 0.1)");
+  run_command->add_option("--gamma", run.gamma, "Discount in [0, 1] (default 0.9)");
+  run_command->add_option("--epsilon", run.epsilon, "Exploration rate in [0, 1] (default 0.1)");
+  run_command->add_option("--seed", run.seed, "Seed of the environment and the agent (default 0)")
+      ->check(CLI::NonNegativeNumber);
+  run_command->add_option("--world", run.world,
+                          "fixed: every episode in the world of --seed; random: a new one each "
+                          "(default: fixed for gridworld, else random)");
+  run_command->add_option("--step-cap", run.step_cap,
+                          "Episode length cap (default: the environment's)");
+  run_command->add_option("--eval-episodes", run.eval_episodes,
+                          "Greedy episodes before and after training (default 10)");
+  run_command->add_option("--save", run.save, "Write a checkpoint to FILE at the end");
+  run_command->add_option("--load", run.load, "Continue from the checkpoint in FILE");
+  run_command->add_option("--format", run.format, "Summary format: text or json");
+  run_command->add_option("-o,--output", run.output, "Write the summary to FILE (default: stdout)");
+  run_command->add_flag("!--no-progress", run.progress, "No progress line on a terminal");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -80,6 +110,10 @@ int main(int argc, char** argv) {
     if (analyze_command->parsed()) {
       analyze.defines = parse_defines(defines);
       return run_analyze(analyze);
+    }
+    if (run_command->parsed()) {
+      run.defines = parse_defines(defines);
+      return run_run(run);
     }
     eval.defines = parse_defines(defines);
     return run_eval(eval);

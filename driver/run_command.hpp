@@ -1,0 +1,39 @@
+// `rewardc run`: trains the dynamic agent of a spec on a built-in environment and prints a
+// learning summary, with checkpoints to continue a run later.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "analyzer/resolve.hpp"
+
+namespace rewardc::driver {
+
+struct RunOptions {
+  std::string spec;
+  std::vector<analyzer::ConstOverride> defines;
+  std::string env;              // gridworld, sid or fruit
+  std::int64_t steps = 100000;  // training steps in this run, > 0
+  std::string arbiter;          // empty: the decomposition's recommendation
+  std::string learner = "q";    // q, sarsa or global_greedy
+  std::string alpha = "0.1";    // a step size in (0, 1], or 1/n for 1 / visits
+  double gamma = 0.9;           // in [0, 1]
+  double epsilon = 0.1;         // epsilon-greedy exploration, constant, in [0, 1]
+  std::uint64_t seed = 0;
+  // fixed: every episode resets the environment with the seed itself (the same grid-world
+  // goals and start); random: every episode with a seed of its own. Empty: fixed for the
+  // grid world, whose spec senses no goal position, random for the others.
+  std::string world;
+  std::int64_t step_cap = 0;        // per episode; 0: the environment's own
+  std::int64_t eval_episodes = 10;  // greedy episodes before and after training; 0: none
+  std::string save;                 // checkpoint written at the end; empty: none
+  std::string load;                 // checkpoint read before training; empty: none
+  std::string format = "text";      // text or json
+  std::string output = "-";         // where the summary goes
+  bool progress = true;             // a progress line, only when stderr is a terminal
+};
+
+int run_run(const RunOptions& options);
+
+}  // namespace rewardc::driver
