@@ -25,6 +25,7 @@ target_compile_options(rewardc_options INTERFACE
 add_subdirectory(grammar)
 add_subdirectory(analyzer)
 add_subdirectory(runtime)
+add_subdirectory(codegen)
 add_subdirectory(driver)
 
 # rewardc_add_agent() for in-tree users (the consumer example, tests), and `cmake --install`

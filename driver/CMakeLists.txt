@@ -6,5 +6,5 @@ add_executable(rewardc
   spec_input.cpp
 )
 target_link_libraries(rewardc PRIVATE
-  rewardc::analyzer rewardc::grammar rewardc::runtime rewardc::options
+  rewardc::analyzer rewardc::codegen rewardc::grammar rewardc::runtime rewardc::options
   CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)

@@ -9,6 +9,7 @@
 #include "analyzer/decompose.hpp"
 #include "analyzer/evaluator.hpp"
 #include "analyzer/report.hpp"
+#include "codegen/header.hpp"
 #include "driver/output_file.hpp"
 #include "driver/spec_input.hpp"
 #include "grammar/diagnostics.hpp"
@@ -219,6 +220,41 @@ int run_analyze(const AnalyzeOptions& options) {
     text = analyzer::report_text(spec->model, *decomposition, spec->source);
   }
   return write_output(options.output, text) ? exit_ok : exit_spec_error;
+}
+
+int run_compile(const CompileOptions& options) {
+  analyzer::DecomposeOptions decompose_options;
+  if (!options.arbiter.empty()) {
+    decompose_options.arbiter = analyzer::parse_arbiter(options.arbiter);
+  }
+  std::optional<LoadedSpec> spec = load_spec(options.spec, options.defines);
+  if (!spec) {
+    return exit_spec_error;
+  }
+  grammar::Diagnostics diagnostics;
+  std::optional<analyzer::Decomposition> decomposition =
+      analyzer::decompose(spec->model, decompose_options, diagnostics);
+  std::cerr << grammar::format_diagnostics(spec->source, diagnostics);
+  if (!decomposition) {
+    return exit_spec_error;
+  }
+  codegen::HeaderOptions header_options;
+  header_options.name_space = options.name_space;
+  header_options.learner = options.learner;
+  header_options.source_name = spec->source.name();
+  std::string header;
+  try {
+    header = codegen::generate_header(spec->model, *decomposition, header_options);
+  } catch (const codegen::CodegenError& e) {
+    if (!e.span) {
+      throw UsageError{e.what()};  // an option the header cannot honour
+    }
+    grammar::Diagnostics failure;
+    failure.error(*e.span, e.what());
+    std::cerr << grammar::format_diagnostics(spec->source, failure);
+    return exit_spec_error;
+  }
+  return write_output(options.output, header) ? exit_ok : exit_spec_error;
 }
 
 }  // namespace rewardc::driver

@@ -32,8 +32,18 @@ struct AnalyzeOptions {
   std::uint64_t seed = 0;
 };
 
+struct CompileOptions {
+  std::string spec;
+  std::vector<analyzer::ConstOverride> defines;
+  std::string output;      // required; `-` for stdout
+  std::string name_space;  // empty: the task's name
+  std::string arbiter;     // empty: the recommendation
+  std::string learner = "q";
+};
+
 int run_check(const CheckOptions& options);
 int run_eval(const EvalOptions& options);
 int run_analyze(const AnalyzeOptions& options);
+int run_compile(const CompileOptions& options);
 
 }  // namespace rewardc::driver

@@ -89,6 +89,23 @@ int main(int argc, char** argv) {
   run_command->add_option("-o,--output", run.output, "Write the summary to FILE (default: stdout)");
   run_command->add_flag("!--no-progress", run.progress, "No progress line on a terminal");
 
+  CompileOptions compile;
+  CLI::App* compile_command = app.add_subcommand(
+      "compile", "Generate the C++ header of a modular agent with the decomposition built in");
+  compile_command->add_option("spec", compile.spec, "The spec file, or - for stdin")->required();
+  compile_command->add_option("-D,--define", defines, "Override a const: -D NAME=VALUE");
+  compile_command->add_option("-o,--output", compile.output, "The header to write, or - for stdout")
+      ->required();
+  compile_command->add_option("--namespace", compile.name_space,
+                              "C++ namespace of the header (default: the task's name)");
+  compile_command
+      ->add_option("--arbiter", compile.arbiter,
+                   "The default configuration's arbiter (default: the recommended)")
+      ->check(CLI::IsMember({"nearest_neighbor", "greatest_mass", "min_worst_loss"}));
+  compile_command
+      ->add_option("--learner", compile.learner, "The default configuration's learner (default: q)")
+      ->check(CLI::IsMember({"q", "sarsa", "global_greedy"}));
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -106,6 +123,10 @@ int main(int argc, char** argv) {
     if (check_command->parsed()) {
       check.defines = parse_defines(defines);
       return run_check(check);
+    }
+    if (compile_command->parsed()) {
+      compile.defines = parse_defines(defines);
+      return run_compile(compile);
     }
     if (analyze_command->parsed()) {
       analyze.defines = parse_defines(defines);

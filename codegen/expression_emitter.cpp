@@ -1,0 +1,391 @@
+#include "codegen/expression_emitter.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "codegen/names.hpp"
+
+namespace rewardc::codegen {
+
+using analyzer::ExprId;
+using analyzer::Node;
+using analyzer::Op;
+using analyzer::SlotId;
+
+namespace {
+
+// Sums in a split piece are unrolled so that every read's slot is known; beyond this many
+// terms the piece is refused rather than written out.
+constexpr std::int64_t unroll_limit = 4096;
+
+const char* binary_operator(Op op) {
+  switch (op) {
+    case Op::add:
+      return "+";
+    case Op::subtract:
+      return "-";
+    case Op::multiply:
+      return "*";
+    case Op::divide:
+      return "/";
+    case Op::equal:
+      return "==";
+    case Op::not_equal:
+      return "!=";
+    case Op::less:
+      return "<";
+    case Op::less_equal:
+      return "<=";
+    case Op::greater:
+      return ">";
+    case Op::greater_equal:
+      return ">=";
+    default:
+      return "?";
+  }
+}
+
+}  // namespace
+
+std::string double_literal(double value) {
+  if (std::isnan(value)) {
+    return "std::numeric_limits<double>::quiet_NaN()";
+  }
+  if (std::isinf(value)) {
+    return value > 0 ? "std::numeric_limits<double>::infinity()"
+                     : "(-std::numeric_limits<double>::infinity())";
+  }
+  if (value == 0) {
+    return std::signbit(value) ? "(-0.0)" : "0.0";
+  }
+  std::string text;
+  if (value == std::floor(value) && std::fabs(value) < 1e15) {
+    text = fmt::format("{}.0", static_cast<std::int64_t>(std::fabs(value)));
+  } else {
+    text = fmt::format("{:a}", std::fabs(value));  // exact: every bit of the mantissa
+  }
+  return value < 0 ? "(-" + text + ")" : text;
+}
+
+ExpressionEmitter::ExpressionEmitter(const analyzer::Model& model)
+    : model_(model), evaluator_(model), let_of_node_(model.nodes.size(), -1) {
+  for (const analyzer::Slot& slot : model.slots) {
+    lowest_.push_back(slot.domain.low);
+  }
+  for (std::size_t l = 0; l < model.lets.size(); ++l) {
+    let_of_node_[static_cast<std::size_t>(model.lets[l].value)] = static_cast<std::int32_t>(l);
+  }
+  reset_scope();
+}
+
+void ExpressionEmitter::reset_scope() {
+  known_.assign(model_.binders.size(), std::nullopt);
+  runtime_.assign(model_.binders.size(), false);
+  pin_mode_ = false;
+  family_binder_ = -1;
+  member_pins_.clear();
+  emitting_let_ = -1;
+}
+
+std::string ExpressionEmitter::binder_variable(std::int32_t binder) {
+  return fmt::format("b{}", binder);
+}
+
+std::string ExpressionEmitter::reward() {
+  reset_scope();
+  return emit(model_.reward);
+}
+
+std::string ExpressionEmitter::let_value(std::int32_t let) {
+  reset_scope();
+  emitting_let_ = let;
+  std::string text = emit(model_.lets[static_cast<std::size_t>(let)].value);
+  emitting_let_ = -1;
+  return text;
+}
+
+std::string ExpressionEmitter::piece(const analyzer::Term& term, const analyzer::Piece& piece,
+                                     std::int32_t family_binder,
+                                     const std::vector<const std::vector<SlotId>*>& member_pins,
+                                     std::int32_t family_low) {
+  reset_scope();
+  for (const analyzer::Binding& b : term.bindings) {
+    if (b.binder == family_binder) {
+      runtime_[static_cast<std::size_t>(b.binder)] = true;
+    } else {
+      known_[static_cast<std::size_t>(b.binder)] = b.value;
+    }
+  }
+  family_binder_ = family_binder;
+  family_low_ = family_low;
+  member_pins_ = member_pins;
+  pin_mode_ = !piece.pinned.empty() ||
+              std::any_of(member_pins.begin(), member_pins.end(),
+                          [](const std::vector<SlotId>* pins) { return !pins->empty(); });
+  std::string text = emit(term.expr);
+  for (const analyzer::ScaleStep& step : term.scale) {
+    text = fmt::format("({} {} {})", text, step.divide ? "/" : "*", double_literal(step.value));
+  }
+  if (piece.multiplier != 1) {
+    text = fmt::format("({} * {})", double_literal(piece.multiplier), text);
+  }
+  reset_scope();
+  return text;
+}
+
+bool ExpressionEmitter::pinned_known(SlotId slot) const {
+  if (!pin_mode_) {
+    return false;
+  }
+  for (const auto* pins : member_pins_) {
+    if (!std::binary_search(pins->begin(), pins->end(), slot)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+template <typename SlotOf>
+bool ExpressionEmitter::pinned_in_all(SlotOf slot_of) {
+  std::size_t pinned = 0;
+  for (std::size_t m = 0; m < member_pins_.size(); ++m) {
+    SlotId s = slot_of(static_cast<std::int32_t>(m));
+    const auto& pins = *member_pins_[m];
+    pinned += std::binary_search(pins.begin(), pins.end(), s) ? 1 : 0;
+  }
+  if (pinned != 0 && pinned != member_pins_.size()) {
+    throw NonUniformFamily{};
+  }
+  return pinned != 0;
+}
+
+bool ExpressionEmitter::foldable(ExprId id) {
+  const Node& n = model_.node(id);
+  switch (n.op) {
+    case Op::constant:
+      return true;
+    case Op::action:
+      return false;
+    case Op::binder:
+      return known_[static_cast<std::size_t>(n.index)].has_value();
+    case Op::slot:
+      return pin_mode_ && family_binder_ < 0 && pinned_known(n.index);
+    case Op::indexed_slot: {
+      if (!pin_mode_ || family_binder_ >= 0) {
+        return false;
+      }
+      for (ExprId operand : n.operands) {
+        if (!foldable(operand)) {
+          return false;
+        }
+      }
+      const analyzer::Sensor& sensor = model_.sensors[static_cast<std::size_t>(n.index)];
+      std::int64_t offset = 0;
+      for (std::size_t d = 0; d < n.operands.size(); ++d) {
+        const analyzer::Dimension& dim = sensor.dimensions[d];
+        offset = offset * dim.size() + (static_cast<std::int64_t>(fold(n.operands[d])) - dim.low);
+      }
+      return pinned_known(static_cast<SlotId>(sensor.first_slot + offset));
+    }
+    case Op::sum: {
+      auto b = static_cast<std::size_t>(n.index);
+      const analyzer::Binder& binder = model_.binders[b];
+      std::optional<std::int32_t> saved = known_[b];
+      bool result = true;
+      if (pin_mode_) {
+        // Pinned reads may depend on the binder's value: every value must fold.
+        for (std::int32_t v = binder.low; v <= binder.high && result; ++v) {
+          known_[b] = v;
+          result = foldable(n.operands[0]);
+        }
+      } else {
+        // Without pins no slot read folds, so the binder's value cannot matter.
+        known_[b] = binder.low;
+        result = foldable(n.operands[0]);
+      }
+      known_[b] = saved;
+      return result;
+    }
+    default:
+      for (ExprId operand : n.operands) {
+        if (!foldable(operand)) {
+          return false;
+        }
+      }
+      return true;
+  }
+}
+
+double ExpressionEmitter::fold(ExprId id) {
+  for (std::size_t b = 0; b < known_.size(); ++b) {
+    if (known_[b]) {
+      evaluator_.set_binder(static_cast<std::int32_t>(b), *known_[b]);
+    }
+  }
+  // Every slot a foldable expression reads is pinned, that is at its lowest value.
+  return evaluator_.evaluate(id, lowest_, 0);
+}
+
+std::string ExpressionEmitter::read_slot(SlotId slot) {
+  return fmt::format("static_cast<double>(obs[{}])", slot);
+}
+
+std::string ExpressionEmitter::emit(ExprId id) {
+  if (foldable(id)) {
+    return double_literal(fold(id));
+  }
+  const Node& n = model_.node(id);
+  std::int32_t let = let_of_node_[static_cast<std::size_t>(id)];
+  if (let >= 0 && let != emitting_let_ && !pin_mode_) {
+    return fmt::format("detail::let_{}(obs, action)",
+                       cpp_name(model_.lets[static_cast<std::size_t>(let)].name));
+  }
+  auto operand = [&](std::size_t i) { return emit(n.operands[i]); };
+  switch (n.op) {
+    case Op::constant:
+      return double_literal(n.value);
+    case Op::slot:
+      if (pin_mode_ && family_binder_ >= 0 &&
+          pinned_in_all([&](std::int32_t) { return n.index; })) {
+        return double_literal(model_.slots[static_cast<std::size_t>(n.index)].domain.low);
+      }
+      return read_slot(n.index);
+    case Op::indexed_slot:
+      return emit_indexed(n);
+    case Op::binder:
+      return fmt::format("static_cast<double>({})", binder_variable(n.index));
+    case Op::action:
+      return "static_cast<double>(action)";
+    case Op::negate:
+      return fmt::format("(-{})", operand(0));
+    case Op::logical_not:
+      return fmt::format("({} != 0 ? 0.0 : 1.0)", operand(0));
+    case Op::add:
+    case Op::subtract:
+    case Op::multiply:
+    case Op::divide:
+      return fmt::format("({} {} {})", operand(0), binary_operator(n.op), operand(1));
+    case Op::equal:
+    case Op::not_equal:
+    case Op::less:
+    case Op::less_equal:
+    case Op::greater:
+    case Op::greater_equal:
+      return fmt::format("({} {} {} ? 1.0 : 0.0)", operand(0), binary_operator(n.op), operand(1));
+    case Op::logical_and:
+      return fmt::format("({} != 0 && {} != 0 ? 1.0 : 0.0)", operand(0), operand(1));
+    case Op::logical_or:
+      return fmt::format("({} != 0 || {} != 0 ? 1.0 : 0.0)", operand(0), operand(1));
+    case Op::select:
+      return fmt::format("({} != 0 ? {} : {})", operand(0), operand(1), operand(2));
+    case Op::min:
+      return emit_list(n, "detail::min2");
+    case Op::max:
+      return emit_list(n, "detail::max2");
+    case Op::abs:
+      return fmt::format("std::fabs({})", operand(0));
+    case Op::sum:
+      return emit_sum(n);
+  }
+  return "0.0";
+}
+
+std::string ExpressionEmitter::emit_list(const Node& n, const char* helper) {
+  // The evaluator folds left: result = op0, then result = helper(result, op_k).
+  std::string text = emit(n.operands[0]);
+  for (std::size_t i = 1; i < n.operands.size(); ++i) {
+    text = fmt::format("{}({}, {})", helper, text, emit(n.operands[i]));
+  }
+  return text;
+}
+
+std::string ExpressionEmitter::emit_indexed(const Node& n) {
+  const analyzer::Sensor& sensor = model_.sensors[static_cast<std::size_t>(n.index)];
+  bool all_known = true;
+  for (ExprId operand : n.operands) {
+    all_known = all_known && foldable(operand);
+  }
+  if (all_known) {
+    std::int64_t offset = 0;
+    for (std::size_t d = 0; d < n.operands.size(); ++d) {
+      const analyzer::Dimension& dim = sensor.dimensions[d];
+      offset = offset * dim.size() + (static_cast<std::int64_t>(fold(n.operands[d])) - dim.low);
+    }
+    auto slot = static_cast<SlotId>(sensor.first_slot + offset);
+    if (pin_mode_ && (family_binder_ >= 0 ? pinned_in_all([&](std::int32_t) { return slot; })
+                                          : pinned_known(slot))) {
+      return double_literal(model_.slots[static_cast<std::size_t>(slot)].domain.low);
+    }
+    return read_slot(slot);
+  }
+  if (pin_mode_ && family_binder_ >= 0) {
+    // The index moves with the member: ask each member whether its slot is pinned.
+    auto slot_of = [&](std::int32_t m) {
+      for (std::size_t b = 0; b < known_.size(); ++b) {
+        if (known_[b]) {
+          evaluator_.set_binder(static_cast<std::int32_t>(b), *known_[b]);
+        }
+      }
+      evaluator_.set_binder(family_binder_, family_low_ + m);
+      std::int64_t offset = 0;
+      for (std::size_t d = 0; d < n.operands.size(); ++d) {
+        const analyzer::Dimension& dim = sensor.dimensions[d];
+        auto index = static_cast<std::int64_t>(evaluator_.evaluate(n.operands[d], lowest_, 0));
+        offset = offset * dim.size() + (index - dim.low);
+      }
+      return static_cast<SlotId>(sensor.first_slot + offset);
+    };
+    if (pinned_in_all(slot_of)) {
+      return double_literal(sensor.domain.low);
+    }
+  }
+  std::string offset;
+  for (std::size_t d = 0; d < n.operands.size(); ++d) {
+    const analyzer::Dimension& dim = sensor.dimensions[d];
+    std::string index = foldable(n.operands[d])
+                            ? fmt::format("{}", static_cast<std::int64_t>(fold(n.operands[d])))
+                            : fmt::format("static_cast<std::int64_t>({})", emit(n.operands[d]));
+    std::string term = fmt::format("({} - {})", index, std::int64_t{dim.low});
+    offset = d == 0 ? term : fmt::format("({} * {} + {})", offset, dim.size(), term);
+  }
+  return fmt::format("static_cast<double>(obs[static_cast<std::size_t>({} + {})])",
+                     sensor.first_slot, offset);
+}
+
+std::string ExpressionEmitter::emit_sum(const Node& n) {
+  auto b = static_cast<std::size_t>(n.index);
+  const analyzer::Binder& binder = model_.binders[b];
+  if (binder.low > binder.high) {
+    return "0.0";
+  }
+  std::optional<std::int32_t> saved_known = known_[b];
+  bool saved_runtime = runtime_[b];
+  std::string text;
+  if (pin_mode_) {
+    if (std::int64_t{binder.high} - binder.low + 1 > unroll_limit) {
+      throw std::length_error("a split term's sum is too long to unroll");
+    }
+    // The evaluator's order: the first term starts the sum, the others are added in turn.
+    for (std::int32_t v = binder.low; v <= binder.high; ++v) {
+      known_[b] = v;
+      std::string body = emit(n.operands[0]);
+      text = v == binder.low ? body : fmt::format("({} + {})", text, body);
+    }
+  } else {
+    known_[b] = std::nullopt;
+    runtime_[b] = true;
+    std::string var = binder_variable(n.index);
+    std::string body = emit(n.operands[0]);
+    text = fmt::format(
+        "[&]() -> double {{ double t = 0.0; for (std::int32_t {0} = {1}; {0} <= {2}; ++{0}) {{ "
+        "const double v = {3}; t = {0} == {1} ? v : t + v; }} return t; }}()",
+        var, binder.low, binder.high, body);
+  }
+  known_[b] = saved_known;
+  runtime_[b] = saved_runtime;
+  return text;
+}
+
+}  // namespace rewardc::codegen

@@ -1,0 +1,73 @@
+// The Model's expression IR as C++ expression text that computes exactly what the evaluator
+// computes: the same double operations in the same order, constant subexpressions folded to
+// the evaluator's own results, so generated and interpreted rewards agree bit for bit.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "analyzer/decomposition.hpp"
+#include "analyzer/evaluator.hpp"
+#include "analyzer/model.hpp"
+
+namespace rewardc::codegen {
+
+// Thrown when a family's split pieces pin different reads in different members, so that
+// one piece of code cannot serve them all; the caller then emits the members one by one.
+struct NonUniformFamily {};
+
+// An exactly representable C++ literal for a double (hexadecimal where needed).
+std::string double_literal(double value);
+
+class ExpressionEmitter {
+ public:
+  explicit ExpressionEmitter(const analyzer::Model& model);
+
+  // The global reward: sums are loops, lets are calls.
+  std::string reward();
+
+  // A let's value, as the body of its function.
+  std::string let_value(std::int32_t let);
+
+  // One piece of a module: its term under its bindings, the scale steps and the multiplier.
+  // `family_binder` >= 0 makes that binder the run-time variable `b<id>` (a family's member);
+  // `member_pins` then holds each member's pinned slots for this piece, else only the
+  // piece's own.
+  std::string piece(const analyzer::Term& term, const analyzer::Piece& piece,
+                    std::int32_t family_binder,
+                    const std::vector<const std::vector<analyzer::SlotId>*>& member_pins,
+                    std::int32_t family_low);
+
+  // The C++ name of a binder's run-time variable.
+  static std::string binder_variable(std::int32_t binder);
+
+ private:
+  bool foldable(analyzer::ExprId id);
+  double fold(analyzer::ExprId id);
+  std::string emit(analyzer::ExprId id);
+  std::string read_slot(analyzer::SlotId slot);
+  std::string emit_indexed(const analyzer::Node& n);
+  std::string emit_sum(const analyzer::Node& n);
+  std::string emit_list(const analyzer::Node& n, const char* helper);
+  // In pin mode: whether every member pins `slot_of(m)`, none does, or they differ (throws).
+  template <typename SlotOf>
+  bool pinned_in_all(SlotOf slot_of);
+  bool pinned_known(analyzer::SlotId slot) const;
+  void reset_scope();
+
+  const analyzer::Model& model_;
+  analyzer::Evaluator evaluator_;
+  std::vector<std::int32_t> lowest_;                // every slot at its lowest value
+  std::vector<std::optional<std::int32_t>> known_;  // binder values fixed at generation
+  std::vector<bool> runtime_;                       // binders held in a C++ variable
+  std::vector<std::int32_t> let_of_node_;           // node -> let index, or -1
+  std::int32_t emitting_let_ = -1;                  // the let whose own function is being emitted
+  bool pin_mode_ = false;  // a split piece: reads of pinned slots are constants
+  std::int32_t family_binder_ = -1;
+  std::int32_t family_low_ = 0;
+  std::vector<const std::vector<analyzer::SlotId>*> member_pins_;
+};
+
+}  // namespace rewardc::codegen

@@ -1,0 +1,33 @@
+// The code generator: a Decomposition in, the text of one self-contained C++ header out, with
+// the modules as compile-time types for the runtime's ModularAgent.
+#pragma once
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include "analyzer/decomposition.hpp"
+#include "analyzer/model.hpp"
+
+namespace rewardc::codegen {
+
+struct HeaderOptions {
+  std::string name_space;     // empty: the task's name
+  std::string learner = "q";  // q | sarsa | global_greedy: the default configuration's
+  std::string source_name;    // the spec's name, for the header's first comment
+  std::string generator = "rewardc";
+};
+
+// A spec the generator cannot write as C++ (two names that mangle alike, an over-long
+// split term), with the place in the spec when there is one.
+struct CodegenError : std::runtime_error {
+  CodegenError(std::optional<analyzer::Span> where, const std::string& message)
+      : std::runtime_error(message), span(where) {}
+  std::optional<analyzer::Span> span;
+};
+
+std::string generate_header(const analyzer::Model& model,
+                            const analyzer::Decomposition& decomposition,
+                            const HeaderOptions& options);
+
+}  // namespace rewardc::codegen
