@@ -21,11 +21,13 @@ rewardc_add_bench(agent_bench agent_bench.cpp)
 rewardc_add_bench(analyze_bench analyze_bench.cpp)
 
 if(REWARDC_BUILD_TESTS)
-  # Smoke runs: one short measurement each (Google Benchmark 1.7 takes --benchmark_min_time as
-  # plain seconds, without the "s" suffix of later versions), and the analyzer only on the
-  # small specs; the 100,000-goal case takes seconds and is for measuring, not for CI.
+  # Smoke runs, a few seconds each. agent_bench always runs its fixed 20 x 100,000 steps per
+  # agent (its check that the three learn alike comes first, so the test fails if they do
+  # not). analyze_bench runs one short measurement per case (Google Benchmark 1.7 takes
+  # --benchmark_min_time as plain seconds, without the "s" suffix of later versions) and
+  # only the small specs: the 100,000-goal case is for measuring, not for CI.
   add_test(NAME "bench: agent_bench smoke"
-    COMMAND agent_bench --benchmark_min_time=0.01)
+    COMMAND agent_bench)
   add_test(NAME "bench: analyze_bench smoke"
     COMMAND analyze_bench --benchmark_min_time=0.01 "--benchmark_filter=/(10|1000)$")
   set_tests_properties("bench: agent_bench smoke" "bench: analyze_bench smoke"
