@@ -1,0 +1,395 @@
+// `rewardc run` as a user runs it: training on each environment, learning on the grid world,
+// reproducible output, checkpoints continued and refused, mismatches and usage errors.
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <catch2/catch.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include "tests/support/run_command.hpp"
+
+using rewardc::testing::CommandResult;
+using rewardc::testing::run_rewardc;
+using rewardc::testing::source_path;
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string gridworld = source_path("examples/gridworld.rwd");
+const std::string sid = source_path("examples/sid.rwd");
+const std::string fruit = source_path("examples/fruit.rwd");
+
+// A small grid world: 2 goals on 5 x 5, learned in a few thousand steps.
+std::vector<std::string> small_grid(std::vector<std::string> more = {}) {
+  std::vector<std::string> args{"run", gridworld, "--env", "gridworld",
+                                "-D",  "N=2",     "-D",    "SIZE=5"};
+  args.insert(args.end(), more.begin(), more.end());
+  return args;
+}
+
+nlohmann::json run_json(const std::vector<std::string>& args) {
+  std::vector<std::string> with_format = args;
+  with_format.insert(with_format.end(), {"--format", "json"});
+  CommandResult r = run_rewardc(with_format);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  return nlohmann::json::parse(r.out);
+}
+
+// A directory of its own per test process, removed at the end.
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    path = fs::temp_directory_path() / ("rewardc_run_test_" + std::to_string(::getpid()));
+    fs::create_directories(path);
+  }
+  ~TempDir() {
+    std::error_code ignored;
+    fs::remove_all(path, ignored);
+  }
+  std::string file(const std::string& name) const { return (path / name).string(); }
+};
+
+std::string read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
+void write_bytes(const std::string& path, const std::string& bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << bytes;
+}
+
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+}  // namespace
+
+TEST_CASE("run trains on each example environment and prints the summary") {
+  struct Case {
+    std::vector<std::string> args;
+    std::string first_line;
+  };
+  const std::vector<Case> cases = {
+      {small_grid({"--steps", "2000"}),
+       "gridworld on gridworld (size 5, 2 goals, step cap 1000), fixed world, seed 0\n"},
+      {{"run", fruit, "--env", "fruit", "--steps", "2000"},
+       "fruit on fruit (5 fruits present, step cap 300), random world, seed 0\n"},
+      {{"run", sid, "--env", "sid", "--steps", "1000"},
+       "sid on sid (obstacles and lights, step cap 200), random world, seed 0\n"},
+  };
+  for (const Case& c : cases) {
+    CommandResult r = run_rewardc(c.args);
+    INFO(r.err);
+    CHECK(r.exit_code == 0);
+    CHECK(r.err.empty());  // no progress line: stderr is not a terminal
+    CHECK(r.out.rfind(c.first_line, 0) == 0);
+    CHECK(contains(r.out, "\nagent     "));
+    CHECK(contains(r.out, "\ntraining  "));
+    CHECK(contains(r.out, "  all  "));
+    CHECK(contains(r.out, "\ngreedy evaluation: 10 episodes"));
+    CHECK(contains(r.out, "  before training  "));
+    CHECK(contains(r.out, "  after training  "));
+  }
+  CommandResult grid = run_rewardc(small_grid({"--steps", "2000"}));
+  CHECK(contains(grid.out,
+                 "arbiter nearest_neighbor (recommended), learner q, alpha 0.1, "
+                 "gamma 0.9, epsilon 0.1\n"));
+  CHECK(contains(grid.out, "  visited[i] (2 modules)  "));
+  CHECK(contains(grid.out, " of 2 "));
+}
+
+TEST_CASE("run's JSON summary holds the settings, the curve and both evaluations") {
+  nlohmann::json j = run_json(
+      small_grid({"--steps", "3000", "--learner", "sarsa", "--arbiter", "greatest_mass", "--alpha",
+                  "1/n", "--gamma", "0.95", "--epsilon", "0.2", "--seed", "7"}));
+  CHECK(j["task"] == "gridworld");
+  CHECK(j["environment"] ==
+        nlohmann::json{{"name", "gridworld"}, {"size", 5}, {"goals", 2}, {"step_cap", 1000}});
+  CHECK(j["seed"] == 7);
+  CHECK(j["world"] == "fixed");
+  CHECK(j["agent"]["modules"] == 2);
+  CHECK(j["agent"]["groups"] == 1);
+  CHECK(j["agent"]["table_entries"] == 2 * 50 * 4);
+  CHECK(j["agent"]["arbiter"] == "greatest_mass");
+  CHECK(j["agent"]["arbiter_recommended"] == false);
+  CHECK(j["agent"]["learner"] == "sarsa");
+  CHECK(j["agent"]["alpha"] == "1/n");
+  CHECK(j["agent"]["gamma"] == 0.95);
+  CHECK(j["agent"]["epsilon"] == 0.2);
+  CHECK(j["agent"]["fingerprint"].get<std::string>().size() == 16);
+  CHECK(j["loaded"].is_null());
+  CHECK(j["saved"].is_null());
+  const nlohmann::json& t = j["training"];
+  CHECK(t["steps"] == 3000);
+  CHECK(t["agent_steps"] == 3000);
+  const auto episodes = t["episodes"].get<std::int64_t>();
+  REQUIRE(episodes >= 10);
+  REQUIRE(t["curve"].size() == 10);
+  std::int64_t counted = 0;
+  std::int64_t lengths = 0;
+  for (const auto& part : t["curve"]) {
+    CHECK(part["first_episode"] == counted + 1);
+    counted += part["episodes"].get<std::int64_t>();
+    CHECK(part["goals_reached"].size() == 1);
+  }
+  CHECK(counted == episodes);
+  lengths = static_cast<std::int64_t>(
+      t["all"]["mean_length"].get<double>() * static_cast<double>(episodes) + 0.5);
+  CHECK(lengths + t["unfinished_steps"].get<std::int64_t>() == 3000);
+  REQUIRE(j["achievements"].size() == 1);
+  CHECK(j["achievements"][0]["name"] == "visited[i]");
+  CHECK(j["achievements"][0]["modules"] == 2);
+  CHECK(j["evaluation"]["episodes"] == 10);
+  CHECK(j["evaluation"]["before"].contains("mean_length"));
+}
+
+TEST_CASE("run learns the grid world: the greedy policy reaches every goal sooner") {
+  nlohmann::json j = run_json(small_grid({"--steps", "20000"}));
+  const nlohmann::json& before = j["evaluation"]["before"];
+  const nlohmann::json& after = j["evaluation"]["after"];
+  CHECK(after["terminated_rate"] == 1.0);
+  CHECK(after["mean_return"] == 1.0);
+  CHECK(after["mean_length"].get<double>() < before["mean_length"].get<double>());
+  // A shortest tour of two goals on 5 x 5 takes at most 16 steps.
+  CHECK(after["mean_length"].get<double>() <= 16.0);
+  const nlohmann::json& curve = j["training"]["curve"];
+  CHECK(curve.back()["mean_length"].get<double>() < curve.front()["mean_length"].get<double>());
+  CHECK(j["achievements"][0]["last_tenth_goals_reached"] == 2.0);
+}
+
+TEST_CASE("run: the same seed gives the same output, byte for byte; another seed differs") {
+  for (const auto& args :
+       {small_grid({"--steps", "3000", "--format", "json"}),
+        std::vector<std::string>{"run", fruit, "--env", "fruit", "--steps", "3000"}}) {
+    CommandResult a = run_rewardc(args);
+    CommandResult b = run_rewardc(args);
+    REQUIRE(a.exit_code == 0);
+    CHECK(a.out == b.out);
+    std::vector<std::string> other = args;
+    other.insert(other.end(), {"--seed", "1"});
+    CommandResult c = run_rewardc(other);
+    REQUIRE(c.exit_code == 0);
+    CHECK(c.out != a.out);
+  }
+}
+
+TEST_CASE("run --save then --load continues training from the checkpoint") {
+  TempDir dir;
+  const std::string checkpoint = dir.file("grid.ckpt");
+  nlohmann::json first = run_json(small_grid({"--steps", "3000", "--save", checkpoint}));
+  CHECK(first["saved"] == checkpoint);
+  REQUIRE(fs::exists(checkpoint));
+  // Written atomically: nothing but the checkpoint is left in the directory.
+  CHECK(std::distance(fs::directory_iterator(dir.path), fs::directory_iterator()) == 1);
+
+  nlohmann::json second = run_json(small_grid({"--steps", "2000", "--load", checkpoint}));
+  CHECK(second["loaded"] == checkpoint);
+  CHECK(second["training"]["agent_steps_before"] == 3000);
+  CHECK(second["training"]["agent_steps"] == 5000);
+  CHECK(second["agent"]["fingerprint"] == first["agent"]["fingerprint"]);
+  // The loaded agent is the saved one: it plays the evaluation exactly as it did at the end
+  // of the first run.
+  CHECK(second["evaluation"]["before"] == first["evaluation"]["after"]);
+  CHECK(second["evaluation"]["after"]["terminated_rate"] == 1.0);
+
+  CommandResult text = run_rewardc(small_grid({"--steps", "100", "--load", checkpoint}));
+  CHECK(text.exit_code == 0);
+  CHECK(contains(text.out, "\nloaded    " + checkpoint + ", at agent step 3000\n"));
+  CHECK(contains(text.out, "100 steps (agent total 3100)"));
+
+  // --save over --load's file: the old one stays whole until the new one replaces it.
+  CHECK(run_rewardc(small_grid({"--steps", "100", "--load", checkpoint, "--save", checkpoint}))
+            .exit_code == 0);
+  nlohmann::json third = run_json(small_grid({"--steps", "100", "--load", checkpoint}));
+  CHECK(third["training"]["agent_steps_before"] == 3100);
+}
+
+TEST_CASE("run refuses a checkpoint of another spec, a truncated or a corrupted one") {
+  TempDir dir;
+  const std::string checkpoint = dir.file("grid.ckpt");
+  REQUIRE(run_rewardc(small_grid({"--steps", "500", "--save", checkpoint})).exit_code == 0);
+
+  CommandResult other = run_rewardc({"run", gridworld, "--env", "gridworld", "-D", "N=3", "-D",
+                                     "SIZE=5", "--steps", "100", "--load", checkpoint});
+  CHECK(other.exit_code == 1);
+  CHECK(other.out.empty());
+  CHECK(contains(other.err, "rewardc: error: checkpoint '" + checkpoint +
+                                "': written for another spec (fingerprint "));
+
+  const std::string bytes = read_bytes(checkpoint);
+  const std::string truncated = dir.file("truncated.ckpt");
+  write_bytes(truncated, bytes.substr(0, bytes.size() / 2));
+  CommandResult cut = run_rewardc(small_grid({"--steps", "100", "--load", truncated}));
+  CHECK(cut.exit_code == 1);
+  CHECK(cut.out.empty());
+  CHECK(contains(cut.err, "rewardc: error: checkpoint '" + truncated + "': truncated"));
+
+  const std::string header_only = dir.file("header.ckpt");
+  write_bytes(header_only, bytes.substr(0, 10));
+  CommandResult tiny = run_rewardc(small_grid({"--steps", "100", "--load", header_only}));
+  CHECK(tiny.exit_code == 1);
+  CHECK(contains(tiny.err, "truncated"));
+
+  std::string flipped = bytes;
+  flipped[flipped.size() - 3] = static_cast<char>(flipped[flipped.size() - 3] ^ 0x10);
+  const std::string corrupted = dir.file("corrupted.ckpt");
+  write_bytes(corrupted, flipped);
+  CommandResult bad = run_rewardc(small_grid({"--steps", "100", "--load", corrupted}));
+  CHECK(bad.exit_code == 1);
+  CHECK(contains(bad.err, "rewardc: error: checkpoint '" + corrupted + "': corrupted"));
+
+  const std::string not_one = dir.file("spec.rwd");
+  write_bytes(not_one, rewardc::testing::read_source_file("examples/gridworld.rwd"));
+  CommandResult wrong = run_rewardc(small_grid({"--steps", "100", "--load", not_one}));
+  CHECK(wrong.exit_code == 1);
+  CHECK(contains(wrong.err, "not a rewardc checkpoint"));
+
+  // A file that cannot be read is an error of the file, like a missing spec: status 1.
+  CommandResult missing =
+      run_rewardc(small_grid({"--steps", "100", "--load", dir.file("missing.ckpt")}));
+  CHECK(missing.exit_code == 1);
+  CHECK(contains(missing.err, "cannot open: No such file or directory"));
+
+  // A --save that could never be written is refused before training.
+  CommandResult nowhere =
+      run_rewardc(small_grid({"--steps", "100", "--save", dir.file("no/such/dir.ckpt")}));
+  CHECK(nowhere.exit_code == 1);
+  CHECK(nowhere.out.empty());
+  CHECK(contains(nowhere.err, "rewardc: error: --save "));
+}
+
+TEST_CASE("run refuses an environment that does not match the spec, naming the sensor") {
+  CommandResult r = run_rewardc({"run", gridworld, "--env", "sid", "--steps", "100"});
+  CHECK(r.exit_code == 1);
+  CHECK(r.out.empty());
+  CHECK(r.err ==
+        "rewardc: error: --env sid: the environment does not match the agent's spec: "
+        "observation slot 0: the agent expects 'x' (0 .. 19), the environment provides "
+        "'road[-1][0]' (0 .. 1)\n");
+  CommandResult f = run_rewardc({"run", sid, "--env", "fruit", "--steps", "100"});
+  CHECK(f.exit_code == 1);
+  CHECK(contains(f.err,
+                 "the agent expects 'road[-1][0]' (0 .. 1), the environment provides "
+                 "'x' (0 .. 9)"));
+  // The fruit world is 10 x 10 whatever the spec says.
+  CommandResult size = run_rewardc({"run", fruit, "--env", "fruit", "-D", "SIZE=8"});
+  CHECK(size.exit_code == 1);
+  CHECK(
+      contains(size.err, "the agent expects 'x' (0 .. 7), the environment provides 'x' (0 .. 9)"));
+  // Same sensors, other actions.
+  const std::string spec =
+      "task walk;\nsensor x : 0 .. 4;\nsensor y : 0 .. 4;\n"
+      "sensor visited[2] : bool latched depends on x, y;\n"
+      "action north, south, west, east;\nreward = sum(i : 0 .. 1) visited[i];\n";
+  CommandResult actions = run_rewardc({"run", "-", "--env", "gridworld", "--steps", "100"}, spec);
+  CHECK(actions.exit_code == 1);
+  CHECK(actions.err ==
+        "rewardc: error: --env gridworld: the environment does not match the agent's spec: "
+        "action 0: the spec declares 'north', the environment has 'up'\n");
+  // A grid world the environment cannot lay out.
+  CommandResult crowded = run_rewardc(
+      {"run", gridworld, "--env", "gridworld", "-D", "N=4", "-D", "SIZE=2", "--steps", "100"});
+  CHECK(crowded.exit_code == 1);
+  CHECK(contains(crowded.err, "rewardc: error: --env gridworld: grid world: goals must be in"));
+}
+
+TEST_CASE("run reads a spec from stdin, sizes the grid world from it and writes -o whole") {
+  const std::string spec =
+      "task walk;\nsensor x : 0 .. 3;\nsensor y : 0 .. 3;\n"
+      "sensor visited[3] : bool latched depends on x, y;\n"
+      "action up, down, left, right;\nreward = sum(i : 0 .. 2) visited[i] / 3;\n";
+  CommandResult r = run_rewardc({"run", "-", "--env", "gridworld", "--steps", "500", "--step-cap",
+                                 "50", "--eval-episodes", "0", "--format", "json"},
+                                spec);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  CHECK(j["environment"] ==
+        nlohmann::json{{"name", "gridworld"}, {"size", 4}, {"goals", 3}, {"step_cap", 50}});
+  CHECK(j["evaluation"].is_null());
+  for (const auto& part : j["training"]["curve"]) {
+    CHECK(part["mean_length"].get<double>() <= 50.0);
+  }
+
+  TempDir dir;
+  const std::string summary = dir.file("summary.txt");
+  CommandResult to_file = run_rewardc(small_grid({"--steps", "500", "-o", summary}));
+  CHECK(to_file.exit_code == 0);
+  CHECK(to_file.out.empty());
+  CHECK(read_bytes(summary) == run_rewardc(small_grid({"--steps", "500"})).out);
+}
+
+TEST_CASE("run: errors in the spec are status 1") {
+  CommandResult r = run_rewardc({"run", gridworld, "--env", "gridworld", "-D", "NN=3"});
+  CHECK(r.exit_code == 1);
+  CHECK(r.out.empty());
+  CHECK(contains(r.err, "rewardc: error: -D NN: the spec has no const 'NN'; did you mean 'N'?"));
+  CommandResult missing = run_rewardc({"run", "nonexistent.rwd", "--env", "gridworld"});
+  CHECK(missing.exit_code == 1);
+}
+
+TEST_CASE("run: usage errors are status 2 with a message") {
+  struct Case {
+    std::vector<std::string> args;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {{"--env", "maze"}, "rewardc: error: --env maze: expected gridworld, sid or fruit\n"},
+      {{"--env", "gridwold"},
+       "rewardc: error: --env gridwold: expected gridworld, sid or fruit; did you mean "
+       "'gridworld'?\n"},
+      {{"--env", "gridworld", "--steps", "0"},
+       "rewardc: error: --steps 0: expected a positive number of training steps\n"},
+      {{"--env", "gridworld", "--steps=-5"},
+       "rewardc: error: --steps -5: expected a positive number of training steps\n"},
+      {{"--env", "gridworld", "--learner", "td"},
+       "rewardc: error: --learner td: expected q, sarsa or global_greedy\n"},
+      {{"--env", "gridworld", "--arbiter", "max"},
+       "rewardc: error: --arbiter max: expected nearest_neighbor, greatest_mass or "
+       "min_worst_loss\n"},
+      {{"--env", "gridworld", "--alpha", "0"},
+       "rewardc: error: --alpha 0: expected a step size in (0, 1], or 1/n for 1 / visits\n"},
+      {{"--env", "gridworld", "--gamma", "1.5"},
+       "rewardc: error: --gamma 1.5: expected a discount in [0, 1]\n"},
+      {{"--env", "gridworld", "--epsilon", "2"},
+       "rewardc: error: --epsilon 2: expected a probability in [0, 1]\n"},
+      {{"--env", "gridworld", "--format", "xml"},
+       "rewardc: error: --format xml: expected text or json\n"},
+      {{"--env", "gridworld", "--world", "flat"},
+       "rewardc: error: --world flat: expected fixed or random\n"},
+      {{"--env", "gridworld", "--step-cap=-1"},
+       "rewardc: error: --step-cap -1: expected a positive episode length, or 0 for the "
+       "environment's\n"},
+      {{"--env", "gridworld", "--eval-episodes=-1"},
+       "rewardc: error: --eval-episodes -1: expected 0 .. 1000000\n"},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> args{"run", gridworld};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    CommandResult r = run_rewardc(args);
+    INFO(c.message);
+    CHECK(r.exit_code == 2);
+    CHECK(r.out.empty());
+    CHECK(r.err == c.message);
+  }
+  // Caught by the argument parser: a missing --env, a value that is not a number.
+  for (const auto& args :
+       {std::vector<std::string>{"run", gridworld},
+        std::vector<std::string>{"run", gridworld, "--env", "sid", "--steps", "many"},
+        std::vector<std::string>{"run", gridworld, "--env", "sid", "--seed=-1"},
+        std::vector<std::string>{"run", "--env", "sid"}}) {
+    CommandResult r = run_rewardc(args);
+    CHECK(r.exit_code == 2);
+    CHECK(r.out.empty());
+    CHECK(!r.err.empty());
+  }
+}
