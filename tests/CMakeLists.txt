@@ -5,8 +5,8 @@ include(Catch)
 add_library(rewardc_catch_main STATIC catch_main.cpp)
 target_link_libraries(rewardc_catch_main PUBLIC Catch2::Catch2 PRIVATE rewardc::options)
 
-# Helpers shared by the tests: running the rewardc binary, reading test data.
-add_library(rewardc_test_support STATIC support/run_command.cpp)
+# Helpers shared by the tests: running the rewardc binary, reading test data, random specs.
+add_library(rewardc_test_support STATIC support/run_command.cpp support/spec_generator.cpp)
 target_include_directories(rewardc_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rewardc_test_support PUBLIC rewardc::options)
 target_compile_definitions(rewardc_test_support PUBLIC
@@ -26,7 +26,8 @@ endfunction()
 rewardc_add_test(grammar_tests grammar/parse_test.cpp grammar/diagnostics_test.cpp)
 rewardc_add_test(analyzer_tests analyzer/resolve_test.cpp analyzer/evaluator_test.cpp
   analyzer/examples_test.cpp analyzer/decompose_test.cpp analyzer/dynamic_modules_test.cpp
-  analyzer/analysis_diagnostics_test.cpp)
+  analyzer/analysis_diagnostics_test.cpp analyzer/spec_generator_test.cpp
+  analyzer/dynamic_agent_test.cpp)
 rewardc_add_test(bad_input_tests bad_input/bad_input_test.cpp)
 rewardc_add_test(cli_tests cli/cli_test.cpp cli/analyze_test.cpp cli/run_test.cpp)
 rewardc_add_test(runtime_tests runtime/observation_layout_test.cpp)
@@ -35,3 +36,16 @@ rewardc_add_test(runtime_core_tests runtime/rng_test.cpp runtime/arbiter_test.cp
   runtime/checkpoint_test.cpp)
 rewardc_add_test(environment_tests runtime/gridworld_test.cpp runtime/fruit_test.cpp
   runtime/sid_test.cpp)
+
+# Generated agents: the examples and two specs that exercise mangling and every kind of
+# generated piece, several headers in one translation unit.
+rewardc_add_agent(codegen_gridworld SPEC ${PROJECT_SOURCE_DIR}/examples/gridworld.rwd
+  NAMESPACE gen_grid)
+rewardc_add_agent(codegen_sid SPEC ${PROJECT_SOURCE_DIR}/examples/sid.rwd NAMESPACE gen_sid)
+rewardc_add_agent(codegen_fruit SPEC ${PROJECT_SOURCE_DIR}/examples/fruit.rwd
+  NAMESPACE gen_fruit LEARNER sarsa)
+rewardc_add_agent(codegen_names SPEC codegen/specs/names.rwd)
+rewardc_add_agent(codegen_constructs SPEC codegen/specs/constructs.rwd)
+rewardc_add_test(codegen_tests codegen/codegen_test.cpp)
+target_link_libraries(codegen_tests PRIVATE codegen_gridworld codegen_sid codegen_fruit
+  codegen_names codegen_constructs)

@@ -1,0 +1,249 @@
+// Generated headers, several in one translation unit: rewards bit for bit equal to the
+// evaluator's and the dynamic module set's, named access, the layout, mangled names, and the
+// generated agent learning exactly like the dynamic agent.
+#include <cstring>
+#include <span>
+
+#include <catch2/catch.hpp>
+
+#include "analyzer/dynamic_modules.hpp"
+#include "analyzer/separability.hpp"
+#include "codegen_constructs.hpp"
+#include "codegen_fruit.hpp"
+#include "codegen_gridworld.hpp"
+#include "codegen_names.hpp"
+#include "codegen_sid.hpp"
+#include "rewardc/gridworld.hpp"
+#include "rewardc/sid.hpp"
+#include "tests/support/analysis.hpp"
+#include "tests/support/run_command.hpp"
+
+using namespace rewardc::analyzer;
+using rewardc::testing::read_source_file;
+using rewardc::testing::require_analysis;
+
+namespace {
+
+struct Generated {
+  const char* spec;
+  double (*reward)(const std::int32_t*, int);
+  double (*module_reward)(int, const std::int32_t*, int);
+  int module_count;
+  int sensor_count;
+  int action_count;
+  rewardc::ObservationLayout (*layout)();
+};
+
+const Generated generated[] = {
+    {"examples/gridworld.rwd", gen_grid::reward, gen_grid::module_reward, gen_grid::module_count,
+     gen_grid::sensor_count, gen_grid::action_count, gen_grid::layout},
+    {"examples/sid.rwd", gen_sid::reward, gen_sid::module_reward, gen_sid::module_count,
+     gen_sid::sensor_count, gen_sid::action_count, gen_sid::layout},
+    {"examples/fruit.rwd", gen_fruit::reward, gen_fruit::module_reward, gen_fruit::module_count,
+     gen_fruit::sensor_count, gen_fruit::action_count, gen_fruit::layout},
+    {"tests/codegen/specs/names.rwd", class_::reward, class_::module_reward,
+     class_::module_count, class_::sensor_count, class_::action_count, class_::layout},
+    {"tests/codegen/specs/constructs.rwd", constructs::reward, constructs::module_reward,
+     constructs::module_count, constructs::sensor_count, constructs::action_count,
+     constructs::layout},
+};
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// Calls `check(observation, action)` on every state and action when there are at most 2^16,
+// else on 10^4 seeded random ones.
+template <typename Check>
+void for_states(const Model& model, Check check) {
+  std::int64_t points = static_cast<std::int64_t>(model.actions.size());
+  for (const Slot& slot : model.slots) {
+    points = points > (1 << 16) ? points : points * slot.domain.size();
+  }
+  std::vector<std::int32_t> obs(model.slots.size());
+  if (points <= (1 << 16)) {
+    for (std::int64_t p = 0; p < points; ++p) {
+      std::int64_t rest = p / static_cast<std::int64_t>(model.actions.size());
+      for (std::size_t s = model.slots.size(); s-- > 0;) {
+        obs[s] = model.slots[s].domain.low + static_cast<std::int32_t>(rest % model.slots[s].domain.size());
+        rest /= model.slots[s].domain.size();
+      }
+      check(obs, static_cast<std::int32_t>(p % static_cast<std::int64_t>(model.actions.size())));
+    }
+    return;
+  }
+  SplitMix64 rng(11);
+  for (int k = 0; k < 10'000; ++k) {
+    for (std::size_t s = 0; s < model.slots.size(); ++s) {
+      obs[s] = model.slots[s].domain.low +
+               static_cast<std::int32_t>(rng.below(model.slots[s].domain.size()));
+    }
+    check(obs, static_cast<std::int32_t>(rng.below(static_cast<std::int64_t>(model.actions.size()))));
+  }
+}
+
+}  // namespace
+
+TEST_CASE("generated rewards equal the evaluator's bit for bit", "[codegen]") {
+  for (const Generated& g : generated) {
+    DYNAMIC_SECTION(g.spec) {
+      auto r = require_analysis(read_source_file(g.spec));
+      const Decomposition& d = *r.decomposition;
+      REQUIRE(g.module_count == static_cast<int>(d.modules.size()));
+      REQUIRE(g.sensor_count == static_cast<int>(r.model.slots.size()));
+      REQUIRE(g.action_count == static_cast<int>(r.model.actions.size()));
+      CHECK_FALSE(rewardc::layout_mismatch(g.layout(), observation_layout(r.model)));
+      Evaluator evaluator(r.model);
+      DynamicModules modules(r.model, d);
+      std::size_t mismatches = 0;
+      for_states(r.model, [&](const std::vector<std::int32_t>& obs, std::int32_t action) {
+        double expected = evaluator.reward(obs, action);
+        double total = d.constant_offset;
+        bool same = same_bits(g.reward(obs.data(), action), expected);
+        int k = 0;
+        for (std::int32_t group = 0; group < modules.group_count(); ++group) {
+          for (std::int64_t i = 0; i < modules.family_size(group); ++i, ++k) {
+            double m = modules.reward(group, i, obs, action);
+            same = same && same_bits(g.module_reward(k, obs.data(), action), m);
+            total += m;
+          }
+        }
+        if (!same || total != Approx(expected)) {
+          ++mismatches;
+        }
+      });
+      CHECK(mismatches == 0);
+      CHECK_THROWS_AS(g.module_reward(g.module_count, std::vector<std::int32_t>(64).data(), 0),
+                      std::out_of_range);
+    }
+  }
+}
+
+TEST_CASE("generated headers name sensors, actions and members, mangled where needed",
+          "[codegen]") {
+  std::vector<std::int32_t> slots(class_::sensor_count, 0);
+  slots[0] = 1;  // default
+  slots[1] = 2;  // __hidden
+  slots[2] = 3;  // layout
+  slots[3] = 1;  // _Tmp = new
+  class_::Observation o(slots.data());
+  CHECK(o.default_());
+  CHECK(o.rwd_9_9hidden() == 2);
+  CHECK(o.layout_() == 3);
+  CHECK(o.rwd_9Tmp() == class_::enums::rwd_9Tmp::new_);
+  CHECK(static_cast<int>(class_::Action::switch_) == 1);
+  CHECK(class_::action_names[0] == "case");
+  // data * 2 + __hidden + [_Tmp == new] + [action == case] = 4 * 2 + 2 + 1 + 1
+  CHECK(class_::reward(slots.data(), static_cast<int>(class_::Action::case_)) == 12);
+  CHECK(class_::detail::let_data_(slots.data(), 0) == 4);
+
+  std::vector<std::int32_t> sid(gen_sid::sensor_count, 0);
+  sid[3] = 1;    // road[0][0]
+  sid[18] = 3;   // light = red
+  gen_sid::Observation s(sid.data());
+  CHECK(s.road(0, 0));
+  CHECK_FALSE(s.road(-1, 0));
+  CHECK(s.light() == gen_sid::enums::light::red);
+  CHECK(s.obst(1, 2) == gen_sid::enums::obst::none);
+  CHECK(gen_sid::reward(sid.data(), 0) == 1 - 20);
+}
+
+TEST_CASE("a family is one type; the default configuration follows the analysis",
+          "[codegen]") {
+  STATIC_REQUIRE(gen_grid::Module0::family_size == 10);
+  STATIC_REQUIRE(gen_grid::Module0::states == 800);
+  STATIC_REQUIRE(gen_grid::Module0::achievement);
+  STATIC_REQUIRE(gen_grid::Module0::achievement_slot(7) == 9);
+  STATIC_REQUIRE(gen_grid::Modules::group_count() == 1);
+  STATIC_REQUIRE(gen_sid::Modules::group_count() == 3);
+  CHECK(gen_grid::default_config().arbiter == rewardc::ArbiterKind::nearest_neighbor);
+  CHECK(gen_sid::default_config().arbiter == rewardc::ArbiterKind::greatest_mass);
+  CHECK(gen_fruit::default_config().learner.kind == rewardc::LearnerKind::sarsa);
+  auto r = require_analysis(read_source_file("examples/gridworld.rwd"));
+  std::vector<std::int32_t> obs(12, 0);
+  obs[0] = 7;
+  obs[1] = 11;
+  obs[5] = 1;
+  DynamicModules modules(r.model, *r.decomposition);
+  for (std::int64_t m = 0; m < 10; ++m) {
+    CHECK(gen_grid::Module0::index(obs, m) == modules.index(0, m, obs));
+  }
+}
+
+namespace {
+
+using Dynamic = rewardc::ModularAgent<DynamicModules>;
+
+// Trains a generated and a dynamic agent side by side on two copies of one environment and
+// returns the number of steps where they chose differently (0) after checking their tables.
+template <typename GeneratedAgent, typename Env>
+void run_side_by_side(GeneratedAgent& gen, Dynamic& dyn, Env& env_gen, Env& env_dyn,
+                      int steps) {
+  std::int32_t a_gen = gen.begin_episode(env_gen.reset(5));
+  std::int32_t a_dyn = dyn.begin_episode(env_dyn.reset(5));
+  int differences = 0;
+  std::uint64_t episode = 5;
+  for (int step = 0; step < steps && differences == 0; ++step) {
+    differences += a_gen != a_dyn ? 1 : 0;
+    rewardc::StepResult rg = env_gen.step(a_gen);
+    rewardc::StepResult rd = env_dyn.step(a_dyn);
+    if (rg.terminated || rg.truncated) {
+      gen.observe(rg.observation, rg.terminated);
+      dyn.observe(rd.observation, rd.terminated);
+      ++episode;
+      a_gen = gen.begin_episode(env_gen.reset(episode));
+      a_dyn = dyn.begin_episode(env_dyn.reset(episode));
+    } else {
+      a_gen = gen.observe(rg.observation, false);
+      a_dyn = dyn.observe(rd.observation, false);
+    }
+  }
+  CHECK(differences == 0);
+  REQUIRE(gen.tables().size() == dyn.tables().size());
+  for (std::size_t t = 0; t < gen.tables().size(); ++t) {
+    const auto& qg = gen.tables()[t].values();
+    const auto& qd = dyn.tables()[t].values();
+    REQUIRE(qg.size() == qd.size());
+    CHECK(std::memcmp(qg.data(), qd.data(), sizeof(float) * static_cast<std::size_t>(qg.size())) ==
+          0);
+    CHECK(gen.tables()[t].visit_counts() == dyn.tables()[t].visit_counts());
+  }
+  CHECK(gen.rng().state() == dyn.rng().state());
+}
+
+}  // namespace
+
+TEST_CASE("the generated agent learns bit for bit like the dynamic agent", "[codegen]") {
+  auto grid = require_analysis(read_source_file("examples/gridworld.rwd"));
+  for (auto arbiter : {rewardc::ArbiterKind::nearest_neighbor, rewardc::ArbiterKind::greatest_mass,
+                       rewardc::ArbiterKind::min_worst_loss}) {
+    for (auto learner : {rewardc::LearnerKind::q_learning, rewardc::LearnerKind::sarsa,
+                         rewardc::LearnerKind::global_greedy}) {
+      DYNAMIC_SECTION("grid world, arbiter " << static_cast<int>(arbiter) << ", learner "
+                                             << static_cast<int>(learner)) {
+        rewardc::AgentConfig config = gen_grid::default_config();
+        config.arbiter = arbiter;
+        config.learner.kind = learner;
+        config.learner.step_size = learner == rewardc::LearnerKind::sarsa
+                                       ? rewardc::StepSizeKind::inverse_visits
+                                       : rewardc::StepSizeKind::constant;
+        config.seed = 17;
+        config.stream = 1;
+        rewardc::GridWorld env_gen;
+        rewardc::GridWorld env_dyn;
+        auto gen = gen_grid::make_agent(env_gen.layout(), config);
+        Dynamic dyn(DynamicModules(grid.model, *grid.decomposition), env_dyn.layout(), config);
+        run_side_by_side(gen, dyn, env_gen, env_dyn, 100'000);
+      }
+    }
+  }
+  SECTION("SID, greatest mass") {
+    auto sid = require_analysis(read_source_file("examples/sid.rwd"));
+    rewardc::AgentConfig config = gen_sid::default_config();
+    config.seed = 3;
+    config.stream = 2;
+    rewardc::SidWorld env_gen;
+    rewardc::SidWorld env_dyn;
+    auto gen = gen_sid::make_agent(env_gen.layout(), config);
+    Dynamic dyn(DynamicModules(sid.model, *sid.decomposition), env_dyn.layout(), config);
+    run_side_by_side(gen, dyn, env_gen, env_dyn, 100'000);
+  }
+}
