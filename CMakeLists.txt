@@ -36,5 +36,7 @@ include(cmake/rewardc_install.cmake)
 if(REWARDC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  # The CMake package, in-tree (examples/consumer added here) and installed: tests/package.
+  add_subdirectory(tests/package)
 endif()
 add_subdirectory(bench)

@@ -22,12 +22,19 @@ function(rewardc_package_test step)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh ${step}
       ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} ${_work}
       ${CMAKE_GENERATOR} ${CMAKE_CXX_COMPILER} "${CMAKE_BUILD_TYPE}")
-  set_tests_properties("package: ${step}" PROPERTIES TIMEOUT 120 LABELS package ${ARGN})
+  set_tests_properties("package: ${step}" PROPERTIES TIMEOUT 120 LABELS package)
 endfunction()
 
-rewardc_package_test(in-tree)
-rewardc_package_test(install FIXTURES_SETUP rewardc_prefix)
-rewardc_package_test(consumer FIXTURES_REQUIRED rewardc_prefix FIXTURES_SETUP rewardc_consumer)
-rewardc_package_test(regenerate FIXTURES_REQUIRED "rewardc_prefix;rewardc_consumer")
-rewardc_package_test(spec-error FIXTURES_REQUIRED rewardc_prefix)
-rewardc_package_test(arguments FIXTURES_REQUIRED rewardc_prefix)
+rewardc_package_test(dependencies)
+rewardc_package_test(install)
+rewardc_package_test(consumer)
+rewardc_package_test(regenerate)
+rewardc_package_test(spec-error)
+rewardc_package_test(arguments)
+set_tests_properties("package: install" PROPERTIES FIXTURES_SETUP rewardc_prefix)
+set_tests_properties("package: consumer" PROPERTIES
+  FIXTURES_REQUIRED rewardc_prefix FIXTURES_SETUP rewardc_consumer)
+set_tests_properties("package: regenerate" PROPERTIES
+  FIXTURES_REQUIRED "rewardc_prefix;rewardc_consumer")
+set_tests_properties("package: spec-error" "package: arguments" PROPERTIES
+  FIXTURES_REQUIRED rewardc_prefix)

@@ -12,7 +12,7 @@
 #   spec-error   a spec error fails the build with rewardc's diagnostic, writes no header,
 #                and leaves a previous header as it was
 #   arguments    wrong rewardc_add_agent() calls fail at configure time with a clear message
-#   in-tree      BUILD_DIR's own header (examples/consumer added with add_subdirectory)
+#   dependencies BUILD_DIR's own header (examples/consumer added with add_subdirectory)
 #                depends on the spec and on the rewardc executable it builds
 set -euo pipefail
 
@@ -195,7 +195,7 @@ EOF
 rewardc_add_agent(a SPEC t.rwd)' "a target named 'a' already exists"
     ;;
 
-  in-tree)
+  dependencies)
     tree_header="tests/package/consumer/rewardc_agents/grid_agent/grid_agent.hpp"
     [ -f "$build_dir/$tree_header" ] || fail "the main build generated no $tree_header"
     if [ "$generator" != Ninja ]; then
@@ -206,7 +206,7 @@ rewardc_add_agent(a SPEC t.rwd)' "a target named 'a' already exists"
     echo "$inputs"
     grep -q "^ *$source_dir/examples/consumer/grid.rwd$" <<<"$inputs" ||
       fail "the in-tree header does not depend on the spec"
-    grep -Eq '^ *(\|\| )?driver/rewardc$' <<<"$inputs" ||
+    grep -Eq '^ *driver/rewardc$' <<<"$inputs" ||
       fail "the in-tree header does not depend on the rewardc executable (file level)"
     note "the in-tree header depends on the spec and on driver/rewardc"
     ;;
