@@ -1,0 +1,159 @@
+// `rewardc compile` as a user runs it: the header written whole or not at all, stdout, the
+// options and their errors, name clashes, and generated headers that compile cleanly under
+// g++ and clang++ with every warning an error, two of them in one translation unit.
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <catch2/catch.hpp>
+
+#include "tests/support/run_command.hpp"
+
+using rewardc::testing::run_command;
+using rewardc::testing::run_rewardc;
+using rewardc::testing::source_path;
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string read_file(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
+void write_file(const fs::path& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << text;
+}
+
+std::size_t file_count(const fs::path& dir) {
+  std::size_t n = 0;
+  for ([[maybe_unused]] const auto& entry : fs::directory_iterator(dir)) {
+    ++n;
+  }
+  return n;
+}
+
+struct TempDir {
+  fs::path path;
+  explicit TempDir(const std::string& name) : path(fs::temp_directory_path() / name) {
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+};
+
+const std::string gridworld = source_path("examples/gridworld.rwd");
+const std::string sid = source_path("examples/sid.rwd");
+
+}  // namespace
+
+TEST_CASE("compile: writes the header, or stdout with -o -", "[compile]") {
+  TempDir dir("rewardc_compile_test_out");
+  fs::path out = dir.path / "agent.hpp";
+  auto r = run_rewardc({"compile", gridworld, "-o", out.string()});
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.out.empty());
+  std::string header = read_file(out);
+  CHECK_THAT(header, Catch::Contains("namespace gridworld {"));
+  CHECK_THAT(header, Catch::Contains("using Agent = rewardc::ModularAgent<Modules>;"));
+  CHECK(file_count(dir.path) == 1);
+
+  auto to_stdout = run_rewardc({"compile", gridworld, "-o", "-"});
+  CHECK(to_stdout.exit_code == 0);
+  CHECK(to_stdout.out == header);
+
+  auto defined = run_rewardc({"compile", gridworld, "-D", "N=3", "-o", "-", "--namespace",
+                              "lab::grid3", "--arbiter", "greatest_mass", "--learner",
+                              "global_greedy"});
+  REQUIRE(defined.exit_code == 0);
+  CHECK_THAT(defined.out, Catch::Contains("namespace lab::grid3 {"));
+  CHECK_THAT(defined.out, Catch::Contains("family_size = 3;"));
+  CHECK_THAT(defined.out, Catch::Contains("ArbiterKind::greatest_mass"));
+  CHECK_THAT(defined.out, Catch::Contains("LearnerKind::global_greedy"));
+}
+
+TEST_CASE("compile: nothing is written when anything fails", "[compile]") {
+  TempDir dir("rewardc_compile_test_fail");
+  fs::path out = dir.path / "agent.hpp";
+  write_file(out, "previous\n");
+  fs::path bad = dir.path / "bad.rwd";
+  write_file(bad, "task t;\nsensor a : bool;\naction go;\nreward = b;\n");
+  auto spec_error = run_rewardc({"compile", bad.string(), "-o", out.string()});
+  CHECK(spec_error.exit_code == 1);
+  CHECK_THAT(spec_error.err, Catch::Contains("bad.rwd:4:10: error: unknown name 'b'"));
+  auto too_big = run_rewardc({"compile", sid, "-o", out.string(), "--namespace", "1x"});
+  CHECK(too_big.exit_code == 2);
+  CHECK_THAT(too_big.err, Catch::Contains("--namespace 1x"));
+  CHECK(read_file(out) == "previous\n");
+  CHECK(file_count(dir.path) == 2);  // bad.rwd and the untouched header, no temporary
+}
+
+TEST_CASE("compile: usage errors", "[compile]") {
+  CHECK(run_rewardc({"compile", gridworld}).exit_code == 2);  // -o is required
+  CHECK(run_rewardc({"compile", gridworld, "-o", "-", "--learner", "td"}).exit_code == 2);
+  CHECK(run_rewardc({"compile", gridworld, "-o", "-", "--arbiter", "max"}).exit_code == 2);
+  for (const char* ns : {"class", "a::", "::a", "a-b", "_x", "a__b"}) {
+    auto r = run_rewardc({"compile", gridworld, "-o", "-", "--namespace", ns});
+    INFO(ns);
+    CHECK(r.exit_code == 2);
+    CHECK(r.out.empty());
+  }
+}
+
+TEST_CASE("compile: names that mangle alike are refused where declared", "[compile]") {
+  TempDir dir("rewardc_compile_test_clash");
+  fs::path spec = dir.path / "clash.rwd";
+  write_file(spec, "task t;\nsensor class : bool;\nsensor class_ : bool;\naction go;\n"
+                   "reward = class + class_;\n");
+  auto r = run_rewardc({"compile", spec.string(), "-o", "-"});
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.err, Catch::Contains("clash.rwd:3:8: error: sensors 'class' and 'class_' both "
+                                    "become 'class_' in C++; rename one"));
+  CHECK(r.out.empty());
+}
+
+TEST_CASE("compile: headers compile cleanly with g++ and clang++, two in one unit",
+          "[compile]") {
+  TempDir dir("rewardc_compile_test_cxx");
+  std::string includes;
+  for (const auto& [spec, ns] : std::vector<std::pair<std::string, std::string>>{
+           {gridworld, "g"}, {sid, "s"}, {source_path("examples/fruit.rwd"), "f"},
+           {source_path("tests/codegen/specs/names.rwd"), ""},
+           {source_path("tests/codegen/specs/constructs.rwd"), ""}}) {
+    fs::path header = dir.path / (fs::path(spec).stem().string() + ".hpp");
+    std::vector<std::string> args{"compile", spec, "-o", header.string()};
+    if (!ns.empty()) {
+      args.insert(args.end(), {"--namespace", ns});
+    }
+    REQUIRE(run_rewardc(args).exit_code == 0);
+    includes += "#include \"" + header.string() + "\"\n";
+  }
+  fs::path unit = dir.path / "unit.cpp";
+  write_file(unit, includes +
+                       "int main() {\n"
+                       "  std::int32_t obs[64] = {};\n"
+                       "  auto a = g::make_agent(g::layout());\n"
+                       "  auto b = s::make_agent(s::layout());\n"
+                       "  return static_cast<int>(g::reward(obs, 0) + s::reward(obs, 1) +\n"
+                       "      f::module_reward(0, obs, 0) + class_::reward(obs, 0) +\n"
+                       "      constructs::reward(obs, 2)) + a.action_count() + b.action_count();\n"
+                       "}\n");
+  for (const char* compiler : {"/usr/bin/g++", "/usr/bin/clang++"}) {
+    if (!fs::exists(compiler)) {
+      WARN(compiler << " is not installed; skipped");
+      continue;
+    }
+    DYNAMIC_SECTION(compiler) {
+      auto r = run_command({compiler, "-std=c++20", "-fsyntax-only", "-Wall", "-Wextra",
+                            "-Wpedantic", "-Werror", "-I" + source_path("runtime/include"),
+                            "-isystem", "/usr/include/eigen3", unit.string()});
+      INFO(r.err);
+      CHECK(r.exit_code == 0);
+      CHECK(r.err.empty());
+    }
+  }
+}
