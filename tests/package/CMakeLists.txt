@@ -21,7 +21,7 @@ function(rewardc_package_test step)
   add_test(NAME "package: ${step}"
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh ${step}
       ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} ${_work}
-      ${CMAKE_GENERATOR} ${CMAKE_CXX_COMPILER} "${CMAKE_BUILD_TYPE}")
+      ${CMAKE_GENERATOR} ${CMAKE_CXX_COMPILER} "${CMAKE_BUILD_TYPE}" ${CMAKE_INSTALL_LIBDIR})
   set_tests_properties("package: ${step}" PROPERTIES TIMEOUT 120 LABELS package)
 endfunction()
 

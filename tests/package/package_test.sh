@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The CMake package tests, one step per ctest entry (tests/package/CMakeLists.txt chains them
 # with fixtures). Usage:
-#   package_test.sh STEP SOURCE_DIR BUILD_DIR WORK_DIR GENERATOR CXX_COMPILER BUILD_TYPE
+#   package_test.sh STEP SOURCE_DIR BUILD_DIR WORK_DIR GENERATOR CXX_COMPILER BUILD_TYPE LIBDIR
+# (LIBDIR: the build's CMAKE_INSTALL_LIBDIR, lib or lib/<multiarch>)
 # STEP is one of
 #   install      `cmake --install` BUILD_DIR into WORK_DIR/prefix; checks the package layout
 #   consumer     copies examples/consumer to WORK_DIR/consumer, builds it against the prefix
@@ -23,6 +24,7 @@ work_dir="$4"
 generator="$5"
 cxx="$6"
 build_type="$7"
+libdir="$8"
 
 prefix="$work_dir/prefix"
 consumer_src="$work_dir/consumer"
@@ -57,9 +59,10 @@ case "$step" in
     rm -rf "$prefix"
     cmake --install "$build_dir" --prefix "$prefix"
     for f in bin/rewardc include/rewardc/modular_agent.hpp include/rewardc/gridworld.hpp \
-      lib/librewardc_runtime.a lib/cmake/rewardc/rewardcConfig.cmake \
-      lib/cmake/rewardc/rewardcConfigVersion.cmake lib/cmake/rewardc/rewardcTargets.cmake \
-      lib/cmake/rewardc/rewardc_add_agent.cmake; do
+      "$libdir/librewardc_runtime.a" "$libdir/cmake/rewardc/rewardcConfig.cmake" \
+      "$libdir/cmake/rewardc/rewardcConfigVersion.cmake" \
+      "$libdir/cmake/rewardc/rewardcTargets.cmake" \
+      "$libdir/cmake/rewardc/rewardc_add_agent.cmake"; do
       [ -e "$prefix/$f" ] || fail "the install has no $f"
     done
     "$prefix/bin/rewardc" --version
