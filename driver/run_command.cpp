@@ -14,6 +14,7 @@
 #include <limits>
 #include <optional>
 #include <stdexcept>
+#include <utility>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -386,8 +387,7 @@ class Progress {
     last_ = now;
     shown_ = true;
     std::cerr << fmt::format(
-                     "\rrewardc run: step {} of {} ({}%), {} episodes, mean return of "
-                     "the last 100: {:.3f}\033[K",
+                     "\rrewardc run: step {}/{} ({}%), {} episodes, recent return {:.3f}\033[K",
                      step, steps, step * 100 / steps, log.size(), log.mean_recent_return(100))
               << std::flush;
   }
@@ -518,11 +518,14 @@ int run_run(const RunOptions& options) {
     return exit_spec_error;
   }
   const analyzer::Model& model = spec->model;
-  // A run that cannot save its result at the end should not start.
-  if (!options.save.empty() && ::access(directory_of(options.save).c_str(), W_OK) != 0) {
-    print_error(fmt::format("--save {}: cannot write in '{}': {}", options.save,
-                            directory_of(options.save), std::strerror(errno)));
-    return exit_spec_error;
+  // A run that cannot write its results at the end should not start.
+  for (const auto& [option, path] : {std::pair<std::string, std::string>{"--save", options.save},
+                                     {"-o", options.output == "-" ? "" : options.output}}) {
+    if (!path.empty() && ::access(directory_of(path).c_str(), W_OK) != 0) {
+      print_error(fmt::format("{} {}: cannot write in '{}': {}", option, path, directory_of(path),
+                              std::strerror(errno)));
+      return exit_spec_error;
+    }
   }
 
   std::optional<BuiltEnvironment> built;
@@ -631,7 +634,9 @@ int run_run(const RunOptions& options) {
   }
   agent_json["gamma"] = config.learner.gamma;
   agent_json["epsilon"] = options.epsilon;
-  agent_json["fingerprint"] = fmt::format("{:016x}", fingerprint);
+  // A string: JSON readers keep integers exact only up to 2^53. Decimal, as the checkpoint
+  // errors print it.
+  agent_json["fingerprint"] = std::to_string(fingerprint);
   j["agent"] = agent_json;
   j["loaded"] = options.load.empty() ? Json() : Json(options.load);
 

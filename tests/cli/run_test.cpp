@@ -125,7 +125,9 @@ TEST_CASE("run's JSON summary holds the settings, the curve and both evaluations
   CHECK(j["agent"]["alpha"] == "1/n");
   CHECK(j["agent"]["gamma"] == 0.95);
   CHECK(j["agent"]["epsilon"] == 0.2);
-  CHECK(j["agent"]["fingerprint"].get<std::string>().size() == 16);
+  const std::string print = j["agent"]["fingerprint"].get<std::string>();
+  CHECK(!print.empty());
+  CHECK(print.find_first_not_of("0123456789") == std::string::npos);
   CHECK(j["loaded"].is_null());
   CHECK(j["saved"].is_null());
   const nlohmann::json& t = j["training"];
@@ -222,8 +224,14 @@ TEST_CASE("run refuses a checkpoint of another spec, a truncated or a corrupted 
                                      "SIZE=5", "--steps", "100", "--load", checkpoint});
   CHECK(other.exit_code == 1);
   CHECK(other.out.empty());
-  CHECK(contains(other.err, "rewardc: error: checkpoint '" + checkpoint +
-                                "': written for another spec (fingerprint "));
+  const std::string saved_print =
+      run_json(small_grid({"--steps", "1", "--eval-episodes", "0"}))["agent"]["fingerprint"];
+  const std::string other_print =
+      run_json({"run", gridworld, "--env", "gridworld", "-D", "N=3", "-D", "SIZE=5", "--steps", "1",
+                "--eval-episodes", "0"})["agent"]["fingerprint"];
+  CHECK(other.err == "rewardc: error: checkpoint '" + checkpoint +
+                         "': written for another spec (fingerprint " + saved_print +
+                         ", this agent's is " + other_print + ")\n");
 
   const std::string bytes = read_bytes(checkpoint);
   const std::string truncated = dir.file("truncated.ckpt");
@@ -265,6 +273,10 @@ TEST_CASE("run refuses a checkpoint of another spec, a truncated or a corrupted 
   CHECK(nowhere.exit_code == 1);
   CHECK(nowhere.out.empty());
   CHECK(contains(nowhere.err, "rewardc: error: --save "));
+  CommandResult no_output =
+      run_rewardc(small_grid({"--steps", "100", "-o", dir.file("no/such/summary.txt")}));
+  CHECK(no_output.exit_code == 1);
+  CHECK(contains(no_output.err, "rewardc: error: -o "));
 }
 
 TEST_CASE("run refuses an environment that does not match the spec, naming the sensor") {
