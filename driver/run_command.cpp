@@ -548,7 +548,12 @@ int run_run(const RunOptions& options) {
   try {
     agent.emplace(analyzer::DynamicModules(model, *decomposition), env.layout(), config);
   } catch (const std::invalid_argument& e) {
-    print_error(fmt::format("--env {}: {}", options.env, e.what()));
+    // A layout mismatch is the environment's fault; anything else is the spec's.
+    const std::string what = e.what();
+    const bool mismatch = what.rfind("the environment", 0) == 0;
+    print_error(mismatch
+                    ? fmt::format("--env {}: {}", options.env, what)
+                    : fmt::format("{}: {}", options.spec == "-" ? "<stdin>" : options.spec, what));
     return exit_spec_error;
   }
   if (auto why = action_mismatch(model, env)) {

@@ -168,7 +168,7 @@ TEST_CASE("run learns the grid world: the greedy policy reaches every goal soone
   CHECK(j["achievements"][0]["last_tenth_goals_reached"] == 2.0);
 }
 
-TEST_CASE("run: the same seed gives the same output, byte for byte; another seed differs") {
+TEST_CASE("run: the same seed gives the same output, byte for byte, another seed differs") {
   for (const auto& args :
        {small_grid({"--steps", "3000", "--format", "json"}),
         std::vector<std::string>{"run", fruit, "--env", "fruit", "--steps", "3000"}}) {
@@ -341,6 +341,14 @@ TEST_CASE("run reads a spec from stdin, sizes the grid world from it and writes 
 }
 
 TEST_CASE("run: errors in the spec are status 1") {
+  CommandResult constant = run_rewardc({"run", "-", "--env", "gridworld", "--steps", "10"},
+                                       "task t;\nsensor x : 0 .. 19;\nsensor y : 0 .. 19;\n"
+                                       "sensor visited[10] : bool latched depends on x, y;\n"
+                                       "action up, down, left, right;\nreward = 1;\n");
+  CHECK(constant.exit_code == 1);
+  CHECK(contains(constant.err,
+                 "rewardc: error: <stdin>: a modular agent needs at least one "
+                 "module\n"));
   CommandResult r = run_rewardc({"run", gridworld, "--env", "gridworld", "-D", "NN=3"});
   CHECK(r.exit_code == 1);
   CHECK(r.out.empty());
