@@ -103,6 +103,11 @@ class HeaderWriter {
     ns_ = options_.name_space.empty() ? cpp_name(model_.task)
                                       : checked_namespace(options_.name_space);
     learner_ = learner_kind(options_.learner);
+    if (d_.modules.empty()) {
+      throw CodegenError(model_.task_span,
+                         "the reward is constant: no module has anything to learn, so there "
+                         "is no agent to generate");
+    }
     name_things();
     preamble();
     out_ += fmt::format("namespace {} {{\n\n", ns_);
@@ -338,6 +343,8 @@ class HeaderWriter {
     } catch (const NonUniformFamily&) {
       return std::nullopt;
     } catch (const std::length_error& e) {
+      // Not reached from the analysis: a term long enough to hit the unroll limit makes its
+      // group too large to split, and only split terms are unrolled.
       std::optional<analyzer::Span> where;
       if (!m.terms.empty()) {
         where = d_.terms[static_cast<std::size_t>(m.terms[0])].span;

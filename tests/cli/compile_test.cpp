@@ -116,6 +116,15 @@ TEST_CASE("compile: names that mangle alike are refused where declared", "[compi
   CHECK(r.out.empty());
 }
 
+TEST_CASE("compile: a constant reward has no agent to generate", "[compile]") {
+  auto r = run_rewardc({"compile", "-", "-o", "-"},
+                       "task still;\nsensor a : bool;\naction go;\nreward = 3;\n");
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.err, Catch::Contains("<stdin>:1:6: error: the reward is constant: no module has "
+                                    "anything to learn"));
+  CHECK(r.out.empty());
+}
+
 TEST_CASE("compile: headers compile cleanly with g++ and clang++, two in one unit",
           "[compile]") {
   TempDir dir("rewardc_compile_test_cxx");
