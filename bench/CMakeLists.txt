@@ -18,11 +18,16 @@ function(rewardc_add_bench name)
 endfunction()
 
 rewardc_add_bench(agent_bench agent_bench.cpp)
+# Issue 5's generated agent, side by side with the others: the header `rewardc compile` makes
+# of the grid world spec (N = 10, SIZE = 20, its defaults), regenerated with the spec or rewardc.
+rewardc_add_agent(bench_grid_agent SPEC ${PROJECT_SOURCE_DIR}/examples/gridworld.rwd
+  NAMESPACE bench_grid)
+target_link_libraries(agent_bench PRIVATE bench_grid_agent)
 rewardc_add_bench(analyze_bench analyze_bench.cpp)
 
 if(REWARDC_BUILD_TESTS)
   # Smoke runs, a few seconds each. agent_bench always runs its fixed 20 x 100,000 steps per
-  # agent (its check that the three learn alike comes first, so the test fails if they do
+  # agent (its check that the four learn alike comes first, so the test fails if they do
   # not). analyze_bench runs one short measurement per case (Google Benchmark 1.7 takes
   # --benchmark_min_time as plain seconds, without the "s" suffix of later versions) and
   # only the small specs: the 100,000-goal case is for measuring, not for CI.

@@ -1,5 +1,6 @@
-// Training speed on the grid world (N = 10, SIZE = 20), issue 4's goal: the dynamic agent, a
-// hand-instantiated ModularAgent and a hand-written reference loop, side by side in one run.
+// Training speed on the grid world (N = 10, SIZE = 20), the goals of issues 4 and 5: the
+// dynamic agent, a hand-instantiated ModularAgent, the agent `rewardc compile` generates from
+// examples/gridworld.rwd and a hand-written reference loop, side by side in one run.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -22,6 +23,7 @@
 
 #include "analyzer/dynamic_modules.hpp"
 #include "bench/spec_analysis.hpp"
+#include "bench_grid_agent.hpp"  // generated at build time (rewardc_add_agent in CMakeLists.txt)
 
 namespace {
 
@@ -32,14 +34,14 @@ constexpr std::int32_t kGoals = 10;
 constexpr std::int32_t kActions = 4;
 constexpr std::uint64_t kGoalStates = std::uint64_t(kSize) * kSize * 2;
 // Every iteration is this many environment steps, and every benchmark this many iterations
-// of a fresh agent: the three then walk the same trajectory and do the same updates (they
+// of a fresh agent: the four then walk the same trajectory and do the same updates (they
 // learn alike, see check_same_learning), so a step costs each the same work. With a free
 // iteration count a faster variant would train further, into episodes of a different mix.
 constexpr std::uint64_t kStepsPerIteration = 100'000;
 constexpr std::int64_t kIterations = 20;
 constexpr std::uint64_t kEnvironmentSeed = 1000;  // episode e is reset(kEnvironmentSeed + e)
 
-// The one configuration all three train with.
+// The one configuration all four train with.
 AgentConfig training_config() {
   AgentConfig config;
   config.arbiter = ArbiterKind::nearest_neighbor;
@@ -250,6 +252,8 @@ const bench::SpecAnalysis& gridworld_analysis() {
 
 using DynamicAgent = ModularAgent<analyzer::DynamicModules>;
 using HandAgent = ModularAgent<HandModules>;
+using GeneratedAgent = bench_grid::Agent;
+static_assert(bench_grid::action_count == kActions && bench_grid::module_count == kGoals);
 
 std::unique_ptr<DynamicAgent> make_dynamic_agent(const GridWorld& world) {
   const bench::SpecAnalysis& a = gridworld_analysis();
@@ -258,6 +262,10 @@ std::unique_ptr<DynamicAgent> make_dynamic_agent(const GridWorld& world) {
 }
 std::unique_ptr<HandAgent> make_hand_agent(const GridWorld& world) {
   return std::make_unique<HandAgent>(HandModules{}, world.layout(), training_config());
+}
+std::unique_ptr<GeneratedAgent> make_generated_agent(const GridWorld& world) {
+  return std::make_unique<GeneratedAgent>(
+      bench_grid::make_agent(world.layout(), training_config()));
 }
 
 template <class Agent>
@@ -281,6 +289,11 @@ void BM_hand_modular_agent(benchmark::State& state) {
   auto agent = make_hand_agent(layout_source);
   measure(state, *agent);
 }
+void BM_generated_agent(benchmark::State& state) {
+  GridWorld layout_source(world_config());
+  auto agent = make_generated_agent(layout_source);
+  measure(state, *agent);
+}
 void BM_reference_loop(benchmark::State& state) {
   ReferenceAgent agent(training_config());
   measure(state, agent);
@@ -288,6 +301,7 @@ void BM_reference_loop(benchmark::State& state) {
 
 BENCHMARK(BM_dynamic_agent)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
 BENCHMARK(BM_hand_modular_agent)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
+BENCHMARK(BM_generated_agent)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
 BENCHMARK(BM_reference_loop)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
 
 // A ModularAgent's tables and stream against the reference's: a ratio between programs that
@@ -314,19 +328,23 @@ bool learns_like_reference(const char* name, Agent& agent, const ReferenceAgent&
 }
 
 bool check_same_learning(std::uint64_t steps) {
-  GridWorld world_a(world_config()), world_b(world_config()), world_c(world_config());
+  GridWorld world_a(world_config()), world_b(world_config()), world_c(world_config()),
+      world_d(world_config());
   auto dynamic = make_dynamic_agent(world_a);
   auto hand = make_hand_agent(world_b);
+  auto generated = make_generated_agent(world_d);
   ReferenceAgent reference(training_config());
   Trainer<DynamicAgent>(*dynamic, world_a).run(steps);
   Trainer<HandAgent>(*hand, world_b).run(steps);
+  Trainer<GeneratedAgent>(*generated, world_d).run(steps);
   Trainer<ReferenceAgent> reference_trainer(reference, world_c);
   reference_trainer.run(steps);
   const bool same = learns_like_reference("dynamic agent", *dynamic, reference) &&
-                    learns_like_reference("hand ModularAgent", *hand, reference);
+                    learns_like_reference("hand ModularAgent", *hand, reference) &&
+                    learns_like_reference("generated agent", *generated, reference);
   if (same) {
     std::fprintf(stderr,
-                 "agent_bench: the three learn bit for bit alike over %llu steps (%llu "
+                 "agent_bench: the four learn bit for bit alike over %llu steps (%llu "
                  "episodes)\n",
                  static_cast<unsigned long long>(steps),
                  static_cast<unsigned long long>(reference_trainer.episodes()));
@@ -338,7 +356,7 @@ bool check_same_learning(std::uint64_t steps) {
 // figure the issue's goal is stated in, and one that holds on a busy machine where absolute
 // times drift. With --benchmark_repetitions it gives the ratio of the medians and of the
 // fastest runs (the least disturbed by other load); --benchmark_enable_random_interleaving
-// spreads a burst of load over all three.
+// spreads a burst of load over all four.
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
@@ -356,14 +374,23 @@ class RatioReporter : public benchmark::ConsoleReporter {
     if (reference == rates_.end()) {
       return;
     }
-    for (const char* name : {"BM_hand_modular_agent", "BM_dynamic_agent"}) {
+    for (const char* name : {"BM_hand_modular_agent", "BM_generated_agent", "BM_dynamic_agent"}) {
       if (auto it = rates_.find(name); it != rates_.end()) {
         std::printf(
             "%-22s %5.2fx the reference loop's time per step (median), %5.2fx (fastest "
-            "runs), over %zu runs; goal for ModularAgent: <= 1.25x\n",
+            "runs), over %zu runs; goal for ModularAgent and the generated agent: <= 1.25x\n",
             name, median(reference->second) / median(it->second),
             best(reference->second) / best(it->second), it->second.size());
       }
+    }
+    auto generated = rates_.find("BM_generated_agent");
+    auto dynamic = rates_.find("BM_dynamic_agent");
+    if (generated != rates_.end() && dynamic != rates_.end()) {
+      std::printf(
+          "%-22s %5.2fx the dynamic agent's steps per second (median), %5.2fx (fastest runs); "
+          "goal: >= 10x\n",
+          "BM_generated_agent", median(generated->second) / median(dynamic->second),
+          best(generated->second) / best(dynamic->second));
     }
     std::fflush(stdout);
   }

@@ -41,48 +41,80 @@ constexpr std::optional<ArbiterKind> parse_arbiter(std::string_view name) {
   return std::nullopt;
 }
 
+// arbiter_scores one module at a time, for agents that visit their active modules anyway:
+// scores_begin, then scores_add with each active module's row in module order; when no row
+// was added, every score is 0 instead (scores_none). `Scores` is a std::span<double> or a
+// std::array<double, A>: with an array the action loops have a constant length and the
+// running scores stay in registers. The order of the additions is arbiter_scores', so the
+// results are the same bit for bit.
+template <ArbiterKind Kind, class Scores>
+constexpr void scores_begin(Scores& scores) {
+  double start = std::numeric_limits<double>::infinity();  // min_worst_loss
+  if constexpr (Kind == ArbiterKind::nearest_neighbor) {
+    start = -std::numeric_limits<double>::infinity();
+  } else if constexpr (Kind == ArbiterKind::greatest_mass) {
+    start = 0.0;
+  }
+  std::fill(scores.begin(), scores.end(), start);
+}
+
+template <ArbiterKind Kind, class Scores>
+constexpr void scores_add(Scores& scores, const float* row) {
+  const std::size_t actions = scores.size();
+  if constexpr (Kind == ArbiterKind::nearest_neighbor) {
+    for (std::size_t a = 0; a < actions; ++a) {
+      scores[a] = std::max(scores[a], double(row[a]));
+    }
+  } else if constexpr (Kind == ArbiterKind::greatest_mass) {
+    for (std::size_t a = 0; a < actions; ++a) {
+      scores[a] += double(row[a]);
+    }
+  } else {
+    const double best = *std::max_element(row, row + actions);
+    for (std::size_t a = 0; a < actions; ++a) {
+      scores[a] = std::min(scores[a], double(row[a]) - best);
+    }
+  }
+}
+
+template <class Scores>
+constexpr void scores_none(Scores& scores) {
+  std::fill(scores.begin(), scores.end(), 0.0);
+}
+
 // The combined score of each action. `rows` holds one Q-row (scores.size() floats) per module
 // active in the state. With no active module every action scores 0: nothing prefers any.
 // Scores are doubles so that a sum of floats loses nothing the tie test could see.
 inline void arbiter_scores(ArbiterKind kind, std::span<const float* const> rows,
                            std::span<double> scores) {
-  const std::size_t actions = scores.size();
   if (rows.empty()) {
-    std::fill(scores.begin(), scores.end(), 0.0);
+    scores_none(scores);
     return;
   }
+  auto combine = [&]<ArbiterKind Kind>() {
+    scores_begin<Kind>(scores);
+    for (const float* row : rows) {
+      scores_add<Kind>(scores, row);
+    }
+  };
   switch (kind) {
     case ArbiterKind::nearest_neighbor:
-      std::fill(scores.begin(), scores.end(), -std::numeric_limits<double>::infinity());
-      for (const float* row : rows) {
-        for (std::size_t a = 0; a < actions; ++a) {
-          scores[a] = std::max(scores[a], double(row[a]));
-        }
-      }
+      combine.template operator()<ArbiterKind::nearest_neighbor>();
       return;
     case ArbiterKind::greatest_mass:
-      std::fill(scores.begin(), scores.end(), 0.0);
-      for (const float* row : rows) {
-        for (std::size_t a = 0; a < actions; ++a) {
-          scores[a] += double(row[a]);
-        }
-      }
+      combine.template operator()<ArbiterKind::greatest_mass>();
       return;
     case ArbiterKind::min_worst_loss:
-      std::fill(scores.begin(), scores.end(), std::numeric_limits<double>::infinity());
-      for (const float* row : rows) {
-        const double best = *std::max_element(row, row + actions);
-        for (std::size_t a = 0; a < actions; ++a) {
-          scores[a] = std::min(scores[a], double(row[a]) - best);
-        }
-      }
+      combine.template operator()<ArbiterKind::min_worst_loss>();
       return;
   }
 }
 
 // The index of a largest score, uniformly at random among exact ties. Draws from `rng` only
-// when there is a tie, so untied decisions leave the stream alone.
-inline std::int32_t argmax_random_tie(std::span<const double> scores, Rng& rng) {
+// when there is a tie, so untied decisions leave the stream alone. With a static extent (a
+// constant action count) the loops have a constant length.
+template <std::size_t Extent>
+constexpr std::int32_t argmax_random_tie(std::span<const double, Extent> scores, Rng& rng) {
   double best = scores[0];
   std::uint64_t ties = 1;
   for (std::size_t a = 1; a < scores.size(); ++a) {
@@ -103,6 +135,10 @@ inline std::int32_t argmax_random_tie(std::span<const double> scores, Rng& rng) 
     }
   }
   return 0;  // unreachable: `pick` < ties
+}
+
+inline std::int32_t argmax_random_tie(std::span<const double> scores, Rng& rng) {
+  return argmax_random_tie<std::dynamic_extent>(scores, rng);
 }
 
 inline std::int32_t arbitrate(ArbiterKind kind, std::span<const float* const> rows,

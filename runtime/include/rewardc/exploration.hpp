@@ -91,15 +91,17 @@ struct ExplorationConfig {
 
 // The exploring choice at step t from the arbiter's scores. `scores` is scratch: Boltzmann
 // overwrites it with the unnormalized probabilities. Epsilon-greedy draws one uniform number
-// every time, whatever epsilon is, so a schedule's value never shifts the stream.
-inline std::int32_t explore(const ExplorationConfig& config, std::span<double> scores,
-                            std::uint64_t t, Rng& rng) {
+// every time, whatever epsilon is, so a schedule's value never shifts the stream. With a
+// static extent (a constant action count) the loops have a constant length.
+template <std::size_t Extent>
+std::int32_t explore(const ExplorationConfig& config, std::span<double, Extent> scores,
+                     std::uint64_t t, Rng& rng) {
   const double p = config.parameter.at(t);
   if (config.kind == ExplorationKind::epsilon_greedy) {
     if (rng.uniform() < p) {
       return std::int32_t(rng.below(scores.size()));
     }
-    return argmax_random_tie(scores, rng);
+    return argmax_random_tie(std::span<const double, Extent>(scores), rng);
   }
   // Subtracting the best score keeps exp() from overflowing; the best action weighs 1.
   const double best = *std::max_element(scores.begin(), scores.end());
@@ -122,6 +124,11 @@ inline std::int32_t explore(const ExplorationConfig& config, std::span<double> s
     }
   }
   return 0;
+}
+
+inline std::int32_t explore(const ExplorationConfig& config, std::span<double> scores,
+                            std::uint64_t t, Rng& rng) {
+  return explore<std::dynamic_extent>(config, scores, t, rng);
 }
 
 }  // namespace rewardc

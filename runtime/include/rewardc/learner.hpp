@@ -66,13 +66,25 @@ constexpr std::optional<LearnerKind> parse_learner(std::string_view name) {
 
 // The value a module bootstraps on in s', given its Q-row there. `next_action` is the
 // agent's next action (Sarsa) or the arbiter's greedy one (global greedy); Q-learning ignores
-// it. Terminal transitions never get here.
+// it. Terminal transitions never get here. `Actions` is std::int32_t, or a
+// std::integral_constant when the agent knows the action count at compile time.
+template <LearnerKind Kind, class Actions>
+constexpr double bootstrap_value(const float* next_row, Actions actions, std::int32_t next_action) {
+  if constexpr (Kind == LearnerKind::q_learning) {
+    (void)next_action;
+    return double(*std::max_element(next_row, next_row + std::int32_t(actions)));
+  } else {
+    (void)actions;
+    return double(next_row[next_action]);
+  }
+}
+
 inline double bootstrap_value(LearnerKind kind, const float* next_row, std::int32_t actions,
                               std::int32_t next_action) {
   if (kind == LearnerKind::q_learning) {
-    return double(*std::max_element(next_row, next_row + actions));
+    return bootstrap_value<LearnerKind::q_learning>(next_row, actions, next_action);
   }
-  return double(next_row[next_action]);
+  return bootstrap_value<LearnerKind::sarsa>(next_row, actions, next_action);
 }
 
 // One update Q(s, a) += step (target - Q(s, a)), in double and rounded once to the table's
@@ -89,7 +101,17 @@ inline void td_update(const LearnerConfig& config, float& q, std::uint32_t& visi
 }
 
 // The target of a transition with module reward `reward`: r + gamma * bootstrap, or r alone
-// when the module's episode ends with it.
+// when the module's episode ends with it. The template takes the kind from Kind, not from
+// config.kind: agents that dispatch on the kind once per step use it.
+template <LearnerKind Kind, class Actions>
+constexpr double td_target(const LearnerConfig& config, double reward, bool terminal,
+                           const float* next_row, Actions actions, std::int32_t next_action) {
+  if (terminal) {
+    return reward;
+  }
+  return reward + config.gamma * bootstrap_value<Kind>(next_row, actions, next_action);
+}
+
 inline double td_target(const LearnerConfig& config, double reward, bool terminal,
                         const float* next_row, std::int32_t actions, std::int32_t next_action) {
   if (terminal) {

@@ -3,11 +3,14 @@
 // the dynamic agent are both this template, so they learn and decide bit for bit alike.
 #pragma once
 
+#include <algorithm>
+#include <array>
 #include <cassert>
 #include <cstdint>
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -29,6 +32,22 @@ struct ModuleRef {
   std::int32_t achievement_slot = -1;
 };
 
+// Compile-time facts the agent specializes on when the module set offers them (StaticModules
+// does, the compiler's interpreting module set does not): the action count, and the whole
+// shape (groups, family sizes, states, achievement slots) as constant expressions.
+template <class M>
+concept FixedActionCount = requires {
+  std::integral_constant<std::int32_t, M::action_count()>{};
+};
+
+template <class M>
+concept FixedShape = FixedActionCount<M> && requires {
+  std::integral_constant<std::int32_t, M::group_count()>{};
+  std::integral_constant<std::int64_t, M::family_size(0)>{};
+  std::integral_constant<std::uint64_t, M::states(0)>{};
+  std::integral_constant<std::int32_t, M::achievement_slot(0, 0)>{};
+};
+
 // Use:
 //   agent.begin_episode(obs)              -> the first action (exploring)
 //   agent.observe(next_obs, terminated)   -> learns from the transition, returns the next
@@ -41,8 +60,31 @@ struct ModuleRef {
 // Achievement modules: when a module's latched slot becomes true its last update is terminal
 // (no bootstrap); it then neither learns nor votes until the next episode. A module whose slot
 // is already true when the episode begins sits it out.
+//
+// The hot path: observe() dispatches once per step on the learner and the arbiter, to code in
+// which both are constants; with a FixedShape module set the groups are unrolled, so a
+// family's index, reward, achievement slot, table size and the action count fold into the
+// loop. Q-learning takes one pass over the modules: each module's update needs only its own
+// next row, and the arbiter's scores for the next choice are summed in the same pass (each
+// module owns its rows, so a row read after that module's update is the one a later pass
+// would read). Sarsa and global greedy need the arbiter's choice in s' before any update:
+// two passes.
 template <ModuleSet Modules>
 class ModularAgent {
+  static constexpr bool kFixedShape = FixedShape<Modules>;
+  static constexpr std::int32_t kFixedActions = [] {
+    if constexpr (FixedActionCount<Modules>) {
+      return std::int32_t(Modules::action_count());
+    } else {
+      return std::int32_t{0};
+    }
+  }();
+  // The arbiter's running scores: a local array (registers) when the action count is a
+  // constant, else the preallocated scores_.
+  using Scores = std::conditional_t<(kFixedActions > 0),
+                                    std::array<double, std::size_t(std::max(kFixedActions, 1))>,
+                                    std::span<double>>;
+
  public:
   ModularAgent(Modules modules, const ObservationLayout& environment_layout, AgentConfig config)
       : modules_(std::move(modules)), config_(config), rng_(config.seed, config.stream) {
@@ -51,6 +93,7 @@ class ModularAgent {
     if (auto why = layout_mismatch(layout_, environment_layout)) {
       throw std::invalid_argument("the environment does not match the agent's spec: " + *why);
     }
+    slot_count_ = layout_.size();
     actions_ = std::int32_t(modules_.action_count());
     if (actions_ <= 0) {
       throw std::invalid_argument("a modular agent needs at least one action");
@@ -63,6 +106,7 @@ class ModularAgent {
     for (std::int32_t g = 0; g < groups; ++g) {
       const std::int64_t members = std::int64_t(modules_.family_size(g));
       tables_.emplace_back(members, std::uint64_t(modules_.states(g)), actions_, config_.initial_q);
+      group_members_.push_back(members);
       for (std::int64_t i = 0; i < members; ++i) {
         const std::int32_t slot = std::int32_t(modules_.achievement_slot(g, i));
         if (slot >= 0) {
@@ -74,28 +118,25 @@ class ModularAgent {
           }
         }
         refs_.push_back({g, i, slot});
+        modules_state_.push_back({0, 0, slot, false, false, false});
       }
     }
-    const std::size_t k = refs_.size();
-    state_.assign(k, 0);
-    next_state_.assign(k, 0);
-    done_.assign(k, 0);
-    active_.assign(k, 0);
-    next_active_.assign(k, 0);
-    rows_.assign(k, nullptr);
     scores_.assign(std::size_t(actions_), 0.0);
   }
 
   std::int32_t begin_episode(Observation obs) {
     check_size(obs);
-    for (std::size_t k = 0; k < refs_.size(); ++k) {
-      const ModuleRef& m = refs_[k];
-      state_[k] = index_of(m, obs);
-      done_[k] = achieved(m, obs);
-      active_[k] = !done_[k] && is_active(m, obs);
-    }
+    for_each_group([&](auto g, std::size_t first) {
+      const std::int64_t members = members_of(g);
+      for (std::int64_t i = 0; i < members; ++i) {
+        ModuleState& m = modules_state_[first + std::size_t(i)];
+        m.state = index_of(g, i, obs);
+        m.done = achieved(g, i, m, obs);
+        m.active = !m.done && is_active(g, i, obs);
+      }
+    });
     in_episode_ = true;
-    action_ = choose(state_, active_);
+    action_ = with_arbiter([&]<ArbiterKind Arbiter>() { return choose<Arbiter>(); });
     return action_;
   }
 
@@ -117,52 +158,19 @@ class ModularAgent {
       throw std::logic_error("observe() outside an episode: call begin_episode() first");
     }
     ++steps_;
-    for (std::size_t k = 0; k < refs_.size(); ++k) {
-      const ModuleRef& m = refs_[k];
-      next_state_[k] = index_of(m, next);
-      next_active_[k] = !done_[k] && !achieved(m, next) && is_active(m, next);
+    switch (config_.learner.kind) {
+      case LearnerKind::sarsa:
+        return with_arbiter([&]<ArbiterKind Arbiter>() {
+          return observe_two_pass<LearnerKind::sarsa, Arbiter>(next, terminated);
+        });
+      case LearnerKind::global_greedy:
+        return with_arbiter([&]<ArbiterKind Arbiter>() {
+          return observe_two_pass<LearnerKind::global_greedy, Arbiter>(next, terminated);
+        });
+      default:
+        return with_arbiter(
+            [&]<ArbiterKind Arbiter>() { return observe_q_learning<Arbiter>(next, terminated); });
     }
-    const LearnerKind kind = config_.learner.kind;
-    std::int32_t bootstrap_action = 0;
-    std::int32_t next_action = -1;
-    if (!terminated) {
-      if (kind == LearnerKind::sarsa) {
-        next_action = choose(next_state_, next_active_);
-        bootstrap_action = next_action;
-      } else if (kind == LearnerKind::global_greedy) {
-        bootstrap_action =
-            arbitrate(config_.arbiter, gather(next_state_, next_active_), scores_, rng_);
-      }
-    }
-    for (std::size_t k = 0; k < refs_.size(); ++k) {
-      if (!active_[k]) {
-        continue;
-      }
-      const ModuleRef& m = refs_[k];
-      QTable& table = tables_[std::size_t(m.group)];
-      const bool ends = achieved(m, next);
-      const double reward = double(modules_.reward(m.group, m.member, next, action_));
-      const double target =
-          td_target(config_.learner, reward, terminated || ends,
-                    table.row(m.member, next_state_[k]), actions_, bootstrap_action);
-      td_update(config_.learner, table.row(m.member, state_[k])[action_],
-                table.visit_row(m.member, state_[k])[action_], target);
-      if (ends) {
-        done_[k] = 1;
-      }
-    }
-    state_.swap(next_state_);
-    active_.swap(next_active_);
-    if (terminated) {
-      in_episode_ = false;
-      action_ = -1;
-      return -1;
-    }
-    if (kind != LearnerKind::sarsa) {
-      next_action = choose(state_, active_);
-    }
-    action_ = next_action;
-    return action_;
   }
 
   // The arbiter's greedy choice in obs (ties at random from the agent's stream). Modules vote
@@ -170,24 +178,38 @@ class ModularAgent {
   std::int32_t greedy(Observation obs) { return greedy(obs, rng_); }
   std::int32_t greedy(Observation obs, Rng& tie_breaker) {
     check_size(obs);
-    std::size_t n = 0;
-    for (const ModuleRef& m : refs_) {
-      if (!achieved(m, obs) && is_active(m, obs)) {
-        rows_[n++] = tables_[std::size_t(m.group)].row(m.member, index_of(m, obs));
+    return with_arbiter([&]<ArbiterKind Arbiter>() {
+      Scores scores = fresh_scores();
+      scores_begin<Arbiter>(scores);
+      bool any = false;
+      for_each_group([&](auto g, std::size_t first) {
+        const auto table = table_of(g);
+        const std::int64_t members = members_of(g);
+        for (std::int64_t i = 0; i < members; ++i) {
+          const ModuleState& m = modules_state_[first + std::size_t(i)];
+          if (!achieved(g, i, m, obs) && is_active(g, i, obs)) {
+            any = true;
+            scores_add<Arbiter>(scores, table.row(i, index_of(g, i, obs)));
+          }
+        }
+      });
+      if (!any) {
+        scores_none(scores);
       }
-    }
-    return arbitrate(config_.arbiter, std::span<const float* const>(rows_.data(), n), scores_,
-                     tie_breaker);
+      return argmax_random_tie(const_span(scores), tie_breaker);
+    });
   }
 
   // Explanations: module k's Q-values in obs, one per action.
   std::span<const float> module_q_values(std::size_t k, Observation obs) {
     const ModuleRef& m = refs_.at(k);
-    return {tables_[std::size_t(m.group)].row(m.member, index_of(m, obs)), std::size_t(actions_)};
+    const auto s = std::uint64_t(modules_.index(m.group, m.member, obs));
+    assert(s < tables_[std::size_t(m.group)].states() && "a module's index is below its states");
+    return {tables_[std::size_t(m.group)].row(m.member, s), std::size_t(actions_)};
   }
   // Whether module k votes in the current state of the episode.
-  bool module_voting(std::size_t k) const { return active_.at(k) != 0; }
-  std::uint64_t module_state(std::size_t k) const { return state_.at(k); }
+  bool module_voting(std::size_t k) const { return modules_state_.at(k).active; }
+  std::uint64_t module_state(std::size_t k) const { return modules_state_.at(k).state; }
 
   std::size_t module_count() const { return refs_.size(); }
   const ModuleRef& module(std::size_t k) const { return refs_.at(k); }
@@ -205,57 +227,313 @@ class ModularAgent {
   void set_steps(std::uint64_t steps) { steps_ = steps; }
 
  private:
-  std::uint64_t index_of(const ModuleRef& m, Observation obs) {
-    const auto s = std::uint64_t(modules_.index(m.group, m.member, obs));
-    assert(s < tables_[std::size_t(m.group)].states() && "a module's index is below its states");
+  // Module k's episode state. bool, not std::uint8_t: a store through an unsigned char may
+  // alias anything and would make the compiler reload the tables' pointers after it.
+  struct ModuleState {
+    std::uint64_t state = 0;       // its state now
+    std::uint64_t next_state = 0;  // s', between the two passes of Sarsa and global greedy
+    std::int32_t achievement_slot = -1;
+    bool done = false;         // achieved in this episode: neither learns nor votes
+    bool active = false;       // votes and learns in the current state
+    bool next_active = false;  // the same in s', between the two passes
+  };
+
+  // One group's table for one step: the rows of member i are contiguous from i * states, as
+  // QTable lays them out (QTable::row), with the sizes constants when the shape is fixed.
+  template <class States, class Actions>
+  struct GroupTable {
+    float* q;
+    std::uint32_t* visits;
+    States states;
+    Actions actions;
+
+    std::size_t offset(std::int64_t i, std::uint64_t s) const {
+      return std::size_t((std::uint64_t(i) * std::uint64_t(states) + s) * std::uint64_t(actions));
+    }
+    float* row(std::int64_t i, std::uint64_t s) const { return q + offset(i, s); }
+    std::uint32_t* visit_row(std::int64_t i, std::uint64_t s) const {
+      return visits + offset(i, s);
+    }
+  };
+  using Table = GroupTable<std::uint64_t, std::int32_t>;
+
+  // f(g, first) for each group g, first its first module's k. With a fixed shape g is a
+  // std::integral_constant, so everything the module set says about g is a constant.
+  template <class F>
+  void for_each_group(F&& f) {
+    if constexpr (kFixedShape) {
+      [&]<std::size_t... G>(std::index_sequence<G...>) {
+        std::size_t first = 0;
+        ((f(std::integral_constant<std::int32_t, std::int32_t(G)>{}, first),
+          first += std::size_t(Modules::family_size(std::int32_t(G)))),
+         ...);
+      }
+      (std::make_index_sequence<std::size_t(Modules::group_count())>{});
+    } else {
+      std::size_t first = 0;
+      for (std::size_t g = 0; g < group_members_.size(); ++g) {
+        f(std::int32_t(g), first);
+        first += std::size_t(group_members_[g]);
+      }
+    }
+  }
+
+  template <class F>
+  std::int32_t with_arbiter(F&& f) {
+    switch (config_.arbiter) {
+      case ArbiterKind::nearest_neighbor:
+        return f.template operator()<ArbiterKind::nearest_neighbor>();
+      case ArbiterKind::greatest_mass:
+        return f.template operator()<ArbiterKind::greatest_mass>();
+      default:
+        return f.template operator()<ArbiterKind::min_worst_loss>();
+    }
+  }
+
+  auto actions() const {
+    if constexpr (kFixedActions > 0) {
+      return std::integral_constant<std::int32_t, kFixedActions>{};
+    } else {
+      return actions_;
+    }
+  }
+  std::int64_t members_of(auto g) const {
+    if constexpr (kFixedShape) {
+      return std::integral_constant<std::int64_t, Modules::family_size(decltype(g)::value)>{};
+    } else {
+      return group_members_[std::size_t(g)];
+    }
+  }
+  auto table_of(auto g) {
+    QTable& t = tables_[std::size_t(g)];
+    if constexpr (kFixedShape) {
+      using States = std::integral_constant<std::uint64_t, Modules::states(decltype(g)::value)>;
+      return GroupTable<States, decltype(actions())>{t.values().data(), t.visit_counts().data(),
+                                                     States{}, actions()};
+    } else {
+      return Table{t.values().data(), t.visit_counts().data(), t.states(), actions_};
+    }
+  }
+
+  std::uint64_t index_of(auto g, std::int64_t i, Observation obs) {
+    const auto s = std::uint64_t(modules_.index(g, i, obs));
+    if constexpr (kFixedShape) {
+      assert(s < Modules::states(g) && "a module's index is below its states");
+    } else {
+      assert(s < tables_[std::size_t(g)].states() && "a module's index is below its states");
+    }
     return s;
   }
-  static bool achieved(const ModuleRef& m, Observation obs) {
-    return m.achievement_slot >= 0 && obs[std::size_t(m.achievement_slot)] != 0;
+  static bool achieved([[maybe_unused]] auto g, [[maybe_unused]] std::int64_t i,
+                       const ModuleState& m, Observation obs) {
+    std::int32_t slot = m.achievement_slot;
+    if constexpr (kFixedShape) {
+      slot = Modules::achievement_slot(decltype(g)::value, i);
+    }
+    return slot >= 0 && obs[std::size_t(slot)] != 0;
   }
-  bool is_active(const ModuleRef& m, Observation obs) {
+  bool is_active([[maybe_unused]] auto g, [[maybe_unused]] std::int64_t i,
+                 [[maybe_unused]] Observation obs) {
     if constexpr (HasActiveModules<Modules>) {
-      return bool(modules_.active(m.group, m.member, obs));
+      return bool(modules_.active(g, i, obs));
     } else {
-      (void)m;
-      (void)obs;
       return true;
     }
   }
-  std::span<const float* const> gather(const std::vector<std::uint64_t>& states,
-                                       const std::vector<std::uint8_t>& active) {
-    std::size_t n = 0;
-    for (std::size_t k = 0; k < refs_.size(); ++k) {
-      if (active[k]) {
-        const ModuleRef& m = refs_[k];
-        rows_[n++] = tables_[std::size_t(m.group)].row(m.member, states[k]);
+
+  Scores fresh_scores() {
+    if constexpr (kFixedActions > 0) {
+      return Scores{};
+    } else {
+      return Scores(scores_);
+    }
+  }
+  static auto span(Scores& scores) {
+    if constexpr (kFixedActions > 0) {
+      return std::span<double, std::size_t(kFixedActions)>(scores);
+    } else {
+      return scores;
+    }
+  }
+  static auto const_span(Scores& scores) {
+    if constexpr (kFixedActions > 0) {
+      return std::span<const double, std::size_t(kFixedActions)>(scores);
+    } else {
+      return std::span<const double>(scores);
+    }
+  }
+
+  // The exploring choice among the modules voting in the current state.
+  template <ArbiterKind Arbiter>
+  std::int32_t choose() {
+    Scores scores = fresh_scores();
+    scores_begin<Arbiter>(scores);
+    bool any = false;
+    for_each_group([&](auto g, std::size_t first) {
+      const auto table = table_of(g);
+      const std::int64_t members = members_of(g);
+      for (std::int64_t i = 0; i < members; ++i) {
+        const ModuleState& m = modules_state_[first + std::size_t(i)];
+        if (m.active) {
+          any = true;
+          scores_add<Arbiter>(scores, table.row(i, m.state));
+        }
+      }
+    });
+    if (!any) {
+      scores_none(scores);
+    }
+    return explore(config_.exploration, span(scores), steps_, rng_);
+  }
+
+  template <ArbiterKind Arbiter>
+  std::int32_t observe_q_learning(Observation next, bool terminated) {
+    // Copies, so that the compiler keeps them in registers across the table stores.
+    const LearnerConfig learner = config_.learner;
+    const std::int32_t taken = action_;
+    Scores scores = fresh_scores();
+    scores_begin<Arbiter>(scores);
+    bool any = false;
+    for_each_group([&](auto g, std::size_t first) {
+      const auto table = table_of(g);
+      const std::int64_t members = members_of(g);
+      ModuleState* state = modules_state_.data() + first;
+      for (std::int64_t i = 0; i < members; ++i) {
+        ModuleState& m = state[i];
+        const std::uint64_t next_state = index_of(g, i, next);
+        const bool ends = achieved(g, i, m, next);
+        const bool next_active = !m.done && !ends && is_active(g, i, next);
+        const float* next_row = table.row(i, next_state);
+        if (m.active) {
+          const double reward = double(modules_.reward(g, i, next, taken));
+          const double target = td_target<LearnerKind::q_learning>(
+              learner, reward, terminated || ends, next_row, table.actions, 0);
+          const std::size_t at = table.offset(i, m.state) + std::size_t(taken);
+          td_update(learner, table.q[at], table.visits[at], target);
+          m.done = m.done || ends;
+        }
+        m.state = next_state;
+        m.active = next_active;
+        if (next_active) {
+          any = true;
+          scores_add<Arbiter>(scores, next_row);
+        }
+      }
+    });
+    if (terminated) {
+      return end_episode();
+    }
+    if (!any) {
+      scores_none(scores);
+    }
+    action_ = explore(config_.exploration, span(scores), steps_, rng_);
+    return action_;
+  }
+
+  template <LearnerKind Kind, ArbiterKind Arbiter>
+  std::int32_t observe_two_pass(Observation next, bool terminated) {
+    const LearnerConfig learner = config_.learner;
+    const std::int32_t taken = action_;
+    // s', who votes there, and the arbiter's scores in s' before any update.
+    Scores scores = fresh_scores();
+    scores_begin<Arbiter>(scores);
+    bool any = false;
+    for_each_group([&](auto g, std::size_t first) {
+      const auto table = table_of(g);
+      const std::int64_t members = members_of(g);
+      ModuleState* state = modules_state_.data() + first;
+      for (std::int64_t i = 0; i < members; ++i) {
+        ModuleState& m = state[i];
+        m.next_state = index_of(g, i, next);
+        m.next_active = !m.done && !achieved(g, i, m, next) && is_active(g, i, next);
+        if (m.next_active) {
+          any = true;
+          scores_add<Arbiter>(scores, table.row(i, m.next_state));
+        }
+      }
+    });
+    std::int32_t bootstrap_action = 0;
+    std::int32_t next_action = -1;
+    if (!terminated) {
+      if (!any) {
+        scores_none(scores);
+      }
+      if constexpr (Kind == LearnerKind::sarsa) {
+        next_action = explore(config_.exploration, span(scores), steps_, rng_);
+        bootstrap_action = next_action;
+      } else {
+        bootstrap_action = argmax_random_tie(const_span(scores), rng_);
       }
     }
-    return {rows_.data(), n};
-  }
-  std::int32_t choose(const std::vector<std::uint64_t>& states,
-                      const std::vector<std::uint8_t>& active) {
-    arbiter_scores(config_.arbiter, gather(states, active), scores_);
-    return explore(config_.exploration, scores_, steps_, rng_);
-  }
-  void check_size(Observation obs) const {
-    if (obs.size() != layout_.size()) {
-      throw std::invalid_argument("an observation of " + std::to_string(obs.size()) +
-                                  " slots; the agent's layout has " +
-                                  std::to_string(layout_.size()));
+    // The updates; global greedy then scores the new state for its exploring choice.
+    scores_begin<Arbiter>(scores);
+    any = false;
+    for_each_group([&](auto g, std::size_t first) {
+      const auto table = table_of(g);
+      const std::int64_t members = members_of(g);
+      ModuleState* state = modules_state_.data() + first;
+      for (std::int64_t i = 0; i < members; ++i) {
+        ModuleState& m = state[i];
+        if (m.active) {
+          const bool ends = achieved(g, i, m, next);
+          const double reward = double(modules_.reward(g, i, next, taken));
+          const double target =
+              td_target<Kind>(learner, reward, terminated || ends, table.row(i, m.next_state),
+                              table.actions, bootstrap_action);
+          const std::size_t at = table.offset(i, m.state) + std::size_t(taken);
+          td_update(learner, table.q[at], table.visits[at], target);
+          m.done = m.done || ends;
+        }
+        m.state = m.next_state;
+        m.active = m.next_active;
+        if constexpr (Kind == LearnerKind::global_greedy) {
+          if (m.active) {
+            any = true;
+            scores_add<Arbiter>(scores, table.row(i, m.state));
+          }
+        }
+      }
+    });
+    if (terminated) {
+      return end_episode();
     }
+    if constexpr (Kind == LearnerKind::global_greedy) {
+      if (!any) {
+        scores_none(scores);
+      }
+      next_action = explore(config_.exploration, span(scores), steps_, rng_);
+    }
+    action_ = next_action;
+    return action_;
+  }
+
+  std::int32_t end_episode() {
+    in_episode_ = false;
+    action_ = -1;
+    return -1;
+  }
+
+  void check_size(Observation obs) const {
+    if (obs.size() != slot_count_) [[unlikely]] {
+      size_mismatch(obs.size());
+    }
+  }
+  // Out of line and cold: the message's string building stays out of the hot path.
+  [[noreturn, gnu::noinline, gnu::cold]] void size_mismatch(std::size_t slots) const {
+    throw std::invalid_argument("an observation of " + std::to_string(slots) +
+                                " slots; the agent's layout has " + std::to_string(layout_.size()));
   }
 
   Modules modules_;
   AgentConfig config_;
   ObservationLayout layout_;
+  std::size_t slot_count_ = 0;
   std::int32_t actions_ = 0;
   std::vector<QTable> tables_;
+  std::vector<std::int64_t> group_members_;
   std::vector<ModuleRef> refs_;
   // Per module k, preallocated so that a step allocates nothing.
-  std::vector<std::uint64_t> state_, next_state_;
-  std::vector<std::uint8_t> done_, active_, next_active_;
-  std::vector<const float*> rows_;
+  std::vector<ModuleState> modules_state_;
   std::vector<double> scores_;
   Rng rng_;
   std::uint64_t steps_ = 0;
