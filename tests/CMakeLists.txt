@@ -50,3 +50,6 @@ rewardc_add_agent(codegen_constructs SPEC codegen/specs/constructs.rwd)
 rewardc_add_test(codegen_tests codegen/codegen_test.cpp)
 target_link_libraries(codegen_tests PRIVATE codegen_gridworld codegen_sid codegen_fruit
   codegen_names codegen_constructs)
+
+# Random specs and the examples through `rewardc compile`, bit for bit against the evaluator.
+add_subdirectory(differential)

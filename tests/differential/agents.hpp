@@ -1,0 +1,22 @@
+// The differential agents: each spec compiled by `rewardc compile` into its own namespace, as
+// the generated translation unit lists them.
+#pragma once
+
+#include <cstdint>
+#include <span>
+
+namespace rewardc::testing {
+
+struct DifferentialAgent {
+  const char* spec;  // the spec's path, absolute
+  double (*reward)(const std::int32_t* obs, int action);
+  double (*module_reward)(int k, const std::int32_t* obs, int action);
+  std::int32_t module_count;
+  std::int32_t sensor_count;
+  std::int32_t action_count;
+};
+
+// The examples first, then the random specs in seed order.
+std::span<const DifferentialAgent> differential_agents();
+
+}  // namespace rewardc::testing
