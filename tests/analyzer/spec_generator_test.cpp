@@ -305,6 +305,8 @@ TEST_CASE("spec generator: 300 specs resolve, decompose, and cover the language"
     INFO(analysis.diagnostics);
     REQUIRE(analysis.decomposition);
     const Decomposition& d = *analysis.decomposition;
+    // `rewardc compile` refuses a reward without modules (a constant one).
+    CHECK_FALSE(d.modules.empty());
     for (const Module& mod : d.modules) {
       largest_module = std::max(largest_module, mod.states);
     }
