@@ -1,0 +1,46 @@
+// The three experiments of docs/experiments.md, each a sweep over (configuration, seed) that
+// writes one result file per run and, once all are there, its CSVs.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <rewardc/agent_config.hpp>
+
+#include "sweep.hpp"
+
+namespace rewardc::experiments {
+
+// The learning settings every agent of every experiment shares (docs/experiments.md).
+AgentConfig base_config(const SweepOptions& options, std::uint64_t seed, std::uint64_t stream);
+
+struct Figure1Options {
+  SweepOptions sweep;
+  std::vector<std::int32_t> goals = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 20, 30, 40, 50};
+  std::vector<std::string> agents = {"mono_q",   "nn_q",  "gm_q", "nn_sarsa",
+                                     "gm_sarsa", "nn_gg", "gm_gg"};
+  std::int32_t mono_max_goals = 10;  // beyond, the monolithic agent is not run at all
+  std::uint64_t cap = 2'000'000;       // modular agents' step cap
+  std::uint64_t mono_cap = 50'000'000; // the monolithic agent's
+  std::int32_t eval_starts = 20;
+  std::string implementation = "auto";  // auto | generated | dynamic (modular agents)
+};
+void figure1(const Figure1Options& options);
+
+struct Figure3Options {
+  SweepOptions sweep;
+  std::uint64_t steps = 200'000;
+  std::uint64_t points = 100;  // of each learning curve
+};
+void figure3(const Figure3Options& options);
+
+struct FruitOptions {
+  SweepOptions sweep;
+  std::uint64_t episodes = 5000;
+  std::uint64_t eval_every = 250;  // training episodes between greedy evaluations
+  std::int32_t eval_episodes = 50;
+};
+void fruit(const FruitOptions& options);
+
+}  // namespace rewardc::experiments

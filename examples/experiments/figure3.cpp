@@ -1,0 +1,123 @@
+// Figure 3: simple driving (SID), nearest neighbor against greatest mass. The average
+// cumulative reward per step over training, in the world with road and obstacles (no lights)
+// and in the lights-only world; the agent is the one rewardc_add_agent() generated from
+// examples/sid.rwd.
+#include <algorithm>
+#include <cstdio>
+#include <map>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include <rewardc/sid.hpp>
+
+#include "experiments.hpp"
+#include "sid_agent.hpp"
+
+namespace rewardc::experiments {
+
+namespace {
+
+constexpr std::uint64_t sid_agent_stream = 4;
+constexpr std::uint64_t sid_episode_stream = 2;
+
+struct World {
+  std::string name;
+  SidConfig config;
+};
+
+std::vector<World> worlds() {
+  SidConfig obstacles;
+  obstacles.lights = false;
+  SidConfig lights;
+  lights.obstacles = false;
+  return {{"obstacles", obstacles}, {"lights", lights}};
+}
+
+constexpr const char* run_header = "world,arbiter,seed,steps,average_reward_per_step\n";
+
+// One run: trains the agent for options.steps steps; at every options.steps / points steps
+// the cumulative reward so far divided by the steps so far (exploration included, as the
+// paper plots it).
+std::string run_one(const World& world, ArbiterKind arbiter, std::uint64_t seed,
+                    const Figure3Options& options) {
+  SidWorld env(world.config);
+  AgentConfig config = base_config(options.sweep, seed, sid_agent_stream);
+  config.arbiter = arbiter;
+  sid_agent::Agent agent(sid_agent::Modules{}, env.layout(), config);
+  Rng episodes(seed, sid_episode_stream);
+  std::int32_t action = agent.begin_episode(env.reset(episodes.next()));
+  const std::uint64_t every = std::max<std::uint64_t>(1, options.steps / options.points);
+  double total = 0;
+  std::string text = run_header;
+  for (std::uint64_t t = 1; t <= options.steps; ++t) {
+    const StepResult r = env.step(action);
+    total += r.reward;
+    action = agent.observe(r.observation, r.terminated);
+    if (r.terminated || r.truncated) {
+      action = agent.begin_episode(env.reset(episodes.next()));
+    }
+    if (t % every == 0 || t == options.steps) {
+      text += fmt::format("{},{},{},{},{}\n", world.name, arbiter_name(arbiter), seed, t,
+                          exact(total / double(t)));
+    }
+  }
+  return text;
+}
+
+}  // namespace
+
+void figure3(const Figure3Options& options) {
+  if (options.steps == 0 || options.points == 0) {
+    throw std::invalid_argument("--steps and --points must be positive");
+  }
+  std::vector<Run> runs;
+  for (const World& world : worlds()) {
+    for (ArbiterKind arbiter : {ArbiterKind::nearest_neighbor, ArbiterKind::greatest_mass}) {
+      for (std::int32_t s = 1; s <= options.sweep.seeds; ++s) {
+        runs.push_back({fmt::format("{}_{}_s{:03}", world.name, arbiter_name(arbiter), s),
+                        [world, arbiter, s, &options] {
+                          return run_one(world, arbiter, std::uint64_t(s), options);
+                        }});
+      }
+    }
+  }
+  auto contents = run_sweep("figure3", runs, options.sweep);
+  if (!contents) {
+    return;
+  }
+  std::string all = run_header;
+  // (world, arbiter, steps) -> the seeds' values, in first-seen order.
+  std::vector<std::string> keys;
+  std::vector<std::vector<double>> values;
+  std::map<std::string, std::size_t> index;
+  for (const std::string& text : *contents) {
+    all += text.substr(text.find('\n') + 1);
+    for (const auto& row : parse_csv(text, true)) {
+      const std::string key = row[0] + "," + row[1] + "," + row[3];
+      auto [it, added] = index.try_emplace(key, keys.size());
+      if (added) {
+        keys.push_back(key);
+        values.emplace_back();
+      }
+      values[it->second].push_back(std::stod(row[4]));
+    }
+  }
+  std::string summary = "world,arbiter,steps,mean,q1,median,q3\n";
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    double mean = 0;
+    for (double v : values[k]) {
+      mean += v;
+    }
+    mean /= double(values[k].size());
+    const Quartiles q = quartiles(values[k]);
+    summary += fmt::format("{},{},{},{},{}\n", keys[k], exact(mean), exact(q.q1),
+                           exact(q.median), exact(q.q3));
+  }
+  const auto& out = options.sweep.out;
+  write_atomically(out / "figure3_runs.csv", all);
+  write_atomically(out / "figure3.csv", summary);
+  std::printf("%s\n%s\n", (out / "figure3.csv").c_str(), (out / "figure3_runs.csv").c_str());
+}
+
+}  // namespace rewardc::experiments
