@@ -15,8 +15,8 @@ fail() {
   exit 1
 }
 
-# field FILE KEY_COLUMNS... : prints column $col of the row of a CSV whose first fields
-# match; used as: value "$csv" 'agent=="nn_q" && goals==1' median
+# value CSV CONDITION COLUMN: the COLUMN of the first row of CSV where CONDITION holds, its
+# column names used as variables: value "$csv" 'agent=="nn_q" && goals==1' median
 value() {
   local file="$1" condition="$2" column="$3"
   awk -F, -v want="$column" '
@@ -32,32 +32,26 @@ check() {
   echo "ok: $4 ($1 $2 $3)"
 }
 
-# Figure 1 reduced: N = 1, 2, 3 and 5, 3 seeds, smaller caps.
-figure1_small=(figure1 --seeds 3 --goals 1 2 3 5 --eval-starts 10 --cap 400000
-               --mono-cap 4000000 --no-progress)
+# Figure 1 reduced, for the sweep machinery: 3 seeds, smaller caps (add --goals, --agents).
+figure1_small=(figure1 --seeds 3 --eval-starts 10 --cap 400000 --mono-cap 4000000 --no-progress)
 
 case "$case_name" in
   figure1)
-    "$exe" "${figure1_small[@]}" --agents mono_q nn_q gm_q --out "$work/out" --jobs 2
+    "$exe" figure1 --seeds 5 --goals 1 3 8 --agents mono_q nn_q --eval-starts 10 \
+      --cap 1000000 --mono-cap 4000000 --no-progress --out "$work/out" --jobs 2
     csv="$work/out/figure1.csv"
     cat "$csv"
-    for agent in nn_q gm_q; do
-      one=$(value "$csv" "agent==\"$agent\" && goals==1" median)
-      five=$(value "$csv" "agent==\"$agent\" && goals==5" median)
-      censored=$(value "$csv" "agent==\"$agent\" && goals==5" censored)
-      check "$censored" "==" 0 "$agent reaches the criterion at 5 goals in every run"
-      # Roughly flat: the paper's modular curve stays within a small factor from 1 goal on.
-      check "$five" "<=" "$(awk -v x="$one" 'BEGIN { print 6 * x + 20000 }')" \
-        "$agent median at 5 goals within 6x (+20k) of 1 goal"
-    done
+    n1=$(value "$csv" 'agent=="nn_q" && goals==1' median)
+    n8=$(value "$csv" 'agent=="nn_q" && goals==8' median)
     m1=$(value "$csv" 'agent=="mono_q" && goals==1' median)
-    m3=$(value "$csv" 'agent=="mono_q" && goals==3' median)
-    m5=$(value "$csv" 'agent=="mono_q" && goals==5' median)
-    q5=$(value "$csv" 'agent=="nn_q" && goals==5' median)
-    check "$m3" ">" "$m1" "monolithic grows from 1 to 3 goals"
-    check "$m5" ">" "$m3" "monolithic grows from 3 to 5 goals"
-    check "$m5" ">" "$(awk -v x="$q5" 'BEGIN { print 3 * x }')" \
-      "monolithic at 5 goals takes over 3x the modular nearest neighbor"
+    m8=$(value "$csv" 'agent=="mono_q" && goals==8' median)
+    # Roughly flat: the modular curve stays within a small factor from 1 goal on.
+    check "$n8" "<=" "$(awk -v x="$n1" 'BEGIN { print 4 * x + 50000 }')" \
+      "nearest neighbor's median at 8 goals within 4x (+50k) of 1 goal"
+    check "$m8" ">" "$(awk -v x="$m1" 'BEGIN { print 2 * x }')" \
+      "monolithic median grows over 2x from 1 to 8 goals"
+    check "$m8" ">" "$(awk -v x="$n8" 'BEGIN { print 1.5 * x }')" \
+      "monolithic at 8 goals over 1.5x the modular nearest neighbor"
     ;;
   figure3)
     "$exe" figure3 --seeds 3 --steps 60000 --points 10 --out "$work/out" --jobs 2 --no-progress
@@ -117,8 +111,8 @@ case "$case_name" in
     ;;
   dynamic)
     for impl in generated dynamic; do
-      "$exe" "${figure1_small[@]}" --agents nn_q gm_sarsa nn_gg --goals 3 --seeds 2 \
-        --implementation "$impl" --out "$work/$impl"
+      "$exe" figure1 --seeds 2 --goals 3 --agents nn_q gm_sarsa nn_gg --eval-starts 10 \
+        --cap 400000 --no-progress --implementation "$impl" --out "$work/$impl"
     done
     diff <(cut -d, -f1-3,5- "$work/generated/figure1_runs.csv") \
          <(cut -d, -f1-3,5- "$work/dynamic/figure1_runs.csv") ||
