@@ -312,9 +312,14 @@ class Decomposer {
           double value = evaluator_->piece(p, lowest_, 0);
           result_.constant_offset += value;
           if (touches == 0) {
-            warning(tm.span, fmt::format("constant term dropped: it reads sensors but its value "
-                                         "{} does not depend on them",
-                                         value + 0.0));  // + 0.0: print -0 as 0
+            // + 0.0: print -0 as 0
+            std::string why =
+                g.terms.size() == 1
+                    ? fmt::format("it reads sensors but its value {} does not depend on them",
+                                  value + 0.0)
+                    : "it reads sensors, but added to the terms that share them it no longer "
+                      "depends on them";
+            warning(tm.span, "constant term dropped: " + why);
           }
         }
       }

@@ -262,8 +262,16 @@ std::string ExpressionEmitter::emit(ExprId id) {
       return fmt::format("(-{})", operand(0));
     case Op::logical_not:
       return fmt::format("({} != 0 ? 0.0 : 1.0)", operand(0));
+    case Op::subtract: {
+      std::string left = operand(0);
+      if (left == "0.0" || left == "(-0.0)") {
+        // g++ 12 folds `0.0 - (double)i` into `-(double)i`, which is -0.0 where the
+        // evaluator computes +0.0; an out-of-line subtraction keeps IEEE's answer.
+        return fmt::format("detail::subtract({}, {})", left, operand(1));
+      }
+      return fmt::format("({} - {})", left, operand(1));
+    }
     case Op::add:
-    case Op::subtract:
     case Op::multiply:
     case Op::divide:
       return fmt::format("({} {} {})", operand(0), binary_operator(n.op), operand(1));
