@@ -8,6 +8,7 @@ set key bottom right box opaque
 set xlabel "training steps"
 set ylabel "average cumulative reward per step"
 set grid
+set format x "%.0s%c"
 file = data . "/figure3.csv"
 pick(w, a, col) = (strcol(1) eq w && strcol(2) eq a) ? column(col) : NaN
 do for [t in "svg pngcairo"] {

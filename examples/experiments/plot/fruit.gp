@@ -15,6 +15,6 @@ pick(a, col) = strcol(1) eq a ? column(col) : NaN
 do for [t in "svg pngcairo"] {
   if (t eq "svg") { set terminal svg size 1000,550 dynamic font "sans,12"; set output out . "/fruit.svg" }
   if (t eq "pngcairo") { set terminal pngcairo size 1000,550 font "sans,11"; set output out . "/fruit.png" }
-  plot for [i=1:words(agents)] file using 2:(pick(word(agents, i), 3)) with linespoints lw 2 pt i dt (i > 6 ? 2 : 1) title word(agents, i)
+  plot for [i=1:words(agents)] file using 2:(pick(word(agents, i), 3)) with linespoints lw 2 pt i title word(agents, i)
   unset output
 }
