@@ -76,18 +76,17 @@ std::string run_one(const AgentKind& kind, std::int32_t goals, std::uint64_t see
     const bool generated = options.implementation == "generated" ||
                            (options.implementation == "auto" && has_generated_grid(goals));
     implementation = generated ? "generated" : "dynamic";
-    outcome = generated ? train_generated_grid(goals, setup, config)
-                        : train_dynamic_grid(setup, config);
+    outcome =
+        generated ? train_generated_grid(goals, setup, config) : train_dynamic_grid(setup, config);
   }
   // Commas would break the CSV; the note is prose.
   std::replace(outcome.note.begin(), outcome.note.end(), ',', ';');
   const bool ran = outcome.status != "unallocatable";
   return std::string(run_header) +
          fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", kind.name, goals, seed, implementation,
-                     outcome.status, ran ? std::to_string(outcome.steps) : "",
-                     outcome.evaluations, ran ? exact(outcome.perfect_mean) : "",
-                     ran ? exact(outcome.final_mean) : "", ran ? exact(outcome.final_completed) : "",
-                     outcome.note);
+                     outcome.status, ran ? std::to_string(outcome.steps) : "", outcome.evaluations,
+                     ran ? exact(outcome.perfect_mean) : "", ran ? exact(outcome.final_mean) : "",
+                     ran ? exact(outcome.final_completed) : "", outcome.note);
 }
 
 }  // namespace
@@ -106,8 +105,10 @@ void figure1(const Figure1Options& options) {
       throw std::invalid_argument("--goals: " + std::to_string(n) + " is not in 1 .. 399");
     }
     if (options.implementation == "generated" && !has_generated_grid(n)) {
-      throw std::invalid_argument("--implementation generated: this build has no generated "
-                                  "agent for N = " + std::to_string(n));
+      throw std::invalid_argument(
+          "--implementation generated: this build has no generated "
+          "agent for N = " +
+          std::to_string(n));
     }
   }
 
@@ -120,8 +121,9 @@ void figure1(const Figure1Options& options) {
         continue;
       }
       for (std::int32_t s = 1; s <= options.sweep.seeds; ++s) {
-        runs.push_back({fmt::format("{}_n{:02}_s{:03}", kind.name, n, s),
-                        [kind, n, s, &options] { return run_one(kind, n, std::uint64_t(s), options); }});
+        runs.push_back({fmt::format("{}_n{:02}_s{:03}", kind.name, n, s), [kind, n, s, &options] {
+                          return run_one(kind, n, std::uint64_t(s), options);
+                        }});
       }
     }
   }
@@ -166,8 +168,8 @@ void figure1(const Figure1Options& options) {
     const bool mono = rows[0][3] == "monolithic";
     const std::uint64_t cap = mono ? options.mono_cap : options.cap;
     if (steps.empty()) {
-      summary += fmt::format("{},{},{},0,0,{},,,,,,,\n", key, rows[0][3], rows.size(),
-                             unallocatable);
+      summary +=
+          fmt::format("{},{},{},0,0,{},,,,,,,\n", key, rows[0][3], rows.size(), unallocatable);
       continue;
     }
     const Quartiles q = quartiles(steps);
@@ -176,10 +178,9 @@ void figure1(const Figure1Options& options) {
     // The median is a censored value when at least half of the runs hit the cap: then it is
     // only a lower bound.
     const bool median_censored = 2 * censored >= steps.size();
-    summary += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{}\n", key, rows[0][3],
-                           rows.size(), reached, censored, unallocatable, cap, exact(q.q1),
-                           exact(q.median), exact(q.q3), median_censored ? 1 : 0,
-                           exact(p.median), exact(f.median));
+    summary += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{}\n", key, rows[0][3], rows.size(),
+                           reached, censored, unallocatable, cap, exact(q.q1), exact(q.median),
+                           exact(q.q3), median_censored ? 1 : 0, exact(p.median), exact(f.median));
   }
   const auto& out = options.sweep.out;
   write_atomically(out / "figure1_runs.csv", all);

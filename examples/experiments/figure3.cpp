@@ -111,8 +111,8 @@ void figure3(const Figure3Options& options) {
     }
     mean /= double(values[k].size());
     const Quartiles q = quartiles(values[k]);
-    summary += fmt::format("{},{},{},{},{}\n", keys[k], exact(mean), exact(q.q1),
-                           exact(q.median), exact(q.q3));
+    summary += fmt::format("{},{},{},{},{}\n", keys[k], exact(mean), exact(q.q1), exact(q.median),
+                           exact(q.q3));
   }
   const auto& out = options.sweep.out;
   write_atomically(out / "figure3_runs.csv", all);

@@ -170,9 +170,8 @@ void fruit(const FruitOptions& options) {
   std::vector<Run> runs;
   for (const AgentKind& kind : agent_kinds()) {
     for (std::int32_t s = 1; s <= options.sweep.seeds; ++s) {
-      runs.push_back({fmt::format("{}_s{:03}", kind.name, s), [kind, s, &options] {
-                        return run_one(kind, std::uint64_t(s), options);
-                      }});
+      runs.push_back({fmt::format("{}_s{:03}", kind.name, s),
+                      [kind, s, &options] { return run_one(kind, std::uint64_t(s), options); }});
     }
   }
   auto contents = run_sweep("fruit", runs, options.sweep);

@@ -23,8 +23,8 @@ GridOutcome train_dynamic_grid(const GridSetup& setup, AgentConfig config) {
   std::optional<ast::Spec> spec = grammar::parse(file, diagnostics);
   std::optional<analyzer::Model> model;
   if (spec) {
-    model = analyzer::resolve(
-        *spec, {{"N", double(setup.goals)}, {"SIZE", double(setup.size)}}, diagnostics);
+    model = analyzer::resolve(*spec, {{"N", double(setup.goals)}, {"SIZE", double(setup.size)}},
+                              diagnostics);
   }
   std::optional<analyzer::Decomposition> decomposition;
   if (model) {
@@ -35,8 +35,8 @@ GridOutcome train_dynamic_grid(const GridSetup& setup, AgentConfig config) {
                              grammar::format_diagnostics(file, diagnostics));
   }
   const FixedGoalGrid grid = make_grid(setup);
-  ModularAgent<analyzer::DynamicModules> agent(
-      analyzer::DynamicModules(*model, *decomposition), grid.layout(), config);
+  ModularAgent<analyzer::DynamicModules> agent(analyzer::DynamicModules(*model, *decomposition),
+                                               grid.layout(), config);
   return train_to_criterion(agent, setup);
 }
 

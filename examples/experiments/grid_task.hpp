@@ -111,18 +111,18 @@ struct GridSetup {
   std::int32_t size = 20;
   std::int32_t goals = 1;
   std::uint64_t seed = 1;
-  std::int32_t step_cap = 1000;          // training and final-evaluation episodes
-  std::int32_t eval_starts = 20;         // the fixed set of evaluation starts
-  double criterion = 0.9;                // perfect mean / agent mean must reach this
-  std::uint64_t cap = 1'000'000;         // training steps; beyond, the run is censored
-  std::uint64_t eval_every = 1000;       // the evaluation grid (docs/experiments.md)
+  std::int32_t step_cap = 1000;     // training and final-evaluation episodes
+  std::int32_t eval_starts = 20;    // the fixed set of evaluation starts
+  double criterion = 0.9;           // perfect mean / agent mean must reach this
+  std::uint64_t cap = 1'000'000;    // training steps; beyond, the run is censored
+  std::uint64_t eval_every = 1000;  // the evaluation grid (docs/experiments.md)
   double eval_growth = 0.05;
 };
 
 // The Rng streams of a run; the agent's own is AgentConfig{seed, stream = agent_stream}.
-inline constexpr std::uint64_t layout_stream = 1;    // the goal cells and the evaluation starts
-inline constexpr std::uint64_t episode_stream = 2;   // training episodes' starts
-inline constexpr std::uint64_t tie_stream = 3;       // evaluation ties (fresh each evaluation)
+inline constexpr std::uint64_t layout_stream = 1;   // the goal cells and the evaluation starts
+inline constexpr std::uint64_t episode_stream = 2;  // training episodes' starts
+inline constexpr std::uint64_t tie_stream = 3;      // evaluation ties (fresh each evaluation)
 inline constexpr std::uint64_t agent_stream = 4;
 
 // The goal cells of a run: the runtime GridWorld's draw (docs/environments.md) from a seed of
@@ -158,7 +158,8 @@ inline std::int32_t perfect_steps(FixedGoalGrid& grid, Cell start, double gamma,
       double best = -1;
       for (std::int32_t i = 0; i < std::int32_t(grid.goals().size()); ++i) {
         if (!grid.visited(i)) {
-          best = std::max(best, std::pow(gamma, grid_distance(next, grid.goals()[std::size_t(i)])) / n);
+          best = std::max(best,
+                          std::pow(gamma, grid_distance(next, grid.goals()[std::size_t(i)])) / n);
         }
       }
       scores[std::size_t(a)] = best;
@@ -233,8 +234,8 @@ GridOutcome train_to_criterion(Agent& agent, const GridSetup& setup) {
     }
     outcome.perfect_mean = double(total) / double(starts.size());
   }
-  const auto budget = std::int64_t(std::floor(outcome.perfect_mean * double(starts.size()) /
-                                               setup.criterion));
+  const auto budget =
+      std::int64_t(std::floor(outcome.perfect_mean * double(starts.size()) / setup.criterion));
 
   Rng episodes(setup.seed, episode_stream);
   std::span<const std::int32_t> obs = grid.reset(episodes.next());

@@ -68,10 +68,12 @@ int main(int argc, char** argv) {
       "figure1", "Figure 1: training steps to the criterion against the number of goals");
   add_sweep_options(f1_command, f1.sweep, f1_shard);
   f1_command->add_option("--goals", f1.goals, "Numbers of goals")->capture_default_str();
-  f1_command->add_option("--agents", f1.agents, "Agents: mono_q nn_q gm_q nn_sarsa gm_sarsa nn_gg gm_gg")
+  f1_command
+      ->add_option("--agents", f1.agents, "Agents: mono_q nn_q gm_q nn_sarsa gm_sarsa nn_gg gm_gg")
       ->capture_default_str();
-  f1_command->add_option("--mono-max-goals", f1.mono_max_goals,
-                         "The monolithic agent runs up to this many goals")
+  f1_command
+      ->add_option("--mono-max-goals", f1.mono_max_goals,
+                   "The monolithic agent runs up to this many goals")
       ->capture_default_str();
   f1_command->add_option("--cap", f1.cap, "Training step cap of the modular agents")
       ->capture_default_str();
@@ -80,9 +82,10 @@ int main(int argc, char** argv) {
   f1_command->add_option("--eval-starts", f1.eval_starts, "Fixed evaluation starts per run")
       ->capture_default_str()
       ->check(CLI::Range(1, 10000));
-  f1_command->add_option("--implementation", f1.implementation,
-                         "Modular agents: auto (generated where compiled, else dynamic), "
-                         "generated or dynamic")
+  f1_command
+      ->add_option("--implementation", f1.implementation,
+                   "Modular agents: auto (generated where compiled, else dynamic), "
+                   "generated or dynamic")
       ->capture_default_str();
 
   Figure3Options f3;

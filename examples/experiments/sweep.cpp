@@ -199,9 +199,10 @@ std::optional<std::vector<std::string>> run_sweep(const std::string& name,
     }
   }
   if (missing > 0) {
-    std::printf("%s: %zu of %zu runs are still missing (other shards); the CSV is written by "
-                "the command that finds them all\n",
-                name.c_str(), missing, runs.size());
+    std::printf(
+        "%s: %zu of %zu runs are still missing (other shards); the CSV is written by "
+        "the command that finds them all\n",
+        name.c_str(), missing, runs.size());
     return std::nullopt;
   }
   return contents;

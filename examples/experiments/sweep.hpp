@@ -16,9 +16,9 @@ struct SweepOptions {
   std::int32_t seeds = 10;
   std::filesystem::path out = "experiments-out";
   std::int32_t jobs = 1;
-  std::int32_t shard = 0;   // this process runs the runs whose index i has i % shards == shard
+  std::int32_t shard = 0;  // this process runs the runs whose index i has i % shards == shard
   std::int32_t shards = 1;
-  bool progress = true;     // only ever shown on a terminal
+  bool progress = true;  // only ever shown on a terminal
   // The learning settings of every agent (docs/experiments.md).
   double alpha = 0.5;
   double gamma = 0.9;
