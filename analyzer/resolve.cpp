@@ -34,6 +34,10 @@ constexpr std::int64_t max_evaluation_work = std::int64_t{1} << 26;
 constexpr std::int64_t work_ceiling = std::int64_t{1} << 40;
 // Every phase walks the IR recursively; this bounds the stack it needs.
 constexpr std::int32_t max_ir_depth = 2500;
+// Declared names (each action of an action list counts as one) and sensor declarations:
+// each costs tables, look-ups, report rows and generated code; arrays and sums scale a spec.
+constexpr std::size_t max_declarations = 10'000;
+constexpr std::size_t max_sensors = 4096;
 
 using ast::span_of;
 
@@ -241,6 +245,7 @@ class Resolver {
   // Divisions already checked, each with the guards it was checked under.
   std::set<std::pair<ExprId, std::vector<std::pair<ExprId, bool>>>> checked_divisions_;
   std::int64_t division_work_left_ = max_division_work;
+  std::size_t sensor_declarations_ = 0;
 };
 
 // ---- Nodes ------------------------------------------------------------------------------
@@ -634,6 +639,16 @@ void Resolver::declare_sensor(const ast::SensorDecl& decl) {
     }
   }
   sensor.has_depends = !decl.depends_on.empty();
+  if (++sensor_declarations_ > max_sensors) {
+    // Once, at the first sensor too many; the ones after it fail quietly.
+    if (sensor_declarations_ == max_sensors + 1) {
+      diagnostics_.error(decl.name.span,
+                         fmt::format("the spec declares more than {} sensors; declare an array, "
+                                     "as in 'sensor {}[N] : ...'",
+                                     max_sensors, sensor.name));
+    }
+    ok = false;
+  }
   auto id = static_cast<std::int32_t>(model_.sensors.size());
   if (!declare_global(decl.name, NameKind::sensor, id) || !ok) {
     // Keep the name known (so uses do not cascade into "unknown name"), but no slots.
@@ -1706,6 +1721,23 @@ std::optional<Model> Resolver::run(const ast::Spec& spec) {
   if (spec.declarations.empty()) {
     diagnostics_.error(Span{0, 0}, "empty spec: expected 'task NAME;' first");
     return std::nullopt;
+  }
+  // Refused before any work is done on them: the limit is there to bound that work.
+  std::size_t declared = 0;
+  for (const ast::Declaration& declaration : spec.declarations) {
+    const ast::ActionDecl* actions = boost::get<ast::ActionDecl>(&declaration);
+    std::size_t names = actions != nullptr ? actions->names.size() : 1;
+    if (declared + names > max_declarations) {
+      Span at = boost::apply_visitor([](const auto& decl) { return decl.span; }, declaration);
+      if (actions != nullptr) {
+        at = actions->names[max_declarations - declared].span;
+      }
+      diagnostics_.error(at, fmt::format("the spec has more than {} declarations; a spec may "
+                                         "have at most {} (each action counts as one)",
+                                         max_declarations, max_declarations));
+      return std::nullopt;
+    }
+    declared += names;
   }
   // Every name the spec declares, so that a use before the declaration can say so.
   std::optional<Span> later_task;

@@ -6,8 +6,6 @@
 #include <cstring>
 #include <fstream>
 #include <iostream>
-#include <iterator>
-#include <sstream>
 
 #include <fmt/format.h>
 
@@ -35,20 +33,24 @@ std::optional<LoadedSpec> load_spec(const std::string& path,
                                     const std::vector<analyzer::ConstOverride>& overrides) {
   std::string text;
   std::string name = path;
+  std::ifstream file_in;
+  std::istream* in = &std::cin;
   if (path == "-") {
     name = "<stdin>";
-    text.assign(std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>());
   } else {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
+    file_in.open(path, std::ios::binary);
+    if (!file_in) {
       std::cerr << fmt::format("rewardc: error: cannot read '{}': {}\n", path,
                                std::strerror(errno));
       return std::nullopt;
     }
-    std::ostringstream buffer;
-    buffer << in.rdbuf();
-    text = buffer.str();
+    in = &file_in;
   }
+  // One byte past the limit is enough for the parser to refuse the spec with a located
+  // error; reading no further keeps a huge file or an endless pipe from filling memory.
+  text.resize(grammar::max_spec_bytes + 1);
+  in->read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in->gcount()));
   grammar::SourceFile file(name, std::move(text));
   grammar::Diagnostics diagnostics;
   std::optional<analyzer::Model> model;

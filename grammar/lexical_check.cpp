@@ -1,5 +1,6 @@
 #include "grammar/lexical_check.hpp"
 
+#include <cctype>
 #include <string_view>
 
 #include <fmt/format.h>
@@ -86,6 +87,30 @@ bool lexical_check(const SourceFile& file, Diagnostics& diagnostics) {
         i += 2;
         continue;
       }
+    }
+    if (!in_comment && (std::isalpha(c) || c == '_')) {
+      // A whole word, so that a number's exponent or a name's digits are not words of their
+      // own; numbers start with a digit and are not limited here.
+      std::size_t end = i;
+      while (end < text.size() &&
+             (std::isalnum(static_cast<unsigned char>(text[end])) || text[end] == '_')) {
+        ++end;
+      }
+      if (end - i > max_name_length) {
+        report(i, end - i,
+               fmt::format("this name has {} characters; a name may have at most {}", end - i,
+                           max_name_length));
+      }
+      i = end;
+      continue;
+    }
+    if (!in_comment && std::isdigit(c)) {
+      // Skip the digits and letters of a number (`1e5`), which are not a name.
+      while (i < text.size() &&
+             (std::isalnum(static_cast<unsigned char>(text[i])) || text[i] == '_')) {
+        ++i;
+      }
+      continue;
     }
     if (!in_comment && is_stray(static_cast<char>(c))) {
       report(i, 1, stray_message(static_cast<char>(c)));

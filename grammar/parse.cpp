@@ -65,6 +65,15 @@ ast::Span at_end_of_text(const std::string& text, ast::Span token) {
 
 std::optional<ast::Spec> parse(const SourceFile& file, Diagnostics& diagnostics) {
   namespace x3 = boost::spirit::x3;
+  if (file.text().size() > max_spec_bytes) {
+    // At the first byte past the limit, so that the quoted line is where the spec got too long.
+    auto at = static_cast<std::uint32_t>(max_spec_bytes);
+    diagnostics.error({at, at + 1},
+                      fmt::format("the spec is longer than {} bytes (1 MiB), the most a spec "
+                                  "may have",
+                                  max_spec_bytes));
+    return std::nullopt;
+  }
   if (!lexical_check(file, diagnostics)) {
     return std::nullopt;
   }

@@ -1,11 +1,39 @@
 #!/usr/bin/env bash
-# Configures build/ the one way the test and demo commands share: Ninja, optimized with debug
-# information and assertions kept (RelWithDebInfo without -DNDEBUG), warnings as errors.
-# Prints the build directory.
+# Configures a build directory the one way the test and demo commands share: Ninja, optimized
+# with debug information and assertions kept (RelWithDebInfo without -DNDEBUG), warnings as
+# errors. `configure.sh` configures build/; `configure.sh asan` configures build-asan/, the
+# same with AddressSanitizer and UndefinedBehaviorSanitizer. Prints the build directory.
 set -euo pipefail
 
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-build_dir="$repo/build"
+variant="${1:-default}"
+
+extra=()
+case "$variant" in
+  default)
+    build_dir="$repo/build"
+    flags="-O2 -g"
+    ;;
+  asan)
+    build_dir="$repo/build-asan"
+    # -O1 keeps the sanitized build and its tests fast enough for CI; -g1 gives line numbers
+    # in the reports. Any finding aborts the test that hit it (-fno-sanitize-recover=all).
+    # g++ 12's -Wmaybe-uninitialized is unreliable under the sanitizers (it says so itself)
+    # and fires inside <regex>; the default build keeps that warning.
+    flags="-O1 -g1 -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
+    flags+=" -Wno-maybe-uninitialized"
+    # Left out of the sanitized pass, since they add build time and little the default pass
+    # does not already check: the benchmarks (smoke runs of timing loops), the paper's
+    # experiments (the same runtime code as the tests, trained for long), and the package
+    # tests (they install this build and link a consumer against it with plain flags).
+    extra=(-DREWARDC_BUILD_BENCH=OFF -DREWARDC_BUILD_EXPERIMENTS=OFF
+      -DREWARDC_BUILD_PACKAGE_TESTS=OFF)
+    ;;
+  *)
+    echo "configure.sh: unknown variant '$variant' (expected nothing or 'asan')" >&2
+    exit 2
+    ;;
+esac
 
 # A build directory configured with another generator cannot be reconfigured with Ninja;
 # start that one afresh (it holds build output only).
@@ -17,7 +45,7 @@ fi
 
 cmake -S "$repo" -B "$build_dir" -G Ninja \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g" \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$flags" \
   -DREWARDC_WERROR=ON \
-  -DREWARDC_BUILD_TESTS=ON >&2
+  -DREWARDC_BUILD_TESTS=ON "${extra[@]}" >&2
 echo "$build_dir"

@@ -15,6 +15,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "grammar/lexical_check.hpp"
+#include "grammar/parse.hpp"
 #include "tests/support/front_end.hpp"
 #include "tests/support/run_command.hpp"
 
@@ -242,4 +244,89 @@ TEST_CASE("the rewardc binary refuses a bad case with status 1 and no output", "
   CHECK(result.out.empty());
   CHECK(result.err.find("error: unknown sensor 'visted'; did you mean 'visited'?") !=
         std::string::npos);
+}
+
+TEST_CASE("a spec longer than 1 MiB is refused at the byte past the limit", "[bad_input][limits]") {
+  std::string text = "task t;\nsensor b : bool;\naction stay;\nreward = b;\n";
+  while (text.size() <= rewardc::grammar::max_spec_bytes) {
+    text += "// padding that takes the spec past its size limit\n";
+  }
+  rewardc::testing::FrontEndResult result = run_front_end(text, "big.rwd");
+  INFO(result.diagnostics.substr(0, 400));
+  CHECK_FALSE(result.model.has_value());
+  CHECK(result.error_count == 1);
+  CHECK(result.diagnostics.find("big.rwd:") == 0);
+  CHECK(result.diagnostics.find("error: the spec is longer than 1048576 bytes (1 MiB)") !=
+        std::string::npos);
+  // At the limit itself, the spec is read.
+  text.resize(rewardc::grammar::max_spec_bytes);
+  text.back() = '\n';
+  CHECK(run_front_end(text, "limit.rwd").error_count == 0);
+}
+
+TEST_CASE("the rewardc binary reads no more of a spec than the limit", "[bad_input][limits]") {
+  // A spec on stdin that never ends would fill memory if it were read whole; an over-long
+  // file is refused the same way.
+  std::string text = "task t;\nsensor b : bool;\naction stay;\nreward = b;\n";
+  text += std::string(rewardc::grammar::max_spec_bytes, ' ');
+  fs::path path = fs::temp_directory_path() / "rewardc_bad_input_big.rwd";
+  write_file(path, text);
+  rewardc::testing::CommandResult result = rewardc::testing::run_rewardc({"check", path.string()});
+  fs::remove(path);
+  CHECK(result.exit_code == 1);
+  CHECK(result.err.find("error: the spec is longer than 1048576 bytes") != std::string::npos);
+}
+
+TEST_CASE("names of 255 characters are accepted, longer ones refused", "[bad_input][limits]") {
+  const std::string name(rewardc::grammar::max_name_length, 'n');
+  std::string text = "task t;\nsensor " + name + " : bool;\naction stay;\nreward = " + name + ";\n";
+  CHECK(run_front_end(text).error_count == 0);
+  // The stored case tests/bad_input/cases/name_too_long.rwd has the message and location.
+  text = "task t;\nsensor " + name + "x : bool;\naction stay;\nreward = " + name + "x;\n";
+  rewardc::testing::FrontEndResult result = run_front_end(text, "long_name.rwd");
+  INFO(result.diagnostics.substr(0, 400));
+  CHECK(result.error_count == 2);  // one per line with a name too long
+  CHECK(result.diagnostics.find("long_name.rwd:2:8: error: this name has 256 characters; a name "
+                                "may have at most 255") == 0);
+}
+
+TEST_CASE("more than 10^4 declarations are refused at the first one too many",
+          "[bad_input][limits]") {
+  // Each action of a list counts, so that one list cannot get around the limit.
+  std::string text = "task t;\nsensor b : bool;\nreward = b;\naction a0";
+  for (int k = 1; k < 9997; ++k) {
+    text += ", a" + std::to_string(k);
+  }
+  text += ";\n";
+  CHECK(run_front_end(text).error_count == 0);  // 10,000 declarations
+  text.insert(text.size() - 2, ", a9997");
+  rewardc::testing::FrontEndResult result = run_front_end(text, "many.rwd");
+  INFO(result.diagnostics.substr(0, 400));
+  CHECK(result.error_count == 1);
+  CHECK(result.diagnostics.find("error: the spec has more than 10000 declarations") !=
+        std::string::npos);
+  CHECK(result.diagnostics.find("^~~~~\n") != std::string::npos);  // under `a9997`
+
+  std::string consts = "task t;\n";
+  for (int k = 0; k < 10000; ++k) {
+    consts += "const c" + std::to_string(k) + " = 1;\n";
+  }
+  result = run_front_end(consts, "consts.rwd");
+  CHECK(result.error_count == 1);
+  CHECK(result.diagnostics.find("consts.rwd:10001:1: error: the spec has more than 10000 "
+                                "declarations") == 0);
+}
+
+TEST_CASE("more than 4096 sensors are refused once", "[bad_input][limits]") {
+  std::string text = "task t;\naction stay;\n";
+  for (int k = 0; k < 4100; ++k) {
+    text += "sensor s" + std::to_string(k) + " : bool;\n";
+  }
+  text += "reward = s0;\n";
+  rewardc::testing::FrontEndResult result = run_front_end(text, "sensors.rwd");
+  INFO(result.diagnostics.substr(0, 400));
+  CHECK_FALSE(result.model.has_value());
+  CHECK(result.error_count == 1);
+  CHECK(result.diagnostics.find("sensors.rwd:4099:8: error: the spec declares more than 4096 "
+                                "sensors; declare an array") == 0);
 }
