@@ -311,6 +311,7 @@ class Decomposer {
         } else {
           double value = evaluator_->piece(p, lowest_, 0);
           result_.constant_offset += value;
+          result_.constant_pieces.push_back(p);
           if (touches == 0) {
             // + 0.0: print -0 as 0
             std::string why =

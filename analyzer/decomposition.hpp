@@ -131,6 +131,8 @@ struct Decomposition {
   // the modules' sum plus this.
   double constant_offset = 0;
   std::vector<std::int32_t> constant_terms;
+  // The remainders of split terms that read no action: constants, summed into the offset.
+  std::vector<Piece> constant_pieces;
   bool uses_depends = false;  // relevance by `depends on` closure, else the paper's heuristic
   StateCount monolithic_states;
   Arbiter recommended = Arbiter::nearest_neighbor;
@@ -138,7 +140,10 @@ struct Decomposition {
   Arbiter arbiter = Arbiter::nearest_neighbor;  // the recommendation unless overridden
   bool arbiter_overridden = false;
   VerificationMethod verification = VerificationMethod::enumeration;
-  std::int64_t verification_states = 0;
+  std::int64_t verification_states = 0;  // enumerated, or random states checked in full
+  // Sampling only: states of a random walk (one slot changed per step), each checked by
+  // re-checking the group of terms whose slot changed.
+  std::int64_t verification_walk_states = 0;
   std::vector<Warning> warnings;
   std::uint64_t analysis_seed = 0;
 };

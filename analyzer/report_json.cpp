@@ -173,6 +173,7 @@ std::string report_json(const Model& model, const Decomposition& d,
   out["verification"] = Json{
       {"method", d.verification == VerificationMethod::enumeration ? "enumeration" : "sampling"},
       {"states", d.verification_states},
+      {"walk_states", d.verification_walk_states},
       {"seed", d.analysis_seed}};
   Json warnings = Json::array();
   for (const Warning& w : d.warnings) {

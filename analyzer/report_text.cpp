@@ -157,7 +157,12 @@ std::string report_text(const Model& model, const Decomposition& d,
   std::string verified =
       d.verification == VerificationMethod::enumeration
           ? fmt::format("on all {} {}", count, what)
-          : fmt::format("on {} random {} (seed {})", count, what, d.analysis_seed);
+          : fmt::format(
+                "on {} random {} and on {} states of a random walk checked group "
+                "by group (seed {})",
+                count, what,
+                with_separators(static_cast<std::uint64_t>(d.verification_walk_states)),
+                d.analysis_seed);
   out += fmt::format("{:<12} the modules' rewards sum to the reward {}\n", "verified", verified);
   if (!d.warnings.empty()) {
     out += fmt::format("{:<12} {}\n", "warnings", d.warnings.size());

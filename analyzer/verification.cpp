@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include <fmt/format.h>
 
@@ -17,6 +18,11 @@ namespace {
 constexpr std::int64_t sampling_budget = std::int64_t{1} << 23;
 constexpr std::int64_t wanted_samples = 100'000;
 constexpr std::int64_t minimum_samples = 64;
+// The walk's own work bound, in term and piece evaluations; only a spec whose groups are
+// each very large reaches it before 10^5 states.
+constexpr std::int64_t walk_budget = std::int64_t{1} << 25;
+// Every this many states of the walk, a new action (and the groups that read it rechecked).
+constexpr std::int64_t action_period = 1000;
 
 std::string describe(const Model& model, const std::vector<std::int32_t>& observation,
                      std::int32_t action) {
@@ -29,6 +35,141 @@ std::string describe(const Model& model, const std::vector<std::int32_t>& observ
     text += fmt::format(" and {} more slots", model.slots.size() - 64);
   }
   return text + fmt::format(", action={}", model.actions[static_cast<std::size_t>(action)].name);
+}
+
+// The random walk: R = sum of the terms holds by construction (normalization only rewrites
+// the expression), and the terms fall into groups that share no slot, so the modules sum to
+// R exactly when, for every group, the pieces of its terms sum to its terms. Changing one
+// slot changes one group's two sides only: each state of the walk is checked in full at the
+// cost of that group. This is how specs with 10^5 modules get 10^5 checked states.
+bool walk(const Model& model, Decomposition& d, TermEvaluator& evaluator,
+          std::vector<std::int32_t>& observation, std::int64_t actions, SplitMix64& rng,
+          grammar::Diagnostics& diagnostics) {
+  // Groups: union-find over the slots the terms read; terms that read no slot but the action
+  // make one more group; constant terms are the offset and need no check.
+  std::vector<std::size_t> parent(model.slots.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](std::size_t i) {
+    while (parent[i] != i) {
+      parent[i] = parent[parent[i]];
+      i = parent[i];
+    }
+    return i;
+  };
+  for (const Term& t : d.terms) {
+    for (std::size_t k = 1; k < t.reads.size(); ++k) {
+      parent[find(static_cast<std::size_t>(t.reads[0]))] =
+          find(static_cast<std::size_t>(t.reads[k]));
+    }
+  }
+  struct Group {
+    std::vector<std::int32_t> terms;
+    std::vector<const Piece*> pieces;
+    bool reads_action = false;
+  };
+  std::vector<Group> groups;
+  std::vector<std::int32_t> group_of_root(model.slots.size(), -1);
+  std::vector<std::int32_t> group_of_term(d.terms.size(), -1);
+  std::int32_t action_group = -1;
+  for (std::size_t i = 0; i < d.terms.size(); ++i) {
+    const Term& t = d.terms[i];
+    std::int32_t* slot = nullptr;
+    if (!t.reads.empty()) {
+      slot = &group_of_root[find(static_cast<std::size_t>(t.reads[0]))];
+    } else if (t.reads_action) {
+      slot = &action_group;
+    } else {
+      continue;
+    }
+    if (*slot < 0) {
+      *slot = static_cast<std::int32_t>(groups.size());
+      groups.emplace_back();
+    }
+    Group& g = groups[static_cast<std::size_t>(*slot)];
+    g.terms.push_back(static_cast<std::int32_t>(i));
+    g.reads_action = g.reads_action || t.reads_action;
+    group_of_term[i] = *slot;
+  }
+  auto add_piece = [&](const Piece& p) {
+    std::int32_t g = group_of_term[static_cast<std::size_t>(p.term)];
+    if (g >= 0) {
+      groups[static_cast<std::size_t>(g)].pieces.push_back(&p);
+    }
+  };
+  for (const Module& m : d.modules) {
+    for (const Piece& p : m.pieces) {
+      add_piece(p);
+    }
+  }
+  for (const Piece& p : d.constant_pieces) {
+    add_piece(p);
+  }
+  std::vector<std::int32_t> group_of_slot(model.slots.size(), -1);
+  for (std::size_t s = 0; s < model.slots.size(); ++s) {
+    group_of_slot[s] = group_of_root[find(s)];
+  }
+
+  std::int32_t action = 0;
+  std::int64_t work = 0;
+  auto check_group = [&](std::size_t g) {
+    const Group& group = groups[g];
+    double terms = 0;
+    double pieces = 0;
+    double magnitude = 0;
+    for (std::int32_t t : group.terms) {
+      double v = evaluator.term(t, observation, action);
+      terms += v;
+      magnitude += std::fabs(v);
+    }
+    for (const Piece* p : group.pieces) {
+      double v = evaluator.piece(*p, observation, action);
+      pieces += v;
+      magnitude += std::fabs(v);
+    }
+    work += static_cast<std::int64_t>(group.terms.size() + group.pieces.size());
+    if (std::fabs(terms - pieces) <= 1e-9 * magnitude) {
+      return true;
+    }
+    diagnostics.error(fmt::format(
+        "internal error: the modules' pieces of a group of terms sum to {} but its terms to {} "
+        "at {}; please report this with the spec",
+        pieces, terms, describe(model, observation, action)));
+    return false;
+  };
+  auto check_all = [&](bool only_action_groups) {
+    for (std::size_t g = 0; g < groups.size(); ++g) {
+      if ((!only_action_groups || groups[g].reads_action) && !check_group(g)) {
+        return false;
+      }
+    }
+    return true;
+  };
+  for (std::size_t s = 0; s < model.slots.size(); ++s) {
+    const Domain& domain = model.slots[s].domain;
+    observation[s] = domain.low + static_cast<std::int32_t>(rng.below(domain.size()));
+  }
+  action = static_cast<std::int32_t>(rng.below(actions));
+  if (!check_all(false)) {
+    return false;
+  }
+  std::int64_t states = 1;
+  while (states < wanted_samples && work < walk_budget && !model.slots.empty()) {
+    if (states % action_period == 0 && actions > 1) {
+      action = static_cast<std::int32_t>(rng.below(actions));
+      if (!check_all(true)) {
+        return false;
+      }
+    }
+    auto s = static_cast<std::size_t>(rng.below(static_cast<std::int64_t>(model.slots.size())));
+    const Domain& domain = model.slots[s].domain;
+    observation[s] = domain.low + static_cast<std::int32_t>(rng.below(domain.size()));
+    if (group_of_slot[s] >= 0 && !check_group(static_cast<std::size_t>(group_of_slot[s]))) {
+      return false;
+    }
+    ++states;
+  }
+  d.verification_walk_states = states;
+  return true;
 }
 
 }  // namespace
@@ -92,16 +233,19 @@ bool verify_decomposition(const Model& model, Decomposition& d, grammar::Diagnos
   d.verification = VerificationMethod::sampling;
   d.verification_states = samples;
   SplitMix64 rng(d.analysis_seed ^ 0x5eed5eed5eed5eedULL);
-  for (std::int64_t k = 0; k < samples; ++k) {
+  auto random_state = [&] {
     for (std::size_t s = 0; s < model.slots.size(); ++s) {
       const Domain& domain = model.slots[s].domain;
       observation[s] = domain.low + static_cast<std::int32_t>(rng.below(domain.size()));
     }
+  };
+  for (std::int64_t k = 0; k < samples; ++k) {
+    random_state();
     if (!check(static_cast<std::int32_t>(rng.below(actions)))) {
       return false;
     }
   }
-  return true;
+  return walk(model, d, evaluator, observation, actions, rng, diagnostics);
 }
 
 }  // namespace rewardc::analyzer

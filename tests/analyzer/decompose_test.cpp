@@ -206,6 +206,7 @@ TEST_CASE("large domains are split by randomized interaction tests", "[decompose
     CHECK(r.decomposition->modules[0].split_samples > 0);
     CHECK(r.decomposition->verification == VerificationMethod::sampling);
     CHECK(r.decomposition->verification_states == 100'000);
+    CHECK(r.decomposition->verification_walk_states == 100'000);
   }
   SECTION("not separable") {
     auto r = require_analysis(std::string(header) + sensors + "reward = a * b;\n");
@@ -411,4 +412,27 @@ TEST_CASE("the verification reports a module sum that differs from the reward", 
   REQUIRE(diagnostics.has_errors());
   CHECK_THAT(diagnostics.all()[0].message, Catch::Contains("internal error"));
   CHECK_THAT(diagnostics.all()[0].message, Catch::Contains("a=0, b=1, action=stay"));
+}
+
+TEST_CASE("sampled verification finds a broken module too", "[decompose]") {
+  auto r = require_analysis(std::string(header) +
+                            "sensor a : 0 .. 2000;\nsensor b : 0 .. 2000;\nreward = a + b;\n");
+  REQUIRE(r.decomposition->verification == VerificationMethod::sampling);
+  Decomposition broken = *r.decomposition;
+  broken.modules[1].pieces[0].multiplier = 1.5;
+  rewardc::grammar::Diagnostics diagnostics;
+  CHECK_FALSE(verify_decomposition(r.model, broken, diagnostics));
+  REQUIRE(diagnostics.has_errors());
+  CHECK_THAT(diagnostics.all()[0].message, Catch::Contains("internal error"));
+}
+
+TEST_CASE("a family of 20,000 modules is verified on 10^5 states of the walk", "[decompose]") {
+  auto r = require_analysis(
+      "task g;\nconst N = 20000;\nsensor x : 0 .. 19;\nsensor y : 0 .. 19;\n"
+      "sensor visited[N] : bool latched depends on x, y;\naction up, down;\n"
+      "reward = sum(i : 0 .. N-1) visited[i] / N;\n");
+  const Decomposition& d = *r.decomposition;
+  CHECK(d.verification == VerificationMethod::sampling);
+  CHECK(d.verification_states >= 64);
+  CHECK(d.verification_walk_states == 100'000);
 }
