@@ -1,7 +1,9 @@
 #include "analyzer/separability.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <unordered_map>
 
 namespace rewardc::analyzer {
 
@@ -60,7 +62,15 @@ class Separator {
       points = points > exact_points_limit ? points : points * s;
     }
     std::int64_t pairs = static_cast<std::int64_t>(k * (k - 1) / 2);
-    if (points <= exact_points_limit && points * std::max<std::int64_t>(pairs, 1) <= (1 << 26)) {
+    // Enumerating costs one evaluation of every term per point; a group of many or costly
+    // terms over a domain near the point limit would take minutes (found by fuzzing: 300
+    // terms over 20 bools), so beyond a work budget the group is tested at random points.
+    std::int64_t work = 0;
+    for (std::size_t t = 0; t < group_.terms.size() && work <= exact_work_limit; ++t) {
+      work = std::min(work + term_cost(group_.terms[t]), exact_work_limit + 1);
+    }
+    if (points <= exact_points_limit && points * std::max<std::int64_t>(pairs, 1) <= (1 << 26) &&
+        work <= exact_work_limit / points) {
       exact(points);
     } else {
       randomized();
@@ -69,6 +79,31 @@ class Separator {
   }
 
  private:
+  // Operations of one evaluation of a term, as the evaluator spends them: a sum counts its
+  // body once per binder value. Saturates past the budget; lets are counted at each use.
+  std::int64_t term_cost(std::int32_t term) {
+    return expression_cost(evaluator_.term_expression(term));
+  }
+  // A node's cost does not depend on the bindings (sum ranges are constant), so each shared
+  // subtree (a let) is costed once.
+  std::int64_t expression_cost(ExprId id) {
+    if (auto it = costs_.find(id); it != costs_.end()) {
+      return it->second;
+    }
+    const Node& node = model_.node(id);
+    std::int64_t cost = 1;
+    for (ExprId operand : node.operands) {
+      cost = std::min(cost + expression_cost(operand), exact_work_limit + 1);
+    }
+    if (node.op == Op::sum) {
+      const Binder& binder = model_.binders[static_cast<std::size_t>(node.index)];
+      std::int64_t count = std::int64_t{binder.high} - binder.low + 1;
+      cost = std::min(cost * count, exact_work_limit + 1);
+    }
+    costs_.emplace(id, cost);
+    return cost;
+  }
+
   double f(const std::vector<std::int64_t>& digits, std::int64_t action) {
     for (std::size_t j = 0; j < digits.size(); ++j) {
       observation_[static_cast<std::size_t>(group_.slots[j])] =
@@ -300,6 +335,7 @@ class Separator {
   const GroupFunction& group_;
   std::span<std::int32_t> observation_;
   SplitMix64 rng_;
+  std::unordered_map<ExprId, std::int64_t> costs_;
   std::vector<std::int32_t> low_;
   std::vector<std::int64_t> size_;
   std::int64_t actions_ = 1;

@@ -28,8 +28,11 @@ struct Separation {
   std::vector<std::vector<SlotId>> components;
 };
 
-// Domains up to this many points (slots x actions) are enumerated; larger ones are sampled.
+// Domains up to this many points (slots x actions) are enumerated, when that takes at most
+// exact_work_limit operations (points times the cost of evaluating the group's terms once);
+// larger ones are sampled.
 inline constexpr std::int64_t exact_points_limit = std::int64_t{1} << 20;
+inline constexpr std::int64_t exact_work_limit = std::int64_t{1} << 28;
 
 // `observation` holds every slot at its lowest value; it is used as scratch and restored.
 Separation separate(const Model& model, TermEvaluator& evaluator, const GroupFunction& group,

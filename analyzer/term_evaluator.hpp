@@ -31,6 +31,11 @@ class TermEvaluator {
   double module_at(const Module& module, std::span<const std::int32_t> observation,
                    std::int32_t action);
 
+  // The expression a term evaluates (under its bindings).
+  ExprId term_expression(std::int32_t term) const {
+    return (*terms_)[static_cast<std::size_t>(term)].expr;
+  }
+
   // The spec's global reward.
   double reward(std::span<const std::int32_t> observation, std::int32_t action) {
     return evaluator_.reward(observation, action);
