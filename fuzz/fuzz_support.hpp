@@ -5,6 +5,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <optional>
 #include <string>
 
@@ -38,6 +40,14 @@ inline void run_pipeline(const std::uint8_t* data, std::size_t size, Stage last)
   std::optional<analyzer::Decomposition> decomposition =
       analyzer::decompose(*model, analyzer::DecomposeOptions{}, analysis);
   grammar::format_diagnostics(file, analysis);
+  // A failed verification is reported to the user as an internal error, not a crash; to the
+  // fuzzer it is a finding like any other broken invariant.
+  for (const grammar::Diagnostic& diagnostic : analysis.all()) {
+    if (diagnostic.message.rfind("internal error", 0) == 0) {
+      std::fprintf(stderr, "%s\n", grammar::format_diagnostic(file, diagnostic).c_str());
+      std::abort();
+    }
+  }
   if (!decomposition) {
     return;
   }
