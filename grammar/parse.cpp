@@ -1,6 +1,7 @@
 #include "grammar/parse.hpp"
 
 #include <cctype>
+#include <string_view>
 
 #include <fmt/format.h>
 
@@ -99,8 +100,10 @@ std::optional<ast::Spec> parse(const SourceFile& file, Diagnostics& diagnostics)
         x3_rules::is_keyword(std::string_view(text).substr(token.begin, token.end - token.begin))) {
       found += ", which is a reserved keyword and cannot be used as a name";
     }
-    if (error.message == x3_rules::declaration_expected && token.end > token.begin &&
-        is_word_char(text[token.begin])) {
+    // By content: two translation units' copies of one string literal need not share an
+    // address (they do not under AddressSanitizer), so comparing pointers is unreliable.
+    if (std::string_view(error.message) == x3_rules::declaration_expected &&
+        token.end > token.begin && is_word_char(text[token.begin])) {
       found += did_you_mean(text.substr(token.begin, token.end - token.begin),
                             {"task", "const", "sensor", "action", "let", "reward"});
     }

@@ -25,6 +25,13 @@ void* operator new(std::size_t size) {
   }
   throw std::bad_alloc();
 }
+// The nothrow form too (Catch2 uses it): otherwise it stays the library's, and the deletes
+// below would free() what the library's new allocated (AddressSanitizer: alloc-dealloc
+// mismatch).
+void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
+  ++allocations;
+  return std::malloc(size ? size : 1);
+}
 // Out of line, so the compiler does not pair the inlined free() with a built-in new.
 [[gnu::noinline]] void operator delete(void* p) noexcept {
   std::free(p);
