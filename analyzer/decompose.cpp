@@ -6,6 +6,7 @@
 #include <functional>
 #include <map>
 #include <numeric>
+#include <unordered_map>
 
 #include <fmt/format.h>
 
@@ -599,7 +600,13 @@ class Decomposer {
         break;
       }
     }
-    if (points <= exact_points_limit) {
+    std::int64_t cost = 1;
+    for (const Piece& p : m.pieces) {
+      cost =
+          std::min(cost + expression_cost(model_, term(p.term).expr, costs_), exact_work_limit + 1);
+    }
+    // Enumerating costs every piece per point: bounded like the separability proofs.
+    if (points <= exact_points_limit && cost <= exact_work_limit / points) {
       m.range_method = RangeMethod::enumeration;
       std::vector<std::int32_t>& obs = lowest_;
       bool first = true;
@@ -827,6 +834,7 @@ class Decomposer {
   std::vector<Candidate> candidates_;
   std::vector<std::int32_t> action_terms_;
   std::vector<Piece> action_pieces_;
+  std::unordered_map<ExprId, std::int64_t> costs_;
   std::vector<std::int32_t> stamp_;
   std::vector<SlotId> parent_;
   std::vector<SlotId> context_;

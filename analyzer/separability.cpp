@@ -84,25 +84,7 @@ class Separator {
   std::int64_t term_cost(std::int32_t term) {
     return expression_cost(evaluator_.term_expression(term));
   }
-  // A node's cost does not depend on the bindings (sum ranges are constant), so each shared
-  // subtree (a let) is costed once.
-  std::int64_t expression_cost(ExprId id) {
-    if (auto it = costs_.find(id); it != costs_.end()) {
-      return it->second;
-    }
-    const Node& node = model_.node(id);
-    std::int64_t cost = 1;
-    for (ExprId operand : node.operands) {
-      cost = std::min(cost + expression_cost(operand), exact_work_limit + 1);
-    }
-    if (node.op == Op::sum) {
-      const Binder& binder = model_.binders[static_cast<std::size_t>(node.index)];
-      std::int64_t count = std::int64_t{binder.high} - binder.low + 1;
-      cost = std::min(cost * count, exact_work_limit + 1);
-    }
-    costs_.emplace(id, cost);
-    return cost;
-  }
+  std::int64_t expression_cost(ExprId id) { return analyzer::expression_cost(model_, id, costs_); }
 
   double f(const std::vector<std::int64_t>& digits, std::int64_t action) {
     for (std::size_t j = 0; j < digits.size(); ++j) {
@@ -231,14 +213,12 @@ class Separator {
       std::int64_t v = rng_.below(size_[j] - 1);
       return v >= x[j] ? v + 1 : v;
     };
+    // Sampling cannot prove that f ignores a slot (max over 20 bools changes at 1 point in
+    // 2^19, found by fuzzing), so every slot that can vary stays in the support; the
+    // identity check below, or the final verification, catches a split that is wrong.
     std::vector<bool> in_support(k, false);
     for (std::size_t j = 0; j < k; ++j) {
-      for (std::int64_t t = 0; t < per_test && !in_support[j] && size_[j] > 1; ++t) {
-        std::int64_t a = random_point();
-        double f0 = f(x, a);
-        x[j] = other_value(j);
-        in_support[j] = values_differ(f0, f(x, a));
-      }
+      in_support[j] = size_[j] > 1;
     }
     UnionFind parts(k);
     for (std::size_t j = 0; j < k; ++j) {
@@ -343,6 +323,27 @@ class Separator {
 };
 
 }  // namespace
+
+std::int64_t expression_cost(const Model& model, ExprId id,
+                             std::unordered_map<ExprId, std::int64_t>& memo) {
+  // A node's cost does not depend on the bindings (sum ranges are constant), so each shared
+  // subtree (a let) is costed once.
+  if (auto it = memo.find(id); it != memo.end()) {
+    return it->second;
+  }
+  const Node& node = model.node(id);
+  std::int64_t cost = 1;
+  for (ExprId operand : node.operands) {
+    cost = std::min(cost + expression_cost(model, operand, memo), exact_work_limit + 1);
+  }
+  if (node.op == Op::sum) {
+    const Binder& binder = model.binders[static_cast<std::size_t>(node.index)];
+    std::int64_t count = std::int64_t{binder.high} - binder.low + 1;
+    cost = std::min(cost * std::max<std::int64_t>(count, 1), exact_work_limit + 1);
+  }
+  memo.emplace(id, cost);
+  return cost;
+}
 
 bool values_differ(double a, double b) {
   return std::fabs(a - b) > relative_tolerance * (std::fabs(a) + std::fabs(b));

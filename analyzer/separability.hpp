@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <span>
+#include <unordered_map>
 #include <vector>
 
 #include "analyzer/decomposition.hpp"
@@ -56,6 +57,11 @@ class SplitMix64 {
  private:
   std::uint64_t state_;
 };
+
+// Operations of one evaluation of an expression, as the evaluator spends them (a sum counts
+// its body once per binder value), saturating just past exact_work_limit.
+std::int64_t expression_cost(const Model& model, ExprId id,
+                             std::unordered_map<ExprId, std::int64_t>& memo);
 
 // Whether two reward values differ beyond floating-point noise.
 bool values_differ(double a, double b);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <unordered_map>
 
 #include <fmt/format.h>
 
@@ -18,6 +19,10 @@ namespace {
 constexpr std::int64_t sampling_budget = std::int64_t{1} << 23;
 constexpr std::int64_t wanted_samples = 100'000;
 constexpr std::int64_t minimum_samples = 64;
+constexpr double absolute_tolerance = 1e-12;
+// Enumeration, like the separability proofs, stops at this many operations (states times
+// the cost of evaluating the reward and every piece once); beyond it, sampling.
+constexpr std::int64_t enumeration_work_limit = exact_work_limit;
 // The walk's own work bound, in term and piece evaluations; only a spec whose groups are
 // each very large reaches it before 10^5 states.
 constexpr std::int64_t walk_budget = std::int64_t{1} << 25;
@@ -127,7 +132,7 @@ bool walk(const Model& model, Decomposition& d, TermEvaluator& evaluator,
       magnitude += std::fabs(v);
     }
     work += static_cast<std::int64_t>(group.terms.size() + group.pieces.size());
-    if (std::fabs(terms - pieces) <= 1e-9 * magnitude) {
+    if (std::fabs(terms - pieces) <= 1e-9 * magnitude + absolute_tolerance) {
       return true;
     }
     diagnostics.error(fmt::format(
@@ -190,16 +195,28 @@ bool verify_decomposition(const Model& model, Decomposition& d, grammar::Diagnos
   for (const Slot& slot : model.slots) {
     observation.push_back(slot.domain.low);
   }
+  // The rounding of a sum is bounded by the magnitudes of its summands, not of its result:
+  // pieces and constants that cancel (0.1 + 0.2 - 0.3) count with their own size. Below an
+  // absolute floor, differences are noise whatever the magnitudes.
+  double constant_magnitude = 0;
+  for (std::int32_t t : d.constant_terms) {
+    constant_magnitude += std::fabs(evaluator.term(t, observation, 0));
+  }
+  for (const Piece& p : d.constant_pieces) {
+    constant_magnitude += std::fabs(evaluator.piece(p, observation, 0));
+  }
   auto check = [&](std::int32_t action) {
     double reward = evaluator.reward(observation, action);
     double total = d.constant_offset;
-    double magnitude = std::fabs(reward) + std::fabs(d.constant_offset);
+    double magnitude = std::fabs(reward) + constant_magnitude;
     for (const Module& m : d.modules) {
-      double v = evaluator.module(m, observation, action);
-      total += v;
-      magnitude += std::fabs(v);
+      for (std::size_t k = 0; k < m.pieces.size(); ++k) {
+        double v = evaluator.piece(m.pieces[k], observation, action);
+        total += v;
+        magnitude += std::fabs(v);
+      }
     }
-    if (std::fabs(total - reward) <= 1e-9 * magnitude) {
+    if (std::fabs(total - reward) <= 1e-9 * magnitude + absolute_tolerance) {
       return true;
     }
     diagnostics.error(fmt::format(
@@ -209,7 +226,17 @@ bool verify_decomposition(const Model& model, Decomposition& d, grammar::Diagnos
     return false;
   };
 
-  if (points <= exact_points_limit) {
+  std::unordered_map<ExprId, std::int64_t> costs;
+  std::int64_t state_cost = expression_cost(model, model.reward, costs);
+  for (const Module& m : d.modules) {
+    for (const Piece& p : m.pieces) {
+      state_cost =
+          std::min(state_cost + expression_cost(
+                                    model, d.terms[static_cast<std::size_t>(p.term)].expr, costs),
+                   enumeration_work_limit + 1);
+    }
+  }
+  if (points <= exact_points_limit && state_cost <= enumeration_work_limit / points) {
     d.verification = VerificationMethod::enumeration;
     d.verification_states = points;
     for (std::int64_t p = 0; p < points; ++p) {

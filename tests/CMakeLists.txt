@@ -13,14 +13,16 @@ target_compile_definitions(rewardc_test_support PUBLIC
   REWARDC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   REWARDC_BINARY="$<TARGET_FILE:rewardc>")
 
+# A hang guard, not a speed target: no test comes near it (sanitized builds raise it).
+set(REWARDC_TEST_TIMEOUT 120 CACHE STRING "Seconds before ctest calls a test hung")
+
 function(rewardc_add_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE
     rewardc_catch_main rewardc_test_support rewardc::analyzer rewardc::grammar rewardc::runtime
     rewardc::options)
   add_dependencies(${name} rewardc)
-  # A hang guard, not a speed target: no test comes near it.
-  catch_discover_tests(${name} TEST_PREFIX "${name}: " PROPERTIES TIMEOUT 120)
+  catch_discover_tests(${name} TEST_PREFIX "${name}: " PROPERTIES TIMEOUT ${REWARDC_TEST_TIMEOUT})
 endfunction()
 
 rewardc_add_test(grammar_tests grammar/parse_test.cpp grammar/diagnostics_test.cpp)

@@ -436,3 +436,18 @@ TEST_CASE("a family of 20,000 modules is verified on 10^5 states of the walk", "
   CHECK(d.verification_states >= 64);
   CHECK(d.verification_walk_states == 100'000);
 }
+
+TEST_CASE("sampling never drops a sensor that matters only rarely", "[decompose]") {
+  // max over 20 bools changes at one point in 2^19: random tests would call it constant.
+  std::string args;
+  for (int i = 0; i < 20; ++i) {
+    args += (i == 0 ? "" : ", ") + std::string("x[") + std::to_string(i) + "]";
+  }
+  auto r = require_analysis(std::string(header) + "sensor x[20] : bool;\n" +
+                            "reward = sum(i : 0 .. 199) max(" + args + ") * i;\n");
+  const Decomposition& d = *r.decomposition;
+  REQUIRE(d.modules.size() == 1);
+  CHECK(d.modules[0].reward_slots.size() == 20);
+  CHECK(d.modules[0].split == SplitMethod::randomized);
+  CHECK(d.modules[0].reward_high == 19900);
+}
