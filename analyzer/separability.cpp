@@ -188,7 +188,12 @@ class Separator {
     // Work: each test evaluates every term of the group; keep it within a budget, fewer
     // samples per pair first, and give up on splitting when even that is too much.
     constexpr std::int64_t budget = std::int64_t{1} << 24;
-    auto terms = static_cast<std::int64_t>(group_.terms.size());
+    // The cost of evaluating the group once, in operations: 200 terms of a 20-way max cost
+    // far more per test than two small ones (a fuzzing timeout).
+    std::int64_t terms = 0;
+    for (std::int32_t t : group_.terms) {
+      terms = std::min(terms + term_cost(t), exact_work_limit + 1);
+    }
     auto pairs = static_cast<std::int64_t>(k * (k - 1) / 2);
     std::int64_t per_test = 64;
     while (per_test > 4 &&

@@ -14,18 +14,18 @@ namespace rewardc::analyzer {
 
 namespace {
 
-// Random states are checked up to this many term evaluations in all (about a second), and
+// Random states are checked up to this many operations in all (well under a second), and
 // never fewer than `minimum_samples` states however large the spec.
-constexpr std::int64_t sampling_budget = std::int64_t{1} << 23;
+constexpr std::int64_t sampling_budget = std::int64_t{1} << 26;
 constexpr std::int64_t wanted_samples = 100'000;
 constexpr std::int64_t minimum_samples = 64;
 constexpr double absolute_tolerance = 1e-12;
 // Enumeration, like the separability proofs, stops at this many operations (states times
 // the cost of evaluating the reward and every piece once); beyond it, sampling.
 constexpr std::int64_t enumeration_work_limit = exact_work_limit;
-// The walk's own work bound, in term and piece evaluations; only a spec whose groups are
-// each very large reaches it before 10^5 states.
-constexpr std::int64_t walk_budget = std::int64_t{1} << 25;
+// The walk's own work bound, in operations; only a spec whose groups are each very large
+// reaches it before 10^5 states.
+constexpr std::int64_t walk_budget = std::int64_t{1} << 26;
 // Every this many states of the walk, a new action (and the groups that read it rechecked).
 constexpr std::int64_t action_period = 1000;
 
@@ -71,6 +71,7 @@ bool walk(const Model& model, Decomposition& d, TermEvaluator& evaluator,
     std::vector<std::int32_t> terms;
     std::vector<const Piece*> pieces;
     bool reads_action = false;
+    std::int64_t cost = 0;  // operations of one check
   };
   std::vector<Group> groups;
   std::vector<std::int32_t> group_of_root(model.slots.size(), -1);
@@ -109,6 +110,13 @@ bool walk(const Model& model, Decomposition& d, TermEvaluator& evaluator,
   for (const Piece& p : d.constant_pieces) {
     add_piece(p);
   }
+  std::unordered_map<ExprId, std::int64_t> costs;
+  for (Group& g : groups) {
+    for (std::int32_t t : g.terms) {
+      g.cost += 2 * expression_cost(model, d.terms[static_cast<std::size_t>(t)].expr, costs);
+    }
+    g.cost += static_cast<std::int64_t>(g.pieces.size());
+  }
   std::vector<std::int32_t> group_of_slot(model.slots.size(), -1);
   for (std::size_t s = 0; s < model.slots.size(); ++s) {
     group_of_slot[s] = group_of_root[find(s)];
@@ -131,7 +139,7 @@ bool walk(const Model& model, Decomposition& d, TermEvaluator& evaluator,
       pieces += v;
       magnitude += std::fabs(v);
     }
-    work += static_cast<std::int64_t>(group.terms.size() + group.pieces.size());
+    work += group.cost;
     if (std::fabs(terms - pieces) <= 1e-9 * magnitude + absolute_tolerance) {
       return true;
     }
@@ -252,10 +260,8 @@ bool verify_decomposition(const Model& model, Decomposition& d, grammar::Diagnos
     }
     return true;
   }
-  std::int64_t cost = 1 + static_cast<std::int64_t>(d.terms.size());
-  for (const Module& m : d.modules) {
-    cost += static_cast<std::int64_t>(m.pieces.size());
-  }
+  // One full check costs the reward and every piece once (state_cost, in operations).
+  std::int64_t cost = std::max<std::int64_t>(state_cost, 1);
   std::int64_t samples = std::clamp(sampling_budget / cost, minimum_samples, wanted_samples);
   d.verification = VerificationMethod::sampling;
   d.verification_states = samples;
