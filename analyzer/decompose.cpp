@@ -14,6 +14,7 @@
 #include "analyzer/normalize.hpp"
 #include "analyzer/separability.hpp"
 #include "analyzer/term_evaluator.hpp"
+#include "analyzer/union_find.hpp"
 #include "analyzer/verification.hpp"
 
 namespace rewardc::analyzer {
@@ -59,22 +60,6 @@ std::string affine_index(std::int32_t first, std::int32_t second, const std::str
   }
   return text;
 }
-
-class UnionFind {
- public:
-  explicit UnionFind(std::size_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0); }
-  std::size_t find(std::size_t i) {
-    while (parent_[i] != i) {
-      parent_[i] = parent_[parent_[i]];
-      i = parent_[i];
-    }
-    return i;
-  }
-  void unite(std::size_t a, std::size_t b) { parent_[find(a)] = find(b); }
-
- private:
-  std::vector<std::size_t> parent_;
-};
 
 // Terms that share a slot, directly or through other terms: the syntactic grouping.
 struct Group {

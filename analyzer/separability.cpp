@@ -1,4 +1,5 @@
 #include "analyzer/separability.hpp"
+#include "analyzer/union_find.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -18,22 +19,6 @@ bool interacts(double f11, double f01, double f10, double f00) {
   return std::fabs(d) >
          relative_tolerance * (std::fabs(f11) + std::fabs(f01) + std::fabs(f10) + std::fabs(f00));
 }
-
-class UnionFind {
- public:
-  explicit UnionFind(std::size_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0); }
-  std::size_t find(std::size_t i) {
-    while (parent_[i] != i) {
-      parent_[i] = parent_[parent_[i]];
-      i = parent_[i];
-    }
-    return i;
-  }
-  void unite(std::size_t a, std::size_t b) { parent_[find(a)] = find(b); }
-
- private:
-  std::vector<std::size_t> parent_;
-};
 
 class Separator {
  public:

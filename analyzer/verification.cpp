@@ -9,6 +9,7 @@
 
 #include "analyzer/separability.hpp"
 #include "analyzer/term_evaluator.hpp"
+#include "analyzer/union_find.hpp"
 
 namespace rewardc::analyzer {
 
@@ -52,19 +53,10 @@ bool walk(const Model& model, Decomposition& d, TermEvaluator& evaluator,
           grammar::Diagnostics& diagnostics) {
   // Groups: union-find over the slots the terms read; terms that read no slot but the action
   // make one more group; constant terms are the offset and need no check.
-  std::vector<std::size_t> parent(model.slots.size());
-  std::iota(parent.begin(), parent.end(), 0);
-  auto find = [&](std::size_t i) {
-    while (parent[i] != i) {
-      parent[i] = parent[parent[i]];
-      i = parent[i];
-    }
-    return i;
-  };
+  UnionFind slots(model.slots.size());
   for (const Term& t : d.terms) {
     for (std::size_t k = 1; k < t.reads.size(); ++k) {
-      parent[find(static_cast<std::size_t>(t.reads[0]))] =
-          find(static_cast<std::size_t>(t.reads[k]));
+      slots.unite(static_cast<std::size_t>(t.reads[0]), static_cast<std::size_t>(t.reads[k]));
     }
   }
   struct Group {
@@ -81,7 +73,7 @@ bool walk(const Model& model, Decomposition& d, TermEvaluator& evaluator,
     const Term& t = d.terms[i];
     std::int32_t* slot = nullptr;
     if (!t.reads.empty()) {
-      slot = &group_of_root[find(static_cast<std::size_t>(t.reads[0]))];
+      slot = &group_of_root[slots.find(static_cast<std::size_t>(t.reads[0]))];
     } else if (t.reads_action) {
       slot = &action_group;
     } else {
@@ -119,7 +111,7 @@ bool walk(const Model& model, Decomposition& d, TermEvaluator& evaluator,
   }
   std::vector<std::int32_t> group_of_slot(model.slots.size(), -1);
   for (std::size_t s = 0; s < model.slots.size(); ++s) {
-    group_of_slot[s] = group_of_root[find(s)];
+    group_of_slot[s] = group_of_root[slots.find(s)];
   }
 
   std::int32_t action = 0;

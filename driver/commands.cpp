@@ -191,6 +191,34 @@ std::uint64_t parse_max_states(const std::string& text) {
 
 }  // namespace
 
+namespace {
+
+// The front end and the decomposition, with every diagnostic printed: what analyze and
+// compile share. Nothing when the spec has errors.
+struct Analyzed {
+  LoadedSpec spec;
+  analyzer::Decomposition decomposition;
+};
+
+std::optional<Analyzed> analyze_spec(const std::string& path,
+                                     const std::vector<analyzer::ConstOverride>& defines,
+                                     const analyzer::DecomposeOptions& options) {
+  std::optional<LoadedSpec> spec = load_spec(path, defines);
+  if (!spec) {
+    return std::nullopt;
+  }
+  grammar::Diagnostics diagnostics;
+  std::optional<analyzer::Decomposition> decomposition =
+      analyzer::decompose(spec->model, options, diagnostics);
+  std::cerr << grammar::format_diagnostics(spec->source, diagnostics);
+  if (!decomposition) {
+    return std::nullopt;
+  }
+  return Analyzed{std::move(*spec), std::move(*decomposition)};
+}
+
+}  // namespace
+
 int run_analyze(const AnalyzeOptions& options) {
   analyzer::DecomposeOptions decompose_options;
   if (!options.max_states.empty()) {
@@ -200,17 +228,12 @@ int run_analyze(const AnalyzeOptions& options) {
     decompose_options.arbiter = analyzer::parse_arbiter(options.arbiter);
   }
   decompose_options.seed = options.seed;
-  std::optional<LoadedSpec> spec = load_spec(options.spec, options.defines);
-  if (!spec) {
+  std::optional<Analyzed> analyzed = analyze_spec(options.spec, options.defines, decompose_options);
+  if (!analyzed) {
     return exit_spec_error;
   }
-  grammar::Diagnostics diagnostics;
-  std::optional<analyzer::Decomposition> decomposition =
-      analyzer::decompose(spec->model, decompose_options, diagnostics);
-  std::cerr << grammar::format_diagnostics(spec->source, diagnostics);
-  if (!decomposition) {
-    return exit_spec_error;
-  }
+  const LoadedSpec* spec = &analyzed->spec;
+  const analyzer::Decomposition* decomposition = &analyzed->decomposition;
   std::string text;
   if (options.format == "json") {
     text = analyzer::report_json(spec->model, *decomposition, spec->source);
@@ -227,17 +250,12 @@ int run_compile(const CompileOptions& options) {
   if (!options.arbiter.empty()) {
     decompose_options.arbiter = analyzer::parse_arbiter(options.arbiter);
   }
-  std::optional<LoadedSpec> spec = load_spec(options.spec, options.defines);
-  if (!spec) {
+  std::optional<Analyzed> analyzed = analyze_spec(options.spec, options.defines, decompose_options);
+  if (!analyzed) {
     return exit_spec_error;
   }
-  grammar::Diagnostics diagnostics;
-  std::optional<analyzer::Decomposition> decomposition =
-      analyzer::decompose(spec->model, decompose_options, diagnostics);
-  std::cerr << grammar::format_diagnostics(spec->source, diagnostics);
-  if (!decomposition) {
-    return exit_spec_error;
-  }
+  const LoadedSpec* spec = &analyzed->spec;
+  const analyzer::Decomposition* decomposition = &analyzed->decomposition;
   codegen::HeaderOptions header_options;
   header_options.name_space = options.name_space;
   header_options.learner = options.learner;
