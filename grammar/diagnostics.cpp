@@ -6,19 +6,33 @@
 
 namespace rewardc::grammar {
 
+Diagnostic& Diagnostics::add(std::size_t& count, Diagnostic diagnostic) {
+  ++count;
+  if (count > max_kept_) {
+    discarded_ = std::move(diagnostic);
+    return discarded_;
+  }
+  return diagnostics_.emplace_back(std::move(diagnostic));
+}
+
 Diagnostic& Diagnostics::error(ast::Span span, std::string message) {
-  ++error_count_;
-  return diagnostics_.emplace_back(Diagnostic{Severity::error, span, std::move(message), {}});
+  return add(error_count_, Diagnostic{Severity::error, span, std::move(message), {}});
 }
 
 Diagnostic& Diagnostics::error(std::string message) {
-  ++error_count_;
-  return diagnostics_.emplace_back(
-      Diagnostic{Severity::error, std::nullopt, std::move(message), {}});
+  return add(error_count_, Diagnostic{Severity::error, std::nullopt, std::move(message), {}});
 }
 
 Diagnostic& Diagnostics::warning(ast::Span span, std::string message) {
-  return diagnostics_.emplace_back(Diagnostic{Severity::warning, span, std::move(message), {}});
+  return add(warning_count_, Diagnostic{Severity::warning, span, std::move(message), {}});
+}
+
+std::size_t Diagnostics::dropped_errors() const {
+  return error_count_ > max_kept_ ? error_count_ - max_kept_ : 0;
+}
+
+std::size_t Diagnostics::dropped_warnings() const {
+  return warning_count_ > max_kept_ ? warning_count_ - max_kept_ : 0;
 }
 
 namespace {
@@ -57,6 +71,40 @@ void append_printable(std::string& out, std::string_view line) {
   }
 }
 
+// The part of a source line that is shown: all of it, or for a long line a window of
+// max_shown_line_characters characters that starts a little before the caret.
+struct LineWindow {
+  std::size_t begin = 0;  // bytes into the line
+  std::size_t end = 0;
+  bool cut_before = false;
+  bool cut_after = false;
+};
+
+LineWindow line_window(std::string_view line, std::size_t caret_at) {
+  std::vector<std::size_t> starts;  // byte offset of each character
+  for (std::size_t i = 0; i < line.size(); i += character_length(line, i)) {
+    starts.push_back(i);
+  }
+  if (starts.size() <= max_shown_line_characters) {
+    return {0, line.size(), false, false};
+  }
+  // Enough context before the caret to read the expression, most of the room after it.
+  constexpr std::size_t context_before = 40;
+  std::size_t caret_character = static_cast<std::size_t>(
+      std::lower_bound(starts.begin(), starts.end(), caret_at) - starts.begin());
+  std::size_t first = caret_character > context_before ? caret_character - context_before : 0;
+  std::size_t last = std::min(starts.size(), first + max_shown_line_characters);
+  if (last - first < max_shown_line_characters) {
+    first = last - max_shown_line_characters;
+  }
+  LineWindow window;
+  window.begin = starts[first];
+  window.end = last < starts.size() ? starts[last] : line.size();
+  window.cut_before = first > 0;
+  window.cut_after = last < starts.size();
+  return window;
+}
+
 void append_located(std::string& out, const SourceFile& file, Severity severity,
                     const std::optional<ast::Span>& span, const std::string& message) {
   if (!span) {
@@ -66,12 +114,18 @@ void append_located(std::string& out, const SourceFile& file, Severity severity,
   LineColumn where = file.locate(span->begin);
   out += fmt::format("{}:{}:{}: {}: {}\n", file.name(), where.line, where.column,
                      severity_name(severity), message);
-  std::string_view line = file.line_text(where.line);
-  out += " ";
+  std::string_view whole_line = file.line_text(where.line);
+  std::size_t whole_caret_at = std::min<std::size_t>(where.column - 1, whole_line.size());
+  LineWindow window = line_window(whole_line, whole_caret_at);
+  std::string_view line = whole_line.substr(window.begin, window.end - window.begin);
+  std::size_t caret_at = whole_caret_at - window.begin;
+  out += window.cut_before ? " ..." : " ";
   append_printable(out, line);
-  out += "\n ";
+  out += window.cut_after ? "...\n " : "\n ";
+  if (window.cut_before) {
+    out += "   ";
+  }
   // Keep tabs so that the caret lines up under the token whatever the tab width.
-  std::size_t caret_at = std::min<std::size_t>(where.column - 1, line.size());
   for (std::size_t i = 0; i < caret_at; i += character_length(line, i)) {
     out += line[i] == '\t' ? '\t' : ' ';
   }
@@ -110,6 +164,19 @@ std::string format_diagnostics(const SourceFile& file, const Diagnostics& diagno
   std::string out;
   for (const Diagnostic& diagnostic : diagnostics.all()) {
     out += format_diagnostic(file, diagnostic);
+  }
+  std::size_t errors = diagnostics.dropped_errors();
+  std::size_t warnings = diagnostics.dropped_warnings();
+  if (errors > 0 || warnings > 0) {
+    auto count = [](std::size_t n, const char* what) {
+      return fmt::format("{} more {}{}", n, what, n == 1 ? "" : "s");
+    };
+    std::string dropped = errors > 0 && warnings > 0
+                              ? count(errors, "error") + " and " + count(warnings, "warning")
+                          : errors > 0 ? count(errors, "error")
+                                       : count(warnings, "warning");
+    out += fmt::format("rewardc: note: {} not shown; only the first {} of each are\n", dropped,
+                       diagnostics.max_kept());
   }
   return out;
 }

@@ -60,9 +60,10 @@ TEST_CASE("a spec on stdin (-) is named <stdin>") {
   auto bad = run_rewardc({"check", "-"}, "task t;\naction go;\nreward = 1 +;\n");
   CHECK(bad.exit_code == 1);
   CHECK(bad.out.empty());
-  CHECK(bad.err == "<stdin>:3:13: error: expected an operand, found ';'\n"
-                   " reward = 1 +;\n"
-                   "             ^\n");
+  CHECK(bad.err ==
+        "<stdin>:3:13: error: expected an operand, found ';'\n"
+        " reward = 1 +;\n"
+        "             ^\n");
 }
 
 TEST_CASE("errors in a spec: status 1, every error, a count") {
@@ -80,7 +81,8 @@ TEST_CASE("errors in a spec: status 1, every error, a count") {
 TEST_CASE("a missing file is an error with status 1") {
   auto result = run_rewardc({"check", "/nonexistent/spec.rwd"});
   CHECK(result.exit_code == 1);
-  CHECK(result.err == "rewardc: error: cannot read '/nonexistent/spec.rwd': No such file or directory\n");
+  CHECK(result.err ==
+        "rewardc: error: cannot read '/nonexistent/spec.rwd': No such file or directory\n");
 }
 
 TEST_CASE("--help goes to stdout with status 0") {
@@ -113,8 +115,8 @@ TEST_CASE("eval prints the reward; unset sensors take their lowest value") {
   CHECK(zero.out == "0\n");
   auto two = run_rewardc({"eval", gridworld, "--set", "visited[2]=true", "--set", "visited[7]=1"});
   CHECK(two.out == "0.2\n");
-  auto sid_result = run_rewardc({"eval", sid, "--set", "road[0][0]=true", "--set",
-                                 "obst[0][0]=small", "--set", "light=red"});
+  auto sid_result = run_rewardc(
+      {"eval", sid, "--set", "road[0][0]=true", "--set", "obst[0][0]=small", "--set", "light=red"});
   CHECK(sid_result.exit_code == 0);
   CHECK(sid_result.out == "-24\n");
   // An array name sets every element.
@@ -166,4 +168,20 @@ TEST_CASE("bad --set values are usage errors that say what is expected") {
   CHECK(garbage_index.exit_code == 2);
   CHECK(garbage_index.err ==
         "rewardc: error: --set visited[a]=true: expected integer indices, as in 'visited[0]'\n");
+}
+
+TEST_CASE("a one-line spec with a hundred thousand errors prints a bounded report") {
+  // Each 'u' is an unknown name on the same 400 KB line: the report keeps the first 50
+  // errors, each with a window of the line, and counts the rest.
+  std::string spec = "task t; action go; reward = u";
+  for (int i = 0; i < 100000; ++i) {
+    spec += " + u";
+  }
+  spec += ";\n";
+  auto result = run_rewardc({"check", "-"}, spec);
+  CHECK(result.exit_code == 1);
+  CHECK(result.err.size() < 20000);
+  CHECK(result.err.find("<stdin>:1:29: error: unknown name 'u'") != std::string::npos);
+  CHECK(result.err.find("rewardc: note: 99951 more errors not shown; only the first 50 of each "
+                        "are\n100001 errors\n") != std::string::npos);
 }

@@ -82,3 +82,120 @@ TEST_CASE("did you mean: the closest name within a few edits") {
   CHECK_FALSE(closest_name("z", names));
   CHECK_FALSE(closest_name("completely_different", names));
 }
+
+namespace {
+
+// A line of `width` characters 'a'..'z' repeating, so that any window of it is recognisable.
+std::string letters(std::size_t width) {
+  std::string line;
+  for (std::size_t i = 0; i < width; ++i) {
+    line += static_cast<char>('a' + i % 26);
+  }
+  return line;
+}
+
+}  // namespace
+
+TEST_CASE("a line of exactly the limit is shown whole") {
+  std::string line = letters(max_shown_line_characters);
+  SourceFile file("f.rwd", line + "\n");
+  Diagnostics diagnostics;
+  diagnostics.error(ast::Span{100, 102}, "here");
+  CHECK(format_diagnostics(file, diagnostics) ==
+        "f.rwd:1:101: error: here\n " + line + "\n " + std::string(100, ' ') + "^~\n");
+}
+
+TEST_CASE("a long line is shown as a window around the caret, marked where it is cut") {
+  std::string line = letters(1000);
+  SourceFile file("f.rwd", line + "\n");
+  Diagnostics diagnostics;
+  diagnostics.error(ast::Span{500, 503}, "here");
+  std::string shown = format_diagnostics(file, diagnostics);
+  // 40 characters of context before the caret, 120 in all.
+  CHECK(shown == "f.rwd:1:501: error: here\n ..." + line.substr(460, 120) + "...\n    " +
+                     std::string(40, ' ') + "^~~\n");
+}
+
+TEST_CASE("a long line cut near its start or its end is marked on one side only") {
+  std::string line = letters(300);
+  SourceFile file("f.rwd", line + "\n");
+  Diagnostics start;
+  start.error(ast::Span{10, 11}, "near the start");
+  CHECK(format_diagnostics(file, start) == "f.rwd:1:11: error: near the start\n " +
+                                               line.substr(0, 120) + "...\n " +
+                                               std::string(10, ' ') + "^\n");
+  Diagnostics end;
+  end.error(ast::Span{295, 300}, "near the end");
+  // The window keeps its full width: it ends at the line's end and starts 120 before it.
+  CHECK(format_diagnostics(file, end) == "f.rwd:1:296: error: near the end\n ..." +
+                                             line.substr(180, 120) + "\n    " +
+                                             std::string(115, ' ') + "^~~~~\n");
+}
+
+TEST_CASE("a token running past the window is underlined up to the cut") {
+  std::string line = letters(400);
+  SourceFile file("f.rwd", line + "\n");
+  Diagnostics diagnostics;
+  diagnostics.error(ast::Span{100, 350}, "long token");
+  std::string shown = format_diagnostics(file, diagnostics);
+  CHECK(shown == "f.rwd:1:101: error: long token\n ..." + line.substr(60, 120) + "...\n    " +
+                     std::string(40, ' ') + "^" + std::string(79, '~') + "\n");
+}
+
+TEST_CASE("a long line's window counts characters, not bytes") {
+  // 200 two-byte characters, then the token: the window must not cut a character in half.
+  std::string line;
+  for (int i = 0; i < 200; ++i) {
+    line += "\xC3\xA9";  // é
+  }
+  line += "x";
+  SourceFile file("f.rwd", line + "\n");
+  Diagnostics diagnostics;
+  diagnostics.error(ast::Span{400, 401}, "here");
+  std::string expected_window;
+  for (int i = 0; i < 119; ++i) {
+    expected_window += "\xC3\xA9";
+  }
+  expected_window += "x";
+  CHECK(format_diagnostics(file, diagnostics) == "f.rwd:1:401: error: here\n ..." +
+                                                     expected_window + "\n    " +
+                                                     std::string(119, ' ') + "^\n");
+}
+
+TEST_CASE("only the first errors and warnings are kept; the rest are counted") {
+  SourceFile file("f.rwd", "x\n");
+  Diagnostics diagnostics(3);
+  for (int i = 0; i < 10; ++i) {
+    Diagnostic& d = diagnostics.error(ast::Span{0, 1}, "error " + std::to_string(i));
+    d.notes.push_back({std::nullopt, "a note"});  // attaching to a dropped one is harmless
+  }
+  diagnostics.warning(ast::Span{0, 1}, "warning");
+  CHECK(diagnostics.error_count() == 10);
+  CHECK(diagnostics.dropped_errors() == 7);
+  CHECK(diagnostics.dropped_warnings() == 0);
+  CHECK(diagnostics.all().size() == 4);
+  std::string shown = format_diagnostics(file, diagnostics);
+  CHECK(shown.find("error 2") != std::string::npos);
+  CHECK(shown.find("error 3") == std::string::npos);
+  CHECK(shown.find("f.rwd:1:1: warning: warning") != std::string::npos);
+  CHECK(shown.substr(shown.rfind("rewardc:")) ==
+        "rewardc: note: 7 more errors not shown; only the first 3 of each are\n");
+  for (int i = 0; i < 5; ++i) {
+    diagnostics.warning(ast::Span{0, 1}, "warning");
+  }
+  shown = format_diagnostics(file, diagnostics);
+  CHECK(shown.substr(shown.rfind("rewardc:")) ==
+        "rewardc: note: 7 more errors and 3 more warnings not shown; only the first 3 of each "
+        "are\n");
+}
+
+TEST_CASE("a single dropped warning is counted in the singular") {
+  SourceFile file("f.rwd", "x\n");
+  Diagnostics diagnostics(1);
+  diagnostics.warning(ast::Span{0, 1}, "a");
+  diagnostics.warning(ast::Span{0, 1}, "b");
+  CHECK_FALSE(diagnostics.has_errors());
+  std::string shown = format_diagnostics(file, diagnostics);
+  CHECK(shown.substr(shown.rfind("rewardc:")) ==
+        "rewardc: note: 1 more warning not shown; only the first 1 of each are\n");
+}
