@@ -251,7 +251,7 @@ class Decomposer {
   // belong to no component (constants and action-only parts).
   std::vector<Module> split_group(const Group& g) {
     GroupFunction f{g.terms, g.slots, g.reads_action};
-    Separation s = separate(model_, *evaluator_, f, lowest_, options_.seed);
+    Separation s = separate(model_, *evaluator_, f, lowest_, options_.seed, budget_);
     std::vector<Module> modules;
     // A group over one slot has nothing to split; the enumeration still found its support.
     SplitMethod method = g.slots.size() == 1 ? SplitMethod::syntactic : s.method;
@@ -591,7 +591,8 @@ class Decomposer {
           std::min(cost + expression_cost(model_, term(p.term).expr, costs_), exact_work_limit + 1);
     }
     // Enumerating costs every piece per point: bounded like the separability proofs.
-    if (points <= exact_points_limit && cost <= exact_work_limit / points) {
+    if (points <= exact_points_limit && cost <= exact_work_limit / points &&
+        budget_.try_spend(cost * points)) {
       m.range_method = RangeMethod::enumeration;
       std::vector<std::int32_t>& obs = lowest_;
       bool first = true;
@@ -820,6 +821,8 @@ class Decomposer {
   std::vector<std::int32_t> action_terms_;
   std::vector<Piece> action_pieces_;
   std::unordered_map<ExprId, std::int64_t> costs_;
+  // Shared by every group's separability tests and every module's value range.
+  WorkBudget budget_;
   std::vector<std::int32_t> stamp_;
   std::vector<SlotId> parent_;
   std::vector<SlotId> context_;

@@ -23,8 +23,13 @@ bool interacts(double f11, double f01, double f10, double f00) {
 class Separator {
  public:
   Separator(const Model& model, TermEvaluator& evaluator, const GroupFunction& group,
-            std::span<std::int32_t> observation, std::uint64_t seed)
-      : model_(model), evaluator_(evaluator), group_(group), observation_(observation), rng_(seed) {
+            std::span<std::int32_t> observation, std::uint64_t seed, WorkBudget& budget)
+      : model_(model),
+        evaluator_(evaluator),
+        group_(group),
+        observation_(observation),
+        rng_(seed),
+        budget_(budget) {
     for (SlotId s : group.slots) {
       const Domain& d = model.slots[static_cast<std::size_t>(s)].domain;
       low_.push_back(d.low);
@@ -55,7 +60,7 @@ class Separator {
       work = std::min(work + term_cost(group_.terms[t]), exact_work_limit + 1);
     }
     if (points <= exact_points_limit && points * std::max<std::int64_t>(pairs, 1) <= (1 << 26) &&
-        work <= exact_work_limit / points) {
+        work <= exact_work_limit / points && budget_.try_spend(work * points)) {
       exact(points);
     } else {
       randomized();
@@ -172,7 +177,7 @@ class Separator {
     std::size_t k = group_.slots.size();
     // Work: each test evaluates every term of the group; keep it within a budget, fewer
     // samples per pair first, and give up on splitting when even that is too much.
-    constexpr std::int64_t budget = std::int64_t{1} << 24;
+    const std::int64_t budget = std::min(std::int64_t{1} << 24, budget_.remaining());
     // The cost of evaluating the group once, in operations: 200 terms of a 20-way max cost
     // far more per test than two small ones (a fuzzing timeout).
     std::int64_t terms = 0;
@@ -185,7 +190,7 @@ class Separator {
            (2 * static_cast<std::int64_t>(k) + 4 * pairs) * per_test * terms > budget) {
       per_test /= 2;
     }
-    if ((2 * static_cast<std::int64_t>(k) + 4 * pairs) * per_test * terms > budget) {
+    if (!budget_.try_spend((2 * static_cast<std::int64_t>(k) + 4 * pairs) * per_test * terms)) {
       result_.method = SplitMethod::too_large;
       result_.support = group_.slots;
       result_.components = {group_.slots};
@@ -305,6 +310,7 @@ class Separator {
   const GroupFunction& group_;
   std::span<std::int32_t> observation_;
   SplitMix64 rng_;
+  WorkBudget& budget_;
   std::unordered_map<ExprId, std::int64_t> costs_;
   std::vector<std::int32_t> low_;
   std::vector<std::int64_t> size_;
@@ -340,8 +346,8 @@ bool values_differ(double a, double b) {
 }
 
 Separation separate(const Model& model, TermEvaluator& evaluator, const GroupFunction& group,
-                    std::span<std::int32_t> observation, std::uint64_t seed) {
-  return Separator(model, evaluator, group, observation, seed).run();
+                    std::span<std::int32_t> observation, std::uint64_t seed, WorkBudget& budget) {
+  return Separator(model, evaluator, group, observation, seed, budget).run();
 }
 
 }  // namespace rewardc::analyzer

@@ -35,9 +35,34 @@ struct Separation {
 inline constexpr std::int64_t exact_points_limit = std::int64_t{1} << 20;
 inline constexpr std::int64_t exact_work_limit = std::int64_t{1} << 28;
 
+// Operations that all the enumerations and randomized tests of one analysis may spend
+// together (about two seconds): each group and each module is bounded on its own, but a spec
+// of thousands of groups each just under its bound would take minutes (found by fuzzing).
+// What the budget refuses is decided the cheaper way: sampled instead of enumerated, a group
+// left unsplit (`too_large`), a value range by interval arithmetic.
+inline constexpr std::int64_t analysis_work_limit = std::int64_t{1} << 28;
+
+class WorkBudget {
+ public:
+  explicit WorkBudget(std::int64_t total = analysis_work_limit) : remaining_(total) {}
+  // Spends `work` operations if that many are left.
+  bool try_spend(std::int64_t work) {
+    if (work > remaining_) {
+      return false;
+    }
+    remaining_ -= work;
+    return true;
+  }
+  std::int64_t remaining() const { return remaining_; }
+
+ private:
+  std::int64_t remaining_;
+};
+
 // `observation` holds every slot at its lowest value; it is used as scratch and restored.
+// The work of the tests is taken from `budget`.
 Separation separate(const Model& model, TermEvaluator& evaluator, const GroupFunction& group,
-                    std::span<std::int32_t> observation, std::uint64_t seed);
+                    std::span<std::int32_t> observation, std::uint64_t seed, WorkBudget& budget);
 
 // SplitMix64: the analyzer's own seeded generator, so proofs repeat on every platform.
 class SplitMix64 {

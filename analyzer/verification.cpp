@@ -21,9 +21,10 @@ constexpr std::int64_t sampling_budget = std::int64_t{1} << 26;
 constexpr std::int64_t wanted_samples = 100'000;
 constexpr std::int64_t minimum_samples = 64;
 constexpr double absolute_tolerance = 1e-12;
-// Enumeration, like the separability proofs, stops at this many operations (states times
-// the cost of evaluating the reward and every piece once); beyond it, sampling.
-constexpr std::int64_t enumeration_work_limit = exact_work_limit;
+// Enumeration stops at this many operations (states times the cost of evaluating the reward
+// and every piece once; about half a second); beyond it, sampling. At the separability
+// proofs' 2^28 a spec of a few hundred thousand states took two seconds to verify.
+constexpr std::int64_t enumeration_work_limit = std::int64_t{1} << 26;
 // The walk's own work bound, in operations; only a spec whose groups are each very large
 // reaches it before 10^5 states.
 constexpr std::int64_t walk_budget = std::int64_t{1} << 26;
@@ -227,7 +228,10 @@ bool verify_decomposition(const Model& model, Decomposition& d, grammar::Diagnos
   };
 
   std::unordered_map<ExprId, std::int64_t> costs;
-  std::int64_t state_cost = expression_cost(model, model.reward, costs);
+  // Setting up a state touches every slot: with 400,000 unread slots and a constant reward,
+  // 10^5 random states took minutes while the reward cost nothing (found by fuzzing).
+  std::int64_t state_cost = static_cast<std::int64_t>(model.slots.size()) +
+                            expression_cost(model, model.reward, costs);
   for (const Module& m : d.modules) {
     for (const Piece& p : m.pieces) {
       state_cost =
@@ -252,7 +256,7 @@ bool verify_decomposition(const Model& model, Decomposition& d, grammar::Diagnos
     }
     return true;
   }
-  // One full check costs the reward and every piece once (state_cost, in operations).
+  // One full check costs drawing every slot, the reward and every piece once (state_cost).
   std::int64_t cost = std::max<std::int64_t>(state_cost, 1);
   std::int64_t samples = std::clamp(sampling_budget / cost, minimum_samples, wanted_samples);
   d.verification = VerificationMethod::sampling;

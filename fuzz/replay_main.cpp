@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -55,7 +56,12 @@ std::string read_file(const fs::path& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
+// With REWARDC_REPLAY_CURRENT=FILE, every input (mutations included) is written to FILE
+// before it runs: after a hang or a crash, FILE holds the input that caused it.
 void run(const std::string& input) {
+  if (const char* current = std::getenv("REWARDC_REPLAY_CURRENT")) {
+    std::ofstream(current, std::ios::binary | std::ios::trunc) << input;
+  }
   LLVMFuzzerTestOneInput(reinterpret_cast<const std::uint8_t*>(input.data()), input.size());
 }
 

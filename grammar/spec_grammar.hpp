@@ -47,8 +47,12 @@ struct NestingTooDeep {
 };
 
 // Whitespace and comments; the lexical check has already refused unterminated block comments.
-inline const auto skipper =
-    x3::space | ("//" >> *(x3::char_ - x3::eol)) | ("/*" >> *(x3::char_ - "*/") >> "*/");
+// Only '\n' ends a line comment, as in the lexical check: with x3::eol a lone '\r' ended it
+// there, so the rest of the line (a non-ASCII byte the check had allowed as comment) reached
+// the word rules (found by fuzzing). Character classes are explicit ASCII sets, because the
+// standard encoding's classes assert on bytes above 0x7F.
+inline const auto skipper = x3::char_(" \t\r\n\f\v") | ("//" >> *(x3::char_ - '\n')) |
+                            ("/*" >> *(x3::char_ - "*/") >> "*/");
 using skipper_type = std::remove_cv_t<decltype(skipper)>;
 
 using phrase_context_type = x3::phrase_parse_context<skipper_type>::type;

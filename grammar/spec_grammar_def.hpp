@@ -134,7 +134,8 @@ struct Annotate {
   }
 };
 
-inline const auto word_char = x3::alnum | x3::char_('_');
+inline const auto word_char = x3::char_("a-zA-Z0-9_");
+inline const auto digit = x3::char_("0-9");
 
 // A keyword matches only as a whole word: `if` in `iffy` is not the keyword.
 inline auto kw(const char* word) {
@@ -314,11 +315,11 @@ const auto latched_keyword_def = latched_keyword_action;
 // ---- Lexemes
 
 const auto identifier_action_def =
-    x3::raw[x3::lexeme[!keyword >> (x3::alpha | x3::char_('_')) >> *word_char]][set_name];
+    x3::raw[x3::lexeme[!keyword >> x3::char_("a-zA-Z_") >> *word_char]][set_name];
 
 const auto number_action_def =
-    x3::raw[x3::lexeme[+x3::digit >> -('.' >> +x3::digit) >>
-                       -(x3::char_("eE") >> -x3::char_("+-") >> +x3::digit)]][set_text];
+    x3::raw[x3::lexeme[+digit >> -('.' >> +digit) >>
+                       -(x3::char_("eE") >> -x3::char_("+-") >> +digit)]][set_text];
 
 const auto bool_literal_action_def = kw("true")[([](auto& ctx) { x3::_val(ctx).value = true; })] |
                                      kw("false")[([](auto& ctx) { x3::_val(ctx).value = false; })];
@@ -463,9 +464,7 @@ const auto reward_declaration_action_def =
 const auto declaration_def = task_declaration | const_declaration | sensor_declaration |
                              action_declaration | let_declaration | reward_declaration;
 
-const auto spec_rule_def =
-    *declaration >>
-    expect(x3::eoi, declaration_expected);
+const auto spec_rule_def = *declaration >> expect(x3::eoi, declaration_expected);
 
 BOOST_SPIRIT_DEFINE(identifier, number, bool_literal, action_keyword, name_ref, negation,
                     logical_not, multiplicative, multiplicative_operation, additive,

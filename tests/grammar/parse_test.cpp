@@ -120,3 +120,25 @@ TEST_CASE("nesting up to the limit parses") {
       "task t;\nreward = " + std::string(60, '(') + "1" + std::string(60, ')') + ";\n";
   parse_ok(text);
 }
+
+TEST_CASE("only a newline ends a line comment: a lone carriage return does not") {
+  // Found by fuzzing: the lexical check took the rest of this line for comment, and allowed
+  // its non-ASCII character; the grammar ended the comment at '\r', and its character
+  // classes asserted on the byte 0xC3.
+  ast::Spec spec = parse_ok("task t; // note\rsensor s\xC3\xA9 : bool;\naction go;\nreward = 1;\n");
+  CHECK(spec.declarations.size() == 3);
+  grammar::SourceFile file("f.rwd", "task t;\nsensor s : bool;\r\naction go;\rreward = s;\n");
+  grammar::Diagnostics diagnostics;
+  CHECK(grammar::parse(file, diagnostics));
+  CHECK_FALSE(diagnostics.has_errors());
+}
+
+TEST_CASE("a non-ASCII byte where a name continues is an error, not an assertion") {
+  for (const char* text : {"task t\xC3\xA9;\n", "task t;\nsensor \xC3\xA9 : bool;\n",
+                           "task t; action go; reward = 1\xC3\xA9;\n", "\xFF"}) {
+    grammar::SourceFile file("f.rwd", text);
+    grammar::Diagnostics diagnostics;
+    CHECK_FALSE(grammar::parse(file, diagnostics));
+    CHECK(diagnostics.has_errors());
+  }
+}
