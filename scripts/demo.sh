@@ -80,7 +80,10 @@ mean; final_mean_steps: the trained agent's). The full figures, measured with th
 docs/experiments.md: docs/figures/figure1.png, figure3.png, fruit.png.
 TEXT
 
-section "Not built yet"
+section "Next"
 cat <<'TEXT'
-Fuzzing and the sanitizer build are later work.
+The whole test suite, then again under AddressSanitizer and UndefinedBehaviorSanitizer:
+bash scripts/test.sh (docs/testing.md, which also covers the fuzzing campaign:
+bash scripts/fuzz.sh). Your own spec: docs/language.md; your own experiment loop around a
+generated agent: docs/codegen.md and docs/cmake.md.
 TEXT

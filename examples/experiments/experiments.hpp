@@ -20,7 +20,7 @@ struct Figure1Options {
   std::vector<std::int32_t> goals = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 20, 30, 40, 50};
   std::vector<std::string> agents = {"mono_q",   "nn_q",  "gm_q", "nn_sarsa",
                                      "gm_sarsa", "nn_gg", "gm_gg"};
-  std::int32_t mono_max_goals = 10;     // beyond, the monolithic agent is not run at all
+  std::int32_t mono_max_goals = 50;     // beyond, the monolithic agent is not run at all
   std::uint64_t cap = 2'000'000;        // modular agents' step cap
   std::uint64_t mono_cap = 50'000'000;  // the monolithic agent's
   std::int32_t eval_starts = 20;

@@ -127,7 +127,10 @@ void figure1(const Figure1Options& options) {
       }
     }
   }
-  auto contents = run_sweep("figure1", runs, options.sweep);
+  const std::string settings = fmt::format(
+      "{} cap={} mono_cap={} eval_starts={} implementation={}", options.sweep.learning_settings(),
+      options.cap, options.mono_cap, options.eval_starts, options.implementation);
+  auto contents = run_sweep("figure1", runs, options.sweep, settings);
   if (!contents) {
     return;
   }
@@ -146,7 +149,9 @@ void figure1(const Figure1Options& options) {
   }
   std::string summary =
       "agent,goals,implementation,runs,reached,censored,unallocatable,cap,q1,median,q3,"
-      "median_censored,perfect_mean_steps,final_mean_steps\n";
+      "median_censored,perfect_mean_steps,final_mean_steps," +
+      std::string(learning_columns) + "\n";
+  const std::string learning = learning_values(options.sweep);
   for (const auto& [key, rows] : points) {
     std::vector<double> steps;
     std::vector<double> perfect;
@@ -168,8 +173,8 @@ void figure1(const Figure1Options& options) {
     const bool mono = rows[0][3] == "monolithic";
     const std::uint64_t cap = mono ? options.mono_cap : options.cap;
     if (steps.empty()) {
-      summary +=
-          fmt::format("{},{},{},0,0,{},,,,,,,\n", key, rows[0][3], rows.size(), unallocatable);
+      summary += fmt::format("{},{},{},0,0,{},,,,,,,,{}\n", key, rows[0][3], rows.size(),
+                             unallocatable, learning);
       continue;
     }
     const Quartiles q = quartiles(steps);
@@ -178,9 +183,10 @@ void figure1(const Figure1Options& options) {
     // The median is a censored value when at least half of the runs hit the cap: then it is
     // only a lower bound.
     const bool median_censored = 2 * censored >= steps.size();
-    summary += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{}\n", key, rows[0][3], rows.size(),
-                           reached, censored, unallocatable, cap, exact(q.q1), exact(q.median),
-                           exact(q.q3), median_censored ? 1 : 0, exact(p.median), exact(f.median));
+    summary += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", key, rows[0][3],
+                           rows.size(), reached, censored, unallocatable, cap, exact(q.q1),
+                           exact(q.median), exact(q.q3), median_censored ? 1 : 0, exact(p.median),
+                           exact(f.median), learning);
   }
   const auto& out = options.sweep.out;
   write_atomically(out / "figure1_runs.csv", all);

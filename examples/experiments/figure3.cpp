@@ -82,7 +82,9 @@ void figure3(const Figure3Options& options) {
       }
     }
   }
-  auto contents = run_sweep("figure3", runs, options.sweep);
+  const std::string settings = fmt::format(
+      "{} steps={} points={}", options.sweep.learning_settings(), options.steps, options.points);
+  auto contents = run_sweep("figure3", runs, options.sweep, settings);
   if (!contents) {
     return;
   }
@@ -103,7 +105,9 @@ void figure3(const Figure3Options& options) {
       values[it->second].push_back(std::stod(row[4]));
     }
   }
-  std::string summary = "world,arbiter,steps,mean,q1,median,q3\n";
+  std::string summary =
+      "world,arbiter,steps,mean,q1,median,q3," + std::string(learning_columns) + "\n";
+  const std::string learning = learning_values(options.sweep);
   for (std::size_t k = 0; k < keys.size(); ++k) {
     double mean = 0;
     for (double v : values[k]) {
@@ -111,8 +115,8 @@ void figure3(const Figure3Options& options) {
     }
     mean /= double(values[k].size());
     const Quartiles q = quartiles(values[k]);
-    summary += fmt::format("{},{},{},{},{}\n", keys[k], exact(mean), exact(q.q1), exact(q.median),
-                           exact(q.q3));
+    summary += fmt::format("{},{},{},{},{},{}\n", keys[k], exact(mean), exact(q.q1),
+                           exact(q.median), exact(q.q3), learning);
   }
   const auto& out = options.sweep.out;
   write_atomically(out / "figure3_runs.csv", all);

@@ -174,7 +174,10 @@ void fruit(const FruitOptions& options) {
                       [kind, s, &options] { return run_one(kind, std::uint64_t(s), options); }});
     }
   }
-  auto contents = run_sweep("fruit", runs, options.sweep);
+  const std::string settings = fmt::format("{} episodes={} eval_every={} eval_episodes={}",
+                                           options.sweep.learning_settings(), options.episodes,
+                                           options.eval_every, options.eval_episodes);
+  auto contents = run_sweep("fruit", runs, options.sweep, settings);
   if (!contents) {
     return;
   }
@@ -194,7 +197,8 @@ void fruit(const FruitOptions& options) {
       values[it->second].push_back(std::stod(row[3]));
     }
   }
-  std::string summary = "agent,episodes,mean,q1,median,q3\n";
+  std::string summary = "agent,episodes,mean,q1,median,q3," + std::string(learning_columns) + "\n";
+  const std::string learning = learning_values(options.sweep);
   for (std::size_t k = 0; k < keys.size(); ++k) {
     double mean = 0;
     for (double v : values[k]) {
@@ -202,8 +206,8 @@ void fruit(const FruitOptions& options) {
     }
     mean /= double(values[k].size());
     const Quartiles q = quartiles(values[k]);
-    summary += fmt::format("{},{},{},{},{}\n", keys[k], exact(mean), exact(q.q1), exact(q.median),
-                           exact(q.q3));
+    summary += fmt::format("{},{},{},{},{},{}\n", keys[k], exact(mean), exact(q.q1),
+                           exact(q.median), exact(q.q3), learning);
   }
   const auto& out = options.sweep.out;
   write_atomically(out / "fruit_runs.csv", all);

@@ -130,11 +130,36 @@ class Progress {
 
 }  // namespace
 
+std::string SweepOptions::learning_settings() const {
+  return fmt::format("alpha={} gamma={} epsilon={}", exact(alpha), exact(gamma), exact(epsilon));
+}
+
+std::string learning_values(const SweepOptions& options) {
+  return fmt::format("{},{},{}", exact(options.alpha), exact(options.gamma),
+                     exact(options.epsilon));
+}
+
 std::optional<std::vector<std::string>> run_sweep(const std::string& name,
                                                   const std::vector<Run>& runs,
-                                                  const SweepOptions& options) {
+                                                  const SweepOptions& options,
+                                                  const std::string& settings) {
   const fs::path dir = options.out / "runs" / name;
   fs::create_directories(dir);
+  // A finished run is skipped by its file name alone, so the settings its result came from
+  // must be those of this sweep: a restart with another --alpha would otherwise mix results.
+  const fs::path settings_file = dir / "settings.txt";
+  const std::string settings_line = settings + "\n";
+  if (fs::exists(settings_file)) {
+    const std::string recorded = read_file(settings_file);
+    if (recorded != settings_line) {
+      throw std::invalid_argument(fmt::format(
+          "{} holds runs made with other settings:\n  theirs: {}  these:  {}use another "
+          "--out, or remove {} to start over",
+          dir.string(), recorded, settings_line, dir.string()));
+    }
+  } else {
+    write_atomically(settings_file, settings_line);
+  }
   const auto file_of = [&](const Run& run) { return dir / (run.id + ".csv"); };
 
   std::vector<const Run*> todo;

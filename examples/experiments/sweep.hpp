@@ -23,7 +23,16 @@ struct SweepOptions {
   double alpha = 0.5;
   double gamma = 0.9;
   double epsilon = 0.1;
+
+  // "alpha=0.5 gamma=0.9 epsilon=0.1": the learning settings as a sweep's settings record
+  // starts them.
+  std::string learning_settings() const;
 };
+
+// The learning settings as the last columns of a summary CSV: their header, and the values
+// of every row.
+inline constexpr const char* learning_columns = "alpha,gamma,epsilon";
+std::string learning_values(const SweepOptions& options);
 
 // Parses "K/N" (0 <= K < N) into options.shard and options.shards; throws
 // std::invalid_argument with a message for anything else.
@@ -38,12 +47,16 @@ struct Run {
 };
 
 // Runs this shard's share of `runs` that has no result file yet in out/runs/<name>/, on
-// options.jobs threads. Returns the contents of every run's result file in list order when
-// all of them exist (this shard's and the others'), nothing otherwise (a message says how many
-// are missing). Rethrows the first exception a run threw, after the other threads stopped.
+// options.jobs threads. `settings` (one line: every option that changes a run's result) is
+// kept in out/runs/<name>/settings.txt; a sweep whose directory holds runs made with other
+// settings is refused (std::invalid_argument) rather than mixed with them. Returns the contents of
+// every run's result file in list order when all of them exist (this shard's and the others'),
+// nothing otherwise (a message says how many are missing). Rethrows the first exception a run
+// threw, after the other threads stopped.
 std::optional<std::vector<std::string>> run_sweep(const std::string& name,
                                                   const std::vector<Run>& runs,
-                                                  const SweepOptions& options);
+                                                  const SweepOptions& options,
+                                                  const std::string& settings);
 
 // Writes `text` to `path` through a temporary file beside it and a rename, so a reader (or a
 // restart after a kill) sees the whole file or none.

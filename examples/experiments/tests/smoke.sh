@@ -108,6 +108,20 @@ case "$case_name" in
     after=$(stamp | grep -v "^$lost ")
     [ "$after" = "$(printf '%s\n' "$before" | grep -v "^$lost ")" ] || fail "other runs redone"
     echo "ok: after a lost run, only that one is redone"
+    # The settings are recorded: in the summary's last columns, and beside the runs, where a
+    # restart with other settings is refused instead of mixing results.
+    [ "$(value "$work/sharded/figure1.csv" 'agent=="nn_q" && goals==1' alpha)" = 0.5 ] ||
+      fail "figure1.csv does not record alpha 0.5"
+    grep -qx "alpha=0.5 gamma=0.9 epsilon=0.1 cap=400000 mono_cap=4000000 eval_starts=10 implementation=auto" \
+      "$work/sharded/runs/figure1/settings.txt" || fail "settings.txt does not hold the settings"
+    before=$(stamp)
+    status=0
+    "$exe" "${args[@]}" --alpha 0.3 2> "$work/refused.txt" || status=$?
+    [ "$status" = 2 ] || fail "a restart with another --alpha should be refused with status 2, got $status"
+    grep -q "holds runs made with other settings" "$work/refused.txt" ||
+      fail "the refusal does not say why: $(cat "$work/refused.txt")"
+    [ "$(stamp)" = "$before" ] || fail "a refused restart changed the runs"
+    echo "ok: a restart with other settings is refused and changes nothing"
     ;;
   dynamic)
     for impl in generated dynamic; do
