@@ -451,3 +451,35 @@ TEST_CASE("sampling never drops a sensor that matters only rarely", "[decompose]
   CHECK(d.modules[0].split == SplitMethod::randomized);
   CHECK(d.modules[0].reward_high == 19900);
 }
+
+TEST_CASE("all groups share one budget for exact enumeration", "[decompose]") {
+  // Two identical groups, each within the per-group bound of 2^28 operations (16,384 points
+  // times a costly sum) but not both within the budget they share: the first is enumerated,
+  // the second tested at random points, and the value ranges fall back to intervals.
+  auto r = require_analysis(std::string(header) +
+                            "sensor a[14] : bool;\nsensor b[14] : bool;\n"
+                            "reward = sum(i : 0 .. 13, j : 0 .. 13, r : 0 .. 9) a[i] * a[j]\n"
+                            "       + sum(i : 0 .. 13, j : 0 .. 13, r : 0 .. 9) b[i] * b[j];\n");
+  const Decomposition& d = *r.decomposition;
+  REQUIRE(d.modules.size() == 2);
+  CHECK(d.modules[0].split == SplitMethod::exact);
+  CHECK(d.modules[0].split_samples == 16384);
+  CHECK(d.modules[1].split == SplitMethod::randomized);
+  CHECK(d.modules[1].range_method == RangeMethod::interval);
+  // Alone, the same group is enumerated: the budget, not the group's size, decided above.
+  auto alone =
+      require_analysis(std::string(header) + "sensor b[14] : bool;\n" +
+                       "reward = sum(i : 0 .. 13, j : 0 .. 13, r : 0 .. 9) b[i] * b[j];\n");
+  REQUIRE(alone.decomposition->modules.size() == 1);
+  CHECK(alone.decomposition->modules[0].split == SplitMethod::exact);
+}
+
+TEST_CASE("the sampled verification counts drawing every slot in its budget", "[decompose]") {
+  // Found by fuzzing: 400,000 unread slots and a constant reward cost nothing to evaluate,
+  // so 10^5 random states were drawn, 4 * 10^10 draws. Drawing a state costs its slots.
+  auto r = require_analysis(std::string(header) + "sensor g[200][1000] : bool;\nreward = 0;\n");
+  const Decomposition& d = *r.decomposition;
+  CHECK(d.verification == VerificationMethod::sampling);
+  CHECK(d.verification_states >= 64);
+  CHECK(d.verification_states <= (std::int64_t{1} << 26) / 200'000);
+}
