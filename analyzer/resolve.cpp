@@ -649,18 +649,21 @@ void Resolver::declare_sensor(const ast::SensorDecl& decl) {
     }
     ok = false;
   }
+  if (ok && static_cast<std::int64_t>(model_.slots.size()) + count > max_slots) {
+    diagnostics_.error(decl.name.span,
+                       fmt::format("the spec has more than {} sensor elements", max_slots));
+    ok = false;
+  }
   auto id = static_cast<std::int32_t>(model_.sensors.size());
+  // A failed sensor is never added to the model, so its name must not keep `id`: that is
+  // the next sensor's index, or none (found by fuzzing: the limit on the spec's elements
+  // returned after declaring the name, and a use of it read past the sensors).
   if (!declare_global(decl.name, NameKind::sensor, id) || !ok) {
     // Keep the name known (so uses do not cascade into "unknown name"), but no slots.
     auto it = globals_.find(decl.name.name);
     if (it != globals_.end() && it->second.kind == NameKind::sensor && it->second.index == id) {
       it->second.kind = NameKind::failed;
     }
-    return;
-  }
-  if (static_cast<std::int64_t>(model_.slots.size()) + count > max_slots) {
-    diagnostics_.error(decl.name.span,
-                       fmt::format("the spec has more than {} sensor elements", max_slots));
     return;
   }
   sensor.first_slot = static_cast<SlotId>(model_.slots.size());
