@@ -104,11 +104,16 @@ bool walk(const Model& model, Decomposition& d, TermEvaluator& evaluator,
     add_piece(p);
   }
   std::unordered_map<ExprId, std::int64_t> costs;
+  // A check evaluates every term of the group and every piece, and a piece costs its whole
+  // term (it is the term with other modules' slots pinned): counting a piece as 1 let a
+  // term split into many pieces run the walk for seconds (found by fuzzing).
   for (Group& g : groups) {
     for (std::int32_t t : g.terms) {
-      g.cost += 2 * expression_cost(model, d.terms[static_cast<std::size_t>(t)].expr, costs);
+      g.cost += expression_cost(model, d.terms[static_cast<std::size_t>(t)].expr, costs);
     }
-    g.cost += static_cast<std::int64_t>(g.pieces.size());
+    for (const Piece* p : g.pieces) {
+      g.cost += 1 + expression_cost(model, d.terms[static_cast<std::size_t>(p->term)].expr, costs);
+    }
   }
   std::vector<std::int32_t> group_of_slot(model.slots.size(), -1);
   for (std::size_t s = 0; s < model.slots.size(); ++s) {
@@ -230,8 +235,8 @@ bool verify_decomposition(const Model& model, Decomposition& d, grammar::Diagnos
   std::unordered_map<ExprId, std::int64_t> costs;
   // Setting up a state touches every slot: with 400,000 unread slots and a constant reward,
   // 10^5 random states took minutes while the reward cost nothing (found by fuzzing).
-  std::int64_t state_cost = static_cast<std::int64_t>(model.slots.size()) +
-                            expression_cost(model, model.reward, costs);
+  std::int64_t state_cost =
+      static_cast<std::int64_t>(model.slots.size()) + expression_cost(model, model.reward, costs);
   for (const Module& m : d.modules) {
     for (const Piece& p : m.pieces) {
       state_cost =

@@ -483,3 +483,16 @@ TEST_CASE("the sampled verification counts drawing every slot in its budget", "[
   CHECK(d.verification_states >= 64);
   CHECK(d.verification_states <= (std::int64_t{1} << 26) / 200'000);
 }
+
+TEST_CASE("the verification's walk counts each piece at the cost of its term", "[decompose]") {
+  // Found by fuzzing: a costly term split over many modules has as many pieces, each as
+  // costly as the term; counted as one operation each, the walk ran 10^5 states (seconds).
+  auto r = require_analysis(
+      std::string(header) + "sensor x[20] : bool;\n" +
+      "reward = sum(i : 1 .. 199) max(x[1], x[1], x[2], x[3]==x[3], x[5], x[6], x[7], x[8], "
+      "x[9], x[10], x[11], x[12], x[13], x[14], x[15], x[16], x[1<7], x[18], x[19]) * i;\n");
+  const Decomposition& d = *r.decomposition;
+  CHECK(d.verification == VerificationMethod::sampling);
+  CHECK(d.verification_walk_states > 0);
+  CHECK(d.verification_walk_states < 100'000);
+}
