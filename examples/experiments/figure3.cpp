@@ -3,8 +3,6 @@
 // and in the lights-only world; the agent is the one rewardc_add_agent() generated from
 // examples/sid.rwd.
 #include <algorithm>
-#include <cstdio>
-#include <map>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -88,40 +86,9 @@ void figure3(const Figure3Options& options) {
   if (!contents) {
     return;
   }
-  std::string all = run_header;
-  // (world, arbiter, steps) -> the seeds' values, in first-seen order.
-  std::vector<std::string> keys;
-  std::vector<std::vector<double>> values;
-  std::map<std::string, std::size_t> index;
-  for (const std::string& text : *contents) {
-    all += text.substr(text.find('\n') + 1);
-    for (const auto& row : parse_csv(text, true)) {
-      const std::string key = row[0] + "," + row[1] + "," + row[3];
-      auto [it, added] = index.try_emplace(key, keys.size());
-      if (added) {
-        keys.push_back(key);
-        values.emplace_back();
-      }
-      values[it->second].push_back(std::stod(row[4]));
-    }
-  }
-  std::string summary =
-      "world,arbiter,steps,mean,q1,median,q3," + std::string(learning_columns) + "\n";
-  const std::string learning = learning_values(options.sweep);
-  for (std::size_t k = 0; k < keys.size(); ++k) {
-    double mean = 0;
-    for (double v : values[k]) {
-      mean += v;
-    }
-    mean /= double(values[k].size());
-    const Quartiles q = quartiles(values[k]);
-    summary += fmt::format("{},{},{},{},{},{}\n", keys[k], exact(mean), exact(q.q1),
-                           exact(q.median), exact(q.q3), learning);
-  }
-  const auto& out = options.sweep.out;
-  write_atomically(out / "figure3_runs.csv", all);
-  write_atomically(out / "figure3.csv", summary);
-  std::printf("%s\n%s\n", (out / "figure3.csv").c_str(), (out / "figure3_runs.csv").c_str());
+  // One point per (world, arbiter, steps): the average reward per step over the seeds.
+  write_curve_csvs("figure3", run_header, *contents, {0, 1, 3}, 4, "world,arbiter,steps",
+                   options.sweep);
 }
 
 }  // namespace rewardc::experiments

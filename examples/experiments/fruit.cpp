@@ -1,9 +1,6 @@
 // Fruit collection mini: fruits eaten per greedy episode against training episodes, for the
 // modular agent rewardc_add_agent() generated from examples/fruit.rwd (each arbiter with each
 // learner) and for a monolithic Q-learner.
-#include <algorithm>
-#include <cstdio>
-#include <map>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -181,38 +178,8 @@ void fruit(const FruitOptions& options) {
   if (!contents) {
     return;
   }
-  std::string all = run_header;
-  std::vector<std::string> keys;
-  std::vector<std::vector<double>> values;
-  std::map<std::string, std::size_t> index;
-  for (const std::string& text : *contents) {
-    all += text.substr(text.find('\n') + 1);
-    for (const auto& row : parse_csv(text, true)) {
-      const std::string key = row[0] + "," + row[2];
-      auto [it, added] = index.try_emplace(key, keys.size());
-      if (added) {
-        keys.push_back(key);
-        values.emplace_back();
-      }
-      values[it->second].push_back(std::stod(row[3]));
-    }
-  }
-  std::string summary = "agent,episodes,mean,q1,median,q3," + std::string(learning_columns) + "\n";
-  const std::string learning = learning_values(options.sweep);
-  for (std::size_t k = 0; k < keys.size(); ++k) {
-    double mean = 0;
-    for (double v : values[k]) {
-      mean += v;
-    }
-    mean /= double(values[k].size());
-    const Quartiles q = quartiles(values[k]);
-    summary += fmt::format("{},{},{},{},{},{}\n", keys[k], exact(mean), exact(q.q1),
-                           exact(q.median), exact(q.q3), learning);
-  }
-  const auto& out = options.sweep.out;
-  write_atomically(out / "fruit_runs.csv", all);
-  write_atomically(out / "fruit.csv", summary);
-  std::printf("%s\n%s\n", (out / "fruit.csv").c_str(), (out / "fruit_runs.csv").c_str());
+  // One point per (agent, episodes): the fruits per episode over the seeds.
+  write_curve_csvs("fruit", run_header, *contents, {0, 2}, 3, "agent,episodes", options.sweep);
 }
 
 }  // namespace rewardc::experiments

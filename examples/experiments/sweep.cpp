@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <exception>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <sstream>
 #include <stdexcept>
@@ -268,6 +269,48 @@ std::vector<std::vector<std::string>> parse_csv(const std::string& text, bool sk
     rows.push_back(std::move(fields));
   }
   return rows;
+}
+
+void write_curve_csvs(const std::string& name, const std::string& run_header,
+                      const std::vector<std::string>& contents,
+                      const std::vector<std::size_t>& key_columns, std::size_t value_column,
+                      const std::string& key_header, const SweepOptions& options) {
+  std::string all = run_header;
+  std::vector<std::string> keys;
+  std::vector<std::vector<double>> values;
+  std::map<std::string, std::size_t> index;
+  for (const std::string& text : contents) {
+    all += text.substr(text.find('\n') + 1);
+    for (const auto& row : parse_csv(text, true)) {
+      std::string key;
+      for (std::size_t c : key_columns) {
+        key += (key.empty() ? "" : ",") + row.at(c);
+      }
+      auto [it, added] = index.try_emplace(key, keys.size());
+      if (added) {
+        keys.push_back(key);
+        values.emplace_back();
+      }
+      values[it->second].push_back(std::stod(row.at(value_column)));
+    }
+  }
+  std::string summary = key_header + ",mean,q1,median,q3," + learning_columns + "\n";
+  const std::string learning = learning_values(options);
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    double mean = 0;
+    for (double v : values[k]) {
+      mean += v;
+    }
+    mean /= double(values[k].size());
+    const Quartiles q = quartiles(values[k]);
+    summary += fmt::format("{},{},{},{},{},{}\n", keys[k], exact(mean), exact(q.q1),
+                           exact(q.median), exact(q.q3), learning);
+  }
+  const fs::path runs_csv = options.out / (name + "_runs.csv");
+  const fs::path summary_csv = options.out / (name + ".csv");
+  write_atomically(runs_csv, all);
+  write_atomically(summary_csv, summary);
+  std::printf("%s\n%s\n", summary_csv.c_str(), runs_csv.c_str());
 }
 
 std::string exact(double value) {

@@ -62,6 +62,15 @@ std::optional<std::vector<std::string>> run_sweep(const std::string& name,
 // restart after a kill) sees the whole file or none.
 void write_atomically(const std::filesystem::path& path, const std::string& text);
 
+// The CSVs of an experiment that averages a value over seeds (Figure 3, fruit):
+// OUT/<name>_runs.csv, every run's rows under `run_header`, and OUT/<name>.csv, one row per point
+// (the values of a row's `key_columns`, in first-seen order) with the mean and quartiles of
+// `value_column` over the seeds, then the learning settings. Prints both paths.
+void write_curve_csvs(const std::string& name, const std::string& run_header,
+                      const std::vector<std::string>& contents,
+                      const std::vector<std::size_t>& key_columns, std::size_t value_column,
+                      const std::string& key_header, const SweepOptions& options);
+
 // Quartiles by linear interpolation between order statistics (R's type 7); `values` nonempty.
 struct Quartiles {
   double q1 = 0;
