@@ -8,6 +8,8 @@
 #include <unordered_map>
 #include <vector>
 
+#include <rewardc/rng.hpp>
+
 #include "analyzer/decomposition.hpp"
 #include "analyzer/term_evaluator.hpp"
 
@@ -64,23 +66,19 @@ class WorkBudget {
 Separation separate(const Model& model, TermEvaluator& evaluator, const GroupFunction& group,
                     std::span<std::int32_t> observation, std::uint64_t seed, WorkBudget& budget);
 
-// SplitMix64: the analyzer's own seeded generator, so proofs repeat on every platform.
+// The analyzer's seeded generator, so proofs repeat on every platform: the runtime's
+// SplitMix64 with a bounded draw.
 class SplitMix64 {
  public:
-  explicit SplitMix64(std::uint64_t seed) : state_(seed) {}
-  std::uint64_t next() {
-    std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  }
+  explicit SplitMix64(std::uint64_t seed) : mix_(seed) {}
+  std::uint64_t next() { return mix_.next(); }
   // Uniform in [0, n); the bias of a 64-bit modulo is far below what sampling could notice.
   std::int64_t below(std::int64_t n) {
     return static_cast<std::int64_t>(next() % static_cast<std::uint64_t>(n));
   }
 
  private:
-  std::uint64_t state_;
+  rewardc::SplitMix64 mix_;
 };
 
 // Operations of one evaluation of an expression, as the evaluator spends them (a sum counts

@@ -11,7 +11,7 @@ endif()
 add_library(rewardc_fuzz_mutator STATIC
   spec_mutator.cpp ${PROJECT_SOURCE_DIR}/tests/support/spec_generator.cpp)
 target_include_directories(rewardc_fuzz_mutator PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(rewardc_fuzz_mutator PRIVATE rewardc::options)
+target_link_libraries(rewardc_fuzz_mutator PRIVATE rewardc::options rewardc::runtime_headers)
 
 function(rewardc_fuzz_sources target name)
   target_sources(${target} PRIVATE fuzz_${name}.cpp)

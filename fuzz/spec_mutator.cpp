@@ -6,6 +6,8 @@
 #include <cstring>
 #include <vector>
 
+#include <rewardc/rng.hpp>
+
 #include "tests/support/spec_generator.hpp"
 
 namespace rewardc::fuzz {
@@ -16,13 +18,8 @@ namespace {
 // reproduced.
 class Rng {
  public:
-  explicit Rng(std::uint64_t seed) : state_(seed) {}
-  std::uint64_t next() {
-    std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  }
+  explicit Rng(std::uint64_t seed) : mix_(seed) {}
+  std::uint64_t next() { return mix_.next(); }
   std::size_t below(std::size_t n) { return n == 0 ? 0 : static_cast<std::size_t>(next() % n); }
   template <typename T>
   const T& pick(const std::vector<T>& items) {
@@ -30,7 +27,7 @@ class Rng {
   }
 
  private:
-  std::uint64_t state_;
+  rewardc::SplitMix64 mix_;
 };
 
 enum class TokenKind { word, number, symbol, space };

@@ -9,6 +9,8 @@
 #include <utility>
 #include <vector>
 
+#include <rewardc/rng.hpp>
+
 namespace rewardc::testing {
 
 namespace {
@@ -17,13 +19,8 @@ namespace {
 // standard libraries).
 class Rng {
  public:
-  explicit Rng(std::uint64_t seed) : state_(seed) {}
-  std::uint64_t next() {
-    std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  }
+  explicit Rng(std::uint64_t seed) : mix_(seed) {}
+  std::uint64_t next() { return mix_.next(); }
   // Uniform in [0, n).
   int below(int n) { return static_cast<int>(next() % static_cast<std::uint64_t>(n)); }
   // Uniform in [low, high].
@@ -35,7 +32,7 @@ class Rng {
   }
 
  private:
-  std::uint64_t state_;
+  rewardc::SplitMix64 mix_;
 };
 
 enum class Kind { boolean, integer, enumeration };
