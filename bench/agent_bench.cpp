@@ -21,7 +21,7 @@
 #include <rewardc/module_set.hpp>
 #include <rewardc/rng.hpp>
 
-#include "analyzer/dynamic_modules.hpp"
+#include "analyzer/dynamic/dynamic_modules.hpp"
 #include "bench/spec_analysis.hpp"
 #include "bench_grid_agent.hpp"  // generated at build time (rewardc_add_agent in CMakeLists.txt)
 

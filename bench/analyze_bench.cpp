@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "analyzer/report.hpp"
+#include "analyzer/report/report.hpp"
 #include "bench/spec_analysis.hpp"
 
 namespace {

@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
-#include "analyzer/decompose.hpp"
-#include "analyzer/decomposition.hpp"
-#include "analyzer/model.hpp"
-#include "analyzer/resolve.hpp"
+#include "analyzer/decompose/decompose.hpp"
+#include "analyzer/decompose/decomposition.hpp"
+#include "analyzer/model/model.hpp"
+#include "analyzer/model/resolve.hpp"
 #include "grammar/diagnostics.hpp"
 #include "grammar/parse.hpp"
 #include "grammar/source_file.hpp"

@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "analyzer/decomposition.hpp"
-#include "analyzer/evaluator.hpp"
-#include "analyzer/model.hpp"
+#include "analyzer/decompose/decomposition.hpp"
+#include "analyzer/model/evaluator.hpp"
+#include "analyzer/model/model.hpp"
 
 namespace rewardc::codegen {
 

@@ -6,7 +6,7 @@
 
 #include <fmt/format.h>
 
-#include "analyzer/fingerprint.hpp"
+#include "analyzer/decompose/fingerprint.hpp"
 #include "codegen/expression_emitter.hpp"
 #include "codegen/names.hpp"
 

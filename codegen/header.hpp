@@ -6,8 +6,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "analyzer/decomposition.hpp"
-#include "analyzer/model.hpp"
+#include "analyzer/decompose/decomposition.hpp"
+#include "analyzer/model/model.hpp"
 
 namespace rewardc::codegen {
 

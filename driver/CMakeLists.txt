@@ -3,6 +3,10 @@ add_executable(rewardc
   main.cpp
   output_file.cpp
   run_command.cpp
+  run_environment.cpp
+  run_options.cpp
+  run_summary.cpp
+  run_training.cpp
   spec_input.cpp
 )
 target_link_libraries(rewardc PRIVATE

@@ -6,9 +6,9 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "analyzer/decompose.hpp"
-#include "analyzer/evaluator.hpp"
-#include "analyzer/report.hpp"
+#include "analyzer/decompose/decompose.hpp"
+#include "analyzer/model/evaluator.hpp"
+#include "analyzer/report/report.hpp"
 #include "codegen/header.hpp"
 #include "driver/output_file.hpp"
 #include "driver/spec_input.hpp"

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "analyzer/resolve.hpp"
+#include "analyzer/model/resolve.hpp"
 
 namespace rewardc::driver {
 

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "analyzer/model.hpp"
-#include "analyzer/resolve.hpp"
+#include "analyzer/model/model.hpp"
+#include "analyzer/model/resolve.hpp"
 #include "grammar/source_file.hpp"
 
 namespace rewardc::driver {

@@ -10,10 +10,10 @@
 #include <optional>
 #include <string>
 
-#include "analyzer/decompose.hpp"
-#include "analyzer/model.hpp"
-#include "analyzer/report.hpp"
-#include "analyzer/resolve.hpp"
+#include "analyzer/decompose/decompose.hpp"
+#include "analyzer/model/model.hpp"
+#include "analyzer/model/resolve.hpp"
+#include "analyzer/report/report.hpp"
 #include "codegen/header.hpp"
 #include "grammar/diagnostics.hpp"
 #include "grammar/parse.hpp"

@@ -6,7 +6,8 @@ add_library(rewardc_catch_main STATIC catch_main.cpp)
 target_link_libraries(rewardc_catch_main PUBLIC Catch2::Catch2 PRIVATE rewardc::options)
 
 # Helpers shared by the tests: running the rewardc binary, reading test data, random specs.
-add_library(rewardc_test_support STATIC support/run_command.cpp support/spec_generator.cpp)
+add_library(rewardc_test_support STATIC support/files.cpp support/run_command.cpp
+  support/spec_generator.cpp)
 target_include_directories(rewardc_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rewardc_test_support PUBLIC rewardc::options PRIVATE rewardc::runtime_headers)
 target_compile_definitions(rewardc_test_support PUBLIC

@@ -5,9 +5,9 @@
 #include <optional>
 #include <stdexcept>
 
-#include "analyzer/decompose.hpp"
-#include "analyzer/dynamic_modules.hpp"
-#include "analyzer/resolve.hpp"
+#include "analyzer/decompose/decompose.hpp"
+#include "analyzer/dynamic/dynamic_modules.hpp"
+#include "analyzer/model/resolve.hpp"
 #include "grammar/diagnostics.hpp"
 #include "grammar/parse.hpp"
 #include "grammar/source_file.hpp"

@@ -14,20 +14,12 @@
 #include <catch2/catch.hpp>
 
 #include "tests/support/analysis.hpp"
+#include "tests/support/files.hpp"
 #include "tests/support/run_command.hpp"
 
-namespace {
+using rewardc::testing::read_file;
 
 namespace fs = std::filesystem;
-
-std::string read_file(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
-}
-
-}  // namespace
 
 TEST_CASE("analysis errors and warnings match their goldens", "[analysis_diagnostics]") {
   fs::path folder = rewardc::testing::source_path("tests/analyzer/analysis_cases");

@@ -5,8 +5,8 @@
 
 #include <catch2/catch.hpp>
 
-#include "analyzer/term_evaluator.hpp"
-#include "analyzer/verification.hpp"
+#include "analyzer/decompose/term_evaluator.hpp"
+#include "analyzer/decompose/verification.hpp"
 #include "tests/support/analysis.hpp"
 
 using namespace rewardc::analyzer;

@@ -6,8 +6,8 @@
 
 #include <catch2/catch.hpp>
 
-#include "analyzer/dynamic_modules.hpp"
-#include "analyzer/fingerprint.hpp"
+#include "analyzer/decompose/fingerprint.hpp"
+#include "analyzer/dynamic/dynamic_modules.hpp"
 #include "rewardc/checkpoint.hpp"
 #include "rewardc/gridworld.hpp"
 #include "rewardc/modular_agent.hpp"

@@ -2,8 +2,8 @@
 // the spec's reward (split terms included), and the runtime agent running on it.
 #include <catch2/catch.hpp>
 
-#include "analyzer/dynamic_modules.hpp"
-#include "analyzer/separability.hpp"
+#include "analyzer/decompose/separability.hpp"
+#include "analyzer/dynamic/dynamic_modules.hpp"
 #include "rewardc/gridworld.hpp"
 #include "rewardc/modular_agent.hpp"
 #include "tests/support/analysis.hpp"

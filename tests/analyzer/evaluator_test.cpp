@@ -1,7 +1,7 @@
 // Every construct of the language, resolved and evaluated, against values computed by hand.
 #include <catch2/catch.hpp>
 
-#include "analyzer/evaluator.hpp"
+#include "analyzer/model/evaluator.hpp"
 #include "tests/support/front_end.hpp"
 #include "tests/support/require_model.hpp"
 

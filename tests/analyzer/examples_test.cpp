@@ -1,7 +1,7 @@
 // The three example specs: their layout, and rewards computed by hand.
 #include <catch2/catch.hpp>
 
-#include "analyzer/evaluator.hpp"
+#include "analyzer/model/evaluator.hpp"
 #include "tests/support/front_end.hpp"
 #include "tests/support/run_command.hpp"
 

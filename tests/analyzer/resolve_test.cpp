@@ -1,7 +1,7 @@
 // The Model the resolver builds: slots, domains, dimensions, latched and depends-on, actions.
 #include <catch2/catch.hpp>
 
-#include "analyzer/evaluator.hpp"
+#include "analyzer/model/evaluator.hpp"
 #include "tests/support/front_end.hpp"
 #include "tests/support/require_model.hpp"
 

@@ -17,24 +17,18 @@
 
 #include "grammar/lexical_check.hpp"
 #include "grammar/parse.hpp"
+#include "tests/support/files.hpp"
 #include "tests/support/front_end.hpp"
 #include "tests/support/run_command.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
+using rewardc::testing::read_file;
 using rewardc::testing::run_front_end;
 
 // Fewer cases than this means files went missing.
 constexpr std::size_t min_case_count = 45;
-
-std::string read_file(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  REQUIRE(in);
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
-}
 
 void write_file(const fs::path& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);

@@ -12,21 +12,16 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tests/support/files.hpp"
 #include "tests/support/run_command.hpp"
 
+using rewardc::testing::read_file;
 using rewardc::testing::run_rewardc;
 using rewardc::testing::source_path;
 
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string read_file(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
-}
 
 // Reports name the spec as given on the command line; goldens hold it relative to the tree.
 std::string relative(std::string text) {

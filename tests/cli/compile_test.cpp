@@ -7,8 +7,10 @@
 
 #include <catch2/catch.hpp>
 
+#include "tests/support/files.hpp"
 #include "tests/support/run_command.hpp"
 
+using rewardc::testing::read_file;
 using rewardc::testing::run_command;
 using rewardc::testing::run_rewardc;
 using rewardc::testing::source_path;
@@ -16,13 +18,6 @@ using rewardc::testing::source_path;
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string read_file(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
-}
 
 void write_file(const fs::path& path, const std::string& text) {
   std::ofstream(path, std::ios::binary | std::ios::trunc) << text;
@@ -66,9 +61,9 @@ TEST_CASE("compile: writes the header, or stdout with -o -", "[compile]") {
   CHECK(to_stdout.exit_code == 0);
   CHECK(to_stdout.out == header);
 
-  auto defined = run_rewardc({"compile", gridworld, "-D", "N=3", "-o", "-", "--namespace",
-                              "lab::grid3", "--arbiter", "greatest_mass", "--learner",
-                              "global_greedy"});
+  auto defined =
+      run_rewardc({"compile", gridworld, "-D", "N=3", "-o", "-", "--namespace", "lab::grid3",
+                   "--arbiter", "greatest_mass", "--learner", "global_greedy"});
   REQUIRE(defined.exit_code == 0);
   CHECK_THAT(defined.out, Catch::Contains("namespace lab::grid3 {"));
   CHECK_THAT(defined.out, Catch::Contains("family_size = 3;"));
@@ -107,8 +102,9 @@ TEST_CASE("compile: usage errors", "[compile]") {
 TEST_CASE("compile: names that mangle alike are refused where declared", "[compile]") {
   TempDir dir("rewardc_compile_test_clash");
   fs::path spec = dir.path / "clash.rwd";
-  write_file(spec, "task t;\nsensor class : bool;\nsensor class_ : bool;\naction go;\n"
-                   "reward = class + class_;\n");
+  write_file(spec,
+             "task t;\nsensor class : bool;\nsensor class_ : bool;\naction go;\n"
+             "reward = class + class_;\n");
   auto r = run_rewardc({"compile", spec.string(), "-o", "-"});
   CHECK(r.exit_code == 1);
   CHECK_THAT(r.err, Catch::Contains("clash.rwd:3:8: error: sensors 'class' and 'class_' both "
@@ -125,12 +121,13 @@ TEST_CASE("compile: a constant reward has no agent to generate", "[compile]") {
   CHECK(r.out.empty());
 }
 
-TEST_CASE("compile: headers compile cleanly with g++ and clang++, two in one unit",
-          "[compile]") {
+TEST_CASE("compile: headers compile cleanly with g++ and clang++, two in one unit", "[compile]") {
   TempDir dir("rewardc_compile_test_cxx");
   std::string includes;
   for (const auto& [spec, ns] : std::vector<std::pair<std::string, std::string>>{
-           {gridworld, "g"}, {sid, "s"}, {source_path("examples/fruit.rwd"), "f"},
+           {gridworld, "g"},
+           {sid, "s"},
+           {source_path("examples/fruit.rwd"), "f"},
            {source_path("tests/codegen/specs/names.rwd"), ""},
            {source_path("tests/codegen/specs/constructs.rwd"), ""}}) {
     fs::path header = dir.path / (fs::path(spec).stem().string() + ".hpp");

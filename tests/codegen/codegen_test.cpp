@@ -6,8 +6,8 @@
 
 #include <catch2/catch.hpp>
 
-#include "analyzer/dynamic_modules.hpp"
-#include "analyzer/separability.hpp"
+#include "analyzer/decompose/separability.hpp"
+#include "analyzer/dynamic/dynamic_modules.hpp"
 #include "codegen_constructs.hpp"
 #include "codegen_fruit.hpp"
 #include "codegen_gridworld.hpp"
@@ -41,14 +41,16 @@ const Generated generated[] = {
      gen_sid::sensor_count, gen_sid::action_count, gen_sid::layout},
     {"examples/fruit.rwd", gen_fruit::reward, gen_fruit::module_reward, gen_fruit::module_count,
      gen_fruit::sensor_count, gen_fruit::action_count, gen_fruit::layout},
-    {"tests/codegen/specs/names.rwd", class_::reward, class_::module_reward,
-     class_::module_count, class_::sensor_count, class_::action_count, class_::layout},
+    {"tests/codegen/specs/names.rwd", class_::reward, class_::module_reward, class_::module_count,
+     class_::sensor_count, class_::action_count, class_::layout},
     {"tests/codegen/specs/constructs.rwd", constructs::reward, constructs::module_reward,
      constructs::module_count, constructs::sensor_count, constructs::action_count,
      constructs::layout},
 };
 
-bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool same_bits(double a, double b) {
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
 
 // Calls `check(observation, action)` on every state and action when there are at most 2^16,
 // else on 10^4 seeded random ones.
@@ -63,7 +65,8 @@ void for_states(const Model& model, Check check) {
     for (std::int64_t p = 0; p < points; ++p) {
       std::int64_t rest = p / static_cast<std::int64_t>(model.actions.size());
       for (std::size_t s = model.slots.size(); s-- > 0;) {
-        obs[s] = model.slots[s].domain.low + static_cast<std::int32_t>(rest % model.slots[s].domain.size());
+        obs[s] = model.slots[s].domain.low +
+                 static_cast<std::int32_t>(rest % model.slots[s].domain.size());
         rest /= model.slots[s].domain.size();
       }
       check(obs, static_cast<std::int32_t>(p % static_cast<std::int64_t>(model.actions.size())));
@@ -76,7 +79,8 @@ void for_states(const Model& model, Check check) {
       obs[s] = model.slots[s].domain.low +
                static_cast<std::int32_t>(rng.below(model.slots[s].domain.size()));
     }
-    check(obs, static_cast<std::int32_t>(rng.below(static_cast<std::int64_t>(model.actions.size()))));
+    check(obs,
+          static_cast<std::int32_t>(rng.below(static_cast<std::int64_t>(model.actions.size()))));
   }
 }
 
@@ -136,8 +140,8 @@ TEST_CASE("generated headers name sensors, actions and members, mangled where ne
   CHECK(class_::detail::let_data_(slots.data(), 0) == 4);
 
   std::vector<std::int32_t> sid(gen_sid::sensor_count, 0);
-  sid[3] = 1;    // road[0][0]
-  sid[18] = 3;   // light = red
+  sid[3] = 1;   // road[0][0]
+  sid[18] = 3;  // light = red
   gen_sid::Observation s(sid.data());
   CHECK(s.road(0, 0));
   CHECK_FALSE(s.road(-1, 0));
@@ -146,8 +150,7 @@ TEST_CASE("generated headers name sensors, actions and members, mangled where ne
   CHECK(gen_sid::reward(sid.data(), 0) == 1 - 20);
 }
 
-TEST_CASE("a family is one type; the default configuration follows the analysis",
-          "[codegen]") {
+TEST_CASE("a family is one type; the default configuration follows the analysis", "[codegen]") {
   STATIC_REQUIRE(gen_grid::Module0::family_size == 10);
   STATIC_REQUIRE(gen_grid::Module0::states == 800);
   STATIC_REQUIRE(gen_grid::Module0::achievement);
@@ -175,8 +178,7 @@ using Dynamic = rewardc::ModularAgent<DynamicModules>;
 // Trains a generated and a dynamic agent side by side on two copies of one environment and
 // returns the number of steps where they chose differently (0) after checking their tables.
 template <typename GeneratedAgent, typename Env>
-void run_side_by_side(GeneratedAgent& gen, Dynamic& dyn, Env& env_gen, Env& env_dyn,
-                      int steps) {
+void run_side_by_side(GeneratedAgent& gen, Dynamic& dyn, Env& env_gen, Env& env_dyn, int steps) {
   std::int32_t a_gen = gen.begin_episode(env_gen.reset(5));
   std::int32_t a_dyn = dyn.begin_episode(env_dyn.reset(5));
   int differences = 0;

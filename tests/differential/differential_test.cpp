@@ -11,15 +11,18 @@
 #include <fmt/format.h>
 #include <catch2/catch.hpp>
 
-#include "analyzer/dynamic_modules.hpp"
-#include "analyzer/separability.hpp"
-#include "analyzer/term_evaluator.hpp"
+#include "tests/support/files.hpp"
+
+#include "analyzer/decompose/separability.hpp"
+#include "analyzer/decompose/term_evaluator.hpp"
+#include "analyzer/dynamic/dynamic_modules.hpp"
 #include "tests/differential/agents.hpp"
 #include "tests/support/analysis.hpp"
 
 using namespace rewardc::analyzer;
 using rewardc::testing::differential_agents;
 using rewardc::testing::DifferentialAgent;
+using rewardc::testing::read_file;
 using rewardc::testing::require_analysis;
 
 namespace {
@@ -31,15 +34,6 @@ constexpr std::size_t example_count = 3;
 // Bit for bit, except that any NaN equals any NaN (payloads are not part of the contract).
 bool same(double a, double b) {
   return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b));
-}
-
-std::string read_file(const char* path) {
-  std::ifstream in(path, std::ios::binary);
-  INFO("reading " << path);
-  REQUIRE(in);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
 }
 
 std::string describe(const Model& model, const std::vector<std::int32_t>& obs,

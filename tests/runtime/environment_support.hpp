@@ -8,13 +8,25 @@
 #include <string>
 #include <vector>
 
+#include <rewardc/gridworld.hpp>
 #include <rewardc/observation_layout.hpp>
 
-#include "analyzer/model.hpp"
+#include "analyzer/model/model.hpp"
 #include "tests/support/front_end.hpp"
 #include "tests/support/run_command.hpp"
 
 namespace rewardc::testing {
+
+// The first move of a shortest path from `from` to `to` on the grid worlds' board.
+inline int toward(Cell from, Cell to) {
+  if (from.x < to.x) {
+    return static_cast<int>(GridAction::right);
+  }
+  if (from.x > to.x) {
+    return static_cast<int>(GridAction::left);
+  }
+  return static_cast<int>(from.y < to.y ? GridAction::up : GridAction::down);
+}
 
 inline analyzer::Model load_example(const std::string& path,
                                     const std::vector<analyzer::ConstOverride>& overrides = {}) {

@@ -9,7 +9,7 @@
 #include <rewardc/fruit.hpp>
 #include <rewardc/rng.hpp>
 
-#include "analyzer/evaluator.hpp"
+#include "analyzer/model/evaluator.hpp"
 #include "tests/runtime/environment_support.hpp"
 
 using rewardc::Cell;
@@ -19,6 +19,7 @@ using rewardc::GridAction;
 using rewardc::Rng;
 using rewardc::testing::load_example;
 using rewardc::testing::random_episode;
+using rewardc::testing::toward;
 
 namespace {
 
@@ -26,16 +27,6 @@ constexpr int up = static_cast<int>(GridAction::up);
 constexpr int down = static_cast<int>(GridAction::down);
 constexpr int left = static_cast<int>(GridAction::left);
 constexpr int right = static_cast<int>(GridAction::right);
-
-int toward(Cell from, Cell to) {
-  if (from.x < to.x) {
-    return right;
-  }
-  if (from.x > to.x) {
-    return left;
-  }
-  return from.y < to.y ? up : down;
-}
 
 bool is_fruit_cell(Cell c) {
   return std::find(FruitWorld::fruit_cells.begin(), FruitWorld::fruit_cells.end(), c) !=

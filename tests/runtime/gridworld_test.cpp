@@ -10,7 +10,7 @@
 #include <rewardc/gridworld.hpp>
 #include <rewardc/rng.hpp>
 
-#include "analyzer/evaluator.hpp"
+#include "analyzer/model/evaluator.hpp"
 #include "tests/runtime/environment_support.hpp"
 
 using rewardc::Cell;
@@ -20,6 +20,7 @@ using rewardc::GridWorldConfig;
 using rewardc::Rng;
 using rewardc::testing::load_example;
 using rewardc::testing::random_episode;
+using rewardc::testing::toward;
 
 namespace {
 
@@ -27,17 +28,6 @@ constexpr int up = static_cast<int>(GridAction::up);
 constexpr int down = static_cast<int>(GridAction::down);
 constexpr int left = static_cast<int>(GridAction::left);
 constexpr int right = static_cast<int>(GridAction::right);
-
-// The first move of a shortest path from `from` to `to`.
-int toward(Cell from, Cell to) {
-  if (from.x < to.x) {
-    return right;
-  }
-  if (from.x > to.x) {
-    return left;
-  }
-  return from.y < to.y ? up : down;
-}
 
 }  // namespace
 

@@ -12,7 +12,7 @@
 #include <rewardc/rng.hpp>
 #include <rewardc/sid.hpp>
 
-#include "analyzer/evaluator.hpp"
+#include "analyzer/model/evaluator.hpp"
 #include "tests/runtime/environment_support.hpp"
 
 using rewardc::Rng;

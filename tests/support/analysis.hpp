@@ -7,7 +7,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "analyzer/decompose.hpp"
+#include "analyzer/decompose/decompose.hpp"
 #include "tests/support/front_end.hpp"
 
 namespace rewardc::testing {

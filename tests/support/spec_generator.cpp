@@ -1,5 +1,7 @@
 // The random spec generator: declarations sized to a state budget, then a reward built from
 // term templates (one per construct the tests must see) and a typed random expression grammar.
+// Over 600 lines as one class on purpose: every part draws from the one seeded stream and the
+// one table of what is declared, and splitting it would change the specs a seed gives.
 #include "tests/support/spec_generator.hpp"
 
 #include <algorithm>

@@ -1,0 +1,24 @@
+# Model in, Decomposition out: normalization into terms, separability, families, relevance,
+# sizes, value ranges, achievements, the arbiter's choice and the verification.
+add_library(rewardc_analyzer_decompose STATIC
+  achievements.cpp
+  arbiter_choice.cpp
+  decompose.cpp
+  families.cpp
+  fingerprint.cpp
+  interval.cpp
+  module_naming.cpp
+  module_sizes.cpp
+  normalize.cpp
+  relevance.cpp
+  separability.cpp
+  state_count.cpp
+  term_evaluator.cpp
+  value_ranges.cpp
+  verification.cpp
+  warnings.cpp
+)
+add_library(rewardc::analyzer_decompose ALIAS rewardc_analyzer_decompose)
+target_link_libraries(rewardc_analyzer_decompose
+  PUBLIC rewardc::analyzer_model rewardc::runtime_headers fmt::fmt Eigen3::Eigen
+  PRIVATE rewardc::options)

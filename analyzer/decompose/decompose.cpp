@@ -1,0 +1,239 @@
+// The phase's entry and its backbone: terms that share slots are grouped and each group is
+// split into its independent parts, so that every later step works on one module at a time.
+#include "analyzer/decompose/decompose.hpp"
+
+#include <algorithm>
+#include <map>
+#include <utility>
+
+#include <fmt/format.h>
+
+#include "analyzer/decompose/decomposer.hpp"
+#include "analyzer/decompose/normalize.hpp"
+#include "analyzer/decompose/separability.hpp"
+#include "analyzer/decompose/union_find.hpp"
+#include "analyzer/decompose/verification.hpp"
+
+namespace rewardc::analyzer::decompose_internal {
+
+std::optional<Decomposition> Decomposer::run() {
+  result_.terms = normalize(model_);
+  result_.analysis_seed = options_.seed;
+  evaluator_.emplace(model_, result_.terms);
+  for (const Slot& slot : model_.slots) {
+    lowest_.push_back(slot.domain.low);
+  }
+  result_.uses_depends = std::any_of(model_.sensors.begin(), model_.sensors.end(),
+                                     [](const Sensor& s) { return s.has_depends; });
+  group_terms();
+  find_family_candidates();
+  build_modules();
+  for (std::size_t m = 0; m < result_.modules.size(); ++m) {
+    find_sensors(result_.modules[m], static_cast<std::int32_t>(m));
+  }
+  validate_families();
+  if (!check_sizes()) {
+    return std::nullopt;
+  }
+  for (Module& m : result_.modules) {
+    find_range(m);
+    find_achievement(m);
+  }
+  name_modules();
+  warn();
+  result_.monolithic_states = StateCount{};
+  for (const Slot& slot : model_.slots) {
+    result_.monolithic_states *= static_cast<std::uint64_t>(slot.domain.size());
+  }
+  recommend_arbiter();
+  if (!verify_decomposition(model_, result_, diagnostics_)) {
+    return std::nullopt;
+  }
+  return std::move(result_);
+}
+
+void Decomposer::group_terms() {
+  UnionFind slots(model_.slots.size());
+  for (const Term& t : result_.terms) {
+    for (std::size_t k = 1; k < t.reads.size(); ++k) {
+      slots.unite(static_cast<std::size_t>(t.reads[0]), static_cast<std::size_t>(t.reads[k]));
+    }
+  }
+  std::vector<std::int32_t> group_of_root(model_.slots.size(), -1);
+  std::map<ExprId, std::int32_t> constant_count;
+  for (std::size_t i = 0; i < result_.terms.size(); ++i) {
+    auto id = static_cast<std::int32_t>(i);
+    const Term& t = result_.terms[i];
+    if (t.reads.empty() && !t.reads_action) {
+      result_.constant_terms.push_back(id);
+      double value = evaluator_->term(id, lowest_, 0);
+      result_.constant_offset += value;
+      if (constant_count[t.expr]++ == 0) {
+        warning(t.span, fmt::format("constant term dropped: its value {} depends on neither "
+                                    "the state nor the action",
+                                    value + 0.0));
+      }
+      continue;
+    }
+    if (t.reads.empty()) {
+      action_terms_.push_back(id);
+      continue;
+    }
+    std::size_t root = slots.find(static_cast<std::size_t>(t.reads[0]));
+    if (group_of_root[root] < 0) {
+      group_of_root[root] = static_cast<std::int32_t>(groups_.size());
+      groups_.emplace_back();
+    }
+    Group& g = groups_[static_cast<std::size_t>(group_of_root[root])];
+    g.terms.push_back(id);
+    g.slots.insert(g.slots.end(), t.reads.begin(), t.reads.end());
+    g.reads_action = g.reads_action || t.reads_action;
+  }
+  for (Group& g : groups_) {
+    std::sort(g.slots.begin(), g.slots.end());
+    g.slots.erase(std::unique(g.slots.begin(), g.slots.end()), g.slots.end());
+  }
+}
+
+// Turns one group into its modules, one per independent component, plus the pieces that
+// belong to no component (constants and action-only parts).
+std::vector<Module> Decomposer::split_group(const Group& g) {
+  GroupFunction f{g.terms, g.slots, g.reads_action};
+  Separation s = separate(model_, *evaluator_, f, lowest_, options_.seed, budget_);
+  std::vector<Module> modules;
+  // A group over one slot has nothing to split; the enumeration still found its support.
+  SplitMethod method = g.slots.size() == 1 ? SplitMethod::syntactic : s.method;
+  for (const auto& component : s.components) {
+    Module& m = modules.emplace_back();
+    m.reward_slots = component;
+    m.split = method;
+    m.split_samples = s.samples;
+    m.split_parts = static_cast<std::int32_t>(s.components.size());
+  }
+  for (std::int32_t t : g.terms) {
+    const Term& tm = term(t);
+    std::int32_t touches = 0;
+    for (std::size_t k = 0; k < s.components.size(); ++k) {
+      const auto& component = s.components[k];
+      bool touched = std::any_of(tm.reads.begin(), tm.reads.end(), [&](SlotId r) {
+        return std::binary_search(component.begin(), component.end(), r);
+      });
+      if (!touched) {
+        continue;
+      }
+      ++touches;
+      Piece p;
+      p.term = t;
+      for (SlotId r : tm.reads) {
+        if (!std::binary_search(component.begin(), component.end(), r)) {
+          p.pinned.push_back(r);
+        }
+      }
+      modules[k].pieces.push_back(std::move(p));
+      modules[k].terms.push_back(t);
+      modules[k].reads_action = modules[k].reads_action || tm.reads_action;
+    }
+    if (touches != 1) {
+      // f(x) = sum_k f(x_k, rest lowest) - (n-1) f(lowest) leaves (1 - touches) times the
+      // term at the lowest point outside every module.
+      Piece p;
+      p.term = t;
+      p.multiplier = 1.0 - touches;
+      p.pinned = tm.reads;
+      if (tm.reads_action) {
+        action_pieces_.push_back(std::move(p));
+      } else {
+        double value = evaluator_->piece(p, lowest_, 0);
+        result_.constant_offset += value;
+        result_.constant_pieces.push_back(p);
+        if (touches == 0) {
+          // + 0.0: print -0 as 0
+          std::string why =
+              g.terms.size() == 1
+                  ? fmt::format("it reads sensors but its value {} does not depend on them",
+                                value + 0.0)
+                  : "it reads sensors, but added to the terms that share them it no longer "
+                    "depends on them";
+          warning(tm.span, "constant term dropped: " + why);
+        }
+      }
+    }
+  }
+  return modules;
+}
+
+void Decomposer::build_modules() {
+  // Order: by each group's first term; a family's members follow its first member.
+  std::vector<std::vector<Module>> split(groups_.size());
+  for (std::size_t g = 0; g < groups_.size(); ++g) {
+    split[g] = split_group(groups_[g]);
+  }
+  // A candidate whose members split differently is no family.
+  for (Candidate& c : candidates_) {
+    std::size_t parts = split[static_cast<std::size_t>(c.groups[0])].size();
+    bool same = std::all_of(c.groups.begin(), c.groups.end(), [&](std::int32_t g) {
+      return split[static_cast<std::size_t>(g)].size() == parts;
+    });
+    if (!same || parts == 0) {
+      for (std::int32_t g : c.groups) {
+        groups_[static_cast<std::size_t>(g)].family = -1;
+      }
+    }
+  }
+  for (std::size_t g = 0; g < groups_.size(); ++g) {
+    const Group& group = groups_[g];
+    if (group.family < 0) {
+      for (Module& m : split[g]) {
+        result_.modules.push_back(std::move(m));
+      }
+      continue;
+    }
+    if (group.member != 0) {
+      continue;
+    }
+    const Candidate& c = candidates_[static_cast<std::size_t>(group.family)];
+    std::size_t parts = split[g].size();
+    for (std::size_t k = 0; k < parts; ++k) {
+      Family f;
+      f.binder = c.binder;
+      f.low = c.low;
+      f.high = c.low + static_cast<std::int32_t>(c.groups.size()) - 1;
+      f.first_module = static_cast<std::int32_t>(result_.modules.size());
+      f.size = static_cast<std::int32_t>(c.groups.size());
+      auto family_id = static_cast<std::int32_t>(result_.families.size());
+      for (std::size_t m = 0; m < c.groups.size(); ++m) {
+        Module& module = split[static_cast<std::size_t>(c.groups[m])][k];
+        module.family = family_id;
+        module.member = static_cast<std::int32_t>(m);
+        result_.modules.push_back(std::move(module));
+      }
+      result_.families.push_back(std::move(f));
+    }
+  }
+  // Terms that read only the action, and the action-dependent remainders of split terms,
+  // form one module of a single state.
+  if (!action_terms_.empty() || !action_pieces_.empty()) {
+    Module& m = result_.modules.emplace_back();
+    m.name = "action";
+    m.reads_action = true;
+    for (std::int32_t t : action_terms_) {
+      m.pieces.push_back(Piece{t, 1, {}});
+      m.terms.push_back(t);
+    }
+    for (Piece& p : action_pieces_) {
+      m.terms.push_back(p.term);
+      m.pieces.push_back(std::move(p));
+    }
+  }
+}
+
+}  // namespace rewardc::analyzer::decompose_internal
+
+namespace rewardc::analyzer {
+
+std::optional<Decomposition> decompose(const Model& model, const DecomposeOptions& options,
+                                       grammar::Diagnostics& diagnostics) {
+  return decompose_internal::Decomposer(model, options, diagnostics).run();
+}
+
+}  // namespace rewardc::analyzer

@@ -1,0 +1,33 @@
+// The analyzer's main phase: Model in, Decomposition out. Normalizes the reward into terms,
+// groups them by shared sensors, splits groups that are separable in fact, finds families,
+// relevance, sizes, ranges and achievement subgoals, recommends an arbiter, and verifies
+// that the modules sum to the reward.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+
+#include "analyzer/decompose/decomposition.hpp"
+#include "analyzer/model/model.hpp"
+#include "grammar/diagnostics.hpp"
+
+namespace rewardc::analyzer {
+
+struct DecomposeOptions {
+  std::uint64_t max_states = std::uint64_t{1} << 24;  // per module; more is an error
+  std::optional<Arbiter> arbiter;                     // overrides the recommendation
+  std::uint64_t seed = 0;                             // for the randomized tests
+};
+
+// Nothing when a module is too large or the verification fails; the errors (and every
+// warning) are in `diagnostics`.
+std::optional<Decomposition> decompose(const Model& model, const DecomposeOptions& options,
+                                       grammar::Diagnostics& diagnostics);
+
+// A spec-style name, with the binder, of the slot that a family's member 0 reads as `first`
+// and member 1 as `second` (the family's first binder value is `low`): `visited[i]`,
+// `road[i-1][0]`.
+std::string family_slot_name(const Model& model, SlotId first, SlotId second,
+                             const std::string& binder, std::int32_t low);
+
+}  // namespace rewardc::analyzer

@@ -1,0 +1,108 @@
+// Internal to decompose/: the state that the steps of decompose() share. Each step is defined
+// in the .cpp file of its concept; nothing outside this directory includes this header.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include "analyzer/decompose/decompose.hpp"
+#include "analyzer/decompose/decomposition.hpp"
+#include "analyzer/decompose/separability.hpp"
+#include "analyzer/decompose/term_evaluator.hpp"
+#include "analyzer/model/model.hpp"
+#include "grammar/diagnostics.hpp"
+
+// Internal to decompose/: not part of the analyzer's interface.
+namespace rewardc::analyzer::decompose_internal {
+
+// Terms that share a slot, directly or through other terms: the syntactic grouping.
+struct Group {
+  std::vector<std::int32_t> terms;
+  std::vector<SlotId> slots;  // sorted
+  bool reads_action = false;
+  std::int32_t family = -1;  // candidate family (index into Candidate list)
+  std::int32_t member = 0;
+};
+
+struct Candidate {
+  std::int32_t binder = 0;
+  std::int32_t low = 0;
+  std::vector<std::int32_t> groups;  // member m is groups[m], binder value low + m
+};
+
+class Decomposer {
+ public:
+  Decomposer(const Model& model, const DecomposeOptions& options, grammar::Diagnostics& diagnostics)
+      : model_(model), options_(options), diagnostics_(diagnostics) {}
+
+  // decompose.cpp
+  std::optional<Decomposition> run();
+
+ private:
+  const Term& term(std::int32_t t) const { return result_.terms[static_cast<std::size_t>(t)]; }
+
+  // decompose.cpp
+  void group_terms();
+  std::vector<Module> split_group(const Group& g);
+  void build_modules();
+
+  // families.cpp
+  void find_family_candidates();
+  void validate_families();
+  bool affine(SlotId first, SlotId second, SlotId slot, std::int32_t m) const;
+
+  // relevance.cpp
+  void find_sensors(Module& m, std::int32_t id);
+
+  // module_sizes.cpp
+  bool check_sizes();
+  std::string describe_state(const Module& m) const;
+
+  // value_ranges.cpp
+  void find_range(Module& m);
+
+  // achievements.cpp
+  void find_achievement(Module& m);
+
+  // module_naming.cpp
+  std::string slot_list_name(const std::vector<SlotId>& slots,
+                             const std::function<std::string(std::size_t)>& element) const;
+  void name_modules();
+  std::string base_name(const Module& m,
+                        const std::function<std::string(std::size_t)>& element) const;
+
+  // warnings.cpp
+  void warn();
+
+  // arbiter_choice.cpp
+  void recommend_arbiter();
+
+  void warning(Span span, std::string message) {
+    diagnostics_.warning(span, message);
+    result_.warnings.push_back({span, std::move(message)});
+  }
+
+  const Model& model_;
+  const DecomposeOptions& options_;
+  grammar::Diagnostics& diagnostics_;
+  Decomposition result_;
+  std::optional<TermEvaluator> evaluator_;
+  std::vector<std::int32_t> lowest_;  // every slot at its lowest value; scratch, restored
+  std::vector<Group> groups_;
+  std::vector<Candidate> candidates_;
+  std::vector<std::int32_t> action_terms_;
+  std::vector<Piece> action_pieces_;
+  std::unordered_map<ExprId, std::int64_t> costs_;
+  // Shared by every group's separability tests and every module's value range.
+  WorkBudget budget_;
+  std::vector<std::int32_t> stamp_;
+  std::vector<SlotId> parent_;
+  std::vector<SlotId> context_;
+};
+
+}  // namespace rewardc::analyzer::decompose_internal

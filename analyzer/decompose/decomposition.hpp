@@ -1,0 +1,151 @@
+// The analyzer's result: the reward as a sum of modules, each with the sensors it sees and why,
+// its state count, value range and kind. The report, the code generator and the dynamic agent
+// all read this plain structure; none of them re-derives anything from the Model.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "analyzer/decompose/state_count.hpp"
+#include "analyzer/model/model.hpp"
+
+namespace rewardc::analyzer {
+
+// A `sum` binder's value, fixed while a term taken from the sum's body is evaluated.
+struct Binding {
+  std::int32_t binder = 0;
+  std::int32_t value = 0;
+
+  friend bool operator==(const Binding&, const Binding&) = default;
+};
+
+// One constant factor distributed onto a term, applied to its value in order: `x / N` is the
+// term `x` with the step {divide, N}, so the term computes exactly what the spec computes.
+struct ScaleStep {
+  bool divide = false;
+  double value = 1;
+
+  friend bool operator==(const ScaleStep&, const ScaleStep&) = default;
+};
+
+// One additive term of the reward after normalization: value = expr under `bindings`, then
+// each scale step.
+struct Term {
+  ExprId expr = no_expr;
+  std::vector<Binding> bindings;  // the enclosing sums' binders, outermost first
+  std::vector<ScaleStep> scale;
+  Span span;                  // where the term is written, its constant factors included
+  std::vector<SlotId> reads;  // the slots it reads under its bindings, sorted
+  bool reads_action = false;
+  std::int32_t let = -1;  // the `let` whose whole value this term is, if any
+};
+
+// A term as one module sees it: value = multiplier * term(observation with every slot of
+// `pinned` set to its domain's lowest value). A term split over several modules appears in
+// each with the slots of the others pinned; see docs/report.md for the identity behind it.
+struct Piece {
+  std::int32_t term = 0;
+  double multiplier = 1;
+  std::vector<SlotId> pinned;  // sorted
+};
+
+enum class SplitMethod : std::uint8_t {
+  syntactic,   // the module's terms read only its own sensors: nothing to prove
+  exact,       // separability proved by enumerating every point of the terms' domain
+  randomized,  // separability tested by mixed second differences at seeded random points
+  too_large,   // the domain was too large to test; the terms stay one module
+};
+
+enum class Why : std::uint8_t {
+  reward,   // the module's reward reads it
+  depends,  // reached from a reward sensor through `depends on`
+  context,  // the paper's heuristic: no reward term reads it, so every module sees it
+};
+
+struct SensorUse {
+  SlotId slot = 0;
+  Why why = Why::reward;
+  // For `depends`: the slots from a reward slot to this one, each depending on the next.
+  std::vector<SlotId> chain;
+};
+
+enum class RangeMethod : std::uint8_t { enumeration, interval };
+
+enum class SignClass : std::uint8_t { non_negative, non_positive, mixed };
+
+struct Module {
+  std::string name;
+  std::vector<Piece> pieces;         // reward = sum of the pieces' values, in order
+  std::vector<std::int32_t> terms;   // the terms it comes from, in order (for the report)
+  std::vector<SlotId> reward_slots;  // what its reward depends on, sorted
+  bool reads_action = false;
+  std::vector<SensorUse> sensors;  // its state, sorted by slot: the mixed-radix digits
+  std::uint64_t states = 1;        // the product of the sensors' domain sizes (checked)
+  double reward_low = 0;
+  double reward_high = 0;
+  RangeMethod range_method = RangeMethod::enumeration;
+  SignClass sign = SignClass::non_negative;
+  // An achievement subgoal: reward c * [s], c > 0, over a latched bool s; its episode ends
+  // when s becomes true.
+  bool achievement = false;
+  SlotId achievement_slot = -1;
+  SplitMethod split = SplitMethod::syntactic;
+  std::int64_t split_samples = 0;  // points enumerated or sampled to prove the split
+  std::int32_t split_parts = 1;    // modules that its group of terms was split into
+  std::int32_t family = -1;        // index into Decomposition::families, or -1
+  std::int32_t member = 0;         // position in its family
+};
+
+// Modules that come from one `sum` binder and differ only in its value: members are the
+// consecutive modules first_module .. first_module + size - 1, member m for binder value
+// low + m. The k-th sensor of member m is slot sensors[k].slot of member 0 plus m * stride[k].
+struct Family {
+  std::string name;  // with the binder, as a spec writes it: `visited[i]`
+  std::int32_t binder = 0;
+  std::int32_t low = 0;
+  std::int32_t high = 0;
+  std::int32_t first_module = 0;
+  std::int32_t size = 0;
+  std::vector<std::int64_t> stride;  // per sensor of the module
+};
+
+enum class Arbiter : std::uint8_t { nearest_neighbor, greatest_mass, min_worst_loss };
+
+const char* arbiter_name(Arbiter arbiter);
+std::optional<Arbiter> parse_arbiter(std::string_view name);
+
+enum class VerificationMethod : std::uint8_t { enumeration, sampling };
+
+struct Warning {
+  std::optional<Span> span;
+  std::string message;
+};
+
+struct Decomposition {
+  std::vector<Term> terms;
+  std::vector<Module> modules;
+  std::vector<Family> families;
+  // Constant terms, dropped from the modules (they change no policy); the global reward is
+  // the modules' sum plus this.
+  double constant_offset = 0;
+  std::vector<std::int32_t> constant_terms;
+  // The remainders of split terms that read no action: constants, summed into the offset.
+  std::vector<Piece> constant_pieces;
+  bool uses_depends = false;  // relevance by `depends on` closure, else the paper's heuristic
+  StateCount monolithic_states;
+  Arbiter recommended = Arbiter::nearest_neighbor;
+  std::string arbiter_reason;
+  Arbiter arbiter = Arbiter::nearest_neighbor;  // the recommendation unless overridden
+  bool arbiter_overridden = false;
+  VerificationMethod verification = VerificationMethod::enumeration;
+  std::int64_t verification_states = 0;  // enumerated, or random states checked in full
+  // Sampling only: states of a random walk (one slot changed per step), each checked by
+  // re-checking the group of terms whose slot changed.
+  std::int64_t verification_walk_states = 0;
+  std::vector<Warning> warnings;
+  std::uint64_t analysis_seed = 0;
+};
+
+}  // namespace rewardc::analyzer

@@ -1,0 +1,68 @@
+// FNV-1a 64 of the parts of a Model and its Decomposition that shape an agent's tables.
+#include "analyzer/decompose/fingerprint.hpp"
+
+#include <string_view>
+
+namespace rewardc::analyzer {
+
+namespace {
+
+// Integers go in as 8 little-endian bytes and strings with their length first, so that no
+// two different sequences of fields hash the same bytes.
+class Hasher {
+ public:
+  void bytes(const unsigned char* p, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) {
+      hash_ = (hash_ ^ p[i]) * 0x100000001b3ULL;
+    }
+  }
+  void u64(std::uint64_t v) {
+    unsigned char b[8];
+    for (int i = 0; i < 8; ++i) {
+      b[i] = static_cast<unsigned char>(v >> (8 * i));
+    }
+    bytes(b, 8);
+  }
+  void i64(std::int64_t v) { u64(static_cast<std::uint64_t>(v)); }
+  void text(std::string_view s) {
+    u64(s.size());
+    bytes(reinterpret_cast<const unsigned char*>(s.data()), s.size());
+  }
+  std::uint64_t value() const { return hash_; }
+
+ private:
+  std::uint64_t hash_ = 0xcbf29ce484222325ULL;
+};
+
+}  // namespace
+
+std::uint64_t fingerprint(const Model& model, const Decomposition& decomposition) {
+  Hasher h;
+  h.text("rewardc fingerprint 1");  // changes whenever what is hashed changes
+  h.u64(model.slots.size());
+  for (const Slot& slot : model.slots) {
+    h.text(slot.name);
+    h.i64(slot.domain.low);
+    h.i64(slot.domain.size());
+  }
+  h.u64(model.actions.size());
+  for (const Action& action : model.actions) {
+    h.text(action.name);
+  }
+  h.u64(decomposition.modules.size());
+  for (const Module& m : decomposition.modules) {
+    h.text(m.name);
+    h.u64(m.sensors.size());
+    for (const SensorUse& use : m.sensors) {
+      h.i64(use.slot);
+    }
+    h.u64(m.states);
+    h.i64(m.achievement ? m.achievement_slot : -1);
+    h.i64(m.family);
+    h.i64(m.member);
+    h.i64(m.family >= 0 ? decomposition.families[static_cast<std::size_t>(m.family)].size : 1);
+  }
+  return h.value();
+}
+
+}  // namespace rewardc::analyzer

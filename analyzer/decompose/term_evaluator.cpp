@@ -1,0 +1,83 @@
+#include "analyzer/decompose/term_evaluator.hpp"
+
+#include <algorithm>
+
+namespace rewardc::analyzer {
+
+TermEvaluator::TermEvaluator(const Model& model, const std::vector<Term>& terms)
+    : model_(&model), terms_(&terms), evaluator_(model), scratch_(model.slots.size(), 0) {
+  std::size_t most = 0;
+  for (const Term& t : terms) {
+    most = std::max(most, t.reads.size());
+  }
+  saved_.reserve(most);
+}
+
+double TermEvaluator::term(std::int32_t id, std::span<const std::int32_t> observation,
+                           std::int32_t action) {
+  const Term& t = (*terms_)[static_cast<std::size_t>(id)];
+  for (const Binding& b : t.bindings) {
+    evaluator_.set_binder(b.binder, b.value);
+  }
+  double value = evaluator_.evaluate(t.expr, observation, action);
+  for (const ScaleStep& step : t.scale) {
+    value = step.divide ? value / step.value : value * step.value;
+  }
+  return value;
+}
+
+double TermEvaluator::piece(const Piece& p, std::span<std::int32_t> observation,
+                            std::int32_t action) {
+  saved_.clear();
+  for (SlotId s : p.pinned) {
+    auto i = static_cast<std::size_t>(s);
+    saved_.push_back(observation[i]);
+    observation[i] = model_->slots[i].domain.low;
+  }
+  double value = term(p.term, observation, action);
+  for (std::size_t k = 0; k < p.pinned.size(); ++k) {
+    observation[static_cast<std::size_t>(p.pinned[k])] = saved_[k];
+  }
+  // A multiplier of 1 leaves the term's value untouched, so an unsplit module computes
+  // exactly what the spec does.
+  return p.multiplier == 1 ? value : p.multiplier * value;
+}
+
+double TermEvaluator::module(const Module& m, std::span<std::int32_t> observation,
+                             std::int32_t action) {
+  if (m.pieces.empty()) {
+    return 0.0;
+  }
+  double total = piece(m.pieces[0], observation, action);
+  for (std::size_t k = 1; k < m.pieces.size(); ++k) {
+    total += piece(m.pieces[k], observation, action);
+  }
+  return total;
+}
+
+double TermEvaluator::module_at(const Module& m, std::span<const std::int32_t> observation,
+                                std::int32_t action) {
+  double total = 0;
+  for (std::size_t k = 0; k < m.pieces.size(); ++k) {
+    const Piece& p = m.pieces[k];
+    double value = 0;
+    if (p.pinned.empty()) {
+      value = term(p.term, observation, action);
+    } else {
+      // The term reads only its own slots: copy those, pin some, leave the rest stale.
+      for (SlotId r : (*terms_)[static_cast<std::size_t>(p.term)].reads) {
+        scratch_[static_cast<std::size_t>(r)] = observation[static_cast<std::size_t>(r)];
+      }
+      for (SlotId s : p.pinned) {
+        scratch_[static_cast<std::size_t>(s)] =
+            model_->slots[static_cast<std::size_t>(s)].domain.low;
+      }
+      value = term(p.term, scratch_, action);
+    }
+    value = p.multiplier == 1 ? value : p.multiplier * value;
+    total = k == 0 ? value : total + value;
+  }
+  return total;
+}
+
+}  // namespace rewardc::analyzer

@@ -1,0 +1,52 @@
+// Evaluates the terms, pieces and modules of a Decomposition on an observation: what the
+// separability proofs, the verification and the dynamic agent compute module rewards with.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "analyzer/decompose/decomposition.hpp"
+#include "analyzer/model/evaluator.hpp"
+
+namespace rewardc::analyzer {
+
+class TermEvaluator {
+ public:
+  TermEvaluator(const Model& model, const std::vector<Term>& terms);
+
+  // The term's value: its expression under its bindings, then its scale steps.
+  double term(std::int32_t term, std::span<const std::int32_t> observation, std::int32_t action);
+
+  // multiplier * term with the piece's slots pinned to their lowest values. The observation is
+  // modified while the piece is evaluated and restored before it returns.
+  double piece(const Piece& piece, std::span<std::int32_t> observation, std::int32_t action);
+
+  // The sum of a module's pieces, in order (the first piece starts the sum).
+  double module(const Module& module, std::span<std::int32_t> observation, std::int32_t action);
+
+  // The same as module(), on an observation it does not modify: a pinned piece is evaluated
+  // on a scratch copy of the slots its term reads. Allocates nothing; the dynamic agent's
+  // hot path.
+  double module_at(const Module& module, std::span<const std::int32_t> observation,
+                   std::int32_t action);
+
+  // The expression a term evaluates (under its bindings).
+  ExprId term_expression(std::int32_t term) const {
+    return (*terms_)[static_cast<std::size_t>(term)].expr;
+  }
+
+  // The spec's global reward.
+  double reward(std::span<const std::int32_t> observation, std::int32_t action) {
+    return evaluator_.reward(observation, action);
+  }
+
+ private:
+  const Model* model_;
+  const std::vector<Term>* terms_;
+  Evaluator evaluator_;
+  std::vector<std::int32_t> saved_;
+  std::vector<std::int32_t> scratch_;  // one value per slot
+};
+
+}  // namespace rewardc::analyzer

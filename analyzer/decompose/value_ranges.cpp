@@ -1,0 +1,65 @@
+// Each module's reward bounds and sign, which the arbiter's recommendation rests on: exact by
+// enumeration while the work budget allows, a sound interval enclosure otherwise.
+#include <algorithm>
+#include <vector>
+
+#include "analyzer/decompose/decomposer.hpp"
+#include "analyzer/decompose/interval.hpp"
+#include "analyzer/decompose/separability.hpp"
+
+namespace rewardc::analyzer::decompose_internal {
+
+void Decomposer::find_range(Module& m) {
+  std::int64_t actions = m.reads_action ? static_cast<std::int64_t>(model_.actions.size()) : 1;
+  std::int64_t points = actions;
+  for (SlotId s : m.reward_slots) {
+    points *= model_.slots[static_cast<std::size_t>(s)].domain.size();
+    if (points > exact_points_limit) {
+      break;
+    }
+  }
+  std::int64_t cost = 1;
+  for (const Piece& p : m.pieces) {
+    cost =
+        std::min(cost + expression_cost(model_, term(p.term).expr, costs_), exact_work_limit + 1);
+  }
+  // Enumerating costs every piece per point: bounded like the separability proofs.
+  if (points <= exact_points_limit && cost <= exact_work_limit / points &&
+      budget_.try_spend(cost * points)) {
+    m.range_method = RangeMethod::enumeration;
+    std::vector<std::int32_t>& obs = lowest_;
+    bool first = true;
+    for (std::int64_t p = 0; p < points; ++p) {
+      std::int64_t rest = p / actions;
+      for (std::size_t k = m.reward_slots.size(); k-- > 0;) {
+        const Domain& d = model_.slots[static_cast<std::size_t>(m.reward_slots[k])].domain;
+        obs[static_cast<std::size_t>(m.reward_slots[k])] =
+            d.low + static_cast<std::int32_t>(rest % d.size());
+        rest /= d.size();
+      }
+      double v = evaluator_->module(m, obs, static_cast<std::int32_t>(p % actions));
+      m.reward_low = first ? v : std::min(m.reward_low, v);
+      m.reward_high = first ? v : std::max(m.reward_high, v);
+      first = false;
+    }
+    for (SlotId s : m.reward_slots) {
+      obs[static_cast<std::size_t>(s)] = model_.slots[static_cast<std::size_t>(s)].domain.low;
+    }
+  } else {
+    m.range_method = RangeMethod::interval;
+    Interval total{0, 0};
+    for (const Piece& p : m.pieces) {
+      Interval i = term_interval(model_, term(p.term), p.pinned);
+      double a = p.multiplier * i.low;
+      double b = p.multiplier * i.high;
+      total = {total.low + std::min(a, b), total.high + std::max(a, b)};
+    }
+    m.reward_low = total.low;
+    m.reward_high = total.high;
+  }
+  m.sign = m.reward_low >= 0    ? SignClass::non_negative
+           : m.reward_high <= 0 ? SignClass::non_positive
+                                : SignClass::mixed;
+}
+
+}  // namespace rewardc::analyzer::decompose_internal

@@ -1,0 +1,76 @@
+// The module set that interprets a Decomposition at run time: the runtime's ModularAgent
+// instantiated with it is the dynamic agent of `rewardc run`, and the reference that
+// generated agents are compared with, bit for bit. It lives on the compiler side because it
+// needs the IR; the runtime includes nothing of it.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "analyzer/decompose/decomposition.hpp"
+#include "analyzer/decompose/term_evaluator.hpp"
+#include "rewardc/module_set.hpp"
+
+namespace rewardc::analyzer {
+
+// The spec's observation layout: slot names and domains, in slot order.
+ObservationLayout observation_layout(const Model& model);
+
+// Groups are the decomposition's families and lone modules, in module order. Holds references
+// to the model and the decomposition, which must outlive it.
+class DynamicModules {
+ public:
+  DynamicModules(const Model& model, const Decomposition& decomposition);
+  DynamicModules(const DynamicModules& other);
+  DynamicModules& operator=(const DynamicModules&) = delete;
+
+  std::int32_t group_count() const { return static_cast<std::int32_t>(groups_.size()); }
+  std::int64_t family_size(std::int32_t g) const { return group(g).size; }
+  std::uint64_t states(std::int32_t g) const { return module(g, 0).states; }
+  std::int32_t achievement_slot(std::int32_t g, std::int64_t i) const {
+    const Module& m = module(g, i);
+    return m.achievement ? m.achievement_slot : -1;
+  }
+  std::int32_t action_count() const { return static_cast<std::int32_t>(model_->actions.size()); }
+  ObservationLayout layout() const { return observation_layout(*model_); }
+
+  // The mixed-radix state: the module's sensors in slot order, the first most significant.
+  std::uint64_t index(std::int32_t g, std::int64_t i, Observation obs) const;
+  double reward(std::int32_t g, std::int64_t i, Observation obs, std::int32_t action) {
+    return evaluator_.module_at(module(g, i), obs, action);
+  }
+
+  // The decomposition's module behind member i of group g.
+  std::int32_t module_index(std::int32_t g, std::int64_t i) const {
+    return group(g).first + static_cast<std::int32_t>(i);
+  }
+
+ private:
+  struct Group {
+    std::int32_t first = 0;
+    std::int64_t size = 1;
+  };
+  struct Digit {
+    SlotId slot = 0;
+    std::int32_t low = 0;
+    std::uint64_t size = 1;
+  };
+
+  const Group& group(std::int32_t g) const { return groups_[static_cast<std::size_t>(g)]; }
+  const Module& module(std::int32_t g, std::int64_t i) const {
+    return decomposition_->modules[static_cast<std::size_t>(module_index(g, i))];
+  }
+
+  const Model* model_;
+  const Decomposition* decomposition_;
+  std::vector<Group> groups_;
+  // Each module's digits, contiguous: module k's are digits_[offsets_[k] .. offsets_[k+1]).
+  std::vector<Digit> digits_;
+  std::vector<std::size_t> offsets_;
+  TermEvaluator evaluator_;
+};
+
+static_assert(ModuleSet<DynamicModules>);
+
+}  // namespace rewardc::analyzer

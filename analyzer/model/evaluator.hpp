@@ -1,0 +1,40 @@
+// Evaluates the Model's expression IR on a flat observation: the reference semantics of a
+// spec that generated code and the analyzer's proofs are checked against.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "analyzer/model/model.hpp"
+
+namespace rewardc::analyzer {
+
+class Evaluator {
+ public:
+  explicit Evaluator(const Model& model);
+
+  // The value of an expression; bools come back as 0 or 1 and enumeration values as ordinals.
+  // `observation` holds one value per slot, each inside its slot's domain.
+  double evaluate(ExprId expr, std::span<const std::int32_t> observation, std::int32_t action);
+
+  // R(observation, action): the spec's reward.
+  double reward(std::span<const std::int32_t> observation, std::int32_t action) {
+    return evaluate(model_->reward, observation, action);
+  }
+
+  // Binder values in scope, for evaluating a subexpression of a `sum` body.
+  void set_binder(std::int32_t binder, std::int32_t value) {
+    binder_values_[static_cast<std::size_t>(binder)] = value;
+  }
+
+ private:
+  double eval(ExprId expr);
+
+  const Model* model_;
+  std::vector<std::int32_t> binder_values_;
+  std::span<const std::int32_t> observation_;
+  std::int32_t action_ = 0;
+};
+
+}  // namespace rewardc::analyzer

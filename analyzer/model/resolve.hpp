@@ -1,0 +1,25 @@
+// The resolver: syntax tree in, Model out. Resolves names, evaluates constants, lays out
+// sensors as slots, checks types and indices, and reports every error it finds.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "analyzer/model/model.hpp"
+#include "grammar/ast.hpp"
+#include "grammar/diagnostics.hpp"
+
+namespace rewardc::analyzer {
+
+// `-D NAME=VALUE` from the command line: replaces the value of the const NAME.
+struct ConstOverride {
+  std::string name;
+  double value = 0;
+};
+
+// Returns the model when the spec has no errors; every error found is in `diagnostics`.
+std::optional<Model> resolve(const ast::Spec& spec, const std::vector<ConstOverride>& overrides,
+                             grammar::Diagnostics& diagnostics);
+
+}  // namespace rewardc::analyzer

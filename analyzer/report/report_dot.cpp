@@ -1,0 +1,62 @@
+// The DOT report: sensors and modules as a graph, edges saying why a module sees a sensor.
+#include <map>
+
+#include <fmt/format.h>
+
+#include "analyzer/report/report.hpp"
+
+namespace rewardc::analyzer {
+
+namespace {
+
+std::string quoted(const std::string& text) {
+  std::string out = "\"";
+  for (char c : text) {
+    if (c == '\n') {
+      out += "\\n";  // DOT's line break inside a label
+      continue;
+    }
+    if (c == '"' || c == '\\') {
+      out += '\\';
+    }
+    out += c;
+  }
+  return out + "\"";
+}
+
+}  // namespace
+
+std::string report_dot(const Model& model, const Decomposition& d) {
+  std::string out = fmt::format("digraph {} {{\n  rankdir=LR;\n", quoted(model.task));
+  out += "  node [fontname=\"Helvetica\"];\n";
+  std::map<std::string, int> sensor_ids;
+  std::string edges;
+  std::string nodes;
+  int module_id = 0;
+  for (const ModuleView& v : module_views(model, d)) {
+    const Module& m = *v.module;
+    std::string label = v.count > 1
+                            ? fmt::format("{}\n{} modules x {} states", v.name, v.count, m.states)
+                            : fmt::format("{}\n{} states", v.name, m.states);
+    nodes += fmt::format("  m{} [shape=box, style=bold, label={}];\n", module_id, quoted(label));
+    for (std::size_t k = 0; k < m.sensors.size(); ++k) {
+      const std::string& name = v.sensor_names[k];
+      auto [it, fresh] = sensor_ids.emplace(name, static_cast<int>(sensor_ids.size()));
+      if (fresh) {
+        nodes += fmt::format("  s{} [shape=ellipse, label={}];\n", it->second, quoted(name));
+      }
+      const char* style = m.sensors[k].why == Why::reward    ? "solid"
+                          : m.sensors[k].why == Why::depends ? "dashed"
+                                                             : "dotted";
+      const char* why = m.sensors[k].why == Why::reward    ? "reward"
+                        : m.sensors[k].why == Why::depends ? "depends"
+                                                           : "context";
+      edges += fmt::format("  s{} -> m{} [style={}, label={}];\n", it->second, module_id, style,
+                           quoted(why));
+    }
+    ++module_id;
+  }
+  return out + nodes + edges + "}\n";
+}
+
+}  // namespace rewardc::analyzer

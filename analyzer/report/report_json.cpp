@@ -1,0 +1,190 @@
+// The JSON report; docs/report.md documents every field, and changes to it are additions.
+#include <algorithm>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "analyzer/report/report.hpp"
+#include "analyzer/report/report_sizes.hpp"
+
+namespace rewardc::analyzer {
+
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+// Exact counts are numbers; counts past 64 bits are strings such as "about 2^100008.6".
+Json count_json(const StateCount& count) {
+  if (count.exact()) {
+    return count.value();
+  }
+  return count.text();
+}
+
+Json location_json(const grammar::SourceFile& source, Span span) {
+  grammar::LineColumn at = source.locate(span.begin);
+  return Json{{"line", at.line}, {"column", at.column}};
+}
+
+const char* why_name(Why why) {
+  switch (why) {
+    case Why::reward:
+      return "reward";
+    case Why::depends:
+      return "depends";
+    case Why::context:
+      return "context";
+  }
+  return "";
+}
+
+const char* split_name(SplitMethod method) {
+  switch (method) {
+    case SplitMethod::syntactic:
+      return "syntactic";
+    case SplitMethod::exact:
+      return "exact";
+    case SplitMethod::randomized:
+      return "randomized";
+    case SplitMethod::too_large:
+      return "too_large";
+  }
+  return "";
+}
+
+const char* sign_name(SignClass sign) {
+  switch (sign) {
+    case SignClass::non_negative:
+      return "non_negative";
+    case SignClass::non_positive:
+      return "non_positive";
+    case SignClass::mixed:
+      return "mixed";
+  }
+  return "";
+}
+
+std::string domain_text(const Model& model, const Domain& d) {
+  switch (d.kind) {
+    case DomainKind::boolean:
+      return "bool";
+    case DomainKind::integer:
+      return fmt::format("{} .. {}", d.low, d.high);
+    case DomainKind::enumeration:
+      return fmt::format(
+          "{{{}}}",
+          fmt::join(model.enumerations[static_cast<std::size_t>(d.enumeration)].members, ", "));
+  }
+  return "";
+}
+
+}  // namespace
+
+std::string report_json(const Model& model, const Decomposition& d,
+                        const grammar::SourceFile& source) {
+  Json out;
+  out["task"] = model.task;
+  Json sensors = Json::array();
+  for (const Sensor& s : model.sensors) {
+    Json dims = Json::array();
+    for (const Dimension& dim : s.dimensions) {
+      dims.push_back(Json{{"low", dim.low}, {"high", dim.high}});
+    }
+    sensors.push_back(Json{{"name", s.name},
+                           {"domain", domain_text(model, s.domain)},
+                           {"values", s.domain.size()},
+                           {"dimensions", dims},
+                           {"elements", s.slot_count},
+                           {"latched", s.latched},
+                           {"depends_on", s.has_depends}});
+  }
+  out["sensors"] = sensors;
+  Json actions = Json::array();
+  for (const Action& a : model.actions) {
+    actions.push_back(a.name);
+  }
+  out["actions"] = actions;
+
+  Json modules = Json::array();
+  for (const ModuleView& v : module_views(model, d)) {
+    const Module& m = *v.module;
+    Json module;
+    module["name"] = v.name;
+    module["family_size"] = v.count;
+    if (v.family != nullptr) {
+      const Binder& binder = model.binders[static_cast<std::size_t>(v.family->binder)];
+      module["binder"] = Json{{"name", binder.name}, {"lo", v.family->low}, {"hi", v.family->high}};
+    } else {
+      module["binder"] = nullptr;
+    }
+    module["reward_sensors"] = v.reward_names;
+    Json seen = Json::array();
+    for (std::size_t k = 0; k < m.sensors.size(); ++k) {
+      Json use{{"name", v.sensor_names[k]}, {"why", why_name(m.sensors[k].why)}};
+      if (m.sensors[k].why == Why::depends) {
+        use["chain"] = chain_names(model, d, v, k);
+      }
+      seen.push_back(std::move(use));
+    }
+    module["sensors"] = seen;
+    module["reads_action"] = m.reads_action;
+    module["states"] = m.states;
+    module["table_entries"] = m.states * model.actions.size();
+    module["table_bytes"] = m.states * model.actions.size() * 4;
+    module["reward_range"] = Json::array({m.reward_low, m.reward_high});
+    module["range_method"] =
+        m.range_method == RangeMethod::enumeration ? "enumeration" : "interval";
+    module["sign"] = sign_name(m.sign);
+    module["achievement"] = m.achievement;
+    if (m.achievement) {
+      auto it = std::find_if(m.sensors.begin(), m.sensors.end(),
+                             [&](const SensorUse& u) { return u.slot == m.achievement_slot; });
+      module["achievement_sensor"] =
+          v.sensor_names[static_cast<std::size_t>(it - m.sensors.begin())];
+    }
+    module["split"] = Json{
+        {"method", split_name(m.split)}, {"samples", m.split_samples}, {"parts", m.split_parts}};
+    Json terms = Json::array();
+    for (std::int32_t t : m.terms) {
+      const Term& term = d.terms[static_cast<std::size_t>(t)];
+      Json entry = location_json(source, term.span);
+      entry["text"] = span_text(source, term.span);
+      terms.push_back(std::move(entry));
+    }
+    module["terms"] = terms;
+    modules.push_back(std::move(module));
+  }
+  out["modules"] = modules;
+
+  TableSizes sizes = table_sizes(model, d);
+  out["modular"] = Json{{"modules", d.modules.size()},
+                        {"families", d.families.size()},
+                        {"entries", count_json(sizes.modular_entries)}};
+  out["monolithic"] = Json{{"states", count_json(d.monolithic_states)},
+                           {"states_log2", d.monolithic_states.log2()},
+                           {"entries", count_json(sizes.monolithic_entries)}};
+  out["ratio_log2"] = d.modules.empty() ? Json(nullptr) : Json(sizes.ratio_log2);
+  out["constant_offset"] = d.constant_offset;
+  out["relevance"] = d.uses_depends ? "depends_on" : "heuristic";
+  out["arbiter"] = Json{{"recommended", arbiter_name(d.recommended)},
+                        {"reason", d.arbiter_reason},
+                        {"chosen", arbiter_name(d.arbiter)},
+                        {"overridden", d.arbiter_overridden}};
+  out["verification"] = Json{
+      {"method", d.verification == VerificationMethod::enumeration ? "enumeration" : "sampling"},
+      {"states", d.verification_states},
+      {"walk_states", d.verification_walk_states},
+      {"seed", d.analysis_seed}};
+  Json warnings = Json::array();
+  for (const Warning& w : d.warnings) {
+    Json entry{{"message", w.message}};
+    if (w.span) {
+      entry.update(location_json(source, *w.span));
+    }
+    warnings.push_back(std::move(entry));
+  }
+  out["warnings"] = warnings;
+  return out.dump(2) + "\n";
+}
+
+}  // namespace rewardc::analyzer

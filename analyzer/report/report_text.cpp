@@ -1,0 +1,173 @@
+// The text report: a summary line, then one block per module or family.
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "analyzer/report/report.hpp"
+#include "analyzer/report/report_sizes.hpp"
+
+namespace rewardc::analyzer {
+
+namespace {
+
+constexpr std::size_t shown_terms = 5;
+constexpr std::size_t shown_sensors = 12;
+
+const char* sign_text(SignClass sign) {
+  switch (sign) {
+    case SignClass::non_negative:
+      return "non-negative";
+    case SignClass::non_positive:
+      return "non-positive";
+    case SignClass::mixed:
+      return "mixed sign";
+  }
+  return "";
+}
+
+std::string location(const grammar::SourceFile& source, Span span) {
+  grammar::LineColumn at = source.locate(span.begin);
+  return fmt::format("{}:{}:{}", source.name(), at.line, at.column);
+}
+
+std::string split_text(const Module& m) {
+  std::string samples = with_separators(static_cast<std::uint64_t>(m.split_samples));
+  switch (m.split) {
+    case SplitMethod::syntactic:
+      return "none needed: its terms read only its own sensors";
+    case SplitMethod::exact:
+      return m.split_parts > 1
+                 ? fmt::format(
+                       "split from one group of terms into {} modules, proved exactly "
+                       "by enumerating {} points",
+                       m.split_parts, samples)
+                 : fmt::format("not separable: proved exactly by enumerating {} points", samples);
+    case SplitMethod::randomized:
+      return m.split_parts > 1
+                 ? fmt::format(
+                       "split from one group of terms into {} modules by randomized "
+                       "interaction tests ({} samples)",
+                       m.split_parts, samples)
+                 : fmt::format("not separable by randomized interaction tests ({} samples)",
+                               samples);
+    case SplitMethod::too_large:
+      return "not tested: its domain is too large; its terms stay together";
+  }
+  return "";
+}
+
+}  // namespace
+
+std::string report_text(const Model& model, const Decomposition& d,
+                        const grammar::SourceFile& source) {
+  std::vector<ModuleView> views = module_views(model, d);
+  TableSizes sizes = table_sizes(model, d);
+  std::size_t actions = model.actions.size();
+  std::string out;
+  std::string families = d.families.empty() ? ""
+                                            : fmt::format(" ({} famil{})", d.families.size(),
+                                                          d.families.size() == 1 ? "y" : "ies");
+  out += fmt::format("{}: {} module{}{} vs 1 monolithic table: {} vs {} entries", model.task,
+                     d.modules.size(), d.modules.size() == 1 ? "" : "s", families,
+                     sizes.modular_entries.text(), sizes.monolithic_entries.text());
+  out += d.modules.empty() ? "\n" : fmt::format(" ({})\n", ratio_text(sizes.ratio_log2));
+
+  for (const ModuleView& v : views) {
+    const Module& m = *v.module;
+    out += "\n";
+    if (v.family != nullptr) {
+      const Binder& binder = model.binders[static_cast<std::size_t>(v.family->binder)];
+      out += fmt::format("family {}, {} = {} .. {}: {} modules\n", v.name, binder.name,
+                         v.family->low, v.family->high, v.count);
+    } else {
+      out += fmt::format("module {}\n", v.name);
+    }
+    for (std::size_t k = 0; k < m.terms.size() && k < shown_terms; ++k) {
+      const Term& t = d.terms[static_cast<std::size_t>(m.terms[k])];
+      out += fmt::format("  {:<9} {}  ({})\n", k == 0 ? "terms" : "", span_text(source, t.span),
+                         location(source, t.span));
+    }
+    if (m.terms.size() > shown_terms) {
+      out += fmt::format("  {:<9} and {} more\n", "", m.terms.size() - shown_terms);
+    }
+    std::size_t width = 0;
+    for (std::size_t k = 0; k < m.sensors.size() && k < shown_sensors; ++k) {
+      width = std::max(width, v.sensor_names[k].size());
+    }
+    for (std::size_t k = 0; k < m.sensors.size() && k < shown_sensors; ++k) {
+      const SensorUse& use = m.sensors[k];
+      std::string why;
+      switch (use.why) {
+        case Why::reward:
+          why = "reward";
+          break;
+        case Why::depends:
+          why = "depends: " + chain_text(v, chain_names(model, d, v, k));
+          break;
+        case Why::context:
+          why = "context: no reward term reads it";
+          break;
+      }
+      out += fmt::format("  {:<9} {:<{}}  {}\n", k == 0 ? "sensors" : "", v.sensor_names[k], width,
+                         why);
+    }
+    if (m.sensors.size() > shown_sensors) {
+      out += fmt::format("  {:<9} and {} more\n", "", m.sensors.size() - shown_sensors);
+    }
+    if (m.sensors.empty()) {
+      out += fmt::format("  {:<9} none\n", "sensors");
+    }
+    std::uint64_t entries = m.states * actions;
+    out += fmt::format("  {:<9} {} x {} action{} = {} entries, {} bytes{}\n", "states",
+                       with_separators(m.states), actions, actions == 1 ? "" : "s",
+                       with_separators(entries), with_separators(entries * 4),
+                       v.count > 1 ? " each" : "");
+    out += fmt::format("  {:<9} {} .. {}, {} ({})\n", "reward", m.reward_low, m.reward_high,
+                       sign_text(m.sign),
+                       m.range_method == RangeMethod::enumeration
+                           ? "exact, by enumeration"
+                           : "interval arithmetic, may be wider than the true range");
+    if (m.achievement) {
+      std::string slot = v.sensor_names[static_cast<std::size_t>(
+          std::find_if(m.sensors.begin(), m.sensors.end(),
+                       [&](const SensorUse& u) { return u.slot == m.achievement_slot; }) -
+          m.sensors.begin())];
+      out +=
+          fmt::format("  {:<9} achievement: its episode ends when {} becomes true\n", "kind", slot);
+    }
+    out += fmt::format("  {:<9} {}\n", "split", split_text(m));
+  }
+
+  out += "\n";
+  out += fmt::format("{:<12} {} states x {} actions = {} entries\n", "monolithic",
+                     d.monolithic_states.text(), actions, sizes.monolithic_entries.text());
+  if (d.constant_offset != 0) {
+    out += fmt::format("{:<12} {} (constant terms, dropped)\n", "offset", d.constant_offset);
+  }
+  out += fmt::format("{:<12} {} ({}): {}\n", "arbiter", arbiter_name(d.arbiter),
+                     d.arbiter_overridden ? fmt::format("set by --arbiter; recommended: {}",
+                                                        arbiter_name(d.recommended))
+                                          : "recommended",
+                     d.arbiter_reason);
+  bool reads_action =
+      std::any_of(d.terms.begin(), d.terms.end(), [](const Term& t) { return t.reads_action; });
+  std::string count = with_separators(static_cast<std::uint64_t>(d.verification_states));
+  std::string what = reads_action ? "state-action pairs" : "states";
+  std::string verified =
+      d.verification == VerificationMethod::enumeration
+          ? fmt::format("on all {} {}", count, what)
+          : fmt::format(
+                "on {} random {} and on {} states of a random walk checked group "
+                "by group (seed {})",
+                count, what,
+                with_separators(static_cast<std::uint64_t>(d.verification_walk_states)),
+                d.analysis_seed);
+  out += fmt::format("{:<12} the modules' rewards sum to the reward {}\n", "verified", verified);
+  if (!d.warnings.empty()) {
+    out += fmt::format("{:<12} {}\n", "warnings", d.warnings.size());
+  }
+  return out;
+}
+
+}  // namespace rewardc::analyzer

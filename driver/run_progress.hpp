@@ -1,0 +1,51 @@
+// Showing a long run's progress on a terminal without ever mixing it into redirected output:
+// one updating line on stderr, erased when the run ends.
+#pragma once
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdint>
+#include <iostream>
+
+#include <fmt/format.h>
+
+#include "driver/run_training.hpp"
+
+namespace rewardc::driver::run_detail {
+
+// The single updating line on a terminal; silent when stderr is not one.
+class Progress {
+ public:
+  explicit Progress(bool enabled) : enabled_(enabled && ::isatty(STDERR_FILENO) == 1) {}
+  ~Progress() { finish(); }
+
+  void update(std::int64_t step, std::int64_t steps, const EpisodeLog& log) {
+    if (!enabled_ || (step & 1023) != 0) {
+      return;
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (shown_ && now - last_ < std::chrono::milliseconds(100)) {
+      return;
+    }
+    last_ = now;
+    shown_ = true;
+    std::cerr << fmt::format(
+                     "\rrewardc run: step {}/{} ({}%), {} episodes, recent return {:.3f}\033[K",
+                     step, steps, step * 100 / steps, log.size(), log.mean_recent_return(100))
+              << std::flush;
+  }
+  void finish() {
+    if (shown_) {
+      std::cerr << "\r\033[K" << std::flush;
+      shown_ = false;
+    }
+  }
+
+ private:
+  bool enabled_;
+  bool shown_ = false;
+  std::chrono::steady_clock::time_point last_;
+};
+
+}  // namespace rewardc::driver::run_detail

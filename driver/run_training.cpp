@@ -1,0 +1,53 @@
+// Grouping the agent's achievement modules and running the greedy evaluation, the parts of the
+// training's bookkeeping that need the agent and the environment.
+#include "driver/run_training.hpp"
+
+namespace rewardc::driver::run_detail {
+
+std::vector<AchievementGroup> achievement_groups(Agent& agent,
+                                                 const analyzer::Decomposition& decomposition) {
+  std::vector<AchievementGroup> groups;
+  std::int32_t current = -1;
+  for (std::size_t k = 0; k < agent.module_count(); ++k) {
+    const ModuleRef& ref = agent.module(k);
+    if (ref.achievement_slot < 0) {
+      continue;
+    }
+    if (ref.group != current) {
+      current = ref.group;
+      const analyzer::Module& m = decomposition.modules[static_cast<std::size_t>(
+          agent.modules().module_index(ref.group, ref.member))];
+      groups.push_back(
+          {m.family >= 0 ? decomposition.families[static_cast<std::size_t>(m.family)].name : m.name,
+           {}});
+    }
+    groups.back().slots.push_back(ref.achievement_slot);
+  }
+  return groups;
+}
+
+Json evaluate(Agent& agent, AnyEnvironment& env, const std::vector<AchievementGroup>& groups,
+              std::int64_t count, const Seeding& seeding) {
+  Rng tie_breaker(seeding.seed, evaluation_stream);
+  EpisodeLog log(groups);
+  for (std::int64_t e = 0; e < count; ++e) {
+    Observation obs = env.reset(seeding.evaluation(e));
+    double episode_return = 0;
+    std::int64_t length = 0;
+    while (true) {
+      const StepResult r = env.step(agent.greedy(obs, tie_breaker));
+      episode_return += r.reward;
+      ++length;
+      obs = r.observation;
+      if (r.terminated || r.truncated) {
+        log.add(episode_return, length, r.terminated, obs);
+        break;
+      }
+    }
+  }
+  Json out = log.stats(0, count);
+  out.erase("first_episode");
+  return out;
+}
+
+}  // namespace rewardc::driver::run_detail
