@@ -14,6 +14,7 @@ add_library(rewardc_analyzer_decompose STATIC
   separability.cpp
   state_count.cpp
   term_evaluator.cpp
+  value_classes.cpp
   value_ranges.cpp
   verification.cpp
   warnings.cpp

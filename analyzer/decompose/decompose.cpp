@@ -224,6 +224,19 @@ void Decomposer::build_modules() {
       m.terms.push_back(p.term);
       m.pieces.push_back(std::move(p));
     }
+    // Remainders of split terms can cancel to zero for every action: such a module would
+    // learn nothing and be reported with the range -0 .. -0, so it is dropped. Its one state
+    // makes "zero for every action" a complete check.
+    if (action_terms_.empty()) {
+      bool zero = true;
+      for (std::int32_t a = 0; zero && a < static_cast<std::int32_t>(model_.actions.size());
+           ++a) {
+        zero = evaluator_->module(m, lowest_, a) == 0;
+      }
+      if (zero) {
+        result_.modules.pop_back();
+      }
+    }
   }
 }
 

@@ -51,10 +51,14 @@ struct Piece {
   std::vector<SlotId> pinned;  // sorted
 };
 
+// How a group of terms sharing slots was split, or why it was not. Every split made is
+// proved (syntactic, exact, classes); random tests only ever keep slots together.
 enum class SplitMethod : std::uint8_t {
   syntactic,   // the module's terms read only its own sensors: nothing to prove
-  exact,       // separability proved by enumerating every point of the terms' domain
-  randomized,  // separability tested by mixed second differences at seeded random points
+  exact,       // decided by enumerating every point of the terms' domain
+  classes,     // decided by enumerating one value per value class (value_classes.hpp)
+  randomized,  // not separable: random tests found an interaction between every part
+  unproved,    // too large to decide and no interaction found: kept together, unproved
   too_large,   // the domain was too large to test; the terms stay one module
 };
 
@@ -71,7 +75,9 @@ struct SensorUse {
   std::vector<SlotId> chain;
 };
 
-enum class RangeMethod : std::uint8_t { enumeration, interval };
+// How a module's range was found: exact by enumerating its reward slots (whole, or one value
+// per value class), or an enclosure by interval arithmetic (which can only widen it).
+enum class RangeMethod : std::uint8_t { enumeration, classes, interval };
 
 enum class SignClass : std::uint8_t { non_negative, non_positive, mixed };
 

@@ -1,5 +1,6 @@
 #include "analyzer/decompose/separability.hpp"
 #include "analyzer/decompose/union_find.hpp"
+#include "analyzer/decompose/value_classes.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,6 +12,9 @@ namespace rewardc::analyzer {
 namespace {
 
 constexpr double relative_tolerance = 1e-9;
+
+// Nodes the value-class analysis of one group may visit (it is linear in the expressions).
+constexpr std::int64_t class_work_limit = std::int64_t{1} << 20;
 
 // f(x) - f(x with j changed) - f(x with l changed) + f(x with both changed): zero for every x
 // exactly when slots j and l do not interact.
@@ -30,6 +34,7 @@ class Separator {
         observation_(observation),
         rng_(seed),
         budget_(budget) {
+    classes_.representatives.resize(group.slots.size());
     for (SlotId s : group.slots) {
       const Domain& d = model.slots[static_cast<std::size_t>(s)].domain;
       low_.push_back(d.low);
@@ -46,11 +51,6 @@ class Separator {
 
   Separation run() {
     std::size_t k = group_.slots.size();
-    // The number of points, saturating: a product past the limit only needs to be "large".
-    std::int64_t points = actions_;
-    for (std::int64_t s : size_) {
-      points = points > exact_points_limit ? points : points * s;
-    }
     std::int64_t pairs = static_cast<std::int64_t>(k * (k - 1) / 2);
     // Enumerating costs one evaluation of every term per point; a group of many or costly
     // terms over a domain near the point limit would take minutes (found by fuzzing: 300
@@ -59,11 +59,34 @@ class Separator {
     for (std::size_t t = 0; t < group_.terms.size() && work <= exact_work_limit; ++t) {
       work = std::min(work + term_cost(group_.terms[t]), exact_work_limit + 1);
     }
-    if (points <= exact_points_limit && points * std::max<std::int64_t>(pairs, 1) <= (1 << 26) &&
-        work <= exact_work_limit / points && budget_.try_spend(work * points)) {
-      exact(points);
-    } else {
-      randomized();
+    auto try_enumerate = [&] {
+      // The number of points, saturating: a product past the limit only needs to be "large".
+      std::int64_t points = actions_;
+      for (std::int64_t s : size_) {
+        points = points > exact_points_limit ? points : points * s;
+      }
+      if (points <= exact_points_limit && points * std::max<std::int64_t>(pairs, 1) <= (1 << 26) &&
+          work <= exact_work_limit / points && budget_.try_spend(work * points)) {
+        exact(points);
+        return true;
+      }
+      return false;
+    };
+    if (!try_enumerate()) {
+      // Too large to enumerate whole: collapse each slot to its value classes, where a
+      // representative stands for values the group cannot tell apart; enumerating those is
+      // as exact, and random tests, on the classes too, hit rare values far more often.
+      classes_ =
+          value_classes(model_, evaluator_.terms(), group_.terms, group_.slots, class_work_limit);
+      for (std::size_t j = 0; j < k; ++j) {
+        if (classes_.collapsed(j)) {
+          size_[j] = static_cast<std::int64_t>(classes_.representatives[j].size());
+          collapsed_ = true;
+        }
+      }
+      if (!collapsed_ || !try_enumerate()) {
+        randomized();
+      }
     }
     return std::move(result_);
   }
@@ -78,8 +101,7 @@ class Separator {
 
   double f(const std::vector<std::int64_t>& digits, std::int64_t action) {
     for (std::size_t j = 0; j < digits.size(); ++j) {
-      observation_[static_cast<std::size_t>(group_.slots[j])] =
-          low_[j] + static_cast<std::int32_t>(digits[j]);
+      observation_[static_cast<std::size_t>(group_.slots[j])] = value(j, digits[j]);
     }
     ++result_.samples;
     double total = 0;
@@ -92,8 +114,14 @@ class Separator {
     return total;
   }
 
+  // The value of slot j's digit: its class's representative, or low + digit.
+  std::int32_t value(std::size_t j, std::int64_t digit) const {
+    return classes_.collapsed(j) ? classes_.representatives[j][static_cast<std::size_t>(digit)]
+                                 : low_[j] + static_cast<std::int32_t>(digit);
+  }
+
   void exact(std::int64_t points) {
-    result_.method = SplitMethod::exact;
+    result_.method = collapsed_ ? SplitMethod::classes : SplitMethod::exact;
     std::size_t k = group_.slots.size();
     // Point p = (((x_0 * d_1 + x_1) * d_2 + ...) * actions + a): the action fastest.
     std::vector<std::int64_t> stride(k);
@@ -172,6 +200,10 @@ class Separator {
     }
   }
 
+  // Random points can only refute a split: an interaction found keeps slots together (a
+  // witness, so that is proved), but finding none proves nothing (a needle such as
+  // `x == 123 and y == 77` on 1,025 x 1,025 values is almost never hit), so a group whose
+  // slots were not all found to interact stays one module, marked unproved.
   void randomized() {
     result_.method = SplitMethod::randomized;
     std::size_t k = group_.slots.size();
@@ -244,29 +276,8 @@ class Separator {
     }
     finish(in_support, parts);
     if (result_.components.size() > 1) {
-      std::vector<std::vector<std::size_t>> members = component_positions();
-      std::vector<std::int64_t> y(k);
-      for (std::int64_t t = 0; t < per_test * 4; ++t) {
-        std::int64_t a = random_point();
-        double value = f(x, a);
-        std::fill(y.begin(), y.end(), 0);
-        double base = f(y, a);
-        double total = -static_cast<double>(members.size() - 1) * base;
-        double magnitude = std::fabs(value) + std::fabs(total);
-        for (const auto& component : members) {
-          std::fill(y.begin(), y.end(), 0);
-          for (std::size_t j : component) {
-            y[j] = x[j];
-          }
-          double part = f(y, a);
-          total += part;
-          magnitude += std::fabs(part);
-        }
-        if (std::fabs(total - value) > relative_tolerance * magnitude) {
-          merge_all();
-          return;
-        }
-      }
+      result_.method = SplitMethod::unproved;
+      merge_all();
     }
   }
 
@@ -315,6 +326,8 @@ class Separator {
   std::vector<std::int32_t> low_;
   std::vector<std::int64_t> size_;
   std::int64_t actions_ = 1;
+  ValueClasses classes_;
+  bool collapsed_ = false;
   Separation result_;
 };
 

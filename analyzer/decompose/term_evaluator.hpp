@@ -36,6 +36,8 @@ class TermEvaluator {
     return (*terms_)[static_cast<std::size_t>(term)].expr;
   }
 
+  const std::vector<Term>& terms() const { return *terms_; }
+
   // The spec's global reward.
   double reward(std::span<const std::int32_t> observation, std::int32_t action) {
     return evaluator_.reward(observation, action);

@@ -6,17 +6,37 @@
 #include "analyzer/decompose/decomposer.hpp"
 #include "analyzer/decompose/interval.hpp"
 #include "analyzer/decompose/separability.hpp"
+#include "analyzer/decompose/value_classes.hpp"
 
 namespace rewardc::analyzer::decompose_internal {
 
 void Decomposer::find_range(Module& m) {
   std::int64_t actions = m.reads_action ? static_cast<std::int64_t>(model_.actions.size()) : 1;
-  std::int64_t points = actions;
-  for (SlotId s : m.reward_slots) {
-    points *= model_.slots[static_cast<std::size_t>(s)].domain.size();
-    if (points > exact_points_limit) {
-      break;
+  // Each reward slot's values to enumerate: its whole domain, or one value per value class
+  // when that is what makes the enumeration fit (the reward is constant on each class, so
+  // the range is still exact).
+  std::vector<std::vector<std::int32_t>> values(m.reward_slots.size());
+  auto count_points = [&] {
+    std::int64_t points = actions;
+    for (std::size_t k = 0; k < m.reward_slots.size() && points <= exact_points_limit; ++k) {
+      points *= values[k].empty()
+                    ? model_.slots[static_cast<std::size_t>(m.reward_slots[k])].domain.size()
+                    : static_cast<std::int64_t>(values[k].size());
     }
+    return points;
+  };
+  std::int64_t points = count_points();
+  bool by_classes = false;
+  if (points > exact_points_limit) {
+    std::vector<std::int32_t> terms;
+    for (const Piece& p : m.pieces) {
+      terms.push_back(p.term);
+    }
+    ValueClasses classes =
+        value_classes(model_, result_.terms, terms, m.reward_slots, std::int64_t{1} << 20);
+    values = classes.representatives;
+    by_classes = true;
+    points = count_points();
   }
   std::int64_t cost = 1;
   for (const Piece& p : m.pieces) {
@@ -26,16 +46,20 @@ void Decomposer::find_range(Module& m) {
   // Enumerating costs every piece per point: bounded like the separability proofs.
   if (points <= exact_points_limit && cost <= exact_work_limit / points &&
       budget_.try_spend(cost * points)) {
-    m.range_method = RangeMethod::enumeration;
+    m.range_method = by_classes ? RangeMethod::classes : RangeMethod::enumeration;
     std::vector<std::int32_t>& obs = lowest_;
     bool first = true;
     for (std::int64_t p = 0; p < points; ++p) {
       std::int64_t rest = p / actions;
       for (std::size_t k = m.reward_slots.size(); k-- > 0;) {
         const Domain& d = model_.slots[static_cast<std::size_t>(m.reward_slots[k])].domain;
+        std::int64_t size =
+            values[k].empty() ? d.size() : static_cast<std::int64_t>(values[k].size());
+        std::int64_t digit = rest % size;
         obs[static_cast<std::size_t>(m.reward_slots[k])] =
-            d.low + static_cast<std::int32_t>(rest % d.size());
-        rest /= d.size();
+            values[k].empty() ? d.low + static_cast<std::int32_t>(digit)
+                              : values[k][static_cast<std::size_t>(digit)];
+        rest /= size;
       }
       double v = evaluator_->module(m, obs, static_cast<std::int32_t>(p % actions));
       m.reward_low = first ? v : std::min(m.reward_low, v);

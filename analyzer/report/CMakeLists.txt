@@ -1,6 +1,7 @@
 # The decomposition report in its three formats: text, JSON and DOT.
 add_library(rewardc_analyzer_report STATIC
   module_view.cpp
+  proof_summary.cpp
   report_dot.cpp
   report_json.cpp
   report_sizes.cpp

@@ -36,6 +36,10 @@ std::string chain_text(const ModuleView& view, const std::vector<std::string>& c
 std::vector<std::string> chain_names(const Model& model, const Decomposition& decomposition,
                                      const ModuleView& view, std::size_t k);
 
+// `every split is proved (10 modules by construction, ...)`: what the splits rest on, for
+// every format.
+std::string proof_summary(const Decomposition& decomposition);
+
 // The text of a span in the source.
 std::string span_text(const grammar::SourceFile& source, Span span);
 

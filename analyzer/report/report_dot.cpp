@@ -29,6 +29,7 @@ std::string quoted(const std::string& text) {
 std::string report_dot(const Model& model, const Decomposition& d) {
   std::string out = fmt::format("digraph {} {{\n  rankdir=LR;\n", quoted(model.task));
   out += "  node [fontname=\"Helvetica\"];\n";
+  out += fmt::format("  label={};\n", quoted(proof_summary(d)));
   std::map<std::string, int> sensor_ids;
   std::string edges;
   std::string nodes;

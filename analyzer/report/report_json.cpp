@@ -44,8 +44,12 @@ const char* split_name(SplitMethod method) {
       return "syntactic";
     case SplitMethod::exact:
       return "exact";
+    case SplitMethod::classes:
+      return "classes";
     case SplitMethod::randomized:
       return "randomized";
+    case SplitMethod::unproved:
+      return "unproved";
     case SplitMethod::too_large:
       return "too_large";
   }
@@ -132,8 +136,9 @@ std::string report_json(const Model& model, const Decomposition& d,
     module["table_entries"] = m.states * model.actions.size();
     module["table_bytes"] = m.states * model.actions.size() * 4;
     module["reward_range"] = Json::array({m.reward_low, m.reward_high});
-    module["range_method"] =
-        m.range_method == RangeMethod::enumeration ? "enumeration" : "interval";
+    module["range_method"] = m.range_method == RangeMethod::enumeration ? "enumeration"
+                             : m.range_method == RangeMethod::classes   ? "classes"
+                                                                        : "interval";
     module["sign"] = sign_name(m.sign);
     module["achievement"] = m.achievement;
     if (m.achievement) {
@@ -142,8 +147,11 @@ std::string report_json(const Model& model, const Decomposition& d,
       module["achievement_sensor"] =
           v.sensor_names[static_cast<std::size_t>(it - m.sensors.begin())];
     }
-    module["split"] = Json{
-        {"method", split_name(m.split)}, {"samples", m.split_samples}, {"parts", m.split_parts}};
+    module["split"] =
+        Json{{"method", split_name(m.split)},
+             {"decided", m.split != SplitMethod::unproved && m.split != SplitMethod::too_large},
+             {"samples", m.split_samples},
+             {"parts", m.split_parts}};
     Json terms = Json::array();
     for (std::int32_t t : m.terms) {
       const Term& term = d.terms[static_cast<std::size_t>(t)];
@@ -170,8 +178,11 @@ std::string report_json(const Model& model, const Decomposition& d,
                         {"reason", d.arbiter_reason},
                         {"chosen", arbiter_name(d.arbiter)},
                         {"overridden", d.arbiter_overridden}};
+  out["proof"] = proof_summary(d);
   out["verification"] = Json{
       {"method", d.verification == VerificationMethod::enumeration ? "enumeration" : "sampling"},
+      // Enumeration checks every state; sampling only tests, and proves nothing.
+      {"claim", d.verification == VerificationMethod::enumeration ? "checked" : "tested"},
       {"states", d.verification_states},
       {"walk_states", d.verification_walk_states},
       {"seed", d.analysis_seed}};

@@ -39,18 +39,28 @@ std::string split_text(const Module& m) {
     case SplitMethod::exact:
       return m.split_parts > 1
                  ? fmt::format(
-                       "split from one group of terms into {} modules, proved exactly "
-                       "by enumerating {} points",
+                       "split from one group of terms into {} modules, proved by enumerating "
+                       "{} points",
                        m.split_parts, samples)
-                 : fmt::format("not separable: proved exactly by enumerating {} points", samples);
-    case SplitMethod::randomized:
+                 : fmt::format("not separable: proved by enumerating {} points", samples);
+    case SplitMethod::classes:
       return m.split_parts > 1
                  ? fmt::format(
-                       "split from one group of terms into {} modules by randomized "
-                       "interaction tests ({} samples)",
+                       "split from one group of terms into {} modules, proved by enumerating "
+                       "{} points, one value per value class",
                        m.split_parts, samples)
-                 : fmt::format("not separable by randomized interaction tests ({} samples)",
-                               samples);
+                 : fmt::format(
+                       "not separable: proved by enumerating {} points, one value per value "
+                       "class",
+                       samples);
+    case SplitMethod::randomized:
+      return fmt::format("not separable: random tests found the interactions ({} samples)",
+                         samples);
+    case SplitMethod::unproved:
+      return fmt::format(
+          "kept together, not proved separable: too large to enumerate, even by value class, "
+          "and no interaction found at {} random points, which proves nothing",
+          samples);
     case SplitMethod::too_large:
       return "not tested: its domain is too large; its terms stay together";
   }
@@ -125,8 +135,9 @@ std::string report_text(const Model& model, const Decomposition& d,
                        v.count > 1 ? " each" : "");
     out += fmt::format("  {:<9} {} .. {}, {} ({})\n", "reward", m.reward_low, m.reward_high,
                        sign_text(m.sign),
-                       m.range_method == RangeMethod::enumeration
-                           ? "exact, by enumeration"
+                       m.range_method == RangeMethod::enumeration ? "exact, by enumeration"
+                       : m.range_method == RangeMethod::classes
+                           ? "exact, by enumerating one value per value class"
                            : "interval arithmetic, may be wider than the true range");
     if (m.achievement) {
       std::string slot = v.sensor_names[static_cast<std::size_t>(
@@ -154,16 +165,18 @@ std::string report_text(const Model& model, const Decomposition& d,
       std::any_of(d.terms.begin(), d.terms.end(), [](const Term& t) { return t.reads_action; });
   std::string count = with_separators(static_cast<std::uint64_t>(d.verification_states));
   std::string what = reads_action ? "state-action pairs" : "states";
-  std::string verified =
+  out += fmt::format("{:<12} {}\n", "proof", proof_summary(d));
+  std::string checked =
       d.verification == VerificationMethod::enumeration
-          ? fmt::format("on all {} {}", count, what)
+          ? fmt::format("checked      the modules' rewards sum to the reward on all {} {}", count,
+                        what)
           : fmt::format(
-                "on {} random {} and on {} states of a random walk checked group "
-                "by group (seed {})",
+                "tested       the modules' rewards sum to the reward on {} random {} and on {} "
+                "states of a random walk checked group by group (seed {})",
                 count, what,
                 with_separators(static_cast<std::uint64_t>(d.verification_walk_states)),
                 d.analysis_seed);
-  out += fmt::format("{:<12} the modules' rewards sum to the reward {}\n", "verified", verified);
+  out += checked + "\n";
   if (!d.warnings.empty()) {
     out += fmt::format("{:<12} {}\n", "warnings", d.warnings.size());
   }

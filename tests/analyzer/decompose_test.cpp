@@ -196,17 +196,25 @@ TEST_CASE("a sensor that a term reads but does not depend on is not a reward sen
   CHECK(groupings(r.model, *r.decomposition) == Groups{{"a"}});
 }
 
-TEST_CASE("large domains are split by randomized interaction tests", "[decompose]") {
+TEST_CASE("large domains are split only with a proof", "[decompose]") {
   std::string sensors = "sensor a : 0 .. 2000;\nsensor b : 0 .. 2000;\n";
-  SECTION("separable") {
+  SECTION("separable, proved by value classes") {
     auto r = require_analysis(std::string(header) + sensors +
                               "reward = if a > 1000 then b + 1 else b;\n");
     CHECK(groupings(r.model, *r.decomposition) == Groups{{"a"}, {"b"}});
-    CHECK(r.decomposition->modules[0].split == SplitMethod::randomized);
-    CHECK(r.decomposition->modules[0].split_samples > 0);
+    CHECK(r.decomposition->modules[0].split == SplitMethod::classes);
+    // a's two classes times b's 2,001 values.
+    CHECK(r.decomposition->modules[0].split_samples == 2 * 2001);
     CHECK(r.decomposition->verification == VerificationMethod::sampling);
     CHECK(r.decomposition->verification_states == 100'000);
     CHECK(r.decomposition->verification_walk_states == 100'000);
+  }
+  SECTION("separable, but random tests cannot prove it: kept together") {
+    auto r = require_analysis(std::string(header) + sensors +
+                              "reward = if a + 0 > 1000 then b + 1 else b;\n");
+    CHECK(groupings(r.model, *r.decomposition) == Groups{{"a", "b"}});
+    CHECK(r.decomposition->modules[0].split == SplitMethod::unproved);
+    CHECK(r.decomposition->modules[0].split_samples > 0);
   }
   SECTION("not separable") {
     auto r = require_analysis(std::string(header) + sensors + "reward = a * b;\n");
@@ -448,7 +456,8 @@ TEST_CASE("sampling never drops a sensor that matters only rarely", "[decompose]
   const Decomposition& d = *r.decomposition;
   REQUIRE(d.modules.size() == 1);
   CHECK(d.modules[0].reward_slots.size() == 20);
-  CHECK(d.modules[0].split == SplitMethod::randomized);
+  // The interactions are as rare: none is found, so nothing is split and it says so.
+  CHECK(d.modules[0].split == SplitMethod::unproved);
   CHECK(d.modules[0].reward_high == 19900);
 }
 

@@ -1,0 +1,260 @@
+// Splits are made only where they are proved: needles on domains too large to enumerate, the
+// value-class argument that decides them, and a seeded sweep of random specs with planted
+// needles checked against the reference evaluator where the needles are.
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+#include <fmt/format.h>
+#include <rewardc/rng.hpp>
+
+#include "analyzer/decompose/term_evaluator.hpp"
+#include "analyzer/model/evaluator.hpp"
+#include "tests/support/analysis.hpp"
+
+using namespace rewardc::analyzer;
+using rewardc::testing::require_analysis;
+using rewardc::testing::run_analysis;
+
+namespace {
+
+// The modules' rewards plus the offset at one observation, against the spec's reward.
+double modules_sum(const Model& model, const Decomposition& d, std::vector<std::int32_t> obs,
+                   std::int32_t action) {
+  TermEvaluator evaluator(model, d.terms);
+  double total = d.constant_offset;
+  for (const Module& m : d.modules) {
+    total += evaluator.module(m, obs, action);
+  }
+  return total;
+}
+
+bool sums_to_reward(const Model& model, const Decomposition& d,
+                    const std::vector<std::int32_t>& obs, std::int32_t action) {
+  Evaluator evaluator(model);
+  double reward = evaluator.reward(obs, action);
+  double sum = modules_sum(model, d, obs, action);
+  return std::fabs(reward - sum) <= 1e-9 * (1 + std::fabs(reward));
+}
+
+// The one module whose reward reads every slot of the spec.
+const Module* module_reading_all(const Model& model, const Decomposition& d) {
+  for (const Module& m : d.modules) {
+    if (m.reward_slots.size() == model.slots.size()) {
+      return &m;
+    }
+  }
+  return nullptr;
+}
+
+std::string needle(int values) {
+  return fmt::format(
+      "task needle;\nsensor x : 0 .. {0};\nsensor y : 0 .. {0};\naction up, down, left, "
+      "right;\nreward = if x == 123 and y == 77 then 10 else 0;\n",
+      values - 1);
+}
+
+}  // namespace
+
+TEST_CASE("a needle beyond the enumeration budget stays one module", "[soundness]") {
+  DecomposeOptions options;
+  options.max_states = std::uint64_t{1} << 41;  // 2^20 values per sensor kept whole
+  for (int values : {1025, 2000, 1 << 20}) {
+    INFO(values << " values per sensor");
+    auto r = require_analysis(needle(values), options);
+    const Decomposition& d = *r.decomposition;
+    REQUIRE(d.modules.size() == 1);
+    const Module& m = d.modules[0];
+    CHECK(m.reward_slots.size() == 2);
+    CHECK(m.split == SplitMethod::classes);
+    CHECK(m.reward_high == 10);
+    CHECK(m.reward_low == 0);
+    std::vector<std::int32_t> at_needle{123, 77};
+    CHECK(modules_sum(r.model, d, at_needle, 0) == 10);
+  }
+}
+
+TEST_CASE("value classes prove a split on domains too large to enumerate", "[soundness]") {
+  // [x >= 500] * 4 + [y == 3] + 1, written as one term: separable, on 10^10 points.
+  auto r = require_analysis(
+      "task t;\nsensor x : 0 .. 99999;\nsensor y : 0 .. 99999;\naction go;\n"
+      "reward = if x < 500 then (if y == 3 then 2 else 1) else (if y == 3 then 6 else 5);\n");
+  const Decomposition& d = *r.decomposition;
+  REQUIRE(d.modules.size() == 2);
+  for (const Module& m : d.modules) {
+    CHECK(m.split == SplitMethod::classes);
+    CHECK(m.split_parts == 2);
+    CHECK(m.reward_slots.size() == 1);
+  }
+  // 2 classes of x times 3 of y.
+  CHECK(d.modules[0].split_samples == 6);
+  for (std::int32_t x : {0, 499, 500, 99999}) {
+    for (std::int32_t y : {0, 2, 3, 4, 99999}) {
+      CHECK(sums_to_reward(r.model, d, {x, y}, 0));
+    }
+  }
+}
+
+TEST_CASE("the three-joint arm and a shaped reward with a rare bonus stay together",
+          "[soundness]") {
+  SECTION("a target pose of a 128^3 arm") {
+    auto r = require_analysis(
+        "task arm;\nsensor j[3] : 0 .. 127;\naction inc, dec;\n"
+        "reward = if j[0] == 64 and j[1] == 20 and j[2] == 100 then 1 else 0;\n");
+    REQUIRE(r.decomposition->modules.size() == 1);
+    CHECK(r.decomposition->modules[0].split == SplitMethod::classes);
+    CHECK(r.decomposition->modules[0].reward_high == 1);
+  }
+  SECTION("a pose reached through arithmetic") {
+    auto r = require_analysis(
+        "task arm;\nsensor j[3] : 0 .. 127;\naction inc, dec;\n"
+        "reward = if j[0] + j[1] == 100 and j[2] == 7 then 1 else 0;\n");
+    REQUIRE(r.decomposition->modules.size() == 1);
+  }
+  SECTION("shaping plus a rare bonus: the bonus is not lost") {
+    auto r = require_analysis(
+        "task shaped;\nsensor x : 0 .. 2047;\nsensor y : 0 .. 2047;\naction go;\n"
+        "reward = -abs(x - 500) / 1000 - abs(y - 300) / 1000\n"
+        "  + (if x == 700 and y == 300 then 100 else 0);\n");
+    const Decomposition& d = *r.decomposition;
+    const Module* m = module_reading_all(r.model, d);
+    REQUIRE(m != nullptr);
+    CHECK(m->split == SplitMethod::unproved);
+    CHECK(m->reward_high >= 99);
+    CHECK(sums_to_reward(r.model, d, {700, 300}, 0));
+    CHECK(sums_to_reward(r.model, d, {700, 301}, 0));
+  }
+}
+
+TEST_CASE("the paper's equation 6 with 30 goals is not split", "[soundness]") {
+  auto r = run_analysis(
+      "task eq6;\nsensor visited[30] : bool latched;\naction go;\n"
+      "reward = if sum(i : 0 .. 29) visited[i] == 30 then 1 else 0;\n");
+  // Kept whole it has 2^30 states, over the default --max-states: an error, never a split.
+  CHECK_FALSE(r.decomposition);
+  CHECK(r.diagnostics.find("more than --max-states") != std::string::npos);
+  DecomposeOptions options;
+  options.max_states = std::uint64_t{1} << 31;
+  auto big = run_analysis(
+      "task eq6;\nsensor visited[30] : bool latched;\naction go;\n"
+      "reward = if sum(i : 0 .. 29) visited[i] == 30 then 1 else 0;\n",
+      options);
+  REQUIRE(big.decomposition);
+  REQUIRE(big.decomposition->modules.size() == 1);
+  CHECK(big.decomposition->modules[0].reward_slots.size() == 30);
+  CHECK(big.decomposition->modules[0].split == SplitMethod::unproved);
+}
+
+namespace {
+
+// A random spec over a few sensors too large to enumerate together, with needles planted:
+// conjunctions of equalities, a few separable pieces written as one term, and shaping.
+struct PlantedSpec {
+  std::string text;
+  std::vector<std::vector<std::int32_t>> points;  // where the needles are, and next to them
+};
+
+PlantedSpec planted_spec(std::uint64_t seed) {
+  rewardc::SplitMix64 rng(seed);
+  auto below = [&](std::uint64_t n) { return static_cast<std::int32_t>(rng.next() % n); };
+  const int sensors = 2 + below(3);
+  const std::int32_t high = 1100 + below(4000);
+  PlantedSpec spec;
+  spec.text = fmt::format("task planted;\nsensor s[{}] : 0 .. {};\naction a, b;\nreward = 0",
+                          sensors, high);
+  std::vector<std::int32_t> base(static_cast<std::size_t>(sensors), 0);
+  const int terms = 1 + below(4);
+  for (int t = 0; t < terms; ++t) {
+    int kind = below(4);
+    int i = below(static_cast<std::uint64_t>(sensors));
+    int j = (i + 1 + below(static_cast<std::uint64_t>(sensors - 1))) % sensors;
+    std::int32_t ci = below(static_cast<std::uint64_t>(high) + 1);
+    std::int32_t cj = below(static_cast<std::uint64_t>(high) + 1);
+    std::int32_t c = 1 + below(9);
+    switch (kind) {
+      case 0:  // a needle
+        spec.text +=
+            fmt::format("\n  + (if s[{}] == {} and s[{}] == {} then {} else 0)", i, ci, j, cj, c);
+        break;
+      case 1:  // a needle under a threshold, and the action
+        spec.text +=
+            fmt::format("\n  + (if s[{}] == {} and s[{}] >= {} and action == b then {} else 0)", i,
+                        ci, j, cj, c);
+        break;
+      case 2:  // separable, as one term
+        spec.text += fmt::format(
+            "\n  + (if s[{0}] < {1} then (if s[{2}] == {3} then 2 else 1) else (if s[{2}] == {3} "
+            "then {4} else {5}))",
+            i, ci, j, cj, 2 + c, 1 + c);
+        break;
+      default:  // shaping that makes the slot opaque, next to a needle on it
+        spec.text += fmt::format(
+            "\n  - abs(s[{0}] - {1}) / 100 + (if s[{0}] == {1} and s[{2}] == {3} then {4} else 0)",
+            i, ci, j, cj, c * 10);
+        break;
+    }
+    for (std::int32_t di : {-1, 0, 1}) {
+      for (std::int32_t dj : {-1, 0, 1}) {
+        std::vector<std::int32_t> p = base;
+        p[static_cast<std::size_t>(i)] = std::clamp(ci + di, 0, high);
+        p[static_cast<std::size_t>(j)] = std::clamp(cj + dj, 0, high);
+        spec.points.push_back(p);
+      }
+    }
+  }
+  spec.text += ";\n";
+  // The needles' coordinates combined: where two planted terms meet.
+  std::vector<std::vector<std::int32_t>> combined;
+  for (std::size_t a = 0; a < spec.points.size(); ++a) {
+    for (std::size_t b = 0; b < spec.points.size(); b += 9) {
+      std::vector<std::int32_t> p = spec.points[a];
+      for (std::size_t k = 0; k < p.size(); ++k) {
+        p[k] = p[k] == 0 ? spec.points[b][k] : p[k];
+      }
+      combined.push_back(p);
+    }
+  }
+  spec.points.insert(spec.points.end(), combined.begin(), combined.end());
+  for (int k = 0; k < 64; ++k) {
+    std::vector<std::int32_t> p(static_cast<std::size_t>(sensors));
+    for (auto& v : p) {
+      v = below(static_cast<std::uint64_t>(high) + 1);
+    }
+    spec.points.push_back(p);
+  }
+  return spec;
+}
+
+}  // namespace
+
+// REWARDC_SOUNDNESS_SPECS raises the count (docs/testing.md: the long run is 10,000).
+TEST_CASE("random specs with planted needles: no unsound split", "[soundness]") {
+  std::uint64_t count = 200;
+  if (const char* env = std::getenv("REWARDC_SOUNDNESS_SPECS")) {
+    count = std::strtoull(env, nullptr, 10);
+  }
+  std::uint64_t unsound = 0;
+  for (std::uint64_t seed = 1; seed <= count; ++seed) {
+    PlantedSpec spec = planted_spec(seed);
+    auto r = run_analysis(spec.text);
+    INFO("seed " << seed << "\n" << spec.text << r.diagnostics);
+    if (!r.decomposition) {
+      // Only a module too large for --max-states may refuse; that is never a wrong split.
+      REQUIRE(r.diagnostics.find("more than --max-states") != std::string::npos);
+      continue;
+    }
+    for (const auto& p : spec.points) {
+      for (std::int32_t action = 0; action < 2; ++action) {
+        if (!sums_to_reward(r.model, *r.decomposition, p, action)) {
+          ++unsound;
+          FAIL_CHECK("the modules do not sum to the reward at a needle");
+        }
+      }
+    }
+  }
+  CHECK(unsound == 0);
+}
