@@ -23,8 +23,6 @@ std::optional<Decomposition> Decomposer::run() {
   for (const Slot& slot : model_.slots) {
     lowest_.push_back(slot.domain.low);
   }
-  result_.uses_depends = std::any_of(model_.sensors.begin(), model_.sensors.end(),
-                                     [](const Sensor& s) { return s.has_depends; });
   group_terms();
   find_family_candidates();
   build_modules();

@@ -102,7 +102,7 @@ class Decomposer {
   WorkBudget budget_;
   std::vector<std::int32_t> stamp_;
   std::vector<SlotId> parent_;
-  std::vector<SlotId> context_;
+  std::vector<SlotId> unrewarded_;  // slots in no module's reward_slots
 };
 
 }  // namespace rewardc::analyzer::decompose_internal

@@ -58,16 +58,19 @@ enum class SplitMethod : std::uint8_t {
   too_large,   // the domain was too large to test; the terms stay one module
 };
 
+// Why a module sees a slot; for the last two, by the rule of the last link of its chain.
 enum class Why : std::uint8_t {
-  reward,   // the module's reward reads it
-  depends,  // reached from a reward sensor through `depends on`
-  context,  // the paper's heuristic: no reward term reads it, so every module sees it
+  reward,      // the module's reward depends on it
+  depends,     // listed in the `depends on` clause of the slot before it in the chain
+  by_default,  // the slot before it has no clause, so it depends by default on every slot
+               // that no other module rewards (the paper's heuristic, per sensor)
 };
 
 struct SensorUse {
   SlotId slot = 0;
   Why why = Why::reward;
-  // For `depends`: the slots from a reward slot to this one, each depending on the next.
+  // For `depends` and `by_default`: the slots from a reward slot to this one, each
+  // depending on the next (by its clause, or by default when its sensor has none).
   std::vector<SlotId> chain;
 };
 
@@ -133,7 +136,6 @@ struct Decomposition {
   std::vector<std::int32_t> constant_terms;
   // The remainders of split terms that read no action: constants, summed into the offset.
   std::vector<Piece> constant_pieces;
-  bool uses_depends = false;  // relevance by `depends on` closure, else the paper's heuristic
   StateCount monolithic_states;
   Arbiter recommended = Arbiter::nearest_neighbor;
   std::string arbiter_reason;

@@ -59,11 +59,19 @@ std::vector<std::string> chain_names(const Model& model, const Decomposition&,
   return names;
 }
 
-std::string chain_text(const ModuleView&, const std::vector<std::string>& chain) {
+std::string chain_text(const Model& model, const Decomposition& d, const ModuleView& view,
+                       std::size_t k) {
+  const std::vector<SlotId>& chain = view.module->sensors[k].chain;
+  std::vector<std::string> names = chain_names(model, d, view, k);
   std::string text;
-  for (std::size_t k = 0; k + 1 < chain.size(); ++k) {
-    text += k == 0 ? fmt::format("{} depends on {}", chain[k], chain[k + 1])
-                   : fmt::format(", which depends on {}", chain[k + 1]);
+  for (std::size_t link = 0; link + 1 < chain.size(); ++link) {
+    // A link follows the clause of the slot it starts from, or the default when it has none.
+    const Slot& from = model.slots[static_cast<std::size_t>(chain[link])];
+    bool clause = model.sensors[static_cast<std::size_t>(from.sensor)].has_depends;
+    text += link == 0 ? names[link] : ", which";
+    text += clause
+                ? fmt::format(" depends on {}", names[link + 1])
+                : fmt::format(" has no 'depends on', so by default depends on {}", names[link + 1]);
   }
   return text;
 }

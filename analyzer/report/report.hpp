@@ -29,8 +29,11 @@ struct ModuleView {
 // One view per family and per module outside a family, in module order.
 std::vector<ModuleView> module_views(const Model& model, const Decomposition& decomposition);
 
-// `visited[i] depends on x`, `light depends on light_dist, which depends on z`.
-std::string chain_text(const ModuleView& view, const std::vector<std::string>& chain_names);
+// The chain of sensor k of a view, link by link, each by its rule: `visited[i] depends on
+// x`, `light depends on light_dist, which depends on z`, `visited[i] has no 'depends on', so
+// by default depends on x`.
+std::string chain_text(const Model& model, const Decomposition& decomposition,
+                       const ModuleView& view, std::size_t k);
 
 // The chain of sensor k of a view, as names (with the binder in a family).
 std::vector<std::string> chain_names(const Model& model, const Decomposition& decomposition,

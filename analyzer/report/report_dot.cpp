@@ -50,7 +50,7 @@ std::string report_dot(const Model& model, const Decomposition& d) {
                                                              : "dotted";
       const char* why = m.sensors[k].why == Why::reward    ? "reward"
                         : m.sensors[k].why == Why::depends ? "depends"
-                                                           : "context";
+                                                           : "default";
       edges += fmt::format("  s{} -> m{} [style={}, label={}];\n", it->second, module_id, style,
                            quoted(why));
     }

@@ -32,8 +32,8 @@ const char* why_name(Why why) {
       return "reward";
     case Why::depends:
       return "depends";
-    case Why::context:
-      return "context";
+    case Why::by_default:
+      return "default";
   }
   return "";
 }
@@ -121,7 +121,7 @@ std::string report_json(const Model& model, const Decomposition& d,
     Json seen = Json::array();
     for (std::size_t k = 0; k < m.sensors.size(); ++k) {
       Json use{{"name", v.sensor_names[k]}, {"why", why_name(m.sensors[k].why)}};
-      if (m.sensors[k].why == Why::depends) {
+      if (m.sensors[k].why != Why::reward) {
         use["chain"] = chain_names(model, d, v, k);
       }
       seen.push_back(std::move(use));
@@ -165,7 +165,6 @@ std::string report_json(const Model& model, const Decomposition& d,
                            {"entries", count_json(sizes.monolithic_entries)}};
   out["ratio_log2"] = d.modules.empty() ? Json(nullptr) : Json(sizes.ratio_log2);
   out["constant_offset"] = d.constant_offset;
-  out["relevance"] = d.uses_depends ? "depends_on" : "heuristic";
   out["arbiter"] = Json{{"recommended", arbiter_name(d.recommended)},
                         {"reason", d.arbiter_reason},
                         {"chosen", arbiter_name(d.arbiter)},

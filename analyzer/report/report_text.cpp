@@ -103,10 +103,10 @@ std::string report_text(const Model& model, const Decomposition& d,
           why = "reward";
           break;
         case Why::depends:
-          why = "depends: " + chain_text(v, chain_names(model, d, v, k));
+          why = "depends: " + chain_text(model, d, v, k);
           break;
-        case Why::context:
-          why = "context: no reward term reads it";
+        case Why::by_default:
+          why = "default: " + chain_text(model, d, v, k);
           break;
       }
       out += fmt::format("  {:<9} {:<{}}  {}\n", k == 0 ? "sensors" : "", v.sensor_names[k], width,
