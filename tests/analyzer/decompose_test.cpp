@@ -100,9 +100,9 @@ TEST_CASE("an if whose condition reads no sensor is resolved", "[decompose]") {
                         "reward = if K > 0 then a else b;\n");
   REQUIRE(r.decomposition);
   CHECK(groupings(r.model, *r.decomposition) == Groups{{"a"}});
-  // b is never read: the paper's heuristic makes it context of every module
+  // b is never read, and a has no clause: by default a depends on b
   CHECK(sensor_names(r.model, r.decomposition->modules[0]) == std::vector<std::string>{"a", "b"});
-  CHECK(r.decomposition->modules[0].sensors[1].why == Why::context);
+  CHECK(r.decomposition->modules[0].sensors[1].why == Why::by_default);
 }
 
 TEST_CASE("terms sharing sensors are grouped by union-find", "[decompose]") {
@@ -225,31 +225,70 @@ TEST_CASE("large domains are split by randomized interaction tests", "[decompose
 TEST_CASE("relevance follows depends-on chains", "[decompose]") {
   auto r = require_analysis(std::string(header) +
                             "sensor a : bool depends on b;\nsensor b : bool depends on c;\n"
-                            "sensor c : bool;\nsensor e : bool;\nsensor f : bool;\n"
-                            "reward = a + e;\n");
+                            "sensor c : bool depends on c;\nsensor e : bool depends on e;\n"
+                            "sensor f : bool;\nreward = a + e;\n");
   const Decomposition& d = *r.decomposition;
-  CHECK(d.uses_depends);
   const Module& a = module_named(d, "a");
   CHECK(sensor_names(r.model, a) == std::vector<std::string>{"a", "b", "c"});
   CHECK(a.sensors[0].why == Why::reward);
   CHECK(a.sensors[2].why == Why::depends);
   CHECK(names(r.model, a.sensors[2].chain) == std::vector<std::string>{"a", "b", "c"});
-  // No clause: e depends on itself only, and f is seen by no module.
+  // `e depends on e`: it evolves on its own, and f is seen by no module.
   CHECK(sensor_names(r.model, module_named(d, "e")) == std::vector<std::string>{"e"});
   CHECK_THAT(r.diagnostics, Catch::Contains("sensor 'f' is unused"));
 }
 
-TEST_CASE("without depends-on the paper's heuristic adds the unread sensors", "[decompose]") {
+TEST_CASE("without depends-on a sensor depends on what no other module rewards", "[decompose]") {
   auto r = require_analysis(std::string(header) +
                             "sensor x : 0 .. 4;\nsensor g[2] : bool;\n"
                             "reward = g[0] + g[1];\n");
   const Decomposition& d = *r.decomposition;
-  CHECK_FALSE(d.uses_depends);
   for (const Module& m : d.modules) {
+    // x, and not the other module's g
     REQUIRE(m.sensors.size() == 2);
     CHECK(r.model.slots[static_cast<std::size_t>(m.sensors[0].slot)].name == "x");
-    CHECK(m.sensors[0].why == Why::context);
+    CHECK(m.sensors[0].why == Why::by_default);
+    CHECK(m.sensors[0].chain == std::vector<SlotId>{m.reward_slots[0], m.sensors[0].slot});
     CHECK(m.states == 10);
+  }
+}
+
+TEST_CASE("the default reaches the closure of clauses beyond it", "[decompose]") {
+  // d has no clause, so the street-light module depends by default on r[1], whose clause
+  // leads on to the other module's r[0].
+  auto r = require_analysis(std::string(header) +
+                            "sensor r[2] : bool depends on r;\nsensor l : bool depends on d;\n"
+                            "sensor d : 0 .. 3;\n"
+                            "reward = r[0] + (if d == 0 and l then 1 else 0);\n");
+  const Decomposition& d = *r.decomposition;
+  const Module& road = module_named(d, "r[0]");
+  CHECK(sensor_names(r.model, road) == std::vector<std::string>{"r[0]", "r[1]"});
+  CHECK(road.sensors[1].why == Why::depends);
+  const Module& light = module_named(d, "l, d");
+  CHECK(sensor_names(r.model, light) == std::vector<std::string>{"r[0]", "r[1]", "l", "d"});
+  CHECK(light.sensors[1].why == Why::by_default);
+  CHECK(names(r.model, light.sensors[1].chain) == std::vector<std::string>{"d", "r[1]"});
+  CHECK(light.sensors[0].why == Why::depends);
+  CHECK(names(r.model, light.sensors[0].chain) == std::vector<std::string>{"d", "r[1]", "r[0]"});
+}
+
+TEST_CASE("a clause on one sensor does not change another module's sensors", "[decompose]") {
+  const std::string sensors = "sensor b : 0 .. 3;\nsensor c : 0 .. 3;\n";
+  const std::string reward = "reward = a + b;\n";
+  auto plain = require_analysis(std::string(header) + "sensor a : 0 .. 3;\n" + sensors + reward);
+  auto clause = require_analysis(std::string(header) + "sensor a : 0 .. 3 depends on a;\n" +
+                                 sensors + reward);
+  // The clause changes a's own module: a evolves on its own, so it no longer sees c.
+  CHECK(sensor_names(plain.model, module_named(*plain.decomposition, "a")) ==
+        std::vector<std::string>{"a", "c"});
+  CHECK(sensor_names(clause.model, module_named(*clause.decomposition, "a")) ==
+        std::vector<std::string>{"a"});
+  // And nothing else: b still has no clause and still sees c.
+  for (const auto* r : {&plain, &clause}) {
+    const Module& b = module_named(*r->decomposition, "b");
+    CHECK(sensor_names(r->model, b) == std::vector<std::string>{"b", "c"});
+    CHECK(b.sensors[1].why == Why::by_default);
+    CHECK(b.states == 16);
   }
 }
 
@@ -283,6 +322,32 @@ TEST_CASE("grid world: one family of N modules over x, y, visited[i]", "[decompo
   CHECK(d.monolithic_states.value() == 400 * 1024);
   CHECK(d.verification == VerificationMethod::enumeration);
   CHECK(d.verification_states == 400 * 1024);
+}
+
+TEST_CASE("grid world: 800 states per goal module with or without clauses, and with one on x",
+          "[decompose]") {
+  // The issue's case: a harmless `depends on x` on x used to switch every module to the
+  // closure, and each goal module without a clause shrank to visited[i] alone (2 states).
+  const std::string head = "task gridworld;\nconst N = 10;\nconst SIZE = 20;\n";
+  const std::string tail =
+      "action up, down, left, right;\nreward = sum(i : 0 .. N-1) visited[i] / N;\n";
+  for (const std::string x :
+       {"sensor x : 0 .. SIZE-1;\n", "sensor x : 0 .. SIZE-1 depends on x;\n"}) {
+    for (const std::string visited : {"sensor visited[N] : bool latched;\n",
+                                      "sensor visited[N] : bool latched depends on x, y;\n"}) {
+      INFO(x << visited);
+      auto r = require_analysis(head + x + "sensor y : 0 .. SIZE-1;\n" + visited + tail);
+      const Decomposition& d = *r.decomposition;
+      REQUIRE(d.families.size() == 1);
+      CHECK(d.families[0].size == 10);
+      REQUIRE(d.modules.size() == 10);
+      for (std::size_t m = 0; m < d.modules.size(); ++m) {
+        CHECK(d.modules[m].states == 800);
+        CHECK(sensor_names(r.model, d.modules[m]) ==
+              std::vector<std::string>{"x", "y", "visited[" + std::to_string(m) + "]"});
+      }
+    }
+  }
 }
 
 TEST_CASE("families need the same shape in every member", "[decompose]") {

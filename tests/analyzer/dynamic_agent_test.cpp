@@ -46,9 +46,13 @@ TEST_CASE("the fingerprint changes with what gives the tables their meaning", "[
   // The actions, by name and order, not only by count.
   CHECK(fingerprint_of(replaced(grid, "action up, down, left, right;",
                                 "action down, up, left, right;")) != base);
-  // The modules: a sensor less in every module's state.
-  CHECK(fingerprint_of(replaced(grid, "latched depends on x, y;", "latched depends on x;")) !=
-        base);
+  // The modules: a sensor less in every module's state. Without a clause y would still be
+  // seen (x depends by default on what no other module rewards), so x and y get their own.
+  const std::string own =
+      replaced(replaced(grid, "sensor x : 0 .. SIZE-1;", "sensor x : 0 .. SIZE-1 depends on x;"),
+               "sensor y : 0 .. SIZE-1;", "sensor y : 0 .. SIZE-1 depends on y;");
+  CHECK(fingerprint_of(own) == base);
+  CHECK(fingerprint_of(replaced(own, "latched depends on x, y;", "latched depends on x;")) != base);
   // What leaves the tables' meaning alone: the task's name, the reward's scale.
   CHECK(fingerprint_of(replaced(grid, "task gridworld;", "task walk;")) == base);
   CHECK(fingerprint_of(replaced(grid, "visited[i] / N;", "visited[i] * 2 / N;")) == base);

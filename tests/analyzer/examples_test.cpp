@@ -88,10 +88,11 @@ TEST_CASE("sid: layout and rewards") {
   CHECK(model.slots[19].domain.high == 3);
   CHECK(model.actions.size() == 6);
   CHECK(model.actions[4].name == "jump_left");
-  // road depends on road, obst on obst, light on light_dist; light_dist has no clause.
+  // road depends on road, obst on obst, light on light_dist, light_dist on itself.
   CHECK(model.slots[0].depends_on.size() == 9);
   CHECK(model.slots[18].depends_on == std::vector<SlotId>{19});
-  CHECK_FALSE(model.sensors[3].has_depends);
+  CHECK(model.sensors[3].has_depends);
+  CHECK(model.slots[19].depends_on == std::vector<SlotId>{19});
 
   Evaluator evaluator(model);
   auto observation = lowest(model);
@@ -128,6 +129,9 @@ TEST_CASE("fruit: layout and rewards") {
   const Slot& eaten4 = model.slots[16];
   CHECK(eaten4.name == "eaten[4]");
   CHECK(eaten4.depends_on == std::vector<SlotId>{0, 1, 6});
+  // x and each present[i] evolve on their own: no module sees all of `present`.
+  CHECK(model.slots[0].depends_on == std::vector<SlotId>{0});
+  CHECK(model.slots[5].depends_on == std::vector<SlotId>{5});
   Evaluator evaluator(model);
   auto observation = lowest(model);
   CHECK(evaluator.reward(observation, 0) == 0);
