@@ -132,7 +132,8 @@ class ReferenceAgent {
       const bool ends = next[2 + k] != 0;
       const std::uint64_t next_state = base + std::uint64_t(next[2 + k]);
       const double reward = double(next[2 + k]) / double(kGoals);
-      double target = reward;
+      // An achievement is worth what its latched reward pays from then on: r / (1 - gamma).
+      double target = ends ? reward / (1.0 - gamma_) : reward;
       if (!(terminated || ends)) {
         const float* next_row = &q_[k][next_state * kActions];
         target += gamma_ * double(*std::max_element(next_row, next_row + kActions));

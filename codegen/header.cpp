@@ -172,7 +172,8 @@ class HeaderWriter {
         "inline constexpr std::int32_t slot_count = sensor_count;\n"
         "inline constexpr std::int32_t action_count = {};\n"
         "inline constexpr std::int32_t module_count = {};\n"
-        "// reward() == the sum of every module_reward() + constant_offset (dropped constants).\n"
+        "// reward() == the sum of every module_reward() + constant_offset (the constant terms,\n"
+        "// which no module holds; the agent pays them where an episode terminates).\n"
         "inline constexpr double constant_offset = {};\n"
         "// Checkpoints of this spec carry this; rewardc run's dynamic agent writes the same.\n"
         "inline constexpr std::uint64_t fingerprint = {:#x}ULL;\n\n",
@@ -420,6 +421,8 @@ class HeaderWriter {
         "struct Task {{\n"
         "  static constexpr std::int32_t action_count = {0}::action_count;\n"
         "  static rewardc::ObservationLayout layout() {{ return {0}::layout(); }}\n"
+        "  // The agent pays the constant terms where episodes end (rewardc/modular_agent.hpp).\n"
+        "  static constexpr double constant_offset = {0}::constant_offset;\n"
         "}};\n\n",
         ns_);
     out_ += "using Modules = rewardc::StaticModules<Task";

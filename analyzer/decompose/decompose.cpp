@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <map>
+#include <string_view>
 #include <utility>
 
 #include <fmt/format.h>
@@ -15,6 +16,17 @@
 #include "analyzer/decompose/verification.hpp"
 
 namespace rewardc::analyzer::decompose_internal {
+
+namespace {
+
+// What becomes of a constant: it changes no choice while an episode goes on (it adds the same
+// to every value), but it does where the environment ends episodes (a cost makes an agent
+// hurry, a bonus makes it avoid the end), so ModularAgent pays it there.
+constexpr std::string_view constant_term_fate =
+    "no module holds it: it changes no choice while an episode goes on, and the agent pays "
+    "its value where an episode terminates";
+
+}  // namespace
 
 std::optional<Decomposition> Decomposer::run() {
   result_.terms = normalize(model_);
@@ -69,9 +81,9 @@ void Decomposer::group_terms() {
       double value = evaluator_->term(id, lowest_, 0);
       result_.constant_offset += value;
       if (constant_count[t.expr]++ == 0) {
-        warning(t.span, fmt::format("constant term dropped: its value {} depends on neither "
-                                    "the state nor the action",
-                                    value + 0.0));
+        warning(t.span, fmt::format("constant term: its value {} depends on neither the state "
+                                    "nor the action; {}",
+                                    value + 0.0, constant_term_fate));
       }
       continue;
     }
@@ -154,7 +166,7 @@ std::vector<Module> Decomposer::split_group(const Group& g) {
                                 value + 0.0)
                   : "it reads sensors, but added to the terms that share them it no longer "
                     "depends on them";
-          warning(tm.span, "constant term dropped: " + why);
+          warning(tm.span, fmt::format("constant term: {}; {}", why, constant_term_fate));
         }
       }
     }

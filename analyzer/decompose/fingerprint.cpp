@@ -38,7 +38,10 @@ class Hasher {
 
 std::uint64_t fingerprint(const Model& model, const Decomposition& decomposition) {
   Hasher h;
-  h.text("rewardc fingerprint 1");  // changes whenever what is hashed changes
+  // Changes whenever what is hashed, or what a table's values mean, changes. 2: an
+  // achievement's table holds the latched value c / (1 - gamma), not c, and the values of
+  // episodes that terminate include the constant terms.
+  h.text("rewardc fingerprint 2");
   h.u64(model.slots.size());
   for (const Slot& slot : model.slots) {
     h.text(slot.name);

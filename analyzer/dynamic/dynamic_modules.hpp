@@ -34,6 +34,8 @@ class DynamicModules {
   }
   std::int32_t action_count() const { return static_cast<std::int32_t>(model_->actions.size()); }
   ObservationLayout layout() const { return observation_layout(*model_); }
+  // The constant terms no module holds; the agent pays them where episodes end.
+  double constant_offset() const { return decomposition_->constant_offset; }
 
   // The mixed-radix state: the module's sensors in slot order, the first most significant.
   std::uint64_t index(std::int32_t g, std::int64_t i, Observation obs) const;
@@ -71,6 +73,6 @@ class DynamicModules {
   TermEvaluator evaluator_;
 };
 
-static_assert(ModuleSet<DynamicModules>);
+static_assert(ModuleSet<DynamicModules> && HasConstantOffset<DynamicModules>);
 
 }  // namespace rewardc::analyzer

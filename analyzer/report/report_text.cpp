@@ -143,7 +143,9 @@ std::string report_text(const Model& model, const Decomposition& d,
   out += fmt::format("{:<12} {} states x {} actions = {} entries\n", "monolithic",
                      d.monolithic_states.text(), actions, sizes.monolithic_entries.text());
   if (d.constant_offset != 0) {
-    out += fmt::format("{:<12} {} (constant terms, dropped)\n", "offset", d.constant_offset);
+    out += fmt::format(
+        "{:<12} {} (constant terms: no module holds them; paid where an episode terminates)\n",
+        "offset", d.constant_offset);
   }
   out += fmt::format("{:<12} {} ({}): {}\n", "arbiter", arbiter_name(d.arbiter),
                      d.arbiter_overridden ? fmt::format("set by --arbiter; recommended: {}",

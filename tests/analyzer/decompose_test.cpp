@@ -130,16 +130,16 @@ TEST_CASE("a term that reads only the action is a module of one state", "[decomp
   CHECK(modules_sum(r.model, *r.decomposition, {1}, 1) == 1);
 }
 
-TEST_CASE("constant terms are dropped with a warning and kept as an offset", "[decompose]") {
+TEST_CASE("constant terms go to no module: a warning and the offset", "[decompose]") {
   auto r = require_analysis(std::string(header) + "sensor a : bool;\nreward = a + 5 - 2 * 1;\n");
   const Decomposition& d = *r.decomposition;
   CHECK(d.modules.size() == 1);
   CHECK(d.constant_offset == 3);
   CHECK(d.constant_terms.size() == 2);
   CHECK(std::count_if(d.warnings.begin(), d.warnings.end(), [](const Warning& w) {
-          return w.message.find("constant term dropped") != std::string::npos;
+          return w.message.find("constant term: ") != std::string::npos;
         }) == 2);
-  CHECK_THAT(r.diagnostics, Catch::Contains("test.rwd:4:14: warning: constant term dropped"));
+  CHECK_THAT(r.diagnostics, Catch::Contains("test.rwd:4:14: warning: constant term: "));
 }
 
 TEST_CASE("semantic refinement splits a term that is separable in fact", "[decompose]") {

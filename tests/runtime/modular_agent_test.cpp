@@ -200,8 +200,8 @@ TEST_CASE("an achieved module's last update is terminal, then it neither learns 
   c.exploration = ExplorationConfig::epsilon_greedy(Schedule::constant(0.0));
   ModularAgent agent(GridModules{}, Task::layout(), c);
   QTable& goals = agent.tables()[0];
-  // At (1, 3), nothing visited (state 14): goal 0 wants left (10), goal 1 right (1).
-  goals.q(0, 14, 2) = 10;
+  // At (1, 3), nothing visited (state 14): goal 0 wants left (4), goal 1 right (1).
+  goals.q(0, 14, 2) = 4;
   goals.q(1, 14, 3) = 1;
   // Where left leads, (0, 3) with visited[0] (state 7): a bootstrap would see 100.
   goals.q(0, 7, 0) = 100;
@@ -214,8 +214,9 @@ TEST_CASE("an achieved module's last update is terminal, then it neither learns 
   CHECK(agent.module_voting(0));
   const std::array<std::int32_t, 4> reached{0, 3, 1, 0};
   agent.observe(reached, false);
-  // Terminal for goal 0: 10 + 0.5 (1 - 10) = 5.5; with a bootstrap it would be 50.5.
-  CHECK(goals.q(0, 14, 2) == 5.5f);
+  // Terminal for goal 0, worth what visited[0] pays on this and every later step, 1 / (1 -
+  // 0.9) = 10: 4 + 0.5 (10 - 4) = 7. Paid once it would be 2.5; with a bootstrap, 52.
+  CHECK(goals.q(0, 14, 2) == 7.0f);
   CHECK(goals.visits(0, 14, 2) == 1);
   // Goal 1 bootstrapped on its state 6, all zero: 0 + 0.5 (0 + 0.9 * 0 - 0) = 0.
   CHECK(goals.q(1, 14, 2) == 0.0f);

@@ -61,6 +61,29 @@ concept FixedShape = FixedActionCount<M> && requires {
 // (no bootstrap); it then neither learns nor votes until the next episode. A module whose slot
 // is already true when the episode begins sits it out.
 //
+// The spec's objective. A reward is read on the observation a transition reaches
+// (m.reward(g, i, next, a)), so an achievement's c is first paid on the transition that sets
+// its slot, and, the slot being latched, on every transition after it. The module's terminal
+// target is therefore what the latched reward pays from that transition on, c + gamma c +
+// ... = c / (1 - gamma), r / (1 - gamma) for the reward r = c the module reads there. Paid
+// once, the achievement would weigh 1 / (1 - gamma) times less than the spec says next to
+// per-step terms. The value is the same when the environment ends the episode later, or on
+// that very transition: the module cannot see when an episode will end (k steps on, the
+// spec as written would pay gamma^k c / (1 - gamma) less), and counting the end exactly only
+// where it can would make an achievement that is often the last one (the grid world's
+// goals end the episode) worth c at times and c / (1 - gamma) at others, in the same state.
+// After its achievement the module's reward is c whatever the agent does, so it no longer
+// votes. Gamma 1 with an achievement is refused: c on every later step has no finite value.
+//
+// Constant terms (the module set's constant_offset(), k): k on every transition adds
+// k / (1 - gamma) to every value while the episode goes on, which changes no choice; what
+// does change choices is the end: sum_{t<T} gamma^t k = k / (1 - gamma) - gamma^T k / (1 -
+// gamma). So the agent pays -gamma k / (1 - gamma) on a transition that terminates the
+// episode, and nothing on the others (at gamma 1, where that is unbounded, k on every
+// transition). The modules that learn on that transition share it: equally under greatest
+// mass, whose sum then sees it once; each whole under nearest neighbor and minimum worst loss,
+// which compare single modules.
+//
 // The hot path: observe() dispatches once per step on the learner and the arbiter, to code in
 // which both are constants; with a FixedShape module set the groups are unrolled, so a
 // family's index, reward, achievement slot, table size and the action count fold into the
@@ -122,6 +145,23 @@ class ModularAgent {
       }
     }
     scores_.assign(std::size_t(actions_), 0.0);
+    const double gamma = config_.learner.gamma;
+    const bool any_achievement = std::any_of(
+        refs_.begin(), refs_.end(), [](const ModuleRef& r) { return r.achievement_slot >= 0; });
+    if (any_achievement && !(gamma < 1.0)) {
+      throw std::invalid_argument(
+          "gamma 1 with an achievement module: its reward is paid on every step after the "
+          "achievement, which has no finite value; use a gamma below 1");
+    }
+    double offset = 0.0;
+    if constexpr (HasConstantOffset<Modules>) {
+      offset = double(modules_.constant_offset());
+    }
+    if (gamma < 1.0) {
+      constant_at_end_ = offset == 0.0 ? 0.0 : -gamma * offset / (1.0 - gamma);
+    } else {
+      constant_each_step_ = offset;
+    }
   }
 
   std::int32_t begin_episode(Observation obs) {
@@ -391,6 +431,7 @@ class ModularAgent {
     // Copies, so that the compiler keeps them in registers across the table stores.
     const LearnerConfig learner = config_.learner;
     const std::int32_t taken = action_;
+    const double constant = constant_share<Arbiter>(terminated);
     Scores scores = fresh_scores();
     scores_begin<Arbiter>(scores);
     bool any = false;
@@ -405,7 +446,8 @@ class ModularAgent {
         const bool next_active = !m.done && !ends && is_active(g, i, next);
         const float* next_row = table.row(i, next_state);
         if (m.active) {
-          const double reward = double(modules_.reward(g, i, next, taken));
+          const double reward =
+              spec_reward(learner, double(modules_.reward(g, i, next, taken)), ends) + constant;
           const double target = td_target<LearnerKind::q_learning>(
               learner, reward, terminated || ends, next_row, table.actions, 0);
           const std::size_t at = table.offset(i, m.state) + std::size_t(taken);
@@ -466,6 +508,7 @@ class ModularAgent {
       }
     }
     // The updates; global greedy then scores the new state for its exploring choice.
+    const double constant = constant_share<Arbiter>(terminated);
     scores_begin<Arbiter>(scores);
     any = false;
     for_each_group([&](auto g, std::size_t first) {
@@ -476,7 +519,8 @@ class ModularAgent {
         ModuleState& m = state[i];
         if (m.active) {
           const bool ends = achieved(g, i, m, next);
-          const double reward = double(modules_.reward(g, i, next, taken));
+          const double reward =
+              spec_reward(learner, double(modules_.reward(g, i, next, taken)), ends) + constant;
           const double target =
               td_target<Kind>(learner, reward, terminated || ends, table.row(i, m.next_state),
                               table.actions, bootstrap_action);
@@ -505,6 +549,34 @@ class ModularAgent {
     }
     action_ = next_action;
     return action_;
+  }
+
+  // What a module's update is paid for reward r on this transition (see the class comment):
+  // r / (1 - gamma) on the transition that achieves it, r on the others.
+  static double spec_reward(const LearnerConfig& learner, double r, bool achieves) {
+    if (achieves) [[unlikely]] {
+      return r / (1.0 - learner.gamma);
+    }
+    return r;
+  }
+
+  // Each learning module's part of the constant terms on this transition: their value at the
+  // end of an episode (or, at gamma 1, k on every step), shared as the arbiter combines them.
+  template <ArbiterKind Arbiter>
+  double constant_share(bool terminated) const {
+    const double whole = (terminated ? constant_at_end_ : 0.0) + constant_each_step_;
+    if (whole == 0.0) [[likely]] {
+      return 0.0;
+    }
+    if constexpr (Arbiter == ArbiterKind::greatest_mass) {
+      std::size_t learning = 0;
+      for (const ModuleState& m : modules_state_) {
+        learning += m.active ? 1 : 0;
+      }
+      return learning == 0 ? 0.0 : whole / double(learning);
+    } else {
+      return whole;
+    }
   }
 
   std::int32_t end_episode() {
@@ -537,6 +609,9 @@ class ModularAgent {
   std::vector<double> scores_;
   Rng rng_;
   std::uint64_t steps_ = 0;
+  // The constant terms' value where the episode terminates, and per step at gamma 1.
+  double constant_at_end_ = 0.0;
+  double constant_each_step_ = 0.0;
   std::int32_t action_ = -1;
   bool in_episode_ = false;
 };

@@ -56,6 +56,18 @@ concept HasActiveModules = requires(M& m, std::int32_t g, std::int64_t i, Observ
   { m.active(g, i, obs) } -> std::convertible_to<bool>;
 };
 
+// Optionally, the spec's constant terms, which no module holds (the analysis's
+// constant_offset): spec reward == sum of the modules' rewards + constant_offset().
+//
+//   m.constant_offset() -> double               0 when absent.
+//
+// A constant changes no decision while the episode goes on; where the environment ends it,
+// ModularAgent pays its value there (see "The spec's objective" in modular_agent.hpp).
+template <class M>
+concept HasConstantOffset = requires(const M& cm) {
+  { cm.constant_offset() } -> std::convertible_to<double>;
+};
+
 // What the code generator emits, one struct per module or module family:
 //
 //   struct VisitGoal {                                        // family `visited[i] / N`
@@ -72,6 +84,7 @@ concept HasActiveModules = requires(M& m, std::int32_t g, std::int64_t i, Observ
 //   struct Task {
 //     static constexpr std::int32_t action_count = 4;
 //     static ObservationLayout layout();
+//     static constexpr double constant_offset = 0;  // optional: the spec's constant terms
 //   };
 template <class M>
 concept StaticModule = requires(Observation obs, std::int32_t a, std::int64_t i) {
@@ -91,6 +104,12 @@ concept StaticTask = requires {
   { T::layout() } -> std::convertible_to<ObservationLayout>;
 };
 
+// A task may also say `static constexpr double constant_offset` (generated code does).
+template <class T>
+concept StaticTaskWithOffset = StaticTask<T> && requires {
+  { T::constant_offset } -> std::convertible_to<double>;
+};
+
 // Compile-time module types as a ModuleSet: group g is the g-th type. The group switch is a
 // chain of constant comparisons the compiler folds; a family is a loop over members inside
 // the agent, so nothing grows with N.
@@ -102,6 +121,13 @@ class StaticModules {
   static constexpr std::int32_t group_count() { return std::int32_t(sizeof...(Modules)); }
   static constexpr std::int32_t action_count() { return Task::action_count; }
   static ObservationLayout layout() { return Task::layout(); }
+  static constexpr double constant_offset() {
+    if constexpr (StaticTaskWithOffset<Task>) {
+      return double(Task::constant_offset);
+    } else {
+      return 0.0;
+    }
+  }
 
   static constexpr std::int64_t family_size(std::int32_t g) {
     return pick<std::int64_t>(g, []<class M>() { return std::int64_t(M::family_size); });

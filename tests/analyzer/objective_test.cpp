@@ -1,0 +1,199 @@
+// The agent's objective is the spec's: a dynamic modular agent and a monolithic agent that
+// learns from the reference evaluator's reward, trained to convergence on small deterministic
+// corridors, prefer the same actions where the spec's achievement or constant term decides.
+// Both cases failed before: an achievement paid once was outweighed by a per-step penalty,
+// and a constant step cost reached no module.
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include <catch2/catch.hpp>
+
+#include "analyzer/dynamic/dynamic_modules.hpp"
+#include "analyzer/model/evaluator.hpp"
+#include "rewardc/modular_agent.hpp"
+#include "rewardc/monolithic_agent.hpp"
+#include "tests/support/analysis.hpp"
+
+using namespace rewardc;
+using rewardc::testing::require_analysis;
+
+namespace {
+
+constexpr std::int32_t go_left = 0;
+constexpr std::int32_t go_right = 1;
+constexpr double discount = 0.9;
+
+// A corridor x in 0 .. 5, `left` and `right` one step (a wall stays put). Observation: x,
+// then (with_goal) a latched bit set on reaching x = 5. With `exits`, reaching 0 or 5
+// terminates the episode; otherwise episodes are truncated after 20 steps.
+struct Corridor {
+  bool with_goal = false;
+  bool exits = false;
+  std::array<std::int32_t, 2> obs{};
+  int t = 0;
+  Rng rng{7};
+
+  std::span<const std::int32_t> view() const { return {obs.data(), with_goal ? 2u : 1u}; }
+  std::span<const std::int32_t> reset() {
+    obs = {std::int32_t(1 + rng.below(4)), 0};  // x in 1 .. 4, goal not reached
+    t = 0;
+    return view();
+  }
+  // Returns (terminated, truncated).
+  std::pair<bool, bool> step(std::int32_t action) {
+    obs[0] = action == go_right ? std::min(obs[0] + 1, 5) : std::max(obs[0] - 1, 0);
+    if (with_goal && obs[0] == 5) {
+      obs[1] = 1;
+    }
+    ++t;
+    const bool terminated = exits && (obs[0] == 0 || obs[0] == 5);
+    return {terminated, !terminated && t >= 20};
+  }
+};
+
+AgentConfig config(LearnerKind learner) {
+  AgentConfig c;
+  c.arbiter = ArbiterKind::greatest_mass;
+  c.learner = {learner, discount, StepSizeKind::constant, 1.0};
+  // Random behaviour: every (state, action) is tried; deterministic moves and alpha 1 make
+  // the tables converge to the fixed point exactly.
+  c.exploration = ExplorationConfig::epsilon_greedy(Schedule::constant(1.0));
+  c.seed = 11;
+  return c;
+}
+
+// Trains the modular agent (observe(next, terminated)) or the monolithic agent
+// (observe(next, the spec's reward, terminated)) for `steps` transitions.
+template <class Agent, class Observe>
+void train(Agent& agent, Corridor env, std::int64_t steps, Observe observe) {
+  std::int64_t done = 0;
+  while (done < steps) {
+    agent.begin_episode(env.reset());
+    while (true) {
+      const std::int32_t action = agent.act();
+      const auto [terminated, truncated] = env.step(action);
+      ++done;
+      observe(agent, env.view(), action, terminated);
+      if (terminated || truncated) {
+        break;
+      }
+    }
+  }
+}
+
+struct Trained {
+  std::array<std::int32_t, 5> modular{};     // greedy action at x = 0 .. 4 (goal not reached)
+  std::array<std::int32_t, 5> monolithic{};  // the same for the monolithic agent
+};
+
+Trained train_both(const std::string& spec, Corridor env, LearnerKind learner) {
+  auto r = require_analysis(spec);
+  analyzer::DynamicModules modules(r.model, *r.decomposition);
+  const ObservationLayout layout = analyzer::observation_layout(r.model);
+  ModularAgent modular(modules, layout, config(learner));
+  MonolithicAgent monolithic(layout, 2, config(LearnerKind::q_learning));
+  analyzer::Evaluator evaluator(r.model);
+  constexpr std::int64_t steps = 40000;
+  train(modular, env, steps, [](auto& a, Observation next, std::int32_t, bool terminated) {
+    a.observe(next, terminated);
+  });
+  train(monolithic, env, steps,
+        [&](auto& a, Observation next, std::int32_t action, bool terminated) {
+          a.observe(next, evaluator.reward(next, action), terminated);
+        });
+  Trained out;
+  Rng ties(1);
+  for (std::int32_t x = 0; x < 5; ++x) {
+    const std::array<std::int32_t, 2> obs{x, 0};
+    const Observation view(obs.data(), env.with_goal ? 2u : 1u);
+    out.modular[std::size_t(x)] = modular.greedy(view, ties);
+    out.monolithic[std::size_t(x)] = monolithic.greedy(view, ties);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("an achievement next to a per-step penalty: modular and monolithic agree",
+          "[objective]") {
+  // The goal pays 1 on every step once reached (eval and reward() say so); the mud at x = 3
+  // and 4 costs 2 a step. From x = 2 the spec's return going right is -2 - 0.9 * 2 + 0.81 *
+  // 1 / (1 - 0.9) = 4.3 > 0: cross the mud. A goal module paid once saw -3.8 + 0.81 < 0 and
+  // stayed left of the mud for ever.
+  const std::string spec =
+      "task mud;\n"
+      "sensor x : 0 .. 5;\n"
+      "sensor goal : bool latched depends on x;\n"
+      "action left, right;\n"
+      "reward = (if goal then 1 else 0) - (if x == 3 or x == 4 then 2 else 0);\n";
+  auto r = require_analysis(spec);
+  REQUIRE(r.decomposition->modules.size() == 2);
+  REQUIRE(std::count_if(r.decomposition->modules.begin(), r.decomposition->modules.end(),
+                        [](const analyzer::Module& m) { return m.achievement; }) == 1);
+  // Global greedy: each module learns the value of the arbiter's policy, so their sum is the
+  // total's Q*. Local Q-learning would let each module assume its own best policy (the mud
+  // module's never crosses the mud), a different error that the issue is not about.
+  {
+    const Trained t = train_both(spec, {.with_goal = true}, LearnerKind::global_greedy);
+    CHECK(t.monolithic ==
+          std::array<std::int32_t, 5>{go_right, go_right, go_right, go_right, go_right});
+    CHECK(t.modular == t.monolithic);
+  }
+}
+
+TEST_CASE("a constant step cost where episodes end: modular and monolithic agree", "[objective]") {
+  // Exits at both ends; the right one pays 1. With a cost of 0.5 a step, from x = 1 the left
+  // exit (-0.5) beats the right one (-0.5 (1 + 0.9 + 0.81 + 0.729) + 0.729 = -0.99); from
+  // x = 2 the right one wins (-0.545 against -0.95). Without the cost the agent would walk
+  // right from x = 1, as the modules did when the constant reached none of them.
+  const std::string spec =
+      "task exits;\n"
+      "sensor x : 0 .. 5;\n"
+      "action left, right;\n"
+      "reward = (if x == 5 then 1 else 0) - 0.5;\n";
+  auto r = require_analysis(spec);
+  REQUIRE(r.decomposition->constant_offset == -0.5);
+  CHECK_THAT(r.diagnostics, Catch::Contains("the agent pays its value where an episode "
+                                            "terminates"));
+  for (LearnerKind learner : {LearnerKind::global_greedy, LearnerKind::q_learning}) {
+    INFO("learner " << int(learner));
+    const Trained t = train_both(spec, {.exits = true}, learner);
+    // x = 0 is an exit; no episode is ever in it, so its actions stay untried.
+    CHECK(std::array{t.monolithic[1], t.monolithic[2], t.monolithic[3], t.monolithic[4]} ==
+          std::array<std::int32_t, 4>{go_left, go_right, go_right, go_right});
+    CHECK(std::array{t.modular[1], t.modular[2], t.modular[3], t.modular[4]} ==
+          std::array{t.monolithic[1], t.monolithic[2], t.monolithic[3], t.monolithic[4]});
+  }
+}
+
+TEST_CASE("an achievement module's terminal value is c / (1 - gamma)", "[objective]") {
+  const std::string spec =
+      "task goal;\n"
+      "sensor x : 0 .. 5;\n"
+      "sensor goal : bool latched depends on x;\n"
+      "action left, right;\n"
+      "reward = if goal then 2 else 0;\n";
+  auto r = require_analysis(spec);
+  REQUIRE(r.decomposition->modules.size() == 1);
+  REQUIRE(r.decomposition->modules[0].achievement);
+  const ObservationLayout layout = analyzer::observation_layout(r.model);
+  AgentConfig c = config(LearnerKind::q_learning);
+  c.exploration = ExplorationConfig::epsilon_greedy(Schedule::constant(0.0));
+  analyzer::DynamicModules modules(r.model, *r.decomposition);
+  const std::array<std::int32_t, 2> before{4, 0};
+  const std::array<std::int32_t, 2> reached{5, 1};
+  // R is read on the observation reached, so the transition that sets `goal` pays 2 and so
+  // does every later one: 2 / (1 - 0.9) = 20, also when the environment ends the episode
+  // there (the module cannot tell an end from another state; see modular_agent.hpp).
+  const float expected = float(2.0 / (1.0 - discount));
+  for (bool terminated : {false, true}) {
+    ModularAgent agent(modules, layout, c);
+    agent.begin_episode(before);
+    agent.override_action(go_right);
+    agent.observe(reached, terminated);
+    CHECK(agent.module_q_values(0, before)[std::size_t(go_right)] == expected);
+  }
+  c.learner.gamma = 1.0;
+  CHECK_THROWS_WITH(ModularAgent(modules, layout, c), Catch::Contains("gamma 1"));
+}
