@@ -69,11 +69,9 @@ std::string double_literal(double value) {
   return value < 0 ? "(-" + text + ")" : text;
 }
 
-ExpressionEmitter::ExpressionEmitter(const analyzer::Model& model)
-    : model_(model), evaluator_(model), let_of_node_(model.nodes.size(), -1) {
-  for (const analyzer::Slot& slot : model.slots) {
-    lowest_.push_back(slot.domain.low);
-  }
+ExpressionEmitter::ExpressionEmitter(const analyzer::Model& model,
+                                     const std::vector<std::int32_t>& pin_values)
+    : model_(model), evaluator_(model), pins_(pin_values), let_of_node_(model.nodes.size(), -1) {
   for (std::size_t l = 0; l < model.lets.size(); ++l) {
     let_of_node_[static_cast<std::size_t>(model.lets[l].value)] = static_cast<std::int32_t>(l);
   }
@@ -161,6 +159,17 @@ bool ExpressionEmitter::pinned_in_all(SlotOf slot_of) {
   return pinned != 0;
 }
 
+template <typename SlotOf>
+double ExpressionEmitter::member_pin_value(SlotOf slot_of) {
+  std::int32_t value = pins_[static_cast<std::size_t>(slot_of(0))];
+  for (std::size_t m = 1; m < member_pins_.size(); ++m) {
+    if (pins_[static_cast<std::size_t>(slot_of(static_cast<std::int32_t>(m)))] != value) {
+      throw NonUniformFamily{};
+    }
+  }
+  return value;
+}
+
 bool ExpressionEmitter::foldable(ExprId id) {
   const Node& n = model_.node(id);
   switch (n.op) {
@@ -224,8 +233,8 @@ double ExpressionEmitter::fold(ExprId id) {
       evaluator_.set_binder(static_cast<std::int32_t>(b), *known_[b]);
     }
   }
-  // Every slot a foldable expression reads is pinned, that is at its lowest value.
-  return evaluator_.evaluate(id, lowest_, 0);
+  // Every slot a foldable expression reads is pinned, that is at its pin value.
+  return evaluator_.evaluate(id, pins_, 0);
 }
 
 std::string ExpressionEmitter::read_slot(SlotId slot) {
@@ -249,7 +258,7 @@ std::string ExpressionEmitter::emit(ExprId id) {
     case Op::slot:
       if (pin_mode_ && family_binder_ >= 0 &&
           pinned_in_all([&](std::int32_t) { return n.index; })) {
-        return double_literal(model_.slots[static_cast<std::size_t>(n.index)].domain.low);
+        return double_literal(pins_[static_cast<std::size_t>(n.index)]);
       }
       return read_slot(n.index);
     case Op::indexed_slot:
@@ -324,7 +333,7 @@ std::string ExpressionEmitter::emit_indexed(const Node& n) {
     auto slot = static_cast<SlotId>(sensor.first_slot + offset);
     if (pin_mode_ && (family_binder_ >= 0 ? pinned_in_all([&](std::int32_t) { return slot; })
                                           : pinned_known(slot))) {
-      return double_literal(model_.slots[static_cast<std::size_t>(slot)].domain.low);
+      return double_literal(pins_[static_cast<std::size_t>(slot)]);
     }
     return read_slot(slot);
   }
@@ -340,13 +349,13 @@ std::string ExpressionEmitter::emit_indexed(const Node& n) {
       std::int64_t offset = 0;
       for (std::size_t d = 0; d < n.operands.size(); ++d) {
         const analyzer::Dimension& dim = sensor.dimensions[d];
-        auto index = static_cast<std::int64_t>(evaluator_.evaluate(n.operands[d], lowest_, 0));
+        auto index = static_cast<std::int64_t>(evaluator_.evaluate(n.operands[d], pins_, 0));
         offset = offset * dim.size() + (index - dim.low);
       }
       return static_cast<SlotId>(sensor.first_slot + offset);
     };
     if (pinned_in_all(slot_of)) {
-      return double_literal(sensor.domain.low);
+      return double_literal(member_pin_value(slot_of));
     }
   }
   std::string offset;

@@ -23,7 +23,9 @@ std::string double_literal(double value);
 
 class ExpressionEmitter {
  public:
-  explicit ExpressionEmitter(const analyzer::Model& model);
+  // `pin_values`: one per slot, the value a piece's pinned slot takes
+  // (Decomposition::pin_values); kept by reference.
+  ExpressionEmitter(const analyzer::Model& model, const std::vector<std::int32_t>& pin_values);
 
   // The global reward: sums are loops, lets are calls.
   std::string reward();
@@ -54,12 +56,15 @@ class ExpressionEmitter {
   // In pin mode: whether every member pins `slot_of(m)`, none does, or they differ (throws).
   template <typename SlotOf>
   bool pinned_in_all(SlotOf slot_of);
+  // The pin value every member gives `slot_of(m)` (throws when they differ).
+  template <typename SlotOf>
+  double member_pin_value(SlotOf slot_of);
   bool pinned_known(analyzer::SlotId slot) const;
   void reset_scope();
 
   const analyzer::Model& model_;
   analyzer::Evaluator evaluator_;
-  std::vector<std::int32_t> lowest_;                // every slot at its lowest value
+  const std::vector<std::int32_t>& pins_;           // every slot at its pin value
   std::vector<std::optional<std::int32_t>> known_;  // binder values fixed at generation
   std::vector<bool> runtime_;                       // binders held in a C++ variable
   std::vector<std::int32_t> let_of_node_;           // node -> let index, or -1

@@ -97,7 +97,7 @@ std::string string_literal(const std::string& text) {
 class HeaderWriter {
  public:
   HeaderWriter(const Model& model, const Decomposition& d, const HeaderOptions& options)
-      : model_(model), d_(d), options_(options), emitter_(model) {}
+      : model_(model), d_(d), options_(options), emitter_(model, d.pin_values) {}
 
   std::string run() {
     ns_ = options_.name_space.empty() ? cpp_name(model_.task)

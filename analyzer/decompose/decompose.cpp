@@ -3,12 +3,15 @@
 #include "analyzer/decompose/decompose.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <iterator>
 #include <map>
 #include <utility>
 
 #include <fmt/format.h>
 
 #include "analyzer/decompose/decomposer.hpp"
+#include "analyzer/decompose/interval.hpp"
 #include "analyzer/decompose/normalize.hpp"
 #include "analyzer/decompose/separability.hpp"
 #include "analyzer/decompose/union_find.hpp"
@@ -19,10 +22,11 @@ namespace rewardc::analyzer::decompose_internal {
 std::optional<Decomposition> Decomposer::run() {
   result_.terms = normalize(model_);
   result_.analysis_seed = options_.seed;
-  evaluator_.emplace(model_, result_.terms);
   for (const Slot& slot : model_.slots) {
     lowest_.push_back(slot.domain.low);
   }
+  result_.pin_values = lowest_;
+  evaluator_.emplace(model_, result_.terms, result_.pin_values);
   result_.uses_depends = std::any_of(model_.sensors.begin(), model_.sensors.end(),
                                      [](const Sensor& s) { return s.has_depends; });
   group_terms();
@@ -103,6 +107,16 @@ std::vector<Module> Decomposer::split_group(const Group& g) {
   std::vector<Module> modules;
   // A group over one slot has nothing to split; the enumeration still found its support.
   SplitMethod method = g.slots.size() == 1 ? SplitMethod::syntactic : s.method;
+  if (!choose_pins(g, s.components)) {
+    // Every pin value tried leaves some piece infinite or NaN where the terms are not: the
+    // group stays one module, whose reward is its terms' sum as written.
+    s.components = {g.slots};
+    method = SplitMethod::not_finite;
+    warning(term(g.terms.front()).span,
+            "these terms stay one module: a split evaluates each part with the other parts' "
+            "sensors pinned, and at every pin value tried some part is infinite or NaN on some "
+            "state (a divisor is zero there)");
+  }
   for (const auto& component : s.components) {
     Module& m = modules.emplace_back();
     m.reward_slots = component;
@@ -160,6 +174,123 @@ std::vector<Module> Decomposer::split_group(const Group& g) {
     }
   }
   return modules;
+}
+
+bool Decomposer::divides(ExprId id) {
+  auto [it, inserted] = divides_.emplace(id, false);
+  if (!inserted) {
+    return it->second;
+  }
+  const Node& n = model_.node(id);
+  bool result = n.op == Op::divide;
+  for (std::size_t k = 0; k < n.operands.size() && !result; ++k) {
+    result = divides(n.operands[k]);
+  }
+  divides_[id] = result;
+  return result;
+}
+
+bool Decomposer::piece_finite(std::int32_t t, const std::vector<SlotId>& pinned) {
+  const Term& tm = term(t);
+  std::vector<SlotId> free;
+  std::set_difference(tm.reads.begin(), tm.reads.end(), pinned.begin(), pinned.end(),
+                      std::back_inserter(free));
+  std::int64_t actions = tm.reads_action ? static_cast<std::int64_t>(model_.actions.size()) : 1;
+  std::int64_t points = actions;
+  for (SlotId s : free) {
+    points *= model_.slots[static_cast<std::size_t>(s)].domain.size();
+    if (points > pin_check_points) {
+      break;
+    }
+  }
+  std::int64_t cost = expression_cost(model_, tm.expr, costs_);
+  if (points <= pin_check_points && cost <= exact_work_limit / points &&
+      budget_.try_spend(cost * points)) {
+    Piece p{t, 1, pinned};
+    bool finite = true;
+    for (std::int64_t k = 0; k < points && finite; ++k) {
+      std::int64_t rest = k / actions;
+      for (std::size_t i = free.size(); i-- > 0;) {
+        const Domain& d = model_.slots[static_cast<std::size_t>(free[i])].domain;
+        lowest_[static_cast<std::size_t>(free[i])] =
+            d.low + static_cast<std::int32_t>(rest % d.size());
+        rest /= d.size();
+      }
+      finite = std::isfinite(evaluator_->piece(p, lowest_, static_cast<std::int32_t>(k % actions)));
+    }
+    for (SlotId s : free) {
+      lowest_[static_cast<std::size_t>(s)] = model_.slots[static_cast<std::size_t>(s)].domain.low;
+    }
+    return finite;
+  }
+  // Too many points: a finite enclosure proves it (a guarded division encloses as infinite,
+  // so this may refuse a piece that is finite).
+  return term_interval(model_, tm, pinned, result_.pin_values).is_finite();
+}
+
+bool Decomposer::choose_pins(const Group& g, const std::vector<std::vector<SlotId>>& components) {
+  // The pieces that pin a slot, each as (term, pinned slots). Only a division can make a term
+  // infinite or NaN from finite operands, and a term without one needs no check.
+  std::vector<std::pair<std::int32_t, std::vector<SlotId>>> pinned;
+  for (std::int32_t t : g.terms) {
+    const Term& tm = term(t);
+    if (!divides(tm.expr)) {
+      continue;
+    }
+    std::int32_t touches = 0;
+    for (const auto& component : components) {
+      std::vector<SlotId> outside;
+      std::set_difference(tm.reads.begin(), tm.reads.end(), component.begin(), component.end(),
+                          std::back_inserter(outside));
+      if (outside.size() == tm.reads.size()) {
+        continue;
+      }
+      ++touches;
+      if (!outside.empty()) {
+        pinned.emplace_back(t, std::move(outside));
+      }
+    }
+    if (touches != 1) {
+      pinned.emplace_back(t, tm.reads);  // the remainder: every slot pinned
+    }
+  }
+  if (pinned.empty()) {
+    return true;
+  }
+  // Candidate base points, the same rule for every slot of the group: the lowest value (the
+  // default), the non-zero value nearest it (divisors are most often zero at 0), the highest
+  // and the middle.
+  using Rule = std::int32_t (*)(const Domain&);
+  const Rule rules[] = {
+      [](const Domain& d) { return d.low; },
+      [](const Domain& d) { return d.low != 0    ? d.low
+                                   : d.high >= 1 ? 1
+                                                 : d.low; },
+      [](const Domain& d) { return d.high; },
+      [](const Domain& d) { return static_cast<std::int32_t>(d.low + (d.size() - 1) / 2); },
+  };
+  std::vector<std::vector<std::int32_t>> tried;
+  for (Rule rule : rules) {
+    std::vector<std::int32_t> base;
+    for (SlotId s : g.slots) {
+      base.push_back(rule(model_.slots[static_cast<std::size_t>(s)].domain));
+    }
+    if (std::find(tried.begin(), tried.end(), base) != tried.end()) {
+      continue;
+    }
+    tried.push_back(base);
+    for (std::size_t k = 0; k < g.slots.size(); ++k) {
+      result_.pin_values[static_cast<std::size_t>(g.slots[k])] = base[k];
+    }
+    if (std::all_of(pinned.begin(), pinned.end(),
+                    [&](const auto& p) { return piece_finite(p.first, p.second); })) {
+      return true;
+    }
+  }
+  for (SlotId s : g.slots) {
+    result_.pin_values[static_cast<std::size_t>(s)] = lowest_[static_cast<std::size_t>(s)];
+  }
+  return false;
 }
 
 void Decomposer::build_modules() {

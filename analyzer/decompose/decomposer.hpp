@@ -20,6 +20,9 @@
 // Internal to decompose/: not part of the analyzer's interface.
 namespace rewardc::analyzer::decompose_internal {
 
+// Points a piece's finiteness check enumerates at most (beyond: interval arithmetic).
+inline constexpr std::int64_t pin_check_points = std::int64_t{1} << 16;
+
 // Terms that share a slot, directly or through other terms: the syntactic grouping.
 struct Group {
   std::vector<std::int32_t> terms;
@@ -49,6 +52,12 @@ class Decomposer {
   // decompose.cpp
   void group_terms();
   std::vector<Module> split_group(const Group& g);
+  // Sets the pin values of the group's slots so that every piece of its terms that pins a
+  // slot is finite on every state, checked; false (pins left at the lowest values) when no
+  // candidate is found.
+  bool choose_pins(const Group& g, const std::vector<std::vector<SlotId>>& components);
+  bool piece_finite(std::int32_t term, const std::vector<SlotId>& pinned);
+  bool divides(ExprId id);
   void build_modules();
 
   // families.cpp
@@ -98,6 +107,7 @@ class Decomposer {
   std::vector<std::int32_t> action_terms_;
   std::vector<Piece> action_pieces_;
   std::unordered_map<ExprId, std::int64_t> costs_;
+  std::unordered_map<ExprId, bool> divides_;
   // Shared by every group's separability tests and every module's value range.
   WorkBudget budget_;
   std::vector<std::int32_t> stamp_;

@@ -43,8 +43,9 @@ struct Term {
 };
 
 // A term as one module sees it: value = multiplier * term(observation with every slot of
-// `pinned` set to its domain's lowest value). A term split over several modules appears in
-// each with the slots of the others pinned; see docs/report.md for the identity behind it.
+// `pinned` set to its pin value, Decomposition::pin_values). A term split over several modules
+// appears in each with the slots of the others pinned; see docs/report.md for the identity
+// behind it.
 struct Piece {
   std::int32_t term = 0;
   double multiplier = 1;
@@ -56,6 +57,7 @@ enum class SplitMethod : std::uint8_t {
   exact,       // separability proved by enumerating every point of the terms' domain
   randomized,  // separability tested by mixed second differences at seeded random points
   too_large,   // the domain was too large to test; the terms stay one module
+  not_finite,  // separable, but no pin values make every part finite; the terms stay one module
 };
 
 enum class Why : std::uint8_t {
@@ -133,6 +135,10 @@ struct Decomposition {
   std::vector<std::int32_t> constant_terms;
   // The remainders of split terms that read no action: constants, summed into the offset.
   std::vector<Piece> constant_pieces;
+  // One value per slot: where a piece pins that slot. The split identity holds at any point
+  // of the domain; the domain's lowest value unless a piece's term is not finite there (a
+  // division), so that every piece is finite (docs/report.md, "pinning").
+  std::vector<std::int32_t> pin_values;
   bool uses_depends = false;  // relevance by `depends on` closure, else the paper's heuristic
   StateCount monolithic_states;
   Arbiter recommended = Arbiter::nearest_neighbor;

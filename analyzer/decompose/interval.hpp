@@ -1,20 +1,19 @@
-// Interval arithmetic over the expression IR: a sound enclosure of a term's values when its
-// domain is too large to enumerate.
+// A sound enclosure of a term's values when its domain is too large to enumerate: the
+// model's interval arithmetic on the term's expression, its bindings and its scale.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "analyzer/decompose/decomposition.hpp"
+#include "analyzer/model/interval.hpp"
 
 namespace rewardc::analyzer {
 
-struct Interval {
-  double low = 0;
-  double high = 0;
-};
-
-// The values of `term` (its scale included) over every observation and action, with the
-// slots in `pinned` at their lowest values. May be wider than the true range, never narrower.
-Interval term_interval(const Model& model, const Term& term, const std::vector<SlotId>& pinned);
+// The values of `term` (its scale included) over every observation and action, with each
+// slot in `pinned` at its value in `pin_values` (one per slot). May be wider than the true
+// range, never narrower.
+Interval term_interval(const Model& model, const Term& term, const std::vector<SlotId>& pinned,
+                       const std::vector<std::int32_t>& pin_values);
 
 }  // namespace rewardc::analyzer

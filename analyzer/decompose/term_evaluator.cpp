@@ -4,8 +4,13 @@
 
 namespace rewardc::analyzer {
 
-TermEvaluator::TermEvaluator(const Model& model, const std::vector<Term>& terms)
-    : model_(&model), terms_(&terms), evaluator_(model), scratch_(model.slots.size(), 0) {
+TermEvaluator::TermEvaluator(const Model& model, const std::vector<Term>& terms,
+                             const std::vector<std::int32_t>& pin_values)
+    : model_(&model),
+      terms_(&terms),
+      pin_values_(&pin_values),
+      evaluator_(model),
+      scratch_(model.slots.size(), 0) {
   std::size_t most = 0;
   for (const Term& t : terms) {
     most = std::max(most, t.reads.size());
@@ -32,7 +37,7 @@ double TermEvaluator::piece(const Piece& p, std::span<std::int32_t> observation,
   for (SlotId s : p.pinned) {
     auto i = static_cast<std::size_t>(s);
     saved_.push_back(observation[i]);
-    observation[i] = model_->slots[i].domain.low;
+    observation[i] = (*pin_values_)[i];
   }
   double value = term(p.term, observation, action);
   for (std::size_t k = 0; k < p.pinned.size(); ++k) {
@@ -69,8 +74,7 @@ double TermEvaluator::module_at(const Module& m, std::span<const std::int32_t> o
         scratch_[static_cast<std::size_t>(r)] = observation[static_cast<std::size_t>(r)];
       }
       for (SlotId s : p.pinned) {
-        scratch_[static_cast<std::size_t>(s)] =
-            model_->slots[static_cast<std::size_t>(s)].domain.low;
+        scratch_[static_cast<std::size_t>(s)] = (*pin_values_)[static_cast<std::size_t>(s)];
       }
       value = term(p.term, scratch_, action);
     }

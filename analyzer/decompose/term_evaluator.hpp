@@ -13,12 +13,15 @@ namespace rewardc::analyzer {
 
 class TermEvaluator {
  public:
-  TermEvaluator(const Model& model, const std::vector<Term>& terms);
+  // `pin_values`: one per slot, where pieces pin it (Decomposition::pin_values); kept by
+  // reference, like `terms`.
+  TermEvaluator(const Model& model, const std::vector<Term>& terms,
+                const std::vector<std::int32_t>& pin_values);
 
   // The term's value: its expression under its bindings, then its scale steps.
   double term(std::int32_t term, std::span<const std::int32_t> observation, std::int32_t action);
 
-  // multiplier * term with the piece's slots pinned to their lowest values. The observation is
+  // multiplier * term with the piece's slots at their pin values. The observation is
   // modified while the piece is evaluated and restored before it returns.
   double piece(const Piece& piece, std::span<std::int32_t> observation, std::int32_t action);
 
@@ -44,6 +47,7 @@ class TermEvaluator {
  private:
   const Model* model_;
   const std::vector<Term>* terms_;
+  const std::vector<std::int32_t>* pin_values_;
   Evaluator evaluator_;
   std::vector<std::int32_t> saved_;
   std::vector<std::int32_t> scratch_;  // one value per slot

@@ -49,7 +49,7 @@ void Decomposer::find_range(Module& m) {
     m.range_method = RangeMethod::interval;
     Interval total{0, 0};
     for (const Piece& p : m.pieces) {
-      Interval i = term_interval(model_, term(p.term), p.pinned);
+      Interval i = term_interval(model_, term(p.term), p.pinned, result_.pin_values);
       double a = p.multiplier * i.low;
       double b = p.multiplier * i.high;
       total = {total.low + std::min(a, b), total.high + std::max(a, b)};

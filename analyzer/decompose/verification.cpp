@@ -186,7 +186,7 @@ bool walk(const Model& model, Decomposition& d, TermEvaluator& evaluator,
 }  // namespace
 
 bool verify_decomposition(const Model& model, Decomposition& d, grammar::Diagnostics& diagnostics) {
-  TermEvaluator evaluator(model, d.terms);
+  TermEvaluator evaluator(model, d.terms, d.pin_values);
   bool reads_action =
       std::any_of(d.terms.begin(), d.terms.end(), [](const Term& t) { return t.reads_action; });
   std::int64_t actions = reads_action ? static_cast<std::int64_t>(model.actions.size()) : 1;

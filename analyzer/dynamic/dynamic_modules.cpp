@@ -11,7 +11,9 @@ ObservationLayout observation_layout(const Model& model) {
 }
 
 DynamicModules::DynamicModules(const Model& model, const Decomposition& decomposition)
-    : model_(&model), decomposition_(&decomposition), evaluator_(model, decomposition.terms) {
+    : model_(&model),
+      decomposition_(&decomposition),
+      evaluator_(model, decomposition.terms, decomposition.pin_values) {
   const auto& modules = decomposition.modules;
   for (std::size_t k = 0; k < modules.size();) {
     const Module& m = modules[k];
@@ -38,7 +40,7 @@ DynamicModules::DynamicModules(const DynamicModules& other)
       groups_(other.groups_),
       digits_(other.digits_),
       offsets_(other.offsets_),
-      evaluator_(*other.model_, other.decomposition_->terms) {}
+      evaluator_(*other.model_, other.decomposition_->terms, other.decomposition_->pin_values) {}
 
 std::uint64_t DynamicModules::index(std::int32_t g, std::int64_t i, Observation obs) const {
   auto k = static_cast<std::size_t>(module_index(g, i));

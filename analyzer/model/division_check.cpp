@@ -1,5 +1,8 @@
-// A division whose divisor can be zero where it is evaluated is an error: proved by trying
-// every value of what the divisor and its guards read, within a bounded amount of work.
+// A division whose divisor can be zero where it is evaluated is an error: an infinite or NaN
+// reward would reach the agent. Decided by a branch-and-bound search over what the divisor
+// and its guards read: a box of values on which interval arithmetic proves the divisor
+// non-zero, or a guard false, holds no zero; a box of one point is evaluated exactly. What the
+// search cannot finish within its bounds is a warning that says so.
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
@@ -9,9 +12,26 @@
 
 #include <fmt/format.h>
 
+#include "analyzer/model/interval.hpp"
 #include "analyzer/model/resolver.hpp"
 
 namespace rewardc::analyzer::resolver_detail {
+
+namespace {
+
+std::string with_separators(std::int64_t value) {
+  std::string digits = fmt::format("{}", value);
+  std::string out;
+  for (std::size_t i = 0; i < digits.size(); ++i) {
+    if (i != 0 && (digits.size() - i) % 3 == 0) {
+      out += ',';
+    }
+    out += digits[i];
+  }
+  return out;
+}
+
+}  // namespace
 
 bool Resolver::check_divisions(ExprId root) {
   std::size_t errors = diagnostics_.error_count();
@@ -53,7 +73,7 @@ void Resolver::check_divisions_in(ExprId id, std::vector<std::pair<ExprId, bool>
   }
   // A let used many times is one node: check it once for each set of guards.
   if (n.op == Op::divide && checked_divisions_.emplace(id, conditions).second) {
-    check_divisor(n, conditions);
+    check_divisor(id, conditions);
   }
 }
 
@@ -96,12 +116,34 @@ void Resolver::collect_slots(ExprId id, Evaluator& evaluator, std::vector<SlotId
   }
 }
 
-// A divisor that can be zero where the division is evaluated is an error. Decided by trying
-// every value of what the divisor and its guards read (binders, sensors, the action).
-void Resolver::check_divisor(const Node& division,
-                             std::vector<std::pair<ExprId, bool>>& conditions) {
+Span Resolver::division_span(ExprId division) const {
+  auto it = division_spans_.find(division);
+  return it != division_spans_.end() ? it->second : model_.node(division).span;
+}
+
+// What a divisor and its guards read, for a warning: a few names, then how many in all.
+std::string Resolver::describe_reads(const std::vector<SlotId>& slots, bool uses_action) const {
+  std::vector<std::string> names;
+  constexpr std::size_t shown = 3;
+  for (std::size_t i = 0; i < slots.size() && i < shown; ++i) {
+    names.push_back(model_.slots[static_cast<std::size_t>(slots[i])].name);
+  }
+  std::string text = fmt::format("{}", fmt::join(names, ", "));
+  if (slots.size() > shown) {
+    text += fmt::format(" and {} more sensor values", slots.size() - shown);
+  }
+  if (uses_action) {
+    text += slots.empty() ? "the action" : " and the action";
+  }
+  return text;
+}
+
+void Resolver::check_divisor(ExprId division_id, std::vector<std::pair<ExprId, bool>>& conditions) {
+  const Node& division = model_.node(division_id);
   ExprId divisor = division.operands[1];
-  const Span where = model_.node(divisor).span;
+  // At the operator, through the divisor as written here (a let's value is written elsewhere).
+  const Span where = division_span(division_id);
+  const std::string guarded = conditions.empty() ? "" : " where its guards hold";
   // Evaluating the divisor and its guards once, and collecting what they read, costs at most
   // their expanded size.
   std::int64_t cost = 1 + work(divisor);
@@ -113,9 +155,12 @@ void Resolver::check_divisor(const Node& division,
       division_work_left_ -= work;
       return false;
     }
-    diagnostics_.warning(where,
-                         "could not check that this divisor is never zero: the check would "
-                         "take too long; guard it with 'if'");
+    diagnostics_.warning(
+        where, fmt::format("could not decide whether this divisor can be zero{}: the division "
+                           "checks of this spec used up their {} operations before this one "
+                           "was done; where it is zero the reward is infinite or NaN, so "
+                           "guard it with 'if'",
+                           guarded, with_separators(max_division_work)));
     return true;
   };
   if (out_of_work(static_cast<std::int64_t>(model_.slots.size()))) {
@@ -138,15 +183,22 @@ void Resolver::check_divisor(const Node& division,
   for (std::size_t i = 0; i < binders.size(); ++i) {
     binder_values[i] = model_.binders[static_cast<std::size_t>(binders[i])].low;
   }
+  // The exact point of a box of one value per slot, and each slot's range in the box.
   std::vector<std::int32_t> observation(model_.slots.size());
+  std::vector<ValueRange> box(model_.slots.size());
   for (std::size_t s = 0; s < model_.slots.size(); ++s) {
     observation[s] = model_.slots[s].domain.low;
+    box[s] = {model_.slots[s].domain.low, model_.slots[s].domain.high};
   }
+  const ValueRange all_actions{0, static_cast<std::int32_t>(model_.actions.size()) - 1};
   Evaluator evaluator(model_);
-  std::int64_t budget = max_division_checks;
+  IntervalEvaluator intervals(
+      model_, [&](SlotId s) { return box[static_cast<std::size_t>(s)]; }, all_actions);
+  std::int64_t tries_left = max_division_checks;
   for (std::int64_t b = 0; b < binder_combinations; ++b) {
     for (std::size_t i = 0; i < binders.size(); ++i) {
       evaluator.set_binder(binders[i], binder_values[i]);
+      intervals.set_binder(binders[i], binder_values[i]);
     }
     if (out_of_work(cost)) {
       return;
@@ -157,83 +209,112 @@ void Resolver::check_divisor(const Node& division,
     for (const auto& condition : conditions) {
       collect_slots(condition.first, evaluator, slots, uses_action);
     }
-    std::int64_t points = uses_action ? static_cast<std::int64_t>(model_.actions.size()) : 1;
-    for (SlotId s : slots) {
-      points *= model_.slots[static_cast<std::size_t>(s)].domain.size();
-      if (points > budget) {
-        break;
+    // A box: one range per slot read, then the action's when it is read.
+    std::size_t dims = slots.size() + (uses_action ? 1 : 0);
+    auto full_range = [&](std::size_t i) {
+      if (i == slots.size()) {
+        return all_actions;
       }
+      const Domain& d = model_.slots[static_cast<std::size_t>(slots[i])].domain;
+      return ValueRange{d.low, d.high};
+    };
+    std::vector<std::vector<ValueRange>> stack(1);
+    for (std::size_t i = 0; i < dims; ++i) {
+      stack[0].push_back(full_range(i));
     }
-    if (points > budget) {
-      diagnostics_.warning(where,
-                           "could not check that this divisor is never zero: it reads "
-                           "too many sensor values; guard it with 'if'");
-      return;
-    }
-    budget -= points;
-    if (out_of_work(points > division_work_left_ / cost ? division_work_left_ + 1
-                                                        : points * cost)) {
-      return;
-    }
-    for (SlotId s : slots) {
-      observation[static_cast<std::size_t>(s)] =
-          model_.slots[static_cast<std::size_t>(s)].domain.low;
-    }
-    std::int32_t action = 0;
-    for (std::int64_t p = 0; p < points; ++p) {
-      bool reached = true;
+    while (!stack.empty()) {
+      std::vector<ValueRange> current = std::move(stack.back());
+      stack.pop_back();
+      if (tries_left-- == 0) {
+        diagnostics_.warning(
+            where, fmt::format("could not decide whether this divisor can be zero{}: it reads "
+                               "{}, and {} tries neither found a zero nor proved there is none; "
+                               "where it is zero the reward is infinite or NaN, so guard it "
+                               "with 'if'",
+                               guarded, describe_reads(slots, uses_action),
+                               with_separators(max_division_checks)));
+        return;
+      }
+      if (out_of_work(cost)) {
+        return;
+      }
+      bool point = true;
+      std::size_t widest = 0;
+      for (std::size_t i = 0; i < dims; ++i) {
+        point = point && current[i].size() == 1;
+        widest = current[i].size() > current[widest].size() ? i : widest;
+      }
+      for (std::size_t i = 0; i < slots.size(); ++i) {
+        box[static_cast<std::size_t>(slots[i])] = current[i];
+        observation[static_cast<std::size_t>(slots[i])] = current[i].low;
+      }
+      ValueRange actions = uses_action ? current[slots.size()] : all_actions;
+      std::int32_t action = uses_action ? actions.low : 0;
+      if (point) {
+        // The exact evaluator decides a point, guards in the order they are evaluated.
+        bool reached = true;
+        for (const auto& [condition, holds] : conditions) {
+          if ((evaluator.evaluate(condition, observation, action) != 0) != holds) {
+            reached = false;
+            break;
+          }
+        }
+        if (reached && evaluator.evaluate(divisor, observation, action) == 0) {
+          std::vector<std::string> witness;
+          for (std::size_t i = 0; i < binders.size(); ++i) {
+            witness.push_back(fmt::format("{} = {}",
+                                          model_.binders[static_cast<std::size_t>(binders[i])].name,
+                                          binder_values[i]));
+          }
+          for (SlotId s : slots) {
+            witness.push_back(
+                fmt::format("{} = {}", model_.slots[static_cast<std::size_t>(s)].name,
+                            model_.format_value(s, observation[static_cast<std::size_t>(s)])));
+          }
+          if (uses_action) {
+            witness.push_back(
+                fmt::format("action = {}", model_.actions[static_cast<std::size_t>(action)].name));
+          }
+          if (witness.empty()) {
+            diagnostics_.error(where, "division by zero");
+          } else {
+            auto& d = diagnostics_.error(
+                where, fmt::format("division by zero when {}", fmt::join(witness, ", ")));
+            d.notes.push_back(
+                {std::nullopt, "guard the division, as in 'if d != 0 then x / d else 0'"});
+          }
+          return;
+        }
+        continue;
+      }
+      // A box that a guard excludes, or on which the divisor's enclosure excludes zero,
+      // holds no zero where the division is evaluated.
+      intervals.set_action(actions);
+      bool excluded = false;
       for (const auto& [condition, holds] : conditions) {
-        if ((evaluator.evaluate(condition, observation, action) != 0) != holds) {
-          reached = false;
+        Interval truth = intervals.eval(condition);
+        if (holds ? interval_detail::surely_false(truth) : interval_detail::surely_true(truth)) {
+          excluded = true;
           break;
         }
       }
-      if (reached && evaluator.evaluate(divisor, observation, action) == 0) {
-        std::vector<std::string> witness;
-        for (std::size_t i = 0; i < binders.size(); ++i) {
-          witness.push_back(fmt::format("{} = {}",
-                                        model_.binders[static_cast<std::size_t>(binders[i])].name,
-                                        binder_values[i]));
-        }
-        for (SlotId s : slots) {
-          witness.push_back(
-              fmt::format("{} = {}", model_.slots[static_cast<std::size_t>(s)].name,
-                          model_.format_value(s, observation[static_cast<std::size_t>(s)])));
-        }
-        if (uses_action) {
-          witness.push_back(
-              fmt::format("action = {}", model_.actions[static_cast<std::size_t>(action)].name));
-        }
-        if (witness.empty()) {
-          diagnostics_.error(where, "division by zero");
-        } else {
-          auto& d = diagnostics_.error(
-              where, fmt::format("division by zero when {}", fmt::join(witness, ", ")));
-          d.notes.push_back({std::nullopt,
-                             "guard the division, as in 'if d != 0 then x / d "
-                             "else 0'"});
-        }
-        return;
-      }
-      // Next point: the action varies fastest, then slots in order.
-      if (uses_action && ++action < static_cast<std::int32_t>(model_.actions.size())) {
+      if (excluded || intervals.eval(divisor).excludes_zero()) {
         continue;
       }
-      action = 0;
-      // The first slot is the fastest digit.
-      auto slot_at = [&](std::size_t i) {
-        return static_cast<std::size_t>(slots[slots.size() - 1 - i]);
-      };
-      step_counter(
-          slots.size(), [&](std::size_t i) -> std::int32_t& { return observation[slot_at(i)]; },
-          [&](std::size_t i) {
-            const Domain& domain = model_.slots[slot_at(i)].domain;
-            return std::pair{domain.low, domain.high};
-          });
+      // Halve the widest range; the lower half is searched first, so that a zero at the
+      // domains' low corner (all bools false) is found after one split per value read.
+      ValueRange r = current[widest];
+      auto middle = static_cast<std::int32_t>(r.low + (r.size() - 1) / 2);
+      std::vector<ValueRange> upper = current;
+      upper[widest] = {middle + 1, r.high};
+      current[widest] = {r.low, middle};
+      stack.push_back(std::move(upper));
+      stack.push_back(std::move(current));
     }
     for (SlotId s : slots) {
-      observation[static_cast<std::size_t>(s)] =
-          model_.slots[static_cast<std::size_t>(s)].domain.low;
+      auto i = static_cast<std::size_t>(s);
+      observation[i] = model_.slots[i].domain.low;
+      box[i] = {model_.slots[i].domain.low, model_.slots[i].domain.high};
     }
     step_counter(
         binders.size(), [&](std::size_t i) -> std::int32_t& { return binder_values[i]; },

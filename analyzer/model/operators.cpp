@@ -99,6 +99,10 @@ ExprId Resolver::resolve_chain(const ast::Chain& chain, Place place) {
                ? no_expr
                : resolve_binary(operation.op, join(left_span, right_span), left, right, left_span,
                                 right_span);
+    if (left != no_expr && operation.op == ast::BinaryOp::divide) {
+      // The division check points here, not at the divisor's own span (a let's, elsewhere).
+      division_spans_.emplace(left, Span{operation.span.begin, right_span.end});
+    }
     left_span = join(left_span, right_span);
   }
   return left;

@@ -31,6 +31,7 @@ inline constexpr std::int64_t max_domain_size = std::int64_t{1} << 31;
 inline constexpr std::int64_t max_sum_range = std::int64_t{1} << 20;
 inline constexpr std::int64_t max_index_checks = std::int64_t{1} << 24;
 inline constexpr std::int64_t max_expanded_nodes = 1'000'000;
+// Boxes (ranges of the values a divisor and its guards read) one division check may try.
 inline constexpr std::int64_t max_division_checks = std::int64_t{1} << 20;
 // Node evaluations that all division checks of a spec may spend together, so that large
 // divisors or many divisions cannot make the check run for minutes.
@@ -162,9 +163,12 @@ class Resolver {
   // ---- Division checks (division_check.cpp)
   bool check_divisions(ExprId root);  // false when it reported an error
   void check_divisions_in(ExprId id, std::vector<std::pair<ExprId, bool>>& conditions);
-  void check_divisor(const Node& division, std::vector<std::pair<ExprId, bool>>& conditions);
+  void check_divisor(ExprId division, std::vector<std::pair<ExprId, bool>>& conditions);
   void collect_slots(ExprId id, Evaluator& evaluator, std::vector<SlotId>& slots,
                      bool& uses_action);
+  // Where a division's diagnostics point: from its `/` through its divisor.
+  Span division_span(ExprId division) const;
+  std::string describe_reads(const std::vector<SlotId>& slots, bool uses_action) const;
 
   // resolve.cpp
   std::vector<std::string> visible_names() const;
@@ -191,6 +195,8 @@ class Resolver {
   std::unordered_map<std::string, Span> declared_anywhere_;
   // The let whose value is being resolved.
   const ast::Identifier* defining_ = nullptr;
+  // Each division node's `/` through its divisor, as written (resolve_chain).
+  std::unordered_map<ExprId, Span> division_spans_;
   // Divisions already checked, each with the guards it was checked under.
   std::set<std::pair<ExprId, std::vector<std::pair<ExprId, bool>>>> checked_divisions_;
   std::int64_t division_work_left_ = max_division_work;

@@ -48,6 +48,8 @@ const char* split_name(SplitMethod method) {
       return "randomized";
     case SplitMethod::too_large:
       return "too_large";
+    case SplitMethod::not_finite:
+      return "not_finite";
   }
   return "";
 }

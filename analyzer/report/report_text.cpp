@@ -53,6 +53,9 @@ std::string split_text(const Module& m) {
                                samples);
     case SplitMethod::too_large:
       return "not tested: its domain is too large; its terms stay together";
+    case SplitMethod::not_finite:
+      return "not split: at every pin value tried some part would be infinite or NaN; its "
+             "terms stay together";
   }
   return "";
 }

@@ -54,7 +54,7 @@ using Groups = std::vector<std::vector<std::string>>;
 // Module rewards evaluated on one observation, summed with the dropped constants.
 double modules_sum(const Model& model, const Decomposition& d, std::vector<std::int32_t> obs,
                    std::int32_t action) {
-  TermEvaluator evaluator(model, d.terms);
+  TermEvaluator evaluator(model, d.terms, d.pin_values);
   double total = d.constant_offset;
   for (const Module& m : d.modules) {
     total += evaluator.module(m, obs, action);

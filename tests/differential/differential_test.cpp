@@ -66,7 +66,7 @@ struct Outcome {
 
 Outcome compare(const DifferentialAgent& agent, const Model& model, const Decomposition& d) {
   Evaluator evaluator(model);
-  TermEvaluator terms(model, d.terms);
+  TermEvaluator terms(model, d.terms, d.pin_values);
   DynamicModules dynamic(model, d);
   // Module k of the header is Decomposition::modules[k], and the dynamic set's groups expand to
   // the same order.
