@@ -223,9 +223,9 @@ bool Decomposer::piece_finite(std::int32_t t, const std::vector<SlotId>& pinned)
     }
     return finite;
   }
-  // Too many points: a finite enclosure proves it (a guarded division encloses as infinite,
-  // so this may refuse a piece that is finite).
-  return term_interval(model_, tm, pinned, result_.pin_values).is_finite();
+  // Too many points: a finite strict enclosure proves it (a guarded division encloses as
+  // infinite, so this may refuse a piece that is finite).
+  return term_interval(model_, tm, pinned, result_.pin_values, true).is_finite();
 }
 
 bool Decomposer::choose_pins(const Group& g, const std::vector<std::vector<SlotId>>& components) {

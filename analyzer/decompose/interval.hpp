@@ -12,8 +12,9 @@ namespace rewardc::analyzer {
 
 // The values of `term` (its scale included) over every observation and action, with each
 // slot in `pinned` at its value in `pin_values` (one per slot). May be wider than the true
-// range, never narrower.
+// range, never narrower. `strict`: see IntervalEvaluator; a finite strict enclosure proves the
+// term finite everywhere.
 Interval term_interval(const Model& model, const Term& term, const std::vector<SlotId>& pinned,
-                       const std::vector<std::int32_t>& pin_values);
+                       const std::vector<std::int32_t>& pin_values, bool strict = false);
 
 }  // namespace rewardc::analyzer

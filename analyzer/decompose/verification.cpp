@@ -44,6 +44,16 @@ std::string describe(const Model& model, const std::vector<std::int32_t>& observ
   return text + fmt::format(", action={}", model.actions[static_cast<std::size_t>(action)].name);
 }
 
+// A reward that is infinite or NaN on a state is the user's error, not a failed split: only a
+// division whose divisor the resolver could not decide (it warned) makes one.
+void not_finite(grammar::Diagnostics& diagnostics, const Model& model, Span span, const char* what,
+                double value, const std::vector<std::int32_t>& observation, std::int32_t action) {
+  auto& error = diagnostics.error(span, fmt::format("{} {} at {}: a divisor is zero there", what,
+                                                    std::isnan(value) ? "NaN" : "infinite",
+                                                    describe(model, observation, action)));
+  error.notes.push_back({std::nullopt, "guard the division, as in 'if d != 0 then x / d else 0'"});
+}
+
 // The random walk: R = sum of the terms holds by construction (normalization only rewrites
 // the expression), and the terms fall into groups that share no slot, so the modules sum to
 // R exactly when, for every group, the pieces of its terms sum to its terms. Changing one
@@ -138,6 +148,11 @@ bool walk(const Model& model, Decomposition& d, TermEvaluator& evaluator,
       magnitude += std::fabs(v);
     }
     work += group.cost;
+    if (!std::isfinite(terms)) {
+      not_finite(diagnostics, model, d.terms[static_cast<std::size_t>(group.terms[0])].span,
+                 "these terms are", terms, observation, action);
+      return false;
+    }
     if (std::fabs(terms - pieces) <= 1e-9 * magnitude + absolute_tolerance) {
       return true;
     }
@@ -221,6 +236,11 @@ bool verify_decomposition(const Model& model, Decomposition& d, grammar::Diagnos
         total += v;
         magnitude += std::fabs(v);
       }
+    }
+    if (!std::isfinite(reward)) {
+      not_finite(diagnostics, model, model.node(model.reward).span, "the reward is", reward,
+                 observation, action);
+      return false;
     }
     if (std::fabs(total - reward) <= 1e-9 * magnitude + absolute_tolerance) {
       return true;

@@ -227,10 +227,10 @@ void Resolver::check_divisor(ExprId division_id, std::vector<std::pair<ExprId, b
       stack.pop_back();
       if (tries_left-- == 0) {
         diagnostics_.warning(
-            where, fmt::format("could not decide whether this divisor can be zero{}: it reads "
-                               "{}, and {} tries neither found a zero nor proved there is none; "
-                               "where it is zero the reward is infinite or NaN, so guard it "
-                               "with 'if'",
+            where, fmt::format("could not decide whether this divisor can be zero{}: of the "
+                               "values of {} that it reads, {} tries found no zero and did not "
+                               "prove there is none; where it is zero the reward is infinite "
+                               "or NaN, so guard it with 'if'",
                                guarded, describe_reads(slots, uses_action),
                                with_separators(max_division_checks)));
         return;

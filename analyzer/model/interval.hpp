@@ -6,10 +6,9 @@
 // Sound under round-to-nearest: each bound is computed by the operation the evaluator
 // performs, on the operands' bounds, and every operation here is monotone in each operand
 // (division takes all four quotients), so the evaluator's rounded value at any point of the
-// box lies within the rounded bounds. One exception, shared with the value ranges: a product
-// with an operand that is exactly zero is zero, although 0 * inf is NaN; an infinite operand
-// comes only from a division whose divisor may be zero, which the division check decides on
-// its own.
+// box lies within the rounded bounds. One exception, unless `strict`: a product with an
+// operand that is exactly zero is zero, although 0 * inf is NaN; an infinite operand comes only
+// from a division whose divisor may be zero, which the division check decides on its own.
 #pragma once
 
 #include <algorithm>
@@ -61,14 +60,20 @@ inline Interval hull(Interval a, Interval b) {
   return {std::min(a.low, b.low), std::max(a.high, b.high)};
 }
 
-// 0 * inf is taken as 0: an operand that is exactly zero makes the product zero.
-inline double product(double a, double b) {
-  return a == 0 || b == 0 ? 0.0 : a * b;
+// 0 * inf is taken as 0 unless `strict`: an operand that is exactly zero makes the product
+// zero. Strict, it is NaN as the evaluator computes it, and the product encloses everything.
+inline double product(double a, double b, bool strict) {
+  return !strict && (a == 0 || b == 0) ? 0.0 : a * b;
 }
 
-inline Interval multiply(Interval a, Interval b) {
-  double p[] = {product(a.low, b.low), product(a.low, b.high), product(a.high, b.low),
-                product(a.high, b.high)};
+inline Interval multiply(Interval a, Interval b, bool strict = false) {
+  double p[] = {product(a.low, b.low, strict), product(a.low, b.high, strict),
+                product(a.high, b.low, strict), product(a.high, b.high, strict)};
+  for (double v : p) {
+    if (std::isnan(v)) {
+      return everything;
+    }
+  }
   return sane({*std::min_element(std::begin(p), std::end(p)),
                *std::max_element(std::begin(p), std::end(p))});
 }
@@ -102,8 +107,15 @@ inline bool surely_false(Interval a) {
 template <typename SlotRangeOf>
 class IntervalEvaluator {
  public:
-  IntervalEvaluator(const Model& model, SlotRangeOf slot_range, ValueRange action)
-      : model_(model), evaluator_(model), slot_range_(slot_range), action_(action) {}
+  // `strict`: 0 * inf is NaN, as the evaluator computes it (see product()), so that a finite
+  // enclosure proves the expression finite.
+  IntervalEvaluator(const Model& model, SlotRangeOf slot_range, ValueRange action,
+                    bool strict = false)
+      : model_(model),
+        evaluator_(model),
+        slot_range_(slot_range),
+        action_(action),
+        strict_(strict) {}
 
   void set_binder(std::int32_t binder, std::int32_t value) { evaluator_.set_binder(binder, value); }
   void set_action(ValueRange action) { action_ = action; }
@@ -153,7 +165,7 @@ class IntervalEvaluator {
         return sane({a.low - b.high, a.high - b.low});
       }
       case Op::multiply:
-        return multiply(operand(0), operand(1));
+        return multiply(operand(0), operand(1), strict_);
       case Op::divide:
         return divide(operand(0), operand(1));
       case Op::equal:
@@ -268,6 +280,7 @@ class IntervalEvaluator {
   Evaluator evaluator_;
   SlotRangeOf slot_range_;
   ValueRange action_;
+  bool strict_;
 };
 
 }  // namespace rewardc::analyzer

@@ -202,7 +202,7 @@ TEST_CASE("a divisor with a sum inside is checked over all of the sum's elements
       "task t;\nsensor a[2] : bool;\naction go;\nreward = 1 / (2 - sum(i : 0 .. 1) a[i]);\n");
   CHECK_FALSE(bad.model);
   CHECK(bad.diagnostics.find(
-            "test.rwd:4:15: error: division by zero when a[0] = true, a[1] = true") == 0);
+            "test.rwd:4:12: error: division by zero when a[0] = true, a[1] = true") == 0);
   auto ok = run_front_end(
       "task t;\nsensor a[2] : bool;\naction go;\nreward = 1 / (3 - sum(i : 0 .. 1) a[i]);\n");
   CHECK(ok.model);

@@ -226,8 +226,42 @@ TEST_CASE("a division too costly to check gives up with a warning", "[bad_input]
   INFO(result.diagnostics);
   CHECK(result.model.has_value());
   CHECK(result.error_count == 0);
-  CHECK(result.diagnostics.find("costly.rwd:20:33: warning: could not check that this divisor is "
-                                "never zero") == 0);
+  // The divisor is non-zero (a15 + i + 1 >= 1), but even its enclosure costs 2^16 operations
+  // for each of the 501 values of i: the warning says which bound stopped the check.
+  CHECK(result.diagnostics.find("costly.rwd:20:30: warning: could not decide whether this "
+                                "divisor can be zero: the division checks of this spec used up "
+                                "their 33,554,432 operations") == 0);
+}
+
+TEST_CASE(
+    "a divisor the check cannot decide is a warning at the '/' that says what it could "
+    "not decide",
+    "[bad_input]") {
+  // Never zero (x - 2y is an integer), but no box of the search excludes the line x = 2y
+  // until it is one point: the search stops at its bound.
+  rewardc::testing::FrontEndResult result = run_front_end(
+      "task t;\nsensor x : 0 .. 1000000;\nsensor y : 0 .. 1000000;\naction go;\n"
+      "reward = 1 / (x - 2 * y + 0.5);\n",
+      "line.rwd");
+  CHECK(result.model.has_value());
+  CHECK(result.diagnostics ==
+        "line.rwd:5:12: warning: could not decide whether this divisor can be zero: of the "
+        "values of x, y that it reads, 1,048,576 tries found no zero and did not prove there is "
+        "none; where it is zero the reward is infinite or NaN, so guard it with 'if'\n"
+        " reward = 1 / (x - 2 * y + 0.5);\n"
+        "            ^~~~~~~~~~~~~~~~~~\n");
+}
+
+TEST_CASE("guarded and provably non-zero divisors are accepted without a warning", "[bad_input]") {
+  // Each used to warn "could not check ... guard it with 'if'" at the let: 2^20 values.
+  rewardc::testing::FrontEndResult result = run_front_end(
+      "task t;\nsensor v[20] : bool;\nsensor d : 0 .. 1000000;\naction go;\n"
+      "let s = sum(j : 0 .. 19) v[j];\nlet t = 1 + s;\n"
+      "reward = (if s > 0 then 1 / s else 0) + 1 / t + (if d > 0 then 3 / d else 0) + "
+      "(d == 0 or 1 / d < 1) + 1 / (max(d, 1) + s);\n",
+      "guarded.rwd");
+  CHECK(result.model.has_value());
+  CHECK(result.diagnostics.empty());
 }
 
 TEST_CASE("the rewardc binary refuses a bad case with status 1 and no output", "[bad_input]") {
