@@ -90,4 +90,19 @@ std::string span_text(const grammar::SourceFile& source, Span span) {
   return result;
 }
 
+std::vector<SlotId> moved_pins(const Model& model, const Decomposition& d, const Module& m) {
+  std::vector<SlotId> slots;
+  for (const Piece& p : m.pieces) {
+    for (SlotId s : p.pinned) {
+      auto i = static_cast<std::size_t>(s);
+      if (d.pin_values[i] != model.slots[i].domain.low) {
+        slots.push_back(s);
+      }
+    }
+  }
+  std::sort(slots.begin(), slots.end());
+  slots.erase(std::unique(slots.begin(), slots.end()), slots.end());
+  return slots;
+}
+
 }  // namespace rewardc::analyzer

@@ -36,6 +36,11 @@ std::string chain_text(const ModuleView& view, const std::vector<std::string>& c
 std::vector<std::string> chain_names(const Model& model, const Decomposition& decomposition,
                                      const ModuleView& view, std::size_t k);
 
+// The slots that the module's pieces pin at a value other than their domain's lowest, sorted:
+// what the report must name, since the lowest is the documented default.
+std::vector<SlotId> moved_pins(const Model& model, const Decomposition& decomposition,
+                               const Module& module);
+
 // The text of a span in the source.
 std::string span_text(const grammar::SourceFile& source, Span span);
 

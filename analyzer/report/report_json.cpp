@@ -146,6 +146,14 @@ std::string report_json(const Model& model, const Decomposition& d,
     }
     module["split"] = Json{
         {"method", split_name(m.split)}, {"samples", m.split_samples}, {"parts", m.split_parts}};
+    Json pins = Json::array();
+    for (SlotId s : moved_pins(model, d, m)) {
+      pins.push_back(Json{{"sensor", model.slots[static_cast<std::size_t>(s)].name},
+                          {"value", d.pin_values[static_cast<std::size_t>(s)]}});
+    }
+    if (!pins.empty()) {
+      module["split"]["pins"] = std::move(pins);
+    }
     Json terms = Json::array();
     for (std::int32_t t : m.terms) {
       const Term& term = d.terms[static_cast<std::size_t>(t)];

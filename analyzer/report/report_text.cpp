@@ -140,6 +140,18 @@ std::string report_text(const Model& model, const Decomposition& d,
           fmt::format("  {:<9} achievement: its episode ends when {} becomes true\n", "kind", slot);
     }
     out += fmt::format("  {:<9} {}\n", "split", split_text(m));
+    // Pinned slots are at their lowest values unless the pinning had to choose others.
+    std::vector<std::string> pins;
+    for (SlotId s : moved_pins(model, d, m)) {
+      pins.push_back(fmt::format("{} = {}", model.slots[static_cast<std::size_t>(s)].name,
+                                 model.format_value(s, d.pin_values[static_cast<std::size_t>(s)])));
+    }
+    if (!pins.empty()) {
+      out += fmt::format(
+          "  {:<9} {} (other modules' sensors in its terms; a divisor is zero at "
+          "their lowest values)\n",
+          "pinned", fmt::join(pins, ", "));
+    }
   }
 
   out += "\n";
