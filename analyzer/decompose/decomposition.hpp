@@ -43,8 +43,9 @@ struct Term {
 };
 
 // A term as one module sees it: value = multiplier * term(observation with every slot of
-// `pinned` set to its domain's lowest value). A term split over several modules appears in
-// each with the slots of the others pinned; see docs/report.md for the identity behind it.
+// `pinned` set to its pin value, Decomposition::pin_values). A term split over several modules
+// appears in each with the slots of the others pinned; see docs/report.md for the identity
+// behind it.
 struct Piece {
   std::int32_t term = 0;
   double multiplier = 1;
@@ -60,6 +61,7 @@ enum class SplitMethod : std::uint8_t {
   randomized,  // not separable: random tests found an interaction between every part
   unproved,    // too large to decide and no interaction found: kept together, unproved
   too_large,   // the domain was too large to test; the terms stay one module
+  not_finite,  // separable, but no pin values make every part finite; the terms stay one module
 };
 
 // Why a module sees a slot; for the last two, by the rule of the last link of its chain.
@@ -142,6 +144,10 @@ struct Decomposition {
   std::vector<std::int32_t> constant_terms;
   // The remainders of split terms that read no action: constants, summed into the offset.
   std::vector<Piece> constant_pieces;
+  // One value per slot: where a piece pins that slot. The split identity holds at any point
+  // of the domain; the domain's lowest value unless a piece's term is not finite there (a
+  // division), so that every piece is finite (docs/report.md, "pinning").
+  std::vector<std::int32_t> pin_values;
   StateCount monolithic_states;
   Arbiter recommended = Arbiter::nearest_neighbor;
   std::string arbiter_reason;

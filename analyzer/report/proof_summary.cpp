@@ -25,6 +25,7 @@ std::string proof_summary(const Decomposition& d) {
         break;
       case SplitMethod::unproved:
       case SplitMethod::too_large:
+      case SplitMethod::not_finite:
         ++kept;
         break;
     }

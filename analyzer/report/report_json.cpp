@@ -52,6 +52,8 @@ const char* split_name(SplitMethod method) {
       return "unproved";
     case SplitMethod::too_large:
       return "too_large";
+    case SplitMethod::not_finite:
+      return "not_finite";
   }
   return "";
 }
@@ -149,9 +151,18 @@ std::string report_json(const Model& model, const Decomposition& d,
     }
     module["split"] =
         Json{{"method", split_name(m.split)},
-             {"decided", m.split != SplitMethod::unproved && m.split != SplitMethod::too_large},
+             {"decided", m.split != SplitMethod::unproved && m.split != SplitMethod::too_large &&
+                             m.split != SplitMethod::not_finite},
              {"samples", m.split_samples},
              {"parts", m.split_parts}};
+    Json pins = Json::array();
+    for (SlotId s : moved_pins(model, d, m)) {
+      pins.push_back(Json{{"sensor", model.slots[static_cast<std::size_t>(s)].name},
+                          {"value", d.pin_values[static_cast<std::size_t>(s)]}});
+    }
+    if (!pins.empty()) {
+      module["split"]["pins"] = std::move(pins);
+    }
     Json terms = Json::array();
     for (std::int32_t t : m.terms) {
       const Term& term = d.terms[static_cast<std::size_t>(t)];

@@ -25,7 +25,7 @@ namespace {
 // The modules' rewards plus the offset at one observation, against the spec's reward.
 double modules_sum(const Model& model, const Decomposition& d, std::vector<std::int32_t> obs,
                    std::int32_t action) {
-  TermEvaluator evaluator(model, d.terms);
+  TermEvaluator evaluator(model, d.terms, d.pin_values);
   double total = d.constant_offset;
   for (const Module& m : d.modules) {
     total += evaluator.module(m, obs, action);
