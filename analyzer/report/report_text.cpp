@@ -31,24 +31,42 @@ std::string location(const grammar::SourceFile& source, Span span) {
   return fmt::format("{}:{}:{}", source.name(), at.line, at.column);
 }
 
-std::string split_text(const Module& m) {
+// Whether the remainder of one of the module's split terms went to the module `action`, which
+// then also comes from the module's group: the count of modules says so.
+bool remainder_in_action(const Decomposition& d, const Module& m) {
+  for (const Module& other : d.modules) {
+    if (other.name == "action" && &other != &m) {
+      for (std::int32_t t : other.terms) {
+        if (std::find(m.terms.begin(), m.terms.end(), t) != m.terms.end()) {
+          return true;
+        }
+      }
+    }
+  }
+  return false;
+}
+
+std::string split_text(const Decomposition& d, const Module& m) {
   std::string samples = with_separators(static_cast<std::uint64_t>(m.split_samples));
+  const char* remainder = remainder_in_action(d, m)
+                              ? " and a remainder that reads only the action, in module 'action'"
+                              : "";
   switch (m.split) {
     case SplitMethod::syntactic:
       return "none needed: its terms read only its own sensors";
     case SplitMethod::exact:
       return m.split_parts > 1
                  ? fmt::format(
-                       "split from one group of terms into {} modules, proved by enumerating "
-                       "{} points",
-                       m.split_parts, samples)
+                       "split from one group of terms into {} modules{}, proved by "
+                       "enumerating {} points",
+                       m.split_parts, remainder, samples)
                  : fmt::format("not separable: proved by enumerating {} points", samples);
     case SplitMethod::classes:
       return m.split_parts > 1
                  ? fmt::format(
-                       "split from one group of terms into {} modules, proved by enumerating "
-                       "{} points, one value per value class",
-                       m.split_parts, samples)
+                       "split from one group of terms into {} modules{}, proved by "
+                       "enumerating {} points, one value per value class",
+                       m.split_parts, remainder, samples)
                  : fmt::format(
                        "not separable: proved by enumerating {} points, one value per value "
                        "class",
@@ -150,7 +168,7 @@ std::string report_text(const Model& model, const Decomposition& d,
       out +=
           fmt::format("  {:<9} achievement: its episode ends when {} becomes true\n", "kind", slot);
     }
-    out += fmt::format("  {:<9} {}\n", "split", split_text(m));
+    out += fmt::format("  {:<9} {}\n", "split", split_text(d, m));
     // Pinned slots are at their lowest values unless the pinning had to choose others.
     std::vector<std::string> pins;
     for (SlotId s : moved_pins(model, d, m)) {

@@ -14,6 +14,7 @@
 
 #include "analyzer/decompose/term_evaluator.hpp"
 #include "analyzer/model/evaluator.hpp"
+#include "analyzer/report/report.hpp"
 #include "tests/support/analysis.hpp"
 
 using namespace rewardc::analyzer;
@@ -257,4 +258,29 @@ TEST_CASE("random specs with planted needles: no unsound split", "[soundness]") 
     }
   }
   CHECK(unsound == 0);
+}
+
+TEST_CASE("no module whose reward is always zero", "[soundness]") {
+  // The split of a term that reads the action leaves (1 - 2) * term(lowest) to the module
+  // `action`; here that is -0 for every action, and it used to be a module of range -0 .. -0.
+  auto r = require_analysis(
+      "task t;\nsensor a : 0 .. 3;\nsensor b : 0 .. 3;\naction go, stay;\n"
+      "reward = if action == go then a + b else 0;\n");
+  const Decomposition& d = *r.decomposition;
+  REQUIRE(d.modules.size() == 2);
+  for (const Module& m : d.modules) {
+    CHECK(m.name != "action");
+    CHECK(m.split_parts == 2);
+  }
+  // With a remainder that is not zero the module `action` stays, and the report counts it.
+  const std::string kept_text =
+      "task t;\nsensor a : 0 .. 3;\nsensor b : 0 .. 3;\naction go, stay;\n"
+      "reward = if action == go then a + b + 1 else 0;\n";
+  auto kept = require_analysis(kept_text);
+  REQUIRE(kept.decomposition->modules.size() == 3);
+  CHECK(kept.decomposition->modules[2].name == "action");
+  rewardc::grammar::SourceFile source("test.rwd", kept_text);
+  std::string text = report_text(kept.model, *kept.decomposition, source);
+  CHECK_THAT(text, Catch::Contains("into 2 modules and a remainder that reads only the action, "
+                                   "in module 'action'"));
 }
