@@ -239,15 +239,16 @@ TEST_CASE("random specs with planted needles: no unsound split", "[soundness]") 
     count = std::strtoull(env, nullptr, 10);
   }
   std::uint64_t unsound = 0;
+  std::uint64_t split = 0;
+  // The analysis allocates no table, so modules of any size are analyzed: every spec counts.
+  DecomposeOptions options;
+  options.max_states = std::uint64_t{1} << 62;
   for (std::uint64_t seed = 1; seed <= count; ++seed) {
     PlantedSpec spec = planted_spec(seed);
-    auto r = run_analysis(spec.text);
+    auto r = run_analysis(spec.text, options);
     INFO("seed " << seed << "\n" << spec.text << r.diagnostics);
-    if (!r.decomposition) {
-      // Only a module too large for --max-states may refuse; that is never a wrong split.
-      REQUIRE(r.diagnostics.find("more than --max-states") != std::string::npos);
-      continue;
-    }
+    REQUIRE(r.decomposition);
+    split += r.decomposition->modules.size() > 1 ? 1 : 0;
     for (const auto& p : spec.points) {
       for (std::int32_t action = 0; action < 2; ++action) {
         if (!sums_to_reward(r.model, *r.decomposition, p, action)) {
@@ -258,6 +259,9 @@ TEST_CASE("random specs with planted needles: no unsound split", "[soundness]") 
     }
   }
   CHECK(unsound == 0);
+  // The sweep must exercise splits, not only groups kept whole.
+  CHECK(split * 5 >= count);
+  WARN(split << " of " << count << " specs split into several modules");
 }
 
 TEST_CASE("no module whose reward is always zero", "[soundness]") {
