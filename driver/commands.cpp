@@ -228,6 +228,7 @@ int run_analyze(const AnalyzeOptions& options) {
     decompose_options.arbiter = analyzer::parse_arbiter(options.arbiter);
   }
   decompose_options.seed = options.seed;
+  check_output_is_not_input(options.output, {options.spec});
   std::optional<Analyzed> analyzed = analyze_spec(options.spec, options.defines, decompose_options);
   if (!analyzed) {
     return exit_spec_error;
@@ -246,6 +247,7 @@ int run_analyze(const AnalyzeOptions& options) {
 }
 
 int run_compile(const CompileOptions& options) {
+  check_output_is_not_input(options.output, {options.spec});
   analyzer::DecomposeOptions decompose_options;
   if (!options.arbiter.empty()) {
     decompose_options.arbiter = analyzer::parse_arbiter(options.arbiter);

@@ -69,6 +69,7 @@ void print_error(const std::string& message) {
 
 int run_run(const RunOptions& options) {
   const Settings settings = check_options(options);
+  check_output_is_not_input(options.output, {options.spec, options.load});
   std::optional<LoadedSpec> spec = load_spec(options.spec, options.defines);
   if (!spec) {
     return exit_spec_error;

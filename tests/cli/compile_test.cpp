@@ -1,9 +1,13 @@
 // `rewardc compile` as a user runs it: the header written whole or not at all, stdout, the
 // options and their errors, name clashes, and generated headers that compile cleanly under
 // g++ and clang++ with every warning an error, two of them in one translation unit.
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include <catch2/catch.hpp>
 
@@ -162,4 +166,98 @@ TEST_CASE("compile: headers compile cleanly with g++ and clang++, two in one uni
       CHECK(r.err.empty());
     }
   }
+}
+
+TEST_CASE("-o writes into what it names: links, devices and FIFOs survive", "[compile][output]") {
+  TempDir dir("rewardc_compile_test_outputs");
+  SECTION("a symlink is followed and its target replaced") {
+    fs::path target = dir.path / "real.hpp";
+    fs::path link = dir.path / "link.hpp";
+    write_file(target, "previous\n");
+    fs::create_symlink("real.hpp", link);  // relative, against the link's folder
+    auto r = run_rewardc({"compile", gridworld, "-o", link.string()});
+    REQUIRE(r.exit_code == 0);
+    CHECK(fs::is_symlink(link));
+    CHECK_THAT(read_file(target), Catch::Contains("#pragma once"));
+    CHECK(file_count(dir.path) == 2);  // no temporary left beside either
+  }
+  SECTION("a dangling symlink creates its target") {
+    fs::path link = dir.path / "dangling.hpp";
+    fs::create_symlink(dir.path / "new.hpp", link);
+    REQUIRE(run_rewardc({"compile", gridworld, "-o", link.string()}).exit_code == 0);
+    CHECK(fs::is_symlink(link));
+    CHECK_THAT(read_file(dir.path / "new.hpp"), Catch::Contains("#pragma once"));
+  }
+  SECTION("a character device is written, not replaced") {
+    // As root, renaming a temporary over /dev/null replaced the system's /dev/null.
+    auto r = run_rewardc({"compile", gridworld, "-o", "/dev/null"});
+    CHECK(r.exit_code == 0);
+    CHECK(r.err.empty());
+    CHECK(fs::is_character_file("/dev/null"));
+    auto analyze = run_rewardc({"analyze", gridworld, "-o", "/dev/null"});
+    CHECK(analyze.exit_code == 0);
+    CHECK(fs::is_character_file("/dev/null"));
+  }
+  SECTION("a FIFO is written, and stays a FIFO") {
+    fs::path fifo = dir.path / "pipe";
+    REQUIRE(mkfifo(fifo.c_str(), 0600) == 0);
+    std::string received;
+    std::thread reader([&] {
+      std::ifstream in(fifo, std::ios::binary);
+      std::ostringstream buffer;
+      buffer << in.rdbuf();
+      received = buffer.str();
+    });
+    auto r = run_rewardc({"compile", gridworld, "-o", fifo.string()});
+    reader.join();
+    CHECK(r.exit_code == 0);
+    CHECK(fs::is_fifo(fifo));
+    CHECK_THAT(received, Catch::Contains("#pragma once"));
+  }
+  SECTION("a directory is an error") {
+    auto r = run_rewardc({"compile", gridworld, "-o", dir.path.string()});
+    CHECK(r.exit_code == 1);
+    CHECK_THAT(r.err, Catch::Contains("Is a directory"));
+  }
+}
+
+TEST_CASE("-o naming an input is refused before anything is written", "[compile][output]") {
+  TempDir dir("rewardc_compile_test_input");
+  fs::path spec = dir.path / "g.rwd";
+  const std::string text = read_file(gridworld);
+  write_file(spec, text);
+  fs::path alias = dir.path / "alias.rwd";
+  fs::create_symlink(spec, alias);
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"compile", spec.string(), "-o", spec.string()},
+        std::vector<std::string>{"compile", spec.string(), "-o", alias.string()},
+        std::vector<std::string>{"analyze", spec.string(), "-o", spec.string()},
+        std::vector<std::string>{"run", spec.string(), "--env", "gridworld", "--steps", "10", "-o",
+                                 (dir.path / "." / "g.rwd").string()}}) {
+    auto r = run_rewardc(args);
+    INFO(args[0] << " " << args.back());
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.err, Catch::Contains("rewardc: error: -o '"));
+    CHECK_THAT(r.err, Catch::Contains("is the input"));
+    CHECK(read_file(spec) == text);
+  }
+}
+
+TEST_CASE("-o /dev/null and -o /dev/stdout for a user who cannot create files in /dev",
+          "[compile][output]") {
+  if (geteuid() != 0 || !fs::exists("/usr/bin/setpriv")) {
+    SUCCEED("needs root to run rewardc as another user");
+    return;
+  }
+  auto as_nobody = [](const std::string& output) {
+    return run_command({"/usr/bin/setpriv", "--reuid=65534", "--regid=65534", "--clear-groups",
+                        REWARDC_BINARY, "compile", gridworld, "-o", output});
+  };
+  auto to_null = as_nobody("/dev/null");
+  CHECK(to_null.exit_code == 0);
+  CHECK(to_null.err.empty());
+  auto to_stdout = as_nobody("/dev/stdout");
+  CHECK(to_stdout.exit_code == 0);
+  CHECK_THAT(to_stdout.out, Catch::Contains("#pragma once"));
+  CHECK(fs::is_character_file("/dev/null"));
 }
