@@ -73,7 +73,12 @@ ExpressionEmitter::ExpressionEmitter(const analyzer::Model& model,
                                      const std::vector<std::int32_t>& pin_values)
     : model_(model), evaluator_(model), pins_(pin_values), let_of_node_(model.nodes.size(), -1) {
   for (std::size_t l = 0; l < model.lets.size(); ++l) {
-    let_of_node_[static_cast<std::size_t>(model.lets[l].value)] = static_cast<std::int32_t>(l);
+    // An alias (`let bonus = base;`) shares its value's node with the let it names: the node
+    // stays the first let's, which is declared, and emitted, before every alias of it.
+    std::int32_t& owner = let_of_node_[static_cast<std::size_t>(model.lets[l].value)];
+    if (owner < 0) {
+      owner = static_cast<std::int32_t>(l);
+    }
   }
   reset_scope();
 }

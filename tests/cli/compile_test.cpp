@@ -168,7 +168,8 @@ TEST_CASE("compile: headers compile cleanly with g++ and clang++, two in one uni
   }
 }
 
-TEST_CASE("-o writes into what it names: links, devices and FIFOs survive", "[compile][output]") {
+TEST_CASE("compile: -o writes into what it names: links, devices and FIFOs survive",
+          "[compile][output]") {
   TempDir dir("rewardc_compile_test_outputs");
   SECTION("a symlink is followed and its target replaced") {
     fs::path target = dir.path / "real.hpp";
@@ -221,7 +222,8 @@ TEST_CASE("-o writes into what it names: links, devices and FIFOs survive", "[co
   }
 }
 
-TEST_CASE("-o naming an input is refused before anything is written", "[compile][output]") {
+TEST_CASE("compile: -o naming an input is refused before anything is written",
+          "[compile][output]") {
   TempDir dir("rewardc_compile_test_input");
   fs::path spec = dir.path / "g.rwd";
   const std::string text = read_file(gridworld);
@@ -243,7 +245,7 @@ TEST_CASE("-o naming an input is refused before anything is written", "[compile]
   }
 }
 
-TEST_CASE("-o /dev/null and -o /dev/stdout for a user who cannot create files in /dev",
+TEST_CASE("compile: -o /dev/null and -o /dev/stdout for a user who cannot create files in /dev",
           "[compile][output]") {
   if (geteuid() != 0 || !fs::exists("/usr/bin/setpriv")) {
     SUCCEED("needs root to run rewardc as another user");

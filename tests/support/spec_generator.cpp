@@ -84,6 +84,7 @@ struct LetInfo {
   std::string name;
   bool boolean = false;
   int uses = 0;
+  bool unused = false;  // declared and never used, on purpose
 };
 
 using Scope = std::vector<BinderInfo>;
@@ -111,7 +112,8 @@ std::string number_text(double v) {
 
 class SpecGenerator {
  public:
-  SpecGenerator(std::uint64_t seed, std::string task) : rng_(seed), task_(std::move(task)) {}
+  SpecGenerator(std::uint64_t seed, std::string task)
+      : rng_(seed), alias_rng_(seed ^ 0x5bd1e9955bd1e995), task_(std::move(task)) {}
 
   std::string run() {
     large_ = rng_.chance(14);
@@ -440,6 +442,36 @@ class SpecGenerator {
       }
       let_text_.push_back(value);
       lets_.push_back(let);
+    }
+    make_aliases();
+  }
+
+  // Aliases, chains of aliases and lets nothing uses (an alias once broke the generated
+  // header). Drawn from their own stream, so that every other choice a seed makes is what it
+  // was before they were added.
+  void make_aliases() {
+    if (lets_.empty() || !alias_rng_.chance(50)) {
+      return;
+    }
+    int chain = alias_rng_.between(1, 3);
+    std::size_t named = static_cast<std::size_t>(alias_rng_.below(static_cast<int>(lets_.size())));
+    for (int k = 0; k < chain; ++k) {  // each names the one before
+      LetInfo alias;
+      alias.name = "l" + std::to_string(lets_.size());
+      alias.boolean = lets_[named].boolean;
+      ++lets_[named].uses;
+      let_text_.push_back(lets_[named].name);
+      lets_.push_back(alias);
+      named = lets_.size() - 1;
+    }
+    if (alias_rng_.chance(50)) {
+      LetInfo unused;
+      unused.name = "l" + std::to_string(lets_.size());
+      unused.boolean = lets_[named].boolean;
+      unused.unused = true;
+      let_text_.push_back(lets_[named].name + (unused.boolean ? " and true" : " + 1"));
+      lets_.push_back(unused);
+      ++lets_[named].uses;
     }
   }
 
@@ -1026,7 +1058,7 @@ class SpecGenerator {
       add(num(3, none));
     }
     for (const LetInfo& l : lets_) {
-      if (l.uses == 0) {
+      if (l.uses == 0 && !l.unused) {
         add(l.boolean ? "(if " + l.name + " then 2 else 0)" : l.name);
       }
     }
@@ -1102,6 +1134,7 @@ class SpecGenerator {
   }
 
   Rng rng_;
+  Rng alias_rng_;
   std::string task_;
   bool large_ = false;
   bool depends_ = false;
