@@ -166,30 +166,7 @@ int run_eval(const EvalOptions& options) {
   return exit_ok;
 }
 
-namespace {
-
-// `--max-states 16777216` or `--max-states 2^24`.
-std::uint64_t parse_max_states(const std::string& text) {
-  std::uint64_t value = 0;
-  const char* begin = text.data();
-  const char* end = text.data() + text.size();
-  if (text.rfind("2^", 0) == 0) {
-    unsigned exponent = 0;
-    auto [at, error] = std::from_chars(begin + 2, end, exponent);
-    if (error == std::errc{} && at == end && at != begin + 2 && exponent < 64) {
-      return std::uint64_t{1} << exponent;
-    }
-  } else {
-    auto [at, error] = std::from_chars(begin, end, value);
-    if (error == std::errc{} && at == end && value > 0) {
-      return value;
-    }
-  }
-  throw UsageError{fmt::format(
-      "--max-states {}: expected a positive integer or a power of two such as 2^24", text)};
-}
-
-}  // namespace
+namespace {}  // namespace
 
 namespace {
 
@@ -249,6 +226,9 @@ int run_analyze(const AnalyzeOptions& options) {
 int run_compile(const CompileOptions& options) {
   check_output_is_not_input(options.output, {options.spec});
   analyzer::DecomposeOptions decompose_options;
+  if (!options.max_states.empty()) {
+    decompose_options.max_states = parse_max_states(options.max_states);
+  }
   if (!options.arbiter.empty()) {
     decompose_options.arbiter = analyzer::parse_arbiter(options.arbiter);
   }

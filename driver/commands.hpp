@@ -39,6 +39,7 @@ struct CompileOptions {
   std::string name_space;  // empty: the task's name
   std::string arbiter;     // empty: the recommendation
   std::string learner = "q";
+  std::string max_states;  // empty: the default; an integer or 2^K
 };
 
 int run_check(const CheckOptions& options);

@@ -83,6 +83,8 @@ int main(int argc, char** argv) {
                           "Episode length cap (default: the environment's)");
   run_command->add_option("--eval-episodes", run.eval_episodes,
                           "Greedy episodes before and after training (default 10)");
+  run_command->add_option("--max-states", run.max_states,
+                          "Largest module state count allowed (default 2^24)");
   run_command->add_option("--save", run.save, "Write a checkpoint to FILE at the end");
   run_command->add_option("--load", run.load, "Continue from the checkpoint in FILE");
   run_command->add_option("--format", run.format, "Summary format: text or json");
@@ -105,6 +107,8 @@ int main(int argc, char** argv) {
   compile_command
       ->add_option("--learner", compile.learner, "The default configuration's learner (default: q)")
       ->check(CLI::IsMember({"q", "sarsa", "global_greedy"}));
+  compile_command->add_option("--max-states", compile.max_states,
+                              "Largest module state count allowed (default 2^24)");
 
   try {
     app.parse(argc, argv);

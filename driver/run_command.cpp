@@ -75,8 +75,12 @@ int run_run(const RunOptions& options) {
     return exit_spec_error;
   }
   grammar::Diagnostics diagnostics;
+  analyzer::DecomposeOptions decompose_options;
+  if (!options.max_states.empty()) {
+    decompose_options.max_states = parse_max_states(options.max_states);
+  }
   std::optional<analyzer::Decomposition> decomposition =
-      analyzer::decompose(spec->model, analyzer::DecomposeOptions{}, diagnostics);
+      analyzer::decompose(spec->model, decompose_options, diagnostics);
   std::cerr << grammar::format_diagnostics(spec->source, diagnostics);
   if (!decomposition) {
     return exit_spec_error;

@@ -28,6 +28,7 @@ struct RunOptions {
   std::int64_t step_cap = 0;        // per episode; 0: the environment's own
   std::int64_t eval_episodes = 10;  // greedy episodes before and after training; 0: none
   std::string save;                 // checkpoint written at the end; empty: none
+  std::string max_states;           // empty: the default; an integer or 2^K
   std::string load;                 // checkpoint read before training; empty: none
   std::string format = "text";      // text or json
   std::string output = "-";         // where the summary goes

@@ -24,6 +24,10 @@ struct UsageError {
 // Parses `NAME=VALUE` from -D; throws UsageError when it is not of that form.
 analyzer::ConstOverride parse_define(const std::string& text);
 
+// `--max-states 16777216` or `--max-states 2^24`, as analyze, compile and run take it; throws
+// UsageError otherwise.
+std::uint64_t parse_max_states(const std::string& text);
+
 struct LoadedSpec {
   grammar::SourceFile source;
   analyzer::Model model;

@@ -263,3 +263,30 @@ TEST_CASE("compile: -o /dev/null and -o /dev/stdout for a user who cannot create
   CHECK_THAT(to_stdout.out, Catch::Contains("#pragma once"));
   CHECK(fs::is_character_file("/dev/null"));
 }
+
+TEST_CASE("compile and run take --max-states as analyze does", "[compile]") {
+  TempDir dir("rewardc_compile_test_max_states");
+  fs::path spec = dir.path / "big.rwd";
+  // One module of 8,192 x 4,096 = 2^25 states: over the default 2^24.
+  write_file(spec,
+             "task big;\nsensor x : 0 .. 8191;\nsensor y : 0 .. 4095;\naction up, down, left, "
+             "right;\nreward = x * y / 1000;\n");
+  for (const char* command : {"analyze", "compile", "run"}) {
+    INFO(command);
+    std::vector<std::string> args{command, spec.string(), "-o", "-"};
+    if (std::string(command) == "run") {
+      args.insert(args.end(), {"--env", "gridworld", "--steps", "10"});
+    }
+    auto refused = run_rewardc(args);
+    CHECK(refused.exit_code == 1);
+    CHECK_THAT(refused.err, Catch::Contains("raise --max-states"));
+    args.insert(args.end(), {"--max-states", "2^26"});
+    auto raised = run_rewardc(args);
+    CHECK_THAT(raised.err, !Catch::Contains("--max-states"));
+    if (std::string(command) != "run") {  // run then stops at the grid world's layout
+      CHECK(raised.exit_code == 0);
+    }
+    args.back() = "2^x";
+    CHECK(run_rewardc(args).exit_code == 2);
+  }
+}
