@@ -158,15 +158,13 @@ int run_eval(const EvalOptions& options) {
       }
     }
     out["observation"] = sensors;
-    out["reward"] = reward;
+    out["reward"] = reward + 0.0;
     std::cout << out.dump(2) << "\n";
   } else {
-    std::cout << fmt::format("{}\n", reward);
+    std::cout << fmt::format("{}\n", reward + 0.0);  // -0 prints as 0
   }
   return exit_ok;
 }
-
-namespace {}  // namespace
 
 namespace {
 

@@ -81,6 +81,9 @@ void Decomposer::find_range(Module& m) {
     m.reward_low = total.low;
     m.reward_high = total.high;
   }
+  // + 0.0 turns -0 into 0: a range `-5 .. -0` reads as if the bound were below zero.
+  m.reward_low += 0.0;
+  m.reward_high += 0.0;
   m.sign = m.reward_low >= 0    ? SignClass::non_negative
            : m.reward_high <= 0 ? SignClass::non_positive
                                 : SignClass::mixed;

@@ -185,3 +185,16 @@ TEST_CASE("a one-line spec with a hundred thousand errors prints a bounded repor
   CHECK(result.err.find("rewardc: note: 99951 more errors not shown; only the first 50 of each "
                         "are\n100001 errors\n") != std::string::npos);
 }
+
+TEST_CASE("no -0 in eval output or in value ranges") {
+  const std::string spec =
+      "task t;\nsensor b : bool;\naction go;\nreward = -5 * b;\n";  // -5 * 0 is -0
+  auto text = run_rewardc({"eval", "-", "--set", "b=false"}, spec);
+  CHECK(text.exit_code == 0);
+  CHECK(text.out == "0\n");
+  auto json = run_rewardc({"eval", "-", "--set", "b=false", "--format", "json"}, spec);
+  CHECK_THAT(json.out, Catch::Contains("\"reward\": 0.0"));
+  auto report = run_rewardc({"analyze", "-"}, spec);
+  CHECK_THAT(report.out, Catch::Contains("reward    -5 .. 0, non-positive"));
+  CHECK_THAT(report.out, !Catch::Contains("-0"));
+}
