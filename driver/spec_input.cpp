@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 
@@ -21,6 +22,31 @@ analyzer::ConstOverride parse_define(const std::string& text) {
   analyzer::ConstOverride result;
   result.name = text.substr(0, equals);
   std::string value = text.substr(equals + 1);
+  // The language's own literals, with a leading minus: `.5`, `3.`, `+2`, `0x10` and `inf` are
+  // refused here as in a spec, though from_chars would take some of them.
+  std::size_t at = value.starts_with('-') ? 1 : 0;
+  auto digits = [&] {
+    std::size_t from = at;
+    while (at < value.size() && value[at] >= '0' && value[at] <= '9') {
+      ++at;
+    }
+    return at > from;
+  };
+  bool literal = digits();
+  if (literal && at < value.size() && value[at] == '.') {
+    ++at;
+    literal = digits();
+  }
+  if (literal && at < value.size() && (value[at] == 'e' || value[at] == 'E')) {
+    ++at;
+    if (at < value.size() && (value[at] == '+' || value[at] == '-')) {
+      ++at;
+    }
+    literal = digits();
+  }
+  if (!literal || at != value.size()) {
+    throw UsageError{fmt::format("-D {}: '{}' is not a number", text, value)};
+  }
   auto [end, error] = std::from_chars(value.data(), value.data() + value.size(), result.value);
   if (value.empty() || error != std::errc{} || end != value.data() + value.size() ||
       !std::isfinite(result.value)) {
@@ -38,6 +64,13 @@ std::optional<LoadedSpec> load_spec(const std::string& path,
   if (path == "-") {
     name = "<stdin>";
   } else {
+    std::error_code error;
+    if (std::filesystem::is_directory(path, error)) {
+      // An ifstream opens a directory and reads nothing: "empty spec" would mislead.
+      std::cerr << fmt::format("rewardc: error: cannot read '{}': {}\n", path,
+                               std::strerror(EISDIR));
+      return std::nullopt;
+    }
     file_in.open(path, std::ios::binary);
     if (!file_in) {
       std::cerr << fmt::format("rewardc: error: cannot read '{}': {}\n", path,

@@ -36,6 +36,10 @@ std::string ratio_text(double ratio_log2) {
     return fmt::format("2^{:.1f}x smaller", ratio_log2);
   }
   double ratio = std::exp2(ratio_log2);
+  // What would print as "1.0x smaller" or "1.0x larger" is neither.
+  if (std::fabs(ratio - 1) < 0.05) {
+    return "the same size";
+  }
   if (ratio >= 1) {
     return ratio >= 10 ? fmt::format("{}x smaller",
                                      with_separators(static_cast<std::uint64_t>(std::floor(ratio))))

@@ -184,8 +184,10 @@ std::string report_text(const Model& model, const Decomposition& d,
   }
 
   out += "\n";
-  out += fmt::format("{:<12} {} states x {} actions = {} entries\n", "monolithic",
-                     d.monolithic_states.text(), actions, sizes.monolithic_entries.text());
+  const std::string states = d.monolithic_states.text();
+  out += fmt::format("{:<12} {} state{} x {} action{} = {} entries\n", "monolithic", states,
+                     states == "1" ? "" : "s", actions, actions == 1 ? "" : "s",
+                     sizes.monolithic_entries.text());
   if (d.constant_offset != 0) {
     out += fmt::format(
         "{:<12} {} (constant terms: no module holds them; paid where an episode terminates)\n",

@@ -198,3 +198,29 @@ TEST_CASE("no -0 in eval output or in value ranges") {
   CHECK_THAT(report.out, Catch::Contains("reward    -5 .. 0, non-positive"));
   CHECK_THAT(report.out, !Catch::Contains("-0"));
 }
+
+TEST_CASE("the small things: equal sizes, singulars, a directory, -D literals") {
+  // One module over every sensor: modular and monolithic tables are the same size.
+  auto same = run_rewardc({"analyze", "-"}, "task t;\nsensor a : bool;\naction go;\nreward = a;\n");
+  CHECK_THAT(same.out, Catch::Contains("(the same size)"));
+  CHECK_THAT(same.out, !Catch::Contains("1.0x"));
+  CHECK_THAT(same.out, Catch::Contains("monolithic   2 states x 1 action = 2 entries"));
+  auto single =
+      run_rewardc({"analyze", "-"},
+                  "task t;\nsensor a : 0 .. 0;\naction go, stay;\nreward = a + (action == go);\n");
+  CHECK_THAT(single.out, Catch::Contains("1 state x 2 actions"));
+  auto directory = run_rewardc({"check", "/tmp"});
+  CHECK(directory.exit_code == 1);
+  CHECK_THAT(directory.err, Catch::Contains("rewardc: error: cannot read '/tmp': Is a directory"));
+  for (const char* value : {"N=.5", "N=3.", "N=+2", "N=0x10", "N=inf", "N=1e", "N=-"}) {
+    auto r = run_rewardc({"check", gridworld, "-D", value});
+    INFO(value);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.err, Catch::Contains("is not a number"));
+  }
+  for (const char* value : {"N=3", "N=-2", "N=2.5", "N=1e1", "N=2E+0"}) {
+    auto r = run_rewardc({"check", gridworld, "-D", value});
+    INFO(value);
+    CHECK_THAT(r.err, !Catch::Contains("is not a number"));
+  }
+}
