@@ -64,6 +64,13 @@ enum class SplitMethod : std::uint8_t {
   not_finite,  // separable, but no pin values make every part finite; the terms stay one module
 };
 
+// Whether the method decided if the group could split: false where it was kept together
+// without that (too large to decide, or no finite pin values).
+inline bool split_decided(SplitMethod method) {
+  return method != SplitMethod::unproved && method != SplitMethod::too_large &&
+         method != SplitMethod::not_finite;
+}
+
 // Why a module sees a slot; for the last two, by the rule of the last link of its chain.
 enum class Why : std::uint8_t {
   reward,      // the module's reward depends on it

@@ -149,12 +149,10 @@ std::string report_json(const Model& model, const Decomposition& d,
       module["achievement_sensor"] =
           v.sensor_names[static_cast<std::size_t>(it - m.sensors.begin())];
     }
-    module["split"] =
-        Json{{"method", split_name(m.split)},
-             {"decided", m.split != SplitMethod::unproved && m.split != SplitMethod::too_large &&
-                             m.split != SplitMethod::not_finite},
-             {"samples", m.split_samples},
-             {"parts", m.split_parts}};
+    module["split"] = Json{{"method", split_name(m.split)},
+                           {"decided", split_decided(m.split)},
+                           {"samples", m.split_samples},
+                           {"parts", m.split_parts}};
     Json pins = Json::array();
     for (SlotId s : moved_pins(model, d, m)) {
       pins.push_back(Json{{"sensor", model.slots[static_cast<std::size_t>(s)].name},

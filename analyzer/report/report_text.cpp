@@ -55,22 +55,15 @@ std::string split_text(const Decomposition& d, const Module& m) {
     case SplitMethod::syntactic:
       return "none needed: its terms read only its own sensors";
     case SplitMethod::exact:
+    case SplitMethod::classes: {
+      const char* how = m.split == SplitMethod::classes ? ", one value per value class" : "";
       return m.split_parts > 1
                  ? fmt::format(
                        "split from one group of terms into {} modules{}, proved by "
-                       "enumerating {} points",
-                       m.split_parts, remainder, samples)
-                 : fmt::format("not separable: proved by enumerating {} points", samples);
-    case SplitMethod::classes:
-      return m.split_parts > 1
-                 ? fmt::format(
-                       "split from one group of terms into {} modules{}, proved by "
-                       "enumerating {} points, one value per value class",
-                       m.split_parts, remainder, samples)
-                 : fmt::format(
-                       "not separable: proved by enumerating {} points, one value per value "
-                       "class",
-                       samples);
+                       "enumerating {} points{}",
+                       m.split_parts, remainder, samples, how)
+                 : fmt::format("not separable: proved by enumerating {} points{}", samples, how);
+    }
     case SplitMethod::randomized:
       return fmt::format("not separable: random tests found the interactions ({} samples)",
                          samples);

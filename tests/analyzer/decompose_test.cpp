@@ -10,6 +10,7 @@
 #include "tests/support/analysis.hpp"
 
 using namespace rewardc::analyzer;
+using rewardc::testing::modules_sum;
 using rewardc::testing::require_analysis;
 using rewardc::testing::run_analysis;
 
@@ -50,17 +51,6 @@ std::vector<std::vector<std::string>> groupings(const Model& model, const Decomp
 }
 
 using Groups = std::vector<std::vector<std::string>>;
-
-// Module rewards evaluated on one observation, summed with the dropped constants.
-double modules_sum(const Model& model, const Decomposition& d, std::vector<std::int32_t> obs,
-                   std::int32_t action) {
-  TermEvaluator evaluator(model, d.terms, d.pin_values);
-  double total = d.constant_offset;
-  for (const Module& m : d.modules) {
-    total += evaluator.module(m, obs, action);
-  }
-  return total;
-}
 
 const char* header = "task t;\naction stay, go;\n";
 

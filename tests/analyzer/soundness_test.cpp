@@ -18,22 +18,13 @@
 #include "tests/support/analysis.hpp"
 
 using namespace rewardc::analyzer;
+using rewardc::testing::modules_sum;
 using rewardc::testing::require_analysis;
 using rewardc::testing::run_analysis;
 
 namespace {
 
-// The modules' rewards plus the offset at one observation, against the spec's reward.
-double modules_sum(const Model& model, const Decomposition& d, std::vector<std::int32_t> obs,
-                   std::int32_t action) {
-  TermEvaluator evaluator(model, d.terms, d.pin_values);
-  double total = d.constant_offset;
-  for (const Module& m : d.modules) {
-    total += evaluator.module(m, obs, action);
-  }
-  return total;
-}
-
+// Whether the decomposition gives the spec's reward at one observation.
 bool sums_to_reward(const Model& model, const Decomposition& d,
                     const std::vector<std::int32_t>& obs, std::int32_t action) {
   Evaluator evaluator(model);

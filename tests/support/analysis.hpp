@@ -4,10 +4,12 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <catch2/catch.hpp>
 
 #include "analyzer/decompose/decompose.hpp"
+#include "analyzer/decompose/term_evaluator.hpp"
 #include "tests/support/front_end.hpp"
 
 namespace rewardc::testing {
@@ -42,6 +44,18 @@ inline AnalysisResult require_analysis(const std::string& text,
   INFO(result.diagnostics);
   REQUIRE(result.decomposition);
   return result;
+}
+
+// The modules' rewards at one observation, summed with the constant offset: what the
+// decomposition says the reward is there.
+inline double modules_sum(const analyzer::Model& model, const analyzer::Decomposition& d,
+                          std::vector<std::int32_t> obs, std::int32_t action) {
+  analyzer::TermEvaluator evaluator(model, d.terms, d.pin_values);
+  double total = d.constant_offset;
+  for (const analyzer::Module& m : d.modules) {
+    total += evaluator.module(m, obs, action);
+  }
+  return total;
 }
 
 }  // namespace rewardc::testing
