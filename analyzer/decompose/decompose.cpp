@@ -118,14 +118,15 @@ std::vector<Module> Decomposer::split_group(const Group& g) {
   // A group over one slot has nothing to split; the enumeration still found its support.
   SplitMethod method = g.slots.size() == 1 ? SplitMethod::syntactic : s.method;
   if (!choose_pins(g, s.components)) {
-    // Every pin value tried leaves some piece infinite or NaN where the terms are not: the
+    // At every pin value tried some piece could not be shown finite (pieces are real states,
+    // so only an interval enclosure that cannot follow a guard gets here): the
     // group stays one module, whose reward is its terms' sum as written.
     s.components = {g.slots};
     method = SplitMethod::not_finite;
     warning(term(g.terms.front()).span,
             "these terms stay one module: a split evaluates each part with the other parts' "
-            "sensors pinned, and at every pin value tried some part is infinite or NaN on some "
-            "state (a divisor is zero there)");
+            "sensors pinned, and at every pin value tried some part could not be shown finite "
+            "on every state (a divisor may be zero there)");
   }
   for (const auto& component : s.components) {
     Module& m = modules.emplace_back();
@@ -370,8 +371,7 @@ void Decomposer::build_modules() {
     // makes "zero for every action" a complete check.
     if (action_terms_.empty()) {
       bool zero = true;
-      for (std::int32_t a = 0; zero && a < static_cast<std::int32_t>(model_.actions.size());
-           ++a) {
+      for (std::int32_t a = 0; zero && a < static_cast<std::int32_t>(model_.actions.size()); ++a) {
         zero = evaluator_->module(m, lowest_, a) == 0;
       }
       if (zero) {

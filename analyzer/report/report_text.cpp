@@ -75,7 +75,7 @@ std::string split_text(const Decomposition& d, const Module& m) {
     case SplitMethod::too_large:
       return "not tested: its domain is too large; its terms stay together";
     case SplitMethod::not_finite:
-      return "not split: at every pin value tried some part would be infinite or NaN; its "
+      return "not split: at every pin value tried some part could not be shown finite; its "
              "terms stay together";
   }
   return "";
@@ -170,8 +170,8 @@ std::string report_text(const Model& model, const Decomposition& d,
     }
     if (!pins.empty()) {
       out += fmt::format(
-          "  {:<9} {} (other modules' sensors in its terms; a divisor is zero at "
-          "their lowest values)\n",
+          "  {:<9} {} (other modules' sensors in its terms; at their lowest values a "
+          "part could not be shown finite)\n",
           "pinned", fmt::join(pins, ", "));
     }
   }

@@ -10,6 +10,7 @@
 #include <catch2/catch.hpp>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 #include <rewardc/rng.hpp>
 
 #include "analyzer/decompose/term_evaluator.hpp"
@@ -278,4 +279,51 @@ TEST_CASE("no module whose reward is always zero", "[soundness]") {
   std::string text = report_text(kept.model, *kept.decomposition, source);
   CHECK_THAT(text, Catch::Contains("into 2 modules and a remainder that reads only the action, "
                                    "in module 'action'"));
+}
+
+TEST_CASE("pinning moves off a lowest value where a piece cannot be shown finite", "[soundness]") {
+  // x + (1 / n where n is not 0), written as one term with a guard that an interval
+  // enclosure cannot decide: the piece of the large slot's module is enclosed, not
+  // enumerated (more than 2^16 points), so its pins must make the enclosure finite.
+  const std::string term = "reward = if x + n == x then x else x + 1 / n;\n";
+  SECTION("the lowest pin fails, the next candidate is taken") {
+    const std::string text =
+        "task p;\nsensor x : 0 .. 70000;\nsensor n : 0 .. 10;\naction a, b;\n" + term;
+    auto r = require_analysis(text);
+    const Decomposition& d = *r.decomposition;
+    REQUIRE(d.modules.size() == 2);
+    CHECK(d.modules[0].split == SplitMethod::exact);
+    CHECK(d.pin_values[1] == 1);  // n: 0 made the enclosure of module x's piece infinite
+    for (std::int32_t x : {0, 1, 7, 69999, 70000}) {
+      for (std::int32_t n : {0, 1, 2, 10}) {
+        INFO("x = " << x << ", n = " << n);
+        CHECK(sums_to_reward(r.model, d, {x, n}, 0));
+      }
+    }
+    rewardc::grammar::SourceFile source("test.rwd", text);
+    CHECK_THAT(report_text(r.model, d, source),
+               Catch::Contains("pinned    n = 1 (other modules' sensors in its terms; at "
+                               "their lowest values a part could not be shown finite)"));
+    auto json = nlohmann::json::parse(report_json(r.model, d, source));
+    CHECK(json["modules"][0]["split"]["pins"] ==
+          nlohmann::json::parse(R"([{"sensor": "n", "value": 1}])"));
+  }
+  SECTION("no candidate works: the terms stay one module, with a warning") {
+    const std::string text =
+        "task p;\nsensor x : 0 .. 10;\nsensor n : 0 .. 70000;\naction a, b;\n" + term;
+    auto r = require_analysis(text);
+    const Decomposition& d = *r.decomposition;
+    REQUIRE(d.modules.size() == 1);
+    CHECK(d.modules[0].split == SplitMethod::not_finite);
+    CHECK_FALSE(split_decided(d.modules[0].split));
+    CHECK(d.modules[0].reward_slots.size() == 2);
+    CHECK(d.pin_values == std::vector<std::int32_t>{0, 0});
+    CHECK(sums_to_reward(r.model, d, {3, 0}, 0));
+    CHECK(sums_to_reward(r.model, d, {3, 5}, 1));
+    CHECK_THAT(r.diagnostics, Catch::Contains("warning: these terms stay one module"));
+    rewardc::grammar::SourceFile source("test.rwd", text);
+    CHECK_THAT(report_text(r.model, d, source),
+               Catch::Contains("not split: at every pin value tried some part could not be "
+                               "shown finite"));
+  }
 }
