@@ -20,6 +20,7 @@
 #include "analyzer/decompose/decompose.hpp"
 #include "analyzer/decompose/fingerprint.hpp"
 #include "analyzer/dynamic/dynamic_modules.hpp"
+#include "analyzer/model/evaluator.hpp"
 #include "driver/output_file.hpp"
 #include "driver/run_environment.hpp"
 #include "driver/run_options.hpp"
@@ -41,6 +42,7 @@ using run_detail::build_environment;
 using run_detail::BuiltEnvironment;
 using run_detail::check_options;
 using run_detail::EpisodeLog;
+using run_detail::EpisodeReturns;
 using run_detail::evaluate;
 using run_detail::Json;
 using run_detail::Progress;
@@ -142,14 +144,16 @@ int run_run(const RunOptions& options) {
   const std::vector<AchievementGroup> groups = achievement_groups(*agent, *decomposition);
   const Seeding seeding{settings.fixed_world, options.seed};
 
+  analyzer::Evaluator spec_reward(model);
   Json evaluation;
   if (options.eval_episodes > 0) {
     evaluation["episodes"] = options.eval_episodes;
-    evaluation["before"] = evaluate(*agent, env, groups, options.eval_episodes, seeding);
+    evaluation["before"] =
+        evaluate(*agent, env, spec_reward, groups, options.eval_episodes, seeding);
   }
 
   EpisodeLog history(groups);
-  double episode_return = 0;
+  EpisodeReturns returns;
   std::int64_t length = 0;
   {
     Progress progress(options.progress);
@@ -158,21 +162,24 @@ int run_run(const RunOptions& options) {
       if (length == 0) {
         agent->begin_episode(env.reset(seeding.training(agent->steps())));
       }
-      const StepResult r = env.step(agent->act());
-      episode_return += r.reward;
+      const std::int32_t action = agent->act();
+      const StepResult r = env.step(action);
+      returns.spec += spec_reward.reward(r.observation, action);
+      returns.environment += r.reward;
       ++length;
       // A truncated episode is observed as not terminated: it bootstraps (modular_agent.hpp).
       agent->observe(r.observation, r.terminated);
       if (r.terminated || r.truncated) {
-        history.add(episode_return, length, r.terminated, r.observation);
-        episode_return = 0;
+        history.add(returns, length, r.terminated, r.observation);
+        returns = EpisodeReturns{};
         length = 0;
       }
     }
   }
 
   if (options.eval_episodes > 0) {
-    evaluation["after"] = evaluate(*agent, env, groups, options.eval_episodes, seeding);
+    evaluation["after"] =
+        evaluate(*agent, env, spec_reward, groups, options.eval_episodes, seeding);
   }
   if (!options.save.empty()) {
     try {
@@ -187,6 +194,7 @@ int run_run(const RunOptions& options) {
   j["task"] = model.task;
   j["environment"] = built->config;
   j["environment_description"] = built->description;
+  j["environment_reward"] = built->reward;
   j["seed"] = options.seed;
   j["world"] = settings.fixed_world ? "fixed" : "random";
   Json agent_json;
@@ -251,6 +259,7 @@ int run_run(const RunOptions& options) {
   if (options.format == "json") {
     Json out = j;
     out.erase("environment_description");
+    out.erase("environment_reward");
     text = out.dump(2) + "\n";
   } else {
     text = text_summary(j);

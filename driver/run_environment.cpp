@@ -52,13 +52,15 @@ BuiltEnvironment build_environment(const RunOptions& options, const analyzer::Mo
       config.step_cap = cap;
     }
     GridWorld world(config);
-    return {AnyEnvironment(std::move(world)),
-            Json{{"name", "gridworld"},
-                 {"size", config.size},
-                 {"goals", config.goals},
-                 {"step_cap", config.step_cap}},
-            fmt::format("size {}, {} goal{}, step cap {}", config.size, config.goals,
-                        config.goals == 1 ? "" : "s", config.step_cap)};
+    return {
+        AnyEnvironment(std::move(world)),
+        Json{{"name", "gridworld"},
+             {"size", config.size},
+             {"goals", config.goals},
+             {"step_cap", config.step_cap}},
+        fmt::format("size {}, {} goal{}, step cap {}", config.size, config.goals,
+                    config.goals == 1 ? "" : "s", config.step_cap),
+        fmt::format("1/{} for each goal, once, on the step that first reaches it", config.goals)};
   }
   if (options.env == "fruit") {
     FruitConfig config;
@@ -70,7 +72,8 @@ BuiltEnvironment build_environment(const RunOptions& options, const analyzer::Mo
             Json{{"name", "fruit"},
                  {"fruits_present", config.fruits_present},
                  {"step_cap", config.step_cap}},
-            fmt::format("{} fruits present, step cap {}", config.fruits_present, config.step_cap)};
+            fmt::format("{} fruits present, step cap {}", config.fruits_present, config.step_cap),
+            "1 for each fruit eaten"};
   }
   SidConfig config;
   if (cap > 0) {
@@ -78,7 +81,8 @@ BuiltEnvironment build_environment(const RunOptions& options, const analyzer::Mo
   }
   SidWorld world(config);
   return {AnyEnvironment(std::move(world)), Json{{"name", "sid"}, {"step_cap", config.step_cap}},
-          fmt::format("obstacles and lights, step cap {}", config.step_cap)};
+          fmt::format("obstacles and lights, step cap {}", config.step_cap),
+          "on_road + obstacle + street_light on every step, as examples/sid.rwd"};
 }
 
 std::optional<std::string> action_mismatch(const analyzer::Model& model,

@@ -18,6 +18,7 @@ struct BuiltEnvironment {
   AnyEnvironment env;
   Json config;              // the configuration, for the JSON summary
   std::string description;  // and for the text one
+  std::string reward;       // what the environment's own reward pays, for the text summary
 };
 
 // The named environment, configured to fit the spec where it can be: the grid world takes

@@ -2,7 +2,10 @@
 // prints, so that the two cannot disagree.
 #include "driver/run_summary.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -14,9 +17,37 @@ std::string percent(const Json& rate) {
   return fmt::format("{:.1f}%", 100.0 * rate.get<double>());
 }
 
-std::string stats_row(const Json& s) {
-  return fmt::format("{:>11.3f}  {:>11.1f}  {:>10}", s["mean_return"].get<double>(),
-                     s["mean_length"].get<double>(), percent(s["terminated_rate"]));
+bool returns_differ(const Json& s) {
+  const double spec = s["mean_spec_return"].get<double>();
+  const double env = s["mean_environment_return"].get<double>();
+  return std::fabs(spec - env) > 1e-9 * (1 + std::fabs(env));
+}
+
+// Whether any row the summary prints has a spec return other than the environment's: only
+// then does it show the environment's column.
+bool any_returns_differ(const Json& j) {
+  std::vector<const Json*> rows{&j["training"]["all"]};
+  for (const Json& part : j["training"]["curve"]) {
+    rows.push_back(&part);
+  }
+  if (const Json& e = j["evaluation"]; !e.is_null()) {
+    rows.push_back(&e["before"]);
+    rows.push_back(&e["after"]);
+  }
+  return std::any_of(rows.begin(), rows.end(), [](const Json* s) { return returns_differ(*s); });
+}
+
+std::string stats_header(const std::string& first, bool environment) {
+  return fmt::format("  {:<16}  {:>11}  {}{:>11}  {:>10}\n", first, "spec return",
+                     environment ? fmt::format("{:>10}  ", "env return") : "", "mean length",
+                     "terminated");
+}
+
+std::string stats_row(const Json& s, bool environment) {
+  return fmt::format(
+      "{:>11.3f}  {}{:>11.1f}  {:>10}", s["mean_spec_return"].get<double>(),
+      environment ? fmt::format("{:>10.3f}  ", s["mean_environment_return"].get<double>()) : "",
+      s["mean_length"].get<double>(), percent(s["terminated_rate"]));
 }
 
 }  // namespace
@@ -44,6 +75,18 @@ std::string text_summary(const Json& j) {
                        training["agent_steps_before"].get<std::uint64_t>());
   }
   const auto episodes = training["episodes"].get<std::int64_t>();
+  const bool environment = any_returns_differ(j);
+  if (environment) {
+    out += fmt::format(
+        "returns   spec = the spec's reward summed over an episode's steps (the agent learns it "
+        "discounted, so an early goal is worth more); env = the environment's own reward, {}\n",
+        j["environment_reward"].get<std::string>());
+  } else if (episodes > 0 || !j["evaluation"].is_null()) {
+    out += fmt::format(
+        "returns   the spec's reward summed over an episode; the environment's own reward ({}) "
+        "sums to the same here\n",
+        j["environment_reward"].get<std::string>());
+  }
   out +=
       fmt::format("training  {} steps (agent total {}), {} episode{} finished",
                   training["steps"].get<std::int64_t>(),
@@ -53,17 +96,16 @@ std::string text_summary(const Json& j) {
   }
   out += "\n";
   if (episodes > 0) {
-    out += fmt::format("  {:<16}  {:>11}  {:>11}  {:>10}\n", "episodes", "mean return",
-                       "mean length", "terminated");
+    out += stats_header("episodes", environment);
     for (const Json& part : training["curve"]) {
       const auto first = part["first_episode"].get<std::int64_t>();
       const auto last = first + part["episodes"].get<std::int64_t>() - 1;
       out += fmt::format(
           "  {:<16}  {}\n",
           first == last ? fmt::format("{}", first) : fmt::format("{} .. {}", first, last),
-          stats_row(part));
+          stats_row(part, environment));
     }
-    out += fmt::format("  {:<16}  {}\n", "all", stats_row(training["all"]));
+    out += fmt::format("  {:<16}  {}\n", "all", stats_row(training["all"], environment));
   }
   if (!j["achievements"].empty()) {
     out +=
@@ -87,10 +129,9 @@ std::string text_summary(const Json& j) {
                                                     : fmt::format("seeds 0 .. {}", count - 1);
     out +=
         fmt::format("greedy evaluation: {} episode{}, {}\n", count, count == 1 ? "" : "s", seeds);
-    out += fmt::format("  {:<16}  {:>11}  {:>11}  {:>10}\n", "", "mean return", "mean length",
-                       "terminated");
-    out += fmt::format("  {:<16}  {}\n", "before training", stats_row(e["before"]));
-    out += fmt::format("  {:<16}  {}\n", "after training", stats_row(e["after"]));
+    out += stats_header("", environment);
+    out += fmt::format("  {:<16}  {}\n", "before training", stats_row(e["before"], environment));
+    out += fmt::format("  {:<16}  {}\n", "after training", stats_row(e["after"], environment));
   }
   if (j["saved"].is_string()) {
     out += fmt::format("saved     {}\n", j["saved"].get<std::string>());

@@ -26,21 +26,24 @@ std::vector<AchievementGroup> achievement_groups(Agent& agent,
   return groups;
 }
 
-Json evaluate(Agent& agent, AnyEnvironment& env, const std::vector<AchievementGroup>& groups,
-              std::int64_t count, const Seeding& seeding) {
+Json evaluate(Agent& agent, AnyEnvironment& env, analyzer::Evaluator& spec_reward,
+              const std::vector<AchievementGroup>& groups, std::int64_t count,
+              const Seeding& seeding) {
   Rng tie_breaker(seeding.seed, evaluation_stream);
   EpisodeLog log(groups);
   for (std::int64_t e = 0; e < count; ++e) {
     Observation obs = env.reset(seeding.evaluation(e));
-    double episode_return = 0;
+    EpisodeReturns returns;
     std::int64_t length = 0;
     while (true) {
-      const StepResult r = env.step(agent.greedy(obs, tie_breaker));
-      episode_return += r.reward;
+      const std::int32_t action = agent.greedy(obs, tie_breaker);
+      const StepResult r = env.step(action);
+      returns.spec += spec_reward.reward(r.observation, action);
+      returns.environment += r.reward;
       ++length;
       obs = r.observation;
       if (r.terminated || r.truncated) {
-        log.add(episode_return, length, r.terminated, obs);
+        log.add(returns, length, r.terminated, obs);
         break;
       }
     }

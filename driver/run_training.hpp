@@ -10,6 +10,7 @@
 
 #include "analyzer/decompose/decomposition.hpp"
 #include "analyzer/dynamic/dynamic_modules.hpp"
+#include "analyzer/model/evaluator.hpp"
 #include "driver/run_environment.hpp"
 #include "driver/run_summary.hpp"
 #include "rewardc/environment.hpp"
@@ -34,13 +35,22 @@ struct AchievementGroup {
 std::vector<AchievementGroup> achievement_groups(Agent& agent,
                                                  const analyzer::Decomposition& decomposition);
 
+// What an episode earned: the spec's reward summed over its transitions, as `rewardc eval`
+// computes it on each transition's new observation (what the agent learns from), and the
+// environment's own reward summed (its measure of the task: goals reached, fruits eaten).
+struct EpisodeReturns {
+  double spec = 0;
+  double environment = 0;
+};
+
 // Finished episodes, with per achievement group the number of goals reached.
 class EpisodeLog {
  public:
   explicit EpisodeLog(const std::vector<AchievementGroup>& groups) : groups_(&groups) {}
 
-  void add(double episode_return, std::int64_t length, bool terminated, Observation last) {
-    returns_.push_back(episode_return);
+  void add(EpisodeReturns returns, std::int64_t length, bool terminated, Observation last) {
+    returns_.push_back(returns.spec);
+    environment_returns_.push_back(returns.environment);
     lengths_.push_back(length);
     terminated_.push_back(terminated ? 1 : 0);
     for (const AchievementGroup& g : *groups_) {
@@ -67,12 +77,14 @@ class EpisodeLog {
   Json stats(std::int64_t begin, std::int64_t end) const {
     const auto n = static_cast<double>(end - begin);
     double total_return = 0;
+    double total_environment_return = 0;
     double total_length = 0;
     double terminated = 0;
     std::vector<double> reached(groups_->size(), 0.0);
     for (std::int64_t e = begin; e < end; ++e) {
       const auto i = static_cast<std::size_t>(e);
       total_return += returns_[i];
+      total_environment_return += environment_returns_[i];
       total_length += static_cast<double>(lengths_[i]);
       terminated += terminated_[i];
       for (std::size_t g = 0; g < groups_->size(); ++g) {
@@ -82,7 +94,8 @@ class EpisodeLog {
     Json out;
     out["first_episode"] = begin + 1;
     out["episodes"] = end - begin;
-    out["mean_return"] = n > 0 ? total_return / n : 0.0;
+    out["mean_spec_return"] = n > 0 ? total_return / n : 0.0;
+    out["mean_environment_return"] = n > 0 ? total_environment_return / n : 0.0;
     out["mean_length"] = n > 0 ? total_length / n : 0.0;
     out["terminated_rate"] = n > 0 ? terminated / n : 0.0;
     Json achievements = Json::array();
@@ -95,7 +108,8 @@ class EpisodeLog {
 
  private:
   const std::vector<AchievementGroup>* groups_;
-  std::vector<double> returns_;
+  std::vector<double> returns_;  // the spec's
+  std::vector<double> environment_returns_;
   std::vector<std::int64_t> lengths_;
   std::vector<std::uint8_t> terminated_;
   std::vector<std::int64_t> reached_;  // episode-major, one per group
@@ -104,7 +118,8 @@ class EpisodeLog {
 // Greedy episodes, learning nothing and leaving the agent's RNG alone:
 // ties are broken by a stream of their own, restarted for every evaluation, so that the
 // evaluations before and after training meet the same episodes with the same tie stream.
-Json evaluate(Agent& agent, AnyEnvironment& env, const std::vector<AchievementGroup>& groups,
-              std::int64_t count, const Seeding& seeding);
+Json evaluate(Agent& agent, AnyEnvironment& env, analyzer::Evaluator& spec_reward,
+              const std::vector<AchievementGroup>& groups, std::int64_t count,
+              const Seeding& seeding);
 
 }  // namespace rewardc::driver::run_detail

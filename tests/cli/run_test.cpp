@@ -159,7 +159,7 @@ TEST_CASE("run learns the grid world: the greedy policy reaches every goal soone
   const nlohmann::json& before = j["evaluation"]["before"];
   const nlohmann::json& after = j["evaluation"]["after"];
   CHECK(after["terminated_rate"] == 1.0);
-  CHECK(after["mean_return"] == 1.0);
+  CHECK(after["mean_environment_return"] == 1.0);
   CHECK(after["mean_length"].get<double>() < before["mean_length"].get<double>());
   // A shortest tour of two goals on 5 x 5 takes at most 16 steps.
   CHECK(after["mean_length"].get<double>() <= 16.0);
@@ -411,5 +411,62 @@ TEST_CASE("run: usage errors are status 2 with a message") {
     CHECK(r.exit_code == 2);
     CHECK(r.out.empty());
     CHECK(!r.err.empty());
+  }
+}
+
+TEST_CASE("run shows the spec's return and, apart, the environment's where they differ") {
+  TempDir dir;
+  std::string text = read_bytes(gridworld);
+  const std::string reward = "reward = sum(i : 0 .. N-1) visited[i] / N;";
+  REQUIRE(text.find(reward) != std::string::npos);
+  auto with_reward = [&](const std::string& name, const std::string& replacement) {
+    std::string changed = text;
+    changed.replace(changed.find(reward), reward.size(), replacement);
+    std::ofstream(dir.file(name)) << changed;
+    return dir.file(name);
+  };
+  auto small = [](const std::string& spec, std::vector<std::string> more) {
+    std::vector<std::string> args{"run", spec, "--env", "gridworld", "-D", "N=2", "-D", "SIZE=5"};
+    args.insert(args.end(), more.begin(), more.end());
+    return args;
+  };
+  SECTION("a spec that punishes the goals: the agent learns to avoid what the world pays") {
+    const std::string avoid = with_reward("avoid.rwd", "reward = -sum(i : 0 .. N-1) visited[i];");
+    nlohmann::json j = run_json(small(avoid, {"--steps", "20000"}));
+    const nlohmann::json& all = j["training"]["all"];
+    CHECK(all["mean_spec_return"].get<double>() < 0);
+    CHECK(all["mean_environment_return"].get<double>() > 0);
+    const nlohmann::json& after = j["evaluation"]["after"];
+    CHECK(after["mean_spec_return"] == 0.0);  // it reaches no goal
+    CHECK(after["mean_environment_return"] == 0.0);
+    CommandResult r = run_rewardc(small(avoid, {"--steps", "2000"}));
+    REQUIRE(r.exit_code == 0);
+    CHECK_THAT(r.out, Catch::Contains("  episodes          spec return  env return  mean length"));
+    CHECK_THAT(r.out, Catch::Contains("env = the environment's own reward, 1/2 for each goal, "
+                                      "once, on the step that first reaches it\n"));
+  }
+  SECTION("the spec's return is its reward summed over each step") {
+    // Before training both agents act alike (every value is 0, ties come from the same
+    // stream), so the same greedy episodes are paid 1 less per step by the shifted spec.
+    const std::string shifted =
+        with_reward("shifted.rwd", "reward = sum(i : 0 .. N-1) visited[i] / N - 1;");
+    nlohmann::json a = run_json(small(gridworld, {"--steps", "1"}));
+    nlohmann::json b = run_json(small(shifted, {"--steps", "1"}));
+    const nlohmann::json& ea = a["evaluation"]["before"];
+    const nlohmann::json& eb = b["evaluation"]["before"];
+    REQUIRE(ea["mean_length"] == eb["mean_length"]);
+    CHECK(eb["mean_environment_return"] == ea["mean_environment_return"]);
+    CHECK(eb["mean_spec_return"].get<double>() ==
+          Approx(ea["mean_spec_return"].get<double>() - ea["mean_length"].get<double>()));
+    CHECK(ea["mean_spec_return"].get<double>() > ea["mean_environment_return"].get<double>());
+  }
+  SECTION("where the environment pays the spec's reward, one column") {
+    CommandResult r = run_rewardc({"run", sid, "--env", "sid", "--steps", "2000"});
+    REQUIRE(r.exit_code == 0);
+    CHECK_THAT(r.out, Catch::Contains("  episodes          spec return  mean length  terminated"));
+    CHECK_THAT(r.out, !Catch::Contains("env return"));
+    CHECK_THAT(r.out, Catch::Contains("the environment's own reward (on_road + obstacle + "
+                                      "street_light on every step, as examples/sid.rwd) sums to "
+                                      "the same here"));
   }
 }
