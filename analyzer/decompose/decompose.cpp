@@ -55,6 +55,14 @@ std::optional<Decomposition> Decomposer::run() {
   }
   name_modules();
   warn();
+  if (result_.modules.empty()) {
+    // analyze, compile and run agree: a report of zero modules would name an arbiter for
+    // nothing, and there is no agent to generate or train.
+    diagnostics_.error(model_.task_span,
+                       "the reward is constant: no module has anything to learn, so there is no "
+                       "agent to generate or train");
+    return std::nullopt;
+  }
   result_.monolithic_states = StateCount{};
   for (const Slot& slot : model_.slots) {
     result_.monolithic_states *= static_cast<std::uint64_t>(slot.domain.size());

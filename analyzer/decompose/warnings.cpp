@@ -41,7 +41,9 @@ void Decomposer::warn() {
     if (m.family >= 0 && m.member > 0) {
       continue;
     }
-    if (!model_.slots.empty() && m.sensors.size() == model_.slots.size()) {
+    // With one module the report's first line already says the sizes are the same; the
+    // warning is for the module that defeats a decomposition that splits the rest.
+    if (result_.modules.size() > 1 && m.sensors.size() == model_.slots.size()) {
       std::string name =
           m.family >= 0 ? result_.families[static_cast<std::size_t>(m.family)].name : m.name;
       Span where = m.terms.empty() ? model_.task_span : term(m.terms[0]).span;

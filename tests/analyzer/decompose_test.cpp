@@ -460,9 +460,18 @@ TEST_CASE("warnings: latched sensors no term reads, modules that see every senso
                                   "sensor s : bool latched;\nsensor a : bool depends on s;\n"
                                   "reward = a;\n");
   CHECK_THAT(latched.diagnostics, Catch::Contains("latched sensor 's' is read by no reward term"));
+  // Beside a module that splits off, the module that sees everything is worth a warning.
   auto whole = require_analysis(std::string(header) +
-                                "sensor a : 0 .. 3;\nsensor b : 0 .. 3;\nreward = a * b;\n");
-  CHECK_THAT(whole.diagnostics, Catch::Contains("module 'a, b' sees every sensor"));
+                                "sensor a : 0 .. 3;\nsensor b : 0 .. 3;\n"
+                                "sensor c : bool depends on a, b;\nreward = a * b + c;\n");
+  REQUIRE(whole.decomposition->modules.size() == 2);
+  CHECK_THAT(whole.diagnostics, Catch::Contains("module 'c' sees every sensor"));
+  CHECK_THAT(whole.diagnostics, !Catch::Contains("module 'a, b' sees every sensor"));
+  // Alone it is not: the report's first line already says the sizes are the same.
+  auto single = require_analysis(std::string(header) +
+                                 "sensor a : 0 .. 3;\nsensor b : 0 .. 3;\nreward = a * b;\n");
+  REQUIRE(single.decomposition->modules.size() == 1);
+  CHECK(single.diagnostics.empty());
 }
 
 TEST_CASE("the verification reports a module sum that differs from the reward", "[decompose]") {
@@ -539,13 +548,15 @@ TEST_CASE("all groups share one budget for exact enumeration", "[decompose]") {
 }
 
 TEST_CASE("the sampled verification counts drawing every slot in its budget", "[decompose]") {
-  // Found by fuzzing: 400,000 unread slots and a constant reward cost nothing to evaluate,
+  // Found by fuzzing: 400,000 unread slots and a cheap reward cost nothing to evaluate,
   // so 10^5 random states were drawn, 4 * 10^10 draws. Drawing a state costs its slots.
-  auto r = require_analysis(std::string(header) + "sensor g[200][1000] : bool;\nreward = 0;\n");
+  auto r =
+      require_analysis(std::string(header) +
+                       "sensor s : bool depends on s;\nsensor g[200][1000] : bool;\nreward = s;\n");
   const Decomposition& d = *r.decomposition;
   CHECK(d.verification == VerificationMethod::sampling);
   CHECK(d.verification_states >= 64);
-  CHECK(d.verification_states <= (std::int64_t{1} << 26) / 200'000);
+  CHECK(d.verification_states <= (std::int64_t{1} << 26) / 200'001);
 }
 
 TEST_CASE("the verification's walk counts each piece at the cost of its term", "[decompose]") {

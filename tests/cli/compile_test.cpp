@@ -116,13 +116,23 @@ TEST_CASE("compile: names that mangle alike are refused where declared", "[compi
   CHECK(r.out.empty());
 }
 
-TEST_CASE("compile: a constant reward has no agent to generate", "[compile]") {
-  auto r = run_rewardc({"compile", "-", "-o", "-"},
-                       "task still;\nsensor a : bool;\naction go;\nreward = 3;\n");
-  CHECK(r.exit_code == 1);
-  CHECK_THAT(r.err, Catch::Contains("<stdin>:1:6: error: the reward is constant: no module has "
-                                    "anything to learn"));
-  CHECK(r.out.empty());
+TEST_CASE("a constant reward has no agent: analyze, compile and run agree", "[compile]") {
+  // analyze used to print a report of 0 modules with an arbiter chosen for them, and exit 0.
+  const std::string spec = "task still;\nsensor x : 0 .. 4;\naction go;\nreward = 3;\n";
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"analyze", "-"},
+        {"analyze", "-", "--format", "json"},
+        {"compile", "-", "-o", "-"},
+        {"run", "-", "--env", "gridworld", "--steps", "10"}}) {
+    INFO(args[0]);
+    auto r = run_rewardc(args, spec);
+    CHECK(r.exit_code == 1);
+    CHECK_THAT(r.err, Catch::Contains("<stdin>:1:6: error: the reward is constant: no module has "
+                                      "anything to learn, so there is no agent to generate or "
+                                      "train"));
+    CHECK_THAT(r.err, Catch::Contains("warning: constant term: its value 3"));
+    CHECK(r.out.empty());
+  }
 }
 
 TEST_CASE("compile: headers compile cleanly with g++ and clang++, two in one unit", "[compile]") {

@@ -347,8 +347,8 @@ TEST_CASE("run: errors in the spec are status 1") {
                                        "action up, down, left, right;\nreward = 1;\n");
   CHECK(constant.exit_code == 1);
   CHECK(contains(constant.err,
-                 "rewardc: error: <stdin>: a modular agent needs at least one "
-                 "module\n"));
+                 "<stdin>:1:6: error: the reward is constant: no module has anything to "
+                 "learn, so there is no agent to generate or train\n"));
   CommandResult r = run_rewardc({"run", gridworld, "--env", "gridworld", "-D", "NN=3"});
   CHECK(r.exit_code == 1);
   CHECK(r.out.empty());
