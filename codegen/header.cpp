@@ -167,9 +167,11 @@ class HeaderWriter {
 
   void constants() {
     out_ += fmt::format(
-        "// Observations are flat: one std::int32_t per slot, in declaration order.\n"
-        "inline constexpr std::int32_t sensor_count = {};\n"
-        "inline constexpr std::int32_t slot_count = sensor_count;\n"
+        "// Observations are flat: one std::int32_t per slot (a sensor has one slot per\n"
+        "// element), in declaration order.\n"
+        "inline constexpr std::int32_t slot_count = {};\n"
+        "inline constexpr std::int32_t sensor_count = {};  // declared sensors, as `rewardc check` "
+        "counts\n"
         "inline constexpr std::int32_t action_count = {};\n"
         "inline constexpr std::int32_t module_count = {};\n"
         "// reward() == the sum of every module_reward() + constant_offset (the constant terms,\n"
@@ -177,7 +179,7 @@ class HeaderWriter {
         "inline constexpr double constant_offset = {};\n"
         "// Checkpoints of this spec carry this; rewardc run's dynamic agent writes the same.\n"
         "inline constexpr std::uint64_t fingerprint = {:#x}ULL;\n\n",
-        model_.slots.size(), model_.actions.size(), d_.modules.size(),
+        model_.slots.size(), model_.sensors.size(), model_.actions.size(), d_.modules.size(),
         double_literal(d_.constant_offset), analyzer::fingerprint(model_, d_));
     out_ += "enum class Action : std::int32_t {";
     for (std::size_t a = 0; a < action_names_.size(); ++a) {
@@ -257,7 +259,7 @@ class HeaderWriter {
 
   void observation() {
     out_ += "inline rewardc::ObservationLayout layout() {\n  rewardc::ObservationLayout out;\n";
-    out_ += "  out.reserve(sensor_count);\n";
+    out_ += "  out.reserve(slot_count);\n";
     for (const analyzer::Sensor& s : model_.sensors) {
       std::string dims;
       for (const analyzer::Dimension& d : s.dimensions) {
@@ -452,7 +454,7 @@ class HeaderWriter {
     out_ +=
         "// Module k's reward, k in 0 .. module_count - 1, family members one by one.\n"
         "inline double module_reward(int k, const std::int32_t* obs, int action) {\n"
-        "  const rewardc::Observation o(obs, static_cast<std::size_t>(sensor_count));\n";
+        "  const rewardc::Observation o(obs, static_cast<std::size_t>(slot_count));\n";
     for (const Group& g : groups_) {
       out_ += fmt::format(
           "  if (k >= {0} && k < {1}) {{\n    return {2}::reward(o, action, k - {0});\n  }}\n",

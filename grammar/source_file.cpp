@@ -6,6 +6,11 @@ namespace rewardc::grammar {
 
 SourceFile::SourceFile(std::string name, std::string text)
     : name_(std::move(name)), text_(std::move(text)) {
+  // Editors that write a UTF-8 byte order mark show nothing there, so the spec starts after
+  // it and columns count from the first visible character, as the user sees them.
+  if (text_.starts_with("\xEF\xBB\xBF")) {
+    text_.erase(0, 3);
+  }
   line_starts_.push_back(0);
   for (std::uint32_t i = 0; i < text_.size(); ++i) {
     if (text_[i] == '\n') {

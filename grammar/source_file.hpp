@@ -16,6 +16,7 @@ struct LineColumn {
 
 class SourceFile {
  public:
+  // A leading UTF-8 byte order mark is dropped: text() starts after it.
   SourceFile(std::string name, std::string text);
 
   const std::string& name() const { return name_; }

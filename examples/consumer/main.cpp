@@ -39,7 +39,7 @@ bool show_reward(const char* what, const std::vector<std::int32_t>& obs) {
 
 int main() {
   bool ok = true;
-  std::printf("grid: %d observation slots, %d actions, %d modules\n", int(grid::sensor_count),
+  std::printf("grid: %d observation slots, %d actions, %d modules\n", int(grid::slot_count),
               int(grid::action_count), int(grid::module_count));
 
   // Slots: x, y, visited[0], visited[1], visited[2].

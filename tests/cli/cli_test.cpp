@@ -224,3 +224,16 @@ TEST_CASE("the small things: equal sizes, singulars, a directory, -D literals") 
     CHECK_THAT(r.err, !Catch::Contains("is not a number"));
   }
 }
+
+TEST_CASE("check: a spec saved with a UTF-8 byte order mark", "[check]") {
+  // It was reported as an invisible non-ASCII character at 1:1.
+  auto ok = run_rewardc({"check", "-"},
+                        "\xEF\xBB\xBFtask t;\nsensor a : 0 .. 3;\naction go;\nreward = a;\n");
+  INFO(ok.err);
+  CHECK(ok.exit_code == 0);
+  CHECK(ok.err.empty());
+  auto bad = run_rewardc({"check", "-"}, "\xEF\xBB\xBFtask 3;\n");
+  CHECK(bad.exit_code == 1);
+  CHECK_THAT(bad.err, Catch::StartsWith("<stdin>:1:6: error:"));
+  CHECK_THAT(bad.err, !Catch::Contains("\xEF\xBB\xBF"));
+}

@@ -29,22 +29,22 @@ struct Generated {
   double (*reward)(const std::int32_t*, int);
   double (*module_reward)(int, const std::int32_t*, int);
   int module_count;
-  int sensor_count;
+  int slot_count;
   int action_count;
   rewardc::ObservationLayout (*layout)();
 };
 
 const Generated generated[] = {
     {"examples/gridworld.rwd", gen_grid::reward, gen_grid::module_reward, gen_grid::module_count,
-     gen_grid::sensor_count, gen_grid::action_count, gen_grid::layout},
+     gen_grid::slot_count, gen_grid::action_count, gen_grid::layout},
     {"examples/sid.rwd", gen_sid::reward, gen_sid::module_reward, gen_sid::module_count,
-     gen_sid::sensor_count, gen_sid::action_count, gen_sid::layout},
+     gen_sid::slot_count, gen_sid::action_count, gen_sid::layout},
     {"examples/fruit.rwd", gen_fruit::reward, gen_fruit::module_reward, gen_fruit::module_count,
-     gen_fruit::sensor_count, gen_fruit::action_count, gen_fruit::layout},
+     gen_fruit::slot_count, gen_fruit::action_count, gen_fruit::layout},
     {"tests/codegen/specs/names.rwd", class_::reward, class_::module_reward, class_::module_count,
-     class_::sensor_count, class_::action_count, class_::layout},
+     class_::slot_count, class_::action_count, class_::layout},
     {"tests/codegen/specs/constructs.rwd", constructs::reward, constructs::module_reward,
-     constructs::module_count, constructs::sensor_count, constructs::action_count,
+     constructs::module_count, constructs::slot_count, constructs::action_count,
      constructs::layout},
 };
 
@@ -86,13 +86,24 @@ void for_states(const Model& model, Check check) {
 
 }  // namespace
 
+TEST_CASE("the header counts sensors as check does and slots as observations hold them",
+          "[codegen]") {
+  // sensor_count was the slot count: 12 for the grid world, whose check says 3 sensors.
+  STATIC_REQUIRE(gen_grid::sensor_count == 3);
+  STATIC_REQUIRE(gen_grid::slot_count == 12);
+  STATIC_REQUIRE(gen_sid::sensor_count == 4);
+  auto r = require_analysis(read_source_file("examples/sid.rwd"));
+  CHECK(gen_sid::sensor_count == static_cast<int>(r.model.sensors.size()));
+  CHECK(gen_sid::slot_count == static_cast<int>(r.model.slots.size()));
+}
+
 TEST_CASE("generated rewards equal the evaluator's bit for bit", "[codegen]") {
   for (const Generated& g : generated) {
     DYNAMIC_SECTION(g.spec) {
       auto r = require_analysis(read_source_file(g.spec));
       const Decomposition& d = *r.decomposition;
       REQUIRE(g.module_count == static_cast<int>(d.modules.size()));
-      REQUIRE(g.sensor_count == static_cast<int>(r.model.slots.size()));
+      REQUIRE(g.slot_count == static_cast<int>(r.model.slots.size()));
       REQUIRE(g.action_count == static_cast<int>(r.model.actions.size()));
       CHECK_FALSE(rewardc::layout_mismatch(g.layout(), observation_layout(r.model)));
       Evaluator evaluator(r.model);
@@ -123,7 +134,7 @@ TEST_CASE("generated rewards equal the evaluator's bit for bit", "[codegen]") {
 
 TEST_CASE("generated headers name sensors, actions and members, mangled where needed",
           "[codegen]") {
-  std::vector<std::int32_t> slots(class_::sensor_count, 0);
+  std::vector<std::int32_t> slots(class_::slot_count, 0);
   slots[0] = 1;  // default
   slots[1] = 2;  // __hidden
   slots[2] = 3;  // layout
@@ -139,7 +150,7 @@ TEST_CASE("generated headers name sensors, actions and members, mangled where ne
   CHECK(class_::reward(slots.data(), static_cast<int>(class_::Action::case_)) == 12);
   CHECK(class_::detail::let_data_(slots.data(), 0) == 4);
 
-  std::vector<std::int32_t> sid(gen_sid::sensor_count, 0);
+  std::vector<std::int32_t> sid(gen_sid::slot_count, 0);
   sid[3] = 1;   // road[0][0]
   sid[18] = 3;  // light = red
   gen_sid::Observation s(sid.data());

@@ -37,7 +37,7 @@ function(differential_agent spec ns)
   string(APPEND _includes "#include \"${ns}.hpp\"\n")
   set(_includes "${_includes}" PARENT_SCOPE)
   string(APPEND _entries "    {\"${spec}\", ${ns}::reward, ${ns}::module_reward, "
-    "${ns}::module_count, ${ns}::sensor_count, ${ns}::action_count},\n")
+    "${ns}::module_count, ${ns}::slot_count, ${ns}::action_count},\n")
   set(_entries "${_entries}" PARENT_SCOPE)
 endfunction()
 

@@ -12,7 +12,7 @@ struct DifferentialAgent {
   double (*reward)(const std::int32_t* obs, int action);
   double (*module_reward)(int k, const std::int32_t* obs, int action);
   std::int32_t module_count;
-  std::int32_t sensor_count;
+  std::int32_t slot_count;
   std::int32_t action_count;
 };
 

@@ -151,7 +151,7 @@ void check_agent(const DifferentialAgent& agent) {
   auto r = require_analysis(read_file(agent.spec));
   const Decomposition& d = *r.decomposition;
   REQUIRE(agent.module_count == static_cast<std::int32_t>(d.modules.size()));
-  REQUIRE(agent.sensor_count == static_cast<std::int32_t>(r.model.slots.size()));
+  REQUIRE(agent.slot_count == static_cast<std::int32_t>(r.model.slots.size()));
   REQUIRE(agent.action_count == static_cast<std::int32_t>(r.model.actions.size()));
   Outcome outcome = compare(agent, r.model, d);
   INFO((outcome.sampled ? "sampled " : "enumerated ") << outcome.points << " points");

@@ -17,6 +17,16 @@ TEST_CASE("line and column of offsets") {
   CHECK(file.line_text(4) == "xyz");
 }
 
+TEST_CASE("a UTF-8 byte order mark is not part of the spec") {
+  SourceFile file("f.rwd", "\xEF\xBB\xBFtask t;\nx");
+  CHECK(file.text() == "task t;\nx");
+  CHECK(file.line_text(1) == "task t;");
+  CHECK(file.locate(5).column == 6);  // 't' of the name, as an editor counts it
+  // Only at the start: elsewhere it is a character like any other.
+  SourceFile inner("g.rwd", "a\xEF\xBB\xBF");
+  CHECK(inner.text().size() == 4);
+}
+
 TEST_CASE("an error shows the line with a caret and tildes under the token") {
   SourceFile file("f.rwd", "task t;\nreward = visted + 1;\n");
   Diagnostics diagnostics;
