@@ -54,5 +54,17 @@ rewardc_add_test(codegen_tests codegen/codegen_test.cpp)
 target_link_libraries(codegen_tests PRIVATE codegen_gridworld codegen_sid codegen_fruit
   codegen_names codegen_constructs)
 
+# docs/codegen.md's example program, compiled against the header it names and run: its
+# greedy episode after training must visit every goal (codegen_test.cpp checks that the
+# document quotes the file).
+rewardc_add_agent(docs_gridworld_agent SPEC ${PROJECT_SOURCE_DIR}/examples/gridworld.rwd
+  OUTPUT_NAME gridworld_agent)
+add_executable(docs_train_gridworld ${PROJECT_SOURCE_DIR}/docs/examples/train_gridworld.cpp)
+target_link_libraries(docs_train_gridworld PRIVATE docs_gridworld_agent rewardc::options)
+add_test(NAME "docs: codegen.md's example trains an agent that visits every goal"
+  COMMAND docs_train_gridworld)
+set_tests_properties("docs: codegen.md's example trains an agent that visits every goal"
+  PROPERTIES TIMEOUT ${REWARDC_TEST_TIMEOUT} PASS_REGULAR_EXPRESSION "every goal visited")
+
 # Random specs and the examples through `rewardc compile`, bit for bit against the evaluator.
 add_subdirectory(differential)

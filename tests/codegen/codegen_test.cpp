@@ -86,6 +86,14 @@ void for_states(const Model& model, Check check) {
 
 }  // namespace
 
+TEST_CASE("docs/codegen.md quotes the example program that the build runs", "[codegen]") {
+  // The program is built and run as the test "docs: codegen.md's example trains ...".
+  const std::string program = read_source_file("docs/examples/train_gridworld.cpp");
+  const std::string doc = read_source_file("docs/codegen.md");
+  const std::string body = program.substr(program.find("#include <cstdint>"));
+  CHECK_THAT(doc, Catch::Contains("```cpp\n" + body + "```\n"));
+}
+
 TEST_CASE("the header counts sensors as check does and slots as observations hold them",
           "[codegen]") {
   // sensor_count was the slot count: 12 for the grid world, whose check says 3 sensors.
