@@ -214,7 +214,7 @@ int run_analyze(const AnalyzeOptions& options) {
   if (options.format == "json") {
     text = analyzer::report_json(spec->model, *decomposition, spec->source);
   } else if (options.format == "dot") {
-    text = analyzer::report_dot(spec->model, *decomposition);
+    text = analyzer::report_dot(spec->model, *decomposition, spec->source);
   } else {
     text = analyzer::report_text(spec->model, *decomposition, spec->source);
   }

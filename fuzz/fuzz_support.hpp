@@ -54,7 +54,7 @@ inline void run_pipeline(const std::uint8_t* data, std::size_t size, Stage last)
   if (last == Stage::analyze) {
     analyzer::report_text(*model, *decomposition, file);
     analyzer::report_json(*model, *decomposition, file);
-    analyzer::report_dot(*model, *decomposition);
+    analyzer::report_dot(*model, *decomposition, file);
     return;
   }
   codegen::HeaderOptions options;

@@ -14,7 +14,8 @@ std::string report_text(const Model& model, const Decomposition& decomposition,
                         const grammar::SourceFile& source);
 std::string report_json(const Model& model, const Decomposition& decomposition,
                         const grammar::SourceFile& source);
-std::string report_dot(const Model& model, const Decomposition& decomposition);
+std::string report_dot(const Model& model, const Decomposition& decomposition,
+                       const grammar::SourceFile& source);
 
 // What the reports say about one module or one family: the rows of the report.
 struct ModuleView {

@@ -26,7 +26,7 @@ std::string quoted(const std::string& text) {
 
 }  // namespace
 
-std::string report_dot(const Model& model, const Decomposition& d) {
+std::string report_dot(const Model& model, const Decomposition& d, const grammar::SourceFile&) {
   std::string out = fmt::format("digraph {} {{\n  rankdir=LR;\n", quoted(model.task));
   out += "  node [fontname=\"Helvetica\"];\n";
   out += fmt::format("  label={};\n", quoted(proof_summary(d)));
