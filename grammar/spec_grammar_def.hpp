@@ -185,6 +185,28 @@ inline constexpr auto build_chain = [](auto& ctx) {
 
 // ---- Rules ----------------------------------------------------------------------------
 
+// Widens the span of a parenthesized expression's node over its parentheses, so that a term
+// quoted from its span reads as written: `20 * (a and b)`, not `20 * (a and b`. The resolver
+// joins operand spans into a chain's, so the parentheses must be in the operand's own span.
+struct WidenOverParentheses {
+  template <typename It, typename Context>
+  void on_success(It const& first, It const& last, ast::Expr& attr, Context const& context) const {
+    const ParseState& state = x3::get<state_tag>(context);
+    ast::Span span{static_cast<std::uint32_t>(first - state.begin),
+                   static_cast<std::uint32_t>(last - state.begin)};
+    boost::apply_visitor(
+        [&](auto& node) {
+          using T = std::decay_t<decltype(node)>;
+          if constexpr (std::is_base_of_v<ast::Located, T>) {
+            node.span = span;
+          } else {
+            node.get().span = span;
+          }
+        },
+        attr);
+  }
+};
+
 // Rule tags derive from Annotate so that every node gets its span.
 struct identifier_class : Annotate {};
 struct number_class : Annotate {};
@@ -214,6 +236,7 @@ struct range_class : Annotate {};
 struct binder_class : Annotate {};
 struct sum_class : Annotate {};
 struct primary_class : Annotate {};
+struct parenthesized_class : WidenOverParentheses {};
 struct unary_class : Annotate {};
 struct not_level_class : Annotate {};
 struct expression_class : Annotate {};
@@ -257,6 +280,7 @@ const x3::rule<range_class, ast::Range> range = "range";
 const x3::rule<binder_class, ast::Binder> binder = "binder";
 const x3::rule<sum_class, ast::Sum> sum = "sum";
 const x3::rule<primary_class, ast::Expr> primary = "operand";
+const x3::rule<parenthesized_class, ast::Expr> parenthesized = "operand";
 const x3::rule<unary_class, ast::Expr> unary = "operand";
 const x3::rule<not_level_class, ast::Expr> not_level = "operand";
 const x3::rule<expression_class, ast::Expr> expression = "expression";
@@ -351,9 +375,10 @@ const auto sum_def = kw("sum") >> expect('(', "'(' after 'sum'") >>
                      expect(nested[multiplicative], "the body of the sum");
 
 const auto primary_def =
-    number | bool_literal | action_keyword | call | nested[sum] | name_ref |
-    ('(' >> expect(expression, "an expression") >> expect(')', "')'")) |
+    number | bool_literal | action_keyword | call | nested[sum] | name_ref | parenthesized |
     (&kw("if") >> Refuse("an 'if' inside a larger expression must be in parentheses"));
+
+const auto parenthesized_def = '(' >> expect(expression, "an expression") >> expect(')', "')'");
 
 const auto negation_def = '-' >> x3::attr(ast::UnaryOp::negate) >> expect(unary, "an operand");
 const auto unary_def = nested[negation] | primary;
@@ -470,11 +495,11 @@ BOOST_SPIRIT_DEFINE(identifier, number, bool_literal, action_keyword, name_ref, 
                     logical_not, multiplicative, multiplicative_operation, additive,
                     additive_operation, comparison, comparison_operation, conjunction,
                     and_operation, disjunction, or_operation, if_branch, elif_branch, if_expression,
-                    if_branches, arithmetic, call, range, binder, sum, primary, unary, not_level,
-                    expression, task_declaration, const_declaration, dimension, bool_domain,
-                    enum_domain, domain, sensor_declaration, action_declaration, let_declaration,
-                    reward_declaration, declaration, latched_keyword, identifier_action,
-                    number_action, bool_literal_action, action_keyword_action,
+                    if_branches, arithmetic, call, range, binder, sum, primary, parenthesized,
+                    unary, not_level, expression, task_declaration, const_declaration, dimension,
+                    bool_domain, enum_domain, domain, sensor_declaration, action_declaration,
+                    let_declaration, reward_declaration, declaration, latched_keyword,
+                    identifier_action, number_action, bool_literal_action, action_keyword_action,
                     task_declaration_action, bool_domain_action, enum_domain_action,
                     action_declaration_action, reward_declaration_action, latched_keyword_action)
 

@@ -36,7 +36,11 @@ struct Term {
   ExprId expr = no_expr;
   std::vector<Binding> bindings;  // the enclosing sums' binders, outermost first
   std::vector<ScaleStep> scale;
-  Span span;                  // where the term is written, its constant factors included
+  Span span;  // where the term is written, its constant factors and parentheses included
+  // How many of `scale`'s steps, the first (innermost), are written inside `span`; the others
+  // were distributed onto the term from around it (the minus of `a - 5 * b`, the 2 of
+  // `2 * (a + b)`), and the report shows them beside its text.
+  std::size_t written_steps = 0;
   std::vector<SlotId> reads;  // the slots it reads under its bindings, sorted
   bool reads_action = false;
   std::int32_t let = -1;  // the `let` whose whole value this term is, if any

@@ -13,6 +13,13 @@ namespace {
 // evaluating, and costs one pass over the (shared) nodes.
 enum Touches : std::uint8_t { touches_slot = 1, touches_action = 2 };
 
+// Where a term is written, and how many of the factors gathered around it (the outermost)
+// lie outside that text: distributed onto it, like the 2 of `2 * (a + b)` onto `a`.
+struct Written {
+  Span span;
+  std::size_t outside = 0;
+};
+
 class Normalizer {
  public:
   explicit Normalizer(const Model& model)
@@ -56,10 +63,11 @@ class Normalizer {
   double constant_value(ExprId id) { return evaluator_.evaluate(id, {}, 0); }
 
   // `scaled_from`: the outermost constant factor's node around `id`, so that a term is
-  // reported as written (`visited[i] / N`, not `visited[i]`).
-  void walk(ExprId id, std::optional<Span> scaled_from) {
+  // reported as written (`visited[i] / N`, not `visited[i]`). Without it, `id` starts a new
+  // written term, and the factors gathered so far lie outside its text.
+  void walk(ExprId id, std::optional<Written> scaled_from) {
     const Node& n = model_.node(id);
-    Span outer = scaled_from.value_or(n.span);
+    Written outer = scaled_from.value_or(Written{n.span, outer_scale_.size()});
     switch (n.op) {
       case Op::add:
         walk(n.operands[0], std::nullopt);
@@ -115,19 +123,20 @@ class Normalizer {
   }
 
   // Walks `id` with one more factor outside it.
-  void scaled(ScaleStep step, ExprId id, std::optional<Span> scaled_from) {
+  void scaled(ScaleStep step, ExprId id, std::optional<Written> scaled_from) {
     outer_scale_.push_back(step);
     walk(id, scaled_from);
     outer_scale_.pop_back();
   }
 
-  void emit(ExprId id, Span span) {
+  void emit(ExprId id, Written written) {
     Term term;
     term.expr = id;
     term.bindings = bindings_;
     // Factors are applied innermost first, the order in which the spec computes them.
     term.scale.assign(outer_scale_.rbegin(), outer_scale_.rend());
-    term.span = span;
+    term.span = written.span;
+    term.written_steps = outer_scale_.size() - written.outside;
     if (!is_constant(id)) {
       collect_reads(model_, id, bindings_, term.reads, term.reads_action);
     }

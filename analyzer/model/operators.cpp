@@ -95,10 +95,11 @@ ExprId Resolver::resolve_chain(const ast::Chain& chain, Place place) {
   for (const ast::Operation& operation : chain.rest) {
     ExprId right = resolve(operation.operand, place);
     Span right_span = span_of(operation.operand);
+    // The last operation is the whole chain, whose span includes the parentheses around it.
+    Span span = &operation == &chain.rest.back() ? chain.span : join(left_span, right_span);
     left = (left == no_expr || right == no_expr)
                ? no_expr
-               : resolve_binary(operation.op, join(left_span, right_span), left, right, left_span,
-                                right_span);
+               : resolve_binary(operation.op, span, left, right, left_span, right_span);
     if (left != no_expr && operation.op == ast::BinaryOp::divide) {
       // The division check points here, not at the divisor's own span (a let's, elsewhere).
       division_spans_.emplace(left, Span{operation.span.begin, right_span.end});

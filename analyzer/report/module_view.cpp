@@ -1,4 +1,6 @@
 #include <algorithm>
+#include <cmath>
+#include <map>
 
 #include <fmt/format.h>
 
@@ -82,10 +84,19 @@ std::string span_text(const grammar::SourceFile& source, Span span) {
   std::uint32_t begin = std::min(span.begin, end);
   std::string result;
   bool space = false;
-  // Collapses line breaks and runs of blanks, so a multi-line term reads as one line.
+  // Collapses line breaks, runs of blanks and comments, so a multi-line term reads as one line.
+  // The language has no `//` operator and no strings, so these are always comments.
   for (std::uint32_t i = begin; i < end; ++i) {
     char c = text[i];
-    if (c == ' ' || c == '\t' || c == '\n' || c == '\r') {
+    if (c == '/' && i + 1 < end && (text[i + 1] == '/' || text[i + 1] == '*')) {
+      std::size_t close = text[i + 1] == '/' ? text.find('\n', i) : text.find("*/", i + 2);
+      i = close == std::string::npos || close >= end
+              ? end
+              : static_cast<std::uint32_t>(text[i + 1] == '/' ? close : close + 1);
+      space = !result.empty();
+      continue;
+    }
+    if (c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v') {
       space = !result.empty();
       continue;
     }
@@ -96,6 +107,113 @@ std::string span_text(const grammar::SourceFile& source, Span span) {
     result += c;
   }
   return result;
+}
+
+namespace {
+
+// The part of a term that no other line of its module may share: where it is written, what
+// was distributed onto it and the values of every binder but the one that runs along the line.
+std::string line_key(const TermLine& line, const std::vector<ScaleStep>& outside,
+                     std::size_t varying) {
+  // The same text may stand inside and outside a sum (a `let` used in both).
+  std::string key = fmt::format("{}:{}:{}:{}:{}", line.span.begin, line.span.end, line.text,
+                                line.binders.size(), varying);
+  for (const ScaleStep& step : outside) {
+    key += fmt::format(";{}{}", step.divide ? '/' : '*', step.value);
+  }
+  for (std::size_t k = 0; k < line.binders.size(); ++k) {
+    if (k != varying) {
+      key +=
+          fmt::format(";{}={}..{}", line.binders[k].name, line.binders[k].lo, line.binders[k].hi);
+    }
+  }
+  return key;
+}
+
+}  // namespace
+
+std::vector<TermLine> term_lines(const Model& model, const Decomposition& d,
+                                 const grammar::SourceFile& source, const ModuleView& view) {
+  std::vector<TermLine> lines;
+  // The last line of each key, which the next member of its sum may extend.
+  std::map<std::string, std::size_t> last_line;
+  std::int32_t family_binder = view.family != nullptr ? view.family->binder : -1;
+  for (std::int32_t index : view.module->terms) {
+    const Term& term = d.terms[static_cast<std::size_t>(index)];
+    TermLine line;
+    line.span = term.span;
+    std::vector<ScaleStep> outside(term.scale.begin() + static_cast<std::ptrdiff_t>(std::min(
+                                                            term.written_steps, term.scale.size())),
+                                   term.scale.end());
+    bool negative = false;
+    std::vector<std::string> factors;
+    for (const ScaleStep& step : outside) {
+      negative = negative != (step.value < 0);
+      double magnitude = std::fabs(step.value);
+      if (magnitude != 1) {
+        line.factor = step.divide ? line.factor / magnitude : line.factor * magnitude;
+        factors.push_back(fmt::format("{} {}", step.divide ? "divided by" : "times", magnitude));
+      }
+    }
+    line.factor_text = fmt::format("{}", fmt::join(factors, ", "));
+    line.text = (negative ? "- " : "") + span_text(source, term.span);
+    // The binder that runs along a line: the innermost, but not a family's, whose values the
+    // family's members take.
+    std::size_t varying = term.bindings.size();
+    for (std::size_t k = 0; k < term.bindings.size(); ++k) {
+      const Binding& b = term.bindings[k];
+      std::int32_t hi = b.value;
+      if (b.binder == family_binder) {
+        hi = b.value + view.count - 1;
+      } else {
+        varying = k;
+      }
+      line.binders.push_back({model.binders[static_cast<std::size_t>(b.binder)].name, b.value, hi});
+    }
+    std::string key = line_key(line, outside, varying);
+    auto found = last_line.find(key);
+    if (found != last_line.end()) {
+      TermLine& last = lines[found->second];
+      if (varying == term.bindings.size()) {
+        ++last.count;
+        continue;
+      }
+      std::int32_t value = term.bindings[varying].value;
+      BinderRange& run = last.binders[varying];
+      if (value >= run.lo && value <= run.hi) {
+        ++last.count;
+        continue;
+      }
+      if (value == run.hi + 1) {
+        ++run.hi;
+        ++last.count;
+        ++last.values;
+        continue;
+      }
+    }
+    last_line[key] = lines.size();
+    lines.push_back(std::move(line));
+  }
+  return lines;
+}
+
+std::string term_line_text(const TermLine& line) {
+  std::string text = line.text;
+  if (!line.factor_text.empty()) {
+    text += "  " + line.factor_text;
+  }
+  if (!line.binders.empty()) {
+    std::vector<std::string> values;
+    for (const BinderRange& b : line.binders) {
+      values.push_back(b.lo == b.hi ? fmt::format("{} = {}", b.name, b.lo)
+                                    : fmt::format("{} = {} .. {}", b.name, b.lo, b.hi));
+    }
+    text += fmt::format("  for {}", fmt::join(values, ", "));
+  }
+  if (line.count != line.values) {
+    text += fmt::format("  ({} terms)", line.count);
+  }
+  return text;
 }
 
 std::vector<SlotId> moved_pins(const Model& model, const Decomposition& d, const Module& m) {

@@ -49,7 +49,42 @@ std::string proof_summary(const Decomposition& decomposition);
 std::vector<SlotId> moved_pins(const Model& model, const Decomposition& decomposition,
                                const Module& module);
 
-// The text of a span in the source.
+// The text of a span in the source, on one line: comments dropped, each run of blanks and
+// line breaks one space.
 std::string span_text(const grammar::SourceFile& source, Span span);
+
+// A binder's values on a term line: one value (lo == hi), or a consecutive run.
+struct BinderRange {
+  std::string name;
+  std::int32_t lo = 0;
+  std::int32_t hi = 0;
+};
+
+// One line of a module's terms, the same in every format: a term as written, or the members of
+// a sum that differ only in one binder's value, consecutive values in one line. docs/report.md
+// describes the quoting.
+struct TermLine {
+  Span span;         // the quoted source text
+  std::string text;  // the sign it enters the reward with, then that text: `- 5 * b`
+  // The factors distributed onto it from around its text (`2 * (a + b)` onto `a`): their
+  // magnitude (their sign is in `text`), and how the text report says them (`times 2`).
+  double factor = 1;
+  std::string factor_text;
+  std::vector<BinderRange> binders;  // its enclosing sums' binders, outermost first
+  // The terms it stands for, in each module of a family: the values of its last varying
+  // binder, more where a `let` makes the same term twice.
+  std::int64_t count = 1;
+  std::int64_t values = 1;  // values of that binder on the line
+};
+
+// The term lines that the text and DOT reports show per module, before `and N more`.
+inline constexpr std::size_t shown_term_lines = 5;
+
+// The term lines of a view. In a family the family's binder takes the members' values.
+std::vector<TermLine> term_lines(const Model& model, const Decomposition& decomposition,
+                                 const grammar::SourceFile& source, const ModuleView& view);
+
+// A term line as the text and DOT reports write it: `- (x == k)  times 0.5  for k = 0 .. 1`.
+std::string term_line_text(const TermLine& line);
 
 }  // namespace rewardc::analyzer

@@ -26,7 +26,8 @@ std::string quoted(const std::string& text) {
 
 }  // namespace
 
-std::string report_dot(const Model& model, const Decomposition& d, const grammar::SourceFile&) {
+std::string report_dot(const Model& model, const Decomposition& d,
+                       const grammar::SourceFile& source) {
   std::string out = fmt::format("digraph {} {{\n  rankdir=LR;\n", quoted(model.task));
   out += "  node [fontname=\"Helvetica\"];\n";
   out += fmt::format("  label={};\n", quoted(proof_summary(d)));
@@ -39,6 +40,13 @@ std::string report_dot(const Model& model, const Decomposition& d, const grammar
     std::string label = v.count > 1
                             ? fmt::format("{}\n{} modules x {} states", v.name, v.count, m.states)
                             : fmt::format("{}\n{} states", v.name, m.states);
+    std::vector<TermLine> lines = term_lines(model, d, source, v);
+    for (std::size_t k = 0; k < lines.size() && k < shown_term_lines; ++k) {
+      label += "\n" + term_line_text(lines[k]);
+    }
+    if (lines.size() > shown_term_lines) {
+      label += fmt::format("\nand {} more", lines.size() - shown_term_lines);
+    }
     nodes += fmt::format("  m{} [shape=box, style=bold, label={}];\n", module_id, quoted(label));
     for (std::size_t k = 0; k < m.sensors.size(); ++k) {
       const std::string& name = v.sensor_names[k];

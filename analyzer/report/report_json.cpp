@@ -162,10 +162,16 @@ std::string report_json(const Model& model, const Decomposition& d,
       module["split"]["pins"] = std::move(pins);
     }
     Json terms = Json::array();
-    for (std::int32_t t : m.terms) {
-      const Term& term = d.terms[static_cast<std::size_t>(t)];
-      Json entry = location_json(source, term.span);
-      entry["text"] = span_text(source, term.span);
+    for (const TermLine& line : term_lines(model, d, source, v)) {
+      Json entry = location_json(source, line.span);
+      entry["text"] = line.text;
+      entry["factor"] = line.factor;
+      Json binders = Json::array();
+      for (const BinderRange& b : line.binders) {
+        binders.push_back(Json{{"name", b.name}, {"lo", b.lo}, {"hi", b.hi}});
+      }
+      entry["binders"] = std::move(binders);
+      entry["count"] = line.count;
       terms.push_back(std::move(entry));
     }
     module["terms"] = terms;

@@ -11,7 +11,6 @@ namespace rewardc::analyzer {
 
 namespace {
 
-constexpr std::size_t shown_terms = 5;
 constexpr std::size_t shown_sensors = 12;
 
 const char* sign_text(SignClass sign) {
@@ -107,13 +106,13 @@ std::string report_text(const Model& model, const Decomposition& d,
     } else {
       out += fmt::format("module {}\n", v.name);
     }
-    for (std::size_t k = 0; k < m.terms.size() && k < shown_terms; ++k) {
-      const Term& t = d.terms[static_cast<std::size_t>(m.terms[k])];
-      out += fmt::format("  {:<9} {}  ({})\n", k == 0 ? "terms" : "", span_text(source, t.span),
-                         location(source, t.span));
+    std::vector<TermLine> lines = term_lines(model, d, source, v);
+    for (std::size_t k = 0; k < lines.size() && k < shown_term_lines; ++k) {
+      out += fmt::format("  {:<9} {}  ({})\n", k == 0 ? "terms" : "", term_line_text(lines[k]),
+                         location(source, lines[k].span));
     }
-    if (m.terms.size() > shown_terms) {
-      out += fmt::format("  {:<9} and {} more\n", "", m.terms.size() - shown_terms);
+    if (lines.size() > shown_term_lines) {
+      out += fmt::format("  {:<9} and {} more\n", "", lines.size() - shown_term_lines);
     }
     std::size_t width = 0;
     for (std::size_t k = 0; k < m.sensors.size() && k < shown_sensors; ++k) {

@@ -249,7 +249,7 @@ TEST_CASE(
         "values of x, y that it reads, 1,048,576 tries found no zero and did not prove there is "
         "none; where it is zero the reward is infinite or NaN, so guard it with 'if'\n"
         " reward = 1 / (x - 2 * y + 0.5);\n"
-        "            ^~~~~~~~~~~~~~~~~~\n");
+        "            ^~~~~~~~~~~~~~~~~~~\n");
 }
 
 TEST_CASE("guarded and provably non-zero divisors are accepted without a warning", "[bad_input]") {

@@ -118,7 +118,10 @@ TEST_CASE("analyze: DOT graph of sensors and modules", "[analyze]") {
   auto dot = run_rewardc({"analyze", sid, "--format", "dot"});
   REQUIRE(dot.exit_code == 0);
   CHECK_THAT(dot.out, Catch::StartsWith("digraph \"sid\" {"));
-  CHECK_THAT(dot.out, Catch::Contains("label=\"obstacle\\n19683 states\""));
+  // A module's box names it, counts its states and quotes its terms.
+  CHECK_THAT(dot.out, Catch::Contains("label=\"obstacle\\n19683 states\\nif obst[0][0] == large "
+                                      "then -c_obst elif obst[0][0] == small then -c_obst / 2 "
+                                      "else 0\""));
   CHECK_THAT(dot.out, Catch::Contains("label=\"road[0][0]\""));
   CHECK_THAT(dot.out, Catch::EndsWith("}\n"));
   // Every module node has an incoming edge, and every sensor node is used by an edge.
