@@ -224,3 +224,21 @@ TEST_CASE("a family quotes its terms once, with the family's binder values", "[r
   CHECK(json_terms(r.json) == std::vector<std::string>{"w[i] / 4 @11:26 i=0..3"});
   CHECK_THAT(r.dot, Catch::Contains(" states\\nw[i] / 4  for i = 0 .. 3\""));
 }
+
+TEST_CASE("a gap in a sum's values starts a new line, and a let's repeat is counted", "[report]") {
+  // Member 2 resolves to the constant 0, so the module holds members 0, 1 and 3 only.
+  Reports r = reports(
+      "task g;\nconst K = 2;\nsensor c : 0 .. 2;\nsensor v[4] : 0 .. 2;\nlet t = c * v[0];\n"
+      "action go;\n"
+      "reward = sum(i : 0 .. 3) (if i != K then v[i] * c else 0) + sum(j : 0 .. 1) (t + t);\n");
+  CHECK(text_terms(r.text) == std::vector<std::string>{
+                                  "v[i] * c  for i = 0 .. 1  (test.rwd:7:42)",
+                                  "v[i] * c  for i = 3  (test.rwd:7:42)",
+                                  "c * v[0]  for j = 0 .. 1  (4 terms)  (test.rwd:5:9)",
+                              });
+  CHECK(json_terms(r.json) == std::vector<std::string>{
+                                  "v[i] * c @7:42 i=0..1 count 2",
+                                  "v[i] * c @7:42 i=3..3",
+                                  "c * v[0] @5:9 j=0..1 count 4",
+                              });
+}
