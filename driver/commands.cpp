@@ -196,8 +196,8 @@ std::optional<Analyzed> analyze_spec(const std::string& path,
 
 int run_analyze(const AnalyzeOptions& options) {
   analyzer::DecomposeOptions decompose_options;
-  if (!options.max_states.empty()) {
-    decompose_options.max_states = parse_max_states(options.max_states);
+  if (options.max_states) {
+    decompose_options.max_states = *options.max_states;
   }
   if (!options.arbiter.empty()) {
     decompose_options.arbiter = analyzer::parse_arbiter(options.arbiter);
@@ -224,8 +224,8 @@ int run_analyze(const AnalyzeOptions& options) {
 int run_compile(const CompileOptions& options) {
   check_output_is_not_input(options.output, {options.spec});
   analyzer::DecomposeOptions decompose_options;
-  if (!options.max_states.empty()) {
-    decompose_options.max_states = parse_max_states(options.max_states);
+  if (options.max_states) {
+    decompose_options.max_states = *options.max_states;
   }
   if (!options.arbiter.empty()) {
     decompose_options.arbiter = analyzer::parse_arbiter(options.arbiter);

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,8 +28,8 @@ struct AnalyzeOptions {
   std::vector<analyzer::ConstOverride> defines;
   std::string format = "text";
   std::string output = "-";
-  std::string arbiter;     // empty: the recommendation
-  std::string max_states;  // empty: the default; an integer or 2^K
+  std::string arbiter;                      // empty: the recommendation
+  std::optional<std::uint64_t> max_states;  // nothing: the analyzer's default
   std::uint64_t seed = 0;
 };
 
@@ -39,7 +40,7 @@ struct CompileOptions {
   std::string name_space;  // empty: the task's name
   std::string arbiter;     // empty: the recommendation
   std::string learner = "q";
-  std::string max_states;  // empty: the default; an integer or 2^K
+  std::optional<std::uint64_t> max_states;  // nothing: the analyzer's default
 };
 
 int run_check(const CheckOptions& options);

@@ -1,8 +1,11 @@
 // The `rewardc` command: parses arguments and hands them to a subcommand.
-#include <iostream>
+#include <cstdint>
+#include <limits>
+#include <optional>
 
 #include <CLI/CLI.hpp>
 
+#include "driver/command_line.hpp"
 #include "driver/commands.hpp"
 #include "driver/run_command.hpp"
 #include "driver/spec_input.hpp"
@@ -24,6 +27,10 @@ int main(int argc, char** argv) {
   CLI::App app{"rewardc: compiles reinforcement-learning reward specs (.rwd) into modular agents"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "rewardc 0.1.0");
+  // docs/cli.md lists every integer option with its range.
+  const IntegerRange seeds{};  // any 64-bit value
+  const IntegerRange max_states{.low = 1, .powers_of_two = true};
+  const std::vector<std::string> arbiters = {"nearest_neighbor", "greatest_mass", "min_worst_loss"};
 
   std::vector<std::string> defines;
   CheckOptions check;
@@ -41,24 +48,23 @@ int main(int argc, char** argv) {
                            "Set a sensor: NAME=VALUE, 'NAME[i]=VALUE'; an array name sets all "
                            "of its elements");
   eval_command->add_option("--action", eval.action, "The action just taken (default: the first)");
-  eval_command->add_option("--format", eval.format, "Output format")
-      ->check(CLI::IsMember({"text", "json"}));
+  add_choice_option(*eval_command, "--format", eval.format, {"text", "json"}, "Output format");
 
   AnalyzeOptions analyze;
   CLI::App* analyze_command = app.add_subcommand(
       "analyze", "Decompose the reward into independent modules and report the decomposition");
   analyze_command->add_option("spec", analyze.spec, "The spec file, or - for stdin")->required();
   analyze_command->add_option("-D,--define", defines, "Override a const: -D NAME=VALUE");
-  analyze_command->add_option("--format", analyze.format, "Report format")
-      ->check(CLI::IsMember({"text", "json", "dot"}));
+  add_choice_option(*analyze_command, "--format", analyze.format, {"text", "json", "dot"},
+                    "Report format");
   analyze_command->add_option("-o,--output", analyze.output,
                               "Write the report to FILE (default: stdout)");
-  analyze_command->add_option("--arbiter", analyze.arbiter, "Override the recommended arbiter")
-      ->check(CLI::IsMember({"nearest_neighbor", "greatest_mass", "min_worst_loss"}));
-  analyze_command->add_option("--max-states", analyze.max_states,
-                              "Largest module state count allowed (default 2^24)");
-  analyze_command->add_option("--seed", analyze.seed,
-                              "Seed of the randomized separability tests and verification");
+  add_choice_option(*analyze_command, "--arbiter", analyze.arbiter, arbiters,
+                    "Override the recommended arbiter");
+  add_integer_option(*analyze_command, "--max-states", analyze.max_states, max_states,
+                     "Largest module state count allowed (default 2^24)");
+  add_integer_option(*analyze_command, "--seed", analyze.seed, seeds,
+                     "Seed of the randomized separability tests and verification (default 0)");
 
   RunOptions run;
   CLI::App* run_command = app.add_subcommand(
@@ -66,25 +72,29 @@ int main(int argc, char** argv) {
   run_command->add_option("spec", run.spec, "The spec file, or - for stdin")->required();
   run_command->add_option("-D,--define", defines, "Override a const: -D NAME=VALUE");
   run_command->add_option("--env", run.env, "The environment: gridworld, sid or fruit")->required();
-  run_command->add_option("--steps", run.steps, "Training steps (default 100000)");
+  add_integer_option(*run_command, "--steps", run.steps, {.low = 1, .high = max_steps},
+                     "Training steps, at most 10^9 (default 100000)");
   run_command->add_option("--arbiter", run.arbiter,
                           "nearest_neighbor, greatest_mass or min_worst_loss (default: the "
                           "recommended one)");
   run_command->add_option("--learner", run.learner, "q, sarsa or global_greedy (default q)");
   run_command->add_option("--alpha", run.alpha, "Step size in (0, 1], or 1/n (default 0.1)");
-  run_command->add_option("--gamma", run.gamma, "Discount in [0, 1] (default 0.9)");
-  run_command->add_option("--epsilon", run.epsilon, "Exploration rate in [0, 1] (default 0.1)");
-  run_command->add_option("--seed", run.seed, "Seed of the environment and the agent (default 0)")
-      ->check(CLI::NonNegativeNumber);
+  add_real_option(*run_command, "--gamma", run.gamma, {0, 1}, "Discount in [0, 1] (default 0.9)");
+  add_real_option(*run_command, "--epsilon", run.epsilon, {0, 1},
+                  "Exploration rate in [0, 1] (default 0.1)");
+  add_integer_option(*run_command, "--seed", run.seed, seeds,
+                     "Seed of the environment and the agent (default 0)");
   run_command->add_option("--world", run.world,
                           "fixed: every episode in the world of --seed; random: a new one each "
                           "(default: fixed for gridworld, else random)");
-  run_command->add_option("--step-cap", run.step_cap,
-                          "Episode length cap (default: the environment's)");
-  run_command->add_option("--eval-episodes", run.eval_episodes,
-                          "Greedy episodes before and after training (default 10)");
-  run_command->add_option("--max-states", run.max_states,
-                          "Largest module state count allowed (default 2^24)");
+  add_integer_option(*run_command, "--step-cap", run.step_cap,
+                     {.low = 0, .high = std::numeric_limits<std::int32_t>::max()},
+                     "Episode length cap; 0: the environment's (default)");
+  add_integer_option(*run_command, "--eval-episodes", run.eval_episodes,
+                     {.low = 0, .high = 1'000'000},
+                     "Greedy episodes before and after training (default 10)");
+  add_integer_option(*run_command, "--max-states", run.max_states, max_states,
+                     "Largest module state count allowed (default 2^24)");
   run_command->add_option("--save", run.save, "Write a checkpoint to FILE at the end");
   run_command->add_option("--load", run.load, "Continue from the checkpoint in FILE");
   run_command->add_option("--format", run.format, "Summary format: text or json");
@@ -100,27 +110,15 @@ int main(int argc, char** argv) {
       ->required();
   compile_command->add_option("--namespace", compile.name_space,
                               "C++ namespace of the header (default: the task's name)");
-  compile_command
-      ->add_option("--arbiter", compile.arbiter,
-                   "The default configuration's arbiter (default: the recommended)")
-      ->check(CLI::IsMember({"nearest_neighbor", "greatest_mass", "min_worst_loss"}));
-  compile_command
-      ->add_option("--learner", compile.learner, "The default configuration's learner (default: q)")
-      ->check(CLI::IsMember({"q", "sarsa", "global_greedy"}));
-  compile_command->add_option("--max-states", compile.max_states,
-                              "Largest module state count allowed (default 2^24)");
+  add_choice_option(*compile_command, "--arbiter", compile.arbiter, arbiters,
+                    "The default configuration's arbiter (default: the recommended)");
+  add_choice_option(*compile_command, "--learner", compile.learner, {"q", "sarsa", "global_greedy"},
+                    "The default configuration's learner (default: q)");
+  add_integer_option(*compile_command, "--max-states", compile.max_states, max_states,
+                     "Largest module state count allowed (default 2^24)");
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);  // help goes to stdout with status 0
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return exit_usage_error;
+  if (std::optional<int> status = parse_command_line(app, argc, argv, "rewardc")) {
+    return *status;
   }
 
   try {
@@ -143,7 +141,7 @@ int main(int argc, char** argv) {
     eval.defines = parse_defines(defines);
     return run_eval(eval);
   } catch (const UsageError& e) {
-    std::cerr << "rewardc: error: " << e.message << "\n";
+    print_usage_error("rewardc", e.message);
     return exit_usage_error;
   }
 }

@@ -76,8 +76,8 @@ int run_run(const RunOptions& options) {
   }
   grammar::Diagnostics diagnostics;
   analyzer::DecomposeOptions decompose_options;
-  if (!options.max_states.empty()) {
-    decompose_options.max_states = parse_max_states(options.max_states);
+  if (options.max_states) {
+    decompose_options.max_states = *options.max_states;
   }
   std::optional<analyzer::Decomposition> decomposition =
       analyzer::decompose(spec->model, decompose_options, diagnostics);

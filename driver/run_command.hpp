@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,7 +15,7 @@ struct RunOptions {
   std::string spec;
   std::vector<analyzer::ConstOverride> defines;
   std::string env;              // gridworld, sid or fruit
-  std::int64_t steps = 100000;  // training steps in this run, > 0
+  std::int64_t steps = 100000;  // training steps in this run, 1 .. max_steps
   std::string arbiter;          // empty: the decomposition's recommendation
   std::string learner = "q";    // q, sarsa or global_greedy
   std::string alpha = "0.1";    // a step size in (0, 1], or 1/n for 1 / visits
@@ -25,14 +26,14 @@ struct RunOptions {
   // goals and start); random: every episode with a seed of its own. Empty: fixed for the
   // grid world, whose spec senses no goal position, random for the others.
   std::string world;
-  std::int64_t step_cap = 0;        // per episode; 0: the environment's own
-  std::int64_t eval_episodes = 10;  // greedy episodes before and after training; 0: none
-  std::string save;                 // checkpoint written at the end; empty: none
-  std::string max_states;           // empty: the default; an integer or 2^K
-  std::string load;                 // checkpoint read before training; empty: none
-  std::string format = "text";      // text or json
-  std::string output = "-";         // where the summary goes
-  bool progress = true;             // a progress line, only when stderr is a terminal
+  std::int64_t step_cap = 0;                // per episode; 0: the environment's own
+  std::int64_t eval_episodes = 10;          // greedy episodes before and after training; 0: none
+  std::string save;                         // checkpoint written at the end; empty: none
+  std::optional<std::uint64_t> max_states;  // nothing: the analyzer's default
+  std::string load;                         // checkpoint read before training; empty: none
+  std::string format = "text";              // text or json
+  std::string output = "-";                 // where the summary goes
+  bool progress = true;                     // a progress line, only when stderr is a terminal
 };
 
 int run_run(const RunOptions& options);

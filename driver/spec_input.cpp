@@ -110,25 +110,4 @@ std::optional<analyzer::Model> load_model(const std::string& path,
   return std::move(spec->model);
 }
 
-// `--max-states 16777216` or `--max-states 2^24`.
-std::uint64_t parse_max_states(const std::string& text) {
-  std::uint64_t value = 0;
-  const char* begin = text.data();
-  const char* end = text.data() + text.size();
-  if (text.rfind("2^", 0) == 0) {
-    unsigned exponent = 0;
-    auto [at, error] = std::from_chars(begin + 2, end, exponent);
-    if (error == std::errc{} && at == end && at != begin + 2 && exponent < 64) {
-      return std::uint64_t{1} << exponent;
-    }
-  } else {
-    auto [at, error] = std::from_chars(begin, end, value);
-    if (error == std::errc{} && at == end && value > 0) {
-      return value;
-    }
-  }
-  throw UsageError{fmt::format(
-      "--max-states {}: expected a positive integer or a power of two such as 2^24", text)};
-}
-
 }  // namespace rewardc::driver

@@ -8,25 +8,13 @@
 
 #include "analyzer/model/model.hpp"
 #include "analyzer/model/resolve.hpp"
+#include "driver/usage_error.hpp"
 #include "grammar/source_file.hpp"
 
 namespace rewardc::driver {
 
-// Exit statuses of the `rewardc` command.
-inline constexpr int exit_ok = 0;
-inline constexpr int exit_spec_error = 1;
-inline constexpr int exit_usage_error = 2;
-
-struct UsageError {
-  std::string message;
-};
-
 // Parses `NAME=VALUE` from -D; throws UsageError when it is not of that form.
 analyzer::ConstOverride parse_define(const std::string& text);
-
-// `--max-states 16777216` or `--max-states 2^24`, as analyze, compile and run take it; throws
-// UsageError otherwise.
-std::uint64_t parse_max_states(const std::string& text);
 
 struct LoadedSpec {
   grammar::SourceFile source;

@@ -52,12 +52,14 @@ target_include_directories(rewardc_experiments PRIVATE
 target_link_libraries(rewardc_experiments PRIVATE
   ${_agents} experiments_sid_agent experiments_fruit_agent
   rewardc::analyzer rewardc::grammar rewardc::runtime rewardc::options
-  CLI11::CLI11 fmt::fmt)
+  # The command-line conventions of rewardc itself: exact integer options, one-line errors.
+  rewardc::command_line CLI11::CLI11 fmt::fmt)
 
 if(REWARDC_BUILD_TESTS)
   # Reduced runs of each experiment asserting the paper's qualitative results, and the sweep
-  # machinery (--jobs, --shard, restart): a few seconds each (tests/smoke.sh).
-  foreach(_case figure1 figure3 fruit jobs shard dynamic)
+  # machinery (--jobs, --shard, restart), and its usage errors: a few seconds each
+  # (tests/smoke.sh).
+  foreach(_case figure1 figure3 fruit jobs shard dynamic usage)
     add_test(NAME "experiments: ${_case} smoke"
       COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/smoke.sh ${_case}
               $<TARGET_FILE:rewardc_experiments>

@@ -5,8 +5,13 @@
 #include <exception>
 #include <string>
 
+#include <optional>
+#include <type_traits>
+
+#include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
+#include "driver/command_line.hpp"
 #include "experiments.hpp"
 
 namespace rewardc::experiments {
@@ -28,33 +33,45 @@ AgentConfig base_config(const SweepOptions& options, std::uint64_t seed, std::ui
 namespace {
 
 using namespace rewardc::experiments;
+using rewardc::driver::add_integer_option;
+using rewardc::driver::add_real_option;
+using rewardc::driver::IntegerRange;
+
+// A count option of docs/experiments.md, its default shown by --help.
+template <class T>
+void add_count(CLI::App* command, const std::string& name, T& target, IntegerRange range,
+               const std::string& description) {
+  if constexpr (std::is_integral_v<T>) {
+    add_integer_option(*command, name, target, range, description)
+        ->default_str(std::to_string(target));
+  } else {
+    add_integer_option(*command, name, target, range, description)
+        ->default_str(fmt::format("[{}]", fmt::join(target, ",")));
+  }
+}
 
 void add_sweep_options(CLI::App* command, SweepOptions& sweep, std::string& shard) {
-  command->add_option("--seeds", sweep.seeds, "Seeds per configuration: 1 .. N")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 100000));
+  add_count(command, "--seeds", sweep.seeds, {1, 100'000}, "Seeds per configuration: 1 .. N");
   command->add_option("--out", sweep.out, "Output directory: runs/ and the CSVs")
       ->capture_default_str();
-  command->add_option("--jobs", sweep.jobs, "Threads (results are the same for any number)")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 1024));
+  add_count(command, "--jobs", sweep.jobs, {1, 1024},
+            "Threads (results are the same for any number)");
   command->add_option("--shard", shard,
                       "K/N: run only the runs whose index i has i % N == K (0 <= K < N)");
   command->add_flag("!--no-progress", sweep.progress, "No progress line on a terminal");
-  command->add_option("--alpha", sweep.alpha, "Step size of every learner")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 1.0));
-  command->add_option("--gamma", sweep.gamma, "Discount of every learner")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 1.0));
-  command->add_option("--epsilon", sweep.epsilon, "Exploration: epsilon-greedy, constant")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 1.0));
+  add_real_option(*command, "--alpha", sweep.alpha, {0, 1}, "Step size of every learner")
+      ->default_str(exact(sweep.alpha));
+  add_real_option(*command, "--gamma", sweep.gamma, {0, 1}, "Discount of every learner")
+      ->default_str(exact(sweep.gamma));
+  add_real_option(*command, "--epsilon", sweep.epsilon, {0, 1},
+                  "Exploration: epsilon-greedy, constant")
+      ->default_str(exact(sweep.epsilon));
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  using rewardc::driver::max_steps;
   CLI::App app{
       "The paper's experiments with rewardc-generated agents (docs/experiments.md). Each run "
       "writes OUT/runs/<experiment>/<run>.csv atomically; finished runs are skipped, so a "
@@ -67,49 +84,46 @@ int main(int argc, char** argv) {
   CLI::App* f1_command = app.add_subcommand(
       "figure1", "Figure 1: training steps to the criterion against the number of goals");
   add_sweep_options(f1_command, f1.sweep, f1_shard);
-  f1_command->add_option("--goals", f1.goals, "Numbers of goals")->capture_default_str();
+  add_count(f1_command, "--goals", f1.goals, {1, 399}, "Numbers of goals");
   f1_command
       ->add_option("--agents", f1.agents, "Agents: mono_q nn_q gm_q nn_sarsa gm_sarsa nn_gg gm_gg")
       ->capture_default_str();
-  f1_command
-      ->add_option("--mono-max-goals", f1.mono_max_goals,
-                   "The monolithic agent runs up to this many goals")
-      ->capture_default_str();
-  f1_command->add_option("--cap", f1.cap, "Training step cap of the modular agents")
-      ->capture_default_str();
-  f1_command->add_option("--mono-cap", f1.mono_cap, "Training step cap of the monolithic agent")
-      ->capture_default_str();
-  f1_command->add_option("--eval-starts", f1.eval_starts, "Fixed evaluation starts per run")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 10000));
-  f1_command
-      ->add_option("--implementation", f1.implementation,
-                   "Modular agents: auto (generated where compiled, else dynamic), "
-                   "generated or dynamic")
-      ->capture_default_str();
+  add_count(f1_command, "--mono-max-goals", f1.mono_max_goals, {0, 399},
+            "The monolithic agent runs up to this many goals");
+  add_count(f1_command, "--cap", f1.cap, {1, max_steps}, "Training step cap of the modular agents");
+  add_count(f1_command, "--mono-cap", f1.mono_cap, {1, max_steps},
+            "Training step cap of the monolithic agent");
+  add_count(f1_command, "--eval-starts", f1.eval_starts, {1, 10'000},
+            "Fixed evaluation starts per run");
+  rewardc::driver::add_choice_option(*f1_command, "--implementation", f1.implementation,
+                                     {"auto", "generated", "dynamic"},
+                                     "Modular agents: auto (generated where compiled, else "
+                                     "dynamic), generated or dynamic")
+      ->default_str(f1.implementation);
 
   Figure3Options f3;
   std::string f3_shard;
   CLI::App* f3_command = app.add_subcommand(
       "figure3", "Figure 3: SID, nearest neighbor against greatest mass (obstacles; lights)");
   add_sweep_options(f3_command, f3.sweep, f3_shard);
-  f3_command->add_option("--steps", f3.steps, "Training steps per run")->capture_default_str();
-  f3_command->add_option("--points", f3.points, "Points of each learning curve")
-      ->capture_default_str();
+  add_count(f3_command, "--steps", f3.steps, {1, max_steps}, "Training steps per run");
+  add_count(f3_command, "--points", f3.points, {1, 100'000}, "Points of each learning curve");
 
   FruitOptions fr;
   std::string fr_shard;
   CLI::App* fr_command = app.add_subcommand(
       "fruit", "Fruit collection mini: fruits eaten per episode against training episodes");
   add_sweep_options(fr_command, fr.sweep, fr_shard);
-  fr_command->add_option("--episodes", fr.episodes, "Training episodes per run")
-      ->capture_default_str();
-  fr_command->add_option("--eval-every", fr.eval_every, "Training episodes between evaluations")
-      ->capture_default_str();
-  fr_command->add_option("--eval-episodes", fr.eval_episodes, "Greedy episodes per evaluation")
-      ->capture_default_str();
+  add_count(fr_command, "--episodes", fr.episodes, {1, 1'000'000}, "Training episodes per run");
+  add_count(fr_command, "--eval-every", fr.eval_every, {1, 1'000'000},
+            "Training episodes between evaluations");
+  add_count(fr_command, "--eval-episodes", fr.eval_episodes, {1, 1'000'000},
+            "Greedy episodes per evaluation");
 
-  CLI11_PARSE(app, argc, argv);
+  if (std::optional<int> status =
+          rewardc::driver::parse_command_line(app, argc, argv, "rewardc_experiments")) {
+    return *status;
+  }
 
   const auto start = std::chrono::steady_clock::now();
   try {
@@ -130,8 +144,8 @@ int main(int argc, char** argv) {
       fruit(fr);
     }
   } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "rewardc_experiments: %s\n", e.what());
-    return 2;
+    rewardc::driver::print_usage_error("rewardc_experiments", e.what());
+    return rewardc::driver::exit_usage_error;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rewardc_experiments: error: %s\n", e.what());
     return 1;

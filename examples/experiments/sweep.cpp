@@ -31,7 +31,8 @@ void parse_shard(const std::string& text, SweepOptions& options) {
                                  ": expected K/N with 0 <= K < N, e.g. 0/4 (Slurm: "
                                  "$SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT)");
   };
-  if (slash == std::string::npos) {
+  // Digits only: from_chars would take "-0" for 0.
+  if (slash == std::string::npos || text.find_first_not_of("0123456789/") != std::string::npos) {
     throw bad();
   }
   std::int32_t k = -1;

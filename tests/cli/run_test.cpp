@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <utility>
 
 #include <catch2/catch.hpp>
 
@@ -368,9 +369,21 @@ TEST_CASE("run: usage errors are status 2 with a message") {
        "rewardc: error: --env gridwold: expected gridworld, sid or fruit; did you mean "
        "'gridworld'?\n"},
       {{"--env", "gridworld", "--steps", "0"},
-       "rewardc: error: --steps 0: expected a positive number of training steps\n"},
+       "rewardc: error: --steps 0: expected an integer in 1 .. 1000000000\n"},
       {{"--env", "gridworld", "--steps=-5"},
-       "rewardc: error: --steps -5: expected a positive number of training steps\n"},
+       "rewardc: error: --steps -5: expected an integer in 1 .. 1000000000\n"},
+      {{"--env", "gridworld", "--steps", "many"},
+       "rewardc: error: --steps many: expected an integer in 1 .. 1000000000\n"},
+      // Beyond the bound of docs/run.md: refused at once rather than run until killed.
+      {{"--env", "gridworld", "--steps", "99999999999999999999"},
+       "rewardc: error: --steps 99999999999999999999: expected an integer in 1 .. 1000000000\n"},
+      {{"--env", "gridworld", "--steps", "1000000001"},
+       "rewardc: error: --steps 1000000001: expected an integer in 1 .. 1000000000\n"},
+      {{"--env", "gridworld", "--seed=-1"},
+       "rewardc: error: --seed -1: expected an integer in 0 .. 18446744073709551615\n"},
+      {{"--env", "gridworld", "--seed", "18446744073709551616"},
+       "rewardc: error: --seed 18446744073709551616: expected an integer in 0 .. "
+       "18446744073709551615\n"},
       {{"--env", "gridworld", "--learner", "td"},
        "rewardc: error: --learner td: expected q, sarsa or global_greedy\n"},
       {{"--env", "gridworld", "--arbiter", "max"},
@@ -379,18 +392,29 @@ TEST_CASE("run: usage errors are status 2 with a message") {
       {{"--env", "gridworld", "--alpha", "0"},
        "rewardc: error: --alpha 0: expected a step size in (0, 1], or 1/n for 1 / visits\n"},
       {{"--env", "gridworld", "--gamma", "1.5"},
-       "rewardc: error: --gamma 1.5: expected a discount in [0, 1]\n"},
+       "rewardc: error: --gamma 1.5: expected a number in [0, 1]\n"},
+      {{"--env", "gridworld", "--gamma", "abc"},
+       "rewardc: error: --gamma abc: expected a number in [0, 1]\n"},
       {{"--env", "gridworld", "--epsilon", "2"},
-       "rewardc: error: --epsilon 2: expected a probability in [0, 1]\n"},
+       "rewardc: error: --epsilon 2: expected a number in [0, 1]\n"},
+      {{"--env", "gridworld", "--epsilon", "nan"},
+       "rewardc: error: --epsilon nan: expected a number in [0, 1]\n"},
       {{"--env", "gridworld", "--format", "xml"},
        "rewardc: error: --format xml: expected text or json\n"},
       {{"--env", "gridworld", "--world", "flat"},
        "rewardc: error: --world flat: expected fixed or random\n"},
       {{"--env", "gridworld", "--step-cap=-1"},
-       "rewardc: error: --step-cap -1: expected a positive episode length, or 0 for the "
-       "environment's\n"},
+       "rewardc: error: --step-cap -1: expected an integer in 0 .. 2147483647\n"},
+      {{"--env", "gridworld", "--step-cap", "2147483648"},
+       "rewardc: error: --step-cap 2147483648: expected an integer in 0 .. 2147483647\n"},
       {{"--env", "gridworld", "--eval-episodes=-1"},
-       "rewardc: error: --eval-episodes -1: expected 0 .. 1000000\n"},
+       "rewardc: error: --eval-episodes -1: expected an integer in 0 .. 1000000\n"},
+      {{"--env", "gridworld", "--max-states", "2^64"},
+       "rewardc: error: --max-states 2^64: expected an integer in 1 .. 18446744073709551615, or "
+       "2^K with K in 0 .. 63\n"},
+      {{"--env", "gridworld", "--sed", "3"},
+       "rewardc: error: unknown option '--sed' for run; did you mean '--seed'?\n"},
+      {{"--env", "gridworld", "extra"}, "rewardc: error: unexpected argument 'extra' for run\n"},
   };
   for (const Case& c : cases) {
     std::vector<std::string> args{"run", gridworld};
@@ -401,15 +425,16 @@ TEST_CASE("run: usage errors are status 2 with a message") {
     CHECK(r.out.empty());
     CHECK(r.err == c.message);
   }
-  // Caught by the argument parser: a missing --env, a value that is not a number.
-  for (const auto& args :
-       {std::vector<std::string>{"run", gridworld},
-        std::vector<std::string>{"run", gridworld, "--env", "sid", "--steps", "many"},
-        std::vector<std::string>{"run", gridworld, "--env", "sid", "--seed=-1"},
-        std::vector<std::string>{"run", "--env", "sid"}}) {
+  // Caught by the argument parser itself, in the same one-line form.
+  for (const auto& [args, message] :
+       {std::pair<std::vector<std::string>, std::string>{{"run", gridworld},
+                                                         "rewardc: error: missing --env for run\n"},
+        {{"run", "--env", "sid"}, "rewardc: error: missing SPEC for run\n"},
+        {{"run", gridworld, "--env"}, "rewardc: error: --env needs a value\n"}}) {
     CommandResult r = run_rewardc(args);
+    INFO(message);
     CHECK(r.exit_code == 2);
     CHECK(r.out.empty());
-    CHECK(!r.err.empty());
+    CHECK(r.err == message);
   }
 }

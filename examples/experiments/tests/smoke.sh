@@ -133,6 +133,47 @@ case "$case_name" in
       fail "the dynamic agent differs from the generated one"
     echo "ok: the dynamic agent's runs equal the generated agent's"
     ;;
+  usage)
+    # Every usage error: one line "rewardc_experiments: error: ...", status 2, nothing run.
+    # usage "EXPECTED STDERR" ARGS...
+    usage() {
+      local expected="$1" status=0
+      shift
+      (cd "$work" && "$exe" "$@" > "$work/out.txt" 2> "$work/err.txt") || status=$?
+      [ "$status" = 2 ] || fail "$*: status $status, expected 2"
+      [ "$(cat "$work/err.txt")" = "rewardc_experiments: error: $expected" ] ||
+        fail "$*: stderr '$(cat "$work/err.txt")', expected 'rewardc_experiments: error: $expected'"
+      [ "$(wc -l < "$work/err.txt")" = 1 ] || fail "$*: more than one line on stderr"
+      [ ! -s "$work/out.txt" ] || fail "$*: wrote to stdout"
+      echo "ok: $* -> $expected"
+    }
+    usage "--seeds 0: expected an integer in 1 .. 100000" figure1 --seeds 0
+    usage "--seeds -1: expected an integer in 1 .. 100000" fruit --seeds -1
+    usage "--seeds 100001: expected an integer in 1 .. 100000" figure3 --seeds 100001
+    usage "unknown option '--bogus'" --bogus
+    usage "unknown option '--bogus' for figure3" figure3 --bogus
+    usage "unknown option '--sedes' for fruit; did you mean '--seeds'?" fruit --sedes 3
+    usage "unknown command 'fgure1'; did you mean 'figure1'?" fgure1
+    usage "expected a command: figure1, figure3 or fruit"
+    usage "--steps -1: expected an integer in 1 .. 1000000000" figure3 --steps -1
+    usage "--steps 99999999999999999999: expected an integer in 1 .. 1000000000" \
+      figure3 --steps 99999999999999999999
+    usage "--cap 0: expected an integer in 1 .. 1000000000" figure1 --cap 0
+    usage "--mono-cap 1e9: expected an integer in 1 .. 1000000000" figure1 --mono-cap 1e9
+    usage "--goals 400: expected an integer in 1 .. 399" figure1 --goals 1 400
+    usage "--jobs 0: expected an integer in 1 .. 1024" fruit --jobs 0
+    usage "--points 0: expected an integer in 1 .. 100000" figure3 --points 0
+    usage "--episodes 2^10: expected an integer in 1 .. 1000000" fruit --episodes 2^10
+    usage "--eval-episodes +5: expected an integer in 1 .. 1000000" fruit --eval-episodes +5
+    usage "--alpha 2: expected a number in [0, 1]" fruit --alpha 2
+    usage "--implementation gen: expected auto, generated or dynamic" figure1 --implementation gen
+    usage "--shard -0/2: expected K/N with 0 <= K < N, e.g. 0/4 (Slurm: \$SLURM_ARRAY_TASK_ID/\$SLURM_ARRAY_TASK_COUNT)" \
+      figure3 --shard -0/2
+    [ ! -e "$work/experiments-out" ] || fail "a refused command wrote experiments-out"
+    "$exe" figure1 --help > "$work/help.txt" || fail "figure1 --help: status $?"
+    grep -q -- "--seeds INT=10" "$work/help.txt" || fail "figure1 --help does not show --seeds"
+    echo "ok: figure1 --help, status 0"
+    ;;
   *)
     fail "unknown case $case_name"
     ;;
