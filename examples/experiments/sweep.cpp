@@ -154,10 +154,16 @@ std::optional<std::vector<std::string>> run_sweep(const std::string& name,
   if (fs::exists(settings_file)) {
     const std::string recorded = read_file(settings_file);
     if (recorded != settings_line) {
+      // One line, as every usage error (docs/cli.md).
+      std::string theirs = recorded;
+      while (!theirs.empty() && (theirs.back() == '\n' || theirs.back() == '\r')) {
+        theirs.pop_back();
+      }
+      std::replace(theirs.begin(), theirs.end(), '\n', ' ');
       throw std::invalid_argument(fmt::format(
-          "{} holds runs made with other settings:\n  theirs: {}  these:  {}use another "
-          "--out, or remove {} to start over",
-          dir.string(), recorded, settings_line, dir.string()));
+          "{} holds runs made with other settings (theirs: {}; these: {}): use another --out, "
+          "or remove {} to start over",
+          dir.string(), theirs, settings, dir.string()));
     }
   } else {
     write_atomically(settings_file, settings_line);

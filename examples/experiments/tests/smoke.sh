@@ -118,8 +118,9 @@ case "$case_name" in
     status=0
     "$exe" "${args[@]}" --alpha 0.3 2> "$work/refused.txt" || status=$?
     [ "$status" = 2 ] || fail "a restart with another --alpha should be refused with status 2, got $status"
-    grep -q "holds runs made with other settings" "$work/refused.txt" ||
-      fail "the refusal does not say why: $(cat "$work/refused.txt")"
+    grep -q "^rewardc_experiments: error: .* holds runs made with other settings (theirs: alpha=0.5 .*; these: alpha=0.3 " \
+      "$work/refused.txt" || fail "the refusal does not say why: $(cat "$work/refused.txt")"
+    [ "$(wc -l < "$work/refused.txt")" = 1 ] || fail "the refusal is not one line"
     [ "$(stamp)" = "$before" ] || fail "a refused restart changed the runs"
     echo "ok: a restart with other settings is refused and changes nothing"
     ;;
