@@ -31,7 +31,8 @@ void parse_shard(const std::string& text, SweepOptions& options) {
                                  ": expected K/N with 0 <= K < N, e.g. 0/4 (Slurm: "
                                  "$SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT)");
   };
-  if (slash == std::string::npos) {
+  // Digits only: from_chars would take "-0" for 0.
+  if (slash == std::string::npos || text.find_first_not_of("0123456789/") != std::string::npos) {
     throw bad();
   }
   std::int32_t k = -1;
@@ -153,10 +154,16 @@ std::optional<std::vector<std::string>> run_sweep(const std::string& name,
   if (fs::exists(settings_file)) {
     const std::string recorded = read_file(settings_file);
     if (recorded != settings_line) {
+      // One line, as every usage error (docs/cli.md).
+      std::string theirs = recorded;
+      while (!theirs.empty() && (theirs.back() == '\n' || theirs.back() == '\r')) {
+        theirs.pop_back();
+      }
+      std::replace(theirs.begin(), theirs.end(), '\n', ' ');
       throw std::invalid_argument(fmt::format(
-          "{} holds runs made with other settings:\n  theirs: {}  these:  {}use another "
-          "--out, or remove {} to start over",
-          dir.string(), recorded, settings_line, dir.string()));
+          "{} holds runs made with other settings (theirs: {}; these: {}): use another --out, "
+          "or remove {} to start over",
+          dir.string(), theirs, settings, dir.string()));
     }
   } else {
     write_atomically(settings_file, settings_line);
