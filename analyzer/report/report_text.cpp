@@ -142,10 +142,10 @@ std::string report_text(const Model& model, const Decomposition& d,
       out += fmt::format("  {:<9} none\n", "sensors");
     }
     std::uint64_t entries = m.states * actions;
-    out += fmt::format("  {:<9} {} x {} action{} = {} entries, {} bytes{}\n", "states",
-                       with_separators(m.states), actions, actions == 1 ? "" : "s",
-                       with_separators(entries), with_separators(entries * 4),
-                       v.count > 1 ? " each" : "");
+    out += fmt::format("  {:<9} {} state{} x {} action{} = {} entries, {} bytes{}\n", "table",
+                       with_separators(m.states), m.states == 1 ? "" : "s", actions,
+                       actions == 1 ? "" : "s", with_separators(entries),
+                       with_separators(entries * 4), v.count > 1 ? " each" : "");
     out += fmt::format("  {:<9} {} .. {}, {} ({})\n", "reward", m.reward_low, m.reward_high,
                        sign_text(m.sign),
                        m.range_method == RangeMethod::enumeration ? "exact, by enumeration"

@@ -209,6 +209,13 @@ TEST_CASE("the small things: equal sizes, singulars, a directory, -D literals") 
       run_rewardc({"analyze", "-"},
                   "task t;\nsensor a : 0 .. 0;\naction go, stay;\nreward = a + (action == go);\n");
   CHECK_THAT(single.out, Catch::Contains("1 state x 2 actions"));
+  // A module's table line counts states as the monolithic line does ('1 x 2 actions' was it).
+  CHECK_THAT(same.out, Catch::Contains("  table     2 states x 1 action = 2 entries, 8 bytes\n"));
+  auto action_only = run_rewardc(
+      {"analyze", "-"},
+      "task t;\nsensor a : 0 .. 3;\naction go, stay;\nreward = if action == go then 1 else 0;\n");
+  CHECK_THAT(action_only.out,
+             Catch::Contains("  table     1 state x 2 actions = 2 entries, 8 bytes\n"));
   auto directory = run_rewardc({"check", "/tmp"});
   CHECK(directory.exit_code == 1);
   CHECK_THAT(directory.err, Catch::Contains("rewardc: error: cannot read '/tmp': Is a directory"));
