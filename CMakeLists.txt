@@ -30,6 +30,7 @@ add_subdirectory(grammar)
 add_subdirectory(analyzer)
 add_subdirectory(runtime)
 add_subdirectory(codegen)
+add_subdirectory(command_line)
 add_subdirectory(driver)
 
 # rewardc_add_agent() for in-tree users (the consumer example, tests), and `cmake --install`

@@ -5,7 +5,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "driver/command_line.hpp"
+#include "command_line/command_line.hpp"
 #include "driver/commands.hpp"
 #include "driver/run_command.hpp"
 #include "driver/spec_input.hpp"
@@ -24,6 +24,7 @@ std::vector<rewardc::analyzer::ConstOverride> parse_defines(const std::vector<st
 
 int main(int argc, char** argv) {
   using namespace rewardc::driver;
+  using namespace rewardc::command_line;
   CLI::App app{"rewardc: compiles reinforcement-learning reward specs (.rwd) into modular agents"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "rewardc 0.1.0");

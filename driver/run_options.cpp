@@ -11,10 +11,13 @@
 
 #include <fmt/format.h>
 
-#include "driver/command_line.hpp"
+#include "command_line/command_line.hpp"
 #include "rewardc/environments.hpp"
 
 namespace rewardc::driver::run_detail {
+
+using command_line::unknown_choice;
+using command_line::UsageError;
 
 Settings check_options(const RunOptions& options) {
   Settings settings;

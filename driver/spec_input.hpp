@@ -8,10 +8,17 @@
 
 #include "analyzer/model/model.hpp"
 #include "analyzer/model/resolve.hpp"
-#include "driver/usage_error.hpp"
+#include "command_line/usage_error.hpp"
 #include "grammar/source_file.hpp"
 
 namespace rewardc::driver {
+
+// Every command ends in one of the shared exit statuses, and a bad command line as a
+// UsageError, the same for rewardc_experiments (command_line/).
+using command_line::exit_ok;
+using command_line::exit_spec_error;
+using command_line::exit_usage_error;
+using command_line::UsageError;
 
 // Parses `NAME=VALUE` from -D; throws UsageError when it is not of that form.
 analyzer::ConstOverride parse_define(const std::string& text);

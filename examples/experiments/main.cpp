@@ -11,7 +11,7 @@
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
-#include "driver/command_line.hpp"
+#include "command_line/command_line.hpp"
 #include "experiments.hpp"
 
 namespace rewardc::experiments {
@@ -33,9 +33,9 @@ AgentConfig base_config(const SweepOptions& options, std::uint64_t seed, std::ui
 namespace {
 
 using namespace rewardc::experiments;
-using rewardc::driver::add_integer_option;
-using rewardc::driver::add_real_option;
-using rewardc::driver::IntegerRange;
+using rewardc::command_line::add_integer_option;
+using rewardc::command_line::add_real_option;
+using rewardc::command_line::IntegerRange;
 
 // A count option of docs/experiments.md, its default shown by --help.
 template <class T>
@@ -71,7 +71,7 @@ void add_sweep_options(CLI::App* command, SweepOptions& sweep, std::string& shar
 }  // namespace
 
 int main(int argc, char** argv) {
-  using rewardc::driver::max_steps;
+  using rewardc::command_line::max_steps;
   CLI::App app{
       "The paper's experiments with rewardc-generated agents (docs/experiments.md). Each run "
       "writes OUT/runs/<experiment>/<run>.csv atomically; finished runs are skipped, so a "
@@ -95,7 +95,7 @@ int main(int argc, char** argv) {
             "Training step cap of the monolithic agent");
   add_count(f1_command, "--eval-starts", f1.eval_starts, {1, 10'000},
             "Fixed evaluation starts per run");
-  rewardc::driver::add_choice_option(*f1_command, "--implementation", f1.implementation,
+  rewardc::command_line::add_choice_option(*f1_command, "--implementation", f1.implementation,
                                      {"auto", "generated", "dynamic"},
                                      "Modular agents: auto (generated where compiled, else "
                                      "dynamic), generated or dynamic")
@@ -121,7 +121,7 @@ int main(int argc, char** argv) {
             "Greedy episodes per evaluation");
 
   if (std::optional<int> status =
-          rewardc::driver::parse_command_line(app, argc, argv, "rewardc_experiments")) {
+          rewardc::command_line::parse_command_line(app, argc, argv, "rewardc_experiments")) {
     return *status;
   }
 
@@ -144,8 +144,8 @@ int main(int argc, char** argv) {
       fruit(fr);
     }
   } catch (const std::invalid_argument& e) {
-    rewardc::driver::print_usage_error("rewardc_experiments", e.what());
-    return rewardc::driver::exit_usage_error;
+    rewardc::command_line::print_usage_error("rewardc_experiments", e.what());
+    return rewardc::command_line::exit_usage_error;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rewardc_experiments: error: %s\n", e.what());
     return 1;

@@ -6,14 +6,14 @@
 #include <limits>
 #include <string>
 
-#include "driver/integer_option.hpp"
-#include "driver/usage_error.hpp"
+#include "command_line/integer_option.hpp"
+#include "command_line/usage_error.hpp"
 
-using rewardc::driver::describe;
-using rewardc::driver::IntegerRange;
-using rewardc::driver::max_steps;
-using rewardc::driver::parse_integer_option;
-using rewardc::driver::UsageError;
+using rewardc::command_line::describe;
+using rewardc::command_line::IntegerRange;
+using rewardc::command_line::max_steps;
+using rewardc::command_line::parse_integer_option;
+using rewardc::command_line::UsageError;
 
 namespace {
 

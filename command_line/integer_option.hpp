@@ -9,7 +9,7 @@
 #include <string>
 #include <string_view>
 
-namespace rewardc::driver {
+namespace rewardc::command_line {
 
 // The values an option takes: low .. high, both included; with `powers_of_two`, `2^K` is also
 // accepted for every power of two in that range (`--max-states 2^26`).
@@ -35,4 +35,4 @@ std::string describe(const IntegerRange& range);
 std::uint64_t parse_integer_option(std::string_view option, std::string_view text,
                                    const IntegerRange& range);
 
-}  // namespace rewardc::driver
+}  // namespace rewardc::command_line

@@ -4,7 +4,7 @@
 
 #include <string>
 
-namespace rewardc::driver {
+namespace rewardc::command_line {
 
 inline constexpr int exit_ok = 0;
 inline constexpr int exit_spec_error = 1;   // the spec, its analysis or a file
@@ -15,4 +15,4 @@ struct UsageError {
   std::string message;
 };
 
-}  // namespace rewardc::driver
+}  // namespace rewardc::command_line

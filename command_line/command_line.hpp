@@ -17,10 +17,10 @@
 
 #include <CLI/CLI.hpp>
 
-#include "driver/integer_option.hpp"
-#include "driver/usage_error.hpp"
+#include "command_line/integer_option.hpp"
+#include "command_line/usage_error.hpp"
 
-namespace rewardc::driver {
+namespace rewardc::command_line {
 
 namespace detail {
 
@@ -101,4 +101,4 @@ std::optional<int> parse_command_line(CLI::App& app, int argc, const char* const
 // The one line of a usage error: "PROGRAM: error: MESSAGE\n" on stderr.
 void print_usage_error(std::string_view program, std::string_view message);
 
-}  // namespace rewardc::driver
+}  // namespace rewardc::command_line

@@ -1,4 +1,4 @@
-#include "driver/integer_option.hpp"
+#include "command_line/integer_option.hpp"
 
 #include <algorithm>
 #include <bit>
@@ -9,9 +9,9 @@
 
 #include <fmt/format.h>
 
-#include "driver/usage_error.hpp"
+#include "command_line/usage_error.hpp"
 
-namespace rewardc::driver {
+namespace rewardc::command_line {
 
 namespace {
 
@@ -86,4 +86,4 @@ std::uint64_t parse_integer_option(std::string_view option, std::string_view tex
   return *value;
 }
 
-}  // namespace rewardc::driver
+}  // namespace rewardc::command_line

@@ -1,4 +1,4 @@
-#include "driver/command_line.hpp"
+#include "command_line/command_line.hpp"
 
 #include <cctype>
 #include <charconv>
@@ -10,7 +10,7 @@
 
 #include "grammar/diagnostics.hpp"
 
-namespace rewardc::driver {
+namespace rewardc::command_line {
 
 namespace {
 
@@ -256,4 +256,4 @@ std::optional<int> parse_command_line(CLI::App& app, int argc, const char* const
   return std::nullopt;
 }
 
-}  // namespace rewardc::driver
+}  // namespace rewardc::command_line
