@@ -1,5 +1,5 @@
 # Model in, Decomposition out: normalization into terms, separability, families, relevance,
-# sizes, value ranges, achievements, the arbiter's choice and the verification.
+# sizes, value ranges, achievements, the arbiter's choice, merge candidates and the verification.
 add_library(rewardc_analyzer_decompose STATIC
   achievements.cpp
   arbiter_choice.cpp
@@ -7,6 +7,7 @@ add_library(rewardc_analyzer_decompose STATIC
   families.cpp
   fingerprint.cpp
   interval.cpp
+  merge_candidates.cpp
   module_naming.cpp
   module_sizes.cpp
   normalize.cpp

@@ -68,6 +68,7 @@ std::optional<Decomposition> Decomposer::run() {
     result_.monolithic_states *= static_cast<std::uint64_t>(slot.domain.size());
   }
   recommend_arbiter();
+  find_merge_candidates();
   if (!verify_decomposition(model_, result_, diagnostics_)) {
     return std::nullopt;
   }

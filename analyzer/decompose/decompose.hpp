@@ -1,7 +1,7 @@
 // The analyzer's main phase: Model in, Decomposition out. Normalizes the reward into terms,
 // groups them by shared sensors, splits groups that are separable in fact, finds families,
-// relevance, sizes, ranges and achievement subgoals, recommends an arbiter, and verifies
-// that the modules sum to the reward.
+// relevance, sizes, ranges and achievement subgoals, recommends an arbiter, lists the merge
+// candidates, and verifies that the modules sum to the reward.
 #pragma once
 
 #include <cstdint>

@@ -91,6 +91,9 @@ class Decomposer {
   // arbiter_choice.cpp
   void recommend_arbiter();
 
+  // merge_candidates.cpp
+  void find_merge_candidates();
+
   void warning(Span span, std::string message) {
     diagnostics_.warning(span, message);
     result_.warnings.push_back({span, std::move(message)});

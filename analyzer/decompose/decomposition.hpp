@@ -3,6 +3,7 @@
 // all read this plain structure; none of them re-derives anything from the Model.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -138,6 +139,37 @@ enum class Arbiter : std::uint8_t { nearest_neighbor, greatest_mass, min_worst_l
 const char* arbiter_name(Arbiter arbiter);
 std::optional<Arbiter> parse_arbiter(std::string_view name);
 
+// Why two modules may need a merged module (docs/report.md, "Merge candidates"): read off the
+// modules' ranges and states, each says the arbiter's combination can fail, never that it does.
+enum class MergeReason : std::uint8_t {
+  opposite_signs,  // one's reward can be positive and the other's negative
+  shared_sensors,  // both see a sensor element, so one change of it moves both states
+  discarded,       // under nearest neighbor, one's highest reward is at most the other's lowest
+};
+
+// A pair of modules whose rewards can pull against each other, and the state of a module merged
+// over both: a candidate for run-time merging, which only detection while training confirms.
+// One candidate stands for every pair between its two sides, a side being a family or a module
+// outside one; both sides are one family when the pair is two of its members.
+struct MergeCandidate {
+  // The pair shown for the sides, a < b: the first that shares a sensor when one does, else the
+  // first pair. A family's members are alike, so its pair stands for the others.
+  std::array<std::int32_t, 2> modules{};
+  bool within_family = false;
+  std::uint64_t pairs = 1;           // module pairs between the sides
+  std::vector<MergeReason> reasons;  // each holds for at least one of the pairs; in enum order
+  std::vector<SlotId> shared;        // slots both modules of the pair shown see, sorted
+  // For `discarded`: which side's values the maximum never picks (both sides of one family: a
+  // member's).
+  std::array<bool, 2> discarded{};
+  std::vector<SlotId> sensors;  // the union of the pair's sensors, sorted: the merged state
+  StateCount states;            // their mixed-radix product; past 64 bits a logarithm
+};
+
+// Sides (families and modules outside one) beyond which merge candidates are not looked for:
+// their pairs grow with its square, and a spec that long is not read one pair at a time.
+inline constexpr std::size_t merge_side_limit = 256;
+
 enum class VerificationMethod : std::uint8_t { enumeration, sampling };
 
 struct Warning {
@@ -164,6 +196,10 @@ struct Decomposition {
   std::string arbiter_reason;
   Arbiter arbiter = Arbiter::nearest_neighbor;  // the recommendation unless overridden
   bool arbiter_overridden = false;
+  // In side order (a family's first member's index, then the partner's); empty and
+  // `merge_candidates_skipped` past merge_side_limit sides.
+  std::vector<MergeCandidate> merge_candidates;
+  bool merge_candidates_skipped = false;
   VerificationMethod verification = VerificationMethod::enumeration;
   std::int64_t verification_states = 0;  // enumerated, or random states checked in full
   // Sampling only: states of a random walk (one slot changed per step), each checked by

@@ -1,5 +1,6 @@
 # The decomposition report in its three formats: text, JSON and DOT.
 add_library(rewardc_analyzer_report STATIC
+  merge_view.cpp
   module_view.cpp
   proof_summary.cpp
   report_dot.cpp

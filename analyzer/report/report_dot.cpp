@@ -1,8 +1,10 @@
-// The DOT report: sensors and modules as a graph, edges saying why a module sees a sensor.
+// The DOT report: sensors and modules as a graph, edges saying why a module sees a sensor, and
+// dashed edges between modules that are merge candidates.
 #include <map>
 
 #include <fmt/format.h>
 
+#include "analyzer/report/merge_view.hpp"
 #include "analyzer/report/report.hpp"
 
 namespace rewardc::analyzer {
@@ -64,6 +66,16 @@ std::string report_dot(const Model& model, const Decomposition& d,
                            quoted(why));
     }
     ++module_id;
+  }
+  // Merge candidates join module boxes (a family's box to itself for two of its members). They
+  // leave the layout alone: it reads left to right, from sensors to modules.
+  for (const MergeView& v : merge_views(model, d)) {
+    edges += fmt::format(
+        "  m{} -> m{} [dir=none, style=dashed, color=\"firebrick\", constraint=false, "
+        "label={}];\n",
+        v.views[0], v.views[1],
+        quoted(fmt::format("merge: {} states\n{}", v.candidate->states.text(),
+                           merge_reasons_text(v))));
   }
   return out + nodes + edges + "}\n";
 }

@@ -1,9 +1,11 @@
 // The JSON report; docs/report.md documents every field, and changes to it are additions.
 #include <algorithm>
+#include <optional>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "analyzer/report/merge_view.hpp"
 #include "analyzer/report/report.hpp"
 #include "analyzer/report/report_sizes.hpp"
 
@@ -192,6 +194,30 @@ std::string report_json(const Model& model, const Decomposition& d,
                         {"reason", d.arbiter_reason},
                         {"chosen", arbiter_name(d.arbiter)},
                         {"overridden", d.arbiter_overridden}};
+  Json merge = Json::array();
+  for (const MergeView& v : merge_views(model, d)) {
+    const MergeCandidate& c = *v.candidate;
+    Json reasons = Json::array();
+    for (MergeReason r : c.reasons) {
+      reasons.push_back(merge_reason_name(r));
+    }
+    Json values = Json::array();
+    for (const std::optional<std::int32_t>& value : v.binder_values) {
+      values.push_back(value ? Json(*value) : Json(nullptr));
+    }
+    merge.push_back(Json{{"modules", v.sides},
+                         {"within_family", c.within_family},
+                         {"pairs", c.pairs},
+                         {"binder_values", values},
+                         {"reasons", reasons},
+                         {"shared_sensors", v.shared},
+                         {"discarded", v.discarded},
+                         {"sensors", v.sensors},
+                         {"states", count_json(c.states)},
+                         {"states_log2", c.states.log2()}});
+  }
+  out["merge_candidates"] = merge;
+  out["merge_candidates_skipped"] = d.merge_candidates_skipped;
   out["proof"] = proof_summary(d);
   out["verification"] = Json{
       {"method", d.verification == VerificationMethod::enumeration ? "enumeration" : "sampling"},

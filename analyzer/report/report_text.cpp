@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "analyzer/report/merge_view.hpp"
 #include "analyzer/report/report.hpp"
 #include "analyzer/report/report_sizes.hpp"
 
@@ -12,6 +13,7 @@ namespace rewardc::analyzer {
 namespace {
 
 constexpr std::size_t shown_sensors = 12;
+constexpr std::size_t shown_merge_candidates = 12;
 
 const char* sign_text(SignClass sign) {
   switch (sign) {
@@ -78,6 +80,45 @@ std::string split_text(const Decomposition& d, const Module& m) {
              "terms stay together";
   }
   return "";
+}
+
+// The merge candidates, one line per pair of sides; nothing for a spec of one module, which has
+// nothing to merge.
+std::string merge_text(const Model& model, const Decomposition& d, std::size_t views) {
+  if (views < 2 && d.families.empty()) {
+    return "";
+  }
+  std::string out = "\n";
+  if (d.merge_candidates_skipped) {
+    return out +
+           fmt::format("merge candidates  not looked for: {} families and modules, more than {}\n",
+                       views, merge_side_limit);
+  }
+  if (d.merge_candidates.empty()) {
+    return out +
+           "merge candidates  none: no two modules can differ in sign, share a sensor or, "
+           "under nearest neighbor, have one ignored\n";
+  }
+  out +=
+      "merge candidates  (pairs whose rewards can pull against each other: where run-time "
+      "merging may be needed, not proven conflicts)\n";
+  std::vector<MergeView> shown = merge_views(model, d);
+  shown.resize(std::min(shown.size(), shown_merge_candidates));
+  std::size_t title = 0;
+  std::size_t states = 0;
+  for (const MergeView& v : shown) {
+    title = std::max(title, v.title.size());
+    states = std::max(states, v.candidate->states.text().size());
+  }
+  for (const MergeView& v : shown) {
+    out += fmt::format("  {:<{}}  {:>{}} states  {}\n", v.title, title, v.candidate->states.text(),
+                       states, merge_reasons_text(v));
+  }
+  if (d.merge_candidates.size() > shown.size()) {
+    out += fmt::format("  and {} more (--format json lists them all)\n",
+                       d.merge_candidates.size() - shown.size());
+  }
+  return out;
 }
 
 }  // namespace
@@ -174,6 +215,8 @@ std::string report_text(const Model& model, const Decomposition& d,
           "pinned", fmt::join(pins, ", "));
     }
   }
+
+  out += merge_text(model, d, views.size());
 
   out += "\n";
   const std::string states = d.monolithic_states.text();
