@@ -96,12 +96,12 @@ std::string merge_text(const Model& model, const Decomposition& d, std::size_t v
   }
   if (d.merge_candidates.empty()) {
     return out +
-           "merge candidates  none: no two modules can differ in sign, share a sensor or, "
-           "under nearest neighbor, have one ignored\n";
+           "merge candidates  none: no two modules have opposite signs or share a sensor, and "
+           "the arbiter ignores no module\n";
   }
   out +=
-      "merge candidates  (pairs whose rewards can pull against each other: where run-time "
-      "merging may be needed, not proven conflicts)\n";
+      "merge candidates  (module pairs whose rewards can pull against each other; not proven "
+      "conflicts)\n";
   std::vector<MergeView> shown = merge_views(model, d);
   shown.resize(std::min(shown.size(), shown_merge_candidates));
   std::size_t title = 0;

@@ -3,6 +3,7 @@
 //
 // To regenerate the goldens after an intended change, run with REWARDC_UPDATE_GOLDEN=1 and
 // review the diff of tests/cli/golden/.
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -101,6 +102,91 @@ TEST_CASE("analyze: the JSON report's fields", "[analyze]") {
   CHECK(js["verification"]["states"] == 100000);
 }
 
+TEST_CASE("analyze: the JSON report's merge candidates", "[analyze][merge]") {
+  auto s = run_rewardc({"analyze", sid, "--format", "json", "--arbiter", "nearest_neighbor"});
+  REQUIRE(s.exit_code == 0);
+  auto js = nlohmann::json::parse(s.out);
+  CHECK(js["merge_candidates_skipped"] == false);
+  REQUIRE(js["merge_candidates"].size() == 3);
+  const auto& road = js["merge_candidates"][0];
+  CHECK(road["modules"] == nlohmann::json::array({"on_road", "obstacle"}));
+  CHECK(road["within_family"] == false);
+  CHECK(road["pairs"] == 1);
+  CHECK(road["binder_values"] == nlohmann::json::array({nullptr, nullptr}));
+  CHECK(road["reasons"] == nlohmann::json::array({"opposite_signs", "discarded"}));
+  CHECK(road["shared_sensors"].empty());
+  CHECK(road["discarded"] == nlohmann::json::array({"obstacle"}));
+  REQUIRE(road["sensors"].size() == 18);
+  CHECK(road["sensors"][0] == "road[-1][0]");
+  CHECK(road["sensors"][17] == "obst[1][2]");
+  CHECK(road["states"] == 10077696);
+  CHECK(road["states_log2"].get<double>() == Approx(9 + 9 * std::log2(3.0)));
+  CHECK(js["merge_candidates"][1]["modules"] == nlohmann::json::array({"on_road", "street_light"}));
+  CHECK(js["merge_candidates"][1]["discarded"].empty());
+
+  auto grid = run_rewardc({"analyze", gridworld, "--format", "json"});
+  auto j = nlohmann::json::parse(grid.out);
+  REQUIRE(j["merge_candidates"].size() == 1);
+  const auto& goals = j["merge_candidates"][0];
+  CHECK(goals["modules"] == nlohmann::json::array({"visited[i]", "visited[i]"}));
+  CHECK(goals["within_family"] == true);
+  CHECK(goals["pairs"] == 45);
+  CHECK(goals["binder_values"] == nlohmann::json::array({0, 1}));
+  CHECK(goals["reasons"] == nlohmann::json::array({"shared_sensors"}));
+  CHECK(goals["shared_sensors"] == nlohmann::json::array({"x", "y"}));
+  CHECK(goals["sensors"] == nlohmann::json::array({"x", "y", "visited[0]", "visited[1]"}));
+  CHECK(goals["states"] == 1600);
+
+  // A count past 64 bits is a string, as for the monolithic table.
+  fs::path dir = fs::temp_directory_path() / "rewardc_analyze_merge";
+  fs::create_directories(dir);
+  fs::path spec = dir / "wide.rwd";
+  std::ofstream(spec) << "task wide;\naction stay, go;\nsensor p[40] : bool depends on p;\n"
+                         "sensor q[40] : bool depends on q;\nreward = p[0] - q[0];\n";
+  auto wide = run_rewardc({"analyze", spec.string(), "--format", "json", "--max-states", "2^40"});
+  INFO(wide.err);
+  REQUIRE(wide.exit_code == 0);
+  auto jw = nlohmann::json::parse(wide.out);
+  REQUIRE(jw["merge_candidates"].size() == 1);
+  CHECK(jw["merge_candidates"][0]["states"] == "about 2^80.0");
+  CHECK(jw["merge_candidates"][0]["states_log2"].get<double>() == Approx(80));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("analyze: the text report's merge candidates", "[analyze][merge]") {
+  auto nn = run_rewardc({"analyze", sid, "--arbiter", "nearest_neighbor"});
+  REQUIRE(nn.exit_code == 0);
+  CHECK_THAT(nn.out, Catch::Contains("\n  on_road + obstacle       10,077,696 states  opposite "
+                                     "signs; nearest neighbor ignores obstacle\n"));
+  // One line for a family however many members.
+  auto big = run_rewardc({"analyze", gridworld, "-D", "N=20000"});
+  CHECK_THAT(big.out, Catch::Contains("\n  two of the 20000 members of family visited[i]  1,600 "
+                                      "states  shared sensors x, y\n"));
+
+  fs::path dir = fs::temp_directory_path() / "rewardc_analyze_merge_text";
+  fs::create_directories(dir);
+  auto report = [&](const std::string& reward) {
+    fs::path spec = dir / "t.rwd";
+    std::ofstream(spec) << "task t;\naction stay, go;\nsensor a[k : 8] : 0 .. 2 depends on a[k];\n"
+                        << "reward = " << reward << ";\n";
+    auto r = run_rewardc({"analyze", spec.string()});
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    return r.out;
+  };
+  // One module has nothing to merge with; two of one sign over their own sensors cannot pull
+  // apart.
+  CHECK_THAT(report("a[0]"), !Catch::Contains("merge candidates"));
+  CHECK_THAT(report("a[0] + a[1]"),
+             Catch::Contains("\nmerge candidates  none: no two modules have opposite signs or "
+                             "share a sensor, and the arbiter ignores no module\n"));
+  // Four goals against four penalties: 16 pairs, 12 shown.
+  std::string many = report("a[0] + a[1] + a[2] + a[3] - a[4] - a[5] - a[6] - a[7]");
+  CHECK_THAT(many, Catch::Contains("\n  a[0] + a[4]  9 states  opposite signs\n"));
+  CHECK_THAT(many, Catch::Contains("\n  and 4 more (--format json lists them all)\n"));
+  fs::remove_all(dir);
+}
+
 TEST_CASE("analyze: a family keeps the report short however many goals", "[analyze]") {
   auto big = run_rewardc({"analyze", gridworld, "-D", "N=20000", "--format", "json"});
   REQUIRE(big.exit_code == 0);
@@ -124,8 +210,17 @@ TEST_CASE("analyze: DOT graph of sensors and modules", "[analyze]") {
                                       "else 0\""));
   CHECK_THAT(dot.out, Catch::Contains("label=\"road[0][0]\""));
   CHECK_THAT(dot.out, Catch::EndsWith("}\n"));
-  // Every module node has an incoming edge, and every sensor node is used by an edge.
-  CHECK(std::count(dot.out.begin(), dot.out.end(), '>') == 9 + 9 + 2);
+  // Every module node has an incoming edge, and every sensor node is used by an edge; each
+  // pair of modules is a merge candidate.
+  CHECK(std::count(dot.out.begin(), dot.out.end(), '>') == 9 + 9 + 2 + 3);
+  CHECK_THAT(dot.out, Catch::Contains("  m0 -> m1 [dir=none, style=dashed, color=\"firebrick\", "
+                                      "constraint=false, label=\"merge: 10,077,696 "
+                                      "states\\nopposite signs\"];\n"));
+  // Two members of a family: its box to itself.
+  auto grid = run_rewardc({"analyze", gridworld, "--format", "dot"});
+  CHECK_THAT(grid.out, Catch::Contains("  m0 -> m0 [dir=none, style=dashed, color=\"firebrick\", "
+                                       "constraint=false, label=\"merge: 1,600 states\\nshared "
+                                       "sensors x, y\"];\n"));
 }
 
 TEST_CASE("analyze: -o writes the whole report or nothing", "[analyze]") {
