@@ -167,8 +167,10 @@ struct MergeCandidate {
 };
 
 // Sides (families and modules outside one) beyond which merge candidates are not looked for:
-// their pairs grow with its square, and a spec that long is not read one pair at a time.
+// their pairs grow with the square, and a spec that long is not read one pair at a time.
 inline constexpr std::size_t merge_side_limit = 256;
+// Candidates recorded at most, the first in side order; the others are only counted.
+inline constexpr std::size_t merge_candidate_limit = 1000;
 
 enum class VerificationMethod : std::uint8_t { enumeration, sampling };
 
@@ -196,9 +198,11 @@ struct Decomposition {
   std::string arbiter_reason;
   Arbiter arbiter = Arbiter::nearest_neighbor;  // the recommendation unless overridden
   bool arbiter_overridden = false;
-  // In side order (a family's first member's index, then the partner's); empty and
-  // `merge_candidates_skipped` past merge_side_limit sides.
+  // In side order (by each side's first module), at most merge_candidate_limit of the
+  // merge_candidate_count found; none, and `merge_candidates_skipped`, past merge_side_limit
+  // sides.
   std::vector<MergeCandidate> merge_candidates;
+  std::uint64_t merge_candidate_count = 0;
   bool merge_candidates_skipped = false;
   VerificationMethod verification = VerificationMethod::enumeration;
   std::int64_t verification_states = 0;  // enumerated, or random states checked in full

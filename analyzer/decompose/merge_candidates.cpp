@@ -178,6 +178,9 @@ void Decomposer::find_merge_candidates() {
       if (c.reasons.empty()) {
         continue;
       }
+      if (++result_.merge_candidate_count > merge_candidate_limit) {
+        continue;
+      }
       if (shown == no_pair) {
         shown = within ? Pair{a.first, a.first + 1} : Pair{a.first, b.first};
       }

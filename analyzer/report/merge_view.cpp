@@ -30,7 +30,7 @@ std::vector<std::string> slot_names(const Model& model, const std::vector<SlotId
 
 }  // namespace
 
-std::vector<MergeView> merge_views(const Model& model, const Decomposition& d) {
+std::vector<MergeView> merge_views(const Model& model, const Decomposition& d, std::size_t limit) {
   // Sides are numbered as module_views() numbers its views: by first module.
   std::vector<std::size_t> view_of(d.modules.size());
   std::size_t views = 0;
@@ -42,6 +42,9 @@ std::vector<MergeView> merge_views(const Model& model, const Decomposition& d) {
   }
   std::vector<MergeView> out;
   for (const MergeCandidate& c : d.merge_candidates) {
+    if (out.size() == limit) {
+      break;
+    }
     MergeView& v = out.emplace_back();
     v.candidate = &c;
     std::array<const Family*, 2> family{};

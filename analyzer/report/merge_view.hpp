@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -25,7 +26,9 @@ struct MergeView {
   std::vector<std::string> discarded;  // the sides the maximum ignores, by name
 };
 
-std::vector<MergeView> merge_views(const Model& model, const Decomposition& decomposition);
+// The first `limit` candidates' views (all by default).
+std::vector<MergeView> merge_views(const Model& model, const Decomposition& decomposition,
+                                   std::size_t limit = std::numeric_limits<std::size_t>::max());
 
 // `opposite_signs`, `shared_sensors`, `discarded`: the JSON names.
 const char* merge_reason_name(MergeReason reason);

@@ -217,6 +217,7 @@ std::string report_json(const Model& model, const Decomposition& d,
                          {"states_log2", c.states.log2()}});
   }
   out["merge_candidates"] = merge;
+  out["merge_candidate_count"] = d.merge_candidate_count;
   out["merge_candidates_skipped"] = d.merge_candidates_skipped;
   out["proof"] = proof_summary(d);
   out["verification"] = Json{

@@ -102,8 +102,7 @@ std::string merge_text(const Model& model, const Decomposition& d, std::size_t v
   out +=
       "merge candidates  (module pairs whose rewards can pull against each other; not proven "
       "conflicts)\n";
-  std::vector<MergeView> shown = merge_views(model, d);
-  shown.resize(std::min(shown.size(), shown_merge_candidates));
+  std::vector<MergeView> shown = merge_views(model, d, shown_merge_candidates);
   std::size_t title = 0;
   std::size_t states = 0;
   for (const MergeView& v : shown) {
@@ -114,9 +113,12 @@ std::string merge_text(const Model& model, const Decomposition& d, std::size_t v
     out += fmt::format("  {:<{}}  {:>{}} states  {}\n", v.title, title, v.candidate->states.text(),
                        states, merge_reasons_text(v));
   }
-  if (d.merge_candidates.size() > shown.size()) {
-    out += fmt::format("  and {} more (--format json lists them all)\n",
-                       d.merge_candidates.size() - shown.size());
+  if (d.merge_candidate_count > shown.size()) {
+    out += fmt::format("  and {} more (--format json lists {})\n",
+                       with_separators(d.merge_candidate_count - shown.size()),
+                       d.merge_candidate_count > d.merge_candidates.size()
+                           ? fmt::format("the first {}", with_separators(d.merge_candidates.size()))
+                           : std::string("them all"));
   }
   return out;
 }

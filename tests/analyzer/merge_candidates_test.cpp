@@ -256,4 +256,26 @@ TEST_CASE("merge: past the side limit, candidates are not looked for", "[merge]"
   REQUIRE(d.modules.size() == 257);
   CHECK(d.merge_candidates_skipped);
   CHECK(d.merge_candidates.empty());
+  CHECK(d.merge_candidate_count == 0);
+}
+
+TEST_CASE("merge: past the candidate limit, the first are recorded and the rest counted",
+          "[merge]") {
+  // 46 goals that all see x by the paper's default: 46 * 45 / 2 = 1,035 pairs.
+  std::string spec = std::string(header) + "sensor g[46] : bool;\nsensor x : 0 .. 1;\nreward = ";
+  for (int k = 0; k < 46; ++k) {
+    spec += (k > 0 ? " + " : "") + ("g[" + std::to_string(k) + "]");
+  }
+  auto r = require_analysis(spec + ";\n");
+  const Decomposition& d = *r.decomposition;
+  REQUIRE(d.families.empty());
+  REQUIRE(d.modules.size() == 46);
+  CHECK_FALSE(d.merge_candidates_skipped);
+  CHECK(d.merge_candidate_count == 1035);
+  REQUIRE(d.merge_candidates.size() == merge_candidate_limit);
+  CHECK(d.merge_candidates.front().modules == std::array<std::int32_t, 2>{0, 1});
+  // In side order: 45 + 44 + ... + 9 = 999 pairs start at modules 0 .. 36.
+  CHECK(d.merge_candidates.back().modules == std::array<std::int32_t, 2>{37, 38});
+  CHECK(d.merge_candidates.back().reasons == Reasons{MergeReason::shared_sensors});
+  CHECK(names(r.model, d.merge_candidates.back().shared) == Names{"x"});
 }
