@@ -36,6 +36,11 @@ class DynamicModules {
   ObservationLayout layout() const { return observation_layout(*model_); }
   // The constant terms no module holds; the agent pays them where episodes end.
   double constant_offset() const { return decomposition_->constant_offset; }
+  // The module's reward range as the analysis reports it: the arbitration statistics' scale.
+  RewardRange reward_range(std::int32_t g, std::int64_t i) const {
+    const Module& m = module(g, i);
+    return {m.reward_low, m.reward_high};
+  }
 
   // The mixed-radix state: the module's sensors in slot order, the first most significant.
   std::uint64_t index(std::int32_t g, std::int64_t i, Observation obs) const;
@@ -73,6 +78,7 @@ class DynamicModules {
   TermEvaluator evaluator_;
 };
 
-static_assert(ModuleSet<DynamicModules> && HasConstantOffset<DynamicModules>);
+static_assert(ModuleSet<DynamicModules> && HasConstantOffset<DynamicModules> &&
+              HasRewardRanges<DynamicModules>);
 
 }  // namespace rewardc::analyzer

@@ -57,6 +57,7 @@ struct Goal {
   static double reward(Observation obs, std::int32_t, std::int64_t i) {
     return obs[std::size_t(2 + i)] != 0 ? 1.0 : 0.0;
   }
+  static constexpr RewardRange reward_range(std::int64_t) { return {0.0, 1.0}; }
 };
 struct StepCost {
   static constexpr std::uint64_t states = 1;
@@ -64,6 +65,7 @@ struct StepCost {
   static constexpr bool achievement = false;
   static std::uint64_t index(Observation, std::int64_t) { return 0; }
   static double reward(Observation, std::int32_t, std::int64_t) { return -0.01; }
+  static constexpr RewardRange reward_range(std::int64_t) { return {-0.01, -0.01}; }
 };
 struct Task {
   static constexpr std::int32_t action_count = 4;
@@ -72,7 +74,8 @@ struct Task {
   }
 };
 using GridModules = StaticModules<Task, Goal, StepCost>;
-static_assert(ModuleSet<GridModules>);
+static_assert(ModuleSet<GridModules> && HasRewardRanges<GridModules>);
+static_assert(GridModules::reward_range(1, 0).low == -0.01);
 
 struct Grid {
   std::array<std::int32_t, 4> obs{};
@@ -278,6 +281,30 @@ TEST_CASE("the same seed gives the same run and bitwise identical tables") {
   other_stream.stream = 1;
   ModularAgent d(GridModules{}, Task::layout(), other_stream);
   CHECK(run(d, 5, 3000) != actions_a);
+
+  // The arbitration statistics read and count; the constants-folded agent learns the same.
+  for (ArbiterKind arbiter :
+       {ArbiterKind::nearest_neighbor, ArbiterKind::greatest_mass, ArbiterKind::min_worst_loss}) {
+    for (LearnerKind learner :
+         {LearnerKind::q_learning, LearnerKind::sarsa, LearnerKind::global_greedy}) {
+      INFO(arbiter_name(arbiter) << " " << learner_name(learner));
+      AgentConfig off = grid_config(1);
+      off.arbiter = arbiter;
+      off.learner.kind = learner;
+      AgentConfig on = off;
+      on.arbitration.enabled = true;
+      on.arbitration.warmup = 100;
+      ModularAgent plain(GridModules{}, Task::layout(), off);
+      ModularAgent measured(GridModules{}, Task::layout(), on);
+      CHECK(run(plain, 5, 3000) == run(measured, 5, 3000));
+      for (std::size_t g = 0; g < 2; ++g) {
+        CHECK(bitwise_equal(plain.tables()[g], measured.tables()[g]));
+      }
+      CHECK(plain.rng() == measured.rng());
+      CHECK(measured.arbitration_stats().steps == 2900);
+      CHECK(measured.arbitration_stats().greedy_steps > 2000);
+    }
+  }
 }
 
 TEST_CASE("the agent learns the grid: both goals, then termination") {
@@ -296,21 +323,29 @@ TEST_CASE("the agent learns the grid: both goals, then termination") {
 }
 
 TEST_CASE("a step allocates nothing") {
-  ModularAgent agent(GridModules{}, Task::layout(), grid_config(1));
-  Grid env(2);
-  agent.begin_episode(env.reset());
-  const std::uint64_t before = allocations.load();
-  for (int i = 0; i < 2000; ++i) {
-    bool truncated = false;
-    const bool terminated = env.step(agent.act(), truncated);
-    agent.observe(env.obs, terminated);
-    if (terminated || truncated) {
-      agent.begin_episode(env.reset());
+  AgentConfig measured = grid_config(1);
+  measured.arbitration.enabled = true;
+  measured.arbitration.warmup = 0;
+  measured.arbitration.surprise_threshold = 0.0;  // the step cost is a penalty until a goal
+  for (const AgentConfig& config : {grid_config(1), measured}) {
+    INFO("arbitration statistics " << (config.arbitration.enabled ? "on" : "off"));
+    ModularAgent agent(GridModules{}, Task::layout(), config);
+    Grid env(2);
+    agent.begin_episode(env.reset());
+    const std::uint64_t before = allocations.load();
+    for (int i = 0; i < 2000; ++i) {
+      bool truncated = false;
+      const bool terminated = env.step(agent.act(), truncated);
+      agent.observe(env.obs, terminated);
+      if (terminated || truncated) {
+        agent.begin_episode(env.reset());
+      }
+      (void)agent.greedy(env.obs);
     }
-    (void)agent.greedy(env.obs);
+    CHECK(allocations.load() == before);
+    CHECK((agent.arbitration_stats().penalties > 0) == config.arbitration.enabled);
   }
   const std::uint64_t after = allocations.load();
-  CHECK(after == before);
   // The counter does see allocations.
   auto* probe = new std::vector<int>(3);
   CHECK(allocations.load() > after);

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cassert>
+#include <cmath>
 #include <cstdint>
 #include <span>
 #include <stdexcept>
@@ -16,6 +17,8 @@
 
 #include "rewardc/agent_config.hpp"
 #include "rewardc/arbiter.hpp"
+#include "rewardc/arbitration_loss.hpp"
+#include "rewardc/arbitration_stats.hpp"
 #include "rewardc/exploration.hpp"
 #include "rewardc/learner.hpp"
 #include "rewardc/module_set.hpp"
@@ -92,6 +95,13 @@ concept FixedShape = FixedActionCount<M> && requires {
 // module owns its rows, so a row read after that module's update is the one a later pass
 // would read). Sarsa and global greedy need the arbiter's choice in s' before any update:
 // two passes.
+//
+// Arbitration statistics (AgentConfig::arbitration, off by default; arbitration_stats.hpp):
+// when on, each choice is judged right after it is made, from the rows the arbiter combined,
+// and each transition's spec reward against that judgement, in functions of their own that
+// only read the tables and draw nothing, so the agent chooses and learns exactly as without
+// them. When off, the hot path pays one test of a flag per step. They need the module set's
+// reward ranges (HasRewardRanges).
 template <ModuleSet Modules>
 class ModularAgent {
   static constexpr bool kFixedShape = FixedShape<Modules>;
@@ -162,6 +172,9 @@ class ModularAgent {
     } else {
       constant_each_step_ = offset;
     }
+    if (config_.arbitration.enabled) {
+      prepare_arbitration_stats(offset);
+    }
   }
 
   std::int32_t begin_episode(Observation obs) {
@@ -176,7 +189,13 @@ class ModularAgent {
       }
     });
     in_episode_ = true;
-    action_ = with_arbiter([&]<ArbiterKind Arbiter>() { return choose<Arbiter>(); });
+    action_ = with_arbiter([&]<ArbiterKind Arbiter>() {
+      const std::int32_t chosen = choose<Arbiter>();
+      if (config_.arbitration.enabled) [[unlikely]] {
+        note_decision<Arbiter>(chosen, false);
+      }
+      return chosen;
+    });
     return action_;
   }
 
@@ -198,6 +217,9 @@ class ModularAgent {
       throw std::logic_error("observe() outside an episode: call begin_episode() first");
     }
     ++steps_;
+    if (config_.arbitration.enabled) [[unlikely]] {
+      note_transition(next);
+    }
     switch (config_.learner.kind) {
       case LearnerKind::sarsa:
         return with_arbiter([&]<ArbiterKind Arbiter>() {
@@ -265,6 +287,14 @@ class ModularAgent {
   // Transitions observed so far: the t of the exploration schedule.
   std::uint64_t steps() const { return steps_; }
   void set_steps(std::uint64_t steps) { steps_ = steps; }
+
+  // What the arbitration statistics counted (all 0 when they are off). They are a measure of
+  // this agent object's training, not part of its state: checkpoints do not carry them.
+  const ArbitrationStats& arbitration_stats() const { return stats_; }
+  // The scales they judge by: module k's, and the spec reward's (max |R| over the range the
+  // module ranges and the constant terms give it). Empty and 0 when the statistics are off.
+  std::span<const ModuleScale> module_scales() const { return scales_; }
+  double reward_scale() const { return reward_scale_; }
 
  private:
   // Module k's episode state. bool, not std::uint8_t: a store through an unsigned char may
@@ -469,6 +499,9 @@ class ModularAgent {
       scores_none(scores);
     }
     action_ = explore(config_.exploration, span(scores), steps_, rng_);
+    if (config_.arbitration.enabled) [[unlikely]] {
+      note_decision<Arbiter>(action_, false);
+    }
     return action_;
   }
 
@@ -503,6 +536,10 @@ class ModularAgent {
       if constexpr (Kind == LearnerKind::sarsa) {
         next_action = explore(config_.exploration, span(scores), steps_, rng_);
         bootstrap_action = next_action;
+        // Judged on the rows it was chosen from, before the updates change any of them.
+        if (config_.arbitration.enabled) [[unlikely]] {
+          note_decision<Arbiter>(next_action, true);
+        }
       } else {
         bootstrap_action = argmax_random_tie(const_span(scores), rng_);
       }
@@ -546,6 +583,9 @@ class ModularAgent {
         scores_none(scores);
       }
       next_action = explore(config_.exploration, span(scores), steps_, rng_);
+      if (config_.arbitration.enabled) [[unlikely]] {
+        note_decision<Arbiter>(next_action, false);
+      }
     }
     action_ = next_action;
     return action_;
@@ -585,6 +625,112 @@ class ModularAgent {
     return -1;
   }
 
+  // The arbitration statistics: the scales from the module set's reward ranges, and scratch
+  // for a state's voting rows, allocated here so that a step allocates nothing.
+  void prepare_arbitration_stats(double constant_offset) {
+    if constexpr (HasRewardRanges<Modules>) {
+      const double gamma = config_.learner.gamma;
+      RewardRange total{constant_offset, constant_offset};
+      for (const ModuleRef& ref : refs_) {
+        const RewardRange r = modules_.reward_range(ref.group, ref.member);
+        const double bound = std::max(std::fabs(r.low), std::fabs(r.high));
+        scales_.push_back({bound, bound / (1.0 - gamma)});
+        total.low += r.low;
+        total.high += r.high;
+      }
+      constant_offset_ = constant_offset;
+      reward_scale_ = std::max(std::fabs(total.low), std::fabs(total.high));
+      // Where even the lowest reward the ranges allow is no penalty, no transition needs its
+      // reward computed.
+      penalty_possible_ =
+          is_penalty(total.low, reward_scale_, config_.arbitration.surprise_threshold);
+      stat_rows_.assign(refs_.size(), nullptr);
+      stat_scales_.assign(refs_.size(), ModuleScale{});
+      stat_scores_.assign(std::size_t(actions_), 0.0);
+    } else {
+      (void)constant_offset;
+      throw std::invalid_argument(
+          "the arbitration statistics need each module's reward range, and this module set "
+          "gives none (reward_range(g, i), module_set.hpp)");
+    }
+  }
+
+  // Judges the choice `chosen`, made from the rows of the modules voting in the current state
+  // (or, between Sarsa's passes, in s'), for the transition that will take it.
+  template <ArbiterKind Arbiter>
+  [[gnu::noinline]] void note_decision(std::int32_t chosen, bool in_next_state) {
+    decision_ = Decision{};
+    if (steps_ + 1 <= config_.arbitration.warmup) {
+      return;  // it chooses the action of step steps_ + 1, which the warm-up leaves out
+    }
+    std::size_t voting = 0;
+    for_each_group([&](auto g, std::size_t first) {
+      const auto table = table_of(g);
+      const std::int64_t members = members_of(g);
+      for (std::int64_t i = 0; i < members; ++i) {
+        const std::size_t k = first + std::size_t(i);
+        const ModuleState& m = modules_state_[k];
+        if (in_next_state ? m.next_active : m.active) {
+          stat_rows_[voting] = table.row(i, in_next_state ? m.next_state : m.state);
+          stat_scales_[voting] = scales_[k];
+          ++voting;
+        }
+      }
+    });
+    const std::span<const float* const> rows(stat_rows_.data(), voting);
+    const std::span<const ModuleScale> scales(stat_scales_.data(), voting);
+    // The arbiter's own scores, summed in its order: equal bit for bit to those it chose from.
+    arbiter_scores(Arbiter, rows, stat_scores_);
+    const double best = *std::max_element(stat_scores_.begin(), stat_scores_.end());
+    decision_.counted = true;
+    decision_.action = chosen;
+    decision_.greedy = stat_scores_[std::size_t(chosen)] == best;
+    if (!decision_.greedy) {
+      return;
+    }
+    const ArbitrationStatsConfig& c = config_.arbitration;
+    decision_.loss = arbitration_loss(rows, scales, std::size_t(actions_), chosen, c.relevance);
+    decision_.foreseen =
+        penalty_possible_ &&
+        deciders_foresee_penalty(Arbiter, rows, scales, chosen, c.surprise_threshold);
+  }
+
+  // Counts the transition that took the last action (action_, still): its choice's loss, and
+  // whether its spec reward was a penalty the deciders did not foresee.
+  [[gnu::noinline]] void note_transition(Observation next) {
+    const Decision d = decision_;
+    decision_ = Decision{};
+    const ArbitrationStatsConfig& c = config_.arbitration;
+    if (steps_ <= c.warmup) {
+      return;
+    }
+    ++stats_.steps;
+    // A choice the caller overrode, or that no step took, is not this transition's.
+    if (!d.counted || !d.greedy || d.action != action_) {
+      return;
+    }
+    ++stats_.greedy_steps;
+    stats_.relative_loss += d.loss.relative;
+    stats_.value_loss += d.loss.value;
+    stats_.worst_loss += d.loss.worst;
+    stats_.losses_above += d.loss.relative > c.loss_threshold ? 1 : 0;
+    if (!penalty_possible_) {
+      return;
+    }
+    // The spec's reward: every module's, achieved ones included, and the constant terms.
+    double reward = constant_offset_;
+    for_each_group([&](auto g, std::size_t) {
+      const std::int64_t members = members_of(g);
+      for (std::int64_t i = 0; i < members; ++i) {
+        reward += double(modules_.reward(g, i, next, action_));
+      }
+    });
+    if (is_penalty(reward, reward_scale_, c.surprise_threshold)) {
+      ++stats_.penalties;
+      stats_.surprises += d.foreseen ? 0 : 1;
+    }
+  }
+
   void check_size(Observation obs) const {
     if (obs.size() != slot_count_) [[unlikely]] {
       size_mismatch(obs.size());
@@ -614,6 +760,25 @@ class ModularAgent {
   double constant_each_step_ = 0.0;
   std::int32_t action_ = -1;
   bool in_episode_ = false;
+
+  // The arbitration statistics, when on: the last choice's judgement until a transition takes
+  // it, per module k its scales, and scratch for the voting rows.
+  struct Decision {
+    bool counted = false;  // made for a step after the warm-up
+    bool greedy = false;   // the best of the arbiter's scores; only then is the rest set
+    bool foreseen = false;
+    std::int32_t action = -1;
+    ArbitrationLoss loss;
+  };
+  Decision decision_;
+  ArbitrationStats stats_;
+  std::vector<ModuleScale> scales_;
+  double reward_scale_ = 0.0;
+  double constant_offset_ = 0.0;
+  bool penalty_possible_ = false;
+  std::vector<const float*> stat_rows_;
+  std::vector<ModuleScale> stat_scales_;
+  std::vector<double> stat_scores_;
 };
 
 }  // namespace rewardc

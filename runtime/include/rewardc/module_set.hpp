@@ -56,6 +56,21 @@ concept HasActiveModules = requires(M& m, std::int32_t g, std::int64_t i, Observ
   { m.active(g, i, obs) } -> std::convertible_to<bool>;
 };
 
+// Optionally, each module's reward range as the analysis found it (its reward_low and
+// reward_high): what the arbitration statistics judge its values against
+// (arbitration_loss.hpp). The agent needs them only when those statistics are on.
+//
+//   m.reward_range(g, i) -> RewardRange         low <= high, the reward in [low, high].
+struct RewardRange {
+  double low = 0;
+  double high = 0;
+};
+
+template <class M>
+concept HasRewardRanges = requires(const M& cm, std::int32_t g, std::int64_t i) {
+  { cm.reward_range(g, i) } -> std::convertible_to<RewardRange>;
+};
+
 // Optionally, the spec's constant terms, which no module holds (the analysis's
 // constant_offset): spec reward == sum of the modules' rewards + constant_offset().
 //
@@ -79,7 +94,11 @@ concept HasConstantOffset = requires(const M& cm) {
 //     static double reward(Observation obs, std::int32_t action, std::int64_t i);
 //   };
 //
-// achievement_slot is only read when achievement is true. And one struct for the task:
+// achievement_slot is only read when achievement is true. A module may also say
+//
+//     static constexpr RewardRange reward_range(std::int64_t i);   // member i's, optional
+//
+// and StaticModules offers reward_range when every module does. And one struct for the task:
 //
 //   struct Task {
 //     static constexpr std::int32_t action_count = 4;
@@ -97,6 +116,11 @@ concept StaticModule = requires(Observation obs, std::int32_t a, std::int64_t i)
 &&(!M::achievement || requires(std::int64_t i) {
   { M::achievement_slot(i) } -> std::convertible_to<std::int32_t>;
 });
+
+template <class M>
+concept StaticModuleWithRange = StaticModule<M> && requires(std::int64_t i) {
+  { M::reward_range(i) } -> std::convertible_to<RewardRange>;
+};
 
 template <class T>
 concept StaticTask = requires {
@@ -149,6 +173,10 @@ class StaticModules {
   }
   static double reward(std::int32_t g, std::int64_t i, Observation obs, std::int32_t a) {
     return pick<double>(g, [i, obs, a]<class M>() { return double(M::reward(obs, a, i)); });
+  }
+  static constexpr RewardRange reward_range(std::int32_t g, std::int64_t i) requires(
+      StaticModuleWithRange<Modules>&&...) {
+    return pick<RewardRange>(g, [i]<class M>() { return RewardRange(M::reward_range(i)); });
   }
 
  private:

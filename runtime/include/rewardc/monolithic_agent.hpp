@@ -36,6 +36,10 @@ class MonolithicAgent {
     if (actions <= 0) {
       throw std::invalid_argument("a monolithic agent needs at least one action");
     }
+    if (config_.arbitration.enabled) {
+      throw std::invalid_argument(
+          "a monolithic agent has no arbiter: its arbitration statistics would measure nothing");
+    }
     // Slot 0 is the most significant digit, as in a row-major array over the slots.
     strides_.assign(layout_.size(), 0);
     std::uint64_t states = 1;
