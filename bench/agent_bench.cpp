@@ -1,6 +1,7 @@
 // Training speed on the grid world (N = 10, SIZE = 20), the goals of issues 4 and 5: the
 // dynamic agent, a hand-instantiated ModularAgent, the agent `rewardc compile` generates from
-// examples/gridworld.rwd and a hand-written reference loop, side by side in one run.
+// examples/gridworld.rwd and a hand-written reference loop, side by side in one run; and what
+// the arbitration statistics (issue 15) cost when on, there and on SID.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -12,6 +13,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <rewardc/agent_config.hpp>
@@ -20,6 +22,7 @@
 #include <rewardc/modular_agent.hpp>
 #include <rewardc/module_set.hpp>
 #include <rewardc/rng.hpp>
+#include <rewardc/sid.hpp>
 
 #include "analyzer/dynamic/dynamic_modules.hpp"
 #include "bench/spec_analysis.hpp"
@@ -41,8 +44,9 @@ constexpr std::uint64_t kStepsPerIteration = 100'000;
 constexpr std::int64_t kIterations = 20;
 constexpr std::uint64_t kEnvironmentSeed = 1000;  // episode e is reset(kEnvironmentSeed + e)
 
-// The one configuration all four train with.
-AgentConfig training_config() {
+// The one configuration all four train with; `measured`: with the arbitration statistics on,
+// counting from the first step.
+AgentConfig training_config(bool measured = false) {
   AgentConfig config;
   config.arbiter = ArbiterKind::nearest_neighbor;
   config.learner.kind = LearnerKind::q_learning;
@@ -53,6 +57,8 @@ AgentConfig training_config() {
   config.seed = 42;
   config.stream = 0;
   config.initial_q = 0.0f;
+  config.arbitration.enabled = measured;
+  config.arbitration.warmup = 0;
   return config;
 }
 
@@ -79,6 +85,7 @@ struct Goal {
   static double reward(Observation obs, std::int32_t, std::int64_t i) {
     return double(obs[std::size_t(2 + i)]) / double(kGoals);
   }
+  static constexpr RewardRange reward_range(std::int64_t) { return {0.0, 1.0 / double(kGoals)}; }
 };
 struct Task {
   static constexpr std::int32_t action_count = kActions;
@@ -216,10 +223,10 @@ class ReferenceAgent {
 
 // The experiment loop every variant runs: step, observe, and on the end of an episode
 // (terminated, or truncated at the step cap) reset with the next seed and begin again.
-template <class Agent>
+template <class Agent, class World = GridWorld>
 class Trainer {
  public:
-  Trainer(Agent& agent, GridWorld& world) : agent_(agent), world_(world) { start(); }
+  Trainer(Agent& agent, World& world) : agent_(agent), world_(world) { start(); }
 
   void run(std::uint64_t steps) {
     for (std::uint64_t n = 0; n < steps; ++n) {
@@ -238,7 +245,7 @@ class Trainer {
   void start() { action_ = agent_.begin_episode(world_.reset(kEnvironmentSeed + episodes_++)); }
 
   Agent& agent_;
-  GridWorld& world_;
+  World& world_;
   std::int32_t action_ = 0;
   std::uint64_t episodes_ = 0;
 };
@@ -256,23 +263,37 @@ using HandAgent = ModularAgent<HandModules>;
 using GeneratedAgent = bench_grid::Agent;
 static_assert(bench_grid::action_count == kActions && bench_grid::module_count == kGoals);
 
-std::unique_ptr<DynamicAgent> make_dynamic_agent(const GridWorld& world) {
+std::unique_ptr<DynamicAgent> make_dynamic_agent(const GridWorld& world, bool measured = false) {
   const bench::SpecAnalysis& a = gridworld_analysis();
   return std::make_unique<DynamicAgent>(analyzer::DynamicModules(a.model, a.decomposition),
-                                        world.layout(), training_config());
+                                        world.layout(), training_config(measured));
 }
-std::unique_ptr<HandAgent> make_hand_agent(const GridWorld& world) {
-  return std::make_unique<HandAgent>(HandModules{}, world.layout(), training_config());
+std::unique_ptr<HandAgent> make_hand_agent(const GridWorld& world, bool measured = false) {
+  return std::make_unique<HandAgent>(HandModules{}, world.layout(), training_config(measured));
+}
+
+// SID (examples/sid.rwd, its recommended greatest mass): penalties are possible there, so with
+// the statistics on every measured step also computes the spec's reward.
+const bench::SpecAnalysis& sid_analysis() {
+  static const auto analysis =
+      std::make_unique<bench::SpecAnalysis>(bench::analyze_example("sid.rwd", {}));
+  return *analysis;
+}
+std::unique_ptr<DynamicAgent> make_sid_agent(const SidWorld& world, bool measured) {
+  const bench::SpecAnalysis& a = sid_analysis();
+  AgentConfig config = training_config(measured);
+  config.arbiter = ArbiterKind::greatest_mass;
+  return std::make_unique<DynamicAgent>(analyzer::DynamicModules(a.model, a.decomposition),
+                                        world.layout(), config);
 }
 std::unique_ptr<GeneratedAgent> make_generated_agent(const GridWorld& world) {
   return std::make_unique<GeneratedAgent>(
       bench_grid::make_agent(world.layout(), training_config()));
 }
 
-template <class Agent>
-void measure(benchmark::State& state, Agent& agent) {
-  GridWorld world(world_config());
-  Trainer<Agent> trainer(agent, world);
+template <class Agent, class World = GridWorld>
+void measure(benchmark::State& state, Agent& agent, World world = World(world_config())) {
+  Trainer<Agent, World> trainer(agent, world);
   for (auto _ : state) {
     trainer.run(kStepsPerIteration);
   }
@@ -299,11 +320,35 @@ void BM_reference_loop(benchmark::State& state) {
   ReferenceAgent agent(training_config());
   measure(state, agent);
 }
+void BM_hand_modular_agent_stats(benchmark::State& state) {
+  GridWorld layout_source(world_config());
+  auto agent = make_hand_agent(layout_source, true);
+  measure(state, *agent);
+}
+void BM_dynamic_agent_stats(benchmark::State& state) {
+  GridWorld layout_source(world_config());
+  auto agent = make_dynamic_agent(layout_source, true);
+  measure(state, *agent);
+}
+void BM_dynamic_sid(benchmark::State& state) {
+  SidWorld world;
+  auto agent = make_sid_agent(world, false);
+  measure(state, *agent, world);
+}
+void BM_dynamic_sid_stats(benchmark::State& state) {
+  SidWorld world;
+  auto agent = make_sid_agent(world, true);
+  measure(state, *agent, world);
+}
 
 BENCHMARK(BM_dynamic_agent)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
 BENCHMARK(BM_hand_modular_agent)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
 BENCHMARK(BM_generated_agent)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
 BENCHMARK(BM_reference_loop)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
+BENCHMARK(BM_hand_modular_agent_stats)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
+BENCHMARK(BM_dynamic_agent_stats)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
+BENCHMARK(BM_dynamic_sid)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
+BENCHMARK(BM_dynamic_sid_stats)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
 
 // A ModularAgent's tables and stream against the reference's: a ratio between programs that
 // compute different things would measure nothing.
@@ -330,19 +375,28 @@ bool learns_like_reference(const char* name, Agent& agent, const ReferenceAgent&
 
 bool check_same_learning(std::uint64_t steps) {
   GridWorld world_a(world_config()), world_b(world_config()), world_c(world_config()),
-      world_d(world_config());
+      world_d(world_config()), world_e(world_config()), world_f(world_config());
   auto dynamic = make_dynamic_agent(world_a);
   auto hand = make_hand_agent(world_b);
   auto generated = make_generated_agent(world_d);
+  auto dynamic_stats = make_dynamic_agent(world_e, true);
+  auto hand_stats = make_hand_agent(world_f, true);
   ReferenceAgent reference(training_config());
   Trainer<DynamicAgent>(*dynamic, world_a).run(steps);
   Trainer<HandAgent>(*hand, world_b).run(steps);
   Trainer<GeneratedAgent>(*generated, world_d).run(steps);
+  Trainer<DynamicAgent>(*dynamic_stats, world_e).run(steps);
+  Trainer<HandAgent>(*hand_stats, world_f).run(steps);
   Trainer<ReferenceAgent> reference_trainer(reference, world_c);
   reference_trainer.run(steps);
-  const bool same = learns_like_reference("dynamic agent", *dynamic, reference) &&
-                    learns_like_reference("hand ModularAgent", *hand, reference) &&
-                    learns_like_reference("generated agent", *generated, reference);
+  // With the arbitration statistics on they must still learn as the reference does.
+  const bool same =
+      learns_like_reference("dynamic agent", *dynamic, reference) &&
+      learns_like_reference("hand ModularAgent", *hand, reference) &&
+      learns_like_reference("generated agent", *generated, reference) &&
+      learns_like_reference("dynamic agent with statistics", *dynamic_stats, reference) &&
+      learns_like_reference("hand ModularAgent with statistics", *hand_stats, reference) &&
+      dynamic_stats->arbitration_stats().greedy_steps > 0;
   if (same) {
     std::fprintf(stderr,
                  "agent_bench: the four learn bit for bit alike over %llu steps (%llu "
@@ -371,6 +425,19 @@ class RatioReporter : public benchmark::ConsoleReporter {
   }
   void Finalize() override {
     ConsoleReporter::Finalize();
+    // Issue 15: the arbitration statistics' cost, on against off.
+    for (const auto& [on, off] : {std::pair<const char*, const char*>{"BM_hand_modular_agent_stats",
+                                                                      "BM_hand_modular_agent"},
+                                  {"BM_dynamic_agent_stats", "BM_dynamic_agent"},
+                                  {"BM_dynamic_sid_stats", "BM_dynamic_sid"}}) {
+      auto with = rates_.find(on);
+      auto without = rates_.find(off);
+      if (with != rates_.end() && without != rates_.end()) {
+        std::printf("%-27s %5.2fx the time per step without them (median), %5.2fx (fastest runs)\n",
+                    on, median(without->second) / median(with->second),
+                    best(without->second) / best(with->second));
+      }
+    }
     auto reference = rates_.find("BM_reference_loop");
     if (reference == rates_.end()) {
       return;

@@ -101,6 +101,25 @@ int main(int argc, char** argv) {
   run_command->add_option("--format", run.format, "Summary format: text or json");
   run_command->add_option("-o,--output", run.output, "Write the summary to FILE (default: stdout)");
   run_command->add_flag("!--no-progress", run.progress, "No progress line on a terminal");
+  CLI::Option* stats = run_command->add_flag(
+      "--arbitration-stats", run.arbitration_stats,
+      "Measure where the arbiter fails: arbitration loss and reward surprises (docs/merging.md)");
+  add_real_option(*run_command, "--relevance", run.relevance, {0, 1},
+                  "With --arbitration-stats: a module takes part where a value reaches this "
+                  "fraction of its value scale, in [0, 1] (default 0.05)")
+      ->needs(stats);
+  add_real_option(*run_command, "--loss-threshold", run.loss_threshold, {0, 1},
+                  "With --arbitration-stats: a step's loss counts above this many module value "
+                  "scales, in [0, 1] (default 0.1)")
+      ->needs(stats);
+  add_real_option(*run_command, "--surprise-threshold", run.surprise_threshold, {0, 1},
+                  "With --arbitration-stats: a penalty is a reward below minus this fraction of "
+                  "the reward's scale, in [0, 1] (default 0.1)")
+      ->needs(stats);
+  add_integer_option(*run_command, "--warmup", run.warmup, {.low = 0, .high = max_steps},
+                     "With --arbitration-stats: agent steps before anything is counted, at most "
+                     "10^9 (default 10000)")
+      ->needs(stats);
 
   CompileOptions compile;
   CLI::App* compile_command = app.add_subcommand(

@@ -67,6 +67,38 @@ void print_error(const std::string& message) {
   std::cerr << "rewardc: error: " << message << "\n";
 }
 
+// What the arbitration statistics measured (docs/merging.md, "Detection"); the means are null
+// when no step was measured.
+Json arbitration_json(const Agent& agent, const AgentConfig& config) {
+  const ArbitrationStats& s = agent.arbitration_stats();
+  const ArbitrationStatsConfig& c = config.arbitration;
+  auto mean = [&](double sum) {
+    return s.greedy_steps == 0 ? Json() : Json(sum / static_cast<double>(s.greedy_steps));
+  };
+  Json j;
+  j["relevance"] = c.relevance;
+  j["loss_threshold"] = c.loss_threshold;
+  j["surprise_threshold"] = c.surprise_threshold;
+  j["warmup"] = c.warmup;
+  j["reward_scale"] = agent.reward_scale();
+  Json scales = Json::array();
+  for (const ModuleScale& m : agent.module_scales()) {
+    scales.push_back(m.value);
+  }
+  j["value_scales"] = scales;
+  j["steps"] = s.steps;
+  j["greedy_steps"] = s.greedy_steps;
+  j["losses_above_threshold"] = s.losses_above;
+  j["losses_above_threshold_share"] = mean(static_cast<double>(s.losses_above));
+  j["mean_loss"] = mean(s.relative_loss);
+  j["mean_value_loss"] = mean(s.value_loss);
+  j["mean_worst_module_loss"] = mean(s.worst_loss);
+  j["penalties_possible"] = agent.penalties_possible();
+  j["penalties"] = s.penalties;
+  j["surprises"] = s.surprises;
+  return j;
+}
+
 }  // namespace
 
 int run_run(const RunOptions& options) {
@@ -114,6 +146,7 @@ int run_run(const RunOptions& options) {
   config.exploration = ExplorationConfig::epsilon_greedy(Schedule::constant(options.epsilon));
   config.seed = options.seed;
   config.stream = agent_stream;
+  config.arbitration = settings.arbitration;
   std::optional<Agent> agent;
   try {
     agent.emplace(analyzer::DynamicModules(model, *decomposition), env.layout(), config);
@@ -252,6 +285,7 @@ int run_run(const RunOptions& options) {
     achievements.push_back(a);
   }
   j["achievements"] = achievements;
+  j["arbitration"] = config.arbitration.enabled ? arbitration_json(*agent, config) : Json();
   j["evaluation"] = evaluation;
   j["saved"] = options.save.empty() ? Json() : Json(options.save);
 

@@ -34,6 +34,14 @@ struct RunOptions {
   std::string format = "text";              // text or json
   std::string output = "-";                 // where the summary goes
   bool progress = true;                     // a progress line, only when stderr is a terminal
+  // Detection (docs/merging.md): the arbitration loss and reward surprises, measured while
+  // training; the thresholds are fractions in [0, 1] of the scales the analysis's reward
+  // ranges give, the warm-up agent steps (0 .. max_steps).
+  bool arbitration_stats = false;
+  double relevance = 0.05;
+  double loss_threshold = 0.1;
+  double surprise_threshold = 0.1;
+  std::int64_t warmup = 10000;
 };
 
 int run_run(const RunOptions& options);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -60,6 +61,18 @@ Settings check_options(const RunOptions& options) {
     settings.learner.alpha = alpha;
   }
   settings.learner.gamma = options.gamma;  // --gamma, --epsilon and the counts: checked as parsed
+  // The thresholds' ranges are checked as they are parsed; what needs them together, here.
+  settings.arbitration.enabled = options.arbitration_stats;
+  settings.arbitration.relevance = options.relevance;
+  settings.arbitration.loss_threshold = options.loss_threshold;
+  settings.arbitration.surprise_threshold = options.surprise_threshold;
+  settings.arbitration.warmup = static_cast<std::uint64_t>(options.warmup);
+  if (options.arbitration_stats && !(options.gamma < 1)) {
+    throw UsageError{fmt::format(
+        "--arbitration-stats needs a --gamma below 1, not {}: it judges a module's values "
+        "against max |r| / (1 - gamma)",
+        options.gamma)};
+  }
   if (options.format != "text" && options.format != "json") {
     static constexpr std::string_view names[] = {"text", "json"};
     throw UsageError{unknown_choice("--format", options.format, names)};

@@ -6,6 +6,7 @@
 
 #include "driver/run_command.hpp"
 #include "rewardc/arbiter.hpp"
+#include "rewardc/arbitration_stats.hpp"
 #include "rewardc/learner.hpp"
 
 namespace rewardc::driver::run_detail {
@@ -15,6 +16,7 @@ struct Settings {
   bool fixed_world = false;
   LearnerConfig learner;
   std::optional<ArbiterKind> arbiter;  // nothing: the decomposition's recommendation
+  ArbitrationStatsConfig arbitration;
 };
 
 // Everything that can be judged from the command line alone; throws UsageError.

@@ -50,6 +50,30 @@ std::string stats_row(const Json& s, bool environment) {
       s["mean_length"].get<double>(), percent(s["terminated_rate"]));
 }
 
+// The arbitration statistics in one line: how often and how much the arbiter's own choices
+// cost the modules, and the penalties nobody who decided foresaw.
+std::string detection_line(const Json& a) {
+  const auto greedy = a["greedy_steps"].get<std::uint64_t>();
+  const auto warmup = a["warmup"].get<std::uint64_t>();
+  if (greedy == 0) {
+    return fmt::format(
+        "detection nothing measured: no greedy step after the warm-up of {} agent steps\n", warmup);
+  }
+  const auto surprises = a["surprises"].get<std::uint64_t>();
+  const auto penalties = a["penalties"].get<std::uint64_t>();
+  const std::string surprise_text =
+      a["penalties_possible"].get<bool>()
+          ? fmt::format("{} reward surprise{} in {} penalt{}", surprises, surprises == 1 ? "" : "s",
+                        penalties, penalties == 1 ? "y" : "ies")
+          : std::string("no penalty is possible in the reward's range");
+  return fmt::format(
+      "detection loss > {} in {} of {} greedy steps, mean {:.4f} of a module's value scale; {} "
+      "(relevance {}, surprise threshold {}, warm-up {} steps)\n",
+      a["loss_threshold"].dump(), percent(a["losses_above_threshold_share"]), greedy,
+      a["mean_loss"].get<double>(), surprise_text, a["relevance"].dump(),
+      a["surprise_threshold"].dump(), warmup);
+}
+
 }  // namespace
 
 std::string text_summary(const Json& j) {
@@ -121,6 +145,9 @@ std::string text_summary(const Json& j) {
                                      members == 1 ? "" : "s"),
                          mean(a["goals_reached"]), mean(a["last_tenth_goals_reached"]));
     }
+  }
+  if (const Json& a = j["arbitration"]; !a.is_null()) {
+    out += detection_line(a);
   }
   if (const Json& e = j["evaluation"]; !e.is_null()) {
     const auto count = e["episodes"].get<std::int64_t>();

@@ -100,8 +100,9 @@ concept FixedShape = FixedActionCount<M> && requires {
 // when on, each choice is judged right after it is made, from the rows the arbiter combined,
 // and each transition's spec reward against that judgement, in functions of their own that
 // only read the tables and draw nothing, so the agent chooses and learns exactly as without
-// them. When off, the hot path pays one test of a flag per step. They need the module set's
-// reward ranges (HasRewardRanges).
+// them. observe() tests the flag once and runs one of two instantiations of the learner's
+// code, so that without the statistics it is the code it was before they existed. They need
+// the module set's reward ranges (HasRewardRanges).
 template <ModuleSet Modules>
 class ModularAgent {
   static constexpr bool kFixedShape = FixedShape<Modules>;
@@ -218,21 +219,9 @@ class ModularAgent {
     }
     ++steps_;
     if (config_.arbitration.enabled) [[unlikely]] {
-      note_transition(next);
+      return observe_measured(next, terminated);
     }
-    switch (config_.learner.kind) {
-      case LearnerKind::sarsa:
-        return with_arbiter([&]<ArbiterKind Arbiter>() {
-          return observe_two_pass<LearnerKind::sarsa, Arbiter>(next, terminated);
-        });
-      case LearnerKind::global_greedy:
-        return with_arbiter([&]<ArbiterKind Arbiter>() {
-          return observe_two_pass<LearnerKind::global_greedy, Arbiter>(next, terminated);
-        });
-      default:
-        return with_arbiter(
-            [&]<ArbiterKind Arbiter>() { return observe_q_learning<Arbiter>(next, terminated); });
-    }
+    return observe_as<false>(next, terminated);
   }
 
   // The arbiter's greedy choice in obs (ties at random from the agent's stream). Modules vote
@@ -295,6 +284,8 @@ class ModularAgent {
   // module ranges and the constant terms give it). Empty and 0 when the statistics are off.
   std::span<const ModuleScale> module_scales() const { return scales_; }
   double reward_scale() const { return reward_scale_; }
+  // Whether the ranges allow any penalty at all; if not, no transition's reward is computed.
+  bool penalties_possible() const { return penalty_possible_; }
 
  private:
   // Module k's episode state. bool, not std::uint8_t: a store through an unsigned char may
@@ -456,7 +447,34 @@ class ModularAgent {
     return explore(config_.exploration, span(scores), steps_, rng_);
   }
 
-  template <ArbiterKind Arbiter>
+  // observe() once the step is counted: the learner's and the arbiter's code, with the
+  // arbitration statistics' hooks compiled in only when Measured.
+  template <bool Measured>
+  std::int32_t observe_as(Observation next, bool terminated) {
+    if constexpr (Measured) {
+      note_transition(next);
+    }
+    switch (config_.learner.kind) {
+      case LearnerKind::sarsa:
+        return with_arbiter([&]<ArbiterKind Arbiter>() {
+          return observe_two_pass<LearnerKind::sarsa, Arbiter, Measured>(next, terminated);
+        });
+      case LearnerKind::global_greedy:
+        return with_arbiter([&]<ArbiterKind Arbiter>() {
+          return observe_two_pass<LearnerKind::global_greedy, Arbiter, Measured>(next, terminated);
+        });
+      default:
+        return with_arbiter([&]<ArbiterKind Arbiter>() {
+          return observe_q_learning<Arbiter, Measured>(next, terminated);
+        });
+    }
+  }
+  // Out of line, so that the unmeasured steps' code stays as compact as without statistics.
+  [[gnu::noinline]] std::int32_t observe_measured(Observation next, bool terminated) {
+    return observe_as<true>(next, terminated);
+  }
+
+  template <ArbiterKind Arbiter, bool Measured>
   std::int32_t observe_q_learning(Observation next, bool terminated) {
     // Copies, so that the compiler keeps them in registers across the table stores.
     const LearnerConfig learner = config_.learner;
@@ -499,13 +517,13 @@ class ModularAgent {
       scores_none(scores);
     }
     action_ = explore(config_.exploration, span(scores), steps_, rng_);
-    if (config_.arbitration.enabled) [[unlikely]] {
+    if constexpr (Measured) {
       note_decision<Arbiter>(action_, false);
     }
     return action_;
   }
 
-  template <LearnerKind Kind, ArbiterKind Arbiter>
+  template <LearnerKind Kind, ArbiterKind Arbiter, bool Measured>
   std::int32_t observe_two_pass(Observation next, bool terminated) {
     const LearnerConfig learner = config_.learner;
     const std::int32_t taken = action_;
@@ -537,7 +555,7 @@ class ModularAgent {
         next_action = explore(config_.exploration, span(scores), steps_, rng_);
         bootstrap_action = next_action;
         // Judged on the rows it was chosen from, before the updates change any of them.
-        if (config_.arbitration.enabled) [[unlikely]] {
+        if constexpr (Measured) {
           note_decision<Arbiter>(next_action, true);
         }
       } else {
@@ -583,7 +601,7 @@ class ModularAgent {
         scores_none(scores);
       }
       next_action = explore(config_.exploration, span(scores), steps_, rng_);
-      if (config_.arbitration.enabled) [[unlikely]] {
+      if constexpr (Measured) {
         note_decision<Arbiter>(next_action, false);
       }
     }
