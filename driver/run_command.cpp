@@ -96,6 +96,7 @@ Json arbitration_json(const Agent& agent, const AgentConfig& config) {
   j["penalties_possible"] = agent.penalties_possible();
   j["penalties"] = s.penalties;
   j["surprises"] = s.surprises;
+  j["surprises_share"] = mean(static_cast<double>(s.surprises));
   return j;
 }
 

@@ -63,12 +63,13 @@ std::string detection_line(const Json& a) {
   const auto penalties = a["penalties"].get<std::uint64_t>();
   const std::string surprise_text =
       a["penalties_possible"].get<bool>()
-          ? fmt::format("{} reward surprise{} in {} penalt{}", surprises, surprises == 1 ? "" : "s",
-                        penalties, penalties == 1 ? "y" : "ies")
+          ? fmt::format("reward surprises in {} of them, {} of {} penalt{}",
+                        percent(a["surprises_share"]), surprises, penalties,
+                        penalties == 1 ? "y" : "ies")
           : std::string("no penalty is possible in the reward's range");
   return fmt::format(
-      "detection loss > {} in {} of {} greedy steps, mean {:.4f} of a module's value scale; {} "
-      "(relevance {}, surprise threshold {}, warm-up {} steps)\n",
+      "detection loss > {} in {} of {} greedy steps, mean {:.4f} of a module's value scale; {}; "
+      "relevance {}, surprise threshold {}, warm-up {} steps\n",
       a["loss_threshold"].dump(), percent(a["losses_above_threshold_share"]), greedy,
       a["mean_loss"].get<double>(), surprise_text, a["relevance"].dump(),
       a["surprise_threshold"].dump(), warmup);

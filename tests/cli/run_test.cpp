@@ -2,6 +2,7 @@
 // reproducible output, checkpoints continued and refused, mismatches and usage errors.
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -412,6 +413,38 @@ TEST_CASE("run: usage errors are status 2 with a message") {
       {{"--env", "gridworld", "--max-states", "2^64"},
        "rewardc: error: --max-states 2^64: expected an integer in 1 .. 18446744073709551615, or "
        "2^K with K in 0 .. 63\n"},
+      // Detection's options: ranges, and the flag they need.
+      {{"--env", "gridworld", "--relevance", "0.1"},
+       "rewardc: error: --relevance requires --arbitration-stats\n"},
+      {{"--env", "gridworld", "--loss-threshold", "0.1"},
+       "rewardc: error: --loss-threshold requires --arbitration-stats\n"},
+      {{"--env", "gridworld", "--surprise-threshold", "0.1"},
+       "rewardc: error: --surprise-threshold requires --arbitration-stats\n"},
+      {{"--env", "gridworld", "--warmup", "0"},
+       "rewardc: error: --warmup requires --arbitration-stats\n"},
+      {{"--env", "gridworld", "--arbitration-stats", "--relevance", "1.5"},
+       "rewardc: error: --relevance 1.5: expected a number in [0, 1]\n"},
+      {{"--env", "gridworld", "--arbitration-stats", "--relevance=-0.01"},
+       "rewardc: error: --relevance -0.01: expected a number in [0, 1]\n"},
+      {{"--env", "gridworld", "--arbitration-stats", "--loss-threshold", "2"},
+       "rewardc: error: --loss-threshold 2: expected a number in [0, 1]\n"},
+      {{"--env", "gridworld", "--arbitration-stats", "--loss-threshold", "nan"},
+       "rewardc: error: --loss-threshold nan: expected a number in [0, 1]\n"},
+      {{"--env", "gridworld", "--arbitration-stats", "--surprise-threshold", "abc"},
+       "rewardc: error: --surprise-threshold abc: expected a number in [0, 1]\n"},
+      {{"--env", "gridworld", "--arbitration-stats", "--surprise-threshold", "1.01"},
+       "rewardc: error: --surprise-threshold 1.01: expected a number in [0, 1]\n"},
+      {{"--env", "gridworld", "--arbitration-stats", "--warmup=-1"},
+       "rewardc: error: --warmup -1: expected an integer in 0 .. 1000000000\n"},
+      {{"--env", "gridworld", "--arbitration-stats", "--warmup", "1e4"},
+       "rewardc: error: --warmup 1e4: expected an integer in 0 .. 1000000000\n"},
+      {{"--env", "gridworld", "--arbitration-stats", "--warmup", "1000000001"},
+       "rewardc: error: --warmup 1000000001: expected an integer in 0 .. 1000000000\n"},
+      {{"--env", "gridworld", "--arbitration-stats", "--relevance"},
+       "rewardc: error: --relevance needs a value\n"},
+      {{"--env", "gridworld", "--arbitration-stats", "--gamma", "1"},
+       "rewardc: error: --arbitration-stats needs a --gamma below 1, not 1: it judges a module's "
+       "values against max |r| / (1 - gamma)\n"},
       {{"--env", "gridworld", "--sed", "3"},
        "rewardc: error: unknown option '--sed' for run; did you mean '--seed'?\n"},
       {{"--env", "gridworld", "extra"}, "rewardc: error: unexpected argument 'extra' for run\n"},
@@ -493,5 +526,124 @@ TEST_CASE("run shows the spec's return and, apart, the environment's where they 
     CHECK_THAT(r.out, Catch::Contains("the environment's own reward (on_road + obstacle + "
                                       "street_light on every step, as examples/sid.rwd) sums to "
                                       "the same here"));
+  }
+}
+
+TEST_CASE("run --arbitration-stats: the detection line and the JSON fields") {
+  const std::vector<std::string> sid_run{"run", sid, "--env", "sid", "--steps", "3000"};
+  // The same run measured from agent step 1001 on, with `more` options.
+  auto measured_run = [&](const std::vector<std::string>& more = {}) {
+    std::vector<std::string> args = sid_run;
+    args.insert(args.end(), {"--arbitration-stats", "--warmup", "1000"});
+    args.insert(args.end(), more.begin(), more.end());
+    return args;
+  };
+  SECTION("text: one line after the training, before the evaluation") {
+    CommandResult r = run_rewardc(measured_run());
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    const auto line = r.out.find("\ndetection loss > 0.1 in ");
+    REQUIRE(line != std::string::npos);
+    CHECK(line > r.out.find("\n  all  "));
+    CHECK(line < r.out.find("\ngreedy evaluation: "));
+    const std::string text = r.out.substr(line + 1, r.out.find('\n', line + 1) - line);
+    CHECK_THAT(text, Catch::Contains(" greedy steps, mean "));
+    CHECK_THAT(text, Catch::Contains(" of a module's value scale; reward surprises in "));
+    CHECK_THAT(text, Catch::Contains(" penalties; relevance 0.05, surprise threshold 0.1, "
+                                     "warm-up 1000 steps\n"));
+    // Without the flag there is no such line.
+    CommandResult plain = run_rewardc(sid_run);
+    REQUIRE(plain.exit_code == 0);
+    CHECK_THAT(plain.out, !Catch::Contains("detection"));
+  }
+  SECTION("JSON: the settings, the scales and the counts") {
+    nlohmann::json j = run_json(measured_run(
+        {"--relevance", "0", "--loss-threshold", "0.5", "--surprise-threshold", "0.25"}));
+    const nlohmann::json& a = j["arbitration"];
+    // Every field, and no other (nlohmann::json lists them sorted).
+    std::vector<std::string> keys;
+    for (const auto& [key, value] : a.items()) {
+      keys.push_back(key);
+    }
+    std::vector<std::string> fields{"relevance",
+                                    "loss_threshold",
+                                    "surprise_threshold",
+                                    "warmup",
+                                    "reward_scale",
+                                    "value_scales",
+                                    "steps",
+                                    "greedy_steps",
+                                    "losses_above_threshold",
+                                    "losses_above_threshold_share",
+                                    "mean_loss",
+                                    "mean_value_loss",
+                                    "mean_worst_module_loss",
+                                    "penalties_possible",
+                                    "penalties",
+                                    "surprises",
+                                    "surprises_share"};
+    std::sort(fields.begin(), fields.end());
+    CHECK(keys == fields);
+    CHECK(a["relevance"] == 0.0);
+    CHECK(a["loss_threshold"] == 0.5);
+    CHECK(a["surprise_threshold"] == 0.25);
+    CHECK(a["warmup"] == 1000);
+    // examples/sid.rwd: rewards 0 .. 1, -10 .. 0, -20 .. 20; the sum in [-30, 21].
+    CHECK(a["reward_scale"] == 30.0);
+    REQUIRE(a["value_scales"].size() == 3);
+    CHECK(a["value_scales"][0].get<double>() == Approx(10.0));
+    CHECK(a["value_scales"][1].get<double>() == Approx(100.0));
+    CHECK(a["value_scales"][2].get<double>() == Approx(200.0));
+    CHECK(a["steps"] == 2000);  // steps 1001 .. 3000
+    const auto greedy = a["greedy_steps"].get<std::uint64_t>();
+    CHECK(greedy > 1500);  // epsilon 0.1: about 92% are the arbiter's own choice
+    CHECK(greedy < 2000);
+    CHECK(a["losses_above_threshold"].get<std::uint64_t>() <= greedy);
+    CHECK(a["losses_above_threshold_share"].get<double>() ==
+          Approx(a["losses_above_threshold"].get<double>() / double(greedy)));
+    CHECK(a["mean_loss"].get<double>() > 0);
+    CHECK(a["mean_worst_module_loss"].get<double>() <= a["mean_loss"].get<double>());
+    CHECK(a["penalties_possible"] == true);
+    CHECK(a["surprises"].get<std::uint64_t>() <= a["penalties"].get<std::uint64_t>());
+    CHECK(run_json(sid_run)["arbitration"].is_null());
+  }
+  SECTION("measuring changes no action, table or draw: the same summary and checkpoint") {
+    TempDir dir;
+    nlohmann::json measured = run_json(measured_run({"--save", dir.file("on.ckpt")}));
+    std::vector<std::string> plain_args = sid_run;
+    plain_args.insert(plain_args.end(), {"--save", dir.file("off.ckpt")});
+    nlohmann::json plain = run_json(plain_args);
+    CHECK_FALSE(measured["arbitration"].is_null());
+    measured.erase("arbitration");
+    plain.erase("arbitration");
+    measured.erase("saved");
+    plain.erase("saved");
+    CHECK(measured == plain);
+    CHECK(read_bytes(dir.file("on.ckpt")) == read_bytes(dir.file("off.ckpt")));
+  }
+  SECTION("a reward that cannot be a penalty; a run inside its warm-up") {
+    CommandResult grid =
+        run_rewardc(small_grid({"--steps", "3000", "--arbitration-stats", "--warmup", "0"}));
+    REQUIRE(grid.exit_code == 0);
+    CHECK_THAT(grid.out, Catch::Contains(" of a module's value scale; no penalty is possible in "
+                                         "the reward's range; relevance 0.05, surprise "
+                                         "threshold 0.1, warm-up 0 steps\n"));
+    CommandResult early = run_rewardc(small_grid({"--steps", "500", "--arbitration-stats"}));
+    REQUIRE(early.exit_code == 0);
+    CHECK_THAT(early.out, Catch::Contains("\ndetection nothing measured: no greedy step after the "
+                                          "warm-up of 10000 agent steps\n"));
+    nlohmann::json j = run_json(small_grid({"--steps", "500", "--arbitration-stats"}));
+    CHECK(j["arbitration"]["steps"] == 0);
+    CHECK(j["arbitration"]["mean_loss"].is_null());
+    CHECK(j["arbitration"]["losses_above_threshold_share"].is_null());
+    CHECK(j["arbitration"]["penalties_possible"] == false);
+  }
+  SECTION("the warm-up counts the agent's steps, a loaded checkpoint's included") {
+    TempDir dir;
+    const std::string ckpt = dir.file("grid.ckpt");
+    REQUIRE(run_rewardc(small_grid({"--steps", "600", "--save", ckpt})).exit_code == 0);
+    nlohmann::json j = run_json(
+        small_grid({"--steps", "500", "--load", ckpt, "--arbitration-stats", "--warmup", "1000"}));
+    CHECK(j["arbitration"]["steps"] == 100);  // agent steps 1001 .. 1100
   }
 }
