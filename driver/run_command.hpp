@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "analyzer/model/resolve.hpp"
+#include "rewardc/arbitration_stats.hpp"
 
 namespace rewardc::driver {
 
@@ -36,12 +37,13 @@ struct RunOptions {
   bool progress = true;                     // a progress line, only when stderr is a terminal
   // Detection (docs/merging.md): the arbitration loss and reward surprises, measured while
   // training; the thresholds are fractions in [0, 1] of the scales the analysis's reward
-  // ranges give, the warm-up agent steps (0 .. max_steps).
+  // ranges give, the warm-up agent steps (0 .. max_steps). The defaults are the runtime's,
+  // which the option help and docs/run.md quote.
   bool arbitration_stats = false;
-  double relevance = 0.05;
-  double loss_threshold = 0.1;
-  double surprise_threshold = 0.1;
-  std::int64_t warmup = 10000;
+  double relevance = ArbitrationStatsConfig{}.relevance;
+  double loss_threshold = ArbitrationStatsConfig{}.loss_threshold;
+  double surprise_threshold = ArbitrationStatsConfig{}.surprise_threshold;
+  std::int64_t warmup = std::int64_t(ArbitrationStatsConfig{}.warmup);
 };
 
 int run_run(const RunOptions& options);

@@ -2,6 +2,9 @@
 // the spec's reward (split terms included), and the runtime agent running on it.
 #include <catch2/catch.hpp>
 
+#include <array>
+#include <utility>
+
 #include "analyzer/decompose/separability.hpp"
 #include "analyzer/dynamic/dynamic_modules.hpp"
 #include "rewardc/gridworld.hpp"
@@ -56,6 +59,21 @@ TEST_CASE("dynamic modules: the grid world is one group of ten members", "[dynam
   CHECK(modules.index(0, 4, obs) == 302);
   CHECK(modules.reward(0, 3, obs, 0) == 1.0 / 10);
   CHECK(modules.reward(0, 4, obs, 0) == 0.0);
+  // The analysis's range, which the arbitration statistics scale by.
+  CHECK(modules.reward_range(0, 7).low == 0.0);
+  CHECK(modules.reward_range(0, 7).high == 1.0 / 10);
+}
+
+TEST_CASE("dynamic modules give each module the analysis's reward range", "[dynamic]") {
+  auto r = require_analysis(read_source_file("examples/sid.rwd"));
+  DynamicModules modules(r.model, *r.decomposition);
+  REQUIRE(modules.group_count() == 3);
+  const std::array<std::pair<double, double>, 3> ranges{{{0, 1}, {-10, 0}, {-20, 20}}};
+  for (std::int32_t g = 0; g < 3; ++g) {
+    const rewardc::RewardRange range = modules.reward_range(g, 0);
+    CHECK(range.low == ranges[static_cast<std::size_t>(g)].first);
+    CHECK(range.high == ranges[static_cast<std::size_t>(g)].second);
+  }
 }
 
 TEST_CASE("dynamic modules sum to the reward, split and pinned pieces included", "[dynamic]") {
