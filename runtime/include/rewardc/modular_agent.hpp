@@ -193,7 +193,7 @@ class ModularAgent {
     action_ = with_arbiter([&]<ArbiterKind Arbiter>() {
       const std::int32_t chosen = choose<Arbiter>();
       if (config_.arbitration.enabled) [[unlikely]] {
-        note_decision<Arbiter>(chosen, false);
+        note_decision(chosen, false);
       }
       return chosen;
     });
@@ -518,7 +518,7 @@ class ModularAgent {
     }
     action_ = explore(config_.exploration, span(scores), steps_, rng_);
     if constexpr (Measured) {
-      note_decision<Arbiter>(action_, false);
+      note_decision(action_, false);
     }
     return action_;
   }
@@ -556,7 +556,7 @@ class ModularAgent {
         bootstrap_action = next_action;
         // Judged on the rows it was chosen from, before the updates change any of them.
         if constexpr (Measured) {
-          note_decision<Arbiter>(next_action, true);
+          note_decision(next_action, true);
         }
       } else {
         bootstrap_action = argmax_random_tie(const_span(scores), rng_);
@@ -602,7 +602,7 @@ class ModularAgent {
       }
       next_action = explore(config_.exploration, span(scores), steps_, rng_);
       if constexpr (Measured) {
-        note_decision<Arbiter>(next_action, false);
+        note_decision(next_action, false);
       }
     }
     action_ = next_action;
@@ -674,8 +674,8 @@ class ModularAgent {
   }
 
   // Judges the choice `chosen`, made from the rows of the modules voting in the current state
-  // (or, between Sarsa's passes, in s'), for the transition that will take it.
-  template <ArbiterKind Arbiter>
+  // (or, between Sarsa's passes, in s'), for the transition that will take it. Not a hot
+  // path: one function for every arbiter, which it reads from the configuration.
   [[gnu::noinline]] void note_decision(std::int32_t chosen, bool in_next_state) {
     decision_ = Decision{};
     if (steps_ + 1 <= config_.arbitration.warmup) {
@@ -698,7 +698,7 @@ class ModularAgent {
     const std::span<const float* const> rows(stat_rows_.data(), voting);
     const std::span<const ModuleScale> scales(stat_scales_.data(), voting);
     // The arbiter's own scores, summed in its order: equal bit for bit to those it chose from.
-    arbiter_scores(Arbiter, rows, stat_scores_);
+    arbiter_scores(config_.arbiter, rows, stat_scores_);
     const double best = *std::max_element(stat_scores_.begin(), stat_scores_.end());
     decision_.counted = true;
     decision_.action = chosen;
@@ -710,7 +710,7 @@ class ModularAgent {
     decision_.loss = arbitration_loss(rows, scales, std::size_t(actions_), chosen, c.relevance);
     decision_.foreseen =
         penalty_possible_ &&
-        deciders_foresee_penalty(Arbiter, rows, scales, chosen, c.surprise_threshold);
+        deciders_foresee_penalty(config_.arbiter, rows, scales, chosen, c.surprise_threshold);
   }
 
   // Counts the transition that took the last action (action_, still): its choice's loss, and
