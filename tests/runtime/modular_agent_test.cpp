@@ -18,7 +18,9 @@
 namespace {
 std::atomic<std::uint64_t> allocations{0};
 }
-void* operator new(std::size_t size) {
+// Out of line too: inlined, its malloc() would meet the sized delete below, and GCC 12 calls
+// that pair mismatched.
+[[gnu::noinline]] void* operator new(std::size_t size) {
   ++allocations;
   if (void* p = std::malloc(size ? size : 1)) {
     return p;
@@ -28,7 +30,7 @@ void* operator new(std::size_t size) {
 // The nothrow form too (Catch2 uses it): otherwise it stays the library's, and the deletes
 // below would free() what the library's new allocated (AddressSanitizer: alloc-dealloc
 // mismatch).
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
+[[gnu::noinline]] void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
   ++allocations;
   return std::malloc(size ? size : 1);
 }
@@ -327,8 +329,16 @@ TEST_CASE("a step allocates nothing") {
   measured.arbitration.enabled = true;
   measured.arbitration.warmup = 0;
   measured.arbitration.surprise_threshold = 0.0;  // the step cost is a penalty until a goal
-  for (const AgentConfig& config : {grid_config(1), measured}) {
-    INFO("arbitration statistics " << (config.arbitration.enabled ? "on" : "off"));
+  // Merging on, with thresholds that nothing passes: a step that marks no state allocates
+  // nothing either (a mark may grow the sparse table).
+  AgentConfig merging = measured;
+  merging.merge.enabled = true;
+  merging.arbitration.loss_threshold = 1.0;
+  merging.arbitration.surprise_threshold = 1.0;
+  merging.arbitration.warmup = 0;
+  for (const AgentConfig& config : {grid_config(1), measured, merging}) {
+    INFO("arbitration statistics " << (config.arbitration.enabled ? "on" : "off") << ", merging "
+                                   << (config.merge.enabled ? "on" : "off"));
     ModularAgent agent(GridModules{}, Task::layout(), config);
     Grid env(2);
     agent.begin_episode(env.reset());
@@ -343,7 +353,9 @@ TEST_CASE("a step allocates nothing") {
       (void)agent.greedy(env.obs);
     }
     CHECK(allocations.load() == before);
-    CHECK((agent.arbitration_stats().penalties > 0) == config.arbitration.enabled);
+    CHECK((agent.arbitration_stats().penalties > 0) ==
+          (config.arbitration.enabled && !config.merge.enabled));
+    CHECK(agent.merged_modules().empty());
   }
   const std::uint64_t after = allocations.load();
   // The counter does see allocations.

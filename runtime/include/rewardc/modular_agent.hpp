@@ -21,10 +21,12 @@
 #include "rewardc/arbitration_stats.hpp"
 #include "rewardc/exploration.hpp"
 #include "rewardc/learner.hpp"
+#include "rewardc/merging.hpp"
 #include "rewardc/module_set.hpp"
 #include "rewardc/observation_layout.hpp"
 #include "rewardc/q_table.hpp"
 #include "rewardc/rng.hpp"
+#include "rewardc/sparse_q_table.hpp"
 
 namespace rewardc {
 
@@ -176,6 +178,9 @@ class ModularAgent {
     if (config_.arbitration.enabled) {
       prepare_arbitration_stats(offset);
     }
+    if (config_.merge.enabled) {
+      prepare_merging();
+    }
   }
 
   std::int32_t begin_episode(Observation obs) {
@@ -190,8 +195,12 @@ class ModularAgent {
       }
     });
     in_episode_ = true;
+    if (config_.merge.enabled) [[unlikely]] {
+      resolve_merged(false);
+    }
     action_ = with_arbiter([&]<ArbiterKind Arbiter>() {
-      const std::int32_t chosen = choose<Arbiter>();
+      const std::int32_t chosen =
+          config_.merge.enabled ? choose_merging<Arbiter>() : choose<Arbiter>();
       if (config_.arbitration.enabled) [[unlikely]] {
         note_decision(chosen, false);
       }
@@ -218,6 +227,9 @@ class ModularAgent {
       throw std::logic_error("observe() outside an episode: call begin_episode() first");
     }
     ++steps_;
+    if (config_.merge.enabled) [[unlikely]] {
+      return observe_merging(next, terminated);
+    }
     if (config_.arbitration.enabled) [[unlikely]] {
       return observe_measured(next, terminated);
     }
@@ -229,6 +241,9 @@ class ModularAgent {
   std::int32_t greedy(Observation obs) { return greedy(obs, rng_); }
   std::int32_t greedy(Observation obs, Rng& tie_breaker) {
     check_size(obs);
+    if (config_.merge.enabled) [[unlikely]] {
+      return greedy_merging(obs, tie_breaker);
+    }
     return with_arbiter([&]<ArbiterKind Arbiter>() {
       Scores scores = fresh_scores();
       scores_begin<Arbiter>(scores);
@@ -286,6 +301,95 @@ class ModularAgent {
   double reward_scale() const { return reward_scale_; }
   // Whether the ranges allow any penalty at all; if not, no transition's reward is computed.
   bool penalties_possible() const { return penalty_possible_; }
+
+  // Merging (AgentConfig::merge): the merged modules in creation order, their rows, and what
+  // the bound on merged states refused. Checkpoints carry the first two.
+  std::span<const MergedModule> merged_modules() const { return merged_; }
+  const SparseQTable& merged_table() const { return merged_table_; }
+  const MergeStats& merge_stats() const { return merge_stats_; }
+  // Merged module j's Q-row in obs, or null where it has no row or would not vote (a
+  // constituent achieved, or superseded by an earlier merged module). For explanations.
+  const float* merged_q_values(std::size_t j, Observation obs) {
+    check_size(obs);
+    if (j >= merged_.size()) {
+      throw std::out_of_range("no merged module " + std::to_string(j));
+    }
+    resolve_greedy(obs);
+    return greedy_merged_row_[j] == SparseQTable::none ? nullptr
+                                                       : merged_table_.row(greedy_merged_row_[j]);
+  }
+  // Whether merged module j votes in the current state of the episode (and so supersedes its
+  // constituents, which module_voting then reports as not voting).
+  bool merged_voting(std::size_t j) const { return merged_state_.at(j).active; }
+  // Replaces the merged modules and their rows (a checkpoint's), after checking that they fit
+  // this agent: constituents that exist, rows of known merged modules and this action count,
+  // each state stored once, within the bound. Only between episodes.
+  void restore_merged(std::vector<MergedModule> merged, SparseQTable table) {
+    if (in_episode_) {
+      throw std::logic_error("merged modules are restored between episodes only");
+    }
+    if (!config_.merge.enabled && !merged.empty()) {
+      throw std::invalid_argument(std::to_string(merged.size()) +
+                                  " merged modules, and this agent does not merge");
+    }
+    if (table.actions() != actions_ && !merged.empty()) {
+      throw std::invalid_argument("merged rows of " + std::to_string(table.actions()) +
+                                  " actions; the agent has " + std::to_string(actions_));
+    }
+    std::vector<std::uint64_t> marks(merged.size(), 0);
+    for (std::size_t j = 0; j < merged.size(); ++j) {
+      const MergedModule& m = merged[j];
+      if (!(m.first < m.second && m.second < refs_.size())) {
+        throw std::invalid_argument("merged module " + std::to_string(j) + " joins modules " +
+                                    std::to_string(m.first) + " and " + std::to_string(m.second) +
+                                    "; the agent has " + std::to_string(refs_.size()));
+      }
+      for (std::size_t e = 0; e < j; ++e) {
+        if (merged[e].first == m.first && merged[e].second == m.second) {
+          throw std::invalid_argument("merged modules " + std::to_string(e) + " and " +
+                                      std::to_string(j) + " join the same two modules");
+        }
+      }
+    }
+    for (const MergedKey& key : table.keys()) {
+      if (key.merged >= merged.size()) {
+        throw std::invalid_argument("a merged row of merged module " + std::to_string(key.merged) +
+                                    "; there are " + std::to_string(merged.size()));
+      }
+      const MergedModule& m = merged[key.merged];
+      if (key.first >= states_of(m.first) || key.second >= states_of(m.second)) {
+        throw std::invalid_argument("a merged row of merged module " + std::to_string(key.merged) +
+                                    " at a state its constituents do not have");
+      }
+      ++marks[key.merged];
+    }
+    std::uint64_t total = 0;
+    for (std::size_t j = 0; j < merged.size(); ++j) {
+      if (marks[j] != merged[j].marks ||
+          merged[j].loss_marks + merged[j].surprise_marks != marks[j]) {
+        throw std::invalid_argument("merged module " + std::to_string(j) + " says " +
+                                    std::to_string(merged[j].marks) + " marked states and has " +
+                                    std::to_string(marks[j]) + " rows");
+      }
+      total += marks[j];
+    }
+    if (total > config_.merge.max_merged_states) {
+      throw std::invalid_argument(std::to_string(total) + " merged states; the bound is " +
+                                  std::to_string(config_.merge.max_merged_states));
+    }
+    merged_ = std::move(merged);
+    merged_table_ = std::move(table);
+    if (merged_table_.keys().empty()) {
+      merged_table_ = SparseQTable(actions_);
+    }
+    total_marks_ = total;
+    merged_state_.assign(merged_.size(), MergedState{});
+    merged_scales_.clear();
+    for (const MergedModule& m : merged_) {
+      merged_scales_.push_back(merged_scale(m));
+    }
+    grow_merge_scratch();
+  }
 
  private:
   // Module k's episode state. bool, not std::uint8_t: a store through an unsigned char may
@@ -682,19 +786,35 @@ class ModularAgent {
       return;  // it chooses the action of step steps_ + 1, which the warm-up leaves out
     }
     std::size_t voting = 0;
+    const bool merging = config_.merge.enabled;
     for_each_group([&](auto g, std::size_t first) {
       const auto table = table_of(g);
       const std::int64_t members = members_of(g);
       for (std::int64_t i = 0; i < members; ++i) {
         const std::size_t k = first + std::size_t(i);
         const ModuleState& m = modules_state_[k];
-        if (in_next_state ? m.next_active : m.active) {
+        if ((in_next_state ? m.next_active : m.active) &&
+            !(merging && superseded(k, in_next_state))) {
           stat_rows_[voting] = table.row(i, in_next_state ? m.next_state : m.state);
           stat_scales_[voting] = scales_[k];
+          if (merging) {
+            stat_who_[voting] = std::uint32_t(k);
+          }
           ++voting;
         }
       }
     });
+    if (merging) {
+      for (std::size_t j = 0; j < merged_.size(); ++j) {
+        const MergedState& ms = merged_state_[j];
+        if (in_next_state ? ms.next_active : ms.active) {
+          stat_rows_[voting] = merged_table_.row(in_next_state ? ms.next_row : ms.row);
+          stat_scales_[voting] = merged_scales_[j];
+          stat_who_[voting] = std::uint32_t(refs_.size() + j);
+          ++voting;
+        }
+      }
+    }
     const std::span<const float* const> rows(stat_rows_.data(), voting);
     const std::span<const ModuleScale> scales(stat_scales_.data(), voting);
     // The arbiter's own scores, summed in its order: equal bit for bit to those it chose from.
@@ -711,6 +831,9 @@ class ModularAgent {
     decision_.foreseen =
         penalty_possible_ &&
         deciders_foresee_penalty(config_.arbiter, rows, scales, chosen, c.surprise_threshold);
+    if (merging) {
+      find_conflict(rows, scales, chosen);
+    }
   }
 
   // Counts the transition that took the last action (action_, still): its choice's loss, and
@@ -732,21 +855,470 @@ class ModularAgent {
     stats_.value_loss += d.loss.value;
     stats_.worst_loss += d.loss.worst;
     stats_.losses_above += d.loss.relative > c.loss_threshold ? 1 : 0;
+    const bool merging = config_.merge.enabled;
+    if (merging && d.loss.relative > c.loss_threshold && d.loser >= 0 && d.winner >= 0) {
+      mark(std::uint32_t(d.loser), std::uint32_t(d.winner), MergeTrigger::loss, d.loss.relative);
+    }
     if (!penalty_possible_) {
       return;
     }
     // The spec's reward: every module's, achieved ones included, and the constant terms.
+    // Merging also notes the learning module whose reward, against its scale, is lowest.
     double reward = constant_offset_;
-    for_each_group([&](auto g, std::size_t) {
+    std::int64_t worst = -1;
+    double worst_share = 0;
+    for_each_group([&](auto g, std::size_t first) {
       const std::int64_t members = members_of(g);
       for (std::int64_t i = 0; i < members; ++i) {
-        reward += double(modules_.reward(g, i, next, action_));
+        const double r = double(modules_.reward(g, i, next, action_));
+        reward += r;
+        if (merging) {
+          const std::size_t k = first + std::size_t(i);
+          const double share = scales_[k].reward > 0 ? r / scales_[k].reward : 0.0;
+          if (modules_state_[k].active && share < worst_share) {
+            worst_share = share;
+            worst = std::int64_t(k);
+          }
+        }
       }
     });
     if (is_penalty(reward, reward_scale_, c.surprise_threshold)) {
       ++stats_.penalties;
       stats_.surprises += d.foreseen ? 0 : 1;
+      // The module whose reward made the penalty takes part whatever its values: the penalty,
+      // not its values, is the evidence. One already superseded here is not merged again.
+      if (merging && !d.foreseen && worst >= 0 && d.winner >= 0 && worst != d.winner &&
+          !superseded(std::size_t(worst), false)) {
+        mark(std::uint32_t(worst), std::uint32_t(d.winner), MergeTrigger::surprise, reward);
+      }
     }
+  }
+
+  // ---- Merging (AgentConfig::merge; docs/merging.md) ----------------------------------
+  //
+  // A merged module joins two base modules. It has a row only in the union states that
+  // detection marked, and there, when both constituents learn and neither is already taken
+  // by an earlier merged module, it is active: it votes instead of them and learns their
+  // summed reward, while they go on learning as before (the paper's Figure 4). Elsewhere it
+  // costs one lookup per step.
+
+  // Base module k's and merged module j's per-step flags, kept apart from ModuleState so that
+  // the agent without merging keeps its layout.
+  struct MergeFlags {
+    bool superseded = false;       // an active merged module votes for it in s
+    bool next_superseded = false;  // the same in s'
+  };
+  struct MergedState {
+    std::uint32_t row = SparseQTable::none;  // its row in s, if marked there
+    std::uint32_t next_row = SparseQTable::none;
+    bool active = false;  // votes and learns in s
+    bool next_active = false;
+  };
+
+  void prepare_merging() {
+    if (refs_.size() < 2) {
+      throw std::invalid_argument("merging needs at least two modules; this agent has " +
+                                  std::to_string(refs_.size()));
+    }
+    merge_flags_.assign(refs_.size(), MergeFlags{});
+    merged_table_ = SparseQTable(actions_);
+    merge_row_.assign(std::size_t(actions_), 0.0f);
+    stat_who_.assign(refs_.size(), 0);
+    greedy_state_.assign(refs_.size(), 0);
+    greedy_learns_.assign(refs_.size(), 0);
+    greedy_superseded_.assign(refs_.size(), 0);
+    grow_merge_scratch();
+  }
+  // The per-merged-module scratch, sized to the merged modules there are.
+  void grow_merge_scratch() {
+    const std::size_t n = refs_.size() + merged_.size();
+    stat_rows_.resize(n, nullptr);
+    stat_scales_.resize(n, ModuleScale{});
+    stat_who_.resize(n, 0);
+    merged_state_.resize(merged_.size(), MergedState{});
+    greedy_merged_row_.resize(merged_.size(), SparseQTable::none);
+  }
+  ModuleScale merged_scale(const MergedModule& m) const {
+    if (scales_.empty()) {
+      return {};
+    }
+    return {scales_[m.first].reward + scales_[m.second].reward,
+            scales_[m.first].value + scales_[m.second].value};
+  }
+  std::uint64_t states_of(std::size_t k) const {
+    return tables_[std::size_t(refs_[k].group)].states();
+  }
+  const float* base_row(std::size_t k, std::uint64_t state) const {
+    return tables_[std::size_t(refs_[k].group)].row(refs_[k].member, state);
+  }
+  bool superseded(std::size_t k, bool in_next_state) const {
+    return in_next_state ? merge_flags_[k].next_superseded : merge_flags_[k].superseded;
+  }
+
+  // Which merged modules are active in s (or s'), from the base modules' states there: in
+  // creation order, each where it has a row, both constituents learn, and neither is taken.
+  void resolve_merged(bool in_next_state) {
+    for (MergeFlags& f : merge_flags_) {
+      (in_next_state ? f.next_superseded : f.superseded) = false;
+    }
+    for (std::size_t j = 0; j < merged_.size(); ++j) {
+      const MergedModule& mm = merged_[j];
+      const ModuleState& a = modules_state_[mm.first];
+      const ModuleState& b = modules_state_[mm.second];
+      const bool learn = in_next_state ? a.next_active && b.next_active : a.active && b.active;
+      std::uint32_t row = SparseQTable::none;
+      if (learn) {
+        row = merged_table_.find({std::uint32_t(j), in_next_state ? a.next_state : a.state,
+                                  in_next_state ? b.next_state : b.state});
+      }
+      bool& taken_a = in_next_state ? merge_flags_[mm.first].next_superseded
+                                    : merge_flags_[mm.first].superseded;
+      bool& taken_b = in_next_state ? merge_flags_[mm.second].next_superseded
+                                    : merge_flags_[mm.second].superseded;
+      const bool active = row != SparseQTable::none && !taken_a && !taken_b;
+      if (active) {
+        taken_a = taken_b = true;
+      }
+      MergedState& ms = merged_state_[j];
+      (in_next_state ? ms.next_row : ms.row) = row;
+      (in_next_state ? ms.next_active : ms.active) = active;
+    }
+  }
+
+  // The arbiter's scores over who votes in s (or s'): the base modules no merged module took,
+  // in module order, then the active merged modules, in creation order.
+  template <ArbiterKind Arbiter>
+  void merging_votes(Scores& scores, bool in_next_state) {
+    scores_begin<Arbiter>(scores);
+    bool any = false;
+    for_each_group([&](auto g, std::size_t first) {
+      const auto table = table_of(g);
+      const std::int64_t members = members_of(g);
+      for (std::int64_t i = 0; i < members; ++i) {
+        const std::size_t k = first + std::size_t(i);
+        const ModuleState& m = modules_state_[k];
+        if ((in_next_state ? m.next_active : m.active) && !superseded(k, in_next_state)) {
+          any = true;
+          scores_add<Arbiter>(scores, table.row(i, in_next_state ? m.next_state : m.state));
+        }
+      }
+    });
+    for (std::size_t j = 0; j < merged_.size(); ++j) {
+      const MergedState& ms = merged_state_[j];
+      if (in_next_state ? ms.next_active : ms.active) {
+        any = true;
+        scores_add<Arbiter>(scores, merged_table_.row(in_next_state ? ms.next_row : ms.row));
+      }
+    }
+    if (!any) {
+      scores_none(scores);
+    }
+  }
+
+  template <ArbiterKind Arbiter>
+  std::int32_t choose_merging() {
+    Scores scores = fresh_scores();
+    merging_votes<Arbiter>(scores, false);
+    count_merged_decision(false);
+    return explore(config_.exploration, span(scores), steps_, rng_);
+  }
+  void count_merged_decision(bool in_next_state) {
+    for (const MergedState& ms : merged_state_) {
+      if (in_next_state ? ms.next_active : ms.active) {
+        ++merge_stats_.decided_steps;
+        return;
+      }
+    }
+  }
+
+  // greedy() with merging: the same resolution as an episode's, over obs, in scratch.
+  void resolve_greedy(Observation obs) {
+    for_each_group([&](auto g, std::size_t first) {
+      const std::int64_t members = members_of(g);
+      for (std::int64_t i = 0; i < members; ++i) {
+        const std::size_t k = first + std::size_t(i);
+        greedy_state_[k] = index_of(g, i, obs);
+        greedy_learns_[k] = !achieved(g, i, modules_state_[k], obs) && is_active(g, i, obs);
+        greedy_superseded_[k] = 0;
+      }
+    });
+    for (std::size_t j = 0; j < merged_.size(); ++j) {
+      const MergedModule& mm = merged_[j];
+      std::uint32_t row = SparseQTable::none;
+      if (greedy_learns_[mm.first] && greedy_learns_[mm.second] && !greedy_superseded_[mm.first] &&
+          !greedy_superseded_[mm.second]) {
+        row = merged_table_.find(
+            {std::uint32_t(j), greedy_state_[mm.first], greedy_state_[mm.second]});
+      }
+      if (row != SparseQTable::none) {
+        greedy_superseded_[mm.first] = greedy_superseded_[mm.second] = 1;
+      }
+      greedy_merged_row_[j] = row;
+    }
+  }
+  std::int32_t greedy_merging(Observation obs, Rng& tie_breaker) {
+    resolve_greedy(obs);
+    return with_arbiter([&]<ArbiterKind Arbiter>() {
+      Scores scores = fresh_scores();
+      scores_begin<Arbiter>(scores);
+      bool any = false;
+      for_each_group([&](auto g, std::size_t first) {
+        const auto table = table_of(g);
+        const std::int64_t members = members_of(g);
+        for (std::int64_t i = 0; i < members; ++i) {
+          const std::size_t k = first + std::size_t(i);
+          if (greedy_learns_[k] && !greedy_superseded_[k]) {
+            any = true;
+            scores_add<Arbiter>(scores, table.row(i, greedy_state_[k]));
+          }
+        }
+      });
+      for (const std::uint32_t row : greedy_merged_row_) {
+        if (row != SparseQTable::none) {
+          any = true;
+          scores_add<Arbiter>(scores, merged_table_.row(row));
+        }
+      }
+      if (!any) {
+        scores_none(scores);
+      }
+      return argmax_random_tie(const_span(scores), tie_breaker);
+    });
+  }
+
+  // From a judged choice: the relevant base modules that lost most and least by it (the loser
+  // and the winner, the pair a merge would join). The winner loses least, ties to the one
+  // whose value for the choice is largest against its value scale, then the first; under
+  // nearest neighbor that is the module that decided. A merged module may win or lose; then
+  // nothing is merged (merges join two base modules).
+  void find_conflict(std::span<const float* const> rows, std::span<const ModuleScale> scales,
+                     std::int32_t chosen) {
+    const auto at = std::size_t(chosen);
+    const auto actions = std::size_t(actions_);
+    const double relevance = config_.arbitration.relevance;
+    std::int64_t loser = -1;
+    std::int64_t winner = -1;
+    double most = 0;
+    double least = 0;
+    double winner_value = 0;
+    for (std::size_t v = 0; v < rows.size(); ++v) {
+      const float* row = rows[v];
+      if (!is_relevant(row, actions, scales[v].value, relevance)) {
+        continue;
+      }
+      const double given_up =
+          (double(*std::max_element(row, row + actions)) - double(row[at])) / scales[v].value;
+      const double value = double(row[at]) / scales[v].value;
+      if (loser < 0 || given_up > most) {
+        loser = std::int64_t(v);
+        most = given_up;
+      }
+      if (winner < 0 || given_up < least || (given_up == least && value > winner_value)) {
+        winner = std::int64_t(v);
+        least = given_up;
+        winner_value = value;
+      }
+    }
+    auto base = [&](std::int64_t v) {
+      return v >= 0 && stat_who_[std::size_t(v)] < refs_.size()
+                 ? std::int64_t(stat_who_[std::size_t(v)])
+                 : std::int64_t(-1);
+    };
+    decision_.winner = base(winner);
+    decision_.loser = loser != winner && most > 0 ? base(loser) : -1;
+  }
+
+  // Marks the state the pair's modules are in now (s, before the transition's updates) for
+  // their merged module, creating it on its first mark. Its row starts as the constituents'
+  // summed rows, so that taking over changes no value the arbiter sums; it is refused when
+  // the bound on merged states is reached.
+  void mark(std::uint32_t a, std::uint32_t b, MergeTrigger trigger, double discrepancy) {
+    const std::uint32_t first = std::min(a, b);
+    const std::uint32_t second = std::max(a, b);
+    std::size_t j = 0;
+    while (j < merged_.size() && !(merged_[j].first == first && merged_[j].second == second)) {
+      ++j;
+    }
+    const MergedKey key{std::uint32_t(j), modules_state_[first].state,
+                        modules_state_[second].state};
+    if (j < merged_.size() && merged_table_.find(key) != SparseQTable::none) {
+      return;
+    }
+    if (total_marks_ >= config_.merge.max_merged_states) {
+      if (merge_stats_.refused_marks++ == 0) {
+        merge_stats_.first_refused_step = steps_;
+      }
+      return;
+    }
+    if (j == merged_.size()) {
+      merged_.push_back({first, second, steps_, trigger, discrepancy, 0, 0, 0});
+      merged_scales_.push_back(merged_scale(merged_.back()));
+      grow_merge_scratch();
+    }
+    const float* row_a = base_row(first, key.first);
+    const float* row_b = base_row(second, key.second);
+    for (std::size_t c = 0; c < merge_row_.size(); ++c) {
+      merge_row_[c] = row_a[c] + row_b[c];
+    }
+    merged_table_.insert(key, merge_row_);
+    MergedModule& m = merged_[j];
+    ++m.marks;
+    ++(trigger == MergeTrigger::loss ? m.loss_marks : m.surprise_marks);
+    ++total_marks_;
+  }
+
+  [[gnu::noinline]] std::int32_t observe_merging(Observation next, bool terminated) {
+    switch (config_.learner.kind) {
+      case LearnerKind::sarsa:
+        return with_arbiter([&]<ArbiterKind Arbiter>() {
+          return observe_merging_as<LearnerKind::sarsa, Arbiter>(next, terminated);
+        });
+      case LearnerKind::global_greedy:
+        return with_arbiter([&]<ArbiterKind Arbiter>() {
+          return observe_merging_as<LearnerKind::global_greedy, Arbiter>(next, terminated);
+        });
+      default:
+        return with_arbiter([&]<ArbiterKind Arbiter>() {
+          return observe_merging_as<LearnerKind::q_learning, Arbiter>(next, terminated);
+        });
+    }
+  }
+
+  // One step with merging, for every learner: s' and who is active there first, then (Sarsa,
+  // global greedy) the arbiter's choice in s' before any update, then the merged modules'
+  // updates, then the base modules' (as without merging), then (Q-learning, global greedy) the
+  // exploring choice from the updated rows. With no merged module this learns and chooses
+  // exactly as observe_as does.
+  template <LearnerKind Kind, ArbiterKind Arbiter>
+  std::int32_t observe_merging_as(Observation next, bool terminated) {
+    note_transition(next);  // may mark s
+    const LearnerConfig learner = config_.learner;
+    const std::int32_t taken = action_;
+    for_each_group([&](auto g, std::size_t first) {
+      const std::int64_t members = members_of(g);
+      ModuleState* state = modules_state_.data() + first;
+      for (std::int64_t i = 0; i < members; ++i) {
+        ModuleState& m = state[i];
+        m.next_state = index_of(g, i, next);
+        m.next_active = !m.done && !achieved(g, i, m, next) && is_active(g, i, next);
+      }
+    });
+    resolve_merged(true);
+    Scores scores = fresh_scores();
+    std::int32_t bootstrap_action = 0;
+    std::int32_t next_action = -1;
+    if constexpr (Kind != LearnerKind::q_learning) {
+      if (!terminated) {
+        merging_votes<Arbiter>(scores, true);
+        if constexpr (Kind == LearnerKind::sarsa) {
+          next_action = explore(config_.exploration, span(scores), steps_, rng_);
+          bootstrap_action = next_action;
+          count_merged_decision(true);
+          note_decision(next_action, true);
+        } else {
+          bootstrap_action = argmax_random_tie(const_span(scores), rng_);
+        }
+      }
+    }
+    const double constant = constant_share<Arbiter>(terminated);
+    // A merged module stands for two modules' shares of the constant terms.
+    const double merged_constant =
+        Arbiter == ArbiterKind::greatest_mass ? 2.0 * constant : constant;
+    for (std::size_t j = 0; j < merged_.size(); ++j) {
+      const MergedState& ms = merged_state_[j];
+      if (ms.active) {
+        update_merged<Kind>(merged_[j], ms, next, taken, terminated, bootstrap_action,
+                            merged_constant);
+      }
+    }
+    for_each_group([&](auto g, std::size_t first) {
+      const auto table = table_of(g);
+      const std::int64_t members = members_of(g);
+      ModuleState* state = modules_state_.data() + first;
+      for (std::int64_t i = 0; i < members; ++i) {
+        ModuleState& m = state[i];
+        if (m.active) {
+          const bool ends = achieved(g, i, m, next);
+          const double reward =
+              spec_reward(learner, double(modules_.reward(g, i, next, taken)), ends) + constant;
+          const double target =
+              td_target<Kind>(learner, reward, terminated || ends, table.row(i, m.next_state),
+                              table.actions, bootstrap_action);
+          const std::size_t at = table.offset(i, m.state) + std::size_t(taken);
+          td_update(learner, table.q[at], table.visits[at], target);
+          m.done = m.done || ends;
+        }
+        m.state = m.next_state;
+        m.active = m.next_active;
+      }
+    });
+    for (MergeFlags& f : merge_flags_) {
+      f.superseded = f.next_superseded;
+    }
+    for (MergedState& ms : merged_state_) {
+      ms.row = ms.next_row;
+      ms.active = ms.next_active;
+    }
+    if (terminated) {
+      return end_episode();
+    }
+    if constexpr (Kind != LearnerKind::sarsa) {
+      merging_votes<Arbiter>(scores, false);
+      next_action = explore(config_.exploration, span(scores), steps_, rng_);
+      count_merged_decision(false);
+      note_decision(next_action, false);
+    }
+    action_ = next_action;
+    return action_;
+  }
+
+  // A merged module's update: the constituents' summed reward (each as its own update is
+  // paid), and a bootstrap on its own row where s' is marked, on the constituents' rows at
+  // the edge of its region (their summed row; the remaining one's alone where the other
+  // achieves), and none where both achieve or the episode terminates.
+  template <LearnerKind Kind>
+  void update_merged(MergedModule& mm, const MergedState& ms, Observation next, std::int32_t taken,
+                     bool terminated, std::int32_t bootstrap_action, double constant) {
+    const LearnerConfig& learner = config_.learner;
+    auto ends_of = [&](std::size_t k) {
+      const std::int32_t slot = refs_[k].achievement_slot;
+      return slot >= 0 && next[std::size_t(slot)] != 0;
+    };
+    auto reward_of = [&](std::size_t k, bool ends) {
+      return spec_reward(
+          learner, double(modules_.reward(refs_[k].group, refs_[k].member, next, taken)), ends);
+    };
+    const bool ends_a = ends_of(mm.first);
+    const bool ends_b = ends_of(mm.second);
+    const double reward = reward_of(mm.first, ends_a) + reward_of(mm.second, ends_b) + constant;
+    double target = reward;
+    if (!terminated && !(ends_a && ends_b)) {
+      const auto actions = std::size_t(actions_);
+      double bootstrap = 0;
+      if (ends_a || ends_b) {
+        const std::size_t k = ends_a ? mm.second : mm.first;
+        bootstrap = bootstrap_value<Kind>(base_row(k, modules_state_[k].next_state), actions_,
+                                          bootstrap_action);
+      } else if (ms.next_row != SparseQTable::none) {
+        bootstrap =
+            bootstrap_value<Kind>(merged_table_.row(ms.next_row), actions_, bootstrap_action);
+      } else {
+        const float* qa = base_row(mm.first, modules_state_[mm.first].next_state);
+        const float* qb = base_row(mm.second, modules_state_[mm.second].next_state);
+        if constexpr (Kind == LearnerKind::q_learning) {
+          bootstrap = double(qa[0]) + double(qb[0]);
+          for (std::size_t c = 1; c < actions; ++c) {
+            bootstrap = std::max(bootstrap, double(qa[c]) + double(qb[c]));
+          }
+        } else {
+          const auto at = std::size_t(bootstrap_action);
+          bootstrap = double(qa[at]) + double(qb[at]);
+        }
+      }
+      target = reward + learner.gamma * bootstrap;
+    }
+    td_update(learner, merged_table_.row(ms.row)[taken], merged_table_.visit_row(ms.row)[taken],
+              target);
   }
 
   void check_size(Observation obs) const {
@@ -787,6 +1359,9 @@ class ModularAgent {
     bool foreseen = false;
     std::int32_t action = -1;
     ArbitrationLoss loss;
+    // Merging: the base modules (k) that lost most and least by the choice, -1 if none.
+    std::int64_t loser = -1;
+    std::int64_t winner = -1;
   };
   Decision decision_;
   ArbitrationStats stats_;
@@ -797,6 +1372,21 @@ class ModularAgent {
   std::vector<const float*> stat_rows_;
   std::vector<ModuleScale> stat_scales_;
   std::vector<double> stat_scores_;
+
+  // Merging, when on: the merged modules, their rows, their states in the episode, and scratch.
+  std::vector<MergedModule> merged_;
+  std::vector<ModuleScale> merged_scales_;
+  SparseQTable merged_table_;
+  std::vector<MergedState> merged_state_;
+  std::vector<MergeFlags> merge_flags_;
+  MergeStats merge_stats_;
+  std::uint64_t total_marks_ = 0;
+  std::vector<float> merge_row_;
+  std::vector<std::uint32_t> stat_who_;  // per voting row: base module k, or K + merged j
+  std::vector<std::uint64_t> greedy_state_;
+  std::vector<char> greedy_learns_;
+  std::vector<char> greedy_superseded_;
+  std::vector<std::uint32_t> greedy_merged_row_;
 };
 
 }  // namespace rewardc

@@ -1,0 +1,61 @@
+// Module merging (Karlsson 1994, section 6): the settings, and what the agent records of each
+// merged module it creates. ModularAgent does the merging; docs/merging.md has the design.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+namespace rewardc {
+
+struct MergeConfig {
+  bool enabled = false;
+  // Marked states over all merged modules together: the memory bound of the sparse tables.
+  // A mark that would pass it is refused and counted (MergeStats::refused_marks).
+  std::uint64_t max_merged_states = 1'000'000;
+
+  void validate() const {
+    if (enabled && max_merged_states == 0) {
+      throw std::invalid_argument("merging needs a bound on merged states of at least 1");
+    }
+    if (max_merged_states > 4'000'000'000ULL) {
+      throw std::invalid_argument("at most 4,000,000,000 merged states, not " +
+                                  std::to_string(max_merged_states));
+    }
+  }
+};
+
+// What made detection mark a state.
+enum class MergeTrigger : std::uint32_t {
+  loss = 0,      // the arbiter's choice lost more than the loss threshold (arbitration_loss)
+  surprise = 1,  // a penalty that the deciding modules did not foresee
+};
+
+inline const char* merge_trigger_name(MergeTrigger t) {
+  return t == MergeTrigger::loss ? "loss" : "surprise";
+}
+
+// One merged module: two base modules (k, in module order, first < second) whose union state
+// it learns in the states detection marked.
+struct MergedModule {
+  std::uint32_t first = 0;
+  std::uint32_t second = 0;
+  std::uint64_t created_step = 0;  // the agent step whose judgement created it
+  MergeTrigger trigger = MergeTrigger::loss;
+  double discrepancy = 0;            // that judgement's: the relative loss, or the penalty's reward
+  std::uint64_t marks = 0;           // its marked (active) states
+  std::uint64_t loss_marks = 0;      // of which marked by a loss
+  std::uint64_t surprise_marks = 0;  // and by a surprise
+
+  friend bool operator==(const MergedModule&, const MergedModule&) = default;
+};
+
+struct MergeStats {
+  std::uint64_t refused_marks = 0;  // marks the bound on merged states stopped
+  std::uint64_t first_refused_step = 0;
+  std::uint64_t decided_steps = 0;  // steps where a merged module voted in the arbiter
+
+  friend bool operator==(const MergeStats&, const MergeStats&) = default;
+};
+
+}  // namespace rewardc
