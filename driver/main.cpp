@@ -101,25 +101,34 @@ int main(int argc, char** argv) {
   run_command->add_option("--format", run.format, "Summary format: text or json");
   run_command->add_option("-o,--output", run.output, "Write the summary to FILE (default: stdout)");
   run_command->add_flag("!--no-progress", run.progress, "No progress line on a terminal");
-  CLI::Option* stats = run_command->add_flag(
+  run_command->add_flag(
       "--arbitration-stats", run.arbitration_stats,
       "Measure where the arbiter fails: arbitration loss and reward surprises (docs/merging.md)");
-  add_real_option(*run_command, "--relevance", run.relevance, {0, 1},
-                  "With --arbitration-stats: a module takes part where a value reaches this "
-                  "fraction of its value scale, in [0, 1] (default 0.05)")
-      ->needs(stats);
-  add_real_option(*run_command, "--loss-threshold", run.loss_threshold, {0, 1},
-                  "With --arbitration-stats: a step's loss counts above this many module value "
-                  "scales, in [0, 1] (default 0.1)")
-      ->needs(stats);
-  add_real_option(*run_command, "--surprise-threshold", run.surprise_threshold, {0, 1},
-                  "With --arbitration-stats: a penalty is a reward below minus this fraction of "
-                  "the reward's scale, in [0, 1] (default 0.1)")
-      ->needs(stats);
-  add_integer_option(*run_command, "--warmup", run.warmup, {.low = 0, .high = max_steps},
-                     "With --arbitration-stats: agent steps before anything is counted, at most "
-                     "10^9 (default 10000)")
-      ->needs(stats);
+  CLI::Option* relevance = add_real_option(
+      *run_command, "--relevance", run.relevance, {0, 1},
+      "With --arbitration-stats or --merge auto: a module takes part where a value reaches this "
+      "fraction of its value scale, in [0, 1] (default 0.05)");
+  CLI::Option* loss_threshold = add_real_option(
+      *run_command, "--loss-threshold", run.loss_threshold, {0, 1},
+      "With --arbitration-stats or --merge auto: a step's loss counts above this many module value "
+      "scales, in [0, 1] (default 0.1)");
+  CLI::Option* surprise_threshold =
+      add_real_option(*run_command, "--surprise-threshold", run.surprise_threshold, {0, 1},
+                      "With --arbitration-stats or --merge auto: a penalty is a reward below minus "
+                      "this fraction of "
+                      "the reward's scale, in [0, 1] (default 0.1)");
+  CLI::Option* warmup = add_integer_option(
+      *run_command, "--warmup", run.warmup, {.low = 0, .high = max_steps},
+      "With --arbitration-stats or --merge auto: agent steps before anything is counted, at most "
+      "10^9 (default 10000)");
+
+  add_choice_option(*run_command, "--merge", run.merge, {"off", "auto"},
+                    "off, or auto: merge modules where detection finds the arbiter failing "
+                    "(docs/merging.md; default off)");
+  add_integer_option(*run_command, "--max-merged-states", run.max_merged_states,
+                     {.low = 1, .high = 4'000'000'000},
+                     "With --merge auto: the merged modules' states in all, at most 4 x 10^9 "
+                     "(default 1000000)");
 
   CompileOptions compile;
   CLI::App* compile_command = app.add_subcommand(
@@ -156,6 +165,11 @@ int main(int argc, char** argv) {
     }
     if (run_command->parsed()) {
       run.defines = parse_defines(defines);
+      for (const CLI::Option* o : {relevance, loss_threshold, surprise_threshold, warmup}) {
+        if (o->count() > 0) {
+          run.detection_options_given.push_back(o->get_name());
+        }
+      }
       return run_run(run);
     }
     eval.defines = parse_defines(defines);

@@ -100,6 +100,44 @@ Json arbitration_json(const Agent& agent, const AgentConfig& config) {
   return j;
 }
 
+// The merged modules (docs/merging.md): each one's constituents by name and module number, when
+// it was created and by what, its marked states, and what the bound refused.
+Json merging_json(Agent& agent, const AgentConfig& config,
+                  const analyzer::Decomposition& decomposition, std::uint64_t steps_before) {
+  Json j;
+  j["max_merged_states"] = config.merge.max_merged_states;
+  Json list = Json::array();
+  std::uint64_t marks = 0;
+  auto name_of = [&](std::uint32_t k) {
+    const ModuleRef& ref = agent.module(k);
+    const auto index = agent.modules().module_index(ref.group, ref.member);
+    return decomposition.modules[static_cast<std::size_t>(index)].name;
+  };
+  for (const MergedModule& m : agent.merged_modules()) {
+    Json e;
+    e["modules"] = Json::array({m.first, m.second});
+    e["names"] = Json::array({name_of(m.first), name_of(m.second)});
+    e["created_step"] = m.created_step;
+    e["created_before_this_run"] = m.created_step <= steps_before;
+    e["trigger"] = merge_trigger_name(m.trigger);
+    e["discrepancy"] = m.discrepancy;
+    e["active_states"] = m.marks;
+    e["loss_marks"] = m.loss_marks;
+    e["surprise_marks"] = m.surprise_marks;
+    marks += m.marks;
+    list.push_back(e);
+  }
+  j["merged"] = list;
+  j["active_states"] = marks;
+  j["table_bytes"] = agent.merged_table().bytes();
+  j["refused_marks"] = agent.merge_stats().refused_marks;
+  j["first_refused_step"] = agent.merge_stats().refused_marks == 0
+                                ? Json()
+                                : Json(agent.merge_stats().first_refused_step);
+  j["merged_decision_steps"] = agent.merge_stats().decided_steps;
+  return j;
+}
+
 }  // namespace
 
 int run_run(const RunOptions& options) {
@@ -148,6 +186,7 @@ int run_run(const RunOptions& options) {
   config.seed = options.seed;
   config.stream = agent_stream;
   config.arbitration = settings.arbitration;
+  config.merge = settings.merge;
   std::optional<Agent> agent;
   try {
     agent.emplace(analyzer::DynamicModules(model, *decomposition), env.layout(), config);
@@ -155,8 +194,10 @@ int run_run(const RunOptions& options) {
     // A layout mismatch is the environment's fault; anything else is the spec's.
     const std::string what = e.what();
     const bool mismatch = what.rfind("the environment", 0) == 0;
-    print_error(mismatch
-                    ? fmt::format("--env {}: {}", options.env, what)
+    const bool merging = what.rfind("merging needs", 0) == 0;
+    print_error(mismatch ? fmt::format("--env {}: {}", options.env, what)
+                : merging
+                    ? fmt::format("--merge auto: {}", what)
                     : fmt::format("{}: {}", options.spec == "-" ? "<stdin>" : options.spec, what));
     return exit_spec_error;
   }
@@ -287,6 +328,8 @@ int run_run(const RunOptions& options) {
   }
   j["achievements"] = achievements;
   j["arbitration"] = config.arbitration.enabled ? arbitration_json(*agent, config) : Json();
+  j["merging"] =
+      config.merge.enabled ? merging_json(*agent, config, *decomposition, steps_before) : Json();
   j["evaluation"] = evaluation;
   j["saved"] = options.save.empty() ? Json() : Json(options.save);
 

@@ -44,6 +44,13 @@ struct RunOptions {
   double loss_threshold = ArbitrationStatsConfig{}.loss_threshold;
   double surprise_threshold = ArbitrationStatsConfig{}.surprise_threshold;
   std::int64_t warmup = std::int64_t(ArbitrationStatsConfig{}.warmup);
+  // Which of those four options the command line gave (they need --arbitration-stats or
+  // --merge auto).
+  std::vector<std::string> detection_options_given;
+  // Merging (docs/merging.md): off, or auto (merge where detection marks a state; turns the
+  // arbitration statistics on); the bound on merged states over all merged modules.
+  std::string merge = "off";
+  std::optional<std::uint64_t> max_merged_states;
 };
 
 int run_run(const RunOptions& options);

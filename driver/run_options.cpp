@@ -62,16 +62,32 @@ Settings check_options(const RunOptions& options) {
   }
   settings.learner.gamma = options.gamma;  // --gamma, --epsilon and the counts: checked as parsed
   // The thresholds' ranges are checked as they are parsed; what needs them together, here.
-  settings.arbitration.enabled = options.arbitration_stats;
+  if (options.merge != "off" && options.merge != "auto") {
+    static constexpr std::string_view names[] = {"off", "auto"};
+    throw UsageError{unknown_choice("--merge", options.merge, names)};
+  }
+  const bool merging = options.merge == "auto";
+  if (!options.arbitration_stats && !merging && !options.detection_options_given.empty()) {
+    throw UsageError{fmt::format("{} requires --arbitration-stats or --merge auto",
+                                 options.detection_options_given.front())};
+  }
+  if (!merging && options.max_merged_states) {
+    throw UsageError{"--max-merged-states requires --merge auto"};
+  }
+  settings.merge.enabled = merging;
+  if (options.max_merged_states) {
+    settings.merge.max_merged_states = *options.max_merged_states;
+  }
+  settings.arbitration.enabled = options.arbitration_stats || merging;
   settings.arbitration.relevance = options.relevance;
   settings.arbitration.loss_threshold = options.loss_threshold;
   settings.arbitration.surprise_threshold = options.surprise_threshold;
   settings.arbitration.warmup = static_cast<std::uint64_t>(options.warmup);
-  if (options.arbitration_stats && !(options.gamma < 1)) {
+  if (settings.arbitration.enabled && !(options.gamma < 1)) {
     throw UsageError{fmt::format(
-        "--arbitration-stats needs a --gamma below 1, not {}: it judges a module's values "
-        "against max |r| / (1 - gamma)",
-        options.gamma)};
+        "{} needs a --gamma below 1, not {}: it judges a module's values against max |r| / (1 - "
+        "gamma)",
+        options.arbitration_stats ? "--arbitration-stats" : "--merge auto", options.gamma)};
   }
   if (options.format != "text" && options.format != "json") {
     static constexpr std::string_view names[] = {"text", "json"};

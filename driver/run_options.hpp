@@ -8,6 +8,7 @@
 #include "rewardc/arbiter.hpp"
 #include "rewardc/arbitration_stats.hpp"
 #include "rewardc/learner.hpp"
+#include "rewardc/merging.hpp"
 
 namespace rewardc::driver::run_detail {
 
@@ -17,6 +18,7 @@ struct Settings {
   LearnerConfig learner;
   std::optional<ArbiterKind> arbiter;  // nothing: the decomposition's recommendation
   ArbitrationStatsConfig arbitration;
+  MergeConfig merge;
 };
 
 // Everything that can be judged from the command line alone; throws UsageError.

@@ -50,6 +50,39 @@ std::string stats_row(const Json& s, bool environment) {
       s["mean_length"].get<double>(), percent(s["terminated_rate"]));
 }
 
+// The merged modules: one line each, and what the bound stopped.
+std::string merging_lines(const Json& m, std::uint64_t agent_steps) {
+  const Json& list = m["merged"];
+  const auto active = m["active_states"].get<std::uint64_t>();
+  std::string out = fmt::format(
+      "merging   {} merged module{}, {} active state{} of at most {}; merged modules decided {} "
+      "steps\n",
+      list.size(), list.size() == 1 ? "" : "s", active, active == 1 ? "" : "s",
+      m["max_merged_states"].get<std::uint64_t>(), m["merged_decision_steps"].get<std::uint64_t>());
+  for (const Json& e : list) {
+    const std::string discrepancy =
+        e["trigger"] == "loss"
+            ? fmt::format("a loss of {:.3f} module value scales", e["discrepancy"].get<double>())
+            : fmt::format("an unforeseen reward of {:.4g}", e["discrepancy"].get<double>());
+    const auto states = e["active_states"].get<std::uint64_t>();
+    out += fmt::format(
+        "  {} + {}: created at step {} of {} by {}; {} active state{} ({} by loss, {} by "
+        "surprise)\n",
+        e["names"][0].get<std::string>(), e["names"][1].get<std::string>(),
+        e["created_step"].get<std::uint64_t>(), agent_steps, discrepancy, states,
+        states == 1 ? "" : "s", e["loss_marks"].get<std::uint64_t>(),
+        e["surprise_marks"].get<std::uint64_t>());
+  }
+  if (const auto refused = m["refused_marks"].get<std::uint64_t>(); refused > 0) {
+    out += fmt::format(
+        "  the bound of {} merged states stopped {} mark{} (the first at step {}); raise "
+        "--max-merged-states to merge there\n",
+        m["max_merged_states"].get<std::uint64_t>(), refused, refused == 1 ? "" : "s",
+        m["first_refused_step"].get<std::uint64_t>());
+  }
+  return out;
+}
+
 // The arbitration statistics in one line: how often and how much the arbiter's own choices
 // cost the modules, and the penalties nobody who decided foresaw.
 std::string detection_line(const Json& a) {
@@ -149,6 +182,9 @@ std::string text_summary(const Json& j) {
   }
   if (const Json& a = j["arbitration"]; !a.is_null()) {
     out += detection_line(a);
+  }
+  if (const Json& m = j["merging"]; !m.is_null()) {
+    out += merging_lines(m, j["training"]["agent_steps"].get<std::uint64_t>());
   }
   if (const Json& e = j["evaluation"]; !e.is_null()) {
     const auto count = e["episodes"].get<std::int64_t>();

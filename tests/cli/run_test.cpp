@@ -10,6 +10,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "tests/support/run_command.hpp"
@@ -415,13 +416,13 @@ TEST_CASE("run: usage errors are status 2 with a message") {
        "2^K with K in 0 .. 63\n"},
       // Detection's options: ranges, and the flag they need.
       {{"--env", "gridworld", "--relevance", "0.1"},
-       "rewardc: error: --relevance requires --arbitration-stats\n"},
+       "rewardc: error: --relevance requires --arbitration-stats or --merge auto\n"},
       {{"--env", "gridworld", "--loss-threshold", "0.1"},
-       "rewardc: error: --loss-threshold requires --arbitration-stats\n"},
+       "rewardc: error: --loss-threshold requires --arbitration-stats or --merge auto\n"},
       {{"--env", "gridworld", "--surprise-threshold", "0.1"},
-       "rewardc: error: --surprise-threshold requires --arbitration-stats\n"},
+       "rewardc: error: --surprise-threshold requires --arbitration-stats or --merge auto\n"},
       {{"--env", "gridworld", "--warmup", "0"},
-       "rewardc: error: --warmup requires --arbitration-stats\n"},
+       "rewardc: error: --warmup requires --arbitration-stats or --merge auto\n"},
       {{"--env", "gridworld", "--arbitration-stats", "--relevance", "1.5"},
        "rewardc: error: --relevance 1.5: expected a number in [0, 1]\n"},
       {{"--env", "gridworld", "--arbitration-stats", "--relevance=-0.01"},
@@ -444,6 +445,18 @@ TEST_CASE("run: usage errors are status 2 with a message") {
        "rewardc: error: --relevance needs a value\n"},
       {{"--env", "gridworld", "--arbitration-stats", "--gamma", "1"},
        "rewardc: error: --arbitration-stats needs a --gamma below 1, not 1: it judges a module's "
+       "values against max |r| / (1 - gamma)\n"},
+      // Merging's options.
+      {{"--env", "gridworld", "--merge", "on"},
+       "rewardc: error: --merge on: expected off or auto\n"},
+      {{"--env", "gridworld", "--max-merged-states", "5"},
+       "rewardc: error: --max-merged-states requires --merge auto\n"},
+      {{"--env", "gridworld", "--merge", "auto", "--max-merged-states", "0"},
+       "rewardc: error: --max-merged-states 0: expected an integer in 1 .. 4000000000\n"},
+      {{"--env", "gridworld", "--merge", "auto", "--max-merged-states", "4000000001"},
+       "rewardc: error: --max-merged-states 4000000001: expected an integer in 1 .. 4000000000\n"},
+      {{"--env", "gridworld", "--merge", "auto", "--gamma", "1"},
+       "rewardc: error: --merge auto needs a --gamma below 1, not 1: it judges a module's "
        "values against max |r| / (1 - gamma)\n"},
       {{"--env", "gridworld", "--sed", "3"},
        "rewardc: error: unknown option '--sed' for run; did you mean '--seed'?\n"},
@@ -646,4 +659,94 @@ TEST_CASE("run --arbitration-stats: the detection line and the JSON fields") {
         small_grid({"--steps", "500", "--load", ckpt, "--arbitration-stats", "--warmup", "1000"}));
     CHECK(j["arbitration"]["steps"] == 100);  // agent steps 1001 .. 1100
   }
+}
+
+TEST_CASE("run --merge auto: the merged modules in the summary and the JSON, and the bound") {
+  const std::vector<std::string> args{
+      "run", fruit,     "--env", "fruit",    "--steps", "20000",        "--seed",
+      "1",   "--merge", "auto",  "--warmup", "1000",    "--no-progress"};
+  nlohmann::json j = run_json(args);
+  const nlohmann::json& m = j["merging"];
+  REQUIRE(m.is_object());
+  CHECK(j["arbitration"].is_object());  // merging measures
+  CHECK(m["max_merged_states"] == 1000000);
+  REQUIRE(!m["merged"].empty());
+  std::uint64_t states = 0;
+  for (const nlohmann::json& e : m["merged"]) {
+    CHECK(e["modules"][0].get<int>() < e["modules"][1].get<int>());
+    CHECK(e["names"][0].get<std::string>().rfind("eaten[", 0) == 0);
+    CHECK(e["created_step"].get<std::uint64_t>() > 1000);  // not in the warm-up
+    CHECK(e["active_states"] ==
+          e["loss_marks"].get<std::uint64_t>() + e["surprise_marks"].get<std::uint64_t>());
+    states += e["active_states"].get<std::uint64_t>();
+  }
+  CHECK(m["active_states"] == states);
+  CHECK(m["refused_marks"] == 0);
+  CHECK(m["first_refused_step"].is_null());
+  CHECK(m["merged_decision_steps"].get<std::uint64_t>() > 0);
+  // The same seed, the same merges.
+  CHECK(run_json(args)["merging"] == m);
+
+  CommandResult text = run_rewardc(args);
+  REQUIRE(text.exit_code == 0);
+  CHECK(contains(text.out, fmt::format("\nmerging   {} merged modules, {} active states of at most "
+                                       "1000000; merged modules decided ",
+                                       m["merged"].size(), states)));
+  CHECK(contains(text.out, "by a loss of "));
+
+  std::vector<std::string> bounded = args;
+  bounded.insert(bounded.end(), {"--max-merged-states", "5"});
+  nlohmann::json b = run_json(bounded)["merging"];
+  CHECK(b["active_states"] == 5);
+  CHECK(b["refused_marks"].get<std::uint64_t>() > 0);
+  CommandResult bounded_text = run_rewardc(bounded);
+  CHECK(contains(bounded_text.out, "  the bound of 5 merged states stopped "));
+  CHECK(contains(bounded_text.out, "raise --max-merged-states to merge there\n"));
+
+  // Without --merge, no merging object.
+  CHECK(run_json({"run", fruit, "--env", "fruit", "--steps", "1000"})["merging"].is_null());
+}
+
+TEST_CASE("run --merge auto: a spec of one module is refused, checkpoints carry the merges") {
+  CommandResult one = run_rewardc(
+      {"run", gridworld, "--env", "gridworld", "-D", "N=1", "--merge", "auto", "--steps", "100"});
+  CHECK(one.exit_code == 1);
+  CHECK(one.err ==
+        "rewardc: error: --merge auto: merging needs at least two modules; this agent "
+        "has 1\n");
+
+  TempDir dir;
+  const std::string checkpoint = dir.file("fruit.ckpt");
+  const std::vector<std::string> base{"run", fruit,     "--env", "fruit",    "--seed",
+                                      "1",   "--merge", "auto",  "--warmup", "1000"};
+  std::vector<std::string> first = base;
+  first.insert(first.end(), {"--steps", "20000", "--save", checkpoint});
+  nlohmann::json saved = run_json(first);
+  REQUIRE(!saved["merging"]["merged"].empty());
+  std::vector<std::string> second = base;
+  second.insert(second.end(), {"--steps", "100", "--load", checkpoint, "--eval-episodes", "0"});
+  nlohmann::json loaded = run_json(second);
+  // Every merged module came back, created before this run; the new run may add more.
+  const nlohmann::json& before = saved["merging"]["merged"];
+  const nlohmann::json& after = loaded["merging"]["merged"];
+  REQUIRE(after.size() >= before.size());
+  for (std::size_t i = 0; i < before.size(); ++i) {
+    CHECK(after[i]["modules"] == before[i]["modules"]);
+    CHECK(after[i]["created_step"] == before[i]["created_step"]);
+    CHECK(after[i]["created_before_this_run"] == true);
+  }
+  // The loaded agent plays its evaluation as the saved one ended.
+  std::vector<std::string> replay = base;
+  replay.insert(replay.end(), {"--steps", "1", "--load", checkpoint});
+  CHECK(run_json(replay)["evaluation"]["before"] == saved["evaluation"]["after"]);
+
+  CommandResult off = run_rewardc(
+      {"run", fruit, "--env", "fruit", "--seed", "1", "--steps", "100", "--load", checkpoint});
+  CHECK(off.exit_code == 1);
+  CHECK(contains(off.err, "merged modules, and this agent does not merge (merging is off)"));
+  CommandResult tight =
+      run_rewardc({"run", fruit, "--env", "fruit", "--seed", "1", "--steps", "100", "--load",
+                   checkpoint, "--merge", "auto", "--max-merged-states", "1"});
+  CHECK(tight.exit_code == 1);
+  CHECK(contains(tight.err, "merged states; the bound is 1"));
 }

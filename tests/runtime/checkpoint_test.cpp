@@ -101,8 +101,9 @@ TEST_CASE("a checkpoint round trip restores tables, counts, steps and RNG") {
   save_checkpoint(trained, file.string(), 0xfeedULL);
   // Nothing but the checkpoint is left in the directory.
   CHECK(std::distance(fs::directory_iterator(dir.path), fs::directory_iterator()) == 1);
-  // 32 header + 8 fingerprint + 8 count + 16 shape + 8 steps + 32 RNG + 10 rows x 2 x 8 bytes.
-  CHECK(fs::file_size(file) == 32 + 8 + 8 + 16 + 8 + 32 + 10 * 2 * 8);
+  // 32 header + 8 fingerprint + 8 count + 16 shape + 8 steps + 32 RNG + 10 rows x 2 x 8 bytes
+  // + 16 for no merged module and no merged row.
+  CHECK(fs::file_size(file) == 32 + 8 + 8 + 16 + 8 + 32 + 10 * 2 * 8 + 16);
 
   Agent restored = make_agent(99);
   CHECK_FALSE(snapshot(restored) == snapshot(trained));
@@ -192,9 +193,12 @@ TEST_CASE("truncated, corrupted and missing checkpoints are refused") {
   write_bytes(bad, magic);
   refused(bad, 0xfeedULL, "bad magic");
   std::vector<char> version = data;
-  version[8] = 2;
+  version[8] = 3;
   write_bytes(bad, version);
-  refused(bad, 0xfeedULL, "format version 2");
+  refused(bad, 0xfeedULL, "format version 3, this build reads 1 to 2");
+  version[8] = 0;
+  write_bytes(bad, version);
+  refused(bad, 0xfeedULL, "format version 0");
 
   refused(dir.path / "missing.ckpt", 0xfeedULL, "cannot open");
   // The good file still loads after all that.
@@ -209,4 +213,42 @@ TEST_CASE("a checkpoint that cannot be written leaves no file behind") {
   const fs::path nowhere = dir.path / "no_such_dir" / "agent.ckpt";
   CHECK_THROWS_AS(save_checkpoint(agent, nowhere.string(), 1), CheckpointError);
   CHECK(std::distance(fs::directory_iterator(dir.path), fs::directory_iterator()) == 0);
+}
+
+// A version 1 file, as builds before merging wrote it: version 2's without the merged section,
+// its header's size and checksum made anew.
+TEST_CASE("a version 1 checkpoint still loads") {
+  TempDir dir;
+  const fs::path file = dir.path / "agent.ckpt";
+  Agent trained = make_agent(1);
+  train(trained, chain(5), 0, 1000, 30, 2);
+  save_checkpoint(trained, file.string(), 0xfeedULL);
+  std::vector<char> data = bytes_of(file);
+  data.resize(data.size() - 16);
+  auto put = [&](std::size_t at, std::uint64_t v, int bytes) {
+    for (int i = 0; i < bytes; ++i) {
+      data[at + std::size_t(i)] = char((v >> (8 * i)) & 0xff);
+    }
+  };
+  checkpoint_detail::Fnv1a hash;
+  hash.add(reinterpret_cast<const unsigned char*>(data.data()) + 32, data.size() - 32);
+  put(8, 1, 4);
+  put(16, data.size() - 32, 8);
+  put(24, hash.hash, 8);
+  const fs::path old = dir.path / "old.ckpt";
+  write_bytes(old, data);
+  Agent restored = make_agent(7);
+  load_checkpoint(restored, old.string(), 0xfeedULL);
+  CHECK(snapshot(restored) == snapshot(trained));
+  // Version 1 with the merged section's bytes is malformed.
+  std::vector<char> both = bytes_of(file);
+  data = both;
+  checkpoint_detail::Fnv1a again;
+  again.add(reinterpret_cast<const unsigned char*>(data.data()) + 32, data.size() - 32);
+  put(8, 1, 4);
+  put(24, again.hash, 8);
+  write_bytes(old, data);
+  Agent victim = make_agent(7);
+  CHECK_THROWS_WITH(load_checkpoint(victim, old.string(), 0xfeedULL),
+                    Catch::Contains("bytes of tables, their shapes need"));
 }

@@ -3,11 +3,17 @@
 // restoring, the errors; with nothing marked, merging changes no action, table or draw.
 #include <catch2/catch.hpp>
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <string>
 #include <vector>
 
+#include <rewardc/checkpoint.hpp>
 #include <rewardc/modular_agent.hpp>
 
 #include "test_mdp.hpp"
@@ -351,4 +357,56 @@ TEST_CASE("merging refuses what it cannot do") {
   Agent agent(conflict_task(), {{"s", 1, 0}}, c);
   const std::array<std::int32_t, 1> s{0};
   CHECK_THROWS_AS(agent.merged_q_values(0, s), std::out_of_range);
+}
+
+TEST_CASE(
+    "merging: checkpoints carry merged modules, and refuse them to an agent that does not merge") {
+  namespace fs = std::filesystem;
+  const fs::path dir =
+      fs::temp_directory_path() / ("rewardc_merging_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string file = (dir / "merged.ckpt").string();
+  RangedModules m = conflict_task();
+  m.state_count = 6;
+  const test::Mdp line = test::chain(6);
+  AgentConfig c = merge_config(ArbiterKind::nearest_neighbor, LearnerKind::q_learning, 100);
+  c.exploration = ExplorationConfig::epsilon_greedy(Schedule::constant(0.3));
+  c.seed = 5;
+  Agent trained(m, {{"s", 6, 0}}, c);
+  test::train(trained, line, 2, 5000, 40, 3);
+  REQUIRE(trained.merged_table().rows() >= 2);
+  save_checkpoint(trained, file, 42);
+
+  Agent restored(m, {{"s", 6, 0}}, c);
+  load_checkpoint(restored, file, 42);
+  auto same = [](const Agent& a, const Agent& b) {
+    const SparseQTable& ta = a.merged_table();
+    const SparseQTable& tb = b.merged_table();
+    return std::vector<MergedModule>(a.merged_modules().begin(), a.merged_modules().end()) ==
+               std::vector<MergedModule>(b.merged_modules().begin(), b.merged_modules().end()) &&
+           std::equal(ta.keys().begin(), ta.keys().end(), tb.keys().begin(), tb.keys().end()) &&
+           std::memcmp(ta.values().data(), tb.values().data(), ta.values().size_bytes()) == 0 &&
+           ta.values().size() == tb.values().size() &&
+           std::memcmp(ta.visit_counts().data(), tb.visit_counts().data(),
+                       ta.visit_counts().size_bytes()) == 0 &&
+           a.rng() == b.rng() && a.steps() == b.steps();
+  };
+  CHECK(same(trained, restored));
+  // Both go on alike, merging further.
+  test::train(trained, line, 2, 3000, 40, 4);
+  test::train(restored, line, 2, 3000, 40, 4);
+  CHECK(same(trained, restored));
+
+  AgentConfig off = c;
+  off.merge.enabled = false;
+  Agent plain(m, {{"s", 6, 0}}, off);
+  CHECK_THROWS_WITH(load_checkpoint(plain, file, 42),
+                    Catch::Contains("and this agent does not merge (merging is off)"));
+  CHECK(plain.steps() == 0);  // untouched
+  AgentConfig tight = c;
+  tight.merge.max_merged_states = 1;
+  Agent small(m, {{"s", 6, 0}}, tight);
+  CHECK_THROWS_WITH(load_checkpoint(small, file, 42),
+                    Catch::Contains("merged states; the bound is 1"));
+  fs::remove_all(dir);
 }

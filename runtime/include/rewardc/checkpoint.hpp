@@ -11,14 +11,28 @@
 #include <cerrno>
 #include <cstdint>
 #include <cstring>
+#include <optional>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "rewardc/merging.hpp"
 #include "rewardc/q_table.hpp"
 #include "rewardc/rng.hpp"
+#include "rewardc/sparse_q_table.hpp"
 
 namespace rewardc {
+
+// A modular agent that merges also saves and restores its merged modules.
+template <class A>
+concept HasMergedModules = requires(A& a, const A& ca, std::vector<MergedModule> m,
+                                    SparseQTable t) {
+  { ca.merged_modules() } -> std::convertible_to<std::span<const MergedModule>>;
+  { ca.merged_table() } -> std::same_as<const SparseQTable&>;
+  { ca.merged_fit_error(m, t) } -> std::same_as<std::optional<std::string>>;
+  a.restore_merged(m, t);
+};
 
 // Both agents satisfy it.
 template <class A>
@@ -39,18 +53,24 @@ class CheckpointError : public std::runtime_error {
 
 // The file, every integer little-endian:
 //   0   8 bytes  magic "RWDCCKPT"
-//   8   u32      format version (1)
+//   8   u32      format version (2; version 1, the same without the merged section, loads)
 //   12  u32      0 (reserved)
 //   16  u64      body size in bytes (everything from offset 32)
 //   24  u64      FNV-1a 64 of the body
 //   32  body:    u64 spec fingerprint, u64 table count T, T x (u64 rows, u64 actions),
 //                u64 steps, 4 x u64 RNG state,
 //                then per table rows*actions f32 Q-values (row-major), then as many u32
-//                visit counts.
+//                visit counts;
+//                then the merged section: u64 merged modules M, M x (u32 first, u32 second,
+//                u64 created step, u32 trigger, u32 0, f64 discrepancy, u64 marks, u64 loss
+//                marks, u64 surprise marks), u64 rows R, R x (u32 merged module, u32 0, u64
+//                first's state, u64 second's state), R*actions f32 Q-values, as many u32
+//                visit counts (M = R = 0 for an agent that does not merge).
 namespace checkpoint_detail {
 
 inline constexpr std::array<char, 8> magic{'R', 'W', 'D', 'C', 'C', 'K', 'P', 'T'};
-inline constexpr std::uint32_t version = 1;
+inline constexpr std::uint32_t version = 2;
+inline constexpr std::uint32_t oldest_version = 1;
 inline constexpr std::size_t header_bytes = 32;
 
 struct Fnv1a {
@@ -218,6 +238,40 @@ void save_checkpoint(const Agent& agent, const std::string& path, std::uint64_t 
         body.u32(n[i]);
       }
     }
+    if constexpr (HasMergedModules<Agent>) {
+      const std::span<const MergedModule> merged = agent.merged_modules();
+      body.u64(merged.size());
+      for (const MergedModule& m : merged) {
+        body.u32(m.first);
+        body.u32(m.second);
+        body.u64(m.created_step);
+        body.u32(std::uint32_t(m.trigger));
+        body.u32(0);
+        body.u64(std::bit_cast<std::uint64_t>(m.discrepancy));
+        body.u64(m.marks);
+        body.u64(m.loss_marks);
+        body.u64(m.surprise_marks);
+      }
+      const SparseQTable& t = agent.merged_table();
+      body.u64(merged.empty() ? 0 : t.rows());
+      if (!merged.empty()) {
+        for (const MergedKey& k : t.keys()) {
+          body.u32(k.merged);
+          body.u32(0);
+          body.u64(k.first);
+          body.u64(k.second);
+        }
+        for (float q : t.values()) {
+          body.u32(std::bit_cast<std::uint32_t>(q));
+        }
+        for (std::uint32_t n : t.visit_counts()) {
+          body.u32(n);
+        }
+      }
+    } else {
+      body.u64(0);
+      body.u64(0);
+    }
     body.flush();
     std::memcpy(header, magic.data(), magic.size());
     put_u32(header + 8, version);
@@ -270,9 +324,11 @@ void load_checkpoint(Agent& agent, const std::string& path, std::uint64_t finger
   if (std::memcmp(data.data(), magic.data(), magic.size()) != 0) {
     throw CheckpointError(path, "not a rewardc checkpoint (bad magic)");
   }
-  if (const std::uint32_t v = get_u32(data.data() + 8); v != version) {
-    throw CheckpointError(path, "format version " + std::to_string(v) + ", this build reads " +
-                                    std::to_string(version));
+  const std::uint32_t file_version = get_u32(data.data() + 8);
+  if (file_version < oldest_version || file_version > version) {
+    throw CheckpointError(path, "format version " + std::to_string(file_version) +
+                                    ", this build reads " + std::to_string(oldest_version) +
+                                    " to " + std::to_string(version));
   }
   const std::uint64_t body_size = get_u64(data.data() + 16);
   const std::uint64_t actual = data.size() - header_bytes;
@@ -329,11 +385,94 @@ void load_checkpoint(Agent& agent, const std::string& path, std::uint64_t finger
   if (state == Rng::State{}) {
     throw CheckpointError(path, "malformed: an all-zero RNG state");
   }
-  if (body_size - at != entries * 8) {
+  const std::size_t tables_at = at;
+  if (file_version == 1 && body_size - at != entries * 8) {
     throw CheckpointError(path, "malformed: " + std::to_string(body_size - at) +
                                     " bytes of tables, their shapes need " +
                                     std::to_string(entries * 8));
   }
+  need(entries * 8);
+  at += entries * 8;
+  // The merged section (version 2), read whole and checked against the agent before anything
+  // is copied in.
+  std::vector<MergedModule> merged;
+  std::int32_t actions = tables.empty() ? 1 : tables.front().actions();
+  SparseQTable merged_table(actions);
+  if (file_version >= 2) {
+    auto next_u32 = [&] {
+      need(4);
+      const std::uint32_t v = get_u32(body + at);
+      at += 4;
+      return v;
+    };
+    const std::uint64_t count = next_u64();
+    need(count > (body_size - at) / 48 ? body_size : count * 48);
+    for (std::uint64_t j = 0; j < count; ++j) {
+      MergedModule m;
+      m.first = next_u32();
+      m.second = next_u32();
+      m.created_step = next_u64();
+      const std::uint32_t trigger = next_u32();
+      if (trigger > 1) {
+        throw CheckpointError(path, "malformed: merged module " + std::to_string(j) +
+                                        " has trigger " + std::to_string(trigger));
+      }
+      m.trigger = MergeTrigger(trigger);
+      (void)next_u32();
+      m.discrepancy = std::bit_cast<double>(next_u64());
+      m.marks = next_u64();
+      m.loss_marks = next_u64();
+      m.surprise_marks = next_u64();
+      merged.push_back(m);
+    }
+    const std::uint64_t rows = next_u64();
+    const std::uint64_t row_bytes = 24 + std::uint64_t(actions) * 8;
+    if (rows > (body_size - at) / row_bytes || rows * row_bytes != body_size - at) {
+      throw CheckpointError(path, "malformed: " + std::to_string(body_size - at) + " bytes for " +
+                                      std::to_string(rows) + " merged rows of " +
+                                      std::to_string(actions) + " actions");
+    }
+    std::vector<MergedKey> keys;
+    for (std::uint64_t r = 0; r < rows; ++r) {
+      MergedKey k;
+      k.merged = next_u32();
+      (void)next_u32();
+      k.first = next_u64();
+      k.second = next_u64();
+      if (merged_table.find(k) != SparseQTable::none) {
+        throw CheckpointError(path,
+                              "malformed: merged row " + std::to_string(r) + " repeats a state");
+      }
+      // The values follow all R keys: after key r, R - r - 1 keys on.
+      std::vector<float> values(std::size_t(actions), 0.0f);
+      for (std::int32_t a = 0; a < actions; ++a) {
+        values[std::size_t(a)] = std::bit_cast<float>(get_u32(
+            body + at + (rows - r - 1) * 24 + (r * std::uint64_t(actions) + std::uint64_t(a)) * 4));
+      }
+      merged_table.insert(k, values);
+    }
+    for (std::uint64_t r = 0; r < rows; ++r) {
+      std::uint32_t* n = merged_table.visit_row(std::uint32_t(r));
+      for (std::int32_t a = 0; a < actions; ++a) {
+        n[a] = get_u32(body + at + rows * std::uint64_t(actions) * 4 +
+                       (r * std::uint64_t(actions) + std::uint64_t(a)) * 4);
+      }
+    }
+    at += rows * std::uint64_t(actions) * 8;
+  }
+  if (at != body_size) {
+    throw CheckpointError(
+        path, "malformed: " + std::to_string(body_size - at) + " bytes after the last field");
+  }
+  if constexpr (HasMergedModules<Agent>) {
+    if (auto why = agent.merged_fit_error(merged, merged_table)) {
+      throw CheckpointError(path, *why);
+    }
+  } else if (!merged.empty()) {
+    throw CheckpointError(path, "holds " + std::to_string(merged.size()) +
+                                    " merged modules, and this agent has none");
+  }
+  at = tables_at;
   // Everything is checked; from here nothing can fail.
   for (QTable& t : tables) {
     float* q = t.values().data();
@@ -347,6 +486,9 @@ void load_checkpoint(Agent& agent, const std::string& path, std::uint64_t finger
   }
   agent.set_steps(steps);
   agent.rng().set_state(state);
+  if constexpr (HasMergedModules<Agent>) {
+    agent.restore_merged(std::move(merged), std::move(merged_table));
+  }
 }
 
 }  // namespace rewardc

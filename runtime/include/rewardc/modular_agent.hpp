@@ -8,6 +8,7 @@
 #include <cassert>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -321,45 +322,43 @@ class ModularAgent {
   // Whether merged module j votes in the current state of the episode (and so supersedes its
   // constituents, which module_voting then reports as not voting).
   bool merged_voting(std::size_t j) const { return merged_state_.at(j).active; }
-  // Replaces the merged modules and their rows (a checkpoint's), after checking that they fit
-  // this agent: constituents that exist, rows of known merged modules and this action count,
-  // each state stored once, within the bound. Only between episodes.
-  void restore_merged(std::vector<MergedModule> merged, SparseQTable table) {
-    if (in_episode_) {
-      throw std::logic_error("merged modules are restored between episodes only");
-    }
+  // Why merged modules and their rows (a checkpoint's) do not fit this agent, if they do
+  // not: constituents that exist, rows of known merged modules, of this action count, at
+  // states the constituents have, as many as each module says, within the bound.
+  std::optional<std::string> merged_fit_error(const std::vector<MergedModule>& merged,
+                                              const SparseQTable& table) const {
     if (!config_.merge.enabled && !merged.empty()) {
-      throw std::invalid_argument(std::to_string(merged.size()) +
-                                  " merged modules, and this agent does not merge");
+      return std::string(std::to_string(merged.size()) +
+                         " merged modules, and this agent does not merge (merging is off)");
     }
     if (table.actions() != actions_ && !merged.empty()) {
-      throw std::invalid_argument("merged rows of " + std::to_string(table.actions()) +
-                                  " actions; the agent has " + std::to_string(actions_));
+      return std::string("merged rows of " + std::to_string(table.actions()) +
+                         " actions; the agent has " + std::to_string(actions_));
     }
     std::vector<std::uint64_t> marks(merged.size(), 0);
     for (std::size_t j = 0; j < merged.size(); ++j) {
       const MergedModule& m = merged[j];
       if (!(m.first < m.second && m.second < refs_.size())) {
-        throw std::invalid_argument("merged module " + std::to_string(j) + " joins modules " +
-                                    std::to_string(m.first) + " and " + std::to_string(m.second) +
-                                    "; the agent has " + std::to_string(refs_.size()));
+        return std::string("merged module " + std::to_string(j) + " joins modules " +
+                           std::to_string(m.first) + " and " + std::to_string(m.second) +
+                           "; the agent has " + std::to_string(refs_.size()));
       }
       for (std::size_t e = 0; e < j; ++e) {
         if (merged[e].first == m.first && merged[e].second == m.second) {
-          throw std::invalid_argument("merged modules " + std::to_string(e) + " and " +
-                                      std::to_string(j) + " join the same two modules");
+          return std::string("merged modules " + std::to_string(e) + " and " + std::to_string(j) +
+                             " join the same two modules");
         }
       }
     }
     for (const MergedKey& key : table.keys()) {
       if (key.merged >= merged.size()) {
-        throw std::invalid_argument("a merged row of merged module " + std::to_string(key.merged) +
-                                    "; there are " + std::to_string(merged.size()));
+        return std::string("a merged row of merged module " + std::to_string(key.merged) +
+                           "; there are " + std::to_string(merged.size()));
       }
       const MergedModule& m = merged[key.merged];
       if (key.first >= states_of(m.first) || key.second >= states_of(m.second)) {
-        throw std::invalid_argument("a merged row of merged module " + std::to_string(key.merged) +
-                                    " at a state its constituents do not have");
+        return std::string("a merged row of merged module " + std::to_string(key.merged) +
+                           " at a state its constituents do not have");
       }
       ++marks[key.merged];
     }
@@ -367,15 +366,30 @@ class ModularAgent {
     for (std::size_t j = 0; j < merged.size(); ++j) {
       if (marks[j] != merged[j].marks ||
           merged[j].loss_marks + merged[j].surprise_marks != marks[j]) {
-        throw std::invalid_argument("merged module " + std::to_string(j) + " says " +
-                                    std::to_string(merged[j].marks) + " marked states and has " +
-                                    std::to_string(marks[j]) + " rows");
+        return std::string("merged module " + std::to_string(j) + " says " +
+                           std::to_string(merged[j].marks) + " marked states and has " +
+                           std::to_string(marks[j]) + " rows");
       }
       total += marks[j];
     }
     if (total > config_.merge.max_merged_states) {
-      throw std::invalid_argument(std::to_string(total) + " merged states; the bound is " +
-                                  std::to_string(config_.merge.max_merged_states));
+      return std::string(std::to_string(total) + " merged states; the bound is " +
+                         std::to_string(config_.merge.max_merged_states));
+    }
+    return std::nullopt;
+  }
+  // Replaces the merged modules and their rows with ones that fit (merged_fit_error). Only
+  // between episodes.
+  void restore_merged(std::vector<MergedModule> merged, SparseQTable table) {
+    if (in_episode_) {
+      throw std::logic_error("merged modules are restored between episodes only");
+    }
+    if (auto why = merged_fit_error(merged, table)) {
+      throw std::invalid_argument(*why);
+    }
+    std::uint64_t total = 0;
+    for (const MergedModule& m : merged) {
+      total += m.marks;
     }
     merged_ = std::move(merged);
     merged_table_ = std::move(table);
