@@ -46,7 +46,9 @@ constexpr std::uint64_t kEnvironmentSeed = 1000;  // episode e is reset(kEnviron
 
 // The one configuration all four train with; `measured`: with the arbitration statistics on,
 // counting from the first step.
-AgentConfig training_config(bool measured = false) {
+// `merging`: merging on too, after no warm-up, with thresholds no step passes, so that every
+// step is judged and none marks a state: the cost of --merge auto before its first merge.
+AgentConfig training_config(bool measured = false, bool merging = false) {
   AgentConfig config;
   config.arbiter = ArbiterKind::nearest_neighbor;
   config.learner.kind = LearnerKind::q_learning;
@@ -57,8 +59,13 @@ AgentConfig training_config(bool measured = false) {
   config.seed = 42;
   config.stream = 0;
   config.initial_q = 0.0f;
-  config.arbitration.enabled = measured;
+  config.arbitration.enabled = measured || merging;
   config.arbitration.warmup = 0;
+  if (merging) {
+    config.merge.enabled = true;
+    config.arbitration.loss_threshold = 1.0;
+    config.arbitration.surprise_threshold = 1.0;
+  }
   return config;
 }
 
@@ -263,10 +270,11 @@ using HandAgent = ModularAgent<HandModules>;
 using GeneratedAgent = bench_grid::Agent;
 static_assert(bench_grid::action_count == kActions && bench_grid::module_count == kGoals);
 
-std::unique_ptr<DynamicAgent> make_dynamic_agent(const GridWorld& world, bool measured = false) {
+std::unique_ptr<DynamicAgent> make_dynamic_agent(const GridWorld& world, bool measured = false,
+                                                 bool merging = false) {
   const bench::SpecAnalysis& a = gridworld_analysis();
   return std::make_unique<DynamicAgent>(analyzer::DynamicModules(a.model, a.decomposition),
-                                        world.layout(), training_config(measured));
+                                        world.layout(), training_config(measured, merging));
 }
 std::unique_ptr<HandAgent> make_hand_agent(const GridWorld& world, bool measured = false) {
   return std::make_unique<HandAgent>(HandModules{}, world.layout(), training_config(measured));
@@ -279,9 +287,10 @@ const bench::SpecAnalysis& sid_analysis() {
       std::make_unique<bench::SpecAnalysis>(bench::analyze_example("sid.rwd", {}));
   return *analysis;
 }
-std::unique_ptr<DynamicAgent> make_sid_agent(const SidWorld& world, bool measured) {
+std::unique_ptr<DynamicAgent> make_sid_agent(const SidWorld& world, bool measured,
+                                             bool merging = false) {
   const bench::SpecAnalysis& a = sid_analysis();
-  AgentConfig config = training_config(measured);
+  AgentConfig config = training_config(measured, merging);
   config.arbiter = ArbiterKind::greatest_mass;
   return std::make_unique<DynamicAgent>(analyzer::DynamicModules(a.model, a.decomposition),
                                         world.layout(), config);
@@ -340,6 +349,23 @@ void BM_dynamic_sid_stats(benchmark::State& state) {
   auto agent = make_sid_agent(world, true);
   measure(state, *agent, world);
 }
+// Merging on with nothing marked (training_config); the counter says whether that held.
+template <class Agent>
+void count_merged(benchmark::State& state, const Agent& agent) {
+  state.counters["merged_modules"] = double(agent.merged_modules().size());
+}
+void BM_dynamic_agent_merge(benchmark::State& state) {
+  GridWorld layout_source(world_config());
+  auto agent = make_dynamic_agent(layout_source, false, true);
+  measure(state, *agent);
+  count_merged(state, *agent);
+}
+void BM_dynamic_sid_merge(benchmark::State& state) {
+  SidWorld world;
+  auto agent = make_sid_agent(world, false, true);
+  measure(state, *agent, world);
+  count_merged(state, *agent);
+}
 
 BENCHMARK(BM_dynamic_agent)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
 BENCHMARK(BM_hand_modular_agent)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
@@ -349,6 +375,8 @@ BENCHMARK(BM_hand_modular_agent_stats)->Unit(benchmark::kMillisecond)->Iteration
 BENCHMARK(BM_dynamic_agent_stats)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
 BENCHMARK(BM_dynamic_sid)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
 BENCHMARK(BM_dynamic_sid_stats)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
+BENCHMARK(BM_dynamic_agent_merge)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
+BENCHMARK(BM_dynamic_sid_merge)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
 
 // A ModularAgent's tables and stream against the reference's: a ratio between programs that
 // compute different things would measure nothing.
@@ -425,16 +453,19 @@ class RatioReporter : public benchmark::ConsoleReporter {
   }
   void Finalize() override {
     ConsoleReporter::Finalize();
-    // Issue 15: the arbitration statistics' cost, on against off.
+    // Issue 15: the arbitration statistics' cost, on against off, and merging's before its
+    // first merge (goal: <= 1.1x).
     for (const auto& [on, off] : {std::pair<const char*, const char*>{"BM_hand_modular_agent_stats",
                                                                       "BM_hand_modular_agent"},
                                   {"BM_dynamic_agent_stats", "BM_dynamic_agent"},
-                                  {"BM_dynamic_sid_stats", "BM_dynamic_sid"}}) {
+                                  {"BM_dynamic_sid_stats", "BM_dynamic_sid"},
+                                  {"BM_dynamic_agent_merge", "BM_dynamic_agent"},
+                                  {"BM_dynamic_sid_merge", "BM_dynamic_sid"}}) {
       auto with = rates_.find(on);
       auto without = rates_.find(off);
       if (with != rates_.end() && without != rates_.end()) {
-        std::printf("%-27s %5.2fx the time per step without them (median), %5.2fx (fastest runs)\n",
-                    on, median(without->second) / median(with->second),
+        std::printf("%-27s %5.2fx the time per step of %s (median), %5.2fx (fastest runs)\n", on,
+                    median(without->second) / median(with->second), off,
                     best(without->second) / best(with->second));
       }
     }
