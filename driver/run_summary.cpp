@@ -59,7 +59,10 @@ std::string merging_lines(const Json& m, std::uint64_t agent_steps) {
       "steps\n",
       list.size(), list.size() == 1 ? "" : "s", active, active == 1 ? "" : "s",
       m["max_merged_states"].get<std::uint64_t>(), m["merged_decision_steps"].get<std::uint64_t>());
-  for (const Json& e : list) {
+  // The first ones in creation order; a spec of many modules can merge hundreds of pairs.
+  constexpr std::size_t shown = 20;
+  for (std::size_t i = 0; i < std::min(shown, list.size()); ++i) {
+    const Json& e = list[i];
     const std::string discrepancy =
         e["trigger"] == "loss"
             ? fmt::format("a loss of {:.3f} module value scales", e["discrepancy"].get<double>())
@@ -72,6 +75,10 @@ std::string merging_lines(const Json& m, std::uint64_t agent_steps) {
         e["created_step"].get<std::uint64_t>(), agent_steps, discrepancy, states,
         states == 1 ? "" : "s", e["loss_marks"].get<std::uint64_t>(),
         e["surprise_marks"].get<std::uint64_t>());
+  }
+  if (list.size() > shown) {
+    out += fmt::format("  ... and {} more, in creation order (--format json lists every one)\n",
+                       list.size() - shown);
   }
   if (const auto refused = m["refused_marks"].get<std::uint64_t>(); refused > 0) {
     out += fmt::format(

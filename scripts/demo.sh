@@ -57,6 +57,9 @@ show "$build_dir/tests/package/consumer/consumer"
 section "rewardc run: train the same decomposition interpreted (the dynamic agent) on the grid world"
 show "rewardc run examples/gridworld.rwd --env gridworld --steps 200000 --seed 1"
 
+section "Module merging (docs/merging.md): nearest neighbor ignores SID's obstacle module; --merge auto merges road and obstacle where collisions come unforeseen"
+show "rewardc run examples/sid.rwd -D c_light=0 --env sid --arbiter nearest_neighbor --steps 200000 --merge auto --no-progress | tail -7"
+
 section "rewardc check and eval: the front end and the reference evaluator"
 show "rewardc check examples/sid.rwd"
 show "rewardc eval examples/gridworld.rwd --set 'visited[2]=true' --set 'visited[7]=true'"

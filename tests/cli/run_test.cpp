@@ -693,6 +693,20 @@ TEST_CASE("run --merge auto: the merged modules in the summary and the JSON, and
                                        "1000000; merged modules decided ",
                                        m["merged"].size(), states)));
   CHECK(contains(text.out, "by a loss of "));
+  // At most 20 merged modules are listed; the rest are counted.
+  std::size_t listed = 0;
+  for (std::size_t at = text.out.find(": created at step "); at != std::string::npos;
+       at = text.out.find(": created at step ", at + 1)) {
+    ++listed;
+  }
+  if (m["merged"].size() > 20) {
+    CHECK(listed == 20);
+    CHECK(contains(text.out, fmt::format("  ... and {} more, in creation order (--format json "
+                                         "lists every one)\n",
+                                         m["merged"].size() - 20)));
+  } else {
+    CHECK(listed == m["merged"].size());
+  }
 
   std::vector<std::string> bounded = args;
   bounded.insert(bounded.end(), {"--max-merged-states", "5"});
