@@ -106,28 +106,29 @@ int main(int argc, char** argv) {
       "Measure where the arbiter fails: arbitration loss and reward surprises (docs/merging.md)");
   CLI::Option* relevance = add_real_option(
       *run_command, "--relevance", run.relevance, {0, 1},
-      "With --arbitration-stats or --merge auto: a module takes part where a value reaches this "
+      "With --arbitration-stats or --merge: a module takes part where a value reaches this "
       "fraction of its value scale, in [0, 1] (default 0.05)");
   CLI::Option* loss_threshold = add_real_option(
       *run_command, "--loss-threshold", run.loss_threshold, {0, 1},
-      "With --arbitration-stats or --merge auto: a step's loss counts above this many module value "
+      "With --arbitration-stats or --merge: a step's loss counts above this many module value "
       "scales, in [0, 1] (default 0.1)");
   CLI::Option* surprise_threshold =
       add_real_option(*run_command, "--surprise-threshold", run.surprise_threshold, {0, 1},
-                      "With --arbitration-stats or --merge auto: a penalty is a reward below minus "
+                      "With --arbitration-stats or --merge: a penalty is a reward below minus "
                       "this fraction of "
                       "the reward's scale, in [0, 1] (default 0.1)");
   CLI::Option* warmup = add_integer_option(
       *run_command, "--warmup", run.warmup, {.low = 0, .high = max_steps},
-      "With --arbitration-stats or --merge auto: agent steps before anything is counted, at most "
+      "With --arbitration-stats or --merge: agent steps before anything is counted, at most "
       "10^9 (default 10000)");
 
-  add_choice_option(*run_command, "--merge", run.merge, {"off", "auto"},
-                    "off, or auto: merge modules where detection finds the arbiter failing "
-                    "(docs/merging.md; default off)");
+  add_choice_option(*run_command, "--merge", run.merge, {"off", "auto", "detected"},
+                    "off; auto: merge modules where detection finds the arbiter failing, "
+                    "growing each merged module along the way it leads; detected: only where "
+                    "detection judged (docs/merging.md; default off)");
   add_integer_option(*run_command, "--max-merged-states", run.max_merged_states,
                      {.low = 1, .high = 4'000'000'000},
-                     "With --merge auto: the merged modules' states in all, at most 4 x 10^9 "
+                     "With --merge: the merged modules' states in all, at most 4 x 10^9 "
                      "(default 1000000)");
 
   CompileOptions compile;

@@ -105,6 +105,7 @@ Json arbitration_json(const Agent& agent, const AgentConfig& config) {
 Json merging_json(Agent& agent, const AgentConfig& config,
                   const analyzer::Decomposition& decomposition, std::uint64_t steps_before) {
   Json j;
+  j["mode"] = config.merge.grow ? "auto" : "detected";
   j["max_merged_states"] = config.merge.max_merged_states;
   Json list = Json::array();
   std::uint64_t marks = 0;
@@ -124,6 +125,7 @@ Json merging_json(Agent& agent, const AgentConfig& config,
     e["active_states"] = m.marks;
     e["loss_marks"] = m.loss_marks;
     e["surprise_marks"] = m.surprise_marks;
+    e["growth_marks"] = m.growth_marks;
     marks += m.marks;
     list.push_back(e);
   }
@@ -197,7 +199,7 @@ int run_run(const RunOptions& options) {
     const bool merging = what.rfind("merging needs", 0) == 0;
     print_error(mismatch ? fmt::format("--env {}: {}", options.env, what)
                 : merging
-                    ? fmt::format("--merge auto: {}", what)
+                    ? fmt::format("--merge {}: {}", options.merge, what)
                     : fmt::format("{}: {}", options.spec == "-" ? "<stdin>" : options.spec, what));
     return exit_spec_error;
   }

@@ -62,19 +62,20 @@ Settings check_options(const RunOptions& options) {
   }
   settings.learner.gamma = options.gamma;  // --gamma, --epsilon and the counts: checked as parsed
   // The thresholds' ranges are checked as they are parsed; what needs them together, here.
-  if (options.merge != "off" && options.merge != "auto") {
-    static constexpr std::string_view names[] = {"off", "auto"};
+  if (options.merge != "off" && options.merge != "auto" && options.merge != "detected") {
+    static constexpr std::string_view names[] = {"off", "auto", "detected"};
     throw UsageError{unknown_choice("--merge", options.merge, names)};
   }
-  const bool merging = options.merge == "auto";
+  const bool merging = options.merge != "off";
   if (!options.arbitration_stats && !merging && !options.detection_options_given.empty()) {
-    throw UsageError{fmt::format("{} requires --arbitration-stats or --merge auto",
+    throw UsageError{fmt::format("{} requires --arbitration-stats or --merge",
                                  options.detection_options_given.front())};
   }
   if (!merging && options.max_merged_states) {
-    throw UsageError{"--max-merged-states requires --merge auto"};
+    throw UsageError{"--max-merged-states requires --merge auto or detected"};
   }
   settings.merge.enabled = merging;
+  settings.merge.grow = options.merge == "auto";
   if (options.max_merged_states) {
     settings.merge.max_merged_states = *options.max_merged_states;
   }
@@ -87,7 +88,8 @@ Settings check_options(const RunOptions& options) {
     throw UsageError{fmt::format(
         "{} needs a --gamma below 1, not {}: it judges a module's values against max |r| / (1 - "
         "gamma)",
-        options.arbitration_stats ? "--arbitration-stats" : "--merge auto", options.gamma)};
+        options.arbitration_stats ? "--arbitration-stats" : "--merge " + options.merge,
+        options.gamma)};
   }
   if (options.format != "text" && options.format != "json") {
     static constexpr std::string_view names[] = {"text", "json"};

@@ -70,11 +70,11 @@ std::string merging_lines(const Json& m, std::uint64_t agent_steps) {
     const auto states = e["active_states"].get<std::uint64_t>();
     out += fmt::format(
         "  {} + {}: created at step {} of {} by {}; {} active state{} ({} by loss, {} by "
-        "surprise)\n",
+        "surprise, {} by growth)\n",
         e["names"][0].get<std::string>(), e["names"][1].get<std::string>(),
         e["created_step"].get<std::uint64_t>(), agent_steps, discrepancy, states,
         states == 1 ? "" : "s", e["loss_marks"].get<std::uint64_t>(),
-        e["surprise_marks"].get<std::uint64_t>());
+        e["surprise_marks"].get<std::uint64_t>(), e["growth_marks"].get<std::uint64_t>());
   }
   if (list.size() > shown) {
     out += fmt::format("  ... and {} more, in creation order (--format json lists every one)\n",

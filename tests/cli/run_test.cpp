@@ -416,13 +416,13 @@ TEST_CASE("run: usage errors are status 2 with a message") {
        "2^K with K in 0 .. 63\n"},
       // Detection's options: ranges, and the flag they need.
       {{"--env", "gridworld", "--relevance", "0.1"},
-       "rewardc: error: --relevance requires --arbitration-stats or --merge auto\n"},
+       "rewardc: error: --relevance requires --arbitration-stats or --merge\n"},
       {{"--env", "gridworld", "--loss-threshold", "0.1"},
-       "rewardc: error: --loss-threshold requires --arbitration-stats or --merge auto\n"},
+       "rewardc: error: --loss-threshold requires --arbitration-stats or --merge\n"},
       {{"--env", "gridworld", "--surprise-threshold", "0.1"},
-       "rewardc: error: --surprise-threshold requires --arbitration-stats or --merge auto\n"},
+       "rewardc: error: --surprise-threshold requires --arbitration-stats or --merge\n"},
       {{"--env", "gridworld", "--warmup", "0"},
-       "rewardc: error: --warmup requires --arbitration-stats or --merge auto\n"},
+       "rewardc: error: --warmup requires --arbitration-stats or --merge\n"},
       {{"--env", "gridworld", "--arbitration-stats", "--relevance", "1.5"},
        "rewardc: error: --relevance 1.5: expected a number in [0, 1]\n"},
       {{"--env", "gridworld", "--arbitration-stats", "--relevance=-0.01"},
@@ -448,9 +448,9 @@ TEST_CASE("run: usage errors are status 2 with a message") {
        "values against max |r| / (1 - gamma)\n"},
       // Merging's options.
       {{"--env", "gridworld", "--merge", "on"},
-       "rewardc: error: --merge on: expected off or auto\n"},
+       "rewardc: error: --merge on: expected off, auto or detected\n"},
       {{"--env", "gridworld", "--max-merged-states", "5"},
-       "rewardc: error: --max-merged-states requires --merge auto\n"},
+       "rewardc: error: --max-merged-states requires --merge auto or detected\n"},
       {{"--env", "gridworld", "--merge", "auto", "--max-merged-states", "0"},
        "rewardc: error: --max-merged-states 0: expected an integer in 1 .. 4000000000\n"},
       {{"--env", "gridworld", "--merge", "auto", "--max-merged-states", "4000000001"},
@@ -670,14 +670,16 @@ TEST_CASE("run --merge auto: the merged modules in the summary and the JSON, and
   REQUIRE(m.is_object());
   CHECK(j["arbitration"].is_object());  // merging measures
   CHECK(m["max_merged_states"] == 1000000);
+  CHECK(m["mode"] == "auto");
   REQUIRE(!m["merged"].empty());
   std::uint64_t states = 0;
   for (const nlohmann::json& e : m["merged"]) {
     CHECK(e["modules"][0].get<int>() < e["modules"][1].get<int>());
     CHECK(e["names"][0].get<std::string>().rfind("eaten[", 0) == 0);
     CHECK(e["created_step"].get<std::uint64_t>() > 1000);  // not in the warm-up
-    CHECK(e["active_states"] ==
-          e["loss_marks"].get<std::uint64_t>() + e["surprise_marks"].get<std::uint64_t>());
+    CHECK(e["active_states"] == e["loss_marks"].get<std::uint64_t>() +
+                                    e["surprise_marks"].get<std::uint64_t>() +
+                                    e["growth_marks"].get<std::uint64_t>());
     states += e["active_states"].get<std::uint64_t>();
   }
   CHECK(m["active_states"] == states);
@@ -717,6 +719,20 @@ TEST_CASE("run --merge auto: the merged modules in the summary and the JSON, and
   CHECK(contains(bounded_text.out, "  the bound of 5 merged states stopped "));
   CHECK(contains(bounded_text.out, "raise --max-merged-states to merge there\n"));
 
+  // --merge detected: only judged states, no growth.
+  std::vector<std::string> detected = args;
+  detected[9] = "detected";
+  nlohmann::json d = run_json(detected)["merging"];
+  CHECK(d["mode"] == "detected");
+  REQUIRE(!d["merged"].empty());
+  for (const nlohmann::json& e : d["merged"]) {
+    CHECK(e["growth_marks"] == 0);
+  }
+  std::uint64_t grown = 0;
+  for (const nlohmann::json& e : m["merged"]) {
+    grown += e["growth_marks"].get<std::uint64_t>();
+  }
+  CHECK(grown > 0);
   // Without --merge, no merging object.
   CHECK(run_json({"run", fruit, "--env", "fruit", "--steps", "1000"})["merging"].is_null());
 }

@@ -63,8 +63,8 @@ class CheckpointError : public std::runtime_error {
 //                visit counts;
 //                then the merged section: u64 merged modules M, M x (u32 first, u32 second,
 //                u64 created step, u32 trigger, u32 0, f64 discrepancy, u64 marks, u64 loss
-//                marks, u64 surprise marks), u64 rows R, R x (u32 merged module, u32 0, u64
-//                first's state, u64 second's state), R*actions f32 Q-values, as many u32
+//                marks, u64 surprise marks, u64 growth marks), u64 rows R, R x (u32 merged module,
+//                u32 0, u64 first's state, u64 second's state), R*actions f32 Q-values, as many u32
 //                visit counts (M = R = 0 for an agent that does not merge).
 namespace checkpoint_detail {
 
@@ -251,6 +251,7 @@ void save_checkpoint(const Agent& agent, const std::string& path, std::uint64_t 
         body.u64(m.marks);
         body.u64(m.loss_marks);
         body.u64(m.surprise_marks);
+        body.u64(m.growth_marks);
       }
       const SparseQTable& t = agent.merged_table();
       body.u64(merged.empty() ? 0 : t.rows());
@@ -406,14 +407,14 @@ void load_checkpoint(Agent& agent, const std::string& path, std::uint64_t finger
       return v;
     };
     const std::uint64_t count = next_u64();
-    need(count > (body_size - at) / 48 ? body_size : count * 48);
+    need(count > (body_size - at) / 56 ? body_size : count * 56);
     for (std::uint64_t j = 0; j < count; ++j) {
       MergedModule m;
       m.first = next_u32();
       m.second = next_u32();
       m.created_step = next_u64();
       const std::uint32_t trigger = next_u32();
-      if (trigger > 1) {
+      if (trigger > 2) {
         throw CheckpointError(path, "malformed: merged module " + std::to_string(j) +
                                         " has trigger " + std::to_string(trigger));
       }
@@ -423,6 +424,7 @@ void load_checkpoint(Agent& agent, const std::string& path, std::uint64_t finger
       m.marks = next_u64();
       m.loss_marks = next_u64();
       m.surprise_marks = next_u64();
+      m.growth_marks = next_u64();
       merged.push_back(m);
     }
     const std::uint64_t rows = next_u64();

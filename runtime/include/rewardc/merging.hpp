@@ -13,6 +13,10 @@ struct MergeConfig {
   // Marked states over all merged modules together: the memory bound of the sparse tables.
   // A mark that would pass it is refused and counted (MergeStats::refused_marks).
   std::uint64_t max_merged_states = 1'000'000;
+  // Whether a merged module's region grows along the transitions it decides: from a state
+  // where it is active to an unmarked one where both its constituents still learn, that state
+  // is marked too (docs/merging.md, "Growing"). Off: only the states detection judged.
+  bool grow = true;
 
   void validate() const {
     if (enabled && max_merged_states == 0) {
@@ -29,10 +33,18 @@ struct MergeConfig {
 enum class MergeTrigger : std::uint32_t {
   loss = 0,      // the arbiter's choice lost more than the loss threshold (arbitration_loss)
   surprise = 1,  // a penalty that the deciding modules did not foresee
+  growth = 2,    // the merged module, active, led there (MergeConfig::grow)
 };
 
 inline const char* merge_trigger_name(MergeTrigger t) {
-  return t == MergeTrigger::loss ? "loss" : "surprise";
+  switch (t) {
+    case MergeTrigger::loss:
+      return "loss";
+    case MergeTrigger::surprise:
+      return "surprise";
+    default:
+      return "growth";
+  }
 }
 
 // One merged module: two base modules (k, in module order, first < second) whose union state
@@ -45,7 +57,8 @@ struct MergedModule {
   double discrepancy = 0;            // that judgement's: the relative loss, or the penalty's reward
   std::uint64_t marks = 0;           // its marked (active) states
   std::uint64_t loss_marks = 0;      // of which marked by a loss
-  std::uint64_t surprise_marks = 0;  // and by a surprise
+  std::uint64_t surprise_marks = 0;  // by a surprise
+  std::uint64_t growth_marks = 0;    // and by growth
 
   friend bool operator==(const MergedModule&, const MergedModule&) = default;
 };

@@ -365,7 +365,7 @@ class ModularAgent {
     std::uint64_t total = 0;
     for (std::size_t j = 0; j < merged.size(); ++j) {
       if (marks[j] != merged[j].marks ||
-          merged[j].loss_marks + merged[j].surprise_marks != marks[j]) {
+          merged[j].loss_marks + merged[j].surprise_marks + merged[j].growth_marks != marks[j]) {
         return std::string("merged module " + std::to_string(j) + " says " +
                            std::to_string(merged[j].marks) + " marked states and has " +
                            std::to_string(marks[j]) + " rows");
@@ -1165,20 +1165,53 @@ class ModularAgent {
       return;
     }
     if (j == merged_.size()) {
-      merged_.push_back({first, second, steps_, trigger, discrepancy, 0, 0, 0});
+      merged_.push_back({first, second, steps_, trigger, discrepancy, 0, 0, 0, 0});
       merged_scales_.push_back(merged_scale(merged_.back()));
       grow_merge_scratch();
     }
-    const float* row_a = base_row(first, key.first);
-    const float* row_b = base_row(second, key.second);
+    store_mark(j, key, trigger);
+  }
+  // A new row for merged module j at key: the constituents' summed rows there.
+  void store_mark(std::size_t j, const MergedKey& key, MergeTrigger trigger) {
+    MergedModule& m = merged_[j];
+    const float* row_a = base_row(m.first, key.first);
+    const float* row_b = base_row(m.second, key.second);
     for (std::size_t c = 0; c < merge_row_.size(); ++c) {
       merge_row_[c] = row_a[c] + row_b[c];
     }
     merged_table_.insert(key, merge_row_);
-    MergedModule& m = merged_[j];
     ++m.marks;
-    ++(trigger == MergeTrigger::loss ? m.loss_marks : m.surprise_marks);
+    ++(trigger == MergeTrigger::loss       ? m.loss_marks
+       : trigger == MergeTrigger::surprise ? m.surprise_marks
+                                           : m.growth_marks);
     ++total_marks_;
+  }
+  // Growth: each merged module active in s marks s' where it has no row yet and both its
+  // constituents still learn, so that it bootstraps on its own values along the way it leads
+  // rather than on the constituents' sum, the arbiter's view that failed.
+  void grow_merged() {
+    for (std::size_t j = 0; j < merged_.size(); ++j) {
+      if (!merged_state_[j].active) {
+        continue;
+      }
+      const MergedModule& m = merged_[j];
+      const ModuleState& a = modules_state_[m.first];
+      const ModuleState& b = modules_state_[m.second];
+      if (!a.next_active || !b.next_active) {
+        continue;
+      }
+      const MergedKey key{std::uint32_t(j), a.next_state, b.next_state};
+      if (merged_table_.find(key) != SparseQTable::none) {
+        continue;
+      }
+      if (total_marks_ >= config_.merge.max_merged_states) {
+        if (merge_stats_.refused_marks++ == 0) {
+          merge_stats_.first_refused_step = steps_;
+        }
+        continue;
+      }
+      store_mark(j, key, MergeTrigger::growth);
+    }
   }
 
   [[gnu::noinline]] std::int32_t observe_merging(Observation next, bool terminated) {
@@ -1217,6 +1250,9 @@ class ModularAgent {
         m.next_active = !m.done && !achieved(g, i, m, next) && is_active(g, i, next);
       }
     });
+    if (config_.merge.grow && !terminated) {
+      grow_merged();
+    }
     resolve_merged(true);
     Scores scores = fresh_scores();
     std::int32_t bootstrap_action = 0;
