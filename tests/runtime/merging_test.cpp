@@ -410,3 +410,29 @@ TEST_CASE(
                     Catch::Contains("merged states; the bound is 1"));
   fs::remove_all(dir);
 }
+
+TEST_CASE("merging: a merged module grows along the way it leads, unless growth is off") {
+  // conflict_task's rewards on a line of 6: once merged where nearest neighbor went left, the
+  // merged module moves right, into cells no judgement marked.
+  RangedModules m = conflict_task();
+  m.state_count = 6;
+  const test::Mdp line = test::chain(6);
+  auto run = [&](bool grow) {
+    AgentConfig c = merge_config(ArbiterKind::nearest_neighbor, LearnerKind::q_learning, 100);
+    c.exploration = ExplorationConfig::epsilon_greedy(Schedule::constant(0.3));
+    c.merge.grow = grow;
+    c.seed = 5;
+    Agent agent(m, {{"s", 6, 0}}, c);
+    test::train(agent, line, 2, 20000, 40, 3);
+    REQUIRE(agent.merged_modules().size() == 1);
+    return agent.merged_modules()[0];
+  };
+  const MergedModule grown = run(true);
+  const MergedModule fixed = run(false);
+  CHECK(fixed.growth_marks == 0);
+  CHECK(fixed.marks == fixed.loss_marks + fixed.surprise_marks);
+  CHECK(grown.marks == grown.loss_marks + grown.surprise_marks + grown.growth_marks);
+  CHECK(grown.growth_marks > 0);
+  // Cells 0 .. 4: the terminal cell is never marked.
+  CHECK(grown.marks <= 5);
+}
