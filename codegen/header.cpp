@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
+#include <cstring>
 #include <map>
 
 #include <fmt/format.h>
@@ -327,6 +329,61 @@ class HeaderWriter {
     return text;
   }
 
+  // Member m's reward range as the analysis found it, for the arbitration statistics. Members
+  // that share one range, or whose ranges are exactly an affine function of m (`visited[i] *
+  // i`), get an expression, so the header stays the size of the spec; only other families
+  // get a table of N entries.
+  std::string reward_range_code(std::size_t first, std::size_t size) const {
+    auto low = [&](std::size_t m) { return d_.modules[first + m].reward_low; };
+    auto high = [&](std::size_t m) { return d_.modules[first + m].reward_high; };
+    std::optional<std::string> low_code = affine_code(low, size);
+    std::optional<std::string> high_code = affine_code(high, size);
+    if (low_code && high_code) {
+      return fmt::format(
+          "  static constexpr rewardc::RewardRange reward_range([[maybe_unused]] std::int64_t m) "
+          "{{\n    return {{{}, {}}};\n  }}\n",
+          *low_code, *high_code);
+    }
+    std::string table;
+    for (std::size_t m = 0; m < size; ++m) {
+      table += fmt::format("{}{{{}, {}}}", m == 0 ? "" : ",\n      ", double_literal(low(m)),
+                           double_literal(high(m)));
+    }
+    return fmt::format(
+        "  static constexpr std::array<rewardc::RewardRange, {}> reward_ranges = {{{{\n      "
+        "{}}}}};\n"
+        "  static constexpr rewardc::RewardRange reward_range(std::int64_t m) {{\n"
+        "    return reward_ranges[static_cast<std::size_t>(m)];\n  }}\n",
+        size, table);
+  }
+
+  // `v(0)`, or `v(0) + step * m` when that computes every member's value bit for bit (the
+  // generator and the header both round without contraction: -ffp-contract=off).
+  template <typename Value>
+  static std::optional<std::string> affine_code(Value value, std::size_t size) {
+    auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+    const double start = value(0);
+    bool constant = true;
+    for (std::size_t m = 1; m < size && constant; ++m) {
+      constant = same(value(m), start);
+    }
+    if (constant) {
+      return double_literal(start);
+    }
+    const double step = value(1) - start;
+    if (!std::isfinite(start) || !std::isfinite(step)) {
+      return std::nullopt;
+    }
+    for (std::size_t m = 0; m < size; ++m) {
+      const double product = step * static_cast<double>(m);
+      if (!same(start + product, value(m))) {
+        return std::nullopt;
+      }
+    }
+    return fmt::format("{} + {} * static_cast<double>(m)", double_literal(start),
+                       double_literal(step));
+  }
+
   // One struct for a lone module or for a whole family; nothing when a family cannot be
   // written as one (the caller writes its members one by one).
   std::optional<std::string> module_struct(std::size_t first, const analyzer::Family* family,
@@ -377,6 +434,7 @@ class HeaderWriter {
           "{{\n    return static_cast<std::int32_t>({} + {} * m);\n  }}\n",
           m.achievement_slot, stride);
     }
+    text += reward_range_code(first, static_cast<std::size_t>(size));
     text += fmt::format(
         "  static std::uint64_t index([[maybe_unused]] rewardc::Observation obs,\n"
         "                             [[maybe_unused]] std::int64_t m) {{\n"
@@ -461,6 +519,19 @@ class HeaderWriter {
           g.first, g.first + g.size, g.type);
     }
     out_ += "  throw std::out_of_range(\"module_reward: no module \" + std::to_string(k));\n}\n\n";
+    out_ +=
+        "// Module k's reward range as the analysis found it (`rewardc analyze`, \"reward lo .. "
+        "hi\"):\n"
+        "// what the arbitration statistics judge its values against.\n"
+        "inline rewardc::RewardRange module_reward_range(int k) {\n";
+    for (const Group& g : groups_) {
+      out_ += fmt::format(
+          "  if (k >= {0} && k < {1}) {{\n    return {2}::reward_range(k - {0});\n  }}\n", g.first,
+          g.first + g.size, g.type);
+    }
+    out_ +=
+        "  throw std::out_of_range(\"module_reward_range: no module \" + std::to_string(k));\n}"
+        "\n\n";
   }
 
   struct Group {

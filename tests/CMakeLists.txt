@@ -52,9 +52,10 @@ rewardc_add_agent(codegen_fruit SPEC ${PROJECT_SOURCE_DIR}/examples/fruit.rwd
   NAMESPACE gen_fruit LEARNER sarsa)
 rewardc_add_agent(codegen_names SPEC codegen/specs/names.rwd)
 rewardc_add_agent(codegen_constructs SPEC codegen/specs/constructs.rwd)
+rewardc_add_agent(codegen_ranges SPEC codegen/specs/ranges.rwd)
 rewardc_add_test(codegen_tests codegen/codegen_test.cpp)
 target_link_libraries(codegen_tests PRIVATE codegen_gridworld codegen_sid codegen_fruit
-  codegen_names codegen_constructs)
+  codegen_names codegen_constructs codegen_ranges)
 
 # docs/codegen.md's example program, compiled against the header it names and run: its
 # greedy episode after training must visit every goal (codegen_test.cpp checks that the

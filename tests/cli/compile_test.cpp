@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -143,7 +144,8 @@ TEST_CASE("compile: headers compile cleanly with g++ and clang++, two in one uni
            {sid, "s"},
            {source_path("examples/fruit.rwd"), "f"},
            {source_path("tests/codegen/specs/names.rwd"), ""},
-           {source_path("tests/codegen/specs/constructs.rwd"), ""}}) {
+           {source_path("tests/codegen/specs/constructs.rwd"), ""},
+           {source_path("tests/codegen/specs/ranges.rwd"), ""}}) {
     fs::path header = dir.path / (fs::path(spec).stem().string() + ".hpp");
     std::vector<std::string> args{"compile", spec, "-o", header.string()};
     if (!ns.empty()) {
@@ -154,13 +156,16 @@ TEST_CASE("compile: headers compile cleanly with g++ and clang++, two in one uni
   }
   fs::path unit = dir.path / "unit.cpp";
   write_file(unit, includes +
+                       "static_assert(ranges::Modules::reward_range(1, 5).low == -9.0);\n"
+                       "static_assert(ranges::Modules::reward_range(0, 5).high == 6.0);\n"
                        "int main() {\n"
                        "  std::int32_t obs[64] = {};\n"
                        "  auto a = g::make_agent(g::layout());\n"
                        "  auto b = s::make_agent(s::layout());\n"
                        "  return static_cast<int>(g::reward(obs, 0) + s::reward(obs, 1) +\n"
                        "      f::module_reward(0, obs, 0) + class_::reward(obs, 0) +\n"
-                       "      constructs::reward(obs, 2)) + a.action_count() + b.action_count();\n"
+                       "      constructs::reward(obs, 2) + ranges::module_reward_range(7).low) +\n"
+                       "      a.action_count() + b.action_count();\n"
                        "}\n");
   for (const char* compiler : {"/usr/bin/g++", "/usr/bin/clang++"}) {
     if (!fs::exists(compiler)) {
@@ -299,4 +304,22 @@ TEST_CASE("compile and run take --max-states as analyze does", "[compile]") {
     args.back() = "2^x";
     CHECK(run_rewardc(args).exit_code == 2);
   }
+}
+
+TEST_CASE("compile: reward ranges keep the header the size of the spec unless they must not",
+          "[compile]") {
+  auto lines = [](const std::vector<std::string>& args) {
+    auto r = run_rewardc(args);
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    return std::count(r.out.begin(), r.out.end(), '\n');
+  };
+  // The grid world's members share one range: the header does not grow with N.
+  CHECK(lines({"compile", gridworld, "-D", "N=10", "-o", "-"}) ==
+        lines({"compile", gridworld, "-D", "N=1000", "-o", "-"}));
+  // ranges.rwd: g's ranges are affine in the member and k's shared, so only h's table grows,
+  // one line per member.
+  const std::string ranges = source_path("tests/codegen/specs/ranges.rwd");
+  CHECK(lines({"compile", ranges, "-D", "N=60", "-o", "-"}) ==
+        lines({"compile", ranges, "-D", "N=6", "-o", "-"}) + 54);
 }

@@ -12,6 +12,7 @@
 #include "codegen_fruit.hpp"
 #include "codegen_gridworld.hpp"
 #include "codegen_names.hpp"
+#include "codegen_ranges.hpp"
 #include "codegen_sid.hpp"
 #include "rewardc/gridworld.hpp"
 #include "rewardc/sid.hpp"
@@ -32,20 +33,24 @@ struct Generated {
   int slot_count;
   int action_count;
   rewardc::ObservationLayout (*layout)();
+  rewardc::RewardRange (*module_reward_range)(int);
 };
 
 const Generated generated[] = {
     {"examples/gridworld.rwd", gen_grid::reward, gen_grid::module_reward, gen_grid::module_count,
-     gen_grid::slot_count, gen_grid::action_count, gen_grid::layout},
+     gen_grid::slot_count, gen_grid::action_count, gen_grid::layout, gen_grid::module_reward_range},
     {"examples/sid.rwd", gen_sid::reward, gen_sid::module_reward, gen_sid::module_count,
-     gen_sid::slot_count, gen_sid::action_count, gen_sid::layout},
+     gen_sid::slot_count, gen_sid::action_count, gen_sid::layout, gen_sid::module_reward_range},
     {"examples/fruit.rwd", gen_fruit::reward, gen_fruit::module_reward, gen_fruit::module_count,
-     gen_fruit::slot_count, gen_fruit::action_count, gen_fruit::layout},
+     gen_fruit::slot_count, gen_fruit::action_count, gen_fruit::layout,
+     gen_fruit::module_reward_range},
     {"tests/codegen/specs/names.rwd", class_::reward, class_::module_reward, class_::module_count,
-     class_::slot_count, class_::action_count, class_::layout},
+     class_::slot_count, class_::action_count, class_::layout, class_::module_reward_range},
     {"tests/codegen/specs/constructs.rwd", constructs::reward, constructs::module_reward,
-     constructs::module_count, constructs::slot_count, constructs::action_count,
-     constructs::layout},
+     constructs::module_count, constructs::slot_count, constructs::action_count, constructs::layout,
+     constructs::module_reward_range},
+    {"tests/codegen/specs/ranges.rwd", ranges::reward, ranges::module_reward, ranges::module_count,
+     ranges::slot_count, ranges::action_count, ranges::layout, ranges::module_reward_range},
 };
 
 bool same_bits(double a, double b) {
@@ -138,6 +143,33 @@ TEST_CASE("generated rewards equal the evaluator's bit for bit", "[codegen]") {
                       std::out_of_range);
     }
   }
+}
+
+TEST_CASE("generated reward ranges are the analysis's, member by member", "[codegen]") {
+  for (const Generated& g : generated) {
+    DYNAMIC_SECTION(g.spec) {
+      auto r = require_analysis(read_source_file(g.spec));
+      const Decomposition& d = *r.decomposition;
+      REQUIRE(g.module_count == static_cast<int>(d.modules.size()));
+      for (int k = 0; k < g.module_count; ++k) {
+        INFO("module " << d.modules[static_cast<std::size_t>(k)].name);
+        const rewardc::RewardRange range = g.module_reward_range(k);
+        CHECK(same_bits(range.low, d.modules[static_cast<std::size_t>(k)].reward_low));
+        CHECK(same_bits(range.high, d.modules[static_cast<std::size_t>(k)].reward_high));
+      }
+      CHECK_THROWS_AS(g.module_reward_range(g.module_count), std::out_of_range);
+      CHECK_THROWS_AS(g.module_reward_range(-1), std::out_of_range);
+    }
+  }
+  // ranges.rwd's families: g's ranges are 0 .. i + 1 (an expression), h's -(i + 1)^2 / 4 .. 0
+  // (a table), k's one shared range; all three are constant expressions.
+  STATIC_REQUIRE(ranges::Modules::group_count() == 3);
+  STATIC_REQUIRE(ranges::Module0::reward_range(0).high == 1.0);
+  STATIC_REQUIRE(ranges::Module0::reward_range(5).high == 6.0);
+  STATIC_REQUIRE(ranges::Module1::reward_range(2).low == -2.25);
+  STATIC_REQUIRE(ranges::Module1::reward_ranges.size() == 6);
+  STATIC_REQUIRE(ranges::Module2::reward_range(4).high == 0.5);
+  STATIC_REQUIRE(gen_sid::Modules::reward_range(2, 0).low == -20.0);
 }
 
 TEST_CASE("generated headers name sensors, actions and members, mangled where needed",
@@ -266,5 +298,51 @@ TEST_CASE("the generated agent learns bit for bit like the dynamic agent", "[cod
     auto gen = gen_sid::make_agent(env_gen.layout(), config);
     Dynamic dyn(DynamicModules(sid.model, *sid.decomposition), env_dyn.layout(), config);
     run_side_by_side(gen, dyn, env_gen, env_dyn, 100'000);
+  }
+}
+
+TEST_CASE("a generated agent measures its arbitration exactly as the dynamic agent does",
+          "[codegen]") {
+  // The statistics scale by each module's reward range, which the header now carries; the
+  // same seed must give the same counts, sums included, bit for bit.
+  for (auto arbiter : {rewardc::ArbiterKind::nearest_neighbor, rewardc::ArbiterKind::greatest_mass,
+                       rewardc::ArbiterKind::min_worst_loss}) {
+    rewardc::AgentConfig config;
+    config.arbiter = arbiter;
+    config.seed = 23;
+    config.stream = 1;
+    config.arbitration.enabled = true;
+    config.arbitration.warmup = 2000;
+    DYNAMIC_SECTION("SID (penalties), arbiter " << static_cast<int>(arbiter)) {
+      auto sid = require_analysis(read_source_file("examples/sid.rwd"));
+      rewardc::SidWorld env_gen;
+      rewardc::SidWorld env_dyn;
+      auto gen = gen_sid::make_agent(env_gen.layout(), config);
+      Dynamic dyn(DynamicModules(sid.model, *sid.decomposition), env_dyn.layout(), config);
+      run_side_by_side(gen, dyn, env_gen, env_dyn, 30'000);
+      CHECK(gen.arbitration_stats() == dyn.arbitration_stats());
+      CHECK(gen.reward_scale() == dyn.reward_scale());
+      CHECK(gen.penalties_possible());
+      // Something was measured, and SID's obstacles and lights penalize.
+      CHECK(gen.arbitration_stats().greedy_steps > 10'000);
+      CHECK(gen.arbitration_stats().penalties > 0);
+      CHECK(gen.arbitration_stats().relative_loss > 0);
+    }
+    DYNAMIC_SECTION("grid world (no penalty possible), arbiter " << static_cast<int>(arbiter)) {
+      auto grid = require_analysis(read_source_file("examples/gridworld.rwd"));
+      rewardc::GridWorld env_gen;
+      rewardc::GridWorld env_dyn;
+      // Figure 1's step size, so that the values grow past the relevance threshold.
+      rewardc::AgentConfig grid_config = config;
+      grid_config.learner.alpha = 0.5;
+      auto gen = gen_grid::make_agent(env_gen.layout(), grid_config);
+      Dynamic dyn(DynamicModules(grid.model, *grid.decomposition), env_dyn.layout(), grid_config);
+      run_side_by_side(gen, dyn, env_gen, env_dyn, 100'000);
+      CHECK(gen.arbitration_stats() == dyn.arbitration_stats());
+      CHECK(gen.reward_scale() == dyn.reward_scale());
+      CHECK_FALSE(gen.penalties_possible());
+      CHECK(gen.arbitration_stats().greedy_steps > 10'000);
+      CHECK(gen.arbitration_stats().relative_loss > 0);
+    }
   }
 }

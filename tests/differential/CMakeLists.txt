@@ -1,6 +1,7 @@
 # Differential tests: the examples and REWARDC_DIFFERENTIAL_COUNT random specs, each compiled by
 # `rewardc compile` into its own namespace, all headers in one translation unit, and their
-# rewards compared bit for bit with the evaluator's and the dynamic module set's.
+# rewards and reward ranges compared bit for bit with the evaluator's and the dynamic module
+# set's.
 set(REWARDC_DIFFERENTIAL_COUNT 120 CACHE STRING "Random specs in the differential tests")
 set(REWARDC_DIFFERENTIAL_SEED 0 CACHE STRING "Generator seed of the first random spec")
 
@@ -37,7 +38,7 @@ function(differential_agent spec ns)
   string(APPEND _includes "#include \"${ns}.hpp\"\n")
   set(_includes "${_includes}" PARENT_SCOPE)
   string(APPEND _entries "    {\"${spec}\", ${ns}::reward, ${ns}::module_reward, "
-    "${ns}::module_count, ${ns}::slot_count, ${ns}::action_count},\n")
+    "${ns}::module_count, ${ns}::slot_count, ${ns}::action_count, ${ns}::module_reward_range},\n")
   set(_entries "${_entries}" PARENT_SCOPE)
 endfunction()
 

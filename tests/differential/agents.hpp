@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <span>
 
+#include <rewardc/module_set.hpp>
+
 namespace rewardc::testing {
 
 struct DifferentialAgent {
@@ -14,6 +16,7 @@ struct DifferentialAgent {
   std::int32_t module_count;
   std::int32_t slot_count;
   std::int32_t action_count;
+  RewardRange (*module_reward_range)(int k);
 };
 
 // The examples first, then the random specs in seed order.

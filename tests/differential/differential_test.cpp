@@ -1,6 +1,7 @@
 // Differential tests: for the examples and the random specs, the generated reward and module
 // rewards equal the evaluator's and the dynamic module set's bit for bit, on every state of a
-// small spec and on 10^4 random states of a large one, and the modules sum to the reward.
+// small spec and on 10^4 random states of a large one, and the modules sum to the reward; each
+// module's reward range is the analysis's.
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -160,6 +161,21 @@ void check_agent(const DifferentialAgent& agent) {
   INFO(outcome.sums.first);
   CHECK(outcome.sums.count == 0);
   CHECK(outcome.points >= (outcome.sampled ? sampled_states : 1));
+  // The ranges the arbitration statistics scale by: the header's are the analysis's, which
+  // the dynamic module set gives.
+  Mismatches ranges;
+  for (std::size_t k = 0; k < d.modules.size(); ++k) {
+    const rewardc::RewardRange range = agent.module_reward_range(static_cast<int>(k));
+    if (!same(range.low, d.modules[k].reward_low) || !same(range.high, d.modules[k].reward_high)) {
+      ranges.add(
+          fmt::format("module {} ({}): generated {:.17g} .. {:.17g}, analysis {:.17g} .. "
+                      "{:.17g}",
+                      k, d.modules[k].name, range.low, range.high, d.modules[k].reward_low,
+                      d.modules[k].reward_high));
+    }
+  }
+  INFO(ranges.first);
+  CHECK(ranges.count == 0);
 }
 
 // Random specs [n * count / parts, (n + 1) * count / parts): a few ctest entries instead of

@@ -98,7 +98,8 @@ concept HasConstantOffset = requires(const M& cm) {
 //
 //     static constexpr RewardRange reward_range(std::int64_t i);   // member i's, optional
 //
-// and StaticModules offers reward_range when every module does. And one struct for the task:
+// (the code generator writes it for every module), and StaticModules offers reward_range when
+// every module does. And one struct for the task:
 //
 //   struct Task {
 //     static constexpr std::int32_t action_count = 4;
