@@ -1,7 +1,10 @@
 add_executable(rewardc
   commands.cpp
+  explain_command.cpp
   main.cpp
+  observation_input.cpp
   output_file.cpp
+  run_agent.cpp
   run_command.cpp
   run_environment.cpp
   run_options.cpp

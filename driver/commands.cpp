@@ -10,6 +10,7 @@
 #include "analyzer/model/evaluator.hpp"
 #include "analyzer/report/report.hpp"
 #include "codegen/header.hpp"
+#include "driver/observation_input.hpp"
 #include "driver/output_file.hpp"
 #include "driver/spec_input.hpp"
 #include "grammar/diagnostics.hpp"
@@ -27,87 +28,6 @@ int run_check(const CheckOptions& options) {
                            model->actions.size(), model->actions.size() == 1 ? "" : "s");
   return exit_ok;
 }
-
-namespace {
-
-// Applies one `--set` to the observation; throws UsageError naming what is wrong.
-void apply_assignment(const analyzer::Model& model, const std::string& text,
-                      std::vector<std::int32_t>& observation) {
-  auto equals = text.find('=');
-  if (equals == std::string::npos) {
-    throw UsageError{fmt::format("--set {}: expected NAME=VALUE, as in --set 'x=3'", text)};
-  }
-  std::string target = text.substr(0, equals);
-  std::string value = text.substr(equals + 1);
-  std::string name = target.substr(0, target.find('['));
-  std::optional<std::int32_t> sensor_id = model.find_sensor(name);
-  if (!sensor_id) {
-    std::vector<std::string> names;
-    for (const auto& s : model.sensors) {
-      names.push_back(s.name);
-    }
-    std::string message = fmt::format("--set {}: unknown sensor '{}'", text, name);
-    message += grammar::did_you_mean(name, names);
-    throw UsageError{message};
-  }
-  const analyzer::Sensor& sensor = model.sensors[static_cast<std::size_t>(*sensor_id)];
-  std::vector<std::int32_t> index;
-  std::size_t at = name.size();
-  while (at < target.size()) {
-    auto close = target.find(']', at);
-    std::int32_t i = 0;
-    const char* begin = target.data() + at + 1;
-    const char* end = close == std::string::npos ? nullptr : target.data() + close;
-    if (target[at] != '[' || end == nullptr || std::from_chars(begin, end, i).ptr != end ||
-        begin == end) {
-      throw UsageError{
-          fmt::format("--set {}: expected integer indices, as in '{}[0]'", text, name)};
-    }
-    index.push_back(i);
-    at = close + 1;
-  }
-  std::vector<analyzer::SlotId> slots;
-  if (index.empty() && !sensor.dimensions.empty()) {
-    for (std::int32_t k = 0; k < sensor.slot_count; ++k) {
-      slots.push_back(sensor.first_slot + k);  // the whole array
-    }
-  } else if (auto slot = model.find_slot(*sensor_id, index)) {
-    slots.push_back(*slot);
-  } else {
-    std::vector<std::string> ranges;
-    for (const auto& d : sensor.dimensions) {
-      ranges.push_back(fmt::format("[{} .. {}]", d.low, d.high));
-    }
-    throw UsageError{fmt::format("--set {}: '{}' is indexed {}", text, name,
-                                 ranges.empty() ? std::string("without brackets")
-                                                : fmt::format("{}", fmt::join(ranges, "")))};
-  }
-  for (analyzer::SlotId slot : slots) {
-    std::optional<std::int32_t> parsed = model.parse_value(slot, value);
-    if (!parsed) {
-      const analyzer::Domain& domain = model.slots[static_cast<std::size_t>(slot)].domain;
-      std::string expected;
-      switch (domain.kind) {
-        case analyzer::DomainKind::boolean:
-          expected = "true or false";
-          break;
-        case analyzer::DomainKind::integer:
-          expected = fmt::format("an integer in {} .. {}", domain.low, domain.high);
-          break;
-        case analyzer::DomainKind::enumeration:
-          expected = fmt::format(
-              "one of {}",
-              fmt::join(model.enumerations[static_cast<std::size_t>(domain.enumeration)].members,
-                        ", "));
-          break;
-      }
-      throw UsageError{fmt::format("--set {}: '{}' takes {}", text, name, expected)};
-    }
-    observation[static_cast<std::size_t>(slot)] = *parsed;
-  }
-}
-
-}  // namespace
 
 int run_eval(const EvalOptions& options) {
   std::optional<analyzer::Model> model = load_model(options.spec, options.defines);
@@ -165,34 +85,6 @@ int run_eval(const EvalOptions& options) {
   }
   return exit_ok;
 }
-
-namespace {
-
-// The front end and the decomposition, with every diagnostic printed: what analyze and
-// compile share. Nothing when the spec has errors.
-struct Analyzed {
-  LoadedSpec spec;
-  analyzer::Decomposition decomposition;
-};
-
-std::optional<Analyzed> analyze_spec(const std::string& path,
-                                     const std::vector<analyzer::ConstOverride>& defines,
-                                     const analyzer::DecomposeOptions& options) {
-  std::optional<LoadedSpec> spec = load_spec(path, defines);
-  if (!spec) {
-    return std::nullopt;
-  }
-  grammar::Diagnostics diagnostics;
-  std::optional<analyzer::Decomposition> decomposition =
-      analyzer::decompose(spec->model, options, diagnostics);
-  std::cerr << grammar::format_diagnostics(spec->source, diagnostics);
-  if (!decomposition) {
-    return std::nullopt;
-  }
-  return Analyzed{std::move(*spec), std::move(*decomposition)};
-}
-
-}  // namespace
 
 int run_analyze(const AnalyzeOptions& options) {
   analyzer::DecomposeOptions decompose_options;

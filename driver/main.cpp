@@ -7,6 +7,7 @@
 
 #include "command_line/command_line.hpp"
 #include "driver/commands.hpp"
+#include "driver/explain_command.hpp"
 #include "driver/run_command.hpp"
 #include "driver/spec_input.hpp"
 
@@ -121,6 +122,26 @@ int main(int argc, char** argv) {
                      "10^9 (default 10000)")
       ->needs(stats);
 
+  ExplainOptions explain;
+  CLI::App* explain_command = app.add_subcommand(
+      "explain",
+      "Show one state of a trained agent: each module's vote and Q-values, the arbiter's "
+      "combination and its greedy action");
+  explain_command->add_option("spec", explain.spec, "The spec file, or - for stdin")->required();
+  explain_command->add_option("-D,--define", defines, "Override a const: -D NAME=VALUE");
+  explain_command
+      ->add_option("--load", explain.load, "The checkpoint to explain (rewardc run --save)")
+      ->required();
+  explain_command->add_option("--set", explain.assignments,
+                              "A sensor's value in the state: NAME=VALUE, 'NAME[i]=VALUE'; an "
+                              "array name sets all of its elements; every sensor needs one");
+  add_choice_option(*explain_command, "--arbiter", explain.arbiter, arbiters,
+                    "The arbiter to combine the modules with (default: the recommended one)");
+  add_integer_option(*explain_command, "--max-states", explain.max_states, max_states,
+                     "Largest module state count allowed (default 2^24)");
+  add_choice_option(*explain_command, "--format", explain.format, {"text", "json"},
+                    "Output format");
+
   CompileOptions compile;
   CLI::App* compile_command = app.add_subcommand(
       "compile", "Generate the C++ header of a modular agent with the decomposition built in");
@@ -153,6 +174,10 @@ int main(int argc, char** argv) {
     if (analyze_command->parsed()) {
       analyze.defines = parse_defines(defines);
       return run_analyze(analyze);
+    }
+    if (explain_command->parsed()) {
+      explain.defines = parse_defines(defines);
+      return run_explain(explain);
     }
     if (run_command->parsed()) {
       run.defines = parse_defines(defines);

@@ -22,6 +22,7 @@
 #include "analyzer/dynamic/dynamic_modules.hpp"
 #include "analyzer/model/evaluator.hpp"
 #include "driver/output_file.hpp"
+#include "driver/run_agent.hpp"
 #include "driver/run_environment.hpp"
 #include "driver/run_options.hpp"
 #include "driver/run_progress.hpp"
@@ -37,7 +38,8 @@ using run_detail::achievement_groups;
 using run_detail::AchievementGroup;
 using run_detail::action_mismatch;
 using run_detail::Agent;
-using run_detail::agent_stream;
+using run_detail::agent_config;
+using run_detail::build_agent;
 using run_detail::build_environment;
 using run_detail::BuiltEnvironment;
 using run_detail::check_options;
@@ -45,7 +47,9 @@ using run_detail::EpisodeLog;
 using run_detail::EpisodeReturns;
 using run_detail::evaluate;
 using run_detail::Json;
+using run_detail::load_agent;
 using run_detail::Progress;
+using run_detail::recommended_arbiter;
 using run_detail::Seeding;
 using run_detail::Settings;
 using run_detail::text_summary;
@@ -61,10 +65,6 @@ std::string directory_of(const std::string& path) {
     return ".";
   }
   return slash == 0 ? "/" : path.substr(0, slash);
-}
-
-void print_error(const std::string& message) {
-  std::cerr << "rewardc: error: " << message << "\n";
 }
 
 // What the arbitration statistics measured (docs/merging.md, "Detection"); the means are null
@@ -105,22 +105,16 @@ Json arbitration_json(const Agent& agent, const AgentConfig& config) {
 int run_run(const RunOptions& options) {
   const Settings settings = check_options(options);
   check_output_is_not_input(options.output, {options.spec, options.load});
-  std::optional<LoadedSpec> spec = load_spec(options.spec, options.defines);
-  if (!spec) {
-    return exit_spec_error;
-  }
-  grammar::Diagnostics diagnostics;
   analyzer::DecomposeOptions decompose_options;
   if (options.max_states) {
     decompose_options.max_states = *options.max_states;
   }
-  std::optional<analyzer::Decomposition> decomposition =
-      analyzer::decompose(spec->model, decompose_options, diagnostics);
-  std::cerr << grammar::format_diagnostics(spec->source, diagnostics);
-  if (!decomposition) {
+  std::optional<Analyzed> analyzed = analyze_spec(options.spec, options.defines, decompose_options);
+  if (!analyzed) {
     return exit_spec_error;
   }
-  const analyzer::Model& model = spec->model;
+  const analyzer::Model& model = analyzed->spec.model;
+  const analyzer::Decomposition* decomposition = &analyzed->decomposition;
   // A run that cannot write its results at the end should not start.
   for (const auto& [option, path] : {std::pair<std::string, std::string>{"--save", options.save},
                                      {"-o", options.output == "-" ? "" : options.output}}) {
@@ -140,24 +134,11 @@ int run_run(const RunOptions& options) {
   }
   AnyEnvironment& env = built->env;
 
-  AgentConfig config;
-  const ArbiterKind recommended = *parse_arbiter(analyzer::arbiter_name(decomposition->arbiter));
-  config.arbiter = settings.arbiter.value_or(recommended);
-  config.learner = settings.learner;
-  config.exploration = ExplorationConfig::epsilon_greedy(Schedule::constant(options.epsilon));
-  config.seed = options.seed;
-  config.stream = agent_stream;
-  config.arbitration = settings.arbitration;
-  std::optional<Agent> agent;
-  try {
-    agent.emplace(analyzer::DynamicModules(model, *decomposition), env.layout(), config);
-  } catch (const std::invalid_argument& e) {
-    // A layout mismatch is the environment's fault; anything else is the spec's.
-    const std::string what = e.what();
-    const bool mismatch = what.rfind("the environment", 0) == 0;
-    print_error(mismatch
-                    ? fmt::format("--env {}: {}", options.env, what)
-                    : fmt::format("{}: {}", options.spec == "-" ? "<stdin>" : options.spec, what));
+  const AgentConfig config = agent_config(settings, *decomposition, options.epsilon, options.seed);
+  const ArbiterKind recommended = recommended_arbiter(*decomposition);
+  std::optional<Agent> agent =
+      build_agent(model, *decomposition, env.layout(), config, options.spec, options.env);
+  if (!agent) {
     return exit_spec_error;
   }
   if (auto why = action_mismatch(model, env)) {
@@ -166,13 +147,8 @@ int run_run(const RunOptions& options) {
     return exit_spec_error;
   }
   const std::uint64_t fingerprint = analyzer::fingerprint(model, *decomposition);
-  if (!options.load.empty()) {
-    try {
-      load_checkpoint(*agent, options.load, fingerprint);
-    } catch (const CheckpointError& e) {
-      print_error(e.what());
-      return exit_spec_error;
-    }
+  if (!options.load.empty() && !load_agent(*agent, options.load, model, *decomposition)) {
+    return exit_spec_error;
   }
   const std::uint64_t steps_before = agent->steps();
   const std::vector<AchievementGroup> groups = achievement_groups(*agent, *decomposition);

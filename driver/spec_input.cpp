@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include "grammar/diagnostics.hpp"
 #include "grammar/parse.hpp"
 
 namespace rewardc::driver {
@@ -108,6 +109,27 @@ std::optional<analyzer::Model> load_model(const std::string& path,
     return std::nullopt;
   }
   return std::move(spec->model);
+}
+
+std::optional<Analyzed> analyze_spec(const std::string& path,
+                                     const std::vector<analyzer::ConstOverride>& defines,
+                                     const analyzer::DecomposeOptions& options) {
+  std::optional<LoadedSpec> spec = load_spec(path, defines);
+  if (!spec) {
+    return std::nullopt;
+  }
+  grammar::Diagnostics diagnostics;
+  std::optional<analyzer::Decomposition> decomposition =
+      analyzer::decompose(spec->model, options, diagnostics);
+  std::cerr << grammar::format_diagnostics(spec->source, diagnostics);
+  if (!decomposition) {
+    return std::nullopt;
+  }
+  return Analyzed{std::move(*spec), std::move(*decomposition)};
+}
+
+void print_error(const std::string& message) {
+  std::cerr << "rewardc: error: " << message << "\n";
 }
 
 }  // namespace rewardc::driver

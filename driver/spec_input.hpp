@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "analyzer/decompose/decompose.hpp"
 #include "analyzer/model/model.hpp"
 #include "analyzer/model/resolve.hpp"
 #include "command_line/usage_error.hpp"
@@ -33,5 +34,18 @@ std::optional<LoadedSpec> load_spec(const std::string& path,
                                     const std::vector<analyzer::ConstOverride>& overrides);
 std::optional<analyzer::Model> load_model(const std::string& path,
                                           const std::vector<analyzer::ConstOverride>& overrides);
+
+// The front end and the decomposition, with every diagnostic printed: what analyze, compile,
+// run and explain share. Nothing when the spec has errors or its analysis fails.
+struct Analyzed {
+  LoadedSpec spec;
+  analyzer::Decomposition decomposition;
+};
+std::optional<Analyzed> analyze_spec(const std::string& path,
+                                     const std::vector<analyzer::ConstOverride>& defines,
+                                     const analyzer::DecomposeOptions& options);
+
+// `rewardc: error: MESSAGE` on stderr: a one-line error that is not a usage error.
+void print_error(const std::string& message);
 
 }  // namespace rewardc::driver

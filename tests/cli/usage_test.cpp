@@ -44,7 +44,7 @@ TEST_CASE("usage: an unknown command is named, with the closest one suggested") 
       {{"compil", gridworld},
        "rewardc: error: unknown command 'compil'; did you mean 'compile'?\n"},
       {{"frobnicate", gridworld}, "rewardc: error: unknown command 'frobnicate'\n"},
-      {{}, "rewardc: error: expected a command: check, eval, analyze, run or compile\n"},
+      {{}, "rewardc: error: expected a command: check, eval, analyze, run, explain or compile\n"},
   });
 }
 

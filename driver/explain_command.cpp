@@ -1,0 +1,397 @@
+// `rewardc explain`: the agent `rewardc run` builds, loaded from a checkpoint, taken apart in
+// one state. The explanation is computed first as plain data (Explanation), then written as
+// text or JSON from it, so the two forms cannot disagree.
+#include "driver/explain_command.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <iostream>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "analyzer/dynamic/dynamic_modules.hpp"
+#include "command_line/command_line.hpp"
+#include "driver/observation_input.hpp"
+#include "driver/run_agent.hpp"
+#include "driver/run_summary.hpp"
+#include "driver/spec_input.hpp"
+#include "rewardc/arbiter.hpp"
+
+namespace rewardc::driver {
+
+using run_detail::Json;
+
+namespace {
+
+// One voice in the arbitration. Today every entry is one of the analysis's modules; merged
+// modules will be entries of their own kind, voting where their active-state test says so,
+// and nothing below the list depends on where an entry came from.
+struct Voice {
+  std::string kind = "module";
+  std::string name;    // the module's, as the report names it: `visited[3]`, `obstacle`
+  std::string family;  // the family's name (`visited[i]`), or empty
+  std::string binder;  // the family's binder and this member's value of it
+  std::int32_t binder_value = 0;
+  bool votes = true;
+  std::string silent_because;  // why it does not vote, when it does not
+  std::vector<float> q;        // one per action, as the table holds it
+};
+
+struct Explanation {
+  std::vector<std::string> actions;
+  std::vector<Voice> voices;
+  ArbiterKind arbiter = ArbiterKind::greatest_mass;
+  bool arbiter_recommended = true;
+  std::vector<double> scores;      // the arbiter's combination per action
+  std::vector<std::int32_t> best;  // the actions with the best score: one, or a tie
+  // Nearest neighbor: per best action, the voices whose value for it is the score (none when
+  // no voice votes).
+  std::vector<std::vector<std::size_t>> deciders;
+};
+
+// The sensors that no --set gave, whole sensors by name when none of their slots was given.
+std::string missing_slots(const analyzer::Model& model, const std::vector<bool>& given) {
+  std::vector<std::string> names;
+  for (const analyzer::Sensor& sensor : model.sensors) {
+    std::vector<std::string> missing;
+    for (std::int32_t k = 0; k < sensor.slot_count; ++k) {
+      const auto slot = static_cast<std::size_t>(sensor.first_slot + k);
+      if (!given[slot]) {
+        missing.push_back(model.slots[slot].name);
+      }
+    }
+    if (!sensor.dimensions.empty() &&
+        static_cast<std::int32_t>(missing.size()) == sensor.slot_count) {
+      names.push_back(fmt::format("{} (all {} elements)", sensor.name, sensor.slot_count));
+    } else {
+      names.insert(names.end(), missing.begin(), missing.end());
+    }
+  }
+  // One line even for a large spec: the first few, then how many more.
+  constexpr std::size_t shown = 8;
+  std::string text = fmt::format(
+      "{}",
+      fmt::join(names.begin(),
+                names.begin() + static_cast<std::ptrdiff_t>(std::min(shown, names.size())), ", "));
+  if (names.size() > shown) {
+    text += fmt::format(" and {} more", names.size() - shown);
+  }
+  return text;
+}
+
+// The state from the --set assignments; every slot must be given (a default value would
+// explain a state the user did not ask about).
+std::vector<std::int32_t> read_state(const analyzer::Model& model,
+                                     const std::vector<std::string>& assignments) {
+  std::vector<std::int32_t> observation;
+  for (const analyzer::Slot& slot : model.slots) {
+    observation.push_back(slot.domain.low);
+  }
+  std::vector<bool> given(model.slots.size(), false);
+  for (const std::string& assignment : assignments) {
+    for (analyzer::SlotId slot : apply_assignment(model, assignment, observation)) {
+      given[static_cast<std::size_t>(slot)] = true;
+    }
+  }
+  if (std::find(given.begin(), given.end(), false) != given.end()) {
+    throw UsageError{
+        fmt::format("missing --set for explain: {}; explain needs every sensor's value",
+                    missing_slots(model, given))};
+  }
+  return observation;
+}
+
+Explanation explain(run_detail::Agent& agent, const analyzer::Model& model,
+                    const analyzer::Decomposition& decomposition, Observation obs) {
+  Explanation e;
+  for (const analyzer::Action& a : model.actions) {
+    e.actions.push_back(a.name);
+  }
+  e.arbiter = agent.config().arbiter;
+  e.arbiter_recommended = e.arbiter == run_detail::recommended_arbiter(decomposition);
+  for (std::size_t k = 0; k < agent.module_count(); ++k) {
+    const ModuleRef& ref = agent.module(k);
+    const std::int32_t index = agent.modules().module_index(ref.group, ref.member);
+    const analyzer::Module& m = decomposition.modules[static_cast<std::size_t>(index)];
+    Voice v;
+    v.name = m.name;
+    if (m.family >= 0) {
+      const analyzer::Family& f = decomposition.families[static_cast<std::size_t>(m.family)];
+      v.family = f.name;
+      v.binder = model.binders[static_cast<std::size_t>(f.binder)].name;
+      v.binder_value = f.low + m.member;
+    }
+    // As the agent decides: a module whose latched achievement is true has nothing left to
+    // learn and does not vote (ModularAgent::greedy).
+    if (ref.achievement_slot >= 0 && obs[static_cast<std::size_t>(ref.achievement_slot)] != 0) {
+      v.votes = false;
+      v.silent_because = fmt::format(
+          "achieved: {} is true", model.slots[static_cast<std::size_t>(ref.achievement_slot)].name);
+    }
+    const std::span<const float> q = agent.module_q_values(k, obs);
+    v.q.assign(q.begin(), q.end());
+    e.voices.push_back(std::move(v));
+  }
+
+  // The runtime's own combination, over the voting rows in module order: the scores the
+  // agent's greedy choice compares, bit for bit.
+  std::vector<const float*> rows;
+  std::vector<std::size_t> voting;
+  for (std::size_t k = 0; k < e.voices.size(); ++k) {
+    if (e.voices[k].votes) {
+      rows.push_back(e.voices[k].q.data());
+      voting.push_back(k);
+    }
+  }
+  e.scores.assign(e.actions.size(), 0.0);
+  arbiter_scores(e.arbiter, rows, e.scores);
+  const double top = *std::max_element(e.scores.begin(), e.scores.end());
+  for (std::size_t a = 0; a < e.scores.size(); ++a) {
+    if (e.scores[a] == top) {
+      e.best.push_back(static_cast<std::int32_t>(a));
+    }
+  }
+  if (e.arbiter == ArbiterKind::nearest_neighbor && !rows.empty()) {
+    for (std::int32_t a : e.best) {
+      std::vector<std::size_t> who;
+      for (std::size_t k : voting) {
+        if (double(e.voices[k].q[static_cast<std::size_t>(a)]) ==
+            e.scores[static_cast<std::size_t>(a)]) {
+          who.push_back(k);
+        }
+      }
+      e.deciders.push_back(std::move(who));
+    }
+  }
+  return e;
+}
+
+const char* combination_rule(ArbiterKind arbiter) {
+  switch (arbiter) {
+    case ArbiterKind::nearest_neighbor:
+      return "the largest Q(a) of any voting module: the most confident module decides";
+    case ArbiterKind::greatest_mass:
+      return "the sum of the voting modules' Q(a)";
+    case ArbiterKind::min_worst_loss:
+      return "min over the voting modules of Q(a) - max_b Q(b): minus the worst loss a module "
+             "suffers, 0 when no module loses";
+  }
+  return "";
+}
+
+// `-0.2500 #####|` or `0.5310 |##########`: a value and its bar on a shared axis, negative
+// values to the left of it, scaled so that `scale` fills `width` characters.
+std::string bar_line(const std::string& label, std::size_t label_width, double value,
+                     double scale) {
+  constexpr int width = 24;
+  int length = 0;
+  if (scale > 0 && std::isfinite(value)) {
+    length = static_cast<int>(std::lround(std::fabs(value) / scale * width));
+    length = std::min(length, width);
+  }
+  const std::string bar(static_cast<std::size_t>(length), '#');
+  const std::string left = value < 0 ? bar : std::string();
+  const std::string right = value < 0 ? std::string() : bar;
+  return fmt::format("  {:<{}}  {:>11.4f}  {:>{}}|{}\n", label, label_width, value + 0.0, left,
+                     width, right);
+}
+
+std::string voice_title(const Voice& v) {
+  std::string title = fmt::format("{} {}", v.kind, v.name);
+  if (!v.family.empty()) {
+    title += fmt::format(" (family {}, {} = {})", v.family, v.binder, v.binder_value);
+  }
+  return title;
+}
+
+std::string action_list(const Explanation& e, const std::vector<std::int32_t>& actions) {
+  std::vector<std::string> names;
+  for (std::int32_t a : actions) {
+    names.push_back(e.actions[static_cast<std::size_t>(a)]);
+  }
+  return fmt::format("{}", fmt::join(names, ", "));
+}
+
+std::string text_form(const Explanation& e, const Json& head) {
+  std::size_t label_width = 0;
+  for (const std::string& a : e.actions) {
+    label_width = std::max(label_width, a.size());
+  }
+  double q_scale = 0;
+  std::size_t votes = 0;
+  for (const Voice& v : e.voices) {
+    votes += v.votes ? 1 : 0;
+    for (float q : v.q) {
+      if (std::isfinite(q)) {
+        q_scale = std::max(q_scale, std::fabs(double(q)));
+      }
+    }
+  }
+  std::string out = fmt::format(
+      "{}: checkpoint {} ({} agent steps), arbiter {}{}\n", head["task"].get<std::string>(),
+      head["checkpoint"].get<std::string>(), head["agent_steps"].get<std::uint64_t>(),
+      arbiter_name(e.arbiter), e.arbiter_recommended ? " (recommended)" : "");
+  std::vector<std::string> state;
+  for (const auto& [slot, value] : head["state"].items()) {
+    state.push_back(
+        fmt::format("{}={}", slot, value.is_string() ? value.get<std::string>() : value.dump()));
+  }
+  out += fmt::format("state     {}\n", fmt::join(state, " "));
+  out += fmt::format(
+      "modules   {} of {} vote; bars are Q-values to one scale, {} the widest, negative ones to "
+      "the left of the axis\n",
+      votes, e.voices.size(), fmt::format("{:.4f}", q_scale));
+  for (const Voice& v : e.voices) {
+    out += fmt::format("\n{}: {}\n", voice_title(v),
+                       v.votes ? std::string("votes") : "does not vote, " + v.silent_because);
+    for (std::size_t a = 0; a < e.actions.size(); ++a) {
+      out += bar_line(e.actions[a], label_width, double(v.q[a]), q_scale);
+    }
+  }
+  double score_scale = 0;
+  for (double s : e.scores) {
+    if (std::isfinite(s)) {
+      score_scale = std::max(score_scale, std::fabs(s));
+    }
+  }
+  out += fmt::format("\n{}: {}\n", arbiter_name(e.arbiter),
+                     votes == 0 ? std::string("no module votes, so every action scores 0")
+                                : std::string(combination_rule(e.arbiter)));
+  for (std::size_t a = 0; a < e.actions.size(); ++a) {
+    out += bar_line(e.actions[a], label_width, e.scores[a], score_scale);
+  }
+  if (e.best.size() == 1) {
+    out += fmt::format("\ngreedy    {}", e.actions[static_cast<std::size_t>(e.best[0])]);
+  } else {
+    out += fmt::format("\ngreedy    a tie between {}: the agent draws one of them at random",
+                       action_list(e, e.best));
+  }
+  out += "\n";
+  for (std::size_t b = 0; b < e.deciders.size(); ++b) {
+    std::vector<std::string> names;
+    for (std::size_t k : e.deciders[b]) {
+      names.push_back(e.voices[k].name);
+    }
+    out += fmt::format("decided   {0}: by {1}, whose Q({0}) is the score\n",
+                       e.actions[static_cast<std::size_t>(e.best[b])], fmt::join(names, " and "));
+  }
+  return out;
+}
+
+Json json_form(const Explanation& e, Json head) {
+  head["arbiter"] = arbiter_name(e.arbiter);
+  head["arbiter_recommended"] = e.arbiter_recommended;
+  head["actions"] = e.actions;
+  Json voices = Json::array();
+  for (const Voice& v : e.voices) {
+    Json j;
+    j["kind"] = v.kind;
+    j["name"] = v.name;
+    if (v.family.empty()) {
+      j["family"] = nullptr;
+    } else {
+      j["family"] = {{"name", v.family}, {"binder", v.binder}, {"value", v.binder_value}};
+    }
+    j["votes"] = v.votes;
+    j["silent_because"] = v.votes ? Json() : Json(v.silent_because);
+    Json q = Json::array();
+    for (float value : v.q) {
+      q.push_back(double(value));
+    }
+    j["q"] = q;
+    voices.push_back(j);
+  }
+  head["modules"] = voices;
+  Json combination;
+  combination["arbiter"] = arbiter_name(e.arbiter);
+  combination["rule"] = combination_rule(e.arbiter);
+  combination["scores"] = e.scores;
+  head["combination"] = combination;
+  Json greedy;
+  Json best = Json::array();
+  for (std::int32_t a : e.best) {
+    best.push_back(e.actions[static_cast<std::size_t>(a)]);
+  }
+  greedy["actions"] = best;
+  greedy["tie"] = e.best.size() > 1;
+  if (e.arbiter == ArbiterKind::nearest_neighbor) {
+    Json decided = Json::array();
+    for (std::size_t b = 0; b < e.deciders.size(); ++b) {
+      Json names = Json::array();
+      for (std::size_t k : e.deciders[b]) {
+        names.push_back(e.voices[k].name);
+      }
+      decided.push_back(
+          {{"action", e.actions[static_cast<std::size_t>(e.best[b])]}, {"modules", names}});
+    }
+    greedy["decided_by"] = decided;
+  } else {
+    greedy["decided_by"] = nullptr;
+  }
+  head["greedy"] = greedy;
+  return head;
+}
+
+}  // namespace
+
+int run_explain(const ExplainOptions& options) {
+  run_detail::Settings settings;
+  if (!options.arbiter.empty()) {
+    settings.arbiter = parse_arbiter(options.arbiter);  // the choice was checked as parsed
+  }
+  analyzer::DecomposeOptions decompose_options;
+  if (options.max_states) {
+    decompose_options.max_states = *options.max_states;
+  }
+  std::optional<Analyzed> analyzed = analyze_spec(options.spec, options.defines, decompose_options);
+  if (!analyzed) {
+    return exit_spec_error;
+  }
+  const analyzer::Model& model = analyzed->spec.model;
+  const analyzer::Decomposition& decomposition = analyzed->decomposition;
+  const std::vector<std::int32_t> state = read_state(model, options.assignments);
+
+  // run's agent with run's defaults; only the arbiter matters to a greedy choice.
+  const RunOptions defaults;
+  const AgentConfig config =
+      run_detail::agent_config(settings, decomposition, defaults.epsilon, defaults.seed);
+  std::optional<run_detail::Agent> agent = run_detail::build_agent(
+      model, decomposition, analyzer::observation_layout(model), config, options.spec, "");
+  if (!agent || !run_detail::load_agent(*agent, options.load, model, decomposition)) {
+    return exit_spec_error;
+  }
+
+  Json head;
+  head["task"] = model.task;
+  head["checkpoint"] = options.load;
+  head["agent_steps"] = agent->steps();
+  Json values = Json::object();
+  for (std::size_t s = 0; s < model.slots.size(); ++s) {
+    const analyzer::Slot& slot = model.slots[s];
+    switch (slot.domain.kind) {
+      case analyzer::DomainKind::boolean:
+        values[slot.name] = state[s] != 0;
+        break;
+      case analyzer::DomainKind::integer:
+        values[slot.name] = state[s];
+        break;
+      case analyzer::DomainKind::enumeration:
+        values[slot.name] = model.format_value(static_cast<analyzer::SlotId>(s), state[s]);
+        break;
+    }
+  }
+  head["state"] = values;
+  const Explanation e = explain(*agent, model, decomposition, state);
+  if (options.format == "json") {
+    std::cout << json_form(e, head).dump(2) << "\n";
+  } else {
+    std::cout << text_form(e, head);
+  }
+  return exit_ok;
+}
+
+}  // namespace rewardc::driver

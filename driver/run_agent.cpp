@@ -1,0 +1,59 @@
+#include "driver/run_agent.hpp"
+
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "analyzer/decompose/fingerprint.hpp"
+#include "analyzer/dynamic/dynamic_modules.hpp"
+#include "driver/spec_input.hpp"
+#include "rewardc/checkpoint.hpp"
+
+namespace rewardc::driver::run_detail {
+
+ArbiterKind recommended_arbiter(const analyzer::Decomposition& decomposition) {
+  return *parse_arbiter(analyzer::arbiter_name(decomposition.arbiter));
+}
+
+AgentConfig agent_config(const Settings& settings, const analyzer::Decomposition& decomposition,
+                         double epsilon, std::uint64_t seed) {
+  AgentConfig config;
+  config.arbiter = settings.arbiter.value_or(recommended_arbiter(decomposition));
+  config.learner = settings.learner;
+  config.exploration = ExplorationConfig::epsilon_greedy(Schedule::constant(epsilon));
+  config.seed = seed;
+  config.stream = agent_stream;
+  config.arbitration = settings.arbitration;
+  return config;
+}
+
+std::optional<Agent> build_agent(const analyzer::Model& model,
+                                 const analyzer::Decomposition& decomposition,
+                                 const ObservationLayout& environment_layout,
+                                 const AgentConfig& config, const std::string& spec_path,
+                                 const std::string& env_name) {
+  std::optional<Agent> agent;
+  try {
+    agent.emplace(analyzer::DynamicModules(model, decomposition), environment_layout, config);
+  } catch (const std::invalid_argument& e) {
+    // A layout mismatch is the environment's fault; anything else is the spec's.
+    const std::string what = e.what();
+    const bool mismatch = what.rfind("the environment", 0) == 0;
+    print_error(mismatch ? fmt::format("--env {}: {}", env_name, what)
+                         : fmt::format("{}: {}", spec_path == "-" ? "<stdin>" : spec_path, what));
+  }
+  return agent;
+}
+
+bool load_agent(Agent& agent, const std::string& path, const analyzer::Model& model,
+                const analyzer::Decomposition& decomposition) {
+  try {
+    load_checkpoint(agent, path, analyzer::fingerprint(model, decomposition));
+  } catch (const CheckpointError& e) {
+    print_error(e.what());
+    return false;
+  }
+  return true;
+}
+
+}  // namespace rewardc::driver::run_detail
