@@ -1,6 +1,5 @@
-// `rewardc explain`: one state of a trained agent, module by module (whether it votes, its
-// Q-values), then the arbiter's combination and its greedy choice: how a user checks what the
-// arbitration makes of the modules (docs/merging.md, "Explaining a state").
+// `rewardc explain`: one state of a trained agent, module by module, then the arbiter's
+// combination and greedy choice: how a user checks what the arbitration makes of the modules.
 #pragma once
 
 #include <cstdint>

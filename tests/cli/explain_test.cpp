@@ -442,3 +442,23 @@ TEST_CASE("explain: every bad input is one line and the right status", "[explain
     CHECK(r.out.empty());
   }
 }
+
+TEST_CASE("explain: docs/merging.md quotes what the command prints", "[explain]") {
+  // The document's session: 20000 steps on the small grid world, then one state.
+  const std::string checkpoint = trained("doc.ckpt", {"run", gridworld, "--env", "gridworld", "-D",
+                                                      "N=2", "-D", "SIZE=5", "--steps", "20000"});
+  auto args = grid_explain(
+      {"--load", checkpoint, "--set", "x=2", "--set", "y=3", "--set", "visited=false"});
+  CommandResult r = run_rewardc(args);
+  REQUIRE(r.exit_code == 0);
+  const std::string doc = read_source_file("docs/merging.md");
+  // The first line names the checkpoint's path, which differs here.
+  const std::string first = r.out.substr(0, r.out.find('\n') + 1);
+  CHECK(first == "gridworld: checkpoint " + checkpoint +
+                     " (20000 agent steps), arbiter nearest_neighbor (recommended)\n");
+  CHECK_THAT(doc, Catch::Contains(r.out.substr(first.size())));
+  args.insert(args.end(), {"--arbiter", "min_worst_loss"});
+  r = run_rewardc(args);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(doc, Catch::Contains(r.out.substr(r.out.find("min_worst_loss: "))));
+}
