@@ -14,7 +14,6 @@
 #include <fmt/format.h>
 
 #include "analyzer/dynamic/dynamic_modules.hpp"
-#include "command_line/command_line.hpp"
 #include "driver/observation_input.hpp"
 #include "driver/run_agent.hpp"
 #include "driver/run_summary.hpp"

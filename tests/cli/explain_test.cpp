@@ -381,6 +381,13 @@ TEST_CASE("explain: every bad input is one line and the right status", "[explain
       {grid_explain({"--load", checkpoint, "--set", "x=2"}), 2,
        "rewardc: error: missing --set for explain: y, visited (all 2 elements); explain needs "
        "every sensor's value\n"},
+      // A long list stays one line: the first eight, then a count.
+      {{"explain", gridworld, "--load", checkpoint, "--set", "x=1", "--set", "y=1", "--set",
+        "visited[0]=true"},
+       2,
+       "rewardc: error: missing --set for explain: visited[1], visited[2], visited[3], "
+       "visited[4], visited[5], visited[6], visited[7], visited[8] and 1 more; explain needs "
+       "every sensor's value\n"},
       {with({"--load", checkpoint, "--set", "speed=3"}), 2,
        "rewardc: error: --set speed=3: unknown sensor 'speed'; the sensors are x, y, visited\n"},
       {with({"--load", checkpoint, "--set", "visted[0]=true"}), 2,
