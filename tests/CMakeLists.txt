@@ -34,7 +34,7 @@ rewardc_add_test(analyzer_tests analyzer/resolve_test.cpp analyzer/evaluator_tes
   analyzer/report_terms_test.cpp analyzer/merge_candidates_test.cpp)
 rewardc_add_test(bad_input_tests bad_input/bad_input_test.cpp)
 rewardc_add_test(cli_tests cli/cli_test.cpp cli/analyze_test.cpp cli/run_test.cpp
-  cli/compile_test.cpp cli/usage_test.cpp cli/integer_option_test.cpp)
+  cli/compile_test.cpp cli/usage_test.cpp cli/integer_option_test.cpp cli/explain_test.cpp)
 target_link_libraries(cli_tests PRIVATE rewardc::command_line)
 rewardc_add_test(runtime_tests runtime/observation_layout_test.cpp)
 rewardc_add_test(runtime_core_tests runtime/rng_test.cpp runtime/arbiter_test.cpp
@@ -53,9 +53,10 @@ rewardc_add_agent(codegen_fruit SPEC ${PROJECT_SOURCE_DIR}/examples/fruit.rwd
   NAMESPACE gen_fruit LEARNER sarsa)
 rewardc_add_agent(codegen_names SPEC codegen/specs/names.rwd)
 rewardc_add_agent(codegen_constructs SPEC codegen/specs/constructs.rwd)
+rewardc_add_agent(codegen_ranges SPEC codegen/specs/ranges.rwd)
 rewardc_add_test(codegen_tests codegen/codegen_test.cpp)
 target_link_libraries(codegen_tests PRIVATE codegen_gridworld codegen_sid codegen_fruit
-  codegen_names codegen_constructs)
+  codegen_names codegen_constructs codegen_ranges)
 
 # docs/codegen.md's example program, compiled against the header it names and run: its
 # greedy episode after training must visit every goal (codegen_test.cpp checks that the
