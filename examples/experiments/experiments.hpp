@@ -32,6 +32,8 @@ struct Figure3Options {
   SweepOptions sweep;
   std::uint64_t steps = 200'000;
   std::uint64_t points = 100;  // of each learning curve
+  // auto: each arbiter also with merging (docs/merging.md), as "ARBITER+merging" curves.
+  std::string merge = "off";
 };
 void figure3(const Figure3Options& options);
 

@@ -37,11 +37,16 @@ constexpr const char* run_header = "world,arbiter,seed,steps,average_reward_per_
 // One run: trains the agent for options.steps steps; at every options.steps / points steps
 // the cumulative reward so far divided by the steps so far (exploration included, as the
 // paper plots it).
-std::string run_one(const World& world, ArbiterKind arbiter, std::uint64_t seed,
+std::string run_one(const World& world, ArbiterKind arbiter, bool merging, std::uint64_t seed,
                     const Figure3Options& options) {
   SidWorld env(world.config);
   AgentConfig config = base_config(options.sweep, seed, sid_agent_stream);
   config.arbiter = arbiter;
+  // Merging with the runtime's defaults, as `rewardc run --merge auto` (docs/merging.md).
+  config.arbitration.enabled = merging;
+  config.merge.enabled = merging;
+  const std::string curve = merging ? fmt::format("{}+merging", arbiter_name(arbiter))
+                                    : std::string(arbiter_name(arbiter));
   sid_agent::Agent agent(sid_agent::Modules{}, env.layout(), config);
   Rng episodes(seed, sid_episode_stream);
   std::int32_t action = agent.begin_episode(env.reset(episodes.next()));
@@ -56,8 +61,7 @@ std::string run_one(const World& world, ArbiterKind arbiter, std::uint64_t seed,
       action = agent.begin_episode(env.reset(episodes.next()));
     }
     if (t % every == 0 || t == options.steps) {
-      text += fmt::format("{},{},{},{},{}\n", world.name, arbiter_name(arbiter), seed, t,
-                          exact(total / double(t)));
+      text += fmt::format("{},{},{},{},{}\n", world.name, curve, seed, t, exact(total / double(t)));
     }
   }
   return text;
@@ -69,19 +73,30 @@ void figure3(const Figure3Options& options) {
   if (options.steps == 0 || options.points == 0) {
     throw std::invalid_argument("--steps and --points must be positive");
   }
+  if (options.merge != "off" && options.merge != "auto") {
+    throw std::invalid_argument("--merge must be off or auto");
+  }
+  std::vector<bool> merge_settings{false};
+  if (options.merge == "auto") {
+    merge_settings.push_back(true);
+  }
   std::vector<Run> runs;
   for (const World& world : worlds()) {
-    for (ArbiterKind arbiter : {ArbiterKind::nearest_neighbor, ArbiterKind::greatest_mass}) {
-      for (std::int32_t s = 1; s <= options.sweep.seeds; ++s) {
-        runs.push_back({fmt::format("{}_{}_s{:03}", world.name, arbiter_name(arbiter), s),
-                        [world, arbiter, s, &options] {
-                          return run_one(world, arbiter, std::uint64_t(s), options);
-                        }});
+    for (bool merging : merge_settings) {
+      for (ArbiterKind arbiter : {ArbiterKind::nearest_neighbor, ArbiterKind::greatest_mass}) {
+        for (std::int32_t s = 1; s <= options.sweep.seeds; ++s) {
+          runs.push_back({fmt::format("{}_{}{}_s{:03}", world.name, arbiter_name(arbiter),
+                                      merging ? "_merging" : "", s),
+                          [world, arbiter, merging, s, &options] {
+                            return run_one(world, arbiter, merging, std::uint64_t(s), options);
+                          }});
+        }
       }
     }
   }
-  const std::string settings = fmt::format(
-      "{} steps={} points={}", options.sweep.learning_settings(), options.steps, options.points);
+  const std::string settings =
+      fmt::format("{} steps={} points={}{}", options.sweep.learning_settings(), options.steps,
+                  options.points, options.merge == "auto" ? " merge=auto" : "");
   auto contents = run_sweep("figure3", runs, options.sweep, settings);
   if (!contents) {
     return;

@@ -96,9 +96,9 @@ int main(int argc, char** argv) {
   add_count(f1_command, "--eval-starts", f1.eval_starts, {1, 10'000},
             "Fixed evaluation starts per run");
   rewardc::command_line::add_choice_option(*f1_command, "--implementation", f1.implementation,
-                                     {"auto", "generated", "dynamic"},
-                                     "Modular agents: auto (generated where compiled, else "
-                                     "dynamic), generated or dynamic")
+                                           {"auto", "generated", "dynamic"},
+                                           "Modular agents: auto (generated where compiled, else "
+                                           "dynamic), generated or dynamic")
       ->default_str(f1.implementation);
 
   Figure3Options f3;
@@ -108,6 +108,9 @@ int main(int argc, char** argv) {
   add_sweep_options(f3_command, f3.sweep, f3_shard);
   add_count(f3_command, "--steps", f3.steps, {1, max_steps}, "Training steps per run");
   add_count(f3_command, "--points", f3.points, {1, 100'000}, "Points of each learning curve");
+  rewardc::command_line::add_choice_option(
+      *f3_command, "--merge", f3.merge, {"off", "auto"},
+      "auto: each arbiter also with module merging, the curves ARBITER+merging (default off)");
 
   FruitOptions fr;
   std::string fr_shard;

@@ -1,6 +1,7 @@
 // Generated headers, several in one translation unit: rewards bit for bit equal to the
 // evaluator's and the dynamic module set's, named access, the layout, mangled names, and the
 // generated agent learning exactly like the dynamic agent.
+#include <algorithm>
 #include <cstring>
 #include <span>
 
@@ -344,5 +345,61 @@ TEST_CASE("a generated agent measures its arbitration exactly as the dynamic age
       CHECK(gen.arbitration_stats().greedy_steps > 10'000);
       CHECK(gen.arbitration_stats().relative_loss > 0);
     }
+  }
+}
+
+namespace {
+
+// The merged modules and their rows, bit for bit.
+template <class GeneratedAgent>
+void check_same_merges(const GeneratedAgent& gen, const Dynamic& dyn) {
+  const auto& mg = gen.merged_modules();
+  const auto& md = dyn.merged_modules();
+  REQUIRE(mg.size() == md.size());
+  CHECK(std::equal(mg.begin(), mg.end(), md.begin()));
+  const rewardc::SparseQTable& tg = gen.merged_table();
+  const rewardc::SparseQTable& td = dyn.merged_table();
+  REQUIRE(tg.rows() == td.rows());
+  CHECK(std::equal(tg.keys().begin(), tg.keys().end(), td.keys().begin()));
+  CHECK(std::memcmp(tg.values().data(), td.values().data(), tg.values().size_bytes()) == 0);
+  CHECK(std::memcmp(tg.visit_counts().data(), td.visit_counts().data(),
+                    tg.visit_counts().size_bytes()) == 0);
+  CHECK(gen.merge_stats() == dyn.merge_stats());
+}
+
+}  // namespace
+
+TEST_CASE("a generated agent merges exactly as the dynamic agent does", "[codegen]") {
+  rewardc::AgentConfig config;
+  config.seed = 29;
+  config.stream = 1;
+  config.arbitration.enabled = true;
+  config.arbitration.warmup = 2000;
+  config.merge.enabled = true;
+  SECTION("SID, nearest neighbor: merges by reward surprise") {
+    config.arbiter = rewardc::ArbiterKind::nearest_neighbor;
+    auto sid = require_analysis(read_source_file("examples/sid.rwd"));
+    rewardc::SidWorld env_gen;
+    rewardc::SidWorld env_dyn;
+    auto gen = gen_sid::make_agent(env_gen.layout(), config);
+    Dynamic dyn(DynamicModules(sid.model, *sid.decomposition), env_dyn.layout(), config);
+    run_side_by_side(gen, dyn, env_gen, env_dyn, 30'000);
+    check_same_merges(gen, dyn);
+    REQUIRE(!dyn.merged_modules().empty());
+    CHECK(dyn.merged_modules()[0].surprise_marks > 0);
+    CHECK(dyn.merged_modules()[0].growth_marks > 0);
+  }
+  SECTION("grid world, greatest mass: merges by loss") {
+    config.arbiter = rewardc::ArbiterKind::greatest_mass;
+    config.learner.alpha = 0.5;
+    auto grid = require_analysis(read_source_file("examples/gridworld.rwd"));
+    rewardc::GridWorld env_gen;
+    rewardc::GridWorld env_dyn;
+    auto gen = gen_grid::make_agent(env_gen.layout(), config);
+    Dynamic dyn(DynamicModules(grid.model, *grid.decomposition), env_dyn.layout(), config);
+    run_side_by_side(gen, dyn, env_gen, env_dyn, 100'000);
+    check_same_merges(gen, dyn);
+    REQUIRE(dyn.merged_modules().size() > 1);
+    CHECK(dyn.merged_modules()[0].loss_marks > 0);
   }
 }

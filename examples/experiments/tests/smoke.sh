@@ -54,11 +54,15 @@ case "$case_name" in
       "monolithic at 8 goals over 1.5x the modular nearest neighbor"
     ;;
   figure3)
-    "$exe" figure3 --seeds 3 --steps 60000 --points 10 --out "$work/out" --jobs 2 --no-progress
+    "$exe" figure3 --seeds 3 --steps 60000 --points 10 --out "$work/out" --jobs 2 --no-progress \
+      --merge auto
     csv="$work/out/figure3.csv"
     nn=$(value "$csv" 'world=="obstacles" && arbiter=="nearest_neighbor" && steps==60000' mean)
     gm=$(value "$csv" 'world=="obstacles" && arbiter=="greatest_mass" && steps==60000' mean)
     check "$gm" ">" "$nn" "greatest mass ahead of nearest neighbor with obstacles"
+    nm=$(value "$csv" 'world=="obstacles" && arbiter=="nearest_neighbor+merging" && steps==60000' mean)
+    check "$nm" ">" "$(awk -v x="$nn" 'BEGIN { print 2 * x }')" \
+      "nearest neighbor + merging over twice nearest neighbor with obstacles"
     ln=$(value "$csv" 'world=="lights" && arbiter=="nearest_neighbor" && steps==60000' mean)
     check "$ln" ">" 0 "nearest neighbor earns reward in the lights-only world"
     ;;
@@ -164,6 +168,7 @@ case "$case_name" in
     usage "--goals 400: expected an integer in 1 .. 399" figure1 --goals 1 400
     usage "--jobs 0: expected an integer in 1 .. 1024" fruit --jobs 0
     usage "--points 0: expected an integer in 1 .. 100000" figure3 --points 0
+    usage "--merge on: expected off or auto" figure3 --merge on
     usage "--episodes 2^10: expected an integer in 1 .. 1000000" fruit --episodes 2^10
     usage "--eval-episodes +5: expected an integer in 1 .. 1000000" fruit --eval-episodes +5
     usage "--alpha 2: expected a number in [0, 1]" fruit --alpha 2
