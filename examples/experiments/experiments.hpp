@@ -42,6 +42,8 @@ struct FruitOptions {
   std::uint64_t episodes = 5000;
   std::uint64_t eval_every = 250;  // training episodes between greedy evaluations
   std::int32_t eval_episodes = 50;
+  // auto: each arbiter with Q-learning also with merging, the agents ARBITER_q+merging.
+  std::string merge = "off";
 };
 void fruit(const FruitOptions& options);
 

@@ -72,9 +72,10 @@ struct AgentKind {
   bool monolithic = false;
   ArbiterKind arbiter = ArbiterKind::nearest_neighbor;
   LearnerKind learner = LearnerKind::q_learning;
+  bool merging = false;  // module merging, as `rewardc run --merge auto` (docs/merging.md)
 };
 
-std::vector<AgentKind> agent_kinds() {
+std::vector<AgentKind> agent_kinds(bool merging) {
   std::vector<AgentKind> kinds;
   for (ArbiterKind arbiter :
        {ArbiterKind::nearest_neighbor, ArbiterKind::greatest_mass, ArbiterKind::min_worst_loss}) {
@@ -85,6 +86,13 @@ std::vector<AgentKind> agent_kinds() {
     }
   }
   kinds.push_back({"monolithic_q", true, ArbiterKind::nearest_neighbor, LearnerKind::q_learning});
+  if (merging) {
+    for (ArbiterKind arbiter :
+         {ArbiterKind::nearest_neighbor, ArbiterKind::greatest_mass, ArbiterKind::min_worst_loss}) {
+      kinds.push_back({fmt::format("{}_q+merging", arbiter_name(arbiter)), false, arbiter,
+                       LearnerKind::q_learning, true});
+    }
+  }
   return kinds;
 }
 
@@ -148,6 +156,8 @@ std::string run_one(const AgentKind& kind, std::uint64_t seed, const FruitOption
   AgentConfig config = base_config(options.sweep, seed, fruit_agent_stream);
   config.arbiter = kind.arbiter;
   config.learner.kind = kind.learner;
+  config.arbitration.enabled = kind.merging;
+  config.merge.enabled = kind.merging;
   if (kind.monolithic) {
     FruitBoard env(FruitConfig{});
     MonolithicAgent agent(env.layout(), env.action_count(), config);
@@ -165,15 +175,24 @@ void fruit(const FruitOptions& options) {
     throw std::invalid_argument("--episodes, --eval-every and --eval-episodes must be positive");
   }
   std::vector<Run> runs;
-  for (const AgentKind& kind : agent_kinds()) {
+  if (options.merge != "off" && options.merge != "auto") {
+    throw std::invalid_argument("--merge must be off or auto");
+  }
+  for (const AgentKind& kind : agent_kinds(options.merge == "auto")) {
     for (std::int32_t s = 1; s <= options.sweep.seeds; ++s) {
-      runs.push_back({fmt::format("{}_s{:03}", kind.name, s),
+      // '+' is not in a run's file name.
+      std::string id = kind.name;
+      if (kind.merging) {
+        id.replace(id.find("+merging"), 8, "_merging");
+      }
+      runs.push_back({fmt::format("{}_s{:03}", id, s),
                       [kind, s, &options] { return run_one(kind, std::uint64_t(s), options); }});
     }
   }
-  const std::string settings = fmt::format("{} episodes={} eval_every={} eval_episodes={}",
-                                           options.sweep.learning_settings(), options.episodes,
-                                           options.eval_every, options.eval_episodes);
+  const std::string settings =
+      fmt::format("{} episodes={} eval_every={} eval_episodes={}{}",
+                  options.sweep.learning_settings(), options.episodes, options.eval_every,
+                  options.eval_episodes, options.merge == "auto" ? " merge=auto" : "");
   auto contents = run_sweep("fruit", runs, options.sweep, settings);
   if (!contents) {
     return;

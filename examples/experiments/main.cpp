@@ -120,6 +120,10 @@ int main(int argc, char** argv) {
   add_count(fr_command, "--episodes", fr.episodes, {1, 1'000'000}, "Training episodes per run");
   add_count(fr_command, "--eval-every", fr.eval_every, {1, 1'000'000},
             "Training episodes between evaluations");
+  rewardc::command_line::add_choice_option(
+      *fr_command, "--merge", fr.merge, {"off", "auto"},
+      "auto: each arbiter with Q-learning also with module merging, the agents "
+      "ARBITER_q+merging (default off)");
   add_count(fr_command, "--eval-episodes", fr.eval_episodes, {1, 1'000'000},
             "Greedy episodes per evaluation");
 
