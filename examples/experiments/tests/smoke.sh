@@ -68,13 +68,16 @@ case "$case_name" in
     ;;
   fruit)
     "$exe" fruit --seeds 2 --episodes 600 --eval-every 300 --eval-episodes 20 \
-      --out "$work/out" --jobs 2 --no-progress
+      --out "$work/out" --jobs 2 --no-progress --merge auto
     csv="$work/out/fruit.csv"
     start=$(value "$csv" 'agent=="nearest_neighbor_q" && episodes==0' mean)
     end=$(value "$csv" 'agent=="nearest_neighbor_q" && episodes==600' mean)
     mono=$(value "$csv" 'agent=="monolithic_q" && episodes==600' mean)
     check "$end" ">" "$start" "the nearest-neighbor Q agent learns to eat fruit"
     check "$end" ">" "$mono" "modular ahead of monolithic after 600 episodes"
+    gm=$(value "$csv" 'agent=="greatest_mass_q" && episodes==600' mean)
+    gmm=$(value "$csv" 'agent=="greatest_mass_q+merging" && episodes==600' mean)
+    check "$gmm" ">" "$gm" "greatest mass + merging ahead of greatest mass after 600 episodes"
     ;;
   jobs)
     for jobs in 1 2; do
@@ -169,6 +172,7 @@ case "$case_name" in
     usage "--jobs 0: expected an integer in 1 .. 1024" fruit --jobs 0
     usage "--points 0: expected an integer in 1 .. 100000" figure3 --points 0
     usage "--merge on: expected off or auto" figure3 --merge on
+    usage "--merge yes: expected off or auto" fruit --merge yes
     usage "--episodes 2^10: expected an integer in 1 .. 1000000" fruit --episodes 2^10
     usage "--eval-episodes +5: expected an integer in 1 .. 1000000" fruit --eval-episodes +5
     usage "--alpha 2: expected a number in [0, 1]" fruit --alpha 2
