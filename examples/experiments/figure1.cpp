@@ -22,6 +22,7 @@ struct AgentKind {
   bool monolithic = false;
   ArbiterKind arbiter = ArbiterKind::nearest_neighbor;
   LearnerKind learner = LearnerKind::q_learning;
+  bool merging = false;  // module merging, as `rewardc run --merge auto` (docs/merging.md)
 };
 
 AgentKind agent_kind(const std::string& name) {
@@ -33,11 +34,17 @@ AgentKind agent_kind(const std::string& name) {
       {"gm_sarsa", {"gm_sarsa", false, ArbiterKind::greatest_mass, LearnerKind::sarsa}},
       {"nn_gg", {"nn_gg", false, ArbiterKind::nearest_neighbor, LearnerKind::global_greedy}},
       {"gm_gg", {"gm_gg", false, ArbiterKind::greatest_mass, LearnerKind::global_greedy}},
+      {"nn_q_merge",
+       {"nn_q_merge", false, ArbiterKind::nearest_neighbor, LearnerKind::q_learning, true}},
+      {"gm_q_merge",
+       {"gm_q_merge", false, ArbiterKind::greatest_mass, LearnerKind::q_learning, true}},
   };
   auto it = kinds.find(name);
   if (it == kinds.end()) {
-    throw std::invalid_argument("--agents: unknown agent '" + name +
-                                "' (mono_q, nn_q, gm_q, nn_sarsa, gm_sarsa, nn_gg, gm_gg)");
+    throw std::invalid_argument(
+        "--agents: unknown agent '" + name +
+        "' (mono_q, nn_q, gm_q, nn_sarsa, gm_sarsa, nn_gg, gm_gg, nn_q_merge, "
+        "gm_q_merge)");
   }
   return it->second;
 }
@@ -56,6 +63,10 @@ std::string run_one(const AgentKind& kind, std::int32_t goals, std::uint64_t see
   AgentConfig config = base_config(options.sweep, seed, agent_stream);
   config.arbiter = kind.arbiter;
   config.learner.kind = kind.learner;
+  // One goal is one module: nothing to merge, so the agent runs as without merging.
+  const bool merging = kind.merging && goals >= 2;
+  config.arbitration.enabled = merging;
+  config.merge.enabled = merging;
 
   GridOutcome outcome;
   std::string implementation;
