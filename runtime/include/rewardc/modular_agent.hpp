@@ -1158,10 +1158,7 @@ class ModularAgent {
     if (j < merged_.size() && merged_table_.find(key) != SparseQTable::none) {
       return;
     }
-    if (total_marks_ >= config_.merge.max_merged_states) {
-      if (merge_stats_.refused_marks++ == 0) {
-        merge_stats_.first_refused_step = steps_;
-      }
+    if (refused_by_bound()) {
       return;
     }
     if (j == merged_.size()) {
@@ -1170,6 +1167,17 @@ class ModularAgent {
       grow_merge_scratch();
     }
     store_mark(j, key, trigger);
+  }
+  // Whether the bound on merged states refuses one more mark; a refusal is counted, with the
+  // step of the first.
+  bool refused_by_bound() {
+    if (total_marks_ < config_.merge.max_merged_states) {
+      return false;
+    }
+    if (merge_stats_.refused_marks++ == 0) {
+      merge_stats_.first_refused_step = steps_;
+    }
+    return true;
   }
   // A new row for merged module j at key: the constituents' summed rows there.
   void store_mark(std::size_t j, const MergedKey& key, MergeTrigger trigger) {
@@ -1204,10 +1212,7 @@ class ModularAgent {
       if (merged_table_.find(key) != SparseQTable::none) {
         continue;
       }
-      if (total_marks_ >= config_.merge.max_merged_states) {
-        if (merge_stats_.refused_marks++ == 0) {
-          merge_stats_.first_refused_step = steps_;
-        }
+      if (refused_by_bound()) {
         continue;
       }
       store_mark(j, key, MergeTrigger::growth);
