@@ -8,6 +8,12 @@
 set(REWARDC_EXPERIMENTS_GRID_GOALS 1 2 3 5 10 CACHE STRING
   "Numbers of goals with a generated grid-world agent in rewardc_experiments")
 
+# The statistics, a library of their own so that their test links them alone.
+add_library(rewardc_experiments_statistics STATIC statistics.cpp)
+target_include_directories(rewardc_experiments_statistics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rewardc_experiments_statistics PUBLIC rewardc::runtime_headers
+  PRIVATE rewardc::options)
+
 set(_sources main.cpp sweep.cpp figure1.cpp figure3.cpp fruit.cpp grid_dynamic.cpp)
 set(_agents "")
 set(REWARDC_GRID_DECLARATIONS "")
@@ -50,12 +56,14 @@ add_executable(rewardc_experiments ${_sources})
 target_include_directories(rewardc_experiments PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 target_link_libraries(rewardc_experiments PRIVATE
-  ${_agents} experiments_sid_agent experiments_fruit_agent
+  ${_agents} experiments_sid_agent experiments_fruit_agent rewardc_experiments_statistics
   rewardc::analyzer rewardc::grammar rewardc::runtime rewardc::options
   # The command-line conventions of rewardc itself: exact integer options, one-line errors.
   rewardc::command_line CLI11::CLI11 fmt::fmt)
 
 if(REWARDC_BUILD_TESTS)
+  rewardc_add_test(experiments_statistics_tests tests/statistics_test.cpp)
+  target_link_libraries(experiments_statistics_tests PRIVATE rewardc_experiments_statistics)
   # Reduced runs of each experiment asserting the paper's qualitative results, and the sweep
   # machinery (--jobs, --shard, restart), and its usage errors: a few seconds each
   # (tests/smoke.sh).
