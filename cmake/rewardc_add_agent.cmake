@@ -3,7 +3,7 @@
 #   rewardc_add_agent(<target> SPEC <file.rwd>
 #                     [NAMESPACE <ns>] [DEFINES <NAME=VALUE>...]
 #                     [ARBITER nearest_neighbor|greatest_mass|min_worst_loss]
-#                     [LEARNER q|sarsa|global_greedy]
+#                     [LEARNER q|sarsa|global_greedy|mean]
 #                     [OUTPUT_NAME <name>])
 #
 # Runs `rewardc compile` to write ${CMAKE_CURRENT_BINARY_DIR}/rewardc_agents/<target>/<name>.hpp
@@ -82,7 +82,7 @@ function(rewardc_add_agent target)
     list(APPEND _args --arbiter "${_arg_ARBITER}")
   endif()
   if(DEFINED _arg_LEARNER)
-    set(_learners q sarsa global_greedy)
+    set(_learners q sarsa global_greedy mean)
     if(NOT _arg_LEARNER IN_LIST _learners)
       list(JOIN _learners ", " _known)
       message(FATAL_ERROR "${_where}: LEARNER must be one of ${_known}; got '${_arg_LEARNER}'")

@@ -37,11 +37,11 @@ std::string learner_kind(const std::string& learner) {
   if (learner == "q") {
     return "q_learning";
   }
-  if (learner == "sarsa" || learner == "global_greedy") {
+  if (learner == "sarsa" || learner == "global_greedy" || learner == "mean") {
     return learner;
   }
-  throw CodegenError(std::nullopt, fmt::format("unknown learner '{}': expected q, sarsa or "
-                                               "global_greedy",
+  throw CodegenError(std::nullopt, fmt::format("unknown learner '{}': expected q, sarsa, "
+                                               "global_greedy or mean",
                                                learner));
 }
 

@@ -13,7 +13,7 @@ namespace rewardc::codegen {
 
 struct HeaderOptions {
   std::string name_space;     // empty: the task's name
-  std::string learner = "q";  // q | sarsa | global_greedy: the default configuration's
+  std::string learner = "q";  // q | sarsa | global_greedy | mean: the default configuration's
   std::string source_name;    // the spec's name, for the header's first comment
   std::string generator = "rewardc";
 };

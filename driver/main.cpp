@@ -79,7 +79,7 @@ int main(int argc, char** argv) {
   run_command->add_option("--arbiter", run.arbiter,
                           "nearest_neighbor, greatest_mass or min_worst_loss (default: the "
                           "recommended one)");
-  run_command->add_option("--learner", run.learner, "q, sarsa or global_greedy (default q)");
+  run_command->add_option("--learner", run.learner, "q, sarsa, global_greedy or mean (default q)");
   run_command->add_option("--alpha", run.alpha, "Step size in (0, 1], or 1/n (default 0.1)");
   add_real_option(*run_command, "--gamma", run.gamma, {0, 1}, "Discount in [0, 1] (default 0.9)");
   add_real_option(*run_command, "--epsilon", run.epsilon, {0, 1},
@@ -163,7 +163,8 @@ int main(int argc, char** argv) {
                               "C++ namespace of the header (default: the task's name)");
   add_choice_option(*compile_command, "--arbiter", compile.arbiter, arbiters,
                     "The default configuration's arbiter (default: the recommended)");
-  add_choice_option(*compile_command, "--learner", compile.learner, {"q", "sarsa", "global_greedy"},
+  add_choice_option(*compile_command, "--learner", compile.learner,
+                    {"q", "sarsa", "global_greedy", "mean"},
                     "The default configuration's learner (default: q)");
   add_integer_option(*compile_command, "--max-states", compile.max_states, max_states,
                      "Largest module state count allowed (default 2^24)");

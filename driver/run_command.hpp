@@ -18,7 +18,7 @@ struct RunOptions {
   std::string env;              // gridworld, sid or fruit
   std::int64_t steps = 100000;  // training steps in this run, 1 .. max_steps
   std::string arbiter;          // empty: the decomposition's recommendation
-  std::string learner = "q";    // q, sarsa or global_greedy
+  std::string learner = "q";    // q, sarsa, global_greedy or mean
   std::string alpha = "0.1";    // a step size in (0, 1], or 1/n for 1 / visits
   double gamma = 0.9;           // in [0, 1]
   double epsilon = 0.1;         // epsilon-greedy exploration, constant, in [0, 1]

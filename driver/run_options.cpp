@@ -45,7 +45,7 @@ Settings check_options(const RunOptions& options) {
   if (auto kind = parse_learner(options.learner)) {
     settings.learner.kind = *kind;
   } else {
-    static constexpr std::string_view names[] = {"q", "sarsa", "global_greedy"};
+    static constexpr std::string_view names[] = {"q", "sarsa", "global_greedy", "mean"};
     throw UsageError{unknown_choice("--learner", options.learner, names)};
   }
   if (options.alpha == "1/n") {

@@ -387,7 +387,7 @@ TEST_CASE("run: usage errors are status 2 with a message") {
        "rewardc: error: --seed 18446744073709551616: expected an integer in 0 .. "
        "18446744073709551615\n"},
       {{"--env", "gridworld", "--learner", "td"},
-       "rewardc: error: --learner td: expected q, sarsa or global_greedy\n"},
+       "rewardc: error: --learner td: expected q, sarsa, global_greedy or mean\n"},
       {{"--env", "gridworld", "--arbiter", "max"},
        "rewardc: error: --arbiter max: expected nearest_neighbor, greatest_mass or "
        "min_worst_loss\n"},

@@ -84,7 +84,7 @@ TEST_CASE("usage: CLI11's own errors are one line in the same form") {
        "rewardc: error: --arbiter max: expected nearest_neighbor, greatest_mass or "
        "min_worst_loss\n"},
       {{"compile", gridworld, "-o", "-", "--learner", "sarso"},
-       "rewardc: error: --learner sarso: expected q, sarsa or global_greedy; did you mean "
+       "rewardc: error: --learner sarso: expected q, sarsa, global_greedy or mean; did you mean "
        "'sarsa'?\n"},
   });
 }

@@ -270,7 +270,7 @@ TEST_CASE("the generated agent learns bit for bit like the dynamic agent", "[cod
   for (auto arbiter : {rewardc::ArbiterKind::nearest_neighbor, rewardc::ArbiterKind::greatest_mass,
                        rewardc::ArbiterKind::min_worst_loss}) {
     for (auto learner : {rewardc::LearnerKind::q_learning, rewardc::LearnerKind::sarsa,
-                         rewardc::LearnerKind::global_greedy}) {
+                         rewardc::LearnerKind::global_greedy, rewardc::LearnerKind::mean}) {
       DYNAMIC_SECTION("grid world, arbiter " << static_cast<int>(arbiter) << ", learner "
                                              << static_cast<int>(learner)) {
         rewardc::AgentConfig config = gen_grid::default_config();

@@ -82,6 +82,8 @@ void train_at_fixed_point(Agent& agent, const std::array<std::array<float, 2>, 2
 
 TEST_CASE("arbitration statistics: the penalty each arbiter's deciders foresee or not") {
   const std::array<std::array<float, 2>, 2> q{{{2.0f, 1.0f}, {-6.0f, -7.0f}}};
+  // The values below are these learners' fixed points by hand; the mean's differ (its own
+  // convergence is in learner_test.cpp).
   for (LearnerKind learner :
        {LearnerKind::q_learning, LearnerKind::sarsa, LearnerKind::global_greedy}) {
     INFO(learner_name(learner));
@@ -177,8 +179,8 @@ TEST_CASE("arbitration statistics change no action, table or draw") {
   const test::Mdp line = test::chain(6);
   for (ArbiterKind arbiter :
        {ArbiterKind::nearest_neighbor, ArbiterKind::greatest_mass, ArbiterKind::min_worst_loss}) {
-    for (LearnerKind learner :
-         {LearnerKind::q_learning, LearnerKind::sarsa, LearnerKind::global_greedy}) {
+    for (LearnerKind learner : {LearnerKind::q_learning, LearnerKind::sarsa,
+                                LearnerKind::global_greedy, LearnerKind::mean}) {
       INFO(arbiter_name(arbiter) << " " << learner_name(learner));
       AgentConfig off;
       off.arbiter = arbiter;

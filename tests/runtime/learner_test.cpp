@@ -73,6 +73,15 @@ TEST_CASE("a TD step by hand") {
   CHECK(td_target(c, 1.0, false, next.data(), 3, 2) == Approx(1 + 0.9 * 3));
   c.kind = LearnerKind::global_greedy;
   CHECK(td_target(c, 1.0, false, next.data(), 3, 0) == Approx(1 + 0.9 * 1));
+  // The mean over the three actions, (1 + 7 + 3) / 3, whatever the next action.
+  c.kind = LearnerKind::mean;
+  CHECK(td_target(c, 1.0, false, next.data(), 3, 0) == Approx(1 + 0.9 * 11.0 / 3.0));
+  CHECK(td_target(c, 1.0, false, next.data(), 3, 2) == Approx(1 + 0.9 * 11.0 / 3.0));
+  CHECK(bootstrap_value<LearnerKind::mean>(next.data(), std::integral_constant<std::int32_t, 3>{},
+                                           1) == Approx(11.0 / 3.0));
+  CHECK(td_target(c, 1.0, true, next.data(), 3, 0) == 1.0);
+  CHECK(learner_name(LearnerKind::mean) == "mean");
+  CHECK(parse_learner("mean") == LearnerKind::mean);
   CHECK(td_target(c, 1.0, true, next.data(), 3, 0) == 1.0);
   CHECK_THROWS_AS((LearnerConfig{LearnerKind::q_learning, 1.5}.validate()), std::invalid_argument);
 }
@@ -202,4 +211,29 @@ TEST_CASE(
     }
   }
   CHECK(double(l.q(0, 1, 0)) + double(l.q(1, 1, 0)) > q_total[2] + 0.6);
+}
+
+TEST_CASE("the mean learner converges to the random policy's values whatever the behaviour") {
+  // HRA's heads: each module learns Q^rand of its own reward, from greedy behaviour as from
+  // random. By hand on `conflict` with gamma 1/2, module 1: Q(1, .) = Q(2, .) = V(0) / 2 and
+  // V(0) = (1 + V(0)/4 + V(0)/4) / 2, so V(0) = 2/3 and Q(0, 0) = 1 + 1/6, Q(0, 1) = 1/6.
+  const Mdp mdp = conflict();
+  const auto q_one = evaluate_random_policy(mdp, likes_one, 0.5);
+  const auto q_two = evaluate_random_policy(mdp, likes_two, 0.5);
+  REQUIRE(q_one[0] == Approx(7.0 / 6.0));
+  REQUIRE(q_one[1] == Approx(1.0 / 6.0));
+  for (const double epsilon : {1.0, 0.3}) {
+    ModularAgent agent(MdpModules{3, 2, {likes_one, likes_two}}, {{"s", 3, 0}},
+                       config_for(LearnerKind::mean, 0.5, StepSizeKind::constant, 0.5,
+                                  ExplorationConfig::epsilon_greedy(Schedule::constant(epsilon))));
+    train(agent, mdp, 0, 20000, 20, 4);
+    const QTable& t = agent.tables()[0];
+    for (int s = 0; s < 3; ++s) {
+      for (int a = 0; a < 2; ++a) {
+        const auto i = std::size_t(s * 2 + a);
+        CHECK(t.q(0, std::uint64_t(s), a) == Approx(q_one[i]).margin(1e-4));
+        CHECK(t.q(1, std::uint64_t(s), a) == Approx(q_two[i]).margin(1e-4));
+      }
+    }
+  }
 }

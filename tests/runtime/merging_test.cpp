@@ -103,6 +103,8 @@ TEST_CASE("sparse Q-table: rows by key in insertion order, growing past its slot
 }
 
 TEST_CASE("merging: a loss marks the state, and the merged module takes over there") {
+  // The values below are these learners' fixed points by hand; the mean's differ (its own
+  // convergence is in learner_test.cpp).
   for (LearnerKind learner :
        {LearnerKind::q_learning, LearnerKind::sarsa, LearnerKind::global_greedy}) {
     INFO(learner_name(learner));
@@ -226,8 +228,8 @@ TEST_CASE("merging with nothing marked changes no action, table or draw") {
   const test::Mdp line = test::chain(6);
   for (ArbiterKind arbiter :
        {ArbiterKind::nearest_neighbor, ArbiterKind::greatest_mass, ArbiterKind::min_worst_loss}) {
-    for (LearnerKind learner :
-         {LearnerKind::q_learning, LearnerKind::sarsa, LearnerKind::global_greedy}) {
+    for (LearnerKind learner : {LearnerKind::q_learning, LearnerKind::sarsa,
+                                LearnerKind::global_greedy, LearnerKind::mean}) {
       INFO(arbiter_name(arbiter) << " " << learner_name(learner));
       AgentConfig off;
       off.arbiter = arbiter;
@@ -269,8 +271,8 @@ TEST_CASE("merging is deterministic: the same seed, the same merged modules and 
                [](int, int a) { return a == 0 ? -0.25 : -0.5; }};
   m.ranges = {{0.0, 1.0}, {0.0, 1.0}, {-0.5, -0.25}};
   const test::Mdp line = test::chain(6);
-  for (LearnerKind learner :
-       {LearnerKind::q_learning, LearnerKind::sarsa, LearnerKind::global_greedy}) {
+  for (LearnerKind learner : {LearnerKind::q_learning, LearnerKind::sarsa,
+                              LearnerKind::global_greedy, LearnerKind::mean}) {
     INFO(learner_name(learner));
     AgentConfig c = merge_config(ArbiterKind::greatest_mass, learner, 50);
     c.learner.gamma = 0.9;

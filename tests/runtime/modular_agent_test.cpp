@@ -287,8 +287,8 @@ TEST_CASE("the same seed gives the same run and bitwise identical tables") {
   // The arbitration statistics read and count; the constants-folded agent learns the same.
   for (ArbiterKind arbiter :
        {ArbiterKind::nearest_neighbor, ArbiterKind::greatest_mass, ArbiterKind::min_worst_loss}) {
-    for (LearnerKind learner :
-         {LearnerKind::q_learning, LearnerKind::sarsa, LearnerKind::global_greedy}) {
+    for (LearnerKind learner : {LearnerKind::q_learning, LearnerKind::sarsa,
+                                LearnerKind::global_greedy, LearnerKind::mean}) {
       INFO(arbiter_name(arbiter) << " " << learner_name(learner));
       AgentConfig off = grid_config(1);
       off.arbiter = arbiter;

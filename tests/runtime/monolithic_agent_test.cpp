@@ -110,8 +110,8 @@ TEST_CASE("the monolithic agent learns Q* on the chain from the environment's re
 TEST_CASE("monolithic and one-module modular agents learn bit for bit alike") {
   const Mdp mdp = chain(5);
   const RewardFn reward = [](int n, int a) { return (n == 4 ? 1.0 : 0.0) - 0.1 * a; };
-  for (LearnerKind kind :
-       {LearnerKind::q_learning, LearnerKind::sarsa, LearnerKind::global_greedy}) {
+  for (LearnerKind kind : {LearnerKind::q_learning, LearnerKind::sarsa, LearnerKind::global_greedy,
+                           LearnerKind::mean}) {
     AgentConfig c;
     c.learner = {kind, 0.8, StepSizeKind::inverse_visits, 0};
     c.exploration = ExplorationConfig::boltzmann(Schedule::exponential(2.0, 0.05, 0.999));

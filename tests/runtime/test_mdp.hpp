@@ -94,6 +94,37 @@ inline std::vector<double> evaluate_policy(const Mdp& mdp, const RewardFn& rewar
   return q;
 }
 
+// Q^rand(s, a) of the uniformly random policy by iterative evaluation: what the mean learner
+// converges to, whatever the behaviour.
+inline std::vector<double> evaluate_random_policy(const Mdp& mdp, const RewardFn& reward,
+                                                  double gamma) {
+  std::vector<double> q(std::size_t(mdp.states * mdp.actions), 0.0);
+  for (int sweep = 0; sweep < 10000; ++sweep) {
+    std::vector<double> next(q.size());
+    for (int s = 0; s < mdp.states; ++s) {
+      for (int a = 0; a < mdp.actions; ++a) {
+        double v = 0;
+        for (int n = 0; n < mdp.states; ++n) {
+          const double pr = mdp.prob(s, a, n);
+          if (pr == 0) {
+            continue;
+          }
+          double mean = 0;
+          if (!mdp.terminal[std::size_t(n)]) {
+            for (int b = 0; b < mdp.actions; ++b) {
+              mean += q[std::size_t(n * mdp.actions + b)] / mdp.actions;
+            }
+          }
+          v += pr * (reward(n, a) + gamma * mean);
+        }
+        next[std::size_t(s * mdp.actions + a)] = v;
+      }
+    }
+    q.swap(next);
+  }
+  return q;
+}
+
 // One group: a family of rewards.size() members, each over the whole state.
 struct MdpModules {
   int state_count = 0;

@@ -1,5 +1,6 @@
 // Tabular temporal-difference learners for one module: Q-learning (the paper's equation 1),
-// local Sarsa and global-greedy bootstrapping (Russell & Zimdars 2003), and their step sizes.
+// local Sarsa and global-greedy bootstrapping (Russell & Zimdars 2003), Hybrid Reward
+// Architecture's mean target (van Seijen et al. 2017), and their step sizes.
 #pragma once
 
 #include <algorithm>
@@ -17,6 +18,8 @@ enum class LearnerKind : std::uint8_t {
   q_learning,     // max_b Q_i(s', b): each module as if it alone chose the actions
   sarsa,          // Q_i(s', a'), a' the action the agent actually takes next
   global_greedy,  // Q_i(s', a*), a* the action the arbiter would pick greedily in s'
+  mean,           // the mean over b of Q_i(s', b): the uniformly random policy's values, which
+                  // a module learns whatever the agent does (HRA's tabular heads)
 };
 
 enum class StepSizeKind : std::uint8_t {
@@ -50,13 +53,15 @@ constexpr std::string_view learner_name(LearnerKind kind) {
       return "sarsa";
     case LearnerKind::global_greedy:
       return "global_greedy";
+    case LearnerKind::mean:
+      return "mean";
   }
   return "?";
 }
 
 constexpr std::optional<LearnerKind> parse_learner(std::string_view name) {
-  for (LearnerKind kind :
-       {LearnerKind::q_learning, LearnerKind::sarsa, LearnerKind::global_greedy}) {
+  for (LearnerKind kind : {LearnerKind::q_learning, LearnerKind::sarsa, LearnerKind::global_greedy,
+                           LearnerKind::mean}) {
     if (learner_name(kind) == name) {
       return kind;
     }
@@ -65,14 +70,21 @@ constexpr std::optional<LearnerKind> parse_learner(std::string_view name) {
 }
 
 // The value a module bootstraps on in s', given its Q-row there. `next_action` is the
-// agent's next action (Sarsa) or the arbiter's greedy one (global greedy); Q-learning ignores
-// it. Terminal transitions never get here. `Actions` is std::int32_t, or a
+// agent's next action (Sarsa) or the arbiter's greedy one (global greedy); Q-learning and the
+// mean ignore it. Terminal transitions never get here. `Actions` is std::int32_t, or a
 // std::integral_constant when the agent knows the action count at compile time.
 template <LearnerKind Kind, class Actions>
 constexpr double bootstrap_value(const float* next_row, Actions actions, std::int32_t next_action) {
   if constexpr (Kind == LearnerKind::q_learning) {
     (void)next_action;
     return double(*std::max_element(next_row, next_row + std::int32_t(actions)));
+  } else if constexpr (Kind == LearnerKind::mean) {
+    (void)next_action;
+    double total = 0;
+    for (std::int32_t b = 0; b < std::int32_t(actions); ++b) {
+      total += double(next_row[b]);
+    }
+    return total / double(std::int32_t(actions));
   } else {
     (void)actions;
     return double(next_row[next_action]);
@@ -83,6 +95,9 @@ inline double bootstrap_value(LearnerKind kind, const float* next_row, std::int3
                               std::int32_t next_action) {
   if (kind == LearnerKind::q_learning) {
     return bootstrap_value<LearnerKind::q_learning>(next_row, actions, next_action);
+  }
+  if (kind == LearnerKind::mean) {
+    return bootstrap_value<LearnerKind::mean>(next_row, actions, next_action);
   }
   return bootstrap_value<LearnerKind::sarsa>(next_row, actions, next_action);
 }

@@ -581,9 +581,13 @@ class ModularAgent {
         return with_arbiter([&]<ArbiterKind Arbiter>() {
           return observe_two_pass<LearnerKind::global_greedy, Arbiter, Measured>(next, terminated);
         });
+      case LearnerKind::mean:
+        return with_arbiter([&]<ArbiterKind Arbiter>() {
+          return observe_one_pass<LearnerKind::mean, Arbiter, Measured>(next, terminated);
+        });
       default:
         return with_arbiter([&]<ArbiterKind Arbiter>() {
-          return observe_q_learning<Arbiter, Measured>(next, terminated);
+          return observe_one_pass<LearnerKind::q_learning, Arbiter, Measured>(next, terminated);
         });
     }
   }
@@ -592,8 +596,10 @@ class ModularAgent {
     return observe_as<true>(next, terminated);
   }
 
-  template <ArbiterKind Arbiter, bool Measured>
-  std::int32_t observe_q_learning(Observation next, bool terminated) {
+  // The learners whose bootstrap does not depend on the next action (Q-learning, the mean):
+  // one pass updates every module and sums the votes in s' from the rows as they are read.
+  template <LearnerKind Kind, ArbiterKind Arbiter, bool Measured>
+  std::int32_t observe_one_pass(Observation next, bool terminated) {
     // Copies, so that the compiler keeps them in registers across the table stores.
     const LearnerConfig learner = config_.learner;
     const std::int32_t taken = action_;
@@ -614,8 +620,8 @@ class ModularAgent {
         if (m.active) {
           const double reward =
               spec_reward(learner, double(modules_.reward(g, i, next, taken)), ends) + constant;
-          const double target = td_target<LearnerKind::q_learning>(
-              learner, reward, terminated || ends, next_row, table.actions, 0);
+          const double target =
+              td_target<Kind>(learner, reward, terminated || ends, next_row, table.actions, 0);
           const std::size_t at = table.offset(i, m.state) + std::size_t(taken);
           td_update(learner, table.q[at], table.visits[at], target);
           m.done = m.done || ends;
@@ -1229,6 +1235,10 @@ class ModularAgent {
         return with_arbiter([&]<ArbiterKind Arbiter>() {
           return observe_merging_as<LearnerKind::global_greedy, Arbiter>(next, terminated);
         });
+      case LearnerKind::mean:
+        return with_arbiter([&]<ArbiterKind Arbiter>() {
+          return observe_merging_as<LearnerKind::mean, Arbiter>(next, terminated);
+        });
       default:
         return with_arbiter([&]<ArbiterKind Arbiter>() {
           return observe_merging_as<LearnerKind::q_learning, Arbiter>(next, terminated);
@@ -1262,7 +1272,7 @@ class ModularAgent {
     Scores scores = fresh_scores();
     std::int32_t bootstrap_action = 0;
     std::int32_t next_action = -1;
-    if constexpr (Kind != LearnerKind::q_learning) {
+    if constexpr (Kind == LearnerKind::sarsa || Kind == LearnerKind::global_greedy) {
       if (!terminated) {
         merging_votes<Arbiter>(scores, true);
         if constexpr (Kind == LearnerKind::sarsa) {
@@ -1365,6 +1375,9 @@ class ModularAgent {
           for (std::size_t c = 1; c < actions; ++c) {
             bootstrap = std::max(bootstrap, double(qa[c]) + double(qb[c]));
           }
+        } else if constexpr (Kind == LearnerKind::mean) {
+          bootstrap =
+              bootstrap_value<Kind>(qa, actions_, 0) + bootstrap_value<Kind>(qb, actions_, 0);
         } else {
           const auto at = std::size_t(bootstrap_action);
           bootstrap = double(qa[at]) + double(qb[at]);
