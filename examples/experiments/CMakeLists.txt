@@ -14,7 +14,7 @@ target_include_directories(rewardc_experiments_statistics PUBLIC ${CMAKE_CURRENT
 target_link_libraries(rewardc_experiments_statistics PUBLIC rewardc::runtime_headers
   PRIVATE rewardc::options)
 
-set(_sources main.cpp sweep.cpp figure1.cpp figure3.cpp fruit.cpp grid_dynamic.cpp)
+set(_sources main.cpp sweep.cpp figure1.cpp figure3.cpp fruit.cpp fruit_hra.cpp grid_dynamic.cpp)
 set(_agents "")
 set(REWARDC_GRID_DECLARATIONS "")
 set(REWARDC_GRID_CASES_HAS "")
@@ -67,7 +67,7 @@ if(REWARDC_BUILD_TESTS)
   # Reduced runs of each experiment asserting the paper's qualitative results, and the sweep
   # machinery (--jobs, --shard, restart), and its usage errors: a few seconds each
   # (tests/smoke.sh).
-  foreach(_case figure1 figure3 fruit jobs shard dynamic usage)
+  foreach(_case figure1 figure3 fruit fruit_hra jobs shard dynamic usage)
     add_test(NAME "experiments: ${_case} smoke"
       COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/smoke.sh ${_case}
               $<TARGET_FILE:rewardc_experiments>

@@ -47,4 +47,24 @@ struct FruitOptions {
 };
 void fruit(const FruitOptions& options);
 
+// Fruit collection under Hybrid Reward Architecture's protocol, every agent at its best
+// setting of a grid chosen on separate selection seeds (docs/experiments.md).
+struct FruitHraOptions {
+  SweepOptions sweep = [] {
+    SweepOptions s;
+    s.seeds = 20;
+    s.gamma = 0.99;  // HRA's
+    return s;
+  }();
+  std::uint64_t episodes = 200;      // training episodes
+  std::int32_t eval_episodes = 5;    // greedy episodes per evaluation, before each and after
+  std::int32_t last = 10;            // evaluations averaged for a run's result
+  std::int32_t fruits = 5;           // fruits placed per episode
+  std::int32_t step_cap = 300;       // episode length
+  std::int32_t selection_seeds = 5;  // seeds the best setting is chosen on
+  std::vector<double> alphas = {0.1, 0.5, 1};
+  std::vector<double> epsilons = {0.05, 0.1, 0.3, 1};
+};
+void fruit_hra(const FruitHraOptions& options);
+
 }  // namespace rewardc::experiments

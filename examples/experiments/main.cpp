@@ -50,7 +50,9 @@ void add_count(CLI::App* command, const std::string& name, T& target, IntegerRan
   }
 }
 
-void add_sweep_options(CLI::App* command, SweepOptions& sweep, std::string& shard) {
+// `learning`: the --alpha and --epsilon every agent shares (fruit-hra tunes them instead).
+void add_sweep_options(CLI::App* command, SweepOptions& sweep, std::string& shard,
+                       bool learning = true) {
   add_count(command, "--seeds", sweep.seeds, {1, 100'000}, "Seeds per configuration: 1 .. N");
   command->add_option("--out", sweep.out, "Output directory: runs/ and the CSVs")
       ->capture_default_str();
@@ -59,13 +61,15 @@ void add_sweep_options(CLI::App* command, SweepOptions& sweep, std::string& shar
   command->add_option("--shard", shard,
                       "K/N: run only the runs whose index i has i % N == K (0 <= K < N)");
   command->add_flag("!--no-progress", sweep.progress, "No progress line on a terminal");
-  add_real_option(*command, "--alpha", sweep.alpha, {0, 1}, "Step size of every learner")
-      ->default_str(exact(sweep.alpha));
   add_real_option(*command, "--gamma", sweep.gamma, {0, 1}, "Discount of every learner")
       ->default_str(exact(sweep.gamma));
-  add_real_option(*command, "--epsilon", sweep.epsilon, {0, 1},
-                  "Exploration: epsilon-greedy, constant")
-      ->default_str(exact(sweep.epsilon));
+  if (learning) {
+    add_real_option(*command, "--alpha", sweep.alpha, {0, 1}, "Step size of every learner")
+        ->default_str(exact(sweep.alpha));
+    add_real_option(*command, "--epsilon", sweep.epsilon, {0, 1},
+                    "Exploration: epsilon-greedy, constant")
+        ->default_str(exact(sweep.epsilon));
+  }
 }
 
 }  // namespace
@@ -127,6 +131,28 @@ int main(int argc, char** argv) {
   add_count(fr_command, "--eval-episodes", fr.eval_episodes, {1, 1'000'000},
             "Greedy episodes per evaluation");
 
+  FruitHraOptions hra;
+  std::string hra_shard;
+  CLI::App* hra_command = app.add_subcommand(
+      "fruit-hra",
+      "Fruit collection under HRA's protocol: each agent tuned on selection seeds, then steps "
+      "per greedy episode against the optimal tour");
+  add_sweep_options(hra_command, hra.sweep, hra_shard, false);
+  add_count(hra_command, "--episodes", hra.episodes, {1, 1'000'000}, "Training episodes per run");
+  add_count(hra_command, "--eval-episodes", hra.eval_episodes, {1, 1'000'000},
+            "Greedy episodes per evaluation (before each training episode and after the last)");
+  add_count(hra_command, "--last", hra.last, {1, 1'000'000},
+            "Evaluations averaged for a run's result");
+  add_count(hra_command, "--fruits", hra.fruits, {1, 10}, "Fruits placed per episode");
+  add_count(hra_command, "--step-cap", hra.step_cap, {1, 1'000'000}, "Episode length cap");
+  add_count(hra_command, "--selection-seeds", hra.selection_seeds, {1, 100'000},
+            "Seeds each agent's best setting is chosen on (100001 ..)");
+  hra_command->add_option("--alphas", hra.alphas, "Step sizes of the grid")
+      ->delimiter(',')
+      ->default_str("0.1,0.5,1");
+  hra_command->add_option("--epsilons", hra.epsilons, "Exploration rates of the grid")
+      ->delimiter(',')
+      ->default_str("0.05,0.1,0.3,1");
   if (std::optional<int> status =
           rewardc::command_line::parse_command_line(app, argc, argv, "rewardc_experiments")) {
     return *status;
@@ -144,6 +170,11 @@ int main(int argc, char** argv) {
         parse_shard(f3_shard, f3.sweep);
       }
       figure3(f3);
+    } else if (hra_command->parsed()) {
+      if (!hra_shard.empty()) {
+        parse_shard(hra_shard, hra.sweep);
+      }
+      fruit_hra(hra);
     } else {
       if (!fr_shard.empty()) {
         parse_shard(fr_shard, fr.sweep);

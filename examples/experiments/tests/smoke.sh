@@ -66,6 +66,28 @@ case "$case_name" in
     ln=$(value "$csv" 'world=="lights" && arbiter=="nearest_neighbor" && steps==60000' mean)
     check "$ln" ">" 0 "nearest neighbor earns reward in the lights-only world"
     ;;
+  fruit_hra)
+    "$exe" fruit-hra --seeds 3 --selection-seeds 2 --alphas 0.1,1 --epsilons 0.1,1 \
+      --episodes 100 --out "$work/out" --jobs 2 --no-progress
+    csv="$work/out/fruit_hra.csv"
+    cat "$csv"
+    fruits=$(value "$csv" 'agent=="hra_configuration"' fruits)
+    steps=$(value "$csv" 'agent=="hra_configuration"' steps)
+    vs=$(value "$csv" 'agent=="hra_configuration"' vs_reference)
+    check "$fruits" ">=" 4.9 "HRA's configuration eats the fruits after 100 episodes"
+    check "$steps" "<" 35 "HRA's configuration walks a short tour"
+    check "$vs" "<" 1.05 "HRA's configuration within 5% of the hand-written HRA, seed by seed"
+    # The optimal tour is a lower bound: no evaluation of any agent is shorter.
+    low=$(awk -F, 'NR > 1 && $9 < min || NR == 2 { min = $9 } END { print min }' \
+      "$work/out/fruit_hra_runs.csv")
+    check "$low" ">=" 1 "no evaluation shorter than its optimal tour"
+    # One best setting per tuned agent, and the report ran it.
+    best=$(awk -F, 'NR > 1 && $8 == 1' "$work/out/fruit_hra_grid.csv" | wc -l)
+    check "$best" "==" 8 "one best setting for each of the 8 tuned agents"
+    a=$(awk -F, '$1 == "greatest_mass_mean" && $8 == 1 { print $2 }' "$work/out/fruit_hra_grid.csv")
+    check "$(value "$csv" 'agent=="greatest_mass_mean"' alpha)" "==" "$a" \
+      "the report runs the best setting the grid chose"
+    ;;
   fruit)
     "$exe" fruit --seeds 2 --episodes 600 --eval-every 300 --eval-episodes 20 \
       --out "$work/out" --jobs 2 --no-progress --merge auto
