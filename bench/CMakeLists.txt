@@ -22,7 +22,10 @@ rewardc_add_bench(agent_bench agent_bench.cpp)
 # of the grid world spec (N = 10, SIZE = 20, its defaults), regenerated with the spec or rewardc.
 rewardc_add_agent(bench_grid_agent SPEC ${PROJECT_SOURCE_DIR}/examples/gridworld.rwd
   NAMESPACE bench_grid)
-target_link_libraries(agent_bench PRIVATE bench_grid_agent)
+# Issue 16's HRA configuration on the fruit world, the generated agent beside the dynamic one.
+rewardc_add_agent(bench_fruit_agent SPEC ${PROJECT_SOURCE_DIR}/examples/fruit.rwd
+  NAMESPACE bench_fruit)
+target_link_libraries(agent_bench PRIVATE bench_grid_agent bench_fruit_agent)
 rewardc_add_bench(analyze_bench analyze_bench.cpp)
 
 if(REWARDC_BUILD_TESTS)

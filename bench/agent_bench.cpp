@@ -1,7 +1,8 @@
 // Training speed on the grid world (N = 10, SIZE = 20), the goals of issues 4 and 5: the
 // dynamic agent, a hand-instantiated ModularAgent, the agent `rewardc compile` generates from
 // examples/gridworld.rwd and a hand-written reference loop, side by side in one run; and what
-// the arbitration statistics (issue 15) cost when on, there and on SID.
+// the arbitration statistics (issue 15) cost when on, there and on SID; and issue 16's
+// Hybrid Reward Architecture configuration on the fruit world, generated and dynamic.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -18,6 +19,7 @@
 
 #include <rewardc/agent_config.hpp>
 #include <rewardc/environment.hpp>
+#include <rewardc/fruit.hpp>
 #include <rewardc/gridworld.hpp>
 #include <rewardc/modular_agent.hpp>
 #include <rewardc/module_set.hpp>
@@ -26,7 +28,8 @@
 
 #include "analyzer/dynamic/dynamic_modules.hpp"
 #include "bench/spec_analysis.hpp"
-#include "bench_grid_agent.hpp"  // generated at build time (rewardc_add_agent in CMakeLists.txt)
+#include "bench_fruit_agent.hpp"  // generated at build time, as the next
+#include "bench_grid_agent.hpp"   // generated at build time (rewardc_add_agent in CMakeLists.txt)
 
 namespace {
 
@@ -310,6 +313,35 @@ void measure(benchmark::State& state, Agent& agent, World world = World(world_co
   state.counters["episodes"] = double(trainer.episodes());
 }
 
+// Issue 16: HRA's tabular configuration on its own task, examples/fruit.rwd: greatest mass,
+// the mean target, gamma 0.99, alpha 0.001, a uniformly random behaviour (epsilon 1).
+AgentConfig hra_config() {
+  AgentConfig config = training_config();
+  config.arbiter = ArbiterKind::greatest_mass;
+  config.learner.kind = LearnerKind::mean;
+  config.learner.gamma = 0.99;
+  config.learner.alpha = 0.001;
+  config.exploration = ExplorationConfig::epsilon_greedy(Schedule::constant(1.0));
+  return config;
+}
+const bench::SpecAnalysis& fruit_analysis() {
+  static const auto analysis =
+      std::make_unique<bench::SpecAnalysis>(bench::analyze_example("fruit.rwd", {}));
+  return *analysis;
+}
+void BM_fruit_hra_dynamic(benchmark::State& state) {
+  FruitWorld world;
+  const bench::SpecAnalysis& a = fruit_analysis();
+  DynamicAgent agent(analyzer::DynamicModules(a.model, a.decomposition), world.layout(),
+                     hra_config());
+  measure(state, agent, world);
+}
+void BM_fruit_hra_generated(benchmark::State& state) {
+  FruitWorld world;
+  auto agent = bench_fruit::make_agent(world.layout(), hra_config());
+  measure(state, agent, world);
+}
+
 void BM_dynamic_agent(benchmark::State& state) {
   GridWorld layout_source(world_config());
   auto agent = make_dynamic_agent(layout_source);
@@ -377,6 +409,8 @@ BENCHMARK(BM_dynamic_sid)->Unit(benchmark::kMillisecond)->Iterations(kIterations
 BENCHMARK(BM_dynamic_sid_stats)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
 BENCHMARK(BM_dynamic_agent_merge)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
 BENCHMARK(BM_dynamic_sid_merge)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
+BENCHMARK(BM_fruit_hra_dynamic)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
+BENCHMARK(BM_fruit_hra_generated)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
 
 // A ModularAgent's tables and stream against the reference's: a ratio between programs that
 // compute different things would measure nothing.
@@ -467,6 +501,16 @@ class RatioReporter : public benchmark::ConsoleReporter {
         std::printf("%-27s %5.2fx the time per step of %s (median), %5.2fx (fastest runs)\n", on,
                     median(without->second) / median(with->second), off,
                     best(without->second) / best(with->second));
+      }
+    }
+    // Issue 16: HRA's code trains its tabular agent at about 4,200 steps per second on this
+    // machine kind (the issue's figure, measured with HRA's code; goal: >= 1,000x that).
+    for (const char* name : {"BM_fruit_hra_generated", "BM_fruit_hra_dynamic"}) {
+      if (auto it = rates_.find(name); it != rates_.end()) {
+        std::printf(
+            "%-22s %8.0fx HRA's 4,200 training steps per second (median), %8.0fx "
+            "(fastest runs); goal: >= 1000x\n",
+            name, median(it->second) / 4200.0, best(it->second) / 4200.0);
       }
     }
     auto reference = rates_.find("BM_reference_loop");
