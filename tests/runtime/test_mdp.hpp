@@ -39,8 +39,12 @@ struct Mdp {
   }
 };
 
-// Q*(s, a) by value iteration to a fixed point (in double).
-inline std::vector<double> value_iteration(const Mdp& mdp, const RewardFn& reward, double gamma) {
+// The fixed point of q(s, a) = sum over s' of p(s' | s, a) (r(s', a) + gamma follow(q, s')), by
+// iteration in double; follow is what the policy evaluated gets on from a state that is not
+// terminal.
+using Follow = std::function<double(const std::vector<double>& q, int next)>;
+inline std::vector<double> fixed_point(const Mdp& mdp, const RewardFn& reward, double gamma,
+                                       const Follow& follow) {
   std::vector<double> q(std::size_t(mdp.states * mdp.actions), 0.0);
   for (int sweep = 0; sweep < 10000; ++sweep) {
     std::vector<double> next(q.size());
@@ -52,12 +56,8 @@ inline std::vector<double> value_iteration(const Mdp& mdp, const RewardFn& rewar
           if (pr == 0) {
             continue;
           }
-          double best = 0;
-          if (!mdp.terminal[std::size_t(n)]) {
-            best =
-                *std::max_element(q.begin() + n * mdp.actions, q.begin() + (n + 1) * mdp.actions);
-          }
-          v += pr * (reward(n, a) + gamma * best);
+          const double after = mdp.terminal[std::size_t(n)] ? 0.0 : follow(q, n);
+          v += pr * (reward(n, a) + gamma * after);
         }
         next[std::size_t(s * mdp.actions + a)] = v;
       }
@@ -67,62 +67,32 @@ inline std::vector<double> value_iteration(const Mdp& mdp, const RewardFn& rewar
   return q;
 }
 
-// Q^pi(s, a) of a deterministic policy by iterative evaluation.
+// Q*(s, a) by value iteration.
+inline std::vector<double> value_iteration(const Mdp& mdp, const RewardFn& reward, double gamma) {
+  return fixed_point(mdp, reward, gamma, [&](const std::vector<double>& q, int n) {
+    return *std::max_element(q.begin() + n * mdp.actions, q.begin() + (n + 1) * mdp.actions);
+  });
+}
+
+// Q^pi(s, a) of a deterministic policy.
 inline std::vector<double> evaluate_policy(const Mdp& mdp, const RewardFn& reward, double gamma,
                                            const std::vector<int>& policy) {
-  std::vector<double> q(std::size_t(mdp.states * mdp.actions), 0.0);
-  for (int sweep = 0; sweep < 10000; ++sweep) {
-    std::vector<double> next(q.size());
-    for (int s = 0; s < mdp.states; ++s) {
-      for (int a = 0; a < mdp.actions; ++a) {
-        double v = 0;
-        for (int n = 0; n < mdp.states; ++n) {
-          const double pr = mdp.prob(s, a, n);
-          if (pr == 0) {
-            continue;
-          }
-          const double follow = mdp.terminal[std::size_t(n)]
-                                    ? 0.0
-                                    : q[std::size_t(n * mdp.actions + policy[std::size_t(n)])];
-          v += pr * (reward(n, a) + gamma * follow);
-        }
-        next[std::size_t(s * mdp.actions + a)] = v;
-      }
-    }
-    q.swap(next);
-  }
-  return q;
+  return fixed_point(mdp, reward, gamma, [&](const std::vector<double>& q, int n) {
+    return q[std::size_t(n * mdp.actions + policy[std::size_t(n)])];
+  });
 }
 
-// Q^rand(s, a) of the uniformly random policy by iterative evaluation: what the mean learner
-// converges to, whatever the behaviour.
+// Q^rand(s, a) of the uniformly random policy: what the mean learner converges to, whatever
+// the behaviour.
 inline std::vector<double> evaluate_random_policy(const Mdp& mdp, const RewardFn& reward,
                                                   double gamma) {
-  std::vector<double> q(std::size_t(mdp.states * mdp.actions), 0.0);
-  for (int sweep = 0; sweep < 10000; ++sweep) {
-    std::vector<double> next(q.size());
-    for (int s = 0; s < mdp.states; ++s) {
-      for (int a = 0; a < mdp.actions; ++a) {
-        double v = 0;
-        for (int n = 0; n < mdp.states; ++n) {
-          const double pr = mdp.prob(s, a, n);
-          if (pr == 0) {
-            continue;
-          }
-          double mean = 0;
-          if (!mdp.terminal[std::size_t(n)]) {
-            for (int b = 0; b < mdp.actions; ++b) {
-              mean += q[std::size_t(n * mdp.actions + b)] / mdp.actions;
-            }
-          }
-          v += pr * (reward(n, a) + gamma * mean);
-        }
-        next[std::size_t(s * mdp.actions + a)] = v;
-      }
+  return fixed_point(mdp, reward, gamma, [&](const std::vector<double>& q, int n) {
+    double mean = 0;
+    for (int b = 0; b < mdp.actions; ++b) {
+      mean += q[std::size_t(n * mdp.actions + b)] / mdp.actions;
     }
-    q.swap(next);
-  }
-  return q;
+    return mean;
+  });
 }
 
 // One group: a family of rewards.size() members, each over the whole state.
