@@ -74,6 +74,9 @@ TEST_CASE("compile: writes the header, or stdout with -o -", "[compile]") {
   CHECK_THAT(defined.out, Catch::Contains("family_size = 3;"));
   CHECK_THAT(defined.out, Catch::Contains("ArbiterKind::greatest_mass"));
   CHECK_THAT(defined.out, Catch::Contains("LearnerKind::global_greedy"));
+  auto mean = run_rewardc({"compile", gridworld, "-o", "-", "--learner", "mean"});
+  REQUIRE(mean.exit_code == 0);
+  CHECK_THAT(mean.out, Catch::Contains("config.learner.kind = rewardc::LearnerKind::mean;"));
 }
 
 TEST_CASE("compile: nothing is written when anything fails", "[compile]") {

@@ -157,6 +157,37 @@ TEST_CASE("run's JSON summary holds the settings, the curve and both evaluations
   CHECK(j["evaluation"]["before"].contains("mean_length"));
 }
 
+TEST_CASE("run --learner mean, HRA's configuration, learns the fruit world") {
+  // A uniformly random behaviour (epsilon 1) while the evaluation stays greedy: the greedy
+  // episodes eat every fruit after training, where the untrained ones leave some.
+  nlohmann::json j = run_json({"run",
+                               fruit,
+                               "--env",
+                               "fruit",
+                               "--steps",
+                               "20000",
+                               "--learner",
+                               "mean",
+                               "--epsilon",
+                               "1",
+                               "--gamma",
+                               "0.99",
+                               "--alpha",
+                               "0.1",
+                               "--arbiter",
+                               "greatest_mass",
+                               "--eval-episodes",
+                               "20",
+                               "--format",
+                               "json",
+                               "--no-progress"});
+  CHECK(j["agent"]["learner"] == "mean");
+  CHECK(j["agent"]["epsilon"] == 1.0);
+  CHECK(j["evaluation"]["before"]["mean_environment_return"].get<double>() < 4.0);
+  CHECK(j["evaluation"]["after"]["mean_environment_return"] == 5.0);
+  CHECK(j["evaluation"]["after"]["mean_length"].get<double>() < 35.0);
+}
+
 TEST_CASE("run learns the grid world: the greedy policy reaches every goal sooner") {
   nlohmann::json j = run_json(small_grid({"--steps", "20000"}));
   const nlohmann::json& before = j["evaluation"]["before"];
