@@ -160,27 +160,26 @@ TEST_CASE("run's JSON summary holds the settings, the curve and both evaluations
 TEST_CASE("run --learner mean, HRA's configuration, learns the fruit world") {
   // A uniformly random behaviour (epsilon 1) while the evaluation stays greedy: the greedy
   // episodes eat every fruit after training, where the untrained ones leave some.
-  nlohmann::json j = run_json({"run",
-                               fruit,
-                               "--env",
-                               "fruit",
-                               "--steps",
-                               "20000",
-                               "--learner",
-                               "mean",
-                               "--epsilon",
-                               "1",
-                               "--gamma",
-                               "0.99",
-                               "--alpha",
-                               "0.1",
-                               "--arbiter",
-                               "greatest_mass",
-                               "--eval-episodes",
-                               "20",
-                               "--format",
-                               "json",
-                               "--no-progress"});
+  const std::vector<std::string> args = {"run",
+                                         fruit,
+                                         "--env",
+                                         "fruit",
+                                         "--steps",
+                                         "20000",
+                                         "--learner",
+                                         "mean",
+                                         "--epsilon",
+                                         "1",
+                                         "--gamma",
+                                         "0.99",
+                                         "--alpha",
+                                         "0.1",
+                                         "--arbiter",
+                                         "greatest_mass",
+                                         "--eval-episodes",
+                                         "20",
+                                         "--no-progress"};
+  nlohmann::json j = run_json(args);
   CHECK(j["agent"]["learner"] == "mean");
   CHECK(j["agent"]["epsilon"] == 1.0);
   CHECK(j["evaluation"]["before"]["mean_environment_return"].get<double>() < 4.0);
