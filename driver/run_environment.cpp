@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include "analyzer/model/evaluator.hpp"
 #include "rewardc/fruit.hpp"
 #include "rewardc/gridworld.hpp"
 #include "rewardc/sid.hpp"
@@ -30,6 +31,54 @@ std::optional<double> const_value(const analyzer::Model& model, std::string_view
     }
   }
   return std::nullopt;
+}
+
+// SID's rules whose reward the spec computes: the spec's reward is compared with each rule
+// set's on every combination of the cells the rules read (the car's road and obstacle cells,
+// the light, its distance) and every action. Literal when it agrees with literal's (as
+// examples/sid.rwd), passing when with passing's (examples/sid_passing.rwd), literal, the
+// default, when the spec is neither or is not laid out as SID's observation (the layout check
+// then refuses it).
+SidRules sid_rules_of(const analyzer::Model& model) {
+  const SidWorld probe;
+  const ObservationLayout& layout = probe.layout();
+  if (model.slots.size() != layout.size()) {
+    return SidRules::literal;
+  }
+  for (std::size_t s = 0; s < layout.size(); ++s) {
+    const analyzer::Slot& slot = model.slots[s];
+    if (slot.name != layout[s].name || slot.domain.size() != layout[s].values ||
+        slot.domain.low != layout[s].lowest) {
+      return SidRules::literal;
+    }
+  }
+  if (model.actions.size() != sid_action_names.size()) {
+    return SidRules::literal;
+  }
+  analyzer::Evaluator evaluator(model);
+  std::vector<std::int32_t> observation(layout.size(), 0);
+  bool literal = true;
+  bool passing = true;
+  for (std::int32_t road = 0; road <= 1; ++road) {
+    for (std::int32_t obst = 0; obst <= 2; ++obst) {
+      for (std::int32_t light = 0; light <= 3; ++light) {
+        for (std::int32_t dist = 0; dist <= SidWorld::light_range; ++dist) {
+          observation[4] = road;   // road[0][0]
+          observation[13] = obst;  // obst[0][0]
+          observation[18] = light;
+          observation[19] = dist;
+          for (int action = 0; action < probe.action_count(); ++action) {
+            const double spec = evaluator.reward(observation, action);
+            literal =
+                literal && spec == SidWorld::reward_of(observation, action, SidRules::literal);
+            passing =
+                passing && spec == SidWorld::reward_of(observation, action, SidRules::passing);
+          }
+        }
+      }
+    }
+  }
+  return passing && !literal ? SidRules::passing : SidRules::literal;
 }
 
 }  // namespace
@@ -76,13 +125,22 @@ BuiltEnvironment build_environment(const RunOptions& options, const analyzer::Mo
             "1 for each fruit eaten"};
   }
   SidConfig config;
+  config.rules = sid_rules_of(model);
   if (cap > 0) {
     config.step_cap = cap;
   }
   SidWorld world(config);
-  return {AnyEnvironment(std::move(world)), Json{{"name", "sid"}, {"step_cap", config.step_cap}},
-          fmt::format("obstacles and lights, step cap {}", config.step_cap),
-          "on_road + obstacle + street_light on every step, as examples/sid.rwd"};
+  const bool passing = config.rules == SidRules::passing;
+  return {AnyEnvironment(std::move(world)),
+          Json{{"name", "sid"},
+               {"rules", passing ? "passing" : "literal"},
+               {"step_cap", config.step_cap}},
+          fmt::format("obstacles and lights{}, step cap {}", passing ? ", passing rules" : "",
+                      config.step_cap),
+          passing ? "on_road + obstacle + street_light, the road on each step that advances "
+                    "the car and a light once, on arriving in its row, as "
+                    "examples/sid_passing.rwd"
+                  : "on_road + obstacle + street_light on every step, as examples/sid.rwd"};
 }
 
 std::optional<std::string> action_mismatch(const analyzer::Model& model,

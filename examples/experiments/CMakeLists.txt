@@ -47,6 +47,10 @@ rewardc_add_agent(experiments_sid_agent
   SPEC ${PROJECT_SOURCE_DIR}/examples/sid.rwd
   NAMESPACE sid_agent
   OUTPUT_NAME sid_agent)
+rewardc_add_agent(experiments_sid_passing_agent
+  SPEC ${PROJECT_SOURCE_DIR}/examples/sid_passing.rwd
+  NAMESPACE sid_passing_agent
+  OUTPUT_NAME sid_passing_agent)
 rewardc_add_agent(experiments_fruit_agent
   SPEC ${PROJECT_SOURCE_DIR}/examples/fruit.rwd
   NAMESPACE fruit_agent
@@ -56,7 +60,7 @@ add_executable(rewardc_experiments ${_sources})
 target_include_directories(rewardc_experiments PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 target_link_libraries(rewardc_experiments PRIVATE
-  ${_agents} experiments_sid_agent experiments_fruit_agent rewardc_experiments_statistics
+  ${_agents} experiments_sid_agent experiments_sid_passing_agent experiments_fruit_agent rewardc_experiments_statistics
   rewardc::analyzer rewardc::grammar rewardc::runtime rewardc::options
   # The command-line conventions of rewardc itself: exact integer options, one-line errors.
   rewardc::command_line CLI11::CLI11 fmt::fmt)

@@ -29,9 +29,14 @@ struct Figure1Options {
 void figure1(const Figure1Options& options);
 
 struct Figure3Options {
-  SweepOptions sweep;
+  SweepOptions sweep = {.seeds = 20};
   std::uint64_t steps = 200'000;
-  std::uint64_t points = 100;  // of each learning curve
+  std::uint64_t points = 100;  // of each learning curve, evenly over the steps
+  // Besides: horizon_points points evenly up to horizon (the paper's axis, about 2,500 steps);
+  // 0: none.
+  std::uint64_t horizon = 2'500;
+  std::uint64_t horizon_points = 50;
+  std::string rules = "both";  // passing | literal | both (docs/environments.md)
   // auto: each arbiter also with merging (docs/merging.md), as "ARBITER+merging" curves.
   std::string merge = "off";
 };

@@ -108,6 +108,14 @@ int main(int argc, char** argv) {
   add_sweep_options(f3_command, f3.sweep, f3_shard);
   add_count(f3_command, "--steps", f3.steps, {1, max_steps}, "Training steps per run");
   add_count(f3_command, "--points", f3.points, {1, 100'000}, "Points of each learning curve");
+  add_count(f3_command, "--horizon", f3.horizon, {1, max_steps},
+            "The paper's horizon: the early steps with points of their own");
+  add_count(f3_command, "--horizon-points", f3.horizon_points, {0, 100'000},
+            "Points up to --horizon, besides --points (0: none)");
+  rewardc::command_line::add_choice_option(
+      *f3_command, "--rules", f3.rules, {"passing", "literal", "both"},
+      "SID's rules: passing (examples/sid_passing.rwd), literal (the paper's reward, "
+      "examples/sid.rwd) or both (default both)");
   rewardc::command_line::add_choice_option(
       *f3_command, "--merge", f3.merge, {"off", "auto"},
       "auto: each arbiter also with module merging, the curves ARBITER+merging (default off)");

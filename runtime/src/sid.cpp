@@ -42,6 +42,8 @@ SidWorld::SidWorld(SidConfig config) : config_(config) {
   require(config.green_steps >= 1 && config.yellow_steps >= 1 && config.red_steps >= 1,
           "each light phase must last at least one step");
   require(config.step_cap >= 1, "step_cap must be at least 1");
+  require(config.rules == SidRules::literal || config.rules == SidRules::passing,
+          "rules must be literal or passing");
 
   for (const char* sensor : {"road", "obst"}) {
     for (std::int32_t c = -1; c <= 1; ++c) {
@@ -84,18 +86,23 @@ SidLight SidWorld::light_color() const {
   return phase < config_.green_steps + config_.yellow_steps ? SidLight::yellow : SidLight::red;
 }
 
-double SidWorld::reward_of(std::span<const std::int32_t> observation) {
+double SidWorld::reward_of(std::span<const std::int32_t> observation, int action, SidRules rules) {
   // The spec's three lets, term by term and in its order, so the sum is the same double.
   constexpr std::size_t own_road = 1 * rows + 0;  // road[0][0]
   constexpr std::size_t own_obst = 9 + own_road;  // obst[0][0]
-  const double on_road = observation[own_road] != 0 ? c_road : 0;
+  // Passing: only a step that advanced the car pays for the road and for a light.
+  const bool advanced = action == static_cast<int>(SidAction::forward) ||
+                        action == static_cast<int>(SidAction::jump_left) ||
+                        action == static_cast<int>(SidAction::jump_right);
+  const bool counts = rules == SidRules::literal || advanced;
+  const double on_road = observation[own_road] != 0 && counts ? c_road : 0;
   const auto obst = static_cast<SidObstacle>(observation[own_obst]);
   const double obstacle = obst == SidObstacle::large   ? -c_obst
                           : obst == SidObstacle::small ? -c_obst / 2
                                                        : 0;
   const auto light = static_cast<SidLight>(observation[18]);
   double street_light = 0;
-  if (observation[19] == 0) {
+  if (observation[19] == 0 && counts) {
     street_light = light == SidLight::green    ? c_light
                    : light == SidLight::yellow ? c_light / 2
                    : light == SidLight::red    ? -c_light
@@ -192,8 +199,13 @@ StepResult SidWorld::step(int action) {
   car_ = std::clamp(car_ + motion.lateral, 0, config_.world_width - 1);
 
   // The road is fixed in the world: it scrolls toward the car by the rows the car advanced,
-  // new rows appearing at the far end.
-  const std::int32_t advanced = motion.forward;
+  // new rows appearing at the far end. Passing rules: a light's row is a stop line that a
+  // jump cannot carry the car over; a jump from the row before it ends in it.
+  std::int32_t advanced = motion.forward;
+  if (config_.rules == SidRules::passing && config_.lights && light_distance_ > 0 &&
+      advanced > light_distance_) {
+    advanced = light_distance_;
+  }
   static_assert(rows > 2, "a jump advances two rows: row 0 always comes from a sensed row");
   for (std::size_t r = 0; r < rows; ++r) {
     const std::size_t from = r + static_cast<std::size_t>(advanced);
@@ -225,7 +237,7 @@ StepResult SidWorld::step(int action) {
   observe();
   StepResult result;
   result.observation = observation_;
-  result.reward = reward_of(observation_);
+  result.reward = reward_of(observation_, action, config_.rules);
   result.truncated = steps_ >= config_.step_cap;
   over_ = result.truncated;
   return result;

@@ -25,6 +25,7 @@ namespace fs = std::filesystem;
 
 const std::string gridworld = source_path("examples/gridworld.rwd");
 const std::string sid = source_path("examples/sid.rwd");
+const std::string sid_passing = source_path("examples/sid_passing.rwd");
 const std::string fruit = source_path("examples/fruit.rwd");
 
 // A small grid world: 2 goals on 5 x 5, learned in a few thousand steps.
@@ -88,6 +89,10 @@ TEST_CASE("run trains on each example environment and prints the summary") {
        "fruit on fruit (5 fruits present, step cap 300), random world, seed 0\n"},
       {{"run", sid, "--env", "sid", "--steps", "1000"},
        "sid on sid (obstacles and lights, step cap 200), random world, seed 0\n"},
+      // SID takes the rules whose reward the spec computes.
+      {{"run", sid_passing, "--env", "sid", "--steps", "1000"},
+       "sid_passing on sid (obstacles and lights, passing rules, step cap 200), random world, "
+       "seed 0\n"},
   };
   for (const Case& c : cases) {
     CommandResult r = run_rewardc(c.args);
@@ -539,6 +544,22 @@ TEST_CASE("run shows the spec's return and, apart, the environment's where they 
     CHECK_THAT(r.out, Catch::Contains("the environment's own reward (on_road + obstacle + "
                                       "street_light on every step, as examples/sid.rwd) sums to "
                                       "the same here"));
+    // The passing rules, picked from the spec's reward.
+    CommandResult p = run_rewardc({"run", sid_passing, "--env", "sid", "--steps", "2000"});
+    REQUIRE(p.exit_code == 0);
+    CHECK_THAT(p.out, !Catch::Contains("env return"));
+    CHECK_THAT(p.out, Catch::Contains("as examples/sid_passing.rwd) sums to the same here"));
+    CHECK(run_json({"run", sid_passing, "--env", "sid", "--steps",
+                    "100"})["environment"]["rules"] == "passing");
+    CHECK(run_json({"run", sid, "--env", "sid", "--steps", "100"})["environment"]["rules"] ==
+          "literal");
+    // A spec that is neither rule set's reward runs on the default (literal) rules, and the
+    // environment's own return is shown beside the spec's.
+    CommandResult other =
+        run_rewardc({"run", sid_passing, "--env", "sid", "--steps", "2000", "-D", "c_road=2"});
+    REQUIRE(other.exit_code == 0);
+    CHECK_THAT(other.out, Catch::Contains("env return"));
+    CHECK_THAT(other.out, Catch::Contains("(obstacles and lights, step cap 200)"));
   }
 }
 

@@ -1,5 +1,7 @@
 // Simple driving: its layout against examples/sid.rwd, the road, each action's motion,
-// obstacles, the light cycle, the switches, and the reward against the spec's evaluator.
+// obstacles, the light cycle, the switches, and the reward against the spec's evaluator;
+// the passing rules (a light paid once, on arrival; the road paid for progress; no jump over
+// a light) against examples/sid_passing.rwd.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -20,6 +22,7 @@ using rewardc::SidAction;
 using rewardc::SidConfig;
 using rewardc::SidLight;
 using rewardc::SidObstacle;
+using rewardc::SidRules;
 using rewardc::SidWorld;
 using rewardc::testing::load_example;
 using rewardc::testing::random_episode;
@@ -58,7 +61,11 @@ std::array<std::int32_t, 3> road_rows(const SidWorld& env) {
 
 }  // namespace
 
-TEST_CASE("sid: the layout is the spec's, slot for slot") {
+TEST_CASE("sid: the layout is the spec's, slot for slot, under either rules") {
+  SidConfig passing;
+  passing.rules = SidRules::passing;
+  rewardc::testing::require_matches_spec(SidWorld(passing),
+                                         load_example("examples/sid_passing.rwd"));
   SidWorld env;
   rewardc::testing::require_matches_spec(env, load_example("examples/sid.rwd"));
   CHECK(env.layout()[0].name == "road[-1][0]");
@@ -510,6 +517,188 @@ TEST_CASE("sid: the reward is the spec's, evaluated on every step of random runs
       if (lights) {
         CHECK((rewards.count(21) + rewards.count(20) + rewards.count(-19) + rewards.count(-20)) >
               0);
+      }
+    }
+  }
+}
+
+namespace {
+
+SidConfig passing_lights() {
+  SidConfig config = plain_road();
+  config.rules = SidRules::passing;
+  config.lights = true;
+  return config;
+}
+
+bool advances(int action) {
+  return action == forward || action == jump_left || action == jump_right;
+}
+
+}  // namespace
+
+TEST_CASE("sid passing: the road pays only a step that advances the car onto the road") {
+  SidConfig config = plain_road();
+  config.rules = SidRules::passing;
+  SidWorld env(config);
+  env.reset(2);
+  CHECK(env.step(stay).reward == 0);
+  CHECK(env.step(forward).reward == 1);
+  // Turns change lane without advancing: nothing, on the road or off it.
+  const int toward_edge = env.car_column() <= 3 ? turn_left : turn_right;
+  while (env.observation()[road_slot(0, 0)] == 1) {
+    CHECK(env.step(toward_edge).reward == 0);
+  }
+  // Advancing on the sidewalk pays nothing either; advancing back onto the road does.
+  CHECK(env.step(forward).reward == 0);
+  const int back = toward_edge == turn_left ? jump_right : jump_left;
+  auto result = env.step(back);
+  CHECK(result.observation[road_slot(0, 0)] == 1);
+  CHECK(result.reward == 1);
+  CHECK(env.step(stay).reward == 0);
+}
+
+TEST_CASE("sid passing: a light pays once, on the step the car arrives in its row") {
+  SidWorld env(passing_lights());
+  env.reset(30);
+  int arrivals = 0;
+  int waited_in_row = 0;
+  std::set<double> paid;
+  Rng pick(9);
+  for (int i = 0; i < 3000; ++i) {
+    const std::int32_t before = env.light_distance();
+    // Drive, and sit a few steps in every light's row (the literal rules pay each of them).
+    int action = forward;
+    if (before == 0 && pick.below(4) != 0) {
+      const std::array<int, 3> sit = {stay, turn_left, turn_right};
+      action = sit[static_cast<std::size_t>(pick.below(3))];
+    } else if (before > 0 && pick.below(3) == 0) {
+      action = static_cast<int>(pick.below(6));
+    }
+    auto result = env.step(action);
+    const std::int32_t dist = result.observation[dist_slot];
+    const auto light = static_cast<SidLight>(result.observation[light_slot]);
+    const bool arrived = before > 0 && env.light_distance() == 0;
+    // The car arrives only by advancing; a light can never be jumped over.
+    REQUIRE_FALSE((arrived && !advances(action)));
+    if (before > 0 && advances(action)) {
+      REQUIRE(env.light_distance() >= 0);
+      REQUIRE(env.light_distance() == std::max(0, before - (action == forward ? 1 : 2)));
+    }
+    const double road = advances(action) && result.observation[road_slot(0, 0)] == 1 ? 1 : 0;
+    double street = 0;
+    if (arrived) {
+      ++arrivals;
+      REQUIRE(dist == 0);
+      street = light == SidLight::green ? 20 : light == SidLight::yellow ? 10 : -20;
+      paid.insert(street);
+    } else if (before == 0 && dist == 0) {
+      ++waited_in_row;  // still in the row: paid nothing more
+    }
+    REQUIRE(result.reward == road + street);
+  }
+  CHECK(arrivals > 50);
+  CHECK(waited_in_row > 50);
+  CHECK(paid == std::set<double>{-20, 10, 20});
+}
+
+TEST_CASE("sid passing: a jump from the row before a light ends in its row") {
+  SidConfig config = passing_lights();
+  config.light_gap_min = 8;
+  config.light_gap_max = 8;
+  SidWorld env(config);
+  env.reset(5);
+  while (env.light_distance() != 1) {
+    env.step(forward);
+  }
+  const std::int32_t column = env.car_column();
+  const auto road = road_rows(env);
+  auto result = env.step(jump_right);
+  // One column aside and one row ahead, into the light's row, and judged there.
+  CHECK(env.car_column() == std::min(column + 1, 6));
+  CHECK(env.light_distance() == 0);
+  CHECK(env.road_left(0) == road[1]);
+  CHECK(env.road_left(1) == road[2]);
+  CHECK(result.observation[dist_slot] == 0);
+  CHECK(result.reward != result.observation[road_slot(0, 0)]);  // the light paid
+  // From the row itself, a jump leaves it two rows behind: 8 - 2 rows to the next light.
+  env.step(jump_left);
+  CHECK(env.light_distance() == 6);
+  // The literal rules keep the jump over a light (unjudged).
+  SidConfig literal = config;
+  literal.rules = SidRules::literal;
+  SidWorld old(literal);
+  old.reset(5);
+  while (old.light_distance() != 1) {
+    old.step(forward);
+  }
+  result = old.step(jump_right);
+  CHECK(old.light_distance() == 8 - 1);
+  CHECK(result.observation[dist_slot] == 3);
+}
+
+TEST_CASE("sid passing: standing still is not free, with obstacles coming toward the car") {
+  SidConfig config = plain_road();
+  config.rules = SidRules::passing;
+  config.obstacles = true;
+  SidWorld env(config);
+  env.reset(4);
+  double standing = 0;
+  for (int i = 0; i < 1000; ++i) {
+    standing += env.step(stay).reward;
+  }
+  // Staying earns nothing from the road, and obstacles still come: the sum is negative.
+  CHECK(standing < 0);
+  // The literal rules pay a standing car 1 per step on the road.
+  SidConfig literal = config;
+  literal.rules = SidRules::literal;
+  SidWorld old(literal);
+  old.reset(4);
+  CHECK(old.step(stay).reward ==
+        old.observation()[road_slot(0, 0)] - (old.observation()[obst_slot(0, 0)] == 2   ? 10
+                                              : old.observation()[obst_slot(0, 0)] == 1 ? 5
+                                                                                        : 0));
+}
+
+TEST_CASE("sid passing: the reward is examples/sid_passing.rwd's, on every step of random runs") {
+  const auto model = load_example("examples/sid_passing.rwd");
+  rewardc::analyzer::Evaluator evaluator(model);
+  const auto literal_model = load_example("examples/sid.rwd");
+  rewardc::analyzer::Evaluator literal(literal_model);
+  Rng pick(78);
+  for (bool obstacles : {true, false}) {
+    for (bool lights : {true, false}) {
+      SidConfig config;
+      config.rules = SidRules::passing;
+      config.obstacles = obstacles;
+      config.lights = lights;
+      config.obstacle_density = 0.3;
+      config.curve_probability = 0.3;
+      SidWorld env(config);
+      rewardc::testing::require_matches_spec(env, model);
+      std::set<double> rewards;
+      int differs_from_literal = 0;
+      for (std::uint64_t seed = 0; seed < 20; ++seed) {
+        auto t = random_episode(env, seed, Rng(pick.next()));
+        for (std::size_t i = 0; i < t.rewards.size(); ++i) {
+          REQUIRE(rewardc::testing::within_layout(t.observations[i + 1], env.layout()));
+          REQUIRE(t.rewards[i] == evaluator.reward(t.observations[i + 1], t.actions[i]));
+          REQUIRE(t.rewards[i] ==
+                  SidWorld::reward_of(t.observations[i + 1], t.actions[i], SidRules::passing));
+          differs_from_literal +=
+              t.rewards[i] != literal.reward(t.observations[i + 1], t.actions[i]);
+          rewards.insert(t.rewards[i]);
+        }
+      }
+      // The runs exercise the terms that are switched on, and the rules differ.
+      CHECK(rewards.count(0) > 0);
+      CHECK(rewards.count(1) > 0);
+      CHECK(differs_from_literal > 0);
+      if (obstacles) {
+        CHECK((rewards.count(-9) + rewards.count(-10) + rewards.count(-4) + rewards.count(-5)) > 0);
+      }
+      if (lights) {
+        CHECK((rewards.count(21) + rewards.count(-19) + rewards.count(11)) > 0);
       }
     }
   }

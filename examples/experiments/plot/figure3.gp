@@ -1,30 +1,43 @@
 # Figure 3 from figure3.csv: average cumulative reward per step over training, nearest neighbor
-# against greatest mass, and each with merging when the CSV has them (figure3 --merge auto),
-# in the obstacles world and in the lights-only world (mean of the seeds; band: quartiles). gnuplot -e "data='DIR'; out='DIR'" figure3.gp
+# against greatest mass, and each with merging when the CSV has them (figure3 --merge auto), in
+# the obstacles world and in the lights-only world, under the passing rules (top) and the
+# paper's literal reward (bottom). Lines: the mean over the seeds; bands: its 95% bootstrap
+# interval. Two files: figure3.* over the whole run, figure3_horizon.* over the paper's horizon
+# (the first `horizon` steps, 2,500 unless given).
+#   gnuplot -e "data='DIR'; out='DIR'" figure3.gp
 if (!exists("data")) data = "experiments-out"
 if (!exists("out")) out = "docs/figures"
+if (!exists("horizon")) horizon = 2500
 set datafile separator ","
-set key bottom right box opaque
-set xlabel "training steps"
-set ylabel "average cumulative reward per step"
+set key bottom right box opaque noenhanced
 set grid
-set format x "%.0s%c"
 file = data . "/figure3.csv"
-pick(w, a, col) = (strcol(1) eq w && strcol(2) eq a) ? column(col) : NaN
-do for [t in "svg pngcairo"] {
-  if (t eq "svg") { set terminal svg size 1100,500 dynamic font "sans,12"; set output out . "/figure3.svg" }
-  if (t eq "pngcairo") { set terminal pngcairo size 1100,500 font "sans,11"; set output out . "/figure3.png" }
-  set multiplot layout 1,2
-  do for [w in "obstacles lights"] {
-    set title (w eq "obstacles" ? "SID: road and obstacles, no lights" : "SID: lights only")
-    plot file using 3:(pick(w, "nearest_neighbor", 5)):(pick(w, "nearest_neighbor", 7)) with filledcurves fs transparent solid 0.2 lc 1 notitle, \
-         file using 3:(pick(w, "nearest_neighbor", 4)) with lines lw 2 lc 1 title "nearest neighbor", \
-         file using 3:(pick(w, "greatest_mass", 5)):(pick(w, "greatest_mass", 7)) with filledcurves fs transparent solid 0.2 lc 2 notitle, \
-         file using 3:(pick(w, "greatest_mass", 4)) with lines lw 2 lc 2 title "greatest mass", \
-         file using 3:(pick(w, "nearest_neighbor+merging", 5)):(pick(w, "nearest_neighbor+merging", 7)) with filledcurves fs transparent solid 0.2 lc 3 notitle, \
-         file using 3:(pick(w, "nearest_neighbor+merging", 4)) with lines lw 2 lc 3 title "nearest neighbor + merging", \
-         file using 3:(pick(w, "greatest_mass+merging", 4)) with lines lw 2 dt 2 lc 4 title "greatest mass + merging"
+# Columns: 1 world, 2 rules, 3 arbiter, 4 steps, 5 mean, 6 ci_low, 7 ci_high.
+pick(w, r, a, col) = (strcol(1) eq w && strcol(2) eq r && strcol(3) eq a) ? column(col) : NaN
+cap(r) = (r eq "passing" ? "passing rules" : "literal reward (the paper's)")
+do for [view in "long horizon"] {
+  name = (view eq "long" ? "figure3" : "figure3_horizon")
+  do for [t in "svg pngcairo"] {
+    if (t eq "svg") { set terminal svg size 1100,900 dynamic font "sans,12" noenhanced; set output out . "/" . name . ".svg" }
+    if (t eq "pngcairo") { set terminal pngcairo size 1100,900 font "sans,11" noenhanced; set output out . "/" . name . ".png" }
+    if (view eq "long") { set xrange [*:*]; set format x "%.0s%c" } else { set xrange [0:horizon]; set format x "%.0f" }
+    set multiplot layout 2,2
+    do for [r in "passing literal"] {
+      do for [w in "obstacles lights"] {
+        set title (w eq "obstacles" ? "SID, " . cap(r) . ": road and obstacles, no lights" : "SID, " . cap(r) . ": lights only")
+        set xlabel "training steps"
+        set ylabel "average cumulative reward per step"
+        plot file using 4:(pick(w, r, "nearest_neighbor", 6)):(pick(w, r, "nearest_neighbor", 7)) with filledcurves fs transparent solid 0.25 lc 1 notitle, \
+             file using 4:(pick(w, r, "nearest_neighbor", 5)) with lines lw 2 lc 1 title "nearest neighbor", \
+             file using 4:(pick(w, r, "greatest_mass", 6)):(pick(w, r, "greatest_mass", 7)) with filledcurves fs transparent solid 0.25 lc 2 notitle, \
+             file using 4:(pick(w, r, "greatest_mass", 5)) with lines lw 2 lc 2 title "greatest mass", \
+             file using 4:(pick(w, r, "nearest_neighbor+merging", 6)):(pick(w, r, "nearest_neighbor+merging", 7)) with filledcurves fs transparent solid 0.25 lc 3 notitle, \
+             file using 4:(pick(w, r, "nearest_neighbor+merging", 5)) with lines lw 2 lc 3 title "nearest neighbor + merging", \
+             file using 4:(pick(w, r, "greatest_mass+merging", 6)):(pick(w, r, "greatest_mass+merging", 7)) with filledcurves fs transparent solid 0.25 lc 4 notitle, \
+             file using 4:(pick(w, r, "greatest_mass+merging", 5)) with lines lw 2 dt 2 lc 4 title "greatest mass + merging"
+      }
+    }
+    unset multiplot
+    unset output
   }
-  unset multiplot
-  unset output
 }

@@ -27,19 +27,31 @@ enum class SidAction : int {
 enum class SidObstacle : std::int32_t { none = 0, small = 1, large = 2 };
 enum class SidLight : std::int32_t { none = 0, green = 1, yellow = 2, red = 3 };
 
+// Which reward (and which jump rule) the world follows; docs/environments.md gives both.
+enum class SidRules : std::int32_t {
+  // examples/sid.rwd, the paper's reward as written: every step pays by the state it reached,
+  // so a car standing on the road, or in a green light's row, is paid again on every step.
+  literal = 0,
+  // examples/sid_passing.rwd: the road pays each step that advances the car (forward or a
+  // jump) and ends on the road; a light pays once, on the step the car arrives in its row;
+  // a jump cannot carry the car over a light's row (it ends in that row).
+  passing = 1
+};
+
 inline constexpr std::array<std::string_view, 6> sid_action_names = {
     "stay", "forward", "turn_left", "turn_right", "jump_left", "jump_right"};
 
 struct SidConfig {
-  bool obstacles = true;           // false: no obstacle ever appears
-  bool lights = true;              // false: no street light ever appears
-  bool moving_obstacles = true;    // obstacles come toward the car one row per step
-  std::int32_t world_width = 7;    // columns, sidewalks included
-  std::int32_t lanes = 3;          // road width; at least one sidewalk column on each side
-  double curve_probability = 0.1;  // per new row: the road shifts one column
-  double obstacle_density = 0.1;   // per road cell of a new row
-  double large_fraction = 0.5;     // of the obstacles that appear, the share that is large
-  std::int32_t light_gap_min = 6;  // rows between consecutive lights, at least 4
+  SidRules rules = SidRules::literal;  // the reward: the paper's as written, or passing
+  bool obstacles = true;               // false: no obstacle ever appears
+  bool lights = true;                  // false: no street light ever appears
+  bool moving_obstacles = true;        // obstacles come toward the car one row per step
+  std::int32_t world_width = 7;        // columns, sidewalks included
+  std::int32_t lanes = 3;              // road width; at least one sidewalk column on each side
+  double curve_probability = 0.1;      // per new row: the road shifts one column
+  double obstacle_density = 0.1;       // per road cell of a new row
+  double large_fraction = 0.5;         // of the obstacles that appear, the share that is large
+  std::int32_t light_gap_min = 6;      // rows between consecutive lights, at least 4
   std::int32_t light_gap_max = 12;
   std::int32_t green_steps = 4;  // the cycle: green, then yellow, then red, then green ...
   std::int32_t yellow_steps = 2;
@@ -84,8 +96,11 @@ class SidWorld {
   std::int32_t steps() const { return steps_; }
   bool episode_over() const { return over_; }
 
-  // The reward the spec gives the observation: road + obstacle + street light.
-  static double reward_of(std::span<const std::int32_t> observation);
+  // The reward the rules' spec gives the transition that reached `observation` with
+  // `action`: road + obstacle + street light (examples/sid.rwd for literal, the action
+  // unused; examples/sid_passing.rwd for passing).
+  static double reward_of(std::span<const std::int32_t> observation, int action,
+                          SidRules rules = SidRules::literal);
 
   // For tests and scripted scenarios: puts an obstacle (or none) in a sensed cell, and
   // refreshes the observation. Ignored for a column outside the world.
