@@ -63,8 +63,8 @@ SidRules sid_rules_of(const analyzer::Model& model) {
     for (std::int32_t obst = 0; obst <= 2; ++obst) {
       for (std::int32_t light = 0; light <= 3; ++light) {
         for (std::int32_t dist = 0; dist <= SidWorld::light_range; ++dist) {
-          observation[4] = road;   // road[0][0]
-          observation[13] = obst;  // obst[0][0]
+          observation[3] = road;   // road[0][0]: slot (0 + 1) * 3 + 0
+          observation[12] = obst;  // obst[0][0]: slot 9 + 3
           observation[18] = light;
           observation[19] = dist;
           for (int action = 0; action < probe.action_count(); ++action) {

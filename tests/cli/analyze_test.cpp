@@ -1,4 +1,4 @@
-// `rewardc analyze` as a user runs it: golden text and JSON reports of the three examples,
+// `rewardc analyze` as a user runs it: golden text and JSON reports of the four examples,
 // the DOT graph, output files written whole or not at all, the options and their errors.
 //
 // To regenerate the goldens after an intended change, run with REWARDC_UPDATE_GOLDEN=1 and
@@ -49,7 +49,7 @@ const std::string sid = source_path("examples/sid.rwd");
 }  // namespace
 
 TEST_CASE("analyze: golden text and JSON reports of the examples", "[analyze]") {
-  for (const char* name : {"gridworld", "sid", "fruit"}) {
+  for (const char* name : {"gridworld", "sid", "sid_passing", "fruit"}) {
     DYNAMIC_SECTION(name) {
       std::string spec = source_path(std::string("examples/") + name + ".rwd");
       auto text = run_rewardc({"analyze", spec});
