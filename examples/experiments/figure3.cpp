@@ -4,10 +4,11 @@
 // paper's literal reward (examples/sid.rwd); each agent is the one rewardc_add_agent()
 // generated from its rules' spec. Besides the reward, each run counts how the car drives:
 // the steps that do not advance it, the steps that end in a light's row, the lights met on
-// red, the steps that end on an obstacle.
+// red, the steps that end on an obstacle. Two scripted drivers give the reference lines.
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <span>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -54,9 +55,9 @@ std::vector<World> worlds(const std::string& rules) {
 // The value columns start at column 5.
 constexpr const char* run_header =
     "world,rules,arbiter,seed,steps,average_reward_per_step,window_reward_per_step,still_share,"
-    "light_row_share,red_share,obstacle_share\n";
+    "light_row_share,red_share,obstacle_share,sidewalk_share\n";
 constexpr std::size_t first_value_column = 5;
-constexpr std::size_t value_columns = 6;
+constexpr std::size_t value_columns = 7;
 
 bool advances(std::int32_t action) {
   return action == static_cast<std::int32_t>(SidAction::forward) ||
@@ -72,6 +73,7 @@ struct Counts {
   std::uint64_t lights = 0;     // lights the car left behind (passed, or jumped over)
   std::uint64_t red = 0;        // of those, the ones it arrived at on red
   std::uint64_t obstacle = 0;   // steps that ended on an obstacle
+  std::uint64_t sidewalk = 0;   // steps that ended off the road
 };
 
 // Whether the curve has a point at step t: every `every` steps, and every `horizon_every` steps
@@ -84,23 +86,15 @@ bool is_point(std::uint64_t t, const Figure3Options& options) {
          (options.horizon_points > 0 && t <= options.horizon && t % horizon_every == 0);
 }
 
-// One run: trains the agent for options.steps steps; at each point the cumulative reward so
-// far divided by the steps so far (exploration included, as the paper plots it), the reward
-// per step since the previous point, and the shares of Counts.
-template <class Agent, class Modules>
-std::string run_one(const World& world, ArbiterKind arbiter, bool merging, std::uint64_t seed,
-                    const Figure3Options& options) {
-  SidWorld env(world.config);
-  AgentConfig config = base_config(options.sweep, seed, sid_agent_stream);
-  config.arbiter = arbiter;
-  // Merging with the runtime's defaults, as `rewardc run --merge auto` (docs/merging.md).
-  config.arbitration.enabled = merging;
-  config.merge.enabled = merging;
-  const std::string curve = merging ? fmt::format("{}+merging", arbiter_name(arbiter))
-                                    : std::string(arbiter_name(arbiter));
-  Agent agent(Modules{}, env.layout(), config);
+// One run of `steps` steps: `begin(observation)` gives the first action of each episode,
+// `next(observation, terminated)` each later one. At each point the cumulative reward so far
+// divided by the steps so far (exploration included, as the paper plots it), the reward per
+// step since the previous point, and the shares of Counts.
+template <class Begin, class Next>
+std::string drive(const World& world, const std::string& curve, std::uint64_t seed,
+                  const Figure3Options& options, SidWorld& env, Begin begin, Next next) {
   Rng episodes(seed, sid_episode_stream);
-  std::int32_t action = agent.begin_episode(env.reset(episodes.next()));
+  std::int32_t action = begin(env.reset(episodes.next()));
   Counts counts;
   double window_reward = 0;
   std::uint64_t window_start = 0;
@@ -113,32 +107,69 @@ std::string run_one(const World& world, ArbiterKind arbiter, bool merging, std::
     counts.still += advances(action) ? 0 : 1;
     const bool in_light_row = r.observation[19] == 0 && r.observation[18] != 0;
     counts.light_row += in_light_row ? 1 : 0;
-    counts.obstacle += r.observation[13] != 0 ? 1 : 0;  // obst[0][0]
+    counts.obstacle += r.observation[12] != 0 ? 1 : 0;  // obst[0][0]
+    counts.sidewalk += r.observation[3] == 0 ? 1 : 0;   // road[0][0]
     if (in_light_row && advances(action) && light_before > 0 &&
         static_cast<SidLight>(r.observation[18]) == SidLight::red) {
-      ++counts.red;  // arrived in the row on red (the next light is counted when left behind)
+      ++counts.red;  // arrived in the row on red (the light is counted when left behind)
     }
     if (light_before >= 0 && env.light_distance() > light_before) {
       ++counts.lights;  // the light was passed: a new one was placed beyond it
     }
-    action = agent.observe(r.observation, r.terminated);
+    action = next(r.observation, r.terminated);
     if (r.terminated || r.truncated) {
-      action = agent.begin_episode(env.reset(episodes.next()));
+      action = begin(env.reset(episodes.next()));
     }
     if (is_point(t, options)) {
       const double steps = double(t);
-      text +=
-          fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", world.name, world.rules, curve, seed, t,
-                      exact(counts.reward / steps), exact(window_reward / double(t - window_start)),
-                      exact(double(counts.still) / steps), exact(double(counts.light_row) / steps),
-                      counts.lights == 0 ? std::string("nan")
-                                         : exact(double(counts.red) / double(counts.lights)),
-                      exact(double(counts.obstacle) / steps));
+      text += fmt::format(
+          "{},{},{},{},{},{},{},{},{},{},{},{}\n", world.name, world.rules, curve, seed, t,
+          exact(counts.reward / steps), exact(window_reward / double(t - window_start)),
+          exact(double(counts.still) / steps), exact(double(counts.light_row) / steps),
+          counts.lights == 0 ? std::string("nan")
+                             : exact(double(counts.red) / double(counts.lights)),
+          exact(double(counts.obstacle) / steps), exact(double(counts.sidewalk) / steps));
       window_reward = 0;
       window_start = t;
     }
   }
   return text;
+}
+
+// A learning run: the agent generated from the rules' spec.
+template <class Agent, class Modules>
+std::string run_one(const World& world, ArbiterKind arbiter, bool merging, std::uint64_t seed,
+                    const Figure3Options& options) {
+  SidWorld env(world.config);
+  AgentConfig config = base_config(options.sweep, seed, sid_agent_stream);
+  config.arbiter = arbiter;
+  // Merging with the runtime's defaults, as `rewardc run --merge auto` (docs/merging.md).
+  config.arbitration.enabled = merging;
+  config.merge.enabled = merging;
+  const std::string curve = merging ? fmt::format("{}+merging", arbiter_name(arbiter))
+                                    : std::string(arbiter_name(arbiter));
+  Agent agent(Modules{}, env.layout(), config);
+  return drive(
+      world, curve, seed, options, env,
+      [&](std::span<const std::int32_t> observation) { return agent.begin_episode(observation); },
+      [&](std::span<const std::int32_t> observation, bool terminated) {
+        return agent.observe(observation, terminated);
+      });
+}
+
+// The scripted references (no learning, no exploration): always_forward drives straight on;
+// stop_on_red drives straight on but stays one row before a light while it shows red.
+std::string run_reference(const World& world, const std::string& policy, std::uint64_t seed,
+                          const Figure3Options& options) {
+  SidWorld env(world.config);
+  const auto choose = [&] {
+    const bool wait =
+        policy == "stop_on_red" && env.light_distance() == 1 && env.light_color() == SidLight::red;
+    return static_cast<std::int32_t>(wait ? SidAction::stay : SidAction::forward);
+  };
+  return drive(
+      world, policy, seed, options, env, [&](std::span<const std::int32_t>) { return choose(); },
+      [&](std::span<const std::int32_t>, bool) { return choose(); });
 }
 
 // OUT/figure3_runs.csv (every run's rows) and OUT/figure3.csv: per (world, rules, arbiter,
@@ -178,7 +209,8 @@ void write_csvs(const std::vector<std::string>& contents, const SweepOptions& op
   };
   std::string summary = fmt::format(
       "world,rules,arbiter,steps,mean,ci_low,ci_high,q1,median,q3,window_mean,window_ci_low,"
-      "window_ci_high,still_share,light_row_share,red_share,obstacle_share,seeds,{}\n",
+      "window_ci_high,still_share,light_row_share,red_share,obstacle_share,sidewalk_share,seeds,"
+      "{}\n",
       learning_columns);
   const std::string learning = learning_values(options);
   for (std::size_t k = 0; k < keys.size(); ++k) {
@@ -187,11 +219,12 @@ void write_csvs(const std::vector<std::string>& contents, const SweepOptions& op
     const Interval window = bootstrap_mean(v[1]);
     const Quartiles q = quartiles(v[0]);
     const auto shown = [](double x) { return std::isnan(x) ? std::string("nan") : exact(x); };
-    summary += fmt::format(
-        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", keys[k], exact(average.estimate),
-        exact(average.low), exact(average.high), exact(q.q1), exact(q.median), exact(q.q3),
-        exact(window.estimate), exact(window.low), exact(window.high), shown(mean_of(v[2])),
-        shown(mean_of(v[3])), shown(mean_of(v[4])), shown(mean_of(v[5])), v[0].size(), learning);
+    summary += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", keys[k],
+                           exact(average.estimate), exact(average.low), exact(average.high),
+                           exact(q.q1), exact(q.median), exact(q.q3), exact(window.estimate),
+                           exact(window.low), exact(window.high), shown(mean_of(v[2])),
+                           shown(mean_of(v[3])), shown(mean_of(v[4])), shown(mean_of(v[5])),
+                           shown(mean_of(v[6])), v[0].size(), learning);
   }
   const auto runs_csv = options.out / "figure3_runs.csv";
   const auto summary_csv = options.out / "figure3.csv";
@@ -218,6 +251,14 @@ void figure3(const Figure3Options& options) {
   }
   std::vector<Run> runs;
   for (const World& world : worlds(options.rules)) {
+    for (const char* policy : {"always_forward", "stop_on_red"}) {
+      for (std::int32_t s = 1; s <= options.sweep.seeds; ++s) {
+        runs.push_back({fmt::format("{}_{}_{}_s{:03}", world.name, world.rules, policy, s),
+                        [world, policy, s, &options] {
+                          return run_reference(world, policy, std::uint64_t(s), options);
+                        }});
+      }
+    }
     for (bool merging : merge_settings) {
       for (ArbiterKind arbiter : {ArbiterKind::nearest_neighbor, ArbiterKind::greatest_mass}) {
         for (std::int32_t s = 1; s <= options.sweep.seeds; ++s) {

@@ -54,17 +54,41 @@ case "$case_name" in
       "monolithic at 8 goals over 1.5x the modular nearest neighbor"
     ;;
   figure3)
-    "$exe" figure3 --seeds 3 --steps 60000 --points 10 --out "$work/out" --jobs 2 --no-progress \
-      --merge auto
+    "$exe" figure3 --seeds 3 --steps 60000 --points 10 --horizon 2500 --horizon-points 5 \
+      --out "$work/out" --jobs 2 --no-progress --merge auto
     csv="$work/out/figure3.csv"
-    nn=$(value "$csv" 'world=="obstacles" && arbiter=="nearest_neighbor" && steps==60000' mean)
-    gm=$(value "$csv" 'world=="obstacles" && arbiter=="greatest_mass" && steps==60000' mean)
-    check "$gm" ">" "$nn" "greatest mass ahead of nearest neighbor with obstacles"
-    nm=$(value "$csv" 'world=="obstacles" && arbiter=="nearest_neighbor+merging" && steps==60000' mean)
-    check "$nm" ">" "$(awk -v x="$nn" 'BEGIN { print 2 * x }')" \
-      "nearest neighbor + merging over twice nearest neighbor with obstacles"
-    ln=$(value "$csv" 'world=="lights" && arbiter=="nearest_neighbor" && steps==60000' mean)
-    check "$ln" ">" 0 "nearest neighbor earns reward in the lights-only world"
+    for rules in passing literal; do
+      at="world==\"obstacles\" && rules==\"$rules\" && steps==60000"
+      nn=$(value "$csv" "$at && arbiter==\"nearest_neighbor\"" mean)
+      gm=$(value "$csv" "$at && arbiter==\"greatest_mass\"" mean)
+      check "$gm" ">" "$nn" "greatest mass ahead of nearest neighbor with obstacles ($rules)"
+      nm=$(value "$csv" "$at && arbiter==\"nearest_neighbor+merging\"" mean)
+      check "$nm" ">" "$(awk -v x="$nn" 'BEGIN { print 2 * x }')" \
+        "nearest neighbor + merging over twice nearest neighbor with obstacles ($rules)"
+    done
+    # The passing rules end the farming: the literal reward keeps the car in lights' rows
+    # (about 30% of its steps), the passing one about as often as driving through them.
+    lit="world==\"lights\" && rules==\"literal\" && arbiter==\"nearest_neighbor\" && steps==60000"
+    pas="world==\"lights\" && rules==\"passing\" && arbiter==\"nearest_neighbor\" && steps==60000"
+    check "$(value "$csv" "$lit" light_row_share)" ">" \
+      "$(awk -v x="$(value "$csv" "$pas" light_row_share)" 'BEGIN { print 1.5 * x }')" \
+      "the literal reward keeps the car in lights' rows over 1.5x as often as the passing one"
+    # Passing: the learners beat driving straight on, and run fewer red lights than it.
+    fwd="world==\"lights\" && rules==\"passing\" && arbiter==\"always_forward\" && steps==60000"
+    check "$(value "$csv" "$pas" mean)" ">" "$(value "$csv" "$fwd" mean)" \
+      "nearest neighbor ahead of always_forward in the passing lights world"
+    check "$(value "$csv" "$pas" red_share)" "<" "$(value "$csv" "$fwd" red_share)" \
+      "nearest neighbor arrives on red less often than always_forward"
+    check "$(value "$csv" "$fwd" still_share)" "==" 0 "always_forward never stands still"
+    # Intervals: around the mean, and points at the paper's horizon.
+    low=$(value "$csv" "$pas" ci_low)
+    high=$(value "$csv" "$pas" ci_high)
+    mean=$(value "$csv" "$pas" mean)
+    check "$low" "<" "$high" "the bootstrap interval has width"
+    check "$low" "<=" "$mean" "the interval's low end at most the mean"
+    check "$high" ">=" "$mean" "the interval's high end at least the mean"
+    h=$(value "$csv" 'world=="lights" && rules=="passing" && arbiter=="greatest_mass" && steps==500' seeds)
+    check "${h:-0}" "==" 3 "a point at 500 steps (the horizon's), over 3 seeds"
     ;;
   fruit)
     "$exe" fruit --seeds 2 --episodes 600 --eval-every 300 --eval-episodes 20 \
