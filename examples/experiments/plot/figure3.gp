@@ -2,8 +2,10 @@
 # against greatest mass, and each with merging when the CSV has them (figure3 --merge auto), in
 # the obstacles world and in the lights-only world, under the passing rules (top) and the
 # paper's literal reward (bottom). Lines: the mean over the seeds; bands: its 95% bootstrap
-# interval. Two files: figure3.* over the whole run, figure3_horizon.* over the paper's horizon
-# (the first `horizon` steps, 2,500 unless given).
+# interval; thin dotted lines: the scripted drivers always_forward and stop_on_red (in the
+# obstacles world they coincide). Two files: figure3.* over the whole run, figure3_horizon.* over the paper's horizon
+# (the first `horizon` steps, 2,500 unless given), without the merging curves: nothing is
+# merged in merging's warm-up (10,000 steps), so there they are the plain arbiters' curves.
 #   gnuplot -e "data='DIR'; out='DIR'" figure3.gp
 if (!exists("data")) data = "experiments-out"
 if (!exists("out")) out = "docs/figures"
@@ -20,21 +22,32 @@ do for [view in "long horizon"] {
   do for [t in "svg pngcairo"] {
     if (t eq "svg") { set terminal svg size 1100,900 dynamic font "sans,12" noenhanced; set output out . "/" . name . ".svg" }
     if (t eq "pngcairo") { set terminal pngcairo size 1100,900 font "sans,11" noenhanced; set output out . "/" . name . ".png" }
-    if (view eq "long") { set xrange [*:*]; set format x "%.0s%c" } else { set xrange [0:horizon]; set format x "%.0f" }
+    if (view eq "long") { set xrange [*:*]; set format x "%.0s%c"; set key bottom right } else { set xrange [0:horizon]; set format x "%.0f"; set key below horizontal maxrows 2 samplen 2 spacing 0.9 }
     set multiplot layout 2,2
     do for [r in "passing literal"] {
       do for [w in "obstacles lights"] {
         set title (w eq "obstacles" ? "SID, " . cap(r) . ": road and obstacles, no lights" : "SID, " . cap(r) . ": lights only")
         set xlabel "training steps"
         set ylabel "average cumulative reward per step"
-        plot file using 4:(pick(w, r, "nearest_neighbor", 6)):(pick(w, r, "nearest_neighbor", 7)) with filledcurves fs transparent solid 0.25 lc 1 notitle, \
-             file using 4:(pick(w, r, "nearest_neighbor", 5)) with lines lw 2 lc 1 title "nearest neighbor", \
-             file using 4:(pick(w, r, "greatest_mass", 6)):(pick(w, r, "greatest_mass", 7)) with filledcurves fs transparent solid 0.25 lc 2 notitle, \
-             file using 4:(pick(w, r, "greatest_mass", 5)) with lines lw 2 lc 2 title "greatest mass", \
-             file using 4:(pick(w, r, "nearest_neighbor+merging", 6)):(pick(w, r, "nearest_neighbor+merging", 7)) with filledcurves fs transparent solid 0.25 lc 3 notitle, \
-             file using 4:(pick(w, r, "nearest_neighbor+merging", 5)) with lines lw 2 lc 3 title "nearest neighbor + merging", \
-             file using 4:(pick(w, r, "greatest_mass+merging", 6)):(pick(w, r, "greatest_mass+merging", 7)) with filledcurves fs transparent solid 0.25 lc 4 notitle, \
-             file using 4:(pick(w, r, "greatest_mass+merging", 5)) with lines lw 2 dt 2 lc 4 title "greatest mass + merging"
+        if (view eq "long") {
+          plot file using 4:(pick(w, r, "nearest_neighbor", 6)):(pick(w, r, "nearest_neighbor", 7)) with filledcurves fs transparent solid 0.25 lc 1 notitle, \
+               file using 4:(pick(w, r, "nearest_neighbor", 5)) with lines lw 2 lc 1 title "nearest neighbor", \
+               file using 4:(pick(w, r, "greatest_mass", 6)):(pick(w, r, "greatest_mass", 7)) with filledcurves fs transparent solid 0.25 lc 2 notitle, \
+               file using 4:(pick(w, r, "greatest_mass", 5)) with lines lw 2 lc 2 title "greatest mass", \
+               file using 4:(pick(w, r, "nearest_neighbor+merging", 6)):(pick(w, r, "nearest_neighbor+merging", 7)) with filledcurves fs transparent solid 0.25 lc 3 notitle, \
+               file using 4:(pick(w, r, "nearest_neighbor+merging", 5)) with lines lw 2 lc 3 title "nearest neighbor + merging", \
+               file using 4:(pick(w, r, "greatest_mass+merging", 6)):(pick(w, r, "greatest_mass+merging", 7)) with filledcurves fs transparent solid 0.25 lc 4 notitle, \
+               file using 4:(pick(w, r, "greatest_mass+merging", 5)) with lines lw 2 dt 2 lc 4 title "greatest mass + merging", \
+               file using 4:(pick(w, r, "stop_on_red", 5)) with lines lw 1 dt 3 lc rgb "black" title "scripted: stop_on_red", \
+               file using 4:(pick(w, r, "always_forward", 5)) with lines lw 1 dt 4 lc rgb "gray40" title "scripted: always_forward"
+        } else {
+          plot file using 4:(pick(w, r, "nearest_neighbor", 6)):(pick(w, r, "nearest_neighbor", 7)) with filledcurves fs transparent solid 0.25 lc 1 notitle, \
+               file using 4:(pick(w, r, "nearest_neighbor", 5)) with lines lw 2 lc 1 title "nearest neighbor", \
+               file using 4:(pick(w, r, "greatest_mass", 6)):(pick(w, r, "greatest_mass", 7)) with filledcurves fs transparent solid 0.25 lc 2 notitle, \
+               file using 4:(pick(w, r, "greatest_mass", 5)) with lines lw 2 lc 2 title "greatest mass", \
+               file using 4:(pick(w, r, "stop_on_red", 5)) with lines lw 1 dt 3 lc rgb "black" title "scripted: stop_on_red", \
+               file using 4:(pick(w, r, "always_forward", 5)) with lines lw 1 dt 4 lc rgb "gray40" title "scripted: always_forward"
+        }
       }
     }
     unset multiplot
