@@ -4,7 +4,8 @@
 // paper's literal reward (examples/sid.rwd); each agent is the one rewardc_add_agent()
 // generated from its rules' spec. Besides the reward, each run counts how the car drives:
 // the steps that do not advance it, the steps that end in a light's row, the lights met on
-// red, the steps that end on an obstacle. Two scripted drivers give the reference lines.
+// red, the steps that end on an obstacle or off the road, the jumps. Two scripted drivers give
+// the reference lines.
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -55,9 +56,9 @@ std::vector<World> worlds(const std::string& rules) {
 // The value columns start at column 5.
 constexpr const char* run_header =
     "world,rules,arbiter,seed,steps,average_reward_per_step,window_reward_per_step,still_share,"
-    "light_row_share,red_share,obstacle_share,sidewalk_share\n";
+    "light_row_share,red_share,obstacle_share,sidewalk_share,jump_share\n";
 constexpr std::size_t first_value_column = 5;
-constexpr std::size_t value_columns = 7;
+constexpr std::size_t value_columns = 8;
 
 bool advances(std::int32_t action) {
   return action == static_cast<std::int32_t>(SidAction::forward) ||
@@ -74,6 +75,7 @@ struct Counts {
   std::uint64_t red = 0;        // of those, the ones it arrived at on red
   std::uint64_t obstacle = 0;   // steps that ended on an obstacle
   std::uint64_t sidewalk = 0;   // steps that ended off the road
+  std::uint64_t jumps = 0;      // steps whose action was a jump
 };
 
 // Whether the curve has a point at step t: every `every` steps, and every `horizon_every` steps
@@ -109,6 +111,8 @@ std::string drive(const World& world, const std::string& curve, std::uint64_t se
     counts.light_row += in_light_row ? 1 : 0;
     counts.obstacle += r.observation[12] != 0 ? 1 : 0;  // obst[0][0]
     counts.sidewalk += r.observation[3] == 0 ? 1 : 0;   // road[0][0]
+    counts.jumps +=
+        advances(action) && action != static_cast<std::int32_t>(SidAction::forward) ? 1 : 0;
     if (in_light_row && advances(action) && light_before > 0 &&
         static_cast<SidLight>(r.observation[18]) == SidLight::red) {
       ++counts.red;  // arrived in the row on red (the light is counted when left behind)
@@ -123,12 +127,13 @@ std::string drive(const World& world, const std::string& curve, std::uint64_t se
     if (is_point(t, options)) {
       const double steps = double(t);
       text += fmt::format(
-          "{},{},{},{},{},{},{},{},{},{},{},{}\n", world.name, world.rules, curve, seed, t,
+          "{},{},{},{},{},{},{},{},{},{},{},{},{}\n", world.name, world.rules, curve, seed, t,
           exact(counts.reward / steps), exact(window_reward / double(t - window_start)),
           exact(double(counts.still) / steps), exact(double(counts.light_row) / steps),
           counts.lights == 0 ? std::string("nan")
                              : exact(double(counts.red) / double(counts.lights)),
-          exact(double(counts.obstacle) / steps), exact(double(counts.sidewalk) / steps));
+          exact(double(counts.obstacle) / steps), exact(double(counts.sidewalk) / steps),
+          exact(double(counts.jumps) / steps));
       window_reward = 0;
       window_start = t;
     }
@@ -175,7 +180,9 @@ std::string run_reference(const World& world, const std::string& policy, std::ui
 // OUT/figure3_runs.csv (every run's rows) and OUT/figure3.csv: per (world, rules, arbiter,
 // steps) the mean of the average reward per step over the seeds with its 95% percentile
 // bootstrap interval, its quartiles, and the means (with intervals for the reward per step
-// since the previous point) of the other columns.
+// since the previous point) of the other columns; OUT/figure3_paired.csv: greatest mass minus
+// nearest neighbor seed by seed, with its interval and the seeds where greatest mass is ahead,
+// and the same difference for the reward per step since the previous point.
 void write_csvs(const std::vector<std::string>& contents, const SweepOptions& options) {
   std::string all = run_header;
   std::vector<std::string> keys;
@@ -209,7 +216,9 @@ void write_csvs(const std::vector<std::string>& contents, const SweepOptions& op
   };
   std::string summary = fmt::format(
       "world,rules,arbiter,steps,mean,ci_low,ci_high,q1,median,q3,window_mean,window_ci_low,"
-      "window_ci_high,still_share,light_row_share,red_share,obstacle_share,sidewalk_share,seeds,"
+      "window_ci_high,still_share,light_row_share,red_share,obstacle_share,sidewalk_share,jump_"
+      "share,"
+      "seeds,"
       "{}\n",
       learning_columns);
   const std::string learning = learning_values(options);
@@ -219,18 +228,54 @@ void write_csvs(const std::vector<std::string>& contents, const SweepOptions& op
     const Interval window = bootstrap_mean(v[1]);
     const Quartiles q = quartiles(v[0]);
     const auto shown = [](double x) { return std::isnan(x) ? std::string("nan") : exact(x); };
-    summary += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", keys[k],
+    summary += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", keys[k],
                            exact(average.estimate), exact(average.low), exact(average.high),
                            exact(q.q1), exact(q.median), exact(q.q3), exact(window.estimate),
                            exact(window.low), exact(window.high), shown(mean_of(v[2])),
                            shown(mean_of(v[3])), shown(mean_of(v[4])), shown(mean_of(v[5])),
-                           shown(mean_of(v[6])), v[0].size(), learning);
+                           shown(mean_of(v[6])), shown(mean_of(v[7])), v[0].size(), learning);
+  }
+  // Paired: greatest mass minus nearest neighbor, seed by seed (both drive the same episode
+  // seeds), per (world, rules, steps), for the plain arbiters and for them with merging.
+  std::string paired = fmt::format(
+      "world,rules,merging,steps,difference,ci_low,ci_high,greatest_mass_ahead,window_difference,"
+      "window_ci_low,window_ci_high,seeds,{}\n",
+      learning_columns);
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    const auto fields = parse_csv("\n" + keys[k] + "\n", true).at(0);
+    const bool merging = fields[2] == "nearest_neighbor+merging";
+    if (fields[2] != "nearest_neighbor" && !merging) {
+      continue;
+    }
+    const std::string other =
+        fmt::format("{},{},{},{}", fields[0], fields[1],
+                    merging ? "greatest_mass+merging" : "greatest_mass", fields[3]);
+    const auto found = index.find(other);
+    if (found == index.end() || values[found->second][0].size() != values[k][0].size()) {
+      continue;
+    }
+    std::vector<double> difference;
+    std::vector<double> window_difference;
+    std::size_t ahead = 0;
+    for (std::size_t i = 0; i < values[k][0].size(); ++i) {
+      difference.push_back(values[found->second][0][i] - values[k][0][i]);
+      window_difference.push_back(values[found->second][1][i] - values[k][1][i]);
+      ahead += difference.back() > 0 ? 1 : 0;
+    }
+    const Interval d = bootstrap_mean(difference);
+    const Interval w = bootstrap_mean(window_difference);
+    paired += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{}\n", fields[0], fields[1],
+                          merging ? 1 : 0, fields[3], exact(d.estimate), exact(d.low),
+                          exact(d.high), ahead, exact(w.estimate), exact(w.low), exact(w.high),
+                          difference.size(), learning);
   }
   const auto runs_csv = options.out / "figure3_runs.csv";
   const auto summary_csv = options.out / "figure3.csv";
+  const auto paired_csv = options.out / "figure3_paired.csv";
   write_atomically(runs_csv, all);
   write_atomically(summary_csv, summary);
-  std::printf("%s\n%s\n", summary_csv.c_str(), runs_csv.c_str());
+  write_atomically(paired_csv, paired);
+  std::printf("%s\n%s\n%s\n", summary_csv.c_str(), paired_csv.c_str(), runs_csv.c_str());
 }
 
 }  // namespace
