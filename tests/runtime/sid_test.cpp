@@ -477,6 +477,9 @@ TEST_CASE("sid: bad use is refused") {
   SidConfig density;
   density.obstacle_density = 1.5;
   CHECK_THROWS_AS(SidWorld(density), std::invalid_argument);
+  SidConfig rules;
+  rules.rules = static_cast<SidRules>(2);  // neither literal nor passing
+  CHECK_THROWS_AS(SidWorld(rules), std::invalid_argument);
 }
 
 TEST_CASE("sid: the same seed gives the same trajectory, different seeds differ") {

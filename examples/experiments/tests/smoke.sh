@@ -196,6 +196,9 @@ case "$case_name" in
     usage "--jobs 0: expected an integer in 1 .. 1024" fruit --jobs 0
     usage "--points 0: expected an integer in 1 .. 100000" figure3 --points 0
     usage "--merge on: expected off or auto" figure3 --merge on
+    usage "--rules paper: expected passing, literal or both" figure3 --rules paper
+    usage "--horizon 0: expected an integer in 1 .. 1000000000" figure3 --horizon 0
+    usage "--horizon-points -1: expected an integer in 0 .. 100000" figure3 --horizon-points -1
     usage "--merge yes: expected off or auto" fruit --merge yes
     usage "--episodes 2^10: expected an integer in 1 .. 1000000" fruit --episodes 2^10
     usage "--eval-episodes +5: expected an integer in 1 .. 1000000" fruit --eval-episodes +5
