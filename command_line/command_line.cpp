@@ -4,6 +4,8 @@
 #include <charconv>
 #include <cmath>
 #include <iostream>
+#include <optional>
+#include <string_view>
 #include <system_error>
 
 #include <fmt/format.h>
@@ -185,24 +187,65 @@ CLI::Option* add_integer_option(CLI::App& app, const std::string& name, const In
 
 }  // namespace detail
 
+namespace {
+
+std::optional<double> parse_real(std::string_view text, const RealRange& range) {
+  double value = 0;
+  const char* end = text.data() + text.size();
+  auto [at, error] = std::from_chars(text.data(), end, value);
+  if (text.empty() || error != std::errc{} || at != end || !std::isfinite(value) ||
+      value < range.low || value > range.high) {
+    return std::nullopt;
+  }
+  return value;
+}
+
+std::string range_text(const RealRange& range) {
+  const bool bounded = range.low > -std::numeric_limits<double>::max() ||
+                       range.high < std::numeric_limits<double>::max();
+  return bounded ? fmt::format(" in [{}, {}]", range.low, range.high) : std::string();
+}
+
+}  // namespace
+
 CLI::Option* add_real_option(CLI::App& app, const std::string& name, double& target,
                              const RealRange& range, const std::string& description) {
   auto parse = [name, range, &target](const std::string& text) {
-    double value = 0;
-    const char* end = text.data() + text.size();
-    auto [at, error] = std::from_chars(text.data(), end, value);
-    if (text.empty() || error != std::errc{} || at != end || !std::isfinite(value) ||
-        value < range.low || value > range.high) {
-      const bool bounded = range.low > -std::numeric_limits<double>::max() ||
-                           range.high < std::numeric_limits<double>::max();
-      throw UsageError{fmt::format(
-          "{} {}: expected a number{}", name, text.empty() ? "''" : text,
-          bounded ? fmt::format(" in [{}, {}]", range.low, range.high) : std::string())};
+    const std::optional<double> value = parse_real(text, range);
+    if (!value) {
+      throw UsageError{fmt::format("{} {}: expected a number{}", name, text.empty() ? "''" : text,
+                                   range_text(range))};
     }
-    target = value;
+    target = *value;
   };
   CLI::Option* option = app.add_option_function<std::string>(name, parse, description);
   option->type_name("NUMBER");
+  return option;
+}
+
+CLI::Option* add_real_list_option(CLI::App& app, const std::string& name,
+                                  std::vector<double>& target, const RealRange& range,
+                                  const std::string& description) {
+  auto parse = [name, range, &target](const std::string& text) {
+    std::vector<double> values;
+    std::string_view rest = text;
+    for (;;) {
+      const std::size_t comma = rest.find(',');
+      const std::optional<double> value = parse_real(rest.substr(0, comma), range);
+      if (!value) {
+        throw UsageError{fmt::format("{} {}: expected numbers{} separated by commas", name,
+                                     text.empty() ? "''" : text, range_text(range))};
+      }
+      values.push_back(*value);
+      if (comma == std::string_view::npos) {
+        break;
+      }
+      rest.remove_prefix(comma + 1);
+    }
+    target = std::move(values);
+  };
+  CLI::Option* option = app.add_option_function<std::string>(name, parse, description);
+  option->type_name("N,N,...");
   return option;
 }
 

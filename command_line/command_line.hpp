@@ -82,6 +82,12 @@ struct RealRange {
 CLI::Option* add_real_option(CLI::App& app, const std::string& name, double& target,
                              const RealRange& range, const std::string& description);
 
+// The same for a comma-separated list of such numbers, at least one: `--alphas 0.1,x` is the
+// usage error "OPTION TEXT: expected numbers in [LOW, HIGH] separated by commas".
+CLI::Option* add_real_list_option(CLI::App& app, const std::string& name,
+                                  std::vector<double>& target, const RealRange& range,
+                                  const std::string& description);
+
 // An option taking one of `choices`; anything else is the usage error unknown_choice() words.
 CLI::Option* add_choice_option(CLI::App& app, const std::string& name, std::string& target,
                                std::vector<std::string> choices, const std::string& description);

@@ -291,11 +291,6 @@ void fruit_hra(const FruitHraOptions& options) {
       throw std::invalid_argument(fmt::format("--alphas {}: a step size must be in (0, 1]", a));
     }
   }
-  for (double e : options.epsilons) {
-    if (!(e >= 0 && e <= 1)) {
-      throw std::invalid_argument(fmt::format("--epsilons {}: must be in [0, 1]", e));
-    }
-  }
   const std::vector<HraAgent> all_agents = agents();
 
   // Selection: every tuned agent at every setting, on the selection seeds.

@@ -155,11 +155,11 @@ int main(int argc, char** argv) {
   add_count(hra_command, "--step-cap", hra.step_cap, {1, 1'000'000}, "Episode length cap");
   add_count(hra_command, "--selection-seeds", hra.selection_seeds, {1, 100'000},
             "Seeds each agent's best setting is chosen on (100001 ..)");
-  hra_command->add_option("--alphas", hra.alphas, "Step sizes of the grid")
-      ->delimiter(',')
+  rewardc::command_line::add_real_list_option(*hra_command, "--alphas", hra.alphas, {0, 1},
+                                              "Step sizes of the grid, in (0, 1]")
       ->default_str("0.1,0.5,1");
-  hra_command->add_option("--epsilons", hra.epsilons, "Exploration rates of the grid")
-      ->delimiter(',')
+  rewardc::command_line::add_real_list_option(*hra_command, "--epsilons", hra.epsilons, {0, 1},
+                                              "Exploration rates of the grid")
       ->default_str("0.05,0.1,0.3,1");
   if (std::optional<int> status =
           rewardc::command_line::parse_command_line(app, argc, argv, "rewardc_experiments")) {

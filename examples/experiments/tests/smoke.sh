@@ -208,7 +208,13 @@ case "$case_name" in
     usage "unknown option '--bogus' for figure3" figure3 --bogus
     usage "unknown option '--sedes' for fruit; did you mean '--seeds'?" fruit --sedes 3
     usage "unknown command 'fgure1'; did you mean 'figure1'?" fgure1
-    usage "expected a command: figure1, figure3 or fruit"
+    usage "expected a command: figure1, figure3, fruit or fruit-hra"
+    usage "--alphas 0.1,abc: expected numbers in [0, 1] separated by commas" \
+      fruit-hra --alphas 0.1,abc
+    usage "--epsilons 2: expected numbers in [0, 1] separated by commas" fruit-hra --epsilons 2
+    usage "--alphas 0: a step size must be in (0, 1]" fruit-hra --alphas 0
+    usage "unknown option '--alpha' for fruit-hra; did you mean '--alphas'?" fruit-hra --alpha 1
+    usage "--fruits 11: expected an integer in 1 .. 10" fruit-hra --fruits 11
     usage "--steps -1: expected an integer in 1 .. 1000000000" figure3 --steps -1
     usage "--steps 99999999999999999999: expected an integer in 1 .. 1000000000" \
       figure3 --steps 99999999999999999999
