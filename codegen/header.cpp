@@ -236,7 +236,10 @@ class HeaderWriter {
         "  for (std::int64_t k = 0; k < count; ++k) {\n"
         "    std::string element(name);\n"
         "    for (std::int32_t i : index) {\n"
-        "      element += \"[\" + std::to_string(i) + \"]\";\n"
+        // Appended piece by piece: GCC 12 at -O3 warns (-Wrestrict, falsely) on "[" + ... + "]".
+        "      element += '[';\n"
+        "      element += std::to_string(i);\n"
+        "      element += ']';\n"
         "    }\n"
         "    out.push_back({element, values, lowest});\n"
         "    for (std::size_t i = d.size(); i-- > 0;) {\n"

@@ -57,6 +57,14 @@ rewardc_add_agent(codegen_ranges SPEC codegen/specs/ranges.rwd)
 rewardc_add_test(codegen_tests codegen/codegen_test.cpp)
 target_link_libraries(codegen_tests PRIVATE codegen_gridworld codegen_sid codegen_fruit
   codegen_names codegen_constructs codegen_ranges)
+# The same headers at -O3, where the warnings of the optimizer's flow analysis appear: built
+# with the tests, so that with REWARDC_WERROR a warning fails the build; run, it does nothing.
+add_executable(codegen_optimized_headers codegen/optimized_headers.cpp)
+target_compile_options(codegen_optimized_headers PRIVATE -O3)
+target_link_libraries(codegen_optimized_headers PRIVATE codegen_gridworld codegen_sid
+  codegen_fruit codegen_names codegen_constructs codegen_ranges rewardc::options)
+add_test(NAME "codegen: the generated headers build warning-free at -O3"
+  COMMAND codegen_optimized_headers)
 
 # docs/codegen.md's example program, compiled against the header it names and run: its
 # greedy episode after training must visit every goal (codegen_test.cpp checks that the

@@ -1,0 +1,17 @@
+// Every generated header of the codegen tests, compiled at -O3 (tests/CMakeLists.txt): the
+// optimizer's flow analysis raises warnings that -O2 does not (GCC 12's -Wrestrict once did in
+// add_sensor), and users build their agents optimized with warnings as errors.
+#include "codegen_constructs.hpp"
+#include "codegen_fruit.hpp"
+#include "codegen_gridworld.hpp"
+#include "codegen_names.hpp"
+#include "codegen_ranges.hpp"
+#include "codegen_sid.hpp"
+
+// The layouts instantiate add_sensor, the agents the runtime's hot path.
+int main() {
+  auto grid = gen_grid::make_agent(gen_grid::Task::layout());
+  auto sid = gen_sid::make_agent(gen_sid::Task::layout());
+  auto fruit = gen_fruit::make_agent(gen_fruit::Task::layout());
+  return int(grid.steps() + sid.steps() + fruit.steps());
+}
