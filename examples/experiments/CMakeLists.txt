@@ -64,6 +64,8 @@ target_link_libraries(rewardc_experiments PRIVATE
 if(REWARDC_BUILD_TESTS)
   rewardc_add_test(experiments_statistics_tests tests/statistics_test.cpp)
   target_link_libraries(experiments_statistics_tests PRIVATE rewardc_experiments_statistics)
+  rewardc_add_test(experiments_figure1_tests tests/figure1_criterion_test.cpp)
+  target_include_directories(experiments_figure1_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   # Reduced runs of each experiment asserting the paper's qualitative results, and the sweep
   # machinery (--jobs, --shard, restart), and its usage errors: a few seconds each
   # (tests/smoke.sh).

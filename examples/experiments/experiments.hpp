@@ -25,7 +25,19 @@ struct Figure1Options {
   std::uint64_t mono_cap = 50'000'000;  // the monolithic agent's
   std::int32_t eval_starts = 20;
   std::string implementation = "auto";  // auto | generated | dynamic (modular agents)
+  std::int32_t hold = 3;                // consecutive passing evaluations (the pass must hold)
+  bool online = false;                  // also the criterion with the epsilon-greedy policy
+  // --grid: choose each agent's alpha and epsilon on the selection seeds first (the sweep
+  // figure1_grid), then run the figure's seeds at each agent's best setting.
+  bool grid = false;
+  std::vector<double> grid_alphas = {0.1, 0.5, 1};
+  std::vector<double> grid_epsilons = {0.05, 0.1, 0.3};
+  std::vector<std::int32_t> selection_goals = {3, 10, 40};
+  std::int32_t selection_seeds = 10;  // seeds selection_seed_base + 1 .. + selection_seeds
 };
+// The selection seeds start above every plotted seed a sweep may use (--seeds is at most
+// 100,000), so no layout is both used to choose a setting and plotted.
+inline constexpr std::uint64_t selection_seed_base = 1'000'000;
 void figure1(const Figure1Options& options);
 
 struct Figure3Options {

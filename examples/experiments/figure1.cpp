@@ -1,9 +1,13 @@
 // Figure 1: training steps to the criterion against the number of goals, for the monolithic
 // Q-learner and the modular agents (each arbiter with Q-learning, local Sarsa, global greedy).
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <new>
+#include <optional>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -12,6 +16,7 @@
 
 #include "experiments.hpp"
 #include "grid_task.hpp"
+#include "statistics.hpp"
 
 namespace rewardc::experiments {
 
@@ -49,18 +54,32 @@ AgentKind agent_kind(const std::string& name) {
   return it->second;
 }
 
+// An agent's learning settings: a grid point, or the shared --alpha and --epsilon.
+struct Setting {
+  double alpha = 0.5;
+  double epsilon = 0.1;
+};
+
 constexpr const char* run_header =
-    "agent,goals,seed,implementation,status,steps,evaluations,perfect_mean_steps,"
-    "final_mean_steps,final_completed,note\n";
+    "agent,goals,seed,implementation,alpha,epsilon,status,steps,first_pass_steps,evaluations,"
+    "trained_steps,reference_mean_steps,reference_exact,reference_lower_mean_steps,"
+    "arbiter_mean_steps,arbiter_completed,arbiter_meets,own_status,own_steps,online_status,"
+    "online_steps,final_mean_steps,final_completed,note\n";
 
 std::string run_one(const AgentKind& kind, std::int32_t goals, std::uint64_t seed,
-                    const Figure1Options& options) {
+                    const Figure1Options& options, Setting setting, bool online) {
   GridSetup setup;
   setup.goals = goals;
   setup.seed = seed;
   setup.eval_starts = options.eval_starts;
   setup.cap = kind.monolithic ? options.mono_cap : options.cap;
-  AgentConfig config = base_config(options.sweep, seed, agent_stream);
+  setup.hold = options.hold;
+  setup.online = online;
+  setup.modular = !kind.monolithic;
+  SweepOptions sweep = options.sweep;
+  sweep.alpha = setting.alpha;
+  sweep.epsilon = setting.epsilon;
+  AgentConfig config = base_config(sweep, seed, agent_stream);
   config.arbiter = kind.arbiter;
   config.learner.kind = kind.learner;
   // One goal is one module: nothing to merge, so the agent runs as without merging.
@@ -92,12 +111,518 @@ std::string run_one(const AgentKind& kind, std::int32_t goals, std::uint64_t see
   }
   // Commas would break the CSV; the note is prose.
   std::replace(outcome.note.begin(), outcome.note.end(), ',', ';');
-  const bool ran = outcome.status != "unallocatable";
-  return std::string(run_header) +
-         fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", kind.name, goals, seed, implementation,
-                     outcome.status, ran ? std::to_string(outcome.steps) : "", outcome.evaluations,
-                     ran ? exact(outcome.perfect_mean) : "", ran ? exact(outcome.final_mean) : "",
-                     ran ? exact(outcome.final_completed) : "", outcome.note);
+  const std::string head = fmt::format("{},{},{},{},{},{},{}", kind.name, goals, seed,
+                                       implementation, exact(setting.alpha),
+                                       exact(setting.epsilon), outcome.status);
+  if (outcome.status == "unallocatable") {
+    return std::string(run_header) + head + ",,,,,,,,,,,,,,,,," + outcome.note + "\n";
+  }
+  const bool own = outcome.own_status != "n/a";
+  const bool on = outcome.online_status != "off";
+  return std::string(run_header) + head +
+         fmt::format(
+             ",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", outcome.steps,
+             outcome.first_pass > 0 ? std::to_string(outcome.first_pass) : "",
+             outcome.evaluations, outcome.trained, exact(outcome.reference_mean),
+             outcome.reference_exact ? 1 : 0, exact(outcome.reference_lower),
+             kind.monolithic ? "" : exact(outcome.arbiter_mean),
+             kind.monolithic ? "" : exact(outcome.arbiter_completed),
+             kind.monolithic ? "" : (outcome.arbiter_meets ? "1" : "0"), outcome.own_status,
+             own ? std::to_string(outcome.own_steps) : "", outcome.online_status,
+             on ? std::to_string(outcome.online_steps) : "", exact(outcome.final_mean),
+             exact(outcome.final_completed), outcome.note);
+}
+
+// The rows of a sweep's result files with their header's column names.
+struct Table {
+  std::map<std::string, std::size_t> column;
+  std::vector<std::vector<std::string>> rows;
+  const std::string& at(const std::vector<std::string>& row, const std::string& name) const {
+    return row.at(column.at(name));
+  }
+};
+
+Table table_of(const std::vector<std::string>& contents) {
+  Table table;
+  const auto header = parse_csv(run_header, false).at(0);
+  for (std::size_t c = 0; c < header.size(); ++c) {
+    table.column[header[c]] = c;
+  }
+  for (const std::string& text : contents) {
+    for (auto& row : parse_csv(text, true)) {
+      table.rows.push_back(std::move(row));
+    }
+  }
+  return table;
+}
+
+// One point's runs under one reading: the times (at the cap when censored) and the survival
+// data, the runs that could not be allocated left out.
+struct Reading {
+  std::vector<SurvivalTime> runs;
+  std::size_t reached = 0;
+  std::size_t censored = 0;
+};
+
+Reading reading(const Table& table, const std::vector<const std::vector<std::string>*>& rows,
+                const std::string& status_column, const std::string& steps_column) {
+  Reading r;
+  for (const auto* row : rows) {
+    const std::string& status = table.at(*row, status_column);
+    if (status != "reached" && status != "censored") {
+      continue;  // unallocatable, n/a, off
+    }
+    const bool censored = status == "censored";
+    r.runs.push_back({std::stod(table.at(*row, steps_column)), censored});
+    (censored ? r.censored : r.reached) += 1;
+  }
+  return r;
+}
+
+// The Kaplan-Meier time where the estimated share still running falls to 1 - p (p = 0.5: the
+// median), or nothing when it stays above ("not reached": no interpolation with the cap).
+std::optional<double> km_quantile(const Reading& r, double p) {
+  if (r.runs.empty()) {
+    return std::nullopt;
+  }
+  for (const SurvivalPoint& point : kaplan_meier(r.runs)) {
+    if (point.survival <= 1 - p + 1e-12) {
+      return point.time;
+    }
+  }
+  return std::nullopt;
+}
+
+std::string text_of(const std::optional<double>& v) {
+  return v ? exact(*v) : "";
+}
+
+// Why a point has no median: the cap ended too many runs (not_reached), or the perfect arbiter
+// itself fails the criterion on at least half of the layouts, so even exact values could not
+// give a median (converged_failure).
+std::string median_status(const Reading& r, const std::optional<double>& median,
+                          std::size_t arbiter_meets, bool modular) {
+  if (r.runs.empty()) {
+    return "unallocatable";
+  }
+  if (median) {
+    return "reached";
+  }
+  if (modular && 2 * arbiter_meets <= r.runs.size()) {
+    return "converged_failure";
+  }
+  return "not_reached";
+}
+
+struct Point {
+  std::string agent;
+  std::int32_t goals = 0;
+  std::vector<const std::vector<std::string>*> rows;
+};
+
+// The points of a table, (agent, goals) in first-seen order.
+std::vector<Point> points_of(const Table& table, bool with_setting) {
+  std::vector<Point> points;
+  std::map<std::string, std::size_t> index;
+  for (const auto& row : table.rows) {
+    std::string key = table.at(row, "agent") + "," + table.at(row, "goals");
+    if (with_setting) {
+      key += "," + table.at(row, "alpha") + "," + table.at(row, "epsilon");
+    }
+    auto [it, added] = index.try_emplace(key, points.size());
+    if (added) {
+      points.push_back({table.at(row, "agent"), std::stoi(table.at(row, "goals")), {}});
+    }
+    points[it->second].rows.push_back(&row);
+  }
+  return points;
+}
+
+std::size_t count_of(const Table& table, const Point& point, const std::string& column,
+                     const std::string& value) {
+  std::size_t n = 0;
+  for (const auto* row : point.rows) {
+    n += table.at(*row, column) == value ? 1 : 0;
+  }
+  return n;
+}
+
+std::optional<double> median_of(const Table& table, const Point& point,
+                                const std::string& column) {
+  std::vector<double> v;
+  for (const auto* row : point.rows) {
+    if (!table.at(*row, column).empty()) {
+      v.push_back(std::stod(table.at(*row, column)));
+    }
+  }
+  if (v.empty()) {
+    return std::nullopt;
+  }
+  return quartiles(v).median;
+}
+
+// figure1.csv: per (agent, goals) the three readings' Kaplan-Meier medians, and the context.
+std::string summary_csv(const Table& table, const std::vector<Point>& points,
+                        const Figure1Options& options) {
+  std::string out =
+      "agent,goals,implementation,runs,reached,censored,unallocatable,cap,km_q1,km_median,"
+      "km_q3,median_status,first_pass_km_median,arbiter_meets,own_reached,own_km_median,"
+      "own_median_status,online_reached,online_km_median,online_median_status,"
+      "reference_mean_steps,reference_lower_mean_steps,arbiter_mean_steps,final_mean_steps," +
+      std::string(learning_columns) + "\n";
+  for (const Point& p : points) {
+    const auto& first = *p.rows.at(0);
+    const bool mono = table.at(first, "implementation") == "monolithic";
+    const Reading tour = reading(table, p.rows, "status", "steps");
+    const Reading own = reading(table, p.rows, "own_status", "own_steps");
+    const Reading online = reading(table, p.rows, "online_status", "online_steps");
+    // The old reading: the first evaluation that passed at all, survival data as well.
+    Reading first_pass;
+    for (const auto* row : p.rows) {
+      if (table.at(*row, "status") == "unallocatable") {
+        continue;
+      }
+      const std::string& f = table.at(*row, "first_pass_steps");
+      first_pass.runs.push_back(
+          {f.empty() ? std::stod(table.at(*row, "steps")) : std::stod(f), f.empty()});
+    }
+    const std::size_t meets = count_of(table, p, "arbiter_meets", "1");
+    const auto median = km_quantile(tour, 0.5);
+    const auto own_median = km_quantile(own, 0.5);
+    const auto online_median = km_quantile(online, 0.5);
+    const std::uint64_t cap = mono ? options.mono_cap : options.cap;
+    out += fmt::format(
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+        p.agent, p.goals, table.at(first, "implementation"), p.rows.size(), tour.reached,
+        tour.censored, count_of(table, p, "status", "unallocatable"), cap,
+        text_of(km_quantile(tour, 0.25)), text_of(median), text_of(km_quantile(tour, 0.75)),
+        median_status(tour, median, meets, !mono),
+        text_of(first_pass.runs.empty() ? std::nullopt : km_quantile(first_pass, 0.5)),
+        mono ? "" : std::to_string(meets), own.reached, text_of(own_median),
+        own.runs.empty() ? "n/a" : median_status(own, own_median, own.runs.size(), true),
+        online.reached, text_of(online_median),
+        online.runs.empty() ? "off" : median_status(online, online_median, 0, false),
+        text_of(median_of(table, p, "reference_mean_steps")),
+        text_of(median_of(table, p, "reference_lower_mean_steps")),
+        text_of(median_of(table, p, "arbiter_mean_steps")),
+        text_of(median_of(table, p, "final_mean_steps")), table.at(first, "alpha"),
+        exact(options.sweep.gamma), table.at(first, "epsilon"));
+  }
+  return out;
+}
+
+// The per-seed times of a point under a reading, by seed (at the cap when censored).
+std::map<std::string, std::pair<double, bool>> by_seed(const Table& table, const Point& p,
+                                                       const std::string& status_column,
+                                                       const std::string& steps_column) {
+  std::map<std::string, std::pair<double, bool>> times;
+  for (const auto* row : p.rows) {
+    const std::string& status = table.at(*row, status_column);
+    if (status == "reached" || status == "censored") {
+      times[table.at(*row, "seed")] = {std::stod(table.at(*row, steps_column)),
+                                       status == "censored"};
+    }
+  }
+  return times;
+}
+
+struct Ratio {
+  std::size_t pairs = 0;
+  std::size_t mono_censored = 0;
+  std::size_t agent_censored = 0;
+  Interval ratio;
+};
+
+// Monolithic / modular per seed (the same layout), median and bootstrap interval; a censored
+// time enters at its cap, so a ratio with a censored monolithic time is a lower bound, one with
+// a censored modular time an upper bound (the counts say how many).
+std::optional<Ratio> paired_ratio(const Table& table, const Point& mono, const Point& agent,
+                                  const std::string& status_column,
+                                  const std::string& steps_column) {
+  const auto m = by_seed(table, mono, status_column, steps_column);
+  const auto a = by_seed(table, agent, status_column, steps_column);
+  std::vector<double> num;
+  std::vector<double> den;
+  Ratio r;
+  for (const auto& [seed, time] : a) {
+    const auto it = m.find(seed);
+    if (it == m.end()) {
+      continue;
+    }
+    num.push_back(it->second.first);
+    den.push_back(time.first);
+    r.mono_censored += it->second.second ? 1 : 0;
+    r.agent_censored += time.second ? 1 : 0;
+  }
+  if (num.empty()) {
+    return std::nullopt;
+  }
+  r.pairs = num.size();
+  r.ratio = bootstrap_paired_ratio(num, den);
+  return r;
+}
+
+// figure1_ratios.csv and figure1_targets.csv (the targets, per modular agent).
+void ratio_csvs(const Table& table, const std::vector<Point>& points, const Figure1Options& options,
+                std::string& ratios, std::string& targets) {
+  ratios =
+      "criterion,goals,agent,pairs,mono_censored,agent_censored,ratio_median,ratio_low,"
+      "ratio_high\n";
+  targets =
+      "criterion,agent,best,median_10,ratio_10,ratio_10_low,ratio_10_high,medians,"
+      "medians_missing,min_median,max_median,flatness\n";
+  std::vector<std::pair<std::string, std::pair<std::string, std::string>>> readings = {
+      {"tour", {"status", "steps"}}};
+  if (options.online) {
+    readings.push_back({"online", {"online_status", "online_steps"}});
+  }
+  for (const auto& [criterion, columns] : readings) {
+    std::map<std::int32_t, const Point*> mono;
+    for (const Point& p : points) {
+      if (table.at(*p.rows.at(0), "implementation") == "monolithic") {
+        mono[p.goals] = &p;
+      }
+    }
+    struct Row {
+      std::string agent;
+      std::optional<double> median_10;
+      std::optional<Ratio> ratio_10;
+      std::vector<double> medians;
+      std::size_t missing = 0;
+    };
+    std::vector<Row> rows;
+    for (const Point& p : points) {
+      if (table.at(*p.rows.at(0), "implementation") == "monolithic") {
+        continue;
+      }
+      if (rows.empty() || rows.back().agent != p.agent) {
+        rows.push_back({p.agent, {}, {}, {}, 0});
+      }
+      Row& row = rows.back();
+      const auto median = km_quantile(reading(table, p.rows, columns.first, columns.second), 0.5);
+      if (p.goals <= 50) {
+        if (median) {
+          row.medians.push_back(*median);
+        } else {
+          ++row.missing;
+        }
+      }
+      const auto m = mono.find(p.goals);
+      std::optional<Ratio> ratio;
+      if (m != mono.end()) {
+        ratio = paired_ratio(table, *m->second, p, columns.first, columns.second);
+      }
+      if (ratio) {
+        ratios += fmt::format("{},{},{},{},{},{},{},{},{}\n", criterion, p.goals, p.agent,
+                              ratio->pairs, ratio->mono_censored, ratio->agent_censored,
+                              exact(ratio->ratio.estimate), exact(ratio->ratio.low),
+                              exact(ratio->ratio.high));
+      }
+      if (p.goals == 10) {
+        row.median_10 = median;
+        row.ratio_10 = ratio;
+      }
+    }
+    // The best modular agent: the lowest median at 10 goals.
+    std::size_t best = rows.size();
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      if (rows[k].median_10 && (best == rows.size() || *rows[k].median_10 < *rows[best].median_10)) {
+        best = k;
+      }
+    }
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      const Row& row = rows[k];
+      std::optional<double> low;
+      std::optional<double> high;
+      for (double v : row.medians) {
+        low = low ? std::min(*low, v) : v;
+        high = high ? std::max(*high, v) : v;
+      }
+      const bool flat_known = low && row.missing == 0;
+      targets += fmt::format(
+          "{},{},{},{},{},{},{},{},{},{},{},{}\n", criterion, row.agent, k == best ? 1 : 0,
+          text_of(row.median_10), row.ratio_10 ? exact(row.ratio_10->ratio.estimate) : "",
+          row.ratio_10 ? exact(row.ratio_10->ratio.low) : "",
+          row.ratio_10 ? exact(row.ratio_10->ratio.high) : "", row.medians.size(), row.missing,
+          text_of(low), text_of(high), flat_known ? exact(*high / *low) : "not_reached");
+    }
+  }
+}
+
+// The runs of one sweep: every agent at its setting, over `goals` and `seeds`.
+std::vector<Run> make_runs(const std::vector<AgentKind>& kinds,
+                           const std::map<std::string, Setting>& settings,
+                           const std::vector<std::int32_t>& goals,
+                           const std::vector<std::uint64_t>& seeds, const Figure1Options& options,
+                           bool online, bool in_id) {
+  // Agents outermost, then goals, then seeds: one configuration's seeds are adjacent, and the
+  // round-robin shards share every configuration out evenly.
+  std::vector<Run> runs;
+  for (const AgentKind& kind : kinds) {
+    const Setting setting = settings.at(kind.name);
+    for (std::int32_t n : goals) {
+      if (kind.monolithic && n > options.mono_max_goals) {
+        continue;
+      }
+      for (std::uint64_t s : seeds) {
+        const std::string id =
+            in_id ? fmt::format("{}_a{}_e{}_n{:02}_s{:07}", kind.name, exact(setting.alpha),
+                                exact(setting.epsilon), n, s)
+                  : fmt::format("{}_n{:02}_s{:03}", kind.name, n, s);
+        runs.push_back({id, [kind, n, s, setting, online, &options] {
+                          return run_one(kind, n, s, options, setting, online);
+                        }});
+      }
+    }
+  }
+  return runs;
+}
+
+std::string joined(const std::vector<std::int32_t>& v) {
+  return fmt::format("{}", fmt::join(v, ","));
+}
+
+std::string joined(const std::vector<double>& v) {
+  std::vector<std::string> t;
+  for (double x : v) {
+    t.push_back(exact(x));
+  }
+  return fmt::format("{}", fmt::join(t, ","));
+}
+
+// The selection score of a setting: the mean over its runs of ln(time), a censored time at its
+// cap (the geometric mean of the restricted times; lower is better). Runs that could not be
+// allocated are left out.
+double selection_score(const Table& table, const std::vector<const std::vector<std::string>*>& rows,
+                       const std::string& status_column, const std::string& steps_column) {
+  const Reading r = reading(table, rows, status_column, steps_column);
+  if (r.runs.empty()) {
+    return std::numeric_limits<double>::infinity();
+  }
+  double total = 0;
+  for (const SurvivalTime& run : r.runs) {
+    total += std::log(run.time);
+  }
+  return total / double(r.runs.size());
+}
+
+// --grid's first stage: every agent at every (alpha, epsilon) on the selection seeds. Returns
+// each agent's best setting once every run is there (and writes figure1_grid.csv and
+// figure1_selection.csv), nothing while runs are missing.
+std::optional<std::map<std::string, Setting>> select_settings(const std::vector<AgentKind>& kinds,
+                                                              const Figure1Options& options) {
+  std::vector<std::uint64_t> seeds;
+  for (std::int32_t s = 1; s <= options.selection_seeds; ++s) {
+    seeds.push_back(selection_seed_base + std::uint64_t(s));
+  }
+  std::vector<Run> runs;
+  for (double alpha : options.grid_alphas) {
+    for (double epsilon : options.grid_epsilons) {
+      std::map<std::string, Setting> settings;
+      for (const AgentKind& kind : kinds) {
+        settings[kind.name] = {alpha, epsilon};
+      }
+      for (Run& run :
+           make_runs(kinds, settings, options.selection_goals, seeds, options, false, true)) {
+        runs.push_back(std::move(run));
+      }
+    }
+  }
+  const std::string settings = fmt::format(
+      "gamma={} alphas={} epsilons={} selection_goals={} selection_seeds={} cap={} mono_cap={} "
+      "eval_starts={} hold={} implementation={}",
+      exact(options.sweep.gamma), joined(options.grid_alphas), joined(options.grid_epsilons),
+      joined(options.selection_goals), options.selection_seeds, options.cap, options.mono_cap,
+      options.eval_starts, options.hold, options.implementation);
+  const auto start = std::chrono::steady_clock::now();
+  auto contents = run_sweep("figure1_grid", runs, options.sweep, settings);
+  if (!contents) {
+    return std::nullopt;
+  }
+  std::printf("figure1_grid: %zu runs, %.1f s in this command\n", runs.size(),
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  std::string all = run_header;
+  for (const std::string& text : *contents) {
+    all += text.substr(text.find('\n') + 1);
+  }
+  const Table table = table_of(*contents);
+
+  // figure1_grid.csv: one row per (agent, goals, alpha, epsilon).
+  std::string grid =
+      "agent,goals,alpha,epsilon,runs,reached,censored,unallocatable,km_median,median_status,"
+      "arbiter_meets,own_reached,own_km_median,score,gamma\n";
+  const std::vector<Point> points = points_of(table, true);
+  for (const Point& p : points) {
+    const auto& first = *p.rows.at(0);
+    const bool mono = table.at(first, "implementation") == "monolithic";
+    const Reading tour = reading(table, p.rows, "status", "steps");
+    const Reading own = reading(table, p.rows, "own_status", "own_steps");
+    const std::size_t meets = count_of(table, p, "arbiter_meets", "1");
+    const auto median = km_quantile(tour, 0.5);
+    const double score = selection_score(table, p.rows, "status", "steps");
+    grid += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", p.agent, p.goals,
+                        table.at(first, "alpha"), table.at(first, "epsilon"), p.rows.size(),
+                        tour.reached, tour.censored, count_of(table, p, "status", "unallocatable"),
+                        text_of(median), median_status(tour, median, meets, !mono),
+                        mono ? "" : std::to_string(meets), own.reached,
+                        text_of(km_quantile(own, 0.5)),
+                        std::isfinite(score) ? exact(score) : "", exact(options.sweep.gamma));
+  }
+
+  // figure1_selection.csv: per agent and setting the score over every selection N and seed;
+  // the best is the lowest, ties broken by the score against the agent's own perfect arbiter,
+  // then by the grid's order.
+  std::string selection =
+      "agent,alpha,epsilon,runs,score,geometric_mean_steps,own_score,best,gamma\n";
+  std::map<std::string, Setting> best;
+  for (const AgentKind& kind : kinds) {
+    struct Candidate {
+      Setting setting;
+      std::size_t runs = 0;
+      double score = 0;
+      double own = 0;
+    };
+    std::vector<Candidate> candidates;
+    for (double alpha : options.grid_alphas) {
+      for (double epsilon : options.grid_epsilons) {
+        std::vector<const std::vector<std::string>*> rows;
+        for (const auto& row : table.rows) {
+          if (table.at(row, "agent") == kind.name && table.at(row, "alpha") == exact(alpha) &&
+              table.at(row, "epsilon") == exact(epsilon)) {
+            rows.push_back(&row);
+          }
+        }
+        candidates.push_back({{alpha, epsilon},
+                              rows.size(),
+                              selection_score(table, rows, "status", "steps"),
+                              selection_score(table, rows, "own_status", "own_steps")});
+      }
+    }
+    std::size_t chosen = 0;
+    for (std::size_t k = 1; k < candidates.size(); ++k) {
+      const Candidate& c = candidates[k];
+      const Candidate& b = candidates[chosen];
+      if (c.score < b.score || (c.score == b.score && c.own < b.own)) {
+        chosen = k;
+      }
+    }
+    best[kind.name] = candidates[chosen].setting;
+    for (std::size_t k = 0; k < candidates.size(); ++k) {
+      const Candidate& c = candidates[k];
+      const auto finite = [](double v) { return std::isfinite(v) ? exact(v) : std::string(); };
+      selection += fmt::format("{},{},{},{},{},{},{},{},{}\n", kind.name, exact(c.setting.alpha),
+                               exact(c.setting.epsilon), c.runs, finite(c.score),
+                               std::isfinite(c.score) ? exact(std::exp(c.score)) : "",
+                               finite(c.own), k == chosen ? 1 : 0, exact(options.sweep.gamma));
+    }
+  }
+  const auto& out = options.sweep.out;
+  write_atomically(out / "figure1_grid_runs.csv", all);
+  write_atomically(out / "figure1_grid.csv", grid);
+  write_atomically(out / "figure1_selection.csv", selection);
+  std::printf("%s\n%s\n%s\n", (out / "figure1_selection.csv").c_str(),
+              (out / "figure1_grid.csv").c_str(), (out / "figure1_grid_runs.csv").c_str());
+  return best;
 }
 
 }  // namespace
@@ -111,7 +636,12 @@ void figure1(const Figure1Options& options) {
   for (const std::string& name : options.agents) {
     kinds.push_back(agent_kind(name));
   }
-  for (std::int32_t n : options.goals) {
+  std::vector<std::int32_t> all_goals = options.goals;
+  if (options.grid) {
+    all_goals.insert(all_goals.end(), options.selection_goals.begin(),
+                     options.selection_goals.end());
+  }
+  for (std::int32_t n : all_goals) {
     if (n < 1 || n > 399) {
       throw std::invalid_argument("--goals: " + std::to_string(n) + " is not in 1 .. 399");
     }
@@ -123,86 +653,62 @@ void figure1(const Figure1Options& options) {
     }
   }
 
-  // Agents outermost, then goals, then seeds: one configuration's seeds are adjacent, and the
-  // round-robin shards share every configuration out evenly.
-  std::vector<Run> runs;
-  for (const AgentKind& kind : kinds) {
-    for (std::int32_t n : options.goals) {
-      if (kind.monolithic && n > options.mono_max_goals) {
-        continue;
-      }
-      for (std::int32_t s = 1; s <= options.sweep.seeds; ++s) {
-        runs.push_back({fmt::format("{}_n{:02}_s{:03}", kind.name, n, s), [kind, n, s, &options] {
-                          return run_one(kind, n, std::uint64_t(s), options);
-                        }});
-      }
+  std::map<std::string, Setting> settings;
+  std::string settings_text;
+  if (options.grid) {
+    auto best = select_settings(kinds, options);
+    if (!best) {
+      return;
     }
+    settings = *best;
+    std::vector<std::string> parts;
+    for (const AgentKind& kind : kinds) {
+      parts.push_back(fmt::format("{}:{}:{}", kind.name, exact(settings[kind.name].alpha),
+                                  exact(settings[kind.name].epsilon)));
+    }
+    settings_text = fmt::format("gamma={} settings={}", exact(options.sweep.gamma),
+                                fmt::join(parts, ","));
+  } else {
+    for (const AgentKind& kind : kinds) {
+      settings[kind.name] = {options.sweep.alpha, options.sweep.epsilon};
+    }
+    settings_text = options.sweep.learning_settings();
   }
-  const std::string settings = fmt::format(
-      "{} cap={} mono_cap={} eval_starts={} implementation={}", options.sweep.learning_settings(),
-      options.cap, options.mono_cap, options.eval_starts, options.implementation);
-  auto contents = run_sweep("figure1", runs, options.sweep, settings);
+  std::vector<std::uint64_t> seeds;
+  for (std::int32_t s = 1; s <= options.sweep.seeds; ++s) {
+    seeds.push_back(std::uint64_t(s));
+  }
+  const std::vector<Run> runs =
+      make_runs(kinds, settings, options.goals, seeds, options, options.online, false);
+  const std::string record = fmt::format(
+      "{} cap={} mono_cap={} eval_starts={} hold={} online={} implementation={}", settings_text,
+      options.cap, options.mono_cap, options.eval_starts, options.hold, options.online ? 1 : 0,
+      options.implementation);
+  const auto start = std::chrono::steady_clock::now();
+  auto contents = run_sweep("figure1", runs, options.sweep, record);
   if (!contents) {
     return;
   }
+  std::printf("figure1: %zu runs, %.1f s in this command\n", runs.size(),
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
 
   std::string all = run_header;
-  // (agent, goals) in list order, with their runs' rows.
-  std::vector<std::pair<std::string, std::vector<std::vector<std::string>>>> points;
   for (const std::string& text : *contents) {
-    auto rows = parse_csv(text, true);
     all += text.substr(text.find('\n') + 1);
-    const std::string key = rows.at(0).at(0) + "," + rows.at(0).at(1);
-    if (points.empty() || points.back().first != key) {
-      points.push_back({key, {}});
-    }
-    points.back().second.push_back(rows.at(0));
   }
-  std::string summary =
-      "agent,goals,implementation,runs,reached,censored,unallocatable,cap,q1,median,q3,"
-      "median_censored,perfect_mean_steps,final_mean_steps," +
-      std::string(learning_columns) + "\n";
-  const std::string learning = learning_values(options.sweep);
-  for (const auto& [key, rows] : points) {
-    std::vector<double> steps;
-    std::vector<double> perfect;
-    std::vector<double> final_mean;
-    std::size_t reached = 0;
-    std::size_t censored = 0;
-    std::size_t unallocatable = 0;
-    for (const auto& row : rows) {
-      if (row[4] == "unallocatable") {
-        ++unallocatable;
-        continue;
-      }
-      reached += row[4] == "reached" ? 1 : 0;
-      censored += row[4] == "censored" ? 1 : 0;
-      steps.push_back(std::stod(row[5]));
-      perfect.push_back(std::stod(row[7]));
-      final_mean.push_back(std::stod(row[8]));
-    }
-    const bool mono = rows[0][3] == "monolithic";
-    const std::uint64_t cap = mono ? options.mono_cap : options.cap;
-    if (steps.empty()) {
-      summary += fmt::format("{},{},{},0,0,{},,,,,,,,{}\n", key, rows[0][3], rows.size(),
-                             unallocatable, learning);
-      continue;
-    }
-    const Quartiles q = quartiles(steps);
-    const Quartiles p = quartiles(perfect);
-    const Quartiles f = quartiles(final_mean);
-    // The median is a censored value when at least half of the runs hit the cap: then it is
-    // only a lower bound.
-    const bool median_censored = 2 * censored >= steps.size();
-    summary += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", key, rows[0][3],
-                           rows.size(), reached, censored, unallocatable, cap, exact(q.q1),
-                           exact(q.median), exact(q.q3), median_censored ? 1 : 0, exact(p.median),
-                           exact(f.median), learning);
-  }
+  const Table table = table_of(*contents);
+  const std::vector<Point> points = points_of(table, false);
+  std::string ratios;
+  std::string targets;
+  ratio_csvs(table, points, options, ratios, targets);
   const auto& out = options.sweep.out;
   write_atomically(out / "figure1_runs.csv", all);
-  write_atomically(out / "figure1.csv", summary);
-  std::printf("%s\n%s\n", (out / "figure1.csv").c_str(), (out / "figure1_runs.csv").c_str());
+  write_atomically(out / "figure1.csv", summary_csv(table, points, options));
+  write_atomically(out / "figure1_ratios.csv", ratios);
+  write_atomically(out / "figure1_targets.csv", targets);
+  std::printf("%s\n%s\n%s\n%s\n", (out / "figure1.csv").c_str(),
+              (out / "figure1_ratios.csv").c_str(), (out / "figure1_targets.csv").c_str(),
+              (out / "figure1_runs.csv").c_str());
 }
 
 }  // namespace rewardc::experiments

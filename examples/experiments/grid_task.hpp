@@ -1,5 +1,5 @@
 // Figure 1's task: the grid world with its goals fixed for a run and a random start per
-// episode, the perfect nearest-neighbor agent, and training to the criterion (docs/experiments.md).
+// episode, the perfect arbiter agents, and training to the criterion (docs/experiments.md).
 #pragma once
 
 #include <algorithm>
@@ -18,6 +18,8 @@
 #include <rewardc/gridworld.hpp>
 #include <rewardc/monolithic_agent.hpp>
 #include <rewardc/rng.hpp>
+
+#include "figure1_criterion.hpp"
 
 namespace rewardc::experiments {
 
@@ -113,10 +115,14 @@ struct GridSetup {
   std::uint64_t seed = 1;
   std::int32_t step_cap = 1000;     // training and final-evaluation episodes
   std::int32_t eval_starts = 20;    // the fixed set of evaluation starts
-  double criterion = 0.9;           // perfect mean / agent mean must reach this
+  double criterion = 0.9;           // reference mean / agent mean must reach this
   std::uint64_t cap = 1'000'000;    // training steps; beyond, the run is censored
   std::uint64_t eval_every = 1000;  // the evaluation grid (docs/experiments.md)
   double eval_growth = 0.05;
+  std::int32_t hold = 3;  // consecutive passing evaluations that meet the criterion
+  bool online = false;    // also the criterion with the epsilon-greedy policy
+  // The agent's arbiter for its perfect agent (exact module values); none for the monolithic.
+  bool modular = true;
 };
 
 // The Rng streams of a run; the agent's own is AgentConfig{seed, stream = agent_stream}.
@@ -124,19 +130,27 @@ inline constexpr std::uint64_t layout_stream = 1;   // the goal cells and the ev
 inline constexpr std::uint64_t episode_stream = 2;  // training episodes' starts
 inline constexpr std::uint64_t tie_stream = 3;      // evaluation ties (fresh each evaluation)
 inline constexpr std::uint64_t agent_stream = 4;
+inline constexpr std::uint64_t online_stream = 5;  // the online evaluation's exploration
 
-// The goal cells of a run: the runtime GridWorld's draw (docs/environments.md) from a seed of
-// the layout stream, so that every agent of a (goals, seed) pair sees the same layout.
-inline FixedGoalGrid make_grid(const GridSetup& setup) {
+// The layout's seed: from the layout stream of the run's seed, mixed with N, so that each N
+// has a layout of its own (no nesting: seed s at 10 goals does not contain its 5 goals).
+inline std::uint64_t layout_seed(const GridSetup& setup) {
   Rng rng(setup.seed, layout_stream);
+  return SplitMix64(rng.next() ^ (std::uint64_t(setup.goals) * 0x9e3779b97f4a7c15ULL)).next();
+}
+
+// The goal cells of a run: the runtime GridWorld's draw (docs/environments.md) from the
+// layout's seed, so that every agent of a (goals, seed) pair sees the same layout.
+inline FixedGoalGrid make_grid(const GridSetup& setup) {
   GridWorld world({.size = setup.size, .goals = setup.goals, .step_cap = setup.step_cap});
-  world.reset(rng.next());
+  world.reset(layout_seed(setup));
   return FixedGoalGrid(setup.size, {world.goals().begin(), world.goals().end()}, setup.step_cap);
 }
 
+// The fixed evaluation starts, uniform over the cells without a goal, from stream 1 of the
+// layout's seed.
 inline std::vector<Cell> evaluation_starts(const GridSetup& setup, const FixedGoalGrid& grid) {
-  Rng rng(setup.seed, layout_stream);
-  rng.next();  // the layout's seed
+  Rng rng(layout_seed(setup), 1);
   std::vector<Cell> starts;
   for (std::int32_t k = 0; k < setup.eval_starts; ++k) {
     starts.push_back(grid.free_cells()[std::size_t(rng.below(grid.free_cells().size()))]);
@@ -144,41 +158,53 @@ inline std::vector<Cell> evaluation_starts(const GridSetup& setup, const FixedGo
   return starts;
 }
 
-// The perfect nearest-neighbor agent's steps from `start` to the last goal: the
-// nearest-neighbor arbiter (argmax_a max_i Q_i) over the exact module values
-// Q_i(s, a) = gamma^d(move(s, a), g_i) / N of the unvisited goals (what Q-learning converges to
-// for the module "visit goal i": reward 1/N on arrival, discount gamma), ties at random.
-inline std::int32_t perfect_steps(FixedGoalGrid& grid, Cell start, double gamma, Rng& ties) {
+// The perfect agent of an arbiter: the arbiter over the exact module values
+// Q_i(s, a) = gamma^d(move(s, a), g_i) / N of the unvisited goals (what each module's
+// Q-learning converges to, up to a common factor: reward on arrival, discount gamma), ties at
+// random: nearest neighbor takes their maximum, greatest mass their sum. Its steps from `start`
+// to the last goal, or -1 when `limit` steps did not suffice (greatest mass can be trapped).
+// This is where a modular agent converges, not the reference: that is the shortest tour.
+inline std::int32_t perfect_arbiter_steps(FixedGoalGrid& grid, Cell start, ArbiterKind arbiter,
+                                          double gamma, std::int32_t limit, Rng& ties) {
   grid.reset_at(start);
   const double n = double(grid.goals().size());
   std::array<double, 4> scores{};
-  for (;;) {
+  for (std::int32_t t = 0; t < limit; ++t) {
     for (int a = 0; a < 4; ++a) {
       const Cell next = grid_move(grid.position(), a, grid.size());
-      double best = -1;
+      double score = arbiter == ArbiterKind::greatest_mass ? 0.0 : -1.0;
       for (std::int32_t i = 0; i < std::int32_t(grid.goals().size()); ++i) {
         if (!grid.visited(i)) {
-          best = std::max(best,
-                          std::pow(gamma, grid_distance(next, grid.goals()[std::size_t(i)])) / n);
+          const double q = std::pow(gamma, grid_distance(next, grid.goals()[std::size_t(i)])) / n;
+          score = arbiter == ArbiterKind::greatest_mass ? score + q : std::max(score, q);
         }
       }
-      scores[std::size_t(a)] = best;
+      scores[std::size_t(a)] = score;
     }
     const StepResult r = grid.step(argmax_random_tie(std::span<const double>(scores), ties));
     if (r.terminated) {
       return grid.steps();
     }
   }
+  return -1;
 }
 
-// The agent's greedy episode from `start`: its steps to the last goal, or -1 when `budget`
-// steps did not suffice. Learns nothing; ties come from `ties`, not from the agent's stream.
+// The agent's episode from `start`: its steps to the last goal, or -1 when `budget` steps did
+// not suffice. Greedy (ties from `ties`, not from the agent's stream) unless `epsilon` > 0:
+// then epsilon-greedy as in training (a uniform action with probability epsilon), its draws
+// from `ties` too. Learns nothing.
 template <class Agent>
-std::int32_t greedy_steps(Agent& agent, FixedGoalGrid& grid, Cell start, std::int32_t budget,
-                          Rng& ties) {
+std::int32_t policy_steps(Agent& agent, FixedGoalGrid& grid, Cell start, std::int64_t budget,
+                          Rng& ties, double epsilon = 0) {
   std::span<const std::int32_t> obs = grid.reset_at(start);
-  for (std::int32_t t = 0; t < budget; ++t) {
-    const StepResult r = grid.step(agent.greedy(obs, ties));
+  for (std::int64_t t = 0; t < budget; ++t) {
+    std::int32_t action = 0;
+    if (epsilon > 0 && ties.uniform() < epsilon) {
+      action = std::int32_t(ties.below(std::uint64_t(grid.action_count())));
+    } else {
+      action = agent.greedy(obs, ties);
+    }
+    const StepResult r = grid.step(action);
     if (r.terminated) {
       return grid.steps();
     }
@@ -187,63 +213,96 @@ std::int32_t greedy_steps(Agent& agent, FixedGoalGrid& grid, Cell start, std::in
   return -1;
 }
 
-// What a Figure 1 run found.
+// What a Figure 1 run found. The criterion against the reference tour is the figure's; "own"
+// is the criterion against the agent's perfect arbiter (modular agents); "online" the
+// reference criterion with the epsilon-greedy policy. Each: reached | censored, or n/a | off.
 struct GridOutcome {
-  std::string status;             // reached | censored | unallocatable
-  std::uint64_t steps = 0;        // time to criterion, or the cap when censored
-  std::uint64_t evaluations = 0;  // criterion evaluations made
-  double perfect_mean = 0;        // the perfect agent's mean steps over the starts
-  double final_mean = 0;          // the agent's at the end (unfinished episodes count step_cap)
-  double final_completed = 0;     // the share of final episodes that visited every goal
-  std::string note;               // why a table could not be allocated
+  std::string status;              // reached | censored | unallocatable
+  std::uint64_t steps = 0;         // time to criterion (the onset of a held pass), or the cap
+  std::uint64_t first_pass = 0;    // the first evaluation that passed at all (0: none)
+  std::uint64_t evaluations = 0;   // criterion evaluations made
+  std::uint64_t trained = 0;       // training steps when the run stopped
+  double reference_mean = 0;       // the reference tour's mean steps over the starts
+  bool reference_exact = true;     // exact shortest tours (else the heuristic's bound)
+  double reference_lower = 0;      // the spanning-tree lower bound's mean
+  double arbiter_mean = 0;         // the perfect arbiter's (unfinished episodes count step_cap)
+  double arbiter_completed = 0;    // the share of its episodes that visited every goal
+  bool arbiter_meets = false;      // it meets the reference criterion
+  std::string own_status = "n/a";  // n/a: monolithic, or the perfect arbiter does not finish
+  std::uint64_t own_steps = 0;
+  std::string online_status = "off";
+  std::uint64_t online_steps = 0;
+  double final_mean = 0;       // the agent's at the end (unfinished episodes count step_cap)
+  double final_completed = 0;  // the share of final episodes that visited every goal
+  std::string note;            // why a table could not be allocated
 };
 
-// The criterion (docs/experiments.md): over the fixed starts, the agent's total greedy steps
-// to the last goal are at most the perfect agent's total / criterion, every episode finishing.
-// An evaluation stops as soon as the budget is spent: it has failed by then.
-template <class Agent>
-bool meets_criterion(Agent& agent, FixedGoalGrid& grid, std::span<const Cell> starts,
-                     std::int64_t budget, std::uint64_t seed) {
-  Rng ties(seed, tie_stream);
-  for (const Cell& start : starts) {
-    const std::int32_t steps = greedy_steps(agent, grid, start, std::int32_t(budget), ties);
-    if (steps < 0) {
-      return false;
-    }
-    budget -= steps;
-  }
-  return true;
-}
-
-// Trains `agent` (a ModularAgent or the MonolithicAgent) on the run's layout until its greedy
-// policy meets the criterion or the cap is reached. Evaluated after every eval_every steps,
-// and once the run is long, every eval_growth of the steps so far (rounded down to a multiple
-// of eval_every): a relative resolution of 5% for a logarithmic number of evaluations.
+// Trains `agent` (a ModularAgent or the MonolithicAgent) on the run's layout until every
+// criterion it tracks holds or the cap is reached. The criterion: over the fixed starts, the
+// agent's total steps to the last goal at most floor(reference total / criterion), every
+// episode finishing; met once `hold` consecutive evaluations pass (HeldPass). Evaluated after
+// every eval_every steps, and once the run is long, every eval_growth of the steps so far
+// (rounded down to a multiple of eval_every): a relative resolution of 5% for a logarithmic
+// number of evaluations. The evaluations draw from streams of their own, so what is tracked
+// never changes the training.
 template <class Agent>
 GridOutcome train_to_criterion(Agent& agent, const GridSetup& setup) {
   FixedGoalGrid grid = make_grid(setup);
   FixedGoalGrid eval_grid = grid;
   const std::vector<Cell> starts = evaluation_starts(setup, grid);
   const double gamma = agent.config().learner.gamma;
+  const double count = double(starts.size());
   GridOutcome outcome;
-  {
+  std::int64_t reference_total = 0;
+  std::int64_t lower_total = 0;
+  for (const Cell& start : starts) {
+    reference_total += reference_tour(start, grid.goals());
+    lower_total += tour_lower_bound(start, grid.goals());
+  }
+  outcome.reference_mean = double(reference_total) / count;
+  outcome.reference_lower = double(lower_total) / count;
+  outcome.reference_exact = grid.goals().size() <= exact_tour_max_goals;
+  const auto budget_of = [&](std::int64_t total) {
+    return std::int64_t(std::floor(double(total) / setup.criterion));
+  };
+  const std::int64_t budget = budget_of(reference_total);
+  std::int64_t own_budget = -1;  // none
+  if (setup.modular) {
     Rng ties(setup.seed, tie_stream);
     std::int64_t total = 0;
+    std::int32_t completed = 0;
     for (const Cell& start : starts) {
-      total += perfect_steps(eval_grid, start, gamma, ties);
+      const std::int32_t steps = perfect_arbiter_steps(eval_grid, start, agent.config().arbiter,
+                                                       gamma, setup.step_cap, ties);
+      total += steps < 0 ? setup.step_cap : steps;
+      completed += steps < 0 ? 0 : 1;
     }
-    outcome.perfect_mean = double(total) / double(starts.size());
+    outcome.arbiter_mean = double(total) / count;
+    outcome.arbiter_completed = double(completed) / count;
+    const bool all = completed == std::int32_t(starts.size());
+    outcome.arbiter_meets = all && total <= budget;
+    if (all) {
+      own_budget = budget_of(total);
+      outcome.own_status = "censored";
+    }
   }
-  const auto budget =
-      std::int64_t(std::floor(outcome.perfect_mean * double(starts.size()) / setup.criterion));
+  const double epsilon = agent.config().exploration.parameter.start;
+  if (setup.online) {
+    outcome.online_status = "censored";
+  }
+  HeldPass tour(setup.hold);
+  HeldPass own(setup.hold);
+  HeldPass online(setup.hold);
+  const auto done = [&] {
+    return tour.met() && (own_budget < 0 || own.met()) && (!setup.online || online.met());
+  };
 
   Rng episodes(setup.seed, episode_stream);
   std::span<const std::int32_t> obs = grid.reset(episodes.next());
   std::int32_t action = agent.begin_episode(obs);
   std::uint64_t t = 0;
   std::uint64_t next_eval = setup.eval_every;
-  bool reached = false;
-  while (t < setup.cap) {
+  while (t < setup.cap && !done()) {
     const StepResult r = grid.step(action);
     ++t;
     if constexpr (std::is_same_v<Agent, MonolithicAgent>) {
@@ -256,28 +315,65 @@ GridOutcome train_to_criterion(Agent& agent, const GridSetup& setup) {
     }
     if (t == next_eval) {
       ++outcome.evaluations;
-      if (meets_criterion(agent, eval_grid, starts, budget, setup.seed)) {
-        reached = true;
-        break;
+      // One greedy pass judges both budgets: it stops once the larger is spent.
+      const std::int64_t most = std::max(budget, own_budget);
+      Rng ties(setup.seed, tie_stream);
+      std::int64_t left = most;
+      for (const Cell& start : starts) {
+        const std::int32_t steps = policy_steps(agent, eval_grid, start, left, ties);
+        if (steps < 0) {
+          left = -1;
+          break;
+        }
+        left -= steps;
+      }
+      const std::int64_t used = left < 0 ? most + 1 : most - left;
+      tour.record(t, used <= budget);
+      if (own_budget >= 0) {
+        own.record(t, used <= own_budget);
+      }
+      if (setup.online && !online.met()) {
+        Rng draws(setup.seed, online_stream);
+        std::int64_t online_left = budget;
+        for (const Cell& start : starts) {
+          const std::int32_t steps =
+              policy_steps(agent, eval_grid, start, online_left, draws, epsilon);
+          if (steps < 0) {
+            online_left = -1;
+            break;
+          }
+          online_left -= steps;
+        }
+        online.record(t, online_left >= 0);
       }
       const std::uint64_t grown =
           std::uint64_t(double(t) * setup.eval_growth) / setup.eval_every * setup.eval_every;
       next_eval = t + std::max(setup.eval_every, grown);
     }
   }
-  outcome.status = reached ? "reached" : "censored";
-  outcome.steps = t;
+  outcome.trained = t;
+  outcome.status = tour.met() ? "reached" : "censored";
+  outcome.steps = tour.met() ? tour.time() : setup.cap;
+  outcome.first_pass = tour.first_pass();
+  if (own_budget >= 0) {
+    outcome.own_status = own.met() ? "reached" : "censored";
+    outcome.own_steps = own.met() ? own.time() : setup.cap;
+  }
+  if (setup.online) {
+    outcome.online_status = online.met() ? "reached" : "censored";
+    outcome.online_steps = online.met() ? online.time() : setup.cap;
+  }
 
   Rng ties(setup.seed, tie_stream);
   std::int64_t total = 0;
   std::int32_t completed = 0;
   for (const Cell& start : starts) {
-    const std::int32_t steps = greedy_steps(agent, eval_grid, start, setup.step_cap, ties);
+    const std::int32_t steps = policy_steps(agent, eval_grid, start, setup.step_cap, ties);
     total += steps < 0 ? setup.step_cap : steps;
     completed += steps < 0 ? 0 : 1;
   }
-  outcome.final_mean = double(total) / double(starts.size());
-  outcome.final_completed = double(completed) / double(starts.size());
+  outcome.final_mean = double(total) / count;
+  outcome.final_completed = double(completed) / count;
   return outcome;
 }
 

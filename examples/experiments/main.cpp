@@ -1,6 +1,8 @@
 // rewardc_experiments: the paper's experiments (docs/experiments.md) as subcommands figure1,
 // figure3 and fruit; each writes one result file per run and then its CSVs into --out.
+#include <charconv>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -12,6 +14,7 @@
 #include <CLI/CLI.hpp>
 
 #include "command_line/command_line.hpp"
+#include "command_line/usage_error.hpp"
 #include "experiments.hpp"
 
 namespace rewardc::experiments {
@@ -48,6 +51,34 @@ void add_count(CLI::App* command, const std::string& name, T& target, IntegerRan
     add_integer_option(*command, name, target, range, description)
         ->default_str(fmt::format("[{}]", fmt::join(target, ",")));
   }
+}
+
+// A list of decimal numbers in [low, high], each checked as --alpha is.
+void add_real_list(CLI::App* command, const std::string& name, std::vector<double>& target,
+                   rewardc::command_line::RealRange range, const std::string& description) {
+  std::vector<std::string> shown;
+  for (double v : target) {
+    shown.push_back(exact(v));
+  }
+  auto parse = [name, range, &target](const std::vector<std::string>& texts) {
+    std::vector<double> values;
+    for (const std::string& text : texts) {
+      double value = 0;
+      const char* end = text.data() + text.size();
+      auto [at, error] = std::from_chars(text.data(), end, value);
+      if (text.empty() || error != std::errc{} || at != end || !std::isfinite(value) ||
+          value < range.low || value > range.high) {
+        throw rewardc::command_line::UsageError{
+            fmt::format("{} {}: expected a number in [{}, {}]", name, text.empty() ? "''" : text,
+                        range.low, range.high)};
+      }
+      values.push_back(value);
+    }
+    target = values;
+  };
+  command->add_option_function<std::vector<std::string>>(name, parse, description)
+      ->type_name("NUMBER ...")
+      ->default_str(fmt::format("[{}]", fmt::join(shown, ",")));
 }
 
 void add_sweep_options(CLI::App* command, SweepOptions& sweep, std::string& shard) {
@@ -100,6 +131,20 @@ int main(int argc, char** argv) {
                                            "Modular agents: auto (generated where compiled, else "
                                            "dynamic), generated or dynamic")
       ->default_str(f1.implementation);
+  add_count(f1_command, "--hold", f1.hold, {1, 1000},
+            "Consecutive passing evaluations that meet the criterion (the pass must hold)");
+  f1_command->add_flag("--online", f1.online,
+                       "Also the criterion with the epsilon-greedy policy (the online reading)");
+  f1_command->add_flag("--grid", f1.grid,
+                       "Choose each agent's alpha and epsilon on the selection seeds over the "
+                       "grid, then run the figure at each agent's best");
+  add_real_list(f1_command, "--grid-alphas", f1.grid_alphas, {0, 1}, "--grid: step sizes");
+  add_real_list(f1_command, "--grid-epsilons", f1.grid_epsilons, {0, 1},
+                "--grid: exploration rates");
+  add_count(f1_command, "--selection-goals", f1.selection_goals, {1, 399},
+            "--grid: numbers of goals the settings are chosen on");
+  add_count(f1_command, "--selection-seeds", f1.selection_seeds, {1, 100'000},
+            "--grid: selection seeds (1000001 .., apart from the plotted seeds)");
 
   Figure3Options f3;
   std::string f3_shard;

@@ -1,0 +1,234 @@
+// Figure 1's criterion, the parts that need no agent (docs/experiments.md): the reference
+// tour over the goals from grid distances alone, a lower bound on it, and the rule that a
+// pass must hold. Header-only, so that its unit test links nothing else.
+#pragma once
+
+#include <algorithm>
+#include <cstdint>
+#include <limits>
+#include <numeric>
+#include <span>
+#include <stdexcept>
+#include <vector>
+
+#include <rewardc/gridworld.hpp>
+
+namespace rewardc::experiments {
+
+// Up to this many goals the reference tour is exact (Held-Karp: 2^N * N^2 operations per
+// start); beyond, it is the heuristic's, an upper bound on the shortest tour.
+inline constexpr std::size_t exact_tour_max_goals = 12;
+
+namespace tour_detail {
+
+// Distances between the points start, goals[0], ..., goals[n-1] (index 0 is the start).
+inline std::vector<std::int32_t> distances(Cell start, std::span<const Cell> goals) {
+  const std::size_t m = goals.size() + 1;
+  const auto at = [&](std::size_t i) { return i == 0 ? start : goals[i - 1]; };
+  std::vector<std::int32_t> d(m * m);
+  for (std::size_t i = 0; i < m; ++i) {
+    for (std::size_t j = 0; j < m; ++j) {
+      d[i * m + j] = grid_distance(at(i), at(j));
+    }
+  }
+  return d;
+}
+
+}  // namespace tour_detail
+
+// The length of the shortest walk that starts on `start` and visits every goal, ending
+// anywhere, in moves. In the obstacle-free 4-connected grid the fewest moves between two cells
+// is their grid (Manhattan) distance, so this is the fewest steps any agent can take. Exact,
+// by Held-Karp's dynamic programme over (visited set, last goal); at most 20 goals.
+inline std::int32_t shortest_tour_exact(Cell start, std::span<const Cell> goals) {
+  const std::size_t n = goals.size();
+  if (n == 0) {
+    return 0;
+  }
+  if (n > 20) {
+    throw std::invalid_argument("shortest_tour_exact: at most 20 goals");
+  }
+  const std::vector<std::int32_t> d = tour_detail::distances(start, goals);
+  const std::size_t m = n + 1;
+  constexpr std::int32_t none = std::numeric_limits<std::int32_t>::max();
+  const std::size_t full = std::size_t{1} << n;
+  // best[mask * n + j]: the shortest walk from the start over the goals of mask, ending on j.
+  std::vector<std::int32_t> best(full * n, none);
+  for (std::size_t j = 0; j < n; ++j) {
+    best[(std::size_t{1} << j) * n + j] = d[j + 1];
+  }
+  for (std::size_t mask = 1; mask < full; ++mask) {
+    for (std::size_t j = 0; j < n; ++j) {
+      const std::int32_t here = best[mask * n + j];
+      if (here == none) {
+        continue;
+      }
+      for (std::size_t k = 0; k < n; ++k) {
+        if ((mask >> k) & 1U) {
+          continue;
+        }
+        std::int32_t& there = best[(mask | (std::size_t{1} << k)) * n + k];
+        there = std::min(there, here + d[(j + 1) * m + (k + 1)]);
+      }
+    }
+  }
+  return *std::min_element(best.begin() + std::ptrdiff_t((full - 1) * n), best.end());
+}
+
+// An upper bound on the shortest tour for any number of goals: the nearest-neighbor walk (ties
+// to the goal listed first), then improved by 2-opt (reverse a stretch of the walk) and Or-opt
+// (move a stretch of 1 to 3 goals elsewhere, in either direction) until neither shortens it.
+inline std::int32_t tour_heuristic(Cell start, std::span<const Cell> goals) {
+  const std::size_t n = goals.size();
+  if (n == 0) {
+    return 0;
+  }
+  const std::vector<std::int32_t> d = tour_detail::distances(start, goals);
+  const std::size_t m = n + 1;
+  const auto dist = [&](std::size_t a, std::size_t b) { return d[a * m + b]; };
+  // The walk: p[0] the start, then the goals' point indices 1 .. n in visiting order.
+  std::vector<std::size_t> p{0};
+  std::vector<bool> taken(m, false);
+  taken[0] = true;
+  for (std::size_t step = 0; step < n; ++step) {
+    std::size_t next = 0;
+    for (std::size_t k = 1; k < m; ++k) {
+      if (!taken[k] && (next == 0 || dist(p.back(), k) < dist(p.back(), next))) {
+        next = k;
+      }
+    }
+    taken[next] = true;
+    p.push_back(next);
+  }
+  // The cost of the edge after position i (none after the last).
+  const auto after = [&](std::size_t i) { return i + 1 < m ? dist(p[i], p[i + 1]) : 0; };
+  for (bool improved = true; improved;) {
+    improved = false;
+    // 2-opt: reverse p[i+1 .. j].
+    for (std::size_t i = 0; i + 1 < m; ++i) {
+      for (std::size_t j = i + 2; j < m; ++j) {
+        const std::int32_t before = after(i) + after(j);
+        const std::int32_t now =
+            dist(p[i], p[j]) + (j + 1 < m ? dist(p[i + 1], p[j + 1]) : 0);
+        if (now < before) {
+          std::reverse(p.begin() + std::ptrdiff_t(i + 1), p.begin() + std::ptrdiff_t(j + 1));
+          improved = true;
+        }
+      }
+    }
+    // Or-opt: move p[i .. k] (k = i + len - 1) between p[j] and p[j+1], maybe reversed.
+    for (std::size_t len = 1; len <= 3 && !improved; ++len) {
+      for (std::size_t i = 1; i + len <= m && !improved; ++i) {
+        const std::size_t k = i + len - 1;
+        const bool has_next = k + 1 < m;
+        const std::int32_t removed =
+            dist(p[i - 1], p[i]) + after(k) - (has_next ? dist(p[i - 1], p[k + 1]) : 0);
+        for (std::size_t j = 0; j < m && !improved; ++j) {
+          if (j + 1 >= i && j <= k) {
+            continue;  // j = i - 1 is where the stretch is; j inside it is no move
+          }
+          const bool open_end = j + 1 >= m;
+          const std::int32_t cut = open_end ? 0 : dist(p[j], p[j + 1]);
+          const std::int32_t forward =
+              dist(p[j], p[i]) + (open_end ? 0 : dist(p[k], p[j + 1])) - cut;
+          const std::int32_t backward =
+              dist(p[j], p[k]) + (open_end ? 0 : dist(p[i], p[j + 1])) - cut;
+          if (std::min(forward, backward) >= removed) {
+            continue;
+          }
+          std::vector<std::size_t> stretch(p.begin() + std::ptrdiff_t(i),
+                                           p.begin() + std::ptrdiff_t(k + 1));
+          if (backward < forward) {
+            std::reverse(stretch.begin(), stretch.end());
+          }
+          const std::size_t anchor = p[j];
+          p.erase(p.begin() + std::ptrdiff_t(i), p.begin() + std::ptrdiff_t(k + 1));
+          const auto at = std::find(p.begin(), p.end(), anchor);
+          p.insert(at + 1, stretch.begin(), stretch.end());
+          improved = true;
+        }
+      }
+    }
+  }
+  std::int32_t total = 0;
+  for (std::size_t i = 0; i + 1 < m; ++i) {
+    total += dist(p[i], p[i + 1]);
+  }
+  return total;
+}
+
+// A lower bound on the shortest tour: the minimum spanning tree over the start and the goals
+// (Prim). A walk from the start over every goal contains a spanning tree of those points.
+inline std::int32_t tour_lower_bound(Cell start, std::span<const Cell> goals) {
+  const std::size_t m = goals.size() + 1;
+  const std::vector<std::int32_t> d = tour_detail::distances(start, goals);
+  std::vector<std::int32_t> link(m, std::numeric_limits<std::int32_t>::max());
+  std::vector<bool> in(m, false);
+  link[0] = 0;
+  std::int32_t total = 0;
+  for (std::size_t added = 0; added < m; ++added) {
+    std::size_t next = m;
+    for (std::size_t k = 0; k < m; ++k) {
+      if (!in[k] && (next == m || link[k] < link[next])) {
+        next = k;
+      }
+    }
+    in[next] = true;
+    total += link[next];
+    for (std::size_t k = 0; k < m; ++k) {
+      link[k] = std::min(link[k], d[next * m + k]);
+    }
+  }
+  return total;
+}
+
+// The reference tour of Figure 1's criterion: exact up to exact_tour_max_goals, else the
+// heuristic's upper bound (the criterion is then at most that lenient).
+inline std::int32_t reference_tour(Cell start, std::span<const Cell> goals) {
+  return goals.size() <= exact_tour_max_goals ? shortest_tour_exact(start, goals)
+                                              : tour_heuristic(start, goals);
+}
+
+// A pass that must hold: the criterion is met once `hold` consecutive evaluations have passed,
+// and its time is the training step of the first of them (the onset of a pass that held).
+// A failed evaluation resets the streak. first_pass() keeps the first evaluation that passed
+// at all, the reading before (a lucky pass counted).
+class HeldPass {
+ public:
+  explicit HeldPass(std::int32_t hold) : hold_(hold) {
+    if (hold < 1) {
+      throw std::invalid_argument("HeldPass: hold must be at least 1");
+    }
+  }
+  // One evaluation at training step `t`; returns met() after it. Ignored once met.
+  bool record(std::uint64_t t, bool passed) {
+    if (met_) {
+      return true;
+    }
+    if (!passed) {
+      streak_ = 0;
+      return false;
+    }
+    if (streak_ == 0) {
+      onset_ = t;
+    }
+    if (first_pass_ == 0) {
+      first_pass_ = t;
+    }
+    met_ = ++streak_ >= hold_;
+    return met_;
+  }
+  bool met() const { return met_; }
+  std::uint64_t time() const { return met_ ? onset_ : 0; }  // 0 while not met
+  std::uint64_t first_pass() const { return first_pass_; }  // 0 while none passed
+  std::int32_t streak() const { return streak_; }
+
+ private:
+  std::int32_t hold_;
+  std::int32_t streak_ = 0;
+  std::uint64_t onset_ = 0;
+  std::uint64_t first_pass_ = 0;
+  bool met_ = false;
+};
+
+}  // namespace rewardc::experiments

@@ -1,0 +1,94 @@
+// Figure 1's reference tour, its bounds and the rule that a pass must hold, against values
+// worked out by hand.
+#include <array>
+#include <stdexcept>
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+#include <rewardc/rng.hpp>
+
+#include "figure1_criterion.hpp"
+
+using namespace rewardc;
+using namespace rewardc::experiments;
+
+TEST_CASE("reference tour: the shortest walk is not the nearest-neighbor walk") {
+  // On one row: start x = 5, goals x = 7, 1, 10. Nearest first: 7 (2), 10 (3), 1 (9) = 14.
+  // The shortest walk goes to 1 first (4), then 7 (6) and 10 (3) = 13. The spanning tree over
+  // 1, 5, 7, 10 is the line itself: 9.
+  const std::array<Cell, 3> goals = {{{7, 0}, {1, 0}, {10, 0}}};
+  const Cell start{5, 0};
+  CHECK(shortest_tour_exact(start, goals) == 13);
+  CHECK(tour_heuristic(start, goals) == 13);  // 2-opt finds it
+  CHECK(tour_lower_bound(start, goals) == 9);
+  CHECK(reference_tour(start, goals) == 13);
+}
+
+TEST_CASE("reference tour: small cases by hand") {
+  CHECK(shortest_tour_exact({3, 3}, {}) == 0);
+  CHECK(tour_heuristic({3, 3}, {}) == 0);
+  CHECK(tour_lower_bound({3, 3}, {}) == 0);
+  // One goal: its grid distance, |4 - 1| + |0 - 2| = 5.
+  const std::array<Cell, 1> one = {{{4, 0}}};
+  CHECK(shortest_tour_exact({1, 2}, one) == 5);
+  CHECK(tour_heuristic({1, 2}, one) == 5);
+  CHECK(tour_lower_bound({1, 2}, one) == 5);
+  // The corners of a 4 x 4 square from (0, 0): three sides, 12 (the fourth is never walked).
+  const std::array<Cell, 3> corners = {{{4, 4}, {0, 4}, {4, 0}}};
+  CHECK(shortest_tour_exact({0, 0}, corners) == 12);
+  CHECK(tour_heuristic({0, 0}, corners) == 12);
+  CHECK(tour_lower_bound({0, 0}, corners) == 12);
+  // Start in the middle of two goals 3 away on either side: 3 + 6 = 9; the tree is 6.
+  const std::array<Cell, 2> sides = {{{2, 5}, {8, 5}}};
+  CHECK(shortest_tour_exact({5, 5}, sides) == 9);
+  CHECK(tour_lower_bound({5, 5}, sides) == 6);
+  CHECK_THROWS_AS(shortest_tour_exact({0, 0}, std::vector<Cell>(21, Cell{1, 1})),
+                  std::invalid_argument);
+}
+
+TEST_CASE("reference tour: the heuristic is bounded by the exact tour and the tree") {
+  // Random layouts of 2 to 11 goals on the 20 x 20 grid: lower bound <= exact <= heuristic,
+  // and reference_tour is the exact one up to exact_tour_max_goals.
+  Rng rng(7);
+  for (int trial = 0; trial < 200; ++trial) {
+    const std::size_t n = 2 + std::size_t(rng.below(10));
+    std::vector<Cell> goals;
+    for (std::size_t k = 0; k < n; ++k) {
+      goals.push_back({std::int32_t(rng.below(20)), std::int32_t(rng.below(20))});
+    }
+    const Cell start{std::int32_t(rng.below(20)), std::int32_t(rng.below(20))};
+    const std::int32_t exact = shortest_tour_exact(start, goals);
+    const std::int32_t heuristic = tour_heuristic(start, goals);
+    CHECK(tour_lower_bound(start, goals) <= exact);
+    CHECK(exact <= heuristic);
+    CHECK(reference_tour(start, goals) == exact);
+  }
+}
+
+TEST_CASE("pass rule: a pass counts once it held for `hold` evaluations") {
+  HeldPass pass(3);
+  CHECK_FALSE(pass.record(1000, true));  // a lucky pass ...
+  CHECK_FALSE(pass.record(2000, false));  // ... that did not hold
+  CHECK(pass.first_pass() == 1000);
+  CHECK_FALSE(pass.record(3000, true));
+  CHECK_FALSE(pass.record(4000, true));
+  CHECK(pass.streak() == 2);
+  CHECK_FALSE(pass.met());
+  CHECK(pass.time() == 0);
+  CHECK(pass.record(5000, true));
+  CHECK(pass.met());
+  CHECK(pass.time() == 3000);  // the onset of the streak that held
+  CHECK(pass.first_pass() == 1000);
+  CHECK(pass.record(6000, false));  // met stays met
+  CHECK(pass.time() == 3000);
+}
+
+TEST_CASE("pass rule: hold 1 is the first pass; hold 0 is refused") {
+  HeldPass pass(1);
+  CHECK_FALSE(pass.record(1000, false));
+  CHECK(pass.first_pass() == 0);
+  CHECK(pass.record(2000, true));
+  CHECK(pass.time() == 2000);
+  CHECK_THROWS_AS(HeldPass(0), std::invalid_argument);
+}
