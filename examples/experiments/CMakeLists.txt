@@ -69,7 +69,7 @@ if(REWARDC_BUILD_TESTS)
   # Reduced runs of each experiment asserting the paper's qualitative results, and the sweep
   # machinery (--jobs, --shard, restart), and its usage errors: a few seconds each
   # (tests/smoke.sh).
-  foreach(_case figure1 figure3 fruit jobs shard dynamic usage)
+  foreach(_case figure1 criterion grid figure3 fruit jobs shard dynamic usage)
     add_test(NAME "experiments: ${_case} smoke"
       COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/smoke.sh ${_case}
               $<TARGET_FILE:rewardc_experiments>

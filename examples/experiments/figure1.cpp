@@ -111,26 +111,24 @@ std::string run_one(const AgentKind& kind, std::int32_t goals, std::uint64_t see
   }
   // Commas would break the CSV; the note is prose.
   std::replace(outcome.note.begin(), outcome.note.end(), ',', ';');
-  const std::string head = fmt::format("{},{},{},{},{},{},{}", kind.name, goals, seed,
-                                       implementation, exact(setting.alpha),
-                                       exact(setting.epsilon), outcome.status);
+  const std::string head =
+      fmt::format("{},{},{},{},{},{},{}", kind.name, goals, seed, implementation,
+                  exact(setting.alpha), exact(setting.epsilon), outcome.status);
   if (outcome.status == "unallocatable") {
     return std::string(run_header) + head + ",,,,,,,,,,,,,,,,," + outcome.note + "\n";
   }
   const bool own = outcome.own_status != "n/a";
   const bool on = outcome.online_status != "off";
   return std::string(run_header) + head +
-         fmt::format(
-             ",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", outcome.steps,
-             outcome.first_pass > 0 ? std::to_string(outcome.first_pass) : "",
-             outcome.evaluations, outcome.trained, exact(outcome.reference_mean),
-             outcome.reference_exact ? 1 : 0, exact(outcome.reference_lower),
-             kind.monolithic ? "" : exact(outcome.arbiter_mean),
-             kind.monolithic ? "" : exact(outcome.arbiter_completed),
-             kind.monolithic ? "" : (outcome.arbiter_meets ? "1" : "0"), outcome.own_status,
-             own ? std::to_string(outcome.own_steps) : "", outcome.online_status,
-             on ? std::to_string(outcome.online_steps) : "", exact(outcome.final_mean),
-             exact(outcome.final_completed), outcome.note);
+         fmt::format(",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", outcome.steps,
+                     outcome.first_pass > 0 ? std::to_string(outcome.first_pass) : "",
+                     outcome.evaluations, outcome.trained, exact(outcome.reference_mean),
+                     outcome.reference_exact ? 1 : 0, exact(outcome.reference_lower),
+                     exact(outcome.arbiter_mean), exact(outcome.arbiter_completed),
+                     outcome.arbiter_meets ? "1" : "0", outcome.own_status,
+                     own ? std::to_string(outcome.own_steps) : "", outcome.online_status,
+                     on ? std::to_string(outcome.online_steps) : "", exact(outcome.final_mean),
+                     exact(outcome.final_completed), outcome.note);
 }
 
 // The rows of a sweep's result files with their header's column names.
@@ -197,18 +195,19 @@ std::string text_of(const std::optional<double>& v) {
   return v ? exact(*v) : "";
 }
 
-// Why a point has no median: the cap ended too many runs (not_reached), or the perfect arbiter
-// itself fails the criterion on at least half of the layouts, so even exact values could not
-// give a median (converged_failure).
+// Why a point has no median: the cap ended too many runs (not_reached), or the agent's perfect
+// agent (arbiter over exact values; for the monolithic agent the discounted optimum) itself
+// fails the criterion on at least half of the layouts, so even exact values could not give a
+// median (converged_failure). `arbiter_meets`: the layouts where it meets the criterion.
 std::string median_status(const Reading& r, const std::optional<double>& median,
-                          std::size_t arbiter_meets, bool modular) {
+                          std::size_t arbiter_meets) {
   if (r.runs.empty()) {
     return "unallocatable";
   }
   if (median) {
     return "reached";
   }
-  if (modular && 2 * arbiter_meets <= r.runs.size()) {
+  if (2 * arbiter_meets <= r.runs.size()) {
     return "converged_failure";
   }
   return "not_reached";
@@ -247,8 +246,7 @@ std::size_t count_of(const Table& table, const Point& point, const std::string& 
   return n;
 }
 
-std::optional<double> median_of(const Table& table, const Point& point,
-                                const std::string& column) {
+std::optional<double> median_of(const Table& table, const Point& point, const std::string& column) {
   std::vector<double> v;
   for (const auto* row : point.rows) {
     if (!table.at(*row, column).empty()) {
@@ -267,7 +265,7 @@ std::string summary_csv(const Table& table, const std::vector<Point>& points,
   std::string out =
       "agent,goals,implementation,runs,reached,censored,unallocatable,cap,km_q1,km_median,"
       "km_q3,median_status,first_pass_km_median,arbiter_meets,own_reached,own_km_median,"
-      "own_median_status,online_reached,online_km_median,online_median_status,"
+      "own_km_q1,own_km_q3,own_median_status,online_reached,online_km_median,online_median_status,"
       "reference_mean_steps,reference_lower_mean_steps,arbiter_mean_steps,final_mean_steps," +
       std::string(learning_columns) + "\n";
   for (const Point& p : points) {
@@ -292,16 +290,18 @@ std::string summary_csv(const Table& table, const std::vector<Point>& points,
     const auto online_median = km_quantile(online, 0.5);
     const std::uint64_t cap = mono ? options.mono_cap : options.cap;
     out += fmt::format(
-        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},"
+        "{}\n",
         p.agent, p.goals, table.at(first, "implementation"), p.rows.size(), tour.reached,
         tour.censored, count_of(table, p, "status", "unallocatable"), cap,
         text_of(km_quantile(tour, 0.25)), text_of(median), text_of(km_quantile(tour, 0.75)),
-        median_status(tour, median, meets, !mono),
+        median_status(tour, median, meets),
         text_of(first_pass.runs.empty() ? std::nullopt : km_quantile(first_pass, 0.5)),
-        mono ? "" : std::to_string(meets), own.reached, text_of(own_median),
-        own.runs.empty() ? "n/a" : median_status(own, own_median, own.runs.size(), true),
-        online.reached, text_of(online_median),
-        online.runs.empty() ? "off" : median_status(online, online_median, 0, false),
+        std::to_string(meets), own.reached, text_of(own_median), text_of(km_quantile(own, 0.25)),
+        text_of(km_quantile(own, 0.75)),
+        own.runs.empty() ? "n/a" : median_status(own, own_median, own.runs.size()), online.reached,
+        text_of(online_median),
+        online.runs.empty() ? "off" : median_status(online, online_median, online.runs.size()),
         text_of(median_of(table, p, "reference_mean_steps")),
         text_of(median_of(table, p, "reference_lower_mean_steps")),
         text_of(median_of(table, p, "arbiter_mean_steps")),
@@ -337,10 +337,10 @@ struct Ratio {
 // time enters at its cap, so a ratio with a censored monolithic time is a lower bound, one with
 // a censored modular time an upper bound (the counts say how many).
 std::optional<Ratio> paired_ratio(const Table& table, const Point& mono, const Point& agent,
-                                  const std::string& status_column,
-                                  const std::string& steps_column) {
-  const auto m = by_seed(table, mono, status_column, steps_column);
-  const auto a = by_seed(table, agent, status_column, steps_column);
+                                  const std::pair<std::string, std::string>& mono_columns,
+                                  const std::pair<std::string, std::string>& agent_columns) {
+  const auto m = by_seed(table, mono, mono_columns.first, mono_columns.second);
+  const auto a = by_seed(table, agent, agent_columns.first, agent_columns.second);
   std::vector<double> num;
   std::vector<double> den;
   Ratio r;
@@ -371,12 +371,21 @@ void ratio_csvs(const Table& table, const std::vector<Point>& points, const Figu
   targets =
       "criterion,agent,best,median_10,ratio_10,ratio_10_low,ratio_10_high,medians,"
       "medians_missing,min_median,max_median,flatness\n";
-  std::vector<std::pair<std::string, std::pair<std::string, std::string>>> readings = {
-      {"tour", {"status", "steps"}}};
+  // Each reading: its name, the modular agents' columns, the monolithic agent's. "own" judges
+  // each agent against its own perfect agent (arbiter over exact values; discounted optimum).
+  struct ReadingColumns {
+    std::string name;
+    std::pair<std::string, std::string> columns;
+    std::pair<std::string, std::string> mono_columns;
+  };
+  std::vector<ReadingColumns> readings = {
+      {"tour", {"status", "steps"}, {"status", "steps"}},
+      {"own", {"own_status", "own_steps"}, {"own_status", "own_steps"}}};
   if (options.online) {
-    readings.push_back({"online", {"online_status", "online_steps"}});
+    readings.push_back(
+        {"online", {"online_status", "online_steps"}, {"online_status", "online_steps"}});
   }
-  for (const auto& [criterion, columns] : readings) {
+  for (const auto& [criterion, columns, mono_columns] : readings) {
     std::map<std::int32_t, const Point*> mono;
     for (const Point& p : points) {
       if (table.at(*p.rows.at(0), "implementation") == "monolithic") {
@@ -410,13 +419,13 @@ void ratio_csvs(const Table& table, const std::vector<Point>& points, const Figu
       const auto m = mono.find(p.goals);
       std::optional<Ratio> ratio;
       if (m != mono.end()) {
-        ratio = paired_ratio(table, *m->second, p, columns.first, columns.second);
+        ratio = paired_ratio(table, *m->second, p, mono_columns, columns);
       }
       if (ratio) {
-        ratios += fmt::format("{},{},{},{},{},{},{},{},{}\n", criterion, p.goals, p.agent,
-                              ratio->pairs, ratio->mono_censored, ratio->agent_censored,
-                              exact(ratio->ratio.estimate), exact(ratio->ratio.low),
-                              exact(ratio->ratio.high));
+        ratios +=
+            fmt::format("{},{},{},{},{},{},{},{},{}\n", criterion, p.goals, p.agent, ratio->pairs,
+                        ratio->mono_censored, ratio->agent_censored, exact(ratio->ratio.estimate),
+                        exact(ratio->ratio.low), exact(ratio->ratio.high));
       }
       if (p.goals == 10) {
         row.median_10 = median;
@@ -426,7 +435,8 @@ void ratio_csvs(const Table& table, const std::vector<Point>& points, const Figu
     // The best modular agent: the lowest median at 10 goals.
     std::size_t best = rows.size();
     for (std::size_t k = 0; k < rows.size(); ++k) {
-      if (rows[k].median_10 && (best == rows.size() || *rows[k].median_10 < *rows[best].median_10)) {
+      if (rows[k].median_10 &&
+          (best == rows.size() || *rows[k].median_10 < *rows[best].median_10)) {
         best = k;
       }
     }
@@ -465,10 +475,10 @@ std::vector<Run> make_runs(const std::vector<AgentKind>& kinds,
         continue;
       }
       for (std::uint64_t s : seeds) {
-        const std::string id =
-            in_id ? fmt::format("{}_a{}_e{}_n{:02}_s{:07}", kind.name, exact(setting.alpha),
-                                exact(setting.epsilon), n, s)
-                  : fmt::format("{}_n{:02}_s{:03}", kind.name, n, s);
+        const std::string id = in_id
+                                   ? fmt::format("{}_a{}_e{}_n{:02}_s{:07}", kind.name,
+                                                 exact(setting.alpha), exact(setting.epsilon), n, s)
+                                   : fmt::format("{}_n{:02}_s{:03}", kind.name, n, s);
         runs.push_back({id, [kind, n, s, setting, online, &options] {
                           return run_one(kind, n, s, options, setting, online);
                         }});
@@ -554,7 +564,6 @@ std::optional<std::map<std::string, Setting>> select_settings(const std::vector<
   const std::vector<Point> points = points_of(table, true);
   for (const Point& p : points) {
     const auto& first = *p.rows.at(0);
-    const bool mono = table.at(first, "implementation") == "monolithic";
     const Reading tour = reading(table, p.rows, "status", "steps");
     const Reading own = reading(table, p.rows, "own_status", "own_steps");
     const std::size_t meets = count_of(table, p, "arbiter_meets", "1");
@@ -563,9 +572,8 @@ std::optional<std::map<std::string, Setting>> select_settings(const std::vector<
     grid += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", p.agent, p.goals,
                         table.at(first, "alpha"), table.at(first, "epsilon"), p.rows.size(),
                         tour.reached, tour.censored, count_of(table, p, "status", "unallocatable"),
-                        text_of(median), median_status(tour, median, meets, !mono),
-                        mono ? "" : std::to_string(meets), own.reached,
-                        text_of(km_quantile(own, 0.5)),
+                        text_of(median), median_status(tour, median, meets), std::to_string(meets),
+                        own.reached, text_of(km_quantile(own, 0.5)),
                         std::isfinite(score) ? exact(score) : "", exact(options.sweep.gamma));
   }
 
@@ -666,8 +674,8 @@ void figure1(const Figure1Options& options) {
       parts.push_back(fmt::format("{}:{}:{}", kind.name, exact(settings[kind.name].alpha),
                                   exact(settings[kind.name].epsilon)));
     }
-    settings_text = fmt::format("gamma={} settings={}", exact(options.sweep.gamma),
-                                fmt::join(parts, ","));
+    settings_text =
+        fmt::format("gamma={} settings={}", exact(options.sweep.gamma), fmt::join(parts, ","));
   } else {
     for (const AgentKind& kind : kinds) {
       settings[kind.name] = {options.sweep.alpha, options.sweep.epsilon};
@@ -680,10 +688,10 @@ void figure1(const Figure1Options& options) {
   }
   const std::vector<Run> runs =
       make_runs(kinds, settings, options.goals, seeds, options, options.online, false);
-  const std::string record = fmt::format(
-      "{} cap={} mono_cap={} eval_starts={} hold={} online={} implementation={}", settings_text,
-      options.cap, options.mono_cap, options.eval_starts, options.hold, options.online ? 1 : 0,
-      options.implementation);
+  const std::string record =
+      fmt::format("{} cap={} mono_cap={} eval_starts={} hold={} online={} implementation={}",
+                  settings_text, options.cap, options.mono_cap, options.eval_starts, options.hold,
+                  options.online ? 1 : 0, options.implementation);
   const auto start = std::chrono::steady_clock::now();
   auto contents = run_sweep("figure1", runs, options.sweep, record);
   if (!contents) {

@@ -108,8 +108,7 @@ inline std::int32_t tour_heuristic(Cell start, std::span<const Cell> goals) {
     for (std::size_t i = 0; i + 1 < m; ++i) {
       for (std::size_t j = i + 2; j < m; ++j) {
         const std::int32_t before = after(i) + after(j);
-        const std::int32_t now =
-            dist(p[i], p[j]) + (j + 1 < m ? dist(p[i + 1], p[j + 1]) : 0);
+        const std::int32_t now = dist(p[i], p[j]) + (j + 1 < m ? dist(p[i + 1], p[j + 1]) : 0);
         if (now < before) {
           std::reverse(p.begin() + std::ptrdiff_t(i + 1), p.begin() + std::ptrdiff_t(j + 1));
           improved = true;
@@ -180,6 +179,58 @@ inline std::int32_t tour_lower_bound(Cell start, std::span<const Cell> goals) {
     }
   }
   return total;
+}
+
+// Where the monolithic Q-learner converges: the walk that maximizes the discounted return
+// sum_i gamma^(T_i) (T_i the step of the i-th goal's first visit; every goal pays the same),
+// in steps. Any walk's return is at most that of its order of first visits walked along
+// shortest paths, so the best order is the best walk: a dynamic programme over (visited set,
+// last goal), as Held-Karp's. Among orders of equal return (within 1e-12) the shortest.
+// With gamma < 1 it takes near goals early, so it can be longer than the shortest tour.
+inline std::int32_t discounted_optimal_tour(Cell start, std::span<const Cell> goals, double gamma) {
+  const std::size_t n = goals.size();
+  if (n == 0) {
+    return 0;
+  }
+  if (n > 20) {
+    throw std::invalid_argument("discounted_optimal_tour: at most 20 goals");
+  }
+  const std::vector<std::int32_t> d = tour_detail::distances(start, goals);
+  const std::size_t m = n + 1;
+  const std::size_t full = std::size_t{1} << n;
+  std::vector<double> power(std::size_t(*std::max_element(d.begin(), d.end())) + 1, 1.0);
+  for (std::size_t k = 1; k < power.size(); ++k) {
+    power[k] = power[k - 1] * gamma;
+  }
+  // value[mask * m + last]: the best return still to come after visiting mask, standing on
+  // point `last` (0 the start, only with mask 0), counted from now; steps: its walk's length.
+  std::vector<double> value(full * m, 0.0);
+  std::vector<std::int32_t> steps(full * m, 0);
+  for (std::size_t mask = full - 1; mask-- > 0;) {
+    for (std::size_t last = 0; last < m; ++last) {
+      if ((last == 0) != (mask == 0) || (last > 0 && !((mask >> (last - 1)) & 1U))) {
+        continue;
+      }
+      double best = -1;
+      std::int32_t best_steps = 0;
+      for (std::size_t k = 0; k < n; ++k) {
+        if ((mask >> k) & 1U) {
+          continue;
+        }
+        const std::size_t next = (mask | (std::size_t{1} << k)) * m + (k + 1);
+        const std::int32_t dist = d[last * m + (k + 1)];
+        const double v = power[std::size_t(dist)] * (1.0 + value[next]);
+        const std::int32_t s = dist + steps[next];
+        if (v > best + 1e-12 || (v > best - 1e-12 && s < best_steps)) {
+          best = std::max(best, v);
+          best_steps = s;
+        }
+      }
+      value[mask * m + last] = best;
+      steps[mask * m + last] = best_steps;
+    }
+  }
+  return steps[0];
 }
 
 // The reference tour of Figure 1's criterion: exact up to exact_tour_max_goals, else the

@@ -217,18 +217,20 @@ std::int32_t policy_steps(Agent& agent, FixedGoalGrid& grid, Cell start, std::in
 // is the criterion against the agent's perfect arbiter (modular agents); "online" the
 // reference criterion with the epsilon-greedy policy. Each: reached | censored, or n/a | off.
 struct GridOutcome {
-  std::string status;              // reached | censored | unallocatable
-  std::uint64_t steps = 0;         // time to criterion (the onset of a held pass), or the cap
-  std::uint64_t first_pass = 0;    // the first evaluation that passed at all (0: none)
-  std::uint64_t evaluations = 0;   // criterion evaluations made
-  std::uint64_t trained = 0;       // training steps when the run stopped
-  double reference_mean = 0;       // the reference tour's mean steps over the starts
-  bool reference_exact = true;     // exact shortest tours (else the heuristic's bound)
-  double reference_lower = 0;      // the spanning-tree lower bound's mean
-  double arbiter_mean = 0;         // the perfect arbiter's (unfinished episodes count step_cap)
+  std::string status;             // reached | censored | unallocatable
+  std::uint64_t steps = 0;        // time to criterion (the onset of a held pass), or the cap
+  std::uint64_t first_pass = 0;   // the first evaluation that passed at all (0: none)
+  std::uint64_t evaluations = 0;  // criterion evaluations made
+  std::uint64_t trained = 0;      // training steps when the run stopped
+  double reference_mean = 0;      // the reference tour's mean steps over the starts
+  bool reference_exact = true;    // exact shortest tours (else the heuristic's bound)
+  double reference_lower = 0;     // the spanning-tree lower bound's mean
+  // The perfect agent's (unfinished episodes count step_cap): the arbiter over the exact
+  // module values, or for the monolithic agent the discounted-optimal walk.
+  double arbiter_mean = 0;
   double arbiter_completed = 0;    // the share of its episodes that visited every goal
   bool arbiter_meets = false;      // it meets the reference criterion
-  std::string own_status = "n/a";  // n/a: monolithic, or the perfect arbiter does not finish
+  std::string own_status = "n/a";  // n/a: the perfect agent does not finish every episode
   std::uint64_t own_steps = 0;
   std::string online_status = "off";
   std::uint64_t online_steps = 0;
@@ -267,6 +269,18 @@ GridOutcome train_to_criterion(Agent& agent, const GridSetup& setup) {
   };
   const std::int64_t budget = budget_of(reference_total);
   std::int64_t own_budget = -1;  // none
+  if (!setup.modular && grid.goals().size() <= 20) {
+    // The monolithic agent's perfect agent: the discounted-optimal walk (its exact values).
+    std::int64_t total = 0;
+    for (const Cell& start : starts) {
+      total += discounted_optimal_tour(start, grid.goals(), gamma);
+    }
+    outcome.arbiter_mean = double(total) / count;
+    outcome.arbiter_completed = 1;
+    outcome.arbiter_meets = total <= budget;
+    own_budget = budget_of(total);
+    outcome.own_status = "censored";
+  }
   if (setup.modular) {
     Rng ties(setup.seed, tie_stream);
     std::int64_t total = 0;

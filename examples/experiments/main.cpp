@@ -68,9 +68,9 @@ void add_real_list(CLI::App* command, const std::string& name, std::vector<doubl
       auto [at, error] = std::from_chars(text.data(), end, value);
       if (text.empty() || error != std::errc{} || at != end || !std::isfinite(value) ||
           value < range.low || value > range.high) {
-        throw rewardc::command_line::UsageError{
-            fmt::format("{} {}: expected a number in [{}, {}]", name, text.empty() ? "''" : text,
-                        range.low, range.high)};
+        throw rewardc::command_line::UsageError{fmt::format("{} {}: expected a number in [{}, {}]",
+                                                            name, text.empty() ? "''" : text,
+                                                            range.low, range.high)};
       }
       values.push_back(value);
     }

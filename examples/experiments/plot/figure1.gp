@@ -1,31 +1,52 @@
-# Figure 1 from figure1.csv: median training steps to the criterion (bars: quartiles) against
-# the number of goals. gnuplot -e "data='DIR'; out='DIR'" figure1.gp  (writes figure1.png/.svg)
+# Figure 1 from figure1.csv: training steps to the criterion against the number of goals, the
+# Kaplan-Meier median over the seeds (bars: Kaplan-Meier quartiles; a bar that ends on the cap
+# line: the third quartile was not reached). Left, the criterion against the shortest tour;
+# right, each modular agent against its own perfect arbiter (the monolithic agent again against
+# the tour). Points without a median (not reached, converged failure) are not drawn.
+#   gnuplot -e "data='DIR'; out='DIR'" figure1.gp  (writes figure1.png/.svg)
 if (!exists("data")) data = "experiments-out"
 if (!exists("out")) out = "docs/figures"
 set datafile separator ","
-set key outside right top box
+set datafile missing ""
 set logscale y
-# Log x: 1 .. 10 goals (every agent) take half the width, 20 .. 50 (modular only) the rest.
 set logscale x
 set xtics (1, 2, 3, 5, 10, 20, 30, 50)
 set xrange [0.9:55]
-# A censored run counts at its cap: medians on this line are lower bounds.
-set arrow from graph 0, first 2000000 to graph 1, first 2000000 nohead dt 2 lc rgb "gray40"
-set label "modular cap (2,000,000): censored" at first 1, first 2600000 tc rgb "gray40"
-# figure1.csv marks these points unallocatable; the size is MonolithicAgent's refusal (note).
-set label "monolithic Q, 20 to 50 goals: its table cannot be allocated\n(12.5 GiB at 20 goals; the limit is 4 GiB)" at first 5, first 17000 tc rgb "#9400d3"
-set xlabel "number of goals"
-set ylabel "training steps to criterion (median; bars: quartiles)"
-set title "Grid world 20 x 20: time to criterion (90% of the perfect nearest-neighbor agent)"
+set yrange [20000:80000000]
+set format y "%.0s%c"
 set grid
+set xlabel "number of goals"
 file = data . "/figure1.csv"
 agents = "mono_q nn_q gm_q nn_sarsa gm_sarsa nn_gg gm_gg"
 titles = "'monolithic Q' 'nearest neighbor, Q' 'greatest mass, Q' 'nearest neighbor, Sarsa' 'greatest mass, Sarsa' 'nearest neighbor, global greedy' 'greatest mass, global greedy'"
-pick(a, col) = (strcol(1) eq a && strcol(10) ne "") ? column(col) : NaN
+# Column numbers of figure1.csv.
+c_cap = 8; c_q1 = 9; c_med = 10; c_q3 = 11
+c_own_med = 16; c_own_q1 = 17; c_own_q3 = 18
+num(c) = strcol(c) eq "" ? NaN : column(c)
+upper(c) = strcol(c) eq "" ? column(c_cap) : column(c)
+mono(a) = a eq "mono_q"
+pick(a, c) = strcol(1) eq a ? num(c) : NaN
+pickup(a, c) = strcol(1) eq a ? upper(c) : NaN
+# The right panel: own columns for modular agents, the tour's for the monolithic agent.
+own(a, c_mono, c_mod) = mono(a) ? c_mono : c_mod
 do for [t in "svg pngcairo"] {
-  if (t eq "svg") { set terminal svg size 1100,600 dynamic font "sans,12"; set output out . "/figure1.svg" }
-  if (t eq "pngcairo") { set terminal pngcairo size 1100,600 font "sans,11"; set output out . "/figure1.png" }
-  plot for [i=1:words(agents)] file using 2:(pick(word(agents, i), 10)):(pick(word(agents, i), 9)):(pick(word(agents, i), 11)) \
-       with yerrorlines lw 2 pt i title word(titles, i)
+  if (t eq "svg") { set terminal svg size 1400,620 dynamic font "sans,12"; set output out . "/figure1.svg" }
+  if (t eq "pngcairo") { set terminal pngcairo size 1400,620 font "sans,11"; set output out . "/figure1.png" }
+  set multiplot layout 1,2 title "Grid world 20 x 20, each agent at its best (alpha, epsilon): training steps until the greedy policy's steps are within 1/0.9 of the reference, 3 evaluations in a row" noenhanced
+  set arrow 1 from graph 0, first 2000000 to graph 1, first 2000000 nohead dt 2 lc rgb "gray40"
+  set label 1 "modular cap 2M" at first 1, first 2500000 tc rgb "gray40"
+  set arrow 2 from graph 0, first 50000000 to graph 1, first 50000000 nohead dt 3 lc rgb "gray40"
+  set label 2 "monolithic cap 50M" at first 1, first 62000000 tc rgb "gray40"
+  set title "reference: the shortest tour (grid distances)" noenhanced
+  set ylabel "training steps to criterion (Kaplan-Meier median; bars: quartiles)"
+  set key top left box opaque font ",10"
+  plot for [i=1:words(agents)] file using 2:(pick(word(agents, i), c_med)):(pick(word(agents, i), c_q1)):(pickup(word(agents, i), c_q3)) \
+       with yerrorlines lw 2 pt i title word(titles, i) noenhanced
+  set title "reference: the agent's own perfect arbiter (monolithic: the shortest tour)" noenhanced
+  unset ylabel
+  set key off
+  plot for [i=1:words(agents)] file using 2:(pick(word(agents, i), own(word(agents, i), c_med, c_own_med))):(pick(word(agents, i), own(word(agents, i), c_q1, c_own_q1))):(pickup(word(agents, i), own(word(agents, i), c_q3, c_own_q3))) \
+       with yerrorlines lw 2 pt i title word(titles, i) noenhanced
+  unset multiplot
   unset output
 }

@@ -25,6 +25,23 @@ TEST_CASE("reference tour: the shortest walk is not the nearest-neighbor walk") 
   CHECK(reference_tour(start, goals) == 13);
 }
 
+TEST_CASE("discounted optimum: near goals first, longer than the shortest tour") {
+  // The row of the first case: order 7, 10, 1 arrives at T = 2, 5, 14; order 1, 7, 10 at 4,
+  // 10, 13; order 7, 1, 10 at 2, 8, 17. With gamma 0.9 the returns are 1.629, 1.259 and
+  // 1.407: the first wins, 14 steps, where the shortest tour is 13. With gamma 0.999 the
+  // return is about 3 - 0.001 * sum(T) (21 against 27 and 27): the same order.
+  const std::array<Cell, 3> goals = {{{7, 0}, {1, 0}, {10, 0}}};
+  CHECK(discounted_optimal_tour({5, 0}, goals, 0.9) == 14);
+  CHECK(discounted_optimal_tour({5, 0}, goals, 0.999) == 14);
+  CHECK(discounted_optimal_tour({5, 0}, goals, 0.5) == 14);
+  // The square's two orders tie on return and steps: 12.
+  const std::array<Cell, 3> corners = {{{4, 4}, {0, 4}, {4, 0}}};
+  CHECK(discounted_optimal_tour({0, 0}, corners, 0.9) == 12);
+  const std::array<Cell, 1> one = {{{4, 0}}};
+  CHECK(discounted_optimal_tour({1, 2}, one, 0.9) == 5);
+  CHECK(discounted_optimal_tour({1, 2}, {}, 0.9) == 0);
+}
+
 TEST_CASE("reference tour: small cases by hand") {
   CHECK(shortest_tour_exact({3, 3}, {}) == 0);
   CHECK(tour_heuristic({3, 3}, {}) == 0);
@@ -63,12 +80,13 @@ TEST_CASE("reference tour: the heuristic is bounded by the exact tour and the tr
     CHECK(tour_lower_bound(start, goals) <= exact);
     CHECK(exact <= heuristic);
     CHECK(reference_tour(start, goals) == exact);
+    CHECK(discounted_optimal_tour(start, goals, 0.9) >= exact);
   }
 }
 
 TEST_CASE("pass rule: a pass counts once it held for `hold` evaluations") {
   HeldPass pass(3);
-  CHECK_FALSE(pass.record(1000, true));  // a lucky pass ...
+  CHECK_FALSE(pass.record(1000, true));   // a lucky pass ...
   CHECK_FALSE(pass.record(2000, false));  // ... that did not hold
   CHECK(pass.first_pass() == 1000);
   CHECK_FALSE(pass.record(3000, true));

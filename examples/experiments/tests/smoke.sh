@@ -37,21 +37,104 @@ figure1_small=(figure1 --seeds 3 --eval-starts 10 --cap 400000 --mono-cap 400000
 
 case "$case_name" in
   figure1)
-    "$exe" figure1 --seeds 5 --goals 1 3 8 --agents mono_q nn_q --eval-starts 10 \
-      --cap 1000000 --mono-cap 4000000 --no-progress --out "$work/out" --jobs 2
+    "$exe" figure1 --seeds 5 --goals 1 3 8 --agents mono_q nn_q gm_q --eval-starts 10 \
+      --cap 1000000 --mono-cap 20000000 --no-progress --out "$work/out" --jobs 2
     csv="$work/out/figure1.csv"
     cat "$csv"
-    n1=$(value "$csv" 'agent=="nn_q" && goals==1' median)
-    n8=$(value "$csv" 'agent=="nn_q" && goals==8' median)
-    m1=$(value "$csv" 'agent=="mono_q" && goals==1' median)
-    m8=$(value "$csv" 'agent=="mono_q" && goals==8' median)
-    # Roughly flat: the modular curve stays within a small factor from 1 goal on.
-    check "$n8" "<=" "$(awk -v x="$n1" 'BEGIN { print 4 * x + 50000 }')" \
-      "nearest neighbor's median at 8 goals within 4x (+50k) of 1 goal"
+    m1=$(value "$csv" 'agent=="mono_q" && goals==1' km_median)
+    m8=$(value "$csv" 'agent=="mono_q" && goals==8' km_median)
+    n1=$(value "$csv" 'agent=="nn_q" && goals==1' own_km_median)
+    n8=$(value "$csv" 'agent=="nn_q" && goals==8' own_km_median)
+    [ -n "$n8" ] || fail "no median for nn_q (own criterion) at 8 goals"
+    # No monolithic median: more than half of the runs ran to the cap, so the median is above it.
+    [ -n "$m8" ] || m8=$(value "$csv" 'agent=="mono_q" && goals==8' cap)
     check "$m8" ">" "$(awk -v x="$m1" 'BEGIN { print 2 * x }')" \
       "monolithic median grows over 2x from 1 to 8 goals"
-    check "$m8" ">" "$(awk -v x="$n8" 'BEGIN { print 1.5 * x }')" \
-      "monolithic at 8 goals over 1.5x the modular nearest neighbor"
+    # Roughly flat: nearest neighbor against its own perfect arbiter, within a small factor.
+    check "$n8" "<=" "$(awk -v x="$n1" 'BEGIN { print 4 * x + 50000 }')" \
+      "nearest neighbor's median (own criterion) at 8 goals within 4x (+50k) of 1 goal"
+    # Greatest mass with exact values fails the tour criterion on most layouts of 8 goals: its
+    # missing median is a converged failure, not a time at the cap.
+    gm_meets=$(value "$csv" 'agent=="gm_q" && goals==8' arbiter_meets)
+    check "$gm_meets" "<=" 2 "the perfect greatest-mass agent meets the criterion on at most 2 of 5 layouts at 8 goals"
+    [ "$(value "$csv" 'agent=="gm_q" && goals==8' median_status)" = converged_failure ] ||
+      fail "greatest mass at 8 goals is not reported as a converged failure"
+    echo "ok: greatest mass at 8 goals is a converged failure"
+    # Every run at 1 goal: the reference tour is the grid distance, so the perfect arbiter is it.
+    awk -F, 'NR > 1 && $2 == 1 && $1 != "mono_q" && $15 != $12 { bad = 1 } END { exit bad }' \
+      "$work/out/figure1_runs.csv" || fail "at 1 goal the perfect arbiter differs from the reference tour"
+    echo "ok: at 1 goal the perfect arbiter walks the reference tour"
+    ;;
+  criterion)
+    # The reference does not depend on gamma (issue 16, flaw 4), and with gamma 1 an untrained
+    # monolithic agent does not pass its first evaluation.
+    for g in 0.5 0.9; do
+      "$exe" figure1 --gamma "$g" --seeds 3 --goals 3 10 --agents nn_q --cap 1000 --eval-starts 10 \
+        --no-progress --out "$work/g$g"
+    done
+    diff <(cut -d, -f2,3,12,13,14 "$work/g0.5/figure1_runs.csv") \
+         <(cut -d, -f2,3,12,13,14 "$work/g0.9/figure1_runs.csv") ||
+      fail "the reference tour depends on gamma"
+    echo "ok: the reference tour is the same with gamma 0.5 and 0.9"
+    "$exe" figure1 --gamma 1 --hold 1 --seeds 3 --goals 3 5 --agents mono_q --mono-cap 1000 \
+      --eval-starts 10 --no-progress --out "$work/g1"
+    [ "$(awk -F, 'NR > 1 && $7 != "censored"' "$work/g1/figure1_runs.csv" | wc -l)" = 0 ] ||
+      fail "with gamma 1 an untrained agent passed"
+    echo "ok: with gamma 1 an untrained agent does not pass"
+    # The online reading and the hold are measured beside training, never changing it: the
+    # tour criterion's first passes are the same with and without --online, and --hold 1 is
+    # the first pass.
+    common=(figure1 --seeds 3 --goals 3 --agents nn_q mono_q --eval-starts 10 --cap 400000
+            --mono-cap 2000000 --no-progress)
+    "$exe" "${common[@]}" --out "$work/plain"
+    "$exe" "${common[@]}" --out "$work/online" --online
+    "$exe" "${common[@]}" --out "$work/hold1" --hold 1
+    diff <(cut -d, -f1-3,9 "$work/plain/figure1_runs.csv") \
+         <(cut -d, -f1-3,9 "$work/hold1/figure1_runs.csv") || fail "--hold changed the first passes"
+    awk -F, 'NR > 1 && $7 == "reached" && $8 != $9 { bad = 1 } END { exit bad }' \
+      "$work/hold1/figure1_runs.csv" || fail "with --hold 1 the time is not the first pass"
+    awk -F, 'NR > 1 && $7 == "reached" && ($9 == "" || $8 < $9) { bad = 1 } END { exit bad }' \
+      "$work/plain/figure1_runs.csv" || fail "with --hold 3 a held pass before the first pass"
+    echo "ok: --hold 1 reports the first pass, --hold 3 none earlier, and the hold changes no first pass"
+    awk -F, 'NR > 1 && $20 == "off" { bad = 1 } END { exit bad }' "$work/online/figure1_runs.csv" ||
+      fail "--online did not track the online reading"
+    diff <(cut -d, -f1-3,7-9 "$work/plain/figure1_runs.csv") \
+         <(cut -d, -f1-3,7-9 "$work/online/figure1_runs.csv") || fail "--online changed the training"
+    echo "ok: --online tracks the online reading without changing the training"
+    ;;
+  grid)
+    # --grid: every agent over alpha x epsilon on the selection seeds, then the figure's seeds
+    # at each agent's best.
+    args=(figure1 --grid --agents nn_q mono_q --grid-alphas 0.5 1 --grid-epsilons 0.1 0.3
+          --selection-goals 3 --selection-seeds 2 --seeds 2 --goals 1 3 --eval-starts 10
+          --cap 400000 --mono-cap 2000000 --no-progress --jobs 2 --out "$work/out")
+    "$exe" "${args[@]}"
+    sel="$work/out/figure1_selection.csv"
+    cat "$sel"
+    [ "$(awk -F, 'NR > 1' "$sel" | wc -l)" = 8 ] || fail "not 2 agents x 4 settings in $sel"
+    [ "$(awk -F, 'NR > 1 && $8 == 1' "$sel" | wc -l)" = 2 ] || fail "not one best setting per agent"
+    # The best has the lowest score of its agent.
+    awk -F, 'NR > 1 { if (!($1 in low) || $5 < low[$1]) low[$1] = $5; if ($8 == 1) best[$1] = $5 }
+             END { for (a in low) if (best[a] != low[a]) exit 1 }' "$sel" ||
+      fail "a best setting without the lowest score"
+    echo "ok: one best setting per agent, the lowest score"
+    # The figure runs each agent at its best, on seeds apart from the selection's.
+    for agent in nn_q mono_q; do
+      want=$(awk -F, -v a="$agent" '$1 == a && $8 == 1 { print $2 "," $3 }' "$sel")
+      got=$(awk -F, -v a="$agent" '$1 == a { print $5 "," $6 }' "$work/out/figure1_runs.csv" | sort -u)
+      [ "$want" = "$got" ] || fail "$agent ran at $got, its best is $want"
+    done
+    echo "ok: each agent runs at its own best setting"
+    awk -F, 'NR > 1 && $3 <= 1000000 { bad = 1 } END { exit bad }' "$work/out/figure1_grid_runs.csv" ||
+      fail "a selection seed among the plotted seeds"
+    [ "$(wc -l < "$work/out/figure1_grid_runs.csv")" = 17 ] || fail "the grid does not have 2 x 4 x 2 = 16 runs"
+    echo "ok: the selection runs' seeds are apart from the plotted seeds"
+    stamp() { find "$work/out/runs" -type f -printf '%p %T@\n' | sort; }
+    before=$(stamp)
+    sleep 1
+    "$exe" "${args[@]}"
+    [ "$(stamp)" = "$before" ] || fail "a restart of --grid rewrote finished runs"
+    echo "ok: a restart of --grid redoes nothing"
     ;;
   figure3)
     "$exe" figure3 --seeds 3 --steps 60000 --points 10 --out "$work/out" --jobs 2 --no-progress \
@@ -119,7 +202,7 @@ case "$case_name" in
     # restart with other settings is refused instead of mixing results.
     [ "$(value "$work/sharded/figure1.csv" 'agent=="nn_q" && goals==1' alpha)" = 0.5 ] ||
       fail "figure1.csv does not record alpha 0.5"
-    grep -qx "alpha=0.5 gamma=0.9 epsilon=0.1 cap=400000 mono_cap=4000000 eval_starts=10 implementation=auto" \
+    grep -qx "alpha=0.5 gamma=0.9 epsilon=0.1 cap=400000 mono_cap=4000000 eval_starts=10 hold=3 online=0 implementation=auto" \
       "$work/sharded/runs/figure1/settings.txt" || fail "settings.txt does not hold the settings"
     before=$(stamp)
     status=0
@@ -172,6 +255,9 @@ case "$case_name" in
     usage "--jobs 0: expected an integer in 1 .. 1024" fruit --jobs 0
     usage "--points 0: expected an integer in 1 .. 100000" figure3 --points 0
     usage "--merge on: expected off or auto" figure3 --merge on
+    usage "--hold 0: expected an integer in 1 .. 1000" figure1 --hold 0
+    usage "--grid-alphas 1.5: expected a number in [0, 1]" figure1 --grid --grid-alphas 0.5 1.5
+    usage "--selection-seeds 0: expected an integer in 1 .. 100000" figure1 --selection-seeds 0
     usage "--merge yes: expected off or auto" fruit --merge yes
     usage "--episodes 2^10: expected an integer in 1 .. 1000000" fruit --episodes 2^10
     usage "--eval-episodes +5: expected an integer in 1 .. 1000000" fruit --eval-episodes +5
