@@ -1,8 +1,9 @@
 # Figure 1 from figure1.csv: training steps to the criterion against the number of goals, the
 # Kaplan-Meier median over the seeds (bars: Kaplan-Meier quartiles; a bar that ends on the cap
 # line: the third quartile was not reached). Left, the criterion against the shortest tour;
-# right, each modular agent against its own perfect arbiter (the monolithic agent again against
-# the tour). Points without a median (not reached, converged failure) are not drawn.
+# right, each agent against its own perfect agent (a modular agent's arbiter over the exact
+# module values; the monolithic agent's discounted-optimal walk). Points without a median (not
+# reached, converged failure) are not drawn.
 #   gnuplot -e "data='DIR'; out='DIR'" figure1.gp  (writes figure1.png/.svg)
 if (!exists("data")) data = "experiments-out"
 if (!exists("out")) out = "docs/figures"
@@ -24,11 +25,8 @@ c_cap = 8; c_q1 = 9; c_med = 10; c_q3 = 11
 c_own_med = 16; c_own_q1 = 17; c_own_q3 = 18
 num(c) = strcol(c) eq "" ? NaN : column(c)
 upper(c) = strcol(c) eq "" ? column(c_cap) : column(c)
-mono(a) = a eq "mono_q"
 pick(a, c) = strcol(1) eq a ? num(c) : NaN
 pickup(a, c) = strcol(1) eq a ? upper(c) : NaN
-# The right panel: own columns for modular agents, the tour's for the monolithic agent.
-own(a, c_mono, c_mod) = mono(a) ? c_mono : c_mod
 do for [t in "svg pngcairo"] {
   if (t eq "svg") { set terminal svg size 1400,620 dynamic font "sans,12"; set output out . "/figure1.svg" }
   if (t eq "pngcairo") { set terminal pngcairo size 1400,620 font "sans,11"; set output out . "/figure1.png" }
@@ -42,10 +40,10 @@ do for [t in "svg pngcairo"] {
   set key top left box opaque font ",10"
   plot for [i=1:words(agents)] file using 2:(pick(word(agents, i), c_med)):(pick(word(agents, i), c_q1)):(pickup(word(agents, i), c_q3)) \
        with yerrorlines lw 2 pt i title word(titles, i) noenhanced
-  set title "reference: the agent's own perfect arbiter (monolithic: the shortest tour)" noenhanced
+  set title "reference: each agent's own perfect agent (its exact values)" noenhanced
   unset ylabel
   set key off
-  plot for [i=1:words(agents)] file using 2:(pick(word(agents, i), own(word(agents, i), c_med, c_own_med))):(pick(word(agents, i), own(word(agents, i), c_q1, c_own_q1))):(pickup(word(agents, i), own(word(agents, i), c_q3, c_own_q3))) \
+  plot for [i=1:words(agents)] file using 2:(pick(word(agents, i), c_own_med)):(pick(word(agents, i), c_own_q1)):(pickup(word(agents, i), c_own_q3)) \
        with yerrorlines lw 2 pt i title word(titles, i) noenhanced
   unset multiplot
   unset output
