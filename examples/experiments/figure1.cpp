@@ -265,7 +265,8 @@ std::string summary_csv(const Table& table, const std::vector<Point>& points,
   std::string out =
       "agent,goals,implementation,runs,reached,censored,unallocatable,cap,km_q1,km_median,"
       "km_q3,median_status,first_pass_km_median,arbiter_meets,own_reached,own_km_median,"
-      "own_km_q1,own_km_q3,own_median_status,online_reached,online_km_median,online_median_status,"
+      "own_km_q1,own_km_q3,own_median_status,own_runs,online_reached,online_km_median,"
+      "online_median_status,online_runs,"
       "reference_mean_steps,reference_lower_mean_steps,arbiter_mean_steps,final_mean_steps," +
       std::string(learning_columns) + "\n";
   for (const Point& p : points) {
@@ -291,7 +292,7 @@ std::string summary_csv(const Table& table, const std::vector<Point>& points,
     const std::uint64_t cap = mono ? options.mono_cap : options.cap;
     out += fmt::format(
         "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},"
-        "{}\n",
+        "{},{},{}\n",
         p.agent, p.goals, table.at(first, "implementation"), p.rows.size(), tour.reached,
         tour.censored, count_of(table, p, "status", "unallocatable"), cap,
         text_of(km_quantile(tour, 0.25)), text_of(median), text_of(km_quantile(tour, 0.75)),
@@ -299,10 +300,10 @@ std::string summary_csv(const Table& table, const std::vector<Point>& points,
         text_of(first_pass.runs.empty() ? std::nullopt : km_quantile(first_pass, 0.5)),
         std::to_string(meets), own.reached, text_of(own_median), text_of(km_quantile(own, 0.25)),
         text_of(km_quantile(own, 0.75)),
-        own.runs.empty() ? "n/a" : median_status(own, own_median, own.runs.size()), online.reached,
-        text_of(online_median),
+        own.runs.empty() ? "n/a" : median_status(own, own_median, own.runs.size()), own.runs.size(),
+        online.reached, text_of(online_median),
         online.runs.empty() ? "off" : median_status(online, online_median, online.runs.size()),
-        text_of(median_of(table, p, "reference_mean_steps")),
+        online.runs.size(), text_of(median_of(table, p, "reference_mean_steps")),
         text_of(median_of(table, p, "reference_lower_mean_steps")),
         text_of(median_of(table, p, "arbiter_mean_steps")),
         text_of(median_of(table, p, "final_mean_steps")), table.at(first, "alpha"),
