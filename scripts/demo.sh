@@ -70,17 +70,20 @@ show_failure "printf 'task t;\nsensor d : 0 .. 3 latched;\nsensor visited[3] : b
 show_failure "rewardc analyze examples/sid.rwd --max-states 2^14"
 show_failure "rewardc run examples/gridworld.rwd --env sid --steps 10"
 
-section "The paper's Figure 1, reduced: the generated agent against the perfect agent (docs/experiments.md)"
+section "The paper's Figure 1, reduced: the generated agent against the monolithic one (docs/experiments.md)"
 # examples/experiments links the agent rewardc_add_agent() generated from gridworld.rwd with
-# N = 10; 3 seeds instead of 10, 10 goals only, and the monolithic Q-learner beside it.
+# N = 10; 3 seeds instead of 20, 10 goals only, and the monolithic Q-learner beside it.
 experiments="$build_dir/examples/experiments/rewardc_experiments"
-show "$experiments figure1 --goals 10 --agents nn_q mono_q --seeds 3 --out $build_dir/demo/experiments --no-progress"
-show "awk -F, '{ printf \"%-7s %-5s %-7s %-8s %-9s %-9s %-9s %-18s %s\\n\", \$1, \$2, \$5, \$6, \$9, \$10, \$11, \$13, \$14 }' $build_dir/demo/experiments/figure1.csv"
+show "$experiments figure1 --goals 10 --agents nn_q mono_q --seeds 3 --alpha 1 --epsilon 0.3 --out $build_dir/demo/experiments --no-progress"
+show "awk -F, '{ printf \"%-7s %-5s %-7s %-9s %-17s %-13s %-13s %-20s %-18s %s\\n\", \$1, \$2, \$5, \$10, \$12, \$14, \$16, \$25, \$27, \$28 }' $build_dir/demo/experiments/figure1.csv"
 cat <<'TEXT'
-steps: training steps until the greedy policy, from 20 fixed random starts, visits all goals
-in at most the perfect nearest-neighbor agent's steps / 0.9 (perfect_mean_steps: that agent's
-mean; final_mean_steps: the trained agent's). The full figures, measured with the commands in
-docs/experiments.md: docs/figures/figure1.png, figure3.png, fruit.png.
+km_median: training steps (Kaplan-Meier median over the seeds) until the greedy policy, from
+20 fixed random starts, visits all goals within the shortest tour's steps / 0.9, three
+evaluations in a row; median_status says why one is missing (converged_failure: even the
+agent's exact values miss it on most layouts). own_km_median: the same against the agent's own
+perfect agent (arbiter_mean_steps; arbiter_meets: the layouts where it meets the criterion).
+The full figures, measured with the commands in docs/experiments.md: docs/figures/figure1.png,
+figure3.png, fruit.png.
 TEXT
 
 section "Next"
