@@ -14,7 +14,7 @@ target_include_directories(rewardc_experiments_statistics PUBLIC ${CMAKE_CURRENT
 target_link_libraries(rewardc_experiments_statistics PUBLIC rewardc::runtime_headers
   PRIVATE rewardc::options)
 
-set(_sources main.cpp sweep.cpp figure1.cpp figure3.cpp fruit.cpp grid_dynamic.cpp)
+set(_sources main.cpp sweep.cpp figure1.cpp figure3.cpp fruit.cpp fruit_hra.cpp grid_dynamic.cpp)
 set(_agents "")
 set(REWARDC_GRID_DECLARATIONS "")
 set(REWARDC_GRID_CASES_HAS "")
@@ -47,6 +47,10 @@ rewardc_add_agent(experiments_sid_agent
   SPEC ${PROJECT_SOURCE_DIR}/examples/sid.rwd
   NAMESPACE sid_agent
   OUTPUT_NAME sid_agent)
+rewardc_add_agent(experiments_sid_passing_agent
+  SPEC ${PROJECT_SOURCE_DIR}/examples/sid_passing.rwd
+  NAMESPACE sid_passing_agent
+  OUTPUT_NAME sid_passing_agent)
 rewardc_add_agent(experiments_fruit_agent
   SPEC ${PROJECT_SOURCE_DIR}/examples/fruit.rwd
   NAMESPACE fruit_agent
@@ -56,7 +60,7 @@ add_executable(rewardc_experiments ${_sources})
 target_include_directories(rewardc_experiments PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 target_link_libraries(rewardc_experiments PRIVATE
-  ${_agents} experiments_sid_agent experiments_fruit_agent rewardc_experiments_statistics
+  ${_agents} experiments_sid_agent experiments_sid_passing_agent experiments_fruit_agent rewardc_experiments_statistics
   rewardc::analyzer rewardc::grammar rewardc::runtime rewardc::options
   # The command-line conventions of rewardc itself: exact integer options, one-line errors.
   rewardc::command_line CLI11::CLI11 fmt::fmt)
@@ -69,7 +73,7 @@ if(REWARDC_BUILD_TESTS)
   # Reduced runs of each experiment asserting the paper's qualitative results, and the sweep
   # machinery (--jobs, --shard, restart), and its usage errors: a few seconds each
   # (tests/smoke.sh).
-  foreach(_case figure1 criterion grid figure3 fruit jobs shard dynamic usage)
+  foreach(_case figure1 criterion grid figure3 fruit fruit_hra jobs shard dynamic usage)
     add_test(NAME "experiments: ${_case} smoke"
       COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/smoke.sh ${_case}
               $<TARGET_FILE:rewardc_experiments>

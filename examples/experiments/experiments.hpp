@@ -33,17 +33,22 @@ struct Figure1Options {
   std::vector<double> grid_alphas = {0.1, 0.5, 1};
   std::vector<double> grid_epsilons = {0.05, 0.1, 0.3};
   std::vector<std::int32_t> selection_goals = {3, 10, 40};
-  std::int32_t selection_seeds = 10;  // seeds selection_seed_base + 1 .. + selection_seeds
+  std::int32_t selection_seeds = 10;  // seeds figure1_selection_seed_base + 1 .. + selection_seeds
 };
 // The selection seeds start above every plotted seed a sweep may use (--seeds is at most
 // 100,000), so no layout is both used to choose a setting and plotted.
-inline constexpr std::uint64_t selection_seed_base = 1'000'000;
+inline constexpr std::uint64_t figure1_selection_seed_base = 1'000'000;
 void figure1(const Figure1Options& options);
 
 struct Figure3Options {
-  SweepOptions sweep;
+  SweepOptions sweep = {.seeds = 20};
   std::uint64_t steps = 200'000;
-  std::uint64_t points = 100;  // of each learning curve
+  std::uint64_t points = 100;  // of each learning curve, evenly over the steps
+  // Besides: horizon_points points evenly up to horizon (the paper's axis, about 2,500 steps);
+  // 0: none.
+  std::uint64_t horizon = 2'500;
+  std::uint64_t horizon_points = 50;
+  std::string rules = "both";  // passing | literal | both (docs/environments.md)
   // auto: each arbiter also with merging (docs/merging.md), as "ARBITER+merging" curves.
   std::string merge = "off";
 };
@@ -58,5 +63,25 @@ struct FruitOptions {
   std::string merge = "off";
 };
 void fruit(const FruitOptions& options);
+
+// Fruit collection under Hybrid Reward Architecture's protocol, every agent at its best
+// setting of a grid chosen on separate selection seeds (docs/experiments.md).
+struct FruitHraOptions {
+  SweepOptions sweep = [] {
+    SweepOptions s;
+    s.seeds = 20;
+    s.gamma = 0.99;  // HRA's
+    return s;
+  }();
+  std::uint64_t episodes = 200;      // training episodes
+  std::int32_t eval_episodes = 5;    // greedy episodes per evaluation, before each and after
+  std::int32_t last = 10;            // evaluations averaged for a run's result
+  std::int32_t fruits = 5;           // fruits placed per episode
+  std::int32_t step_cap = 300;       // episode length
+  std::int32_t selection_seeds = 5;  // seeds the best setting is chosen on
+  std::vector<double> alphas = {0.1, 0.5, 1};
+  std::vector<double> epsilons = {0.05, 0.1, 0.3, 1};
+};
+void fruit_hra(const FruitHraOptions& options);
 
 }  // namespace rewardc::experiments

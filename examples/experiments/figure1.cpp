@@ -524,7 +524,7 @@ std::optional<std::map<std::string, Setting>> select_settings(const std::vector<
                                                               const Figure1Options& options) {
   std::vector<std::uint64_t> seeds;
   for (std::int32_t s = 1; s <= options.selection_seeds; ++s) {
-    seeds.push_back(selection_seed_base + std::uint64_t(s));
+    seeds.push_back(figure1_selection_seed_base + std::uint64_t(s));
   }
   std::vector<Run> runs;
   for (double alpha : options.grid_alphas) {

@@ -25,6 +25,7 @@ namespace fs = std::filesystem;
 
 const std::string gridworld = source_path("examples/gridworld.rwd");
 const std::string sid = source_path("examples/sid.rwd");
+const std::string sid_passing = source_path("examples/sid_passing.rwd");
 const std::string fruit = source_path("examples/fruit.rwd");
 
 // A small grid world: 2 goals on 5 x 5, learned in a few thousand steps.
@@ -88,6 +89,10 @@ TEST_CASE("run trains on each example environment and prints the summary") {
        "fruit on fruit (5 fruits present, step cap 300), random world, seed 0\n"},
       {{"run", sid, "--env", "sid", "--steps", "1000"},
        "sid on sid (obstacles and lights, step cap 200), random world, seed 0\n"},
+      // SID takes the rules whose reward the spec computes.
+      {{"run", sid_passing, "--env", "sid", "--steps", "1000"},
+       "sid_passing on sid (obstacles and lights, passing rules, step cap 200), random world, "
+       "seed 0\n"},
   };
   for (const Case& c : cases) {
     CommandResult r = run_rewardc(c.args);
@@ -155,6 +160,36 @@ TEST_CASE("run's JSON summary holds the settings, the curve and both evaluations
   CHECK(j["achievements"][0]["modules"] == 2);
   CHECK(j["evaluation"]["episodes"] == 10);
   CHECK(j["evaluation"]["before"].contains("mean_length"));
+}
+
+TEST_CASE("run --learner mean, HRA's configuration, learns the fruit world") {
+  // A uniformly random behaviour (epsilon 1) while the evaluation stays greedy: the greedy
+  // episodes eat every fruit after training, where the untrained ones leave some.
+  const std::vector<std::string> args = {"run",
+                                         fruit,
+                                         "--env",
+                                         "fruit",
+                                         "--steps",
+                                         "20000",
+                                         "--learner",
+                                         "mean",
+                                         "--epsilon",
+                                         "1",
+                                         "--gamma",
+                                         "0.99",
+                                         "--alpha",
+                                         "0.1",
+                                         "--arbiter",
+                                         "greatest_mass",
+                                         "--eval-episodes",
+                                         "20",
+                                         "--no-progress"};
+  nlohmann::json j = run_json(args);
+  CHECK(j["agent"]["learner"] == "mean");
+  CHECK(j["agent"]["epsilon"] == 1.0);
+  CHECK(j["evaluation"]["before"]["mean_environment_return"].get<double>() < 4.0);
+  CHECK(j["evaluation"]["after"]["mean_environment_return"] == 5.0);
+  CHECK(j["evaluation"]["after"]["mean_length"].get<double>() < 35.0);
 }
 
 TEST_CASE("run learns the grid world: the greedy policy reaches every goal sooner") {
@@ -387,7 +422,7 @@ TEST_CASE("run: usage errors are status 2 with a message") {
        "rewardc: error: --seed 18446744073709551616: expected an integer in 0 .. "
        "18446744073709551615\n"},
       {{"--env", "gridworld", "--learner", "td"},
-       "rewardc: error: --learner td: expected q, sarsa or global_greedy\n"},
+       "rewardc: error: --learner td: expected q, sarsa, global_greedy or mean\n"},
       {{"--env", "gridworld", "--arbiter", "max"},
        "rewardc: error: --arbiter max: expected nearest_neighbor, greatest_mass or "
        "min_worst_loss\n"},
@@ -539,6 +574,22 @@ TEST_CASE("run shows the spec's return and, apart, the environment's where they 
     CHECK_THAT(r.out, Catch::Contains("the environment's own reward (on_road + obstacle + "
                                       "street_light on every step, as examples/sid.rwd) sums to "
                                       "the same here"));
+    // The passing rules, picked from the spec's reward.
+    CommandResult p = run_rewardc({"run", sid_passing, "--env", "sid", "--steps", "2000"});
+    REQUIRE(p.exit_code == 0);
+    CHECK_THAT(p.out, !Catch::Contains("env return"));
+    CHECK_THAT(p.out, Catch::Contains("as examples/sid_passing.rwd) sums to the same here"));
+    CHECK(run_json({"run", sid_passing, "--env", "sid", "--steps",
+                    "100"})["environment"]["rules"] == "passing");
+    CHECK(run_json({"run", sid, "--env", "sid", "--steps", "100"})["environment"]["rules"] ==
+          "literal");
+    // A spec that is neither rule set's reward runs on the default (literal) rules, and the
+    // environment's own return is shown beside the spec's.
+    CommandResult other =
+        run_rewardc({"run", sid_passing, "--env", "sid", "--steps", "2000", "-D", "c_road=2"});
+    REQUIRE(other.exit_code == 0);
+    CHECK_THAT(other.out, Catch::Contains("env return"));
+    CHECK_THAT(other.out, Catch::Contains("(obstacles and lights, step cap 200)"));
   }
 }
 

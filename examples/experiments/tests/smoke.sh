@@ -137,17 +137,63 @@ case "$case_name" in
     echo "ok: a restart of --grid redoes nothing"
     ;;
   figure3)
-    "$exe" figure3 --seeds 3 --steps 60000 --points 10 --out "$work/out" --jobs 2 --no-progress \
-      --merge auto
+    "$exe" figure3 --seeds 3 --steps 60000 --points 10 --horizon 2500 --horizon-points 5 \
+      --out "$work/out" --jobs 2 --no-progress --merge auto
     csv="$work/out/figure3.csv"
-    nn=$(value "$csv" 'world=="obstacles" && arbiter=="nearest_neighbor" && steps==60000' mean)
-    gm=$(value "$csv" 'world=="obstacles" && arbiter=="greatest_mass" && steps==60000' mean)
-    check "$gm" ">" "$nn" "greatest mass ahead of nearest neighbor with obstacles"
-    nm=$(value "$csv" 'world=="obstacles" && arbiter=="nearest_neighbor+merging" && steps==60000' mean)
-    check "$nm" ">" "$(awk -v x="$nn" 'BEGIN { print 2 * x }')" \
-      "nearest neighbor + merging over twice nearest neighbor with obstacles"
-    ln=$(value "$csv" 'world=="lights" && arbiter=="nearest_neighbor" && steps==60000' mean)
-    check "$ln" ">" 0 "nearest neighbor earns reward in the lights-only world"
+    for rules in passing literal; do
+      at="world==\"obstacles\" && rules==\"$rules\" && steps==60000"
+      nn=$(value "$csv" "$at && arbiter==\"nearest_neighbor\"" mean)
+      gm=$(value "$csv" "$at && arbiter==\"greatest_mass\"" mean)
+      check "$gm" ">" "$nn" "greatest mass ahead of nearest neighbor with obstacles ($rules)"
+      nm=$(value "$csv" "$at && arbiter==\"nearest_neighbor+merging\"" mean)
+      check "$nm" ">" "$(awk -v x="$nn" 'BEGIN { print 2 * x }')" \
+        "nearest neighbor + merging over twice nearest neighbor with obstacles ($rules)"
+    done
+    # The passing rules end the farming: the literal reward keeps the car in lights' rows
+    # (about 30% of its steps), the passing one about as often as driving through them.
+    lit="world==\"lights\" && rules==\"literal\" && arbiter==\"nearest_neighbor\" && steps==60000"
+    pas="world==\"lights\" && rules==\"passing\" && arbiter==\"nearest_neighbor\" && steps==60000"
+    check "$(value "$csv" "$lit" light_row_share)" ">" \
+      "$(awk -v x="$(value "$csv" "$pas" light_row_share)" 'BEGIN { print 1.5 * x }')" \
+      "the literal reward keeps the car in lights' rows over 1.5x as often as the passing one"
+    # Passing: the learners beat driving straight on, and run fewer red lights than it.
+    fwd="world==\"lights\" && rules==\"passing\" && arbiter==\"always_forward\" && steps==60000"
+    check "$(value "$csv" "$pas" mean)" ">" "$(value "$csv" "$fwd" mean)" \
+      "nearest neighbor ahead of always_forward in the passing lights world"
+    check "$(value "$csv" "$pas" red_share)" "<" "$(value "$csv" "$fwd" red_share)" \
+      "nearest neighbor arrives on red less often than always_forward"
+    check "$(value "$csv" "$fwd" still_share)" "==" 0 "always_forward never stands still"
+    # Intervals: around the mean, and points at the paper's horizon.
+    low=$(value "$csv" "$pas" ci_low)
+    high=$(value "$csv" "$pas" ci_high)
+    mean=$(value "$csv" "$pas" mean)
+    check "$low" "<" "$high" "the bootstrap interval has width"
+    check "$low" "<=" "$mean" "the interval's low end at most the mean"
+    check "$high" ">=" "$mean" "the interval's high end at least the mean"
+    h=$(value "$csv" 'world=="lights" && rules=="passing" && arbiter=="greatest_mass" && steps==500' seeds)
+    check "${h:-0}" "==" 3 "a point at 500 steps (the horizon's), over 3 seeds"
+    ;;
+  fruit_hra)
+    "$exe" fruit-hra --seeds 3 --selection-seeds 2 --alphas 0.1,1 --epsilons 0.1,1 \
+      --episodes 100 --out "$work/out" --jobs 2 --no-progress
+    csv="$work/out/fruit_hra.csv"
+    cat "$csv"
+    fruits=$(value "$csv" 'agent=="hra_configuration"' fruits)
+    steps=$(value "$csv" 'agent=="hra_configuration"' steps)
+    vs=$(value "$csv" 'agent=="hra_configuration"' vs_reference)
+    check "$fruits" ">=" 4.9 "HRA's configuration eats the fruits after 100 episodes"
+    check "$steps" "<" 35 "HRA's configuration walks a short tour"
+    check "$vs" "<" 1.05 "HRA's configuration within 5% of the hand-written HRA, seed by seed"
+    # The optimal tour is a lower bound: no evaluation of any agent is shorter.
+    low=$(awk -F, 'NR > 1 && $9 < min || NR == 2 { min = $9 } END { print min }' \
+      "$work/out/fruit_hra_runs.csv")
+    check "$low" ">=" 1 "no evaluation shorter than its optimal tour"
+    # One best setting per tuned agent, and the report ran it.
+    best=$(awk -F, 'NR > 1 && $8 == 1' "$work/out/fruit_hra_grid.csv" | wc -l)
+    check "$best" "==" 8 "one best setting for each of the 8 tuned agents"
+    a=$(awk -F, '$1 == "greatest_mass_mean" && $8 == 1 { print $2 }' "$work/out/fruit_hra_grid.csv")
+    check "$(value "$csv" 'agent=="greatest_mass_mean"' alpha)" "==" "$a" \
+      "the report runs the best setting the grid chose"
     ;;
   fruit)
     "$exe" fruit --seeds 2 --episodes 600 --eval-every 300 --eval-episodes 20 \
@@ -245,7 +291,13 @@ case "$case_name" in
     usage "unknown option '--bogus' for figure3" figure3 --bogus
     usage "unknown option '--sedes' for fruit; did you mean '--seeds'?" fruit --sedes 3
     usage "unknown command 'fgure1'; did you mean 'figure1'?" fgure1
-    usage "expected a command: figure1, figure3 or fruit"
+    usage "expected a command: figure1, figure3, fruit or fruit-hra"
+    usage "--alphas 0.1,abc: expected numbers in [0, 1] separated by commas" \
+      fruit-hra --alphas 0.1,abc
+    usage "--epsilons 2: expected numbers in [0, 1] separated by commas" fruit-hra --epsilons 2
+    usage "--alphas 0: a step size must be in (0, 1]" fruit-hra --alphas 0
+    usage "unknown option '--alpha' for fruit-hra; did you mean '--alphas'?" fruit-hra --alpha 1
+    usage "--fruits 11: expected an integer in 1 .. 10" fruit-hra --fruits 11
     usage "--steps -1: expected an integer in 1 .. 1000000000" figure3 --steps -1
     usage "--steps 99999999999999999999: expected an integer in 1 .. 1000000000" \
       figure3 --steps 99999999999999999999
@@ -258,6 +310,9 @@ case "$case_name" in
     usage "--hold 0: expected an integer in 1 .. 1000" figure1 --hold 0
     usage "--grid-alphas 1.5: expected a number in [0, 1]" figure1 --grid --grid-alphas 0.5 1.5
     usage "--selection-seeds 0: expected an integer in 1 .. 100000" figure1 --selection-seeds 0
+    usage "--rules paper: expected passing, literal or both" figure3 --rules paper
+    usage "--horizon 0: expected an integer in 1 .. 1000000000" figure3 --horizon 0
+    usage "--horizon-points -1: expected an integer in 0 .. 100000" figure3 --horizon-points -1
     usage "--merge yes: expected off or auto" fruit --merge yes
     usage "--episodes 2^10: expected an integer in 1 .. 1000000" fruit --episodes 2^10
     usage "--eval-episodes +5: expected an integer in 1 .. 1000000" fruit --eval-episodes +5
