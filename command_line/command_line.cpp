@@ -226,26 +226,20 @@ CLI::Option* add_real_option(CLI::App& app, const std::string& name, double& tar
 CLI::Option* add_real_list_option(CLI::App& app, const std::string& name,
                                   std::vector<double>& target, const RealRange& range,
                                   const std::string& description) {
-  auto parse = [name, range, &target](const std::string& text) {
+  auto parse = [name, range, &target](const std::vector<std::string>& texts) {
     std::vector<double> values;
-    std::string_view rest = text;
-    for (;;) {
-      const std::size_t comma = rest.find(',');
-      const std::optional<double> value = parse_real(rest.substr(0, comma), range);
+    for (const std::string& text : texts) {
+      const std::optional<double> value = parse_real(text, range);
       if (!value) {
-        throw UsageError{fmt::format("{} {}: expected numbers{} separated by commas", name,
-                                     text.empty() ? "''" : text, range_text(range))};
+        throw UsageError{fmt::format("{} {}: expected a number{}", name, text.empty() ? "''" : text,
+                                     range_text(range))};
       }
       values.push_back(*value);
-      if (comma == std::string_view::npos) {
-        break;
-      }
-      rest.remove_prefix(comma + 1);
     }
     target = std::move(values);
   };
-  CLI::Option* option = app.add_option_function<std::string>(name, parse, description);
-  option->type_name("N,N,...");
+  CLI::Option* option = app.add_option_function<std::vector<std::string>>(name, parse, description);
+  option->type_name("NUMBER ...");
   return option;
 }
 

@@ -82,8 +82,8 @@ struct RealRange {
 CLI::Option* add_real_option(CLI::App& app, const std::string& name, double& target,
                              const RealRange& range, const std::string& description);
 
-// The same for a comma-separated list of such numbers, at least one: `--alphas 0.1,x` is the
-// usage error "OPTION TEXT: expected numbers in [LOW, HIGH] separated by commas".
+// The same for a list of such numbers, at least one, as separate words (`--alphas 0.1 0.5`,
+// as every list option takes them): the first bad one is the usage error of add_real_option.
 CLI::Option* add_real_list_option(CLI::App& app, const std::string& name,
                                   std::vector<double>& target, const RealRange& range,
                                   const std::string& description);

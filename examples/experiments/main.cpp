@@ -53,34 +53,6 @@ void add_count(CLI::App* command, const std::string& name, T& target, IntegerRan
   }
 }
 
-// A list of decimal numbers in [low, high], each checked as --alpha is.
-void add_real_list(CLI::App* command, const std::string& name, std::vector<double>& target,
-                   rewardc::command_line::RealRange range, const std::string& description) {
-  std::vector<std::string> shown;
-  for (double v : target) {
-    shown.push_back(exact(v));
-  }
-  auto parse = [name, range, &target](const std::vector<std::string>& texts) {
-    std::vector<double> values;
-    for (const std::string& text : texts) {
-      double value = 0;
-      const char* end = text.data() + text.size();
-      auto [at, error] = std::from_chars(text.data(), end, value);
-      if (text.empty() || error != std::errc{} || at != end || !std::isfinite(value) ||
-          value < range.low || value > range.high) {
-        throw rewardc::command_line::UsageError{fmt::format("{} {}: expected a number in [{}, {}]",
-                                                            name, text.empty() ? "''" : text,
-                                                            range.low, range.high)};
-      }
-      values.push_back(value);
-    }
-    target = values;
-  };
-  command->add_option_function<std::vector<std::string>>(name, parse, description)
-      ->type_name("NUMBER ...")
-      ->default_str(fmt::format("[{}]", fmt::join(shown, ",")));
-}
-
 // `learning`: the --alpha and --epsilon every agent shares (fruit-hra tunes them instead).
 void add_sweep_options(CLI::App* command, SweepOptions& sweep, std::string& shard,
                        bool learning = true) {
@@ -142,9 +114,12 @@ int main(int argc, char** argv) {
   f1_command->add_flag("--grid", f1.grid,
                        "Choose each agent's alpha and epsilon on the selection seeds over the "
                        "grid, then run the figure at each agent's best");
-  add_real_list(f1_command, "--grid-alphas", f1.grid_alphas, {0, 1}, "--grid: step sizes");
-  add_real_list(f1_command, "--grid-epsilons", f1.grid_epsilons, {0, 1},
-                "--grid: exploration rates");
+  rewardc::command_line::add_real_list_option(*f1_command, "--grid-alphas", f1.grid_alphas, {0, 1},
+                                              "--grid: step sizes")
+      ->default_str(fmt::format("[{}]", fmt::join(f1.grid_alphas, ",")));
+  rewardc::command_line::add_real_list_option(*f1_command, "--grid-epsilons", f1.grid_epsilons,
+                                              {0, 1}, "--grid: exploration rates")
+      ->default_str(fmt::format("[{}]", fmt::join(f1.grid_epsilons, ",")));
   add_count(f1_command, "--selection-goals", f1.selection_goals, {1, 399},
             "--grid: numbers of goals the settings are chosen on");
   add_count(f1_command, "--selection-seeds", f1.selection_seeds, {1, 100'000},
@@ -202,10 +177,10 @@ int main(int argc, char** argv) {
             "Seeds each agent's best setting is chosen on (100001 ..)");
   rewardc::command_line::add_real_list_option(*hra_command, "--alphas", hra.alphas, {0, 1},
                                               "Step sizes of the grid, in (0, 1]")
-      ->default_str("0.1,0.5,1");
+      ->default_str(fmt::format("[{}]", fmt::join(hra.alphas, ",")));
   rewardc::command_line::add_real_list_option(*hra_command, "--epsilons", hra.epsilons, {0, 1},
                                               "Exploration rates of the grid")
-      ->default_str("0.05,0.1,0.3,1");
+      ->default_str(fmt::format("[{}]", fmt::join(hra.epsilons, ",")));
   if (std::optional<int> status =
           rewardc::command_line::parse_command_line(app, argc, argv, "rewardc_experiments")) {
     return *status;

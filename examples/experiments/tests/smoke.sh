@@ -174,7 +174,7 @@ case "$case_name" in
     check "${h:-0}" "==" 3 "a point at 500 steps (the horizon's), over 3 seeds"
     ;;
   fruit_hra)
-    "$exe" fruit-hra --seeds 3 --selection-seeds 2 --alphas 0.1,1 --epsilons 0.1,1 \
+    "$exe" fruit-hra --seeds 3 --selection-seeds 2 --alphas 0.1 1 --epsilons 0.1 1 \
       --episodes 100 --out "$work/out" --jobs 2 --no-progress
     csv="$work/out/fruit_hra.csv"
     cat "$csv"
@@ -292,9 +292,8 @@ case "$case_name" in
     usage "unknown option '--sedes' for fruit; did you mean '--seeds'?" fruit --sedes 3
     usage "unknown command 'fgure1'; did you mean 'figure1'?" fgure1
     usage "expected a command: figure1, figure3, fruit or fruit-hra"
-    usage "--alphas 0.1,abc: expected numbers in [0, 1] separated by commas" \
-      fruit-hra --alphas 0.1,abc
-    usage "--epsilons 2: expected numbers in [0, 1] separated by commas" fruit-hra --epsilons 2
+    usage "--alphas abc: expected a number in [0, 1]" fruit-hra --alphas 0.1 abc
+    usage "--epsilons 2: expected a number in [0, 1]" fruit-hra --epsilons 2
     usage "--alphas 0: a step size must be in (0, 1]" fruit-hra --alphas 0
     usage "unknown option '--alpha' for fruit-hra; did you mean '--alphas'?" fruit-hra --alpha 1
     usage "--fruits 11: expected an integer in 1 .. 10" fruit-hra --fruits 11
