@@ -64,7 +64,7 @@ template <class T>
 CLI::Option* add_integer_option(CLI::App& app, const std::string& name, T& target,
                                 const IntegerRange& range, const std::string& description) {
   using Target = detail::IntegerTarget<T>;
-  using Value = typename Target::Value;
+  using Value [[maybe_unused]] = typename Target::Value;  // unused where NDEBUG drops the assert
   assert(range.low <= range.high &&
          range.high <= static_cast<std::uint64_t>(std::numeric_limits<Value>::max()));
   return detail::add_integer_option(
