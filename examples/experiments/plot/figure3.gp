@@ -22,7 +22,7 @@ do for [view in "long horizon"] {
   do for [t in "svg pngcairo"] {
     if (t eq "svg") { set terminal svg size 1100,900 dynamic font "sans,12" noenhanced; set output out . "/" . name . ".svg" }
     if (t eq "pngcairo") { set terminal pngcairo size 1100,900 font "sans,11" noenhanced; set output out . "/" . name . ".png" }
-    if (view eq "long") { set xrange [*:*]; set format x "%.0s%c"; set key bottom right } else { set xrange [0:horizon]; set format x "%.0f"; set key below horizontal maxrows 2 samplen 2 spacing 0.9 }
+    if (view eq "long") { set xrange [*:*]; set format x "%.0s%c"; set key bottom right; unset bmargin } else { set xrange [0:horizon]; set format x "%.0f"; set key below horizontal maxrows 2 samplen 2 spacing 0.9; set bmargin 7 }
     set multiplot layout 2,2
     do for [r in "passing literal"] {
       do for [w in "obstacles lights"] {
