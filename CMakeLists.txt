@@ -23,6 +23,11 @@ target_compile_features(rewardc_options INTERFACE cxx_std_20)
 target_compile_options(rewardc_options INTERFACE
   -Wall -Wextra -Wpedantic
   $<$<BOOL:${REWARDC_WERROR}>:-Werror>
+  # GCC 12's -Wrestrict misfires at -O3 inside libstdc++ on std::string concatenation (GCC bug
+  # 105651, fixed in 13): it stays a warning there, so that a Release build with
+  # REWARDC_WERROR=ON builds. The generated headers avoid the pattern (tests/codegen builds them
+  # at -O3 with every warning an error).
+  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-error=restrict>
   # Results must be bit-identical across builds: no fused multiply-add contraction.
   -ffp-contract=off)
 

@@ -59,10 +59,12 @@ target_link_libraries(codegen_tests PRIVATE codegen_gridworld codegen_sid codege
   codegen_names codegen_constructs codegen_ranges)
 # The same headers at -O3, where the warnings of the optimizer's flow analysis appear: built
 # with the tests, so that with REWARDC_WERROR a warning fails the build; run, it does nothing.
+# Not rewardc::options: a user's flags, without the project's allowance for GCC 12's -Wrestrict.
 add_executable(codegen_optimized_headers codegen/optimized_headers.cpp)
-target_compile_options(codegen_optimized_headers PRIVATE -O3)
+target_compile_options(codegen_optimized_headers PRIVATE -O3 -Wall -Wextra -Wpedantic
+  $<$<BOOL:${REWARDC_WERROR}>:-Werror>)
 target_link_libraries(codegen_optimized_headers PRIVATE codegen_gridworld codegen_sid
-  codegen_fruit codegen_names codegen_constructs codegen_ranges rewardc::options)
+  codegen_fruit codegen_names codegen_constructs codegen_ranges)
 add_test(NAME "codegen: the generated headers build warning-free at -O3"
   COMMAND codegen_optimized_headers)
 
