@@ -5,8 +5,6 @@
 // on the seeds reported.
 #include <algorithm>
 #include <array>
-#include <cstdlib>
-#include <limits>
 #include <map>
 #include <stdexcept>
 
@@ -15,6 +13,7 @@
 #include <rewardc/fruit.hpp>
 
 #include "experiments.hpp"
+#include "figure1_criterion.hpp"
 #include "fruit_agent.hpp"
 #include "statistics.hpp"
 
@@ -139,8 +138,8 @@ struct Setting {
   double epsilon = 0;
 };
 
-// The fewest steps that eat every fruit of the episode from its start: the best of the
-// fruits' orders (120 for 5 fruits), each leg its grid distance (the fruit world has no walls).
+// The fewest steps that eat every fruit of the episode from its start (the fruit world has no
+// walls, so Figure 1's exact shortest tour over grid distances applies).
 std::int32_t optimal_tour(const FruitWorld& world) {
   std::vector<Cell> fruits;
   for (std::int32_t i = 0; i < FruitWorld::fruit_count; ++i) {
@@ -148,21 +147,7 @@ std::int32_t optimal_tour(const FruitWorld& world) {
       fruits.push_back(FruitWorld::fruit_cells[std::size_t(i)]);
     }
   }
-  std::vector<std::size_t> order(fruits.size());
-  for (std::size_t k = 0; k < order.size(); ++k) {
-    order[k] = k;
-  }
-  std::int32_t best = std::numeric_limits<std::int32_t>::max();
-  do {
-    Cell at = world.position();
-    std::int32_t length = 0;
-    for (std::size_t k : order) {
-      length += std::abs(at.x - fruits[k].x) + std::abs(at.y - fruits[k].y);
-      at = fruits[k];
-    }
-    best = std::min(best, length);
-  } while (std::next_permutation(order.begin(), order.end()));
-  return best;
+  return shortest_tour_exact(world.position(), fruits);
 }
 
 struct Evaluation {

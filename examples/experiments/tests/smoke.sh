@@ -26,6 +26,10 @@ value() {
   ' "$file"
 }
 
+# stamp DIR: every file under DIR with its modification time, to tell whether a restart
+# rewrote any
+stamp() { find "$1" -type f -printf '%p %T@\n' | sort; }
+
 # compare A OP B (floating point), for messages
 check() {
   awk -v a="$1" -v b="$3" "BEGIN { exit !(a $2 b) }" || fail "$4: $1 $2 $3 does not hold"
@@ -129,11 +133,10 @@ case "$case_name" in
       fail "a selection seed among the plotted seeds"
     [ "$(wc -l < "$work/out/figure1_grid_runs.csv")" = 17 ] || fail "the grid does not have 2 x 4 x 2 = 16 runs"
     echo "ok: the selection runs' seeds are apart from the plotted seeds"
-    stamp() { find "$work/out/runs" -type f -printf '%p %T@\n' | sort; }
-    before=$(stamp)
+    before=$(stamp "$work/out/runs")
     sleep 1
     "$exe" "${args[@]}"
-    [ "$(stamp)" = "$before" ] || fail "a restart of --grid rewrote finished runs"
+    [ "$(stamp "$work/out/runs")" = "$before" ] || fail "a restart of --grid rewrote finished runs"
     echo "ok: a restart of --grid redoes nothing"
     ;;
   figure3)
@@ -230,18 +233,17 @@ case "$case_name" in
     echo "ok: shards 0/2 and 1/2 give the files of one unsharded run"
     # A restart redoes nothing: no result file is rewritten. Then a lost run (a kill before
     # its rename) is the only one redone.
-    stamp() { find "$work/sharded/runs" -type f -printf '%p %T@\n' | sort; }
-    before=$(stamp)
+    before=$(stamp "$work/sharded/runs")
     sleep 1
     "$exe" "${args[@]}"
-    [ "$(stamp)" = "$before" ] || fail "a restart rewrote finished runs"
+    [ "$(stamp "$work/sharded/runs")" = "$before" ] || fail "a restart rewrote finished runs"
     echo "ok: a restart skips every finished run"
     lost=$(find "$work/sharded/runs" -type f | sort | head -1)
     cp "$lost" "$work/lost.csv"
     rm "$lost"
     "$exe" "${args[@]}"
     cmp "$lost" "$work/lost.csv" || fail "the redone run differs"
-    after=$(stamp | grep -v "^$lost ")
+    after=$(stamp "$work/sharded/runs" | grep -v "^$lost ")
     [ "$after" = "$(printf '%s\n' "$before" | grep -v "^$lost ")" ] || fail "other runs redone"
     echo "ok: after a lost run, only that one is redone"
     # The settings are recorded: in the summary's last columns, and beside the runs, where a
@@ -250,14 +252,14 @@ case "$case_name" in
       fail "figure1.csv does not record alpha 0.5"
     grep -qx "alpha=0.5 gamma=0.9 epsilon=0.1 cap=400000 mono_cap=4000000 eval_starts=10 hold=3 online=0 implementation=auto" \
       "$work/sharded/runs/figure1/settings.txt" || fail "settings.txt does not hold the settings"
-    before=$(stamp)
+    before=$(stamp "$work/sharded/runs")
     status=0
     "$exe" "${args[@]}" --alpha 0.3 2> "$work/refused.txt" || status=$?
     [ "$status" = 2 ] || fail "a restart with another --alpha should be refused with status 2, got $status"
     grep -q "^rewardc_experiments: error: .* holds runs made with other settings (theirs: alpha=0.5 .*; these: alpha=0.3 " \
       "$work/refused.txt" || fail "the refusal does not say why: $(cat "$work/refused.txt")"
     [ "$(wc -l < "$work/refused.txt")" = 1 ] || fail "the refusal is not one line"
-    [ "$(stamp)" = "$before" ] || fail "a refused restart changed the runs"
+    [ "$(stamp "$work/sharded/runs")" = "$before" ] || fail "a refused restart changed the runs"
     echo "ok: a restart with other settings is refused and changes nothing"
     ;;
   dynamic)
