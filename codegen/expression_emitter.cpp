@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "codegen/names.hpp"
 
@@ -203,7 +204,9 @@ bool ExpressionEmitter::foldable(ExprId id) {
       }
       return pinned_known(static_cast<SlotId>(sensor.first_slot + offset));
     }
-    case Op::sum: {
+    case Op::sum:
+    case Op::all:
+    case Op::any: {
       auto b = static_cast<std::size_t>(n.index);
       const analyzer::Binder& binder = model_.binders[b];
       std::optional<std::int32_t> saved = known_[b];
@@ -310,6 +313,13 @@ std::string ExpressionEmitter::emit(ExprId id) {
       return fmt::format("std::fabs({})", operand(0));
     case Op::sum:
       return emit_sum(n);
+    case Op::all:
+    case Op::any:
+      return emit_all_any(n);
+    case Op::element:
+      // A foldable index made the whole element a literal above.
+      return fmt::format("detail::const_array_{}[static_cast<std::size_t>({})]", n.index,
+                         operand(0));
   }
   return "0.0";
 }
@@ -408,6 +418,67 @@ std::string ExpressionEmitter::emit_sum(const Node& n) {
   known_[b] = saved_known;
   runtime_[b] = saved_runtime;
   return text;
+}
+
+std::string ExpressionEmitter::emit_all_any(const Node& n) {
+  auto b = static_cast<std::size_t>(n.index);
+  const analyzer::Binder& binder = model_.binders[b];
+  const bool is_any = n.op == Op::any;
+  if (binder.low > binder.high) {
+    return is_any ? "0.0" : "1.0";
+  }
+  std::optional<std::int32_t> saved_known = known_[b];
+  bool saved_runtime = runtime_[b];
+  std::string text;
+  if (pin_mode_) {
+    if (std::int64_t{binder.high} - binder.low + 1 > unroll_limit) {
+      throw std::length_error("a split term's 'all' or 'any' is too long to unroll");
+    }
+    // && and || stop where the evaluator stops; either way the result is 0 or 1.
+    std::vector<std::string> tests;
+    for (std::int32_t v = binder.low; v <= binder.high; ++v) {
+      known_[b] = v;
+      tests.push_back(fmt::format("{} != 0", emit(n.operands[0])));
+    }
+    text = fmt::format("({} ? 1.0 : 0.0)", fmt::join(tests, is_any ? " || " : " && "));
+  } else {
+    known_[b] = std::nullopt;
+    runtime_[b] = true;
+    std::string var = binder_variable(n.index);
+    std::string body = emit(n.operands[0]);
+    text = fmt::format(
+        "[&]() -> double {{ for (std::int32_t {0} = {1}; {0} <= {2}; ++{0}) {{ if (({3} != 0) == "
+        "{4}) {{ return {5}; }} }} return {6}; }}()",
+        var, binder.low, binder.high, body, is_any ? "true" : "false", is_any ? "1.0" : "0.0",
+        is_any ? "0.0" : "1.0");
+  }
+  known_[b] = saved_known;
+  runtime_[b] = saved_runtime;
+  return text;
+}
+
+std::string const_array_definitions(const analyzer::Model& model) {
+  std::vector<bool> used(model.const_arrays.size(), false);
+  for (const Node& n : model.nodes) {
+    if (n.op == Op::element) {
+      used[static_cast<std::size_t>(n.index)] = true;
+    }
+  }
+  std::string out;
+  for (std::size_t a = 0; a < used.size(); ++a) {
+    if (!used[a]) {
+      continue;
+    }
+    const analyzer::ConstArray& array = model.const_arrays[a];
+    std::vector<std::string> values;
+    for (double v : array.values) {
+      values.push_back(double_literal(v));
+    }
+    out += fmt::format(
+        "// const {}\ninline constexpr std::array<double, {}> const_array_{} = {{{}}};\n\n",
+        array.name, array.values.size(), a, fmt::join(values, ", "));
+  }
+  return out;
 }
 
 }  // namespace rewardc::codegen

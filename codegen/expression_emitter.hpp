@@ -21,6 +21,10 @@ struct NonUniformFamily {};
 // An exactly representable C++ literal for a double (hexadecimal where needed).
 std::string double_literal(double value);
 
+// The const arrays that the emitted code indexes at run time, as `detail::const_array_<id>`
+// definitions (for the header's `namespace detail`).
+std::string const_array_definitions(const analyzer::Model& model);
+
 class ExpressionEmitter {
  public:
   // `pin_values`: one per slot, the value a piece's pinned slot takes
@@ -52,6 +56,7 @@ class ExpressionEmitter {
   std::string read_slot(analyzer::SlotId slot);
   std::string emit_indexed(const analyzer::Node& n);
   std::string emit_sum(const analyzer::Node& n);
+  std::string emit_all_any(const analyzer::Node& n);
   std::string emit_list(const analyzer::Node& n, const char* helper);
   // In pin mode: whether every member pins `slot_of(m)`, none does, or they differ (throws).
   template <typename SlotOf>

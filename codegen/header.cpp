@@ -251,6 +251,7 @@ class HeaderWriter {
         "    }\n"
         "  }\n"
         "}\n\n";
+    out_ += const_array_definitions(model_);
     for (std::size_t l = 0; l < model_.lets.size(); ++l) {
       out_ += fmt::format(
           "// let {}\n"

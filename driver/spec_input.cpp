@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
+#include <string>
 
 #include <fmt/format.h>
 
@@ -15,16 +17,11 @@
 
 namespace rewardc::driver {
 
-analyzer::ConstOverride parse_define(const std::string& text) {
-  auto equals = text.find('=');
-  if (equals == std::string::npos || equals == 0) {
-    throw UsageError{fmt::format("-D {}: expected NAME=VALUE, as in -D N=5", text)};
-  }
-  analyzer::ConstOverride result;
-  result.name = text.substr(0, equals);
-  std::string value = text.substr(equals + 1);
-  // The language's own literals, with a leading minus: `.5`, `3.`, `+2`, `0x10` and `inf` are
-  // refused here as in a spec, though from_chars would take some of them.
+namespace {
+
+// A number as the language writes it, with a leading minus: `.5`, `3.`, `+2`, `0x10` and
+// `inf` are refused here as in a spec, though from_chars would take some of them.
+std::optional<double> parse_number(const std::string& value) {
   std::size_t at = value.starts_with('-') ? 1 : 0;
   auto digits = [&] {
     std::size_t from = at;
@@ -46,13 +43,64 @@ analyzer::ConstOverride parse_define(const std::string& text) {
     literal = digits();
   }
   if (!literal || at != value.size()) {
-    throw UsageError{fmt::format("-D {}: '{}' is not a number", text, value)};
+    return std::nullopt;
   }
-  auto [end, error] = std::from_chars(value.data(), value.data() + value.size(), result.value);
+  double result = 0;
+  auto [end, error] = std::from_chars(value.data(), value.data() + value.size(), result);
   if (value.empty() || error != std::errc{} || end != value.data() + value.size() ||
-      !std::isfinite(result.value)) {
+      !std::isfinite(result)) {
+    return std::nullopt;
+  }
+  return result;
+}
+
+std::string trimmed(const std::string& text) {
+  std::size_t first = text.find_first_not_of(" \t");
+  if (first == std::string::npos) {
+    return "";
+  }
+  return text.substr(first, text.find_last_not_of(" \t") - first + 1);
+}
+
+}  // namespace
+
+analyzer::ConstOverride parse_define(const std::string& text) {
+  auto equals = text.find('=');
+  if (equals == std::string::npos || equals == 0) {
+    throw UsageError{fmt::format("-D {}: expected NAME=VALUE, as in -D N=5", text)};
+  }
+  analyzer::ConstOverride result;
+  result.name = text.substr(0, equals);
+  std::string value = text.substr(equals + 1);
+  if (value.starts_with('{')) {
+    // A const array's values: `{1, 2, 3}`, each a number as above.
+    if (!value.ends_with('}') || value.size() < 2) {
+      throw UsageError{
+          fmt::format("-D {}: an array's values end with '}}', as in -D W={{1,2}}", text)};
+    }
+    result.is_array = true;
+    std::string inside = value.substr(1, value.size() - 2);
+    std::size_t from = 0;
+    while (true) {
+      std::size_t comma = inside.find(',', from);
+      std::string element = trimmed(inside.substr(from, comma - from));
+      std::optional<double> number = parse_number(element);
+      if (!number) {
+        throw UsageError{fmt::format("-D {}: '{}' is not a number", text, element)};
+      }
+      result.values.push_back(*number);
+      if (comma == std::string::npos) {
+        break;
+      }
+      from = comma + 1;
+    }
+    return result;
+  }
+  std::optional<double> number = parse_number(value);
+  if (!number) {
     throw UsageError{fmt::format("-D {}: '{}' is not a number", text, value)};
   }
+  result.value = *number;
   return result;
 }
 

@@ -56,9 +56,11 @@ struct Expr : boost::spirit::x3::variant<
   using base_type::operator=;
 };
 
-// A name, optionally indexed: a const, let, binder, enumeration member or sensor element.
+// A name, optionally called and indexed: a const, let, binder, enumeration member, sensor
+// element or const array element; `reached(i)` (arguments present) uses a parametric let.
 struct NameRef : Located {
   Identifier name;
+  boost::optional<std::vector<Expr>> arguments;
   std::vector<Expr> indices;
 };
 
@@ -125,7 +127,11 @@ struct Binder : Located {
   Range range;
 };
 
+// `sum` adds its body's values; `all` and `any` combine bool bodies with and / or.
+enum class SumKind : std::uint8_t { sum, all, any };
+
 struct Sum : Located {
+  SumKind kind = SumKind::sum;
   std::vector<Binder> binders;
   Expr body;
 };
@@ -139,6 +145,13 @@ struct TaskDecl : Located {
 struct ConstDecl : Located {
   Identifier name;
   Expr value;
+};
+
+// `const W[SIZE] = {e0, e1, ...};`: a constant array of numbers.
+struct ConstArrayDecl : Located {
+  Identifier name;
+  Expr size;
+  std::vector<Expr> elements;
 };
 
 // `[EXPR]` is a count (indices 0 .. EXPR-1), `[LO .. HI]` an inclusive range; either may
@@ -176,8 +189,11 @@ struct ActionDecl : Located {
   std::vector<Identifier> names;
 };
 
+// `let NAME = EXPR;`, or with parameters `let NAME(a, b) = EXPR;` (a macro: resolved at each
+// use with the parameters bound to the arguments).
 struct LetDecl : Located {
   Identifier name;
+  boost::optional<std::vector<Identifier>> parameters;
   Expr value;
 };
 
@@ -185,8 +201,8 @@ struct RewardDecl : Located {
   Expr value;
 };
 
-struct Declaration
-    : boost::spirit::x3::variant<TaskDecl, ConstDecl, SensorDecl, ActionDecl, LetDecl, RewardDecl> {
+struct Declaration : boost::spirit::x3::variant<TaskDecl, ConstDecl, ConstArrayDecl, SensorDecl,
+                                                ActionDecl, LetDecl, RewardDecl> {
   using base_type::base_type;
   using base_type::operator=;
 };

@@ -27,6 +27,12 @@ Diagnostic& Diagnostics::warning(ast::Span span, std::string message) {
   return add(warning_count_, Diagnostic{Severity::warning, span, std::move(message), {}});
 }
 
+void Diagnostics::add_note_since(std::size_t first, const Note& note) {
+  for (std::size_t i = first; i < diagnostics_.size(); ++i) {
+    diagnostics_[i].notes.push_back(note);
+  }
+}
+
 std::size_t Diagnostics::dropped_errors() const {
   return error_count_ > max_kept_ ? error_count_ - max_kept_ : 0;
 }

@@ -47,6 +47,9 @@ class Diagnostics {
   std::size_t dropped_warnings() const;
   std::size_t max_kept() const { return max_kept_; }
   const std::vector<Diagnostic>& all() const { return diagnostics_; }
+  // Appends `note` to every diagnostic kept from all()[first] on: the context (such as the
+  // use of a parametric let) in which they were found.
+  void add_note_since(std::size_t first, const Note& note);
 
  private:
   Diagnostic& add(std::size_t& count, Diagnostic diagnostic);

@@ -8,7 +8,7 @@
 #include "grammar/ast.hpp"
 #include "grammar/spec_grammar.hpp"
 
-BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::NameRef, name, indices)
+BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::NameRef, name, arguments, indices)
 BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::Unary, op, operand)
 BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::Operation, op, operand)
 BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::Chain, first, rest)
@@ -17,11 +17,12 @@ BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::If, branches, otherwise)
 BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::Call, function, arguments)
 BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::Range, low, high)
 BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::Binder, name, range)
-BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::Sum, binders, body)
+BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::Sum, kind, binders, body)
 BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::ConstDecl, name, value)
+BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::ConstArrayDecl, name, size, elements)
 BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::Dimension, index_name, first, last)
 BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::SensorDecl, name, dimensions, domain, latched, depends_on)
-BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::LetDecl, name, value)
+BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::LetDecl, name, parameters, value)
 
 namespace rewardc::grammar::x3_rules {
 
@@ -145,7 +146,7 @@ inline auto kw(const char* word) {
 inline const auto keyword =
     x3::lexeme[(x3::lit("task") | "const" | "sensor" | "action" | "let" | "reward" | "bool" |
                 "latched" | "depends" | "on" | "if" | "then" | "elif" | "else" | "sum" | "and" |
-                "or" | "not" | "true" | "false" | "min" | "max" | "abs") >>
+                "or" | "not" | "true" | "false" | "min" | "max" | "abs" | "all" | "any") >>
                !word_char];
 
 // X3 neither propagates attributes nor calls on_success with them in a rule whose right-hand
@@ -242,6 +243,7 @@ struct not_level_class : Annotate {};
 struct expression_class : Annotate {};
 struct task_class : Annotate {};
 struct const_class : Annotate {};
+struct const_array_class : Annotate {};
 struct dimension_class : Annotate {};
 struct bool_domain_class : Annotate {};
 struct enum_domain_class : Annotate {};
@@ -258,6 +260,11 @@ const x3::rule<number_class, ast::Number> number = "number";
 const x3::rule<bool_literal_class, ast::BoolLiteral> bool_literal = "bool literal";
 const x3::rule<action_keyword_class, ast::ActionKeyword> action_keyword = "action";
 const x3::rule<name_ref_class, ast::NameRef> name_ref = "name";
+// Rules of their own, so that X3 moves each list into its optional attribute whole.
+struct arguments_class {};
+const x3::rule<arguments_class, std::vector<ast::Expr>> arguments = "arguments";
+struct parameters_class {};
+const x3::rule<parameters_class, std::vector<ast::Identifier>> parameters = "parameters";
 const x3::rule<negation_class, ast::Unary> negation = "negation";
 const x3::rule<negation_operation_class, ast::Unary> logical_not = "not";
 const x3::rule<multiplicative_class, ast::Expr> multiplicative = "product";
@@ -286,6 +293,8 @@ const x3::rule<not_level_class, ast::Expr> not_level = "operand";
 const x3::rule<expression_class, ast::Expr> expression = "expression";
 const x3::rule<task_class, ast::TaskDecl> task_declaration = "task declaration";
 const x3::rule<const_class, ast::ConstDecl> const_declaration = "const declaration";
+const x3::rule<const_array_class, ast::ConstArrayDecl> const_array_declaration =
+    "const array declaration";
 const x3::rule<dimension_class, ast::Dimension> dimension = "dimension";
 const x3::rule<bool_domain_class, ast::BoolDomain> bool_domain = "bool";
 const x3::rule<enum_domain_class, ast::EnumDomain> enum_domain = "enumeration";
@@ -352,8 +361,15 @@ const auto action_keyword_action_def = kw("action")[nothing];
 
 // ---- Expressions, loosest binding last
 
-const auto name_ref_def = identifier >>
+// `name(args)` is a use of a parametric let; min, max and abs are keywords, parsed by `call`.
+const auto name_ref_def = identifier >> -arguments >>
                           *('[' >> expect(expression, "an index expression") >> expect(']', "']'"));
+
+const auto arguments_def = '(' >> (expect(expression, "an argument") % ',') >>
+                           expect(')', "')' or ',' in the argument list");
+
+const auto parameters_def = '(' >> (expect_name(identifier, "a parameter name") % ',') >>
+                            expect(')', "')' or ',' in the parameter list");
 
 const auto function_name = kw("min") >> x3::attr(ast::Function::min) |
                            kw("max") >> x3::attr(ast::Function::max) |
@@ -369,7 +385,11 @@ const auto range_def = additive >> expect("..", "'..' in the range") >>
 const auto binder_def = identifier >> expect(':', "':' after the binder's name") >>
                         expect(range, "a range");
 
-const auto sum_def = kw("sum") >> expect('(', "'(' after 'sum'") >>
+const auto sum_kind = kw("sum") >> x3::attr(ast::SumKind::sum) |
+                      kw("all") >> x3::attr(ast::SumKind::all) |
+                      kw("any") >> x3::attr(ast::SumKind::any);
+
+const auto sum_def = sum_kind >> expect('(', "'(' after 'sum', 'all' or 'any'") >>
                      (expect_name(binder, "a binder such as 'i : 0 .. N-1'") % ',') >>
                      expect(')', "')' or ',' after the binders") >>
                      expect(nested[multiplicative], "the body of the sum");
@@ -447,6 +467,16 @@ const auto const_declaration_def = kw("const") >> expect_name(identifier, "the c
                                    expect(expression, "the constant's value") >>
                                    expect(';', "';' at the end of the const declaration");
 
+// `const W[4] = {1, 2, 3, 4};`; only a const whose name is followed by '[' comes here.
+const auto const_array_declaration_def = kw("const") >> identifier >> '[' >>
+                                         expect(expression, "the array's size") >>
+                                         expect(']', "']' after the array's size") >>
+                                         expect('=', "'=' after the array's size") >>
+                                         expect('{', "'{' and the array's elements") >>
+                                         (expect(expression, "an element") % ',') >>
+                                         expect('}', "'}' or ',' in the array's elements") >>
+                                         expect(';', "';' at the end of the const declaration");
+
 // The lookahead keeps a failed `name :` attempt from leaving the name in the attribute.
 const auto dimension_def = '[' >> -(&(identifier >> ':') >> identifier >> ':') >>
                            expect(arithmetic, "a dimension size") >>
@@ -477,7 +507,7 @@ const auto action_declaration_action_def =
      expect(';', "';' or ',' in the action declaration"))[set_member<&ast::ActionDecl::names>];
 
 const auto let_declaration_def = kw("let") >> expect_name(identifier, "the name being defined") >>
-                                 expect('=', "'=' after the let's name") >>
+                                 -parameters >> expect('=', "'=' after the let's name") >>
                                  expect(expression, "the let's value") >>
                                  expect(';', "';' at the end of the let declaration");
 
@@ -486,22 +516,25 @@ const auto reward_declaration_action_def =
      expect(expression, "the reward expression") >>
      expect(';', "';' at the end of the reward declaration"))[set_member<&ast::RewardDecl::value>];
 
-const auto declaration_def = task_declaration | const_declaration | sensor_declaration |
-                             action_declaration | let_declaration | reward_declaration;
+const auto declaration_def = task_declaration |
+                             (&(kw("const") >> identifier >> '[') >> const_array_declaration) |
+                             const_declaration | sensor_declaration | action_declaration |
+                             let_declaration | reward_declaration;
 
 const auto spec_rule_def = *declaration >> expect(x3::eoi, declaration_expected);
 
-BOOST_SPIRIT_DEFINE(identifier, number, bool_literal, action_keyword, name_ref, negation,
-                    logical_not, multiplicative, multiplicative_operation, additive,
-                    additive_operation, comparison, comparison_operation, conjunction,
+BOOST_SPIRIT_DEFINE(identifier, number, bool_literal, action_keyword, name_ref, arguments,
+                    parameters, negation, logical_not, multiplicative, multiplicative_operation,
+                    additive, additive_operation, comparison, comparison_operation, conjunction,
                     and_operation, disjunction, or_operation, if_branch, elif_branch, if_expression,
                     if_branches, arithmetic, call, range, binder, sum, primary, parenthesized,
-                    unary, not_level, expression, task_declaration, const_declaration, dimension,
-                    bool_domain, enum_domain, domain, sensor_declaration, action_declaration,
-                    let_declaration, reward_declaration, declaration, latched_keyword,
-                    identifier_action, number_action, bool_literal_action, action_keyword_action,
-                    task_declaration_action, bool_domain_action, enum_domain_action,
-                    action_declaration_action, reward_declaration_action, latched_keyword_action)
+                    unary, not_level, expression, task_declaration, const_declaration,
+                    const_array_declaration, dimension, bool_domain, enum_domain, domain,
+                    sensor_declaration, action_declaration, let_declaration, reward_declaration,
+                    declaration, latched_keyword, identifier_action, number_action,
+                    bool_literal_action, action_keyword_action, task_declaration_action,
+                    bool_domain_action, enum_domain_action, action_declaration_action,
+                    reward_declaration_action, latched_keyword_action)
 
 // The public rule is a distinct object so that the header can declare it.
 BOOST_SPIRIT_DEFINE(spec_rule)

@@ -1,6 +1,7 @@
 // FNV-1a 64 of the parts of a Model and its Decomposition that shape an agent's tables.
 #include "analyzer/decompose/fingerprint.hpp"
 
+#include <bit>
 #include <string_view>
 
 namespace rewardc::analyzer {
@@ -51,6 +52,16 @@ std::uint64_t fingerprint(const Model& model, const Decomposition& decomposition
   h.u64(model.actions.size());
   for (const Action& action : model.actions) {
     h.text(action.name);
+  }
+  // A const array's values are the reward's weights: checkpoints trained with other values
+  // must not load. Hashed only when the spec has one, so that other fingerprints stay as
+  // they were.
+  for (const ConstArray& array : model.const_arrays) {
+    h.text(array.name);
+    h.u64(array.values.size());
+    for (double v : array.values) {
+      h.u64(std::bit_cast<std::uint64_t>(v));
+    }
   }
   h.u64(decomposition.modules.size());
   for (const Module& m : decomposition.modules) {

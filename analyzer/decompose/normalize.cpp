@@ -180,7 +180,11 @@ void collect(const Model& model, ExprId id, Evaluator& evaluator, std::vector<Sl
       slots.push_back(static_cast<SlotId>(sensor.first_slot + offset));
       return;
     }
-    case Op::sum: {
+    case Op::sum:
+    case Op::all:
+    case Op::any: {
+      // Reads its body's slots for every value of its binder (all and any too: the value
+      // they stop at depends on the state).
       const Binder& binder = model.binders[static_cast<std::size_t>(n.index)];
       for (std::int32_t v = binder.low; v <= binder.high; ++v) {
         evaluator.set_binder(n.index, v);

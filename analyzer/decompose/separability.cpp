@@ -345,7 +345,7 @@ std::int64_t expression_cost(const Model& model, ExprId id,
   for (ExprId operand : node.operands) {
     cost = std::min(cost + expression_cost(model, operand, memo), exact_work_limit + 1);
   }
-  if (node.op == Op::sum) {
+  if (binds_binder(node.op)) {
     const Binder& binder = model.binders[static_cast<std::size_t>(node.index)];
     std::int64_t count = std::int64_t{binder.high} - binder.low + 1;
     cost = std::min(cost * std::max<std::int64_t>(count, 1), exact_work_limit + 1);

@@ -115,7 +115,9 @@ class ClassFinder {
       case Op::indexed_slot:
         mark_sensor(n.index, [this](std::size_t j) { opaque_[j] = true; });
         break;  // the index expressions are read in full too
-      case Op::sum: {
+      case Op::sum:
+      case Op::all:
+      case Op::any: {
         // Inside the body the binder takes every value of its range: unknown to a constant.
         auto& slot = bound_[static_cast<std::size_t>(n.index)];
         std::optional<std::int32_t> saved = slot;
@@ -161,13 +163,13 @@ class ClassFinder {
       binders.insert(n.index);
     }
     // A sum inside the constant binds its own binder: the evaluator runs through it.
-    if (n.op == Op::sum) {
+    if (binds_binder(n.op)) {
       inner_.push_back(n.index);
     }
     for (ExprId operand : n.operands) {
       collect_unbound(operand, binders);
     }
-    if (n.op == Op::sum) {
+    if (binds_binder(n.op)) {
       inner_.pop_back();
     }
   }

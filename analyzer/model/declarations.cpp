@@ -34,14 +34,74 @@ void Resolver::declare_const(const ast::ConstDecl& decl) {
   Const c{decl.name.name, decl.name.span, *value, false};
   for (std::size_t i = 0; i < overrides_.size(); ++i) {
     if (overrides_[i].name == c.name) {
+      override_used_[i] = true;
+      if (overrides_[i].is_array) {
+        diagnostics_.error(
+            fmt::format("-D {}: '{}' is a const, not a const array; give one "
+                        "number, as in -D {}=3",
+                        c.name, c.name, c.name));
+        continue;
+      }
       c.value = overrides_[i].value;
       c.overridden = true;
-      override_used_[i] = true;
     }
   }
   auto index = static_cast<std::int32_t>(model_.consts.size());
   if (declare_global(decl.name, NameKind::constant, index)) {
     model_.consts.push_back(std::move(c));
+  }
+}
+
+void Resolver::declare_const_array(const ast::ConstArrayDecl& decl) {
+  std::optional<std::int32_t> size = constant_integer(decl.size, "an array size");
+  bool ok = size.has_value();
+  if (size && *size < 1) {
+    diagnostics_.error(span_of(decl.size),
+                       fmt::format("an array size must be at least 1, but it is {}", *size));
+    ok = false;
+  }
+  ConstArray array{decl.name.name, decl.name.span, {}, false};
+  for (const ast::Expr& element : decl.elements) {
+    std::optional<double> value = constant_value(element, "an array element");
+    ok = ok && value.has_value();
+    array.values.push_back(value.value_or(0));
+  }
+  if (ok && array.values.size() != static_cast<std::size_t>(*size)) {
+    Span elements{span_of(decl.elements.front()).begin, span_of(decl.elements.back()).end};
+    diagnostics_.error(elements,
+                       fmt::format("'{}' has {} element{}, but {} value{} given", array.name, *size,
+                                   *size == 1 ? "" : "s", array.values.size(),
+                                   array.values.size() == 1 ? " is" : "s are"));
+    ok = false;
+  }
+  for (std::size_t i = 0; ok && i < overrides_.size(); ++i) {
+    const ConstOverride& given = overrides_[i];
+    if (given.name != array.name) {
+      continue;
+    }
+    override_used_[i] = true;
+    if (!given.is_array) {
+      diagnostics_.error(
+          fmt::format("-D {}: '{}' is a const array of {} values; give them all, "
+                      "as in -D '{}={{...}}'",
+                      array.name, array.name, array.values.size(), array.name));
+    } else if (given.values.size() != array.values.size()) {
+      diagnostics_.error(fmt::format("-D {}: '{}' has {} element{}, but {} value{} given",
+                                     array.name, array.name, array.values.size(),
+                                     array.values.size() == 1 ? "" : "s", given.values.size(),
+                                     given.values.size() == 1 ? " is" : "s are"));
+    } else {
+      array.values = given.values;
+      array.overridden = true;
+    }
+  }
+  if (!ok) {
+    declare_global(decl.name, NameKind::failed, -1);
+    return;
+  }
+  auto index = static_cast<std::int32_t>(model_.const_arrays.size());
+  if (declare_global(decl.name, NameKind::const_array, index)) {
+    model_.const_arrays.push_back(std::move(array));
   }
 }
 
@@ -366,7 +426,42 @@ void Resolver::declare_actions(const ast::ActionDecl& decl) {
   }
 }
 
+// Its body is resolved at each use (parameters have the types of the arguments), so here
+// only its parameter names are checked.
+void Resolver::declare_parametric_let(const ast::LetDecl& decl) {
+  bool ok = true;
+  const std::vector<ast::Identifier>& parameters = *decl.parameters;
+  for (const ast::Identifier& parameter : parameters) {
+    auto first = std::find_if(parameters.begin(), parameters.end(),
+                              [&](const ast::Identifier& p) { return p.name == parameter.name; });
+    if (&*first != &parameter) {
+      auto& d = diagnostics_.error(
+          parameter.span, fmt::format("parameter '{}' appears twice in this let", parameter.name));
+      d.notes.push_back({first->span, "first here"});
+      ok = false;
+    } else if (parameter.name == decl.name.name) {
+      diagnostics_.error(parameter.span,
+                         fmt::format("parameter '{}' has the name of its let", parameter.name));
+      ok = false;
+    } else if (!check_local_name(parameter)) {
+      ok = false;
+    }
+  }
+  if (!ok) {
+    declare_global(decl.name, NameKind::failed, -1);
+    return;
+  }
+  auto index = static_cast<std::int32_t>(parametric_lets_.size());
+  if (declare_global(decl.name, NameKind::parametric_let, index)) {
+    parametric_lets_.push_back(ParametricLet{&decl, false});
+  }
+}
+
 void Resolver::declare_let(const ast::LetDecl& decl) {
+  if (decl.parameters) {
+    declare_parametric_let(decl);
+    return;
+  }
   defining_ = &decl.name;
   ExprId value = resolve(decl.value, Place::reward);
   defining_ = nullptr;

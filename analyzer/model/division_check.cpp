@@ -102,7 +102,7 @@ void Resolver::collect_slots(ExprId id, Evaluator& evaluator, std::vector<SlotId
     }
     return;
   }
-  if (n.op == Op::sum) {
+  if (binds_binder(n.op)) {
     // A sum reads its body's slots for every value of its binder.
     const Binder& binder = model_.binders[static_cast<std::size_t>(n.index)];
     for (std::int32_t v = binder.low; v <= binder.high; ++v) {

@@ -101,6 +101,26 @@ double Evaluator::eval(ExprId expr) {
       }
       return total;
     }
+    case Op::all:
+    case Op::any: {
+      // In binder order, stopping at the first value that decides: an empty range gives
+      // true for `all` and false for `any`.
+      const Binder& binder = model_->binders[static_cast<std::size_t>(n.index)];
+      std::int32_t& value = binder_values_[static_cast<std::size_t>(n.index)];
+      const bool deciding = n.op == Op::any;
+      for (std::int32_t v = binder.low; v <= binder.high; ++v) {
+        value = v;
+        if ((operand(0) != 0) == deciding) {
+          return deciding ? 1.0 : 0.0;
+        }
+      }
+      return deciding ? 0.0 : 1.0;
+    }
+    case Op::element: {
+      const ConstArray& array = model_->const_arrays[static_cast<std::size_t>(n.index)];
+      // The resolver proved the index an in-range integer for every binder value.
+      return array.values[static_cast<std::size_t>(operand(0))];
+    }
   }
   return 0.0;
 }

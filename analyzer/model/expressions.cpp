@@ -87,11 +87,21 @@ ExprId Resolver::resolve_name(const ast::NameRef& ref, Place place, std::optiona
   const std::string& name = ref.name.name;
   for (auto it = locals_.rbegin(); it != locals_.rend(); ++it) {
     if (it->name == name) {
+      bool in_bounds = static_cast<std::size_t>(locals_.rend() - it) <= bound_locals_;
+      if (it->binder < 0) {
+        return resolve_parameter(ref, *it, place, in_bounds);
+      }
+      if (ref.arguments) {
+        diagnostics_.error(ref.span, fmt::format("'{}' is a sum binder; only a let with "
+                                                 "parameters takes arguments",
+                                                 name));
+        return no_expr;
+      }
       if (!ref.indices.empty()) {
         diagnostics_.error(ref.span, fmt::format("'{}' is a number, not an array", name));
         return no_expr;
       }
-      if (static_cast<std::size_t>(locals_.rend() - it) <= bound_locals_) {
+      if (in_bounds) {
         diagnostics_.error(ref.span, fmt::format("'{}' is a sum binder, but the bounds of a sum "
                                                  "must be constant (numbers and consts)",
                                                  name));
@@ -106,8 +116,30 @@ ExprId Resolver::resolve_name(const ast::NameRef& ref, Place place, std::optiona
     if (global.kind == NameKind::failed) {
       return no_expr;
     }
+    if (visible_before_ && global.span.begin >= *visible_before_) {
+      // Declared after the parametric let whose body this is: not visible there.
+      if (!report_undeclared_use(ref.name)) {
+        diagnostics_.error(ref.name.span,
+                           fmt::format("'{}' is declared after this let; a let sees only the "
+                                       "names declared before it",
+                                       name));
+      }
+      return no_expr;
+    }
+    if (ref.arguments && global.kind != NameKind::parametric_let) {
+      const char* what = global.kind == NameKind::constant      ? "a const"
+                         : global.kind == NameKind::const_array ? "a const array"
+                         : global.kind == NameKind::sensor      ? "a sensor"
+                         : global.kind == NameKind::let         ? "a let without parameters"
+                                                                : "an action";
+      auto& d = diagnostics_.error(
+          ref.span,
+          fmt::format("'{}' is {}; only a let with parameters takes arguments", name, what));
+      d.notes.push_back({global.span, fmt::format("'{}' declared here", name)});
+      return no_expr;
+    }
     if (global.kind != NameKind::sensor && global.kind != NameKind::action &&
-        !ref.indices.empty()) {
+        global.kind != NameKind::const_array && !ref.indices.empty()) {
       diagnostics_.error(ref.span, fmt::format("'{}' is not an array", name));
       return no_expr;
     }
@@ -130,6 +162,10 @@ ExprId Resolver::resolve_name(const ast::NameRef& ref, Place place, std::optiona
       }
       case NameKind::sensor:
         return resolve_sensor(ref, global.index, place);
+      case NameKind::const_array:
+        return resolve_element(ref, global.index, place);
+      case NameKind::parametric_let:
+        return resolve_let_use(ref, global, place);
       case NameKind::action:
         if (context && context->kind == TypeKind::action) {
           return add(Node{Op::constant,
@@ -150,7 +186,7 @@ ExprId Resolver::resolve_name(const ast::NameRef& ref, Place place, std::optiona
         return no_expr;
     }
   }
-  if (ref.indices.empty()) {
+  if (ref.indices.empty() && !ref.arguments) {
     auto member = members_.find(name);
     if (member != members_.end()) {
       const auto& enums = member->second;
@@ -190,7 +226,7 @@ ExprId Resolver::resolve_name(const ast::NameRef& ref, Place place, std::optiona
                       {}});
     }
   }
-  if (context && context->kind == TypeKind::enumeration) {
+  if (context && context->kind == TypeKind::enumeration && !ref.arguments) {
     std::string message =
         fmt::format("'{}' is not a member of {}", name, model_.type_name(*context));
     const auto& members =
@@ -284,6 +320,135 @@ ExprId Resolver::resolve_sensor(const ast::NameRef& ref, std::int32_t sensor_id,
     return add(Node{Op::slot, type, ref.span, 0, slot, {}});
   }
   return add(Node{Op::indexed_slot, type, ref.span, 0, sensor_id, std::move(indices)});
+}
+
+ExprId Resolver::resolve_parameter(const ast::NameRef& ref, const Local& local, Place place,
+                                   bool in_bounds) {
+  const std::string& name = ref.name.name;
+  if (ref.arguments || !ref.indices.empty()) {
+    diagnostics_.error(ref.span, fmt::format("'{}' is a parameter of this let: a value, not {}",
+                                             name, ref.arguments ? "a let" : "an array"));
+    return no_expr;
+  }
+  std::uint8_t flags = reads(local.value);
+  const char* reason = nullptr;
+  if (place != Place::reward && (flags & (reads_sensor | reads_action)) != 0) {
+    reason = place == Place::constant ? "a constant may use only numbers and consts"
+                                      : "an index must be constant";
+  } else if (in_bounds && (flags & reads_binder) != 0) {
+    reason = "the bounds of a sum must be constant (numbers and consts)";
+  }
+  if (reason != nullptr) {
+    auto& d = diagnostics_.error(
+        ref.span, fmt::format("parameter '{}' is not constant here: {}", name, reason));
+    d.notes.push_back({local.span, "the argument"});
+    return no_expr;
+  }
+  return local.value;
+}
+
+ExprId Resolver::resolve_element(const ast::NameRef& ref, std::int32_t array_id, Place place) {
+  const ConstArray& array = model_.const_arrays[static_cast<std::size_t>(array_id)];
+  if (ref.indices.size() != 1) {
+    diagnostics_.error(ref.span, ref.indices.empty()
+                                     ? fmt::format("'{}' is a const array of {} values; give one "
+                                                   "index, as in '{}[0]'",
+                                                   array.name, array.values.size(), array.name)
+                                     : fmt::format("'{}' has one dimension, but {} indices are "
+                                                   "given",
+                                                   array.name, ref.indices.size()));
+    return no_expr;
+  }
+  // The index may use binders (and parameters bound to them), but no sensor: an element is
+  // a constant for each binder value.
+  ExprId index = resolve(ref.indices[0], place == Place::depends_index ? place : Place::index);
+  if (index == no_expr || !check_depth(index)) {
+    return no_expr;
+  }
+  Span index_span = span_of(ref.indices[0]);
+  auto size = static_cast<std::int64_t>(array.values.size());
+  if (!check_index_ranges(index, index_span, array.name, 0, size - 1)) {
+    return no_expr;
+  }
+  if ((reads(index) & reads_binder) == 0) {
+    Evaluator evaluator(model_);
+    auto at = static_cast<std::size_t>(evaluator.evaluate(index, {}, 0));
+    return add(Node{Op::constant, {TypeKind::number}, ref.span, array.values[at], -1, {}});
+  }
+  return add(Node{Op::element, {TypeKind::number}, ref.span, 0, array_id, {index}});
+}
+
+ExprId Resolver::resolve_let_use(const ast::NameRef& ref, const GlobalName& global, Place place) {
+  ParametricLet& let = parametric_lets_[static_cast<std::size_t>(global.index)];
+  const ast::LetDecl& decl = *let.decl;
+  const std::vector<ast::Identifier>& parameters = *decl.parameters;
+  const std::string& name = ref.name.name;
+  let.used = true;
+  auto declared_here = [&](grammar::Diagnostic& d) {
+    d.notes.push_back({decl.name.span, fmt::format("'{}' declared here", name)});
+  };
+  if (place != Place::reward) {
+    declared_here(diagnostics_.error(
+        ref.span, fmt::format("'{}' is a let; {} may use only numbers and consts", name,
+                              place == Place::constant ? "a constant" : "an index")));
+    return no_expr;
+  }
+  if (!ref.arguments) {
+    declared_here(diagnostics_.error(
+        ref.span, fmt::format("'{}' is a let with {} parameter{}; use it as '{}({})'", name,
+                              parameters.size(), parameters.size() == 1 ? "" : "s", name,
+                              parameters.front().name)));
+    return no_expr;
+  }
+  if (ref.arguments->size() != parameters.size()) {
+    declared_here(diagnostics_.error(
+        ref.span, fmt::format("'{}' takes {} argument{}, but {} {} given", name, parameters.size(),
+                              parameters.size() == 1 ? "" : "s", ref.arguments->size(),
+                              ref.arguments->size() == 1 ? "is" : "are")));
+    return no_expr;
+  }
+  if (!ref.indices.empty()) {
+    diagnostics_.error(ref.span, fmt::format("'{}' is not an array", name));
+    return no_expr;
+  }
+  if (model_.nodes.size() > max_model_nodes) {
+    if (!reported_node_limit_) {
+      diagnostics_.error(ref.span, fmt::format("the uses of lets with parameters expand to more "
+                                               "than {} operations",
+                                               max_model_nodes));
+      reported_node_limit_ = true;
+    }
+    return no_expr;
+  }
+  std::vector<Local> parameter_locals;
+  bool ok = true;
+  for (std::size_t i = 0; i < parameters.size(); ++i) {
+    const ast::Expr& argument = (*ref.arguments)[i];
+    ExprId value = resolve(argument, place);
+    if (value == no_expr) {
+      ok = false;
+      continue;
+    }
+    parameter_locals.push_back(Local{parameters[i].name, -1, value, span_of(argument)});
+  }
+  if (!ok) {
+    return no_expr;
+  }
+  // Macro semantics: the body as if written here, seeing only its parameters and the names
+  // declared before the let.
+  std::vector<Local> saved_locals = std::exchange(locals_, std::move(parameter_locals));
+  std::size_t saved_bound = std::exchange(bound_locals_, 0);
+  std::optional<std::uint32_t> saved_visible = std::exchange(visible_before_, decl.name.span.begin);
+  const ast::Identifier* saved_defining = std::exchange(defining_, &decl.name);
+  std::size_t first_diagnostic = diagnostics_.all().size();
+  ExprId body = resolve(decl.value, place);
+  diagnostics_.add_note_since(first_diagnostic,
+                              {ref.span, fmt::format("in this use of '{}'", name)});
+  locals_ = std::move(saved_locals);
+  bound_locals_ = saved_bound;
+  visible_before_ = saved_visible;
+  defining_ = saved_defining;
+  return body;
 }
 
 }  // namespace rewardc::analyzer::resolver_detail

@@ -24,7 +24,7 @@ void Resolver::collect_binders(ExprId id, std::vector<std::int32_t>& binders) co
     }
     return;
   }
-  if (n.op == Op::sum) {
+  if (binds_binder(n.op)) {
     // The sum's own binder is bound inside it: only the others are free.
     std::vector<std::int32_t> inner;
     collect_binders(n.operands[0], inner);
@@ -55,6 +55,11 @@ bool Resolver::check_index_ranges(ExprId index, Span span, std::int32_t sensor_i
                                   std::size_t dimension) {
   const Sensor& sensor = model_.sensors[static_cast<std::size_t>(sensor_id)];
   const Dimension& dim = sensor.dimensions[dimension];
+  return check_index_ranges(index, span, sensor.name, dim.low, dim.high);
+}
+
+bool Resolver::check_index_ranges(ExprId index, Span span, const std::string& name,
+                                  std::int64_t low, std::int64_t high) {
   if (!is_numeric(type_of(index))) {
     diagnostics_.error(
         span, fmt::format("an index must be a number, not {}", model_.type_name(type_of(index))));
@@ -98,14 +103,13 @@ bool Resolver::check_index_ranges(ExprId index, Span span, std::int32_t sensor_i
     double value = evaluator.evaluate(index, {}, 0);
     std::string when = binders.empty() ? "" : " when " + describe_binders(binders, values);
     if (value != std::floor(value)) {
-      diagnostics_.error(
-          span, fmt::format("index of '{}' is {}, not an integer{}", sensor.name, value, when));
+      diagnostics_.error(span,
+                         fmt::format("index of '{}' is {}, not an integer{}", name, value, when));
       return false;
     }
-    if (value < dim.low || value > dim.high) {
-      diagnostics_.error(
-          span, fmt::format("index {} is out of range {} .. {} of '{}'{}", format_number(value),
-                            dim.low, dim.high, sensor.name, when));
+    if (value < static_cast<double>(low) || value > static_cast<double>(high)) {
+      diagnostics_.error(span, fmt::format("index {} is out of range {} .. {} of '{}'{}",
+                                           format_number(value), low, high, name, when));
       return false;
     }
     step_counter(

@@ -266,6 +266,27 @@ class IntervalEvaluator {
         }
         return total;
       }
+      case Op::all:
+      case Op::any: {
+        // Decided as soon as one value decides surely; exact when the body is constant.
+        const Binder& binder = model_.binders[static_cast<std::size_t>(n.index)];
+        const bool is_any = n.op == Op::any;
+        bool unknown = false;
+        for (std::int32_t v = binder.low; v <= binder.high; ++v) {
+          evaluator_.set_binder(n.index, v);
+          Interval body = operand(0);
+          if (is_any ? surely_true(body) : surely_false(body)) {
+            return truth(is_any);
+          }
+          unknown = unknown || !(is_any ? surely_false(body) : surely_true(body));
+        }
+        return unknown ? truth_unknown : truth(!is_any);
+      }
+      case Op::element: {
+        // The index reads binders only, whose values are set: the element is exact.
+        double v = evaluator_.evaluate(id, {}, 0);
+        return {v, v};
+      }
     }
     return everything;
   }

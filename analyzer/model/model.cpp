@@ -1,10 +1,19 @@
 #include "analyzer/model/model.hpp"
 
+#include <algorithm>
 #include <charconv>
 
 #include <fmt/format.h>
 
 namespace rewardc::analyzer {
+
+double ConstArray::low() const {
+  return *std::min_element(values.begin(), values.end());
+}
+
+double ConstArray::high() const {
+  return *std::max_element(values.begin(), values.end());
+}
 
 std::optional<std::int32_t> Model::find_sensor(std::string_view name) const {
   for (std::size_t i = 0; i < sensors.size(); ++i) {

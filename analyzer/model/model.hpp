@@ -75,6 +75,18 @@ struct Const {
   bool overridden = false;  // set from the command line (-D)
 };
 
+// `const W[4] = {1, 2, 3, 4};`: indexed from 0; `-D 'W={...}'` replaces all its values.
+struct ConstArray {
+  std::string name;
+  Span span;
+  std::vector<double> values;
+  bool overridden = false;
+
+  // The smallest and largest value, for interval arithmetic.
+  double low() const;
+  double high() const;
+};
+
 struct Action {
   std::string name;
   Span span;
@@ -122,7 +134,15 @@ enum class Op : std::uint8_t {
   max,
   abs,
   sum,  // index = binder; operands = body; adds the body's values for low .. high in order
+  all,  // index = binder; operands = bool body; true when it is true for every value (empty: true)
+  any,  // index = binder; operands = bool body; true when it is true for some value (empty: false)
+  element,  // index = const array; operands = the index expression (reads no slot)
 };
+
+// The ops that bind a binder over its range for their body (operand 0).
+inline bool binds_binder(Op op) {
+  return op == Op::sum || op == Op::all || op == Op::any;
+}
 
 // One node of the expression IR. Nodes live in Model::nodes and refer to their operands by
 // index; a `let` is one subtree that every use refers to.
@@ -145,6 +165,7 @@ struct Model {
   std::string task;
   Span task_span;
   std::vector<Const> consts;
+  std::vector<ConstArray> const_arrays;
   std::vector<Enumeration> enumerations;
   std::vector<Sensor> sensors;
   std::vector<Slot> slots;

@@ -179,6 +179,10 @@ ExprId Resolver::resolve_comparison(const ast::Expr& left_expr, ast::BinaryOp op
                     other.kind == TypeKind::enumeration ? "an" : "a", model_.type_name(other)));
     return no_expr;
   }
+  if (!ok && lt.kind == TypeKind::enumeration && rt.kind == TypeKind::enumeration &&
+      (op == ast::BinaryOp::equal || op == ast::BinaryOp::not_equal)) {
+    return compare_enumerations(op, span, left, right);
+  }
   if (!ok) {
     diagnostics_.error(
         span, fmt::format("cannot compare {} with {}", model_.type_name(lt), model_.type_name(rt)));
@@ -189,6 +193,60 @@ ExprId Resolver::resolve_comparison(const ast::Expr& left_expr, ast::BinaryOp op
     return no_expr;
   }
   return add(Node{ir_op(op), {TypeKind::boolean}, span, 0, -1, {left, right}});
+}
+
+// Two different enumerations compare by member name: `pass == dest` is true when both hold
+// a member of the same name. Written out as `(pass == R and dest == R) or ...` over the
+// members they share, so that every later phase sees only ops it already handles.
+ExprId Resolver::compare_enumerations(ast::BinaryOp op, Span span, ExprId left, ExprId right) {
+  Type lt = type_of(left);
+  Type rt = type_of(right);
+  const auto& left_members = model_.enumerations[static_cast<std::size_t>(lt.enumeration)].members;
+  const auto& right_members = model_.enumerations[static_cast<std::size_t>(rt.enumeration)].members;
+  const Node& ln = model_.node(left);
+  const Node& rn = model_.node(right);
+  if (ln.op == Op::constant && rn.op == Op::constant &&
+      left_members[static_cast<std::size_t>(ln.value)] !=
+          right_members[static_cast<std::size_t>(rn.value)]) {
+    diagnostics_.error(span, fmt::format("'{}' and '{}' are different members, so this "
+                                         "comparison is always {}",
+                                         left_members[static_cast<std::size_t>(ln.value)],
+                                         right_members[static_cast<std::size_t>(rn.value)],
+                                         op == ast::BinaryOp::equal ? "false" : "true"));
+    return no_expr;
+  }
+  ExprId result = no_expr;
+  for (std::size_t l = 0; l < left_members.size(); ++l) {
+    auto r = std::find(right_members.begin(), right_members.end(), left_members[l]);
+    if (r == right_members.end()) {
+      continue;
+    }
+    ExprId left_is = add(Node{Op::constant, lt, span, static_cast<double>(l), -1, {}});
+    ExprId right_is =
+        add(Node{Op::constant, rt, span, static_cast<double>(r - right_members.begin()), -1, {}});
+    ExprId both =
+        add(Node{Op::logical_and,
+                 {TypeKind::boolean},
+                 span,
+                 0,
+                 -1,
+                 {add(Node{Op::equal, {TypeKind::boolean}, span, 0, -1, {left, left_is}}),
+                  add(Node{Op::equal, {TypeKind::boolean}, span, 0, -1, {right, right_is}})}});
+    result = result == no_expr
+                 ? both
+                 : add(Node{Op::logical_or, {TypeKind::boolean}, span, 0, -1, {result, both}});
+  }
+  if (result == no_expr) {
+    diagnostics_.error(span, fmt::format("{} and {} share no member, so this comparison is "
+                                         "always {}",
+                                         model_.type_name(lt), model_.type_name(rt),
+                                         op == ast::BinaryOp::equal ? "false" : "true"));
+    return no_expr;
+  }
+  if (op == ast::BinaryOp::not_equal) {
+    result = add(Node{Op::logical_not, {TypeKind::boolean}, span, 0, -1, {result}});
+  }
+  return result;
 }
 
 ExprId Resolver::resolve_if(const ast::If& node, Place place) {
@@ -319,7 +377,10 @@ ExprId Resolver::resolve_sum(const ast::Sum& sum, Place place) {
     }
     if (size <= 0) {
       diagnostics_.warning(binder.range.span,
-                           fmt::format("empty range {} .. {}: this sum is 0", *low, *high));
+                           fmt::format("empty range {} .. {}: this {}", *low, *high,
+                                       sum.kind == ast::SumKind::sum   ? "sum is 0"
+                                       : sum.kind == ast::SumKind::all ? "'all' is true"
+                                                                       : "'any' is false"));
     }
     auto id = static_cast<std::int32_t>(model_.binders.size());
     model_.binders.push_back(Binder{binder.name.name, binder.name.span, *low, *high});
@@ -333,6 +394,20 @@ ExprId Resolver::resolve_sum(const ast::Sum& sum, Place place) {
   locals_.resize(locals_before);
   if (body == no_expr) {
     return no_expr;
+  }
+  if (sum.kind != ast::SumKind::sum) {
+    const char* name = sum.kind == ast::SumKind::all ? "all" : "any";
+    if (type_of(body).kind != TypeKind::boolean) {
+      diagnostics_.error(span_of(sum.body), fmt::format("'{}' needs a bool body, not {}", name,
+                                                        model_.type_name(type_of(body))));
+      return no_expr;
+    }
+    Op op = sum.kind == ast::SumKind::all ? Op::all : Op::any;
+    ExprId result = body;
+    for (auto it = binders.rbegin(); it != binders.rend(); ++it) {
+      result = add(Node{op, {TypeKind::boolean}, sum.span, 0, *it, {result}});
+    }
+    return result;
   }
   if (!is_numeric(type_of(body))) {
     diagnostics_.error(span_of(sum.body),

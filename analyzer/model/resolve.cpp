@@ -30,7 +30,7 @@ ExprId Resolver::add(Node node) {
     depth = std::max(depth, depths_[static_cast<std::size_t>(operand)] + 1);
     evaluation_work = std::min(evaluation_work + work(operand), work_ceiling);
   }
-  if (node.op == Op::sum) {
+  if (binds_binder(node.op)) {
     const Binder& binder = model_.binders[static_cast<std::size_t>(node.index)];
     std::int64_t values = std::max<std::int64_t>(0, std::int64_t{binder.high} - binder.low + 1);
     evaluation_work = std::min(1 + values * work(node.operands[0]), work_ceiling);
@@ -144,7 +144,7 @@ bool Resolver::report_undeclared_use(const ast::Identifier& name) {
 // member or action name) comes from the other side of a comparison.
 bool Resolver::is_contextual(const ast::Expr& expr) const {
   const auto* ref = boost::get<x3::forward_ast<ast::NameRef>>(&expr);
-  if (ref == nullptr || !ref->get().indices.empty()) {
+  if (ref == nullptr || !ref->get().indices.empty() || ref->get().arguments) {
     return false;
   }
   const std::string& name = ref->get().name.name;
@@ -219,6 +219,8 @@ std::optional<Model> Resolver::run(const ast::Spec& spec) {
             declare_task(decl);
           } else if constexpr (std::is_same_v<T, ast::ConstDecl>) {
             declare_const(decl);
+          } else if constexpr (std::is_same_v<T, ast::ConstArrayDecl>) {
+            declare_const_array(decl);
           } else if constexpr (std::is_same_v<T, ast::SensorDecl>) {
             declare_sensor(decl);
           } else if constexpr (std::is_same_v<T, ast::ActionDecl>) {
@@ -242,11 +244,22 @@ std::optional<Model> Resolver::run(const ast::Spec& spec) {
   if (!reward_span_) {
     diagnostics_.error(anchor, "the spec has no reward; add one, as in 'reward = ...;'");
   }
+  for (const ParametricLet& let : parametric_lets_) {
+    if (!let.used) {
+      diagnostics_.warning(let.decl->name.span,
+                           fmt::format("'{}' is never used; a let with parameters is checked "
+                                       "only where it is used",
+                                       let.decl->name.name));
+    }
+  }
   for (std::size_t i = 0; i < overrides_.size(); ++i) {
     if (!override_used_[i]) {
       std::vector<std::string> names;
       for (const Const& c : model_.consts) {
         names.push_back(c.name);
+      }
+      for (const ConstArray& a : model_.const_arrays) {
+        names.push_back(a.name);
       }
       std::string message =
           fmt::format("-D {}: the spec has no const '{}'", overrides_[i].name, overrides_[i].name);

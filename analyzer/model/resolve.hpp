@@ -12,10 +12,13 @@
 
 namespace rewardc::analyzer {
 
-// `-D NAME=VALUE` from the command line: replaces the value of the const NAME.
+// `-D NAME=VALUE` from the command line: replaces the value of the const NAME; `-D
+// 'NAME={V0, V1, ...}'` (`is_array`) replaces every value of the const array NAME.
 struct ConstOverride {
   std::string name;
   double value = 0;
+  bool is_array = false;
+  std::vector<double> values;  // when is_array
 };
 
 // Returns the model when the spec has no errors; every error found is in `diagnostics`.

@@ -31,6 +31,9 @@ inline constexpr std::int64_t max_domain_size = std::int64_t{1} << 31;
 inline constexpr std::int64_t max_sum_range = std::int64_t{1} << 20;
 inline constexpr std::int64_t max_index_checks = std::int64_t{1} << 24;
 inline constexpr std::int64_t max_expanded_nodes = 1'000'000;
+// IR nodes the resolver may make in all: each use of a parametric let makes its body anew, so
+// lets that use each other twice over would otherwise grow the IR exponentially.
+inline constexpr std::size_t max_model_nodes = 4'000'000;
 // Boxes (ranges of the values a divisor and its guards read) one division check may try.
 inline constexpr std::int64_t max_division_checks = std::int64_t{1} << 20;
 // Node evaluations that all division checks of a spec may spend together, so that large
@@ -98,20 +101,30 @@ class Resolver {
 
  private:
   // `failed`: a declaration with errors; uses of it report nothing more.
-  enum class NameKind { constant, sensor, let, action, failed };
+  enum class NameKind { constant, const_array, sensor, let, parametric_let, action, failed };
   struct GlobalName {
     NameKind kind;
     std::int32_t index;
     Span span;
   };
+  // A sum binder, or a parametric let's parameter (binder -1) bound to its argument.
   struct Local {
     std::string name;
     std::int32_t binder;
+    ExprId value = no_expr;
+    Span span = {};
+  };
+  // A `let NAME(params) = ...`: its body is resolved anew at each use.
+  struct ParametricLet {
+    const ast::LetDecl* decl = nullptr;
+    bool used = false;
   };
 
   // ---- Declarations (declarations.cpp; declare_global and check_local_name: resolve.cpp)
   void declare_task(const ast::TaskDecl& decl);
   void declare_const(const ast::ConstDecl& decl);
+  void declare_const_array(const ast::ConstArrayDecl& decl);
+  void declare_parametric_let(const ast::LetDecl& decl);
   void declare_sensor(const ast::SensorDecl& decl);
   void declare_actions(const ast::ActionDecl& decl);
   void declare_let(const ast::LetDecl& decl);
@@ -127,6 +140,11 @@ class Resolver {
   ExprId resolve(const ast::Expr& expr, Place place, std::optional<Type> context = {});
   ExprId resolve_name(const ast::NameRef& ref, Place place, std::optional<Type> context);
   ExprId resolve_sensor(const ast::NameRef& ref, std::int32_t sensor, Place place);
+  ExprId resolve_element(const ast::NameRef& ref, std::int32_t array, Place place);
+  ExprId resolve_let_use(const ast::NameRef& ref, const GlobalName& global, Place place);
+  ExprId resolve_parameter(const ast::NameRef& ref, const Local& local, Place place,
+                           bool in_bounds);
+  ExprId compare_enumerations(ast::BinaryOp op, Span span, ExprId left, ExprId right);
   ExprId resolve_chain(const ast::Chain& chain, Place place);
   ExprId resolve_binary(ast::BinaryOp op, Span span, ExprId left, ExprId right, Span left_span,
                         Span right_span);
@@ -156,6 +174,9 @@ class Resolver {
 
   // ---- Index checks (index_check.cpp)
   bool check_index_ranges(ExprId index, Span span, std::int32_t sensor, std::size_t dimension);
+  // The same for any array: `name`'s indices run from low to high.
+  bool check_index_ranges(ExprId index, Span span, const std::string& name, std::int64_t low,
+                          std::int64_t high);
   void collect_binders(ExprId id, std::vector<std::int32_t>& binders) const;
   std::string describe_binders(const std::vector<std::int32_t>& binders,
                                const std::vector<std::int32_t>& values) const;
@@ -195,6 +216,11 @@ class Resolver {
   std::unordered_map<std::string, Span> declared_anywhere_;
   // The let whose value is being resolved.
   const ast::Identifier* defining_ = nullptr;
+  // While a parametric let's body is resolved at a use: globals declared at or after this
+  // offset are not visible to it (a let sees only earlier declarations).
+  std::optional<std::uint32_t> visible_before_;
+  std::vector<ParametricLet> parametric_lets_;
+  bool reported_node_limit_ = false;
   // Each division node's `/` through its divisor, as written (resolve_chain).
   std::unordered_map<ExprId, Span> division_spans_;
   // Divisions already checked, each with the guards it was checked under.
