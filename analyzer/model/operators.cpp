@@ -183,6 +183,12 @@ ExprId Resolver::resolve_comparison(const ast::Expr& left_expr, ast::BinaryOp op
       (op == ast::BinaryOp::equal || op == ast::BinaryOp::not_equal)) {
     return compare_enumerations(op, span, left, right);
   }
+  if (!ok && lt.kind == TypeKind::enumeration && rt.kind == TypeKind::enumeration) {
+    diagnostics_.error(span, fmt::format("cannot order {} against {}: different enumerations "
+                                         "compare only with '==' and '!=', by member name",
+                                         model_.type_name(lt), model_.type_name(rt)));
+    return no_expr;
+  }
   if (!ok) {
     diagnostics_.error(
         span, fmt::format("cannot compare {} with {}", model_.type_name(lt), model_.type_name(rt)));

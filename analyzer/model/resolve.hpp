@@ -4,6 +4,7 @@
 
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "analyzer/model/model.hpp"
@@ -15,6 +16,11 @@ namespace rewardc::analyzer {
 // `-D NAME=VALUE` from the command line: replaces the value of the const NAME; `-D
 // 'NAME={V0, V1, ...}'` (`is_array`) replaces every value of the const array NAME.
 struct ConstOverride {
+  ConstOverride() = default;
+  ConstOverride(std::string name, double value) : name(std::move(name)), value(value) {}
+  ConstOverride(std::string name, std::vector<double> values)
+      : name(std::move(name)), is_array(true), values(std::move(values)) {}
+
   std::string name;
   double value = 0;
   bool is_array = false;

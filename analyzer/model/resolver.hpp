@@ -33,7 +33,7 @@ inline constexpr std::int64_t max_index_checks = std::int64_t{1} << 24;
 inline constexpr std::int64_t max_expanded_nodes = 1'000'000;
 // IR nodes the resolver may make in all: each use of a parametric let makes its body anew, so
 // lets that use each other twice over would otherwise grow the IR exponentially.
-inline constexpr std::size_t max_model_nodes = 4'000'000;
+inline constexpr std::size_t max_model_nodes = 2'000'000;
 // Boxes (ranges of the values a divisor and its guards read) one division check may try.
 inline constexpr std::int64_t max_division_checks = std::int64_t{1} << 20;
 // Node evaluations that all division checks of a spec may spend together, so that large

@@ -187,3 +187,80 @@ TEST_CASE("a guarded division by a sensor is accepted and evaluates") {
   CHECK(reward_of(decls, "if d > 0 and 8 / d > 3 then 1 else 0", {2}) == 1);
   CHECK(reward_of(decls, "8 / (d + 1)", {3}) == 2);
 }
+
+// ---- all / any, enumeration comparisons, const arrays, parametric lets (issue 17) ---------
+
+TEST_CASE("all and any: true for every / some binder value; empty ranges are true / false") {
+  const std::string v = "sensor v[3] : bool;";
+  CHECK(reward_of(v, "all(i : 0 .. 2) v[i]", {1, 1, 1}) == 1);
+  CHECK(reward_of(v, "all(i : 0 .. 2) v[i]", {1, 0, 1}) == 0);
+  CHECK(reward_of(v, "any(i : 0 .. 2) v[i]", {0, 0, 1}) == 1);
+  CHECK(reward_of(v, "any(i : 0 .. 2) v[i]", {0, 0, 0}) == 0);
+  CHECK(reward_of(v, "all(i : 0 .. -1) v[i]") == 1);
+  CHECK(reward_of(v, "any(i : 0 .. -1) v[i]", {1, 1, 1}) == 0);
+  // Only v[1] and v[2] are read: v[0] false does not matter.
+  CHECK(reward_of(v, "all(i : 1 .. 2) v[i]", {0, 1, 1}) == 1);
+  // A bool counts 0 or 1: the paper's equation 6.
+  CHECK(reward_of(v, "if all(i : 0 .. 2) v[i] then 1 else 0", {1, 1, 1}) == 1);
+  CHECK(reward_of(v, "10 * any(i : 0 .. 2) not v[i]", {1, 0, 1}) == 10);
+}
+
+TEST_CASE("all and any with several binders and with binders in the body's arithmetic") {
+  const std::string seen = "sensor seen[2][2] : bool;";
+  CHECK(reward_of(seen, "all(r : 0 .. 1, c : 0 .. 1) seen[r][c]", {1, 1, 1, 1}) == 1);
+  CHECK(reward_of(seen, "all(r : 0 .. 1, c : 0 .. 1) seen[r][c]", {1, 1, 0, 1}) == 0);
+  CHECK(reward_of(seen, "any(r : 0 .. 1, c : 0 .. 1) seen[r][c]", {0, 0, 0, 1}) == 1);
+  // The diagonal: seen[0][0] and seen[1][1].
+  CHECK(reward_of(seen, "all(r : 0 .. 1) seen[r][r]", {1, 0, 0, 1}) == 1);
+  CHECK(reward_of("", "all(i : 1 .. 4) i * i > i") == 0);
+  CHECK(reward_of("", "all(i : 2 .. 4) i * i > i") == 1);
+  CHECK(reward_of("", "sum(j : 0 .. 3) any(i : 0 .. j) i == 2") == 2);
+}
+
+TEST_CASE("different enumerations are equal when their members have the same name") {
+  const std::string enums = "sensor pass : {R, G, Y, B, in_taxi};\nsensor dest : {R, G, Y, B};";
+  // Slots: pass (ordinal), dest (ordinal).
+  CHECK(reward_of(enums, "pass == dest", {0, 0}) == 1);
+  CHECK(reward_of(enums, "pass == dest", {3, 3}) == 1);
+  CHECK(reward_of(enums, "pass == dest", {1, 2}) == 0);
+  CHECK(reward_of(enums, "pass == dest", {4, 0}) == 0);
+  CHECK(reward_of(enums, "pass != dest", {4, 3}) == 1);
+  CHECK(reward_of(enums, "pass != dest", {2, 2}) == 0);
+  // Shared names at different ordinals.
+  const std::string shifted = "sensor a : {x, y, z};\nsensor b : {z, y};";
+  CHECK(reward_of(shifted, "a == b", {2, 0}) == 1);
+  CHECK(reward_of(shifted, "a == b", {1, 1}) == 1);
+  CHECK(reward_of(shifted, "a == b", {0, 0}) == 0);
+  CHECK(reward_of(shifted, "b != a", {2, 1}) == 1);
+}
+
+TEST_CASE("const arrays: elements by constant and binder indices, in consts and sums") {
+  const std::string w = "const W[4] = {1, 2.5, -3, 4};";
+  CHECK(reward_of(w, "W[1]") == 2.5);
+  CHECK(reward_of(w, "W[3 - 1]") == -3);
+  CHECK(reward_of(w, "sum(i : 0 .. 3) W[i]") == 4.5);
+  CHECK(reward_of(w, "sum(i : 0 .. 2) W[i + 1] * i") == 2.5 * 0 + -3 * 1 + 4 * 2);
+  CHECK(reward_of(w + "\nconst M = W[0] * 2 + W[3];", "M") == 6);
+  CHECK(reward_of("const N = 2;\nconst W[N] = {N, N * N};\nconst V[2] = {W[1], W[0]};", "V[0]") ==
+        4);
+  const std::string weighted = w + "\nsensor visited[4] : bool;";
+  CHECK(reward_of(weighted, "sum(i : 0 .. 3) W[i] * visited[i]", {1, 0, 1, 1}) == 1 - 3 + 4);
+  CHECK(reward_of(weighted, "sum(i : 0 .. 3) if visited[i] then W[i] else 0", {0, 1, 0, 0}) == 2.5);
+  CHECK(reward_of(weighted, "visited[W[1] * 2 - 4]", {0, 1, 0, 0}) == 1);
+}
+
+TEST_CASE("parametric lets: the body with the arguments in place of the parameters") {
+  const std::string decls =
+      "const W[3] = {1, 2, 4};\nsensor visited[3] : bool;\nsensor blocked[3] : bool;\n"
+      "let reached(i) = visited[i] and not blocked[i];\n"
+      "let weighted(i, w) = if reached(i) then w else 0;";
+  // Slots: visited[0..2], blocked[0..2].
+  CHECK(reward_of(decls, "sum(i : 0 .. 2) if reached(i) then W[i] else 0", {1, 1, 1, 0, 1, 0}) ==
+        5);
+  CHECK(reward_of(decls, "sum(i : 0 .. 2) weighted(i, W[i] * 10)", {0, 1, 1, 0, 0, 1}) == 20);
+  CHECK(reward_of(decls, "reached(2) + reached(0)", {1, 0, 1, 1, 0, 0}) == 1);
+  // The parameter is an expression: `i + 1` moves the read.
+  CHECK(reward_of(decls, "sum(i : 0 .. 1) reached(i + 1)", {0, 1, 1, 0, 0, 0}) == 2);
+  CHECK(reward_of("let near(a, b) = abs(a - b) <= 1;", "near(3, 4) + near(1, 3) + near(2, 2)") ==
+        2);
+}

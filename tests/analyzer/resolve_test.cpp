@@ -1,4 +1,5 @@
 // The Model the resolver builds: slots, domains, dimensions, latched and depends-on, actions.
+#include <fmt/format.h>
 #include <catch2/catch.hpp>
 
 #include "analyzer/model/evaluator.hpp"
@@ -233,4 +234,176 @@ TEST_CASE("a sum in a constant, or in a sum's bounds, may use its own binder") {
   CHECK(result.model->consts[0].value == 6);
   rewardc::analyzer::Evaluator evaluator(*result.model);
   CHECK(evaluator.reward({}, 0) == 0 + 1 + 2 + 3);
+}
+
+// ---- all / any, enumeration comparisons, const arrays, parametric lets (issue 17) ---------
+
+TEST_CASE("all and any: one bool node per binder, the first binder outermost") {
+  Model model = require_model(
+      "task t;\nsensor seen[2][3] : bool;\naction go;\n"
+      "reward = if all(r : 0 .. 1, c : 0 .. 2) seen[r][c] then 1 else 0;\n");
+  const Node& select = model.node(model.reward);
+  REQUIRE(select.op == Op::select);
+  const Node& outer = model.node(select.operands[0]);
+  REQUIRE(outer.op == Op::all);
+  CHECK(outer.type.kind == TypeKind::boolean);
+  CHECK(model.binders[static_cast<std::size_t>(outer.index)].name == "r");
+  const Node& inner = model.node(outer.operands[0]);
+  REQUIRE(inner.op == Op::all);
+  CHECK(model.binders[static_cast<std::size_t>(inner.index)].name == "c");
+  CHECK(model.node(inner.operands[0]).op == Op::indexed_slot);
+}
+
+TEST_CASE("an empty all or any warns with its value") {
+  auto result = run_front_end(
+      "task t;\nsensor s[2] : bool;\naction go;\n"
+      "reward = (all(i : 1 .. 0) s[i]) + (any(j : 1 .. 0) s[j]);\n");
+  REQUIRE(result.model);
+  CHECK(result.diagnostics.find("test.rwd:4:20: warning: empty range 1 .. 0: this 'all' is true") !=
+        std::string::npos);
+  CHECK(result.diagnostics.find("test.rwd:4:40: warning: empty range 1 .. 0: this 'any' is "
+                                "false") != std::string::npos);
+}
+
+TEST_CASE("different enumerations compare by member name: written out over shared members") {
+  Model model = require_model(
+      "task t;\nsensor pass : {R, G, Y, B, in_taxi};\nsensor dest : {R, G, Y, B};\naction go;\n"
+      "reward = pass != dest;\n");
+  const Node& root = model.node(model.reward);
+  REQUIRE(root.op == Op::logical_not);
+  // Four shared members: three ors over four (pass == m and dest == m).
+  std::size_t ands = 0;
+  std::size_t ors = 0;
+  for (const Node& n : model.nodes) {
+    ands += n.op == Op::logical_and ? 1 : 0;
+    ors += n.op == Op::logical_or ? 1 : 0;
+  }
+  CHECK(ands == 4);
+  CHECK(ors == 3);
+}
+
+TEST_CASE("const arrays: constant indices fold, binder indices make element nodes") {
+  Model model = require_model(
+      "task t;\nconst N = 3;\nconst W[N] = {0.5, N, N * 2};\nconst M = W[2] * 2 + W[0];\n"
+      "sensor s[N] : bool;\naction go;\nreward = W[1] + sum(i : 0 .. N-1) W[i] * s[i] + M;\n");
+  REQUIRE(model.const_arrays.size() == 1);
+  CHECK(model.const_arrays[0].name == "W");
+  CHECK(model.const_arrays[0].values == std::vector<double>{0.5, 3, 6});
+  CHECK_FALSE(model.const_arrays[0].overridden);
+  REQUIRE(model.consts.size() == 2);
+  CHECK(model.consts[1].value == 12.5);
+  std::size_t elements = 0;
+  for (const Node& n : model.nodes) {
+    if (n.op == Op::element) {
+      ++elements;
+      CHECK(n.index == 0);
+      CHECK(model.node(n.operands[0]).op == Op::binder);
+    }
+  }
+  CHECK(elements == 1);
+}
+
+TEST_CASE("a const array as a sum bound and in a sensor's size") {
+  Model model = require_model(
+      "task t;\nconst B[2] = {2, 4};\nsensor s[B[1]] : bool;\naction go;\n"
+      "reward = sum(i : B[0] .. B[1] - 1) s[i];\n");
+  CHECK(model.slots.size() == 4);
+}
+
+TEST_CASE("-D replaces a const array whole, and checks its shape") {
+  const std::string text =
+      "task t;\nconst N = 2;\nconst W[N] = {1, 2};\naction go;\nreward = W[0] + W[1];\n";
+  rewardc::analyzer::ConstOverride array{"W", std::vector<double>{10, 20}};
+  auto ok = run_front_end(text, "test.rwd", {array});
+  REQUIRE(ok.model);
+  CHECK(ok.model->const_arrays[0].values == std::vector<double>{10, 20});
+  CHECK(ok.model->const_arrays[0].overridden);
+  Evaluator evaluator(*ok.model);
+  CHECK(evaluator.reward({}, 0) == 30);
+
+  rewardc::analyzer::ConstOverride short_array{"W", std::vector<double>{1}};
+  auto wrong_count = run_front_end(text, "test.rwd", {short_array});
+  CHECK_FALSE(wrong_count.model);
+  CHECK(wrong_count.diagnostics ==
+        "rewardc: error: -D W: 'W' has 2 elements, but 1 value is given\n");
+
+  rewardc::analyzer::ConstOverride scalar{"W", 3};
+  auto scalar_for_array = run_front_end(text, "test.rwd", {scalar});
+  CHECK_FALSE(scalar_for_array.model);
+  CHECK(scalar_for_array.diagnostics ==
+        "rewardc: error: -D W: 'W' is a const array of 2 values; give them all, as in -D "
+        "'W={...}'\n");
+
+  rewardc::analyzer::ConstOverride array_for_scalar{"N", std::vector<double>{1, 2}};
+  auto array_for_const = run_front_end(text, "test.rwd", {array_for_scalar});
+  CHECK_FALSE(array_for_const.model);
+  CHECK(array_for_const.diagnostics ==
+        "rewardc: error: -D N: 'N' is a const, not a const array; give one number, as in -D "
+        "N=3\n");
+}
+
+TEST_CASE("a parametric let makes exactly the IR of its body written inline") {
+  const std::string declarations =
+      "task t;\nconst N = 3;\nsensor visited[N] : bool;\nsensor blocked[N] : bool;\n"
+      "action go;\n";
+  Model with_let = require_model(declarations +
+                                 "let reached(i) = visited[i] and not blocked[i];\n"
+                                 "reward = sum(k : 0 .. N-1) (if reached(k) then 1 else 0);\n");
+  Model inline_body = require_model(
+      declarations +
+      "reward = sum(k : 0 .. N-1) (if visited[k] and not blocked[k] then 1 else 0);\n");
+  auto shape = [](const Model& model) {
+    std::vector<std::pair<Op, std::size_t>> nodes;
+    std::vector<rewardc::analyzer::ExprId> stack{model.reward};
+    while (!stack.empty()) {
+      const Node& n = model.node(stack.back());
+      stack.pop_back();
+      nodes.emplace_back(n.op, n.operands.size());
+      stack.insert(stack.end(), n.operands.begin(), n.operands.end());
+    }
+    return nodes;
+  };
+  CHECK(shape(with_let) == shape(inline_body));
+  CHECK(with_let.lets.empty());  // parametric lets are not Model lets: each use is inlined
+}
+
+TEST_CASE("parametric lets: several parameters, types from the arguments, nested uses") {
+  Model model = require_model(
+      "task t;\nsensor light : {red, green};\nsensor d : 0 .. 3;\naction go;\n"
+      "let same(a, b) = a == b;\nlet both(p, q) = same(p, q) and same(q, p);\n"
+      "reward = both(light, green) + same(d, 2);\n");
+  Evaluator evaluator(model);
+  CHECK(evaluator.reward(std::vector<std::int32_t>{1, 2}, 0) == 2);
+  CHECK(evaluator.reward(std::vector<std::int32_t>{0, 2}, 0) == 1);
+  CHECK(evaluator.reward(std::vector<std::int32_t>{0, 1}, 0) == 0);
+}
+
+TEST_CASE("an unused parametric let is a warning: it is checked only where it is used") {
+  auto result = run_front_end("task t;\naction go;\nlet unused(i) = nothing[i];\nreward = 0;\n");
+  REQUIRE(result.model);
+  CHECK(result.diagnostics.find("test.rwd:3:5: warning: 'unused' is never used; a let with "
+                                "parameters is checked only where it is used") !=
+        std::string::npos);
+}
+
+TEST_CASE("an error in a parametric let's body is reported once per use, with the use") {
+  auto result = run_front_end(
+      "task t;\nsensor v[2] : bool;\naction go;\nlet at(k) = v[k];\n"
+      "reward = at(0) + at(2) + at(3);\n");
+  CHECK_FALSE(result.model);
+  CHECK(result.error_count == 2);
+  CHECK(result.diagnostics.find("test.rwd:5:18: note: in this use of 'at'") != std::string::npos);
+  CHECK(result.diagnostics.find("test.rwd:5:26: note: in this use of 'at'") != std::string::npos);
+}
+
+TEST_CASE("parametric lets that double at each level stop at the node limit, not the memory") {
+  std::string text = "task t;\nsensor s : 0 .. 3;\naction go;\nlet f0(x) = x + s;\n";
+  for (int k = 1; k <= 30; ++k) {
+    text += fmt::format("let f{}(x) = f{}(x) + f{}(x);\n", k, k - 1, k - 1);
+  }
+  text += "reward = f30(1);\n";
+  auto result = run_front_end(text);
+  CHECK_FALSE(result.model);
+  CHECK(result.diagnostics.find("error: the uses of lets with parameters expand to more than "
+                                "2000000 operations") != std::string::npos);
 }

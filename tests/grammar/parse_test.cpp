@@ -142,3 +142,59 @@ TEST_CASE("a non-ASCII byte where a name continues is an error, not an assertion
     CHECK(diagnostics.has_errors());
   }
 }
+
+// ---- all / any, const arrays, parametric lets (issue 17) ----------------------------------
+
+TEST_CASE("all and any parse like sum, with their kind") {
+  std::string text =
+      "task t;\nreward = all(r : 0 .. 1, c : 0 .. 2) seen[r][c] and any(i : 0 .. 3) v[i];\n";
+  ast::Spec spec = parse_ok(text);
+  const auto& reward = boost::get<ast::RewardDecl>(spec.declarations[1]);
+  const auto& chain = as<ast::Chain>(reward.value);
+  const auto& all = as<ast::Sum>(chain.first);
+  CHECK(all.kind == ast::SumKind::all);
+  REQUIRE(all.binders.size() == 2);
+  CHECK(text_of(text, all.span) == "all(r : 0 .. 1, c : 0 .. 2) seen[r][c]");
+  const auto& any = as<ast::Sum>(chain.rest.front().operand);
+  CHECK(any.kind == ast::SumKind::any);
+  CHECK(as<ast::Sum>(boost::get<ast::RewardDecl>(parse_ok("task t;\nreward = sum(i : 0 .. 1) "
+                                                          "i;\n")
+                                                     .declarations[1])
+                         .value)
+            .kind == ast::SumKind::sum);
+}
+
+TEST_CASE("a const array declaration: name, size and elements") {
+  std::string text = "task t;\nconst W[N + 1] = {1, 2 * 3, -4};\nconst K = 2;\n";
+  ast::Spec spec = parse_ok(text);
+  REQUIRE(spec.declarations.size() == 3);
+  const auto& array = boost::get<ast::ConstArrayDecl>(spec.declarations[1]);
+  CHECK(array.name.name == "W");
+  CHECK(text_of(text, ast::span_of(array.size)) == "N + 1");
+  REQUIRE(array.elements.size() == 3);
+  CHECK(text_of(text, ast::span_of(array.elements[1])) == "2 * 3");
+  CHECK(text_of(text, array.span) == "const W[N + 1] = {1, 2 * 3, -4};");
+  CHECK(boost::get<ast::ConstDecl>(spec.declarations[2]).name.name == "K");
+}
+
+TEST_CASE("a parametric let and its uses: calls with arguments, still indexable names") {
+  std::string text =
+      "task t;\nlet near(a, b) = a == b;\nlet plain = 1;\nreward = near(x[1], 2) + w[0];\n";
+  ast::Spec spec = parse_ok(text);
+  const auto& let = boost::get<ast::LetDecl>(spec.declarations[1]);
+  REQUIRE(let.parameters.has_value());
+  REQUIRE(let.parameters->size() == 2);
+  CHECK(text_of(text, (*let.parameters)[1].span) == "b");
+  CHECK_FALSE(boost::get<ast::LetDecl>(spec.declarations[2]).parameters.has_value());
+  const auto& reward = boost::get<ast::RewardDecl>(spec.declarations[3]);
+  const auto& chain = as<ast::Chain>(reward.value);
+  const auto& call = as<ast::NameRef>(chain.first);
+  CHECK(call.name.name == "near");
+  REQUIRE(call.arguments.has_value());
+  REQUIRE(call.arguments->size() == 2);
+  CHECK(text_of(text, ast::span_of((*call.arguments)[0])) == "x[1]");
+  CHECK(text_of(text, call.span) == "near(x[1], 2)");
+  const auto& indexed = as<ast::NameRef>(chain.rest.front().operand);
+  CHECK_FALSE(indexed.arguments.has_value());
+  CHECK(indexed.indices.size() == 1);
+}

@@ -113,7 +113,10 @@ std::string number_text(double v) {
 class SpecGenerator {
  public:
   SpecGenerator(std::uint64_t seed, std::string task)
-      : rng_(seed), alias_rng_(seed ^ 0x5bd1e9955bd1e995), task_(std::move(task)) {}
+      : rng_(seed),
+        alias_rng_(seed ^ 0x5bd1e9955bd1e995),
+        language_rng_(seed ^ 0x9e3779b97f4a7c15),
+        task_(std::move(task)) {}
 
   std::string run() {
     large_ = rng_.chance(14);
@@ -1070,6 +1073,7 @@ class SpecGenerator {
                 : read_all(s));
       }
     }
+    add_language_terms(terms);
     if (terms.empty()) {
       add(weighted_term());
     }
@@ -1080,12 +1084,146 @@ class SpecGenerator {
     return text;
   }
 
+  // ---- all / any, enumeration comparisons, const arrays, parametric lets (issue 17) ----
+  // Drawn from their own stream, so that every other choice a seed makes is what it was
+  // before they were added; their declarations are emitted after the others of their kind.
+
+  // A 1-D bool array the random grammar may read (not the large one), or none.
+  const SensorInfo* language_bool_array() {
+    std::vector<const SensorInfo*> arrays;
+    for (const SensorInfo& s : sensors_) {
+      if (s.kind == Kind::boolean && s.dims.size() == 1 && !s.big) {
+        arrays.push_back(&s);
+      }
+    }
+    return arrays.empty() ? nullptr : language_rng_.pick(arrays);
+  }
+
+  static std::string range_of(const Dim& d) {
+    return std::to_string(d.low) + " .. " + std::to_string(d.high);
+  }
+
+  std::string all_any_term() {
+    const SensorInfo* a = language_bool_array();
+    if (a == nullptr) {
+      return "";
+    }
+    const char* kind = language_rng_.chance(50) ? "all" : "any";
+    std::string body = a->name + "[i]";
+    if (language_rng_.chance(30)) {
+      body = "(not " + body + ")";
+    }
+    std::string test = std::string(kind) + "(i : " + range_of(a->dims[0]) + ") " + body;
+    if (const SensorInfo* g = language_grid(); g != nullptr && language_rng_.chance(40)) {
+      test = std::string(kind) + "(r : " + range_of(g->dims[0]) + ", c : " + range_of(g->dims[1]) +
+             ") " + g->name + "[r][c]";
+    }
+    return language_rng_.chance(60)
+               ? "(if " + test + " then " + number_text(language_rng_.between(1, 5)) + " else 0)"
+               : "(" + test + ") * C2";
+  }
+
+  // A 2-D bool array, or none.
+  const SensorInfo* language_grid() {
+    for (const SensorInfo& s : sensors_) {
+      if (s.kind == Kind::boolean && s.dims.size() == 2 && !s.big) {
+        return &s;
+      }
+    }
+    return nullptr;
+  }
+
+  // Two scalar sensors of different enumerations that share a member (such as `none`).
+  std::string enum_pair_term() {
+    for (const SensorInfo& x : sensors_) {
+      for (const SensorInfo& y : sensors_) {
+        if (x.kind != Kind::enumeration || y.kind != Kind::enumeration || !x.dims.empty() ||
+            !y.dims.empty() || x.enumeration == y.enumeration) {
+          continue;
+        }
+        const auto& xm = enumeration_pool[static_cast<std::size_t>(x.enumeration)];
+        const auto& ym = enumeration_pool[static_cast<std::size_t>(y.enumeration)];
+        bool shared = std::any_of(xm.begin(), xm.end(), [&](const std::string& m) {
+          return std::find(ym.begin(), ym.end(), m) != ym.end();
+        });
+        if (shared) {
+          return "(if " + x.name + (language_rng_.chance(50) ? " == " : " != ") + y.name +
+                 " then " + number_text(language_rng_.between(1, 4)) + " else 0)";
+        }
+      }
+    }
+    return "";
+  }
+
+  // `const CW[n] = {...};` sized like an array, and a weighted sum over that array.
+  std::string const_array_term() {
+    const SensorInfo* a = language_bool_array();
+    if (a == nullptr) {
+      return "";
+    }
+    const Dim& d = a->dims[0];
+    int size = d.high - d.low + 1;
+    std::string name = "CW" + std::to_string(const_array_text_.size());
+    std::string text = "const " + name + "[" + std::to_string(size) + "] = {";
+    for (int k = 0; k < size; ++k) {
+      static const std::vector<std::string> values = {"1", "2", "0.5", "C0", "-C2", "3 * C1"};
+      text += (k > 0 ? ", " : "") + language_rng_.pick(values);
+    }
+    const_array_text_.push_back(text + "};");
+    std::string index = d.low == 0 ? "i" : "i - " + std::to_string(d.low);
+    if (d.low < 0) {
+      index = "i + " + std::to_string(-d.low);
+    }
+    return language_rng_.chance(50)
+               ? "sum(i : " + range_of(d) + ") " + name + "[" + index + "] * " + a->name + "[i]"
+               : "sum(i : " + range_of(d) + ") (if " + a->name + "[i] then " + name + "[" + index +
+                     "] else " + name + "[0])";
+  }
+
+  // `let pl0(x) = ...;` over an array, used inside a sum and once with a constant argument.
+  std::string parametric_let_term() {
+    const SensorInfo* a = language_bool_array();
+    if (a == nullptr) {
+      return "";
+    }
+    const Dim& d = a->dims[0];
+    std::string name = "pl" + std::to_string(parametric_let_text_.size());
+    bool two = language_rng_.chance(40);
+    parametric_let_text_.push_back(
+        "let " + name +
+        (two ? "(x, w) = if " + a->name + "[x] then w else 0;"
+             : "(x) = " + a->name + "[x] and not " + a->name + "[" + std::to_string(d.low) + "];"));
+    std::string use = two ? name + "(i, i * C2)" : "(if " + name + "(i) then C2 else 0)";
+    std::string constant_use = two ? name + "(" + std::to_string(d.high) + ", 1)"
+                                   : "(" + name + "(" + std::to_string(d.high) + "))";
+    return "sum(i : " + range_of(d) + ") " + use + " + " + constant_use;
+  }
+
+  void add_language_terms(std::vector<std::string>& terms) {
+    auto add = [&](std::string t) {
+      if (!t.empty()) {
+        terms.push_back(std::move(t));
+      }
+    };
+    if (language_rng_.chance(30))
+      add(all_any_term());
+    if (language_rng_.chance(50))
+      add(enum_pair_term());
+    if (language_rng_.chance(25))
+      add(const_array_term());
+    if (language_rng_.chance(25))
+      add(parametric_let_term());
+  }
+
   // ---- output ----
 
   std::string emit(const std::string& reward) {
     std::string out = "// Generated spec.\ntask " + task_ + ";\n\n";
     for (std::size_t c = 0; c < consts_.size(); ++c) {
       out += "const " + consts_[c].name + " = " + const_text_[c] + ";\n";
+    }
+    for (const std::string& text : const_array_text_) {
+      out += text + "\n";
     }
     out += "\n";
     std::size_t next_action = 0;
@@ -1129,12 +1267,16 @@ class SpecGenerator {
     for (std::size_t l = 0; l < lets_.size(); ++l) {
       out += "let " + lets_[l].name + " = " + let_text_[l] + ";\n";
     }
+    for (const std::string& text : parametric_let_text_) {
+      out += text + "\n";
+    }
     out += "\nreward = " + reward + ";\n";
     return out;
   }
 
   Rng rng_;
   Rng alias_rng_;
+  Rng language_rng_;
   std::string task_;
   bool large_ = false;
   bool depends_ = false;
@@ -1149,6 +1291,8 @@ class SpecGenerator {
   std::vector<LetInfo> lets_;
   std::vector<std::string> let_text_;
   std::set<std::string> read_;
+  std::vector<std::string> const_array_text_;
+  std::vector<std::string> parametric_let_text_;
 };
 
 }  // namespace
