@@ -202,7 +202,7 @@ TEST_CASE("all and any: true for every / some binder value; empty ranges are tru
   CHECK(reward_of(v, "all(i : 1 .. 2) v[i]", {0, 1, 1}) == 1);
   // A bool counts 0 or 1: the paper's equation 6.
   CHECK(reward_of(v, "if all(i : 0 .. 2) v[i] then 1 else 0", {1, 1, 1}) == 1);
-  CHECK(reward_of(v, "10 * any(i : 0 .. 2) not v[i]", {1, 0, 1}) == 10);
+  CHECK(reward_of(v, "10 * any(i : 0 .. 2) (not v[i])", {1, 0, 1}) == 10);
 }
 
 TEST_CASE("all and any with several binders and with binders in the body's arithmetic") {
@@ -212,9 +212,9 @@ TEST_CASE("all and any with several binders and with binders in the body's arith
   CHECK(reward_of(seen, "any(r : 0 .. 1, c : 0 .. 1) seen[r][c]", {0, 0, 0, 1}) == 1);
   // The diagonal: seen[0][0] and seen[1][1].
   CHECK(reward_of(seen, "all(r : 0 .. 1) seen[r][r]", {1, 0, 0, 1}) == 1);
-  CHECK(reward_of("", "all(i : 1 .. 4) i * i > i") == 0);
-  CHECK(reward_of("", "all(i : 2 .. 4) i * i > i") == 1);
-  CHECK(reward_of("", "sum(j : 0 .. 3) any(i : 0 .. j) i == 2") == 2);
+  CHECK(reward_of("", "all(i : 1 .. 4) (i * i > i)") == 0);
+  CHECK(reward_of("", "all(i : 2 .. 4) (i * i > i)") == 1);
+  CHECK(reward_of("", "sum(j : 0 .. 3) any(i : 0 .. 3) (i == j and j < 2)") == 2);
 }
 
 TEST_CASE("different enumerations are equal when their members have the same name") {
@@ -245,7 +245,8 @@ TEST_CASE("const arrays: elements by constant and binder indices, in consts and 
         4);
   const std::string weighted = w + "\nsensor visited[4] : bool;";
   CHECK(reward_of(weighted, "sum(i : 0 .. 3) W[i] * visited[i]", {1, 0, 1, 1}) == 1 - 3 + 4);
-  CHECK(reward_of(weighted, "sum(i : 0 .. 3) if visited[i] then W[i] else 0", {0, 1, 0, 0}) == 2.5);
+  CHECK(reward_of(weighted, "sum(i : 0 .. 3) (if visited[i] then W[i] else 0)", {0, 1, 0, 0}) ==
+        2.5);
   CHECK(reward_of(weighted, "visited[W[1] * 2 - 4]", {0, 1, 0, 0}) == 1);
 }
 
@@ -255,7 +256,7 @@ TEST_CASE("parametric lets: the body with the arguments in place of the paramete
       "let reached(i) = visited[i] and not blocked[i];\n"
       "let weighted(i, w) = if reached(i) then w else 0;";
   // Slots: visited[0..2], blocked[0..2].
-  CHECK(reward_of(decls, "sum(i : 0 .. 2) if reached(i) then W[i] else 0", {1, 1, 1, 0, 1, 0}) ==
+  CHECK(reward_of(decls, "sum(i : 0 .. 2) (if reached(i) then W[i] else 0)", {1, 1, 1, 0, 1, 0}) ==
         5);
   CHECK(reward_of(decls, "sum(i : 0 .. 2) weighted(i, W[i] * 10)", {0, 1, 1, 0, 0, 1}) == 20);
   CHECK(reward_of(decls, "reached(2) + reached(0)", {1, 0, 1, 1, 0, 0}) == 1);

@@ -259,9 +259,9 @@ TEST_CASE("an empty all or any warns with its value") {
       "task t;\nsensor s[2] : bool;\naction go;\n"
       "reward = (all(i : 1 .. 0) s[i]) + (any(j : 1 .. 0) s[j]);\n");
   REQUIRE(result.model);
-  CHECK(result.diagnostics.find("test.rwd:4:20: warning: empty range 1 .. 0: this 'all' is true") !=
+  CHECK(result.diagnostics.find("test.rwd:4:19: warning: empty range 1 .. 0: this 'all' is true") !=
         std::string::npos);
-  CHECK(result.diagnostics.find("test.rwd:4:40: warning: empty range 1 .. 0: this 'any' is "
+  CHECK(result.diagnostics.find("test.rwd:4:44: warning: empty range 1 .. 0: this 'any' is "
                                 "false") != std::string::npos);
 }
 
