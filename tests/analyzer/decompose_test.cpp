@@ -571,3 +571,55 @@ TEST_CASE("the verification's walk counts each piece at the cost of its term", "
   CHECK(d.verification_walk_states > 0);
   CHECK(d.verification_walk_states < 100'000);
 }
+
+// ---- all / any, const arrays, parametric lets (issue 17) ----------------------------------
+
+TEST_CASE("all and any are one term each: never additive, one module over every slot read",
+          "[decompose]") {
+  auto r = require_analysis(std::string(header) +
+                            "sensor visited[4] : bool latched;\nsensor hit[3] : bool;\n"
+                            "reward = (if all(i : 0 .. 3) visited[i] then 1 else 0)\n"
+                            "       + 2 * any(j : 0 .. 2) hit[j];\n");
+  const Decomposition& d = *r.decomposition;
+  CHECK(d.terms.size() == 2);
+  CHECK(groupings(r.model, d) ==
+        Groups{{"hit[0]", "hit[1]", "hit[2]"},
+               {"visited[0]", "visited[1]", "visited[2]", "visited[3]"}});
+  // The equation 6 reward is 1 only when every goal is visited.
+  CHECK(modules_sum(r.model, d, {1, 1, 1, 1, 0, 0, 0}, 0) == 1);
+  CHECK(modules_sum(r.model, d, {1, 1, 0, 1, 0, 1, 0}, 0) == 2);
+}
+
+TEST_CASE("a const-array weighted sum is still split per goal, one family", "[decompose]") {
+  auto r = require_analysis(std::string(header) +
+                            "const W[3] = {1, 2, 4};\nsensor visited[3] : bool latched;\n"
+                            "reward = sum(i : 0 .. 2) W[i] * visited[i];\n");
+  const Decomposition& d = *r.decomposition;
+  CHECK(d.terms.size() == 3);
+  CHECK(groupings(r.model, d) == Groups{{"visited[0]"}, {"visited[1]"}, {"visited[2]"}});
+  CHECK(modules_sum(r.model, d, {0, 1, 1}, 0) == 6);
+}
+
+TEST_CASE("a parametric let inside a sum splits like its body written inline", "[decompose]") {
+  auto r = require_analysis(std::string(header) +
+                            "sensor visited[3] : bool latched;\nsensor blocked[3] : bool;\n"
+                            "let reached(i) = visited[i] and not blocked[i];\n"
+                            "reward = sum(i : 0 .. 2) (if reached(i) then 1 else 0);\n");
+  const Decomposition& d = *r.decomposition;
+  CHECK(groupings(r.model, d) == Groups{{"visited[0]", "blocked[0]"},
+                                        {"visited[1]", "blocked[1]"},
+                                        {"visited[2]", "blocked[2]"}});
+  REQUIRE(d.families.size() == 1);
+  CHECK(d.families[0].size == 3);
+}
+
+TEST_CASE("different enumerations compared by name are one module over both", "[decompose]") {
+  auto r = require_analysis(std::string(header) +
+                            "sensor pass : {R, G, in_taxi};\nsensor dest : {R, G};\n"
+                            "sensor x : 0 .. 3;\n"
+                            "reward = (if pass == dest then 20 else 0) + x;\n");
+  const Decomposition& d = *r.decomposition;
+  CHECK(groupings(r.model, d) == Groups{{"pass", "dest"}, {"x"}});
+  CHECK(modules_sum(r.model, d, {1, 1, 2}, 0) == 22);
+  CHECK(modules_sum(r.model, d, {2, 0, 0}, 0) == 0);
+}

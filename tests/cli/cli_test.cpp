@@ -244,3 +244,33 @@ TEST_CASE("check: a spec saved with a UTF-8 byte order mark", "[check]") {
   CHECK_THAT(bad.err, Catch::StartsWith("<stdin>:1:6: error:"));
   CHECK_THAT(bad.err, !Catch::Contains("\xEF\xBB\xBF"));
 }
+
+TEST_CASE("-D replaces a const array whole; a wrong count or kind names the -D") {
+  const std::string language = source_path("tests/codegen/specs/language.rwd");
+  auto plain = run_rewardc({"eval", language});
+  CHECK(plain.exit_code == 0);
+  CHECK(plain.out == "5\n");  // M = W[1] * 2 with W[1] = 2.5
+  auto replaced = run_rewardc({"eval", language, "-D", "W={1, 3, -3, 0.1}"});
+  CHECK(replaced.exit_code == 0);
+  CHECK(replaced.out == "6\n");
+  auto short_array = run_rewardc({"eval", language, "-D", "W={1,3}"});
+  CHECK(short_array.exit_code == 1);
+  CHECK(short_array.err == "rewardc: error: -D W: 'W' has 4 elements, but 2 values are given\n");
+  auto scalar = run_rewardc({"check", language, "-D", "W=2"});
+  CHECK(scalar.exit_code == 1);
+  CHECK(scalar.err ==
+        "rewardc: error: -D W: 'W' is a const array of 4 values; give them all, as in -D "
+        "'W={...}'\n");
+  auto array_for_const = run_rewardc({"check", language, "-D", "N={1,2}"});
+  CHECK(array_for_const.exit_code == 1);
+  CHECK(array_for_const.err ==
+        "rewardc: error: -D N: 'N' is a const, not a const array; give one number, as in -D "
+        "N=3\n");
+  auto not_number = run_rewardc({"check", language, "-D", "W={1,x}"});
+  CHECK(not_number.exit_code == 2);
+  CHECK(not_number.err == "rewardc: error: -D W={1,x}: 'x' is not a number\n");
+  auto unclosed = run_rewardc({"check", language, "-D", "W={1,2"});
+  CHECK(unclosed.exit_code == 2);
+  CHECK(unclosed.err ==
+        "rewardc: error: -D W={1,2: an array's values end with '}', as in -D W={1,2}\n");
+}

@@ -12,6 +12,7 @@
 #include "codegen_constructs.hpp"
 #include "codegen_fruit.hpp"
 #include "codegen_gridworld.hpp"
+#include "codegen_language.hpp"
 #include "codegen_names.hpp"
 #include "codegen_ranges.hpp"
 #include "codegen_sid.hpp"
@@ -52,6 +53,9 @@ const Generated generated[] = {
      constructs::module_reward_range},
     {"tests/codegen/specs/ranges.rwd", ranges::reward, ranges::module_reward, ranges::module_count,
      ranges::slot_count, ranges::action_count, ranges::layout, ranges::module_reward_range},
+    {"tests/codegen/specs/language.rwd", language::reward, language::module_reward,
+     language::module_count, language::slot_count, language::action_count, language::layout,
+     language::module_reward_range},
 };
 
 bool same_bits(double a, double b) {

@@ -4,6 +4,7 @@
 #include "codegen_constructs.hpp"
 #include "codegen_fruit.hpp"
 #include "codegen_gridworld.hpp"
+#include "codegen_language.hpp"
 #include "codegen_names.hpp"
 #include "codegen_ranges.hpp"
 #include "codegen_sid.hpp"
@@ -13,5 +14,6 @@ int main() {
   auto grid = gen_grid::make_agent(gen_grid::Task::layout());
   auto sid = gen_sid::make_agent(gen_sid::Task::layout());
   auto fruit = gen_fruit::make_agent(gen_fruit::Task::layout());
-  return int(grid.steps() + sid.steps() + fruit.steps());
+  auto lang = language::make_agent(language::Task::layout());
+  return int(grid.steps() + sid.steps() + fruit.steps() + lang.steps());
 }
