@@ -310,7 +310,7 @@ TEST_CASE("a const array as a sum bound and in a sensor's size") {
   CHECK(model.slots.size() == 4);
 }
 
-TEST_CASE("-D replaces a const array whole, and checks its shape") {
+TEST_CASE("a -D override replaces a const array whole, and checks its shape") {
   const std::string text =
       "task t;\nconst N = 2;\nconst W[N] = {1, 2};\naction go;\nreward = W[0] + W[1];\n";
   rewardc::analyzer::ConstOverride array{"W", std::vector<double>{10, 20}};
