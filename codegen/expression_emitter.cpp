@@ -312,10 +312,9 @@ std::string ExpressionEmitter::emit(ExprId id) {
     case Op::abs:
       return fmt::format("std::fabs({})", operand(0));
     case Op::sum:
-      return emit_sum(n);
     case Op::all:
     case Op::any:
-      return emit_all_any(n);
+      return emit_loop(n);
     case Op::element:
       // A foldable index made the whole element a literal above.
       return fmt::format("detail::const_array_{}[static_cast<std::size_t>({})]", n.index,
@@ -386,71 +385,57 @@ std::string ExpressionEmitter::emit_indexed(const Node& n) {
                      sensor.first_slot, offset);
 }
 
-std::string ExpressionEmitter::emit_sum(const Node& n) {
+// A sum, all or any: unrolled in a split piece (every read's slot is then known), else a loop
+// over the binder in a C++ variable.
+std::string ExpressionEmitter::emit_loop(const Node& n) {
   auto b = static_cast<std::size_t>(n.index);
   const analyzer::Binder& binder = model_.binders[b];
-  if (binder.low > binder.high) {
-    return "0.0";
-  }
-  std::optional<std::int32_t> saved_known = known_[b];
-  bool saved_runtime = runtime_[b];
-  std::string text;
-  if (pin_mode_) {
-    if (std::int64_t{binder.high} - binder.low + 1 > unroll_limit) {
-      throw std::length_error("a split term's sum is too long to unroll");
-    }
-    // The evaluator's order: the first term starts the sum, the others are added in turn.
-    for (std::int32_t v = binder.low; v <= binder.high; ++v) {
-      known_[b] = v;
-      std::string body = emit(n.operands[0]);
-      text = v == binder.low ? body : fmt::format("({} + {})", text, body);
-    }
-  } else {
-    known_[b] = std::nullopt;
-    runtime_[b] = true;
-    std::string var = binder_variable(n.index);
-    std::string body = emit(n.operands[0]);
-    text = fmt::format(
-        "[&]() -> double {{ double t = 0.0; for (std::int32_t {0} = {1}; {0} <= {2}; ++{0}) {{ "
-        "const double v = {3}; t = {0} == {1} ? v : t + v; }} return t; }}()",
-        var, binder.low, binder.high, body);
-  }
-  known_[b] = saved_known;
-  runtime_[b] = saved_runtime;
-  return text;
-}
-
-std::string ExpressionEmitter::emit_all_any(const Node& n) {
-  auto b = static_cast<std::size_t>(n.index);
-  const analyzer::Binder& binder = model_.binders[b];
+  const bool is_sum = n.op == Op::sum;
   const bool is_any = n.op == Op::any;
   if (binder.low > binder.high) {
-    return is_any ? "0.0" : "1.0";
+    return is_sum || is_any ? "0.0" : "1.0";
   }
   std::optional<std::int32_t> saved_known = known_[b];
   bool saved_runtime = runtime_[b];
   std::string text;
   if (pin_mode_) {
     if (std::int64_t{binder.high} - binder.low + 1 > unroll_limit) {
-      throw std::length_error("a split term's 'all' or 'any' is too long to unroll");
+      throw std::length_error("a split term's sum, all or any is too long to unroll");
     }
-    // && and || stop where the evaluator stops; either way the result is 0 or 1.
-    std::vector<std::string> tests;
+    std::vector<std::string> bodies;
     for (std::int32_t v = binder.low; v <= binder.high; ++v) {
       known_[b] = v;
-      tests.push_back(fmt::format("{} != 0", emit(n.operands[0])));
+      bodies.push_back(emit(n.operands[0]));
     }
-    text = fmt::format("({} ? 1.0 : 0.0)", fmt::join(tests, is_any ? " || " : " && "));
+    if (is_sum) {
+      // The evaluator's order: the first term starts the sum, the others are added in turn.
+      text = bodies.front();
+      for (std::size_t k = 1; k < bodies.size(); ++k) {
+        text = fmt::format("({} + {})", text, bodies[k]);
+      }
+    } else {
+      // && and || stop where the evaluator stops; either way the result is 0 or 1.
+      for (std::string& body : bodies) {
+        body += " != 0";
+      }
+      text = fmt::format("({} ? 1.0 : 0.0)", fmt::join(bodies, is_any ? " || " : " && "));
+    }
   } else {
     known_[b] = std::nullopt;
     runtime_[b] = true;
     std::string var = binder_variable(n.index);
     std::string body = emit(n.operands[0]);
-    text = fmt::format(
-        "[&]() -> double {{ for (std::int32_t {0} = {1}; {0} <= {2}; ++{0}) {{ if (({3} != 0) == "
-        "{4}) {{ return {5}; }} }} return {6}; }}()",
-        var, binder.low, binder.high, body, is_any ? "true" : "false", is_any ? "1.0" : "0.0",
-        is_any ? "0.0" : "1.0");
+    text = is_sum ? fmt::format(
+                        "[&]() -> double {{ double t = 0.0; for (std::int32_t {0} = {1}; "
+                        "{0} <= {2}; ++{0}) {{ const double v = {3}; t = {0} == {1} ? v "
+                        ": t + v; }} return t; }}()",
+                        var, binder.low, binder.high, body)
+                  : fmt::format(
+                        "[&]() -> double {{ for (std::int32_t {0} = {1}; {0} <= {2}; "
+                        "++{0}) {{ if (({3} != 0) == {4}) {{ return {5}; }} }} return "
+                        "{6}; }}()",
+                        var, binder.low, binder.high, body, is_any ? "true" : "false",
+                        is_any ? "1.0" : "0.0", is_any ? "0.0" : "1.0");
   }
   known_[b] = saved_known;
   runtime_[b] = saved_runtime;

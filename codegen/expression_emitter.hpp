@@ -55,8 +55,7 @@ class ExpressionEmitter {
   std::string emit(analyzer::ExprId id);
   std::string read_slot(analyzer::SlotId slot);
   std::string emit_indexed(const analyzer::Node& n);
-  std::string emit_sum(const analyzer::Node& n);
-  std::string emit_all_any(const analyzer::Node& n);
+  std::string emit_loop(const analyzer::Node& n);
   std::string emit_list(const analyzer::Node& n, const char* helper);
   // In pin mode: whether every member pins `slot_of(m)`, none does, or they differ (throws).
   template <typename SlotOf>

@@ -245,7 +245,7 @@ TEST_CASE("check: a spec saved with a UTF-8 byte order mark", "[check]") {
   CHECK_THAT(bad.err, !Catch::Contains("\xEF\xBB\xBF"));
 }
 
-TEST_CASE("-D replaces a const array whole; a wrong count or kind names the -D") {
+TEST_CASE("a -D override replaces a const array whole; a wrong count or kind names the -D") {
   const std::string language = source_path("tests/codegen/specs/language.rwd");
   auto plain = run_rewardc({"eval", language});
   CHECK(plain.exit_code == 0);
