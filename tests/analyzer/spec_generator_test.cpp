@@ -154,6 +154,9 @@ void count_model(const Model& m, const Decomposition& d, const std::string& text
       {Op::max, "op max"},
       {Op::abs, "op abs"},
       {Op::sum, "op sum"},
+      {Op::all, "op all"},
+      {Op::any, "op any"},
+      {Op::element, "op element (a const array indexed by a binder)"},
   };
   for (const auto& [op, name] : op_names) {
     c.add(name, ops.count(op) > 0);
