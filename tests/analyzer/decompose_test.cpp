@@ -582,9 +582,8 @@ TEST_CASE("all and any are one term each: never additive, one module over every 
                             "       + 2 * any(j : 0 .. 2) hit[j];\n");
   const Decomposition& d = *r.decomposition;
   CHECK(d.terms.size() == 2);
-  CHECK(groupings(r.model, d) ==
-        Groups{{"hit[0]", "hit[1]", "hit[2]"},
-               {"visited[0]", "visited[1]", "visited[2]", "visited[3]"}});
+  CHECK(groupings(r.model, d) == Groups{{"hit[0]", "hit[1]", "hit[2]"},
+                                        {"visited[0]", "visited[1]", "visited[2]", "visited[3]"}});
   // The equation 6 reward is 1 only when every goal is visited.
   CHECK(modules_sum(r.model, d, {1, 1, 1, 1, 0, 0, 0}, 0) == 1);
   CHECK(modules_sum(r.model, d, {1, 1, 0, 1, 0, 1, 0}, 0) == 2);

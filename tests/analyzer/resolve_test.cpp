@@ -407,3 +407,27 @@ TEST_CASE("parametric lets that double at each level stop at the node limit, not
   CHECK(result.diagnostics.find("error: the uses of lets with parameters expand to more than "
                                 "2000000 operations") != std::string::npos);
 }
+
+TEST_CASE("division checks see through all, any and const arrays") {
+  // any(...) is 0 when every v is false: a witness, found by halving boxes.
+  auto any_divisor = run_front_end(
+      "task t;\nsensor v[3] : bool;\naction go;\nreward = 1 / any(i : 0 .. 2) v[i];\n");
+  CHECK_FALSE(any_divisor.model);
+  CHECK(any_divisor.diagnostics.find("test.rwd:4:12: error: division by zero when v[0] = false, "
+                                     "v[1] = false, v[2] = false") != std::string::npos);
+  // 2 - all(...) is at least 1 by intervals; the any guards the sum.
+  auto guarded = run_front_end(
+      "task t;\nsensor v[3] : bool;\naction go;\n"
+      "reward = 1 / (2 - all(i : 0 .. 2) v[i])\n"
+      "       + (if any(i : 0 .. 2) v[i] then 1 / sum(j : 0 .. 2) v[j] else 0);\n");
+  INFO(guarded.diagnostics);
+  CHECK(guarded.model);
+  CHECK(guarded.diagnostics.empty());
+  // A const array element is exact for each binder value: W[1] = 0 is a constant zero.
+  auto zero_weight = run_front_end(
+      "task t;\nconst W[3] = {1, 0, 2};\nsensor v[3] : bool;\naction go;\n"
+      "reward = sum(i : 0 .. 2) v[i] / W[i];\n");
+  CHECK_FALSE(zero_weight.model);
+  CHECK(zero_weight.diagnostics.find("test.rwd:5:31: error: division by zero when i = 1") !=
+        std::string::npos);
+}
