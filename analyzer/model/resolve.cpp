@@ -104,6 +104,12 @@ bool Resolver::declare_global(const ast::Identifier& name, NameKind kind, std::i
 
 bool Resolver::check_local_name(const ast::Identifier& name) {
   for (const Local& local : locals_) {
+    if (local.name == name.name && local.binder < 0) {
+      auto& d = diagnostics_.error(
+          name.span, fmt::format("'{}' is already a parameter of this let", name.name));
+      d.notes.push_back({local.span, "its argument here"});
+      return false;
+    }
     if (local.name == name.name) {
       auto& d = diagnostics_.error(
           name.span, fmt::format("'{}' is already a binder of an enclosing sum", name.name));
