@@ -188,8 +188,38 @@ ExprId Resolver::resolve_name(const ast::NameRef& ref, Place place, std::optiona
   }
   if (ref.indices.empty() && !ref.arguments) {
     auto member = members_.find(name);
+    // In a parametric let's body, only the enumerations declared before the let.
+    std::vector<std::pair<std::int32_t, Span>> visible;
     if (member != members_.end()) {
-      const auto& enums = member->second;
+      for (const auto& entry : member->second) {
+        if (!visible_before_ || entry.second.begin < *visible_before_) {
+          visible.push_back(entry);
+        }
+      }
+    }
+    if (member != members_.end() && visible.size() != member->second.size() &&
+        (visible.empty() || (context && context->kind == TypeKind::enumeration))) {
+      bool hidden_context = context && context->kind == TypeKind::enumeration &&
+                            std::none_of(visible.begin(), visible.end(), [&](const auto& entry) {
+                              return entry.first == context->enumeration;
+                            });
+      if (visible.empty() || hidden_context) {
+        auto& d = diagnostics_.error(ref.span, fmt::format("member '{}' is declared after this "
+                                                           "let; a let sees only the names "
+                                                           "declared before it",
+                                                           name));
+        Span where = member->second.front().second;
+        for (const auto& entry : member->second) {
+          if (hidden_context && entry.first == context->enumeration) {
+            where = entry.second;
+          }
+        }
+        d.notes.push_back({where, "declared here"});
+        return no_expr;
+      }
+    }
+    if (!visible.empty()) {
+      const auto& enums = visible;
       std::int32_t chosen = -1;
       if (context && context->kind == TypeKind::enumeration) {
         for (const auto& entry : enums) {
