@@ -127,14 +127,38 @@ std::string ExpressionEmitter::piece(const analyzer::Term& term, const analyzer:
   pin_mode_ = !piece.pinned.empty() ||
               std::any_of(member_pins.begin(), member_pins.end(),
                           [](const std::vector<SlotId>* pins) { return !pins->empty(); });
-  std::string text = emit(term.expr);
+  std::string text = apply_scale(term, piece, emit(term.expr));
+  reset_scope();
+  return text;
+}
+
+std::string ExpressionEmitter::scaled(const analyzer::Term& term, const analyzer::Piece& piece,
+                                      std::int32_t family_binder, const std::string& value) {
+  reset_scope();
+  for (const analyzer::Binding& b : term.bindings) {
+    if (b.binder == family_binder) {
+      runtime_[static_cast<std::size_t>(b.binder)] = true;
+    } else {
+      known_[static_cast<std::size_t>(b.binder)] = b.value;
+    }
+  }
+  std::string text = apply_scale(term, piece, value);
+  reset_scope();
+  return text;
+}
+
+std::string ExpressionEmitter::apply_scale(const analyzer::Term& term, const analyzer::Piece& piece,
+                                           std::string text) {
   for (const analyzer::ScaleStep& step : term.scale) {
-    text = fmt::format("({} {} {})", text, step.divide ? "/" : "*", double_literal(step.value));
+    // A factor that depends on the family's binder is computed per member, as the evaluator
+    // computed `value`; with every binder known it folds to that value.
+    text =
+        fmt::format("({} {} {})", text, step.divide ? "/" : "*",
+                    step.expr != analyzer::no_expr ? emit(step.expr) : double_literal(step.value));
   }
   if (piece.multiplier != 1) {
     text = fmt::format("({} * {})", double_literal(piece.multiplier), text);
   }
-  reset_scope();
   return text;
 }
 

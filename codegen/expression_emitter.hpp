@@ -42,6 +42,11 @@ class ExpressionEmitter {
                     const std::vector<const std::vector<analyzer::SlotId>*>& member_pins,
                     std::int32_t family_low);
 
+  // `value` (C++ text) through a piece's scale steps and multiplier, as piece() applies them
+  // to the term's value: a family's reward range as its members' factors scale one range.
+  std::string scaled(const analyzer::Term& term, const analyzer::Piece& piece,
+                     std::int32_t family_binder, const std::string& value);
+
   // The C++ name of a binder's run-time variable.
   static std::string binder_variable(std::int32_t binder);
 
@@ -49,6 +54,8 @@ class ExpressionEmitter {
   bool foldable(analyzer::ExprId id);
   double fold(analyzer::ExprId id);
   std::string emit(analyzer::ExprId id);
+  std::string apply_scale(const analyzer::Term& term, const analyzer::Piece& piece,
+                          std::string text);
   std::string read_slot(analyzer::SlotId slot);
   std::string emit_indexed(const analyzer::Node& n);
   std::string emit_sum(const analyzer::Node& n);

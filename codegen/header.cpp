@@ -1,6 +1,7 @@
 #include "codegen/header.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <cstring>
@@ -336,7 +337,8 @@ class HeaderWriter {
   // that share one range, or whose ranges are exactly an affine function of m (`visited[i] *
   // i`), get an expression, so the header stays the size of the spec; only other families
   // get a table of N entries.
-  std::string reward_range_code(std::size_t first, std::size_t size) const {
+  std::string reward_range_code(std::size_t first, const analyzer::Family* family) {
+    const std::size_t size = family == nullptr ? 1 : static_cast<std::size_t>(family->size);
     auto low = [&](std::size_t m) { return d_.modules[first + m].reward_low; };
     auto high = [&](std::size_t m) { return d_.modules[first + m].reward_high; };
     std::optional<std::string> low_code = affine_code(low, size);
@@ -346,6 +348,11 @@ class HeaderWriter {
           "  static constexpr rewardc::RewardRange reward_range([[maybe_unused]] std::int64_t m) "
           "{{\n    return {{{}, {}}};\n  }}\n",
           *low_code, *high_code);
+    }
+    if (family != nullptr) {
+      if (std::optional<std::string> code = scaled_range_code(first, *family)) {
+        return *code;
+      }
     }
     std::string table;
     for (std::size_t m = 0; m < size; ++m) {
@@ -358,6 +365,84 @@ class HeaderWriter {
         "  static constexpr rewardc::RewardRange reward_range(std::int64_t m) {{\n"
         "    return reward_ranges[static_cast<std::size_t>(m)];\n  }}\n",
         size, table);
+  }
+
+  // Members whose one piece differs only in factors that depend on the binder (`visited[i] /
+  // (i + 1)`): member m's range is one base range through member m's factors, sorted, when
+  // that gives every member's bounds bit for bit (checked here with the members' own factor
+  // values, which the emitted factors compute exactly). The base range is read back from a
+  // member whose factors invert exactly; nothing when none does.
+  std::optional<std::string> scaled_range_code(std::size_t first, const analyzer::Family& family) {
+    const Module& lead = d_.modules[first];
+    if (lead.pieces.size() != 1) {
+      return std::nullopt;
+    }
+    const analyzer::Term& lead_term = d_.terms[static_cast<std::size_t>(lead.pieces[0].term)];
+    if (std::none_of(lead_term.scale.begin(), lead_term.scale.end(),
+                     [](const analyzer::ScaleStep& s) { return s.expr != analyzer::no_expr; })) {
+      return std::nullopt;
+    }
+    const auto size = static_cast<std::size_t>(family.size);
+    auto piece_of = [&](std::size_t m) -> const analyzer::Piece& {
+      return d_.modules[first + m].pieces[0];
+    };
+    auto term_of = [&](std::size_t m) -> const analyzer::Term& {
+      return d_.terms[static_cast<std::size_t>(piece_of(m).term)];
+    };
+    auto forward = [&](std::size_t m, double x) {
+      for (const analyzer::ScaleStep& step : term_of(m).scale) {
+        x = step.divide ? x / step.value : x * step.value;
+      }
+      const double multiplier = piece_of(m).multiplier;
+      return multiplier != 1 ? multiplier * x : x;
+    };
+    auto backward = [&](std::size_t m, double x) {
+      const double multiplier = piece_of(m).multiplier;
+      x = multiplier != 1 ? x / multiplier : x;
+      const std::vector<analyzer::ScaleStep>& scale = term_of(m).scale;
+      for (auto step = scale.rbegin(); step != scale.rend(); ++step) {
+        x = step->divide ? x * step->value : x / step->value;
+      }
+      return x;
+    };
+    auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+    // The emitted code's computation: both bounds through the factors, sorted, -0 made 0.
+    auto range = [&](std::size_t m, double a, double c) {
+      const double p = forward(m, a);
+      const double q = forward(m, c);
+      return std::array<double, 2>{(q < p ? q : p) + 0.0, (q > p ? q : p) + 0.0};
+    };
+    for (std::size_t from : {std::size_t{0}, std::size_t{1}, size - 1}) {
+      const double a = backward(from, d_.modules[first + from].reward_low);
+      const double c = backward(from, d_.modules[first + from].reward_high);
+      if (!std::isfinite(a) || !std::isfinite(c)) {
+        continue;
+      }
+      bool exact = true;
+      for (std::size_t m = 0; m < size && exact; ++m) {
+        const std::array<double, 2> r = range(m, a, c);
+        exact = same(r[0], d_.modules[first + m].reward_low) &&
+                same(r[1], d_.modules[first + m].reward_high);
+      }
+      if (!exact) {
+        continue;
+      }
+      return fmt::format(
+          "  static rewardc::RewardRange reward_range(std::int64_t m) {{\n"
+          "{}"
+          "    const double a = {};\n    const double c = {};\n"
+          "    return {{(c < a ? c : a) + 0.0, (c > a ? c : a) + 0.0}};\n  }}\n",
+          member_binders(family),
+          emitter_.scaled(lead_term, lead.pieces[0], family.binder, double_literal(a)),
+          emitter_.scaled(lead_term, lead.pieces[0], family.binder, double_literal(c)));
+    }
+    return std::nullopt;
+  }
+
+  // The family binder's value for member m, as the reward and range functions read it.
+  static std::string member_binders(const analyzer::Family& family) {
+    return fmt::format("    const auto {} = static_cast<std::int32_t>({} + m);\n",
+                       ExpressionEmitter::binder_variable(family.binder), family.low);
   }
 
   // `v(0)`, or `v(0) + step * m` when that computes every member's value bit for bit (the
@@ -437,17 +522,13 @@ class HeaderWriter {
           "{{\n    return static_cast<std::int32_t>({} + {} * m);\n  }}\n",
           m.achievement_slot, stride);
     }
-    text += reward_range_code(first, static_cast<std::size_t>(size));
+    text += reward_range_code(first, family);
     text += fmt::format(
         "  static std::uint64_t index([[maybe_unused]] rewardc::Observation obs,\n"
         "                             [[maybe_unused]] std::int64_t m) {{\n"
         "    return {};\n  }}\n",
         index_code(m, family));
-    std::string member;
-    if (family != nullptr) {
-      member = fmt::format("    const auto {} = static_cast<std::int32_t>({} + m);\n",
-                           ExpressionEmitter::binder_variable(family->binder), family->low);
-    }
+    std::string member = family != nullptr ? member_binders(*family) : std::string();
     text += fmt::format(
         "  static double reward([[maybe_unused]] rewardc::Observation obs,\n"
         "                       [[maybe_unused]] std::int32_t action,\n"

@@ -27,6 +27,11 @@ struct Binding {
 struct ScaleStep {
   bool divide = false;
   double value = 1;
+  // The factor's expression when its value depends on a `sum` binder (`(i + 1) * visited[i]`),
+  // else no_expr: members of a family may then differ in `value` and share `expr`, which the
+  // code generator writes with the member's binder value (`value` is the expression's value
+  // under the term's bindings, so both compute the same double).
+  ExprId expr = no_expr;
 
   friend bool operator==(const ScaleStep&, const ScaleStep&) = default;
 };

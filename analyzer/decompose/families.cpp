@@ -77,9 +77,14 @@ void Decomposer::find_family_candidates() {
         key.push_back(static_cast<std::int64_t>(tm.scale.size()));
         for (const ScaleStep& s : tm.scale) {
           key.push_back(s.divide ? 1 : 0);
-          std::int64_t bits = 0;
-          static_assert(sizeof(bits) == sizeof(s.value));
-          std::memcpy(&bits, &s.value, sizeof(bits));
+          // A factor that depends on a binder is its expression, which the code generator
+          // writes with the member's value; any other factor is its value, bit for bit.
+          key.push_back(s.expr != no_expr ? 1 : 0);
+          std::int64_t bits = s.expr;
+          if (s.expr == no_expr) {
+            static_assert(sizeof(bits) == sizeof(s.value));
+            std::memcpy(&bits, &s.value, sizeof(bits));
+          }
           key.push_back(bits);
         }
         key.push_back(static_cast<std::int64_t>(tm.bindings.size()));

@@ -11,7 +11,7 @@ namespace {
 
 // What a subtree can read at all, whatever the binders' values: decides constness without
 // evaluating, and costs one pass over the (shared) nodes.
-enum Touches : std::uint8_t { touches_slot = 1, touches_action = 2 };
+enum Touches : std::uint8_t { touches_slot = 1, touches_action = 2, touches_binder = 4 };
 
 // Where a term is written, and how many of the factors gathered around it (the outermost)
 // lie outside that text: distributed onto it, like the 2 of `2 * (a + b)` onto `a`.
@@ -47,6 +47,8 @@ class Normalizer {
         flags |= touches_slot;
       } else if (n.op == Op::action) {
         flags |= touches_action;
+      } else if (n.op == Op::binder) {
+        flags |= touches_binder;
       }
       for (ExprId operand : n.operands) {
         flags |= touches(operand);
@@ -57,9 +59,14 @@ class Normalizer {
     return touches_[i];
   }
 
-  bool is_constant(ExprId id) { return touches(id) == 0; }
+  bool is_constant(ExprId id) { return (touches(id) & (touches_slot | touches_action)) == 0; }
 
-  // A constant's value under the binders in scope (set in the evaluator as they are bound).
+  // A constant factor's step under the binders in scope (set in the evaluator as they are
+  // bound); it keeps the factor's expression when the value depends on a binder.
+  ScaleStep constant_step(bool divide, ExprId id) {
+    return {divide, evaluator_.evaluate(id, {}, 0),
+            (touches(id) & touches_binder) != 0 ? id : no_expr};
+  }
   double constant_value(ExprId id) { return evaluator_.evaluate(id, {}, 0); }
 
   // `scaled_from`: the outermost constant factor's node around `id`, so that a term is
@@ -82,17 +89,17 @@ class Normalizer {
         return;
       case Op::multiply:
         if (is_constant(n.operands[0]) && !is_constant(n.operands[1])) {
-          scaled({false, constant_value(n.operands[0])}, n.operands[1], outer);
+          scaled(constant_step(false, n.operands[0]), n.operands[1], outer);
           return;
         }
         if (is_constant(n.operands[1]) && !is_constant(n.operands[0])) {
-          scaled({false, constant_value(n.operands[1])}, n.operands[0], outer);
+          scaled(constant_step(false, n.operands[1]), n.operands[0], outer);
           return;
         }
         break;
       case Op::divide:
         if (is_constant(n.operands[1]) && !is_constant(n.operands[0])) {
-          scaled({true, constant_value(n.operands[1])}, n.operands[0], outer);
+          scaled(constant_step(true, n.operands[1]), n.operands[0], outer);
           return;
         }
         break;

@@ -17,6 +17,11 @@ std::vector<ModuleView> module_views(const Model& model, const Decomposition& d)
     }
     ModuleView& v = views.emplace_back();
     v.module = &m;
+    v.reward_low = m.reward_low;
+    v.reward_high = m.reward_high;
+    v.sign = m.sign;
+    v.lowest = &m;
+    v.highest = &m;
     if (m.family >= 0) {
       const Family& f = d.families[static_cast<std::size_t>(m.family)];
       const Module& second = d.modules[static_cast<std::size_t>(f.first_module + 1)];
@@ -32,6 +37,22 @@ std::vector<ModuleView> module_views(const Model& model, const Decomposition& d)
         v.reward_names.push_back(
             family_slot_name(model, m.reward_slots[k], second.reward_slots[k], binder, f.low));
       }
+      for (std::int32_t k = 1; k < f.size; ++k) {
+        const Module& member = d.modules[static_cast<std::size_t>(f.first_module + k)];
+        v.ranges_differ = v.ranges_differ || member.reward_low != m.reward_low ||
+                          member.reward_high != m.reward_high;
+        if (member.reward_low < v.reward_low) {
+          v.reward_low = member.reward_low;
+          v.lowest = &member;
+        }
+        if (member.reward_high > v.reward_high) {
+          v.reward_high = member.reward_high;
+          v.highest = &member;
+        }
+      }
+      v.sign = v.reward_low >= 0    ? SignClass::non_negative
+               : v.reward_high <= 0 ? SignClass::non_positive
+                                    : SignClass::mixed;
     } else {
       v.name = m.name;
       for (const SensorUse& use : m.sensors) {
@@ -43,6 +64,12 @@ std::vector<ModuleView> module_views(const Model& model, const Decomposition& d)
     }
   }
   return views;
+}
+
+std::string member_binding_text(const Model& model, const Decomposition& d, const Module& member) {
+  const Family& f = d.families[static_cast<std::size_t>(member.family)];
+  return fmt::format("{} = {}", model.binders[static_cast<std::size_t>(f.binder)].name,
+                     f.low + member.member);
 }
 
 std::vector<std::string> chain_names(const Model& model, const Decomposition&,

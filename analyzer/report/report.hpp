@@ -25,7 +25,20 @@ struct ModuleView {
   std::vector<std::string> sensor_names;  // module->sensors[k], with the binder in a family
   std::vector<std::string> reward_names;  // module->reward_slots[k], likewise
   std::int32_t count = 1;                 // modules it stands for
+  // The reward range over the modules it stands for, and its sign: a family's members may
+  // differ (`(i + 1) * visited[i]`), and then `lowest` and `highest` are the members whose
+  // bounds are the lowest and highest (the first such; both the module when they agree).
+  double reward_low = 0;
+  double reward_high = 0;
+  SignClass sign = SignClass::non_negative;
+  bool ranges_differ = false;
+  const Module* lowest = nullptr;
+  const Module* highest = nullptr;
 };
+
+// `i = 3`: the binder values of a family's member.
+std::string member_binding_text(const Model& model, const Decomposition& decomposition,
+                                const Module& member);
 
 // One view per family and per module outside a family, in module order.
 std::vector<ModuleView> module_views(const Model& model, const Decomposition& decomposition);

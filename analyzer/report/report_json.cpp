@@ -139,11 +139,22 @@ std::string report_json(const Model& model, const Decomposition& d,
     module["states"] = m.states;
     module["table_entries"] = m.states * model.actions.size();
     module["table_bytes"] = m.states * model.actions.size() * 4;
-    module["reward_range"] = Json::array({m.reward_low, m.reward_high});
+    module["reward_range"] = Json::array({v.reward_low, v.reward_high});
+    // Null when every member has the family's range; else the members at its two ends.
+    if (v.ranges_differ) {
+      auto member = [&](const Module& x) {
+        return Json{{"binders", member_binding_text(model, d, x)},
+                    {"reward_range", Json::array({x.reward_low, x.reward_high})}};
+      };
+      module["member_ranges"] =
+          Json{{"lowest", member(*v.lowest)}, {"highest", member(*v.highest)}};
+    } else {
+      module["member_ranges"] = nullptr;
+    }
     module["range_method"] = m.range_method == RangeMethod::enumeration ? "enumeration"
                              : m.range_method == RangeMethod::classes   ? "classes"
                                                                         : "interval";
-    module["sign"] = sign_name(m.sign);
+    module["sign"] = sign_name(v.sign);
     module["achievement"] = m.achievement;
     if (m.achievement) {
       auto it = std::find_if(m.sensors.begin(), m.sensors.end(),

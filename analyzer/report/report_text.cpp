@@ -189,8 +189,21 @@ std::string report_text(const Model& model, const Decomposition& d,
                        with_separators(m.states), m.states == 1 ? "" : "s", actions,
                        actions == 1 ? "" : "s", with_separators(entries),
                        with_separators(entries * 4), v.count > 1 ? " each" : "");
-    out += fmt::format("  {:<9} {} .. {}, {} ({})\n", "reward", m.reward_low, m.reward_high,
-                       sign_text(m.sign),
+    // Members whose ranges differ: the range over them all, then the members that reach its
+    // ends, so that no member's range is passed off as the family's.
+    std::string members;
+    if (v.ranges_differ) {
+      auto member_range = [&](const Module& member) {
+        return fmt::format("{} .. {} for {}", member.reward_low, member.reward_high,
+                           member_binding_text(model, d, member));
+      };
+      members = v.lowest == v.highest
+                    ? fmt::format(" over the members, widest {}", member_range(*v.lowest))
+                    : fmt::format(" over the members, from {} to {}", member_range(*v.lowest),
+                                  member_range(*v.highest));
+    }
+    out += fmt::format("  {:<9} {} .. {}{}, {} ({})\n", "reward", v.reward_low, v.reward_high,
+                       members, sign_text(v.sign),
                        m.range_method == RangeMethod::enumeration ? "exact, by enumeration"
                        : m.range_method == RangeMethod::classes
                            ? "exact, by enumerating one value per value class"
