@@ -87,7 +87,7 @@ void ExpressionEmitter::reset_scope() {
   known_.assign(model_.binders.size(), std::nullopt);
   runtime_.assign(model_.binders.size(), false);
   pin_mode_ = false;
-  family_binder_ = -1;
+  family_ = nullptr;
   member_pins_.clear();
   emitting_let_ = -1;
 }
@@ -110,19 +110,9 @@ std::string ExpressionEmitter::let_value(std::int32_t let) {
 }
 
 std::string ExpressionEmitter::piece(const analyzer::Term& term, const analyzer::Piece& piece,
-                                     std::int32_t family_binder,
-                                     const std::vector<const std::vector<SlotId>*>& member_pins,
-                                     std::int32_t family_low) {
-  reset_scope();
-  for (const analyzer::Binding& b : term.bindings) {
-    if (b.binder == family_binder) {
-      runtime_[static_cast<std::size_t>(b.binder)] = true;
-    } else {
-      known_[static_cast<std::size_t>(b.binder)] = b.value;
-    }
-  }
-  family_binder_ = family_binder;
-  family_low_ = family_low;
+                                     const analyzer::Family* family,
+                                     const std::vector<const std::vector<SlotId>*>& member_pins) {
+  enter_term(term, family);
   member_pins_ = member_pins;
   pin_mode_ = !piece.pinned.empty() ||
               std::any_of(member_pins.begin(), member_pins.end(),
@@ -133,18 +123,28 @@ std::string ExpressionEmitter::piece(const analyzer::Term& term, const analyzer:
 }
 
 std::string ExpressionEmitter::scaled(const analyzer::Term& term, const analyzer::Piece& piece,
-                                      std::int32_t family_binder, const std::string& value) {
+                                      const analyzer::Family* family, const std::string& value) {
+  enter_term(term, family);
+  std::string text = apply_scale(term, piece, value);
   reset_scope();
+  return text;
+}
+
+void ExpressionEmitter::enter_term(const analyzer::Term& term, const analyzer::Family* family) {
+  reset_scope();
+  auto is_axis = [&](std::int32_t binder) {
+    return family != nullptr &&
+           std::any_of(family->axes.begin(), family->axes.end(),
+                       [&](const analyzer::FamilyAxis& axis) { return axis.binder == binder; });
+  };
   for (const analyzer::Binding& b : term.bindings) {
-    if (b.binder == family_binder) {
+    if (is_axis(b.binder)) {
       runtime_[static_cast<std::size_t>(b.binder)] = true;
     } else {
       known_[static_cast<std::size_t>(b.binder)] = b.value;
     }
   }
-  std::string text = apply_scale(term, piece, value);
-  reset_scope();
-  return text;
+  family_ = family;
 }
 
 std::string ExpressionEmitter::apply_scale(const analyzer::Term& term, const analyzer::Piece& piece,
@@ -209,9 +209,9 @@ bool ExpressionEmitter::foldable(ExprId id) {
     case Op::binder:
       return known_[static_cast<std::size_t>(n.index)].has_value();
     case Op::slot:
-      return pin_mode_ && family_binder_ < 0 && pinned_known(n.index);
+      return pin_mode_ && family_ == nullptr && pinned_known(n.index);
     case Op::indexed_slot: {
-      if (!pin_mode_ || family_binder_ >= 0) {
+      if (!pin_mode_ || family_ != nullptr) {
         return false;
       }
       for (ExprId operand : n.operands) {
@@ -285,8 +285,7 @@ std::string ExpressionEmitter::emit(ExprId id) {
     case Op::constant:
       return double_literal(n.value);
     case Op::slot:
-      if (pin_mode_ && family_binder_ >= 0 &&
-          pinned_in_all([&](std::int32_t) { return n.index; })) {
+      if (pin_mode_ && family_ != nullptr && pinned_in_all([&](std::int32_t) { return n.index; })) {
         return double_literal(pins_[static_cast<std::size_t>(n.index)]);
       }
       return read_slot(n.index);
@@ -360,13 +359,13 @@ std::string ExpressionEmitter::emit_indexed(const Node& n) {
       offset = offset * dim.size() + (static_cast<std::int64_t>(fold(n.operands[d])) - dim.low);
     }
     auto slot = static_cast<SlotId>(sensor.first_slot + offset);
-    if (pin_mode_ && (family_binder_ >= 0 ? pinned_in_all([&](std::int32_t) { return slot; })
-                                          : pinned_known(slot))) {
+    if (pin_mode_ && (family_ != nullptr ? pinned_in_all([&](std::int32_t) { return slot; })
+                                         : pinned_known(slot))) {
       return double_literal(pins_[static_cast<std::size_t>(slot)]);
     }
     return read_slot(slot);
   }
-  if (pin_mode_ && family_binder_ >= 0) {
+  if (pin_mode_ && family_ != nullptr) {
     // The index moves with the member: ask each member whether its slot is pinned.
     auto slot_of = [&](std::int32_t m) {
       for (std::size_t b = 0; b < known_.size(); ++b) {
@@ -374,7 +373,9 @@ std::string ExpressionEmitter::emit_indexed(const Node& n) {
           evaluator_.set_binder(static_cast<std::int32_t>(b), *known_[b]);
         }
       }
-      evaluator_.set_binder(family_binder_, family_low_ + m);
+      for (std::size_t a = 0; a < family_->axes.size(); ++a) {
+        evaluator_.set_binder(family_->axes[a].binder, family_->value(m, a));
+      }
       std::int64_t offset = 0;
       for (std::size_t d = 0; d < n.operands.size(); ++d) {
         const analyzer::Dimension& dim = sensor.dimensions[d];

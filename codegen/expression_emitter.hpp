@@ -34,18 +34,17 @@ class ExpressionEmitter {
   std::string let_value(std::int32_t let);
 
   // One piece of a module: its term under its bindings, the scale steps and the multiplier.
-  // `family_binder` >= 0 makes that binder the run-time variable `b<id>` (a family's member);
+  // A `family` makes its binders the run-time variables `b<id>` (a family's member);
   // `member_pins` then holds each member's pinned slots for this piece, else only the
   // piece's own.
   std::string piece(const analyzer::Term& term, const analyzer::Piece& piece,
-                    std::int32_t family_binder,
-                    const std::vector<const std::vector<analyzer::SlotId>*>& member_pins,
-                    std::int32_t family_low);
+                    const analyzer::Family* family,
+                    const std::vector<const std::vector<analyzer::SlotId>*>& member_pins);
 
   // `value` (C++ text) through a piece's scale steps and multiplier, as piece() applies them
   // to the term's value: a family's reward range as its members' factors scale one range.
   std::string scaled(const analyzer::Term& term, const analyzer::Piece& piece,
-                     std::int32_t family_binder, const std::string& value);
+                     const analyzer::Family* family, const std::string& value);
 
   // The C++ name of a binder's run-time variable.
   static std::string binder_variable(std::int32_t binder);
@@ -54,6 +53,8 @@ class ExpressionEmitter {
   bool foldable(analyzer::ExprId id);
   double fold(analyzer::ExprId id);
   std::string emit(analyzer::ExprId id);
+  // Binds the term's binders: a family's are run-time variables, the others known values.
+  void enter_term(const analyzer::Term& term, const analyzer::Family* family);
   std::string apply_scale(const analyzer::Term& term, const analyzer::Piece& piece,
                           std::string text);
   std::string read_slot(analyzer::SlotId slot);
@@ -76,9 +77,8 @@ class ExpressionEmitter {
   std::vector<bool> runtime_;                       // binders held in a C++ variable
   std::vector<std::int32_t> let_of_node_;           // node -> let index, or -1
   std::int32_t emitting_let_ = -1;                  // the let whose own function is being emitted
-  bool pin_mode_ = false;  // a split piece: reads of pinned slots are constants
-  std::int32_t family_binder_ = -1;
-  std::int32_t family_low_ = 0;
+  bool pin_mode_ = false;                     // a split piece: reads of pinned slots are constants
+  const analyzer::Family* family_ = nullptr;  // the family whose member a piece is
   std::vector<const std::vector<analyzer::SlotId>*> member_pins_;
 };
 

@@ -323,14 +323,39 @@ class HeaderWriter {
     for (std::size_t k = 0; k < m.sensors.size(); ++k) {
       SlotId s = m.sensors[k].slot;
       const analyzer::Domain& domain = model_.slots[static_cast<std::size_t>(s)].domain;
-      std::string at =
-          family == nullptr || family->stride[k] == 0
-              ? fmt::format("obs[{}]", s)
-              : fmt::format("obs[static_cast<std::size_t>({} + {} * m)]", s, family->stride[k]);
+      std::string offset = family == nullptr ? std::string() : offset_code(*family, k);
+      std::string at = offset.empty()
+                           ? fmt::format("obs[{}]", s)
+                           : fmt::format("obs[static_cast<std::size_t>({} + {})]", s, offset);
       std::string digit = fmt::format("static_cast<std::uint64_t>({} - {})", at, domain.low);
       text = k == 0 ? digit : fmt::format("({} * {}ULL + {})", text, domain.size(), digit);
     }
     return text;
+  }
+
+  // How far member m's k-th sensor is from member 0's: `stride * m` when it moves linearly
+  // with m (one axis, or a box of whole rows), else a term per axis from m's digits; empty
+  // when it does not move.
+  static std::string offset_code(const analyzer::Family& family, std::size_t k) {
+    if (family.linear(k)) {
+      const std::int64_t stride = family.linear_stride(k);
+      return stride == 0 ? std::string() : fmt::format("{} * m", stride);
+    }
+    std::string text;
+    for (std::size_t a = 0; a < family.axes.size(); ++a) {
+      if (family.stride[k][a] != 0) {
+        text += fmt::format("{}{} * {}", text.empty() ? "" : " + ", family.stride[k][a],
+                            digit_code(family, a));
+      }
+    }
+    return text.empty() ? text : "(" + text + ")";
+  }
+
+  // Member m's digit of axis a, 0 .. size - 1: mixed radix, the last axis fastest.
+  static std::string digit_code(const analyzer::Family& family, std::size_t a) {
+    const std::int64_t weight = family.weight(a);
+    std::string digit = weight == 1 ? "m" : fmt::format("(m / {})", weight);
+    return a == 0 ? digit : fmt::format("({} % {})", digit, family.axes[a].size());
   }
 
   // Member m's reward range as the analysis found it, for the arbitration statistics. Members
@@ -433,16 +458,21 @@ class HeaderWriter {
           "    const double a = {};\n    const double c = {};\n"
           "    return {{(c < a ? c : a) + 0.0, (c > a ? c : a) + 0.0}};\n  }}\n",
           member_binders(family),
-          emitter_.scaled(lead_term, lead.pieces[0], family.binder, double_literal(a)),
-          emitter_.scaled(lead_term, lead.pieces[0], family.binder, double_literal(c)));
+          emitter_.scaled(lead_term, lead.pieces[0], &family, double_literal(a)),
+          emitter_.scaled(lead_term, lead.pieces[0], &family, double_literal(c)));
     }
     return std::nullopt;
   }
 
-  // The family binder's value for member m, as the reward and range functions read it.
+  // The family binders' values for member m, as the reward and range functions read them.
   static std::string member_binders(const analyzer::Family& family) {
-    return fmt::format("    const auto {} = static_cast<std::int32_t>({} + m);\n",
-                       ExpressionEmitter::binder_variable(family.binder), family.low);
+    std::string text;
+    for (std::size_t a = 0; a < family.axes.size(); ++a) {
+      text += fmt::format("    const auto {} = static_cast<std::int32_t>({} + {});\n",
+                          ExpressionEmitter::binder_variable(family.axes[a].binder),
+                          family.axes[a].low, digit_code(family, a));
+    }
+    return text;
   }
 
   // `v(0)`, or `v(0) + step * m` when that computes every member's value bit for bit (the
@@ -486,8 +516,7 @@ class HeaderWriter {
           pins.push_back(&d_.modules[first + static_cast<std::size_t>(k)].pieces[p].pinned);
         }
         const analyzer::Term& term = d_.terms[static_cast<std::size_t>(m.pieces[p].term)];
-        std::string text = emitter_.piece(term, m.pieces[p], family ? family->binder : -1, pins,
-                                          family ? family->low : 0);
+        std::string text = emitter_.piece(term, m.pieces[p], family, pins);
         reward = p == 0 ? text : fmt::format("({} + {})", reward, text);
       }
     } catch (const NonUniformFamily&) {
@@ -511,16 +540,17 @@ class HeaderWriter {
     text += fmt::format("  static constexpr std::int64_t family_size = {};\n", size);
     text += fmt::format("  static constexpr bool achievement = {};\n", m.achievement);
     if (m.achievement) {
-      std::int64_t stride = 0;
+      std::string offset = "0 * m";
       for (std::size_t k = 0; family && k < m.sensors.size(); ++k) {
         if (m.sensors[k].slot == m.achievement_slot) {
-          stride = family->stride[k];
+          offset = offset_code(*family, k);
+          offset = offset.empty() ? "0 * m" : offset;
         }
       }
       text += fmt::format(
           "  static constexpr std::int32_t achievement_slot([[maybe_unused]] std::int64_t m) "
-          "{{\n    return static_cast<std::int32_t>({} + {} * m);\n  }}\n",
-          m.achievement_slot, stride);
+          "{{\n    return static_cast<std::int32_t>({} + {});\n  }}\n",
+          m.achievement_slot, offset);
     }
     text += reward_range_code(first, family);
     text += fmt::format(

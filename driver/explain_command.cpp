@@ -33,8 +33,8 @@ struct Voice {
   std::string kind = "module";
   std::string name;    // the module's, as the report names it: `visited[3]`, `obstacle`
   std::string family;  // the family's name (`visited[i]`), or empty
-  std::string binder;  // the family's binder and this member's value of it
-  std::int32_t binder_value = 0;
+  // The family's binders, outermost first, and this member's values of them.
+  std::vector<std::pair<std::string, std::int32_t>> binders;
   bool votes = true;
   std::string silent_because;  // why it does not vote, when it does not
   std::vector<float> q;        // one per action, as the table holds it
@@ -121,8 +121,10 @@ Explanation explain(run_detail::Agent& agent, const analyzer::Model& model,
     if (m.family >= 0) {
       const analyzer::Family& f = decomposition.families[static_cast<std::size_t>(m.family)];
       v.family = f.name;
-      v.binder = model.binders[static_cast<std::size_t>(f.binder)].name;
-      v.binder_value = f.low + m.member;
+      for (std::size_t a = 0; a < f.axes.size(); ++a) {
+        v.binders.emplace_back(model.binders[static_cast<std::size_t>(f.axes[a].binder)].name,
+                               f.value(m.member, a));
+      }
     }
     // As the agent decides: a module whose latched achievement is true has nothing left to
     // learn and does not vote (ModularAgent::greedy).
@@ -223,7 +225,11 @@ std::string bar_line(const std::string& label, std::size_t label_width, double v
 std::string voice_title(const Voice& v) {
   std::string title = fmt::format("{} {}", v.kind, v.name);
   if (!v.family.empty()) {
-    title += fmt::format(" (family {}, {} = {})", v.family, v.binder, v.binder_value);
+    title += fmt::format(" (family {}", v.family);
+    for (const auto& [binder, value] : v.binders) {
+      title += fmt::format(", {} = {}", binder, value);
+    }
+    title += ")";
   }
   return title;
 }
@@ -314,7 +320,17 @@ Json json_form(const Explanation& e, Json head) {
     if (v.family.empty()) {
       j["family"] = nullptr;
     } else {
-      j["family"] = {{"name", v.family}, {"binder", v.binder}, {"value", v.binder_value}};
+      // `binder` and `value` for a 1-D family's one binder (null with several); `binders[]`
+      // for every family.
+      Json binders = Json::array();
+      for (const auto& [binder, value] : v.binders) {
+        binders.push_back({{"name", binder}, {"value", value}});
+      }
+      const bool one = v.binders.size() == 1;
+      j["family"] = {{"name", v.family},
+                     {"binder", one ? Json(v.binders[0].first) : Json(nullptr)},
+                     {"value", one ? Json(v.binders[0].second) : Json(nullptr)},
+                     {"binders", binders}};
     }
     j["votes"] = v.votes;
     j["silent_because"] = v.votes ? Json() : Json(v.silent_because);

@@ -346,9 +346,7 @@ void Decomposer::build_modules() {
     std::size_t parts = split[g].size();
     for (std::size_t k = 0; k < parts; ++k) {
       Family f;
-      f.binder = c.binder;
-      f.low = c.low;
-      f.high = c.low + static_cast<std::int32_t>(c.groups.size()) - 1;
+      f.axes = c.axes;
       f.first_module = static_cast<std::int32_t>(result_.modules.size());
       f.size = static_cast<std::int32_t>(c.groups.size());
       auto family_id = static_cast<std::int32_t>(result_.families.size());

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 
 #include "analyzer/decompose/decomposition.hpp"
@@ -24,10 +25,10 @@ struct DecomposeOptions {
 std::optional<Decomposition> decompose(const Model& model, const DecomposeOptions& options,
                                        grammar::Diagnostics& diagnostics);
 
-// A spec-style name, with the binder, of the slot that a family's member 0 reads as `first`
-// and member 1 as `second` (the family's first binder value is `low`): `visited[i]`,
-// `road[i-1][0]`.
-std::string family_slot_name(const Model& model, SlotId first, SlotId second,
-                             const std::string& binder, std::int32_t low);
+// A spec-style name, with the family's binders, of the slot that each member m reads as
+// slot_of(m): `visited[i]`, `road[i-1][0]`, `seen[r][c]`, `cell[r+c][2*c+1]`. The index of each
+// dimension is affine in the binders (validate_families checks that).
+std::string family_slot_name(const Model& model, const Family& family,
+                             const std::function<SlotId(std::int64_t)>& slot_of);
 
 }  // namespace rewardc::analyzer

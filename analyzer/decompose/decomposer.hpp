@@ -33,9 +33,8 @@ struct Group {
 };
 
 struct Candidate {
-  std::int32_t binder = 0;
-  std::int32_t low = 0;
-  std::vector<std::int32_t> groups;  // member m is groups[m], binder value low + m
+  std::vector<FamilyAxis> axes;      // outermost first
+  std::vector<std::int32_t> groups;  // member m is groups[m], numbered as Family's members
 };
 
 class Decomposer {
@@ -63,7 +62,8 @@ class Decomposer {
   // families.cpp
   void find_family_candidates();
   void validate_families();
-  bool affine(SlotId first, SlotId second, SlotId slot, std::int32_t m) const;
+  bool affine(const Family& family, SlotId first, const std::vector<SlotId>& seconds, SlotId slot,
+              std::int32_t m) const;
 
   // relevance.cpp
   void find_sensors(Module& m, std::int32_t id);

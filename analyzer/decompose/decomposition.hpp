@@ -126,17 +126,59 @@ struct Module {
   std::int32_t member = 0;         // position in its family
 };
 
-// Modules that come from one `sum` binder and differ only in its value: members are the
-// consecutive modules first_module .. first_module + size - 1, member m for binder value
-// low + m. The k-th sensor of member m is slot sensors[k].slot of member 0 plus m * stride[k].
-struct Family {
-  std::string name;  // with the binder, as a spec writes it: `visited[i]`
+// One binder of a family, whose members take its values low .. high.
+struct FamilyAxis {
   std::int32_t binder = 0;
   std::int32_t low = 0;
   std::int32_t high = 0;
+
+  std::int32_t size() const { return high - low + 1; }
+  friend bool operator==(const FamilyAxis&, const FamilyAxis&) = default;
+};
+
+// Modules that come from `sum` binders and differ only in their values: members are the
+// consecutive modules first_module .. first_module + size - 1, numbered in mixed radix over the
+// axes, the last fastest (`sum(r : ..., c : ...)` gives member m for r = r.low + m / C,
+// c = c.low + m % C). The k-th sensor of member m is slot sensors[k].slot of member 0 plus
+// offset(k, m): each axis moves it by its own stride.
+struct Family {
+  std::string name;              // with the binders, as a spec writes it: `visited[i]`
+  std::vector<FamilyAxis> axes;  // outermost first; one for a 1-D family
   std::int32_t first_module = 0;
-  std::int32_t size = 0;
-  std::vector<std::int64_t> stride;  // per sensor of the module
+  std::int32_t size = 0;                          // the product of the axes' sizes
+  std::vector<std::vector<std::int64_t>> stride;  // [sensor k][axis a]: slots per step of a
+
+  // Members from one value of axis a to the next: the product of the later axes' sizes.
+  std::int64_t weight(std::size_t a) const {
+    std::int64_t w = 1;
+    for (std::size_t b = a + 1; b < axes.size(); ++b) {
+      w *= axes[b].size();
+    }
+    return w;
+  }
+  // Member m's value of axis a.
+  std::int32_t value(std::int64_t m, std::size_t a) const {
+    return axes[a].low + static_cast<std::int32_t>((m / weight(a)) % axes[a].size());
+  }
+  // How far member m's k-th sensor is from member 0's, in slots.
+  std::int64_t offset(std::size_t k, std::int64_t m) const {
+    std::int64_t total = 0;
+    for (std::size_t a = 0; a < axes.size(); ++a) {
+      total += stride[k][a] * (value(m, a) - axes[a].low);
+    }
+    return total;
+  }
+  // Whether sensor k moves linearly with m (offset(k, m) == linear_stride(k) * m), as in a
+  // 1-D family or a box spanning whole rows: then generated code needs no division.
+  bool linear(std::size_t k) const {
+    for (std::size_t a = 0; a + 1 < axes.size(); ++a) {
+      if (stride[k][a] != stride[k].back() * weight(a)) {
+        return false;
+      }
+    }
+    return true;
+  }
+  std::int64_t linear_stride(std::size_t k) const { return stride[k].back(); }
 };
 
 enum class Arbiter : std::uint8_t { nearest_neighbor, greatest_mass, min_worst_loss };

@@ -46,11 +46,10 @@ void Decomposer::name_modules() {
   for (std::size_t f = 0; f < result_.families.size(); ++f) {
     Family& family = result_.families[f];
     const Module& first = result_.modules[static_cast<std::size_t>(family.first_module)];
-    const Module& second = result_.modules[static_cast<std::size_t>(family.first_module + 1)];
-    const Binder& binder = model_.binders[static_cast<std::size_t>(family.binder)];
     family.name = base_name(first, [&](std::size_t k) {
-      return family_slot_name(model_, first.reward_slots[k], second.reward_slots[k], binder.name,
-                              family.low);
+      return family_slot_name(model_, family, [&](std::int64_t m) {
+        return result_.modules[static_cast<std::size_t>(family.first_module + m)].reward_slots[k];
+      });
     });
   }
   std::map<std::string, int> used;

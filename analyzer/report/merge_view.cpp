@@ -54,7 +54,9 @@ std::vector<MergeView> merge_views(const Model& model, const Decomposition& d, s
       if (m.family >= 0) {
         family[k] = &d.families[static_cast<std::size_t>(m.family)];
         v.sides[k] = family[k]->name;
-        v.binder_values[k] = family[k]->low + m.member;
+        for (std::size_t a = 0; a < family[k]->axes.size(); ++a) {
+          v.binder_values[k].push_back(family[k]->value(m.member, a));
+        }
       } else {
         v.sides[k] = m.name;
       }

@@ -18,8 +18,9 @@ struct MergeView {
   std::array<std::string, 2> sides;  // a family's name or a module's, as modules[].name
   // The side each module of the pair shown belongs to, as an index into module_views().
   std::array<std::size_t, 2> views{};
-  // The binder values of the pair shown within its families; none for a module outside one.
-  std::array<std::optional<std::int32_t>, 2> binder_values;
+  // The binder values of the pair shown within its families, one per axis (outermost first);
+  // none for a module outside one.
+  std::array<std::vector<std::int32_t>, 2> binder_values;
   std::string title;                 // `on_road + obstacle`, `two members of family visited[i]`
   std::vector<std::string> sensors;  // the union's slots, named
   std::vector<std::string> shared;

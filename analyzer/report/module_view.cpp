@@ -24,18 +24,19 @@ std::vector<ModuleView> module_views(const Model& model, const Decomposition& d)
     v.highest = &m;
     if (m.family >= 0) {
       const Family& f = d.families[static_cast<std::size_t>(m.family)];
-      const Module& second = d.modules[static_cast<std::size_t>(f.first_module + 1)];
-      const std::string& binder = model.binders[static_cast<std::size_t>(f.binder)].name;
+      auto member = [&](std::int64_t k) -> const Module& {
+        return d.modules[static_cast<std::size_t>(f.first_module + k)];
+      };
       v.family = &f;
       v.name = f.name;
       v.count = f.size;
       for (std::size_t k = 0; k < m.sensors.size(); ++k) {
         v.sensor_names.push_back(
-            family_slot_name(model, m.sensors[k].slot, second.sensors[k].slot, binder, f.low));
+            family_slot_name(model, f, [&](std::int64_t x) { return member(x).sensors[k].slot; }));
       }
       for (std::size_t k = 0; k < m.reward_slots.size(); ++k) {
         v.reward_names.push_back(
-            family_slot_name(model, m.reward_slots[k], second.reward_slots[k], binder, f.low));
+            family_slot_name(model, f, [&](std::int64_t x) { return member(x).reward_slots[k]; }));
       }
       for (std::int32_t k = 1; k < f.size; ++k) {
         const Module& member = d.modules[static_cast<std::size_t>(f.first_module + k)];
@@ -68,8 +69,23 @@ std::vector<ModuleView> module_views(const Model& model, const Decomposition& d)
 
 std::string member_binding_text(const Model& model, const Decomposition& d, const Module& member) {
   const Family& f = d.families[static_cast<std::size_t>(member.family)];
-  return fmt::format("{} = {}", model.binders[static_cast<std::size_t>(f.binder)].name,
-                     f.low + member.member);
+  std::vector<std::string> values;
+  for (std::size_t a = 0; a < f.axes.size(); ++a) {
+    values.push_back(fmt::format("{} = {}",
+                                 model.binders[static_cast<std::size_t>(f.axes[a].binder)].name,
+                                 f.value(member.member, a)));
+  }
+  return fmt::format("{}", fmt::join(values, ", "));
+}
+
+std::string family_axes_text(const Model& model, const Family& family) {
+  std::vector<std::string> axes;
+  for (const FamilyAxis& axis : family.axes) {
+    axes.push_back(fmt::format("{} = {} .. {}",
+                               model.binders[static_cast<std::size_t>(axis.binder)].name, axis.low,
+                               axis.high));
+  }
+  return fmt::format("{}", fmt::join(axes, ", "));
 }
 
 std::vector<std::string> chain_names(const Model& model, const Decomposition&,
@@ -164,7 +180,18 @@ std::vector<TermLine> term_lines(const Model& model, const Decomposition& d,
   std::vector<TermLine> lines;
   // The last line of each key, which the next member of its sum may extend.
   std::map<std::string, std::size_t> last_line;
-  std::int32_t family_binder = view.family != nullptr ? view.family->binder : -1;
+  // The family's binders, whose values its members take.
+  auto family_axis = [&](std::int32_t binder) -> const FamilyAxis* {
+    if (view.family == nullptr) {
+      return nullptr;
+    }
+    for (const FamilyAxis& axis : view.family->axes) {
+      if (axis.binder == binder) {
+        return &axis;
+      }
+    }
+    return nullptr;
+  };
   for (std::int32_t index : view.module->terms) {
     const Term& term = d.terms[static_cast<std::size_t>(index)];
     TermLine line;
@@ -175,6 +202,13 @@ std::vector<TermLine> term_lines(const Model& model, const Decomposition& d,
     bool negative = false;
     std::vector<std::string> factors;
     for (const ScaleStep& step : outside) {
+      if (step.expr != no_expr) {
+        // A factor of the binder, which a family's members take different values of: quoted
+        // as written (`times (i + 1)`), its sign inside the quote, and left out of `factor`.
+        factors.push_back(fmt::format("{} {}", step.divide ? "divided by" : "times",
+                                      span_text(source, model.node(step.expr).span)));
+        continue;
+      }
       negative = negative != (step.value < 0);
       double magnitude = std::fabs(step.value);
       if (magnitude != 1) {
@@ -190,8 +224,8 @@ std::vector<TermLine> term_lines(const Model& model, const Decomposition& d,
     for (std::size_t k = 0; k < term.bindings.size(); ++k) {
       const Binding& b = term.bindings[k];
       std::int32_t hi = b.value;
-      if (b.binder == family_binder) {
-        hi = b.value + view.count - 1;
+      if (const FamilyAxis* axis = family_axis(b.binder)) {
+        hi = axis->high;
       } else {
         varying = k;
       }

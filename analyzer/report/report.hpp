@@ -36,7 +36,10 @@ struct ModuleView {
   const Module* highest = nullptr;
 };
 
-// `i = 3`: the binder values of a family's member.
+// `r = 0 .. 9, c = 0 .. 9`: a family's binders and the values its members take.
+std::string family_axes_text(const Model& model, const Family& family);
+
+// `i = 3`, `r = 1, c = 2`: the binder values of a family's member.
 std::string member_binding_text(const Model& model, const Decomposition& decomposition,
                                 const Module& member);
 

@@ -119,12 +119,18 @@ std::string report_json(const Model& model, const Decomposition& d,
     Json module;
     module["name"] = v.name;
     module["family_size"] = v.count;
+    // `binders[]`: a family's axes, outermost first (members numbered with the last fastest);
+    // `binder`, as before there were several: a 1-D family's one axis, else null.
+    Json binders = Json::array();
     if (v.family != nullptr) {
-      const Binder& binder = model.binders[static_cast<std::size_t>(v.family->binder)];
-      module["binder"] = Json{{"name", binder.name}, {"lo", v.family->low}, {"hi", v.family->high}};
-    } else {
-      module["binder"] = nullptr;
+      for (const FamilyAxis& axis : v.family->axes) {
+        binders.push_back(Json{{"name", model.binders[static_cast<std::size_t>(axis.binder)].name},
+                               {"lo", axis.low},
+                               {"hi", axis.high}});
+      }
     }
+    module["binder"] = binders.size() == 1 ? binders[0] : Json(nullptr);
+    module["binders"] = std::move(binders);
     module["reward_sensors"] = v.reward_names;
     Json seen = Json::array();
     for (std::size_t k = 0; k < m.sensors.size(); ++k) {
@@ -213,8 +219,11 @@ std::string report_json(const Model& model, const Decomposition& d,
       reasons.push_back(merge_reason_name(r));
     }
     Json values = Json::array();
-    for (const std::optional<std::int32_t>& value : v.binder_values) {
-      values.push_back(value ? Json(*value) : Json(nullptr));
+    // Per side: null outside a family, the value for a 1-D family, else one value per axis.
+    for (const std::vector<std::int32_t>& value : v.binder_values) {
+      values.push_back(value.empty()       ? Json(nullptr)
+                       : value.size() == 1 ? Json(value[0])
+                                           : Json(value));
     }
     merge.push_back(Json{{"modules", v.sides},
                          {"within_family", c.within_family},

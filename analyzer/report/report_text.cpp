@@ -143,9 +143,8 @@ std::string report_text(const Model& model, const Decomposition& d,
     const Module& m = *v.module;
     out += "\n";
     if (v.family != nullptr) {
-      const Binder& binder = model.binders[static_cast<std::size_t>(v.family->binder)];
-      out += fmt::format("family {}, {} = {} .. {}: {} modules\n", v.name, binder.name,
-                         v.family->low, v.family->high, v.count);
+      out += fmt::format("family {}, {}: {} modules\n", v.name, family_axes_text(model, *v.family),
+                         v.count);
     } else {
       out += fmt::format("module {}\n", v.name);
     }

@@ -369,6 +369,48 @@ TEST_CASE("families need the same shape in every member", "[decompose]") {
   }
 }
 
+TEST_CASE("members that differ in constant factors of the binder form one family", "[decompose]") {
+  auto analyze = [](const std::string& sum) {
+    return require_analysis(std::string(header) +
+                            "const N = 6;\nsensor v[N] : 0 .. 2;\nreward = " + sum + ";\n");
+  };
+  SECTION("(i + 1) * v[i]: the factor's expression is kept, its value is the member's") {
+    auto r = analyze("sum(i : 0 .. N-1) (i + 1) * v[i]");
+    const Decomposition& d = *r.decomposition;
+    REQUIRE(d.families.size() == 1);
+    CHECK(d.families[0].name == "v[i]");
+    CHECK(d.families[0].size == 6);
+    CHECK(d.families[0].stride == std::vector<std::int64_t>{1});
+    for (std::size_t m = 0; m < d.modules.size(); ++m) {
+      const Term& t = d.terms[static_cast<std::size_t>(d.modules[m].pieces.at(0).term)];
+      REQUIRE(t.scale.size() == 1);
+      CHECK(t.scale[0].expr != no_expr);
+      CHECK(t.scale[0].value == static_cast<double>(m + 1));
+      CHECK(d.modules[m].reward_low == 0);
+      CHECK(d.modules[m].reward_high == 2.0 * static_cast<double>(m + 1));
+    }
+  }
+  SECTION("v[i] / (i + 1) and -i * v[i] over i : 1 .. N-1, and two binders' factors") {
+    for (const std::string sum : {"sum(i : 0 .. N-1) v[i] / (i + 1)", "sum(i : 1 .. N-1) -i * v[i]",
+                                  "sum(i : 0 .. N-1) v[i] * (i - 2) / 3",
+                                  "sum(j : 0 .. 1) sum(i : 0 .. 2) (j + i) * v[3 * j + i]"}) {
+      INFO(sum);
+      auto r = analyze(sum);
+      const Decomposition& d = *r.decomposition;
+      CHECK(d.families.size() == (sum.starts_with("sum(j") ? 2 : 1));
+      CHECK(std::all_of(d.modules.begin(), d.modules.end(),
+                        [](const Module& m) { return m.family >= 0; }));
+    }
+  }
+  SECTION("a factor that is a constant of the spec is still the value: no family of N types") {
+    auto r = analyze("sum(i : 0 .. 2) v[i] * N");
+    REQUIRE(r.decomposition->families.size() == 1);
+    const Term& t = r.decomposition->terms[0];
+    CHECK(t.scale[0].expr == no_expr);
+    CHECK(t.scale[0].value == 6);
+  }
+}
+
 TEST_CASE("achievement modules: c * [s] with c > 0 over a latched bool", "[decompose]") {
   auto kind = [](const std::string& sensor, const std::string& reward) {
     auto r = require_analysis(std::string(header) + sensor + "reward = " + reward + ";\n");

@@ -5,11 +5,14 @@
 #include <cstring>
 #include <span>
 
+#include <fmt/format.h>
 #include <catch2/catch.hpp>
 
 #include "analyzer/decompose/separability.hpp"
 #include "analyzer/dynamic/dynamic_modules.hpp"
+#include "codegen/header.hpp"
 #include "codegen_constructs.hpp"
+#include "codegen_families.hpp"
 #include "codegen_fruit.hpp"
 #include "codegen_gridworld.hpp"
 #include "codegen_names.hpp"
@@ -52,6 +55,9 @@ const Generated generated[] = {
      constructs::module_reward_range},
     {"tests/codegen/specs/ranges.rwd", ranges::reward, ranges::module_reward, ranges::module_count,
      ranges::slot_count, ranges::action_count, ranges::layout, ranges::module_reward_range},
+    {"tests/codegen/specs/families.rwd", families::reward, families::module_reward,
+     families::module_count, families::slot_count, families::action_count, families::layout,
+     families::module_reward_range},
 };
 
 bool same_bits(double a, double b) {
@@ -171,6 +177,35 @@ TEST_CASE("generated reward ranges are the analysis's, member by member", "[code
   STATIC_REQUIRE(ranges::Module1::reward_ranges.size() == 6);
   STATIC_REQUIRE(ranges::Module2::reward_range(4).high == 0.5);
   STATIC_REQUIRE(gen_sid::Modules::reward_range(2, 0).low == -20.0);
+}
+
+TEST_CASE("members that differ in factors of the binder are one type of the spec's size",
+          "[codegen]") {
+  // families.rwd: (i + 1) * a[i], b[i] / (i + 1) and (i - 1.5) * c[i] / 3, one family each.
+  STATIC_REQUIRE(families::Modules::group_count() == 3);
+  STATIC_REQUIRE(families::Module0::family_size == 4);
+  CHECK(families::Module1::reward_range(3).high == 0.25);
+  CHECK(families::Module2::reward_range(0).low == -1.0);
+  CHECK(families::Module2::reward_range(3).high == 1.0);
+  // The header grows with N only in its constants' digits: no member is written out.
+  auto header = [](const std::string& reward, int n) {
+    auto r = require_analysis(
+        fmt::format("task weighted;\nconst N = {};\nsensor x : 0 .. 9;\n"
+                    "sensor visited[N] : bool latched depends on x;\naction left, right;\n"
+                    "reward = {};\n",
+                    n, reward));
+    return rewardc::codegen::generate_header(r.model, *r.decomposition, {}).size();
+  };
+  for (const std::string reward :
+       {"sum(i : 0 .. N-1) (i + 1) * visited[i]", "sum(i : 0 .. N-1) visited[i] / (i + 1)",
+        "sum(i : 0 .. N-1) -(i + 1) * visited[i] / N"}) {
+    INFO(reward);
+    std::size_t small = header(reward, 10);
+    std::size_t large = header(reward, 10000);
+    CHECK(large >= small);
+    CHECK(large - small < 64);
+    CHECK(large <= header("sum(i : 0 .. N-1) visited[i]", 10000) * 3 / 2);
+  }
 }
 
 TEST_CASE("generated headers name sensors, actions and members, mangled where needed",

@@ -2,6 +2,7 @@
 // optimizer's flow analysis raises warnings that -O2 does not (GCC 12's -Wrestrict once did in
 // add_sensor), and users build their agents optimized with warnings as errors.
 #include "codegen_constructs.hpp"
+#include "codegen_families.hpp"
 #include "codegen_fruit.hpp"
 #include "codegen_gridworld.hpp"
 #include "codegen_names.hpp"
@@ -13,5 +14,6 @@ int main() {
   auto grid = gen_grid::make_agent(gen_grid::Task::layout());
   auto sid = gen_sid::make_agent(gen_sid::Task::layout());
   auto fruit = gen_fruit::make_agent(gen_fruit::Task::layout());
-  return int(grid.steps() + sid.steps() + fruit.steps());
+  auto weighted = families::make_agent(families::Task::layout());
+  return int(grid.steps() + sid.steps() + fruit.steps() + weighted.steps());
 }

@@ -30,7 +30,8 @@ namespace {
 
 constexpr std::int64_t enumerated_states = std::int64_t{1} << 16;
 constexpr int sampled_states = 10'000;
-constexpr std::size_t example_count = 3;
+// The three examples, then the fixed family specs (write_specs.cpp).
+constexpr std::size_t example_count = 5;
 
 // Bit for bit, except that any NaN equals any NaN (payloads are not part of the contract).
 bool same(double a, double b) {
@@ -194,10 +195,11 @@ TEST_CASE("the table holds the examples and every random spec", "[differential]"
   REQUIRE(agents.size() == example_count + REWARDC_DIFFERENTIAL_COUNT);
   CHECK(REWARDC_DIFFERENTIAL_COUNT >= 100);
   CHECK(std::string(agents[0].spec).ends_with("examples/gridworld.rwd"));
+  CHECK(std::string(agents[3].spec).ends_with("family_weighted.rwd"));
   CHECK(std::string(agents[example_count].spec).ends_with("spec_0.rwd"));
 }
 
-TEST_CASE("the examples", "[differential]") {
+TEST_CASE("the examples and the family specs", "[differential]") {
   for (std::size_t k = 0; k < example_count; ++k) {
     check_agent(differential_agents()[k]);
   }

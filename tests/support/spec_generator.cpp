@@ -829,8 +829,31 @@ class SpecGenerator {
     return e;
   }
 
+  // A sum body weighted by a constant factor of the sum's binder, as families whose members
+  // differ only in that factor come from: `(i + 1) * a`, `a / (i * i + 1)`, `-i * a`, or with
+  // two binders `(i - j) * a`.
+  std::string weighted_body(const std::string& a, const Scope& scope) {
+    const std::string& b = scope.back().name;
+    switch (rng_.below(4)) {
+      case 0:
+        return "(" + b + " + 1) * " + a;
+      case 1:
+        return a + " / (" + b + " * " + b + " + 1)";
+      case 2:
+        if (scope.size() >= 2) {
+          return "(" + scope[scope.size() - 2].name + " - " + b + ") * " + a;
+        }
+        return "-" + b + " * " + a;
+      default:
+        return "-" + b + " * " + a;
+    }
+  }
+
   std::string sum_body(int depth, const SensorInfo& s, const Scope& scope) {
     std::string a = anchor_num(s, scope);
+    if (rng_.chance(15)) {
+      return weighted_body(a, scope);
+    }
     switch (rng_.below(7)) {
       case 0:
         return a + " * " + (rng_.chance(50) ? literal() : rng_.pick(consts_).name);
