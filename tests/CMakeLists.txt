@@ -1,226 +1,85 @@
-find_package(Catch2 2.13 REQUIRED) include(Catch)
+find_package(Catch2 2.13 REQUIRED)
+include(Catch)
 
-#One Catch2 main for every test executable, compiled once.
-    add_library(rewardc_catch_main STATIC catch_main.cpp) target_link_libraries(
-        rewardc_catch_main PUBLIC Catch2::Catch2 PRIVATE rewardc::options)
+# One Catch2 main for every test executable, compiled once.
+add_library(rewardc_catch_main STATIC catch_main.cpp)
+target_link_libraries(rewardc_catch_main PUBLIC Catch2::Catch2 PRIVATE rewardc::options)
 
-#Helpers shared by the tests : running the rewardc binary, reading test data, random specs.
-        add_library(rewardc_test_support STATIC support / files.cpp support /
-                    run_command.cpp support /
-                    spec_generator.cpp) target_include_directories(rewardc_test_support PUBLIC ${
-            PROJECT_SOURCE_DIR}) target_link_libraries(rewardc_test_support PUBLIC rewardc::options
-                                                           PRIVATE rewardc::runtime_headers)
-            target_compile_definitions(rewardc_test_support PUBLIC REWARDC_SOURCE_DIR =
-                                           "${PROJECT_SOURCE_DIR}" REWARDC_BINARY =
-                                               "$<TARGET_FILE:rewardc>")
+# Helpers shared by the tests: running the rewardc binary, reading test data, random specs.
+add_library(rewardc_test_support STATIC support/files.cpp support/run_command.cpp
+  support/spec_generator.cpp)
+target_include_directories(rewardc_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(rewardc_test_support PUBLIC rewardc::options PRIVATE rewardc::runtime_headers)
+target_compile_definitions(rewardc_test_support PUBLIC
+  REWARDC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  REWARDC_BINARY="$<TARGET_FILE:rewardc>")
 
-#A hang guard, not a speed target : no test comes near it(sanitized builds raise it).
-                set(REWARDC_TEST_TIMEOUT 120 CACHE STRING "Seconds before ctest calls a test hung")
+# A hang guard, not a speed target: no test comes near it (sanitized builds raise it).
+set(REWARDC_TEST_TIMEOUT 120 CACHE STRING "Seconds before ctest calls a test hung")
 
-                    function(rewardc_add_test name) add_executable(${name} ${
-                        ARGN}) target_link_libraries(${
-                        name} PRIVATE rewardc_catch_main rewardc_test_support rewardc::analyzer
-                                                         rewardc::grammar rewardc::runtime
-                                                             rewardc::options) add_dependencies(${
-                        name} rewardc) catch_discover_tests(${name} TEST_PREFIX
-                                                            "${name}: " PROPERTIES TIMEOUT ${
-                                                                REWARDC_TEST_TIMEOUT}) endfunction()
+function(rewardc_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE
+    rewardc_catch_main rewardc_test_support rewardc::analyzer rewardc::grammar rewardc::runtime
+    rewardc::options)
+  add_dependencies(${name} rewardc)
+  catch_discover_tests(${name} TEST_PREFIX "${name}: " PROPERTIES TIMEOUT ${REWARDC_TEST_TIMEOUT})
+endfunction()
 
-                        rewardc_add_test(
-                            grammar_tests grammar / parse_test.cpp grammar /
-                            diagnostics_test
-                                .cpp) rewardc_add_test(analyzer_tests analyzer /
-                                                       resolve_test.cpp analyzer /
-                                                       evaluator_test.cpp analyzer /
-                                                       examples_test.cpp analyzer /
-                                                       decompose_test.cpp analyzer /
-                                                       dynamic_modules_test.cpp analyzer /
-                                                       analysis_diagnostics_test.cpp analyzer /
-                                                       spec_generator_test.cpp analyzer /
-                                                       dynamic_agent_test.cpp analyzer /
-                                                       objective_test.cpp analyzer /
-                                                       soundness_test.cpp analyzer /
-                                                       report_terms_test.cpp analyzer /
-                                                       merge_candidates_test
-                                                           .cpp) rewardc_add_test(bad_input_tests
-                                                                                      bad_input /
-                                                                                  bad_input_test
-                                                                                      .cpp)
-                            rewardc_add_test(
-                                cli_tests cli / cli_test.cpp cli / analyze_test.cpp cli /
-                                run_test.cpp cli / compile_test.cpp cli / usage_test.cpp cli /
-                                integer_option_test.cpp cli /
-                                explain_test.cpp) target_link_libraries(cli_tests PRIVATE
-                                                                            rewardc::command_line)
-                                rewardc_add_test(runtime_tests runtime /
-                                                 observation_layout_test.cpp)
-                                    rewardc_add_test(
-                                        runtime_core_tests runtime / rng_test.cpp runtime /
-                                        arbiter_test.cpp runtime / learner_test.cpp runtime /
-                                        modular_agent_test.cpp runtime /
-                                        monolithic_agent_test.cpp runtime /
-                                        checkpoint_test.cpp runtime /
-                                        arbitration_loss_test.cpp runtime /
-                                        arbitration_stats_test.cpp runtime /
-                                        merging_test
-                                            .cpp) rewardc_add_test(environment_tests runtime /
-                                                                   gridworld_test.cpp runtime /
-                                                                   fruit_test.cpp runtime /
-                                                                   sid_test.cpp)
+rewardc_add_test(grammar_tests grammar/parse_test.cpp grammar/diagnostics_test.cpp)
+rewardc_add_test(analyzer_tests analyzer/resolve_test.cpp analyzer/evaluator_test.cpp
+  analyzer/examples_test.cpp analyzer/decompose_test.cpp analyzer/dynamic_modules_test.cpp
+  analyzer/analysis_diagnostics_test.cpp analyzer/spec_generator_test.cpp
+  analyzer/dynamic_agent_test.cpp analyzer/objective_test.cpp analyzer/soundness_test.cpp
+  analyzer/report_terms_test.cpp analyzer/merge_candidates_test.cpp)
+rewardc_add_test(bad_input_tests bad_input/bad_input_test.cpp)
+rewardc_add_test(cli_tests cli/cli_test.cpp cli/analyze_test.cpp cli/run_test.cpp
+  cli/compile_test.cpp cli/usage_test.cpp cli/integer_option_test.cpp cli/explain_test.cpp)
+target_link_libraries(cli_tests PRIVATE rewardc::command_line)
+rewardc_add_test(runtime_tests runtime/observation_layout_test.cpp)
+rewardc_add_test(runtime_core_tests runtime/rng_test.cpp runtime/arbiter_test.cpp
+  runtime/learner_test.cpp runtime/modular_agent_test.cpp runtime/monolithic_agent_test.cpp
+  runtime/checkpoint_test.cpp runtime/arbitration_loss_test.cpp runtime/arbitration_stats_test.cpp
+  runtime/merging_test.cpp)
+rewardc_add_test(environment_tests runtime/gridworld_test.cpp runtime/fruit_test.cpp
+  runtime/sid_test.cpp)
 
-#Generated agents : the examples and two specs that exercise mangling and every kind of
-#generated piece, several headers in one translation unit.
-                                        rewardc_add_agent(
-                                            codegen_gridworld SPEC ${PROJECT_SOURCE_DIR} /
-                                            examples /
-                                            gridworld.rwd NAMESPACE
-                                                gen_grid) rewardc_add_agent(codegen_sid SPEC ${
-                                                                                PROJECT_SOURCE_DIR} /
-                                                                            examples /
-                                                                            sid.rwd NAMESPACE
-                                                                                gen_sid)
-                                            rewardc_add_agent(
-                                                codegen_fruit SPEC ${PROJECT_SOURCE_DIR} /
-                                                examples /
-                                                fruit.rwd NAMESPACE gen_fruit LEARNER
-                                                    sarsa) rewardc_add_agent(codegen_names SPEC
-                                                                                 codegen /
-                                                                             specs / names.rwd)
-                                                rewardc_add_agent(
-                                                    codegen_constructs SPEC codegen / specs /
-                                                    constructs
-                                                        .rwd) rewardc_add_agent(codegen_ranges SPEC
-                                                                                    codegen /
-                                                                                specs / ranges.rwd)
-                                                    rewardc_add_agent(
-                                                        codegen_families SPEC codegen / specs /
-                                                        families
-                                                            .rwd) rewardc_add_test(codegen_tests
-                                                                                       codegen /
-                                                                                   codegen_test.cpp)
-                                                        target_link_libraries(
-                                                            codegen_tests PRIVATE codegen_gridworld
-                                                                codegen_sid
-                                                                    codegen_fruit codegen_names
-                                                                        codegen_constructs
-                                                                            codegen_ranges
-                                                                                codegen_families
-                                                                                    rewardc::
-                                                                                        codegen)
-#The same headers at - O3, where the warnings of the optimizer's flow analysis appear: built
-#with the tests, so that with REWARDC_WERROR a warning fails the build; run, it does nothing.
-#Not rewardc::options : a user 's flags, without the project' s allowance for GCC 12's - Wrestrict.
-                                                            add_executable(
-                                                                codegen_optimized_headers codegen /
-                                                                optimized_headers.cpp)
-                                                                target_compile_options(
-                                                                    codegen_optimized_headers
-                                                                                PRIVATE -
-                                                                            O3 - Wall - Wextra -
-                                                                            Wpedantic $ <
-                                                                        $ <
-                                                                        BOOL
-                                                                    : ${REWARDC_WERROR} >
-                                                                    : -Werror >)
-                                                                    target_link_libraries(
-                                                                        codegen_optimized_headers PRIVATE
-                                                                            codegen_gridworld codegen_sid
-                                                                                codegen_fruit codegen_names
-                                                                                    codegen_constructs
-                                                                                        codegen_ranges
-                                                                                            codegen_families)
-                                                                        add_test(
-                                                                            NAME
-                                                                            "codegen: the "
-                                                                            "generated headers "
-                                                                            "build warning-free at "
-                                                                            "-O3" COMMAND
-                                                                                codegen_optimized_headers)
+# Generated agents: the examples and two specs that exercise mangling and every kind of
+# generated piece, several headers in one translation unit.
+rewardc_add_agent(codegen_gridworld SPEC ${PROJECT_SOURCE_DIR}/examples/gridworld.rwd
+  NAMESPACE gen_grid)
+rewardc_add_agent(codegen_sid SPEC ${PROJECT_SOURCE_DIR}/examples/sid.rwd NAMESPACE gen_sid)
+rewardc_add_agent(codegen_fruit SPEC ${PROJECT_SOURCE_DIR}/examples/fruit.rwd
+  NAMESPACE gen_fruit LEARNER sarsa)
+rewardc_add_agent(codegen_names SPEC codegen/specs/names.rwd)
+rewardc_add_agent(codegen_constructs SPEC codegen/specs/constructs.rwd)
+rewardc_add_agent(codegen_ranges SPEC codegen/specs/ranges.rwd)
+rewardc_add_agent(codegen_families SPEC codegen/specs/families.rwd)
+rewardc_add_test(codegen_tests codegen/codegen_test.cpp)
+target_link_libraries(codegen_tests PRIVATE codegen_gridworld codegen_sid codegen_fruit
+  codegen_names codegen_constructs codegen_ranges codegen_families rewardc::codegen)
+# The same headers at -O3, where the warnings of the optimizer's flow analysis appear: built
+# with the tests, so that with REWARDC_WERROR a warning fails the build; run, it does nothing.
+# Not rewardc::options: a user's flags, without the project's allowance for GCC 12's -Wrestrict.
+add_executable(codegen_optimized_headers codegen/optimized_headers.cpp)
+target_compile_options(codegen_optimized_headers PRIVATE -O3 -Wall -Wextra -Wpedantic
+  $<$<BOOL:${REWARDC_WERROR}>:-Werror>)
+target_link_libraries(codegen_optimized_headers PRIVATE codegen_gridworld codegen_sid
+  codegen_fruit codegen_names codegen_constructs codegen_ranges codegen_families)
+add_test(NAME "codegen: the generated headers build warning-free at -O3"
+  COMMAND codegen_optimized_headers)
 
-#docs / codegen.md's example program, compiled against the header it names and run: its
-#greedy episode after training must visit every goal(codegen_test.cpp checks that the
-#document quotes the file).
-                                                                            rewardc_add_agent(
-                                                                                docs_gridworld_agent SPEC
-                                                                                    ${PROJECT_SOURCE_DIR} /
-                                                                                examples /
-                                                                                gridworld.rwd OUTPUT_NAME
-                                                                                    gridworld_agent)
-                                                                                add_executable(
-                                                                                    docs_train_gridworld
-                                                                                        ${PROJECT_SOURCE_DIR} /
-                                                                                    docs /
-                                                                                    examples /
-                                                                                    train_gridworld
-                                                                                        .cpp)
-                                                                                    target_link_libraries(
-                                                                                        docs_train_gridworld
-                                                                                            PRIVATE docs_gridworld_agent
-                                                                                                rewardc::
-                                                                                                    options)
-                                                                                        add_test(
-                                                                                            NAME
-                                                                                            "docs: "
-                                                                                            "codege"
-                                                                                            "n.md'"
-                                                                                            "s "
-                                                                                            "exampl"
-                                                                                            "e "
-                                                                                            "trains"
-                                                                                            " an "
-                                                                                            "agent "
-                                                                                            "that "
-                                                                                            "visits"
-                                                                                            " every"
-                                                                                            " goa"
-                                                                                            "l" COMMAND
-                                                                                                docs_train_gridworld)
-                                                                                            set_tests_properties(
-                                                                                                "do"
-                                                                                                "cs"
-                                                                                                ": "
-                                                                                                "co"
-                                                                                                "de"
-                                                                                                "ge"
-                                                                                                "n."
-                                                                                                "md"
-                                                                                                "'s"
-                                                                                                " e"
-                                                                                                "xa"
-                                                                                                "mp"
-                                                                                                "le"
-                                                                                                " t"
-                                                                                                "ra"
-                                                                                                "in"
-                                                                                                "s "
-                                                                                                "an"
-                                                                                                " a"
-                                                                                                "ge"
-                                                                                                "nt"
-                                                                                                " t"
-                                                                                                "ha"
-                                                                                                "t "
-                                                                                                "vi"
-                                                                                                "si"
-                                                                                                "ts"
-                                                                                                " e"
-                                                                                                "ve"
-                                                                                                "ry"
-                                                                                                " g"
-                                                                                                "oa"
-                                                                                                "l" PROPERTIES TIMEOUT
-                                                                                                    ${REWARDC_TEST_TIMEOUT} PASS_REGULAR_EXPRESSION
-                                                                                                "ev"
-                                                                                                "er"
-                                                                                                "y "
-                                                                                                "go"
-                                                                                                "al"
-                                                                                                " v"
-                                                                                                "is"
-                                                                                                "it"
-                                                                                                "e"
-                                                                                                "d")
+# docs/codegen.md's example program, compiled against the header it names and run: its
+# greedy episode after training must visit every goal (codegen_test.cpp checks that the
+# document quotes the file).
+rewardc_add_agent(docs_gridworld_agent SPEC ${PROJECT_SOURCE_DIR}/examples/gridworld.rwd
+  OUTPUT_NAME gridworld_agent)
+add_executable(docs_train_gridworld ${PROJECT_SOURCE_DIR}/docs/examples/train_gridworld.cpp)
+target_link_libraries(docs_train_gridworld PRIVATE docs_gridworld_agent rewardc::options)
+add_test(NAME "docs: codegen.md's example trains an agent that visits every goal"
+  COMMAND docs_train_gridworld)
+set_tests_properties("docs: codegen.md's example trains an agent that visits every goal"
+  PROPERTIES TIMEOUT ${REWARDC_TEST_TIMEOUT} PASS_REGULAR_EXPRESSION "every goal visited")
 
-#Random specs and the examples through `rewardc compile`, bit for bit against the evaluator.
-                                                                                                add_subdirectory(
-                                                                                                    differential)
+# Random specs and the examples through `rewardc compile`, bit for bit against the evaluator.
+add_subdirectory(differential)

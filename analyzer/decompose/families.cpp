@@ -115,6 +115,15 @@ void Decomposer::find_family_candidates() {
   std::vector<std::vector<std::pair<Key, Values>>> keys_of(groups_.size());
   for (std::size_t g = 0; g < groups_.size(); ++g) {
     const Group& group = groups_[g];
+    // A group whose every term is multiplied by 0 (`-i * v[i]` at i = 0) makes no module: as a
+    // member it would refuse the whole family (build_modules), so it is none.
+    if (std::all_of(group.terms.begin(), group.terms.end(), [&](std::int32_t t) {
+          const std::vector<ScaleStep>& scale = term(t).scale;
+          return std::any_of(scale.begin(), scale.end(),
+                             [](const ScaleStep& s) { return !s.divide && s.value == 0; });
+        })) {
+      continue;
+    }
     const std::vector<Binding>& lead = term(group.terms[0]).bindings;
     for (const std::vector<std::size_t>& set : binder_sets(lead.size())) {
       Key key{static_cast<std::int64_t>(set.size())};

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include <catch2/catch.hpp>
+#include <fmt/format.h>
 
 #include "analyzer/decompose/term_evaluator.hpp"
 #include "analyzer/decompose/verification.hpp"
@@ -302,7 +303,8 @@ TEST_CASE("grid world: one family of N modules over x, y, visited[i]", "[decompo
   const Family& f = d.families[0];
   CHECK(f.name == "visited[i]");
   CHECK(f.size == 10);
-  CHECK(f.stride == std::vector<std::int64_t>{0, 0, 1});
+  CHECK(f.stride == std::vector<std::vector<std::int64_t>>{{0}, {0}, {1}});
+  CHECK(f.axes == std::vector<FamilyAxis>{{0, 0, 9}});
   CHECK(d.modules.size() == 10);
   for (std::size_t m = 0; m < d.modules.size(); ++m) {
     const Module& mod = d.modules[m];
@@ -363,7 +365,7 @@ TEST_CASE("families need the same shape in every member", "[decompose]") {
     REQUIRE(d.families.size() == 2);
     CHECK(d.families[0].name == "a[i]");
     CHECK(d.families[1].name == "b[-i+3]");
-    CHECK(d.families[1].stride == std::vector<std::int64_t>{-1});
+    CHECK(d.families[1].stride == std::vector<std::vector<std::int64_t>>{{-1}});
     CHECK(d.modules.size() == 8);
     CHECK(d.recommended == Arbiter::greatest_mass);
   }
@@ -380,7 +382,7 @@ TEST_CASE("members that differ in constant factors of the binder form one family
     REQUIRE(d.families.size() == 1);
     CHECK(d.families[0].name == "v[i]");
     CHECK(d.families[0].size == 6);
-    CHECK(d.families[0].stride == std::vector<std::int64_t>{1});
+    CHECK(d.families[0].stride == std::vector<std::vector<std::int64_t>>{{1}});
     for (std::size_t m = 0; m < d.modules.size(); ++m) {
       const Term& t = d.terms[static_cast<std::size_t>(d.modules[m].pieces.at(0).term)];
       REQUIRE(t.scale.size() == 1);
@@ -408,6 +410,65 @@ TEST_CASE("members that differ in constant factors of the binder form one family
     const Term& t = r.decomposition->terms[0];
     CHECK(t.scale[0].expr == no_expr);
     CHECK(t.scale[0].value == 6);
+  }
+}
+
+TEST_CASE("a sum over two binders of a 2-D sensor is one family, in mixed radix", "[decompose]") {
+  auto analyze = [](const std::string& sum) {
+    return require_analysis(std::string(header) +
+                            "const R = 4;\nconst C = 5;\nsensor x : 0 .. 2 depends on x;\n"
+                            "sensor seen[R][C] : bool latched depends on x;\nreward = " +
+                            sum + ";\n");
+  };
+  SECTION("the whole grid: one stride, linear in the member") {
+    auto r = analyze("sum(r : 0 .. R-1, c : 0 .. C-1) seen[r][c]");
+    const Decomposition& d = *r.decomposition;
+    REQUIRE(d.families.size() == 1);
+    const Family& f = d.families[0];
+    CHECK(f.name == "seen[r][c]");
+    CHECK(f.size == 20);
+    REQUIRE(f.axes.size() == 2);
+    CHECK(f.axes[0].low == 0);
+    CHECK(f.axes[0].high == 3);
+    CHECK(f.axes[1].low == 0);
+    CHECK(f.axes[1].high == 4);
+    CHECK(f.stride == std::vector<std::vector<std::int64_t>>{{0, 0}, {5, 1}});
+    CHECK(f.linear(1));
+    for (std::int32_t m = 0; m < f.size; ++m) {
+      const Module& mod = d.modules[static_cast<std::size_t>(m)];
+      CHECK(mod.member == m);
+      CHECK(f.value(m, 0) == m / 5);
+      CHECK(f.value(m, 1) == m % 5);
+      CHECK(sensor_names(r.model, mod) ==
+            std::vector<std::string>{"x", fmt::format("seen[{}][{}]", m / 5, m % 5)});
+    }
+  }
+  SECTION("a sub-box, and a weight of both binders: strides per axis, not linear") {
+    auto r = analyze("sum(r : 1 .. R-2, c : 1 .. C-2) (r + c) * seen[r][c]");
+    const Decomposition& d = *r.decomposition;
+    REQUIRE(d.families.size() == 1);
+    const Family& f = d.families[0];
+    CHECK(f.size == 6);
+    CHECK(f.axes[0].low == 1);
+    CHECK(f.axes[1].high == 3);
+    CHECK(f.stride[1] == std::vector<std::int64_t>{5, 1});
+    CHECK_FALSE(f.linear(1));
+    CHECK(f.offset(1, 4) == 5 + 1);  // member 4: r = 2, c = 2
+    CHECK(d.modules[5].reward_high == 5);  // r = 2, c = 3
+  }
+  SECTION("members that are no box fall back to one-binder families") {
+    // The diagonal is missing: c runs 0 .. C-1 except where c == r, a constant term there.
+    auto r = analyze("sum(r : 0 .. 1, c : 0 .. C-1) (if c == r then 0 else 1) * seen[r][c]");
+    const Decomposition& d = *r.decomposition;
+    CHECK_FALSE(d.families.empty());
+    CHECK(std::all_of(d.families.begin(), d.families.end(),
+                      [](const Family& f) { return f.axes.size() == 1; }));
+  }
+  SECTION("a nested sum is one family too, its inner binder fastest") {
+    auto r = analyze("sum(r : 0 .. R-1) sum(c : 0 .. C-1) seen[r][c]");
+    REQUIRE(r.decomposition->families.size() == 1);
+    CHECK(r.decomposition->families[0].axes.size() == 2);
+    CHECK(r.decomposition->families[0].size == 20);
   }
 }
 
