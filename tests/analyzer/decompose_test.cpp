@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include <catch2/catch.hpp>
 #include <fmt/format.h>
+#include <catch2/catch.hpp>
 
 #include "analyzer/decompose/term_evaluator.hpp"
 #include "analyzer/decompose/verification.hpp"
@@ -394,12 +394,12 @@ TEST_CASE("members that differ in constant factors of the binder form one family
   }
   SECTION("v[i] / (i + 1) and -i * v[i] over i : 1 .. N-1, and two binders' factors") {
     for (const std::string sum : {"sum(i : 0 .. N-1) v[i] / (i + 1)", "sum(i : 1 .. N-1) -i * v[i]",
-                                  "sum(i : 0 .. N-1) v[i] * (i - 2) / 3",
-                                  "sum(j : 0 .. 1) sum(i : 0 .. 2) (j + i) * v[3 * j + i]"}) {
+                                  "sum(i : 0 .. N-1) v[i] * (i - 2.5) / 3",
+                                  "sum(j : 0 .. 1) sum(i : 0 .. 2) (j + i + 1) * v[3 * j + i]"}) {
       INFO(sum);
       auto r = analyze(sum);
       const Decomposition& d = *r.decomposition;
-      CHECK(d.families.size() == (sum.starts_with("sum(j") ? 2 : 1));
+      CHECK(d.families.size() == 1);
       CHECK(std::all_of(d.modules.begin(), d.modules.end(),
                         [](const Module& m) { return m.family >= 0; }));
     }
@@ -453,7 +453,7 @@ TEST_CASE("a sum over two binders of a 2-D sensor is one family, in mixed radix"
     CHECK(f.axes[1].high == 3);
     CHECK(f.stride[1] == std::vector<std::int64_t>{5, 1});
     CHECK_FALSE(f.linear(1));
-    CHECK(f.offset(1, 4) == 5 + 1);  // member 4: r = 2, c = 2
+    CHECK(f.offset(1, 4) == 5 + 1);        // member 4: r = 2, c = 2
     CHECK(d.modules[5].reward_high == 5);  // r = 2, c = 3
   }
   SECTION("members that are no box fall back to one-binder families") {

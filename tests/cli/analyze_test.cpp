@@ -64,6 +64,39 @@ TEST_CASE("analyze: golden text and JSON reports of the examples", "[analyze]") 
   }
 }
 
+TEST_CASE("analyze: golden reports of weighted and 2-D families", "[analyze]") {
+  for (const char* path : {"tests/codegen/specs/families.rwd", "tests/cli/specs/grid_family.rwd"}) {
+    DYNAMIC_SECTION(path) {
+      std::string spec = source_path(path);
+      std::string name = fs::path(path).stem().string();
+      auto text = run_rewardc({"analyze", spec});
+      INFO(text.err);
+      REQUIRE(text.exit_code == 0);
+      check_golden(relative(text.out), name + ".txt");
+      auto json = run_rewardc({"analyze", spec, "--format", "json"});
+      REQUIRE(json.exit_code == 0);
+      check_golden(relative(json.out), name + ".json");
+    }
+  }
+  auto grid =
+      run_rewardc({"analyze", source_path("tests/cli/specs/grid_family.rwd"), "--format", "json"});
+  auto j = nlohmann::json::parse(grid.out);
+  REQUIRE(j["modules"].size() == 2);
+  const auto& seen = j["modules"][0];
+  CHECK(seen["name"] == "seen[r][c]");
+  CHECK(seen["family_size"] == 20);
+  CHECK(seen["binder"].is_null());
+  CHECK(seen["binders"] ==
+        nlohmann::json::parse(
+            R"([{"name": "r", "lo": 0, "hi": 3}, {"name": "c", "lo": 0, "hi": 4}])"));
+  CHECK(seen["member_ranges"].is_null());
+  const auto& heat = j["modules"][1];
+  CHECK(heat["reward_range"] == nlohmann::json::array({0, 2.5}));
+  CHECK(heat["member_ranges"]["lowest"]["binders"] == "r = 1, c = 1");
+  CHECK(heat["member_ranges"]["highest"]["binders"] == "r = 2, c = 3");
+  CHECK(heat["member_ranges"]["highest"]["reward_range"] == nlohmann::json::array({0, 2.5}));
+}
+
 TEST_CASE("analyze: the JSON report's fields", "[analyze]") {
   auto grid = run_rewardc({"analyze", gridworld, "--format", "json"});
   REQUIRE(grid.exit_code == 0);
