@@ -181,12 +181,12 @@ TEST_CASE("generated reward ranges are the analysis's, member by member", "[code
 
 TEST_CASE("members that differ in factors of the binder are one type of the spec's size",
           "[codegen]") {
-  // families.rwd: (i + 1) * a[i], b[i] / (i + 1) and (i - 1.5) * c[i] / 3, one family each.
+  // families.rwd: (i + 1) * a[i], b[i] / (i + 1) and (i - 1.5) * c[i] / 4, one family each.
   STATIC_REQUIRE(families::Modules::group_count() == 3);
   STATIC_REQUIRE(families::Module0::family_size == 4);
   CHECK(families::Module1::reward_range(3).high == 0.25);
-  CHECK(families::Module2::reward_range(0).low == -1.0);
-  CHECK(families::Module2::reward_range(3).high == 1.0);
+  CHECK(families::Module2::reward_range(0).low == -0.75);
+  CHECK(families::Module2::reward_range(3).high == 0.75);
   // The header grows with N only in its constants' digits: no member is written out.
   auto header = [](const std::string& reward, int n) {
     auto r = require_analysis(
