@@ -393,9 +393,11 @@ TEST_CASE("members that differ in constant factors of the binder form one family
     }
   }
   SECTION("v[i] / (i + 1) and -i * v[i] over i : 1 .. N-1, and two binders' factors") {
-    for (const std::string sum : {"sum(i : 0 .. N-1) v[i] / (i + 1)", "sum(i : 1 .. N-1) -i * v[i]",
-                                  "sum(i : 0 .. N-1) v[i] * (i - 2.5) / 3",
-                                  "sum(j : 0 .. 1) sum(i : 0 .. 2) (j + i + 1) * v[3 * j + i]"}) {
+    for (const std::string sum :
+         {"sum(i : 0 .. N-1) v[i] / (i + 1)", "sum(i : 1 .. N-1) -i * v[i]",
+          // i = 0 makes a constant term, not a member that would refuse the family
+          "sum(i : 0 .. N-1) -i * v[i]", "sum(i : 0 .. N-1) v[i] * (i - 2.5) / 3",
+          "sum(j : 0 .. 1) sum(i : 0 .. 2) (j + i + 1) * v[3 * j + i]"}) {
       INFO(sum);
       auto r = analyze(sum);
       const Decomposition& d = *r.decomposition;

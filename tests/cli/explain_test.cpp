@@ -187,6 +187,8 @@ TEST_CASE("explain: a trained grid world in one state, JSON", "[explain]") {
           CHECK(m["name"] == "visited[" + std::to_string(k) + "]");
           CHECK(m["family"]["name"] == "visited[i]");
           CHECK(m["family"]["value"] == k);
+          CHECK(m["family"]["binders"] ==
+                nlohmann::json::array({nlohmann::json{{"name", "i"}, {"value", k}}}));
           CHECK(m["votes"] == true);
           CHECK(m["silent_because"].is_null());
           CHECK(m["q"].size() == 4);
