@@ -55,9 +55,11 @@ rewardc_add_agent(codegen_names SPEC codegen/specs/names.rwd)
 rewardc_add_agent(codegen_constructs SPEC codegen/specs/constructs.rwd)
 rewardc_add_agent(codegen_ranges SPEC codegen/specs/ranges.rwd)
 rewardc_add_agent(codegen_families SPEC codegen/specs/families.rwd)
+rewardc_add_agent(codegen_grid SPEC codegen/specs/grid.rwd)
 rewardc_add_test(codegen_tests codegen/codegen_test.cpp)
 target_link_libraries(codegen_tests PRIVATE codegen_gridworld codegen_sid codegen_fruit
-  codegen_names codegen_constructs codegen_ranges codegen_families rewardc::codegen)
+  codegen_names codegen_constructs codegen_ranges codegen_families codegen_grid
+  rewardc::codegen)
 # The same headers at -O3, where the warnings of the optimizer's flow analysis appear: built
 # with the tests, so that with REWARDC_WERROR a warning fails the build; run, it does nothing.
 # Not rewardc::options: a user's flags, without the project's allowance for GCC 12's -Wrestrict.
@@ -65,7 +67,7 @@ add_executable(codegen_optimized_headers codegen/optimized_headers.cpp)
 target_compile_options(codegen_optimized_headers PRIVATE -O3 -Wall -Wextra -Wpedantic
   $<$<BOOL:${REWARDC_WERROR}>:-Werror>)
 target_link_libraries(codegen_optimized_headers PRIVATE codegen_gridworld codegen_sid
-  codegen_fruit codegen_names codegen_constructs codegen_ranges codegen_families)
+  codegen_fruit codegen_names codegen_constructs codegen_ranges codegen_families codegen_grid)
 add_test(NAME "codegen: the generated headers build warning-free at -O3"
   COMMAND codegen_optimized_headers)
 

@@ -14,6 +14,7 @@
 #include "codegen_constructs.hpp"
 #include "codegen_families.hpp"
 #include "codegen_fruit.hpp"
+#include "codegen_grid.hpp"
 #include "codegen_gridworld.hpp"
 #include "codegen_names.hpp"
 #include "codegen_ranges.hpp"
@@ -55,6 +56,8 @@ const Generated generated[] = {
      constructs::module_reward_range},
     {"tests/codegen/specs/ranges.rwd", ranges::reward, ranges::module_reward, ranges::module_count,
      ranges::slot_count, ranges::action_count, ranges::layout, ranges::module_reward_range},
+    {"tests/codegen/specs/grid.rwd", grid::reward, grid::module_reward, grid::module_count,
+     grid::slot_count, grid::action_count, grid::layout, grid::module_reward_range},
     {"tests/codegen/specs/families.rwd", families::reward, families::module_reward,
      families::module_count, families::slot_count, families::action_count, families::layout,
      families::module_reward_range},
@@ -206,6 +209,33 @@ TEST_CASE("members that differ in factors of the binder are one type of the spec
     CHECK(large - small < 64);
     CHECK(large <= header("sum(i : 0 .. N-1) visited[i]", 10000) * 3 / 2);
   }
+}
+
+TEST_CASE("a family over two binders is one type, indexed as the dynamic module set does",
+          "[codegen]") {
+  // grid.rwd: seen[r][c] over the whole 4 x 4 grid, heat[r][c] over its inner 2 x 2 box.
+  STATIC_REQUIRE(grid::Modules::group_count() == 2);
+  STATIC_REQUIRE(grid::Module0::family_size == 16);
+  STATIC_REQUIRE(grid::Module1::family_size == 4);
+  STATIC_REQUIRE(grid::Module0::achievement_slot(7) == 1 + 7);  // seen[1][3]
+  auto r = require_analysis(read_source_file("tests/codegen/specs/grid.rwd"));
+  DynamicModules modules(r.model, *r.decomposition);
+  SplitMix64 rng(3);
+  std::vector<std::int32_t> obs(r.model.slots.size());
+  for (int k = 0; k < 100; ++k) {
+    for (std::size_t s = 0; s < obs.size(); ++s) {
+      obs[s] = r.model.slots[s].domain.low +
+               static_cast<std::int32_t>(rng.below(r.model.slots[s].domain.size()));
+    }
+    for (std::int64_t m = 0; m < 16; ++m) {
+      CHECK(grid::Module0::index(obs, m) == modules.index(0, m, obs));
+    }
+    for (std::int64_t m = 0; m < 4; ++m) {
+      CHECK(grid::Module1::index(obs, m) == modules.index(1, m, obs));
+    }
+  }
+  CHECK(grid::Module1::reward_range(1).high == 1.5);  // r = 1, c = 2: 3 * 2 / 4
+  CHECK(grid::Module1::reward_range(3).high == 2.0);  // r = 2, c = 2
 }
 
 TEST_CASE("generated headers name sensors, actions and members, mangled where needed",

@@ -4,6 +4,7 @@
 #include "codegen_constructs.hpp"
 #include "codegen_families.hpp"
 #include "codegen_fruit.hpp"
+#include "codegen_grid.hpp"
 #include "codegen_gridworld.hpp"
 #include "codegen_names.hpp"
 #include "codegen_ranges.hpp"
@@ -15,5 +16,6 @@ int main() {
   auto sid = gen_sid::make_agent(gen_sid::Task::layout());
   auto fruit = gen_fruit::make_agent(gen_fruit::Task::layout());
   auto weighted = families::make_agent(families::Task::layout());
-  return int(grid.steps() + sid.steps() + fruit.steps() + weighted.steps());
+  auto cells = ::grid::make_agent(::grid::Task::layout());
+  return int(grid.steps() + sid.steps() + fruit.steps() + weighted.steps() + cells.steps());
 }
