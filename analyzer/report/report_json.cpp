@@ -119,12 +119,18 @@ std::string report_json(const Model& model, const Decomposition& d,
     Json module;
     module["name"] = v.name;
     module["family_size"] = v.count;
+    // `binders[]`: a family's axes, outermost first (members numbered with the last fastest);
+    // `binder`, as before there were several: a 1-D family's one axis, else null.
+    Json binders = Json::array();
     if (v.family != nullptr) {
-      const Binder& binder = model.binders[static_cast<std::size_t>(v.family->binder)];
-      module["binder"] = Json{{"name", binder.name}, {"lo", v.family->low}, {"hi", v.family->high}};
-    } else {
-      module["binder"] = nullptr;
+      for (const FamilyAxis& axis : v.family->axes) {
+        binders.push_back(Json{{"name", model.binders[static_cast<std::size_t>(axis.binder)].name},
+                               {"lo", axis.low},
+                               {"hi", axis.high}});
+      }
     }
+    module["binder"] = binders.size() == 1 ? binders[0] : Json(nullptr);
+    module["binders"] = std::move(binders);
     module["reward_sensors"] = v.reward_names;
     Json seen = Json::array();
     for (std::size_t k = 0; k < m.sensors.size(); ++k) {
@@ -139,11 +145,22 @@ std::string report_json(const Model& model, const Decomposition& d,
     module["states"] = m.states;
     module["table_entries"] = m.states * model.actions.size();
     module["table_bytes"] = m.states * model.actions.size() * 4;
-    module["reward_range"] = Json::array({m.reward_low, m.reward_high});
+    module["reward_range"] = Json::array({v.reward_low, v.reward_high});
+    // Null when every member has the family's range; else the members at its two ends.
+    if (v.ranges_differ) {
+      auto member = [&](const Module& x) {
+        return Json{{"binders", member_binding_text(model, d, x)},
+                    {"reward_range", Json::array({x.reward_low, x.reward_high})}};
+      };
+      module["member_ranges"] =
+          Json{{"lowest", member(*v.lowest)}, {"highest", member(*v.highest)}};
+    } else {
+      module["member_ranges"] = nullptr;
+    }
     module["range_method"] = m.range_method == RangeMethod::enumeration ? "enumeration"
                              : m.range_method == RangeMethod::classes   ? "classes"
                                                                         : "interval";
-    module["sign"] = sign_name(m.sign);
+    module["sign"] = sign_name(v.sign);
     module["achievement"] = m.achievement;
     if (m.achievement) {
       auto it = std::find_if(m.sensors.begin(), m.sensors.end(),
@@ -202,8 +219,11 @@ std::string report_json(const Model& model, const Decomposition& d,
       reasons.push_back(merge_reason_name(r));
     }
     Json values = Json::array();
-    for (const std::optional<std::int32_t>& value : v.binder_values) {
-      values.push_back(value ? Json(*value) : Json(nullptr));
+    // Per side: null outside a family, the value for a 1-D family, else one value per axis.
+    for (const std::vector<std::int32_t>& value : v.binder_values) {
+      values.push_back(value.empty()       ? Json(nullptr)
+                       : value.size() == 1 ? Json(value[0])
+                                           : Json(value));
     }
     merge.push_back(Json{{"modules", v.sides},
                          {"within_family", c.within_family},

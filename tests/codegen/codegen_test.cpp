@@ -5,12 +5,16 @@
 #include <cstring>
 #include <span>
 
+#include <fmt/format.h>
 #include <catch2/catch.hpp>
 
 #include "analyzer/decompose/separability.hpp"
 #include "analyzer/dynamic/dynamic_modules.hpp"
+#include "codegen/header.hpp"
 #include "codegen_constructs.hpp"
+#include "codegen_families.hpp"
 #include "codegen_fruit.hpp"
+#include "codegen_grid.hpp"
 #include "codegen_gridworld.hpp"
 #include "codegen_language.hpp"
 #include "codegen_names.hpp"
@@ -56,6 +60,11 @@ const Generated generated[] = {
     {"tests/codegen/specs/language.rwd", language::reward, language::module_reward,
      language::module_count, language::slot_count, language::action_count, language::layout,
      language::module_reward_range},
+    {"tests/codegen/specs/grid.rwd", grid::reward, grid::module_reward, grid::module_count,
+     grid::slot_count, grid::action_count, grid::layout, grid::module_reward_range},
+    {"tests/codegen/specs/families.rwd", families::reward, families::module_reward,
+     families::module_count, families::slot_count, families::action_count, families::layout,
+     families::module_reward_range},
 };
 
 bool same_bits(double a, double b) {
@@ -175,6 +184,62 @@ TEST_CASE("generated reward ranges are the analysis's, member by member", "[code
   STATIC_REQUIRE(ranges::Module1::reward_ranges.size() == 6);
   STATIC_REQUIRE(ranges::Module2::reward_range(4).high == 0.5);
   STATIC_REQUIRE(gen_sid::Modules::reward_range(2, 0).low == -20.0);
+}
+
+TEST_CASE("members that differ in factors of the binder are one type of the spec's size",
+          "[codegen]") {
+  // families.rwd: (i + 1) * a[i], b[i] / (i + 1) and (i - 1.5) * c[i] / 4, one family each.
+  STATIC_REQUIRE(families::Modules::group_count() == 3);
+  STATIC_REQUIRE(families::Module0::family_size == 4);
+  CHECK(families::Module1::reward_range(3).high == 0.25);
+  CHECK(families::Module2::reward_range(0).low == -0.75);
+  CHECK(families::Module2::reward_range(3).high == 0.75);
+  // The header grows with N only in its constants' digits: no member is written out.
+  auto header = [](const std::string& reward, int n) {
+    auto r = require_analysis(
+        fmt::format("task weighted;\nconst N = {};\nsensor x : 0 .. 9;\n"
+                    "sensor visited[N] : bool latched depends on x;\naction left, right;\n"
+                    "reward = {};\n",
+                    n, reward));
+    return rewardc::codegen::generate_header(r.model, *r.decomposition, {}).size();
+  };
+  for (const std::string reward :
+       {"sum(i : 0 .. N-1) (i + 1) * visited[i]", "sum(i : 0 .. N-1) visited[i] / (i + 1)",
+        "sum(i : 0 .. N-1) -(i + 1) * visited[i] / N"}) {
+    INFO(reward);
+    std::size_t small = header(reward, 10);
+    std::size_t large = header(reward, 10000);
+    CHECK(large >= small);
+    CHECK(large - small < 64);
+    CHECK(large <= header("sum(i : 0 .. N-1) visited[i]", 10000) * 3 / 2);
+  }
+}
+
+TEST_CASE("a family over two binders is one type, indexed as the dynamic module set does",
+          "[codegen]") {
+  // grid.rwd: seen[r][c] over the whole 4 x 4 grid, heat[r][c] over its inner 2 x 2 box.
+  STATIC_REQUIRE(grid::Modules::group_count() == 2);
+  STATIC_REQUIRE(grid::Module0::family_size == 16);
+  STATIC_REQUIRE(grid::Module1::family_size == 4);
+  STATIC_REQUIRE(grid::Module0::achievement_slot(7) == 1 + 7);  // seen[1][3]
+  auto r = require_analysis(read_source_file("tests/codegen/specs/grid.rwd"));
+  DynamicModules modules(r.model, *r.decomposition);
+  SplitMix64 rng(3);
+  std::vector<std::int32_t> obs(r.model.slots.size());
+  for (int k = 0; k < 100; ++k) {
+    for (std::size_t s = 0; s < obs.size(); ++s) {
+      obs[s] = r.model.slots[s].domain.low +
+               static_cast<std::int32_t>(rng.below(r.model.slots[s].domain.size()));
+    }
+    for (std::int64_t m = 0; m < 16; ++m) {
+      CHECK(grid::Module0::index(obs, m) == modules.index(0, m, obs));
+    }
+    for (std::int64_t m = 0; m < 4; ++m) {
+      CHECK(grid::Module1::index(obs, m) == modules.index(1, m, obs));
+    }
+  }
+  CHECK(grid::Module1::reward_range(1).high == 1.5);  // r = 1, c = 2: 3 * 2 / 4
+  CHECK(grid::Module1::reward_range(3).high == 2.0);  // r = 2, c = 2
 }
 
 TEST_CASE("generated headers name sensors, actions and members, mangled where needed",

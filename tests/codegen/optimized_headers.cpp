@@ -2,7 +2,9 @@
 // optimizer's flow analysis raises warnings that -O2 does not (GCC 12's -Wrestrict once did in
 // add_sensor), and users build their agents optimized with warnings as errors.
 #include "codegen_constructs.hpp"
+#include "codegen_families.hpp"
 #include "codegen_fruit.hpp"
+#include "codegen_grid.hpp"
 #include "codegen_gridworld.hpp"
 #include "codegen_language.hpp"
 #include "codegen_names.hpp"
@@ -15,5 +17,8 @@ int main() {
   auto sid = gen_sid::make_agent(gen_sid::Task::layout());
   auto fruit = gen_fruit::make_agent(gen_fruit::Task::layout());
   auto lang = language::make_agent(language::Task::layout());
-  return int(grid.steps() + sid.steps() + fruit.steps() + lang.steps());
+  auto weighted = families::make_agent(families::Task::layout());
+  auto cells = ::grid::make_agent(::grid::Task::layout());
+  return int(grid.steps() + sid.steps() + fruit.steps() + lang.steps() + weighted.steps() +
+             cells.steps());
 }

@@ -14,7 +14,10 @@ set(_random_specs "")
 foreach(k RANGE 0 ${_last})
   list(APPEND _random_specs "${_dir}/spec_${k}.rwd")
 endforeach()
-add_custom_command(OUTPUT ${_random_specs}
+# The fixed specs that write_specs writes beside the random ones (differential_test.cpp counts
+# them with the examples).
+set(_family_specs "${_dir}/family_weighted.rwd" "${_dir}/family_grid.rwd")
+add_custom_command(OUTPUT ${_random_specs} ${_family_specs}
   COMMAND write_specs "${_dir}" ${REWARDC_DIFFERENTIAL_SEED} ${REWARDC_DIFFERENTIAL_COUNT}
   DEPENDS write_specs
   COMMENT "Writing ${REWARDC_DIFFERENTIAL_COUNT} random specs for the differential tests"
@@ -44,6 +47,10 @@ endfunction()
 
 foreach(example gridworld sid fruit)
   differential_agent("${PROJECT_SOURCE_DIR}/examples/${example}.rwd" "diff_${example}")
+endforeach()
+foreach(spec ${_family_specs})
+  get_filename_component(_name "${spec}" NAME_WE)
+  differential_agent("${spec}" "diff_${_name}")
 endforeach()
 foreach(k RANGE 0 ${_last})
   differential_agent("${_dir}/spec_${k}.rwd" "diff_${k}")
