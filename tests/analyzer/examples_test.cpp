@@ -1,7 +1,10 @@
-// The three example specs: their layout, and rewards computed by hand.
+// The example specs: their layout, rewards computed by hand, and for the four that use the
+// newer constructs (all/any, enumerations compared by member, const arrays, parametric lets,
+// weighted and 2-D families) the decomposition that each is there to show.
 #include <catch2/catch.hpp>
 
 #include "analyzer/model/evaluator.hpp"
+#include "tests/support/analysis.hpp"
 #include "tests/support/front_end.hpp"
 #include "tests/support/run_command.hpp"
 
@@ -140,4 +143,114 @@ TEST_CASE("fruit: layout and rewards") {
   set(model, observation, "eaten[3]", "true");
   set(model, observation, "eaten[9]", "true");
   CHECK(evaluator.reward(observation, 1) == 2);
+}
+
+namespace {
+
+rewardc::testing::AnalysisResult analyze_example(const std::string& path) {
+  return rewardc::testing::require_analysis(read_source_file(path));
+}
+
+}  // namespace
+
+TEST_CASE("taxi: the passenger and the destination compare by stand name") {
+  Model model = load("examples/taxi.rwd");
+  REQUIRE(model.slots.size() == 5);
+  Evaluator evaluator(model);
+  auto observation = lowest(model);
+  const std::int32_t north = *model.find_action("north");
+  const std::int32_t dropoff = *model.find_action("dropoff");
+  // pass = R, dest = R: a dropoff there delivers (-1 + 20); any other action only costs 1.
+  CHECK(evaluator.reward(observation, dropoff) == 19);
+  CHECK(evaluator.reward(observation, north) == -1);
+  set(model, observation, "pass", "G");
+  CHECK(evaluator.reward(observation, dropoff) == -1);
+  // In the taxi is a member of `pass` only: never equal to a destination.
+  set(model, observation, "pass", "in_taxi");
+  CHECK(evaluator.reward(observation, dropoff) == -1);
+  set(model, observation, "pass", "B");
+  set(model, observation, "dest", "B");
+  set(model, observation, "illegal", "true");
+  CHECK(evaluator.reward(observation, dropoff) == -1 + 20 - 10);
+  auto analysis = analyze_example("examples/taxi.rwd");
+  const Decomposition& d = *analysis.decomposition;
+  REQUIRE(d.modules.size() == 2);
+  CHECK(d.modules[0].name == "pass, dest");
+  CHECK(d.modules[1].name == "illegal");
+  CHECK(d.constant_offset == -1);
+}
+
+TEST_CASE("weighted grid: one family whose members are worth W[i] / TOTAL") {
+  Model model = load("examples/weighted_grid.rwd");
+  REQUIRE(model.slots.size() == 12);
+  Evaluator evaluator(model);
+  auto observation = lowest(model);
+  set(model, observation, "visited[0]", "true");
+  CHECK(evaluator.reward(observation, 0) == 1.0 / 30);
+  set(model, observation, "visited[9]", "true");
+  CHECK(evaluator.reward(observation, 0) == Approx(6.0 / 30));
+  auto analysis = analyze_example("examples/weighted_grid.rwd");
+  const Decomposition& d = *analysis.decomposition;
+  REQUIRE(d.families.size() == 1);
+  CHECK(d.families[0].size == 10);
+  CHECK(d.modules.size() == 10);
+  CHECK(d.modules[0].reward_high == 1.0 / 30);
+  CHECK(d.modules[9].reward_high == 5.0 / 30);
+  // -D replaces the whole array: equal worths make it the grid world's reward.
+  Model equal =
+      load("examples/weighted_grid.rwd", {ConstOverride("W", std::vector<double>(10, 1.0))});
+  Evaluator equal_evaluator(equal);
+  auto equal_observation = lowest(equal);
+  set(equal, equal_observation, "visited[4]", "true");
+  CHECK(equal_evaluator.reward(equal_observation, 0) == 0.1);
+}
+
+TEST_CASE("key and door: keys are a weighted family, the all-doors bonus one module") {
+  Model model = load("examples/key_door.rwd");
+  REQUIRE(model.slots.size() == 8);
+  Evaluator evaluator(model);
+  auto observation = lowest(model);
+  CHECK(evaluator.reward(observation, 0) == -0.01);
+  set(model, observation, "has_key[1]", "true");
+  set(model, observation, "opened[0]", "true");
+  set(model, observation, "opened[1]", "true");
+  CHECK(evaluator.reward(observation, 0) == 0.25 - 0.01);
+  set(model, observation, "opened[2]", "true");
+  CHECK(evaluator.reward(observation, 0) == Approx(0.25 + 5 - 0.01));
+  auto analysis = analyze_example("examples/key_door.rwd");
+  const Decomposition& d = *analysis.decomposition;
+  REQUIRE(d.families.size() == 1);
+  CHECK(d.families[0].name == "has_key[k]");
+  CHECK(d.families[0].size == 3);
+  REQUIRE(d.modules.size() == 4);
+  // The bonus reads every door, and through `depends on` every key and the position.
+  CHECK(d.modules[3].sensors.size() == 8);
+  CHECK(d.modules[3].reward_high == 5);
+}
+
+TEST_CASE("robot with a battery: one 2-D family of cells, worth CLEAN * DUST[c]") {
+  Model model = load("examples/robot_battery.rwd");
+  REQUIRE(model.slots.size() == 55);
+  Evaluator evaluator(model);
+  auto observation = lowest(model);
+  // battery 0: flat (-5), and low while cleaning (-0.1).
+  CHECK(evaluator.reward(observation, 0) == -5.1);
+  set(model, observation, "battery", "7");
+  CHECK(evaluator.reward(observation, 0) == 0);
+  set(model, observation, "clean[2][6]", "true");
+  set(model, observation, "bumped[1]", "true");
+  CHECK(evaluator.reward(observation, 0) == Approx(0.3 - 0.5));
+  set(model, observation, "bumped[2]", "true");  // any bump costs BUMP once
+  CHECK(evaluator.reward(observation, 0) == Approx(0.3 - 0.5));
+  auto analysis = analyze_example("examples/robot_battery.rwd");
+  const Decomposition& d = *analysis.decomposition;
+  REQUIRE(d.families.size() == 1);
+  const Family& cells = d.families[0];
+  CHECK(cells.name == "clean[r][c]");
+  REQUIRE(cells.axes.size() == 2);
+  CHECK(cells.size == 48);
+  // Member m is cell (m / 8, m % 8); column 7's cells are worth 0.1 * 3.
+  CHECK(d.modules[static_cast<std::size_t>(cells.first_module + 7)].reward_high == Approx(0.3));
+  CHECK(d.modules[static_cast<std::size_t>(cells.first_module + 8)].reward_high == Approx(0.1));
+  CHECK(d.modules.size() == 50);
 }

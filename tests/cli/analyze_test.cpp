@@ -49,13 +49,21 @@ const std::string sid = source_path("examples/sid.rwd");
 }  // namespace
 
 TEST_CASE("analyze: golden text and JSON reports of the examples", "[analyze]") {
-  for (const char* name : {"gridworld", "sid", "sid_passing", "fruit"}) {
+  // The warnings a spec's report comes with are part of what its user reads: the taxi's and
+  // the key-and-door task's constant step costs are reported, the others have none.
+  for (const char* name : {"gridworld", "sid", "sid_passing", "fruit", "taxi", "weighted_grid",
+                           "key_door", "robot_battery"}) {
     DYNAMIC_SECTION(name) {
       std::string spec = source_path(std::string("examples/") + name + ".rwd");
       auto text = run_rewardc({"analyze", spec});
       INFO(text.err);
       REQUIRE(text.exit_code == 0);
-      CHECK(text.err.empty());
+      const std::string base(name);
+      if (base == "taxi" || base == "key_door") {
+        check_golden(relative(text.err), base + ".warnings.txt");
+      } else {
+        CHECK(text.err.empty());
+      }
       check_golden(relative(text.out), std::string(name) + ".txt");
       auto json = run_rewardc({"analyze", spec, "--format", "json"});
       REQUIRE(json.exit_code == 0);
