@@ -465,13 +465,15 @@ class HeaderWriter {
     return std::nullopt;
   }
 
-  // The family binders' values for member m, as the reward and range functions read them.
+  // The family binders' values for member m, as the reward and range functions read them. A
+  // function may read only some (a range scaled by `DUST[c]` does not need `r`).
   static std::string member_binders(const analyzer::Family& family) {
     std::string text;
     for (std::size_t a = 0; a < family.axes.size(); ++a) {
-      text += fmt::format("    const auto {} = static_cast<std::int32_t>({} + {});\n",
-                          ExpressionEmitter::binder_variable(family.axes[a].binder),
-                          family.axes[a].low, digit_code(family, a));
+      text +=
+          fmt::format("    [[maybe_unused]] const auto {} = static_cast<std::int32_t>({} + {});\n",
+                      ExpressionEmitter::binder_variable(family.axes[a].binder), family.axes[a].low,
+                      digit_code(family, a));
     }
     return text;
   }

@@ -148,7 +148,11 @@ TEST_CASE("compile: headers compile cleanly with g++ and clang++, two in one uni
            {source_path("examples/fruit.rwd"), "f"},
            {source_path("tests/codegen/specs/names.rwd"), ""},
            {source_path("tests/codegen/specs/constructs.rwd"), ""},
-           {source_path("tests/codegen/specs/ranges.rwd"), ""}}) {
+           {source_path("tests/codegen/specs/ranges.rwd"), ""},
+           {source_path("examples/taxi.rwd"), ""},
+           {source_path("examples/weighted_grid.rwd"), ""},
+           {source_path("examples/key_door.rwd"), ""},
+           {source_path("examples/robot_battery.rwd"), ""}}) {
     fs::path header = dir.path / (fs::path(spec).stem().string() + ".hpp");
     std::vector<std::string> args{"compile", spec, "-o", header.string()};
     if (!ns.empty()) {
@@ -168,7 +172,11 @@ TEST_CASE("compile: headers compile cleanly with g++ and clang++, two in one uni
                        "  return static_cast<int>(g::reward(obs, 0) + s::reward(obs, 1) +\n"
                        "      f::module_reward(0, obs, 0) + class_::reward(obs, 0) +\n"
                        "      constructs::reward(obs, 2) + ranges::module_reward_range(7).low) +\n"
-                       "      a.action_count() + b.action_count();\n"
+                       "      a.action_count() + b.action_count() +\n"
+                       "      static_cast<int>(taxi::reward(obs, 5) +\n"
+                       "      weighted_grid::module_reward(9, obs, 0) + key_door::reward(obs, 4) +\n"
+                       "      robot_battery::module_reward(47, obs, 0)) +\n"
+                       "      robot_battery::make_agent(robot_battery::layout()).action_count();\n"
                        "}\n");
   for (const char* compiler : {"/usr/bin/g++", "/usr/bin/clang++"}) {
     if (!fs::exists(compiler)) {
