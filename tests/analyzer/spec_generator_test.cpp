@@ -272,6 +272,36 @@ void count_model(const Model& m, const Decomposition& d, const std::string& text
   c.add("coupled terms split semantically", split);
   c.add("non-separable module", kept_together);
   c.add("family", family);
+  // Issue 17's families: members that differ in a factor of their binder, and families over
+  // several binders.
+  bool weighted_family = false, multi_axis_family = false;
+  for (const Family& f : d.families) {
+    multi_axis_family |= f.axes.size() >= 2;
+    const Module& first = d.modules[static_cast<std::size_t>(f.first_module)];
+    for (std::int32_t t : first.terms) {
+      for (const ScaleStep& step : d.terms[static_cast<std::size_t>(t)].scale) {
+        weighted_family |= step.expr != no_expr;
+      }
+    }
+  }
+  c.add("family weighted by its binder", weighted_family);
+  c.add("family over several binders", multi_axis_family);
+  c.add("let with parameters", has(R"(let \w+\()"));
+  std::regex enum_pair(R"(if (\w+) (==|!=) (\w+) then)");
+  bool different_enumerations = false;
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), enum_pair);
+       it != std::sregex_iterator(); ++it) {
+    auto a = m.find_sensor((*it)[1].str());
+    auto b = m.find_sensor((*it)[3].str());
+    if (a && b) {
+      const Domain& da = m.sensors[static_cast<std::size_t>(*a)].domain;
+      const Domain& db = m.sensors[static_cast<std::size_t>(*b)].domain;
+      different_enumerations |= da.kind == DomainKind::enumeration &&
+                                db.kind == DomainKind::enumeration &&
+                                da.enumeration != db.enumeration;
+    }
+  }
+  c.add("two enumerations compared by member", different_enumerations);
   c.add("achievement", achievement);
   c.add("verification by sampling", d.verification == VerificationMethod::sampling);
 }
@@ -391,6 +421,13 @@ TEST_CASE("spec generator: 300 specs resolve, decompose, and cover the language"
                               "coupled terms split semantically",
                               "non-separable module",
                               "family",
+                              "family weighted by its binder",
+                              "family over several binders",
+                              "op all",
+                              "op any",
+                              "op element (a const array indexed by a binder)",
+                              "let with parameters",
+                              "two enumerations compared by member",
                               "achievement",
                               "verification by sampling"};
   for (const char* name : constructs) {

@@ -1222,6 +1222,36 @@ class SpecGenerator {
     return "sum(i : " + range_of(d) + ") " + use + " + " + constant_use;
   }
 
+  // A fresh latched bool array that nothing else reads, summed with a factor of its binder (an
+  // expression of it, or a const array's element): the weighted families, which the random
+  // terms above, sharing their arrays, rarely leave alone.
+  std::string weighted_family_term() {
+    const int n = language_rng_.between(2, 4);
+    if (log2_total_ + n > 19) {
+      return "";
+    }
+    log2_total_ += n;
+    const std::string k = std::to_string(language_sensor_text_.size());
+    const std::string name = "wf" + k;
+    const std::string last = std::to_string(n - 1);
+    language_sensor_text_.push_back("sensor " + name + "[" + std::to_string(n) +
+                                    "] : bool latched;");
+    switch (language_rng_.below(3)) {
+      case 0:
+        return "sum(i : 0 .. " + last + ") (i + 1) * " + name + "[i]";
+      case 1:
+        return "sum(i : 0 .. " + last + ") " + name + "[i] / (i + 2)";
+      default: {
+        std::string array = "const WF" + k + "[" + std::to_string(n) + "] = {";
+        for (int v = 0; v < n; ++v) {
+          array += (v > 0 ? ", " : "") + number_text(language_rng_.between(1, 4));
+        }
+        const_array_text_.push_back(array + "};");
+        return "sum(i : 0 .. " + last + ") WF" + k + "[i] * " + name + "[i]";
+      }
+    }
+  }
+
   void add_language_terms(std::vector<std::string>& terms) {
     auto add = [&](std::string t) {
       if (!t.empty()) {
@@ -1236,6 +1266,8 @@ class SpecGenerator {
       add(const_array_term());
     if (language_rng_.chance(25))
       add(parametric_let_term());
+    if (language_rng_.chance(20))
+      add(weighted_family_term());
   }
 
   // ---- output ----
@@ -1282,6 +1314,9 @@ class SpecGenerator {
       }
       out += ";\n";
     }
+    for (const std::string& text : language_sensor_text_) {
+      out += text + "\n";
+    }
     for (int split : action_split_) {
       emit_actions(static_cast<std::size_t>(split));
     }
@@ -1316,6 +1351,7 @@ class SpecGenerator {
   std::set<std::string> read_;
   std::vector<std::string> const_array_text_;
   std::vector<std::string> parametric_let_text_;
+  std::vector<std::string> language_sensor_text_;
 };
 
 }  // namespace
