@@ -511,8 +511,14 @@ class HeaderWriter {
                                            const std::string& type) {
     const Module& m = d_.modules[first];
     std::int64_t size = family == nullptr ? 1 : family->size;
+    // The pieces add left to right, `((p0 + p1) + p2) ...`, as the agent sums them. Written
+    // opening parentheses first, so that a module of 10^5 pieces is linear work, not a copy of
+    // the growing text per piece (which took 12 s for one such module).
     std::string reward;
     try {
+      if (m.pieces.size() > 1) {
+        reward.assign(m.pieces.size() - 1, '(');
+      }
       for (std::size_t p = 0; p < m.pieces.size(); ++p) {
         std::vector<const std::vector<SlotId>*> pins;
         for (std::int64_t k = 0; k < size; ++k) {
@@ -520,7 +526,13 @@ class HeaderWriter {
         }
         const analyzer::Term& term = d_.terms[static_cast<std::size_t>(m.pieces[p].term)];
         std::string text = emitter_.piece(term, m.pieces[p], family, pins);
-        reward = p == 0 ? text : fmt::format("({} + {})", reward, text);
+        if (p == 0) {
+          reward += text;
+        } else {
+          reward += " + ";
+          reward += text;
+          reward += ')';
+        }
       }
     } catch (const NonUniformFamily&) {
       return std::nullopt;
