@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "analyzer/decompose/state_count.hpp"
@@ -50,6 +51,10 @@ struct Term {
   std::vector<SlotId> reads;  // the slots it reads under its bindings, sorted
   bool reads_action = false;
   std::int32_t let = -1;  // the `let` whose whole value this term is, if any
+  // A fitted local reward of an approximate decomposition (Approximation): part `fitted_part`
+  // of split `fitted_split`, whose expression reads the part's table; -1 for a spec's term.
+  std::int32_t fitted_split = -1;
+  std::int32_t fitted_part = -1;
 };
 
 // A term as one module sees it: value = multiplier * term(observation with every slot of
@@ -219,6 +224,80 @@ inline constexpr std::size_t merge_side_limit = 256;
 // Candidates recorded at most, the first in side order; the others are only counted.
 inline constexpr std::size_t merge_candidate_limit = 1000;
 
+// One part of an approximate split: its fitted local reward, a table over the part's reward
+// slots, which becomes one module's reward.
+struct FittedPart {
+  std::vector<SlotId> slots;  // sorted: the table's mixed-radix digits, the last fastest
+  // The local reward of each assignment of `slots`, the first value of every slot at 0 (the
+  // gauge: the fit's constant holds the rest); values below the fit's tolerance are 0.
+  std::vector<double> values;
+  double low = 0;
+  double high = 0;
+  std::int32_t module = -1;       // the module it became, when the split is applied
+  std::int32_t const_array = -1;  // the agent model's Model::const_arrays entry with `values`
+};
+
+// Where the fitted sum differs from the group's reward, over the states fitted.
+struct Residual {
+  double max_abs = 0;          // the largest |reward - approximation|
+  double rms = 0;              // root mean square, weighted like the fit
+  std::uint64_t nonzero = 0;   // states where it is not zero (above the tolerance)
+  double nonzero_share = 0;    // of the states fitted
+  std::vector<std::int32_t> worst;  // an assignment of the group's slots where max_abs is reached
+  double worst_value = 0;           // the residual there, signed
+  // Slots that hold one value in every state where the residual is not zero, with that value:
+  // where the approximation fails, when that is narrower than everywhere.
+  std::vector<std::pair<SlotId, std::int32_t>> common;
+  std::string where;  // a readable description of the above
+};
+
+// A pair of parts whose residual is not zero: a merge candidate whose active states are known
+// before training (docs/merging.md, "Pre-activation").
+struct ResidualPair {
+  std::array<std::int32_t, 2> parts{};
+  std::vector<SlotId> slots;  // the two parts' slots, sorted
+  // Mixed-radix indices (over `slots`, the last fastest) of the assignments where the residual
+  // is not zero for some value of the group's other slots, sorted.
+  std::vector<std::uint64_t> region;
+  double max_abs = 0;
+};
+
+// The user's weight on the fit in the states matching every assignment (`--fit-weight`).
+struct FitWeight {
+  std::vector<std::pair<SlotId, std::int32_t>> assignment;
+  double weight = 1;
+  std::string text;  // as written on the command line
+};
+
+// One group that the exact analysis keeps together, split approximately into parts, each with
+// a local reward fitted in least squares to the group's reward (the paper's section 5.2).
+struct ApproximateSplit {
+  std::int32_t exact_module = -1;       // in the exact decomposition
+  std::string group;                    // that module's name
+  std::vector<std::int32_t> terms;      // the group's terms (indices into Decomposition::terms)
+  std::vector<SlotId> slots;            // the group's reward slots, sorted
+  std::string rule;                     // how the parts were chosen (docs/report.md)
+  std::vector<FittedPart> parts;
+  double constant = 0;        // the fit's intercept, added to the constant offset
+  bool sampled = false;       // states drawn at random (seeded), not enumerated
+  std::uint64_t fitted_states = 0;
+  StateCount domain_states;   // every assignment of `slots`
+  std::uint64_t seed = 0;
+  Residual residual;
+  std::uint64_t exact_states = 0;  // the exact module's states
+  std::uint64_t split_states = 0;  // the parts' modules' states together (when applied)
+  bool applied = false;
+  std::string not_applied;  // why not, when not
+  std::vector<ResidualPair> pairs;
+};
+
+// An approximate decomposition (`--approximate`): never proved; its splits say what it costs.
+struct Approximation {
+  bool enabled = false;
+  std::vector<ApproximateSplit> splits;
+  std::vector<FitWeight> weights;
+};
+
 enum class VerificationMethod : std::uint8_t { enumeration, sampling };
 
 struct Warning {
@@ -258,6 +337,8 @@ struct Decomposition {
   std::int64_t verification_walk_states = 0;
   std::vector<Warning> warnings;
   std::uint64_t analysis_seed = 0;
+  // Empty (enabled false) for the exact analysis, the default.
+  Approximation approximation;
 };
 
 }  // namespace rewardc::analyzer
