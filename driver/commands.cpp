@@ -96,19 +96,21 @@ int run_analyze(const AnalyzeOptions& options) {
   }
   decompose_options.seed = options.seed;
   check_output_is_not_input(options.output, {options.spec});
-  std::optional<Analyzed> analyzed = analyze_spec(options.spec, options.defines, decompose_options);
+  std::optional<Analyzed> analyzed = analyze_spec(options.spec, options.defines, decompose_options,
+                                                  {options.approximate, options.fit_weights});
   if (!analyzed) {
     return exit_spec_error;
   }
   const LoadedSpec* spec = &analyzed->spec;
+  const analyzer::Model& model = analyzed->agent_model();
   const analyzer::Decomposition* decomposition = &analyzed->decomposition;
   std::string text;
   if (options.format == "json") {
-    text = analyzer::report_json(spec->model, *decomposition, spec->source);
+    text = analyzer::report_json(model, *decomposition, spec->source);
   } else if (options.format == "dot") {
-    text = analyzer::report_dot(spec->model, *decomposition, spec->source);
+    text = analyzer::report_dot(model, *decomposition, spec->source);
   } else {
-    text = analyzer::report_text(spec->model, *decomposition, spec->source);
+    text = analyzer::report_text(model, *decomposition, spec->source);
   }
   return write_output(options.output, text) ? exit_ok : exit_spec_error;
 }
@@ -122,7 +124,9 @@ int run_compile(const CompileOptions& options) {
   if (!options.arbiter.empty()) {
     decompose_options.arbiter = analyzer::parse_arbiter(options.arbiter);
   }
-  std::optional<Analyzed> analyzed = analyze_spec(options.spec, options.defines, decompose_options);
+  decompose_options.seed = options.seed;
+  std::optional<Analyzed> analyzed = analyze_spec(options.spec, options.defines, decompose_options,
+                                                  {options.approximate, options.fit_weights});
   if (!analyzed) {
     return exit_spec_error;
   }
@@ -134,7 +138,7 @@ int run_compile(const CompileOptions& options) {
   header_options.source_name = spec->source.name();
   std::string header;
   try {
-    header = codegen::generate_header(spec->model, *decomposition, header_options);
+    header = codegen::generate_header(analyzed->agent_model(), *decomposition, header_options);
   } catch (const codegen::CodegenError& e) {
     if (!e.span) {
       throw UsageError{e.what()};  // an option the header cannot honour

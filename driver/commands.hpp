@@ -31,6 +31,8 @@ struct AnalyzeOptions {
   std::string arbiter;                      // empty: the recommendation
   std::optional<std::uint64_t> max_states;  // nothing: the analyzer's default
   std::uint64_t seed = 0;
+  bool approximate = false;              // the approximate decomposition (docs/report.md)
+  std::vector<std::string> fit_weights;  // `W:NAME=VALUE,...`, with approximate only
 };
 
 struct CompileOptions {
@@ -41,6 +43,9 @@ struct CompileOptions {
   std::string arbiter;     // empty: the recommendation
   std::string learner = "q";
   std::optional<std::uint64_t> max_states;  // nothing: the analyzer's default
+  std::uint64_t seed = 0;                   // of the analysis
+  bool approximate = false;
+  std::vector<std::string> fit_weights;
 };
 
 int run_check(const CheckOptions& options);

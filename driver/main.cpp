@@ -21,6 +21,17 @@ std::vector<rewardc::analyzer::ConstOverride> parse_defines(const std::vector<st
   return result;
 }
 
+// --approximate and --fit-weight, the same on analyze, compile and run.
+void add_approximation_options(CLI::App& command, bool& approximate,
+                               std::vector<std::string>& fit_weights) {
+  command.add_flag("--approximate", approximate,
+                   "Split groups that are not independent into fitted parts (approximate, never "
+                   "proved; docs/report.md)");
+  command.add_option("--fit-weight", fit_weights,
+                     "With --approximate: weigh the fit by W in the states matching "
+                     "W:NAME=VALUE[,NAME=VALUE...] (repeatable)");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -67,6 +78,7 @@ int main(int argc, char** argv) {
                      "Largest module state count allowed (default 2^24)");
   add_integer_option(*analyze_command, "--seed", analyze.seed, seeds,
                      "Seed of the randomized separability tests and verification (default 0)");
+  add_approximation_options(*analyze_command, analyze.approximate, analyze.fit_weights);
 
   RunOptions run;
   CLI::App* run_command = app.add_subcommand(
@@ -97,6 +109,7 @@ int main(int argc, char** argv) {
                      "Greedy episodes before and after training (default 10)");
   add_integer_option(*run_command, "--max-states", run.max_states, max_states,
                      "Largest module state count allowed (default 2^24)");
+  add_approximation_options(*run_command, run.approximate, run.fit_weights);
   run_command->add_option("--save", run.save, "Write a checkpoint to FILE at the end");
   run_command->add_option("--load", run.load, "Continue from the checkpoint in FILE");
   run_command->add_option("--format", run.format, "Summary format: text or json");
@@ -168,6 +181,9 @@ int main(int argc, char** argv) {
                     "The default configuration's learner (default: q)");
   add_integer_option(*compile_command, "--max-states", compile.max_states, max_states,
                      "Largest module state count allowed (default 2^24)");
+  add_integer_option(*compile_command, "--seed", compile.seed, seeds,
+                     "Seed of the analysis's randomized tests and of the fit's samples (default 0)");
+  add_approximation_options(*compile_command, compile.approximate, compile.fit_weights);
 
   if (std::optional<int> status = parse_command_line(app, argc, argv, "rewardc")) {
     return *status;

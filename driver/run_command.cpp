@@ -149,11 +149,14 @@ int run_run(const RunOptions& options) {
   if (options.max_states) {
     decompose_options.max_states = *options.max_states;
   }
-  std::optional<Analyzed> analyzed = analyze_spec(options.spec, options.defines, decompose_options);
+  std::optional<Analyzed> analyzed = analyze_spec(options.spec, options.defines, decompose_options,
+                                                  {options.approximate, options.fit_weights});
   if (!analyzed) {
     return exit_spec_error;
   }
-  const analyzer::Model& model = analyzed->spec.model;
+  // The fitted model's reward is the spec's, so the spec reward the summary reports is the
+  // real one also when the modules approximate it.
+  const analyzer::Model& model = analyzed->agent_model();
   const analyzer::Decomposition* decomposition = &analyzed->decomposition;
   // A run that cannot write its results at the end should not start.
   for (const auto& [option, path] : {std::pair<std::string, std::string>{"--save", options.save},

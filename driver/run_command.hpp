@@ -51,6 +51,9 @@ struct RunOptions {
   // arbitration statistics on); the bound on merged states over all merged modules.
   std::string merge = "off";
   std::optional<std::uint64_t> max_merged_states;
+  // The approximate decomposition (docs/report.md), and the weights of its fit.
+  bool approximate = false;
+  std::vector<std::string> fit_weights;
 };
 
 int run_run(const RunOptions& options);

@@ -12,6 +12,7 @@
 
 #include <fmt/format.h>
 
+#include "driver/observation_input.hpp"
 #include "grammar/diagnostics.hpp"
 #include "grammar/parse.hpp"
 
@@ -159,21 +160,80 @@ std::optional<analyzer::Model> load_model(const std::string& path,
   return std::move(spec->model);
 }
 
+analyzer::FitWeight parse_fit_weight(const analyzer::Model& model, const std::string& text) {
+  analyzer::FitWeight weight;
+  weight.text = text;
+  std::size_t colon = text.find(':');
+  if (colon == std::string::npos || colon + 1 == text.size()) {
+    throw UsageError{fmt::format(
+        "--fit-weight {}: expected WEIGHT:NAME=VALUE[,NAME=VALUE...], such as "
+        "'10:visited=true'",
+        text)};
+  }
+  std::string number = text.substr(0, colon);
+  std::optional<double> parsed = parse_number(number);
+  weight.weight = parsed.value_or(0);
+  if (!parsed || !std::isfinite(weight.weight) || !(weight.weight > 0)) {
+    throw UsageError{
+        fmt::format("--fit-weight {}: the weight '{}' is not a positive number", text, number)};
+  }
+  std::vector<std::int32_t> observation(model.slots.size(), 0);
+  std::string rest = text.substr(colon + 1);
+  std::size_t start = 0;
+  while (start <= rest.size()) {
+    std::size_t comma = rest.find(',', start);
+    std::string assignment =
+        rest.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    std::vector<analyzer::SlotId> set;
+    try {
+      set = apply_assignment(model, assignment, observation);
+    } catch (const UsageError& e) {
+      throw UsageError{fmt::format("--fit-weight {}: {}", text, e.message)};
+    }
+    for (analyzer::SlotId slot : set) {
+      weight.assignment.emplace_back(slot, observation[static_cast<std::size_t>(slot)]);
+    }
+    if (comma == std::string::npos) {
+      break;
+    }
+    start = comma + 1;
+  }
+  return weight;
+}
+
 std::optional<Analyzed> analyze_spec(const std::string& path,
                                      const std::vector<analyzer::ConstOverride>& defines,
-                                     const analyzer::DecomposeOptions& options) {
+                                     const analyzer::DecomposeOptions& options,
+                                     const Approximation& approximation) {
   std::optional<LoadedSpec> spec = load_spec(path, defines);
   if (!spec) {
     return std::nullopt;
   }
+  if (!approximation.approximate && !approximation.fit_weights.empty()) {
+    throw UsageError{"--fit-weight needs --approximate"};
+  }
   grammar::Diagnostics diagnostics;
+  if (approximation.approximate) {
+    analyzer::DecomposeOptions weighted = options;
+    for (const std::string& text : approximation.fit_weights) {
+      weighted.fit_weights.push_back(parse_fit_weight(spec->model, text));
+    }
+    std::optional<analyzer::Approximated> approximated =
+        analyzer::decompose_approximately(spec->model, weighted, diagnostics);
+    std::cerr << grammar::format_diagnostics(spec->source, diagnostics);
+    if (!approximated) {
+      return std::nullopt;
+    }
+    return Analyzed{std::move(*spec), std::move(approximated->decomposition),
+                    std::move(approximated->model)};
+  }
   std::optional<analyzer::Decomposition> decomposition =
       analyzer::decompose(spec->model, options, diagnostics);
   std::cerr << grammar::format_diagnostics(spec->source, diagnostics);
   if (!decomposition) {
     return std::nullopt;
   }
-  return Analyzed{std::move(*spec), std::move(*decomposition)};
+  return Analyzed{std::move(*spec), std::move(*decomposition), std::nullopt};
 }
 
 void print_error(const std::string& message) {

@@ -40,10 +40,27 @@ std::optional<analyzer::Model> load_model(const std::string& path,
 struct Analyzed {
   LoadedSpec spec;
   analyzer::Decomposition decomposition;
+  // --approximate: the model whose reward the fitted modules approximate, with their tables
+  // (analyzer::Approximated); the spec's own model otherwise.
+  std::optional<analyzer::Model> fitted_model;
+
+  const analyzer::Model& agent_model() const { return fitted_model ? *fitted_model : spec.model; }
 };
+
+// `--approximate` and its `--fit-weight W:ASSIGNMENTS`, shared by analyze, compile and run.
+struct Approximation {
+  bool approximate = false;
+  std::vector<std::string> fit_weights;
+};
+
 std::optional<Analyzed> analyze_spec(const std::string& path,
                                      const std::vector<analyzer::ConstOverride>& defines,
-                                     const analyzer::DecomposeOptions& options);
+                                     const analyzer::DecomposeOptions& options,
+                                     const Approximation& approximation = {});
+
+// A `--fit-weight` as the analyzer takes it: `W:NAME=VALUE[,NAME=VALUE...]`, the weight a
+// positive number; throws UsageError naming what is wrong.
+analyzer::FitWeight parse_fit_weight(const analyzer::Model& model, const std::string& text);
 
 // `rewardc: error: MESSAGE` on stderr: a one-line error that is not a usage error.
 void print_error(const std::string& message);

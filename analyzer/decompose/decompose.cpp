@@ -42,12 +42,18 @@ std::optional<Decomposition> Decomposer::run() {
   group_terms();
   find_family_candidates();
   build_modules();
+  if (splits_ != nullptr) {
+    apply_splits();
+  }
   for (std::size_t m = 0; m < result_.modules.size(); ++m) {
     find_sensors(result_.modules[m], static_cast<std::int32_t>(m));
   }
   validate_families();
   if (!check_sizes()) {
     return std::nullopt;
+  }
+  if (splits_ != nullptr) {
+    count_split_states();
   }
   for (Module& m : result_.modules) {
     find_range(m);
@@ -69,6 +75,12 @@ std::optional<Decomposition> Decomposer::run() {
   }
   recommend_arbiter();
   find_merge_candidates();
+  if (splits_ != nullptr) {
+    // The modules sum to the fit, not to the spec's reward: the residual is what the fit
+    // checked, and each fitted module must compute its table exactly.
+    check_fitted_modules();
+    return std::move(result_);
+  }
   if (!verify_decomposition(model_, result_, diagnostics_)) {
     return std::nullopt;
   }

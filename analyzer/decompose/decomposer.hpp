@@ -41,6 +41,16 @@ class Decomposer {
  public:
   Decomposer(const Model& model, const DecomposeOptions& options, grammar::Diagnostics& diagnostics)
       : model_(model), options_(options), diagnostics_(diagnostics) {}
+  // The approximate pass: `model` is the fitted model, and each applied split replaces its
+  // group's module by one module per part, whose term is `expressions[split][part]`.
+  Decomposer(const Model& model, const DecomposeOptions& options, grammar::Diagnostics& diagnostics,
+             const std::vector<ApproximateSplit>& splits,
+             const std::vector<std::vector<ExprId>>& expressions)
+      : model_(model),
+        options_(options),
+        diagnostics_(diagnostics),
+        splits_(&splits),
+        split_expressions_(&expressions) {}
 
   // decompose.cpp
   std::optional<Decomposition> run();
@@ -58,6 +68,11 @@ class Decomposer {
   bool piece_finite(std::int32_t term, const std::vector<SlotId>& pinned);
   bool divides(ExprId id);
   void build_modules();
+
+  // approximation_pass.cpp
+  void apply_splits();
+  void count_split_states();
+  void check_fitted_modules();
 
   // families.cpp
   void find_family_candidates();
@@ -102,6 +117,8 @@ class Decomposer {
   const Model& model_;
   const DecomposeOptions& options_;
   grammar::Diagnostics& diagnostics_;
+  const std::vector<ApproximateSplit>* splits_ = nullptr;
+  const std::vector<std::vector<ExprId>>* split_expressions_ = nullptr;
   Decomposition result_;
   std::optional<TermEvaluator> evaluator_;
   std::vector<std::int32_t> lowest_;  // every slot at its lowest value; scratch, restored

@@ -77,13 +77,14 @@ enum class SplitMethod : std::uint8_t {
   unproved,    // too large to decide and no interaction found: kept together, unproved
   too_large,   // the domain was too large to test; the terms stay one module
   not_finite,  // separable, but no pin values make every part finite; the terms stay one module
+  approximate,  // a part of an approximate split (Approximation): fitted, never proved
 };
 
 // Whether the method decided if the group could split: false where it was kept together
 // without that (too large to decide, or no finite pin values).
 inline bool split_decided(SplitMethod method) {
   return method != SplitMethod::unproved && method != SplitMethod::too_large &&
-         method != SplitMethod::not_finite;
+         method != SplitMethod::not_finite && method != SplitMethod::approximate;
 }
 
 // Why a module sees a slot; for the last two, by the rule of the last link of its chain.

@@ -22,6 +22,7 @@ std::string proof_summary(const Decomposition& d) {
         ++classes;
         break;
       case SplitMethod::randomized:
+      case SplitMethod::approximate:
         break;
       case SplitMethod::unproved:
       case SplitMethod::too_large:

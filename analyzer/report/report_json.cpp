@@ -56,6 +56,8 @@ const char* split_name(SplitMethod method) {
       return "too_large";
     case SplitMethod::not_finite:
       return "not_finite";
+    case SplitMethod::approximate:
+      return "approximate";
   }
   return "";
 }

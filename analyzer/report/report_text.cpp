@@ -78,6 +78,10 @@ std::string split_text(const Decomposition& d, const Module& m) {
     case SplitMethod::not_finite:
       return "not split: at every pin value tried some part could not be shown finite; its "
              "terms stay together";
+    case SplitMethod::approximate:
+      return fmt::format("approximate: one of {} fitted parts of a group that is not separable; "
+                         "never proved",
+                         m.split_parts);
   }
   return "";
 }
