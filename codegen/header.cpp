@@ -157,6 +157,7 @@ class HeaderWriter {
         "// Task {}: {} module{} ({} famil{}), {} observation slots, {} actions.\n"
         "// Compile with -ffp-contract=off (rewardc::runtime carries it) so that rewards and\n"
         "// updates round exactly as rewardc's own evaluator does.\n"
+        "{}"
         "#pragma once\n\n"
         "#include <array>\n#include <cmath>\n#include <cstddef>\n#include <cstdint>\n"
         "#include <initializer_list>\n#include <limits>\n#include <stdexcept>\n#include <string>\n"
@@ -165,7 +166,29 @@ class HeaderWriter {
         "#include <rewardc/module_set.hpp>\n#include <rewardc/observation_layout.hpp>\n\n",
         options_.generator, options_.source_name.empty() ? "a spec" : options_.source_name,
         model_.task, d_.modules.size(), d_.modules.size() == 1 ? "" : "s", families,
-        families == 1 ? "y" : "ies", model_.slots.size(), model_.actions.size());
+        families == 1 ? "y" : "ies", model_.slots.size(), model_.actions.size(),
+        approximation_comment());
+  }
+
+  // An approximate decomposition is never presented as the proved one.
+  std::string approximation_comment() const {
+    if (!d_.approximation.enabled) {
+      return "";
+    }
+    std::int64_t applied = 0;
+    double max_abs = 0;
+    for (const analyzer::ApproximateSplit& split : d_.approximation.splits) {
+      if (split.applied) {
+        ++applied;
+        max_abs = std::max(max_abs, split.residual.max_abs);
+      }
+    }
+    return fmt::format(
+        "// APPROXIMATE decomposition (rewardc --approximate), never proved: {} group{} of terms\n"
+        "// that are not independent split into modules with fitted local rewards; their sum\n"
+        "// differs from reward() by up to {:.6g} (the residual; rewardc analyze\n"
+        "// --approximate reports it and where).\n",
+        applied, applied == 1 ? "" : "s", max_abs);
   }
 
   void constants() {
@@ -177,12 +200,13 @@ class HeaderWriter {
         "counts\n"
         "inline constexpr std::int32_t action_count = {};\n"
         "inline constexpr std::int32_t module_count = {};\n"
-        "// reward() == the sum of every module_reward() + constant_offset (the constant terms,\n"
+        "// reward() {} the sum of every module_reward() + constant_offset (the constant terms,\n"
         "// which no module holds; the agent pays them where an episode terminates).\n"
         "inline constexpr double constant_offset = {};\n"
         "// Checkpoints of this spec carry this; rewardc run's dynamic agent writes the same.\n"
         "inline constexpr std::uint64_t fingerprint = {:#x}ULL;\n\n",
         model_.slots.size(), model_.sensors.size(), model_.actions.size(), d_.modules.size(),
+        d_.approximation.enabled ? "approximately equals (see above)" : "==",
         double_literal(d_.constant_offset), analyzer::fingerprint(model_, d_));
     out_ += "enum class Action : std::int32_t {";
     for (std::size_t a = 0; a < action_names_.size(); ++a) {

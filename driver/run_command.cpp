@@ -140,6 +140,32 @@ Json merging_json(Agent& agent, const AgentConfig& config,
   return j;
 }
 
+// What an approximate agent's rewards cost against the spec's (null for the exact analysis):
+// the summary never presents it as the proved decomposition.
+Json approximation_json(const analyzer::Decomposition& d) {
+  if (!d.approximation.enabled) {
+    return Json();
+  }
+  Json a;
+  std::int64_t applied = 0;
+  std::int64_t fitted_modules = 0;
+  double max_abs = 0;
+  for (const analyzer::ApproximateSplit& split : d.approximation.splits) {
+    if (!split.applied) {
+      continue;
+    }
+    ++applied;
+    for (const analyzer::FittedPart& part : split.parts) {
+      fitted_modules += part.module >= 0 ? 1 : 0;
+    }
+    max_abs = std::max(max_abs, split.residual.max_abs);
+  }
+  a["splits_applied"] = applied;
+  a["fitted_modules"] = fitted_modules;
+  a["largest_residual"] = max_abs;
+  return a;
+}
+
 }  // namespace
 
 int run_run(const RunOptions& options) {
@@ -272,6 +298,7 @@ int run_run(const RunOptions& options) {
   // errors print it.
   agent_json["fingerprint"] = std::to_string(fingerprint);
   j["agent"] = agent_json;
+  j["approximation"] = approximation_json(*decomposition);
   j["loaded"] = options.load.empty() ? Json() : Json(options.load);
 
   Json training;

@@ -135,6 +135,17 @@ std::string text_summary(const Json& j) {
       agent["arbiter_recommended"].get<bool>() ? " (recommended)" : "",
       agent["learner"].get<std::string>(), agent["alpha"].dump(), agent["gamma"].dump(),
       agent["epsilon"].dump());
+  if (j["approximation"].is_object()) {
+    const Json& a = j["approximation"];
+    const auto splits = a["splits_applied"].get<std::int64_t>();
+    out += fmt::format(
+        "approx    approximate decomposition, never proved: {} group{} split into {} fitted "
+        "module{}, largest residual {:.6g} of the spec's reward (rewardc analyze --approximate says "
+        "where)\n",
+        splits, splits == 1 ? "" : "s", a["fitted_modules"].get<std::int64_t>(),
+        a["fitted_modules"].get<std::int64_t>() == 1 ? "" : "s",
+        a["largest_residual"].get<double>());
+  }
   if (j["loaded"].is_string()) {
     out += fmt::format("loaded    {}, at agent step {}\n", j["loaded"].get<std::string>(),
                        training["agent_steps_before"].get<std::uint64_t>());
