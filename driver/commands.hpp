@@ -31,7 +31,7 @@ struct AnalyzeOptions {
   std::string arbiter;                      // empty: the recommendation
   std::optional<std::uint64_t> max_states;  // nothing: the analyzer's default
   std::uint64_t seed = 0;
-  bool approximate = false;              // the approximate decomposition (docs/report.md)
+  bool approximate = false;              // the approximate decomposition (docs/approximate.md)
   std::vector<std::string> fit_weights;  // `W:NAME=VALUE,...`, with approximate only
 };
 

@@ -26,7 +26,7 @@ void add_approximation_options(CLI::App& command, bool& approximate,
                                std::vector<std::string>& fit_weights) {
   command.add_flag("--approximate", approximate,
                    "Split groups that are not independent into fitted parts (approximate, never "
-                   "proved; docs/report.md)");
+                   "proved; docs/approximate.md)");
   command.add_option("--fit-weight", fit_weights,
                      "With --approximate: weigh the fit by W in the states matching "
                      "W:NAME=VALUE[,NAME=VALUE...] (repeatable)");

@@ -188,7 +188,12 @@ analyzer::FitWeight parse_fit_weight(const analyzer::Model& model, const std::st
     try {
       set = apply_assignment(model, assignment, observation);
     } catch (const UsageError& e) {
-      throw UsageError{fmt::format("--fit-weight {}: {}", text, e.message)};
+      // apply_assignment names `--set`, which this option is not.
+      std::string why = e.message;
+      if (std::string prefix = "--set " + assignment + ": "; why.starts_with(prefix)) {
+        why.erase(0, prefix.size());
+      }
+      throw UsageError{fmt::format("--fit-weight {}: {}", text, why)};
     }
     for (analyzer::SlotId slot : set) {
       weight.assignment.emplace_back(slot, observation[static_cast<std::size_t>(slot)]);

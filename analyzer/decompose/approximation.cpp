@@ -30,7 +30,7 @@ struct Parts {
   std::string rule;
 };
 
-// The rule (docs/report.md, "Approximate decomposition"): the components that the group's terms
+// The rule (docs/approximate.md): the components that the group's terms
 // form when the terms reading the most of its slots are left out, widest first, until there
 // are two or more; left with no term, one part per slot.
 Parts choose_parts(const Decomposition& exact, const Module& m) {

@@ -37,7 +37,7 @@ struct Approximated {
 
 // The exact analysis, then every group it keeps together split approximately (the paper's
 // section 5.2): the parts' local rewards fitted in least squares, and applied where the split
-// saves states (docs/report.md, "Approximate decomposition"). Nothing on an error.
+// saves states (docs/approximate.md). Nothing on an error.
 std::optional<Approximated> decompose_approximately(const Model& model,
                                                     const DecomposeOptions& options,
                                                     grammar::Diagnostics& diagnostics);

@@ -8,6 +8,7 @@
 #include "analyzer/decompose/decompose.hpp"
 #include "analyzer/decompose/term_evaluator.hpp"
 #include "tests/support/front_end.hpp"
+#include "tests/support/run_command.hpp"
 
 using namespace rewardc;
 using namespace rewardc::analyzer;
@@ -282,4 +283,43 @@ reward = if a and b and action == go then 1 else 0;
   Approximated a = approximate(model);
   CHECK(a.decomposition.approximation.splits.empty());
   CHECK(a.decomposition.modules.size() == 1);
+}
+
+TEST_CASE("approximate: the examples gridworld_all and sid_coupled") {
+  {
+    // Equation 6 over 10 goals: each goal 2^-9, c = 2^-10 - 10 x 2^-10 = -9/1024; with k goals
+    // reached the residual is [k = 10] - (2k - 9) / 1024, never 0, largest 1013/1024 with all.
+    Model model = model_of(rewardc::testing::read_source_file("examples/gridworld_all.rwd"));
+    Approximated a = approximate(model);
+    const ApproximateSplit& split = a.decomposition.approximation.splits.at(0);
+    CHECK(split.exact_states == 409600);
+    CHECK(split.split_states == 800);
+    REQUIRE(split.parts.size() == 10);
+    CHECK(split.parts[4].values == std::vector<double>{0, 1.0 / 512});
+    CHECK(split.constant == -9.0 / 1024);
+    CHECK(split.residual.max_abs == Approx(1013.0 / 1024));
+    CHECK(split.residual.nonzero == 1024);
+    CHECK(split.pairs.size() == 45);
+    CHECK(a.decomposition.modules.size() == 10);
+    for (const Module& m : a.decomposition.modules) {
+      CHECK(m.achievement);
+    }
+  }
+  {
+    // The coupled SID: road and obstacles split again (as in the coupled case above, with
+    // P(large) = 1/3 and P(off the road) = 1/2); the street light's own split saves nothing.
+    Model model = model_of(rewardc::testing::read_source_file("examples/sid_coupled.rwd"));
+    Approximated a = approximate(model);
+    const auto& splits = a.decomposition.approximation.splits;
+    REQUIRE(splits.size() == 2);
+    CHECK(splits[0].applied);
+    CHECK(splits[0].exact_states == 10077696);
+    CHECK(splits[0].split_states == 512 + 19683);
+    CHECK(splits[0].residual.max_abs == Approx(5.0 / 3.0));
+    CHECK(!splits[1].applied);
+    REQUIRE(a.decomposition.modules.size() == 3);
+    CHECK(a.decomposition.modules[0].name == "on_road");
+    CHECK(a.decomposition.modules[1].name == "obstacle");
+    CHECK(a.decomposition.modules[2].name == "street_light");
+  }
 }

@@ -143,3 +143,28 @@ TEST_CASE("usage: --help still prints to stdout with status 0") {
     CHECK(r.out.find("Usage:") != std::string::npos);
   }
 }
+
+TEST_CASE("usage: --fit-weight needs --approximate and a positive weight on names of the spec") {
+  const std::string all = source_path("examples/gridworld_all.rwd");
+  const std::string prefix = "rewardc: error: --fit-weight ";
+  check_usage_errors({
+      {{"analyze", all, "--fit-weight", "10:visited=true"},
+       "rewardc: error: --fit-weight needs --approximate\n"},
+      {{"run", all, "--env", "gridworld", "--fit-weight", "10:visited=true"},
+       "rewardc: error: --fit-weight needs --approximate\n"},
+      {{"analyze", all, "--approximate", "--fit-weight", "10"},
+       prefix + "10: expected WEIGHT:NAME=VALUE[,NAME=VALUE...], such as '10:visited=true'\n"},
+      {{"compile", all, "-o", "-", "--approximate", "--fit-weight", "x:visited=true"},
+       prefix + "x:visited=true: the weight 'x' is not a positive number\n"},
+      {{"analyze", all, "--approximate", "--fit-weight", "0:visited=true"},
+       prefix + "0:visited=true: the weight '0' is not a positive number\n"},
+      {{"analyze", all, "--approximate", "--fit-weight", "-1:x=3"},
+       prefix + "-1:x=3: the weight '-1' is not a positive number\n"},
+      {{"analyze", all, "--approximate", "--fit-weight", "10:visted=true"},
+       prefix + "10:visted=true: unknown sensor 'visted'; did you mean 'visited'?\n"},
+      {{"analyze", all, "--approximate", "--fit-weight", "10:x=3,visited[12]=true"},
+       prefix + "10:x=3,visited[12]=true: 'visited' is indexed [0 .. 9]\n"},
+      {{"analyze", all, "--approximate", "--fit-weight", "10:visited=3"},
+       prefix + "10:visited=3: 'visited' takes true or false\n"},
+  });
+}
