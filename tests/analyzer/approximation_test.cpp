@@ -293,7 +293,7 @@ TEST_CASE("approximate: the examples gridworld_all and sid_coupled") {
     Approximated a = approximate(model);
     const ApproximateSplit& split = a.decomposition.approximation.splits.at(0);
     CHECK(split.exact_states == 409600);
-    CHECK(split.split_states == 800);
+    CHECK(split.split_states == 8000);  // 10 modules of 20 x 20 x 2 states
     REQUIRE(split.parts.size() == 10);
     CHECK(split.parts[4].values == std::vector<double>{0, 1.0 / 512});
     CHECK(split.constant == -9.0 / 1024);
