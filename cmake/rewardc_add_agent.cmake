@@ -4,6 +4,7 @@
 #                     [NAMESPACE <ns>] [DEFINES <NAME=VALUE>...]
 #                     [ARBITER nearest_neighbor|greatest_mass|min_worst_loss]
 #                     [LEARNER q|sarsa|global_greedy|mean]
+#                     [APPROXIMATE [FIT_WEIGHTS <W:NAME=VALUE,...>...]]
 #                     [OUTPUT_NAME <name>])
 #
 # Runs `rewardc compile` to write ${CMAKE_CURRENT_BINARY_DIR}/rewardc_agents/<target>/<name>.hpp
@@ -20,9 +21,9 @@
 include_guard(GLOBAL)
 
 function(rewardc_add_agent target)
-  set(_options "")
+  set(_options APPROXIMATE)
   set(_one SPEC NAMESPACE ARBITER LEARNER OUTPUT_NAME)
-  set(_multi DEFINES)
+  set(_multi DEFINES FIT_WEIGHTS)
   cmake_parse_arguments(PARSE_ARGV 1 _arg "${_options}" "${_one}" "${_multi}")
 
   set(_where "rewardc_add_agent(${target})")
@@ -30,13 +31,15 @@ function(rewardc_add_agent target)
     list(JOIN _arg_UNPARSED_ARGUMENTS " " _extra)
     message(FATAL_ERROR "${_where}: unexpected arguments: ${_extra}\n"
       "Usage: rewardc_add_agent(<target> SPEC <file.rwd> [NAMESPACE <ns>] "
-      "[DEFINES <NAME=VALUE>...] [ARBITER <arbiter>] [LEARNER <learner>] [OUTPUT_NAME <name>])")
+      "[DEFINES <NAME=VALUE>...] [ARBITER <arbiter>] [LEARNER <learner>] "
+      "[APPROXIMATE [FIT_WEIGHTS <weight>...]] [OUTPUT_NAME <name>])")
   endif()
   if(_arg_KEYWORDS_MISSING_VALUES)
     list(JOIN _arg_KEYWORDS_MISSING_VALUES ", " _missing)
     message(FATAL_ERROR "${_where}: no value given for ${_missing}")
   endif()
-  if(target STREQUAL "" OR target MATCHES "^(SPEC|NAMESPACE|DEFINES|ARBITER|LEARNER|OUTPUT_NAME)$")
+  if(target STREQUAL "" OR target MATCHES
+     "^(SPEC|NAMESPACE|DEFINES|ARBITER|LEARNER|OUTPUT_NAME|APPROXIMATE|FIT_WEIGHTS)$")
     message(FATAL_ERROR "rewardc_add_agent: the first argument must be the name of the target "
       "to create, got '${target}'")
   endif()
@@ -89,6 +92,15 @@ function(rewardc_add_agent target)
     endif()
     list(APPEND _args --learner "${_arg_LEARNER}")
   endif()
+  # The approximate decomposition (docs/approximate.md): the header says so in its first lines.
+  if(_arg_APPROXIMATE)
+    list(APPEND _args --approximate)
+  elseif(DEFINED _arg_FIT_WEIGHTS)
+    message(FATAL_ERROR "${_where}: FIT_WEIGHTS needs APPROXIMATE")
+  endif()
+  foreach(_weight IN LISTS _arg_FIT_WEIGHTS)
+    list(APPEND _args --fit-weight "${_weight}")
+  endforeach()
   set(_name "${target}")
   if(DEFINED _arg_OUTPUT_NAME)
     if(NOT _arg_OUTPUT_NAME MATCHES "^[A-Za-z0-9_][A-Za-z0-9_.-]*$")

@@ -58,10 +58,14 @@ rewardc_add_agent(codegen_ranges SPEC codegen/specs/ranges.rwd)
 rewardc_add_agent(codegen_language SPEC codegen/specs/language.rwd)
 rewardc_add_agent(codegen_families SPEC codegen/specs/families.rwd)
 rewardc_add_agent(codegen_grid SPEC codegen/specs/grid.rwd)
+rewardc_add_agent(codegen_gridworld_all SPEC ${PROJECT_SOURCE_DIR}/examples/gridworld_all.rwd
+  NAMESPACE gen_grid_all APPROXIMATE)
+rewardc_add_agent(codegen_sid_coupled SPEC ${PROJECT_SOURCE_DIR}/examples/sid_coupled.rwd
+  NAMESPACE gen_sid_coupled APPROXIMATE)
 rewardc_add_test(codegen_tests codegen/codegen_test.cpp)
 target_link_libraries(codegen_tests PRIVATE codegen_gridworld codegen_sid codegen_fruit
   codegen_names codegen_constructs codegen_ranges codegen_language codegen_families codegen_grid
-  rewardc::codegen)
+  codegen_gridworld_all codegen_sid_coupled rewardc::codegen)
 # The same headers at -O3, where the warnings of the optimizer's flow analysis appear: built
 # with the tests, so that with REWARDC_WERROR a warning fails the build; run, it does nothing.
 # Not rewardc::options: a user's flags, without the project's allowance for GCC 12's -Wrestrict.
@@ -70,7 +74,7 @@ target_compile_options(codegen_optimized_headers PRIVATE -O3 -Wall -Wextra -Wped
   $<$<BOOL:${REWARDC_WERROR}>:-Werror>)
 target_link_libraries(codegen_optimized_headers PRIVATE codegen_gridworld codegen_sid
   codegen_fruit codegen_names codegen_constructs codegen_ranges codegen_language codegen_families
-  codegen_grid)
+  codegen_grid codegen_gridworld_all codegen_sid_coupled)
 add_test(NAME "codegen: the generated headers build warning-free at -O3"
   COMMAND codegen_optimized_headers)
 

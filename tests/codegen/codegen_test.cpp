@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <catch2/catch.hpp>
 
+#include "analyzer/decompose/fingerprint.hpp"
 #include "analyzer/decompose/separability.hpp"
 #include "analyzer/dynamic/dynamic_modules.hpp"
 #include "codegen/header.hpp"
@@ -20,9 +21,12 @@
 #include "codegen_names.hpp"
 #include "codegen_ranges.hpp"
 #include "codegen_sid.hpp"
+#include "codegen_gridworld_all.hpp"
+#include "codegen_sid_coupled.hpp"
 #include "rewardc/gridworld.hpp"
 #include "rewardc/sid.hpp"
 #include "tests/support/analysis.hpp"
+#include "tests/support/front_end.hpp"
 #include "tests/support/run_command.hpp"
 
 using namespace rewardc::analyzer;
@@ -470,5 +474,60 @@ TEST_CASE("a generated agent merges exactly as the dynamic agent does", "[codege
     check_same_merges(gen, dyn);
     REQUIRE(dyn.merged_modules().size() > 1);
     CHECK(dyn.merged_modules()[0].loss_marks > 0);
+  }
+}
+
+TEST_CASE("an approximate agent: generated modules and learning equal the dynamic agent's",
+          "[codegen][approximate]") {
+  auto approximate = [](const char* path) {
+    auto front = rewardc::testing::run_front_end(read_source_file(path), path, {});
+    REQUIRE(front.model);
+    rewardc::grammar::Diagnostics diagnostics;
+    std::optional<Approximated> a = decompose_approximately(*front.model, {}, diagnostics);
+    REQUIRE(a);
+    return std::move(*a);
+  };
+  auto check_modules = [](const Approximated& a, auto module_reward, auto reward, int count) {
+    REQUIRE(count == static_cast<int>(a.decomposition.modules.size()));
+    Evaluator evaluator(a.model);
+    DynamicModules modules(a.model, a.decomposition);
+    std::size_t mismatches = 0;
+    for_states(a.model, [&](const std::vector<std::int32_t>& obs, std::int32_t action) {
+      // The header's reward() is the spec's; its modules are the fitted ones.
+      bool same = same_bits(reward(obs.data(), action), evaluator.reward(obs, action));
+      int k = 0;
+      for (std::int32_t group = 0; group < modules.group_count(); ++group) {
+        for (std::int64_t i = 0; i < modules.family_size(group); ++i, ++k) {
+          same = same && same_bits(module_reward(k, obs.data(), action),
+                                   modules.reward(group, i, obs, action));
+        }
+      }
+      mismatches += same ? 0 : 1;
+    });
+    CHECK(mismatches == 0);
+  };
+  SECTION("equation 6") {
+    Approximated a = approximate("examples/gridworld_all.rwd");
+    check_modules(a, gen_grid_all::module_reward, gen_grid_all::reward, gen_grid_all::module_count);
+    CHECK(gen_grid_all::fingerprint == fingerprint(a.model, a.decomposition));
+    rewardc::AgentConfig config = gen_grid_all::default_config();
+    config.seed = 17;
+    rewardc::GridWorld env_gen;
+    rewardc::GridWorld env_dyn;
+    auto gen = gen_grid_all::make_agent(env_gen.layout(), config);
+    Dynamic dyn(DynamicModules(a.model, a.decomposition), env_dyn.layout(), config);
+    run_side_by_side(gen, dyn, env_gen, env_dyn, 100'000);
+  }
+  SECTION("SID with a coupled term") {
+    Approximated a = approximate("examples/sid_coupled.rwd");
+    check_modules(a, gen_sid_coupled::module_reward, gen_sid_coupled::reward,
+                  gen_sid_coupled::module_count);
+    rewardc::AgentConfig config = gen_sid_coupled::default_config();
+    config.seed = 3;
+    rewardc::SidWorld env_gen;
+    rewardc::SidWorld env_dyn;
+    auto gen = gen_sid_coupled::make_agent(env_gen.layout(), config);
+    Dynamic dyn(DynamicModules(a.model, a.decomposition), env_dyn.layout(), config);
+    run_side_by_side(gen, dyn, env_gen, env_dyn, 100'000);
   }
 }

@@ -10,6 +10,8 @@
 #include "codegen_names.hpp"
 #include "codegen_ranges.hpp"
 #include "codegen_sid.hpp"
+#include "codegen_sid_coupled.hpp"
+#include "codegen_gridworld_all.hpp"
 
 // The layouts instantiate add_sensor, the agents the runtime's hot path.
 int main() {

@@ -193,6 +193,7 @@ EOF
     expect_error 'rewardc_add_agent(a SPEC t.rwd NAMESPACE 1x)' 'NAMESPACE must be a C++ namespace name'
     expect_error 'rewardc_add_agent(a SPEC t.rwd OUTPUT_NAME sub/a)' 'OUTPUT_NAME must be a plain file name'
     expect_error 'rewardc_add_agent(a SPEC t.rwd ARBITER)' 'no value given for ARBITER'
+    expect_error 'rewardc_add_agent(a SPEC t.rwd FIT_WEIGHTS 2:x=1)' 'FIT_WEIGHTS needs APPROXIMATE'
     expect_error 'rewardc_add_agent(a SPEC t.rwd EXTRA)' 'unexpected arguments: EXTRA'
     expect_error 'add_library(a INTERFACE)
 rewardc_add_agent(a SPEC t.rwd)' "a target named 'a' already exists"
