@@ -831,3 +831,48 @@ TEST_CASE("run --merge auto: a spec of one module is refused, checkpoints carry 
   CHECK(tight.exit_code == 1);
   CHECK(contains(tight.err, "merged states; the bound is 1"));
 }
+
+TEST_CASE("run --approximate: the summary says approximate, and checkpoints keep the two apart",
+          "[approximate]") {
+  // Equation 6 over 3 goals on 5 x 5: the exact agent is one module of 200 states, the
+  // approximate one three achievements of 50, each paying 1/4, with the residual 1/2 where
+  // every goal is reached (tests/analyzer/approximation_test.cpp).
+  const std::string all = source_path("examples/gridworld_all.rwd");
+  auto args = [&](std::vector<std::string> more) {
+    std::vector<std::string> a{"run", all, "--env", "gridworld", "-D", "N=3", "-D", "SIZE=5"};
+    a.insert(a.end(), more.begin(), more.end());
+    return a;
+  };
+  CommandResult text = run_rewardc(args({"--steps", "20000", "--approximate"}));
+  INFO(text.err);
+  REQUIRE(text.exit_code == 0);
+  CHECK(contains(text.out, "\nagent     3 modules in 3 groups, 600 table entries;"));
+  CHECK(contains(text.out,
+                 "\napprox    approximate decomposition, never proved: 1 group split into 3 "
+                 "fitted modules, largest residual 0.5 of the spec's reward (rewardc analyze "
+                 "--approximate says where)\n"));
+  nlohmann::json approximate = run_json(args({"--steps", "20000", "--approximate"}));
+  CHECK(approximate["approximation"]["splits_applied"] == 1);
+  CHECK(approximate["approximation"]["fitted_modules"] == 3);
+  CHECK(approximate["approximation"]["largest_residual"] == 0.5);
+  // The spec's return is the spec's reward: 1 once all three goals are reached (and the
+  // greedy agent reaches them).
+  CHECK(approximate["evaluation"]["after"]["terminated_rate"] == 1.0);
+  nlohmann::json exact = run_json(args({"--steps", "200"}));
+  CHECK(exact["approximation"].is_null());
+  CHECK(exact["agent"]["modules"] == 1);
+  CHECK(exact["agent"]["fingerprint"] != approximate["agent"]["fingerprint"]);
+  CommandResult plain = run_rewardc(args({"--steps", "200"}));
+  CHECK(!contains(plain.out, "approx"));
+
+  TempDir dir;
+  const std::string checkpoint = dir.file("approximate.ckpt");
+  REQUIRE(run_rewardc(args({"--steps", "500", "--approximate", "--save", checkpoint})).exit_code ==
+          0);
+  CommandResult into_exact = run_rewardc(args({"--steps", "10", "--load", checkpoint}));
+  CHECK(into_exact.exit_code == 1);
+  CHECK(contains(into_exact.err, "written for another spec"));
+  CommandResult again =
+      run_rewardc(args({"--steps", "10", "--approximate", "--load", checkpoint}));
+  CHECK(again.exit_code == 0);
+}
