@@ -181,8 +181,9 @@ int main(int argc, char** argv) {
                     "The default configuration's learner (default: q)");
   add_integer_option(*compile_command, "--max-states", compile.max_states, max_states,
                      "Largest module state count allowed (default 2^24)");
-  add_integer_option(*compile_command, "--seed", compile.seed, seeds,
-                     "Seed of the analysis's randomized tests and of the fit's samples (default 0)");
+  add_integer_option(
+      *compile_command, "--seed", compile.seed, seeds,
+      "Seed of the analysis's randomized tests and of the fit's samples (default 0)");
   add_approximation_options(*compile_command, compile.approximate, compile.fit_weights);
 
   if (std::optional<int> status = parse_command_line(app, argc, argv, "rewardc")) {

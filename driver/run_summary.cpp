@@ -140,7 +140,8 @@ std::string text_summary(const Json& j) {
     const auto splits = a["splits_applied"].get<std::int64_t>();
     out += fmt::format(
         "approx    approximate decomposition, never proved: {} group{} split into {} fitted "
-        "module{}, largest residual {:.6g} of the spec's reward (rewardc analyze --approximate says "
+        "module{}, largest residual {:.6g} of the spec's reward (rewardc analyze --approximate "
+        "says "
         "where)\n",
         splits, splits == 1 ? "" : "s", a["fitted_modules"].get<std::int64_t>(),
         a["fitted_modules"].get<std::int64_t>() == 1 ? "" : "s",

@@ -165,10 +165,10 @@ analyzer::FitWeight parse_fit_weight(const analyzer::Model& model, const std::st
   weight.text = text;
   std::size_t colon = text.find(':');
   if (colon == std::string::npos || colon + 1 == text.size()) {
-    throw UsageError{fmt::format(
-        "--fit-weight {}: expected WEIGHT:NAME=VALUE[,NAME=VALUE...], such as "
-        "'10:visited=true'",
-        text)};
+    throw UsageError{
+        fmt::format("--fit-weight {}: expected WEIGHT:NAME=VALUE[,NAME=VALUE...], such as "
+                    "'10:visited=true'",
+                    text)};
   }
   std::string number = text.substr(0, colon);
   std::optional<double> parsed = parse_number(number);

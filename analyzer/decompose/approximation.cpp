@@ -10,7 +10,9 @@
 #include <limits>
 #include <map>
 #include <set>
+#include <unordered_map>
 
+#include "analyzer/decompose/separability.hpp"
 #include "analyzer/decompose/union_find.hpp"
 
 namespace rewardc::analyzer::decompose_internal {
@@ -118,7 +120,7 @@ std::string assignment_text(const Model& model, const std::vector<SlotId>& slots
 
 std::optional<ApproximateSplit> fit_split(const Model& model, const Decomposition& exact,
                                           std::int32_t index, TermEvaluator& evaluator,
-                                          const DecomposeOptions& options) {
+                                          const DecomposeOptions& options, std::int64_t& work) {
   const Module& m = exact.modules[static_cast<std::size_t>(index)];
   if (m.reward_slots.size() < 2 || m.family >= 0 || m.reads_action) {
     return std::nullopt;
@@ -165,9 +167,9 @@ std::optional<ApproximateSplit> fit_split(const Model& model, const Decompositio
       }
     }
     if (entries > fit_part_limit) {
-      split.not_applied = fmt::format(
-          "part {} has more than {} table entries, more than one fitted table may have", k + 1,
-          fit_part_limit);
+      split.not_applied =
+          fmt::format("part {} has more than {} table entries, more than one fitted table may have",
+                      k + 1, fit_part_limit);
       return split;
     }
     column_base.push_back(unknowns);
@@ -175,13 +177,33 @@ std::optional<ApproximateSplit> fit_split(const Model& model, const Decompositio
     part.values.assign(entries, 0.0);
   }
   if (unknowns > fit_unknown_limit) {
-    split.not_applied = fmt::format(
-        "its parts' tables have {} entries in all; at most {} are fitted at once", unknowns - 1,
-        fit_unknown_limit - 1);
+    split.not_applied =
+        fmt::format("its parts' tables have {} entries in all; at most {} are fitted at once",
+                    unknowns - 1, fit_unknown_limit - 1);
     return split;
   }
-  split.sampled = !split.domain_states.exact() || split.domain_states.value() > fit_enumeration_limit;
+  split.sampled =
+      !split.domain_states.exact() || split.domain_states.value() > fit_enumeration_limit;
   split.fitted_states = split.sampled ? fit_samples : split.domain_states.value();
+  // An expensive reward is fitted on fewer states, drawn at random.
+  std::unordered_map<ExprId, std::int64_t> costs;
+  std::int64_t cost = 1;
+  for (const Piece& piece : m.pieces) {
+    cost += expression_cost(model, exact.terms[static_cast<std::size_t>(piece.term)].expr, costs);
+    cost = std::min(cost, fit_work_limit);
+  }
+  const auto affordable = static_cast<std::uint64_t>(fit_work_limit / cost);
+  if (split.fitted_states > affordable) {
+    split.sampled = true;
+    split.fitted_states = std::max(affordable, fit_min_samples);
+  }
+  const auto needed = static_cast<std::int64_t>(split.fitted_states) * cost * 2;
+  if (needed > work) {
+    split.not_applied = "not fitted: the fits of this analysis have spent their work budget";
+    split.fitted_states = 0;
+    return split;
+  }
+  work -= needed;
 
   // The states fitted, the same sequence on each pass: every assignment in mixed radix, or
   // uniform draws seeded by the analysis seed and the module.
@@ -191,7 +213,8 @@ std::optional<ApproximateSplit> fit_split(const Model& model, const Decompositio
   }
   std::vector<std::int32_t> x(n);
   auto for_each_state = [&](auto&& visit) {
-    std::uint64_t random = options.seed ^ (0x5851f42d4c957f2dULL * (static_cast<std::uint64_t>(index) + 1));
+    std::uint64_t random =
+        options.seed ^ (0x5851f42d4c957f2dULL * (static_cast<std::uint64_t>(index) + 1));
     for (std::uint64_t i = 0; i < split.fitted_states; ++i) {
       std::uint64_t rest = i;
       for (std::size_t j = n; j-- > 0;) {
@@ -365,14 +388,15 @@ std::optional<ApproximateSplit> fit_split(const Model& model, const Decompositio
   }
   const char* states = split.sampled ? "states sampled" : "states";
   if (residual.nonzero == 0) {
-    residual.where = fmt::format("zero in every one of the {} {}: the parts add up to the group's "
-                                 "reward there",
-                                 split.fitted_states, states);
+    residual.where = fmt::format(
+        "zero in every one of the {} {}: the parts add up to the group's "
+        "reward there",
+        split.fitted_states, states);
   } else {
-    residual.where = fmt::format("not zero in {} of the {} {} ({:.1f}%); largest, {:+.6g}, at {}",
-                                 residual.nonzero, split.fitted_states, states,
-                                 100.0 * residual.nonzero_share, residual.worst_value,
-                                 assignment_text(model, slots, residual.worst));
+    residual.where =
+        fmt::format("not zero in {} of the {} {} ({:.1f}%); largest, {:+.6g}, at {}",
+                    residual.nonzero, split.fitted_states, states, 100.0 * residual.nonzero_share,
+                    residual.worst_value, assignment_text(model, slots, residual.worst));
     if (!common_slots.empty()) {
       residual.where += fmt::format("; wherever it is not zero, {}",
                                     assignment_text(model, common_slots, common_values));
@@ -434,9 +458,10 @@ Model fitted_model(const Model& model, std::vector<ApproximateSplit>& splits,
         read.op = Op::slot;
         read.span = span;
         read.index = part.slots[j];
-        read.type = slot.domain.kind == DomainKind::boolean       ? Type{TypeKind::boolean, -1}
-                    : slot.domain.kind == DomainKind::enumeration ? Type{TypeKind::enumeration, slot.domain.enumeration}
-                                                                   : Type{TypeKind::number, -1};
+        read.type = slot.domain.kind == DomainKind::boolean ? Type{TypeKind::boolean, -1}
+                    : slot.domain.kind == DomainKind::enumeration
+                        ? Type{TypeKind::enumeration, slot.domain.enumeration}
+                        : Type{TypeKind::number, -1};
         ExprId digit = add(std::move(read));
         auto binary = [&](Op op, ExprId a, ExprId b) {
           Node node;

@@ -53,9 +53,10 @@ void Decomposer::apply_splits() {
       bool one_let = true;
       for (std::int32_t term_id : group.terms) {
         const Term& g = result_.terms[static_cast<std::size_t>(term_id)];
-        bool inside = !g.reads.empty() && std::all_of(g.reads.begin(), g.reads.end(), [&](SlotId r) {
-          return std::binary_search(part.slots.begin(), part.slots.end(), r);
-        });
+        bool inside =
+            !g.reads.empty() && std::all_of(g.reads.begin(), g.reads.end(), [&](SlotId r) {
+              return std::binary_search(part.slots.begin(), part.slots.end(), r);
+            });
         if (inside) {
           one_let = one_let && g.let >= 0 && (let < 0 || let == g.let);
           let = g.let;
@@ -159,8 +160,10 @@ std::optional<Approximated> decompose_approximately(const Model& model,
   }
   TermEvaluator evaluator(model, exact->terms, exact->pin_values);
   std::vector<ApproximateSplit> splits;
+  std::int64_t work = fits_work_limit;
   for (std::size_t m = 0; m < exact->modules.size(); ++m) {
-    if (auto split = fit_split(model, *exact, static_cast<std::int32_t>(m), evaluator, options)) {
+    if (auto split =
+            fit_split(model, *exact, static_cast<std::int32_t>(m), evaluator, options, work)) {
       splits.push_back(std::move(*split));
     }
   }

@@ -70,13 +70,13 @@ struct Piece {
 // How a group of terms sharing slots was split, or why it was not. Every split made is
 // proved (syntactic, exact, classes); random tests only ever keep slots together.
 enum class SplitMethod : std::uint8_t {
-  syntactic,   // the module's terms read only its own sensors: nothing to prove
-  exact,       // decided by enumerating every point of the terms' domain
-  classes,     // decided by enumerating one value per value class (value_classes.hpp)
-  randomized,  // not separable: random tests found an interaction between every part
-  unproved,    // too large to decide and no interaction found: kept together, unproved
-  too_large,   // the domain was too large to test; the terms stay one module
-  not_finite,  // separable, but no pin values make every part finite; the terms stay one module
+  syntactic,    // the module's terms read only its own sensors: nothing to prove
+  exact,        // decided by enumerating every point of the terms' domain
+  classes,      // decided by enumerating one value per value class (value_classes.hpp)
+  randomized,   // not separable: random tests found an interaction between every part
+  unproved,     // too large to decide and no interaction found: kept together, unproved
+  too_large,    // the domain was too large to test; the terms stay one module
+  not_finite,   // separable, but no pin values make every part finite; the terms stay one module
   approximate,  // a part of an approximate split (Approximation): fitted, never proved
 };
 
@@ -240,10 +240,10 @@ struct FittedPart {
 
 // Where the fitted sum differs from the group's reward, over the states fitted.
 struct Residual {
-  double max_abs = 0;          // the largest |reward - approximation|
-  double rms = 0;              // root mean square, weighted like the fit
-  std::uint64_t nonzero = 0;   // states where it is not zero (above the tolerance)
-  double nonzero_share = 0;    // of the states fitted
+  double max_abs = 0;               // the largest |reward - approximation|
+  double rms = 0;                   // root mean square, weighted like the fit
+  std::uint64_t nonzero = 0;        // states where it is not zero (above the tolerance)
+  double nonzero_share = 0;         // of the states fitted
   std::vector<std::int32_t> worst;  // an assignment of the group's slots where max_abs is reached
   double worst_value = 0;           // the residual there, signed
   // Slots that hold one value in every state where the residual is not zero, with that value:
@@ -273,16 +273,16 @@ struct FitWeight {
 // One group that the exact analysis keeps together, split approximately into parts, each with
 // a local reward fitted in least squares to the group's reward (the paper's section 5.2).
 struct ApproximateSplit {
-  std::int32_t exact_module = -1;       // in the exact decomposition
-  std::string group;                    // that module's name
-  std::vector<std::int32_t> terms;      // the group's terms (indices into Decomposition::terms)
-  std::vector<SlotId> slots;            // the group's reward slots, sorted
-  std::string rule;                     // how the parts were chosen (docs/report.md)
+  std::int32_t exact_module = -1;   // in the exact decomposition
+  std::string group;                // that module's name
+  std::vector<std::int32_t> terms;  // the group's terms (indices into Decomposition::terms)
+  std::vector<SlotId> slots;        // the group's reward slots, sorted
+  std::string rule;                 // how the parts were chosen (docs/report.md)
   std::vector<FittedPart> parts;
-  double constant = 0;        // the fit's intercept, added to the constant offset
-  bool sampled = false;       // states drawn at random (seeded), not enumerated
+  double constant = 0;   // the fit's intercept, added to the constant offset
+  bool sampled = false;  // states drawn at random (seeded), not enumerated
   std::uint64_t fitted_states = 0;
-  StateCount domain_states;   // every assignment of `slots`
+  StateCount domain_states;  // every assignment of `slots`
   std::uint64_t seed = 0;
   Residual residual;
   std::uint64_t exact_states = 0;  // the exact module's states

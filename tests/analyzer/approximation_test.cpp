@@ -6,9 +6,11 @@
 #include <catch2/catch.hpp>
 
 #include "analyzer/decompose/decompose.hpp"
+#include "analyzer/decompose/separability.hpp"
 #include "analyzer/decompose/term_evaluator.hpp"
 #include "tests/support/front_end.hpp"
 #include "tests/support/run_command.hpp"
+#include "tests/support/spec_generator.hpp"
 
 using namespace rewardc;
 using namespace rewardc::analyzer;
@@ -70,7 +72,8 @@ TEST_CASE("approximate: equation 6 over three goals, fitted by hand") {
   // 0] = 1/4 - 0, c = E[R] - 3a/2 = 1/8 - 3/8 = -1/4.
   REQUIRE(split.parts.size() == 3);
   for (std::size_t k = 0; k < 3; ++k) {
-    CHECK(split.parts[k].slots == std::vector<SlotId>{slot(model, "visited[" + std::to_string(k) + "]")});
+    CHECK(split.parts[k].slots ==
+          std::vector<SlotId>{slot(model, "visited[" + std::to_string(k) + "]")});
     CHECK(split.parts[k].values == std::vector<double>{0.0, 0.25});
     CHECK(split.parts[k].low == 0);
     CHECK(split.parts[k].high == 0.25);
@@ -112,7 +115,8 @@ TEST_CASE("approximate: equation 6 over three goals, fitted by hand") {
     CHECK(split.parts[k].module == static_cast<std::int32_t>(k));
     REQUIRE(m.terms.size() == 1);
     CHECK(d.terms[static_cast<std::size_t>(m.terms[0])].fitted_split == 0);
-    CHECK(d.terms[static_cast<std::size_t>(m.terms[0])].fitted_part == static_cast<std::int32_t>(k));
+    CHECK(d.terms[static_cast<std::size_t>(m.terms[0])].fitted_part ==
+          static_cast<std::int32_t>(k));
   }
   CHECK(split.exact_states == 40);
   CHECK(split.split_states == 30);
@@ -123,8 +127,8 @@ TEST_CASE("approximate: equation 6 over three goals, fitted by hand") {
   for (const Module& m : d.modules) {
     sum += evaluator.module_at(m, observation, 0);
   }
-  CHECK(sum == 0.25);                                // -1/4 + 2/4
-  CHECK(evaluator.reward(observation, 0) == 0);      // the spec's reward is unchanged
+  CHECK(sum == 0.25);                            // -1/4 + 2/4
+  CHECK(evaluator.reward(observation, 0) == 0);  // the spec's reward is unchanged
   observation = {2, 1, 1, 1};
   CHECK(evaluator.reward(observation, 0) == 1);
 }
@@ -322,4 +326,70 @@ TEST_CASE("approximate: the examples gridworld_all and sid_coupled") {
     CHECK(a.decomposition.modules[1].name == "obstacle");
     CHECK(a.decomposition.modules[2].name == "street_light");
   }
+}
+
+TEST_CASE("approximate: random specs fit consistently", "[approximate][generated]") {
+  // Over generated specs: every split applied saves states, its parts' modules read exactly the
+  // parts' slots, and where the fit enumerated every state the residual it reports bounds the
+  // difference between the group's reward and the fitted modules at any state.
+  int applied = 0;
+  for (std::uint64_t seed = 0; seed < 60; ++seed) {
+    std::string text = rewardc::testing::generate_spec(seed, "generated");
+    INFO("seed " << seed << "\n" << text);
+    grammar::SourceFile file("generated.rwd", text);
+    grammar::Diagnostics diagnostics;
+    std::optional<ast::Spec> spec = grammar::parse(file, diagnostics);
+    REQUIRE(spec);
+    std::optional<Model> model = resolve(*spec, {}, diagnostics);
+    REQUIRE(model);
+    grammar::Diagnostics exact_diagnostics;
+    std::optional<Decomposition> exact = decompose(*model, {}, exact_diagnostics);
+    grammar::Diagnostics approximate_diagnostics;
+    std::optional<Approximated> a = decompose_approximately(*model, {}, approximate_diagnostics);
+    if (!exact || !a) {
+      continue;  // too large, constant: the two may differ only in what they refuse
+    }
+    TermEvaluator exact_terms(*model, exact->terms, exact->pin_values);
+    TermEvaluator fitted_terms(a->model, a->decomposition.terms, a->decomposition.pin_values);
+    rewardc::analyzer::SplitMix64 rng(seed);
+    for (const ApproximateSplit& split : a->decomposition.approximation.splits) {
+      if (!split.applied) {
+        continue;
+      }
+      ++applied;
+      CHECK(split.split_states < split.exact_states);
+      const Module& group = exact->modules.at(static_cast<std::size_t>(split.exact_module));
+      for (const FittedPart& part : split.parts) {
+        if (part.module >= 0) {
+          CHECK(a->decomposition.modules.at(static_cast<std::size_t>(part.module)).reward_slots ==
+                part.slots);
+        }
+      }
+      if (split.sampled) {
+        continue;
+      }
+      std::vector<std::int32_t> obs;
+      for (const Slot& s : model->slots) {
+        obs.push_back(s.domain.low);
+      }
+      for (int k = 0; k < 50; ++k) {
+        for (std::size_t s = 0; s < obs.size(); ++s) {
+          obs[s] = model->slots[s].domain.low +
+                   static_cast<std::int32_t>(rng.below(model->slots[s].domain.size()));
+        }
+        double fitted = split.constant;
+        for (const FittedPart& part : split.parts) {
+          if (part.module >= 0) {
+            fitted += fitted_terms.module_at(
+                a->decomposition.modules.at(static_cast<std::size_t>(part.module)), obs, 0);
+          }
+        }
+        double reward = exact_terms.module_at(group, obs, 0);
+        CHECK(std::fabs(reward - fitted) <=
+              split.residual.max_abs + 1e-9 * (1 + std::fabs(reward)));
+      }
+    }
+  }
+  // The generator draws groups that are not separable often enough for this to test something.
+  CHECK(applied >= 10);
 }
