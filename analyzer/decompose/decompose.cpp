@@ -76,6 +76,7 @@ std::optional<Decomposition> Decomposer::run() {
   recommend_arbiter();
   find_merge_candidates();
   if (splits_ != nullptr) {
+    add_residual_candidates();
     // The modules sum to the fit, not to the spec's reward: the residual is what the fit
     // checked, and each fitted module must compute its table exactly.
     check_fitted_modules();

@@ -108,6 +108,7 @@ class Decomposer {
 
   // merge_candidates.cpp
   void find_merge_candidates();
+  void add_residual_candidates();
 
   void warning(Span span, std::string message) {
     diagnostics_.warning(span, message);

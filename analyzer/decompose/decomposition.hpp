@@ -198,6 +198,7 @@ enum class MergeReason : std::uint8_t {
   opposite_signs,  // one's reward can be positive and the other's negative
   shared_sensors,  // both see a sensor element, so one change of it moves both states
   discarded,       // under nearest neighbor, one's highest reward is at most the other's lowest
+  residual,        // two fitted parts of an approximate split whose residual is not zero
 };
 
 // A pair of modules whose rewards can pull against each other, and the state of a module merged
@@ -279,7 +280,9 @@ struct ApproximateSplit {
   std::vector<SlotId> slots;        // the group's reward slots, sorted
   std::string rule;                 // how the parts were chosen (docs/report.md)
   std::vector<FittedPart> parts;
-  double constant = 0;   // the fit's intercept, added to the constant offset
+  // The fit's intercept: part of the approximation and its residual, but not of the constant
+  // offset, which the agent pays where an episode terminates (docs/approximate.md).
+  double constant = 0;
   bool sampled = false;  // states drawn at random (seeded), not enumerated
   std::uint64_t fitted_states = 0;
   StateCount domain_states;  // every assignment of `slots`

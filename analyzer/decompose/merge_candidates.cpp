@@ -208,4 +208,66 @@ void Decomposer::find_merge_candidates() {
   }
 }
 
+// Where an approximate split's residual is not zero between two of its parts, their modules
+// are a candidate whose states are known before training (ResidualPair::region): the reason
+// joins the pair's candidate, or makes one.
+void Decomposer::add_residual_candidates() {
+  if (result_.merge_candidates_skipped) {
+    return;
+  }
+  const std::vector<Module>& modules = result_.modules;
+  bool added = false;
+  for (const ApproximateSplit& split : result_.approximation.splits) {
+    if (!split.applied) {
+      continue;
+    }
+    for (const ResidualPair& pair : split.pairs) {
+      std::int32_t a = split.parts[static_cast<std::size_t>(pair.parts[0])].module;
+      std::int32_t b = split.parts[static_cast<std::size_t>(pair.parts[1])].module;
+      if (a < 0 || b < 0) {
+        continue;
+      }
+      auto found = std::find_if(result_.merge_candidates.begin(), result_.merge_candidates.end(),
+                                [&](const MergeCandidate& c) {
+                                  return !c.within_family && c.modules[0] == a && c.modules[1] == b;
+                                });
+      if (found != result_.merge_candidates.end()) {
+        found->reasons.push_back(MergeReason::residual);
+        continue;
+      }
+      if (++result_.merge_candidate_count > merge_candidate_limit) {
+        continue;
+      }
+      MergeCandidate c;
+      c.modules = {a, b};
+      c.reasons = {MergeReason::residual};
+      std::vector<SlotId> first;
+      std::vector<SlotId> second;
+      for (const SensorUse& use : modules[static_cast<std::size_t>(a)].sensors) {
+        first.push_back(use.slot);
+      }
+      for (const SensorUse& use : modules[static_cast<std::size_t>(b)].sensors) {
+        second.push_back(use.slot);
+      }
+      std::set_intersection(first.begin(), first.end(), second.begin(), second.end(),
+                            std::back_inserter(c.shared));
+      std::set_union(first.begin(), first.end(), second.begin(), second.end(),
+                     std::back_inserter(c.sensors));
+      for (SlotId s : c.sensors) {
+        c.states *=
+            static_cast<std::uint64_t>(model_.slots[static_cast<std::size_t>(s)].domain.size());
+      }
+      result_.merge_candidates.push_back(std::move(c));
+      added = true;
+    }
+  }
+  if (added) {
+    // Side order: a fitted module is a side of its own, so its first module orders it.
+    std::stable_sort(result_.merge_candidates.begin(), result_.merge_candidates.end(),
+                     [](const MergeCandidate& x, const MergeCandidate& y) {
+                       return x.modules < y.modules;
+                     });
+  }
+}
+
 }  // namespace rewardc::analyzer::decompose_internal

@@ -86,6 +86,8 @@ const char* merge_reason_name(MergeReason reason) {
       return "shared_sensors";
     case MergeReason::discarded:
       return "discarded";
+    case MergeReason::residual:
+      return "residual";
   }
   return "";
 }
@@ -105,6 +107,9 @@ std::string merge_reasons_text(const MergeView& view) {
             view.candidate->within_family
                 ? std::string("nearest neighbor ignores one of them")
                 : fmt::format("nearest neighbor ignores {}", fmt::join(view.discarded, " or ")));
+        break;
+      case MergeReason::residual:
+        parts.emplace_back("the approximation's residual is not zero between them");
         break;
     }
   }

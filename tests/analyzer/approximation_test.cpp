@@ -79,7 +79,7 @@ TEST_CASE("approximate: equation 6 over three goals, fitted by hand") {
     CHECK(split.parts[k].high == 0.25);
   }
   CHECK(split.constant == -0.25);
-  CHECK(d.constant_offset == -0.25);
+  CHECK(d.constant_offset == 0);  // the fit's constant is not the agent's to pay
   // With k goals reached the residual is [k = 3] - (-1/4 + k/4): 1/4 (one state), 0 (three),
   // -1/4 (three), 1/2 (one): not zero in 5 of 8, largest 1/2 where all three are reached, and
   // rms sqrt((1/16 + 3/16 + 1/4) / 8) = 1/4.
@@ -120,10 +120,11 @@ TEST_CASE("approximate: equation 6 over three goals, fitted by hand") {
   }
   CHECK(split.exact_states == 40);
   CHECK(split.split_states == 30);
-  // The fitted modules compute their tables: the sum of the modules plus the offset is the fit.
+  // The fitted modules compute their tables: the sum of the modules and the fit's constant is
+  // the fit.
   TermEvaluator evaluator(a.model, d.terms, d.pin_values);
   std::vector<std::int32_t> observation = {2, 1, 0, 1};
-  double sum = d.constant_offset;
+  double sum = d.constant_offset + split.constant;
   for (const Module& m : d.modules) {
     sum += evaluator.module_at(m, observation, 0);
   }
