@@ -1,5 +1,6 @@
 # The decomposition report in its three formats: text, JSON and DOT.
 add_library(rewardc_analyzer_report STATIC
+  approximation_view.cpp
   merge_view.cpp
   module_view.cpp
   proof_summary.cpp

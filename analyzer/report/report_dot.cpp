@@ -1,9 +1,11 @@
 // The DOT report: sensors and modules as a graph, edges saying why a module sees a sensor, and
-// dashed edges between modules that are merge candidates.
+// dashed edges between modules that are merge candidates; an approximate decomposition's fitted
+// modules dashed, in one cluster per split that names its residual.
 #include <map>
 
 #include <fmt/format.h>
 
+#include "analyzer/report/approximation_view.hpp"
 #include "analyzer/report/merge_view.hpp"
 #include "analyzer/report/report.hpp"
 
@@ -37,19 +39,31 @@ std::string report_dot(const Model& model, const Decomposition& d,
   std::string edges;
   std::string nodes;
   int module_id = 0;
+  // Per split, the boxes of its fitted modules.
+  std::map<std::int32_t, std::vector<int>> split_boxes;
   for (const ModuleView& v : module_views(model, d)) {
     const Module& m = *v.module;
     std::string label = v.count > 1
                             ? fmt::format("{}\n{} modules x {} states", v.name, v.count, m.states)
                             : fmt::format("{}\n{} states", v.name, m.states);
-    std::vector<TermLine> lines = term_lines(model, d, source, v);
+    // A fitted term's span is its group's, so a fitted box quotes no term.
+    const Term* fitted = fitted_term(d, m);
+    if (fitted != nullptr) {
+      split_boxes[fitted->fitted_split].push_back(module_id);
+      nodes += fmt::format("  m{} [shape=box, style=dashed, label={}];\n", module_id,
+                           quoted(label + "\nfitted (approximate)"));
+    }
+    std::vector<TermLine> lines =
+        fitted == nullptr ? term_lines(model, d, source, v) : std::vector<TermLine>{};
     for (std::size_t k = 0; k < lines.size() && k < shown_term_lines; ++k) {
       label += "\n" + term_line_text(lines[k]);
     }
     if (lines.size() > shown_term_lines) {
       label += fmt::format("\nand {} more", lines.size() - shown_term_lines);
     }
-    nodes += fmt::format("  m{} [shape=box, style=bold, label={}];\n", module_id, quoted(label));
+    if (fitted == nullptr) {
+      nodes += fmt::format("  m{} [shape=box, style=bold, label={}];\n", module_id, quoted(label));
+    }
     for (std::size_t k = 0; k < m.sensors.size(); ++k) {
       const std::string& name = v.sensor_names[k];
       auto [it, fresh] = sensor_ids.emplace(name, static_cast<int>(sensor_ids.size()));
@@ -76,6 +90,18 @@ std::string report_dot(const Model& model, const Decomposition& d,
         v.views[0], v.views[1],
         quoted(fmt::format("merge: {} states\n{}", v.candidate->states.text(),
                            merge_reasons_text(v))));
+  }
+  // A cluster per applied split around its parts' boxes, naming what the fit costs.
+  for (const auto& [index, boxes] : split_boxes) {
+    const ApproximateSplit& split = d.approximation.splits[static_cast<std::size_t>(index)];
+    nodes += fmt::format(
+        "  subgraph cluster_split{} {{\n    style=dashed;\n    label={};\n", index,
+        quoted(fmt::format("approximate split of {}\nresidual up to {}, RMS {}", split.group,
+                           fit_number(split.residual.max_abs), fit_number(split.residual.rms))));
+    for (int box : boxes) {
+      nodes += fmt::format("    m{};\n", box);
+    }
+    nodes += "  }\n";
   }
   return out + nodes + edges + "}\n";
 }

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "analyzer/report/approximation_view.hpp"
 #include "analyzer/report/merge_view.hpp"
 #include "analyzer/report/report.hpp"
 #include "analyzer/report/report_sizes.hpp"
@@ -84,6 +85,123 @@ std::string domain_text(const Model& model, const Domain& d) {
           fmt::join(model.enumerations[static_cast<std::size_t>(d.enumeration)].members, ", "));
   }
   return "";
+}
+
+Json term_lines_json(const grammar::SourceFile& source, const std::vector<TermLine>& lines) {
+  Json terms = Json::array();
+  for (const TermLine& line : lines) {
+    Json entry = location_json(source, line.span);
+    entry["text"] = line.text;
+    entry["factor"] = line.factor;
+    Json binders = Json::array();
+    for (const BinderRange& b : line.binders) {
+      binders.push_back(Json{{"name", b.name}, {"lo", b.lo}, {"hi", b.hi}});
+    }
+    entry["binders"] = std::move(binders);
+    entry["count"] = line.count;
+    terms.push_back(std::move(entry));
+  }
+  return terms;
+}
+
+Json slots_json(const Model& model, const std::vector<SlotId>& slots) {
+  Json out = Json::array();
+  for (SlotId s : slots) {
+    out.push_back(Json{{"name", model.slots[static_cast<std::size_t>(s)].name}, {"id", s}});
+  }
+  return out;
+}
+
+// `{"a": "true", "c": "2"}`: an assignment by slot name, each value as the spec writes it.
+Json assignment_json(const Model& model,
+                     const std::vector<std::pair<SlotId, std::int32_t>>& assignment) {
+  Json out = Json::object();
+  for (auto [slot, value] : assignment) {
+    out[model.slots[static_cast<std::size_t>(slot)].name] = model.format_value(slot, value);
+  }
+  return out;
+}
+
+// Region indices listed at most per residual pair; past it only `region_size` is given, since
+// a pair of large parts can have millions.
+constexpr std::size_t listed_region = 4096;
+
+// `approximation`: null for the exact analysis, else every field of every split.
+Json approximation_json(const Model& model, const Decomposition& d,
+                        const grammar::SourceFile& source) {
+  if (!d.approximation.enabled) {
+    return nullptr;
+  }
+  ApproximationCounts counts = approximation_counts(d);
+  Json out;
+  out["enabled"] = true;
+  out["proved"] = counts.fitted_modules == 0;
+  out["summary"] = approximation_heading(d);
+  out["fitted_modules"] = counts.fitted_modules;
+  out["applied"] = counts.applied;
+  out["max_abs"] = counts.max_abs;
+  Json weights = Json::array();
+  for (const FitWeight& w : d.approximation.weights) {
+    weights.push_back(Json{{"text", w.text},
+                           {"weight", w.weight},
+                           {"assignment", assignment_json(model, w.assignment)}});
+  }
+  out["weights"] = std::move(weights);
+  Json splits = Json::array();
+  for (const ApproximateSplit& split : d.approximation.splits) {
+    Json entry;
+    entry["group"] = split.group;
+    entry["exact_module"] = split.exact_module;
+    entry["terms"] = term_lines_json(source, split_term_lines(model, d, source, split));
+    entry["term_indices"] = split.terms;
+    entry["slots"] = slots_json(model, split.slots);
+    entry["rule"] = split.rule;
+    Json parts = Json::array();
+    for (const FittedPart& part : split.parts) {
+      parts.push_back(Json{
+          {"slots", slots_json(model, part.slots)},
+          {"values", part.values},
+          {"range", Json::array({part.low, part.high})},
+          {"module", part.module >= 0 ? Json(d.modules[static_cast<std::size_t>(part.module)].name)
+                                      : Json(nullptr)},
+          {"module_index", part.module >= 0 ? Json(part.module) : Json(nullptr)},
+          {"const_array", part.const_array >= 0 ? Json(part.const_array) : Json(nullptr)}});
+    }
+    entry["parts"] = std::move(parts);
+    entry["constant"] = split.constant;
+    entry["sampled"] = split.sampled;
+    entry["fitted_states"] = split.fitted_states;
+    entry["domain_states"] = count_json(split.domain_states);
+    entry["domain_states_log2"] = split.domain_states.log2();
+    entry["seed"] = split.seed;
+    const Residual& r = split.residual;
+    entry["residual"] = Json{{"max_abs", r.max_abs},
+                             {"rms", r.rms},
+                             {"nonzero", r.nonzero},
+                             {"nonzero_share", r.nonzero_share},
+                             {"worst", assignment_json(model, worst_assignment(split))},
+                             {"worst_value", r.worst_value},
+                             {"common", assignment_json(model, r.common)},
+                             {"where", r.where}};
+    entry["exact_states"] = split.exact_states;
+    entry["split_states"] = split.split_states;
+    entry["saved_states"] = saved_states(split);
+    entry["applied"] = split.applied;
+    entry["not_applied"] = split.applied ? Json(nullptr) : Json(split.not_applied);
+    Json pairs = Json::array();
+    for (const ResidualPair& pair : split.pairs) {
+      pairs.push_back(
+          Json{{"parts", pair.parts},
+               {"slots", slots_json(model, pair.slots)},
+               {"region_size", pair.region.size()},
+               {"region", pair.region.size() <= listed_region ? Json(pair.region) : Json(nullptr)},
+               {"max_abs", pair.max_abs}});
+    }
+    entry["pairs"] = std::move(pairs);
+    splits.push_back(std::move(entry));
+  }
+  out["splits"] = std::move(splits);
+  return out;
 }
 
 }  // namespace
@@ -168,8 +286,14 @@ std::string report_json(const Model& model, const Decomposition& d,
       module["achievement_sensor"] =
           v.sensor_names[static_cast<std::size_t>(it - m.sensors.begin())];
     }
-    module["split"] = Json{{"method", split_name(m.split)},
-                           {"decided", split_decided(m.split)},
+    // A fitted module's split is its fit, which decides nothing.
+    const Term* fitted = fitted_term(d, m);
+    module["fitted"] = fitted != nullptr;
+    module["fitted_part"] =
+        fitted != nullptr ? Json{{"split", fitted->fitted_split}, {"part", fitted->fitted_part}}
+                          : Json(nullptr);
+    module["split"] = Json{{"method", fitted != nullptr ? "fitted" : split_name(m.split)},
+                           {"decided", fitted == nullptr && split_decided(m.split)},
                            {"samples", m.split_samples},
                            {"parts", m.split_parts}};
     Json pins = Json::array();
@@ -180,20 +304,9 @@ std::string report_json(const Model& model, const Decomposition& d,
     if (!pins.empty()) {
       module["split"]["pins"] = std::move(pins);
     }
-    Json terms = Json::array();
-    for (const TermLine& line : term_lines(model, d, source, v)) {
-      Json entry = location_json(source, line.span);
-      entry["text"] = line.text;
-      entry["factor"] = line.factor;
-      Json binders = Json::array();
-      for (const BinderRange& b : line.binders) {
-        binders.push_back(Json{{"name", b.name}, {"lo", b.lo}, {"hi", b.hi}});
-      }
-      entry["binders"] = std::move(binders);
-      entry["count"] = line.count;
-      terms.push_back(std::move(entry));
-    }
-    module["terms"] = terms;
+    // A fitted term's span is its group's, which the split quotes; the module quotes nothing.
+    module["terms"] = fitted != nullptr ? Json::array()
+                                        : term_lines_json(source, term_lines(model, d, source, v));
     modules.push_back(std::move(module));
   }
   out["modules"] = modules;
@@ -240,6 +353,7 @@ std::string report_json(const Model& model, const Decomposition& d,
   out["merge_candidate_count"] = d.merge_candidate_count;
   out["merge_candidates_skipped"] = d.merge_candidates_skipped;
   out["proof"] = proof_summary(d);
+  out["approximation"] = approximation_json(model, d, source);
   out["verification"] = Json{
       {"method", d.verification == VerificationMethod::enumeration ? "enumeration" : "sampling"},
       // Enumeration checks every state; sampling only tests, and proves nothing.

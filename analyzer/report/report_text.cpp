@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "analyzer/report/approximation_view.hpp"
 #include "analyzer/report/merge_view.hpp"
 #include "analyzer/report/report.hpp"
 #include "analyzer/report/report_sizes.hpp"
@@ -123,6 +124,75 @@ std::string merge_text(const Model& model, const Decomposition& d, std::size_t v
   return out;
 }
 
+// The approximate splits, one block per group the exact analysis keeps together: what was
+// fitted, what it costs (the residual) and what it saves; nothing without `--approximate`.
+std::string approximation_text(const Model& model, const Decomposition& d,
+                               const grammar::SourceFile& source) {
+  if (!d.approximation.enabled) {
+    return "";
+  }
+  std::string out = "\n";
+  if (d.approximation.splits.empty()) {
+    return out +
+           "approximate splits  none: the exact analysis keeps no module of two or more reward "
+           "sensors together\n";
+  }
+  out +=
+      "approximate splits  (least-squares fits of groups the exact analysis keeps together: "
+      "approximate, not proved)\n";
+  for (const ApproximateSplit& split : d.approximation.splits) {
+    out += fmt::format("  group {}\n", split.group);
+    std::vector<TermLine> lines = split_term_lines(model, d, source, split);
+    for (std::size_t k = 0; k < lines.size() && k < shown_term_lines; ++k) {
+      out += fmt::format("    {:<9} {}  ({})\n", k == 0 ? "terms" : "", term_line_text(lines[k]),
+                         location(source, lines[k].span));
+    }
+    if (lines.size() > shown_term_lines) {
+      out += fmt::format("    {:<9} and {} more\n", "", lines.size() - shown_term_lines);
+    }
+    out += fmt::format("    {:<9} {}\n", "rule", split.rule);
+    for (std::size_t p = 0; p < split.parts.size(); ++p) {
+      const FittedPart& part = split.parts[p];
+      std::string module =
+          part.module >= 0
+              ? fmt::format(", module {}", d.modules[static_cast<std::size_t>(part.module)].name)
+              : "";
+      out += fmt::format("    {:<9} {}: {} .. {}{}\n", fmt::format("part {}", p + 1),
+                         slot_names_text(model, part.slots), fit_number(part.low),
+                         fit_number(part.high), module);
+      std::string table = part_table_text(model, part);
+      if (!table.empty()) {
+        out += fmt::format("    {:<9} {}\n", "", table);
+      }
+    }
+    out += fmt::format("    {:<9} {}{}\n", "constant", fit_number(split.constant),
+                       split.applied ? " (in the offset)" : " (not in the offset: not applied)");
+    out += fmt::format("    {:<9} {}\n", "fitted", fitted_states_text(split));
+    const Residual& r = split.residual;
+    std::string worst = r.max_abs == 0
+                            ? ""
+                            : fmt::format(" ({} at {})", fit_number(r.worst_value),
+                                          assignment_text(model, worst_assignment(split)));
+    out += fmt::format("    {:<9} largest {}{}, RMS {}, not zero on {} of the {} states ({}%)\n",
+                       "residual", fit_number(r.max_abs), worst, fit_number(r.rms),
+                       with_separators(r.nonzero), with_separators(split.fitted_states),
+                       fit_number(r.nonzero_share * 100));
+    if (!r.where.empty()) {
+      out += fmt::format("    {:<9} {}\n", "where", r.where);
+    }
+    std::uint64_t saved = saved_states(split);
+    out += fmt::format(
+        "    {:<9} {} exact, {} split: {}\n", "states", with_separators(split.exact_states),
+        with_separators(split.split_states),
+        saved > 0 ? fmt::format("{} saved", with_separators(saved)) : std::string("none saved"));
+    out += fmt::format("    {:<9} {}\n", "applied",
+                       split.applied ? fmt::format("yes: {} fitted modules replace module {}",
+                                                   split.parts.size(), split.group)
+                                     : fmt::format("no: {}", split.not_applied));
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string report_text(const Model& model, const Decomposition& d,
@@ -131,13 +201,24 @@ std::string report_text(const Model& model, const Decomposition& d,
   TableSizes sizes = table_sizes(model, d);
   std::size_t actions = model.actions.size();
   std::string out;
-  std::string families = d.families.empty() ? ""
-                                            : fmt::format(" ({} famil{})", d.families.size(),
-                                                          d.families.size() == 1 ? "y" : "ies");
+  std::vector<std::string> notes;
+  if (!d.families.empty()) {
+    notes.push_back(
+        fmt::format("{} famil{}", d.families.size(), d.families.size() == 1 ? "y" : "ies"));
+  }
+  ApproximationCounts approximation = approximation_counts(d);
+  if (approximation.fitted_modules > 0) {
+    notes.push_back(fmt::format("{} fitted", approximation.fitted_modules));
+  }
+  std::string noted = notes.empty() ? "" : fmt::format(" ({})", fmt::join(notes, ", "));
   out += fmt::format("{}: {} module{}{} vs 1 monolithic table: {} vs {} entries", model.task,
-                     d.modules.size(), d.modules.size() == 1 ? "" : "s", families,
+                     d.modules.size(), d.modules.size() == 1 ? "" : "s", noted,
                      sizes.modular_entries.text(), sizes.monolithic_entries.text());
   out += d.modules.empty() ? "\n" : fmt::format(" ({})\n", ratio_text(sizes.ratio_log2));
+  // Said before anything else, so that no one reads an approximate decomposition as proved.
+  if (d.approximation.enabled) {
+    out += approximation_heading(d) + "\n";
+  }
 
   for (const ModuleView& v : views) {
     const Module& m = *v.module;
@@ -148,7 +229,19 @@ std::string report_text(const Model& model, const Decomposition& d,
     } else {
       out += fmt::format("module {}\n", v.name);
     }
-    std::vector<TermLine> lines = term_lines(model, d, source, v);
+    // A fitted term's span is its group's: quoting it would pass the fit off as the spec's.
+    const Term* fitted = fitted_term(d, m);
+    const ApproximateSplit* split =
+        fitted == nullptr ? nullptr
+                          : &d.approximation.splits[static_cast<std::size_t>(fitted->fitted_split)];
+    std::vector<TermLine> lines =
+        fitted == nullptr ? term_lines(model, d, source, v) : std::vector<TermLine>{};
+    if (split != nullptr) {
+      out += fmt::format(
+          "  {:<9} fitted (approximate): part {} of {} of the approximate split of {} (approximate "
+          "splits, below)\n",
+          "terms", fitted->fitted_part + 1, split->parts.size(), split->group);
+    }
     for (std::size_t k = 0; k < lines.size() && k < shown_term_lines; ++k) {
       out += fmt::format("  {:<9} {}  ({})\n", k == 0 ? "terms" : "", term_line_text(lines[k]),
                          location(source, lines[k].span));
@@ -203,7 +296,8 @@ std::string report_text(const Model& model, const Decomposition& d,
     }
     out += fmt::format("  {:<9} {} .. {}{}, {} ({})\n", "reward", v.reward_low, v.reward_high,
                        members, sign_text(v.sign),
-                       m.range_method == RangeMethod::enumeration ? "exact, by enumeration"
+                       split != nullptr                             ? "the fitted table's values"
+                       : m.range_method == RangeMethod::enumeration ? "exact, by enumeration"
                        : m.range_method == RangeMethod::classes
                            ? "exact, by enumerating one value per value class"
                            : "interval arithmetic, may be wider than the true range");
@@ -215,7 +309,13 @@ std::string report_text(const Model& model, const Decomposition& d,
       out +=
           fmt::format("  {:<9} achievement: its episode ends when {} becomes true\n", "kind", slot);
     }
-    out += fmt::format("  {:<9} {}\n", "split", split_text(d, m));
+    out += fmt::format(
+        "  {:<9} {}\n", "split",
+        split == nullptr
+            ? split_text(d, m)
+            : fmt::format("approximate: fitted by least squares, not proved; the parts of {} "
+                          "sum to its reward only up to a residual of {}",
+                          split->group, fit_number(split->residual.max_abs)));
     // Pinned slots are at their lowest values unless the pinning had to choose others.
     std::vector<std::string> pins;
     for (SlotId s : moved_pins(model, d, m)) {
@@ -230,6 +330,7 @@ std::string report_text(const Model& model, const Decomposition& d,
     }
   }
 
+  out += approximation_text(model, d, source);
   out += merge_text(model, d, views.size());
 
   out += "\n";
@@ -238,9 +339,11 @@ std::string report_text(const Model& model, const Decomposition& d,
                      states == "1" ? "" : "s", actions, actions == 1 ? "" : "s",
                      sizes.monolithic_entries.text());
   if (d.constant_offset != 0) {
-    out += fmt::format(
-        "{:<12} {} (constant terms: no module holds them; paid where an episode terminates)\n",
-        "offset", d.constant_offset);
+    out +=
+        fmt::format("{:<12} {} ({}: no module holds them; paid where an episode terminates)\n",
+                    "offset", d.constant_offset,
+                    approximation.applied > 0 ? "constant terms and the approximate fits' constants"
+                                              : "constant terms");
   }
   out += fmt::format("{:<12} {} ({}): {}\n", "arbiter", arbiter_name(d.arbiter),
                      d.arbiter_overridden ? fmt::format("set by --arbiter; recommended: {}",
@@ -252,16 +355,26 @@ std::string report_text(const Model& model, const Decomposition& d,
   std::string count = with_separators(static_cast<std::uint64_t>(d.verification_states));
   std::string what = reads_action ? "state-action pairs" : "states";
   out += fmt::format("{:<12} {}\n", "proof", proof_summary(d));
+  // The verification checks the exact analysis's modules; the fitted ones that replace some of
+  // them sum to the reward only up to their residuals, so it says nothing of those.
+  std::string whose =
+      approximation.fitted_modules > 0 ? "the exact analysis's modules'" : "the modules'";
   std::string checked =
       d.verification == VerificationMethod::enumeration
-          ? fmt::format("checked      the modules' rewards sum to the reward on all {} {}", count,
+          ? fmt::format("checked      {} rewards sum to the reward on all {} {}", whose, count,
                         what)
           : fmt::format(
-                "tested       the modules' rewards sum to the reward on {} random {} and on {} "
+                "tested       {} rewards sum to the reward on {} random {} and on {} "
                 "states of a random walk checked group by group (seed {})",
-                count, what,
+                whose, count, what,
                 with_separators(static_cast<std::uint64_t>(d.verification_walk_states)),
                 d.analysis_seed);
+  if (approximation.fitted_modules > 0) {
+    checked += fmt::format(
+        "; the {} fitted modules that replace {} of them do not (residuals under approximate "
+        "splits)",
+        approximation.fitted_modules, approximation.applied);
+  }
   out += checked + "\n";
   if (!d.warnings.empty()) {
     out += fmt::format("{:<12} {}\n", "warnings", d.warnings.size());
