@@ -14,34 +14,18 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/support/files.hpp"
+#include "tests/support/golden.hpp"
 #include "tests/support/run_command.hpp"
 
+using rewardc::testing::check_golden;
 using rewardc::testing::read_file;
+using rewardc::testing::relative;
 using rewardc::testing::run_rewardc;
 using rewardc::testing::source_path;
 
 namespace {
 
 namespace fs = std::filesystem;
-
-// Reports name the spec as given on the command line; goldens hold it relative to the tree.
-std::string relative(std::string text) {
-  const std::string prefix = source_path("");
-  for (std::size_t at; (at = text.find(prefix)) != std::string::npos;) {
-    text.erase(at, prefix.size());
-  }
-  return text;
-}
-
-void check_golden(const std::string& actual, const std::string& golden_name) {
-  fs::path golden = source_path("tests/cli/golden/" + golden_name);
-  const char* update = std::getenv("REWARDC_UPDATE_GOLDEN");
-  if (update != nullptr && std::string(update) == "1") {
-    std::ofstream(golden, std::ios::binary | std::ios::trunc) << actual;
-  }
-  REQUIRE(fs::exists(golden));
-  CHECK(actual == read_file(golden));
-}
 
 const std::string gridworld = source_path("examples/gridworld.rwd");
 const std::string sid = source_path("examples/sid.rwd");
