@@ -141,6 +141,36 @@ std::string fitted_states_text(const ApproximateSplit& split) {
   return fmt::format("enumerated {} of {} states", with_separators(split.fitted_states), domain);
 }
 
+std::size_t applied_parts(const ApproximateSplit& split) {
+  return static_cast<std::size_t>(std::count_if(split.parts.begin(), split.parts.end(),
+                                                [](const FittedPart& p) { return p.module >= 0; }));
+}
+
+std::uint64_t fitted_entries(const Decomposition& d) {
+  std::uint64_t entries = 0;
+  for (const ApproximateSplit& split : d.approximation.splits) {
+    for (const FittedPart& part : split.parts) {
+      entries += part.module >= 0 ? part.values.size() : 0;
+    }
+  }
+  return entries;
+}
+
+std::string approximate_check_text(const Decomposition& d) {
+  ApproximationCounts counts = approximation_counts(d);
+  // The approximate pass replaces the verification by this check, and the exact analysis's
+  // own verification is not carried over: `rewardc analyze` without the option reports it.
+  if (counts.fitted_modules == 0) {
+    return "not repeated here: no split was applied, so the modules are the exact analysis's, "
+           "whose verification `rewardc analyze` without --approximate reports";
+  }
+  return fmt::format(
+      "each of the {} fitted modules computes its table exactly, on all {} entries; the modules "
+      "sum to the fit, not to the reward (the residuals under approximate splits are the "
+      "difference), and the exact analysis's verification is not repeated here",
+      counts.fitted_modules, with_separators(fitted_entries(d)));
+}
+
 std::uint64_t saved_states(const ApproximateSplit& split) {
   return split.split_states > 0 && split.split_states < split.exact_states
              ? split.exact_states - split.split_states

@@ -60,6 +60,16 @@ std::string part_table_text(const Model& model, const FittedPart& part);
 // `enumerated 8 of 8 states`, `sampled 100,000 of about 2^80.0 states (seed 0)`.
 std::string fitted_states_text(const ApproximateSplit& split);
 
+// The parts of an applied split that became modules (a part whose table is all 0 is none).
+std::size_t applied_parts(const ApproximateSplit& split);
+
+// What the approximate pass checked, in place of the exact analysis's verification: `each of
+// the 10 fitted modules computes its table exactly, on all 20 entries; ...`.
+std::string approximate_check_text(const Decomposition& decomposition);
+
+// The entries of the fitted modules' tables, each checked by the approximate pass.
+std::uint64_t fitted_entries(const Decomposition& decomposition);
+
 // The states the split saves (exact minus split, when fewer), else 0.
 std::uint64_t saved_states(const ApproximateSplit& split);
 

@@ -288,14 +288,14 @@ std::string report_json(const Model& model, const Decomposition& d,
       module["achievement_sensor"] =
           v.sensor_names[static_cast<std::size_t>(it - m.sensors.begin())];
     }
-    // A fitted module's split is its fit, which decides nothing.
+    // A fitted module's split method is `approximate`, which decides nothing.
     const Term* fitted = fitted_term(d, m);
     module["fitted"] = fitted != nullptr;
     module["fitted_part"] =
         fitted != nullptr ? Json{{"split", fitted->fitted_split}, {"part", fitted->fitted_part}}
                           : Json(nullptr);
-    module["split"] = Json{{"method", fitted != nullptr ? "fitted" : split_name(m.split)},
-                           {"decided", fitted == nullptr && split_decided(m.split)},
+    module["split"] = Json{{"method", split_name(m.split)},
+                           {"decided", split_decided(m.split)},
                            {"samples", m.split_samples},
                            {"parts", m.split_parts}};
     Json pins = Json::array();
@@ -363,6 +363,18 @@ std::string report_json(const Model& model, const Decomposition& d,
       {"states", d.verification_states},
       {"walk_states", d.verification_walk_states},
       {"seed", d.analysis_seed}};
+  // The approximate pass checks the fitted tables instead (approximate_check_text), and the
+  // exact analysis's counts are not carried over: no field may claim them.
+  if (d.approximation.enabled) {
+    bool fitted = approximation_counts(d).fitted_modules > 0;
+    out["verification"] = Json{{"method", fitted ? "fitted_tables" : "none"},
+                               {"claim", fitted ? "checked" : "none"},
+                               {"states", 0},
+                               {"walk_states", 0},
+                               {"entries", fitted_entries(d)},
+                               {"seed", d.analysis_seed},
+                               {"text", approximate_check_text(d)}};
+  }
   Json warnings = Json::array();
   for (const Warning& w : d.warnings) {
     Json entry{{"message", w.message}};

@@ -80,9 +80,10 @@ std::string split_text(const Decomposition& d, const Module& m) {
       return "not split: at every pin value tried some part could not be shown finite; its "
              "terms stay together";
     case SplitMethod::approximate:
-      return fmt::format("approximate: one of {} fitted parts of a group that is not separable; "
-                         "never proved",
-                         m.split_parts);
+      return fmt::format(
+          "approximate: one of {} fitted parts of a group that is not separable; "
+          "never proved",
+          m.split_parts);
   }
   return "";
 }
@@ -157,10 +158,12 @@ std::string approximation_text(const Model& model, const Decomposition& d,
     out += fmt::format("    {:<9} {}\n", "rule", split.rule);
     for (std::size_t p = 0; p < split.parts.size(); ++p) {
       const FittedPart& part = split.parts[p];
+      // An applied split makes no module of a part whose table is all 0.
       std::string module =
           part.module >= 0
               ? fmt::format(", module {}", d.modules[static_cast<std::size_t>(part.module)].name)
-              : "";
+          : split.applied ? ", no module: its table is all 0"
+                          : "";
       out += fmt::format("    {:<9} {}: {} .. {}{}\n", fmt::format("part {}", p + 1),
                          slot_names_text(model, part.slots), fit_number(part.low),
                          fit_number(part.high), module);
@@ -173,12 +176,8 @@ std::string approximation_text(const Model& model, const Decomposition& d,
                        split.applied ? " (in the offset)" : " (not in the offset: not applied)");
     out += fmt::format("    {:<9} {}\n", "fitted", fitted_states_text(split));
     const Residual& r = split.residual;
-    std::string worst = r.max_abs == 0
-                            ? ""
-                            : fmt::format(" ({} at {})", fit_number(r.worst_value),
-                                          assignment_text(model, worst_assignment(split)));
-    out += fmt::format("    {:<9} largest {}{}, RMS {}, not zero on {} of the {} states ({}%)\n",
-                       "residual", fit_number(r.max_abs), worst, fit_number(r.rms),
+    out += fmt::format("    {:<9} largest {}, RMS {}, not zero on {} of the {} states ({}%)\n",
+                       "residual", fit_number(r.max_abs), fit_number(r.rms),
                        with_separators(r.nonzero), with_separators(split.fitted_states),
                        fit_number(r.nonzero_share * 100));
     if (!r.where.empty()) {
@@ -190,8 +189,8 @@ std::string approximation_text(const Model& model, const Decomposition& d,
         with_separators(split.split_states),
         saved > 0 ? fmt::format("{} saved", with_separators(saved)) : std::string("none saved"));
     out += fmt::format("    {:<9} {}\n", "applied",
-                       split.applied ? fmt::format("yes: {} fitted modules replace module {}",
-                                                   split.parts.size(), split.group)
+                       split.applied ? fmt::format("yes: {} fitted modules replace module '{}'",
+                                                   applied_parts(split), split.group)
                                      : fmt::format("no: {}", split.not_applied));
   }
   return out;
@@ -242,7 +241,7 @@ std::string report_text(const Model& model, const Decomposition& d,
         fitted == nullptr ? term_lines(model, d, source, v) : std::vector<TermLine>{};
     if (split != nullptr) {
       out += fmt::format(
-          "  {:<9} fitted (approximate): part {} of {} of the approximate split of {} (approximate "
+          "  {:<9} fitted (approximate): part {} of {} of group '{}' (approximate "
           "splits, below)\n",
           "terms", fitted->fitted_part + 1, split->parts.size(), split->group);
     }
@@ -317,8 +316,9 @@ std::string report_text(const Model& model, const Decomposition& d,
         "  {:<9} {}\n", "split",
         split == nullptr
             ? split_text(d, m)
-            : fmt::format("approximate: fitted by least squares, not proved; the parts of {} "
-                          "sum to its reward only up to a residual of {}",
+            : fmt::format("approximate: fitted by least squares, not proved; with the other "
+                          "parts of group '{}' it sums to the group's reward only up to a residual "
+                          "of {}",
                           split->group, fit_number(split->residual.max_abs)));
     // Pinned slots are at their lowest values unless the pinning had to choose others.
     std::vector<std::string> pins;
@@ -359,25 +359,20 @@ std::string report_text(const Model& model, const Decomposition& d,
   std::string count = with_separators(static_cast<std::uint64_t>(d.verification_states));
   std::string what = reads_action ? "state-action pairs" : "states";
   out += fmt::format("{:<12} {}\n", "proof", proof_summary(d));
-  // The verification checks the exact analysis's modules; the fitted ones that replace some of
-  // them sum to the reward only up to their residuals, so it says nothing of those.
-  std::string whose =
-      approximation.fitted_modules > 0 ? "the exact analysis's modules'" : "the modules'";
   std::string checked =
       d.verification == VerificationMethod::enumeration
-          ? fmt::format("checked      {} rewards sum to the reward on all {} {}", whose, count,
+          ? fmt::format("checked      the modules' rewards sum to the reward on all {} {}", count,
                         what)
           : fmt::format(
-                "tested       {} rewards sum to the reward on {} random {} and on {} "
+                "tested       the modules' rewards sum to the reward on {} random {} and on {} "
                 "states of a random walk checked group by group (seed {})",
-                whose, count, what,
+                count, what,
                 with_separators(static_cast<std::uint64_t>(d.verification_walk_states)),
                 d.analysis_seed);
-  if (approximation.fitted_modules > 0) {
-    checked += fmt::format(
-        "; the {} fitted modules that replace {} of them do not (residuals under approximate "
-        "splits)",
-        approximation.fitted_modules, approximation.applied);
+  // The approximate pass does not verify that the modules sum to the reward (they sum to the
+  // fit); it checks the fitted tables, and says only that.
+  if (d.approximation.enabled) {
+    checked = "checked      " + approximate_check_text(d);
   }
   out += checked + "\n";
   if (!d.warnings.empty()) {

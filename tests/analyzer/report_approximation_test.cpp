@@ -145,8 +145,9 @@ void apply(const Model& model, Decomposition& d, std::int32_t index) {
     m.states = 2;
     m.reward_low = part.low;
     m.reward_high = part.high;
-    m.split = exact.split;
-    m.split_samples = exact.split_samples;
+    m.split = SplitMethod::approximate;
+    m.split_samples = static_cast<std::int64_t>(split.fitted_states);
+    m.split_parts = static_cast<std::int32_t>(split.parts.size());
     fitted.push_back(m);
   }
   auto at = d.modules.begin() + split.exact_module;
@@ -227,13 +228,13 @@ TEST_CASE("the text report of an approximate decomposition says it is not proved
   // A fitted module quotes no term: the group's text is under its split.
   CHECK(section(out.text, "module a\n") ==
         "module a\n"
-        "  terms     fitted (approximate): part 1 of 3 of the approximate split of a, b, d "
-        "(approximate splits, below)\n"
+        "  terms     fitted (approximate): part 1 of 3 of group 'a, b, d' (approximate splits, "
+        "below)\n"
         "  sensors   a  reward\n"
         "  table     2 states x 2 actions = 4 entries, 16 bytes\n"
         "  reward    0 .. 0.25, non-negative (the fitted table's values)\n"
-        "  split     approximate: fitted by least squares, not proved; the parts of a, b, d sum "
-        "to its reward only up to a residual of 0.5\n");
+        "  split     approximate: fitted by least squares, not proved; with the other parts of "
+        "group 'a, b, d' it sums to the group's reward only up to a residual of 0.5\n");
   CHECK(section(out.text, "approximate splits") ==
         "approximate splits  (least-squares fits of groups the exact analysis keeps together: "
         "approximate, not proved)\n"
@@ -248,11 +249,10 @@ TEST_CASE("the text report of an approximate decomposition says it is not proved
         "              d = false: 0, true: 0.25\n"
         "    constant  -0.25 (in the offset)\n"
         "    fitted    enumerated 8 of 8 states\n"
-        "    residual  largest 0.5 (0.5 at a = true, b = true, d = true), RMS 0.25, not zero on 5 "
-        "of the 8 states (62.5%)\n"
+        "    residual  largest 0.5, RMS 0.25, not zero on 5 of the 8 states (62.5%)\n"
         "    where     everywhere but where exactly one of a, b, d is true\n"
         "    states    8 exact, 6 split: 2 saved\n"
-        "    applied   yes: 3 fitted modules replace module a, b, d\n"
+        "    applied   yes: 3 fitted modules replace module 'a, b, d'\n"
         "  group e, f\n"
         "    terms     (if e or f then 1 else 0)  (test.rwd:9:45)\n"
         "    rule      one part per reward sensor\n"
@@ -262,8 +262,7 @@ TEST_CASE("the text report of an approximate decomposition says it is not proved
         "              f = false: 0, true: 0.5\n"
         "    constant  0.25 (not in the offset: not applied)\n"
         "    fitted    enumerated 4 of 4 states\n"
-        "    residual  largest 0.25 (-0.25 at e = false, f = false), RMS 0.25, not zero on 4 of "
-        "the 4 states (100%)\n"
+        "    residual  largest 0.25, RMS 0.25, not zero on 4 of the 4 states (100%)\n"
         "    where     everywhere\n"
         "    states    4 exact, 4 split: none saved\n"
         "    applied   no: its parts would have 4 states, no fewer than the group's 4\n");
@@ -273,10 +272,13 @@ TEST_CASE("the text report of an approximate decomposition says it is not proved
                              "fitted by least squares (approximate, residual up to 0.5); of the 2 "
                              "exact modules, every split is proved (1 module by construction, 1 "
                              "module by enumeration)\n"));
-  CHECK_THAT(out.text, Catch::Contains("\nchecked      the exact analysis's modules' rewards sum "
-                                       "to the reward on all"));
-  CHECK_THAT(out.text, Catch::Contains("; the 3 fitted modules that replace 1 of them do not "
-                                       "(residuals under approximate splits)\n"));
+  // The approximate pass checks the tables (3 of 2 entries), not that the modules sum to the
+  // reward, which they do not.
+  CHECK_THAT(out.text,
+             Catch::Contains("\nchecked      each of the 3 fitted modules computes its table "
+                             "exactly, on all 6 entries; the modules sum to the fit, not to the "
+                             "reward (the residuals under approximate splits are the difference), "
+                             "and the exact analysis's verification is not repeated here\n"));
   CHECK_THAT(out.text, Catch::Contains("\noffset       -0.25 (constant terms and the approximate "
                                        "fits' constants:"));
   // Never unqualified: only the exact modules are proved.
@@ -348,12 +350,15 @@ TEST_CASE("the JSON report carries every field of an approximate split", "[repor
                       m["split"]["method"].get<std::string>() + " " +
                       std::to_string(m["terms"].size()));
   }
-  CHECK(modules == std::vector<std::string>{"a fitted fitted 0", "b fitted fitted 0",
-                                            "d fitted fitted 0", "e, f exact exact 1",
+  CHECK(modules == std::vector<std::string>{"a fitted approximate 0", "b fitted approximate 0",
+                                            "d fitted approximate 0", "e, f exact exact 1",
                                             "c exact syntactic 1"});
   CHECK(json["modules"][2]["fitted_part"] == nlohmann::json::parse(R"({"split": 0, "part": 2})"));
   CHECK(json["modules"][0]["split"]["decided"] == false);
   CHECK(json["constant_offset"] == -0.25);
+  CHECK(json["verification"]["method"] == "fitted_tables");
+  CHECK(json["verification"]["claim"] == "checked");
+  CHECK(json["verification"]["entries"] == 6);
   CHECK(json["proof"].get<std::string>().rfind("approximate decomposition: not proved", 0) == 0);
 }
 
@@ -389,7 +394,8 @@ TEST_CASE("an approximate analysis that applies no split is the exact one, and s
   CHECK_THAT(out.text, Catch::Contains("\nproof        every split is proved (1 module by "
                                        "construction, 2 modules by enumeration); no approximate "
                                        "split was applied\n"));
-  CHECK_THAT(out.text, Catch::Contains("\nchecked      the modules' rewards sum to the reward"));
+  CHECK_THAT(out.text, Catch::Contains("\nchecked      not repeated here: no split was applied"));
+  CHECK(out.json["verification"]["method"] == "none");
   CHECK(out.json["approximation"]["proved"] == true);
   CHECK(out.json["approximation"]["applied"] == 0);
   CHECK(out.dot.find("fitted") == std::string::npos);
