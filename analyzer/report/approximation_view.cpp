@@ -45,10 +45,13 @@ std::string approximation_heading(const Decomposition& d) {
   ApproximationCounts counts = approximation_counts(d);
   if (counts.fitted_modules == 0) {
     // Nothing was replaced, so the modules are the exact analysis's and its proof stands.
-    return fmt::format(
-        "approximate decomposition requested: no approximate split applied ({} proposed), so "
-        "every module is the exact analysis's",
-        counts.splits);
+    return counts.splits == 0
+               ? "approximate decomposition requested: no split proposed, so every module is the "
+                 "exact analysis's"
+               : fmt::format(
+                     "approximate decomposition requested: {} split{} proposed and none applied, "
+                     "so every module is the exact analysis's",
+                     counts.splits, counts.splits == 1 ? "" : "s");
   }
   return fmt::format(
       "approximate decomposition: not proved; {} module{} fitted by least squares to {} "

@@ -139,8 +139,9 @@ std::string approximation_text(const Model& model, const Decomposition& d,
   std::string out = "\n";
   if (d.approximation.splits.empty()) {
     return out +
-           "approximate splits  none: the exact analysis keeps no module of two or more reward "
-           "sensors together\n";
+           "approximate splits  none: no module of the exact analysis is a candidate (one that "
+           "reads two or more reward sensors, is no family's member and does not read the "
+           "action)\n";
   }
   out +=
       "approximate splits  (least-squares fits of groups the exact analysis keeps together: "
@@ -187,7 +188,10 @@ std::string approximation_text(const Model& model, const Decomposition& d,
     out += fmt::format(
         "    {:<9} {} exact, {} split: {}\n", "states", with_separators(split.exact_states),
         with_separators(split.split_states),
-        saved > 0 ? fmt::format("{} saved", with_separators(saved)) : std::string("none saved"));
+        saved > 0 ? fmt::format("{} saved", with_separators(saved))
+        : split.split_states > split.exact_states
+            ? fmt::format("{} more", with_separators(split.split_states - split.exact_states))
+            : std::string("none saved"));
     out += fmt::format("    {:<9} {}\n", "applied",
                        split.applied ? fmt::format("yes: {} fitted modules replace module '{}'",
                                                    applied_parts(split), split.group)

@@ -389,8 +389,8 @@ TEST_CASE("an approximate analysis that applies no split is the exact one, and s
   d.approximation.splits = {or_split(r.model, d)};
   Reports out = reports(r.model, d);
   CHECK_THAT(out.text,
-             Catch::Contains("\napproximate decomposition requested: no approximate split applied "
-                             "(1 proposed), so every module is the exact analysis's\n"));
+             Catch::Contains("\napproximate decomposition requested: 1 split proposed and none "
+                             "applied, so every module is the exact analysis's\n"));
   CHECK_THAT(out.text, Catch::Contains("\nproof        every split is proved (1 module by "
                                        "construction, 2 modules by enumeration); no approximate "
                                        "split was applied\n"));
