@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "analyzer/decompose/fingerprint.hpp"
+#include "analyzer/dynamic/preactivation.hpp"
 #include "codegen/expression_emitter.hpp"
 #include "codegen/names.hpp"
 
@@ -112,6 +113,7 @@ class HeaderWriter {
                          "is no agent to generate");
     }
     name_things();
+    residual_pairs_ = analyzer::residual_pair_regions(d_);
     preamble();
     out_ += fmt::format("namespace {} {{\n\n", ns_);
     constants();
@@ -120,6 +122,7 @@ class HeaderWriter {
     observation();
     modules();
     agent();
+    preactivation();
     rewards();
     out_ += fmt::format("}}  // namespace {}\n", ns_);
     return std::move(out_);
@@ -162,7 +165,8 @@ class HeaderWriter {
         "#include <initializer_list>\n#include <limits>\n#include <stdexcept>\n#include <string>\n"
         "#include <string_view>\n#include <vector>\n\n"
         "#include <rewardc/agent_config.hpp>\n#include <rewardc/modular_agent.hpp>\n"
-        "#include <rewardc/module_set.hpp>\n#include <rewardc/observation_layout.hpp>\n\n",
+        "#include <rewardc/module_set.hpp>\n#include <rewardc/observation_layout.hpp>\n{}\n",
+        residual_pairs_.empty() ? "" : "#include <rewardc/residual_region.hpp>\n",
         options_.generator, options_.source_name.empty() ? "a spec" : options_.source_name,
         model_.task, d_.modules.size(), d_.modules.size() == 1 ? "" : "s", families,
         families == 1 ? "y" : "ies", model_.slots.size(), model_.actions.size());
@@ -632,6 +636,62 @@ class HeaderWriter {
         arbiter_kind(d_.arbiter), learner_);
   }
 
+  // An approximate decomposition's residual pairs (docs/merging.md, "Pre-activation"), as data
+  // and a function that pre-activates an agent with them: the same runtime function, over the
+  // same regions, as `rewardc run --preactivate`, so both start alike bit for bit. Nothing
+  // without residual pairs, so that other headers are as before.
+  void preactivation() {
+    if (residual_pairs_.empty()) {
+      return;
+    }
+    auto list = [](const auto& values, const char* suffix) {
+      std::string text;
+      for (std::size_t i = 0; i < values.size(); ++i) {
+        text += fmt::format("{}{}{}", i == 0 ? "" : ", ", values[i], suffix);
+      }
+      return text;
+    };
+    out_ +=
+        "// The approximate decomposition's residual pairs: per pair its two modules, their\n"
+        "// sensors' slots, and the region where the residual is not zero (mixed-radix indices\n"
+        "// over the pair's slots, the last fastest). An agent pre-activated with them starts "
+        "with\n"
+        "// those merged modules active there, as `rewardc run --preactivate` does.\n"
+        "namespace residual {\n";
+    for (std::size_t i = 0; i < residual_pairs_.size(); ++i) {
+      const analyzer::ResidualPairRegion& r = residual_pairs_[i];
+      out_ += fmt::format(
+          "// Split {}, pair {}: modules {} and {}.\n"
+          "inline constexpr std::array<std::int32_t, {}> first_sensors_{}{{{}}};\n"
+          "inline constexpr std::array<std::int32_t, {}> second_sensors_{}{{{}}};\n"
+          "inline constexpr std::array<std::int32_t, {}> slots_{}{{{}}};\n"
+          "inline constexpr std::array<std::uint64_t, {}> region_{}{{{}}};\n",
+          r.split, r.pair, r.modules[0], r.modules[1], r.first_sensors.size(), i,
+          list(r.first_sensors, ""), r.second_sensors.size(), i, list(r.second_sensors, ""),
+          r.slots.size(), i, list(r.slots, ""), r.region.size(), i, list(r.region, "ULL"));
+    }
+    out_ += fmt::format(
+        "}}  // namespace residual\n\n"
+        "inline constexpr std::array<rewardc::ResidualRegion, {}> residual_regions{{{{\n",
+        residual_pairs_.size());
+    for (std::size_t i = 0; i < residual_pairs_.size(); ++i) {
+      const analyzer::ResidualPairRegion& r = residual_pairs_[i];
+      out_ += fmt::format(
+          "    {{{}, {}, residual::first_sensors_{}, residual::second_sensors_{}, "
+          "residual::slots_{},\n     residual::region_{}, {}}},\n",
+          r.modules[0], r.modules[1], i, i, i, i, double_literal(r.max_abs));
+    }
+    out_ +=
+        "}};\n\n"
+        "// Pre-activates the residual pairs' merged modules in `agent` (made with merging on),\n"
+        "// between episodes: each pair whose states fit what the bound on merged states leaves,\n"
+        "// in order; the outcomes say which were skipped.\n"
+        "inline std::vector<rewardc::PreactivationOutcome> preactivate(Agent& agent) {\n"
+        "  return rewardc::preactivate_residuals(agent, "
+        "std::span<const rewardc::ResidualRegion>(residual_regions));\n"
+        "}\n\n";
+  }
+
   void rewards() {
     out_ += fmt::format(
         "// R(obs, action) of the spec: obs is the state reached, action the action taken.\n"
@@ -682,6 +742,7 @@ class HeaderWriter {
   std::vector<std::string> enum_names_;
   std::map<std::int32_t, analyzer::Span> enum_spans_;
   std::vector<Group> groups_;
+  std::vector<analyzer::ResidualPairRegion> residual_pairs_;
 };
 
 }  // namespace

@@ -8,6 +8,7 @@ add_executable(rewardc
   run_command.cpp
   run_environment.cpp
   run_options.cpp
+  run_preactivation.cpp
   run_summary.cpp
   run_training.cpp
   spec_input.cpp

@@ -131,6 +131,9 @@ int main(int argc, char** argv) {
                      {.low = 1, .high = 4'000'000'000},
                      "With --merge: the merged modules' states in all, at most 4 x 10^9 "
                      "(default 1000000)");
+  run_command->add_flag("--preactivate", run.preactivate,
+                        "With --approximate and --merge: start with the residual pairs' merged "
+                        "modules active where the residual is not zero (docs/merging.md)");
 
   ExplainOptions explain;
   CLI::App* explain_command = app.add_subcommand(

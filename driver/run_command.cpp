@@ -25,6 +25,7 @@
 #include "driver/run_agent.hpp"
 #include "driver/run_environment.hpp"
 #include "driver/run_options.hpp"
+#include "driver/run_preactivation.hpp"
 #include "driver/run_progress.hpp"
 #include "driver/run_summary.hpp"
 #include "driver/run_training.hpp"
@@ -48,6 +49,7 @@ using run_detail::EpisodeReturns;
 using run_detail::evaluate;
 using run_detail::Json;
 using run_detail::load_agent;
+using run_detail::preactivate_agent;
 using run_detail::Progress;
 using run_detail::recommended_arbiter;
 using run_detail::Seeding;
@@ -126,6 +128,7 @@ Json merging_json(Agent& agent, const AgentConfig& config,
     e["loss_marks"] = m.loss_marks;
     e["surprise_marks"] = m.surprise_marks;
     e["growth_marks"] = m.growth_marks;
+    e["residual_marks"] = m.residual_marks;
     marks += m.marks;
     list.push_back(e);
   }
@@ -191,6 +194,17 @@ int run_run(const RunOptions& options) {
     return exit_spec_error;
   }
   const std::uint64_t steps_before = agent->steps();
+  // Before the first evaluation, so that it judges the agent that trains. A continued run
+  // pre-activates again: states its checkpoint holds already are kept as they are.
+  Json preactivation;
+  if (settings.preactivate) {
+    try {
+      preactivation = preactivate_agent(*agent, *decomposition);
+    } catch (const std::invalid_argument& e) {
+      print_error(fmt::format("--preactivate: {}", e.what()));
+      return exit_spec_error;
+    }
+  }
   const std::vector<AchievementGroup> groups = achievement_groups(*agent, *decomposition);
   const Seeding seeding{settings.fixed_world, options.seed};
 
@@ -305,6 +319,9 @@ int run_run(const RunOptions& options) {
   j["arbitration"] = config.arbitration.enabled ? arbitration_json(*agent, config) : Json();
   j["merging"] =
       config.merge.enabled ? merging_json(*agent, config, *decomposition, steps_before) : Json();
+  if (config.merge.enabled) {
+    j["merging"]["preactivation"] = preactivation;
+  }
   j["evaluation"] = evaluation;
   j["saved"] = options.save.empty() ? Json() : Json(options.save);
 

@@ -51,6 +51,11 @@ struct RunOptions {
   // arbitration statistics on); the bound on merged states over all merged modules.
   std::string merge = "off";
   std::optional<std::uint64_t> max_merged_states;
+  // The approximate decomposition (issue 18), the analysis's --approximate.
+  bool approximate = false;
+  // With --approximate and --merge: start with the merged modules of the residual pairs
+  // already active where the residual is not zero (docs/merging.md, "Pre-activation").
+  bool preactivate = false;
 };
 
 int run_run(const RunOptions& options);

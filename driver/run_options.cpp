@@ -74,6 +74,17 @@ Settings check_options(const RunOptions& options) {
   if (!merging && options.max_merged_states) {
     throw UsageError{"--max-merged-states requires --merge auto or detected"};
   }
+  // Pre-activation starts merged modules the approximate decomposition's residual names, so it
+  // needs both.
+  if (options.preactivate && !merging) {
+    throw UsageError{"--preactivate requires --merge auto or detected"};
+  }
+  if (options.preactivate && !options.approximate) {
+    throw UsageError{
+        "--preactivate requires --approximate: only an approximate decomposition has residual "
+        "pairs to pre-activate"};
+  }
+  settings.preactivate = options.preactivate;
   settings.merge.enabled = merging;
   settings.merge.grow = options.merge == "auto";
   if (options.max_merged_states) {

@@ -19,6 +19,7 @@ struct Settings {
   std::optional<ArbiterKind> arbiter;  // nothing: the decomposition's recommendation
   ArbitrationStatsConfig arbitration;
   MergeConfig merge;
+  bool preactivate = false;  // --preactivate, with --approximate and --merge
 };
 
 // Everything that can be judged from the command line alone; throws UsageError.

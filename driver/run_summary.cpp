@@ -50,6 +50,29 @@ std::string stats_row(const Json& s, bool environment) {
       s["mean_length"].get<double>(), percent(s["terminated_rate"]));
 }
 
+// What --preactivate started with (docs/merging.md, "Pre-activation"): the counts, and each
+// pair skipped with why.
+std::string preactivation_lines(const Json& p) {
+  if (p.is_null()) {
+    return "";
+  }
+  const auto merged = p["merged_modules"].get<std::uint64_t>();
+  const auto states = p["states"].get<std::uint64_t>();
+  const auto skipped = p["skipped_pairs"].get<std::uint64_t>();
+  std::string out = fmt::format(
+      "  pre-activated {} merged module{} in {} state{} where the approximation's residual is "
+      "not zero; {} of {} residual pair{} skipped\n",
+      merged, merged == 1 ? "" : "s", states, states == 1 ? "" : "s", skipped, p["pairs"].size(),
+      p["pairs"].size() == 1 ? "" : "s");
+  for (const Json& e : p["pairs"]) {
+    if (!e["applied"].get<bool>()) {
+      out += fmt::format("  skipped {} + {}: {}\n", e["names"][0].get<std::string>(),
+                         e["names"][1].get<std::string>(), e["skipped"].get<std::string>());
+    }
+  }
+  return out;
+}
+
 // The merged modules: one line each, and what the bound stopped.
 std::string merging_lines(const Json& m, std::uint64_t agent_steps) {
   const Json& list = m["merged"];
@@ -63,23 +86,29 @@ std::string merging_lines(const Json& m, std::uint64_t agent_steps) {
   constexpr std::size_t shown = 20;
   for (std::size_t i = 0; i < std::min(shown, list.size()); ++i) {
     const Json& e = list[i];
+    const double value = e["discrepancy"].get<double>();
     const std::string discrepancy =
-        e["trigger"] == "loss"
-            ? fmt::format("a loss of {:.3f} module value scales", e["discrepancy"].get<double>())
-            : fmt::format("an unforeseen reward of {:.4g}", e["discrepancy"].get<double>());
+        e["trigger"] == "loss"       ? fmt::format("a loss of {:.3f} module value scales", value)
+        : e["trigger"] == "residual" ? fmt::format("pre-activation (residual up to {:.4g})", value)
+                                     : fmt::format("an unforeseen reward of {:.4g}", value);
     const auto states = e["active_states"].get<std::uint64_t>();
+    // Pre-activated states are named only where there are some, so that a run without
+    // --preactivate reads as before.
+    const auto residual = e["residual_marks"].get<std::uint64_t>();
     out += fmt::format(
         "  {} + {}: created at step {} of {} by {}; {} active state{} ({} by loss, {} by "
-        "surprise, {} by growth)\n",
+        "surprise, {} by growth{})\n",
         e["names"][0].get<std::string>(), e["names"][1].get<std::string>(),
         e["created_step"].get<std::uint64_t>(), agent_steps, discrepancy, states,
         states == 1 ? "" : "s", e["loss_marks"].get<std::uint64_t>(),
-        e["surprise_marks"].get<std::uint64_t>(), e["growth_marks"].get<std::uint64_t>());
+        e["surprise_marks"].get<std::uint64_t>(), e["growth_marks"].get<std::uint64_t>(),
+        residual == 0 ? "" : fmt::format(", {} pre-activated", residual));
   }
   if (list.size() > shown) {
     out += fmt::format("  ... and {} more, in creation order (--format json lists every one)\n",
                        list.size() - shown);
   }
+  out += preactivation_lines(m["preactivation"]);
   if (const auto refused = m["refused_marks"].get<std::uint64_t>(); refused > 0) {
     out += fmt::format(
         "  the bound of {} merged states stopped {} mark{} (the first at step {}); raise "

@@ -2,6 +2,7 @@
 # code (for `rewardc run` and the tests that compare it with the generated agent).
 add_library(rewardc_analyzer_dynamic STATIC
   dynamic_modules.cpp
+  preactivation.cpp
 )
 add_library(rewardc::analyzer_dynamic ALIAS rewardc_analyzer_dynamic)
 target_link_libraries(rewardc_analyzer_dynamic

@@ -490,6 +490,17 @@ TEST_CASE("run: usage errors are status 2 with a message") {
        "rewardc: error: --max-merged-states 0: expected an integer in 1 .. 4000000000\n"},
       {{"--env", "gridworld", "--merge", "auto", "--max-merged-states", "4000000001"},
        "rewardc: error: --max-merged-states 4000000001: expected an integer in 1 .. 4000000000\n"},
+      // Pre-activation needs merging and an approximate decomposition.
+      {{"--env", "gridworld", "--preactivate"},
+       "rewardc: error: --preactivate requires --merge auto or detected\n"},
+      {{"--env", "gridworld", "--merge", "off", "--preactivate"},
+       "rewardc: error: --preactivate requires --merge auto or detected\n"},
+      {{"--env", "gridworld", "--merge", "auto", "--preactivate"},
+       "rewardc: error: --preactivate requires --approximate: only an approximate "
+       "decomposition has residual pairs to pre-activate\n"},
+      {{"--env", "gridworld", "--merge", "detected", "--preactivate"},
+       "rewardc: error: --preactivate requires --approximate: only an approximate "
+       "decomposition has residual pairs to pre-activate\n"},
       {{"--env", "gridworld", "--merge", "auto", "--gamma", "1"},
        "rewardc: error: --merge auto needs a --gamma below 1, not 1: it judges a module's "
        "values against max |r| / (1 - gamma)\n"},

@@ -472,3 +472,59 @@ TEST_CASE("a generated agent merges exactly as the dynamic agent does", "[codege
     CHECK(dyn.merged_modules()[0].loss_marks > 0);
   }
 }
+
+TEST_CASE("a header exports the residual pairs and pre-activates with them", "[codegen]") {
+  // Module of a sees a, b; module of c sees b, c. A hand-made approximate split over them, its
+  // residual where (a, c) is (0, 1) or (1, 0).
+  auto r = require_analysis(R"(task tiny;
+sensor a : 0 .. 1 depends on a, b;
+sensor b : 1 .. 3 depends on b;
+sensor c : bool depends on c, b;
+action go, stay;
+reward = a + 2 * c;
+)");
+  const std::string plain = rewardc::codegen::generate_header(r.model, *r.decomposition, {});
+  // Without residual pairs, nothing of them: headers are as before.
+  CHECK(plain.find("residual") == std::string::npos);
+  rewardc::analyzer::Decomposition d = *r.decomposition;
+  REQUIRE(d.modules.size() == 2);
+  rewardc::analyzer::ApproximateSplit split;
+  split.applied = true;
+  split.parts.resize(2);
+  split.parts[0].module = 1;
+  split.parts[1].module = 0;
+  rewardc::analyzer::ResidualPair pair;
+  pair.parts = {0, 1};
+  pair.slots = {0, 2};
+  pair.region = {1, 2};
+  pair.max_abs = 0.5;
+  split.pairs.push_back(pair);
+  d.approximation.enabled = true;
+  d.approximation.splits.push_back(split);
+  const std::string header = rewardc::codegen::generate_header(r.model, d, {});
+  const auto& m0 = d.modules[0].sensors;
+  const auto& m1 = d.modules[1].sensors;
+  auto slots = [](const auto& sensors) {
+    std::string text;
+    for (const auto& use : sensors) {
+      text += (text.empty() ? "" : ", ") + std::to_string(use.slot);
+    }
+    return text;
+  };
+  CHECK_THAT(header, Catch::Contains("#include <rewardc/residual_region.hpp>\n"));
+  CHECK_THAT(header, Catch::Contains("// Split 0, pair 0: modules 0 and 1.\n"));
+  CHECK_THAT(header, Catch::Contains(fmt::format(
+                         "inline constexpr std::array<std::int32_t, {}> first_sensors_0{{{}}};\n",
+                         m0.size(), slots(m0))));
+  CHECK_THAT(header, Catch::Contains(fmt::format(
+                         "inline constexpr std::array<std::int32_t, {}> second_sensors_0{{{}}};\n",
+                         m1.size(), slots(m1))));
+  CHECK_THAT(header,
+             Catch::Contains("inline constexpr std::array<std::int32_t, 2> slots_0{0, 2};\n"));
+  CHECK_THAT(header, Catch::Contains(
+                         "inline constexpr std::array<std::uint64_t, 2> region_0{1ULL, 2ULL};\n"));
+  CHECK_THAT(header, Catch::Contains("inline constexpr std::array<rewardc::ResidualRegion, 1> "
+                                     "residual_regions{{\n"));
+  CHECK_THAT(header, Catch::Contains("inline std::vector<rewardc::PreactivationOutcome> "
+                                     "preactivate(Agent& agent) {\n"));
+}

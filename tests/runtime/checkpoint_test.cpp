@@ -193,9 +193,9 @@ TEST_CASE("truncated, corrupted and missing checkpoints are refused") {
   write_bytes(bad, magic);
   refused(bad, 0xfeedULL, "bad magic");
   std::vector<char> version = data;
-  version[8] = 3;
+  version[8] = 4;
   write_bytes(bad, version);
-  refused(bad, 0xfeedULL, "format version 3, this build reads 1 to 2");
+  refused(bad, 0xfeedULL, "format version 4, this build reads 1 to 3");
   version[8] = 0;
   write_bytes(bad, version);
   refused(bad, 0xfeedULL, "format version 0");

@@ -53,7 +53,8 @@ class CheckpointError : public std::runtime_error {
 
 // The file, every integer little-endian:
 //   0   8 bytes  magic "RWDCCKPT"
-//   8   u32      format version (2; version 1, the same without the merged section, loads)
+//   8   u32      format version (3; version 2, the same without residual marks, and version
+//                1, without the merged section, load)
 //   12  u32      0 (reserved)
 //   16  u64      body size in bytes (everything from offset 32)
 //   24  u64      FNV-1a 64 of the body
@@ -63,13 +64,14 @@ class CheckpointError : public std::runtime_error {
 //                visit counts;
 //                then the merged section: u64 merged modules M, M x (u32 first, u32 second,
 //                u64 created step, u32 trigger, u32 0, f64 discrepancy, u64 marks, u64 loss
-//                marks, u64 surprise marks, u64 growth marks), u64 rows R, R x (u32 merged module,
-//                u32 0, u64 first's state, u64 second's state), R*actions f32 Q-values, as many u32
-//                visit counts (M = R = 0 for an agent that does not merge).
+//                marks, u64 surprise marks, u64 growth marks, u64 residual marks), u64 rows R,
+//                R x (u32 merged module, u32 0, u64 first's state, u64 second's state),
+//                R*actions f32 Q-values, as many u32 visit counts (M = R = 0 for an agent that
+//                does not merge).
 namespace checkpoint_detail {
 
 inline constexpr std::array<char, 8> magic{'R', 'W', 'D', 'C', 'C', 'K', 'P', 'T'};
-inline constexpr std::uint32_t version = 2;
+inline constexpr std::uint32_t version = 3;
 inline constexpr std::uint32_t oldest_version = 1;
 inline constexpr std::size_t header_bytes = 32;
 
@@ -252,6 +254,7 @@ void save_checkpoint(const Agent& agent, const std::string& path, std::uint64_t 
         body.u64(m.loss_marks);
         body.u64(m.surprise_marks);
         body.u64(m.growth_marks);
+        body.u64(m.residual_marks);
       }
       const SparseQTable& t = agent.merged_table();
       body.u64(merged.empty() ? 0 : t.rows());
@@ -394,8 +397,8 @@ void load_checkpoint(Agent& agent, const std::string& path, std::uint64_t finger
   }
   need(entries * 8);
   at += entries * 8;
-  // The merged section (version 2), read whole and checked against the agent before anything
-  // is copied in.
+  // The merged section (versions 2 and 3), read whole and checked against the agent before
+  // anything is copied in.
   std::vector<MergedModule> merged;
   std::int32_t actions = tables.empty() ? 1 : tables.front().actions();
   SparseQTable merged_table(actions);
@@ -407,14 +410,18 @@ void load_checkpoint(Agent& agent, const std::string& path, std::uint64_t finger
       return v;
     };
     const std::uint64_t count = next_u64();
-    need(count > (body_size - at) / 56 ? body_size : count * 56);
+    // A record's bytes; version 2's have no residual marks (and know no residual trigger).
+    const std::uint64_t record = file_version >= 3 ? 72 : 64;
+    const std::uint32_t last_trigger =
+        std::uint32_t(file_version >= 3 ? MergeTrigger::residual : MergeTrigger::growth);
+    need(count > (body_size - at) / record ? body_size : count * record);
     for (std::uint64_t j = 0; j < count; ++j) {
       MergedModule m;
       m.first = next_u32();
       m.second = next_u32();
       m.created_step = next_u64();
       const std::uint32_t trigger = next_u32();
-      if (trigger > 2) {
+      if (trigger > last_trigger) {
         throw CheckpointError(path, "malformed: merged module " + std::to_string(j) +
                                         " has trigger " + std::to_string(trigger));
       }
@@ -425,6 +432,7 @@ void load_checkpoint(Agent& agent, const std::string& path, std::uint64_t finger
       m.loss_marks = next_u64();
       m.surprise_marks = next_u64();
       m.growth_marks = next_u64();
+      m.residual_marks = file_version >= 3 ? next_u64() : 0;
       merged.push_back(m);
     }
     const std::uint64_t rows = next_u64();

@@ -2,6 +2,7 @@
 // merged module it creates. ModularAgent does the merging; docs/merging.md has the design.
 #pragma once
 
+#include <compare>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -29,11 +30,14 @@ struct MergeConfig {
   }
 };
 
-// What made detection mark a state.
+// What marked a state: detection, growth, or pre-activation before training.
 enum class MergeTrigger : std::uint32_t {
   loss = 0,      // the arbiter's choice lost more than the loss threshold (arbitration_loss)
   surprise = 1,  // a penalty that the deciding modules did not foresee
   growth = 2,    // the merged module, active, led there (MergeConfig::grow)
+  // An approximate decomposition's residual is not zero there: known before training, so
+  // pre-activated (ModularAgent::preactivate; docs/merging.md, "Pre-activation").
+  residual = 3,
 };
 
 inline const char* merge_trigger_name(MergeTrigger t) {
@@ -42,6 +46,8 @@ inline const char* merge_trigger_name(MergeTrigger t) {
       return "loss";
     case MergeTrigger::surprise:
       return "surprise";
+    case MergeTrigger::residual:
+      return "residual";
     default:
       return "growth";
   }
@@ -54,13 +60,29 @@ struct MergedModule {
   std::uint32_t second = 0;
   std::uint64_t created_step = 0;  // the agent step whose judgement created it
   MergeTrigger trigger = MergeTrigger::loss;
-  double discrepancy = 0;            // that judgement's: the relative loss, or the penalty's reward
+  // That judgement's: the relative loss, the penalty's reward, or the residual's largest |value|.
+  double discrepancy = 0;
   std::uint64_t marks = 0;           // its marked (active) states
   std::uint64_t loss_marks = 0;      // of which marked by a loss
   std::uint64_t surprise_marks = 0;  // by a surprise
-  std::uint64_t growth_marks = 0;    // and by growth
+  std::uint64_t growth_marks = 0;    // by growth
+  std::uint64_t residual_marks = 0;  // and pre-activated where a residual is not zero
+
+  std::uint64_t trigger_marks() const {
+    return loss_marks + surprise_marks + growth_marks + residual_marks;
+  }
 
   friend bool operator==(const MergedModule&, const MergedModule&) = default;
+};
+
+// A merged module's state: its first constituent's state (the lower module number), then its
+// second's, as SparseQTable keys it (MergedKey).
+struct MergedPairState {
+  std::uint64_t first = 0;
+  std::uint64_t second = 0;
+
+  friend bool operator==(const MergedPairState&, const MergedPairState&) = default;
+  friend auto operator<=>(const MergedPairState&, const MergedPairState&) = default;
 };
 
 struct MergeStats {

@@ -364,8 +364,7 @@ class ModularAgent {
     }
     std::uint64_t total = 0;
     for (std::size_t j = 0; j < merged.size(); ++j) {
-      if (marks[j] != merged[j].marks ||
-          merged[j].loss_marks + merged[j].surprise_marks + merged[j].growth_marks != marks[j]) {
+      if (marks[j] != merged[j].marks || merged[j].trigger_marks() != marks[j]) {
         return std::string("merged module " + std::to_string(j) + " says " +
                            std::to_string(merged[j].marks) + " marked states and has " +
                            std::to_string(marks[j]) + " rows");
@@ -403,6 +402,81 @@ class ModularAgent {
       merged_scales_.push_back(merged_scale(m));
     }
     grow_merge_scratch();
+  }
+
+  // Pre-activation (docs/merging.md, "Pre-activation"): merged module a + b active before
+  // training in `states` (each the pair of a's and b's states, the lower module's first, as
+  // MergedPairState says), where an approximate decomposition's residual is not zero. It is
+  // created if it does not exist yet (trigger residual, at the current step, `discrepancy` the
+  // residual's largest |value|); each state not marked yet gets a row that starts as the
+  // constituents' summed rows, exactly as a mark during training does, and counts as a
+  // residual mark. Draws nothing. Only between episodes; refused whole, changing nothing, when
+  // the new states would pass the bound on merged states or do not fit the constituents.
+  void preactivate(std::uint32_t a, std::uint32_t b, std::span<const MergedPairState> states,
+                   double discrepancy = 0) {
+    if (in_episode_) {
+      throw std::logic_error("merged modules are pre-activated between episodes only");
+    }
+    if (!config_.merge.enabled) {
+      throw std::invalid_argument("pre-activation needs merging, and this agent does not merge");
+    }
+    const std::uint32_t first = std::min(a, b);
+    const std::uint32_t second = std::max(a, b);
+    if (first == second || second >= refs_.size()) {
+      throw std::invalid_argument("pre-activating modules " + std::to_string(a) + " and " +
+                                  std::to_string(b) + ": the agent has " +
+                                  std::to_string(refs_.size()) + " modules");
+    }
+    std::size_t j = 0;
+    while (j < merged_.size() && !(merged_[j].first == first && merged_[j].second == second)) {
+      ++j;
+    }
+    // Checked whole before anything changes: the states the constituents have, and how many
+    // are new (a state given twice or already marked counts once, or not at all).
+    std::vector<MergedPairState> fresh;
+    fresh.reserve(states.size());
+    for (const MergedPairState& s : states) {
+      if (s.first >= states_of(first) || s.second >= states_of(second)) {
+        throw std::invalid_argument(
+            "pre-activating modules " + std::to_string(first) + " and " + std::to_string(second) +
+            " at states (" + std::to_string(s.first) + ", " + std::to_string(s.second) +
+            "), which they do not have (" + std::to_string(states_of(first)) + " and " +
+            std::to_string(states_of(second)) + " states)");
+      }
+      if (j < merged_.size() &&
+          merged_table_.find({std::uint32_t(j), s.first, s.second}) != SparseQTable::none) {
+        continue;
+      }
+      fresh.push_back(s);
+    }
+    std::sort(fresh.begin(), fresh.end());
+    fresh.erase(std::unique(fresh.begin(), fresh.end()), fresh.end());
+    const std::uint64_t bound = config_.merge.max_merged_states;
+    if (fresh.size() > bound - std::min(bound, total_marks_)) {
+      throw std::invalid_argument("pre-activating " + std::to_string(fresh.size()) +
+                                  " states of modules " + std::to_string(first) + " + " +
+                                  std::to_string(second) + " would pass the bound of " +
+                                  std::to_string(bound) + " merged states (" +
+                                  std::to_string(total_marks_) + " marked already)");
+    }
+    if (fresh.empty()) {
+      return;
+    }
+    if (j == merged_.size()) {
+      merged_.push_back(
+          {first, second, steps_, MergeTrigger::residual, discrepancy, 0, 0, 0, 0, 0});
+      merged_scales_.push_back(merged_scale(merged_.back()));
+      grow_merge_scratch();
+    }
+    // In the order given (first occurrences), so that the rows' order is the caller's.
+    std::vector<char> done(fresh.size(), 0);
+    for (const MergedPairState& s : states) {
+      const auto at = std::size_t(std::lower_bound(fresh.begin(), fresh.end(), s) - fresh.begin());
+      if (at < fresh.size() && fresh[at] == s && !done[at]) {
+        done[at] = 1;
+        store_mark(j, {std::uint32_t(j), s.first, s.second}, MergeTrigger::residual);
+      }
+    }
   }
 
  private:
@@ -1168,7 +1242,7 @@ class ModularAgent {
       return;
     }
     if (j == merged_.size()) {
-      merged_.push_back({first, second, steps_, trigger, discrepancy, 0, 0, 0, 0});
+      merged_.push_back({first, second, steps_, trigger, discrepancy, 0, 0, 0, 0, 0});
       merged_scales_.push_back(merged_scale(merged_.back()));
       grow_merge_scratch();
     }
@@ -1197,6 +1271,7 @@ class ModularAgent {
     ++m.marks;
     ++(trigger == MergeTrigger::loss       ? m.loss_marks
        : trigger == MergeTrigger::surprise ? m.surprise_marks
+       : trigger == MergeTrigger::residual ? m.residual_marks
                                            : m.growth_marks);
     ++total_marks_;
   }
