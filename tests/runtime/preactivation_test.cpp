@@ -265,7 +265,7 @@ TEST_CASE("pre-activation is deterministic, and merging goes on from it") {
   }
 }
 
-TEST_CASE("pre-activation: checkpoints carry residual marks; version 2 files still load") {
+TEST_CASE("pre-activation: checkpoints carry residual marks, and version 2 files still load") {
   namespace fs = std::filesystem;
   const fs::path dir =
       fs::temp_directory_path() / ("rewardc_preactivation_" + std::to_string(::getpid()));
