@@ -105,7 +105,7 @@ Json arbitration_json(const Agent& agent, const AgentConfig& config) {
 // The merged modules (docs/merging.md): each one's constituents by name and module number, when
 // it was created and by what, its marked states, and what the bound refused.
 Json merging_json(Agent& agent, const AgentConfig& config,
-                  const analyzer::Decomposition& decomposition, std::uint64_t steps_before) {
+                  const analyzer::Decomposition& decomposition, std::size_t loaded) {
   Json j;
   j["mode"] = config.merge.grow ? "auto" : "detected";
   j["max_merged_states"] = config.merge.max_merged_states;
@@ -121,7 +121,9 @@ Json merging_json(Agent& agent, const AgentConfig& config,
     e["modules"] = Json::array({m.first, m.second});
     e["names"] = Json::array({name_of(m.first), name_of(m.second)});
     e["created_step"] = m.created_step;
-    e["created_before_this_run"] = m.created_step <= steps_before;
+    // The first `loaded` came with the checkpoint; a step count cannot tell, since
+    // pre-activation creates merged modules at the step the run starts from.
+    e["created_before_this_run"] = list.size() < loaded;
     e["trigger"] = merge_trigger_name(m.trigger);
     e["discrepancy"] = m.discrepancy;
     e["active_states"] = m.marks;
@@ -223,6 +225,7 @@ int run_run(const RunOptions& options) {
     return exit_spec_error;
   }
   const std::uint64_t steps_before = agent->steps();
+  const std::size_t merged_loaded = agent->merged_modules().size();
   // Before the first evaluation, so that it judges the agent that trains. A continued run
   // pre-activates again: states its checkpoint holds already are kept as they are.
   Json preactivation;
@@ -348,7 +351,7 @@ int run_run(const RunOptions& options) {
   j["achievements"] = achievements;
   j["arbitration"] = config.arbitration.enabled ? arbitration_json(*agent, config) : Json();
   j["merging"] =
-      config.merge.enabled ? merging_json(*agent, config, *decomposition, steps_before) : Json();
+      config.merge.enabled ? merging_json(*agent, config, *decomposition, merged_loaded) : Json();
   if (config.merge.enabled) {
     j["merging"]["preactivation"] = preactivation;
   }

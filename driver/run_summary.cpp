@@ -64,11 +64,18 @@ std::string preactivation_lines(const Json& p) {
       "not zero; {} of {} residual pair{} skipped\n",
       merged, merged == 1 ? "" : "s", states, states == 1 ? "" : "s", skipped, p["pairs"].size(),
       p["pairs"].size() == 1 ? "" : "s");
+  // The first few: a family's pairs grow with its square, and all but the first may not fit.
+  constexpr std::uint64_t shown = 5;
+  std::uint64_t listed = 0;
   for (const Json& e : p["pairs"]) {
-    if (!e["applied"].get<bool>()) {
+    if (!e["applied"].get<bool>() && listed++ < shown) {
       out += fmt::format("  skipped {} + {}: {}\n", e["names"][0].get<std::string>(),
                          e["names"][1].get<std::string>(), e["skipped"].get<std::string>());
     }
+  }
+  if (skipped > shown) {
+    out += fmt::format("  ... and {} more skipped (--format json lists every pair)\n",
+                       skipped - shown);
   }
   return out;
 }
@@ -169,7 +176,8 @@ std::string text_summary(const Json& j) {
     const auto splits = a["splits_applied"].get<std::int64_t>();
     out += fmt::format(
         "approx    approximate decomposition, never proved: {} group{} split into {} fitted "
-        "module{}, largest residual {:.6g} of the spec's reward (rewardc analyze --approximate says "
+        "module{}, largest residual {:.6g} of the spec's reward (rewardc analyze --approximate "
+        "says "
         "where)\n",
         splits, splits == 1 ? "" : "s", a["fitted_modules"].get<std::int64_t>(),
         a["fitted_modules"].get<std::int64_t>() == 1 ? "" : "s",

@@ -162,22 +162,23 @@ TEST_CASE("compile: headers compile cleanly with g++ and clang++, two in one uni
     includes += "#include \"" + header.string() + "\"\n";
   }
   fs::path unit = dir.path / "unit.cpp";
-  write_file(unit, includes +
-                       "static_assert(ranges::Modules::reward_range(1, 5).low == -9.0);\n"
-                       "static_assert(ranges::Modules::reward_range(0, 5).high == 6.0);\n"
-                       "int main() {\n"
-                       "  std::int32_t obs[64] = {};\n"
-                       "  auto a = g::make_agent(g::layout());\n"
-                       "  auto b = s::make_agent(s::layout());\n"
-                       "  return static_cast<int>(g::reward(obs, 0) + s::reward(obs, 1) +\n"
-                       "      f::module_reward(0, obs, 0) + class_::reward(obs, 0) +\n"
-                       "      constructs::reward(obs, 2) + ranges::module_reward_range(7).low) +\n"
-                       "      a.action_count() + b.action_count() +\n"
-                       "      static_cast<int>(taxi::reward(obs, 5) +\n"
-                       "      weighted_grid::module_reward(9, obs, 0) + key_door::reward(obs, 4) +\n"
-                       "      robot_battery::module_reward(47, obs, 0)) +\n"
-                       "      robot_battery::make_agent(robot_battery::layout()).action_count();\n"
-                       "}\n");
+  write_file(unit,
+             includes +
+                 "static_assert(ranges::Modules::reward_range(1, 5).low == -9.0);\n"
+                 "static_assert(ranges::Modules::reward_range(0, 5).high == 6.0);\n"
+                 "int main() {\n"
+                 "  std::int32_t obs[64] = {};\n"
+                 "  auto a = g::make_agent(g::layout());\n"
+                 "  auto b = s::make_agent(s::layout());\n"
+                 "  return static_cast<int>(g::reward(obs, 0) + s::reward(obs, 1) +\n"
+                 "      f::module_reward(0, obs, 0) + class_::reward(obs, 0) +\n"
+                 "      constructs::reward(obs, 2) + ranges::module_reward_range(7).low) +\n"
+                 "      a.action_count() + b.action_count() +\n"
+                 "      static_cast<int>(taxi::reward(obs, 5) +\n"
+                 "      weighted_grid::module_reward(9, obs, 0) + key_door::reward(obs, 4) +\n"
+                 "      robot_battery::module_reward(47, obs, 0)) +\n"
+                 "      robot_battery::make_agent(robot_battery::layout()).action_count();\n"
+                 "}\n");
   for (const char* compiler : {"/usr/bin/g++", "/usr/bin/clang++"}) {
     if (!fs::exists(compiler)) {
       WARN(compiler << " is not installed; skipped");
@@ -192,6 +193,65 @@ TEST_CASE("compile: headers compile cleanly with g++ and clang++, two in one uni
       CHECK(r.err.empty());
     }
   }
+}
+
+TEST_CASE("compile --approximate: the generated agent pre-activates as rewardc run does",
+          "[compile]") {
+  // Equation 6's grid world: 45 residual pairs of 1600 states each; a bound of 5000 takes the
+  // first three, as `run --preactivate` does (run_test.cpp).
+  TempDir dir("rewardc_compile_test_preactivate");
+  const fs::path header = dir.path / "all.hpp";
+  REQUIRE(run_rewardc({"compile", source_path("examples/gridworld_all.rwd"), "--approximate", "-o",
+                       header.string(), "--namespace", "all"})
+              .exit_code == 0);
+  const fs::path unit = dir.path / "unit.cpp";
+  write_file(unit, "#include \"" + header.string() +
+                       "\"\n"
+                       "#include <cstdio>\n"
+                       "int main() {\n"
+                       "  rewardc::AgentConfig config = all::default_config();\n"
+                       "  config.arbitration.enabled = true;\n"
+                       "  config.merge.enabled = true;\n"
+                       "  config.merge.max_merged_states = 5000;\n"
+                       "  auto agent = all::make_agent(all::layout(), config);\n"
+                       "  std::size_t skipped = 0;\n"
+                       "  for (const auto& o : all::preactivate(agent)) {\n"
+                       "    skipped += o.applied ? 0 : 1;\n"
+                       "  }\n"
+                       "  std::printf(\"%zu pairs, %zu skipped\\n\", all::residual_regions.size(), "
+                       "skipped);\n"
+                       "  for (const auto& m : agent.merged_modules()) {\n"
+                       "    std::printf(\"%u %u %s %llu\\n\", m.first, m.second,\n"
+                       "                rewardc::merge_trigger_name(m.trigger),\n"
+                       "                static_cast<unsigned long long>(m.residual_marks));\n"
+                       "  }\n"
+                       "  const auto& t = agent.merged_table();\n"
+                       "  for (std::uint32_t r : {0u, 1599u, 1600u, 4799u}) {\n"
+                       "    std::printf(\"%u %llu %llu\\n\", t.key(r).merged,\n"
+                       "                static_cast<unsigned long long>(t.key(r).first),\n"
+                       "                static_cast<unsigned long long>(t.key(r).second));\n"
+                       "  }\n"
+                       "}\n");
+  const fs::path program = dir.path / "unit";
+  auto built =
+      run_command({"/usr/bin/g++", "-std=c++20", "-O1", "-Wall", "-Wextra", "-Wpedantic", "-Werror",
+                   "-ffp-contract=off", "-I" + source_path("runtime/include"), "-isystem",
+                   "/usr/include/eigen3", unit.string(), "-o", program.string()});
+  INFO(built.err);
+  REQUIRE(built.exit_code == 0);
+  auto ran = run_command({program.string()});
+  REQUIRE(ran.exit_code == 0);
+  // Module visited[i] sees x, y and visited[i] (state (x * 20 + y) * 2 + visited[i]): every
+  // union state, in order of the pair of states, the lower module's first.
+  CHECK(ran.out ==
+        "45 pairs, 42 skipped\n"
+        "0 1 residual 1600\n"
+        "0 2 residual 1600\n"
+        "0 3 residual 1600\n"
+        "0 0 0\n"
+        "0 799 799\n"
+        "1 0 0\n"
+        "2 799 799\n");
 }
 
 TEST_CASE("compile: -o writes into what it names: links, devices and FIFOs survive",

@@ -493,6 +493,8 @@ TEST_CASE("run: usage errors are status 2 with a message") {
       // Pre-activation needs merging and an approximate decomposition.
       {{"--env", "gridworld", "--preactivate"},
        "rewardc: error: --preactivate requires --merge auto or detected\n"},
+      {{"--env", "gridworld", "--approximate", "--preactivate"},
+       "rewardc: error: --preactivate requires --merge auto or detected\n"},
       {{"--env", "gridworld", "--merge", "off", "--preactivate"},
        "rewardc: error: --preactivate requires --merge auto or detected\n"},
       {{"--env", "gridworld", "--merge", "auto", "--preactivate"},
@@ -797,6 +799,75 @@ TEST_CASE("run --merge auto: the merged modules in the summary and the JSON, and
   CHECK(grown > 0);
   // Without --merge, no merging object.
   CHECK(run_json({"run", fruit, "--env", "fruit", "--steps", "1000"})["merging"].is_null());
+}
+
+TEST_CASE("run --preactivate: the residual pairs merged before training, within the bound") {
+  // Equation 6's grid world, approximately: every pair of goals has a residual, each pair's
+  // merged module 1600 states (x, y and the two goals' flags). A bound of 5000 takes three.
+  const std::vector<std::string> args{"run",
+                                      source_path("examples/gridworld_all.rwd"),
+                                      "--env",
+                                      "gridworld",
+                                      "--approximate",
+                                      "--merge",
+                                      "auto",
+                                      "--preactivate",
+                                      "--max-merged-states",
+                                      "5000",
+                                      "--steps",
+                                      "2000",
+                                      "--no-progress"};
+  nlohmann::json j = run_json(args);
+  const nlohmann::json& m = j["merging"];
+  const nlohmann::json& p = m["preactivation"];
+  REQUIRE(p.is_object());
+  CHECK(p["merged_modules"] == 3);
+  CHECK(p["states"] == 4800);
+  CHECK(p["skipped_pairs"] == 42);
+  REQUIRE(p["pairs"].size() == 45);
+  CHECK(p["pairs"][0]["applied"] == true);
+  CHECK(p["pairs"][0]["states"] == 1600);
+  CHECK(p["pairs"][0]["added_states"] == 1600);
+  CHECK(p["pairs"][0]["skipped"].is_null());
+  CHECK(p["pairs"][3]["applied"] == false);
+  CHECK(p["pairs"][3]["skipped"] ==
+        "union of 1600 states does not fit --max-merged-states 5000 (200 left)");
+  REQUIRE(m["merged"].size() >= 3);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const nlohmann::json& e = m["merged"][i];
+    CHECK(e["modules"] == p["pairs"][i]["modules"]);
+    CHECK(e["trigger"] == "residual");
+    CHECK(e["created_step"] == 0);
+    CHECK(e["created_before_this_run"] == false);
+    CHECK(e["residual_marks"] == 1600);
+    CHECK(e["discrepancy"] == p["pairs"][i]["max_abs_residual"]);
+  }
+  // The bound holds for the merges that follow too.
+  CHECK(m["active_states"].get<std::uint64_t>() <= 5000);
+  // The same seed, the same pre-activation and merges.
+  CHECK(run_json(args)["merging"] == m);
+
+  CommandResult text = run_rewardc(args);
+  REQUIRE(text.exit_code == 0);
+  CHECK(contains(text.out,
+                 "\n  visited[0] + visited[1]: created at step 0 of 2000 by pre-activation "
+                 "(residual up to "));
+  CHECK(contains(text.out, ", 1600 pre-activated)\n"));
+  CHECK(contains(text.out,
+                 "\n  pre-activated 3 merged modules in 4800 states where the approximation's "
+                 "residual is not zero; 42 of 45 residual pairs skipped\n"
+                 "  skipped visited[0] + visited[4]: union of 1600 states does not fit "
+                 "--max-merged-states 5000 (200 left)\n"));
+  CHECK(contains(text.out, "\n  ... and 37 more skipped (--format json lists every pair)\n"));
+  // Without --preactivate, nothing pre-activated and no preactivation object.
+  std::vector<std::string> plain(args.begin(), args.end());
+  plain.erase(std::find(plain.begin(), plain.end(), "--preactivate"));
+  const nlohmann::json without = run_json(plain)["merging"];
+  CHECK(without["preactivation"].is_null());
+  for (const nlohmann::json& e : without["merged"]) {
+    CHECK(e["trigger"] != "residual");
+    CHECK(e["residual_marks"] == 0);
+  }
 }
 
 TEST_CASE("run --merge auto: a spec of one module is refused, checkpoints carry the merges") {
