@@ -167,11 +167,11 @@ class HeaderWriter {
         "#include <string_view>\n#include <vector>\n\n"
         "#include <rewardc/agent_config.hpp>\n#include <rewardc/modular_agent.hpp>\n"
         "#include <rewardc/module_set.hpp>\n#include <rewardc/observation_layout.hpp>\n{}\n",
-        residual_pairs_.empty() ? "" : "#include <rewardc/residual_region.hpp>\n",
         options_.generator, options_.source_name.empty() ? "a spec" : options_.source_name,
         model_.task, d_.modules.size(), d_.modules.size() == 1 ? "" : "s", families,
         families == 1 ? "y" : "ies", model_.slots.size(), model_.actions.size(),
-        approximation_comment());
+        approximation_comment(),
+        residual_pairs_.empty() ? "" : "#include <rewardc/residual_region.hpp>\n");
   }
 
   // An approximate decomposition is never presented as the proved one.
