@@ -72,8 +72,9 @@ std::vector<MergedModule> merged_of(const Agent& a) {
   return {a.merged_modules().begin(), a.merged_modules().end()};
 }
 
-// Tables, merged modules and rows, RNG and steps, bit for bit.
-bool same(const Agent& a, const Agent& b) {
+// Tables, merged modules and rows, RNG and steps, bit for bit; and the merge statistics,
+// which checkpoints do not carry, unless `restored`.
+bool same(const Agent& a, const Agent& b, bool restored = false) {
   const SparseQTable& ta = a.merged_table();
   const SparseQTable& tb = b.merged_table();
   const QTable& qa = a.tables()[0];
@@ -88,7 +89,8 @@ bool same(const Agent& a, const Agent& b) {
                      std::size_t(qa.values().size()) * sizeof(float)) == 0 &&
          std::memcmp(qa.visit_counts().data(), qb.visit_counts().data(),
                      std::size_t(qa.visit_counts().size()) * sizeof(std::uint32_t)) == 0 &&
-         a.rng() == b.rng() && a.steps() == b.steps() && a.merge_stats() == b.merge_stats();
+         a.rng() == b.rng() && a.steps() == b.steps() &&
+         (restored || a.merge_stats() == b.merge_stats());
 }
 
 const test::Mdp one_state{1, 2, {1, 1, 1, 1}, {false}};
@@ -282,12 +284,12 @@ TEST_CASE("pre-activation: checkpoints carry residual marks, and version 2 files
   save_checkpoint(trained, file, 42);
   Agent restored(conflict_task(6), {{"s", 6, 0}}, c);
   load_checkpoint(restored, file, 42);
-  CHECK(same(trained, restored));
+  CHECK(same(trained, restored, true));
   CHECK(restored.merged_modules()[0].residual_marks == 2);
   CHECK(restored.merged_modules()[0].trigger == MergeTrigger::residual);
   test::train(trained, test::chain(6), 2, 2000, 40, 4);
   test::train(restored, test::chain(6), 2, 2000, 40, 4);
-  CHECK(same(trained, restored));
+  CHECK(same(trained, restored, true));
 
   auto read = [](const std::string& p) {
     std::ifstream in(p, std::ios::binary);
