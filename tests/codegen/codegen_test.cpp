@@ -8,21 +8,26 @@
 #include <fmt/format.h>
 #include <catch2/catch.hpp>
 
+#include "analyzer/decompose/fingerprint.hpp"
 #include "analyzer/decompose/separability.hpp"
 #include "analyzer/dynamic/dynamic_modules.hpp"
+#include "analyzer/dynamic/preactivation.hpp"
 #include "codegen/header.hpp"
 #include "codegen_constructs.hpp"
 #include "codegen_families.hpp"
 #include "codegen_fruit.hpp"
 #include "codegen_grid.hpp"
 #include "codegen_gridworld.hpp"
+#include "codegen_gridworld_all.hpp"
 #include "codegen_language.hpp"
 #include "codegen_names.hpp"
 #include "codegen_ranges.hpp"
 #include "codegen_sid.hpp"
+#include "codegen_sid_coupled.hpp"
 #include "rewardc/gridworld.hpp"
 #include "rewardc/sid.hpp"
 #include "tests/support/analysis.hpp"
+#include "tests/support/front_end.hpp"
 #include "tests/support/run_command.hpp"
 
 using namespace rewardc::analyzer;
@@ -527,4 +532,106 @@ reward = a + 2 * c;
                                      "residual_regions{{\n"));
   CHECK_THAT(header, Catch::Contains("inline std::vector<rewardc::PreactivationOutcome> "
                                      "preactivate(Agent& agent) {\n"));
+}
+
+TEST_CASE("an approximate agent: generated modules and learning equal the dynamic agent's",
+          "[codegen][approximate]") {
+  auto approximate = [](const char* path) {
+    auto front = rewardc::testing::run_front_end(read_source_file(path), path, {});
+    REQUIRE(front.model);
+    rewardc::grammar::Diagnostics diagnostics;
+    std::optional<Approximated> a = decompose_approximately(*front.model, {}, diagnostics);
+    REQUIRE(a);
+    return std::move(*a);
+  };
+  auto check_modules = [](const Approximated& a, auto module_reward, auto reward, int count) {
+    REQUIRE(count == static_cast<int>(a.decomposition.modules.size()));
+    Evaluator evaluator(a.model);
+    DynamicModules modules(a.model, a.decomposition);
+    std::size_t mismatches = 0;
+    for_states(a.model, [&](const std::vector<std::int32_t>& obs, std::int32_t action) {
+      // The header's reward() is the spec's; its modules are the fitted ones.
+      bool same = same_bits(reward(obs.data(), action), evaluator.reward(obs, action));
+      int k = 0;
+      for (std::int32_t group = 0; group < modules.group_count(); ++group) {
+        for (std::int64_t i = 0; i < modules.family_size(group); ++i, ++k) {
+          same = same && same_bits(module_reward(k, obs.data(), action),
+                                   modules.reward(group, i, obs, action));
+        }
+      }
+      mismatches += same ? 0 : 1;
+    });
+    CHECK(mismatches == 0);
+  };
+  SECTION("equation 6") {
+    Approximated a = approximate("examples/gridworld_all.rwd");
+    check_modules(a, gen_grid_all::module_reward, gen_grid_all::reward, gen_grid_all::module_count);
+    CHECK(gen_grid_all::fingerprint == fingerprint(a.model, a.decomposition));
+    rewardc::AgentConfig config = gen_grid_all::default_config();
+    config.seed = 17;
+    rewardc::GridWorld env_gen;
+    rewardc::GridWorld env_dyn;
+    auto gen = gen_grid_all::make_agent(env_gen.layout(), config);
+    Dynamic dyn(DynamicModules(a.model, a.decomposition), env_dyn.layout(), config);
+    run_side_by_side(gen, dyn, env_gen, env_dyn, 100'000);
+  }
+  SECTION("SID with a coupled term") {
+    Approximated a = approximate("examples/sid_coupled.rwd");
+    check_modules(a, gen_sid_coupled::module_reward, gen_sid_coupled::reward,
+                  gen_sid_coupled::module_count);
+    rewardc::AgentConfig config = gen_sid_coupled::default_config();
+    config.seed = 3;
+    rewardc::SidWorld env_gen;
+    rewardc::SidWorld env_dyn;
+    auto gen = gen_sid_coupled::make_agent(env_gen.layout(), config);
+    Dynamic dyn(DynamicModules(a.model, a.decomposition), env_dyn.layout(), config);
+    run_side_by_side(gen, dyn, env_gen, env_dyn, 100'000);
+  }
+}
+
+TEST_CASE("a generated approximate agent pre-activates and merges exactly as the dynamic agent",
+          "[codegen][approximate]") {
+  // Equation 6's 45 residual pairs of 1600 states: a bound of 5000 takes three, and leaves 200
+  // states for run-time merging.
+  auto front = rewardc::testing::run_front_end(read_source_file("examples/gridworld_all.rwd"),
+                                               "examples/gridworld_all.rwd", {});
+  REQUIRE(front.model);
+  rewardc::grammar::Diagnostics diagnostics;
+  std::optional<Approximated> a = decompose_approximately(*front.model, {}, diagnostics);
+  REQUIRE(a);
+  rewardc::AgentConfig config = gen_grid_all::default_config();
+  config.seed = 23;
+  config.arbitration.enabled = true;
+  config.arbitration.warmup = 2000;
+  config.merge.enabled = true;
+  config.merge.max_merged_states = 5000;
+  rewardc::GridWorld env_gen;
+  rewardc::GridWorld env_dyn;
+  auto gen = gen_grid_all::make_agent(env_gen.layout(), config);
+  Dynamic dyn(DynamicModules(a->model, a->decomposition), env_dyn.layout(), config);
+  const std::vector<rewardc::PreactivationOutcome> by_gen = gen_grid_all::preactivate(gen);
+  // The dynamic agent's regions as rewardc run builds them (driver/run_preactivation.cpp).
+  const std::vector<ResidualPairRegion> pairs = residual_pair_regions(a->decomposition);
+  std::vector<rewardc::ResidualRegion> regions;
+  for (const ResidualPairRegion& p : pairs) {
+    regions.push_back(p.view());
+  }
+  const std::vector<rewardc::PreactivationOutcome> by_dyn =
+      rewardc::preactivate_residuals(dyn, regions);
+  REQUIRE(by_gen.size() == 45);
+  REQUIRE(by_dyn.size() == 45);
+  std::size_t applied = 0;
+  for (std::size_t i = 0; i < by_gen.size(); ++i) {
+    CHECK(by_gen[i].states == by_dyn[i].states);
+    CHECK(by_gen[i].applied == by_dyn[i].applied);
+    CHECK(by_gen[i].room == by_dyn[i].room);
+    CHECK(by_gen[i].added == by_dyn[i].added);
+    applied += by_gen[i].applied ? 1 : 0;
+  }
+  CHECK(applied == 3);
+  check_same_merges(gen, dyn);
+  REQUIRE(gen.merged_modules().size() == 3);
+  CHECK(gen.merged_modules()[2].residual_marks == 1600);
+  run_side_by_side(gen, dyn, env_gen, env_dyn, 50'000);
+  check_same_merges(gen, dyn);
 }
