@@ -1,6 +1,5 @@
-// Pre-activation's plan (docs/merging.md, "Pre-activation"): an approximate decomposition's
-// residual pairs as the regions the runtime pre-activates, and the merged states each one
-// would start with under a bound on merged states, or why it is skipped.
+// Pre-activation's plan (docs/merging.md): a decomposition's residual pairs as the runtime's
+// regions, and the merged states each would start with under a bound, or why it is skipped.
 #pragma once
 
 #include <array>

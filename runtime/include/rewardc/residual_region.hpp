@@ -1,7 +1,5 @@
-// Pre-activation's states (docs/merging.md, "Pre-activation"): where an approximate
-// decomposition's residual is not zero, as states of the merged module over the two modules
-// it names, and an agent started with those merged modules active there. Plain data, so that
-// the dynamic agent and a generated header enumerate the same states in the same order.
+// Pre-activation (docs/merging.md): a residual pair's region as its merged module's states, and
+// an agent started with them active; plain data, so dynamic and generated agents start alike.
 #pragma once
 
 #include <algorithm>
