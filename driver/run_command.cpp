@@ -25,6 +25,7 @@
 #include "driver/run_agent.hpp"
 #include "driver/run_environment.hpp"
 #include "driver/run_options.hpp"
+#include "driver/run_preactivation.hpp"
 #include "driver/run_progress.hpp"
 #include "driver/run_summary.hpp"
 #include "driver/run_training.hpp"
@@ -48,6 +49,7 @@ using run_detail::EpisodeReturns;
 using run_detail::evaluate;
 using run_detail::Json;
 using run_detail::load_agent;
+using run_detail::preactivate_agent;
 using run_detail::Progress;
 using run_detail::recommended_arbiter;
 using run_detail::Seeding;
@@ -103,7 +105,7 @@ Json arbitration_json(const Agent& agent, const AgentConfig& config) {
 // The merged modules (docs/merging.md): each one's constituents by name and module number, when
 // it was created and by what, its marked states, and what the bound refused.
 Json merging_json(Agent& agent, const AgentConfig& config,
-                  const analyzer::Decomposition& decomposition, std::uint64_t steps_before) {
+                  const analyzer::Decomposition& decomposition, std::size_t loaded) {
   Json j;
   j["mode"] = config.merge.grow ? "auto" : "detected";
   j["max_merged_states"] = config.merge.max_merged_states;
@@ -119,13 +121,16 @@ Json merging_json(Agent& agent, const AgentConfig& config,
     e["modules"] = Json::array({m.first, m.second});
     e["names"] = Json::array({name_of(m.first), name_of(m.second)});
     e["created_step"] = m.created_step;
-    e["created_before_this_run"] = m.created_step <= steps_before;
+    // The first `loaded` came with the checkpoint; a step count cannot tell, since
+    // pre-activation creates merged modules at the step the run starts from.
+    e["created_before_this_run"] = list.size() < loaded;
     e["trigger"] = merge_trigger_name(m.trigger);
     e["discrepancy"] = m.discrepancy;
     e["active_states"] = m.marks;
     e["loss_marks"] = m.loss_marks;
     e["surprise_marks"] = m.surprise_marks;
     e["growth_marks"] = m.growth_marks;
+    e["residual_marks"] = m.residual_marks;
     marks += m.marks;
     list.push_back(e);
   }
@@ -220,6 +225,18 @@ int run_run(const RunOptions& options) {
     return exit_spec_error;
   }
   const std::uint64_t steps_before = agent->steps();
+  const std::size_t merged_loaded = agent->merged_modules().size();
+  // Before the first evaluation, so that it judges the agent that trains. A continued run
+  // pre-activates again: states its checkpoint holds already are kept as they are.
+  Json preactivation;
+  if (settings.preactivate) {
+    try {
+      preactivation = preactivate_agent(*agent, *decomposition);
+    } catch (const std::invalid_argument& e) {
+      print_error(fmt::format("--preactivate: {}", e.what()));
+      return exit_spec_error;
+    }
+  }
   const std::vector<AchievementGroup> groups = achievement_groups(*agent, *decomposition);
   const Seeding seeding{settings.fixed_world, options.seed};
 
@@ -334,7 +351,10 @@ int run_run(const RunOptions& options) {
   j["achievements"] = achievements;
   j["arbitration"] = config.arbitration.enabled ? arbitration_json(*agent, config) : Json();
   j["merging"] =
-      config.merge.enabled ? merging_json(*agent, config, *decomposition, steps_before) : Json();
+      config.merge.enabled ? merging_json(*agent, config, *decomposition, merged_loaded) : Json();
+  if (config.merge.enabled) {
+    j["merging"]["preactivation"] = preactivation;
+  }
   j["evaluation"] = evaluation;
   j["saved"] = options.save.empty() ? Json() : Json(options.save);
 

@@ -54,6 +54,9 @@ struct RunOptions {
   // The approximate decomposition (docs/report.md), and the weights of its fit.
   bool approximate = false;
   std::vector<std::string> fit_weights;
+  // With --approximate and --merge: start with the merged modules of the residual pairs
+  // already active where the residual is not zero (docs/merging.md, "Pre-activation").
+  bool preactivate = false;
 };
 
 int run_run(const RunOptions& options);

@@ -11,17 +11,18 @@
 #include "analyzer/decompose/fingerprint.hpp"
 #include "analyzer/decompose/separability.hpp"
 #include "analyzer/dynamic/dynamic_modules.hpp"
+#include "analyzer/dynamic/preactivation.hpp"
 #include "codegen/header.hpp"
 #include "codegen_constructs.hpp"
 #include "codegen_families.hpp"
 #include "codegen_fruit.hpp"
 #include "codegen_grid.hpp"
 #include "codegen_gridworld.hpp"
+#include "codegen_gridworld_all.hpp"
 #include "codegen_language.hpp"
 #include "codegen_names.hpp"
 #include "codegen_ranges.hpp"
 #include "codegen_sid.hpp"
-#include "codegen_gridworld_all.hpp"
 #include "codegen_sid_coupled.hpp"
 #include "rewardc/gridworld.hpp"
 #include "rewardc/sid.hpp"
@@ -477,6 +478,62 @@ TEST_CASE("a generated agent merges exactly as the dynamic agent does", "[codege
   }
 }
 
+TEST_CASE("a header exports the residual pairs and pre-activates with them", "[codegen]") {
+  // Module of a sees a, b; module of c sees b, c. A hand-made approximate split over them, its
+  // residual where (a, c) is (0, 1) or (1, 0).
+  auto r = require_analysis(R"(task tiny;
+sensor a : 0 .. 1 depends on a, b;
+sensor b : 1 .. 3 depends on b;
+sensor c : bool depends on c, b;
+action go, stay;
+reward = a + 2 * c;
+)");
+  const std::string plain = rewardc::codegen::generate_header(r.model, *r.decomposition, {});
+  // Without residual pairs, nothing of them: headers are as before.
+  CHECK(plain.find("residual") == std::string::npos);
+  rewardc::analyzer::Decomposition d = *r.decomposition;
+  REQUIRE(d.modules.size() == 2);
+  rewardc::analyzer::ApproximateSplit split;
+  split.applied = true;
+  split.parts.resize(2);
+  split.parts[0].module = 1;
+  split.parts[1].module = 0;
+  rewardc::analyzer::ResidualPair pair;
+  pair.parts = {0, 1};
+  pair.slots = {0, 2};
+  pair.region = {1, 2};
+  pair.max_abs = 0.5;
+  split.pairs.push_back(pair);
+  d.approximation.enabled = true;
+  d.approximation.splits.push_back(split);
+  const std::string header = rewardc::codegen::generate_header(r.model, d, {});
+  const auto& m0 = d.modules[0].sensors;
+  const auto& m1 = d.modules[1].sensors;
+  auto slots = [](const auto& sensors) {
+    std::string text;
+    for (const auto& use : sensors) {
+      text += (text.empty() ? "" : ", ") + std::to_string(use.slot);
+    }
+    return text;
+  };
+  CHECK_THAT(header, Catch::Contains("#include <rewardc/residual_region.hpp>\n"));
+  CHECK_THAT(header, Catch::Contains("// Split 0, pair 0: modules 0 and 1.\n"));
+  CHECK_THAT(header, Catch::Contains(fmt::format(
+                         "inline constexpr std::array<std::int32_t, {}> first_sensors_0{{{}}};\n",
+                         m0.size(), slots(m0))));
+  CHECK_THAT(header, Catch::Contains(fmt::format(
+                         "inline constexpr std::array<std::int32_t, {}> second_sensors_0{{{}}};\n",
+                         m1.size(), slots(m1))));
+  CHECK_THAT(header,
+             Catch::Contains("inline constexpr std::array<std::int32_t, 2> slots_0{0, 2};\n"));
+  CHECK_THAT(header, Catch::Contains(
+                         "inline constexpr std::array<std::uint64_t, 2> region_0{1ULL, 2ULL};\n"));
+  CHECK_THAT(header, Catch::Contains("inline constexpr std::array<rewardc::ResidualRegion, 1> "
+                                     "residual_regions{{\n"));
+  CHECK_THAT(header, Catch::Contains("inline std::vector<rewardc::PreactivationOutcome> "
+                                     "preactivate(Agent& agent) {\n"));
+}
+
 TEST_CASE("an approximate agent: generated modules and learning equal the dynamic agent's",
           "[codegen][approximate]") {
   auto approximate = [](const char* path) {
@@ -530,4 +587,51 @@ TEST_CASE("an approximate agent: generated modules and learning equal the dynami
     Dynamic dyn(DynamicModules(a.model, a.decomposition), env_dyn.layout(), config);
     run_side_by_side(gen, dyn, env_gen, env_dyn, 100'000);
   }
+}
+
+TEST_CASE("a generated approximate agent pre-activates and merges exactly as the dynamic agent",
+          "[codegen][approximate]") {
+  // Equation 6's 45 residual pairs of 1600 states: a bound of 5000 takes three, and leaves 200
+  // states for run-time merging.
+  auto front = rewardc::testing::run_front_end(read_source_file("examples/gridworld_all.rwd"),
+                                               "examples/gridworld_all.rwd", {});
+  REQUIRE(front.model);
+  rewardc::grammar::Diagnostics diagnostics;
+  std::optional<Approximated> a = decompose_approximately(*front.model, {}, diagnostics);
+  REQUIRE(a);
+  rewardc::AgentConfig config = gen_grid_all::default_config();
+  config.seed = 23;
+  config.arbitration.enabled = true;
+  config.arbitration.warmup = 2000;
+  config.merge.enabled = true;
+  config.merge.max_merged_states = 5000;
+  rewardc::GridWorld env_gen;
+  rewardc::GridWorld env_dyn;
+  auto gen = gen_grid_all::make_agent(env_gen.layout(), config);
+  Dynamic dyn(DynamicModules(a->model, a->decomposition), env_dyn.layout(), config);
+  const std::vector<rewardc::PreactivationOutcome> by_gen = gen_grid_all::preactivate(gen);
+  // The dynamic agent's regions as rewardc run builds them (driver/run_preactivation.cpp).
+  const std::vector<ResidualPairRegion> pairs = residual_pair_regions(a->decomposition);
+  std::vector<rewardc::ResidualRegion> regions;
+  for (const ResidualPairRegion& p : pairs) {
+    regions.push_back(p.view());
+  }
+  const std::vector<rewardc::PreactivationOutcome> by_dyn =
+      rewardc::preactivate_residuals(dyn, regions);
+  REQUIRE(by_gen.size() == 45);
+  REQUIRE(by_dyn.size() == 45);
+  std::size_t applied = 0;
+  for (std::size_t i = 0; i < by_gen.size(); ++i) {
+    CHECK(by_gen[i].states == by_dyn[i].states);
+    CHECK(by_gen[i].applied == by_dyn[i].applied);
+    CHECK(by_gen[i].room == by_dyn[i].room);
+    CHECK(by_gen[i].added == by_dyn[i].added);
+    applied += by_gen[i].applied ? 1 : 0;
+  }
+  CHECK(applied == 3);
+  check_same_merges(gen, dyn);
+  REQUIRE(gen.merged_modules().size() == 3);
+  CHECK(gen.merged_modules()[2].residual_marks == 1600);
+  run_side_by_side(gen, dyn, env_gen, env_dyn, 50'000);
+  check_same_merges(gen, dyn);
 }
