@@ -14,7 +14,8 @@ target_include_directories(rewardc_experiments_statistics PUBLIC ${CMAKE_CURRENT
 target_link_libraries(rewardc_experiments_statistics PUBLIC rewardc::runtime_headers
   PRIVATE rewardc::options)
 
-set(_sources main.cpp sweep.cpp figure1.cpp figure3.cpp fruit.cpp fruit_hra.cpp grid_dynamic.cpp)
+set(_sources main.cpp sweep.cpp figure1.cpp figure3.cpp fruit.cpp fruit_hra.cpp grid_dynamic.cpp
+  approximate.cpp)
 set(_agents "")
 set(REWARDC_GRID_DECLARATIONS "")
 set(REWARDC_GRID_CASES_HAS "")
@@ -42,6 +43,12 @@ file(READ ${PROJECT_SOURCE_DIR}/examples/gridworld.rwd REWARDC_GRID_SPEC_TEXT)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/examples/gridworld.rwd)
 configure_file(grid_spec.hpp.in grid_spec.hpp @ONLY)
+# The approximate decomposition's experiment analyzes equation 6 and the coupled SID at run time.
+file(READ ${PROJECT_SOURCE_DIR}/examples/gridworld_all.rwd REWARDC_GRID_ALL_SPEC_TEXT)
+file(READ ${PROJECT_SOURCE_DIR}/examples/sid_coupled.rwd REWARDC_SID_COUPLED_SPEC_TEXT)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/examples/gridworld_all.rwd ${PROJECT_SOURCE_DIR}/examples/sid_coupled.rwd)
+configure_file(approximate_specs.hpp.in approximate_specs.hpp @ONLY)
 
 rewardc_add_agent(experiments_sid_agent
   SPEC ${PROJECT_SOURCE_DIR}/examples/sid.rwd
@@ -73,7 +80,8 @@ if(REWARDC_BUILD_TESTS)
   # Reduced runs of each experiment asserting the paper's qualitative results, and the sweep
   # machinery (--jobs, --shard, restart), and its usage errors: a few seconds each
   # (tests/smoke.sh).
-  foreach(_case figure1 criterion grid figure3 fruit fruit_hra jobs shard dynamic usage)
+  foreach(_case figure1 criterion grid figure3 fruit fruit_hra jobs shard dynamic usage
+      approximate)
     add_test(NAME "experiments: ${_case} smoke"
       COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/smoke.sh ${_case}
               $<TARGET_FILE:rewardc_experiments>

@@ -84,4 +84,28 @@ struct FruitHraOptions {
 };
 void fruit_hra(const FruitHraOptions& options);
 
+// The approximate decomposition (issue 18): equation 6's grid world to Figure 1's criterion,
+// and SID with one coupled term by the spec's reward (docs/experiments.md).
+struct ApproximateOptions {
+  // The grid world's learning settings: nearest neighbor with Q-learning's best in Figure 1's
+  // grid (alpha 1, epsilon 0.3), shared by every grid agent.
+  SweepOptions sweep = [] {
+    SweepOptions s;
+    s.alpha = 1;
+    s.epsilon = 0.3;
+    return s;
+  }();
+  std::string part = "both";  // grid | sid | both
+  std::int32_t goals = 10;
+  std::uint64_t cap = 2'000'000;  // the grid's step budget, the same for every agent
+  std::int32_t curve_points = 30;
+  std::int32_t eval_starts = 20;
+  std::int32_t hold = 3;
+  std::uint64_t sid_steps = 2'000'000;
+  std::uint64_t sid_points = 100;
+  double sid_alpha = 0.5;  // Figure 3's settings
+  double sid_epsilon = 0.1;
+};
+void approximate(const ApproximateOptions& options);
+
 }  // namespace rewardc::experiments

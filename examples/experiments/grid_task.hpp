@@ -9,7 +9,9 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <tuple>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include <rewardc/agent_config.hpp>
@@ -123,6 +125,14 @@ struct GridSetup {
   bool online = false;    // also the criterion with the epsilon-greedy policy
   // The agent's arbiter for its perfect agent (exact module values); none for the monolithic.
   bool modular = true;
+  // The reward is paid once, when the last goal is reached (the paper's equation 6), not 1/N
+  // per goal: the discounted optimum of a single table is then the shortest tour itself.
+  bool reward_at_end = false;
+  // Learning curves: at each of these training steps (ascending), the greedy policy from the
+  // fixed starts, each episode capped at step_cap. With run_to_cap the run trains to its cap
+  // even once every criterion held, so that every curve spans the same budget.
+  std::vector<std::uint64_t> curve_at;
+  bool run_to_cap = false;
 };
 
 // The Rng streams of a run; the agent's own is AgentConfig{seed, stream = agent_stream}.
@@ -237,6 +247,14 @@ struct GridOutcome {
   double final_mean = 0;       // the agent's at the end (unfinished episodes count step_cap)
   double final_completed = 0;  // the share of final episodes that visited every goal
   std::string note;            // why a table could not be allocated
+  // GridSetup::curve_at's points: the greedy policy's mean steps (unfinished episodes count
+  // step_cap) and the share of its episodes that visited every goal.
+  struct CurvePoint {
+    std::uint64_t steps = 0;
+    double mean_steps = 0;
+    double completed = 0;
+  };
+  std::vector<CurvePoint> curve;
 };
 
 // Trains `agent` (a ModularAgent or the MonolithicAgent) on the run's layout until every
@@ -271,9 +289,14 @@ GridOutcome train_to_criterion(Agent& agent, const GridSetup& setup) {
   std::int64_t own_budget = -1;  // none
   if (!setup.modular && grid.goals().size() <= 20) {
     // The monolithic agent's perfect agent: the discounted-optimal walk (its exact values).
+    // Paid only at the last goal, the discounted optimum is the shortest tour.
     std::int64_t total = 0;
-    for (const Cell& start : starts) {
-      total += discounted_optimal_tour(start, grid.goals(), gamma);
+    if (setup.reward_at_end) {
+      total = reference_total;
+    } else {
+      for (const Cell& start : starts) {
+        total += discounted_optimal_tour(start, grid.goals(), gamma);
+      }
     }
     outcome.arbiter_mean = double(total) / count;
     outcome.arbiter_completed = 1;
@@ -311,12 +334,27 @@ GridOutcome train_to_criterion(Agent& agent, const GridSetup& setup) {
     return tour.met() && (own_budget < 0 || own.met()) && (!setup.online || online.met());
   };
 
+  // The greedy policy from every start, each episode capped at step_cap: (mean steps,
+  // completed share), unfinished episodes counted at the cap. Ties from a fresh stream.
+  const auto greedy_mean = [&] {
+    Rng ties(setup.seed, tie_stream);
+    std::int64_t total = 0;
+    std::int32_t completed = 0;
+    for (const Cell& start : starts) {
+      const std::int32_t steps = policy_steps(agent, eval_grid, start, setup.step_cap, ties);
+      total += steps < 0 ? setup.step_cap : steps;
+      completed += steps < 0 ? 0 : 1;
+    }
+    return std::pair<double, double>{double(total) / count, double(completed) / count};
+  };
+  std::size_t next_curve = 0;
+
   Rng episodes(setup.seed, episode_stream);
   std::span<const std::int32_t> obs = grid.reset(episodes.next());
   std::int32_t action = agent.begin_episode(obs);
   std::uint64_t t = 0;
   std::uint64_t next_eval = setup.eval_every;
-  while (t < setup.cap && !done()) {
+  while (t < setup.cap && (setup.run_to_cap || !done())) {
     const StepResult r = grid.step(action);
     ++t;
     if constexpr (std::is_same_v<Agent, MonolithicAgent>) {
@@ -326,6 +364,17 @@ GridOutcome train_to_criterion(Agent& agent, const GridSetup& setup) {
     }
     if (r.terminated || r.truncated) {
       action = agent.begin_episode(grid.reset(episodes.next()));
+    }
+    while (next_curve < setup.curve_at.size() && setup.curve_at[next_curve] <= t) {
+      if (setup.curve_at[next_curve] == t) {
+        const auto [mean, completed] = greedy_mean();
+        outcome.curve.push_back({t, mean, completed});
+      }
+      ++next_curve;
+    }
+    // Once every criterion held, a run kept going for its curve evaluates nothing more.
+    if (t == next_eval && done()) {
+      next_eval = 0;
     }
     if (t == next_eval) {
       ++outcome.evaluations;
@@ -378,16 +427,7 @@ GridOutcome train_to_criterion(Agent& agent, const GridSetup& setup) {
     outcome.online_steps = online.met() ? online.time() : setup.cap;
   }
 
-  Rng ties(setup.seed, tie_stream);
-  std::int64_t total = 0;
-  std::int32_t completed = 0;
-  for (const Cell& start : starts) {
-    const std::int32_t steps = policy_steps(agent, eval_grid, start, setup.step_cap, ties);
-    total += steps < 0 ? setup.step_cap : steps;
-    completed += steps < 0 ? 0 : 1;
-  }
-  outcome.final_mean = double(total) / count;
-  outcome.final_completed = double(completed) / count;
+  std::tie(outcome.final_mean, outcome.final_completed) = greedy_mean();
   return outcome;
 }
 

@@ -181,6 +181,32 @@ int main(int argc, char** argv) {
   rewardc::command_line::add_real_list_option(*hra_command, "--epsilons", hra.epsilons, {0, 1},
                                               "Exploration rates of the grid")
       ->default_str(fmt::format("[{}]", fmt::join(hra.epsilons, ",")));
+  ApproximateOptions ap;
+  std::string ap_shard;
+  CLI::App* ap_command = app.add_subcommand(
+      "approximate",
+      "The approximate decomposition: equation 6's grid world to Figure 1's criterion (exact, "
+      "approximate, approximate + merging, beside equation 7), and SID with one coupled term");
+  add_sweep_options(ap_command, ap.sweep, ap_shard);
+  rewardc::command_line::add_choice_option(*ap_command, "--part", ap.part, {"grid", "sid", "both"},
+                                           "Which experiment: grid, sid or both (default both)")
+      ->default_str(ap.part);
+  add_count(ap_command, "--goals", ap.goals, {1, 20}, "The grid world's number of goals");
+  add_count(ap_command, "--cap", ap.cap, {1, max_steps},
+            "The grid world's training steps, the same for every agent");
+  add_count(ap_command, "--curve-points", ap.curve_points, {1, 1000},
+            "Points of each grid learning curve, log-spaced up to --cap");
+  add_count(ap_command, "--eval-starts", ap.eval_starts, {1, 10'000},
+            "Fixed evaluation starts per grid run");
+  add_count(ap_command, "--hold", ap.hold, {1, 1000},
+            "Consecutive passing evaluations that meet the criterion");
+  add_count(ap_command, "--sid-steps", ap.sid_steps, {10, max_steps}, "SID's training steps");
+  add_count(ap_command, "--sid-points", ap.sid_points, {1, 100'000},
+            "Points of each SID learning curve");
+  add_real_option(*ap_command, "--sid-alpha", ap.sid_alpha, {0, 1}, "SID's step size")
+      ->default_str(exact(ap.sid_alpha));
+  add_real_option(*ap_command, "--sid-epsilon", ap.sid_epsilon, {0, 1}, "SID's exploration")
+      ->default_str(exact(ap.sid_epsilon));
   if (std::optional<int> status =
           rewardc::command_line::parse_command_line(app, argc, argv, "rewardc_experiments")) {
     return *status;
@@ -198,6 +224,11 @@ int main(int argc, char** argv) {
         parse_shard(f3_shard, f3.sweep);
       }
       figure3(f3);
+    } else if (ap_command->parsed()) {
+      if (!ap_shard.empty()) {
+        parse_shard(ap_shard, ap.sweep);
+      }
+      approximate(ap);
     } else if (hra_command->parsed()) {
       if (!hra_shard.empty()) {
         parse_shard(hra_shard, hra.sweep);

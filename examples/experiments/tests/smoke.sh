@@ -326,6 +326,43 @@ case "$case_name" in
     grep -q -- "--seeds INT=10" "$work/help.txt" || fail "figure1 --help does not show --seeds"
     echo "ok: figure1 --help, status 0"
     ;;
+  approximate)
+    # The approximate decomposition's experiment reduced (issue 18): 3 goals, 2 seeds, small
+    # budgets. Asserts the tables the analyses give and that the curves span the same budget;
+    # how fast each agent learns is the full run's to measure (docs/experiments.md).
+    "$exe" approximate --seeds 2 --goals 3 --cap 200000 --curve-points 6 --sid-steps 40000 \
+      --sid-points 4 --no-progress --out "$work/out" --jobs 2
+    grid="$work/out/approximate_grid.csv"
+    sid="$work/out/approximate_sid.csv"
+    cat "$grid" "$sid"
+    # Equation 6 exact: one table over x, y and 3 goals (400 x 2^3 states, 4 actions); the
+    # approximate split: 3 modules of 800 states, as equation 7's.
+    check "$(value "$grid" 'agent=="eq6_exact"' table_entries)" "==" 12800 \
+      "equation 6's exact decomposition is one table of 3,200 states"
+    check "$(value "$grid" 'agent=="eq6_approx"' table_entries)" "==" \
+      "$(value "$grid" 'agent=="eq7"' table_entries)" \
+      "equation 6's approximate split has equation 7's tables"
+    check "$(value "$grid" 'agent=="eq7"' own_reached)" "==" 2 \
+      "equation 7 reaches its own criterion on both seeds"
+    # Every agent's curve ends at the same budget, the cap.
+    for agent in eq7 eq6_exact eq6_approx eq6_approx_merge; do
+      last=$(awk -F, -v a="$agent" '$1 == a { t = $2 } END { print t }' \
+        "$work/out/approximate_grid_curve.csv")
+      check "$last" "==" 200000 "$agent's curve ends at the budget"
+    done
+    # SID: the exact agent fuses road and obstacles (10,077,696 states x 6 actions); the
+    # approximate agent's tables are far smaller.
+    check "$(value "$sid" 'agent=="sid_exact"' table_entries)" "==" 60466272 \
+      "SID's exact decomposition fuses road and obstacles"
+    check "$(value "$sid" 'agent=="sid_approx"' exact_over_entries)" ">=" 100 \
+      "SID's approximate tables are at least 100x smaller"
+    # A restart finds every run done and rewrites none of them.
+    before=$(stamp "$work/out/runs")
+    "$exe" approximate --seeds 2 --goals 3 --cap 200000 --curve-points 6 --sid-steps 40000 \
+      --sid-points 4 --no-progress --out "$work/out" --jobs 2 > /dev/null
+    [ "$before" == "$(stamp "$work/out/runs")" ] || fail "the restart rewrote a run"
+    echo "ok: a restart rewrites no run"
+    ;;
   *)
     fail "unknown case $case_name"
     ;;
