@@ -17,8 +17,10 @@ do for [t in "svg pngcairo"] {
   if (t eq "pngcairo") { set terminal pngcairo size 1200,500 font "sans,11"; set output out . "/approximate.png" }
   set multiplot layout 1,2
   set grid
-  set key top right
+  set key center left
   set logscale x
+  set xrange [800:4e6]
+  set format x "10^{%L}"
   set logscale y
   set xlabel "training steps"
   set ylabel "greedy mean steps / shortest tour"
@@ -28,12 +30,15 @@ do for [t in "svg pngcairo"] {
     1 / 0.9 with lines dt 2 lc rgb "black" title "criterion (1/0.9)"
   unset logscale x
   unset logscale y
+  set autoscale x
   set autoscale y
+  set format x "%g"
+  set xlabel "training steps (millions)"
   set ylabel "spec reward per step (window)"
   set key bottom right
   set title "SID with one coupled term (mean, 95% bootstrap band; 10 seeds)"
-  plot for [i=1:words(sid_agents)] sid_file using 2:(pick(word(sid_agents, i), 5)):(pick(word(sid_agents, i), 6)) with filledcurves fs transparent solid 0.2 lc i notitle, \
-    for [i=1:words(sid_agents)] sid_file using 2:(pick(word(sid_agents, i), 4)) with lines lw 2 lc i title word(sid_agents, i) noenhanced
+  plot for [i=1:words(sid_agents)] sid_file using ($2/1e6):(pick(word(sid_agents, i), 5)):(pick(word(sid_agents, i), 6)) with filledcurves fs transparent solid 0.2 lc i notitle, \
+    for [i=1:words(sid_agents)] sid_file using ($2/1e6):(pick(word(sid_agents, i), 4)) with lines lw 2 lc i title word(sid_agents, i) noenhanced
   unset multiplot
   unset output
 }

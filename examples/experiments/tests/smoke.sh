@@ -293,7 +293,7 @@ case "$case_name" in
     usage "unknown option '--bogus' for figure3" figure3 --bogus
     usage "unknown option '--sedes' for fruit; did you mean '--seeds'?" fruit --sedes 3
     usage "unknown command 'fgure1'; did you mean 'figure1'?" fgure1
-    usage "expected a command: figure1, figure3, fruit or fruit-hra"
+    usage "expected a command: figure1, figure3, fruit, fruit-hra or approximate"
     usage "--alphas abc: expected a number in [0, 1]" fruit-hra --alphas 0.1 abc
     usage "--epsilons 2: expected a number in [0, 1]" fruit-hra --epsilons 2
     usage "--alphas 0: a step size must be in (0, 1]" fruit-hra --alphas 0
