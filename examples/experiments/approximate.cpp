@@ -85,6 +85,10 @@ struct GridAgent {
   bool equation6 = false;  // examples/gridworld_all.rwd, else examples/gridworld.rwd
   bool approximate = false;
   bool merging = false;
+  // A diagnosis, not a configuration of rewardc: the fit's constant term (the decomposition's
+  // constant_offset, which the agent pays where an episode terminates) set to 0, to measure
+  // what that term does to the approximate agent (docs/experiments.md).
+  bool drop_offset = false;
 };
 
 const std::vector<GridAgent> grid_agents = {
@@ -92,6 +96,7 @@ const std::vector<GridAgent> grid_agents = {
     {"eq6_exact", true, false, false},
     {"eq6_approx", true, true, false},
     {"eq6_approx_merge", true, true, true},
+    {"eq6_approx_no_offset", true, true, false, true},
 };
 
 constexpr const char* grid_header =
@@ -137,10 +142,13 @@ std::string run_grid(const GridAgent& kind, std::uint64_t seed, const Approximat
   config.arbitration.enabled = kind.merging;
   config.merge.enabled = kind.merging;
 
-  const Analysis analysis =
+  Analysis analysis =
       analyze(kind.equation6 ? "gridworld_all.rwd" : "gridworld.rwd",
               kind.equation6 ? grid_all_spec_text : grid_spec_text,
               {{"N", double(options.goals)}, {"SIZE", double(setup.size)}}, kind.approximate);
+  if (kind.drop_offset) {
+    analysis.decomposition.constant_offset = 0;
+  }
   const FixedGoalGrid grid = make_grid(setup);
   ModularAgent<analyzer::DynamicModules> agent(
       analyzer::DynamicModules(analysis.model, analysis.decomposition), grid.layout(), config);

@@ -9,7 +9,7 @@ if (!exists("out")) out = "docs/figures"
 set datafile separator ","
 grid_file = data . "/approximate_grid_curve.csv"
 sid_file = data . "/approximate_sid_curve.csv"
-grid_agents = "eq7 eq6_exact eq6_approx eq6_approx_merge"
+grid_agents = "eq7 eq6_exact eq6_approx eq6_approx_merge eq6_approx_no_offset"
 sid_agents = "sid_exact sid_approx sid_approx_merge"
 pick(a, col) = strcol(1) eq a ? column(col) : NaN
 do for [t in "svg pngcairo"] {
