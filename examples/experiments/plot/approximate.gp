@@ -9,7 +9,7 @@ if (!exists("out")) out = "docs/figures"
 set datafile separator ","
 grid_file = data . "/approximate_grid_curve.csv"
 sid_file = data . "/approximate_sid_curve.csv"
-grid_agents = "eq7 eq6_exact eq6_approx eq6_approx_merge eq6_approx_no_offset"
+grid_agents = "eq7 eq6_exact eq6_approx eq6_approx_merge"
 sid_agents = "sid_exact sid_approx sid_approx_merge"
 pick(a, col) = strcol(1) eq a ? column(col) : NaN
 do for [t in "svg pngcairo"] {
@@ -17,7 +17,7 @@ do for [t in "svg pngcairo"] {
   if (t eq "pngcairo") { set terminal pngcairo size 1200,500 font "sans,11"; set output out . "/approximate.png" }
   set multiplot layout 1,2
   set grid
-  set key center left
+  set key center right
   set logscale x
   set xrange [800:4e6]
   set format x "10^{%L}"
@@ -27,7 +27,8 @@ do for [t in "svg pngcairo"] {
   set yrange [0.9:20]
   set title "Equation 6 grid world, 10 goals (median, quartiles; 10 seeds)"
   plot for [i=1:words(grid_agents)] grid_file using 2:(pick(word(grid_agents, i), 5)):(pick(word(grid_agents, i), 4)):(pick(word(grid_agents, i), 6)) with yerrorlines lw 2 pt i lc i title word(grid_agents, i) noenhanced, \
-    1 / 0.9 with lines dt 2 lc rgb "black" title "criterion (1/0.9)"
+    grid_file using 2:(pick("eq6_approx_no_offset", 5)) with lines lw 2 dt 2 lc rgb "black" title "eq6_approx_no_offset (diagnosis)" noenhanced, \
+    1 / 0.9 with lines dt 3 lc rgb "gray40" title "criterion (1/0.9)"
   unset logscale x
   unset logscale y
   set autoscale x
