@@ -97,6 +97,7 @@ const std::vector<GridAgent> grid_agents = {
     {"eq6_approx", true, true, false},
     {"eq6_approx_merge", true, true, true},
     {"eq6_approx_no_offset", true, true, false, true},
+    {"eq6_approx_merge_no_offset", true, true, true, true},
 };
 
 constexpr const char* grid_header =

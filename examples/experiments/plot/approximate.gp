@@ -28,6 +28,7 @@ do for [t in "svg pngcairo"] {
   set title "Equation 6 grid world, 10 goals (median, quartiles; 10 seeds)"
   plot for [i=1:words(grid_agents)] grid_file using 2:(pick(word(grid_agents, i), 5)):(pick(word(grid_agents, i), 4)):(pick(word(grid_agents, i), 6)) with yerrorlines lw 2 pt i lc i title word(grid_agents, i) noenhanced, \
     grid_file using 2:(pick("eq6_approx_no_offset", 5)) with lines lw 2 dt 2 lc rgb "black" title "eq6_approx_no_offset (diagnosis)" noenhanced, \
+    grid_file using 2:(pick("eq6_approx_merge_no_offset", 5)) with lines lw 2 dt 4 lc rgb "gray50" title "eq6_approx_merge_no_offset (diagnosis)" noenhanced, \
     1 / 0.9 with lines dt 3 lc rgb "gray40" title "criterion (1/0.9)"
   unset logscale x
   unset logscale y
