@@ -68,7 +68,7 @@ Analysis analyze(const char* name, const char* text,
                                        grammar::format_diagnostics(file, diagnostics)));
 }
 
-// The entries of an agent's tables: its modules' dense tables and the merged modules' rows.
+// The entries of an agent's dense module tables (the merged rows are counted apart).
 template <class Agent>
 std::uint64_t table_entries(const Agent& agent) {
   std::uint64_t entries = 0;
@@ -169,7 +169,7 @@ std::string run_grid(const GridAgent& kind, std::uint64_t seed, const Approximat
   return text;
 }
 
-// A run file's two tables: the summary row under `first`, then the curve under `second`.
+// A run file holds two tables, the summary row and then the curve under its header `second`.
 std::pair<std::string, std::string> split_run(const std::string& text, const char* second) {
   const std::size_t at = text.find(second);
   if (at == std::string::npos) {
