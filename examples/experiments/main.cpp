@@ -1,5 +1,6 @@
 // rewardc_experiments: the paper's experiments (docs/experiments.md) as subcommands figure1,
-// figure3 and fruit; each writes one result file per run and then its CSVs into --out.
+// figure3, fruit, fruit-hra and approximate; each writes one result file per run and then its CSVs
+// into --out.
 #include <charconv>
 #include <chrono>
 #include <cmath>
