@@ -173,8 +173,10 @@ std::string approximation_text(const Model& model, const Decomposition& d,
         out += fmt::format("    {:<9} {}\n", "", table);
       }
     }
-    out += fmt::format("    {:<9} {}{}\n", "constant", fit_number(split.constant),
-                       split.applied ? " (in the offset)" : " (not in the offset: not applied)");
+    out +=
+        fmt::format("    {:<9} {}{}\n", "constant", fit_number(split.constant),
+                    split.applied ? " (the fit's own: not in the offset, the agent does not pay it)"
+                                  : " (not applied)");
     out += fmt::format("    {:<9} {}\n", "fitted", fitted_states_text(split));
     const Residual& r = split.residual;
     out += fmt::format("    {:<9} largest {}, RMS {}, not zero on {} of the {} states ({}%)\n",
@@ -347,11 +349,10 @@ std::string report_text(const Model& model, const Decomposition& d,
                      states == "1" ? "" : "s", actions, actions == 1 ? "" : "s",
                      sizes.monolithic_entries.text());
   if (d.constant_offset != 0) {
-    out +=
-        fmt::format("{:<12} {} ({}: no module holds them; paid where an episode terminates)\n",
-                    "offset", d.constant_offset,
-                    approximation.applied > 0 ? "constant terms and the approximate fits' constants"
-                                              : "constant terms");
+    out += fmt::format(
+        "{:<12} {} (constant terms: no module holds them; paid where an episode "
+        "terminates)\n",
+        "offset", d.constant_offset);
   }
   out += fmt::format("{:<12} {} ({}): {}\n", "arbiter", arbiter_name(d.arbiter),
                      d.arbiter_overridden ? fmt::format("set by --arbiter; recommended: {}",

@@ -58,7 +58,8 @@ TEST_CASE("analyze --approximate: equation 6's fit as computed by hand", "[analy
   CHECK(s["exact_states"] == 409600);
   CHECK(s["split_states"] == 8000);
   CHECK(s["saved_states"] == 401600);
-  CHECK(j["constant_offset"] == -9.0 / 1024);
+  // The fit's constant is the split's, not the offset the agent pays (docs/approximate.md).
+  CHECK(j["constant_offset"] == 0);
   for (const auto& m : j["modules"]) {
     CHECK(m["fitted"] == true);
     CHECK(m["split"]["method"] == "approximate");
