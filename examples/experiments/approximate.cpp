@@ -20,10 +20,12 @@
 #include <fmt/format.h>
 
 #include <rewardc/modular_agent.hpp>
+#include <rewardc/residual_region.hpp>
 #include <rewardc/sid.hpp>
 
 #include "analyzer/decompose/decompose.hpp"
 #include "analyzer/dynamic/dynamic_modules.hpp"
+#include "analyzer/dynamic/preactivation.hpp"
 #include "analyzer/model/evaluator.hpp"
 #include "analyzer/model/resolve.hpp"
 #include "approximate_specs.hpp"
@@ -78,6 +80,17 @@ std::uint64_t table_entries(const Agent& agent) {
   return entries;
 }
 
+// `rewardc run --preactivate`'s start: every residual pair that fits the bound (the road and
+// obstacle pair of the coupled SID, 10^7 union states, does not).
+void preactivate(ModularAgent<analyzer::DynamicModules>& agent, const analyzer::Decomposition& d) {
+  const std::vector<analyzer::ResidualPairRegion> pairs = analyzer::residual_pair_regions(d);
+  std::vector<ResidualRegion> regions;
+  for (const analyzer::ResidualPairRegion& p : pairs) {
+    regions.push_back(p.view());
+  }
+  preactivate_residuals(agent, regions);
+}
+
 // --- The grid world -------------------------------------------------------------------------
 
 struct GridAgent {
@@ -85,10 +98,8 @@ struct GridAgent {
   bool equation6 = false;  // examples/gridworld_all.rwd, else examples/gridworld.rwd
   bool approximate = false;
   bool merging = false;
-  // A diagnosis, not a configuration of rewardc: the fit's constant term (the decomposition's
-  // constant_offset, which the agent pays where an episode terminates) set to 0, to measure
-  // what that term does to the approximate agent (docs/experiments.md).
-  bool drop_offset = false;
+  // `rewardc run --preactivate`: merged modules start active where the residual is not zero.
+  bool preactivate = false;
 };
 
 const std::vector<GridAgent> grid_agents = {
@@ -96,8 +107,7 @@ const std::vector<GridAgent> grid_agents = {
     {"eq6_exact", true, false, false},
     {"eq6_approx", true, true, false},
     {"eq6_approx_merge", true, true, true},
-    {"eq6_approx_no_offset", true, true, false, true},
-    {"eq6_approx_merge_no_offset", true, true, true, true},
+    {"eq6_approx_merge_preactivate", true, true, true, true},
 };
 
 constexpr const char* grid_header =
@@ -147,12 +157,12 @@ std::string run_grid(const GridAgent& kind, std::uint64_t seed, const Approximat
       analyze(kind.equation6 ? "gridworld_all.rwd" : "gridworld.rwd",
               kind.equation6 ? grid_all_spec_text : grid_spec_text,
               {{"N", double(options.goals)}, {"SIZE", double(setup.size)}}, kind.approximate);
-  if (kind.drop_offset) {
-    analysis.decomposition.constant_offset = 0;
-  }
   const FixedGoalGrid grid = make_grid(setup);
   ModularAgent<analyzer::DynamicModules> agent(
       analyzer::DynamicModules(analysis.model, analysis.decomposition), grid.layout(), config);
+  if (kind.preactivate) {
+    preactivate(agent, analysis.decomposition);
+  }
   const GridOutcome o = train_to_criterion(agent, setup);
   std::string text = grid_header;
   text += fmt::format(
@@ -365,12 +375,14 @@ struct SidAgent {
   std::string name;
   bool approximate = false;
   bool merging = false;
+  bool preactivate = false;
 };
 
 const std::vector<SidAgent> sid_agents = {
     {"sid_exact", false, false},
     {"sid_approx", true, false},
     {"sid_approx_merge", true, true},
+    {"sid_approx_merge_preactivate", true, true, true},
 };
 
 constexpr std::uint64_t sid_agent_stream = 4;
@@ -399,6 +411,9 @@ std::string run_sid(const SidAgent& kind, std::uint64_t seed, const ApproximateO
   config.merge.enabled = kind.merging;
   ModularAgent<analyzer::DynamicModules> agent(
       analyzer::DynamicModules(analysis.model, analysis.decomposition), env.layout(), config);
+  if (kind.preactivate) {
+    preactivate(agent, analysis.decomposition);
+  }
   analyzer::Evaluator spec_reward(analysis.model);
 
   const std::uint64_t steps = options.sid_steps;

@@ -9,8 +9,8 @@ if (!exists("out")) out = "docs/figures"
 set datafile separator ","
 grid_file = data . "/approximate_grid_curve.csv"
 sid_file = data . "/approximate_sid_curve.csv"
-grid_agents = "eq7 eq6_exact eq6_approx eq6_approx_merge"
-sid_agents = "sid_exact sid_approx sid_approx_merge"
+grid_agents = "eq7 eq6_exact eq6_approx eq6_approx_merge eq6_approx_merge_preactivate"
+sid_agents = "sid_exact sid_approx sid_approx_merge sid_approx_merge_preactivate"
 pick(a, col) = strcol(1) eq a ? column(col) : NaN
 do for [t in "svg pngcairo"] {
   if (t eq "svg") { set terminal svg size 1200,500 dynamic font "sans,12"; set output out . "/approximate.svg" }
@@ -27,8 +27,6 @@ do for [t in "svg pngcairo"] {
   set yrange [0.9:20]
   set title "Equation 6 grid world, 10 goals (median, quartiles; 10 seeds)"
   plot for [i=1:words(grid_agents)] grid_file using 2:(pick(word(grid_agents, i), 5)):(pick(word(grid_agents, i), 4)):(pick(word(grid_agents, i), 6)) with yerrorlines lw 2 pt i lc i title word(grid_agents, i) noenhanced, \
-    grid_file using 2:(pick("eq6_approx_no_offset", 5)) with lines lw 2 dt 2 lc rgb "black" title "eq6_approx_no_offset (diagnosis)" noenhanced, \
-    grid_file using 2:(pick("eq6_approx_merge_no_offset", 5)) with lines lw 2 dt 4 lc rgb "gray50" title "eq6_approx_merge_no_offset (diagnosis)" noenhanced, \
     1 / 0.9 with lines dt 3 lc rgb "gray40" title "criterion (1/0.9)"
   unset logscale x
   unset logscale y
