@@ -156,7 +156,7 @@ void apply(const Model& model, Decomposition& d, std::int32_t index) {
   for (std::size_t p = 0; p < split.parts.size(); ++p) {
     split.parts[p].module = split.exact_module + static_cast<std::int32_t>(p);
   }
-  d.constant_offset += split.constant;
+  // The fit's constant stays with the split: the agent does not pay it (docs/approximate.md).
   // The exact modules' candidates name modules that moved; these tests look at the fit only.
   d.merge_candidates.clear();
   d.merge_candidate_count = 0;
@@ -247,7 +247,7 @@ TEST_CASE("the text report of an approximate decomposition says it is not proved
         "              b = false: 0, true: 0.25\n"
         "    part 3    d: 0 .. 0.25, module d\n"
         "              d = false: 0, true: 0.25\n"
-        "    constant  -0.25 (in the offset)\n"
+        "    constant  -0.25 (the fit's own: not in the offset, the agent does not pay it)\n"
         "    fitted    enumerated 8 of 8 states\n"
         "    residual  largest 0.5, RMS 0.25, not zero on 5 of the 8 states (62.5%)\n"
         "    where     everywhere but where exactly one of a, b, d is true\n"
@@ -260,7 +260,7 @@ TEST_CASE("the text report of an approximate decomposition says it is not proved
         "              e = false: 0, true: 0.5\n"
         "    part 2    f: 0 .. 0.5\n"
         "              f = false: 0, true: 0.5\n"
-        "    constant  0.25 (not in the offset: not applied)\n"
+        "    constant  0.25 (not applied)\n"
         "    fitted    enumerated 4 of 4 states\n"
         "    residual  largest 0.25, RMS 0.25, not zero on 4 of the 4 states (100%)\n"
         "    where     everywhere\n"
@@ -279,8 +279,7 @@ TEST_CASE("the text report of an approximate decomposition says it is not proved
                              "exactly, on all 6 entries; the modules sum to the fit, not to the "
                              "reward (the residuals under approximate splits are the difference), "
                              "and the exact analysis's verification is not repeated here\n"));
-  CHECK_THAT(out.text, Catch::Contains("\noffset       -0.25 (constant terms and the approximate "
-                                       "fits' constants:"));
+  CHECK(out.text.find("\noffset ") == std::string::npos);  // no constant term, and no fit's
   // Never unqualified: only the exact modules are proved.
   CHECK(out.text.find("proof        every split is proved") == std::string::npos);
   CHECK(out.text.find("verified") == std::string::npos);
@@ -355,7 +354,7 @@ TEST_CASE("the JSON report carries every field of an approximate split", "[repor
                                             "c exact syntactic 1"});
   CHECK(json["modules"][2]["fitted_part"] == nlohmann::json::parse(R"({"split": 0, "part": 2})"));
   CHECK(json["modules"][0]["split"]["decided"] == false);
-  CHECK(json["constant_offset"] == -0.25);
+  CHECK(json["constant_offset"] == 0);
   CHECK(json["verification"]["method"] == "fitted_tables");
   CHECK(json["verification"]["claim"] == "checked");
   CHECK(json["verification"]["entries"] == 6);
