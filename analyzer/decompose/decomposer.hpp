@@ -109,6 +109,7 @@ class Decomposer {
   // merge_candidates.cpp
   void find_merge_candidates();
   void add_residual_candidates();
+  void set_pair(MergeCandidate& c, std::int32_t a, std::int32_t b) const;
 
   void warning(Span span, std::string message) {
     diagnostics_.warning(span, message);

@@ -184,27 +184,31 @@ void Decomposer::find_merge_candidates() {
       if (shown == no_pair) {
         shown = within ? Pair{a.first, a.first + 1} : Pair{a.first, b.first};
       }
-      c.modules = {shown.first, shown.second};
       auto size_a = static_cast<std::uint64_t>(a.size);
       c.pairs = within ? size_a * (size_a - 1) / 2 : size_a * static_cast<std::uint64_t>(b.size);
-      std::vector<SlotId> first;
-      std::vector<SlotId> second;
-      for (const SensorUse& use : modules[static_cast<std::size_t>(shown.first)].sensors) {
-        first.push_back(use.slot);
-      }
-      for (const SensorUse& use : modules[static_cast<std::size_t>(shown.second)].sensors) {
-        second.push_back(use.slot);
-      }
-      std::set_intersection(first.begin(), first.end(), second.begin(), second.end(),
-                            std::back_inserter(c.shared));
-      std::set_union(first.begin(), first.end(), second.begin(), second.end(),
-                     std::back_inserter(c.sensors));
-      for (SlotId s : c.sensors) {
-        c.states *=
-            static_cast<std::uint64_t>(model_.slots[static_cast<std::size_t>(s)].domain.size());
-      }
+      set_pair(c, shown.first, shown.second);
       result_.merge_candidates.push_back(std::move(c));
     }
+  }
+}
+
+// The pair shown for a candidate, and what a module merged over it would see.
+void Decomposer::set_pair(MergeCandidate& c, std::int32_t a, std::int32_t b) const {
+  c.modules = {a, b};
+  std::vector<SlotId> first;
+  std::vector<SlotId> second;
+  for (const SensorUse& use : result_.modules[static_cast<std::size_t>(a)].sensors) {
+    first.push_back(use.slot);
+  }
+  for (const SensorUse& use : result_.modules[static_cast<std::size_t>(b)].sensors) {
+    second.push_back(use.slot);
+  }
+  std::set_intersection(first.begin(), first.end(), second.begin(), second.end(),
+                        std::back_inserter(c.shared));
+  std::set_union(first.begin(), first.end(), second.begin(), second.end(),
+                 std::back_inserter(c.sensors));
+  for (SlotId s : c.sensors) {
+    c.states *= static_cast<std::uint64_t>(model_.slots[static_cast<std::size_t>(s)].domain.size());
   }
 }
 
@@ -215,7 +219,6 @@ void Decomposer::add_residual_candidates() {
   if (result_.merge_candidates_skipped) {
     return;
   }
-  const std::vector<Module>& modules = result_.modules;
   bool added = false;
   for (const ApproximateSplit& split : result_.approximation.splits) {
     if (!split.applied) {
@@ -239,34 +242,17 @@ void Decomposer::add_residual_candidates() {
         continue;
       }
       MergeCandidate c;
-      c.modules = {a, b};
       c.reasons = {MergeReason::residual};
-      std::vector<SlotId> first;
-      std::vector<SlotId> second;
-      for (const SensorUse& use : modules[static_cast<std::size_t>(a)].sensors) {
-        first.push_back(use.slot);
-      }
-      for (const SensorUse& use : modules[static_cast<std::size_t>(b)].sensors) {
-        second.push_back(use.slot);
-      }
-      std::set_intersection(first.begin(), first.end(), second.begin(), second.end(),
-                            std::back_inserter(c.shared));
-      std::set_union(first.begin(), first.end(), second.begin(), second.end(),
-                     std::back_inserter(c.sensors));
-      for (SlotId s : c.sensors) {
-        c.states *=
-            static_cast<std::uint64_t>(model_.slots[static_cast<std::size_t>(s)].domain.size());
-      }
+      set_pair(c, a, b);
       result_.merge_candidates.push_back(std::move(c));
       added = true;
     }
   }
   if (added) {
     // Side order: a fitted module is a side of its own, so its first module orders it.
-    std::stable_sort(result_.merge_candidates.begin(), result_.merge_candidates.end(),
-                     [](const MergeCandidate& x, const MergeCandidate& y) {
-                       return x.modules < y.modules;
-                     });
+    std::stable_sort(
+        result_.merge_candidates.begin(), result_.merge_candidates.end(),
+        [](const MergeCandidate& x, const MergeCandidate& y) { return x.modules < y.modules; });
   }
 }
 
