@@ -10,6 +10,13 @@ option(REWARDC_BUILD_PACKAGE_TESTS "Test the installed CMake package (tests/pack
 
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
+# The Python module (python/, docs/python.md) links the project's static libraries into a
+# shared object, so they are built position independent.
+option(REWARDC_BUILD_PYTHON "Build the Python module rewardc (python/)" ON)
+if(REWARDC_BUILD_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
+
 find_package(Boost 1.74 REQUIRED)
 find_package(fmt 9 REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -37,6 +44,9 @@ add_subdirectory(runtime)
 add_subdirectory(codegen)
 add_subdirectory(command_line)
 add_subdirectory(driver)
+if(REWARDC_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 # rewardc_add_agent() for in-tree users (the consumer example, tests), and `cmake --install`
 # with the CMake package (docs/cmake.md).

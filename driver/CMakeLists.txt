@@ -1,7 +1,8 @@
-add_executable(rewardc
+# The subcommands as a library, so that the `rewardc` command and the Python module
+# (python/) run the same code; the command is main.cpp's argument parsing on top.
+add_library(rewardc_driver STATIC
   commands.cpp
   explain_command.cpp
-  main.cpp
   observation_input.cpp
   output_file.cpp
   run_agent.cpp
@@ -13,6 +14,12 @@ add_executable(rewardc
   run_training.cpp
   spec_input.cpp
 )
-target_link_libraries(rewardc PRIVATE
-  rewardc::analyzer rewardc::codegen rewardc::grammar rewardc::runtime rewardc::options
-  rewardc::command_line CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
+add_library(rewardc::driver ALIAS rewardc_driver)
+target_include_directories(rewardc_driver PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(rewardc_driver
+  PUBLIC rewardc::analyzer rewardc::codegen rewardc::grammar rewardc::runtime
+         rewardc::command_line nlohmann_json::nlohmann_json fmt::fmt
+  PRIVATE rewardc::options)
+
+add_executable(rewardc main.cpp)
+target_link_libraries(rewardc PRIVATE rewardc::driver rewardc::options CLI11::CLI11)

@@ -45,7 +45,6 @@ using run_detail::build_environment;
 using run_detail::BuiltEnvironment;
 using run_detail::check_options;
 using run_detail::EpisodeLog;
-using run_detail::EpisodeReturns;
 using run_detail::evaluate;
 using run_detail::Json;
 using run_detail::load_agent;
@@ -249,28 +248,11 @@ int run_run(const RunOptions& options) {
   }
 
   EpisodeLog history(groups);
-  EpisodeReturns returns;
   std::int64_t length = 0;
   {
     Progress progress(options.progress);
-    for (std::int64_t step = 0; step < options.steps; ++step) {
-      progress.update(step, options.steps, history);
-      if (length == 0) {
-        agent->begin_episode(env.reset(seeding.training(agent->steps())));
-      }
-      const std::int32_t action = agent->act();
-      const StepResult r = env.step(action);
-      returns.spec += spec_reward.reward(r.observation, action);
-      returns.environment += r.reward;
-      ++length;
-      // A truncated episode is observed as not terminated: it bootstraps (modular_agent.hpp).
-      agent->observe(r.observation, r.terminated);
-      if (r.terminated || r.truncated) {
-        history.add(returns, length, r.terminated, r.observation);
-        returns = EpisodeReturns{};
-        length = 0;
-      }
-    }
+    length = run_detail::train(*agent, env, spec_reward, seeding, options.steps, history, &progress)
+                 .unfinished_steps;
   }
 
   if (options.eval_episodes > 0) {

@@ -7,6 +7,8 @@
 #include <chrono>
 #include <cstdint>
 #include <iostream>
+#include <string>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -17,7 +19,9 @@ namespace rewardc::driver::run_detail {
 // The single updating line on a terminal; silent when stderr is not one.
 class Progress {
  public:
-  explicit Progress(bool enabled) : enabled_(enabled && ::isatty(STDERR_FILENO) == 1) {}
+  // `label` begins the line: the command (`rewardc run`) or the function that trains.
+  explicit Progress(bool enabled, std::string label = "rewardc run")
+      : enabled_(enabled && ::isatty(STDERR_FILENO) == 1), label_(std::move(label)) {}
   ~Progress() { finish(); }
 
   void update(std::int64_t step, std::int64_t steps, const EpisodeLog& log) {
@@ -32,7 +36,7 @@ class Progress {
     shown_ = true;
     std::cerr
         << fmt::format(
-               "\rrewardc run: step {}/{} ({}%), {} episodes, recent spec return {:.3f}\033[K",
+               "\r{}: step {}/{} ({}%), {} episodes, recent spec return {:.3f}\033[K", label_,
                step, steps, step * 100 / steps, log.size(), log.mean_recent_return(100))
         << std::flush;
   }
@@ -45,6 +49,7 @@ class Progress {
 
  private:
   bool enabled_;
+  std::string label_;
   bool shown_ = false;
   std::chrono::steady_clock::time_point last_;
 };

@@ -2,6 +2,8 @@
 // training's bookkeeping that need the agent and the environment.
 #include "driver/run_training.hpp"
 
+#include "driver/run_progress.hpp"
+
 namespace rewardc::driver::run_detail {
 
 std::vector<AchievementGroup> achievement_groups(Agent& agent,
@@ -24,6 +26,34 @@ std::vector<AchievementGroup> achievement_groups(Agent& agent,
     groups.back().slots.push_back(ref.achievement_slot);
   }
   return groups;
+}
+
+TrainingTail train(Agent& agent, AnyEnvironment& env, analyzer::Evaluator& spec_reward,
+                   const Seeding& seeding, std::int64_t steps, EpisodeLog& history,
+                   Progress* progress) {
+  EpisodeReturns returns;
+  std::int64_t length = 0;
+  for (std::int64_t step = 0; step < steps; ++step) {
+    if (progress != nullptr) {
+      progress->update(step, steps, history);
+    }
+    if (length == 0) {
+      agent.begin_episode(env.reset(seeding.training(agent.steps())));
+    }
+    const std::int32_t action = agent.act();
+    const StepResult r = env.step(action);
+    returns.spec += spec_reward.reward(r.observation, action);
+    returns.environment += r.reward;
+    ++length;
+    // A truncated episode is observed as not terminated: it bootstraps (modular_agent.hpp).
+    agent.observe(r.observation, r.terminated);
+    if (r.terminated || r.truncated) {
+      history.add(returns, length, r.terminated, r.observation);
+      returns = EpisodeReturns{};
+      length = 0;
+    }
+  }
+  return {length};
 }
 
 Json evaluate(Agent& agent, AnyEnvironment& env, analyzer::Evaluator& spec_reward,

@@ -63,6 +63,12 @@ class EpisodeLog {
   }
 
   std::int64_t size() const { return static_cast<std::int64_t>(returns_.size()); }
+  // Per episode, in order: the spec's return, the environment's, the length, and whether it
+  // terminated (else the step cap truncated it).
+  const std::vector<double>& spec_returns() const { return returns_; }
+  const std::vector<double>& environment_returns() const { return environment_returns_; }
+  const std::vector<std::int64_t>& lengths() const { return lengths_; }
+  const std::vector<std::uint8_t>& terminated() const { return terminated_; }
 
   double mean_recent_return(std::int64_t count) const {
     const std::int64_t begin = std::max<std::int64_t>(0, size() - count);
@@ -114,6 +120,22 @@ class EpisodeLog {
   std::vector<std::uint8_t> terminated_;
   std::vector<std::int64_t> reached_;  // episode-major, one per group
 };
+
+// What a call of train() leaves behind: the steps of the episode it did not finish.
+struct TrainingTail {
+  std::int64_t unfinished_steps = 0;
+};
+
+class Progress;
+
+// `steps` training steps as `rewardc run` takes them, from a new episode: each episode reset
+// with the seeding's training seed at the agent's step count, the spec's reward and the
+// environment's summed per episode into `history`; an episode the steps end inside is left
+// unfinished (counted in the result). What `rewardc run` and the Python module's batch
+// training share, so that the two train bit for bit alike.
+TrainingTail train(Agent& agent, AnyEnvironment& env, analyzer::Evaluator& spec_reward,
+                   const Seeding& seeding, std::int64_t steps, EpisodeLog& history,
+                   Progress* progress);
 
 // Greedy episodes, learning nothing and leaving the agent's RNG alone:
 // ties are broken by a stream of their own, restarted for every evaluation, so that the

@@ -105,8 +105,7 @@ analyzer::ConstOverride parse_define(const std::string& text) {
   return result;
 }
 
-std::optional<LoadedSpec> load_spec(const std::string& path,
-                                    const std::vector<analyzer::ConstOverride>& overrides) {
+grammar::SourceFile read_spec_file(const std::string& path) {
   std::string text;
   std::string name = path;
   std::ifstream file_in;
@@ -117,15 +116,11 @@ std::optional<LoadedSpec> load_spec(const std::string& path,
     std::error_code error;
     if (std::filesystem::is_directory(path, error)) {
       // An ifstream opens a directory and reads nothing: "empty spec" would mislead.
-      std::cerr << fmt::format("rewardc: error: cannot read '{}': {}\n", path,
-                               std::strerror(EISDIR));
-      return std::nullopt;
+      throw SpecReadError(fmt::format("cannot read '{}': {}", path, std::strerror(EISDIR)));
     }
     file_in.open(path, std::ios::binary);
     if (!file_in) {
-      std::cerr << fmt::format("rewardc: error: cannot read '{}': {}\n", path,
-                               std::strerror(errno));
-      return std::nullopt;
+      throw SpecReadError(fmt::format("cannot read '{}': {}", path, std::strerror(errno)));
     }
     in = &file_in;
   }
@@ -134,21 +129,47 @@ std::optional<LoadedSpec> load_spec(const std::string& path,
   text.resize(grammar::max_spec_bytes + 1);
   in->read(text.data(), static_cast<std::streamsize>(text.size()));
   text.resize(static_cast<std::size_t>(in->gcount()));
-  grammar::SourceFile file(name, std::move(text));
-  grammar::Diagnostics diagnostics;
+  return grammar::SourceFile(name, std::move(text));
+}
+
+std::optional<analyzer::Model> front_end(const grammar::SourceFile& file,
+                                         const std::vector<analyzer::ConstOverride>& overrides,
+                                         grammar::Diagnostics& diagnostics) {
   std::optional<analyzer::Model> model;
   if (std::optional<ast::Spec> spec = grammar::parse(file, diagnostics)) {
     model = analyzer::resolve(*spec, overrides, diagnostics);
   }
-  std::cerr << grammar::format_diagnostics(file, diagnostics);
   if (diagnostics.has_errors()) {
-    std::size_t count = diagnostics.error_count();
-    if (count > 1) {
-      std::cerr << fmt::format("{} errors\n", count);
-    }
     return std::nullopt;
   }
-  return LoadedSpec{std::move(file), std::move(*model)};
+  return model;
+}
+
+std::string diagnostics_text(const grammar::SourceFile& file,
+                             const grammar::Diagnostics& diagnostics) {
+  std::string text = grammar::format_diagnostics(file, diagnostics);
+  if (std::size_t count = diagnostics.error_count(); count > 1) {
+    text += fmt::format("{} errors\n", count);
+  }
+  return text;
+}
+
+std::optional<LoadedSpec> load_spec(const std::string& path,
+                                    const std::vector<analyzer::ConstOverride>& overrides) {
+  std::optional<grammar::SourceFile> file;
+  try {
+    file.emplace(read_spec_file(path));
+  } catch (const SpecReadError& e) {
+    print_error(e.what());
+    return std::nullopt;
+  }
+  grammar::Diagnostics diagnostics;
+  std::optional<analyzer::Model> model = front_end(*file, overrides, diagnostics);
+  std::cerr << diagnostics_text(*file, diagnostics);
+  if (!model) {
+    return std::nullopt;
+  }
+  return LoadedSpec{std::move(*file), std::move(*model)};
 }
 
 std::optional<analyzer::Model> load_model(const std::string& path,
@@ -206,6 +227,33 @@ analyzer::FitWeight parse_fit_weight(const analyzer::Model& model, const std::st
   return weight;
 }
 
+std::optional<Analyzed> analyze_loaded(LoadedSpec spec, const analyzer::DecomposeOptions& options,
+                                       const Approximation& approximation,
+                                       grammar::Diagnostics& diagnostics) {
+  if (!approximation.approximate && !approximation.fit_weights.empty()) {
+    throw UsageError{"--fit-weight needs --approximate"};
+  }
+  if (approximation.approximate) {
+    analyzer::DecomposeOptions weighted = options;
+    for (const std::string& text : approximation.fit_weights) {
+      weighted.fit_weights.push_back(parse_fit_weight(spec.model, text));
+    }
+    std::optional<analyzer::Approximated> approximated =
+        analyzer::decompose_approximately(spec.model, weighted, diagnostics);
+    if (!approximated) {
+      return std::nullopt;
+    }
+    return Analyzed{std::move(spec), std::move(approximated->decomposition),
+                    std::move(approximated->model)};
+  }
+  std::optional<analyzer::Decomposition> decomposition =
+      analyzer::decompose(spec.model, options, diagnostics);
+  if (!decomposition) {
+    return std::nullopt;
+  }
+  return Analyzed{std::move(spec), std::move(*decomposition), std::nullopt};
+}
+
 std::optional<Analyzed> analyze_spec(const std::string& path,
                                      const std::vector<analyzer::ConstOverride>& defines,
                                      const analyzer::DecomposeOptions& options,
@@ -214,31 +262,18 @@ std::optional<Analyzed> analyze_spec(const std::string& path,
   if (!spec) {
     return std::nullopt;
   }
-  if (!approximation.approximate && !approximation.fit_weights.empty()) {
-    throw UsageError{"--fit-weight needs --approximate"};
-  }
   grammar::Diagnostics diagnostics;
-  if (approximation.approximate) {
-    analyzer::DecomposeOptions weighted = options;
-    for (const std::string& text : approximation.fit_weights) {
-      weighted.fit_weights.push_back(parse_fit_weight(spec->model, text));
-    }
-    std::optional<analyzer::Approximated> approximated =
-        analyzer::decompose_approximately(spec->model, weighted, diagnostics);
-    std::cerr << grammar::format_diagnostics(spec->source, diagnostics);
-    if (!approximated) {
-      return std::nullopt;
-    }
-    return Analyzed{std::move(*spec), std::move(approximated->decomposition),
-                    std::move(approximated->model)};
+  // The source outlives the move into analyze_loaded, for the diagnostics' lines.
+  const grammar::SourceFile source = spec->source;
+  std::optional<Analyzed> analyzed;
+  try {
+    analyzed = analyze_loaded(std::move(*spec), options, approximation, diagnostics);
+  } catch (...) {
+    std::cerr << grammar::format_diagnostics(source, diagnostics);
+    throw;
   }
-  std::optional<analyzer::Decomposition> decomposition =
-      analyzer::decompose(spec->model, options, diagnostics);
-  std::cerr << grammar::format_diagnostics(spec->source, diagnostics);
-  if (!decomposition) {
-    return std::nullopt;
-  }
-  return Analyzed{std::move(*spec), std::move(*decomposition), std::nullopt};
+  std::cerr << grammar::format_diagnostics(source, diagnostics);
+  return analyzed;
 }
 
 void print_error(const std::string& message) {

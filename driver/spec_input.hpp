@@ -3,6 +3,7 @@
 #pragma once
 
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,7 @@
 #include "analyzer/model/model.hpp"
 #include "analyzer/model/resolve.hpp"
 #include "command_line/usage_error.hpp"
+#include "grammar/diagnostics.hpp"
 #include "grammar/source_file.hpp"
 
 namespace rewardc::driver {
@@ -28,6 +30,23 @@ struct LoadedSpec {
   grammar::SourceFile source;
   analyzer::Model model;
 };
+
+// A spec's text from `path` (`-` for stdin), read up to one byte past the parser's limit so that
+// a huge file or an endless pipe cannot fill memory; throws SpecReadError ("cannot read ...").
+struct SpecReadError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+grammar::SourceFile read_spec_file(const std::string& path);
+
+// Parses and resolves, every warning and error into `diagnostics`. Nothing on error.
+std::optional<analyzer::Model> front_end(const grammar::SourceFile& file,
+                                         const std::vector<analyzer::ConstOverride>& overrides,
+                                         grammar::Diagnostics& diagnostics);
+
+// The diagnostics as the command line prints them: each one, then "N errors" when there are
+// more than one.
+std::string diagnostics_text(const grammar::SourceFile& file,
+                             const grammar::Diagnostics& diagnostics);
 
 // Loads, parses and resolves; prints warnings and errors to stderr. Nothing on error.
 std::optional<LoadedSpec> load_spec(const std::string& path,
@@ -52,6 +71,13 @@ struct Approximation {
   bool approximate = false;
   std::vector<std::string> fit_weights;
 };
+
+// The decomposition of a loaded spec, exact or approximate, its diagnostics into
+// `diagnostics`: what analyze_spec prints and the Python module raises. Nothing when it fails;
+// throws UsageError for a bad fit weight or one given without `approximate`.
+std::optional<Analyzed> analyze_loaded(LoadedSpec spec, const analyzer::DecomposeOptions& options,
+                                       const Approximation& approximation,
+                                       grammar::Diagnostics& diagnostics);
 
 std::optional<Analyzed> analyze_spec(const std::string& path,
                                      const std::vector<analyzer::ConstOverride>& defines,

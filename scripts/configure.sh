@@ -27,7 +27,7 @@ case "$variant" in
     # experiments (the same runtime code as the tests, trained for long), and the package
     # tests (they install this build and link a consumer against it with plain flags).
     extra=(-DREWARDC_BUILD_BENCH=OFF -DREWARDC_BUILD_EXPERIMENTS=OFF
-      -DREWARDC_BUILD_PACKAGE_TESTS=OFF -DREWARDC_TEST_TIMEOUT=600)
+      -DREWARDC_BUILD_PACKAGE_TESTS=OFF -DREWARDC_BUILD_PYTHON=OFF -DREWARDC_TEST_TIMEOUT=600)
     ;;
   *)
     echo "configure.sh: unknown variant '$variant' (expected nothing or 'asan')" >&2

@@ -6,6 +6,7 @@ packages=(
   cmake ninja-build g++ clang
   libboost-dev libeigen3-dev libfmt-dev catch2 libcli11-dev
   nlohmann-json3-dev libbenchmark-dev gnuplot-nox
+  pybind11-dev python3-dev python3-numpy python3-pytest
 )
 
 missing=()

@@ -1,0 +1,54 @@
+# The Python module `rewardc` (docs/python.md): the extension rewardc._rewardc, built from the
+# driver's code, and the pure-Python package around it, laid out in the build tree as
+# ${CMAKE_BINARY_DIR}/python/rewardc so that PYTHONPATH=build/python imports it.
+
+# Debian's interpreter by default: its packages (python3-numpy, python3-pytest) are the ones
+# scripts/install_deps.sh installs. -DPython_EXECUTABLE=... picks another.
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 2.10 CONFIG REQUIRED)
+
+set(package_dir ${CMAKE_BINARY_DIR}/python/rewardc)
+set(package_sources __init__.py _errors.py _training.py)
+
+# NO_EXTRAS: no link-time optimization or stripping, so that the module's arithmetic is the
+# command's, bit for bit.
+pybind11_add_module(rewardc_python MODULE NO_EXTRAS
+  src/agent_binding.cpp
+  src/compiler_functions.cpp
+  src/environment_binding.cpp
+  src/module.cpp
+  src/observation.cpp
+  src/spec_argument.cpp
+)
+set_target_properties(rewardc_python PROPERTIES
+  OUTPUT_NAME _rewardc
+  LIBRARY_OUTPUT_DIRECTORY ${package_dir})
+target_link_libraries(rewardc_python PRIVATE rewardc::driver rewardc::options)
+
+set(copied)
+foreach(file IN LISTS package_sources)
+  add_custom_command(
+    OUTPUT ${package_dir}/${file}
+    COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/rewardc/${file}
+            ${package_dir}/${file}
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/rewardc/${file}
+    COMMENT "rewardc Python package: ${file}")
+  list(APPEND copied ${package_dir}/${file})
+endforeach()
+add_custom_target(rewardc_python_package ALL DEPENDS ${copied})
+add_dependencies(rewardc_python rewardc_python_package)
+
+# Where `cmake --install` puts the package: the interpreter's own directory for the prefix
+# (Debian's interpreter reads PREFIX/lib/python3.X/dist-packages, others site-packages).
+execute_process(
+  COMMAND ${Python_EXECUTABLE} -c
+          "import sys, sysconfig; v = sys.version_info; d = 'dist-packages' if sysconfig.get_default_scheme() == 'posix_local' else 'site-packages'; print(f'lib/python{v[0]}.{v[1]}/{d}')"
+  OUTPUT_VARIABLE default_python_dir OUTPUT_STRIP_TRAILING_WHITESPACE COMMAND_ERROR_IS_FATAL ANY)
+set(REWARDC_PYTHON_INSTALL_DIR ${default_python_dir} CACHE STRING
+    "Where cmake --install puts the Python package, relative to the prefix")
+install(TARGETS rewardc_python LIBRARY DESTINATION ${REWARDC_PYTHON_INSTALL_DIR}/rewardc)
+install(FILES ${copied} DESTINATION ${REWARDC_PYTHON_INSTALL_DIR}/rewardc)

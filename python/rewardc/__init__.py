@@ -1,0 +1,36 @@
+"""rewardc: reward specs (.rwd) compiled into modular agents, from Python.
+
+The compiler (check, evaluate, analyze, compile), the dynamic agent (Agent), the built-in
+environments (Environment) and training on any environment with Gymnasium's reset/step
+(train, GymAdapter). docs/python.md describes every function.
+"""
+
+from ._errors import CheckpointError, Diagnostic, SpecError, SpecWarning
+from ._rewardc import (
+    Agent,
+    Environment,
+    analyze,
+    check,
+    compile,
+    environment_names,
+    evaluate,
+)
+from ._training import GymAdapter, train
+
+__all__ = [
+    "Agent",
+    "CheckpointError",
+    "Diagnostic",
+    "Environment",
+    "GymAdapter",
+    "SpecError",
+    "SpecWarning",
+    "analyze",
+    "check",
+    "compile",
+    "environment_names",
+    "evaluate",
+    "train",
+]
+
+__version__ = "0.1.0"

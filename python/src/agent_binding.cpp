@@ -1,0 +1,547 @@
+// rewardc.Agent: the dynamic agent of `rewardc run` (the same driver code builds it), stepped
+// from Python or trained in C++ on a built-in environment.
+#include <cstring>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include "analyzer/decompose/fingerprint.hpp"
+#include "analyzer/dynamic/dynamic_modules.hpp"
+#include "analyzer/model/evaluator.hpp"
+#include "analyzer/report/report.hpp"
+#include "command_line/command_line.hpp"
+#include "driver/run_agent.hpp"
+#include "driver/run_options.hpp"
+#include "driver/run_preactivation.hpp"
+#include "driver/run_progress.hpp"
+#include "driver/run_training.hpp"
+#include "python_environment.hpp"
+#include "rewardc/checkpoint.hpp"
+
+namespace rewardc::python {
+
+namespace {
+
+using driver::run_detail::Agent;
+
+// The agent's options, checked as `rewardc run` checks its command line.
+struct AgentArguments {
+  std::optional<std::string> arbiter;
+  std::string learner = "q";
+  py::object alpha;
+  double gamma = 0.9;
+  double epsilon = 0.1;
+  std::uint64_t seed = 0;
+  std::optional<std::uint64_t> max_states;
+  bool approximate = false;
+  std::vector<std::string> fit_weights;
+  std::string merge = "off";
+  std::optional<std::uint64_t> max_merged_states;
+  bool arbitration_stats = false;
+  std::optional<double> relevance;
+  std::optional<double> loss_threshold;
+  std::optional<double> surprise_threshold;
+  std::optional<std::int64_t> warmup;
+  bool preactivate = false;
+};
+
+void check_fraction(const char* name, double value) {
+  if (!(value >= 0 && value <= 1)) {
+    throw py::value_error(fmt::format("{} {}: expected a number in [0, 1]", name, value));
+  }
+}
+
+driver::RunOptions run_options(const AgentArguments& a) {
+  driver::RunOptions o;
+  o.env = "gridworld";  // checked by check_options; an agent is not tied to an environment
+  o.arbiter = a.arbiter.value_or("");
+  o.learner = a.learner;
+  if (py::isinstance<py::str>(a.alpha)) {
+    o.alpha = a.alpha.cast<std::string>();
+  } else if (!py::isinstance<py::bool_>(a.alpha) &&
+             (py::isinstance<py::float_>(a.alpha) || py::isinstance<py::int_>(a.alpha))) {
+    // The shortest text that reads back as the same double: check_options parses it again.
+    o.alpha = fmt::format("{}", a.alpha.cast<double>());
+  } else {
+    throw py::type_error("alpha: expected a number in (0, 1] or '1/n'");
+  }
+  check_fraction("gamma", a.gamma);
+  check_fraction("epsilon", a.epsilon);
+  o.gamma = a.gamma;
+  o.epsilon = a.epsilon;
+  o.seed = a.seed;
+  o.approximate = a.approximate;
+  o.fit_weights = a.fit_weights;
+  o.merge = a.merge;
+  o.max_merged_states = a.max_merged_states;
+  if (a.max_merged_states && *a.max_merged_states == 0) {
+    throw py::value_error("max_merged_states 0: expected at least 1");
+  }
+  o.arbitration_stats = a.arbitration_stats;
+  const std::pair<const char*, const std::optional<double>*> fractions[] = {
+      {"relevance", &a.relevance},
+      {"loss_threshold", &a.loss_threshold},
+      {"surprise_threshold", &a.surprise_threshold}};
+  for (const auto& [name, value] : fractions) {
+    if (*value) {
+      check_fraction(name, **value);
+      o.detection_options_given.push_back(name);
+    }
+  }
+  o.relevance = a.relevance.value_or(o.relevance);
+  o.loss_threshold = a.loss_threshold.value_or(o.loss_threshold);
+  o.surprise_threshold = a.surprise_threshold.value_or(o.surprise_threshold);
+  if (a.warmup) {
+    if (*a.warmup < 0) {
+      throw py::value_error(fmt::format("warmup {}: expected 0 or more steps", *a.warmup));
+    }
+    o.warmup = *a.warmup;
+    o.detection_options_given.push_back("warmup");
+  }
+  o.preactivate = a.preactivate;
+  return o;
+}
+
+std::string path_argument(py::handle path) {
+  const py::object os = py::module_::import("os");
+  if (!py::isinstance<py::str>(path) && !py::isinstance(path, os.attr("PathLike"))) {
+    throw py::type_error("path: expected a str or an os.PathLike");
+  }
+  return py::str(os.attr("fspath")(path));
+}
+
+py::object json_object(const driver::run_detail::Json& j) {
+  return py::module_::import("json").attr("loads")(j.dump());
+}
+
+class PythonAgent {
+ public:
+  PythonAgent(py::handle spec, py::handle defines, const AgentArguments& arguments) {
+    const driver::RunOptions options = run_options(arguments);
+    driver::run_detail::Settings settings;
+    try {
+      settings = driver::run_detail::check_options(options);
+    } catch (const driver::UsageError& e) {
+      throw py::value_error(python_message(e.message));
+    }
+    AnalysisArguments analysis;
+    analysis.max_states = arguments.max_states;
+    analysis.approximate = arguments.approximate;
+    analysis.fit_weights = arguments.fit_weights;
+    analyzed_ = std::make_unique<driver::Analyzed>(analyze(spec, defines, analysis));
+    const analyzer::Model& model = analyzed_->agent_model();
+    const analyzer::Decomposition& decomposition = analyzed_->decomposition;
+    config_ = driver::run_detail::agent_config(settings, decomposition, options.epsilon,
+                                               options.seed);
+    seed_ = options.seed;
+    try {
+      agent_.emplace(analyzer::DynamicModules(model, decomposition),
+                     analyzer::observation_layout(model), config_);
+    } catch (const std::invalid_argument& e) {
+      const std::string what = e.what();
+      throw py::value_error(what.rfind("merging needs", 0) == 0
+                                ? fmt::format("merge='{}': {}", options.merge, what)
+                                : fmt::format("{}: {}", analyzed_->spec.source.name(), what));
+    }
+    fingerprint_ = analyzer::fingerprint(model, decomposition);
+    evaluator_.emplace(model);
+    layout_ = agent_->layout();
+    if (settings.preactivate) {
+      try {
+        driver::run_detail::preactivate_agent(*agent_, decomposition);
+      } catch (const std::invalid_argument& e) {
+        throw py::value_error(fmt::format("preactivate: {}", e.what()));
+      }
+    }
+    groups_ = driver::run_detail::achievement_groups(*agent_, decomposition);
+    tie_breaker_.emplace(seed_, driver::run_detail::evaluation_stream);
+  }
+
+  std::int32_t begin_episode(py::handle obs) {
+    read_observation(obs, layout_, scratch_, "obs");
+    return begin();
+  }
+
+  std::int32_t act(py::handle obs) {
+    if (obs.is_none()) {
+      if (!in_episode_) {
+        throw std::logic_error(
+            "act(): no episode in progress; start one with act(obs) or begin_episode(obs)");
+      }
+      return agent_->act();
+    }
+    read_observation(obs, layout_, scratch_, "obs");
+    if (!in_episode_) {
+      return begin();
+    }
+    if (scratch_ != current_) {
+      throw py::value_error(
+          "act(obs): obs is not the observation the agent is in (the last next_obs it "
+          "observed); to start a new episode there, call begin_episode(obs)");
+    }
+    return agent_->act();
+  }
+
+  py::object observe(py::handle next, bool terminated, bool truncated) {
+    if (!in_episode_) {
+      throw std::logic_error(
+          "observe(): no episode in progress; start one with act(obs) or begin_episode(obs)");
+    }
+    read_observation(next, layout_, scratch_, "next_obs");
+    return learn(terminated, truncated);
+  }
+
+  // The transition form: (obs, action, next_obs). obs must be where the agent is (or begins
+  // the episode); an action other than the agent's own is taken as given (Sarsa bootstraps on
+  // it), as ModularAgent::override_action does.
+  py::object observe_transition(py::handle obs, py::handle action, py::handle next,
+                                bool terminated, bool truncated) {
+    read_observation(obs, layout_, scratch_, "obs");
+    if (!in_episode_) {
+      begin();
+    } else if (scratch_ != current_) {
+      throw py::value_error(
+          "observe(obs, action, next_obs, ...): obs is not the observation the agent is in "
+          "(the previous step's next_obs); to start a new episode there, call "
+          "begin_episode(obs)");
+    }
+    const std::int32_t a = action_argument(action, agent_->action_count(), action_names());
+    if (a != agent_->act()) {
+      agent_->override_action(a);
+    }
+    read_observation(next, layout_, scratch_, "next_obs");
+    return learn(terminated, truncated);
+  }
+
+  void end_episode() { in_episode_ = false; }
+
+  py::object check_observation(py::handle obs) {
+    read_observation(obs, layout_, scratch_, "obs");
+    return observation_array(scratch_);
+  }
+
+  std::int32_t greedy(py::handle obs) {
+    read_observation(obs, layout_, scratch_, "obs");
+    return agent_->greedy(scratch_, *tie_breaker_);
+  }
+
+  py::array_t<float> q_values(py::handle obs) {
+    read_observation(obs, layout_, scratch_, "obs");
+    const auto modules = static_cast<py::ssize_t>(agent_->module_count());
+    const py::ssize_t actions = agent_->action_count();
+    py::array_t<float> out({modules, actions});
+    float* data = out.mutable_data();
+    for (py::ssize_t k = 0; k < modules; ++k) {
+      const std::span<const float> row = agent_->module_q_values(static_cast<std::size_t>(k), scratch_);
+      std::memcpy(data + k * actions, row.data(), row.size() * sizeof(float));
+    }
+    return out;
+  }
+
+  double spec_reward(py::handle obs, py::handle action) {
+    read_observation(obs, layout_, scratch_, "obs");
+    return evaluator_->reward(scratch_,
+                              action_argument(action, agent_->action_count(), action_names())) +
+           0.0;
+  }
+
+  void save(py::handle path) {
+    try {
+      save_checkpoint(*agent_, path_argument(path), fingerprint_);
+    } catch (const CheckpointError& e) {
+      raise_error("CheckpointError", e.what());
+    }
+  }
+
+  void load(py::handle path) {
+    try {
+      load_checkpoint(*agent_, path_argument(path), fingerprint_);
+    } catch (const CheckpointError& e) {
+      raise_error("CheckpointError", e.what());
+    }
+    in_episode_ = false;
+  }
+
+  // Checks that the environment feeds this agent: the same slots and the same actions.
+  void check_environment(PythonEnvironment& env) {
+    if (auto why = layout_mismatch(layout_, env.env().layout())) {
+      throw py::value_error(fmt::format(
+          "environment '{}' does not match the agent's spec: {}", env.name(), *why));
+    }
+    if (auto why = driver::run_detail::action_mismatch(analyzed_->agent_model(), env.env())) {
+      throw py::value_error(fmt::format(
+          "environment '{}' does not match the agent's spec: {}", env.name(), *why));
+    }
+  }
+
+  driver::run_detail::Seeding seeding(PythonEnvironment& env, py::handle seed, py::handle world) {
+    driver::run_detail::Seeding s;
+    s.seed = seed.is_none() ? seed_ : seed.cast<std::uint64_t>();
+    if (world.is_none()) {
+      s.fixed_world = env.name() == "gridworld";  // as `rewardc run` chooses
+    } else {
+      const auto w = world.cast<std::string>();
+      if (w != "fixed" && w != "random") {
+        static constexpr std::string_view names[] = {"fixed", "random"};
+        throw py::value_error(command_line::unknown_choice("world", w, names));
+      }
+      s.fixed_world = w == "fixed";
+    }
+    return s;
+  }
+
+  // `steps` steps of a built-in environment in C++, exactly as `rewardc run` trains.
+  py::dict train_builtin(PythonEnvironment& env, std::int64_t steps, py::handle seed,
+                         py::handle world, bool progress) {
+    if (steps < 0) {
+      throw py::value_error(fmt::format("steps {}: expected 0 or more", steps));
+    }
+    check_environment(env);
+    const driver::run_detail::Seeding s = seeding(env, seed, world);
+    driver::run_detail::EpisodeLog history(groups_);
+    const std::uint64_t before = agent_->steps();
+    std::int64_t unfinished = 0;
+    {
+      driver::run_detail::Progress bar(progress, "rewardc.train");
+      unfinished =
+          driver::run_detail::train(*agent_, env.env(), *evaluator_, s, steps, history, &bar)
+              .unfinished_steps;
+    }
+    in_episode_ = false;  // the unfinished episode is abandoned, as `rewardc run` does
+    py::dict out;
+    out["steps"] = agent_->steps() - before;
+    out["episodes"] = history.size();
+    out["returns"] = history.environment_returns();
+    out["spec_returns"] = history.spec_returns();
+    out["lengths"] = history.lengths();
+    py::list terminated;
+    for (std::uint8_t t : history.terminated()) {
+      terminated.append(py::bool_(t != 0));
+    }
+    out["terminated"] = terminated;
+    out["unfinished_steps"] = unfinished;
+    return out;
+  }
+
+  py::object evaluate(PythonEnvironment& env, std::int64_t episodes, py::handle seed,
+                      py::handle world) {
+    if (episodes < 1) {
+      throw py::value_error(fmt::format("episodes {}: expected at least 1", episodes));
+    }
+    check_environment(env);
+    return json_object(driver::run_detail::evaluate(*agent_, env.env(), *evaluator_, groups_,
+                                                    episodes, seeding(env, seed, world)));
+  }
+
+  std::vector<std::string> module_names() {
+    std::vector<std::string> names;
+    for (std::size_t k = 0; k < agent_->module_count(); ++k) {
+      const ModuleRef& ref = agent_->module(k);
+      const auto index = agent_->modules().module_index(ref.group, ref.member);
+      names.push_back(analyzed_->decomposition.modules[static_cast<std::size_t>(index)].name);
+    }
+    return names;
+  }
+
+  std::vector<std::string> slot_names() const {
+    std::vector<std::string> names;
+    for (const SensorLayout& s : layout_) {
+      names.push_back(s.name);
+    }
+    return names;
+  }
+
+  std::vector<std::string> action_name_list() const {
+    std::vector<std::string> names;
+    for (const analyzer::Action& a : analyzed_->agent_model().actions) {
+      names.push_back(a.name);
+    }
+    return names;
+  }
+
+  py::object report() const {
+    return py::module_::import("json").attr("loads")(analyzer::report_json(
+        analyzed_->agent_model(), analyzed_->decomposition, analyzed_->spec.source));
+  }
+
+  py::list merged_modules() {
+    const std::vector<std::string> names = module_names();
+    py::list list;
+    for (const MergedModule& m : agent_->merged_modules()) {
+      py::dict e;
+      e["modules"] = py::make_tuple(names.at(m.first), names.at(m.second));
+      e["created_step"] = m.created_step;
+      e["trigger"] = std::string(merge_trigger_name(m.trigger));
+      e["active_states"] = m.marks;
+      list.append(e);
+    }
+    return list;
+  }
+
+  std::uint64_t steps() const { return agent_->steps(); }
+  std::uint64_t seed() const { return seed_; }
+  bool in_episode() const { return in_episode_; }
+  const AgentConfig& config() const { return config_; }
+  std::string task() const { return analyzed_->agent_model().task; }
+  std::uint64_t table_entries() const {
+    std::uint64_t entries = 0;
+    for (const QTable& t : agent_->tables()) {
+      entries += static_cast<std::uint64_t>(t.rows()) * static_cast<std::uint64_t>(t.actions());
+    }
+    return entries;
+  }
+
+ private:
+  std::int32_t begin() {
+    const std::int32_t a = agent_->begin_episode(scratch_);
+    current_ = scratch_;
+    in_episode_ = true;
+    return a;
+  }
+
+  py::object learn(bool terminated, bool truncated) {
+    // A truncated episode is observed as not terminated: it bootstraps, as in `rewardc run`.
+    const std::int32_t next = agent_->observe(scratch_, terminated);
+    if (terminated || truncated) {
+      in_episode_ = false;
+      return py::none();
+    }
+    current_.swap(scratch_);
+    return py::int_(next);
+  }
+
+  std::span<const std::string_view> action_names() {
+    if (action_views_.empty()) {
+      for (const analyzer::Action& a : analyzed_->agent_model().actions) {
+        action_views_.emplace_back(a.name);
+      }
+    }
+    return action_views_;
+  }
+
+  std::unique_ptr<driver::Analyzed> analyzed_;
+  AgentConfig config_;
+  std::optional<Agent> agent_;
+  std::optional<analyzer::Evaluator> evaluator_;
+  std::optional<Rng> tie_breaker_;
+  ObservationLayout layout_;
+  std::vector<driver::run_detail::AchievementGroup> groups_;
+  std::uint64_t fingerprint_ = 0;
+  std::uint64_t seed_ = 0;
+  std::vector<std::int32_t> current_;
+  std::vector<std::int32_t> scratch_;
+  std::vector<std::string_view> action_views_;
+  bool in_episode_ = false;
+};
+
+}  // namespace
+
+void bind_agent(py::module_& m) {
+  m.def(
+      "_training_seed",
+      [](std::uint64_t seed, std::uint64_t step, bool fixed) {
+        return driver::run_detail::Seeding{fixed, seed}.training(step);
+      },
+      "The reset seed of the training episode that begins at agent step `step`, as `rewardc "
+      "run` draws it.");
+  py::class_<PythonAgent>(m, "Agent", "The dynamic modular agent of a spec (docs/python.md)")
+      .def(py::init([](py::handle spec, py::handle defines, std::optional<std::string> arbiter,
+                       std::string learner, py::object alpha, double gamma, double epsilon,
+                       std::uint64_t seed, std::optional<std::uint64_t> max_states,
+                       bool approximate, std::vector<std::string> fit_weights, std::string merge,
+                       std::optional<std::uint64_t> max_merged_states, bool arbitration_stats,
+                       std::optional<double> relevance, std::optional<double> loss_threshold,
+                       std::optional<double> surprise_threshold,
+                       std::optional<std::int64_t> warmup, bool preactivate) {
+             AgentArguments a{std::move(arbiter),
+                              std::move(learner),
+                              std::move(alpha),
+                              gamma,
+                              epsilon,
+                              seed,
+                              max_states,
+                              approximate,
+                              std::move(fit_weights),
+                              std::move(merge),
+                              max_merged_states,
+                              arbitration_stats,
+                              relevance,
+                              loss_threshold,
+                              surprise_threshold,
+                              warmup,
+                              preactivate};
+             return std::make_unique<PythonAgent>(spec, defines, a);
+           }),
+           py::arg("spec"), py::arg("defines") = py::none(), py::kw_only(),
+           py::arg("arbiter") = py::none(), py::arg("learner") = "q",
+           py::arg("alpha") = py::float_(0.1), py::arg("gamma") = 0.9, py::arg("epsilon") = 0.1,
+           py::arg("seed") = 0, py::arg("max_states") = py::none(),
+           py::arg("approximate") = false, py::arg("fit_weights") = std::vector<std::string>{},
+           py::arg("merge") = "off", py::arg("max_merged_states") = py::none(),
+           py::arg("arbitration_stats") = false, py::arg("relevance") = py::none(),
+           py::arg("loss_threshold") = py::none(), py::arg("surprise_threshold") = py::none(),
+           py::arg("warmup") = py::none(), py::arg("preactivate") = false)
+      .def("begin_episode", &PythonAgent::begin_episode, py::arg("obs"),
+           "Starts an episode in obs; returns the action the agent takes there.")
+      .def("act", &PythonAgent::act, py::arg("obs") = py::none(),
+           "The action the agent takes in the current observation; act(obs) begins an episode "
+           "in obs when none is in progress.")
+      .def("observe", &PythonAgent::observe, py::arg("next_obs"), py::arg("terminated") = false,
+           py::arg("truncated") = false,
+           "Learns from the transition of the action act() returned to next_obs; returns the "
+           "next action, or None when the episode ended.")
+      .def("observe", &PythonAgent::observe_transition, py::arg("obs"), py::arg("action"),
+           py::arg("next_obs"), py::arg("terminated"), py::arg("truncated") = false,
+           "Learns from (obs, action, next_obs): obs is where the agent is, action the one "
+           "taken; returns the next action, or None when the episode ended.")
+      .def("end_episode", &PythonAgent::end_episode,
+           "Abandons the episode in progress; the next act(obs) begins one.")
+      .def("check_observation", &PythonAgent::check_observation, py::arg("obs"),
+           "obs as the agent reads it (a numpy int32 array), or the error act(obs) would raise.")
+      .def("greedy", &PythonAgent::greedy, py::arg("obs"),
+           "The arbiter's greedy action in obs; ties broken by a stream of its own, so that it "
+           "never changes training.")
+      .def("q_values", &PythonAgent::q_values, py::arg("obs"),
+           "Every module's Q-values in obs: a float32 array of shape (modules, actions).")
+      .def("spec_reward", &PythonAgent::spec_reward, py::arg("obs"), py::arg("action"),
+           "The spec's reward on arriving in obs by action, what the modules learn from.")
+      .def("save", &PythonAgent::save, py::arg("path"),
+           "Writes a checkpoint, the format `rewardc run --save` writes.")
+      .def("load", &PythonAgent::load, py::arg("path"),
+           "Reads a checkpoint of this spec (`rewardc run --save`, or save()).")
+      .def("evaluate", &PythonAgent::evaluate, py::arg("env"), py::arg("episodes") = 10,
+           py::kw_only(), py::arg("seed") = py::none(), py::arg("world") = py::none(),
+           "Greedy episodes on a built-in environment, learning nothing: the evaluation of "
+           "`rewardc run`'s summary.")
+      .def("_train_builtin", &PythonAgent::train_builtin, py::arg("env"), py::arg("steps"),
+           py::arg("seed"), py::arg("world"), py::arg("progress"))
+      .def_property_readonly("steps", &PythonAgent::steps)
+      .def_property_readonly("seed", &PythonAgent::seed)
+      .def_property_readonly("in_episode", &PythonAgent::in_episode)
+      .def_property_readonly("task", &PythonAgent::task)
+      .def_property_readonly("modules", &PythonAgent::module_names)
+      .def_property_readonly("slots", &PythonAgent::slot_names)
+      .def_property_readonly("actions", &PythonAgent::action_name_list)
+      .def_property_readonly("table_entries", &PythonAgent::table_entries)
+      .def_property_readonly(
+          "arbiter", [](const PythonAgent& a) { return std::string(arbiter_name(a.config().arbiter)); })
+      .def_property_readonly("learner",
+                             [](const PythonAgent& a) {
+                               return std::string(learner_name(a.config().learner.kind));
+                             })
+      .def_property_readonly("merged_modules", &PythonAgent::merged_modules)
+      .def("report", &PythonAgent::report,
+           "The decomposition the agent is built on, as rewardc.analyze returns it.")
+      .def("__repr__", [](PythonAgent& a) {
+        return fmt::format("<rewardc.Agent {}: {} modules, {}, {}>", a.task(),
+                           a.module_names().size(), arbiter_name(a.config().arbiter),
+                           learner_name(a.config().learner.kind));
+      });
+}
+
+}  // namespace rewardc::python

@@ -1,0 +1,184 @@
+// rewardc.check, evaluate, analyze and compile: the command line's check, eval, analyze and
+// compile as functions, on the same driver code, returning what those commands print.
+#include <string>
+
+#include <fmt/format.h>
+#include <pybind11/stl.h>
+
+#include "analyzer/dynamic/dynamic_modules.hpp"
+#include "analyzer/model/evaluator.hpp"
+#include "analyzer/report/report.hpp"
+#include "codegen/header.hpp"
+#include "driver/observation_input.hpp"
+#include "python_module.hpp"
+
+namespace rewardc::python {
+
+namespace {
+
+py::list names_of(const auto& items) {
+  py::list list;
+  for (const auto& item : items) {
+    list.append(item.name);
+  }
+  return list;
+}
+
+py::dict check(py::handle spec, py::handle defines) {
+  const driver::LoadedSpec loaded = load_spec(spec, defines);
+  const analyzer::Model& model = loaded.model;
+  py::dict out;
+  out["task"] = model.task;
+  out["sensors"] = names_of(model.sensors);
+  out["slots"] = names_of(model.slots);
+  out["actions"] = names_of(model.actions);
+  return out;
+}
+
+// A Python value as the text `--set NAME=VALUE` takes: a bool as true/false, an int, or an
+// enumeration member's name.
+std::string value_text(py::handle value, const std::string& target) {
+  if (py::isinstance<py::bool_>(value)) {
+    return value.cast<bool>() ? "true" : "false";
+  }
+  if (py::isinstance<py::str>(value)) {
+    return value.cast<std::string>();
+  }
+  if (!PyFloat_Check(value.ptr()) && PyIndex_Check(value.ptr())) {
+    return std::string(py::str(py::reinterpret_steal<py::object>(PyNumber_Index(value.ptr()))));
+  }
+  throw py::type_error(fmt::format(
+      "observation['{}']: {} is not a value of a sensor (a bool, an int or a member's name)",
+      target, std::string(py::repr(value))));
+}
+
+// `{"visited": [True, False]}` as `visited[0]=true`, `visited[1]=false`, nested lists for more
+// dimensions; a scalar for an array sets every element, as `--set visited=true` does.
+void assign(const analyzer::Model& model, const std::string& target, py::handle value,
+            std::vector<std::int32_t>& observation) {
+  if (py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value)) {
+    std::size_t i = 0;
+    for (py::handle element : value) {
+      assign(model, fmt::format("{}[{}]", target, i++), element, observation);
+    }
+    return;
+  }
+  try {
+    driver::apply_assignment(model, target + "=" + value_text(value, target), observation);
+  } catch (const driver::UsageError& e) {
+    throw py::value_error("observation: " + python_message(e.message));
+  }
+}
+
+double evaluate(py::handle spec, py::handle observation, py::handle action, py::handle defines) {
+  const driver::LoadedSpec loaded = load_spec(spec, defines);
+  const analyzer::Model& model = loaded.model;
+  std::vector<std::int32_t> obs;
+  for (const analyzer::Slot& slot : model.slots) {
+    obs.push_back(slot.domain.low);
+  }
+  if (py::isinstance<py::dict>(observation)) {
+    for (auto [key, value] : py::reinterpret_borrow<py::dict>(observation)) {
+      if (!py::isinstance<py::str>(key)) {
+        throw py::type_error("observation: the keys are sensor names, such as 'x' or 'visited[2]'");
+      }
+      assign(model, key.cast<std::string>(), value, obs);
+    }
+  } else if (!observation.is_none()) {
+    read_observation(observation, analyzer::observation_layout(model), obs, "observation");
+  }
+  std::int32_t a = 0;
+  if (py::isinstance<py::str>(action)) {
+    const auto name = action.cast<std::string>();
+    std::optional<std::int32_t> found = model.find_action(name);
+    if (!found) {
+      std::vector<std::string> names;
+      for (const auto& each : model.actions) {
+        names.push_back(each.name);
+      }
+      throw py::value_error(fmt::format("action '{}': unknown action{}", name,
+                                        grammar::did_you_mean(name, names)));
+    }
+    a = *found;
+  } else if (!action.is_none()) {
+    if (PyFloat_Check(action.ptr()) || !PyIndex_Check(action.ptr())) {
+      throw py::type_error("action: expected an action's name or its index (int)");
+    }
+    const auto index = action.cast<long long>();
+    if (index < 0 || index >= static_cast<long long>(model.actions.size())) {
+      throw py::value_error(fmt::format("action {}: not in 0 .. {}", index,
+                                        model.actions.size() - 1));
+    }
+    a = static_cast<std::int32_t>(index);
+  }
+  analyzer::Evaluator evaluator(model);
+  return evaluator.reward(obs, a) + 0.0;
+}
+
+AnalysisArguments analysis_arguments(std::optional<std::string> arbiter,
+                                     std::optional<std::uint64_t> max_states, std::uint64_t seed,
+                                     bool approximate, std::vector<std::string> fit_weights) {
+  return {std::move(arbiter), max_states, seed, approximate, std::move(fit_weights)};
+}
+
+py::object analyze_function(py::handle spec, py::handle defines, std::optional<std::string> arbiter,
+                            std::optional<std::uint64_t> max_states, std::uint64_t seed,
+                            bool approximate, std::vector<std::string> fit_weights) {
+  const driver::Analyzed analyzed =
+      analyze(spec, defines,
+              analysis_arguments(std::move(arbiter), max_states, seed, approximate,
+                                 std::move(fit_weights)));
+  const std::string json = analyzer::report_json(analyzed.agent_model(), analyzed.decomposition,
+                                                 analyzed.spec.source);
+  return py::module_::import("json").attr("loads")(json);
+}
+
+std::string compile_function(py::handle spec, py::handle defines, std::string name_space,
+                             std::optional<std::string> arbiter, std::string learner,
+                             std::optional<std::uint64_t> max_states, std::uint64_t seed,
+                             bool approximate, std::vector<std::string> fit_weights) {
+  const driver::Analyzed analyzed =
+      analyze(spec, defines,
+              analysis_arguments(std::move(arbiter), max_states, seed, approximate,
+                                 std::move(fit_weights)));
+  codegen::HeaderOptions options;
+  options.name_space = std::move(name_space);
+  options.learner = std::move(learner);
+  options.source_name = analyzed.spec.source.name();
+  try {
+    return codegen::generate_header(analyzed.agent_model(), analyzed.decomposition, options);
+  } catch (const codegen::CodegenError& e) {
+    if (!e.span) {
+      throw py::value_error(python_message(e.what()));  // an option the header cannot honour
+    }
+    grammar::Diagnostics failure;
+    failure.error(*e.span, e.what());
+    raise_spec_error(analyzed.spec.source, failure);
+  }
+}
+
+}  // namespace
+
+void bind_compiler(py::module_& m) {
+  m.def("check", &check, py::arg("spec"), py::arg("defines") = py::none(),
+        "Parses and checks a spec; returns its task, sensors, slots and actions. Raises "
+        "rewardc.SpecError.");
+  m.def("evaluate", &evaluate, py::arg("spec"), py::arg("observation") = py::none(),
+        py::arg("action") = py::none(), py::arg("defines") = py::none(),
+        "The spec's reward on one observation (a dict of sensor values, unset ones at their "
+        "lowest, or a sequence in slot order) and action (a name or an index; default the "
+        "first), as `rewardc eval`.");
+  m.def("analyze", &analyze_function, py::arg("spec"), py::arg("defines") = py::none(),
+        py::kw_only(), py::arg("arbiter") = py::none(), py::arg("max_states") = py::none(),
+        py::arg("seed") = 0, py::arg("approximate") = false,
+        py::arg("fit_weights") = std::vector<std::string>{},
+        "The decomposition report: the document `rewardc analyze --format json` prints, as "
+        "dicts and lists (docs/report.md).");
+  m.def("compile", &compile_function, py::arg("spec"), py::arg("defines") = py::none(),
+        py::kw_only(), py::arg("namespace") = "", py::arg("arbiter") = py::none(),
+        py::arg("learner") = "q", py::arg("max_states") = py::none(), py::arg("seed") = 0,
+        py::arg("approximate") = false, py::arg("fit_weights") = std::vector<std::string>{},
+        "The generated agent header, as `rewardc compile` writes it (docs/codegen.md).");
+}
+
+}  // namespace rewardc::python

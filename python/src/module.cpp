@@ -1,0 +1,10 @@
+// The extension module rewardc._rewardc; the package rewardc (python/rewardc) re-exports it
+// with the pure-Python parts (errors, train, the Gymnasium adapter).
+#include "python_module.hpp"
+
+PYBIND11_MODULE(_rewardc, m) {
+  m.doc() = "rewardc's compiler and dynamic agents (docs/python.md)";
+  rewardc::python::bind_compiler(m);
+  rewardc::python::bind_environment(m);
+  rewardc::python::bind_agent(m);
+}

@@ -1,0 +1,73 @@
+// What the parts of the Python extension `rewardc._rewardc` share: reading a spec argument
+// through the driver's front end, and raising its errors as the Python exceptions of
+// docs/python.md (rewardc.SpecError with every diagnostic, ValueError for a bad option).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <pybind11/pybind11.h>
+
+#include "analyzer/decompose/decompose.hpp"
+#include "analyzer/model/model.hpp"
+#include "driver/spec_input.hpp"
+#include "grammar/diagnostics.hpp"
+#include "rewardc/observation_layout.hpp"
+
+namespace rewardc::python {
+
+namespace py = pybind11;
+
+// A spec as Python passes it: an os.PathLike, or a str that is a path when it has no line
+// break and ends in `.rwd` or names an existing file, and the spec's text otherwise.
+grammar::SourceFile spec_source(py::handle spec);
+
+// `defines={"N": 5, "W": [1, 2]}` as the front end takes -D overrides.
+std::vector<analyzer::ConstOverride> const_overrides(py::handle defines);
+
+// The front end on a spec argument; raises rewardc.SpecError on errors and issues every
+// warning as a rewardc.SpecWarning.
+driver::LoadedSpec load_spec(py::handle spec, py::handle defines);
+
+// The analysis options shared by analyze, compile and Agent.
+struct AnalysisArguments {
+  std::optional<std::string> arbiter;
+  std::optional<std::uint64_t> max_states;
+  std::uint64_t seed = 0;
+  bool approximate = false;
+  std::vector<std::string> fit_weights;
+};
+
+// Front end and decomposition, errors raised as SpecError (spec) or ValueError (options).
+driver::Analyzed analyze(py::handle spec, py::handle defines, const AnalysisArguments& arguments);
+
+// Raises rewardc.SpecError for the diagnostics' errors, with the text the command line prints.
+[[noreturn]] void raise_spec_error(const grammar::SourceFile& source,
+                                   const grammar::Diagnostics& diagnostics);
+// Issues the diagnostics' warnings as rewardc.SpecWarning (Python's warnings module).
+void warn_about(const grammar::SourceFile& source, const grammar::Diagnostics& diagnostics);
+
+// A command-line message in Python's terms: `--max-merged-states` becomes `max_merged_states`
+// and `--set ` is dropped, so that an error names the argument the caller wrote.
+std::string python_message(std::string message);
+
+// Raises an exception class of rewardc._errors (SpecError, CheckpointError, ...).
+[[noreturn]] void raise_error(const char* name, const std::string& message);
+
+// Copies an observation (a 1-D numpy array of an integer or bool dtype, or a sequence of
+// ints) into `out`, one value per slot of `layout`; raises TypeError for a wrong type or
+// dtype and ValueError for a wrong length or a value outside its slot's domain. `what` names
+// the argument in the message.
+void read_observation(py::handle obs, const ObservationLayout& layout, std::vector<std::int32_t>& out,
+                      const char* what);
+// An observation as a new numpy int32 array.
+py::object observation_array(std::span<const std::int32_t> observation);
+
+void bind_compiler(py::module_& m);
+void bind_environment(py::module_& m);
+void bind_agent(py::module_& m);
+
+}  // namespace rewardc::python

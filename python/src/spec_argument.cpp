@@ -1,0 +1,241 @@
+// Spec arguments, const overrides and the errors they raise, in Python's terms.
+#include <cmath>
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+#include <fmt/format.h>
+
+#include "command_line/command_line.hpp"
+
+#include "python_module.hpp"
+
+namespace rewardc::python {
+
+namespace {
+
+py::object errors_module() { return py::module_::import("rewardc._errors"); }
+
+const char* severity_name(grammar::Severity s) {
+  switch (s) {
+    case grammar::Severity::error:
+      return "error";
+    case grammar::Severity::warning:
+      return "warning";
+    case grammar::Severity::note:
+      return "note";
+  }
+  return "error";
+}
+
+// One diagnostic as rewardc.Diagnostic: its file, 1-based line and column (None without a
+// location), message and notes (each itself a Diagnostic of severity "note").
+py::object diagnostic_object(const py::object& type, const grammar::SourceFile& source,
+                             grammar::Severity severity, const std::optional<ast::Span>& span,
+                             const std::string& message, py::list notes) {
+  py::object line = py::none();
+  py::object column = py::none();
+  if (span) {
+    const grammar::LineColumn at = source.locate(span->begin);
+    line = py::int_(at.line);
+    column = py::int_(at.column);
+  }
+  return type(severity_name(severity), source.name(), line, column, message, notes);
+}
+
+py::list diagnostic_list(const grammar::SourceFile& source, const grammar::Diagnostics& all,
+                         bool errors) {
+  const py::object type = errors_module().attr("Diagnostic");
+  py::list list;
+  for (const grammar::Diagnostic& d : all.all()) {
+    if ((d.severity == grammar::Severity::error) != errors) {
+      continue;
+    }
+    py::list notes;
+    for (const grammar::Note& n : d.notes) {
+      notes.append(diagnostic_object(type, source, grammar::Severity::note, n.span, n.message,
+                                     py::list()));
+    }
+    list.append(diagnostic_object(type, source, d.severity, d.span, d.message, notes));
+  }
+  return list;
+}
+
+}  // namespace
+
+[[noreturn]] void raise_error(const char* name, const std::string& message) {
+  const py::object type = errors_module().attr(name);
+  PyErr_SetObject(type.ptr(), type(message).ptr());
+  throw py::error_already_set();
+}
+
+[[noreturn]] void raise_spec_error(const grammar::SourceFile& source,
+                                   const grammar::Diagnostics& diagnostics) {
+  const std::string text = driver::diagnostics_text(source, diagnostics);
+  const py::object type = errors_module().attr("SpecError");
+  py::object error = type(text, diagnostic_list(source, diagnostics, true));
+  PyErr_SetObject(type.ptr(), error.ptr());
+  throw py::error_already_set();
+}
+
+void warn_about(const grammar::SourceFile& source, const grammar::Diagnostics& diagnostics) {
+  if (diagnostics.warning_count() == 0) {
+    return;
+  }
+  const py::object category = errors_module().attr("SpecWarning");
+  for (const grammar::Diagnostic& d : diagnostics.all()) {
+    if (d.severity != grammar::Severity::warning) {
+      continue;
+    }
+    const std::string text = grammar::format_diagnostic(source, d);
+    if (PyErr_WarnEx(category.ptr(), text.c_str(), 1) != 0) {
+      throw py::error_already_set();  // warnings turned into errors by the caller's filter
+    }
+  }
+}
+
+std::string python_message(std::string message) {
+  if (message.starts_with("--set ")) {
+    message.erase(0, 6);
+  }
+  std::string out;
+  for (std::size_t i = 0; i < message.size(); ++i) {
+    const bool starts_option = message.compare(i, 2, "--") == 0 &&
+                               i + 2 < message.size() && message[i + 2] >= 'a' &&
+                               message[i + 2] <= 'z' && (i == 0 || message[i - 1] == ' ');
+    if (!starts_option) {
+      out += message[i];
+      continue;
+    }
+    i += 2;
+    while (i < message.size() &&
+           ((message[i] >= 'a' && message[i] <= 'z') || message[i] == '-')) {
+      out += message[i] == '-' ? '_' : message[i];
+      ++i;
+    }
+    --i;
+  }
+  return out;
+}
+
+grammar::SourceFile spec_source(py::handle spec) {
+  const py::object os = py::module_::import("os");
+  bool is_path = false;
+  std::string value;
+  if (py::isinstance(spec, os.attr("PathLike"))) {
+    value = py::str(os.attr("fspath")(spec));
+    is_path = true;
+  } else if (py::isinstance<py::str>(spec)) {
+    value = spec.cast<std::string>();
+    std::error_code error;
+    is_path = value.find('\n') == std::string::npos && !value.empty() &&
+              (value.ends_with(".rwd") || std::filesystem::is_regular_file(value, error));
+  } else {
+    throw py::type_error(fmt::format("spec: expected a path or the spec's text (str), not {}",
+                                     std::string(py::str(py::type::of(spec).attr("__name__")))));
+  }
+  if (!is_path) {
+    return grammar::SourceFile("<string>", std::move(value));
+  }
+  try {
+    return driver::read_spec_file(value);
+  } catch (const driver::SpecReadError& e) {
+    std::error_code error;
+    if (!std::filesystem::exists(value, error)) {
+      PyErr_SetString(PyExc_FileNotFoundError, e.what());
+    } else {
+      PyErr_SetString(PyExc_OSError, e.what());
+    }
+    throw py::error_already_set();
+  }
+}
+
+std::vector<analyzer::ConstOverride> const_overrides(py::handle defines) {
+  std::vector<analyzer::ConstOverride> result;
+  if (defines.is_none()) {
+    return result;
+  }
+  if (!py::isinstance<py::dict>(defines)) {
+    throw py::type_error("defines: expected a dict such as {'N': 5}");
+  }
+  auto number = [](py::handle value, const std::string& name) {
+    if (py::isinstance<py::bool_>(value) ||
+        !(py::isinstance<py::int_>(value) || py::isinstance<py::float_>(value) ||
+          PyIndex_Check(value.ptr()) || py::hasattr(value, "__float__"))) {
+      throw py::type_error(fmt::format("defines['{}']: expected a number or a list of numbers",
+                                       name));
+    }
+    const double v = value.cast<double>();
+    if (!std::isfinite(v)) {
+      throw py::value_error(fmt::format("defines['{}']: {} is not a finite number", name, v));
+    }
+    return v;
+  };
+  for (auto [key, value] : py::reinterpret_borrow<py::dict>(defines)) {
+    if (!py::isinstance<py::str>(key)) {
+      throw py::type_error("defines: the keys are const names (str)");
+    }
+    analyzer::ConstOverride o;
+    o.name = key.cast<std::string>();
+    if (py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value)) {
+      o.is_array = true;
+      for (py::handle element : value) {
+        o.values.push_back(number(element, o.name));
+      }
+    } else {
+      o.value = number(value, o.name);
+    }
+    result.push_back(std::move(o));
+  }
+  return result;
+}
+
+driver::LoadedSpec load_spec(py::handle spec, py::handle defines) {
+  grammar::SourceFile source = spec_source(spec);
+  const std::vector<analyzer::ConstOverride> overrides = const_overrides(defines);
+  grammar::Diagnostics diagnostics;
+  std::optional<analyzer::Model> model = driver::front_end(source, overrides, diagnostics);
+  if (!model) {
+    raise_spec_error(source, diagnostics);
+  }
+  warn_about(source, diagnostics);
+  return driver::LoadedSpec{std::move(source), std::move(*model)};
+}
+
+driver::Analyzed analyze(py::handle spec, py::handle defines, const AnalysisArguments& arguments) {
+  driver::LoadedSpec loaded = load_spec(spec, defines);
+  analyzer::DecomposeOptions options;
+  if (arguments.max_states) {
+    if (*arguments.max_states == 0 ||
+        (*arguments.max_states & (*arguments.max_states - 1)) != 0) {
+      throw py::value_error(fmt::format("max_states {}: expected a power of two, at least 1",
+                                        *arguments.max_states));
+    }
+    options.max_states = *arguments.max_states;
+  }
+  if (arguments.arbiter) {
+    options.arbiter = analyzer::parse_arbiter(*arguments.arbiter);
+    if (!options.arbiter) {
+      static constexpr std::string_view names[] = {"nearest_neighbor", "greatest_mass",
+                                                   "min_worst_loss"};
+      throw py::value_error(command_line::unknown_choice("arbiter", *arguments.arbiter, names));
+    }
+  }
+  options.seed = arguments.seed;
+  const grammar::SourceFile source = loaded.source;
+  grammar::Diagnostics diagnostics;
+  std::optional<driver::Analyzed> analyzed;
+  try {
+    analyzed = driver::analyze_loaded(std::move(loaded), options,
+                                      {arguments.approximate, arguments.fit_weights}, diagnostics);
+  } catch (const driver::UsageError& e) {
+    throw py::value_error(python_message(e.message));
+  }
+  if (!analyzed) {
+    raise_spec_error(source, diagnostics);
+  }
+  warn_about(source, diagnostics);
+  return std::move(*analyzed);
+}
+
+}  // namespace rewardc::python
