@@ -10,12 +10,9 @@ option(REWARDC_BUILD_PACKAGE_TESTS "Test the installed CMake package (tests/pack
 
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
-# The Python module (python/, docs/python.md) links the project's static libraries into a
-# shared object, so they are built position independent.
+# The Python module (python/, docs/python.md); python/CMakeLists.txt builds the libraries it
+# links position independent.
 option(REWARDC_BUILD_PYTHON "Build the Python module rewardc (python/)" ON)
-if(REWARDC_BUILD_PYTHON)
-  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
-endif()
 
 find_package(Boost 1.74 REQUIRED)
 find_package(fmt 9 REQUIRED)

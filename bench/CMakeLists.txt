@@ -40,4 +40,14 @@ if(REWARDC_BUILD_TESTS)
     COMMAND analyze_bench --benchmark_min_time=0.01 "--benchmark_filter=/(10|1000)$")
   set_tests_properties("bench: agent_bench smoke" "bench: analyze_bench smoke"
     PROPERTIES TIMEOUT 120 LABELS bench)
+  if(REWARDC_BUILD_PYTHON)
+    # Issue 19's Python loop and batch entry point (python_bench.py), a few seconds.
+    add_test(NAME "bench: python_bench smoke"
+      COMMAND ${REWARDC_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python_bench.py
+              --rewardc $<TARGET_FILE:rewardc> --steps 2000 --batch-steps 20000 --repeats 1
+              --out ${CMAKE_CURRENT_BINARY_DIR})
+    set_tests_properties("bench: python_bench smoke" PROPERTIES
+      ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1"
+      TIMEOUT 120 LABELS bench)
+  endif()
 endif()

@@ -11,6 +11,12 @@ find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
 set(PYBIND11_FINDPYTHON ON)
 find_package(pybind11 2.10 CONFIG REQUIRED)
 
+# The module is a shared object made of the project's static libraries: those are built
+# position independent (the executables and tests are not affected).
+set_target_properties(rewardc_grammar rewardc_analyzer_model rewardc_analyzer_decompose
+  rewardc_analyzer_report rewardc_analyzer_dynamic rewardc_runtime rewardc_codegen
+  rewardc_command_line rewardc_driver PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
 set(package_dir ${CMAKE_BINARY_DIR}/python/rewardc)
 set(package_sources __init__.py _errors.py _training.py)
 
@@ -52,3 +58,6 @@ set(REWARDC_PYTHON_INSTALL_DIR ${default_python_dir} CACHE STRING
     "Where cmake --install puts the Python package, relative to the prefix")
 install(TARGETS rewardc_python LIBRARY DESTINATION ${REWARDC_PYTHON_INSTALL_DIR}/rewardc)
 install(FILES ${copied} DESTINATION ${REWARDC_PYTHON_INSTALL_DIR}/rewardc)
+
+# The interpreter the tests, the example and the benchmark run with (tests/python, bench/).
+set(REWARDC_PYTHON_EXECUTABLE ${Python_EXECUTABLE} CACHE INTERNAL "The Python module's interpreter")

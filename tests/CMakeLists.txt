@@ -94,3 +94,8 @@ set_tests_properties("docs: codegen.md's example trains an agent that visits eve
 
 # Random specs and the examples through `rewardc compile`, bit for bit against the evaluator.
 add_subdirectory(differential)
+
+# The Python module (python/, docs/python.md).
+if(REWARDC_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()

@@ -3,6 +3,7 @@ built-in one in C++ (docs/python.md, "Training")."""
 
 from __future__ import annotations
 
+import operator
 import sys
 import time
 from typing import Any, Callable, Dict, List, Mapping, Optional, Union
@@ -85,7 +86,7 @@ class GymAdapter:
                 f"{len(agent.actions)} ({', '.join(agent.actions)})")
 
     def _from_dict(self, obs: Mapping, mapping: Mapping) -> np.ndarray:
-        values: List[int] = []
+        parts: List[np.ndarray] = []
         for name, count in self._sensors:
             source = mapping[name] if mapping is not None else name
             if callable(source):
@@ -103,11 +104,14 @@ class GymAdapter:
             if flat.dtype.kind not in "biu":
                 raise TypeError(f"sensor {name!r}: values of dtype {flat.dtype}; observations "
                                 "are integers or bools")
-            values.extend(int(v) for v in flat)
-        return np.asarray(values, dtype=np.int32)
+            parts.append(flat)
+        # int64 first: a value outside int32 must reach the domain check, not wrap around.
+        return np.concatenate(parts).astype(np.int64)
 
-    def slots_of(self, obs: Observation, where: str = "env.step()") -> np.ndarray:
-        """The observation as the agent's int32 slots, checked (fully on the first call)."""
+    def slots_of(self, obs: Observation, where: str = "env.step()"):
+        """The observation mapped to the spec's slots, as the mapping gives them (an array or a
+        sequence). The first is checked against the layout here, with an error that says
+        where it came from; the agent checks every one it is given."""
         try:
             if callable(self._map):
                 slots = self._map(obs)
@@ -116,7 +120,7 @@ class GymAdapter:
             else:
                 slots = obs
             if not self._checked:
-                slots = self.agent.check_observation(slots)
+                self.agent.check_observation(slots)
                 self._checked = True
             return slots
         except (TypeError, ValueError) as e:
@@ -178,15 +182,18 @@ def train(env, agent: _rewardc.Agent, steps: int, *, observation: ObservationMap
     (`returns`), spec return (`spec_returns`), length (`lengths`) and whether it terminated
     (`terminated`); `unfinished_steps`.
     """
-    if not isinstance(steps, int) or isinstance(steps, bool) or steps < 0:
-        raise ValueError(f"steps {steps!r}: expected an int, 0 or more")
+    if isinstance(steps, bool) or not hasattr(steps, "__index__"):
+        raise TypeError(f"steps: {steps!r} is a {type(steps).__name__}; expected an int")
+    steps = operator.index(steps)
+    if steps < 0:
+        raise ValueError(f"steps {steps}: expected 0 or more")
     if isinstance(env, _rewardc.Environment) and observation is None:
         return agent._train_builtin(env, steps, seed, world, progress is not False)
     builtin_grid = isinstance(env, _rewardc.Environment) and env.name == "gridworld"
     if world is None:
         world = "fixed" if builtin_grid else "random"
     if world not in ("fixed", "random"):
-        raise ValueError(f"world {world!r}: expected 'fixed' or 'random'")
+        raise ValueError(f"world {world}: expected fixed or random")
     fixed = world == "fixed"
     seed = agent.seed if seed is None else int(seed)
     adapter = env if isinstance(env, GymAdapter) else GymAdapter(env, agent, observation)
@@ -225,7 +232,9 @@ def train(env, agent: _rewardc.Agent, steps: int, *, observation: ObservationMap
                 env_return = 0.0
     finally:
         bar.finish()
-    agent.end_episode()
+        # Each call starts its own episodes: the one in progress (unfinished, or broken off by
+        # an exception from the environment) is abandoned.
+        agent.end_episode()
     return {
         "steps": agent.steps - start,
         "episodes": len(lengths),

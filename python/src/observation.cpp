@@ -122,8 +122,17 @@ void read_observation(py::handle obs, const ObservationLayout& layout,
   if (n != layout.size()) {
     wrong_length(layout, n, what);
   }
+  // numpy's bool scalars are not ints (NumPy deprecates reading them as indices).
+  // Released: a static object would be decremented after the interpreter is gone.
+  static const py::handle numpy_bool =
+      py::object(py::module_::import("numpy").attr("bool_")).release();
   for (std::size_t s = 0; s < n; ++s) {
     const py::object item = seq[s];
+    if (!PyLong_Check(item.ptr()) && py::isinstance(item, numpy_bool)) {
+      out[s] = PyObject_IsTrue(item.ptr()) == 1 ? 1 : 0;
+      check_value(layout, s, out[s], what);
+      continue;
+    }
     // Floats are refused, even integral ones: a float in an observation is a caller's bug.
     if (PyFloat_Check(item.ptr()) || !PyIndex_Check(item.ptr())) {
       throw py::type_error(fmt::format("{}[{}] ({}): {} is a {}; observations are integers", what,

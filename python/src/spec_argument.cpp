@@ -53,8 +53,9 @@ py::list diagnostic_list(const grammar::SourceFile& source, const grammar::Diagn
     }
     py::list notes;
     for (const grammar::Note& n : d.notes) {
-      notes.append(diagnostic_object(type, source, grammar::Severity::note, n.span, n.message,
-                                     py::list()));
+      // A note without a place of its own is printed at its diagnostic's.
+      notes.append(diagnostic_object(type, source, grammar::Severity::note,
+                                     n.span ? n.span : d.span, n.message, py::list()));
     }
     list.append(diagnostic_object(type, source, d.severity, d.span, d.message, notes));
   }
@@ -108,11 +109,14 @@ std::string python_message(std::string message) {
       continue;
     }
     i += 2;
+    std::string name;
     while (i < message.size() &&
            ((message[i] >= 'a' && message[i] <= 'z') || message[i] == '-')) {
-      out += message[i] == '-' ? '_' : message[i];
+      name += message[i] == '-' ? '_' : message[i];
       ++i;
     }
+    // The one option whose keyword argument is a plural: it takes a list.
+    out += name == "fit_weight" ? "fit_weights" : name;
     --i;
   }
   return out;
@@ -127,9 +131,10 @@ grammar::SourceFile spec_source(py::handle spec) {
     is_path = true;
   } else if (py::isinstance<py::str>(spec)) {
     value = spec.cast<std::string>();
-    std::error_code error;
-    is_path = value.find('\n') == std::string::npos && !value.empty() &&
-              (value.ends_with(".rwd") || std::filesystem::is_regular_file(value, error));
+    // Every spec has at least `task NAME;`: a str without a semicolon or a line break cannot
+    // be one, so a mistyped path is reported as a missing file, not as a parse error.
+    is_path = !value.empty() && value.find('\n') == std::string::npos &&
+              value.find(';') == std::string::npos;
   } else {
     throw py::type_error(fmt::format("spec: expected a path or the spec's text (str), not {}",
                                      std::string(py::str(py::type::of(spec).attr("__name__")))));

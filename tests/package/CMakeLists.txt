@@ -32,6 +32,11 @@ rewardc_package_test(regenerate)
 rewardc_package_test(spec-error)
 rewardc_package_test(arguments)
 set_tests_properties("package: install" PROPERTIES FIXTURES_SETUP rewardc_prefix)
+if(REWARDC_BUILD_PYTHON)
+  rewardc_package_test(python)
+  set_tests_properties("package: python" PROPERTIES FIXTURES_REQUIRED rewardc_prefix
+    ENVIRONMENT "REWARDC_PYTHON=${REWARDC_PYTHON_EXECUTABLE};REWARDC_PYTHON_DIR=${REWARDC_PYTHON_INSTALL_DIR}")
+endif()
 set_tests_properties("package: consumer" PROPERTIES
   FIXTURES_REQUIRED rewardc_prefix FIXTURES_SETUP rewardc_consumer)
 set_tests_properties("package: regenerate" PROPERTIES

@@ -69,6 +69,23 @@ case "$step" in
     note "installed into $prefix"
     ;;
 
+  python)
+    # The module as `cmake --install` placed it, imported from the prefix alone (the test
+    # passes the interpreter and the directory, relative to the prefix, in the environment).
+    [ -n "${REWARDC_PYTHON:-}" ] || fail "REWARDC_PYTHON is not set"
+    module_dir="$prefix/$REWARDC_PYTHON_DIR"
+    [ -f "$module_dir/rewardc/__init__.py" ] || fail "the install has no $module_dir/rewardc"
+    PYTHONPATH="$module_dir" "$REWARDC_PYTHON" -c "
+import sys, rewardc
+assert rewardc.__file__.startswith('$module_dir/'), rewardc.__file__
+agent = rewardc.Agent('$source_dir/examples/gridworld.rwd', {'N': 3}, alpha=1, epsilon=0.3)
+result = rewardc.train(rewardc.Environment('gridworld', '$source_dir/examples/gridworld.rwd', {'N': 3}), agent, 5000)
+assert result['steps'] == 5000 and result['episodes'] > 0, result
+print('installed module trained', result['episodes'], 'episodes')
+" || fail "the installed Python module did not import and train"
+    note "the Python module imports from $module_dir"
+    ;;
+
   consumer)
     [ -x "$prefix/bin/rewardc" ] || fail "no install in $prefix (the install step runs first)"
     rm -rf "$consumer_src" "$consumer_build"

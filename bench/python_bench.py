@@ -1,0 +1,127 @@
+#!/usr/bin/env python3
+"""Issue 19's speed targets for the Python module, measured in one run (bench/README.md).
+
+1. A Python loop calling act/observe per step, Gymnasium style, on the built-in fruit world
+   stepped from Python (env.step returns a new observation each step), and the same loop with
+   the agent alone (observations precomputed), so that the agent's share is visible.
+2. The batch entry point, rewardc.train on a built-in Environment, against `rewardc run` on
+   the same work: the same spec, settings, seed and steps, no evaluation episodes. Whole
+   processes are timed for the command; for Python the agent's construction (spec analysis
+   included) and the training, in a process that has imported the module.
+
+Each measurement is repeated and the median reported; the ratios are of medians taken in
+this one run. Usage: PYTHONPATH=build/python python3 bench/python_bench.py [--rewardc PATH]
+[--steps N] [--batch-steps N] [--repeats K]
+"""
+
+import argparse
+import pathlib
+import statistics
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+import rewardc
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+FRUIT = ROOT / "examples" / "fruit.rwd"
+HRA_STEPS_PER_SECOND = 4200  # issue 16: HRA's tabular agent on this machine kind
+
+
+def python_loop(steps, seed):
+    agent = rewardc.Agent(FRUIT, alpha=1, epsilon=0.1, seed=seed)
+    env = rewardc.Environment("fruit", FRUIT)
+    start = time.perf_counter()
+    obs, _ = env.reset(seed=seed)
+    episode = 0
+    for _ in range(steps):
+        action = agent.act(obs)
+        next_obs, _, terminated, truncated, _ = env.step(action)
+        agent.observe(next_obs, terminated, truncated)
+        obs = next_obs
+        if terminated or truncated:
+            episode += 1
+            obs, _ = env.reset(seed=seed + episode)
+    return steps / (time.perf_counter() - start)
+
+
+def agent_only_loop(steps, seed):
+    """The agent's calls alone: a recorded trajectory replayed through act/observe."""
+    env = rewardc.Environment("fruit", FRUIT)
+    rng = np.random.default_rng(seed)
+    record = []
+    obs, _ = env.reset(seed=seed)
+    for _ in range(min(steps, 20000)):
+        next_obs, _, terminated, truncated, _ = env.step(int(rng.integers(4)))
+        record.append((obs, next_obs, terminated, truncated))
+        obs = next_obs
+        if terminated or truncated:
+            obs, _ = env.reset(seed=seed + len(record))
+    agent = rewardc.Agent(FRUIT, alpha=1, epsilon=0.1, seed=seed)
+    start = time.perf_counter()
+    done = 0
+    while done < steps:
+        for obs, next_obs, terminated, truncated in record:
+            if not agent.in_episode:
+                agent.begin_episode(obs)
+            agent.observe(obs, agent.act(), next_obs, terminated, truncated)
+            done += 1
+            if done == steps:
+                break
+        agent.end_episode()
+    return steps / (time.perf_counter() - start)
+
+
+def batch(steps, seed):
+    start = time.perf_counter()
+    agent = rewardc.Agent(FRUIT, alpha=1, epsilon=0.1, seed=seed)
+    rewardc.train(rewardc.Environment("fruit", FRUIT), agent, steps, progress=False)
+    return time.perf_counter() - start, agent
+
+
+def command(rewardc_path, steps, seed, save):
+    start = time.perf_counter()
+    subprocess.run([rewardc_path, "run", str(FRUIT), "--env", "fruit", "--steps", str(steps),
+                    "--seed", str(seed), "--alpha", "1", "--epsilon", "0.1",
+                    "--eval-episodes", "0", "--save", save, "-o", "/dev/null"], check=True)
+    return time.perf_counter() - start
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--rewardc", default=str(ROOT / "build" / "driver" / "rewardc"))
+    parser.add_argument("--steps", type=int, default=300000, help="steps of the Python loops")
+    parser.add_argument("--batch-steps", type=int, default=3000000)
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--out", default="/tmp", help="where the checkpoints are written")
+    args = parser.parse_args()
+
+    loop = [python_loop(args.steps, 1) for _ in range(args.repeats)]
+    alone = [agent_only_loop(args.steps, 1) for _ in range(args.repeats)]
+    py_times, cli_times = [], []
+    out = pathlib.Path(args.out)
+    for r in range(args.repeats):
+        # Interleaved, so that a slow moment of the machine hits both alike.
+        seconds, agent = batch(args.batch_steps, 2)
+        py_times.append(seconds)
+        agent.save(out / "python_bench.py.ckpt")
+        cli_times.append(command(args.rewardc, args.batch_steps, 2, str(out / "python_bench.cli.ckpt")))
+    same = (out / "python_bench.py.ckpt").read_bytes() == (out / "python_bench.cli.ckpt").read_bytes()
+
+    loop_rate = statistics.median(loop)
+    print(f"python loop, act/observe + built-in env.step: {loop_rate:,.0f} steps/s "
+          f"({loop_rate / HRA_STEPS_PER_SECOND:.1f}x HRA's {HRA_STEPS_PER_SECOND:,}; target 20x)")
+    print(f"python loop, act/observe alone:               {statistics.median(alone):,.0f} steps/s")
+    py, cli = statistics.median(py_times), statistics.median(cli_times)
+    print(f"batch, rewardc.train {args.batch_steps:,} steps: {py:.3f} s "
+          f"({args.batch_steps / py:,.0f} steps/s)")
+    print(f"rewardc run, same work:               {cli:.3f} s ({args.batch_steps / cli:,.0f} steps/s)")
+    print(f"batch / rewardc run time: {py / cli:.3f} (target at most 1.2)")
+    print(f"checkpoints identical: {same}")
+    return 0 if same else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
