@@ -3,7 +3,8 @@
 
 1. A Python loop calling act/observe per step, Gymnasium style, on the built-in fruit world
    stepped from Python (env.step returns a new observation each step), and the same loop with
-   the agent alone (observations precomputed), so that the agent's share is visible.
+   the agent alone (observations precomputed), so that the agent's share is visible; then
+   rewardc.train on examples/python's fruit world, written in Python, with its dict mapping.
 2. The batch entry point, rewardc.train on a built-in Environment, against `rewardc run` on
    the same work: the same spec, settings, seed and steps, no evaluation episodes. Whole
    processes are timed for the command; for Python the agent's construction (spec analysis
@@ -74,6 +75,17 @@ def agent_only_loop(steps, seed):
     return steps / (time.perf_counter() - start)
 
 
+def python_environment(steps, seed):
+    """rewardc.train on the example's fruit world written in Python, through its dict
+    observation mapping: what a user's own environment costs."""
+    sys.path.insert(0, str(ROOT / "examples" / "python"))
+    from fruit_collection import OBSERVATION, FruitCollection
+    agent = rewardc.Agent(FRUIT, alpha=1, epsilon=0.1, seed=seed)
+    start = time.perf_counter()
+    rewardc.train(FruitCollection(), agent, steps, observation=OBSERVATION, progress=False)
+    return steps / (time.perf_counter() - start)
+
+
 def batch(steps, seed):
     start = time.perf_counter()
     agent = rewardc.Agent(FRUIT, alpha=1, epsilon=0.1, seed=seed)
@@ -100,6 +112,7 @@ def main():
 
     loop = [python_loop(args.steps, 1) for _ in range(args.repeats)]
     alone = [agent_only_loop(args.steps, 1) for _ in range(args.repeats)]
+    own_env = [python_environment(args.steps // 10, 1) for _ in range(args.repeats)]
     py_times, cli_times = [], []
     out = pathlib.Path(args.out)
     for r in range(args.repeats):
@@ -114,6 +127,8 @@ def main():
     print(f"python loop, act/observe + built-in env.step: {loop_rate:,.0f} steps/s "
           f"({loop_rate / HRA_STEPS_PER_SECOND:.1f}x HRA's {HRA_STEPS_PER_SECOND:,}; target 20x)")
     print(f"python loop, act/observe alone:               {statistics.median(alone):,.0f} steps/s")
+    print(f"rewardc.train, the example's Python fruit world: {statistics.median(own_env):,.0f} "
+          "steps/s")
     py, cli = statistics.median(py_times), statistics.median(cli_times)
     print(f"batch, rewardc.train {args.batch_steps:,} steps: {py:.3f} s "
           f"({args.batch_steps / py:,.0f} steps/s)")

@@ -34,11 +34,10 @@ class Progress {
     }
     last_ = now;
     shown_ = true;
-    std::cerr
-        << fmt::format(
-               "\r{}: step {}/{} ({}%), {} episodes, recent spec return {:.3f}\033[K", label_,
-               step, steps, step * 100 / steps, log.size(), log.mean_recent_return(100))
-        << std::flush;
+    std::cerr << fmt::format("\r{}: step {}/{} ({}%), {} episodes, recent spec return {:.3f}\033[K",
+                             label_, step, steps, step * 100 / steps, log.size(),
+                             log.mean_recent_return(100))
+              << std::flush;
   }
   void finish() {
     if (shown_) {

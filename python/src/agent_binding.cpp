@@ -115,6 +115,21 @@ std::string path_argument(py::handle path) {
   return py::str(os.attr("fspath")(path));
 }
 
+// A seed as `rewardc run --seed` takes it: any int in 0 .. 2^64 - 1.
+std::uint64_t seed_argument(py::handle seed) {
+  if (py::isinstance<py::bool_>(seed) || PyFloat_Check(seed.ptr()) || !PyIndex_Check(seed.ptr())) {
+    throw py::type_error(fmt::format("seed: {} is not an int", std::string(py::repr(seed))));
+  }
+  const py::object index = py::reinterpret_steal<py::object>(PyNumber_Index(seed.ptr()));
+  const unsigned long long value = PyLong_AsUnsignedLongLong(index.ptr());
+  if (PyErr_Occurred()) {
+    PyErr_Clear();
+    throw py::value_error(
+        fmt::format("seed {}: expected an int in 0 .. 2^64 - 1", std::string(py::str(index))));
+  }
+  return value;
+}
+
 py::object json_object(const driver::run_detail::Json& j) {
   return py::module_::import("json").attr("loads")(j.dump());
 }
@@ -136,8 +151,8 @@ class PythonAgent {
     analyzed_ = std::make_unique<driver::Analyzed>(analyze(spec, defines, analysis));
     const analyzer::Model& model = analyzed_->agent_model();
     const analyzer::Decomposition& decomposition = analyzed_->decomposition;
-    config_ = driver::run_detail::agent_config(settings, decomposition, options.epsilon,
-                                               options.seed);
+    config_ =
+        driver::run_detail::agent_config(settings, decomposition, options.epsilon, options.seed);
     seed_ = options.seed;
     try {
       agent_.emplace(analyzer::DynamicModules(model, decomposition),
@@ -199,8 +214,8 @@ class PythonAgent {
   // The transition form: (obs, action, next_obs). obs must be where the agent is (or begins
   // the episode); an action other than the agent's own is taken as given (Sarsa bootstraps on
   // it), as ModularAgent::override_action does.
-  py::object observe_transition(py::handle obs, py::handle action, py::handle next,
-                                bool terminated, bool truncated) {
+  py::object observe_transition(py::handle obs, py::handle action, py::handle next, bool terminated,
+                                bool truncated) {
     read_observation(obs, layout_, scratch_, "obs");
     if (!in_episode_) {
       begin();
@@ -237,7 +252,8 @@ class PythonAgent {
     py::array_t<float> out({modules, actions});
     float* data = out.mutable_data();
     for (py::ssize_t k = 0; k < modules; ++k) {
-      const std::span<const float> row = agent_->module_q_values(static_cast<std::size_t>(k), scratch_);
+      const std::span<const float> row =
+          agent_->module_q_values(static_cast<std::size_t>(k), scratch_);
       std::memcpy(data + k * actions, row.data(), row.size() * sizeof(float));
     }
     return out;
@@ -270,12 +286,12 @@ class PythonAgent {
   // Checks that the environment feeds this agent: the same slots and the same actions.
   void check_environment(PythonEnvironment& env) {
     if (auto why = layout_mismatch(layout_, env.env().layout())) {
-      throw py::value_error(fmt::format(
-          "environment '{}' does not match the agent's spec: {}", env.name(), *why));
+      throw py::value_error(
+          fmt::format("environment '{}' does not match the agent's spec: {}", env.name(), *why));
     }
     if (auto why = driver::run_detail::action_mismatch(analyzed_->agent_model(), env.env())) {
-      throw py::value_error(fmt::format(
-          "environment '{}' does not match the agent's spec: {}", env.name(), *why));
+      throw py::value_error(
+          fmt::format("environment '{}' does not match the agent's spec: {}", env.name(), *why));
     }
   }
 
@@ -307,6 +323,8 @@ class PythonAgent {
     const std::uint64_t before = agent_->steps();
     std::int64_t unfinished = 0;
     {
+      // Other Python threads run meanwhile; this loop touches no Python object.
+      const py::gil_scoped_release unlocked;
       driver::run_detail::Progress bar(progress, "rewardc.train");
       unfinished =
           driver::run_detail::train(*agent_, env.env(), *evaluator_, s, steps, history, &bar)
@@ -452,18 +470,18 @@ void bind_agent(py::module_& m) {
   py::class_<PythonAgent>(m, "Agent", "The dynamic modular agent of a spec (docs/python.md)")
       .def(py::init([](py::handle spec, py::handle defines, std::optional<std::string> arbiter,
                        std::string learner, py::object alpha, double gamma, double epsilon,
-                       std::uint64_t seed, std::optional<std::uint64_t> max_states,
-                       bool approximate, std::vector<std::string> fit_weights, std::string merge,
+                       py::object seed, std::optional<std::uint64_t> max_states, bool approximate,
+                       std::vector<std::string> fit_weights, std::string merge,
                        std::optional<std::uint64_t> max_merged_states, bool arbitration_stats,
                        std::optional<double> relevance, std::optional<double> loss_threshold,
-                       std::optional<double> surprise_threshold,
-                       std::optional<std::int64_t> warmup, bool preactivate) {
+                       std::optional<double> surprise_threshold, std::optional<std::int64_t> warmup,
+                       bool preactivate) {
              AgentArguments a{std::move(arbiter),
                               std::move(learner),
                               std::move(alpha),
                               gamma,
                               epsilon,
-                              seed,
+                              seed_argument(seed),
                               max_states,
                               approximate,
                               std::move(fit_weights),
@@ -480,12 +498,12 @@ void bind_agent(py::module_& m) {
            py::arg("spec"), py::arg("defines") = py::none(), py::kw_only(),
            py::arg("arbiter") = py::none(), py::arg("learner") = "q",
            py::arg("alpha") = py::float_(0.1), py::arg("gamma") = 0.9, py::arg("epsilon") = 0.1,
-           py::arg("seed") = 0, py::arg("max_states") = py::none(),
-           py::arg("approximate") = false, py::arg("fit_weights") = std::vector<std::string>{},
-           py::arg("merge") = "off", py::arg("max_merged_states") = py::none(),
-           py::arg("arbitration_stats") = false, py::arg("relevance") = py::none(),
-           py::arg("loss_threshold") = py::none(), py::arg("surprise_threshold") = py::none(),
-           py::arg("warmup") = py::none(), py::arg("preactivate") = false)
+           py::arg("seed") = 0, py::arg("max_states") = py::none(), py::arg("approximate") = false,
+           py::arg("fit_weights") = std::vector<std::string>{}, py::arg("merge") = "off",
+           py::arg("max_merged_states") = py::none(), py::arg("arbitration_stats") = false,
+           py::arg("relevance") = py::none(), py::arg("loss_threshold") = py::none(),
+           py::arg("surprise_threshold") = py::none(), py::arg("warmup") = py::none(),
+           py::arg("preactivate") = false)
       .def("begin_episode", &PythonAgent::begin_episode, py::arg("obs"),
            "Starts an episode in obs; returns the action the agent takes there.")
       .def("act", &PythonAgent::act, py::arg("obs") = py::none(),
@@ -529,11 +547,11 @@ void bind_agent(py::module_& m) {
       .def_property_readonly("actions", &PythonAgent::action_name_list)
       .def_property_readonly("table_entries", &PythonAgent::table_entries)
       .def_property_readonly(
-          "arbiter", [](const PythonAgent& a) { return std::string(arbiter_name(a.config().arbiter)); })
-      .def_property_readonly("learner",
-                             [](const PythonAgent& a) {
-                               return std::string(learner_name(a.config().learner.kind));
-                             })
+          "arbiter",
+          [](const PythonAgent& a) { return std::string(arbiter_name(a.config().arbiter)); })
+      .def_property_readonly(
+          "learner",
+          [](const PythonAgent& a) { return std::string(learner_name(a.config().learner.kind)); })
       .def_property_readonly("merged_modules", &PythonAgent::merged_modules)
       .def("report", &PythonAgent::report,
            "The decomposition the agent is built on, as rewardc.analyze returns it.")

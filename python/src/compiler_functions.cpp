@@ -96,8 +96,8 @@ double evaluate(py::handle spec, py::handle observation, py::handle action, py::
       for (const auto& each : model.actions) {
         names.push_back(each.name);
       }
-      throw py::value_error(fmt::format("action '{}': unknown action{}", name,
-                                        grammar::did_you_mean(name, names)));
+      throw py::value_error(
+          fmt::format("action '{}': unknown action{}", name, grammar::did_you_mean(name, names)));
     }
     a = *found;
   } else if (!action.is_none()) {
@@ -106,8 +106,8 @@ double evaluate(py::handle spec, py::handle observation, py::handle action, py::
     }
     const auto index = action.cast<long long>();
     if (index < 0 || index >= static_cast<long long>(model.actions.size())) {
-      throw py::value_error(fmt::format("action {}: not in 0 .. {}", index,
-                                        model.actions.size() - 1));
+      throw py::value_error(
+          fmt::format("action {}: not in 0 .. {}", index, model.actions.size() - 1));
     }
     a = static_cast<std::int32_t>(index);
   }
@@ -128,8 +128,8 @@ py::object analyze_function(py::handle spec, py::handle defines, std::optional<s
       analyze(spec, defines,
               analysis_arguments(std::move(arbiter), max_states, seed, approximate,
                                  std::move(fit_weights)));
-  const std::string json = analyzer::report_json(analyzed.agent_model(), analyzed.decomposition,
-                                                 analyzed.spec.source);
+  const std::string json =
+      analyzer::report_json(analyzed.agent_model(), analyzed.decomposition, analyzed.spec.source);
   return py::module_::import("json").attr("loads")(json);
 }
 

@@ -20,8 +20,8 @@ driver::run_detail::BuiltEnvironment build(const std::string& name, py::handle s
     throw py::value_error(command_line::unknown_choice("environment", name, names));
   }
   if (step_cap < 0) {
-    throw py::value_error(fmt::format("step_cap {}: expected 0 (the environment's own) or more",
-                                      step_cap));
+    throw py::value_error(
+        fmt::format("step_cap {}: expected 0 (the environment's own) or more", step_cap));
   }
   driver::RunOptions options;
   options.env = name;
@@ -42,10 +42,9 @@ driver::run_detail::BuiltEnvironment build(const std::string& name, py::handle s
 std::int32_t action_argument(py::handle action, std::int32_t count,
                              std::span<const std::string_view> names) {
   if (PyFloat_Check(action.ptr()) || !PyIndex_Check(action.ptr())) {
-    throw py::type_error(fmt::format("action: {} is a {}; an action is an int in 0 .. {}",
-                                     std::string(py::repr(action)),
-                                     std::string(py::str(py::type::of(action).attr("__name__"))),
-                                     count - 1));
+    throw py::type_error(fmt::format(
+        "action: {} is a {}; an action is an int in 0 .. {}", std::string(py::repr(action)),
+        std::string(py::str(py::type::of(action).attr("__name__"))), count - 1));
   }
   int overflow = 0;
   const py::object index = py::reinterpret_steal<py::object>(PyNumber_Index(action.ptr()));
@@ -54,15 +53,14 @@ std::int32_t action_argument(py::handle action, std::int32_t count,
   }
   const long long a = PyLong_AsLongLongAndOverflow(index.ptr(), &overflow);
   if (overflow != 0 || a < 0 || a >= count) {
-    throw py::value_error(fmt::format("action {}: not in 0 .. {} ({})",
-                                      std::string(py::str(index)), count - 1,
-                                      fmt::join(names, ", ")));
+    throw py::value_error(fmt::format("action {}: not in 0 .. {} ({})", std::string(py::str(index)),
+                                      count - 1, fmt::join(names, ", ")));
   }
   return static_cast<std::int32_t>(a);
 }
 
-PythonEnvironment::PythonEnvironment(const std::string& name, py::handle spec,
-                                     py::handle defines, std::int64_t step_cap)
+PythonEnvironment::PythonEnvironment(const std::string& name, py::handle spec, py::handle defines,
+                                     std::int64_t step_cap)
     : name_(name), built_(build(name, spec, defines, step_cap)) {}
 
 py::tuple PythonEnvironment::reset(py::handle seed, py::handle /*options*/) {
@@ -104,8 +102,8 @@ void bind_environment(py::module_& m) {
     }
     return names;
   });
-  py::class_<PythonEnvironment>(m, "Environment",
-                                "A built-in environment with Gymnasium's reset/step (docs/python.md)")
+  py::class_<PythonEnvironment>(
+      m, "Environment", "A built-in environment with Gymnasium's reset/step (docs/python.md)")
       .def(py::init<const std::string&, py::handle, py::handle, std::int64_t>(), py::arg("name"),
            py::arg("spec") = py::none(), py::arg("defines") = py::none(), py::kw_only(),
            py::arg("step_cap") = 0)
@@ -113,11 +111,11 @@ void bind_environment(py::module_& m) {
            py::arg("options") = py::none())
       .def("step", &PythonEnvironment::step, py::arg("action"))
       .def_property_readonly("name", &PythonEnvironment::name)
-      .def_property_readonly("config",
-                             [](const PythonEnvironment& e) {
-                               return py::module_::import("json").attr("loads")(
-                                   e.built().config.dump());
-                             })
+      .def_property_readonly(
+          "config",
+          [](const PythonEnvironment& e) {
+            return py::module_::import("json").attr("loads")(e.built().config.dump());
+          })
       .def_property_readonly("description",
                              [](const PythonEnvironment& e) { return e.built().description; })
       .def_property_readonly("action_count",

@@ -32,8 +32,7 @@ std::string type_name(py::handle h) {
   return py::str(py::type::of(h).attr("__name__"));
 }
 
-[[noreturn]] void wrong_length(const ObservationLayout& layout, std::size_t got,
-                               const char* what) {
+[[noreturn]] void wrong_length(const ObservationLayout& layout, std::size_t got, const char* what) {
   std::string names;
   for (std::size_t s = 0; s < layout.size() && s < 6; ++s) {
     names += (s == 0 ? "" : ", ") + layout[s].name;
@@ -41,8 +40,8 @@ std::string type_name(py::handle h) {
   if (layout.size() > 6) {
     names += ", ...";
   }
-  throw py::value_error(fmt::format(
-      "{}: {} values; the spec has {} slots, in this order: {}", what, got, layout.size(), names));
+  throw py::value_error(fmt::format("{}: {} values; the spec has {} slots, in this order: {}", what,
+                                    got, layout.size(), names));
 }
 
 template <class T>
@@ -64,11 +63,12 @@ void copy_elements(const py::array& a, const ObservationLayout& layout,
   }
 }
 
-void read_array(const py::array& a, const ObservationLayout& layout,
-                std::vector<std::int32_t>& out, const char* what) {
+void read_array(const py::array& a, const ObservationLayout& layout, std::vector<std::int32_t>& out,
+                const char* what) {
   if (a.ndim() != 1) {
-    throw py::value_error(fmt::format("{}: expected a 1-D array of {} slot values, not {} dimensions",
-                                      what, layout.size(), a.ndim()));
+    throw py::value_error(
+        fmt::format("{}: expected a 1-D array of {} slot values, not {} dimensions", what,
+                    layout.size(), a.ndim()));
   }
   if (static_cast<std::size_t>(a.shape(0)) != layout.size()) {
     wrong_length(layout, static_cast<std::size_t>(a.shape(0)), what);
@@ -114,8 +114,8 @@ void read_observation(py::handle obs, const ObservationLayout& layout,
   if (!PySequence_Check(obs.ptr()) || py::isinstance<py::str>(obs) ||
       py::isinstance<py::bytes>(obs)) {
     throw py::type_error(fmt::format(
-        "{}: expected a numpy array or a sequence of {} ints in the spec's slot order, not {}", what,
-        layout.size(), type_name(obs)));
+        "{}: expected a numpy array or a sequence of {} ints in the spec's slot order, not {}",
+        what, layout.size(), type_name(obs)));
   }
   const py::sequence seq = py::reinterpret_borrow<py::sequence>(obs);
   const auto n = static_cast<std::size_t>(py::len(seq));
@@ -146,8 +146,9 @@ void read_observation(py::handle obs, const ObservationLayout& layout,
     }
     const long long value = PyLong_AsLongLongAndOverflow(index.ptr(), &overflow);
     if (overflow != 0) {
-      out_of_domain(layout, s, overflow > 0 ? std::numeric_limits<long long>::max()
-                                            : std::numeric_limits<long long>::min(),
+      out_of_domain(layout, s,
+                    overflow > 0 ? std::numeric_limits<long long>::max()
+                                 : std::numeric_limits<long long>::min(),
                     what);
     }
     check_value(layout, s, value, what);

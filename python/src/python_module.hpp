@@ -61,8 +61,8 @@ std::string python_message(std::string message);
 // ints) into `out`, one value per slot of `layout`; raises TypeError for a wrong type or
 // dtype and ValueError for a wrong length or a value outside its slot's domain. `what` names
 // the argument in the message.
-void read_observation(py::handle obs, const ObservationLayout& layout, std::vector<std::int32_t>& out,
-                      const char* what);
+void read_observation(py::handle obs, const ObservationLayout& layout,
+                      std::vector<std::int32_t>& out, const char* what);
 // An observation as a new numpy int32 array.
 py::object observation_array(std::span<const std::int32_t> observation);
 

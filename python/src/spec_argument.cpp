@@ -14,7 +14,9 @@ namespace rewardc::python {
 
 namespace {
 
-py::object errors_module() { return py::module_::import("rewardc._errors"); }
+py::object errors_module() {
+  return py::module_::import("rewardc._errors");
+}
 
 const char* severity_name(grammar::Severity s) {
   switch (s) {
@@ -101,17 +103,16 @@ std::string python_message(std::string message) {
   }
   std::string out;
   for (std::size_t i = 0; i < message.size(); ++i) {
-    const bool starts_option = message.compare(i, 2, "--") == 0 &&
-                               i + 2 < message.size() && message[i + 2] >= 'a' &&
-                               message[i + 2] <= 'z' && (i == 0 || message[i - 1] == ' ');
+    const bool starts_option = message.compare(i, 2, "--") == 0 && i + 2 < message.size() &&
+                               message[i + 2] >= 'a' && message[i + 2] <= 'z' &&
+                               (i == 0 || message[i - 1] == ' ');
     if (!starts_option) {
       out += message[i];
       continue;
     }
     i += 2;
     std::string name;
-    while (i < message.size() &&
-           ((message[i] >= 'a' && message[i] <= 'z') || message[i] == '-')) {
+    while (i < message.size() && ((message[i] >= 'a' && message[i] <= 'z') || message[i] == '-')) {
       name += message[i] == '-' ? '_' : message[i];
       ++i;
     }
@@ -167,8 +168,8 @@ std::vector<analyzer::ConstOverride> const_overrides(py::handle defines) {
     if (py::isinstance<py::bool_>(value) ||
         !(py::isinstance<py::int_>(value) || py::isinstance<py::float_>(value) ||
           PyIndex_Check(value.ptr()) || py::hasattr(value, "__float__"))) {
-      throw py::type_error(fmt::format("defines['{}']: expected a number or a list of numbers",
-                                       name));
+      throw py::type_error(
+          fmt::format("defines['{}']: expected a number or a list of numbers", name));
     }
     const double v = value.cast<double>();
     if (!std::isfinite(v)) {
@@ -211,10 +212,9 @@ driver::Analyzed analyze(py::handle spec, py::handle defines, const AnalysisArgu
   driver::LoadedSpec loaded = load_spec(spec, defines);
   analyzer::DecomposeOptions options;
   if (arguments.max_states) {
-    if (*arguments.max_states == 0 ||
-        (*arguments.max_states & (*arguments.max_states - 1)) != 0) {
-      throw py::value_error(fmt::format("max_states {}: expected a power of two, at least 1",
-                                        *arguments.max_states));
+    if (*arguments.max_states == 0 || (*arguments.max_states & (*arguments.max_states - 1)) != 0) {
+      throw py::value_error(
+          fmt::format("max_states {}: expected a power of two, at least 1", *arguments.max_states));
     }
     options.max_states = *arguments.max_states;
   }

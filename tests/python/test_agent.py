@@ -241,6 +241,9 @@ def test_bad_calls_raise_clear_errors():
     (dict(loss_threshold=2, arbitration_stats=True), "loss_threshold 2"),
     (dict(warmup=-1, arbitration_stats=True), "warmup -1"),
     (dict(max_states=3), "max_states 3"),
+    (dict(seed=-1), "seed -1: expected an int in 0 .. 2\\^64 - 1"),
+    (dict(seed=2 ** 64), "seed 18446744073709551616: expected"),
+    (dict(seed=1.0), "seed: 1.0 is not an int"),
     (dict(fit_weights=["2:x=1"]), "fit_weights needs approximate"),
 ])
 def test_bad_agent_options(kwargs, message):
@@ -249,8 +252,10 @@ def test_bad_agent_options(kwargs, message):
 
 
 def test_agent_options_reach_the_agent():
-    agent = rewardc.Agent(GRID, arbiter="greatest_mass", learner="sarsa", alpha="1/n")
+    agent = rewardc.Agent(GRID, arbiter="greatest_mass", learner="sarsa", alpha="1/n",
+                          seed=2 ** 64 - 1)
     assert agent.arbiter == "greatest_mass" and agent.learner == "sarsa"
+    assert agent.seed == 2 ** 64 - 1
     merging = rewardc.Agent(EXAMPLES / "gridworld_all.rwd", {"N": 3}, approximate=True,
                             merge="auto", alpha=1, epsilon=0.3)
     rewardc.train(rewardc.Environment("gridworld", EXAMPLES / "gridworld_all.rwd", {"N": 3}),
