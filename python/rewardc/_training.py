@@ -195,7 +195,13 @@ def train(env, agent: _rewardc.Agent, steps: int, *, observation: ObservationMap
     if world not in ("fixed", "random"):
         raise ValueError(f"world {world}: expected fixed or random")
     fixed = world == "fixed"
-    seed = agent.seed if seed is None else int(seed)
+    if seed is None:
+        seed = agent.seed
+    elif isinstance(seed, bool) or not hasattr(seed, "__index__"):
+        raise TypeError(f"seed: {seed!r} is not an int")
+    seed = operator.index(seed)
+    if not 0 <= seed < 2 ** 64:
+        raise ValueError(f"seed {seed}: expected an int in 0 .. 2^64 - 1")
     adapter = env if isinstance(env, GymAdapter) else GymAdapter(env, agent, observation)
     bar = _Progress(progress, steps)
     returns: List[float] = []

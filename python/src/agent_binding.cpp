@@ -115,21 +115,6 @@ std::string path_argument(py::handle path) {
   return py::str(os.attr("fspath")(path));
 }
 
-// A seed as `rewardc run --seed` takes it: any int in 0 .. 2^64 - 1.
-std::uint64_t seed_argument(py::handle seed) {
-  if (py::isinstance<py::bool_>(seed) || PyFloat_Check(seed.ptr()) || !PyIndex_Check(seed.ptr())) {
-    throw py::type_error(fmt::format("seed: {} is not an int", std::string(py::repr(seed))));
-  }
-  const py::object index = py::reinterpret_steal<py::object>(PyNumber_Index(seed.ptr()));
-  const unsigned long long value = PyLong_AsUnsignedLongLong(index.ptr());
-  if (PyErr_Occurred()) {
-    PyErr_Clear();
-    throw py::value_error(
-        fmt::format("seed {}: expected an int in 0 .. 2^64 - 1", std::string(py::str(index))));
-  }
-  return value;
-}
-
 py::object json_object(const driver::run_detail::Json& j) {
   return py::module_::import("json").attr("loads")(j.dump());
 }
@@ -297,7 +282,7 @@ class PythonAgent {
 
   driver::run_detail::Seeding seeding(PythonEnvironment& env, py::handle seed, py::handle world) {
     driver::run_detail::Seeding s;
-    s.seed = seed.is_none() ? seed_ : seed.cast<std::uint64_t>();
+    s.seed = seed.is_none() ? seed_ : seed_argument(seed);
     if (world.is_none()) {
       s.fixed_world = env.name() == "gridworld";  // as `rewardc run` chooses
     } else {

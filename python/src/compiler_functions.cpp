@@ -115,19 +115,21 @@ double evaluate(py::handle spec, py::handle observation, py::handle action, py::
   return evaluator.reward(obs, a) + 0.0;
 }
 
-AnalysisArguments analysis_arguments(std::optional<std::string> arbiter,
-                                     std::optional<std::uint64_t> max_states, std::uint64_t seed,
-                                     bool approximate, std::vector<std::string> fit_weights) {
-  return {std::move(arbiter), max_states, seed, approximate, std::move(fit_weights)};
+// analyze and compile: the spec analyzed with the options they share.
+driver::Analyzed analyzed_spec(py::handle spec, py::handle defines,
+                               std::optional<std::string> arbiter,
+                               std::optional<std::uint64_t> max_states, py::handle seed,
+                               bool approximate, std::vector<std::string> fit_weights) {
+  return analyze(
+      spec, defines,
+      {std::move(arbiter), max_states, seed_argument(seed), approximate, std::move(fit_weights)});
 }
 
 py::object analyze_function(py::handle spec, py::handle defines, std::optional<std::string> arbiter,
-                            std::optional<std::uint64_t> max_states, std::uint64_t seed,
+                            std::optional<std::uint64_t> max_states, py::handle seed,
                             bool approximate, std::vector<std::string> fit_weights) {
-  const driver::Analyzed analyzed =
-      analyze(spec, defines,
-              analysis_arguments(std::move(arbiter), max_states, seed, approximate,
-                                 std::move(fit_weights)));
+  const driver::Analyzed analyzed = analyzed_spec(spec, defines, std::move(arbiter), max_states,
+                                                  seed, approximate, std::move(fit_weights));
   const std::string json =
       analyzer::report_json(analyzed.agent_model(), analyzed.decomposition, analyzed.spec.source);
   return py::module_::import("json").attr("loads")(json);
@@ -135,12 +137,10 @@ py::object analyze_function(py::handle spec, py::handle defines, std::optional<s
 
 std::string compile_function(py::handle spec, py::handle defines, std::string name_space,
                              std::optional<std::string> arbiter, std::string learner,
-                             std::optional<std::uint64_t> max_states, std::uint64_t seed,
+                             std::optional<std::uint64_t> max_states, py::handle seed,
                              bool approximate, std::vector<std::string> fit_weights) {
-  const driver::Analyzed analyzed =
-      analyze(spec, defines,
-              analysis_arguments(std::move(arbiter), max_states, seed, approximate,
-                                 std::move(fit_weights)));
+  const driver::Analyzed analyzed = analyzed_spec(spec, defines, std::move(arbiter), max_states,
+                                                  seed, approximate, std::move(fit_weights));
   codegen::HeaderOptions options;
   options.name_space = std::move(name_space);
   options.learner = std::move(learner);

@@ -32,6 +32,10 @@ std::vector<analyzer::ConstOverride> const_overrides(py::handle defines);
 // warning as a rewardc.SpecWarning.
 driver::LoadedSpec load_spec(py::handle spec, py::handle defines);
 
+// A seed as `rewardc run --seed` takes it: any int in 0 .. 2^64 - 1, else ValueError (or
+// TypeError for what is not an int).
+std::uint64_t seed_argument(py::handle seed);
+
 // The analysis options shared by analyze, compile and Agent.
 struct AnalysisArguments {
   std::optional<std::string> arbiter;

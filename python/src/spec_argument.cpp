@@ -156,6 +156,20 @@ grammar::SourceFile spec_source(py::handle spec) {
   }
 }
 
+std::uint64_t seed_argument(py::handle seed) {
+  if (py::isinstance<py::bool_>(seed) || PyFloat_Check(seed.ptr()) || !PyIndex_Check(seed.ptr())) {
+    throw py::type_error(fmt::format("seed: {} is not an int", std::string(py::repr(seed))));
+  }
+  const py::object index = py::reinterpret_steal<py::object>(PyNumber_Index(seed.ptr()));
+  const unsigned long long value = PyLong_AsUnsignedLongLong(index.ptr());
+  if (PyErr_Occurred()) {
+    PyErr_Clear();
+    throw py::value_error(
+        fmt::format("seed {}: expected an int in 0 .. 2^64 - 1", std::string(py::str(index))));
+  }
+  return value;
+}
+
 std::vector<analyzer::ConstOverride> const_overrides(py::handle defines) {
   std::vector<analyzer::ConstOverride> result;
   if (defines.is_none()) {

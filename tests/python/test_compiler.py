@@ -188,6 +188,8 @@ def test_missing_file_and_bad_arguments(tmp_path):
         rewardc.check(EXAMPLES / "gridworld.rwd", {"NOPE": 3})
     with pytest.raises(ValueError, match="arbiter nearest: expected nearest_neighbor, greatest_mass or min_worst_loss"):
         rewardc.analyze(EXAMPLES / "gridworld.rwd", arbiter="nearest")
+    with pytest.raises(ValueError, match="seed -1: expected an int in 0 .. 2\\^64 - 1"):
+        rewardc.analyze(EXAMPLES / "gridworld.rwd", seed=-1)
     with pytest.raises(ValueError, match="max_states 3: expected a power of two"):
         rewardc.analyze(EXAMPLES / "gridworld.rwd", max_states=3)
     with pytest.raises(ValueError, match="fit_weights needs approximate"):

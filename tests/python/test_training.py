@@ -117,6 +117,12 @@ def test_environments_that_do_not_fit_are_refused():
         with pytest.raises(TypeError, match="steps: .* expected an int"):
             rewardc.train(DictFruit(), agent, steps, observation=MAPPING)
     assert rewardc.train(DictFruit(), agent, np.int64(10), observation=MAPPING)["steps"] == 10
+    for train_env, kwargs in ((rewardc.Environment("fruit", FRUIT), {}),
+                              (DictFruit(), {"observation": MAPPING})):
+        with pytest.raises(ValueError, match="seed -1: expected an int in 0 .. 2\\^64 - 1"):
+            rewardc.train(train_env, agent, 10, seed=-1, **kwargs)
+        with pytest.raises(TypeError, match="seed: 0.5 is not an int"):
+            rewardc.train(train_env, agent, 10, seed=0.5, **kwargs)
     with pytest.raises(ValueError, match="world sometimes: expected fixed or random"):
         rewardc.train(DictFruit(), agent, 10, observation=MAPPING, world="sometimes")
     with pytest.raises(ValueError, match="world sometimes: expected fixed or random"):
