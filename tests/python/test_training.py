@@ -166,3 +166,40 @@ def test_no_progress_line_off_a_terminal(capfd):
     rewardc.train(rewardc.Environment("fruit", FRUIT), agent, 3000, progress=True)
     out, err = capfd.readouterr()
     assert out == "" and err == ""
+
+
+def test_progress_line_on_a_terminal():
+    """On a terminal (a pseudo-terminal here) both paths show the updating line and erase it."""
+    import os
+    import pty
+    import subprocess
+    import sys
+
+    script = (
+        "import rewardc, sys\n"
+        "sys.path.insert(0, %r)\n"
+        "from test_training import DictFruit, MAPPING\n"
+        "spec = %r\n"
+        "rewardc.train(rewardc.Environment('fruit', spec), rewardc.Agent(spec), 100000)\n"
+        "sys.stderr.write('|between|')\n"
+        "rewardc.train(DictFruit(), rewardc.Agent(spec), 5000, observation=MAPPING)\n"
+    ) % (os.path.dirname(__file__), str(FRUIT))
+    leader, follower = pty.openpty()
+    process = subprocess.Popen([sys.executable, "-c", script], stderr=follower,
+                               stdout=subprocess.DEVNULL)
+    os.close(follower)
+    output = b""
+    while True:
+        try:
+            chunk = os.read(leader, 4096)
+        except OSError:
+            break
+        if not chunk:
+            break
+        output += chunk
+    assert process.wait() == 0, output.decode(errors="replace")
+    os.close(leader)
+    batch, python = output.decode().split("|between|")
+    for part in (batch, python):
+        assert "\rrewardc.train: step " in part and "episodes, recent spec return" in part
+        assert part.endswith("\r\033[K")  # erased at the end
