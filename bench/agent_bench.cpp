@@ -336,6 +336,16 @@ void BM_fruit_hra_dynamic(benchmark::State& state) {
                      hra_config());
   measure(state, agent, world);
 }
+// The same agent with every module reward interpreted on every step: the dynamic agent before
+// its reward tables (analyzer::DynamicModules::Rewards).
+void BM_fruit_hra_dynamic_interpreted(benchmark::State& state) {
+  FruitWorld world;
+  const bench::SpecAnalysis& a = fruit_analysis();
+  DynamicAgent agent(analyzer::DynamicModules(a.model, a.decomposition,
+                                              analyzer::DynamicModules::Rewards::interpreted),
+                     world.layout(), hra_config());
+  measure(state, agent, world);
+}
 void BM_fruit_hra_generated(benchmark::State& state) {
   FruitWorld world;
   auto agent = bench_fruit::make_agent(world.layout(), hra_config());
@@ -410,6 +420,7 @@ BENCHMARK(BM_dynamic_sid_stats)->Unit(benchmark::kMillisecond)->Iterations(kIter
 BENCHMARK(BM_dynamic_agent_merge)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
 BENCHMARK(BM_dynamic_sid_merge)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
 BENCHMARK(BM_fruit_hra_dynamic)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
+BENCHMARK(BM_fruit_hra_dynamic_interpreted)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
 BENCHMARK(BM_fruit_hra_generated)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
 
 // A ModularAgent's tables and stream against the reference's: a ratio between programs that
@@ -511,6 +522,17 @@ class RatioReporter : public benchmark::ConsoleReporter {
             "%-22s %8.0fx HRA's 4,200 training steps per second (median), %8.0fx "
             "(fastest runs); goal: >= 1000x\n",
             name, median(it->second) / 4200.0, best(it->second) / 4200.0);
+      }
+    }
+    {
+      auto tabulated = rates_.find("BM_fruit_hra_dynamic");
+      auto interpreted = rates_.find("BM_fruit_hra_dynamic_interpreted");
+      if (tabulated != rates_.end() && interpreted != rates_.end()) {
+        std::printf(
+            "%-22s %5.2fx the steps per second with rewards interpreted (median), %5.2fx "
+            "(fastest runs)\n",
+            "BM_fruit_hra_dynamic", median(tabulated->second) / median(interpreted->second),
+            best(tabulated->second) / best(interpreted->second));
       }
     }
     auto reference = rates_.find("BM_reference_loop");

@@ -10,7 +10,8 @@ ObservationLayout observation_layout(const Model& model) {
   return layout;
 }
 
-DynamicModules::DynamicModules(const Model& model, const Decomposition& decomposition)
+DynamicModules::DynamicModules(const Model& model, const Decomposition& decomposition,
+                               Rewards rewards)
     : model_(&model),
       decomposition_(&decomposition),
       evaluator_(model, decomposition.terms, decomposition.pin_values) {
@@ -32,6 +33,11 @@ DynamicModules::DynamicModules(const Model& model, const Decomposition& decompos
     }
   }
   offsets_.push_back(digits_.size());
+  if (rewards == Rewards::tabulated) {
+    tabulate_rewards();
+  } else {
+    reward_tables_.assign(modules.size(), RewardTable{});
+  }
 }
 
 DynamicModules::DynamicModules(const DynamicModules& other)
@@ -40,7 +46,61 @@ DynamicModules::DynamicModules(const DynamicModules& other)
       groups_(other.groups_),
       digits_(other.digits_),
       offsets_(other.offsets_),
+      reward_tables_(other.reward_tables_),
+      reward_digits_(other.reward_digits_),
+      reward_values_(other.reward_values_),
       evaluator_(*other.model_, other.decomposition_->terms, other.decomposition_->pin_values) {}
+
+void DynamicModules::tabulate_rewards() {
+  const Model& model = *model_;
+  const auto actions = static_cast<std::uint64_t>(model.actions.size());
+  // The slots outside a module's reward slots do not change its reward (its pieces read
+  // only those, the rest pinned): they stay at their lowest values.
+  std::vector<std::int32_t> obs;
+  for (const Slot& slot : model.slots) {
+    obs.push_back(slot.domain.low);
+  }
+  for (const Module& m : decomposition_->modules) {
+    RewardTable& table = reward_tables_.emplace_back();
+    std::uint64_t size = m.reads_action ? actions : 1;
+    for (SlotId slot : m.reward_slots) {
+      const auto values =
+          static_cast<std::uint64_t>(model.slots[static_cast<std::size_t>(slot)].domain.size());
+      size = values > max_tabulated_per_module ? max_tabulated_per_module + 1 : size * values;
+      if (size > max_tabulated_per_module) {
+        break;
+      }
+    }
+    if (size == 0 || size > max_tabulated_per_module ||
+        reward_values_.size() + size > max_tabulated_total) {
+      continue;
+    }
+    table.values = static_cast<std::int64_t>(reward_values_.size());
+    table.first_digit = reward_digits_.size();
+    table.by_action = m.reads_action;
+    for (SlotId slot : m.reward_slots) {
+      const Domain& d = model.slots[static_cast<std::size_t>(slot)].domain;
+      reward_digits_.push_back({slot, d.low, static_cast<std::uint64_t>(d.size())});
+    }
+    table.end_digit = reward_digits_.size();
+    const std::uint64_t per_state = m.reads_action ? actions : 1;
+    for (std::uint64_t index = 0; index < size; ++index) {
+      // Decode the index as reward() encodes it: the last reward slot fastest, then the action.
+      std::uint64_t rest = index / per_state;
+      for (std::size_t d = table.end_digit; d-- > table.first_digit;) {
+        const Digit& digit = reward_digits_[d];
+        obs[static_cast<std::size_t>(digit.slot)] =
+            digit.low + static_cast<std::int32_t>(rest % digit.size);
+        rest /= digit.size;
+      }
+      const auto action = static_cast<std::int32_t>(index % per_state);
+      reward_values_.push_back(evaluator_.module_at(m, obs, action));
+    }
+    for (SlotId slot : m.reward_slots) {
+      obs[static_cast<std::size_t>(slot)] = model.slots[static_cast<std::size_t>(slot)].domain.low;
+    }
+  }
+}
 
 std::uint64_t DynamicModules::index(std::int32_t g, std::int64_t i, Observation obs) const {
   auto k = static_cast<std::size_t>(module_index(g, i));

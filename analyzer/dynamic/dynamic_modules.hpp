@@ -21,7 +21,13 @@ ObservationLayout observation_layout(const Model& model);
 // to the model and the decomposition, which must outlive it.
 class DynamicModules {
  public:
-  DynamicModules(const Model& model, const Decomposition& decomposition);
+  // How module rewards are computed: from tables built once by the interpreter where they
+  // fit (the default), or by the interpreter on every call (the reference, for tests and the
+  // benchmark). Both give the same values, bit for bit.
+  enum class Rewards { tabulated, interpreted };
+
+  DynamicModules(const Model& model, const Decomposition& decomposition,
+                 Rewards rewards = Rewards::tabulated);
   DynamicModules(const DynamicModules& other);
   DynamicModules& operator=(const DynamicModules&) = delete;
 
@@ -44,9 +50,34 @@ class DynamicModules {
 
   // The mixed-radix state: the module's sensors in slot order, the first most significant.
   std::uint64_t index(std::int32_t g, std::int64_t i, Observation obs) const;
+  // From the module's reward table when it has one (tabulate_rewards), else interpreted:
+  // the same values either way, bit for bit.
   double reward(std::int32_t g, std::int64_t i, Observation obs, std::int32_t action) {
-    return evaluator_.module_at(module(g, i), obs, action);
+    const auto k = static_cast<std::size_t>(module_index(g, i));
+    const RewardTable& table = reward_tables_[k];
+    if (table.values < 0) [[unlikely]] {
+      return evaluator_.module_at(module(g, i), obs, action);
+    }
+    std::uint64_t index = 0;
+    for (std::size_t d = table.first_digit; d < table.end_digit; ++d) {
+      const Digit& digit = reward_digits_[d];
+      index = index * digit.size +
+              static_cast<std::uint64_t>(obs[static_cast<std::size_t>(digit.slot)] - digit.low);
+    }
+    if (table.by_action) {
+      index =
+          index * static_cast<std::uint64_t>(action_count()) + static_cast<std::uint64_t>(action);
+    }
+    return reward_values_[static_cast<std::size_t>(table.values) + index];
   }
+
+  // Whether module k's reward is read from a table (tests, benchmarks).
+  bool reward_tabulated(std::size_t k) const { return reward_tables_.at(k).values >= 0; }
+
+  // A module's reward table holds at most this many values, and all of them together at most
+  // max_tabulated_total; modules past either bound are interpreted.
+  static constexpr std::uint64_t max_tabulated_per_module = 1 << 12;
+  static constexpr std::uint64_t max_tabulated_total = 1 << 22;
 
   // The decomposition's module behind member i of group g.
   std::int32_t module_index(std::int32_t g, std::int64_t i) const {
@@ -69,12 +100,29 @@ class DynamicModules {
     return decomposition_->modules[static_cast<std::size_t>(module_index(g, i))];
   }
 
+  // Module k's reward over its reward slots (and the action when it reads it), in mixed radix
+  // like its state: reward_values_[values + index], or values -1 when it is interpreted.
+  struct RewardTable {
+    std::int64_t values = -1;
+    std::size_t first_digit = 0;
+    std::size_t end_digit = 0;
+    bool by_action = false;
+  };
+
+  // The interpreter makes the dynamic agent's step several times slower than a generated
+  // one's; a module's reward reads few slots, so most tables are a handful of values,
+  // computed once here by the interpreter itself.
+  void tabulate_rewards();
+
   const Model* model_;
   const Decomposition* decomposition_;
   std::vector<Group> groups_;
   // Each module's digits, contiguous: module k's are digits_[offsets_[k] .. offsets_[k+1]).
   std::vector<Digit> digits_;
   std::vector<std::size_t> offsets_;
+  std::vector<RewardTable> reward_tables_;  // per module
+  std::vector<Digit> reward_digits_;
+  std::vector<double> reward_values_;
   TermEvaluator evaluator_;
 };
 

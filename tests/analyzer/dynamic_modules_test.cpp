@@ -3,6 +3,8 @@
 #include <catch2/catch.hpp>
 
 #include <array>
+#include <bit>
+#include <string>
 #include <utility>
 
 #include "analyzer/decompose/separability.hpp"
@@ -11,6 +13,7 @@
 #include "rewardc/modular_agent.hpp"
 #include "tests/support/analysis.hpp"
 #include "tests/support/run_command.hpp"
+#include "tests/support/spec_generator.hpp"
 
 using namespace rewardc::analyzer;
 using rewardc::testing::read_source_file;
@@ -137,4 +140,87 @@ TEST_CASE("the runtime's agent runs on dynamic modules", "[dynamic]") {
   CHECK_THROWS_WITH(
       rewardc::ModularAgent(DynamicModules(r.model, *r.decomposition), small.layout(), config),
       Catch::Contains("observation slot 0"));
+}
+
+namespace {
+
+// Every module's reward from its table against the interpreter's, on random observations and
+// every action: the same double, bit for bit. Returns how many modules were tabulated.
+std::size_t check_tables_match_interpreter(const Model& model, const Decomposition& d,
+                                           std::uint64_t seed) {
+  DynamicModules tabulated(model, d);
+  DynamicModules interpreted(model, d, DynamicModules::Rewards::interpreted);
+  SplitMix64 rng(seed);
+  for (int sample = 0; sample < 200; ++sample) {
+    const std::vector<std::int32_t> obs = random_observation(model, rng);
+    for (std::int32_t a = 0; a < tabulated.action_count(); ++a) {
+      for (std::int32_t g = 0; g < tabulated.group_count(); ++g) {
+        for (std::int64_t i = 0; i < tabulated.family_size(g); ++i) {
+          const double want = interpreted.reward(g, i, obs, a);
+          const double got = tabulated.reward(g, i, obs, a);
+          INFO("group " << g << " member " << i << " action " << a);
+          REQUIRE(std::bit_cast<std::uint64_t>(got) == std::bit_cast<std::uint64_t>(want));
+        }
+      }
+    }
+  }
+  std::size_t count = 0;
+  for (std::size_t k = 0; k < d.modules.size(); ++k) {
+    CHECK_FALSE(interpreted.reward_tabulated(k));
+    count += tabulated.reward_tabulated(k) ? 1 : 0;
+  }
+  return count;
+}
+
+}  // namespace
+
+TEST_CASE("dynamic modules: reward tables give the interpreter's values on the examples",
+          "[dynamic]") {
+  for (const char* name : {"gridworld", "gridworld_all", "fruit", "sid", "sid_coupled",
+                           "sid_passing", "taxi", "key_door", "robot_battery", "weighted_grid"}) {
+    INFO(name);
+    auto r = require_analysis(read_source_file(std::string("examples/") + name + ".rwd"));
+    const std::size_t tabulated = check_tables_match_interpreter(r.model, *r.decomposition, 1);
+    // Every example's modules read few enough slots to be tabulated.
+    CHECK(tabulated == r.decomposition->modules.size());
+  }
+  // The fruit modules' tables: eaten[i] alone, two values each.
+  auto fruit = require_analysis(read_source_file("examples/fruit.rwd"));
+  DynamicModules modules(fruit.model, *fruit.decomposition);
+  std::vector<std::int32_t> obs(22, 0);
+  CHECK(modules.reward(0, 4, obs, 0) == 0.0);
+  obs[12 + 4] = 1;
+  CHECK(modules.reward(0, 4, obs, 3) == 1.0);
+  CHECK(modules.reward(0, 5, obs, 3) == 0.0);
+}
+
+TEST_CASE("dynamic modules: reward tables match the interpreter on generated specs", "[dynamic]") {
+  std::size_t tabulated = 0;
+  std::size_t modules = 0;
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    INFO("seed " << seed);
+    auto r = rewardc::testing::run_analysis(rewardc::testing::generate_spec(seed, "generated"));
+    if (!r.decomposition) {
+      continue;
+    }
+    tabulated += check_tables_match_interpreter(r.model, *r.decomposition, seed);
+    modules += r.decomposition->modules.size();
+  }
+  CHECK(modules > 40);
+  CHECK(tabulated > modules / 2);
+}
+
+TEST_CASE("dynamic modules: a reward over more values than a table holds is interpreted",
+          "[dynamic]") {
+  // 5,000 values of x: past max_tabulated_per_module; y's table has 8 x 3 actions.
+  auto r = require_analysis(
+      "task t;\nsensor x : 0 .. 4999;\nsensor y : 0 .. 7;\naction a, b, c;\n"
+      "reward = x / 7 + (if y > 3 and action == b then y * 0.3 else 0);\n");
+  REQUIRE(r.decomposition->modules.size() == 2);
+  DynamicModules modules(r.model, *r.decomposition);
+  CHECK(DynamicModules::max_tabulated_per_module < 5000);
+  std::size_t x_module = r.decomposition->modules[0].reward_slots == std::vector<SlotId>{0} ? 0 : 1;
+  CHECK_FALSE(modules.reward_tabulated(x_module));
+  CHECK(modules.reward_tabulated(1 - x_module));
+  CHECK(check_tables_match_interpreter(r.model, *r.decomposition, 3) == 1);
 }
