@@ -30,10 +30,13 @@ std::vector<AchievementGroup> achievement_groups(Agent& agent,
 
 TrainingTail train(Agent& agent, AnyEnvironment& env, analyzer::Evaluator& spec_reward,
                    const Seeding& seeding, std::int64_t steps, EpisodeLog& history,
-                   Progress* progress) {
+                   Progress* progress, const std::function<bool()>& interrupted) {
   EpisodeReturns returns;
   std::int64_t length = 0;
   for (std::int64_t step = 0; step < steps; ++step) {
+    if (interrupted && step % interrupt_interval == interrupt_interval - 1 && interrupted()) {
+      return {length, step, true};
+    }
     if (progress != nullptr) {
       progress->update(step, steps, history);
     }
@@ -53,7 +56,7 @@ TrainingTail train(Agent& agent, AnyEnvironment& env, analyzer::Evaluator& spec_
       length = 0;
     }
   }
-  return {length};
+  return {length, steps, false};
 }
 
 Json evaluate(Agent& agent, AnyEnvironment& env, analyzer::Evaluator& spec_reward,

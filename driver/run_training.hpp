@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -121,10 +122,16 @@ class EpisodeLog {
   std::vector<std::int64_t> reached_;  // episode-major, one per group
 };
 
-// What a call of train() leaves behind: the steps of the episode it did not finish.
+// What a call of train() leaves behind: the steps of the episode it did not finish, and
+// the steps it made when `interrupted` stopped it early.
 struct TrainingTail {
   std::int64_t unfinished_steps = 0;
+  std::int64_t steps = 0;
+  bool interrupted = false;
 };
+
+// Asked every `interrupt_interval` steps whether to stop (the Python module's Ctrl-C).
+inline constexpr std::int64_t interrupt_interval = 1 << 16;
 
 class Progress;
 
@@ -133,9 +140,11 @@ class Progress;
 // environment's summed per episode into `history`; an episode the steps end inside is left
 // unfinished (counted in the result). What `rewardc run` and the Python module's batch
 // training share, so that the two train bit for bit alike.
+// `interrupted`, when given, is asked every interrupt_interval steps; true stops the training
+// there, between two steps.
 TrainingTail train(Agent& agent, AnyEnvironment& env, analyzer::Evaluator& spec_reward,
                    const Seeding& seeding, std::int64_t steps, EpisodeLog& history,
-                   Progress* progress);
+                   Progress* progress, const std::function<bool()>& interrupted = {});
 
 // Greedy episodes, learning nothing and leaving the agent's RNG alone:
 // ties are broken by a stream of their own, restarted for every evaluation, so that the

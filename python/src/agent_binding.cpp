@@ -306,16 +306,25 @@ class PythonAgent {
     const driver::run_detail::Seeding s = seeding(env, seed, world);
     driver::run_detail::EpisodeLog history(groups_);
     const std::uint64_t before = agent_->steps();
-    std::int64_t unfinished = 0;
+    driver::run_detail::TrainingTail tail;
     {
-      // Other Python threads run meanwhile; this loop touches no Python object.
+      // Other Python threads run meanwhile; this loop touches no Python object but for the
+      // signal check, which takes the lock back for the moment it needs.
       const py::gil_scoped_release unlocked;
       driver::run_detail::Progress bar(progress, "rewardc.train");
-      unfinished =
-          driver::run_detail::train(*agent_, env.env(), *evaluator_, s, steps, history, &bar)
-              .unfinished_steps;
+      tail =
+          driver::run_detail::train(*agent_, env.env(), *evaluator_, s, steps, history, &bar, [] {
+            const py::gil_scoped_acquire locked;
+            return PyErr_CheckSignals() != 0;
+          });
     }
     in_episode_ = false;  // the unfinished episode is abandoned, as `rewardc run` does
+    if (tail.interrupted) {
+      // The signal handler's exception (KeyboardInterrupt) is set; the agent keeps what it
+      // learnt in the steps made.
+      throw py::error_already_set();
+    }
+    const std::int64_t unfinished = tail.unfinished_steps;
     py::dict out;
     out["steps"] = agent_->steps() - before;
     out["episodes"] = history.size();

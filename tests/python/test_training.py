@@ -203,3 +203,35 @@ def test_progress_line_on_a_terminal():
     for part in (batch, python):
         assert "\rrewardc.train: step " in part and "episodes, recent spec return" in part
         assert part.endswith("\r\033[K")  # erased at the end
+
+
+def test_ctrl_c_stops_the_batch_path():
+    """SIGINT during a long C++ training raises KeyboardInterrupt soon, the agent keeping its
+    steps and no episode in progress."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    script = (
+        "import rewardc, sys\n"
+        "spec = %r\n"
+        "agent = rewardc.Agent(spec)\n"
+        "env = rewardc.Environment('fruit', spec)\n"
+        "print('ready', flush=True)\n"
+        "try:\n"
+        "    rewardc.train(env, agent, 10 ** 12)\n"
+        "except KeyboardInterrupt:\n"
+        "    print('interrupted', agent.steps, agent.in_episode, flush=True)\n"
+    ) % str(FRUIT)
+    process = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True)
+    assert process.stdout.readline() == "ready\n"
+    time.sleep(0.5)
+    sent = time.monotonic()
+    process.send_signal(signal.SIGINT)
+    out, err = process.communicate(timeout=60)
+    assert time.monotonic() - sent < 30, "the interrupt took too long"
+    assert process.returncode == 0, err
+    words = out.split()
+    assert words[0] == "interrupted" and int(words[1]) > 0 and words[2] == "False"
