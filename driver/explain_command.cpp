@@ -261,6 +261,10 @@ std::string text_form(const Explanation& e, const Json& head) {
       "{}: checkpoint {} ({} agent steps), arbiter {}{}\n", head["task"].get<std::string>(),
       head["checkpoint"].get<std::string>(), head["agent_steps"].get<std::uint64_t>(),
       arbiter_name(e.arbiter), e.arbiter_recommended ? " (recommended)" : "");
+  if (head["approximate"].get<bool>()) {
+    out +=
+        "approximate decomposition: fitted modules' values, never proved (docs/approximate.md)\n";
+  }
   std::vector<std::string> state;
   for (const auto& [slot, value] : head["state"].items()) {
     state.push_back(
@@ -383,11 +387,13 @@ int run_explain(const ExplainOptions& options) {
   if (options.max_states) {
     decompose_options.max_states = *options.max_states;
   }
-  std::optional<Analyzed> analyzed = analyze_spec(options.spec, options.defines, decompose_options);
+  std::optional<Analyzed> analyzed = analyze_spec(options.spec, options.defines, decompose_options,
+                                                  {options.approximate, options.fit_weights});
   if (!analyzed) {
     return exit_spec_error;
   }
-  const analyzer::Model& model = analyzed->spec.model;
+  // The fitted model for an approximate agent: its modules' rewards are the fitted tables.
+  const analyzer::Model& model = analyzed->agent_model();
   const analyzer::Decomposition& decomposition = analyzed->decomposition;
   const std::vector<std::int32_t> state = read_state(model, options.assignments);
 
@@ -411,6 +417,7 @@ int run_explain(const ExplainOptions& options) {
   head["task"] = model.task;
   head["checkpoint"] = options.load;
   head["agent_steps"] = agent->steps();
+  head["approximate"] = decomposition.approximation.enabled;
   Json values = Json::object();
   for (std::size_t s = 0; s < model.slots.size(); ++s) {
     const analyzer::Slot& slot = model.slots[s];

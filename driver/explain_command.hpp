@@ -19,6 +19,9 @@ struct ExplainOptions {
   std::string arbiter;                      // empty: the decomposition's recommendation
   std::optional<std::uint64_t> max_states;  // nothing: the analyzer's default
   std::string format = "text";              // text or json
+  // The approximate decomposition, as run analyzed it for an approximate agent's checkpoint.
+  bool approximate = false;
+  std::vector<std::string> fit_weights;
 };
 
 int run_explain(const ExplainOptions& options);

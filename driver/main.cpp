@@ -165,6 +165,7 @@ int main(int argc, char** argv) {
                     "The arbiter to combine the modules with (default: the recommended one)");
   add_integer_option(*explain_command, "--max-states", explain.max_states, max_states,
                      "Largest module state count allowed (default 2^24)");
+  add_approximation_options(*explain_command, explain.approximate, explain.fit_weights);
   add_choice_option(*explain_command, "--format", explain.format, {"text", "json"},
                     "Output format");
 

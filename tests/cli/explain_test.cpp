@@ -533,3 +533,39 @@ TEST_CASE("explain: a merged module votes instead of its constituents where it i
   CHECK(active > 0);
   CHECK(inactive > 0);
 }
+
+TEST_CASE("explain --approximate: an approximate agent's checkpoint, its fitted modules",
+          "[explain][approximate]") {
+  // Equation 6 over 3 goals: one module exactly, three fitted achievements approximately.
+  const std::string spec = source_path("examples/gridworld_all.rwd");
+  const std::string checkpoint =
+      trained("approximate.ckpt",
+              {"run", spec, "--env", "gridworld", "-D", "N=3", "--approximate", "--steps", "3000"});
+  std::vector<std::string> args{"explain", spec,  "-D",    "N=3", "--load", checkpoint,
+                                "--set",   "x=1", "--set", "y=2", "--set",  "visited=false"};
+  // Analyzed exactly, the agent is another one: run's fingerprint refusal.
+  CommandResult exact = run_rewardc(args);
+  CHECK(exact.exit_code == 1);
+  CHECK(exact.err.find("another spec") != std::string::npos);
+  args.push_back("--approximate");
+  const nlohmann::json j = explain_json(args);
+  CHECK(j["approximate"] == true);
+  CHECK(j["agent_steps"] == 3000);
+  REQUIRE(j["modules"].size() == 3);
+  for (const auto& m : j["modules"]) {
+    CHECK(m["votes"] == true);
+    CHECK(m["q"].size() == 4);
+  }
+  CommandResult text = run_rewardc(args);
+  REQUIRE(text.exit_code == 0);
+  CHECK(text.out.find("approximate decomposition: fitted modules' values, never proved") !=
+        std::string::npos);
+  // An exact agent says so, and a fit weight needs --approximate, as for analyze and run.
+  CHECK(explain_json(grid_explain({"--load", grid_checkpoint(), "--set", "x=0", "--set", "y=0",
+                                   "--set", "visited=false"}))["approximate"] == false);
+  args.pop_back();
+  args.insert(args.end(), {"--fit-weight", "2:x=1"});
+  CommandResult usage = run_rewardc(args);
+  CHECK(usage.exit_code == 2);
+  CHECK(usage.err == "rewardc: error: --fit-weight needs --approximate\n");
+}
