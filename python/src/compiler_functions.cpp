@@ -117,17 +117,17 @@ double evaluate(py::handle spec, py::handle observation, py::handle action, py::
 
 // analyze and compile: the spec analyzed with the options they share.
 driver::Analyzed analyzed_spec(py::handle spec, py::handle defines,
-                               std::optional<std::string> arbiter,
-                               std::optional<std::uint64_t> max_states, py::handle seed,
-                               bool approximate, std::vector<std::string> fit_weights) {
-  return analyze(
-      spec, defines,
-      {std::move(arbiter), max_states, seed_argument(seed), approximate, std::move(fit_weights)});
+                               std::optional<std::string> arbiter, py::handle max_states,
+                               py::handle seed, bool approximate,
+                               std::vector<std::string> fit_weights) {
+  return analyze(spec, defines,
+                 {std::move(arbiter), optional_unsigned_argument(max_states, "max_states"),
+                  seed_argument(seed), approximate, std::move(fit_weights)});
 }
 
 py::object analyze_function(py::handle spec, py::handle defines, std::optional<std::string> arbiter,
-                            std::optional<std::uint64_t> max_states, py::handle seed,
-                            bool approximate, std::vector<std::string> fit_weights) {
+                            py::handle max_states, py::handle seed, bool approximate,
+                            std::vector<std::string> fit_weights) {
   const driver::Analyzed analyzed = analyzed_spec(spec, defines, std::move(arbiter), max_states,
                                                   seed, approximate, std::move(fit_weights));
   const std::string json =
@@ -137,8 +137,8 @@ py::object analyze_function(py::handle spec, py::handle defines, std::optional<s
 
 std::string compile_function(py::handle spec, py::handle defines, std::string name_space,
                              std::optional<std::string> arbiter, std::string learner,
-                             std::optional<std::uint64_t> max_states, py::handle seed,
-                             bool approximate, std::vector<std::string> fit_weights) {
+                             py::handle max_states, py::handle seed, bool approximate,
+                             std::vector<std::string> fit_weights) {
   const driver::Analyzed analyzed = analyzed_spec(spec, defines, std::move(arbiter), max_states,
                                                   seed, approximate, std::move(fit_weights));
   codegen::HeaderOptions options;

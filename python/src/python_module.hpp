@@ -35,6 +35,9 @@ driver::LoadedSpec load_spec(py::handle spec, py::handle defines);
 // A seed as `rewardc run --seed` takes it: any int in 0 .. 2^64 - 1, else ValueError (or
 // TypeError for what is not an int).
 std::uint64_t seed_argument(py::handle seed);
+// The same for any count: `NAME V: expected an int in 0 .. 2^64 - 1`; None is nothing.
+std::uint64_t unsigned_argument(py::handle value, const char* name);
+std::optional<std::uint64_t> optional_unsigned_argument(py::handle value, const char* name);
 
 // The analysis options shared by analyze, compile and Agent.
 struct AnalysisArguments {

@@ -156,18 +156,30 @@ grammar::SourceFile spec_source(py::handle spec) {
   }
 }
 
-std::uint64_t seed_argument(py::handle seed) {
-  if (py::isinstance<py::bool_>(seed) || PyFloat_Check(seed.ptr()) || !PyIndex_Check(seed.ptr())) {
-    throw py::type_error(fmt::format("seed: {} is not an int", std::string(py::repr(seed))));
+std::uint64_t unsigned_argument(py::handle value, const char* name) {
+  if (py::isinstance<py::bool_>(value) || PyFloat_Check(value.ptr()) ||
+      !PyIndex_Check(value.ptr())) {
+    throw py::type_error(fmt::format("{}: {} is not an int", name, std::string(py::repr(value))));
   }
-  const py::object index = py::reinterpret_steal<py::object>(PyNumber_Index(seed.ptr()));
-  const unsigned long long value = PyLong_AsUnsignedLongLong(index.ptr());
+  const py::object index = py::reinterpret_steal<py::object>(PyNumber_Index(value.ptr()));
+  const unsigned long long result = PyLong_AsUnsignedLongLong(index.ptr());
   if (PyErr_Occurred()) {
     PyErr_Clear();
     throw py::value_error(
-        fmt::format("seed {}: expected an int in 0 .. 2^64 - 1", std::string(py::str(index))));
+        fmt::format("{} {}: expected an int in 0 .. 2^64 - 1", name, std::string(py::str(index))));
   }
-  return value;
+  return result;
+}
+
+std::optional<std::uint64_t> optional_unsigned_argument(py::handle value, const char* name) {
+  if (value.is_none()) {
+    return std::nullopt;
+  }
+  return unsigned_argument(value, name);
+}
+
+std::uint64_t seed_argument(py::handle seed) {
+  return unsigned_argument(seed, "seed");
 }
 
 std::vector<analyzer::ConstOverride> const_overrides(py::handle defines) {

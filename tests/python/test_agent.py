@@ -244,6 +244,10 @@ def test_bad_calls_raise_clear_errors():
     (dict(seed=-1), "seed -1: expected an int in 0 .. 2\\^64 - 1"),
     (dict(seed=2 ** 64), "seed 18446744073709551616: expected"),
     (dict(seed=1.0), "seed: 1.0 is not an int"),
+    (dict(max_states=-1), "max_states -1: expected an int in 0 .. 2\\^64 - 1"),
+    (dict(max_states=2.0), "max_states: 2.0 is not an int"),
+    (dict(merge="auto", max_merged_states=-5), "max_merged_states -5: expected an int"),
+    (dict(merge="auto", max_merged_states=0), "max_merged_states 0: expected at least 1"),
     (dict(fit_weights=["2:x=1"]), "fit_weights needs approximate"),
 ])
 def test_bad_agent_options(kwargs, message):

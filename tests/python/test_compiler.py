@@ -190,6 +190,10 @@ def test_missing_file_and_bad_arguments(tmp_path):
         rewardc.analyze(EXAMPLES / "gridworld.rwd", arbiter="nearest")
     with pytest.raises(ValueError, match="seed -1: expected an int in 0 .. 2\\^64 - 1"):
         rewardc.analyze(EXAMPLES / "gridworld.rwd", seed=-1)
+    with pytest.raises(ValueError, match="max_states -4: expected an int in 0 .. 2\\^64 - 1"):
+        rewardc.compile(EXAMPLES / "gridworld.rwd", max_states=-4)
+    with pytest.raises(TypeError, match="max_states: '8' is not an int"):
+        rewardc.analyze(EXAMPLES / "gridworld.rwd", max_states="8")
     with pytest.raises(ValueError, match="max_states 3: expected a power of two"):
         rewardc.analyze(EXAMPLES / "gridworld.rwd", max_states=3)
     with pytest.raises(ValueError, match="fit_weights needs approximate"):
