@@ -5,6 +5,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "tests/support/analysis.hpp"
+
 #include "analyzer/decompose/decompose.hpp"
 #include "analyzer/decompose/separability.hpp"
 #include "analyzer/decompose/term_evaluator.hpp"
@@ -14,6 +16,7 @@
 
 using namespace rewardc;
 using namespace rewardc::analyzer;
+using rewardc::testing::slot_named;
 
 namespace {
 
@@ -35,16 +38,6 @@ Approximated approximate(const Model& model, const DecomposeOptions& options = {
   REQUIRE(result);
   REQUIRE(!diagnostics.has_errors());
   return std::move(*result);
-}
-
-SlotId slot(const Model& model, const std::string& name) {
-  for (std::size_t s = 0; s < model.slots.size(); ++s) {
-    if (model.slots[s].name == name) {
-      return static_cast<SlotId>(s);
-    }
-  }
-  FAIL("no slot " << name);
-  return -1;
 }
 
 // Equation 6 over three goals: 1 once all three are reached.
@@ -73,7 +66,7 @@ TEST_CASE("approximate: equation 6 over three goals, fitted by hand") {
   REQUIRE(split.parts.size() == 3);
   for (std::size_t k = 0; k < 3; ++k) {
     CHECK(split.parts[k].slots ==
-          std::vector<SlotId>{slot(model, "visited[" + std::to_string(k) + "]")});
+          std::vector<SlotId>{slot_named(model, "visited[" + std::to_string(k) + "]")});
     CHECK(split.parts[k].values == std::vector<double>{0.0, 0.25});
     CHECK(split.parts[k].low == 0);
     CHECK(split.parts[k].high == 0.25);
@@ -145,7 +138,7 @@ reward = if v[0] and v[1] then 1 else 0;
 )");
   DecomposeOptions options;
   FitWeight weight;
-  weight.assignment = {{slot(model, "v[0]"), 1}, {slot(model, "v[1]"), 1}};
+  weight.assignment = {{slot_named(model, "v[0]"), 1}, {slot_named(model, "v[1]"), 1}};
   weight.weight = 3;
   weight.text = "3:v=true";
   options.fit_weights = {weight};

@@ -14,6 +14,7 @@
 
 using namespace rewardc::analyzer;
 using rewardc::testing::require_analysis;
+using rewardc::testing::slot_named;
 
 namespace {
 
@@ -25,16 +26,6 @@ const std::string spec =
     "sensor e : bool;\nsensor f : bool;\nsensor c : 0 .. 2;\n"
     "action go, stay;\n"
     "reward = (if a and b and d then 1 else 0) + (if e or f then 1 else 0) + c;\n";
-
-SlotId slot(const Model& model, const std::string& name) {
-  for (std::size_t s = 0; s < model.slots.size(); ++s) {
-    if (model.slots[s].name == name) {
-      return static_cast<SlotId>(s);
-    }
-  }
-  FAIL("no slot " << name);
-  return -1;
-}
 
 std::int32_t module_named(const Decomposition& d, const std::string& name) {
   for (std::size_t m = 0; m < d.modules.size(); ++m) {
@@ -63,7 +54,7 @@ ApproximateSplit and_split(const Model& model, const Decomposition& d) {
   split.rule = "one part per reward sensor";
   for (const char* name : {"a", "b", "d"}) {
     FittedPart part;
-    part.slots = {slot(model, name)};
+    part.slots = {slot_named(model, name)};
     part.values = {0, 0.25};
     part.low = 0;
     part.high = 0.25;
@@ -107,7 +98,7 @@ ApproximateSplit or_split(const Model& model, const Decomposition& d) {
   split.rule = "one part per reward sensor";
   for (const char* name : {"e", "f"}) {
     FittedPart part;
-    part.slots = {slot(model, name)};
+    part.slots = {slot_named(model, name)};
     part.values = {0, 0.5};
     part.high = 0.5;
     split.parts.push_back(part);
@@ -290,7 +281,7 @@ TEST_CASE("the JSON report carries every field of an approximate split", "[repor
   Decomposition d = *r.decomposition;
   d.approximation.enabled = true;
   d.approximation.splits = {and_split(r.model, d), or_split(r.model, d)};
-  d.approximation.weights = {FitWeight{{{slot(r.model, "a"), 1}}, 2, "a=true:2"}};
+  d.approximation.weights = {FitWeight{{{slot_named(r.model, "a"), 1}}, 2, "a=true:2"}};
   apply(r.model, d, 0);
   nlohmann::json json = reports(r.model, d).json;
   const nlohmann::json& a = json["approximation"];
@@ -404,12 +395,12 @@ TEST_CASE("a fitted table is written out up to 8 entries, over several slots in 
           "[report][approximate]") {
   auto r = require_analysis(spec);
   FittedPart part;
-  part.slots = {slot(r.model, "a"), slot(r.model, "c")};
+  part.slots = {slot_named(r.model, "a"), slot_named(r.model, "c")};
   part.values = {0, 0.001953125, -1.5, 0.25, 1000000, 2};
   CHECK(part_table_text(r.model, part) ==
         "(a, c) = (false, 0): 0, (false, 1): 0.00195, (false, 2): -1.5, (true, 0): 0.25, "
         "(true, 1): 1000000, (true, 2): 2");
-  part.slots = {slot(r.model, "a"), slot(r.model, "b"), slot(r.model, "c")};
+  part.slots = {slot_named(r.model, "a"), slot_named(r.model, "b"), slot_named(r.model, "c")};
   part.values.assign(12, 0);
   CHECK(part_table_text(r.model, part).empty());
 }

@@ -58,4 +58,15 @@ inline double modules_sum(const analyzer::Model& model, const analyzer::Decompos
   return total;
 }
 
+// The slot named `name` (`visited[2]`); fails the test when the model has none.
+inline analyzer::SlotId slot_named(const analyzer::Model& model, const std::string& name) {
+  for (std::size_t s = 0; s < model.slots.size(); ++s) {
+    if (model.slots[s].name == name) {
+      return static_cast<analyzer::SlotId>(s);
+    }
+  }
+  FAIL("no slot " << name);
+  return -1;
+}
+
 }  // namespace rewardc::testing
