@@ -180,6 +180,7 @@ struct SensorDecl : Located {
   Identifier name;
   std::vector<Dimension> dimensions;
   Domain domain;
+  boost::optional<Keyword> is_static;  // `static`: constant within an episode
   boost::optional<Keyword> latched;
   // Empty when the declaration has no `depends on` clause (the clause names at least one).
   std::vector<NameRef> depends_on;

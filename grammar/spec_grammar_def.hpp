@@ -21,7 +21,8 @@ BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::Sum, kind, binders, body)
 BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::ConstDecl, name, value)
 BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::ConstArrayDecl, name, size, elements)
 BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::Dimension, index_name, first, last)
-BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::SensorDecl, name, dimensions, domain, latched, depends_on)
+BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::SensorDecl, name, dimensions, domain, is_static, latched,
+                          depends_on)
 BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::LetDecl, name, parameters, value)
 
 namespace rewardc::grammar::x3_rules {
@@ -145,8 +146,8 @@ inline auto kw(const char* word) {
 
 inline const auto keyword =
     x3::lexeme[(x3::lit("task") | "const" | "sensor" | "action" | "let" | "reward" | "bool" |
-                "latched" | "depends" | "on" | "if" | "then" | "elif" | "else" | "sum" | "and" |
-                "or" | "not" | "true" | "false" | "min" | "max" | "abs" | "all" | "any") >>
+                "static" | "latched" | "depends" | "on" | "if" | "then" | "elif" | "else" | "sum" |
+                "and" | "or" | "not" | "true" | "false" | "min" | "max" | "abs" | "all" | "any") >>
                !word_char];
 
 // X3 neither propagates attributes nor calls on_success with them in a rule whose right-hand
@@ -254,6 +255,7 @@ struct let_class : Annotate {};
 struct reward_class : Annotate {};
 struct declaration_class : Annotate {};
 struct latched_class : Annotate {};
+struct static_class : Annotate {};
 
 const x3::rule<identifier_class, ast::Identifier> identifier = "name";
 const x3::rule<number_class, ast::Number> number = "number";
@@ -305,6 +307,7 @@ const x3::rule<let_class, ast::LetDecl> let_declaration = "let declaration";
 const x3::rule<reward_class, ast::RewardDecl> reward_declaration = "reward declaration";
 const x3::rule<declaration_class, ast::Declaration> declaration = "declaration";
 const x3::rule<latched_class, ast::Keyword> latched_keyword = "latched";
+const x3::rule<static_class, ast::Keyword> static_keyword = "static";
 struct identifier_action_class {};
 const x3::rule<identifier_action_class, ast::Identifier> identifier_action = "identifier";
 struct number_action_class {};
@@ -330,6 +333,8 @@ const x3::rule<reward_declaration_action_class, ast::RewardDecl> reward_declarat
 struct latched_keyword_action_class {};
 const x3::rule<latched_keyword_action_class, ast::Keyword> latched_keyword_action =
     "latched keyword";
+struct static_keyword_action_class {};
+const x3::rule<static_keyword_action_class, ast::Keyword> static_keyword_action = "static keyword";
 const spec_type spec_rule = "spec";
 
 // ---- Spanned wrappers of the rules with actions
@@ -344,6 +349,7 @@ const auto enum_domain_def = enum_domain_action;
 const auto action_declaration_def = action_declaration_action;
 const auto reward_declaration_def = reward_declaration_action;
 const auto latched_keyword_def = latched_keyword_action;
+const auto static_keyword_def = static_keyword_action;
 
 // ---- Lexemes
 
@@ -485,6 +491,7 @@ const auto dimension_def = '[' >> -(&(identifier >> ':') >> identifier >> ':') >
 
 const auto bool_domain_action_def = kw("bool")[nothing];
 const auto latched_keyword_action_def = kw("latched")[nothing];
+const auto static_keyword_action_def = kw("static")[nothing];
 
 const auto enum_domain_action_def =
     ('{' >> (expect_name(identifier, "an enumeration member") % ',') >>
@@ -498,8 +505,9 @@ const auto sensor_declaration_def =
     kw("sensor") >> expect_name(identifier, "the sensor's name") >> *dimension >>
     expect(':', "':' and the sensor's domain") >>
     expect(domain, "a domain: 'bool', a range 'LO .. HI' or an enumeration '{a, b}'") >>
-    -latched_keyword >> -(kw("depends") >> expect(kw("on"), "'on' after 'depends'") >>
-                          (expect_name(name_ref, "a sensor name") % ',')) >>
+    -static_keyword >> -latched_keyword >>
+    -(kw("depends") >> expect(kw("on"), "'on' after 'depends'") >>
+      (expect_name(name_ref, "a sensor name") % ',')) >>
     expect(';', "';' at the end of the sensor declaration");
 
 const auto action_declaration_action_def =
@@ -531,10 +539,10 @@ BOOST_SPIRIT_DEFINE(identifier, number, bool_literal, action_keyword, name_ref, 
                     unary, not_level, expression, task_declaration, const_declaration,
                     const_array_declaration, dimension, bool_domain, enum_domain, domain,
                     sensor_declaration, action_declaration, let_declaration, reward_declaration,
-                    declaration, latched_keyword, identifier_action, number_action,
+                    declaration, latched_keyword, static_keyword, identifier_action, number_action,
                     bool_literal_action, action_keyword_action, task_declaration_action,
                     bool_domain_action, enum_domain_action, action_declaration_action,
-                    reward_declaration_action, latched_keyword_action)
+                    reward_declaration_action, latched_keyword_action, static_keyword_action)
 
 // The public rule is a distinct object so that the header can declare it.
 BOOST_SPIRIT_DEFINE(spec_rule)

@@ -2,6 +2,7 @@
 # sizes, value ranges, achievements, the arbiter's choice, merge candidates and the verification.
 add_library(rewardc_analyzer_decompose STATIC
   achievements.cpp
+  relabelling.cpp
   approximation.cpp
   approximation_pass.cpp
   arbiter_choice.cpp

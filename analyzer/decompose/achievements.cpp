@@ -1,39 +1,79 @@
 // An achievement module stops voting once its latched goal is reached, which is only sound
 // when its reward has exactly that shape; this recognizes it.
+#include <cstdint>
 #include <optional>
+#include <vector>
 
 #include "analyzer/decompose/decomposer.hpp"
 
 namespace rewardc::analyzer::decompose_internal {
 
+namespace {
+// Static bool slots beyond this many are not tried: 2^k reward evaluations per action.
+constexpr std::size_t max_static_slots = 12;
+}  // namespace
+
 // c * [s], c > 0, over a latched bool s: zero while s is false, c once it is true, whatever
-// the action.
+// the action. Or, with static slots P beside s (constant within an episode: `present[i] *
+// visited[i]`), zero while s is false and c(P) >= 0 once it is true, whatever the action, with
+// c(P) > 0 for some P: within an episode P does not change, so after s the module's reward is
+// the same on every step whatever the agent does, and it has nothing left to decide.
 void Decomposer::find_achievement(Module& m) {
-  if (m.reward_slots.size() != 1) {
-    return;
+  std::optional<SlotId> latched;
+  std::vector<SlotId> fixed;
+  for (SlotId s : m.reward_slots) {
+    const Slot& slot = model_.slots[static_cast<std::size_t>(s)];
+    const Sensor& sensor = model_.sensors[static_cast<std::size_t>(slot.sensor)];
+    if (slot.domain.kind != DomainKind::boolean) {
+      return;
+    }
+    if (sensor.latched) {
+      if (latched) {
+        return;
+      }
+      latched = s;
+    } else if (sensor.is_static) {
+      fixed.push_back(s);
+    } else {
+      return;
+    }
   }
-  SlotId s = m.reward_slots[0];
-  const Slot& slot = model_.slots[static_cast<std::size_t>(s)];
-  const Sensor& sensor = model_.sensors[static_cast<std::size_t>(slot.sensor)];
-  if (!sensor.latched || slot.domain.kind != DomainKind::boolean) {
+  if (!latched || fixed.size() > max_static_slots) {
     return;
   }
   std::int32_t actions = m.reads_action ? static_cast<std::int32_t>(model_.actions.size()) : 1;
-  std::optional<double> c;
-  auto i = static_cast<std::size_t>(s);
-  for (std::int32_t a = 0; a < actions; ++a) {
-    lowest_[i] = 0;
-    double off = evaluator_->module(m, lowest_, a);
-    lowest_[i] = 1;
-    double on = evaluator_->module(m, lowest_, a);
-    lowest_[i] = 0;
-    if (off != 0 || !(on > 0) || (c && *c != on)) {
-      return;
+  auto i = static_cast<std::size_t>(*latched);
+  bool pays = false;
+  bool shaped = true;
+  const std::uint64_t assignments = std::uint64_t{1} << fixed.size();
+  for (std::uint64_t p = 0; p < assignments && shaped; ++p) {
+    for (std::size_t k = 0; k < fixed.size(); ++k) {
+      lowest_[static_cast<std::size_t>(fixed[k])] = static_cast<std::int32_t>((p >> k) & 1);
     }
-    c = on;
+    std::optional<double> c;
+    for (std::int32_t a = 0; a < actions; ++a) {
+      lowest_[i] = 0;
+      double off = evaluator_->module(m, lowest_, a);
+      lowest_[i] = 1;
+      double on = evaluator_->module(m, lowest_, a);
+      lowest_[i] = 0;
+      // Without static slots the goal must pay (c > 0); with them some P may pay nothing.
+      if (off != 0 || !(on >= 0) || (fixed.empty() && !(on > 0)) || (c && *c != on)) {
+        shaped = false;
+        break;
+      }
+      c = on;
+      pays = pays || on > 0;
+    }
+  }
+  for (SlotId s : fixed) {
+    lowest_[static_cast<std::size_t>(s)] = 0;
+  }
+  if (!shaped || !pays) {
+    return;
   }
   m.achievement = true;
-  m.achievement_slot = s;
+  m.achievement_slot = *latched;
 }
 
 }  // namespace rewardc::analyzer::decompose_internal

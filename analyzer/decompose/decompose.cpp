@@ -59,6 +59,7 @@ std::optional<Decomposition> Decomposer::run() {
     find_range(m);
     find_achievement(m);
   }
+  find_relabelling();
   name_modules();
   warn();
   if (result_.modules.empty()) {

@@ -93,6 +93,9 @@ class Decomposer {
   // achievements.cpp
   void find_achievement(Module& m);
 
+  // relabelling.cpp
+  void find_relabelling();
+
   // module_naming.cpp
   std::string slot_list_name(const std::vector<SlotId>& slots,
                              const std::function<std::string(std::size_t)>& element) const;

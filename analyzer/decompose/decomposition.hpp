@@ -125,6 +125,12 @@ struct Module {
   // when s becomes true.
   bool achievement = false;
   SlotId achievement_slot = -1;
+  // Relabelled learning (Hybrid Reward Architecture's heads learn from every transition): the
+  // one static slot among its sensors that the module may learn as if it had each of its
+  // other values, sound because no other sensor it sees evolves with it; or -1. For a module
+  // that sees static slots and has none, relabel_refusal says why.
+  SlotId relabel_slot = -1;
+  std::string relabel_refusal;
   SplitMethod split = SplitMethod::syntactic;
   std::int64_t split_samples = 0;  // points enumerated or sampled to prove the split
   std::int32_t split_parts = 1;    // modules that its group of terms was split into

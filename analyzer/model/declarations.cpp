@@ -267,7 +267,24 @@ void Resolver::declare_sensor(const ast::SensorDecl& decl) {
       ok = false;
     }
   }
-  sensor.has_depends = !decl.depends_on.empty();
+  if (decl.is_static) {
+    sensor.is_static = true;
+    if (decl.latched) {
+      diagnostics_.error(decl.latched->span,
+                         fmt::format("'{}' is static, constant within an episode; 'latched' (a "
+                                     "bool that turns true once) does not apply to it",
+                                     sensor.name));
+      ok = false;
+    }
+    if (!decl.depends_on.empty()) {
+      diagnostics_.error(decl.depends_on.front().span,
+                         fmt::format("'{}' is static, constant within an episode, so it depends "
+                                     "on no sensor; drop the 'depends on' clause",
+                                     sensor.name));
+      ok = false;
+    }
+  }
+  sensor.has_depends = !decl.depends_on.empty() || sensor.is_static;
   if (++sensor_declarations_ > max_sensors) {
     // Once, at the first sensor too many; the ones after it fail quietly.
     if (sensor_declarations_ == max_sensors + 1) {

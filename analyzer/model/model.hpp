@@ -52,7 +52,10 @@ struct Sensor {
   std::vector<Dimension> dimensions;  // empty for a scalar sensor
   Domain domain;
   bool latched = false;
-  bool has_depends = false;  // declared with a `depends on` clause
+  // `static`: constant within an episode, so its next value depends on nothing else (it has
+  // an empty clause: has_depends, and its slots depend on no slot).
+  bool is_static = false;
+  bool has_depends = false;  // declared with a `depends on` clause, or static
   SlotId first_slot = 0;
   std::int32_t slot_count = 1;
 };

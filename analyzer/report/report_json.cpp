@@ -224,6 +224,7 @@ std::string report_json(const Model& model, const Decomposition& d,
                            {"dimensions", dims},
                            {"elements", s.slot_count},
                            {"latched", s.latched},
+                           {"static", s.is_static},
                            {"depends_on", s.has_depends}});
   }
   out["sensors"] = sensors;
@@ -288,6 +289,14 @@ std::string report_json(const Model& model, const Decomposition& d,
       module["achievement_sensor"] =
           v.sensor_names[static_cast<std::size_t>(it - m.sensors.begin())];
     }
+    if (m.relabel_slot >= 0) {
+      auto it = std::find_if(m.sensors.begin(), m.sensors.end(),
+                             [&](const SensorUse& u) { return u.slot == m.relabel_slot; });
+      module["relabel_sensor"] = v.sensor_names[static_cast<std::size_t>(it - m.sensors.begin())];
+    } else {
+      module["relabel_sensor"] = nullptr;
+    }
+    module["relabel_refusal"] = m.relabel_refusal.empty() ? Json(nullptr) : Json(m.relabel_refusal);
     // A fitted module's split method is `approximate`, which decides nothing.
     const Term* fitted = fitted_term(d, m);
     module["fitted"] = fitted != nullptr;

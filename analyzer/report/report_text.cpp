@@ -318,6 +318,18 @@ std::string report_text(const Model& model, const Decomposition& d,
       out +=
           fmt::format("  {:<9} achievement: its episode ends when {} becomes true\n", "kind", slot);
     }
+    if (m.relabel_slot >= 0) {
+      std::string slot = v.sensor_names[static_cast<std::size_t>(
+          std::find_if(m.sensors.begin(), m.sensors.end(),
+                       [&](const SensorUse& u) { return u.slot == m.relabel_slot; }) -
+          m.sensors.begin())];
+      out += fmt::format(
+          "  {:<9} {} is static and nothing else it sees evolves with it: with --relabel it "
+          "learns from every transition as if {} had each of its other values\n",
+          "relabel", slot, slot);
+    } else if (!m.relabel_refusal.empty()) {
+      out += fmt::format("  {:<9} no: {}\n", "relabel", m.relabel_refusal);
+    }
     out += fmt::format(
         "  {:<9} {}\n", "split",
         split == nullptr

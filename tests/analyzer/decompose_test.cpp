@@ -727,3 +727,84 @@ TEST_CASE("different enumerations compared by name are one module over both", "[
   CHECK(modules_sum(r.model, d, {1, 1, 2}, 0) == 22);
   CHECK(modules_sum(r.model, d, {2, 0, 0}, 0) == 0);
 }
+
+TEST_CASE("achievements with static slots: c(P) * [s], paid once s is true", "[decompose]") {
+  auto kind = [](const std::string& sensors, const std::string& reward) {
+    auto r = require_analysis(std::string(header) + sensors + "reward = " + reward + ";\n");
+    const Module& m = r.decomposition->modules.at(0);
+    return m.achievement ? r.model.slots[static_cast<std::size_t>(m.achievement_slot)].name
+                         : std::string("none");
+  };
+  const std::string both = "sensor s : bool latched;\nsensor p : bool static;\n";
+  CHECK(kind(both, "p * s") == "s");
+  CHECK(kind(both, "if p then 2 * s else s") == "s");
+  CHECK(kind(both + "sensor q : bool static;\n", "(p + q) * s") == "s");
+  // A negative c, a reward while s is false, or one that reads the
+  // action: not an achievement.
+  CHECK(kind(both, "(p - 1) * s") == "none");
+  CHECK(kind(both, "p * (not s)") == "none");
+  CHECK(kind(both, "p * s * (if action == stay then 1 else 2)") == "none");
+  // A slot that may change within the episode is not P.
+  CHECK(kind("sensor s : bool latched;\nsensor p : bool;\n", "p * s") == "none");
+}
+
+TEST_CASE("relabelling: one static slot that nothing else the module sees evolves with",
+          "[decompose]") {
+  auto relabel = [](const std::string& spec) {
+    auto r = require_analysis(std::string(header) + spec);
+    const Module& m = r.decomposition->modules.at(0);
+    return m.relabel_slot >= 0 ? r.model.slots[static_cast<std::size_t>(m.relabel_slot)].name
+                               : "no: " + m.relabel_refusal;
+  };
+  const std::string fruit =
+      "sensor x : 0 .. 3 depends on x;\nsensor p : bool static;\n"
+      "sensor v : bool latched depends on x;\n";
+  CHECK(relabel(fruit + "reward = p * v;\n") == "p");
+  CHECK(relabel("sensor x : 0 .. 3 depends on x;\nsensor p : 0 .. 2 static;\n"
+                "sensor v : bool latched depends on x, p;\nreward = v;\n") ==
+        "no: v depends on p");
+  CHECK(relabel("sensor x : 0 .. 3 depends on x;\nsensor p : bool static;\n"
+                "sensor v : bool latched depends on x, p;\nreward = p * v;\n") ==
+        "no: v depends on p");
+  CHECK(relabel("sensor x : 0 .. 3;\nsensor p : bool static;\n"
+                "sensor v : bool latched depends on x;\nreward = p * v;\n") ==
+        "no: x has no 'depends on' clause, so it is taken to depend on p");
+  CHECK(relabel("sensor x : 0 .. 3 depends on x;\nsensor p : bool static;\n"
+                "sensor q : bool static;\nsensor v : bool latched depends on x;\n"
+                "reward = (p + q) * v;\n") ==
+        "no: it sees 2 static sensors (p, q); only a module with one is relabelled");
+  CHECK(relabel("sensor x : 0 .. 3 depends on x;\nsensor p : 0 .. 64 static;\n"
+                "sensor v : bool latched depends on x;\nreward = p * v;\n") ==
+        "no: p has 65 values; at most 64 are relabelled");
+  CHECK(relabel("sensor x : 0 .. 3 depends on x;\nsensor p : 0 .. 63 static;\n"
+                "sensor v : bool latched depends on x;\nreward = p * v;\n") == "p");
+  // Without static slots there is nothing to say.
+  auto plain = require_analysis(std::string(header) + "sensor x : 0 .. 3;\nreward = x;\n");
+  CHECK(plain.decomposition->modules.at(0).relabel_slot == -1);
+  CHECK(plain.decomposition->modules.at(0).relabel_refusal.empty());
+}
+
+TEST_CASE("relabelling in a family: every member relabels its own static slot",
+          "[decompose]") {
+  auto r = require_analysis(std::string(header) +
+                            "sensor x : 0 .. 3 depends on x;\nsensor p[i : 3] : bool static;\n"
+                            "sensor v[i : 3] : bool latched depends on x;\n"
+                            "reward = sum(i : 0 .. 2) p[i] * v[i];\n");
+  REQUIRE(r.decomposition->families.size() == 1);
+  REQUIRE(r.decomposition->modules.size() == 3);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const Module& m = r.decomposition->modules[i];
+    CHECK(m.achievement);
+    REQUIRE(m.relabel_slot >= 0);
+    CHECK(r.model.slots[static_cast<std::size_t>(m.relabel_slot)].name == fmt::format("p[{}]", i));
+  }
+  // Members whose latched slot depends on a static slot cannot relabel.
+  auto mixed = require_analysis(std::string(header) +
+                                "sensor x : 0 .. 3 depends on x;\nsensor p[i : 2] : bool static;\n"
+                                "sensor v[i : 2] : bool latched depends on x, p[0];\n"
+                                "reward = sum(i : 0 .. 1) p[i] * v[i];\n");
+  for (const Module& m : mixed.decomposition->modules) {
+    CHECK(m.relabel_slot == -1);
+    CHECK_FALSE(m.relabel_refusal.empty());
+  }
+}

@@ -431,3 +431,16 @@ TEST_CASE("division checks see through all, any and const arrays") {
   CHECK(zero_weight.diagnostics.find("test.rwd:5:31: error: division by zero when i = 1") !=
         std::string::npos);
 }
+
+TEST_CASE("a static sensor depends on no slot, by an empty clause") {
+  Model model = require_model(
+      "task t;\nsensor x : 0 .. 3;\nsensor present[2] : bool static;\naction go;\nreward = x;\n");
+  const Sensor& present = model.sensors[1];
+  CHECK(present.is_static);
+  CHECK_FALSE(present.latched);
+  CHECK(present.has_depends);
+  CHECK_FALSE(model.sensors[0].is_static);
+  for (std::int32_t k = 0; k < present.slot_count; ++k) {
+    CHECK(model.slots[static_cast<std::size_t>(present.first_slot + k)].depends_on.empty());
+  }
+}

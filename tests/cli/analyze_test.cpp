@@ -36,7 +36,8 @@ TEST_CASE("analyze: golden text and JSON reports of the examples", "[analyze]") 
   // The warnings a spec's report comes with are part of what its user reads: the taxi's and
   // the key-and-door task's constant step costs are reported, the others have none.
   for (const char* name : {"gridworld", "sid", "sid_passing", "fruit", "taxi", "weighted_grid",
-                           "key_door", "robot_battery", "gridworld_all", "sid_coupled"}) {
+                           "key_door", "robot_battery", "gridworld_all", "sid_coupled",
+                           "fruit_relabel"}) {
     DYNAMIC_SECTION(name) {
       std::string spec = source_path(std::string("examples/") + name + ".rwd");
       auto text = run_rewardc({"analyze", spec});

@@ -198,3 +198,18 @@ TEST_CASE("a parametric let and its uses: calls with arguments, still indexable 
   CHECK_FALSE(indexed.arguments.has_value());
   CHECK(indexed.indices.size() == 1);
 }
+
+TEST_CASE("a static sensor: the keyword before 'latched', with its span") {
+  const std::string text = "task t;\nsensor p[4] : bool static;\nsensor q : 0 .. 2 static;\n"
+                           "sensor v : bool latched;\naction go;\nreward = 0;\n";
+  ast::Spec spec = parse_ok(text);
+  const auto& p = boost::get<ast::SensorDecl>(spec.declarations[1]);
+  REQUIRE(p.is_static.has_value());
+  CHECK(text_of(text, p.is_static->span) == "static");
+  CHECK_FALSE(p.latched.has_value());
+  const auto& q = boost::get<ast::SensorDecl>(spec.declarations[2]);
+  CHECK(q.is_static.has_value());
+  const auto& v = boost::get<ast::SensorDecl>(spec.declarations[3]);
+  CHECK_FALSE(v.is_static.has_value());
+  CHECK(v.latched.has_value());
+}
