@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <stdexcept>
+#include <string>
 
 #include "rewardc/arbiter.hpp"
 #include "rewardc/arbitration_stats.hpp"
@@ -23,6 +24,9 @@ struct AgentConfig {
   float initial_q = 0.0f;
   ArbitrationStatsConfig arbitration;  // the modular agent's only
   MergeConfig merge;                   // the same; merging judges by the statistics' thresholds
+  // The modular agent's only: learn also from each transition relabelled, with each module's
+  // static relabel slot set to every other value of its domain (ModularAgent's class comment).
+  bool relabel = false;
 
   void validate() const {
     learner.validate();
@@ -33,6 +37,18 @@ struct AgentConfig {
       throw std::invalid_argument(
           "merging needs the arbitration statistics: their judgements and thresholds decide "
           "which states to merge (set arbitration.enabled too)");
+    }
+    if (relabel && learner.kind != LearnerKind::q_learning && learner.kind != LearnerKind::mean) {
+      throw std::invalid_argument(
+          "relabelling needs the q or the mean learner, not " +
+          std::string(learner_name(learner.kind)) +
+          ": its target bootstraps on the agent's choice in the real next state, which is not "
+          "the relabelled transition's");
+    }
+    if (relabel && merge.enabled) {
+      throw std::invalid_argument(
+          "relabelling with merging on: merged modules are not relabelled (turn one of them "
+          "off)");
     }
     if (arbitration.enabled && !(learner.gamma < 1.0)) {
       throw std::invalid_argument(

@@ -54,6 +54,13 @@ concept FixedShape = FixedActionCount<M> && requires {
   std::integral_constant<std::int32_t, M::achievement_slot(0, 0)>{};
 };
 
+// Relabel slots as constant expressions too (StaticModules offers them), so that relabelled
+// learning folds away for the modules that relabel nothing.
+template <class M>
+concept FixedRelabelSlots = FixedShape<M> && HasRelabelSlots<M> && requires {
+  std::integral_constant<std::int32_t, M::relabel_slot(0, 0)>{};
+};
+
 // Use:
 //   agent.begin_episode(obs)              -> the first action (exploring)
 //   agent.observe(next_obs, terminated)   -> learns from the transition, returns the next
@@ -106,6 +113,25 @@ concept FixedShape = FixedActionCount<M> && requires {
 // them. observe() tests the flag once and runs one of two instantiations of the learner's
 // code, so that without the statistics it is the code it was before they existed. They need
 // the module set's reward ranges (HasRewardRanges).
+//
+// Relabelled learning (AgentConfig::relabel, off by default), Hybrid Reward Architecture's
+// "learn from every transition as if the fruit were there": a module may name one relabel
+// slot (HasRelabelSlots), an observation slot of a static sensor among its own, one that is
+// constant within an episode and on which the dynamics of the module's other sensors do not
+// depend. The analyzer checks both conditions; the agent checks what it can see: that the
+// slot is the layout's, not the module's achievement slot (which changes), and that the
+// environment keeps its promise (a slot that changes within an episode is a std::logic_error).
+// Under them, a transition (s, a, s') observed with the slot at o is also a sample of the
+// transition with the slot at any other value v of its domain: the other sensors moved as
+// they would have, the slot stays v, and the reward is the module's reward read on the
+// relabelled s'. So after its real update an active module also updates, for each v != o in
+// increasing order, the row of its state with v in place of o, with the same action, the same
+// end (the achievement slot is not the relabelled one) and the same share of the constant
+// terms. Only the q and the mean learner relabel: their targets do not depend on the agent's
+// next choice; Sarsa's and global greedy's bootstrap on the agent's choice in the real s',
+// which says nothing of the relabelled one. Merged modules are not relabelled (the two are
+// refused together). Relabelling draws nothing and changes no choice: observe() tests the flag
+// once and runs the one-pass code instantiated with it, the code without it being what it was.
 template <ModuleSet Modules>
 class ModularAgent {
   static constexpr bool kFixedShape = FixedShape<Modules>;
@@ -182,6 +208,9 @@ class ModularAgent {
     if (config_.merge.enabled) {
       prepare_merging();
     }
+    if (config_.relabel) {
+      prepare_relabelling();
+    }
   }
 
   std::int32_t begin_episode(Observation obs) {
@@ -196,6 +225,9 @@ class ModularAgent {
       }
     });
     in_episode_ = true;
+    if (config_.relabel) [[unlikely]] {
+      std::copy(obs.begin(), obs.end(), relabel_previous_.begin());
+    }
     if (config_.merge.enabled) [[unlikely]] {
       resolve_merged(false);
     }
@@ -226,6 +258,9 @@ class ModularAgent {
     check_size(next);
     if (!in_episode_) {
       throw std::logic_error("observe() outside an episode: call begin_episode() first");
+    }
+    if (config_.relabel) [[unlikely]] {
+      return observe_relabelled(next, terminated);
     }
     ++steps_;
     if (config_.merge.enabled) [[unlikely]] {
@@ -640,39 +675,69 @@ class ModularAgent {
   }
 
   // observe() once the step is counted: the learner's and the arbiter's code, with the
-  // arbitration statistics' hooks compiled in only when Measured.
-  template <bool Measured>
+  // arbitration statistics' hooks compiled in only when Measured, relabelled learning only
+  // when Relabel (the q and the mean learner only; validate() refuses the others).
+  template <bool Measured, bool Relabel = false>
   std::int32_t observe_as(Observation next, bool terminated) {
     if constexpr (Measured) {
       note_transition(next);
     }
-    switch (config_.learner.kind) {
-      case LearnerKind::sarsa:
+    if constexpr (Relabel) {
+      if (config_.learner.kind == LearnerKind::mean) {
         return with_arbiter([&]<ArbiterKind Arbiter>() {
-          return observe_two_pass<LearnerKind::sarsa, Arbiter, Measured>(next, terminated);
+          return observe_one_pass<LearnerKind::mean, Arbiter, Measured, true>(next, terminated);
         });
-      case LearnerKind::global_greedy:
-        return with_arbiter([&]<ArbiterKind Arbiter>() {
-          return observe_two_pass<LearnerKind::global_greedy, Arbiter, Measured>(next, terminated);
-        });
-      case LearnerKind::mean:
-        return with_arbiter([&]<ArbiterKind Arbiter>() {
-          return observe_one_pass<LearnerKind::mean, Arbiter, Measured>(next, terminated);
-        });
-      default:
-        return with_arbiter([&]<ArbiterKind Arbiter>() {
-          return observe_one_pass<LearnerKind::q_learning, Arbiter, Measured>(next, terminated);
-        });
+      }
+      return with_arbiter([&]<ArbiterKind Arbiter>() {
+        return observe_one_pass<LearnerKind::q_learning, Arbiter, Measured, true>(next, terminated);
+      });
+    } else {
+      switch (config_.learner.kind) {
+        case LearnerKind::sarsa:
+          return with_arbiter([&]<ArbiterKind Arbiter>() {
+            return observe_two_pass<LearnerKind::sarsa, Arbiter, Measured>(next, terminated);
+          });
+        case LearnerKind::global_greedy:
+          return with_arbiter([&]<ArbiterKind Arbiter>() {
+            return observe_two_pass<LearnerKind::global_greedy, Arbiter, Measured>(next,
+                                                                                   terminated);
+          });
+        case LearnerKind::mean:
+          return with_arbiter([&]<ArbiterKind Arbiter>() {
+            return observe_one_pass<LearnerKind::mean, Arbiter, Measured>(next, terminated);
+          });
+        default:
+          return with_arbiter([&]<ArbiterKind Arbiter>() {
+            return observe_one_pass<LearnerKind::q_learning, Arbiter, Measured>(next, terminated);
+          });
+      }
     }
   }
   // Out of line, so that the unmeasured steps' code stays as compact as without statistics.
   [[gnu::noinline]] std::int32_t observe_measured(Observation next, bool terminated) {
     return observe_as<true>(next, terminated);
   }
+  // Relabelled learning's step, out of line like the measured one: the promise checked before
+  // anything learns, the step counted, then the one-pass code with relabelling compiled in.
+  [[gnu::noinline]] std::int32_t observe_relabelled(Observation next, bool terminated) {
+    for (const RelabelSlot& r : relabels_) {
+      const auto p = std::size_t(r.slot);
+      if (r.slot >= 0 && relabel_previous_[p] != next[p]) [[unlikely]] {
+        static_changed(p, next[p]);
+      }
+    }
+    ++steps_;
+    std::copy(next.begin(), next.end(), relabel_next_.begin());
+    const std::int32_t chosen = config_.arbitration.enabled
+                                    ? observe_as<true, true>(next, terminated)
+                                    : observe_as<false, true>(next, terminated);
+    std::copy(next.begin(), next.end(), relabel_previous_.begin());
+    return chosen;
+  }
 
   // The learners whose bootstrap does not depend on the next action (Q-learning, the mean):
   // one pass updates every module and sums the votes in s' from the rows as they are read.
-  template <LearnerKind Kind, ArbiterKind Arbiter, bool Measured>
+  template <LearnerKind Kind, ArbiterKind Arbiter, bool Measured, bool Relabel = false>
   std::int32_t observe_one_pass(Observation next, bool terminated) {
     // Copies, so that the compiler keeps them in registers across the table stores.
     const LearnerConfig learner = config_.learner;
@@ -698,6 +763,10 @@ class ModularAgent {
               td_target<Kind>(learner, reward, terminated || ends, next_row, table.actions, 0);
           const std::size_t at = table.offset(i, m.state) + std::size_t(taken);
           td_update(learner, table.q[at], table.visits[at], target);
+          if constexpr (Relabel) {
+            learn_relabelled<Kind>(g, i, first + std::size_t(i), table, m.state, next_state, taken,
+                                   terminated || ends, ends, constant);
+          }
           m.done = m.done || ends;
         }
         m.state = next_state;
@@ -805,6 +874,106 @@ class ModularAgent {
     }
     action_ = next_action;
     return action_;
+  }
+
+  // Member i's updates from the transition relabelled, after its real one (the class
+  // comment): for each value v of its relabel slot p but the one observed, in increasing order,
+  // the transition from its state with v at p, by the action taken, to its next state with v
+  // at p. Those rows differ from the real ones in p's digit, so the real next row the arbiter
+  // sums for the next choice is not among those updated here. relabel_previous_ and
+  // relabel_next_ hold the observations, p restored to what was observed after each module.
+  template <LearnerKind Kind>
+  void learn_relabelled(auto g, std::int64_t i, std::size_t k, const auto& table,
+                        [[maybe_unused]] std::uint64_t state,
+                        [[maybe_unused]] std::uint64_t next_state, std::int32_t taken,
+                        bool terminal, bool ends, double constant) {
+    const std::int32_t slot = relabel_slot_of(g, i, k);
+    if (slot < 0) {
+      return;
+    }
+    const LearnerConfig& learner = config_.learner;
+    const RelabelSlot& r = relabels_[k];
+    const auto p = std::size_t(slot);
+    const std::int32_t observed = relabel_next_[p];
+    const Observation previous(relabel_previous_);
+    const Observation next(relabel_next_);
+    for (std::int32_t v = r.lowest; v < r.lowest + r.values; ++v) {
+      if (v == observed) {
+        continue;
+      }
+      relabel_previous_[p] = v;
+      relabel_next_[p] = v;
+      const std::uint64_t s = index_of(g, i, previous);
+      const std::uint64_t s_next = index_of(g, i, next);
+      assert(s != state && s_next != next_state &&
+             "a module's relabel slot is one of its state's digits");
+      const double reward =
+          spec_reward(learner, double(modules_.reward(g, i, next, taken)), ends) + constant;
+      const double target =
+          td_target<Kind>(learner, reward, terminal, table.row(i, s_next), table.actions, 0);
+      const std::size_t at = table.offset(i, s) + std::size_t(taken);
+      td_update(learner, table.q[at], table.visits[at], target);
+    }
+    relabel_previous_[p] = observed;
+    relabel_next_[p] = observed;
+  }
+  std::int32_t relabel_slot_of([[maybe_unused]] auto g, [[maybe_unused]] std::int64_t i,
+                               std::size_t k) const {
+    if constexpr (FixedRelabelSlots<Modules>) {
+      return std::int32_t(Modules::relabel_slot(decltype(g)::value, i));
+    } else {
+      return relabels_[k].slot;
+    }
+  }
+
+  // Each module's relabel slot, checked against the layout, and the scratch observations, so
+  // that a relabelled step allocates nothing.
+  void prepare_relabelling() {
+    relabels_.assign(refs_.size(), RelabelSlot{});
+    bool any = false;
+    if constexpr (HasRelabelSlots<Modules>) {
+      for (std::size_t k = 0; k < refs_.size(); ++k) {
+        const ModuleRef& ref = refs_[k];
+        const std::int32_t slot = std::int32_t(modules_.relabel_slot(ref.group, ref.member));
+        if (slot < 0) {
+          continue;
+        }
+        const std::string module =
+            "module " + std::to_string(k) + ": relabel slot " + std::to_string(slot);
+        if (std::size_t(slot) >= layout_.size()) {
+          throw std::invalid_argument(module + " is not a slot of the layout, which has " +
+                                      std::to_string(layout_.size()));
+        }
+        const SensorLayout& sensor = layout_[std::size_t(slot)];
+        if (slot == ref.achievement_slot) {
+          throw std::invalid_argument(module + " ('" + sensor.name +
+                                      "') is its achievement slot, which changes within an "
+                                      "episode: a relabel slot is a static sensor");
+        }
+        if (sensor.values < 1 || sensor.values > 64) {
+          throw std::invalid_argument(module + " ('" + sensor.name + "') has " +
+                                      std::to_string(sensor.values) +
+                                      " values; relabelling learns from each of them on every "
+                                      "step, and takes at most 64");
+        }
+        relabels_[k] = {slot, sensor.lowest, std::int32_t(sensor.values)};
+        any = true;
+      }
+    }
+    if (!any) {
+      throw std::invalid_argument(
+          "relabelling is on, and no module has a static sensor it can relabel");
+    }
+    relabel_previous_.assign(slot_count_, 0);
+    relabel_next_.assign(slot_count_, 0);
+  }
+  // Cold: the environment broke the promise relabelling learns by.
+  [[noreturn, gnu::noinline, gnu::cold]] void static_changed(std::size_t p,
+                                                             std::int32_t now) const {
+    throw std::logic_error("relabelling: the static sensor '" + layout_[p].name + "' (slot " +
+                           std::to_string(p) + ") changed within an episode, from " +
+                           std::to_string(relabel_previous_[p]) + " to " + std::to_string(now) +
+                           "; a relabel slot must be constant within an episode");
   }
 
   // What a module's update is paid for reward r on this transition (see the class comment):
@@ -1530,6 +1699,17 @@ class ModularAgent {
   std::vector<char> greedy_learns_;
   std::vector<char> greedy_superseded_;
   std::vector<std::uint32_t> greedy_merged_row_;
+
+  // Relabelled learning, when on: per module k its relabel slot (slot -1: none) and that
+  // slot's domain; the previous observation, and the next one as scratch.
+  struct RelabelSlot {
+    std::int32_t slot = -1;
+    std::int32_t lowest = 0;
+    std::int32_t values = 0;
+  };
+  std::vector<RelabelSlot> relabels_;
+  std::vector<std::int32_t> relabel_previous_;
+  std::vector<std::int32_t> relabel_next_;
 };
 
 }  // namespace rewardc

@@ -56,6 +56,24 @@ concept HasActiveModules = requires(M& m, std::int32_t g, std::int64_t i, Observ
   { m.active(g, i, obs) } -> std::convertible_to<bool>;
 };
 
+// Optionally, for relabelled learning (AgentConfig::relabel; see ModularAgent's class comment):
+//
+//   m.relabel_slot(g, i) -> std::int32_t        the observation slot member i may relabel, or
+//                                               -1. The promise: a sensor of member i that is
+//                                               constant within an episode (static), on which
+//                                               the dynamics of member i's other sensors do
+//                                               not depend, so that an observed transition is
+//                                               also one for every other value of that slot.
+//                                               The analyzer checks it; the agent trusts it,
+//                                               except that it refuses a slot that changes
+//                                               within an episode.
+//
+// Read once, when the agent is built; without it no module relabels.
+template <class M>
+concept HasRelabelSlots = requires(const M& cm, std::int32_t g, std::int64_t i) {
+  { cm.relabel_slot(g, i) } -> std::convertible_to<std::int32_t>;
+};
+
 // Optionally, each module's reward range as the analysis found it (its reward_low and
 // reward_high): what the arbitration statistics judge its values against
 // (arbitration_loss.hpp). The agent needs them only when those statistics are on.
@@ -99,7 +117,13 @@ concept HasConstantOffset = requires(const M& cm) {
 //     static constexpr RewardRange reward_range(std::int64_t i);   // member i's, optional
 //
 // (the code generator writes it for every module), and StaticModules offers reward_range when
-// every module does. And one struct for the task:
+// every module does. A module may name a relabel slot (HasRelabelSlots) too:
+//
+//     static constexpr bool relabels = true;
+//     static constexpr std::int32_t relabel_slot(std::int64_t i);  // member i's static slot
+//
+// relabel_slot, like achievement_slot, is only read when relabels is true; StaticModules'
+// relabel_slot(g, i) is -1 for a module without `relabels`. And one struct for the task:
 //
 //   struct Task {
 //     static constexpr std::int32_t action_count = 4;
@@ -117,6 +141,26 @@ concept StaticModule = requires(Observation obs, std::int32_t a, std::int64_t i)
 &&(!M::achievement || requires(std::int64_t i) {
   { M::achievement_slot(i) } -> std::convertible_to<std::int32_t>;
 });
+
+// A module that relabels: `relabels` true, and then relabel_slot(i). A type without a
+// `relabels` member is a plain module.
+template <class M>
+concept StaticModuleSaysRelabels = requires {
+  { M::relabels } -> std::convertible_to<bool>;
+};
+
+template <class M>
+concept StaticModuleRelabelling = StaticModule<M> && StaticModuleSaysRelabels<M> &&
+                                  bool(M::relabels) &&
+                                  requires(std::int64_t i) {
+  { M::relabel_slot(i) } -> std::convertible_to<std::int32_t>;
+};
+
+// StaticModules refuses relabels = true without relabel_slot, as StaticModule refuses an
+// achievement without its slot, rather than read it as relabelling nothing.
+template <class M>
+concept StaticModuleRelabelsWell =
+    !StaticModuleSaysRelabels<M> || StaticModuleRelabelling<M> || !bool(M::relabels);
 
 template <class M>
 concept StaticModuleWithRange = StaticModule<M> && requires(std::int64_t i) {
@@ -141,6 +185,8 @@ concept StaticTaskWithOffset = StaticTask<T> && requires {
 template <StaticTask Task, StaticModule... Modules>
 class StaticModules {
   static_assert(sizeof...(Modules) > 0, "a task needs at least one module");
+  static_assert((StaticModuleRelabelsWell<Modules> && ...),
+                "a module with relabels = true needs relabel_slot(std::int64_t i)");
 
  public:
   static constexpr std::int32_t group_count() { return std::int32_t(sizeof...(Modules)); }
@@ -164,6 +210,16 @@ class StaticModules {
     return pick<std::int32_t>(g, [i]<class M>() -> std::int32_t {
       if constexpr (M::achievement) {
         return std::int32_t(M::achievement_slot(i));
+      } else {
+        return -1;
+      }
+    });
+  }
+  // -1 for a module type without `relabels` (or with it false): it relabels nothing.
+  static constexpr std::int32_t relabel_slot(std::int32_t g, std::int64_t i) {
+    return pick<std::int32_t>(g, [i]<class M>() -> std::int32_t {
+      if constexpr (StaticModuleRelabelling<M>) {
+        return std::int32_t(M::relabel_slot(i));
       } else {
         return -1;
       }

@@ -40,6 +40,11 @@ class MonolithicAgent {
       throw std::invalid_argument(
           "a monolithic agent has no arbiter: its arbitration statistics would measure nothing");
     }
+    if (config_.relabel) {
+      throw std::invalid_argument(
+          "a monolithic agent has no modules, so no module's static sensor to relabel: "
+          "relabelling is the modular agent's");
+    }
     // Slot 0 is the most significant digit, as in a row-major array over the slots.
     strides_.assign(layout_.size(), 0);
     std::uint64_t states = 1;
