@@ -22,7 +22,8 @@ FruitWorld::FruitWorld(FruitConfig config) : config_(config) {
     layout_.push_back(bool_slot(element_name("present", i)));
   }
   for (std::int32_t i = 0; i < fruit_count; ++i) {
-    layout_.push_back(bool_slot(element_name("eaten", i)));
+    layout_.push_back(
+        bool_slot(element_name(config.sensors == FruitSensors::visited ? "visited" : "eaten", i)));
   }
   observation_.assign(layout_.size(), 0);
   fruit_at_.fill(-1);
@@ -54,6 +55,8 @@ std::span<const std::int32_t> FruitWorld::reset(std::uint64_t seed) {
     std::swap(order[static_cast<std::size_t>(i)], order[j]);
     observation_[2 + static_cast<std::size_t>(order[static_cast<std::size_t>(i)])] = 1;
   }
+  eaten_.fill(false);
+  visited_.fill(false);
   position_ = free_cells_[static_cast<std::size_t>(rng_.below(free_cells_.size()))];
   observation_[0] = position_.x;
   observation_[1] = position_.y;
@@ -80,12 +83,15 @@ StepResult FruitWorld::step(int action) {
   const std::int32_t fruit = fruit_at_[static_cast<std::size_t>(position_.y * size + position_.x)];
   if (fruit >= 0) {
     const auto f = static_cast<std::size_t>(fruit);
+    visited_[f] = true;
     // A fruit is on the board while it is present and not yet eaten; it pays once.
-    if (observation_[2 + f] != 0 && observation_[2 + fruit_count + f] == 0) {
-      observation_[2 + fruit_count + f] = 1;
+    if (observation_[2 + f] != 0 && !eaten_[f]) {
+      eaten_[f] = true;
       ++eaten_count_;
       result.reward = 1;
     }
+    observation_[2 + fruit_count + f] =
+        config_.sensors == FruitSensors::visited ? visited_[f] : eaten_[f];
   }
   result.terminated = eaten_count_ == config_.fruits_present;
   result.truncated = !result.terminated && steps_ >= config_.step_cap;

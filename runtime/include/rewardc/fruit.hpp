@@ -14,9 +14,17 @@
 
 namespace rewardc {
 
+// The sensors after present[0 .. 9]: eaten[i] (the spec's, examples/fruit.rwd), or
+// visited[i], latched when the agent first stands on fruit i's cell whether or not the fruit
+// is there. present[i] && visited[i] is eaten[i]; the visited variant is the one whose
+// dynamics do not depend on present, so that a module may relabel present[i] (HRA's "learn
+// as if the fruit were there"; AgentConfig::relabel).
+enum class FruitSensors : std::uint8_t { eaten, visited };
+
 struct FruitConfig {
   std::int32_t fruits_present = 5;  // how many of the 10 cells hold a fruit in an episode
   std::int32_t step_cap = 300;      // the episode is truncated after this many steps
+  FruitSensors sensors = FruitSensors::eaten;
 };
 
 class FruitWorld {
@@ -24,7 +32,7 @@ class FruitWorld {
   static constexpr std::int32_t size = 10;
   static constexpr std::int32_t fruit_count = 10;
   // Fruit i's cell, as in the HRA paper's public environment; slot `present[i]` and
-  // `eaten[i]` refer to this cell.
+  // `eaten[i]` (or `visited[i]`) refer to this cell.
   static constexpr std::array<Cell, fruit_count> fruit_cells = {
       Cell{0, 0}, Cell{0, 9}, Cell{1, 2}, Cell{3, 6}, Cell{4, 4},
       Cell{5, 7}, Cell{6, 2}, Cell{7, 7}, Cell{8, 8}, Cell{9, 0}};
@@ -44,7 +52,10 @@ class FruitWorld {
   Cell position() const { return position_; }
   // Fruit i was placed this episode (stays true after it is eaten).
   bool present(std::int32_t fruit) const { return observation_[2 + fruit] != 0; }
-  bool eaten(std::int32_t fruit) const { return observation_[2 + fruit_count + fruit] != 0; }
+  // In either variant; the eaten variant's observation shows it, the visited one's does not.
+  bool eaten(std::int32_t fruit) const { return eaten_[static_cast<std::size_t>(fruit)]; }
+  // The agent has stood on fruit i's cell this episode, fruit or none (either variant).
+  bool visited(std::int32_t fruit) const { return visited_[static_cast<std::size_t>(fruit)]; }
   std::int32_t eaten_count() const { return eaten_count_; }
   std::int32_t steps() const { return steps_; }
   bool episode_over() const { return over_; }
@@ -53,9 +64,11 @@ class FruitWorld {
   FruitConfig config_;
   ObservationLayout layout_;
   Rng rng_;
-  std::vector<std::int32_t> observation_;             // x, y, present[0 .. 9], eaten[0 .. 9]
-  std::vector<Cell> free_cells_;                      // the 90 cells that can never hold a fruit
+  std::vector<std::int32_t> observation_;  // x, y, present[0 .. 9], eaten or visited[0 .. 9]
+  std::vector<Cell> free_cells_;           // the 90 cells that can never hold a fruit
   std::array<std::int32_t, size * size> fruit_at_{};  // per cell (y * 10 + x): fruit or -1
+  std::array<bool, fruit_count> eaten_{};
+  std::array<bool, fruit_count> visited_{};
   Cell position_;
   std::int32_t eaten_count_ = 0;
   std::int32_t steps_ = 0;
