@@ -43,7 +43,7 @@ rewardc_add_test(runtime_tests runtime/observation_layout_test.cpp)
 rewardc_add_test(runtime_core_tests runtime/rng_test.cpp runtime/arbiter_test.cpp
   runtime/learner_test.cpp runtime/modular_agent_test.cpp runtime/monolithic_agent_test.cpp
   runtime/checkpoint_test.cpp runtime/arbitration_loss_test.cpp runtime/arbitration_stats_test.cpp
-  runtime/merging_test.cpp runtime/preactivation_test.cpp)
+  runtime/merging_test.cpp runtime/preactivation_test.cpp runtime/relabel_test.cpp)
 rewardc_add_test(environment_tests runtime/gridworld_test.cpp runtime/fruit_test.cpp
   runtime/sid_test.cpp)
 

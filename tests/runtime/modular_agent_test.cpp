@@ -12,6 +12,7 @@
 
 #include <rewardc/modular_agent.hpp>
 
+#include "relabel_world.hpp"
 #include "test_mdp.hpp"
 
 // Counts every allocation of the test program, to show a step allocates nothing.
@@ -356,6 +357,36 @@ TEST_CASE("a step allocates nothing") {
     CHECK((agent.arbitration_stats().penalties > 0) ==
           (config.arbitration.enabled && !config.merge.enabled));
     CHECK(agent.merged_modules().empty());
+  }
+  // Relabelled learning, with and without the statistics, generated and run-time modules.
+  AgentConfig relabel = test::relabel::config(1, true);
+  AgentConfig relabel_measured = relabel;
+  relabel_measured.arbitration = measured.arbitration;
+  AgentConfig relabel_mean = relabel;
+  relabel_mean.learner.kind = LearnerKind::mean;
+  const auto no_allocation = [](auto& agent) {
+    test::relabel::World env(2);
+    agent.begin_episode(env.reset());
+    const std::uint64_t before = allocations.load();
+    for (int i = 0; i < 2000; ++i) {
+      bool truncated = false;
+      const bool terminated = env.step(agent.act(), truncated);
+      agent.observe(env.obs, terminated);
+      if (terminated || truncated) {
+        agent.begin_episode(env.reset());
+      }
+      (void)agent.greedy(env.obs);
+    }
+    CHECK(allocations.load() == before);
+  };
+  for (const AgentConfig& config : {relabel, relabel_measured, relabel_mean}) {
+    INFO("relabelling, arbitration statistics " << (config.arbitration.enabled ? "on" : "off")
+                                                << ", " << learner_name(config.learner.kind));
+    ModularAgent generated(test::relabel::Static{}, test::relabel::layout(), config);
+    no_allocation(generated);
+    ModularAgent dynamic(test::relabel::Dynamic{}, test::relabel::layout(), config);
+    no_allocation(dynamic);
+    CHECK(generated.tables()[0].visit_counts().sum() > 2000);
   }
   const std::uint64_t after = allocations.load();
   // The counter does see allocations.

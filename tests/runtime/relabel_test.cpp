@@ -1,0 +1,397 @@
+// Relabelled learning (AgentConfig::relabel): the counterfactual updates computed by hand,
+// generated = run-time bit for bit, no draw and no choice changed, the refusals, and what it
+// learns that the agent without it cannot.
+#include <catch2/catch.hpp>
+
+#include <array>
+#include <cstdint>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <rewardc/modular_agent.hpp>
+#include <rewardc/monolithic_agent.hpp>
+
+#include "relabel_world.hpp"
+#include "test_mdp.hpp"
+
+using namespace rewardc;
+namespace rl = rewardc::test::relabel;
+using Catch::Matchers::Contains;
+
+namespace {
+
+static_assert(HasRelabelSlots<rl::Static> && FixedRelabelSlots<rl::Static>);
+static_assert(rl::Static::relabel_slot(0, 1) == 3);
+static_assert(rl::Static::relabel_slot(1, 0) == -1);
+static_assert(HasRelabelSlots<rl::Dynamic> && !FixedShape<rl::Dynamic>);
+static_assert(!HasRelabelSlots<test::MdpModules>);
+
+// A module type that says relabels = false reads as one without it.
+struct Quiet : rl::StepCost {
+  static constexpr bool relabels = false;
+};
+static_assert(StaticModules<rl::Task, Quiet>::relabel_slot(0, 0) == -1);
+
+float updated(float old, double alpha, double target) {
+  return float(double(old) + alpha * (target - double(old)));
+}
+
+template <class Agent>
+std::vector<std::int32_t> run(Agent& agent, rl::World& env, int steps) {
+  std::vector<std::int32_t> actions;
+  actions.reserve(std::size_t(steps));
+  agent.begin_episode(env.reset());
+  for (int i = 0; i < steps; ++i) {
+    const std::int32_t a = agent.act();
+    actions.push_back(a);
+    bool truncated = false;
+    const bool terminated = env.step(a, truncated);
+    agent.observe(env.obs, terminated);
+    if (terminated || truncated) {
+      agent.begin_episode(env.reset());
+    }
+  }
+  return actions;
+}
+
+template <class Agent>
+std::vector<std::int32_t> run(Agent& agent, std::uint64_t seed, int steps) {
+  rl::World env(seed);
+  return run(agent, env, steps);
+}
+
+bool bitwise_equal(const QTable& a, const QTable& b) {
+  return a.rows() == b.rows() && a.actions() == b.actions() &&
+         std::memcmp(a.values().data(), b.values().data(),
+                     std::size_t(a.values().size()) * sizeof(float)) == 0 &&
+         std::memcmp(a.visit_counts().data(), b.visit_counts().data(),
+                     std::size_t(a.visit_counts().size()) * sizeof(std::uint32_t)) == 0;
+}
+
+// One module over x in {0, 1} and a static colour c in {-1, 0, 1}; reward c + 2 where x is 1.
+struct Colour {
+  static constexpr std::uint64_t states = 2 * 3;
+  static constexpr std::int64_t family_size = 1;
+  static constexpr bool achievement = false;
+  static constexpr bool relabels = true;
+  static constexpr std::int32_t relabel_slot(std::int64_t) { return 1; }
+  static constexpr std::uint64_t state_of(std::int32_t x, std::int32_t c) {
+    return std::uint64_t(x * 3 + c + 1);
+  }
+  static std::uint64_t index(Observation obs, std::int64_t) { return state_of(obs[0], obs[1]); }
+  static double reward(Observation obs, std::int32_t, std::int64_t) {
+    return obs[0] == 1 ? double(obs[1] + 2) : 0.0;
+  }
+};
+struct ColourTask {
+  static constexpr std::int32_t action_count = 2;
+  static ObservationLayout layout() { return {{"x", 2, 0}, {"c", 3, -1}}; }
+};
+using ColourModules = StaticModules<ColourTask, Colour>;
+
+}  // namespace
+
+TEST_CASE("relabel: one transition updates the counterfactual rows as computed by hand") {
+  const double alpha = 0.2;
+  const double gamma = 0.9;
+  const std::uint64_t start0 = rl::Goal::state_of(1, 3, 0, 0);  // goal 0 absent
+  const std::uint64_t start1 = rl::Goal::state_of(1, 3, 1, 0);  // goal 1 present
+  const std::uint64_t cf_start0 = rl::Goal::state_of(1, 3, 1, 0);
+  const std::uint64_t cf_start1 = rl::Goal::state_of(1, 3, 0, 0);
+  for (bool relabel : {false, true}) {
+    INFO("relabel " << relabel);
+    AgentConfig c = rl::config(1, relabel);
+    c.exploration = ExplorationConfig::epsilon_greedy(Schedule::constant(0.0));
+    ModularAgent agent(rl::Static{}, rl::layout(), c);
+    QTable& goals = agent.tables()[0];
+    // Goal 1's next rows: the real one (present[1] = 1) and the relabelled one.
+    goals.q(1, rl::Goal::state_of(0, 3, 1, 0), 1) = 3;
+    goals.q(1, rl::Goal::state_of(0, 3, 0, 0), 0) = 5;
+    const std::array<std::int32_t, 6> start{1, 3, 0, 1, 0, 0};
+    agent.begin_episode(start);
+    agent.override_action(2);  // left, onto goal 0's cell, which holds no goal
+    const std::array<std::int32_t, 6> next{0, 3, 0, 1, 1, 0};
+    // Goal 0 is done; goal 1's real next row decides, relabelled or not.
+    CHECK(agent.observe(next, false) == 1);
+
+    // The real updates. Goal 0 achieved visited[0] with reward 0: terminal, 0.
+    CHECK(goals.q(0, start0, 2) == 0.0f);
+    CHECK(goals.visits(0, start0, 2) == 1);
+    CHECK(goals.q(1, start1, 2) == updated(0, alpha, gamma * 3));
+    CHECK(goals.visits(1, start1, 2) == 1);
+    CHECK(agent.tables()[1].q(0, 0, 2) == updated(0, alpha, -0.01));
+    if (relabel) {
+      // Goal 0 as if present: the achievement's latched reward, 1 / (1 - gamma), terminal.
+      CHECK(goals.q(0, cf_start0, 2) == updated(0, alpha, 1.0 / (1.0 - gamma)));
+      CHECK(goals.q(0, cf_start0, 2) == Approx(2.0));
+      CHECK(goals.visits(0, cf_start0, 2) == 1);
+      // Goal 1 as if absent: reward 0, bootstrapping on the relabelled next row.
+      CHECK(goals.q(1, cf_start1, 2) == updated(0, alpha, gamma * 5));
+      CHECK(goals.visits(1, cf_start1, 2) == 1);
+      CHECK(goals.visit_counts().sum() == 4);
+    } else {
+      CHECK(goals.q(0, cf_start0, 2) == 0.0f);
+      CHECK(goals.visits(0, cf_start0, 2) == 0);
+      CHECK(goals.q(1, cf_start1, 2) == 0.0f);
+      CHECK(goals.visits(1, cf_start1, 2) == 0);
+      CHECK(goals.visit_counts().sum() == 2);
+    }
+    // The step cost module relabels nothing.
+    CHECK(agent.tables()[1].visit_counts().sum() == 1);
+  }
+}
+
+TEST_CASE("relabel: a slot of three values relabels both other values, for q and mean") {
+  const double alpha = 0.2;
+  const double gamma = 0.9;
+  for (LearnerKind kind : {LearnerKind::q_learning, LearnerKind::mean}) {
+    INFO(learner_name(kind));
+    AgentConfig c = rl::config(1, true);
+    c.learner.kind = kind;
+    ModularAgent agent(ColourModules{}, ColourTask::layout(), c);
+    QTable& t = agent.tables()[0];
+    t.q(0, Colour::state_of(1, -1), 0) = 1;
+    t.q(0, Colour::state_of(1, -1), 1) = 2;
+    t.q(0, Colour::state_of(1, 1), 0) = 4;
+    const std::array<std::int32_t, 2> start{0, 0};
+    const std::array<std::int32_t, 2> next{1, 0};
+    agent.begin_episode(start);
+    agent.override_action(1);
+    agent.observe(next, false);
+    const bool q = kind == LearnerKind::q_learning;
+    // Observed with c = 0: reward 2, the next row all 0.
+    CHECK(t.q(0, Colour::state_of(0, 0), 1) == updated(0, alpha, 2.0));
+    // c = -1: reward 1, next row (1, 2); c = 1: reward 3, next row (4, 0).
+    CHECK(t.q(0, Colour::state_of(0, -1), 1) == updated(0, alpha, 1.0 + gamma * (q ? 2.0 : 1.5)));
+    CHECK(t.q(0, Colour::state_of(0, 1), 1) == updated(0, alpha, 3.0 + gamma * (q ? 4.0 : 2.0)));
+    for (std::int32_t colour : {-1, 0, 1}) {
+      CHECK(t.visits(0, Colour::state_of(0, colour), 1) == 1);
+      CHECK(t.visits(0, Colour::state_of(0, colour), 0) == 0);
+    }
+    CHECK(t.visit_counts().sum() == 3);
+    // The next rows were only read.
+    CHECK(t.visits(0, Colour::state_of(1, -1), 0) == 0);
+    CHECK(t.q(0, Colour::state_of(1, 1), 0) == 4.0f);
+  }
+}
+
+TEST_CASE("relabel: the generated and the run-time module set learn bit for bit alike") {
+  for (LearnerKind kind : {LearnerKind::q_learning, LearnerKind::mean}) {
+    for (ArbiterKind arbiter :
+         {ArbiterKind::nearest_neighbor, ArbiterKind::greatest_mass, ArbiterKind::min_worst_loss}) {
+      INFO(learner_name(kind) << " " << arbiter_name(arbiter));
+      AgentConfig c = rl::config(3, true);
+      c.learner.kind = kind;
+      c.arbiter = arbiter;
+      ModularAgent generated(rl::Static{}, rl::layout(), c);
+      ModularAgent dynamic(rl::Dynamic{}, rl::layout(), c);
+      ModularAgent again(rl::Static{}, rl::layout(), c);
+      // The arbitration statistics only read: relabelled and measured learns the same.
+      AgentConfig measured_config = c;
+      measured_config.arbitration.enabled = true;
+      measured_config.arbitration.warmup = 10;
+      ModularAgent measured(rl::Static{}, rl::layout(), measured_config);
+      const auto actions = run(generated, 5, 4000);
+      CHECK(run(dynamic, 5, 4000) == actions);
+      CHECK(run(again, 5, 4000) == actions);
+      CHECK(run(measured, 5, 4000) == actions);
+      for (std::size_t g = 0; g < 2; ++g) {
+        CHECK(bitwise_equal(generated.tables()[g], dynamic.tables()[g]));
+        CHECK(bitwise_equal(generated.tables()[g], again.tables()[g]));
+        CHECK(bitwise_equal(generated.tables()[g], measured.tables()[g]));
+      }
+      CHECK(generated.rng() == dynamic.rng());
+      CHECK(generated.rng() == measured.rng());
+      CHECK(measured.arbitration_stats().steps == 3990);
+
+      // And it is not the agent without relabelling.
+      AgentConfig off = c;
+      off.relabel = false;
+      ModularAgent plain(rl::Static{}, rl::layout(), off);
+      run(plain, 5, 4000);
+      CHECK(plain.tables()[0].visit_counts().sum() < generated.tables()[0].visit_counts().sum());
+    }
+  }
+}
+
+TEST_CASE("relabel: it draws nothing, and greedy reads the tables as without it") {
+  // Epsilon 1: every action is a draw, whatever the values; relabelling adds none.
+  AgentConfig random = rl::config(7, true);
+  random.exploration = ExplorationConfig::epsilon_greedy(Schedule::constant(1.0));
+  AgentConfig random_off = random;
+  random_off.relabel = false;
+  ModularAgent on(rl::Static{}, rl::layout(), random);
+  ModularAgent off(rl::Static{}, rl::layout(), random_off);
+  CHECK(run(on, 2, 3000) == run(off, 2, 3000));
+  CHECK(on.rng() == off.rng());
+  CHECK(on.steps() == off.steps());
+  // The real updates visit the same rows; relabelling adds the counterfactual ones.
+  const QTable& a = on.tables()[0];
+  const QTable& b = off.tables()[0];
+  for (Eigen::Index r = 0; r < a.rows(); ++r) {
+    for (Eigen::Index k = 0; k < a.actions(); ++k) {
+      CHECK(a.visit_counts()(r, k) >= b.visit_counts()(r, k));
+    }
+  }
+  CHECK(a.visit_counts().sum() > b.visit_counts().sum());
+  CHECK(bitwise_equal(on.tables()[1], off.tables()[1]));
+
+  // Greedy over every observation, from the relabelled agent's tables, as the agent without.
+  ModularAgent trained(rl::Static{}, rl::layout(), rl::config(7, true));
+  run(trained, 3, 5000);
+  ModularAgent reader(rl::Static{}, rl::layout(), rl::config(7, false));
+  reader.tables() = trained.tables();
+  Rng ties_a(4);
+  Rng ties_b(4);
+  int compared = 0;
+  for (std::int32_t x = 0; x < 4; ++x) {
+    for (std::int32_t y = 0; y < 4; ++y) {
+      for (std::int32_t bits = 0; bits < 16; ++bits) {
+        const std::array<std::int32_t, 6> obs{
+            x, y, bits & 1, (bits >> 1) & 1, (bits >> 2) & 1, (bits >> 3) & 1};
+        CHECK(trained.greedy(obs, ties_a) == reader.greedy(obs, ties_b));
+        ++compared;
+      }
+    }
+  }
+  CHECK(compared == 256);
+  CHECK(ties_a == ties_b);
+}
+
+namespace {
+struct FarSlot : rl::Dynamic {
+  std::int32_t relabel_slot(std::int32_t g, std::int64_t) const { return g == 0 ? 9 : -1; }
+};
+struct AchievementSlot : rl::Dynamic {
+  std::int32_t relabel_slot(std::int32_t g, std::int64_t i) const {
+    return g == 0 ? std::int32_t(4 + i) : -1;
+  }
+};
+struct NoSlot : rl::Dynamic {
+  std::int32_t relabel_slot(std::int32_t, std::int64_t) const { return -1; }
+};
+// One module over a static sensor of 65 values.
+struct Wide {
+  std::int32_t group_count() const { return 1; }
+  std::int64_t family_size(std::int32_t) const { return 1; }
+  std::uint64_t states(std::int32_t) const { return 65; }
+  std::int32_t achievement_slot(std::int32_t, std::int64_t) const { return -1; }
+  std::int32_t relabel_slot(std::int32_t, std::int64_t) const { return 0; }
+  std::int32_t action_count() const { return 2; }
+  ObservationLayout layout() const { return {{"n", 65, 0}}; }
+  std::uint64_t index(std::int32_t, std::int64_t, Observation obs) const {
+    return std::uint64_t(obs[0]);
+  }
+  double reward(std::int32_t, std::int64_t, Observation, std::int32_t) const { return 0; }
+};
+static_assert(ModuleSet<Wide> && HasRelabelSlots<Wide>);
+}  // namespace
+
+TEST_CASE("relabel: what it refuses, with messages that say why") {
+  for (LearnerKind kind : {LearnerKind::sarsa, LearnerKind::global_greedy}) {
+    AgentConfig c = rl::config(1, true);
+    c.learner.kind = kind;
+    const std::string name(learner_name(kind));
+    CHECK_THROWS_WITH(c.validate(), Contains("relabelling needs the q or the mean learner") &&
+                                        Contains("not " + name));
+    CHECK_THROWS_AS(ModularAgent(rl::Static{}, rl::layout(), c), std::invalid_argument);
+    c.relabel = false;
+    CHECK_NOTHROW(c.validate());
+  }
+  AgentConfig merging = rl::config(1, true);
+  merging.arbitration.enabled = true;
+  merging.merge.enabled = true;
+  CHECK_THROWS_WITH(merging.validate(), Contains("merged modules are not relabelled"));
+  CHECK_THROWS_AS(ModularAgent(rl::Static{}, rl::layout(), merging), std::invalid_argument);
+
+  const AgentConfig c = rl::config(1, true);
+  CHECK_THROWS_WITH(ModularAgent(NoSlot{}, rl::layout(), c),
+                    "relabelling is on, and no module has a static sensor it can relabel");
+  CHECK_THROWS_WITH((ModularAgent(StaticModules<rl::Task, rl::StepCost, Quiet>{}, rl::layout(), c)),
+                    Contains("no module has a static sensor it can relabel"));
+  test::MdpModules mdp;
+  mdp.state_count = 2;
+  mdp.actions = 2;
+  mdp.rewards = {[](int, int) { return 0.0; }};
+  CHECK_THROWS_WITH(ModularAgent(mdp, {{"s", 2, 0}}, c),
+                    Contains("no module has a static sensor it can relabel"));
+  CHECK_THROWS_WITH(ModularAgent(FarSlot{}, rl::layout(), c),
+                    Contains("module 0: relabel slot 9 is not a slot of the layout"));
+  CHECK_THROWS_WITH(ModularAgent(AchievementSlot{}, rl::layout(), c),
+                    Contains("module 0: relabel slot 4 ('visited[0]') is its achievement slot"));
+  CHECK_THROWS_WITH(
+      ModularAgent(Wide{}, {{"n", 65, 0}}, c),
+      Contains("module 0: relabel slot 0 ('n') has 65 values") && Contains("at most 64"));
+  CHECK_THROWS_WITH(MonolithicAgent(rl::layout(), 4, c), Contains("monolithic agent"));
+
+  // Relabelling off, the same module sets are fine: the slots are read only when it is on.
+  const AgentConfig off = rl::config(1, false);
+  CHECK_NOTHROW(ModularAgent(FarSlot{}, rl::layout(), off));
+  CHECK_NOTHROW(ModularAgent(AchievementSlot{}, rl::layout(), off));
+  CHECK_NOTHROW(ModularAgent(Wide{}, {{"n", 65, 0}}, off));
+  CHECK_NOTHROW(MonolithicAgent(rl::layout(), 4, off));
+}
+
+TEST_CASE("relabel: an environment that changes a static sensor within an episode is refused") {
+  ModularAgent agent(rl::Dynamic{}, rl::layout(), rl::config(1, true));
+  const std::array<std::int32_t, 6> start{1, 1, 0, 1, 0, 0};
+  const std::array<std::int32_t, 6> moved{1, 2, 0, 1, 0, 0};
+  const std::array<std::int32_t, 6> changed{1, 3, 1, 1, 0, 0};
+  agent.begin_episode(start);
+  agent.observe(moved, false);
+  const std::uint32_t visits = agent.tables()[0].visit_counts().sum();
+  CHECK(visits == 4);  // two real updates, two relabelled
+  CHECK_THROWS_AS(agent.observe(changed, false), std::logic_error);
+  CHECK_THROWS_WITH(agent.observe(changed, false),
+                    Contains("'present[0]' (slot 2)") && Contains("from 0 to 1"));
+  // Checked before anything learns.
+  CHECK(agent.tables()[0].visit_counts().sum() == visits);
+  CHECK(agent.tables()[1].visit_counts().sum() == 1);
+  // A new episode may have another value: the slot is static within an episode only.
+  agent.begin_episode(changed);
+  CHECK_NOTHROW(agent.observe(changed, false));
+}
+
+TEST_CASE("relabel: the value of a goal never present is learned only with relabelling") {
+  // Goal 0 is never placed: its rows with present[0] = 1 are never a real state.
+  for (bool relabel : {false, true}) {
+    INFO("relabel " << relabel);
+    ModularAgent agent(rl::Static{}, rl::layout(), rl::config(11, relabel));
+    rl::World env(4);
+    env.presence = {0.0, 1.0};
+    run(agent, env, 30000);
+    const QTable& goals = agent.tables()[0];
+    if (!relabel) {
+      for (std::int32_t x = 0; x < 4; ++x) {
+        for (std::int32_t y = 0; y < 4; ++y) {
+          for (std::int32_t visited = 0; visited < 2; ++visited) {
+            const std::uint64_t s = rl::Goal::state_of(x, y, 1, visited);
+            for (std::int32_t a = 0; a < 4; ++a) {
+              CHECK(goals.q(0, s, a) == 0.0f);
+              CHECK(goals.visits(0, s, a) == 0);
+            }
+          }
+        }
+      }
+      continue;
+    }
+    // Next to goal 0's cell, as if the goal were there: the step onto it is worth nearly the
+    // achievement's 1 / (1 - gamma) = 10, and it is the module's best action.
+    const auto best = [&](std::int32_t x, std::int32_t y) {
+      const float* row = goals.row(0, rl::Goal::state_of(x, y, 1, 0));
+      return std::int32_t(std::max_element(row, row + 4) - row);
+    };
+    CHECK(goals.q(0, rl::Goal::state_of(0, 2, 1, 0), 0) > 5.0f);  // up from (0, 2)
+    CHECK(goals.q(0, rl::Goal::state_of(1, 3, 1, 0), 2) > 5.0f);  // left from (1, 3)
+    CHECK(best(0, 2) == 0);
+    CHECK(best(1, 3) == 2);
+    // Farther away, less: discounted by the steps to go.
+    const float near = goals.q(0, rl::Goal::state_of(0, 2, 1, 0), 0);
+    const float far = *std::max_element(goals.row(0, rl::Goal::state_of(0, 0, 1, 0)),
+                                        goals.row(0, rl::Goal::state_of(0, 0, 1, 0)) + 4);
+    CHECK(far > 0.0f);
+    CHECK(far < near);
+  }
+}
