@@ -2,9 +2,12 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cstdint>
 #include <set>
 #include <stdexcept>
+#include <string>
 #include <utility>
+#include <vector>
 
 #include <rewardc/fruit.hpp>
 #include <rewardc/rng.hpp>
@@ -234,4 +237,99 @@ TEST_CASE("fruit: the reward is the spec's achievement reward, fruit by fruit") 
     }
   }
   CHECK(paid > 100);
+}
+
+TEST_CASE("fruit: the visited variant's layout") {
+  FruitWorld env(FruitConfig{5, 300, rewardc::FruitSensors::visited});
+  REQUIRE(env.layout().size() == 22);
+  CHECK(env.layout()[0].name == "x");
+  CHECK(env.layout()[1].name == "y");
+  for (std::size_t i = 0; i < 10; ++i) {
+    CHECK(env.layout()[2 + i].name == "present[" + std::to_string(i) + "]");
+    CHECK(env.layout()[12 + i].name == "visited[" + std::to_string(i) + "]");
+    CHECK(env.layout()[12 + i].values == 2);
+  }
+  CHECK(FruitWorld().layout()[12].name == "eaten[0]");
+  CHECK(FruitConfig{}.sensors == rewardc::FruitSensors::eaten);
+}
+
+TEST_CASE("fruit: present[i] && visited[i] is eaten[i], and the variants run alike") {
+  FruitWorld eaten_world;
+  FruitWorld visited_world(FruitConfig{5, 300, rewardc::FruitSensors::visited});
+  Rng actions(3);
+  int empty_visits = 0;
+  int terminated = 0;
+  for (std::uint64_t seed = 0; seed < 200; ++seed) {
+    auto first_e = eaten_world.reset(seed);
+    auto first_v = visited_world.reset(seed);
+    REQUIRE(std::equal(first_e.begin(), first_e.end(), first_v.begin()));
+    while (!eaten_world.episode_over()) {
+      REQUIRE_FALSE(visited_world.episode_over());
+      const int action = static_cast<int>(actions.below(4));
+      const auto before = std::vector<std::int32_t>(visited_world.observation().begin(),
+                                                    visited_world.observation().end());
+      const auto e = eaten_world.step(action);
+      const auto v = visited_world.step(action);
+      REQUIRE(e.reward == v.reward);
+      REQUIRE(e.terminated == v.terminated);
+      REQUIRE(e.truncated == v.truncated);
+      REQUIRE(rewardc::testing::within_layout(v.observation, visited_world.layout()));
+      for (std::size_t s = 0; s < 12; ++s) {
+        REQUIRE(e.observation[s] == v.observation[s]);  // x, y, present
+      }
+      for (std::int32_t f = 0; f < 10; ++f) {
+        const auto i = static_cast<std::size_t>(f);
+        const bool present = v.observation[2 + i] != 0;
+        const bool visited = v.observation[12 + i] != 0;
+        REQUIRE((present && visited) == (e.observation[12 + i] != 0));
+        REQUIRE(visited >= (before[12 + i] != 0));  // latched
+        REQUIRE(visited_world.visited(f) == visited);
+        REQUIRE(eaten_world.visited(f) == visited);
+        REQUIRE(visited_world.eaten(f) == (present && visited));
+        REQUIRE(eaten_world.eaten(f) == (present && visited));
+        empty_visits += !present && visited && before[12 + i] == 0 ? 1 : 0;
+      }
+    }
+    REQUIRE(visited_world.episode_over());
+    terminated += visited_world.eaten_count() == 5 ? 1 : 0;
+  }
+  CHECK(empty_visits > 50);  // the property was tested where the variants differ
+  CHECK(terminated > 10);
+}
+
+TEST_CASE("fruit: visited is set on an empty fruit cell, and stays") {
+  FruitWorld env(FruitConfig{5, 300, rewardc::FruitSensors::visited});
+  env.reset(2024);
+  int absent = -1;
+  for (int i = 0; i < 10 && absent < 0; ++i) {
+    absent = env.present(i) ? -1 : i;
+  }
+  REQUIRE(absent >= 0);
+  const auto slot = static_cast<std::size_t>(12 + absent);
+  const Cell empty_cell = FruitWorld::fruit_cells[static_cast<std::size_t>(absent)];
+  double paid = 0;
+  while (!(env.position() == empty_cell)) {
+    REQUIRE(env.observation()[slot] == 0);
+    paid += env.step(toward(env.position(), empty_cell)).reward;
+    REQUIRE_FALSE(env.episode_over());
+  }
+  CHECK(env.observation()[slot] == 1);
+  CHECK(env.visited(absent));
+  CHECK_FALSE(env.eaten(absent));
+  // Off the cell again: still visited.
+  const Cell here = env.position();
+  for (int a : {up, down, left, right}) {
+    if (!(rewardc::grid_move(here, a, 10) == here) &&
+        !is_fruit_cell(rewardc::grid_move(here, a, 10))) {
+      env.step(a);
+      break;
+    }
+  }
+  CHECK_FALSE(env.position() == here);
+  CHECK(env.observation()[slot] == 1);
+  CHECK(env.eaten_count() == static_cast<std::int32_t>(paid));
+  // A new episode clears it.
+  env.reset(2024);
+  CHECK(env.observation()[slot] == 0);
+  CHECK_FALSE(env.visited(absent));
 }
