@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include <rewardc/fruit.hpp>
 #include <rewardc/modular_agent.hpp>
 #include <rewardc/monolithic_agent.hpp>
 
@@ -394,4 +395,78 @@ TEST_CASE("relabel: the value of a goal never present is learned only with relab
     CHECK(far > 0.0f);
     CHECK(far < near);
   }
+}
+
+namespace {
+// Fruit i's module on the fruit world's visited variant: reward present[i] * visited[i] over
+// x, y, present[i], visited[i], which may relabel present[i].
+struct Fruit {
+  static constexpr std::uint64_t states = 10 * 10 * 2 * 2;
+  static constexpr std::int64_t family_size = 10;
+  static constexpr bool achievement = true;
+  static constexpr std::int32_t achievement_slot(std::int64_t i) { return std::int32_t(12 + i); }
+  static constexpr bool relabels = true;
+  static constexpr std::int32_t relabel_slot(std::int64_t i) { return std::int32_t(2 + i); }
+  static std::uint64_t index(Observation obs, std::int64_t i) {
+    return std::uint64_t(((obs[0] * 10 + obs[1]) * 2 + obs[std::size_t(2 + i)]) * 2 +
+                         obs[std::size_t(12 + i)]);
+  }
+  static double reward(Observation obs, std::int32_t, std::int64_t i) {
+    return obs[std::size_t(2 + i)] != 0 && obs[std::size_t(12 + i)] != 0 ? 1.0 : 0.0;
+  }
+};
+struct FruitTask {
+  static constexpr std::int32_t action_count = 4;
+  static ObservationLayout layout() {
+    return FruitWorld(FruitConfig{1, 300, FruitSensors::visited}).layout();
+  }
+};
+using FruitModules = StaticModules<FruitTask, Fruit>;
+
+// Episodes the greedy agent finishes (its one fruit eaten) within 40 steps, of 200.
+template <class Agent>
+int greedy_finished(Agent& agent) {
+  FruitWorld env(FruitConfig{1, 40, FruitSensors::visited});
+  Rng ties(1);
+  int finished = 0;
+  for (std::uint64_t seed = 0; seed < 200; ++seed) {
+    auto obs = env.reset(100000 + seed);
+    bool done = false;
+    while (!done) {
+      const StepResult r = env.step(agent.greedy(obs, ties));
+      obs = r.observation;
+      finished += r.terminated ? 1 : 0;
+      done = r.terminated || r.truncated;
+    }
+  }
+  return finished;
+}
+}  // namespace
+
+TEST_CASE("relabel: on the fruit world, each fruit's module learns from the episodes without it") {
+  // One fruit an episode: each is absent from nine episodes in ten, in which only relabelling
+  // teaches its module where it would be.
+  int finished[2] = {0, 0};
+  for (bool relabel : {false, true}) {
+    AgentConfig c;
+    c.learner = {LearnerKind::q_learning, 0.9, StepSizeKind::constant, 0.2};
+    c.exploration = ExplorationConfig::epsilon_greedy(Schedule::constant(0.2));
+    c.seed = 5;
+    c.relabel = relabel;
+    ModularAgent agent(FruitModules{}, FruitTask::layout(), c);
+    FruitWorld env(FruitConfig{1, 100, FruitSensors::visited});
+    std::uint64_t episode = 0;
+    agent.begin_episode(env.reset(episode));
+    for (int step = 0; step < 20000; ++step) {
+      const StepResult r = env.step(agent.act());
+      agent.observe(r.observation, r.terminated);
+      if (r.terminated || r.truncated) {
+        agent.begin_episode(env.reset(++episode));
+      }
+    }
+    finished[relabel ? 1 : 0] = greedy_finished(agent);
+  }
+  INFO("finished without relabelling " << finished[0] << ", with " << finished[1]);
+  CHECK(finished[1] >= 190);  // 200 when written; 128 without relabelling
+  CHECK(finished[0] + 40 < finished[1]);
 }
