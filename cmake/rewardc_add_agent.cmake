@@ -3,7 +3,7 @@
 #   rewardc_add_agent(<target> SPEC <file.rwd>
 #                     [NAMESPACE <ns>] [DEFINES <NAME=VALUE>...]
 #                     [ARBITER nearest_neighbor|greatest_mass|min_worst_loss]
-#                     [LEARNER q|sarsa|global_greedy|mean]
+#                     [LEARNER q|sarsa|global_greedy|mean] [RELABEL]
 #                     [APPROXIMATE [FIT_WEIGHTS <W:NAME=VALUE,...>...]]
 #                     [OUTPUT_NAME <name>])
 #
@@ -21,7 +21,7 @@
 include_guard(GLOBAL)
 
 function(rewardc_add_agent target)
-  set(_options APPROXIMATE)
+  set(_options APPROXIMATE RELABEL)
   set(_one SPEC NAMESPACE ARBITER LEARNER OUTPUT_NAME)
   set(_multi DEFINES FIT_WEIGHTS)
   cmake_parse_arguments(PARSE_ARGV 1 _arg "${_options}" "${_one}" "${_multi}")
@@ -31,7 +31,7 @@ function(rewardc_add_agent target)
     list(JOIN _arg_UNPARSED_ARGUMENTS " " _extra)
     message(FATAL_ERROR "${_where}: unexpected arguments: ${_extra}\n"
       "Usage: rewardc_add_agent(<target> SPEC <file.rwd> [NAMESPACE <ns>] "
-      "[DEFINES <NAME=VALUE>...] [ARBITER <arbiter>] [LEARNER <learner>] "
+      "[DEFINES <NAME=VALUE>...] [ARBITER <arbiter>] [LEARNER <learner>] [RELABEL] "
       "[APPROXIMATE [FIT_WEIGHTS <weight>...]] [OUTPUT_NAME <name>])")
   endif()
   if(_arg_KEYWORDS_MISSING_VALUES)
@@ -39,7 +39,7 @@ function(rewardc_add_agent target)
     message(FATAL_ERROR "${_where}: no value given for ${_missing}")
   endif()
   if(target STREQUAL "" OR target MATCHES
-     "^(SPEC|NAMESPACE|DEFINES|ARBITER|LEARNER|OUTPUT_NAME|APPROXIMATE|FIT_WEIGHTS)$")
+     "^(SPEC|NAMESPACE|DEFINES|ARBITER|LEARNER|OUTPUT_NAME|APPROXIMATE|FIT_WEIGHTS|RELABEL)$")
     message(FATAL_ERROR "rewardc_add_agent: the first argument must be the name of the target "
       "to create, got '${target}'")
   endif()
@@ -91,6 +91,11 @@ function(rewardc_add_agent target)
       message(FATAL_ERROR "${_where}: LEARNER must be one of ${_known}; got '${_arg_LEARNER}'")
     endif()
     list(APPEND _args --learner "${_arg_LEARNER}")
+  endif()
+  # Relabelled learning in the default configuration (docs/run.md); rewardc compile refuses it
+  # with a learner that cannot relabel, or a spec whose modules have nothing to relabel.
+  if(_arg_RELABEL)
+    list(APPEND _args --relabel)
   endif()
   # The approximate decomposition (docs/approximate.md): the header says so in its first lines.
   if(_arg_APPROXIMATE)

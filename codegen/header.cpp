@@ -595,6 +595,22 @@ class HeaderWriter {
           "{{\n    return static_cast<std::int32_t>({} + {});\n  }}\n",
           m.achievement_slot, offset);
     }
+    if (m.relabel_slot >= 0) {
+      // Every member relabels the static slot at the same place of its state (the analysis
+      // makes sure), so member m's is member 0's moved as that sensor moves.
+      std::string offset = "0 * m";
+      for (std::size_t k = 0; family && k < m.sensors.size(); ++k) {
+        if (m.sensors[k].slot == m.relabel_slot) {
+          offset = offset_code(*family, k);
+          offset = offset.empty() ? "0 * m" : offset;
+        }
+      }
+      text += fmt::format(
+          "  static constexpr bool relabels = true;\n"
+          "  static constexpr std::int32_t relabel_slot([[maybe_unused]] std::int64_t m) "
+          "{{\n    return static_cast<std::int32_t>({} + {});\n  }}\n",
+          m.relabel_slot, offset);
+    }
     text += reward_range_code(first, family);
     text += fmt::format(
         "  static std::uint64_t index([[maybe_unused]] rewardc::Observation obs,\n"
@@ -648,16 +664,17 @@ class HeaderWriter {
     }
     out_ += ">;\nusing Agent = rewardc::ModularAgent<Modules>;\n\n";
     out_ += fmt::format(
-        "// The arbiter the analysis recommends (or --arbiter chose) and the --learner.\n"
+        "// The arbiter the analysis recommends (or --arbiter chose), the --learner{}.\n"
         "inline rewardc::AgentConfig default_config() {{\n"
         "  rewardc::AgentConfig config;\n"
         "  config.arbiter = rewardc::ArbiterKind::{};\n"
-        "  config.learner.kind = rewardc::LearnerKind::{};\n"
+        "  config.learner.kind = rewardc::LearnerKind::{};\n{}"
         "  return config;\n}}\n\n"
         "inline Agent make_agent(const rewardc::ObservationLayout& environment_layout,\n"
         "                        const rewardc::AgentConfig& config = default_config()) {{\n"
         "  return Agent(Modules{{}}, environment_layout, config);\n}}\n\n",
-        arbiter_kind(d_.arbiter), learner_);
+        options_.relabel ? " and --relabel" : "", arbiter_kind(d_.arbiter), learner_,
+        options_.relabel ? "  config.relabel = true;\n" : "");
   }
 
   // An approximate decomposition's residual pairs (docs/merging.md, "Pre-activation"), as data

@@ -15,6 +15,7 @@ struct HeaderOptions {
   std::string name_space;     // empty: the task's name
   std::string learner = "q";  // q | sarsa | global_greedy | mean: the default configuration's
   std::string source_name;    // the spec's name, for the header's first comment
+  bool relabel = false;       // the default configuration relabels (--relabel)
   std::string generator = "rewardc";
 };
 

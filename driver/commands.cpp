@@ -12,6 +12,7 @@
 #include "codegen/header.hpp"
 #include "driver/observation_input.hpp"
 #include "driver/output_file.hpp"
+#include "driver/run_agent.hpp"
 #include "driver/spec_input.hpp"
 #include "grammar/diagnostics.hpp"
 
@@ -117,6 +118,11 @@ int run_analyze(const AnalyzeOptions& options) {
 
 int run_compile(const CompileOptions& options) {
   check_output_is_not_input(options.output, {options.spec});
+  if (options.relabel) {
+    if (auto why = run_detail::relabel_learner_error(options.learner)) {
+      throw UsageError{*why};
+    }
+  }
   analyzer::DecomposeOptions decompose_options;
   if (options.max_states) {
     decompose_options.max_states = *options.max_states;
@@ -135,6 +141,13 @@ int run_compile(const CompileOptions& options) {
   codegen::HeaderOptions header_options;
   header_options.name_space = options.name_space;
   header_options.learner = options.learner;
+  if (options.relabel) {
+    if (auto why = run_detail::relabel_refusal(*decomposition)) {
+      print_error(fmt::format("--relabel: {}", *why));
+      return exit_spec_error;
+    }
+  }
+  header_options.relabel = options.relabel;
   header_options.source_name = spec->source.name();
   std::string header;
   try {

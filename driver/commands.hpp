@@ -46,6 +46,7 @@ struct CompileOptions {
   std::uint64_t seed = 0;                   // of the analysis
   bool approximate = false;
   std::vector<std::string> fit_weights;
+  bool relabel = false;  // the default configuration relabels
 };
 
 int run_check(const CheckOptions& options);

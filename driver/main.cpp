@@ -144,6 +144,10 @@ int main(int argc, char** argv) {
                      {.low = 1, .high = 4'000'000'000},
                      "With --merge: the merged modules' states in all, at most 4 x 10^9 "
                      "(default 1000000)");
+  run_command->add_flag("--relabel", run.relabel,
+                        "Each module that can relabel its static sensor also learns from every "
+                        "transition as if that sensor had each of its other values (Hybrid "
+                        "Reward Architecture's heads; with --learner q or mean; docs/run.md)");
   run_command->add_flag("--preactivate", run.preactivate,
                         "With --approximate and --merge: start with the residual pairs' merged "
                         "modules active where the residual is not zero (docs/merging.md)");
@@ -183,6 +187,9 @@ int main(int argc, char** argv) {
   add_choice_option(*compile_command, "--learner", compile.learner,
                     {"q", "sarsa", "global_greedy", "mean"},
                     "The default configuration's learner (default: q)");
+  compile_command->add_flag("--relabel", compile.relabel,
+                            "The default configuration relabels (rewardc run --relabel; with "
+                            "--learner q or mean)");
   add_integer_option(*compile_command, "--max-states", compile.max_states, max_states,
                      "Largest module state count allowed (default 2^24)");
   add_integer_option(

@@ -1,8 +1,12 @@
 #include "driver/run_agent.hpp"
 
+#include <algorithm>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "analyzer/decompose/fingerprint.hpp"
 #include "analyzer/dynamic/dynamic_modules.hpp"
@@ -25,7 +29,37 @@ AgentConfig agent_config(const Settings& settings, const analyzer::Decomposition
   config.stream = agent_stream;
   config.arbitration = settings.arbitration;
   config.merge = settings.merge;
+  config.relabel = settings.relabel;
   return config;
+}
+
+std::optional<std::string> relabel_refusal(const analyzer::Decomposition& decomposition) {
+  std::vector<std::string> reasons;
+  std::vector<std::int32_t> families;
+  for (const analyzer::Module& m : decomposition.modules) {
+    if (m.relabel_slot >= 0) {
+      return std::nullopt;
+    }
+    if (m.relabel_refusal.empty()) {
+      continue;
+    }
+    // A family's members refuse for one reason: said once, under the family's name.
+    if (m.family >= 0) {
+      if (std::find(families.begin(), families.end(), m.family) != families.end()) {
+        continue;
+      }
+      families.push_back(m.family);
+    }
+    const std::string& name =
+        m.family >= 0 ? decomposition.families[static_cast<std::size_t>(m.family)].name : m.name;
+    reasons.push_back(fmt::format("{}: {}", name, m.relabel_refusal));
+  }
+  if (reasons.empty()) {
+    return std::string(
+        "no module sees a static sensor, so there is nothing to relabel (a sensor constant "
+        "within an episode is declared 'static': docs/language.md)");
+  }
+  return fmt::format("no module can relabel its static sensor ({})", fmt::join(reasons, "; "));
 }
 
 std::optional<Agent> build_agent(const analyzer::Model& model,

@@ -23,6 +23,11 @@ ArbiterKind recommended_arbiter(const analyzer::Decomposition& decomposition);
 AgentConfig agent_config(const Settings& settings, const analyzer::Decomposition& decomposition,
                          double epsilon, std::uint64_t seed);
 
+// Why --relabel would relabel nothing with this decomposition: no module sees a static sensor,
+// or each module that does has a reason not to (analyzer::Module::relabel_refusal); nothing
+// when some module relabels.
+std::optional<std::string> relabel_refusal(const analyzer::Decomposition& decomposition);
+
 // The agent checked against an environment's layout. Nothing, after printing the one-line
 // error, when it cannot be built: a layout that does not match is `--env NAME: ...` (with
 // `env_name`), anything else the spec's (`SPEC: ...`).

@@ -207,6 +207,12 @@ int run_run(const RunOptions& options) {
   }
   AnyEnvironment& env = built->env;
 
+  if (settings.relabel) {
+    if (auto why = run_detail::relabel_refusal(*decomposition)) {
+      print_error(fmt::format("--relabel: {}", *why));
+      return exit_spec_error;
+    }
+  }
   const AgentConfig config = agent_config(settings, *decomposition, options.epsilon, options.seed);
   const ArbiterKind recommended = recommended_arbiter(*decomposition);
   std::optional<Agent> agent =
@@ -286,6 +292,7 @@ int run_run(const RunOptions& options) {
   agent_json["arbiter"] = arbiter_name(config.arbiter);
   agent_json["arbiter_recommended"] = config.arbiter == recommended;
   agent_json["learner"] = learner_name(config.learner.kind);
+  agent_json["relabel"] = config.relabel;
   if (config.learner.step_size == StepSizeKind::inverse_visits) {
     agent_json["alpha"] = "1/n";
   } else {

@@ -57,6 +57,9 @@ struct RunOptions {
   // With --approximate and --merge: start with the merged modules of the residual pairs
   // already active where the residual is not zero (docs/merging.md, "Pre-activation").
   bool preactivate = false;
+  // Each module that can relabel its static sensor learns from every transition as if the
+  // sensor had each of its other values (docs/run.md, "Relabelled learning").
+  bool relabel = false;
 };
 
 int run_run(const RunOptions& options);

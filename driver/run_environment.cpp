@@ -116,12 +116,20 @@ BuiltEnvironment build_environment(const RunOptions& options, const analyzer::Mo
     if (cap > 0) {
       config.step_cap = cap;
     }
+    // A spec with `visited` (examples/fruit_relabel.rwd) reads the variant whose latched
+    // sensor does not depend on the fruit; the layout check refuses any other mismatch.
+    const bool visited = model.find_sensor("visited").has_value();
+    if (visited) {
+      config.sensors = FruitSensors::visited;
+    }
     FruitWorld world(config);
     return {AnyEnvironment(std::move(world)),
             Json{{"name", "fruit"},
                  {"fruits_present", config.fruits_present},
+                 {"sensors", visited ? "visited" : "eaten"},
                  {"step_cap", config.step_cap}},
-            fmt::format("{} fruits present, step cap {}", config.fruits_present, config.step_cap),
+            fmt::format("{} fruits present{}, step cap {}", config.fruits_present,
+                        visited ? ", visited sensors" : "", config.step_cap),
             "1 for each fruit eaten"};
   }
   SidConfig config;

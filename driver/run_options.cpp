@@ -20,6 +20,16 @@ namespace rewardc::driver::run_detail {
 using command_line::unknown_choice;
 using command_line::UsageError;
 
+std::optional<std::string> relabel_learner_error(const std::string& learner) {
+  if (learner == "q" || learner == "mean") {
+    return std::nullopt;
+  }
+  return fmt::format(
+      "--relabel needs --learner q or mean, not {}: a relabelled transition is another state's, "
+      "and {} bootstraps on the action the agent chooses in the real one",
+      learner, learner);
+}
+
 Settings check_options(const RunOptions& options) {
   Settings settings;
   const auto environments = environment_names();
@@ -85,6 +95,15 @@ Settings check_options(const RunOptions& options) {
         "pairs to pre-activate"};
   }
   settings.preactivate = options.preactivate;
+  if (options.relabel) {
+    if (auto why = relabel_learner_error(options.learner)) {
+      throw UsageError{*why};
+    }
+  }
+  if (options.relabel && merging) {
+    throw UsageError{"--relabel and --merge: merged modules are not relabelled; use one"};
+  }
+  settings.relabel = options.relabel;
   settings.merge.enabled = merging;
   settings.merge.grow = options.merge == "auto";
   if (options.max_merged_states) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <optional>
+#include <string>
 
 #include "driver/run_command.hpp"
 #include "rewardc/arbiter.hpp"
@@ -20,7 +21,13 @@ struct Settings {
   ArbitrationStatsConfig arbitration;
   MergeConfig merge;
   bool preactivate = false;  // --preactivate, with --approximate and --merge
+  bool relabel = false;      // --relabel, with --learner q or mean
 };
+
+// Why --relabel cannot go with --learner `learner` (a name as the option takes it), if it
+// cannot: a relabelled transition is another state's, and Sarsa and global greedy bootstrap on
+// the agent's choice in the real next state.
+std::optional<std::string> relabel_learner_error(const std::string& learner);
 
 // Everything that can be judged from the command line alone; throws UsageError.
 Settings check_options(const RunOptions& options);

@@ -169,8 +169,9 @@ std::string text_summary(const Json& j) {
       modules, modules == 1 ? "" : "s", groups, groups == 1 ? "" : "s",
       agent["table_entries"].get<std::uint64_t>(), agent["arbiter"].get<std::string>(),
       agent["arbiter_recommended"].get<bool>() ? " (recommended)" : "",
-      agent["learner"].get<std::string>(), agent["alpha"].dump(), agent["gamma"].dump(),
-      agent["epsilon"].dump());
+      agent["learner"].get<std::string>() +
+          (agent.value("relabel", false) ? std::string(", relabelled") : std::string()),
+      agent["alpha"].dump(), agent["gamma"].dump(), agent["epsilon"].dump());
   if (j["approximation"].is_object()) {
     const Json& a = j["approximation"];
     const auto splits = a["splits_applied"].get<std::int64_t>();

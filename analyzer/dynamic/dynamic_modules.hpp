@@ -38,6 +38,10 @@ class DynamicModules {
     const Module& m = module(g, i);
     return m.achievement ? m.achievement_slot : -1;
   }
+  // The static slot the member may relabel (analyzer::Module::relabel_slot), or -1.
+  std::int32_t relabel_slot(std::int32_t g, std::int64_t i) const {
+    return module(g, i).relabel_slot;
+  }
   std::int32_t action_count() const { return static_cast<std::int32_t>(model_->actions.size()); }
   ObservationLayout layout() const { return observation_layout(*model_); }
   // The constant terms no module holds; the agent pays them where episodes end.

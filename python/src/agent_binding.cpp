@@ -48,6 +48,7 @@ struct AgentArguments {
   std::optional<double> surprise_threshold;
   std::optional<std::int64_t> warmup;
   bool preactivate = false;
+  bool relabel = false;
 };
 
 void check_fraction(const char* name, double value) {
@@ -104,6 +105,7 @@ driver::RunOptions run_options(const AgentArguments& a) {
     o.detection_options_given.push_back("warmup");
   }
   o.preactivate = a.preactivate;
+  o.relabel = a.relabel;
   return o;
 }
 
@@ -136,6 +138,11 @@ class PythonAgent {
     analyzed_ = std::make_unique<driver::Analyzed>(analyze(spec, defines, analysis));
     const analyzer::Model& model = analyzed_->agent_model();
     const analyzer::Decomposition& decomposition = analyzed_->decomposition;
+    if (settings.relabel) {
+      if (auto why = driver::run_detail::relabel_refusal(decomposition)) {
+        throw py::value_error(fmt::format("relabel: {}", *why));
+      }
+    }
     config_ =
         driver::run_detail::agent_config(settings, decomposition, options.epsilon, options.seed);
     seed_ = options.seed;
@@ -469,7 +476,7 @@ void bind_agent(py::module_& m) {
                        py::object max_merged_states, bool arbitration_stats,
                        std::optional<double> relevance, std::optional<double> loss_threshold,
                        std::optional<double> surprise_threshold, std::optional<std::int64_t> warmup,
-                       bool preactivate) {
+                       bool preactivate, bool relabel) {
              AgentArguments a{std::move(arbiter),
                               std::move(learner),
                               std::move(alpha),
@@ -486,7 +493,8 @@ void bind_agent(py::module_& m) {
                               loss_threshold,
                               surprise_threshold,
                               warmup,
-                              preactivate};
+                              preactivate,
+                              relabel};
              return std::make_unique<PythonAgent>(spec, defines, a);
            }),
            py::arg("spec"), py::arg("defines") = py::none(), py::kw_only(),
@@ -497,7 +505,7 @@ void bind_agent(py::module_& m) {
            py::arg("max_merged_states") = py::none(), py::arg("arbitration_stats") = false,
            py::arg("relevance") = py::none(), py::arg("loss_threshold") = py::none(),
            py::arg("surprise_threshold") = py::none(), py::arg("warmup") = py::none(),
-           py::arg("preactivate") = false)
+           py::arg("preactivate") = false, py::arg("relabel") = false)
       .def("begin_episode", &PythonAgent::begin_episode, py::arg("obs"),
            "Starts an episode in obs; returns the action the agent takes there.")
       .def("act", &PythonAgent::act, py::arg("obs") = py::none(),

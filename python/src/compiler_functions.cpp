@@ -10,6 +10,8 @@
 #include "analyzer/report/report.hpp"
 #include "codegen/header.hpp"
 #include "driver/observation_input.hpp"
+#include "driver/run_agent.hpp"
+#include "driver/run_options.hpp"
 #include "python_module.hpp"
 
 namespace rewardc::python {
@@ -138,10 +140,21 @@ py::object analyze_function(py::handle spec, py::handle defines, std::optional<s
 std::string compile_function(py::handle spec, py::handle defines, std::string name_space,
                              std::optional<std::string> arbiter, std::string learner,
                              py::handle max_states, py::handle seed, bool approximate,
-                             std::vector<std::string> fit_weights) {
+                             std::vector<std::string> fit_weights, bool relabel) {
+  if (relabel) {
+    if (auto why = driver::run_detail::relabel_learner_error(learner)) {
+      throw py::value_error(python_message(*why));
+    }
+  }
   const driver::Analyzed analyzed = analyzed_spec(spec, defines, std::move(arbiter), max_states,
                                                   seed, approximate, std::move(fit_weights));
+  if (relabel) {
+    if (auto why = driver::run_detail::relabel_refusal(analyzed.decomposition)) {
+      throw py::value_error("relabel: " + *why);
+    }
+  }
   codegen::HeaderOptions options;
+  options.relabel = relabel;
   options.name_space = std::move(name_space);
   options.learner = std::move(learner);
   options.source_name = analyzed.spec.source.name();
@@ -178,6 +191,7 @@ void bind_compiler(py::module_& m) {
         py::kw_only(), py::arg("namespace") = "", py::arg("arbiter") = py::none(),
         py::arg("learner") = "q", py::arg("max_states") = py::none(), py::arg("seed") = 0,
         py::arg("approximate") = false, py::arg("fit_weights") = std::vector<std::string>{},
+        py::arg("relabel") = false,
         "The generated agent header, as `rewardc compile` writes it (docs/codegen.md).");
 }
 
