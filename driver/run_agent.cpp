@@ -52,7 +52,8 @@ std::optional<std::string> relabel_refusal(const analyzer::Decomposition& decomp
     }
     const std::string& name =
         m.family >= 0 ? decomposition.families[static_cast<std::size_t>(m.family)].name : m.name;
-    reasons.push_back(fmt::format("{}: {}", name, m.relabel_refusal));
+    reasons.push_back(fmt::format("{}: {}{}", name, m.relabel_refusal,
+                                  m.family >= 0 ? ", and likewise for the other members" : ""));
   }
   if (reasons.empty()) {
     return std::string(

@@ -54,6 +54,8 @@ rewardc_add_agent(codegen_gridworld SPEC ${PROJECT_SOURCE_DIR}/examples/gridworl
 rewardc_add_agent(codegen_sid SPEC ${PROJECT_SOURCE_DIR}/examples/sid.rwd NAMESPACE gen_sid)
 rewardc_add_agent(codegen_fruit SPEC ${PROJECT_SOURCE_DIR}/examples/fruit.rwd
   NAMESPACE gen_fruit LEARNER sarsa)
+rewardc_add_agent(codegen_fruit_relabel SPEC ${PROJECT_SOURCE_DIR}/examples/fruit_relabel.rwd
+  NAMESPACE gen_fruit_relabel LEARNER mean RELABEL)
 rewardc_add_agent(codegen_names SPEC codegen/specs/names.rwd)
 rewardc_add_agent(codegen_constructs SPEC codegen/specs/constructs.rwd)
 rewardc_add_agent(codegen_ranges SPEC codegen/specs/ranges.rwd)
@@ -66,7 +68,7 @@ rewardc_add_agent(codegen_sid_coupled SPEC ${PROJECT_SOURCE_DIR}/examples/sid_co
   NAMESPACE gen_sid_coupled APPROXIMATE)
 rewardc_add_test(codegen_tests codegen/codegen_test.cpp)
 target_link_libraries(codegen_tests PRIVATE codegen_gridworld codegen_sid codegen_fruit
-  codegen_names codegen_constructs codegen_ranges codegen_language codegen_families codegen_grid
+  codegen_fruit_relabel  codegen_names codegen_constructs codegen_ranges codegen_language codegen_families codegen_grid
   codegen_gridworld_all codegen_sid_coupled rewardc::codegen)
 # The same headers at -O3, where the warnings of the optimizer's flow analysis appear: built
 # with the tests, so that with REWARDC_WERROR a warning fails the build; run, it does nothing.

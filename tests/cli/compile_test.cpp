@@ -394,3 +394,31 @@ TEST_CASE("compile: reward ranges keep the header the size of the spec unless th
   CHECK(lines({"compile", ranges, "-D", "N=60", "-o", "-"}) ==
         lines({"compile", ranges, "-D", "N=6", "-o", "-"}) + 54);
 }
+
+TEST_CASE("compile --relabel: the default configuration relabels, where the spec allows it",
+          "[compile]") {
+  const std::string relabel = source_path("examples/fruit_relabel.rwd");
+  auto header = run_rewardc({"compile", relabel, "-o", "-", "--relabel", "--learner", "mean"});
+  INFO(header.err);
+  REQUIRE(header.exit_code == 0);
+  CHECK_THAT(header.out, Catch::Contains("  config.relabel = true;\n"));
+  CHECK_THAT(header.out, Catch::Contains("  static constexpr bool relabels = true;\n"));
+  // Without the flag the header still names the slots; the default configuration does not
+  // relabel.
+  auto plain = run_rewardc({"compile", relabel, "-o", "-"});
+  REQUIRE(plain.exit_code == 0);
+  CHECK_THAT(plain.out, Catch::Contains("  static constexpr bool relabels = true;\n"));
+  CHECK(plain.out.find("config.relabel") == std::string::npos);
+
+  auto sarsa = run_rewardc({"compile", relabel, "-o", "-", "--relabel", "--learner", "sarsa"});
+  CHECK(sarsa.exit_code == 2);
+  CHECK(sarsa.out.empty());
+  CHECK(sarsa.err ==
+        "rewardc: error: --relabel needs --learner q or mean, not sarsa: a relabelled transition "
+        "is another state's, and sarsa bootstraps on the action the agent chooses in the real "
+        "one\n");
+  auto none = run_rewardc({"compile", gridworld, "-o", "-", "--relabel"});
+  CHECK(none.exit_code == 1);
+  CHECK(none.out.empty());
+  CHECK_THAT(none.err, Catch::Contains("--relabel: no module sees a static sensor"));
+}

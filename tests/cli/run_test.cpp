@@ -506,6 +506,17 @@ TEST_CASE("run: usage errors are status 2 with a message") {
       {{"--env", "gridworld", "--merge", "auto", "--gamma", "1"},
        "rewardc: error: --merge auto needs a --gamma below 1, not 1: it judges a module's "
        "values against max |r| / (1 - gamma)\n"},
+      // Relabelling: a learner whose target does not follow the agent's choice, no merging.
+      {{"--env", "gridworld", "--relabel", "--learner", "sarsa"},
+       "rewardc: error: --relabel needs --learner q or mean, not sarsa: a relabelled transition "
+       "is another state's, and sarsa bootstraps on the action the agent chooses in the real "
+       "one\n"},
+      {{"--env", "gridworld", "--relabel", "--learner", "global_greedy"},
+       "rewardc: error: --relabel needs --learner q or mean, not global_greedy: a relabelled "
+       "transition is another state's, and global_greedy bootstraps on the action the agent "
+       "chooses in the real one\n"},
+      {{"--env", "gridworld", "--relabel", "--merge", "auto"},
+       "rewardc: error: --relabel and --merge: merged modules are not relabelled; use one\n"},
       {{"--env", "gridworld", "--sed", "3"},
        "rewardc: error: unknown option '--sed' for run; did you mean '--seed'?\n"},
       {{"--env", "gridworld", "extra"}, "rewardc: error: unexpected argument 'extra' for run\n"},
@@ -954,7 +965,52 @@ TEST_CASE("run --approximate: the summary says approximate, and checkpoints keep
   CommandResult into_exact = run_rewardc(args({"--steps", "10", "--load", checkpoint}));
   CHECK(into_exact.exit_code == 1);
   CHECK(contains(into_exact.err, "written for another spec"));
-  CommandResult again =
-      run_rewardc(args({"--steps", "10", "--approximate", "--load", checkpoint}));
+  CommandResult again = run_rewardc(args({"--steps", "10", "--approximate", "--load", checkpoint}));
   CHECK(again.exit_code == 0);
+}
+
+TEST_CASE("run --relabel: learns from every transition where the spec allows it, else refuses") {
+  const std::string relabel = source_path("examples/fruit_relabel.rwd");
+  const std::vector<std::string> hra{"--env",   "fruit",   "--steps",   "20000",        "--learner",
+                                     "mean",    "--alpha", "1",         "--epsilon",    "1",
+                                     "--gamma", "0.99",    "--arbiter", "greatest_mass"};
+  std::vector<std::string> plain{"run", relabel};
+  plain.insert(plain.end(), hra.begin(), hra.end());
+  std::vector<std::string> relabelled = plain;
+  relabelled.push_back("--relabel");
+  const nlohmann::json with = run_json(relabelled);
+  const nlohmann::json without = run_json(plain);
+  CHECK(with["agent"]["relabel"] == true);
+  CHECK(without["agent"]["relabel"] == false);
+  CHECK(with["environment"]["sensors"] == "visited");
+  // The same behaviour (uniformly random, the same draws): the episodes are the same, and only
+  // what was learned from them differs.
+  CHECK(with["training"] == without["training"]);
+  CHECK(with["evaluation"]["after"] != without["evaluation"]["after"]);
+  CommandResult text = run_rewardc(relabelled);
+  REQUIRE(text.exit_code == 0);
+  CHECK_THAT(text.out, Catch::Contains("learner mean, relabelled, alpha 1.0"));
+  CHECK_THAT(text.out, Catch::Contains("(5 fruits present, visited sensors, step cap 300)"));
+
+  // Nothing to relabel: no static sensor, or each module has its reason.
+  CommandResult none = run_rewardc({"run", fruit, "--env", "fruit", "--relabel"});
+  CHECK(none.exit_code == 1);
+  CHECK(none.out.empty());
+  CHECK(none.err ==
+        "rewardc: error: --relabel: no module sees a static sensor, so there is nothing to "
+        "relabel (a sensor constant within an episode is declared 'static': "
+        "docs/language.md)\n");
+  TempDir dir;
+  std::string text_spec = read_bytes(fruit);
+  const std::string present = "sensor present[i : FRUITS] : bool depends on present[i];";
+  REQUIRE(text_spec.find(present) != std::string::npos);
+  text_spec.replace(text_spec.find(present), present.size(),
+                    "sensor present[i : FRUITS] : bool static;");
+  const std::string spec = dir.file("fruit_static.rwd");
+  std::ofstream(spec) << text_spec;
+  CommandResult refused = run_rewardc({"run", spec, "--env", "fruit", "--relabel"});
+  CHECK(refused.exit_code == 1);
+  CHECK(refused.err ==
+        "rewardc: error: --relabel: no module can relabel its static sensor (eaten[i]: "
+        "eaten[0] depends on present[0], and likewise for the other members)\n");
 }

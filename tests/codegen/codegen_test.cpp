@@ -16,6 +16,7 @@
 #include "codegen_constructs.hpp"
 #include "codegen_families.hpp"
 #include "codegen_fruit.hpp"
+#include "codegen_fruit_relabel.hpp"
 #include "codegen_grid.hpp"
 #include "codegen_gridworld.hpp"
 #include "codegen_gridworld_all.hpp"
@@ -24,6 +25,7 @@
 #include "codegen_ranges.hpp"
 #include "codegen_sid.hpp"
 #include "codegen_sid_coupled.hpp"
+#include "rewardc/fruit.hpp"
 #include "rewardc/gridworld.hpp"
 #include "rewardc/sid.hpp"
 #include "tests/support/analysis.hpp"
@@ -55,6 +57,10 @@ const Generated generated[] = {
     {"examples/fruit.rwd", gen_fruit::reward, gen_fruit::module_reward, gen_fruit::module_count,
      gen_fruit::slot_count, gen_fruit::action_count, gen_fruit::layout,
      gen_fruit::module_reward_range},
+    {"examples/fruit_relabel.rwd", gen_fruit_relabel::reward, gen_fruit_relabel::module_reward,
+     gen_fruit_relabel::module_count, gen_fruit_relabel::slot_count,
+     gen_fruit_relabel::action_count, gen_fruit_relabel::layout,
+     gen_fruit_relabel::module_reward_range},
     {"tests/codegen/specs/names.rwd", class_::reward, class_::module_reward, class_::module_count,
      class_::slot_count, class_::action_count, class_::layout, class_::module_reward_range},
     {"tests/codegen/specs/constructs.rwd", constructs::reward, constructs::module_reward,
@@ -634,4 +640,65 @@ TEST_CASE("a generated approximate agent pre-activates and merges exactly as the
   CHECK(gen.merged_modules()[2].residual_marks == 1600);
   run_side_by_side(gen, dyn, env_gen, env_dyn, 50'000);
   check_same_merges(gen, dyn);
+}
+
+TEST_CASE("a generated agent relabels exactly as the dynamic agent does", "[codegen]") {
+  // The header names each member's static slot as the analysis does, and defaults to the
+  // RELABEL and LEARNER it was compiled with.
+  STATIC_REQUIRE(gen_fruit_relabel::Module0::relabels);
+  STATIC_REQUIRE(gen_fruit_relabel::Module0::relabel_slot(0) == 2);
+  STATIC_REQUIRE(gen_fruit_relabel::Module0::relabel_slot(7) == 9);
+  STATIC_REQUIRE(gen_fruit_relabel::Module0::achievement_slot(7) == 19);
+  CHECK(gen_fruit_relabel::default_config().relabel);
+  CHECK_FALSE(gen_fruit::default_config().relabel);
+  CHECK(gen_fruit_relabel::default_config().learner.kind == rewardc::LearnerKind::mean);
+  auto fruit = require_analysis(read_source_file("examples/fruit_relabel.rwd"));
+  DynamicModules modules(fruit.model, *fruit.decomposition);
+  for (std::int64_t i = 0; i < 10; ++i) {
+    CHECK(modules.relabel_slot(0, i) == gen_fruit_relabel::Modules::relabel_slot(0, i));
+  }
+  for (auto learner : {rewardc::LearnerKind::q_learning, rewardc::LearnerKind::mean}) {
+    for (auto arbiter :
+         {rewardc::ArbiterKind::nearest_neighbor, rewardc::ArbiterKind::greatest_mass}) {
+      DYNAMIC_SECTION("fruit, learner " << static_cast<int>(learner) << ", arbiter "
+                                        << static_cast<int>(arbiter)) {
+        rewardc::AgentConfig config = gen_fruit_relabel::default_config();
+        config.learner.kind = learner;
+        config.arbiter = arbiter;
+        config.learner.gamma = 0.99;
+        config.learner.alpha = 0.5;
+        config.seed = 11;
+        config.stream = 3;
+        rewardc::FruitConfig world;
+        world.sensors = rewardc::FruitSensors::visited;
+        rewardc::FruitWorld env_gen(world);
+        rewardc::FruitWorld env_dyn(world);
+        auto gen = gen_fruit_relabel::make_agent(env_gen.layout(), config);
+        Dynamic dyn(DynamicModules(fruit.model, *fruit.decomposition), env_dyn.layout(), config);
+        run_side_by_side(gen, dyn, env_gen, env_dyn, 50'000);
+        // Relabelling learned rows no real transition reached: a fruit's value where it is
+        // present, in an episode where it was not.
+        rewardc::AgentConfig plain = config;
+        plain.relabel = false;
+        rewardc::FruitWorld env_a(world);
+        rewardc::FruitWorld env_b(world);
+        auto without = gen_fruit_relabel::make_agent(env_a.layout(), plain);
+        auto with = gen_fruit_relabel::make_agent(env_b.layout(), config);
+        std::int32_t a = without.begin_episode(env_a.reset(1));
+        std::int32_t b = with.begin_episode(env_b.reset(1));
+        for (int step = 0; step < 300; ++step) {
+          auto ra = env_a.step(a);
+          auto rb = env_b.step(b);
+          if (ra.terminated || ra.truncated) {
+            break;
+          }
+          a = without.observe(ra.observation, false);
+          b = with.observe(rb.observation, false);
+        }
+        const auto changed_without = (without.tables()[0].values().array() != 0.0f).count();
+        const auto changed_with = (with.tables()[0].values().array() != 0.0f).count();
+        CHECK(changed_with > changed_without);
+      }
+    }
+  }
 }
