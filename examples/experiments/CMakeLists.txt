@@ -62,12 +62,18 @@ rewardc_add_agent(experiments_fruit_agent
   SPEC ${PROJECT_SOURCE_DIR}/examples/fruit.rwd
   NAMESPACE fruit_agent
   OUTPUT_NAME fruit_agent)
+# The same world as HRA's heads see it, for the relabelling agents (examples/fruit_relabel.rwd).
+rewardc_add_agent(experiments_fruit_relabel_agent
+  SPEC ${PROJECT_SOURCE_DIR}/examples/fruit_relabel.rwd
+  NAMESPACE fruit_relabel_agent
+  OUTPUT_NAME fruit_relabel_agent)
 
 add_executable(rewardc_experiments ${_sources})
 target_include_directories(rewardc_experiments PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 target_link_libraries(rewardc_experiments PRIVATE
-  ${_agents} experiments_sid_agent experiments_sid_passing_agent experiments_fruit_agent rewardc_experiments_statistics
+  ${_agents} experiments_sid_agent experiments_sid_passing_agent experiments_fruit_agent
+  experiments_fruit_relabel_agent rewardc_experiments_statistics
   rewardc::analyzer rewardc::grammar rewardc::runtime rewardc::options
   # The command-line conventions of rewardc itself: exact integer options, one-line errors.
   rewardc::command_line CLI11::CLI11 fmt::fmt)

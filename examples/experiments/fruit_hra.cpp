@@ -15,6 +15,7 @@
 #include "experiments.hpp"
 #include "figure1_criterion.hpp"
 #include "fruit_agent.hpp"
+#include "fruit_relabel_agent.hpp"
 #include "statistics.hpp"
 
 namespace rewardc::experiments {
@@ -34,6 +35,10 @@ struct HraAgent {
   LearnerKind learner = LearnerKind::q_learning;
   bool hra_settings = false;  // HRA's own: alpha 0.001, epsilon 1, not tuned
   bool reference = false;     // HraReference instead of rewardc's agent
+  // rewardc's agent of examples/fruit_relabel.rwd, relabelling (AgentConfig::relabel): each
+  // fruit's module learns from every transition as if its fruit were present, as HRA's heads
+  // do, on the world's visited sensors.
+  bool relabel = false;
 };
 
 // Hybrid Reward Architecture's tabular agent written out by hand from its paper, as the
@@ -125,7 +130,16 @@ std::vector<HraAgent> agents() {
           {fmt::format("{}_{}", arbiter_name(arbiter), learner_name(learner)), arbiter, learner});
     }
   }
+  // Relabelling needs a learner whose target does not follow the agent's choice.
+  for (ArbiterKind arbiter : {ArbiterKind::nearest_neighbor, ArbiterKind::greatest_mass}) {
+    for (LearnerKind learner : {LearnerKind::q_learning, LearnerKind::mean}) {
+      list.push_back({fmt::format("{}_{}_relabel", arbiter_name(arbiter), learner_name(learner)),
+                      arbiter, learner, false, false, true});
+    }
+  }
   list.push_back({"hra_configuration", ArbiterKind::greatest_mass, LearnerKind::mean, true});
+  list.push_back({"hra_configuration_relabel", ArbiterKind::greatest_mass, LearnerKind::mean, true,
+                  false, true});
   list.push_back({"hra_reference", ArbiterKind::greatest_mass, LearnerKind::mean, true, true});
   return list;
 }
@@ -162,7 +176,8 @@ constexpr const char* run_header = "agent,alpha,epsilon,seed,episodes,fruits,ste
 template <class Agent>
 std::string train(Agent& agent, const HraAgent& kind, Setting setting, std::uint64_t seed,
                   const FruitHraOptions& options) {
-  const FruitConfig world_config{options.fruits, options.step_cap};
+  const FruitConfig world_config{options.fruits, options.step_cap,
+                                 kind.relabel ? FruitSensors::visited : FruitSensors::eaten};
   FruitWorld env(world_config);
   FruitWorld eval_env(world_config);
   Rng training(seed, training_stream);
@@ -215,6 +230,12 @@ std::string run_one(const HraAgent& kind, Setting setting, std::uint64_t seed,
   config.exploration = ExplorationConfig::epsilon_greedy(Schedule::constant(setting.epsilon));
   if (kind.reference) {
     HraReference agent(config);
+    return train(agent, kind, setting, seed, options);
+  }
+  if (kind.relabel) {
+    config.relabel = true;
+    fruit_relabel_agent::Agent agent(fruit_relabel_agent::Modules{},
+                                     fruit_relabel_agent::Task::layout(), config);
     return train(agent, kind, setting, seed, options);
   }
   fruit_agent::Agent agent(fruit_agent::Modules{}, fruit_agent::Task::layout(), config);

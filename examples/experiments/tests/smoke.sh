@@ -193,7 +193,17 @@ case "$case_name" in
     check "$low" ">=" 1 "no evaluation shorter than its optimal tour"
     # One best setting per tuned agent, and the report ran it.
     best=$(awk -F, 'NR > 1 && $8 == 1' "$work/out/fruit_hra_grid.csv" | wc -l)
-    check "$best" "==" 8 "one best setting for each of the 8 tuned agents"
+    check "$best" "==" 12 "one best setting for each of the 12 tuned agents"
+    vs=$(value "$csv" 'agent=="hra_configuration_relabel"' vs_reference)
+    check "$vs" "<" 1.05 "HRA's configuration relabelled within 5% of the hand-written HRA"
+    # Relabelling learns from every transition: by episodes 10 .. 30 it walks far shorter
+    # tours than the same configuration without it (about half the steps at full size).
+    early() {
+      awk -F, -v a="$1" '$1 == a && $2 >= 10 && $2 <= 30 { s += $3; n++ } END { print s / n }' \
+        "$work/out/fruit_hra_curve.csv"
+    }
+    check "$(early hra_configuration_relabel)" "<" "$(early hra_configuration)" \
+      "relabelled learning ahead early in training"
     a=$(awk -F, '$1 == "greatest_mass_mean" && $8 == 1 { print $2 }' "$work/out/fruit_hra_grid.csv")
     check "$(value "$csv" 'agent=="greatest_mass_mean"' alpha)" "==" "$a" \
       "the report runs the best setting the grid chose"
