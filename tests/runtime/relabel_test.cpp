@@ -141,6 +141,10 @@ TEST_CASE("relabel: one transition updates the counterfactual rows as computed b
     }
     // The step cost module relabels nothing.
     CHECK(agent.tables()[1].visit_counts().sum() == 1);
+    CHECK(agent.module_relabel_slot(0) == (relabel ? 2 : -1));
+    CHECK(agent.module_relabel_slot(1) == (relabel ? 3 : -1));
+    CHECK(agent.module_relabel_slot(2) == -1);
+    CHECK_THROWS_AS(agent.module_relabel_slot(3), std::out_of_range);
   }
 }
 

@@ -313,6 +313,13 @@ class ModularAgent {
   bool module_voting(std::size_t k) const { return modules_state_.at(k).active; }
   std::uint64_t module_state(std::size_t k) const { return modules_state_.at(k).state; }
 
+  // Module k's relabel slot, as the agent checked it; -1 if it relabels nothing or relabelling
+  // is off.
+  std::int32_t module_relabel_slot(std::size_t k) const {
+    const ModuleRef& checked = refs_.at(k);  // std::out_of_range for a k that is no module
+    (void)checked;
+    return relabels_.empty() ? -1 : relabels_[k].slot;
+  }
   std::size_t module_count() const { return refs_.size(); }
   const ModuleRef& module(std::size_t k) const { return refs_.at(k); }
   std::int32_t action_count() const { return actions_; }
