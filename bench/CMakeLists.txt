@@ -25,7 +25,10 @@ rewardc_add_agent(bench_grid_agent SPEC ${PROJECT_SOURCE_DIR}/examples/gridworld
 # Issue 16's HRA configuration on the fruit world, the generated agent beside the dynamic one.
 rewardc_add_agent(bench_fruit_agent SPEC ${PROJECT_SOURCE_DIR}/examples/fruit.rwd
   NAMESPACE bench_fruit)
-target_link_libraries(agent_bench PRIVATE bench_grid_agent bench_fruit_agent)
+rewardc_add_agent(bench_fruit_relabel_agent SPEC ${PROJECT_SOURCE_DIR}/examples/fruit_relabel.rwd
+  NAMESPACE bench_fruit_relabel)
+target_link_libraries(agent_bench PRIVATE bench_grid_agent bench_fruit_agent
+  bench_fruit_relabel_agent)
 rewardc_add_bench(analyze_bench analyze_bench.cpp)
 
 if(REWARDC_BUILD_TESTS)

@@ -29,7 +29,8 @@
 #include "analyzer/dynamic/dynamic_modules.hpp"
 #include "bench/spec_analysis.hpp"
 #include "bench_fruit_agent.hpp"  // generated at build time, as the next
-#include "bench_grid_agent.hpp"   // generated at build time (rewardc_add_agent in CMakeLists.txt)
+#include "bench_fruit_relabel_agent.hpp"
+#include "bench_grid_agent.hpp"  // generated at build time (rewardc_add_agent in CMakeLists.txt)
 
 namespace {
 
@@ -351,6 +352,35 @@ void BM_fruit_hra_generated(benchmark::State& state) {
   auto agent = bench_fruit::make_agent(world.layout(), hra_config());
   measure(state, agent, world);
 }
+// HRA's configuration whole: each fruit's module also learns from every transition as if its
+// fruit were present (examples/fruit_relabel.rwd, the world's visited sensors, relabelling on).
+AgentConfig hra_relabel_config() {
+  AgentConfig config = hra_config();
+  config.relabel = true;
+  return config;
+}
+FruitConfig visited_world() {
+  FruitConfig config;
+  config.sensors = FruitSensors::visited;
+  return config;
+}
+const bench::SpecAnalysis& fruit_relabel_analysis() {
+  static const auto analysis =
+      std::make_unique<bench::SpecAnalysis>(bench::analyze_example("fruit_relabel.rwd", {}));
+  return *analysis;
+}
+void BM_fruit_hra_relabel_dynamic(benchmark::State& state) {
+  FruitWorld world(visited_world());
+  const bench::SpecAnalysis& a = fruit_relabel_analysis();
+  DynamicAgent agent(analyzer::DynamicModules(a.model, a.decomposition), world.layout(),
+                     hra_relabel_config());
+  measure(state, agent, world);
+}
+void BM_fruit_hra_relabel_generated(benchmark::State& state) {
+  FruitWorld world(visited_world());
+  auto agent = bench_fruit_relabel::make_agent(world.layout(), hra_relabel_config());
+  measure(state, agent, world);
+}
 
 void BM_dynamic_agent(benchmark::State& state) {
   GridWorld layout_source(world_config());
@@ -422,6 +452,8 @@ BENCHMARK(BM_dynamic_sid_merge)->Unit(benchmark::kMillisecond)->Iterations(kIter
 BENCHMARK(BM_fruit_hra_dynamic)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
 BENCHMARK(BM_fruit_hra_dynamic_interpreted)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
 BENCHMARK(BM_fruit_hra_generated)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
+BENCHMARK(BM_fruit_hra_relabel_dynamic)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
+BENCHMARK(BM_fruit_hra_relabel_generated)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
 
 // A ModularAgent's tables and stream against the reference's: a ratio between programs that
 // compute different things would measure nothing.
@@ -516,10 +548,11 @@ class RatioReporter : public benchmark::ConsoleReporter {
     }
     // Issue 16: HRA's code trains its tabular agent at about 4,200 steps per second on this
     // machine kind (the issue's figure, measured with HRA's code; goal: >= 1,000x that).
-    for (const char* name : {"BM_fruit_hra_generated", "BM_fruit_hra_dynamic"}) {
+    for (const char* name : {"BM_fruit_hra_generated", "BM_fruit_hra_dynamic",
+                             "BM_fruit_hra_relabel_generated", "BM_fruit_hra_relabel_dynamic"}) {
       if (auto it = rates_.find(name); it != rates_.end()) {
         std::printf(
-            "%-22s %8.0fx HRA's 4,200 training steps per second (median), %8.0fx "
+            "%-30s %8.0fx HRA's 4,200 training steps per second (median), %8.0fx "
             "(fastest runs); goal: >= 1000x\n",
             name, median(it->second) / 4200.0, best(it->second) / 4200.0);
       }

@@ -292,6 +292,13 @@ struct Wide {
   double reward(std::int32_t, std::int64_t, Observation, std::int32_t) const { return 0; }
 };
 static_assert(ModuleSet<Wide> && HasRelabelSlots<Wide>);
+// A relabel slot the state does not read (x, y, visited only): a broken promise of the module
+// set, which the agent can see.
+struct NotADigit : rl::Dynamic {
+  std::uint64_t index(std::int32_t g, std::int64_t i, Observation obs) const {
+    return g == 0 ? rl::Goal::state_of(obs[0], obs[1], 0, obs[std::size_t(4 + i)]) : 0;
+  }
+};
 }  // namespace
 
 TEST_CASE("relabel: what it refuses, with messages that say why") {
@@ -330,6 +337,9 @@ TEST_CASE("relabel: what it refuses, with messages that say why") {
       ModularAgent(Wide{}, {{"n", 65, 0}}, c),
       Contains("module 0: relabel slot 0 ('n') has 65 values") && Contains("at most 64"));
   CHECK_THROWS_WITH(MonolithicAgent(rl::layout(), 4, c), Contains("monolithic agent"));
+  CHECK_THROWS_WITH(ModularAgent(NotADigit{}, rl::layout(), c),
+                    Contains("module 0: relabel slot 2 ('present[0]') is not a digit of its "
+                             "state"));
 
   // Relabelling off, the same module sets are fine: the slots are read only when it is on.
   const AgentConfig off = rl::config(1, false);
@@ -337,6 +347,7 @@ TEST_CASE("relabel: what it refuses, with messages that say why") {
   CHECK_NOTHROW(ModularAgent(AchievementSlot{}, rl::layout(), off));
   CHECK_NOTHROW(ModularAgent(Wide{}, {{"n", 65, 0}}, off));
   CHECK_NOTHROW(MonolithicAgent(rl::layout(), 4, off));
+  CHECK_NOTHROW(ModularAgent(NotADigit{}, rl::layout(), off));
 }
 
 TEST_CASE("relabel: an environment that changes a static sensor within an episode is refused") {

@@ -1,7 +1,7 @@
 # The fruit collection figure under HRA's protocol, from fruit_hra_curve.csv: steps per greedy
 # evaluation episode against training episodes, mean of the seeds with its 95% bootstrap
 # interval, for HRA's tabular agent written out by hand, HRA's configuration in rewardc, and
-# the best of rewardc's tuned agents; the optimal tour's mean as a line.
+# the best of rewardc's tuned agents, with and without relabelling; the optimal tour's mean as a line.
 # gnuplot -e "data='DIR'; out='DIR'" fruit_hra.gp
 if (!exists("data")) data = "experiments-out"
 if (!exists("out")) out = "docs/figures"
@@ -18,7 +18,7 @@ file = data . "/fruit_hra_curve.csv"
 summary = data . "/fruit_hra.csv"
 # The optimal tour's mean over every evaluation episode: steps / ratio of the reference.
 stats summary using (strcol(1) eq "hra_reference" ? column(9) / column(12) : NaN) name "opt" nooutput
-agents = "hra_reference hra_configuration greatest_mass_mean nearest_neighbor_q greatest_mass_q"
+agents = "hra_reference hra_configuration hra_configuration_relabel greatest_mass_mean nearest_neighbor_q_relabel greatest_mass_q"
 pick(a, col) = strcol(1) eq a ? column(col) : NaN
 do for [t in "svg pngcairo"] {
   if (t eq "svg") { set terminal svg size 1000,550 dynamic font "sans,12"; set output out . "/fruit_hra.svg" }

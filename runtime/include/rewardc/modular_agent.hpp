@@ -887,12 +887,12 @@ class ModularAgent {
   // comment): for each value v of its relabel slot p but the one observed, in increasing order,
   // the transition from its state with v at p, by the action taken, to its next state with v
   // at p. Those rows differ from the real ones in p's digit, so the real next row the arbiter
-  // sums for the next choice is not among those updated here. relabel_previous_ and
-  // relabel_next_ hold the observations, p restored to what was observed after each module.
+  // sums for the next choice is not among those updated here. The states are the observed
+  // ones moved by p's digit weight (prepare_relabelling); the reward is read on relabel_next_,
+  // the next observation with v at p, restored to what was observed after each module.
   template <LearnerKind Kind>
   void learn_relabelled(auto g, std::int64_t i, std::size_t k, const auto& table,
-                        [[maybe_unused]] std::uint64_t state,
-                        [[maybe_unused]] std::uint64_t next_state, std::int32_t taken,
+                        std::uint64_t state, std::uint64_t next_state, std::int32_t taken,
                         bool terminal, bool ends, double constant) {
     const std::int32_t slot = relabel_slot_of(g, i, k);
     if (slot < 0) {
@@ -902,18 +902,16 @@ class ModularAgent {
     const RelabelSlot& r = relabels_[k];
     const auto p = std::size_t(slot);
     const std::int32_t observed = relabel_next_[p];
-    const Observation previous(relabel_previous_);
     const Observation next(relabel_next_);
     for (std::int32_t v = r.lowest; v < r.lowest + r.values; ++v) {
       if (v == observed) {
         continue;
       }
-      relabel_previous_[p] = v;
       relabel_next_[p] = v;
-      const std::uint64_t s = index_of(g, i, previous);
-      const std::uint64_t s_next = index_of(g, i, next);
-      assert(s != state && s_next != next_state &&
-             "a module's relabel slot is one of its state's digits");
+      // Unsigned arithmetic wraps, so a lower v moves the states down as it should.
+      const std::uint64_t shift = std::uint64_t(std::int64_t(v) - observed) * r.stride;
+      const std::uint64_t s = state + shift;
+      const std::uint64_t s_next = next_state + shift;
       const double reward =
           spec_reward(learner, double(modules_.reward(g, i, next, taken)), ends) + constant;
       const double target =
@@ -921,7 +919,6 @@ class ModularAgent {
       const std::size_t at = table.offset(i, s) + std::size_t(taken);
       td_update(learner, table.q[at], table.visits[at], target);
     }
-    relabel_previous_[p] = observed;
     relabel_next_[p] = observed;
   }
   std::int32_t relabel_slot_of([[maybe_unused]] auto g, [[maybe_unused]] std::int64_t i,
@@ -963,7 +960,28 @@ class ModularAgent {
                                       " values; relabelling learns from each of them on every "
                                       "step, and takes at most 64");
         }
-        relabels_[k] = {slot, sensor.lowest, std::int32_t(sensor.values)};
+        // A state is a mixed-radix number over the module's sensors (the ModuleSet contract), so
+        // a relabelled state is the observed one moved by the slot's digit weight: found here,
+        // once, from an observation at every slot's lowest value, and checked at every value.
+        std::vector<std::int32_t> probe(slot_count_);
+        for (std::size_t s = 0; s < slot_count_; ++s) {
+          probe[s] = layout_[s].lowest;
+        }
+        const std::uint64_t base = std::uint64_t(modules_.index(ref.group, ref.member, probe));
+        std::uint64_t stride = 0;
+        for (std::int32_t v = 1; v < std::int32_t(sensor.values); ++v) {
+          probe[std::size_t(slot)] = sensor.lowest + v;
+          const std::uint64_t at = std::uint64_t(modules_.index(ref.group, ref.member, probe));
+          if (v == 1) {
+            stride = at - base;
+          }
+          if (stride == 0 || at != base + std::uint64_t(v) * stride) {
+            throw std::invalid_argument(module + " ('" + sensor.name +
+                                        "') is not a digit of its state: the state does not "
+                                        "move by one step per value of it");
+          }
+        }
+        relabels_[k] = {slot, sensor.lowest, std::int32_t(sensor.values), stride};
         any = true;
       }
     }
@@ -1713,6 +1731,7 @@ class ModularAgent {
     std::int32_t slot = -1;
     std::int32_t lowest = 0;
     std::int32_t values = 0;
+    std::uint64_t stride = 0;  // the state's change per unit of the slot's value
   };
   std::vector<RelabelSlot> relabels_;
   std::vector<std::int32_t> relabel_previous_;
