@@ -554,6 +554,7 @@ void bind_agent(py::module_& m) {
       .def_property_readonly(
           "learner",
           [](const PythonAgent& a) { return std::string(learner_name(a.config().learner.kind)); })
+      .def_property_readonly("relabel", [](const PythonAgent& a) { return a.config().relabel; })
       .def_property_readonly("merged_modules", &PythonAgent::merged_modules)
       .def("report", &PythonAgent::report,
            "The decomposition the agent is built on, as rewardc.analyze returns it.")

@@ -11,6 +11,7 @@ from conftest import EXAMPLES, run_cli
 
 GRID = EXAMPLES / "gridworld.rwd"
 FRUIT = EXAMPLES / "fruit.rwd"
+FRUIT_RELABEL = EXAMPLES / "fruit_relabel.rwd"
 
 
 def cli_checkpoint(tmp_path, spec, env, steps, seed, *extra):
@@ -39,7 +40,10 @@ class PlainEnv:
     ("gridworld", GRID, 30000, 3, ["--alpha", "1", "--epsilon", "0.3"], dict(alpha=1, epsilon=0.3)),
     ("fruit", FRUIT, 20000, 5, ["--learner", "sarsa", "--arbiter", "greatest_mass"],
      dict(learner="sarsa", arbiter="greatest_mass")),
-], ids=["gridworld", "fruit"])
+    ("fruit", FRUIT_RELABEL, 20000, 5,
+     ["--learner", "mean", "--relabel", "--epsilon", "1", "--gamma", "0.99"],
+     dict(learner="mean", relabel=True, epsilon=1, gamma=0.99)),
+], ids=["gridworld", "fruit", "fruit_relabel"])
 def test_training_equals_rewardc_run_bit_for_bit(tmp_path, case, path):
     env_name, spec, steps, seed, flags, kwargs = case
     expected, summary = cli_checkpoint(tmp_path, spec, env_name, steps, seed, *flags)
@@ -249,6 +253,9 @@ def test_bad_calls_raise_clear_errors():
     (dict(merge="auto", max_merged_states=-5), "max_merged_states -5: expected an int"),
     (dict(merge="auto", max_merged_states=0), "max_merged_states 0: expected at least 1"),
     (dict(fit_weights=["2:x=1"]), "fit_weights needs approximate"),
+    (dict(relabel=True), "relabel: no module sees a static sensor"),
+    (dict(relabel=True, learner="sarsa"), "relabel needs learner q or mean, not sarsa"),
+    (dict(relabel=True, merge="auto"), "relabel and merge: merged modules are not relabelled"),
 ])
 def test_bad_agent_options(kwargs, message):
     with pytest.raises((ValueError, TypeError), match=message):
@@ -260,6 +267,8 @@ def test_agent_options_reach_the_agent():
                           seed=2 ** 64 - 1)
     assert agent.arbiter == "greatest_mass" and agent.learner == "sarsa"
     assert agent.seed == 2 ** 64 - 1
+    assert not agent.relabel
+    assert rewardc.Agent(FRUIT_RELABEL, relabel=True).relabel
     merging = rewardc.Agent(EXAMPLES / "gridworld_all.rwd", {"N": 3}, approximate=True,
                             merge="auto", alpha=1, epsilon=0.3)
     rewardc.train(rewardc.Environment("gridworld", EXAMPLES / "gridworld_all.rwd", {"N": 3}),

@@ -59,6 +59,14 @@ def test_compile_options():
                            arbiter="greatest_mass") == cli
     with pytest.raises(ValueError, match="learner"):
         rewardc.compile(spec, learner="monte_carlo")
+    relabel = EXAMPLES / "fruit_relabel.rwd"
+    cli = run_cli("compile", relabel, "-o", "-", "--relabel", "--learner", "mean").stdout
+    assert rewardc.compile(relabel, learner="mean", relabel=True) == cli
+    assert "config.relabel = true;" in cli
+    with pytest.raises(ValueError, match="relabel needs learner q or mean, not sarsa"):
+        rewardc.compile(relabel, learner="sarsa", relabel=True)
+    with pytest.raises(ValueError, match="relabel: no module sees a static sensor"):
+        rewardc.compile(spec, relabel=True)
 
 
 def test_check_summarizes_the_spec():
