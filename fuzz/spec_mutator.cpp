@@ -150,11 +150,11 @@ const std::vector<std::string> boundary_numbers = {
 
 // Tokens of the language, to insert where a token boundary is.
 const std::vector<std::string> language_tokens = {
-    "task", "const", "sensor", "action", "let", "reward", "bool", "latched", "depends", "on",
-    "if",   "then",  "elif",   "else",   "sum", "and",    "or",   "not",     "true",    "false",
-    "min",  "max",   "abs",    "(",      ")",   "[",      "]",    "{",       "}",       ",",
-    ";",    ":",     "=",      "==",     "!=",  "<",      "<=",   ">",       ">=",      "+",
-    "-",    "*",     "/",      "..",     " ",   "i",      "j",    "N",       "x"};
+    "task",  "const", "sensor", "action", "let",  "reward", "bool", "static", "latched", "depends",
+    "on",    "if",    "then",   "elif",   "else", "sum",    "and",  "or",     "not",     "true",
+    "false", "min",   "max",    "abs",    "(",    ")",      "[",    "]",      "{",       "}",
+    ",",     ";",     ":",      "=",      "==",   "!=",     "<",    "<=",     ">",       ">=",
+    "+",     "-",     "*",      "/",      "..",   " ",      "i",    "j",      "N",       "x"};
 
 // Wrappers that nest an expression one level more, and fragments that make a spec bigger.
 const std::vector<std::string> expression_fragments = {
