@@ -226,7 +226,7 @@ class ModularAgent {
     });
     in_episode_ = true;
     if (config_.relabel) [[unlikely]] {
-      std::copy(obs.begin(), obs.end(), relabel_previous_.begin());
+      std::copy(obs.begin(), obs.end(), relabel_start_.begin());
     }
     if (config_.merge.enabled) [[unlikely]] {
       resolve_merged(false);
@@ -729,17 +729,14 @@ class ModularAgent {
   [[gnu::noinline]] std::int32_t observe_relabelled(Observation next, bool terminated) {
     for (const RelabelSlot& r : relabels_) {
       const auto p = std::size_t(r.slot);
-      if (r.slot >= 0 && relabel_previous_[p] != next[p]) [[unlikely]] {
+      if (r.slot >= 0 && relabel_start_[p] != next[p]) [[unlikely]] {
         static_changed(p, next[p]);
       }
     }
     ++steps_;
     std::copy(next.begin(), next.end(), relabel_next_.begin());
-    const std::int32_t chosen = config_.arbitration.enabled
-                                    ? observe_as<true, true>(next, terminated)
-                                    : observe_as<false, true>(next, terminated);
-    std::copy(next.begin(), next.end(), relabel_previous_.begin());
-    return chosen;
+    return config_.arbitration.enabled ? observe_as<true, true>(next, terminated)
+                                       : observe_as<false, true>(next, terminated);
   }
 
   // The learners whose bootstrap does not depend on the next action (Q-learning, the mean):
@@ -891,9 +888,10 @@ class ModularAgent {
   // ones moved by p's digit weight (prepare_relabelling); the reward is read on relabel_next_,
   // the next observation with v at p, restored to what was observed after each module.
   template <LearnerKind Kind>
-  void learn_relabelled(auto g, std::int64_t i, std::size_t k, const auto& table,
-                        std::uint64_t state, std::uint64_t next_state, std::int32_t taken,
-                        bool terminal, bool ends, double constant) {
+  [[gnu::always_inline]] inline void learn_relabelled(auto g, std::int64_t i, std::size_t k,
+                                                      const auto& table, std::uint64_t state,
+                                                      std::uint64_t next_state, std::int32_t taken,
+                                                      bool terminal, bool ends, double constant) {
     const std::int32_t slot = relabel_slot_of(g, i, k);
     if (slot < 0) {
       return;
@@ -989,7 +987,7 @@ class ModularAgent {
       throw std::invalid_argument(
           "relabelling is on, and no module has a static sensor it can relabel");
     }
-    relabel_previous_.assign(slot_count_, 0);
+    relabel_start_.assign(slot_count_, 0);
     relabel_next_.assign(slot_count_, 0);
   }
   // Cold: the environment broke the promise relabelling learns by.
@@ -997,7 +995,7 @@ class ModularAgent {
                                                              std::int32_t now) const {
     throw std::logic_error("relabelling: the static sensor '" + layout_[p].name + "' (slot " +
                            std::to_string(p) + ") changed within an episode, from " +
-                           std::to_string(relabel_previous_[p]) + " to " + std::to_string(now) +
+                           std::to_string(relabel_start_[p]) + " to " + std::to_string(now) +
                            "; a relabel slot must be constant within an episode");
   }
 
@@ -1726,7 +1724,8 @@ class ModularAgent {
   std::vector<std::uint32_t> greedy_merged_row_;
 
   // Relabelled learning, when on: per module k its relabel slot (slot -1: none) and that
-  // slot's domain; the previous observation, and the next one as scratch.
+  // slot's domain and digit weight; the episode's first observation (a static slot must keep
+  // its value there), and the next observation as scratch for the relabelled rewards.
   struct RelabelSlot {
     std::int32_t slot = -1;
     std::int32_t lowest = 0;
@@ -1734,7 +1733,7 @@ class ModularAgent {
     std::uint64_t stride = 0;  // the state's change per unit of the slot's value
   };
   std::vector<RelabelSlot> relabels_;
-  std::vector<std::int32_t> relabel_previous_;
+  std::vector<std::int32_t> relabel_start_;
   std::vector<std::int32_t> relabel_next_;
 };
 
