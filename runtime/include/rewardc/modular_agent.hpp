@@ -135,6 +135,21 @@ concept FixedRelabelSlots = FixedShape<M> && HasRelabelSlots<M> && requires {
 template <ModuleSet Modules>
 class ModularAgent {
   static constexpr bool kFixedShape = FixedShape<Modules>;
+  // Whether any module can relabel: for module sets whose slots are constants (generated
+  // code), only if one of them names a slot, so that the relabelling code is compiled only
+  // into the agents that can run it (the constructor refuses relabel for the others).
+  static constexpr bool kMayRelabel = [] {
+    if constexpr (FixedRelabelSlots<Modules>) {
+      for (std::int32_t g = 0; g < Modules::group_count(); ++g) {
+        if (Modules::relabel_slot(g, 0) >= 0) {
+          return true;
+        }
+      }
+      return false;
+    } else {
+      return HasRelabelSlots<Modules>;
+    }
+  }();
   static constexpr std::int32_t kFixedActions = [] {
     if constexpr (FixedActionCount<Modules>) {
       return std::int32_t(Modules::action_count());
@@ -259,8 +274,10 @@ class ModularAgent {
     if (!in_episode_) {
       throw std::logic_error("observe() outside an episode: call begin_episode() first");
     }
-    if (config_.relabel) [[unlikely]] {
-      return observe_relabelled(next, terminated);
+    if constexpr (kMayRelabel) {
+      if (config_.relabel) [[unlikely]] {
+        return observe_relabelled(next, terminated);
+      }
     }
     ++steps_;
     if (config_.merge.enabled) [[unlikely]] {
