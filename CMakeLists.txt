@@ -35,6 +35,16 @@ target_compile_options(rewardc_options INTERFACE
   # Results must be bit-identical across builds: no fused multiply-add contraction.
   -ffp-contract=off)
 
+# Unity builds: each target's sources compiled in batches of up to 8 files, so that headers
+# are parsed and templates (the agents above all) instantiated once a batch instead of once a
+# file; with two cores this halves the build (docs/testing.md has the figures). Sources that
+# must stand alone say so with SKIP_UNITY_BUILD_INCLUSION.
+option(REWARDC_UNITY_BUILD "Compile each target's sources in batches (a unity build)" ON)
+if(REWARDC_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+endif()
+
 add_subdirectory(grammar)
 add_subdirectory(analyzer)
 add_subdirectory(runtime)

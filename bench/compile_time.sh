@@ -2,8 +2,8 @@
 # Issue 5: the time to compile the generated grid-world header for N = 10 and N = 10,000.
 # Generates both headers with a built rewardc, then times `c++ -std=c++20 -O2 -c` of a
 # translation unit that includes one, explicitly instantiates its Agent (every member, the
-# hot path included) and calls reward. Include directories are the build's: runtime/include
-# and Eigen (-ffp-contract=off too, as rewardc::runtime carries it).
+# hot path included) and calls reward. The include directory is the build's runtime/include
+# (-ffp-contract=off too, as rewardc::runtime carries it).
 #
 #   bench/compile_time.sh [path/to/rewardc]    (default: build-perf/driver/rewardc)
 #   RUNS=5 CXX=clang++ bench/compile_time.sh ...
@@ -43,7 +43,7 @@ TU
   for ((r = 1; r <= runs; ++r)); do
     TIMEFORMAT="  run $r: %R s wall, %U s user + %S s sys"
     time "$cxx" -std=c++20 -O2 -ffp-contract=off -Wall -Wextra -Wpedantic -Werror \
-      -I "$root/runtime/include" -isystem /usr/include/eigen3 \
+      -I "$root/runtime/include" \
       -c "$work/tu_$n.cpp" -o "$work/tu_$n.o"
   done
 done

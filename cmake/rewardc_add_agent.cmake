@@ -138,7 +138,7 @@ function(rewardc_add_agent target)
   add_dependencies(${target} rewardc_generate_${target})
   target_include_directories(${target} INTERFACE "$<BUILD_INTERFACE:${_dir}>")
   # rewardc::runtime, as the issue specifies: the header-only part (tables, learners,
-  # arbiters, ModularAgent), Eigen and -ffp-contract=off (bit-identical to the dynamic agent),
+  # arbiters, ModularAgent) and -ffp-contract=off (bit-identical to the dynamic agent),
   # plus the compiled environments an experiment runs the agent against. It is a static
   # library, so a program that uses no environment links none of them.
   target_link_libraries(${target} INTERFACE rewardc::runtime)

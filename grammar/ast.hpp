@@ -10,13 +10,9 @@
 #include <boost/optional.hpp>
 #include <boost/spirit/home/x3/support/ast/variant.hpp>
 
-namespace rewardc::ast {
+#include "grammar/span.hpp"
 
-// Byte offsets into the source text, [begin, end).
-struct Span {
-  std::uint32_t begin = 0;
-  std::uint32_t end = 0;
-};
+namespace rewardc::ast {
 
 // Base of every node the parser annotates with its span on success.
 struct Located {

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "grammar/ast.hpp"
 #include "grammar/source_file.hpp"
+#include "grammar/span.hpp"
 
 namespace rewardc::grammar {
 

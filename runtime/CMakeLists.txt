@@ -1,5 +1,5 @@
 # The runtime in two parts. The header-only part is all that generated agents need (tables,
-# learners, arbiters, agents): its include directory and Eigen. The compiled part holds the
+# learners, arbiters, agents): its include directory, nothing else. The compiled part holds the
 # environments, which experiments and `rewardc run` link; `rewardc::runtime` carries both.
 add_library(rewardc_runtime_headers INTERFACE)
 add_library(rewardc::runtime_headers ALIAS rewardc_runtime_headers)
@@ -7,7 +7,6 @@ target_include_directories(rewardc_runtime_headers INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
 target_compile_features(rewardc_runtime_headers INTERFACE cxx_std_20)
-target_link_libraries(rewardc_runtime_headers INTERFACE Eigen3::Eigen)
 # Same seed, same result: a consumer compiling generated agents must not fuse a * b + c into
 # an FMA, or its rewards and updates would differ in the last bit from the dynamic agent's.
 target_compile_options(rewardc_runtime_headers INTERFACE

@@ -4,6 +4,9 @@ include(Catch)
 # One Catch2 main for every test executable, compiled once.
 add_library(rewardc_catch_main STATIC catch_main.cpp)
 target_link_libraries(rewardc_catch_main PUBLIC Catch2::Catch2 PRIVATE rewardc::options)
+# Catch2's runner is 20 s of CPU at -O2 and runs no code under test: unoptimized and without
+# the sanitizers it builds in a few seconds, and the tests it links lose nothing.
+target_compile_options(rewardc_catch_main PRIVATE -O0 -fno-sanitize=all)
 
 # Helpers shared by the tests: running the rewardc binary, reading test data, random specs.
 add_library(rewardc_test_support STATIC support/files.cpp support/run_command.cpp

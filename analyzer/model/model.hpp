@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "grammar/ast.hpp"
+#include "grammar/span.hpp"
 
 namespace rewardc::analyzer {
 

@@ -8,8 +8,13 @@
 #include <vector>
 
 #include "analyzer/model/model.hpp"
-#include "grammar/ast.hpp"
 #include "grammar/diagnostics.hpp"
+
+// Declared only: a caller passes the parser's tree through, and need not compile the tree's
+// Boost variants for it (grammar/ast.hpp has the definition).
+namespace rewardc::ast {
+struct Spec;
+}
 
 namespace rewardc::analyzer {
 

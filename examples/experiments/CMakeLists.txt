@@ -14,8 +14,8 @@ target_include_directories(rewardc_experiments_statistics PUBLIC ${CMAKE_CURRENT
 target_link_libraries(rewardc_experiments_statistics PUBLIC rewardc::runtime_headers
   PRIVATE rewardc::options)
 
-set(_sources main.cpp sweep.cpp figure1.cpp figure3.cpp fruit.cpp fruit_hra.cpp grid_dynamic.cpp
-  approximate.cpp)
+set(_sources main.cpp sweep.cpp figure1.cpp figure1_results.cpp figure3.cpp fruit.cpp fruit_hra.cpp
+  grid_dynamic.cpp approximate.cpp)
 set(_agents "")
 set(REWARDC_GRID_DECLARATIONS "")
 set(REWARDC_GRID_CASES_HAS "")

@@ -15,6 +15,15 @@ namespace rewardc::experiments {
 // The learning settings every agent of every experiment shares (docs/experiments.md).
 AgentConfig base_config(const SweepOptions& options, std::uint64_t seed, std::uint64_t stream);
 
+// One of the agents an experiment compares, by the name its results carry.
+struct AgentKind {
+  std::string name;
+  bool monolithic = false;
+  ArbiterKind arbiter = ArbiterKind::nearest_neighbor;
+  LearnerKind learner = LearnerKind::q_learning;
+  bool merging = false;  // module merging, as `rewardc run --merge auto` (docs/merging.md)
+};
+
 struct Figure1Options {
   SweepOptions sweep;
   std::vector<std::int32_t> goals = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 20, 30, 40, 50};

@@ -67,14 +67,6 @@ class FruitBoard {
 
 static_assert(Environment<FruitBoard>);
 
-struct AgentKind {
-  std::string name;
-  bool monolithic = false;
-  ArbiterKind arbiter = ArbiterKind::nearest_neighbor;
-  LearnerKind learner = LearnerKind::q_learning;
-  bool merging = false;  // module merging, as `rewardc run --merge auto` (docs/merging.md)
-};
-
 std::vector<AgentKind> agent_kinds(bool merging) {
   std::vector<AgentKind> kinds;
   for (ArbiterKind arbiter :

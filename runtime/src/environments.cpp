@@ -2,6 +2,8 @@
 #include <rewardc/environments.hpp>
 
 #include <array>
+#include <stdexcept>
+#include <string>
 
 #include <rewardc/fruit.hpp>
 #include <rewardc/gridworld.hpp>
@@ -12,6 +14,18 @@ namespace rewardc {
 namespace {
 constexpr std::array<std::string_view, 3> names = {"gridworld", "sid", "fruit"};
 }  // namespace
+
+void check_step(std::string_view world, bool started, bool over, int action, int action_count) {
+  if (!started || over) {
+    throw std::logic_error(std::string(world) + (started
+                                                     ? ": step after the episode ended; call reset"
+                                                     : ": step before reset"));
+  }
+  if (action < 0 || action >= action_count) {
+    throw std::out_of_range(std::string(world) + ": action " + std::to_string(action) +
+                            " is not in 0 .. " + std::to_string(action_count - 1));
+  }
+}
 
 std::span<const std::string_view> environment_names() {
   return names;

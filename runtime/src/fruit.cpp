@@ -68,13 +68,7 @@ std::span<const std::int32_t> FruitWorld::reset(std::uint64_t seed) {
 }
 
 StepResult FruitWorld::step(int action) {
-  if (!started_ || over_) {
-    throw std::logic_error(started_ ? "fruit world: step after the episode ended; call reset"
-                                    : "fruit world: step before reset");
-  }
-  if (action < 0 || action >= action_count()) {
-    throw std::out_of_range("fruit world: action " + std::to_string(action) + " is not in 0 .. 3");
-  }
+  check_step("fruit world", started_, over_, action, action_count());
   position_ = grid_move(position_, action, size);
   observation_[0] = position_.x;
   observation_[1] = position_.y;

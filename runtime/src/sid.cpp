@@ -187,13 +187,7 @@ std::span<const std::int32_t> SidWorld::reset(std::uint64_t seed) {
 }
 
 StepResult SidWorld::step(int action) {
-  if (!started_ || over_) {
-    throw std::logic_error(started_ ? "SID: step after the episode ended; call reset"
-                                    : "SID: step before reset");
-  }
-  if (action < 0 || action >= action_count()) {
-    throw std::out_of_range("SID: action " + std::to_string(action) + " is not in 0 .. 5");
-  }
+  check_step("SID", started_, over_, action, action_count());
   const Motion motion = motions[static_cast<std::size_t>(action)];
   // Moves off the world's edge are clamped; the car may drive onto the sidewalk.
   car_ = std::clamp(car_ + motion.lateral, 0, config_.world_width - 1);

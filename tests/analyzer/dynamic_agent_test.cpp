@@ -1,6 +1,7 @@
 // The spec fingerprint that `rewardc run` writes into checkpoints, and the dynamic agent's
 // checkpoints in-process: what changes the fingerprint, what does not, and a round trip.
 #include <unistd.h>
+#include <algorithm>
 
 #include <filesystem>
 
@@ -93,14 +94,14 @@ TEST_CASE("a dynamic agent's checkpoint restores its tables, steps and RNG", "[f
   // Another spec's fingerprint is refused and leaves the agent as it was.
   CHECK_THROWS_AS(rewardc::load_checkpoint(fresh, path, print + 1), rewardc::CheckpointError);
   CHECK(fresh.steps() == 0);
-  CHECK(fresh.tables()[0].values().isZero());
+  CHECK(std::ranges::all_of(fresh.tables()[0].values(), [](float q) { return q == 0.0f; }));
   rewardc::load_checkpoint(fresh, path, print);
   std::filesystem::remove(path);
   CHECK(fresh.steps() == trained.steps());
   CHECK(fresh.rng() == trained.rng());
   REQUIRE(fresh.tables().size() == trained.tables().size());
-  CHECK(fresh.tables()[0].values() == trained.tables()[0].values());
-  CHECK(fresh.tables()[0].visit_counts() == trained.tables()[0].visit_counts());
+  CHECK(std::ranges::equal(fresh.tables()[0].values(), trained.tables()[0].values()));
+  CHECK(std::ranges::equal(fresh.tables()[0].visit_counts(), trained.tables()[0].visit_counts()));
   // From here the two agents act alike.
   for (std::uint64_t seed = 0; seed < 5; ++seed) {
     auto obs = env.reset(seed);

@@ -25,7 +25,7 @@ Names names(const Model& model, const std::vector<SlotId>& slots) {
   return out;
 }
 
-const char* header = "task t;\naction stay, go;\n";
+const char* two_actions = "task t;\naction stay, go;\n";
 
 DecomposeOptions with_arbiter(Arbiter arbiter) {
   DecomposeOptions options;
@@ -83,7 +83,7 @@ TEST_CASE("merge: SID's road and obstacle modules are a candidate, of 6^9 union 
 }
 
 TEST_CASE("merge: rewards of one sign over disjoint sensors are no candidate", "[merge]") {
-  std::string spec = std::string(header) +
+  std::string spec = std::string(two_actions) +
                      "sensor a : 0 .. 3 depends on a;\nsensor b : 0 .. 3 depends on b;\n"
                      "reward = a + 2 * b;\n";
   CHECK(require_analysis(spec).decomposition->merge_candidates.empty());
@@ -92,14 +92,14 @@ TEST_CASE("merge: rewards of one sign over disjoint sensors are no candidate", "
   CHECK(require_analysis(spec, with_arbiter(Arbiter::min_worst_loss))
             .decomposition->merge_candidates.empty());
   // Two penalties, likewise.
-  auto penalties = require_analysis(std::string(header) +
+  auto penalties = require_analysis(std::string(two_actions) +
                                     "sensor a : 0 .. 3 depends on a;\n"
                                     "sensor b : 0 .. 3 depends on b;\nreward = -a - b;\n");
   CHECK(penalties.decomposition->merge_candidates.empty());
 }
 
 TEST_CASE("merge: opposite signs, with the union of disjoint states", "[merge]") {
-  auto r = require_analysis(std::string(header) +
+  auto r = require_analysis(std::string(two_actions) +
                             "sensor a : 0 .. 3 depends on a;\nsensor b : 0 .. 4 depends on b;\n"
                             "reward = a - b;\n");
   const Decomposition& d = *r.decomposition;
@@ -113,7 +113,7 @@ TEST_CASE("merge: opposite signs, with the union of disjoint states", "[merge]")
 
 TEST_CASE("merge: a module of the action alone joins with no sensor of its own", "[merge]") {
   // A cost per move against a goal: under a maximum over modules the cost never wins.
-  auto r = require_analysis(std::string(header) +
+  auto r = require_analysis(std::string(two_actions) +
                                 "sensor a : 0 .. 3 depends on a;\n"
                                 "reward = a - 0.5 * (action == go);\n",
                             with_arbiter(Arbiter::nearest_neighbor));
@@ -129,7 +129,7 @@ TEST_CASE("merge: a module of the action alone joins with no sensor of its own",
 }
 
 TEST_CASE("merge: modules that see a common sensor", "[merge]") {
-  auto r = require_analysis(std::string(header) +
+  auto r = require_analysis(std::string(two_actions) +
                             "sensor x : 0 .. 4 depends on x;\n"
                             "sensor a : bool depends on x;\nsensor b : bool depends on x;\n"
                             "reward = a + b;\n");
@@ -148,7 +148,7 @@ TEST_CASE("merge: nearest neighbor ignores a module that never pays more than an
           "[merge]") {
   // a pays 0 .. 3, the other 4 .. 5: both non-negative, disjoint, yet the maximum always
   // follows the second.
-  std::string spec = std::string(header) +
+  std::string spec = std::string(two_actions) +
                      "sensor a : 0 .. 3 depends on a;\nsensor b : bool depends on b;\n"
                      "reward = a + (if b then 5 else 4);\n";
   auto r = require_analysis(spec);
@@ -163,7 +163,7 @@ TEST_CASE("merge: nearest neighbor ignores a module that never pays more than an
 }
 
 TEST_CASE("merge: a family is one side, with one candidate for two of its members", "[merge]") {
-  auto r = require_analysis(std::string(header) +
+  auto r = require_analysis(std::string(two_actions) +
                             "sensor x : 0 .. 2;\nsensor v[3] : bool latched depends on x;\n"
                             "sensor c : bool depends on c;\n"
                             "reward = sum(i : 0 .. 2) v[i] - c;\n");
@@ -196,7 +196,7 @@ TEST_CASE("merge: members that share with their neighbors only show a neighborin
           "[merge]") {
   // Member i sees a[i], b[i+1] and, through b[i+1]'s clause, a[i+1]: members 0 and 1 share
   // a[1], members 0 and 2 nothing.
-  auto r = require_analysis(std::string(header) +
+  auto r = require_analysis(std::string(two_actions) +
                             "sensor a[j : 4] : bool depends on a[j];\n"
                             "sensor b[j : 4] : bool depends on a[j];\n"
                             "reward = sum(i : 0 .. 2) a[i] * b[i + 1];\n");
@@ -214,12 +214,12 @@ TEST_CASE("merge: members that share with their neighbors only show a neighborin
 }
 
 TEST_CASE("merge: members of one sign over their own sensors are no candidate", "[merge]") {
-  auto r = require_analysis(std::string(header) +
+  auto r = require_analysis(std::string(two_actions) +
                             "sensor v[j : 3] : bool depends on v[j];\n"
                             "reward = sum(i : 0 .. 2) v[i];\n");
   REQUIRE(r.decomposition->families.size() == 1);
   CHECK(r.decomposition->merge_candidates.empty());
-  auto mixed = require_analysis(std::string(header) +
+  auto mixed = require_analysis(std::string(two_actions) +
                                 "sensor v[j : 3] : 0 .. 2 depends on v[j];\n"
                                 "reward = sum(i : 0 .. 2) (if v[i] == 0 then -1 else v[i]);\n");
   REQUIRE(mixed.decomposition->merge_candidates.size() == 1);
@@ -230,7 +230,7 @@ TEST_CASE("merge: members of one sign over their own sensors are no candidate", 
 TEST_CASE("merge: a union past 64 bits is counted as a logarithm", "[merge]") {
   DecomposeOptions options;
   options.max_states = std::uint64_t{1} << 40;
-  auto r = require_analysis(std::string(header) +
+  auto r = require_analysis(std::string(two_actions) +
                                 "sensor p[40] : bool depends on p;\n"
                                 "sensor q[40] : bool depends on q;\n"
                                 "reward = p[0] - q[0];\n",
@@ -246,7 +246,8 @@ TEST_CASE("merge: a union past 64 bits is counted as a logarithm", "[merge]") {
 }
 
 TEST_CASE("merge: past the side limit, candidates are not looked for", "[merge]") {
-  std::string spec = std::string(header) + "sensor s[k : 257] : bool depends on s[k];\nreward = ";
+  std::string spec =
+      std::string(two_actions) + "sensor s[k : 257] : bool depends on s[k];\nreward = ";
   for (int k = 0; k < 257; ++k) {
     spec += (k > 0 ? " + " : "") + ("s[" + std::to_string(k) + "] * " + std::to_string(k + 1));
   }
@@ -262,7 +263,8 @@ TEST_CASE("merge: past the side limit, candidates are not looked for", "[merge]"
 TEST_CASE("merge: past the candidate limit, the first are recorded and the rest counted",
           "[merge]") {
   // 46 goals that all see x by the paper's default: 46 * 45 / 2 = 1,035 pairs.
-  std::string spec = std::string(header) + "sensor g[46] : bool;\nsensor x : 0 .. 1;\nreward = ";
+  std::string spec =
+      std::string(two_actions) + "sensor g[46] : bool;\nsensor x : 0 .. 1;\nreward = ";
   for (int k = 0; k < 46; ++k) {
     spec += (k > 0 ? " + " : "") + ("g[" + std::to_string(k) + "]");
   }

@@ -11,7 +11,10 @@
 #include "analyzer/report/approximation_view.hpp"
 #include "analyzer/report/report.hpp"
 #include "tests/support/analysis.hpp"
+#include "tests/support/reports.hpp"
 
+using rewardc::testing::all_reports;
+using rewardc::testing::Reports;
 using namespace rewardc::analyzer;
 using rewardc::testing::require_analysis;
 using rewardc::testing::slot_named;
@@ -153,16 +156,8 @@ void apply(const Model& model, Decomposition& d, std::int32_t index) {
   d.merge_candidate_count = 0;
 }
 
-struct Reports {
-  std::string text;
-  nlohmann::json json;
-  std::string dot;
-};
-
 Reports reports(const Model& model, const Decomposition& d) {
-  rewardc::grammar::SourceFile source("test.rwd", spec);
-  return {report_text(model, d, source), nlohmann::json::parse(report_json(model, d, source)),
-          report_dot(model, d, source)};
+  return all_reports(model, d, rewardc::grammar::SourceFile("test.rwd", spec));
 }
 
 // The lines of a text report from the one starting with `first` to the next empty line.

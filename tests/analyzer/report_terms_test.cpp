@@ -10,24 +10,18 @@
 
 #include "analyzer/report/report.hpp"
 #include "tests/support/analysis.hpp"
+#include "tests/support/reports.hpp"
 
 using namespace rewardc::analyzer;
+using rewardc::testing::all_reports;
+using rewardc::testing::Reports;
 using rewardc::testing::require_analysis;
 
 namespace {
 
-struct Reports {
-  std::string text;
-  nlohmann::json json;
-  std::string dot;
-};
-
 Reports reports(const std::string& spec) {
   auto r = require_analysis(spec);
-  rewardc::grammar::SourceFile source("test.rwd", spec);
-  return {report_text(r.model, *r.decomposition, source),
-          nlohmann::json::parse(report_json(r.model, *r.decomposition, source)),
-          report_dot(r.model, *r.decomposition, source)};
+  return all_reports(r.model, *r.decomposition, rewardc::grammar::SourceFile("test.rwd", spec));
 }
 
 // The term lines of the text report, module after module, without the `terms` label.

@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tests/support/example_specs.hpp"
 #include "tests/support/files.hpp"
 #include "tests/support/golden.hpp"
 #include "tests/support/run_command.hpp"
@@ -22,22 +23,21 @@ using rewardc::testing::read_file;
 using rewardc::testing::relative;
 using rewardc::testing::run_rewardc;
 using rewardc::testing::source_path;
+using rewardc::testing::examples::gridworld;
+using rewardc::testing::examples::sid;
 
 namespace {
 
 namespace fs = std::filesystem;
-
-const std::string gridworld = source_path("examples/gridworld.rwd");
-const std::string sid = source_path("examples/sid.rwd");
 
 }  // namespace
 
 TEST_CASE("analyze: golden text and JSON reports of the examples", "[analyze]") {
   // The warnings a spec's report comes with are part of what its user reads: the taxi's and
   // the key-and-door task's constant step costs are reported, the others have none.
-  for (const char* name : {"gridworld", "sid", "sid_passing", "fruit", "taxi", "weighted_grid",
-                           "key_door", "robot_battery", "gridworld_all", "sid_coupled",
-                           "fruit_relabel"}) {
+  for (const char* name :
+       {"gridworld", "sid", "sid_passing", "fruit", "taxi", "weighted_grid", "key_door",
+        "robot_battery", "gridworld_all", "sid_coupled", "fruit_relabel"}) {
     DYNAMIC_SECTION(name) {
       std::string spec = source_path(std::string("examples/") + name + ".rwd");
       auto text = run_rewardc({"analyze", spec});

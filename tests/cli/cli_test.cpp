@@ -3,18 +3,14 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tests/support/example_specs.hpp"
 #include "tests/support/run_command.hpp"
 
 using rewardc::testing::run_rewardc;
 using rewardc::testing::source_path;
-
-namespace {
-
-const std::string gridworld = source_path("examples/gridworld.rwd");
-const std::string sid = source_path("examples/sid.rwd");
-const std::string fruit = source_path("examples/fruit.rwd");
-
-}  // namespace
+using rewardc::testing::examples::fruit;
+using rewardc::testing::examples::gridworld;
+using rewardc::testing::examples::sid;
 
 TEST_CASE("check accepts the three examples with a one-line summary") {
   auto grid = run_rewardc({"check", gridworld});

@@ -12,6 +12,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "tests/support/example_specs.hpp"
 #include "tests/support/files.hpp"
 #include "tests/support/run_command.hpp"
 
@@ -19,6 +20,9 @@ using rewardc::testing::read_file;
 using rewardc::testing::run_command;
 using rewardc::testing::run_rewardc;
 using rewardc::testing::source_path;
+using rewardc::testing::TempDir;
+using rewardc::testing::examples::gridworld;
+using rewardc::testing::examples::sid;
 
 namespace {
 
@@ -35,18 +39,6 @@ std::size_t file_count(const fs::path& dir) {
   }
   return n;
 }
-
-struct TempDir {
-  fs::path path;
-  explicit TempDir(const std::string& name) : path(fs::temp_directory_path() / name) {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-};
-
-const std::string gridworld = source_path("examples/gridworld.rwd");
-const std::string sid = source_path("examples/sid.rwd");
 
 }  // namespace
 

@@ -19,6 +19,8 @@
 #include "rewardc/checkpoint.hpp"
 #include "rewardc/modular_agent.hpp"
 #include "tests/support/analysis.hpp"
+#include "tests/support/example_specs.hpp"
+#include "tests/support/files.hpp"
 #include "tests/support/run_command.hpp"
 
 using rewardc::testing::CommandResult;
@@ -26,27 +28,15 @@ using rewardc::testing::read_source_file;
 using rewardc::testing::require_analysis;
 using rewardc::testing::run_rewardc;
 using rewardc::testing::source_path;
+using rewardc::testing::TempDir;
+using rewardc::testing::examples::gridworld;
+using rewardc::testing::examples::sid;
 
 namespace {
 
 namespace fs = std::filesystem;
 
-const std::string gridworld = source_path("examples/gridworld.rwd");
-const std::string sid = source_path("examples/sid.rwd");
 const std::vector<std::string> grid_actions = {"up", "down", "left", "right"};
-
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    path = fs::temp_directory_path() / ("rewardc_explain_test_" + std::to_string(::getpid()));
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    fs::remove_all(path, ignored);
-  }
-  std::string file(const std::string& name) const { return (path / name).string(); }
-};
 
 // Trained once per test process: the small grid world (2 goals on 5 x 5) and SID.
 const TempDir& dir() {

@@ -13,20 +13,22 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/support/example_specs.hpp"
+#include "tests/support/files.hpp"
 #include "tests/support/run_command.hpp"
 
 using rewardc::testing::CommandResult;
 using rewardc::testing::run_rewardc;
 using rewardc::testing::source_path;
+using rewardc::testing::TempDir;
+using rewardc::testing::examples::fruit;
+using rewardc::testing::examples::gridworld;
+using rewardc::testing::examples::sid;
+using rewardc::testing::examples::sid_passing;
 
 namespace {
 
 namespace fs = std::filesystem;
-
-const std::string gridworld = source_path("examples/gridworld.rwd");
-const std::string sid = source_path("examples/sid.rwd");
-const std::string sid_passing = source_path("examples/sid_passing.rwd");
-const std::string fruit = source_path("examples/fruit.rwd");
 
 // A small grid world: 2 goals on 5 x 5, learned in a few thousand steps.
 std::vector<std::string> small_grid(std::vector<std::string> more = {}) {
@@ -44,20 +46,6 @@ nlohmann::json run_json(const std::vector<std::string>& args) {
   REQUIRE(r.exit_code == 0);
   return nlohmann::json::parse(r.out);
 }
-
-// A directory of its own per test process, removed at the end.
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    path = fs::temp_directory_path() / ("rewardc_run_test_" + std::to_string(::getpid()));
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    fs::remove_all(path, ignored);
-  }
-  std::string file(const std::string& name) const { return (path / name).string(); }
-};
 
 std::string read_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

@@ -6,15 +6,15 @@
 #include <utility>
 #include <vector>
 
+#include "tests/support/example_specs.hpp"
 #include "tests/support/run_command.hpp"
 
 using rewardc::testing::CommandResult;
 using rewardc::testing::run_rewardc;
 using rewardc::testing::source_path;
+using rewardc::testing::examples::gridworld;
 
 namespace {
-
-const std::string gridworld = source_path("examples/gridworld.rwd");
 
 struct Case {
   std::vector<std::string> args;

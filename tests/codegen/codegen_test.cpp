@@ -338,7 +338,7 @@ void run_side_by_side(GeneratedAgent& gen, Dynamic& dyn, Env& env_gen, Env& env_
     REQUIRE(qg.size() == qd.size());
     CHECK(std::memcmp(qg.data(), qd.data(), sizeof(float) * static_cast<std::size_t>(qg.size())) ==
           0);
-    CHECK(gen.tables()[t].visit_counts() == dyn.tables()[t].visit_counts());
+    CHECK(std::ranges::equal(gen.tables()[t].visit_counts(), dyn.tables()[t].visit_counts()));
   }
   CHECK(gen.rng().state() == dyn.rng().state());
 }
@@ -695,8 +695,11 @@ TEST_CASE("a generated agent relabels exactly as the dynamic agent does", "[code
           a = without.observe(ra.observation, false);
           b = with.observe(rb.observation, false);
         }
-        const auto changed_without = (without.tables()[0].values().array() != 0.0f).count();
-        const auto changed_with = (with.tables()[0].values().array() != 0.0f).count();
+        const auto changed = [](const auto& table) {
+          return std::ranges::count_if(table.values(), [](float q) { return q != 0.0f; });
+        };
+        const auto changed_without = changed(without.tables()[0]);
+        const auto changed_with = changed(with.tables()[0]);
         CHECK(changed_with > changed_without);
       }
     }

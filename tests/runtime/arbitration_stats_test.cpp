@@ -12,47 +12,15 @@
 #include <rewardc/modular_agent.hpp>
 #include <rewardc/monolithic_agent.hpp>
 
+#include "ranged_tasks.hpp"
 #include "test_mdp.hpp"
 
 using namespace rewardc;
+using rewardc::test::conflict_task;
+using rewardc::test::penalty_task;
+using rewardc::test::RangedModules;
 
 namespace {
-
-// The test MDPs' module set with the reward ranges the statistics scale by.
-struct RangedModules : test::MdpModules {
-  std::vector<RewardRange> ranges;
-  RewardRange reward_range(std::int32_t, std::int64_t i) const { return ranges[std::size_t(i)]; }
-};
-static_assert(HasRewardRanges<RangedModules>);
-
-// One state, two actions; gamma 0.5. Module 0 pays 1 for action 0: Q0 = (2, 1). Module 1 pays
-// -3 for action 0 and -4 for action 1: Q1 = (-6, -7). Both wish for action 0, so its loss is
-// 0; its spec reward, 1 - 3 = -2, is a penalty against the reward's range [-4, -2] (scale 4,
-// -2 < -0.1 x 4). Under nearest neighbor module 0 decides, valuing action 0 at 2: a surprise.
-// Under greatest mass module 1 decides too, and foresees it (-6 < -0.1 x 4).
-RangedModules penalty_task() {
-  RangedModules m;
-  m.state_count = 1;
-  m.actions = 2;
-  m.rewards = {[](int, int a) { return a == 0 ? 1.0 : 0.0; },
-               [](int, int a) { return a == 0 ? -3.0 : -4.0; }};
-  m.ranges = {{0.0, 1.0}, {-4.0, -3.0}};
-  return m;
-}
-
-// One state, two actions, gamma 0.5. Module 0 as above, Q0 = (2, 1); module 1 pays -3 for
-// action 0 and nothing else: Q1 = (-3, 0). Nearest neighbor follows module 0 to action 0;
-// module 1 gives up 3 of its value scale 6. Greatest mass (sums -1, 1) takes action 1;
-// module 0 gives up 1 of its 2.
-RangedModules conflict_task() {
-  RangedModules m;
-  m.state_count = 1;
-  m.actions = 2;
-  m.rewards = {[](int, int a) { return a == 0 ? 1.0 : 0.0; },
-               [](int, int a) { return a == 0 ? -3.0 : 0.0; }};
-  m.ranges = {{0.0, 1.0}, {-3.0, 0.0}};
-  return m;
-}
 
 AgentConfig stats_config(ArbiterKind arbiter, LearnerKind learner, std::uint64_t warmup) {
   AgentConfig c;
@@ -74,8 +42,7 @@ void train_at_fixed_point(Agent& agent, const std::array<std::array<float, 2>, 2
       agent.tables()[0].q(i, 0, a) = q[std::size_t(i)][std::size_t(a)];
     }
   }
-  const test::Mdp one_state{1, 2, {1, 1}, {false}};
-  test::train(agent, one_state, 0, std::uint64_t(steps), cap, 1);
+  test::train(agent, test::one_state, 0, std::uint64_t(steps), cap, 1);
 }
 
 }  // namespace
@@ -169,18 +136,10 @@ TEST_CASE("arbitration statistics: only the arbiter's own choices are measured")
 TEST_CASE("arbitration statistics change no action, table or draw") {
   // Two goals on a line of 6 cells, one at each end, and a step cost: every arbiter and
   // learner, with exploration, conflicts and achievements.
-  RangedModules m;
-  m.state_count = 6;
-  m.actions = 2;
-  m.rewards = {[](int n, int) { return n == 0 ? 1.0 : 0.0; },
-               [](int n, int) { return n == 5 ? 2.0 : 0.0; },
-               [](int, int a) { return a == 0 ? -0.25 : -0.5; }};
-  m.ranges = {{0.0, 1.0}, {0.0, 2.0}, {-0.5, -0.25}};
+  RangedModules m = test::two_goals_on_a_line();
   const test::Mdp line = test::chain(6);
-  for (ArbiterKind arbiter :
-       {ArbiterKind::nearest_neighbor, ArbiterKind::greatest_mass, ArbiterKind::min_worst_loss}) {
-    for (LearnerKind learner : {LearnerKind::q_learning, LearnerKind::sarsa,
-                                LearnerKind::global_greedy, LearnerKind::mean}) {
+  for (ArbiterKind arbiter : test::every_arbiter) {
+    for (LearnerKind learner : test::every_learner) {
       INFO(arbiter_name(arbiter) << " " << learner_name(learner));
       AgentConfig off;
       off.arbiter = arbiter;

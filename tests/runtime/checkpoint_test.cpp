@@ -12,7 +12,9 @@
 #include <rewardc/monolithic_agent.hpp>
 
 #include "test_mdp.hpp"
+#include "tests/support/files.hpp"
 
+using rewardc::testing::TempDir;
 using namespace rewardc;
 using namespace rewardc::test;
 namespace fs = std::filesystem;
@@ -30,14 +32,14 @@ AgentConfig config(std::uint64_t seed) {
   return c;
 }
 
-using Agent = ModularAgent<MdpModules>;
-Agent make_agent(std::uint64_t seed) {
-  return Agent(MdpModules{5, 2, {right_end, left_end}}, {{"s", 5, 0}}, config(seed));
+using MdpAgent = ModularAgent<MdpModules>;
+MdpAgent make_agent(std::uint64_t seed) {
+  return MdpAgent(MdpModules{5, 2, {right_end, left_end}}, {{"s", 5, 0}}, config(seed));
 }
 
 struct Snapshot {
-  std::vector<QMatrix> values;
-  std::vector<VisitMatrix> visits;
+  std::vector<std::vector<float>> values;
+  std::vector<std::vector<std::uint32_t>> visits;
   Rng::State rng;
   std::uint64_t steps;
   bool operator==(const Snapshot&) const = default;
@@ -46,23 +48,13 @@ template <class A>
 Snapshot snapshot(const A& agent) {
   Snapshot s;
   for (const QTable& t : agent.tables()) {
-    s.values.push_back(t.values());
-    s.visits.push_back(t.visit_counts());
+    s.values.emplace_back(t.values().begin(), t.values().end());
+    s.visits.emplace_back(t.visit_counts().begin(), t.visit_counts().end());
   }
   s.rng = agent.rng().state();
   s.steps = agent.steps();
   return s;
 }
-
-struct TempDir {
-  fs::path path =
-      fs::temp_directory_path() / ("rewardc_checkpoint_test_" + std::to_string(::getpid()));
-  TempDir() {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-};
 
 std::vector<char> bytes_of(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -76,7 +68,7 @@ void write_bytes(const fs::path& p, const std::vector<char>& data) {
 // Loading `file` into a trained agent fails with a message naming the path and `reason`,
 // and the agent is exactly as before.
 void refused(const fs::path& file, std::uint64_t fingerprint, const std::string& reason) {
-  Agent victim = make_agent(77);
+  MdpAgent victim = make_agent(77);
   train(victim, chain(5), 0, 500, 30, 8);
   const Snapshot before = snapshot(victim);
   try {
@@ -96,7 +88,7 @@ void refused(const fs::path& file, std::uint64_t fingerprint, const std::string&
 TEST_CASE("a checkpoint round trip restores tables, counts, steps and RNG") {
   TempDir dir;
   const fs::path file = dir.path / "agent.ckpt";
-  Agent trained = make_agent(1);
+  MdpAgent trained = make_agent(1);
   train(trained, chain(5), 0, 3000, 30, 2);
   save_checkpoint(trained, file.string(), 0xfeedULL);
   // Nothing but the checkpoint is left in the directory.
@@ -105,7 +97,7 @@ TEST_CASE("a checkpoint round trip restores tables, counts, steps and RNG") {
   // + 16 for no merged module and no merged row.
   CHECK(fs::file_size(file) == 32 + 8 + 8 + 16 + 8 + 32 + 10 * 2 * 8 + 16);
 
-  Agent restored = make_agent(99);
+  MdpAgent restored = make_agent(99);
   CHECK_FALSE(snapshot(restored) == snapshot(trained));
   load_checkpoint(restored, file.string(), 0xfeedULL);
   CHECK(snapshot(restored) == snapshot(trained));
@@ -118,7 +110,7 @@ TEST_CASE("a checkpoint round trip restores tables, counts, steps and RNG") {
 
   // Saving over an existing checkpoint replaces it.
   save_checkpoint(trained, file.string(), 0xfeedULL);
-  Agent again = make_agent(5);
+  MdpAgent again = make_agent(5);
   load_checkpoint(again, file.string(), 0xfeedULL);
   CHECK(snapshot(again) == snapshot(trained));
 }
@@ -128,7 +120,7 @@ TEST_CASE("a monolithic agent round-trips too") {
   const fs::path file = dir.path / "mono.ckpt";
   MonolithicAgent a({{"x", 3, 0}, {"y", 4, -2}}, 3, config(1));
   a.tables()[0].q(0, 7, 2) = 1.25f;
-  a.tables()[0].visit_counts()(11, 0) = 9;
+  a.tables()[0].visit_row(0, 11)[0] = 9;
   a.set_steps(42);
   a.rng().next();
   save_checkpoint(a, file.string(), 7);
@@ -141,14 +133,14 @@ TEST_CASE("a monolithic agent round-trips too") {
 TEST_CASE("checkpoints of another spec or shape are refused") {
   TempDir dir;
   const fs::path file = dir.path / "agent.ckpt";
-  Agent trained = make_agent(1);
+  MdpAgent trained = make_agent(1);
   train(trained, chain(5), 0, 1000, 30, 2);
   save_checkpoint(trained, file.string(), 0xfeedULL);
   refused(file, 0xbeefULL, "written for another spec");
 
   // Same fingerprint, other shapes: one module instead of two.
   const fs::path one = dir.path / "one.ckpt";
-  Agent single(MdpModules{5, 2, {right_end}}, {{"s", 5, 0}}, config(1));
+  MdpAgent single(MdpModules{5, 2, {right_end}}, {{"s", 5, 0}}, config(1));
   save_checkpoint(single, one.string(), 0xfeedULL);
   refused(one, 0xfeedULL, "table 0 is 5 x 2 in the file, 10 x 2 in the agent");
   const fs::path mono = dir.path / "mono.ckpt";
@@ -160,7 +152,7 @@ TEST_CASE("checkpoints of another spec or shape are refused") {
 TEST_CASE("truncated, corrupted and missing checkpoints are refused") {
   TempDir dir;
   const fs::path good = dir.path / "agent.ckpt";
-  Agent trained = make_agent(1);
+  MdpAgent trained = make_agent(1);
   train(trained, chain(5), 0, 1000, 30, 2);
   save_checkpoint(trained, good.string(), 0xfeedULL);
   const std::vector<char> data = bytes_of(good);
@@ -202,14 +194,14 @@ TEST_CASE("truncated, corrupted and missing checkpoints are refused") {
 
   refused(dir.path / "missing.ckpt", 0xfeedULL, "cannot open");
   // The good file still loads after all that.
-  Agent fresh = make_agent(3);
+  MdpAgent fresh = make_agent(3);
   load_checkpoint(fresh, good.string(), 0xfeedULL);
   CHECK(snapshot(fresh) == snapshot(trained));
 }
 
 TEST_CASE("a checkpoint that cannot be written leaves no file behind") {
   TempDir dir;
-  Agent agent = make_agent(1);
+  MdpAgent agent = make_agent(1);
   const fs::path nowhere = dir.path / "no_such_dir" / "agent.ckpt";
   CHECK_THROWS_AS(save_checkpoint(agent, nowhere.string(), 1), CheckpointError);
   CHECK(std::distance(fs::directory_iterator(dir.path), fs::directory_iterator()) == 0);
@@ -220,7 +212,7 @@ TEST_CASE("a checkpoint that cannot be written leaves no file behind") {
 TEST_CASE("a version 1 checkpoint still loads") {
   TempDir dir;
   const fs::path file = dir.path / "agent.ckpt";
-  Agent trained = make_agent(1);
+  MdpAgent trained = make_agent(1);
   train(trained, chain(5), 0, 1000, 30, 2);
   save_checkpoint(trained, file.string(), 0xfeedULL);
   std::vector<char> data = bytes_of(file);
@@ -237,7 +229,7 @@ TEST_CASE("a version 1 checkpoint still loads") {
   put(24, hash.hash, 8);
   const fs::path old = dir.path / "old.ckpt";
   write_bytes(old, data);
-  Agent restored = make_agent(7);
+  MdpAgent restored = make_agent(7);
   load_checkpoint(restored, old.string(), 0xfeedULL);
   CHECK(snapshot(restored) == snapshot(trained));
   // Version 1 with the merged section's bytes is malformed.
@@ -248,7 +240,7 @@ TEST_CASE("a version 1 checkpoint still loads") {
   put(8, 1, 4);
   put(24, again.hash, 8);
   write_bytes(old, data);
-  Agent victim = make_agent(7);
+  MdpAgent victim = make_agent(7);
   CHECK_THROWS_WITH(load_checkpoint(victim, old.string(), 0xfeedULL),
                     Catch::Contains("bytes of tables, their shapes need"));
 }

@@ -17,6 +17,14 @@
 
 namespace rewardc::testing {
 
+// The grid worlds' actions as the ints an environment's step takes.
+namespace grid_moves {
+constexpr int up = static_cast<int>(GridAction::up);
+constexpr int down = static_cast<int>(GridAction::down);
+constexpr int left = static_cast<int>(GridAction::left);
+constexpr int right = static_cast<int>(GridAction::right);
+}  // namespace grid_moves
+
 // The first move of a shortest path from `from` to `to` on the grid worlds' board.
 inline int toward(Cell from, Cell to) {
   if (from.x < to.x) {

@@ -23,13 +23,9 @@ using rewardc::Rng;
 using rewardc::testing::load_example;
 using rewardc::testing::random_episode;
 using rewardc::testing::toward;
+using namespace rewardc::testing::grid_moves;
 
 namespace {
-
-constexpr int up = static_cast<int>(GridAction::up);
-constexpr int down = static_cast<int>(GridAction::down);
-constexpr int left = static_cast<int>(GridAction::left);
-constexpr int right = static_cast<int>(GridAction::right);
 
 bool is_fruit_cell(Cell c) {
   return std::find(FruitWorld::fruit_cells.begin(), FruitWorld::fruit_cells.end(), c) !=

@@ -21,15 +21,7 @@ using rewardc::Rng;
 using rewardc::testing::load_example;
 using rewardc::testing::random_episode;
 using rewardc::testing::toward;
-
-namespace {
-
-constexpr int up = static_cast<int>(GridAction::up);
-constexpr int down = static_cast<int>(GridAction::down);
-constexpr int left = static_cast<int>(GridAction::left);
-constexpr int right = static_cast<int>(GridAction::right);
-
-}  // namespace
+using namespace rewardc::testing::grid_moves;
 
 TEST_CASE("gridworld: the layout is the spec's, slot for slot") {
   GridWorld env;

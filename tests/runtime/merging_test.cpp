@@ -16,44 +16,18 @@
 #include <rewardc/checkpoint.hpp>
 #include <rewardc/modular_agent.hpp>
 
+#include "ranged_tasks.hpp"
 #include "test_mdp.hpp"
 
 using namespace rewardc;
+using rewardc::test::conflict_task;
+using rewardc::test::one_state;
+using rewardc::test::penalty_task;
+using rewardc::test::RangedModules;
 
 namespace {
 
-struct RangedModules : test::MdpModules {
-  std::vector<RewardRange> ranges;
-  RewardRange reward_range(std::int32_t, std::int64_t i) const { return ranges[std::size_t(i)]; }
-};
 using Agent = ModularAgent<RangedModules>;
-
-// One state, two actions, gamma 0.5 (arbitration_stats_test.cpp's conflict task). Module 0
-// pays 1 for action 0: Q0* = (2, 1). Module 1 pays -3 for action 0: Q1* = (-3, 0). Nearest
-// neighbor follows module 0 to action 0, where module 1 gives up 3 of its value scale 6; the
-// summed reward (-2, 0) wants action 1.
-RangedModules conflict_task() {
-  RangedModules m;
-  m.state_count = 1;
-  m.actions = 2;
-  m.rewards = {[](int, int a) { return a == 0 ? 1.0 : 0.0; },
-               [](int, int a) { return a == 0 ? -3.0 : 0.0; }};
-  m.ranges = {{0.0, 1.0}, {-3.0, 0.0}};
-  return m;
-}
-
-// One state: module 0 pays 1 for action 0, module 1 pays -3 for action 0 and -4 for action 1
-// (Q1* = (-6, -7)). Both wish for action 0 (no loss); its spec reward -2 is a penalty that
-// nearest neighbor's decider, module 0, values at 2: a surprise.
-RangedModules penalty_task() {
-  RangedModules m;
-  m.state_count = 1;
-  m.actions = 2;
-  m.rewards = {[](int, int a) { return a == 0 ? 1.0 : 0.0; },
-               [](int, int a) { return a == 0 ? -3.0 : -4.0; }};
-  m.ranges = {{0.0, 1.0}, {-4.0, -3.0}};
-  return m;
-}
 
 AgentConfig merge_config(ArbiterKind arbiter, LearnerKind learner, std::uint64_t warmup) {
   AgentConfig c;
@@ -73,8 +47,6 @@ void set_rows(Agent& agent, const std::array<std::array<float, 2>, 2>& q) {
     }
   }
 }
-
-const test::Mdp one_state{1, 2, {1, 1, 1, 1}, {false}};
 
 }  // namespace
 
@@ -218,18 +190,10 @@ TEST_CASE("merging: the bound on merged states refuses marks and counts them") {
 }
 
 TEST_CASE("merging with nothing marked changes no action, table or draw") {
-  RangedModules m;
-  m.state_count = 6;
-  m.actions = 2;
-  m.rewards = {[](int n, int) { return n == 0 ? 1.0 : 0.0; },
-               [](int n, int) { return n == 5 ? 2.0 : 0.0; },
-               [](int, int a) { return a == 0 ? -0.25 : -0.5; }};
-  m.ranges = {{0.0, 1.0}, {0.0, 2.0}, {-0.5, -0.25}};
+  RangedModules m = test::two_goals_on_a_line();
   const test::Mdp line = test::chain(6);
-  for (ArbiterKind arbiter :
-       {ArbiterKind::nearest_neighbor, ArbiterKind::greatest_mass, ArbiterKind::min_worst_loss}) {
-    for (LearnerKind learner : {LearnerKind::q_learning, LearnerKind::sarsa,
-                                LearnerKind::global_greedy, LearnerKind::mean}) {
+  for (ArbiterKind arbiter : test::every_arbiter) {
+    for (LearnerKind learner : test::every_learner) {
       INFO(arbiter_name(arbiter) << " " << learner_name(learner));
       AgentConfig off;
       off.arbiter = arbiter;

@@ -13,7 +13,9 @@
 #include <rewardc/modular_agent.hpp>
 
 #include "relabel_world.hpp"
+#include "small_worlds.hpp"
 #include "test_mdp.hpp"
+#include "tests/support/tables.hpp"
 
 // Counts every allocation of the test program, to show a step allocates nothing.
 namespace {
@@ -44,6 +46,8 @@ std::atomic<std::uint64_t> allocations{0};
 }
 
 using namespace rewardc;
+using rewardc::test::bitwise_equal;
+using rewardc::test::total_visits;
 
 namespace {
 
@@ -97,9 +101,7 @@ struct Grid {
   }
   // Returns terminated; sets truncated after 40 steps.
   bool step(std::int32_t a, bool& truncated) {
-    const std::array<int, 4> dx{0, 0, -1, 1}, dy{1, -1, 0, 0};
-    obs[0] = std::clamp(obs[0] + dx[std::size_t(a)], 0, 3);
-    obs[1] = std::clamp(obs[1] + dy[std::size_t(a)], 0, 3);
+    test::move_on_4x4(obs[0], obs[1], a);
     mark();
     truncated = ++t == 40;
     return obs[2] && obs[3];
@@ -117,28 +119,7 @@ AgentConfig grid_config(std::uint64_t seed) {
 
 std::vector<std::int32_t> run(ModularAgent<GridModules>& agent, std::uint64_t seed, int steps) {
   Grid env(seed);
-  std::vector<std::int32_t> actions;
-  actions.reserve(std::size_t(steps));
-  agent.begin_episode(env.reset());
-  for (int i = 0; i < steps; ++i) {
-    const std::int32_t a = agent.act();
-    actions.push_back(a);
-    bool truncated = false;
-    const bool terminated = env.step(a, truncated);
-    agent.observe(env.obs, terminated);
-    if (terminated || truncated) {
-      agent.begin_episode(env.reset());
-    }
-  }
-  return actions;
-}
-
-bool bitwise_equal(const QTable& a, const QTable& b) {
-  return a.rows() == b.rows() && a.actions() == b.actions() &&
-         std::memcmp(a.values().data(), b.values().data(),
-                     std::size_t(a.values().size()) * sizeof(float)) == 0 &&
-         std::memcmp(a.visit_counts().data(), b.visit_counts().data(),
-                     std::size_t(a.visit_counts().size()) * sizeof(std::uint32_t)) == 0;
+  return test::run_steps(agent, env, steps);
 }
 
 }  // namespace
@@ -176,7 +157,7 @@ TEST_CASE("the agent lays out one table per group") {
   CHECK(agent.module(2).group == 1);
   // Member 1's row for state s is row 32 + s of the family's block.
   agent.tables()[0].q(1, 5, 2) = 7;
-  CHECK(agent.tables()[0].values()(37, 2) == 7.0f);
+  CHECK(agent.tables()[0].values()[37 * 4 + 2] == 7.0f);
 }
 
 TEST_CASE("a layout mismatch is refused with the first differing sensor") {
@@ -231,17 +212,20 @@ TEST_CASE("an achieved module's last update is terminal, then it neither learns 
   CHECK_FALSE(agent.module_voting(0));
   CHECK(agent.module_voting(1));
 
-  const QMatrix goal_zero_before = goals.values().topRows(32);
-  const VisitMatrix goal_zero_visits = goals.visit_counts().topRows(32);
+  const auto first_rows = [&goals](auto all) {
+    return std::vector(all.begin(), all.begin() + 32 * goals.actions());
+  };
+  const std::vector<float> goal_zero_before = first_rows(goals.values());
+  const std::vector<std::uint32_t> goal_zero_visits = first_rows(goals.visit_counts());
   std::array<std::int32_t, 4> here = reached;
   for (int i = 0; i < 6; ++i) {
     here[0] = std::min(here[0] + 1, 3);  // walk right along y = 3
     agent.observe(here, false);
     CHECK_FALSE(agent.module_voting(0));
   }
-  CHECK(goals.values().topRows(32) == goal_zero_before);
-  CHECK(goals.visit_counts().topRows(32) == goal_zero_visits);
-  CHECK(agent.tables()[1].visit_counts().sum() == 7);  // the others went on learning
+  CHECK(first_rows(goals.values()) == goal_zero_before);
+  CHECK(first_rows(goals.visit_counts()) == goal_zero_visits);
+  CHECK(total_visits(agent.tables()[1]) == 7);  // the others went on learning
 
   // A new episode brings it back; one that starts achieved keeps it out.
   agent.begin_episode(start);
@@ -386,7 +370,7 @@ TEST_CASE("a step allocates nothing") {
     no_allocation(generated);
     ModularAgent dynamic(test::relabel::Dynamic{}, test::relabel::layout(), config);
     no_allocation(dynamic);
-    CHECK(generated.tables()[0].visit_counts().sum() > 2000);
+    CHECK(total_visits(generated.tables()[0]) > 2000);
   }
   const std::uint64_t after = allocations.load();
   // The counter does see allocations.

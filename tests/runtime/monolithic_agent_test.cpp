@@ -1,5 +1,6 @@
 // The monolithic baseline: its mixed-radix index, its size refusal, and that it learns exactly
 // like a one-module modular agent (the same learning code, bit for bit).
+#include <algorithm>
 #include <catch2/catch.hpp>
 
 #include <cstring>
@@ -139,7 +140,7 @@ TEST_CASE("monolithic and one-module modular agents learn bit for bit alike") {
     const QTable& x = mono.tables()[0];
     const QTable& y = modular.tables()[0];
     CHECK(std::memcmp(x.values().data(), y.values().data(), 5 * 2 * sizeof(float)) == 0);
-    CHECK(x.visit_counts() == y.visit_counts());
+    CHECK(std::ranges::equal(x.visit_counts(), y.visit_counts()));
     CHECK(mono.rng() == modular.rng());
   }
 }

@@ -16,29 +16,17 @@
 #include <rewardc/modular_agent.hpp>
 #include <rewardc/residual_region.hpp>
 
+#include "ranged_tasks.hpp"
 #include "test_mdp.hpp"
 
 using namespace rewardc;
+using rewardc::test::conflict_task;
+using rewardc::test::one_state;
+using rewardc::test::RangedModules;
 
 namespace {
 
-struct RangedModules : test::MdpModules {
-  std::vector<RewardRange> ranges;
-  RewardRange reward_range(std::int32_t, std::int64_t i) const { return ranges[std::size_t(i)]; }
-};
 using Agent = ModularAgent<RangedModules>;
-
-// merging_test.cpp's conflict task: one state, two actions; module 0 pays 1 for action 0,
-// module 1 pays -3 for it; nearest neighbor follows module 0 where the sum wants action 1.
-RangedModules conflict_task(int states = 1) {
-  RangedModules m;
-  m.state_count = states;
-  m.actions = 2;
-  m.rewards = {[](int, int a) { return a == 0 ? 1.0 : 0.0; },
-               [](int, int a) { return a == 0 ? -3.0 : 0.0; }};
-  m.ranges = {{0.0, 1.0}, {-3.0, 0.0}};
-  return m;
-}
 
 // Three modules over a line of six cells, for more than one state and pair.
 RangedModules line_task() {
@@ -92,8 +80,6 @@ bool same(const Agent& a, const Agent& b, bool restored = false) {
          a.rng() == b.rng() && a.steps() == b.steps() &&
          (restored || a.merge_stats() == b.merge_stats());
 }
-
-const test::Mdp one_state{1, 2, {1, 1, 1, 1}, {false}};
 
 }  // namespace
 

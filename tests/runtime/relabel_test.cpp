@@ -16,8 +16,11 @@
 
 #include "relabel_world.hpp"
 #include "test_mdp.hpp"
+#include "tests/support/tables.hpp"
 
 using namespace rewardc;
+using rewardc::test::bitwise_equal;
+using rewardc::test::total_visits;
 namespace rl = rewardc::test::relabel;
 using Catch::Matchers::Contains;
 
@@ -40,35 +43,9 @@ float updated(float old, double alpha, double target) {
 }
 
 template <class Agent>
-std::vector<std::int32_t> run(Agent& agent, rl::World& env, int steps) {
-  std::vector<std::int32_t> actions;
-  actions.reserve(std::size_t(steps));
-  agent.begin_episode(env.reset());
-  for (int i = 0; i < steps; ++i) {
-    const std::int32_t a = agent.act();
-    actions.push_back(a);
-    bool truncated = false;
-    const bool terminated = env.step(a, truncated);
-    agent.observe(env.obs, terminated);
-    if (terminated || truncated) {
-      agent.begin_episode(env.reset());
-    }
-  }
-  return actions;
-}
-
-template <class Agent>
 std::vector<std::int32_t> run(Agent& agent, std::uint64_t seed, int steps) {
   rl::World env(seed);
-  return run(agent, env, steps);
-}
-
-bool bitwise_equal(const QTable& a, const QTable& b) {
-  return a.rows() == b.rows() && a.actions() == b.actions() &&
-         std::memcmp(a.values().data(), b.values().data(),
-                     std::size_t(a.values().size()) * sizeof(float)) == 0 &&
-         std::memcmp(a.visit_counts().data(), b.visit_counts().data(),
-                     std::size_t(a.visit_counts().size()) * sizeof(std::uint32_t)) == 0;
+  return test::run_steps(agent, env, steps);
 }
 
 // One module over x in {0, 1} and a static colour c in {-1, 0, 1}; reward c + 2 where x is 1.
@@ -131,16 +108,16 @@ TEST_CASE("relabel: one transition updates the counterfactual rows as computed b
       // Goal 1 as if absent: reward 0, bootstrapping on the relabelled next row.
       CHECK(goals.q(1, cf_start1, 2) == updated(0, alpha, gamma * 5));
       CHECK(goals.visits(1, cf_start1, 2) == 1);
-      CHECK(goals.visit_counts().sum() == 4);
+      CHECK(total_visits(goals) == 4);
     } else {
       CHECK(goals.q(0, cf_start0, 2) == 0.0f);
       CHECK(goals.visits(0, cf_start0, 2) == 0);
       CHECK(goals.q(1, cf_start1, 2) == 0.0f);
       CHECK(goals.visits(1, cf_start1, 2) == 0);
-      CHECK(goals.visit_counts().sum() == 2);
+      CHECK(total_visits(goals) == 2);
     }
     // The step cost module relabels nothing.
-    CHECK(agent.tables()[1].visit_counts().sum() == 1);
+    CHECK(total_visits(agent.tables()[1]) == 1);
     CHECK(agent.module_relabel_slot(0) == (relabel ? 2 : -1));
     CHECK(agent.module_relabel_slot(1) == (relabel ? 3 : -1));
     CHECK(agent.module_relabel_slot(2) == -1);
@@ -175,7 +152,7 @@ TEST_CASE("relabel: a slot of three values relabels both other values, for q and
       CHECK(t.visits(0, Colour::state_of(0, colour), 1) == 1);
       CHECK(t.visits(0, Colour::state_of(0, colour), 0) == 0);
     }
-    CHECK(t.visit_counts().sum() == 3);
+    CHECK(total_visits(t) == 3);
     // The next rows were only read.
     CHECK(t.visits(0, Colour::state_of(1, -1), 0) == 0);
     CHECK(t.q(0, Colour::state_of(1, 1), 0) == 4.0f);
@@ -216,7 +193,7 @@ TEST_CASE("relabel: the generated and the run-time module set learn bit for bit 
       off.relabel = false;
       ModularAgent plain(rl::Static{}, rl::layout(), off);
       run(plain, 5, 4000);
-      CHECK(plain.tables()[0].visit_counts().sum() < generated.tables()[0].visit_counts().sum());
+      CHECK(total_visits(plain.tables()[0]) < total_visits(generated.tables()[0]));
     }
   }
 }
@@ -235,12 +212,10 @@ TEST_CASE("relabel: it draws nothing, and greedy reads the tables as without it"
   // The real updates visit the same rows; relabelling adds the counterfactual ones.
   const QTable& a = on.tables()[0];
   const QTable& b = off.tables()[0];
-  for (Eigen::Index r = 0; r < a.rows(); ++r) {
-    for (Eigen::Index k = 0; k < a.actions(); ++k) {
-      CHECK(a.visit_counts()(r, k) >= b.visit_counts()(r, k));
-    }
+  for (std::size_t i = 0; i < a.visit_counts().size(); ++i) {
+    CHECK(a.visit_counts()[i] >= b.visit_counts()[i]);
   }
-  CHECK(a.visit_counts().sum() > b.visit_counts().sum());
+  CHECK(total_visits(a) > total_visits(b));
   CHECK(bitwise_equal(on.tables()[1], off.tables()[1]));
 
   // Greedy over every observation, from the relabelled agent's tables, as the agent without.
@@ -357,14 +332,14 @@ TEST_CASE("relabel: an environment that changes a static sensor within an episod
   const std::array<std::int32_t, 6> changed{1, 3, 1, 1, 0, 0};
   agent.begin_episode(start);
   agent.observe(moved, false);
-  const std::uint32_t visits = agent.tables()[0].visit_counts().sum();
+  const std::uint64_t visits = total_visits(agent.tables()[0]);
   CHECK(visits == 4);  // two real updates, two relabelled
   CHECK_THROWS_AS(agent.observe(changed, false), std::logic_error);
   CHECK_THROWS_WITH(agent.observe(changed, false),
                     Contains("'present[0]' (slot 2)") && Contains("from 0 to 1"));
   // Checked before anything learns.
-  CHECK(agent.tables()[0].visit_counts().sum() == visits);
-  CHECK(agent.tables()[1].visit_counts().sum() == 1);
+  CHECK(total_visits(agent.tables()[0]) == visits);
+  CHECK(total_visits(agent.tables()[1]) == 1);
   // A new episode may have another value: the slot is static within an episode only.
   agent.begin_episode(changed);
   CHECK_NOTHROW(agent.observe(changed, false));
@@ -377,7 +352,7 @@ TEST_CASE("relabel: the value of a goal never present is learned only with relab
     ModularAgent agent(rl::Static{}, rl::layout(), rl::config(11, relabel));
     rl::World env(4);
     env.presence = {0.0, 1.0};
-    run(agent, env, 30000);
+    test::run_steps(agent, env, 30000);
     const QTable& goals = agent.tables()[0];
     if (!relabel) {
       for (std::int32_t x = 0; x < 4; ++x) {

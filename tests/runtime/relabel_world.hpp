@@ -13,6 +13,8 @@
 #include <rewardc/modular_agent.hpp>
 #include <rewardc/rng.hpp>
 
+#include "small_worlds.hpp"
+
 namespace rewardc::test::relabel {
 
 inline ObservationLayout layout() {
@@ -106,9 +108,7 @@ struct World {
   }
   // Returns terminated; sets truncated after 40 steps.
   bool step(std::int32_t a, bool& truncated) {
-    const std::array<int, 4> dx{0, 0, -1, 1}, dy{1, -1, 0, 0};
-    obs[0] = std::clamp(obs[0] + dx[std::size_t(a)], 0, 3);
-    obs[1] = std::clamp(obs[1] + dy[std::size_t(a)], 0, 3);
+    move_on_4x4(obs[0], obs[1], a);
     mark();
     truncated = ++t == 40;
     return (obs[2] == 0 || obs[4] != 0) && (obs[3] == 0 || obs[5] != 0);

@@ -231,13 +231,11 @@ void save_checkpoint(const Agent& agent, const std::string& path, std::uint64_t 
       body.u64(word);
     }
     for (const QTable& t : tables) {
-      const float* q = t.values().data();
-      for (Eigen::Index i = 0; i < t.values().size(); ++i) {
-        body.u32(std::bit_cast<std::uint32_t>(q[i]));
+      for (float q : t.values()) {
+        body.u32(std::bit_cast<std::uint32_t>(q));
       }
-      const std::uint32_t* n = t.visit_counts().data();
-      for (Eigen::Index i = 0; i < t.visit_counts().size(); ++i) {
-        body.u32(n[i]);
+      for (std::uint32_t n : t.visit_counts()) {
+        body.u32(n);
       }
     }
     if constexpr (HasMergedModules<Agent>) {
@@ -485,13 +483,13 @@ void load_checkpoint(Agent& agent, const std::string& path, std::uint64_t finger
   at = tables_at;
   // Everything is checked; from here nothing can fail.
   for (QTable& t : tables) {
-    float* q = t.values().data();
-    for (Eigen::Index i = 0; i < t.values().size(); ++i, at += 4) {
-      q[i] = std::bit_cast<float>(get_u32(body + at));
+    for (float& q : t.values()) {
+      q = std::bit_cast<float>(get_u32(body + at));
+      at += 4;
     }
-    std::uint32_t* n = t.visit_counts().data();
-    for (Eigen::Index i = 0; i < t.visit_counts().size(); ++i, at += 4) {
-      n[i] = get_u32(body + at);
+    for (std::uint32_t& n : t.visit_counts()) {
+      n = get_u32(body + at);
+      at += 4;
     }
   }
   agent.set_steps(steps);

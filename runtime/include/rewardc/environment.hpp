@@ -55,6 +55,10 @@ inline std::string element_name(std::string_view sensor, std::int32_t index) {
   return std::string(sensor) + "[" + std::to_string(index) + "]";
 }
 
+// What a built-in world checks before each step: an episode is going on (`started` by a
+// reset, not `over`), and the action is one of its own. `world` names it in the message.
+void check_step(std::string_view world, bool started, bool over, int action, int action_count);
+
 // Any Environment behind one virtual interface, for the command line (`rewardc run --env`).
 // It costs a virtual call per step and is meant for exactly that use; experiments that care
 // about speed use the concrete classes.
