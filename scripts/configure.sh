@@ -24,10 +24,12 @@ case "$variant" in
     flags+=" -Wno-maybe-uninitialized"
     # Left out of the sanitized pass, since they add build time and little the default pass
     # does not already check: the benchmarks (smoke runs of timing loops), the paper's
-    # experiments (the same runtime code as the tests, trained for long), and the package
-    # tests (they install this build and link a consumer against it with plain flags).
+    # experiments (the same runtime code as the tests, trained for long), the package tests
+    # (they install this build and link a consumer against it with plain flags), and the
+    # compile-only checks of generated headers (the same compiler work whatever the flags).
     extra=(-DREWARDC_BUILD_BENCH=OFF -DREWARDC_BUILD_EXPERIMENTS=OFF
-      -DREWARDC_BUILD_PACKAGE_TESTS=OFF -DREWARDC_BUILD_PYTHON=OFF -DREWARDC_TEST_TIMEOUT=600)
+      -DREWARDC_BUILD_PACKAGE_TESTS=OFF -DREWARDC_BUILD_PYTHON=OFF -DREWARDC_COMPILE_CHECKS=OFF
+      -DREWARDC_TEST_TIMEOUT=600)
     ;;
   *)
     echo "configure.sh: unknown variant '$variant' (expected nothing or 'asan')" >&2

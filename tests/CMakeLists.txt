@@ -17,6 +17,11 @@ target_compile_definitions(rewardc_test_support PUBLIC
   REWARDC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   REWARDC_BINARY="$<TARGET_FILE:rewardc>")
 
+# Checks that only compile (the generated headers at -O3; under g++ and clang++ in cli_tests'
+# compile tests) ask the same of the compiler whatever this build's flags, so the sanitizer pass
+# of scripts/test.sh turns them off (docs/testing.md).
+option(REWARDC_COMPILE_CHECKS "Build the compile-only checks of the generated headers" ON)
+
 # A hang guard, not a speed target: no test comes near it (sanitized builds raise it).
 set(REWARDC_TEST_TIMEOUT 120 CACHE STRING "Seconds before ctest calls a test hung")
 
@@ -42,6 +47,8 @@ rewardc_add_test(cli_tests cli/cli_test.cpp cli/analyze_test.cpp cli/run_test.cp
   cli/compile_test.cpp cli/usage_test.cpp cli/integer_option_test.cpp cli/explain_test.cpp
   cli/approximate_report_test.cpp)
 target_link_libraries(cli_tests PRIVATE rewardc::command_line)
+target_compile_definitions(cli_tests PRIVATE
+  REWARDC_COMPILE_CHECKS=$<BOOL:${REWARDC_COMPILE_CHECKS}>)
 rewardc_add_test(runtime_tests runtime/observation_layout_test.cpp)
 rewardc_add_test(runtime_core_tests runtime/rng_test.cpp runtime/arbiter_test.cpp
   runtime/learner_test.cpp runtime/modular_agent_test.cpp runtime/monolithic_agent_test.cpp
@@ -73,17 +80,19 @@ rewardc_add_test(codegen_tests codegen/codegen_test.cpp)
 target_link_libraries(codegen_tests PRIVATE codegen_gridworld codegen_sid codegen_fruit
   codegen_fruit_relabel  codegen_names codegen_constructs codegen_ranges codegen_language codegen_families codegen_grid
   codegen_gridworld_all codegen_sid_coupled rewardc::codegen)
-# The same headers at -O3, where the warnings of the optimizer's flow analysis appear: built
-# with the tests, so that with REWARDC_WERROR a warning fails the build; run, it does nothing.
-# Not rewardc::options: a user's flags, without the project's allowance for GCC 12's -Wrestrict.
-add_executable(codegen_optimized_headers codegen/optimized_headers.cpp)
-target_compile_options(codegen_optimized_headers PRIVATE -O3 -Wall -Wextra -Wpedantic
-  $<$<BOOL:${REWARDC_WERROR}>:-Werror>)
-target_link_libraries(codegen_optimized_headers PRIVATE codegen_gridworld codegen_sid
-  codegen_fruit codegen_names codegen_constructs codegen_ranges codegen_language codegen_families
-  codegen_grid codegen_gridworld_all codegen_sid_coupled)
-add_test(NAME "codegen: the generated headers build warning-free at -O3"
-  COMMAND codegen_optimized_headers)
+if(REWARDC_COMPILE_CHECKS)
+  # The same headers at -O3, where the warnings of the optimizer's flow analysis appear: built
+  # with the tests, so that with REWARDC_WERROR a warning fails the build; run, it does nothing.
+  # Not rewardc::options: a user's flags, without the project's allowance for GCC 12's -Wrestrict.
+  add_executable(codegen_optimized_headers codegen/optimized_headers.cpp)
+  target_compile_options(codegen_optimized_headers PRIVATE -O3 -Wall -Wextra -Wpedantic
+    $<$<BOOL:${REWARDC_WERROR}>:-Werror>)
+  target_link_libraries(codegen_optimized_headers PRIVATE codegen_gridworld codegen_sid
+    codegen_fruit codegen_names codegen_constructs codegen_ranges codegen_language codegen_families
+    codegen_grid codegen_gridworld_all codegen_sid_coupled)
+  add_test(NAME "codegen: the generated headers build warning-free at -O3"
+    COMMAND codegen_optimized_headers)
+endif()
 
 # docs/codegen.md's example program, compiled against the header it names and run: its
 # greedy episode after training must visit every goal (codegen_test.cpp checks that the

@@ -111,14 +111,14 @@ double evaluate(Agent& agent, Env& env, const FruitOptions& options, std::uint64
   return double(eaten) / double(options.eval_episodes);
 }
 
-constexpr const char* run_header = "agent,seed,episodes,fruits_per_episode\n";
+constexpr const char* fruit_run_header = "agent,seed,episodes,fruits_per_episode\n";
 
 template <class Agent, class Env>
 std::string train(Agent& agent, Env& env, const AgentKind& kind, std::uint64_t seed,
                   const FruitOptions& options) {
   Env eval_env = env;
   Rng episodes(seed, fruit_episode_stream);
-  std::string text = run_header;
+  std::string text = fruit_run_header;
   const auto record = [&](std::uint64_t e) {
     text += fmt::format("{},{},{},{}\n", kind.name, seed, e,
                         exact(evaluate(agent, eval_env, options, seed)));
@@ -190,7 +190,8 @@ void fruit(const FruitOptions& options) {
     return;
   }
   // One point per (agent, episodes): the fruits per episode over the seeds.
-  write_curve_csvs("fruit", run_header, *contents, {0, 2}, 3, "agent,episodes", options.sweep);
+  write_curve_csvs("fruit", fruit_run_header, *contents, {0, 2}, 3, "agent,episodes",
+                   options.sweep);
 }
 
 }  // namespace rewardc::experiments

@@ -147,7 +147,7 @@ std::vector<HraAgent> agents() {
 constexpr double hra_alpha = 0.001;
 constexpr double hra_epsilon = 1.0;
 
-struct Setting {
+struct HraSetting {
   double alpha = 0;
   double epsilon = 0;
 };
@@ -171,10 +171,11 @@ struct Evaluation {
   double ratio = 0;    // steps / optimal, per episode, averaged
 };
 
-constexpr const char* run_header = "agent,alpha,epsilon,seed,episodes,fruits,steps,optimal,ratio\n";
+constexpr const char* hra_run_header =
+    "agent,alpha,epsilon,seed,episodes,fruits,steps,optimal,ratio\n";
 
 template <class Agent>
-std::string train(Agent& agent, const HraAgent& kind, Setting setting, std::uint64_t seed,
+std::string train(Agent& agent, const HraAgent& kind, HraSetting setting, std::uint64_t seed,
                   const FruitHraOptions& options) {
   const FruitConfig world_config{options.fruits, options.step_cap,
                                  kind.relabel ? FruitSensors::visited : FruitSensors::eaten};
@@ -183,7 +184,7 @@ std::string train(Agent& agent, const HraAgent& kind, Setting setting, std::uint
   Rng training(seed, training_stream);
   Rng layouts(seed, eval_stream);
   Rng ties(seed, tie_stream);
-  std::string text = run_header;
+  std::string text = hra_run_header;
   const auto evaluate = [&](std::uint64_t episodes) {
     Evaluation total;
     for (std::int32_t k = 0; k < options.eval_episodes; ++k) {
@@ -221,7 +222,7 @@ std::string train(Agent& agent, const HraAgent& kind, Setting setting, std::uint
   return text;
 }
 
-std::string run_one(const HraAgent& kind, Setting setting, std::uint64_t seed,
+std::string run_one(const HraAgent& kind, HraSetting setting, std::uint64_t seed,
                     const FruitHraOptions& options) {
   AgentConfig config = base_config(options.sweep, seed, agent_stream);
   config.arbiter = kind.arbiter;
@@ -264,7 +265,7 @@ Final final_of(const std::string& contents, std::int32_t last) {
   return f;
 }
 
-std::string run_id(const std::string& name, Setting s, std::uint64_t seed) {
+std::string run_id(const std::string& name, HraSetting s, std::uint64_t seed) {
   // A run's file name: no dots, so the alpha 0.001 reads a0_001.
   std::string id = fmt::format("{}_a{}_e{}_s{:06}", name, exact(s.alpha), exact(s.epsilon), seed);
   std::replace(id.begin(), id.end(), '.', '_');
@@ -301,14 +302,14 @@ void fruit_hra(const FruitHraOptions& options) {
 
   // Selection: every tuned agent at every setting, on the selection seeds.
   std::vector<Run> grid_runs;
-  std::vector<std::pair<std::size_t, Setting>> grid_points;  // (agent, setting) per point
+  std::vector<std::pair<std::size_t, HraSetting>> grid_points;  // (agent, setting) per point
   for (std::size_t k = 0; k < all_agents.size(); ++k) {
     if (all_agents[k].hra_settings) {
       continue;
     }
     for (double alpha : options.alphas) {
       for (double epsilon : options.epsilons) {
-        const Setting setting{alpha, epsilon};
+        const HraSetting setting{alpha, epsilon};
         grid_points.push_back({k, setting});
         for (std::int32_t s = 1; s <= options.selection_seeds; ++s) {
           const std::uint64_t seed = selection_seed_base + std::uint64_t(s);
@@ -329,10 +330,10 @@ void fruit_hra(const FruitHraOptions& options) {
   }
   // Each agent's best setting: the fewest steps per evaluation episode over the selection
   // seeds (an episode that leaves fruit counts the cap, so this also ranks by fruits).
-  std::string grid_all = run_header;
+  std::string grid_all = hra_run_header;
   append_runs(grid_all, *grid);
   std::string grid_csv = "agent,alpha,epsilon,seeds,fruits,steps,ratio,best\n";
-  std::map<std::size_t, std::pair<Setting, double>> best;
+  std::map<std::size_t, std::pair<HraSetting, double>> best;
   std::vector<Final> point_means(grid_points.size());
   for (std::size_t p = 0; p < grid_points.size(); ++p) {
     Final mean;
@@ -352,7 +353,7 @@ void fruit_hra(const FruitHraOptions& options) {
   }
   for (std::size_t p = 0; p < grid_points.size(); ++p) {
     const auto [k, setting] = grid_points[p];
-    const Setting chosen = best[k].first;
+    const HraSetting chosen = best[k].first;
     const bool is_best = chosen.alpha == setting.alpha && chosen.epsilon == setting.epsilon;
     grid_csv +=
         fmt::format("{},{},{},{},{},{},{},{}\n", all_agents[k].name, exact(setting.alpha),
@@ -366,15 +367,15 @@ void fruit_hra(const FruitHraOptions& options) {
   // The report: every agent at its best setting (HRA's configuration at its own), on the
   // reported seeds.
   std::vector<Run> runs;
-  std::vector<Setting> chosen(all_agents.size());
+  std::vector<HraSetting> chosen(all_agents.size());
   std::string chosen_text;
   for (std::size_t k = 0; k < all_agents.size(); ++k) {
-    chosen[k] = all_agents[k].hra_settings ? Setting{hra_alpha, hra_epsilon} : best[k].first;
+    chosen[k] = all_agents[k].hra_settings ? HraSetting{hra_alpha, hra_epsilon} : best[k].first;
     chosen_text += fmt::format(" {}:{}/{}", all_agents[k].name, exact(chosen[k].alpha),
                                exact(chosen[k].epsilon));
     for (std::int32_t s = 1; s <= options.sweep.seeds; ++s) {
       const HraAgent kind = all_agents[k];
-      const Setting setting = chosen[k];
+      const HraSetting setting = chosen[k];
       runs.push_back({run_id(kind.name, setting, std::uint64_t(s)), [kind, setting, s, &options] {
                         return run_one(kind, setting, std::uint64_t(s), options);
                       }});
@@ -385,7 +386,7 @@ void fruit_hra(const FruitHraOptions& options) {
   if (!contents) {
     return;
   }
-  std::string all = run_header;
+  std::string all = hra_run_header;
   append_runs(all, *contents);
   std::string summary =
       "agent,alpha,epsilon,gamma,seeds,fruits,fruits_low,fruits_high,steps,steps_low,steps_high,"

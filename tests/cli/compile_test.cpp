@@ -131,6 +131,9 @@ TEST_CASE("a constant reward has no agent: analyze, compile and run agree", "[co
   }
 }
 
+// A compile-only check: the same whatever this build's flags, so only where they are on
+// (REWARDC_COMPILE_CHECKS, off in the sanitizer pass).
+#if REWARDC_COMPILE_CHECKS
 TEST_CASE("compile: headers compile cleanly with g++ and clang++, two in one unit", "[compile]") {
   TempDir dir("rewardc_compile_test_cxx");
   std::string includes;
@@ -179,13 +182,14 @@ TEST_CASE("compile: headers compile cleanly with g++ and clang++, two in one uni
     DYNAMIC_SECTION(compiler) {
       auto r = run_command({compiler, "-std=c++20", "-fsyntax-only", "-Wall", "-Wextra",
                             "-Wpedantic", "-Werror", "-I" + source_path("runtime/include"),
-                            "-isystem", "/usr/include/eigen3", unit.string()});
+                            unit.string()});
       INFO(r.err);
       CHECK(r.exit_code == 0);
       CHECK(r.err.empty());
     }
   }
 }
+#endif
 
 TEST_CASE("compile --approximate: the generated agent pre-activates as rewardc run does",
           "[compile]") {
@@ -227,8 +231,8 @@ TEST_CASE("compile --approximate: the generated agent pre-activates as rewardc r
   const fs::path program = dir.path / "unit";
   auto built =
       run_command({"/usr/bin/g++", "-std=c++20", "-O1", "-Wall", "-Wextra", "-Wpedantic", "-Werror",
-                   "-ffp-contract=off", "-I" + source_path("runtime/include"), "-isystem",
-                   "/usr/include/eigen3", unit.string(), "-o", program.string()});
+                   "-ffp-contract=off", "-I" + source_path("runtime/include"), unit.string(),
+                   "-o", program.string()});
   INFO(built.err);
   REQUIRE(built.exit_code == 0);
   auto ran = run_command({program.string()});
