@@ -15,6 +15,7 @@ add_library(rewardc_analyzer_decompose STATIC
   module_sizes.cpp
   normalize.cpp
   relevance.cpp
+  residual_regions.cpp
   separability.cpp
   state_count.cpp
   term_evaluator.cpp

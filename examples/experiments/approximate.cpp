@@ -24,8 +24,8 @@
 #include <rewardc/sid.hpp>
 
 #include "analyzer/decompose/decompose.hpp"
+#include "analyzer/decompose/residual_regions.hpp"
 #include "analyzer/dynamic/dynamic_modules.hpp"
-#include "analyzer/dynamic/preactivation.hpp"
 #include "analyzer/model/evaluator.hpp"
 #include "analyzer/model/resolve.hpp"
 #include "approximate_specs.hpp"

@@ -9,9 +9,9 @@
 #include <catch2/catch.hpp>
 
 #include "analyzer/decompose/fingerprint.hpp"
+#include "analyzer/decompose/residual_regions.hpp"
 #include "analyzer/decompose/separability.hpp"
 #include "analyzer/dynamic/dynamic_modules.hpp"
-#include "analyzer/dynamic/preactivation.hpp"
 #include "codegen/header.hpp"
 #include "codegen_constructs.hpp"
 #include "codegen_families.hpp"

@@ -1,0 +1,71 @@
+// The agent glue: `Task` (what the runtime asks of the task), the `Modules` and
+// `Agent` types, default_config() and make_agent().
+#include <fmt/format.h>
+
+#include "codegen/header_writer.hpp"
+
+namespace rewardc::codegen {
+
+namespace {
+
+const char* arbiter_kind(analyzer::Arbiter arbiter) {
+  switch (arbiter) {
+    case analyzer::Arbiter::nearest_neighbor:
+      return "nearest_neighbor";
+    case analyzer::Arbiter::greatest_mass:
+      return "greatest_mass";
+    case analyzer::Arbiter::min_worst_loss:
+      return "min_worst_loss";
+  }
+  return "greatest_mass";
+}
+
+}  // namespace
+
+std::string learner_kind(const std::string& learner) {
+  if (learner == "q") {
+    return "q_learning";
+  }
+  if (learner == "sarsa" || learner == "global_greedy" || learner == "mean") {
+    return learner;
+  }
+  throw CodegenError(std::nullopt, fmt::format("unknown learner '{}': expected q, sarsa, "
+                                               "global_greedy or mean",
+                                               learner));
+}
+
+void write_agent_glue(const HeaderContext& h, const std::vector<ModuleGroup>& groups,
+                      std::string& out) {
+  out += fmt::format(
+      "struct Task {{\n"
+      "  static constexpr std::int32_t action_count = {0}::action_count;\n"
+      "  static rewardc::ObservationLayout layout() {{ return {0}::layout(); "
+      "}}\n"
+      "  // The agent pays the constant terms where episodes end "
+      "(rewardc/modular_agent.hpp).\n"
+      "  static constexpr double constant_offset = {0}::constant_offset;\n"
+      "}};\n\n",
+      h.ns);
+  out += "using Modules = rewardc::StaticModules<Task";
+  for (const ModuleGroup& g : groups) {
+    out += ", " + g.type;
+  }
+  out += ">;\nusing Agent = rewardc::ModularAgent<Modules>;\n\n";
+  out += fmt::format(
+      "// The arbiter the analysis recommends (or --arbiter chose), the "
+      "--learner{}.\n"
+      "inline rewardc::AgentConfig default_config() {{\n"
+      "  rewardc::AgentConfig config;\n"
+      "  config.arbiter = rewardc::ArbiterKind::{};\n"
+      "  config.learner.kind = rewardc::LearnerKind::{};\n{}"
+      "  return config;\n}}\n\n"
+      "inline Agent make_agent(const rewardc::ObservationLayout& "
+      "environment_layout,\n"
+      "                        const rewardc::AgentConfig& config = "
+      "default_config()) {{\n"
+      "  return Agent(Modules{{}}, environment_layout, config);\n}}\n\n",
+      h.options.relabel ? " and --relabel" : "", arbiter_kind(h.d.arbiter), h.learner,
+      h.options.relabel ? "  config.relabel = true;\n" : "");
+}
+
+}  // namespace rewardc::codegen

@@ -1,0 +1,79 @@
+// The task's constants and named values: slot, sensor, action and module
+// counts, the constant offset, the fingerprint, `enum class Action` with the
+// action names, and the enumerations.
+#include <fmt/format.h>
+
+#include "analyzer/decompose/fingerprint.hpp"
+#include "codegen/header_writer.hpp"
+
+namespace rewardc::codegen {
+
+namespace {
+
+void write_counts(const HeaderContext& h, std::string& out) {
+  out += fmt::format(
+      "// Observations are flat: one std::int32_t per slot (a sensor has one "
+      "slot per\n"
+      "// element), in declaration order.\n"
+      "inline constexpr std::int32_t slot_count = {};\n"
+      "inline constexpr std::int32_t sensor_count = {};  // declared sensors, "
+      "as `rewardc check` "
+      "counts\n"
+      "inline constexpr std::int32_t action_count = {};\n"
+      "inline constexpr std::int32_t module_count = {};\n"
+      "// reward() {} the sum of every module_reward() + constant_offset (the "
+      "constant terms,\n"
+      "// which no module holds; the agent pays them where an episode "
+      "terminates).\n"
+      "inline constexpr double constant_offset = {};\n"
+      "// Checkpoints of this spec carry this; rewardc run's dynamic agent "
+      "writes the same.\n"
+      "inline constexpr std::uint64_t fingerprint = {:#x}ULL;\n\n",
+      h.model.slots.size(), h.model.sensors.size(), h.model.actions.size(), h.d.modules.size(),
+      h.d.approximation.enabled ? "approximately equals (see above)" : "==",
+      double_literal(h.d.constant_offset), analyzer::fingerprint(h.model, h.d));
+}
+
+void write_actions(const HeaderContext& h, std::string& out) {
+  out += "enum class Action : std::int32_t {";
+  for (std::size_t a = 0; a < h.names.actions.size(); ++a) {
+    out += fmt::format("{} {}", a == 0 ? "" : ",", h.names.actions[a]);
+  }
+  out += " };\n";
+  out += fmt::format("inline constexpr std::array<std::string_view, {}> action_names = {{",
+                     h.model.actions.size());
+  for (std::size_t a = 0; a < h.model.actions.size(); ++a) {
+    out += fmt::format("{}{}", a == 0 ? "" : ", ", string_literal(h.model.actions[a].name));
+  }
+  out += "};\n\n";
+}
+
+void write_enumerations(const HeaderContext& h, std::string& out) {
+  if (h.model.enumerations.empty()) {
+    return;
+  }
+  out +=
+      "// Enumeration sensors' values, named after the first sensor of each "
+      "enumeration.\n";
+  out += "namespace enums {\n";
+  for (std::size_t e = 0; e < h.model.enumerations.size(); ++e) {
+    Scope members("members");
+    std::string text;
+    for (const std::string& member : h.model.enumerations[e].members) {
+      text += (text.empty() ? "" : ", ") +
+              members.add(member, h.names.enum_spans.at(static_cast<std::int32_t>(e)));
+    }
+    out += fmt::format("enum class {} : std::int32_t {{ {} }};\n", h.names.enums[e], text);
+  }
+  out += "}  // namespace enums\n\n";
+}
+
+}  // namespace
+
+void write_task_constants(const HeaderContext& h, std::string& out) {
+  write_counts(h, out);
+  write_actions(h, out);
+  write_enumerations(h, out);
+}
+
+}  // namespace rewardc::codegen
