@@ -1,5 +1,6 @@
 # Model in, Decomposition out: normalization into terms, separability, families, relevance,
-# sizes, value ranges, achievements, the arbiter's choice, merge candidates and the verification.
+# sizes, value ranges, achievements, the arbiter's choice, merge candidates and the verification;
+# and the Decomposition's residual pairs as pre-activation regions.
 add_library(rewardc_analyzer_decompose STATIC
   achievements.cpp
   relabelling.cpp

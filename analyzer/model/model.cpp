@@ -83,6 +83,14 @@ std::optional<std::int32_t> Model::parse_value(SlotId slot, std::string_view tex
   return std::nullopt;
 }
 
+std::vector<std::string> Model::slot_names(std::span<const SlotId> ids) const {
+  std::vector<std::string> names;
+  for (SlotId s : ids) {
+    names.push_back(slots[static_cast<std::size_t>(s)].name);
+  }
+  return names;
+}
+
 std::string Model::format_value(SlotId slot, std::int32_t value) const {
   const Domain& domain = slots[static_cast<std::size_t>(slot)].domain;
   switch (domain.kind) {

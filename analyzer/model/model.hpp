@@ -189,6 +189,8 @@ struct Model {
   std::optional<std::int32_t> parse_value(SlotId slot, std::string_view text) const;
   // The text of a slot's value, the inverse of parse_value.
   std::string format_value(SlotId slot, std::int32_t value) const;
+  // The slots' names as a spec writes them (`visited[3]`), in the order given.
+  std::vector<std::string> slot_names(std::span<const SlotId> ids) const;
   // A human-readable name of a type, for messages.
   std::string type_name(const Type& type) const;
 };

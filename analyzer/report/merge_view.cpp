@@ -20,14 +20,6 @@ std::string slot_names_text(const std::vector<std::string>& names) {
   return text;
 }
 
-std::vector<std::string> slot_names(const Model& model, const std::vector<SlotId>& slots) {
-  std::vector<std::string> names;
-  for (SlotId s : slots) {
-    names.push_back(model.slots[static_cast<std::size_t>(s)].name);
-  }
-  return names;
-}
-
 }  // namespace
 
 std::vector<MergeView> merge_views(const Model& model, const Decomposition& d, std::size_t limit) {
@@ -67,8 +59,8 @@ std::vector<MergeView> merge_views(const Model& model, const Decomposition& d, s
                                                 family[k]->size, v.sides[k]);
     };
     v.title = c.within_family ? side(0, "two") : side(0, "one") + " + " + side(1, "one");
-    v.sensors = slot_names(model, c.sensors);
-    v.shared = slot_names(model, c.shared);
+    v.sensors = model.slot_names(c.sensors);
+    v.shared = model.slot_names(c.shared);
     for (std::size_t k = 0; k < 2; ++k) {
       if (c.discarded[k]) {
         v.discarded.push_back(v.sides[k]);

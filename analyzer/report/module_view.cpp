@@ -59,9 +59,7 @@ std::vector<ModuleView> module_views(const Model& model, const Decomposition& d)
       for (const SensorUse& use : m.sensors) {
         v.sensor_names.push_back(model.slots[static_cast<std::size_t>(use.slot)].name);
       }
-      for (SlotId s : m.reward_slots) {
-        v.reward_names.push_back(model.slots[static_cast<std::size_t>(s)].name);
-      }
+      v.reward_names = model.slot_names(m.reward_slots);
     }
   }
   return views;

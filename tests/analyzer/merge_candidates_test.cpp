@@ -17,14 +17,6 @@ namespace {
 using Reasons = std::vector<MergeReason>;
 using Names = std::vector<std::string>;
 
-Names names(const Model& model, const std::vector<SlotId>& slots) {
-  Names out;
-  for (SlotId s : slots) {
-    out.push_back(model.slots[static_cast<std::size_t>(s)].name);
-  }
-  return out;
-}
-
 const char* header = "task t;\naction stay, go;\n";
 
 DecomposeOptions with_arbiter(Arbiter arbiter) {
@@ -56,8 +48,8 @@ TEST_CASE("merge: SID's road and obstacle modules are a candidate, of 6^9 union 
   CHECK(road.shared.empty());
   // road[-1 .. 1][0 .. 2] (9 bools) and obst[-1 .. 1][0 .. 2] (9 of 3 values): 2^9 * 3^9.
   CHECK(road.sensors.size() == 18);
-  CHECK(names(r.model, road.sensors).front() == "road[-1][0]");
-  CHECK(names(r.model, road.sensors).back() == "obst[1][2]");
+  CHECK(r.model.slot_names(road.sensors).front() == "road[-1][0]");
+  CHECK(r.model.slot_names(road.sensors).back() == "obst[1][2]");
   REQUIRE(road.states.exact());
   CHECK(road.states.value() == 512 * 19683);
   CHECK(road.states.value() == 10'077'696);
@@ -106,7 +98,7 @@ TEST_CASE("merge: opposite signs, with the union of disjoint states", "[merge]")
   REQUIRE(d.merge_candidates.size() == 1);
   const MergeCandidate& c = d.merge_candidates[0];
   CHECK(c.reasons == Reasons{MergeReason::opposite_signs});
-  CHECK(names(r.model, c.sensors) == Names{"a", "b"});
+  CHECK(r.model.slot_names(c.sensors) == Names{"a", "b"});
   CHECK(c.shared.empty());
   CHECK(c.states.value() == 20);
 }
@@ -124,7 +116,7 @@ TEST_CASE("merge: a module of the action alone joins with no sensor of its own",
   const MergeCandidate& c = d.merge_candidates[0];
   CHECK(c.reasons == Reasons{MergeReason::opposite_signs, MergeReason::discarded});
   CHECK(c.discarded == std::array<bool, 2>{false, true});
-  CHECK(names(r.model, c.sensors) == Names{"a"});
+  CHECK(r.model.slot_names(c.sensors) == Names{"a"});
   CHECK(c.states.value() == 4);
 }
 
@@ -138,9 +130,9 @@ TEST_CASE("merge: modules that see a common sensor", "[merge]") {
   REQUIRE(d.merge_candidates.size() == 1);
   const MergeCandidate& c = d.merge_candidates[0];
   CHECK(c.reasons == Reasons{MergeReason::shared_sensors});
-  CHECK(names(r.model, c.shared) == Names{"x"});
+  CHECK(r.model.slot_names(c.shared) == Names{"x"});
   // x counted once: 5 * 2 * 2, not 10 * 10.
-  CHECK(names(r.model, c.sensors) == Names{"x", "a", "b"});
+  CHECK(r.model.slot_names(c.sensors) == Names{"x", "a", "b"});
   CHECK(c.states.value() == 20);
 }
 
@@ -178,8 +170,8 @@ TEST_CASE("merge: a family is one side, with one candidate for two of its member
   CHECK(members.modules == std::array<std::int32_t, 2>{0, 1});
   CHECK(members.pairs == 3);
   CHECK(members.reasons == Reasons{MergeReason::shared_sensors});
-  CHECK(names(r.model, members.shared) == Names{"x"});
-  CHECK(names(r.model, members.sensors) == Names{"x", "v[0]", "v[1]"});
+  CHECK(r.model.slot_names(members.shared) == Names{"x"});
+  CHECK(r.model.slot_names(members.sensors) == Names{"x", "v[0]", "v[1]"});
   CHECK(members.states.value() == 3 * 2 * 2);
 
   // Every member against c: one candidate, not three.
@@ -188,7 +180,7 @@ TEST_CASE("merge: a family is one side, with one candidate for two of its member
   CHECK(against.modules == std::array<std::int32_t, 2>{0, 3});
   CHECK(against.pairs == 3);
   CHECK(against.reasons == Reasons{MergeReason::opposite_signs});
-  CHECK(names(r.model, against.sensors) == Names{"x", "v[0]", "c"});
+  CHECK(r.model.slot_names(against.sensors) == Names{"x", "v[0]", "c"});
   CHECK(against.states.value() == 12);
 }
 
@@ -208,8 +200,8 @@ TEST_CASE("merge: members that share with their neighbors only show a neighborin
   CHECK(c.within_family);
   CHECK(c.modules == std::array<std::int32_t, 2>{0, 1});
   CHECK(c.reasons == Reasons{MergeReason::shared_sensors});
-  CHECK(names(r.model, c.shared) == Names{"a[1]"});
-  CHECK(names(r.model, c.sensors) == Names{"a[0]", "a[1]", "a[2]", "b[1]", "b[2]"});
+  CHECK(r.model.slot_names(c.shared) == Names{"a[1]"});
+  CHECK(r.model.slot_names(c.sensors) == Names{"a[0]", "a[1]", "a[2]", "b[1]", "b[2]"});
   CHECK(c.states.value() == 32);
 }
 
@@ -277,5 +269,5 @@ TEST_CASE("merge: past the candidate limit, the first are recorded and the rest 
   // In side order: 45 + 44 + ... + 9 = 999 pairs start at modules 0 .. 36.
   CHECK(d.merge_candidates.back().modules == std::array<std::int32_t, 2>{37, 38});
   CHECK(d.merge_candidates.back().reasons == Reasons{MergeReason::shared_sensors});
-  CHECK(names(r.model, d.merge_candidates.back().shared) == Names{"x"});
+  CHECK(r.model.slot_names(d.merge_candidates.back().shared) == Names{"x"});
 }

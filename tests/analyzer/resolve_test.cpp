@@ -10,18 +10,6 @@ using namespace rewardc::analyzer;
 using rewardc::testing::require_model;
 using rewardc::testing::run_front_end;
 
-namespace {
-
-std::vector<std::string> slot_names(const Model& model, const std::vector<SlotId>& slots) {
-  std::vector<std::string> names;
-  for (SlotId s : slots) {
-    names.push_back(model.slots[static_cast<std::size_t>(s)].name);
-  }
-  return names;
-}
-
-}  // namespace
-
 TEST_CASE("keywords are whole words: iffy, summary, android are names") {
   Model model = require_model(
       "task t;\nsensor iffy : bool;\nsensor summary : 0 .. 2;\nsensor android : bool;\n"
@@ -104,14 +92,14 @@ TEST_CASE("latched and depends on, with named indices and later sensors") {
   CHECK(eaten.has_depends);
   CHECK_FALSE(model.sensors[0].has_depends);
   const Slot& e2 = model.slots[static_cast<std::size_t>(eaten.first_slot + 2)];
-  CHECK(slot_names(model, e2.depends_on) == std::vector<std::string>{"x", "y", "present[2]"});
+  CHECK(model.slot_names(e2.depends_on) == std::vector<std::string>{"x", "y", "present[2]"});
 }
 
 TEST_CASE("depends on an array name means all of its elements, without duplicates") {
   Model model = require_model(
       "task t;\nsensor road[-1 .. 1] : bool depends on road, road[0];\naction go;\nreward = 0;\n");
   for (SlotId s = 0; s < 3; ++s) {
-    CHECK(slot_names(model, model.slots[static_cast<std::size_t>(s)].depends_on) ==
+    CHECK(model.slot_names(model.slots[static_cast<std::size_t>(s)].depends_on) ==
           std::vector<std::string>{"road[-1]", "road[0]", "road[1]"});
   }
 }
