@@ -1,5 +1,5 @@
-// The agent glue: `Task` (what the runtime asks of the task), the `Modules` and
-// `Agent` types, default_config() and make_agent().
+// The agent glue: `Task` (what the runtime asks of the task), the `Modules` and `Agent` types,
+// default_config() and make_agent().
 #include <fmt/format.h>
 
 #include "codegen/header_writer.hpp"
@@ -39,10 +39,8 @@ void write_agent_glue(const HeaderContext& h, const std::vector<ModuleGroup>& gr
   out += fmt::format(
       "struct Task {{\n"
       "  static constexpr std::int32_t action_count = {0}::action_count;\n"
-      "  static rewardc::ObservationLayout layout() {{ return {0}::layout(); "
-      "}}\n"
-      "  // The agent pays the constant terms where episodes end "
-      "(rewardc/modular_agent.hpp).\n"
+      "  static rewardc::ObservationLayout layout() {{ return {0}::layout(); }}\n"
+      "  // The agent pays the constant terms where episodes end (rewardc/modular_agent.hpp).\n"
       "  static constexpr double constant_offset = {0}::constant_offset;\n"
       "}};\n\n",
       h.ns);
@@ -52,17 +50,14 @@ void write_agent_glue(const HeaderContext& h, const std::vector<ModuleGroup>& gr
   }
   out += ">;\nusing Agent = rewardc::ModularAgent<Modules>;\n\n";
   out += fmt::format(
-      "// The arbiter the analysis recommends (or --arbiter chose), the "
-      "--learner{}.\n"
+      "// The arbiter the analysis recommends (or --arbiter chose), the --learner{}.\n"
       "inline rewardc::AgentConfig default_config() {{\n"
       "  rewardc::AgentConfig config;\n"
       "  config.arbiter = rewardc::ArbiterKind::{};\n"
       "  config.learner.kind = rewardc::LearnerKind::{};\n{}"
       "  return config;\n}}\n\n"
-      "inline Agent make_agent(const rewardc::ObservationLayout& "
-      "environment_layout,\n"
-      "                        const rewardc::AgentConfig& config = "
-      "default_config()) {{\n"
+      "inline Agent make_agent(const rewardc::ObservationLayout& environment_layout,\n"
+      "                        const rewardc::AgentConfig& config = default_config()) {{\n"
       "  return Agent(Modules{{}}, environment_layout, config);\n}}\n\n",
       h.options.relabel ? " and --relabel" : "", arbiter_kind(h.d.arbiter), h.learner,
       h.options.relabel ? "  config.relabel = true;\n" : "");

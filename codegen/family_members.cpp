@@ -32,11 +32,10 @@ std::string offset_code(const analyzer::Family& family, std::size_t k) {
 std::string member_binders(const analyzer::Family& family) {
   std::string text;
   for (std::size_t a = 0; a < family.axes.size(); ++a) {
-    text += fmt::format(
-        "    [[maybe_unused]] const auto {} = "
-        "static_cast<std::int32_t>({} + {});\n",
-        ExpressionEmitter::binder_variable(family.axes[a].binder), family.axes[a].low,
-        digit_code(family, a));
+    text +=
+        fmt::format("    [[maybe_unused]] const auto {} = static_cast<std::int32_t>({} + {});\n",
+                    ExpressionEmitter::binder_variable(family.axes[a].binder), family.axes[a].low,
+                    digit_code(family, a));
   }
   return text;
 }

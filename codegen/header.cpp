@@ -11,11 +11,8 @@ namespace rewardc::codegen {
 std::string generate_header(const analyzer::Model& model,
                             const analyzer::Decomposition& decomposition,
                             const HeaderOptions& options) {
-  HeaderContext h{
-      model, decomposition, options, ExpressionEmitter(model, decomposition.pin_values), {}, {}, {},
-      {}};
-  // Checked in this order, so that a spec with several problems reports the
-  // same one first.
+  HeaderContext h(model, decomposition, options);
+  // Checked in this order, so that a spec with several problems reports the same one first.
   h.ns = options.name_space.empty() ? cpp_name(model.task) : checked_namespace(options.name_space);
   h.learner = learner_kind(options.learner);
   if (decomposition.modules.empty()) {
@@ -27,7 +24,7 @@ std::string generate_header(const analyzer::Model& model,
   h.residual_pairs = analyzer::residual_pair_regions(decomposition);
 
   std::string out;
-  write_preamble(h, out);
+  write_header_preamble(h, out);
   out += fmt::format("namespace {} {{\n\n", h.ns);
   write_task_constants(h, out);
   write_detail_namespace(h, out);

@@ -1,6 +1,5 @@
-// The module structs: one per lone module or whole family, with its state
-// index, reward and reward range as the runtime's StaticModuleWithRange reads
-// them.
+// The module structs: one per lone module or whole family, with its state index, reward and reward
+// range as the runtime's StaticModuleWithRange reads them.
 #include <cstdint>
 #include <optional>
 #include <stdexcept>
@@ -35,10 +34,9 @@ std::string index_code(const HeaderContext& h, const Module& m, const analyzer::
   return text;
 }
 
-// The pieces add left to right, `((p0 + p1) + p2) ...`, as the agent sums them.
-// Written opening parentheses first, so that a module of 10^5 pieces is linear
-// work, not a copy of the growing text per piece (which took 12 s for one such
-// module).
+// The pieces add left to right, `((p0 + p1) + p2) ...`, as the agent sums them. Written
+// opening parentheses first, so that a module of 10^5 pieces is linear work, not a copy of
+// the growing text per piece (which took 12 s for one such module).
 std::string reward_code(HeaderContext& h, std::size_t first, const analyzer::Family* family) {
   const Module& m = h.d.modules[first];
   std::int64_t size = family == nullptr ? 1 : family->size;
@@ -63,8 +61,8 @@ std::string reward_code(HeaderContext& h, std::size_t first, const analyzer::Fam
       }
     }
   } catch (const std::length_error& e) {
-    // Not reached from the analysis: a term long enough to hit the unroll limit
-    // makes its group too large to split, and only split terms are unrolled.
+    // Not reached from the analysis: a term long enough to hit the unroll limit makes its
+    // group too large to split, and only split terms are unrolled.
     std::optional<analyzer::Span> where;
     if (!m.terms.empty()) {
       where = h.d.terms[static_cast<std::size_t>(m.terms[0])].span;
@@ -77,8 +75,8 @@ std::string reward_code(HeaderContext& h, std::size_t first, const analyzer::Fam
   return reward;
 }
 
-// One struct for a lone module or for a whole family; nothing when a family
-// cannot be written as one (the caller writes its members one by one).
+// One struct for a lone module or for a whole family; nothing when a family cannot be
+// written as one (the caller writes its members one by one).
 std::optional<std::string> module_struct(HeaderContext& h, std::size_t first,
                                          const analyzer::Family* family, const std::string& type) {
   const Module& m = h.d.modules[first];
@@ -99,16 +97,14 @@ std::optional<std::string> module_struct(HeaderContext& h, std::size_t first,
     text += member_slot_function(m, family, m.achievement_slot, "achievement_slot");
   }
   if (m.relabel_slot >= 0) {
-    // Every member relabels the static slot at the same place of its state (the
-    // analysis makes sure), so member m's is member 0's moved as that sensor
-    // moves.
+    // Every member relabels the static slot at the same place of its state (the analysis
+    // makes sure), so member m's is member 0's moved as that sensor moves.
     text += "  static constexpr bool relabels = true;\n";
     text += member_slot_function(m, family, m.relabel_slot, "relabel_slot");
   }
   text += reward_range_code(h, first, family);
   text += fmt::format(
-      "  static std::uint64_t index([[maybe_unused]] rewardc::Observation "
-      "obs,\n"
+      "  static std::uint64_t index([[maybe_unused]] rewardc::Observation obs,\n"
       "                             [[maybe_unused]] std::int64_t m) {{\n"
       "    return {};\n  }}\n",
       index_code(h, m, family));

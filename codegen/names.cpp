@@ -13,9 +13,8 @@ namespace rewardc::codegen {
 
 namespace {
 
-// C++20 keywords and alternative tokens, plus the names the generated header
-// defines in a task's namespace and in its Observation: a spec name equal to
-// one of these gets a `_`.
+// C++20 keywords and alternative tokens, plus the names the generated header defines in a
+// task's namespace and in its Observation: a spec name equal to one of these gets a `_`.
 constexpr std::array<std::string_view, 125> taken = {
     "alignas", "alignof", "and", "and_eq", "asm", "auto", "bitand", "bitor", "bool", "break",
     "case", "catch", "char", "char8_t", "char16_t", "char32_t", "class", "compl", "concept",
@@ -35,8 +34,8 @@ constexpr std::array<std::string_view, 125> taken = {
     // common macros and names a header must not shadow
     "assert", "errno", "NULL", "EOF", "stdin", "stdout", "stderr", "main"};
 
-// Names C++ reserves for the implementation: a leading underscore (at namespace
-// scope, which is where most generated names live) or two underscores anywhere.
+// Names C++ reserves for the implementation: a leading underscore (at namespace scope, which
+// is where most generated names live) or two underscores anywhere.
 bool reserved(const std::string& name) {
   return (!name.empty() && name[0] == '_') || name.find("__") != std::string::npos;
 }
@@ -54,9 +53,8 @@ bool is_identifier(const std::string& text) {
 
 std::string cpp_name(const std::string& name) {
   if (reserved(name)) {
-    // Every `_` becomes `_9` behind the prefix `rwd`: no `__` is left, nothing
-    // begins with an underscore, and the escape reads back, so two reserved
-    // names stay distinct.
+    // Every `_` becomes `_9` behind the prefix `rwd`: no `__` is left, nothing begins with an
+    // underscore, and the escape reads back, so two reserved names stay distinct.
     std::string result = "rwd";
     for (char c : name) {
       result += c;

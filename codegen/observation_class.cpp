@@ -1,5 +1,5 @@
-// The observation's two faces in the header: layout(), the slots an environment
-// must provide, and class Observation, named access to a flat observation.
+// The observation's two faces in the header: layout(), the slots an environment must provide, and
+// class Observation, named access to a flat observation.
 #include <fmt/format.h>
 
 #include "codegen/header_writer.hpp"
@@ -9,9 +9,7 @@ namespace rewardc::codegen {
 namespace {
 
 void write_layout(const HeaderContext& h, std::string& out) {
-  out +=
-      "inline rewardc::ObservationLayout layout() {\n  "
-      "rewardc::ObservationLayout out;\n";
+  out += "inline rewardc::ObservationLayout layout() {\n  rewardc::ObservationLayout out;\n";
   out += "  out.reserve(slot_count);\n";
   for (const analyzer::Sensor& s : h.model.sensors) {
     std::string dims;
@@ -24,8 +22,7 @@ void write_layout(const HeaderContext& h, std::string& out) {
   out += "  return out;\n}\n\n";
 }
 
-// Sensor k's accessor: its element's slot from the indices, read as the
-// sensor's type.
+// Sensor k's accessor: its element's slot from the indices, read as the sensor's type.
 std::string accessor(const HeaderContext& h, std::size_t k) {
   const analyzer::Sensor& s = h.model.sensors[k];
   std::string params;
@@ -47,10 +44,8 @@ std::string accessor(const HeaderContext& h, std::size_t k) {
       return fmt::format("  std::int32_t {}({}) const {{ return {}; }}\n", name, params, at);
     case analyzer::DomainKind::enumeration: {
       const std::string& type = h.names.enums[static_cast<std::size_t>(s.domain.enumeration)];
-      return fmt::format(
-          "  enums::{0} {1}({2}) const {{ return "
-          "static_cast<enums::{0}>({3}); }}\n",
-          type, name, params, at);
+      return fmt::format("  enums::{0} {1}({2}) const {{ return static_cast<enums::{0}>({3}); }}\n",
+                         type, name, params, at);
     }
   }
   return "";

@@ -1,6 +1,5 @@
-// A module struct's reward_range(m): one expression for the members when one
-// fits them bit for bit, else a table (docs/codegen.md, "A family is one
-// type").
+// A module struct's reward_range(m): one expression for the members when one fits them bit for bit,
+// else a table (docs/codegen.md, "A family is one type").
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -22,9 +21,8 @@ bool same_bits(double a, double b) {
   return std::memcmp(&a, &b, sizeof a) == 0;
 }
 
-// `v(0)`, or `v(0) + step * m` when that computes every member's value bit for
-// bit (the generator and the header both round without contraction:
-// -ffp-contract=off).
+// `v(0)`, or `v(0) + step * m` when that computes every member's value bit for bit (the
+// generator and the header both round without contraction: -ffp-contract=off).
 template <typename Value>
 std::optional<std::string> affine_code(Value value, std::size_t size) {
   const double start = value(0);
@@ -49,12 +47,11 @@ std::optional<std::string> affine_code(Value value, std::size_t size) {
                      double_literal(step));
 }
 
-// Members whose one piece differs only in factors that depend on the binder
-// (`visited[i] / (i + 1)`): member m's range is one base range through member
-// m's factors, sorted, when that gives every member's bounds bit for bit
-// (checked here with the members' own factor values, which the emitted factors
-// compute exactly). The base range is read back from a member whose factors
-// invert exactly; nothing when none does.
+// Members whose one piece differs only in factors that depend on the binder (`visited[i] /
+// (i + 1)`): member m's range is one base range through member m's factors, sorted, when
+// that gives every member's bounds bit for bit (checked here with the members' own factor
+// values, which the emitted factors compute exactly). The base range is read back from a
+// member whose factors invert exactly; nothing when none does.
 std::optional<std::string> scaled_range_code(HeaderContext& h, std::size_t first,
                                              const analyzer::Family& family) {
   const Module& lead = h.d.modules[first];
@@ -89,8 +86,7 @@ std::optional<std::string> scaled_range_code(HeaderContext& h, std::size_t first
     }
     return x;
   };
-  // The emitted code's computation: both bounds through the factors, sorted, -0
-  // made 0.
+  // The emitted code's computation: both bounds through the factors, sorted, -0 made 0.
   auto range = [&](std::size_t m, double a, double c) {
     const double p = forward(m, a);
     const double q = forward(m, c);
@@ -125,10 +121,10 @@ std::optional<std::string> scaled_range_code(HeaderContext& h, std::size_t first
 
 }  // namespace
 
-// Member m's reward range as the analysis found it, for the arbitration
-// statistics. Members that share one range, or whose ranges are exactly an
-// affine function of m (`visited[i] * i`), get an expression, so the header
-// stays the size of the spec; only other families get a table of N entries.
+// Member m's reward range as the analysis found it, for the arbitration statistics. Members
+// that share one range, or whose ranges are exactly an affine function of m (`visited[i] *
+// i`), get an expression, so the header stays the size of the spec; only other families
+// get a table of N entries.
 std::string reward_range_code(HeaderContext& h, std::size_t first, const analyzer::Family* family) {
   const std::size_t size = family == nullptr ? 1 : static_cast<std::size_t>(family->size);
   auto low = [&](std::size_t m) { return h.d.modules[first + m].reward_low; };
@@ -137,8 +133,7 @@ std::string reward_range_code(HeaderContext& h, std::size_t first, const analyze
   std::optional<std::string> high_code = affine_code(high, size);
   if (low_code && high_code) {
     return fmt::format(
-        "  static constexpr rewardc::RewardRange "
-        "reward_range([[maybe_unused]] std::int64_t m) "
+        "  static constexpr rewardc::RewardRange reward_range([[maybe_unused]] std::int64_t m) "
         "{{\n    return {{{}, {}}};\n  }}\n",
         *low_code, *high_code);
   }
@@ -153,11 +148,9 @@ std::string reward_range_code(HeaderContext& h, std::size_t first, const analyze
                          double_literal(high(m)));
   }
   return fmt::format(
-      "  static constexpr std::array<rewardc::RewardRange, {}> reward_ranges = "
-      "{{{{\n      "
+      "  static constexpr std::array<rewardc::RewardRange, {}> reward_ranges = {{{{\n      "
       "{}}}}};\n"
-      "  static constexpr rewardc::RewardRange reward_range(std::int64_t m) "
-      "{{\n"
+      "  static constexpr rewardc::RewardRange reward_range(std::int64_t m) {{\n"
       "    return reward_ranges[static_cast<std::size_t>(m)];\n  }}\n",
       size, table);
 }

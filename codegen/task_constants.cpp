@@ -1,6 +1,5 @@
-// The task's constants and named values: slot, sensor, action and module
-// counts, the constant offset, the fingerprint, `enum class Action` with the
-// action names, and the enumerations.
+// The task's constants and named values: slot, sensor, action and module counts, the constant
+// offset, the fingerprint, `enum class Action` with the action names, and the enumerations.
 #include <fmt/format.h>
 
 #include "analyzer/decompose/fingerprint.hpp"
@@ -12,22 +11,17 @@ namespace {
 
 void write_counts(const HeaderContext& h, std::string& out) {
   out += fmt::format(
-      "// Observations are flat: one std::int32_t per slot (a sensor has one "
-      "slot per\n"
+      "// Observations are flat: one std::int32_t per slot (a sensor has one slot per\n"
       "// element), in declaration order.\n"
       "inline constexpr std::int32_t slot_count = {};\n"
-      "inline constexpr std::int32_t sensor_count = {};  // declared sensors, "
-      "as `rewardc check` "
+      "inline constexpr std::int32_t sensor_count = {};  // declared sensors, as `rewardc check` "
       "counts\n"
       "inline constexpr std::int32_t action_count = {};\n"
       "inline constexpr std::int32_t module_count = {};\n"
-      "// reward() {} the sum of every module_reward() + constant_offset (the "
-      "constant terms,\n"
-      "// which no module holds; the agent pays them where an episode "
-      "terminates).\n"
+      "// reward() {} the sum of every module_reward() + constant_offset (the constant terms,\n"
+      "// which no module holds; the agent pays them where an episode terminates).\n"
       "inline constexpr double constant_offset = {};\n"
-      "// Checkpoints of this spec carry this; rewardc run's dynamic agent "
-      "writes the same.\n"
+      "// Checkpoints of this spec carry this; rewardc run's dynamic agent writes the same.\n"
       "inline constexpr std::uint64_t fingerprint = {:#x}ULL;\n\n",
       h.model.slots.size(), h.model.sensors.size(), h.model.actions.size(), h.d.modules.size(),
       h.d.approximation.enabled ? "approximately equals (see above)" : "==",
@@ -52,9 +46,7 @@ void write_enumerations(const HeaderContext& h, std::string& out) {
   if (h.model.enumerations.empty()) {
     return;
   }
-  out +=
-      "// Enumeration sensors' values, named after the first sensor of each "
-      "enumeration.\n";
+  out += "// Enumeration sensors' values, named after the first sensor of each enumeration.\n";
   out += "namespace enums {\n";
   for (std::size_t e = 0; e < h.model.enumerations.size(); ++e) {
     Scope members("members");

@@ -1,6 +1,6 @@
-// An approximate decomposition's residual pairs as the data of the runtime's
-// ResidualRegion (docs/merging.md, "Pre-activation"): what `rewardc run
-// --preactivate` and a generated header's preactivate() start an agent with.
+// An approximate decomposition's residual pairs as the data of the runtime's ResidualRegion
+// (docs/merging.md, "Pre-activation"): what `rewardc run --preactivate` and a generated header's
+// preactivate() start an agent with.
 #pragma once
 
 #include <array>
@@ -12,8 +12,8 @@
 
 namespace rewardc::analyzer {
 
-// One residual pair whose parts both became modules (of an applied split), with
-// the data a ResidualRegion views.
+// One residual pair whose parts both became modules (of an applied split), with the data a
+// ResidualRegion views.
 struct ResidualPairRegion {
   std::int32_t split = 0;                   // in Decomposition::approximation.splits
   std::int32_t pair = 0;                    // in that split's pairs
@@ -30,8 +30,8 @@ struct ResidualPairRegion {
   }
 };
 
-// Every applied split's residual pairs whose parts both became modules, in
-// split order, then pair order: the order they are pre-activated in.
+// Every applied split's residual pairs whose parts both became modules, in split order, then
+// pair order: the order they are pre-activated in.
 std::vector<ResidualPairRegion> residual_pair_regions(const Decomposition& decomposition);
 
 }  // namespace rewardc::analyzer

@@ -1,7 +1,5 @@
-// A declared sensor as observation layout slots, one per element, named as a
-// spec writes them
-// (`visited[3]`, `road[-1][0]`): what a generated header's layout() is built
-// from.
+// A declared sensor as observation layout slots, one per element, named as a spec writes them
+// (`visited[3]`, `road[-1][0]`): what a generated header's layout() is built from.
 #pragma once
 
 #include <array>
@@ -16,9 +14,8 @@
 
 namespace rewardc {
 
-// Appends a sensor's slots to `out`, row-major (the last dimension fastest):
-// `dims` holds each dimension's {low, high}, none for a scalar; every slot
-// holds `values` values from `lowest`.
+// Appends a sensor's slots to `out`, row-major (the last dimension fastest): `dims` holds each
+// dimension's {low, high}, none for a scalar; every slot holds `values` values from `lowest`.
 inline void add_sensor(ObservationLayout& out, std::string_view name,
                        std::initializer_list<std::array<std::int32_t, 2>> dims, std::int64_t values,
                        std::int32_t lowest) {
@@ -32,8 +29,7 @@ inline void add_sensor(ObservationLayout& out, std::string_view name,
   for (std::int64_t k = 0; k < count; ++k) {
     std::string element(name);
     for (std::int32_t i : index) {
-      // Appended piece by piece: GCC 12 at -O3 warns (-Wrestrict, falsely) on
-      // "[" + ... + "]".
+      // Appended piece by piece: GCC 12 at -O3 warns (-Wrestrict, falsely) on "[" + ... + "]".
       element += '[';
       element += std::to_string(i);
       element += ']';
