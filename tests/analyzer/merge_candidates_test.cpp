@@ -17,9 +17,7 @@ namespace {
 using Reasons = std::vector<MergeReason>;
 using Names = std::vector<std::string>;
 
-const char* two_actions = "task t;
-action stay, go;
-";
+const char* two_actions = "task t;\naction stay, go;\n";
 
 DecomposeOptions with_arbiter(Arbiter arbiter) {
   DecomposeOptions options;
