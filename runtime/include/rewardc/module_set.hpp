@@ -95,7 +95,7 @@ concept HasRewardRanges = requires(const M& cm, std::int32_t g, std::int64_t i) 
 //   m.constant_offset() -> double               0 when absent.
 //
 // A constant changes no decision while the episode goes on; where the environment ends it,
-// ModularAgent pays its value there (see "The spec's objective" in modular_agent.hpp).
+// ModularAgent pays its value there (see "The spec's objective" in modular/objective_payments.hpp).
 template <class M>
 concept HasConstantOffset = requires(const M& cm) {
   { cm.constant_offset() } -> std::convertible_to<double>;
