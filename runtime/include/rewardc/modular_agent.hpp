@@ -231,8 +231,9 @@ class ModularAgent {
   // The core's step for the configured learner and arbiter, with these rooms. Relabelling
   // rooms only ever see the q and the mean learner (AgentConfig::validate refuses the others),
   // so their step is not compiled for the two-pass learners.
+  // Always inline: the rooms are references into this agent, which the compiler sees only here.
   template <class R>
-  std::int32_t step(Observation next, bool terminated, R rooms) {
+  [[gnu::always_inline]] inline std::int32_t step(Observation next, bool terminated, R rooms) {
     const LearnerKind kind = core_.config.learner.kind;
     if constexpr (!R::Relabel::kRelabels) {
       if (kind == LearnerKind::sarsa) {

@@ -365,7 +365,7 @@ class Core {
   // ---- The step, once the environment's promises are checked and the step is counted --
 
   template <LearnerKind Kind, ArbiterKind Arbiter, class R>
-  std::int32_t td_step(Observation next, bool terminated, R rooms) {
+  [[gnu::always_inline]] inline std::int32_t td_step(Observation next, bool terminated, R rooms) {
     if constexpr ((Kind == LearnerKind::q_learning || Kind == LearnerKind::mean) &&
                   R::Voters::kBaseOnly) {
       return one_pass<Kind, Arbiter>(next, terminated, rooms);
