@@ -1,6 +1,7 @@
 # DynamicModules: the runtime's module set, interpreting a Decomposition instead of generated
 # code (for `rewardc run` and the tests that compare it with the generated agent).
 add_library(rewardc_analyzer_dynamic STATIC
+  dynamic_agent.cpp
   dynamic_modules.cpp
   preactivation.cpp
 )

@@ -10,6 +10,7 @@
 
 #include "analyzer/decompose/decomposition.hpp"
 #include "analyzer/decompose/term_evaluator.hpp"
+#include "rewardc/modular_agent.hpp"
 #include "rewardc/module_set.hpp"
 
 namespace rewardc::analyzer {
@@ -134,3 +135,7 @@ static_assert(ModuleSet<DynamicModules> && HasConstantOffset<DynamicModules> &&
               HasRewardRanges<DynamicModules>);
 
 }  // namespace rewardc::analyzer
+
+// The dynamic agent is compiled once, in dynamic_agent.cpp, and not again in every translation
+// unit that trains or explains one (about 11 s of the compiler's time each).
+extern template class rewardc::ModularAgent<rewardc::analyzer::DynamicModules>;

@@ -63,27 +63,9 @@ class ModularAgent {
   using Core = modular::Core<Modules>;
 
  public:
-  ModularAgent(Modules modules, const ObservationLayout& environment_layout, AgentConfig config)
-      : core_(std::move(modules), environment_layout, config),
-        payments_(core_.modules, core_.refs, core_.config.learner.gamma),
-        arbitration_(core_, payments_.offset()),
-        merged_(core_),
-        relabel_(core_) {}
+  ModularAgent(Modules modules, const ObservationLayout& environment_layout, AgentConfig config);
 
-  std::int32_t begin_episode(Observation obs) {
-    core_.check_size(obs);
-    core_.begin_states(obs);
-    if (core_.config.relabel) [[unlikely]] {
-      relabel_.begin_episode(obs);
-    }
-    if (core_.config.merge.enabled) [[unlikely]] {
-      merged_.resolve(core_, false);
-      core_.action = first_choice(merged_);
-    } else {
-      core_.action = first_choice(base_voters_);
-    }
-    return core_.action;
-  }
+  std::int32_t begin_episode(Observation obs);
 
   std::int32_t act() const { return core_.action; }
   // The action actually taken is `action`, not the one the agent chose (demonstrations,
@@ -97,45 +79,15 @@ class ModularAgent {
   }
   bool in_episode() const { return core_.in_episode; }
 
-  std::int32_t observe(Observation next, bool terminated) {
-    core_.check_size(next);
-    if (!core_.in_episode) {
-      throw std::logic_error("observe() outside an episode: call begin_episode() first");
-    }
-    if constexpr (Relabel::kRelabels) {
-      if (core_.config.relabel) [[unlikely]] {
-        return observe_relabelled(next, terminated);
-      }
-    }
-    ++core_.steps;
-    if (core_.config.merge.enabled) [[unlikely]] {
-      return observe_merging(next, terminated);
-    }
-    if (core_.config.arbitration.enabled) [[unlikely]] {
-      return observe_measured(next, terminated);
-    }
-    return step(next, terminated, modular::Rooms{base_voters_, no_judge_, no_relabel_, payments_});
-  }
+  std::int32_t observe(Observation next, bool terminated);
 
   // The arbiter's greedy choice in obs (ties at random from the agent's stream). Modules vote
   // whose achievement slot is false in obs (latched: true means achieved) and that are active.
   std::int32_t greedy(Observation obs) { return greedy(obs, core_.rng); }
-  std::int32_t greedy(Observation obs, Rng& tie_breaker) {
-    core_.check_size(obs);
-    if (core_.config.merge.enabled) [[unlikely]] {
-      return core_.greedy(merged_, obs, tie_breaker);
-    }
-    return core_.greedy(base_voters_, obs, tie_breaker);
-  }
+  std::int32_t greedy(Observation obs, Rng& tie_breaker);
 
   // Explanations: module k's Q-values in obs, one per action.
-  std::span<const float> module_q_values(std::size_t k, Observation obs) {
-    const ModuleRef& m = core_.refs.at(k);
-    const auto s = std::uint64_t(core_.modules.index(m.group, m.member, obs));
-    assert(s < core_.tables[std::size_t(m.group)].states() &&
-           "a module's index is below its states");
-    return {core_.tables[std::size_t(m.group)].row(m.member, s), std::size_t(core_.action_count)};
-  }
+  std::span<const float> module_q_values(std::size_t k, Observation obs);
   // Whether module k votes in the current state of the episode.
   bool module_voting(std::size_t k) const { return core_.states.at(k).active; }
   std::uint64_t module_state(std::size_t k) const { return core_.states.at(k).state; }
@@ -208,9 +160,7 @@ class ModularAgent {
   // residual mark. Draws nothing. Only between episodes; refused whole, changing nothing, when
   // the new states would pass the bound on merged states or do not fit the constituents.
   void preactivate(std::uint32_t a, std::uint32_t b, std::span<const MergedPairState> states,
-                   double discrepancy = 0) {
-    merged_.preactivate(core_, a, b, states, discrepancy);
-  }
+                   double discrepancy = 0);
 
  private:
   using Arbitration = modular::Arbitration<Modules>;
@@ -258,25 +208,12 @@ class ModularAgent {
     });
   }
   // Out of line, so that the unmeasured steps' code stays as compact as without statistics.
-  [[gnu::noinline]] std::int32_t observe_measured(Observation next, bool terminated) {
-    return step(next, terminated,
-                modular::Rooms{base_voters_, arbitration_, no_relabel_, payments_});
-  }
+  [[gnu::noinline]] std::int32_t observe_measured(Observation next, bool terminated);
   // Merging needs the statistics (AgentConfig::validate): its judge finds what to merge.
-  [[gnu::noinline]] std::int32_t observe_merging(Observation next, bool terminated) {
-    return step(next, terminated, modular::Rooms{merged_, arbitration_, no_relabel_, payments_});
-  }
+  [[gnu::noinline]] std::int32_t observe_merging(Observation next, bool terminated);
   // Relabelled learning's step, out of line like the measured one: the promise checked before
   // anything learns, the step counted, then the one-pass step with relabelling.
-  [[gnu::noinline]] std::int32_t observe_relabelled(Observation next, bool terminated) {
-    relabel_.take(core_, next);
-    ++core_.steps;
-    if (core_.config.arbitration.enabled) {
-      return step(next, terminated,
-                  modular::Rooms{base_voters_, arbitration_, relabel_, payments_});
-    }
-    return step(next, terminated, modular::Rooms{base_voters_, no_judge_, relabel_, payments_});
-  }
+  [[gnu::noinline]] std::int32_t observe_relabelled(Observation next, bool terminated);
 
   Core core_;
   modular::ObjectivePayments payments_;
@@ -288,5 +225,97 @@ class ModularAgent {
   [[no_unique_address]] modular::NoJudge no_judge_;
   [[no_unique_address]] modular::NoRelabelling no_relabel_;
 };
+
+// Out of the class, so that a translation unit that declares an instantiation extern (the
+// dynamic agent's, analyzer/dynamic/dynamic_modules.hpp) does not compile these again.
+template <ModuleSet Modules>
+ModularAgent<Modules>::ModularAgent(Modules modules, const ObservationLayout& environment_layout,
+                                    AgentConfig config)
+    : core_(std::move(modules), environment_layout, config),
+      payments_(core_.modules, core_.refs, core_.config.learner.gamma),
+      arbitration_(core_, payments_.offset()),
+      merged_(core_),
+      relabel_(core_) {}
+
+template <ModuleSet Modules>
+std::int32_t ModularAgent<Modules>::begin_episode(Observation obs) {
+  core_.check_size(obs);
+  core_.begin_states(obs);
+  if (core_.config.relabel) [[unlikely]] {
+    relabel_.begin_episode(obs);
+  }
+  if (core_.config.merge.enabled) [[unlikely]] {
+    merged_.resolve(core_, false);
+    core_.action = first_choice(merged_);
+  } else {
+    core_.action = first_choice(base_voters_);
+  }
+  return core_.action;
+}
+
+template <ModuleSet Modules>
+std::int32_t ModularAgent<Modules>::observe(Observation next, bool terminated) {
+  core_.check_size(next);
+  if (!core_.in_episode) {
+    throw std::logic_error("observe() outside an episode: call begin_episode() first");
+  }
+  if constexpr (Relabel::kRelabels) {
+    if (core_.config.relabel) [[unlikely]] {
+      return observe_relabelled(next, terminated);
+    }
+  }
+  ++core_.steps;
+  if (core_.config.merge.enabled) [[unlikely]] {
+    return observe_merging(next, terminated);
+  }
+  if (core_.config.arbitration.enabled) [[unlikely]] {
+    return observe_measured(next, terminated);
+  }
+  return step(next, terminated, modular::Rooms{base_voters_, no_judge_, no_relabel_, payments_});
+}
+
+template <ModuleSet Modules>
+std::int32_t ModularAgent<Modules>::greedy(Observation obs, Rng& tie_breaker) {
+  core_.check_size(obs);
+  if (core_.config.merge.enabled) [[unlikely]] {
+    return core_.greedy(merged_, obs, tie_breaker);
+  }
+  return core_.greedy(base_voters_, obs, tie_breaker);
+}
+
+template <ModuleSet Modules>
+std::span<const float> ModularAgent<Modules>::module_q_values(std::size_t k, Observation obs) {
+  const ModuleRef& m = core_.refs.at(k);
+  const auto s = std::uint64_t(core_.modules.index(m.group, m.member, obs));
+  assert(s < core_.tables[std::size_t(m.group)].states() && "a module's index is below its states");
+  return {core_.tables[std::size_t(m.group)].row(m.member, s), std::size_t(core_.action_count)};
+}
+
+template <ModuleSet Modules>
+std::int32_t ModularAgent<Modules>::observe_measured(Observation next, bool terminated) {
+  return step(next, terminated, modular::Rooms{base_voters_, arbitration_, no_relabel_, payments_});
+}
+
+template <ModuleSet Modules>
+std::int32_t ModularAgent<Modules>::observe_merging(Observation next, bool terminated) {
+  return step(next, terminated, modular::Rooms{merged_, arbitration_, no_relabel_, payments_});
+}
+
+template <ModuleSet Modules>
+std::int32_t ModularAgent<Modules>::observe_relabelled(Observation next, bool terminated) {
+  relabel_.take(core_, next);
+  ++core_.steps;
+  if (core_.config.arbitration.enabled) {
+    return step(next, terminated, modular::Rooms{base_voters_, arbitration_, relabel_, payments_});
+  }
+  return step(next, terminated, modular::Rooms{base_voters_, no_judge_, relabel_, payments_});
+}
+
+template <ModuleSet Modules>
+void ModularAgent<Modules>::preactivate(std::uint32_t a, std::uint32_t b,
+                                        std::span<const MergedPairState> states,
+                                        double discrepancy) {
+  merged_.preactivate(core_, a, b, states, discrepancy);
+}
 
 }  // namespace rewardc
