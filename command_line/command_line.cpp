@@ -1,5 +1,6 @@
 #include "command_line/command_line.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cmath>
@@ -206,21 +207,35 @@ std::string range_text(const RealRange& range) {
   return bounded ? fmt::format(" in [{}, {}]", range.low, range.high) : std::string();
 }
 
-}  // namespace
-
-CLI::Option* add_real_option(CLI::App& app, const std::string& name, double& target,
-                             const RealRange& range, const std::string& description) {
-  auto parse = [name, range, &target](const std::string& text) {
+// One number in `range` handed to `store`, else the usage error of add_real_option.
+CLI::Option* add_one_real_option(CLI::App& app, const std::string& name,
+                                       const RealRange& range, std::function<void(double)> store,
+                                       const std::string& description) {
+  auto parse = [name, range, store](const std::string& text) {
     const std::optional<double> value = parse_real(text, range);
     if (!value) {
       throw UsageError{fmt::format("{} {}: expected a number{}", name, text.empty() ? "''" : text,
                                    range_text(range))};
     }
-    target = *value;
+    store(*value);
   };
   CLI::Option* option = app.add_option_function<std::string>(name, parse, description);
   option->type_name("NUMBER");
   return option;
+}
+
+}  // namespace
+
+CLI::Option* add_real_option(CLI::App& app, const std::string& name, double& target,
+                             const RealRange& range, const std::string& description) {
+  return add_one_real_option(app, name, range, [&target](double v) { target = v; },
+                                   description);
+}
+
+CLI::Option* add_real_option(CLI::App& app, const std::string& name, std::optional<double>& target,
+                             const RealRange& range, const std::string& description) {
+  return add_one_real_option(app, name, range, [&target](double v) { target = v; },
+                                   description);
 }
 
 CLI::Option* add_real_list_option(CLI::App& app, const std::string& name,
@@ -245,11 +260,22 @@ CLI::Option* add_real_list_option(CLI::App& app, const std::string& name,
 
 CLI::Option* add_choice_option(CLI::App& app, const std::string& name, std::string& target,
                                std::vector<std::string> choices, const std::string& description) {
-  auto parse = [name, choices, &target](const std::string& text) {
-    if (std::find(choices.begin(), choices.end(), text) == choices.end()) {
+  const std::vector<std::string_view> names(choices.begin(), choices.end());
+  return add_choice_option(
+      app, name, names, [&target, choices](std::size_t k) { target = choices[k]; }, description);
+}
+
+CLI::Option* add_choice_option(CLI::App& app, const std::string& name,
+                               std::span<const std::string_view> names,
+                               std::function<void(std::size_t)> store,
+                               const std::string& description) {
+  std::vector<std::string> choices(names.begin(), names.end());
+  auto parse = [name, choices, store](const std::string& text) {
+    const auto at = std::find(choices.begin(), choices.end(), text);
+    if (at == choices.end()) {
       throw UsageError{unknown_choice(name, text, choices)};
     }
-    target = text;
+    store(static_cast<std::size_t>(at - choices.begin()));
   };
   CLI::Option* option = app.add_option_function<std::string>(name, parse, description);
   option->type_name(fmt::format("{}", fmt::join(choices, "|")));

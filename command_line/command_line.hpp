@@ -6,6 +6,7 @@
 
 #include <cassert>
 #include <concepts>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -13,6 +14,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -81,6 +83,9 @@ struct RealRange {
 };
 CLI::Option* add_real_option(CLI::App& app, const std::string& name, double& target,
                              const RealRange& range, const std::string& description);
+// The same into an optional, which tells whether the option was given.
+CLI::Option* add_real_option(CLI::App& app, const std::string& name, std::optional<double>& target,
+                             const RealRange& range, const std::string& description);
 
 // The same for a list of such numbers, at least one, as separate words (`--alphas 0.1 0.5`,
 // as every list option takes them): the first bad one is the usage error of add_real_option.
@@ -91,6 +96,30 @@ CLI::Option* add_real_list_option(CLI::App& app, const std::string& name,
 // An option taking one of `choices`; anything else is the usage error unknown_choice() words.
 CLI::Option* add_choice_option(CLI::App& app, const std::string& name, std::string& target,
                                std::vector<std::string> choices, const std::string& description);
+
+// An option taking one of `names`, stored as the enumerator at its index (a name table in enum
+// order); anything else is the usage error unknown_choice() words.
+CLI::Option* add_choice_option(CLI::App& app, const std::string& name,
+                               std::span<const std::string_view> names,
+                               std::function<void(std::size_t)> store,
+                               const std::string& description);
+template <class Enum>
+  requires std::is_enum_v<Enum>
+CLI::Option* add_choice_option(CLI::App& app, const std::string& name, Enum& target,
+                               std::span<const std::string_view> names,
+                               const std::string& description) {
+  return add_choice_option(
+      app, name, names, [&target](std::size_t k) { target = Enum(k); }, description);
+}
+template <class Enum>
+  requires std::is_enum_v<Enum>
+CLI::Option* add_choice_option(CLI::App& app, const std::string& name,
+                               std::optional<Enum>& target,
+                               std::span<const std::string_view> names,
+                               const std::string& description) {
+  return add_choice_option(
+      app, name, names, [&target](std::size_t k) { target = Enum(k); }, description);
+}
 
 // "OPTION VALUE: expected a, b or c", with "; did you mean 'b'?" when one is close.
 std::string unknown_choice(std::string_view option, std::string_view value,

@@ -1,6 +1,7 @@
 # The subcommands as a library, so that the `rewardc` command and the Python module
 # (python/) run the same code; the command is main.cpp's argument parsing on top.
 add_library(rewardc_driver STATIC
+  agent_settings.cpp
   commands.cpp
   explain_command.cpp
   observation_input.cpp

@@ -12,7 +12,7 @@
 #include "codegen/header.hpp"
 #include "driver/observation_input.hpp"
 #include "driver/output_file.hpp"
-#include "driver/run_agent.hpp"
+#include "driver/run_options.hpp"
 #include "driver/spec_input.hpp"
 #include "grammar/diagnostics.hpp"
 
@@ -88,17 +88,8 @@ int run_eval(const EvalOptions& options) {
 }
 
 int run_analyze(const AnalyzeOptions& options) {
-  analyzer::DecomposeOptions decompose_options;
-  if (options.max_states) {
-    decompose_options.max_states = *options.max_states;
-  }
-  if (!options.arbiter.empty()) {
-    decompose_options.arbiter = analyzer::parse_arbiter(options.arbiter);
-  }
-  decompose_options.seed = options.seed;
   check_output_is_not_input(options.output, {options.spec});
-  std::optional<Analyzed> analyzed = analyze_spec(options.spec, options.defines, decompose_options,
-                                                  {options.approximate, options.fit_weights});
+  std::optional<Analyzed> analyzed = analyze_spec(options.spec, options.defines, options.analysis);
   if (!analyzed) {
     return exit_spec_error;
   }
@@ -118,35 +109,24 @@ int run_analyze(const AnalyzeOptions& options) {
 
 int run_compile(const CompileOptions& options) {
   check_output_is_not_input(options.output, {options.spec});
-  if (options.relabel) {
-    if (auto why = run_detail::relabel_learner_error(options.learner)) {
-      throw UsageError{*why};
-    }
-  }
-  analyzer::DecomposeOptions decompose_options;
-  if (options.max_states) {
-    decompose_options.max_states = *options.max_states;
-  }
-  if (!options.arbiter.empty()) {
-    decompose_options.arbiter = analyzer::parse_arbiter(options.arbiter);
-  }
-  decompose_options.seed = options.seed;
-  std::optional<Analyzed> analyzed = analyze_spec(options.spec, options.defines, decompose_options,
-                                                  {options.approximate, options.fit_weights});
+  // The default configuration's settings, as run checks them.
+  AgentSettings settings;
+  settings.learner.kind = options.learner;
+  settings.relabel = options.relabel;
+  check_agent_settings(settings);
+  std::optional<Analyzed> analyzed = analyze_spec(options.spec, options.defines, options.analysis);
   if (!analyzed) {
     return exit_spec_error;
   }
   const LoadedSpec* spec = &analyzed->spec;
   const analyzer::Decomposition* decomposition = &analyzed->decomposition;
+  if (const std::optional<SettingError> error = check_settings(settings, *decomposition)) {
+    print_error(setting_message(*error, settings, command_line_spelling));
+    return exit_spec_error;
+  }
   codegen::HeaderOptions header_options;
   header_options.name_space = options.name_space;
-  header_options.learner = options.learner;
-  if (options.relabel) {
-    if (auto why = run_detail::relabel_refusal(*decomposition)) {
-      print_error(fmt::format("--relabel: {}", *why));
-      return exit_spec_error;
-    }
-  }
+  header_options.learner = learner_name(options.learner);
   header_options.relabel = options.relabel;
   header_options.source_name = spec->source.name();
   std::string header;

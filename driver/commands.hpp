@@ -1,12 +1,12 @@
 // The subcommands of `rewardc`, each a function from its parsed options to an exit status.
 #pragma once
 
-#include <cstdint>
-#include <optional>
 #include <string>
 #include <vector>
 
 #include "analyzer/model/resolve.hpp"
+#include "driver/spec_input.hpp"
+#include "rewardc/learner.hpp"
 
 namespace rewardc::driver {
 
@@ -28,11 +28,7 @@ struct AnalyzeOptions {
   std::vector<analyzer::ConstOverride> defines;
   std::string format = "text";
   std::string output = "-";
-  std::string arbiter;                      // empty: the recommendation
-  std::optional<std::uint64_t> max_states;  // nothing: the analyzer's default
-  std::uint64_t seed = 0;
-  bool approximate = false;              // the approximate decomposition (docs/approximate.md)
-  std::vector<std::string> fit_weights;  // `W:NAME=VALUE,...`, with approximate only
+  AnalysisOptions analysis;
 };
 
 struct CompileOptions {
@@ -40,13 +36,9 @@ struct CompileOptions {
   std::vector<analyzer::ConstOverride> defines;
   std::string output;      // required; `-` for stdout
   std::string name_space;  // empty: the task's name
-  std::string arbiter;     // empty: the recommendation
-  std::string learner = "q";
-  std::optional<std::uint64_t> max_states;  // nothing: the analyzer's default
-  std::uint64_t seed = 0;                   // of the analysis
-  bool approximate = false;
-  std::vector<std::string> fit_weights;
+  LearnerKind learner = LearnerKind::q_learning;
   bool relabel = false;  // the default configuration relabels
+  AnalysisOptions analysis;
 };
 
 int run_check(const CheckOptions& options);

@@ -15,6 +15,7 @@
 
 #include "analyzer/dynamic/dynamic_modules.hpp"
 #include "driver/observation_input.hpp"
+#include "driver/agent_settings.hpp"
 #include "driver/run_agent.hpp"
 #include "driver/run_summary.hpp"
 #include "driver/spec_input.hpp"
@@ -111,7 +112,7 @@ Explanation explain(run_detail::Agent& agent, const analyzer::Model& model,
     e.actions.push_back(a.name);
   }
   e.arbiter = agent.config().arbiter;
-  e.arbiter_recommended = e.arbiter == run_detail::recommended_arbiter(decomposition);
+  e.arbiter_recommended = e.arbiter == decomposition.recommended;
   for (std::size_t k = 0; k < agent.module_count(); ++k) {
     const ModuleRef& ref = agent.module(k);
     const std::int32_t index = agent.modules().module_index(ref.group, ref.member);
@@ -379,16 +380,11 @@ Json json_form(const Explanation& e, Json head) {
 }  // namespace
 
 int run_explain(const ExplainOptions& options) {
-  run_detail::Settings settings;
-  if (!options.arbiter.empty()) {
-    settings.arbiter = parse_arbiter(options.arbiter);  // the choice was checked as parsed
-  }
-  analyzer::DecomposeOptions decompose_options;
-  if (options.max_states) {
-    decompose_options.max_states = *options.max_states;
-  }
-  std::optional<Analyzed> analyzed = analyze_spec(options.spec, options.defines, decompose_options,
-                                                  {options.approximate, options.fit_weights});
+  // run's agent with run's defaults; only the arbiter matters to a greedy choice.
+  AgentSettings settings;
+  settings.arbiter = options.arbiter;
+  settings.analysis = options.analysis;
+  std::optional<Analyzed> analyzed = analyze_spec(options.spec, options.defines, settings.analysis);
   if (!analyzed) {
     return exit_spec_error;
   }
@@ -397,16 +393,14 @@ int run_explain(const ExplainOptions& options) {
   const analyzer::Decomposition& decomposition = analyzed->decomposition;
   const std::vector<std::int32_t> state = read_state(model, options.assignments);
 
-  // run's agent with run's defaults; only the arbiter matters to a greedy choice. Merging is on
-  // whenever there are two modules, so that a checkpoint's merged modules load and vote.
-  const RunOptions defaults;
-  AgentConfig config =
-      run_detail::agent_config(settings, decomposition, defaults.epsilon, defaults.seed);
+  // Merging whenever there are two modules, with room for any checkpoint's merged modules, so
+  // that they load and vote.
   if (decomposition.modules.size() >= 2) {
-    config.arbitration.enabled = true;
-    config.merge.enabled = true;
-    config.merge.max_merged_states = 4'000'000'000ULL;
+    settings.merge = MergeMode::grow;
+    settings.max_merged_states = 4'000'000'000ULL;
   }
+  check_agent_settings(settings);
+  const AgentConfig config = agent_config(settings, decomposition.recommended);
   std::optional<run_detail::Agent> agent = run_detail::build_agent(
       model, decomposition, analyzer::observation_layout(model), config, options.spec, "");
   if (!agent || !run_detail::load_agent(*agent, options.load, model, decomposition)) {

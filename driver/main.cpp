@@ -4,6 +4,7 @@
 #include <optional>
 
 #include <CLI/CLI.hpp>
+#include <fmt/format.h>
 
 #include "command_line/command_line.hpp"
 #include "driver/commands.hpp"
@@ -21,13 +22,12 @@ std::vector<rewardc::analyzer::ConstOverride> parse_defines(const std::vector<st
   return result;
 }
 
-// --approximate and --fit-weight, the same on analyze, compile and run.
-void add_approximation_options(CLI::App& command, bool& approximate,
-                               std::vector<std::string>& fit_weights) {
-  command.add_flag("--approximate", approximate,
+// --approximate and --fit-weight, the same on analyze, compile, run and explain.
+void add_approximation_options(CLI::App& command, rewardc::driver::AnalysisOptions& analysis) {
+  command.add_flag("--approximate", analysis.approximate,
                    "Split groups that are not independent into fitted parts (approximate, never "
                    "proved; docs/approximate.md)");
-  command.add_option("--fit-weight", fit_weights,
+  command.add_option("--fit-weight", analysis.fit_weights,
                      "With --approximate: weigh the fit by W in the states matching "
                      "W:NAME=VALUE[,NAME=VALUE...] (repeatable)");
 }
@@ -43,7 +43,6 @@ int main(int argc, char** argv) {
   // docs/cli.md lists every integer option with its range.
   const IntegerRange seeds{};  // any 64-bit value
   const IntegerRange max_states{.low = 1, .powers_of_two = true};
-  const std::vector<std::string> arbiters = {"nearest_neighbor", "greatest_mass", "min_worst_loss"};
 
   std::vector<std::string> defines;
   CheckOptions check;
@@ -72,13 +71,13 @@ int main(int argc, char** argv) {
                     "Report format");
   analyze_command->add_option("-o,--output", analyze.output,
                               "Write the report to FILE (default: stdout)");
-  add_choice_option(*analyze_command, "--arbiter", analyze.arbiter, arbiters,
-                    "Override the recommended arbiter");
-  add_integer_option(*analyze_command, "--max-states", analyze.max_states, max_states,
+  add_choice_option(*analyze_command, "--arbiter", analyze.analysis.arbiter,
+                    rewardc::arbiter_names, "Override the recommended arbiter");
+  add_integer_option(*analyze_command, "--max-states", analyze.analysis.max_states, max_states,
                      "Largest module state count allowed (default 2^24)");
-  add_integer_option(*analyze_command, "--seed", analyze.seed, seeds,
+  add_integer_option(*analyze_command, "--seed", analyze.analysis.seed, seeds,
                      "Seed of the randomized separability tests and verification (default 0)");
-  add_approximation_options(*analyze_command, analyze.approximate, analyze.fit_weights);
+  add_approximation_options(*analyze_command, analyze.analysis);
 
   RunOptions run;
   CLI::App* run_command = app.add_subcommand(
@@ -88,15 +87,30 @@ int main(int argc, char** argv) {
   run_command->add_option("--env", run.env, "The environment: gridworld, sid or fruit")->required();
   add_integer_option(*run_command, "--steps", run.steps, {.low = 1, .high = max_steps},
                      "Training steps, at most 10^9 (default 100000)");
-  run_command->add_option("--arbiter", run.arbiter,
-                          "nearest_neighbor, greatest_mass or min_worst_loss (default: the "
-                          "recommended one)");
-  run_command->add_option("--learner", run.learner, "q, sarsa, global_greedy or mean (default q)");
-  run_command->add_option("--alpha", run.alpha, "Step size in (0, 1], or 1/n (default 0.1)");
-  add_real_option(*run_command, "--gamma", run.gamma, {0, 1}, "Discount in [0, 1] (default 0.9)");
-  add_real_option(*run_command, "--epsilon", run.epsilon, {0, 1},
+  AgentSettings& agent = run.agent;
+  add_choice_option(*run_command, "--arbiter", agent.arbiter, rewardc::arbiter_names,
+                    "nearest_neighbor, greatest_mass or min_worst_loss (default: the "
+                    "recommended one)")
+      ->type_name("TEXT");
+  add_choice_option(*run_command, "--learner", agent.learner.kind, rewardc::learner_names,
+                    "q, sarsa, global_greedy or mean (default q)")
+      ->type_name("TEXT");
+  run_command
+      ->add_option_function<std::string>(
+          "--alpha",
+          [&agent](const std::string& text) {
+            if (!parse_step_size(text, agent.learner)) {
+              throw UsageError{fmt::format("--alpha {}: expected {}", text,
+                                           expected_range(rewardc::Setting::alpha))};
+            }
+          },
+          "Step size in (0, 1], or 1/n (default 0.1)")
+      ->type_name("TEXT");
+  add_real_option(*run_command, "--gamma", agent.learner.gamma, {0, 1},
+                  "Discount in [0, 1] (default 0.9)");
+  add_real_option(*run_command, "--epsilon", agent.epsilon, {0, 1},
                   "Exploration rate in [0, 1] (default 0.1)");
-  add_integer_option(*run_command, "--seed", run.seed, seeds,
+  add_integer_option(*run_command, "--seed", agent.seed, seeds,
                      "Seed of the environment and the agent (default 0)");
   run_command->add_option("--world", run.world,
                           "fixed: every episode in the world of --seed; random: a new one each "
@@ -107,48 +121,47 @@ int main(int argc, char** argv) {
   add_integer_option(*run_command, "--eval-episodes", run.eval_episodes,
                      {.low = 0, .high = 1'000'000},
                      "Greedy episodes before and after training (default 10)");
-  add_integer_option(*run_command, "--max-states", run.max_states, max_states,
+  add_integer_option(*run_command, "--max-states", agent.analysis.max_states, max_states,
                      "Largest module state count allowed (default 2^24)");
-  add_approximation_options(*run_command, run.approximate, run.fit_weights);
+  add_approximation_options(*run_command, agent.analysis);
   run_command->add_option("--save", run.save, "Write a checkpoint to FILE at the end");
   run_command->add_option("--load", run.load, "Continue from the checkpoint in FILE");
   run_command->add_option("--format", run.format, "Summary format: text or json");
   run_command->add_option("-o,--output", run.output, "Write the summary to FILE (default: stdout)");
   run_command->add_flag("!--no-progress", run.progress, "No progress line on a terminal");
   run_command->add_flag(
-      "--arbitration-stats", run.arbitration_stats,
+      "--arbitration-stats", agent.arbitration_stats,
       "Measure where the arbiter fails: arbitration loss and reward surprises (docs/merging.md)");
-  CLI::Option* relevance = add_real_option(
-      *run_command, "--relevance", run.relevance, {0, 1},
+  add_real_option(
+      *run_command, "--relevance", agent.relevance, {0, 1},
       "With --arbitration-stats or --merge: a module takes part where a value reaches this "
       "fraction of its value scale, in [0, 1] (default 0.05)");
-  CLI::Option* loss_threshold = add_real_option(
-      *run_command, "--loss-threshold", run.loss_threshold, {0, 1},
+  add_real_option(
+      *run_command, "--loss-threshold", agent.loss_threshold, {0, 1},
       "With --arbitration-stats or --merge: a step's loss counts above this many module value "
       "scales, in [0, 1] (default 0.1)");
-  CLI::Option* surprise_threshold =
-      add_real_option(*run_command, "--surprise-threshold", run.surprise_threshold, {0, 1},
+  add_real_option(*run_command, "--surprise-threshold", agent.surprise_threshold, {0, 1},
                       "With --arbitration-stats or --merge: a penalty is a reward below minus "
                       "this fraction of "
                       "the reward's scale, in [0, 1] (default 0.1)");
-  CLI::Option* warmup = add_integer_option(
-      *run_command, "--warmup", run.warmup, {.low = 0, .high = max_steps},
+  add_integer_option(
+      *run_command, "--warmup", agent.warmup, {.low = 0, .high = max_steps},
       "With --arbitration-stats or --merge: agent steps before anything is counted, at most "
       "10^9 (default 10000)");
 
-  add_choice_option(*run_command, "--merge", run.merge, {"off", "auto", "detected"},
+  add_choice_option(*run_command, "--merge", agent.merge, merge_mode_names,
                     "off; auto: merge modules where detection finds the arbiter failing, "
                     "growing each merged module along the way it leads; detected: only where "
                     "detection judged (docs/merging.md; default off)");
-  add_integer_option(*run_command, "--max-merged-states", run.max_merged_states,
+  add_integer_option(*run_command, "--max-merged-states", agent.max_merged_states,
                      {.low = 1, .high = 4'000'000'000},
                      "With --merge: the merged modules' states in all, at most 4 x 10^9 "
                      "(default 1000000)");
-  run_command->add_flag("--relabel", run.relabel,
+  run_command->add_flag("--relabel", agent.relabel,
                         "Each module that can relabel its static sensor also learns from every "
                         "transition as if that sensor had each of its other values (Hybrid "
                         "Reward Architecture's heads; with --learner q or mean; docs/run.md)");
-  run_command->add_flag("--preactivate", run.preactivate,
+  run_command->add_flag("--preactivate", agent.preactivate,
                         "With --approximate and --merge: start with the residual pairs' merged "
                         "modules active where the residual is not zero (docs/merging.md)");
 
@@ -165,11 +178,11 @@ int main(int argc, char** argv) {
   explain_command->add_option("--set", explain.assignments,
                               "A sensor's value in the state: NAME=VALUE, 'NAME[i]=VALUE'; an "
                               "array name sets all of its elements; every sensor needs one");
-  add_choice_option(*explain_command, "--arbiter", explain.arbiter, arbiters,
+  add_choice_option(*explain_command, "--arbiter", explain.arbiter, rewardc::arbiter_names,
                     "The arbiter to combine the modules with (default: the recommended one)");
-  add_integer_option(*explain_command, "--max-states", explain.max_states, max_states,
+  add_integer_option(*explain_command, "--max-states", explain.analysis.max_states, max_states,
                      "Largest module state count allowed (default 2^24)");
-  add_approximation_options(*explain_command, explain.approximate, explain.fit_weights);
+  add_approximation_options(*explain_command, explain.analysis);
   add_choice_option(*explain_command, "--format", explain.format, {"text", "json"},
                     "Output format");
 
@@ -182,20 +195,20 @@ int main(int argc, char** argv) {
       ->required();
   compile_command->add_option("--namespace", compile.name_space,
                               "C++ namespace of the header (default: the task's name)");
-  add_choice_option(*compile_command, "--arbiter", compile.arbiter, arbiters,
+  add_choice_option(*compile_command, "--arbiter", compile.analysis.arbiter,
+                    rewardc::arbiter_names,
                     "The default configuration's arbiter (default: the recommended)");
-  add_choice_option(*compile_command, "--learner", compile.learner,
-                    {"q", "sarsa", "global_greedy", "mean"},
+  add_choice_option(*compile_command, "--learner", compile.learner, rewardc::learner_names,
                     "The default configuration's learner (default: q)");
   compile_command->add_flag("--relabel", compile.relabel,
                             "The default configuration relabels (rewardc run --relabel; with "
                             "--learner q or mean)");
-  add_integer_option(*compile_command, "--max-states", compile.max_states, max_states,
+  add_integer_option(*compile_command, "--max-states", compile.analysis.max_states, max_states,
                      "Largest module state count allowed (default 2^24)");
   add_integer_option(
-      *compile_command, "--seed", compile.seed, seeds,
+      *compile_command, "--seed", compile.analysis.seed, seeds,
       "Seed of the analysis's randomized tests and of the fit's samples (default 0)");
-  add_approximation_options(*compile_command, compile.approximate, compile.fit_weights);
+  add_approximation_options(*compile_command, compile.analysis);
 
   if (std::optional<int> status = parse_command_line(app, argc, argv, "rewardc")) {
     return *status;
@@ -220,11 +233,6 @@ int main(int argc, char** argv) {
     }
     if (run_command->parsed()) {
       run.defines = parse_defines(defines);
-      for (const CLI::Option* o : {relevance, loss_threshold, surprise_threshold, warmup}) {
-        if (o->count() > 0) {
-          run.detection_options_given.push_back(o->get_name());
-        }
-      }
       return run_run(run);
     }
     eval.defines = parse_defines(defines);

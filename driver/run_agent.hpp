@@ -2,35 +2,21 @@
 // what run and explain share, so that a checkpoint explained is the agent run trained.
 #pragma once
 
-#include <cstdint>
 #include <optional>
 #include <string>
 
 #include "analyzer/decompose/decomposition.hpp"
 #include "analyzer/model/model.hpp"
-#include "driver/run_options.hpp"
 #include "driver/run_training.hpp"
 #include "rewardc/agent_config.hpp"
 #include "rewardc/observation_layout.hpp"
 
 namespace rewardc::driver::run_detail {
 
-// The arbiter the analysis recommends, in the runtime's terms.
-ArbiterKind recommended_arbiter(const analyzer::Decomposition& decomposition);
-
-// The agent's configuration from the checked options: --arbiter (else the recommendation),
-// the learner, a constant epsilon, the seed on the agent's own stream, the statistics.
-AgentConfig agent_config(const Settings& settings, const analyzer::Decomposition& decomposition,
-                         double epsilon, std::uint64_t seed);
-
-// Why --relabel would relabel nothing with this decomposition: no module sees a static sensor,
-// or each module that does has a reason not to (analyzer::Module::relabel_refusal); nothing
-// when some module relabels.
-std::optional<std::string> relabel_refusal(const analyzer::Decomposition& decomposition);
-
-// The agent checked against an environment's layout. Nothing, after printing the one-line
-// error, when it cannot be built: a layout that does not match is `--env NAME: ...` (with
-// `env_name`), anything else the spec's (`SPEC: ...`).
+// The agent checked against an environment's layout, from settings already checked (with
+// check_settings, against the decomposition too). Nothing, after printing the one-line error,
+// when it cannot be built: a layout that does not match is `--env NAME: ...` (with `env_name`),
+// anything else the agent refuses is the spec's (`SPEC: ...`).
 std::optional<Agent> build_agent(const analyzer::Model& model,
                                  const analyzer::Decomposition& decomposition,
                                  const ObservationLayout& environment_layout,

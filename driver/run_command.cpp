@@ -39,7 +39,6 @@ using run_detail::achievement_groups;
 using run_detail::AchievementGroup;
 using run_detail::action_mismatch;
 using run_detail::Agent;
-using run_detail::agent_config;
 using run_detail::build_agent;
 using run_detail::build_environment;
 using run_detail::BuiltEnvironment;
@@ -50,9 +49,7 @@ using run_detail::Json;
 using run_detail::load_agent;
 using run_detail::preactivate_agent;
 using run_detail::Progress;
-using run_detail::recommended_arbiter;
 using run_detail::Seeding;
-using run_detail::Settings;
 using run_detail::text_summary;
 
 namespace {
@@ -173,14 +170,10 @@ Json approximation_json(const analyzer::Decomposition& d) {
 }  // namespace
 
 int run_run(const RunOptions& options) {
-  const Settings settings = check_options(options);
+  const bool fixed_world = check_options(options);
+  const AgentSettings& settings = options.agent;
   check_output_is_not_input(options.output, {options.spec, options.load});
-  analyzer::DecomposeOptions decompose_options;
-  if (options.max_states) {
-    decompose_options.max_states = *options.max_states;
-  }
-  std::optional<Analyzed> analyzed = analyze_spec(options.spec, options.defines, decompose_options,
-                                                  {options.approximate, options.fit_weights});
+  std::optional<Analyzed> analyzed = analyze_spec(options.spec, options.defines, settings.analysis);
   if (!analyzed) {
     return exit_spec_error;
   }
@@ -207,14 +200,11 @@ int run_run(const RunOptions& options) {
   }
   AnyEnvironment& env = built->env;
 
-  if (settings.relabel) {
-    if (auto why = run_detail::relabel_refusal(*decomposition)) {
-      print_error(fmt::format("--relabel: {}", *why));
-      return exit_spec_error;
-    }
+  if (const std::optional<SettingError> error = check_settings(settings, *decomposition)) {
+    print_error(setting_message(*error, settings, command_line_spelling));
+    return exit_spec_error;
   }
-  const AgentConfig config = agent_config(settings, *decomposition, options.epsilon, options.seed);
-  const ArbiterKind recommended = recommended_arbiter(*decomposition);
+  const AgentConfig config = agent_config(settings, decomposition->recommended);
   std::optional<Agent> agent =
       build_agent(model, *decomposition, env.layout(), config, options.spec, options.env);
   if (!agent) {
@@ -243,7 +233,7 @@ int run_run(const RunOptions& options) {
     }
   }
   const std::vector<AchievementGroup> groups = achievement_groups(*agent, *decomposition);
-  const Seeding seeding{settings.fixed_world, options.seed};
+  const Seeding seeding{fixed_world, settings.seed};
 
   analyzer::Evaluator spec_reward(model);
   Json evaluation;
@@ -279,8 +269,8 @@ int run_run(const RunOptions& options) {
   j["environment"] = built->config;
   j["environment_description"] = built->description;
   j["environment_reward"] = built->reward;
-  j["seed"] = options.seed;
-  j["world"] = settings.fixed_world ? "fixed" : "random";
+  j["seed"] = settings.seed;
+  j["world"] = fixed_world ? "fixed" : "random";
   Json agent_json;
   agent_json["modules"] = agent->module_count();
   agent_json["groups"] = agent->tables().size();
@@ -290,7 +280,7 @@ int run_run(const RunOptions& options) {
   }
   agent_json["table_entries"] = entries;
   agent_json["arbiter"] = arbiter_name(config.arbiter);
-  agent_json["arbiter_recommended"] = config.arbiter == recommended;
+  agent_json["arbiter_recommended"] = config.arbiter == decomposition->recommended;
   agent_json["learner"] = learner_name(config.learner.kind);
   agent_json["relabel"] = config.relabel;
   if (config.learner.step_size == StepSizeKind::inverse_visits) {
@@ -299,7 +289,7 @@ int run_run(const RunOptions& options) {
     agent_json["alpha"] = config.learner.alpha;
   }
   agent_json["gamma"] = config.learner.gamma;
-  agent_json["epsilon"] = options.epsilon;
+  agent_json["epsilon"] = settings.epsilon;
   // A string: JSON readers keep integers exact only up to 2^53. Decimal, as the checkpoint
   // errors print it.
   agent_json["fingerprint"] = std::to_string(fingerprint);

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "analyzer/model/model.hpp"
-#include "driver/run_command.hpp"
+#include "driver/run_options.hpp"
 #include "driver/run_summary.hpp"
 #include "rewardc/environment.hpp"
 #include "rewardc/rng.hpp"

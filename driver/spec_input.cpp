@@ -227,19 +227,23 @@ analyzer::FitWeight parse_fit_weight(const analyzer::Model& model, const std::st
   return weight;
 }
 
-std::optional<Analyzed> analyze_loaded(LoadedSpec spec, const analyzer::DecomposeOptions& options,
-                                       const Approximation& approximation,
+std::optional<Analyzed> analyze_loaded(LoadedSpec spec, const AnalysisOptions& options,
                                        grammar::Diagnostics& diagnostics) {
-  if (!approximation.approximate && !approximation.fit_weights.empty()) {
+  if (!options.approximate && !options.fit_weights.empty()) {
     throw UsageError{"--fit-weight needs --approximate"};
   }
-  if (approximation.approximate) {
-    analyzer::DecomposeOptions weighted = options;
-    for (const std::string& text : approximation.fit_weights) {
-      weighted.fit_weights.push_back(parse_fit_weight(spec.model, text));
+  analyzer::DecomposeOptions decompose;
+  if (options.max_states) {
+    decompose.max_states = *options.max_states;
+  }
+  decompose.arbiter = options.arbiter;
+  decompose.seed = options.seed;
+  if (options.approximate) {
+    for (const std::string& text : options.fit_weights) {
+      decompose.fit_weights.push_back(parse_fit_weight(spec.model, text));
     }
     std::optional<analyzer::Approximated> approximated =
-        analyzer::decompose_approximately(spec.model, weighted, diagnostics);
+        analyzer::decompose_approximately(spec.model, decompose, diagnostics);
     if (!approximated) {
       return std::nullopt;
     }
@@ -247,7 +251,7 @@ std::optional<Analyzed> analyze_loaded(LoadedSpec spec, const analyzer::Decompos
                     std::move(approximated->model)};
   }
   std::optional<analyzer::Decomposition> decomposition =
-      analyzer::decompose(spec.model, options, diagnostics);
+      analyzer::decompose(spec.model, decompose, diagnostics);
   if (!decomposition) {
     return std::nullopt;
   }
@@ -256,8 +260,7 @@ std::optional<Analyzed> analyze_loaded(LoadedSpec spec, const analyzer::Decompos
 
 std::optional<Analyzed> analyze_spec(const std::string& path,
                                      const std::vector<analyzer::ConstOverride>& defines,
-                                     const analyzer::DecomposeOptions& options,
-                                     const Approximation& approximation) {
+                                     const AnalysisOptions& options) {
   std::optional<LoadedSpec> spec = load_spec(path, defines);
   if (!spec) {
     return std::nullopt;
@@ -267,7 +270,7 @@ std::optional<Analyzed> analyze_spec(const std::string& path,
   const grammar::SourceFile source = spec->source;
   std::optional<Analyzed> analyzed;
   try {
-    analyzed = analyze_loaded(std::move(*spec), options, approximation, diagnostics);
+    analyzed = analyze_loaded(std::move(*spec), options, diagnostics);
   } catch (...) {
     std::cerr << grammar::format_diagnostics(source, diagnostics);
     throw;

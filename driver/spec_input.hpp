@@ -2,6 +2,7 @@
 // its diagnostics, so that every subcommand starts from a Model the same way.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -13,6 +14,7 @@
 #include "command_line/usage_error.hpp"
 #include "grammar/diagnostics.hpp"
 #include "grammar/source_file.hpp"
+#include "rewardc/arbiter.hpp"
 
 namespace rewardc::driver {
 
@@ -66,23 +68,25 @@ struct Analyzed {
   const analyzer::Model& agent_model() const { return fitted_model ? *fitted_model : spec.model; }
 };
 
-// `--approximate` and its `--fit-weight W:ASSIGNMENTS`, shared by analyze, compile and run.
-struct Approximation {
-  bool approximate = false;
-  std::vector<std::string> fit_weights;
+// What the decomposition is asked for, the same for analyze, compile, run, explain and Python,
+// turned into the analyzer's options in one place.
+struct AnalysisOptions {
+  std::optional<std::uint64_t> max_states;  // nothing: the analyzer's default
+  std::optional<ArbiterKind> arbiter;       // the report's; nothing: the recommendation
+  std::uint64_t seed = 0;                   // of the randomized tests and the fit's samples
+  bool approximate = false;                 // the approximate decomposition (docs/approximate.md)
+  std::vector<std::string> fit_weights;     // `W:NAME=VALUE,...`, with approximate only
 };
 
 // The decomposition of a loaded spec, exact or approximate, its diagnostics into
 // `diagnostics`: what analyze_spec prints and the Python module raises. Nothing when it fails;
 // throws UsageError for a bad fit weight or one given without `approximate`.
-std::optional<Analyzed> analyze_loaded(LoadedSpec spec, const analyzer::DecomposeOptions& options,
-                                       const Approximation& approximation,
+std::optional<Analyzed> analyze_loaded(LoadedSpec spec, const AnalysisOptions& options,
                                        grammar::Diagnostics& diagnostics);
 
 std::optional<Analyzed> analyze_spec(const std::string& path,
                                      const std::vector<analyzer::ConstOverride>& defines,
-                                     const analyzer::DecomposeOptions& options,
-                                     const Approximation& approximation = {});
+                                     const AnalysisOptions& options);
 
 // A `--fit-weight` as the analyzer takes it: `W:NAME=VALUE[,NAME=VALUE...]`, the weight a
 // positive number; throws UsageError naming what is wrong.

@@ -8,31 +8,6 @@
 
 #include "analyzer/decompose/decomposer.hpp"
 
-namespace rewardc::analyzer {
-
-const char* arbiter_name(Arbiter arbiter) {
-  switch (arbiter) {
-    case Arbiter::nearest_neighbor:
-      return "nearest_neighbor";
-    case Arbiter::greatest_mass:
-      return "greatest_mass";
-    case Arbiter::min_worst_loss:
-      return "min_worst_loss";
-  }
-  return "nearest_neighbor";
-}
-
-std::optional<Arbiter> parse_arbiter(std::string_view name) {
-  for (Arbiter a : {Arbiter::nearest_neighbor, Arbiter::greatest_mass, Arbiter::min_worst_loss}) {
-    if (name == arbiter_name(a)) {
-      return a;
-    }
-  }
-  return std::nullopt;
-}
-
-}  // namespace rewardc::analyzer
-
 namespace rewardc::analyzer::decompose_internal {
 
 void Decomposer::recommend_arbiter() {
@@ -43,7 +18,7 @@ void Decomposer::recommend_arbiter() {
     }
   }
   if (negative == nullptr) {
-    result_.recommended = Arbiter::nearest_neighbor;
+    result_.recommended = ArbiterKind::nearest_neighbor;
     result_.arbiter_reason =
         "every module's reward is non-negative, so the module with the most to gain should "
         "decide: nearest neighbor takes the maximum of the modules' values (the paper's "
@@ -52,7 +27,7 @@ void Decomposer::recommend_arbiter() {
     std::string name = negative->family >= 0
                            ? result_.families[static_cast<std::size_t>(negative->family)].name
                            : negative->name;
-    result_.recommended = Arbiter::greatest_mass;
+    result_.recommended = ArbiterKind::greatest_mass;
     result_.arbiter_reason = fmt::format(
         "module '{}' has negative rewards (down to {}): under a maximum over modules its "
         "penalties never win, so greatest mass, which sums the modules' values, is "

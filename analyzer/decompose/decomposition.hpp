@@ -12,6 +12,7 @@
 
 #include "analyzer/decompose/state_count.hpp"
 #include "analyzer/model/model.hpp"
+#include "rewardc/arbiter.hpp"
 
 namespace rewardc::analyzer {
 
@@ -193,10 +194,10 @@ struct Family {
   std::int64_t linear_stride(std::size_t k) const { return stride[k].back(); }
 };
 
-enum class Arbiter : std::uint8_t { nearest_neighbor, greatest_mass, min_worst_loss };
-
-const char* arbiter_name(Arbiter arbiter);
-std::optional<Arbiter> parse_arbiter(std::string_view name);
+// The analysis recommends one of the runtime's arbiters (rewardc::ArbiterKind, with its one
+// name table); the compiler may use the runtime, so there is no enumeration of its own. The
+// alias is the old name, which code generation still spells.
+using Arbiter = ArbiterKind;
 
 // Why two modules may need a merged module (docs/report.md, "Merge candidates"): read off the
 // modules' ranges and states, each says the arbiter's combination can fail, never that it does.
@@ -330,9 +331,9 @@ struct Decomposition {
   // division), so that every piece is finite (docs/report.md, "pinning").
   std::vector<std::int32_t> pin_values;
   StateCount monolithic_states;
-  Arbiter recommended = Arbiter::nearest_neighbor;
+  ArbiterKind recommended = ArbiterKind::nearest_neighbor;
   std::string arbiter_reason;
-  Arbiter arbiter = Arbiter::nearest_neighbor;  // the recommendation unless overridden
+  ArbiterKind arbiter = ArbiterKind::nearest_neighbor;  // the recommendation unless overridden
   bool arbiter_overridden = false;
   // In side order (by each side's first module), at most merge_candidate_limit of the
   // merge_candidate_count found; none, and `merge_candidates_skipped`, past merge_side_limit

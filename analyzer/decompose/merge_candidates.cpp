@@ -152,7 +152,7 @@ void Decomposer::find_merge_candidates() {
     }
   }
 
-  bool nearest = result_.arbiter == Arbiter::nearest_neighbor;
+  bool nearest = result_.arbiter == ArbiterKind::nearest_neighbor;
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = i; j < n; ++j) {
       const Side& a = sides[i];

@@ -1,5 +1,6 @@
 // rewardc.Agent: the dynamic agent of `rewardc run` (the same driver code builds it), stepped
 // from Python or trained in C++ on a built-in environment.
+#include <algorithm>
 #include <cstring>
 #include <memory>
 #include <optional>
@@ -15,8 +16,7 @@
 #include "analyzer/model/evaluator.hpp"
 #include "analyzer/report/report.hpp"
 #include "command_line/command_line.hpp"
-#include "driver/run_agent.hpp"
-#include "driver/run_options.hpp"
+#include "driver/agent_settings.hpp"
 #include "driver/run_preactivation.hpp"
 #include "driver/run_progress.hpp"
 #include "driver/run_training.hpp"
@@ -29,84 +29,30 @@ namespace {
 
 using driver::run_detail::Agent;
 
-// The agent's options, checked as `rewardc run` checks its command line.
-struct AgentArguments {
-  std::optional<std::string> arbiter;
-  std::string learner = "q";
-  py::object alpha;
-  double gamma = 0.9;
-  double epsilon = 0.1;
-  std::uint64_t seed = 0;
-  std::optional<std::uint64_t> max_states;
-  bool approximate = false;
-  std::vector<std::string> fit_weights;
-  std::string merge = "off";
-  std::optional<std::uint64_t> max_merged_states;
-  bool arbitration_stats = false;
-  std::optional<double> relevance;
-  std::optional<double> loss_threshold;
-  std::optional<double> surprise_threshold;
-  std::optional<std::int64_t> warmup;
-  bool preactivate = false;
-  bool relabel = false;
-};
-
-void check_fraction(const char* name, double value) {
-  if (!(value >= 0 && value <= 1)) {
-    throw py::value_error(fmt::format("{} {}: expected a number in [0, 1]", name, value));
-  }
-}
-
-driver::RunOptions run_options(const AgentArguments& a) {
-  driver::RunOptions o;
-  o.env = "gridworld";  // checked by check_options; an agent is not tied to an environment
-  o.arbiter = a.arbiter.value_or("");
-  o.learner = a.learner;
-  if (py::isinstance<py::str>(a.alpha)) {
-    o.alpha = a.alpha.cast<std::string>();
-  } else if (!py::isinstance<py::bool_>(a.alpha) &&
-             (py::isinstance<py::float_>(a.alpha) || py::isinstance<py::int_>(a.alpha))) {
-    // The shortest text that reads back as the same double: check_options parses it again.
-    o.alpha = fmt::format("{}", a.alpha.cast<double>());
+// The keyword arguments that are not plain values, as the settings hold them.
+void set_step_size(py::handle alpha, LearnerConfig& learner) {
+  if (py::isinstance<py::str>(alpha)) {
+    const auto text = alpha.cast<std::string>();
+    if (!driver::parse_step_size(text, learner)) {
+      throw py::value_error(
+          fmt::format("alpha {}: expected {}", text, driver::expected_range(Setting::alpha)));
+    }
+  } else if (!py::isinstance<py::bool_>(alpha) &&
+             (py::isinstance<py::float_>(alpha) || py::isinstance<py::int_>(alpha))) {
+    learner.step_size = StepSizeKind::constant;
+    learner.alpha = alpha.cast<double>();
   } else {
     throw py::type_error("alpha: expected a number in (0, 1] or '1/n'");
   }
-  check_fraction("gamma", a.gamma);
-  check_fraction("epsilon", a.epsilon);
-  o.gamma = a.gamma;
-  o.epsilon = a.epsilon;
-  o.seed = a.seed;
-  o.approximate = a.approximate;
-  o.fit_weights = a.fit_weights;
-  o.merge = a.merge;
-  o.max_merged_states = a.max_merged_states;
-  if (a.max_merged_states && *a.max_merged_states == 0) {
-    throw py::value_error("max_merged_states 0: expected at least 1");
+}
+
+driver::MergeMode merge_argument(const std::string& merge) {
+  const auto& names = driver::merge_mode_names;
+  const auto at = std::find(names.begin(), names.end(), merge);
+  if (at == names.end()) {
+    throw py::value_error(command_line::unknown_choice("merge", merge, names));
   }
-  o.arbitration_stats = a.arbitration_stats;
-  const std::pair<const char*, const std::optional<double>*> fractions[] = {
-      {"relevance", &a.relevance},
-      {"loss_threshold", &a.loss_threshold},
-      {"surprise_threshold", &a.surprise_threshold}};
-  for (const auto& [name, value] : fractions) {
-    if (*value) {
-      check_fraction(name, **value);
-      o.detection_options_given.push_back(name);
-    }
-  }
-  o.relevance = a.relevance.value_or(o.relevance);
-  o.loss_threshold = a.loss_threshold.value_or(o.loss_threshold);
-  o.surprise_threshold = a.surprise_threshold.value_or(o.surprise_threshold);
-  if (a.warmup) {
-    if (*a.warmup < 0) {
-      throw py::value_error(fmt::format("warmup {}: expected 0 or more steps", *a.warmup));
-    }
-    o.warmup = *a.warmup;
-    o.detection_options_given.push_back("warmup");
-  }
-  o.preactivate = a.preactivate;
-  o.relabel = a.relabel;
-  return o;
+  return driver::MergeMode(at - names.begin());
 }
 
 std::string path_argument(py::handle path) {
@@ -123,37 +69,20 @@ py::object json_object(const driver::run_detail::Json& j) {
 
 class PythonAgent {
  public:
-  PythonAgent(py::handle spec, py::handle defines, const AgentArguments& arguments) {
-    const driver::RunOptions options = run_options(arguments);
-    driver::run_detail::Settings settings;
-    try {
-      settings = driver::run_detail::check_options(options);
-    } catch (const driver::UsageError& e) {
-      throw py::value_error(python_message(e.message));
-    }
-    AnalysisArguments analysis;
-    analysis.max_states = arguments.max_states;
-    analysis.approximate = arguments.approximate;
-    analysis.fit_weights = arguments.fit_weights;
-    analyzed_ = std::make_unique<driver::Analyzed>(analyze(spec, defines, analysis));
+  PythonAgent(py::handle spec, py::handle defines, const driver::AgentSettings& settings) {
+    raise_if_refused(driver::check_settings(settings), settings);
+    analyzed_ = std::make_unique<driver::Analyzed>(analyze(spec, defines, settings.analysis));
     const analyzer::Model& model = analyzed_->agent_model();
     const analyzer::Decomposition& decomposition = analyzed_->decomposition;
-    if (settings.relabel) {
-      if (auto why = driver::run_detail::relabel_refusal(decomposition)) {
-        throw py::value_error(fmt::format("relabel: {}", *why));
-      }
-    }
-    config_ =
-        driver::run_detail::agent_config(settings, decomposition, options.epsilon, options.seed);
-    seed_ = options.seed;
+    raise_if_refused(driver::check_settings(settings, decomposition), settings);
+    config_ = driver::agent_config(settings, decomposition.recommended);
+    seed_ = settings.seed;
     try {
       agent_.emplace(analyzer::DynamicModules(model, decomposition),
                      analyzer::observation_layout(model), config_);
     } catch (const std::invalid_argument& e) {
-      const std::string what = e.what();
-      throw py::value_error(what.rfind("merging needs", 0) == 0
-                                ? fmt::format("merge='{}': {}", options.merge, what)
-                                : fmt::format("{}: {}", analyzed_->spec.source.name(), what));
+      // The settings were checked: what the agent refuses is the spec's.
+      throw py::value_error(fmt::format("{}: {}", analyzed_->spec.source.name(), e.what()));
     }
     fingerprint_ = analyzer::fingerprint(model, decomposition);
     evaluator_.emplace(model);
@@ -477,24 +406,33 @@ void bind_agent(py::module_& m) {
                        std::optional<double> relevance, std::optional<double> loss_threshold,
                        std::optional<double> surprise_threshold, std::optional<std::int64_t> warmup,
                        bool preactivate, bool relabel) {
-             AgentArguments a{std::move(arbiter),
-                              std::move(learner),
-                              std::move(alpha),
-                              gamma,
-                              epsilon,
-                              seed_argument(seed),
-                              optional_unsigned_argument(max_states, "max_states"),
-                              approximate,
-                              std::move(fit_weights),
-                              std::move(merge),
-                              optional_unsigned_argument(max_merged_states, "max_merged_states"),
-                              arbitration_stats,
-                              relevance,
-                              loss_threshold,
-                              surprise_threshold,
-                              warmup,
-                              preactivate,
-                              relabel};
+             driver::AgentSettings a;
+             if (arbiter) {
+               a.arbiter = arbiter_argument(*arbiter);
+             }
+             a.learner.kind = learner_argument(learner);
+             set_step_size(alpha, a.learner);
+             a.learner.gamma = gamma;
+             a.epsilon = epsilon;
+             a.seed = seed_argument(seed);
+             a.analysis.max_states = optional_unsigned_argument(max_states, "max_states");
+             a.analysis.approximate = approximate;
+             a.analysis.fit_weights = std::move(fit_weights);
+             a.merge = merge_argument(merge);
+             a.max_merged_states =
+                 optional_unsigned_argument(max_merged_states, "max_merged_states");
+             a.arbitration_stats = arbitration_stats;
+             a.relevance = relevance;
+             a.loss_threshold = loss_threshold;
+             a.surprise_threshold = surprise_threshold;
+             if (warmup) {
+               if (*warmup < 0) {
+                 throw py::value_error(fmt::format("warmup {}: expected 0 or more steps", *warmup));
+               }
+               a.warmup = static_cast<std::uint64_t>(*warmup);
+             }
+             a.preactivate = preactivate;
+             a.relabel = relabel;
              return std::make_unique<PythonAgent>(spec, defines, a);
            }),
            py::arg("spec"), py::arg("defines") = py::none(), py::kw_only(),

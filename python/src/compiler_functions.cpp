@@ -10,8 +10,6 @@
 #include "analyzer/report/report.hpp"
 #include "codegen/header.hpp"
 #include "driver/observation_input.hpp"
-#include "driver/run_agent.hpp"
-#include "driver/run_options.hpp"
 #include "python_module.hpp"
 
 namespace rewardc::python {
@@ -122,9 +120,15 @@ driver::Analyzed analyzed_spec(py::handle spec, py::handle defines,
                                std::optional<std::string> arbiter, py::handle max_states,
                                py::handle seed, bool approximate,
                                std::vector<std::string> fit_weights) {
-  return analyze(spec, defines,
-                 {std::move(arbiter), optional_unsigned_argument(max_states, "max_states"),
-                  seed_argument(seed), approximate, std::move(fit_weights)});
+  driver::AnalysisOptions options;
+  if (arbiter) {
+    options.arbiter = arbiter_argument(*arbiter);
+  }
+  options.max_states = optional_unsigned_argument(max_states, "max_states");
+  options.seed = seed_argument(seed);
+  options.approximate = approximate;
+  options.fit_weights = std::move(fit_weights);
+  return analyze(spec, defines, options);
 }
 
 py::object analyze_function(py::handle spec, py::handle defines, std::optional<std::string> arbiter,
@@ -141,22 +145,18 @@ std::string compile_function(py::handle spec, py::handle defines, std::string na
                              std::optional<std::string> arbiter, std::string learner,
                              py::handle max_states, py::handle seed, bool approximate,
                              std::vector<std::string> fit_weights, bool relabel) {
-  if (relabel) {
-    if (auto why = driver::run_detail::relabel_learner_error(learner)) {
-      throw py::value_error(python_message(*why));
-    }
-  }
+  // The default configuration's settings, as Agent checks them.
+  driver::AgentSettings settings;
+  settings.learner.kind = learner_argument(learner);
+  settings.relabel = relabel;
+  raise_if_refused(driver::check_settings(settings), settings);
   const driver::Analyzed analyzed = analyzed_spec(spec, defines, std::move(arbiter), max_states,
                                                   seed, approximate, std::move(fit_weights));
-  if (relabel) {
-    if (auto why = driver::run_detail::relabel_refusal(analyzed.decomposition)) {
-      throw py::value_error("relabel: " + *why);
-    }
-  }
+  raise_if_refused(driver::check_settings(settings, analyzed.decomposition), settings);
   codegen::HeaderOptions options;
   options.relabel = relabel;
   options.name_space = std::move(name_space);
-  options.learner = std::move(learner);
+  options.learner = learner_name(settings.learner.kind);
   options.source_name = analyzed.spec.source.name();
   try {
     return codegen::generate_header(analyzed.agent_model(), analyzed.decomposition, options);

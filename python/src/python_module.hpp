@@ -13,6 +13,7 @@
 
 #include "analyzer/decompose/decompose.hpp"
 #include "analyzer/model/model.hpp"
+#include "driver/agent_settings.hpp"
 #include "driver/spec_input.hpp"
 #include "grammar/diagnostics.hpp"
 #include "rewardc/observation_layout.hpp"
@@ -39,17 +40,20 @@ std::uint64_t seed_argument(py::handle seed);
 std::uint64_t unsigned_argument(py::handle value, const char* name);
 std::optional<std::uint64_t> optional_unsigned_argument(py::handle value, const char* name);
 
-// The analysis options shared by analyze, compile and Agent.
-struct AnalysisArguments {
-  std::optional<std::string> arbiter;
-  std::optional<std::uint64_t> max_states;
-  std::uint64_t seed = 0;
-  bool approximate = false;
-  std::vector<std::string> fit_weights;
-};
+// An arbiter or a learner by its name in the runtime's table, else ValueError naming the
+// keyword argument.
+ArbiterKind arbiter_argument(const std::string& name);
+LearnerKind learner_argument(const std::string& name);
+
+// How Python names a setting in an error: its keyword argument (`max_merged_states`), with the
+// value given (`merge='auto'`, `alpha 2`).
+extern const driver::Spelling python_spelling;
+// Raises ValueError with a check's error (driver::check_settings) in Python's words, if any.
+void raise_if_refused(const std::optional<SettingError>& error,
+                      const driver::AgentSettings& settings);
 
 // Front end and decomposition, errors raised as SpecError (spec) or ValueError (options).
-driver::Analyzed analyze(py::handle spec, py::handle defines, const AnalysisArguments& arguments);
+driver::Analyzed analyze(py::handle spec, py::handle defines, const driver::AnalysisOptions& options);
 
 // Raises rewardc.SpecError for the diagnostics' errors, with the text the command line prints.
 [[noreturn]] void raise_spec_error(const grammar::SourceFile& source,

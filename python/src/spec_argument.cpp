@@ -234,31 +234,55 @@ driver::LoadedSpec load_spec(py::handle spec, py::handle defines) {
   return driver::LoadedSpec{std::move(source), std::move(*model)};
 }
 
-driver::Analyzed analyze(py::handle spec, py::handle defines, const AnalysisArguments& arguments) {
+ArbiterKind arbiter_argument(const std::string& name) {
+  if (std::optional<ArbiterKind> kind = parse_arbiter(name)) {
+    return *kind;
+  }
+  throw py::value_error(command_line::unknown_choice("arbiter", name, arbiter_names));
+}
+
+LearnerKind learner_argument(const std::string& name) {
+  if (std::optional<LearnerKind> kind = parse_learner(name)) {
+    return *kind;
+  }
+  throw py::value_error(command_line::unknown_choice("learner", name, learner_names));
+}
+
+namespace {
+
+std::string keyword(Setting setting) {
+  return std::string(setting_name(setting));
+}
+
+std::string keyword_given(Setting setting, std::string_view value, bool text) {
+  return text ? fmt::format("{}='{}'", setting_name(setting), value)
+              : fmt::format("{} {}", setting_name(setting), value);
+}
+
+}  // namespace
+
+const driver::Spelling python_spelling{keyword, keyword_given};
+
+void raise_if_refused(const std::optional<SettingError>& error,
+                      const driver::AgentSettings& settings) {
+  if (error) {
+    throw py::value_error(driver::setting_message(*error, settings, python_spelling));
+  }
+}
+
+driver::Analyzed analyze(py::handle spec, py::handle defines,
+                         const driver::AnalysisOptions& options) {
   driver::LoadedSpec loaded = load_spec(spec, defines);
-  analyzer::DecomposeOptions options;
-  if (arguments.max_states) {
-    if (*arguments.max_states == 0 || (*arguments.max_states & (*arguments.max_states - 1)) != 0) {
-      throw py::value_error(
-          fmt::format("max_states {}: expected a power of two, at least 1", *arguments.max_states));
-    }
-    options.max_states = *arguments.max_states;
+  if (options.max_states &&
+      (*options.max_states == 0 || (*options.max_states & (*options.max_states - 1)) != 0)) {
+    throw py::value_error(
+        fmt::format("max_states {}: expected a power of two, at least 1", *options.max_states));
   }
-  if (arguments.arbiter) {
-    options.arbiter = analyzer::parse_arbiter(*arguments.arbiter);
-    if (!options.arbiter) {
-      static constexpr std::string_view names[] = {"nearest_neighbor", "greatest_mass",
-                                                   "min_worst_loss"};
-      throw py::value_error(command_line::unknown_choice("arbiter", *arguments.arbiter, names));
-    }
-  }
-  options.seed = arguments.seed;
   const grammar::SourceFile source = loaded.source;
   grammar::Diagnostics diagnostics;
   std::optional<driver::Analyzed> analyzed;
   try {
-    analyzed = driver::analyze_loaded(std::move(loaded), options,
-                                      {arguments.approximate, arguments.fit_weights}, diagnostics);
+    analyzed = driver::analyze_loaded(std::move(loaded), options, diagnostics);
   } catch (const driver::UsageError& e) {
     throw py::value_error(python_message(e.message));
   }

@@ -11,6 +11,7 @@
 #include "tests/support/analysis.hpp"
 
 using namespace rewardc::analyzer;
+using rewardc::ArbiterKind;
 using rewardc::testing::modules_sum;
 using rewardc::testing::require_analysis;
 using rewardc::testing::run_analysis;
@@ -317,7 +318,7 @@ TEST_CASE("grid world: one family of N modules over x, y, visited[i]", "[decompo
     CHECK(mod.reward_low == 0);
     CHECK(mod.reward_high == 0.1);
   }
-  CHECK(d.recommended == Arbiter::nearest_neighbor);
+  CHECK(d.recommended == ArbiterKind::nearest_neighbor);
   CHECK(d.monolithic_states.exact());
   CHECK(d.monolithic_states.value() == 400 * 1024);
   CHECK(d.verification == VerificationMethod::enumeration);
@@ -367,7 +368,7 @@ TEST_CASE("families need the same shape in every member", "[decompose]") {
     CHECK(d.families[1].name == "b[-i+3]");
     CHECK(d.families[1].stride == std::vector<std::vector<std::int64_t>>{{-1}});
     CHECK(d.modules.size() == 8);
-    CHECK(d.recommended == Arbiter::greatest_mass);
+    CHECK(d.recommended == ArbiterKind::greatest_mass);
   }
 }
 
@@ -514,17 +515,17 @@ TEST_CASE("value ranges: exact by enumeration, else by interval arithmetic", "[d
 TEST_CASE("the arbiter follows the signs of the module rewards", "[decompose]") {
   std::string spec = std::string(header) + "sensor a : bool;\nsensor b : bool;\n";
   auto positive = require_analysis(spec + "reward = a + 2 * b;\n");
-  CHECK(positive.decomposition->recommended == Arbiter::nearest_neighbor);
-  CHECK(positive.decomposition->arbiter == Arbiter::nearest_neighbor);
+  CHECK(positive.decomposition->recommended == ArbiterKind::nearest_neighbor);
+  CHECK(positive.decomposition->arbiter == ArbiterKind::nearest_neighbor);
   auto mixed = require_analysis(spec + "reward = a - 2 * b;\n");
-  CHECK(mixed.decomposition->recommended == Arbiter::greatest_mass);
+  CHECK(mixed.decomposition->recommended == ArbiterKind::greatest_mass);
   CHECK_THAT(mixed.decomposition->arbiter_reason, Catch::Contains("'b'"));
   CHECK_THAT(mixed.decomposition->arbiter_reason, Catch::Contains("-2"));
   DecomposeOptions override;
-  override.arbiter = Arbiter::min_worst_loss;
+  override.arbiter = ArbiterKind::min_worst_loss;
   auto chosen = require_analysis(spec + "reward = a - 2 * b;\n", override);
-  CHECK(chosen.decomposition->recommended == Arbiter::greatest_mass);
-  CHECK(chosen.decomposition->arbiter == Arbiter::min_worst_loss);
+  CHECK(chosen.decomposition->recommended == ArbiterKind::greatest_mass);
+  CHECK(chosen.decomposition->arbiter == ArbiterKind::min_worst_loss);
   CHECK(chosen.decomposition->arbiter_overridden);
 }
 

@@ -9,6 +9,7 @@
 #include "tests/support/run_command.hpp"
 
 using namespace rewardc::analyzer;
+using rewardc::ArbiterKind;
 using rewardc::testing::read_source_file;
 using rewardc::testing::require_analysis;
 
@@ -27,7 +28,7 @@ Names names(const Model& model, const std::vector<SlotId>& slots) {
 
 const char* header = "task t;\naction stay, go;\n";
 
-DecomposeOptions with_arbiter(Arbiter arbiter) {
+DecomposeOptions with_arbiter(ArbiterKind arbiter) {
   DecomposeOptions options;
   options.arbiter = arbiter;
   return options;
@@ -44,7 +45,7 @@ TEST_CASE("merge: SID's road and obstacle modules are a candidate, of 6^9 union 
   REQUIRE(d.modules[0].name == "on_road");
   REQUIRE(d.modules[1].name == "obstacle");
   REQUIRE(d.modules[2].name == "street_light");
-  REQUIRE(d.arbiter == Arbiter::greatest_mass);
+  REQUIRE(d.arbiter == ArbiterKind::greatest_mass);
   // on_road pays 0 .. 1, obstacle -10 .. 0, street_light -20 .. 20: every pair can pull apart,
   // and no two see a common sensor.
   REQUIRE(d.merge_candidates.size() == 3);
@@ -70,7 +71,7 @@ TEST_CASE("merge: SID's road and obstacle modules are a candidate, of 6^9 union 
   }
 
   SECTION("nearest neighbor ignores the obstacle module: its best, 0, is on_road's worst") {
-    auto nn = require_analysis(sid, with_arbiter(Arbiter::nearest_neighbor));
+    auto nn = require_analysis(sid, with_arbiter(ArbiterKind::nearest_neighbor));
     const Decomposition& n = *nn.decomposition;
     REQUIRE(n.merge_candidates.size() == 3);
     CHECK(n.merge_candidates[0].reasons ==
@@ -87,9 +88,9 @@ TEST_CASE("merge: rewards of one sign over disjoint sensors are no candidate", "
                      "sensor a : 0 .. 3 depends on a;\nsensor b : 0 .. 3 depends on b;\n"
                      "reward = a + 2 * b;\n";
   CHECK(require_analysis(spec).decomposition->merge_candidates.empty());
-  CHECK(require_analysis(spec, with_arbiter(Arbiter::greatest_mass))
+  CHECK(require_analysis(spec, with_arbiter(ArbiterKind::greatest_mass))
             .decomposition->merge_candidates.empty());
-  CHECK(require_analysis(spec, with_arbiter(Arbiter::min_worst_loss))
+  CHECK(require_analysis(spec, with_arbiter(ArbiterKind::min_worst_loss))
             .decomposition->merge_candidates.empty());
   // Two penalties, likewise.
   auto penalties = require_analysis(std::string(header) +
@@ -116,7 +117,7 @@ TEST_CASE("merge: a module of the action alone joins with no sensor of its own",
   auto r = require_analysis(std::string(header) +
                                 "sensor a : 0 .. 3 depends on a;\n"
                                 "reward = a - 0.5 * (action == go);\n",
-                            with_arbiter(Arbiter::nearest_neighbor));
+                            with_arbiter(ArbiterKind::nearest_neighbor));
   const Decomposition& d = *r.decomposition;
   REQUIRE(d.modules.size() == 2);
   REQUIRE(d.modules[1].name == "action");
@@ -134,7 +135,7 @@ TEST_CASE("merge: modules that see a common sensor", "[merge]") {
                             "sensor a : bool depends on x;\nsensor b : bool depends on x;\n"
                             "reward = a + b;\n");
   const Decomposition& d = *r.decomposition;
-  REQUIRE(d.arbiter == Arbiter::nearest_neighbor);
+  REQUIRE(d.arbiter == ArbiterKind::nearest_neighbor);
   REQUIRE(d.merge_candidates.size() == 1);
   const MergeCandidate& c = d.merge_candidates[0];
   CHECK(c.reasons == Reasons{MergeReason::shared_sensors});
@@ -153,12 +154,12 @@ TEST_CASE("merge: nearest neighbor ignores a module that never pays more than an
                      "reward = a + (if b then 5 else 4);\n";
   auto r = require_analysis(spec);
   const Decomposition& d = *r.decomposition;
-  REQUIRE(d.arbiter == Arbiter::nearest_neighbor);
+  REQUIRE(d.arbiter == ArbiterKind::nearest_neighbor);
   REQUIRE(d.merge_candidates.size() == 1);
   CHECK(d.merge_candidates[0].reasons == Reasons{MergeReason::discarded});
   CHECK(d.merge_candidates[0].discarded == std::array<bool, 2>{true, false});
   // Summing both loses neither.
-  CHECK(require_analysis(spec, with_arbiter(Arbiter::greatest_mass))
+  CHECK(require_analysis(spec, with_arbiter(ArbiterKind::greatest_mass))
             .decomposition->merge_candidates.empty());
 }
 

@@ -3,9 +3,13 @@
 // that experiments compare like with like.
 #pragma once
 
+#include <array>
+#include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 #include "rewardc/arbiter.hpp"
 #include "rewardc/arbitration_stats.hpp"
@@ -14,6 +18,64 @@
 #include "rewardc/merging.hpp"
 
 namespace rewardc {
+
+// Every setting an agent is given, by this API, `rewardc run` or Python, so that a check names
+// the one it refuses by identifier and each front end spells it its own way (`--merge`,
+// `merge=`). The last ones are not AgentConfig's but the front ends', which choose the
+// decomposition (approximate) and pre-activation together with the agent.
+enum class Setting : std::uint8_t {
+  arbiter,
+  learner,
+  alpha,
+  gamma,
+  epsilon,
+  seed,
+  arbitration_stats,
+  relevance,
+  loss_threshold,
+  surprise_threshold,
+  warmup,
+  merge,
+  max_merged_states,
+  relabel,
+  approximate,
+  preactivate,
+};
+
+// Each setting's name, in enum order: the field's, and Python's keyword argument.
+inline constexpr std::array<std::string_view, 16> setting_names = {
+    "arbiter",   "learner", "alpha", "gamma", "epsilon", "seed", "arbitration_stats",
+    "relevance", "loss_threshold", "surprise_threshold", "warmup", "merge",
+    "max_merged_states", "relabel", "approximate", "preactivate"};
+
+constexpr std::string_view setting_name(Setting setting) {
+  return setting_names[std::size_t(setting)];
+}
+
+// Why a setting is refused. AgentConfig::conflict() finds the rules marked "agent"; the front
+// ends check the others, which need what an AgentConfig does not hold (whether an option was
+// given at all, the decomposition).
+enum class SettingRule : std::uint8_t {
+  out_of_range,                // its value is outside the setting's range
+  needs_detection,             // a detection threshold without arbitration_stats or merge
+  needs_merge,                 // means something only when merging
+  needs_approximate,           // pre-activation: only an approximate split has residual pairs
+  needs_statistics,            // agent: merging judges by the statistics' thresholds
+  needs_q_or_mean,             // agent: relabelling with a learner that follows the real choice
+  excludes_merge,              // agent: relabelling with merging (merged modules are not)
+  needs_gamma_below_one,       // agent: the statistics' scales are max |r| / (1 - gamma)
+  needs_two_modules,           // merging an agent of one module
+  needs_relabelling_module,    // relabelling where no module can relabel
+};
+
+// The first setting a check refuses, and by which rule; `detail` is the analysis's reason for
+// the rules about the decomposition (needs_two_modules, needs_relabelling_module).
+struct SettingError {
+  Setting setting;
+  SettingRule rule;
+  std::string detail;
+};
+
 
 struct AgentConfig {
   ArbiterKind arbiter = ArbiterKind::greatest_mass;
@@ -28,32 +90,52 @@ struct AgentConfig {
   // static relabel slot set to every other value of its domain (ModularAgent's class comment).
   bool relabel = false;
 
+  // The first rule that ties the settings together and is broken, if one is: the one place
+  // these rules are written (the front ends' checks call it).
+  std::optional<SettingError> conflict() const {
+    if (merge.enabled && !arbitration.enabled) {
+      return SettingError{Setting::merge, SettingRule::needs_statistics, {}};
+    }
+    if (relabel && learner.kind != LearnerKind::q_learning && learner.kind != LearnerKind::mean) {
+      return SettingError{Setting::relabel, SettingRule::needs_q_or_mean, {}};
+    }
+    if (relabel && merge.enabled) {
+      return SettingError{Setting::relabel, SettingRule::excludes_merge, {}};
+    }
+    if (arbitration.enabled && !(learner.gamma < 1.0)) {
+      return SettingError{Setting::arbitration_stats, SettingRule::needs_gamma_below_one, {}};
+    }
+    return std::nullopt;
+  }
+
   void validate() const {
     learner.validate();
     exploration.validate();
     arbitration.validate();
     merge.validate();
-    if (merge.enabled && !arbitration.enabled) {
-      throw std::invalid_argument(
-          "merging needs the arbitration statistics: their judgements and thresholds decide "
-          "which states to merge (set arbitration.enabled too)");
+    if (const std::optional<SettingError> error = conflict()) {
+      throw std::invalid_argument(conflict_message(error->rule));
     }
-    if (relabel && learner.kind != LearnerKind::q_learning && learner.kind != LearnerKind::mean) {
-      throw std::invalid_argument(
-          "relabelling needs the q or the mean learner, not " +
-          std::string(learner_name(learner.kind)) +
-          ": its target bootstraps on the agent's choice in the real next state, which is not "
-          "the relabelled transition's");
-    }
-    if (relabel && merge.enabled) {
-      throw std::invalid_argument(
-          "relabelling with merging on: merged modules are not relabelled (turn one of them "
-          "off)");
-    }
-    if (arbitration.enabled && !(learner.gamma < 1.0)) {
-      throw std::invalid_argument(
-          "the arbitration statistics need a gamma below 1: they judge a module's values "
-          "against max |r| / (1 - gamma), which gamma 1 leaves unbounded");
+  }
+
+ private:
+  // A conflict in this API's terms (the fields'), for validate().
+  std::string conflict_message(SettingRule rule) const {
+    switch (rule) {
+      case SettingRule::needs_statistics:
+        return "merging needs the arbitration statistics: their judgements and thresholds "
+               "decide which states to merge (set arbitration.enabled too)";
+      case SettingRule::needs_q_or_mean:
+        return "relabelling needs the q or the mean learner, not " +
+               std::string(learner_name(learner.kind)) +
+               ": its target bootstraps on the agent's choice in the real next state, which is "
+               "not the relabelled transition's";
+      case SettingRule::excludes_merge:
+        return "relabelling with merging on: merged modules are not relabelled (turn one of "
+               "them off)";
+      default:
+        return "the arbitration statistics need a gamma below 1: they judge a module's values "
+               "against max |r| / (1 - gamma), which gamma 1 leaves unbounded";
     }
   }
 };

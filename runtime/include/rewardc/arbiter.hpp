@@ -3,6 +3,8 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -19,26 +21,21 @@ enum class ArbiterKind : std::uint8_t {
   min_worst_loss,    // argmax_a min_i [Q_i(x, a) - max_b Q_i(x, b)]: spare every module most
 };
 
+// The one name table of the arbiters, in enum order: what the command line, Python, the
+// reports and the analyzer (which uses this enumeration) call each one.
+inline constexpr std::array<std::string_view, 3> arbiter_names = {
+    "nearest_neighbor", "greatest_mass", "min_worst_loss"};
+
 constexpr std::string_view arbiter_name(ArbiterKind kind) {
-  switch (kind) {
-    case ArbiterKind::nearest_neighbor:
-      return "nearest_neighbor";
-    case ArbiterKind::greatest_mass:
-      return "greatest_mass";
-    case ArbiterKind::min_worst_loss:
-      return "min_worst_loss";
-  }
-  return "?";
+  return std::size_t(kind) < arbiter_names.size() ? arbiter_names[std::size_t(kind)] : "?";
 }
 
 constexpr std::optional<ArbiterKind> parse_arbiter(std::string_view name) {
-  for (ArbiterKind kind :
-       {ArbiterKind::nearest_neighbor, ArbiterKind::greatest_mass, ArbiterKind::min_worst_loss}) {
-    if (arbiter_name(kind) == name) {
-      return kind;
-    }
+  const auto at = std::find(arbiter_names.begin(), arbiter_names.end(), name);
+  if (at == arbiter_names.end()) {
+    return std::nullopt;
   }
-  return std::nullopt;
+  return ArbiterKind(at - arbiter_names.begin());
 }
 
 // arbiter_scores one module at a time, for agents that visit their active modules anyway:

@@ -4,6 +4,8 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -45,28 +47,21 @@ struct LearnerConfig {
   }
 };
 
+// The one name table of the learners, in enum order: what the command line, Python and the
+// reports call each one.
+inline constexpr std::array<std::string_view, 4> learner_names = {"q", "sarsa", "global_greedy",
+                                                                  "mean"};
+
 constexpr std::string_view learner_name(LearnerKind kind) {
-  switch (kind) {
-    case LearnerKind::q_learning:
-      return "q";
-    case LearnerKind::sarsa:
-      return "sarsa";
-    case LearnerKind::global_greedy:
-      return "global_greedy";
-    case LearnerKind::mean:
-      return "mean";
-  }
-  return "?";
+  return std::size_t(kind) < learner_names.size() ? learner_names[std::size_t(kind)] : "?";
 }
 
 constexpr std::optional<LearnerKind> parse_learner(std::string_view name) {
-  for (LearnerKind kind : {LearnerKind::q_learning, LearnerKind::sarsa, LearnerKind::global_greedy,
-                           LearnerKind::mean}) {
-    if (learner_name(kind) == name) {
-      return kind;
-    }
+  const auto at = std::find(learner_names.begin(), learner_names.end(), name);
+  if (at == learner_names.end()) {
+    return std::nullopt;
   }
-  return std::nullopt;
+  return LearnerKind(at - learner_names.begin());
 }
 
 // The value a module bootstraps on in s', given its Q-row there. `next_action` is the
