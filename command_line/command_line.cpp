@@ -208,9 +208,9 @@ std::string range_text(const RealRange& range) {
 }
 
 // One number in `range` handed to `store`, else the usage error of add_real_option.
-CLI::Option* add_one_real_option(CLI::App& app, const std::string& name,
-                                       const RealRange& range, std::function<void(double)> store,
-                                       const std::string& description) {
+CLI::Option* add_one_real_option(CLI::App& app, const std::string& name, const RealRange& range,
+                                 std::function<void(double)> store,
+                                 const std::string& description) {
   auto parse = [name, range, store](const std::string& text) {
     const std::optional<double> value = parse_real(text, range);
     if (!value) {
@@ -228,14 +228,14 @@ CLI::Option* add_one_real_option(CLI::App& app, const std::string& name,
 
 CLI::Option* add_real_option(CLI::App& app, const std::string& name, double& target,
                              const RealRange& range, const std::string& description) {
-  return add_one_real_option(app, name, range, [&target](double v) { target = v; },
-                                   description);
+  return add_one_real_option(
+      app, name, range, [&target](double v) { target = v; }, description);
 }
 
 CLI::Option* add_real_option(CLI::App& app, const std::string& name, std::optional<double>& target,
                              const RealRange& range, const std::string& description) {
-  return add_one_real_option(app, name, range, [&target](double v) { target = v; },
-                                   description);
+  return add_one_real_option(
+      app, name, range, [&target](double v) { target = v; }, description);
 }
 
 CLI::Option* add_real_list_option(CLI::App& app, const std::string& name,

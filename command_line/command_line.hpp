@@ -104,19 +104,16 @@ CLI::Option* add_choice_option(CLI::App& app, const std::string& name,
                                std::function<void(std::size_t)> store,
                                const std::string& description);
 template <class Enum>
-  requires std::is_enum_v<Enum>
-CLI::Option* add_choice_option(CLI::App& app, const std::string& name, Enum& target,
-                               std::span<const std::string_view> names,
-                               const std::string& description) {
+requires std::is_enum_v<Enum> CLI::Option* add_choice_option(
+    CLI::App& app, const std::string& name, Enum& target, std::span<const std::string_view> names,
+    const std::string& description) {
   return add_choice_option(
       app, name, names, [&target](std::size_t k) { target = Enum(k); }, description);
 }
 template <class Enum>
-  requires std::is_enum_v<Enum>
-CLI::Option* add_choice_option(CLI::App& app, const std::string& name,
-                               std::optional<Enum>& target,
-                               std::span<const std::string_view> names,
-                               const std::string& description) {
+requires std::is_enum_v<Enum> CLI::Option* add_choice_option(
+    CLI::App& app, const std::string& name, std::optional<Enum>& target,
+    std::span<const std::string_view> names, const std::string& description) {
   return add_choice_option(
       app, name, names, [&target](std::size_t k) { target = Enum(k); }, description);
 }

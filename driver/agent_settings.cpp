@@ -129,16 +129,18 @@ std::optional<SettingError> check_settings(const AgentSettings& s) {
       !(s.learner.alpha > 0 && s.learner.alpha <= 1)) {
     return refuse(Setting::alpha, SettingRule::out_of_range);
   }
-  for (const auto& [setting, ok] : {std::pair{Setting::gamma, fraction(s.learner.gamma)},
-                                    {Setting::epsilon, fraction(s.epsilon)},
-                                    {Setting::relevance, fraction(s.relevance)},
-                                    {Setting::loss_threshold, fraction(s.loss_threshold)},
-                                    {Setting::surprise_threshold, fraction(s.surprise_threshold)}}) {
+  for (const auto& [setting, ok] :
+       {std::pair{Setting::gamma, fraction(s.learner.gamma)},
+        {Setting::epsilon, fraction(s.epsilon)},
+        {Setting::relevance, fraction(s.relevance)},
+        {Setting::loss_threshold, fraction(s.loss_threshold)},
+        {Setting::surprise_threshold, fraction(s.surprise_threshold)}}) {
     if (!ok) {
       return refuse(setting, SettingRule::out_of_range);
     }
   }
-  if (s.max_merged_states && !(*s.max_merged_states >= 1 && *s.max_merged_states <= 4'000'000'000)) {
+  if (s.max_merged_states &&
+      !(*s.max_merged_states >= 1 && *s.max_merged_states <= 4'000'000'000)) {
     return refuse(Setting::max_merged_states, SettingRule::out_of_range);
   }
   const bool merging = s.merge != MergeMode::off;

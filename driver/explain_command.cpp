@@ -14,8 +14,8 @@
 #include <fmt/format.h>
 
 #include "analyzer/dynamic/dynamic_modules.hpp"
-#include "driver/observation_input.hpp"
 #include "driver/agent_settings.hpp"
+#include "driver/observation_input.hpp"
 #include "driver/run_agent.hpp"
 #include "driver/run_summary.hpp"
 #include "driver/spec_input.hpp"

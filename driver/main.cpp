@@ -3,8 +3,8 @@
 #include <limits>
 #include <optional>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include "command_line/command_line.hpp"
 #include "driver/commands.hpp"
@@ -71,8 +71,8 @@ int main(int argc, char** argv) {
                     "Report format");
   analyze_command->add_option("-o,--output", analyze.output,
                               "Write the report to FILE (default: stdout)");
-  add_choice_option(*analyze_command, "--arbiter", analyze.analysis.arbiter,
-                    rewardc::arbiter_names, "Override the recommended arbiter");
+  add_choice_option(*analyze_command, "--arbiter", analyze.analysis.arbiter, rewardc::arbiter_names,
+                    "Override the recommended arbiter");
   add_integer_option(*analyze_command, "--max-states", analyze.analysis.max_states, max_states,
                      "Largest module state count allowed (default 2^24)");
   add_integer_option(*analyze_command, "--seed", analyze.analysis.seed, seeds,
@@ -141,9 +141,9 @@ int main(int argc, char** argv) {
       "With --arbitration-stats or --merge: a step's loss counts above this many module value "
       "scales, in [0, 1] (default 0.1)");
   add_real_option(*run_command, "--surprise-threshold", agent.surprise_threshold, {0, 1},
-                      "With --arbitration-stats or --merge: a penalty is a reward below minus "
-                      "this fraction of "
-                      "the reward's scale, in [0, 1] (default 0.1)");
+                  "With --arbitration-stats or --merge: a penalty is a reward below minus "
+                  "this fraction of "
+                  "the reward's scale, in [0, 1] (default 0.1)");
   add_integer_option(
       *run_command, "--warmup", agent.warmup, {.low = 0, .high = max_steps},
       "With --arbitration-stats or --merge: agent steps before anything is counted, at most "
@@ -195,8 +195,7 @@ int main(int argc, char** argv) {
       ->required();
   compile_command->add_option("--namespace", compile.name_space,
                               "C++ namespace of the header (default: the task's name)");
-  add_choice_option(*compile_command, "--arbiter", compile.analysis.arbiter,
-                    rewardc::arbiter_names,
+  add_choice_option(*compile_command, "--arbiter", compile.analysis.arbiter, rewardc::arbiter_names,
                     "The default configuration's arbiter (default: the recommended)");
   add_choice_option(*compile_command, "--learner", compile.learner, rewardc::learner_names,
                     "The default configuration's learner (default: q)");

@@ -9,8 +9,8 @@
 #include "analyzer/decompose/fingerprint.hpp"
 #include "analyzer/dynamic/dynamic_modules.hpp"
 #include "driver/spec_input.hpp"
-#include "rewardc/observation_layout.hpp"
 #include "rewardc/checkpoint.hpp"
+#include "rewardc/observation_layout.hpp"
 
 namespace rewardc::driver::run_detail {
 

@@ -37,8 +37,8 @@ rewardc_add_test(analyzer_tests analyzer/resolve_test.cpp analyzer/evaluator_tes
 rewardc_add_test(bad_input_tests bad_input/bad_input_test.cpp)
 rewardc_add_test(cli_tests cli/cli_test.cpp cli/analyze_test.cpp cli/run_test.cpp
   cli/compile_test.cpp cli/usage_test.cpp cli/integer_option_test.cpp cli/explain_test.cpp
-  cli/approximate_report_test.cpp)
-target_link_libraries(cli_tests PRIVATE rewardc::command_line)
+  cli/approximate_report_test.cpp cli/settings_test.cpp)
+target_link_libraries(cli_tests PRIVATE rewardc::command_line rewardc::driver)
 rewardc_add_test(runtime_tests runtime/observation_layout_test.cpp)
 rewardc_add_test(runtime_core_tests runtime/rng_test.cpp runtime/arbiter_test.cpp
   runtime/learner_test.cpp runtime/modular_agent_test.cpp runtime/monolithic_agent_test.cpp

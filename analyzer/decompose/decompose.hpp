@@ -17,7 +17,7 @@ namespace rewardc::analyzer {
 
 struct DecomposeOptions {
   std::uint64_t max_states = std::uint64_t{1} << 24;  // per module; more is an error
-  std::optional<ArbiterKind> arbiter;                     // overrides the recommendation
+  std::optional<ArbiterKind> arbiter;                 // overrides the recommendation
   std::uint64_t seed = 0;  // for the randomized tests and the fit's samples
   // decompose_approximately only: the user's weights on the least-squares fit.
   std::vector<FitWeight> fit_weights;

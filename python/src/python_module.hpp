@@ -53,7 +53,8 @@ void raise_if_refused(const std::optional<SettingError>& error,
                       const driver::AgentSettings& settings);
 
 // Front end and decomposition, errors raised as SpecError (spec) or ValueError (options).
-driver::Analyzed analyze(py::handle spec, py::handle defines, const driver::AnalysisOptions& options);
+driver::Analyzed analyze(py::handle spec, py::handle defines,
+                         const driver::AnalysisOptions& options);
 
 // Raises rewardc.SpecError for the diagnostics' errors, with the text the command line prints.
 [[noreturn]] void raise_spec_error(const grammar::SourceFile& source,

@@ -262,6 +262,41 @@ def test_bad_agent_options(kwargs, message):
         rewardc.Agent(GRID, **kwargs)
 
 
+# The settings' check in Python's own words: keyword arguments, never the command line's
+# options.
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(alpha=0), "^alpha 0: expected a step size in \\(0, 1\\], or 1/n"),
+    (dict(alpha="0"), "^alpha 0: expected a step size"),
+    (dict(relevance=1.5, arbitration_stats=True), "^relevance 1.5: expected a number in \\[0, 1\\]$"),
+    (dict(surprise_threshold=-1, merge="auto"), "^surprise_threshold -1: expected a number"),
+    (dict(merge="auto", max_merged_states=5_000_000_000),
+     "^max_merged_states 5000000000: expected at least 1 and at most 4000000000$"),
+    (dict(surprise_threshold=0.2), "^surprise_threshold requires arbitration_stats or merge$"),
+    (dict(warmup=5), "^warmup requires arbitration_stats or merge$"),
+    (dict(preactivate=True, approximate=True), "^preactivate requires merge auto or detected$"),
+    (dict(relabel=True, learner="global_greedy"),
+     "^relabel needs learner q or mean, not global_greedy: a relabelled transition"),
+    (dict(arbitration_stats=True, gamma=1),
+     "^arbitration_stats needs a gamma below 1, not 1: it judges a module's values"),
+    (dict(merge="detected", gamma=1), "^merge='detected' needs a gamma below 1, not 1"),
+    (dict(merge="on"), "^merge on: expected off, auto or detected$"),
+    (dict(learner="td"), "^learner td: expected q, sarsa, global_greedy or mean$"),
+])
+def test_agent_settings_errors_in_python_words(kwargs, message):
+    with pytest.raises(ValueError, match=message) as caught:
+        rewardc.Agent(GRID, **kwargs)
+    assert "--" not in str(caught.value)
+
+
+def test_agent_settings_against_the_decomposition():
+    with pytest.raises(ValueError,
+                       match="^merge='auto': merging needs at least two modules; this agent has 1$"):
+        rewardc.Agent(GRID, {"N": 1}, merge="auto")
+    with pytest.raises(ValueError, match="^relabel: no module sees a static sensor"):
+        rewardc.Agent(GRID, relabel=True)
+    assert rewardc.Agent(GRID, alpha="0.5").learner == "q"
+
+
 def test_agent_options_reach_the_agent():
     agent = rewardc.Agent(GRID, arbiter="greatest_mass", learner="sarsa", alpha="1/n",
                           seed=2 ** 64 - 1)

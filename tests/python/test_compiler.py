@@ -59,6 +59,9 @@ def test_compile_options():
                            arbiter="greatest_mass") == cli
     with pytest.raises(ValueError, match="learner"):
         rewardc.compile(spec, learner="monte_carlo")
+    with pytest.raises(ValueError,
+                       match="^learner monte_carlo: expected q, sarsa, global_greedy or mean$"):
+        rewardc.compile(spec, learner="monte_carlo")
     relabel = EXAMPLES / "fruit_relabel.rwd"
     cli = run_cli("compile", relabel, "-o", "-", "--relabel", "--learner", "mean").stdout
     assert rewardc.compile(relabel, learner="mean", relabel=True) == cli

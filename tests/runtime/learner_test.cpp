@@ -237,3 +237,12 @@ TEST_CASE("the mean learner converges to the random policy's values whatever the
     }
   }
 }
+
+TEST_CASE("learner: one name table, in enum order, both ways") {
+  for (std::size_t k = 0; k < learner_names.size(); ++k) {
+    CHECK(learner_name(LearnerKind(k)) == learner_names[k]);
+    CHECK(parse_learner(learner_names[k]) == LearnerKind(k));
+  }
+  CHECK(learner_name(LearnerKind::q_learning) == "q");
+  CHECK_FALSE(parse_learner("q_learning"));
+}

@@ -485,3 +485,29 @@ TEST_CASE("relabel: on the fruit world, each fruit's module learns from the epis
   CHECK(finished[1] >= 190);  // 200 when written; 128 without relabelling
   CHECK(finished[0] + 40 < finished[1]);
 }
+
+TEST_CASE("agent config: conflict() names the setting and the rule that validate() words") {
+  AgentConfig c;
+  CHECK_FALSE(c.conflict());
+  c.merge.enabled = true;
+  REQUIRE(c.conflict());
+  CHECK(c.conflict()->setting == Setting::merge);
+  CHECK(c.conflict()->rule == SettingRule::needs_statistics);
+  CHECK_THROWS_WITH(c.validate(), Contains("merging needs the arbitration statistics"));
+  c.arbitration.enabled = true;
+  CHECK_FALSE(c.conflict());
+  c.relabel = true;
+  CHECK(c.conflict()->setting == Setting::relabel);
+  CHECK(c.conflict()->rule == SettingRule::excludes_merge);
+  c.learner.kind = LearnerKind::sarsa;
+  CHECK(c.conflict()->rule == SettingRule::needs_q_or_mean);  // the learner is judged first
+  c.relabel = false;
+  c.learner.gamma = 1;
+  CHECK(c.conflict()->setting == Setting::arbitration_stats);
+  CHECK(c.conflict()->rule == SettingRule::needs_gamma_below_one);
+  CHECK_THROWS_WITH(c.validate(), Contains("the arbitration statistics need a gamma below 1"));
+  for (std::size_t k = 0; k < setting_names.size(); ++k) {
+    CHECK(setting_name(Setting(k)) == setting_names[k]);
+  }
+  CHECK(setting_name(Setting::max_merged_states) == "max_merged_states");
+}

@@ -43,10 +43,22 @@ enum class Setting : std::uint8_t {
 };
 
 // Each setting's name, in enum order: the field's, and Python's keyword argument.
-inline constexpr std::array<std::string_view, 16> setting_names = {
-    "arbiter",   "learner", "alpha", "gamma", "epsilon", "seed", "arbitration_stats",
-    "relevance", "loss_threshold", "surprise_threshold", "warmup", "merge",
-    "max_merged_states", "relabel", "approximate", "preactivate"};
+inline constexpr std::array<std::string_view, 16> setting_names = {"arbiter",
+                                                                   "learner",
+                                                                   "alpha",
+                                                                   "gamma",
+                                                                   "epsilon",
+                                                                   "seed",
+                                                                   "arbitration_stats",
+                                                                   "relevance",
+                                                                   "loss_threshold",
+                                                                   "surprise_threshold",
+                                                                   "warmup",
+                                                                   "merge",
+                                                                   "max_merged_states",
+                                                                   "relabel",
+                                                                   "approximate",
+                                                                   "preactivate"};
 
 constexpr std::string_view setting_name(Setting setting) {
   return setting_names[std::size_t(setting)];
@@ -56,16 +68,16 @@ constexpr std::string_view setting_name(Setting setting) {
 // ends check the others, which need what an AgentConfig does not hold (whether an option was
 // given at all, the decomposition).
 enum class SettingRule : std::uint8_t {
-  out_of_range,                // its value is outside the setting's range
-  needs_detection,             // a detection threshold without arbitration_stats or merge
-  needs_merge,                 // means something only when merging
-  needs_approximate,           // pre-activation: only an approximate split has residual pairs
-  needs_statistics,            // agent: merging judges by the statistics' thresholds
-  needs_q_or_mean,             // agent: relabelling with a learner that follows the real choice
-  excludes_merge,              // agent: relabelling with merging (merged modules are not)
-  needs_gamma_below_one,       // agent: the statistics' scales are max |r| / (1 - gamma)
-  needs_two_modules,           // merging an agent of one module
-  needs_relabelling_module,    // relabelling where no module can relabel
+  out_of_range,              // its value is outside the setting's range
+  needs_detection,           // a detection threshold without arbitration_stats or merge
+  needs_merge,               // means something only when merging
+  needs_approximate,         // pre-activation: only an approximate split has residual pairs
+  needs_statistics,          // agent: merging judges by the statistics' thresholds
+  needs_q_or_mean,           // agent: relabelling with a learner that follows the real choice
+  excludes_merge,            // agent: relabelling with merging (merged modules are not)
+  needs_gamma_below_one,     // agent: the statistics' scales are max |r| / (1 - gamma)
+  needs_two_modules,         // merging an agent of one module
+  needs_relabelling_module,  // relabelling where no module can relabel
 };
 
 // The first setting a check refuses, and by which rule; `detail` is the analysis's reason for
@@ -75,7 +87,6 @@ struct SettingError {
   SettingRule rule;
   std::string detail;
 };
-
 
 struct AgentConfig {
   ArbiterKind arbiter = ArbiterKind::greatest_mass;
