@@ -1,6 +1,7 @@
 // The settings an agent is built with: arbiter, learner, exploration, seed, and the modular
-// agent's arbitration statistics and merging. Shared by the modular and the monolithic agent so
-// that experiments compare like with like.
+// agent's arbitration statistics and merging, with the rules that tie them together, broken
+// ones named by setting and rule. Shared by the modular and the monolithic agent so that
+// experiments compare like with like.
 #pragma once
 
 #include <array>
