@@ -60,6 +60,11 @@ endif()
 include(cmake/rewardc_add_agent.cmake)
 include(cmake/rewardc_install.cmake)
 
+# The parts' own unit tests (grammar, analyzer, bad input, environments, layouts) and the fuzz
+# corpus replay: ON everywhere but in the optimized pass of scripts/test.sh, which leaves them
+# to the sanitizer pass (docs/testing.md says why).
+option(REWARDC_UNIT_TESTS "Build the parts' unit tests and the fuzz corpus replay" ON)
+
 if(REWARDC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

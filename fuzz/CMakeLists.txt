@@ -37,7 +37,7 @@ if(REWARDC_FUZZ)
   endforeach()
 endif()
 
-if(REWARDC_BUILD_TESTS)
+if(REWARDC_BUILD_TESTS AND REWARDC_UNIT_TESTS)
   foreach(name IN LISTS _fuzz_targets)
     add_executable(fuzz_replay_${name} replay_main.cpp)
     rewardc_fuzz_sources(fuzz_replay_${name} ${name})

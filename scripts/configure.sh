@@ -2,11 +2,13 @@
 # Configures a build directory the one way the test and demo commands share: Ninja, optimized
 # with debug information and assertions kept (RelWithDebInfo without -DNDEBUG), warnings as
 # errors. `configure.sh` configures build/; `configure.sh asan` configures build-asan/, the
-# same with AddressSanitizer and UndefinedBehaviorSanitizer. Prints the build directory.
+# same with AddressSanitizer and UndefinedBehaviorSanitizer. Further arguments go to CMake as
+# they are (`configure.sh default -DREWARDC_UNIT_TESTS=OFF`). Prints the build directory.
 set -euo pipefail
 
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 variant="${1:-default}"
+shift $(($# > 0 ? 1 : 0))
 
 extra=()
 case "$variant" in
@@ -27,9 +29,11 @@ case "$variant" in
     # experiments (the same runtime code as the tests, trained for long), the package tests
     # (they install this build and link a consumer against it with plain flags), and the
     # compile-only checks of generated headers (the same compiler work whatever the flags).
+    # The differential tests' random specs are a sample here (40 of the optimized pass's 120):
+    # each is a generated header compiled into one unit, which the sanitizers make slow.
     extra=(-DREWARDC_BUILD_BENCH=OFF -DREWARDC_BUILD_EXPERIMENTS=OFF
       -DREWARDC_BUILD_PACKAGE_TESTS=OFF -DREWARDC_BUILD_PYTHON=OFF -DREWARDC_COMPILE_CHECKS=OFF
-      -DREWARDC_TEST_TIMEOUT=600)
+      -DREWARDC_DIFFERENTIAL_COUNT=40 -DREWARDC_TEST_TIMEOUT=600)
     ;;
   *)
     echo "configure.sh: unknown variant '$variant' (expected nothing or 'asan')" >&2
@@ -49,5 +53,5 @@ cmake -S "$repo" -B "$build_dir" -G Ninja \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$flags" \
   -DREWARDC_WERROR=ON \
-  -DREWARDC_BUILD_TESTS=ON "${extra[@]}" >&2
+  -DREWARDC_BUILD_TESTS=ON "${extra[@]}" "$@" >&2
 echo "$build_dir"

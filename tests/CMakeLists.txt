@@ -34,28 +34,32 @@ function(rewardc_add_test name)
   catch_discover_tests(${name} TEST_PREFIX "${name}: " PROPERTIES TIMEOUT ${REWARDC_TEST_TIMEOUT})
 endfunction()
 
-rewardc_add_test(grammar_tests grammar/parse_test.cpp grammar/diagnostics_test.cpp)
-rewardc_add_test(analyzer_tests analyzer/resolve_test.cpp analyzer/evaluator_test.cpp
-  analyzer/examples_test.cpp analyzer/decompose_test.cpp analyzer/dynamic_modules_test.cpp
-  analyzer/analysis_diagnostics_test.cpp analyzer/spec_generator_test.cpp
-  analyzer/dynamic_agent_test.cpp analyzer/objective_test.cpp analyzer/soundness_test.cpp
-  analyzer/report_terms_test.cpp analyzer/merge_candidates_test.cpp
-  analyzer/approximation_test.cpp analyzer/report_approximation_test.cpp
-  analyzer/preactivation_plan_test.cpp)
-rewardc_add_test(bad_input_tests bad_input/bad_input_test.cpp)
+# The parts' unit tests: none compares code compiled two ways, so running them under the
+# sanitizers alone loses nothing (REWARDC_UNIT_TESTS, docs/testing.md).
+if(REWARDC_UNIT_TESTS)
+  rewardc_add_test(grammar_tests grammar/parse_test.cpp grammar/diagnostics_test.cpp)
+  rewardc_add_test(analyzer_tests analyzer/resolve_test.cpp analyzer/evaluator_test.cpp
+    analyzer/examples_test.cpp analyzer/decompose_test.cpp analyzer/dynamic_modules_test.cpp
+    analyzer/analysis_diagnostics_test.cpp analyzer/spec_generator_test.cpp
+    analyzer/dynamic_agent_test.cpp analyzer/objective_test.cpp analyzer/soundness_test.cpp
+    analyzer/report_terms_test.cpp analyzer/merge_candidates_test.cpp
+    analyzer/approximation_test.cpp analyzer/report_approximation_test.cpp
+    analyzer/preactivation_plan_test.cpp)
+  rewardc_add_test(bad_input_tests bad_input/bad_input_test.cpp)
+  rewardc_add_test(runtime_tests runtime/observation_layout_test.cpp)
+  rewardc_add_test(environment_tests runtime/gridworld_test.cpp runtime/fruit_test.cpp
+    runtime/sid_test.cpp)
+endif()
 rewardc_add_test(cli_tests cli/cli_test.cpp cli/analyze_test.cpp cli/run_test.cpp
   cli/compile_test.cpp cli/usage_test.cpp cli/integer_option_test.cpp cli/explain_test.cpp
   cli/approximate_report_test.cpp cli/settings_test.cpp)
 target_link_libraries(cli_tests PRIVATE rewardc::command_line rewardc::driver)
 target_compile_definitions(cli_tests PRIVATE
   REWARDC_COMPILE_CHECKS=$<BOOL:${REWARDC_COMPILE_CHECKS}>)
-rewardc_add_test(runtime_tests runtime/observation_layout_test.cpp)
 rewardc_add_test(runtime_core_tests runtime/rng_test.cpp runtime/arbiter_test.cpp
   runtime/learner_test.cpp runtime/modular_agent_test.cpp runtime/monolithic_agent_test.cpp
   runtime/checkpoint_test.cpp runtime/arbitration_loss_test.cpp runtime/arbitration_stats_test.cpp
   runtime/merging_test.cpp runtime/preactivation_test.cpp runtime/relabel_test.cpp)
-rewardc_add_test(environment_tests runtime/gridworld_test.cpp runtime/fruit_test.cpp
-  runtime/sid_test.cpp)
 
 # Generated agents: the examples and two specs that exercise mangling and every kind of
 # generated piece, several headers in one translation unit.
