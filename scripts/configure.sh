@@ -30,10 +30,12 @@ case "$variant" in
     # (they install this build and link a consumer against it with plain flags), and the
     # compile-only checks of generated headers (the same compiler work whatever the flags).
     # The differential tests' random specs are a sample here (40 of the optimized pass's 120):
-    # each is a generated header compiled into one unit, which the sanitizers make slow.
+    # each is a generated header compiled into one unit, which the sanitizers make slow. The
+    # test programs themselves are compiled at -O0, the code they test at -O1.
     extra=(-DREWARDC_BUILD_BENCH=OFF -DREWARDC_BUILD_EXPERIMENTS=OFF
       -DREWARDC_BUILD_PACKAGE_TESTS=OFF -DREWARDC_BUILD_PYTHON=OFF -DREWARDC_COMPILE_CHECKS=OFF
-      -DREWARDC_DIFFERENTIAL_COUNT=40 -DREWARDC_TEST_TIMEOUT=600)
+      -DREWARDC_DIFFERENTIAL_COUNT=40 -DREWARDC_DIFFERENTIAL_SAMPLE=ON
+      -DREWARDC_TEST_COMPILE_OPTIONS=-O0 -DREWARDC_TEST_TIMEOUT=600)
     ;;
   *)
     echo "configure.sh: unknown variant '$variant' (expected nothing or 'asan')" >&2

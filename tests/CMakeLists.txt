@@ -25,8 +25,14 @@ option(REWARDC_COMPILE_CHECKS "Build the compile-only checks of the generated he
 # A hang guard, not a speed target: no test comes near it (sanitized builds raise it).
 set(REWARDC_TEST_TIMEOUT 120 CACHE STRING "Seconds before ctest calls a test hung")
 
+# Flags for the test programs alone, after the build's: the sanitizer pass compiles them at
+# -O0 (scripts/configure.sh), which halves its build, while the code under test (the libraries,
+# the rewardc command the tests run) keeps the build's -O1.
+set(REWARDC_TEST_COMPILE_OPTIONS "" CACHE STRING "Compile options of the test programs only")
+
 function(rewardc_add_test name)
   add_executable(${name} ${ARGN})
+  target_compile_options(${name} PRIVATE ${REWARDC_TEST_COMPILE_OPTIONS})
   target_link_libraries(${name} PRIVATE
     rewardc_catch_main rewardc_test_support rewardc::analyzer rewardc::grammar rewardc::runtime
     rewardc::options)
@@ -60,6 +66,9 @@ rewardc_add_test(runtime_core_tests runtime/rng_test.cpp runtime/arbiter_test.cp
   runtime/learner_test.cpp runtime/modular_agent_test.cpp runtime/monolithic_agent_test.cpp
   runtime/checkpoint_test.cpp runtime/arbitration_loss_test.cpp runtime/arbitration_stats_test.cpp
   runtime/merging_test.cpp runtime/preactivation_test.cpp runtime/relabel_test.cpp)
+# One unit: its files share the test module sets' agents, which a second batch would compile
+# again.
+set_target_properties(runtime_core_tests PROPERTIES UNITY_BUILD_BATCH_SIZE 16)
 
 # Generated agents: the examples and two specs that exercise mangling and every kind of
 # generated piece, several headers in one translation unit.

@@ -3,6 +3,8 @@
 # rewards and reward ranges compared bit for bit with the evaluator's and the dynamic module
 # set's.
 set(REWARDC_DIFFERENTIAL_COUNT 120 CACHE STRING "Random specs in the differential tests")
+# A sample (fewer than 100 random specs) only where it is declared one: the sanitizer pass.
+option(REWARDC_DIFFERENTIAL_SAMPLE "The random specs are a sample, as in the sanitizer pass" OFF)
 set(REWARDC_DIFFERENTIAL_SEED 0 CACHE STRING "Generator seed of the first random spec")
 
 add_executable(write_specs write_specs.cpp)
@@ -79,4 +81,5 @@ std::span<const DifferentialAgent> differential_agents() {
 rewardc_add_test(differential_tests differential_test.cpp "${_table}" ${_headers})
 target_include_directories(differential_tests PRIVATE "${_dir}")
 target_compile_definitions(differential_tests PRIVATE
-  REWARDC_DIFFERENTIAL_COUNT=${REWARDC_DIFFERENTIAL_COUNT})
+  REWARDC_DIFFERENTIAL_COUNT=${REWARDC_DIFFERENTIAL_COUNT}
+  REWARDC_DIFFERENTIAL_SAMPLE=$<BOOL:${REWARDC_DIFFERENTIAL_SAMPLE}>)

@@ -193,7 +193,8 @@ void check_part(std::size_t n, std::size_t parts) {
 TEST_CASE("the table holds the examples and every random spec", "[differential]") {
   auto agents = differential_agents();
   REQUIRE(agents.size() == example_count + REWARDC_DIFFERENTIAL_COUNT);
-  CHECK(REWARDC_DIFFERENTIAL_COUNT >= 100);
+  // The whole sweep is at least 100 specs; the sanitizer pass runs a declared sample of it.
+  CHECK(REWARDC_DIFFERENTIAL_COUNT >= (REWARDC_DIFFERENTIAL_SAMPLE ? 20 : 100));
   CHECK(std::string(agents[0].spec).ends_with("examples/gridworld.rwd"));
   CHECK(std::string(agents[3].spec).ends_with("family_weighted.rwd"));
   CHECK(std::string(agents[example_count].spec).ends_with("spec_0.rwd"));
