@@ -40,7 +40,7 @@ AgentConfig merge_config(ArbiterKind arbiter, LearnerKind learner, std::uint64_t
   return c;
 }
 
-void set_rows(Agent& agent, const std::array<std::array<float, 2>, 2>& q) {
+void set_fixed_rows(Agent& agent, const std::array<std::array<float, 2>, 2>& q) {
   for (std::int64_t i = 0; i < 2; ++i) {
     for (std::int32_t a = 0; a < 2; ++a) {
       agent.tables()[0].q(i, 0, a) = q[std::size_t(i)][std::size_t(a)];
@@ -82,7 +82,7 @@ TEST_CASE("merging: a loss marks the state, and the merged module takes over the
     INFO(learner_name(learner));
     Agent agent(conflict_task(), {{"s", 1, 0}},
                 merge_config(ArbiterKind::nearest_neighbor, learner, 10));
-    set_rows(agent, {{{2.0f, 1.0f}, {-3.0f, 0.0f}}});
+    set_fixed_rows(agent, {{{2.0f, 1.0f}, {-3.0f, 0.0f}}});
     // Within the warm-up nothing is marked.
     test::train(agent, one_state, 0, 10, 1000, 1);
     CHECK(agent.merged_modules().empty());
@@ -143,7 +143,7 @@ TEST_CASE("merging: a loss marks the state, and the merged module takes over the
 TEST_CASE("merging: an unforeseen penalty marks the state for its module and the decider") {
   Agent agent(penalty_task(), {{"s", 1, 0}},
               merge_config(ArbiterKind::nearest_neighbor, LearnerKind::q_learning, 0));
-  set_rows(agent, {{{2.0f, 1.0f}, {-6.0f, -7.0f}}});
+  set_fixed_rows(agent, {{{2.0f, 1.0f}, {-6.0f, -7.0f}}});
   test::train(agent, one_state, 0, 1, 1000, 1);
   REQUIRE(agent.merged_modules().size() == 1);
   const MergedModule& m = agent.merged_modules()[0];
@@ -154,7 +154,7 @@ TEST_CASE("merging: an unforeseen penalty marks the state for its module and the
   // Greatest mass: module 1 decides too, and foresees it (-6 < -0.1 x 4): nothing to merge.
   Agent gm(penalty_task(), {{"s", 1, 0}},
            merge_config(ArbiterKind::greatest_mass, LearnerKind::q_learning, 0));
-  set_rows(gm, {{{2.0f, 1.0f}, {-6.0f, -7.0f}}});
+  set_fixed_rows(gm, {{{2.0f, 1.0f}, {-6.0f, -7.0f}}});
   test::train(gm, one_state, 0, 100, 1000, 1);
   CHECK(gm.merged_modules().empty());
 }
@@ -264,7 +264,7 @@ TEST_CASE("merging is deterministic: the same seed, the same merged modules and 
 TEST_CASE("merging: restoring merged modules checks that they fit the agent") {
   AgentConfig c = merge_config(ArbiterKind::nearest_neighbor, LearnerKind::q_learning, 0);
   Agent source(conflict_task(), {{"s", 1, 0}}, c);
-  set_rows(source, {{{2.0f, 1.0f}, {-3.0f, 0.0f}}});
+  set_fixed_rows(source, {{{2.0f, 1.0f}, {-3.0f, 0.0f}}});
   test::train(source, one_state, 0, 5, 1000, 1);
   REQUIRE(source.merged_modules().size() == 1);
   const std::vector<MergedModule> merged(source.merged_modules().begin(),

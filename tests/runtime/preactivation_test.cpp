@@ -37,7 +37,7 @@ RangedModules line_task() {
 }
 
 // Detection's warm-up past every run here: only pre-activation marks.
-AgentConfig config(std::uint64_t warmup = 1'000'000) {
+AgentConfig preactivation_config(std::uint64_t warmup = 1'000'000) {
   AgentConfig c;
   c.arbiter = ArbiterKind::nearest_neighbor;
   c.learner = {LearnerKind::q_learning, 0.5, StepSizeKind::constant, 0.5};
@@ -84,7 +84,7 @@ bool same(const Agent& a, const Agent& b, bool restored = false) {
 }  // namespace
 
 TEST_CASE("pre-activation: rows start as the constituents' summed rows, by trigger residual") {
-  Agent agent(line_task(), {{"s", 6, 0}}, config());
+  Agent agent(line_task(), {{"s", 6, 0}}, preactivation_config());
   set_rows(agent, {{2.0f, 1.0f}, {-3.0f, 0.0f}, {0.25f, 0.5f}}, 2);
   set_rows(agent, {{1.0f, 4.0f}, {-1.0f, -2.0f}, {0.0f, 0.0f}}, 4);
   const Rng::State draws = agent.rng().state();
@@ -138,7 +138,7 @@ TEST_CASE("pre-activation: rows start as the constituents' summed rows, by trigg
 }
 
 TEST_CASE("pre-activation is refused whole past the bound, and where it cannot be done") {
-  AgentConfig c = config();
+  AgentConfig c = preactivation_config();
   c.merge.max_merged_states = 3;
   Agent agent(line_task(), {{"s", 6, 0}}, c);
   const std::array<MergedPairState, 4> four{{{0, 0}, {1, 1}, {2, 2}, {3, 3}}};
@@ -159,7 +159,7 @@ TEST_CASE("pre-activation is refused whole past the bound, and where it cannot b
   agent.preactivate(0, 1, again);
   CHECK(agent.merged_table().rows() == 3);
 
-  Agent fresh(line_task(), {{"s", 6, 0}}, config());
+  Agent fresh(line_task(), {{"s", 6, 0}}, preactivation_config());
   const std::array<MergedPairState, 2> far{{{0, 0}, {0, 6}}};
   CHECK_THROWS_WITH(fresh.preactivate(0, 1, far),
                     Catch::Contains("at states (0, 6), which they do not have (6 and 6 states)"));
@@ -168,7 +168,7 @@ TEST_CASE("pre-activation is refused whole past the bound, and where it cannot b
   CHECK_THROWS_WITH(fresh.preactivate(0, 3, one), Catch::Contains("the agent has 3 modules"));
   CHECK(fresh.merged_modules().empty());
   CHECK(fresh.merged_table().rows() == 0);
-  AgentConfig off = config();
+  AgentConfig off = preactivation_config();
   off.merge.enabled = false;
   Agent plain(line_task(), {{"s", 6, 0}}, off);
   CHECK_THROWS_WITH(plain.preactivate(0, 1, one), Catch::Contains("this agent does not merge"));
@@ -182,7 +182,7 @@ TEST_CASE("pre-activated, then trained: the values by hand, and as a restored me
   // (2 - 3, 1 + 0) = (-1, 1) picks action 1, paying 0 + 0; bootstrapping on its own row,
   // Q(1) = 1 + 0.5 (0 + 0.5 x 1 - 1) = 0.75. The constituents learn as before: Q0(1) =
   // 1 + 0.5 (0.5 x 2 - 1) = 1, Q1(1) = 0 + 0.5 (0.5 x 0 - 0) = 0.
-  Agent agent(conflict_task(), {{"s", 1, 0}}, config());
+  Agent agent(conflict_task(), {{"s", 1, 0}}, preactivation_config());
   set_rows(agent, {{2.0f, 1.0f}, {-3.0f, 0.0f}});
   const std::array<MergedPairState, 1> s0{{{0, 0}}};
   agent.preactivate(0, 1, s0, 2.0);
@@ -201,7 +201,7 @@ TEST_CASE("pre-activated, then trained: the values by hand, and as a restored me
   for (LearnerKind learner : {LearnerKind::q_learning, LearnerKind::sarsa,
                               LearnerKind::global_greedy, LearnerKind::mean}) {
     INFO(learner_name(learner));
-    AgentConfig c = config(100);
+    AgentConfig c = preactivation_config(100);
     c.learner.kind = learner;
     c.learner.gamma = 0.9;
     c.exploration = ExplorationConfig::epsilon_greedy(Schedule::constant(0.3));
@@ -229,7 +229,7 @@ TEST_CASE("pre-activated, then trained: the values by hand, and as a restored me
 }
 
 TEST_CASE("pre-activation is deterministic, and merging goes on from it") {
-  AgentConfig c = config(50);
+  AgentConfig c = preactivation_config(50);
   c.arbiter = ArbiterKind::greatest_mass;
   c.learner.gamma = 0.9;
   c.exploration = ExplorationConfig::epsilon_greedy(Schedule::constant(0.3));
@@ -259,7 +259,7 @@ TEST_CASE("pre-activation: checkpoints carry residual marks, and version 2 files
       fs::temp_directory_path() / ("rewardc_preactivation_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string file = (dir / "pre.ckpt").string();
-  AgentConfig c = config();
+  AgentConfig c = preactivation_config();
   c.exploration = ExplorationConfig::epsilon_greedy(Schedule::constant(0.3));
   c.merge.grow = false;  // only the states pre-activated: their counts are known below
   c.seed = 5;
@@ -402,7 +402,7 @@ TEST_CASE("residual regions: pre-activated in order, each within what the bound 
   const std::array<std::int32_t, 1> s{0};
   const std::array<std::uint64_t, 4> four{0, 1, 2, 3};
   const std::array<std::uint64_t, 3> three{1, 4, 5};
-  AgentConfig c = config();
+  AgentConfig c = preactivation_config();
   c.merge.max_merged_states = 6;
   Agent agent(line_task(), {{"s", 6, 0}}, c);
   const std::array<ResidualRegion, 3> regions{
