@@ -271,6 +271,9 @@ const bench::SpecAnalysis& gridworld_analysis() {
 
 using DynamicAgent = ModularAgent<analyzer::DynamicModules>;
 using HandAgent = ModularAgent<HandModules>;
+// The same agents with merging and the statistics compiled out (rewardc/agent_features.hpp).
+using LeanHandAgent = ModularAgent<HandModules, learning_only>;
+using LeanGeneratedAgent = ModularAgent<bench_grid::Modules, learning_only>;
 using GeneratedAgent = bench_grid::Agent;
 static_assert(bench_grid::action_count == kActions && bench_grid::module_count == kGoals);
 
@@ -397,6 +400,17 @@ void BM_generated_agent(benchmark::State& state) {
   auto agent = make_generated_agent(layout_source);
   measure(state, *agent);
 }
+void BM_hand_modular_agent_learning_only(benchmark::State& state) {
+  GridWorld world(world_config());
+  auto agent = std::make_unique<LeanHandAgent>(HandModules{}, world.layout(), training_config());
+  measure(state, *agent);
+}
+void BM_generated_agent_learning_only(benchmark::State& state) {
+  GridWorld world(world_config());
+  auto agent = std::make_unique<LeanGeneratedAgent>(
+      bench_grid::make_agent<learning_only>(world.layout(), training_config()));
+  measure(state, *agent);
+}
 void BM_reference_loop(benchmark::State& state) {
   ReferenceAgent agent(training_config());
   measure(state, agent);
@@ -443,6 +457,10 @@ BENCHMARK(BM_dynamic_agent)->Unit(benchmark::kMillisecond)->Iterations(kIteratio
 BENCHMARK(BM_hand_modular_agent)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
 BENCHMARK(BM_generated_agent)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
 BENCHMARK(BM_reference_loop)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
+BENCHMARK(BM_hand_modular_agent_learning_only)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(kIterations);
+BENCHMARK(BM_generated_agent_learning_only)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
 BENCHMARK(BM_hand_modular_agent_stats)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
 BENCHMARK(BM_dynamic_agent_stats)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
 BENCHMARK(BM_dynamic_sid)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
@@ -572,10 +590,12 @@ class RatioReporter : public benchmark::ConsoleReporter {
     if (reference == rates_.end()) {
       return;
     }
-    for (const char* name : {"BM_hand_modular_agent", "BM_generated_agent", "BM_dynamic_agent"}) {
+    for (const char* name :
+         {"BM_hand_modular_agent", "BM_generated_agent", "BM_dynamic_agent",
+          "BM_hand_modular_agent_learning_only", "BM_generated_agent_learning_only"}) {
       if (auto it = rates_.find(name); it != rates_.end()) {
         std::printf(
-            "%-22s %5.2fx the reference loop's time per step (median), %5.2fx (fastest "
+            "%-35s %5.2fx the reference loop's time per step (median), %5.2fx (fastest "
             "runs), over %zu runs; goal for ModularAgent and the generated agent: <= 1.25x\n",
             name, median(reference->second) / median(it->second),
             best(reference->second) / best(it->second), it->second.size());

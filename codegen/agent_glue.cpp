@@ -56,9 +56,17 @@ void write_agent_glue(const HeaderContext& h, const std::vector<ModuleGroup>& gr
       "  config.arbiter = rewardc::ArbiterKind::{};\n"
       "  config.learner.kind = rewardc::LearnerKind::{};\n{}"
       "  return config;\n}}\n\n"
-      "inline Agent make_agent(const rewardc::ObservationLayout& environment_layout,\n"
-      "                        const rewardc::AgentConfig& config = default_config()) {{\n"
-      "  return Agent(Modules{{}}, environment_layout, config);\n}}\n\n",
+      "// make_agent<rewardc::learning_only>(...) builds the agent without the merging and\n"
+      "// arbitration-statistics rooms (rewardc/agent_features.hpp): it learns and chooses bit "
+      "for\n"
+      "// bit as Agent does, and compiles faster.\n"
+      "template <rewardc::AgentFeatures Features = rewardc::all_features>\n"
+      "rewardc::ModularAgent<Modules, Features> make_agent(\n"
+      "    const rewardc::ObservationLayout& environment_layout,\n"
+      "    const rewardc::AgentConfig& config = default_config()) {{\n"
+      "  return rewardc::ModularAgent<Modules, Features>(Modules{{}}, environment_layout, "
+      "config);\n"
+      "}}\n\n",
       h.options.relabel ? " and --relabel" : "", arbiter_kind(h.d.arbiter), h.learner,
       h.options.relabel ? "  config.relabel = true;\n" : "");
 }

@@ -380,6 +380,43 @@ TEST_CASE("the generated agent learns bit for bit like the dynamic agent", "[cod
     Dynamic dyn(DynamicModules(sid.model, *sid.decomposition), env_dyn.layout(), config);
     run_side_by_side(gen, dyn, env_gen, env_dyn, 100'000);
   }
+  SECTION("the grid world, with merging and the statistics compiled out") {
+    rewardc::AgentConfig config = gen_grid::default_config();
+    config.seed = 41;
+    rewardc::GridWorld env_gen;
+    rewardc::GridWorld env_dyn;
+    auto gen = gen_grid::make_agent<rewardc::learning_only>(env_gen.layout(), config);
+    static_assert(!std::is_same_v<decltype(gen), gen_grid::Agent>);
+    Dynamic dyn(DynamicModules(grid.model, *grid.decomposition), env_dyn.layout(), config);
+    run_side_by_side(gen, dyn, env_gen, env_dyn, 100'000);
+  }
+}
+
+TEST_CASE("an agent type without merging or statistics refuses what needs them", "[codegen]") {
+  rewardc::GridWorld env;
+  rewardc::AgentConfig measured = gen_grid::default_config();
+  measured.arbitration.enabled = true;
+  CHECK_THROWS_WITH(gen_grid::make_agent<rewardc::learning_only>(env.layout(), measured),
+                    Catch::Contains("arbitration statistics") && Catch::Contains("compiled out"));
+  rewardc::AgentConfig merging = measured;
+  merging.merge.enabled = true;
+  CHECK_THROWS_WITH(gen_grid::make_agent<rewardc::learning_only>(env.layout(), merging),
+                    Catch::Contains("merging") && Catch::Contains("compiled out"));
+  // Statistics without merging is a type of its own.
+  constexpr rewardc::AgentFeatures stats_only{.arbitration = true, .merging = false};
+  CHECK_THROWS_WITH(gen_grid::make_agent<stats_only>(env.layout(), merging),
+                    Catch::Contains("merging"));
+  auto lean = gen_grid::make_agent<stats_only>(env.layout(), measured);
+  CHECK(lean.merged_modules().empty());
+  CHECK_THROWS_AS(lean.merged_voting(0), std::out_of_range);
+  CHECK_THROWS_WITH(lean.preactivate(0, 1, {}), Catch::Contains("compiled without"));
+  // A checkpoint's merged section does not fit it.
+  rewardc::SparseQTable table(gen_grid::Task::action_count);
+  CHECK_FALSE(lean.merged_fit_error({}, table));
+  const std::vector<rewardc::MergedModule> one{rewardc::MergedModule{}};
+  const std::optional<std::string> why = lean.merged_fit_error(one, table);
+  REQUIRE(why);
+  CHECK_THAT(*why, Catch::Contains("1 merged modules") && Catch::Contains("without merging"));
 }
 
 TEST_CASE("a generated agent measures its arbitration exactly as the dynamic agent does",

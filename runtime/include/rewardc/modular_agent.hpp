@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "rewardc/agent_config.hpp"
+#include "rewardc/agent_features.hpp"
 #include "rewardc/arbiter.hpp"
 #include "rewardc/arbitration_loss.hpp"
 #include "rewardc/arbitration_stats.hpp"
@@ -58,8 +59,14 @@ namespace rewardc {
 // BaseVoters, NoRelabelling), so the step without it is the code it was before it existed. The
 // learner and the arbiter are chosen once per step; each combination is its own instantiation.
 // A new feature is one more room: its header, a member here, and its place in the step.
-template <ModuleSet Modules>
+//
+// Features (agent_features.hpp) says which rooms the type carries at all: a room compiled out
+// is its stand-in (NoArbitration, NoMerging), and a configuration that asks for it is refused
+// by the constructor. ModularAgent<Modules> carries every room.
+template <ModuleSet Modules, AgentFeatures Features = all_features>
 class ModularAgent {
+  static_assert(Features.arbitration || !Features.merging,
+                "merging needs the arbitration statistics: its judge finds what to merge");
   using Core = modular::Core<Modules>;
 
  public:
@@ -163,9 +170,18 @@ class ModularAgent {
                    double discrepancy = 0);
 
  private:
-  using Arbitration = modular::Arbitration<Modules>;
-  using Merged = modular::MergedModules<Modules>;
+  using Arbitration = std::conditional_t<Features.arbitration, modular::Arbitration<Modules>,
+                                         modular::NoArbitration>;
+  using Merged =
+      std::conditional_t<Features.merging, modular::MergedModules<Modules>, modular::NoMerging>;
   using Relabel = modular::RelabellingFor<Modules>;
+
+  static AgentConfig checked_features(AgentConfig config) {
+    if (const std::optional<std::string> why = feature_conflict(Features, config)) {
+      throw std::invalid_argument(*why);
+    }
+    return config;
+  }
 
   // An episode's first choice, judged when the statistics are on.
   template <class Voters>
@@ -228,33 +244,36 @@ class ModularAgent {
 
 // Out of the class, so that a translation unit that declares an instantiation extern (the
 // dynamic agent's, analyzer/dynamic/dynamic_modules.hpp) does not compile these again.
-template <ModuleSet Modules>
-ModularAgent<Modules>::ModularAgent(Modules modules, const ObservationLayout& environment_layout,
-                                    AgentConfig config)
-    : core_(std::move(modules), environment_layout, config),
+template <ModuleSet Modules, AgentFeatures Features>
+ModularAgent<Modules, Features>::ModularAgent(Modules modules,
+                                              const ObservationLayout& environment_layout,
+                                              AgentConfig config)
+    : core_(std::move(modules), environment_layout, checked_features(std::move(config))),
       payments_(core_.modules, core_.refs, core_.config.learner.gamma),
       arbitration_(core_, payments_.offset()),
       merged_(core_),
       relabel_(core_) {}
 
-template <ModuleSet Modules>
-std::int32_t ModularAgent<Modules>::begin_episode(Observation obs) {
+template <ModuleSet Modules, AgentFeatures Features>
+std::int32_t ModularAgent<Modules, Features>::begin_episode(Observation obs) {
   core_.check_size(obs);
   core_.begin_states(obs);
   if (core_.config.relabel) [[unlikely]] {
     relabel_.begin_episode(obs);
   }
-  if (core_.config.merge.enabled) [[unlikely]] {
-    merged_.resolve(core_, false);
-    core_.action = first_choice(merged_);
-  } else {
-    core_.action = first_choice(base_voters_);
+  if constexpr (Features.merging) {
+    if (core_.config.merge.enabled) [[unlikely]] {
+      merged_.resolve(core_, false);
+      core_.action = first_choice(merged_);
+      return core_.action;
+    }
   }
+  core_.action = first_choice(base_voters_);
   return core_.action;
 }
 
-template <ModuleSet Modules>
-std::int32_t ModularAgent<Modules>::observe(Observation next, bool terminated) {
+template <ModuleSet Modules, AgentFeatures Features>
+std::int32_t ModularAgent<Modules, Features>::observe(Observation next, bool terminated) {
   core_.check_size(next);
   if (!core_.in_episode) {
     throw std::logic_error("observe() outside an episode: call begin_episode() first");
@@ -265,56 +284,76 @@ std::int32_t ModularAgent<Modules>::observe(Observation next, bool terminated) {
     }
   }
   ++core_.steps;
-  if (core_.config.merge.enabled) [[unlikely]] {
-    return observe_merging(next, terminated);
+  if constexpr (Features.merging) {
+    if (core_.config.merge.enabled) [[unlikely]] {
+      return observe_merging(next, terminated);
+    }
   }
-  if (core_.config.arbitration.enabled) [[unlikely]] {
-    return observe_measured(next, terminated);
+  if constexpr (Features.arbitration) {
+    if (core_.config.arbitration.enabled) [[unlikely]] {
+      return observe_measured(next, terminated);
+    }
   }
   return step(next, terminated, modular::Rooms{base_voters_, no_judge_, no_relabel_, payments_});
 }
 
-template <ModuleSet Modules>
-std::int32_t ModularAgent<Modules>::greedy(Observation obs, Rng& tie_breaker) {
+template <ModuleSet Modules, AgentFeatures Features>
+std::int32_t ModularAgent<Modules, Features>::greedy(Observation obs, Rng& tie_breaker) {
   core_.check_size(obs);
-  if (core_.config.merge.enabled) [[unlikely]] {
-    return core_.greedy(merged_, obs, tie_breaker);
+  if constexpr (Features.merging) {
+    if (core_.config.merge.enabled) [[unlikely]] {
+      return core_.greedy(merged_, obs, tie_breaker);
+    }
   }
   return core_.greedy(base_voters_, obs, tie_breaker);
 }
 
-template <ModuleSet Modules>
-std::span<const float> ModularAgent<Modules>::module_q_values(std::size_t k, Observation obs) {
+template <ModuleSet Modules, AgentFeatures Features>
+std::span<const float> ModularAgent<Modules, Features>::module_q_values(std::size_t k,
+                                                                        Observation obs) {
   const ModuleRef& m = core_.refs.at(k);
   const auto s = std::uint64_t(core_.modules.index(m.group, m.member, obs));
   assert(s < core_.tables[std::size_t(m.group)].states() && "a module's index is below its states");
   return {core_.tables[std::size_t(m.group)].row(m.member, s), std::size_t(core_.action_count)};
 }
 
-template <ModuleSet Modules>
-std::int32_t ModularAgent<Modules>::observe_measured(Observation next, bool terminated) {
-  return step(next, terminated, modular::Rooms{base_voters_, arbitration_, no_relabel_, payments_});
+template <ModuleSet Modules, AgentFeatures Features>
+std::int32_t ModularAgent<Modules, Features>::observe_measured(Observation next, bool terminated) {
+  if constexpr (Features.arbitration) {
+    return step(next, terminated,
+                modular::Rooms{base_voters_, arbitration_, no_relabel_, payments_});
+  } else {
+    return step(next, terminated, modular::Rooms{base_voters_, no_judge_, no_relabel_, payments_});
+  }
 }
 
-template <ModuleSet Modules>
-std::int32_t ModularAgent<Modules>::observe_merging(Observation next, bool terminated) {
-  return step(next, terminated, modular::Rooms{merged_, arbitration_, no_relabel_, payments_});
+template <ModuleSet Modules, AgentFeatures Features>
+std::int32_t ModularAgent<Modules, Features>::observe_merging(Observation next, bool terminated) {
+  if constexpr (Features.merging) {
+    return step(next, terminated, modular::Rooms{merged_, arbitration_, no_relabel_, payments_});
+  } else {
+    return observe_measured(next, terminated);
+  }
 }
 
-template <ModuleSet Modules>
-std::int32_t ModularAgent<Modules>::observe_relabelled(Observation next, bool terminated) {
+template <ModuleSet Modules, AgentFeatures Features>
+std::int32_t ModularAgent<Modules, Features>::observe_relabelled(Observation next,
+                                                                 bool terminated) {
   relabel_.take(core_, next);
   ++core_.steps;
-  if (core_.config.arbitration.enabled) {
-    return step(next, terminated, modular::Rooms{base_voters_, arbitration_, relabel_, payments_});
+  if constexpr (Features.arbitration) {
+    if (core_.config.arbitration.enabled) {
+      return step(next, terminated,
+                  modular::Rooms{base_voters_, arbitration_, relabel_, payments_});
+    }
   }
   return step(next, terminated, modular::Rooms{base_voters_, no_judge_, relabel_, payments_});
 }
 
-template <ModuleSet Modules>
-void ModularAgent<Modules>::preactivate(std::uint32_t a, std::uint32_t b,
-                                        std::span<const MergedPairState> states,
-                                        double discrepancy) {
+template <ModuleSet Modules, AgentFeatures Features>
+void ModularAgent<Modules, Features>::preactivate(std::uint32_t a, std::uint32_t b,
+                                                  std::span<const MergedPairState> states,
+                                                  double discrepancy) {
   merged_.preactivate(core_, a, b, states, discrepancy);
 }
 

@@ -264,4 +264,19 @@ class Arbitration {
   std::vector<double> scores_;
 };
 
+// The statistics compiled out (AgentFeatures::arbitration false): a judge that judges nothing
+// and the empty answers of statistics that are off. The agent refuses a configuration that
+// turns them on, so none of this is ever asked for more.
+struct NoArbitration : NoJudge {
+  NoArbitration() = default;
+  NoArbitration(const auto&, double) {}
+  const ArbitrationStats& stats() const { return stats_; }
+  static std::span<const ModuleScale> scales() { return {}; }
+  static constexpr double reward_scale() { return 0.0; }
+  static constexpr bool penalties_possible() { return false; }
+
+ private:
+  ArbitrationStats stats_;
+};
+
 }  // namespace rewardc::modular

@@ -548,4 +548,43 @@ class MergedModules {
   std::vector<std::uint32_t> greedy_row_;
 };
 
+// Merging compiled out (AgentFeatures::merging false): no merged modules, ever. What a
+// checkpoint's merged section or a pre-activation asks of it is refused in words.
+class NoMerging {
+ public:
+  NoMerging() = default;
+  explicit NoMerging(const auto&) {}
+
+  static std::span<const MergedModule> modules() { return {}; }
+  const SparseQTable& table() const { return table_; }
+  const MergeStats& stats() const { return stats_; }
+  static bool voting(std::size_t j) { throw std::out_of_range(no_merged_module(j)); }
+  static const float* q_values(const auto&, std::size_t j, Observation) {
+    throw std::out_of_range(no_merged_module(j));
+  }
+  static void preactivate(const auto&, std::uint32_t, std::uint32_t,
+                          std::span<const MergedPairState>, double) {
+    throw std::invalid_argument(
+        "pre-activation needs merging, and this agent type is compiled without it "
+        "(rewardc::AgentFeatures::merging is false)");
+  }
+  static std::optional<std::string> fit_error(const auto&, const std::vector<MergedModule>& merged,
+                                              const SparseQTable& table) {
+    if (merged.empty() && table.rows() == 0) {
+      return std::nullopt;
+    }
+    return "the checkpoint has " + std::to_string(merged.size()) +
+           " merged modules, and this agent type is compiled without merging "
+           "(rewardc::AgentFeatures::merging is false)";
+  }
+  static void restore(const auto&, std::vector<MergedModule>, SparseQTable) {}
+
+ private:
+  static std::string no_merged_module(std::size_t j) {
+    return "merged module " + std::to_string(j) + ": this agent type has none";
+  }
+  SparseQTable table_;
+  MergeStats stats_;
+};
+
 }  // namespace rewardc::modular
