@@ -20,19 +20,22 @@ const char* arbiter_kind(analyzer::Arbiter arbiter) {
   return "greatest_mass";
 }
 
-}  // namespace
-
-std::string learner_kind(const std::string& learner) {
-  if (learner == "q") {
-    return "q_learning";
+// The enumerators' C++ spelling, which the user-facing names (learner_names) are not.
+const char* learner_kind(LearnerKind learner) {
+  switch (learner) {
+    case LearnerKind::q_learning:
+      return "q_learning";
+    case LearnerKind::sarsa:
+      return "sarsa";
+    case LearnerKind::global_greedy:
+      return "global_greedy";
+    case LearnerKind::mean:
+      return "mean";
   }
-  if (learner == "sarsa" || learner == "global_greedy" || learner == "mean") {
-    return learner;
-  }
-  throw CodegenError(std::nullopt, fmt::format("unknown learner '{}': expected q, sarsa, "
-                                               "global_greedy or mean",
-                                               learner));
+  return "q_learning";
 }
+
+}  // namespace
 
 void write_agent_glue(const HeaderContext& h, const std::vector<ModuleGroup>& groups,
                       std::string& out) {
@@ -67,8 +70,8 @@ void write_agent_glue(const HeaderContext& h, const std::vector<ModuleGroup>& gr
       "  return rewardc::ModularAgent<Modules, Features>(Modules{{}}, environment_layout, "
       "config);\n"
       "}}\n\n",
-      h.options.relabel ? " and --relabel" : "", arbiter_kind(h.d.arbiter), h.learner,
-      h.options.relabel ? "  config.relabel = true;\n" : "");
+      h.options.relabel ? " and --relabel" : "", arbiter_kind(h.d.arbiter),
+      learner_kind(h.options.learner), h.options.relabel ? "  config.relabel = true;\n" : "");
 }
 
 }  // namespace rewardc::codegen

@@ -14,7 +14,6 @@ std::string generate_header(const analyzer::Model& model,
   HeaderContext h(model, decomposition, options);
   // Checked in this order, so that a spec with several problems reports the same one first.
   h.ns = options.name_space.empty() ? cpp_name(model.task) : checked_namespace(options.name_space);
-  h.learner = learner_kind(options.learner);
   if (decomposition.modules.empty()) {
     throw CodegenError(model.task_span,
                        "the reward is constant: no module has anything to learn, so there "

@@ -8,14 +8,15 @@
 
 #include "analyzer/decompose/decomposition.hpp"
 #include "analyzer/model/model.hpp"
+#include "rewardc/learner.hpp"
 
 namespace rewardc::codegen {
 
 struct HeaderOptions {
-  std::string name_space;     // empty: the task's name
-  std::string learner = "q";  // q | sarsa | global_greedy | mean: the default configuration's
-  std::string source_name;    // the spec's name, for the header's first comment
-  bool relabel = false;       // the default configuration relabels (--relabel)
+  std::string name_space;                         // empty: the task's name
+  LearnerKind learner = LearnerKind::q_learning;  // the default configuration's
+  std::string source_name;                        // the spec's name, for the header's first comment
+  bool relabel = false;                           // the default configuration relabels (--relabel)
   std::string generator = "rewardc";
 };
 

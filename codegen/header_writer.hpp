@@ -26,8 +26,7 @@ struct HeaderContext {
   const analyzer::Decomposition& d;
   const HeaderOptions& options;
   ExpressionEmitter emitter;
-  std::string ns;       // the namespace, checked
-  std::string learner;  // the runtime's LearnerKind for --learner
+  std::string ns;  // the namespace, checked
   DeclarationNames names;
   std::vector<analyzer::ResidualPairRegion> residual_pairs;
 };
@@ -55,9 +54,6 @@ void write_dispatchers(HeaderContext& h, const std::vector<ModuleGroup>& groups,
 // A module struct's reward_range(m), for `first` alone or the family starting there
 // (reward_range.cpp).
 std::string reward_range_code(HeaderContext& h, std::size_t first, const analyzer::Family* family);
-
-// The runtime's LearnerKind for --learner (agent_glue.cpp); a CodegenError for an unknown one.
-std::string learner_kind(const std::string& learner);
 
 inline std::string string_literal(const std::string& text) {
   return "\"" + text + "\"";  // spec names are identifiers and digits: nothing to escape

@@ -126,7 +126,7 @@ int run_compile(const CompileOptions& options) {
   }
   codegen::HeaderOptions header_options;
   header_options.name_space = options.name_space;
-  header_options.learner = learner_name(options.learner);
+  header_options.learner = options.learner;
   header_options.relabel = options.relabel;
   header_options.source_name = spec->source.name();
   std::string header;

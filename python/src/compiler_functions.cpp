@@ -156,7 +156,7 @@ std::string compile_function(py::handle spec, py::handle defines, std::string na
   codegen::HeaderOptions options;
   options.relabel = relabel;
   options.name_space = std::move(name_space);
-  options.learner = learner_name(settings.learner.kind);
+  options.learner = settings.learner.kind;
   options.source_name = analyzed.spec.source.name();
   try {
     return codegen::generate_header(analyzed.agent_model(), analyzed.decomposition, options);
