@@ -2,6 +2,7 @@
 // offset, the fingerprint, `enum class Action` with the action names, and the enumerations.
 #include <fmt/format.h>
 
+#include "analyzer/decompose/constant_payment.hpp"
 #include "analyzer/decompose/fingerprint.hpp"
 #include "codegen/header_writer.hpp"
 
@@ -19,12 +20,16 @@ void write_counts(const HeaderContext& h, std::string& out) {
       "inline constexpr std::int32_t action_count = {};\n"
       "inline constexpr std::int32_t module_count = {};\n"
       "// reward() {} the sum of every module_reward() + constant_offset (the constant terms,\n"
-      "// which no module holds; the agent pays them where an episode terminates).\n"
+      "// which no module holds; the agent pays them to every module on each step it learns{}).\n"
       "inline constexpr double constant_offset = {};\n"
       "// Checkpoints of this spec carry this; rewardc run's dynamic agent writes the same.\n"
       "inline constexpr std::uint64_t fingerprint = {:#x}ULL;\n\n",
       h.model.slots.size(), h.model.sensors.size(), h.model.actions.size(), h.d.modules.size(),
       h.d.approximation.enabled ? "approximately equals (see above)" : "==",
+      h.d.constant_offset == 0 ? ""
+      : analyzer::constant_payment(h.d).exact
+          ? ": exact, with one module"
+          : ":\n// approximate with several modules, docs/report.md, \"The objective\"",
       double_literal(h.d.constant_offset), analyzer::fingerprint(h.model, h.d));
 }
 

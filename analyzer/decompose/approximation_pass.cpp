@@ -67,8 +67,8 @@ void Decomposer::apply_splits() {
       }
     }
     // The fit's constant stays in the split, out of the constant offset that the agent pays
-    // where an episode terminates: it is an artifact of the fit, not a cost or bonus the spec
-    // asked for, and paid there it makes the agent hurry or linger (docs/approximate.md).
+    // on each step: it is an artifact of the fit, not a cost or bonus the spec asked for, and
+    // paid it makes the agent hurry or linger (docs/approximate.md).
     auto count = static_cast<std::int32_t>(parts.size());
     std::int32_t next = 0;
     for (std::size_t k = 0; k < split.parts.size(); ++k) {

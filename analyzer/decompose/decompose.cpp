@@ -22,12 +22,12 @@ namespace rewardc::analyzer::decompose_internal {
 
 namespace {
 
-// What becomes of a constant: it changes no choice while an episode goes on (it adds the same
-// to every value), but it does where the environment ends episodes (a cost makes an agent
-// hurry, a bonus makes it avoid the end), so ModularAgent pays it there.
+// What becomes of a constant: a step cost makes an agent hurry and a bonus makes it linger,
+// so ModularAgent pays it to every module on each transition it learns on
+// (modular/objective_payments.hpp; the report says whether that is exact).
 constexpr std::string_view constant_term_fate =
-    "no module holds it: it changes no choice while an episode goes on, and the agent pays "
-    "its value where an episode terminates";
+    "no module holds it: the agent pays it to every module on each step the module learns, "
+    "up to its goal or the episode's end";
 
 }  // namespace
 

@@ -288,7 +288,7 @@ struct ApproximateSplit {
   std::string rule;                 // how the parts were chosen (docs/report.md)
   std::vector<FittedPart> parts;
   // The fit's intercept: part of the approximation and its residual, but not of the constant
-  // offset, which the agent pays where an episode terminates (docs/approximate.md).
+  // offset, which the agent pays to every module on each step (docs/approximate.md).
   double constant = 0;
   bool sampled = false;  // states drawn at random (seeded), not enumerated
   std::uint64_t fitted_states = 0;
@@ -320,8 +320,8 @@ struct Decomposition {
   std::vector<Term> terms;
   std::vector<Module> modules;
   std::vector<Family> families;
-  // Constant terms, dropped from the modules (they change no policy); the global reward is
-  // the modules' sum plus this.
+  // Constant terms, which no module holds (the agent pays them to every module on each step;
+  // constant_payment.hpp); the global reward is the modules' sum plus this.
   double constant_offset = 0;
   std::vector<std::int32_t> constant_terms;
   // The remainders of split terms that read no action: constants, summed into the offset.

@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "analyzer/decompose/constant_payment.hpp"
 #include "analyzer/report/approximation_view.hpp"
 #include "analyzer/report/merge_view.hpp"
 #include "analyzer/report/report.hpp"
@@ -34,7 +35,12 @@ std::string report_dot(const Model& model, const Decomposition& d,
                        const grammar::SourceFile& source) {
   std::string out = fmt::format("digraph {} {{\n  rankdir=LR;\n", quoted(model.task));
   out += "  node [fontname=\"Helvetica\"];\n";
-  out += fmt::format("  label={};\n", quoted(proof_summary(d)));
+  std::string label = proof_summary(d);
+  if (d.constant_offset != 0) {
+    label +=
+        fmt::format("\nconstant terms {}: {}", d.constant_offset, constant_payment(d).rule);
+  }
+  out += fmt::format("  label={};\n", quoted(label));
   std::map<std::string, int> sensor_ids;
   std::string edges;
   std::string nodes;

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "analyzer/decompose/constant_payment.hpp"
 #include "analyzer/report/approximation_view.hpp"
 #include "analyzer/report/merge_view.hpp"
 #include "analyzer/report/report.hpp"
@@ -331,6 +332,10 @@ std::string report_json(const Model& model, const Decomposition& d,
                            {"entries", count_json(sizes.monolithic_entries)}};
   out["ratio_log2"] = d.modules.empty() ? Json(nullptr) : Json(sizes.ratio_log2);
   out["constant_offset"] = d.constant_offset;
+  if (d.constant_offset != 0) {
+    const ConstantPayment payment = constant_payment(d);
+    out["constant_payment"] = Json{{"exact", payment.exact}, {"rule", payment.rule}};
+  }
   out["arbiter"] = Json{{"recommended", arbiter_name(d.recommended)},
                         {"reason", d.arbiter_reason},
                         {"chosen", arbiter_name(d.arbiter)},

@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "analyzer/decompose/constant_payment.hpp"
 #include "analyzer/report/approximation_view.hpp"
 #include "analyzer/report/merge_view.hpp"
 #include "analyzer/report/report.hpp"
@@ -361,10 +362,8 @@ std::string report_text(const Model& model, const Decomposition& d,
                      states == "1" ? "" : "s", actions, actions == 1 ? "" : "s",
                      sizes.monolithic_entries.text());
   if (d.constant_offset != 0) {
-    out += fmt::format(
-        "{:<12} {} (constant terms: no module holds them; paid where an episode "
-        "terminates)\n",
-        "offset", d.constant_offset);
+    out += fmt::format("{:<12} {} (constant terms, which no module holds; {})\n", "offset",
+                       d.constant_offset, constant_payment(d).rule);
   }
   out += fmt::format("{:<12} {} ({}): {}\n", "arbiter", arbiter_name(d.arbiter),
                      d.arbiter_overridden ? fmt::format("set by --arbiter; recommended: {}",

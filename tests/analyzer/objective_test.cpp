@@ -11,6 +11,7 @@
 
 #include "analyzer/dynamic/dynamic_modules.hpp"
 #include "analyzer/model/evaluator.hpp"
+#include "rewardc/gridworld.hpp"
 #include "rewardc/modular_agent.hpp"
 #include "rewardc/monolithic_agent.hpp"
 #include "tests/support/analysis.hpp"
@@ -154,8 +155,8 @@ TEST_CASE("a constant step cost where episodes end: modular and monolithic agree
       "reward = (if x == 5 then 1 else 0) - 0.5;\n";
   auto r = require_analysis(spec);
   REQUIRE(r.decomposition->constant_offset == -0.5);
-  CHECK_THAT(r.diagnostics, Catch::Contains("the agent pays its value where an episode "
-                                            "terminates"));
+  CHECK_THAT(r.diagnostics, Catch::Contains("the agent pays it to every module on each step the "
+                                            "module learns"));
   for (LearnerKind learner : {LearnerKind::global_greedy, LearnerKind::q_learning}) {
     INFO("learner " << int(learner));
     const Trained t = train_both(spec, {.exits = true}, learner);
@@ -196,4 +197,130 @@ TEST_CASE("an achievement module's terminal value is c / (1 - gamma)", "[objecti
   }
   c.learner.gamma = 1.0;
   CHECK_THROWS_WITH(ModularAgent(modules, layout, c), Catch::Contains("gamma 1"));
+}
+
+TEST_CASE("a module pays a step cost on each of its steps, up to its own goal", "[objective]") {
+  // One module (exact): its goal's transition pays 2 / (1 - gamma) for the latched reward and
+  // the cost's end value -gamma k / (1 - gamma); counted from k / (1 - gamma), as the agent
+  // counts values, that is the spec's r + k with the cost of every later step removed.
+  const std::string spec =
+      "task goal;\n"
+      "sensor x : 0 .. 5;\n"
+      "sensor goal : bool latched depends on x;\n"
+      "action left, right;\n"
+      "reward = (if goal then 2 else 0) - 0.5;\n";
+  auto r = require_analysis(spec);
+  REQUIRE(r.decomposition->modules.size() == 1);
+  REQUIRE(r.decomposition->constant_offset == -0.5);
+  const ObservationLayout layout = analyzer::observation_layout(r.model);
+  AgentConfig c = config(LearnerKind::q_learning);
+  analyzer::DynamicModules modules(r.model, *r.decomposition);
+  const std::array<std::int32_t, 2> start{3, 0};
+  const std::array<std::int32_t, 2> before{4, 0};
+  const std::array<std::int32_t, 2> reached{5, 1};
+  ModularAgent agent(modules, layout, c);
+  agent.begin_episode(before);
+  agent.override_action(go_right);
+  agent.observe(reached, false);
+  const double end_value = 0.9 * 0.5 / (1.0 - 0.9);
+  CHECK(agent.module_q_values(0, before)[std::size_t(go_right)] ==
+        float(2.0 / (1.0 - 0.9) + end_value));
+  // A step that ends nothing pays nothing in this form (0 + gamma * max Q(s') with Q(s') 0).
+  agent.begin_episode(start);
+  agent.override_action(go_left);
+  agent.observe(std::array<std::int32_t, 2>{2, 0}, false);
+  CHECK(agent.module_q_values(0, start)[std::size_t(go_left)] == 0.0f);
+  // Truncated and terminated differ only at the end: a terminal step pays the end value.
+  ModularAgent ending(modules, layout, c);
+  ending.begin_episode(start);
+  ending.override_action(go_left);
+  ending.observe(std::array<std::int32_t, 2>{2, 0}, true);
+  CHECK(ending.module_q_values(0, start)[std::size_t(go_left)] == float(end_value));
+  // At gamma 1 the module is paid k on every step.
+  AgentConfig undiscounted = c;
+  undiscounted.learner.gamma = 1.0;
+  const std::string plain =
+      "task walk;\n"
+      "sensor x : 0 .. 5 depends on x;\n"
+      "action left, right;\n"
+      "reward = (if x == 5 then 1 else 0) - 0.5;\n";
+  auto w = require_analysis(plain);
+  analyzer::DynamicModules walk(w.model, *w.decomposition);
+  ModularAgent each_step(walk, analyzer::observation_layout(w.model), undiscounted);
+  each_step.begin_episode(std::array<std::int32_t, 1>{3});
+  each_step.override_action(go_left);
+  each_step.observe(std::array<std::int32_t, 1>{2}, false);
+  CHECK(each_step.module_q_values(0, std::array<std::int32_t, 1>{3})[std::size_t(go_left)] ==
+        -0.5f);
+}
+
+namespace {
+
+// examples/gridworld.rwd with a step cost of `cost`.
+std::string costly_grid(double cost) {
+  return "task gridcost;\n"
+         "const N = 10;\n"
+         "const SIZE = 20;\n"
+         "sensor x : 0 .. SIZE-1;\n"
+         "sensor y : 0 .. SIZE-1;\n"
+         "sensor visited[N] : bool latched depends on x, y;\n"
+         "action up, down, left, right;\n"
+         "reward = sum(i : 0 .. N-1) visited[i] / N - " +
+         std::to_string(cost) + ";\n";
+}
+
+// Trains as `rewardc run SPEC --env gridworld --seed SEED` does (one world, reset with the
+// seed) and returns the greedy episode's length after training (the step cap if it fails).
+std::int32_t greedy_length_after(const std::string& spec, AgentConfig c, std::uint64_t seed,
+                                 std::int64_t steps) {
+  auto r = require_analysis(spec);
+  GridWorld world;
+  c.seed = seed;
+  ModularAgent agent(analyzer::DynamicModules(r.model, *r.decomposition), world.layout(), c);
+  std::int32_t action = agent.begin_episode(world.reset(seed));
+  for (std::int64_t t = 0; t < steps; ++t) {
+    const StepResult step = world.step(action);
+    action = agent.observe(step.observation, step.terminated);
+    if (step.terminated || step.truncated) {
+      action = agent.begin_episode(world.reset(seed));
+    }
+  }
+  Observation obs = world.reset(seed);
+  Rng ties(seed);
+  for (std::int32_t t = 1;; ++t) {
+    const StepResult step = world.step(agent.greedy(obs, ties));
+    if (step.terminated) {
+      return t;
+    }
+    if (step.truncated) {
+      return world.config().step_cap;
+    }
+    obs = step.observation;
+  }
+}
+
+}  // namespace
+
+TEST_CASE("the grid world with a step cost: the greedy episode finishes as without it",
+          "[objective]") {
+  // The issue's case at smoke size (bench/step_cost.sh runs the whole matrix): under the rule
+  // before, a cost of 0.1 or more reached no goal in 1,000 steps on any seed.
+  for (const bool fast : {false, true}) {
+    // rewardc run's defaults, and its --alpha 1 --epsilon 0.3.
+    AgentConfig c;
+    c.arbiter = ArbiterKind::nearest_neighbor;
+    c.learner = {LearnerKind::q_learning, 0.9, StepSizeKind::constant, fast ? 1.0 : 0.1};
+    c.exploration = ExplorationConfig::epsilon_greedy(Schedule::constant(fast ? 0.3 : 0.1));
+    for (const std::uint64_t seed : {1u, 2u}) {
+      INFO("alpha " << c.learner.alpha << ", seed " << seed);
+      const std::int32_t without = greedy_length_after(costly_grid(0), c, seed, 300'000);
+      REQUIRE(without < 1000);
+      for (const double cost : {0.1, 1.0}) {
+        INFO("cost " << cost);
+        const std::int32_t with = greedy_length_after(costly_grid(cost), c, seed, 300'000);
+        CHECK(with < 1000);
+        CHECK(double(with) <= 1.1 * double(without));
+      }
+    }
+  }
 }

@@ -56,7 +56,7 @@ struct BaseVoters {
 
   void look_ahead(const auto&, bool) {}
   template <LearnerKind, ArbiterKind>
-  void learn(const auto&, const auto&, Observation, std::int32_t, bool, std::int32_t, double) {}
+  void learn(const auto&, const auto&, Observation, std::int32_t, bool, std::int32_t) {}
   void advance() {}
   void decided(bool) {}
   void mark(const auto&, std::uint32_t, std::uint32_t, auto, double) {}

@@ -287,15 +287,6 @@ class Core {
       return std::span<const double>(s);
     }
   }
-  // How many modules learn in the current state (how greatest mass shares the constants).
-  std::size_t learning_count() const {
-    std::size_t learning = 0;
-    for (const ModuleState& m : states) {
-      learning += m.active ? 1 : 0;
-    }
-    return learning;
-  }
-
   void check_size(Observation obs) const {
     if (obs.size() != slot_count) [[unlikely]] {
       size_mismatch(obs.size());
@@ -384,8 +375,6 @@ class Core {
     // Copies, so that the compiler keeps them in registers across the table stores.
     const LearnerConfig learner = config.learner;
     const std::int32_t taken = action;
-    const double constant = rooms.payments.template constant_share<Arbiter>(
-        terminated, [&] { return learning_count(); });
     Scores s = fresh_scores();
     scores_begin<Arbiter>(s);
     bool any = false;
@@ -401,10 +390,10 @@ class Core {
         const float* next_row = table.row(i, next_state);
         if (m.active) {
           learn<Kind>(learner, rooms.payments, g, i, table, m.state, next, taken,
-                      terminated || ends, ends, next_row, 0, constant);
+                      terminated || ends, ends, next_row, 0);
           rooms.relabel.template learn<Kind>(*this, rooms.payments, g, i, first + std::size_t(i),
                                              table, m.state, next_state, taken, terminated || ends,
-                                             ends, constant);
+                                             ends);
           m.done = m.done || ends;
         }
         m.state = next_state;
@@ -482,10 +471,8 @@ class Core {
         }
       }
     }
-    const double constant = rooms.payments.template constant_share<Arbiter>(
-        terminated, [&] { return learning_count(); });
     rooms.voters.template learn<Kind, Arbiter>(*this, rooms.payments, next, taken, terminated,
-                                               bootstrap_action, constant);
+                                               bootstrap_action);
     if constexpr (kVotesAfter) {
       scores_begin<Arbiter>(s);
       any = false;
@@ -499,8 +486,7 @@ class Core {
         if (m.active) {
           const bool ends = achieved(g, i, m, next);
           learn<Kind>(learner, rooms.payments, g, i, table, m.state, next, taken,
-                      terminated || ends, ends, table.row(i, m.next_state), bootstrap_action,
-                      constant);
+                      terminated || ends, ends, table.row(i, m.next_state), bootstrap_action);
           m.done = m.done || ends;
         }
         m.state = m.next_state;
@@ -556,10 +542,10 @@ class Core {
                                            auto g, std::int64_t i, const auto& table,
                                            std::uint64_t state, Observation next,
                                            std::int32_t taken, bool terminal, bool ends,
-                                           const float* next_row, std::int32_t bootstrap_action,
-                                           double constant) {
+                                           const float* next_row, std::int32_t bootstrap_action) {
     const double reward =
-        payments.spec_reward(learner, double(modules.reward(g, i, next, taken)), ends) + constant;
+        payments.spec_reward(learner, double(modules.reward(g, i, next, taken)), ends) +
+        payments.constant_share(terminal);
     const double target =
         td_target<Kind>(learner, reward, terminal, next_row, table.actions, bootstrap_action);
     const std::size_t at = table.offset(i, state) + std::size_t(taken);

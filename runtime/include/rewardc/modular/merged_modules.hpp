@@ -144,14 +144,12 @@ class MergedModules {
   // bootstrap on). A merged module stands for two modules' shares of the constant terms.
   template <LearnerKind Kind, ArbiterKind Arbiter, class Payments>
   void learn(Core& core, const Payments& payments, Observation next, std::int32_t taken,
-             bool terminated, std::int32_t bootstrap_action, double constant) {
-    const double merged_constant =
-        Arbiter == ArbiterKind::greatest_mass ? 2.0 * constant : constant;
+             bool terminated, std::int32_t bootstrap_action) {
     for (std::size_t j = 0; j < merged_.size(); ++j) {
       const MergedState& ms = state_[j];
       if (ms.active) {
-        update<Kind>(core, payments, merged_[j], ms, next, taken, terminated, bootstrap_action,
-                     merged_constant);
+        update<Kind, Arbiter>(core, payments, merged_[j], ms, next, taken, terminated,
+                              bootstrap_action);
       }
     }
   }
@@ -485,10 +483,10 @@ class MergedModules {
   // paid), and a bootstrap on its own row where s' is marked, on the constituents' rows at
   // the edge of its region (their summed row; the remaining one's alone where the other
   // achieves), and none where both achieve or the episode terminates.
-  template <LearnerKind Kind, class Payments>
+  template <LearnerKind Kind, ArbiterKind Arbiter, class Payments>
   void update(Core& core, const Payments& payments, MergedModule& mm, const MergedState& ms,
-              Observation next, std::int32_t taken, bool terminated, std::int32_t bootstrap_action,
-              double constant) {
+              Observation next, std::int32_t taken, bool terminated,
+              std::int32_t bootstrap_action) {
     const LearnerConfig& learner = core.config.learner;
     const std::int32_t actions_count = core.action_count;
     auto ends_of = [&](std::size_t k) {
@@ -502,6 +500,12 @@ class MergedModules {
     };
     const bool ends_a = ends_of(mm.first);
     const bool ends_b = ends_of(mm.second);
+    // Under greatest mass each constituent's share, for its own end; under the others one
+    // module's, for the merged module's end.
+    const double constant = Arbiter == ArbiterKind::greatest_mass
+                                ? payments.constant_share(terminated || ends_a) +
+                                      payments.constant_share(terminated || ends_b)
+                                : payments.constant_share(terminated || (ends_a && ends_b));
     const double reward = reward_of(mm.first, ends_a) + reward_of(mm.second, ends_b) + constant;
     double target = reward;
     if (!terminated && !(ends_a && ends_b)) {

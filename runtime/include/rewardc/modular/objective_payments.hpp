@@ -28,15 +28,28 @@ namespace rewardc::modular {
 // After its achievement the module's reward is c whatever the agent does, so it no longer
 // votes. Gamma 1 with an achievement is refused: c on every later step has no finite value.
 //
-// Constant terms (the module set's constant_offset(), k): k on every transition adds
-// k / (1 - gamma) to every value while the episode goes on, which changes no choice; what
-// does change choices is the end: sum_{t<T} gamma^t k = k / (1 - gamma) - gamma^T k / (1 -
-// gamma). So the agent pays -gamma k / (1 - gamma) on a transition that terminates the
-// episode, and nothing on the others (at gamma 1, where that is unbounded, k on every
-// transition). The modules that learn on that transition share it: equally under greatest
-// mass, whose sum then sees it once; each whole under nearest neighbor and minimum worst loss,
-// which compare single modules. A merged module, which stands for two modules, takes two
-// shares (merged_modules.hpp).
+// Constant terms (the module set's constant_offset(), k): the spec pays k on every transition
+// of an episode, so a step cost (k < 0) makes the agent hurry. No module holds k. The agent's
+// rule: each module is paid k on every transition it learns on, up to and including the one
+// that ends its part of the episode (its achievement, or the episode's termination). Each
+// module then prefers, on its own, the shorter way to its goal, and its values do not depend on
+// which goal happens to end the episode. (The rule before paid k's end value only where the
+// episode terminated, to the modules still learning there: in the grid world only the last
+// goal's module, which cannot see that its goal is the last, so its values became
+// inconsistent and the greedy policy looped.)
+//
+// It is paid in an equivalent form: with gamma < 1 a module's values are counted from
+// k / (1 - gamma), the value of paying k for ever, so that k on each step becomes
+// -gamma k / (1 - gamma) on the transition that ends the module's part and nothing on the
+// others (Q' = Q - k / (1 - gamma) has the same Bellman equation with that reward). The shift
+// is the same for every action of a state and every voter in it, so no choice changes; what
+// it changes is where learning starts: a table's 0 is "never reaching the goal", not a value
+// better than any the step cost allows, which with k = -1 kept the greedy policy of
+// alpha 0.1 chasing untried actions. At gamma 1 the module is paid k on every transition.
+// The rule is exact with one module; with several, greatest mass sums their costs, which
+// counts a step once per module still learning (docs/report.md, "The objective"). A merged
+// module pays what its two constituents pay under greatest mass, one module's share under the
+// other arbiters (merged_modules.hpp).
 class ObjectivePayments {
  public:
   ObjectivePayments() = default;
@@ -58,6 +71,7 @@ class ObjectivePayments {
     if (gamma < 1.0) {
       at_end_ = offset_ == 0.0 ? 0.0 : -gamma * offset_ / (1.0 - gamma);
     } else {
+      at_end_ = offset_;
       each_step_ = offset_;
     }
   }
@@ -71,29 +85,16 @@ class ObjectivePayments {
     return r;
   }
 
-  // Each learning module's part of the constant terms on this transition: their value at the
-  // end of an episode (or, at gamma 1, k on every step), shared as the arbiter combines them.
-  // `learning()` counts the modules learning on it, asked only where the share depends on it.
-  template <ArbiterKind Arbiter, class Count>
-  double constant_share(bool terminated, Count&& learning) const {
-    const double whole = (terminated ? at_end_ : 0.0) + each_step_;
-    if (whole == 0.0) [[likely]] {
-      return 0.0;
-    }
-    if constexpr (Arbiter == ArbiterKind::greatest_mass) {
-      const std::size_t n = learning();
-      return n == 0 ? 0.0 : whole / double(n);
-    } else {
-      return whole;
-    }
-  }
+  // What a learning module is paid for the constant terms on a transition: their end value
+  // on the one that ends its part of the episode (`ends_part`), 0 on the others (k on each at
+  // gamma 1).
+  double constant_share(bool ends_part) const { return ends_part ? at_end_ : each_step_; }
 
   // The constant terms' k, as the module set gives it (0 without constant terms).
   double offset() const { return offset_; }
 
  private:
   double offset_ = 0.0;
-  // The constant terms' value where the episode terminates, and per step at gamma 1.
   double at_end_ = 0.0;
   double each_step_ = 0.0;
 };

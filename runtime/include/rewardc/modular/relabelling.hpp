@@ -142,8 +142,7 @@ class Relabelling {
   [[gnu::always_inline]] inline void learn(Core<Modules>& core, const Payments& payments, auto g,
                                            std::int64_t i, std::size_t k, const auto& table,
                                            std::uint64_t state, std::uint64_t next_state,
-                                           std::int32_t taken, bool terminal, bool ends,
-                                           double constant) {
+                                           std::int32_t taken, bool terminal, bool ends) {
     const std::int32_t slot = slot_of(g, i, k);
     if (slot < 0) {
       return;
@@ -163,7 +162,7 @@ class Relabelling {
       const std::uint64_t s = state + shift;
       const std::uint64_t s_next = next_state + shift;
       core.template learn<Kind>(learner, payments, g, i, table, s, next, taken, terminal, ends,
-                                table.row(i, s_next), 0, constant);
+                                table.row(i, s_next), 0);
     }
     next_[p] = observed;
   }
@@ -217,7 +216,7 @@ struct NoRelabelling {
   void take(const auto&, Observation) {}
   template <LearnerKind, class Payments>
   void learn(auto&, const Payments&, auto, std::int64_t, std::size_t, const auto&, std::uint64_t,
-             std::uint64_t, std::int32_t, bool, bool, double) {}
+             std::uint64_t, std::int32_t, bool, bool) {}
 };
 
 // Whether any module can relabel: for module sets whose slots are constants (generated code),
