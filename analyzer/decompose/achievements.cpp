@@ -2,7 +2,10 @@
 // when its reward has exactly that shape; this recognizes it.
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
+
+#include <fmt/format.h>
 
 #include "analyzer/decompose/decomposer.hpp"
 
@@ -74,6 +77,47 @@ void Decomposer::find_achievement(Module& m) {
   }
   m.achievement = true;
   m.achievement_slot = *latched;
+}
+
+void Decomposer::unify_family_achievements() {
+  for (const Family& family : result_.families) {
+    if (family.size == 0) {
+      continue;
+    }
+    const auto first = static_cast<std::size_t>(family.first_module);
+    const auto members = static_cast<std::size_t>(family.size);
+    std::vector<std::string> refused;
+    std::size_t achieving = 0;
+    for (std::size_t m = 0; m < members; ++m) {
+      const Module& module = result_.modules[first + m];
+      if (module.achievement) {
+        ++achieving;
+      } else {
+        std::string binders;
+        for (std::size_t a = 0; a < family.axes.size(); ++a) {
+          binders +=
+              fmt::format("{}{} = {}", a == 0 ? "" : ", ",
+                          model_.binders[static_cast<std::size_t>(family.axes[a].binder)].name,
+                          family.value(static_cast<std::int64_t>(m), a));
+        }
+        refused.push_back(binders);
+      }
+    }
+    if (achieving == 0 || achieving == members) {
+      continue;
+    }
+    const std::string why = fmt::format(
+        "{} of its {} members {} not one (for {}: the reward is not 0 until its latched sensor is "
+        "true and then the same amount >= 0 whatever the action), and a family's members "
+        "share one kind, so none is one",
+        refused.size(), members, refused.size() == 1 ? "is" : "are", fmt::join(refused, "; "));
+    for (std::size_t m = 0; m < members; ++m) {
+      Module& module = result_.modules[first + m];
+      module.achievement = false;
+      module.achievement_slot = -1;
+      module.achievement_refusal = why;
+    }
+  }
 }
 
 }  // namespace rewardc::analyzer::decompose_internal

@@ -59,6 +59,7 @@ std::optional<Decomposition> Decomposer::run() {
     find_range(m);
     find_achievement(m);
   }
+  unify_family_achievements();
   find_relabelling();
   name_modules();
   warn();

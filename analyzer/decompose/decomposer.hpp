@@ -92,6 +92,8 @@ class Decomposer {
 
   // achievements.cpp
   void find_achievement(Module& m);
+  // A family is an achievement only if every member is; otherwise no member is.
+  void unify_family_achievements();
 
   // relabelling.cpp
   void find_relabelling();

@@ -126,6 +126,9 @@ struct Module {
   // when s becomes true.
   bool achievement = false;
   SlotId achievement_slot = -1;
+  // A family member that has the shape on its own but is kept learning because other members
+  // of its family do not: why (a family's members share one kind).
+  std::string achievement_refusal;
   // Relabelled learning (Hybrid Reward Architecture's heads learn from every transition): the
   // one static slot among its sensors that the module may learn as if it had each of its
   // other values, sound because no other sensor it sees evolves with it; or -1. For a module

@@ -297,6 +297,9 @@ std::string report_json(const Model& model, const Decomposition& d,
     } else {
       module["relabel_sensor"] = nullptr;
     }
+    if (!m.achievement_refusal.empty()) {
+      module["achievement_refusal"] = m.achievement_refusal;
+    }
     module["relabel_refusal"] = m.relabel_refusal.empty() ? Json(nullptr) : Json(m.relabel_refusal);
     // A fitted module's split method is `approximate`, which decides nothing.
     const Term* fitted = fitted_term(d, m);

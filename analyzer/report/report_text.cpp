@@ -318,6 +318,8 @@ std::string report_text(const Model& model, const Decomposition& d,
           m.sensors.begin())];
       out +=
           fmt::format("  {:<9} achievement: its episode ends when {} becomes true\n", "kind", slot);
+    } else if (!m.achievement_refusal.empty()) {
+      out += fmt::format("  {:<9} not an achievement: {}\n", "kind", m.achievement_refusal);
     }
     if (m.relabel_slot >= 0) {
       std::string slot = v.sensor_names[static_cast<std::size_t>(

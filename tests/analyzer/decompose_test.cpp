@@ -749,6 +749,41 @@ TEST_CASE("achievements with static slots: c(P) * [s], paid once s is true", "[d
   CHECK(kind("sensor s : bool latched;\nsensor p : bool;\n", "p * s") == "none");
 }
 
+TEST_CASE("a family is an achievement only if every member is", "[decompose]") {
+  // Issue 30's spec: the first member of each family has the shape, later ones pay a negative
+  // reward once their latched sensor is true. The kind was the first member's.
+  auto kinds = [](const std::string& weights) {
+    auto r = require_analysis(
+        "task achsign;\n"
+        "const W[4] = {" +
+        weights +
+        "};\n"
+        "sensor x : 0 .. 3 depends on x;\n"
+        "sensor visited[i : 4] : bool latched depends on x;\n"
+        "sensor present[i : 4] : bool static;\n"
+        "sensor got[i : 4] : bool latched depends on x;\n"
+        "action go;\n"
+        "reward = sum(i : 0 .. 3) (1.5 - i) * visited[i] + "
+        "sum(i : 0 .. 3) W[i] * present[i] * got[i];\n");
+    REQUIRE(r.decomposition->modules.size() == 8);
+    REQUIRE(r.decomposition->families.size() == 2);
+    std::string out;
+    for (const Module& m : r.decomposition->modules) {
+      out += m.achievement ? 'A' : '-';
+    }
+    return std::pair{out, r.decomposition->modules[4].achievement_refusal};
+  };
+  const auto [mixed, why] = kinds("1, 2, -1, 0.5");
+  CHECK(mixed == "--------");
+  CHECK_THAT(why, Catch::Contains("1 of its 4 members is not one (for i = 2"));
+  CHECK(kinds("-1, 2, 1, 0.5").first == "--------");
+  CHECK(kinds("1, 2, 1, -0.5").first == "--------");
+  // Every member of the second family pays a positive amount: it is one; the first is not.
+  const auto [positive, none] = kinds("1, 2, 1, 0.5");
+  CHECK(positive == "----AAAA");
+  CHECK(none.empty());
+}
+
 TEST_CASE("relabelling: one static slot that nothing else the module sees evolves with",
           "[decompose]") {
   auto relabel = [](const std::string& spec) {
