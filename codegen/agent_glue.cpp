@@ -35,18 +35,49 @@ const char* learner_kind(LearnerKind learner) {
   return "q_learning";
 }
 
+// The spec's `terminates` for the agent to check every transition against; nothing without
+// the declaration, so that the agent's step is what it was without one.
+std::string termination_code(HeaderContext& h) {
+  using analyzer::Model;
+  if (h.model.termination_kind == Model::Termination::undeclared) {
+    return "";
+  }
+  const bool when = h.model.termination_kind == Model::Termination::when;
+  return fmt::format(
+      "// When an episode ends: {}. The agent checks every transition against it\n"
+      "// it (rewardc/module_set.hpp).\n"
+      "inline bool terminates([[maybe_unused]] const std::int32_t* obs) {{\n"
+      "  return {};\n}}\n"
+      "inline constexpr std::array<std::int32_t, {}> termination_slots = {{{}}};\n\n",
+      when ? "the spec's 'terminates when'" : "never ('terminates never')",
+      when ? "static_cast<bool>(" + h.emitter.expression(h.model.termination) + ")" : "false",
+      h.model.termination_slots.size(), fmt::join(h.model.termination_slots, ", "));
+}
+
 }  // namespace
 
-void write_agent_glue(const HeaderContext& h, const std::vector<ModuleGroup>& groups,
-                      std::string& out) {
+void write_agent_glue(HeaderContext& h, const std::vector<ModuleGroup>& groups, std::string& out) {
+  const std::string termination = termination_code(h);
+  out += termination;
+  const char* kind =
+      h.model.termination_kind == analyzer::Model::Termination::when ? "when" : "never";
   out += fmt::format(
       "struct Task {{\n"
       "  static constexpr std::int32_t action_count = {0}::action_count;\n"
       "  static rewardc::ObservationLayout layout() {{ return {0}::layout(); }}\n"
-      "  // The agent pays the constant terms where episodes end (rewardc/modular_agent.hpp).\n"
-      "  static constexpr double constant_offset = {0}::constant_offset;\n"
+      "  // The agent pays the constant terms on each module's steps (rewardc/modular_agent.hpp).\n"
+      "  static constexpr double constant_offset = {0}::constant_offset;\n{1}"
       "}};\n\n",
-      h.ns);
+      h.ns,
+      termination.empty()
+          ? std::string()
+          : fmt::format(
+                "  static constexpr rewardc::TerminationKind termination_kind =\n"
+                "      rewardc::TerminationKind::{1};\n"
+                "  static bool terminates(rewardc::Observation obs) {{\n"
+                "    return {0}::terminates(obs.data());\n  }}\n"
+                "  static constexpr const auto& termination_slots = {0}::termination_slots;\n",
+                h.ns, kind));
   out += "using Modules = rewardc::StaticModules<Task";
   for (const ModuleGroup& g : groups) {
     out += ", " + g.type;

@@ -102,6 +102,11 @@ std::string ExpressionEmitter::reward() {
   return emit(model_.reward);
 }
 
+std::string ExpressionEmitter::expression(analyzer::ExprId id) {
+  reset_scope();
+  return emit(id);
+}
+
 std::string ExpressionEmitter::let_value(std::int32_t let) {
   reset_scope();
   emitting_let_ = let;

@@ -34,6 +34,9 @@ class ExpressionEmitter {
   // The global reward: sums are loops, lets are calls.
   std::string reward();
 
+  // Any expression of the model outside a module (the termination condition).
+  std::string expression(analyzer::ExprId id);
+
   // A let's value, as the body of its function.
   std::string let_value(std::int32_t let);
 

@@ -46,8 +46,7 @@ void write_task_constants(const HeaderContext& h, std::string& out);
 void write_detail_namespace(HeaderContext& h, std::string& out);
 void write_observation_class(const HeaderContext& h, std::string& out);
 std::vector<ModuleGroup> write_module_structs(HeaderContext& h, std::string& out);
-void write_agent_glue(const HeaderContext& h, const std::vector<ModuleGroup>& groups,
-                      std::string& out);
+void write_agent_glue(HeaderContext& h, const std::vector<ModuleGroup>& groups, std::string& out);
 void write_residual_data(const HeaderContext& h, std::string& out);
 void write_dispatchers(HeaderContext& h, const std::vector<ModuleGroup>& groups, std::string& out);
 

@@ -245,10 +245,15 @@ int run_run(const RunOptions& options) {
 
   EpisodeLog history(groups);
   std::int64_t length = 0;
-  {
+  try {
     Progress progress(options.progress);
     length = run_detail::train(*agent, env, spec_reward, seeding, options.steps, history, &progress)
                  .unfinished_steps;
+  } catch (const std::logic_error& e) {
+    // The environment broke a promise of the spec (its end, a static sensor): nothing is
+    // saved or written, since what was learned is not what the spec describes.
+    print_error(fmt::format("{}: {}: nothing was saved", options.spec, e.what()));
+    return exit_spec_error;
   }
 
   if (options.eval_episodes > 0) {

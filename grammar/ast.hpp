@@ -198,8 +198,16 @@ struct RewardDecl : Located {
   Expr value;
 };
 
+// `terminates when EXPR;` (the episode ends on the transition that reaches a state where the
+// condition holds) or `terminates never;` (only a step cap cuts it). The grammar takes either
+// part as optional; the resolver asks for exactly one.
+struct TerminationDecl : Located {
+  boost::optional<Keyword> never;
+  boost::optional<Expr> condition;
+};
+
 struct Declaration : boost::spirit::x3::variant<TaskDecl, ConstDecl, ConstArrayDecl, SensorDecl,
-                                                ActionDecl, LetDecl, RewardDecl> {
+                                                ActionDecl, LetDecl, RewardDecl, TerminationDecl> {
   using base_type::base_type;
   using base_type::operator=;
 };

@@ -24,6 +24,7 @@ BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::Dimension, index_name, first, last)
 BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::SensorDecl, name, dimensions, domain, is_static, latched,
                           depends_on)
 BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::LetDecl, name, parameters, value)
+BOOST_FUSION_ADAPT_STRUCT(rewardc::ast::TerminationDecl, never, condition)
 
 namespace rewardc::grammar::x3_rules {
 
@@ -147,7 +148,7 @@ inline auto kw(const char* word) {
 inline const auto keyword =
     x3::lexeme[(x3::lit("task") | "const" | "sensor" | "action" | "let" | "reward" | "bool" |
                 "static" | "latched" | "depends" | "on" | "if" | "then" | "elif" | "else" | "sum" |
-                "and" | "or" | "not" | "true" | "false" | "min" | "max" | "abs" | "all" | "any") >>
+                "and" | "or" | "not" | "true" | "false" | "min" | "max" | "abs" | "all" | "any" | "terminates") >>
                !word_char];
 
 // X3 neither propagates attributes nor calls on_success with them in a rule whose right-hand
@@ -306,6 +307,13 @@ const x3::rule<action_class, ast::ActionDecl> action_declaration = "action decla
 const x3::rule<let_class, ast::LetDecl> let_declaration = "let declaration";
 const x3::rule<reward_class, ast::RewardDecl> reward_declaration = "reward declaration";
 const x3::rule<declaration_class, ast::Declaration> declaration = "declaration";
+struct termination_class : Annotate {};
+const x3::rule<termination_class, ast::TerminationDecl> termination_declaration =
+    "termination declaration";
+struct never_class : Annotate {};
+const x3::rule<never_class, ast::Keyword> never_keyword = "never";
+struct never_keyword_action_class {};
+const x3::rule<never_keyword_action_class, ast::Keyword> never_keyword_action = "never keyword";
 const x3::rule<latched_class, ast::Keyword> latched_keyword = "latched";
 const x3::rule<static_class, ast::Keyword> static_keyword = "static";
 struct identifier_action_class {};
@@ -492,6 +500,8 @@ const auto dimension_def = '[' >> -(&(identifier >> ':') >> identifier >> ':') >
 const auto bool_domain_action_def = kw("bool")[nothing];
 const auto latched_keyword_action_def = kw("latched")[nothing];
 const auto static_keyword_action_def = kw("static")[nothing];
+const auto never_keyword_action_def = kw("never")[nothing];
+const auto never_keyword_def = never_keyword_action;
 
 const auto enum_domain_action_def =
     ('{' >> (expect_name(identifier, "an enumeration member") % ',') >>
@@ -524,10 +534,16 @@ const auto reward_declaration_action_def =
      expect(expression, "the reward expression") >>
      expect(';', "';' at the end of the reward declaration"))[set_member<&ast::RewardDecl::value>];
 
+// `when` and `never` are words only here, not reserved.
+const auto termination_declaration_def =
+    kw("terminates") >> -never_keyword >>
+    -(kw("when") >> expect(expression, "the condition after 'when'")) >>
+    expect(';', "'when' and a condition, 'never', or ';' in the termination declaration");
+
 const auto declaration_def = task_declaration |
                              (&(kw("const") >> identifier >> '[') >> const_array_declaration) |
                              const_declaration | sensor_declaration | action_declaration |
-                             let_declaration | reward_declaration;
+                             let_declaration | reward_declaration | termination_declaration;
 
 const auto spec_rule_def = *declaration >> expect(x3::eoi, declaration_expected);
 
@@ -542,7 +558,8 @@ BOOST_SPIRIT_DEFINE(identifier, number, bool_literal, action_keyword, name_ref, 
                     declaration, latched_keyword, static_keyword, identifier_action, number_action,
                     bool_literal_action, action_keyword_action, task_declaration_action,
                     bool_domain_action, enum_domain_action, action_declaration_action,
-                    reward_declaration_action, latched_keyword_action, static_keyword_action)
+                    reward_declaration_action, latched_keyword_action, static_keyword_action,
+                    termination_declaration, never_keyword, never_keyword_action)
 
 // The public rule is a distinct object so that the header can declare it.
 BOOST_SPIRIT_DEFINE(spec_rule)

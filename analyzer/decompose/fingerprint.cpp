@@ -76,6 +76,21 @@ std::uint64_t fingerprint(const Model& model, const Decomposition& decomposition
     h.i64(m.member);
     h.i64(m.family >= 0 ? decomposition.families[static_cast<std::size_t>(m.family)].size : 1);
   }
+  // Hashed only where they apply, so that other fingerprints stay as they were. A constant's
+  // tables are counted from k / (1 - gamma) since the constants were paid on each module's
+  // steps (modular/objective_payments.hpp); before, its episodes' ends held k's end value.
+  if (decomposition.constant_offset != 0) {
+    h.text("constant terms paid on each module's steps");
+  }
+  // A declared end decides what relabelled updates bootstrap on.
+  if (model.termination_kind != Model::Termination::undeclared) {
+    h.text(model.termination_kind == Model::Termination::never ? "terminates never"
+                                                                : "terminates when");
+    h.u64(model.termination_slots.size());
+    for (SlotId slot : model.termination_slots) {
+      h.i64(slot);
+    }
+  }
   return h.value();
 }
 

@@ -14,7 +14,8 @@ DynamicModules::DynamicModules(const Model& model, const Decomposition& decompos
                                Rewards rewards)
     : model_(&model),
       decomposition_(&decomposition),
-      evaluator_(model, decomposition.terms, decomposition.pin_values) {
+      evaluator_(model, decomposition.terms, decomposition.pin_values),
+      termination_(model) {
   const auto& modules = decomposition.modules;
   for (std::size_t k = 0; k < modules.size();) {
     const Module& m = modules[k];
@@ -49,7 +50,8 @@ DynamicModules::DynamicModules(const DynamicModules& other)
       reward_tables_(other.reward_tables_),
       reward_digits_(other.reward_digits_),
       reward_values_(other.reward_values_),
-      evaluator_(*other.model_, other.decomposition_->terms, other.decomposition_->pin_values) {}
+      evaluator_(*other.model_, other.decomposition_->terms, other.decomposition_->pin_values),
+      termination_(*other.model_) {}
 
 void DynamicModules::tabulate_rewards() {
   const Model& model = *model_;

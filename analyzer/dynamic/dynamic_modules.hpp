@@ -10,6 +10,7 @@
 
 #include "analyzer/decompose/decomposition.hpp"
 #include "analyzer/decompose/term_evaluator.hpp"
+#include "analyzer/model/evaluator.hpp"
 #include "rewardc/modular_agent.hpp"
 #include "rewardc/module_set.hpp"
 
@@ -52,6 +53,24 @@ class DynamicModules {
     const Module& m = module(g, i);
     return {m.reward_low, m.reward_high};
   }
+
+  // When the spec says an episode ends (Model::termination_kind).
+  TerminationKind termination_kind() const {
+    switch (model_->termination_kind) {
+      case Model::Termination::when:
+        return TerminationKind::when;
+      case Model::Termination::never:
+        return TerminationKind::never;
+      case Model::Termination::undeclared:
+        break;
+    }
+    return TerminationKind::undeclared;
+  }
+  bool terminates(Observation obs) {
+    return model_->termination != no_expr &&
+           termination_.evaluate(model_->termination, obs, 0) != 0;
+  }
+  std::span<const std::int32_t> termination_slots() const { return model_->termination_slots; }
 
   // The mixed-radix state: the module's sensors in slot order, the first most significant.
   std::uint64_t index(std::int32_t g, std::int64_t i, Observation obs) const;
@@ -129,10 +148,11 @@ class DynamicModules {
   std::vector<Digit> reward_digits_;
   std::vector<double> reward_values_;
   TermEvaluator evaluator_;
+  Evaluator termination_;
 };
 
 static_assert(ModuleSet<DynamicModules> && HasConstantOffset<DynamicModules> &&
-              HasRewardRanges<DynamicModules>);
+              HasRewardRanges<DynamicModules> && HasTermination<DynamicModules>);
 
 }  // namespace rewardc::analyzer
 

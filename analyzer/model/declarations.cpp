@@ -527,4 +527,55 @@ void Resolver::declare_reward(const ast::RewardDecl& decl) {
   }
 }
 
+void Resolver::declare_termination(const ast::TerminationDecl& decl) {
+  if (termination_span_) {
+    auto& d = diagnostics_.error(decl.span, "a spec has at most one 'terminates' declaration");
+    d.notes.push_back({*termination_span_, "the episode's end was declared here"});
+    return;
+  }
+  termination_span_ = decl.span;
+  if (decl.never.has_value() == decl.condition.has_value()) {
+    diagnostics_.error(decl.span, decl.never ? "'terminates never' takes no condition"
+                                             : "expected 'terminates when CONDITION;' or "
+                                               "'terminates never;'");
+    return;
+  }
+  model_.termination_span = decl.span;
+  if (decl.never) {
+    model_.termination_kind = Model::Termination::never;
+    return;
+  }
+  ExprId value = resolve(*decl.condition, Place::reward);
+  if (value == no_expr || !check_depth(value)) {
+    return;
+  }
+  if (type_of(value).kind != TypeKind::boolean) {
+    diagnostics_.error(span_of(*decl.condition),
+                       fmt::format("the termination condition must be a bool, not {}",
+                                   model_.type_name(type_of(value))));
+    return;
+  }
+  if ((reads(value) & reads_action) != 0) {
+    diagnostics_.error(span_of(*decl.condition),
+                       "the termination condition reads 'action'; it is a condition on the "
+                       "state a transition reaches, so it may read sensors only");
+    return;
+  }
+  if (expanded_size(value) > max_expanded_nodes || work(value) > max_evaluation_work) {
+    diagnostics_.error(span_of(*decl.condition),
+                       fmt::format("the termination condition expands to more than {} "
+                                   "operations; use smaller sums",
+                                   max_expanded_nodes));
+    return;
+  }
+  if (check_divisions(value)) {
+    model_.termination_kind = Model::Termination::when;
+    model_.termination = value;
+    Evaluator evaluator(model_);
+    bool uses_action = false;
+    collect_slots(value, evaluator, model_.termination_slots, uses_action);
+    std::sort(model_.termination_slots.begin(), model_.termination_slots.end());
+  }
+}
+
 }  // namespace rewardc::analyzer::resolver_detail

@@ -177,6 +177,13 @@ struct Model {
   std::vector<Binder> binders;
   std::vector<Node> nodes;
   ExprId reward = no_expr;
+  // When an episode ends: `terminates when COND` (termination, a bool over the state
+  // reached), `terminates never`, or, undeclared, whenever the environment says.
+  enum class Termination : std::uint8_t { undeclared, when, never };
+  Termination termination_kind = Termination::undeclared;
+  ExprId termination = no_expr;
+  std::vector<SlotId> termination_slots;  // the slots the condition reads, sorted
+  Span termination_span;
 
   const Node& node(ExprId id) const { return nodes[static_cast<std::size_t>(id)]; }
 

@@ -200,7 +200,8 @@ std::optional<Model> Resolver::run(const ast::Spec& spec) {
             for (const ast::Identifier& name : decl.names) {
               declared_anywhere_.emplace(name.name, name.span);
             }
-          } else if constexpr (!std::is_same_v<T, ast::RewardDecl>) {
+          } else if constexpr (!std::is_same_v<T, ast::RewardDecl> &&
+                               !std::is_same_v<T, ast::TerminationDecl>) {
             declared_anywhere_.emplace(decl.name.name, decl.name.span);
           }
         },
@@ -233,6 +234,8 @@ std::optional<Model> Resolver::run(const ast::Spec& spec) {
             declare_actions(decl);
           } else if constexpr (std::is_same_v<T, ast::LetDecl>) {
             declare_let(decl);
+          } else if constexpr (std::is_same_v<T, ast::TerminationDecl>) {
+            declare_termination(decl);
           } else {
             declare_reward(decl);
           }

@@ -129,6 +129,7 @@ class Resolver {
   void declare_actions(const ast::ActionDecl& decl);
   void declare_let(const ast::LetDecl& decl);
   void declare_reward(const ast::RewardDecl& decl);
+  void declare_termination(const ast::TerminationDecl& decl);
   void resolve_depends(std::int32_t sensor, const ast::SensorDecl& decl);
   bool declare_global(const ast::Identifier& name, NameKind kind, std::int32_t index);
   bool check_local_name(const ast::Identifier& name);
@@ -211,6 +212,7 @@ class Resolver {
   std::vector<bool> override_used_;
   std::optional<Span> task_span_;
   std::optional<Span> reward_span_;
+  std::optional<Span> termination_span_;
   std::vector<std::pair<std::int32_t, const ast::SensorDecl*>> pending_depends_;
   // Const, sensor, let and action names of the whole spec, where each is first declared.
   std::unordered_map<std::string, Span> declared_anywhere_;

@@ -60,6 +60,9 @@ std::vector<std::string> chain_names(const Model& model, const Decomposition& de
 // every format.
 std::string proof_summary(const Decomposition& decomposition);
 
+// When an episode ends, as the spec declares it (`terminates`), for the text and DOT reports.
+std::string termination_text(const Model& model, const grammar::SourceFile& source);
+
 // The slots that the module's pieces pin at a value other than their domain's lowest, sorted:
 // what the report must name, since the lowest is the documented default.
 std::vector<SlotId> moved_pins(const Model& model, const Decomposition& decomposition,

@@ -334,6 +334,23 @@ std::string report_json(const Model& model, const Decomposition& d,
                            {"states_log2", d.monolithic_states.log2()},
                            {"entries", count_json(sizes.monolithic_entries)}};
   out["ratio_log2"] = d.modules.empty() ? Json(nullptr) : Json(sizes.ratio_log2);
+  {
+    Json termination;
+    switch (model.termination_kind) {
+      case Model::Termination::undeclared:
+        termination["declared"] = "undeclared";
+        break;
+      case Model::Termination::never:
+        termination["declared"] = "never";
+        break;
+      case Model::Termination::when:
+        termination["declared"] = "when";
+        termination["condition"] = span_text(source, model.node(model.termination).span);
+        termination["slots"] = slots_json(model, model.termination_slots);
+        break;
+    }
+    out["termination"] = std::move(termination);
+  }
   out["constant_offset"] = d.constant_offset;
   if (d.constant_offset != 0) {
     const ConstantPayment payment = constant_payment(d);

@@ -205,6 +205,39 @@ std::string approximation_text(const Model& model, const Decomposition& d,
 
 }  // namespace
 
+std::string termination_text(const Model& model, const grammar::SourceFile& source) {
+  switch (model.termination_kind) {
+    case Model::Termination::undeclared:
+      return "ends where the environment says (the spec has no 'terminates' declaration)";
+    case Model::Termination::never:
+      return "never ends ('terminates never'): only a step cap cuts it";
+    case Model::Termination::when:
+      break;
+  }
+  // By sensor, so that a condition over a whole family stays one short line.
+  std::vector<std::string> sensors;
+  for (std::size_t k = 0; k < model.termination_slots.size();) {
+    const Slot& slot = model.slots[static_cast<std::size_t>(model.termination_slots[k])];
+    const Sensor& sensor = model.sensors[static_cast<std::size_t>(slot.sensor)];
+    std::size_t end = k;
+    while (end < model.termination_slots.size() &&
+           model.slots[static_cast<std::size_t>(model.termination_slots[end])].sensor ==
+               slot.sensor) {
+      ++end;
+    }
+    sensors.push_back(
+        sensor.slot_count == 1 ? sensor.name
+        : end - k == 1         ? slot.name
+        : std::int64_t(end - k) == sensor.slot_count
+            ? fmt::format("every {}", sensor.name)
+            : fmt::format("{} of the {} {}", end - k, sensor.slot_count, sensor.name));
+    k = end;
+  }
+  return fmt::format("ends on the transition to a state where {} (reads {})",
+                     span_text(source, model.node(model.termination).span),
+                     fmt::join(sensors, ", "));
+}
+
 std::string report_text(const Model& model, const Decomposition& d,
                         const grammar::SourceFile& source) {
   std::vector<ModuleView> views = module_views(model, d);
@@ -363,6 +396,7 @@ std::string report_text(const Model& model, const Decomposition& d,
   out += fmt::format("{:<12} {} state{} x {} action{} = {} entries\n", "monolithic", states,
                      states == "1" ? "" : "s", actions, actions == 1 ? "" : "s",
                      sizes.monolithic_entries.text());
+  out += fmt::format("{:<12} {}\n", "episode", termination_text(model, source));
   if (d.constant_offset != 0) {
     out += fmt::format("{:<12} {} (constant terms, which no module holds; {})\n", "offset",
                        d.constant_offset, constant_payment(d).rule);

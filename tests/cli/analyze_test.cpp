@@ -222,7 +222,12 @@ TEST_CASE("analyze: a family keeps the report short however many goals", "[analy
   CHECK(j["monolithic"]["states"].is_string());
   CHECK(j["monolithic"]["states_log2"].get<double>() == Approx(20008.6).epsilon(1e-4));
   auto text = run_rewardc({"analyze", gridworld, "-D", "N=20000"});
-  CHECK(std::count(text.out.begin(), text.out.end(), '\n') < 20);
+  auto small = run_rewardc({"analyze", gridworld, "-D", "N=10"});
+  // As many lines as for 10 goals, and few: the family, the episode's end over all of
+  // visited, the merge candidates, each one line however many members.
+  const auto lines = std::count(text.out.begin(), text.out.end(), '\n');
+  CHECK(lines == std::count(small.out.begin(), small.out.end(), '\n'));
+  CHECK(lines <= 20);
   CHECK_THAT(text.out, Catch::StartsWith("gridworld: 20000 modules (1 family) vs 1 monolithic"));
 }
 

@@ -1002,3 +1002,58 @@ TEST_CASE("run --relabel: learns from every transition where the spec allows it,
         "rewardc: error: --relabel: no module can relabel its static sensor (eaten[i]: "
         "eaten[0] depends on present[0], and likewise for the other members)\n");
 }
+
+TEST_CASE("run: an environment that ends where the spec says it cannot is an error, nothing saved",
+          "[cli]") {
+  TempDir dir;
+  const std::string grid = read_bytes(gridworld);
+  auto with_end = [&](const std::string& name, const std::string& end) {
+    const std::string path = dir.file(name);
+    std::string text = grid;
+    const std::size_t at = text.find("terminates when");
+    REQUIRE(at != std::string::npos);
+    text = text.substr(0, at) + end + "\n";
+    write_bytes(path, text);
+    return path;
+  };
+  // Ends at the first goal by the spec; the world goes on.
+  const std::string first = with_end("first.rwd", "terminates when visited[0];");
+  const std::string checkpoint = dir.file("ck.ckpt");
+  CommandResult early = run_rewardc({"run", first, "--env", "gridworld", "-D", "N=2", "-D",
+                                     "SIZE=5", "--steps", "2000", "--save", checkpoint});
+  CHECK(early.exit_code == 1);
+  CHECK_THAT(early.err, Catch::Contains("the spec's 'terminates when' condition is true, but "
+                                        "the environment went on (visited[0] = 1)"));
+  CHECK_THAT(early.err, Catch::Contains("step "));
+  CHECK_THAT(early.err, Catch::Contains("nothing was saved"));
+  CHECK_FALSE(fs::exists(checkpoint));
+  // Never ends by the spec; the world ends when both goals are visited.
+  const std::string never = with_end("never.rwd", "terminates never;");
+  CommandResult ended = run_rewardc({"run", never, "--env", "gridworld", "-D", "N=2", "-D",
+                                     "SIZE=5", "--steps", "2000"});
+  CHECK(ended.exit_code == 1);
+  CHECK_THAT(ended.err, Catch::Contains("the environment ended the episode, but the spec says "
+                                        "'terminates never'"));
+  // The shipped spec's condition is the world's: it trains.
+  CommandResult shipped = run_rewardc(small_grid({"--steps", "2000"}));
+  CHECK(shipped.exit_code == 0);
+}
+
+TEST_CASE("run --relabel: refused where episodes end and the spec does not say when", "[cli]") {
+  TempDir dir;
+  std::string text = read_bytes(source_path("examples/fruit_relabel.rwd"));
+  const std::size_t at = text.find("terminates when");
+  REQUIRE(at != std::string::npos);
+  text = text.substr(0, at);
+  const std::string spec = dir.file("undeclared.rwd");
+  write_bytes(spec, text);
+  CommandResult r =
+      run_rewardc({"run", spec, "--env", "fruit", "--relabel", "--steps", "20000", "--seed", "1"});
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.err, Catch::Contains("relabelling needs the spec to say when episodes end"));
+  // The shipped spec says so, and relabels.
+  CommandResult shipped = run_rewardc({"run", source_path("examples/fruit_relabel.rwd"), "--env",
+                                       "fruit", "--relabel", "--steps", "20000", "--seed", "1"});
+  INFO(shipped.err);
+  CHECK(shipped.exit_code == 0);
+}

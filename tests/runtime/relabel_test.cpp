@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <stdexcept>
@@ -105,8 +106,10 @@ TEST_CASE("relabel: one transition updates the counterfactual rows as computed b
       CHECK(goals.q(0, cf_start0, 2) == updated(0, alpha, 1.0 / (1.0 - gamma)));
       CHECK(goals.q(0, cf_start0, 2) == Approx(2.0));
       CHECK(goals.visits(0, cf_start0, 2) == 1);
-      // Goal 1 as if absent: reward 0, bootstrapping on the relabelled next row.
-      CHECK(goals.q(1, cf_start1, 2) == updated(0, alpha, gamma * 5));
+      // Goal 1 as if absent: reward 0, and with goal 0 absent too every placed goal is
+      // visited, so the relabelled transition ends there (the spec's condition on the
+      // relabelled observation): no bootstrap on the relabelled next row's 5.
+      CHECK(goals.q(1, cf_start1, 2) == 0.0f);
       CHECK(goals.visits(1, cf_start1, 2) == 1);
       CHECK(total_visits(goals) == 4);
     } else {
@@ -405,11 +408,24 @@ struct Fruit {
     return obs[std::size_t(2 + i)] != 0 && obs[std::size_t(12 + i)] != 0 ? 1.0 : 0.0;
   }
 };
+// The world's end as fruit_relabel.rwd declares it: every placed fruit visited.
+inline constexpr std::array<std::int32_t, 20> fruit_end_slots = {
+    2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21};
 struct FruitTask {
   static constexpr std::int32_t action_count = 4;
   static ObservationLayout layout() {
     return FruitWorld(FruitConfig{1, 300, FruitSensors::visited}).layout();
   }
+  static constexpr TerminationKind termination_kind = TerminationKind::when;
+  static bool terminates(Observation obs) {
+    for (std::size_t i = 0; i < 10; ++i) {
+      if (obs[2 + i] != 0 && obs[12 + i] == 0) {
+        return false;
+      }
+    }
+    return true;
+  }
+  static constexpr const auto& termination_slots = fruit_end_slots;
 };
 using FruitModules = StaticModules<FruitTask, Fruit>;
 
@@ -459,6 +475,66 @@ TEST_CASE("relabel: on the fruit world, each fruit's module learns from the epis
   INFO("finished without relabelling " << finished[0] << ", with " << finished[1]);
   CHECK(finished[1] >= 190);  // 200 when written; 128 without relabelling
   CHECK(finished[0] + 40 < finished[1]);
+}
+
+TEST_CASE("relabel: on a one-fruit world the relabelled values are the exact ones") {
+  // Issue 30: with fruit i absent, eating the one fruit there is ends the episode; with fruit i
+  // present it would go on. The relabelled update took the observed end, so module i's values
+  // of moves into another fruit's cell were 5.8% low. Now it takes the end from the spec's
+  // condition on the relabelled observation. Module i's exact value of a move to cell p, with
+  // its fruit present and not yet eaten, is 100 gamma^d (d: the steps from p to fruit i's cell;
+  // reaching it pays the latched 1 / (1 - gamma) = 100).
+  const double gamma = 0.99;
+  AgentConfig c;
+  c.arbiter = ArbiterKind::greatest_mass;
+  c.learner = {LearnerKind::q_learning, gamma, StepSizeKind::constant, 1.0};
+  c.exploration = ExplorationConfig::epsilon_greedy(Schedule::constant(1.0));
+  c.seed = 3;
+  c.relabel = true;
+  ModularAgent agent(FruitModules{}, FruitTask::layout(), c);
+  FruitWorld env(FruitConfig{1, 300, FruitSensors::visited});
+  for (std::uint64_t episode = 0; episode < 2000; ++episode) {
+    agent.begin_episode(env.reset(episode));
+    while (true) {
+      const StepResult r = env.step(agent.act());
+      agent.observe(r.observation, r.terminated);
+      if (r.terminated || r.truncated) {
+        break;
+      }
+    }
+  }
+  const auto& cells = FruitWorld::fruit_cells;
+  const QTable& table = agent.tables()[0];
+  double worst = 0;
+  int checked = 0;
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    for (std::size_t j = 0; j < cells.size(); ++j) {
+      if (j == i) {
+        continue;
+      }
+      // Every move into fruit j's cell, from a neighbour, for module i.
+      for (std::int32_t x = 0; x < 10; ++x) {
+        for (std::int32_t y = 0; y < 10; ++y) {
+          for (std::int32_t a = 0; a < 4; ++a) {
+            const Cell from{x, y};
+            const Cell to = grid_move(from, a, 10);
+            if (!(to == cells[j]) || from == cells[j] || from == cells[i]) {
+              continue;
+            }
+            const std::int32_t d = std::abs(to.x - cells[i].x) + std::abs(to.y - cells[i].y);
+            const double exact = 100.0 * std::pow(gamma, d);
+            const auto state = std::uint64_t(((x * 10 + y) * 2 + 1) * 2 + 0);
+            const double learned = double(table.q(std::int64_t(i), state, a));
+            worst = std::max(worst, std::fabs(learned - exact) / exact);
+            ++checked;
+          }
+        }
+      }
+    }
+  }
+  INFO("moves checked " << checked << ", worst relative error " << worst);
+  CHECK(checked > 200);
+  CHECK(worst < 1e-5);  // float tables; 0.058 with the observed end
 }
 
 TEST_CASE("agent config: conflict() names the setting and the rule that validate() words") {

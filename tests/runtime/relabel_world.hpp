@@ -51,9 +51,19 @@ struct StepCost {
   static double reward(Observation, std::int32_t, std::int64_t) { return -0.01; }
   static constexpr RewardRange reward_range(std::int64_t) { return {-0.01, -0.01}; }
 };
+// The world's end, as a spec declares it: every placed goal's cell visited. A relabelled update
+// ends where this says it does on the relabelled observation.
+inline bool every_placed_goal_visited(Observation obs) {
+  return (obs[2] == 0 || obs[4] != 0) && (obs[3] == 0 || obs[5] != 0);
+}
+inline constexpr std::array<std::int32_t, 4> end_slots = {2, 3, 4, 5};
+
 struct Task {
   static constexpr std::int32_t action_count = 4;
   static ObservationLayout layout() { return relabel::layout(); }
+  static constexpr TerminationKind termination_kind = TerminationKind::when;
+  static bool terminates(Observation obs) { return every_placed_goal_visited(obs); }
+  static constexpr const auto& termination_slots = end_slots;
 };
 using Static = StaticModules<Task, Goal, StepCost>;
 
@@ -80,6 +90,9 @@ struct Dynamic {
   RewardRange reward_range(std::int32_t g, std::int64_t i) const {
     return g == 0 ? Goal::reward_range(i) : StepCost::reward_range(i);
   }
+  TerminationKind termination_kind() const { return TerminationKind::when; }
+  bool terminates(Observation obs) const { return every_placed_goal_visited(obs); }
+  std::span<const std::int32_t> termination_slots() const { return end_slots; }
 };
 
 // Goal 0 at (0, 3), goal 1 at (3, 0). Each episode places goal i with probability
@@ -111,7 +124,7 @@ struct World {
     move_on_4x4(obs[0], obs[1], a);
     mark();
     truncated = ++t == 40;
-    return (obs[2] == 0 || obs[4] != 0) && (obs[3] == 0 || obs[5] != 0);
+    return every_placed_goal_visited(obs);
   }
 };
 

@@ -231,7 +231,48 @@ class ModularAgent {
   // anything learns, the step counted, then the one-pass step with relabelling.
   [[gnu::noinline]] std::int32_t observe_relabelled(Observation next, bool terminated);
 
+  // The environment's terminated flag against the spec's `terminates` (module_set.hpp): cold,
+  // and before anything learns.
+  [[gnu::noinline]] void check_termination(Observation next, bool terminated) {
+    const bool ends = termination_ == TerminationKind::when && core_.modules.terminates(next);
+    if (ends != terminated) {
+      termination_mismatch(next, terminated);
+    }
+  }
+  [[noreturn, gnu::noinline, gnu::cold]] void termination_mismatch(Observation next,
+                                                                   bool terminated) const {
+    std::string state;
+    if constexpr (HasTermination<Modules>) {
+      for (const std::int32_t slot : core_.modules.termination_slots()) {
+        state += (state.empty() ? "" : ", ") + core_.layout[std::size_t(slot)].name + " = " +
+                 std::to_string(next[std::size_t(slot)]);
+      }
+    }
+    const std::string step = "step " + std::to_string(core_.steps + 1) + ": ";
+    if (termination_ == TerminationKind::never) {
+      throw std::logic_error(step +
+                             "the environment ended the episode, but the spec says "
+                             "'terminates never' (a step cap is a truncation: observe it as "
+                             "not terminated)");
+    }
+    throw std::logic_error(
+        step +
+        (terminated ? "the environment ended the episode where the spec's 'terminates when' "
+                      "condition is false ("
+                    : "the spec's 'terminates when' condition is true, but the environment "
+                      "went on (") +
+        state + ")");
+  }
+  [[noreturn, gnu::noinline, gnu::cold]] void relabelling_without_end() const {
+    throw std::logic_error(
+        "step " + std::to_string(core_.steps + 1) +
+        ": the environment ended the episode, and relabelling needs the spec to say when "
+        "episodes end ('terminates when ...' or 'terminates never'): a relabelled transition "
+        "takes its end from that condition, not from the observed one");
+  }
+
   Core core_;
+  TerminationKind termination_ = TerminationKind::undeclared;
   modular::ObjectivePayments payments_;
   Arbitration arbitration_;
   Merged merged_;
@@ -252,7 +293,11 @@ ModularAgent<Modules, Features>::ModularAgent(Modules modules,
       payments_(core_.modules, core_.refs, core_.config.learner.gamma),
       arbitration_(core_, payments_.offset()),
       merged_(core_),
-      relabel_(core_) {}
+      relabel_(core_) {
+  if constexpr (HasTermination<Modules>) {
+    termination_ = core_.modules.termination_kind();
+  }
+}
 
 template <ModuleSet Modules, AgentFeatures Features>
 std::int32_t ModularAgent<Modules, Features>::begin_episode(Observation obs) {
@@ -278,8 +323,16 @@ std::int32_t ModularAgent<Modules, Features>::observe(Observation next, bool ter
   if (!core_.in_episode) {
     throw std::logic_error("observe() outside an episode: call begin_episode() first");
   }
+  if constexpr (HasTermination<Modules>) {
+    if (termination_ != TerminationKind::undeclared) [[unlikely]] {
+      check_termination(next, terminated);
+    }
+  }
   if constexpr (Relabel::kRelabels) {
     if (core_.config.relabel) [[unlikely]] {
+      if (terminated && termination_ == TerminationKind::undeclared) [[unlikely]] {
+        relabelling_without_end();
+      }
       return observe_relabelled(next, terminated);
     }
   }

@@ -101,6 +101,24 @@ concept HasConstantOffset = requires(const M& cm) {
   { cm.constant_offset() } -> std::convertible_to<double>;
 };
 
+// Optionally, when the spec says an episode ends (`terminates when COND` or `terminates never`):
+//
+//   m.termination_kind() -> TerminationKind     undeclared: the environment decides.
+//   m.terminates(obs) -> bool                   the condition on the state reached (when).
+//   m.termination_slots() -> span of int32      the slots the condition reads, for messages.
+//
+// With a declared end the agent checks every transition's terminated flag against it before it
+// learns anything (a mismatch is an error naming the step and the slots), and relabelled
+// updates take their end from the condition on the relabelled observation.
+enum class TerminationKind : std::uint8_t { undeclared, when, never };
+
+template <class M>
+concept HasTermination = requires(M& m, const M& cm, Observation obs) {
+  { cm.termination_kind() } -> std::convertible_to<TerminationKind>;
+  { m.terminates(obs) } -> std::convertible_to<bool>;
+  { cm.termination_slots() } -> std::convertible_to<std::span<const std::int32_t>>;
+};
+
 // What the code generator emits, one struct per module or module family:
 //
 //   struct VisitGoal {                                        // family `visited[i] / N`
@@ -179,6 +197,16 @@ concept StaticTaskWithOffset = StaticTask<T> && requires {
   { T::constant_offset } -> std::convertible_to<double>;
 };
 
+// A task may say when its episodes end: `static constexpr rewardc::TerminationKind
+// termination_kind`, `static bool terminates(Observation)` and `termination_slots` (an array of
+// the slots it reads); generated code does.
+template <class T>
+concept StaticTaskWithTermination = StaticTask<T> && requires(Observation obs) {
+  { T::termination_kind } -> std::convertible_to<TerminationKind>;
+  { T::terminates(obs) } -> std::convertible_to<bool>;
+  {std::span<const std::int32_t>(T::termination_slots)};
+};
+
 // Compile-time module types as a ModuleSet: group g is the g-th type. The group switch is a
 // chain of constant comparisons the compiler folds; a family is a loop over members inside
 // the agent, so nothing grows with N.
@@ -198,6 +226,17 @@ class StaticModules {
     } else {
       return 0.0;
     }
+  }
+
+  static constexpr TerminationKind termination_kind() requires StaticTaskWithTermination<Task> {
+    return Task::termination_kind;
+  }
+  static bool terminates(Observation obs) requires StaticTaskWithTermination<Task> {
+    return Task::terminates(obs);
+  }
+  static std::span<const std::int32_t> termination_slots() requires
+      StaticTaskWithTermination<Task> {
+    return std::span<const std::int32_t>(Task::termination_slots);
   }
 
   static constexpr std::int64_t family_size(std::int32_t g) {

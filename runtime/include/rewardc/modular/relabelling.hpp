@@ -55,6 +55,9 @@ class Relabelling {
     if (!core.config.relabel) {
       return;
     }
+    if constexpr (HasTermination<Modules>) {
+      ends_by_condition_ = core.modules.termination_kind() != TerminationKind::undeclared;
+    }
     const std::vector<ModuleRef>& refs = core.refs;
     const ObservationLayout& layout = core.layout;
     relabels_.assign(refs.size(), RelabelSlot{});
@@ -161,8 +164,17 @@ class Relabelling {
       const std::uint64_t shift = std::uint64_t(std::int64_t(v) - observed) * r.stride;
       const std::uint64_t s = state + shift;
       const std::uint64_t s_next = next_state + shift;
-      core.template learn<Kind>(learner, payments, g, i, table, s, next, taken, terminal, ends,
-                                table.row(i, s_next), 0);
+      // The relabelled transition ends where the spec's condition says it does on the
+      // relabelled observation, not where the observed one ended: with fruit i absent the
+      // last fruit eaten ends the episode, with it present the episode would go on.
+      bool relabelled_terminal = terminal;
+      if constexpr (HasTermination<Modules>) {
+        if (ends_by_condition_) {
+          relabelled_terminal = ends || core.modules.terminates(next);
+        }
+      }
+      core.template learn<Kind>(learner, payments, g, i, table, s, next, taken, relabelled_terminal,
+                                ends, table.row(i, s_next), 0);
     }
     next_[p] = observed;
   }
@@ -195,6 +207,7 @@ class Relabelling {
   }
 
   std::vector<RelabelSlot> relabels_;
+  bool ends_by_condition_ = false;   // the spec declares when episodes end
   std::vector<std::int32_t> start_;  // the episode's first observation
   std::vector<std::int32_t> next_;   // scratch: the next observation, relabelled in place
 };
