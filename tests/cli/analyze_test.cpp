@@ -34,17 +34,18 @@ namespace fs = std::filesystem;
 
 TEST_CASE("analyze: golden text and JSON reports of the examples", "[analyze]") {
   // The warnings a spec's report comes with are part of what its user reads: the taxi's and
-  // the key-and-door task's constant step costs are reported, the others have none.
-  for (const char* name :
-       {"gridworld", "sid", "sid_passing", "fruit", "taxi", "weighted_grid", "key_door",
-        "robot_battery", "gridworld_all", "sid_coupled", "fruit_relabel"}) {
+  // the key-and-door task's and the step-cost variants' constant step costs are reported, the
+  // others have none.
+  for (const char* name : {"gridworld", "sid", "sid_passing", "fruit", "taxi", "weighted_grid",
+                           "key_door", "robot_battery", "gridworld_all", "sid_coupled",
+                           "fruit_relabel", "gridworld_step_cost", "fruit_step_cost"}) {
     DYNAMIC_SECTION(name) {
       std::string spec = source_path(std::string("examples/") + name + ".rwd");
       auto text = run_rewardc({"analyze", spec});
       INFO(text.err);
       REQUIRE(text.exit_code == 0);
       const std::string base(name);
-      if (base == "taxi" || base == "key_door") {
+      if (base == "taxi" || base == "key_door" || base.ends_with("_step_cost")) {
         check_golden(relative(text.err), base + ".warnings.txt");
       } else {
         CHECK(text.err.empty());
