@@ -46,7 +46,7 @@ class DynamicModules {
   }
   std::int32_t action_count() const { return static_cast<std::int32_t>(model_->actions.size()); }
   ObservationLayout layout() const { return observation_layout(*model_); }
-  // The constant terms no module holds; the agent pays them where episodes end.
+  // The constant terms no module holds; the agent pays them on each module's steps.
   double constant_offset() const { return decomposition_->constant_offset; }
   // The module's reward range as the analysis reports it: the arbitration statistics' scale.
   RewardRange reward_range(std::int32_t g, std::int64_t i) const {

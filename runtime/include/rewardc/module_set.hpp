@@ -94,8 +94,8 @@ concept HasRewardRanges = requires(const M& cm, std::int32_t g, std::int64_t i) 
 //
 //   m.constant_offset() -> double               0 when absent.
 //
-// A constant changes no decision while the episode goes on; where the environment ends it,
-// ModularAgent pays its value there (see "The spec's objective" in modular/objective_payments.hpp).
+// ModularAgent pays it to every module on each step the module learns, up to its goal or the
+// episode's end (modular/objective_payments.hpp, "Constant terms").
 template <class M>
 concept HasConstantOffset = requires(const M& cm) {
   { cm.constant_offset() } -> std::convertible_to<double>;
