@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "analyzer/decompose/payment_rules.hpp"
 #include "codegen/family_members.hpp"
 #include "codegen/header_writer.hpp"
 
@@ -92,6 +93,13 @@ std::optional<std::string> module_struct(HeaderContext& h, std::size_t first,
   text += fmt::format("  static constexpr std::uint64_t states = {}ULL;\n", m.states);
   text += fmt::format("  static constexpr std::int64_t family_size = {};\n",
                       family == nullptr ? 1 : family->size);
+  if (m.achievement) {
+    // The payment's exactness, as the report's `goals` line says it.
+    text += analyzer::achievement_payment(h.model).exact
+                ? "  // Paid c / (1 - gamma) where achieved: exact ('terminates never').\n"
+                : "  // Paid c / (1 - gamma) where achieved, as if the episode went on: "
+                  "approximate.\n";
+  }
   text += fmt::format("  static constexpr bool achievement = {};\n", m.achievement);
   if (m.achievement) {
     text += member_slot_function(m, family, m.achievement_slot, "achievement_slot");

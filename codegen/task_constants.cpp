@@ -2,7 +2,7 @@
 // offset, the fingerprint, `enum class Action` with the action names, and the enumerations.
 #include <fmt/format.h>
 
-#include "analyzer/decompose/constant_payment.hpp"
+#include "analyzer/decompose/payment_rules.hpp"
 #include "analyzer/decompose/fingerprint.hpp"
 #include "codegen/header_writer.hpp"
 

@@ -6,7 +6,7 @@ add_library(rewardc_analyzer_decompose STATIC
   relabelling.cpp
   approximation.cpp
   approximation_pass.cpp
-  constant_payment.cpp
+  payment_rules.cpp
   arbiter_choice.cpp
   decompose.cpp
   families.cpp

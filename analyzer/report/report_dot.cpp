@@ -1,11 +1,12 @@
 // The DOT report: sensors and modules as a graph, edges saying why a module sees a sensor, and
 // dashed edges between modules that are merge candidates; an approximate decomposition's fitted
 // modules dashed, in one cluster per split that names its residual.
+#include <algorithm>
 #include <map>
 
 #include <fmt/format.h>
 
-#include "analyzer/decompose/constant_payment.hpp"
+#include "analyzer/decompose/payment_rules.hpp"
 #include "analyzer/report/approximation_view.hpp"
 #include "analyzer/report/merge_view.hpp"
 #include "analyzer/report/report.hpp"
@@ -36,9 +37,12 @@ std::string report_dot(const Model& model, const Decomposition& d,
   std::string out = fmt::format("digraph {} {{\n  rankdir=LR;\n", quoted(model.task));
   out += "  node [fontname=\"Helvetica\"];\n";
   std::string label = proof_summary(d);
+  if (std::any_of(d.modules.begin(), d.modules.end(),
+                  [](const Module& m) { return m.achievement; })) {
+    label += "\nachievements: " + achievement_payment(model).rule;
+  }
   if (d.constant_offset != 0) {
-    label +=
-        fmt::format("\nconstant terms {}: {}", d.constant_offset, constant_payment(d).rule);
+    label += fmt::format("\nconstant terms {}: {}", d.constant_offset, constant_payment(d).rule);
   }
   out += fmt::format("  label={};\n", quoted(label));
   std::map<std::string, int> sensor_ids;

@@ -5,7 +5,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "analyzer/decompose/constant_payment.hpp"
+#include "analyzer/decompose/payment_rules.hpp"
 #include "analyzer/report/approximation_view.hpp"
 #include "analyzer/report/merge_view.hpp"
 #include "analyzer/report/report.hpp"
@@ -351,9 +351,14 @@ std::string report_json(const Model& model, const Decomposition& d,
     }
     out["termination"] = std::move(termination);
   }
+  if (std::any_of(d.modules.begin(), d.modules.end(),
+                  [](const Module& m) { return m.achievement; })) {
+    const PaymentRule payment = achievement_payment(model);
+    out["achievement_payment"] = Json{{"exact", payment.exact}, {"rule", payment.rule}};
+  }
   out["constant_offset"] = d.constant_offset;
   if (d.constant_offset != 0) {
-    const ConstantPayment payment = constant_payment(d);
+    const PaymentRule payment = constant_payment(d);
     out["constant_payment"] = Json{{"exact", payment.exact}, {"rule", payment.rule}};
   }
   out["arbiter"] = Json{{"recommended", arbiter_name(d.recommended)},

@@ -4,7 +4,7 @@
 
 #include <fmt/format.h>
 
-#include "analyzer/decompose/constant_payment.hpp"
+#include "analyzer/decompose/payment_rules.hpp"
 #include "analyzer/report/approximation_view.hpp"
 #include "analyzer/report/merge_view.hpp"
 #include "analyzer/report/report.hpp"
@@ -397,6 +397,10 @@ std::string report_text(const Model& model, const Decomposition& d,
                      states == "1" ? "" : "s", actions, actions == 1 ? "" : "s",
                      sizes.monolithic_entries.text());
   out += fmt::format("{:<12} {}\n", "episode", termination_text(model, source));
+  if (std::any_of(d.modules.begin(), d.modules.end(),
+                  [](const Module& m) { return m.achievement; })) {
+    out += fmt::format("{:<12} {}\n", "goals", achievement_payment(model).rule);
+  }
   if (d.constant_offset != 0) {
     out += fmt::format("{:<12} {} (constant terms, which no module holds; {})\n", "offset",
                        d.constant_offset, constant_payment(d).rule);

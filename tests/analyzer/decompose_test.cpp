@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 #include <catch2/catch.hpp>
 
+#include "analyzer/decompose/payment_rules.hpp"
 #include "analyzer/decompose/term_evaluator.hpp"
 #include "analyzer/decompose/verification.hpp"
 #include "tests/support/analysis.hpp"
@@ -747,6 +748,25 @@ TEST_CASE("achievements with static slots: c(P) * [s], paid once s is true", "[d
   CHECK(kind(both, "p * s * (if action == stay then 1 else 2)") == "none");
   // A slot that may change within the episode is not P.
   CHECK(kind("sensor s : bool latched;\nsensor p : bool;\n", "p * s") == "none");
+}
+
+TEST_CASE("an achievement's payment is exact only where episodes never end", "[decompose]") {
+  auto payment = [](const std::string& end) {
+    auto r = require_analysis(
+        "task goal;\nsensor x : 0 .. 3 depends on x;\nsensor v : bool latched depends on x;\n"
+        "action go, stay;\nreward = 2 * v;\n" +
+        end);
+    REQUIRE(r.decomposition->modules.at(0).achievement);
+    return achievement_payment(r.model);
+  };
+  CHECK(payment("terminates never;\n").exact);
+  const PaymentRule when = payment("terminates when v and x == 3;\n");
+  CHECK_FALSE(when.exact);
+  CHECK_THAT(when.rule, Catch::StartsWith("approximate") && Catch::Contains("as if the episode "
+                                                                            "went on for ever"));
+  const PaymentRule undeclared = payment("");
+  CHECK_FALSE(undeclared.exact);
+  CHECK_THAT(undeclared.rule, Catch::Contains("the spec does not say when episodes end"));
 }
 
 TEST_CASE("a family is an achievement only if every member is", "[decompose]") {

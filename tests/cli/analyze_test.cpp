@@ -225,10 +225,10 @@ TEST_CASE("analyze: a family keeps the report short however many goals", "[analy
   auto text = run_rewardc({"analyze", gridworld, "-D", "N=20000"});
   auto small = run_rewardc({"analyze", gridworld, "-D", "N=10"});
   // As many lines as for 10 goals, and few: the family, the episode's end over all of
-  // visited, the merge candidates, each one line however many members.
+  // visited, the goals' payment, the merge candidates, each one line however many members.
   const auto lines = std::count(text.out.begin(), text.out.end(), '\n');
   CHECK(lines == std::count(small.out.begin(), small.out.end(), '\n'));
-  CHECK(lines <= 20);
+  CHECK(lines <= 21);
   CHECK_THAT(text.out, Catch::StartsWith("gridworld: 20000 modules (1 family) vs 1 monolithic"));
 }
 

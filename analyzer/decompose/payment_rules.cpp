@@ -1,0 +1,42 @@
+#include "analyzer/decompose/payment_rules.hpp"
+
+#include <fmt/format.h>
+
+namespace rewardc::analyzer {
+
+PaymentRule constant_payment(const Decomposition& d) {
+  if (d.modules.size() == 1) {
+    return {true,
+            "exact: the one module is paid it on every transition it learns on, as the spec "
+            "pays it"};
+  }
+  return {false, fmt::format("approximate: each of the {} modules is paid it on every "
+                             "transition it learns on, up to its goal or the episode's end, so "
+                             "each prefers the shorter way; their sum counts a step once per "
+                             "module still learning, not once",
+                             d.modules.size())};
+}
+
+PaymentRule achievement_payment(const Model& model) {
+  switch (model.termination_kind) {
+    case Model::Termination::never:
+      return {true,
+              "exact: an achievement module is paid c / (1 - gamma) where it achieves its goal, "
+              "what the latched "
+              "reward pays from then on in an episode that never ends ('terminates never')"};
+    case Model::Termination::when:
+      return {false,
+              "approximate: an achievement module is paid c / (1 - gamma) where it achieves its "
+              "goal, as if the "
+              "episode went on for ever; the spec's episode ends when its 'terminates when' "
+              "holds, and pays gamma^k c / (1 - gamma) less for an end k steps on"};
+    case Model::Termination::undeclared:
+      break;
+  }
+  return {false,
+          "approximate: an achievement module is paid c / (1 - gamma) where it achieves its goal, "
+          "as if the episode "
+          "went on for ever; the spec does not say when episodes end"};
+}
+
+}  // namespace rewardc::analyzer

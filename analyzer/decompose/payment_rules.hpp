@@ -1,0 +1,29 @@
+// How the agent pays what the spec's objective holds beyond the modules' own rewards (runtime
+// modular/objective_payments.hpp): the constant terms and an achievement's value. Said once, for
+// the report's text, JSON and DOT and the generated header.
+#pragma once
+
+#include <string>
+
+#include "analyzer/decompose/decomposition.hpp"
+#include "analyzer/model/model.hpp"
+
+namespace rewardc::analyzer {
+
+struct PaymentRule {
+  // Whether the modules' values are the spec's return for what is paid.
+  bool exact = true;
+  std::string rule;  // the rule in words, with "exact" or "approximate" first
+};
+
+// The constant terms: exact only with one module, which then pays k on every transition of an
+// episode, as the spec does. Meaningful when the decomposition has a constant offset.
+PaymentRule constant_payment(const Decomposition& d);
+
+// An achievement's value, c / (1 - gamma) on the transition that achieves it: what the latched
+// reward pays from there on if the episode goes on for ever. Exact where the spec says it does
+// (`terminates never`: only a step cap, a truncation, cuts an episode); otherwise the spec's
+// episode ends some steps later and pays less, and the rule is approximate.
+PaymentRule achievement_payment(const Model& model);
+
+}  // namespace rewardc::analyzer
