@@ -37,6 +37,7 @@ std::string report_dot(const Model& model, const Decomposition& d,
   std::string out = fmt::format("digraph {} {{\n  rankdir=LR;\n", quoted(model.task));
   out += "  node [fontname=\"Helvetica\"];\n";
   std::string label = proof_summary(d);
+  label += "\nepisode: " + termination_text(model, source);
   if (std::any_of(d.modules.begin(), d.modules.end(),
                   [](const Module& m) { return m.achievement; })) {
     label += "\nachievements: " + achievement_payment(model).rule;

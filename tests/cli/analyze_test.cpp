@@ -236,6 +236,8 @@ TEST_CASE("analyze: DOT graph of sensors and modules", "[analyze]") {
   auto dot = run_rewardc({"analyze", sid, "--format", "dot"});
   REQUIRE(dot.exit_code == 0);
   CHECK_THAT(dot.out, Catch::StartsWith("digraph \"sid\" {"));
+  // The graph's label says how the episode ends, as the text's `episode` line does.
+  CHECK_THAT(dot.out, Catch::Contains("\\nepisode: never ends ('terminates never')"));
   // A module's box names it, counts its states and quotes its terms.
   CHECK_THAT(dot.out, Catch::Contains("label=\"obstacle\\n19683 states\\nif obst[0][0] == large "
                                       "then -c_obst elif obst[0][0] == small then -c_obst / 2 "
