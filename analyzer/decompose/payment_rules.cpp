@@ -5,6 +5,11 @@
 namespace rewardc::analyzer {
 
 PaymentRule constant_payment(const Decomposition& d) {
+  if (d.modules.size() == 1 && d.modules[0].achievement) {
+    return {false,
+            "approximate: the one module is paid it on every transition it learns on, up to "
+            "its goal; the spec's costs after the goal, until the episode ends, are not counted"};
+  }
   if (d.modules.size() == 1) {
     return {true,
             "exact: the one module is paid it on every transition it learns on, as the spec "

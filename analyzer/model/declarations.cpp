@@ -14,13 +14,38 @@
 
 namespace rewardc::analyzer::resolver_detail {
 
+bool Resolver::first_of_its_kind(std::optional<Span>& first, Span at, const char* message,
+                                 const char* note) {
+  if (first) {
+    auto& d = diagnostics_.error(at, message);
+    d.notes.push_back({*first, note});
+    return false;
+  }
+  first = at;
+  return true;
+}
+
+bool Resolver::within_limits(ExprId value, Span at, std::string_view what) {
+  if (expanded_size(value) > max_expanded_nodes) {
+    diagnostics_.error(at, fmt::format("{} expands to more than {} operations once its 'let's "
+                                       "are substituted",
+                                       what, max_expanded_nodes));
+    return false;
+  }
+  if (work(value) > max_evaluation_work) {
+    diagnostics_.error(at, fmt::format("evaluating {} once would take more than {} "
+                                       "operations; use smaller sums",
+                                       what, max_evaluation_work));
+    return false;
+  }
+  return true;
+}
+
 void Resolver::declare_task(const ast::TaskDecl& decl) {
-  if (task_span_) {
-    auto& d = diagnostics_.error(decl.span, "a spec has one 'task' declaration");
-    d.notes.push_back({*task_span_, "the task was declared here"});
+  if (!first_of_its_kind(task_span_, decl.span, "a spec has one 'task' declaration",
+                         "the task was declared here")) {
     return;
   }
-  task_span_ = decl.span;
   model_.task = decl.name.name;
   model_.task_span = decl.name.span;
 }
@@ -493,12 +518,10 @@ void Resolver::declare_let(const ast::LetDecl& decl) {
 }
 
 void Resolver::declare_reward(const ast::RewardDecl& decl) {
-  if (reward_span_) {
-    auto& d = diagnostics_.error(decl.span, "a spec has exactly one 'reward'");
-    d.notes.push_back({*reward_span_, "the reward was declared here"});
+  if (!first_of_its_kind(reward_span_, decl.span, "a spec has exactly one 'reward'",
+                         "the reward was declared here")) {
     return;
   }
-  reward_span_ = decl.span;
   ExprId value = resolve(decl.value, Place::reward);
   if (value == no_expr || !check_depth(value)) {
     return;
@@ -508,32 +531,17 @@ void Resolver::declare_reward(const ast::RewardDecl& decl) {
                                                         model_.type_name(type_of(value))));
     return;
   }
-  if (expanded_size(value) > max_expanded_nodes) {
-    diagnostics_.error(span_of(decl.value),
-                       fmt::format("the reward expands to more than {} operations once its "
-                                   "'let's are substituted",
-                                   max_expanded_nodes));
-    return;
-  }
-  if (work(value) > max_evaluation_work) {
-    diagnostics_.error(span_of(decl.value),
-                       fmt::format("evaluating the reward once would take more than {} "
-                                   "operations; use smaller sums",
-                                   max_evaluation_work));
-    return;
-  }
-  if (check_divisions(value)) {
+  if (within_limits(value, span_of(decl.value), "the reward") && check_divisions(value)) {
     model_.reward = value;
   }
 }
 
 void Resolver::declare_termination(const ast::TerminationDecl& decl) {
-  if (termination_span_) {
-    auto& d = diagnostics_.error(decl.span, "a spec has at most one 'terminates' declaration");
-    d.notes.push_back({*termination_span_, "the episode's end was declared here"});
+  if (!first_of_its_kind(termination_span_, decl.span,
+                         "a spec has at most one 'terminates' declaration",
+                         "the episode's end was declared here")) {
     return;
   }
-  termination_span_ = decl.span;
   if (decl.never.has_value() == decl.condition.has_value()) {
     diagnostics_.error(decl.span, decl.never ? "'terminates never' takes no condition"
                                              : "expected 'terminates when CONDITION;' or "
@@ -561,14 +569,8 @@ void Resolver::declare_termination(const ast::TerminationDecl& decl) {
                        "state a transition reaches, so it may read sensors only");
     return;
   }
-  if (expanded_size(value) > max_expanded_nodes || work(value) > max_evaluation_work) {
-    diagnostics_.error(span_of(*decl.condition),
-                       fmt::format("the termination condition expands to more than {} "
-                                   "operations; use smaller sums",
-                                   max_expanded_nodes));
-    return;
-  }
-  if (check_divisions(value)) {
+  if (within_limits(value, span_of(*decl.condition), "the termination condition") &&
+      check_divisions(value)) {
     model_.termination_kind = Model::Termination::when;
     model_.termination = value;
     Evaluator evaluator(model_);

@@ -8,6 +8,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <string_view>
 #include <unordered_map>
 #include <utility>
 #include <vector>
@@ -130,6 +131,12 @@ class Resolver {
   void declare_let(const ast::LetDecl& decl);
   void declare_reward(const ast::RewardDecl& decl);
   void declare_termination(const ast::TerminationDecl& decl);
+  // A declaration a spec has at most once: records the first, refuses the next with a note at
+  // the first.
+  bool first_of_its_kind(std::optional<Span>& first, Span at, const char* message,
+                         const char* note);
+  // The reward's and the termination condition's bounds on size and evaluation work.
+  bool within_limits(ExprId value, Span at, std::string_view what);
   void resolve_depends(std::int32_t sensor, const ast::SensorDecl& decl);
   bool declare_global(const ast::Identifier& name, NameKind kind, std::int32_t index);
   bool check_local_name(const ast::Identifier& name);

@@ -200,7 +200,7 @@ TEST_CASE("an achievement module's terminal value is c / (1 - gamma)", "[objecti
 }
 
 TEST_CASE("a module pays a step cost on each of its steps, up to its own goal", "[objective]") {
-  // One module (exact): its goal's transition pays 2 / (1 - gamma) for the latched reward and
+  // One achievement module: its goal's transition pays 2 / (1 - gamma) for the latched reward and
   // the cost's end value -gamma k / (1 - gamma); counted from k / (1 - gamma), as the agent
   // counts values, that is the spec's r + k with the cost of every later step removed.
   const std::string spec =

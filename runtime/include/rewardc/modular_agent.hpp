@@ -22,6 +22,7 @@
 #include "rewardc/modular/arbitration.hpp"
 #include "rewardc/modular/base_voters.hpp"
 #include "rewardc/modular/core.hpp"
+#include "rewardc/modular/episode_end.hpp"
 #include "rewardc/modular/merged_modules.hpp"
 #include "rewardc/modular/objective_payments.hpp"
 #include "rewardc/modular/relabelling.hpp"
@@ -54,6 +55,7 @@ namespace rewardc {
 //   arbitration.hpp         the arbitration statistics (AgentConfig::arbitration), the judge
 //   merged_modules.hpp      merging (AgentConfig::merge): merged modules as voters
 //   relabelling.hpp         relabelled learning (AgentConfig::relabel)
+//   episode_end.hpp         the spec's declared end, checked on every transition
 // A step checks the environment's promises, counts itself, and runs the core's step with the
 // rooms its configuration turns on; a room that is off is an empty stand-in (NoJudge,
 // BaseVoters, NoRelabelling), so the step without it is the code it was before it existed. The
@@ -231,48 +233,8 @@ class ModularAgent {
   // anything learns, the step counted, then the one-pass step with relabelling.
   [[gnu::noinline]] std::int32_t observe_relabelled(Observation next, bool terminated);
 
-  // The environment's terminated flag against the spec's `terminates` (module_set.hpp): cold,
-  // and before anything learns.
-  [[gnu::noinline]] void check_termination(Observation next, bool terminated) {
-    const bool ends = termination_ == TerminationKind::when && core_.modules.terminates(next);
-    if (ends != terminated) {
-      termination_mismatch(next, terminated);
-    }
-  }
-  [[noreturn, gnu::noinline, gnu::cold]] void termination_mismatch(Observation next,
-                                                                   bool terminated) const {
-    std::string state;
-    if constexpr (HasTermination<Modules>) {
-      for (const std::int32_t slot : core_.modules.termination_slots()) {
-        state += (state.empty() ? "" : ", ") + core_.layout[std::size_t(slot)].name + " = " +
-                 std::to_string(next[std::size_t(slot)]);
-      }
-    }
-    const std::string step = "step " + std::to_string(core_.steps + 1) + ": ";
-    if (termination_ == TerminationKind::never) {
-      throw std::logic_error(step +
-                             "the environment ended the episode, but the spec says "
-                             "'terminates never' (a step cap is a truncation: observe it as "
-                             "not terminated)");
-    }
-    throw std::logic_error(
-        step +
-        (terminated ? "the environment ended the episode where the spec's 'terminates when' "
-                      "condition is false ("
-                    : "the spec's 'terminates when' condition is true, but the environment "
-                      "went on (") +
-        state + ")");
-  }
-  [[noreturn, gnu::noinline, gnu::cold]] void relabelling_without_end() const {
-    throw std::logic_error(
-        "step " + std::to_string(core_.steps + 1) +
-        ": the environment ended the episode, and relabelling needs the spec to say when "
-        "episodes end ('terminates when ...' or 'terminates never'): a relabelled transition "
-        "takes its end from that condition, not from the observed one");
-  }
-
   Core core_;
-  TerminationKind termination_ = TerminationKind::undeclared;
+  modular::EpisodeEnd<Modules> episode_end_;
   modular::ObjectivePayments payments_;
   Arbitration arbitration_;
   Merged merged_;
@@ -290,14 +252,11 @@ ModularAgent<Modules, Features>::ModularAgent(Modules modules,
                                               const ObservationLayout& environment_layout,
                                               AgentConfig config)
     : core_(std::move(modules), environment_layout, checked_features(std::move(config))),
+      episode_end_(core_),
       payments_(core_.modules, core_.refs, core_.config.learner.gamma),
       arbitration_(core_, payments_.offset()),
       merged_(core_),
-      relabel_(core_) {
-  if constexpr (HasTermination<Modules>) {
-    termination_ = core_.modules.termination_kind();
-  }
-}
+      relabel_(core_) {}
 
 template <ModuleSet Modules, AgentFeatures Features>
 std::int32_t ModularAgent<Modules, Features>::begin_episode(Observation obs) {
@@ -324,14 +283,14 @@ std::int32_t ModularAgent<Modules, Features>::observe(Observation next, bool ter
     throw std::logic_error("observe() outside an episode: call begin_episode() first");
   }
   if constexpr (HasTermination<Modules>) {
-    if (termination_ != TerminationKind::undeclared) [[unlikely]] {
-      check_termination(next, terminated);
+    if (episode_end_.declared()) [[unlikely]] {
+      episode_end_.check(core_, next, terminated);
     }
   }
   if constexpr (Relabel::kRelabels) {
     if (core_.config.relabel) [[unlikely]] {
-      if (terminated && termination_ == TerminationKind::undeclared) [[unlikely]] {
-        relabelling_without_end();
+      if (terminated && !episode_end_.declared()) [[unlikely]] {
+        episode_end_.undeclared_end(core_);
       }
       return observe_relabelled(next, terminated);
     }
