@@ -290,6 +290,8 @@ std::string ExpressionEmitter::emit(ExprId id) {
   }
   auto operand = [&](std::size_t i) { return emit(n.operands[i]); };
   switch (n.op) {
+    case Op::previous:
+      throw std::logic_error("the code generator does not yet write prev and became");
     case Op::constant:
       return double_literal(n.value);
     case Op::slot:

@@ -106,7 +106,8 @@ struct If : Located {
   Expr otherwise;
 };
 
-enum class Function : std::uint8_t { min, max, abs };
+// prev(e): e on the previous observation; became(b): b and not prev(b).
+enum class Function : std::uint8_t { min, max, abs, prev, became };
 
 struct Call : Located {
   Function function = Function::min;

@@ -148,7 +148,8 @@ inline auto kw(const char* word) {
 inline const auto keyword =
     x3::lexeme[(x3::lit("task") | "const" | "sensor" | "action" | "let" | "reward" | "bool" |
                 "static" | "latched" | "depends" | "on" | "if" | "then" | "elif" | "else" | "sum" |
-                "and" | "or" | "not" | "true" | "false" | "min" | "max" | "abs" | "all" | "any" | "terminates") >>
+                "and" | "or" | "not" | "true" | "false" | "min" | "max" | "abs" | "all" | "any" | "terminates" | "prev" |
+                "became") >>
                !word_char];
 
 // X3 neither propagates attributes nor calls on_success with them in a rule whose right-hand
@@ -375,7 +376,8 @@ const auto action_keyword_action_def = kw("action")[nothing];
 
 // ---- Expressions, loosest binding last
 
-// `name(args)` is a use of a parametric let; min, max and abs are keywords, parsed by `call`.
+// `name(args)` is a use of a parametric let; min, max, abs, prev and became are keywords,
+// parsed by `call`.
 const auto name_ref_def = identifier >> -arguments >>
                           *('[' >> expect(expression, "an index expression") >> expect(']', "']'"));
 
@@ -387,7 +389,9 @@ const auto parameters_def = '(' >> (expect_name(identifier, "a parameter name") 
 
 const auto function_name = kw("min") >> x3::attr(ast::Function::min) |
                            kw("max") >> x3::attr(ast::Function::max) |
-                           kw("abs") >> x3::attr(ast::Function::abs);
+                           kw("abs") >> x3::attr(ast::Function::abs) |
+                           kw("prev") >> x3::attr(ast::Function::prev) |
+                           kw("became") >> x3::attr(ast::Function::became);
 
 const auto call_def = function_name >> expect('(', "'(' after the function name") >>
                       (expect(expression, "an argument") % ',') >>

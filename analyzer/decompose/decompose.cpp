@@ -136,12 +136,25 @@ void Decomposer::group_terms() {
 // Turns one group into its modules, one per independent component, plus the pieces that
 // belong to no component (constants and action-only parts).
 std::vector<Module> Decomposer::split_group(const Group& g) {
-  GroupFunction f{g.terms, g.slots, g.reads_action};
-  Separation s = separate(model_, *evaluator_, f, lowest_, options_.seed, budget_);
+  const bool transition = std::any_of(g.terms.begin(), g.terms.end(), [&](std::int32_t t) {
+    return !term(t).previous_reads.empty();
+  });
+  Separation s;
+  if (transition) {
+    // The tests below evaluate the terms on one observation, which for prev(x) would be the
+    // diagonal prev(x) = x alone (on which `x - prev(x)` is 0): such a group stays whole, with
+    // every slot it reads.
+    s.components = {g.slots};
+  } else {
+    GroupFunction f{g.terms, g.slots, g.reads_action};
+    s = separate(model_, *evaluator_, f, lowest_, options_.seed, budget_);
+  }
   std::vector<Module> modules;
   // A group over one slot has nothing to split; the enumeration still found its support.
-  SplitMethod method = g.slots.size() == 1 ? SplitMethod::syntactic : s.method;
-  if (!choose_pins(g, s.components)) {
+  SplitMethod method = g.slots.size() == 1 ? SplitMethod::syntactic
+                       : transition         ? SplitMethod::transition
+                                            : s.method;
+  if (!transition && !choose_pins(g, s.components)) {
     // At every pin value tried some piece could not be shown finite (pieces are real states,
     // so only an interval enclosure that cannot follow a guard gets here): the
     // group stays one module, whose reward is its terms' sum as written.
@@ -181,6 +194,10 @@ std::vector<Module> Decomposer::split_group(const Group& g) {
       modules[k].pieces.push_back(std::move(p));
       modules[k].terms.push_back(t);
       modules[k].reads_action = modules[k].reads_action || tm.reads_action;
+      std::vector<SlotId>& previous = modules[k].previous_slots;
+      previous.insert(previous.end(), tm.previous_reads.begin(), tm.previous_reads.end());
+      std::sort(previous.begin(), previous.end());
+      previous.erase(std::unique(previous.begin(), previous.end()), previous.end());
     }
     if (touches != 1) {
       // f(x) = sum_k f(x_k, rest lowest) - (n-1) f(lowest) leaves (1 - touches) times the

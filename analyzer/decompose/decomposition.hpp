@@ -50,6 +50,9 @@ struct Term {
   // `2 * (a + b)`), and the report shows them beside its text.
   std::size_t written_steps = 0;
   std::vector<SlotId> reads;  // the slots it reads under its bindings, sorted
+  // Of those, the ones it reads on the previous observation (prev, became), sorted: the
+  // term is then a function of the transition, not of the state reached.
+  std::vector<SlotId> previous_reads;
   bool reads_action = false;
   std::int32_t let = -1;  // the `let` whose whole value this term is, if any
   // A fitted local reward of an approximate decomposition (Approximation): part `fitted_part`
@@ -78,6 +81,8 @@ enum class SplitMethod : std::uint8_t {
   unproved,     // too large to decide and no interaction found: kept together, unproved
   too_large,    // the domain was too large to test; the terms stay one module
   not_finite,   // separable, but no pin values make every part finite; the terms stay one module
+  transition,   // its terms read the previous observation (prev, became): kept whole, as the
+                // proofs of a split cover the state reached alone
   approximate,  // a part of an approximate split (Approximation): fitted, never proved
 };
 
@@ -85,7 +90,8 @@ enum class SplitMethod : std::uint8_t {
 // without that (too large to decide, or no finite pin values).
 inline bool split_decided(SplitMethod method) {
   return method != SplitMethod::unproved && method != SplitMethod::too_large &&
-         method != SplitMethod::not_finite && method != SplitMethod::approximate;
+         method != SplitMethod::not_finite && method != SplitMethod::approximate &&
+         method != SplitMethod::transition;
 }
 
 // Why a module sees a slot; for the last two, by the rule of the last link of its chain.
@@ -115,6 +121,10 @@ struct Module {
   std::vector<Piece> pieces;         // reward = sum of the pieces' values, in order
   std::vector<std::int32_t> terms;   // the terms it comes from, in order (for the report)
   std::vector<SlotId> reward_slots;  // what its reward depends on, sorted
+  // The reward slots it also reads on the previous observation (prev, became), sorted. They
+  // are in its state, so the state a transition leaves holds them: its reward is a function of
+  // the module's own transition.
+  std::vector<SlotId> previous_slots;
   bool reads_action = false;
   std::vector<SensorUse> sensors;  // its state, sorted by slot: the mixed-radix digits
   std::uint64_t states = 1;        // the product of the sensors' domain sizes (checked)
@@ -126,6 +136,9 @@ struct Module {
   // when s becomes true.
   bool achievement = false;
   SlotId achievement_slot = -1;
+  // Paid once: c * became(s) (or c * (s and not prev(s))), zero except on the transition
+  // that sets s, so the module's value at its goal is c, not the latched c / (1 - gamma).
+  bool achievement_pays_once = false;
   // A family member that has the shape on its own but is kept learning because other members
   // of its family do not: why (a family's members share one kind).
   std::string achievement_refusal;

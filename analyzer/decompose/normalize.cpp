@@ -50,6 +50,7 @@ class Normalizer {
       } else if (n.op == Op::binder) {
         flags |= touches_binder;
       }
+      // Op::previous reads slots through its operand.
       for (ExprId operand : n.operands) {
         flags |= touches(operand);
       }
@@ -145,7 +146,7 @@ class Normalizer {
     term.span = written.span;
     term.written_steps = outer_scale_.size() - written.outside;
     if (!is_constant(id)) {
-      collect_reads(model_, id, bindings_, term.reads, term.reads_action);
+      collect_reads(model_, id, bindings_, term.reads, term.reads_action, &term.previous_reads);
     }
     for (auto [value, let] : let_of_) {
       if (value == id) {
@@ -166,10 +167,20 @@ class Normalizer {
   std::vector<Term> terms_;
 };
 
+// `previous`: where the slots read on the previous observation go, or null inside a prev.
 void collect(const Model& model, ExprId id, Evaluator& evaluator, std::vector<SlotId>& slots,
-             bool& reads_action) {
+             bool& reads_action, std::vector<SlotId>* previous) {
   const Node& n = model.node(id);
   switch (n.op) {
+    case Op::previous: {
+      const std::size_t from = slots.size();
+      collect(model, n.operands[0], evaluator, slots, reads_action, nullptr);
+      if (previous != nullptr) {
+        previous->insert(previous->end(), slots.begin() + static_cast<std::ptrdiff_t>(from),
+                         slots.end());
+      }
+      return;
+    }
     case Op::action:
       reads_action = true;
       return;
@@ -195,13 +206,13 @@ void collect(const Model& model, ExprId id, Evaluator& evaluator, std::vector<Sl
       const Binder& binder = model.binders[static_cast<std::size_t>(n.index)];
       for (std::int32_t v = binder.low; v <= binder.high; ++v) {
         evaluator.set_binder(n.index, v);
-        collect(model, n.operands[0], evaluator, slots, reads_action);
+        collect(model, n.operands[0], evaluator, slots, reads_action, previous);
       }
       return;
     }
     default:
       for (ExprId operand : n.operands) {
-        collect(model, operand, evaluator, slots, reads_action);
+        collect(model, operand, evaluator, slots, reads_action, previous);
       }
   }
 }
@@ -213,14 +224,23 @@ std::vector<Term> normalize(const Model& model) {
 }
 
 void collect_reads(const Model& model, ExprId expr, const std::vector<Binding>& bindings,
-                   std::vector<SlotId>& slots, bool& reads_action) {
+                   std::vector<SlotId>& slots, bool& reads_action,
+                   std::vector<SlotId>* previous_slots) {
   Evaluator evaluator(model);
   for (const Binding& b : bindings) {
     evaluator.set_binder(b.binder, b.value);
   }
-  collect(model, expr, evaluator, slots, reads_action);
-  std::sort(slots.begin(), slots.end());
-  slots.erase(std::unique(slots.begin(), slots.end()), slots.end());
+  std::vector<SlotId> previous;
+  collect(model, expr, evaluator, slots, reads_action, &previous);
+  auto sort_unique = [](std::vector<SlotId>& v) {
+    std::sort(v.begin(), v.end());
+    v.erase(std::unique(v.begin(), v.end()), v.end());
+  };
+  sort_unique(slots);
+  if (previous_slots != nullptr) {
+    sort_unique(previous);
+    *previous_slots = std::move(previous);
+  }
 }
 
 }  // namespace rewardc::analyzer

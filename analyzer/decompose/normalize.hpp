@@ -14,8 +14,10 @@ namespace rewardc::analyzer {
 std::vector<Term> normalize(const Model& model);
 
 // The slots an expression reads when the binders have the given values, sorted, and whether
-// it reads the action.
+// it reads the action; `slots` counts a slot read on the previous observation (through prev)
+// too, and `previous_slots`, when given, gets those alone.
 void collect_reads(const Model& model, ExprId expr, const std::vector<Binding>& bindings,
-                   std::vector<SlotId>& slots, bool& reads_action);
+                   std::vector<SlotId>& slots, bool& reads_action,
+                   std::vector<SlotId>* previous_slots = nullptr);
 
 }  // namespace rewardc::analyzer

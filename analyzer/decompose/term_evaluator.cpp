@@ -19,12 +19,12 @@ TermEvaluator::TermEvaluator(const Model& model, const std::vector<Term>& terms,
 }
 
 double TermEvaluator::term(std::int32_t id, std::span<const std::int32_t> observation,
-                           std::int32_t action) {
+                           std::int32_t action, std::span<const std::int32_t> previous) {
   const Term& t = (*terms_)[static_cast<std::size_t>(id)];
   for (const Binding& b : t.bindings) {
     evaluator_.set_binder(b.binder, b.value);
   }
-  double value = evaluator_.evaluate(t.expr, observation, action);
+  double value = evaluator_.evaluate(t.expr, observation, action, previous);
   for (const ScaleStep& step : t.scale) {
     value = step.divide ? value / step.value : value * step.value;
   }
@@ -32,14 +32,14 @@ double TermEvaluator::term(std::int32_t id, std::span<const std::int32_t> observ
 }
 
 double TermEvaluator::piece(const Piece& p, std::span<std::int32_t> observation,
-                            std::int32_t action) {
+                            std::int32_t action, std::span<const std::int32_t> previous) {
   saved_.clear();
   for (SlotId s : p.pinned) {
     auto i = static_cast<std::size_t>(s);
     saved_.push_back(observation[i]);
     observation[i] = (*pin_values_)[i];
   }
-  double value = term(p.term, observation, action);
+  double value = term(p.term, observation, action, previous);
   for (std::size_t k = 0; k < p.pinned.size(); ++k) {
     observation[static_cast<std::size_t>(p.pinned[k])] = saved_[k];
   }
@@ -49,25 +49,25 @@ double TermEvaluator::piece(const Piece& p, std::span<std::int32_t> observation,
 }
 
 double TermEvaluator::module(const Module& m, std::span<std::int32_t> observation,
-                             std::int32_t action) {
+                             std::int32_t action, std::span<const std::int32_t> previous) {
   if (m.pieces.empty()) {
     return 0.0;
   }
-  double total = piece(m.pieces[0], observation, action);
+  double total = piece(m.pieces[0], observation, action, previous);
   for (std::size_t k = 1; k < m.pieces.size(); ++k) {
-    total += piece(m.pieces[k], observation, action);
+    total += piece(m.pieces[k], observation, action, previous);
   }
   return total;
 }
 
 double TermEvaluator::module_at(const Module& m, std::span<const std::int32_t> observation,
-                                std::int32_t action) {
+                                std::int32_t action, std::span<const std::int32_t> previous) {
   double total = 0;
   for (std::size_t k = 0; k < m.pieces.size(); ++k) {
     const Piece& p = m.pieces[k];
     double value = 0;
     if (p.pinned.empty()) {
-      value = term(p.term, observation, action);
+      value = term(p.term, observation, action, previous);
     } else {
       // The term reads only its own slots: copy those, pin some, leave the rest stale.
       for (SlotId r : (*terms_)[static_cast<std::size_t>(p.term)].reads) {

@@ -18,21 +18,28 @@ class TermEvaluator {
   TermEvaluator(const Model& model, const std::vector<Term>& terms,
                 const std::vector<std::int32_t>& pin_values);
 
+  // `previous`, in each of these, is the observation before the transition, which prev and
+  // became read; empty, they read `observation` (an episode's first observation). A term that
+  // reads it is never split, so no piece of one is pinned.
+
   // The term's value: its expression under its bindings, then its scale steps.
-  double term(std::int32_t term, std::span<const std::int32_t> observation, std::int32_t action);
+  double term(std::int32_t term, std::span<const std::int32_t> observation, std::int32_t action,
+              std::span<const std::int32_t> previous = {});
 
   // multiplier * term with the piece's slots at their pin values. The observation is
   // modified while the piece is evaluated and restored before it returns.
-  double piece(const Piece& piece, std::span<std::int32_t> observation, std::int32_t action);
+  double piece(const Piece& piece, std::span<std::int32_t> observation, std::int32_t action,
+               std::span<const std::int32_t> previous = {});
 
   // The sum of a module's pieces, in order (the first piece starts the sum).
-  double module(const Module& module, std::span<std::int32_t> observation, std::int32_t action);
+  double module(const Module& module, std::span<std::int32_t> observation, std::int32_t action,
+                std::span<const std::int32_t> previous = {});
 
   // The same as module(), on an observation it does not modify: a pinned piece is evaluated
   // on a scratch copy of the slots its term reads. Allocates nothing; the dynamic agent's
   // hot path.
   double module_at(const Module& module, std::span<const std::int32_t> observation,
-                   std::int32_t action);
+                   std::int32_t action, std::span<const std::int32_t> previous = {});
 
   // The expression a term evaluates (under its bindings).
   ExprId term_expression(std::int32_t term) const {
@@ -42,8 +49,9 @@ class TermEvaluator {
   const std::vector<Term>& terms() const { return *terms_; }
 
   // The spec's global reward.
-  double reward(std::span<const std::int32_t> observation, std::int32_t action) {
-    return evaluator_.reward(observation, action);
+  double reward(std::span<const std::int32_t> observation, std::int32_t action,
+                std::span<const std::int32_t> previous = {}) {
+    return evaluator_.reward(observation, action, previous);
   }
 
  private:

@@ -569,6 +569,13 @@ void Resolver::declare_termination(const ast::TerminationDecl& decl) {
                        "state a transition reaches, so it may read sensors only");
     return;
   }
+  if ((reads(value) & reads_previous) != 0) {
+    diagnostics_.error(span_of(*decl.condition),
+                       "the termination condition reads 'prev' or 'became'; it is a condition on "
+                       "the state a transition reaches alone, so that an environment's end can be "
+                       "checked against it on any observation");
+    return;
+  }
   if (within_limits(value, span_of(*decl.condition), "the termination condition") &&
       check_divisions(value)) {
     model_.termination_kind = Model::Termination::when;

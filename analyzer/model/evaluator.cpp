@@ -8,8 +8,9 @@ Evaluator::Evaluator(const Model& model)
     : model_(&model), binder_values_(model.binders.size(), 0) {}
 
 double Evaluator::evaluate(ExprId expr, std::span<const std::int32_t> observation,
-                           std::int32_t action) {
+                           std::int32_t action, std::span<const std::int32_t> previous) {
   observation_ = observation;
+  previous_ = previous.empty() ? observation : previous;
   action_ = action;
   return eval(expr);
 }
@@ -115,6 +116,14 @@ double Evaluator::eval(ExprId expr) {
         }
       }
       return deciding ? 0.0 : 1.0;
+    }
+    case Op::previous: {
+      // The resolver refuses prev inside prev, so one swap suffices.
+      const std::span<const std::int32_t> reached = observation_;
+      observation_ = previous_;
+      const double value = operand(0);
+      observation_ = reached;
+      return value;
     }
     case Op::element: {
       const ConstArray& array = model_->const_arrays[static_cast<std::size_t>(n.index)];

@@ -16,11 +16,16 @@ class Evaluator {
 
   // The value of an expression; bools come back as 0 or 1 and enumeration values as ordinals.
   // `observation` holds one value per slot, each inside its slot's domain.
-  double evaluate(ExprId expr, std::span<const std::int32_t> observation, std::int32_t action);
+  // `prev` and `became` read `previous`, the observation before the transition; empty, they
+  // read `observation` itself (an episode's first observation has no predecessor).
+  double evaluate(ExprId expr, std::span<const std::int32_t> observation, std::int32_t action,
+                  std::span<const std::int32_t> previous = {});
 
-  // R(observation, action): the spec's reward.
-  double reward(std::span<const std::int32_t> observation, std::int32_t action) {
-    return evaluate(model_->reward, observation, action);
+  // R(previous, action, observation): the spec's reward for the transition that took `action`
+  // from `previous` (empty: none) and reached `observation`.
+  double reward(std::span<const std::int32_t> observation, std::int32_t action,
+                std::span<const std::int32_t> previous = {}) {
+    return evaluate(model_->reward, observation, action, previous);
   }
 
   // Binder values in scope, for evaluating a subexpression of a `sum` body.
@@ -34,6 +39,7 @@ class Evaluator {
   const Model* model_;
   std::vector<std::int32_t> binder_values_;
   std::span<const std::int32_t> observation_;
+  std::span<const std::int32_t> previous_;
   std::int32_t action_ = 0;
 };
 

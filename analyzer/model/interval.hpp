@@ -282,6 +282,10 @@ class IntervalEvaluator {
         }
         return unknown ? truth_unknown : truth(!is_any);
       }
+      case Op::previous:
+        // The previous observation's values lie in the same domains; callers that narrow a
+        // slot's range (the division check's boxes) do not pass expressions that read prev.
+        return operand(0);
       case Op::element: {
         // The index reads binders only, whose values are set: the element is exact.
         double v = evaluator_.evaluate(id, {}, 0);

@@ -140,6 +140,8 @@ enum class Op : std::uint8_t {
   all,  // index = binder; operands = bool body; true when it is true for every value (empty: true)
   any,  // index = binder; operands = bool body; true when it is true for some value (empty: false)
   element,  // index = const array; operands = the index expression (reads no slot)
+  previous,  // operands = an expression over sensors, read on the previous observation (on an
+             // episode's first observation, which has none, on that observation itself)
 };
 
 // The ops that bind a binder over its range for their body (operand 0).

@@ -319,7 +319,62 @@ ExprId Resolver::resolve_if(const ast::If& node, Place place) {
   return result_id;
 }
 
+// prev(e) and became(b) read the observation before the transition: `became(b)` is `b and
+// not prev(b)`, true on the transition that turns b on. Only the reward may read it (a const,
+// an index or a sum bound must be known without an observation; the termination condition is
+// refused where it is declared), one step back only, and not the action, which is the
+// transition's own.
+ExprId Resolver::resolve_previous(const ast::Call& call, Place place) {
+  const char* name = call.function == ast::Function::prev ? "prev" : "became";
+  if (call.arguments.size() != 1) {
+    diagnostics_.error(call.span, fmt::format("'{}' takes one argument, but {} are given", name,
+                                              call.arguments.size()));
+    return no_expr;
+  }
+  if (place != Place::reward) {
+    diagnostics_.error(call.span,
+                       fmt::format("'{}' reads the previous observation, so it cannot be used in "
+                                   "{}",
+                                   name,
+                                   place == Place::constant ? "a constant expression"
+                                                            : "an index, which must be constant"));
+    return no_expr;
+  }
+  const ast::Expr& argument = call.arguments.front();
+  ExprId value = resolve(argument, place);
+  if (value == no_expr) {
+    return no_expr;
+  }
+  const std::uint8_t flags = reads(value);
+  const char* refusal = nullptr;
+  if ((flags & reads_previous) != 0) {
+    refusal = "reads 'prev' or 'became' already; only one step back is kept";
+  } else if ((flags & reads_action) != 0) {
+    refusal = "reads 'action', which is the transition's own, not the previous observation's";
+  } else if ((flags & reads_sensor) == 0) {
+    refusal = "reads no sensor, so it is the same on every observation";
+  }
+  if (refusal != nullptr) {
+    diagnostics_.error(span_of(argument), fmt::format("the argument of '{}' {}", name, refusal));
+    return no_expr;
+  }
+  if (call.function == ast::Function::became && type_of(value).kind != TypeKind::boolean) {
+    diagnostics_.error(span_of(argument), fmt::format("'became' needs a bool, not {}",
+                                                      model_.type_name(type_of(value))));
+    return no_expr;
+  }
+  ExprId before = add(Node{Op::previous, type_of(value), call.span, 0, -1, {value}});
+  if (call.function == ast::Function::prev) {
+    return before;
+  }
+  ExprId was_not = add(Node{Op::logical_not, {TypeKind::boolean}, call.span, 0, -1, {before}});
+  return add(Node{Op::logical_and, {TypeKind::boolean}, call.span, 0, -1, {value, was_not}});
+}
+
 ExprId Resolver::resolve_call(const ast::Call& call, Place place) {
+  if (call.function == ast::Function::prev || call.function == ast::Function::became) {
+    return resolve_previous(call, place);
+  }
   const char* name = call.function == ast::Function::min   ? "min"
                      : call.function == ast::Function::max ? "max"
                                                            : "abs";

@@ -43,6 +43,8 @@ ExprId Resolver::add(Node node) {
     flags |= reads_binder;
   } else if (node.op == Op::divide) {
     flags |= has_division;
+  } else if (node.op == Op::previous) {
+    flags |= reads_previous;
   }
   model_.nodes.push_back(std::move(node));
   reads_.push_back(flags);

@@ -87,7 +87,8 @@ enum Reads : std::uint8_t {
   reads_sensor = 1,
   reads_action = 2,
   reads_binder = 4,
-  has_division = 8
+  has_division = 8,
+  reads_previous = 16
 };
 
 // Where an expression appears decides what it may read.
@@ -160,6 +161,7 @@ class Resolver {
                             Span span, Place place);
   ExprId resolve_if(const ast::If& node, Place place);
   ExprId resolve_call(const ast::Call& call, Place place);
+  ExprId resolve_previous(const ast::Call& call, Place place);
   ExprId resolve_sum(const ast::Sum& sum, Place place);
   bool is_contextual(const ast::Expr& expr) const;
   bool report_undeclared_use(const ast::Identifier& name);
@@ -192,7 +194,7 @@ class Resolver {
   // ---- Division checks (division_check.cpp)
   bool check_divisions(ExprId root);  // false when it reported an error
   void check_divisions_in(ExprId id, std::vector<std::pair<ExprId, bool>>& conditions);
-  void check_divisor(ExprId division, std::vector<std::pair<ExprId, bool>>& conditions);
+  void check_divisor(ExprId division, std::vector<std::pair<ExprId, bool>> conditions);
   void collect_slots(ExprId id, Evaluator& evaluator, std::vector<SlotId>& slots,
                      bool& uses_action);
   // Where a division's diagnostics point: from its `/` through its divisor.

@@ -33,6 +33,7 @@ std::string proof_summary(const Decomposition& d) {
       case SplitMethod::unproved:
       case SplitMethod::too_large:
       case SplitMethod::not_finite:
+      case SplitMethod::transition:
         ++kept;
         break;
     }

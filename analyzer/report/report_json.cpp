@@ -60,6 +60,8 @@ const char* split_name(SplitMethod method) {
       return "not_finite";
     case SplitMethod::approximate:
       return "approximate";
+    case SplitMethod::transition:
+      return "transition";
   }
   return "";
 }

@@ -85,6 +85,9 @@ std::string split_text(const Decomposition& d, const Module& m) {
           "approximate: one of {} fitted parts of a group that is not separable; "
           "never proved",
           m.split_parts);
+    case SplitMethod::transition:
+      return "not tested: its terms read the previous observation (prev, became), and a split "
+             "is proved on the state reached alone; its terms stay together";
   }
   return "";
 }
