@@ -56,8 +56,12 @@ int run_eval(const EvalOptions& options) {
     }
     action = *found;
   }
+  std::vector<std::int32_t> previous = observation;
+  for (const std::string& assignment : options.previous) {
+    apply_assignment(*model, assignment, previous, "--prev");
+  }
   analyzer::Evaluator evaluator(*model);
-  double reward = evaluator.reward(observation, action);
+  double reward = evaluator.reward(observation, action, previous);
   if (options.format == "json") {
     nlohmann::ordered_json out;
     out["task"] = model->task;
@@ -79,6 +83,16 @@ int run_eval(const EvalOptions& options) {
       }
     }
     out["observation"] = sensors;
+    if (!options.previous.empty()) {
+      nlohmann::ordered_json before = nlohmann::ordered_json::object();
+      for (std::size_t s = 0; s < model->slots.size(); ++s) {
+        if (previous[s] != observation[s]) {
+          before[model->slots[s].name] =
+              model->format_value(static_cast<analyzer::SlotId>(s), previous[s]);
+        }
+      }
+      out["previous_differs"] = before;
+    }
     out["reward"] = reward + 0.0;
     std::cout << out.dump(2) << "\n";
   } else {

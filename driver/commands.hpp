@@ -19,7 +19,10 @@ struct EvalOptions {
   std::string spec;
   std::vector<analyzer::ConstOverride> defines;
   std::vector<std::string> assignments;  // `NAME=VALUE`, `NAME[i][j]=VALUE`
-  std::string action;                    // empty: the first action
+  // The same for the observation before the transition (prev, became), which starts as the
+  // one the assignments give: without --prev the observation has no predecessor.
+  std::vector<std::string> previous;
+  std::string action;  // empty: the first action
   std::string format = "text";
 };
 

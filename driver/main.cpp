@@ -59,6 +59,9 @@ int main(int argc, char** argv) {
   eval_command->add_option("--set", eval.assignments,
                            "Set a sensor: NAME=VALUE, 'NAME[i]=VALUE'; an array name sets all "
                            "of its elements");
+  eval_command->add_option("--prev", eval.previous,
+                           "Set a sensor of the observation before the transition, which prev "
+                           "and became read: NAME=VALUE (default: the --set observation itself)");
   eval_command->add_option("--action", eval.action, "The action just taken (default: the first)");
   add_choice_option(*eval_command, "--format", eval.format, {"text", "json"}, "Output format");
 

@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <optional>
+#include <string_view>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -15,10 +16,12 @@ using command_line::UsageError;
 
 std::vector<analyzer::SlotId> apply_assignment(const analyzer::Model& model,
                                                const std::string& text,
-                                               std::vector<std::int32_t>& observation) {
+                                               std::vector<std::int32_t>& observation,
+                                               std::string_view option) {
   auto equals = text.find('=');
   if (equals == std::string::npos) {
-    throw UsageError{fmt::format("--set {}: expected NAME=VALUE, as in --set 'x=3'", text)};
+    throw UsageError{
+        fmt::format("{} {}: expected NAME=VALUE, as in {} 'x=3'", option, text, option)};
   }
   std::string target = text.substr(0, equals);
   std::string value = text.substr(equals + 1);
@@ -29,7 +32,7 @@ std::vector<analyzer::SlotId> apply_assignment(const analyzer::Model& model,
     for (const auto& s : model.sensors) {
       names.push_back(s.name);
     }
-    std::string message = fmt::format("--set {}: unknown sensor '{}'", text, name);
+    std::string message = fmt::format("{} {}: unknown sensor '{}'", option, text, name);
     const std::string suggestion = grammar::did_you_mean(name, names);
     // Without a near name, the names there are: a spec declares few sensors.
     message += suggestion.empty() ? fmt::format("; the sensors are {}", fmt::join(names, ", "))
@@ -47,7 +50,7 @@ std::vector<analyzer::SlotId> apply_assignment(const analyzer::Model& model,
     if (target[at] != '[' || end == nullptr || std::from_chars(begin, end, i).ptr != end ||
         begin == end) {
       throw UsageError{
-          fmt::format("--set {}: expected integer indices, as in '{}[0]'", text, name)};
+          fmt::format("{} {}: expected integer indices, as in '{}[0]'", option, text, name)};
     }
     index.push_back(i);
     at = close + 1;
@@ -64,7 +67,7 @@ std::vector<analyzer::SlotId> apply_assignment(const analyzer::Model& model,
     for (const auto& d : sensor.dimensions) {
       ranges.push_back(fmt::format("[{} .. {}]", d.low, d.high));
     }
-    throw UsageError{fmt::format("--set {}: '{}' is indexed {}", text, name,
+    throw UsageError{fmt::format("{} {}: '{}' is indexed {}", option, text, name,
                                  ranges.empty() ? std::string("without brackets")
                                                 : fmt::format("{}", fmt::join(ranges, "")))};
   }
@@ -87,7 +90,7 @@ std::vector<analyzer::SlotId> apply_assignment(const analyzer::Model& model,
                         ", "));
           break;
       }
-      throw UsageError{fmt::format("--set {}: '{}' takes {}", text, name, expected)};
+      throw UsageError{fmt::format("{} {}: '{}' takes {}", option, text, name, expected)};
     }
     observation[static_cast<std::size_t>(slot)] = *parsed;
   }

@@ -33,6 +33,8 @@ TrainingTail train(Agent& agent, AnyEnvironment& env, analyzer::Evaluator& spec_
                    Progress* progress, const std::function<bool()>& interrupted) {
   EpisodeReturns returns;
   std::int64_t length = 0;
+  // The observation before each transition, kept only when the reward reads it (prev).
+  analyzer::PreviousObservation before(spec_reward.model());
   for (std::int64_t step = 0; step < steps; ++step) {
     if (interrupted && step % interrupt_interval == interrupt_interval - 1 && interrupted()) {
       return {length, step, true};
@@ -41,11 +43,14 @@ TrainingTail train(Agent& agent, AnyEnvironment& env, analyzer::Evaluator& spec_
       progress->update(step, steps, history);
     }
     if (length == 0) {
-      agent.begin_episode(env.reset(seeding.training(agent.steps())));
+      const Observation first = env.reset(seeding.training(agent.steps()));
+      before.keep(first);
+      agent.begin_episode(first);
     }
     const std::int32_t action = agent.act();
     const StepResult r = env.step(action);
-    returns.spec += spec_reward.reward(r.observation, action);
+    returns.spec += spec_reward.reward(r.observation, action, before.get());
+    before.keep(r.observation);
     returns.environment += r.reward;
     ++length;
     // A truncated episode is observed as not terminated: it bootstraps (modular_agent.hpp).
@@ -68,10 +73,13 @@ Json evaluate(Agent& agent, AnyEnvironment& env, analyzer::Evaluator& spec_rewar
     Observation obs = env.reset(seeding.evaluation(e));
     EpisodeReturns returns;
     std::int64_t length = 0;
+    analyzer::PreviousObservation before(spec_reward.model());
+    before.keep(obs);
     while (true) {
       const std::int32_t action = agent.greedy(obs, tie_breaker);
       const StepResult r = env.step(action);
-      returns.spec += spec_reward.reward(r.observation, action);
+      returns.spec += spec_reward.reward(r.observation, action, before.get());
+      before.keep(r.observation);
       returns.environment += r.reward;
       ++length;
       obs = r.observation;

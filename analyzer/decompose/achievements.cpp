@@ -17,7 +17,7 @@ constexpr std::size_t max_static_slots = 12;
 }  // namespace
 
 // c * [s], c > 0, over a latched bool s: zero while s is false, c once it is true, whatever
-// the action. Or, with static slots P beside s (constant within an episode: `present[i] *
+// the action; or c * became(s), paid once (below). Or, with static slots P beside s (constant within an episode: `present[i] *
 // visited[i]`), zero while s is false and c(P) >= 0 once it is true, whatever the action, with
 // c(P) > 0 for some P: within an episode P does not change, so after s the module's reward is
 // the same on every step whatever the agent does, and it has nothing left to decide.
@@ -46,6 +46,21 @@ void Decomposer::find_achievement(Module& m) {
   }
   std::int32_t actions = m.reads_action ? static_cast<std::int32_t>(model_.actions.size()) : 1;
   auto i = static_cast<std::size_t>(*latched);
+  // Paid once (`c * became(s)`): the module reads s on the previous observation too, and pays
+  // c(P) on the transition that sets s, nothing before and nothing after (s stays true: a
+  // transition from true to false cannot happen). Static slots read through prev have the
+  // same value before and after, so the previous observation is the reached one but for s.
+  const bool once = !m.previous_slots.empty();
+  std::vector<std::int32_t> previous = lowest_;
+  auto value = [&](std::int32_t before, std::int32_t after, std::int32_t a) {
+    lowest_[i] = after;
+    if (!once) {
+      return evaluator_->module(m, lowest_, a);
+    }
+    previous = lowest_;
+    previous[i] = before;
+    return evaluator_->module(m, lowest_, a, previous);
+  };
   bool pays = false;
   bool shaped = true;
   const std::uint64_t assignments = std::uint64_t{1} << fixed.size();
@@ -55,13 +70,13 @@ void Decomposer::find_achievement(Module& m) {
     }
     std::optional<double> c;
     for (std::int32_t a = 0; a < actions; ++a) {
-      lowest_[i] = 0;
-      double off = evaluator_->module(m, lowest_, a);
-      lowest_[i] = 1;
-      double on = evaluator_->module(m, lowest_, a);
+      const double off = value(0, 0, a);
+      const double on = once ? value(0, 1, a) : value(1, 1, a);
+      const double after = once ? value(1, 1, a) : 0.0;
       lowest_[i] = 0;
       // Without static slots the goal must pay (c > 0); with them some P may pay nothing.
-      if (off != 0 || !(on >= 0) || (fixed.empty() && !(on > 0)) || (c && *c != on)) {
+      if (off != 0 || after != 0 || !(on >= 0) || (fixed.empty() && !(on > 0)) ||
+          (c && *c != on)) {
         shaped = false;
         break;
       }
@@ -72,11 +87,13 @@ void Decomposer::find_achievement(Module& m) {
   for (SlotId s : fixed) {
     lowest_[static_cast<std::size_t>(s)] = 0;
   }
+  lowest_[i] = 0;
   if (!shaped || !pays) {
     return;
   }
   m.achievement = true;
   m.achievement_slot = *latched;
+  m.achievement_pays_once = once;
 }
 
 void Decomposer::unify_family_achievements() {
@@ -108,13 +125,14 @@ void Decomposer::unify_family_achievements() {
     }
     const std::string why = fmt::format(
         "{} of its {} members {} not one (for {}: the reward is not 0 until its latched sensor is "
-        "true and then the same amount >= 0 whatever the action), and a family's members "
-        "share one kind, so none is one",
+        "true and then the same amount >= 0 whatever the action, nor that amount paid once, on "
+        "the transition that sets it), and a family's members share one kind, so none is one",
         refused.size(), members, refused.size() == 1 ? "is" : "are", fmt::join(refused, "; "));
     for (std::size_t m = 0; m < members; ++m) {
       Module& module = result_.modules[first + m];
       module.achievement = false;
       module.achievement_slot = -1;
+      module.achievement_pays_once = false;
       module.achievement_refusal = why;
     }
   }

@@ -359,6 +359,9 @@ struct Decomposition {
   bool merge_candidates_skipped = false;
   VerificationMethod verification = VerificationMethod::enumeration;
   std::int64_t verification_states = 0;  // enumerated, or random states checked in full
+  // The reward reads prev: each "state" checked is a transition, the observation reached with
+  // the previous values of the slots read through prev.
+  bool verification_over_transitions = false;
   // Sampling only: states of a random walk (one slot changed per step), each checked by
   // re-checking the group of terms whose slot changed.
   std::int64_t verification_walk_states = 0;

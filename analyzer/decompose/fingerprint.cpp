@@ -82,6 +82,18 @@ std::uint64_t fingerprint(const Model& model, const Decomposition& decomposition
   if (decomposition.constant_offset != 0) {
     h.text("constant terms paid on each module's steps");
   }
+  // A pay-once achievement's table holds c at its goal, not the latched c / (1 - gamma); a
+  // module's rewards that read prev are a function of the transition.
+  for (const Module& m : decomposition.modules) {
+    if (m.achievement_pays_once || !m.previous_slots.empty()) {
+      h.text(m.name);
+      h.u64(m.achievement_pays_once ? 1 : 0);
+      h.u64(m.previous_slots.size());
+      for (SlotId slot : m.previous_slots) {
+        h.i64(slot);
+      }
+    }
+  }
   // A declared end decides what relabelled updates bootstrap on.
   if (model.termination_kind != Model::Termination::undeclared) {
     h.text(model.termination_kind == Model::Termination::never ? "terminates never"

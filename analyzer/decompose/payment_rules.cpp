@@ -22,7 +22,14 @@ PaymentRule constant_payment(const Decomposition& d) {
                              d.modules.size())};
 }
 
-PaymentRule achievement_payment(const Model& model) {
+PaymentRule achievement_payment(const Model& model, bool pays_once) {
+  if (pays_once) {
+    // c on the achieving transition and nothing after it is what the spec pays, whenever the
+    // episode ends: the module stops at its goal, and so do its rewards.
+    return {true,
+            "exact: an achievement paid once (became) is paid c on the transition that achieves "
+            "its goal, as the spec pays it, and nothing after"};
+  }
   switch (model.termination_kind) {
     case Model::Termination::never:
       return {true,
@@ -42,6 +49,21 @@ PaymentRule achievement_payment(const Model& model) {
           "approximate: an achievement module is paid c / (1 - gamma) where it achieves its goal, "
           "as if the episode "
           "went on for ever; the spec does not say when episodes end"};
+}
+
+PaymentRule achievement_payment(const Model& model, const Decomposition& d) {
+  bool once = false;
+  bool latched = false;
+  for (const Module& m : d.modules) {
+    once = once || (m.achievement && m.achievement_pays_once);
+    latched = latched || (m.achievement && !m.achievement_pays_once);
+  }
+  if (once && latched) {
+    const PaymentRule a = achievement_payment(model, true);
+    const PaymentRule b = achievement_payment(model, false);
+    return {a.exact && b.exact, fmt::format("{}; {}", a.rule, b.rule)};
+  }
+  return achievement_payment(model, once);
 }
 
 }  // namespace rewardc::analyzer

@@ -24,7 +24,14 @@ PaymentRule constant_payment(const Decomposition& d);
 // An achievement's value, c / (1 - gamma) on the transition that achieves it: what the latched
 // reward pays from there on if the episode goes on for ever. Exact where the spec says it does
 // (`terminates never`: only a step cap, a truncation, cuts an episode); otherwise the spec's
-// episode ends some steps later and pays less, and the rule is approximate.
-PaymentRule achievement_payment(const Model& model);
+// episode ends some steps later and pays less, and the rule is approximate. An achievement
+// paid once (`c * became(s)`, Module::achievement_pays_once) is paid c there and nothing after,
+// as the spec pays it: exact whenever the episode ends.
+PaymentRule achievement_payment(const Model& model, bool pays_once = false);
+
+// The rule for the decomposition's achievements together: one of the two above, or both
+// (exact only when both are) when it has achievements of both kinds. Meaningful when it has
+// an achievement.
+PaymentRule achievement_payment(const Model& model, const Decomposition& d);
 
 }  // namespace rewardc::analyzer

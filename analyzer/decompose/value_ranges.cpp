@@ -25,9 +25,18 @@ void Decomposer::find_range(Module& m) {
     }
     return points;
   };
-  std::int64_t points = count_points();
+  // A transition reward (prev) is enumerated over the previous values of the slots it reads
+  // through prev as well, each its whole domain: value classes are found for one observation.
+  const std::vector<SlotId>& before = m.previous_slots;
+  auto count_previous = [&](std::int64_t points) {
+    for (std::size_t k = 0; k < before.size() && points <= exact_points_limit; ++k) {
+      points *= model_.slots[static_cast<std::size_t>(before[k])].domain.size();
+    }
+    return points;
+  };
+  std::int64_t points = count_previous(count_points());
   bool by_classes = false;
-  if (points > exact_points_limit) {
+  if (points > exact_points_limit && before.empty()) {
     std::vector<std::int32_t> terms;
     for (const Piece& p : m.pieces) {
       terms.push_back(p.term);
@@ -48,9 +57,16 @@ void Decomposer::find_range(Module& m) {
       budget_.try_spend(cost * points)) {
     m.range_method = by_classes ? RangeMethod::classes : RangeMethod::enumeration;
     std::vector<std::int32_t>& obs = lowest_;
+    std::vector<std::int32_t> previous = before.empty() ? std::vector<std::int32_t>{} : lowest_;
     bool first = true;
     for (std::int64_t p = 0; p < points; ++p) {
       std::int64_t rest = p / actions;
+      for (std::size_t k = before.size(); k-- > 0;) {
+        const Domain& d = model_.slots[static_cast<std::size_t>(before[k])].domain;
+        previous[static_cast<std::size_t>(before[k])] =
+            d.low + static_cast<std::int32_t>(rest % d.size());
+        rest /= d.size();
+      }
       for (std::size_t k = m.reward_slots.size(); k-- > 0;) {
         const Domain& d = model_.slots[static_cast<std::size_t>(m.reward_slots[k])].domain;
         std::int64_t size =
@@ -61,7 +77,7 @@ void Decomposer::find_range(Module& m) {
                               : values[k][static_cast<std::size_t>(digit)];
         rest /= size;
       }
-      double v = evaluator_->module(m, obs, static_cast<std::int32_t>(p % actions));
+      double v = evaluator_->module(m, obs, static_cast<std::int32_t>(p % actions), previous);
       m.reward_low = first ? v : std::min(m.reward_low, v);
       m.reward_high = first ? v : std::max(m.reward_high, v);
       first = false;

@@ -32,7 +32,8 @@ constexpr std::int64_t walk_budget = std::int64_t{1} << 26;
 constexpr std::int64_t action_period = 1000;
 
 std::string describe(const Model& model, const std::vector<std::int32_t>& observation,
-                     std::int32_t action) {
+                     std::int32_t action, const std::vector<std::int32_t>& previous,
+                     const std::vector<SlotId>& previous_slots) {
   std::string text;
   for (std::size_t s = 0; s < model.slots.size() && s < 64; ++s) {
     text += fmt::format("{}{}={}", s > 0 ? ", " : "", model.slots[s].name,
@@ -41,16 +42,24 @@ std::string describe(const Model& model, const std::vector<std::int32_t>& observ
   if (model.slots.size() > 64) {
     text += fmt::format(" and {} more slots", model.slots.size() - 64);
   }
+  for (std::size_t k = 0; k < previous_slots.size() && k < 64; ++k) {
+    const auto s = static_cast<std::size_t>(previous_slots[k]);
+    text += fmt::format(", prev({})={}", model.slots[s].name,
+                        model.format_value(previous_slots[k], previous[s]));
+  }
   return text + fmt::format(", action={}", model.actions[static_cast<std::size_t>(action)].name);
 }
 
 // A reward that is infinite or NaN on a state is the user's error, not a failed split: only a
 // division whose divisor the resolver could not decide (it warned) makes one.
 void not_finite(grammar::Diagnostics& diagnostics, const Model& model, Span span, const char* what,
-                double value, const std::vector<std::int32_t>& observation, std::int32_t action) {
-  auto& error = diagnostics.error(span, fmt::format("{} {} at {}: a divisor is zero there", what,
-                                                    std::isnan(value) ? "NaN" : "infinite",
-                                                    describe(model, observation, action)));
+                double value, const std::vector<std::int32_t>& observation, std::int32_t action,
+                const std::vector<std::int32_t>& previous,
+                const std::vector<SlotId>& previous_slots) {
+  auto& error = diagnostics.error(
+      span, fmt::format("{} {} at {}: a divisor is zero there", what,
+                        std::isnan(value) ? "NaN" : "infinite",
+                        describe(model, observation, action, previous, previous_slots)));
   error.notes.push_back({std::nullopt, "guard the division, as in 'if d != 0 then x / d else 0'"});
 }
 
@@ -59,8 +68,11 @@ void not_finite(grammar::Diagnostics& diagnostics, const Model& model, Span span
 // R exactly when, for every group, the pieces of its terms sum to its terms. Changing one
 // slot changes one group's two sides only: each state of the walk is checked in full at the
 // cost of that group. This is how specs with 10^5 modules get 10^5 checked states.
+// A step of the walk redraws one slot of the observation reached or, with prev, one of the
+// previous values (`previous_slots`), and rechecks the group that reads it.
 bool walk(const Model& model, Decomposition& d, TermEvaluator& evaluator,
-          std::vector<std::int32_t>& observation, std::int64_t actions, SplitMix64& rng,
+          std::vector<std::int32_t>& observation, std::vector<std::int32_t>& previous,
+          const std::vector<SlotId>& previous_slots, std::int64_t actions, SplitMix64& rng,
           grammar::Diagnostics& diagnostics) {
   // Groups: union-find over the slots the terms read; terms that read no slot but the action
   // make one more group; constant terms are the offset and need no check.
@@ -138,19 +150,19 @@ bool walk(const Model& model, Decomposition& d, TermEvaluator& evaluator,
     double pieces = 0;
     double magnitude = 0;
     for (std::int32_t t : group.terms) {
-      double v = evaluator.term(t, observation, action);
+      double v = evaluator.term(t, observation, action, previous);
       terms += v;
       magnitude += std::fabs(v);
     }
     for (const Piece* p : group.pieces) {
-      double v = evaluator.piece(*p, observation, action);
+      double v = evaluator.piece(*p, observation, action, previous);
       pieces += v;
       magnitude += std::fabs(v);
     }
     work += group.cost;
     if (!std::isfinite(terms)) {
       not_finite(diagnostics, model, d.terms[static_cast<std::size_t>(group.terms[0])].span,
-                 "these terms are", terms, observation, action);
+                 "these terms are", terms, observation, action, previous, previous_slots);
       return false;
     }
     if (std::fabs(terms - pieces) <= 1e-9 * magnitude + absolute_tolerance) {
@@ -159,7 +171,7 @@ bool walk(const Model& model, Decomposition& d, TermEvaluator& evaluator,
     diagnostics.error(fmt::format(
         "internal error: the modules' pieces of a group of terms sum to {} but its terms to {} "
         "at {}; please report this with the spec",
-        pieces, terms, describe(model, observation, action)));
+        pieces, terms, describe(model, observation, action, previous, previous_slots)));
     return false;
   };
   auto check_all = [&](bool only_action_groups) {
@@ -174,6 +186,11 @@ bool walk(const Model& model, Decomposition& d, TermEvaluator& evaluator,
     const Domain& domain = model.slots[s].domain;
     observation[s] = domain.low + static_cast<std::int32_t>(rng.below(domain.size()));
   }
+  for (SlotId slot : previous_slots) {
+    const auto s = static_cast<std::size_t>(slot);
+    const Domain& domain = model.slots[s].domain;
+    previous[s] = domain.low + static_cast<std::int32_t>(rng.below(domain.size()));
+  }
   action = static_cast<std::int32_t>(rng.below(actions));
   if (!check_all(false)) {
     return false;
@@ -186,9 +203,16 @@ bool walk(const Model& model, Decomposition& d, TermEvaluator& evaluator,
         return false;
       }
     }
-    auto s = static_cast<std::size_t>(rng.below(static_cast<std::int64_t>(model.slots.size())));
+    const auto slot_count = static_cast<std::int64_t>(model.slots.size());
+    const auto drawn = rng.below(slot_count + static_cast<std::int64_t>(previous_slots.size()));
+    auto s = static_cast<std::size_t>(drawn);
+    std::vector<std::int32_t>* changed = &observation;
+    if (drawn >= slot_count) {
+      s = static_cast<std::size_t>(previous_slots[static_cast<std::size_t>(drawn - slot_count)]);
+      changed = &previous;
+    }
     const Domain& domain = model.slots[s].domain;
-    observation[s] = domain.low + static_cast<std::int32_t>(rng.below(domain.size()));
+    (*changed)[s] = domain.low + static_cast<std::int32_t>(rng.below(domain.size()));
     if (group_of_slot[s] >= 0 && !check_group(static_cast<std::size_t>(group_of_slot[s]))) {
       return false;
     }
@@ -216,6 +240,24 @@ bool verify_decomposition(const Model& model, Decomposition& d, grammar::Diagnos
   for (const Slot& slot : model.slots) {
     observation.push_back(slot.domain.low);
   }
+  // With prev, a reward is a function of a transition: the observation reached and the
+  // previous values of the slots read through prev, which are checked as free variables of
+  // their own (every pair, not only the diagonal prev(x) = x).
+  std::vector<SlotId> previous_slots;
+  for (const Term& t : d.terms) {
+    previous_slots.insert(previous_slots.end(), t.previous_reads.begin(), t.previous_reads.end());
+  }
+  std::sort(previous_slots.begin(), previous_slots.end());
+  previous_slots.erase(std::unique(previous_slots.begin(), previous_slots.end()),
+                       previous_slots.end());
+  d.verification_over_transitions = !previous_slots.empty();
+  for (SlotId s : previous_slots) {
+    points *= model.slots[static_cast<std::size_t>(s)].domain.size();
+    if (points > exact_points_limit) {
+      break;
+    }
+  }
+  std::vector<std::int32_t> previous = observation;
   // The rounding of a sum is bounded by the magnitudes of its summands, not of its result:
   // pieces and constants that cancel (0.1 + 0.2 - 0.3) count with their own size. Below an
   // absolute floor, differences are noise whatever the magnitudes.
@@ -227,19 +269,19 @@ bool verify_decomposition(const Model& model, Decomposition& d, grammar::Diagnos
     constant_magnitude += std::fabs(evaluator.piece(p, observation, 0));
   }
   auto check = [&](std::int32_t action) {
-    double reward = evaluator.reward(observation, action);
+    double reward = evaluator.reward(observation, action, previous);
     double total = d.constant_offset;
     double magnitude = std::fabs(reward) + constant_magnitude;
     for (const Module& m : d.modules) {
       for (std::size_t k = 0; k < m.pieces.size(); ++k) {
-        double v = evaluator.piece(m.pieces[k], observation, action);
+        double v = evaluator.piece(m.pieces[k], observation, action, previous);
         total += v;
         magnitude += std::fabs(v);
       }
     }
     if (!std::isfinite(reward)) {
       not_finite(diagnostics, model, model.node(model.reward).span, "the reward is", reward,
-                 observation, action);
+                 observation, action, previous, previous_slots);
       return false;
     }
     if (std::fabs(total - reward) <= 1e-9 * magnitude + absolute_tolerance) {
@@ -248,7 +290,7 @@ bool verify_decomposition(const Model& model, Decomposition& d, grammar::Diagnos
     diagnostics.error(fmt::format(
         "internal error: the modules' rewards sum to {} but the reward is {} at {}; please "
         "report this with the spec",
-        total, reward, describe(model, observation, action)));
+        total, reward, describe(model, observation, action, previous, previous_slots)));
     return false;
   };
 
@@ -270,6 +312,12 @@ bool verify_decomposition(const Model& model, Decomposition& d, grammar::Diagnos
     d.verification_states = points;
     for (std::int64_t p = 0; p < points; ++p) {
       std::int64_t rest = p / actions;
+      for (std::size_t k = previous_slots.size(); k-- > 0;) {
+        const auto s = static_cast<std::size_t>(previous_slots[k]);
+        const Domain& domain = model.slots[s].domain;
+        previous[s] = domain.low + static_cast<std::int32_t>(rest % domain.size());
+        rest /= domain.size();
+      }
       for (std::size_t s = model.slots.size(); s-- > 0;) {
         const Domain& domain = model.slots[s].domain;
         observation[s] = domain.low + static_cast<std::int32_t>(rest % domain.size());
@@ -292,6 +340,11 @@ bool verify_decomposition(const Model& model, Decomposition& d, grammar::Diagnos
       const Domain& domain = model.slots[s].domain;
       observation[s] = domain.low + static_cast<std::int32_t>(rng.below(domain.size()));
     }
+    for (SlotId slot : previous_slots) {
+      const auto s = static_cast<std::size_t>(slot);
+      const Domain& domain = model.slots[s].domain;
+      previous[s] = domain.low + static_cast<std::int32_t>(rng.below(domain.size()));
+    }
   };
   for (std::int64_t k = 0; k < samples; ++k) {
     random_state();
@@ -299,7 +352,8 @@ bool verify_decomposition(const Model& model, Decomposition& d, grammar::Diagnos
       return false;
     }
   }
-  return walk(model, d, evaluator, observation, actions, rng, diagnostics);
+  return walk(model, d, evaluator, observation, previous, previous_slots, actions, rng,
+              diagnostics);
 }
 
 }  // namespace rewardc::analyzer

@@ -533,6 +533,7 @@ void Resolver::declare_reward(const ast::RewardDecl& decl) {
   }
   if (within_limits(value, span_of(decl.value), "the reward") && check_divisions(value)) {
     model_.reward = value;
+    model_.reads_previous = (reads(value) & reads_previous) != 0;
   }
 }
 

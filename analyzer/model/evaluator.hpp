@@ -28,6 +28,8 @@ class Evaluator {
     return evaluate(model_->reward, observation, action, previous);
   }
 
+  const Model& model() const { return *model_; }
+
   // Binder values in scope, for evaluating a subexpression of a `sum` body.
   void set_binder(std::int32_t binder, std::int32_t value) {
     binder_values_[static_cast<std::size_t>(binder)] = value;
@@ -41,6 +43,24 @@ class Evaluator {
   std::span<const std::int32_t> observation_;
   std::span<const std::int32_t> previous_;
   std::int32_t action_ = 0;
+};
+
+// The observation before a transition, for evaluating a reward along an episode: a copy kept
+// only when the reward reads it (Model::reads_previous), so other specs copy nothing. get()
+// is empty before the first keep() and for such specs, which prev reads as "no predecessor".
+class PreviousObservation {
+ public:
+  explicit PreviousObservation(const Model& model) : wanted_(model.reads_previous) {}
+  void keep(std::span<const std::int32_t> observation) {
+    if (wanted_) {
+      values_.assign(observation.begin(), observation.end());
+    }
+  }
+  std::span<const std::int32_t> get() const { return values_; }
+
+ private:
+  bool wanted_;
+  std::vector<std::int32_t> values_;
 };
 
 }  // namespace rewardc::analyzer

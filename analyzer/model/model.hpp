@@ -179,6 +179,9 @@ struct Model {
   std::vector<Binder> binders;
   std::vector<Node> nodes;
   ExprId reward = no_expr;
+  // The reward reads the observation before the transition (prev, became): whoever evaluates
+  // it along an episode must keep that observation.
+  bool reads_previous = false;
   // When an episode ends: `terminates when COND` (termination, a bool over the state
   // reached), `terminates never`, or, undeclared, whenever the environment says.
   enum class Termination : std::uint8_t { undeclared, when, never };

@@ -40,7 +40,7 @@ std::string report_dot(const Model& model, const Decomposition& d,
   label += "\nepisode: " + termination_text(model, source);
   if (std::any_of(d.modules.begin(), d.modules.end(),
                   [](const Module& m) { return m.achievement; })) {
-    label += "\nachievements: " + achievement_payment(model).rule;
+    label += "\nachievements: " + achievement_payment(model, d).rule;
   }
   if (d.constant_offset != 0) {
     label += fmt::format("\nconstant terms {}: {}", d.constant_offset, constant_payment(d).rule);

@@ -266,6 +266,15 @@ std::string report_json(const Model& model, const Decomposition& d,
     }
     module["sensors"] = seen;
     module["reads_action"] = m.reads_action;
+    // The sensors its reward also reads on the previous observation (prev, became): each is
+    // among its sensors, so its state before a transition holds them.
+    Json previous = Json::array();
+    for (SlotId slot : m.previous_slots) {
+      auto it = std::find_if(m.sensors.begin(), m.sensors.end(),
+                             [&](const SensorUse& u) { return u.slot == slot; });
+      previous.push_back(v.sensor_names[static_cast<std::size_t>(it - m.sensors.begin())]);
+    }
+    module["previous_sensors"] = std::move(previous);
     module["states"] = m.states;
     module["table_entries"] = m.states * model.actions.size();
     module["table_bytes"] = m.states * model.actions.size() * 4;
@@ -291,6 +300,7 @@ std::string report_json(const Model& model, const Decomposition& d,
                              [&](const SensorUse& u) { return u.slot == m.achievement_slot; });
       module["achievement_sensor"] =
           v.sensor_names[static_cast<std::size_t>(it - m.sensors.begin())];
+      module["achievement_paid"] = m.achievement_pays_once ? "once" : "latched";
     }
     if (m.relabel_slot >= 0) {
       auto it = std::find_if(m.sensors.begin(), m.sensors.end(),
@@ -355,7 +365,7 @@ std::string report_json(const Model& model, const Decomposition& d,
   }
   if (std::any_of(d.modules.begin(), d.modules.end(),
                   [](const Module& m) { return m.achievement; })) {
-    const PaymentRule payment = achievement_payment(model);
+    const PaymentRule payment = achievement_payment(model, d);
     out["achievement_payment"] = Json{{"exact", payment.exact}, {"rule", payment.rule}};
   }
   out["constant_offset"] = d.constant_offset;
@@ -402,6 +412,8 @@ std::string report_json(const Model& model, const Decomposition& d,
       // Enumeration checks every state; sampling only tests, and proves nothing.
       {"claim", d.verification == VerificationMethod::enumeration ? "checked" : "tested"},
       {"states", d.verification_states},
+      // With prev, each one a transition: the state reached and the previous values read.
+      {"over_transitions", d.verification_over_transitions},
       {"walk_states", d.verification_walk_states},
       {"seed", d.analysis_seed}};
   // The approximate pass checks the fitted tables instead (approximate_check_text), and the

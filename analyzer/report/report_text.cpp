@@ -322,6 +322,19 @@ std::string report_text(const Model& model, const Decomposition& d,
     if (m.sensors.empty()) {
       out += fmt::format("  {:<9} none\n", "sensors");
     }
+    if (!m.previous_slots.empty()) {
+      std::vector<std::string> names;
+      for (SlotId slot : m.previous_slots) {
+        auto it = std::find_if(m.sensors.begin(), m.sensors.end(),
+                               [&](const SensorUse& u) { return u.slot == slot; });
+        names.push_back(v.sensor_names[static_cast<std::size_t>(it - m.sensors.begin())]);
+      }
+      out += fmt::format(
+          "  {:<9} its reward reads {} on the previous observation too (prev, became); {} in "
+          "its state, so the state a transition leaves holds {}\n",
+          "previous", fmt::join(names, ", "), names.size() == 1 ? "it is" : "they are",
+          names.size() == 1 ? "it" : "them");
+    }
     std::uint64_t entries = m.states * actions;
     out += fmt::format("  {:<9} {} state{} x {} action{} = {} entries, {} bytes{}\n", "table",
                        with_separators(m.states), m.states == 1 ? "" : "s", actions,
@@ -343,6 +356,9 @@ std::string report_text(const Model& model, const Decomposition& d,
     out += fmt::format("  {:<9} {} .. {}{}, {} ({})\n", "reward", v.reward_low, v.reward_high,
                        members, sign_text(v.sign),
                        split != nullptr                             ? "the fitted table's values"
+                       : m.range_method == RangeMethod::enumeration && !m.previous_slots.empty()
+                           ? "exact over every pair of previous and reached values, reachable "
+                             "or not, by enumeration"
                        : m.range_method == RangeMethod::enumeration ? "exact, by enumeration"
                        : m.range_method == RangeMethod::classes
                            ? "exact, by enumerating one value per value class"
@@ -352,8 +368,12 @@ std::string report_text(const Model& model, const Decomposition& d,
           std::find_if(m.sensors.begin(), m.sensors.end(),
                        [&](const SensorUse& u) { return u.slot == m.achievement_slot; }) -
           m.sensors.begin())];
-      out +=
-          fmt::format("  {:<9} achievement: its episode ends when {} becomes true\n", "kind", slot);
+      out += m.achievement_pays_once
+                 ? fmt::format("  {:<9} achievement, paid once: its episode ends when {} becomes "
+                               "true, the one transition that pays it\n",
+                               "kind", slot)
+                 : fmt::format("  {:<9} achievement: its episode ends when {} becomes true\n",
+                               "kind", slot);
     } else if (!m.achievement_refusal.empty()) {
       out += fmt::format("  {:<9} not an achievement: {}\n", "kind", m.achievement_refusal);
     }
@@ -402,7 +422,7 @@ std::string report_text(const Model& model, const Decomposition& d,
   out += fmt::format("{:<12} {}\n", "episode", termination_text(model, source));
   if (std::any_of(d.modules.begin(), d.modules.end(),
                   [](const Module& m) { return m.achievement; })) {
-    out += fmt::format("{:<12} {}\n", "goals", achievement_payment(model).rule);
+    out += fmt::format("{:<12} {}\n", "goals", achievement_payment(model, d).rule);
   }
   if (d.constant_offset != 0) {
     out += fmt::format("{:<12} {} (constant terms, which no module holds; {})\n", "offset",
@@ -416,7 +436,13 @@ std::string report_text(const Model& model, const Decomposition& d,
   bool reads_action =
       std::any_of(d.terms.begin(), d.terms.end(), [](const Term& t) { return t.reads_action; });
   std::string count = with_separators(static_cast<std::uint64_t>(d.verification_states));
-  std::string what = reads_action ? "state-action pairs" : "states";
+  std::string what = d.verification_over_transitions
+                         ? (reads_action ? "transitions (the state reached, the previous values "
+                                           "that prev reads and the action)"
+                                         : "transitions (the state reached and the previous "
+                                           "values that prev reads)")
+                     : reads_action ? "state-action pairs"
+                                    : "states";
   out += fmt::format("{:<12} {}\n", "proof", proof_summary(d));
   std::string checked =
       d.verification == VerificationMethod::enumeration

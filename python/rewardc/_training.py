@@ -215,6 +215,10 @@ def train(env, agent: _rewardc.Agent, steps: int, *, observation: ObservationMap
     action = None
     spec_reward = agent.spec_reward
     observe = agent.observe
+    # The observation before each step, for a reward that reads it (prev, became): a new array
+    # (check_observation copies), since an environment may change its own in place.
+    keeps_previous = agent.reads_previous
+    before = None
     try:
         for step in range(steps):
             if bar.enabled and (step & 1023) == 0:
@@ -223,8 +227,12 @@ def train(env, agent: _rewardc.Agent, steps: int, *, observation: ObservationMap
             if length == 0:
                 obs, _ = adapter.reset(seed=_rewardc._training_seed(seed, agent.steps, fixed))
                 action = agent.begin_episode(obs)
+                if keeps_previous:
+                    before = agent.check_observation(obs)
             obs, reward, terminated, truncated, _ = adapter.step(action)
-            spec_return += spec_reward(obs, action)
+            spec_return += spec_reward(obs, action, before)
+            if keeps_previous:
+                before = agent.check_observation(obs)
             env_return += reward
             length += 1
             action = observe(obs, terminated, truncated)

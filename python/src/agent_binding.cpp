@@ -180,10 +180,17 @@ class PythonAgent {
     return out;
   }
 
-  double spec_reward(py::handle obs, py::handle action) {
+  bool reads_previous() const { return evaluator_->model().reads_previous; }
+
+  double spec_reward(py::handle obs, py::handle action, py::handle previous) {
     read_observation(obs, layout_, scratch_, "obs");
+    std::vector<std::int32_t> before;
+    if (!previous.is_none()) {
+      read_observation(previous, layout_, before, "previous");
+    }
     return evaluator_->reward(scratch_,
-                              action_argument(action, agent_->action_count(), action_names())) +
+                              action_argument(action, agent_->action_count(), action_names()),
+                              before) +
            0.0;
   }
 
@@ -467,7 +474,10 @@ void bind_agent(py::module_& m) {
       .def("q_values", &PythonAgent::q_values, py::arg("obs"),
            "Every module's Q-values in obs: a float32 array of shape (modules, actions).")
       .def("spec_reward", &PythonAgent::spec_reward, py::arg("obs"), py::arg("action"),
-           "The spec's reward on arriving in obs by action, what the modules learn from.")
+           py::arg("previous") = py::none(),
+           "The spec's reward on arriving in obs by action from `previous` (which prev and "
+           "became read; by default obs itself, as on an episode's first step), what the "
+           "modules learn from.")
       .def("save", &PythonAgent::save, py::arg("path"),
            "Writes a checkpoint, the format `rewardc run --save` writes.")
       .def("load", &PythonAgent::load, py::arg("path"),
@@ -481,6 +491,11 @@ void bind_agent(py::module_& m) {
       .def_property_readonly("steps", &PythonAgent::steps)
       .def_property_readonly("seed", &PythonAgent::seed)
       .def_property_readonly("in_episode", &PythonAgent::in_episode)
+      .def_property_readonly(
+          "reads_previous",
+          [](const PythonAgent& a) { return a.reads_previous(); },
+          "Whether the spec's reward reads the observation before a transition (prev, "
+          "became): spec_reward then needs it.")
       .def_property_readonly("task", &PythonAgent::task)
       .def_property_readonly("modules", &PythonAgent::module_names)
       .def_property_readonly("slots", &PythonAgent::slot_names)

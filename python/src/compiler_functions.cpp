@@ -70,23 +70,36 @@ void assign(const analyzer::Model& model, const std::string& target, py::handle 
   }
 }
 
-double evaluate(py::handle spec, py::handle observation, py::handle action, py::handle defines) {
+// An observation from a dict of sensor values (onto `obs`, whose other slots stay) or a
+// sequence in slot order; `what` names the argument in errors.
+void read_values(const analyzer::Model& model, py::handle given, std::vector<std::int32_t>& obs,
+                 const char* what) {
+  if (py::isinstance<py::dict>(given)) {
+    for (auto [key, value] : py::reinterpret_borrow<py::dict>(given)) {
+      if (!py::isinstance<py::str>(key)) {
+        throw py::type_error(fmt::format(
+            "{}: the keys are sensor names, such as 'x' or 'visited[2]'", what));
+      }
+      assign(model, key.cast<std::string>(), value, obs);
+    }
+  } else if (!given.is_none()) {
+    read_observation(given, analyzer::observation_layout(model), obs, what);
+  }
+}
+
+double evaluate(py::handle spec, py::handle observation, py::handle action, py::handle defines,
+                py::handle previous) {
   const driver::LoadedSpec loaded = load_spec(spec, defines);
   const analyzer::Model& model = loaded.model;
   std::vector<std::int32_t> obs;
   for (const analyzer::Slot& slot : model.slots) {
     obs.push_back(slot.domain.low);
   }
-  if (py::isinstance<py::dict>(observation)) {
-    for (auto [key, value] : py::reinterpret_borrow<py::dict>(observation)) {
-      if (!py::isinstance<py::str>(key)) {
-        throw py::type_error("observation: the keys are sensor names, such as 'x' or 'visited[2]'");
-      }
-      assign(model, key.cast<std::string>(), value, obs);
-    }
-  } else if (!observation.is_none()) {
-    read_observation(observation, analyzer::observation_layout(model), obs, "observation");
-  }
+  read_values(model, observation, obs, "observation");
+  // Without `previous` the observation has no predecessor: prev reads it. A dict changes the
+  // sensors it names on a copy of the observation.
+  std::vector<std::int32_t> before = obs;
+  read_values(model, previous, before, "previous");
   std::int32_t a = 0;
   if (py::isinstance<py::str>(action)) {
     const auto name = action.cast<std::string>();
@@ -112,7 +125,7 @@ double evaluate(py::handle spec, py::handle observation, py::handle action, py::
     a = static_cast<std::int32_t>(index);
   }
   analyzer::Evaluator evaluator(model);
-  return evaluator.reward(obs, a) + 0.0;
+  return evaluator.reward(obs, a, before) + 0.0;
 }
 
 // analyze and compile: the spec analyzed with the options they share.
@@ -177,10 +190,14 @@ void bind_compiler(py::module_& m) {
         "Parses and checks a spec; returns its task, sensors, slots and actions. Raises "
         "rewardc.SpecError.");
   m.def("evaluate", &evaluate, py::arg("spec"), py::arg("observation") = py::none(),
-        py::arg("action") = py::none(), py::arg("defines") = py::none(),
+        py::arg("action") = py::none(), py::arg("defines") = py::none(), py::kw_only(),
+        py::arg("previous") = py::none(),
         "The spec's reward on one observation (a dict of sensor values, unset ones at their "
         "lowest, or a sequence in slot order) and action (a name or an index; default the "
-        "first), as `rewardc eval`.");
+        "first), as `rewardc eval`. `previous` is the observation before the transition, "
+        "which prev and became read (a dict changes the named sensors of a copy of the "
+        "observation, as `--prev`; a sequence gives it whole); by default the observation "
+        "itself, as on an episode's first step.");
   m.def("analyze", &analyze_function, py::arg("spec"), py::arg("defines") = py::none(),
         py::kw_only(), py::arg("arbiter") = py::none(), py::arg("max_states") = py::none(),
         py::arg("seed") = 0, py::arg("approximate") = false,
