@@ -864,3 +864,104 @@ TEST_CASE("relabelling in a family: every member relabels its own static slot",
     CHECK_FALSE(m.relabel_refusal.empty());
   }
 }
+
+TEST_CASE("prev and became: a transition reward, over every pair of values", "[decompose]") {
+  // x - prev(x) is 0 on every observation that is its own predecessor: a test of one
+  // observation would find the module constant and drop it.
+  auto r = require_analysis(
+      "task moves;\n"
+      "sensor x : 0 .. 4 depends on x;\n"
+      "sensor y : 0 .. 2 depends on y;\n"
+      "action left, right;\n"
+      "reward = 0.5 * (x - prev(x)) + (if x == 4 and prev(y) == 2 then 1 else 0) + y;\n");
+  const Decomposition& d = *r.decomposition;
+  // The terms reading x and prev(y) tie x and y into one group, kept whole.
+  REQUIRE(d.modules.size() == 1);
+  const Module& m = d.modules[0];
+  CHECK(m.split == SplitMethod::transition);
+  CHECK(m.reward_slots == std::vector<SlotId>{0, 1});
+  CHECK(m.previous_slots == std::vector<SlotId>{0, 1});
+  CHECK(d.constant_terms.empty());
+  // Over every (previous, reached) pair: 0.5 * (0 - 4) + 0 = -2 at the low end; 0.5 * 4 + 1 +
+  // 2 = 5 at the high end. On the diagonal alone it would be 0 .. 3.
+  CHECK(m.range_method == RangeMethod::enumeration);
+  CHECK(m.reward_low == -2);
+  CHECK(m.reward_high == 5);
+  CHECK(m.sign == SignClass::mixed);
+  // The verification checks transitions: 5 * 3 states reached, 5 * 3 previous values.
+  CHECK(d.verification_over_transitions);
+  CHECK(d.verification_states == 15 * 15);
+}
+
+TEST_CASE("became on a latched bool is an achievement paid once", "[decompose]") {
+  auto analysis = [](const std::string& reward) {
+    return require_analysis(
+        "task once;\n"
+        "sensor x : 0 .. 3 depends on x;\n"
+        "sensor got[i : 3] : bool latched depends on x;\n"
+        "sensor present[i : 3] : bool static;\n"
+        "action go, back;\n"
+        "reward = " +
+        reward + ";\n");
+  };
+  {
+    auto r = analysis("sum(i : 0 .. 2) became(got[i]) / 3");
+    REQUIRE(r.decomposition->modules.size() == 3);
+    for (const Module& m : r.decomposition->modules) {
+      CHECK(m.achievement);
+      CHECK(m.achievement_pays_once);
+      CHECK(m.previous_slots.size() == 1);
+      CHECK(m.reward_high == 1.0 / 3);
+    }
+  }
+  {
+    // With static slots the amount may depend on them, and be 0 for some.
+    auto r = analysis("sum(i : 0 .. 2) 2 * present[i] * became(got[i])");
+    for (const Module& m : r.decomposition->modules) {
+      CHECK(m.achievement);
+      CHECK(m.achievement_pays_once);
+    }
+  }
+  {
+    // Paid once and then latched as well: neither shape.
+    auto r = analysis("sum(i : 0 .. 2) (became(got[i]) + got[i])");
+    for (const Module& m : r.decomposition->modules) {
+      CHECK_FALSE(m.achievement);
+      CHECK_FALSE(m.achievement_pays_once);
+    }
+  }
+  {
+    // Paid when the sensor turns off (which a latched sensor never does) is no achievement.
+    auto r = analysis("sum(i : 0 .. 2) (prev(got[i]) and not got[i])");
+    for (const Module& m : r.decomposition->modules) {
+      CHECK_FALSE(m.achievement);
+    }
+  }
+  {
+    // The latched form is still the latched kind.
+    auto r = analysis("sum(i : 0 .. 2) got[i]");
+    for (const Module& m : r.decomposition->modules) {
+      CHECK(m.achievement);
+      CHECK_FALSE(m.achievement_pays_once);
+      CHECK(m.previous_slots.empty());
+    }
+  }
+}
+
+TEST_CASE("the reward reads prev only where the spec says so", "[decompose]") {
+  auto r = require_analysis(
+      "task mixed;\n"
+      "sensor a : bool latched;\n"
+      "sensor b : 0 .. 3;\n"
+      "action go;\n"
+      "reward = became(a) + b;\n");
+  CHECK(r.model.reads_previous);
+  REQUIRE(r.decomposition->modules.size() == 2);
+  CHECK(r.decomposition->modules[0].previous_slots == std::vector<SlotId>{0});
+  CHECK(r.decomposition->modules[1].previous_slots.empty());
+  CHECK(r.decomposition->modules[1].split == SplitMethod::syntactic);
+  auto plain = require_analysis(
+      "task plain;\nsensor a : bool latched;\naction go;\nreward = a;\n");
+  CHECK_FALSE(plain.model.reads_previous);
+  CHECK_FALSE(plain.decomposition->verification_over_transitions);
+}

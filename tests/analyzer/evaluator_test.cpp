@@ -265,3 +265,21 @@ TEST_CASE("parametric lets: the body with the arguments in place of the paramete
   CHECK(reward_of("let near(a, b) = abs(a - b) <= 1;", "near(3, 4) + near(1, 3) + near(2, 2)") ==
         2);
 }
+
+TEST_CASE("prev reads the observation before the transition; became is b and not prev(b)") {
+  Model model = require_model(
+      "task t;\nsensor x : 0 .. 9;\nsensor b : bool;\nsensor v[3] : bool;\naction a0;\n"
+      "reward = 10 * became(b) + x - prev(x) + sum(i : 0 .. 2) 100 * became(v[i]) + "
+      "1000 * prev(all(i : 0 .. 2) v[i]);\n");
+  Evaluator evaluator(model);
+  // slots: x, b, v[0], v[1], v[2]
+  const std::vector<std::int32_t> before{3, 0, 1, 0, 0};
+  const std::vector<std::int32_t> after{5, 1, 1, 1, 0};
+  // 10 (b turned on) + 5 - 3 + 100 (only v[1] turned on) + 0 (not all v before)
+  CHECK(evaluator.reward(after, 0, before) == 112);
+  // Without a predecessor prev reads the observation itself: nothing became true.
+  CHECK(evaluator.reward(after, 0) == 0);
+  const std::vector<std::int32_t> full{5, 1, 1, 1, 1};
+  CHECK(evaluator.reward(full, 0) == 1000);
+  CHECK(evaluator.reward(after, 0, full) == 1000);
+}

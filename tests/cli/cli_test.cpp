@@ -129,6 +129,27 @@ TEST_CASE("eval --action and a reward that reads it") {
   CHECK(bad.err == "rewardc: error: --action og: unknown action; did you mean 'go'?\n");
 }
 
+TEST_CASE("eval --prev sets the observation before the transition") {
+  const std::string spec =
+      "task t;\nsensor x : 0 .. 4;\nsensor b : bool latched;\naction go;\n"
+      "reward = 10 * became(b) + x - prev(x);\n";
+  // Without --prev the observation is its own predecessor.
+  CHECK(run_rewardc({"eval", "-", "--set", "b=true", "--set", "x=3"}, spec).out == "0\n");
+  CHECK(run_rewardc({"eval", "-", "--set", "b=true", "--set", "x=3", "--prev", "b=false"}, spec)
+            .out == "10\n");
+  CHECK(run_rewardc({"eval", "-", "--set", "x=3", "--prev", "x=1"}, spec).out == "2\n");
+  auto json = nlohmann::json::parse(
+      run_rewardc({"eval", "-", "--set", "x=3", "--prev", "x=1", "--format", "json"}, spec).out);
+  CHECK(json["previous_differs"]["x"] == "1");
+  CHECK(json["reward"] == 2.0);
+  auto bad = run_rewardc({"eval", "-", "--prev", "y=1"}, spec);
+  CHECK(bad.exit_code == 2);
+  CHECK(bad.err == "rewardc: error: --prev y=1: unknown sensor 'y'; the sensors are x, b\n");
+  auto range = run_rewardc({"eval", "-", "--prev", "x=7"}, spec);
+  CHECK(range.exit_code == 2);
+  CHECK(range.err.find("--prev x=7") != std::string::npos);
+}
+
 TEST_CASE("eval --format json has the observation and the reward") {
   auto result = run_rewardc(
       {"eval", sid, "--format", "json", "--set", "obst[0][1]=large", "--action", "forward"});

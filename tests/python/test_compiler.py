@@ -95,6 +95,21 @@ def test_evaluate_is_eval():
     assert rewardc.evaluate(spec) == 0.0
 
 
+def test_evaluate_previous_is_eval_prev(tmp_path):
+    spec = tmp_path / "moves.rwd"
+    spec.write_text("task moves;\nsensor x : 0 .. 4;\nsensor b : bool latched;\naction go;\n"
+                    "reward = 10 * became(b) + x - prev(x);\n")
+    cli = json.loads(run_cli("eval", spec, "--set", "b=true", "--set", "x=3", "--prev", "b=false",
+                             "--prev", "x=1", "--format", "json").stdout)
+    got = rewardc.evaluate(spec, {"b": True, "x": 3}, previous={"b": False, "x": 1})
+    assert got == cli["reward"] == 12
+    # Without a predecessor prev reads the observation itself; a sequence gives it whole.
+    assert rewardc.evaluate(spec, {"b": True, "x": 3}) == 0
+    assert rewardc.evaluate(spec, [3, 1], previous=[0, 1]) == 3
+    with pytest.raises(ValueError, match="unknown sensor 'y'"):
+        rewardc.evaluate(spec, previous={"y": 1})
+
+
 def test_evaluate_enumerations_by_name():
     spec = EXAMPLES / "sid.rwd"
     for light in ("red", "green"):
