@@ -73,8 +73,10 @@ void DynamicModules::tabulate_rewards() {
         break;
       }
     }
+    // A reward that reads the previous observation is a function of two observations, which
+    // a table over the one reached cannot hold.
     if (size == 0 || size > max_tabulated_per_module ||
-        reward_values_.size() + size > max_tabulated_total) {
+        reward_values_.size() + size > max_tabulated_total || !m.previous_slots.empty()) {
       continue;
     }
     table.values = static_cast<std::int64_t>(reward_values_.size());

@@ -40,6 +40,12 @@ class DynamicModules {
     const Module& m = module(g, i);
     return m.achievement ? m.achievement_slot : -1;
   }
+  // Module::achievement_pays_once of the group's first member: a family's members share one
+  // kind.
+  bool achievement_pays_once(std::int32_t g) const {
+    const Module& m = module(g, 0);
+    return m.achievement && m.achievement_pays_once;
+  }
   // The static slot the member may relabel (analyzer::Module::relabel_slot), or -1.
   std::int32_t relabel_slot(std::int32_t g, std::int64_t i) const {
     return module(g, i).relabel_slot;
@@ -75,12 +81,19 @@ class DynamicModules {
   // The mixed-radix state: the module's sensors in slot order, the first most significant.
   std::uint64_t index(std::int32_t g, std::int64_t i, Observation obs) const;
   // From the module's reward table when it has one (tabulate_rewards), else interpreted:
-  // the same values either way, bit for bit.
+  // the same values either way, bit for bit. A module that reads the previous observation
+  // reads obs there (a transition without a predecessor).
   double reward(std::int32_t g, std::int64_t i, Observation obs, std::int32_t action) {
+    return transition_reward(g, i, obs, obs, action);
+  }
+  // The reward of the transition from previous to next. A module that reads previous has no
+  // table (it would be over two observations): it is interpreted.
+  double transition_reward(std::int32_t g, std::int64_t i, Observation previous, Observation obs,
+                           std::int32_t action) {
     const auto k = static_cast<std::size_t>(module_index(g, i));
     const RewardTable& table = reward_tables_[k];
     if (table.values < 0) [[unlikely]] {
-      return evaluator_.module_at(module(g, i), obs, action);
+      return evaluator_.module_at(module(g, i), obs, action, previous);
     }
     std::uint64_t index = 0;
     for (std::size_t d = table.first_digit; d < table.end_digit; ++d) {
@@ -152,7 +165,8 @@ class DynamicModules {
 };
 
 static_assert(ModuleSet<DynamicModules> && HasConstantOffset<DynamicModules> &&
-              HasRewardRanges<DynamicModules> && HasTermination<DynamicModules>);
+              HasRewardRanges<DynamicModules> && HasTermination<DynamicModules> &&
+              HasTransitionRewards<DynamicModules> && HasPayOnceAchievements<DynamicModules>);
 
 }  // namespace rewardc::analyzer
 

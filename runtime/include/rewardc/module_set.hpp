@@ -56,6 +56,42 @@ concept HasActiveModules = requires(M& m, std::int32_t g, std::int64_t i, Observ
   { m.active(g, i, obs) } -> std::convertible_to<bool>;
 };
 
+// Optionally, for module sets whose rewards read the observation before the transition too
+// (a spec's prev and became):
+//
+//   m.transition_reward(g, i, previous, next, a) -> double
+//                                               member i's reward for the transition from
+//                                               previous by action a to next. previous is
+//                                               the observation the agent saw last: on an
+//                                               episode's first transition, the episode's
+//                                               first observation.
+//
+// With it the agent reads every module reward through transition_reward, never through
+// reward, and keeps a copy of the observation before each transition, allocated when the
+// agent is built; without it the agent keeps none, and its step is what it was before
+// transition rewards existed. The hot path, like reward: it must not allocate.
+template <class M>
+concept HasTransitionRewards = requires(M& m, std::int32_t g, std::int64_t i, Observation previous,
+                                        Observation next, std::int32_t a) {
+  { m.transition_reward(g, i, previous, next, a) } -> std::convertible_to<double>;
+};
+
+// Optionally, for achievements paid once (the spec's c * became(s), s latched):
+//
+//   m.achievement_pays_once(g) -> bool          whether group g's achievement pays its reward
+//                                               only on the transition that sets its slot (0
+//                                               before and after), rather than on that one
+//                                               and every later one, as a latched c * s does.
+//                                               A family's members share one kind. Read only
+//                                               for groups with achievements.
+//
+// Read once, when the agent is built; without it every achievement is latched. What each
+// kind is paid, and which gamma it allows: modular/objective_payments.hpp.
+template <class M>
+concept HasPayOnceAchievements = requires(const M& cm, std::int32_t g) {
+  { cm.achievement_pays_once(g) } -> std::convertible_to<bool>;
+};
+
 // Optionally, for relabelled learning (AgentConfig::relabel; see ModularAgent's class comment):
 //
 //   m.relabel_slot(g, i) -> std::int32_t        the observation slot member i may relabel, or
@@ -130,7 +166,21 @@ concept HasTermination = requires(M& m, const M& cm, Observation obs) {
 //     static double reward(Observation obs, std::int32_t action, std::int64_t i);
 //   };
 //
-// achievement_slot is only read when achievement is true. A module may also say
+// achievement_slot is only read when achievement is true. A module whose reward reads the
+// observation before the transition says so, and its reward takes that observation first:
+//
+//     static constexpr bool reads_previous = true;
+//     static double reward(Observation previous, Observation obs, std::int32_t action,
+//                          std::int64_t i);                       // instead of the above
+//
+// StaticModules then offers transition_reward (HasTransitionRewards), which reads the other
+// modules' one-observation rewards on the observation reached, and its reward(g, i, obs, a)
+// reads such a module on (obs, obs), as a transition without a predecessor. An achievement
+// paid once (HasPayOnceAchievements) says
+//
+//     static constexpr bool pays_once = true;                     // only with achievement
+//
+// and StaticModules offers achievement_pays_once when some module says it. A module may also say
 //
 //     static constexpr RewardRange reward_range(std::int64_t i);   // member i's, optional
 //
@@ -148,17 +198,47 @@ concept HasTermination = requires(M& m, const M& cm, Observation obs) {
 //     static ObservationLayout layout();
 //     static constexpr double constant_offset = 0;  // optional: the spec's constant terms
 //   };
+// A module whose reward reads the observation before the transition: `reads_previous` true.
+// A type without the member reads the observation reached alone.
 template <class M>
-concept StaticModule = requires(Observation obs, std::int32_t a, std::int64_t i) {
+concept StaticModuleSaysReadsPrevious = requires {
+  { M::reads_previous } -> std::convertible_to<bool>;
+};
+template <class M>
+concept StaticModuleReadsPrevious = StaticModuleSaysReadsPrevious<M> && bool(M::reads_previous);
+
+// Its reward, of the one form or the other.
+template <class M>
+concept StaticModuleRewardForm = (!StaticModuleReadsPrevious<M> &&
+                                  requires(Observation obs, std::int32_t a, std::int64_t i) {
+                                    { M::reward(obs, a, i) } -> std::convertible_to<double>;
+                                  }) ||
+                                 (StaticModuleReadsPrevious<M> &&
+                                  requires(Observation previous, Observation obs, std::int32_t a,
+                                           std::int64_t i) {
+                                    {
+                                      M::reward(previous, obs, a, i)
+                                      } -> std::convertible_to<double>;
+                                  });
+
+template <class M>
+concept StaticModule = requires(Observation obs, std::int64_t i) {
   { M::states } -> std::convertible_to<std::uint64_t>;
   { M::family_size } -> std::convertible_to<std::int64_t>;
   { M::achievement } -> std::convertible_to<bool>;
   { M::index(obs, i) } -> std::convertible_to<std::uint64_t>;
-  { M::reward(obs, a, i) } -> std::convertible_to<double>;
 }
-&&(!M::achievement || requires(std::int64_t i) {
+&&StaticModuleRewardForm<M> && (!M::achievement || requires(std::int64_t i) {
   { M::achievement_slot(i) } -> std::convertible_to<std::int32_t>;
 });
+
+// An achievement paid once: `pays_once` true. A type without the member is latched.
+template <class M>
+concept StaticModuleSaysPaysOnce = requires {
+  { M::pays_once } -> std::convertible_to<bool>;
+};
+template <class M>
+concept StaticModulePaysOnce = StaticModuleSaysPaysOnce<M> && bool(M::pays_once);
 
 // A module that relabels: `relabels` true, and then relabel_slot(i). A type without a
 // `relabels` member is a plain module.
@@ -215,6 +295,8 @@ class StaticModules {
   static_assert(sizeof...(Modules) > 0, "a task needs at least one module");
   static_assert((StaticModuleRelabelsWell<Modules> && ...),
                 "a module with relabels = true needs relabel_slot(std::int64_t i)");
+  static_assert(((!StaticModulePaysOnce<Modules> || bool(Modules::achievement)) && ...),
+                "a module with pays_once = true needs achievement = true");
 
  public:
   static constexpr std::int32_t group_count() { return std::int32_t(sizeof...(Modules)); }
@@ -267,8 +349,23 @@ class StaticModules {
   static std::uint64_t index(std::int32_t g, std::int64_t i, Observation obs) {
     return pick<std::uint64_t>(g, [i, obs]<class M>() { return std::uint64_t(M::index(obs, i)); });
   }
+  // A module that reads the previous observation reads obs there: a transition without a
+  // predecessor, as the header's one-observation reward() says.
   static double reward(std::int32_t g, std::int64_t i, Observation obs, std::int32_t a) {
-    return pick<double>(g, [i, obs, a]<class M>() { return double(M::reward(obs, a, i)); });
+    return pick<double>(g, [i, obs, a]<class M>() { return module_reward<M>(obs, obs, a, i); });
+  }
+  // Only when some module reads the previous observation, so that the agent keeps it only
+  // for those specs.
+  static double transition_reward(std::int32_t g, std::int64_t i, Observation previous,
+                                  Observation next,
+                                  std::int32_t a) requires(StaticModuleReadsPrevious<Modules> ||
+                                                           ...) {
+    return pick<double>(
+        g, [i, previous, next, a]<class M>() { return module_reward<M>(previous, next, a, i); });
+  }
+  static constexpr bool achievement_pays_once(std::int32_t g) requires(
+      StaticModulePaysOnce<Modules> || ...) {
+    return pick<bool>(g, []<class M>() { return StaticModulePaysOnce<M>; });
   }
   static constexpr RewardRange reward_range(std::int32_t g, std::int64_t i) requires(
       StaticModuleWithRange<Modules>&&...) {
@@ -276,6 +373,16 @@ class StaticModules {
   }
 
  private:
+  template <class M>
+  static double module_reward([[maybe_unused]] Observation previous, Observation obs,
+                              std::int32_t a, std::int64_t i) {
+    if constexpr (StaticModuleReadsPrevious<M>) {
+      return double(M::reward(previous, obs, a, i));
+    } else {
+      return double(M::reward(obs, a, i));
+    }
+  }
+
   // f.template operator()<M_g>() for the g-th module type.
   template <class R, class F>
   static constexpr R pick(std::int32_t g, F&& f) {

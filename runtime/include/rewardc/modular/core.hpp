@@ -54,6 +54,13 @@ concept FixedRelabelSlots = FixedShape<M> && HasRelabelSlots<M> && requires {
   std::integral_constant<std::int32_t, M::relabel_slot(0, 0)>{};
 };
 
+// Which achievements pay once, as constant expressions too (StaticModules offers them), so that
+// an agent without any has the payment it had before they existed.
+template <class M>
+concept FixedPayOnce = FixedShape<M> && HasPayOnceAchievements<M> && requires {
+  std::integral_constant<bool, M::achievement_pays_once(0)>{};
+};
+
 // The agent's parts. ModularAgent (modular_agent.hpp) is their facade; nothing else names them.
 namespace modular {
 
@@ -120,6 +127,9 @@ template <ModuleSet Modules>
 class Core {
  public:
   static constexpr bool kFixedShape = FixedShape<Modules>;
+  // Whether module rewards read the observation before the transition, which the core then
+  // keeps (`previous`).
+  static constexpr bool kTransitionRewards = HasTransitionRewards<Modules>;
   static constexpr std::int32_t kFixedActions = [] {
     if constexpr (FixedActionCount<Modules>) {
       return std::int32_t(Modules::action_count());
@@ -171,6 +181,14 @@ class Core {
       }
     }
     scores.assign(std::size_t(action_count), 0.0);
+    if constexpr (kTransitionRewards) {
+      previous.assign(slot_count, 0);
+    }
+    if constexpr (HasPayOnceAchievements<Modules>) {
+      for (std::int32_t g = 0; g < groups; ++g) {
+        group_pays_once.push_back(modules.achievement_pays_once(g) ? 1 : 0);
+      }
+    }
   }
 
   // ---- Reaching a module: constants where the shape is fixed -------------------------
@@ -258,6 +276,36 @@ class Core {
       return true;
     }
   }
+  // Whether group g's achievement pays once (HasPayOnceAchievements); a constant where the
+  // module set says so in constant expressions and g is one.
+  bool pays_once([[maybe_unused]] auto g) const {
+    if constexpr (!HasPayOnceAchievements<Modules>) {
+      return false;
+    } else if constexpr (FixedPayOnce<Modules> && requires { decltype(g)::value; }) {
+      return Modules::achievement_pays_once(decltype(g)::value);
+    } else {
+      return group_pays_once[std::size_t(g)] != 0;
+    }
+  }
+  // The observation before the transition being learned; empty without transition rewards,
+  // which never read it.
+  Observation before() const {
+    if constexpr (kTransitionRewards) {
+      return Observation(previous);
+    } else {
+      return {};
+    }
+  }
+  // Member i's reward for the transition from `from` (before(), or its relabelled copy) by a
+  // to next.
+  double module_reward(auto g, std::int64_t i, [[maybe_unused]] Observation from, Observation next,
+                       std::int32_t a) {
+    if constexpr (kTransitionRewards) {
+      return double(modules.transition_reward(g, i, from, next, a));
+    } else {
+      return double(modules.reward(g, i, next, a));
+    }
+  }
   // Module k's states and its row at state s, by module number (the rooms that pair modules).
   std::uint64_t states_of(std::size_t k) const {
     return tables[std::size_t(refs[k].group)].states();
@@ -295,8 +343,11 @@ class Core {
 
   // ---- The episode and choosing -----------------------------------------------------
 
-  // Who learns at an episode's first observation.
+  // Who learns at an episode's first observation, which the first transition then leaves.
   void begin_states(Observation obs) {
+    if constexpr (kTransitionRewards) {
+      std::copy(obs.begin(), obs.end(), previous.begin());
+    }
     for_each_group([&](auto g, std::size_t first) {
       const std::int64_t members = members_of(g);
       for (std::int64_t i = 0; i < members; ++i) {
@@ -357,13 +408,19 @@ class Core {
 
   template <LearnerKind Kind, ArbiterKind Arbiter, class R>
   [[gnu::always_inline]] inline std::int32_t td_step(Observation next, bool terminated, R rooms) {
+    std::int32_t chosen = -1;
     if constexpr ((Kind == LearnerKind::q_learning || Kind == LearnerKind::mean) &&
                   R::Voters::kBaseOnly) {
-      return one_pass<Kind, Arbiter>(next, terminated, rooms);
+      chosen = one_pass<Kind, Arbiter>(next, terminated, rooms);
     } else {
       static_assert(!R::Relabel::kRelabels, "relabelling learns in the one-pass step only");
-      return staged<Kind, Arbiter>(next, terminated, rooms);
+      chosen = staged<Kind, Arbiter>(next, terminated, rooms);
     }
+    if constexpr (kTransitionRewards) {
+      // Every room has read the transition by now: next is the next one's start.
+      std::copy(next.begin(), next.end(), previous.begin());
+    }
+    return chosen;
   }
 
   // The learners whose bootstrap does not depend on the next action (Q-learning, the mean),
@@ -378,6 +435,7 @@ class Core {
     Scores s = fresh_scores();
     scores_begin<Arbiter>(s);
     bool any = false;
+    const Observation from = before();
     for_each_group([&](auto g, std::size_t first) {
       const auto table = table_of(g);
       const std::int64_t members = members_of(g);
@@ -389,7 +447,7 @@ class Core {
         const bool next_active = !m.done && !ends && is_active(g, i, next);
         const float* next_row = table.row(i, next_state);
         if (m.active) {
-          learn<Kind>(learner, rooms.payments, g, i, table, m.state, next, taken,
+          learn<Kind>(learner, rooms.payments, g, i, table, m.state, from, next, taken,
                       terminated || ends, ends, next_row, 0);
           rooms.relabel.template learn<Kind>(*this, rooms.payments, g, i, first + std::size_t(i),
                                              table, m.state, next_state, taken, terminated || ends,
@@ -477,6 +535,7 @@ class Core {
       scores_begin<Arbiter>(s);
       any = false;
     }
+    const Observation from = before();
     for_each_group([&](auto g, std::size_t first) {
       const auto table = table_of(g);
       const std::int64_t members = members_of(g);
@@ -485,7 +544,7 @@ class Core {
         ModuleState& m = state[i];
         if (m.active) {
           const bool ends = achieved(g, i, m, next);
-          learn<Kind>(learner, rooms.payments, g, i, table, m.state, next, taken,
+          learn<Kind>(learner, rooms.payments, g, i, table, m.state, from, next, taken,
                       terminated || ends, ends, table.row(i, m.next_state), bootstrap_action);
           m.done = m.done || ends;
         }
@@ -530,21 +589,27 @@ class Core {
   // Per module k, preallocated so that a step allocates nothing.
   std::vector<ModuleState> states;
   std::vector<double> scores;
+  // With transition rewards only: the observation the current transition leaves, one value
+  // per slot, allocated once and overwritten at each step's end.
+  std::vector<std::int32_t> previous;
+  // With HasPayOnceAchievements only: per group, whether its achievement pays once.
+  std::vector<std::uint8_t> group_pays_once;
   Rng rng;
   std::uint64_t steps = 0;  // transitions observed so far: the t of the exploration schedule
   std::int32_t action = -1;
   bool in_episode = false;
 
   // Member i of group g learns the transition from `state` by `taken`: the spec's reward read on
-  // next, what the objective adds, and the bootstrap on next_row unless `terminal`.
+  // the transition from `from` to next, what the objective adds, and the bootstrap on next_row
+  // unless `terminal`.
   template <LearnerKind Kind, class Payments>
   [[gnu::always_inline]] inline void learn(const LearnerConfig& learner, const Payments& payments,
                                            auto g, std::int64_t i, const auto& table,
-                                           std::uint64_t state, Observation next,
+                                           std::uint64_t state, Observation from, Observation next,
                                            std::int32_t taken, bool terminal, bool ends,
                                            const float* next_row, std::int32_t bootstrap_action) {
     const double reward =
-        payments.spec_reward(learner, double(modules.reward(g, i, next, taken)), ends) +
+        payments.spec_reward(learner, module_reward(g, i, from, next, taken), ends, pays_once(g)) +
         payments.constant_share(terminal);
     const double target =
         td_target<Kind>(learner, reward, terminal, next_row, table.actions, bootstrap_action);

@@ -14,19 +14,29 @@
 
 namespace rewardc::modular {
 
-// The spec's objective. A reward is read on the observation a transition reaches
-// (m.reward(g, i, next, a)), so an achievement's c is first paid on the transition that sets
-// its slot, and, the slot being latched, on every transition after it. The module's terminal
-// target is therefore what the latched reward pays from that transition on, c + gamma c +
-// ... = c / (1 - gamma), r / (1 - gamma) for the reward r = c the module reads there. Paid
-// once, the achievement would weigh 1 / (1 - gamma) times less than the spec says next to
-// per-step terms. The value is the same when the environment ends the episode later, or on
-// that very transition: the module cannot see when an episode will end (k steps on, the
-// spec as written would pay gamma^k c / (1 - gamma) less), and counting the end exactly only
-// where it can would make an achievement that is often the last one (the grid world's
-// goals end the episode) worth c at times and c / (1 - gamma) at others, in the same state.
-// After its achievement the module's reward is c whatever the agent does, so it no longer
-// votes. Gamma 1 with an achievement is refused: c on every later step has no finite value.
+// The spec's objective. An achievement comes in two kinds, by what its reward pays after the
+// transition that sets its slot (m.achievement_pays_once(g), module_set.hpp):
+//
+// Latched (c * s, the default). A reward is read on the transition (m.reward(g, i, next, a),
+// or m.transition_reward(g, i, previous, next, a)), so the achievement's c is first paid on
+// the transition that sets its slot, and, the slot being latched, on every transition after
+// it. The module's terminal target is therefore what the latched reward pays from that
+// transition on, c + gamma c + ... = c / (1 - gamma), r / (1 - gamma) for the reward r = c the
+// module reads there. Paid once, the achievement would weigh 1 / (1 - gamma) times less than
+// the spec says next to per-step terms. The value is the same when the environment ends the
+// episode later, or on that very transition: the module cannot see when an episode will end
+// (k steps on, the spec as written would pay gamma^k c / (1 - gamma) less), and counting the
+// end exactly only where it can would make an achievement that is often the last one (the
+// grid world's goals end the episode) worth c at times and c / (1 - gamma) at others, in the
+// same state. Gamma 1 with a latched achievement is refused: c on every later step has no
+// finite value.
+//
+// Paid once (c * became(s)). The reward is c on the transition that sets the slot and 0 on
+// every other, so the terminal target there is the reward r = c itself, whether or not the
+// episode ends then, and gamma 1 is allowed when every achievement is of this kind.
+//
+// Either way, after its achievement the module's reward no longer depends on what the agent
+// does (c, or 0), so it neither learns nor votes until the next episode.
 //
 // Constant terms (the module set's constant_offset(), k): the spec pays k on every transition
 // of an episode, so a step cost (k < 0) makes the agent hurry. No module holds k. The agent's
@@ -56,12 +66,18 @@ class ObjectivePayments {
   // Refuses what has no finite value; `refs` says which modules have achievements.
   template <ModuleSet Modules>
   ObjectivePayments(const Modules& modules, std::span<const ModuleRef> refs, double gamma) {
-    const bool any_achievement = std::any_of(
-        refs.begin(), refs.end(), [](const ModuleRef& r) { return r.achievement_slot >= 0; });
-    if (any_achievement && !(gamma < 1.0)) {
+    const bool any_latched = std::any_of(refs.begin(), refs.end(), [&](const ModuleRef& r) {
+      if constexpr (HasPayOnceAchievements<Modules>) {
+        if (modules.achievement_pays_once(r.group)) {
+          return false;
+        }
+      }
+      return r.achievement_slot >= 0;
+    });
+    if (any_latched && !(gamma < 1.0)) {
       throw std::invalid_argument(
-          "gamma 1 with an achievement module: its reward is paid on every step after the "
-          "achievement, which has no finite value; use a gamma below 1");
+          "gamma 1 with a latched achievement module: its reward is paid on every step after "
+          "the achievement, which has no finite value; use a gamma below 1");
     }
     if constexpr (HasConstantOffset<Modules>) {
       offset_ = double(modules.constant_offset());
@@ -77,9 +93,9 @@ class ObjectivePayments {
   }
 
   // What a module's update is paid for reward r on this transition: r / (1 - gamma) on the
-  // transition that achieves it, r on the others.
-  static double spec_reward(const LearnerConfig& learner, double r, bool achieves) {
-    if (achieves) [[unlikely]] {
+  // transition that achieves a latched achievement, r on the others and for one paid once.
+  static double spec_reward(const LearnerConfig& learner, double r, bool achieves, bool pays_once) {
+    if (achieves && !pays_once) [[unlikely]] {
       return r / (1.0 - learner.gamma);
     }
     return r;

@@ -33,12 +33,13 @@ namespace rewardc::modular {
 // read on the relabelled s'. So after its real update an active module also updates, for each
 // v != o in increasing order, the row of its state with v in place of o, with the same action,
 // the same end (the achievement slot is not the relabelled one) and the same share of the
-// constant terms. Only the q and the mean learner relabel: their targets do not depend on the
-// agent's next choice; Sarsa's and global greedy's bootstrap on the agent's choice in the real
-// s', which says nothing of the relabelled one. Merged modules are not relabelled (the two are
-// refused together). Relabelling draws nothing and changes no choice: the agent runs the
-// one-pass step with this room only when relabelling is on, the step without it being the
-// code it was before relabelling existed.
+// constant terms. A transition reward (HasTransitionRewards) is read on the relabelled pair:
+// the observation before the transition with v at the slot too, the slot being static. Only the q
+// and the mean learner relabel: their targets do not depend on the agent's next choice; Sarsa's and
+// global greedy's bootstrap on the agent's choice in the real s', which says nothing of the
+// relabelled one. Merged modules are not relabelled (the two are refused together). Relabelling
+// draws nothing and changes no choice: the agent runs the one-pass step with this room only when
+// relabelling is on, the step without it being the code it was before relabelling existed.
 //
 // Interface: built from the core (checks every module's slot, refuses when none can relabel);
 // begin_episode(obs) and take(core, next) before a step's updates (the promise checked, the
@@ -115,6 +116,9 @@ class Relabelling {
     }
     start_.assign(core.slot_count, 0);
     next_.assign(core.slot_count, 0);
+    if constexpr (Core<Modules>::kTransitionRewards) {
+      previous_.assign(core.slot_count, 0);
+    }
   }
 
   // Module k's checked relabel slot; -1 if it relabels nothing or relabelling is off.
@@ -122,8 +126,8 @@ class Relabelling {
 
   // The episode's first observation, where every static slot must keep its value.
   void begin_episode(Observation obs) { std::copy(obs.begin(), obs.end(), start_.begin()); }
-  // Before a step learns: the promise checked, and the next observation kept as the scratch
-  // the relabelled rewards are read on.
+  // Before a step learns: the promise checked, and the next observation (and the one before,
+  // with transition rewards) kept as the scratch the relabelled rewards are read on.
   void take(const Core<Modules>& core, Observation next) {
     for (const RelabelSlot& r : relabels_) {
       const auto p = std::size_t(r.slot);
@@ -132,6 +136,9 @@ class Relabelling {
       }
     }
     std::copy(next.begin(), next.end(), next_.begin());
+    if constexpr (Core<Modules>::kTransitionRewards) {
+      std::copy(core.previous.begin(), core.previous.end(), previous_.begin());
+    }
   }
 
   // Member i's updates from the transition relabelled, after its real one: for each value v
@@ -139,8 +146,9 @@ class Relabelling {
   // state with v at p, by the action taken, to its next state with v at p. Those rows differ
   // from the real ones in p's digit, so the real next row the arbiter sums for the next choice
   // is not among those updated here. The states are the observed ones moved by p's digit
-  // weight; the reward is read on next_, the next observation with v at p, restored to what
-  // was observed after each module.
+  // weight; the reward is read on next_, the next observation with v at p (and on previous_,
+  // the one before, with v at p too), restored to what was observed after each module. The
+  // static slot has one value in both, checked by take.
   template <LearnerKind Kind, class Payments>
   [[gnu::always_inline]] inline void learn(Core<Modules>& core, const Payments& payments, auto g,
                                            std::int64_t i, std::size_t k, const auto& table,
@@ -155,11 +163,15 @@ class Relabelling {
     const auto p = std::size_t(slot);
     const std::int32_t observed = next_[p];
     const Observation next(next_);
+    const Observation from(previous_);
     for (std::int32_t v = r.lowest; v < r.lowest + r.values; ++v) {
       if (v == observed) {
         continue;
       }
       next_[p] = v;
+      if constexpr (Core<Modules>::kTransitionRewards) {
+        previous_[p] = v;
+      }
       // Unsigned arithmetic wraps, so a lower v moves the states down as it should.
       const std::uint64_t shift = std::uint64_t(std::int64_t(v) - observed) * r.stride;
       const std::uint64_t s = state + shift;
@@ -173,10 +185,13 @@ class Relabelling {
           relabelled_terminal = ends || core.modules.terminates(next);
         }
       }
-      core.template learn<Kind>(learner, payments, g, i, table, s, next, taken, relabelled_terminal,
-                                ends, table.row(i, s_next), 0);
+      core.template learn<Kind>(learner, payments, g, i, table, s, from, next, taken,
+                                relabelled_terminal, ends, table.row(i, s_next), 0);
     }
     next_[p] = observed;
+    if constexpr (Core<Modules>::kTransitionRewards) {
+      previous_[p] = observed;
+    }
   }
 
  private:
@@ -210,6 +225,8 @@ class Relabelling {
   bool ends_by_condition_ = false;   // the spec declares when episodes end
   std::vector<std::int32_t> start_;  // the episode's first observation
   std::vector<std::int32_t> next_;   // scratch: the next observation, relabelled in place
+  // With transition rewards only: the observation before the transition, relabelled likewise.
+  std::vector<std::int32_t> previous_;
 };
 
 // The room for module sets that cannot relabel (generated code whose modules name no relabel
