@@ -122,6 +122,81 @@ std::vector<std::int32_t> run(ModularAgent<GridModules>& agent, std::uint64_t se
   return test::run_steps(agent, env, steps);
 }
 
+template <class Agent>
+std::vector<std::int32_t> run_on_grid(Agent& agent, std::uint64_t seed, int steps) {
+  Grid env(seed);
+  return test::run_steps(agent, env, steps);
+}
+
+// The same grid with transition rewards, as the code generator emits them for
+// `sum(i : 0 .. 1) became(visited[i]) + 0.1 * (x - prev(x))`: each goal pays 1 once, on the
+// step that visits it (a pay-once achievement), and a step right pays 0.1, one left costs it.
+struct GoalOnce {
+  static constexpr std::uint64_t states = 4 * 4 * 2;
+  static constexpr std::int64_t family_size = 2;
+  static constexpr bool achievement = true;
+  static constexpr std::int32_t achievement_slot(std::int64_t i) { return std::int32_t(2 + i); }
+  static constexpr bool pays_once = true;
+  static constexpr bool reads_previous = true;
+  static std::uint64_t index(Observation obs, std::int64_t i) { return Goal::index(obs, i); }
+  static double reward(Observation previous, Observation obs, std::int32_t, std::int64_t i) {
+    const auto s = std::size_t(2 + i);
+    return obs[s] != 0 && previous[s] == 0 ? 1.0 : 0.0;
+  }
+  static constexpr RewardRange reward_range(std::int64_t) { return {0.0, 1.0}; }
+};
+struct Rightward {
+  static constexpr std::uint64_t states = 4;
+  static constexpr std::int64_t family_size = 1;
+  static constexpr bool achievement = false;
+  static constexpr bool reads_previous = true;
+  static std::uint64_t index(Observation obs, std::int64_t) { return std::uint64_t(obs[0]); }
+  static double reward(Observation previous, Observation obs, std::int32_t, std::int64_t) {
+    return 0.1 * double(obs[0] - previous[0]);
+  }
+  static constexpr RewardRange reward_range(std::int64_t) { return {-0.1, 0.1}; }
+};
+using TransitionModules = StaticModules<Task, GoalOnce, Rightward, StepCost>;
+static_assert(HasTransitionRewards<TransitionModules> &&
+              HasPayOnceAchievements<TransitionModules> && FixedPayOnce<TransitionModules>);
+static_assert(TransitionModules::achievement_pays_once(0) &&
+              !TransitionModules::achievement_pays_once(1));
+// Without either, StaticModules offers neither, and the agent keeps no previous observation.
+static_assert(!HasTransitionRewards<GridModules> && !HasPayOnceAchievements<GridModules>);
+static_assert(!StaticModule<Goal> || !StaticModuleReadsPrevious<Goal>);
+
+// The same at run time: nothing is a constant expression.
+struct TransitionRun {
+  std::int32_t group_count() const { return 3; }
+  std::int64_t family_size(std::int32_t g) const { return g == 0 ? 2 : 1; }
+  std::uint64_t states(std::int32_t g) const { return g == 0 ? 32 : g == 1 ? 4 : 1; }
+  std::int32_t achievement_slot(std::int32_t g, std::int64_t i) const {
+    return g == 0 ? std::int32_t(2 + i) : -1;
+  }
+  bool achievement_pays_once(std::int32_t g) const { return g == 0; }
+  std::int32_t action_count() const { return 4; }
+  ObservationLayout layout() const { return Task::layout(); }
+  std::uint64_t index(std::int32_t g, std::int64_t i, Observation obs) const {
+    return g == 0 ? GoalOnce::index(obs, i) : g == 1 ? Rightward::index(obs, i) : 0;
+  }
+  double reward(std::int32_t g, std::int64_t i, Observation obs, std::int32_t a) const {
+    return transition_reward(g, i, obs, obs, a);
+  }
+  double transition_reward(std::int32_t g, std::int64_t i, Observation previous, Observation obs,
+                           std::int32_t a) const {
+    return g == 0   ? GoalOnce::reward(previous, obs, a, i)
+           : g == 1 ? Rightward::reward(previous, obs, a, i)
+                    : StepCost::reward(obs, a, i);
+  }
+  RewardRange reward_range(std::int32_t g, std::int64_t i) const {
+    return g == 0   ? GoalOnce::reward_range(i)
+           : g == 1 ? Rightward::reward_range(i)
+                    : StepCost::reward_range(i);
+  }
+};
+static_assert(HasTransitionRewards<TransitionRun> && HasPayOnceAchievements<TransitionRun> &&
+              !FixedShape<TransitionRun>);
+
 }  // namespace
 
 TEST_CASE("StaticModules exposes compile-time modules as a ModuleSet") {
@@ -142,6 +217,108 @@ TEST_CASE("StaticModules exposes compile-time modules as a ModuleSet") {
   CHECK(m.reward(0, 1, obs, 3) == 1.0);
   CHECK(m.reward(1, 0, obs, 3) == -0.01);
   static_assert(GridModules::states(0) == 32);
+}
+
+TEST_CASE("transition rewards are read on the observation the agent saw last") {
+  TransitionModules m;
+  const std::array<std::int32_t, 4> before{1, 3, 0, 0};
+  const std::array<std::int32_t, 4> after{0, 3, 1, 0};
+  CHECK(m.transition_reward(0, 0, before, after, 2) == 1.0);
+  CHECK(m.transition_reward(0, 0, after, after, 2) == 0.0);
+  CHECK(m.transition_reward(1, 0, before, after, 2) == -0.1);
+  CHECK(m.transition_reward(2, 0, before, after, 2) == -0.01);
+  // The one-observation form: no predecessor, prev reads the observation itself.
+  CHECK(m.reward(0, 0, after, 2) == 0.0);
+  CHECK(m.reward(1, 0, after, 2) == 0.0);
+
+  const double alpha = 0.5;
+  for (bool fixed : {true, false}) {
+    INFO((fixed ? "StaticModules" : "a run-time module set"));
+    AgentConfig c = grid_config(1);
+    c.learner = {LearnerKind::q_learning, 0.9, StepSizeKind::constant, alpha};
+    c.exploration = ExplorationConfig::epsilon_greedy(Schedule::constant(0.0));
+    auto check = [&](auto agent) {
+      QTable& right = agent.tables()[1];
+      agent.begin_episode(std::array<std::int32_t, 4>{1, 0, 0, 0});
+      agent.override_action(3);
+      agent.observe(std::array<std::int32_t, 4>{2, 0, 0, 0}, false);
+      agent.override_action(3);
+      agent.observe(std::array<std::int32_t, 4>{3, 0, 0, 0}, false);
+      agent.override_action(2);
+      agent.observe(std::array<std::int32_t, 4>{2, 0, 0, 0}, false);
+      // Each step's reward is 0.1 times its own move: the second reads x = 2 before it, not
+      // the episode's first x = 1 (which would pay 0.2), nor x = 3 itself (0). The third,
+      // left, costs 0.1 and bootstraps on x = 2's 0.05 (the second's update).
+      CHECK(right.q(0, 1, 3) == float(alpha * 0.1));
+      CHECK(right.q(0, 2, 3) == float(alpha * 0.1));
+      CHECK(right.q(0, 3, 2) == Approx(alpha * (-0.1 + 0.9 * 0.05)));
+      // A new episode starts from its own first observation, not the last one's x = 2.
+      agent.begin_episode(std::array<std::int32_t, 4>{0, 0, 0, 0});
+      agent.override_action(3);
+      agent.observe(std::array<std::int32_t, 4>{1, 0, 0, 0}, false);
+      CHECK(right.q(0, 0, 3) == Approx(alpha * (0.1 + 0.9 * 0.05)));
+    };
+    if (fixed) {
+      check(ModularAgent(TransitionModules{}, Task::layout(), c));
+    } else {
+      check(ModularAgent(TransitionRun{}, Task::layout(), c));
+    }
+  }
+
+  // Generated and run-time module sets learn bit for bit alike, with every learner and
+  // arbiter, the statistics on and off.
+  for (LearnerKind learner : {LearnerKind::q_learning, LearnerKind::sarsa,
+                              LearnerKind::global_greedy, LearnerKind::mean}) {
+    for (bool measured : {false, true}) {
+      INFO(learner_name(learner) << (measured ? ", measured" : ""));
+      AgentConfig c = grid_config(4);
+      c.learner.kind = learner;
+      c.arbitration.enabled = measured;
+      ModularAgent fixed(TransitionModules{}, Task::layout(), c);
+      ModularAgent runtime(TransitionRun{}, Task::layout(), c);
+      CHECK(run_on_grid(fixed, 6, 5000) == run_on_grid(runtime, 6, 5000));
+      for (std::size_t g = 0; g < 3; ++g) {
+        CHECK(bitwise_equal(fixed.tables()[g], runtime.tables()[g]));
+      }
+      CHECK(fixed.rng() == runtime.rng());
+      // Read on one observation alone, 0.1 * (x - prev(x)) would be 0 everywhere.
+      CHECK(std::ranges::any_of(fixed.tables()[1].values(), [](float q) { return q > 0.0f; }));
+    }
+  }
+}
+
+TEST_CASE("a pay-once achievement is paid r at its goal, and allows gamma 1") {
+  const double alpha = 0.5;
+  for (double gamma : {0.9, 1.0}) {
+    INFO("gamma " << gamma);
+    AgentConfig c = grid_config(1);
+    c.learner = {LearnerKind::q_learning, gamma, StepSizeKind::constant, alpha};
+    c.exploration = ExplorationConfig::epsilon_greedy(Schedule::constant(0.0));
+    ModularAgent agent(TransitionModules{}, Task::layout(), c);
+    QTable& goals = agent.tables()[0];
+    goals.q(0, 7, 0) = 100;  // where left leads: a bootstrap would see it
+    agent.begin_episode(std::array<std::int32_t, 4>{1, 3, 0, 0});
+    agent.override_action(2);
+    agent.observe(std::array<std::int32_t, 4>{0, 3, 1, 0}, false);
+    // Terminal, and the reward 1 itself: 0 + 0.5 (1 - 0) = 0.5, not 0.5 / (1 - gamma).
+    CHECK(goals.q(0, 14, 2) == float(alpha * 1.0));
+    CHECK_FALSE(agent.module_voting(0));
+    // Achieved, it learns no more.
+    agent.override_action(3);
+    agent.observe(std::array<std::int32_t, 4>{1, 3, 1, 0}, false);
+    CHECK(goals.visits(0, 6, 3) == 0);
+    CHECK(goals.visits(0, 7, 3) == 0);
+    CHECK(total_visits(goals) == 3);  // goal 0 once, goal 1 twice
+  }
+  // The latched goals of GridModules still pay 1 / (1 - gamma), and refuse gamma 1; so does a
+  // set with one latched achievement beside a pay-once one.
+  AgentConfig one = grid_config(1);
+  one.learner.gamma = 1.0;
+  CHECK_THROWS_WITH(ModularAgent(GridModules{}, Task::layout(), one),
+                    Catch::Contains("gamma 1 with a latched achievement"));
+  CHECK_THROWS_AS(ModularAgent(StaticModules<Task, GoalOnce, Goal>{}, Task::layout(), one),
+                  std::invalid_argument);
+  CHECK_NOTHROW(ModularAgent(TransitionRun{}, Task::layout(), one));
 }
 
 TEST_CASE("the agent lays out one table per group") {
@@ -371,6 +548,41 @@ TEST_CASE("a step allocates nothing") {
     ModularAgent dynamic(test::relabel::Dynamic{}, test::relabel::layout(), config);
     no_allocation(dynamic);
     CHECK(total_visits(generated.tables()[0]) > 2000);
+    // Relabelled with transition rewards: the previous observation relabelled too.
+    ModularAgent once(test::relabel::StaticOnce{}, test::relabel::layout(), config);
+    no_allocation(once);
+    CHECK(total_visits(once.tables()[0]) > 2000);
+  }
+  // Transition rewards, generated and run-time, with every learner, the statistics, merging.
+  for (const AgentConfig& base : {grid_config(1), measured, merging}) {
+    for (LearnerKind learner : {LearnerKind::q_learning, LearnerKind::sarsa,
+                                LearnerKind::global_greedy, LearnerKind::mean}) {
+      AgentConfig config = base;
+      config.learner.kind = learner;
+      INFO("transition rewards, " << learner_name(learner) << ", arbitration statistics "
+                                  << (config.arbitration.enabled ? "on" : "off") << ", merging "
+                                  << (config.merge.enabled ? "on" : "off"));
+      const auto no_allocation_on_grid = [](auto& agent) {
+        Grid env(2);
+        agent.begin_episode(env.reset());
+        const std::uint64_t before = allocations.load();
+        for (int i = 0; i < 2000; ++i) {
+          bool truncated = false;
+          const bool terminated = env.step(agent.act(), truncated);
+          agent.observe(env.obs, terminated);
+          if (terminated || truncated) {
+            agent.begin_episode(env.reset());
+          }
+          (void)agent.greedy(env.obs);
+        }
+        CHECK(allocations.load() == before);
+      };
+      ModularAgent generated(TransitionModules{}, Task::layout(), config);
+      no_allocation_on_grid(generated);
+      ModularAgent runtime(TransitionRun{}, Task::layout(), config);
+      no_allocation_on_grid(runtime);
+      CHECK(total_visits(generated.tables()[1]) > 1000);
+    }
   }
   const std::uint64_t after = allocations.load();
   // The counter does see allocations.

@@ -70,6 +70,16 @@ struct ColourTask {
 };
 using ColourModules = StaticModules<ColourTask, Colour>;
 
+// The same module paid on the transition: prev(c) + 2 on a step from x = 0 to x = 1, else 0.
+struct ColourStep : Colour {
+  static constexpr bool reads_previous = true;
+  static double reward(Observation previous, Observation obs, std::int32_t, std::int64_t) {
+    return previous[0] == 0 && obs[0] == 1 ? double(previous[1] + 2) : 0.0;
+  }
+};
+using ColourStepModules = StaticModules<ColourTask, ColourStep>;
+static_assert(HasTransitionRewards<ColourStepModules>);
+
 }  // namespace
 
 TEST_CASE("relabel: one transition updates the counterfactual rows as computed by hand") {
@@ -160,6 +170,32 @@ TEST_CASE("relabel: a slot of three values relabels both other values, for q and
     CHECK(t.visits(0, Colour::state_of(1, -1), 0) == 0);
     CHECK(t.q(0, Colour::state_of(1, 1), 0) == 4.0f);
   }
+}
+
+TEST_CASE("relabel: a transition reward reads the relabelled observation before it too") {
+  const double alpha = 0.2;
+  const double gamma = 0.9;
+  AgentConfig c = rl::config(1, true);
+  ModularAgent agent(ColourStepModules{}, ColourTask::layout(), c);
+  QTable& t = agent.tables()[0];
+  const std::array<std::int32_t, 2> start{0, 0};
+  const std::array<std::int32_t, 2> next{1, 0};
+  agent.begin_episode(start);
+  agent.override_action(1);
+  agent.observe(next, false);
+  // Observed with c = 0: prev(c) + 2 = 2. Relabelled, prev(c) is the relabelled colour: 1 for
+  // c = -1, 3 for c = 1 (the real previous observation would give 2 for both, and one read
+  // on next alone 0).
+  CHECK(t.q(0, Colour::state_of(0, 0), 1) == updated(0, alpha, 2.0));
+  CHECK(t.q(0, Colour::state_of(0, -1), 1) == updated(0, alpha, 1.0));
+  CHECK(t.q(0, Colour::state_of(0, 1), 1) == updated(0, alpha, 3.0));
+  // From x = 1 on, the reward is 0 for every colour: the next transition bootstraps only.
+  t.q(0, Colour::state_of(1, -1), 0) = 10;
+  agent.override_action(0);
+  agent.observe(next, false);
+  CHECK(t.q(0, Colour::state_of(1, -1), 0) == updated(10, alpha, gamma * 10));
+  CHECK(t.q(0, Colour::state_of(1, 1), 0) == 0.0f);
+  CHECK(total_visits(t) == 6);
 }
 
 TEST_CASE("relabel: the generated and the run-time module set learn bit for bit alike") {

@@ -67,6 +67,18 @@ struct Task {
 };
 using Static = StaticModules<Task, Goal, StepCost>;
 
+// Goal i paid once, on the step that visits its cell while it is present:
+// present[i] * became(visited[i]), a transition reward over the same sensors.
+struct GoalOnce : Goal {
+  static constexpr bool pays_once = true;
+  static constexpr bool reads_previous = true;
+  static double reward(Observation previous, Observation obs, std::int32_t, std::int64_t i) {
+    const auto visited = std::size_t(4 + i);
+    return obs[std::size_t(2 + i)] != 0 && obs[visited] != 0 && previous[visited] == 0 ? 1.0 : 0.0;
+  }
+};
+using StaticOnce = StaticModules<Task, GoalOnce, StepCost>;
+
 // The same modules at run time: nothing is a constant expression, as in the compiler's
 // interpreting module set.
 struct Dynamic {
