@@ -18,13 +18,19 @@ void write_detail_namespace(HeaderContext& h, std::string& out) {
       "[[gnu::noinline]] inline double subtract(double a, double b) { return a - b; }\n\n";
   out += const_array_definitions(h.model);
   for (std::size_t l = 0; l < h.model.lets.size(); ++l) {
+    const auto let = static_cast<std::int32_t>(l);
+    // A let that reads prev or became takes the observation before the transition too.
+    const bool reads_previous = h.emitter.let_reads_previous(let);
     out += fmt::format(
-        "// let {}\n"
+        "// let {}{}\n"
         "template <class Obs>\n"
         "inline double let_{}([[maybe_unused]] const Obs& obs, [[maybe_unused]] std::int32_t "
-        "action) {{\n  return {};\n}}\n\n",
-        h.model.lets[l].name, h.names.lets[l], h.emitter.let_value(static_cast<std::int32_t>(l)));
+        "action{}) {{\n  return {};\n}}\n\n",
+        h.model.lets[l].name, reads_previous ? " (reads the previous observation)" : "",
+        h.names.lets[l], reads_previous ? ", const Obs& previous" : "", h.emitter.let_value(let));
   }
+  // The lets' text does not reach a module's reward: its calls are written where it is used.
+  (void)h.emitter.take_reads_previous();
   out += "}  // namespace detail\n\n";
 }
 

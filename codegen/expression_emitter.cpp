@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -81,6 +82,23 @@ ExpressionEmitter::ExpressionEmitter(const analyzer::Model& model,
       owner = static_cast<std::int32_t>(l);
     }
   }
+  // One pass in node order: the resolver adds a node after its operands, and a node shared by
+  // several parents (became(b) reads b twice) is visited once.
+  std::vector<bool> reads_previous(model.nodes.size(), false);
+  for (std::size_t id = 0; id < model.nodes.size(); ++id) {
+    const Node& n = model.nodes[id];
+    bool reads = n.op == Op::previous;
+    for (ExprId operand : n.operands) {
+      if (static_cast<std::size_t>(operand) >= id) {
+        throw std::logic_error("an IR node's operand comes after it");
+      }
+      reads = reads || reads_previous[static_cast<std::size_t>(operand)];
+    }
+    reads_previous[id] = reads;
+  }
+  for (const analyzer::Let& let : model.lets) {
+    let_reads_previous_.push_back(reads_previous[static_cast<std::size_t>(let.value)]);
+  }
   reset_scope();
 }
 
@@ -91,6 +109,7 @@ void ExpressionEmitter::reset_scope() {
   family_ = nullptr;
   member_pins_.clear();
   emitting_let_ = -1;
+  in_previous_ = false;
 }
 
 std::string ExpressionEmitter::binder_variable(std::int32_t binder) {
@@ -275,7 +294,8 @@ double ExpressionEmitter::fold(ExprId id) {
 }
 
 std::string ExpressionEmitter::read_slot(SlotId slot) {
-  return fmt::format("static_cast<double>(obs[{}])", slot);
+  wrote_previous_ = wrote_previous_ || in_previous_;
+  return fmt::format("static_cast<double>({}[{}])", observation(), slot);
 }
 
 std::string ExpressionEmitter::emit(ExprId id) {
@@ -285,13 +305,30 @@ std::string ExpressionEmitter::emit(ExprId id) {
   const Node& n = model_.node(id);
   std::int32_t let = let_of_node_[static_cast<std::size_t>(id)];
   if (let >= 0 && let != emitting_let_ && !pin_mode_) {
-    return fmt::format("detail::let_{}(obs, action)",
-                       cpp_name(model_.lets[static_cast<std::size_t>(let)].name));
+    const std::string name = cpp_name(model_.lets[static_cast<std::size_t>(let)].name);
+    if (in_previous_) {
+      // Inside prev the let's observation is the previous one (the resolver refuses prev
+      // inside prev, so the let itself reads no prev).
+      wrote_previous_ = true;
+      return fmt::format("detail::let_{}(previous, action)", name);
+    }
+    if (let_reads_previous(let)) {
+      wrote_previous_ = true;
+      return fmt::format("detail::let_{}(obs, action, previous)", name);
+    }
+    return fmt::format("detail::let_{}(obs, action)", name);
   }
   auto operand = [&](std::size_t i) { return emit(n.operands[i]); };
   switch (n.op) {
-    case Op::previous:
-      throw std::logic_error("the code generator does not yet write prev and became");
+    case Op::previous: {
+      // The evaluator reads the operand's slots on the previous observation; nothing else
+      // changes (the action is refused inside prev, binders keep their values).
+      const bool saved = in_previous_;
+      in_previous_ = true;
+      std::string text = operand(0);
+      in_previous_ = saved;
+      return text;
+    }
     case Op::constant:
       return double_literal(n.value);
     case Op::slot:
@@ -413,7 +450,8 @@ std::string ExpressionEmitter::emit_indexed(const Node& n) {
     std::string term = fmt::format("({} - {})", index, std::int64_t{dim.low});
     offset = d == 0 ? term : fmt::format("({} * {} + {})", offset, dim.size(), term);
   }
-  return fmt::format("static_cast<double>(obs[static_cast<std::size_t>({} + {})])",
+  wrote_previous_ = wrote_previous_ || in_previous_;
+  return fmt::format("static_cast<double>({}[static_cast<std::size_t>({} + {})])", observation(),
                      sensor.first_slot, offset);
 }
 

@@ -56,6 +56,19 @@ class ExpressionEmitter {
   // The C++ name of a binder's run-time variable.
   static std::string binder_variable(std::int32_t binder);
 
+  // Whether let `let`'s value reads the previous observation (prev, became): its function then
+  // takes it as a third parameter, `previous`.
+  bool let_reads_previous(std::int32_t let) const {
+    return let_reads_previous_[static_cast<std::size_t>(let)];
+  }
+  // Whether the text emitted since the last call to this function names `previous` (prev's
+  // reads, or a let that reads it): the code around it must then declare it.
+  bool take_reads_previous() {
+    const bool reads = wrote_previous_;
+    wrote_previous_ = false;
+    return reads;
+  }
+
  private:
   bool foldable(analyzer::ExprId id);
   double fold(analyzer::ExprId id);
@@ -76,6 +89,8 @@ class ExpressionEmitter {
   double member_pin_value(SlotOf slot_of);
   bool pinned_known(analyzer::SlotId slot) const;
   void reset_scope();
+  // The observation a slot read reads: `previous` inside prev, else `obs`.
+  const char* observation() const { return in_previous_ ? "previous" : "obs"; }
 
   const analyzer::Model& model_;
   analyzer::Evaluator evaluator_;
@@ -87,6 +102,9 @@ class ExpressionEmitter {
   bool pin_mode_ = false;                     // a split piece: reads of pinned slots are constants
   const analyzer::Family* family_ = nullptr;  // the family whose member a piece is
   std::vector<const std::vector<analyzer::SlotId>*> member_pins_;
+  std::vector<bool> let_reads_previous_;  // per let
+  bool in_previous_ = false;              // emitting prev's operand
+  bool wrote_previous_ = false;           // see take_reads_previous
 };
 
 }  // namespace rewardc::codegen

@@ -37,6 +37,7 @@ struct ModuleGroup {
   std::string type;
   std::size_t first = 0;
   std::size_t size = 1;
+  bool reads_previous = false;  // its reward takes the observation before the transition first
 };
 
 // The sections, in the header's order: write_X in X.cpp (write_module_structs in

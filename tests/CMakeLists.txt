@@ -85,6 +85,7 @@ rewardc_add_agent(codegen_ranges SPEC codegen/specs/ranges.rwd)
 rewardc_add_agent(codegen_language SPEC codegen/specs/language.rwd)
 rewardc_add_agent(codegen_families SPEC codegen/specs/families.rwd)
 rewardc_add_agent(codegen_grid SPEC codegen/specs/grid.rwd)
+rewardc_add_agent(codegen_transition SPEC codegen/specs/transition.rwd)
 rewardc_add_agent(codegen_gridworld_all SPEC ${PROJECT_SOURCE_DIR}/examples/gridworld_all.rwd
   NAMESPACE gen_grid_all APPROXIMATE)
 rewardc_add_agent(codegen_sid_coupled SPEC ${PROJECT_SOURCE_DIR}/examples/sid_coupled.rwd
@@ -92,7 +93,7 @@ rewardc_add_agent(codegen_sid_coupled SPEC ${PROJECT_SOURCE_DIR}/examples/sid_co
 rewardc_add_test(codegen_tests codegen/codegen_test.cpp)
 target_link_libraries(codegen_tests PRIVATE codegen_gridworld codegen_sid codegen_fruit
   codegen_fruit_relabel  codegen_names codegen_constructs codegen_ranges codegen_language codegen_families codegen_grid
-  codegen_gridworld_all codegen_sid_coupled rewardc::codegen)
+  codegen_transition codegen_gridworld_all codegen_sid_coupled rewardc::codegen)
 if(REWARDC_COMPILE_CHECKS)
   # The same headers at -O3, where the warnings of the optimizer's flow analysis appear: built
   # with the tests, so that with REWARDC_WERROR a warning fails the build; run, it does nothing.
@@ -102,7 +103,7 @@ if(REWARDC_COMPILE_CHECKS)
     $<$<BOOL:${REWARDC_WERROR}>:-Werror>)
   target_link_libraries(codegen_optimized_headers PRIVATE codegen_gridworld codegen_sid
     codegen_fruit codegen_names codegen_constructs codegen_ranges codegen_language codegen_families
-    codegen_grid codegen_gridworld_all codegen_sid_coupled)
+    codegen_grid codegen_transition codegen_gridworld_all codegen_sid_coupled)
   add_test(NAME "codegen: the generated headers build warning-free at -O3"
     COMMAND codegen_optimized_headers)
 endif()

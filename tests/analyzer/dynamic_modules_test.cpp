@@ -176,9 +176,9 @@ std::size_t check_tables_match_interpreter(const Model& model, const Decompositi
 
 TEST_CASE("dynamic modules: reward tables give the interpreter's values on the examples",
           "[dynamic]") {
-  for (const char* name : {"gridworld", "gridworld_all", "fruit", "sid", "sid_coupled",
-                           "sid_passing", "taxi", "key_door", "robot_battery", "weighted_grid",
-                           "fruit_relabel"}) {
+  for (const char* name :
+       {"gridworld", "gridworld_all", "fruit", "sid", "sid_coupled", "sid_passing", "taxi",
+        "key_door", "robot_battery", "weighted_grid", "fruit_relabel"}) {
     INFO(name);
     auto r = require_analysis(read_source_file(std::string("examples/") + name + ".rwd"));
     const std::size_t tabulated = check_tables_match_interpreter(r.model, *r.decomposition, 1);
@@ -224,4 +224,48 @@ TEST_CASE("dynamic modules: a reward over more values than a table holds is inte
   CHECK_FALSE(modules.reward_tabulated(x_module));
   CHECK(modules.reward_tabulated(1 - x_module));
   CHECK(check_tables_match_interpreter(r.model, *r.decomposition, 3) == 1);
+}
+
+TEST_CASE("dynamic modules: transition rewards, interpreted, sum to the reward of the transition",
+          "[dynamic]") {
+  auto r = require_analysis(read_source_file("tests/codegen/specs/transition.rwd"));
+  const Decomposition& d = *r.decomposition;
+  DynamicModules modules(r.model, d);
+  TermEvaluator terms(r.model, d.terms, d.pin_values);
+  Evaluator evaluator(r.model);
+  STATIC_REQUIRE(rewardc::HasTransitionRewards<DynamicModules>);
+  std::size_t reading_previous = 0;
+  for (std::size_t k = 0; k < d.modules.size(); ++k) {
+    // A reward over two observations has no table; the transition spec has none other.
+    CHECK(modules.reward_tabulated(k) == d.modules[k].previous_slots.empty());
+    reading_previous += d.modules[k].previous_slots.empty() ? 0 : 1;
+  }
+  CHECK(reading_previous == d.modules.size());
+  SplitMix64 rng(5);
+  std::size_t mismatches = 0;
+  std::size_t moved = 0;
+  for (int n = 0; n < 5000; ++n) {
+    const std::vector<std::int32_t> previous = random_observation(r.model, rng);
+    const std::vector<std::int32_t> next = random_observation(r.model, rng);
+    const auto action = static_cast<std::int32_t>(rng.below(4));
+    double total = d.constant_offset;
+    bool same = true;
+    for (std::int32_t g = 0; g < modules.group_count(); ++g) {
+      for (std::int64_t i = 0; i < modules.family_size(g); ++i) {
+        const double v = modules.transition_reward(g, i, previous, next, action);
+        const Module& m = d.modules[static_cast<std::size_t>(modules.module_index(g, i))];
+        const double expected = terms.module_at(m, next, action, previous);
+        same = same && std::bit_cast<std::uint64_t>(v) == std::bit_cast<std::uint64_t>(expected);
+        total += v;
+      }
+    }
+    const double reward = evaluator.reward(next, action, previous);
+    moved += reward != evaluator.reward(next, action) ? 1 : 0;
+    if (!same || total != Approx(reward)) {
+      ++mismatches;
+    }
+  }
+  CHECK(mismatches == 0);
+  // The pairs are transitions the previous observation changes the reward of.
+  CHECK(moved > 1000);
 }

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <catch2/catch.hpp>
 
@@ -197,6 +198,59 @@ TEST_CASE("an achievement module's terminal value is c / (1 - gamma)", "[objecti
   }
   c.learner.gamma = 1.0;
   CHECK_THROWS_WITH(ModularAgent(modules, layout, c), Catch::Contains("gamma 1"));
+}
+
+TEST_CASE("a pay-once achievement module's terminal value is c, and gamma 1 is allowed",
+          "[objective]") {
+  // became(goal) pays 2 on the transition that sets goal and 0 on every other. Until the
+  // analyzer says so, the module is made a pay-once achievement by hand.
+  const std::string spec =
+      "task goal;\n"
+      "sensor x : 0 .. 5;\n"
+      "sensor goal : bool latched depends on x;\n"
+      "action left, right;\n"
+      "reward = 2 * became(goal);\n";
+  auto r = require_analysis(spec);
+  REQUIRE(r.decomposition->modules.size() == 1);
+  analyzer::Decomposition d = *r.decomposition;
+  analyzer::Module& m = d.modules[0];
+  REQUIRE(m.previous_slots == std::vector<analyzer::SlotId>{1});
+  m.achievement = true;
+  m.achievement_slot = 1;
+  const ObservationLayout layout = analyzer::observation_layout(r.model);
+  const std::array<std::int32_t, 2> before{4, 0};
+  const std::array<std::int32_t, 2> reached{5, 1};
+  const std::array<std::int32_t, 2> after{4, 1};
+  for (bool pays_once : {true, false}) {
+    m.achievement_pays_once = pays_once;
+    analyzer::DynamicModules modules(r.model, d);
+    CHECK(modules.achievement_pays_once(0) == pays_once);
+    CHECK_FALSE(modules.reward_tabulated(0));  // a reward of two observations
+    CHECK(modules.transition_reward(0, 0, before, reached, go_right) == 2.0);
+    CHECK(modules.transition_reward(0, 0, reached, after, go_left) == 0.0);
+    CHECK(modules.reward(0, 0, reached, go_right) == 0.0);  // no predecessor: prev reads it
+    for (double gamma : {discount, 1.0}) {
+      INFO("pays once " << pays_once << ", gamma " << gamma);
+      AgentConfig c = config(LearnerKind::q_learning);
+      c.learner.gamma = gamma;
+      c.exploration = ExplorationConfig::epsilon_greedy(Schedule::constant(0.0));
+      if (!pays_once && gamma == 1.0) {
+        CHECK_THROWS_WITH(ModularAgent(modules, layout, c), Catch::Contains("gamma 1"));
+        continue;
+      }
+      for (bool terminated : {false, true}) {
+        ModularAgent agent(modules, layout, c);
+        agent.begin_episode(before);
+        agent.override_action(go_right);
+        agent.observe(reached, terminated);
+        // Alpha 1: the target itself. Paid once, c; latched (the latched reading of the same
+        // module), c / (1 - gamma).
+        const float expected = pays_once ? 2.0f : float(2.0 / (1.0 - gamma));
+        CHECK(agent.module_q_values(0, before)[std::size_t(go_right)] == expected);
+        CHECK_FALSE(agent.module_voting(0));
+      }
+    }
+  }
 }
 
 TEST_CASE("a module pays a step cost on each of its steps, up to its own goal", "[objective]") {

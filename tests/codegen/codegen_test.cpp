@@ -25,6 +25,7 @@
 #include "codegen_ranges.hpp"
 #include "codegen_sid.hpp"
 #include "codegen_sid_coupled.hpp"
+#include "codegen_transition.hpp"
 #include "rewardc/fruit.hpp"
 #include "rewardc/gridworld.hpp"
 #include "rewardc/sid.hpp"
@@ -76,6 +77,10 @@ const Generated generated[] = {
     {"tests/codegen/specs/families.rwd", families::reward, families::module_reward,
      families::module_count, families::slot_count, families::action_count, families::layout,
      families::module_reward_range},
+    // The one-observation forms of a spec that reads prev: without a predecessor.
+    {"tests/codegen/specs/transition.rwd", transition::reward, transition::module_reward,
+     transition::module_count, transition::slot_count, transition::action_count, transition::layout,
+     transition::module_reward_range},
 };
 
 bool same_bits(double a, double b) {
@@ -168,6 +173,65 @@ TEST_CASE("generated rewards equal the evaluator's bit for bit", "[codegen]") {
                       std::out_of_range);
     }
   }
+}
+
+TEST_CASE("generated transition rewards equal the evaluator's bit for bit", "[codegen]") {
+  auto r = require_analysis(read_source_file("tests/codegen/specs/transition.rwd"));
+  const Decomposition& d = *r.decomposition;
+  REQUIRE(transition::module_count == static_cast<int>(d.modules.size()));
+  // Every module reads prev here, so each struct takes the previous observation, the agent's
+  // module set offers transition rewards, and no achievement pays once (the analysis does
+  // not say so yet).
+  STATIC_REQUIRE(transition::Module0::reads_previous);
+  STATIC_REQUIRE(transition::Module1::reads_previous);
+  STATIC_REQUIRE(rewardc::HasTransitionRewards<transition::Modules>);
+  STATIC_REQUIRE(!rewardc::HasPayOnceAchievements<transition::Modules>);
+  STATIC_REQUIRE(!rewardc::HasTransitionRewards<gen_grid::Modules>);
+  Evaluator evaluator(r.model);
+  DynamicModules modules(r.model, d);
+  SplitMix64 rng(23);
+  std::vector<std::int32_t> previous(r.model.slots.size());
+  std::vector<std::int32_t> next(r.model.slots.size());
+  std::size_t mismatches = 0;
+  std::size_t differs = 0;
+  for (int n = 0; n < 20'000; ++n) {
+    for (std::size_t s = 0; s < r.model.slots.size(); ++s) {
+      const Domain& domain = r.model.slots[s].domain;
+      previous[s] = domain.low + static_cast<std::int32_t>(rng.below(domain.size()));
+      // Half the pairs differ in one slot only, as most steps do.
+      next[s] = previous[s];
+    }
+    const std::size_t moved =
+        static_cast<std::size_t>(rng.below(static_cast<std::int64_t>(next.size())));
+    next[moved] = r.model.slots[moved].domain.low +
+                  static_cast<std::int32_t>(rng.below(r.model.slots[moved].domain.size()));
+    if (n % 2 == 1) {
+      for (std::size_t s = 0; s < r.model.slots.size(); ++s) {
+        const Domain& domain = r.model.slots[s].domain;
+        next[s] = domain.low + static_cast<std::int32_t>(rng.below(domain.size()));
+      }
+    }
+    const auto action = static_cast<std::int32_t>(rng.below(transition::action_count));
+    const double expected = evaluator.reward(next, action, previous);
+    differs += expected != evaluator.reward(next, action) ? 1 : 0;
+    bool same = same_bits(transition::reward(next.data(), action, previous.data()), expected);
+    int k = 0;
+    for (std::int32_t g = 0; g < modules.group_count(); ++g) {
+      for (std::int64_t i = 0; i < modules.family_size(g); ++i, ++k) {
+        const double m = modules.transition_reward(g, i, previous, next, action);
+        same = same &&
+               same_bits(transition::module_reward(k, next.data(), action, previous.data()), m) &&
+               same_bits(transition::Modules::transition_reward(g, i, previous, next, action), m);
+      }
+    }
+    mismatches += same ? 0 : 1;
+  }
+  CHECK(mismatches == 0);
+  // The previous observation mattered: these pairs are no diagonal.
+  CHECK(differs > 5000);
+  CHECK_THROWS_AS(
+      transition::module_reward(transition::module_count, next.data(), 0, previous.data()),
+      std::out_of_range);
 }
 
 TEST_CASE("generated reward ranges are the analysis's, member by member", "[codegen]") {
@@ -390,6 +454,70 @@ TEST_CASE("the generated agent learns bit for bit like the dynamic agent", "[cod
     Dynamic dyn(DynamicModules(grid.model, *grid.decomposition), env_dyn.layout(), config);
     run_side_by_side(gen, dyn, env_gen, env_dyn, 100'000);
   }
+}
+
+TEST_CASE("a generated agent with transition rewards learns bit for bit like the dynamic agent",
+          "[codegen]") {
+  auto spec = require_analysis(read_source_file("tests/codegen/specs/transition.rwd"));
+  rewardc::GridWorldConfig world;
+  world.size = 5;
+  world.goals = 4;
+  world.step_cap = 200;
+  for (auto arbiter :
+       {rewardc::ArbiterKind::nearest_neighbor, rewardc::ArbiterKind::greatest_mass}) {
+    for (auto learner : {rewardc::LearnerKind::q_learning, rewardc::LearnerKind::sarsa,
+                         rewardc::LearnerKind::global_greedy, rewardc::LearnerKind::mean}) {
+      DYNAMIC_SECTION("arbiter " << static_cast<int>(arbiter) << ", learner "
+                                 << static_cast<int>(learner)) {
+        rewardc::AgentConfig config = transition::default_config();
+        config.arbiter = arbiter;
+        config.learner.kind = learner;
+        config.seed = 29;
+        config.stream = 2;
+        rewardc::GridWorld env_gen(world);
+        rewardc::GridWorld env_dyn(world);
+        auto gen = transition::make_agent(env_gen.layout(), config);
+        Dynamic dyn(DynamicModules(spec.model, *spec.decomposition), env_dyn.layout(), config);
+        run_side_by_side(gen, dyn, env_gen, env_dyn, 50'000);
+        // Read on the state reached alone, became(visited[i]) would be 0 on every step and
+        // x - prev(x) too: the goals' and the x module's values would never rise above 0.
+        for (std::size_t t : {std::size_t{0}, std::size_t{1}}) {
+          CHECK(std::ranges::any_of(gen.tables()[t].values(), [](float q) { return q > 0.0f; }));
+        }
+      }
+    }
+  }
+  SECTION("with merging and the statistics compiled out") {
+    rewardc::AgentConfig config = transition::default_config();
+    config.seed = 30;
+    rewardc::GridWorld env_gen(world);
+    rewardc::GridWorld env_dyn(world);
+    auto gen = transition::make_agent<rewardc::learning_only>(env_gen.layout(), config);
+    Dynamic dyn(DynamicModules(spec.model, *spec.decomposition), env_dyn.layout(), config);
+    run_side_by_side(gen, dyn, env_gen, env_dyn, 50'000);
+  }
+}
+
+TEST_CASE("a pay-once achievement's struct says pays_once", "[codegen]") {
+  // The analysis does not mark pay-once achievements yet: the goals are marked by hand.
+  auto spec = require_analysis(read_source_file("tests/codegen/specs/transition.rwd"));
+  Decomposition d = *spec.decomposition;
+  for (Module& m : d.modules) {
+    if (m.family >= 0) {
+      m.achievement = true;
+      m.achievement_slot = 2 + m.member;
+      m.achievement_pays_once = true;
+    }
+  }
+  rewardc::codegen::HeaderOptions options;
+  const std::string header = rewardc::codegen::generate_header(spec.model, d, options);
+  CHECK_THAT(header, Catch::Contains("  static constexpr bool pays_once = true;\n"));
+  CHECK_THAT(header, Catch::Contains("Paid c on the transition that achieves it"));
+  const std::string plain =
+      rewardc::codegen::generate_header(spec.model, *spec.decomposition, options);
+  CHECK_THAT(plain, !Catch::Contains("pays_once"));
+  CHECK_THAT(plain, Catch::Contains("  static constexpr bool reads_previous = true;\n"));
+  CHECK_THAT(plain, Catch::Contains("// Reads x on the observation before the transition too"));
 }
 
 TEST_CASE("an agent type without merging or statistics refuses what needs them", "[codegen]") {

@@ -6,12 +6,13 @@
 #include "codegen_fruit.hpp"
 #include "codegen_grid.hpp"
 #include "codegen_gridworld.hpp"
+#include "codegen_gridworld_all.hpp"
 #include "codegen_language.hpp"
 #include "codegen_names.hpp"
 #include "codegen_ranges.hpp"
 #include "codegen_sid.hpp"
 #include "codegen_sid_coupled.hpp"
-#include "codegen_gridworld_all.hpp"
+#include "codegen_transition.hpp"
 
 // The layouts instantiate add_sensor, the agents the runtime's hot path.
 int main() {
@@ -21,6 +22,7 @@ int main() {
   auto lang = language::make_agent(language::Task::layout());
   auto weighted = families::make_agent(families::Task::layout());
   auto cells = ::grid::make_agent(::grid::Task::layout());
+  auto moves = transition::make_agent(transition::Task::layout());
   return int(grid.steps() + sid.steps() + fruit.steps() + lang.steps() + weighted.steps() +
-             cells.steps());
+             cells.steps() + moves.steps());
 }
