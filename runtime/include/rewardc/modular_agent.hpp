@@ -45,8 +45,13 @@ namespace rewardc {
 //
 // Achievement modules: when a module's latched slot becomes true its last update is terminal
 // (no bootstrap); it then neither learns nor votes until the next episode. A module whose slot
-// is already true when the episode begins sits it out. What an achievement and the constant
-// terms pay is the spec's objective (modular/objective_payments.hpp).
+// is already true when the episode begins sits it out. What an achievement (latched, or paid
+// once) and the constant terms pay is the spec's objective (modular/objective_payments.hpp).
+//
+// Transition rewards (a module set with transition_reward, module_set.hpp, for a spec's prev
+// and became): the API stays the same; the agent keeps its own copy of the observation before
+// each transition (begin_episode's, then each observe's), in a buffer allocated when it is
+// built, and reads every module reward on that pair. Without them it keeps no copy.
 //
 // The agent is a facade over a core and its rooms, in rewardc/modular/:
 //   core.hpp                the tables, the module states, the episode, choosing, the TD step
