@@ -180,12 +180,14 @@ TEST_CASE("generated transition rewards equal the evaluator's bit for bit", "[co
   const Decomposition& d = *r.decomposition;
   REQUIRE(transition::module_count == static_cast<int>(d.modules.size()));
   // Every module reads prev here, so each struct takes the previous observation, the agent's
-  // module set offers transition rewards, and no achievement pays once (the analysis does
-  // not say so yet).
+  // module set offers transition rewards, and the goals, became(visited[i]) / N, are
+  // achievements paid once.
   STATIC_REQUIRE(transition::Module0::reads_previous);
   STATIC_REQUIRE(transition::Module1::reads_previous);
   STATIC_REQUIRE(rewardc::HasTransitionRewards<transition::Modules>);
-  STATIC_REQUIRE(!rewardc::HasPayOnceAchievements<transition::Modules>);
+  STATIC_REQUIRE(rewardc::HasPayOnceAchievements<transition::Modules>);
+  REQUIRE(std::any_of(d.modules.begin(), d.modules.end(),
+                      [](const Module& m) { return m.achievement && m.achievement_pays_once; }));
   STATIC_REQUIRE(!rewardc::HasTransitionRewards<gen_grid::Modules>);
   Evaluator evaluator(r.model);
   DynamicModules modules(r.model, d);
