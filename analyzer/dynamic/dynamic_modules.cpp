@@ -27,6 +27,7 @@ DynamicModules::DynamicModules(const Model& model, const Decomposition& decompos
     k += static_cast<std::size_t>(g.size);
   }
   for (const Module& m : modules) {
+    reads_previous_ = reads_previous_ || !m.previous_slots.empty();
     offsets_.push_back(digits_.size());
     for (const SensorUse& use : m.sensors) {
       const Domain& d = model.slots[static_cast<std::size_t>(use.slot)].domain;
@@ -51,7 +52,8 @@ DynamicModules::DynamicModules(const DynamicModules& other)
       reward_digits_(other.reward_digits_),
       reward_values_(other.reward_values_),
       evaluator_(*other.model_, other.decomposition_->terms, other.decomposition_->pin_values),
-      termination_(*other.model_) {}
+      termination_(*other.model_),
+      reads_previous_(other.reads_previous_) {}
 
 void DynamicModules::tabulate_rewards() {
   const Model& model = *model_;

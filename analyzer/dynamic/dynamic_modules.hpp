@@ -84,28 +84,24 @@ class DynamicModules {
   // the same values either way, bit for bit. A module that reads the previous observation
   // reads obs there (a transition without a predecessor).
   double reward(std::int32_t g, std::int64_t i, Observation obs, std::int32_t action) {
-    return transition_reward(g, i, obs, obs, action);
+    const auto k = static_cast<std::size_t>(module_index(g, i));
+    if (reward_tables_[k].values < 0) [[unlikely]] {
+      return evaluator_.module_at(module(g, i), obs, action);
+    }
+    return tabulated(k, obs, action);
   }
+  // Whether any module reads the previous observation: without one the agent keeps no copy of
+  // it, and its step costs what it did before transition rewards.
+  bool reads_previous() const { return reads_previous_; }
   // The reward of the transition from previous to next. A module that reads previous has no
   // table (it would be over two observations): it is interpreted.
   double transition_reward(std::int32_t g, std::int64_t i, Observation previous, Observation obs,
                            std::int32_t action) {
     const auto k = static_cast<std::size_t>(module_index(g, i));
-    const RewardTable& table = reward_tables_[k];
-    if (table.values < 0) [[unlikely]] {
+    if (reward_tables_[k].values < 0) [[unlikely]] {
       return evaluator_.module_at(module(g, i), obs, action, previous);
     }
-    std::uint64_t index = 0;
-    for (std::size_t d = table.first_digit; d < table.end_digit; ++d) {
-      const Digit& digit = reward_digits_[d];
-      index = index * digit.size +
-              static_cast<std::uint64_t>(obs[static_cast<std::size_t>(digit.slot)] - digit.low);
-    }
-    if (table.by_action) {
-      index =
-          index * static_cast<std::uint64_t>(action_count()) + static_cast<std::uint64_t>(action);
-    }
-    return reward_values_[static_cast<std::size_t>(table.values) + index];
+    return tabulated(k, obs, action);
   }
 
   // Whether module k's reward is read from a table (tests, benchmarks).
@@ -122,6 +118,22 @@ class DynamicModules {
   }
 
  private:
+  // Module k's reward from its table.
+  double tabulated(std::size_t k, Observation obs, std::int32_t action) const {
+    const RewardTable& table = reward_tables_[k];
+    std::uint64_t index = 0;
+    for (std::size_t d = table.first_digit; d < table.end_digit; ++d) {
+      const Digit& digit = reward_digits_[d];
+      index = index * digit.size +
+              static_cast<std::uint64_t>(obs[static_cast<std::size_t>(digit.slot)] - digit.low);
+    }
+    if (table.by_action) {
+      index =
+          index * static_cast<std::uint64_t>(action_count()) + static_cast<std::uint64_t>(action);
+    }
+    return reward_values_[static_cast<std::size_t>(table.values) + index];
+  }
+
   struct Group {
     std::int32_t first = 0;
     std::int64_t size = 1;
@@ -162,11 +174,12 @@ class DynamicModules {
   std::vector<double> reward_values_;
   TermEvaluator evaluator_;
   Evaluator termination_;
+  bool reads_previous_ = false;
 };
 
 static_assert(ModuleSet<DynamicModules> && HasConstantOffset<DynamicModules> &&
               HasRewardRanges<DynamicModules> && HasTermination<DynamicModules> &&
-              HasTransitionRewards<DynamicModules> && HasPayOnceAchievements<DynamicModules>);
+              SaysWhetherItReadsPrevious<DynamicModules> && HasPayOnceAchievements<DynamicModules>);
 
 }  // namespace rewardc::analyzer
 

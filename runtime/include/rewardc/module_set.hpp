@@ -69,11 +69,21 @@ concept HasActiveModules = requires(M& m, std::int32_t g, std::int64_t i, Observ
 // With it the agent reads every module reward through transition_reward, never through
 // reward, and keeps a copy of the observation before each transition, allocated when the
 // agent is built; without it the agent keeps none, and its step is what it was before
-// transition rewards existed. The hot path, like reward: it must not allocate.
+// transition rewards existed. The hot path, like reward: it must not allocate. A module set
+// that knows only at run time whether any module reads previous (an interpreter) may also say
+//
+//   m.reads_previous() -> bool                  false: no module's transition_reward reads
+//                                               previous; the agent then keeps no copy and
+//                                               passes next for previous. Read once.
 template <class M>
 concept HasTransitionRewards = requires(M& m, std::int32_t g, std::int64_t i, Observation previous,
                                         Observation next, std::int32_t a) {
   { m.transition_reward(g, i, previous, next, a) } -> std::convertible_to<double>;
+};
+
+template <class M>
+concept SaysWhetherItReadsPrevious = HasTransitionRewards<M> && requires(const M& cm) {
+  { cm.reads_previous() } -> std::convertible_to<bool>;
 };
 
 // Optionally, for achievements paid once (the spec's c * became(s), s latched):

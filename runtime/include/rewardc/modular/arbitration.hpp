@@ -161,7 +161,7 @@ class Arbitration {
     core.for_each_group([&](auto g, std::size_t first) {
       const std::int64_t members = core.members_of(g);
       for (std::int64_t i = 0; i < members; ++i) {
-        const double r = core.module_reward(g, i, core.before(), next, core.action);
+        const double r = core.module_reward(g, i, next, core.action);
         reward += r;
         if constexpr (merging) {
           const std::size_t k = first + std::size_t(i);

@@ -182,6 +182,10 @@ class Core {
     }
     scores.assign(std::size_t(action_count), 0.0);
     if constexpr (kTransitionRewards) {
+      keeps_previous = true;
+      if constexpr (SaysWhetherItReadsPrevious<Modules>) {
+        keeps_previous = bool(modules.reads_previous());
+      }
       previous.assign(slot_count, 0);
     }
     if constexpr (HasPayOnceAchievements<Modules>) {
@@ -287,21 +291,21 @@ class Core {
       return group_pays_once[std::size_t(g)] != 0;
     }
   }
-  // The observation before the transition being learned; empty without transition rewards,
-  // which never read it.
-  Observation before() const {
+  // The observation before the transition to next being learned: next itself where no module
+  // reads it (keeps_previous false), empty without transition rewards.
+  Observation before([[maybe_unused]] Observation next) const {
     if constexpr (kTransitionRewards) {
-      return Observation(previous);
+      return keeps_previous ? Observation(previous) : next;
     } else {
       return {};
     }
   }
-  // Member i's reward for the transition from `from` (before(), or its relabelled copy) by a
-  // to next.
-  double module_reward(auto g, std::int64_t i, [[maybe_unused]] Observation from, Observation next,
-                       std::int32_t a) {
+  // Member i's reward for the transition from before(next) by a to next. The previous
+  // observation is read from the core at each call, not passed along the module loop, so that
+  // a module set that ignores it (an interpreter's table) loads nothing for it.
+  double module_reward(auto g, std::int64_t i, Observation next, std::int32_t a) {
     if constexpr (kTransitionRewards) {
-      return double(modules.transition_reward(g, i, from, next, a));
+      return double(modules.transition_reward(g, i, before(next), next, a));
     } else {
       return double(modules.reward(g, i, next, a));
     }
@@ -346,7 +350,9 @@ class Core {
   // Who learns at an episode's first observation, which the first transition then leaves.
   void begin_states(Observation obs) {
     if constexpr (kTransitionRewards) {
-      std::copy(obs.begin(), obs.end(), previous.begin());
+      if (keeps_previous) {
+        std::copy(obs.begin(), obs.end(), previous.begin());
+      }
     }
     for_each_group([&](auto g, std::size_t first) {
       const std::int64_t members = members_of(g);
@@ -418,7 +424,9 @@ class Core {
     }
     if constexpr (kTransitionRewards) {
       // Every room has read the transition by now: next is the next one's start.
-      std::copy(next.begin(), next.end(), previous.begin());
+      if (keeps_previous) {
+        std::copy(next.begin(), next.end(), previous.begin());
+      }
     }
     return chosen;
   }
@@ -435,7 +443,6 @@ class Core {
     Scores s = fresh_scores();
     scores_begin<Arbiter>(s);
     bool any = false;
-    const Observation from = before();
     for_each_group([&](auto g, std::size_t first) {
       const auto table = table_of(g);
       const std::int64_t members = members_of(g);
@@ -447,7 +454,7 @@ class Core {
         const bool next_active = !m.done && !ends && is_active(g, i, next);
         const float* next_row = table.row(i, next_state);
         if (m.active) {
-          learn<Kind>(learner, rooms.payments, g, i, table, m.state, from, next, taken,
+          learn<Kind>(learner, rooms.payments, g, i, table, m.state, next, taken,
                       terminated || ends, ends, next_row, 0);
           rooms.relabel.template learn<Kind>(*this, rooms.payments, g, i, first + std::size_t(i),
                                              table, m.state, next_state, taken, terminated || ends,
@@ -535,7 +542,6 @@ class Core {
       scores_begin<Arbiter>(s);
       any = false;
     }
-    const Observation from = before();
     for_each_group([&](auto g, std::size_t first) {
       const auto table = table_of(g);
       const std::int64_t members = members_of(g);
@@ -544,7 +550,7 @@ class Core {
         ModuleState& m = state[i];
         if (m.active) {
           const bool ends = achieved(g, i, m, next);
-          learn<Kind>(learner, rooms.payments, g, i, table, m.state, from, next, taken,
+          learn<Kind>(learner, rooms.payments, g, i, table, m.state, next, taken,
                       terminated || ends, ends, table.row(i, m.next_state), bootstrap_action);
           m.done = m.done || ends;
         }
@@ -590,8 +596,10 @@ class Core {
   std::vector<ModuleState> states;
   std::vector<double> scores;
   // With transition rewards only: the observation the current transition leaves, one value
-  // per slot, allocated once and overwritten at each step's end.
+  // per slot, allocated once and overwritten at each step's end (relabelling changes its static
+  // slot while it learns, and restores it).
   std::vector<std::int32_t> previous;
+  bool keeps_previous = false;  // transition rewards that read it (reads_previous())
   // With HasPayOnceAchievements only: per group, whether its achievement pays once.
   std::vector<std::uint8_t> group_pays_once;
   Rng rng;
@@ -600,16 +608,16 @@ class Core {
   bool in_episode = false;
 
   // Member i of group g learns the transition from `state` by `taken`: the spec's reward read on
-  // the transition from `from` to next, what the objective adds, and the bootstrap on next_row
-  // unless `terminal`.
+  // the transition to next (from before(next)), what the objective adds, and the bootstrap on
+  // next_row unless `terminal`.
   template <LearnerKind Kind, class Payments>
   [[gnu::always_inline]] inline void learn(const LearnerConfig& learner, const Payments& payments,
                                            auto g, std::int64_t i, const auto& table,
-                                           std::uint64_t state, Observation from, Observation next,
+                                           std::uint64_t state, Observation next,
                                            std::int32_t taken, bool terminal, bool ends,
                                            const float* next_row, std::int32_t bootstrap_action) {
     const double reward =
-        payments.spec_reward(learner, module_reward(g, i, from, next, taken), ends, pays_once(g)) +
+        payments.spec_reward(learner, module_reward(g, i, next, taken), ends, pays_once(g)) +
         payments.constant_share(terminal);
     const double target =
         td_target<Kind>(learner, reward, terminal, next_row, table.actions, bootstrap_action);

@@ -116,9 +116,6 @@ class Relabelling {
     }
     start_.assign(core.slot_count, 0);
     next_.assign(core.slot_count, 0);
-    if constexpr (Core<Modules>::kTransitionRewards) {
-      previous_.assign(core.slot_count, 0);
-    }
   }
 
   // Module k's checked relabel slot; -1 if it relabels nothing or relabelling is off.
@@ -126,8 +123,8 @@ class Relabelling {
 
   // The episode's first observation, where every static slot must keep its value.
   void begin_episode(Observation obs) { std::copy(obs.begin(), obs.end(), start_.begin()); }
-  // Before a step learns: the promise checked, and the next observation (and the one before,
-  // with transition rewards) kept as the scratch the relabelled rewards are read on.
+  // Before a step learns: the promise checked, and the next observation kept as the scratch
+  // the relabelled rewards are read on.
   void take(const Core<Modules>& core, Observation next) {
     for (const RelabelSlot& r : relabels_) {
       const auto p = std::size_t(r.slot);
@@ -136,9 +133,6 @@ class Relabelling {
       }
     }
     std::copy(next.begin(), next.end(), next_.begin());
-    if constexpr (Core<Modules>::kTransitionRewards) {
-      std::copy(core.previous.begin(), core.previous.end(), previous_.begin());
-    }
   }
 
   // Member i's updates from the transition relabelled, after its real one: for each value v
@@ -146,9 +140,10 @@ class Relabelling {
   // state with v at p, by the action taken, to its next state with v at p. Those rows differ
   // from the real ones in p's digit, so the real next row the arbiter sums for the next choice
   // is not among those updated here. The states are the observed ones moved by p's digit
-  // weight; the reward is read on next_, the next observation with v at p (and on previous_,
-  // the one before, with v at p too), restored to what was observed after each module. The
-  // static slot has one value in both, checked by take.
+  // weight; the reward is read on next_, the next observation with v at p (and, with
+  // transition rewards, on the core's observation before it with v at p too: the static slot
+  // has one value in both, as take checks), each restored to what was observed after each
+  // module.
   template <LearnerKind Kind, class Payments>
   [[gnu::always_inline]] inline void learn(Core<Modules>& core, const Payments& payments, auto g,
                                            std::int64_t i, std::size_t k, const auto& table,
@@ -163,14 +158,15 @@ class Relabelling {
     const auto p = std::size_t(slot);
     const std::int32_t observed = next_[p];
     const Observation next(next_);
-    const Observation from(previous_);
     for (std::int32_t v = r.lowest; v < r.lowest + r.values; ++v) {
       if (v == observed) {
         continue;
       }
       next_[p] = v;
       if constexpr (Core<Modules>::kTransitionRewards) {
-        previous_[p] = v;
+        if (core.keeps_previous) {
+          core.previous[p] = v;
+        }
       }
       // Unsigned arithmetic wraps, so a lower v moves the states down as it should.
       const std::uint64_t shift = std::uint64_t(std::int64_t(v) - observed) * r.stride;
@@ -185,12 +181,14 @@ class Relabelling {
           relabelled_terminal = ends || core.modules.terminates(next);
         }
       }
-      core.template learn<Kind>(learner, payments, g, i, table, s, from, next, taken,
-                                relabelled_terminal, ends, table.row(i, s_next), 0);
+      core.template learn<Kind>(learner, payments, g, i, table, s, next, taken, relabelled_terminal,
+                                ends, table.row(i, s_next), 0);
     }
     next_[p] = observed;
     if constexpr (Core<Modules>::kTransitionRewards) {
-      previous_[p] = observed;
+      if (core.keeps_previous) {
+        core.previous[p] = observed;
+      }
     }
   }
 
@@ -225,8 +223,6 @@ class Relabelling {
   bool ends_by_condition_ = false;   // the spec declares when episodes end
   std::vector<std::int32_t> start_;  // the episode's first observation
   std::vector<std::int32_t> next_;   // scratch: the next observation, relabelled in place
-  // With transition rewards only: the observation before the transition, relabelled likewise.
-  std::vector<std::int32_t> previous_;
 };
 
 // The room for module sets that cannot relabel (generated code whose modules name no relabel
