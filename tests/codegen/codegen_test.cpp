@@ -501,25 +501,22 @@ TEST_CASE("a generated agent with transition rewards learns bit for bit like the
 }
 
 TEST_CASE("a pay-once achievement's struct says pays_once", "[codegen]") {
-  // The analysis does not mark pay-once achievements yet: the goals are marked by hand.
+  // The analysis marks became(visited[i]) / N as achievements paid once; with the marks taken
+  // off by hand, no struct says pays_once.
   auto spec = require_analysis(read_source_file("tests/codegen/specs/transition.rwd"));
-  Decomposition d = *spec.decomposition;
-  for (Module& m : d.modules) {
-    if (m.family >= 0) {
-      m.achievement = true;
-      m.achievement_slot = 2 + m.member;
-      m.achievement_pays_once = true;
-    }
-  }
   rewardc::codegen::HeaderOptions options;
-  const std::string header = rewardc::codegen::generate_header(spec.model, d, options);
+  const std::string header =
+      rewardc::codegen::generate_header(spec.model, *spec.decomposition, options);
   CHECK_THAT(header, Catch::Contains("  static constexpr bool pays_once = true;\n"));
   CHECK_THAT(header, Catch::Contains("Paid c on the transition that achieves it"));
-  const std::string plain =
-      rewardc::codegen::generate_header(spec.model, *spec.decomposition, options);
-  CHECK_THAT(plain, !Catch::Contains("pays_once"));
-  CHECK_THAT(plain, Catch::Contains("  static constexpr bool reads_previous = true;\n"));
-  CHECK_THAT(plain, Catch::Contains("// Reads x on the observation before the transition too"));
+  CHECK_THAT(header, Catch::Contains("  static constexpr bool reads_previous = true;\n"));
+  CHECK_THAT(header, Catch::Contains("// Reads x on the observation before the transition too"));
+  Decomposition d = *spec.decomposition;
+  for (Module& m : d.modules) {
+    m.achievement_pays_once = false;
+  }
+  const std::string latched = rewardc::codegen::generate_header(spec.model, d, options);
+  CHECK_THAT(latched, !Catch::Contains("pays_once"));
 }
 
 TEST_CASE("an agent type without merging or statistics refuses what needs them", "[codegen]") {
