@@ -20,7 +20,7 @@ endfunction()
 rewardc_add_bench(agent_bench agent_bench.cpp)
 # Issue 5's generated agent, side by side with the others: the header `rewardc compile` makes
 # of the grid world spec (N = 10, SIZE = 20, its defaults), regenerated with the spec or rewardc.
-rewardc_add_agent(bench_grid_agent SPEC ${PROJECT_SOURCE_DIR}/examples/gridworld.rwd
+rewardc_add_agent(bench_grid_agent SPEC ${PROJECT_SOURCE_DIR}/examples/gridworld_latched.rwd
   NAMESPACE bench_grid)
 # Issue 16's HRA configuration on the fruit world, the generated agent beside the dynamic one.
 rewardc_add_agent(bench_fruit_agent SPEC ${PROJECT_SOURCE_DIR}/examples/fruit.rwd

@@ -1,6 +1,6 @@
 // Training speed on the grid world (N = 10, SIZE = 20), the goals of issues 4 and 5: the
 // dynamic agent, a hand-instantiated ModularAgent, the agent `rewardc compile` generates from
-// examples/gridworld.rwd and a hand-written reference loop, side by side in one run; and what
+// examples/gridworld_latched.rwd and a hand-written reference loop, side by side in one run; and what
 // the arbitration statistics (issue 15) cost when on, there and on SID; and issue 16's
 // Hybrid Reward Architecture configuration on the fruit world, generated and dynamic.
 #include <benchmark/benchmark.h>
@@ -81,7 +81,7 @@ GridWorldConfig world_config() {
   return config;
 }
 
-// What `rewardc compile` would emit for examples/gridworld.rwd, written by hand: the family
+// What `rewardc compile` would emit for examples/gridworld_latched.rwd, written by hand: the family
 // `visited[i] / N` over x, y, visited[i]. The index is DynamicModules' convention, a mixed
 // radix over the sensors in slot order, the first most significant.
 struct Goal {
@@ -265,7 +265,7 @@ class Trainer {
 // into it, so it stays put.
 const bench::SpecAnalysis& gridworld_analysis() {
   static const auto analysis = std::make_unique<bench::SpecAnalysis>(
-      bench::analyze_example("gridworld.rwd", {{"N", kGoals}, {"SIZE", kSize}}));
+      bench::analyze_example("gridworld_latched.rwd", {{"N", kGoals}, {"SIZE", kSize}}));
   return *analysis;
 }
 

@@ -19,14 +19,14 @@ std::vector<analyzer::ConstOverride> goals(benchmark::State& state) {
 }
 
 const std::string& gridworld_text() {
-  static const std::string text = bench::read_text(bench::example_path("gridworld.rwd"));
+  static const std::string text = bench::read_text(bench::example_path("gridworld_latched.rwd"));
   return text;
 }
 
 // The work of `rewardc analyze -D N=...` up to the report: parse, resolve, decompose (with
 // its verification). The file is read once, outside the measurement.
 void BM_front_end_and_decompose(benchmark::State& state) {
-  const grammar::SourceFile source("gridworld.rwd", gridworld_text());
+  const grammar::SourceFile source("gridworld_latched.rwd", gridworld_text());
   const std::vector<analyzer::ConstOverride> overrides = goals(state);
   std::size_t modules = 0;
   for (auto _ : state) {
@@ -40,7 +40,7 @@ void BM_front_end_and_decompose(benchmark::State& state) {
 
 // The front end alone, to tell its share from the decomposition's.
 void BM_front_end(benchmark::State& state) {
-  const grammar::SourceFile source("gridworld.rwd", gridworld_text());
+  const grammar::SourceFile source("gridworld_latched.rwd", gridworld_text());
   const std::vector<analyzer::ConstOverride> overrides = goals(state);
   for (auto _ : state) {
     analyzer::Model model = bench::front_end(source, overrides);
@@ -51,7 +51,7 @@ void BM_front_end(benchmark::State& state) {
 // The text report of an analysis made once beforehand. Its length is reported too: one
 // family, so it must not grow with N.
 void BM_report_text(benchmark::State& state) {
-  const bench::SpecAnalysis analysis = bench::analyze_example("gridworld.rwd", goals(state));
+  const bench::SpecAnalysis analysis = bench::analyze_example("gridworld_latched.rwd", goals(state));
   std::string text;
   for (auto _ : state) {
     text = analyzer::report_text(analysis.model, analysis.decomposition, analysis.source);

@@ -27,7 +27,7 @@ trap 'rm -rf "$work"' EXIT
 echo "compiler: $("$cxx" --version | head -n 1); $runs runs per header"
 for n in 10 10000; do
   header=$work/gridworld_$n.hpp
-  "$rewardc" compile "$root/examples/gridworld.rwd" -D "N=$n" -o "$header"
+  "$rewardc" compile "$root/examples/gridworld_latched.rwd" -D "N=$n" -o "$header"
   cat >"$work/tu_$n.cpp" <<TU
 #include "gridworld_$n.hpp"
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 30's step-cost matrix: examples/gridworld.rwd with `- C` added to its reward, trained by
+# Issue 30's step-cost matrix: examples/gridworld_latched.rwd with `- C` added to its reward, trained by
 # `rewardc run --env gridworld --steps 300000` for C in {0, 0.01, 0.1, 1}, under nearest
 # neighbor and greatest mass, at the defaults and at --alpha 1 --epsilon 0.3, seeds 1-5. Prints
 # one line per configuration: the greedy episode's length after training on each seed (1000,
@@ -19,7 +19,7 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
 for cost in 0 0.01 0.1 1; do
-  sed "s|^reward = \(.*\);|reward = \1 - $cost;|" "$root/examples/gridworld.rwd" > "$work/cost_$cost.rwd"
+  sed "s|^reward = \(.*\);|reward = \1 - $cost;|" "$root/examples/gridworld_latched.rwd" > "$work/cost_$cost.rwd"
 done
 
 printf '%-17s %-26s %-5s %-34s %s\n' arbiter settings cost "greedy length, seeds 1-5" \

@@ -72,7 +72,7 @@ set_target_properties(runtime_core_tests PROPERTIES UNITY_BUILD_BATCH_SIZE 16)
 
 # Generated agents: the examples and two specs that exercise mangling and every kind of
 # generated piece, several headers in one translation unit.
-rewardc_add_agent(codegen_gridworld SPEC ${PROJECT_SOURCE_DIR}/examples/gridworld.rwd
+rewardc_add_agent(codegen_gridworld SPEC ${PROJECT_SOURCE_DIR}/examples/gridworld_latched.rwd
   NAMESPACE gen_grid)
 rewardc_add_agent(codegen_sid SPEC ${PROJECT_SOURCE_DIR}/examples/sid.rwd NAMESPACE gen_sid)
 rewardc_add_agent(codegen_fruit SPEC ${PROJECT_SOURCE_DIR}/examples/fruit.rwd
@@ -111,7 +111,7 @@ endif()
 # docs/codegen.md's example program, compiled against the header it names and run: its
 # greedy episode after training must visit every goal (codegen_test.cpp checks that the
 # document quotes the file).
-rewardc_add_agent(docs_gridworld_agent SPEC ${PROJECT_SOURCE_DIR}/examples/gridworld.rwd
+rewardc_add_agent(docs_gridworld_agent SPEC ${PROJECT_SOURCE_DIR}/examples/gridworld_latched.rwd
   OUTPUT_NAME gridworld_agent)
 add_executable(docs_train_gridworld ${PROJECT_SOURCE_DIR}/docs/examples/train_gridworld.cpp)
 target_link_libraries(docs_train_gridworld PRIVATE docs_gridworld_agent rewardc::options)

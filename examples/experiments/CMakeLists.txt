@@ -22,7 +22,7 @@ set(REWARDC_GRID_CASES_HAS "")
 set(REWARDC_GRID_CASES_RUN "")
 foreach(N IN LISTS REWARDC_EXPERIMENTS_GRID_GOALS)
   rewardc_add_agent(experiments_grid_agent_${N}
-    SPEC ${PROJECT_SOURCE_DIR}/examples/gridworld.rwd
+    SPEC ${PROJECT_SOURCE_DIR}/examples/gridworld_latched.rwd
     NAMESPACE grid_n${N}
     DEFINES N=${N} SIZE=20
     OUTPUT_NAME grid_agent_${N})
@@ -39,9 +39,9 @@ configure_file(generated_grids.cpp.in generated_grids.cpp @ONLY)
 list(APPEND _sources ${CMAKE_CURRENT_BINARY_DIR}/generated_grids.cpp)
 
 # The dynamic agent reads the spec from the binary, not from the source tree.
-file(READ ${PROJECT_SOURCE_DIR}/examples/gridworld.rwd REWARDC_GRID_SPEC_TEXT)
+file(READ ${PROJECT_SOURCE_DIR}/examples/gridworld_latched.rwd REWARDC_GRID_SPEC_TEXT)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
-  ${PROJECT_SOURCE_DIR}/examples/gridworld.rwd)
+  ${PROJECT_SOURCE_DIR}/examples/gridworld_latched.rwd)
 configure_file(grid_spec.hpp.in grid_spec.hpp @ONLY)
 # The approximate decomposition's experiment analyzes equation 6 and the coupled SID at run time.
 file(READ ${PROJECT_SOURCE_DIR}/examples/gridworld_all.rwd REWARDC_GRID_ALL_SPEC_TEXT)

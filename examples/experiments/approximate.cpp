@@ -95,7 +95,7 @@ void preactivate(ModularAgent<analyzer::DynamicModules>& agent, const analyzer::
 
 struct GridAgent {
   std::string name;
-  bool equation6 = false;  // examples/gridworld_all.rwd, else examples/gridworld.rwd
+  bool equation6 = false;  // examples/gridworld_all.rwd, else examples/gridworld_latched.rwd
   bool approximate = false;
   bool merging = false;
   // `rewardc run --preactivate`: merged modules start active where the residual is not zero.
@@ -154,7 +154,7 @@ std::string run_grid(const GridAgent& kind, std::uint64_t seed, const Approximat
   config.merge.enabled = kind.merging;
 
   Analysis analysis =
-      analyze(kind.equation6 ? "gridworld_all.rwd" : "gridworld.rwd",
+      analyze(kind.equation6 ? "gridworld_all.rwd" : "gridworld_latched.rwd",
               kind.equation6 ? grid_all_spec_text : grid_spec_text,
               {{"N", double(options.goals)}, {"SIZE", double(setup.size)}}, kind.approximate);
   const FixedGoalGrid grid = make_grid(setup);

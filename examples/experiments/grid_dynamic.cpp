@@ -1,5 +1,5 @@
 // Figure 1's modular agent for any N: the runtime's ModularAgent over analyzer::DynamicModules,
-// the decomposition of examples/gridworld.rwd with -D N interpreted. It learns bit for bit as
+// the decomposition of examples/gridworld_latched.rwd with -D N interpreted. It learns bit for bit as
 // the generated agent does (tests/codegen; the experiments' smoke test checks it again here).
 #include <mutex>
 #include <optional>
@@ -18,7 +18,7 @@
 namespace rewardc::experiments {
 
 GridOutcome train_dynamic_grid(const GridSetup& setup, AgentConfig config) {
-  grammar::SourceFile file("gridworld.rwd", grid_spec_text);
+  grammar::SourceFile file("gridworld_latched.rwd", grid_spec_text);
   grammar::Diagnostics diagnostics;
   std::optional<ast::Spec> spec = grammar::parse(file, diagnostics);
   std::optional<analyzer::Model> model;
@@ -31,7 +31,7 @@ GridOutcome train_dynamic_grid(const GridSetup& setup, AgentConfig config) {
     decomposition = analyzer::decompose(*model, {}, diagnostics);
   }
   if (!decomposition) {
-    throw std::runtime_error("examples/gridworld.rwd does not analyze:\n" +
+    throw std::runtime_error("examples/gridworld_latched.rwd does not analyze:\n" +
                              grammar::format_diagnostics(file, diagnostics));
   }
   const FixedGoalGrid grid = make_grid(setup);

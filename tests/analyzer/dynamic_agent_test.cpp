@@ -36,7 +36,7 @@ std::uint64_t fingerprint_of(const std::string& text) {
 
 TEST_CASE("the fingerprint changes with what gives the tables their meaning", "[fingerprint]") {
   const std::string grid =
-      replaced(read_source_file("examples/gridworld.rwd"), "const N = 10;", "const N = 3;");
+      replaced(read_source_file("examples/gridworld_latched.rwd"), "const N = 10;", "const N = 3;");
   const std::uint64_t base = fingerprint_of(grid);
   CHECK(fingerprint_of(grid) == base);  // deterministic
   // The layout: more goals, a larger grid, a renamed sensor.
@@ -67,7 +67,7 @@ TEST_CASE("the fingerprint changes with what gives the tables their meaning", "[
 
 TEST_CASE("a dynamic agent's checkpoint restores its tables, steps and RNG", "[fingerprint]") {
   auto r = require_analysis(replaced(
-      replaced(read_source_file("examples/gridworld.rwd"), "const N = 10;", "const N = 2;"),
+      replaced(read_source_file("examples/gridworld_latched.rwd"), "const N = 10;", "const N = 2;"),
       "const SIZE = 20;", "const SIZE = 5;"));
   const std::uint64_t print = fingerprint(r.model, *r.decomposition);
   rewardc::GridWorld env({.size = 5, .goals = 2, .step_cap = 100});

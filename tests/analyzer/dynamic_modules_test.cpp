@@ -44,7 +44,7 @@ std::vector<std::int32_t> random_observation(const Model& model, SplitMix64& rng
 }  // namespace
 
 TEST_CASE("dynamic modules: the grid world is one group of ten members", "[dynamic]") {
-  auto r = require_analysis(read_source_file("examples/gridworld.rwd"));
+  auto r = require_analysis(read_source_file("examples/gridworld_latched.rwd"));
   DynamicModules modules(r.model, *r.decomposition);
   REQUIRE(modules.group_count() == 1);
   CHECK(modules.family_size(0) == 10);
@@ -81,7 +81,7 @@ TEST_CASE("dynamic modules give each module the analysis's reward range", "[dyna
 
 TEST_CASE("dynamic modules sum to the reward, split and pinned pieces included", "[dynamic]") {
   const char* specs[] = {
-      "examples/gridworld.rwd",
+      "examples/gridworld_latched.rwd",
       "examples/sid.rwd",
       "examples/fruit.rwd",
   };
@@ -113,7 +113,7 @@ TEST_CASE("dynamic modules sum to the reward, split and pinned pieces included",
 }
 
 TEST_CASE("the runtime's agent runs on dynamic modules", "[dynamic]") {
-  auto r = require_analysis(read_source_file("examples/gridworld.rwd"));
+  auto r = require_analysis(read_source_file("examples/gridworld_latched.rwd"));
   rewardc::GridWorld world;
   rewardc::AgentConfig config;
   config.arbiter = rewardc::ArbiterKind::nearest_neighbor;
@@ -177,14 +177,17 @@ std::size_t check_tables_match_interpreter(const Model& model, const Decompositi
 TEST_CASE("dynamic modules: reward tables give the interpreter's values on the examples",
           "[dynamic]") {
   for (const char* name :
-       {"gridworld", "gridworld_all", "fruit", "sid", "sid_coupled", "sid_passing", "taxi",
-        "key_door", "robot_battery", "weighted_grid", "fruit_relabel"}) {
+       {"gridworld_latched", "gridworld_all", "fruit", "sid", "sid_coupled", "sid_passing",
+        "taxi", "key_door", "robot_battery", "weighted_grid", "fruit_relabel"}) {
     INFO(name);
     auto r = require_analysis(read_source_file(std::string("examples/") + name + ".rwd"));
     const std::size_t tabulated = check_tables_match_interpreter(r.model, *r.decomposition, 1);
     // Every example's modules read few enough slots to be tabulated.
     CHECK(tabulated == r.decomposition->modules.size());
   }
+  // gridworld.rwd's goals read prev (became): a reward of two observations has no table.
+  auto paid_once = require_analysis(read_source_file("examples/gridworld.rwd"));
+  CHECK(check_tables_match_interpreter(paid_once.model, *paid_once.decomposition, 1) == 0);
   // The fruit modules' tables: eaten[i] alone, two values each.
   auto fruit = require_analysis(read_source_file("examples/fruit.rwd"));
   DynamicModules modules(fruit.model, *fruit.decomposition);

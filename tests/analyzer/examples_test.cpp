@@ -46,7 +46,7 @@ void set(const Model& model, std::vector<std::int32_t>& observation, const std::
 }  // namespace
 
 TEST_CASE("gridworld: layout and rewards") {
-  Model model = load("examples/gridworld.rwd");
+  Model model = load("examples/gridworld_latched.rwd");
   CHECK(model.task == "gridworld");
   REQUIRE(model.slots.size() == 12);
   CHECK(model.slots[0].name == "x");
@@ -72,7 +72,7 @@ TEST_CASE("gridworld: layout and rewards") {
 }
 
 TEST_CASE("gridworld with -D N=3") {
-  Model model = load("examples/gridworld.rwd", {{"N", 3}});
+  Model model = load("examples/gridworld_latched.rwd", {{"N", 3}});
   CHECK(model.slots.size() == 5);
   Evaluator evaluator(model);
   auto observation = lowest(model);

@@ -310,7 +310,7 @@ TEST_CASE("a module pays a step cost on each of its steps, up to its own goal", 
 
 namespace {
 
-// examples/gridworld.rwd with a step cost of `cost`.
+// examples/gridworld_latched.rwd with a step cost of `cost`.
 std::string costly_grid(double cost) {
   return "task gridcost;\n"
          "const N = 10;\n"

@@ -110,7 +110,7 @@ TEST_CASE("analyze: the JSON report's fields", "[analyze]") {
   CHECK(family["states"] == 800);
   CHECK(family["reward_range"] == nlohmann::json::array({0, 0.1}));
   CHECK(family["achievement"] == true);
-  CHECK(family["terms"][0]["line"] == 13);
+  CHECK(family["terms"][0]["line"] == 16);
   CHECK(family["terms"][0]["text"] == "visited[i] / N");
   CHECK(j["monolithic"]["states"] == 409600);
   CHECK(j["arbiter"]["recommended"] == "nearest_neighbor");
@@ -304,5 +304,5 @@ TEST_CASE("analyze: options and their errors", "[analyze]") {
   CHECK(format.exit_code == 2);
   auto stdin_spec = run_rewardc({"analyze", "-"}, read_file(gridworld));
   CHECK(stdin_spec.exit_code == 0);
-  CHECK_THAT(stdin_spec.out, Catch::Contains("(<stdin>:13:28)"));
+  CHECK_THAT(stdin_spec.out, Catch::Contains("(<stdin>:16:28)"));
 }

@@ -103,7 +103,7 @@ std::string runtime_greedy(const std::string& spec_text, const std::string& chec
 }
 
 std::string small_grid_text() {
-  std::string text = read_source_file("examples/gridworld.rwd");
+  std::string text = read_source_file("examples/gridworld_latched.rwd");
   for (const auto& [from, to] :
        {std::pair<std::string, std::string>{"const N = 10;", "const N = 2;"},
         {"const SIZE = 20;", "const SIZE = 5;"}}) {

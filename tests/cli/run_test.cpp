@@ -282,7 +282,7 @@ TEST_CASE("run refuses a checkpoint of another spec, a truncated or a corrupted 
   CHECK(contains(bad.err, "rewardc: error: checkpoint '" + corrupted + "': corrupted"));
 
   const std::string not_one = dir.file("spec.rwd");
-  write_bytes(not_one, rewardc::testing::read_source_file("examples/gridworld.rwd"));
+  write_bytes(not_one, rewardc::testing::read_source_file("examples/gridworld_latched.rwd"));
   CommandResult wrong = run_rewardc(small_grid({"--steps", "100", "--load", not_one}));
   CHECK(wrong.exit_code == 1);
   CHECK(contains(wrong.err, "not a rewardc checkpoint"));

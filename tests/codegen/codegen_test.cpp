@@ -51,7 +51,7 @@ struct Generated {
 };
 
 const Generated generated[] = {
-    {"examples/gridworld.rwd", gen_grid::reward, gen_grid::module_reward, gen_grid::module_count,
+    {"examples/gridworld_latched.rwd", gen_grid::reward, gen_grid::module_reward, gen_grid::module_count,
      gen_grid::slot_count, gen_grid::action_count, gen_grid::layout, gen_grid::module_reward_range},
     {"examples/sid.rwd", gen_sid::reward, gen_sid::module_reward, gen_sid::module_count,
      gen_sid::slot_count, gen_sid::action_count, gen_sid::layout, gen_sid::module_reward_range},
@@ -358,7 +358,7 @@ TEST_CASE("a family is one type; the default configuration follows the analysis"
   CHECK(gen_grid::default_config().arbiter == rewardc::ArbiterKind::nearest_neighbor);
   CHECK(gen_sid::default_config().arbiter == rewardc::ArbiterKind::greatest_mass);
   CHECK(gen_fruit::default_config().learner.kind == rewardc::LearnerKind::sarsa);
-  auto r = require_analysis(read_source_file("examples/gridworld.rwd"));
+  auto r = require_analysis(read_source_file("examples/gridworld_latched.rwd"));
   std::vector<std::int32_t> obs(12, 0);
   obs[0] = 7;
   obs[1] = 11;
@@ -412,7 +412,7 @@ void run_side_by_side(GeneratedAgent& gen, Dynamic& dyn, Env& env_gen, Env& env_
 }  // namespace
 
 TEST_CASE("the generated agent learns bit for bit like the dynamic agent", "[codegen]") {
-  auto grid = require_analysis(read_source_file("examples/gridworld.rwd"));
+  auto grid = require_analysis(read_source_file("examples/gridworld_latched.rwd"));
   for (auto arbiter : {rewardc::ArbiterKind::nearest_neighbor, rewardc::ArbiterKind::greatest_mass,
                        rewardc::ArbiterKind::min_worst_loss}) {
     for (auto learner : {rewardc::LearnerKind::q_learning, rewardc::LearnerKind::sarsa,
@@ -574,7 +574,7 @@ TEST_CASE("a generated agent measures its arbitration exactly as the dynamic age
       CHECK(gen.arbitration_stats().relative_loss > 0);
     }
     DYNAMIC_SECTION("grid world (no penalty possible), arbiter " << static_cast<int>(arbiter)) {
-      auto grid = require_analysis(read_source_file("examples/gridworld.rwd"));
+      auto grid = require_analysis(read_source_file("examples/gridworld_latched.rwd"));
       rewardc::GridWorld env_gen;
       rewardc::GridWorld env_dyn;
       // Figure 1's step size, so that the values grow past the relevance threshold.
@@ -636,7 +636,7 @@ TEST_CASE("a generated agent merges exactly as the dynamic agent does", "[codege
   SECTION("grid world, greatest mass: merges by loss") {
     config.arbiter = rewardc::ArbiterKind::greatest_mass;
     config.learner.alpha = 0.5;
-    auto grid = require_analysis(read_source_file("examples/gridworld.rwd"));
+    auto grid = require_analysis(read_source_file("examples/gridworld_latched.rwd"));
     rewardc::GridWorld env_gen;
     rewardc::GridWorld env_dyn;
     auto gen = gen_grid::make_agent(env_gen.layout(), config);

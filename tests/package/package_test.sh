@@ -78,8 +78,8 @@ case "$step" in
     PYTHONPATH="$module_dir" "$REWARDC_PYTHON" -c "
 import sys, rewardc
 assert rewardc.__file__.startswith('$module_dir/'), rewardc.__file__
-agent = rewardc.Agent('$source_dir/examples/gridworld.rwd', {'N': 3}, alpha=1, epsilon=0.3)
-result = rewardc.train(rewardc.Environment('gridworld', '$source_dir/examples/gridworld.rwd', {'N': 3}), agent, 5000)
+agent = rewardc.Agent('$source_dir/examples/gridworld_latched.rwd', {'N': 3}, alpha=1, epsilon=0.3)
+result = rewardc.train(rewardc.Environment('gridworld', '$source_dir/examples/gridworld_latched.rwd', {'N': 3}), agent, 5000)
 assert result['steps'] == 5000 and result['episodes'] > 0, result
 print('installed module trained', result['episodes'], 'episodes')
 " || fail "the installed Python module did not import and train"

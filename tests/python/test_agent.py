@@ -9,7 +9,7 @@ import pytest
 import rewardc
 from conftest import EXAMPLES, run_cli
 
-GRID = EXAMPLES / "gridworld.rwd"
+GRID = EXAMPLES / "gridworld_latched.rwd"
 FRUIT = EXAMPLES / "fruit.rwd"
 FRUIT_RELABEL = EXAMPLES / "fruit_relabel.rwd"
 

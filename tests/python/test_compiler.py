@@ -30,7 +30,7 @@ def test_analyze_approximate_is_the_json_report(name):
 
 
 def test_analyze_options_reach_the_analysis():
-    spec = EXAMPLES / "gridworld.rwd"
+    spec = EXAMPLES / "gridworld_latched.rwd"
     cli = json.loads(run_cli("analyze", spec, "--format", "json", "--arbiter", "greatest_mass",
                              "-D", "N=3").stdout)
     assert rewardc.analyze(spec, {"N": 3}, arbiter="greatest_mass") == cli
@@ -38,9 +38,9 @@ def test_analyze_options_reach_the_analysis():
 
 
 def test_analyze_text_names_the_source_string():
-    text = (EXAMPLES / "gridworld.rwd").read_text()
+    text = (EXAMPLES / "gridworld_latched.rwd").read_text()
     from_text = rewardc.analyze(text)
-    from_file = rewardc.analyze(EXAMPLES / "gridworld.rwd")
+    from_file = rewardc.analyze(EXAMPLES / "gridworld_latched.rwd")
     assert from_text["modules"] == from_file["modules"]
 
 
@@ -52,7 +52,7 @@ def test_compile_is_the_header(spec):
 
 
 def test_compile_options():
-    spec = EXAMPLES / "gridworld.rwd"
+    spec = EXAMPLES / "gridworld_latched.rwd"
     cli = run_cli("compile", spec, "-o", "-", "--namespace", "grid_agent", "--learner", "sarsa",
                   "--arbiter", "greatest_mass").stdout
     assert rewardc.compile(spec, namespace="grid_agent", learner="sarsa",
@@ -73,17 +73,17 @@ def test_compile_options():
 
 
 def test_check_summarizes_the_spec():
-    info = rewardc.check(EXAMPLES / "gridworld.rwd")
+    info = rewardc.check(EXAMPLES / "gridworld_latched.rwd")
     assert info["task"] == "gridworld"
     assert info["sensors"] == ["x", "y", "visited"]
     assert info["slots"][:3] == ["x", "y", "visited[0]"]
     assert len(info["slots"]) == 12
     assert info["actions"] == ["up", "down", "left", "right"]
-    assert len(rewardc.check(EXAMPLES / "gridworld.rwd", {"N": 3})["slots"]) == 5
+    assert len(rewardc.check(EXAMPLES / "gridworld_latched.rwd", {"N": 3})["slots"]) == 5
 
 
 def test_evaluate_is_eval():
-    spec = EXAMPLES / "gridworld.rwd"
+    spec = EXAMPLES / "gridworld_latched.rwd"
     cli = json.loads(run_cli("eval", spec, "--set", "visited[2]=true", "--set", "x=3",
                              "--action", "left", "--format", "json").stdout)
     got = rewardc.evaluate(spec, {"visited[2]": True, "x": 3}, "left")
@@ -119,7 +119,7 @@ def test_evaluate_enumerations_by_name():
 
 
 def test_evaluate_bad_observations():
-    spec = EXAMPLES / "gridworld.rwd"
+    spec = EXAMPLES / "gridworld_latched.rwd"
     with pytest.raises(ValueError, match="unknown sensor 'visted'.*did you mean 'visited'"):
         rewardc.evaluate(spec, {"visted": True})
     with pytest.raises(ValueError, match="x=99"):
@@ -207,22 +207,22 @@ def test_missing_file_and_bad_arguments(tmp_path):
     with pytest.raises(TypeError, match="spec"):
         rewardc.check(42)
     with pytest.raises(TypeError, match="defines"):
-        rewardc.check(EXAMPLES / "gridworld.rwd", [("N", 3)])
+        rewardc.check(EXAMPLES / "gridworld_latched.rwd", [("N", 3)])
     with pytest.raises(TypeError, match="defines\\['N'\\]"):
-        rewardc.check(EXAMPLES / "gridworld.rwd", {"N": "three"})
+        rewardc.check(EXAMPLES / "gridworld_latched.rwd", {"N": "three"})
     with pytest.raises(rewardc.SpecError, match="NOPE"):
-        rewardc.check(EXAMPLES / "gridworld.rwd", {"NOPE": 3})
+        rewardc.check(EXAMPLES / "gridworld_latched.rwd", {"NOPE": 3})
     with pytest.raises(ValueError, match="arbiter nearest: expected nearest_neighbor, greatest_mass or min_worst_loss"):
-        rewardc.analyze(EXAMPLES / "gridworld.rwd", arbiter="nearest")
+        rewardc.analyze(EXAMPLES / "gridworld_latched.rwd", arbiter="nearest")
     with pytest.raises(ValueError, match="seed -1: expected an int in 0 .. 2\\^64 - 1"):
-        rewardc.analyze(EXAMPLES / "gridworld.rwd", seed=-1)
+        rewardc.analyze(EXAMPLES / "gridworld_latched.rwd", seed=-1)
     with pytest.raises(ValueError, match="max_states -4: expected an int in 0 .. 2\\^64 - 1"):
-        rewardc.compile(EXAMPLES / "gridworld.rwd", max_states=-4)
+        rewardc.compile(EXAMPLES / "gridworld_latched.rwd", max_states=-4)
     with pytest.raises(TypeError, match="max_states: '8' is not an int"):
-        rewardc.analyze(EXAMPLES / "gridworld.rwd", max_states="8")
+        rewardc.analyze(EXAMPLES / "gridworld_latched.rwd", max_states="8")
     with pytest.raises(ValueError, match="max_states 3: expected a power of two"):
-        rewardc.analyze(EXAMPLES / "gridworld.rwd", max_states=3)
+        rewardc.analyze(EXAMPLES / "gridworld_latched.rwd", max_states=3)
     with pytest.raises(ValueError, match="fit_weights needs approximate"):
-        rewardc.analyze(EXAMPLES / "gridworld.rwd", fit_weights=["2:x=1"])
+        rewardc.analyze(EXAMPLES / "gridworld_latched.rwd", fit_weights=["2:x=1"])
     with pytest.raises(ValueError, match="fit_weights 0:x=1: the weight '0' is not a positive"):
-        rewardc.analyze(EXAMPLES / "gridworld.rwd", approximate=True, fit_weights=["0:x=1"])
+        rewardc.analyze(EXAMPLES / "gridworld_latched.rwd", approximate=True, fit_weights=["0:x=1"])

@@ -1,4 +1,4 @@
-// The grid world: its layout against examples/gridworld.rwd, moves, goals, rewards, ends.
+// The grid world: its layout against examples/gridworld_latched.rwd, moves, goals, rewards, ends.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -25,15 +25,15 @@ using namespace rewardc::testing::grid_moves;
 
 TEST_CASE("gridworld: the layout is the spec's, slot for slot") {
   GridWorld env;
-  rewardc::testing::require_matches_spec(env, load_example("examples/gridworld.rwd"));
+  rewardc::testing::require_matches_spec(env, load_example("examples/gridworld_latched.rwd"));
   CHECK(env.layout()[2].name == "visited[0]");
 
   GridWorld small(GridWorldConfig{5, 3, 50});
   rewardc::testing::require_matches_spec(
-      small, load_example("examples/gridworld.rwd", {{"N", 3}, {"SIZE", 5}}));
+      small, load_example("examples/gridworld_latched.rwd", {{"N", 3}, {"SIZE", 5}}));
   // A differently sized world does not match the default spec.
   CHECK(rewardc::layout_mismatch(
-      rewardc::testing::layout_of(load_example("examples/gridworld.rwd")), small.layout()));
+      rewardc::testing::layout_of(load_example("examples/gridworld_latched.rwd")), small.layout()));
 }
 
 TEST_CASE("gridworld: up is y + 1, down y - 1, left x - 1, right x + 1") {
@@ -223,7 +223,7 @@ TEST_CASE("gridworld: the same seed gives the same trajectory, different seeds d
 }
 
 TEST_CASE("gridworld: the reward is the spec's achievement reward, goal by goal") {
-  const auto model = load_example("examples/gridworld.rwd", {{"N", 3}, {"SIZE", 5}});
+  const auto model = load_example("examples/gridworld_latched.rwd", {{"N", 3}, {"SIZE", 5}});
   rewardc::analyzer::Evaluator evaluator(model);
   GridWorld env(GridWorldConfig{5, 3, 300});
   Rng actions(3);
