@@ -43,7 +43,7 @@ section() {
 section "rewardc analyze: the decomposition the compiler proves (docs/report.md)"
 show "rewardc analyze examples/gridworld.rwd"
 show "rewardc analyze examples/sid.rwd | head -1"
-show "rewardc analyze examples/sid.rwd | grep -E '^(arbiter|verified)'"
+show "rewardc analyze examples/sid.rwd | grep -E '^(arbiter|checked|tested)'"
 show "rewardc analyze examples/gridworld.rwd -D N=100000 | head -1"
 
 section "rewardc compile: the specialized agent as one C++ header (docs/codegen.md)"
@@ -62,7 +62,7 @@ show "rewardc run examples/sid.rwd -D c_light=0 --env sid --arbiter nearest_neig
 
 section "rewardc check and eval: the front end and the reference evaluator"
 show "rewardc check examples/sid.rwd"
-show "rewardc eval examples/gridworld.rwd --set 'visited[2]=true' --set 'visited[7]=true'"
+show "rewardc eval examples/gridworld.rwd --set 'visited[2]=true' --set 'visited[7]=true' --prev 'visited[7]=false'"
 show "rewardc eval examples/sid.rwd --set 'road[0][0]=true' --set 'obst[0][0]=small' --set light=green --action forward"
 
 section "Errors: located, with the source line and a caret (exit status 1; usage errors 2)"

@@ -178,16 +178,19 @@ TEST_CASE("dynamic modules: reward tables give the interpreter's values on the e
           "[dynamic]") {
   for (const char* name :
        {"gridworld_latched", "gridworld_all", "fruit", "sid", "sid_coupled", "sid_passing",
-        "taxi", "key_door", "robot_battery", "weighted_grid", "fruit_relabel"}) {
+        "taxi", "key_door", "robot_battery", "fruit_relabel"}) {
     INFO(name);
     auto r = require_analysis(read_source_file(std::string("examples/") + name + ".rwd"));
     const std::size_t tabulated = check_tables_match_interpreter(r.model, *r.decomposition, 1);
     // Every example's modules read few enough slots to be tabulated.
     CHECK(tabulated == r.decomposition->modules.size());
   }
-  // gridworld.rwd's goals read prev (became): a reward of two observations has no table.
-  auto paid_once = require_analysis(read_source_file("examples/gridworld.rwd"));
-  CHECK(check_tables_match_interpreter(paid_once.model, *paid_once.decomposition, 1) == 0);
+  // The goals of these read prev (became): a reward of two observations has no table.
+  for (const char* name : {"gridworld", "weighted_grid", "gridworld_step_cost", "fruit_step_cost"}) {
+    INFO(name);
+    auto paid_once = require_analysis(read_source_file(std::string("examples/") + name + ".rwd"));
+    CHECK(check_tables_match_interpreter(paid_once.model, *paid_once.decomposition, 1) == 0);
+  }
   // The fruit modules' tables: eaten[i] alone, two values each.
   auto fruit = require_analysis(read_source_file("examples/fruit.rwd"));
   DynamicModules modules(fruit.model, *fruit.decomposition);

@@ -184,11 +184,14 @@ TEST_CASE("weighted grid: one family whose members are worth W[i] / TOTAL") {
   Model model = load("examples/weighted_grid.rwd");
   REQUIRE(model.slots.size() == 12);
   Evaluator evaluator(model);
+  // Each goal pays its worth once, on the transition that reaches it.
+  const auto before = lowest(model);
   auto observation = lowest(model);
   set(model, observation, "visited[0]", "true");
-  CHECK(evaluator.reward(observation, 0) == 1.0 / 30);
+  CHECK(evaluator.reward(observation, 0, before) == 1.0 / 30);
+  CHECK(evaluator.reward(observation, 0) == 0);
   set(model, observation, "visited[9]", "true");
-  CHECK(evaluator.reward(observation, 0) == Approx(6.0 / 30));
+  CHECK(evaluator.reward(observation, 0, before) == Approx(6.0 / 30));
   auto analysis = analyze_example("examples/weighted_grid.rwd");
   const Decomposition& d = *analysis.decomposition;
   REQUIRE(d.families.size() == 1);
@@ -202,7 +205,7 @@ TEST_CASE("weighted grid: one family whose members are worth W[i] / TOTAL") {
   Evaluator equal_evaluator(equal);
   auto equal_observation = lowest(equal);
   set(equal, equal_observation, "visited[4]", "true");
-  CHECK(equal_evaluator.reward(equal_observation, 0) == 0.1);
+  CHECK(equal_evaluator.reward(equal_observation, 0, lowest(equal)) == 0.1);
 }
 
 TEST_CASE("key and door: keys are a weighted family, the all-doors bonus one module") {
