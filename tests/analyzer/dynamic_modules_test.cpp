@@ -177,8 +177,8 @@ std::size_t check_tables_match_interpreter(const Model& model, const Decompositi
 TEST_CASE("dynamic modules: reward tables give the interpreter's values on the examples",
           "[dynamic]") {
   for (const char* name :
-       {"gridworld_latched", "gridworld_all", "fruit", "sid", "sid_coupled", "sid_passing",
-        "taxi", "key_door", "robot_battery", "fruit_relabel"}) {
+       {"gridworld_latched", "gridworld_all", "sid", "sid_coupled", "sid_passing", "taxi",
+        "key_door", "robot_battery"}) {
     INFO(name);
     auto r = require_analysis(read_source_file(std::string("examples/") + name + ".rwd"));
     const std::size_t tabulated = check_tables_match_interpreter(r.model, *r.decomposition, 1);
@@ -186,14 +186,20 @@ TEST_CASE("dynamic modules: reward tables give the interpreter's values on the e
     CHECK(tabulated == r.decomposition->modules.size());
   }
   // The goals of these read prev (became): a reward of two observations has no table.
-  for (const char* name : {"gridworld", "weighted_grid", "gridworld_step_cost", "fruit_step_cost"}) {
+  for (const char* name : {"gridworld", "weighted_grid", "gridworld_step_cost", "fruit",
+                           "fruit_step_cost", "fruit_relabel"}) {
     INFO(name);
     auto paid_once = require_analysis(read_source_file(std::string("examples/") + name + ".rwd"));
     CHECK(check_tables_match_interpreter(paid_once.model, *paid_once.decomposition, 1) == 0);
   }
-  // The fruit modules' tables: eaten[i] alone, two values each.
-  auto fruit = require_analysis(read_source_file("examples/fruit.rwd"));
+  // The fruit modules' tables (the latched form): eaten[i] alone, two values each.
+  auto fruit = require_analysis(
+      "task fruit_latched;\nsensor x : 0 .. 9 depends on x;\nsensor y : 0 .. 9 depends on y;\n"
+      "sensor present[i : 10] : bool depends on present[i];\n"
+      "sensor eaten[i : 10] : bool latched depends on x, y, present[i];\n"
+      "action up, down, left, right;\nreward = sum(i : 0 .. 9) eaten[i];\n");
   DynamicModules modules(fruit.model, *fruit.decomposition);
+  CHECK(modules.reward_tabulated(4));
   std::vector<std::int32_t> obs(22, 0);
   CHECK(modules.reward(0, 4, obs, 0) == 0.0);
   obs[12 + 4] = 1;

@@ -140,9 +140,12 @@ TEST_CASE("fruit: layout and rewards") {
   CHECK(evaluator.reward(observation, 0) == 0);
   set(model, observation, "present[3]", "true");
   CHECK(evaluator.reward(observation, 0) == 0);
+  const auto before = observation;
   set(model, observation, "eaten[3]", "true");
   set(model, observation, "eaten[9]", "true");
-  CHECK(evaluator.reward(observation, 1) == 2);
+  // Each fruit pays once, on the transition that eats it.
+  CHECK(evaluator.reward(observation, 1, before) == 2);
+  CHECK(evaluator.reward(observation, 1) == 0);
 }
 
 namespace {

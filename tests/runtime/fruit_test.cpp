@@ -203,7 +203,7 @@ TEST_CASE("fruit: the same seed gives the same trajectory, different seeds diffe
   CHECK_FALSE(a.observations.front() == c.observations.front());
 }
 
-TEST_CASE("fruit: the reward is the spec's achievement reward, fruit by fruit") {
+TEST_CASE("fruit: the reward is the spec's, paid once per fruit, transition by transition") {
   const auto model = load_example("examples/fruit.rwd");
   rewardc::analyzer::Evaluator evaluator(model);
   FruitWorld env;
@@ -222,13 +222,11 @@ TEST_CASE("fruit: the reward is the spec's achievement reward, fruit by fruit") 
         newly += after[12 + f] - before[12 + f];
       }
       REQUIRE(t.rewards[i] == newly);
-      REQUIRE(evaluator.reward(after, t.actions[i]) - evaluator.reward(before, t.actions[i]) ==
-              t.rewards[i]);
+      // The spec pays what the environment pays, on the same transition (became).
+      REQUIRE(evaluator.reward(after, t.actions[i], before) == t.rewards[i]);
       paid += t.rewards[i];
     }
-    if (t.terminated.back()) {
-      CHECK(evaluator.reward(t.observations.back(), 0) == 5);
-    } else {
+    if (!t.terminated.back()) {
       CHECK(t.rewards.size() == 300);
     }
   }

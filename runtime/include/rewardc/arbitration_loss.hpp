@@ -17,7 +17,8 @@ namespace rewardc {
 // that one threshold means the same for a spec of any scale.
 struct ModuleScale {
   double reward = 0;  // max |r| over the module's reward range: the most one step pays it
-  double value = 0;   // reward / (1 - gamma): the most its value can be, in either sign
+  double value = 0;   // reward / (1 - gamma) (reward for an achievement paid once): the most
+                      // its value can be, in either sign
 };
 
 // The paper's relevance: a module takes part in a state when some value of its row there

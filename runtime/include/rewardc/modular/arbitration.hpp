@@ -54,7 +54,10 @@ class Arbitration {
       for (const ModuleRef& ref : core.refs) {
         const RewardRange r = core.modules.reward_range(ref.group, ref.member);
         const double bound = std::max(std::fabs(r.low), std::fabs(r.high));
-        scales_.push_back({bound, bound / (1.0 - gamma)});
+        // An achievement paid once is worth at most its one payment; any other module may
+        // be paid its bound on every step.
+        const bool once = ref.achievement_slot >= 0 && core.pays_once(ref.group);
+        scales_.push_back({bound, once ? bound : bound / (1.0 - gamma)});
         total.low += r.low;
         total.high += r.high;
       }
