@@ -194,6 +194,29 @@ TEST_CASE("run learns the grid world: the greedy policy reaches every goal soone
   CHECK(j["achievements"][0]["last_tenth_goals_reached"] == 2.0);
 }
 
+TEST_CASE("run: a goal paid once (became) is the environment's return, and it rises") {
+  // gridworld.rwd pays each goal 1/N once, as the environment does: the two returns agree on
+  // every row. With a step cost the spec's return rises as the episodes shorten (the latched
+  // form, gridworld_latched.rwd, pays more the longer an episode lasts).
+  nlohmann::json j = run_json({"run", source_path("examples/gridworld.rwd"), "--env", "gridworld",
+                               "-D", "N=3", "-D", "SIZE=6", "--steps", "20000", "--seed", "2",
+                               "--no-progress"});
+  for (const nlohmann::json& row : j["training"]["curve"]) {
+    CHECK(row["mean_spec_return"].get<double>() ==
+          Approx(row["mean_environment_return"].get<double>()));
+  }
+  CHECK(j["evaluation"]["after"]["mean_spec_return"] == Approx(1.0));
+  nlohmann::json cost = run_json({"run", source_path("examples/gridworld_step_cost.rwd"), "--env",
+                                  "gridworld", "-D", "N=3", "-D", "SIZE=6", "--steps", "20000",
+                                  "--seed", "2", "--no-progress"});
+  const nlohmann::json& curve = cost["training"]["curve"];
+  CHECK(curve.back()["mean_spec_return"].get<double>() >
+        curve.front()["mean_spec_return"].get<double>());
+  CHECK(cost["evaluation"]["after"]["mean_spec_return"].get<double>() >
+        cost["evaluation"]["before"]["mean_spec_return"].get<double>());
+  CHECK(cost["evaluation"]["after"]["terminated_rate"] == 1.0);
+}
+
 TEST_CASE("run: the same seed gives the same output, byte for byte, another seed differs") {
   for (const auto& args :
        {small_grid({"--steps", "3000", "--format", "json"}),
