@@ -66,29 +66,28 @@ int run_eval(const EvalOptions& options) {
     nlohmann::ordered_json out;
     out["task"] = model->task;
     out["action"] = model->actions[static_cast<std::size_t>(action)].name;
-    nlohmann::ordered_json sensors = nlohmann::ordered_json::object();
-    for (std::size_t s = 0; s < model->slots.size(); ++s) {
-      const analyzer::Slot& slot = model->slots[s];
-      switch (slot.domain.kind) {
+    // A slot's value as JSON: bools as bools, integers as numbers, members by name.
+    auto value_json = [&](std::size_t s, std::int32_t value) -> nlohmann::ordered_json {
+      switch (model->slots[s].domain.kind) {
         case analyzer::DomainKind::boolean:
-          sensors[slot.name] = observation[s] != 0;
-          break;
+          return value != 0;
         case analyzer::DomainKind::integer:
-          sensors[slot.name] = observation[s];
-          break;
+          return value;
         case analyzer::DomainKind::enumeration:
-          sensors[slot.name] =
-              model->format_value(static_cast<analyzer::SlotId>(s), observation[s]);
           break;
       }
+      return model->format_value(static_cast<analyzer::SlotId>(s), value);
+    };
+    nlohmann::ordered_json sensors = nlohmann::ordered_json::object();
+    for (std::size_t s = 0; s < model->slots.size(); ++s) {
+      sensors[model->slots[s].name] = value_json(s, observation[s]);
     }
     out["observation"] = sensors;
     if (!options.previous.empty()) {
       nlohmann::ordered_json before = nlohmann::ordered_json::object();
       for (std::size_t s = 0; s < model->slots.size(); ++s) {
         if (previous[s] != observation[s]) {
-          before[model->slots[s].name] =
-              model->format_value(static_cast<analyzer::SlotId>(s), previous[s]);
+          before[model->slots[s].name] = value_json(s, previous[s]);
         }
       }
       out["previous_differs"] = before;

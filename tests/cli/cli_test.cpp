@@ -115,9 +115,10 @@ TEST_CASE("eval prints the reward; unset sensors take their lowest value") {
       {"eval", sid, "--set", "road[0][0]=true", "--set", "obst[0][0]=small", "--set", "light=red"});
   CHECK(sid_result.exit_code == 0);
   CHECK(sid_result.out == "-24\n");
-  // An array name sets every element.
-  auto all = run_rewardc({"eval", fruit, "--set", "eaten=true"});
+  // An array name sets every element; fruit pays each fruit once, on the step that eats it.
+  auto all = run_rewardc({"eval", fruit, "--set", "eaten=true", "--prev", "eaten=false"});
   CHECK(all.out == "10\n");
+  CHECK(run_rewardc({"eval", fruit, "--set", "eaten=true"}).out == "0\n");
 }
 
 TEST_CASE("eval --action and a reward that reads it") {
@@ -140,7 +141,7 @@ TEST_CASE("eval --prev sets the observation before the transition") {
   CHECK(run_rewardc({"eval", "-", "--set", "x=3", "--prev", "x=1"}, spec).out == "2\n");
   auto json = nlohmann::json::parse(
       run_rewardc({"eval", "-", "--set", "x=3", "--prev", "x=1", "--format", "json"}, spec).out);
-  CHECK(json["previous_differs"]["x"] == "1");
+  CHECK(json["previous_differs"]["x"] == 1);
   CHECK(json["reward"] == 2.0);
   auto bad = run_rewardc({"eval", "-", "--prev", "y=1"}, spec);
   CHECK(bad.exit_code == 2);
