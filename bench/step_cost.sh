@@ -1,15 +1,19 @@
 #!/usr/bin/env bash
-# Issue 30's step-cost matrix: examples/gridworld_latched.rwd with `- C` added to its reward, trained by
+# The step-cost matrix: a grid-world spec with `- C` added to its reward, trained by
 # `rewardc run --env gridworld --steps 300000` for C in {0, 0.01, 0.1, 1}, under nearest
 # neighbor and greatest mass, at the defaults and at --alpha 1 --epsilon 0.3, seeds 1-5. Prints
 # one line per configuration: the greedy episode's length after training on each seed (1000,
 # the step cap, where it reaches not every goal), and the mean over the seeds against C = 0's.
 #
-#   bench/step_cost.sh [path/to/rewardc]    (default: build/driver/rewardc)
+#   bench/step_cost.sh [path/to/rewardc [spec]]
+#
+# rewardc defaults to build/driver/rewardc, the spec to examples/gridworld.rwd (each goal paid
+# once); examples/gridworld_latched.rwd is the paper's latched form.
 set -euo pipefail
 
 root=$(cd "$(dirname "$0")/.." && pwd)
 rewardc=${1:-$root/build/driver/rewardc}
+spec=${2:-$root/examples/gridworld.rwd}
 if [[ ! -x $rewardc ]]; then
   echo "step_cost.sh: no rewardc at $rewardc (build it, or pass its path)" >&2
   exit 2
@@ -19,7 +23,7 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
 for cost in 0 0.01 0.1 1; do
-  sed "s|^reward = \(.*\);|reward = \1 - $cost;|" "$root/examples/gridworld_latched.rwd" > "$work/cost_$cost.rwd"
+  sed "s|^reward = \(.*\);|reward = \1 - $cost;|" "$spec" > "$work/cost_$cost.rwd"
 done
 
 printf '%-17s %-26s %-5s %-34s %s\n' arbiter settings cost "greedy length, seeds 1-5" \
