@@ -1,8 +1,8 @@
 // Training speed on the grid world (N = 10, SIZE = 20), the goals of issues 4 and 5: the
 // dynamic agent, a hand-instantiated ModularAgent, the agent `rewardc compile` generates from
-// examples/gridworld_latched.rwd and a hand-written reference loop, side by side in one run; and what
-// the arbitration statistics (issue 15) cost when on, there and on SID; and issue 16's
-// Hybrid Reward Architecture configuration on the fruit world, generated and dynamic.
+// examples/gridworld_latched.rwd and a hand-written reference loop, side by side in one run; and
+// what the arbitration statistics (issue 15) cost when on, there and on SID; and issue 16's Hybrid
+// Reward Architecture configuration on the fruit world, generated and dynamic.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>

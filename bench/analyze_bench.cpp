@@ -51,7 +51,8 @@ void BM_front_end(benchmark::State& state) {
 // The text report of an analysis made once beforehand. Its length is reported too: one
 // family, so it must not grow with N.
 void BM_report_text(benchmark::State& state) {
-  const bench::SpecAnalysis analysis = bench::analyze_example("gridworld_latched.rwd", goals(state));
+  const bench::SpecAnalysis analysis =
+      bench::analyze_example("gridworld_latched.rwd", goals(state));
   std::string text;
   for (auto _ : state) {
     text = analyzer::report_text(analysis.model, analysis.decomposition, analysis.source);

@@ -148,8 +148,8 @@ inline auto kw(const char* word) {
 inline const auto keyword =
     x3::lexeme[(x3::lit("task") | "const" | "sensor" | "action" | "let" | "reward" | "bool" |
                 "static" | "latched" | "depends" | "on" | "if" | "then" | "elif" | "else" | "sum" |
-                "and" | "or" | "not" | "true" | "false" | "min" | "max" | "abs" | "all" | "any" | "terminates" | "prev" |
-                "became") >>
+                "and" | "or" | "not" | "true" | "false" | "min" | "max" | "abs" | "all" | "any" |
+                "terminates" | "prev" | "became") >>
                !word_char];
 
 // X3 neither propagates attributes nor calls on_success with them in a rule whose right-hand

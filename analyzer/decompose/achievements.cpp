@@ -17,10 +17,11 @@ constexpr std::size_t max_static_slots = 12;
 }  // namespace
 
 // c * [s], c > 0, over a latched bool s: zero while s is false, c once it is true, whatever
-// the action; or c * became(s), paid once (below). Or, with static slots P beside s (constant within an episode: `present[i] *
-// visited[i]`), zero while s is false and c(P) >= 0 once it is true, whatever the action, with
-// c(P) > 0 for some P: within an episode P does not change, so after s the module's reward is
-// the same on every step whatever the agent does, and it has nothing left to decide.
+// the action; or c * became(s), paid once (below). Or, with static slots P beside s (constant
+// within an episode: `present[i] * visited[i]`), zero while s is false and c(P) >= 0 once it is
+// true, whatever the action, with c(P) > 0 for some P: within an episode P does not change, so
+// after s the module's reward is the same on every step whatever the agent does, and it has nothing
+// left to decide.
 void Decomposer::find_achievement(Module& m) {
   std::optional<SlotId> latched;
   std::vector<SlotId> fixed;
@@ -75,8 +76,7 @@ void Decomposer::find_achievement(Module& m) {
       const double after = once ? value(1, 1, a) : 0.0;
       lowest_[i] = 0;
       // Without static slots the goal must pay (c > 0); with them some P may pay nothing.
-      if (off != 0 || after != 0 || !(on >= 0) || (fixed.empty() && !(on > 0)) ||
-          (c && *c != on)) {
+      if (off != 0 || after != 0 || !(on >= 0) || (fixed.empty() && !(on > 0)) || (c && *c != on)) {
         shaped = false;
         break;
       }

@@ -124,8 +124,7 @@ std::optional<ApproximateSplit> fit_split(const Model& model, const Decompositio
   const Module& m = exact.modules[static_cast<std::size_t>(index)];
   // A module over the transition (prev, became) is a function of two observations, which a
   // fit over the states reached does not see: it is left as it is.
-  if (m.reward_slots.size() < 2 || m.family >= 0 || m.reads_action ||
-      !m.previous_slots.empty()) {
+  if (m.reward_slots.size() < 2 || m.family >= 0 || m.reads_action || !m.previous_slots.empty()) {
     return std::nullopt;
   }
   Parts parts = choose_parts(exact, m);

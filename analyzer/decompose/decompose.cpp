@@ -152,8 +152,8 @@ std::vector<Module> Decomposer::split_group(const Group& g) {
   std::vector<Module> modules;
   // A group over one slot has nothing to split; the enumeration still found its support.
   SplitMethod method = g.slots.size() == 1 ? SplitMethod::syntactic
-                       : transition         ? SplitMethod::transition
-                                            : s.method;
+                       : transition        ? SplitMethod::transition
+                                           : s.method;
   if (!transition && !choose_pins(g, s.components)) {
     // At every pin value tried some piece could not be shown finite (pieces are real states,
     // so only an interval enclosure that cannot follow a guard gets here): the

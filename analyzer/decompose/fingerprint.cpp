@@ -97,7 +97,7 @@ std::uint64_t fingerprint(const Model& model, const Decomposition& decomposition
   // A declared end decides what relabelled updates bootstrap on.
   if (model.termination_kind != Model::Termination::undeclared) {
     h.text(model.termination_kind == Model::Termination::never ? "terminates never"
-                                                                : "terminates when");
+                                                               : "terminates when");
     h.u64(model.termination_slots.size());
     for (SlotId slot : model.termination_slots) {
       h.i64(slot);

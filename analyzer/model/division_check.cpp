@@ -138,8 +138,7 @@ std::string Resolver::describe_reads(const std::vector<SlotId>& slots, bool uses
   return text;
 }
 
-void Resolver::check_divisor(ExprId division_id,
-                             std::vector<std::pair<ExprId, bool>> conditions) {
+void Resolver::check_divisor(ExprId division_id, std::vector<std::pair<ExprId, bool>> conditions) {
   const Node& division = model_.node(division_id);
   ExprId divisor = division.operands[1];
   // At the operator, through the divisor as written here (a let's value is written elsewhere).
@@ -148,9 +147,10 @@ void Resolver::check_divisor(ExprId division_id,
   // twice the values, and a guard over two could hold on pairs it never tries: such a divisor
   // is refused and such a guard counts for nothing (which can only refuse more).
   if ((reads(divisor) & reads_previous) != 0) {
-    diagnostics_.error(where, "a divisor may not read 'prev' or 'became': the check that it is "
-                              "never zero covers one observation; divide by a value of the "
-                              "observation reached, or multiply instead");
+    diagnostics_.error(where,
+                       "a divisor may not read 'prev' or 'became': the check that it is "
+                       "never zero covers one observation; divide by a value of the "
+                       "observation reached, or multiply instead");
     return;
   }
   std::erase_if(conditions, [&](const std::pair<ExprId, bool>& condition) {

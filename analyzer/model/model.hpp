@@ -139,7 +139,7 @@ enum class Op : std::uint8_t {
   sum,  // index = binder; operands = body; adds the body's values for low .. high in order
   all,  // index = binder; operands = bool body; true when it is true for every value (empty: true)
   any,  // index = binder; operands = bool body; true when it is true for some value (empty: false)
-  element,  // index = const array; operands = the index expression (reads no slot)
+  element,   // index = const array; operands = the index expression (reads no slot)
   previous,  // operands = an expression over sensors, read on the previous observation (on an
              // episode's first observation, which has none, on that observation itself)
 };

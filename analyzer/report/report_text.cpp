@@ -355,7 +355,7 @@ std::string report_text(const Model& model, const Decomposition& d,
     }
     out += fmt::format("  {:<9} {} .. {}{}, {} ({})\n", "reward", v.reward_low, v.reward_high,
                        members, sign_text(v.sign),
-                       split != nullptr                             ? "the fitted table's values"
+                       split != nullptr ? "the fitted table's values"
                        : m.range_method == RangeMethod::enumeration && !m.previous_slots.empty()
                            ? "exact over every pair of previous and reached values, reachable "
                              "or not, by enumeration"
@@ -369,9 +369,10 @@ std::string report_text(const Model& model, const Decomposition& d,
                        [&](const SensorUse& u) { return u.slot == m.achievement_slot; }) -
           m.sensors.begin())];
       out += m.achievement_pays_once
-                 ? fmt::format("  {:<9} achievement, paid once: its episode ends when {} becomes "
-                               "true, the one transition that pays it\n",
-                               "kind", slot)
+                 ? fmt::format(
+                       "  {:<9} achievement, paid once: its episode ends when {} becomes "
+                       "true, the one transition that pays it\n",
+                       "kind", slot)
                  : fmt::format("  {:<9} achievement: its episode ends when {} becomes true\n",
                                "kind", slot);
     } else if (!m.achievement_refusal.empty()) {

@@ -1,6 +1,6 @@
 // Figure 1's modular agent for any N: the runtime's ModularAgent over analyzer::DynamicModules,
-// the decomposition of examples/gridworld_latched.rwd with -D N interpreted. It learns bit for bit as
-// the generated agent does (tests/codegen; the experiments' smoke test checks it again here).
+// the decomposition of examples/gridworld_latched.rwd with -D N interpreted. It learns bit for bit
+// as the generated agent does (tests/codegen; the experiments' smoke test checks it again here).
 #include <mutex>
 #include <optional>
 #include <stdexcept>

@@ -188,9 +188,8 @@ class PythonAgent {
     if (!previous.is_none()) {
       read_observation(previous, layout_, before, "previous");
     }
-    return evaluator_->reward(scratch_,
-                              action_argument(action, agent_->action_count(), action_names()),
-                              before) +
+    return evaluator_->reward(
+               scratch_, action_argument(action, agent_->action_count(), action_names()), before) +
            0.0;
   }
 
@@ -492,8 +491,7 @@ void bind_agent(py::module_& m) {
       .def_property_readonly("seed", &PythonAgent::seed)
       .def_property_readonly("in_episode", &PythonAgent::in_episode)
       .def_property_readonly(
-          "reads_previous",
-          [](const PythonAgent& a) { return a.reads_previous(); },
+          "reads_previous", [](const PythonAgent& a) { return a.reads_previous(); },
           "Whether the spec's reward reads the observation before a transition (prev, "
           "became): spec_reward then needs it.")
       .def_property_readonly("task", &PythonAgent::task)

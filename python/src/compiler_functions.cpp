@@ -77,8 +77,8 @@ void read_values(const analyzer::Model& model, py::handle given, std::vector<std
   if (py::isinstance<py::dict>(given)) {
     for (auto [key, value] : py::reinterpret_borrow<py::dict>(given)) {
       if (!py::isinstance<py::str>(key)) {
-        throw py::type_error(fmt::format(
-            "{}: the keys are sensor names, such as 'x' or 'visited[2]'", what));
+        throw py::type_error(
+            fmt::format("{}: the keys are sensor names, such as 'x' or 'visited[2]'", what));
       }
       assign(model, key.cast<std::string>(), value, obs);
     }

@@ -817,8 +817,7 @@ TEST_CASE("relabelling: one static slot that nothing else the module sees evolve
       "sensor v : bool latched depends on x;\n";
   CHECK(relabel(fruit + "reward = p * v;\n") == "p");
   CHECK(relabel("sensor x : 0 .. 3 depends on x;\nsensor p : 0 .. 2 static;\n"
-                "sensor v : bool latched depends on x, p;\nreward = v;\n") ==
-        "no: v depends on p");
+                "sensor v : bool latched depends on x, p;\nreward = v;\n") == "no: v depends on p");
   CHECK(relabel("sensor x : 0 .. 3 depends on x;\nsensor p : bool static;\n"
                 "sensor v : bool latched depends on x, p;\nreward = p * v;\n") ==
         "no: v depends on p");
@@ -840,8 +839,7 @@ TEST_CASE("relabelling: one static slot that nothing else the module sees evolve
   CHECK(plain.decomposition->modules.at(0).relabel_refusal.empty());
 }
 
-TEST_CASE("relabelling in a family: every member relabels its own static slot",
-          "[decompose]") {
+TEST_CASE("relabelling in a family: every member relabels its own static slot", "[decompose]") {
   auto r = require_analysis(std::string(header) +
                             "sensor x : 0 .. 3 depends on x;\nsensor p[i : 3] : bool static;\n"
                             "sensor v[i : 3] : bool latched depends on x;\n"
@@ -960,8 +958,7 @@ TEST_CASE("the reward reads prev only where the spec says so", "[decompose]") {
   CHECK(r.decomposition->modules[0].previous_slots == std::vector<SlotId>{0});
   CHECK(r.decomposition->modules[1].previous_slots.empty());
   CHECK(r.decomposition->modules[1].split == SplitMethod::syntactic);
-  auto plain = require_analysis(
-      "task plain;\nsensor a : bool latched;\naction go;\nreward = a;\n");
+  auto plain = require_analysis("task plain;\nsensor a : bool latched;\naction go;\nreward = a;\n");
   CHECK_FALSE(plain.model.reads_previous);
   CHECK_FALSE(plain.decomposition->verification_over_transitions);
 }

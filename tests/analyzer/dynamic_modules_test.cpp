@@ -176,9 +176,8 @@ std::size_t check_tables_match_interpreter(const Model& model, const Decompositi
 
 TEST_CASE("dynamic modules: reward tables give the interpreter's values on the examples",
           "[dynamic]") {
-  for (const char* name :
-       {"gridworld_latched", "gridworld_all", "sid", "sid_coupled", "sid_passing", "taxi",
-        "key_door", "robot_battery"}) {
+  for (const char* name : {"gridworld_latched", "gridworld_all", "sid", "sid_coupled",
+                           "sid_passing", "taxi", "key_door", "robot_battery"}) {
     INFO(name);
     auto r = require_analysis(read_source_file(std::string("examples/") + name + ".rwd"));
     const std::size_t tabulated = check_tables_match_interpreter(r.model, *r.decomposition, 1);

@@ -198,17 +198,17 @@ TEST_CASE("run: a goal paid once (became) is the environment's return, and it ri
   // gridworld.rwd pays each goal 1/N once, as the environment does: the two returns agree on
   // every row. With a step cost the spec's return rises as the episodes shorten (the latched
   // form, gridworld_latched.rwd, pays more the longer an episode lasts).
-  nlohmann::json j = run_json({"run", source_path("examples/gridworld.rwd"), "--env", "gridworld",
-                               "-D", "N=3", "-D", "SIZE=6", "--steps", "20000", "--seed", "2",
-                               "--no-progress"});
+  nlohmann::json j =
+      run_json({"run", source_path("examples/gridworld.rwd"), "--env", "gridworld", "-D", "N=3",
+                "-D", "SIZE=6", "--steps", "20000", "--seed", "2", "--no-progress"});
   for (const nlohmann::json& row : j["training"]["curve"]) {
     CHECK(row["mean_spec_return"].get<double>() ==
           Approx(row["mean_environment_return"].get<double>()));
   }
   CHECK(j["evaluation"]["after"]["mean_spec_return"] == Approx(1.0));
-  nlohmann::json cost = run_json({"run", source_path("examples/gridworld_step_cost.rwd"), "--env",
-                                  "gridworld", "-D", "N=3", "-D", "SIZE=6", "--steps", "20000",
-                                  "--seed", "2", "--no-progress"});
+  nlohmann::json cost =
+      run_json({"run", source_path("examples/gridworld_step_cost.rwd"), "--env", "gridworld", "-D",
+                "N=3", "-D", "SIZE=6", "--steps", "20000", "--seed", "2", "--no-progress"});
   const nlohmann::json& curve = cost["training"]["curve"];
   CHECK(curve.back()["mean_spec_return"].get<double>() >
         curve.front()["mean_spec_return"].get<double>());
@@ -1052,8 +1052,8 @@ TEST_CASE("run: an environment that ends where the spec says it cannot is an err
   CHECK_FALSE(fs::exists(checkpoint));
   // Never ends by the spec; the world ends when both goals are visited.
   const std::string never = with_end("never.rwd", "terminates never;");
-  CommandResult ended = run_rewardc({"run", never, "--env", "gridworld", "-D", "N=2", "-D",
-                                     "SIZE=5", "--steps", "2000"});
+  CommandResult ended = run_rewardc(
+      {"run", never, "--env", "gridworld", "-D", "N=2", "-D", "SIZE=5", "--steps", "2000"});
   CHECK(ended.exit_code == 1);
   CHECK_THAT(ended.err, Catch::Contains("the environment ended the episode, but the spec says "
                                         "'terminates never'"));

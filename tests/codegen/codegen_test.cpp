@@ -51,8 +51,9 @@ struct Generated {
 };
 
 const Generated generated[] = {
-    {"examples/gridworld_latched.rwd", gen_grid::reward, gen_grid::module_reward, gen_grid::module_count,
-     gen_grid::slot_count, gen_grid::action_count, gen_grid::layout, gen_grid::module_reward_range},
+    {"examples/gridworld_latched.rwd", gen_grid::reward, gen_grid::module_reward,
+     gen_grid::module_count, gen_grid::slot_count, gen_grid::action_count, gen_grid::layout,
+     gen_grid::module_reward_range},
     {"examples/sid.rwd", gen_sid::reward, gen_sid::module_reward, gen_sid::module_count,
      gen_sid::slot_count, gen_sid::action_count, gen_sid::layout, gen_sid::module_reward_range},
     {"examples/fruit.rwd", gen_fruit::reward, gen_fruit::module_reward, gen_fruit::module_count,
