@@ -13,6 +13,8 @@
 #include "analyzer/model/evaluator.hpp"
 #include "rewardc/fruit.hpp"
 #include "rewardc/gridworld.hpp"
+#include "rewardc/key_door.hpp"
+#include "rewardc/taxi.hpp"
 #include "rewardc/sid.hpp"
 
 namespace rewardc::driver::run_detail {
@@ -110,6 +112,64 @@ BuiltEnvironment build_environment(const RunOptions& options, const analyzer::Mo
         fmt::format("size {}, {} goal{}, step cap {}", config.size, config.goals,
                     config.goals == 1 ? "" : "s", config.step_cap),
         fmt::format("1/{} for each goal, once, on the step that first reaches it", config.goals)};
+  }
+  if (options.env == "key_door") {
+    // The spec's shape and worths, where it names them (examples/key_door.rwd).
+    KeyDoorConfig config;
+    if (auto x = model.find_sensor("x")) {
+      config.size = to_int32(model.sensors[static_cast<std::size_t>(*x)].domain.size());
+    }
+    if (auto keys = model.find_sensor("has_key")) {
+      config.keys = model.sensors[static_cast<std::size_t>(*keys)].slot_count;
+    }
+    for (const analyzer::ConstArray& array : model.const_arrays) {
+      if (array.name == "KEY_VALUE") {
+        config.key_values = array.values;
+      }
+    }
+    if (auto bonus = const_value(model, "BONUS")) {
+      config.bonus = *bonus;
+    }
+    if (auto cost = const_value(model, "STEP_COST")) {
+      config.step_cost = *cost;
+    }
+    if (cap > 0) {
+      config.step_cap = cap;
+    }
+    KeyDoorWorld world(config);
+    return {AnyEnvironment(std::move(world)),
+            Json{{"name", "key_door"},
+                 {"size", config.size},
+                 {"keys", config.keys},
+                 {"step_cap", config.step_cap}},
+            fmt::format("size {}, {} key{} and doors, step cap {}", config.size, config.keys,
+                        config.keys == 1 ? "" : "s", config.step_cap),
+            fmt::format("each key's worth once, when picked up, {} when the last door opens, "
+                        "{} less each step",
+                        config.bonus, config.step_cost)};
+  }
+  if (options.env == "taxi") {
+    // The spec's constants, where it names them (examples/taxi.rwd), else Dietterich's.
+    TaxiConfig config;
+    if (auto delivered = const_value(model, "DELIVERED")) {
+      config.delivered = *delivered;
+    }
+    if (auto illegal = const_value(model, "ILLEGAL")) {
+      config.illegal = *illegal;
+    }
+    if (cap > 0) {
+      config.step_cap = cap;
+    }
+    TaxiWorld world(config);
+    return {AnyEnvironment(std::move(world)),
+            Json{{"name", "taxi"},
+                 {"delivered", config.delivered},
+                 {"illegal", config.illegal},
+                 {"step_cap", config.step_cap}},
+            fmt::format("5 x 5, four stands, step cap {}", config.step_cap),
+            fmt::format("-1 a step, {} more for the delivery, {} less for an illegal pickup or "
+                        "dropoff",
+                        config.delivered, config.illegal)};
   }
   if (options.env == "fruit") {
     FruitConfig config;

@@ -44,7 +44,7 @@ bool check_options(const RunOptions& options) {
   if (std::find(environments.begin(), environments.end(), options.env) == environments.end()) {
     throw UsageError{unknown_choice("--env", options.env, environments)};
   }
-  bool fixed_world = options.env == "gridworld";
+  bool fixed_world = fixed_world_by_default(options.env);
   if (!options.world.empty()) {
     if (options.world != "fixed" && options.world != "random") {
       static constexpr std::string_view names[] = {"fixed", "random"};

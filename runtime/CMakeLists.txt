@@ -16,6 +16,8 @@ add_library(rewardc_runtime STATIC
   src/environments.cpp
   src/fruit.cpp
   src/gridworld.cpp
+  src/key_door.cpp
+  src/taxi.cpp
   src/sid.cpp
 )
 add_library(rewardc::runtime ALIAS rewardc_runtime)

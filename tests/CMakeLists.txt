@@ -54,7 +54,7 @@ if(REWARDC_UNIT_TESTS)
   rewardc_add_test(bad_input_tests bad_input/bad_input_test.cpp)
   rewardc_add_test(runtime_tests runtime/observation_layout_test.cpp)
   rewardc_add_test(environment_tests runtime/gridworld_test.cpp runtime/fruit_test.cpp
-    runtime/sid_test.cpp)
+    runtime/sid_test.cpp runtime/taxi_test.cpp)
 endif()
 rewardc_add_test(cli_tests cli/cli_test.cpp cli/analyze_test.cpp cli/run_test.cpp
   cli/compile_test.cpp cli/usage_test.cpp cli/integer_option_test.cpp cli/explain_test.cpp

@@ -189,9 +189,9 @@ def train(env, agent: _rewardc.Agent, steps: int, *, observation: ObservationMap
         raise ValueError(f"steps {steps}: expected 0 or more")
     if isinstance(env, _rewardc.Environment) and observation is None:
         return agent._train_builtin(env, steps, seed, world, progress is not False)
-    builtin_grid = isinstance(env, _rewardc.Environment) and env.name == "gridworld"
+    builtin_fixed = isinstance(env, _rewardc.Environment) and env.name in ("gridworld", "key_door")
     if world is None:
-        world = "fixed" if builtin_grid else "random"
+        world = "fixed" if builtin_fixed else "random"
     if world not in ("fixed", "random"):
         raise ValueError(f"world {world}: expected fixed or random")
     fixed = world == "fixed"

@@ -12,6 +12,7 @@
 #include <pybind11/stl.h>
 
 #include "analyzer/decompose/fingerprint.hpp"
+#include "rewardc/environments.hpp"
 #include "analyzer/dynamic/dynamic_modules.hpp"
 #include "analyzer/model/evaluator.hpp"
 #include "analyzer/report/report.hpp"
@@ -226,7 +227,7 @@ class PythonAgent {
     driver::run_detail::Seeding s;
     s.seed = seed.is_none() ? seed_ : seed_argument(seed);
     if (world.is_none()) {
-      s.fixed_world = env.name() == "gridworld";  // as `rewardc run` chooses
+      s.fixed_world = fixed_world_by_default(env.name());  // as `rewardc run` chooses
     } else {
       const auto w = world.cast<std::string>();
       if (w != "fixed" && w != "random") {

@@ -6,13 +6,16 @@
 #include <string>
 
 #include <rewardc/fruit.hpp>
+#include <rewardc/key_door.hpp>
 #include <rewardc/gridworld.hpp>
 #include <rewardc/sid.hpp>
+#include <rewardc/taxi.hpp>
 
 namespace rewardc {
 
 namespace {
-constexpr std::array<std::string_view, 3> names = {"gridworld", "sid", "fruit"};
+constexpr std::array<std::string_view, 5> names = {"gridworld", "sid", "fruit", "taxi",
+                                                   "key_door"};
 }  // namespace
 
 void check_step(std::string_view world, bool started, bool over, int action, int action_count) {
@@ -31,6 +34,10 @@ std::span<const std::string_view> environment_names() {
   return names;
 }
 
+bool fixed_world_by_default(std::string_view name) {
+  return name == "gridworld" || name == "key_door";
+}
+
 std::optional<AnyEnvironment> make_environment(std::string_view name) {
   if (name == "gridworld") {
     return AnyEnvironment(GridWorld());
@@ -40,6 +47,12 @@ std::optional<AnyEnvironment> make_environment(std::string_view name) {
   }
   if (name == "fruit") {
     return AnyEnvironment(FruitWorld());
+  }
+  if (name == "taxi") {
+    return AnyEnvironment(TaxiWorld());
+  }
+  if (name == "key_door") {
+    return AnyEnvironment(KeyDoorWorld());
   }
   return std::nullopt;
 }

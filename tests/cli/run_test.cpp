@@ -412,9 +412,9 @@ TEST_CASE("run: usage errors are status 2 with a message") {
     std::string message;
   };
   const std::vector<Case> cases = {
-      {{"--env", "maze"}, "rewardc: error: --env maze: expected gridworld, sid or fruit\n"},
+      {{"--env", "maze"}, "rewardc: error: --env maze: expected gridworld, sid, fruit, taxi or key_door\n"},
       {{"--env", "gridwold"},
-       "rewardc: error: --env gridwold: expected gridworld, sid or fruit; did you mean "
+       "rewardc: error: --env gridwold: expected gridworld, sid, fruit, taxi or key_door; did you mean "
        "'gridworld'?\n"},
       {{"--env", "gridworld", "--steps", "0"},
        "rewardc: error: --steps 0: expected an integer in 1 .. 1000000000\n"},

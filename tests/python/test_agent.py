@@ -313,7 +313,7 @@ def test_agent_options_reach_the_agent():
 
 
 def test_environments():
-    assert sorted(rewardc.environment_names()) == ["fruit", "gridworld", "sid"]
+    assert sorted(rewardc.environment_names()) == ["fruit", "gridworld", "key_door", "sid", "taxi"]
     env = rewardc.Environment("fruit", FRUIT, step_cap=7)
     obs, _ = env.reset(seed=4)
     again, _ = env.reset(seed=4)
@@ -340,7 +340,7 @@ def test_environments():
         env.step(4)
     with pytest.raises(TypeError, match="action"):
         env.step("up")
-    with pytest.raises(ValueError, match="environment grid: expected gridworld, sid or fruit"):
+    with pytest.raises(ValueError, match="environment grid: expected gridworld, sid, fruit, taxi or key_door"):
         rewardc.Environment("grid")
     with pytest.raises(RuntimeError, match="before reset"):
         rewardc.Environment("sid").step(0)
