@@ -14,8 +14,8 @@
 #include "rewardc/fruit.hpp"
 #include "rewardc/gridworld.hpp"
 #include "rewardc/key_door.hpp"
-#include "rewardc/taxi.hpp"
 #include "rewardc/sid.hpp"
+#include "rewardc/taxi.hpp"
 
 namespace rewardc::driver::run_detail {
 

@@ -6,16 +6,15 @@
 #include <string>
 
 #include <rewardc/fruit.hpp>
-#include <rewardc/key_door.hpp>
 #include <rewardc/gridworld.hpp>
+#include <rewardc/key_door.hpp>
 #include <rewardc/sid.hpp>
 #include <rewardc/taxi.hpp>
 
 namespace rewardc {
 
 namespace {
-constexpr std::array<std::string_view, 5> names = {"gridworld", "sid", "fruit", "taxi",
-                                                   "key_door"};
+constexpr std::array<std::string_view, 5> names = {"gridworld", "sid", "fruit", "taxi", "key_door"};
 }  // namespace
 
 void check_step(std::string_view world, bool started, bool over, int action, int action_count) {

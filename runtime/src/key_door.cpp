@@ -14,10 +14,9 @@ KeyDoorWorld::KeyDoorWorld(KeyDoorConfig config) : config_(std::move(config)) {
   }
   const std::int64_t cells = std::int64_t{config_.size} * config_.size;
   if (config_.keys < 1 || 2 * std::int64_t{config_.keys} + 1 > cells) {
-    throw std::invalid_argument("key_door: keys must be in 1 .. " +
-                                std::to_string((cells - 1) / 2) + " for size " +
-                                std::to_string(config_.size) + ", got " +
-                                std::to_string(config_.keys));
+    throw std::invalid_argument(
+        "key_door: keys must be in 1 .. " + std::to_string((cells - 1) / 2) + " for size " +
+        std::to_string(config_.size) + ", got " + std::to_string(config_.keys));
   }
   if (config_.step_cap < 1) {
     throw std::invalid_argument("key_door: step_cap must be at least 1, got " +
@@ -78,8 +77,7 @@ StepResult KeyDoorWorld::step(int action) {
   if (action == key_door_open) {
     // Opens the door the agent stands at, if it holds that door's key.
     for (std::size_t k = 0; k < keys; ++k) {
-      if (doors_[k] == position() && observation_[2 + k] != 0 &&
-          observation_[2 + keys + k] == 0) {
+      if (doors_[k] == position() && observation_[2 + k] != 0 && observation_[2 + keys + k] == 0) {
         observation_[2 + keys + k] = 1;
         ++opened_count_;
       }

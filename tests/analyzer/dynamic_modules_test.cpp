@@ -177,7 +177,7 @@ std::size_t check_tables_match_interpreter(const Model& model, const Decompositi
 TEST_CASE("dynamic modules: reward tables give the interpreter's values on the examples",
           "[dynamic]") {
   for (const char* name : {"gridworld_latched", "gridworld_all", "sid", "sid_coupled",
-                           "sid_passing", "taxi", "key_door", "robot_battery"}) {
+                           "sid_passing", "taxi", "robot_battery"}) {
     INFO(name);
     auto r = require_analysis(read_source_file(std::string("examples/") + name + ".rwd"));
     const std::size_t tabulated = check_tables_match_interpreter(r.model, *r.decomposition, 1);
@@ -191,6 +191,9 @@ TEST_CASE("dynamic modules: reward tables give the interpreter's values on the e
     auto paid_once = require_analysis(read_source_file(std::string("examples/") + name + ".rwd"));
     CHECK(check_tables_match_interpreter(paid_once.model, *paid_once.decomposition, 1) == 0);
   }
+  // key_door's keys are paid once; its doors' bonus reads the state reached only.
+  auto keys = require_analysis(read_source_file("examples/key_door.rwd"));
+  CHECK(check_tables_match_interpreter(keys.model, *keys.decomposition, 1) == 1);
   // The fruit modules' tables (the latched form): eaten[i] alone, two values each.
   auto fruit = require_analysis(
       "task fruit_latched;\nsensor x : 0 .. 9 depends on x;\nsensor y : 0 .. 9 depends on y;\n"

@@ -216,13 +216,16 @@ TEST_CASE("key and door: keys are a weighted family, the all-doors bonus one mod
   REQUIRE(model.slots.size() == 8);
   Evaluator evaluator(model);
   auto observation = lowest(model);
+  const auto before = lowest(model);
   CHECK(evaluator.reward(observation, 0) == -0.01);
+  // A key pays once, on the transition that picks it up.
   set(model, observation, "has_key[1]", "true");
   set(model, observation, "opened[0]", "true");
   set(model, observation, "opened[1]", "true");
-  CHECK(evaluator.reward(observation, 0) == 0.25 - 0.01);
+  CHECK(evaluator.reward(observation, 0, before) == 0.25 - 0.01);
+  CHECK(evaluator.reward(observation, 0) == -0.01);
   set(model, observation, "opened[2]", "true");
-  CHECK(evaluator.reward(observation, 0) == Approx(0.25 + 5 - 0.01));
+  CHECK(evaluator.reward(observation, 0, before) == Approx(0.25 + 5 - 0.01));
   auto analysis = analyze_example("examples/key_door.rwd");
   const Decomposition& d = *analysis.decomposition;
   REQUIRE(d.families.size() == 1);

@@ -266,5 +266,5 @@ TEST_CASE("gridworld: the type-erased wrapper forwards to the environment") {
   CHECK(std::vector<std::int32_t>(sa.observation.begin(), sa.observation.end()) ==
         std::vector<std::int32_t>(sb.observation.begin(), sb.observation.end()));
   CHECK_FALSE(rewardc::make_environment("grid"));
-  CHECK(rewardc::environment_names().size() == 3);
+  CHECK(rewardc::environment_names().size() == 5);
 }

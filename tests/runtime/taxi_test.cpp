@@ -44,7 +44,7 @@ void drive(TaxiWorld& env, Cell to) {
       if (TaxiWorld::blocked(c, a)) {
         continue;
       }
-      const Cell d = a == 0 ? Cell{c.x, c.y + 1}
+      const Cell d = a == 0   ? Cell{c.x, c.y + 1}
                      : a == 1 ? Cell{c.x, c.y - 1}
                      : a == 2 ? Cell{c.x + 1, c.y}
                               : Cell{c.x - 1, c.y};
@@ -148,10 +148,7 @@ TEST_CASE("key_door: the layout is the spec's, and a key, its door and the bonus
   auto walk_to = [&](Cell to) {
     for (int guard = 0; guard < 100 && !(env.position() == to); ++guard) {
       const Cell at = env.position();
-      const int move = to.y > at.y   ? 0
-                       : to.y < at.y ? 1
-                       : to.x < at.x ? 2
-                                     : 3;
+      const int move = to.y > at.y ? 0 : to.y < at.y ? 1 : to.x < at.x ? 2 : 3;
       env.step(move);
     }
     REQUIRE(env.position() == to);

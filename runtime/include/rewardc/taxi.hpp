@@ -17,15 +17,14 @@ namespace rewardc {
 // The actions in the spec's order.
 enum class TaxiAction : int { north = 0, south = 1, east = 2, west = 3, pickup = 4, dropoff = 5 };
 
-inline constexpr std::array<std::string_view, 6> taxi_action_names = {
-    "north", "south", "east", "west", "pickup", "dropoff"};
+inline constexpr std::array<std::string_view, 6> taxi_action_names = {"north", "south",  "east",
+                                                                      "west",  "pickup", "dropoff"};
 
 // The stands R, G, Y, B (the members of the spec's enumerations, in order); `pass` has a fifth
 // member, in_taxi.
 inline constexpr std::int32_t taxi_size = 5;
 inline constexpr std::int32_t taxi_in_taxi = 4;
-inline constexpr std::array<Cell, 4> taxi_stands = {Cell{0, 4}, Cell{4, 4}, Cell{0, 0},
-                                                    Cell{3, 0}};
+inline constexpr std::array<Cell, 4> taxi_stands = {Cell{0, 4}, Cell{4, 4}, Cell{0, 0}, Cell{3, 0}};
 
 // The spec's constants: what a delivery pays and what an illegal pickup or dropoff costs, on
 // top of the step's -1.
