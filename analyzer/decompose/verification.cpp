@@ -50,6 +50,21 @@ std::string describe(const Model& model, const std::vector<std::int32_t>& observ
   return text + fmt::format(", action={}", model.actions[static_cast<std::size_t>(action)].name);
 }
 
+// Every slot of the observation reached at random, then the previous values read through prev.
+void random_transition(const Model& model, std::vector<std::int32_t>& observation,
+                       std::vector<std::int32_t>& previous,
+                       const std::vector<SlotId>& previous_slots, SplitMix64& rng) {
+  for (std::size_t s = 0; s < model.slots.size(); ++s) {
+    const Domain& domain = model.slots[s].domain;
+    observation[s] = domain.low + static_cast<std::int32_t>(rng.below(domain.size()));
+  }
+  for (SlotId slot : previous_slots) {
+    const auto s = static_cast<std::size_t>(slot);
+    const Domain& domain = model.slots[s].domain;
+    previous[s] = domain.low + static_cast<std::int32_t>(rng.below(domain.size()));
+  }
+}
+
 // A reward that is infinite or NaN on a state is the user's error, not a failed split: only a
 // division whose divisor the resolver could not decide (it warned) makes one.
 void not_finite(grammar::Diagnostics& diagnostics, const Model& model, Span span, const char* what,
@@ -182,15 +197,7 @@ bool walk(const Model& model, Decomposition& d, TermEvaluator& evaluator,
     }
     return true;
   };
-  for (std::size_t s = 0; s < model.slots.size(); ++s) {
-    const Domain& domain = model.slots[s].domain;
-    observation[s] = domain.low + static_cast<std::int32_t>(rng.below(domain.size()));
-  }
-  for (SlotId slot : previous_slots) {
-    const auto s = static_cast<std::size_t>(slot);
-    const Domain& domain = model.slots[s].domain;
-    previous[s] = domain.low + static_cast<std::int32_t>(rng.below(domain.size()));
-  }
+  random_transition(model, observation, previous, previous_slots, rng);
   action = static_cast<std::int32_t>(rng.below(actions));
   if (!check_all(false)) {
     return false;
@@ -335,17 +342,7 @@ bool verify_decomposition(const Model& model, Decomposition& d, grammar::Diagnos
   d.verification = VerificationMethod::sampling;
   d.verification_states = samples;
   SplitMix64 rng(d.analysis_seed ^ 0x5eed5eed5eed5eedULL);
-  auto random_state = [&] {
-    for (std::size_t s = 0; s < model.slots.size(); ++s) {
-      const Domain& domain = model.slots[s].domain;
-      observation[s] = domain.low + static_cast<std::int32_t>(rng.below(domain.size()));
-    }
-    for (SlotId slot : previous_slots) {
-      const auto s = static_cast<std::size_t>(slot);
-      const Domain& domain = model.slots[s].domain;
-      previous[s] = domain.low + static_cast<std::int32_t>(rng.below(domain.size()));
-    }
-  };
+  auto random_state = [&] { random_transition(model, observation, previous, previous_slots, rng); };
   for (std::int64_t k = 0; k < samples; ++k) {
     random_state();
     if (!check(static_cast<std::int32_t>(rng.below(actions)))) {

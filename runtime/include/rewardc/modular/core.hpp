@@ -617,7 +617,7 @@ class Core {
                                            std::int32_t taken, bool terminal, bool ends,
                                            const float* next_row, std::int32_t bootstrap_action) {
     const double reward =
-        payments.spec_reward(learner, module_reward(g, i, next, taken), ends, pays_once(g)) +
+        payments.spec_reward(learner, module_reward(g, i, next, taken), ends && !pays_once(g)) +
         payments.constant_share(terminal);
     const double target =
         td_target<Kind>(learner, reward, terminal, next_row, table.actions, bootstrap_action);

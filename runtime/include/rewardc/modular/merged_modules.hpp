@@ -496,7 +496,7 @@ class MergedModules {
     auto reward_of = [&](std::size_t k, bool ends) {
       const ModuleRef& ref = core.refs[k];
       return payments.spec_reward(learner, core.module_reward(ref.group, ref.member, next, taken),
-                                  ends, core.pays_once(ref.group));
+                                  ends && !core.pays_once(ref.group));
     };
     const bool ends_a = ends_of(mm.first);
     const bool ends_b = ends_of(mm.second);

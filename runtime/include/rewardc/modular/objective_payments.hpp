@@ -93,9 +93,11 @@ class ObjectivePayments {
   }
 
   // What a module's update is paid for reward r on this transition: r / (1 - gamma) on the
-  // transition that achieves a latched achievement, r on the others and for one paid once.
-  static double spec_reward(const LearnerConfig& learner, double r, bool achieves, bool pays_once) {
-    if (achieves && !pays_once) [[unlikely]] {
+  // transition that achieves a latched achievement (`achieves_latched`), r on the others and
+  // for one paid once. Callers ask whether it pays once only where it achieves, so that the
+  // step's other updates read nothing more.
+  static double spec_reward(const LearnerConfig& learner, double r, bool achieves_latched) {
+    if (achieves_latched) [[unlikely]] {
       return r / (1.0 - learner.gamma);
     }
     return r;
