@@ -64,6 +64,10 @@ include(cmake/rewardc_install.cmake)
 # corpus replay: ON everywhere but in the optimized pass of scripts/test.sh, which leaves them
 # to the sanitizer pass (docs/testing.md says why).
 option(REWARDC_UNIT_TESTS "Build the parts' unit tests and the fuzz corpus replay" ON)
+# The generated agents' own tests (codegen_tests, docs/codegen.md's example program): ON
+# everywhere but in the sanitizer pass of scripts/test.sh, which leaves them to the optimized
+# pass and checks generated code under the sanitizers through the differential tests.
+option(REWARDC_GENERATED_AGENT_TESTS "Build codegen_tests and the docs' example agent" ON)
 
 if(REWARDC_BUILD_TESTS)
   enable_testing()

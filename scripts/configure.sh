@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Configures a build directory the one way the test and demo commands share: Ninja, optimized
-# with debug information and assertions kept (RelWithDebInfo without -DNDEBUG), warnings as
-# errors. `configure.sh` configures build/; `configure.sh asan` configures build-asan/, the
-# same with AddressSanitizer and UndefinedBehaviorSanitizer. Further arguments go to CMake as
-# they are (`configure.sh default -DREWARDC_UNIT_TESTS=OFF`). Prints the build directory.
+# with assertions kept (-O2 without -DNDEBUG), warnings as errors. `configure.sh` configures
+# build/; `configure.sh asan` configures build-asan/, the same with AddressSanitizer and
+# UndefinedBehaviorSanitizer. Further arguments go to CMake as they are (`configure.sh default
+# -DREWARDC_UNIT_TESTS=OFF`). Prints the build directory.
 set -euo pipefail
 
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -14,7 +14,11 @@ extra=()
 case "$variant" in
   default)
     build_dir="$repo/build"
-    flags="-O2 -g"
+    # No debug information: it is 45% of the compile time of the template-heavy test units
+    # (runtime_core_tests: 89 s against 62 s of CPU), and a failing assertion or test names
+    # its file and line without it. A developer who wants a debugger passes
+    # -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g" after the variant.
+    flags="-O2"
     ;;
   asan)
     build_dir="$repo/build-asan"
@@ -28,12 +32,15 @@ case "$variant" in
     # does not already check: the benchmarks (smoke runs of timing loops), the paper's
     # experiments (the same runtime code as the tests, trained for long), the package tests
     # (they install this build and link a consumer against it with plain flags), and the
-    # compile-only checks of generated headers (the same compiler work whatever the flags).
+    # compile-only checks of generated headers (the same compiler work whatever the flags),
+    # and the generated agents' own tests (codegen_tests and the docs' example program: the
+    # optimized pass runs them; generated code runs sanitized in the differential tests).
     # The differential tests' random specs are a sample here (40 of the optimized pass's 120):
     # each is a generated header compiled into one unit, which the sanitizers make slow. The
     # test programs themselves are compiled at -O0, the code they test at -O1.
     extra=(-DREWARDC_BUILD_BENCH=OFF -DREWARDC_BUILD_EXPERIMENTS=OFF
       -DREWARDC_BUILD_PACKAGE_TESTS=OFF -DREWARDC_BUILD_PYTHON=OFF -DREWARDC_COMPILE_CHECKS=OFF
+      -DREWARDC_GENERATED_AGENT_TESTS=OFF
       -DREWARDC_DIFFERENTIAL_COUNT=40 -DREWARDC_DIFFERENTIAL_SAMPLE=ON
       -DREWARDC_TEST_COMPILE_OPTIONS=-O0 -DREWARDC_TEST_TIMEOUT=600)
     ;;

@@ -70,30 +70,35 @@ rewardc_add_test(runtime_core_tests runtime/rng_test.cpp runtime/arbiter_test.cp
 # again.
 set_target_properties(runtime_core_tests PROPERTIES UNITY_BUILD_BATCH_SIZE 16)
 
-# Generated agents: the examples and two specs that exercise mangling and every kind of
-# generated piece, several headers in one translation unit.
-rewardc_add_agent(codegen_gridworld SPEC ${PROJECT_SOURCE_DIR}/examples/gridworld_latched.rwd
-  NAMESPACE gen_grid)
-rewardc_add_agent(codegen_sid SPEC ${PROJECT_SOURCE_DIR}/examples/sid.rwd NAMESPACE gen_sid)
-rewardc_add_agent(codegen_fruit SPEC ${PROJECT_SOURCE_DIR}/examples/fruit.rwd
-  NAMESPACE gen_fruit LEARNER sarsa)
-rewardc_add_agent(codegen_fruit_relabel SPEC ${PROJECT_SOURCE_DIR}/examples/fruit_relabel.rwd
-  NAMESPACE gen_fruit_relabel LEARNER mean RELABEL)
-rewardc_add_agent(codegen_names SPEC codegen/specs/names.rwd)
-rewardc_add_agent(codegen_constructs SPEC codegen/specs/constructs.rwd)
-rewardc_add_agent(codegen_ranges SPEC codegen/specs/ranges.rwd)
-rewardc_add_agent(codegen_language SPEC codegen/specs/language.rwd)
-rewardc_add_agent(codegen_families SPEC codegen/specs/families.rwd)
-rewardc_add_agent(codegen_grid SPEC codegen/specs/grid.rwd)
-rewardc_add_agent(codegen_transition SPEC codegen/specs/transition.rwd)
-rewardc_add_agent(codegen_gridworld_all SPEC ${PROJECT_SOURCE_DIR}/examples/gridworld_all.rwd
-  NAMESPACE gen_grid_all APPROXIMATE)
-rewardc_add_agent(codegen_sid_coupled SPEC ${PROJECT_SOURCE_DIR}/examples/sid_coupled.rwd
-  NAMESPACE gen_sid_coupled APPROXIMATE)
-rewardc_add_test(codegen_tests codegen/codegen_test.cpp)
-target_link_libraries(codegen_tests PRIVATE codegen_gridworld codegen_sid codegen_fruit
-  codegen_fruit_relabel  codegen_names codegen_constructs codegen_ranges codegen_language codegen_families codegen_grid
-  codegen_transition codegen_gridworld_all codegen_sid_coupled rewardc::codegen)
+if(REWARDC_GENERATED_AGENT_TESTS OR REWARDC_COMPILE_CHECKS)
+  # Generated agents: the examples and two specs that exercise mangling and every kind of
+  # generated piece, several headers in one translation unit.
+  rewardc_add_agent(codegen_gridworld SPEC ${PROJECT_SOURCE_DIR}/examples/gridworld_latched.rwd
+    NAMESPACE gen_grid)
+  rewardc_add_agent(codegen_sid SPEC ${PROJECT_SOURCE_DIR}/examples/sid.rwd NAMESPACE gen_sid)
+  rewardc_add_agent(codegen_fruit SPEC ${PROJECT_SOURCE_DIR}/examples/fruit.rwd
+    NAMESPACE gen_fruit LEARNER sarsa)
+  rewardc_add_agent(codegen_fruit_relabel SPEC ${PROJECT_SOURCE_DIR}/examples/fruit_relabel.rwd
+    NAMESPACE gen_fruit_relabel LEARNER mean RELABEL)
+  rewardc_add_agent(codegen_names SPEC codegen/specs/names.rwd)
+  rewardc_add_agent(codegen_constructs SPEC codegen/specs/constructs.rwd)
+  rewardc_add_agent(codegen_ranges SPEC codegen/specs/ranges.rwd)
+  rewardc_add_agent(codegen_language SPEC codegen/specs/language.rwd)
+  rewardc_add_agent(codegen_families SPEC codegen/specs/families.rwd)
+  rewardc_add_agent(codegen_grid SPEC codegen/specs/grid.rwd)
+  rewardc_add_agent(codegen_transition SPEC codegen/specs/transition.rwd)
+  rewardc_add_agent(codegen_gridworld_all SPEC ${PROJECT_SOURCE_DIR}/examples/gridworld_all.rwd
+    NAMESPACE gen_grid_all APPROXIMATE)
+  rewardc_add_agent(codegen_sid_coupled SPEC ${PROJECT_SOURCE_DIR}/examples/sid_coupled.rwd
+    NAMESPACE gen_sid_coupled APPROXIMATE)
+endif()
+if(REWARDC_GENERATED_AGENT_TESTS)
+  rewardc_add_test(codegen_tests codegen/codegen_test.cpp)
+  target_link_libraries(codegen_tests PRIVATE codegen_gridworld codegen_sid codegen_fruit
+    codegen_fruit_relabel codegen_names codegen_constructs codegen_ranges codegen_language
+    codegen_families codegen_grid
+    codegen_transition codegen_gridworld_all codegen_sid_coupled rewardc::codegen)
+endif()
 if(REWARDC_COMPILE_CHECKS)
   # The same headers at -O3, where the warnings of the optimizer's flow analysis appear: built
   # with the tests, so that with REWARDC_WERROR a warning fails the build; run, it does nothing.
@@ -108,17 +113,19 @@ if(REWARDC_COMPILE_CHECKS)
     COMMAND codegen_optimized_headers)
 endif()
 
-# docs/codegen.md's example program, compiled against the header it names and run: its
-# greedy episode after training must visit every goal (codegen_test.cpp checks that the
-# document quotes the file).
-rewardc_add_agent(docs_gridworld_agent SPEC ${PROJECT_SOURCE_DIR}/examples/gridworld_latched.rwd
-  OUTPUT_NAME gridworld_agent)
-add_executable(docs_train_gridworld ${PROJECT_SOURCE_DIR}/docs/examples/train_gridworld.cpp)
-target_link_libraries(docs_train_gridworld PRIVATE docs_gridworld_agent rewardc::options)
-add_test(NAME "docs: codegen.md's example trains an agent that visits every goal"
-  COMMAND docs_train_gridworld)
-set_tests_properties("docs: codegen.md's example trains an agent that visits every goal"
-  PROPERTIES TIMEOUT ${REWARDC_TEST_TIMEOUT} PASS_REGULAR_EXPRESSION "every goal visited")
+if(REWARDC_GENERATED_AGENT_TESTS)
+  # docs/codegen.md's example program, compiled against the header it names and run: its
+  # greedy episode after training must visit every goal (codegen_test.cpp checks that the
+  # document quotes the file).
+  rewardc_add_agent(docs_gridworld_agent SPEC ${PROJECT_SOURCE_DIR}/examples/gridworld_latched.rwd
+    OUTPUT_NAME gridworld_agent)
+  add_executable(docs_train_gridworld ${PROJECT_SOURCE_DIR}/docs/examples/train_gridworld.cpp)
+  target_link_libraries(docs_train_gridworld PRIVATE docs_gridworld_agent rewardc::options)
+  add_test(NAME "docs: codegen.md's example trains an agent that visits every goal"
+    COMMAND docs_train_gridworld)
+  set_tests_properties("docs: codegen.md's example trains an agent that visits every goal"
+    PROPERTIES TIMEOUT ${REWARDC_TEST_TIMEOUT} PASS_REGULAR_EXPRESSION "every goal visited")
+endif()
 
 # Random specs and the examples through `rewardc compile`, bit for bit against the evaluator.
 add_subdirectory(differential)
