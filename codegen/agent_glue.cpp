@@ -59,14 +59,24 @@ std::string termination_code(HeaderContext& h) {
 void write_agent_glue(HeaderContext& h, const std::vector<ModuleGroup>& groups, std::string& out) {
   const std::string termination = termination_code(h);
   out += termination;
+  std::string payer;
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    if (h.d.constant_payer >= 0 && groups[g].first == std::size_t(h.d.constant_payer)) {
+      payer = fmt::format(
+          "  // The one group paid the constant terms: module '{}', which sees the episode's "
+          "end.\n"
+          "  static constexpr std::int32_t constant_payer = {};\n",
+          h.d.modules[std::size_t(h.d.constant_payer)].name, g);
+    }
+  }
   const char* kind =
       h.model.termination_kind == analyzer::Model::Termination::when ? "when" : "never";
   out += fmt::format(
       "struct Task {{\n"
       "  static constexpr std::int32_t action_count = {0}::action_count;\n"
       "  static rewardc::ObservationLayout layout() {{ return {0}::layout(); }}\n"
-      "  // The agent pays the constant terms on each module's steps (rewardc/modular_agent.hpp).\n"
-      "  static constexpr double constant_offset = {0}::constant_offset;\n{1}"
+      "  // How the agent pays the constant terms: rewardc/modular/objective_payments.hpp.\n"
+      "  static constexpr double constant_offset = {0}::constant_offset;\n{2}{1}"
       "}};\n\n",
       h.ns,
       termination.empty()
@@ -77,7 +87,8 @@ void write_agent_glue(HeaderContext& h, const std::vector<ModuleGroup>& groups, 
                 "  static bool terminates(rewardc::Observation obs) {{\n"
                 "    return {0}::terminates(obs.data());\n  }}\n"
                 "  static constexpr const auto& termination_slots = {0}::termination_slots;\n",
-                h.ns, kind));
+                h.ns, kind),
+      payer);
   out += "using Modules = rewardc::StaticModules<Task";
   for (const ModuleGroup& g : groups) {
     out += ", " + g.type;

@@ -2,8 +2,8 @@
 // offset, the fingerprint, `enum class Action` with the action names, and the enumerations.
 #include <fmt/format.h>
 
-#include "analyzer/decompose/payment_rules.hpp"
 #include "analyzer/decompose/fingerprint.hpp"
+#include "analyzer/decompose/payment_rules.hpp"
 #include "codegen/header_writer.hpp"
 
 namespace rewardc::codegen {
@@ -20,16 +20,21 @@ void write_counts(const HeaderContext& h, std::string& out) {
       "inline constexpr std::int32_t action_count = {};\n"
       "inline constexpr std::int32_t module_count = {};\n"
       "// reward() {} the sum of every module_reward() + constant_offset (the constant terms,\n"
-      "// which no module holds; the agent pays them to every module on each step it learns{}).\n"
+      "// which no module holds; {}).\n"
       "inline constexpr double constant_offset = {};\n"
       "// Checkpoints of this spec carry this; rewardc run's dynamic agent writes the same.\n"
       "inline constexpr std::uint64_t fingerprint = {:#x}ULL;\n\n",
       h.model.slots.size(), h.model.sensors.size(), h.model.actions.size(), h.d.modules.size(),
       h.d.approximation.enabled ? "approximately equals (see above)" : "==",
-      h.d.constant_offset == 0 ? ""
+      h.d.constant_payer >= 0 && h.d.modules.size() > 1
+          ? "the agent pays them to Task::constant_payer alone, on each\n// step up to the "
+            "episode's end, which that module sees: exact"
+      : h.d.constant_offset == 0 ? "the agent pays them to every module on each step it learns"
       : analyzer::constant_payment(h.d).exact
-          ? ": exact, with one module"
-          : ":\n// approximate with several modules, docs/report.md, \"The objective\"",
+          ? "the agent pays them to every module on each step it learns:\n// exact, with one "
+            "module"
+          : "the agent pays them to every module on each step it learns:\n// approximate with "
+            "several modules, docs/report.md, \"The objective\"",
       double_literal(h.d.constant_offset), analyzer::fingerprint(h.model, h.d));
 }
 

@@ -91,13 +91,14 @@ if(REWARDC_GENERATED_AGENT_TESTS OR REWARDC_COMPILE_CHECKS)
     NAMESPACE gen_grid_all APPROXIMATE)
   rewardc_add_agent(codegen_sid_coupled SPEC ${PROJECT_SOURCE_DIR}/examples/sid_coupled.rwd
     NAMESPACE gen_sid_coupled APPROXIMATE)
+  rewardc_add_agent(codegen_taxi SPEC ${PROJECT_SOURCE_DIR}/examples/taxi.rwd NAMESPACE gen_taxi)
 endif()
 if(REWARDC_GENERATED_AGENT_TESTS)
   rewardc_add_test(codegen_tests codegen/codegen_test.cpp)
   target_link_libraries(codegen_tests PRIVATE codegen_gridworld codegen_sid codegen_fruit
     codegen_fruit_relabel codegen_names codegen_constructs codegen_ranges codegen_language
     codegen_families codegen_grid
-    codegen_transition codegen_gridworld_all codegen_sid_coupled rewardc::codegen)
+    codegen_transition codegen_gridworld_all codegen_sid_coupled codegen_taxi rewardc::codegen)
 endif()
 if(REWARDC_COMPILE_CHECKS)
   # The same headers at -O3, where the warnings of the optimizer's flow analysis appear: built
@@ -108,7 +109,7 @@ if(REWARDC_COMPILE_CHECKS)
     $<$<BOOL:${REWARDC_WERROR}>:-Werror>)
   target_link_libraries(codegen_optimized_headers PRIVATE codegen_gridworld codegen_sid
     codegen_fruit codegen_names codegen_constructs codegen_ranges codegen_language codegen_families
-    codegen_grid codegen_transition codegen_gridworld_all codegen_sid_coupled)
+    codegen_grid codegen_transition codegen_gridworld_all codegen_sid_coupled codegen_taxi)
   add_test(NAME "codegen: the generated headers build warning-free at -O3"
     COMMAND codegen_optimized_headers)
 endif()

@@ -8,6 +8,7 @@ add_library(rewardc_analyzer_decompose STATIC
   approximation_pass.cpp
   payment_rules.cpp
   arbiter_choice.cpp
+  constant_payer.cpp
   decompose.cpp
   families.cpp
   fingerprint.cpp

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <iterator>
 #include <map>
-#include <string_view>
 #include <utility>
 
 #include <fmt/format.h>
@@ -19,17 +18,6 @@
 #include "analyzer/decompose/verification.hpp"
 
 namespace rewardc::analyzer::decompose_internal {
-
-namespace {
-
-// What becomes of a constant: a step cost makes an agent hurry and a bonus makes it linger,
-// so ModularAgent pays it to every module on each transition it learns on
-// (modular/objective_payments.hpp; the report says whether that is exact).
-constexpr std::string_view constant_term_fate =
-    "no module holds it: the agent pays it to every module on each step the module learns, "
-    "up to its goal or the episode's end";
-
-}  // namespace
 
 std::optional<Decomposition> Decomposer::run() {
   result_.terms = normalize(model_);
@@ -50,6 +38,7 @@ std::optional<Decomposition> Decomposer::run() {
   }
   validate_families();
   if (!check_sizes()) {
+    warn_constants();  // as if no module paid them: there are no modules to pay them
     return std::nullopt;
   }
   if (splits_ != nullptr) {
@@ -62,6 +51,8 @@ std::optional<Decomposition> Decomposer::run() {
   unify_family_achievements();
   find_relabelling();
   name_modules();
+  choose_constant_payer();
+  warn_constants();
   warn();
   if (result_.modules.empty()) {
     // analyze, compile and run agree: a report of zero modules would name an arbiter for
@@ -107,9 +98,9 @@ void Decomposer::group_terms() {
       double value = evaluator_->term(id, lowest_, 0);
       result_.constant_offset += value;
       if (constant_count[t.expr]++ == 0) {
-        warning(t.span, fmt::format("constant term: its value {} depends on neither the state "
-                                    "nor the action; {}",
-                                    value + 0.0, constant_term_fate));
+        warn_constant(t.span, fmt::format("its value {} depends on neither the state nor the "
+                                          "action",
+                                          value + 0.0));
       }
       continue;
     }
@@ -220,7 +211,7 @@ std::vector<Module> Decomposer::split_group(const Group& g) {
                                 value + 0.0)
                   : "it reads sensors, but added to the terms that share them it no longer "
                     "depends on them";
-          warning(tm.span, fmt::format("constant term: {}; {}", why, constant_term_fate));
+          warn_constant(tm.span, std::move(why));
         }
       }
     }

@@ -98,6 +98,14 @@ class Decomposer {
   // relabelling.cpp
   void find_relabelling();
 
+  // constant_payer.cpp
+  void choose_constant_payer();
+  // A constant term's warning, said once the payer is known: `head` is what makes it constant.
+  void warn_constant(Span span, std::string head) {
+    constant_warnings_.emplace_back(span, std::move(head));
+  }
+  void warn_constants();
+
   // module_naming.cpp
   std::string slot_list_name(const std::vector<SlotId>& slots,
                              const std::function<std::string(std::size_t)>& element) const;
@@ -127,6 +135,7 @@ class Decomposer {
   const std::vector<ApproximateSplit>* splits_ = nullptr;
   const std::vector<std::vector<ExprId>>* split_expressions_ = nullptr;
   Decomposition result_;
+  std::vector<std::pair<Span, std::string>> constant_warnings_;
   std::optional<TermEvaluator> evaluator_;
   std::vector<std::int32_t> lowest_;  // every slot at its lowest value; scratch, restored
   std::vector<Group> groups_;

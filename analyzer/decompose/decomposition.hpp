@@ -336,9 +336,14 @@ struct Decomposition {
   std::vector<Term> terms;
   std::vector<Module> modules;
   std::vector<Family> families;
-  // Constant terms, which no module holds (the agent pays them to every module on each step;
-  // constant_payment.hpp); the global reward is the modules' sum plus this.
+  // Constant terms, which no module holds (the agent pays them to the payer below, or to every
+  // module on each step; payment_rules.hpp); the global reward is the modules' sum plus this.
   double constant_offset = 0;
+  // The module paid the constant terms alone, exactly: the first lone module that is no
+  // achievement and sees every slot the episode's end reads (all of them under `terminates
+  // never`, which reads none); -1 where there is none, or no constant terms, and every module
+  // is paid them (payment_rules.hpp).
+  std::int32_t constant_payer = -1;
   std::vector<std::int32_t> constant_terms;
   // The remainders of split terms that read no action: constants, summed into the offset.
   std::vector<Piece> constant_pieces;

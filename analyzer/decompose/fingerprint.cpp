@@ -81,6 +81,11 @@ std::uint64_t fingerprint(const Model& model, const Decomposition& decomposition
   // steps (modular/objective_payments.hpp); before, its episodes' ends held k's end value.
   if (decomposition.constant_offset != 0) {
     h.text("constant terms paid on each module's steps");
+    // One payer's table holds the costs to the end, the others' none of them.
+    if (decomposition.constant_payer >= 0) {
+      h.text("paid by");
+      h.i64(decomposition.constant_payer);
+    }
   }
   // A pay-once achievement's table holds c at its goal, not the latched c / (1 - gamma); a
   // module's rewards that read prev are a function of the transition.

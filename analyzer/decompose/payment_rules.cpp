@@ -5,6 +5,13 @@
 namespace rewardc::analyzer {
 
 PaymentRule constant_payment(const Decomposition& d) {
+  if (d.constant_payer >= 0 && d.modules.size() > 1) {
+    return {true, fmt::format("exact: module '{}' alone is paid it, on every transition up to "
+                              "the episode's end, which it sees (every slot the end reads is "
+                              "in its state); the others learn their own rewards, so the "
+                              "modules' rewards sum to the spec's on every transition",
+                              d.modules[static_cast<std::size_t>(d.constant_payer)].name)};
+  }
   if (d.modules.size() == 1 && d.modules[0].achievement) {
     return {false,
             "approximate: the one module is paid it on every transition it learns on, up to "

@@ -16,9 +16,11 @@ struct PaymentRule {
   std::string rule;  // the rule in words, with "exact" or "approximate" first
 };
 
-// The constant terms: exact only with one module that is no achievement, which then pays k on
-// every transition of an episode, as the spec does (an achievement module stops at its goal).
-// Meaningful when the decomposition has a constant offset.
+// The constant terms: exact with one module that is no achievement, which then pays k on every
+// transition of an episode, as the spec does (an achievement module stops at its goal), and
+// where a module sees the episode's end (Decomposition::constant_payer), which then pays k
+// alone; approximate otherwise, every module paying k up to its goal or the end. Meaningful
+// when the decomposition has a constant offset.
 PaymentRule constant_payment(const Decomposition& d);
 
 // An achievement's value, c / (1 - gamma) on the transition that achieves it: what the latched

@@ -23,6 +23,9 @@ DynamicModules::DynamicModules(const Model& model, const Decomposition& decompos
     if (m.family >= 0) {
       g.size = decomposition.families[static_cast<std::size_t>(m.family)].size;
     }
+    if (static_cast<std::int32_t>(k) == decomposition.constant_payer) {
+      payer_group_ = static_cast<std::int32_t>(groups_.size());
+    }
     groups_.push_back(g);
     k += static_cast<std::size_t>(g.size);
   }
@@ -46,6 +49,7 @@ DynamicModules::DynamicModules(const DynamicModules& other)
     : model_(other.model_),
       decomposition_(other.decomposition_),
       groups_(other.groups_),
+      payer_group_(other.payer_group_),
       digits_(other.digits_),
       offsets_(other.offsets_),
       reward_tables_(other.reward_tables_),

@@ -52,8 +52,10 @@ class DynamicModules {
   }
   std::int32_t action_count() const { return static_cast<std::int32_t>(model_->actions.size()); }
   ObservationLayout layout() const { return observation_layout(*model_); }
-  // The constant terms no module holds; the agent pays them on each module's steps.
+  // The constant terms no module holds; the agent pays them on each module's steps, or on
+  // the payer's alone (Decomposition::constant_payer, as its group; -1: every module).
   double constant_offset() const { return decomposition_->constant_offset; }
+  std::int32_t constant_payer() const { return payer_group_; }
   // The module's reward range as the analysis reports it: the arbitration statistics' scale.
   RewardRange reward_range(std::int32_t g, std::int64_t i) const {
     const Module& m = module(g, i);
@@ -166,6 +168,7 @@ class DynamicModules {
   const Model* model_;
   const Decomposition* decomposition_;
   std::vector<Group> groups_;
+  std::int32_t payer_group_ = -1;
   // Each module's digits, contiguous: module k's are digits_[offsets_[k] .. offsets_[k+1]).
   std::vector<Digit> digits_;
   std::vector<std::size_t> offsets_;

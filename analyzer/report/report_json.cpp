@@ -371,7 +371,12 @@ std::string report_json(const Model& model, const Decomposition& d,
   out["constant_offset"] = d.constant_offset;
   if (d.constant_offset != 0) {
     const PaymentRule payment = constant_payment(d);
-    out["constant_payment"] = Json{{"exact", payment.exact}, {"rule", payment.rule}};
+    out["constant_payment"] =
+        Json{{"exact", payment.exact},
+             {"rule", payment.rule},
+             {"payer", d.constant_payer >= 0
+                           ? Json(d.modules[static_cast<std::size_t>(d.constant_payer)].name)
+                           : Json(nullptr)}};
   }
   out["arbiter"] = Json{{"recommended", arbiter_name(d.recommended)},
                         {"reason", d.arbiter_reason},

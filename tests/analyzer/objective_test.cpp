@@ -10,6 +10,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "analyzer/decompose/payment_rules.hpp"
 #include "analyzer/dynamic/dynamic_modules.hpp"
 #include "analyzer/model/evaluator.hpp"
 #include "rewardc/gridworld.hpp"
@@ -306,6 +307,83 @@ TEST_CASE("a module pays a step cost on each of its steps, up to its own goal", 
   each_step.observe(std::array<std::int32_t, 1>{2}, false);
   CHECK(each_step.module_q_values(0, std::array<std::int32_t, 1>{3})[std::size_t(go_left)] ==
         -0.5f);
+}
+
+TEST_CASE("a module that sees the episode's end is paid the step cost alone", "[objective]") {
+  // The x module sees the end (x == 5); the mud module does not. The cost is the x module's
+  // alone: the modules' rewards then sum to the spec's on every transition, and the mud module,
+  // which cannot tell when the end comes, keeps values that do not depend on it.
+  const std::string spec =
+      "task pay;\n"
+      "sensor x : 0 .. 5 depends on x;\n"
+      "sensor mud : bool depends on mud;\n"
+      "action left, right;\n"
+      "reward = (if x == 5 then 1 else 0) - 2 * mud - 0.5;\n"
+      "terminates when x == 5;\n";
+  auto r = require_analysis(spec);
+  const analyzer::Decomposition& d = *r.decomposition;
+  REQUIRE(d.modules.size() == 2);
+  REQUIRE(d.constant_payer >= 0);
+  const auto payer = std::size_t(d.constant_payer);
+  CHECK(d.modules[payer].name == "x");
+  const analyzer::PaymentRule rule = analyzer::constant_payment(d);
+  CHECK(rule.exact);
+  CHECK_THAT(rule.rule, Catch::StartsWith("exact: module 'x' alone is paid it"));
+  CHECK_THAT(r.diagnostics, Catch::Contains("the agent pays it to module 'x' alone"));
+
+  analyzer::DynamicModules modules(r.model, d);
+  REQUIRE(modules.constant_payer() == std::int32_t(payer));
+  const ObservationLayout layout = analyzer::observation_layout(r.model);
+  ModularAgent agent(modules, layout, config(LearnerKind::q_learning));
+  const std::array<std::int32_t, 2> before{4, 1};
+  agent.begin_episode(before);
+  agent.override_action(go_right);
+  agent.observe(std::array<std::int32_t, 2>{5, 1}, true);
+  // The x module: 1 and the cost's end value -gamma k / (1 - gamma); the mud module: -2 alone
+  // (before the payer, it was paid the end value too).
+  const double end_value = 0.9 * 0.5 / (1.0 - 0.9);
+  CHECK(agent.module_q_values(std::int32_t(payer), before)[std::size_t(go_right)] ==
+        float(1.0 + end_value));
+  CHECK(agent.module_q_values(std::int32_t(1 - payer), before)[std::size_t(go_right)] == -2.0f);
+}
+
+TEST_CASE("no module is the payer where none sees the end and learns to it", "[objective]") {
+  auto payer_of = [](const std::string& spec) {
+    auto r = require_analysis(spec);
+    return r.decomposition->constant_payer;
+  };
+  const std::string head =
+      "task nopay;\n"
+      "sensor x : 0 .. 5 depends on x;\n"
+      "sensor mud : bool depends on mud;\n"
+      "action left, right;\n"
+      "reward = (if x == 5 then 1 else 0) - 2 * mud - 0.5;\n";
+  // No declared end: none can see it.
+  CHECK(payer_of(head) == -1);
+  // The end reads what no module sees whole.
+  CHECK(payer_of(head + "terminates when x == 5 and mud;\n") == -1);
+  // 'terminates never' reads nothing: the first lone module that is no achievement pays.
+  CHECK(payer_of(head + "terminates never;\n") == 0);
+  // The module that sees the end is an achievement: it stops at its goal, so it cannot pay
+  // the costs until the end.
+  CHECK(payer_of("task goal;\n"
+                 "sensor x : 0 .. 5;\n"
+                 "sensor goal : bool latched depends on x;\n"
+                 "action left, right;\n"
+                 "reward = goal - 0.5;\n"
+                 "terminates when goal;\n") == -1);
+  // Family members would each pay.
+  CHECK(payer_of("task fam;\n"
+                 "sensor x[i : 2] : 0 .. 3 depends on x[i];\n"
+                 "action left, right;\n"
+                 "reward = sum(i : 0 .. 1) (if x[i] == 3 then 1 else 0) - 0.5;\n"
+                 "terminates never;\n") == -1);
+  // No constant terms: nothing to pay.
+  CHECK(payer_of("task free;\n"
+                 "sensor x : 0 .. 5 depends on x;\n"
+                 "action left, right;\n"
+                 "reward = (if x == 5 then 1 else 0);\n"
+                 "terminates when x == 5;\n") == -1);
 }
 
 namespace {

@@ -217,6 +217,18 @@ TEST_CASE("run: a goal paid once (became) is the environment's return, and it ri
   CHECK(cost["evaluation"]["after"]["terminated_rate"] == 1.0);
 }
 
+TEST_CASE("run: the taxi with its step cost finishes every greedy episode, as without it") {
+  // The cost is paid by the delivery module, which sees the end (pass == dest). Paid to the
+  // penalty's module too, which cannot, the greedy taxi finished 20-60% of its episodes.
+  for (const char* seed : {"1", "2"}) {
+    const nlohmann::json taxi = run_json({"run", source_path("examples/taxi.rwd"), "--env", "taxi",
+                                          "--steps", "100000", "--seed", seed, "--no-progress"});
+    CHECK(taxi["evaluation"]["after"]["terminated_rate"] == 1.0);
+    CHECK(taxi["evaluation"]["after"]["mean_length"].get<double>() < 20.0);
+    CHECK(taxi["evaluation"]["after"]["mean_spec_return"].get<double>() > 0.0);
+  }
+}
+
 TEST_CASE("run: the same seed gives the same output, byte for byte, another seed differs") {
   for (const auto& args :
        {small_grid({"--steps", "3000", "--format", "json"}),
@@ -412,9 +424,11 @@ TEST_CASE("run: usage errors are status 2 with a message") {
     std::string message;
   };
   const std::vector<Case> cases = {
-      {{"--env", "maze"}, "rewardc: error: --env maze: expected gridworld, sid, fruit, taxi or key_door\n"},
+      {{"--env", "maze"},
+       "rewardc: error: --env maze: expected gridworld, sid, fruit, taxi or key_door\n"},
       {{"--env", "gridwold"},
-       "rewardc: error: --env gridwold: expected gridworld, sid, fruit, taxi or key_door; did you mean "
+       "rewardc: error: --env gridwold: expected gridworld, sid, fruit, taxi or key_door; did you "
+       "mean "
        "'gridworld'?\n"},
       {{"--env", "gridworld", "--steps", "0"},
        "rewardc: error: --steps 0: expected an integer in 1 .. 1000000000\n"},

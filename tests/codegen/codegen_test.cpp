@@ -25,10 +25,12 @@
 #include "codegen_ranges.hpp"
 #include "codegen_sid.hpp"
 #include "codegen_sid_coupled.hpp"
+#include "codegen_taxi.hpp"
 #include "codegen_transition.hpp"
 #include "rewardc/fruit.hpp"
 #include "rewardc/gridworld.hpp"
 #include "rewardc/sid.hpp"
+#include "rewardc/taxi.hpp"
 #include "tests/support/analysis.hpp"
 #include "tests/support/front_end.hpp"
 #include "tests/support/run_command.hpp"
@@ -498,6 +500,38 @@ TEST_CASE("a generated agent with transition rewards learns bit for bit like the
     auto gen = transition::make_agent<rewardc::learning_only>(env_gen.layout(), config);
     Dynamic dyn(DynamicModules(spec.model, *spec.decomposition), env_dyn.layout(), config);
     run_side_by_side(gen, dyn, env_gen, env_dyn, 50'000);
+  }
+}
+
+TEST_CASE("a generated agent that pays the step cost to one module learns like the dynamic agent",
+          "[codegen]") {
+  // The taxi's -1 a step is paid to the module that sees the episode's end (pass == dest) alone:
+  // the header names its group, and both agents pay it there and nowhere else.
+  auto taxi = require_analysis(read_source_file("examples/taxi.rwd"));
+  REQUIRE(taxi.decomposition->constant_payer >= 0);
+  STATIC_REQUIRE(rewardc::HasConstantPayer<gen_taxi::Modules>);
+  DynamicModules modules(taxi.model, *taxi.decomposition);
+  CHECK(gen_taxi::Modules::constant_payer() == modules.constant_payer());
+  CHECK(taxi.decomposition->modules[std::size_t(taxi.decomposition->constant_payer)].name ==
+        "pass, dest");
+  for (auto arbiter :
+       {rewardc::ArbiterKind::nearest_neighbor, rewardc::ArbiterKind::greatest_mass}) {
+    DYNAMIC_SECTION("arbiter " << static_cast<int>(arbiter)) {
+      rewardc::AgentConfig config = gen_taxi::default_config();
+      config.arbiter = arbiter;
+      config.seed = 17;
+      rewardc::TaxiWorld env_gen;
+      rewardc::TaxiWorld env_dyn;
+      auto gen = gen_taxi::make_agent(env_gen.layout(), config);
+      Dynamic dyn(modules, env_dyn.layout(), config);
+      run_side_by_side(gen, dyn, env_gen, env_dyn, 50'000);
+      // Counted from k / (1 - gamma), the payer's values rise above 0 where it delivers; the
+      // penalty module, paid no cost, never does (its rewards are 0 or -10).
+      const auto payer = std::size_t(gen_taxi::Modules::constant_payer());
+      CHECK(std::ranges::any_of(gen.tables()[payer].values(), [](float q) { return q > 0.0f; }));
+      CHECK(
+          std::ranges::none_of(gen.tables()[1 - payer].values(), [](float q) { return q > 0.0f; }));
+    }
   }
 }
 

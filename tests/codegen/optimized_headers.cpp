@@ -12,6 +12,7 @@
 #include "codegen_ranges.hpp"
 #include "codegen_sid.hpp"
 #include "codegen_sid_coupled.hpp"
+#include "codegen_taxi.hpp"
 #include "codegen_transition.hpp"
 
 // The layouts instantiate add_sensor, the agents the runtime's hot path.
@@ -23,6 +24,7 @@ int main() {
   auto weighted = families::make_agent(families::Task::layout());
   auto cells = ::grid::make_agent(::grid::Task::layout());
   auto moves = transition::make_agent(transition::Task::layout());
+  auto taxi = gen_taxi::make_agent(gen_taxi::Task::layout());
   return int(grid.steps() + sid.steps() + fruit.steps() + lang.steps() + weighted.steps() +
-             cells.steps() + moves.steps());
+             cells.steps() + moves.steps() + taxi.steps());
 }

@@ -141,10 +141,19 @@ concept HasRewardRanges = requires(const M& cm, std::int32_t g, std::int64_t i) 
 //   m.constant_offset() -> double               0 when absent.
 //
 // ModularAgent pays it to every module on each step the module learns, up to its goal or the
-// episode's end (modular/objective_payments.hpp, "Constant terms").
+// episode's end (modular/objective_payments.hpp, "Constant terms"), or to one group alone:
+//
+//   m.constant_payer() -> std::int32_t          the group that is paid the constant terms, a
+//                                               lone module that sees the episode's end; -1
+//                                               (or absent): every module.
 template <class M>
 concept HasConstantOffset = requires(const M& cm) {
   { cm.constant_offset() } -> std::convertible_to<double>;
+};
+
+template <class M>
+concept HasConstantPayer = requires(const M& cm) {
+  { cm.constant_payer() } -> std::convertible_to<std::int32_t>;
 };
 
 // Optionally, when the spec says an episode ends (`terminates when COND` or `terminates never`):
@@ -287,6 +296,13 @@ concept StaticTaskWithOffset = StaticTask<T> && requires {
   { T::constant_offset } -> std::convertible_to<double>;
 };
 
+// And `static constexpr std::int32_t constant_payer`, the one group paid the constant terms
+// (HasConstantPayer); generated code says it where the analysis found one.
+template <class T>
+concept StaticTaskWithPayer = StaticTask<T> && requires {
+  { T::constant_payer } -> std::convertible_to<std::int32_t>;
+};
+
 // A task may say when its episodes end: `static constexpr rewardc::TerminationKind
 // termination_kind`, `static bool terminates(Observation)` and `termination_slots` (an array of
 // the slots it reads); generated code does.
@@ -317,6 +333,13 @@ class StaticModules {
       return double(Task::constant_offset);
     } else {
       return 0.0;
+    }
+  }
+  static constexpr std::int32_t constant_payer() {
+    if constexpr (StaticTaskWithPayer<Task>) {
+      return std::int32_t(Task::constant_payer);
+    } else {
+      return -1;
     }
   }
 

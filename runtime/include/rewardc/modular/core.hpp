@@ -618,7 +618,7 @@ class Core {
                                            const float* next_row, std::int32_t bootstrap_action) {
     const double reward =
         payments.spec_reward(learner, module_reward(g, i, next, taken), ends && !pays_once(g)) +
-        payments.constant_share(terminal);
+        payments.constant_share(std::int32_t(g), terminal);
     const double target =
         td_target<Kind>(learner, reward, terminal, next_row, table.actions, bootstrap_action);
     const std::size_t at = table.offset(i, state) + std::size_t(taken);

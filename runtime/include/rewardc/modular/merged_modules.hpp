@@ -501,11 +501,15 @@ class MergedModules {
     const bool ends_a = ends_of(mm.first);
     const bool ends_b = ends_of(mm.second);
     // Under greatest mass each constituent's share, for its own end; under the others one
-    // module's, for the merged module's end.
+    // module's, for the merged module's end, where either constituent is paid it.
+    const std::int32_t group_a = core.refs[mm.first].group;
+    const std::int32_t group_b = core.refs[mm.second].group;
     const double constant = Arbiter == ArbiterKind::greatest_mass
-                                ? payments.constant_share(terminated || ends_a) +
-                                      payments.constant_share(terminated || ends_b)
-                                : payments.constant_share(terminated || (ends_a && ends_b));
+                                ? payments.constant_share(group_a, terminated || ends_a) +
+                                      payments.constant_share(group_b, terminated || ends_b)
+                            : payments.pays_constant(group_a) || payments.pays_constant(group_b)
+                                ? payments.constant_share(terminated || (ends_a && ends_b))
+                                : 0.0;
     const double reward = reward_of(mm.first, ends_a) + reward_of(mm.second, ends_b) + constant;
     double target = reward;
     if (!terminated && !(ends_a && ends_b)) {

@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <stdexcept>
+#include <string>
 
 #include "rewardc/arbiter.hpp"
 #include "rewardc/learner.hpp"
@@ -57,9 +59,18 @@ namespace rewardc::modular {
 // better than any the step cost allows, which with k = -1 kept the greedy policy of
 // alpha 0.1 chasing untried actions. At gamma 1 the module is paid k on every transition.
 // The rule is exact with one module; with several, greatest mass sums their costs, which
-// counts a step once per module still learning (docs/report.md, "The objective"). A merged
-// module pays what its two constituents pay under greatest mass, one module's share under the
-// other arbiters (merged_modules.hpp).
+// counts a step once per module still learning (docs/report.md, "The objective").
+//
+// Where the module set names a payer (HasConstantPayer: a lone module that is no achievement
+// and sees every slot the episode's end reads, analyzer's Decomposition::constant_payer), that
+// group alone is paid k, on every transition up to the end, which its own state shows: the
+// modules' rewards then sum to the spec's on every transition, so the rule is exact. The others
+// learn their own rewards only. (The every-module rule made the taxi's penalty module, which
+// cannot see the destination that ends the episode, pay the step cost up to an end it cannot
+// predict: its values became inconsistent and the greedy taxi failed 40-80% of its episodes.)
+//
+// A merged module pays what its two constituents pay under greatest mass, one module's share
+// under the other arbiters when either constituent pays (merged_modules.hpp).
 class ObjectivePayments {
  public:
   ObjectivePayments() = default;
@@ -84,6 +95,14 @@ class ObjectivePayments {
     } else {
       (void)modules;
     }
+    if constexpr (HasConstantPayer<Modules>) {
+      payer_ = std::int32_t(modules.constant_payer());
+      if (payer_ >= modules.group_count()) {
+        throw std::invalid_argument("the constant terms' payer, group " + std::to_string(payer_) +
+                                    ", is not one of the module set's " +
+                                    std::to_string(modules.group_count()) + " groups");
+      }
+    }
     if (gamma < 1.0) {
       at_end_ = offset_ == 0.0 ? 0.0 : -gamma * offset_ / (1.0 - gamma);
     } else {
@@ -103,9 +122,16 @@ class ObjectivePayments {
     return r;
   }
 
-  // What a learning module is paid for the constant terms on a transition: their end value
-  // on the one that ends its part of the episode (`ends_part`), 0 on the others (k on each at
-  // gamma 1).
+  // Whether group g is paid the constant terms: every group, or the payer alone.
+  bool pays_constant(std::int32_t g) const { return payer_ < 0 || g == payer_; }
+
+  // What a learning module of group g is paid for the constant terms on a transition: their
+  // end value on the one that ends its part of the episode (`ends_part`), 0 on the others (k on
+  // each at gamma 1); 0 throughout for a group that is not paid them.
+  double constant_share(std::int32_t g, bool ends_part) const {
+    return pays_constant(g) ? constant_share(ends_part) : 0.0;
+  }
+  // The share of a module that is paid them.
   double constant_share(bool ends_part) const { return ends_part ? at_end_ : each_step_; }
 
   // The constant terms' k, as the module set gives it (0 without constant terms).
@@ -113,6 +139,7 @@ class ObjectivePayments {
 
  private:
   double offset_ = 0.0;
+  std::int32_t payer_ = -1;  // -1: every group
   double at_end_ = 0.0;
   double each_step_ = 0.0;
 };
