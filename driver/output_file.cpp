@@ -1,20 +1,19 @@
 #include "driver/output_file.hpp"
 
 #include <cerrno>
-#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <optional>
 #include <system_error>
 
-#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <fmt/format.h>
 
 #include "driver/spec_input.hpp"
+#include "rewardc/atomic_file.hpp"
 
 namespace rewardc::driver {
 
@@ -22,90 +21,41 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The file a path finally names: symlinks followed (relative targets against the link's own
-// folder), even when the last one dangles, since then its target is the new file to create.
-// Bounded like the kernel's own limit, so a loop of links is an error, not a hang.
-std::optional<std::string> follow_links(const std::string& path) {
-  fs::path at = path;
-  for (int hops = 0; hops < 40; ++hops) {
-    struct stat st {};
-    if (lstat(at.c_str(), &st) != 0 || !S_ISLNK(st.st_mode)) {
-      return at.string();
-    }
-    std::error_code error;
-    fs::path target = fs::read_symlink(at, error);
-    if (error) {
-      return std::nullopt;
-    }
-    at = target.is_absolute() ? target : at.parent_path() / target;
-  }
-  errno = ELOOP;
-  return std::nullopt;
-}
-
-bool write_all(int fd, const std::string& text) {
-  std::size_t written = 0;
-  while (written < text.size()) {
-    ssize_t n = write(fd, text.data() + written, text.size() - written);
-    if (n < 0) {
-      if (errno == EINTR) {
-        continue;
-      }
-      return false;
-    }
-    written += static_cast<std::size_t>(n);
-  }
-  return true;
-}
-
 bool report_failure(const char* what, const std::string& path) {
   std::cerr << fmt::format("rewardc: error: cannot {} '{}': {}\n", what, path,
                            std::strerror(errno));
   return false;
 }
 
-// A device, FIFO or socket is written where it is: renaming a file over it would replace,
-// say, /dev/null for the whole system.
-bool write_in_place(const std::string& shown, const std::string& path, const std::string& text) {
-  int fd = open(path.c_str(), O_WRONLY | O_CLOEXEC);
-  if (fd < 0) {
-    return report_failure("open", shown);
+// Whether two paths name one file, through any path, symlink or hard link, or would once the
+// dangling links among them are created.
+bool same_file(const std::string& a, const std::string& b) {
+  std::error_code error;
+  if (fs::equivalent(a, b, error)) {
+    return true;
   }
-  if (!write_all(fd, text)) {
-    int saved = errno;
-    close(fd);
-    errno = saved;
-    return report_failure("write", shown);
-  }
-  if (close(fd) != 0) {
-    return report_failure("write", shown);
-  }
-  return true;
+  const std::optional<std::string> a_target = resolve_links(a);
+  const std::optional<std::string> b_target = resolve_links(b);
+  return a_target && b_target &&
+         fs::weakly_canonical(*a_target, error) == fs::weakly_canonical(*b_target, error);
 }
 
 }  // namespace
 
-void check_output_is_not_input(const std::string& output, const std::vector<std::string>& inputs) {
+void check_output_is_not_input(const std::string& output, const std::vector<std::string>& inputs,
+                               std::string_view option) {
   if (output.empty() || output == "-") {
     return;
   }
-  std::optional<std::string> target = follow_links(output);
   for (const std::string& input : inputs) {
     if (input.empty() || input == "-") {
       continue;
     }
-    std::error_code error;
-    bool same = fs::equivalent(output, input, error);
-    if (!same && target) {
-      std::optional<std::string> input_target = follow_links(input);
-      same = input_target &&
-             fs::weakly_canonical(*target, error) == fs::weakly_canonical(*input_target, error);
-    }
-    if (same) {
+    if (same_file(output, input)) {
       throw UsageError{fmt::format(
-          "-o '{}' is the input '{}': writing it would destroy what this command reads; name "
+          "{} '{}' is the input '{}': writing it would destroy what this command reads; name "
           "another file",
-          output, input)};
+          option, output, input)};
     }
   }
 }
@@ -131,51 +81,44 @@ bool write_output(const std::string& shown, const std::string& text) {
       std::cout << text << std::flush;
       return static_cast<bool>(std::cout) || report_failure("write", shown);
     }
-    if (!S_ISREG(st.st_mode)) {
-      return write_in_place(shown, shown, text);
-    }
   }
-  std::optional<std::string> resolved = follow_links(shown);
-  if (!resolved) {
-    return report_failure("follow the link", shown);
-  }
-  const std::string& path = *resolved;
-  std::string temporary = path + ".tmp.XXXXXX";
-  int fd = mkstemp(temporary.data());
-  auto fail = [&](const char* what) {
-    int saved = errno;
-    if (fd >= 0) {
-      close(fd);
-      unlink(temporary.c_str());
-    }
-    errno = saved;
-    return report_failure(what, shown);
-  };
-  if (fd < 0) {
-    return fail("create a file beside");
-  }
-  if (!write_all(fd, text)) {
-    return fail("write");
-  }
-  // The file takes the permissions a plain create would have given it.
-  mode_t mask = umask(0);
-  umask(mask);
-  if (fchmod(fd, 0666 & ~mask) != 0 || fsync(fd) != 0) {
-    return fail("write");
-  }
-  if (close(fd) != 0) {
-    fd = -1;
-    unlink(temporary.c_str());
-    return fail("write");
-  }
-  fd = -1;
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
-    int saved = errno;
-    unlink(temporary.c_str());
-    errno = saved;
-    return fail("write");
+  try {
+    write_file_atomically(shown, text);
+  } catch (const AtomicFileError& e) {
+    std::cerr << fmt::format("rewardc: error: {}\n", e.what());
+    return false;
   }
   return true;
+}
+
+std::optional<std::string> write_refusal(const std::string& path) {
+  struct stat st {};
+  if (stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) {
+    return S_ISDIR(st.st_mode) ? std::optional<std::string>("it is a directory") : std::nullopt;
+  }
+  if ((st.st_mode & 0222) == 0) {
+    return fmt::format(
+        "it is write-protected (mode {:04o}); make it writable or name another "
+        "file",
+        st.st_mode & 07777);
+  }
+  if (access(path.c_str(), W_OK) != 0) {
+    return fmt::format("cannot write it: {}", std::strerror(errno));
+  }
+  return std::nullopt;
+}
+
+void check_outputs_differ(const std::string& first, std::string_view first_option,
+                          const std::string& second, std::string_view second_option) {
+  if (first.empty() || second.empty() || first == "-" || second == "-") {
+    return;
+  }
+  if (same_file(first, second)) {
+    throw UsageError{
+        fmt::format("{} '{}' and {} '{}' are one file: the second write would "
+                    "replace the first; name two files",
+                    first_option, first, second_option, second)};
+  }
 }
 
 }  // namespace rewardc::driver

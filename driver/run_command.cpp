@@ -2,10 +2,12 @@
 // training loop and its checkpoints to the learning summary's document.
 #include "driver/run_command.hpp"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
+#include <csignal>
 #include <cstdint>
 #include <cstring>
 #include <iostream>
@@ -51,6 +53,7 @@ using run_detail::preactivate_agent;
 using run_detail::Progress;
 using run_detail::Seeding;
 using run_detail::text_summary;
+using run_detail::TrainingTail;
 
 namespace {
 
@@ -167,12 +170,56 @@ Json approximation_json(const analyzer::Decomposition& d) {
   return a;
 }
 
+// Ctrl-C during a run: the handler only records it; training stops between two steps, and the
+// run saves and reports what it learned (docs/run.md, "Stopping a run").
+volatile std::sig_atomic_t interrupt_requested = 0;
+
+extern "C" void request_interrupt(int) {
+  interrupt_requested = 1;
+}
+
+// Installs the handler for the run's lifetime and restores the previous one after, so that a
+// second Ctrl-C while the summary is written still stops the process.
+class InterruptGuard {
+ public:
+  InterruptGuard() {
+    interrupt_requested = 0;
+    struct sigaction action {};
+    action.sa_handler = request_interrupt;
+    sigemptyset(&action.sa_mask);
+    installed_ = ::sigaction(SIGINT, &action, &previous_) == 0;
+  }
+  InterruptGuard(const InterruptGuard&) = delete;
+  InterruptGuard& operator=(const InterruptGuard&) = delete;
+  ~InterruptGuard() { release(); }
+  void release() {
+    if (installed_) {
+      ::sigaction(SIGINT, &previous_, nullptr);
+      installed_ = false;
+    }
+  }
+  static bool requested() { return interrupt_requested != 0; }
+
+ private:
+  struct sigaction previous_ {};
+  bool installed_ = false;
+};
+
 }  // namespace
 
 int run_run(const RunOptions& options) {
+  InterruptGuard interrupt;
   const bool fixed_world = check_options(options);
   const AgentSettings& settings = options.agent;
   check_output_is_not_input(options.output, {options.spec, options.load});
+  if (options.save == "-") {
+    throw UsageError{
+        "--save -: a checkpoint is binary and goes to a file, never to stdout; "
+        "name a file"};
+  }
+  // --save may name the --load checkpoint: training continues and replaces it, atomically.
+  check_output_is_not_input(options.save, {options.spec}, "--save");
+  check_outputs_differ(options.save, "--save", options.output, "-o");
   std::optional<Analyzed> analyzed = analyze_spec(options.spec, options.defines, settings.analysis);
   if (!analyzed) {
     return exit_spec_error;
@@ -184,9 +231,16 @@ int run_run(const RunOptions& options) {
   // A run that cannot write its results at the end should not start.
   for (const auto& [option, path] : {std::pair<std::string, std::string>{"--save", options.save},
                                      {"-o", options.output == "-" ? "" : options.output}}) {
-    if (!path.empty() && ::access(directory_of(path).c_str(), W_OK) != 0) {
+    if (path.empty()) {
+      continue;
+    }
+    if (::access(directory_of(path).c_str(), W_OK) != 0) {
       print_error(fmt::format("{} {}: cannot write in '{}': {}", option, path, directory_of(path),
                               std::strerror(errno)));
+      return exit_spec_error;
+    }
+    if (const std::optional<std::string> why = write_refusal(path)) {
+      print_error(fmt::format("{} {}: {}", option, path, *why));
       return exit_spec_error;
     }
   }
@@ -245,10 +299,16 @@ int run_run(const RunOptions& options) {
 
   EpisodeLog history(groups);
   std::int64_t length = 0;
+  TrainingTail tail;
   try {
     Progress progress(options.progress);
-    length = run_detail::train(*agent, env, spec_reward, seeding, options.steps, history, &progress)
-                 .unfinished_steps;
+    if (!InterruptGuard::requested()) {
+      tail = run_detail::train(*agent, env, spec_reward, seeding, options.steps, history, &progress,
+                               &InterruptGuard::requested);
+    } else {
+      tail.interrupted = true;
+    }
+    length = tail.unfinished_steps;
   } catch (const std::logic_error& e) {
     // The environment broke a promise of the spec (its end, a static sensor): nothing is
     // saved or written, since what was learned is not what the spec describes.
@@ -256,7 +316,10 @@ int run_run(const RunOptions& options) {
     return exit_spec_error;
   }
 
-  if (options.eval_episodes > 0) {
+  // Interrupted: no evaluation after (the user asked to stop), the checkpoint and the summary
+  // of what was trained so far.
+  interrupt.release();
+  if (options.eval_episodes > 0 && !tail.interrupted) {
     evaluation["after"] =
         evaluate(*agent, env, spec_reward, groups, options.eval_episodes, seeding);
   }
@@ -267,6 +330,14 @@ int run_run(const RunOptions& options) {
       print_error(e.what());
       return exit_spec_error;
     }
+  }
+  if (tail.interrupted) {
+    std::cerr << fmt::format(
+        "rewardc: interrupted at step {} of {}{}; the summary covers the steps trained\n",
+        tail.steps, options.steps,
+        options.save.empty() ? std::string("; nothing saved (no --save)")
+                             : fmt::format("; checkpoint '{}' saved at agent step {}", options.save,
+                                           agent->steps()));
   }
 
   Json j;
@@ -303,7 +374,9 @@ int run_run(const RunOptions& options) {
   j["loaded"] = options.load.empty() ? Json() : Json(options.load);
 
   Json training;
-  training["steps"] = options.steps;
+  training["steps"] = tail.interrupted ? tail.steps : options.steps;
+  // Ctrl-C: the steps asked for, of which `steps` were trained.
+  training["interrupted"] = tail.interrupted ? Json(options.steps) : Json();
   training["agent_steps_before"] = steps_before;
   training["agent_steps"] = agent->steps();
   const std::int64_t episodes = history.size();
@@ -351,7 +424,11 @@ int run_run(const RunOptions& options) {
   } else {
     text = text_summary(j);
   }
-  return write_output(options.output, text) ? exit_ok : exit_spec_error;
+  if (!write_output(options.output, text)) {
+    return exit_spec_error;
+  }
+  // 128 + SIGINT, as a shell reports a command Ctrl-C stopped.
+  return tail.interrupted ? 130 : exit_ok;
 }
 
 }  // namespace rewardc::driver

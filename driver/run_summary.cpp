@@ -32,7 +32,9 @@ bool any_returns_differ(const Json& j) {
   }
   if (const Json& e = j["evaluation"]; !e.is_null()) {
     rows.push_back(&e["before"]);
-    rows.push_back(&e["after"]);
+    if (e.contains("after")) {  // not after a Ctrl-C
+      rows.push_back(&e["after"]);
+    }
   }
   return std::any_of(rows.begin(), rows.end(), [](const Json* s) { return returns_differ(*s); });
 }
@@ -208,6 +210,10 @@ std::string text_summary(const Json& j) {
   if (const auto rest = training["unfinished_steps"].get<std::int64_t>(); rest > 0) {
     out += fmt::format(", {} step{} of an unfinished one", rest, rest == 1 ? "" : "s");
   }
+  if (training.contains("interrupted") && !training["interrupted"].is_null()) {
+    out += fmt::format("; interrupted (Ctrl-C) of {} steps asked for",
+                       training["interrupted"].get<std::int64_t>());
+  }
   out += "\n";
   if (episodes > 0) {
     out += stats_header("episodes", environment);
@@ -251,7 +257,11 @@ std::string text_summary(const Json& j) {
         fmt::format("greedy evaluation: {} episode{}, {}\n", count, count == 1 ? "" : "s", seeds);
     out += stats_header("", environment);
     out += fmt::format("  {:<16}  {}\n", "before training", stats_row(e["before"], environment));
-    out += fmt::format("  {:<16}  {}\n", "after training", stats_row(e["after"], environment));
+    if (e.contains("after")) {
+      out += fmt::format("  {:<16}  {}\n", "after training", stats_row(e["after"], environment));
+    } else {
+      out += fmt::format("  {:<16}  not evaluated: the run was interrupted\n", "after training");
+    }
   }
   if (j["saved"].is_string()) {
     out += fmt::format("saved     {}\n", j["saved"].get<std::string>());

@@ -58,7 +58,7 @@ if(REWARDC_UNIT_TESTS)
 endif()
 rewardc_add_test(cli_tests cli/cli_test.cpp cli/analyze_test.cpp cli/run_test.cpp
   cli/compile_test.cpp cli/usage_test.cpp cli/integer_option_test.cpp cli/explain_test.cpp
-  cli/approximate_report_test.cpp cli/settings_test.cpp)
+  cli/approximate_report_test.cpp cli/settings_test.cpp cli/output_safety_test.cpp)
 target_link_libraries(cli_tests PRIVATE rewardc::command_line rewardc::driver)
 target_compile_definitions(cli_tests PRIVATE
   REWARDC_COMPILE_CHECKS=$<BOOL:${REWARDC_COMPILE_CHECKS}>)

@@ -12,17 +12,18 @@
 #include <pybind11/stl.h>
 
 #include "analyzer/decompose/fingerprint.hpp"
-#include "rewardc/environments.hpp"
 #include "analyzer/dynamic/dynamic_modules.hpp"
 #include "analyzer/model/evaluator.hpp"
 #include "analyzer/report/report.hpp"
 #include "command_line/command_line.hpp"
 #include "driver/agent_settings.hpp"
+#include "driver/output_file.hpp"
 #include "driver/run_preactivation.hpp"
 #include "driver/run_progress.hpp"
 #include "driver/run_training.hpp"
 #include "python_environment.hpp"
 #include "rewardc/checkpoint.hpp"
+#include "rewardc/environments.hpp"
 
 namespace rewardc::python {
 
@@ -195,8 +196,16 @@ class PythonAgent {
   }
 
   void save(py::handle path) {
+    const std::string file = path_argument(path);
+    if (analyzed_->spec.source.name() != "<string>") {
+      try {
+        driver::check_output_is_not_input(file, {analyzed_->spec.source.name()}, "path");
+      } catch (const command_line::UsageError& e) {
+        throw py::value_error(e.message);
+      }
+    }
     try {
-      save_checkpoint(*agent_, path_argument(path), fingerprint_);
+      save_checkpoint(*agent_, file, fingerprint_);
     } catch (const CheckpointError& e) {
       raise_error("CheckpointError", e.what());
     }

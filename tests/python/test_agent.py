@@ -121,6 +121,30 @@ def test_checkpoint_errors(tmp_path):
         agent.save(3)
 
 
+def test_save_never_destroys_the_spec_or_a_protected_file(tmp_path):
+    spec = tmp_path / "victim.rwd"
+    spec.write_text(GRID.read_text())
+    link = tmp_path / "link.rwd"
+    link.symlink_to(spec)
+    agent = rewardc.Agent(spec)
+    for target in (spec, str(spec), link):
+        with pytest.raises(ValueError, match="is the input"):
+            agent.save(target)
+    assert spec.read_text() == GRID.read_text()
+    # An existing checkpoint keeps its mode; a write-protected one is refused, whole.
+    ckpt = tmp_path / "grid.ckpt"
+    agent.save(ckpt)
+    ckpt.chmod(0o600)
+    agent.save(ckpt)
+    assert ckpt.stat().st_mode & 0o7777 == 0o600
+    ckpt.chmod(0o444)
+    kept = ckpt.read_bytes()
+    with pytest.raises(rewardc.CheckpointError, match="write-protected"):
+        agent.save(ckpt)
+    assert ckpt.read_bytes() == kept
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["grid.ckpt", "link.rwd", "victim.rwd"]
+
+
 def test_step_api_and_inspection():
     agent = rewardc.Agent(GRID, seed=1)
     env = rewardc.Environment("gridworld", GRID)

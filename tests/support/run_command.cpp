@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <csignal>
 #include <fstream>
 #include <sstream>
@@ -13,7 +14,9 @@
 
 namespace rewardc::testing {
 
-CommandResult run_command(const std::vector<std::string>& argv, const std::string& input) {
+CommandResult run_command(const std::vector<std::string>& argv, const std::string& input,
+                          int interrupt_after_ms) {
+  const auto started = std::chrono::steady_clock::now();
   int in_pipe[2];
   int out_pipe[2];
   int err_pipe[2];
@@ -68,7 +71,19 @@ CommandResult run_command(const std::vector<std::string>& argv, const std::strin
     if (in_fd >= 0) {
       fds[n++] = {in_fd, POLLOUT, 0};
     }
-    if (poll(fds, static_cast<nfds_t>(n), -1) < 0) {
+    int timeout = -1;
+    if (interrupt_after_ms >= 0) {
+      const auto elapsed = std::chrono::duration_cast<std::chrono::milliseconds>(
+                               std::chrono::steady_clock::now() - started)
+                               .count();
+      if (elapsed >= interrupt_after_ms) {
+        kill(pid, SIGINT);
+        interrupt_after_ms = -1;
+      } else {
+        timeout = static_cast<int>(interrupt_after_ms - elapsed);
+      }
+    }
+    if (poll(fds, static_cast<nfds_t>(n), timeout) < 0) {
       if (errno == EINTR) {
         continue;
       }
@@ -105,10 +120,11 @@ CommandResult run_command(const std::vector<std::string>& argv, const std::strin
   return result;
 }
 
-CommandResult run_rewardc(const std::vector<std::string>& args, const std::string& input) {
+CommandResult run_rewardc(const std::vector<std::string>& args, const std::string& input,
+                          int interrupt_after_ms) {
   std::vector<std::string> argv{REWARDC_BINARY};
   argv.insert(argv.end(), args.begin(), args.end());
-  return run_command(argv, input);
+  return run_command(argv, input, interrupt_after_ms);
 }
 
 std::string source_path(const std::string& relative_path) {

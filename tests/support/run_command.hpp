@@ -13,10 +13,14 @@ struct CommandResult {
   std::string err;
 };
 
-CommandResult run_command(const std::vector<std::string>& argv, const std::string& input = "");
+// With `interrupt_after_ms` >= 0, the program is sent SIGINT (what Ctrl-C sends) that many
+// milliseconds after it starts.
+CommandResult run_command(const std::vector<std::string>& argv, const std::string& input = "",
+                          int interrupt_after_ms = -1);
 
 // Runs the built `rewardc` with the given arguments.
-CommandResult run_rewardc(const std::vector<std::string>& args, const std::string& input = "");
+CommandResult run_rewardc(const std::vector<std::string>& args, const std::string& input = "",
+                          int interrupt_after_ms = -1);
 
 // The text of a file below the source tree, such as "examples/sid.rwd".
 std::string read_source_file(const std::string& relative_path);

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "rewardc/atomic_file.hpp"
 #include "rewardc/merging.hpp"
 #include "rewardc/q_table.hpp"
 #include "rewardc/rng.hpp"
@@ -194,28 +195,34 @@ inline std::vector<unsigned char> read_file(const std::string& path) {
   return data;
 }
 
-inline std::string directory_of(const std::string& path) {
-  const auto slash = path.find_last_of('/');
-  if (slash == std::string::npos) {
-    return ".";
-  }
-  return slash == 0 ? "/" : path.substr(0, slash);
-}
-
 }  // namespace checkpoint_detail
 
-// Writes `agent` to `path` atomically: the old file, if any, stays whole until the rename.
+// Writes `agent` to `path` atomically, by AtomicFile's rules (atomic_file.hpp): the old file,
+// if any, stays whole until the rename and keeps its permissions; a write-protected file, a
+// directory, a device or a FIFO is refused.
 // `fingerprint` identifies the spec (and whatever else must match on load).
 template <Checkpointable Agent>
 void save_checkpoint(const Agent& agent, const std::string& path, std::uint64_t fingerprint) {
   using namespace checkpoint_detail;
-  const std::string temp = path + ".tmp." + std::to_string(::getpid());
-  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) {
-    throw CheckpointError(path, "cannot create '" + temp + "': " + errno_text());
-  }
-  bool open = true;
+  // Asked before opening: opening a FIFO to write waits for a reader.
+  struct stat st {};
+  const bool special =
+      ::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode) && !S_ISDIR(st.st_mode);
+  std::optional<AtomicFile> file;
   try {
+    if (!special) {
+      file.emplace(path);
+    }
+  } catch (const AtomicFileError& e) {
+    throw CheckpointError(path, e.what());
+  }
+  if (special || file->in_place()) {
+    throw CheckpointError(path,
+                          "not a regular file: a checkpoint replaces its file whole, which "
+                          "a device or FIFO cannot be; name a file");
+  }
+  const int fd = file->fd();
+  {
     unsigned char header[header_bytes] = {};
     BodyWriter::write_all(fd, path, header, header_bytes);  // rewritten once the hash is known
     BodyWriter body(fd, path);
@@ -281,33 +288,14 @@ void save_checkpoint(const Agent& agent, const std::string& path, std::uint64_t 
     put_u64(header + 16, body.size());
     put_u64(header + 24, body.hash());
     if (::lseek(fd, 0, SEEK_SET) != 0) {
-      throw CheckpointError(path, "cannot seek in '" + temp + "': " + errno_text());
+      throw CheckpointError(path, "cannot seek in its temporary file: " + errno_text());
     }
     BodyWriter::write_all(fd, path, header, header_bytes);
-    if (::fsync(fd) != 0) {
-      throw CheckpointError(path, "cannot fsync '" + temp + "': " + errno_text());
-    }
-    open = false;
-    if (::close(fd) != 0) {
-      throw CheckpointError(path, "cannot close '" + temp + "': " + errno_text());
-    }
-  } catch (...) {
-    if (open) {
-      ::close(fd);
-    }
-    ::unlink(temp.c_str());
-    throw;
   }
-  if (::rename(temp.c_str(), path.c_str()) != 0) {
-    const std::string why = errno_text();
-    ::unlink(temp.c_str());
-    throw CheckpointError(path, "cannot rename '" + temp + "' to it: " + why);
-  }
-  // Make the rename itself durable.
-  const int dir = ::open(directory_of(path).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dir >= 0) {
-    ::fsync(dir);
-    ::close(dir);
+  try {
+    file->commit();
+  } catch (const AtomicFileError& e) {
+    throw CheckpointError(path, e.what());
   }
 }
 
