@@ -48,7 +48,7 @@ if(REWARDC_UNIT_TESTS)
     analyzer/examples_test.cpp analyzer/decompose_test.cpp analyzer/dynamic_modules_test.cpp
     analyzer/analysis_diagnostics_test.cpp analyzer/spec_generator_test.cpp
     analyzer/dynamic_agent_test.cpp analyzer/objective_test.cpp analyzer/soundness_test.cpp
-    analyzer/report_terms_test.cpp analyzer/merge_candidates_test.cpp
+    analyzer/report_terms_test.cpp analyzer/report_signs_test.cpp analyzer/merge_candidates_test.cpp
     analyzer/approximation_test.cpp analyzer/report_approximation_test.cpp
     analyzer/preactivation_plan_test.cpp)
   rewardc_add_test(bad_input_tests bad_input/bad_input_test.cpp)

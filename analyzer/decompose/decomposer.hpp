@@ -89,6 +89,7 @@ class Decomposer {
 
   // value_ranges.cpp
   void find_range(Module& m);
+  void see_rewards(Module& m);
 
   // achievements.cpp
   void find_achievement(Module& m);

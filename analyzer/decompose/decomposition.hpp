@@ -114,7 +114,9 @@ struct SensorUse {
 // per value class), or an enclosure by interval arithmetic (which can only widen it).
 enum class RangeMethod : std::uint8_t { enumeration, classes, interval };
 
-enum class SignClass : std::uint8_t { non_negative, non_positive, mixed };
+// The sign of a module's rewards, as far as it is proved: `undecided` is an interval enclosure
+// that reaches both sides of 0, which the true range may not (sign_of, below).
+enum class SignClass : std::uint8_t { non_negative, non_positive, mixed, undecided };
 
 struct Module {
   std::string name;
@@ -131,6 +133,11 @@ struct Module {
   double reward_low = 0;
   double reward_high = 0;
   RangeMethod range_method = RangeMethod::enumeration;
+  // With an interval enclosure: the lowest and highest rewards seen at the points evaluated
+  // (the corners of its reward slots' box and seeded random points), which the module does
+  // reach: what proves a sign the enclosure cannot (sign_of).
+  double seen_low = 0;
+  double seen_high = 0;
   SignClass sign = SignClass::non_negative;
   // An achievement subgoal: reward c * [s], c > 0, over a latched bool s; its episode ends
   // when s becomes true.
@@ -154,6 +161,29 @@ struct Module {
   std::int32_t family = -1;        // index into Decomposition::families, or -1
   std::int32_t member = 0;         // position in its family
 };
+
+// Whether the module's range is its true range (enumerated), or an interval enclosure that
+// may be wider: only a true range shows that a reward is reached.
+inline bool range_exact(const Module& m) {
+  return m.range_method != RangeMethod::interval;
+}
+// Proved: some reward of the module is below 0 (above 0): its true range's bound, or, beside
+// an enclosure, a reward seen at a point.
+inline bool proved_negative(const Module& m) {
+  return range_exact(m) ? m.reward_low < 0 : m.seen_low < 0;
+}
+inline bool proved_positive(const Module& m) {
+  return range_exact(m) ? m.reward_high > 0 : m.seen_high > 0;
+}
+// The sign a range shows, `seen` rewards deciding what an enclosure reaching both sides of 0
+// cannot: mixed when both a negative and a positive one were seen, else undecided.
+inline SignClass sign_of(double low, double high, bool exact, bool seen_negative = false,
+                         bool seen_positive = false) {
+  return low >= 0                                    ? SignClass::non_negative
+         : high <= 0                                 ? SignClass::non_positive
+         : exact || (seen_negative && seen_positive) ? SignClass::mixed
+                                                     : SignClass::undecided;
+}
 
 // One binder of a family, whose members take its values low .. high.
 struct FamilyAxis {

@@ -35,10 +35,11 @@ struct Side {
 
   void add(std::int32_t m, const Module& module) {
     ++size;
-    if (module.reward_high > 0) {
+    // Signs that are proved: an interval enclosure reaching past 0 shows no reward there.
+    if (proved_positive(module)) {
       first_positive = positive++ == 0 ? m : first_positive;
     }
-    if (module.reward_low < 0) {
+    if (proved_negative(module)) {
       first_negative = negative++ == 0 ? m : first_negative;
     }
     if (module.reward_high < high[1]) {

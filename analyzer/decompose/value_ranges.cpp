@@ -1,14 +1,59 @@
 // Each module's reward bounds and sign, which the arbiter's recommendation rests on: exact by
 // enumeration while the work budget allows, a sound interval enclosure otherwise.
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "analyzer/decompose/decomposer.hpp"
 #include "analyzer/decompose/interval.hpp"
 #include "analyzer/decompose/separability.hpp"
+#include "analyzer/decompose/term_evaluator.hpp"
 #include "analyzer/decompose/value_classes.hpp"
 
 namespace rewardc::analyzer::decompose_internal {
+
+namespace {
+constexpr int seen_points = 256;
+}  // namespace
+
+// Rewards the module does reach, beside its enclosure: every reward slot at its lowest, every
+// one at its highest, and random points (seeded by the analysis seed and the module's first
+// reward slot, so that the same spec and seed see the same points), each action.
+void Decomposer::see_rewards(Module& m) {
+  std::vector<std::int32_t>& obs = lowest_;
+  std::vector<std::int32_t> previous = lowest_;
+  SplitMix64 rng(result_.analysis_seed ^ 0x5ee15ee15ee15ee1ULL ^
+                 (m.reward_slots.empty() ? 0 : std::uint64_t(m.reward_slots[0]) << 32));
+  const auto actions = m.reads_action ? static_cast<std::int32_t>(model_.actions.size()) : 1;
+  bool first = true;
+  for (int p = 0; p < seen_points; ++p) {
+    for (SlotId s : m.reward_slots) {
+      const Domain& d = model_.slots[static_cast<std::size_t>(s)].domain;
+      const std::int32_t v = p == 0   ? d.low
+                             : p == 1 ? d.high
+                                      : d.low + static_cast<std::int32_t>(rng.below(d.size()));
+      obs[static_cast<std::size_t>(s)] = v;
+      previous[static_cast<std::size_t>(s)] = v;
+    }
+    for (SlotId s : m.previous_slots) {
+      const Domain& d = model_.slots[static_cast<std::size_t>(s)].domain;
+      previous[static_cast<std::size_t>(s)] =
+          d.low + static_cast<std::int32_t>(rng.below(d.size()));
+    }
+    for (std::int32_t a = 0; a < actions; ++a) {
+      const double v = evaluator_->module(m, obs, a, previous);
+      if (!std::isfinite(v)) {
+        continue;
+      }
+      m.seen_low = first ? v : std::min(m.seen_low, v);
+      m.seen_high = first ? v : std::max(m.seen_high, v);
+      first = false;
+    }
+  }
+  for (SlotId s : m.reward_slots) {
+    obs[static_cast<std::size_t>(s)] = model_.slots[static_cast<std::size_t>(s)].domain.low;
+  }
+}
 
 void Decomposer::find_range(Module& m) {
   std::int64_t actions = m.reads_action ? static_cast<std::int64_t>(model_.actions.size()) : 1;
@@ -96,13 +141,13 @@ void Decomposer::find_range(Module& m) {
     }
     m.reward_low = total.low;
     m.reward_high = total.high;
+    see_rewards(m);
   }
   // + 0.0 turns -0 into 0: a range `-5 .. -0` reads as if the bound were below zero.
   m.reward_low += 0.0;
   m.reward_high += 0.0;
-  m.sign = m.reward_low >= 0    ? SignClass::non_negative
-           : m.reward_high <= 0 ? SignClass::non_positive
-                                : SignClass::mixed;
+  m.sign =
+      sign_of(m.reward_low, m.reward_high, range_exact(m), proved_negative(m), proved_positive(m));
 }
 
 }  // namespace rewardc::analyzer::decompose_internal

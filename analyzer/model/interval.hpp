@@ -164,8 +164,21 @@ class IntervalEvaluator {
         Interval b = operand(1);
         return sane({a.low - b.high, a.high - b.low});
       }
-      case Op::multiply:
-        return multiply(operand(0), operand(1), strict_);
+      case Op::multiply: {
+        Interval a = operand(0);
+        // e * e for one expression e (as written twice, or through a let): its two factors
+        // take one value at every point, so the product is a square, never below 0, where the
+        // product of two independent intervals would reach -max(|a|)^2 (`(z - w) * (z - w)`).
+        if (same_value(n.operands[0], n.operands[1]) && std::isfinite(a.low) &&
+            std::isfinite(a.high)) {
+          const double low = a.low * a.low;
+          const double high = a.high * a.high;
+          return a.low >= 0    ? Interval{low, high}
+                 : a.high <= 0 ? Interval{high, low}
+                               : Interval{0, std::max(low, high)};
+        }
+        return multiply(a, operand(1), strict_);
+      }
       case Op::divide:
         return divide(operand(0), operand(1));
       case Op::equal:
@@ -296,6 +309,25 @@ class IntervalEvaluator {
   }
 
  private:
+  // Whether two expressions are the same tree, so that they take one value at every point
+  // (expressions are pure: a slot, binder, action or prev reads the same thing in both).
+  bool same_value(ExprId a, ExprId b) const {
+    if (a == b) {
+      return true;
+    }
+    const Node& x = model_.node(a);
+    const Node& y = model_.node(b);
+    if (x.op != y.op || x.index != y.index || x.operands.size() != y.operands.size() ||
+        !(x.value == y.value)) {
+      return false;
+    }
+    for (std::size_t k = 0; k < x.operands.size(); ++k) {
+      if (!same_value(x.operands[k], y.operands[k])) {
+        return false;
+      }
+    }
+    return true;
+  }
   Interval slot(SlotId s) {
     ValueRange r = slot_range_(s);
     return {static_cast<double>(r.low), static_cast<double>(r.high)};

@@ -22,6 +22,7 @@ std::vector<ModuleView> module_views(const Model& model, const Decomposition& d)
     v.sign = m.sign;
     v.lowest = &m;
     v.highest = &m;
+    v.narrowest = &m;
     if (m.family >= 0) {
       const Family& f = d.families[static_cast<std::size_t>(m.family)];
       auto member = [&](std::int64_t k) -> const Module& {
@@ -38,10 +39,20 @@ std::vector<ModuleView> module_views(const Model& model, const Decomposition& d)
         v.reward_names.push_back(
             family_slot_name(model, f, [&](std::int64_t x) { return member(x).reward_slots[k]; }));
       }
+      bool exact = range_exact(m);
+      bool negative = proved_negative(m);
+      bool positive = proved_positive(m);
       for (std::int32_t k = 1; k < f.size; ++k) {
         const Module& member = d.modules[static_cast<std::size_t>(f.first_module + k)];
+        exact = exact && range_exact(member);
+        negative = negative || proved_negative(member);
+        positive = positive || proved_positive(member);
         v.ranges_differ = v.ranges_differ || member.reward_low != m.reward_low ||
                           member.reward_high != m.reward_high;
+        if (member.reward_high - member.reward_low <
+            v.narrowest->reward_high - v.narrowest->reward_low) {
+          v.narrowest = &member;
+        }
         if (member.reward_low < v.reward_low) {
           v.reward_low = member.reward_low;
           v.lowest = &member;
@@ -51,9 +62,7 @@ std::vector<ModuleView> module_views(const Model& model, const Decomposition& d)
           v.highest = &member;
         }
       }
-      v.sign = v.reward_low >= 0    ? SignClass::non_negative
-               : v.reward_high <= 0 ? SignClass::non_positive
-                                    : SignClass::mixed;
+      v.sign = sign_of(v.reward_low, v.reward_high, exact, negative, positive);
     } else {
       v.name = m.name;
       for (const SensorUse& use : m.sensors) {

@@ -27,13 +27,15 @@ struct ModuleView {
   std::int32_t count = 1;                 // modules it stands for
   // The reward range over the modules it stands for, and its sign: a family's members may
   // differ (`(i + 1) * visited[i]`), and then `lowest` and `highest` are the members whose
-  // bounds are the lowest and highest (the first such; both the module when they agree).
+  // bounds are the lowest and highest, `narrowest` the one whose range is narrowest (the first
+  // such; each the module when they agree).
   double reward_low = 0;
   double reward_high = 0;
   SignClass sign = SignClass::non_negative;
   bool ranges_differ = false;
   const Module* lowest = nullptr;
   const Module* highest = nullptr;
+  const Module* narrowest = nullptr;
 };
 
 // `r = 0 .. 9, c = 0 .. 9`: a family's binders and the values its members take.

@@ -74,6 +74,8 @@ const char* sign_name(SignClass sign) {
       return "non_positive";
     case SignClass::mixed:
       return "mixed";
+    case SignClass::undecided:
+      return "undecided";
   }
   return "";
 }
@@ -285,8 +287,9 @@ std::string report_json(const Model& model, const Decomposition& d,
         return Json{{"binders", member_binding_text(model, d, x)},
                     {"reward_range", Json::array({x.reward_low, x.reward_high})}};
       };
-      module["member_ranges"] =
-          Json{{"lowest", member(*v.lowest)}, {"highest", member(*v.highest)}};
+      module["member_ranges"] = Json{{"lowest", member(*v.lowest)},
+                                     {"highest", member(*v.highest)},
+                                     {"narrowest", member(*v.narrowest)}};
     } else {
       module["member_ranges"] = nullptr;
     }
@@ -294,6 +297,10 @@ std::string report_json(const Model& model, const Decomposition& d,
                              : m.range_method == RangeMethod::classes   ? "classes"
                                                                         : "interval";
     module["sign"] = sign_name(v.sign);
+    // Beside an enclosure, the rewards seen at points the module reaches, which prove its sign
+    // where the enclosure cannot.
+    module["reward_seen"] =
+        range_exact(m) ? Json(nullptr) : Json::array({m.seen_low + 0.0, m.seen_high + 0.0});
     module["achievement"] = m.achievement;
     if (m.achievement) {
       auto it = std::find_if(m.sensors.begin(), m.sensors.end(),

@@ -25,6 +25,8 @@ const char* sign_text(SignClass sign) {
       return "non-positive";
     case SignClass::mixed:
       return "mixed sign";
+    case SignClass::undecided:
+      return "sign undecided";
   }
   return "";
 }
@@ -340,18 +342,23 @@ std::string report_text(const Model& model, const Decomposition& d,
                        with_separators(m.states), m.states == 1 ? "" : "s", actions,
                        actions == 1 ? "" : "s", with_separators(entries),
                        with_separators(entries * 4), v.count > 1 ? " each" : "");
-    // Members whose ranges differ: the range over them all, then the members that reach its
-    // ends, so that no member's range is passed off as the family's.
+    // Members whose ranges differ: the range over them all, the members that reach its ends,
+    // and the narrowest member, so that no member's range is passed off as the family's and
+    // no two members read as bounds on the others.
     std::string members;
     if (v.ranges_differ) {
       auto member_range = [&](const Module& member) {
-        return fmt::format("{} .. {} for {}", member.reward_low, member.reward_high,
+        return fmt::format("{} .. {} at {}", member.reward_low, member.reward_high,
                            member_binding_text(model, d, member));
       };
-      members = v.lowest == v.highest
-                    ? fmt::format(" over the members, widest {}", member_range(*v.lowest))
-                    : fmt::format(" over the members, from {} to {}", member_range(*v.lowest),
-                                  member_range(*v.highest));
+      members =
+          v.lowest == v.highest
+              ? fmt::format(" over the members (widest {}; narrowest {})", member_range(*v.lowest),
+                            member_range(*v.narrowest))
+              : fmt::format(" over the members (lowest {} at {}; highest {} at {}; narrowest {})",
+                            v.lowest->reward_low, member_binding_text(model, d, *v.lowest),
+                            v.highest->reward_high, member_binding_text(model, d, *v.highest),
+                            member_range(*v.narrowest));
     }
     out += fmt::format("  {:<9} {} .. {}{}, {} ({})\n", "reward", v.reward_low, v.reward_high,
                        members, sign_text(v.sign),

@@ -84,7 +84,8 @@ TEST_CASE("run --save refuses the spec, by path, symlink or hard link, and -o's 
   CHECK_THAT(again.out, Catch::Contains("agent total 200"));
 }
 
-TEST_CASE("-o and --save keep an existing file's mode and refuse a write-protected one") {
+TEST_CASE(
+    "outputs of -o and --save keep an existing file's mode and refuse a write-protected one") {
   TempDir dir;
   const std::string spec = victim_spec(dir);
   const std::string out = dir.file("summary.txt");
