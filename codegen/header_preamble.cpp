@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "analyzer/report/approximation_view.hpp"
 #include "codegen/header_writer.hpp"
 
 namespace rewardc::codegen {
@@ -16,20 +17,13 @@ std::string approximation_comment(const analyzer::Decomposition& d) {
   if (!d.approximation.enabled) {
     return "";
   }
-  std::int64_t applied = 0;
-  double max_abs = 0;
-  for (const analyzer::ApproximateSplit& split : d.approximation.splits) {
-    if (split.applied) {
-      ++applied;
-      max_abs = std::max(max_abs, split.residual.max_abs);
-    }
-  }
+  const analyzer::ApproximationCounts counts = analyzer::approximation_counts(d);
   return fmt::format(
       "// APPROXIMATE decomposition (rewardc --approximate), never proved: {} group{} of terms\n"
       "// that are not independent split into modules with fitted local rewards; their sum\n"
-      "// differs from reward() by up to {:.6g} (the residual; rewardc analyze\n"
-      "// --approximate reports it and where).\n",
-      applied, applied == 1 ? "" : "s", max_abs);
+      "// plus constant_offset plus fit_constant (the fits' own constants) differs from\n"
+      "// reward() {} (the residual; rewardc analyze --approximate reports it and where).\n",
+      counts.applied, counts.applied == 1 ? "" : "s", analyzer::residual_phrase(counts));
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include "analyzer/decompose/fingerprint.hpp"
 #include "analyzer/decompose/payment_rules.hpp"
+#include "analyzer/report/approximation_view.hpp"
 #include "codegen/header_writer.hpp"
 
 namespace rewardc::codegen {
@@ -36,6 +37,20 @@ void write_counts(const HeaderContext& h, std::string& out) {
           : "the agent pays them to every module on each step it learns:\n// approximate with "
             "several modules, docs/report.md, \"The objective\"",
       double_literal(h.d.constant_offset), analyzer::fingerprint(h.model, h.d));
+}
+
+// With fitted modules: the fits' own constants, which no module and no payment holds (the
+// agent does not pay them), so that the header's sum is complete.
+void write_fit_constant(const HeaderContext& h, std::string& out) {
+  const analyzer::ApproximationCounts counts = analyzer::approximation_counts(h.d);
+  if (counts.applied == 0) {
+    return;
+  }
+  out += fmt::format(
+      "// The fitted splits' own constants (least squares' intercepts): the agent does not pay\n"
+      "// them; reward() ~ the sum of every module_reward() + constant_offset + fit_constant.\n"
+      "inline constexpr double fit_constant = {};\n\n",
+      double_literal(counts.constant));
 }
 
 void write_actions(const HeaderContext& h, std::string& out) {
@@ -74,6 +89,7 @@ void write_enumerations(const HeaderContext& h, std::string& out) {
 
 void write_task_constants(const HeaderContext& h, std::string& out) {
   write_counts(h, out);
+  write_fit_constant(h, out);
   write_actions(h, out);
   write_enumerations(h, out);
 }

@@ -29,6 +29,8 @@ ApproximationCounts approximation_counts(const Decomposition& d) {
     if (split.applied) {
       ++counts.applied;
       counts.max_abs = std::max(counts.max_abs, split.residual.max_abs);
+      counts.sampled = counts.sampled || split.sampled;
+      counts.constant += split.constant;
     }
   }
   for (const Module& m : d.modules) {
@@ -55,12 +57,30 @@ std::string approximation_heading(const Decomposition& d) {
   }
   return fmt::format(
       "approximate decomposition: not proved; {} module{} fitted by least squares to {} "
-      "group{} that the exact analysis keeps together, and {} by up to {}",
+      "group{} that the exact analysis keeps together, and {} {}",
       counts.fitted_modules, counts.fitted_modules == 1 ? " is" : "s are", counts.applied,
       counts.applied == 1 ? "" : "s",
       counts.applied == 1 ? "their sum differs from the group's reward"
                           : "each group's parts differ from its reward",
+      residual_phrase(counts));
+}
+
+std::string residual_phrase(const ApproximationCounts& counts) {
+  if (!counts.sampled) {
+    return fmt::format("by up to {}", fit_number(counts.max_abs));
+  }
+  return fmt::format(
+      "by at most {} on the states sampled to fit it, and by an unknown amount "
+      "on the others (not a bound)",
       fit_number(counts.max_abs));
+}
+
+std::string residual_phrase(const ApproximateSplit& split) {
+  if (!split.sampled) {
+    return fmt::format("up to a residual of {}", fit_number(split.residual.max_abs));
+  }
+  return fmt::format("up to a residual of {} on the {} states sampled, unknown on the others",
+                     fit_number(split.residual.max_abs), with_separators(split.fitted_states));
 }
 
 std::string fit_number(double value) {

@@ -23,7 +23,17 @@ struct ApproximationCounts {
   std::size_t applied = 0;
   std::size_t fitted_modules = 0;
   double max_abs = 0;
+  // An applied split fitted on sampled states: its residual is what those states showed, not
+  // a bound on the others.
+  bool sampled = false;
+  double constant = 0;  // the applied splits' own constants, summed
 };
+
+// "by up to 0.5" when every applied split was enumerated; otherwise what the sampled states
+// showed, and that the others were not checked.
+std::string residual_phrase(const ApproximationCounts& counts);
+// The same for one split.
+std::string residual_phrase(const ApproximateSplit& split);
 
 ApproximationCounts approximation_counts(const Decomposition& decomposition);
 

@@ -53,9 +53,9 @@ std::string proof_summary(const Decomposition& d) {
     std::int64_t others = static_cast<std::int64_t>(d.modules.size()) - fitted;
     text = fmt::format(
         "approximate decomposition: not proved: {} {} fitted by least squares (approximate, "
-        "residual up to {}); ",
+        "differing from the reward {}); ",
         fitted, fitted == 1 ? "module is" : "modules are",
-        fit_number(approximation_counts(d).max_abs));
+        residual_phrase(approximation_counts(d)));
     text += others == 0 ? "no module is exact"
                         : fmt::format("of the {} exact {}, every split is proved", others,
                                       others == 1 ? "module" : "modules");

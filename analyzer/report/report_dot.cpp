@@ -107,7 +107,8 @@ std::string report_dot(const Model& model, const Decomposition& d,
     const ApproximateSplit& split = d.approximation.splits[static_cast<std::size_t>(index)];
     nodes += fmt::format(
         "  subgraph cluster_split{} {{\n    style=dashed;\n    label={};\n", index,
-        quoted(fmt::format("approximate split of {}\nresidual up to {}, RMS {}", split.group,
+        quoted(fmt::format("approximate split of {}\nresidual {}{}, RMS {}", split.group,
+                           split.sampled ? "on the sampled states " : "up to ",
                            fit_number(split.residual.max_abs), fit_number(split.residual.rms))));
     for (int box : boxes) {
       nodes += fmt::format("    m{};\n", box);

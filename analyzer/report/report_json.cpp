@@ -147,6 +147,10 @@ Json approximation_json(const Model& model, const Decomposition& d,
   out["fitted_modules"] = counts.fitted_modules;
   out["applied"] = counts.applied;
   out["max_abs"] = counts.max_abs;
+  // Whether max_abs bounds the residual on every state (every applied split enumerated), or is
+  // only what sampled states showed.
+  out["max_abs_sampled"] = counts.sampled;
+  out["fit_constant"] = counts.constant;
   Json weights = Json::array();
   for (const FitWeight& w : d.approximation.weights) {
     weights.push_back(Json{{"text", w.text},

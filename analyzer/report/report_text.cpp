@@ -185,10 +185,10 @@ std::string approximation_text(const Model& model, const Decomposition& d,
                                   : " (not applied)");
     out += fmt::format("    {:<9} {}\n", "fitted", fitted_states_text(split));
     const Residual& r = split.residual;
-    out += fmt::format("    {:<9} largest {}, RMS {}, not zero on {} of the {} states ({}%)\n",
-                       "residual", fit_number(r.max_abs), fit_number(r.rms),
-                       with_separators(r.nonzero), with_separators(split.fitted_states),
-                       fit_number(r.nonzero_share * 100));
+    out += fmt::format("    {:<9} {}largest {}, RMS {}, not zero on {} of the {} states ({}%)\n",
+                       "residual", split.sampled ? "on the sampled states only: " : "",
+                       fit_number(r.max_abs), fit_number(r.rms), with_separators(r.nonzero),
+                       with_separators(split.fitted_states), fit_number(r.nonzero_share * 100));
     if (!r.where.empty()) {
       out += fmt::format("    {:<9} {}\n", "where", r.where);
     }
@@ -402,9 +402,8 @@ std::string report_text(const Model& model, const Decomposition& d,
         split == nullptr
             ? split_text(d, m)
             : fmt::format("approximate: fitted by least squares, not proved; with the other "
-                          "parts of group '{}' it sums to the group's reward only up to a residual "
-                          "of {}",
-                          split->group, fit_number(split->residual.max_abs)));
+                          "parts of group '{}' it sums to the group's reward only {}",
+                          split->group, residual_phrase(*split)));
     // Pinned slots are at their lowest values unless the pinning had to choose others.
     std::vector<std::string> pins;
     for (SlotId s : moved_pins(model, d, m)) {

@@ -253,11 +253,13 @@ TEST_CASE("the text report of an approximate decomposition says it is not proved
         "    states    4 exact, 4 split: none saved\n"
         "    applied   no: its parts would have 4 states, no fewer than the group's 4\n");
   // Proved is said only of the exact modules, checked only of the exact analysis.
-  CHECK_THAT(out.text,
-             Catch::Contains("\nproof        approximate decomposition: not proved: 3 modules are "
-                             "fitted by least squares (approximate, residual up to 0.5); of the 2 "
-                             "exact modules, every split is proved (1 module by construction, 1 "
-                             "module by enumeration)\n"));
+  CHECK_THAT(
+      out.text,
+      Catch::Contains(
+          "\nproof        approximate decomposition: not proved: 3 modules are "
+          "fitted by least squares (approximate, differing from the reward by up to 0.5); of the 2 "
+          "exact modules, every split is proved (1 module by construction, 1 "
+          "module by enumeration)\n"));
   // The approximate pass checks the tables (3 of 2 entries), not that the modules sum to the
   // reward, which they do not.
   CHECK_THAT(out.text,

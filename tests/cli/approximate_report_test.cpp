@@ -85,3 +85,33 @@ TEST_CASE("analyze --approximate: the DOT graph dashes the fitted modules in a c
   CHECK_THAT(dot.out, Catch::Contains("label=\"approximate decomposition: not proved:"));
   CHECK(dot.out.find("cluster_split1") == std::string::npos);  // street_light: not applied
 }
+
+TEST_CASE("analyze --approximate: a sampled fit's residual is never worded as a bound") {
+  // The issue's needle: 1000 at one point of 2,500,000, which the 131,072 sampled states miss.
+  // The report said "by up to 0" in the summary, the proof and the split lines; at the needle
+  // the error is 1000.
+  const std::string spec =
+      "task apxneedle;\n"
+      "sensor x : 0 .. 499 depends on x;\n"
+      "sensor y : 0 .. 499 depends on y;\n"
+      "sensor z : 0 .. 9 depends on z;\n"
+      "action go;\n"
+      "reward = x / 499 + y / 499 + z + (if x == 123 and y == 321 and z == 7 then 1000 else 0);\n";
+  CommandResult text = run_rewardc({"analyze", "-", "--approximate"}, spec);
+  INFO(text.err);
+  REQUIRE(text.exit_code == 0);
+  CHECK_THAT(text.out, !Catch::Contains("by up to") && !Catch::Contains("residual up to"));
+  CHECK_THAT(text.out, Catch::Contains("by at most 0 on the states sampled to fit it, and by an "
+                                       "unknown amount on the others (not a bound)"));
+  CHECK_THAT(text.out, Catch::Contains("up to a residual of 0 on the 131,072 states sampled, "
+                                       "unknown on the others"));
+  CHECK_THAT(text.out, Catch::Contains("residual  on the sampled states only: largest 0"));
+  CommandResult json = run_rewardc({"analyze", "-", "--approximate", "--format", "json"}, spec);
+  REQUIRE(json.exit_code == 0);
+  const nlohmann::json j = nlohmann::json::parse(json.out);
+  CHECK(j["approximation"]["max_abs_sampled"] == true);
+  CommandResult header = run_rewardc({"compile", "-", "--approximate", "-o", "-"}, spec);
+  REQUIRE(header.exit_code == 0);
+  CHECK_THAT(header.out, Catch::Contains("by at most 0 on the states sampled") &&
+                             Catch::Contains("inline constexpr double fit_constant"));
+}

@@ -2,6 +2,7 @@
 // evaluator's and the dynamic module set's, named access, the layout, mangled names, and the
 // generated agent learning exactly like the dynamic agent.
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <span>
 
@@ -12,6 +13,7 @@
 #include "analyzer/decompose/residual_regions.hpp"
 #include "analyzer/decompose/separability.hpp"
 #include "analyzer/dynamic/dynamic_modules.hpp"
+#include "analyzer/report/approximation_view.hpp"
 #include "codegen/header.hpp"
 #include "codegen_constructs.hpp"
 #include "codegen_families.hpp"
@@ -749,28 +751,39 @@ TEST_CASE("an approximate agent: generated modules and learning equal the dynami
     REQUIRE(a);
     return std::move(*a);
   };
-  auto check_modules = [](const Approximated& a, auto module_reward, auto reward, int count) {
+  auto check_modules = [](const Approximated& a, auto module_reward, auto reward, int count,
+                          double constants) {
     REQUIRE(count == static_cast<int>(a.decomposition.modules.size()));
     Evaluator evaluator(a.model);
     DynamicModules modules(a.model, a.decomposition);
     std::size_t mismatches = 0;
+    double worst = 0;
     for_states(a.model, [&](const std::vector<std::int32_t>& obs, std::int32_t action) {
       // The header's reward() is the spec's; its modules are the fitted ones.
       bool same = same_bits(reward(obs.data(), action), evaluator.reward(obs, action));
       int k = 0;
+      double sum = constants;
       for (std::int32_t group = 0; group < modules.group_count(); ++group) {
         for (std::int64_t i = 0; i < modules.family_size(group); ++i, ++k) {
           same = same && same_bits(module_reward(k, obs.data(), action),
                                    modules.reward(group, i, obs, action));
+          sum += module_reward(k, obs.data(), action);
         }
       }
       mismatches += same ? 0 : 1;
+      worst = std::max(worst, std::abs(reward(obs.data(), action) - sum));
     });
     CHECK(mismatches == 0);
+    // The header's sentence: the modules' sum plus constant_offset plus fit_constant differs
+    // from reward() by the residual (these fits enumerate every state, so it is a bound).
+    const ApproximationCounts counts = approximation_counts(a.decomposition);
+    REQUIRE_FALSE(counts.sampled);
+    CHECK(worst <= counts.max_abs + 1e-9);
   };
   SECTION("equation 6") {
     Approximated a = approximate("examples/gridworld_all.rwd");
-    check_modules(a, gen_grid_all::module_reward, gen_grid_all::reward, gen_grid_all::module_count);
+    check_modules(a, gen_grid_all::module_reward, gen_grid_all::reward, gen_grid_all::module_count,
+                  gen_grid_all::constant_offset + gen_grid_all::fit_constant);
     CHECK(gen_grid_all::fingerprint == fingerprint(a.model, a.decomposition));
     rewardc::AgentConfig config = gen_grid_all::default_config();
     config.seed = 17;
@@ -783,7 +796,8 @@ TEST_CASE("an approximate agent: generated modules and learning equal the dynami
   SECTION("SID with a coupled term") {
     Approximated a = approximate("examples/sid_coupled.rwd");
     check_modules(a, gen_sid_coupled::module_reward, gen_sid_coupled::reward,
-                  gen_sid_coupled::module_count);
+                  gen_sid_coupled::module_count,
+                  gen_sid_coupled::constant_offset + gen_sid_coupled::fit_constant);
     rewardc::AgentConfig config = gen_sid_coupled::default_config();
     config.seed = 3;
     rewardc::SidWorld env_gen;
