@@ -34,7 +34,8 @@ case "$variant" in
     # (they install this build and link a consumer against it with plain flags), and the
     # compile-only checks of generated headers (the same compiler work whatever the flags),
     # and the generated agents' own tests (codegen_tests and the docs' example program: the
-    # optimized pass runs them; generated code runs sanitized in the differential tests).
+    # optimized pass runs them; generated rewards run sanitized in the differential tests, the
+    # learning loop they instantiate in runtime_core_tests).
     # The differential tests' random specs are a sample here (40 of the optimized pass's 120):
     # each is a generated header compiled into one unit, which the sanitizers make slow. The
     # test programs themselves are compiled at -O0, the code they test at -O1.
