@@ -1,5 +1,7 @@
 #include "analyzer/dynamic/dynamic_modules.hpp"
 
+#include <limits>
+
 namespace rewardc::analyzer {
 
 ObservationLayout observation_layout(const Model& model) {
@@ -63,53 +65,83 @@ void DynamicModules::tabulate_rewards() {
   const Model& model = *model_;
   const auto actions = static_cast<std::uint64_t>(model.actions.size());
   // The slots outside a module's reward slots do not change its reward (its pieces read
-  // only those, the rest pinned): they stay at their lowest values.
+  // only those, the rest pinned), nor do those outside its previous slots on the observation
+  // before: they stay at their lowest values in both.
   std::vector<std::int32_t> obs;
   for (const Slot& slot : model.slots) {
     obs.push_back(slot.domain.low);
   }
+  std::vector<std::int32_t> previous = obs;
+  auto domain = [&](SlotId slot) -> const Domain& {
+    return model.slots[static_cast<std::size_t>(slot)].domain;
+  };
   for (const Module& m : decomposition_->modules) {
     RewardTable& table = reward_tables_.emplace_back();
+    // A reward that reads prev is a function of the transition: a digit more for each slot it
+    // reads there, on the observation before.
     std::uint64_t size = m.reads_action ? actions : 1;
-    for (SlotId slot : m.reward_slots) {
-      const auto values =
-          static_cast<std::uint64_t>(model.slots[static_cast<std::size_t>(slot)].domain.size());
-      size = values > max_tabulated_per_module ? max_tabulated_per_module + 1 : size * values;
-      if (size > max_tabulated_per_module) {
-        break;
+    auto count = [&](const std::vector<SlotId>& slots) {
+      for (SlotId slot : slots) {
+        const auto values = static_cast<std::uint64_t>(domain(slot).size());
+        size = values > max_tabulated_per_module ? max_tabulated_per_module + 1 : size * values;
+        if (size > max_tabulated_per_module) {
+          return;
+        }
       }
+    };
+    count(m.reward_slots);
+    if (size <= max_tabulated_per_module) {
+      count(m.previous_slots);
     }
-    // A reward that reads the previous observation is a function of two observations, which
-    // a table over the one reached cannot hold.
     if (size == 0 || size > max_tabulated_per_module ||
-        reward_values_.size() + size > max_tabulated_total || !m.previous_slots.empty()) {
+        reward_values_.size() + size > max_tabulated_total ||
+        reward_digits_.size() + m.reward_slots.size() + m.previous_slots.size() >
+            std::numeric_limits<std::uint32_t>::max()) {
       continue;
     }
-    table.values = static_cast<std::int64_t>(reward_values_.size());
-    table.first_digit = reward_digits_.size();
+    (m.previous_slots.empty() ? table.values : table.transition_values) =
+        static_cast<std::int64_t>(reward_values_.size());
+    table.first_digit = static_cast<std::uint32_t>(reward_digits_.size());
     table.by_action = m.reads_action;
     for (SlotId slot : m.reward_slots) {
-      const Domain& d = model.slots[static_cast<std::size_t>(slot)].domain;
-      reward_digits_.push_back({slot, d.low, static_cast<std::uint64_t>(d.size())});
+      reward_digits_.push_back(
+          {slot, domain(slot).low, static_cast<std::uint64_t>(domain(slot).size())});
     }
-    table.end_digit = reward_digits_.size();
+    table.previous_digit = static_cast<std::uint32_t>(reward_digits_.size());
+    for (SlotId slot : m.previous_slots) {
+      reward_digits_.push_back(
+          {slot, domain(slot).low, static_cast<std::uint64_t>(domain(slot).size())});
+    }
+    table.end_digit = static_cast<std::uint32_t>(reward_digits_.size());
+    // A module without prev is tabulated as before transition rewards, with no previous
+    // observation: it reads none.
+    const Observation before = m.previous_slots.empty() ? Observation{} : Observation(previous);
     const std::uint64_t per_state = m.reads_action ? actions : 1;
     for (std::uint64_t index = 0; index < size; ++index) {
-      // Decode the index as reward() encodes it: the last reward slot fastest, then the action.
+      // Decode the index as the look-ups encode it: the last digit fastest, then the action.
       std::uint64_t rest = index / per_state;
       for (std::size_t d = table.end_digit; d-- > table.first_digit;) {
         const Digit& digit = reward_digits_[d];
-        obs[static_cast<std::size_t>(digit.slot)] =
+        std::vector<std::int32_t>& into = d < table.previous_digit ? obs : previous;
+        into[static_cast<std::size_t>(digit.slot)] =
             digit.low + static_cast<std::int32_t>(rest % digit.size);
         rest /= digit.size;
       }
       const auto action = static_cast<std::int32_t>(index % per_state);
-      reward_values_.push_back(evaluator_.module_at(m, obs, action));
+      reward_values_.push_back(evaluator_.module_at(m, obs, action, before));
     }
     for (SlotId slot : m.reward_slots) {
-      obs[static_cast<std::size_t>(slot)] = model.slots[static_cast<std::size_t>(slot)].domain.low;
+      obs[static_cast<std::size_t>(slot)] = domain(slot).low;
+    }
+    for (SlotId slot : m.previous_slots) {
+      previous[static_cast<std::size_t>(slot)] = domain(slot).low;
     }
   }
+}
+
+double DynamicModules::interpreted(std::size_t k, Observation previous, Observation obs,
+                                   std::int32_t action) {
+  return evaluator_.module_at(decomposition_->modules[k], obs, action, previous);
 }
 
 std::uint64_t DynamicModules::index(std::int32_t g, std::int64_t i, Observation obs) const {

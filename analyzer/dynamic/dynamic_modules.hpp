@@ -86,28 +86,40 @@ class DynamicModules {
   // the same values either way, bit for bit. A module that reads the previous observation
   // reads obs there (a transition without a predecessor).
   double reward(std::int32_t g, std::int64_t i, Observation obs, std::int32_t action) {
-    const auto k = static_cast<std::size_t>(module_index(g, i));
-    if (reward_tables_[k].values < 0) [[unlikely]] {
-      return evaluator_.module_at(module(g, i), obs, action);
-    }
-    return tabulated(k, obs, action);
+    return transition_reward(g, i, obs, obs, action);
   }
   // Whether any module reads the previous observation: without one the agent keeps no copy of
   // it, and its step costs what it did before transition rewards.
   bool reads_previous() const { return reads_previous_; }
-  // The reward of the transition from previous to next. A module that reads previous has no
-  // table (it would be over two observations): it is interpreted.
-  double transition_reward(std::int32_t g, std::int64_t i, Observation previous, Observation obs,
-                           std::int32_t action) {
+  // The reward of the transition from previous to obs (previous empty: from obs itself, as
+  // the agent passes it when reads_previous() is false). previous is an Observation or what
+  // converts to one (the agent passes its vector; Core::module_reward says why), converted only
+  // past the branch to the modules without a table over obs alone, so that for the others this
+  // is the one look-up reward was before transition rewards. Always inline, into the agent's
+  // update: the compiler would not, for its size.
+  template <class Previous>
+  [[gnu::always_inline]] double transition_reward(std::int32_t g, std::int64_t i,
+                                                  const Previous& previous, Observation obs,
+                                                  std::int32_t action) {
     const auto k = static_cast<std::size_t>(module_index(g, i));
-    if (reward_tables_[k].values < 0) [[unlikely]] {
-      return evaluator_.module_at(module(g, i), obs, action, previous);
+    const RewardTable& table = reward_tables_[k];
+    if (table.values < 0) [[unlikely]] {
+      const Observation before(previous);
+      const Observation from = before.empty() ? obs : before;
+      if (table.transition_values < 0) [[unlikely]] {
+        return interpreted(k, from, obs, action);
+      }
+      return over_transition(table, from, obs, action);
     }
-    return tabulated(k, obs, action);
+    return over_reached(table, obs, action);
   }
 
-  // Whether module k's reward is read from a table (tests, benchmarks).
-  bool reward_tabulated(std::size_t k) const { return reward_tables_.at(k).values >= 0; }
+  // Whether module k's reward is read from a table (tests, benchmarks): over the observation
+  // reached, or over the transition where it reads prev.
+  bool reward_tabulated(std::size_t k) const {
+    const RewardTable& table = reward_tables_.at(k);
+    return table.values >= 0 || table.transition_values >= 0;
+  }
 
   // A module's reward table holds at most this many values, and all of them together at most
   // max_tabulated_total; modules past either bound are interpreted.
@@ -120,22 +132,6 @@ class DynamicModules {
   }
 
  private:
-  // Module k's reward from its table.
-  double tabulated(std::size_t k, Observation obs, std::int32_t action) const {
-    const RewardTable& table = reward_tables_[k];
-    std::uint64_t index = 0;
-    for (std::size_t d = table.first_digit; d < table.end_digit; ++d) {
-      const Digit& digit = reward_digits_[d];
-      index = index * digit.size +
-              static_cast<std::uint64_t>(obs[static_cast<std::size_t>(digit.slot)] - digit.low);
-    }
-    if (table.by_action) {
-      index =
-          index * static_cast<std::uint64_t>(action_count()) + static_cast<std::uint64_t>(action);
-    }
-    return reward_values_[static_cast<std::size_t>(table.values) + index];
-  }
-
   struct Group {
     std::int32_t first = 0;
     std::int64_t size = 1;
@@ -152,13 +148,60 @@ class DynamicModules {
   }
 
   // Module k's reward over its reward slots (and the action when it reads it), in mixed radix
-  // like its state: reward_values_[values + index], or values -1 when it is interpreted.
+  // like its state: reward_values_[values + index], or values -1 when it has no such table.
+  // A module that reads prev has instead a table over the transition (transition_values, -1
+  // when it has none): its reward slots on the observation reached, then its previous slots on
+  // the one before, then the action. Its digits are reward_digits_[first_digit .. end_digit),
+  // those from previous_digit on read on the observation before. 32 bits a digit index, so
+  // that a table takes 32 bytes, the size it had with one kind of table.
   struct RewardTable {
     std::int64_t values = -1;
-    std::size_t first_digit = 0;
-    std::size_t end_digit = 0;
+    std::uint32_t first_digit = 0;
+    std::uint32_t end_digit = 0;
+    std::uint32_t previous_digit = 0;
     bool by_action = false;
+    std::int64_t transition_values = -1;
   };
+  static_assert(sizeof(RewardTable) == 32);
+
+  // A module's reward from its table over the observation reached.
+  double over_reached(const RewardTable& table, Observation obs, std::int32_t action) const {
+    std::uint64_t index = 0;
+    for (std::size_t d = table.first_digit; d < table.end_digit; ++d) {
+      index = push_digit(index, reward_digits_[d], obs);
+    }
+    return reward_values_[static_cast<std::size_t>(table.values) +
+                          with_action(table, index, action)];
+  }
+  // A module's reward from its table over the transition from previous to obs.
+  double over_transition(const RewardTable& table, Observation previous, Observation obs,
+                         std::int32_t action) const {
+    std::uint64_t index = 0;
+    for (std::size_t d = table.first_digit; d < table.previous_digit; ++d) {
+      index = push_digit(index, reward_digits_[d], obs);
+    }
+    for (std::size_t d = table.previous_digit; d < table.end_digit; ++d) {
+      index = push_digit(index, reward_digits_[d], previous);
+    }
+    return reward_values_[static_cast<std::size_t>(table.transition_values) +
+                          with_action(table, index, action)];
+  }
+  static std::uint64_t push_digit(std::uint64_t index, const Digit& digit, Observation obs) {
+    return index * digit.size +
+           static_cast<std::uint64_t>(obs[static_cast<std::size_t>(digit.slot)] - digit.low);
+  }
+  std::uint64_t with_action(const RewardTable& table, std::uint64_t index,
+                            std::int32_t action) const {
+    if (table.by_action) {
+      return index * static_cast<std::uint64_t>(action_count()) +
+             static_cast<std::uint64_t>(action);
+    }
+    return index;
+  }
+  // Module k's reward by the interpreter. Out of line and cold, so that the inline
+  // transition_reward holds the table look-ups alone.
+  [[gnu::noinline, gnu::cold]] double interpreted(std::size_t k, Observation previous,
+                                                  Observation obs, std::int32_t action);
 
   // The interpreter makes the dynamic agent's step several times slower than a generated
   // one's; a module's reward reads few slots, so most tables are a handful of values,

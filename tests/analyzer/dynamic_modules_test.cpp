@@ -145,21 +145,26 @@ TEST_CASE("the runtime's agent runs on dynamic modules", "[dynamic]") {
 namespace {
 
 // Every module's reward from its table against the interpreter's, on random observations and
-// every action: the same double, bit for bit. Returns how many modules were tabulated.
+// every action, and on random transitions (a random observation before): the same double, bit
+// for bit. Returns how many modules were tabulated.
 std::size_t check_tables_match_interpreter(const Model& model, const Decomposition& d,
                                            std::uint64_t seed) {
   DynamicModules tabulated(model, d);
   DynamicModules interpreted(model, d, DynamicModules::Rewards::interpreted);
   SplitMix64 rng(seed);
+  auto same = [](double got, double want) {
+    return std::bit_cast<std::uint64_t>(got) == std::bit_cast<std::uint64_t>(want);
+  };
   for (int sample = 0; sample < 200; ++sample) {
     const std::vector<std::int32_t> obs = random_observation(model, rng);
+    const std::vector<std::int32_t> previous = random_observation(model, rng);
     for (std::int32_t a = 0; a < tabulated.action_count(); ++a) {
       for (std::int32_t g = 0; g < tabulated.group_count(); ++g) {
         for (std::int64_t i = 0; i < tabulated.family_size(g); ++i) {
-          const double want = interpreted.reward(g, i, obs, a);
-          const double got = tabulated.reward(g, i, obs, a);
           INFO("group " << g << " member " << i << " action " << a);
-          REQUIRE(std::bit_cast<std::uint64_t>(got) == std::bit_cast<std::uint64_t>(want));
+          REQUIRE(same(tabulated.reward(g, i, obs, a), interpreted.reward(g, i, obs, a)));
+          REQUIRE(same(tabulated.transition_reward(g, i, previous, obs, a),
+                       interpreted.transition_reward(g, i, previous, obs, a)));
         }
       }
     }
@@ -176,24 +181,18 @@ std::size_t check_tables_match_interpreter(const Model& model, const Decompositi
 
 TEST_CASE("dynamic modules: reward tables give the interpreter's values on the examples",
           "[dynamic]") {
-  for (const char* name : {"gridworld_latched", "gridworld_all", "sid", "sid_coupled",
-                           "sid_passing", "taxi", "robot_battery"}) {
+  // The goals of gridworld to fruit_relabel read prev (became), and key_door's keys: their
+  // tables are over the transition. Every example's modules read few enough slots to be
+  // tabulated.
+  for (const char* name :
+       {"gridworld_latched", "gridworld_all", "sid", "sid_coupled", "sid_passing", "taxi",
+        "robot_battery", "gridworld", "weighted_grid", "gridworld_step_cost", "fruit",
+        "fruit_step_cost", "fruit_relabel", "key_door"}) {
     INFO(name);
     auto r = require_analysis(read_source_file(std::string("examples/") + name + ".rwd"));
     const std::size_t tabulated = check_tables_match_interpreter(r.model, *r.decomposition, 1);
-    // Every example's modules read few enough slots to be tabulated.
     CHECK(tabulated == r.decomposition->modules.size());
   }
-  // The goals of these read prev (became): a reward of two observations has no table.
-  for (const char* name : {"gridworld", "weighted_grid", "gridworld_step_cost", "fruit",
-                           "fruit_step_cost", "fruit_relabel"}) {
-    INFO(name);
-    auto paid_once = require_analysis(read_source_file(std::string("examples/") + name + ".rwd"));
-    CHECK(check_tables_match_interpreter(paid_once.model, *paid_once.decomposition, 1) == 0);
-  }
-  // key_door's keys are paid once; its doors' bonus reads the state reached only.
-  auto keys = require_analysis(read_source_file("examples/key_door.rwd"));
-  CHECK(check_tables_match_interpreter(keys.model, *keys.decomposition, 1) == 1);
   // The fruit modules' tables (the latched form): eaten[i] alone, two values each.
   auto fruit = require_analysis(
       "task fruit_latched;\nsensor x : 0 .. 9 depends on x;\nsensor y : 0 .. 9 depends on y;\n"
@@ -240,18 +239,25 @@ TEST_CASE("dynamic modules: a reward over more values than a table holds is inte
   CHECK(check_tables_match_interpreter(r.model, *r.decomposition, 3) == 1);
 }
 
-TEST_CASE("dynamic modules: transition rewards, interpreted, sum to the reward of the transition",
-          "[dynamic]") {
+TEST_CASE(
+    "dynamic modules: transition rewards, tabulated or interpreted, sum to the reward of "
+    "the transition",
+    "[dynamic]") {
   auto r = require_analysis(read_source_file("tests/codegen/specs/transition.rwd"));
   const Decomposition& d = *r.decomposition;
-  DynamicModules modules(r.model, d);
+  const bool tabulate = GENERATE(true, false);
+  INFO((tabulate ? "tabulated" : "interpreted"));
+  DynamicModules modules(
+      r.model, d,
+      tabulate ? DynamicModules::Rewards::tabulated : DynamicModules::Rewards::interpreted);
   TermEvaluator terms(r.model, d.terms, d.pin_values);
   Evaluator evaluator(r.model);
   STATIC_REQUIRE(rewardc::HasTransitionRewards<DynamicModules>);
+  CHECK(modules.reads_previous());
   std::size_t reading_previous = 0;
   for (std::size_t k = 0; k < d.modules.size(); ++k) {
-    // A reward over two observations has no table; the transition spec has none other.
-    CHECK(modules.reward_tabulated(k) == d.modules[k].previous_slots.empty());
+    // Tables over the transition: every module of the transition spec reads prev.
+    CHECK(modules.reward_tabulated(k) == tabulate);
     reading_previous += d.modules[k].previous_slots.empty() ? 0 : 1;
   }
   CHECK(reading_previous == d.modules.size());
@@ -282,4 +288,94 @@ TEST_CASE("dynamic modules: transition rewards, interpreted, sum to the reward o
   CHECK(mismatches == 0);
   // The pairs are transitions the previous observation changes the reward of.
   CHECK(moved > 1000);
+}
+
+namespace {
+
+// Every value of the slots `slots` (in order, the last fastest), each written into obs, calling
+// f() at each.
+template <class F>
+void for_each_value(const Model& model, const std::vector<SlotId>& slots, std::size_t at,
+                    std::vector<std::int32_t>& obs, F&& f) {
+  if (at == slots.size()) {
+    f();
+    return;
+  }
+  const Domain& domain = model.slots[static_cast<std::size_t>(slots[at])].domain;
+  for (std::int32_t v = domain.low; v <= domain.high; ++v) {
+    obs[static_cast<std::size_t>(slots[at])] = v;
+    for_each_value(model, slots, at + 1, obs, f);
+  }
+}
+
+// Every module that reads prev has a table over the transition, and it holds the interpreter's
+// value, bit for bit, for every transition it covers: every value of the module's reward
+// slots on the observation reached, of its previous slots on the one before, and every
+// action, the other slots drawn at random (a table ignores them). The module's reward on one
+// observation reads it as its own predecessor, as the interpreter does. Returns how many
+// modules read prev.
+std::size_t check_transition_tables(const std::string& path) {
+  INFO(path);
+  auto r = require_analysis(read_source_file(path));
+  const Model& model = r.model;
+  const Decomposition& d = *r.decomposition;
+  DynamicModules modules(model, d);
+  TermEvaluator terms(model, d.terms, d.pin_values);
+  SplitMix64 rng(11);
+  std::size_t reading_previous = 0;
+  std::size_t transitions = 0;
+  for (std::int32_t g = 0; g < modules.group_count(); ++g) {
+    for (std::int64_t i = 0; i < modules.family_size(g); ++i) {
+      const auto k = static_cast<std::size_t>(modules.module_index(g, i));
+      const Module& m = d.modules[k];
+      if (m.previous_slots.empty()) {
+        continue;
+      }
+      ++reading_previous;
+      INFO("module " << k);
+      REQUIRE(modules.reward_tabulated(k));
+      std::vector<std::int32_t> next = random_observation(model, rng);
+      std::vector<std::int32_t> previous = random_observation(model, rng);
+      for_each_value(model, m.reward_slots, 0, next, [&] {
+        for_each_value(model, m.previous_slots, 0, previous, [&] {
+          for (std::int32_t a = 0; a < modules.action_count(); ++a) {
+            const double got = modules.transition_reward(g, i, previous, next, a);
+            const double want = terms.module_at(m, next, a, previous);
+            REQUIRE(std::bit_cast<std::uint64_t>(got) == std::bit_cast<std::uint64_t>(want));
+            ++transitions;
+          }
+        });
+        for (std::int32_t a = 0; a < modules.action_count(); ++a) {
+          const double got = modules.reward(g, i, next, a);
+          const double want = terms.module_at(m, next, a);
+          REQUIRE(std::bit_cast<std::uint64_t>(got) == std::bit_cast<std::uint64_t>(want));
+        }
+      });
+    }
+  }
+  CHECK(transitions > 0);
+  return reading_previous;
+}
+
+}  // namespace
+
+TEST_CASE(
+    "dynamic modules: a module that reads prev is tabulated over the transition, the "
+    "interpreter's values bit for bit",
+    "[dynamic]") {
+  // fruit's ten modules pay became(eaten[i]); the transition spec's read prev everywhere.
+  CHECK(check_transition_tables("examples/fruit.rwd") == 10);
+  CHECK(check_transition_tables("tests/codegen/specs/transition.rwd") >= 3);
+  // Its table counts the previous slots among its values: x - prev(x) over 100 values of x is
+  // 10,000 transitions, past max_tabulated_per_module, and interpreted; over 60 it fits.
+  for (const std::int32_t high : {99, 59}) {
+    auto r = require_analysis("task t;\nsensor x : 0 .. " + std::to_string(high) +
+                              " depends on x;\naction a, b;\nreward = x - prev(x);\n");
+    REQUIRE(r.decomposition->modules.size() == 1);
+    DynamicModules modules(r.model, *r.decomposition);
+    const std::uint64_t transitions = std::uint64_t(high + 1) * std::uint64_t(high + 1);
+    CHECK(modules.reward_tabulated(0) == (transitions <= DynamicModules::max_tabulated_per_module));
+    CHECK(check_tables_match_interpreter(r.model, *r.decomposition, 4) ==
+          (modules.reward_tabulated(0) ? 1 : 0));
+  }
 }

@@ -207,6 +207,13 @@ class ModularAgent {
   // Always inline: the rooms are references into this agent, which the compiler sees only here.
   template <class R>
   [[gnu::always_inline]] inline std::int32_t step(Observation next, bool terminated, R rooms) {
+    const std::int32_t chosen = learn_step(next, terminated, rooms);
+    core_.end_step(next);
+    return chosen;
+  }
+  template <class R>
+  [[gnu::always_inline]] inline std::int32_t learn_step(Observation next, bool terminated,
+                                                        R rooms) {
     const LearnerKind kind = core_.config.learner.kind;
     if constexpr (!R::Relabel::kRelabels) {
       if (kind == LearnerKind::sarsa) {

@@ -69,12 +69,16 @@ concept HasActiveModules = requires(M& m, std::int32_t g, std::int64_t i, Observ
 // With it the agent reads every module reward through transition_reward, never through
 // reward, and keeps a copy of the observation before each transition, allocated when the
 // agent is built; without it the agent keeps none, and its step is what it was before
-// transition rewards existed. The hot path, like reward: it must not allocate. A module set
+// transition rewards existed. The agent passes previous as that copy, a
+// const std::vector<std::int32_t>& that converts to an Observation, so that a module set
+// that reads it on some paths only may take it as a template parameter and make the
+// Observation there. The hot path, like reward: it must not allocate. A module set
 // that knows only at run time whether any module reads previous (an interpreter) may also say
 //
 //   m.reads_previous() -> bool                  false: no module's transition_reward reads
 //                                               previous; the agent then keeps no copy and
-//                                               passes next for previous. Read once.
+//                                               passes an empty observation for previous.
+//                                               Read once.
 template <class M>
 concept HasTransitionRewards = requires(M& m, std::int32_t g, std::int64_t i, Observation previous,
                                         Observation next, std::int32_t a) {

@@ -101,7 +101,7 @@ struct GroupTable {
 //   relabel   who learns more from a transition: NoRelabelling or Relabelling
 //             (relabelling.hpp). Interface: kRelabels, learn.
 //   payments  what the objective pays besides the module rewards (objective_payments.hpp).
-//             Interface: spec_reward, constant_share.
+//             Interface: spec_reward, group_share, constant_share.
 template <class VotersT, class JudgeT, class RelabelT, class PaymentsT>
 struct Rooms {
   using Voters = VotersT;
@@ -186,7 +186,10 @@ class Core {
       if constexpr (SaysWhetherItReadsPrevious<Modules>) {
         keeps_previous = bool(modules.reads_previous());
       }
-      previous.assign(slot_count, 0);
+      // Left empty where nothing reads it: module rewards then read an empty observation.
+      if (keeps_previous) {
+        previous.assign(slot_count, 0);
+      }
     }
     if constexpr (HasPayOnceAchievements<Modules>) {
       for (std::int32_t g = 0; g < groups; ++g) {
@@ -291,21 +294,17 @@ class Core {
       return group_pays_once[std::size_t(g)] != 0;
     }
   }
-  // The observation before the transition to next being learned: next itself where no module
-  // reads it (keeps_previous false), empty without transition rewards.
-  Observation before([[maybe_unused]] Observation next) const {
+  // Member i's reward for the transition from `previous` by a to next; previous is empty where
+  // no module reads it (keeps_previous false). Passed as the vector, which converts to an
+  // Observation: an Observation made here is two words the compiler computes on every update,
+  // before the module set's branch to the one path that reads them (the interpreter's cold one,
+  // on a spec without prev); made as `keeps_previous ? Observation(previous) : next` it was 7
+  // of the 149 instructions of a grid world module's update in the dynamic agent. A module set
+  // may take it as a template and convert it where it reads it.
+  [[gnu::always_inline]] inline double module_reward(auto g, std::int64_t i, Observation next,
+                                                     std::int32_t a) {
     if constexpr (kTransitionRewards) {
-      return keeps_previous ? Observation(previous) : next;
-    } else {
-      return {};
-    }
-  }
-  // Member i's reward for the transition from before(next) by a to next. The previous
-  // observation is read from the core at each call, not passed along the module loop, so that
-  // a module set that ignores it (an interpreter's table) loads nothing for it.
-  double module_reward(auto g, std::int64_t i, Observation next, std::int32_t a) {
-    if constexpr (kTransitionRewards) {
-      return double(modules.transition_reward(g, i, before(next), next, a));
+      return double(modules.transition_reward(g, i, previous, next, a));
     } else {
       return double(modules.reward(g, i, next, a));
     }
@@ -412,23 +411,26 @@ class Core {
 
   // ---- The step, once the environment's promises are checked and the step is counted --
 
-  template <LearnerKind Kind, ArbiterKind Arbiter, class R>
-  [[gnu::always_inline]] inline std::int32_t td_step(Observation next, bool terminated, R rooms) {
-    std::int32_t chosen = -1;
-    if constexpr ((Kind == LearnerKind::q_learning || Kind == LearnerKind::mean) &&
-                  R::Voters::kBaseOnly) {
-      chosen = one_pass<Kind, Arbiter>(next, terminated, rooms);
-    } else {
-      static_assert(!R::Relabel::kRelabels, "relabelling learns in the one-pass step only");
-      chosen = staged<Kind, Arbiter>(next, terminated, rooms);
-    }
+  // The step's end, once every room has read the transition: next is the next one's start.
+  // Not in td_step: the copy made each of td_step's instantiations too large for the compiler
+  // to inline into the step's dispatch (max-inline-insns-single), a call more on every step.
+  void end_step([[maybe_unused]] Observation next) {
     if constexpr (kTransitionRewards) {
-      // Every room has read the transition by now: next is the next one's start.
       if (keeps_previous) {
         std::copy(next.begin(), next.end(), previous.begin());
       }
     }
-    return chosen;
+  }
+
+  template <LearnerKind Kind, ArbiterKind Arbiter, class R>
+  [[gnu::always_inline]] inline std::int32_t td_step(Observation next, bool terminated, R rooms) {
+    if constexpr ((Kind == LearnerKind::q_learning || Kind == LearnerKind::mean) &&
+                  R::Voters::kBaseOnly) {
+      return one_pass<Kind, Arbiter>(next, terminated, rooms);
+    } else {
+      static_assert(!R::Relabel::kRelabels, "relabelling learns in the one-pass step only");
+      return staged<Kind, Arbiter>(next, terminated, rooms);
+    }
   }
 
   // The learners whose bootstrap does not depend on the next action (Q-learning, the mean),
@@ -446,6 +448,7 @@ class Core {
     for_each_group([&](auto g, std::size_t first) {
       const auto table = table_of(g);
       const std::int64_t members = members_of(g);
+      const auto share = rooms.payments.group_share(std::int32_t(g));
       ModuleState* state = states.data() + first;
       for (std::int64_t i = 0; i < members; ++i) {
         ModuleState& m = state[i];
@@ -454,11 +457,11 @@ class Core {
         const bool next_active = !m.done && !ends && is_active(g, i, next);
         const float* next_row = table.row(i, next_state);
         if (m.active) {
-          learn<Kind>(learner, rooms.payments, g, i, table, m.state, next, taken,
+          learn<Kind>(learner, rooms.payments, share, g, i, table, m.state, next, taken,
                       terminated || ends, ends, next_row, 0);
-          rooms.relabel.template learn<Kind>(*this, rooms.payments, g, i, first + std::size_t(i),
-                                             table, m.state, next_state, taken, terminated || ends,
-                                             ends);
+          rooms.relabel.template learn<Kind>(*this, rooms.payments, share, g, i,
+                                             first + std::size_t(i), table, m.state, next_state,
+                                             taken, terminated || ends, ends);
           m.done = m.done || ends;
         }
         m.state = next_state;
@@ -545,12 +548,13 @@ class Core {
     for_each_group([&](auto g, std::size_t first) {
       const auto table = table_of(g);
       const std::int64_t members = members_of(g);
+      const auto share = rooms.payments.group_share(std::int32_t(g));
       ModuleState* state = states.data() + first;
       for (std::int64_t i = 0; i < members; ++i) {
         ModuleState& m = state[i];
         if (m.active) {
           const bool ends = achieved(g, i, m, next);
-          learn<Kind>(learner, rooms.payments, g, i, table, m.state, next, taken,
+          learn<Kind>(learner, rooms.payments, share, g, i, table, m.state, next, taken,
                       terminated || ends, ends, table.row(i, m.next_state), bootstrap_action);
           m.done = m.done || ends;
         }
@@ -597,7 +601,7 @@ class Core {
   std::vector<double> scores;
   // With transition rewards only: the observation the current transition leaves, one value
   // per slot, allocated once and overwritten at each step's end (relabelling changes its static
-  // slot while it learns, and restores it).
+  // slot while it learns, and restores it); empty where no module reads it.
   std::vector<std::int32_t> previous;
   bool keeps_previous = false;  // transition rewards that read it (reads_previous())
   // With HasPayOnceAchievements only: per group, whether its achievement pays once.
@@ -608,17 +612,22 @@ class Core {
   bool in_episode = false;
 
   // Member i of group g learns the transition from `state` by `taken`: the spec's reward read on
-  // the transition to next (from before(next)), what the objective adds, and the bootstrap on
-  // next_row unless `terminal`.
+  // the transition to next (from `previous`), what the objective adds (`share`, the group's
+  // share of the constant terms, payments.group_share(g)), and the bootstrap on next_row unless
+  // `terminal`.
   template <LearnerKind Kind, class Payments>
   [[gnu::always_inline]] inline void learn(const LearnerConfig& learner, const Payments& payments,
-                                           auto g, std::int64_t i, const auto& table,
-                                           std::uint64_t state, Observation next,
+                                           const auto& share, auto g, std::int64_t i,
+                                           const auto& table, std::uint64_t state, Observation next,
                                            std::int32_t taken, bool terminal, bool ends,
                                            const float* next_row, std::int32_t bootstrap_action) {
-    const double reward =
-        payments.spec_reward(learner, module_reward(g, i, next, taken), ends && !pays_once(g)) +
-        payments.constant_share(std::int32_t(g), terminal);
+    double reward = module_reward(g, i, next, taken);
+    // Whether the achievement pays once is asked inside the branch on ends: as the argument
+    // `ends && !pays_once(g)` the compiler materialized it on every update.
+    if (ends) [[unlikely]] {
+      reward = payments.spec_reward(learner, reward, !pays_once(g));
+    }
+    reward += share(terminal);
     const double target =
         td_target<Kind>(learner, reward, terminal, next_row, table.actions, bootstrap_action);
     const std::size_t at = table.offset(i, state) + std::size_t(taken);

@@ -8,6 +8,7 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "rewardc/arbiter.hpp"
 #include "rewardc/learner.hpp"
@@ -109,6 +110,9 @@ class ObjectivePayments {
       at_end_ = offset_;
       each_step_ = offset_;
     }
+    for (std::int32_t g = 0; g < std::int32_t(modules.group_count()); ++g) {
+      group_shares_.push_back(pays_constant(g) ? GroupShare{at_end_, each_step_} : GroupShare{});
+    }
   }
 
   // What a module's update is paid for reward r on this transition: r / (1 - gamma) on the
@@ -124,6 +128,17 @@ class ObjectivePayments {
 
   // Whether group g is paid the constant terms: every group, or the payer alone.
   bool pays_constant(std::int32_t g) const { return payer_ < 0 || g == payer_; }
+
+  // Group g's share of the constant terms, constant_share(g, ends_part) as a function of
+  // ends_part, read once for the group's members: as the question `payer_ < 0 || g == payer_`
+  // on each update it cost a reload of payer_ after every visit count's store (an unsigned int,
+  // which may alias it) and four instructions more an update than before payers existed.
+  struct GroupShare {
+    double at_end = 0.0;
+    double each_step = 0.0;
+    double operator()(bool ends_part) const { return ends_part ? at_end : each_step; }
+  };
+  GroupShare group_share(std::int32_t g) const { return group_shares_[std::size_t(g)]; }
 
   // What a learning module of group g is paid for the constant terms on a transition: their
   // end value on the one that ends its part of the episode (`ends_part`), 0 on the others (k on
@@ -142,6 +157,7 @@ class ObjectivePayments {
   std::int32_t payer_ = -1;  // -1: every group
   double at_end_ = 0.0;
   double each_step_ = 0.0;
+  std::vector<GroupShare> group_shares_;  // per group
 };
 
 }  // namespace rewardc::modular

@@ -145,10 +145,11 @@ class Relabelling {
   // has one value in both, as take checks), each restored to what was observed after each
   // module.
   template <LearnerKind Kind, class Payments>
-  [[gnu::always_inline]] inline void learn(Core<Modules>& core, const Payments& payments, auto g,
-                                           std::int64_t i, std::size_t k, const auto& table,
-                                           std::uint64_t state, std::uint64_t next_state,
-                                           std::int32_t taken, bool terminal, bool ends) {
+  [[gnu::always_inline]] inline void learn(Core<Modules>& core, const Payments& payments,
+                                           const auto& share, auto g, std::int64_t i, std::size_t k,
+                                           const auto& table, std::uint64_t state,
+                                           std::uint64_t next_state, std::int32_t taken,
+                                           bool terminal, bool ends) {
     const std::int32_t slot = slot_of(g, i, k);
     if (slot < 0) {
       return;
@@ -181,8 +182,8 @@ class Relabelling {
           relabelled_terminal = ends || core.modules.terminates(next);
         }
       }
-      core.template learn<Kind>(learner, payments, g, i, table, s, next, taken, relabelled_terminal,
-                                ends, table.row(i, s_next), 0);
+      core.template learn<Kind>(learner, payments, share, g, i, table, s, next, taken,
+                                relabelled_terminal, ends, table.row(i, s_next), 0);
     }
     next_[p] = observed;
     if constexpr (Core<Modules>::kTransitionRewards) {
@@ -241,8 +242,8 @@ struct NoRelabelling {
   void begin_episode(Observation) {}
   void take(const auto&, Observation) {}
   template <LearnerKind, class Payments>
-  void learn(auto&, const Payments&, auto, std::int64_t, std::size_t, const auto&, std::uint64_t,
-             std::uint64_t, std::int32_t, bool, bool) {}
+  void learn(auto&, const Payments&, const auto&, auto, std::int64_t, std::size_t, const auto&,
+             std::uint64_t, std::uint64_t, std::int32_t, bool, bool) {}
 };
 
 // Whether any module can relabel: for module sets whose slots are constants (generated code),
