@@ -12,10 +12,20 @@ set(PYBIND11_FINDPYTHON ON)
 find_package(pybind11 2.10 CONFIG REQUIRED)
 
 # The module is a shared object made of the project's static libraries: those are built
-# position independent (the executables and tests are not affected).
-set_target_properties(rewardc_grammar rewardc_analyzer_model rewardc_analyzer_decompose
+# position independent (the executables and tests are not affected). Without semantic
+# interposition: position-independent code lets another object replace any exported function,
+# so GCC inlines none of a library's own functions into their callers (SidWorld::observe
+# called is_road and obstacle: 23% more instructions in SidWorld::step, 8% in a SID step of the
+# dynamic agent's benchmark, than with the libraries built without the module); nothing
+# replaces them. Clang assumes so already.
+set(position_independent rewardc_grammar rewardc_analyzer_model rewardc_analyzer_decompose
   rewardc_analyzer_report rewardc_analyzer_dynamic rewardc_runtime rewardc_codegen
-  rewardc_command_line rewardc_driver PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  rewardc_command_line rewardc_driver)
+set_target_properties(${position_independent} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+foreach(library IN LISTS position_independent)
+  target_compile_options(${library} PRIVATE
+    $<$<CXX_COMPILER_ID:GNU>:-fno-semantic-interposition>)
+endforeach()
 
 set(package_dir ${CMAKE_BINARY_DIR}/python/rewardc)
 set(package_sources __init__.py _errors.py _training.py)
