@@ -309,6 +309,23 @@ class Core {
       return double(modules.reward(g, i, next, a));
     }
   }
+  // What group g's members are paid of the constant terms on an update, as a function of
+  // whether it ends their part: payments.constant_share(g, ends). Read once a group where g is
+  // a run-time index (an interpreter's module set): asked on every update there, payer_ was
+  // reloaded after each visit count's store (an unsigned int, which may alias it) and compared
+  // twice. With a fixed shape g is a constant and the question one comparison, and reading the
+  // share once made the generated grid world agent's step slower (7.0 ms against 6.7, with fewer
+  // instructions): there it stays on every update.
+  template <class Payments>
+  static auto share_of(const Payments& payments, auto g) {
+    if constexpr (requires { decltype(g)::value; }) {
+      return [&payments](bool ends) {
+        return payments.constant_share(std::int32_t(decltype(g)::value), ends);
+      };
+    } else {
+      return payments.group_share(std::int32_t(g));
+    }
+  }
   // Module k's states and its row at state s, by module number (the rooms that pair modules).
   std::uint64_t states_of(std::size_t k) const {
     return tables[std::size_t(refs[k].group)].states();
@@ -448,7 +465,7 @@ class Core {
     for_each_group([&](auto g, std::size_t first) {
       const auto table = table_of(g);
       const std::int64_t members = members_of(g);
-      const auto share = rooms.payments.group_share(std::int32_t(g));
+      const auto share = share_of(rooms.payments, g);
       ModuleState* state = states.data() + first;
       for (std::int64_t i = 0; i < members; ++i) {
         ModuleState& m = state[i];
@@ -548,7 +565,7 @@ class Core {
     for_each_group([&](auto g, std::size_t first) {
       const auto table = table_of(g);
       const std::int64_t members = members_of(g);
-      const auto share = rooms.payments.group_share(std::int32_t(g));
+      const auto share = share_of(rooms.payments, g);
       ModuleState* state = states.data() + first;
       for (std::int64_t i = 0; i < members; ++i) {
         ModuleState& m = state[i];
@@ -613,7 +630,7 @@ class Core {
 
   // Member i of group g learns the transition from `state` by `taken`: the spec's reward read on
   // the transition to next (from `previous`), what the objective adds (`share`, the group's
-  // share of the constant terms, payments.group_share(g)), and the bootstrap on next_row unless
+  // share of the constant terms, share_of(payments, g)), and the bootstrap on next_row unless
   // `terminal`.
   template <LearnerKind Kind, class Payments>
   [[gnu::always_inline]] inline void learn(const LearnerConfig& learner, const Payments& payments,

@@ -130,9 +130,7 @@ class ObjectivePayments {
   bool pays_constant(std::int32_t g) const { return payer_ < 0 || g == payer_; }
 
   // Group g's share of the constant terms, constant_share(g, ends_part) as a function of
-  // ends_part, read once for the group's members: as the question `payer_ < 0 || g == payer_`
-  // on each update it cost a reload of payer_ after every visit count's store (an unsigned int,
-  // which may alias it) and four instructions more an update than before payers existed.
+  // ends_part, for a core that reads it once for the group's members (Core::share_of).
   struct GroupShare {
     double at_end = 0.0;
     double each_step = 0.0;
