@@ -226,7 +226,7 @@ TEST_CASE("a pay-once achievement module's terminal value is c, and gamma 1 is a
     m.achievement_pays_once = pays_once;
     analyzer::DynamicModules modules(r.model, d);
     CHECK(modules.achievement_pays_once(0) == pays_once);
-    CHECK_FALSE(modules.reward_tabulated(0));  // a reward of two observations
+    CHECK(modules.reward_tabulated(0));  // over the transition: reached and previous digits
     CHECK(modules.transition_reward(0, 0, before, reached, go_right) == 2.0);
     CHECK(modules.transition_reward(0, 0, reached, after, go_left) == 0.0);
     CHECK(modules.reward(0, 0, reached, go_right) == 0.0);  // no predecessor: prev reads it
