@@ -92,6 +92,10 @@ bool write_output(const std::string& shown, const std::string& text) {
 }
 
 std::optional<std::string> write_refusal(const std::string& path) {
+  const std::string directory = atomic_file_detail::directory_of(path);
+  if (access(directory.c_str(), W_OK) != 0) {
+    return fmt::format("cannot write in '{}': {}", directory, std::strerror(errno));
+  }
   struct stat st {};
   if (stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) {
     return S_ISDIR(st.st_mode) ? std::optional<std::string>("it is a directory") : std::nullopt;

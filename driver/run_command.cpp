@@ -60,14 +60,6 @@ namespace {
 // At most this many parts in the learning curve: tenths of the episodes.
 constexpr std::int64_t curve_parts = 10;
 
-std::string directory_of(const std::string& path) {
-  const auto slash = path.find_last_of('/');
-  if (slash == std::string::npos) {
-    return ".";
-  }
-  return slash == 0 ? "/" : path.substr(0, slash);
-}
-
 // What the arbitration statistics measured (docs/merging.md, "Detection"); the means are null
 // when no step was measured.
 Json arbitration_json(const Agent& agent, const AgentConfig& config) {
@@ -233,11 +225,6 @@ int run_run(const RunOptions& options) {
                                      {"-o", options.output == "-" ? "" : options.output}}) {
     if (path.empty()) {
       continue;
-    }
-    if (::access(directory_of(path).c_str(), W_OK) != 0) {
-      print_error(fmt::format("{} {}: cannot write in '{}': {}", option, path, directory_of(path),
-                              std::strerror(errno)));
-      return exit_spec_error;
     }
     if (const std::optional<std::string> why = write_refusal(path)) {
       print_error(fmt::format("{} {}: {}", option, path, *why));

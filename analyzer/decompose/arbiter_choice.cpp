@@ -53,7 +53,7 @@ void Decomposer::recommend_arbiter() {
     const std::string down_to =
         range_exact(*negative)
             ? fmt::format("down to {}", negative->reward_low)
-            : fmt::format("{} at a state it reaches; its interval enclosure reaches down to {}",
+            : fmt::format("{} at one of its states; its interval enclosure reaches down to {}",
                           negative->seen_low, negative->reward_low);
     result_.arbiter_reason = fmt::format(
         "module '{}' has negative rewards ({}): under a maximum over modules its penalties "

@@ -134,8 +134,8 @@ struct Module {
   double reward_high = 0;
   RangeMethod range_method = RangeMethod::enumeration;
   // With an interval enclosure: the lowest and highest rewards seen at the points evaluated
-  // (the corners of its reward slots' box and seeded random points), which the module does
-  // reach: what proves a sign the enclosure cannot (sign_of).
+  // (the corners of its reward slots' box and seeded random points, reachable or not, as
+  // every range here is), which its reward does take: what proves a sign the enclosure cannot (sign_of).
   double seen_low = 0;
   double seen_high = 0;
   SignClass sign = SignClass::non_negative;

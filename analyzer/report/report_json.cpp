@@ -301,8 +301,8 @@ std::string report_json(const Model& model, const Decomposition& d,
                              : m.range_method == RangeMethod::classes   ? "classes"
                                                                         : "interval";
     module["sign"] = sign_name(v.sign);
-    // Beside an enclosure, the rewards seen at points the module reaches, which prove its sign
-    // where the enclosure cannot.
+    // Beside an enclosure, the rewards seen at points of its state space (reachable or not), which
+    // prove its sign where the enclosure cannot.
     module["reward_seen"] =
         range_exact(m) ? Json(nullptr) : Json::array({m.seen_low + 0.0, m.seen_high + 0.0});
     module["achievement"] = m.achievement;

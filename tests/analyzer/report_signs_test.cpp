@@ -98,7 +98,7 @@ TEST_CASE("a reward seen below 0 proves the sign an enclosure cannot", "[report]
   CHECK(m.seen_high > 0);
   CHECK(m.sign == SignClass::mixed);
   CHECK(d.recommended == ArbiterKind::greatest_mass);
-  CHECK_THAT(d.arbiter_reason, Catch::Contains("at a state it reaches; its interval enclosure "
+  CHECK_THAT(d.arbiter_reason, Catch::Contains("at one of its states; its interval enclosure "
                                                "reaches down to -8"));
   CHECK(has_opposite_signs(d));
 }
