@@ -443,7 +443,15 @@ class Core {
   [[gnu::always_inline]] inline std::int32_t td_step(Observation next, bool terminated, R rooms) {
     if constexpr ((Kind == LearnerKind::q_learning || Kind == LearnerKind::mean) &&
                   R::Voters::kBaseOnly) {
-      return one_pass<Kind, Arbiter>(next, terminated, rooms);
+      // Relabelled, always inline: since the copy of the observation left td_step for the
+      // step's end, the compiler no longer inlined this step into the generated relabelled
+      // agent's (max-inline-insns-auto), 9% more instructions in its benchmark. Elsewhere its
+      // choice: forced everywhere, it lengthened the dynamic agent's step by 1%.
+      if constexpr (R::Relabel::kRelabels) {
+        return one_pass_inline<Kind, Arbiter>(next, terminated, rooms);
+      } else {
+        return one_pass<Kind, Arbiter>(next, terminated, rooms);
+      }
     } else {
       static_assert(!R::Relabel::kRelabels, "relabelling learns in the one-pass step only");
       return staged<Kind, Arbiter>(next, terminated, rooms);
@@ -455,6 +463,12 @@ class Core {
   // and sums the votes in s' from the rows as they are read.
   template <LearnerKind Kind, ArbiterKind Arbiter, class R>
   std::int32_t one_pass(Observation next, bool terminated, R rooms) {
+    return one_pass_inline<Kind, Arbiter>(next, terminated, rooms);
+  }
+  // The same, inlined wherever it is called.
+  template <LearnerKind Kind, ArbiterKind Arbiter, class R>
+  [[gnu::always_inline]] inline std::int32_t one_pass_inline(Observation next, bool terminated,
+                                                             R rooms) {
     rooms.judge.note_transition(*this, rooms.voters, next);
     // Copies, so that the compiler keeps them in registers across the table stores.
     const LearnerConfig learner = config.learner;
