@@ -215,31 +215,23 @@ int main(int argc, char** argv) {
 
   const auto start = std::chrono::steady_clock::now();
   try {
+    // A shard narrows the sweep before the experiment runs; each command owns its options.
+    const auto run = [](const std::string& shard, auto& options, auto experiment) {
+      if (!shard.empty()) {
+        parse_shard(shard, options.sweep);
+      }
+      experiment(options);
+    };
     if (f1_command->parsed()) {
-      if (!f1_shard.empty()) {
-        parse_shard(f1_shard, f1.sweep);
-      }
-      figure1(f1);
+      run(f1_shard, f1, figure1);
     } else if (f3_command->parsed()) {
-      if (!f3_shard.empty()) {
-        parse_shard(f3_shard, f3.sweep);
-      }
-      figure3(f3);
+      run(f3_shard, f3, figure3);
     } else if (ap_command->parsed()) {
-      if (!ap_shard.empty()) {
-        parse_shard(ap_shard, ap.sweep);
-      }
-      approximate(ap);
+      run(ap_shard, ap, approximate);
     } else if (hra_command->parsed()) {
-      if (!hra_shard.empty()) {
-        parse_shard(hra_shard, hra.sweep);
-      }
-      fruit_hra(hra);
+      run(hra_shard, hra, fruit_hra);
     } else {
-      if (!fr_shard.empty()) {
-        parse_shard(fr_shard, fr.sweep);
-      }
-      fruit(fr);
+      run(fr_shard, fr, fruit);
     }
   } catch (const std::invalid_argument& e) {
     rewardc::command_line::print_usage_error("rewardc_experiments", e.what());

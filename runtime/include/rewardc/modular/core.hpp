@@ -1,5 +1,7 @@
 // The modular agent's core: the module tables and their episode states, the episode, choosing,
 // and the temporal-difference step, written once over the rooms a step runs with (Rooms).
+// Over 650 lines for a reason: the step's two forms (one pass, staged) and choosing read the
+// same private tables and states; split across headers, that state would have to be public.
 #pragma once
 
 #include <algorithm>
