@@ -162,6 +162,7 @@ std::vector<Module> Decomposer::split_group(const Group& g) {
     m.split = method;
     m.split_samples = s.samples;
     m.split_parts = static_cast<std::int32_t>(s.components.size());
+    m.split_rounding_bound = s.rounding_bound;
   }
   for (std::int32_t t : g.terms) {
     const Term& tm = term(t);

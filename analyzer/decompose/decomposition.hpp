@@ -158,6 +158,9 @@ struct Module {
   SplitMethod split = SplitMethod::syntactic;
   std::int64_t split_samples = 0;  // points enumerated or sampled to prove the split
   std::int32_t split_parts = 1;    // modules that its group of terms was split into
+  // The largest rounding bound of a difference the split's tests took as none (0: every one
+  // was exactly zero): the proof holds up to it (analyzer/model/rounding.hpp).
+  double split_rounding_bound = 0;
   std::int32_t family = -1;        // index into Decomposition::families, or -1
   std::int32_t member = 0;         // position in its family
 };
@@ -400,6 +403,11 @@ struct Decomposition {
   // Sampling only: states of a random walk (one slot changed per step), each checked by
   // re-checking the group of terms whose slot changed.
   std::int64_t verification_walk_states = 0;
+  // Over every check: the largest difference between the modules' sum and the reward (0: the
+  // doubles were equal everywhere), and the largest rounding bound such a difference was held
+  // to (0: every computation was exact). A difference beyond its bound is an internal error.
+  double verification_largest_difference = 0;
+  double verification_rounding_bound = 0;
   std::vector<Warning> warnings;
   std::uint64_t analysis_seed = 0;
   // Empty (enabled false) for the exact analysis, the default.

@@ -11,18 +11,8 @@ namespace rewardc::analyzer {
 
 namespace {
 
-constexpr double relative_tolerance = 1e-9;
-
 // Nodes the value-class analysis of one group may visit (it is linear in the expressions).
 constexpr std::int64_t class_work_limit = std::int64_t{1} << 20;
-
-// f(x) - f(x with j changed) - f(x with l changed) + f(x with both changed): zero for every x
-// exactly when slots j and l do not interact.
-bool interacts(double f11, double f01, double f10, double f00) {
-  double d = f11 - f01 - f10 + f00;
-  return std::fabs(d) >
-         relative_tolerance * (std::fabs(f11) + std::fabs(f01) + std::fabs(f10) + std::fabs(f00));
-}
 
 class Separator {
  public:
@@ -99,19 +89,32 @@ class Separator {
   }
   std::int64_t expression_cost(ExprId id) { return analyzer::expression_cost(model_, id, costs_); }
 
-  double f(const std::vector<std::int64_t>& digits, std::int64_t action) {
+  Bounded f(const std::vector<std::int64_t>& digits, std::int64_t action) {
     for (std::size_t j = 0; j < digits.size(); ++j) {
       observation_[static_cast<std::size_t>(group_.slots[j])] = value(j, digits[j]);
     }
     ++result_.samples;
-    double total = 0;
+    Bounded total;
     bool first = true;
     for (std::int32_t t : group_.terms) {
-      double v = evaluator_.term(t, observation_, static_cast<std::int32_t>(action));
-      total = first ? v : total + v;
+      Bounded v = evaluator_.term_bounded(t, observation_, static_cast<std::int32_t>(action));
+      total = first ? v : rounding::add(total, v);
       first = false;
     }
     return total;
+  }
+
+  // Whether a difference the tests computed is none, up to its rounding bound; the largest
+  // bound so used is the proof's (Separation::rounding_bound).
+  bool none(Bounded difference) {
+    if (!rounding::zero_within_bound(difference)) {
+      return false;
+    }
+    result_.rounding_bound = std::max(result_.rounding_bound, difference.error);
+    return true;
+  }
+  bool interacts(Bounded f11, Bounded f01, Bounded f10, Bounded f00) {
+    return !none(rounding::mixed_difference(f11, f01, f10, f00));
   }
 
   // The value of slot j's digit: its class's representative, or low + digit.
@@ -130,7 +133,7 @@ class Separator {
       stride[j] = s;
       s *= size_[j];
     }
-    std::vector<double> table(static_cast<std::size_t>(points));
+    std::vector<Bounded> table(static_cast<std::size_t>(points));
     std::vector<std::int64_t> digits(k, 0);
     for (std::int64_t p = 0; p < points; ++p) {
       std::int64_t rest = p / actions_;
@@ -147,7 +150,7 @@ class Separator {
     for (std::int64_t p = 0; p < points; ++p) {
       for (std::size_t j = 0; j < k; ++j) {
         std::int64_t x = digit(p, j);
-        if (!in_support[j] && x != 0 && values_differ(at(p), at(p - x * stride[j]))) {
+        if (!in_support[j] && x != 0 && !none(rounding::subtract(at(p), at(p - x * stride[j])))) {
           in_support[j] = true;
         }
       }
@@ -179,20 +182,20 @@ class Separator {
       std::vector<std::vector<std::size_t>> members = component_positions();
       for (std::int64_t p = 0; p < points; ++p) {
         std::int64_t a = p % actions_;
-        double total = 0;
-        double magnitude = std::fabs(at(p));
+        Bounded total;
+        bool first = true;
         for (const auto& component : members) {
           std::int64_t q = a;
           for (std::size_t j : component) {
             q += digit(p, j) * stride[j];
           }
-          total += at(q);
-          magnitude += std::fabs(at(q));
+          total = first ? at(q) : rounding::add(total, at(q));
+          first = false;
         }
-        double base = at(a);
-        total -= static_cast<double>(members.size() - 1) * base;
-        magnitude += static_cast<double>(members.size() - 1) * std::fabs(base);
-        if (std::fabs(total - at(p)) > relative_tolerance * magnitude) {
+        const Bounded base = at(a);
+        total = rounding::subtract(
+            total, rounding::multiply({static_cast<double>(members.size() - 1), 0}, base));
+        if (!none(rounding::subtract(total, at(p)))) {
           merge_all();
           return;
         }
@@ -259,13 +262,13 @@ class Separator {
           std::int64_t xl = x[l];
           std::int64_t vj = other_value(j);
           std::int64_t vl = other_value(l);
-          double f00 = f(x, a);
+          Bounded f00 = f(x, a);
           x[j] = vj;
-          double f10 = f(x, a);
+          Bounded f10 = f(x, a);
           x[l] = vl;
-          double f11 = f(x, a);
+          Bounded f11 = f(x, a);
           x[j] = xj;
-          double f01 = f(x, a);
+          Bounded f01 = f(x, a);
           x[l] = xl;
           if (interacts(f11, f01, f10, f00)) {
             parts.unite(j, l);
@@ -352,10 +355,6 @@ std::int64_t expression_cost(const Model& model, ExprId id,
   }
   memo.emplace(id, cost);
   return cost;
-}
-
-bool values_differ(double a, double b) {
-  return std::fabs(a - b) > relative_tolerance * (std::fabs(a) + std::fabs(b));
 }
 
 Separation separate(const Model& model, TermEvaluator& evaluator, const GroupFunction& group,

@@ -29,6 +29,9 @@ struct Separation {
   // The finest partition of the support into additively independent parts, each sorted,
   // ordered by their first slot: f(x) = sum_k f(x_k, rest at lowest) - (n-1) f(lowest).
   std::vector<std::vector<SlotId>> components;
+  // The largest rounding bound of a difference the tests took as none (rounding.hpp): 0 when
+  // every such difference was exactly zero, computed exactly.
+  double rounding_bound = 0;
 };
 
 // Domains up to this many points (slots x actions) are enumerated, when that takes at most
@@ -85,8 +88,5 @@ class SplitMix64 {
 // its body once per binder value), saturating just past exact_work_limit.
 std::int64_t expression_cost(const Model& model, ExprId id,
                              std::unordered_map<ExprId, std::int64_t>& memo);
-
-// Whether two reward values differ beyond floating-point noise.
-bool values_differ(double a, double b);
 
 }  // namespace rewardc::analyzer

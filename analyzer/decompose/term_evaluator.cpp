@@ -48,6 +48,35 @@ double TermEvaluator::piece(const Piece& p, std::span<std::int32_t> observation,
   return p.multiplier == 1 ? value : p.multiplier * value;
 }
 
+Bounded TermEvaluator::term_bounded(std::int32_t id, std::span<const std::int32_t> observation,
+                                    std::int32_t action, std::span<const std::int32_t> previous) {
+  const Term& t = (*terms_)[static_cast<std::size_t>(id)];
+  for (const Binding& b : t.bindings) {
+    evaluator_.set_binder(b.binder, b.value);
+  }
+  Bounded value = evaluator_.evaluate_bounded(t.expr, observation, action, previous);
+  for (const ScaleStep& step : t.scale) {
+    value = step.divide ? rounding::divide(value, {step.value, 0})
+                        : rounding::multiply(value, {step.value, 0});
+  }
+  return value;
+}
+
+Bounded TermEvaluator::piece_bounded(const Piece& p, std::span<std::int32_t> observation,
+                                     std::int32_t action, std::span<const std::int32_t> previous) {
+  saved_.clear();
+  for (SlotId s : p.pinned) {
+    auto i = static_cast<std::size_t>(s);
+    saved_.push_back(observation[i]);
+    observation[i] = (*pin_values_)[i];
+  }
+  Bounded value = term_bounded(p.term, observation, action, previous);
+  for (std::size_t k = 0; k < p.pinned.size(); ++k) {
+    observation[static_cast<std::size_t>(p.pinned[k])] = saved_[k];
+  }
+  return p.multiplier == 1 ? value : rounding::multiply({p.multiplier, 0}, value);
+}
+
 double TermEvaluator::module(const Module& m, std::span<std::int32_t> observation,
                              std::int32_t action, std::span<const std::int32_t> previous) {
   if (m.pieces.empty()) {

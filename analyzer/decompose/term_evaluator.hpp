@@ -41,6 +41,17 @@ class TermEvaluator {
   double module_at(const Module& module, std::span<const std::int32_t> observation,
                    std::int32_t action, std::span<const std::int32_t> previous = {});
 
+  // term() and piece() with a bound on the rounding error (Evaluator::evaluate_bounded): the
+  // same values, bit for bit.
+  Bounded term_bounded(std::int32_t term, std::span<const std::int32_t> observation,
+                       std::int32_t action, std::span<const std::int32_t> previous = {});
+  Bounded piece_bounded(const Piece& piece, std::span<std::int32_t> observation,
+                        std::int32_t action, std::span<const std::int32_t> previous = {});
+  Bounded reward_bounded(std::span<const std::int32_t> observation, std::int32_t action,
+                         std::span<const std::int32_t> previous = {}) {
+    return evaluator_.reward_bounded(observation, action, previous);
+  }
+
   // The expression a term evaluates (under its bindings).
   ExprId term_expression(std::int32_t term) const {
     return (*terms_)[static_cast<std::size_t>(term)].expr;

@@ -20,7 +20,6 @@ namespace {
 constexpr std::int64_t sampling_budget = std::int64_t{1} << 26;
 constexpr std::int64_t wanted_samples = 100'000;
 constexpr std::int64_t minimum_samples = 64;
-constexpr double absolute_tolerance = 1e-12;
 // Enumeration stops at this many operations (states times the cost of evaluating the reward
 // and every piece once; about half a second); beyond it, sampling. At the separability
 // proofs' 2^28 a spec of a few hundred thousand states took two seconds to verify.
@@ -67,6 +66,26 @@ void random_transition(const Model& model, std::vector<std::int32_t>& observatio
 
 // A reward that is infinite or NaN on a state is the user's error, not a failed split: only a
 // division whose divisor the resolver could not decide (it warned) makes one.
+// Whether two computations of the same sum agree: their difference is within the bound on its
+// rounding (rounding.hpp), exactly zero when both were exact. The largest difference and bound
+// seen are the report's.
+bool agree(Decomposition& d, Bounded difference) {
+  // Equal doubles agree whatever the bound (a difference computed as zero is exactly zero).
+  if (difference.value == 0) {
+    if (std::isfinite(difference.error)) {
+      d.verification_rounding_bound = std::max(d.verification_rounding_bound, difference.error);
+    }
+    return true;
+  }
+  if (!rounding::zero_within_bound(difference)) {
+    return false;
+  }
+  d.verification_largest_difference =
+      std::max(d.verification_largest_difference, std::fabs(difference.value));
+  d.verification_rounding_bound = std::max(d.verification_rounding_bound, difference.error);
+  return true;
+}
+
 void not_finite(grammar::Diagnostics& diagnostics, const Model& model, Span span, const char* what,
                 double value, const std::vector<std::int32_t>& observation, std::int32_t action,
                 const std::vector<std::int32_t>& previous,
@@ -161,32 +180,27 @@ bool walk(const Model& model, Decomposition& d, TermEvaluator& evaluator,
   std::int64_t work = 0;
   auto check_group = [&](std::size_t g) {
     const Group& group = groups[g];
-    double terms = 0;
-    double pieces = 0;
-    double magnitude = 0;
+    Bounded terms;
+    Bounded pieces;
     for (std::int32_t t : group.terms) {
-      double v = evaluator.term(t, observation, action, previous);
-      terms += v;
-      magnitude += std::fabs(v);
+      terms = rounding::add(terms, evaluator.term_bounded(t, observation, action, previous));
     }
     for (const Piece* p : group.pieces) {
-      double v = evaluator.piece(*p, observation, action, previous);
-      pieces += v;
-      magnitude += std::fabs(v);
+      pieces = rounding::add(pieces, evaluator.piece_bounded(*p, observation, action, previous));
     }
     work += group.cost;
-    if (!std::isfinite(terms)) {
+    if (!std::isfinite(terms.value)) {
       not_finite(diagnostics, model, d.terms[static_cast<std::size_t>(group.terms[0])].span,
-                 "these terms are", terms, observation, action, previous, previous_slots);
+                 "these terms are", terms.value, observation, action, previous, previous_slots);
       return false;
     }
-    if (std::fabs(terms - pieces) <= 1e-9 * magnitude + absolute_tolerance) {
+    if (agree(d, rounding::subtract(terms, pieces))) {
       return true;
     }
     diagnostics.error(fmt::format(
         "internal error: the modules' pieces of a group of terms sum to {} but its terms to {} "
         "at {}; please report this with the spec",
-        pieces, terms, describe(model, observation, action, previous, previous_slots)));
+        pieces.value, terms.value, describe(model, observation, action, previous, previous_slots)));
     return false;
   };
   auto check_all = [&](bool only_action_groups) {
@@ -265,39 +279,39 @@ bool verify_decomposition(const Model& model, Decomposition& d, grammar::Diagnos
     }
   }
   std::vector<std::int32_t> previous = observation;
-  // The rounding of a sum is bounded by the magnitudes of its summands, not of its result:
-  // pieces and constants that cancel (0.1 + 0.2 - 0.3) count with their own size. Below an
-  // absolute floor, differences are noise whatever the magnitudes.
-  double constant_magnitude = 0;
+  // The constant terms' sum as the decomposition computed it (an offset), with the bound of
+  // computing it from the terms as written.
+  Bounded constants;
   for (std::int32_t t : d.constant_terms) {
-    constant_magnitude += std::fabs(evaluator.term(t, observation, 0));
+    constants = rounding::add(constants, evaluator.term_bounded(t, observation, 0));
   }
   for (const Piece& p : d.constant_pieces) {
-    constant_magnitude += std::fabs(evaluator.piece(p, observation, 0));
+    constants = rounding::add(constants, evaluator.piece_bounded(p, observation, 0));
   }
+  const Bounded offset{
+      d.constant_offset,
+      rounding::widen(constants.error + std::fabs(d.constant_offset - constants.value))};
   auto check = [&](std::int32_t action) {
-    double reward = evaluator.reward(observation, action, previous);
-    double total = d.constant_offset;
-    double magnitude = std::fabs(reward) + constant_magnitude;
+    const Bounded reward = evaluator.reward_bounded(observation, action, previous);
+    Bounded total = offset;
     for (const Module& m : d.modules) {
       for (std::size_t k = 0; k < m.pieces.size(); ++k) {
-        double v = evaluator.piece(m.pieces[k], observation, action, previous);
-        total += v;
-        magnitude += std::fabs(v);
+        total = rounding::add(total,
+                              evaluator.piece_bounded(m.pieces[k], observation, action, previous));
       }
     }
-    if (!std::isfinite(reward)) {
-      not_finite(diagnostics, model, model.node(model.reward).span, "the reward is", reward,
+    if (!std::isfinite(reward.value)) {
+      not_finite(diagnostics, model, model.node(model.reward).span, "the reward is", reward.value,
                  observation, action, previous, previous_slots);
       return false;
     }
-    if (std::fabs(total - reward) <= 1e-9 * magnitude + absolute_tolerance) {
+    if (agree(d, rounding::subtract(total, reward))) {
       return true;
     }
     diagnostics.error(fmt::format(
         "internal error: the modules' rewards sum to {} but the reward is {} at {}; please "
         "report this with the spec",
-        total, reward, describe(model, observation, action, previous, previous_slots)));
+        total.value, reward.value, describe(model, observation, action, previous, previous_slots)));
     return false;
   };
 

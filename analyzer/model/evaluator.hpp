@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "analyzer/model/model.hpp"
+#include "analyzer/model/rounding.hpp"
 
 namespace rewardc::analyzer {
 
@@ -20,6 +21,16 @@ class Evaluator {
   // read `observation` itself (an episode's first observation has no predecessor).
   double evaluate(ExprId expr, std::span<const std::int32_t> observation, std::int32_t action,
                   std::span<const std::int32_t> previous = {});
+
+  // The same value, computed the same way (bit for bit), with a bound on its distance from the
+  // expression's value in real arithmetic: what the proofs compare, so that a difference counts
+  // as zero only when the computation's rounding could explain it.
+  Bounded evaluate_bounded(ExprId expr, std::span<const std::int32_t> observation,
+                           std::int32_t action, std::span<const std::int32_t> previous = {});
+  Bounded reward_bounded(std::span<const std::int32_t> observation, std::int32_t action,
+                         std::span<const std::int32_t> previous = {}) {
+    return evaluate_bounded(model_->reward, observation, action, previous);
+  }
 
   // R(previous, action, observation): the spec's reward for the transition that took `action`
   // from `previous` (empty: none) and reached `observation`.
@@ -37,6 +48,7 @@ class Evaluator {
 
  private:
   double eval(ExprId expr);
+  Bounded eval_bounded(ExprId expr);
 
   const Model* model_;
   std::vector<std::int32_t> binder_values_;

@@ -333,7 +333,8 @@ std::string report_json(const Model& model, const Decomposition& d,
     module["split"] = Json{{"method", split_name(m.split)},
                            {"decided", split_decided(m.split)},
                            {"samples", m.split_samples},
-                           {"parts", m.split_parts}};
+                           {"parts", m.split_parts},
+                           {"rounding_bound", m.split_rounding_bound}};
     Json pins = Json::array();
     for (SlotId s : moved_pins(model, d, m)) {
       pins.push_back(Json{{"sensor", model.slots[static_cast<std::size_t>(s)].name},
@@ -431,6 +432,8 @@ std::string report_json(const Model& model, const Decomposition& d,
       // With prev, each one a transition: the state reached and the previous values read.
       {"over_transitions", d.verification_over_transitions},
       {"walk_states", d.verification_walk_states},
+      {"largest_difference", d.verification_largest_difference},
+      {"rounding_bound", d.verification_rounding_bound},
       {"seed", d.analysis_seed}};
   // The approximate pass checks the fitted tables instead (approximate_check_text), and the
   // exact analysis's counts are not carried over: no field may claim them.

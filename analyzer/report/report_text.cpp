@@ -51,6 +51,15 @@ bool remainder_in_action(const Decomposition& d, const Module& m) {
   return false;
 }
 
+// What a proof that took a difference as none holds up to, where that was not exactly zero.
+std::string rounding_text(double bound) {
+  return bound == 0 ? ""
+                    : fmt::format(
+                          ", up to rounding: each difference taken as none is within the "
+                          "rounding bound of its computation (at most {:.3g})",
+                          bound);
+}
+
 std::string split_text(const Decomposition& d, const Module& m) {
   std::string samples = with_separators(static_cast<std::uint64_t>(m.split_samples));
   const char* remainder = remainder_in_action(d, m)
@@ -62,12 +71,13 @@ std::string split_text(const Decomposition& d, const Module& m) {
     case SplitMethod::exact:
     case SplitMethod::classes: {
       const char* how = m.split == SplitMethod::classes ? ", one value per value class" : "";
-      return m.split_parts > 1
-                 ? fmt::format(
-                       "split from one group of terms into {} modules{}, proved by "
-                       "enumerating {} points{}",
-                       m.split_parts, remainder, samples, how)
-                 : fmt::format("not separable: proved by enumerating {} points{}", samples, how);
+      return m.split_parts > 1 ? fmt::format(
+                                     "split from one group of terms into {} modules{}, proved by "
+                                     "enumerating {} points{}{}",
+                                     m.split_parts, remainder, samples, how,
+                                     rounding_text(m.split_rounding_bound))
+                               : fmt::format("not separable: proved by enumerating {} points{}{}",
+                                             samples, how, rounding_text(m.split_rounding_bound));
     }
     case SplitMethod::randomized:
       return fmt::format("not separable: random tests found the interactions ({} samples)",
@@ -451,16 +461,25 @@ std::string report_text(const Model& model, const Decomposition& d,
                      : reads_action ? "state-action pairs"
                                     : "states";
   out += fmt::format("{:<12} {}\n", "proof", proof_summary(d));
+  // How closely: equal doubles, or a difference that the rounding of the two computations
+  // explains (a larger one is an internal error, and no report is printed).
+  std::string agreement =
+      d.verification_largest_difference == 0
+          ? (d.verification_rounding_bound == 0 ? ", exactly" : ", equal as computed, bit for bit")
+          : fmt::format(
+                ", up to rounding: differences of at most {:.3g}, each within the rounding bound "
+                "of its computation (at most {:.3g})",
+                d.verification_largest_difference, d.verification_rounding_bound);
   std::string checked =
       d.verification == VerificationMethod::enumeration
-          ? fmt::format("checked      the modules' rewards sum to the reward on all {} {}", count,
-                        what)
+          ? fmt::format("checked      the modules' rewards sum to the reward on all {} {}{}", count,
+                        what, agreement)
           : fmt::format(
                 "tested       the modules' rewards sum to the reward on {} random {} and on {} "
-                "states of a random walk checked group by group (seed {})",
+                "states of a random walk checked group by group (seed {}){}",
                 count, what,
                 with_separators(static_cast<std::uint64_t>(d.verification_walk_states)),
-                d.analysis_seed);
+                d.analysis_seed, agreement);
   // The approximate pass does not verify that the modules sum to the reward (they sum to the
   // fit); it checks the fitted tables, and says only that.
   if (d.approximation.enabled) {

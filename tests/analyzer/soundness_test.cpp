@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -325,5 +326,121 @@ TEST_CASE("pinning moves off a lowest value where a piece cannot be shown finite
     CHECK_THAT(report_text(r.model, d, source),
                Catch::Contains("not split: at every pin value tried some part could not be "
                                "shown finite"));
+  }
+}
+
+TEST_CASE("a difference counts as none only within its computation's rounding bound",
+          "[soundness][rounding]") {
+  // A fixed relative tolerance (1e-9 of the magnitudes) took the 0.5 interaction beside 2e9
+  // for noise, split a from b, and the modules summed to 2e9 where the reward is 2e9 + 0.5.
+  auto hidden = require_analysis(
+      "task tolhidden;\nsensor a : bool;\nsensor b : bool;\naction go;\n"
+      "reward = 1000000000 * a + 1000000000 * b + 0.5 * (a and b);\n");
+  {
+    const Decomposition& d = *hidden.decomposition;
+    REQUIRE(d.modules.size() == 1);
+    CHECK(d.modules[0].reward_slots.size() == 2);
+    Evaluator evaluator(hidden.model);
+    const std::vector<std::int32_t> both{1, 1};
+    CHECK(evaluator.reward(both, 0) == 2000000000.5);
+    CHECK(modules_sum(hidden.model, d, {1, 1}, 0) == 2000000000.5);
+    CHECK(d.verification_largest_difference == 0);
+  }
+  // The 0.5 beside -1e12 made c look unread: no module saw it, and the sum was 0.5 off.
+  auto tiny = require_analysis(
+      "task tinydiv;\nsensor n : 0 .. 3 depends on n;\nsensor c : bool depends on c;\n"
+      "action go;\nreward = 1 / (n - 0.000000000001) + (if n == 0 and c then 0.5 else 0);\n");
+  {
+    const Decomposition& d = *tiny.decomposition;
+    const SlotId c = rewardc::testing::slot_named(tiny.model, "c");
+    CHECK(std::any_of(d.modules.begin(), d.modules.end(), [&](const Module& m) {
+      return std::find(m.reward_slots.begin(), m.reward_slots.end(), c) != m.reward_slots.end();
+    }));
+    Evaluator evaluator(tiny.model);
+    const std::vector<std::int32_t> lit{0, 1};
+    CHECK(modules_sum(tiny.model, d, lit, 0) == evaluator.reward(lit, 0));
+  }
+  // A real split whose values round (0.1 + 0.7 is not 0.8 in doubles): the mixed difference
+  // is not exactly zero, is within its bound, and the report says up to what.
+  const std::string rounding_text =
+      "task minsplit;\nsensor a : bool;\nsensor b : bool;\naction go;\n"
+      "reward = min(0.1 * a + 0.7 * b, 5);\n";
+  auto rounded = require_analysis(rounding_text);
+  {
+    const Decomposition& d = *rounded.decomposition;
+    REQUIRE(d.modules.size() == 2);
+    CHECK(d.modules[0].split_rounding_bound > 0);
+    CHECK(d.modules[0].split_rounding_bound < 1e-15);
+    rewardc::grammar::SourceFile source("test.rwd", rounding_text);
+    const std::string text = report_text(rounded.model, d, source);
+    CHECK_THAT(text, Catch::Contains("proved by enumerating 4 points, up to rounding: each "
+                                     "difference taken as none is within the rounding bound"));
+    const nlohmann::json json = nlohmann::json::parse(report_json(rounded.model, d, source));
+    CHECK(json["modules"][0]["split"]["rounding_bound"].get<double>() ==
+          d.modules[0].split_rounding_bound);
+  }
+  // Integer arithmetic is exact: no bound, and the report says exactly.
+  const std::string exact_text =
+      "task exact;\nsensor a : 0 .. 3;\nsensor b : 0 .. 3;\naction go;\n"
+      "reward = 3 * a + 2 * b;\n";
+  auto exact = require_analysis(exact_text);
+  rewardc::grammar::SourceFile source("test.rwd", exact_text);
+  const std::string text = report_text(exact.model, *exact.decomposition, source);
+  CHECK_THAT(text, Catch::Contains("sum to the reward on all 16 states, exactly"));
+  CHECK_THAT(text, !Catch::Contains("up to rounding"));
+}
+
+TEST_CASE("rounding bounds: exact operations have none, rounded ones a true one",
+          "[soundness][rounding]") {
+  using rewardc::analyzer::Bounded;
+  namespace rounding = rewardc::analyzer::rounding;
+  CHECK(rounding::add({3, 0}, {4, 0}).error == 0);
+  CHECK(rounding::multiply({6, 0}, {7, 0}).error == 0);
+  CHECK(rounding::divide({6, 0}, {3, 0}).error == 0);
+  // 0.1 + 0.2 rounds: the bound is the exact error of the doubles' sum, 2^-55 (an error-free
+  // transformation gives it), widened by a few units of its last place.
+  const Bounded sum = rounding::add({0.1, 0}, {0.2, 0});
+  CHECK(sum.value == 0.1 + 0.2);
+  CHECK(sum.error >= 0x1p-55);
+  CHECK(sum.error < 0x1p-55 * 1.001);
+  // 1 / 3 rounds by 2^-54 / 3 (the remainder 2^-54 over 3): within a few units of that.
+  const Bounded third = rounding::divide({1, 0}, {3, 0});
+  CHECK(third.error >= 0x1p-54 / 3);
+  CHECK(third.error < 0x1p-54 / 3 * 1.001);
+  // An input's error propagates: (1 +- 1e-10) * 1e6 is within 1e-4.
+  const Bounded scaled = rounding::multiply({1, 1e-10}, {1e6, 0});
+  CHECK(scaled.error >= 1e-4);
+  CHECK(scaled.error < 1.01e-4);
+  // A divisor within its bound of zero has no bound at all.
+  CHECK(!std::isfinite(rounding::divide({1, 0}, {1e-20, 1e-19}).error));
+  CHECK(rounding::zero_within_bound({0, 0}));
+  CHECK(!rounding::zero_within_bound({1e-300, 0}));
+  CHECK(rounding::zero_within_bound({1e-17, 2e-17}));
+}
+
+TEST_CASE("the bounded evaluation computes the evaluator's values bit for bit",
+          "[soundness][rounding]") {
+  for (const char* text :
+       {"task t;\nsensor a : 0 .. 4;\nsensor b : 0 .. 4;\naction go, stay;\n"
+        "reward = min(a / 3 + b * 0.7, 2.5) - abs(a - b) / 7 + (if action == go then 0.1 else "
+        "-0.3) * max(a, b);\n",
+        "task u;\nsensor x : 0 .. 9;\nconst W[3] = {0.1, 0.2, 0.3};\naction go;\n"
+        "reward = sum(i : 0 .. 2) W[i] / (x + 1) + (if x > 4 then 1 / 3 else 0);\n"}) {
+    auto r = require_analysis(text);
+    Evaluator evaluator(r.model);
+    const std::int32_t top = r.model.slots.size() == 2 ? 4 : 9;
+    for (std::int32_t a = 0; a <= top; ++a) {
+      for (std::int32_t b = 0; b <= (r.model.slots.size() == 2 ? 4 : 0); ++b) {
+        std::vector<std::int32_t> obs = r.model.slots.size() == 2 ? std::vector<std::int32_t>{a, b}
+                                                                  : std::vector<std::int32_t>{a};
+        for (std::int32_t action = 0; action < std::int32_t(r.model.actions.size()); ++action) {
+          const double plain = evaluator.reward(obs, action);
+          const Bounded bounded = evaluator.reward_bounded(obs, action);
+          CHECK(std::memcmp(&plain, &bounded.value, sizeof plain) == 0);
+          CHECK(std::isfinite(bounded.error));
+          CHECK(bounded.error < 1e-14);
+        }
+      }
+    }
   }
 }
