@@ -111,9 +111,18 @@ void write_agent_glue(HeaderContext& h, const std::vector<ModuleGroup>& groups, 
       "    const rewardc::AgentConfig& config = default_config()) {{\n"
       "  return rewardc::ModularAgent<Modules, Features>(Modules{{}}, environment_layout, "
       "config);\n"
+      "}}\n\n"
+      "// What a checkpoint of an agent made with `config` records of its training:\n"
+      "// rewardc::save_checkpoint(agent, path, fingerprint, training_record(agent.config())).\n"
+      "inline rewardc::TrainingRecord training_record(const rewardc::AgentConfig& config) {{\n"
+      "  rewardc::TrainingRecord record = rewardc::training_record(config);\n"
+      "  record.approximate = {};\n"
+      "  record.reward_fingerprint = reward_fingerprint;\n"
+      "  return record;\n"
       "}}\n\n",
       h.options.relabel ? " and --relabel" : "", arbiter_kind(h.d.arbiter),
-      learner_kind(h.options.learner), h.options.relabel ? "  config.relabel = true;\n" : "");
+      learner_kind(h.options.learner), h.options.relabel ? "  config.relabel = true;\n" : "",
+      h.d.approximation.enabled ? "true" : "false");
 }
 
 }  // namespace rewardc::codegen

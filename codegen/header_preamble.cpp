@@ -42,7 +42,7 @@ void write_header_preamble(const HeaderContext& h, std::string& out) {
       "#include <string_view>\n#include <vector>\n\n"
       "#include <rewardc/agent_config.hpp>\n#include <rewardc/modular_agent.hpp>\n"
       "#include <rewardc/module_set.hpp>\n#include <rewardc/observation_layout.hpp>\n{}"
-      "#include <rewardc/sensor_slots.hpp>\n\n",
+      "#include <rewardc/sensor_slots.hpp>\n#include <rewardc/training_record.hpp>\n\n",
       h.options.generator, h.options.source_name.empty() ? "a spec" : h.options.source_name,
       h.model.task, h.d.modules.size(), h.d.modules.size() == 1 ? "" : "s", families,
       families == 1 ? "y" : "ies", h.model.slots.size(), h.model.actions.size(),

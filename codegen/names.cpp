@@ -15,7 +15,7 @@ namespace {
 
 // C++20 keywords and alternative tokens, plus the names the generated header defines in a
 // task's namespace and in its Observation: a spec name equal to one of these gets a `_`.
-constexpr std::array<std::string_view, 125> taken = {
+constexpr std::array<std::string_view, 127> taken = {
     "alignas", "alignof", "and", "and_eq", "asm", "auto", "bitand", "bitor", "bool", "break",
     "case", "catch", "char", "char8_t", "char16_t", "char32_t", "class", "compl", "concept",
     "const", "consteval", "constexpr", "constinit", "const_cast", "continue", "co_await",
@@ -30,7 +30,8 @@ constexpr std::array<std::string_view, 125> taken = {
     // the generated header's own names
     "Observation", "Action", "Agent", "Modules", "Task", "layout", "reward", "module_reward",
     "default_config", "sensor_count", "slot_count", "action_count", "module_count", "fingerprint",
-    "detail", "enums", "action_names", "std", "rewardc", "obs_", "data",
+    "reward_fingerprint", "training_record", "detail", "enums", "action_names", "std", "rewardc",
+    "obs_", "data",
     // common macros and names a header must not shadow
     "assert", "errno", "NULL", "EOF", "stdin", "stdout", "stderr", "main"};
 

@@ -1,5 +1,5 @@
 // The task's constants and named values: slot, sensor, action and module counts, the constant
-// offset, the fingerprint, `enum class Action` with the action names, and the enumerations.
+// offset, the fingerprints, `enum class Action` with the action names, and the enumerations.
 #include <fmt/format.h>
 
 #include "analyzer/decompose/fingerprint.hpp"
@@ -24,7 +24,9 @@ void write_counts(const HeaderContext& h, std::string& out) {
       "// which no module holds; {}).\n"
       "inline constexpr double constant_offset = {};\n"
       "// Checkpoints of this spec carry this; rewardc run's dynamic agent writes the same.\n"
-      "inline constexpr std::uint64_t fingerprint = {:#x}ULL;\n\n",
+      "inline constexpr std::uint64_t fingerprint = {:#x}ULL;\n"
+      "// The reward's own fingerprint, which training_record() records in a checkpoint.\n"
+      "inline constexpr std::uint64_t reward_fingerprint = {:#x}ULL;\n\n",
       h.model.slots.size(), h.model.sensors.size(), h.model.actions.size(), h.d.modules.size(),
       h.d.approximation.enabled ? "approximately equals (see above)" : "==",
       h.d.constant_payer >= 0 && h.d.modules.size() > 1
@@ -36,7 +38,8 @@ void write_counts(const HeaderContext& h, std::string& out) {
             "module"
           : "the agent pays them to every module on each step it learns:\n// approximate with "
             "several modules, docs/report.md, \"The objective\"",
-      double_literal(h.d.constant_offset), analyzer::fingerprint(h.model, h.d));
+      double_literal(h.d.constant_offset), analyzer::fingerprint(h.model, h.d),
+      analyzer::reward_fingerprint(h.model));
 }
 
 // With fitted modules: the fits' own constants, which no module and no payment holds (the

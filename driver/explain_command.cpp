@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstddef>
 #include <iostream>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -20,6 +21,8 @@
 #include "driver/run_summary.hpp"
 #include "driver/spec_input.hpp"
 #include "rewardc/arbiter.hpp"
+#include "rewardc/checkpoint.hpp"
+#include "rewardc/training_record.hpp"
 
 namespace rewardc::driver {
 
@@ -39,6 +42,14 @@ struct Voice {
   bool votes = true;
   std::string silent_because;  // why it does not vote, when it does not
   std::vector<float> q;        // one per action, as the table holds it
+};
+
+// Where the arbiter came from, and what the checkpoint says of its training: the line under
+// the title.
+struct Provenance {
+  std::uint32_t version = 0;
+  std::optional<TrainingRecord> training;
+  bool arbiter_given = false;  // --arbiter
 };
 
 struct Explanation {
@@ -243,6 +254,65 @@ std::string action_list(const Explanation& e, const std::vector<std::int32_t>& a
   return fmt::format("{}", fmt::join(names, ", "));
 }
 
+// The training record as the JSON form holds it: what the checkpoint says of its training.
+Json training_json(const Provenance& p) {
+  Json j;
+  j["format_version"] = p.version;
+  j["recorded"] = p.training.has_value();
+  j["arbiter_source"] = p.arbiter_given ? "option" : p.training ? "checkpoint" : "recommended";
+  if (!p.training) {
+    return j;
+  }
+  const TrainingRecord& r = *p.training;
+  j["arbiter"] = arbiter_name(r.arbiter);
+  j["learner"] = learner_name(r.learner.kind);
+  j["alpha"] =
+      r.learner.step_size == StepSizeKind::inverse_visits ? Json("1/n") : Json(r.learner.alpha);
+  j["gamma"] = r.learner.gamma;
+  j["exploration"] = training_record_detail::exploration_text(r.exploration);
+  j["merge"] = merge_record_names[static_cast<std::size_t>(r.merge)];
+  j["relabel"] = r.relabel;
+  j["approximate"] = r.approximate ? Json(*r.approximate) : Json();
+  j["reward_fingerprint"] =
+      r.reward_fingerprint ? Json(fmt::format("{:#x}", *r.reward_fingerprint)) : Json();
+  return j;
+}
+
+// `arbiter   nearest_neighbor, recorded in the checkpoint` and the other settings it records,
+// or what was assumed where it records none.
+std::string provenance_lines(const Json& t, std::string_view arbiter) {
+  const bool recorded = t["recorded"].get<bool>();
+  const std::string source = t["arbiter_source"].get<std::string>();
+  std::string out;
+  if (!recorded) {
+    return fmt::format(
+        "arbiter   {}, {}: checkpoint format version {} does not record how it was trained\n",
+        arbiter, source == "option" ? "from --arbiter" : "assumed the recommended one",
+        t["format_version"].get<std::uint32_t>());
+  }
+  const std::string trained = t["arbiter"].get<std::string>();
+  if (source == "checkpoint") {
+    out = fmt::format("arbiter   {}, recorded in the checkpoint\n", arbiter);
+  } else if (trained == arbiter) {
+    out = fmt::format("arbiter   {}, from --arbiter, as the checkpoint records\n", arbiter);
+  } else {
+    out = fmt::format("arbiter   {}, from --arbiter; the checkpoint was trained with {}\n", arbiter,
+                      trained);
+  }
+  const Json& alpha = t["alpha"];
+  const Json& approximate = t["approximate"];
+  out += fmt::format(
+      "trained   learner {}, alpha {}, gamma {}, epsilon {}, merge {}, relabel {}{}\n",
+      t["learner"].get<std::string>(),
+      alpha.is_string() ? alpha.get<std::string>() : fmt::format("{}", alpha.get<double>()),
+      t["gamma"].get<double>(), t["exploration"].get<std::string>(), t["merge"].get<std::string>(),
+      t["relabel"].get<bool>() ? "on" : "off",
+      approximate.is_null()     ? ""
+      : approximate.get<bool>() ? ", approximate decomposition"
+                                : ", exact decomposition");
+  return out;
+}
+
 std::string text_form(const Explanation& e, const Json& head) {
   std::size_t label_width = 0;
   for (const std::string& a : e.actions) {
@@ -262,6 +332,7 @@ std::string text_form(const Explanation& e, const Json& head) {
       "{}: checkpoint {} ({} agent steps), arbiter {}{}\n", head["task"].get<std::string>(),
       head["checkpoint"].get<std::string>(), head["agent_steps"].get<std::uint64_t>(),
       arbiter_name(e.arbiter), e.arbiter_recommended ? " (recommended)" : "");
+  out += provenance_lines(head["training"], arbiter_name(e.arbiter));
   if (head["approximate"].get<bool>()) {
     out +=
         "approximate decomposition: fitted modules' values, never proved (docs/approximate.md)\n";
@@ -399,11 +470,35 @@ int run_explain(const ExplainOptions& options) {
     settings.merge = MergeMode::grow;
     settings.max_merged_states = 4'000'000'000ULL;
   }
+  // The checkpoint's own arbiter and learner unless --arbiter says otherwise: the agent
+  // explained is the one trained. Its other settings do not change a greedy choice.
+  Provenance provenance;
+  provenance.arbiter_given = options.arbiter.has_value();
+  try {
+    const CheckpointInfo info = read_checkpoint_info(options.load);
+    provenance.version = info.version;
+    provenance.training = info.training;
+  } catch (const CheckpointError& e) {
+    print_error(e.what());
+    return exit_spec_error;
+  }
+  if (provenance.training) {
+    if (!settings.arbiter) {
+      settings.arbiter = provenance.training->arbiter;
+    }
+    settings.learner.kind = provenance.training->learner.kind;
+  }
   check_agent_settings(settings);
   const AgentConfig config = agent_config(settings, decomposition.recommended);
   std::optional<run_detail::Agent> agent = run_detail::build_agent(
       model, decomposition, analyzer::observation_layout(model), config, options.spec, "");
-  if (!agent || !run_detail::load_agent(*agent, options.load, model, decomposition)) {
+  if (!agent) {
+    return exit_spec_error;
+  }
+  if (const run_detail::LoadOutcome loaded = run_detail::load_checkpoint_into(
+          *agent, options.load, *analyzed, run_detail::command_line_approximate);
+      !loaded.info) {
+    print_error(loaded.error);
     return exit_spec_error;
   }
 
@@ -412,6 +507,7 @@ int run_explain(const ExplainOptions& options) {
   head["checkpoint"] = options.load;
   head["agent_steps"] = agent->steps();
   head["approximate"] = decomposition.approximation.enabled;
+  head["training"] = training_json(provenance);
   Json values = Json::object();
   for (std::size_t s = 0; s < model.slots.size(); ++s) {
     const analyzer::Slot& slot = model.slots[s];

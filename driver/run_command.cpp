@@ -257,7 +257,8 @@ int run_run(const RunOptions& options) {
     return exit_spec_error;
   }
   const std::uint64_t fingerprint = analyzer::fingerprint(model, *decomposition);
-  if (!options.load.empty() && !load_agent(*agent, options.load, model, *decomposition)) {
+  const TrainingRecord record = run_detail::training_record(config, *analyzed);
+  if (!options.load.empty() && !load_agent(*agent, options.load, *analyzed, record)) {
     return exit_spec_error;
   }
   const std::uint64_t steps_before = agent->steps();
@@ -312,7 +313,7 @@ int run_run(const RunOptions& options) {
   }
   if (!options.save.empty()) {
     try {
-      save_checkpoint(*agent, options.save, fingerprint);
+      save_checkpoint(*agent, options.save, fingerprint, record);
     } catch (const CheckpointError& e) {
       print_error(e.what());
       return exit_spec_error;

@@ -283,4 +283,8 @@ void print_error(const std::string& message) {
   std::cerr << "rewardc: error: " << message << "\n";
 }
 
+void print_warning(const std::string& message) {
+  std::cerr << "rewardc: warning: " << message << "\n";
+}
+
 }  // namespace rewardc::driver

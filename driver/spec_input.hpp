@@ -94,5 +94,7 @@ analyzer::FitWeight parse_fit_weight(const analyzer::Model& model, const std::st
 
 // `rewardc: error: MESSAGE` on stderr: a one-line error that is not a usage error.
 void print_error(const std::string& message);
+// `rewardc: warning: MESSAGE` on stderr.
+void print_warning(const std::string& message);
 
 }  // namespace rewardc::driver

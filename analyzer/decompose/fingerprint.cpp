@@ -2,7 +2,9 @@
 #include "analyzer/decompose/fingerprint.hpp"
 
 #include <bit>
+#include <optional>
 #include <string_view>
+#include <vector>
 
 namespace rewardc::analyzer {
 
@@ -35,7 +37,66 @@ class Hasher {
   std::uint64_t hash_ = 0xcbf29ce484222325ULL;
 };
 
+// A node's hash from its own fields and its operands' hashes, each node hashed once: a let's
+// subtree that many uses share costs one walk.
+class TreeHasher {
+ public:
+  explicit TreeHasher(const Model& model) : model_(model), done_(model.nodes.size()) {}
+
+  std::uint64_t node(ExprId id) {
+    if (id == no_expr) {
+      return 0;
+    }
+    std::optional<std::uint64_t>& known = done_[static_cast<std::size_t>(id)];
+    if (known) {
+      return *known;
+    }
+    const Node& n = model_.node(id);
+    std::vector<std::uint64_t> operands;
+    operands.reserve(n.operands.size());
+    for (ExprId operand : n.operands) {
+      operands.push_back(node(operand));
+    }
+    Hasher h;
+    h.u64(static_cast<std::uint64_t>(n.op));
+    h.u64(static_cast<std::uint64_t>(n.type.kind));
+    h.i64(n.type.enumeration);
+    h.u64(std::bit_cast<std::uint64_t>(n.value));
+    h.i64(n.index);
+    if (binds_binder(n.op) || n.op == Op::binder) {
+      const Binder& b = model_.binders[static_cast<std::size_t>(n.index)];
+      h.i64(b.low);
+      h.i64(b.high);
+    }
+    if (n.op == Op::element) {
+      for (double v : model_.const_arrays[static_cast<std::size_t>(n.index)].values) {
+        h.u64(std::bit_cast<std::uint64_t>(v));
+      }
+    }
+    h.u64(operands.size());
+    for (std::uint64_t o : operands) {
+      h.u64(o);
+    }
+    known = h.value();
+    return *known;
+  }
+
+ private:
+  const Model& model_;
+  std::vector<std::optional<std::uint64_t>> done_;
+};
+
 }  // namespace
+
+std::uint64_t reward_fingerprint(const Model& model) {
+  TreeHasher tree(model);
+  Hasher h;
+  h.text("rewardc reward fingerprint 1");
+  h.u64(tree.node(model.reward));
+  h.u64(static_cast<std::uint64_t>(model.termination_kind));
+  h.u64(tree.node(model.termination));
+  return h.value() == 0 ? 1 : h.value();
+}
 
 std::uint64_t fingerprint(const Model& model, const Decomposition& decomposition) {
   Hasher h;

@@ -15,4 +15,12 @@ namespace rewardc::analyzer {
 // table stays meaningful when they change, so continuing from it is the user's choice.
 std::uint64_t fingerprint(const Model& model, const Decomposition& decomposition);
 
+// The reward's own fingerprint, which a checkpoint's training record keeps beside the one
+// above: FNV-1a 64 over the reward's expression tree as resolved (each node's operation, type,
+// constant, slot, sensor, binder with its range, and the values of the const arrays it reads)
+// and the `terminates` condition's tree, which decides what a return sums. Names, spans, lets
+// and formatting are left out, so that only a change to what the reward computes changes it.
+// Never 0, which a record uses for "not recorded".
+std::uint64_t reward_fingerprint(const Model& model);
+
 }  // namespace rewardc::analyzer

@@ -5,7 +5,7 @@ environments (Environment) and training on any environment with Gymnasium's rese
 (train, GymAdapter). docs/python.md describes every function.
 """
 
-from ._errors import CheckpointError, Diagnostic, SpecError, SpecWarning
+from ._errors import CheckpointError, CheckpointWarning, Diagnostic, SpecError, SpecWarning
 from ._rewardc import (
     Agent,
     Environment,
@@ -20,6 +20,7 @@ from ._training import GymAdapter, train
 __all__ = [
     "Agent",
     "CheckpointError",
+    "CheckpointWarning",
     "Diagnostic",
     "Environment",
     "GymAdapter",

@@ -39,6 +39,11 @@ class SpecWarning(UserWarning):
     """A warning about a spec, issued through Python's warnings module."""
 
 
+class CheckpointWarning(UserWarning):
+    """A checkpoint loaded into an agent trained otherwise (another gamma, arbiter, learner,
+    reward...), or one that does not record how it was trained; issued by Agent.load."""
+
+
 class CheckpointError(Exception):
     """A checkpoint that cannot be written, or read into this agent (another spec, a
     truncated or corrupted file)."""

@@ -18,6 +18,7 @@
 #include "command_line/command_line.hpp"
 #include "driver/agent_settings.hpp"
 #include "driver/output_file.hpp"
+#include "driver/run_agent.hpp"
 #include "driver/run_preactivation.hpp"
 #include "driver/run_progress.hpp"
 #include "driver/run_training.hpp"
@@ -30,6 +31,9 @@ namespace rewardc::python {
 namespace {
 
 using driver::run_detail::Agent;
+
+constexpr driver::run_detail::ApproximateSpelling python_approximate{"with approximate=True",
+                                                                     "with approximate=False"};
 
 // The keyword arguments that are not plain values, as the settings hold them.
 void set_step_size(py::handle alpha, LearnerConfig& learner) {
@@ -87,6 +91,7 @@ class PythonAgent {
       throw py::value_error(fmt::format("{}: {}", analyzed_->spec.source.name(), e.what()));
     }
     fingerprint_ = analyzer::fingerprint(model, decomposition);
+    training_ = driver::run_detail::training_record(config_, *analyzed_);
     evaluator_.emplace(model);
     layout_ = agent_->layout();
     if (settings.preactivate) {
@@ -205,17 +210,32 @@ class PythonAgent {
       }
     }
     try {
-      save_checkpoint(*agent_, file, fingerprint_);
+      save_checkpoint(*agent_, file, fingerprint_, training_);
     } catch (const CheckpointError& e) {
       raise_error("CheckpointError", e.what());
     }
   }
 
+  // The training warnings come before the tables: with warnings turned into errors, a
+  // checkpoint trained otherwise is refused and the agent keeps its own.
   void load(py::handle path) {
+    const std::string file = path_argument(path);
     try {
-      load_checkpoint(*agent_, path_argument(path), fingerprint_);
-    } catch (const CheckpointError& e) {
-      raise_error("CheckpointError", e.what());
+      const CheckpointInfo info = read_checkpoint_info(file);
+      // Another spec's checkpoint is refused below; its settings do not matter.
+      if (info.fingerprint == fingerprint_) {
+        for (const std::string& w : driver::run_detail::training_warnings(
+                 file, info, training_, "this agent", python_approximate)) {
+          warn("CheckpointWarning", w);
+        }
+      }
+    } catch (const CheckpointError&) {
+      // The load's own checks say what is wrong with the file.
+    }
+    const driver::run_detail::LoadOutcome outcome =
+        driver::run_detail::load_checkpoint_into(*agent_, file, *analyzed_, python_approximate);
+    if (!outcome.info) {
+      raise_error("CheckpointError", outcome.error);
     }
     in_episode_ = false;
   }
@@ -396,6 +416,7 @@ class PythonAgent {
   ObservationLayout layout_;
   std::vector<driver::run_detail::AchievementGroup> groups_;
   std::uint64_t fingerprint_ = 0;
+  TrainingRecord training_;
   std::uint64_t seed_ = 0;
   std::vector<std::int32_t> current_;
   std::vector<std::int32_t> scratch_;

@@ -66,6 +66,10 @@ void warn_about(const grammar::SourceFile& source, const grammar::Diagnostics& d
 // and `--set ` is dropped, so that an error names the argument the caller wrote.
 std::string python_message(std::string message);
 
+// Issues a warning of a class of rewardc._errors (CheckpointWarning, ...); raises what the
+// caller's warning filter makes of it.
+void warn(const char* category, const std::string& message);
+
 // Raises an exception class of rewardc._errors (SpecError, CheckpointError, ...).
 [[noreturn]] void raise_error(const char* name, const std::string& message);
 

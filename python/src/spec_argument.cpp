@@ -66,6 +66,12 @@ py::list diagnostic_list(const grammar::SourceFile& source, const grammar::Diagn
 
 }  // namespace
 
+void warn(const char* category, const std::string& message) {
+  if (PyErr_WarnEx(errors_module().attr(category).ptr(), message.c_str(), 1) != 0) {
+    throw py::error_already_set();  // warnings turned into errors by the caller's filter
+  }
+}
+
 [[noreturn]] void raise_error(const char* name, const std::string& message) {
   const py::object type = errors_module().attr(name);
   PyErr_SetObject(type.ptr(), type(message).ptr());

@@ -65,6 +65,38 @@ TEST_CASE("the fingerprint changes with what gives the tables their meaning", "[
   CHECK(sid != fruit);
 }
 
+namespace {
+
+std::uint64_t reward_print_of(const std::string& text) {
+  auto r = require_analysis(text);
+  return reward_fingerprint(r.model);
+}
+
+}  // namespace
+
+TEST_CASE("the reward's own fingerprint changes with what the reward computes", "[fingerprint]") {
+  const std::string grid =
+      replaced(read_source_file("examples/gridworld_latched.rwd"), "const N = 10;", "const N = 3;");
+  const std::uint64_t base = reward_print_of(grid);
+  CHECK(base != 0);  // 0 is a record's "not recorded"
+  CHECK(reward_print_of(grid) == base);
+  // What the structure's fingerprint leaves out: the reward's scale, a constant added.
+  CHECK(reward_print_of(replaced(grid, "visited[i] / N;", "visited[i] * 2 / N;")) != base);
+  CHECK(reward_print_of(replaced(grid, "visited[i] / N;", "visited[i] / N - 0.01;")) != base);
+  // The episode's end, which decides what a return sums.
+  CHECK(reward_print_of(replaced(grid, "terminates when all(i : 0 .. N-1) visited[i];",
+                                 "terminates when any(i : 0 .. N-1) visited[i];")) != base);
+  // A constant given on the command line, as the taxi's DELIVERED.
+  const std::string taxi = read_source_file("examples/taxi.rwd");
+  CHECK(reward_print_of(replaced(taxi, "const DELIVERED = 20;", "const DELIVERED = 40;")) !=
+        reward_print_of(taxi));
+  // What leaves the reward alone: the task's name, comments and spacing.
+  CHECK(reward_print_of(replaced(grid, "task gridworld;", "task walk;")) == base);
+  CHECK(reward_print_of(replaced(grid, "reward = sum(i : 0 .. N-1) visited[i] / N;",
+                                 "// the same\nreward  =  sum(i : 0 .. N-1)  visited[i]/N;")) ==
+        base);
+}
+
 TEST_CASE("a dynamic agent's checkpoint restores its tables, steps and RNG", "[fingerprint]") {
   auto r = require_analysis(replaced(
       replaced(read_source_file("examples/gridworld_latched.rwd"), "const N = 10;", "const N = 2;"),

@@ -533,10 +533,13 @@ TEST_CASE("explain --approximate: an approximate agent's checkpoint, its fitted 
               {"run", spec, "--env", "gridworld", "-D", "N=3", "--approximate", "--steps", "3000"});
   std::vector<std::string> args{"explain", spec,  "-D",    "N=3", "--load", checkpoint,
                                 "--set",   "x=1", "--set", "y=2", "--set",  "visited=false"};
-  // Analyzed exactly, the agent is another one: run's fingerprint refusal.
+  // Analyzed exactly, the agent is another one: run's fingerprint refusal, with the hint the
+  // checkpoint's record gives.
   CommandResult exact = run_rewardc(args);
   CHECK(exact.exit_code == 1);
   CHECK(exact.err.find("another spec") != std::string::npos);
+  CHECK_THAT(exact.err, Catch::EndsWith("); it was trained on the approximate decomposition: load "
+                                        "it with --approximate\n"));
   args.push_back("--approximate");
   const nlohmann::json j = explain_json(args);
   CHECK(j["approximate"] == true);
@@ -558,4 +561,115 @@ TEST_CASE("explain --approximate: an approximate agent's checkpoint, its fitted 
   CommandResult usage = run_rewardc(args);
   CHECK(usage.exit_code == 2);
   CHECK(usage.err == "rewardc: error: --fit-weight needs --approximate\n");
+}
+
+namespace {
+
+// `checkpoint` as a build before the training record wrote it: format version 3, the last 88
+// bytes (the record) cut and the header made anew.
+std::string as_version_3(const std::string& checkpoint, const std::string& name) {
+  std::ifstream in(checkpoint, std::ios::binary);
+  std::vector<char> data{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  REQUIRE(data.size() > 32 + 88);
+  data.resize(data.size() - 88);
+  rewardc::checkpoint_detail::Fnv1a hash;
+  hash.add(reinterpret_cast<const unsigned char*>(data.data()) + 32, data.size() - 32);
+  auto put = [&](std::size_t at, std::uint64_t v, int bytes) {
+    for (int i = 0; i < bytes; ++i) {
+      data[at + static_cast<std::size_t>(i)] = static_cast<char>((v >> (8 * i)) & 0xff);
+    }
+  };
+  put(8, 3, 4);
+  put(16, data.size() - 32, 8);
+  put(24, hash.hash, 8);
+  const std::string path = dir().file(name);
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(data.data(), static_cast<std::streamsize>(data.size()));
+  return path;
+}
+
+}  // namespace
+
+TEST_CASE("explain: the arbiter the checkpoint records, unless --arbiter says otherwise",
+          "[explain]") {
+  // SID recommends greatest mass; this agent was trained with nearest neighbor.
+  const std::string checkpoint =
+      trained("sid_nearest.ckpt", {"run", sid, "--env", "sid", "--steps", "3000", "--arbiter",
+                                   "nearest_neighbor", "--gamma", "0.8"});
+  std::vector<std::string> args{"explain", sid,           "--load", checkpoint,
+                                "--set",   "road=true",   "--set",  "obst=none",
+                                "--set",   "light=green", "--set",  "light_dist=1"};
+  const nlohmann::json j = explain_json(args);
+  CHECK(j["arbiter"] == "nearest_neighbor");
+  CHECK(j["arbiter_recommended"] == false);
+  CHECK(j["combination"]["arbiter"] == "nearest_neighbor");
+  // Nearest neighbor's combination: the largest value of any voting module.
+  for (std::size_t a = 0; a < j["actions"].size(); ++a) {
+    double top = -1e300;
+    for (const auto& m : j["modules"]) {
+      top = std::max(top, m["q"][a].get<double>());
+    }
+    CHECK(j["combination"]["scores"][a].get<double>() == top);
+  }
+  CHECK(j["greedy"]["decided_by"].is_array());
+  const nlohmann::json& t = j["training"];
+  CHECK(t["format_version"] == 4);
+  CHECK(t["recorded"] == true);
+  CHECK(t["arbiter_source"] == "checkpoint");
+  CHECK(t["arbiter"] == "nearest_neighbor");
+  CHECK(t["learner"] == "q");
+  CHECK(t["gamma"] == 0.8);
+  CHECK(t["alpha"] == 0.1);
+  CHECK(t["exploration"] == "0.1");
+  CHECK(t["merge"] == "off");
+  CHECK(t["relabel"] == false);
+  CHECK(t["approximate"] == false);
+  CHECK(t["reward_fingerprint"].get<std::string>().rfind("0x", 0) == 0);
+
+  CommandResult text = run_rewardc(args);
+  REQUIRE(text.exit_code == 0);
+  CHECK_THAT(text.out, Catch::Contains("\narbiter   nearest_neighbor, recorded in the checkpoint\n"
+                                       "trained   learner q, alpha 0.1, gamma 0.8, epsilon 0.1, "
+                                       "merge off, relabel off, exact decomposition\n"));
+  CHECK_THAT(text.out, Catch::Contains("\nnearest_neighbor: the largest Q(a)"));
+
+  // --arbiter wins, and the line says what the checkpoint was trained with.
+  args.insert(args.end(), {"--arbiter", "greatest_mass"});
+  const nlohmann::json given = explain_json(args);
+  CHECK(given["arbiter"] == "greatest_mass");
+  CHECK(given["training"]["arbiter_source"] == "option");
+  CommandResult given_text = run_rewardc(args);
+  CHECK_THAT(given_text.out,
+             Catch::Contains("\narbiter   greatest_mass, from --arbiter; the checkpoint was "
+                             "trained with nearest_neighbor\n"));
+  args.back() = "nearest_neighbor";
+  CHECK_THAT(run_rewardc(args).out,
+             Catch::Contains("\narbiter   nearest_neighbor, from --arbiter, as the checkpoint "
+                             "records\n"));
+}
+
+TEST_CASE("explain: a version 3 checkpoint, which records no training, and what is assumed",
+          "[explain]") {
+  const std::string checkpoint = as_version_3(
+      trained("sid_nearest_v4.ckpt",
+              {"run", sid, "--env", "sid", "--steps", "1000", "--arbiter", "nearest_neighbor"}),
+      "sid_v3.ckpt");
+  std::vector<std::string> args{"explain", sid,           "--load", checkpoint,
+                                "--set",   "road=true",   "--set",  "obst=none",
+                                "--set",   "light=green", "--set",  "light_dist=1"};
+  const nlohmann::json j = explain_json(args);
+  CHECK(j["arbiter"] == "greatest_mass");  // the recommendation: the file does not say
+  CHECK(j["training"] == nlohmann::json{{"format_version", 3},
+                                        {"recorded", false},
+                                        {"arbiter_source", "recommended"}});
+  CommandResult text = run_rewardc(args);
+  REQUIRE(text.exit_code == 0);
+  CHECK_THAT(text.out,
+             Catch::Contains("\narbiter   greatest_mass, assumed the recommended one: checkpoint "
+                             "format version 3 does not record how it was trained\n"));
+  CHECK_THAT(text.out, !Catch::Contains("\ntrained   "));
+  args.insert(args.end(), {"--arbiter", "min_worst_loss"});
+  CHECK_THAT(run_rewardc(args).out,
+             Catch::Contains("\narbiter   min_worst_loss, from --arbiter: checkpoint format "
+                             "version 3 does not record how it was trained\n"));
 }

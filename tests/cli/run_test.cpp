@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "rewardc/checkpoint.hpp"
 #include "tests/support/example_specs.hpp"
 #include "tests/support/files.hpp"
 #include "tests/support/run_command.hpp"
@@ -990,8 +991,21 @@ TEST_CASE("run --approximate: the summary says approximate, and checkpoints keep
   CommandResult into_exact = run_rewardc(args({"--steps", "10", "--load", checkpoint}));
   CHECK(into_exact.exit_code == 1);
   CHECK(contains(into_exact.err, "written for another spec"));
+  // The checkpoint records its decomposition: the refusal names the option.
+  CHECK_THAT(into_exact.err, Catch::EndsWith("); it was trained on the approximate "
+                                             "decomposition: load it with --approximate\n"));
+  CHECK(std::count(into_exact.err.begin(), into_exact.err.end(), '\n') == 1);
   CommandResult again = run_rewardc(args({"--steps", "10", "--approximate", "--load", checkpoint}));
   CHECK(again.exit_code == 0);
+  CHECK(again.err.empty());
+  // And the other way round.
+  const std::string exact_checkpoint = dir.file("exact.ckpt");
+  REQUIRE(run_rewardc(args({"--steps", "100", "--save", exact_checkpoint})).exit_code == 0);
+  CommandResult into_approximate =
+      run_rewardc(args({"--steps", "10", "--approximate", "--load", exact_checkpoint}));
+  CHECK(into_approximate.exit_code == 1);
+  CHECK_THAT(into_approximate.err, Catch::EndsWith("); it was trained on the exact decomposition: "
+                                                   "load it without --approximate\n"));
 }
 
 TEST_CASE("run --relabel: learns from every transition where the spec allows it, else refuses") {
@@ -1093,4 +1107,84 @@ TEST_CASE("run --relabel: refused where episodes end and the spec does not say w
                                        "fruit", "--relabel", "--steps", "20000", "--seed", "1"});
   INFO(shipped.err);
   CHECK(shipped.exit_code == 0);
+}
+
+TEST_CASE("run --load warns of each setting the checkpoint was trained otherwise with") {
+  TempDir dir;
+  const std::string checkpoint = dir.file("grid.ckpt");
+  REQUIRE(run_rewardc(small_grid({"--steps", "500", "--save", checkpoint, "--eval-episodes", "0",
+                                  "--arbiter", "greatest_mass"}))
+              .exit_code == 0);
+  // The same settings: nothing to say.
+  CommandResult same =
+      run_rewardc(small_grid({"--steps", "10", "--load", checkpoint, "--eval-episodes", "0",
+                              "--arbiter", "greatest_mass"}));
+  CHECK(same.exit_code == 0);
+  CHECK(same.err.empty());
+  const std::string prefix = "rewardc: warning: checkpoint '" + checkpoint + "' was trained with ";
+  CommandResult gamma =
+      run_rewardc(small_grid({"--steps", "10", "--load", checkpoint, "--eval-episodes", "0",
+                              "--arbiter", "greatest_mass", "--gamma", "0.95"}));
+  CHECK(gamma.exit_code == 0);
+  CHECK(gamma.err == prefix + "gamma 0.9, this run uses 0.95\n");
+  // Each difference on its own line, in the record's order; training goes on.
+  CommandResult several =
+      run_rewardc(small_grid({"--steps", "10", "--load", checkpoint, "--eval-episodes", "0",
+                              "--learner", "sarsa", "--alpha", "1/n", "--epsilon", "0.2"}));
+  CHECK(several.exit_code == 0);
+  CHECK(several.err == prefix + "learner q, this run uses sarsa\n" + prefix +
+                           "arbiter greatest_mass, this run uses nearest_neighbor\n" + prefix +
+                           "alpha 0.1, this run uses 1/n\n" + prefix +
+                           "epsilon 0.1, this run uses 0.2\n");
+  CHECK(contains(several.out, "10 steps (agent total 510)"));
+}
+
+TEST_CASE("run --load warns when the checkpoint was trained for another reward") {
+  TempDir dir;
+  const std::string taxi = source_path("examples/taxi.rwd");
+  const std::string checkpoint = dir.file("taxi.ckpt");
+  REQUIRE(run_rewardc({"run", taxi, "--env", "taxi", "--steps", "500", "--eval-episodes", "0",
+                       "--save", checkpoint})
+              .exit_code == 0);
+  const std::string warning = "rewardc: warning: checkpoint '" + checkpoint +
+                              "' was trained for another reward (reward fingerprint 0x";
+  CommandResult same = run_rewardc({"run", taxi, "--env", "taxi", "--steps", "10",
+                                    "--eval-episodes", "0", "--load", checkpoint});
+  CHECK(same.exit_code == 0);
+  CHECK(!contains(same.err, warning));
+  CommandResult other = run_rewardc({"run", taxi, "--env", "taxi", "-D", "DELIVERED=40", "--steps",
+                                     "10", "--eval-episodes", "0", "--load", checkpoint});
+  CHECK(other.exit_code == 0);
+  CHECK(contains(other.err, warning));
+  CHECK(contains(other.err,
+                 "): its values were learned for that reward, and this run continues "
+                 "from them\n"));
+}
+
+TEST_CASE("run --load of a version 3 checkpoint says its training was not recorded") {
+  TempDir dir;
+  const std::string checkpoint = dir.file("grid.ckpt");
+  REQUIRE(run_rewardc(small_grid({"--steps", "500", "--save", checkpoint, "--eval-episodes", "0"}))
+              .exit_code == 0);
+  // As a build before the training record wrote it: its last 88 bytes cut, the header anew.
+  std::string bytes = read_bytes(checkpoint);
+  bytes.resize(bytes.size() - 88);
+  rewardc::checkpoint_detail::Fnv1a hash;
+  hash.add(reinterpret_cast<const unsigned char*>(bytes.data()) + 32, bytes.size() - 32);
+  auto put = [&](std::size_t at, std::uint64_t v, int n) {
+    for (int i = 0; i < n; ++i) {
+      bytes[at + static_cast<std::size_t>(i)] = static_cast<char>((v >> (8 * i)) & 0xff);
+    }
+  };
+  put(8, 3, 4);
+  put(16, bytes.size() - 32, 8);
+  put(24, hash.hash, 8);
+  const std::string old = dir.file("v3.ckpt");
+  write_bytes(old, bytes);
+  CommandResult r = run_rewardc(small_grid({"--steps", "10", "--load", old, "--gamma", "0.5"}));
+  CHECK(r.exit_code == 0);
+  CHECK(r.err == "rewardc: warning: checkpoint '" + old +
+                     "' is format version 3, which does not record how it was trained: its "
+                     "settings and reward are not compared with this run's\n");
+  CHECK(contains(r.out, "10 steps (agent total 510)"));
 }

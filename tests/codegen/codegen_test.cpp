@@ -145,6 +145,18 @@ TEST_CASE("the header counts sensors as check does and slots as observations hol
   CHECK(gen_sid::slot_count == static_cast<int>(r.model.slots.size()));
 }
 
+TEST_CASE("the header's training record is what the dynamic agent records", "[codegen]") {
+  auto r = require_analysis(read_source_file("examples/sid.rwd"));
+  CHECK(gen_sid::reward_fingerprint == reward_fingerprint(r.model));
+  rewardc::AgentConfig config = gen_sid::default_config();
+  config.learner.gamma = 0.8;
+  const rewardc::TrainingRecord record = gen_sid::training_record(config);
+  CHECK(record.approximate == std::optional<bool>(false));
+  CHECK(record.reward_fingerprint == std::optional<std::uint64_t>(gen_sid::reward_fingerprint));
+  CHECK(record.learner.gamma == 0.8);
+  CHECK(record.arbiter == config.arbiter);
+}
+
 TEST_CASE("generated rewards equal the evaluator's bit for bit", "[codegen]") {
   for (const Generated& g : generated) {
     DYNAMIC_SECTION(g.spec) {
@@ -785,6 +797,12 @@ TEST_CASE("an approximate agent: generated modules and learning equal the dynami
     check_modules(a, gen_grid_all::module_reward, gen_grid_all::reward, gen_grid_all::module_count,
                   gen_grid_all::constant_offset + gen_grid_all::fit_constant);
     CHECK(gen_grid_all::fingerprint == fingerprint(a.model, a.decomposition));
+    // The fitted model's reward is the spec's: the dynamic agent records the same.
+    auto spec = require_analysis(read_source_file("examples/gridworld_all.rwd"));
+    CHECK(gen_grid_all::reward_fingerprint == reward_fingerprint(spec.model));
+    CHECK(gen_grid_all::reward_fingerprint == reward_fingerprint(a.model));
+    CHECK(gen_grid_all::training_record(gen_grid_all::default_config()).approximate ==
+          std::optional<bool>(true));
     rewardc::AgentConfig config = gen_grid_all::default_config();
     config.seed = 17;
     rewardc::GridWorld env_gen;

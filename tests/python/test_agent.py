@@ -2,6 +2,7 @@
 bit, their checkpoints are the command's, and bad inputs raise clear exceptions."""
 
 import json
+import warnings
 
 import numpy as np
 import pytest
@@ -119,6 +120,43 @@ def test_checkpoint_errors(tmp_path):
         agent.save(tmp_path / "no" / "such" / "dir.ckpt")
     with pytest.raises(TypeError, match="path"):
         agent.save(3)
+
+
+def test_load_warns_of_each_setting_trained_otherwise(tmp_path):
+    path = tmp_path / "grid.ckpt"
+    trained = rewardc.Agent(GRID, arbiter="greatest_mass")
+    rewardc.train(rewardc.Environment("gridworld", GRID), trained, 300)
+    trained.save(path)
+    # The same settings: no warning.
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        rewardc.Agent(GRID, arbiter="greatest_mass").load(path)
+    agent = rewardc.Agent(GRID, arbiter="greatest_mass", gamma=0.95, learner="sarsa")
+    with pytest.warns(rewardc.CheckpointWarning) as caught:
+        agent.load(path)
+    assert [str(w.message) for w in caught] == [
+        f"checkpoint '{path}' was trained with learner q, this agent uses sarsa",
+        f"checkpoint '{path}' was trained with gamma 0.9, this agent uses 0.95",
+    ]
+    assert agent.steps == 300
+    # Warnings turned into errors refuse the checkpoint before anything is loaded.
+    strict = rewardc.Agent(GRID, gamma=0.5, arbiter="greatest_mass")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", rewardc.CheckpointWarning)
+        with pytest.raises(rewardc.CheckpointWarning, match="gamma 0.9, this agent uses 0.5"):
+            strict.load(path)
+    assert strict.steps == 0
+
+
+def test_load_of_an_approximate_checkpoint_names_approximate(tmp_path):
+    spec = EXAMPLES / "gridworld_all.rwd"
+    path = tmp_path / "approximate.ckpt"
+    rewardc.Agent(spec, {"N": 3}, approximate=True).save(path)
+    with pytest.raises(rewardc.CheckpointError,
+                       match=r"trained on the approximate decomposition: load it with "
+                             r"approximate=True$"):
+        rewardc.Agent(spec, {"N": 3}).load(path)
+    rewardc.Agent(spec, {"N": 3}, approximate=True).load(path)
 
 
 def test_save_never_destroys_the_spec_or_a_protected_file(tmp_path):

@@ -1,5 +1,6 @@
-// Checkpoints: round trip, and every refusal (another spec, other shapes, truncation,
-// corruption, a missing file) leaves the agent exactly as it was.
+// Checkpoints: round trip, the training record (version 4) and older versions, and every
+// refusal (another spec, other shapes, truncation, corruption, a missing file) leaves the agent
+// exactly as it was.
 #include <catch2/catch.hpp>
 
 #include <filesystem>
@@ -94,8 +95,8 @@ TEST_CASE("a checkpoint round trip restores tables, counts, steps and RNG") {
   // Nothing but the checkpoint is left in the directory.
   CHECK(std::distance(fs::directory_iterator(dir.path), fs::directory_iterator()) == 1);
   // 32 header + 8 fingerprint + 8 count + 16 shape + 8 steps + 32 RNG + 10 rows x 2 x 8 bytes
-  // + 16 for no merged module and no merged row.
-  CHECK(fs::file_size(file) == 32 + 8 + 8 + 16 + 8 + 32 + 10 * 2 * 8 + 16);
+  // + 16 for no merged module and no merged row + 88 of training record.
+  CHECK(fs::file_size(file) == 32 + 8 + 8 + 16 + 8 + 32 + 10 * 2 * 8 + 16 + 88);
 
   MdpAgent restored = make_agent(99);
   CHECK_FALSE(snapshot(restored) == snapshot(trained));
@@ -172,9 +173,10 @@ TEST_CASE("truncated, corrupted and missing checkpoints are refused") {
   write_bytes(bad, longer);
   refused(bad, 0xfeedULL, "trailing bytes");
 
-  // One bit flipped in a Q-value, in the RNG state, in the fingerprint: the checksum sees each.
-  for (std::size_t at :
-       {data.size() - 100, std::size_t(32 + 8 + 8 + 16 + 8 + 3), std::size_t(33)}) {
+  // One bit flipped in a Q-value, in the RNG state, in the fingerprint, in the training record:
+  // the checksum sees each.
+  for (std::size_t at : {data.size() - 200, std::size_t(32 + 8 + 8 + 16 + 8 + 3), std::size_t(33),
+                         data.size() - 20}) {
     std::vector<char> flipped = data;
     flipped[at] = char(flipped[at] ^ 0x10);
     write_bytes(bad, flipped);
@@ -185,9 +187,9 @@ TEST_CASE("truncated, corrupted and missing checkpoints are refused") {
   write_bytes(bad, magic);
   refused(bad, 0xfeedULL, "bad magic");
   std::vector<char> version = data;
-  version[8] = 4;
+  version[8] = 5;
   write_bytes(bad, version);
-  refused(bad, 0xfeedULL, "format version 4, this build reads 1 to 3");
+  refused(bad, 0xfeedULL, "format version 5, this build reads 1 to 4");
   version[8] = 0;
   write_bytes(bad, version);
   refused(bad, 0xfeedULL, "format version 0");
@@ -207,8 +209,8 @@ TEST_CASE("a checkpoint that cannot be written leaves no file behind") {
   CHECK(std::distance(fs::directory_iterator(dir.path), fs::directory_iterator()) == 0);
 }
 
-// A version 1 file, as builds before merging wrote it: version 2's without the merged section,
-// its header's size and checksum made anew.
+// A version 1 file, as builds before merging wrote it: version 4's without the training record
+// and the merged section, its header's size and checksum made anew.
 TEST_CASE("a version 1 checkpoint still loads") {
   TempDir dir;
   const fs::path file = dir.path / "agent.ckpt";
@@ -216,7 +218,7 @@ TEST_CASE("a version 1 checkpoint still loads") {
   train(trained, chain(5), 0, 1000, 30, 2);
   save_checkpoint(trained, file.string(), 0xfeedULL);
   std::vector<char> data = bytes_of(file);
-  data.resize(data.size() - 16);
+  data.resize(data.size() - 88 - 16);
   auto put = [&](std::size_t at, std::uint64_t v, int bytes) {
     for (int i = 0; i < bytes; ++i) {
       data[at + std::size_t(i)] = char((v >> (8 * i)) & 0xff);
@@ -235,12 +237,184 @@ TEST_CASE("a version 1 checkpoint still loads") {
   // Version 1 with the merged section's bytes is malformed.
   std::vector<char> both = bytes_of(file);
   data = both;
+  data.resize(data.size() - 88);
   checkpoint_detail::Fnv1a again;
   again.add(reinterpret_cast<const unsigned char*>(data.data()) + 32, data.size() - 32);
   put(8, 1, 4);
+  put(16, data.size() - 32, 8);
   put(24, again.hash, 8);
   write_bytes(old, data);
   MdpAgent victim = make_agent(7);
   CHECK_THROWS_WITH(load_checkpoint(victim, old.string(), 0xfeedULL),
                     Catch::Contains("bytes of tables, their shapes need"));
+}
+
+namespace {
+
+// `data` (a checkpoint's bytes) with its header made anew for `version`.
+void reheader(std::vector<char>& data, std::uint32_t version) {
+  auto put = [&](std::size_t at, std::uint64_t v, int bytes) {
+    for (int i = 0; i < bytes; ++i) {
+      data[at + std::size_t(i)] = char((v >> (8 * i)) & 0xff);
+    }
+  };
+  checkpoint_detail::Fnv1a hash;
+  hash.add(reinterpret_cast<const unsigned char*>(data.data()) + 32, data.size() - 32);
+  put(8, version, 4);
+  put(16, data.size() - 32, 8);
+  put(24, hash.hash, 8);
+}
+
+TrainingRecord unusual_record() {
+  TrainingRecord r;
+  r.arbiter = ArbiterKind::nearest_neighbor;
+  r.learner = {LearnerKind::sarsa, 0.95, StepSizeKind::inverse_visits, 0.25};
+  r.exploration = ExplorationConfig::boltzmann(Schedule::linear(2.0, 0.5, 1234));
+  r.merge = MergeRecord::detected;
+  r.relabel = true;
+  r.approximate = true;
+  r.reward_fingerprint = 0x1234abcdULL;
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("a version 4 checkpoint records how its agent was trained") {
+  TempDir dir;
+  const fs::path file = dir.path / "agent.ckpt";
+  MdpAgent trained = make_agent(1);
+  train(trained, chain(5), 0, 1000, 30, 2);
+  const TrainingRecord written = unusual_record();
+  save_checkpoint(trained, file.string(), 0xfeedULL, written);
+
+  const CheckpointInfo info = read_checkpoint_info(file.string());
+  CHECK(info.version == 4);
+  CHECK(info.fingerprint == 0xfeedULL);
+  CHECK(info.steps == 1000);
+  MdpAgent restored = make_agent(9);
+  const CheckpointInfo loaded = load_checkpoint(restored, file.string(), 0xfeedULL);
+  CHECK(snapshot(restored) == snapshot(trained));
+  for (const CheckpointInfo* i : {&info, &loaded}) {
+    REQUIRE(i->training);
+    const TrainingRecord& r = *i->training;
+    CHECK(r.arbiter == ArbiterKind::nearest_neighbor);
+    CHECK(r.learner.kind == LearnerKind::sarsa);
+    CHECK(r.learner.gamma == 0.95);
+    CHECK(r.learner.step_size == StepSizeKind::inverse_visits);
+    CHECK(r.learner.alpha == 0.25);
+    CHECK(r.exploration.kind == ExplorationKind::boltzmann);
+    CHECK(r.exploration.parameter.kind == ScheduleKind::linear);
+    CHECK(r.exploration.parameter.start == 2.0);
+    CHECK(r.exploration.parameter.end == 0.5);
+    CHECK(r.exploration.parameter.steps == 1234);
+    CHECK(r.merge == MergeRecord::detected);
+    CHECK(r.relabel);
+    CHECK(r.approximate == std::optional<bool>(true));
+    CHECK(r.reward_fingerprint == std::optional<std::uint64_t>(0x1234abcdULL));
+    // Nothing differs from what was written.
+    CHECK(training_differences(r, written).empty());
+  }
+
+  // Without a record: the agent's configuration, approximate and the reward not recorded.
+  save_checkpoint(trained, file.string(), 0xfeedULL);
+  const CheckpointInfo plain = read_checkpoint_info(file.string());
+  REQUIRE(plain.training);
+  CHECK(plain.training->arbiter == ArbiterKind::greatest_mass);
+  CHECK(plain.training->learner.step_size == StepSizeKind::inverse_visits);
+  CHECK(plain.training->exploration.parameter.start == 0.3);
+  CHECK_FALSE(plain.training->approximate);
+  CHECK_FALSE(plain.training->reward_fingerprint);
+}
+
+TEST_CASE("training differences name each setting with both values") {
+  const TrainingRecord recorded = unusual_record();
+  TrainingRecord current = training_record(config(1));
+  current.approximate = false;
+  current.reward_fingerprint = 0x99ULL;
+  std::vector<std::string> lines;
+  for (const TrainingDifference& d : training_differences(recorded, current)) {
+    lines.push_back(d.setting + " " + d.recorded + " / " + d.current);
+  }
+  CHECK(lines == std::vector<std::string>{
+                     "learner sarsa / q",
+                     "arbiter nearest_neighbor / greatest_mass",
+                     "gamma 0.95 / 0.9",
+                     "exploration Boltzmann temperature 2 to 0.5 over 1234 steps / 0.3",
+                     "merge detected / off",
+                     "relabel on / off",
+                     "approximate on / off",
+                     "reward 0x1234abcd / 0x99",
+                 });
+  // What a side did not record is not compared.
+  current.approximate.reset();
+  current.reward_fingerprint.reset();
+  CHECK(training_differences(recorded, current).size() == 6);
+  // A constant step size that differs; epsilon against epsilon.
+  TrainingRecord a = training_record(config(1));
+  TrainingRecord b = a;
+  a.learner.step_size = b.learner.step_size = StepSizeKind::constant;
+  a.learner.alpha = 0.1;
+  b.learner.alpha = 0.5;
+  b.exploration.parameter = Schedule::constant(0.05);
+  const std::vector<TrainingDifference> two = training_differences(a, b);
+  REQUIRE(two.size() == 2);
+  CHECK(two[0].setting == "alpha");
+  CHECK(two[0].recorded == "0.1");
+  CHECK(two[0].current == "0.5");
+  CHECK(two[1].setting == "epsilon");
+  CHECK(two[1].recorded == "0.3");
+  CHECK(two[1].current == "0.05");
+}
+
+// Version 3, as builds before the training record wrote it: version 4's without its last 88
+// bytes. It loads, and says it recorded nothing.
+TEST_CASE("a version 3 checkpoint still loads, its training not recorded") {
+  TempDir dir;
+  const fs::path file = dir.path / "agent.ckpt";
+  MdpAgent trained = make_agent(1);
+  train(trained, chain(5), 0, 1000, 30, 2);
+  save_checkpoint(trained, file.string(), 0xfeedULL, unusual_record());
+  std::vector<char> data = bytes_of(file);
+  data.resize(data.size() - 88);
+  reheader(data, 3);
+  const fs::path old = dir.path / "v3.ckpt";
+  write_bytes(old, data);
+  MdpAgent restored = make_agent(7);
+  const CheckpointInfo info = load_checkpoint(restored, old.string(), 0xfeedULL);
+  CHECK(snapshot(restored) == snapshot(trained));
+  CHECK(info.version == 3);
+  CHECK_FALSE(info.training);
+  const CheckpointInfo read = read_checkpoint_info(old.string());
+  CHECK(read.version == 3);
+  CHECK(read.steps == 1000);
+  CHECK_FALSE(read.training);
+  // Version 4 without its record is malformed: the merged section's count is read from the
+  // wrong bytes, or the body is too short.
+  reheader(data, 4);
+  write_bytes(old, data);
+  refused(old, 0xfeedULL, "malformed");
+}
+
+TEST_CASE("a training record out of its enumerations' ranges is refused") {
+  TempDir dir;
+  const fs::path file = dir.path / "agent.ckpt";
+  MdpAgent trained = make_agent(1);
+  train(trained, chain(5), 0, 500, 30, 2);
+  save_checkpoint(trained, file.string(), 0xfeedULL, unusual_record());
+  const std::vector<char> good = bytes_of(file);
+  const std::size_t record = good.size() - 88;
+  // The learner (the record's first u32), the arbiter (at 24), merge (at 36), approximate (at
+  // 76): each one past its last value.
+  for (const auto& [at, reason] :
+       {std::pair<std::size_t, std::string>{0, "the training record's learner is 9"},
+        {24, "the training record's arbiter is 9"},
+        {36, "the training record's merge is 9"},
+        {76, "the training record's approximate is 9"}}) {
+    std::vector<char> bad = good;
+    bad[record + at] = 9;
+    reheader(bad, 4);
+    write_bytes(file, bad);
+    refused(file, 0xfeedULL, "malformed: " + reason);
+    CHECK_THROWS_WITH(read_checkpoint_info(file.string()), Catch::Contains(reason));
+  }
 }

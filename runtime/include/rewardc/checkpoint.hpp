@@ -1,5 +1,6 @@
-// Checkpoints: an agent's Q-tables, visit counts, step count and RNG state in one file,
-// written atomically (temporary file, fsync, rename) and checked completely before loading.
+// Checkpoints: an agent's Q-tables, visit counts, step count, RNG state and how it was trained
+// in one file, written atomically (temporary file, fsync, rename) and checked completely before
+// loading.
 #pragma once
 
 #include <fcntl.h>
@@ -22,6 +23,7 @@
 #include "rewardc/q_table.hpp"
 #include "rewardc/rng.hpp"
 #include "rewardc/sparse_q_table.hpp"
+#include "rewardc/training_record.hpp"
 
 namespace rewardc {
 
@@ -54,8 +56,9 @@ class CheckpointError : public std::runtime_error {
 
 // The file, every integer little-endian:
 //   0   8 bytes  magic "RWDCCKPT"
-//   8   u32      format version (3; version 2, the same without residual marks, and version
-//                1, without the merged section, load)
+//   8   u32      format version (4; version 3, the same without the training record, version
+//                2, also without residual marks, and version 1, also without the merged
+//                section, load, their training "not recorded")
 //   12  u32      0 (reserved)
 //   16  u64      body size in bytes (everything from offset 32)
 //   24  u64      FNV-1a 64 of the body
@@ -68,13 +71,20 @@ class CheckpointError : public std::runtime_error {
 //                marks, u64 surprise marks, u64 growth marks, u64 residual marks), u64 rows R,
 //                R x (u32 merged module, u32 0, u64 first's state, u64 second's state),
 //                R*actions f32 Q-values, as many u32 visit counts (M = R = 0 for an agent that
-//                does not merge).
+//                does not merge);
+//                then the training record (TrainingRecord, 88 bytes): u32 learner, u32 step
+//                size kind, f64 alpha, f64 gamma, u32 arbiter, u32 exploration kind, u32
+//                schedule kind, u32 merge (0 off, 1 auto, 2 detected), f64 schedule start,
+//                f64 end, u64 steps, f64 decay, u32 relabel (0, 1), u32 approximate (0, 1, or
+//                2: not recorded), u64 reward fingerprint (0: not recorded). Enumerations are
+//                their enum's ordinals.
 namespace checkpoint_detail {
 
 inline constexpr std::array<char, 8> magic{'R', 'W', 'D', 'C', 'C', 'K', 'P', 'T'};
-inline constexpr std::uint32_t version = 3;
+inline constexpr std::uint32_t version = 4;
 inline constexpr std::uint32_t oldest_version = 1;
 inline constexpr std::size_t header_bytes = 32;
+inline constexpr std::size_t training_bytes = 88;
 
 struct Fnv1a {
   std::uint64_t hash = 0xcbf29ce484222325ULL;
@@ -195,14 +205,158 @@ inline std::vector<unsigned char> read_file(const std::string& path) {
   return data;
 }
 
+// A file whose header, length and checksum are checked; the body starts at header_bytes.
+struct CheckedFile {
+  std::vector<unsigned char> data;
+  std::uint32_t version = 0;
+  std::uint64_t body_size = 0;
+  const unsigned char* body() const { return data.data() + header_bytes; }
+};
+
+inline CheckedFile read_checked(const std::string& path) {
+  CheckedFile file;
+  file.data = read_file(path);
+  const std::vector<unsigned char>& data = file.data;
+  if (data.size() < header_bytes) {
+    throw CheckpointError(path, "truncated: " + std::to_string(data.size()) +
+                                    " bytes, shorter than the " + std::to_string(header_bytes) +
+                                    "-byte header");
+  }
+  if (std::memcmp(data.data(), magic.data(), magic.size()) != 0) {
+    throw CheckpointError(path, "not a rewardc checkpoint (bad magic)");
+  }
+  file.version = get_u32(data.data() + 8);
+  if (file.version < oldest_version || file.version > version) {
+    throw CheckpointError(path, "format version " + std::to_string(file.version) +
+                                    ", this build reads " + std::to_string(oldest_version) +
+                                    " to " + std::to_string(version));
+  }
+  file.body_size = get_u64(data.data() + 16);
+  const std::uint64_t actual = data.size() - header_bytes;
+  if (actual != file.body_size) {
+    throw CheckpointError(path,
+                          std::string(actual < file.body_size ? "truncated" : "trailing bytes") +
+                              ": the header announces " + std::to_string(file.body_size) +
+                              " body bytes, the file holds " + std::to_string(actual));
+  }
+  Fnv1a hash;
+  hash.add(file.body(), file.body_size);
+  if (hash.hash != get_u64(data.data() + 24)) {
+    throw CheckpointError(path, "corrupted: the checksum does not match the contents");
+  }
+  if (file.version >= 4 && file.body_size < 8 + training_bytes) {
+    throw CheckpointError(path, "malformed: the body is too short for its training record");
+  }
+  return file;
+}
+
+inline void write_training(BodyWriter& body, const TrainingRecord& r) {
+  body.u32(std::uint32_t(r.learner.kind));
+  body.u32(std::uint32_t(r.learner.step_size));
+  body.u64(std::bit_cast<std::uint64_t>(r.learner.alpha));
+  body.u64(std::bit_cast<std::uint64_t>(r.learner.gamma));
+  body.u32(std::uint32_t(r.arbiter));
+  body.u32(std::uint32_t(r.exploration.kind));
+  body.u32(std::uint32_t(r.exploration.parameter.kind));
+  body.u32(std::uint32_t(r.merge));
+  body.u64(std::bit_cast<std::uint64_t>(r.exploration.parameter.start));
+  body.u64(std::bit_cast<std::uint64_t>(r.exploration.parameter.end));
+  body.u64(r.exploration.parameter.steps);
+  body.u64(std::bit_cast<std::uint64_t>(r.exploration.parameter.decay));
+  body.u32(r.relabel ? 1 : 0);
+  body.u32(r.approximate ? (*r.approximate ? 1 : 0) : 2);
+  body.u64(r.reward_fingerprint.value_or(0));
+}
+
+// The record at `p` (training_bytes of a checked body), every enumeration checked.
+inline TrainingRecord read_training(const unsigned char* p, const std::string& path) {
+  std::size_t at = 0;
+  auto u32 = [&] {
+    const std::uint32_t v = get_u32(p + at);
+    at += 4;
+    return v;
+  };
+  auto u64 = [&] {
+    const std::uint64_t v = get_u64(p + at);
+    at += 8;
+    return v;
+  };
+  auto f64 = [&] { return std::bit_cast<double>(u64()); };
+  auto choice = [&](const char* what, std::uint32_t limit) {
+    const std::uint32_t v = u32();
+    if (v >= limit) {
+      throw CheckpointError(path, std::string("malformed: the training record's ") + what + " is " +
+                                      std::to_string(v));
+    }
+    return v;
+  };
+  TrainingRecord r;
+  r.learner.kind = LearnerKind(choice("learner", std::uint32_t(learner_names.size())));
+  r.learner.step_size = StepSizeKind(choice("step size", 2));
+  r.learner.alpha = f64();
+  r.learner.gamma = f64();
+  r.arbiter = ArbiterKind(choice("arbiter", std::uint32_t(arbiter_names.size())));
+  r.exploration.kind = ExplorationKind(choice("exploration", 2));
+  r.exploration.parameter.kind = ScheduleKind(choice("schedule", 3));
+  r.merge = MergeRecord(choice("merge", std::uint32_t(merge_record_names.size())));
+  r.exploration.parameter.start = f64();
+  r.exploration.parameter.end = f64();
+  r.exploration.parameter.steps = u64();
+  r.exploration.parameter.decay = f64();
+  r.relabel = choice("relabel", 2) != 0;
+  if (const std::uint32_t approximate = choice("approximate", 3); approximate != 2) {
+    r.approximate = approximate == 1;
+  }
+  if (const std::uint64_t reward = u64(); reward != 0) {
+    r.reward_fingerprint = reward;
+  }
+  return r;
+}
+
 }  // namespace checkpoint_detail
+
+// What a checkpoint says of itself, beside its tables: its format version, the spec
+// fingerprint it was written for, its agent's step count, and how it was trained (nothing
+// for versions 1 to 3, which did not record it).
+struct CheckpointInfo {
+  std::uint32_t version = 0;
+  std::uint64_t fingerprint = 0;
+  std::uint64_t steps = 0;
+  std::optional<TrainingRecord> training;
+};
+
+// Reads and checks `path` as load_checkpoint does up to its contents (magic, version, length,
+// checksum, the training record), without an agent: for a front end that chooses the agent's
+// settings from the record, or compares them before loading. Throws CheckpointError.
+inline CheckpointInfo read_checkpoint_info(const std::string& path) {
+  using namespace checkpoint_detail;
+  const CheckedFile file = read_checked(path);
+  CheckpointInfo info;
+  info.version = file.version;
+  if (file.body_size < 8) {
+    throw CheckpointError(path, "malformed: the body ends inside a field");
+  }
+  info.fingerprint = get_u64(file.body());
+  // The steps follow the table shapes: 8 fingerprint, 8 count, 16 per table.
+  const std::uint64_t count = file.body_size >= 16 ? get_u64(file.body() + 8) : 0;
+  if (file.body_size < 24 || count > (file.body_size - 24) / 16) {
+    throw CheckpointError(path, "malformed: the body ends inside a field");
+  }
+  info.steps = get_u64(file.body() + 16 + count * 16);
+  if (file.version >= 4) {
+    info.training = read_training(file.body() + file.body_size - training_bytes, path);
+  }
+  return info;
+}
 
 // Writes `agent` to `path` atomically, by AtomicFile's rules (atomic_file.hpp): the old file,
 // if any, stays whole until the rename and keeps its permissions; a write-protected file, a
 // directory, a device or a FIFO is refused.
-// `fingerprint` identifies the spec (and whatever else must match on load).
+// `fingerprint` identifies the spec (and whatever else must match on load); `training` is how
+// the agent was trained, which loading reports and does not check.
 template <Checkpointable Agent>
-void save_checkpoint(const Agent& agent, const std::string& path, std::uint64_t fingerprint) {
+void save_checkpoint(const Agent& agent, const std::string& path, std::uint64_t fingerprint,
+                     const TrainingRecord& training) {
   using namespace checkpoint_detail;
   // Asked before opening: opening a FIFO to write waits for a reader.
   struct stat st {};
@@ -281,6 +435,7 @@ void save_checkpoint(const Agent& agent, const std::string& path, std::uint64_t 
       body.u64(0);
       body.u64(0);
     }
+    write_training(body, training);
     body.flush();
     std::memcpy(header, magic.data(), magic.size());
     put_u32(header + 8, version);
@@ -299,39 +454,36 @@ void save_checkpoint(const Agent& agent, const std::string& path, std::uint64_t 
   }
 }
 
+// Without a record: what the agent's configuration says (training_record), approximate and the
+// reward not recorded. What generated agents' users call (`NS::training_record(config)` records
+// those too).
+template <Checkpointable Agent>
+void save_checkpoint(const Agent& agent, const std::string& path, std::uint64_t fingerprint) {
+  if constexpr (requires { agent.config(); }) {
+    save_checkpoint(agent, path, fingerprint, training_record(agent.config()));
+  } else {
+    save_checkpoint(agent, path, fingerprint, TrainingRecord{});
+  }
+}
+
 // Loads `path` into `agent`, or throws CheckpointError naming the path and the reason with
 // the agent untouched: the whole file is read and checked (magic, version, length, checksum,
-// fingerprint, every table's shape, the RNG state) before the first byte is copied in.
+// fingerprint, every table's shape, the RNG state, the training record) before the first byte
+// is copied in. Returns what the file says of itself; its training record is the caller's to
+// compare (training_differences): a table trained otherwise still loads.
 template <Checkpointable Agent>
-void load_checkpoint(Agent& agent, const std::string& path, std::uint64_t fingerprint) {
+CheckpointInfo load_checkpoint(Agent& agent, const std::string& path, std::uint64_t fingerprint) {
   using namespace checkpoint_detail;
-  const std::vector<unsigned char> data = read_file(path);
-  if (data.size() < header_bytes) {
-    throw CheckpointError(path, "truncated: " + std::to_string(data.size()) +
-                                    " bytes, shorter than the " + std::to_string(header_bytes) +
-                                    "-byte header");
-  }
-  if (std::memcmp(data.data(), magic.data(), magic.size()) != 0) {
-    throw CheckpointError(path, "not a rewardc checkpoint (bad magic)");
-  }
-  const std::uint32_t file_version = get_u32(data.data() + 8);
-  if (file_version < oldest_version || file_version > version) {
-    throw CheckpointError(path, "format version " + std::to_string(file_version) +
-                                    ", this build reads " + std::to_string(oldest_version) +
-                                    " to " + std::to_string(version));
-  }
-  const std::uint64_t body_size = get_u64(data.data() + 16);
-  const std::uint64_t actual = data.size() - header_bytes;
-  if (actual != body_size) {
-    throw CheckpointError(path, std::string(actual < body_size ? "truncated" : "trailing bytes") +
-                                    ": the header announces " + std::to_string(body_size) +
-                                    " body bytes, the file holds " + std::to_string(actual));
-  }
-  const unsigned char* body = data.data() + header_bytes;
-  Fnv1a hash;
-  hash.add(body, body_size);
-  if (hash.hash != get_u64(data.data() + 24)) {
-    throw CheckpointError(path, "corrupted: the checksum does not match the contents");
+  const CheckedFile file = read_checked(path);
+  const std::uint32_t file_version = file.version;
+  const unsigned char* body = file.body();
+  // The training record is the body's tail; the fields before it end where it begins.
+  const std::uint64_t body_size = file.body_size - (file_version >= 4 ? training_bytes : 0);
+  CheckpointInfo info;
+  info.version = file_version;
+  info.fingerprint = fingerprint;
+  if (file_version >= 4) {
+    info.training = read_training(body + body_size, path);
   }
   // The checksum vouches for the bytes; what follows checks they fit this agent.
   std::size_t at = 0;
@@ -383,7 +535,7 @@ void load_checkpoint(Agent& agent, const std::string& path, std::uint64_t finger
   }
   need(entries * 8);
   at += entries * 8;
-  // The merged section (versions 2 and 3), read whole and checked against the agent before
+  // The merged section (versions 2 to 4), read whole and checked against the agent before
   // anything is copied in.
   std::vector<MergedModule> merged;
   std::int32_t actions = tables.empty() ? 1 : tables.front().actions();
@@ -485,6 +637,8 @@ void load_checkpoint(Agent& agent, const std::string& path, std::uint64_t finger
   if constexpr (HasMergedModules<Agent>) {
     agent.restore_merged(std::move(merged), std::move(merged_table));
   }
+  info.steps = steps;
+  return info;
 }
 
 }  // namespace rewardc
