@@ -509,9 +509,11 @@ void bind_agent(py::module_& m) {
            "became read; by default obs itself, as on an episode's first step), what the "
            "modules learn from.")
       .def("save", &PythonAgent::save, py::arg("path"),
-           "Writes a checkpoint, the format `rewardc run --save` writes.")
+           "Writes a checkpoint, the format `rewardc run --save` writes, with how the agent "
+           "was trained.")
       .def("load", &PythonAgent::load, py::arg("path"),
-           "Reads a checkpoint of this spec (`rewardc run --save`, or save()).")
+           "Reads a checkpoint of this spec (`rewardc run --save`, or save()); a "
+           "rewardc.CheckpointWarning for each setting it was trained otherwise with.")
       .def("evaluate", &PythonAgent::evaluate, py::arg("env"), py::arg("episodes") = 10,
            py::kw_only(), py::arg("seed") = py::none(), py::arg("world") = py::none(),
            "Greedy episodes on a built-in environment, learning nothing: the evaluation of "

@@ -3,6 +3,7 @@
 // exactly as it was.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -415,6 +416,27 @@ TEST_CASE("a training record out of its enumerations' ranges is refused") {
     reheader(bad, 4);
     write_bytes(file, bad);
     refused(file, 0xfeedULL, "malformed: " + reason);
+    CHECK_THROWS_WITH(read_checkpoint_info(file.string()), Catch::Contains(reason));
+  }
+}
+
+TEST_CASE("a version 4 body too short for its training record is refused") {
+  TempDir dir;
+  const fs::path file = dir.path / "short.ckpt";
+  // A header and a body of a fingerprint only: version 3 reads a field past it, version 4 has
+  // no room for its record.
+  std::vector<char> data(32 + 8, 0);
+  std::copy(checkpoint_detail::magic.begin(), checkpoint_detail::magic.end(), data.begin());
+  data[32] = char(0xed);
+  data[33] = char(0xfe);
+  for (const auto& [version, reason] :
+       {std::pair<std::uint32_t, std::string>{4,
+                                              "malformed: the body is too short for its "
+                                              "training record"},
+        {3, "malformed: the body ends inside a field"}}) {
+    reheader(data, version);
+    write_bytes(file, data);
+    refused(file, 0xfeedULL, reason);
     CHECK_THROWS_WITH(read_checkpoint_info(file.string()), Catch::Contains(reason));
   }
 }
