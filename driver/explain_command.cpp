@@ -14,6 +14,7 @@
 
 #include <fmt/format.h>
 
+#include "analyzer/decompose/fingerprint.hpp"
 #include "analyzer/dynamic/dynamic_modules.hpp"
 #include "driver/agent_settings.hpp"
 #include "driver/observation_input.hpp"
@@ -44,12 +45,13 @@ struct Voice {
   std::vector<float> q;        // one per action, as the table holds it
 };
 
-// Where the arbiter came from, and what the checkpoint says of its training: the line under
+// Where the arbiter came from, and what the checkpoint says of its training: the lines under
 // the title.
 struct Provenance {
   std::uint32_t version = 0;
   std::optional<TrainingRecord> training;
-  bool arbiter_given = false;  // --arbiter
+  bool arbiter_given = false;     // --arbiter
+  std::uint64_t spec_reward = 0;  // the reward fingerprint of the spec explained
 };
 
 struct Explanation {
@@ -275,6 +277,10 @@ Json training_json(const Provenance& p) {
   j["approximate"] = r.approximate ? Json(*r.approximate) : Json();
   j["reward_fingerprint"] =
       r.reward_fingerprint ? Json(fmt::format("{:#x}", *r.reward_fingerprint)) : Json();
+  // The values shown are the recorded reward's, which may not be this spec's.
+  j["reward_differs"] =
+      r.reward_fingerprint ? Json(*r.reward_fingerprint != p.spec_reward) : Json();
+  j["spec_reward_fingerprint"] = fmt::format("{:#x}", p.spec_reward);
   return j;
 }
 
@@ -301,15 +307,24 @@ std::string provenance_lines(const Json& t, std::string_view arbiter) {
   }
   const Json& alpha = t["alpha"];
   const Json& approximate = t["approximate"];
+  const std::string exploration = t["exploration"].get<std::string>();
   out += fmt::format(
-      "trained   learner {}, alpha {}, gamma {}, epsilon {}, merge {}, relabel {}{}\n",
+      "trained   learner {}, alpha {}, gamma {}, {}, merge {}, relabel {}{}\n",
       t["learner"].get<std::string>(),
       alpha.is_string() ? alpha.get<std::string>() : fmt::format("{}", alpha.get<double>()),
-      t["gamma"].get<double>(), t["exploration"].get<std::string>(), t["merge"].get<std::string>(),
-      t["relabel"].get<bool>() ? "on" : "off",
+      t["gamma"].get<double>(),
+      exploration.rfind("Boltzmann", 0) == 0 ? exploration : "epsilon " + exploration,
+      t["merge"].get<std::string>(), t["relabel"].get<bool>() ? "on" : "off",
       approximate.is_null()     ? ""
       : approximate.get<bool>() ? ", approximate decomposition"
                                 : ", exact decomposition");
+  if (t["reward_differs"] == true) {
+    out += fmt::format(
+        "note      trained for another reward (reward fingerprint {}, this spec's is {}): the "
+        "values shown were learned for that reward\n",
+        t["reward_fingerprint"].get<std::string>(),
+        t["spec_reward_fingerprint"].get<std::string>());
+  }
   return out;
 }
 
@@ -474,6 +489,7 @@ int run_explain(const ExplainOptions& options) {
   // explained is the one trained. Its other settings do not change a greedy choice.
   Provenance provenance;
   provenance.arbiter_given = options.arbiter.has_value();
+  provenance.spec_reward = analyzer::reward_fingerprint(analyzed->spec.model);
   try {
     const CheckpointInfo info = read_checkpoint_info(options.load);
     provenance.version = info.version;

@@ -673,3 +673,33 @@ TEST_CASE("explain: a version 3 checkpoint, which records no training, and what 
              Catch::Contains("\narbiter   min_worst_loss, from --arbiter: checkpoint format "
                              "version 3 does not record how it was trained\n"));
 }
+
+TEST_CASE("explain: a checkpoint trained for another reward says so", "[explain]") {
+  const std::string checkpoint = grid_checkpoint();
+  std::string doubled = read_source_file("examples/gridworld_latched.rwd");
+  const std::string from = "visited[i] / N;";
+  REQUIRE(doubled.find(from) != std::string::npos);
+  doubled.replace(doubled.find(from), from.size(), "visited[i] * 2 / N;");
+  const std::vector<std::string> args{"explain", "-",      "-D",       "N=2",          "-D",
+                                      "SIZE=5",  "--load", checkpoint, "--set",        "x=2",
+                                      "--set",   "y=3",    "--set",    "visited=false"};
+  CommandResult text = run_rewardc(args, doubled);
+  INFO(text.err);
+  REQUIRE(text.exit_code == 0);
+  CHECK_THAT(text.out, Catch::Contains("\nnote      trained for another reward (reward fingerprint "
+                                       "0x"));
+  CHECK_THAT(text.out, Catch::Contains("): the values shown were learned for that reward\n"));
+  std::vector<std::string> json_args = args;
+  json_args.insert(json_args.end(), {"--format", "json"});
+  CommandResult j = run_rewardc(json_args, doubled);
+  REQUIRE(j.exit_code == 0);
+  const nlohmann::json t = nlohmann::json::parse(j.out)["training"];
+  CHECK(t["reward_differs"] == true);
+  CHECK(t["reward_fingerprint"] != t["spec_reward_fingerprint"]);
+  // The spec it was trained on: nothing to note.
+  CommandResult same = run_rewardc(args, read_source_file("examples/gridworld_latched.rwd"));
+  REQUIRE(same.exit_code == 0);
+  CHECK_THAT(same.out, !Catch::Contains("\nnote      "));
+  CHECK(explain_json(grid_explain({"--load", checkpoint, "--set", "x=2", "--set", "y=3", "--set",
+                                   "visited=false"}))["training"]["reward_differs"] == false);
+}
