@@ -148,6 +148,33 @@ def test_load_warns_of_each_setting_trained_otherwise(tmp_path):
     assert strict.steps == 0
 
 
+def as_version_3(data):
+    """A version 4 checkpoint's bytes as a build before the training record wrote them: the
+    record (its last 88 bytes) cut, the header's version, size and checksum made anew."""
+    body = data[32:-88]
+    fnv = 0xcbf29ce484222325
+    for b in body:
+        fnv = ((fnv ^ b) * 0x100000001b3) & 0xFFFFFFFFFFFFFFFF
+    return (data[:8] + (3).to_bytes(4, "little") + data[12:16] +
+            len(body).to_bytes(8, "little") + fnv.to_bytes(8, "little") + body)
+
+
+def test_load_of_a_version_3_checkpoint_warns_that_nothing_was_recorded(tmp_path):
+    trained = rewardc.Agent(GRID)
+    rewardc.train(rewardc.Environment("gridworld", GRID), trained, 200)
+    path = tmp_path / "grid.ckpt"
+    trained.save(path)
+    old = tmp_path / "v3.ckpt"
+    old.write_bytes(as_version_3(path.read_bytes()))
+    agent = rewardc.Agent(GRID, gamma=0.5)
+    with pytest.warns(rewardc.CheckpointWarning) as caught:
+        agent.load(old)
+    assert [str(w.message) for w in caught] == [
+        f"checkpoint '{old}' is format version 3, which does not record how it was trained: "
+        "its settings and reward are not compared with this agent's"]
+    assert agent.steps == 200
+
+
 def test_load_of_an_approximate_checkpoint_names_approximate(tmp_path):
     spec = EXAMPLES / "gridworld_all.rwd"
     path = tmp_path / "approximate.ckpt"
