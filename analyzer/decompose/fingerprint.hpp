@@ -19,8 +19,9 @@ std::uint64_t fingerprint(const Model& model, const Decomposition& decomposition
 // above: FNV-1a 64 over the reward's expression tree as resolved (each node's operation, type,
 // constant, slot, sensor, binder with its range, and the values of the const arrays it reads)
 // and the `terminates` condition's tree, which decides what a return sums. Names, spans, lets
-// and formatting are left out, so that only a change to what the reward computes changes it.
-// Never 0, which a record uses for "not recorded".
+// and formatting are left out (a let's use hashes as its expression written out); a rewritten
+// expression that computes the same (`b + a` for `a + b`) still changes it. Never 0, which a
+// record uses for "not recorded".
 std::uint64_t reward_fingerprint(const Model& model);
 
 }  // namespace rewardc::analyzer

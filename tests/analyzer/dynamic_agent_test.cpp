@@ -95,6 +95,12 @@ TEST_CASE("the reward's own fingerprint changes with what the reward computes", 
   CHECK(reward_print_of(replaced(grid, "reward = sum(i : 0 .. N-1) visited[i] / N;",
                                  "// the same\nreward  =  sum(i : 0 .. N-1)  visited[i]/N;")) ==
         base);
+  // A let is its expression written out.
+  CHECK(reward_print_of(replaced(grid, "reward = sum(i : 0 .. N-1) visited[i] / N;",
+                                 "let share(i) = visited[i] / N;\n"
+                                 "reward = sum(i : 0 .. N-1) share(i);")) == base);
+  // A rewritten form that computes the same is another fingerprint: it hashes the form.
+  CHECK(reward_print_of(replaced(grid, "visited[i] / N;", "(visited[i] + 0) / N;")) != base);
 }
 
 TEST_CASE("a dynamic agent's checkpoint restores its tables, steps and RNG", "[fingerprint]") {
