@@ -90,6 +90,14 @@ std::string unknown_option(const CLI::App& context, const CLI::App& program,
   return message;
 }
 
+// "The header to write" as a clause after a colon: "the header to write".
+std::string lowercase_first(std::string text) {
+  if (!text.empty()) {
+    text[0] = static_cast<char>(std::tolower(static_cast<unsigned char>(text[0])));
+  }
+  return text;
+}
+
 // The name of an option as its usage line shows it: `SPEC` for a positional, else `--env`.
 std::string shown_name(const CLI::Option& option) {
   if (option.get_lnames().empty() && option.get_snames().empty()) {
@@ -136,9 +144,12 @@ std::string describe_parse_error(const CLI::App& app, const CLI::ParseError& err
     }
     for (const CLI::Option* option : context.get_options()) {
       if (option->get_required() && option->count() == 0) {
+        // The option's own description says what it wants: "missing --output" alone does not.
+        const std::string& description = option->get_description();
+        const std::string wanted = description.empty() ? "" : ": " + lowercase_first(description);
         return given == nullptr
-                   ? fmt::format("missing {}", shown_name(*option))
-                   : fmt::format("missing {} for {}", shown_name(*option), given->get_name());
+                   ? fmt::format("missing {}{}", shown_name(*option), wanted)
+                   : fmt::format("{} needs {}{}", given->get_name(), shown_name(*option), wanted);
       }
     }
   }

@@ -87,7 +87,7 @@ int main(int argc, char** argv) {
       "run", "Train the spec's modular agent on a built-in environment; print a learning summary");
   run_command->add_option("spec", run.spec, "The spec file, or - for stdin")->required();
   run_command->add_option("-D,--define", defines, "Override a const: -D NAME=VALUE");
-  run_command->add_option("--env", run.env, "The environment: gridworld, sid or fruit")->required();
+  run_command->add_option("--env", run.env, "The environment: gridworld, sid, fruit, taxi or key_door")->required();
   add_integer_option(*run_command, "--steps", run.steps, {.low = 1, .high = max_steps},
                      "Training steps, at most 10^9 (default 100000)");
   AgentSettings& agent = run.agent;

@@ -26,6 +26,12 @@ std::vector<analyzer::SlotId> apply_assignment(const analyzer::Model& model,
   std::string target = text.substr(0, equals);
   std::string value = text.substr(equals + 1);
   std::string name = target.substr(0, target.find('['));
+  if (name.empty()) {
+    // `--set =3`: no sensor named at all, so no name is near it to suggest.
+    throw UsageError{fmt::format("{} {}: no sensor before '='; write SENSOR=VALUE, as in {}=...",
+                                 option, text,
+                                 model.sensors.empty() ? "x" : model.sensors[0].name)};
+  }
   std::optional<std::int32_t> sensor_id = model.find_sensor(name);
   if (!sensor_id) {
     std::vector<std::string> names;

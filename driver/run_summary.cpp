@@ -194,8 +194,8 @@ std::string text_summary(const Json& j) {
   const bool environment = any_returns_differ(j);
   if (environment) {
     out += fmt::format(
-        "returns   spec = the spec's reward summed over an episode's steps (the agent learns it "
-        "discounted, so an early goal is worth more); env = the environment's own reward, {}\n",
+        "returns   spec = the spec's reward summed over an episode's steps, undiscounted (the "
+        "agent learns its discounted sum); env = the environment's own reward, {}\n",
         j["environment_reward"].get<std::string>());
   } else if (episodes > 0 || !j["evaluation"].is_null()) {
     out += fmt::format(

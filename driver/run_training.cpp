@@ -4,24 +4,50 @@
 
 #include "driver/run_progress.hpp"
 
+#include <optional>
+#include <utility>
+
+#include <fmt/format.h>
+
 namespace rewardc::driver::run_detail {
 
 std::vector<AchievementGroup> achievement_groups(Agent& agent,
                                                  const analyzer::Decomposition& decomposition) {
   std::vector<AchievementGroup> groups;
-  std::int32_t current = -1;
+  // What makes one line: a family, the fitted parts of one approximate split (they are no
+  // family, but one group of terms), or a lone module.
+  auto key_of = [&](const analyzer::Module& m) -> std::pair<int, std::int64_t> {
+    if (m.family >= 0) {
+      return {0, m.family};
+    }
+    for (const analyzer::Piece& p : m.pieces) {
+      const std::int32_t split = decomposition.terms[static_cast<std::size_t>(p.term)].fitted_split;
+      if (split >= 0) {
+        return {1, split};
+      }
+    }
+    return {2, &m - decomposition.modules.data()};
+  };
+  std::optional<std::pair<int, std::int64_t>> current;
   for (std::size_t k = 0; k < agent.module_count(); ++k) {
     const ModuleRef& ref = agent.module(k);
     if (ref.achievement_slot < 0) {
       continue;
     }
-    if (ref.group != current) {
-      current = ref.group;
-      const analyzer::Module& m = decomposition.modules[static_cast<std::size_t>(
-          agent.modules().module_index(ref.group, ref.member))];
-      groups.push_back(
-          {m.family >= 0 ? decomposition.families[static_cast<std::size_t>(m.family)].name : m.name,
-           {}});
+    const analyzer::Module& m =
+        decomposition
+            .modules[static_cast<std::size_t>(agent.modules().module_index(ref.group, ref.member))];
+    const auto key = key_of(m);
+    if (key != current) {
+      current = key;
+      const std::string name =
+          key.first == 0 ? decomposition.families[static_cast<std::size_t>(m.family)].name
+          : key.first == 1
+              ? fmt::format(
+                    "group '{}', fitted",
+                    decomposition.approximation.splits[static_cast<std::size_t>(key.second)].group)
+              : m.name;
+      groups.push_back({name, {}});
     }
     groups.back().slots.push_back(ref.achievement_slot);
   }

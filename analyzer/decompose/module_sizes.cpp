@@ -33,7 +33,21 @@ bool Decomposer::check_sizes() {
       continue;
     }
     ok = false;
-    Span where = m.terms.empty() ? model_.task_span : term(m.terms[0]).span;
+    // The term that reads the most of the state: the module's first term may be one that
+    // reads little (`(x - x) * a` beside the needle over a, b, c and x that makes the size).
+    Span where = model_.task_span;
+    double widest = -1;
+    for (std::int32_t t : m.terms) {
+      double log2 = 0;
+      for (SlotId r : term(t).reads) {
+        log2 +=
+            std::log2(static_cast<double>(model_.slots[static_cast<std::size_t>(r)].domain.size()));
+      }
+      if (log2 > widest) {
+        widest = log2;
+        where = term(t).span;
+      }
+    }
     std::string what =
         overflow ? "more than 2^64 states: its state index would not fit 64 bits"
                  : fmt::format("{} states, more than --max-states {} allows",

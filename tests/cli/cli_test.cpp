@@ -170,6 +170,11 @@ TEST_CASE("bad --set values are usage errors that say what is expected") {
   CHECK(unknown.exit_code == 2);
   CHECK(unknown.err ==
         "rewardc: error: --set visted[2]=true: unknown sensor 'visted'; did you mean 'visited'?\n");
+  // No name at all: nothing is near it, so no suggestion.
+  auto nameless = run_rewardc({"eval", gridworld, "--set", "=3"});
+  CHECK(nameless.exit_code == 2);
+  CHECK(nameless.err ==
+        "rewardc: error: --set =3: no sensor before '='; write SENSOR=VALUE, as in x=...\n");
   auto range = run_rewardc({"eval", gridworld, "--set", "x=20"});
   CHECK(range.exit_code == 2);
   CHECK(range.err == "rewardc: error: --set x=20: 'x' takes an integer in 0 .. 19\n");

@@ -366,7 +366,7 @@ TEST_CASE("explain: every bad input is one line and the right status", "[explain
     std::string message;
   };
   const std::vector<Case> cases = {
-      {grid_explain(full), 2, "rewardc: error: missing --load for explain\n"},
+      {grid_explain(full), 2, "rewardc: error: explain needs --load: the checkpoint to explain (rewardc run --save)\n"},
       {grid_explain({"--load", checkpoint, "--set", "x=2", "--set", "visited[1]=true"}), 2,
        "rewardc: error: missing --set for explain: y, visited[0]; explain needs every sensor's "
        "value\n"},

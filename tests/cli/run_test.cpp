@@ -218,6 +218,28 @@ TEST_CASE("run: a goal paid once (became) is the environment's return, and it ri
   CHECK(cost["evaluation"]["after"]["terminated_rate"] == 1.0);
 }
 
+TEST_CASE("run --approximate: a fitted group's goals are one line, as a family's are") {
+  // They were one line per fitted module: ten lines of "visited[k] (1 module)".
+  const nlohmann::json j =
+      run_json({"run", source_path("examples/gridworld_all.rwd"), "--env", "gridworld",
+                "--approximate", "--steps", "3000", "--no-progress"});
+  REQUIRE(j["achievements"].size() == 1);
+  CHECK(j["achievements"][0]["name"] == "group 'visited', fitted");
+  CHECK(j["achievements"][0]["modules"] == 10);
+}
+
+TEST_CASE("run: the returns line says the spec's return is undiscounted, for any task") {
+  // It said "an early goal is worth more", which a task without goals (SID) does not have.
+  const CommandResult r =
+      run_rewardc({"run", source_path("examples/gridworld_step_cost.rwd"), "--env", "gridworld",
+                   "-D", "N=3", "-D", "SIZE=6", "--steps", "2000", "--no-progress"});
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.out, Catch::Contains("returns   spec = the spec's reward summed over an "
+                                    "episode's steps, undiscounted (the agent learns its "
+                                    "discounted sum); env = the environment's own reward"));
+  CHECK_THAT(r.out, !Catch::Contains("goal is worth more"));
+}
+
 TEST_CASE("run: the taxi with its step cost finishes every greedy episode, as without it") {
   // The cost is paid by the delivery module, which sees the end (pass == dest). Paid to the
   // penalty's module too, which cannot, the greedy taxi finished 20-60% of its episodes.
@@ -558,9 +580,12 @@ TEST_CASE("run: usage errors are status 2 with a message") {
   }
   // Caught by the argument parser itself, in the same one-line form.
   for (const auto& [args, message] :
-       {std::pair<std::vector<std::string>, std::string>{{"run", gridworld},
-                                                         "rewardc: error: missing --env for run\n"},
-        {{"run", "--env", "sid"}, "rewardc: error: missing SPEC for run\n"},
+       {std::pair<std::vector<std::string>, std::string>{
+            {"run", gridworld},
+            "rewardc: error: run needs --env: the environment: gridworld, sid, fruit, taxi or "
+            "key_door\n"},
+        {{"run", "--env", "sid"},
+         "rewardc: error: run needs SPEC: the spec file, or - for stdin\n"},
         {{"run", gridworld, "--env"}, "rewardc: error: --env needs a value\n"}}) {
     CommandResult r = run_rewardc(args);
     INFO(message);

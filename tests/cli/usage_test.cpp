@@ -70,8 +70,8 @@ TEST_CASE("usage: an unknown option is named, with the closest one suggested whe
 
 TEST_CASE("usage: CLI11's own errors are one line in the same form") {
   check_usage_errors({
-      {{"check"}, "rewardc: error: missing SPEC for check\n"},
-      {{"compile", gridworld}, "rewardc: error: missing --output for compile\n"},
+      {{"check"}, "rewardc: error: check needs SPEC: the spec file, or - for stdin\n"},
+      {{"compile", gridworld}, "rewardc: error: compile needs --output: the header to write, or - for stdout\n"},
       {{"check", gridworld, "extra"}, "rewardc: error: unexpected argument 'extra' for check\n"},
       {{"analyze", gridworld, "--seed"}, "rewardc: error: --seed needs a value\n"},
       {{"analyze", gridworld, "--seed", "1", "--seed", "2"},
