@@ -83,6 +83,13 @@ option(REWARDC_BUILD_EXPERIMENTS "Build the paper's experiments (examples/experi
 if(REWARDC_BUILD_EXPERIMENTS)
   add_subdirectory(examples/experiments)
 endif()
+# The documents' sessions run against the built commands (tests/docs): ON everywhere but in
+# the sanitizer pass of scripts/test.sh, since they quote training summaries digit for digit,
+# which belong to the optimized pass (docs/testing.md).
+option(REWARDC_DOCS_TESTS "Run the documents' console sessions and compare their output" ON)
+if(REWARDC_BUILD_TESTS AND REWARDC_DOCS_TESTS)
+  add_subdirectory(tests/docs)
+endif()
 add_subdirectory(bench)
 # Fuzz targets: libFuzzer programs with REWARDC_FUZZ=ON under clang (scripts/fuzz.sh), and
 # their corpus replayed by ctest in every build with the tests (docs/testing.md).

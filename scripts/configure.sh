@@ -35,13 +35,14 @@ case "$variant" in
     # compile-only checks of generated headers (the same compiler work whatever the flags),
     # and the generated agents' own tests (codegen_tests and the docs' example program: the
     # optimized pass runs them; generated rewards run sanitized in the differential tests, the
-    # learning loop they instantiate in runtime_core_tests).
+    # learning loop they instantiate in runtime_core_tests), and the documents' sessions (they
+    # quote training summaries digit for digit, which the optimized pass checks).
     # The differential tests' random specs are a sample here (40 of the optimized pass's 120):
     # each is a generated header compiled into one unit, which the sanitizers make slow. The
     # test programs themselves are compiled at -O0, the code they test at -O1.
     extra=(-DREWARDC_BUILD_BENCH=OFF -DREWARDC_BUILD_EXPERIMENTS=OFF
       -DREWARDC_BUILD_PACKAGE_TESTS=OFF -DREWARDC_BUILD_PYTHON=OFF -DREWARDC_COMPILE_CHECKS=OFF
-      -DREWARDC_GENERATED_AGENT_TESTS=OFF
+      -DREWARDC_GENERATED_AGENT_TESTS=OFF -DREWARDC_DOCS_TESTS=OFF
       -DREWARDC_DIFFERENTIAL_COUNT=40 -DREWARDC_DIFFERENTIAL_SAMPLE=ON
       -DREWARDC_TEST_COMPILE_OPTIONS=-O0 -DREWARDC_TEST_TIMEOUT=600)
     ;;
