@@ -1,6 +1,6 @@
-# Google Benchmark programs for the performance goals of issues 3 and 4 (see README.md here),
-# with smoke-sized ctest entries so that CI shows they still build and run. Added after the
-# tests in the top-level file, so that enable_testing() already applies here.
+# Google Benchmark programs for the performance goals of the analyzer and the agents (README.md
+# here), with smoke-sized ctest entries so that CI shows they still build and run. Added after
+# the tests in the top-level file, so that enable_testing() already applies here.
 option(REWARDC_BUILD_BENCH "Build the benchmarks" ON)
 if(NOT REWARDC_BUILD_BENCH)
   return()
@@ -18,11 +18,12 @@ function(rewardc_add_bench name)
 endfunction()
 
 rewardc_add_bench(agent_bench agent_bench.cpp)
-# Issue 5's generated agent, side by side with the others: the header `rewardc compile` makes
+# The generated agent, side by side with the others: the header `rewardc compile` makes
 # of the grid world spec (N = 10, SIZE = 20, its defaults), regenerated with the spec or rewardc.
 rewardc_add_agent(bench_grid_agent SPEC ${PROJECT_SOURCE_DIR}/examples/gridworld_latched.rwd
   NAMESPACE bench_grid)
-# Issue 16's HRA configuration on the fruit world, the generated agent beside the dynamic one.
+# Hybrid Reward Architecture's configuration on the fruit world, the generated agent beside
+# the dynamic one.
 rewardc_add_agent(bench_fruit_agent SPEC ${PROJECT_SOURCE_DIR}/examples/fruit.rwd
   NAMESPACE bench_fruit)
 rewardc_add_agent(bench_fruit_relabel_agent SPEC ${PROJECT_SOURCE_DIR}/examples/fruit_relabel.rwd
@@ -44,7 +45,7 @@ if(REWARDC_BUILD_TESTS)
   set_tests_properties("bench: agent_bench smoke" "bench: analyze_bench smoke"
     PROPERTIES TIMEOUT 120 LABELS bench)
   if(REWARDC_BUILD_PYTHON)
-    # Issue 19's Python loop and batch entry point (python_bench.py), a few seconds.
+    # The Python module's loop and batch entry point (python_bench.py), a few seconds.
     add_test(NAME "bench: python_bench smoke"
       COMMAND ${REWARDC_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python_bench.py
               --rewardc $<TARGET_FILE:rewardc> --steps 2000 --batch-steps 20000 --repeats 1

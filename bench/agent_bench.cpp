@@ -1,7 +1,7 @@
-// Training speed on the grid world (N = 10, SIZE = 20), the goals of issues 4 and 5: the
+// Training speed on the grid world (N = 10, SIZE = 20), the agents' speed goals: the
 // dynamic agent, a hand-instantiated ModularAgent, the agent `rewardc compile` generates from
 // examples/gridworld_latched.rwd and a hand-written reference loop, side by side in one run; and
-// what the arbitration statistics (issue 15) cost when on, there and on SID; and issue 16's Hybrid
+// what the arbitration statistics cost when on, there and on SID; and the reproduction's Hybrid
 // Reward Architecture configuration on the fruit world, generated and dynamic.
 #include <benchmark/benchmark.h>
 
@@ -317,7 +317,7 @@ void measure(benchmark::State& state, Agent& agent, World world = World(world_co
   state.counters["episodes"] = double(trainer.episodes());
 }
 
-// Issue 16: HRA's tabular configuration on its own task, examples/fruit.rwd: greatest mass,
+// HRA's tabular configuration on its own task, examples/fruit.rwd: greatest mass,
 // the mean target, gamma 0.99, alpha 0.001, a uniformly random behaviour (epsilon 1).
 AgentConfig hra_config() {
   AgentConfig config = training_config();
@@ -548,7 +548,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
   }
   void Finalize() override {
     ConsoleReporter::Finalize();
-    // Issue 15: the arbitration statistics' cost, on against off, and merging's before its
+    // The arbitration statistics' cost, on against off, and merging's before its
     // first merge (goal: <= 1.1x).
     for (const auto& [on, off] : {std::pair<const char*, const char*>{"BM_hand_modular_agent_stats",
                                                                       "BM_hand_modular_agent"},
@@ -564,7 +564,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
                     best(without->second) / best(with->second));
       }
     }
-    // Issue 16: HRA's code trains its tabular agent at about 4,200 steps per second on this
+    // HRA's code trains its tabular agent at about 4,200 steps per second on this
     // machine kind (the issue's figure, measured with HRA's code; goal: >= 1,000x that).
     for (const char* name : {"BM_fruit_hra_generated", "BM_fruit_hra_dynamic",
                              "BM_fruit_hra_relabel_generated", "BM_fruit_hra_relabel_dynamic"}) {

@@ -1,4 +1,4 @@
-// Analysis time of the grid world with N = 10, 1,000 and 100,000 goals (issue 3's goal: the
+// Analysis time of the grid world with N = 10, 1,000 and 100,000 goals (the analyzer's goal: the
 // 100,000-goal spec in under 2 s on one core): front end, decomposition and text report.
 #include <benchmark/benchmark.h>
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 5: the time to compile the generated grid-world header for N = 10 and N = 10,000.
+# The time to compile the generated grid-world header for N = 10 and N = 10,000.
 # Generates both headers with a built rewardc, then times `c++ -std=c++20 -O2 -c` of a
 # translation unit that includes one, explicitly instantiates its Agent (every member, the
 # hot path included) and calls reward. The include directory is the build's runtime/include

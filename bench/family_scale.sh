@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 17's targets: weighted families and 2-D families stay the size of the spec. For the
+# The language's scale targets: weighted and 2-D families stay the size of the spec. For the
 # grid world's goals weighted three ways at N = 10 and 10,000, and for one family over the
 # cells of a 2-D sensor (100 x 100, and its inner 98 x 98 box), prints the families found, the
 # header's size, `rewardc analyze`'s wall seconds, and whether the header compiles with

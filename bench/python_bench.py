@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Issue 19's speed targets for the Python module, measured in one run (bench/README.md).
+"""The Python module's speed targets, measured in one run (bench/README.md).
 
 1. A Python loop calling act/observe per step, Gymnasium style, on the built-in fruit world
    stepped from Python (env.step returns a new observation each step), and the same loop with
@@ -28,7 +28,7 @@ import rewardc
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 FRUIT = ROOT / "examples" / "fruit.rwd"
-HRA_STEPS_PER_SECOND = 4200  # issue 16: HRA's tabular agent on this machine kind
+HRA_STEPS_PER_SECOND = 4200  # HRA's tabular agent on this machine kind, measured with HRA's code
 
 
 def python_loop(steps, seed):

@@ -1,4 +1,4 @@
-// The approximate decomposition's experiment (issue 18; docs/experiments.md, "Approximate
+// The approximate decomposition's experiment (docs/experiments.md, "Approximate
 // decomposition"): the paper's equation 6 grid world trained to Figure 1's criterion with the
 // exact (monolithic) decomposition, the approximate one and the approximate one with merging,
 // beside the equation 7 spec; and SID with one coupled term (examples/sid_coupled.rwd), exact

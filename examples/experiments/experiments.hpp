@@ -93,8 +93,8 @@ struct FruitHraOptions {
 };
 void fruit_hra(const FruitHraOptions& options);
 
-// The approximate decomposition (issue 18): equation 6's grid world to Figure 1's criterion,
-// and SID with one coupled term by the spec's reward (docs/experiments.md).
+// The approximate decomposition (docs/approximate.md): equation 6's grid world to Figure 1's
+// criterion, and SID with one coupled term by the spec's reward (docs/experiments.md).
 struct ApproximateOptions {
   // The grid world's learning settings: nearest neighbor with Q-learning's best in Figure 1's
   // grid (alpha 1, epsilon 0.3), shared by every grid agent.

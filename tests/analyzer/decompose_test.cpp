@@ -679,7 +679,7 @@ TEST_CASE("the verification's walk counts each piece at the cost of its term", "
   CHECK(d.verification_walk_states < 100'000);
 }
 
-// ---- all / any, const arrays, parametric lets (issue 17) ----------------------------------
+// ---- all / any, const arrays, parametric lets ----------------------------------------------
 
 TEST_CASE("all and any are one term each: never additive, one module over every slot read",
           "[decompose]") {
@@ -770,8 +770,8 @@ TEST_CASE("an achievement's payment is exact only where episodes never end", "[d
 }
 
 TEST_CASE("a family is an achievement only if every member is", "[decompose]") {
-  // Issue 30's spec: the first member of each family has the shape, later ones pay a negative
-  // reward once their latched sensor is true. The kind was the first member's.
+  // A spec that once broke this: the first member of each family has the shape, later ones pay a
+  // negative reward once their latched sensor is true. The kind was the first member's.
   auto kinds = [](const std::string& weights) {
     auto r = require_analysis(
         "task achsign;\n"

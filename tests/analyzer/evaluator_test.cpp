@@ -188,7 +188,7 @@ TEST_CASE("a guarded division by a sensor is accepted and evaluates") {
   CHECK(reward_of(decls, "8 / (d + 1)", {3}) == 2);
 }
 
-// ---- all / any, enumeration comparisons, const arrays, parametric lets (issue 17) ---------
+// ---- all / any, enumeration comparisons, const arrays, parametric lets ---------------------
 
 TEST_CASE("all and any: true for every / some binder value; empty ranges are true / false") {
   const std::string v = "sensor v[3] : bool;";

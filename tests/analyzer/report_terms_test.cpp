@@ -80,7 +80,7 @@ const std::string header =
 }  // namespace
 
 TEST_CASE("a term ending in a parenthesis keeps it, a subtracted term keeps its sign", "[report]") {
-  // The taxi-like reward of issue 14: the closing parenthesis was cut, and `- 5 * b` read
+  // A taxi-like reward that once broke this: the closing parenthesis was cut, and `- 5 * b` read
   // `5 * b` next to a range `-25 .. 0`.
   Reports r = reports(header + "reward = 20 * (action == dropoff and a == c) + b - 5 * e;\n");
   CHECK(text_terms(r.text) == std::vector<std::string>{

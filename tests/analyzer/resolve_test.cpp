@@ -224,7 +224,7 @@ TEST_CASE("a sum in a constant, or in a sum's bounds, may use its own binder") {
   CHECK(evaluator.reward({}, 0) == 0 + 1 + 2 + 3);
 }
 
-// ---- all / any, enumeration comparisons, const arrays, parametric lets (issue 17) ---------
+// ---- all / any, enumeration comparisons, const arrays, parametric lets ---------------------
 
 TEST_CASE("all and any: one bool node per binder, the first binder outermost") {
   Model model = require_model(

@@ -272,7 +272,7 @@ void count_model(const Model& m, const Decomposition& d, const std::string& text
   c.add("coupled terms split semantically", split);
   c.add("non-separable module", kept_together);
   c.add("family", family);
-  // Issue 17's families: members that differ in a factor of their binder, and families over
+  // Families beyond one binder: members that differ in a factor of their binder, and families over
   // several binders.
   bool weighted_family = false, multi_axis_family = false;
   for (const Family& f : d.families) {

@@ -15,7 +15,8 @@ followed by what it prints. The conventions (docs/testing.md, "Documented sessio
 - `$ cat FILE` of a file the directory does not have shows a file the reader is to write:
   its lines are written to FILE, not compared;
 - an output line `...` (indentation aside) stands for any number of lines, none included;
-- trailing spaces are ignored, and nothing else is;
+- trailing spaces are ignored, and nothing else is (a block indented inside a list item is
+  read without its fence's indentation);
 - a block opened with ```console no-run is not run (a run too long, or interrupted by hand).
 
 Standard library only: it runs under /usr/bin/python3 with nothing installed.
@@ -61,11 +62,13 @@ def parse_blocks(path):
         if not m or m.group(2) == "":
             i += 1
             continue
-        start, language, options = i, m.group(2), m.group(3).split()
+        start, indent, language, options = i, m.group(1), m.group(2), m.group(3).split()
         i += 1
         body = []
         while i < len(lines) and not re.match(r"^\s*```\s*$", lines[i]):
-            body.append((i + 1, lines[i]))
+            # A block inside a list item is indented with it; its lines are read without that.
+            line = lines[i]
+            body.append((i + 1, line[len(indent):] if line.startswith(indent) else line))
             i += 1
         if i == len(lines):
             raise SystemExit(f"{path}:{start + 1}: a code block that is never closed")

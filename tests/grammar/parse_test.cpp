@@ -143,7 +143,7 @@ TEST_CASE("a non-ASCII byte where a name continues is an error, not an assertion
   }
 }
 
-// ---- all / any, const arrays, parametric lets (issue 17) ----------------------------------
+// ---- all / any, const arrays, parametric lets ----------------------------------------------
 
 TEST_CASE("all and any parse like sum, with their kind") {
   std::string text =
@@ -200,8 +200,9 @@ TEST_CASE("a parametric let and its uses: calls with arguments, still indexable 
 }
 
 TEST_CASE("a static sensor: the keyword before 'latched', with its span") {
-  const std::string text = "task t;\nsensor p[4] : bool static;\nsensor q : 0 .. 2 static;\n"
-                           "sensor v : bool latched;\naction go;\nreward = 0;\n";
+  const std::string text =
+      "task t;\nsensor p[4] : bool static;\nsensor q : 0 .. 2 static;\n"
+      "sensor v : bool latched;\naction go;\nreward = 0;\n";
   ast::Spec spec = parse_ok(text);
   const auto& p = boost::get<ast::SensorDecl>(spec.declarations[1]);
   REQUIRE(p.is_static.has_value());

@@ -514,9 +514,9 @@ TEST_CASE("relabel: on the fruit world, each fruit's module learns from the epis
 }
 
 TEST_CASE("relabel: on a one-fruit world the relabelled values are the exact ones") {
-  // Issue 30: with fruit i absent, eating the one fruit there is ends the episode; with fruit i
-  // present it would go on. The relabelled update took the observed end, so module i's values
-  // of moves into another fruit's cell were 5.8% low. Now it takes the end from the spec's
+  // A bug once found here: with fruit i absent, eating the one fruit there is ends the episode;
+  // with fruit i present it would go on. The relabelled update took the observed end, so module i's
+  // values of moves into another fruit's cell were 5.8% low. Now it takes the end from the spec's
   // condition on the relabelled observation. Module i's exact value of a move to cell p, with
   // its fruit present and not yet eaten, is 100 gamma^d (d: the steps from p to fruit i's cell;
   // reaching it pays the latched 1 / (1 - gamma) = 100).

@@ -1107,7 +1107,7 @@ class SpecGenerator {
     return text;
   }
 
-  // ---- all / any, enumeration comparisons, const arrays, parametric lets (issue 17) ----
+  // ---- all / any, enumeration comparisons, const arrays, parametric lets ----
   // Drawn from their own stream, so that every other choice a seed makes is what it was
   // before they were added; their declarations are emitted after the others of their kind.
 

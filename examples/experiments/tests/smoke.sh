@@ -70,8 +70,8 @@ case "$case_name" in
     echo "ok: at 1 goal the perfect arbiter walks the reference tour"
     ;;
   criterion)
-    # The reference does not depend on gamma (issue 16, flaw 4), and with gamma 1 an untrained
-    # monolithic agent does not pass its first evaluation.
+    # The reference does not depend on gamma (it counts the shortest tour's steps), and with
+    # gamma 1 an untrained monolithic agent does not pass its first evaluation.
     for g in 0.5 0.9; do
       "$exe" figure1 --gamma "$g" --seeds 3 --goals 3 10 --agents nn_q --cap 1000 --eval-starts 10 \
         --no-progress --out "$work/g$g"
@@ -337,7 +337,7 @@ case "$case_name" in
     echo "ok: figure1 --help, status 0"
     ;;
   approximate)
-    # The approximate decomposition's experiment reduced (issue 18): 3 goals, 2 seeds, small
+    # The approximate decomposition's experiment reduced: 3 goals, 2 seeds, small
     # budgets. Asserts the tables the analyses give and that the curves span the same budget;
     # how fast each agent learns is the full run's to measure (docs/experiments.md).
     "$exe" approximate --seeds 2 --goals 3 --cap 200000 --curve-points 6 --sid-steps 40000 \
