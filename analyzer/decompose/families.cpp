@@ -311,7 +311,12 @@ void Decomposer::validate_families() {
         for (std::size_t a = 0; a < next.size(); ++a) {
           seconds[a] = next[a]->sensors[k].slot;
         }
-        valid = module.sensors[k].why == first.sensors[k].why &&
+        // A sensor may be one member's reward and the others' dependency (`lamp[i]` over
+        // `sensor lamp[N] : bool depends on lamp`): its slot is the same for all, and each
+        // member's reward slots are checked below. Otherwise the reason must be the same.
+        const Why here = module.sensors[k].why;
+        const Why there = first.sensors[k].why;
+        valid = (here == there || here == Why::reward || there == Why::reward) &&
                 affine(family, first.sensors[k].slot, seconds, module.sensors[k].slot, m);
       }
       for (std::size_t k = 0; valid && k < first.reward_slots.size(); ++k) {

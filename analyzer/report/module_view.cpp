@@ -39,6 +39,21 @@ std::vector<ModuleView> module_views(const Model& model, const Decomposition& d)
         v.reward_names.push_back(
             family_slot_name(model, f, [&](std::int64_t x) { return member(x).reward_slots[k]; }));
       }
+      for (std::size_t k = 0; k < m.sensors.size(); ++k) {
+        const Module* reward_of = nullptr;
+        Why why = m.sensors[k].why;
+        for (std::int64_t x = 0; x < f.size; ++x) {
+          const Why here = member(x).sensors[k].why;
+          if (here == Why::reward && m.sensors[k].why != Why::reward) {
+            reward_of = &member(x);
+          } else if (here != Why::reward && m.sensors[k].why == Why::reward) {
+            reward_of = &m;
+            why = here;
+          }
+        }
+        v.reward_of.push_back(reward_of);
+        v.why.push_back(why);
+      }
       bool exact = range_exact(m);
       bool negative = proved_negative(m);
       bool positive = proved_positive(m);
@@ -67,6 +82,8 @@ std::vector<ModuleView> module_views(const Model& model, const Decomposition& d)
       v.name = m.name;
       for (const SensorUse& use : m.sensors) {
         v.sensor_names.push_back(model.slots[static_cast<std::size_t>(use.slot)].name);
+        v.reward_of.push_back(nullptr);
+        v.why.push_back(use.why);
       }
       v.reward_names = model.slot_names(m.reward_slots);
     }

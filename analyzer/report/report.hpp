@@ -24,7 +24,13 @@ struct ModuleView {
   std::string name;
   std::vector<std::string> sensor_names;  // module->sensors[k], with the binder in a family
   std::vector<std::string> reward_names;  // module->reward_slots[k], likewise
-  std::int32_t count = 1;                 // modules it stands for
+  // Per sensor of a family: the member whose reward it is, where it is that member's reward
+  // and the other members' dependency (`sensor lamp[N] : bool depends on lamp`); else null.
+  std::vector<const Module*> reward_of;
+  // Per sensor, why the members other than reward_of[k] see it (module->sensors[k].why when
+  // every member sees it for the same reason).
+  std::vector<Why> why;
+  std::int32_t count = 1;  // modules it stands for
   // The reward range over the modules it stands for, and its sign: a family's members may
   // differ (`(i + 1) * visited[i]`), and then `lowest` and `highest` are the members whose
   // bounds are the lowest and highest, `narrowest` the one whose range is narrowest (the first

@@ -81,12 +81,19 @@ std::string report_dot(const Model& model, const Decomposition& d,
       if (fresh) {
         nodes += fmt::format("  s{} [shape=ellipse, label={}];\n", it->second, quoted(name));
       }
-      const char* style = m.sensors[k].why == Why::reward    ? "solid"
-                          : m.sensors[k].why == Why::depends ? "dashed"
-                                                             : "dotted";
-      const char* why = m.sensors[k].why == Why::reward    ? "reward"
-                        : m.sensors[k].why == Why::depends ? "depends"
-                                                           : "default";
+      // A sensor that is one member's reward and the others' dependency is drawn as the
+      // dependency it is for most of them, and labelled so.
+      const Why reason = v.why[k];
+      const char* style = reason == Why::reward    ? "solid"
+                          : reason == Why::depends ? "dashed"
+                                                   : "dotted";
+      const std::string why =
+          v.reward_of[k] != nullptr
+              ? "reward for " + member_binding_text(model, d, *v.reward_of[k]) +
+                    (reason == Why::depends ? ", else depends" : ", else default")
+          : reason == Why::reward  ? "reward"
+          : reason == Why::depends ? "depends"
+                                   : "default";
       edges += fmt::format("  s{} -> m{} [style={}, label={}];\n", it->second, module_id, style,
                            quoted(why));
     }

@@ -264,8 +264,11 @@ std::string report_json(const Model& model, const Decomposition& d,
     module["reward_sensors"] = v.reward_names;
     Json seen = Json::array();
     for (std::size_t k = 0; k < m.sensors.size(); ++k) {
-      Json use{{"name", v.sensor_names[k]}, {"why", why_name(m.sensors[k].why)}};
-      if (m.sensors[k].why != Why::reward) {
+      Json use{{"name", v.sensor_names[k]}, {"why", why_name(v.why[k])}};
+      if (v.reward_of[k] != nullptr) {
+        // One member's reward, the others' dependency (`why`): which member.
+        use["reward_of"] = member_binding_text(model, d, *v.reward_of[k]);
+      } else if (m.sensors[k].why != Why::reward) {
         use["chain"] = chain_names(model, d, v, k);
       }
       seen.push_back(std::move(use));

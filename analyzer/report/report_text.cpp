@@ -314,16 +314,24 @@ std::string report_text(const Model& model, const Decomposition& d,
     for (std::size_t k = 0; k < m.sensors.size() && k < shown_sensors; ++k) {
       const SensorUse& use = m.sensors[k];
       std::string why;
-      switch (use.why) {
-        case Why::reward:
-          why = "reward";
-          break;
-        case Why::depends:
-          why = "depends: " + chain_text(model, d, v, k);
-          break;
-        case Why::by_default:
-          why = "default: " + chain_text(model, d, v, k);
-          break;
+      if (v.reward_of[k] != nullptr) {
+        // One member's reward, the others' dependency: no one chain serves them all.
+        why = fmt::format(
+            "reward for {}; the other members see it as a dependency ({})",
+            member_binding_text(model, d, *v.reward_of[k]),
+            v.why[k] == Why::depends ? "through 'depends on'" : "by default: no 'depends on'");
+      } else {
+        switch (use.why) {
+          case Why::reward:
+            why = "reward";
+            break;
+          case Why::depends:
+            why = "depends: " + chain_text(model, d, v, k);
+            break;
+          case Why::by_default:
+            why = "default: " + chain_text(model, d, v, k);
+            break;
+        }
       }
       out += fmt::format("  {:<9} {:<{}}  {}\n", k == 0 ? "sensors" : "", v.sensor_names[k], width,
                          why);

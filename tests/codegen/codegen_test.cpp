@@ -282,9 +282,12 @@ TEST_CASE("generated reward ranges are the analysis's, member by member", "[code
 
 TEST_CASE("members that differ in factors of the binder are one type of the spec's size",
           "[codegen]") {
-  // families.rwd: (i + 1) * a[i], b[i] / (i + 1) and (i - 1.5) * c[i] / 4, one family each.
-  STATIC_REQUIRE(families::Modules::group_count() == 3);
+  // families.rwd: (i + 1) * a[i], b[i] / (i + 1), (i - 1.5) * c[i] / 4 and 0.1 * d[i], one
+  // family each; d's members each see all of d (16 states), one element as their reward.
+  STATIC_REQUIRE(families::Modules::group_count() == 4);
   STATIC_REQUIRE(families::Module0::family_size == 4);
+  STATIC_REQUIRE(families::Module3::family_size == 4);
+  STATIC_REQUIRE(families::Module3::states == 16);
   CHECK(families::Module1::reward_range(3).high == 0.25);
   CHECK(families::Module2::reward_range(0).low == -0.75);
   CHECK(families::Module2::reward_range(3).high == 0.75);
