@@ -404,8 +404,9 @@ struct Decomposition {
   // re-checking the group of terms whose slot changed.
   std::int64_t verification_walk_states = 0;
   // Over every check: the largest difference between the modules' sum and the reward (0: the
-  // doubles were equal everywhere), and the largest rounding bound such a difference was held
-  // to (0: every computation was exact). A difference beyond its bound is an internal error.
+  // doubles were equal everywhere), and the largest rounding bound computed (0: every
+  // computation was exact). Bounds are computed at every state until one is not zero, and
+  // after that wherever the doubles differ. A difference beyond its bound is an internal error.
   double verification_largest_difference = 0;
   double verification_rounding_bound = 0;
   std::vector<Warning> warnings;

@@ -180,6 +180,22 @@ bool walk(const Model& model, Decomposition& d, TermEvaluator& evaluator,
   std::int64_t work = 0;
   auto check_group = [&](std::size_t g) {
     const Group& group = groups[g];
+    // Once a bound is known not to be zero (so "exactly" is ruled out), equal doubles need no
+    // bound: the plain evaluation, about half the cost, decides them.
+    if (d.verification_rounding_bound > 0) {
+      double plain_terms = 0;
+      double plain_pieces = 0;
+      for (std::int32_t t : group.terms) {
+        plain_terms += evaluator.term(t, observation, action, previous);
+      }
+      for (const Piece* p : group.pieces) {
+        plain_pieces += evaluator.piece(*p, observation, action, previous);
+      }
+      if (plain_terms == plain_pieces && std::isfinite(plain_terms)) {
+        work += group.cost;
+        return true;
+      }
+    }
     Bounded terms;
     Bounded pieces;
     for (std::int32_t t : group.terms) {
@@ -292,6 +308,18 @@ bool verify_decomposition(const Model& model, Decomposition& d, grammar::Diagnos
       d.constant_offset,
       rounding::widen(constants.error + std::fabs(d.constant_offset - constants.value))};
   auto check = [&](std::int32_t action) {
+    if (d.verification_rounding_bound > 0) {  // as in the walk's group check
+      const double plain_reward = evaluator.reward(observation, action, previous);
+      double plain_total = d.constant_offset;
+      for (const Module& m : d.modules) {
+        for (const Piece& p : m.pieces) {
+          plain_total += evaluator.piece(p, observation, action, previous);
+        }
+      }
+      if (plain_total == plain_reward && std::isfinite(plain_reward)) {
+        return true;
+      }
+    }
     const Bounded reward = evaluator.reward_bounded(observation, action, previous);
     Bounded total = offset;
     for (const Module& m : d.modules) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 namespace rewardc::analyzer {
@@ -80,8 +81,17 @@ inline Bounded subtract(Bounded a, Bounded b) {
   return add(a, negate(b));
 }
 
+// Whether x is an integer of at most 26 bits: the product of two such is exact, the common
+// case (sensor values, counts, integer constants), which skips the exact error's 17 flops.
+inline bool small_integer(double x) {
+  return std::fabs(x) < 0x1p26 && static_cast<double>(static_cast<std::int32_t>(x)) == x;
+}
+
 inline Bounded multiply(Bounded a, Bounded b) {
   const double p = a.value * b.value;
+  if (a.error == 0 && b.error == 0 && small_integer(a.value) && small_integer(b.value)) {
+    return {p, 0};
+  }
   if (!std::isfinite(p)) {
     return {p, infinity};
   }
@@ -99,6 +109,9 @@ inline Bounded divide(Bounded a, Bounded b) {
   // The quotient's own error: the remainder a - q b is exact (it is a rounding error), so
   // |a / b - q| = |a - q b| / |b|, with q b computed exactly as qb plus its error.
   const double qb = q * b.value;
+  if (a.error == 0 && b.error == 0 && small_integer(q) && small_integer(b.value) && qb == a.value) {
+    return {q, 0};  // an integer quotient whose product with b is exact and gives a back
+  }
   const double e = exact_product_error(q, b.value, qb);
   double local = 0;
   if (std::isnan(e)) {
