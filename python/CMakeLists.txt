@@ -28,7 +28,12 @@ foreach(library IN LISTS position_independent)
 endforeach()
 
 set(package_dir ${CMAKE_BINARY_DIR}/python/rewardc)
-set(package_sources __init__.py _errors.py _training.py)
+# One file per line, so that parallel branches adding files merge cleanly.
+set(package_sources
+  __init__.py
+  _errors.py
+  _training.py
+  )
 
 # NO_EXTRAS: no link-time optimization or stripping, so that the module's arithmetic is the
 # command's, bit for bit.

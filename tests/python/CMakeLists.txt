@@ -5,7 +5,12 @@ set(python_test_environment
   "PYTHONDONTWRITEBYTECODE=1"
   "REWARDC_BINARY=$<TARGET_FILE:rewardc>"
   "REWARDC_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
-foreach(file test_compiler test_agent test_training)
+# One file per line, so that parallel branches adding files merge cleanly.
+foreach(file
+    test_compiler
+    test_agent
+    test_training
+    )
   add_test(NAME "python: ${file}"
     COMMAND ${REWARDC_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
             ${CMAKE_CURRENT_SOURCE_DIR}/${file}.py)
