@@ -201,8 +201,11 @@ def test_progress_line_on_a_terminal():
     os.close(leader)
     batch, python = output.decode().split("|between|")
     for part in (batch, python):
-        assert "\rrewardc.train: step " in part and "episodes, recent spec return" in part
+        assert "\rrewardc.train: step " in part and "recent spec return" in part
         assert part.endswith("\r\033[K")  # erased at the end
+    # The Python path shows the environment's return beside the spec's (the C++ line, in
+    # driver/run_progress.hpp, shows the spec's only).
+    assert "episodes, recent return " in python and ", recent spec return " in python
 
 
 def test_ctrl_c_stops_the_batch_path():
