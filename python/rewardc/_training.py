@@ -280,6 +280,32 @@ class GymAdapter:
             bool(truncated), info
 
 
+def _tuple_itself(obs):
+    return obs
+
+
+def _list_copy(obs):
+    return list(obs)
+
+
+def _array_copy(obs):
+    return obs.copy()
+
+
+def _snapshot_of(obs, check: Callable) -> Callable:
+    """How to keep an observation for the next step's spec reward (prev, became), safe from an
+    environment that changes its own in place, as cheaply as the observation's type allows: a
+    tuple (of scalars) is kept itself, a list copied (its items are scalars), an array
+    copied, anything else read by the agent (check_observation makes a new array)."""
+    if isinstance(obs, tuple):
+        return _tuple_itself
+    if isinstance(obs, list):
+        return _list_copy
+    if isinstance(obs, np.ndarray):
+        return _array_copy
+    return check
+
+
 class _Progress:
     """One updating line on a terminal (stderr), erased at the end; silent otherwise."""
 
@@ -523,6 +549,7 @@ def _train_python(adapter: GymAdapter, agent, steps: int, seed: int, fixed: bool
     keeps_previous = scored is None and agent.reads_previous
     check = agent.check_observation
     before = None
+    snapshot = None
     callback = monitor.callback
     next_eval = monitor.next_evaluation(0)
     bar_on = bar.enabled
@@ -550,7 +577,9 @@ def _train_python(adapter: GymAdapter, agent, steps: int, seed: int, fixed: bool
                 map1, map2 = adapter._map1, adapter._map2
                 act = begin(obs)
                 if keeps_previous:
-                    before = check(obs)
+                    if snapshot is None:
+                        snapshot = _snapshot_of(obs, check)
+                    before = snapshot(obs)
             if first_step:
                 obs, reward, terminated, truncated, info = _check_step(
                     step(act if env_action is None else env_action(act)))
@@ -572,7 +601,7 @@ def _train_python(adapter: GymAdapter, agent, steps: int, seed: int, fixed: bool
             else:
                 spec_return += spec_reward(obs, act, before)
                 if keeps_previous:
-                    before = check(obs)
+                    before = snapshot(obs)
                 next_act = observe(obs, terminated, truncated)
             act = next_act
             if act is None:
