@@ -10,6 +10,10 @@ foreach(file
     test_compiler
     test_agent
     test_training
+    test_gym_conventions
+    test_callbacks
+    test_vector_training
+    test_docs_examples
     )
   add_test(NAME "python: ${file}"
     COMMAND ${REWARDC_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
