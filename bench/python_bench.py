@@ -5,7 +5,13 @@
    stepped from Python (env.step returns a new observation each step), and the same loop with
    the agent alone (observations precomputed), so that the agent's share is visible; then
    rewardc.train on examples/python's fruit world, written in Python, with its dict mapping.
-2. The batch entry point, rewardc.train on a built-in Environment, against `rewardc run` on
+2. rewardc.train on that Python fruit world against the same loop written by hand
+   (begin_episode/observe, the same environment, observation mapping, settings and steps),
+   interleaved: the cost of train's own loop (target: at most 1.1x).
+3. 8 built-in fruit worlds through the vector path (rewardc.VectorEnvironment and C++
+   lockstep training, when the build has them) against one through the Python loop of 1
+   (target: at least 4x the steps per second).
+4. The batch entry point, rewardc.train on a built-in Environment, against `rewardc run` on
    the same work: the same spec, settings, seed and steps, no evaluation episodes. Whole
    processes are timed for the command; for Python the agent's construction (spec analysis
    included) and the training, in a process that has imported the module.
@@ -86,6 +92,56 @@ def python_environment(steps, seed):
     return steps / (time.perf_counter() - start)
 
 
+def _fruit_collection():
+    sys.path.insert(0, str(ROOT / "examples" / "python"))
+    from fruit_collection import FruitCollection
+    return FruitCollection
+
+
+def fruit_slots(o):
+    """The example's dict observation as the spec's slots, by hand."""
+    p = o["position"]
+    return [p[0], p[1], *o["fruit"].tolist(), *o["eaten"].tolist()]
+
+
+def hand_written(steps, seed):
+    """The loop train makes, written by hand: reset, begin_episode, step, observe."""
+    env = _fruit_collection()()
+    agent = rewardc.Agent(FRUIT, alpha=1, epsilon=0.1, seed=seed)
+    start = time.perf_counter()
+    made = episode = 0
+    while made < steps:
+        obs, _ = env.reset(seed=seed + episode)
+        episode += 1
+        action = agent.begin_episode(fruit_slots(obs))
+        while action is not None and made < steps:
+            obs, reward, terminated, truncated, _ = env.step(action)
+            action = agent.observe(fruit_slots(obs), terminated, truncated)
+            made += 1
+    agent.end_episode()
+    return time.perf_counter() - start
+
+
+def train_python_env(steps, seed):
+    env = _fruit_collection()()
+    agent = rewardc.Agent(FRUIT, alpha=1, epsilon=0.1, seed=seed)
+    start = time.perf_counter()
+    rewardc.train(env, agent, steps, observation=fruit_slots, progress=False)
+    return time.perf_counter() - start
+
+
+def vector_path(steps, seed, lanes=8):
+    """rewardc.train on a built-in VectorEnvironment of `lanes` fruit worlds (C++ lockstep);
+    None when the build has no vector path."""
+    if not (hasattr(rewardc, "VectorEnvironment") and hasattr(rewardc.Agent, "_train_vector")):
+        return None
+    venv = rewardc.VectorEnvironment("fruit", FRUIT, num_envs=lanes)
+    agent = rewardc.Agent(FRUIT, alpha=1, epsilon=0.1, seed=seed)
+    start = time.perf_counter()
+    rewardc.train(venv, agent, steps, progress=False)
+    return agent.steps / (time.perf_counter() - start)
+
+
 def batch(steps, seed):
     start = time.perf_counter()
     agent = rewardc.Agent(FRUIT, alpha=1, epsilon=0.1, seed=seed)
@@ -113,6 +169,11 @@ def main():
     loop = [python_loop(args.steps, 1) for _ in range(args.repeats)]
     alone = [agent_only_loop(args.steps, 1) for _ in range(args.repeats)]
     own_env = [python_environment(args.steps // 10, 1) for _ in range(args.repeats)]
+    by_hand, by_train = [], []
+    for _ in range(args.repeats):  # interleaved, as below
+        by_hand.append(hand_written(args.steps // 3, 1))
+        by_train.append(train_python_env(args.steps // 3, 1))
+    vector = [vector_path(args.batch_steps, 1) for _ in range(args.repeats)]
     py_times, cli_times = [], []
     out = pathlib.Path(args.out)
     for r in range(args.repeats):
@@ -125,10 +186,21 @@ def main():
 
     loop_rate = statistics.median(loop)
     print(f"python loop, act/observe + built-in env.step: {loop_rate:,.0f} steps/s "
-          f"({loop_rate / HRA_STEPS_PER_SECOND:.1f}x HRA's {HRA_STEPS_PER_SECOND:,}; target 20x)")
+          f"({loop_rate / HRA_STEPS_PER_SECOND:.1f}x HRA's {HRA_STEPS_PER_SECOND:,}; target 200x)")
     print(f"python loop, act/observe alone:               {statistics.median(alone):,.0f} steps/s")
     print(f"rewardc.train, the example's Python fruit world: {statistics.median(own_env):,.0f} "
           "steps/s")
+    hand, trained = statistics.median(by_hand), statistics.median(by_train)
+    print(f"train on the Python fruit world / the loop by hand, {args.steps // 3:,} steps: "
+          f"{trained:.3f} s / {hand:.3f} s = {trained / hand:.3f} (target at most 1.1; "
+          f"Agent._observe_scored {'used' if hasattr(rewardc.Agent, '_observe_scored') else 'absent: two calls per step'})")
+    if vector[0] is None:
+        print("vector path, 8 built-in fruit worlds: not in this build (rewardc.VectorEnvironment,"
+              " Agent._train_vector)")
+    else:
+        rate = statistics.median(vector)
+        print(f"vector path, 8 built-in fruit worlds: {rate:,.0f} steps/s, {rate / loop_rate:.2f}x "
+              f"the Python loop of one (target at least 4x)")
     py, cli = statistics.median(py_times), statistics.median(cli_times)
     print(f"batch, rewardc.train {args.batch_steps:,} steps: {py:.3f} s "
           f"({args.batch_steps / py:,.0f} steps/s)")
