@@ -15,6 +15,10 @@ import numpy as np
 
 from . import _rewardc
 
+# issue 32's built-in vector environment (python/src/vector_environment.cpp), when the build
+# has it.
+_VectorEnvironment = getattr(_rewardc, "VectorEnvironment", None)
+
 Observation = Any
 ObservationMap = Union[None, Callable[..., Any], Mapping[str, Any]]
 ActionMap = Union[None, Callable[[int], Any], Sequence[Any]]
@@ -363,7 +367,8 @@ def _world_argument(world, env) -> bool:
     """Whether the world is fixed: by default for the built-in grid world and keys and
     doors, random for everything else."""
     if world is None:
-        return isinstance(env, _rewardc.Environment) and env.name in ("gridworld", "key_door")
+        builtin = (_rewardc.Environment,) + ((_VectorEnvironment,) if _VectorEnvironment else ())
+        return isinstance(env, builtin) and env.name in ("gridworld", "key_door")
     if world not in ("fixed", "random"):
         raise ValueError(f"world {world}: expected fixed or random")
     return world == "fixed"
@@ -513,6 +518,14 @@ def train(env, agent: _rewardc.Agent, steps: int, *, observation: ObservationMap
         result = agent._train_builtin(env, steps, seed, world, progress is not False)
         return _result(result["steps"], _records_of(result), result["unfinished_steps"], [],
                        False)
+    if _VectorEnvironment is not None and isinstance(env, _VectorEnvironment) \
+            and observation is None and action is None and reset_options is None \
+            and not monitor.active and hasattr(agent, "_train_vector"):
+        # C++ lockstep training of lanes 0 .. K-1 (Agent._train_vector, issue 32's lanes),
+        # seeds and worlds as _train_builtin takes them.
+        result = agent._train_vector(env, steps, seed, world, progress is not False)
+        return _result(result["steps"], _records_of(result), result["unfinished_steps"], [],
+                       False)
     fixed = _world_argument(world, env)
     seed = _seed_argument(seed, agent)
     if not isinstance(env, GymAdapter) and hasattr(env, "num_envs"):
@@ -635,15 +648,7 @@ def _train_vector(venv, agent, steps: int, observation, action, seed: int, fixed
     info["_final_observation"]); the first reset is `venv.reset(seed=...)` with the seed of
     the training episode at the agent's step count (sub-environment k: that plus k, as
     Gymnasium seeds them)."""
-    vector_class = getattr(_rewardc, "VectorEnvironment", None)
     lanes = getattr(agent, "lanes", None)
-    if vector_class is not None and isinstance(venv, vector_class) and observation is None \
-            and action is None and reset_options is None and not monitor.active:
-        # H1's C++ lockstep training on H2's built-in vector environment.
-        result = agent._train_vector(venv, steps, seed, "fixed" if fixed else "random",
-                                     progress is not False)
-        return _result(result["steps"], _records_of(result), result["unfinished_steps"], [],
-                       False)
     if lanes is None:
         raise TypeError("env: a vector environment (it has num_envs) needs an Agent with "
                         "episode lanes (batch act/observe); this build of rewardc has none")
