@@ -736,8 +736,8 @@ def _train_vector(venv, agent, steps: int, observation, action, seed: int, fixed
                 lengths[row] = 0
                 env_returns[row] = 0.0
                 spec_returns[row] = 0.0
-                if callback is None:
-                    records.append(record)
+                if callback is None or stop:
+                    records.append(record)  # after a stop, the batch's other ends, uncalled
                 elif not monitor.episode(made, record):
                     stop = True
             obs = next_obs

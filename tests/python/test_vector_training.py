@@ -143,3 +143,39 @@ def test_a_builtin_vector_environment_trains_in_cpp():
     assert result["steps"] == agent.steps >= 4000
     assert len(result["records"]) == result["episodes"] > 0
     assert sum(result["lengths"]) + result["unfinished_steps"] == result["steps"]
+
+
+def test_a_stop_in_a_batch_calls_no_more():
+    """Two lanes ending in the same lockstep step: a callback that stops at the first is not
+    called for the second, whose record is kept."""
+    calls = []
+
+    def stop(info):
+        calls.append(info["record"])
+        return False
+
+    class TwoOnes(SyncFruit):
+        """Two sub-environments that play the same episodes: both end together."""
+
+        def reset(self, seed=None, options=None):
+            obs = [e.reset(seed=seed)[0] for e in self.envs]
+            return np.stack(obs), {}
+
+    class Same(OneLane):
+        lanes = 2
+
+        def act(self, obs):
+            return np.array([self.agent.act(obs[0])] * 2, dtype=np.int32)
+
+        def observe(self, next_obs, terminated, truncated):
+            action = self.agent.observe(next_obs[0], bool(terminated[0]), bool(truncated[0]))
+            return np.array([-1 if action is None else action] * 2, dtype=np.int32)
+
+        def spec_reward(self, obs, action, previous=None):
+            return self.agent.spec_reward(obs, action, previous)
+
+    agent = Same(rewardc.Agent(FRUIT, seed=1))
+    result = rewardc.train(TwoOnes(2, autoreset_seed=1), agent, 2000, world="fixed",
+                           callback=stop)
+    assert len(calls) == 1 and result["episodes"] == 2 and result["stopped_early"]
+    assert result["records"][0] == result["records"][1] == calls[0]
