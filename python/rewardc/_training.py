@@ -211,6 +211,43 @@ class GymAdapter:
         # int64 first: a value outside int32 must reach the domain check, not wrap around.
         return np.concatenate(parts).astype(np.int64)
 
+    def _dict_plan(self, obs: Mapping, mapping: Optional[Mapping]) -> Callable:
+        """A fast mapping of dict observations shaped as `obs` (already checked by
+        _from_dict): a list of the slots' values, each sensor read as its first value was
+        (a scalar appended, a flat sequence extended, an array's values listed). The agent
+        checks every observation it is given (length, types, domains)."""
+        plan = []
+        for name, count in self._sensors:
+            source = mapping[name] if mapping is not None else name
+            get = source if callable(source) else operator.itemgetter(source)
+            value = get(obs)
+            if np.ndim(value) == 0:
+                kind = 0  # a scalar
+            elif isinstance(value, np.ndarray):
+                kind = 1 if value.ndim == 1 else 3
+            elif isinstance(value, (list, tuple)) and all(np.ndim(v) == 0 for v in value):
+                kind = 2  # a flat sequence of scalars
+            else:
+                kind = 3  # nested: flattened by numpy
+            plan.append((get, kind))
+        plan = tuple(plan)
+
+        def slots(o):
+            out: List[Any] = []
+            for get, kind in plan:
+                value = get(o)
+                if kind == 0:
+                    out.append(value)
+                elif kind == 1:
+                    out.extend(value.tolist())
+                elif kind == 2:
+                    out.extend(value)
+                else:
+                    out.extend(np.asarray(value).reshape(-1).tolist())
+            return out
+
+        return slots
+
     def _decide(self, obs, info):
         """The mapping of every observation, decided on the first: (map1, map2), at most one
         of them a function, map1 called with obs, map2 with (obs, info); both None when the
@@ -225,10 +262,9 @@ class GymAdapter:
             if one_slot and _scalar(m(obs)):
                 return lambda o: (m(o),), None
             return m, None
-        if isinstance(m, Mapping):
-            return (lambda o: self._from_dict(o, m)), None
-        if isinstance(obs, Mapping):
-            return self._from_dict, None
+        if isinstance(m, Mapping) or (m is None and isinstance(obs, Mapping)):
+            self._from_dict(obs, m)  # the first observation checked, with its sensors named
+            return self._dict_plan(obs, m), None
         if one_slot and _scalar(obs):
             return _one, None  # a Discrete observation: the one slot's value
         return None, None
