@@ -216,3 +216,26 @@ def test_old_gym_environments_get_one_clear_error():
     with pytest.raises(TypeError, match="old Gym"):
         rewardc._training._evaluate_python(agent, FourTuple(), 1, action=MOVES)
     assert agent.steps == 0 and not agent.in_episode
+
+
+def test_numpy_scalars_from_the_environment(tmp_path):
+    """A reward of np.float32 and ends of np.bool_, as numpy-based environments return them:
+    the same training, and the records in Python floats and bools."""
+
+    class NumpyScalars:
+        def __init__(self):
+            self.env = rewardc.Environment("fruit", FRUIT)
+
+        def reset(self, seed=None, options=None):
+            return self.env.reset(seed=seed)
+
+        def step(self, action):
+            obs, reward, terminated, truncated, info = self.env.step(action)
+            return obs, np.float32(reward), np.bool_(terminated), np.bool_(truncated), info
+
+    a, b = rewardc.Agent(FRUIT, seed=1), rewardc.Agent(FRUIT, seed=1)
+    got = rewardc.train(NumpyScalars(), a, 3000)
+    assert got == rewardc.train(rewardc.Environment("fruit", FRUIT), b, 3000)
+    assert {type(r["return"]) for r in got["records"]} == {float}
+    assert {type(r["terminated"]) for r in got["records"]} == {bool}
+    assert saved(a, tmp_path, "a") == saved(b, tmp_path, "b")
