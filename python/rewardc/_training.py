@@ -439,6 +439,15 @@ def _result(steps_made: int, records: List[dict], unfinished: int, evaluations: 
     }
 
 
+def _count_argument(name: str, value) -> int:
+    if isinstance(value, bool) or not hasattr(value, "__index__"):
+        raise TypeError(f"{name}: {value!r} is a {type(value).__name__}; expected an int")
+    value = operator.index(value)
+    if value < 1:
+        raise ValueError(f"{name} {value}: expected an int, 1 or more")
+    return value
+
+
 class _Monitor:
     """The callback and the periodic evaluation of one train call."""
 
@@ -453,13 +462,8 @@ class _Monitor:
             if eval_env is env:
                 raise ValueError("eval_env: the training environment itself; an evaluation "
                                  "would reset its episode in progress: give another instance")
-            if isinstance(eval_every, bool) or not hasattr(eval_every, "__index__") \
-                    or operator.index(eval_every) < 1:
-                raise ValueError(f"eval_every {eval_every!r}: expected an int, 1 or more")
-            eval_every = operator.index(eval_every)
-            if isinstance(eval_episodes, bool) or not hasattr(eval_episodes, "__index__") \
-                    or operator.index(eval_episodes) < 1:
-                raise ValueError(f"eval_episodes {eval_episodes!r}: expected an int, 1 or more")
+            eval_every = _count_argument("eval_every", eval_every)
+            eval_episodes = _count_argument("eval_episodes", eval_episodes)
         self.agent, self.env, self.steps = agent, env, steps
         self.callback = callback
         self.eval_env, self.eval_every = eval_env, eval_every

@@ -143,6 +143,8 @@ def test_monitoring_arguments_are_checked():
         rewardc.train(env, agent, 10, eval_env=fruit(), eval_every=0)
     with pytest.raises(ValueError, match="eval_episodes 0: expected an int, 1 or more"):
         rewardc.train(env, agent, 10, eval_env=fruit(), eval_every=5, eval_episodes=0)
+    with pytest.raises(TypeError, match="eval_every: 1.5 is a float; expected an int"):
+        rewardc.train(env, agent, 10, eval_env=fruit(), eval_every=1.5)
     with pytest.raises(TypeError, match="callback: expected None or a callable"):
         rewardc.train(env, agent, 10, callback=3)
     assert agent.steps == 0
