@@ -14,7 +14,6 @@ another branch) is skipped."""
 import ast
 import contextlib
 import io
-import os
 import pathlib
 import re
 import tokenize
