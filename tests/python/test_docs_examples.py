@@ -120,6 +120,8 @@ def test_example(page, first_line, code, shown, monkeypatch):
                       and not hasattr(rewardc, node.attr)})
     if missing:
         pytest.skip(f"this build has no rewardc.{', rewardc.'.join(missing)}")
+    if "VectorEnvironment" in code and not hasattr(rewardc.Agent, "_train_vector"):
+        pytest.skip("this build has no Agent._train_vector (issue 32's lanes)")
     monkeypatch.chdir(page["top"])
     printed, valued = expectations(code)
     namespace = page["namespace"]
