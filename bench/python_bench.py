@@ -133,12 +133,19 @@ def train_python_env(steps, seed):
 def vector_path(steps, seed, lanes=8):
     """rewardc.train on a built-in VectorEnvironment of `lanes` fruit worlds (C++ lockstep);
     None when the build has no vector path."""
-    if not (hasattr(rewardc, "VectorEnvironment") and hasattr(rewardc.Agent, "_train_vector")):
-        return None
-    venv = rewardc.VectorEnvironment("fruit", FRUIT, num_envs=lanes)
     agent = rewardc.Agent(FRUIT, alpha=1, epsilon=0.1, seed=seed)
-    start = time.perf_counter()
-    rewardc.train(venv, agent, steps, progress=False)
+    if hasattr(rewardc, "VectorEnvironment") and hasattr(rewardc.Agent, "_train_vector"):
+        venv = rewardc.VectorEnvironment("fruit", FRUIT, num_envs=lanes)
+        start = time.perf_counter()
+        rewardc.train(venv, agent, steps, progress=False)
+    elif hasattr(rewardc.Agent, "_train_lanes"):
+        # The same C++ lockstep loop on a list of built-in environments (a build with the
+        # agent's lanes but without rewardc.VectorEnvironment).
+        envs = [rewardc.Environment("fruit", FRUIT) for _ in range(lanes)]
+        start = time.perf_counter()
+        agent._train_lanes(envs, steps, seed, None, False)
+    else:
+        return None
     return agent.steps / (time.perf_counter() - start)
 
 
@@ -199,8 +206,10 @@ def main():
               " Agent._train_vector)")
     else:
         rate = statistics.median(vector)
-        print(f"vector path, 8 built-in fruit worlds: {rate:,.0f} steps/s, {rate / loop_rate:.2f}x "
-              f"the Python loop of one (target at least 4x)")
+        how = "VectorEnvironment" if hasattr(rewardc, "VectorEnvironment") and hasattr(
+            rewardc.Agent, "_train_vector") else "Agent._train_lanes on 8 Environments"
+        print(f"vector path ({how}), 8 built-in fruit worlds: {rate:,.0f} steps/s, "
+              f"{rate / loop_rate:.2f}x the Python loop of one (target at least 4x)")
     py, cli = statistics.median(py_times), statistics.median(cli_times)
     print(f"batch, rewardc.train {args.batch_steps:,} steps: {py:.3f} s "
           f"({args.batch_steps / py:,.0f} steps/s)")
