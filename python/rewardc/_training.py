@@ -572,6 +572,9 @@ def train(env, agent: _rewardc.Agent, steps: int, *, observation: ObservationMap
         return _train_vector(env, agent, steps, observation, action, seed, fixed, progress,
                              monitor, reset_options)
     if isinstance(env, GymAdapter):
+        if observation is not None or action is not None:
+            raise ValueError("observation, action: env is a GymAdapter, which maps them "
+                             "itself; give the mappings to the adapter")
         adapter = env
         if reset_options is None:
             reset_options = adapter.reset_options

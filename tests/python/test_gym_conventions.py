@@ -53,12 +53,15 @@ def test_an_action_mapping_trains_as_the_batch_path(tmp_path):
         assert got["records"] == expected["records"]
         assert saved(agent, tmp_path, "a") == saved(batch, tmp_path, "b")
         assert len(env.received) == 4000 and set(env.received) == set(MOVES)
-    # The adapter's own step maps too.
-    agent = rewardc.Agent(FRUIT)
+    # The adapter's own step maps too, and train takes the adapter with its mapping.
+    agent = rewardc.Agent(FRUIT, epsilon=0.3, seed=5)
     adapter = rewardc.GymAdapter(NamedMoves(), agent, action=MOVES)
     adapter.reset(seed=0)
     adapter.step(3)
     assert adapter.env.received == ["east"]
+    assert rewardc.train(adapter, agent, 4000)["records"] == expected["records"]
+    with pytest.raises(ValueError, match="env is a GymAdapter, which maps them itself"):
+        rewardc.train(adapter, agent, 10, action=MOVES)
 
 
 def test_a_bad_action_mapping_is_refused():
