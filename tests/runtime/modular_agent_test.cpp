@@ -12,6 +12,7 @@
 
 #include <rewardc/modular_agent.hpp>
 
+#include "ranged_tasks.hpp"
 #include "relabel_world.hpp"
 #include "small_worlds.hpp"
 #include "test_mdp.hpp"
@@ -632,4 +633,270 @@ TEST_CASE("inactive modules neither vote nor learn in that state") {
   for (int i = 0; i < 20; ++i) {
     CHECK(agent.greedy(std::span<const std::int32_t>(&one, 1)) == 0);
   }
+}
+
+// ---- Episode contexts (lanes) ----------------------------------------------------------
+
+namespace {
+
+// Steps lane k of `agent` on worlds[k], K lanes in turn, `rounds` times: lane 0 is the episode
+// in the agent, lane k > 0 waits in contexts[k - 1] and is swapped in for its step. A lane
+// begins its next episode right after one ends, in the lane. The actions taken, lane by lane.
+template <class Agent, class World>
+std::vector<std::int32_t> run_lanes(Agent& agent, std::vector<World>& worlds, int rounds) {
+  std::vector<typename Agent::EpisodeContext> contexts;
+  for (std::size_t k = 1; k < worlds.size(); ++k) {
+    contexts.push_back(agent.episode_context());
+  }
+  std::vector<std::int32_t> actions;
+  for (int r = 0; r < rounds; ++r) {
+    for (std::size_t k = 0; k < worlds.size(); ++k) {
+      if (k > 0) {
+        agent.swap_episode(contexts[k - 1]);
+      }
+      World& env = worlds[k];
+      if (!agent.in_episode()) {
+        agent.begin_episode(env.reset());
+      }
+      const std::int32_t a = agent.act();
+      actions.push_back(a);
+      bool truncated = false;
+      const bool terminated = env.step(a, truncated);
+      agent.observe(env.obs, terminated);
+      if (truncated && !terminated) {
+        agent.begin_episode(env.reset());
+      }
+      if (k > 0) {
+        agent.swap_episode(contexts[k - 1]);
+      }
+    }
+  }
+  return actions;
+}
+
+// The same lanes as K plain agents, one per lane, which hand each other what lanes share (the
+// tables, the step count, the RNG) before each step: what lanes mean, written without them.
+template <class Agent, class World>
+std::vector<std::int32_t> run_lanes_by_hand(std::vector<Agent>& agents, std::vector<World>& worlds,
+                                            int rounds) {
+  std::vector<std::int32_t> actions;
+  std::size_t last = 0;
+  for (int r = 0; r < rounds; ++r) {
+    for (std::size_t k = 0; k < worlds.size(); ++k) {
+      Agent& agent = agents[k];
+      if (k != last) {
+        agent.tables() = agents[last].tables();
+        agent.rng() = agents[last].rng();
+        agent.set_steps(agents[last].steps());
+        last = k;
+      }
+      World& env = worlds[k];
+      if (!agent.in_episode()) {
+        agent.begin_episode(env.reset());
+      }
+      const std::int32_t a = agent.act();
+      actions.push_back(a);
+      bool truncated = false;
+      const bool terminated = env.step(a, truncated);
+      agent.observe(env.obs, terminated);
+      if (truncated && !terminated) {
+        agent.begin_episode(env.reset());
+      }
+    }
+  }
+  agents[0].tables() = agents[last].tables();
+  agents[0].rng() = agents[last].rng();
+  agents[0].set_steps(agents[last].steps());
+  return actions;
+}
+
+template <class Modules, class World>
+void check_lanes_match_agents_by_hand(const Modules& modules, const ObservationLayout& layout,
+                                      const AgentConfig& config, int lanes, int rounds) {
+  ModularAgent agent(modules, layout, config);
+  std::vector<World> worlds;
+  std::vector<World> hand_worlds;
+  std::vector<ModularAgent<Modules>> by_hand;
+  for (int k = 0; k < lanes; ++k) {
+    worlds.emplace_back(std::uint64_t(10 + k));
+    hand_worlds.emplace_back(std::uint64_t(10 + k));
+    by_hand.emplace_back(modules, layout, config);
+  }
+  const std::vector<std::int32_t> actions = run_lanes(agent, worlds, rounds);
+  CHECK(actions == run_lanes_by_hand(by_hand, hand_worlds, rounds));
+  REQUIRE(agent.tables().size() == by_hand[0].tables().size());
+  for (std::size_t g = 0; g < agent.tables().size(); ++g) {
+    CHECK(bitwise_equal(agent.tables()[g], by_hand[0].tables()[g]));
+  }
+  CHECK(agent.rng() == by_hand[0].rng());
+  CHECK(agent.steps() == std::uint64_t(lanes) * std::uint64_t(rounds));
+  // What the statistics count per transition is the lanes' sum (the float sums are in
+  // another order, so only the counts are compared).
+  ArbitrationStats sum;
+  for (const auto& a : by_hand) {
+    sum.steps += a.arbitration_stats().steps;
+    sum.greedy_steps += a.arbitration_stats().greedy_steps;
+    sum.losses_above += a.arbitration_stats().losses_above;
+    sum.penalties += a.arbitration_stats().penalties;
+    sum.surprises += a.arbitration_stats().surprises;
+  }
+  CHECK(agent.arbitration_stats().steps == sum.steps);
+  CHECK(agent.arbitration_stats().greedy_steps == sum.greedy_steps);
+  CHECK(agent.arbitration_stats().losses_above == sum.losses_above);
+  CHECK(agent.arbitration_stats().penalties == sum.penalties);
+  CHECK(agent.arbitration_stats().surprises == sum.surprises);
+  CHECK((agent.arbitration_stats().greedy_steps > 0) == config.arbitration.enabled);
+}
+
+// The grid with transition rewards (TransitionModules): the same world.
+using TransitionGrid = Grid;
+
+}  // namespace
+
+TEST_CASE("lanes: K interleaved episodes are K agents that share tables, steps and RNG") {
+  for (LearnerKind learner : {LearnerKind::q_learning, LearnerKind::sarsa,
+                              LearnerKind::global_greedy, LearnerKind::mean}) {
+    INFO(learner_name(learner));
+    AgentConfig config = grid_config(4);
+    config.learner.kind = learner;
+    check_lanes_match_agents_by_hand<GridModules, Grid>(GridModules{}, Task::layout(), config, 3,
+                                                        1500);
+    AgentConfig measured = config;
+    measured.arbitration.enabled = true;
+    measured.arbitration.warmup = 200;
+    measured.arbitration.surprise_threshold = 0.0;
+    check_lanes_match_agents_by_hand<GridModules, Grid>(GridModules{}, Task::layout(), measured, 4,
+                                                        1000);
+  }
+  SECTION("transition rewards: each lane reads its own observation before the transition") {
+    check_lanes_match_agents_by_hand<TransitionModules, TransitionGrid>(
+        TransitionModules{}, Task::layout(), grid_config(5), 3, 1500);
+    check_lanes_match_agents_by_hand<TransitionRun, TransitionGrid>(TransitionRun{}, Task::layout(),
+                                                                    grid_config(5), 3, 1500);
+  }
+  SECTION("relabelling: each lane keeps its own episode's static slots") {
+    AgentConfig relabelled = grid_config(6);
+    relabelled.relabel = true;
+    check_lanes_match_agents_by_hand<test::relabel::Static, test::relabel::World>(
+        test::relabel::Static{}, test::relabel::layout(), relabelled, 3, 1500);
+    check_lanes_match_agents_by_hand<test::relabel::Dynamic, test::relabel::World>(
+        test::relabel::Dynamic{}, test::relabel::layout(), relabelled, 3, 1500);
+  }
+}
+
+TEST_CASE("lanes: one lane through a context is the plain agent bit for bit") {
+  AgentConfig measured = grid_config(7);
+  measured.arbitration.enabled = true;
+  measured.arbitration.warmup = 0;
+  measured.arbitration.surprise_threshold = 0.0;
+  AgentConfig merging = measured;
+  merging.merge.enabled = true;
+  merging.arbitration.loss_threshold = 0.0;
+  for (const AgentConfig& config : {grid_config(7), measured, merging}) {
+    INFO("statistics " << config.arbitration.enabled << ", merging " << config.merge.enabled);
+    ModularAgent plain(GridModules{}, Task::layout(), config);
+    const std::vector<std::int32_t> expected = run(plain, 3, 3000);
+    // Lane 1 only: every step swaps its episode in and out again, lane 0 idle.
+    ModularAgent laned(GridModules{}, Task::layout(), config);
+    std::vector<Grid> worlds{Grid(99), Grid(3)};
+    auto context = laned.episode_context();
+    laned.swap_episode(context);
+    Grid& env = worlds[1];
+    laned.begin_episode(env.reset());
+    laned.swap_episode(context);
+    std::vector<std::int32_t> actions;
+    for (int i = 0; i < 3000; ++i) {
+      CHECK_FALSE(laned.in_episode());
+      laned.swap_episode(context);
+      // A round trip with a second, fresh context changes nothing either.
+      auto other = laned.episode_context();
+      laned.swap_episode(other);
+      CHECK_FALSE(laned.in_episode());
+      laned.swap_episode(other);
+      const std::int32_t a = laned.act();
+      actions.push_back(a);
+      bool truncated = false;
+      const bool terminated = env.step(a, truncated);
+      laned.observe(env.obs, terminated);
+      if (terminated || truncated) {
+        laned.begin_episode(env.reset());
+      }
+      laned.swap_episode(context);
+    }
+    CHECK(actions == expected);
+    for (std::size_t g = 0; g < 2; ++g) {
+      CHECK(bitwise_equal(plain.tables()[g], laned.tables()[g]));
+    }
+    CHECK(plain.rng() == laned.rng());
+    CHECK(plain.arbitration_stats() == laned.arbitration_stats());
+    CHECK(plain.merged_modules().size() == laned.merged_modules().size());
+    CHECK(plain.merge_stats() == laned.merge_stats());
+    if (config.merge.enabled) {
+      CHECK_FALSE(plain.merged_modules().empty());
+    }
+  }
+}
+
+TEST_CASE("lanes: merging with several lanes is deterministic, and a swap allocates nothing") {
+  AgentConfig merging = grid_config(8);
+  merging.arbitration.enabled = true;
+  merging.arbitration.warmup = 0;
+  merging.arbitration.surprise_threshold = 0.0;
+  merging.arbitration.loss_threshold = 0.0;
+  merging.merge.enabled = true;
+  ModularAgent a(GridModules{}, Task::layout(), merging);
+  ModularAgent b(GridModules{}, Task::layout(), merging);
+  std::vector<Grid> worlds_a{Grid(1), Grid(2), Grid(3)};
+  std::vector<Grid> worlds_b{Grid(1), Grid(2), Grid(3)};
+  const std::vector<std::int32_t> actions = run_lanes(a, worlds_a, 1500);
+  CHECK(actions == run_lanes(b, worlds_b, 1500));
+  CHECK_FALSE(a.merged_modules().empty());
+  CHECK(a.merged_modules().size() == b.merged_modules().size());
+  CHECK(a.rng() == b.rng());
+  CHECK(a.merge_stats() == b.merge_stats());
+
+  // A context swapped out before a merged module exists sees it inactive when it comes back.
+  ModularAgent c(GridModules{}, Task::layout(), merging);
+  auto waiting = c.episode_context();
+  Grid env(4);
+  c.swap_episode(waiting);
+  c.begin_episode(env.reset());
+  c.swap_episode(waiting);
+  std::vector<Grid> others{Grid(5)};
+  run_lanes(c, others, 2000);
+  REQUIRE_FALSE(c.merged_modules().empty());
+  c.swap_episode(waiting);
+  CHECK(c.in_episode());
+  for (std::size_t j = 0; j < c.merged_modules().size(); ++j) {
+    CHECK_FALSE(c.merged_voting(j));
+  }
+  bool truncated = false;
+  c.observe(env.obs, env.step(c.act(), truncated));  // and it steps on
+  c.swap_episode(waiting);
+
+  // Swapping allocates nothing (merging off: no merged module can appear).
+  ModularAgent d(GridModules{}, Task::layout(), grid_config(9));
+  auto lane = d.episode_context();
+  Grid grid(6);
+  d.begin_episode(grid.reset());
+  const std::uint64_t before = allocations.load();
+  for (int i = 0; i < 1000; ++i) {
+    d.swap_episode(lane);
+    d.swap_episode(lane);
+  }
+  CHECK(allocations.load() == before);
+}
+
+TEST_CASE("lanes: a context of another agent is refused") {
+  // One type, two shapes: the dynamic agent's case (one type for every spec).
+  AgentConfig config = grid_config(1);
+  config.learner.gamma = 0.5;
+  ModularAgent<test::RangedModules> two(test::conflict_task(), {{"s", 1, 0}}, config);
+  ModularAgent<test::RangedModules> three(test::two_goals_on_a_line(), {{"s", 6, 0}}, config);
+  auto from_three = three.episode_context();
+  CHECK_THROWS_WITH(two.swap_episode(from_three),
+                    Catch::Contains("the context was made for another agent (3 modules; this one "
+                                    "has 2)"));
+  CHECK_FALSE(two.in_episode());
+  CHECK_FALSE(from_three.in_episode());
 }

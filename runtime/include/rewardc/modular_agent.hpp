@@ -92,6 +92,9 @@ class ModularAgent {
     core_.action = action;
   }
   bool in_episode() const { return core_.in_episode; }
+  // Abandons the episode in progress, learning nothing more from it: the next is begun with
+  // begin_episode, and observe() is refused until then.
+  void abandon_episode() { core_.end_episode(); }
 
   std::int32_t observe(Observation next, bool terminated);
 
@@ -183,6 +186,54 @@ class ModularAgent {
       std::conditional_t<Features.merging, modular::MergedModules<Modules>, modular::NoMerging>;
   using Relabel = modular::RelabellingFor<Modules>;
 
+ public:
+  // An episode's state apart from the agent: the modules' states, the observation before the
+  // transition, the pending action, whether an episode is in progress, and what the rooms keep
+  // of one episode (the judge's last decision, the merged modules' activity, relabelling's
+  // first observation). With contexts, one agent (one set of tables, one step count, one RNG)
+  // carries several episodes at once, one "lane" each: the episode in the agent is one lane,
+  // each other lane's waits in a context, and swap_episode exchanges them. The swap is outside
+  // the step, which stays what it was: a step sees only the episode in the agent.
+  class EpisodeContext {
+   public:
+    bool in_episode() const { return core_.in_episode; }
+    std::int32_t action() const { return core_.action; }
+
+   private:
+    friend class ModularAgent;
+    typename Core::Episode core_;
+    typename Arbitration::Episode judge_;
+    typename Merged::Episode merged_;
+    typename Relabel::Episode relabel_;
+  };
+  // A context not in an episode, sized for this agent (it allocates; swapping it does not).
+  EpisodeContext episode_context() const {
+    EpisodeContext c;
+    c.core_ = core_.fresh_episode();
+    c.judge_ = arbitration_.fresh_episode();
+    c.merged_ = merged_.fresh_episode();
+    c.relabel_ = relabel_.fresh_episode();
+    return c;
+  }
+  // Exchanges the episode in the agent with c's; twice is the identity. Swapping allocates
+  // nothing, but for a merged module created since c was last swapped (its activity entry).
+  // restore_merged and preactivate are only for when no context is in an episode either: they
+  // replace the merged modules the contexts' activity refers to.
+  void swap_episode(EpisodeContext& c) {
+    if (c.core_.states.size() != core_.states.size() ||
+        c.core_.previous.size() != core_.previous.size()) [[unlikely]] {
+      throw std::invalid_argument("swap_episode: the context was made for another agent (" +
+                                  std::to_string(c.core_.states.size()) +
+                                  " modules; this one has " + std::to_string(core_.states.size()) +
+                                  ")");
+    }
+    core_.swap_episode(c.core_);
+    arbitration_.swap_episode(c.judge_);
+    merged_.swap_episode(c.merged_);
+    relabel_.swap_episode(c.relabel_);
+  }
+
+ private:
   static AgentConfig checked_features(AgentConfig config) {
     if (const std::optional<std::string> why = feature_conflict(Features, config)) {
       throw std::invalid_argument(*why);

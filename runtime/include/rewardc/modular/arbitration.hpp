@@ -22,6 +22,11 @@ namespace rewardc::modular {
 struct NoJudge {
   void note_transition(const auto&, const auto&, Observation) {}
   void note_decision(const auto&, const auto&, std::int32_t, bool) {}
+
+  // Nothing of an episode to keep (ModularAgent::EpisodeContext).
+  struct Episode {};
+  static Episode fresh_episode() { return {}; }
+  static void swap_episode(Episode&) noexcept {}
 };
 
 // When on, each choice is judged right after it is made, from the rows the arbiter combined,
@@ -204,6 +209,16 @@ class Arbitration {
     std::int64_t winner = -1;
   };
 
+ public:
+  // The judge's share of an episode's state (ModularAgent::EpisodeContext): the last choice's
+  // judgement, which that episode's next transition takes.
+  struct Episode {
+    Decision decision;
+  };
+  static Episode fresh_episode() { return {}; }
+  void swap_episode(Episode& e) noexcept { std::swap(decision_, e.decision); }
+
+ private:
   // The voting rows' scratch, for n voters at most; it grows only when a merged module is
   // created, which allocates anyway.
   void grow(std::size_t n) {

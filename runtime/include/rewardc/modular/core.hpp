@@ -389,6 +389,33 @@ class Core {
     return -1;
   }
 
+  // The core's share of an episode's state (ModularAgent::EpisodeContext): what a step reads
+  // and writes of one episode, as opposed to the tables, the step count and the RNG, which all
+  // episodes share.
+  struct Episode {
+    std::vector<ModuleState> states;
+    std::vector<std::int32_t> previous;
+    std::int32_t action = -1;
+    bool in_episode = false;
+  };
+  // A context not in an episode, sized like this core's so that swapping it in allocates
+  // nothing. The achievement slots are copied: achieved() reads them from the states.
+  Episode fresh_episode() const {
+    Episode e{states, previous, -1, false};
+    for (ModuleState& m : e.states) {
+      m = ModuleState{0, 0, m.achievement_slot, false, false, false};
+    }
+    std::fill(e.previous.begin(), e.previous.end(), 0);
+    return e;
+  }
+  // Exchanges the episode in the core with e's: vectors swap their buffers, nothing is copied.
+  void swap_episode(Episode& e) noexcept {
+    states.swap(e.states);
+    previous.swap(e.previous);
+    std::swap(action, e.action);
+    std::swap(in_episode, e.in_episode);
+  }
+
   // Starts the arbiter's scores and adds the rows of who votes in s (or s'); whether any did.
   template <ArbiterKind Arbiter, class Voters>
   bool votes(Voters& voters, Scores& s, bool in_next_state) {

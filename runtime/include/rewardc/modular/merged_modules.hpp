@@ -385,6 +385,26 @@ class MergedModules {
     bool next_active = false;
   };
 
+ public:
+  // The merged modules' share of an episode's state (ModularAgent::EpisodeContext): who is
+  // active and superseded where that episode is.
+  struct Episode {
+    std::vector<MergedState> state;
+    std::vector<MergeFlags> flags;
+  };
+  Episode fresh_episode() const {
+    return {std::vector<MergedState>(state_.size()), std::vector<MergeFlags>(flags_.size())};
+  }
+  // A merged module created while e was out starts inactive in e's episode, as it does in the
+  // episode in progress when it is created (create() grows state_ with inactive entries), until
+  // that episode's next step resolves it. Growing allocates, as creating the module did.
+  void swap_episode(Episode& e) {
+    state_.swap(e.state);
+    flags_.swap(e.flags);
+    state_.resize(merged_.size(), MergedState{});
+  }
+
+ private:
   // The merged module joining first and second, or merged_.size() if there is none yet.
   std::size_t find(std::uint32_t first, std::uint32_t second) const {
     std::size_t j = 0;
@@ -586,6 +606,10 @@ class NoMerging {
            "(rewardc::AgentFeatures::merging is false)";
   }
   static void restore(const auto&, std::vector<MergedModule>, SparseQTable) {}
+
+  struct Episode {};
+  static Episode fresh_episode() { return {}; }
+  static void swap_episode(Episode&) noexcept {}
 
  private:
   static std::string no_merged_module(std::size_t j) {

@@ -121,6 +121,14 @@ class Relabelling {
   // Module k's checked relabel slot; -1 if it relabels nothing or relabelling is off.
   std::int32_t slot(std::size_t k) const { return relabels_.empty() ? -1 : relabels_[k].slot; }
 
+  // Relabelling's share of an episode's state (ModularAgent::EpisodeContext): the episode's
+  // first observation, whose static slots the episode must keep. next_ is a step's scratch.
+  struct Episode {
+    std::vector<std::int32_t> start;
+  };
+  Episode fresh_episode() const { return {std::vector<std::int32_t>(start_.size(), 0)}; }
+  void swap_episode(Episode& e) noexcept { start_.swap(e.start); }
+
   // The episode's first observation, where every static slot must keep its value.
   void begin_episode(Observation obs) { std::copy(obs.begin(), obs.end(), start_.begin()); }
   // Before a step learns: the promise checked, and the next observation kept as the scratch
@@ -239,6 +247,9 @@ struct NoRelabelling {
     }
   }
   static constexpr std::int32_t slot(std::size_t) { return -1; }
+  struct Episode {};
+  static Episode fresh_episode() { return {}; }
+  static void swap_episode(Episode&) noexcept {}
   void begin_episode(Observation) {}
   void take(const auto&, Observation) {}
   template <LearnerKind, class Payments>
