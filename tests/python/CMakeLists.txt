@@ -10,6 +10,9 @@ foreach(file
     test_compiler
     test_agent
     test_training
+    test_batch
+    test_threads
+    test_pickle_agent
     )
   add_test(NAME "python: ${file}"
     COMMAND ${REWARDC_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider

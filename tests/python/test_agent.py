@@ -272,8 +272,9 @@ def test_bad_observations_raise_clear_errors():
     agent = rewardc.Agent(GRID)
     with pytest.raises(ValueError, match="obs: 3 values; the spec has 12 slots"):
         agent.act([0, 0, 0])
-    with pytest.raises(ValueError, match="1-D"):
-        agent.act(np.zeros((2, 12), dtype=np.int32))
+    # (2, 12) is a batch of two (test_batch.py); three dimensions are neither.
+    with pytest.raises(ValueError, match="2-D"):
+        agent.act(np.zeros((2, 2, 12), dtype=np.int32))
     with pytest.raises(TypeError, match="dtype float64"):
         agent.act(np.zeros(12))
     with pytest.raises(TypeError, match="1.0 is a float"):

@@ -117,6 +117,34 @@ TEST_CASE("a checkpoint round trip restores tables, counts, steps and RNG") {
   CHECK(snapshot(again) == snapshot(trained));
 }
 
+TEST_CASE("a checkpoint in memory is the file's bytes, and loads with the file's checks") {
+  TempDir dir;
+  const fs::path file = dir.path / "agent.ckpt";
+  MdpAgent trained = make_agent(1);
+  train(trained, chain(5), 0, 2000, 30, 2);
+  save_checkpoint(trained, file.string(), 0xfeedULL);
+  const std::vector<unsigned char> bytes =
+      checkpoint_bytes(trained, 0xfeedULL, training_record(trained.config()));
+  const std::vector<char> on_disk = bytes_of(file);
+  CHECK(std::equal(bytes.begin(), bytes.end(), on_disk.begin(), on_disk.end(),
+                   [](unsigned char a, char b) { return a == static_cast<unsigned char>(b); }));
+
+  MdpAgent restored = make_agent(99);
+  const CheckpointInfo info = load_checkpoint_bytes(restored, bytes, 0xfeedULL);
+  CHECK(info.steps == 2000);
+  CHECK(snapshot(restored) == snapshot(trained));
+
+  MdpAgent victim = make_agent(7);
+  const Snapshot before = snapshot(victim);
+  std::vector<unsigned char> damaged = bytes;
+  damaged.back() ^= 0xff;
+  CHECK_THROWS_WITH(load_checkpoint_bytes(victim, damaged, 0xfeedULL, "pickled agent"),
+                    Catch::Contains("pickled agent") && Catch::Contains("corrupted"));
+  CHECK_THROWS_WITH(load_checkpoint_bytes(victim, bytes, 0xbeefULL),
+                    Catch::Contains("<bytes>") && Catch::Contains("another spec"));
+  CHECK(snapshot(victim) == before);
+}
+
 TEST_CASE("a monolithic agent round-trips too") {
   TempDir dir;
   const fs::path file = dir.path / "mono.ckpt";

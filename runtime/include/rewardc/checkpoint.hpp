@@ -128,6 +128,11 @@ inline std::string errno_text() {
 class BodyWriter {
  public:
   BodyWriter(int fd, const std::string& path) : fd_(fd), path_(path) { buffer_.reserve(1 << 16); }
+  // Into memory: the body is appended to `memory` instead of written to a file.
+  BodyWriter(std::vector<unsigned char>& memory, const std::string& path)
+      : fd_(-1), path_(path), memory_(&memory) {
+    buffer_.reserve(1 << 16);
+  }
   void u64(std::uint64_t v) {
     unsigned char b[8];
     put_u64(b, v);
@@ -147,7 +152,11 @@ class BodyWriter {
     }
   }
   void flush() {
-    write_all(fd_, path_, buffer_.data(), buffer_.size());
+    if (memory_ != nullptr) {
+      memory_->insert(memory_->end(), buffer_.begin(), buffer_.end());
+    } else {
+      write_all(fd_, path_, buffer_.data(), buffer_.size());
+    }
     buffer_.clear();
   }
   std::uint64_t hash() const { return hash_.hash; }
@@ -170,6 +179,7 @@ class BodyWriter {
  private:
   int fd_;
   const std::string& path_;
+  std::vector<unsigned char>* memory_ = nullptr;
   std::vector<unsigned char> buffer_;
   Fnv1a hash_;
   std::uint64_t size_ = 0;
@@ -213,9 +223,10 @@ struct CheckedFile {
   const unsigned char* body() const { return data.data() + header_bytes; }
 };
 
-inline CheckedFile read_checked(const std::string& path) {
+// `data` checked as a checkpoint file's bytes; `path` names it in errors.
+inline CheckedFile check_bytes(std::vector<unsigned char> data_in, const std::string& path) {
   CheckedFile file;
-  file.data = read_file(path);
+  file.data = std::move(data_in);
   const std::vector<unsigned char>& data = file.data;
   if (data.size() < header_bytes) {
     throw CheckpointError(path, "truncated: " + std::to_string(data.size()) +
@@ -248,6 +259,10 @@ inline CheckedFile read_checked(const std::string& path) {
     throw CheckpointError(path, "malformed: the body is too short for its training record");
   }
   return file;
+}
+
+inline CheckedFile read_checked(const std::string& path) {
+  return check_bytes(read_file(path), path);
 }
 
 inline void write_training(BodyWriter& body, const TrainingRecord& r) {
@@ -354,6 +369,13 @@ inline CheckpointInfo read_checkpoint_info(const std::string& path) {
 // directory, a device or a FIFO is refused.
 // `fingerprint` identifies the spec (and whatever else must match on load); `training` is how
 // the agent was trained, which loading reports and does not check.
+namespace checkpoint_detail {
+inline void fill_header(unsigned char* header, const BodyWriter& body);
+template <Checkpointable Agent>
+void write_body(const Agent& agent, BodyWriter& body, std::uint64_t fingerprint,
+                const TrainingRecord& training);
+}  // namespace checkpoint_detail
+
 template <Checkpointable Agent>
 void save_checkpoint(const Agent& agent, const std::string& path, std::uint64_t fingerprint,
                      const TrainingRecord& training) {
@@ -380,6 +402,48 @@ void save_checkpoint(const Agent& agent, const std::string& path, std::uint64_t 
     unsigned char header[header_bytes] = {};
     BodyWriter::write_all(fd, path, header, header_bytes);  // rewritten once the hash is known
     BodyWriter body(fd, path);
+    checkpoint_detail::write_body(agent, body, fingerprint, training);
+    checkpoint_detail::fill_header(header, body);
+    if (::lseek(fd, 0, SEEK_SET) != 0) {
+      throw CheckpointError(path, "cannot seek in its temporary file: " + errno_text());
+    }
+    BodyWriter::write_all(fd, path, header, header_bytes);
+  }
+  try {
+    file->commit();
+  } catch (const AtomicFileError& e) {
+    throw CheckpointError(path, e.what());
+  }
+}
+
+// The checkpoint file's bytes, in memory: what save_checkpoint writes, for a front end that
+// carries an agent elsewhere than in a file (Python's pickle). load_checkpoint_bytes reads them.
+template <Checkpointable Agent>
+std::vector<unsigned char> checkpoint_bytes(const Agent& agent, std::uint64_t fingerprint,
+                                            const TrainingRecord& training) {
+  using namespace checkpoint_detail;
+  const std::string name = "<bytes>";
+  std::vector<unsigned char> out(header_bytes, 0);
+  BodyWriter body(out, name);
+  write_body(agent, body, fingerprint, training);
+  fill_header(out.data(), body);
+  return out;
+}
+
+namespace checkpoint_detail {
+
+inline void fill_header(unsigned char* header, const BodyWriter& body) {
+  std::memcpy(header, magic.data(), magic.size());
+  put_u32(header + 8, version);
+  put_u32(header + 12, 0);
+  put_u64(header + 16, body.size());
+  put_u64(header + 24, body.hash());
+}
+
+template <Checkpointable Agent>
+void write_body(const Agent& agent, BodyWriter& body, std::uint64_t fingerprint,
+                const TrainingRecord& training) {
+  {
     const std::vector<QTable>& tables = agent.tables();
     body.u64(fingerprint);
     body.u64(tables.size());
@@ -437,22 +501,10 @@ void save_checkpoint(const Agent& agent, const std::string& path, std::uint64_t 
     }
     write_training(body, training);
     body.flush();
-    std::memcpy(header, magic.data(), magic.size());
-    put_u32(header + 8, version);
-    put_u32(header + 12, 0);
-    put_u64(header + 16, body.size());
-    put_u64(header + 24, body.hash());
-    if (::lseek(fd, 0, SEEK_SET) != 0) {
-      throw CheckpointError(path, "cannot seek in its temporary file: " + errno_text());
-    }
-    BodyWriter::write_all(fd, path, header, header_bytes);
-  }
-  try {
-    file->commit();
-  } catch (const AtomicFileError& e) {
-    throw CheckpointError(path, e.what());
   }
 }
+
+}  // namespace checkpoint_detail
 
 // Without a record: what the agent's configuration says (training_record), approximate and the
 // reward not recorded. What generated agents' users call (`NS::training_record(config)` records
@@ -472,9 +524,35 @@ void save_checkpoint(const Agent& agent, const std::string& path, std::uint64_t 
 // is copied in. Returns what the file says of itself; its training record is the caller's to
 // compare (training_differences): a table trained otherwise still loads.
 template <Checkpointable Agent>
+CheckpointInfo load_checkpoint(Agent& agent, const std::string& path, std::uint64_t fingerprint);
+
+namespace checkpoint_detail {
+template <Checkpointable Agent>
+CheckpointInfo load_checked(Agent& agent, const CheckedFile& file, const std::string& path,
+                            std::uint64_t fingerprint);
+}
+
+template <Checkpointable Agent>
 CheckpointInfo load_checkpoint(Agent& agent, const std::string& path, std::uint64_t fingerprint) {
-  using namespace checkpoint_detail;
-  const CheckedFile file = read_checked(path);
+  return checkpoint_detail::load_checked(agent, checkpoint_detail::read_checked(path), path,
+                                         fingerprint);
+}
+
+// load_checkpoint from the file's bytes in memory (checkpoint_bytes); `name` names them in
+// errors.
+template <Checkpointable Agent>
+CheckpointInfo load_checkpoint_bytes(Agent& agent, std::span<const unsigned char> bytes,
+                                     std::uint64_t fingerprint,
+                                     const std::string& name = "<bytes>") {
+  return checkpoint_detail::load_checked(
+      agent, checkpoint_detail::check_bytes({bytes.begin(), bytes.end()}, name), name, fingerprint);
+}
+
+namespace checkpoint_detail {
+
+template <Checkpointable Agent>
+CheckpointInfo load_checked(Agent& agent, const CheckedFile& file, const std::string& path,
+                            std::uint64_t fingerprint) {
   const std::uint32_t file_version = file.version;
   const unsigned char* body = file.body();
   // The training record is the body's tail; the fields before it end where it begins.
@@ -640,5 +718,7 @@ CheckpointInfo load_checkpoint(Agent& agent, const std::string& path, std::uint6
   info.steps = steps;
   return info;
 }
+
+}  // namespace checkpoint_detail
 
 }  // namespace rewardc
