@@ -26,6 +26,11 @@
 #include "driver/run_training.hpp"
 #include "python_environment.hpp"
 #include "rewardc/checkpoint.hpp"
+// H2's VectorEnvironment (py-contract.md): _train_vector is bound where it exists.
+#if __has_include("vector_environment.hpp")
+#include "vector_environment.hpp"
+#define REWARDC_PYTHON_VECTOR_ENVIRONMENT 1
+#endif
 #include "rewardc/environments.hpp"
 
 namespace rewardc::python {
@@ -346,6 +351,7 @@ class PythonAgent {
   }
 
   py::object check_observation(py::handle obs) {
+    check_free("check_observation");
     read_observation(obs, layout_, scratch_, "obs");
     return observation_array(scratch_);
   }
@@ -402,6 +408,7 @@ class PythonAgent {
   bool reads_previous() const { return evaluator_->model().reads_previous; }
 
   double spec_reward(py::handle obs, py::handle action, py::handle previous) {
+    check_free("spec_reward");
     read_observation(obs, layout_, scratch_, "obs");
     std::vector<std::int32_t> before;
     if (!previous.is_none()) {
@@ -654,7 +661,9 @@ class PythonAgent {
       ties.append(w);
     }
     const grammar::SourceFile& source = analyzed_->spec.source;
-    return py::make_tuple(pickle_version, source.text(), source.name(), defines_, kwargs_,
+    // Copies of what the agent keeps, so that changing the state changes no agent.
+    return py::make_tuple(pickle_version, source.text(), source.name(),
+                          normalized_defines(defines_), kwargs_.attr("copy")(),
                           py::bytes(reinterpret_cast<const char*>(bytes.data()), bytes.size()),
                           ties);
   }
@@ -741,7 +750,9 @@ class PythonAgent {
   // terminated / truncated of a single transition: a bool (numpy's too, or anything with a
   // truth value but an array, as the binding's bool arguments took before).
   static bool flag_argument(py::handle flag, const char* what) {
-    if (py::isinstance<py::array>(flag) || PyList_Check(flag.ptr()) || PyTuple_Check(flag.ptr())) {
+    const bool array =
+        py::isinstance<py::array>(flag) && py::reinterpret_borrow<py::array>(flag).ndim() > 0;
+    if (array || PyList_Check(flag.ptr()) || PyTuple_Check(flag.ptr())) {
       throw py::type_error(
           fmt::format("{}: {} flags for a single observation; with one observation it is a bool",
                       what, py::len(flag)));
@@ -1023,7 +1034,7 @@ std::unique_ptr<PythonAgent> PythonAgent::from_state(const py::tuple& t) {
         "beginning with version {})",
         pickle_version));
   }
-  const py::dict kwargs = t[4].cast<py::dict>();
+  const py::dict kwargs = t[4].cast<py::dict>().attr("copy")();
   const driver::AgentSettings settings = settings_from(kwargs);
   grammar::SourceFile source(t[2].cast<std::string>(), t[1].cast<std::string>());
   // The spec's warnings were the original's to see; the copy is the same spec.
@@ -1074,12 +1085,14 @@ void bind_agent(py::module_& m) {
         "The reset seed of lane `lane`'s episode number `episode` (from 0) in a lockstep "
         "training call (Agent._train_vector) that began at agent step `start_steps`: `seed` in a "
         "fixed world, else a SplitMix64 chain over the four.");
-  py::class_<PythonAgent>(m, "Agent",
-                          "The dynamic modular agent of a spec: one tabular learner per module of "
-                          "the spec's decomposition, combined by an arbiter, stepped from Python "
-                          "(act, observe) or trained in C++ on a built-in Environment. It "
-                          "pickles and copies (spec text, settings, tables, streams). Used by "
-                          "one thread at a time: another thread's call raises RuntimeError.")
+  py::class_<PythonAgent> agent_class(
+      m, "Agent",
+      "The dynamic modular agent of a spec: one tabular learner per module of "
+      "the spec's decomposition, combined by an arbiter, stepped from Python "
+      "(act, observe) or trained in C++ on a built-in Environment. It "
+      "pickles and copies (spec text, settings, tables, streams). Used by "
+      "one thread at a time: another thread's call raises RuntimeError.");
+  agent_class
       .def(py::init([](py::handle spec, py::handle defines, py::object arbiter, py::object learner,
                        py::object alpha, py::object gamma, py::object epsilon, py::object seed,
                        py::object max_states, py::object approximate, py::object fit_weights,
@@ -1132,7 +1145,16 @@ void bind_agent(py::module_& m) {
            py::arg("max_merged_states") = py::none(), py::arg("arbitration_stats") = false,
            py::arg("relevance") = py::none(), py::arg("loss_threshold") = py::none(),
            py::arg("surprise_threshold") = py::none(), py::arg("warmup") = py::none(),
-           py::arg("preactivate") = false, py::arg("relabel") = false)
+           py::arg("preactivate") = false, py::arg("relabel") = false,
+           "The dynamic agent of `spec` (a path, os.PathLike, or the spec's text), with `defines` "
+           "(a dict of const overrides, {'N': 5}) and the settings of `rewardc run`: arbiter "
+           "(None: the decomposition's recommendation), learner (q, sarsa, mean, global_greedy), "
+           "alpha (a number in (0, 1] or '1/n'), gamma, epsilon, seed, max_states, approximate "
+           "and fit_weights (the approximate decomposition), merge (off, auto, detected) and "
+           "max_merged_states, arbitration_stats with relevance, loss_threshold, "
+           "surprise_threshold and warmup, preactivate, relabel. Raises rewardc.SpecError for a "
+           "spec with errors (its warnings are rewardc.SpecWarning), ValueError or TypeError for "
+           "a setting, naming it.")
       .def("begin_episode", &PythonAgent::begin_episode, py::arg("obs"),
            "Starts an episode in obs (lane 0), abandoning the one in progress; returns the action "
            "the agent takes there (exploring). Raises TypeError/ValueError for an observation "
@@ -1217,8 +1239,30 @@ void bind_agent(py::module_& m) {
            "all, a round of one step per lane at a time, each lane's episodes reset with "
            "_lane_seed; returns the dict _train_builtin returns, episodes in the order they "
            "finish.")
+#ifdef REWARDC_PYTHON_VECTOR_ENVIRONMENT
+      .def(
+          "_train_vector",
+          [](PythonAgent& a, PythonVectorEnvironment& venv, std::int64_t steps, py::handle seed,
+             py::handle world, bool progress) {
+            std::vector<AnyEnvironment*> envs;
+            for (std::size_t k = 0; k < venv.size(); ++k) {
+              envs.push_back(&venv.env(k));
+            }
+            return a.train_lanes_on(envs, venv.name(), steps, seed, world, progress);
+          },
+          py::arg("venv"), py::arg("steps"), py::arg("seed") = py::none(),
+          py::arg("world") = py::none(), py::arg("progress") = false,
+          "The lockstep C++ training of lanes 0 .. K-1 on a built-in VectorEnvironment's K "
+          "environments, the GIL released: `steps` transitions in all, as _train_lanes takes "
+          "them; returns the dict _train_builtin returns. The environments are left where the "
+          "training left them: reset the VectorEnvironment before stepping it yourself.")
+#endif
       .def(py::pickle([](PythonAgent& a) { return a.state(); },
-                      [](const py::tuple& t) { return PythonAgent::from_state(t); }))
+                      [](const py::tuple& state) { return PythonAgent::from_state(state); }),
+           "Pickling's rebuild from __getstate__'s state: the spec built from its text with the "
+           "same defines and settings, then the state's tables, steps, merged modules and "
+           "streams. Raises ValueError for a state of another layout, rewardc.CheckpointError "
+           "for damaged or another spec's tables.")
       .def(
           "__copy__", [](PythonAgent& a) { return PythonAgent::from_state(a.state()); },
           "An equal, independent agent (as pickling gives): no episode in progress.")
@@ -1283,11 +1327,21 @@ void bind_agent(py::module_& m) {
                              "pair's names), created_step, trigger, active_states.")
       .def("report", &PythonAgent::report,
            "The decomposition the agent is built on, as rewardc.analyze returns it.")
-      .def("__repr__", [](PythonAgent& a) {
-        return fmt::format("<rewardc.Agent {}: {} modules, {}, {}>", a.task(),
-                           a.module_names().size(), arbiter_name(a.config().arbiter),
-                           learner_name(a.config().learner.kind));
-      });
+      .def(
+          "__repr__",
+          [](PythonAgent& a) {
+            return fmt::format("<rewardc.Agent {}: {} modules, {}, {}>", a.task(),
+                               a.module_names().size(), arbiter_name(a.config().arbiter),
+                               learner_name(a.config().learner.kind));
+          },
+          "The task, the module count, the arbiter and the learner.");
+  // py::pickle gives __getstate__ no docstring: the same function again, with one.
+  agent_class.attr("__getstate__") = py::cpp_function(
+      [](PythonAgent& a) { return a.state(); }, py::is_method(agent_class),
+      py::name("__getstate__"),
+      "The agent's state for pickling: (version, spec text, source name, defines, settings, its "
+      "checkpoint's bytes, the tie stream's state), copies the agent does not share. The copy is "
+      "an equal, independent agent with no episode in progress.");
 }
 
 }  // namespace rewardc::python

@@ -111,14 +111,22 @@ def test_the_copy_keeps_the_spec_name_and_defines_and_no_episode(tmp_path):
 def test_a_state_of_something_else_is_refused():
     agent = rewardc.Agent(FRUIT)
     state = agent.__getstate__()
+
+    def rebuild(state):
+        fresh = rewardc.Agent.__new__(rewardc.Agent)
+        fresh.__setstate__(state)
+        return fresh
+
+    assert rebuild(state).steps == 0
     with pytest.raises(ValueError, match="not the state of this version's Agent"):
-        rewardc.Agent.__new__(rewardc.Agent).__setstate__((99,) + tuple(state[1:]))
+        rebuild((99,) + tuple(state[1:]))
     damaged = bytearray(state[5])
     damaged[-1] ^= 0xFF
-    with pytest.raises(rewardc.CheckpointError, match="corrupted"):
-        rewardc.Agent.__new__(rewardc.Agent).__setstate__(
-            tuple(state[:5]) + (bytes(damaged),) + tuple(state[6:]))
+    with pytest.raises(rewardc.CheckpointError, match="rewardc.Agent state.*corrupted"):
+        rebuild(tuple(state[:5]) + (bytes(damaged),) + tuple(state[6:]))
     other = rewardc.Agent(EXAMPLES / "gridworld.rwd").__getstate__()
     with pytest.raises(rewardc.CheckpointError, match="another spec"):
-        rewardc.Agent.__new__(rewardc.Agent).__setstate__(
-            tuple(state[:5]) + (other[5],) + tuple(state[6:]))
+        rebuild(tuple(state[:5]) + (other[5],) + tuple(state[6:]))
+    # The state is the agent's copy: changing it changes no agent.
+    state[4]["seed"] = 77
+    assert agent.__getstate__()[4]["seed"] == 0
