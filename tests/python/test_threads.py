@@ -129,4 +129,10 @@ def test_two_threads_training_at_once_never_miscount(path):
             assert outcome["result"]["steps"] == steps
             done += 1
     assert done >= 1
-    assert agent.steps == done * steps
+    if path == "cpp":
+        # A refused C++ training made no step.
+        assert agent.steps == done * steps
+    else:
+        # A Python loop refused between two of its episodes (the other thread began one there)
+        # keeps the transitions it observed before: each counted once.
+        assert done * steps <= agent.steps < done * steps + steps
