@@ -391,11 +391,13 @@ class PythonAgent {
       const std::size_t rows = read_batch(obs, layout_, batch_, "obs");
       py::array_t<float> out({static_cast<py::ssize_t>(rows), modules, actions});
       float* data = out.mutable_data();
-      const Busy busy(*this, "q_values");
-      const py::gil_scoped_release unlocked;
-      for (std::size_t r = 0; r < rows; ++r) {
-        fill(data + static_cast<py::ssize_t>(r) * modules * actions,
-             Observation(batch_.data() + r * slots, slots));
+      {
+        const Busy busy(*this, "q_values");
+        const py::gil_scoped_release unlocked;
+        for (std::size_t r = 0; r < rows; ++r) {
+          fill(data + static_cast<py::ssize_t>(r) * modules * actions,
+               Observation(batch_.data() + r * slots, slots));
+        }
       }
       return out;
     }
@@ -814,8 +816,16 @@ class PythonAgent {
     if (rows > 0) {
       owner_ = PyThread_get_thread_ident();
     }
-    const Busy busy(*this, "act");
-    const py::gil_scoped_release unlocked;
+    // A block, so that the result is made with the GIL taken back.
+    {
+      const Busy busy(*this, "act");
+      const py::gil_scoped_release unlocked;
+      run_rows_act(rows, slots, o);
+    }
+    return out;
+  }
+
+  void run_rows_act(std::size_t rows, std::size_t slots, std::int32_t* o) {
     for (std::size_t k = 0; k < rows; ++k) {
       swap_lane(k);
       if (in_episode_of(k)) {
@@ -828,7 +838,6 @@ class PythonAgent {
       }
       swap_lane(k);
     }
-    return out;
   }
 
   // The steps of a batch, once every argument is checked: lane k learns from (its observation,
@@ -842,8 +851,19 @@ class PythonAgent {
     if (rows > 0) {
       owner_ = PyThread_get_thread_ident();
     }
-    const Busy busy(*this, "observe");
-    const py::gil_scoped_release unlocked;
+    // A block, so that the result is made with the GIL taken back.
+    {
+      const Busy busy(*this, "observe");
+      const py::gil_scoped_release unlocked;
+      run_rows_observe(rows, slots, o, actions, terminated, truncated);
+    }
+    return out;
+  }
+
+  void run_rows_observe(std::size_t rows, std::size_t slots, std::int32_t* o,
+                        const std::vector<std::int32_t>* actions,
+                        const std::vector<std::uint8_t>& terminated,
+                        const std::vector<std::uint8_t>& truncated) {
     for (std::size_t k = 0; k < rows; ++k) {
       swap_lane(k);
       try {
@@ -867,8 +887,9 @@ class PythonAgent {
           o[k] = a;
         }
       } catch (const std::exception& e) {
-        // The environment broke a promise the spec makes (its end, a static sensor): this
-        // lane's episode is abandoned; the rows before it stepped.
+        // The environment broke a promise check_ends cannot see before the steps (a static
+        // sensor that changed, with relabelling): this lane's episode is abandoned; the rows
+        // before it stepped.
         agent_->abandon_episode();
         in_episode_of(k) = false;
         swap_lane(k);
@@ -876,7 +897,33 @@ class PythonAgent {
       }
       swap_lane(k);
     }
-    return out;
+  }
+
+  // The spec's end of an episode against each row's terminated flag, as the agent checks it
+  // on each step (modular/episode_end.hpp), here before any lane steps.
+  void check_ends(std::size_t rows, const std::vector<std::uint8_t>& terminated) {
+    const TerminationKind kind = agent_->modules().termination_kind();
+    const std::size_t slots = layout_.size();
+    for (std::size_t k = 0; k < rows; ++k) {
+      const bool ends = kind == TerminationKind::when &&
+                        agent_->modules().terminates(Observation(batch_.data() + k * slots, slots));
+      if (kind != TerminationKind::undeclared && ends != (terminated[k] != 0)) {
+        throw py::value_error(fmt::format(
+            "terminated[{}]: {}", k,
+            kind == TerminationKind::never
+                ? "True, but the spec says 'terminates never' (a step cap is a truncation)"
+            : ends ? "False, but the spec's 'terminates when' condition is true in next_obs[" +
+                         std::to_string(k) + "]"
+                   : "True, but the spec's 'terminates when' condition is false in next_obs[" +
+                         std::to_string(k) + "]"));
+      }
+      if (kind == TerminationKind::undeclared && config_.relabel && terminated[k] != 0) {
+        throw py::value_error(fmt::format(
+            "terminated[{}]: True, and relabelling needs the spec to say when episodes end "
+            "('terminates when ...' or 'terminates never')",
+            k));
+      }
+    }
   }
 
   py::object observe_batch(py::handle next, py::handle terminated, py::handle truncated) {
@@ -891,6 +938,7 @@ class PythonAgent {
             k, k));
       }
     }
+    check_ends(rows, term);
     return step_lanes(rows, nullptr, term, trunc);
   }
 
@@ -907,6 +955,7 @@ class PythonAgent {
     }
     const std::vector<std::uint8_t> term = read_flags(terminated, rows, "terminated");
     const std::vector<std::uint8_t> trunc = read_flags(truncated, rows, "truncated");
+    check_ends(rows, term);
     ensure_lanes(rows);
     return step_lanes(rows, &actions, term, trunc);
   }

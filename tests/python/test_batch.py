@@ -217,6 +217,14 @@ def test_bad_batches_name_the_argument_and_row_and_change_nothing():
         agent.observe(out, False)
     with pytest.raises(ValueError, match="expected a 2-D array"):
         agent.act(probes[None, :, :])
+    # The spec's end is checked for every row first too: no fruit left ends the episode.
+    ended = next_obs.copy()
+    ended[1, 2:] = 0
+    with pytest.raises(ValueError, match=r"terminated\[1\]: False, but the spec's 'terminates "
+                                         r"when' condition is true in next_obs\[1\]"):
+        agent.observe(probes[:2], actions, ended, False)
+    with pytest.raises(ValueError, match=r"terminated\[0\]: True, but .* is false"):
+        agent.observe(ended, [True, True])
     assert slots == len(agent.slots)
     assert snapshot(agent, probes) == before
 
