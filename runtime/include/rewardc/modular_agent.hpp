@@ -43,6 +43,11 @@ namespace rewardc {
 // A truncated episode (a step cap) is observed as not terminated, so it bootstraps; then the
 // caller starts the next one with begin_episode and the returned action is dropped.
 //
+// Several episodes at once (lanes, for K environments stepped in lockstep): one agent, one set
+// of tables, one step count and one RNG, with each episode but the one in the agent kept in an
+// EpisodeContext (episode_context()); swap_episode(c) before and after that episode's calls.
+// Each lane then behaves as a single agent would, on the tables all lanes share.
+//
 // Achievement modules: when a module's latched slot becomes true its last update is terminal
 // (no bootstrap); it then neither learns nor votes until the next episode. A module whose slot
 // is already true when the episode begins sits it out. What an achievement (latched, or paid
