@@ -85,18 +85,18 @@ inline driver::run_detail::TrainingTail train_lanes(
     }
     // A round as a vectorized loop writes it with the batch forms: every lane's action (a new
     // episode's first where one begins), then every environment's step and the lane's update.
+    // A lane in an episode already has its action (its last observe's): only a lane that
+    // begins one is swapped in here.
     for (std::size_t k = 0; k < rows; ++k) {
       Lane& lane = lanes[k];
-      swap(k);
       if (lane.length == 0) {
+        swap(k);
         const Observation first =
             envs[k]->reset(lane_seed(seeding.seed, seeding.fixed_world, start, k, lane.episodes));
         lane.before.keep(first);
         actions[k] = agent.begin_episode(first);
-      } else {
-        actions[k] = agent.act();
+        swap(k);
       }
-      swap(k);
     }
     for (std::size_t k = 0; k < rows; ++k) {
       Lane& lane = lanes[k];
@@ -108,7 +108,7 @@ inline driver::run_detail::TrainingTail train_lanes(
       lane.returns.environment += r.reward;
       ++lane.length;
       // A truncated episode is observed as not terminated: it bootstraps (modular_agent.hpp).
-      agent.observe(r.observation, r.terminated);
+      actions[k] = agent.observe(r.observation, r.terminated);
       if (r.terminated || r.truncated) {
         history.add(lane.returns, lane.length, r.terminated, r.observation);
         lane.returns = EpisodeReturns{};
