@@ -329,3 +329,19 @@ def test_settings_properties():
     assert rewardc.Agent(FRUIT, alpha="1/n").alpha == "1/n"
     with pytest.raises(AttributeError):
         agent.epsilon = 0.3
+
+
+def test_a_static_sensor_changed_mid_batch_names_the_row_and_leaves_lanes_consistent():
+    agent = rewardc.Agent(FRUIT_RELABEL, learner="mean", relabel=True, gamma=0.99)
+    env = rewardc.Environment("fruit", FRUIT_RELABEL)
+    obs = probe_observations(env, 2)
+    actions = agent.act(obs)
+    moved = obs.copy()
+    present = agent.slots.index("present[0]")
+    moved[1, present] = 1 - moved[1, present]  # a fruit appears mid-episode: a broken promise
+    with pytest.raises(RuntimeError, match=r"row 1: relabelling: the static sensor 'present\[0\]'"):
+        agent.observe(obs, actions, moved, False)
+    # Row 0 stepped; row 1's episode is abandoned, and a new one begins there.
+    assert agent.steps == 1
+    assert agent.in_episode
+    assert agent.act(np.stack([moved[0], moved[1]])).shape == (2,)
