@@ -61,8 +61,8 @@ void copy_rows(const py::array& a, const ObservationLayout& layout, std::int32_t
 
 }  // namespace batch_detail
 
-// Whether obs is a batch of observations: a numpy array of 2 dimensions (or more), or a list or tuple whose first
-// element is itself a row (a list, tuple or array).
+// Whether obs is a batch of observations: a numpy array of 2 dimensions (or more), or a list or
+// tuple whose first element is itself a row (a list, tuple or array).
 inline bool is_batch(py::handle obs) {
   if (py::isinstance<py::array>(obs)) {
     // More dimensions than two are a batch too, for read_batch's error to say what it takes.
