@@ -14,6 +14,9 @@ foreach(file
     test_callbacks
     test_vector_training
     test_docs_examples
+    test_batch
+    test_threads
+    test_pickle_agent
     )
   add_test(NAME "python: ${file}"
     COMMAND ${REWARDC_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
