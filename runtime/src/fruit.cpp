@@ -94,4 +94,28 @@ StepResult FruitWorld::step(int action) {
   return result;
 }
 
+std::string FruitWorld::render() const {
+  if (!started_) {
+    return "fruit world: no episode yet (call reset)\n";
+  }
+  // @ the agent, F a fruit not yet eaten.
+  std::string text;
+  for (std::int32_t y = size - 1; y >= 0; --y) {
+    for (std::int32_t x = 0; x < size; ++x) {
+      const std::int32_t fruit = fruit_at_[static_cast<std::size_t>(y * size + x)];
+      char c = '.';
+      if (position_ == Cell{x, y}) {
+        c = '@';
+      } else if (fruit >= 0 && present(fruit) && !eaten(fruit)) {
+        c = 'F';
+      }
+      text += c;
+    }
+    text += '\n';
+  }
+  text += "step " + std::to_string(steps_) + ", eaten " + std::to_string(eaten_count_) + "/" +
+          std::to_string(config_.fruits_present) + (over_ ? ", episode over" : "") + "\n";
+  return text;
+}
+
 }  // namespace rewardc

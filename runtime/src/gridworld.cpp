@@ -89,4 +89,29 @@ StepResult GridWorld::step(int action) {
   return result;
 }
 
+std::string GridWorld::render() const {
+  if (!started_) {
+    return "grid world: no episode yet (call reset)\n";
+  }
+  // @ the agent, G a goal not yet visited, g a visited one.
+  const std::int32_t size = config_.size;
+  std::string text;
+  for (std::int32_t y = size - 1; y >= 0; --y) {
+    for (std::int32_t x = 0; x < size; ++x) {
+      const std::int32_t goal = goal_at_[static_cast<std::size_t>(y * size + x)];
+      char c = '.';
+      if (position_ == Cell{x, y}) {
+        c = '@';
+      } else if (goal >= 0) {
+        c = visited(goal) ? 'g' : 'G';
+      }
+      text += c;
+    }
+    text += '\n';
+  }
+  text += "step " + std::to_string(steps_) + ", visited " + std::to_string(visited_count_) + "/" +
+          std::to_string(config_.goals) + (over_ ? ", episode over" : "") + "\n";
+  return text;
+}
+
 }  // namespace rewardc

@@ -104,4 +104,37 @@ StepResult KeyDoorWorld::step(int action) {
   return {observation_, reward, terminated, truncated};
 }
 
+std::string KeyDoorWorld::render() const {
+  if (!started_) {
+    return "key_door: no episode yet (call reset)\n";
+  }
+  // @ the agent; key k a lowercase letter until it is picked up, door k the uppercase one
+  // while it is locked and '/' once open. Past 26 keys the letters repeat.
+  const std::int32_t size = config_.size;
+  const auto keys = static_cast<std::size_t>(config_.keys);
+  std::string grid(static_cast<std::size_t>(size * size), '.');
+  auto at = [&](Cell c) -> char& { return grid[static_cast<std::size_t>(c.y * size + c.x)]; };
+  std::string held;
+  for (std::size_t k = 0; k < keys; ++k) {
+    const char letter = static_cast<char>('a' + k % 26);
+    if (observation_[2 + k] == 0) {
+      at(keys_[k]) = letter;
+    } else {
+      held += (held.empty() ? "" : " ") + std::string(1, letter);
+    }
+    at(doors_[k]) = observation_[2 + keys + k] != 0 ? '/' : static_cast<char>('A' + k % 26);
+  }
+  std::string text;
+  for (std::int32_t y = size - 1; y >= 0; --y) {
+    for (std::int32_t x = 0; x < size; ++x) {
+      text += position() == Cell{x, y} ? '@' : at(Cell{x, y});
+    }
+    text += '\n';
+  }
+  text += "step " + std::to_string(steps_) + ", keys held: " + (held.empty() ? "none" : held) +
+          ", doors open " + std::to_string(opened_count_) + "/" + std::to_string(config_.keys) +
+          (over_ ? ", episode over" : "") + "\n";
+  return text;
+}
+
 }  // namespace rewardc

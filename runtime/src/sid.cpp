@@ -246,4 +246,41 @@ void SidWorld::place_obstacle(std::int32_t row, std::int32_t column, SidObstacle
   observe();
 }
 
+std::string SidWorld::render() const {
+  if (!started_) {
+    return "sid: no episode yet (call reset)\n";
+  }
+  // The three rows the car senses, the farthest on top: '.' road, '#' off the road, 'o' a
+  // small obstacle, 'O' a large one, '^' the car in its row (row 0, at the bottom).
+  std::string text;
+  for (std::int32_t row = rows - 1; row >= 0; --row) {
+    for (std::int32_t column = 0; column < config_.world_width; ++column) {
+      char c = is_road(row, column) ? '.' : '#';
+      switch (obstacle(row, column)) {
+        case SidObstacle::small:
+          c = 'o';
+          break;
+        case SidObstacle::large:
+          c = 'O';
+          break;
+        case SidObstacle::none:
+          break;
+      }
+      if (row == 0 && column == car_) {
+        c = '^';
+      }
+      text += c;
+    }
+    text += '\n';
+  }
+  static constexpr std::array<std::string_view, 4> colors = {"none", "green", "yellow", "red"};
+  text += "step " + std::to_string(steps_);
+  if (config_.lights) {
+    text += ", light " + std::string(colors[static_cast<std::size_t>(light_color())]) + " " +
+            std::to_string(light_distance_) + " rows ahead";
+  }
+  text += over_ ? ", episode over\n" : "\n";
+  return text;
+}
+
 }  // namespace rewardc

@@ -128,4 +128,38 @@ StepResult TaxiWorld::step(int action) {
   return {observation_, reward, terminated, truncated};
 }
 
+std::string TaxiWorld::render() const {
+  if (!started_) {
+    return "taxi: no episode yet (call reset)\n";
+  }
+  // Dietterich's map (above), the taxi '@' over whatever its cell shows.
+  static constexpr std::array<char, 4> stand_letters = {'R', 'G', 'Y', 'B'};
+  std::string text = "+---------+\n";
+  for (std::int32_t y = taxi_size - 1; y >= 0; --y) {
+    text += '|';
+    for (std::int32_t x = 0; x < taxi_size; ++x) {
+      const std::int32_t stand = stand_at({x, y});
+      char c = stand >= 0 ? stand_letters[static_cast<std::size_t>(stand)] : ' ';
+      if (position() == Cell{x, y}) {
+        c = '@';
+      }
+      text += c;
+      if (x + 1 < taxi_size) {
+        text += wall_east_of(x, y) ? '|' : ':';
+      }
+    }
+    text += "|\n";
+  }
+  text += "+---------+\n";
+  const std::int32_t pass = observation_[2];
+  text += "step " + std::to_string(steps_) + ", passenger " +
+          (pass == taxi_in_taxi
+               ? std::string("in the taxi")
+               : "at " + std::string(1, stand_letters[static_cast<std::size_t>(pass)])) +
+          ", destination " + stand_letters[static_cast<std::size_t>(observation_[3])] +
+          (observation_[4] != 0 ? ", last action illegal" : "") + (over_ ? ", episode over" : "") +
+          "\n";
+  return text;
+}
+
 }  // namespace rewardc

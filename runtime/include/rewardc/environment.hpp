@@ -73,6 +73,9 @@ class AnyEnvironment {
   const ObservationLayout& layout() const { return impl_->layout(); }
   int action_count() const { return impl_->action_count(); }
   std::span<const std::string_view> action_names() const { return impl_->action_names(); }
+  // The environment's text view (its render(): every built-in world has one), or an empty
+  // string for an environment without one.
+  std::string render() const { return impl_->render(); }
 
  private:
   struct Interface {
@@ -83,6 +86,7 @@ class AnyEnvironment {
     virtual const ObservationLayout& layout() const = 0;
     virtual int action_count() const = 0;
     virtual std::span<const std::string_view> action_names() const = 0;
+    virtual std::string render() const = 0;
   };
 
   template <class E>
@@ -94,6 +98,15 @@ class AnyEnvironment {
     const ObservationLayout& layout() const override { return env.layout(); }
     int action_count() const override { return env.action_count(); }
     std::span<const std::string_view> action_names() const override { return env.action_names(); }
+    std::string render() const override {
+      if constexpr (requires(const E& e) {
+                      { e.render() } -> std::convertible_to<std::string>;
+                    }) {
+        return env.render();
+      } else {
+        return {};
+      }
+    }
     E env;
   };
 

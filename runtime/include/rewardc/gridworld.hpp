@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdint>
 #include <span>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -65,6 +66,10 @@ class GridWorld {
   const ObservationLayout& layout() const { return layout_; }
   int action_count() const { return static_cast<int>(grid_action_names.size()); }
   std::span<const std::string_view> action_names() const { return grid_action_names; }
+
+  // A text view of the world now (before the first reset too), north up, and a line of
+  // status: for render() in Python's "ansi" mode and for debugging. Not a stable format.
+  std::string render() const;
 
   const GridWorldConfig& config() const { return config_; }
   // Goal i's cell this episode; slot `visited[i]` latches when the agent stands on it.

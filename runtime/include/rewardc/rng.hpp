@@ -21,6 +21,9 @@ class SplitMix64 {
     return z ^ (z >> 31);
   }
 
+  // SplitMix64(s.state()) continues s's sequence: for saving a stream with its owner.
+  constexpr std::uint64_t state() const { return state_; }
+
  private:
   std::uint64_t state_;
 };

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 #include <span>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -78,6 +79,10 @@ class SidWorld {
   const ObservationLayout& layout() const { return layout_; }
   int action_count() const { return static_cast<int>(sid_action_names.size()); }
   std::span<const std::string_view> action_names() const { return sid_action_names; }
+
+  // A text view of the world now (before the first reset too), north up, and a line of
+  // status: for render() in Python's "ansi" mode and for debugging. Not a stable format.
+  std::string render() const;
 
   const SidConfig& config() const { return config_; }
   // The car's column, 0 .. world_width-1.

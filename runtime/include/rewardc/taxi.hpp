@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdint>
 #include <span>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -47,6 +48,10 @@ class TaxiWorld {
   const ObservationLayout& layout() const { return layout_; }
   int action_count() const { return static_cast<int>(taxi_action_names.size()); }
   std::span<const std::string_view> action_names() const { return taxi_action_names; }
+
+  // A text view of the world now (before the first reset too), north up, and a line of
+  // status: for render() in Python's "ansi" mode and for debugging. Not a stable format.
+  std::string render() const;
 
   const TaxiConfig& config() const { return config_; }
   Cell position() const { return {observation_[0], observation_[1]}; }
