@@ -33,6 +33,7 @@ set(package_sources
   __init__.py
   _errors.py
   _training.py
+  spaces.py
   )
 
 # NO_EXTRAS: no link-time optimization or stripping, so that the module's arithmetic is the
@@ -44,6 +45,7 @@ pybind11_add_module(rewardc_python MODULE NO_EXTRAS
   src/module.cpp
   src/observation.cpp
   src/spec_argument.cpp
+  src/vector_environment.cpp
 )
 set_target_properties(rewardc_python PROPERTIES
   OUTPUT_NAME _rewardc

@@ -9,6 +9,7 @@ from ._errors import CheckpointError, CheckpointWarning, Diagnostic, SpecError, 
 from ._rewardc import (
     Agent,
     Environment,
+    VectorEnvironment,
     analyze,
     check,
     compile,
@@ -16,6 +17,7 @@ from ._rewardc import (
     evaluate,
 )
 from ._training import GymAdapter, train
+from . import spaces
 
 __all__ = [
     "Agent",
@@ -26,11 +28,13 @@ __all__ = [
     "GymAdapter",
     "SpecError",
     "SpecWarning",
+    "VectorEnvironment",
     "analyze",
     "check",
     "compile",
     "environment_names",
     "evaluate",
+    "spaces",
     "train",
 ]
 

@@ -1,6 +1,7 @@
 // Observations between Python and the runtime: checked once at the boundary, so that nothing
 // out of a slot's domain ever reaches an agent's index arithmetic.
 #include <cstring>
+#include <limits>
 #include <string>
 
 #include <fmt/format.h>
@@ -102,11 +103,60 @@ void read_array(const py::array& a, const ObservationLayout& layout, std::vector
   }
 }
 
+// Python's bools, ints, numpy integer and bool scalars and 0-d integer or bool arrays: what
+// a one-slot spec takes as its observation.
+bool is_integer_scalar(py::handle obs) {
+  if (PyLong_Check(obs.ptr())) {
+    return true;
+  }
+  if (py::isinstance<py::array>(obs)) {
+    const auto a = py::reinterpret_borrow<py::array>(obs);
+    const char kind = a.dtype().kind();
+    return a.ndim() == 0 && (kind == 'i' || kind == 'u' || kind == 'b');
+  }
+  // numpy's scalar types (np.int64(3), np.bool_(True)) are not arrays but numpy.generic.
+  static const py::handle numpy_integer =
+      py::object(py::module_::import("numpy").attr("integer")).release();
+  static const py::handle numpy_bool =
+      py::object(py::module_::import("numpy").attr("bool_")).release();
+  return py::isinstance(obs, numpy_integer) || py::isinstance(obs, numpy_bool);
+}
+
+std::int32_t scalar_value(py::handle obs, const ObservationLayout& layout, const char* what) {
+  // A 0-d array or a numpy scalar becomes a Python int (or bool) first, through numpy's item().
+  const py::object value = PyLong_Check(obs.ptr()) ? py::reinterpret_borrow<py::object>(obs)
+                                                   : py::object(obs.attr("item")());
+  int overflow = 0;
+  const long long v = PyLong_AsLongLongAndOverflow(value.ptr(), &overflow);
+  if (v == -1 && PyErr_Occurred()) {
+    throw py::error_already_set();
+  }
+  if (overflow != 0) {
+    out_of_domain(layout, 0,
+                  overflow > 0 ? std::numeric_limits<long long>::max()
+                               : std::numeric_limits<long long>::min(),
+                  what);
+  }
+  check_value(layout, 0, v, what);
+  return static_cast<std::int32_t>(v);
+}
 }  // namespace
 
 void read_observation(py::handle obs, const ObservationLayout& layout,
                       std::vector<std::int32_t>& out, const char* what) {
   out.resize(layout.size());
+  if (is_integer_scalar(obs)) {
+    // Gymnasium's Discrete observation: for a one-slot spec the slot's value itself.
+    if (layout.size() != 1) {
+      throw py::type_error(fmt::format(
+          "{}: {} is a single integer, which only a spec of one slot takes as its observation; "
+          "this spec has {} slots ({}{}): pass a 1-D array or a sequence of {} ints",
+          what, std::string(py::repr(obs)), layout.size(), layout[0].name,
+          layout.size() > 1 ? ", ..." : "", layout.size()));
+    }
+    out[0] = scalar_value(obs, layout, what);
+    return;
+  }
   if (py::isinstance<py::array>(obs)) {
     read_array(py::reinterpret_borrow<py::array>(obs), layout, out, what);
     return;

@@ -10,6 +10,8 @@ foreach(file
     test_compiler
     test_agent
     test_training
+    test_environment
+    test_vector_environment
     )
   add_test(NAME "python: ${file}"
     COMMAND ${REWARDC_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
