@@ -187,29 +187,53 @@ std::string compile_function(py::handle spec, py::handle defines, std::string na
 
 void bind_compiler(py::module_& m) {
   m.def("check", &check, py::arg("spec"), py::arg("defines") = py::none(),
-        "Parses and checks a spec; returns its task, sensors, slots and actions. Raises "
-        "rewardc.SpecError.");
+        "Parses and checks a spec, as `rewardc check`; returns a dict: 'task' (its name), "
+        "'sensors' (the sensors' names in declaration order), 'slots' (the observation slots' "
+        "names in order, arrays row-major: 'present[0]', ...) and 'actions' (the actions' names "
+        "in order). spec is a path (a str or an os.PathLike) or the spec's text (a str with a "
+        "line break or a ';'); defines, a dict from const names to numbers or lists of "
+        "numbers, overrides its consts as -D does. Raises rewardc.SpecError for a spec that "
+        "does not parse or resolve or a define that names no const, FileNotFoundError or "
+        "OSError for a path that cannot be read, TypeError for an argument of the wrong type.");
   m.def("evaluate", &evaluate, py::arg("spec"), py::arg("observation") = py::none(),
         py::arg("action") = py::none(), py::arg("defines") = py::none(), py::kw_only(),
         py::arg("previous") = py::none(),
-        "The spec's reward on one observation (a dict of sensor values, unset ones at their "
-        "lowest, or a sequence in slot order) and action (a name or an index; default the "
-        "first), as `rewardc eval`. `previous` is the observation before the transition, "
-        "which prev and became read (a dict changes the named sensors of a copy of the "
-        "observation, as `--prev`; a sequence gives it whole); by default the observation "
-        "itself, as on an episode's first step.");
+        "The spec's reward (a float) of one transition, as `rewardc eval`. spec and defines as "
+        "for check(). observation is the transition's new state: a dict of sensor values "
+        "(keys are sensor names or elements such as 'visited[2]'; values bools, ints, member "
+        "names, lists for arrays; the slots not named at their lowest value), a sequence or "
+        "1-D array of the slots in order, or None (every slot at its lowest). action is a name "
+        "or an index (None: the first action). previous is the observation before the "
+        "transition, which prev and became read: a dict changes the named sensors of a copy "
+        "of observation (as --prev does), a sequence gives it whole, None makes it observation "
+        "itself (as on an episode's first step). Raises ValueError for an unknown sensor or "
+        "action or a value outside its domain, TypeError for a value of the wrong type, "
+        "rewardc.SpecError for a bad spec.");
   m.def("analyze", &analyze_function, py::arg("spec"), py::arg("defines") = py::none(),
         py::kw_only(), py::arg("arbiter") = py::none(), py::arg("max_states") = py::none(),
         py::arg("seed") = 0, py::arg("approximate") = false,
         py::arg("fit_weights") = std::vector<std::string>{},
-        "The decomposition report: the document `rewardc analyze --format json` prints, as "
-        "dicts and lists (docs/report.md).");
+        "The decomposition report of a spec: exactly the document `rewardc analyze --format "
+        "json` prints (modules, terms, arbitration, warnings), as dicts and lists. spec and "
+        "defines as for check(). arbiter: 'nearest_neighbor', 'greatest_mass', "
+        "'min_worst_loss', or None for the recommended one; max_states: a power of two that "
+        "bounds a module's states (None: 2**24); seed: of the randomized separability tests "
+        "and the verification, 0 .. 2**64 - 1; approximate: allow approximate decompositions; "
+        "fit_weights: a list of --fit-weight texts such as '2:x=0,y=0' (needs approximate). "
+        "Issues the analysis' warnings as rewardc.SpecWarning. Raises rewardc.SpecError for a "
+        "bad spec or a module larger than max_states, ValueError or TypeError for a bad "
+        "option.");
   m.def("compile", &compile_function, py::arg("spec"), py::arg("defines") = py::none(),
         py::kw_only(), py::arg("namespace") = "", py::arg("arbiter") = py::none(),
         py::arg("learner") = "q", py::arg("max_states") = py::none(), py::arg("seed") = 0,
         py::arg("approximate") = false, py::arg("fit_weights") = std::vector<std::string>{},
         py::arg("relabel") = false,
-        "The generated agent header, as `rewardc compile` writes it (docs/codegen.md).");
+        "The generated C++ agent header for a spec, a str: the bytes `rewardc compile` writes. "
+        "spec, defines, arbiter, max_states, seed, approximate and fit_weights as for "
+        "analyze(); namespace: the header's C++ namespace ('': the task's name); learner: 'q', "
+        "'sarsa', 'global_greedy' or 'mean'; relabel: the header's default_config() relabels, "
+        "as --relabel. Issues the analysis' warnings as rewardc.SpecWarning. Raises "
+        "rewardc.SpecError for a bad spec, ValueError or TypeError for a bad option.");
 }
 
 }  // namespace rewardc::python

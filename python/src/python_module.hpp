@@ -76,7 +76,8 @@ void warn(const char* category, const std::string& message);
 // Copies an observation (a 1-D numpy array of an integer or bool dtype, or a sequence of
 // ints) into `out`, one value per slot of `layout`; raises TypeError for a wrong type or
 // dtype and ValueError for a wrong length or a value outside its slot's domain. `what` names
-// the argument in the message.
+// the argument in the message. For a one-slot layout an int, a numpy integer or bool scalar or
+// a 0-d array is the slot's value (Gymnasium's Discrete); for a longer one a TypeError.
 void read_observation(py::handle obs, const ObservationLayout& layout,
                       std::vector<std::int32_t>& out, const char* what);
 // An observation as a new numpy int32 array.

@@ -188,3 +188,107 @@ TEST_CASE("key_door: the reward and the end are the spec's on every transition")
   CHECK(keys > 0);
   CHECK(finished > 0);
 }
+
+// The text views (render): every built-in world draws the agent where its observation puts
+// it, north up, and AnyEnvironment passes the view through; a world without one draws
+// nothing.
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <rewardc/fruit.hpp>
+#include <rewardc/gridworld.hpp>
+#include <rewardc/sid.hpp>
+
+namespace {
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    lines.push_back(line);
+  }
+  return lines;
+}
+
+// Steps `world` at random and checks after each step that row `top - y` of the view has
+// `agent` at column `left + scale * x`, where (x, y) are the observation's first two slots.
+template <class World>
+void check_agent_drawn(World world, std::int32_t top, std::int32_t left, std::int32_t scale,
+                       char agent) {
+  CHECK(world.render().find("no episode yet") != std::string::npos);
+  Rng rng(3);
+  world.reset(5);
+  for (int step = 0; step < 100; ++step) {
+    const std::vector<std::string> lines = lines_of(world.render());
+    const auto obs = world.observation();
+    const auto row = static_cast<std::size_t>(top - obs[1]);
+    REQUIRE(row < lines.size());
+    CHECK(lines[row][static_cast<std::size_t>(left + scale * obs[0])] == agent);
+    CHECK(lines.back().rfind("step " + std::to_string(step), 0) == 0);
+    CHECK(rewardc::AnyEnvironment(world).render() == world.render());
+    const rewardc::StepResult r = world.step(static_cast<int>(rng.below(4)));
+    if (r.terminated || r.truncated) {
+      CHECK(world.render().find("episode over") != std::string::npos);
+      break;
+    }
+  }
+}
+
+// An environment without a text view.
+struct NoView {
+  std::vector<std::int32_t> obs{0};
+  rewardc::ObservationLayout slots{rewardc::bool_slot("b")};
+  std::span<const std::int32_t> reset(std::uint64_t) { return obs; }
+  rewardc::StepResult step(int) { return {obs, 0, true, false}; }
+  std::span<const std::int32_t> observation() const { return obs; }
+  const rewardc::ObservationLayout& layout() const { return slots; }
+  int action_count() const { return 1; }
+  std::span<const std::string_view> action_names() const { return names; }
+  static constexpr std::array<std::string_view, 1> names = {"go"};
+};
+
+}  // namespace
+
+TEST_CASE("render: each world draws the agent where its observation is") {
+  check_agent_drawn(rewardc::GridWorld(rewardc::GridWorldConfig{6, 3, 1000}), 5, 0, 1, '@');
+  check_agent_drawn(rewardc::FruitWorld(), 9, 0, 1, '@');
+  check_agent_drawn(rewardc::KeyDoorWorld(), 7, 0, 1, '@');
+  // Taxi: a border line on top, and cells two characters apart after the left wall.
+  check_agent_drawn(TaxiWorld(), 5, 1, 2, '@');
+}
+
+TEST_CASE("render: the fruit world shows exactly the fruits not eaten") {
+  rewardc::FruitWorld world;
+  world.reset(9);
+  const std::vector<std::string> lines = lines_of(world.render());
+  REQUIRE(lines.size() == 11);
+  for (std::int32_t i = 0; i < rewardc::FruitWorld::fruit_count; ++i) {
+    const Cell c = rewardc::FruitWorld::fruit_cells[static_cast<std::size_t>(i)];
+    const char drawn = lines[static_cast<std::size_t>(9 - c.y)][static_cast<std::size_t>(c.x)];
+    CHECK(drawn == (world.present(i) && !world.eaten(i) ? 'F' : '.'));
+  }
+  CHECK(lines[10] == "step 0, eaten 0/5");
+}
+
+TEST_CASE("render: SID draws three rows, the car in the nearest") {
+  rewardc::SidWorld world;
+  world.reset(1);
+  const std::vector<std::string> lines = lines_of(world.render());
+  REQUIRE(lines.size() == 4);
+  CHECK(lines[2][static_cast<std::size_t>(world.car_column())] == '^');
+  for (std::int32_t row = 0; row < rewardc::SidWorld::rows; ++row) {
+    for (std::int32_t column = 0; column < world.config().world_width; ++column) {
+      const char c = lines[static_cast<std::size_t>(2 - row)][static_cast<std::size_t>(column)];
+      if (c != '^' && c != 'o' && c != 'O') {
+        CHECK((c == '.') == world.is_road(row, column));
+      }
+    }
+  }
+}
+
+TEST_CASE("render: an environment without a view renders as nothing behind AnyEnvironment") {
+  rewardc::AnyEnvironment env{NoView{}};
+  env.reset(0);
+  CHECK(env.render().empty());
+}
