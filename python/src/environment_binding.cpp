@@ -404,9 +404,12 @@ void bind_environment(py::module_& m) {
             return PythonEnvironment::from_state(py::tuple(items));
           },
           py::arg("memo"), "A deep copy carrying the environment whole, as pickling does.")
-      .def("__repr__", [](const PythonEnvironment& e) {
-        return fmt::format("<rewardc.Environment {} ({})>", e.name(), e.built().description);
-      });
+      .def(
+          "__repr__",
+          [](const PythonEnvironment& e) {
+            return fmt::format("<rewardc.Environment {} ({})>", e.name(), e.built().description);
+          },
+          "A one-line description: the name and configuration.");
   py::dict metadata;
   metadata["render_modes"] = py::list(py::make_tuple("ansi"));
   metadata["render_fps"] = 4;

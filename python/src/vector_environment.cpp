@@ -391,10 +391,13 @@ void bind_vector_environment(py::module_& m) {
             return names;
           },
           "The observation's slots' names in order, a list of str.")
-      .def("__repr__", [](const PythonVectorEnvironment& v) {
-        return fmt::format("<rewardc.VectorEnvironment {} x {} ({})>", v.size(), v.name(),
-                           v.built(0).description);
-      });
+      .def(
+          "__repr__",
+          [](const PythonVectorEnvironment& v) {
+            return fmt::format("<rewardc.VectorEnvironment {} x {} ({})>", v.size(), v.name(),
+                               v.built(0).description);
+          },
+          "A one-line description: the name and configuration.");
   py::dict metadata;
   metadata["render_modes"] = py::list(py::make_tuple("ansi"));
   metadata["render_fps"] = 4;

@@ -245,6 +245,7 @@ def test_copy_after_cpp_code_stepped_it_starts_without_episode():
     assert play(clone, actions) == play(env, actions)
 
 
+@pytest.mark.skipif(spaces.GYMNASIUM, reason="rewardc's own classes; Gymnasium's differ in details")
 def test_spaces_discrete():
     d = spaces.Discrete(5)
     assert d.n == 5 and d.start == 0 and d.shape == () and d.dtype == np.int64
@@ -269,6 +270,7 @@ def test_spaces_discrete():
     assert pickle.loads(pickle.dumps(d)) == d
 
 
+@pytest.mark.skipif(spaces.GYMNASIUM, reason="rewardc's own classes; Gymnasium's differ in details")
 def test_spaces_multidiscrete():
     m = spaces.MultiDiscrete([2, 3, 4])
     assert m.shape == (3,) and m.dtype == np.int64 and m.nvec.tolist() == [2, 3, 4]
@@ -293,6 +295,7 @@ def test_spaces_multidiscrete():
         spaces.MultiDiscrete([2, 0])
 
 
+@pytest.mark.skipif(spaces.GYMNASIUM, reason="rewardc's own classes; Gymnasium's differ in details")
 def test_spaces_box_and_dict():
     b = spaces.Box(0.0, 1.0, shape=(3,), seed=2)
     assert b.shape == (3,) and b.dtype == np.float32
