@@ -390,7 +390,9 @@ void bind_environment(py::module_& m) {
       .def(
           "__copy__",
           [](const PythonEnvironment& e) { return PythonEnvironment::from_state(e.get_state()); },
-          "A copy carrying the environment whole, as pickling does.")
+          "A copy carrying the environment whole (its episode in progress, seed stream and "
+          "configuration), as pickling does; as a shallow copy, it shares the Python objects "
+          "it holds (action_space, observation_space, np_random) with the original.")
       .def(
           "__deepcopy__",
           [](const PythonEnvironment& e, py::handle memo) {

@@ -60,13 +60,10 @@ py::tuple PythonVectorEnvironment::reset(py::handle seed, py::handle options) {
   const std::size_t lanes = size();
   // Every seed is read before any lane changes, so a bad one leaves the vector as it was.
   std::vector<std::optional<std::uint64_t>> given(lanes);
+  // A sequence first: a numpy array of seeds has __index__ too.
   if (seed.is_none()) {
-  } else if (!PyFloat_Check(seed.ptr()) && PyIndex_Check(seed.ptr())) {
-    const std::uint64_t base = reset_seed_argument(seed, "reset(seed)");
-    for (std::size_t k = 0; k < lanes; ++k) {
-      given[k] = base + k;  // modulo 2^64, as Gymnasium's vector environments seed lane k
-    }
-  } else if (py::isinstance<py::list>(seed) || py::isinstance<py::tuple>(seed)) {
+  } else if (PySequence_Check(seed.ptr()) && !py::isinstance<py::str>(seed) &&
+             !py::isinstance<py::bytes>(seed)) {
     const auto seq = py::reinterpret_borrow<py::sequence>(seed);
     if (py::len(seq) != lanes) {
       throw py::value_error(fmt::format("reset(seed): {} seeds for {} lanes; give one per lane",
@@ -78,9 +75,14 @@ py::tuple PythonVectorEnvironment::reset(py::handle seed, py::handle options) {
         given[k] = reset_seed_argument(item, fmt::format("reset(seed)[{}]", k).c_str());
       }
     }
+  } else if (!PyFloat_Check(seed.ptr()) && PyIndex_Check(seed.ptr())) {
+    const std::uint64_t base = reset_seed_argument(seed, "reset(seed)");
+    for (std::size_t k = 0; k < lanes; ++k) {
+      given[k] = base + k;  // modulo 2^64, as Gymnasium's vector environments seed lane k
+    }
   } else {
     throw py::type_error(
-        fmt::format("reset(seed): expected None, an int or a list of {} ints or Nones, not {}",
+        fmt::format("reset(seed): expected None, an int or a sequence of {} ints or Nones, not {}",
                     lanes, python_type_name(seed)));
   }
   const auto slots = static_cast<py::ssize_t>(layout().size());

@@ -91,11 +91,12 @@ def test_seeds():
     a, _ = vec.reset(seed=12)
     b, _ = rewardc.VectorEnvironment("fruit", FRUIT, num_envs=3).reset(seed=12)
     assert a.tolist() == b.tolist() and len({tuple(row) for row in a.tolist()}) == 3
+    assert vec.reset(seed=np.array([12, 13, 14]))[0].tolist() == a.tolist()
     with pytest.raises(ValueError, match="2 seeds for 3 lanes"):
         vec.reset(seed=[1, 2])
     with pytest.raises(TypeError, match=r"reset\(seed\)\[1\]: expected an int or None, not float"):
         vec.reset(seed=[1, 2.0, 3])
-    with pytest.raises(TypeError, match="reset\\(seed\\): expected None, an int or a list"):
+    with pytest.raises(TypeError, match="reset\\(seed\\): expected None, an int or a sequence"):
         vec.reset(seed="1")
     with pytest.raises(ValueError, match="unknown option 'x'"):
         vec.reset(options={"x": 0})
