@@ -40,6 +40,23 @@ T element(const py::array& a, std::size_t k) {
   return value;
 }
 
+// A new C-contiguous array straight from numpy's C API, and its data: pybind11's array_t
+// constructor builds shape and strides in heap vectors and checks flags, a fifth of a vector
+// step's fixed cost, four times per step.
+template <class T>
+std::pair<py::object, T*> new_array(int type, std::initializer_list<Py_intptr_t> dims) {
+  const auto& api = py::detail::npy_api::get();
+  // The descriptor's reference is stolen by PyArray_NewFromDescr, even when it fails.
+  PyObject* array = api.PyArray_NewFromDescr_(api.PyArray_Type_, api.PyArray_DescrFromType_(type),
+                                              static_cast<int>(dims.size()), dims.begin(), nullptr,
+                                              nullptr, 0, nullptr);
+  if (array == nullptr) {
+    throw py::error_already_set();
+  }
+  return {py::reinterpret_steal<py::object>(array),
+          static_cast<T*>(static_cast<void*>(py::detail::array_proxy(array)->data))};
+}
+
 }  // namespace
 
 PythonVectorEnvironment::PythonVectorEnvironment(const std::string& name, py::handle spec,
@@ -194,14 +211,12 @@ py::tuple PythonVectorEnvironment::step(py::handle actions) {
   const std::size_t lanes = size();
   const auto slots = static_cast<std::size_t>(layout().size());
   const auto k_lanes = static_cast<py::ssize_t>(lanes);
-  py::array_t<std::int32_t> observations({k_lanes, static_cast<py::ssize_t>(slots)});
-  py::array_t<double> rewards(k_lanes);
-  py::array_t<bool> terminated(k_lanes);
-  py::array_t<bool> truncated(k_lanes);
-  std::int32_t* obs = observations.mutable_data();
-  double* reward = rewards.mutable_data();
-  bool* term = terminated.mutable_data();
-  bool* trunc = truncated.mutable_data();
+  using api = py::detail::npy_api;
+  auto [observations, obs] = new_array<std::int32_t>(
+      api::NPY_INT32_, {static_cast<Py_intptr_t>(lanes), static_cast<Py_intptr_t>(slots)});
+  auto [rewards, reward] = new_array<double>(api::NPY_DOUBLE_, {k_lanes});
+  auto [terminated, term] = new_array<bool>(api::NPY_BOOL_, {k_lanes});
+  auto [truncated, trunc] = new_array<bool>(api::NPY_BOOL_, {k_lanes});
   std::vector<std::pair<std::size_t, py::object>> finals;
   for (std::size_t k = 0; k < lanes; ++k) {
     AnyEnvironment& env = lanes_[k].env;
