@@ -207,9 +207,20 @@ void read_observation(py::handle obs, const ObservationLayout& layout,
 }
 
 py::object observation_array(std::span<const std::int32_t> observation) {
-  py::array_t<std::int32_t> a(static_cast<py::ssize_t>(observation.size()));
-  std::memcpy(a.mutable_data(), observation.data(), observation.size() * sizeof(std::int32_t));
-  return a;
+  // Straight from numpy's C API: pybind11's array_t constructor builds shape and strides in
+  // heap vectors, a measurable part of a step from Python (570 -> 500 ns a fruit step).
+  const auto& api = py::detail::npy_api::get();
+  const auto size = static_cast<Py_intptr_t>(observation.size());
+  // The descriptor's reference is stolen by PyArray_NewFromDescr, even when it fails.
+  PyObject* array =
+      api.PyArray_NewFromDescr_(api.PyArray_Type_, api.PyArray_DescrFromType_(api.NPY_INT32_), 1,
+                                &size, nullptr, nullptr, 0, nullptr);
+  if (array == nullptr) {
+    throw py::error_already_set();
+  }
+  std::memcpy(py::detail::array_proxy(array)->data, observation.data(),
+              observation.size() * sizeof(std::int32_t));
+  return py::reinterpret_steal<py::object>(array);
 }
 
 }  // namespace rewardc::python
