@@ -3,7 +3,6 @@ unwrapped, close), pickling and copying with the episode in progress, rewardc.sp
 scalar observations for one-slot specs."""
 
 import copy
-import os
 import pickle
 
 import numpy as np
@@ -249,7 +248,8 @@ def test_copy_after_cpp_code_stepped_it_starts_without_episode():
 def test_spaces_discrete():
     d = spaces.Discrete(5)
     assert d.n == 5 and d.start == 0 and d.shape == () and d.dtype == np.int64
-    assert repr(d) == "Discrete(5)" and repr(spaces.Discrete(3, start=-1)) == "Discrete(3, start=-1)"
+    assert repr(d) == "Discrete(5)"
+    assert repr(spaces.Discrete(3, start=-1)) == "Discrete(3, start=-1)"
     assert d.contains(0) and d.contains(np.int32(4)) and 4 in d and d.contains(np.array(2))
     assert not d.contains(5) and not d.contains(-1) and not d.contains(1.0)
     assert not d.contains("1") and not d.contains(np.array([1]))
