@@ -14,6 +14,11 @@
 
 namespace rewardc::python {
 
+namespace {
+// 4 MB of actions; the built-in environments' own caps are 1000 steps at most.
+constexpr std::size_t max_replayed_steps = std::size_t{1} << 20;
+}  // namespace
+
 std::vector<driver::run_detail::BuiltEnvironment> build_environments(
     const std::string& name, py::handle spec, py::handle defines, std::int64_t step_cap,
     std::size_t count, EnvironmentRecipe* recipe) {
@@ -184,7 +189,16 @@ py::tuple PythonEnvironment::step(py::handle action) {
   const std::int32_t a =
       action_argument(action, built_.env.action_count(), built_.env.action_names());
   const StepResult r = built_.env.step(a);
-  actions_.push_back(a);
+  if (replayable_) {
+    // An episode longer than any step cap in use would make the record (and a copy's replay)
+    // grow without bound: past this many steps a copy starts without the episode instead.
+    if (actions_.size() < max_replayed_steps) {
+      actions_.push_back(a);
+    } else {
+      replayable_ = false;
+      actions_ = {};
+    }
+  }
   return py::make_tuple(observation_array(r.observation), r.reward, r.terminated, r.truncated,
                         py::dict());
 }
@@ -295,7 +309,8 @@ void bind_environment(py::module_& m) {
       "and the episode in progress, rebuilt by replaying the episode's seed and actions, so "
       "that the copy's next steps are the original's bit for bit. An episode that C++ code "
       "stepped behind Python's back (Agent.evaluate and train's C++ path step the environment "
-      "themselves) is not carried: such a copy has no episode in progress until reset.");
+      "themselves) is not carried, nor one longer than 2**20 steps: such a copy has no "
+      "episode in progress until reset.");
   cls.def(py::init<const std::string&, py::handle, py::handle, std::int64_t, py::handle>(),
           py::arg("name"), py::arg("spec") = py::none(), py::arg("defines") = py::none(),
           py::kw_only(), py::arg("step_cap") = 0, py::arg("render_mode") = "ansi",

@@ -361,3 +361,17 @@ def test_multi_slot_spec_refuses_a_scalar_clearly():
         agent.act(5)
     with pytest.raises(TypeError, match="22 slots"):
         agent.greedy(np.int64(5))
+
+
+def test_copy_of_a_very_long_episode_starts_without_it():
+    env = rewardc.Environment("fruit", EXAMPLES / "fruit.rwd", step_cap=1 << 21)
+    env.reset(seed=1)
+    step = env.step
+    for _ in range(1 << 20):
+        step(0)  # up: one column holds at most two fruits, so the episode never ends
+    assert copy.deepcopy(env).render() == env.render()  # 2**20 steps: still carried
+    step(0)
+    clone = copy.deepcopy(env)
+    with pytest.raises(RuntimeError, match="before reset"):
+        clone.step(0)
+    assert clone.reset()[0].tolist() == env.reset()[0].tolist()
