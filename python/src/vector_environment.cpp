@@ -64,6 +64,7 @@ PythonVectorEnvironment::PythonVectorEnvironment(const std::string& name, py::ha
                                                  std::int64_t step_cap, py::handle render_mode)
     : lanes_(build_environments(name, spec, defines, step_cap, lane_count(num_envs), &recipe_)),
       actions_(lanes_.size()),
+      records_(lanes_.size()),
       render_mode_(render_mode_argument(render_mode)) {
   // Lane k's stream starts as an Environment's does after reset(seed=k): lanes differ from
   // the first reset() on, and the vector is reproducible without a seed.
@@ -114,6 +115,7 @@ py::tuple PythonVectorEnvironment::reset(py::handle seed, py::handle options) {
       s = seeds_[k].next();
     }
     const std::span<const std::int32_t> first = lanes_[k].env.reset(s);
+    records_[k].begin(s);
     std::memcpy(out + k * static_cast<std::size_t>(slots), first.data(),
                 first.size() * sizeof(std::int32_t));
   }
@@ -229,7 +231,11 @@ py::tuple PythonVectorEnvironment::step(py::handle actions) {
       // Gymnasium 0.29's autoreset: the ended episode's last observation goes to info, the
       // row gets the next episode's first, in this same step.
       finals.emplace_back(k, observation_array(r.observation));
-      row = env.reset(seeds_[k].next());
+      const std::uint64_t s = seeds_[k].next();
+      row = env.reset(s);
+      records_[k].begin(s);
+    } else {
+      records_[k].add(actions_[k]);
     }
     std::memcpy(obs + k * slots, row.data(), slots * sizeof(std::int32_t));
   }
@@ -306,6 +312,67 @@ py::object PythonVectorEnvironment::observation_space() {
   return observation_space_;
 }
 
+namespace {
+constexpr std::int64_t vector_state_version = 1;
+}  // namespace
+
+py::tuple PythonVectorEnvironment::get_state() const {
+  py::list streams;
+  py::list episodes;
+  bool replayable = started_;
+  for (std::size_t k = 0; k < size(); ++k) {
+    streams.append(seeds_[k].state());
+    replayable = replayable && records_[k].replayable;
+  }
+  if (replayable) {
+    for (const LaneRecord& record : records_) {
+      episodes.append(py::make_tuple(record.episode_seed,
+                                     py::bytes(reinterpret_cast<const char*>(record.actions.data()),
+                                               record.actions.size() * sizeof(std::int32_t))));
+    }
+  }
+  return py::make_tuple(vector_state_version, recipe_.name, recipe_.spec_text, recipe_.defines,
+                        recipe_.step_cap, render_mode_, size(), streams, replayable, episodes,
+                        py::make_tuple(single_action_space_, single_observation_space_,
+                                       action_space_, observation_space_));
+}
+
+PythonVectorEnvironment PythonVectorEnvironment::from_state(const py::tuple& state) {
+  if (state.size() != 11 || state[0].cast<std::int64_t>() != vector_state_version) {
+    throw py::value_error("rewardc.VectorEnvironment: pickled by another version of rewardc");
+  }
+  PythonVectorEnvironment v(state[1].cast<std::string>(), state[2], state[3],
+                            state[6].cast<std::int64_t>(), state[4].cast<std::int64_t>(), state[5]);
+  const auto streams = state[7].cast<py::list>();
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    v.seeds_[k] = SplitMix64(streams[k].cast<std::uint64_t>());
+  }
+  v.started_ = state[8].cast<bool>();
+  if (v.started_) {
+    const auto episodes = state[9].cast<py::list>();
+    for (std::size_t k = 0; k < v.size(); ++k) {
+      const auto episode = episodes[k].cast<py::tuple>();
+      LaneRecord& record = v.records_[k];
+      record.begin(episode[0].cast<std::uint64_t>());
+      const std::string bytes = episode[1].cast<std::string>();
+      record.actions.resize(bytes.size() / sizeof(std::int32_t));
+      std::memcpy(record.actions.data(), bytes.data(),
+                  record.actions.size() * sizeof(std::int32_t));
+      // The lane's episode again from its seed and actions, as Environment's unpickling.
+      v.lanes_[k].env.reset(record.episode_seed);
+      for (const std::int32_t a : record.actions) {
+        v.lanes_[k].env.step(a);
+      }
+    }
+  }
+  const auto spaces = state[10].cast<py::tuple>();
+  v.single_action_space_ = spaces[0];
+  v.single_observation_space_ = spaces[1];
+  v.action_space_ = spaces[2];
+  v.observation_space_ = spaces[3];
+  return v;
+}
+
 void bind_vector_environment(py::module_& m) {
   py::class_<PythonVectorEnvironment> cls(
       m, "VectorEnvironment",
@@ -323,7 +390,12 @@ void bind_vector_environment(py::module_& m) {
       "plays seed s + k in lane k (modulo 2**64) and restarts its stream there, so lane k's "
       "episodes, autoresets included, are those of an Environment reset with seed=s + k and "
       "then with reset() at each episode's end. A new vector's lane k starts with the stream "
-      "of seed k. Not picklable.");
+      "of seed k.\n\n"
+      "Pickling and copy.copy/copy.deepcopy carry the vector whole, as for "
+      "rewardc.Environment: every lane's seed stream and episode in progress (replayed from "
+      "its seed and actions), so that the copy's next steps are the original's bit for bit; "
+      "after C++ code stepped the lanes (Agent's vector training), or with an episode longer "
+      "than 2**20 steps, the copy needs reset() first.");
   cls.def(py::init<const std::string&, py::handle, py::handle, std::int64_t, std::int64_t,
                    py::handle>(),
           py::arg("name"), py::arg("spec") = py::none(), py::arg("defines") = py::none(),
@@ -408,6 +480,26 @@ void bind_vector_environment(py::module_& m) {
             return names;
           },
           "The observation's slots' names in order, a list of str.")
+      .def(py::pickle(
+          [](const PythonVectorEnvironment& v) { return v.get_state(); },
+          [](const py::tuple& state) { return PythonVectorEnvironment::from_state(state); }))
+      .def(
+          "__copy__",
+          [](const PythonVectorEnvironment& v) {
+            return PythonVectorEnvironment::from_state(v.get_state());
+          },
+          "A copy carrying every lane whole, as pickling does; as a shallow copy, it shares "
+          "the spaces with the original.")
+      .def(
+          "__deepcopy__",
+          [](const PythonVectorEnvironment& v, py::handle memo) {
+            py::list items(v.get_state());
+            py::object deepcopy = py::module_::import("copy").attr("deepcopy");
+            items[3] = deepcopy(items[3], memo);
+            items[10] = deepcopy(items[10], memo);
+            return PythonVectorEnvironment::from_state(py::tuple(items));
+          },
+          py::arg("memo"), "A deep copy carrying every lane whole, as pickling does.")
       .def(
           "__repr__",
           [](const PythonVectorEnvironment& v) {

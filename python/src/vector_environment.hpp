@@ -15,6 +15,12 @@ class PythonVectorEnvironment {
  public:
   PythonVectorEnvironment(const std::string& name, py::handle spec, py::handle defines,
                           std::int64_t num_envs, std::int64_t step_cap, py::handle render_mode);
+  // Moved, never copied (the lanes are not copyable); said outright because a vector's copy
+  // constructor claims to exist whatever its elements, and pybind11 asks.
+  PythonVectorEnvironment(PythonVectorEnvironment&&) = default;
+  PythonVectorEnvironment& operator=(PythonVectorEnvironment&&) = default;
+  PythonVectorEnvironment(const PythonVectorEnvironment&) = delete;
+  PythonVectorEnvironment& operator=(const PythonVectorEnvironment&) = delete;
 
   // The C++ accessor for loops that step the lanes themselves: K = size() environments,
   // all of the same configuration (layout, actions). Stepping them leaves the Python-level
@@ -45,13 +51,43 @@ class PythonVectorEnvironment {
   py::object action_space();
   py::object observation_space();
 
+  py::tuple get_state() const;
+  static PythonVectorEnvironment from_state(const py::tuple& state);
+
  private:
+  // A lane's episode as its seed and its actions since, for copies (as PythonEnvironment's).
+  struct LaneRecord {
+    std::uint64_t episode_seed = 0;
+    std::vector<std::int32_t> actions;
+    bool replayable = true;
+
+    void begin(std::uint64_t seed) {
+      episode_seed = seed;
+      actions.clear();
+      replayable = true;
+    }
+    void add(std::int32_t action) {
+      if (!replayable) {
+        return;
+      }
+      // As PythonEnvironment: a record of at most 2^20 steps, the copy starting without the
+      // episode past it.
+      if (actions.size() < (std::size_t{1} << 20)) {
+        actions.push_back(action);
+      } else {
+        replayable = false;
+        actions = {};
+      }
+    }
+  };
+
   void read_actions(py::handle actions);
 
   EnvironmentRecipe recipe_;
   std::vector<driver::run_detail::BuiltEnvironment> lanes_;
   std::vector<SplitMix64> seeds_;      // lane k's stream of episode seeds
   std::vector<std::int32_t> actions_;  // the batch being stepped, checked
+  std::vector<LaneRecord> records_;
   bool started_ = false;
   py::object render_mode_ = py::none();
   py::object single_action_space_ = py::none();

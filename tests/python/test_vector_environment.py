@@ -164,3 +164,33 @@ def test_bad_input_names_the_lane_and_changes_nothing():
     # A strided view is read element by element.
     strided = np.array([3, 9, 0, 9, 2, 9], dtype=np.int32)[::2]
     assert vec.step(strided)[0].tolist() == twin.step([3, 0, 2])[0].tolist()
+
+
+@pytest.mark.parametrize("how", ["pickle", "copy", "deepcopy"])
+def test_copies_continue_bit_for_bit(how):
+    import copy
+    import pickle
+
+    vec = rewardc.VectorEnvironment("taxi", EXAMPLES / "taxi.rwd", num_envs=3, step_cap=12)
+    rng = np.random.default_rng(2)
+    fresh = {"pickle": lambda v: pickle.loads(pickle.dumps(v)), "copy": copy.copy,
+             "deepcopy": copy.deepcopy}[how]
+    unstarted = fresh(vec)
+    with pytest.raises(RuntimeError, match="before reset"):
+        unstarted.step([0, 0, 0])
+    vec.reset(seed=40)
+    for _ in range(17):  # past one autoreset in every lane
+        vec.step(rng.integers(6, size=3))
+    clone = fresh(vec)
+    assert clone.num_envs == 3 and clone.render() == vec.render()
+    for _ in range(40):
+        actions = rng.integers(6, size=3)
+        got, want = clone.step(actions), vec.step(actions)
+        for g, w in zip(got[:4], want[:4]):
+            assert g.tolist() == w.tolist()
+        assert got[4].keys() == want[4].keys()
+        if want[4]:
+            assert got[4]["_final_observation"].tolist() == want[4]["_final_observation"].tolist()
+            assert [None if o is None else o.tolist() for o in got[4]["final_observation"]] == \
+                [None if o is None else o.tolist() for o in want[4]["final_observation"]]
+    assert clone.reset()[0].tolist() == vec.reset()[0].tolist()
