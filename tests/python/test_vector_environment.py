@@ -1,6 +1,9 @@
 """rewardc.VectorEnvironment: K lanes in lockstep equal K Environments stepped by hand, bit for
 bit (autoreset and final_observation included); its seeds, spaces, render, and bad input."""
 
+import copy
+import pickle
+
 import numpy as np
 import pytest
 
@@ -168,9 +171,6 @@ def test_bad_input_names_the_lane_and_changes_nothing():
 
 @pytest.mark.parametrize("how", ["pickle", "copy", "deepcopy"])
 def test_copies_continue_bit_for_bit(how):
-    import copy
-    import pickle
-
     vec = rewardc.VectorEnvironment("taxi", EXAMPLES / "taxi.rwd", num_envs=3, step_cap=12)
     rng = np.random.default_rng(2)
     fresh = {"pickle": lambda v: pickle.loads(pickle.dumps(v)), "copy": copy.copy,
