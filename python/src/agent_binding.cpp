@@ -26,12 +26,8 @@
 #include "driver/run_training.hpp"
 #include "python_environment.hpp"
 #include "rewardc/checkpoint.hpp"
-// H2's VectorEnvironment (py-contract.md): _train_vector is bound where it exists.
-#if __has_include("vector_environment.hpp")
-#include "vector_environment.hpp"
-#define REWARDC_PYTHON_VECTOR_ENVIRONMENT 1
-#endif
 #include "rewardc/environments.hpp"
+#include "vector_environment.hpp"
 
 namespace rewardc::python {
 
@@ -1288,7 +1284,6 @@ void bind_agent(py::module_& m) {
            "all, a round of one step per lane at a time, each lane's episodes reset with "
            "_lane_seed; returns the dict _train_builtin returns, episodes in the order they "
            "finish.")
-#ifdef REWARDC_PYTHON_VECTOR_ENVIRONMENT
       .def(
           "_train_vector",
           [](PythonAgent& a, PythonVectorEnvironment& venv, std::int64_t steps, py::handle seed,
@@ -1305,7 +1300,6 @@ void bind_agent(py::module_& m) {
           "environments, the GIL released: `steps` transitions in all, as _train_lanes takes "
           "them; returns the dict _train_builtin returns. The environments are left where the "
           "training left them: reset the VectorEnvironment before stepping it yourself.")
-#endif
       .def(py::pickle([](PythonAgent& a) { return a.state(); },
                       [](const py::tuple& state) { return PythonAgent::from_state(state); }),
            "Pickling's rebuild from __getstate__'s state: the spec built from its text with the "

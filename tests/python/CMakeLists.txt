@@ -17,6 +17,8 @@ foreach(file
     test_batch
     test_threads
     test_pickle_agent
+    test_environment
+    test_vector_environment
     )
   add_test(NAME "python: ${file}"
     COMMAND ${REWARDC_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
