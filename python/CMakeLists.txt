@@ -43,6 +43,7 @@ pybind11_add_module(rewardc_python MODULE NO_EXTRAS
   src/environment_binding.cpp
   src/module.cpp
   src/observation.cpp
+  src/signatures.cpp
   src/spec_argument.cpp
 )
 set_target_properties(rewardc_python PROPERTIES
