@@ -33,6 +33,12 @@ set(package_sources
   __init__.py
   _errors.py
   _training.py
+  __init__.pyi
+  _errors.pyi
+  _rewardc.pyi
+  _training.pyi
+  spaces.pyi
+  py.typed
   )
 
 # NO_EXTRAS: no link-time optimization or stripping, so that the module's arithmetic is the
