@@ -4,12 +4,16 @@ set(python_test_environment
   "PYTHONPATH=${CMAKE_BINARY_DIR}/python"
   "PYTHONDONTWRITEBYTECODE=1"
   "REWARDC_BINARY=$<TARGET_FILE:rewardc>"
-  "REWARDC_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  "REWARDC_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+  "REWARDC_BUILD_DIR=${CMAKE_BINARY_DIR}")
 # One file per line, so that parallel branches adding files merge cleanly.
 foreach(file
     test_compiler
     test_agent
     test_training
+    test_package
+    test_signatures
+    test_typing
     )
   add_test(NAME "python: ${file}"
     COMMAND ${REWARDC_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
@@ -22,3 +26,16 @@ add_test(NAME "python: example fruit_collection smoke"
           --steps 2000)
 set_tests_properties("python: example fruit_collection smoke" PROPERTIES
   ENVIRONMENT "${python_test_environment}" TIMEOUT ${REWARDC_TEST_TIMEOUT} LABELS python)
+
+# The from-scratch `pip install .` (test_package.py's from_scratch test): it compiles the module
+# and the libraries it links again, several minutes on two cores, so it is not in the default
+# run. -DREWARDC_SLOW_TESTS=ON, then `ctest -L slow`.
+option(REWARDC_SLOW_TESTS "Register the slow tests (label slow), such as a from-scratch pip install" OFF)
+if(REWARDC_SLOW_TESTS)
+  add_test(NAME "python: test_package from scratch"
+    COMMAND ${REWARDC_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
+            ${CMAKE_CURRENT_SOURCE_DIR}/test_package.py -k from_scratch)
+  set_tests_properties("python: test_package from scratch" PROPERTIES
+    ENVIRONMENT "${python_test_environment};REWARDC_SLOW_TESTS=1" TIMEOUT 3600
+    LABELS "python;slow")
+endif()

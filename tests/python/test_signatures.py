@@ -1,0 +1,164 @@
+"""Signatures and docstrings of the module (python/src/signatures.cpp): inspect.signature works on
+every public callable, with the names and defaults the bindings declare, and every public
+class, function, method, overload and property has a docstring of its own."""
+
+import ast
+import inspect
+import re
+import types
+
+import pytest
+
+import rewardc
+from conftest import EXAMPLES
+
+
+def our_modules():
+    modules = [rewardc]
+    spaces = getattr(rewardc, "spaces", None)
+    if isinstance(spaces, types.ModuleType):
+        modules.append(spaces)
+    return modules
+
+
+def ours(obj):
+    return (getattr(obj, "__module__", None) or "").startswith("rewardc")
+
+
+def public_objects():
+    """(qualified name, object) for each public function and class of the package, each public
+    method (with __init__) and property of those classes: what a user reaches by name."""
+    seen = set()
+    for module in our_modules():
+        for name in sorted(dir(module)):
+            obj = getattr(module, name)
+            if name.startswith("_") or not ours(obj) or id(obj) in seen:
+                continue
+            seen.add(id(obj))
+            where = f"{module.__name__}.{name}"
+            yield where, obj
+            if isinstance(obj, type):
+                for member_name, member in sorted(vars(obj).items()):
+                    if member_name.startswith("_") and member_name != "__init__":
+                        continue
+                    if member_name == "__init__" and not callable(member):
+                        continue
+                    yield f"{where}.{member_name}", member
+
+
+def callables():
+    for where, obj in public_objects():
+        if isinstance(obj, property):
+            continue
+        if isinstance(obj, type) and issubclass(obj, BaseException):
+            continue  # raised, not called: their signature is BaseException's
+        if isinstance(obj, (staticmethod, classmethod)):
+            obj = obj.__func__
+        if callable(obj):
+            yield where, obj
+
+
+def test_the_walk_finds_the_bindings():
+    names = {where for where, _ in callables()}
+    for expected in ("rewardc.Agent", "rewardc.Agent.__init__", "rewardc.Agent.act",
+                     "rewardc.Agent.observe", "rewardc.Environment.reset", "rewardc.check",
+                     "rewardc.train", "rewardc.GymAdapter.step"):
+        assert expected in names
+
+
+@pytest.mark.parametrize("where,obj", list(callables()), ids=lambda v: v if isinstance(v, str) else "")
+def test_every_public_callable_has_a_signature(where, obj):
+    signature = inspect.signature(obj)
+    if isinstance(obj, type):
+        assert "self" not in signature.parameters, f"{where}: {signature}"
+
+
+def parameters(obj):
+    return [(p.name, p.kind.name, p.default) for p in inspect.signature(obj).parameters.values()]
+
+
+E = inspect.Parameter.empty
+
+
+def test_agent_constructor():
+    params = parameters(rewardc.Agent)
+    assert params[:4] == [("spec", "POSITIONAL_OR_KEYWORD", E),
+                          ("defines", "POSITIONAL_OR_KEYWORD", None),
+                          ("arbiter", "KEYWORD_ONLY", None),
+                          ("learner", "KEYWORD_ONLY", "q")]
+    named = {name: (kind, default) for name, kind, default in params}
+    assert named["alpha"] == ("KEYWORD_ONLY", 0.1)
+    assert named["fit_weights"] == ("KEYWORD_ONLY", [])
+    assert named["relabel"] == ("KEYWORD_ONLY", False)
+    # The same as __init__'s, with self first and positional only.
+    init = parameters(rewardc.Agent.__init__)
+    assert init[0] == ("self", "POSITIONAL_ONLY", E) and init[1:] == params
+
+
+def test_functions_and_methods():
+    assert str(inspect.signature(rewardc.check)) == "(spec, defines=None)"
+    assert rewardc.check.__text_signature__ == "(spec, defines=None)"
+    assert str(inspect.signature(rewardc.evaluate)) == (
+        "(spec, observation=None, action=None, defines=None, *, previous=None)")
+    assert parameters(rewardc.compile)[2] == ("namespace", "KEYWORD_ONLY", "")
+    assert str(inspect.signature(rewardc.Environment)) == (
+        "(name, spec=None, defines=None, *, step_cap=0)")
+    agent = rewardc.Agent(EXAMPLES / "fruit.rwd")
+    # Bound, a method loses self and keeps the rest.
+    assert str(inspect.signature(agent.begin_episode)) == "(obs)"
+    assert str(inspect.signature(rewardc.Agent.begin_episode)) == "(self, /, obs)"
+    env = rewardc.Environment("fruit", EXAMPLES / "fruit.rwd")
+    reset = inspect.signature(env.reset)
+    assert [p.kind.name for p in reset.parameters.values()] == ["KEYWORD_ONLY"] * len(
+        reset.parameters)
+    assert reset.parameters["seed"].default is None
+    # The names are the ones the bindings take by keyword.
+    assert rewardc.check(spec=EXAMPLES / "fruit.rwd", defines=None)["task"] == "fruit"
+
+
+def test_the_docstring_follows_the_signature():
+    doc = rewardc.check.__doc__
+    assert doc and not doc.startswith("check("), doc
+    assert "spec: handle" not in doc and "-> dict" not in doc
+
+
+def overload_entries(doc):
+    """[(signature line, its text)] of an overloaded function's docstring."""
+    entries = []
+    for block in re.split(r"\n(?=\d+\. )", doc.split("Overloaded function.", 1)[1].strip()):
+        head, _, text = block.partition("\n")
+        entries.append((head, text.strip()))
+    return entries
+
+
+def test_overloads_are_listed_with_their_own_signatures():
+    observe = rewardc.Agent.observe
+    assert str(inspect.signature(observe)) == "(self, /, *args, **kwargs)"
+    entries = overload_entries(observe.__doc__)
+    assert len(entries) >= 2
+    heads = [head for head, _ in entries]
+    assert "1. observe(next_obs, terminated=False, truncated=False)" in heads[0]
+    assert any(h.endswith(". observe(obs, action, next_obs, terminated, truncated=False)")
+               for h in heads)
+
+
+def documented(where, obj):
+    if isinstance(obj, (staticmethod, classmethod)):
+        obj = obj.__func__
+    if where.endswith(".__init__") and isinstance(obj, types.FunctionType):
+        # A Python class's constructor: its class's docstring documents it (help() shows the
+        # two together). A binding's __init__ needs its own, which says what each argument is.
+        return obj.__doc__ or getattr(rewardc, where.split(".")[-2]).__doc__
+    return obj.__doc__
+
+
+@pytest.mark.parametrize("where,obj", list(public_objects()), ids=lambda v: v if isinstance(v, str) else "")
+def test_every_public_object_has_a_docstring(where, obj):
+    doc = documented(where, obj)
+    assert doc and doc.strip(), f"{where} has no docstring"
+    if "Overloaded function." in doc:
+        for head, text in overload_entries(doc):
+            # Each overload's line is a signature that Python reads, and has its own text.
+            signature = head.split(". ", 1)[1]
+            ast.parse(f"def f{signature[signature.index('('):]}: pass")
+            assert text, f"{where}: the overload {head!r} has no docstring"
