@@ -126,6 +126,17 @@ class CMakeBuild(build_ext):
         ], "configuring the build (cmake)")
 
 
+# With --no-build-isolation pip builds with the environment's own setuptools and wheel; a plain
+# virtual environment has no wheel (nor numpy), and setuptools would only say "invalid command
+# 'bdist_wheel'".
+try:
+    import wheel  # noqa: F401
+except ImportError:
+    sys.exit(f"rewardc: {sys.executable} has no 'wheel' package, which building with "
+             "--no-build-isolation needs: make the virtual environment with "
+             "--system-site-packages (Debian's python3-wheel and python3-numpy), or install "
+             "wheel and numpy into it (README, docs/python.md)")
+
 os.makedirs(ROOT / BUILD_BASE, exist_ok=True)
 setup(
     ext_modules=[CMakeExtension("rewardc._rewardc")],

@@ -7,6 +7,7 @@ packages=(
   libboost-dev libeigen3-dev libfmt-dev catch2 libcli11-dev
   nlohmann-json3-dev libbenchmark-dev gnuplot-nox
   pybind11-dev python3-dev python3-numpy python3-pytest
+  mypy python3-venv python3-pip python3-setuptools python3-wheel
 )
 
 missing=()

@@ -64,12 +64,14 @@ def untracked(tree):
     return {line[3:] for line in result.stdout.splitlines() if line.startswith("??")}
 
 
-def install_and_check(tmp_path, source, **extra):
+def install_and_check(tmp_path, source, before_install=None, **extra):
     venv = tmp_path / "venv"
     # The README's command, the interpreter named as there (a python3 first on PATH may be
     # another one, without Debian's numpy).
     subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)],
                    check=True, env=plain_environment())
+    if before_install is not None:
+        before_install(venv)
     pip = subprocess.run(
         [str(venv / "bin" / "pip"), "install", "--no-build-isolation", "--no-index",
          "--no-cache-dir", "--disable-pip-version-check", "--verbose", "."],
@@ -88,7 +90,23 @@ def install_and_check(tmp_path, source, **extra):
 @pytest.mark.skipif(BUILD_DIR is None, reason="ctest passes the build tree as REWARDC_BUILD_DIR")
 def test_pip_install_reusing_the_build_tree(tmp_path):
     before = untracked(SOURCE_DIR)
-    pip = install_and_check(tmp_path, SOURCE_DIR, REWARDC_CMAKE_BUILD_DIR=BUILD_DIR)
+    # First a tree configured from another checkout, which would pair this checkout's .py
+    # files with another version's extension: refused, naming where it came from.
+    fake = tmp_path / "other-build"
+    fake.mkdir()
+    (fake / "CMakeCache.txt").write_text("rewardc_SOURCE_DIR:STATIC=/somewhere/else\n")
+
+    def refused(venv):
+        pip = subprocess.run(
+            [str(venv / "bin" / "pip"), "install", "--no-build-isolation", "--no-index",
+             "--no-cache-dir", "--disable-pip-version-check", "."],
+            cwd=SOURCE_DIR, env=plain_environment(REWARDC_CMAKE_BUILD_DIR=str(fake)),
+            capture_output=True, text=True)
+        assert pip.returncode != 0
+        assert "was configured from /somewhere/else" in pip.stdout + pip.stderr, pip.stderr
+
+    pip = install_and_check(tmp_path, SOURCE_DIR, before_install=refused,
+                            REWARDC_CMAKE_BUILD_DIR=BUILD_DIR)
     # It reused the tree: built it (up to date), configured nothing of its own.
     log = pip.stdout + pip.stderr
     assert f"cmake --build {pathlib.Path(BUILD_DIR).resolve()} --target rewardc_python" in log
@@ -98,21 +116,17 @@ def test_pip_install_reusing_the_build_tree(tmp_path):
         assert after - before == set(), f"pip install . left files git would see: {after - before}"
 
 
-def test_a_build_tree_of_another_source_tree_is_refused(tmp_path):
-    fake = tmp_path / "build"
-    fake.mkdir()
-    (fake / "CMakeCache.txt").write_text("rewardc_SOURCE_DIR:STATIC=/somewhere/else\n")
+def test_a_plain_virtual_environment_is_told_what_it_lacks(tmp_path):
+    # Without --system-site-packages there is no wheel (nor numpy) to build with offline.
     venv = tmp_path / "venv"
-    subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", "--without-pip",
-                    str(venv)], check=True, env=plain_environment())
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True, env=plain_environment())
     pip = subprocess.run(
-        [sys.executable, "-m", "pip", "--python", str(venv / "bin" / "python"), "install",
-         "--no-build-isolation", "--no-index", "--no-cache-dir", "--disable-pip-version-check",
-         "."],
-        cwd=SOURCE_DIR, env=plain_environment(REWARDC_CMAKE_BUILD_DIR=str(fake)),
-        capture_output=True, text=True)
+        [str(venv / "bin" / "pip"), "install", "--no-build-isolation", "--no-index",
+         "--no-cache-dir", "--disable-pip-version-check", "."],
+        cwd=SOURCE_DIR, env=plain_environment(), capture_output=True, text=True)
     assert pip.returncode != 0
-    assert "was configured from /somewhere/else" in pip.stdout + pip.stderr, pip.stderr
+    assert "has no 'wheel' package" in pip.stdout + pip.stderr, pip.stdout + pip.stderr
+    assert "--system-site-packages" in pip.stdout + pip.stderr
 
 
 @pytest.mark.skipif(not SLOW, reason="slow (minutes): ctest -L slow, with -DREWARDC_SLOW_TESTS=ON")

@@ -1,0 +1,151 @@
+"""The module used as a practitioner would, with type annotations: test_typing.py checks it with
+`mypy --strict` against the package's stubs, and runs it, so that the stubs describe what the
+module does. `python3 typed_usage.py SOURCE_DIR`."""
+
+from __future__ import annotations
+
+import pathlib
+import sys
+from typing import Any, Dict, List, Optional, Tuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+import rewardc
+
+
+class Corridor:
+    """A Gymnasium-style environment in plain Python: walk right along a corridor of cells."""
+
+    def __init__(self, cells: int) -> None:
+        self.cells = cells
+        self.x = 0
+
+    def reset(self, *, seed: Optional[int] = None,
+              options: Optional[Dict[str, Any]] = None) -> Tuple[List[int], Dict[str, Any]]:
+        self.x = 0
+        return [self.x], {}
+
+    def step(self, action: int) -> Tuple[List[int], float, bool, bool, Dict[str, Any]]:
+        self.x = max(0, min(self.cells - 1, self.x + (1 if action == 1 else -1)))
+        done = self.x == self.cells - 1
+        return [self.x], 1.0 if done else 0.0, done, False, {}
+
+
+CORRIDOR = """task corridor;
+const N = 5;
+sensor x : 0 .. N - 1;
+action left, right;
+reward = if x == N - 1 then 1 else 0;
+terminates when x == N - 1;
+"""
+
+
+def compiler(examples: pathlib.Path) -> None:
+    spec = examples / "fruit.rwd"
+    checked = rewardc.check(spec)
+    slots: List[str] = checked["slots"]
+    assert checked["task"] == "fruit" and slots
+    reward: float = rewardc.evaluate(spec, {"eaten": [True, True, True]}, "up",
+                                     previous={"eaten": [False, False, False]})
+    assert reward == 3.0
+    report: Dict[str, Any] = rewardc.analyze(spec, seed=1)
+    assert report["modules"]
+    header: str = rewardc.compile(spec, namespace="fruit_agent")
+    assert "fruit_agent" in header
+    try:
+        rewardc.check("task t; sensor b : bool; action go; reward = c;")
+    except rewardc.SpecError as e:
+        first: rewardc.Diagnostic = e.diagnostics[0]
+        assert first.line == 1 and first.severity == "error"
+    else:
+        raise AssertionError("no SpecError")
+
+
+def builtin(examples: pathlib.Path, steps: int) -> None:
+    spec = examples / "gridworld_latched.rwd"
+    agent = rewardc.Agent(spec, {"N": 3}, alpha=1, epsilon=0.3, seed=1)
+    env = rewardc.Environment("gridworld", spec, {"N": 3})
+    result: Dict[str, Any] = rewardc.train(env, agent, steps, seed=2)
+    returns: List[float] = result["returns"]
+    assert result["steps"] == steps and len(returns) == result["episodes"]
+    summary = agent.evaluate(env, 3)
+    assert summary["episodes"] == 3
+    obs, info = env.reset(seed=3)
+    observation: NDArray[np.int32] = obs
+    action: int = agent.greedy(observation)
+    q: NDArray[np.float32] = agent.q_values(observation)
+    assert q.shape == (len(agent.modules), len(agent.actions)) and 0 <= action < env.action_count
+    names: List[str] = env.action_names
+    assert names == agent.actions
+
+
+def by_hand(steps: int) -> None:
+    """The loop train() runs, written out: begin_episode, then observe to each next state."""
+    agent = rewardc.Agent(CORRIDOR, alpha=0.5, epsilon=0.2, seed=4)
+    env = Corridor(5)
+    episodes = 0
+    obs, _ = env.reset(seed=0)
+    action: Optional[int] = agent.begin_episode(obs)
+    for _ in range(steps):
+        assert action is not None
+        obs, _, terminated, truncated, _ = env.step(action)
+        action = agent.observe(obs, terminated, truncated)
+        if action is None:
+            episodes += 1
+            obs, _ = env.reset()
+            action = agent.begin_episode(obs)
+    agent.end_episode()
+    assert episodes > 0 and agent.steps == steps
+    trained = rewardc.train(Corridor(5), agent, steps, observation=lambda o: o)
+    assert trained["episodes"] > 0
+    first: int = agent.act([0])
+    assert first in (0, 1)
+
+
+def batches(examples: pathlib.Path) -> None:
+    """K observations at once (issue 32's batch forms), where the module has them."""
+    spec = examples / "gridworld_latched.rwd"
+    agent = rewardc.Agent(spec, {"N": 3}, seed=5)
+    env = rewardc.Environment("gridworld", spec, {"N": 3})
+    rows = np.stack([env.reset(seed=s)[0] for s in range(4)])
+    actions: NDArray[np.int32] = agent.act(rows)
+    assert actions.shape == (4,)
+    greedy: NDArray[np.int32] = agent.greedy(rows)
+    assert greedy.shape == (4,)
+    agent.end_episode()
+    lanes: int = agent.lanes
+    assert lanes >= 1
+
+
+def vectorized(examples: pathlib.Path, steps: int) -> None:
+    """A built-in vector environment (issue 32), where the module has it."""
+    spec = examples / "fruit.rwd"
+    venv = rewardc.VectorEnvironment("fruit", spec, num_envs=4)
+    obs, _ = venv.reset(seed=[1, 2, 3, 4])
+    assert obs.shape[0] == venv.num_envs == 4
+    n = int(venv.single_action_space.n)
+    step = venv.step(np.zeros(4, dtype=np.int64) % n)
+    rewards: NDArray[np.float64] = step[1]
+    assert rewards.shape == (4,)
+    agent = rewardc.Agent(spec, alpha=1, epsilon=0.3)
+    result = rewardc.train(venv, agent, steps)
+    assert result["steps"] >= steps
+
+
+def main(argv: List[str]) -> int:
+    examples = pathlib.Path(argv[1] if len(argv) > 1 else ".") / "examples"
+    compiler(examples)
+    builtin(examples, 3000)
+    by_hand(2000)
+    # Issue 32's batch and vector forms once the module has them (the stubs type them already).
+    if hasattr(rewardc.Agent, "lanes"):
+        batches(examples)
+    if hasattr(rewardc, "VectorEnvironment"):
+        vectorized(examples, 2000)
+    print("typed usage ok")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
