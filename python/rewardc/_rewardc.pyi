@@ -2,7 +2,19 @@
 # tests/python/test_typing.py (mypy's stubtest).
 import inspect
 import os
-from typing import Any, ClassVar, Dict, List, Mapping, Optional, Sequence, Tuple, TypedDict, Union, overload
+from typing import (
+    Any,
+    ClassVar,
+    Dict,
+    List,
+    Mapping,
+    Optional,
+    Sequence,
+    Tuple,
+    TypedDict,
+    Union,
+    overload,
+)
 
 import numpy as np
 from numpy.typing import NDArray
@@ -191,7 +203,10 @@ class Agent(metaclass=_pybind11_type):
     ) -> Optional[int]: ...
     @overload
     def observe(
-        self, next_obs: Union[NDArray[Any], _Rows], terminated: _Flags = False, truncated: _Flags = False
+        self,
+        next_obs: Union[NDArray[Any], _Rows],
+        terminated: _Flags = False,
+        truncated: _Flags = False,
     ) -> Any: ...
     @overload
     def observe(
@@ -237,7 +252,12 @@ class Agent(metaclass=_pybind11_type):
     ) -> Dict[str, Any]: ...
     def report(self) -> Dict[str, Any]: ...
     def _train_builtin(
-        self, env: Environment, steps: int, seed: Optional[int], world: Optional[str], progress: bool
+        self,
+        env: Environment,
+        steps: int,
+        seed: Optional[int],
+        world: Optional[str],
+        progress: bool,
     ) -> Dict[str, Any]: ...
     @property
     def steps(self) -> int: ...

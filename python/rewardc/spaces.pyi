@@ -49,7 +49,10 @@ class Box(Space):
 class Dict(Space, Mapping[str, Space]):
     spaces: _Dict[str, Space]
     def __init__(
-        self, spaces: Optional[Mapping[str, Space]] = None, seed: Optional[int] = None, **kwargs: Space
+        self,
+        spaces: Optional[Mapping[str, Space]] = None,
+        seed: Optional[int] = None,
+        **kwargs: Space,
     ) -> None: ...
     def sample(self, mask: Any = None) -> _Dict[str, Any]: ...
     def __getitem__(self, key: str) -> Space: ...

@@ -75,6 +75,9 @@ case "$step" in
     [ -n "${REWARDC_PYTHON:-}" ] || fail "REWARDC_PYTHON is not set"
     module_dir="$prefix/$REWARDC_PYTHON_DIR"
     [ -f "$module_dir/rewardc/__init__.py" ] || fail "the install has no $module_dir/rewardc"
+    for f in py.typed __init__.pyi _rewardc.pyi; do
+      [ -f "$module_dir/rewardc/$f" ] || fail "the install has no $module_dir/rewardc/$f"
+    done
     PYTHONPATH="$module_dir" "$REWARDC_PYTHON" -c "
 import sys, rewardc
 assert rewardc.__file__.startswith('$module_dir/'), rewardc.__file__

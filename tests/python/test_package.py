@@ -139,6 +139,6 @@ def test_pip_install_from_scratch(tmp_path):
     log = pip.stdout + pip.stderr
     assert "cmake -S" in log and "-DREWARDC_BUILD_TESTS=OFF" in log, log
     # setuptools' files stay in build-pip/, which .gitignore covers.
-    stray = sorted(p.name for p in source.iterdir()
-                   if p.name not in {q.name for q in SOURCE_DIR.iterdir()} and p.name != "build-pip")
+    known = {q.name for q in SOURCE_DIR.iterdir()} | {"build-pip"}
+    stray = sorted(p.name for p in source.iterdir() if p.name not in known)
     assert stray == [], f"pip install . left {stray} beside the sources"

@@ -66,7 +66,11 @@ def test_the_walk_finds_the_bindings():
         assert expected in names
 
 
-@pytest.mark.parametrize("where,obj", list(callables()), ids=lambda v: v if isinstance(v, str) else "")
+def name_only(value):
+    return value if isinstance(value, str) else ""
+
+
+@pytest.mark.parametrize("where,obj", list(callables()), ids=name_only)
 def test_every_public_callable_has_a_signature(where, obj):
     signature = inspect.signature(obj)
     if isinstance(obj, type):
@@ -152,7 +156,7 @@ def documented(where, obj):
     return obj.__doc__
 
 
-@pytest.mark.parametrize("where,obj", list(public_objects()), ids=lambda v: v if isinstance(v, str) else "")
+@pytest.mark.parametrize("where,obj", list(public_objects()), ids=name_only)
 def test_every_public_object_has_a_docstring(where, obj):
     doc = documented(where, obj)
     assert doc and doc.strip(), f"{where} has no docstring"

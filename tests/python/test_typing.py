@@ -47,24 +47,22 @@ def test_stubtest(mypy_config, tmp_path):
     assert result.returncode == 0, result.stdout + result.stderr
 
 
-def test_typed_usage_type_checks(mypy_config, tmp_path):
-    result = mypy("mypy", "--strict", str(HERE / "typed_usage.py"), config=mypy_config,
-                  cwd=tmp_path)
-    assert result.returncode == 0, result.stdout + result.stderr
-
-
-def test_a_wrong_use_is_a_type_error(mypy_config, tmp_path):
-    # Not vacuous: the checks above see the stubs' types.
-    script = tmp_path / "wrong.py"
-    script.write_text("import rewardc\n"
-                      "agent = rewardc.Agent('x.rwd')\n"
-                      "steps: str = agent.steps\n"
-                      "rewardc.train(rewardc.Environment('fruit'), agent, 10, sed=1)\n")
-    result = mypy("mypy", "--strict", str(script), config=mypy_config, cwd=tmp_path)
-    assert result.returncode == 1, result.stdout + result.stderr
+def test_mypy_strict(mypy_config, tmp_path):
+    # typed_usage.py type-checks; a wrong use beside it does not, so the check is not vacuous
+    # (one run for both: mypy reads numpy's stubs once).
+    wrong = tmp_path / "wrong.py"
+    wrong.write_text("import rewardc\n"
+                     "agent = rewardc.Agent('x.rwd')\n"
+                     "steps: str = agent.steps\n"
+                     "rewardc.train(rewardc.Environment('fruit'), agent, 10, sed=1)\n")
+    result = mypy("mypy", "--strict", str(HERE / "typed_usage.py"), str(wrong),
+                  config=mypy_config, cwd=tmp_path)
+    output = result.stdout + result.stderr
+    assert "typed_usage.py" not in output, output
+    assert result.returncode == 1, output
     assert 'wrong.py:3: error: Incompatible types in assignment (expression has type "int"' \
-        in result.stdout, result.stdout
-    assert 'Unexpected keyword argument "sed"' in result.stdout, result.stdout
+        in output, output
+    assert 'wrong.py:4: error: Unexpected keyword argument "sed"' in output, output
 
 
 def test_typed_usage_runs(tmp_path):
