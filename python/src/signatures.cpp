@@ -4,8 +4,11 @@
 // whose records changed shows up there.
 #include "signatures.hpp"
 
+#include <pybind11/stl.h>
+
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <unordered_set>
 #include <vector>
@@ -217,9 +220,49 @@ class Installer {
   std::unordered_set<PyObject*> seen_;
 };
 
+// One function of each shape the rewriting meets, for tests/python/test_signatures.py: the
+// bindings of the day have few of them (no positional-only marker, *args, non-literal default,
+// static method or overloaded constructor), the ones added later may have any.
+void bind_cases(py::module_& m) {
+  py::module_ cases = m.def_submodule("_signature_cases", "Signature shapes, for the tests.");
+  cases.def(
+      "positional", [](int a, int b, int c, int d) { return a + b + c + d; }, py::arg("a"),
+      py::arg("b"), py::pos_only(), py::arg("c"), py::arg("d") = 2, "Positional-only a and b.");
+  cases.def(
+      "star",
+      [](int a, const py::args& rest, int b, const py::kwargs&) {
+        return a + b + static_cast<int>(rest.size());
+      },
+      py::arg("a"), py::arg("b") = 1, "A, *args, keyword-only b, **kwargs.");
+  cases.def(
+      "unnamed", [](int a, int b) { return a - b; }, "No py::arg: positional only.");
+  cases.def(
+      "defaults", [](py::object, py::object, py::object, py::object) { return 0; },
+      py::arg("inf") = py::float_(std::numeric_limits<double>::infinity()),
+      py::arg("text") = "it's\n", py::arg("nested") = std::vector<std::vector<int>>{{1}, {}},
+      py::arg("obj") = py::module_::import("builtins").attr("object")(),
+      "Defaults that are literals and defaults that are not.");
+  struct Shape {
+    int n = 0;
+  };
+  py::class_<Shape>(cases, "Shape", "A class with every kind of method.")
+      .def(py::init<>(), "An empty shape.")
+      .def(py::init([](int n) { return Shape{n}; }), py::arg("n"), "A shape of n.")
+      .def_static(
+          "make", [](int n) { return Shape{n}; }, py::arg("n"), "A static method.")
+      .def(
+          "scaled", [](const Shape& s, int k) { return s.n * k; }, py::arg("k") = 1, "A method.")
+      .def(
+          "pick", [](const Shape& s, int k) { return s.n + k; }, py::arg("k"), "By an int.")
+      .def(
+          "pick", [](const Shape& s, const std::string& k) { return std::to_string(s.n) + k; },
+          py::arg("name"), "By a name.");
+}
+
 }  // namespace text_signatures
 
 void install_signatures(pybind11::module_& m) {
+  text_signatures::bind_cases(m);
   text_signatures::Installer().module(m);
 }
 

@@ -15,6 +15,8 @@ namespace rewardc::python {
 // `(*args, **kwargs)` and lists each overload's signature and docstring. Each class gets a
 // `__signature__`, its __init__'s without self, so that inspect.signature(cls) works.
 // Called once, after every binding is defined: a later overload would rebuild the docstring.
+// It first adds the private submodule _signature_cases, a function of each shape it handles,
+// which tests/python/test_signatures.py checks.
 void install_signatures(pybind11::module_& m);
 
 }  // namespace rewardc::python

@@ -166,3 +166,29 @@ def test_every_public_object_has_a_docstring(where, obj):
             signature = head.split(". ", 1)[1]
             ast.parse(f"def f{signature[signature.index('('):]}: pass")
             assert text, f"{where}: the overload {head!r} has no docstring"
+
+
+def test_every_shape_of_binding():
+    # rewardc._rewardc._signature_cases (python/src/signatures.cpp): the shapes the bindings
+    # may take that the public API has no example of yet.
+    from rewardc._rewardc import _signature_cases as cases
+    assert str(inspect.signature(cases.positional)) == "(a, b, /, c, d=2)"
+    assert cases.positional(1, 2, c=3) == 8
+    assert str(inspect.signature(cases.star)) == "(a, *args, b=1, **kwargs)"
+    assert cases.star(1, 2, 3, b=4, z=5) == 7
+    assert str(inspect.signature(cases.unnamed)) == "(arg0, arg1, /)"
+    # A default that is not a literal is `...`; literals read back equal.
+    defaults = inspect.signature(cases.defaults).parameters
+    assert defaults["inf"].default is Ellipsis and defaults["obj"].default is Ellipsis
+    assert defaults["text"].default == "it's\n" and defaults["nested"].default == [[1], []]
+    shape = cases.Shape
+    assert str(inspect.signature(shape)) == "(*args, **kwargs)"
+    heads = [head for head, _ in overload_entries(shape.__init__.__doc__)]
+    assert heads == ["1. Shape()", "2. Shape(n)"]
+    assert str(inspect.signature(shape.make)) == "(n)"
+    assert isinstance(vars(shape)["make"], staticmethod)
+    assert str(inspect.signature(shape.make(3).scaled)) == "(k=1)"
+    assert [head for head, _ in overload_entries(shape.pick.__doc__)] == [
+        "1. pick(k)", "2. pick(name)"]
+    for entry in (cases.positional, cases.star, shape.make, shape.scaled):
+        assert entry.__doc__ and not entry.__doc__.startswith(entry.__name__), entry.__doc__
