@@ -1,5 +1,5 @@
 # Types of the package rewardc: what __init__.py re-exports. VectorEnvironment and spaces are
-# from the contract (issue 32, H2).
+# from the shared interface (H2).
 from . import spaces as spaces
 from ._errors import (
     CheckpointError as CheckpointError,

@@ -105,7 +105,7 @@ class Environment(metaclass=_pybind11_type):
     def action_names(self) -> List[str]: ...
     @property
     def slot_names(self) -> List[str]: ...
-    # From the contract (issue 32, H2): Gymnasium's conventions.
+    # From the shared interface (H2): Gymnasium's conventions.
     @property
     def action_space(self) -> Discrete: ...
     @property
@@ -121,7 +121,7 @@ class Environment(metaclass=_pybind11_type):
     @property
     def unwrapped(self) -> Environment: ...
 
-# From the contract (issue 32, H2): K built-in environments in lockstep, Gymnasium 0.29's
+# From the shared interface (H2): K built-in environments in lockstep, Gymnasium 0.29's
 # vector API with same-step autoreset.
 class VectorEnvironment(metaclass=_pybind11_type):
     # Its __init__'s signature without self (python/src/signatures.cpp).
@@ -246,7 +246,7 @@ class Agent(metaclass=_pybind11_type):
         *,
         seed: Optional[int] = None,
         world: Optional[str] = None,
-        # From the contract (issue 32, H1):
+        # From the shared interface (H1):
         deterministic: bool = True,
         observation: Any = None,
     ) -> Dict[str, Any]: ...
@@ -285,7 +285,7 @@ class Agent(metaclass=_pybind11_type):
     def relabel(self) -> bool: ...
     @property
     def merged_modules(self) -> List[Dict[str, Any]]: ...
-    # From the contract (issue 32, H1): lanes, settings, ties, pickling, the C++ paths.
+    # From the shared interface (H1): lanes, settings, ties, pickling, the C++ paths.
     @property
     def lanes(self) -> int: ...
     @property

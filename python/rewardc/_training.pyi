@@ -1,5 +1,5 @@
 # Types of rewardc._training (train and GymAdapter). The keywords marked below are the
-# contract's (issue 32, H4).
+# shared interface of the parallel branches (H4).
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 from ._rewardc import Agent

@@ -1,4 +1,4 @@
-# Types of rewardc.spaces, all from the contract (issue 32, H2): Gymnasium's space classes when
+# Types of rewardc.spaces, all from the shared interface (H2): Gymnasium's space classes when
 # gymnasium imports, else classes of rewardc's own with the same interface, typed here.
 from typing import Any, Dict as _Dict, Iterator, List, Mapping, Optional, Sequence, Tuple, Union
 

@@ -104,7 +104,7 @@ def by_hand(steps: int) -> None:
 
 
 def batches(examples: pathlib.Path) -> None:
-    """K observations at once (issue 32's batch forms), where the module has them."""
+    """K observations at once (the batch forms), where the module has them."""
     spec = examples / "gridworld_latched.rwd"
     agent = rewardc.Agent(spec, {"N": 3}, seed=5)
     env = rewardc.Environment("gridworld", spec, {"N": 3})
@@ -119,7 +119,7 @@ def batches(examples: pathlib.Path) -> None:
 
 
 def vectorized(examples: pathlib.Path, steps: int) -> None:
-    """A built-in vector environment (issue 32), where the module has it."""
+    """A built-in vector environment, where the module has it."""
     spec = examples / "fruit.rwd"
     venv = rewardc.VectorEnvironment("fruit", spec, num_envs=4)
     obs, _ = venv.reset(seed=[1, 2, 3, 4])
@@ -138,7 +138,7 @@ def main(argv: List[str]) -> int:
     compiler(examples)
     builtin(examples, 3000)
     by_hand(2000)
-    # Issue 32's batch and vector forms once the module has them (the stubs type them already).
+    # The batch and vector forms once the module has them (the stubs type them already).
     if hasattr(rewardc.Agent, "lanes"):
         batches(examples)
     if hasattr(rewardc, "VectorEnvironment"):
