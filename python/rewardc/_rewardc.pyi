@@ -10,6 +10,7 @@ from typing import (
     Mapping,
     Optional,
     Sequence,
+    SupportsIndex,
     Tuple,
     TypedDict,
     Union,
@@ -31,7 +32,7 @@ _Observation = Union[int, Sequence[int], NDArray[np.integer[Any]], NDArray[np.bo
 # A sequence of K observations (rows); a 2-D array is typed as any array, below.
 _Rows = Sequence[Sequence[int]]
 _Flags = Union[bool, Sequence[bool], NDArray[np.bool_]]
-_Actions = Union[int, Sequence[int], NDArray[np.integer[Any]]]
+_Actions = Union[SupportsIndex, Sequence[int], NDArray[np.integer[Any]]]
 # A sensor's value for evaluate(): a bool, an int, a member's name, nested lists for arrays.
 _SensorValue = Union[bool, int, str, Sequence[Any]]
 
@@ -92,7 +93,10 @@ class Environment(metaclass=_pybind11_type):
     def reset(
         self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
     ) -> Tuple[NDArray[np.int32], Dict[str, Any]]: ...
-    def step(self, action: int) -> Tuple[NDArray[np.int32], float, bool, bool, Dict[str, Any]]: ...
+    # An action is an int or anything with __index__ (a numpy integer).
+    def step(
+        self, action: SupportsIndex
+    ) -> Tuple[NDArray[np.int32], float, bool, bool, Dict[str, Any]]: ...
     @property
     def name(self) -> str: ...
     @property
@@ -212,7 +216,7 @@ class Agent(metaclass=_pybind11_type):
     def observe(
         self,
         obs: Union[int, Sequence[int]],
-        action: int,
+        action: SupportsIndex,
         next_obs: Union[int, Sequence[int]],
         terminated: bool,
         truncated: bool = False,
@@ -235,7 +239,7 @@ class Agent(metaclass=_pybind11_type):
     # (modules, actions) for one observation, (K, modules, actions) for K rows.
     def q_values(self, obs: Union[_Observation, NDArray[Any], _Rows]) -> NDArray[np.float32]: ...
     def spec_reward(
-        self, obs: _Observation, action: int, previous: Optional[_Observation] = None
+        self, obs: _Observation, action: SupportsIndex, previous: Optional[_Observation] = None
     ) -> float: ...
     def save(self, path: Union[str, "os.PathLike[str]"]) -> None: ...
     def load(self, path: Union[str, "os.PathLike[str]"]) -> None: ...

@@ -78,6 +78,9 @@ def builtin(examples: pathlib.Path, steps: int) -> None:
     assert q.shape == (len(agent.modules), len(agent.actions)) and 0 <= action < env.action_count
     names: List[str] = env.action_names
     assert names == agent.actions
+    # A numpy integer is an action too (anything with __index__).
+    _, reward, terminated, truncated, _ = env.step(np.int64(action))
+    assert isinstance(reward, float) and isinstance(terminated, bool)
 
 
 def by_hand(steps: int) -> None:
