@@ -27,15 +27,15 @@ add_test(NAME "python: example fruit_collection smoke"
 set_tests_properties("python: example fruit_collection smoke" PROPERTIES
   ENVIRONMENT "${python_test_environment}" TIMEOUT ${REWARDC_TEST_TIMEOUT} LABELS python)
 
-# The from-scratch `pip install .` (test_package.py's from_scratch test): it compiles the module
-# and the libraries it links again, several minutes on two cores, so it is not in the default
-# run. -DREWARDC_SLOW_TESTS=ON, then `ctest -L slow`.
+# The from-scratch `pip install .` (test_package.py's from_scratch test: it compiles the module
+# and the libraries it links again, several minutes on two cores) and the refusal of a plain
+# virtual environment (5 s), not in the default run. -DREWARDC_SLOW_TESTS=ON, `ctest -L slow`.
 option(REWARDC_SLOW_TESTS "Register the slow tests (label slow), such as a from-scratch pip install" OFF)
 if(REWARDC_SLOW_TESTS)
-  add_test(NAME "python: test_package from scratch"
+  add_test(NAME "python: test_package slow"
     COMMAND ${REWARDC_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
-            ${CMAKE_CURRENT_SOURCE_DIR}/test_package.py -k from_scratch)
-  set_tests_properties("python: test_package from scratch" PROPERTIES
+            ${CMAKE_CURRENT_SOURCE_DIR}/test_package.py -k "from_scratch or plain")
+  set_tests_properties("python: test_package slow" PROPERTIES
     ENVIRONMENT "${python_test_environment};REWARDC_SLOW_TESTS=1" TIMEOUT 3600
     LABELS "python;slow")
 endif()

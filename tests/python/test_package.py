@@ -3,8 +3,9 @@ command, then the installed module imported from outside the source tree and tra
 
 The default run reuses this build's CMake tree (REWARDC_CMAKE_BUILD_DIR, ctest passes the
 tree as REWARDC_BUILD_DIR), so that the module is not compiled a second time; the test named
-from_scratch builds it as a user's `pip install .` does, in a copy of the source tree, and is
-ctest's `python: test_package from scratch` (label slow, -DREWARDC_SLOW_TESTS=ON)."""
+from_scratch builds it as a user's `pip install .` does, in a copy of the source tree; it and the
+plain virtual environment's refusal are ctest's `python: test_package slow` (label slow,
+-DREWARDC_SLOW_TESTS=ON)."""
 
 import os
 import pathlib
@@ -116,6 +117,7 @@ def test_pip_install_reusing_the_build_tree(tmp_path):
         assert after - before == set(), f"pip install . left files git would see: {after - before}"
 
 
+@pytest.mark.skipif(not SLOW, reason="5 s, slow label: ctest -L slow, with -DREWARDC_SLOW_TESTS=ON")
 def test_a_plain_virtual_environment_is_told_what_it_lacks(tmp_path):
     # Without --system-site-packages there is no wheel (nor numpy) to build with offline.
     venv = tmp_path / "venv"
