@@ -34,6 +34,12 @@ set(package_sources
   _errors.py
   _training.py
   spaces.py
+  __init__.pyi
+  _errors.pyi
+  _rewardc.pyi
+  _training.pyi
+  spaces.pyi
+  py.typed
   )
 
 # NO_EXTRAS: no link-time optimization or stripping, so that the module's arithmetic is the
@@ -44,6 +50,7 @@ pybind11_add_module(rewardc_python MODULE NO_EXTRAS
   src/environment_binding.cpp
   src/module.cpp
   src/observation.cpp
+  src/signatures.cpp
   src/spec_argument.cpp
   src/vector_environment.cpp
 )
