@@ -39,11 +39,15 @@ set(package_sources
 # NO_EXTRAS: no link-time optimization or stripping, so that the module's arithmetic is the
 # command's, bit for bit.
 pybind11_add_module(rewardc_python MODULE NO_EXTRAS
+  src/agent_batch_forms.cpp
   src/agent_binding.cpp
+  src/agent_state.cpp
+  src/agent_training.cpp
   src/compiler_functions.cpp
   src/environment_binding.cpp
   src/module.cpp
   src/observation.cpp
+  src/python_agent.cpp
   src/spec_argument.cpp
   src/vector_environment.cpp
 )
