@@ -4,6 +4,7 @@ import inspect
 import os
 from typing import (
     Any,
+    Callable,
     ClassVar,
     Dict,
     List,
@@ -26,13 +27,23 @@ from .spaces import Discrete, MultiDiscrete
 _Spec = Union[str, "os.PathLike[str]"]
 # -D overrides: const name -> a number, or a list of numbers for a const array.
 _Defines = Mapping[str, Union[float, Sequence[float]]]
+# One slot's value: an int (a bool too) or a numpy integer or bool. (Not SupportsIndex: a numpy
+# array has __index__, which would make the overloads below overlap.)
+_Value = Union[int, np.integer[Any], np.bool_]
+# One observation as Python values: the slots' values in the spec's order, or (a one-slot
+# spec) that single value.
+_Values = Union[_Value, Sequence[_Value]]
 # One observation, the slots in the spec's order: a 1-D array of an integer or bool dtype, a
 # sequence of ints, or (a one-slot spec) a single int.
-_Observation = Union[int, Sequence[int], NDArray[np.integer[Any]], NDArray[np.bool_]]
-# A sequence of K observations (rows); a 2-D array is typed as any array, below.
-_Rows = Sequence[Sequence[int]]
+_Observation = Union[_Values, NDArray[np.integer[Any]], NDArray[np.bool_]]
+# K observations (rows) as a Python sequence of rows, each a sequence or a 1-D array: always a
+# batch, so the batch forms' results are typed precisely for it. A numpy array is a batch only
+# when it is 2-D, which numpy's types do not say: its forms are typed Any (below).
+_Rows = Sequence[Union[Sequence[_Value], NDArray[np.integer[Any]], NDArray[np.bool_]]]
 _Flags = Union[bool, Sequence[bool], NDArray[np.bool_]]
-_Actions = Union[SupportsIndex, Sequence[int], NDArray[np.integer[Any]]]
+_Actions = Union[Sequence[_Value], NDArray[np.integer[Any]]]
+# An observation mapping, as rewardc.train takes it (rewardc._training.ObservationMap).
+_ObservationMap = Union[None, Callable[..., Any], Mapping[str, Any]]
 # A sensor's value for evaluate(): a bool, an int, a member's name, nested lists for arrays.
 _SensorValue = Union[bool, int, str, Sequence[Any]]
 
@@ -89,6 +100,7 @@ class Environment(metaclass=_pybind11_type):
         defines: Optional[_Defines] = None,
         *,
         step_cap: int = 0,
+        render_mode: Optional[str] = "ansi",
     ) -> None: ...
     def reset(
         self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
@@ -115,15 +127,24 @@ class Environment(metaclass=_pybind11_type):
     @property
     def observation_space(self) -> Union[MultiDiscrete, Discrete]: ...
     def close(self) -> None: ...
-    def render(self) -> str: ...
+    # The grid as text; None when made with render_mode=None.
+    def render(self) -> Optional[str]: ...
     # A class attribute, as Gymnasium's environments have it: {"render_modes": ["ansi"], ...}.
     metadata: ClassVar[Dict[str, Any]]
     @property
     def render_mode(self) -> Optional[str]: ...
+    # Assignable, as Gymnasium's np_random is.
     @property
     def np_random(self) -> np.random.Generator: ...
+    @np_random.setter
+    def np_random(self, value: np.random.Generator) -> None: ...
     @property
     def unwrapped(self) -> Environment: ...
+    # Pickling and copying carry the environment whole (its episode in progress too).
+    def __copy__(self) -> Environment: ...
+    def __deepcopy__(self, memo: Dict[int, Any]) -> Environment: ...
+    def __getstate__(self) -> Tuple[Any, ...]: ...
+    def __setstate__(self, state: Tuple[Any, ...], /) -> None: ...
 
 # From the shared interface (H2): K built-in environments in lockstep, Gymnasium 0.29's
 # vector API with same-step autoreset.
@@ -138,6 +159,7 @@ class VectorEnvironment(metaclass=_pybind11_type):
         *,
         num_envs: int,
         step_cap: int = 0,
+        render_mode: Optional[str] = "ansi",
     ) -> None: ...
     @property
     def num_envs(self) -> int: ...
@@ -145,10 +167,11 @@ class VectorEnvironment(metaclass=_pybind11_type):
     def single_observation_space(self) -> Union[MultiDiscrete, Discrete]: ...
     @property
     def single_action_space(self) -> Discrete: ...
+    # The batch spaces: observations of shape (num_envs, slots), num_envs actions.
     @property
-    def observation_space(self) -> Any: ...
+    def observation_space(self) -> MultiDiscrete: ...
     @property
-    def action_space(self) -> Any: ...
+    def action_space(self) -> MultiDiscrete: ...
     def reset(
         self,
         *,
@@ -161,15 +184,32 @@ class VectorEnvironment(metaclass=_pybind11_type):
         NDArray[np.int32], NDArray[np.float64], NDArray[np.bool_], NDArray[np.bool_], Dict[str, Any]
     ]: ...
     def close(self) -> None: ...
-    def render(self) -> Any: ...
-    # Not in the shared interface's list, but Gymnasium's vector environments have them.
+    # Each lane's grid as text; None when made with render_mode=None.
+    def render(self) -> Optional[Tuple[str, ...]]: ...
+    # Gymnasium's vector environments have these two class attributes.
     metadata: ClassVar[Dict[str, Any]]
+    is_vector_env: ClassVar[bool]
     @property
     def render_mode(self) -> Optional[str]: ...
     @property
     def unwrapped(self) -> VectorEnvironment: ...
+    # One lane's, as Environment's.
     @property
     def name(self) -> str: ...
+    @property
+    def config(self) -> Dict[str, Any]: ...
+    @property
+    def description(self) -> str: ...
+    @property
+    def action_count(self) -> int: ...
+    @property
+    def action_names(self) -> List[str]: ...
+    @property
+    def slot_names(self) -> List[str]: ...
+    def __copy__(self) -> VectorEnvironment: ...
+    def __deepcopy__(self, memo: Dict[int, Any]) -> VectorEnvironment: ...
+    def __getstate__(self) -> Tuple[Any, ...]: ...
+    def __setstate__(self, state: Tuple[Any, ...], /) -> None: ...
 
 class Agent(metaclass=_pybind11_type):
     # Its __init__'s signature without self (python/src/signatures.cpp).
@@ -199,53 +239,68 @@ class Agent(metaclass=_pybind11_type):
         relabel: bool = False,
     ) -> None: ...
     def begin_episode(self, obs: _Observation) -> int: ...
-    # One observation gives an int; K rows (a 2-D array, from the contract) an int32 array of
-    # shape (K,). A numpy array may be either, so its result is typed Any.
+    # One observation gives an int; K rows an int32 array of shape (K,). A sequence of rows is
+    # typed so; a numpy array may be either (1-D or 2-D, which its type does not say), so its
+    # result is typed Any.
     @overload
     def act(self, obs: None = None) -> int: ...
     @overload
-    def act(self, obs: Union[int, Sequence[int]]) -> int: ...
+    def act(self, obs: _Values) -> int: ...
     @overload
-    def act(self, obs: Union[NDArray[Any], _Rows]) -> Any: ...
-    # The next action (None once the episode ended); for K rows (from the contract) an int32
-    # array of shape (K,), -1 where a lane's episode ended.
+    def act(self, obs: _Rows) -> NDArray[np.int32]: ...
+    @overload
+    def act(self, obs: NDArray[Any]) -> Any: ...
+    # The next action (None once the episode ended); for K rows an int32 array of shape (K,),
+    # -1 where a lane's episode ended. A numpy array's result is Any, as for act.
     @overload
     def observe(
-        self, next_obs: Union[int, Sequence[int]], terminated: bool = False, truncated: bool = False
+        self, next_obs: _Values, terminated: bool = False, truncated: bool = False
     ) -> Optional[int]: ...
     @overload
     def observe(
-        self,
-        next_obs: Union[NDArray[Any], _Rows],
-        terminated: _Flags = False,
-        truncated: _Flags = False,
+        self, next_obs: _Rows, terminated: _Flags = False, truncated: _Flags = False
+    ) -> NDArray[np.int32]: ...
+    @overload
+    def observe(
+        self, next_obs: NDArray[Any], terminated: _Flags = False, truncated: _Flags = False
     ) -> Any: ...
     @overload
     def observe(
         self,
-        obs: Union[int, Sequence[int]],
+        obs: _Values,
         action: SupportsIndex,
-        next_obs: Union[int, Sequence[int]],
+        next_obs: _Values,
         terminated: bool,
         truncated: bool = False,
     ) -> Optional[int]: ...
     @overload
     def observe(
         self,
-        obs: Union[NDArray[Any], _Rows],
+        obs: _Rows,
         action: _Actions,
-        next_obs: Union[NDArray[Any], _Rows],
+        next_obs: _Rows,
+        terminated: _Flags,
+        truncated: _Flags = False,
+    ) -> NDArray[np.int32]: ...
+    @overload
+    def observe(
+        self,
+        obs: NDArray[Any],
+        action: Union[SupportsIndex, _Actions],
+        next_obs: NDArray[Any],
         terminated: _Flags,
         truncated: _Flags = False,
     ) -> Any: ...
     def end_episode(self) -> None: ...
     def check_observation(self, obs: _Observation) -> NDArray[np.int32]: ...
     @overload
-    def greedy(self, obs: Union[int, Sequence[int]]) -> int: ...
+    def greedy(self, obs: _Values) -> int: ...
     @overload
-    def greedy(self, obs: Union[NDArray[Any], _Rows]) -> Any: ...
+    def greedy(self, obs: _Rows) -> NDArray[np.int32]: ...
+    @overload
+    def greedy(self, obs: NDArray[Any]) -> Any: ...
     # (modules, actions) for one observation, (K, modules, actions) for K rows.
-    def q_values(self, obs: Union[_Observation, NDArray[Any], _Rows]) -> NDArray[np.float32]: ...
+    def q_values(self, obs: Union[_Observation, _Rows]) -> NDArray[np.float32]: ...
     def spec_reward(
         self, obs: _Observation, action: SupportsIndex, previous: Optional[_Observation] = None
     ) -> float: ...
@@ -258,9 +313,9 @@ class Agent(metaclass=_pybind11_type):
         *,
         seed: Optional[int] = None,
         world: Optional[str] = None,
-        # From the shared interface (H1):
         deterministic: bool = True,
-        observation: Any = None,
+        # Any other environment than a built-in one, or a mapping, is evaluated in Python.
+        observation: _ObservationMap = None,
     ) -> Dict[str, Any]: ...
     def report(self) -> Dict[str, Any]: ...
     def _train_builtin(
@@ -297,7 +352,7 @@ class Agent(metaclass=_pybind11_type):
     def relabel(self) -> bool: ...
     @property
     def merged_modules(self) -> List[Dict[str, Any]]: ...
-    # From the shared interface (H1): lanes, settings, ties, pickling, the C++ paths.
+    # Lanes, settings, ties, pickling, the C++ paths.
     @property
     def lanes(self) -> int: ...
     @property
@@ -306,17 +361,28 @@ class Agent(metaclass=_pybind11_type):
     def gamma(self) -> float: ...
     @property
     def alpha(self) -> Union[float, str]: ...
-    def restart_ties(self, seed: int) -> None: ...
+    def restart_ties(self, seed: Optional[int] = None) -> None: ...
     def _observe_scored(
-        self, next_obs: _Observation, terminated: bool, truncated: bool
+        self, next_obs: _Observation, terminated: bool = False, truncated: bool = False
     ) -> Tuple[Optional[int], float]: ...
+    def _train_lanes(
+        self,
+        envs: Sequence[Environment],
+        steps: int,
+        seed: Optional[int] = None,
+        world: Optional[str] = None,
+        progress: bool = False,
+    ) -> Dict[str, Any]: ...
     def _train_vector(
         self,
         venv: VectorEnvironment,
         steps: int,
-        seed: Optional[int],
-        world: Optional[str],
-        progress: bool,
+        seed: Optional[int] = None,
+        world: Optional[str] = None,
+        progress: bool = False,
     ) -> Dict[str, Any]: ...
-    def __getstate__(self) -> Any: ...
-    def __setstate__(self, state: Any) -> None: ...
+    # An equal, independent agent, without the episodes in progress.
+    def __copy__(self) -> Agent: ...
+    def __deepcopy__(self, memo: Dict[int, Any]) -> Agent: ...
+    def __getstate__(self) -> Tuple[Any, ...]: ...
+    def __setstate__(self, state: Tuple[Any, ...], /) -> None: ...

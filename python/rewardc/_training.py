@@ -15,8 +15,7 @@ import numpy as np
 
 from . import _rewardc
 
-# issue 32's built-in vector environment (python/src/vector_environment.cpp), when the build
-# has it.
+# The built-in vector environment (python/src/vector_environment.cpp), when the build has it.
 _VectorEnvironment = getattr(_rewardc, "VectorEnvironment", None)
 
 Observation = Any
@@ -301,8 +300,14 @@ class GymAdapter:
         return action if self._action is None else self._action(action)
 
     def reset(self, seed: Optional[int] = None, options: Optional[Mapping] = None):
-        """env.reset(seed=seed, options=...) mapped: (slots, info). `options` defaults to the
-        adapter's reset_options."""
+        """Resets the environment and returns (slots, info): the first observation mapped to
+        the spec's slots (as slots_of gives them) and the environment's info dict.
+
+        Calls `env.reset(seed=seed, options=options)`; `options` (a dict) defaults to the
+        adapter's reset_options, and without either is not passed. Raises TypeError when
+        env.reset does not return Gymnasium's (obs, info) (an old-Gym reset returns obs
+        alone), and TypeError or ValueError, naming the sensor, when the first observation
+        does not fit the spec."""
         if options is None:
             options = self.reset_options
         if options is None:
@@ -313,9 +318,15 @@ class GymAdapter:
         return self.slots_of(obs, "env.reset()", info), info
 
     def step(self, action: int):
-        """env.step of the agent's action, mapped: (slots, reward, terminated, truncated,
-        info), the reward a float and the ends bools."""
-        obs, reward, terminated, truncated, info = _check_step(self.env.step(self.env_action(action)))
+        """Steps the environment with the agent's action index `action` (mapped to the
+        environment's action by the adapter's action mapping) and returns (slots, reward,
+        terminated, truncated, info): the next observation mapped to the spec's slots, the
+        environment's reward as a float, the two ends as bools and its info dict.
+
+        Raises TypeError when env.step does not return Gymnasium's 5 values (an old-Gym step
+        returns 4: obs, reward, done, info)."""
+        obs, reward, terminated, truncated, info = _check_step(
+            self.env.step(self.env_action(action)))
         return self.slots_of(obs, "env.step()", info), float(reward), bool(terminated), \
             bool(truncated), info
 
@@ -561,8 +572,8 @@ def train(env, agent: _rewardc.Agent, steps: int, *, observation: ObservationMap
     if _VectorEnvironment is not None and isinstance(env, _VectorEnvironment) \
             and observation is None and action is None and reset_options is None \
             and not monitor.active and hasattr(agent, "_train_vector"):
-        # C++ lockstep training of lanes 0 .. K-1 (Agent._train_vector, issue 32's lanes),
-        # seeds and worlds as _train_builtin takes them.
+        # C++ lockstep training of lanes 0 .. K-1 (Agent._train_vector, the agent's episode
+        # lanes), seeds and worlds as _train_builtin takes them.
         result = agent._train_vector(env, steps, seed, world, progress is not False)
         return _result(result["steps"], _records_of(result), result["unfinished_steps"], [],
                        False)

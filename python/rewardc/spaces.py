@@ -69,9 +69,13 @@ class Space:
         return self.contains(x)
 
     def __getstate__(self) -> dict:
+        """The space's state for pickling: a copy of its attributes, the sampler's generator
+        (and so its position in the stream) included."""
         return dict(self.__dict__)
 
     def __setstate__(self, state: dict) -> None:
+        """Pickling's rebuild from __getstate__'s state: the attributes restored, so that the
+        copy samples what the original would next."""
         self.__dict__.update(state)
 
 def _is_integer_scalar(x: Any) -> bool:

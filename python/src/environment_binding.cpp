@@ -310,7 +310,9 @@ void bind_environment(py::module_& m) {
       "that the copy's next steps are the original's bit for bit. An episode that C++ code "
       "stepped behind Python's back (Agent.evaluate and train's C++ path step the environment "
       "themselves) is not carried, nor one longer than 2**20 steps: such a copy has no "
-      "episode in progress until reset.");
+      "episode in progress until reset.\n\n"
+      "The class attribute metadata is Gymnasium's: {'render_modes': ['ansi'], "
+      "'render_fps': 4}.");
   cls.def(py::init<const std::string&, py::handle, py::handle, std::int64_t, py::handle>(),
           py::arg("name"), py::arg("spec") = py::none(), py::arg("defines") = py::none(),
           py::kw_only(), py::arg("step_cap") = 0, py::arg("render_mode") = "ansi",
@@ -400,8 +402,6 @@ void bind_environment(py::module_& m) {
             return names;
           },
           "The observation's slots' names in order ('x', 'present[0]', ...), a list of str.")
-      .def(py::pickle([](const PythonEnvironment& e) { return e.get_state(); },
-                      [](const py::tuple& state) { return PythonEnvironment::from_state(state); }))
       .def(
           "__copy__",
           [](const PythonEnvironment& e) { return PythonEnvironment::from_state(e.get_state()); },
@@ -431,6 +431,20 @@ void bind_environment(py::module_& m) {
   metadata["render_modes"] = py::list(py::make_tuple("ansi"));
   metadata["render_fps"] = 4;
   cls.attr("metadata") = metadata;
+  cls.def(py::pickle([](const PythonEnvironment& e) { return e.get_state(); },
+                     [](const py::tuple& state) { return PythonEnvironment::from_state(state); }),
+          "Pickling's rebuild from __getstate__'s state: the environment made again from its "
+          "name, spec text, defines, step cap and render mode, with the state's seed stream, "
+          "np_random and spaces, and its episode in progress replayed. Raises ValueError for a "
+          "state of another version of rewardc.");
+  // py::pickle gives __getstate__ no docstring: the same function again, with one.
+  cls.attr("__getstate__") = py::cpp_function(
+      [](const PythonEnvironment& e) { return e.get_state(); }, py::is_method(cls),
+      py::name("__getstate__"),
+      "The environment's state for pickling, a tuple: a version, the name, the spec's text, "
+      "defines, step cap, render mode, the stream of episode seeds, the episode in progress "
+      "(its seed and actions, when it can be replayed), np_random and the spaces. The "
+      "environment is unchanged.");
   bind_vector_environment(m);
 }
 

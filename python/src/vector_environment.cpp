@@ -395,7 +395,9 @@ void bind_vector_environment(py::module_& m) {
       "rewardc.Environment: every lane's seed stream and episode in progress (replayed from "
       "its seed and actions), so that the copy's next steps are the original's bit for bit; "
       "after C++ code stepped the lanes (Agent's vector training), or with an episode longer "
-      "than 2**20 steps, the copy needs reset() first.");
+      "than 2**20 steps, the copy needs reset() first.\n\n"
+      "The class attributes are Gymnasium's: metadata {'render_modes': ['ansi'], "
+      "'render_fps': 4, 'autoreset_mode': 'same-step'} and is_vector_env True.");
   cls.def(py::init<const std::string&, py::handle, py::handle, std::int64_t, std::int64_t,
                    py::handle>(),
           py::arg("name"), py::arg("spec") = py::none(), py::arg("defines") = py::none(),
@@ -403,8 +405,8 @@ void bind_vector_environment(py::module_& m) {
           py::arg("render_mode") = "ansi",
           "Makes num_envs lanes of the named built-in environment, fitted to spec (a path or "
           "the spec's text; None: the default configuration) with defines, episodes truncated "
-          "at step_cap steps (0: the environment's own cap). Raises ValueError for num_envs "
-          "below 1 and for what rewardc.Environment refuses.")
+          "at step_cap steps (0: the environment's own cap) and render_mode 'ansi' or None. "
+          "Raises ValueError for num_envs below 1 and for what rewardc.Environment refuses.")
       .def("reset", &PythonVectorEnvironment::reset, py::kw_only(), py::arg("seed") = py::none(),
            py::arg("options") = py::none(),
            "Starts an episode in every lane; returns (observations, info): an int32 numpy "
@@ -480,9 +482,6 @@ void bind_vector_environment(py::module_& m) {
             return names;
           },
           "The observation's slots' names in order, a list of str.")
-      .def(py::pickle(
-          [](const PythonVectorEnvironment& v) { return v.get_state(); },
-          [](const py::tuple& state) { return PythonVectorEnvironment::from_state(state); }))
       .def(
           "__copy__",
           [](const PythonVectorEnvironment& v) {
@@ -513,6 +512,21 @@ void bind_vector_environment(py::module_& m) {
   metadata["autoreset_mode"] = "same-step";
   cls.attr("metadata") = metadata;
   cls.attr("is_vector_env") = true;
+  cls.def(
+      py::pickle([](const PythonVectorEnvironment& v) { return v.get_state(); },
+                 [](const py::tuple& state) { return PythonVectorEnvironment::from_state(state); }),
+      "Pickling's rebuild from __getstate__'s state: the lanes made again from the name, "
+      "spec text, defines, step cap and render mode, each with its seed stream and its "
+      "episode in progress replayed, and the spaces. Raises ValueError for a state of "
+      "another version of rewardc.");
+  // py::pickle gives __getstate__ no docstring: the same function again, with one.
+  cls.attr("__getstate__") = py::cpp_function(
+      [](const PythonVectorEnvironment& v) { return v.get_state(); }, py::is_method(cls),
+      py::name("__getstate__"),
+      "The vector's state for pickling, a tuple: a version, the name, the spec's text, "
+      "defines, step cap, render mode, num_envs, every lane's stream of episode seeds and "
+      "episode in progress (its seed and actions, when every lane's can be replayed), and the "
+      "spaces. The vector is unchanged.");
 }
 
 }  // namespace rewardc::python

@@ -25,9 +25,15 @@ def ours(obj):
     return (getattr(obj, "__module__", None) or "").startswith("rewardc")
 
 
+# The special methods a user calls or reads about by name: the constructor, and pickling's and
+# copying's (what a copy carries is for each class to say).
+DOCUMENTED_DUNDERS = ("__init__", "__getstate__", "__setstate__", "__copy__", "__deepcopy__")
+
+
 def public_objects():
     """(qualified name, object) for each public function and class of the package, each public
-    method (with __init__) and property of those classes: what a user reaches by name."""
+    method (with DOCUMENTED_DUNDERS) and property of those classes: what a user reaches by
+    name."""
     seen = set()
     for module in our_modules():
         for name in sorted(dir(module)):
@@ -39,7 +45,7 @@ def public_objects():
             yield where, obj
             if isinstance(obj, type):
                 for member_name, member in sorted(vars(obj).items()):
-                    if member_name.startswith("_") and member_name != "__init__":
+                    if member_name.startswith("_") and member_name not in DOCUMENTED_DUNDERS:
                         continue
                     if member_name == "__init__" and not callable(member):
                         continue
@@ -106,7 +112,7 @@ def test_functions_and_methods():
         "(spec, observation=None, action=None, defines=None, *, previous=None)")
     assert parameters(rewardc.compile)[2] == ("namespace", "KEYWORD_ONLY", "")
     assert str(inspect.signature(rewardc.Environment)) == (
-        "(name, spec=None, defines=None, *, step_cap=0)")
+        "(name, spec=None, defines=None, *, step_cap=0, render_mode='ansi')")
     agent = rewardc.Agent(EXAMPLES / "fruit.rwd")
     # Bound, a method loses self and keeps the rest.
     assert str(inspect.signature(agent.begin_episode)) == "(obs)"
@@ -146,13 +152,27 @@ def test_overloads_are_listed_with_their_own_signatures():
                for h in heads)
 
 
+def owner(where):
+    """The class of a member by its qualified name (rewardc.spaces.Box too), from the package
+    down."""
+    found = rewardc
+    for part in where.split(".")[1:-1]:
+        found = getattr(found, part)
+    return found
+
+
 def documented(where, obj):
     if isinstance(obj, (staticmethod, classmethod)):
         obj = obj.__func__
+    if not callable(obj) and not isinstance(obj, property):
+        # A plain class attribute (Gymnasium's metadata) has no docstring of its own (its
+        # __doc__ is its type's): its class's docstring must say what it holds.
+        owner_doc = owner(where).__doc__ or ""
+        return owner_doc if where.rsplit(".", 1)[1] in owner_doc else None
     if where.endswith(".__init__") and isinstance(obj, types.FunctionType):
         # A Python class's constructor: its class's docstring documents it (help() shows the
         # two together). A binding's __init__ needs its own, which says what each argument is.
-        return obj.__doc__ or getattr(rewardc, where.split(".")[-2]).__doc__
+        return obj.__doc__ or owner(where).__doc__
     return obj.__doc__
 
 

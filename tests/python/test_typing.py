@@ -40,8 +40,8 @@ def test_the_stubs_are_in_the_built_package():
 
 
 def test_stubtest(mypy_config, tmp_path):
-    # The allowlist names the contract's parts not written on this branch yet; stubtest fails
-    # on an entry that no longer matches anything, so it shrinks as they land.
+    # The allowlist holds only what stubtest cannot check (each entry says why; none now);
+    # stubtest fails on an entry that no longer matches anything, so none outlives its reason.
     result = mypy("mypy.stubtest", "rewardc", "--allowlist",
                   str(HERE / "stubtest_allowlist.txt"), config=mypy_config, cwd=tmp_path)
     assert result.returncode == 0, result.stdout + result.stderr
