@@ -316,6 +316,7 @@ class Agent(metaclass=_pybind11_type):
         deterministic: bool = True,
         # Any other environment than a built-in one, or a mapping, is evaluated in Python.
         observation: _ObservationMap = None,
+        action: Any = None,
     ) -> Dict[str, Any]: ...
     def report(self) -> Dict[str, Any]: ...
     def _train_builtin(

@@ -15,8 +15,7 @@ import numpy as np
 
 from . import _rewardc
 
-# The built-in vector environment (python/src/vector_environment.cpp), when the build has it.
-_VectorEnvironment = getattr(_rewardc, "VectorEnvironment", None)
+_VectorEnvironment = _rewardc.VectorEnvironment
 
 Observation = Any
 ObservationMap = Union[None, Callable[..., Any], Mapping[str, Any]]
@@ -331,32 +330,6 @@ class GymAdapter:
             bool(truncated), info
 
 
-def _tuple_itself(obs):
-    return obs
-
-
-def _list_copy(obs):
-    return list(obs)
-
-
-def _array_copy(obs):
-    return obs.copy()
-
-
-def _snapshot_of(obs, check: Callable) -> Callable:
-    """How to keep an observation for the next step's spec reward (prev, became), safe from an
-    environment that changes its own in place, as cheaply as the observation's type allows: a
-    tuple (of scalars) is kept itself, a list copied (its items are scalars), an array
-    copied, anything else read by the agent (check_observation makes a new array)."""
-    if isinstance(obs, tuple):
-        return _tuple_itself
-    if isinstance(obs, list):
-        return _list_copy
-    if isinstance(obs, np.ndarray):
-        return _array_copy
-    return check
-
-
 class _Progress:
     """One updating line on a terminal (stderr), erased at the end; silent otherwise."""
 
@@ -569,9 +542,8 @@ def train(env, agent: _rewardc.Agent, steps: int, *, observation: ObservationMap
         result = agent._train_builtin(env, steps, seed, world, progress is not False)
         return _result(result["steps"], _records_of(result), result["unfinished_steps"], [],
                        False)
-    if _VectorEnvironment is not None and isinstance(env, _VectorEnvironment) \
-            and observation is None and action is None and reset_options is None \
-            and not monitor.active and hasattr(agent, "_train_vector"):
+    if isinstance(env, _VectorEnvironment) and observation is None and action is None \
+            and reset_options is None and not monitor.active:
         # C++ lockstep training of lanes 0 .. K-1 (Agent._train_vector, the agent's episode
         # lanes), seeds and worlds as _train_builtin takes them.
         result = agent._train_vector(env, steps, seed, world, progress is not False)
@@ -607,16 +579,10 @@ def _train_python(adapter: GymAdapter, agent, steps: int, seed: int, fixed: bool
     records = monitor.records
     begin = agent.begin_episode
     training_seed = _rewardc._training_seed
-    # H1's Agent._observe_scored(next_obs, terminated, truncated) -> (next action or None, the
-    # transition's spec reward) saves the separate spec_reward call and the copy of the
-    # previous observation; older builds take the two calls.
-    scored = getattr(agent, "_observe_scored", None)
-    observe = agent.observe
-    spec_reward = agent.spec_reward
-    keeps_previous = scored is None and agent.reads_previous
-    check = agent.check_observation
-    before = None
-    snapshot = None
+    # Agent._observe_scored(next_obs, terminated, truncated) -> (next action or None, the
+    # transition's spec reward): one call per step instead of observe and spec_reward, and no
+    # copy of the previous observation kept here.
+    scored = agent._observe_scored
     callback = monitor.callback
     next_eval = monitor.next_evaluation(0)
     bar_on = bar.enabled
@@ -643,10 +609,6 @@ def _train_python(adapter: GymAdapter, agent, steps: int, seed: int, fixed: bool
                     obs = adapter._first(obs, info, "env.reset()")
                 map1, map2 = adapter._map1, adapter._map2
                 act = begin(obs)
-                if keeps_previous:
-                    if snapshot is None:
-                        snapshot = _snapshot_of(obs, check)
-                    before = snapshot(obs)
             if first_step:
                 obs, reward, terminated, truncated, info = _check_step(
                     step(act if env_action is None else env_action(act)))
@@ -662,15 +624,8 @@ def _train_python(adapter: GymAdapter, agent, steps: int, seed: int, fixed: bool
             made += 1
             length += 1
             env_return += reward
-            if scored is not None:
-                next_act, r = scored(obs, terminated, truncated)
-                spec_return += r
-            else:
-                spec_return += spec_reward(obs, act, before)
-                if keeps_previous:
-                    before = snapshot(obs)
-                next_act = observe(obs, terminated, truncated)
-            act = next_act
+            act, r = scored(obs, terminated, truncated)
+            spec_return += r
             if act is None:
                 record = {"step": made, "length": length, "return": float(env_return),
                           "spec_return": spec_return, "terminated": bool(terminated)}
@@ -702,10 +657,6 @@ def _train_vector(venv, agent, steps: int, observation, action, seed: int, fixed
     info["_final_observation"]); the first reset is `venv.reset(seed=...)` with the seed of
     the training episode at the agent's step count (sub-environment k: that plus k, as
     Gymnasium seeds them)."""
-    lanes = getattr(agent, "lanes", None)
-    if lanes is None:
-        raise TypeError("env: a vector environment (it has num_envs) needs an Agent with "
-                        "episode lanes (batch act/observe); this build of rewardc has none")
     if observation is not None and (isinstance(observation, Mapping) or not callable(observation)):
         raise TypeError("observation: a vector environment takes None or a callable mapping "
                         "the batch of observations to a (num_envs, slots) array")
@@ -850,15 +801,11 @@ def _evaluate_python(agent, env, episodes=10, seed=None, world=None, determinist
     seed = _seed_argument(seed, agent)
     fixed = _world_argument(world, env)
     adapter = env if isinstance(env, GymAdapter) else GymAdapter(env, agent, observation, action)
-    restart_ties = getattr(agent, "restart_ties", None)  # H1: the tie stream restarted
-    if restart_ties is not None:
-        restart_ties(seed)
+    # The tie stream restarted from the evaluation's seed: the same evaluation twice agrees.
+    agent.restart_ties(seed)
     rng = None
     if not deterministic:
-        epsilon = getattr(agent, "epsilon", None)  # H1's read-only property
-        if epsilon is None:
-            raise RuntimeError("deterministic=False needs Agent.epsilon, which this build of "
-                               "rewardc lacks")
+        epsilon = agent.epsilon
         rng = np.random.default_rng(seed)
         count = len(agent.actions)
     groups = _achievement_groups(agent)

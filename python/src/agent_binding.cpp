@@ -162,13 +162,15 @@ void bind_agent(py::module_& m) {
       .def("evaluate", &PythonAgent::evaluate, py::arg("env"), py::arg("episodes") = 10,
            py::kw_only(), py::arg("seed") = py::none(), py::arg("world") = py::none(),
            py::arg("deterministic") = true, py::arg("observation") = py::none(),
+           py::arg("action") = py::none(),
            "Runs `episodes` episodes learning nothing and returns their statistics (a dict: "
            "mean spec and environment return, mean length, terminated rate, goals reached). "
            "deterministic=True: greedy actions, ties broken by a stream restarted from the "
            "evaluation seed every call, so that two calls agree; False: epsilon-greedy with the "
            "agent's epsilon, drawn from a stream of that seed (reproducible too). On a built-in "
            "Environment it runs in C++, as `rewardc run`'s summary evaluates; any other "
-           "Gymnasium-style environment, or an observation mapping (as train's), goes through "
+           "Gymnasium-style environment, or an observation or action mapping (as train's), goes "
+           "through "
            "rewardc._training._evaluate_python. seed defaults to the agent's, world to the "
            "environment's default (\"fixed\" or \"random\").")
       .def("_train_builtin", &PythonAgent::train_builtin, py::arg("env"), py::arg("steps"),

@@ -149,12 +149,13 @@ py::dict PythonAgent::train_lanes_list(py::list envs, std::int64_t steps, py::ha
 
 py::object PythonAgent::evaluate(py::object self, py::handle env, std::int64_t episodes,
                                  py::handle seed, py::handle world, bool deterministic,
-                                 py::handle observation) {
+                                 py::handle observation, py::handle action) {
   PythonAgent& a = self.cast<PythonAgent&>();
   a.check_free("evaluate");
-  if (!py::isinstance<PythonEnvironment>(env) || !observation.is_none()) {
+  if (!py::isinstance<PythonEnvironment>(env) || !observation.is_none() || !action.is_none()) {
     return py::module_::import("rewardc._training")
-        .attr("_evaluate_python")(self, env, episodes, seed, world, deterministic, observation);
+        .attr("_evaluate_python")(self, env, episodes, seed, world, deterministic, observation,
+                                  action);
   }
   if (episodes < 1) {
     throw py::value_error(fmt::format("episodes {}: expected at least 1", episodes));

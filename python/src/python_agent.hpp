@@ -140,10 +140,11 @@ class PythonAgent {
   py::dict train_lanes_list(py::list envs, std::int64_t steps, py::handle seed, py::handle world,
                             bool progress);
   // Greedy (or, not deterministic, epsilon-greedy) episodes on a built-in environment, learning
-  // nothing; another environment, or an observation mapping, goes to the Python evaluation.
+  // nothing; another environment, or an observation or action mapping, goes to the Python
+  // evaluation.
   static py::object evaluate(py::object self, py::handle env, std::int64_t episodes,
                              py::handle seed, py::handle world, bool deterministic,
-                             py::handle observation);
+                             py::handle observation, py::handle action);
   // driver::run_detail::evaluate with epsilon-greedy actions: the agent's epsilon, drawn (and
   // ties broken) from a stream of the evaluation seed restarted every call.
   driver::run_detail::Json evaluate_exploring(AnyEnvironment& env, std::int64_t count,

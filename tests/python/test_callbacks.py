@@ -178,8 +178,6 @@ def test_evaluate_python_on_a_python_environment():
         evaluate_python(agent, FruitCollection(), 0, observation=OBSERVATION)
 
 
-@pytest.mark.skipif(not hasattr(rewardc.Agent, "restart_ties"),
-                    reason="needs Agent.restart_ties (issue 32, branch py-lanes)")
 def test_evaluate_python_is_reproducible():
     agent = rewardc.Agent(FRUIT, seed=5)  # untrained: every choice a tie
     first = evaluate_python(agent, FruitCollection(), 3, observation=OBSERVATION)
@@ -187,8 +185,6 @@ def test_evaluate_python_is_reproducible():
     assert agent.evaluate(FruitCollection(), 3, observation=OBSERVATION) == first
 
 
-@pytest.mark.skipif(not hasattr(rewardc.Agent, "epsilon"),
-                    reason="needs Agent.epsilon (issue 32, branch py-lanes)")
 def test_evaluate_python_epsilon_greedy():
     agent = rewardc.Agent(FRUIT, alpha=1, epsilon=0.5, seed=1)
     rewardc.train(FruitCollection(), agent, 20000, observation=OBSERVATION)

@@ -8,8 +8,7 @@ examples build on each other), from a directory laid out as the top of the tree
 
 In TEXT, `...` stands for any text. Blocks that show a signature rather than code (one call
 whose arguments are names and constants, or a call with a bare `*`, which does not compile)
-are not run; a block that uses a `rewardc.NAME` this build lacks (a part of issue 32 from
-another branch) is skipped."""
+are not run."""
 
 import ast
 import contextlib
@@ -114,14 +113,6 @@ def test_example(page, first_line, code, shown, monkeypatch):
         return  # a signature with keyword-only arguments
     if is_signature(tree):
         return
-    import rewardc
-    missing = sorted({node.attr for node in ast.walk(tree) if isinstance(node, ast.Attribute)
-                      and isinstance(node.value, ast.Name) and node.value.id == "rewardc"
-                      and not hasattr(rewardc, node.attr)})
-    if missing:
-        pytest.skip(f"this build has no rewardc.{', rewardc.'.join(missing)}")
-    if "VectorEnvironment" in code and not hasattr(rewardc.Agent, "_train_vector"):
-        pytest.skip("this build has no Agent._train_vector (issue 32's lanes)")
     monkeypatch.chdir(page["top"])
     printed, valued = expectations(code)
     namespace = page["namespace"]

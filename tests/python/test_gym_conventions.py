@@ -242,3 +242,13 @@ def test_numpy_scalars_from_the_environment(tmp_path):
     assert {type(r["return"]) for r in got["records"]} == {float}
     assert {type(r["terminated"]) for r in got["records"]} == {bool}
     assert saved(a, tmp_path, "a") == saved(b, tmp_path, "b")
+
+
+def test_evaluate_takes_the_action_mapping():
+    agent = rewardc.Agent(FRUIT, alpha=1, epsilon=0.3, seed=5)
+    rewardc.train(rewardc.Environment("fruit", FRUIT), agent, 20000)
+    env = NamedMoves()
+    got = agent.evaluate(env, 3, seed=2, world="fixed", action=MOVES)
+    # The same greedy episodes as on the built-in world, with named actions sent to env.
+    assert got == agent.evaluate(rewardc.Environment("fruit", FRUIT), 3, seed=2, world="fixed")
+    assert env.received and set(env.received) <= set(MOVES)

@@ -1,8 +1,7 @@
 """rewardc.train on a Gymnasium-style vector environment (num_envs, batched reset/step,
-Gymnasium 0.29's same-step autoreset), one agent lane per sub-environment. The loop's
-bookkeeping is tested today with a one-lane stand-in for the batch forms; the real batch
-forms (Agent.lanes, a 2-D act/observe) and the built-in rewardc.VectorEnvironment come with
-issue 32's other branches, and their tests are skipped until then."""
+Gymnasium 0.29's same-step autoreset), one agent lane per sub-environment
+(the batch forms: a 2-D act/observe), and the built-in rewardc.VectorEnvironment trained in
+C++."""
 
 import numpy as np
 import pytest
@@ -11,7 +10,6 @@ import rewardc
 from conftest import EXAMPLES
 
 FRUIT = EXAMPLES / "fruit.rwd"
-HAS_LANES = hasattr(rewardc.Agent, "lanes")
 
 
 def saved(agent, tmp_path, name):
@@ -50,34 +48,13 @@ class SyncFruit:
         return (np.stack(rows), np.array(rewards), np.array(terms), np.array(truncs), info)
 
 
-class OneLane:
-    """The contract's batch forms for one lane, on a real agent: what Agent gives with lanes."""
-
-    lanes = 1
-
-    def __init__(self, agent):
-        self.agent = agent
-
-    def __getattr__(self, name):
-        return getattr(self.agent, name)
-
-    def act(self, obs):
-        assert obs.ndim == 2 and obs.shape[0] == 1
-        return np.array([self.agent.act(obs[0])], dtype=np.int32)
-
-    def observe(self, next_obs, terminated, truncated):
-        assert next_obs.ndim == 2 and next_obs.shape[0] == 1
-        action = self.agent.observe(next_obs[0], bool(terminated[0]), bool(truncated[0]))
-        return np.array([-1 if action is None else action], dtype=np.int32)
-
-
 def test_the_vector_loop_with_one_lane_is_the_single_loop(tmp_path):
     """One sub-environment, reset in a fixed world with the training seed: the same episodes,
     so the same training as the single environment's C++ path, bit for bit."""
     plain = rewardc.Agent(FRUIT, epsilon=0.2, seed=4)
     expected = rewardc.train(rewardc.Environment("fruit", FRUIT), plain, 2000, world="fixed")
     agent = rewardc.Agent(FRUIT, epsilon=0.2, seed=4)
-    got = rewardc.train(SyncFruit(1, autoreset_seed=4), OneLane(agent), 2000, world="fixed")
+    got = rewardc.train(SyncFruit(1, autoreset_seed=4), agent, 2000, world="fixed")
     assert got["records"] == expected["records"] and got["steps"] == 2000
     assert got["unfinished_steps"] == expected["unfinished_steps"]
     assert saved(agent, tmp_path, "a") == saved(plain, tmp_path, "b")
@@ -85,7 +62,7 @@ def test_the_vector_loop_with_one_lane_is_the_single_loop(tmp_path):
 
 
 def test_a_vector_environment_is_checked():
-    agent = OneLane(rewardc.Agent(FRUIT))
+    agent = rewardc.Agent(FRUIT)
 
     class Wrong(SyncFruit):
         def reset(self, seed=None, options=None):
@@ -106,12 +83,8 @@ def test_a_vector_environment_is_checked():
     assert not agent.in_episode
     with pytest.raises(TypeError, match="a vector environment takes None or a callable"):
         rewardc.train(SyncFruit(1), agent, 10, observation={"x": "x"})
-    if not HAS_LANES:
-        with pytest.raises(TypeError, match="needs an Agent with episode lanes"):
-            rewardc.train(SyncFruit(2), rewardc.Agent(FRUIT), 10)
 
 
-@pytest.mark.skipif(not HAS_LANES, reason="needs Agent.lanes (issue 32, branch py-lanes)")
 def test_lanes_train_on_every_sub_environment(tmp_path):
     plain = rewardc.Agent(FRUIT, epsilon=0.2, seed=4)
     expected = rewardc.train(rewardc.Environment("fruit", FRUIT), plain, 2000, world="fixed")
@@ -133,9 +106,6 @@ def test_lanes_train_on_every_sub_environment(tmp_path):
     assert saved(again, tmp_path, "c") == saved(agent, tmp_path, "d")
 
 
-@pytest.mark.skipif(not (hasattr(rewardc, "VectorEnvironment") and
-                         hasattr(rewardc.Agent, "_train_vector")),
-                    reason="needs rewardc.VectorEnvironment and Agent._train_vector (issue 32)")
 def test_a_builtin_vector_environment_trains_in_cpp():
     venv = rewardc.VectorEnvironment("fruit", FRUIT, num_envs=4)
     agent = rewardc.Agent(FRUIT, seed=1)
@@ -161,8 +131,16 @@ def test_a_stop_in_a_batch_calls_no_more():
             obs = [e.reset(seed=seed)[0] for e in self.envs]
             return np.stack(obs), {}
 
-    class Same(OneLane):
+    class Same:
+        """An agent whose two lanes act as one, so that both end on the same step."""
+
         lanes = 2
+
+        def __init__(self, agent):
+            self.agent = agent
+
+        def __getattr__(self, name):
+            return getattr(self.agent, name)
 
         def act(self, obs):
             return np.array([self.agent.act(obs[0])] * 2, dtype=np.int32)
