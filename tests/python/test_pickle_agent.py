@@ -130,3 +130,37 @@ def test_a_state_of_something_else_is_refused():
     # The state is the agent's copy: changing it changes no agent.
     state[4]["seed"] = 77
     assert agent.__getstate__()[4]["seed"] == 0
+
+
+class LockedFruit:
+    """A Python environment that holds a lock, which pickle refuses: it cannot go to a worker."""
+
+    def __init__(self):
+        import threading
+        self.env = rewardc.Environment("fruit", FRUIT)
+        self.lock = threading.Lock()
+
+    def reset(self, seed=None, options=None):
+        return self.env.reset(seed=seed)
+
+    def step(self, action):
+        return self.env.step(action)
+
+
+def train_on_in_worker(agent, env, steps):
+    rewardc.train(env, agent, steps)
+    return agent
+
+
+def test_an_unpicklable_environment_is_refused_by_name_and_the_agent_is_unchanged():
+    agent = rewardc.Agent(FRUIT, seed=2)
+    rewardc.train(rewardc.Environment("fruit", FRUIT), agent, 1000)
+    before = pickle.dumps(agent)
+    with multiprocessing.get_context("spawn").Pool(1) as pool:
+        with pytest.raises(TypeError, match="cannot pickle '_thread.lock' object"):
+            pool.apply(train_on_in_worker, (agent, LockedFruit(), 1000))
+        # The same call with a picklable environment trains there, as at home.
+        back = pool.apply(train_on_in_worker, (agent, rewardc.Environment("fruit", FRUIT), 1000))
+    assert pickle.dumps(agent) == before and agent.steps == 1000
+    rewardc.train(rewardc.Environment("fruit", FRUIT), agent, 1000)
+    assert pickle.dumps(back) == pickle.dumps(agent)
