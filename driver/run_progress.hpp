@@ -34,9 +34,13 @@ class Progress {
     }
     last_ = now;
     shown_ = true;
-    std::cerr << fmt::format("\r{}: step {}/{} ({}%), {} episodes, recent spec return {:.3f}\033[K",
-                             label_, step, steps, step * 100 / steps, log.size(),
-                             log.mean_recent_return(100))
+    // The environment's return beside the spec's: on a latched reward the spec's can fall as
+    // the policy improves, while the environment's rises.
+    std::cerr << fmt::format(
+                     "\r{}: step {}/{} ({}%), {} episodes, recent return {:.3f}, recent spec "
+                     "return {:.3f}\033[K",
+                     label_, step, steps, step * 100 / steps, log.size(),
+                     log.mean_recent_environment_return(100), log.mean_recent_return(100))
               << std::flush;
   }
   void finish() {

@@ -71,13 +71,10 @@ class EpisodeLog {
   const std::vector<std::int64_t>& lengths() const { return lengths_; }
   const std::vector<std::uint8_t>& terminated() const { return terminated_; }
 
-  double mean_recent_return(std::int64_t count) const {
-    const std::int64_t begin = std::max<std::int64_t>(0, size() - count);
-    double sum = 0;
-    for (std::int64_t e = begin; e < size(); ++e) {
-      sum += returns_[static_cast<std::size_t>(e)];
-    }
-    return size() > begin ? sum / static_cast<double>(size() - begin) : 0.0;
+  // The mean spec return, or environment return, of the last `count` episodes (0 before any).
+  double mean_recent_return(std::int64_t count) const { return mean_recent(returns_, count); }
+  double mean_recent_environment_return(std::int64_t count) const {
+    return mean_recent(environment_returns_, count);
   }
 
   // The statistics of episodes [begin, end), in episode order so that sums are reproducible.
@@ -114,6 +111,15 @@ class EpisodeLog {
   }
 
  private:
+  double mean_recent(const std::vector<double>& returns, std::int64_t count) const {
+    const std::int64_t begin = std::max<std::int64_t>(0, size() - count);
+    double sum = 0;
+    for (std::int64_t e = begin; e < size(); ++e) {
+      sum += returns[static_cast<std::size_t>(e)];
+    }
+    return size() > begin ? sum / static_cast<double>(size() - begin) : 0.0;
+  }
+
   const std::vector<AchievementGroup>* groups_;
   std::vector<double> returns_;  // the spec's
   std::vector<double> environment_returns_;

@@ -203,9 +203,8 @@ def test_progress_line_on_a_terminal():
     for part in (batch, python):
         assert "\rrewardc.train: step " in part and "recent spec return" in part
         assert part.endswith("\r\033[K")  # erased at the end
-    # The Python path shows the environment's return beside the spec's (the C++ line, in
-    # driver/run_progress.hpp, shows the spec's only).
-    assert "episodes, recent return " in python and ", recent spec return " in python
+        # The environment's return beside the spec's, on both paths.
+        assert "episodes, recent return " in part and ", recent spec return " in part
 
 
 def test_ctrl_c_stops_the_batch_path():
