@@ -45,7 +45,8 @@ endfunction()
 if(REWARDC_UNIT_TESTS)
   rewardc_add_test(grammar_tests grammar/parse_test.cpp grammar/diagnostics_test.cpp)
   rewardc_add_test(analyzer_tests analyzer/resolve_test.cpp analyzer/evaluator_test.cpp
-    analyzer/examples_test.cpp analyzer/decompose_test.cpp analyzer/dynamic_modules_test.cpp
+    analyzer/evaluator_program_test.cpp analyzer/examples_test.cpp analyzer/decompose_test.cpp
+    analyzer/dynamic_modules_test.cpp
     analyzer/analysis_diagnostics_test.cpp analyzer/spec_generator_test.cpp
     analyzer/dynamic_agent_test.cpp analyzer/objective_test.cpp analyzer/soundness_test.cpp
     analyzer/report_terms_test.cpp analyzer/report_signs_test.cpp analyzer/merge_candidates_test.cpp

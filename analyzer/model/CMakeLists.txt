@@ -5,6 +5,7 @@ add_library(rewardc_analyzer_model STATIC
   declarations.cpp
   division_check.cpp
   evaluator.cpp
+  evaluator_program.cpp
   expressions.cpp
   index_check.cpp
   model.cpp

@@ -6,15 +6,7 @@
 namespace rewardc::analyzer {
 
 Evaluator::Evaluator(const Model& model)
-    : model_(&model), binder_values_(model.binders.size(), 0) {}
-
-double Evaluator::evaluate(ExprId expr, std::span<const std::int32_t> observation,
-                           std::int32_t action, std::span<const std::int32_t> previous) {
-  observation_ = observation;
-  previous_ = previous.empty() ? observation : previous;
-  action_ = action;
-  return eval(expr);
-}
+    : model_(&model), binder_values_(model.binders.size(), 0), program_(model) {}
 
 Bounded Evaluator::evaluate_bounded(ExprId expr, std::span<const std::int32_t> observation,
                                     std::int32_t action, std::span<const std::int32_t> previous) {
@@ -24,127 +16,9 @@ Bounded Evaluator::evaluate_bounded(ExprId expr, std::span<const std::int32_t> o
   return eval_bounded(expr);
 }
 
-double Evaluator::eval(ExprId expr) {
-  const Node& n = model_->node(expr);
-  auto operand = [&](std::size_t i) { return eval(n.operands[i]); };
-  switch (n.op) {
-    case Op::constant:
-      return n.value;
-    case Op::slot:
-      return observation_[static_cast<std::size_t>(n.index)];
-    case Op::indexed_slot: {
-      const Sensor& sensor = model_->sensors[static_cast<std::size_t>(n.index)];
-      std::int64_t offset = 0;
-      for (std::size_t d = 0; d < n.operands.size(); ++d) {
-        const Dimension& dim = sensor.dimensions[d];
-        // The resolver proved every index an in-range integer for every binder value.
-        auto index = static_cast<std::int64_t>(operand(d));
-        offset = offset * dim.size() + (index - dim.low);
-      }
-      return observation_[static_cast<std::size_t>(sensor.first_slot + offset)];
-    }
-    case Op::binder:
-      return binder_values_[static_cast<std::size_t>(n.index)];
-    case Op::action:
-      return action_;
-    case Op::negate:
-      return -operand(0);
-    case Op::logical_not:
-      return operand(0) != 0 ? 0.0 : 1.0;
-    case Op::add:
-      return operand(0) + operand(1);
-    case Op::subtract:
-      return operand(0) - operand(1);
-    case Op::multiply:
-      return operand(0) * operand(1);
-    case Op::divide:
-      return operand(0) / operand(1);
-    case Op::equal:
-      return operand(0) == operand(1) ? 1.0 : 0.0;
-    case Op::not_equal:
-      return operand(0) != operand(1) ? 1.0 : 0.0;
-    case Op::less:
-      return operand(0) < operand(1) ? 1.0 : 0.0;
-    case Op::less_equal:
-      return operand(0) <= operand(1) ? 1.0 : 0.0;
-    case Op::greater:
-      return operand(0) > operand(1) ? 1.0 : 0.0;
-    case Op::greater_equal:
-      return operand(0) >= operand(1) ? 1.0 : 0.0;
-    case Op::logical_and:
-      return operand(0) != 0 && operand(1) != 0 ? 1.0 : 0.0;
-    case Op::logical_or:
-      return operand(0) != 0 || operand(1) != 0 ? 1.0 : 0.0;
-    case Op::select:
-      return operand(0) != 0 ? operand(1) : operand(2);
-    case Op::min: {
-      double result = operand(0);
-      for (std::size_t i = 1; i < n.operands.size(); ++i) {
-        double v = operand(i);
-        result = v < result ? v : result;
-      }
-      return result;
-    }
-    case Op::max: {
-      double result = operand(0);
-      for (std::size_t i = 1; i < n.operands.size(); ++i) {
-        double v = operand(i);
-        result = v > result ? v : result;
-      }
-      return result;
-    }
-    case Op::abs:
-      return std::fabs(operand(0));
-    case Op::sum: {
-      const Binder& binder = model_->binders[static_cast<std::size_t>(n.index)];
-      std::int32_t& value = binder_values_[static_cast<std::size_t>(n.index)];
-      if (binder.low > binder.high) {
-        return 0.0;
-      }
-      // The first term starts the sum (not 0.0 + term) so that a one-term sum is exactly its
-      // term, -0.0 included.
-      value = binder.low;
-      double total = operand(0);
-      for (std::int32_t v = binder.low + 1; v <= binder.high; ++v) {
-        value = v;
-        total += operand(0);
-      }
-      return total;
-    }
-    case Op::all:
-    case Op::any: {
-      // In binder order, stopping at the first value that decides: an empty range gives
-      // true for `all` and false for `any`.
-      const Binder& binder = model_->binders[static_cast<std::size_t>(n.index)];
-      std::int32_t& value = binder_values_[static_cast<std::size_t>(n.index)];
-      const bool deciding = n.op == Op::any;
-      for (std::int32_t v = binder.low; v <= binder.high; ++v) {
-        value = v;
-        if ((operand(0) != 0) == deciding) {
-          return deciding ? 1.0 : 0.0;
-        }
-      }
-      return deciding ? 0.0 : 1.0;
-    }
-    case Op::previous: {
-      // The resolver refuses prev inside prev, so one swap suffices.
-      const std::span<const std::int32_t> reached = observation_;
-      observation_ = previous_;
-      const double value = operand(0);
-      observation_ = reached;
-      return value;
-    }
-    case Op::element: {
-      const ConstArray& array = model_->const_arrays[static_cast<std::size_t>(n.index)];
-      // The resolver proved the index an in-range integer for every binder value.
-      return array.values[static_cast<std::size_t>(operand(0))];
-    }
-  }
-  return 0.0;
-}
-
-// eval() with bounds: every value is computed as eval() computes it, in the same order, so
-// the two agree bit for bit; the bound follows each operation (rounding.hpp).
+// The tree walked with bounds: every value is computed as the compiled program computes it
+// (evaluator_program.cpp), in the same order, so the two agree bit for bit; the bound follows
+// each operation (rounding.hpp).
 Bounded Evaluator::eval_bounded(ExprId expr) {
   const Node& n = model_->node(expr);
   auto operand = [&](std::size_t i) { return eval_bounded(n.operands[i]); };

@@ -6,6 +6,7 @@
 #include <span>
 #include <vector>
 
+#include "analyzer/model/evaluator_program.hpp"
 #include "analyzer/model/model.hpp"
 #include "analyzer/model/rounding.hpp"
 
@@ -19,8 +20,13 @@ class Evaluator {
   // `observation` holds one value per slot, each inside its slot's domain.
   // `prev` and `became` read `previous`, the observation before the transition; empty, they
   // read `observation` itself (an episode's first observation has no predecessor).
+  // Runs the expression's compiled program (evaluator_program.hpp), compiled on its first
+  // evaluation: after that, nothing is allocated.
   double evaluate(ExprId expr, std::span<const std::int32_t> observation, std::int32_t action,
-                  std::span<const std::int32_t> previous = {});
+                  std::span<const std::int32_t> previous = {}) {
+    return program_.run(program_.entry(expr), observation,
+                        previous.empty() ? observation : previous, action, binder_values_);
+  }
 
   // The same value, computed the same way (bit for bit), with a bound on its distance from the
   // expression's value in real arithmetic: what the proofs compare, so that a difference counts
@@ -45,13 +51,18 @@ class Evaluator {
   void set_binder(std::int32_t binder, std::int32_t value) {
     binder_values_[static_cast<std::size_t>(binder)] = value;
   }
+  // Where evaluation left a binder: the loops of sum, any and all leave theirs at the last
+  // value they bound.
+  std::int32_t binder(std::int32_t binder) const {
+    return binder_values_[static_cast<std::size_t>(binder)];
+  }
 
  private:
-  double eval(ExprId expr);
   Bounded eval_bounded(ExprId expr);
 
   const Model* model_;
   std::vector<std::int32_t> binder_values_;
+  EvaluatorProgram program_;
   std::span<const std::int32_t> observation_;
   std::span<const std::int32_t> previous_;
   std::int32_t action_ = 0;

@@ -1,0 +1,387 @@
+#include "analyzer/model/evaluator_program.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace rewardc::analyzer {
+
+namespace {
+
+// The ops whose value is always exactly 0 or 1, which `truth` would leave as it is. (Not a
+// bool slot: an observation out of its domain would then differ.)
+bool exactly_truth(Op op) {
+  switch (op) {
+    case Op::logical_not:
+    case Op::equal:
+    case Op::not_equal:
+    case Op::less:
+    case Op::less_equal:
+    case Op::greater:
+    case Op::greater_equal:
+    case Op::logical_and:
+    case Op::logical_or:
+    case Op::all:
+    case Op::any:
+      return true;
+    default:
+      return false;
+  }
+}
+
+}  // namespace
+
+std::int32_t EvaluatorProgram::compile(ExprId expr) {
+  const auto e = static_cast<std::size_t>(expr);
+  if (entries_.size() <= e) {
+    entries_.resize(std::max(e + 1, model_->nodes.size()), -1);
+  }
+  const std::int32_t start = here();
+  emit(expr, 0);
+  push(Code::end);
+  entries_[e] = start;
+  // One more than the deepest: the bottom value is never read, it is where the top points
+  // while the stack is empty.
+  stack_.resize(static_cast<std::size_t>(deepest_) + 1);
+  return start;
+}
+
+// Emits code that leaves expr's value on the stack, which holds `depth` values before it.
+void EvaluatorProgram::emit(ExprId expr, std::int32_t depth) {
+  deepest_ = std::max(deepest_, depth + 1);
+  const Node& node = model_->node(expr);
+  const std::vector<ExprId>& operands = node.operands;
+  auto binary = [&](Code code) {
+    emit(operands[0], depth);
+    emit(operands[1], depth + 1);
+    push(code);
+  };
+  auto unary = [&](Code code) {
+    emit(operands[0], depth);
+    push(code);
+  };
+  switch (node.op) {
+    case Op::constant:
+      push(Code::constant, 0, 0, node.value);
+      return;
+    case Op::slot:
+      push(Code::slot, node.index);
+      return;
+    case Op::indexed_slot: {
+      const Sensor& sensor = model_->sensors[static_cast<std::size_t>(node.index)];
+      const std::int32_t first_slot = sensor.first_slot;
+      const std::vector<Dimension>& dimensions = sensor.dimensions;
+      if (operands.empty()) {
+        push(Code::slot, first_slot);
+      } else if (operands.size() == 1 && model_->node(operands[0]).op == Op::binder) {
+        // int(double(v)) is v: the binder's value indexes as the tree's conversions do.
+        push(Code::binder_slot1, first_slot, dimensions[0].low);
+        code_.back().target = model_->node(operands[0]).index;
+      } else if (operands.size() == 1) {
+        emit(operands[0], depth);
+        push(Code::indexed_slot1, first_slot, dimensions[0].low);
+      } else {
+        // The offset is an integer smaller than the slot count, so the stack's double holds it
+        // exactly, as the tree's int64 does.
+        emit(operands[0], depth);
+        push(Code::index_first, 0, dimensions[0].low);
+        for (std::size_t d = 1; d < operands.size(); ++d) {
+          emit(operands[d], depth + 1);
+          push(Code::index_next, dimensions[d].size(), dimensions[d].low);
+        }
+        push(Code::offset_slot, first_slot);
+      }
+      return;
+    }
+    case Op::binder:
+      push(Code::binder, node.index);
+      return;
+    case Op::action:
+      push(Code::action);
+      return;
+    case Op::negate:
+      unary(Code::negate);
+      return;
+    case Op::logical_not:
+      unary(Code::logical_not);
+      return;
+    case Op::abs:
+      unary(Code::abs);
+      return;
+    case Op::add:
+      binary(Code::add);
+      return;
+    case Op::subtract:
+      binary(Code::subtract);
+      return;
+    case Op::multiply:
+      binary(Code::multiply);
+      return;
+    case Op::divide:
+      binary(Code::divide);
+      return;
+    case Op::equal:
+      binary(Code::equal);
+      return;
+    case Op::not_equal:
+      binary(Code::not_equal);
+      return;
+    case Op::less:
+      binary(Code::less);
+      return;
+    case Op::less_equal:
+      binary(Code::less_equal);
+      return;
+    case Op::greater:
+      binary(Code::greater);
+      return;
+    case Op::greater_equal:
+      binary(Code::greater_equal);
+      return;
+    case Op::min:
+    case Op::max: {
+      emit(operands[0], depth);
+      for (std::size_t i = 1; i < operands.size(); ++i) {
+        emit(operands[i], depth + 1);
+        push(node.op == Op::min ? Code::min : Code::max);
+      }
+      return;
+    }
+    case Op::logical_and:
+    case Op::logical_or: {
+      emit(operands[0], depth);
+      const std::int32_t test = here();
+      push(node.op == Op::logical_and ? Code::and_test : Code::or_test);
+      emit(operands[1], depth);
+      if (!exactly_truth(model_->node(operands[1]).op)) {
+        push(Code::truth);
+      }
+      jump_from(test, here());
+      return;
+    }
+    case Op::select: {
+      emit(operands[0], depth);
+      const std::int32_t test = here();
+      push(Code::jump_if_zero);
+      emit(operands[1], depth);
+      const std::int32_t skip = here();
+      push(Code::jump);
+      jump_from(test, here());
+      emit(operands[2], depth);
+      jump_from(skip, here());
+      return;
+    }
+    case Op::sum: {
+      const Binder& binder = model_->binders[static_cast<std::size_t>(node.index)];
+      if (binder.low > binder.high) {
+        push(Code::constant, 0, 0, 0.0);
+        return;
+      }
+      const std::int32_t low = binder.low;
+      const std::int32_t high = binder.high;
+      // The first term starts the sum, as in the tree (a one-term sum is its term, -0.0
+      // included); each later one is added to it in binder order. The test at the bottom.
+      push(Code::binder_first, node.index, low);
+      emit(operands[0], depth);
+      const std::int32_t enter = here();
+      push(Code::jump);
+      const std::int32_t body = here();
+      emit(operands[0], depth + 1);
+      push(Code::add);
+      jump_from(enter, here());
+      push(Code::binder_loop, node.index, high);
+      jump_from(here() - 1, body);
+      return;
+    }
+    case Op::all:
+    case Op::any: {
+      const Binder& binder = model_->binders[static_cast<std::size_t>(node.index)];
+      const double deciding = node.op == Op::any ? 1.0 : 0.0;
+      if (binder.low > binder.high) {
+        push(Code::constant, 0, 0, 1.0 - deciding);
+        return;
+      }
+      const std::int32_t low = binder.low;
+      const std::int32_t high = binder.high;
+      push(Code::binder_first, node.index, low);
+      const std::int32_t body = here();
+      emit(operands[0], depth);
+      const std::int32_t decide = here();
+      push(Code::decide, 0, 0, deciding);
+      push(Code::binder_loop, node.index, high);
+      jump_from(here() - 1, body);
+      push(Code::constant, 0, 0, 1.0 - deciding);
+      jump_from(decide, here());
+      return;
+    }
+    case Op::previous:
+      // The resolver refuses prev inside prev, so there is no outer one to restore.
+      previous_ = true;
+      emit(operands[0], depth);
+      previous_ = false;
+      return;
+    case Op::element:
+      emit(operands[0], depth);
+      push(Code::element, node.index);
+      return;
+  }
+}
+
+double EvaluatorProgram::run(std::int32_t entry, std::span<const std::int32_t> observation,
+                             std::span<const std::int32_t> previous, std::int32_t action,
+                             std::span<std::int32_t> binders) {
+  const Instruction* const code = code_.data();
+  const Instruction* pc = code + entry;
+  double* top = stack_.data();  // the top value
+  const std::int32_t* const sources[2] = {observation.data(), previous.data()};
+  std::int32_t* const binder = binders.data();
+  auto slot = [&](const Instruction& in, std::int64_t s) {
+    return double(sources[in.previous][s]);
+  };
+  auto truth = [](bool value) { return value ? 1.0 : 0.0; };
+  for (;;) {
+    const Instruction& in = *pc++;
+    switch (in.code) {
+      case Code::constant:
+        *++top = in.value;
+        break;
+      case Code::slot:
+        *++top = slot(in, in.a);
+        break;
+      case Code::indexed_slot1:
+        // The resolver proved every index an in-range integer for every binder value.
+        *top = slot(in, in.a + (static_cast<std::int64_t>(*top) - in.b));
+        break;
+      case Code::binder_slot1:
+        *++top = slot(in, in.a + (std::int64_t{binder[in.target]} - in.b));
+        break;
+      case Code::index_first:
+        *top = double(static_cast<std::int64_t>(*top) - in.b);
+        break;
+      case Code::index_next: {
+        const auto index = static_cast<std::int64_t>(*top--);
+        *top = double(static_cast<std::int64_t>(*top) * in.a + (index - in.b));
+        break;
+      }
+      case Code::offset_slot:
+        *top = slot(in, in.a + static_cast<std::int64_t>(*top));
+        break;
+      case Code::binder:
+        *++top = binder[in.a];
+        break;
+      case Code::action:
+        *++top = action;
+        break;
+      case Code::negate:
+        *top = -*top;
+        break;
+      case Code::logical_not:
+        *top = *top != 0 ? 0.0 : 1.0;
+        break;
+      case Code::add:
+        --top;
+        *top = top[0] + top[1];
+        break;
+      case Code::subtract:
+        --top;
+        *top = top[0] - top[1];
+        break;
+      case Code::multiply:
+        --top;
+        *top = top[0] * top[1];
+        break;
+      case Code::divide:
+        --top;
+        *top = top[0] / top[1];
+        break;
+      case Code::equal:
+        --top;
+        *top = truth(top[0] == top[1]);
+        break;
+      case Code::not_equal:
+        --top;
+        *top = truth(top[0] != top[1]);
+        break;
+      case Code::less:
+        --top;
+        *top = truth(top[0] < top[1]);
+        break;
+      case Code::less_equal:
+        --top;
+        *top = truth(top[0] <= top[1]);
+        break;
+      case Code::greater:
+        --top;
+        *top = truth(top[0] > top[1]);
+        break;
+      case Code::greater_equal:
+        --top;
+        *top = truth(top[0] >= top[1]);
+        break;
+      case Code::min:
+        --top;
+        *top = top[1] < top[0] ? top[1] : top[0];
+        break;
+      case Code::max:
+        --top;
+        *top = top[1] > top[0] ? top[1] : top[0];
+        break;
+      case Code::abs:
+        *top = std::fabs(*top);
+        break;
+      case Code::truth:
+        *top = truth(*top != 0);
+        break;
+      case Code::and_test:
+        if (*top != 0) {
+          --top;
+        } else {
+          *top = 0.0;
+          pc = code + in.target;
+        }
+        break;
+      case Code::or_test:
+        if (*top != 0) {
+          *top = 1.0;
+          pc = code + in.target;
+        } else {
+          --top;
+        }
+        break;
+      case Code::jump_if_zero:
+        // `c != 0 ? then : else`: NaN takes the then branch, as c == 0 is false for it.
+        if (*top-- == 0) {
+          pc = code + in.target;
+        }
+        break;
+      case Code::jump:
+        pc = code + in.target;
+        break;
+      case Code::binder_first:
+        binder[in.a] = in.b;
+        break;
+      case Code::binder_loop:
+        if (binder[in.a] != in.b) {
+          ++binder[in.a];
+          pc = code + in.target;
+        }
+        break;
+      case Code::decide:
+        if ((*top != 0) == (in.value != 0)) {
+          *top = in.value;
+          pc = code + in.target;
+        } else {
+          --top;
+        }
+        break;
+      case Code::element:
+        // The resolver proved the index an in-range integer for every binder value.
+        *top = model_->const_arrays[static_cast<std::size_t>(in.a)]
+                   .values[static_cast<std::size_t>(*top)];
+        break;
+      case Code::end:
+        return *top;
+    }
+  }
+}
+
+}  // namespace rewardc::analyzer

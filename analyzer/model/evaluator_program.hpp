@@ -1,0 +1,107 @@
+// An expression of the Model's IR compiled to flat postfix code over a value stack: what
+// Evaluator::evaluate runs, so that a reward evaluated on every step costs no recursion, no
+// walk over the nodes' operand vectors and no allocation. The code performs the same
+// floating-point operations in the same order as the tree, and skips what the tree skips
+// (and, or, select, any, all), so the two agree bit for bit.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "analyzer/model/model.hpp"
+
+namespace rewardc::analyzer {
+
+// The compiled programs of one Evaluator, each compiled on its first evaluation: the Model may
+// still be growing nodes while constants are evaluated, and an expression compiled once is
+// never changed after (the resolver and the passes only add nodes).
+class EvaluatorProgram {
+ public:
+  explicit EvaluatorProgram(const Model& model) : model_(&model) {}
+
+  // Where expr's program starts, compiling it the first time.
+  std::int32_t entry(ExprId expr) {
+    const auto e = static_cast<std::size_t>(expr);
+    if (e < entries_.size() && entries_[e] >= 0) [[likely]] {
+      return entries_[e];
+    }
+    return compile(expr);
+  }
+
+  // Runs the program at `entry`. `binders` holds one value per binder (the loops of sum, any
+  // and all write theirs there, as the tree does); `previous` is what prev reads.
+  double run(std::int32_t entry, std::span<const std::int32_t> observation,
+             std::span<const std::int32_t> previous, std::int32_t action,
+             std::span<std::int32_t> binders);
+
+ private:
+  // What one instruction does; `a`, `b`, `target` and `value` as each case says. The reads of
+  // slots read the observation reached, or with `previous` set the one before (prev decides
+  // which when it is compiled).
+  enum class Code : std::uint8_t {
+    constant,       // push value
+    slot,           // push slot a
+    indexed_slot1,  // top = slot a + (int(top) - b): a one-dimensional sensor's element
+    binder_slot1,   // push slot a + (binder target's value - b): the same, indexed by a binder
+    index_first,    // top = int(top) - b: the first index of a sensor's offset, less its low
+    index_next,     // pop i; top = top * a + (int(i) - b): the offset with the next dimension
+    offset_slot,    // top = slot a + top
+    binder,         // push binder a's value
+    action,         // push the action
+    negate,
+    logical_not,
+    add,
+    subtract,
+    multiply,
+    divide,
+    equal,
+    not_equal,
+    less,
+    less_equal,
+    greater,
+    greater_equal,
+    min,  // pop v; top = v < top ? v : top
+    max,  // pop v; top = v > top ? v : top
+    abs,
+    truth,         // top = top != 0 ? 1 : 0
+    and_test,      // top == 0: top = 0 and jump to target; else pop
+    or_test,       // top != 0: top = 1 and jump to target; else pop
+    jump_if_zero,  // pop c; c == 0: jump to target
+    jump,          // to target
+    binder_first,  // binder a's value = b
+    binder_loop,   // binder a's value != b (the last): step it and jump to target
+    decide,        // pop x; (x != 0) == (value != 0): push value and jump to target
+    element,       // top = const array a's values[top]
+    end,           // the program's value is the top
+  };
+
+  struct Instruction {
+    Code code = Code::end;
+    bool previous = false;
+    std::int32_t a = 0;
+    std::int32_t b = 0;
+    std::int32_t target = 0;
+    double value = 0;
+  };
+
+  std::int32_t compile(ExprId expr);
+  void emit(ExprId expr, std::int32_t depth);
+  std::int32_t here() const { return static_cast<std::int32_t>(code_.size()); }
+  void push(Code code, std::int32_t a = 0, std::int32_t b = 0, double value = 0) {
+    code_.push_back({code, previous_, a, b, 0, value});
+  }
+  // Sets where the jump at `at` goes, once that is known.
+  void jump_from(std::int32_t at, std::int32_t to) {
+    code_[static_cast<std::size_t>(at)].target = to;
+  }
+
+  const Model* model_;
+  std::vector<Instruction> code_;      // every program, each ending with Code::end
+  std::vector<std::int32_t> entries_;  // per ExprId; -1 until compiled
+  std::vector<double> stack_;          // as deep as the deepest program needs
+  std::int32_t deepest_ = 0;
+  bool previous_ = false;  // emitting the operand of a prev
+};
+
+}  // namespace rewardc::analyzer
