@@ -31,14 +31,20 @@ bool exactly_truth(Op op) {
 }  // namespace
 
 std::int32_t EvaluatorProgram::compile(ExprId expr) {
-  const auto e = static_cast<std::size_t>(expr);
-  if (entries_.size() <= e) {
-    entries_.resize(std::max(e + 1, model_->nodes.size()), -1);
+  if (entries_.empty()) {
+    first_ = expr;
+  } else if (expr < first_) {
+    entries_.insert(entries_.begin(), static_cast<std::size_t>(first_ - expr), -1);
+    first_ = expr;
+  }
+  const auto k = static_cast<std::size_t>(expr - first_);
+  if (entries_.size() <= k) {
+    entries_.resize(k + 1, -1);
   }
   const std::int32_t start = here();
   emit(expr, 0);
   push(Code::end);
-  entries_[e] = start;
+  entries_[k] = start;
   // One more than the deepest: the bottom value is never read, it is where the top points
   // while the stack is empty.
   stack_.resize(static_cast<std::size_t>(deepest_) + 1);

@@ -22,9 +22,9 @@ class EvaluatorProgram {
 
   // Where expr's program starts, compiling it the first time.
   std::int32_t entry(ExprId expr) {
-    const auto e = static_cast<std::size_t>(expr);
-    if (e < entries_.size() && entries_[e] >= 0) [[likely]] {
-      return entries_[e];
+    const auto k = static_cast<std::size_t>(expr - first_);
+    if (k < entries_.size() && entries_[k] >= 0) [[likely]] {
+      return entries_[k];
     }
     return compile(expr);
   }
@@ -97,9 +97,12 @@ class EvaluatorProgram {
   }
 
   const Model* model_;
-  std::vector<Instruction> code_;      // every program, each ending with Code::end
-  std::vector<std::int32_t> entries_;  // per ExprId; -1 until compiled
-  std::vector<double> stack_;          // as deep as the deepest program needs
+  std::vector<Instruction> code_;  // every program, each ending with Code::end
+  // Per ExprId from first_ on, -1 until compiled: only over the ids compiled, as the resolver
+  // makes an Evaluator for each constant it evaluates and a model can have millions of nodes.
+  std::vector<std::int32_t> entries_;
+  ExprId first_ = 0;
+  std::vector<double> stack_;  // as deep as the deepest program needs
   std::int32_t deepest_ = 0;
   bool previous_ = false;  // emitting the operand of a prev
 };
