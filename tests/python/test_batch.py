@@ -283,8 +283,8 @@ def test_evaluate_on_another_environment_goes_to_python(monkeypatch):
     import rewardc._training as training
     calls = []
 
-    def fake(agent, env, episodes, seed, world, deterministic, observation):
-        calls.append((agent, env, episodes, seed, world, deterministic, observation))
+    def fake(agent, env, episodes, seed, world, deterministic, observation, action):
+        calls.append((agent, env, episodes, seed, world, deterministic, observation, action))
         return {"fake": True}
 
     monkeypatch.setattr(training, "_evaluate_python", fake, raising=False)
@@ -293,8 +293,10 @@ def test_evaluate_on_another_environment_goes_to_python(monkeypatch):
     assert agent.evaluate(other, 3, seed=2, deterministic=False) == {"fake": True}
     mapping = {"x": "x"}
     assert agent.evaluate(env, 4, observation=mapping) == {"fake": True}
-    assert calls == [(agent, other, 3, 2, None, False, None),
-                     (agent, env, 4, None, None, True, mapping)]
+    assert agent.evaluate(env, 5, action=[0, 1, 2, 3]) == {"fake": True}
+    assert calls == [(agent, other, 3, 2, None, False, None, None),
+                     (agent, env, 4, None, None, True, mapping, None),
+                     (agent, env, 5, None, None, True, None, [0, 1, 2, 3])]
 
 
 def test_observe_scored_is_observe_with_the_spec_reward():
