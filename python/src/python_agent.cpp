@@ -35,38 +35,6 @@ std::string path_argument(py::handle path) {
   return py::str(os.attr("fspath")(path));
 }
 
-// The front end and the decomposition of a spec's source (as analyze() of a spec argument), for
-// an agent rebuilt from its pickled text.
-driver::Analyzed analyze_source(grammar::SourceFile source, py::handle defines,
-                                const driver::AnalysisOptions& options) {
-  const std::vector<analyzer::ConstOverride> overrides = const_overrides(defines);
-  grammar::Diagnostics diagnostics;
-  std::optional<analyzer::Model> model = driver::front_end(source, overrides, diagnostics);
-  if (!model) {
-    raise_spec_error(source, diagnostics);
-  }
-  warn_about(source, diagnostics);
-  if (options.max_states &&
-      (*options.max_states == 0 || (*options.max_states & (*options.max_states - 1)) != 0)) {
-    throw py::value_error(
-        fmt::format("max_states {}: expected a power of two, at least 1", *options.max_states));
-  }
-  const grammar::SourceFile kept = source;
-  grammar::Diagnostics analysis;
-  std::optional<driver::Analyzed> analyzed;
-  try {
-    analyzed = driver::analyze_loaded(driver::LoadedSpec{std::move(source), std::move(*model)},
-                                      options, analysis);
-  } catch (const driver::UsageError& e) {
-    throw py::value_error(python_message(e.message));
-  }
-  if (!analyzed) {
-    raise_spec_error(kept, analysis);
-  }
-  warn_about(kept, analysis);
-  return std::move(*analyzed);
-}
-
 }  // namespace
 
 std::string thread_name(unsigned long ident) {
@@ -209,13 +177,7 @@ py::object PythonAgent::observe_transition(py::handle obs, py::handle action, py
 }
 
 void PythonAgent::end_episode() {
-  check_free("end_episode");
-  if (owner_ != PyThread_get_thread_ident() && any_in_episode()) {
-    throw std::runtime_error(fmt::format(
-        "end_episode: thread '{}' has episodes of this rewardc.Agent in progress; an Agent is "
-        "used by one thread at a time (that thread ends them with end_episode())",
-        thread_name(owner_)));
-  }
+  check_episodes("end_episode");
   abandon_all();
 }
 

@@ -32,6 +32,8 @@ std::vector<analyzer::ConstOverride> const_overrides(py::handle defines);
 // The front end on a spec argument; raises rewardc.SpecError on errors and issues every
 // warning as a rewardc.SpecWarning.
 driver::LoadedSpec load_spec(py::handle spec, py::handle defines);
+// The same for a source already read (an agent rebuilt from its pickled text).
+driver::LoadedSpec load_source(grammar::SourceFile source, py::handle defines);
 
 // A seed as `rewardc run --seed` takes it: any int in 0 .. 2^64 - 1, else ValueError (or
 // TypeError for what is not an int).
@@ -55,6 +57,8 @@ void raise_if_refused(const std::optional<SettingError>& error,
 // Front end and decomposition, errors raised as SpecError (spec) or ValueError (options).
 driver::Analyzed analyze(py::handle spec, py::handle defines,
                          const driver::AnalysisOptions& options);
+driver::Analyzed analyze_source(grammar::SourceFile source, py::handle defines,
+                                const driver::AnalysisOptions& options);
 
 // Raises rewardc.SpecError for the diagnostics' errors, with the text the command line prints.
 [[noreturn]] void raise_spec_error(const grammar::SourceFile& source,

@@ -229,7 +229,10 @@ std::vector<analyzer::ConstOverride> const_overrides(py::handle defines) {
 }
 
 driver::LoadedSpec load_spec(py::handle spec, py::handle defines) {
-  grammar::SourceFile source = spec_source(spec);
+  return load_source(spec_source(spec), defines);
+}
+
+driver::LoadedSpec load_source(grammar::SourceFile source, py::handle defines) {
   const std::vector<analyzer::ConstOverride> overrides = const_overrides(defines);
   grammar::Diagnostics diagnostics;
   std::optional<analyzer::Model> model = driver::front_end(source, overrides, diagnostics);
@@ -278,7 +281,12 @@ void raise_if_refused(const std::optional<SettingError>& error,
 
 driver::Analyzed analyze(py::handle spec, py::handle defines,
                          const driver::AnalysisOptions& options) {
-  driver::LoadedSpec loaded = load_spec(spec, defines);
+  return analyze_source(spec_source(spec), defines, options);
+}
+
+driver::Analyzed analyze_source(grammar::SourceFile source_file, py::handle defines,
+                                const driver::AnalysisOptions& options) {
+  driver::LoadedSpec loaded = load_source(std::move(source_file), defines);
   if (options.max_states &&
       (*options.max_states == 0 || (*options.max_states & (*options.max_states - 1)) != 0)) {
     throw py::value_error(
