@@ -1,5 +1,4 @@
-# Types of the package rewardc: what __init__.py re-exports. VectorEnvironment and spaces are
-# from the shared interface (H2).
+# Types of the package rewardc: what __init__.py re-exports.
 from . import spaces as spaces
 from ._errors import (
     CheckpointError as CheckpointError,

@@ -121,7 +121,7 @@ class Environment(metaclass=_pybind11_type):
     def action_names(self) -> List[str]: ...
     @property
     def slot_names(self) -> List[str]: ...
-    # From the shared interface (H2): Gymnasium's conventions.
+    # Gymnasium's conventions.
     @property
     def action_space(self) -> Discrete: ...
     @property
@@ -146,8 +146,7 @@ class Environment(metaclass=_pybind11_type):
     def __getstate__(self) -> Tuple[Any, ...]: ...
     def __setstate__(self, state: Tuple[Any, ...], /) -> None: ...
 
-# From the shared interface (H2): K built-in environments in lockstep, Gymnasium 0.29's
-# vector API with same-step autoreset.
+# K built-in environments in lockstep, Gymnasium 0.29's vector API with same-step autoreset.
 class VectorEnvironment(metaclass=_pybind11_type):
     # Its __init__'s signature without self (python/src/signatures.cpp).
     __signature__: ClassVar[inspect.Signature]

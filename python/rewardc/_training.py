@@ -789,9 +789,8 @@ def _evaluate_python(agent, env, episodes=10, seed=None, world=None, determinist
 
     In a random world (the default but for the built-in grid world and keys and doors) the
     episodes reset with seeds 0 .. episodes - 1, in a fixed one with `seed` (default the
-    agent's). Greedy ties restart from `seed` at each call when the agent has restart_ties
-    (H1's Agent.restart_ties; without it ties draw from the agent's greedy stream, which
-    goes on). deterministic=False: epsilon-greedy with the agent's epsilon, the draws from
+    agent's). Greedy ties restart from `seed` at each call (Agent.restart_ties), so that two
+    calls agree. deterministic=False: epsilon-greedy with the agent's epsilon, the draws from
     numpy.random.default_rng(seed)."""
     if isinstance(episodes, bool) or not hasattr(episodes, "__index__"):
         raise TypeError(f"episodes: {episodes!r} is not an int")

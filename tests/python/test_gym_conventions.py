@@ -176,8 +176,7 @@ def test_discrete_observations_for_a_one_slot_spec(tmp_path):
     rewardc.train(Line(), agent, 3000)
     evaluation = rewardc._training._evaluate_python(agent, Line(), 5)
     assert evaluation["terminated_rate"] == 1.0 and evaluation["mean_length"] <= 4
-    if hasattr(agent, "restart_ties"):  # H1's Agent.evaluate, which takes any environment
-        assert agent.evaluate(Line(), 5) == evaluation
+    assert agent.evaluate(Line(), 5) == evaluation  # Agent.evaluate takes any environment
     # A callable mapping may return a scalar too.
     agent = rewardc.Agent(LINE, alpha=0.5, epsilon=0.2, seed=3)
     assert rewardc.train(Line(), agent, 3000, observation=lambda o: o)["records"] == results[0]
