@@ -219,11 +219,21 @@ std::string setting_message(const SettingError& error, const AgentSettings& sett
       return fmt::format("{} needs {}: merging judges by the statistics' thresholds", name,
                          spelling.name(Setting::arbitration_stats));
     case SettingRule::needs_q_or_mean:
+      if (error.setting == Setting::replay) {
+        return fmt::format(
+            "{} needs {} q or mean, not {}: {} bootstraps on the action the agent chose when it "
+            "learned, which a replayed update does not have",
+            name, spelling.name(Setting::learner), learner, learner);
+      }
       return fmt::format(
           "{} needs {} q or mean, not {}: a relabelled transition is another state's, and {} "
           "bootstraps on the action the agent chooses in the real one",
           name, spelling.name(Setting::learner), learner, learner);
     case SettingRule::excludes_merge:
+      if (error.setting == Setting::replay) {
+        return fmt::format("{} and {}: merged modules are not replayed; use one", name,
+                           spelling.name(Setting::merge));
+      }
       return fmt::format("{} and {}: merged modules are not relabelled; use one", name,
                          spelling.name(Setting::merge));
     case SettingRule::needs_gamma_below_one:
@@ -237,6 +247,11 @@ std::string setting_message(const SettingError& error, const AgentSettings& sett
       return fmt::format("{}: {}", given(error.setting), error.detail);
     case SettingRule::needs_relabelling_module:
       return fmt::format("{}: {}", name, error.detail);
+    case SettingRule::excludes_statistics:
+      return fmt::format(
+          "{} and {}: the statistics judge the steps as they are taken, and a replayed update is "
+          "none; use one",
+          name, spelling.name(Setting::arbitration_stats));
   }
   return name;
 }

@@ -66,7 +66,8 @@ target_compile_definitions(cli_tests PRIVATE
 rewardc_add_test(runtime_core_tests runtime/rng_test.cpp runtime/arbiter_test.cpp
   runtime/learner_test.cpp runtime/modular_agent_test.cpp runtime/monolithic_agent_test.cpp
   runtime/checkpoint_test.cpp runtime/arbitration_loss_test.cpp runtime/arbitration_stats_test.cpp
-  runtime/merging_test.cpp runtime/preactivation_test.cpp runtime/relabel_test.cpp)
+  runtime/merging_test.cpp runtime/preactivation_test.cpp runtime/relabel_test.cpp
+  runtime/replay_test.cpp)
 # One unit: its files share the test module sets' agents, which a second batch would compile
 # again.
 set_target_properties(runtime_core_tests PROPERTIES UNITY_BUILD_BATCH_SIZE 16)

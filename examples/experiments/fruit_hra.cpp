@@ -39,6 +39,8 @@ struct HraAgent {
   // fruit's module learns from every transition as if its fruit were present, as HRA's heads
   // do, on the world's visited sensors.
   bool relabel = false;
+  // Backward passes over each training episode's updates when it ends (AgentConfig::replay).
+  std::int32_t replay = 0;
 };
 
 // Hybrid Reward Architecture's tabular agent written out by hand from its paper, as the
@@ -141,6 +143,19 @@ std::vector<HraAgent> agents() {
   list.push_back({"hra_configuration_relabel", ArbiterKind::greatest_mass, LearnerKind::mean, true,
                   false, true});
   list.push_back({"hra_reference", ArbiterKind::greatest_mass, LearnerKind::mean, true, true});
+  // Learning faster on HRA's task: the relabelled agents with each episode replayed once,
+  // backward, when it ends; tuned like the others, and in HRA's configuration.
+  for (ArbiterKind arbiter : {ArbiterKind::nearest_neighbor, ArbiterKind::greatest_mass}) {
+    for (LearnerKind learner : {LearnerKind::q_learning, LearnerKind::mean}) {
+      list.push_back(
+          {fmt::format("{}_{}_relabel_replay", arbiter_name(arbiter), learner_name(learner)),
+           arbiter, learner, false, false, true, 1});
+    }
+  }
+  list.push_back({"hra_configuration_relabel_replay", ArbiterKind::greatest_mass, LearnerKind::mean,
+                  true, false, true, 1});
+  list.push_back({"hra_configuration_replay", ArbiterKind::greatest_mass, LearnerKind::mean, true,
+                  false, false, 1});
   return list;
 }
 
@@ -229,6 +244,7 @@ std::string run_one(const HraAgent& kind, HraSetting setting, std::uint64_t seed
   config.learner.kind = kind.learner;
   config.learner.alpha = setting.alpha;
   config.exploration = ExplorationConfig::epsilon_greedy(Schedule::constant(setting.epsilon));
+  config.replay = kind.replay;
   if (kind.reference) {
     HraReference agent(config);
     return train(agent, kind, setting, seed, options);

@@ -526,6 +526,10 @@ TEST_CASE("a step allocates nothing") {
   relabel_measured.arbitration = measured.arbitration;
   AgentConfig relabel_mean = relabel;
   relabel_mean.learner.kind = LearnerKind::mean;
+  // Replayed, relabelled: a small log, so that chunks are replayed mid-episode too.
+  AgentConfig relabel_replay = relabel_mean;
+  relabel_replay.replay = 2;
+  relabel_replay.replay_capacity = 100;
   const auto no_allocation = [](auto& agent) {
     test::relabel::World env(2);
     agent.begin_episode(env.reset());
@@ -541,9 +545,10 @@ TEST_CASE("a step allocates nothing") {
     }
     CHECK(allocations.load() == before);
   };
-  for (const AgentConfig& config : {relabel, relabel_measured, relabel_mean}) {
+  for (const AgentConfig& config : {relabel, relabel_measured, relabel_mean, relabel_replay}) {
     INFO("relabelling, arbitration statistics " << (config.arbitration.enabled ? "on" : "off")
-                                                << ", " << learner_name(config.learner.kind));
+                                                << ", " << learner_name(config.learner.kind)
+                                                << ", replay " << config.replay);
     ModularAgent generated(test::relabel::Static{}, test::relabel::layout(), config);
     no_allocation(generated);
     ModularAgent dynamic(test::relabel::Dynamic{}, test::relabel::layout(), config);
@@ -555,11 +560,16 @@ TEST_CASE("a step allocates nothing") {
     CHECK(total_visits(once.tables()[0]) > 2000);
   }
   // Transition rewards, generated and run-time, with every learner, the statistics, merging.
-  for (const AgentConfig& base : {grid_config(1), measured, merging}) {
+  AgentConfig replayed = grid_config(1);
+  replayed.replay = 1;
+  for (const AgentConfig& base : {grid_config(1), measured, merging, replayed}) {
     for (LearnerKind learner : {LearnerKind::q_learning, LearnerKind::sarsa,
                                 LearnerKind::global_greedy, LearnerKind::mean}) {
       AgentConfig config = base;
       config.learner.kind = learner;
+      if (config.replay > 0 && learner != LearnerKind::q_learning && learner != LearnerKind::mean) {
+        continue;
+      }
       INFO("transition rewards, " << learner_name(learner) << ", arbitration statistics "
                                   << (config.arbitration.enabled ? "on" : "off") << ", merging "
                                   << (config.merge.enabled ? "on" : "off"));

@@ -41,10 +41,11 @@ enum class Setting : std::uint8_t {
   relabel,
   approximate,
   preactivate,
+  replay,
 };
 
 // Each setting's name, in enum order: the field's, and Python's keyword argument.
-inline constexpr std::array<std::string_view, 16> setting_names = {"arbiter",
+inline constexpr std::array<std::string_view, 17> setting_names = {"arbiter",
                                                                    "learner",
                                                                    "alpha",
                                                                    "gamma",
@@ -59,7 +60,8 @@ inline constexpr std::array<std::string_view, 16> setting_names = {"arbiter",
                                                                    "max_merged_states",
                                                                    "relabel",
                                                                    "approximate",
-                                                                   "preactivate"};
+                                                                   "preactivate",
+                                                                   "replay"};
 
 constexpr std::string_view setting_name(Setting setting) {
   return setting_names[std::size_t(setting)];
@@ -79,6 +81,7 @@ enum class SettingRule : std::uint8_t {
   needs_gamma_below_one,     // agent: the statistics' scales are max |r| / (1 - gamma)
   needs_two_modules,         // merging an agent of one module
   needs_relabelling_module,  // relabelling where no module can relabel
+  excludes_statistics,       // agent: replay with the arbitration statistics (not judged again)
 };
 
 // The first setting a check refuses, and by which rule; `detail` is the analysis's reason for
@@ -101,6 +104,12 @@ struct AgentConfig {
   // The modular agent's only: learn also from each transition relabelled, with each module's
   // static relabel slot set to every other value of its domain (ModularAgent's class comment).
   bool relabel = false;
+  // The modular agent's only: when an episode ends, learn again from its updates this many
+  // times, each pass from the last update to the first (ModularAgent's class comment). 0: off.
+  std::int32_t replay = 0;
+  // The updates one episode's replay holds (allocated once, per episode context); a longer
+  // episode is replayed in chunks of this many, each as it fills.
+  std::int64_t replay_capacity = 1 << 16;
 
   // The first rule that ties the settings together and is broken, if one is: the one place
   // these rules are written (the front ends' checks call it).
@@ -114,6 +123,16 @@ struct AgentConfig {
     if (relabel && merge.enabled) {
       return SettingError{Setting::relabel, SettingRule::excludes_merge, {}};
     }
+    if (replay != 0 && learner.kind != LearnerKind::q_learning &&
+        learner.kind != LearnerKind::mean) {
+      return SettingError{Setting::replay, SettingRule::needs_q_or_mean, {}};
+    }
+    if (replay != 0 && merge.enabled) {
+      return SettingError{Setting::replay, SettingRule::excludes_merge, {}};
+    }
+    if (replay != 0 && arbitration.enabled) {
+      return SettingError{Setting::replay, SettingRule::excludes_statistics, {}};
+    }
     if (arbitration.enabled && !(learner.gamma < 1.0)) {
       return SettingError{Setting::arbitration_stats, SettingRule::needs_gamma_below_one, {}};
     }
@@ -122,29 +141,49 @@ struct AgentConfig {
 
   void validate() const {
     learner.validate();
+    if (replay < 0 || replay > 100) {
+      throw std::invalid_argument("replay must be in 0 .. 100 passes, not " +
+                                  std::to_string(replay));
+    }
+    if (replay != 0 && (replay_capacity < 1 || replay_capacity > (std::int64_t(1) << 32))) {
+      throw std::invalid_argument("replay_capacity must be in 1 .. 2^32 updates, not " +
+                                  std::to_string(replay_capacity));
+    }
     exploration.validate();
     arbitration.validate();
     merge.validate();
     if (const std::optional<SettingError> error = conflict()) {
-      throw std::invalid_argument(conflict_message(error->rule));
+      throw std::invalid_argument(conflict_message(*error));
     }
   }
 
  private:
   // A conflict in this API's terms (the fields'), for validate().
-  std::string conflict_message(SettingRule rule) const {
-    switch (rule) {
+  std::string conflict_message(const SettingError& error) const {
+    switch (error.rule) {
       case SettingRule::needs_statistics:
         return "merging needs the arbitration statistics: their judgements and thresholds "
                "decide which states to merge (set arbitration.enabled too)";
       case SettingRule::needs_q_or_mean:
+        if (error.setting == Setting::replay) {
+          return "replay needs the q or the mean learner, not " +
+                 std::string(learner_name(learner.kind)) +
+                 ": its target bootstraps on the agent's choice when the update was made, which "
+                 "replay does not keep";
+        }
         return "relabelling needs the q or the mean learner, not " +
                std::string(learner_name(learner.kind)) +
                ": its target bootstraps on the agent's choice in the real next state, which is "
                "not the relabelled transition's";
       case SettingRule::excludes_merge:
+        if (error.setting == Setting::replay) {
+          return "replay with merging on: merged modules are not replayed (turn one of them off)";
+        }
         return "relabelling with merging on: merged modules are not relabelled (turn one of "
                "them off)";
+      case SettingRule::excludes_statistics:
+        return "replay with the arbitration statistics on: the statistics judge the steps as "
+               "they are taken, and a replayed update is none (turn one of them off)";
       default:
         return "the arbitration statistics need a gamma below 1: they judge a module's values "
                "against max |r| / (1 - gamma), which gamma 1 leaves unbounded";

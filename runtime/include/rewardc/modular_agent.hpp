@@ -48,6 +48,16 @@ namespace rewardc {
 // EpisodeContext (episode_context()); swap_episode(c) before and after that episode's calls.
 // Each lane then behaves as a single agent would, on the tables all lanes share.
 //
+// Replay (AgentConfig::replay = n > 0, with the q or the mean learner): the agent keeps each
+// update an episode makes (the real ones and the relabelled ones, each with the reward it
+// learned and the row it bootstrapped on) and, when the episode ends, makes them again n times,
+// each pass from the last update to the first, with targets computed anew from the tables.
+// The updates are the same transitions learned the same way, so replay changes how fast the
+// modules learn, not what they learn. An episode ends at a terminal observe, at the next
+// begin_episode (a truncation) or at abandon_episode; one longer than replay_capacity updates
+// is replayed in chunks, each as it fills. Replay draws nothing and counts no step; each
+// replayed update counts as a visit.
+//
 // Achievement modules: when a module's latched slot becomes true its last update is terminal
 // (no bootstrap); it then neither learns nor votes until the next episode. A module whose slot
 // is already true when the episode begins sits it out. What an achievement (latched, or paid
@@ -97,9 +107,12 @@ class ModularAgent {
     core_.action = action;
   }
   bool in_episode() const { return core_.in_episode; }
-  // Abandons the episode in progress, learning nothing more from it: the next is begun with
-  // begin_episode, and observe() is refused until then.
-  void abandon_episode() { core_.end_episode(); }
+  // Abandons the episode in progress, learning nothing more from it but its replay: the next
+  // is begun with begin_episode, and observe() is refused until then.
+  void abandon_episode() {
+    core_.end_episode();
+    core_.replay_episode();
+  }
 
   std::int32_t observe(Observation next, bool terminated);
 
@@ -271,7 +284,7 @@ class ModularAgent {
   [[gnu::always_inline]] inline std::int32_t learn_step(Observation next, bool terminated,
                                                         R rooms) {
     const LearnerKind kind = core_.config.learner.kind;
-    if constexpr (!R::Relabel::kRelabels) {
+    if constexpr (!R::Relabel::kRelabels && !R::kRecords) {
       if (kind == LearnerKind::sarsa) {
         return core_.with_arbiter([&]<ArbiterKind Arbiter>() {
           return core_.template td_step<LearnerKind::sarsa, Arbiter>(next, terminated, rooms);
@@ -300,6 +313,9 @@ class ModularAgent {
   // Relabelled learning's step, out of line like the measured one: the promise checked before
   // anything learns, the step counted, then the one-pass step with relabelling.
   [[gnu::noinline]] std::int32_t observe_relabelled(Observation next, bool terminated);
+  // Replay's step (AgentConfig::replay): the step's updates kept, the episode replayed when it
+  // ends. Without the statistics (AgentConfig::validate), relabelled or not.
+  [[gnu::noinline]] std::int32_t observe_replaying(Observation next, bool terminated);
 
   Core core_;
   modular::EpisodeEnd<Modules> episode_end_;
@@ -329,6 +345,8 @@ ModularAgent<Modules, Features>::ModularAgent(Modules modules,
 template <ModuleSet Modules, AgentFeatures Features>
 std::int32_t ModularAgent<Modules, Features>::begin_episode(Observation obs) {
   core_.check_size(obs);
+  // The episode before, truncated, ends here.
+  core_.replay_episode();
   core_.begin_states(obs);
   if (core_.config.relabel) [[unlikely]] {
     relabel_.begin_episode(obs);
@@ -360,8 +378,14 @@ std::int32_t ModularAgent<Modules, Features>::observe(Observation next, bool ter
       if (terminated && !episode_end_.declared()) [[unlikely]] {
         episode_end_.undeclared_end(core_);
       }
+      if (core_.config.replay > 0) [[unlikely]] {
+        return observe_replaying(next, terminated);
+      }
       return observe_relabelled(next, terminated);
     }
+  }
+  if (core_.config.replay > 0) [[unlikely]] {
+    return observe_replaying(next, terminated);
   }
   ++core_.steps;
   if constexpr (Features.merging) {
@@ -428,6 +452,35 @@ std::int32_t ModularAgent<Modules, Features>::observe_relabelled(Observation nex
     }
   }
   return step(next, terminated, modular::Rooms{base_voters_, no_judge_, relabel_, payments_});
+}
+
+template <ModuleSet Modules, AgentFeatures Features>
+std::int32_t ModularAgent<Modules, Features>::observe_replaying(Observation next, bool terminated) {
+  if (core_.replay_full()) {
+    core_.replay_episode();
+  }
+  std::int32_t chosen = -1;
+  bool relabelled = false;
+  if constexpr (Relabel::kRelabels) {
+    if (core_.config.relabel) {
+      relabel_.take(core_, next);
+      ++core_.steps;
+      chosen =
+          step(next, terminated,
+               modular::recording(modular::Rooms{base_voters_, no_judge_, relabel_, payments_}));
+      relabelled = true;
+    }
+  }
+  if (!relabelled) {
+    ++core_.steps;
+    chosen =
+        step(next, terminated,
+             modular::recording(modular::Rooms{base_voters_, no_judge_, no_relabel_, payments_}));
+  }
+  if (!core_.in_episode) {
+    core_.replay_episode();
+  }
+  return chosen;
 }
 
 template <ModuleSet Modules, AgentFeatures Features>

@@ -104,10 +104,12 @@ struct GroupTable {
 //             (relabelling.hpp). Interface: kRelabels, learn.
 //   payments  what the objective pays besides the module rewards (objective_payments.hpp).
 //             Interface: spec_reward, group_share, constant_share.
-template <class VotersT, class JudgeT, class RelabelT, class PaymentsT>
+// and whether the step keeps its updates for the episode's replay (Records, AgentConfig::replay).
+template <class VotersT, class JudgeT, class RelabelT, class PaymentsT, bool Records = false>
 struct Rooms {
   using Voters = VotersT;
   using Relabel = RelabelT;
+  static constexpr bool kRecords = Records;
   VotersT& voters;
   JudgeT& judge;
   RelabelT& relabel;
@@ -115,6 +117,23 @@ struct Rooms {
 };
 template <class V, class J, class R, class P>
 Rooms(V&, J&, R&, const P&) -> Rooms<V, J, R, P>;
+// The same rooms, with the step's updates kept for the replay.
+template <class V, class J, class R, class P>
+Rooms<V, J, R, P, true> recording(Rooms<V, J, R, P> rooms) {
+  return {rooms.voters, rooms.judge, rooms.relabel, rooms.payments};
+}
+
+// One update a module made in the episode, as its replay makes it again: the table (group)
+// and the entry it changed, the reward it learned (with the objective's payments, as it was
+// computed), and the entry of the row it bootstrapped on, or -1 where its episode ended.
+// Entries, not pointers: a checkpoint loaded between the update and the replay may replace
+// the tables' storage.
+struct ReplayEntry {
+  std::uint64_t at = 0;
+  std::int64_t next_row = -1;
+  double reward = 0;
+  std::int32_t group = 0;
+};
 
 // The hot path. A step dispatches once on the learner and the arbiter (ModularAgent), to code
 // in which both are constants; with a FixedShape module set the groups are unrolled, so a
@@ -197,6 +216,13 @@ class Core {
       for (std::int32_t g = 0; g < groups; ++g) {
         group_pays_once.push_back(modules.achievement_pays_once(g) ? 1 : 0);
       }
+    }
+    if (config.replay > 0) {
+      // A step makes at most one update per module and per relabelled value (at most 64): the
+      // log is emptied, replayed, before a step that might not fit.
+      replay_step_bound = refs.size() * (config.relabel ? 64 : 1);
+      const auto capacity = std::max(std::size_t(config.replay_capacity), replay_step_bound);
+      replay_log.assign(capacity, ReplayEntry{});
     }
   }
 
@@ -395,13 +421,15 @@ class Core {
   struct Episode {
     std::vector<ModuleState> states;
     std::vector<std::int32_t> previous;
+    std::vector<ReplayEntry> replay_log;
+    std::size_t replay_count = 0;
     std::int32_t action = -1;
     bool in_episode = false;
   };
   // A context not in an episode, sized like this core's so that swapping it in allocates
   // nothing. The achievement slots are copied: achieved() reads them from the states.
   Episode fresh_episode() const {
-    Episode e{states, previous, -1, false};
+    Episode e{states, previous, std::vector<ReplayEntry>(replay_log.size()), 0, -1, false};
     for (ModuleState& m : e.states) {
       m = ModuleState{0, 0, m.achievement_slot, false, false, false};
     }
@@ -412,8 +440,36 @@ class Core {
   void swap_episode(Episode& e) noexcept {
     states.swap(e.states);
     previous.swap(e.previous);
+    replay_log.swap(e.replay_log);
+    std::swap(replay_count, e.replay_count);
     std::swap(action, e.action);
     std::swap(in_episode, e.in_episode);
+  }
+
+  // ---- Replay (AgentConfig::replay) ---------------------------------------------------
+
+  // Whether the next step's updates might not fit in the log.
+  bool replay_full() const { return replay_count + replay_step_bound > replay_log.size(); }
+  // The episode's updates so far learned again, config.replay times, each pass from the last
+  // to the first, so that a reward reached late in the episode reaches its first states in one
+  // pass; then the log is empty. Each target is computed anew from the tables as they are, with
+  // the update's own reward and end. Draws nothing, counts no step.
+  void replay_episode() {
+    const LearnerConfig& learner = config.learner;
+    for (std::int32_t pass = 0; pass < config.replay; ++pass) {
+      for (std::size_t k = replay_count; k-- > 0;) {
+        const ReplayEntry& e = replay_log[k];
+        QTable& table = tables[std::size_t(e.group)];
+        const float* values = table.values().data();
+        double target = e.reward;
+        if (e.next_row >= 0) {
+          target +=
+              learner.gamma * bootstrap_value(learner.kind, values + e.next_row, action_count, 0);
+        }
+        td_update(learner, table.values()[e.at], table.visit_counts()[e.at], target);
+      }
+    }
+    replay_count = 0;
   }
 
   // Starts the arbiter's scores and adds the rows of who votes in s (or s'); whether any did.
@@ -483,6 +539,7 @@ class Core {
       }
     } else {
       static_assert(!R::Relabel::kRelabels, "relabelling learns in the one-pass step only");
+      static_assert(!R::kRecords, "replay records in the one-pass step only");
       return staged<Kind, Arbiter>(next, terminated, rooms);
     }
   }
@@ -517,11 +574,11 @@ class Core {
         const bool next_active = !m.done && !ends && is_active(g, i, next);
         const float* next_row = table.row(i, next_state);
         if (m.active) {
-          learn<Kind>(learner, rooms.payments, share, g, i, table, m.state, next, taken,
-                      terminated || ends, ends, next_row, 0);
-          rooms.relabel.template learn<Kind>(*this, rooms.payments, share, g, i,
-                                             first + std::size_t(i), table, m.state, next_state,
-                                             taken, terminated || ends, ends);
+          learn<Kind, R::kRecords>(learner, rooms.payments, share, g, i, table, m.state, next,
+                                   taken, terminated || ends, ends, next_row, 0);
+          rooms.relabel.template learn<Kind, R::kRecords>(
+              *this, rooms.payments, share, g, i, first + std::size_t(i), table, m.state,
+              next_state, taken, terminated || ends, ends);
           m.done = m.done || ends;
         }
         m.state = next_state;
@@ -664,6 +721,11 @@ class Core {
   // slot while it learns, and restores it); empty where no module reads it.
   std::vector<std::int32_t> previous;
   bool keeps_previous = false;  // transition rewards that read it (reads_previous())
+  // With replay only: the episode's updates so far (the first replay_count of the log, which
+  // is allocated once), and the most one step can add.
+  std::vector<ReplayEntry> replay_log;
+  std::size_t replay_count = 0;
+  std::size_t replay_step_bound = 0;
   // With HasPayOnceAchievements only: per group, whether its achievement pays once.
   std::vector<std::uint8_t> group_pays_once;
   Rng rng;
@@ -675,7 +737,8 @@ class Core {
   // the transition to next (from `previous`), what the objective adds (`share`, the group's
   // share of the constant terms, share_of(payments, g)), and the bootstrap on next_row unless
   // `terminal`.
-  template <LearnerKind Kind, class Payments>
+  // With Records, the update is also kept for the episode's replay.
+  template <LearnerKind Kind, bool Records = false, class Payments>
   [[gnu::always_inline]] inline void learn(const LearnerConfig& learner, const Payments& payments,
                                            const auto& share, auto g, std::int64_t i,
                                            const auto& table, std::uint64_t state, Observation next,
@@ -692,6 +755,11 @@ class Core {
         td_target<Kind>(learner, reward, terminal, next_row, table.actions, bootstrap_action);
     const std::size_t at = table.offset(i, state) + std::size_t(taken);
     td_update(learner, table.q[at], table.visits[at], target);
+    if constexpr (Records) {
+      replay_log[replay_count++] =
+          ReplayEntry{at, terminal ? std::int64_t(-1) : std::int64_t(next_row - table.q), reward,
+                      std::int32_t(g)};
+    }
   }
 
  private:
