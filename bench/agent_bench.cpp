@@ -384,6 +384,25 @@ void BM_fruit_hra_relabel_generated(benchmark::State& state) {
   auto agent = bench_fruit_relabel::make_agent(world.layout(), hra_relabel_config());
   measure(state, agent, world);
 }
+// The same, each episode replayed once when it ends (AgentConfig::replay): the configuration
+// that learns HRA's task fastest per episode (docs/experiments.md).
+AgentConfig hra_replay_config() {
+  AgentConfig config = hra_relabel_config();
+  config.replay = 1;
+  return config;
+}
+void BM_fruit_hra_replay_dynamic(benchmark::State& state) {
+  FruitWorld world(visited_world());
+  const bench::SpecAnalysis& a = fruit_relabel_analysis();
+  DynamicAgent agent(analyzer::DynamicModules(a.model, a.decomposition), world.layout(),
+                     hra_replay_config());
+  measure(state, agent, world);
+}
+void BM_fruit_hra_replay_generated(benchmark::State& state) {
+  FruitWorld world(visited_world());
+  auto agent = bench_fruit_relabel::make_agent(world.layout(), hra_replay_config());
+  measure(state, agent, world);
+}
 
 void BM_dynamic_agent(benchmark::State& state) {
   GridWorld layout_source(world_config());
@@ -472,6 +491,8 @@ BENCHMARK(BM_fruit_hra_dynamic_interpreted)->Unit(benchmark::kMillisecond)->Iter
 BENCHMARK(BM_fruit_hra_generated)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
 BENCHMARK(BM_fruit_hra_relabel_dynamic)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
 BENCHMARK(BM_fruit_hra_relabel_generated)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
+BENCHMARK(BM_fruit_hra_replay_dynamic)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
+BENCHMARK(BM_fruit_hra_replay_generated)->Unit(benchmark::kMillisecond)->Iterations(kIterations);
 
 // A ModularAgent's tables and stream against the reference's: a ratio between programs that
 // compute different things would measure nothing.
@@ -567,7 +588,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
     // HRA's code trains its tabular agent at about 4,200 steps per second on this
     // machine kind (the figure, measured with HRA's code; goal: >= 1,000x that).
     for (const char* name : {"BM_fruit_hra_generated", "BM_fruit_hra_dynamic",
-                             "BM_fruit_hra_relabel_generated", "BM_fruit_hra_relabel_dynamic"}) {
+                             "BM_fruit_hra_relabel_generated", "BM_fruit_hra_relabel_dynamic",
+                             "BM_fruit_hra_replay_generated", "BM_fruit_hra_replay_dynamic"}) {
       if (auto it = rates_.find(name); it != rates_.end()) {
         std::printf(
             "%-30s %8.0fx HRA's 4,200 training steps per second (median), %8.0fx "

@@ -513,6 +513,37 @@ TEST_CASE("relabel: on the fruit world, each fruit's module learns from the epis
   CHECK(finished[0] + 40 < finished[1]);
 }
 
+TEST_CASE("relabel: with replay, the fruit world is learned in fewer episodes") {
+  // A random behaviour for a few episodes, the relabelled agent with and without each episode
+  // replayed once when it ends (AgentConfig::replay): the same updates, made again last first,
+  // carry each fruit's value back along the whole episode.
+  int finished[2] = {0, 0};
+  for (std::int32_t replay : {0, 1}) {
+    AgentConfig c;
+    c.arbiter = ArbiterKind::greatest_mass;
+    c.learner = {LearnerKind::mean, 0.99, StepSizeKind::constant, 0.1};
+    c.exploration = ExplorationConfig::epsilon_greedy(Schedule::constant(1.0));
+    c.seed = 7;
+    c.relabel = true;
+    c.replay = replay;
+    ModularAgent agent(FruitModules{}, FruitTask::layout(), c);
+    FruitWorld env(FruitConfig{1, 300, FruitSensors::visited});
+    for (std::uint64_t episode = 0; episode < 3; ++episode) {
+      agent.begin_episode(env.reset(episode));
+      while (true) {
+        const StepResult r = env.step(agent.act());
+        agent.observe(r.observation, r.terminated);
+        if (r.terminated || r.truncated) {
+          break;
+        }
+      }
+    }
+    finished[replay] = greedy_finished(agent);
+  }
+  INFO("finished without replay " << finished[0] << ", with " << finished[1]);
+  CHECK(finished[1] > finished[0] + 20);
+}
+
 TEST_CASE("relabel: on a one-fruit world the relabelled values are the exact ones") {
   // A bug once found here: with fruit i absent, eating the one fruit there is ends the episode;
   // with fruit i present it would go on. The relabelled update took the observed end, so module i's
