@@ -83,6 +83,9 @@ if(REWARDC_BUILD_TESTS)
   target_link_libraries(experiments_statistics_tests PRIVATE rewardc_experiments_statistics)
   rewardc_add_test(experiments_figure1_tests tests/figure1_criterion_test.cpp)
   target_include_directories(experiments_figure1_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # HRA's layout generator against golden draws of numpy and of HRA's environment.
+  rewardc_add_test(experiments_fruit_hra_layouts_tests tests/fruit_hra_layouts_test.cpp)
+  target_include_directories(experiments_fruit_hra_layouts_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   # Reduced runs of each experiment asserting the paper's qualitative results, and the sweep
   # machinery (--jobs, --shard, restart), and its usage errors: a few seconds each
   # (tests/smoke.sh).

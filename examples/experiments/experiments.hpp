@@ -90,6 +90,12 @@ struct FruitHraOptions {
   std::int32_t selection_seeds = 5;  // seeds the best setting is chosen on
   std::vector<double> alphas = {0.1, 0.5, 1};
   std::vector<double> epsilons = {0.05, 0.1, 0.3, 1};
+  // The reported runs' training layouts: hra, the resets of HRA's own stream between its
+  // evaluations, the same on every seed (as HRA's code trains); seeded, drawn per seed.
+  std::string training = "hra";
+  // Fresh layouts from HRA's generator (seeded fruit_hra_fresh_seed), every agent and seed
+  // evaluated on them once after training; 0: none.
+  std::int32_t fresh_layouts = 500;
 };
 void fruit_hra(const FruitHraOptions& options);
 

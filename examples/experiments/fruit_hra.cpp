@@ -2,10 +2,13 @@
 // 200 training episodes, 5 greedy evaluation episodes before each and after the last, each
 // evaluation episode's steps against its exact optimal tour. Every agent is first tuned on a
 // grid of step sizes and exploration rates, on selection seeds, then run at its best setting
-// on the seeds reported.
+// on the seeds reported, on one footing: every agent and seed is evaluated on HRA's own
+// evaluation layouts (its environment's stream, fruit_hra_layouts.hpp) and, after training, on
+// one fixed set of fresh layouts; the headline pairs their readings layout by layout.
 #include <algorithm>
 #include <array>
 #include <map>
+#include <optional>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -15,6 +18,7 @@
 #include "experiments.hpp"
 #include "figure1_criterion.hpp"
 #include "fruit_agent.hpp"
+#include "fruit_hra_layouts.hpp"
 #include "fruit_relabel_agent.hpp"
 #include "statistics.hpp"
 
@@ -23,11 +27,13 @@ namespace rewardc::experiments {
 namespace {
 
 constexpr std::uint64_t agent_stream = 4;
-constexpr std::uint64_t training_stream = 5;  // the training episodes' layouts
-constexpr std::uint64_t eval_stream = 6;      // the evaluation episodes' layouts
+constexpr std::uint64_t training_stream = 5;  // seeded training episodes' layouts
+constexpr std::uint64_t eval_stream = 6;      // the selection runs' evaluation layouts
 constexpr std::uint64_t tie_stream = 7;       // greedy ties during evaluation
 // Selection seeds are these plus 1 .. --selection-seeds: never among the reported 1 .. --seeds.
 constexpr std::uint64_t selection_seed_base = 100'000;
+// The fresh evaluation set: HRA's generator with this seed instead of its 1234.
+constexpr std::uint32_t fruit_hra_fresh_seed = 1;
 
 struct HraAgent {
   std::string name;
@@ -152,8 +158,32 @@ struct HraSetting {
   double epsilon = 0;
 };
 
-// The fewest steps that eat every fruit of the episode from its start (the fruit world has no
-// walls, so Figure 1's exact shortest tour over grid distances applies).
+// One evaluation set every agent and seed plays: its layouts, their optimal tours and the
+// names the paired readings carry (HRA's reset index, or the fresh set's).
+struct LayoutSet {
+  std::vector<HraLayout> layouts;
+  std::vector<std::int32_t> optimal;
+};
+
+LayoutSet layout_set(std::vector<HraLayout> layouts, std::int32_t fruits) {
+  LayoutSet set;
+  for (const HraLayout& layout : layouts) {
+    const std::vector<Cell> cells = layout.fruit_cells(fruits);
+    set.optimal.push_back(fruit_optimal_tour(layout.start, cells));
+  }
+  set.layouts = std::move(layouts);
+  return set;
+}
+
+// The reported runs' footing: HRA's stream through the protocol's last reset, and the fresh set.
+struct Footing {
+  LayoutSet hra;
+  LayoutSet fresh;
+  bool hra_training = true;
+};
+
+// The fewest steps that eat every fruit of the episode from its start, under the world's
+// rules (fruit_optimal_tour: a fruit under the start needs a step onto its cell).
 std::int32_t optimal_tour(const FruitWorld& world) {
   std::vector<Cell> fruits;
   for (std::int32_t i = 0; i < FruitWorld::fruit_count; ++i) {
@@ -161,7 +191,7 @@ std::int32_t optimal_tour(const FruitWorld& world) {
       fruits.push_back(FruitWorld::fruit_cells[std::size_t(i)]);
     }
   }
-  return shortest_tour_exact(world.position(), fruits);
+  return fruit_optimal_tour(world.position(), fruits);
 }
 
 struct Evaluation {
@@ -173,10 +203,26 @@ struct Evaluation {
 
 constexpr const char* hra_run_header =
     "agent,alpha,epsilon,seed,episodes,fruits,steps,optimal,ratio\n";
+// A reported run's file goes on with its episodes on the shared layouts under this header:
+// the last --last evaluations' (set hra, the layout HRA's reset index) and the fresh set's.
+constexpr const char* episode_header = "set,layout,steps,optimal,fruits\n";
 
+// A run's file: its evaluations (hra_run_header), and its episodes (episode_header, reported
+// runs only).
+std::pair<std::string, std::string> split_run(const std::string& text) {
+  const std::size_t at = text.find(episode_header);
+  if (at == std::string::npos) {
+    return {text, ""};
+  }
+  return {text.substr(0, at), text.substr(at)};
+}
+
+// Trains and evaluates one run. With a footing (the reported runs), evaluation j's episodes
+// are HRA's resets for it, the training episodes HRA's or seeded (--training), and the fresh set
+// follows training; without (the selection runs), every layout is drawn per seed.
 template <class Agent>
 std::string train(Agent& agent, const HraAgent& kind, HraSetting setting, std::uint64_t seed,
-                  const FruitHraOptions& options) {
+                  const FruitHraOptions& options, const Footing* footing) {
   const FruitConfig world_config{options.fruits, options.step_cap,
                                  kind.relabel ? FruitSensors::visited : FruitSensors::eaten};
   FruitWorld env(world_config);
@@ -185,17 +231,36 @@ std::string train(Agent& agent, const HraAgent& kind, HraSetting setting, std::u
   Rng layouts(seed, eval_stream);
   Rng ties(seed, tie_stream);
   std::string text = hra_run_header;
+  std::string episodes_text = episode_header;
+  const auto play = [&](std::span<const std::int32_t> obs) {
+    for (;;) {
+      const StepResult r = eval_env.step(agent.greedy(obs, ties));
+      if (r.terminated || r.truncated) {
+        break;
+      }
+      obs = r.observation;
+    }
+  };
+  const auto eval_episodes = std::size_t(options.eval_episodes);
+  const std::uint64_t first_recorded =
+      options.episodes + 1 - std::min<std::uint64_t>(options.episodes + 1, options.last);
   const auto evaluate = [&](std::uint64_t episodes) {
     Evaluation total;
-    for (std::int32_t k = 0; k < options.eval_episodes; ++k) {
-      std::span<const std::int32_t> obs = eval_env.reset(layouts.next());
-      const double optimal = optimal_tour(eval_env);
-      for (;;) {
-        const StepResult r = eval_env.step(agent.greedy(obs, ties));
-        if (r.terminated || r.truncated) {
-          break;
+    for (std::size_t k = 0; k < eval_episodes; ++k) {
+      double optimal = 0;
+      if (footing != nullptr) {
+        const std::size_t reset = hra_evaluation_reset(episodes, k, eval_episodes);
+        const HraLayout& layout = footing->hra.layouts[reset];
+        play(eval_env.reset(layout.start, layout.fruits(options.fruits)));
+        optimal = footing->hra.optimal[reset];
+        if (episodes >= first_recorded) {
+          episodes_text += fmt::format("hra,{},{},{},{}\n", reset, eval_env.steps(), optimal,
+                                       eval_env.eaten_count());
         }
-        obs = r.observation;
+      } else {
+        eval_env.reset(layouts.next());
+        optimal = optimal_tour(eval_env);
+        play(eval_env.observation());
       }
       total.fruits += eval_env.eaten_count();
       total.steps += eval_env.steps();
@@ -209,7 +274,14 @@ std::string train(Agent& agent, const HraAgent& kind, HraSetting setting, std::u
   };
   for (std::uint64_t e = 0; e < options.episodes; ++e) {
     evaluate(e);
-    std::int32_t action = agent.begin_episode(env.reset(training.next()));
+    std::span<const std::int32_t> start;
+    if (footing != nullptr && footing->hra_training) {
+      const HraLayout& layout = footing->hra.layouts[hra_training_reset(e, eval_episodes)];
+      start = env.reset(layout.start, layout.fruits(options.fruits));
+    } else {
+      start = env.reset(training.next());
+    }
+    std::int32_t action = agent.begin_episode(start);
     for (;;) {
       const StepResult r = env.step(action);
       action = agent.observe(r.observation, r.terminated);
@@ -219,11 +291,20 @@ std::string train(Agent& agent, const HraAgent& kind, HraSetting setting, std::u
     }
   }
   evaluate(options.episodes);
-  return text;
+  if (footing == nullptr) {
+    return text;
+  }
+  for (std::size_t k = 0; k < footing->fresh.layouts.size(); ++k) {
+    const HraLayout& layout = footing->fresh.layouts[k];
+    play(eval_env.reset(layout.start, layout.fruits(options.fruits)));
+    episodes_text += fmt::format("fresh,{},{},{},{}\n", k, eval_env.steps(),
+                                 footing->fresh.optimal[k], eval_env.eaten_count());
+  }
+  return text + episodes_text;
 }
 
 std::string run_one(const HraAgent& kind, HraSetting setting, std::uint64_t seed,
-                    const FruitHraOptions& options) {
+                    const FruitHraOptions& options, const Footing* footing) {
   AgentConfig config = base_config(options.sweep, seed, agent_stream);
   config.arbiter = kind.arbiter;
   config.learner.kind = kind.learner;
@@ -231,16 +312,16 @@ std::string run_one(const HraAgent& kind, HraSetting setting, std::uint64_t seed
   config.exploration = ExplorationConfig::epsilon_greedy(Schedule::constant(setting.epsilon));
   if (kind.reference) {
     HraReference agent(config);
-    return train(agent, kind, setting, seed, options);
+    return train(agent, kind, setting, seed, options, footing);
   }
   if (kind.relabel) {
     config.relabel = true;
     fruit_relabel_agent::Agent agent(fruit_relabel_agent::Modules{},
                                      fruit_relabel_agent::Task::layout(), config);
-    return train(agent, kind, setting, seed, options);
+    return train(agent, kind, setting, seed, options, footing);
   }
   fruit_agent::Agent agent(fruit_agent::Modules{}, fruit_agent::Task::layout(), config);
-  return train(agent, kind, setting, seed, options);
+  return train(agent, kind, setting, seed, options, footing);
 }
 
 // One run's result: the mean of its last `last` evaluations.
@@ -251,7 +332,7 @@ struct Final {
 };
 
 Final final_of(const std::string& contents, std::int32_t last) {
-  const auto rows = parse_csv(contents, true);
+  const auto rows = parse_csv(split_run(contents).first, true);
   const std::size_t n = std::min(rows.size(), std::size_t(last));
   Final f;
   for (std::size_t k = rows.size() - n; k < rows.size(); ++k) {
@@ -278,10 +359,161 @@ std::string size_settings(const FruitHraOptions& o) {
                      o.step_cap);
 }
 
+// What else changes a reported run: its footing.
+std::string footing_settings(const FruitHraOptions& o) {
+  return fmt::format(" footing=hra_stream_1234 training={} fresh_layouts={} fresh_seed={}",
+                     o.training, o.fresh_layouts, fruit_hra_fresh_seed);
+}
+
 void append_runs(std::string& all, const std::vector<std::string>& contents) {
   for (const std::string& text : contents) {
-    all += text.substr(text.find('\n') + 1);
+    const std::string evaluations = split_run(text).first;
+    all += evaluations.substr(evaluations.find('\n') + 1);
   }
+}
+
+// The paired readings' CSVs (docs/experiments.md): fruit_hra_paired.csv, per set and agent;
+// fruit_hra_layouts.csv, the sets' layouts; fruit_hra_layout_ratios.csv, per set, layout and
+// agent, the mean over seeds.
+struct PairedCsvs {
+  std::string paired =
+      "set,agent,seeds,layouts,optimal,fruits,steps,ratio,ratio_low,ratio_high,vs_reference,"
+      "vs_reference_low,vs_reference_high,vs_reference_reading,vs_best,vs_best_low,vs_best_high,"
+      "vs_best_reading\n";
+  std::string layouts = "set,layout,start_x,start_y,fruits,optimal,start_on_fruit\n";
+  std::string layout_ratios = "set,layout,agent,steps,ratio\n";
+};
+
+// One set's readings of one agent: per seed (rows) and layout (columns).
+struct Table {
+  std::vector<double> ratio;
+  std::vector<double> steps;
+  std::vector<double> fruits;
+};
+
+double mean_of(const std::vector<double>& v) {
+  double total = 0;
+  for (double x : v) {
+    total += x;
+  }
+  return total / double(v.size());
+}
+
+std::string reading_against(const Interval& d) {
+  return d.high < 0 ? "ahead" : d.low > 0 ? "behind" : "level";
+}
+
+PairedCsvs paired_readings(const std::vector<HraAgent>& all_agents,
+                           const std::vector<std::string>& contents, const Footing& footing,
+                           const FruitHraOptions& options) {
+  PairedCsvs csv;
+  const auto seeds = std::size_t(options.sweep.seeds);
+  // 2,000 resamples: a resample of the fresh set's table is 10,000 products at 20 seeds.
+  const BootstrapOptions bootstrap{.resamples = 2'000};
+  std::optional<std::size_t> reference;
+  for (std::size_t k = 0; k < all_agents.size(); ++k) {
+    if (all_agents[k].reference) {
+      reference = k;
+    }
+  }
+  for (const std::string set : {"hra", "fresh"}) {
+    const LayoutSet& layout_set = set == "hra" ? footing.hra : footing.fresh;
+    // The layouts of the first run, in its order: every other run must have played exactly
+    // these, with the same optimal tours.
+    std::vector<std::string> ids;
+    std::vector<Table> tables(all_agents.size());
+    for (std::size_t k = 0; k < all_agents.size(); ++k) {
+      for (std::size_t s = 0; s < seeds; ++s) {
+        std::vector<std::string> run_ids;
+        for (const auto& row : parse_csv(split_run(contents[k * seeds + s]).second, true)) {
+          if (row.at(0) != set) {
+            continue;
+          }
+          run_ids.push_back(row.at(1) + "/" + row.at(3));
+          const double steps = std::stod(row.at(2));
+          tables[k].ratio.push_back(steps / std::stod(row.at(3)));
+          tables[k].steps.push_back(steps);
+          tables[k].fruits.push_back(std::stod(row.at(4)));
+        }
+        if (k == 0 && s == 0) {
+          ids = run_ids;
+        } else if (run_ids != ids) {
+          throw std::logic_error(
+              fmt::format("fruit-hra: {} seed {} did not play the {} layouts the others did",
+                          all_agents[k].name, s + 1, set));
+        }
+      }
+    }
+    if (ids.empty()) {
+      continue;
+    }
+    const std::size_t columns = ids.size();
+    for (const std::string& id : ids) {
+      const std::size_t layout = std::stoul(id.substr(0, id.find('/')));
+      const HraLayout& l = layout_set.layouts.at(layout);
+      std::vector<std::int32_t> fruits = l.fruits(options.fruits);
+      std::sort(fruits.begin(), fruits.end());
+      csv.layouts += fmt::format("{},{},{},{},{},{},{}\n", set, layout, l.start.x, l.start.y,
+                                 fmt::join(fruits, " "), layout_set.optimal[layout],
+                                 l.start_on_fruit(options.fruits) ? 1 : 0);
+    }
+    double optimal = 0;
+    for (const std::string& id : ids) {
+      optimal += std::stod(id.substr(id.find('/') + 1)) / double(columns);
+    }
+    std::size_t best = 0;
+    for (std::size_t k = 1; k < all_agents.size(); ++k) {
+      if (mean_of(tables[k].ratio) < mean_of(tables[best].ratio)) {
+        best = k;
+      }
+    }
+    const auto difference = [&](std::size_t a, std::size_t b) {
+      std::vector<double> d(tables[a].ratio.size());
+      for (std::size_t c = 0; c < d.size(); ++c) {
+        d[c] = tables[a].ratio[c] - tables[b].ratio[c];
+      }
+      return bootstrap_mean_two_way(d, seeds, columns, bootstrap);
+    };
+    std::vector<Interval> vs_best(all_agents.size());
+    bool best_alone = true;
+    for (std::size_t k = 0; k < all_agents.size(); ++k) {
+      if (k != best) {
+        vs_best[k] = difference(k, best);
+        best_alone = best_alone && vs_best[k].low > 0;
+      }
+    }
+    for (std::size_t k = 0; k < all_agents.size(); ++k) {
+      const Interval ratio = bootstrap_mean_two_way(tables[k].ratio, seeds, columns, bootstrap);
+      std::string vs_reference = ",,,";
+      if (reference && k == *reference) {
+        vs_reference = "0,0,0,reference";
+      } else if (reference) {
+        const Interval d = difference(k, *reference);
+        vs_reference = fmt::format("{},{},{},{}", exact(d.estimate), exact(d.low), exact(d.high),
+                                   reading_against(d));
+      }
+      const std::string best_reading = k == best            ? (best_alone ? "best" : "level")
+                                       : vs_best[k].low > 0 ? "behind"
+                                                            : "level";
+      csv.paired += fmt::format(
+          "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", set, all_agents[k].name, seeds, columns,
+          exact(optimal), exact(mean_of(tables[k].fruits)), exact(mean_of(tables[k].steps)),
+          exact(ratio.estimate), exact(ratio.low), exact(ratio.high), vs_reference,
+          exact(vs_best[k].estimate), exact(vs_best[k].low), exact(vs_best[k].high), best_reading);
+      for (std::size_t c = 0; c < columns; ++c) {
+        double steps = 0;
+        double r = 0;
+        for (std::size_t s = 0; s < seeds; ++s) {
+          steps += tables[k].steps[s * columns + c] / double(seeds);
+          r += tables[k].ratio[s * columns + c] / double(seeds);
+        }
+        csv.layout_ratios +=
+            fmt::format("{},{},{},{},{}\n", set, ids[c].substr(0, ids[c].find('/')),
+                        all_agents[k].name, exact(steps), exact(r));
+      }
+    }
+  }
+  return csv;
 }
 
 }  // namespace
@@ -292,6 +524,9 @@ void fruit_hra(const FruitHraOptions& options) {
     throw std::invalid_argument(
         "--episodes, --eval-episodes and --last must be positive, --alphas and --epsilons "
         "nonempty");
+  }
+  if (options.training != "hra" && options.training != "seeded") {
+    throw std::invalid_argument("--training must be hra or seeded, got " + options.training);
   }
   for (double a : options.alphas) {
     if (!(a > 0 && a <= 1)) {
@@ -315,7 +550,7 @@ void fruit_hra(const FruitHraOptions& options) {
           const std::uint64_t seed = selection_seed_base + std::uint64_t(s);
           const HraAgent kind = all_agents[k];
           grid_runs.push_back({run_id(kind.name, setting, seed), [kind, setting, seed, &options] {
-                                 return run_one(kind, setting, seed, options);
+                                 return run_one(kind, setting, seed, options, nullptr);
                                }});
         }
       }
@@ -365,7 +600,16 @@ void fruit_hra(const FruitHraOptions& options) {
   std::printf("%s\n", (options.sweep.out / "fruit_hra_grid.csv").c_str());
 
   // The report: every agent at its best setting (HRA's configuration at its own), on the
-  // reported seeds.
+  // reported seeds, on the shared footing.
+  const Footing footing{
+      layout_set(
+          hra_layouts(hra_evaluation_reset(options.episodes, std::size_t(options.eval_episodes) - 1,
+                                           std::size_t(options.eval_episodes)) +
+                      1),
+          options.fruits),
+      layout_set(hra_layouts(std::size_t(options.fresh_layouts), fruit_hra_fresh_seed),
+                 options.fruits),
+      options.training == "hra"};
   std::vector<Run> runs;
   std::vector<HraSetting> chosen(all_agents.size());
   std::string chosen_text;
@@ -376,13 +620,15 @@ void fruit_hra(const FruitHraOptions& options) {
     for (std::int32_t s = 1; s <= options.sweep.seeds; ++s) {
       const HraAgent kind = all_agents[k];
       const HraSetting setting = chosen[k];
-      runs.push_back({run_id(kind.name, setting, std::uint64_t(s)), [kind, setting, s, &options] {
-                        return run_one(kind, setting, std::uint64_t(s), options);
-                      }});
+      runs.push_back(
+          {run_id(kind.name, setting, std::uint64_t(s)), [kind, setting, s, &options, &footing] {
+             return run_one(kind, setting, std::uint64_t(s), options, &footing);
+           }});
     }
   }
-  auto contents = run_sweep("fruit_hra", runs, options.sweep,
-                            size_settings(options) + " chosen=" + chosen_text.substr(1));
+  auto contents = run_sweep(
+      "fruit_hra", runs, options.sweep,
+      size_settings(options) + footing_settings(options) + " chosen=" + chosen_text.substr(1));
   if (!contents) {
     return;
   }
@@ -412,7 +658,7 @@ void fruit_hra(const FruitHraOptions& options) {
       fruits.push_back(f.fruits);
       steps.push_back(f.steps);
       ratio.push_back(f.ratio);
-      per_seed.push_back(parse_csv(text, true));
+      per_seed.push_back(parse_csv(split_run(text).first, true));
     }
     const Interval fi = bootstrap_mean(fruits);
     const Interval si = bootstrap_mean(steps);
@@ -436,9 +682,12 @@ void fruit_hra(const FruitHraOptions& options) {
                            exact(i.estimate), exact(i.low), exact(i.high), exact(at_fruits));
     }
   }
+  PairedCsvs paired = paired_readings(all_agents, *contents, footing, options);
   for (const auto& [file, text] :
        {std::pair{"fruit_hra.csv", &summary}, std::pair{"fruit_hra_curve.csv", &curve},
-        std::pair{"fruit_hra_runs.csv", &all}}) {
+        std::pair{"fruit_hra_runs.csv", &all}, std::pair{"fruit_hra_paired.csv", &paired.paired},
+        std::pair{"fruit_hra_layouts.csv", &paired.layouts},
+        std::pair{"fruit_hra_layout_ratios.csv", &paired.layout_ratios}}) {
     write_atomically(options.sweep.out / file, *text);
     std::printf("%s\n", (options.sweep.out / file).c_str());
   }

@@ -174,6 +174,13 @@ int main(int argc, char** argv) {
             "Evaluations averaged for a run's result");
   add_count(hra_command, "--fruits", hra.fruits, {1, 10}, "Fruits placed per episode");
   add_count(hra_command, "--step-cap", hra.step_cap, {1, 1'000'000}, "Episode length cap");
+  rewardc::command_line::add_choice_option(
+      *hra_command, "--training", hra.training, {"hra", "seeded"},
+      "The reported runs' training layouts: hra (HRA's own stream, the same on every seed) or "
+      "seeded (drawn per seed); default hra")
+      ->default_str(hra.training);
+  add_count(hra_command, "--fresh-layouts", hra.fresh_layouts, {0, 100'000},
+            "Fresh layouts every agent and seed is evaluated on after training (0: none)");
   add_count(hra_command, "--selection-seeds", hra.selection_seeds, {1, 100'000},
             "Seeds each agent's best setting is chosen on (100001 ..)");
   rewardc::command_line::add_real_list_option(*hra_command, "--alphas", hra.alphas, {0, 1},

@@ -95,6 +95,51 @@ Interval bootstrap_paired_ratio(std::span<const double> numerator,
   return percentile_bootstrap(ratios.size(), median(ratios), options, median_of);
 }
 
+Interval bootstrap_mean_two_way(std::span<const double> values, std::size_t rows,
+                                std::size_t columns, const BootstrapOptions& options) {
+  check(options);
+  if (rows == 0 || columns == 0 || values.size() != rows * columns) {
+    throw std::invalid_argument(
+        "bootstrap_mean_two_way: a nonempty table of rows * columns values");
+  }
+  double total = 0;
+  for (double v : values) {
+    total += v;
+  }
+  // A resample's mean is sum_i r_i sum_j c_j v_ij / (rows * columns), r and c how often each
+  // row and column was drawn: the counts, not the draws, so each resample is one pass.
+  Rng rng(options.seed);
+  std::vector<double> row_count(rows);
+  std::vector<double> column_count(columns);
+  std::vector<double> stats(std::size_t(options.resamples));
+  for (double& s : stats) {
+    std::fill(row_count.begin(), row_count.end(), 0.0);
+    std::fill(column_count.begin(), column_count.end(), 0.0);
+    for (std::size_t k = 0; k < rows; ++k) {
+      row_count[std::size_t(rng.below(rows))] += 1;
+    }
+    for (std::size_t k = 0; k < columns; ++k) {
+      column_count[std::size_t(rng.below(columns))] += 1;
+    }
+    double sum = 0;
+    for (std::size_t i = 0; i < rows; ++i) {
+      if (row_count[i] == 0) {
+        continue;
+      }
+      double row = 0;
+      const double* v = values.data() + i * columns;
+      for (std::size_t j = 0; j < columns; ++j) {
+        row += column_count[j] * v[j];
+      }
+      sum += row_count[i] * row;
+    }
+    s = sum / double(rows * columns);
+  }
+  std::sort(stats.begin(), stats.end());
+  const double tail = (1 - options.level) / 2;
+  return {total / double(values.size()), quantile(stats, tail), quantile(stats, 1 - tail)};
+}
+
 std::vector<SurvivalPoint> kaplan_meier(std::span<const SurvivalTime> runs) {
   if (runs.empty()) {
     throw std::invalid_argument("kaplan_meier: no runs");

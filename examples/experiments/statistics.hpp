@@ -1,5 +1,6 @@
 // The statistics the experiments report (docs/experiments.md): percentile bootstrap intervals
-// over seeds, paired per-seed ratios, and Kaplan-Meier medians for times that may be censored.
+// over seeds (and over seeds and layouts at once), paired per-seed ratios, and Kaplan-Meier medians
+// for times that may be censored.
 #pragma once
 
 #include <cstdint>
@@ -32,6 +33,16 @@ Interval bootstrap_mean(std::span<const double> values, const BootstrapOptions& 
 Interval bootstrap_paired_ratio(std::span<const double> numerator,
                                 std::span<const double> denominator,
                                 const BootstrapOptions& options = {});
+
+// The mean of a rows x columns table (row-major `values`: a reading per seed and layout, or a
+// paired difference of two agents' readings, each cell the same seed on the same layout), with
+// a percentile bootstrap interval that resamples the rows and the columns both, independently
+// and with replacement: the interval then covers the draw of the layouts and the seeds'
+// training alike, and the correlation of a seed's readings across layouts (one agent plays
+// them all). Throws std::invalid_argument for an empty table or a size that is not
+// rows * columns.
+Interval bootstrap_mean_two_way(std::span<const double> values, std::size_t rows,
+                                std::size_t columns, const BootstrapOptions& options = {});
 
 // One run's time to an event: `time` the event's, or the last time observed when `censored`
 // (the run stopped at a cap before the event).

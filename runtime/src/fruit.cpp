@@ -55,9 +55,36 @@ std::span<const std::int32_t> FruitWorld::reset(std::uint64_t seed) {
     std::swap(order[static_cast<std::size_t>(i)], order[j]);
     observation_[2 + static_cast<std::size_t>(order[static_cast<std::size_t>(i)])] = 1;
   }
+  return begin(free_cells_[static_cast<std::size_t>(rng_.below(free_cells_.size()))]);
+}
+
+std::span<const std::int32_t> FruitWorld::reset(Cell start, std::span<const std::int32_t> fruits) {
+  if (start.x < 0 || start.x >= size || start.y < 0 || start.y >= size) {
+    throw std::invalid_argument("fruit world: start (" + std::to_string(start.x) + ", " +
+                                std::to_string(start.y) + ") is off the 10 x 10 grid");
+  }
+  if (static_cast<std::int32_t>(fruits.size()) != config_.fruits_present) {
+    throw std::invalid_argument(
+        "fruit world: a layout places fruits_present = " + std::to_string(config_.fruits_present) +
+        " fruits, got " + std::to_string(fruits.size()));
+  }
+  observation_.assign(observation_.size(), 0);
+  for (std::int32_t fruit : fruits) {
+    if (fruit < 0 || fruit >= fruit_count || observation_[2 + static_cast<std::size_t>(fruit)]) {
+      throw std::invalid_argument("fruit world: fruit " + std::to_string(fruit) +
+                                  " is not in 0 .. 9 or is placed twice");
+    }
+    observation_[2 + static_cast<std::size_t>(fruit)] = 1;
+  }
+  return begin(start);
+}
+
+// The episode's start once its fruits are in the observation: nothing eaten or visited yet,
+// whatever the start cell holds.
+std::span<const std::int32_t> FruitWorld::begin(Cell start) {
   eaten_.fill(false);
   visited_.fill(false);
-  position_ = free_cells_[static_cast<std::size_t>(rng_.below(free_cells_.size()))];
+  position_ = start;
   observation_[0] = position_.x;
   observation_[1] = position_.y;
   eaten_count_ = 0;

@@ -327,3 +327,53 @@ TEST_CASE("fruit: visited is set on an empty fruit cell, and stays") {
   CHECK(env.observation()[slot] == 0);
   CHECK_FALSE(env.visited(absent));
 }
+
+TEST_CASE("fruit: a reset to a given layout, the start on a fruit that is eaten only by a step") {
+  FruitWorld env(FruitConfig{5, 300, rewardc::FruitSensors::visited});
+  const std::vector<std::int32_t> fruits = {2, 3, 4, 5, 6};
+  // Fruit 2's cell (1, 2): HRA's generator may start the agent there (fruit_hra_layouts.hpp).
+  auto observation = env.reset(Cell{1, 2}, fruits);
+  CHECK(observation[0] == 1);
+  CHECK(observation[1] == 2);
+  for (int i = 0; i < 10; ++i) {
+    const bool placed = std::find(fruits.begin(), fruits.end(), i) != fruits.end();
+    CHECK(env.present(i) == placed);
+    CHECK_FALSE(env.eaten(i));
+    CHECK_FALSE(env.visited(i));
+  }
+  CHECK(env.step(right).reward == 0);
+  CHECK_FALSE(env.eaten(2));
+  const auto back = env.step(left);
+  CHECK(back.reward == 1);
+  CHECK(env.eaten(2));
+  CHECK(back.observation[12 + 2] == 1);
+  CHECK(env.eaten_count() == 1);
+
+  // On the border a move into it stays put, and eats the fruit under the agent (as HRA's).
+  FruitWorld edge;
+  edge.reset(Cell{0, 0}, std::vector<std::int32_t>{0, 1, 2, 3, 4});
+  CHECK(edge.step(down).reward == 1);
+  CHECK(edge.position() == Cell{0, 0});
+  CHECK(edge.eaten(0));
+  CHECK(edge.steps() == 1);
+
+  // The seeded reset is unchanged by the explicit one between.
+  FruitWorld a;
+  FruitWorld b;
+  a.reset(Cell{3, 3}, std::vector<std::int32_t>{5, 6, 7, 8, 9});
+  CHECK(std::vector<std::int32_t>(a.reset(11).begin(), a.reset(11).end()) ==
+        std::vector<std::int32_t>(b.reset(11).begin(), b.reset(11).end()));
+}
+
+TEST_CASE("fruit: a bad layout is refused") {
+  FruitWorld env;
+  const std::vector<std::int32_t> five = {0, 1, 2, 3, 4};
+  CHECK_THROWS_AS(env.reset(Cell{10, 0}, five), std::invalid_argument);
+  CHECK_THROWS_AS(env.reset(Cell{0, -1}, five), std::invalid_argument);
+  CHECK_THROWS_AS(env.reset(Cell{5, 5}, std::vector<std::int32_t>{0, 1, 2, 3}),
+                  std::invalid_argument);
+  CHECK_THROWS_AS(env.reset(Cell{5, 5}, std::vector<std::int32_t>{0, 1, 2, 3, 3}),
+                  std::invalid_argument);
+  CHECK_THROWS_AS(env.reset(Cell{5, 5}, std::vector<std::int32_t>{0, 1, 2, 3, 10}),
+                  std::invalid_argument);
+}

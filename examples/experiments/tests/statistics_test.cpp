@@ -91,3 +91,46 @@ TEST_CASE("bootstrap: paired ratios are taken seed by seed") {
   CHECK_THROWS_AS(bootstrap_paired_ratio(n2, std::vector<double>{1, 2}), std::invalid_argument);
   CHECK_THROWS_AS(bootstrap_paired_ratio(n2, std::vector<double>{1, 0, 3}), std::invalid_argument);
 }
+
+TEST_CASE("two-way bootstrap: rows and columns both resampled") {
+  // A constant table: no spread at all.
+  const std::vector<double> flat(6 * 4, 0.25);
+  const Interval f = bootstrap_mean_two_way(flat, 6, 4);
+  CHECK(f.estimate == 0.25);
+  CHECK(f.low == Approx(0.25));
+  CHECK(f.high == Approx(0.25));
+  // Rows alone differ (a seed's effect): the interval is the one over the row means, within
+  // the resampling's noise; columns alone differ (a layout's effect): the same by columns.
+  std::vector<double> by_row;
+  std::vector<double> by_column;
+  std::vector<double> row_means;
+  for (int i = 0; i < 20; ++i) {
+    row_means.push_back(i % 5);
+    for (int j = 0; j < 20; ++j) {
+      by_row.push_back(i % 5);
+      by_column.push_back(j % 5);
+    }
+  }
+  const Interval rows = bootstrap_mean_two_way(by_row, 20, 20);
+  const Interval columns = bootstrap_mean_two_way(by_column, 20, 20);
+  const Interval one_way = bootstrap_mean(row_means);
+  CHECK(rows.estimate == 2);
+  CHECK(rows.low == Approx(one_way.low).margin(0.1));
+  CHECK(rows.high == Approx(one_way.high).margin(0.1));
+  CHECK(columns.low == Approx(one_way.low).margin(0.1));
+  CHECK(columns.high == Approx(one_way.high).margin(0.1));
+  // Both differ: wider than either alone.
+  std::vector<double> both;
+  for (int i = 0; i < 20; ++i) {
+    for (int j = 0; j < 20; ++j) {
+      both.push_back(i % 5 + j % 5);
+    }
+  }
+  const Interval b = bootstrap_mean_two_way(both, 20, 20);
+  CHECK(b.estimate == 4);
+  CHECK(b.high - b.low > 1.2 * (rows.high - rows.low));
+  CHECK(b.low < 4);
+  CHECK(b.high > 4);
+  CHECK_THROWS_AS(bootstrap_mean_two_way(flat, 5, 4), std::invalid_argument);
+  CHECK_THROWS_AS(bootstrap_mean_two_way(std::vector<double>{}, 0, 0), std::invalid_argument);
+}

@@ -42,6 +42,13 @@ class FruitWorld {
   explicit FruitWorld(FruitConfig config = {});
 
   std::span<const std::int32_t> reset(std::uint64_t seed);
+  // An episode on a given layout (an evaluation set shared by every agent, or another
+  // environment's draws): the agent on `start`, fruits `fruits` (indices into fruit_cells,
+  // exactly fruits_present of them, distinct) placed. The start may be a fruit cell, as Hybrid
+  // Reward Architecture's generator allows: a fruit there is not eaten by the reset, only on a
+  // step that ends on its cell (a move back, or a move into the border). Throws
+  // std::invalid_argument for a start off the grid or a wrong fruit list.
+  std::span<const std::int32_t> reset(Cell start, std::span<const std::int32_t> fruits);
   StepResult step(int action);
 
   std::span<const std::int32_t> observation() const { return observation_; }
@@ -79,6 +86,8 @@ class FruitWorld {
   std::int32_t steps_ = 0;
   bool started_ = false;
   bool over_ = false;
+
+  std::span<const std::int32_t> begin(Cell start);
 };
 
 static_assert(Environment<FruitWorld>);
