@@ -207,6 +207,46 @@ case "$case_name" in
     a=$(awk -F, '$1 == "greatest_mass_mean" && $8 == 1 { print $2 }' "$work/out/fruit_hra_grid.csv")
     check "$(value "$csv" 'agent=="greatest_mass_mean"' alpha)" "==" "$a" \
       "the report runs the best setting the grid chose"
+    # The footing: the last 10 evaluations after 100 episodes are HRA's resets 548 .. 597 + 9
+    # (2 + 6 * 91 ..), the first of them as HRA's environment printed it: start (7, 9) in its
+    # frame, (9, 7) in ours, fruits 0 4 5 7 8; and 500 fresh layouts.
+    layouts="$work/out/fruit_hra_layouts.csv"
+    check "$(grep -c '^hra,' "$layouts")" "==" 50 "50 of HRA's evaluation layouts"
+    check "$(grep -c '^fresh,' "$layouts")" "==" 500 "500 fresh layouts"
+    first=$(grep -m1 '^hra,' "$layouts" | cut -d, -f2-5)
+    [ "$first" = "548,9,7,0 4 5 7 8" ] || fail "HRA's reset 548 reads $first"
+    echo "ok: HRA's reset 548 as HRA's environment printed it"
+    # Every agent played exactly the same layouts (the run also refuses to pair otherwise).
+    ratios="$work/out/fruit_hra_layout_ratios.csv"
+    sets=$(awk -F, 'NR > 1 { s[$3] = s[$3] $1 ":" $2 " " } END { for (a in s) print s[a] }' \
+      "$ratios" | sort -u | wc -l)
+    check "$sets" "==" 1 "every agent evaluated on identical layouts"
+    check "$(awk -F, 'NR > 1' "$ratios" | wc -l)" "==" $((15 * 550)) "15 agents x 550 layouts"
+    low=$(awk -F, 'NR > 1 && ($5 < min || NR == 2) { min = $5 } END { print min }' "$ratios")
+    check "$low" ">=" 1 "no layout's mean steps below its optimal tour"
+    # Every paired interval holds its estimate, and the readings follow the intervals: ahead
+    # or behind only where the interval excludes 0, best only where every other agent is behind.
+    paired="$work/out/fruit_hra_paired.csv"
+    bad=$(awk -F, 'NR > 1 && !($9 <= $8 && $8 <= $10 && $12 <= $11 && $11 <= $13 &&
+        $16 <= $15 && $15 <= $17) { print $1 "/" $2 }' "$paired")
+    [ -z "$bad" ] || fail "an interval without its estimate: $bad"
+    echo "ok: every paired interval holds its estimate"
+    bad=$(awk -F, 'NR > 1 && $14 != "reference" && !(($14 == "ahead") == ($13 < 0) &&
+        ($14 == "behind") == ($12 > 0)) { print $1 "/" $2 }' "$paired")
+    [ -z "$bad" ] || fail "a reading against hra_reference that its interval does not give: $bad"
+    echo "ok: ahead / level / behind hra_reference as the paired intervals say"
+    for set in hra fresh; do
+      best=$(awk -F, -v s="$set" '$1 == s && $18 == "best"' "$paired" | wc -l)
+      level=$(awk -F, -v s="$set" '$1 == s && $18 == "level"' "$paired" | wc -l)
+      check "$((best + level))" ">=" 1 "$set: one agent is the lowest"
+      [ "$best" -eq 0 ] || [ "$level" -eq 0 ] || fail "$set: best while another is level with it"
+    done
+    mean=$(awk -F, '$1 == "hra" { s += $6; n++ } END { print s / n }' "$layouts")
+    off=$(awk -v a="$(value "$paired" 'set=="hra" && agent=="hra_reference"' optimal)" \
+      -v b="$mean" 'BEGIN { d = a - b; print d < 0 ? -d : d }')
+    check "$off" "<" 1e-9 "the paired optimal tour is the mean of the layouts' ($mean)"
+    check "$(value "$paired" 'set=="fresh" && agent=="hra_configuration_relabel"' vs_reference)" \
+      "<" 0.02 "relabelled HRA configuration within 2% of the hand-written HRA on fresh layouts"
     ;;
   fruit)
     "$exe" fruit --seeds 2 --episodes 600 --eval-every 300 --eval-episodes 20 \
