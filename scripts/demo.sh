@@ -86,6 +86,31 @@ The full figures, measured with the commands in docs/experiments.md: docs/figure
 figure3.png, fruit.png.
 TEXT
 
+section "Fruit collection on Hybrid Reward Architecture's footing, reduced: paired by layout (docs/experiments.md)"
+# Every agent and seed plays HRA's own evaluation layouts (its environment's seed-1234 stream,
+# the last 10 evaluations' 50) and one fixed set of fresh layouts (200 here, 500 in the full
+# run); 5 seeds instead of 20, one setting instead of the tuning grid.
+show "$experiments fruit-hra --seeds 5 --selection-seeds 1 --alphas 0.5 --epsilons 1 --fresh-layouts 200 --out $build_dir/demo/fruit_hra --jobs 2 --no-progress | tail -1"
+# paired_table CSV: fruit_hra_paired.csv's readings of five agents, rounded: steps, the ratio to
+# the optimal tour with its interval, the paired difference against hra_reference with its
+# interval and reading, and the reading against the lowest agent.
+paired_table() {
+  awk -F, 'NR == 1 { printf "%-5s %-26s %-6s %-21s %-29s %-9s %s\n", "set", "agent", "steps",
+      "ratio [95%]", "vs_reference [95%]", "reading", "vs_best"; next }
+    $2 ~ /^(hra_reference|hra_configuration|hra_configuration_relabel|nearest_neighbor_q_relabel|greatest_mass_mean)$/ {
+      printf "%-5s %-26s %-6.2f %.3f [%.3f, %.3f] %+.4f [%+.4f, %+.4f] %-9s %s\n", $1, $2, $7,
+        $8, $9, $10, $11, $12, $13, $14, $18 }' "$1"
+}
+show "paired_table $build_dir/demo/fruit_hra/fruit_hra_paired.csv"
+cat <<'TEXT'
+set: hra, HRA's 50 final evaluation layouts; fresh, the shared fresh set. ratio: steps over the
+episode's optimal tour, the mean over seeds and layouts; vs_reference: the mean paired
+difference of that ratio against hra_reference (HRA's tabular agent written out by hand), same
+seed, same layout; vs_reference_reading: ahead or behind only where its 95% interval (seeds and
+layouts resampled) excludes 0, else level; vs_best_reading likewise against the lowest agent.
+The intervals: docs/figures/fruit_hra_paired.csv, measured with the full command.
+TEXT
+
 section "Next"
 cat <<'TEXT'
 The whole test suite, then again under AddressSanitizer and UndefinedBehaviorSanitizer:
