@@ -221,7 +221,9 @@ case "$case_name" in
     sets=$(awk -F, 'NR > 1 { s[$3] = s[$3] $1 ":" $2 " " } END { for (a in s) print s[a] }' \
       "$ratios" | sort -u | wc -l)
     check "$sets" "==" 1 "every agent evaluated on identical layouts"
-    check "$(awk -F, 'NR > 1' "$ratios" | wc -l)" "==" $((15 * 550)) "15 agents x 550 layouts"
+    agents=$(grep -c '^hra,' "$work/out/fruit_hra_paired.csv")
+    check "$(awk -F, 'NR > 1' "$ratios" | wc -l)" "==" $((agents * 550)) \
+      "each of the $agents agents on 550 layouts"
     low=$(awk -F, 'NR > 1 && ($5 < min || NR == 2) { min = $5 } END { print min }' "$ratios")
     check "$low" ">=" 1 "no layout's mean steps below its optimal tour"
     # Every paired interval holds its estimate, and the readings follow the intervals: ahead
