@@ -525,6 +525,12 @@ void fruit_hra(const FruitHraOptions& options) {
         "--episodes, --eval-episodes and --last must be positive, --alphas and --epsilons "
         "nonempty");
   }
+  // The reported runs replay HRA's stream, one stored layout per episode of a run.
+  if ((options.episodes + 1) * std::uint64_t(options.eval_episodes + 1) > 10'000'000) {
+    throw std::invalid_argument(
+        "--episodes and --eval-episodes: at most 10,000,000 episodes per run (HRA's stream of "
+        "layouts is kept whole)");
+  }
   if (options.training != "hra" && options.training != "seeded") {
     throw std::invalid_argument("--training must be hra or seeded, got " + options.training);
   }
