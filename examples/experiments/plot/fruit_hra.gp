@@ -1,9 +1,9 @@
 # The fruit collection figure under HRA's protocol. Left, from fruit_hra_curve.csv: steps per
 # greedy evaluation episode (on HRA's own evaluation layouts, the same for every agent and
 # seed) against training episodes, the mean of the seeds with its 95% bootstrap interval, for
-# HRA's tabular agent written out by hand, HRA's configuration in rewardc, and the best of
-# rewardc's tuned agents, with and without relabelling; the optimal tour's mean over HRA's 50
-# final layouts as a line. Right, from fruit_hra_paired.csv: each agent's steps over the
+# HRA's tabular agent written out by hand, HRA's configuration in rewardc (plain, relabelled,
+# relabelled and replayed), a tuned agent relabelled and replayed, and greatest mass with Q;
+# the optimal tour's mean over HRA's 50 final layouts as a line. Right, from fruit_hra_paired.csv: each agent's steps over the
 # optimal tour minus hra_reference's, paired by seed and layout, with its 95% interval, on
 # HRA's 50 final layouts and on the fresh set.
 # gnuplot -e "data='DIR'; out='DIR'" fruit_hra.gp
@@ -14,7 +14,7 @@ file = data . "/fruit_hra_curve.csv"
 paired = data . "/fruit_hra_paired.csv"
 stats paired using (strcol(1) eq "hra" ? column(5) : NaN) name "opt" nooutput
 stats paired using (strcol(1) eq "hra" ? 1 : NaN) name "rows" nooutput
-agents = "hra_reference hra_configuration hra_configuration_relabel greatest_mass_mean nearest_neighbor_q_relabel greatest_mass_q"
+agents = "hra_reference hra_configuration hra_configuration_relabel hra_configuration_relabel_replay nearest_neighbor_mean_relabel_replay greatest_mass_q"
 pick(a, col) = strcol(1) eq a ? column(col) : NaN
 # The paired panel's rows: one per agent, in the CSV's order, the first agent on top.
 row(n) = rows_records - 1 - (n < rows_records ? n : n - rows_records)
@@ -48,15 +48,15 @@ do for [t in "svg pngcairo"] {
   set origin 0.55, 0
   set rmargin 4
   unset logscale y
-  set yrange [-1.8:rows_records - 0.3]
+  set yrange [-3.2:rows_records - 0.3]
   set xrange [-0.04:0.06]
   set xtics 0.02
   unset ytics
   set ytics () font ",10"
-  set xlabel "steps / optimal tour minus hra_reference's, 95% interval" noenhanced
+  set xlabel "ratio minus hra_reference's (95%)" noenhanced
   unset ylabel
   set key bottom right
-  set title "Paired against hra_reference (off the scale: over +0.06)" noenhanced
+  set title "Paired against hra_reference" noenhanced
   set arrow 1 from 0, graph 0 to 0, graph 1 nohead lc rgb "black" dt 2
   plot paired every ::1 using (hra(11)):(row($0) + 0.15):(hra(12)):(hra(13)):ytic(2) \
          with xerrorbars pt 7 lc rgb "#1f77b4" title "HRA's 50 final layouts", \

@@ -193,7 +193,7 @@ case "$case_name" in
     check "$low" ">=" 1 "no evaluation shorter than its optimal tour"
     # One best setting per tuned agent, and the report ran it.
     best=$(awk -F, 'NR > 1 && $8 == 1' "$work/out/fruit_hra_grid.csv" | wc -l)
-    check "$best" "==" 12 "one best setting for each of the 12 tuned agents"
+    check "$best" "==" 16 "one best setting for each of the 16 tuned agents"
     vs=$(value "$csv" 'agent=="hra_configuration_relabel"' vs_reference)
     check "$vs" "<" 1.05 "HRA's configuration relabelled within 5% of the hand-written HRA"
     # Relabelling learns from every transition: by episodes 10 .. 30 it walks far shorter
@@ -204,6 +204,13 @@ case "$case_name" in
     }
     check "$(early hra_configuration_relabel)" "<" "$(early hra_configuration)" \
       "relabelled learning ahead early in training"
+    # Replay carries each episode's end back along it: relabelled and replayed, HRA's
+    # configuration is ahead of relabelled alone early on (11 against 21 episodes to fall below
+    # 30 steps at full size), and replay alone ahead of the plain configuration (16 against 37).
+    check "$(early hra_configuration_relabel_replay)" "<" "$(early hra_configuration_relabel)" \
+      "replayed learning ahead of relabelled alone early in training"
+    check "$(early hra_configuration_replay)" "<" "$(early hra_configuration)" \
+      "replayed learning ahead of the plain configuration early in training"
     a=$(awk -F, '$1 == "greatest_mass_mean" && $8 == 1 { print $2 }' "$work/out/fruit_hra_grid.csv")
     check "$(value "$csv" 'agent=="greatest_mass_mean"' alpha)" "==" "$a" \
       "the report runs the best setting the grid chose"
