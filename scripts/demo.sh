@@ -91,14 +91,15 @@ section "Fruit collection on Hybrid Reward Architecture's footing, reduced: pair
 # the last 10 evaluations' 50) and one fixed set of fresh layouts (200 here, 500 in the full
 # run); 5 seeds instead of 20, one setting instead of the tuning grid.
 show "$experiments fruit-hra --seeds 5 --selection-seeds 1 --alphas 0.5 --epsilons 1 --fresh-layouts 200 --out $build_dir/demo/fruit_hra --jobs 2 --no-progress | tail -1"
-# paired_table CSV: fruit_hra_paired.csv's readings of five agents, rounded: steps, the ratio to
-# the optimal tour with its interval, the paired difference against hra_reference with its
-# interval and reading, and the reading against the lowest agent.
+# paired_table CSV: fruit_hra_paired.csv's readings of five agents (HRA's configuration plain,
+# relabelled, and relabelled and replayed; a tuned agent; HRA by hand), rounded: steps, the
+# ratio to the optimal tour with its interval, the paired difference against hra_reference
+# with its interval and reading, and the reading against the lowest agent.
 paired_table() {
-  awk -F, 'NR == 1 { printf "%-5s %-26s %-6s %-21s %-29s %-9s %s\n", "set", "agent", "steps",
+  awk -F, 'NR == 1 { printf "%-5s %-32s %-6s %-21s %-29s %-9s %s\n", "set", "agent", "steps",
       "ratio [95%]", "vs_reference [95%]", "reading", "vs_best"; next }
-    $2 ~ /^(hra_reference|hra_configuration|hra_configuration_relabel|nearest_neighbor_q_relabel|greatest_mass_mean)$/ {
-      printf "%-5s %-26s %-6.2f %.3f [%.3f, %.3f] %+.4f [%+.4f, %+.4f] %-9s %s\n", $1, $2, $7,
+    $2 ~ /^(hra_reference|hra_configuration|hra_configuration_relabel|hra_configuration_relabel_replay|greatest_mass_mean)$/ {
+      printf "%-5s %-32s %-6.2f %.3f [%.3f, %.3f] %+.4f [%+.4f, %+.4f] %-9s %s\n", $1, $2, $7,
         $8, $9, $10, $11, $12, $13, $14, $18 }' "$1"
 }
 show "paired_table $build_dir/demo/fruit_hra/fruit_hra_paired.csv"
