@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include <rewardc/checkpoint.hpp>
 #include <rewardc/modular_agent.hpp>
 
 using namespace rewardc;
@@ -145,6 +146,23 @@ TEST_CASE("replay: a truncated episode is replayed when the next begins or when 
     CHECK(q_right(agent, 3) == Approx(0.9).epsilon(1e-6));
     CHECK(q_right(agent, 0) == Approx(0.9 * 0.9 * 0.9 * 0.9).epsilon(1e-6));
     CHECK(visits_right(agent, 0) == 2);
+  }
+}
+
+TEST_CASE("replay: loading a checkpoint mid-episode discards the updates pending") {
+  CorridorAgent agent(CorridorModules{}, CorridorTask::layout(), corridor_config(1.0, 1));
+  const CorridorAgent untrained(CorridorModules{}, CorridorTask::layout(), corridor_config(1.0, 1));
+  const std::vector<unsigned char> bytes =
+      checkpoint_bytes(untrained, 7, training_record(untrained.config()));
+  walk_right(agent, 5, false);  // five updates pending
+  load_checkpoint_bytes(agent, bytes, 7);
+  const std::array<std::int32_t, 1> start{0};
+  agent.begin_episode(start);
+  // Replayed on the loaded tables, the step onto the goal would have made Q(4, right) 1 again.
+  for (std::int32_t x = 0; x < 5; ++x) {
+    INFO("x = " << x);
+    CHECK(q_right(agent, x) == 0.0f);
+    CHECK(visits_right(agent, x) == 0);
   }
 }
 

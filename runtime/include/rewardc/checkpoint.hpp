@@ -712,6 +712,11 @@ CheckpointInfo load_checked(Agent& agent, const CheckedFile& file, const std::st
   }
   agent.set_steps(steps);
   agent.rng().set_state(state);
+  // The episode in progress learned on the tables just replaced: its replay would make those
+  // updates on these (AgentConfig::replay).
+  if constexpr (requires { agent.discard_replay(); }) {
+    agent.discard_replay();
+  }
   if constexpr (HasMergedModules<Agent>) {
     agent.restore_merged(std::move(merged), std::move(merged_table));
   }

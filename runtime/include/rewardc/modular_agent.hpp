@@ -48,14 +48,14 @@ namespace rewardc {
 // EpisodeContext (episode_context()); swap_episode(c) before and after that episode's calls.
 // Each lane then behaves as a single agent would, on the tables all lanes share.
 //
-// Replay (AgentConfig::replay = n > 0, with the q or the mean learner): the agent keeps each
-// update an episode makes (the real ones and the relabelled ones, each with the reward it
-// learned and the row it bootstrapped on) and, when the episode ends, makes them again n times,
-// each pass from the last update to the first, with targets computed anew from the tables.
-// The updates are the same transitions learned the same way, so replay changes how fast the
-// modules learn, not what they learn. An episode ends at a terminal observe, at the next
-// begin_episode (a truncation) or at abandon_episode; one longer than replay_capacity updates
-// is replayed in chunks, each as it fills. Replay draws nothing and counts no step; each
+// Replay (AgentConfig::replay = n > 0, with the q or the mean learner): the agent keeps each update
+// an episode makes (the real ones and the relabelled ones, each with the reward it learned and the
+// row it bootstrapped on) and, when the episode ends, makes them again n times, each pass from the
+// last update to the first, with targets computed anew from the tables. The updates are the same
+// transitions learned the same way, so replay changes how fast the modules learn, not what they
+// learn. An episode ends at a terminal observe, at the next begin_episode (a truncation) or at
+// abandon_episode; one longer than replay_capacity updates is replayed in chunks, each as it fills.
+// Loading a checkpoint discards the updates pending. Replay draws nothing and counts no step; each
 // replayed update counts as a visit.
 //
 // Achievement modules: when a module's latched slot becomes true its last update is terminal
@@ -148,6 +148,9 @@ class ModularAgent {
   // Transitions observed so far: the t of the exploration schedule.
   std::uint64_t steps() const { return core_.steps; }
   void set_steps(std::uint64_t steps) { core_.steps = steps; }
+  // Forgets the updates the episode in progress would replay (load_checkpoint, which replaces
+  // the tables they were made on). The episode goes on.
+  void discard_replay() { core_.replay_count = 0; }
 
   // What the arbitration statistics counted (all 0 when they are off). They are a measure of
   // this agent object's training, not part of its state: checkpoints do not carry them.
