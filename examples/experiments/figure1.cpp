@@ -104,21 +104,23 @@ std::string run_one(const AgentKind& kind, std::int32_t goals, std::uint64_t see
       fmt::format("{},{},{},{},{},{},{}", kind.name, goals, seed, implementation,
                   exact(setting.alpha), exact(setting.epsilon), outcome.status);
   if (outcome.status == "unallocatable") {
-    return std::string(figure1_results::run_header) + head + ",,,,,,,,,,,,,,,,," + outcome.note +
-           "\n";
+    return std::string(figure1_results::run_header) + head + ",,,,,,,,,,,,,,,,,,,,," +
+           outcome.note + "\n";
   }
   const bool own = outcome.own_status != "n/a";
   const bool on = outcome.online_status != "off";
   return std::string(figure1_results::run_header) + head +
-         fmt::format(",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", outcome.steps,
-                     outcome.first_pass > 0 ? std::to_string(outcome.first_pass) : "",
-                     outcome.evaluations, outcome.trained, exact(outcome.reference_mean),
-                     outcome.reference_exact ? 1 : 0, exact(outcome.reference_lower),
-                     exact(outcome.arbiter_mean), exact(outcome.arbiter_completed),
-                     outcome.arbiter_meets ? "1" : "0", outcome.own_status,
-                     own ? std::to_string(outcome.own_steps) : "", outcome.online_status,
-                     on ? std::to_string(outcome.online_steps) : "", exact(outcome.final_mean),
-                     exact(outcome.final_completed), outcome.note);
+         fmt::format(
+             ",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", outcome.steps,
+             outcome.first_pass > 0 ? std::to_string(outcome.first_pass) : "", outcome.evaluations,
+             outcome.trained, exact(outcome.reference_mean), outcome.reference_exact ? 1 : 0,
+             exact(outcome.reference_lower), exact(outcome.arbiter_mean),
+             exact(outcome.arbiter_completed), outcome.arbiter_meets ? "1" : "0",
+             outcome.own_status, own ? std::to_string(outcome.own_steps) : "",
+             outcome.online_status, on ? std::to_string(outcome.online_steps) : "",
+             exact(outcome.final_mean), exact(outcome.final_completed),
+             exact(outcome.nn_reference_mean), outcome.nn_meets ? "1" : "0", outcome.nn_status,
+             outcome.nn_steps, outcome.note);
 }
 
 // The runs of one sweep: every agent at its setting, over `goals` and `seeds`.
@@ -164,7 +166,8 @@ std::string joined(const std::vector<double>& v) {
 
 // The selection score of a setting: the mean over its runs of ln(time), a censored time at its
 // cap (the geometric mean of the restricted times; lower is better). Runs that could not be
-// allocated are left out.
+// allocated are left out. The settings are chosen by the headline reading, the criterion
+// against the perfect nearest-neighbor agent.
 double selection_score(const Table& table, const std::vector<const std::vector<std::string>*>& rows,
                        const std::string& status_column, const std::string& steps_column) {
   const Reading r = reading(table, rows, status_column, steps_column);
@@ -222,28 +225,36 @@ std::optional<std::map<std::string, Setting>> select_settings(const std::vector<
   // figure1_grid.csv: one row per (agent, goals, alpha, epsilon).
   std::string grid =
       "agent,goals,alpha,epsilon,runs,reached,censored,unallocatable,km_median,median_status,"
-      "arbiter_meets,own_reached,own_km_median,score,gamma\n";
+      "arbiter_meets,own_reached,own_km_median,score,nn_reached,nn_km_median,nn_median_status,"
+      "nn_meets,tour_score,gamma\n";
   const std::vector<Point> points = points_of(table, true);
   for (const Point& p : points) {
     const auto& first = *p.rows.at(0);
     const Reading tour = reading(table, p.rows, "status", "steps");
     const Reading own = reading(table, p.rows, "own_status", "own_steps");
+    const Reading nn = reading(table, p.rows, "nn_status", "nn_steps");
     const std::size_t meets = count_of(table, p, "arbiter_meets", "1");
+    const std::size_t nn_meets = count_of(table, p, "nn_meets", "1");
     const auto median = km_quantile(tour, 0.5);
-    const double score = selection_score(table, p.rows, "status", "steps");
-    grid += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", p.agent, p.goals,
-                        table.at(first, "alpha"), table.at(first, "epsilon"), p.rows.size(),
-                        tour.reached, tour.censored, count_of(table, p, "status", "unallocatable"),
-                        text_of(median), median_status(tour, median, meets), std::to_string(meets),
-                        own.reached, text_of(km_quantile(own, 0.5)),
-                        std::isfinite(score) ? exact(score) : "", exact(options.sweep.gamma));
+    const auto nn_median = km_quantile(nn, 0.5);
+    const double score = selection_score(table, p.rows, "nn_status", "nn_steps");
+    const double tour_score = selection_score(table, p.rows, "status", "steps");
+    grid += fmt::format(
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", p.agent, p.goals,
+        table.at(first, "alpha"), table.at(first, "epsilon"), p.rows.size(), tour.reached,
+        tour.censored, count_of(table, p, "status", "unallocatable"), text_of(median),
+        median_status(tour, median, meets), std::to_string(meets), own.reached,
+        text_of(km_quantile(own, 0.5)), std::isfinite(score) ? exact(score) : "", nn.reached,
+        text_of(nn_median), median_status(nn, nn_median, nn_meets), nn_meets,
+        std::isfinite(tour_score) ? exact(tour_score) : "", exact(options.sweep.gamma));
   }
 
-  // figure1_selection.csv: per agent and setting the score over every selection N and seed;
-  // the best is the lowest, ties broken by the score against the agent's own perfect arbiter,
-  // then by the grid's order.
+  // figure1_selection.csv: per agent and setting the score (the nearest-neighbor reference's
+  // reading) over every selection N and seed; the best is the lowest, ties broken by the score
+  // against the agent's own perfect arbiter, then by the grid's order. tour_score: the
+  // shortest tour's reading, which chose the settings before, for comparison.
   std::string selection =
-      "agent,alpha,epsilon,runs,score,geometric_mean_steps,own_score,best,gamma\n";
+      "agent,alpha,epsilon,runs,score,geometric_mean_steps,own_score,best,tour_score,gamma\n";
   std::map<std::string, Setting> best;
   for (const AgentKind& kind : kinds) {
     struct Candidate {
@@ -251,6 +262,7 @@ std::optional<std::map<std::string, Setting>> select_settings(const std::vector<
       std::size_t runs = 0;
       double score = 0;
       double own = 0;
+      double tour = 0;
     };
     std::vector<Candidate> candidates;
     for (double alpha : options.grid_alphas) {
@@ -264,8 +276,9 @@ std::optional<std::map<std::string, Setting>> select_settings(const std::vector<
         }
         candidates.push_back({{alpha, epsilon},
                               rows.size(),
-                              selection_score(table, rows, "status", "steps"),
-                              selection_score(table, rows, "own_status", "own_steps")});
+                              selection_score(table, rows, "nn_status", "nn_steps"),
+                              selection_score(table, rows, "own_status", "own_steps"),
+                              selection_score(table, rows, "status", "steps")});
       }
     }
     std::size_t chosen = 0;
@@ -280,10 +293,11 @@ std::optional<std::map<std::string, Setting>> select_settings(const std::vector<
     for (std::size_t k = 0; k < candidates.size(); ++k) {
       const Candidate& c = candidates[k];
       const auto finite = [](double v) { return std::isfinite(v) ? exact(v) : std::string(); };
-      selection += fmt::format("{},{},{},{},{},{},{},{},{}\n", kind.name, exact(c.setting.alpha),
-                               exact(c.setting.epsilon), c.runs, finite(c.score),
-                               std::isfinite(c.score) ? exact(std::exp(c.score)) : "",
-                               finite(c.own), k == chosen ? 1 : 0, exact(options.sweep.gamma));
+      selection +=
+          fmt::format("{},{},{},{},{},{},{},{},{},{}\n", kind.name, exact(c.setting.alpha),
+                      exact(c.setting.epsilon), c.runs, finite(c.score),
+                      std::isfinite(c.score) ? exact(std::exp(c.score)) : "", finite(c.own),
+                      k == chosen ? 1 : 0, finite(c.tour), exact(options.sweep.gamma));
     }
   }
   const auto& out = options.sweep.out;

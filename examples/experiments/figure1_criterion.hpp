@@ -1,6 +1,7 @@
-// Figure 1's criterion, the parts that need no agent (docs/experiments.md): the reference
-// tour over the goals from grid distances alone, a lower bound on it, and the rule that a
-// pass must hold. Header-only, so that its unit test links nothing else.
+// Figure 1's criterion, the parts that need no agent (docs/experiments.md): the references
+// over the goals from grid distances alone (the shortest tour, the perfect nearest-neighbor
+// agent's walk), a lower bound on the tour, and the rule that a pass must hold. Header-only,
+// so that its unit test links nothing else.
 #pragma once
 
 #include <algorithm>
@@ -11,7 +12,9 @@
 #include <stdexcept>
 #include <vector>
 
+#include <rewardc/arbiter.hpp>
 #include <rewardc/gridworld.hpp>
+#include <rewardc/rng.hpp>
 
 namespace rewardc::experiments {
 
@@ -231,6 +234,49 @@ inline std::int32_t discounted_optimal_tour(Cell start, std::span<const Cell> go
     }
   }
   return steps[0];
+}
+
+// The paper's reference: the perfect nearest-neighbor agent's walk from `start`, in steps.
+// Each step takes a move that ends closest to the nearest unvisited goal, ties at random from
+// `ties` (argmax_random_tie over the scores -distance, one draw per tied step); a goal is visited
+// when the walk reaches it. That is the nearest-neighbor arbiter over the exact module values
+// gamma^d / N for any 0 < gamma < 1 (the maximum of gamma^d is the minimum of d, with the same
+// ties), so it is what a nearest-neighbor agent converges to, walked without its gamma: the same
+// reference for every agent on a layout. It always finishes (each step shortens the distance to the
+// nearest goal); -1 only if `limit` steps did not suffice.
+inline std::int32_t nearest_neighbor_walk(Cell start, std::span<const Cell> goals,
+                                          std::int32_t size, std::int32_t limit, Rng& ties) {
+  std::vector<bool> visited(goals.size(), false);
+  std::size_t left = goals.size();
+  // As in the grid world, a goal counts when the walk arrives on it, not at the start.
+  Cell at = start;
+  std::array<double, 4> scores{};
+  for (std::int32_t t = 0; left > 0; ++t) {
+    if (t >= limit) {
+      return -1;
+    }
+    for (int a = 0; a < 4; ++a) {
+      const Cell next = grid_move(at, a, size);
+      std::int32_t nearest = std::numeric_limits<std::int32_t>::max();
+      for (std::size_t i = 0; i < goals.size(); ++i) {
+        if (!visited[i]) {
+          nearest = std::min(nearest, grid_distance(next, goals[i]));
+        }
+      }
+      scores[std::size_t(a)] = -double(nearest);
+    }
+    at = grid_move(at, argmax_random_tie(std::span<const double>(scores), ties), size);
+    for (std::size_t i = 0; i < goals.size(); ++i) {
+      if (!visited[i] && goals[i] == at) {
+        visited[i] = true;
+        --left;
+      }
+    }
+    if (left == 0) {
+      return t + 1;
+    }
+  }
+  return 0;  // no goals
 }
 
 // The reference tour of Figure 1's criterion: exact up to exact_tour_max_goals, else the

@@ -121,7 +121,9 @@ std::optional<double> median_of(const Table& table, const Point& point, const st
 
 }  // namespace
 
-// figure1.csv: per (agent, goals) the three readings' Kaplan-Meier medians, and the context.
+// figure1.csv: per (agent, goals) the readings' Kaplan-Meier medians, and the context. The
+// nearest-neighbor reading's columns come last (before the learning settings), so that the
+// older columns keep their numbers.
 std::string summary_csv(const Table& table, const std::vector<Point>& points,
                         const Figure1Options& options) {
   std::string out =
@@ -129,7 +131,9 @@ std::string summary_csv(const Table& table, const std::vector<Point>& points,
       "km_q3,median_status,first_pass_km_median,arbiter_meets,own_reached,own_km_median,"
       "own_km_q1,own_km_q3,own_median_status,own_runs,online_reached,online_km_median,"
       "online_median_status,online_runs,"
-      "reference_mean_steps,reference_lower_mean_steps,arbiter_mean_steps,final_mean_steps," +
+      "reference_mean_steps,reference_lower_mean_steps,arbiter_mean_steps,final_mean_steps,"
+      "nn_reached,nn_km_median,nn_km_q1,nn_km_q3,nn_median_status,nn_meets,"
+      "nn_reference_mean_steps,nn_over_tour," +
       std::string(learning_columns) + "\n";
   for (const Point& p : points) {
     const auto& first = *p.rows.at(0);
@@ -151,10 +155,21 @@ std::string summary_csv(const Table& table, const std::vector<Point>& points,
     const auto median = km_quantile(tour, 0.5);
     const auto own_median = km_quantile(own, 0.5);
     const auto online_median = km_quantile(online, 0.5);
+    const Reading nn = reading(table, p.rows, "nn_status", "nn_steps");
+    const auto nn_median = km_quantile(nn, 0.5);
+    const std::size_t nn_meets = count_of(table, p, "nn_meets", "1");
+    // How much longer the nearest-neighbor walk is than the shortest tour, layout by layout.
+    std::vector<double> over;
+    for (const auto* row : p.rows) {
+      const std::string& nn_mean = table.at(*row, "nn_reference_mean_steps");
+      if (!nn_mean.empty()) {
+        over.push_back(std::stod(nn_mean) / std::stod(table.at(*row, "reference_mean_steps")));
+      }
+    }
     const std::uint64_t cap = mono ? options.mono_cap : options.cap;
     out += fmt::format(
         "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},"
-        "{},{},{}\n",
+        "{},{},{},{},{},{},{},{},{},{},{}\n",
         p.agent, p.goals, table.at(first, "implementation"), p.rows.size(), tour.reached,
         tour.censored, count_of(table, p, "status", "unallocatable"), cap,
         text_of(km_quantile(tour, 0.25)), text_of(median), text_of(km_quantile(tour, 0.75)),
@@ -168,7 +183,11 @@ std::string summary_csv(const Table& table, const std::vector<Point>& points,
         online.runs.size(), text_of(median_of(table, p, "reference_mean_steps")),
         text_of(median_of(table, p, "reference_lower_mean_steps")),
         text_of(median_of(table, p, "arbiter_mean_steps")),
-        text_of(median_of(table, p, "final_mean_steps")), table.at(first, "alpha"),
+        text_of(median_of(table, p, "final_mean_steps")), nn.reached, text_of(nn_median),
+        text_of(km_quantile(nn, 0.25)), text_of(km_quantile(nn, 0.75)),
+        median_status(nn, nn_median, nn_meets), std::to_string(nn_meets),
+        text_of(median_of(table, p, "nn_reference_mean_steps")),
+        over.empty() ? std::string() : exact(quartiles(over).median), table.at(first, "alpha"),
         exact(options.sweep.gamma), table.at(first, "epsilon"));
   }
   return out;
@@ -238,14 +257,17 @@ void ratio_csvs(const Table& table, const std::vector<Point>& points, const Figu
   targets =
       "criterion,agent,best,median_10,ratio_10,ratio_10_low,ratio_10_high,medians,"
       "medians_missing,min_median,max_median,flatness\n";
-  // Each reading: its name, the modular agents' columns, the monolithic agent's. "own" judges
-  // each agent against its own perfect agent (arbiter over exact values; discounted optimum).
+  // Each reading: its name, the modular agents' columns, the monolithic agent's. "nn" judges
+  // every agent against the one perfect nearest-neighbor agent of its layout (the headline),
+  // "tour" against the shortest tour, "own" each agent against its own perfect agent (arbiter
+  // over exact values; discounted optimum).
   struct ReadingColumns {
     std::string name;
     std::pair<std::string, std::string> columns;
     std::pair<std::string, std::string> mono_columns;
   };
   std::vector<ReadingColumns> readings = {
+      {"nn", {"nn_status", "nn_steps"}, {"nn_status", "nn_steps"}},
       {"tour", {"status", "steps"}, {"status", "steps"}},
       {"own", {"own_status", "own_steps"}, {"own_status", "own_steps"}}};
   if (options.online) {

@@ -19,7 +19,8 @@ inline constexpr const char* run_header =
     "agent,goals,seed,implementation,alpha,epsilon,status,steps,first_pass_steps,evaluations,"
     "trained_steps,reference_mean_steps,reference_exact,reference_lower_mean_steps,"
     "arbiter_mean_steps,arbiter_completed,arbiter_meets,own_status,own_steps,online_status,"
-    "online_steps,final_mean_steps,final_completed,note\n";
+    "online_steps,final_mean_steps,final_completed,nn_reference_mean_steps,nn_meets,nn_status,"
+    "nn_steps,note\n";
 
 // The rows of a sweep's result files with their header's column names.
 struct Table {
@@ -68,7 +69,9 @@ std::vector<Point> points_of(const Table& table, bool with_setting);
 std::size_t count_of(const Table& table, const Point& point, const std::string& column,
                      const std::string& value);
 
-// figure1.csv: per (agent, goals) the three readings' Kaplan-Meier medians, and the context.
+// figure1.csv: per (agent, goals) the readings' Kaplan-Meier medians (against the shortest
+// tour, the agent's own perfect agent, online; and against the perfect nearest-neighbor agent,
+// the headline), and the context.
 std::string summary_csv(const Table& table, const std::vector<Point>& points,
                         const Figure1Options& options);
 

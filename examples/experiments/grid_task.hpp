@@ -223,9 +223,11 @@ std::int32_t policy_steps(Agent& agent, FixedGoalGrid& grid, Cell start, std::in
   return -1;
 }
 
-// What a Figure 1 run found. The criterion against the reference tour is the figure's; "own"
-// is the criterion against the agent's perfect arbiter (modular agents); "online" the
-// reference criterion with the epsilon-greedy policy. Each: reached | censored, or n/a | off.
+// What a Figure 1 run found. "nn" is the criterion against the perfect nearest-neighbor
+// agent, one reference for every agent on a layout (the paper's, the figure's headline); the
+// plain one is against the shortest tour; "own" against the agent's own perfect agent;
+// "online" the shortest-tour criterion with the epsilon-greedy policy. Each: reached |
+// censored, or n/a | off.
 struct GridOutcome {
   std::string status;             // reached | censored | unallocatable
   std::uint64_t steps = 0;        // time to criterion (the onset of a held pass), or the cap
@@ -244,6 +246,13 @@ struct GridOutcome {
   std::uint64_t own_steps = 0;
   std::string online_status = "off";
   std::uint64_t online_steps = 0;
+  // The perfect nearest-neighbor agent's mean steps over the starts (nearest_neighbor_walk,
+  // ties from a fresh tie stream: the same for every agent of a (goals, seed) pair), and
+  // whether the agent's own perfect agent meets the criterion against it.
+  double nn_reference_mean = 0;
+  bool nn_meets = false;
+  std::string nn_status = "censored";
+  std::uint64_t nn_steps = 0;
   double final_mean = 0;       // the agent's at the end (unfinished episodes count step_cap)
   double final_completed = 0;  // the share of final episodes that visited every goal
   std::string note;            // why a table could not be allocated
@@ -286,6 +295,20 @@ GridOutcome train_to_criterion(Agent& agent, const GridSetup& setup) {
     return std::int64_t(std::floor(double(total) / setup.criterion));
   };
   const std::int64_t budget = budget_of(reference_total);
+  // The paper's reference: the perfect nearest-neighbor agent. Its walk is never shorter than
+  // the shortest tour, so its budget is at least `budget`: a pass against the tour is a pass
+  // against it, and tracking it never keeps a run going longer.
+  std::int64_t nn_total = 0;
+  {
+    Rng ties(setup.seed, tie_stream);
+    for (const Cell& start : starts) {
+      const std::int32_t steps =
+          nearest_neighbor_walk(start, grid.goals(), grid.size(), setup.step_cap, ties);
+      nn_total += steps < 0 ? setup.step_cap : steps;
+    }
+  }
+  outcome.nn_reference_mean = double(nn_total) / count;
+  const std::int64_t nn_budget = budget_of(nn_total);
   std::int64_t own_budget = -1;  // none
   if (!setup.modular && grid.goals().size() <= 20) {
     // The monolithic agent's perfect agent: the discounted-optimal walk (its exact values).
@@ -301,6 +324,7 @@ GridOutcome train_to_criterion(Agent& agent, const GridSetup& setup) {
     outcome.arbiter_mean = double(total) / count;
     outcome.arbiter_completed = 1;
     outcome.arbiter_meets = total <= budget;
+    outcome.nn_meets = total <= nn_budget;
     own_budget = budget_of(total);
     outcome.own_status = "censored";
   }
@@ -318,6 +342,7 @@ GridOutcome train_to_criterion(Agent& agent, const GridSetup& setup) {
     outcome.arbiter_completed = double(completed) / count;
     const bool all = completed == std::int32_t(starts.size());
     outcome.arbiter_meets = all && total <= budget;
+    outcome.nn_meets = all && total <= nn_budget;
     if (all) {
       own_budget = budget_of(total);
       outcome.own_status = "censored";
@@ -330,8 +355,10 @@ GridOutcome train_to_criterion(Agent& agent, const GridSetup& setup) {
   HeldPass tour(setup.hold);
   HeldPass own(setup.hold);
   HeldPass online(setup.hold);
+  HeldPass nn(setup.hold);
   const auto done = [&] {
-    return tour.met() && (own_budget < 0 || own.met()) && (!setup.online || online.met());
+    return tour.met() && nn.met() && (own_budget < 0 || own.met()) &&
+           (!setup.online || online.met());
   };
 
   // The greedy policy from every start, each episode capped at step_cap: (mean steps,
@@ -378,8 +405,8 @@ GridOutcome train_to_criterion(Agent& agent, const GridSetup& setup) {
     }
     if (t == next_eval) {
       ++outcome.evaluations;
-      // One greedy pass judges both budgets: it stops once the larger is spent.
-      const std::int64_t most = std::max(budget, own_budget);
+      // One greedy pass judges every budget: it stops once the largest is spent.
+      const std::int64_t most = std::max({budget, own_budget, nn_budget});
       Rng ties(setup.seed, tie_stream);
       std::int64_t left = most;
       for (const Cell& start : starts) {
@@ -392,6 +419,7 @@ GridOutcome train_to_criterion(Agent& agent, const GridSetup& setup) {
       }
       const std::int64_t used = left < 0 ? most + 1 : most - left;
       tour.record(t, used <= budget);
+      nn.record(t, used <= nn_budget);
       if (own_budget >= 0) {
         own.record(t, used <= own_budget);
       }
@@ -418,6 +446,8 @@ GridOutcome train_to_criterion(Agent& agent, const GridSetup& setup) {
   outcome.status = tour.met() ? "reached" : "censored";
   outcome.steps = tour.met() ? tour.time() : setup.cap;
   outcome.first_pass = tour.first_pass();
+  outcome.nn_status = nn.met() ? "reached" : "censored";
+  outcome.nn_steps = nn.met() ? nn.time() : setup.cap;
   if (own_budget >= 0) {
     outcome.own_status = own.met() ? "reached" : "censored";
     outcome.own_steps = own.met() ? own.time() : setup.cap;

@@ -1,5 +1,6 @@
-// Figure 1's reference tour, its bounds and the rule that a pass must hold, against values
-// worked out by hand.
+// Figure 1's references (the shortest tour, the perfect nearest-neighbor agent's walk), the
+// tour's bounds and the rule that a pass must hold, against values worked out by hand.
+#include <algorithm>
 #include <array>
 #include <stdexcept>
 #include <vector>
@@ -9,6 +10,7 @@
 #include <rewardc/rng.hpp>
 
 #include "figure1_criterion.hpp"
+#include "grid_task.hpp"
 
 using namespace rewardc;
 using namespace rewardc::experiments;
@@ -81,6 +83,51 @@ TEST_CASE("reference tour: the heuristic is bounded by the exact tour and the tr
     CHECK(exact <= heuristic);
     CHECK(reference_tour(start, goals) == exact);
     CHECK(discounted_optimal_tour(start, goals, 0.9) >= exact);
+  }
+}
+
+TEST_CASE("nearest-neighbor reference: by hand") {
+  // The row of the first case: nearest first, 7 (2), 10 (3), 1 (9) = 14, no tie to draw.
+  const std::array<Cell, 3> goals = {{{7, 0}, {1, 0}, {10, 0}}};
+  Rng ties(1);
+  CHECK(nearest_neighbor_walk({5, 0}, goals, 20, 1000, ties) == 14);
+  // Two goals 3 away on either side: whichever the tie picks, 3 + 6 = 9.
+  const std::array<Cell, 2> sides = {{{2, 5}, {8, 5}}};
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    Rng draws(seed);
+    CHECK(nearest_neighbor_walk({5, 5}, sides, 20, 1000, draws) == 9);
+  }
+  // One goal: its grid distance; none: 0; too small a limit: -1.
+  const std::array<Cell, 1> one = {{{4, 0}}};
+  CHECK(nearest_neighbor_walk({1, 2}, one, 20, 1000, ties) == 5);
+  CHECK(nearest_neighbor_walk({1, 2}, {}, 20, 1000, ties) == 0);
+  CHECK(nearest_neighbor_walk({5, 0}, goals, 20, 13, ties) == -1);
+}
+
+TEST_CASE("nearest-neighbor reference: the perfect nearest-neighbor arbiter, for any gamma") {
+  // On random layouts the walk is the nearest-neighbor arbiter over the exact module values
+  // (perfect_arbiter_steps) at gamma 0.9 and 0.5, tie draw for tie draw, and never shorter
+  // than the shortest tour: one reference whatever the agent's gamma.
+  Rng rng(11);
+  for (int trial = 0; trial < 100; ++trial) {
+    const std::size_t n = 1 + std::size_t(rng.below(10));
+    std::vector<Cell> goals;
+    while (goals.size() < n) {
+      const Cell c{std::int32_t(rng.below(20)), std::int32_t(rng.below(20))};
+      if (std::find(goals.begin(), goals.end(), c) == goals.end()) {
+        goals.push_back(c);
+      }
+    }
+    FixedGoalGrid grid(20, goals, 1000);
+    const Cell start = grid.free_cells()[std::size_t(rng.below(grid.free_cells().size()))];
+    Rng a(std::uint64_t(trial), 3);
+    const std::int32_t walk = nearest_neighbor_walk(start, goals, 20, 1000, a);
+    for (double gamma : {0.9, 0.5}) {
+      Rng b(std::uint64_t(trial), 3);
+      CHECK(perfect_arbiter_steps(grid, start, ArbiterKind::nearest_neighbor, gamma, 1000, b) ==
+            walk);
+    }
+    CHECK(walk >= shortest_tour_exact(start, goals));
   }
 }
 
