@@ -3,9 +3,10 @@
 // and in the lights-only world, under the passing rules (examples/sid_passing.rwd) and the
 // paper's literal reward (examples/sid.rwd); each agent is the one rewardc_add_agent()
 // generated from its rules' spec. Besides the reward, each run counts how the car drives:
-// the steps that do not advance it, the steps that end in a light's row, the lights met on
-// red, the steps that end on an obstacle or off the road, the jumps. Two scripted drivers give
-// the reference lines.
+// the steps that advance it (and the forward moves among them, and the rows advanced), the
+// steps that do not, the steps that end in a light's row, the lights met on red, the steps
+// that end on an obstacle or off the road, the jumps. Two scripted drivers give the reference
+// lines.
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -56,14 +57,29 @@ std::vector<World> worlds(const std::string& rules) {
 // The value columns start at column 5.
 constexpr const char* run_header =
     "world,rules,arbiter,seed,steps,average_reward_per_step,window_reward_per_step,still_share,"
-    "light_row_share,red_share,obstacle_share,sidewalk_share,jump_share\n";
+    "light_row_share,red_share,obstacle_share,sidewalk_share,jump_share,advance_share,"
+    "forward_share,rows_per_step\n";
 constexpr std::size_t first_value_column = 5;
-constexpr std::size_t value_columns = 8;
+constexpr std::size_t value_columns = 11;
 
 bool advances(std::int32_t action) {
   return action == static_cast<std::int32_t>(SidAction::forward) ||
          action == static_cast<std::int32_t>(SidAction::jump_left) ||
          action == static_cast<std::int32_t>(SidAction::jump_right);
+}
+
+// The rows an action advances the car, as SidWorld::step moves it: forward one, a jump two,
+// except that under the passing rules a jump cannot carry the car over a light's row
+// (`light_before`: the rows to the next light before the step, -1 without lights).
+std::int32_t rows_advanced(std::int32_t action, const World& world, std::int32_t light_before) {
+  if (!advances(action)) {
+    return 0;
+  }
+  const std::int32_t rows = action == static_cast<std::int32_t>(SidAction::forward) ? 1 : 2;
+  if (world.config.rules == SidRules::passing && light_before > 0) {
+    return std::min(rows, light_before);
+  }
+  return rows;
 }
 
 // What a run counts, cumulative from its first step.
@@ -76,6 +92,8 @@ struct Counts {
   std::uint64_t obstacle = 0;   // steps that ended on an obstacle
   std::uint64_t sidewalk = 0;   // steps that ended off the road
   std::uint64_t jumps = 0;      // steps whose action was a jump
+  std::uint64_t forward = 0;    // steps whose action was forward
+  std::uint64_t rows = 0;       // rows advanced
 };
 
 // Whether the curve has a point at step t: every `every` steps, and every `horizon_every` steps
@@ -113,6 +131,14 @@ std::string drive(const World& world, const std::string& curve, std::uint64_t se
     counts.sidewalk += r.observation[3] == 0 ? 1 : 0;   // road[0][0]
     counts.jumps +=
         advances(action) && action != static_cast<std::int32_t>(SidAction::forward) ? 1 : 0;
+    counts.forward += action == static_cast<std::int32_t>(SidAction::forward) ? 1 : 0;
+    const std::int32_t rows = rows_advanced(action, world, light_before);
+    counts.rows += std::uint64_t(rows);
+    // Where the world shows how far the car went (the light came closer), it must agree.
+    if (light_before >= 0 && env.light_distance() <= light_before &&
+        light_before - env.light_distance() != rows) {
+      throw std::logic_error("figure3: rows_advanced disagrees with SidWorld::step");
+    }
     if (in_light_row && advances(action) && light_before > 0 &&
         static_cast<SidLight>(r.observation[18]) == SidLight::red) {
       ++counts.red;  // arrived in the row on red (the light is counted when left behind)
@@ -127,13 +153,14 @@ std::string drive(const World& world, const std::string& curve, std::uint64_t se
     if (is_point(t, options)) {
       const double steps = double(t);
       text += fmt::format(
-          "{},{},{},{},{},{},{},{},{},{},{},{},{}\n", world.name, world.rules, curve, seed, t,
-          exact(counts.reward / steps), exact(window_reward / double(t - window_start)),
+          "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", world.name, world.rules, curve, seed,
+          t, exact(counts.reward / steps), exact(window_reward / double(t - window_start)),
           exact(double(counts.still) / steps), exact(double(counts.light_row) / steps),
           counts.lights == 0 ? std::string("nan")
                              : exact(double(counts.red) / double(counts.lights)),
           exact(double(counts.obstacle) / steps), exact(double(counts.sidewalk) / steps),
-          exact(double(counts.jumps) / steps));
+          exact(double(counts.jumps) / steps), exact(1 - double(counts.still) / steps),
+          exact(double(counts.forward) / steps), exact(double(counts.rows) / steps));
       window_reward = 0;
       window_start = t;
     }
@@ -217,8 +244,7 @@ void write_csvs(const std::vector<std::string>& contents, const SweepOptions& op
   std::string summary = fmt::format(
       "world,rules,arbiter,steps,mean,ci_low,ci_high,q1,median,q3,window_mean,window_ci_low,"
       "window_ci_high,still_share,light_row_share,red_share,obstacle_share,sidewalk_share,jump_"
-      "share,"
-      "seeds,"
+      "share,advance_share,forward_share,rows_per_step,seeds,"
       "{}\n",
       learning_columns);
   const std::string learning = learning_values(options);
@@ -228,12 +254,13 @@ void write_csvs(const std::vector<std::string>& contents, const SweepOptions& op
     const Interval window = bootstrap_mean(v[1]);
     const Quartiles q = quartiles(v[0]);
     const auto shown = [](double x) { return std::isnan(x) ? std::string("nan") : exact(x); };
-    summary += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", keys[k],
-                           exact(average.estimate), exact(average.low), exact(average.high),
-                           exact(q.q1), exact(q.median), exact(q.q3), exact(window.estimate),
-                           exact(window.low), exact(window.high), shown(mean_of(v[2])),
-                           shown(mean_of(v[3])), shown(mean_of(v[4])), shown(mean_of(v[5])),
-                           shown(mean_of(v[6])), shown(mean_of(v[7])), v[0].size(), learning);
+    summary += fmt::format(
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", keys[k],
+        exact(average.estimate), exact(average.low), exact(average.high), exact(q.q1),
+        exact(q.median), exact(q.q3), exact(window.estimate), exact(window.low), exact(window.high),
+        shown(mean_of(v[2])), shown(mean_of(v[3])), shown(mean_of(v[4])), shown(mean_of(v[5])),
+        shown(mean_of(v[6])), shown(mean_of(v[7])), shown(mean_of(v[8])), shown(mean_of(v[9])),
+        shown(mean_of(v[10])), v[0].size(), learning);
   }
   // Paired: greatest mass minus nearest neighbor, seed by seed (both drive the same episode
   // seeds), per (world, rules, steps), for the plain arbiters and for them with merging.

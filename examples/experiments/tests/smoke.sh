@@ -68,6 +68,33 @@ case "$case_name" in
     awk -F, 'NR > 1 && $2 == 1 && $1 != "mono_q" && $15 != $12 { bad = 1 } END { exit bad }' \
       "$work/out/figure1_runs.csv" || fail "at 1 goal the perfect arbiter differs from the reference tour"
     echo "ok: at 1 goal the perfect arbiter walks the reference tour"
+    # The headline reading: one reference, the perfect nearest-neighbor agent, for every agent
+    # of a layout (the same mean over the same starts), never shorter than the shortest tour,
+    # the walk of nearest neighbor's own perfect agent (so nn_q's two readings agree), and more
+    # lenient than the tour: a tour pass is a pass against it, never later.
+    runs="$work/out/figure1_runs.csv"
+    awk -F, 'NR > 1 { k = $2 "," $3; if (k in r && r[k] != $24) bad = 1; r[k] = $24 }
+             END { exit bad }' "$runs" || fail "agents of one layout judged against different references"
+    awk -F, 'NR > 1 && ($24 < $12 || ($2 == 1 && $24 != $12)) { bad = 1 } END { exit bad }' "$runs" ||
+      fail "a nearest-neighbor reference shorter than the shortest tour (or not it at 1 goal)"
+    awk -F, 'NR > 1 && $1 == "nn_q" && ($24 != $15 || $26 != $18 || $27 != $19) { bad = 1 }
+             END { exit bad }' "$runs" || fail "nn_q's own perfect agent is not the reference"
+    awk -F, 'NR > 1 && $7 == "reached" && ($26 != "reached" || $27 > $8) { bad = 1 } END { exit bad }' \
+      "$runs" || fail "a run met the tour criterion before the nearest-neighbor one"
+    echo "ok: one nearest-neighbor reference per layout, nn_q's own, at least the tour, met no later"
+    # The monolithic agent judged against it too: a median at 8 goals, and the headline ratio
+    # monolithic / nearest neighbor there above 1 with its interval around it.
+    mn8=$(value "$csv" 'agent=="mono_q" && goals==8' nn_km_median)
+    [ -n "$mn8" ] || fail "no monolithic median against the nearest-neighbor reference at 8 goals"
+    check "$mn8" ">" "$(value "$csv" 'agent=="nn_q" && goals==8' nn_km_median)" \
+      "monolithic slower than nearest neighbor at 8 goals, one reference"
+    ratios="$work/out/figure1_ratios.csv"
+    r=$(value "$ratios" 'criterion=="nn" && goals==8 && agent=="nn_q"' ratio_median)
+    check "$r" ">" 1 "monolithic / nearest neighbor at 8 goals, paired by layout"
+    check "$(value "$ratios" 'criterion=="nn" && goals==8 && agent=="nn_q"' ratio_low)" "<=" "$r" \
+      "the paired ratio's interval below its median"
+    check "$(value "$ratios" 'criterion=="nn" && goals==8 && agent=="nn_q"' pairs)" "==" 5 \
+      "5 layouts paired at 8 goals"
     ;;
   criterion)
     # The reference does not depend on gamma (it counts the shortest tour's steps), and with
@@ -76,14 +103,14 @@ case "$case_name" in
       "$exe" figure1 --gamma "$g" --seeds 3 --goals 3 10 --agents nn_q --cap 1000 --eval-starts 10 \
         --no-progress --out "$work/g$g"
     done
-    diff <(cut -d, -f2,3,12,13,14 "$work/g0.5/figure1_runs.csv") \
-         <(cut -d, -f2,3,12,13,14 "$work/g0.9/figure1_runs.csv") ||
-      fail "the reference tour depends on gamma"
-    echo "ok: the reference tour is the same with gamma 0.5 and 0.9"
+    diff <(cut -d, -f2,3,12,13,14,24 "$work/g0.5/figure1_runs.csv") \
+         <(cut -d, -f2,3,12,13,14,24 "$work/g0.9/figure1_runs.csv") ||
+      fail "the reference tour or the nearest-neighbor reference depends on gamma"
+    echo "ok: the reference tour and the nearest-neighbor reference are the same with gamma 0.5 and 0.9"
     "$exe" figure1 --gamma 1 --hold 1 --seeds 3 --goals 3 5 --agents mono_q --mono-cap 1000 \
       --eval-starts 10 --no-progress --out "$work/g1"
-    [ "$(awk -F, 'NR > 1 && $7 != "censored"' "$work/g1/figure1_runs.csv" | wc -l)" = 0 ] ||
-      fail "with gamma 1 an untrained agent passed"
+    [ "$(awk -F, 'NR > 1 && ($7 != "censored" || $26 != "censored")' "$work/g1/figure1_runs.csv" |
+         wc -l)" = 0 ] || fail "with gamma 1 an untrained agent passed"
     echo "ok: with gamma 1 an untrained agent does not pass"
     # The online reading and the hold are measured beside training, never changing it: the
     # tour criterion's first passes are the same with and without --online, and --hold 1 is
@@ -166,6 +193,31 @@ case "$case_name" in
     check "$(value "$csv" "$pas" red_share)" "<" "$(value "$csv" "$fwd" red_share)" \
       "nearest neighbor arrives on red less often than always_forward"
     check "$(value "$csv" "$fwd" still_share)" "==" 0 "always_forward never stands still"
+    # The share of steps that advance, and the rows advanced: always_forward advances one row
+    # on every step; stop_on_red only forward, so its rows per step are its advancing share.
+    check "$(value "$csv" "$fwd" advance_share)" "==" 1 "always_forward advances on every step"
+    check "$(value "$csv" "$fwd" rows_per_step)" "==" 1 "always_forward advances one row a step"
+    stop="world==\"lights\" && rules==\"passing\" && arbiter==\"stop_on_red\" && steps==60000"
+    check "$(value "$csv" "$stop" rows_per_step)" "==" "$(value "$csv" "$stop" forward_share)" \
+      "stop_on_red's rows per step are its forward moves"
+    check "$(value "$csv" "$stop" advance_share)" "<" 1 "stop_on_red waits at red lights"
+    # The learners cover more rows per step than stop_on_red (jumps): how they out-earn it
+    # under the passing rules.
+    check "$(value "$csv" "$pas" rows_per_step)" ">" "$(value "$csv" "$stop" rows_per_step)" \
+      "nearest neighbor covers more rows per step than stop_on_red (passing lights)"
+    # With obstacles the literal reward pays standing on the road: the learners advance on
+    # under half of their steps; the passing rules pay only advancing, and they advance on
+    # most of them.
+    for arbiter in nearest_neighbor greatest_mass; do
+      at="world==\"obstacles\" && arbiter==\"$arbiter\" && steps==60000"
+      check "$(value "$csv" "$at && rules==\"literal\"" advance_share)" "<" 0.5 \
+        "$arbiter advances on under half of its steps with obstacles (literal)"
+      check "$(value "$csv" "$at && rules==\"passing\"" advance_share)" ">" 0.5 \
+        "$arbiter advances on most of its steps with obstacles (passing)"
+    done
+    awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
+             { d = $(c["advance_share"]) + $(c["still_share"]) - 1; if (d > 1e-9 || d < -1e-9) bad = 1 }
+             END { exit bad }' "$csv" || fail "advancing and standing shares do not add to 1"
     # Intervals: around the mean, and points at the paper's horizon.
     low=$(value "$csv" "$pas" ci_low)
     high=$(value "$csv" "$pas" ci_high)
