@@ -405,11 +405,15 @@ GridOutcome train_to_criterion(Agent& agent, const GridSetup& setup) {
     }
     if (t == next_eval) {
       ++outcome.evaluations;
-      // One greedy pass judges every budget: it stops once the largest is spent.
-      const std::int64_t most = std::max({budget, own_budget, nn_budget});
+      // One greedy pass judges every budget still open: it stops once the largest of them is
+      // spent (a criterion that held records nothing more, so its budget needs no steps).
+      std::int64_t most = -1;
+      most = tour.met() ? most : std::max(most, budget);
+      most = nn.met() ? most : std::max(most, nn_budget);
+      most = own_budget < 0 || own.met() ? most : std::max(most, own_budget);
       Rng ties(setup.seed, tie_stream);
       std::int64_t left = most;
-      for (const Cell& start : starts) {
+      for (const Cell& start : most < 0 ? std::span<const Cell>() : std::span<const Cell>(starts)) {
         const std::int32_t steps = policy_steps(agent, eval_grid, start, left, ties);
         if (steps < 0) {
           left = -1;

@@ -17,12 +17,12 @@ fail() {
 
 # value CSV CONDITION COLUMN: the COLUMN of the first row of CSV where CONDITION holds, its
 # column names used as variables: value "$csv" 'agent=="nn_q" && goals==1' median
+# (each name becomes its field, not a copy of every column per row: many calls per case).
 value() {
   local file="$1" condition="$2" column="$3"
   awk -F, -v want="$column" '
     NR == 1 { for (i = 1; i <= NF; i++) col[$i] = i; next }
-    { for (name in col) v[name] = $(col[name]) }
-    '"$(printf '%s' "$condition" | sed -E 's/([a-z_]+)==/v["\1"]==/g')"' { print $(col[want]); exit }
+    '"$(printf '%s' "$condition" | sed -E 's/([a-z_]+)==/$(col["\1"])==/g')"' { print $(col[want]); exit }
   ' "$file"
 }
 
@@ -72,29 +72,35 @@ case "$case_name" in
     # of a layout (the same mean over the same starts), never shorter than the shortest tour,
     # the walk of nearest neighbor's own perfect agent (so nn_q's two readings agree), and more
     # lenient than the tour: a tour pass is a pass against it, never later.
-    runs="$work/out/figure1_runs.csv"
-    awk -F, 'NR > 1 { k = $2 "," $3; if (k in r && r[k] != $24) bad = 1; r[k] = $24 }
-             END { exit bad }' "$runs" || fail "agents of one layout judged against different references"
-    awk -F, 'NR > 1 && ($24 < $12 || ($2 == 1 && $24 != $12)) { bad = 1 } END { exit bad }' "$runs" ||
-      fail "a nearest-neighbor reference shorter than the shortest tour (or not it at 1 goal)"
-    awk -F, 'NR > 1 && $1 == "nn_q" && ($24 != $15 || $26 != $18 || $27 != $19) { bad = 1 }
-             END { exit bad }' "$runs" || fail "nn_q's own perfect agent is not the reference"
-    awk -F, 'NR > 1 && $7 == "reached" && ($26 != "reached" || $27 > $8) { bad = 1 } END { exit bad }' \
-      "$runs" || fail "a run met the tour criterion before the nearest-neighbor one"
-    echo "ok: one nearest-neighbor reference per layout, nn_q's own, at least the tour, met no later"
-    # The monolithic agent judged against it too: a median at 8 goals, and the headline ratio
-    # monolithic / nearest neighbor there above 1 with its interval around it.
-    mn8=$(value "$csv" 'agent=="mono_q" && goals==8' nn_km_median)
-    [ -n "$mn8" ] || fail "no monolithic median against the nearest-neighbor reference at 8 goals"
-    check "$mn8" ">" "$(value "$csv" 'agent=="nn_q" && goals==8' nn_km_median)" \
-      "monolithic slower than nearest neighbor at 8 goals, one reference"
-    ratios="$work/out/figure1_ratios.csv"
-    r=$(value "$ratios" 'criterion=="nn" && goals==8 && agent=="nn_q"' ratio_median)
-    check "$r" ">" 1 "monolithic / nearest neighbor at 8 goals, paired by layout"
-    check "$(value "$ratios" 'criterion=="nn" && goals==8 && agent=="nn_q"' ratio_low)" "<=" "$r" \
-      "the paired ratio's interval below its median"
-    check "$(value "$ratios" 'criterion=="nn" && goals==8 && agent=="nn_q"' pairs)" "==" 5 \
-      "5 layouts paired at 8 goals"
+    # One awk pass each over the runs and over the CSVs (a call per number costs more than the
+    # checks): $24 nn_reference_mean_steps, $12 reference_mean_steps, $15 arbiter_mean_steps,
+    # $26 and $27 nn_status and nn_steps, $18 and $19 own_status and own_steps, $7 and $8
+    # status and steps.
+    awk -F, '
+      function ok(cond, what) { if (cond) print "ok: " what; else { print "FAIL: " what; bad = 1 } }
+      NR > 1 { k = $2 "," $3; if (k in r && r[k] != $24) other = 1; r[k] = $24
+               if ($24 < $12 || ($2 == 1 && $24 != $12)) shorter = 1
+               if ($1 == "nn_q" && ($24 != $15 || $26 != $18 || $27 != $19)) own = 1
+               if ($7 == "reached" && ($26 != "reached" || $27 > $8)) later = 1 }
+      END { ok(!other, "every agent of a layout judged against one nearest-neighbor reference")
+            ok(!shorter, "the nearest-neighbor reference at least the shortest tour, it at 1 goal")
+            ok(!own, "nn_q'"'"'s own perfect agent is the nearest-neighbor reference")
+            ok(!later, "a tour pass is a nearest-neighbor pass, never later")
+            exit bad }' "$work/out/figure1_runs.csv" || fail "the nearest-neighbor reference"
+    # The monolithic agent judged against it too: slower than nearest neighbor at 8 goals, and
+    # the headline ratio monolithic / nearest neighbor there above 1, paired over 5 layouts,
+    # its interval's low end at most the median.
+    awk -F, '
+      function ok(cond, what) { if (cond) print "ok: " what; else { print "FAIL: " what; bad = 1 } }
+      FNR == 1 { for (i = 1; i <= NF; i++) c[FILENAME, $i] = i; next }
+      FILENAME ~ /figure1.csv$/ && $2 == 8 { med[$1] = $(c[FILENAME, "nn_km_median"]) }
+      FILENAME ~ /ratios.csv$/ && $1 == "nn" && $2 == 8 && $3 == "nn_q" {
+        r = $(c[FILENAME, "ratio_median"]); low = $(c[FILENAME, "ratio_low"]); pairs = $(c[FILENAME, "pairs"]) }
+      END { ok(med["mono_q"] != "" && med["mono_q"] > med["nn_q"],
+               "monolithic slower than nearest neighbor at 8 goals, one reference (" med["mono_q"] " > " med["nn_q"] ")")
+            ok(r > 1 && low <= r && pairs == 5,
+               "monolithic / nearest neighbor at 8 goals, 5 layouts paired (" r ", low " low ")")
+            exit bad }' "$csv" "$work/out/figure1_ratios.csv" || fail "the headline reading"
     ;;
   criterion)
     # The reference does not depend on gamma (it counts the shortest tour's steps), and with
@@ -193,31 +199,34 @@ case "$case_name" in
     check "$(value "$csv" "$pas" red_share)" "<" "$(value "$csv" "$fwd" red_share)" \
       "nearest neighbor arrives on red less often than always_forward"
     check "$(value "$csv" "$fwd" still_share)" "==" 0 "always_forward never stands still"
-    # The share of steps that advance, and the rows advanced: always_forward advances one row
-    # on every step; stop_on_red only forward, so its rows per step are its advancing share.
-    check "$(value "$csv" "$fwd" advance_share)" "==" 1 "always_forward advances on every step"
-    check "$(value "$csv" "$fwd" rows_per_step)" "==" 1 "always_forward advances one row a step"
-    stop="world==\"lights\" && rules==\"passing\" && arbiter==\"stop_on_red\" && steps==60000"
-    check "$(value "$csv" "$stop" rows_per_step)" "==" "$(value "$csv" "$stop" forward_share)" \
-      "stop_on_red's rows per step are its forward moves"
-    check "$(value "$csv" "$stop" advance_share)" "<" 1 "stop_on_red waits at red lights"
-    # The learners cover more rows per step than stop_on_red (jumps): how they out-earn it
-    # under the passing rules.
-    check "$(value "$csv" "$pas" rows_per_step)" ">" "$(value "$csv" "$stop" rows_per_step)" \
-      "nearest neighbor covers more rows per step than stop_on_red (passing lights)"
-    # With obstacles the literal reward pays standing on the road: the learners advance on
-    # under half of their steps; the passing rules pay only advancing, and they advance on
-    # most of them.
-    for arbiter in nearest_neighbor greatest_mass; do
-      at="world==\"obstacles\" && arbiter==\"$arbiter\" && steps==60000"
-      check "$(value "$csv" "$at && rules==\"literal\"" advance_share)" "<" 0.5 \
-        "$arbiter advances on under half of its steps with obstacles (literal)"
-      check "$(value "$csv" "$at && rules==\"passing\"" advance_share)" ">" 0.5 \
-        "$arbiter advances on most of its steps with obstacles (passing)"
-    done
-    awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
-             { d = $(c["advance_share"]) + $(c["still_share"]) - 1; if (d > 1e-9 || d < -1e-9) bad = 1 }
-             END { exit bad }' "$csv" || fail "advancing and standing shares do not add to 1"
+    # The share of steps that advance, and the rows advanced, at 60,000 steps, in one awk pass
+    # (a value call per number would add a quarter of this case's time): always_forward
+    # advances one row on every step; stop_on_red only forward, so its rows per step are its
+    # advancing share, below 1 (it waits at red). The learners cover more rows per step than
+    # stop_on_red (jumps): how they out-earn it under the passing rules. With obstacles the
+    # literal reward pays standing on the road: the learners advance on under half of their
+    # steps; the passing rules pay only advancing, and they advance on most of them.
+    awk -F, '
+      NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
+      { d = $(c["advance_share"]) + $(c["still_share"]) - 1
+        if (d > 1e-9 || d < -1e-9) { print "FAIL: advancing and standing shares do not add to 1: " $0; bad = 1 } }
+      $4 == 60000 { k = $1 "," $2 "," $3
+        adv[k] = $(c["advance_share"]); fwd[k] = $(c["forward_share"]); rows[k] = $(c["rows_per_step"]) }
+      function ok(cond, what) { if (cond) print "ok: " what; else { print "FAIL: " what; bad = 1 } }
+      END {
+        f = "lights,passing,always_forward"; s = "lights,passing,stop_on_red"
+        ok(adv[f] == 1 && rows[f] == 1, "always_forward advances one row on every step (" adv[f] ", " rows[f] ")")
+        ok(rows[s] == fwd[s] && adv[s] < 1, "stop_on_red advances only forward and waits at red (" rows[s] ", " adv[s] ")")
+        n = "lights,passing,nearest_neighbor"
+        ok(rows[n] > rows[s], "nearest neighbor covers more rows per step than stop_on_red, passing lights (" rows[n] " > " rows[s] ")")
+        split("nearest_neighbor greatest_mass", arbiters, " ")
+        for (i in arbiters) {
+          l = "obstacles,literal," arbiters[i]; p = "obstacles,passing," arbiters[i]
+          ok(adv[l] < 0.5, arbiters[i] " advances on under half of its steps with obstacles, literal (" adv[l] ")")
+          ok(adv[p] > 0.5, arbiters[i] " advances on most of its steps with obstacles, passing (" adv[p] ")")
+        }
+        exit bad
+      }' "$csv" || fail "the advancing shares"
     # Intervals: around the mean, and points at the paper's horizon.
     low=$(value "$csv" "$pas" ci_low)
     high=$(value "$csv" "$pas" ci_high)
