@@ -120,8 +120,15 @@ void write_agent_glue(HeaderContext& h, const std::vector<ModuleGroup>& groups, 
       "  record.reward_fingerprint = reward_fingerprint;\n"
       "  return record;\n"
       "}}\n\n",
-      h.options.relabel ? " and --relabel" : "", arbiter_kind(h.d.arbiter),
-      learner_kind(h.options.learner), h.options.relabel ? "  config.relabel = true;\n" : "",
+      h.options.relabel && h.options.replay != 0
+          ? fmt::format(", --relabel and --replay {}", h.options.replay)
+      : h.options.relabel     ? std::string(" and --relabel")
+      : h.options.replay != 0 ? fmt::format(" and --replay {}", h.options.replay)
+                              : std::string(),
+      arbiter_kind(h.d.arbiter), learner_kind(h.options.learner),
+      fmt::format(
+          "{}{}", h.options.relabel ? "  config.relabel = true;\n" : "",
+          h.options.replay != 0 ? fmt::format("  config.replay = {};\n", h.options.replay) : ""),
       h.d.approximation.enabled ? "true" : "false");
 }
 

@@ -2,6 +2,7 @@
 // the modules as compile-time types for the runtime's ModularAgent.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -17,6 +18,7 @@ struct HeaderOptions {
   LearnerKind learner = LearnerKind::q_learning;  // the default configuration's
   std::string source_name;                        // the spec's name, for the header's first comment
   bool relabel = false;                           // the default configuration relabels (--relabel)
+  std::int32_t replay = 0;                        // the default configuration's (--replay)
   std::string generator = "rewardc";
 };
 

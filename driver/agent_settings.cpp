@@ -76,6 +76,8 @@ std::pair<std::string, bool> value_of(Setting setting, const AgentSettings& s) {
       return {fmt::format("{}", s.max_merged_states.value_or(0)), false};
     case Setting::merge:
       return {std::string(merge_mode_names[static_cast<std::size_t>(s.merge)]), true};
+    case Setting::replay:
+      return {fmt::format("{}", s.replay), false};
     default:
       return {std::string(), false};
   }
@@ -118,6 +120,7 @@ AgentConfig agent_config(const AgentSettings& settings, ArbiterKind recommended)
   config.merge.max_merged_states =
       settings.max_merged_states.value_or(config.merge.max_merged_states);
   config.relabel = settings.relabel;
+  config.replay = settings.replay;
   return config;
 }
 
@@ -142,6 +145,11 @@ std::optional<SettingError> check_settings(const AgentSettings& s) {
   if (s.max_merged_states &&
       !(*s.max_merged_states >= 1 && *s.max_merged_states <= 4'000'000'000)) {
     return refuse(Setting::max_merged_states, SettingRule::out_of_range);
+  }
+  // The runtime's bound (AgentConfig::validate): the command line refuses more as it parses,
+  // Python's keyword here.
+  if (!(s.replay >= 0 && s.replay <= 100)) {
+    return refuse(Setting::replay, SettingRule::out_of_range);
   }
   const bool merging = s.merge != MergeMode::off;
   if (!s.arbitration_stats && !merging) {
@@ -190,6 +198,8 @@ std::string_view expected_range(Setting setting) {
       return "a step size in (0, 1], or 1/n for 1 / visits";
     case Setting::max_merged_states:
       return "at least 1 and at most 4000000000";
+    case Setting::replay:
+      return "an integer in 0 .. 100";
     default:
       return "a number in [0, 1]";
   }

@@ -35,6 +35,8 @@ struct AgentSettings {
   MergeMode merge = MergeMode::off;
   std::optional<std::uint64_t> max_merged_states;  // nothing: the runtime's default
   bool relabel = false;
+  // Replay's passes over each episode's updates when it ends (AgentConfig::replay), 0 .. 100.
+  std::int32_t replay = 0;
   bool preactivate = false;  // with merging and an approximate decomposition
   // The decomposition the agent learns on. Its arbiter stays the recommendation (the agent's
   // own is `arbiter` above), and its seed that of the analysis's randomized tests.

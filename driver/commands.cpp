@@ -126,6 +126,7 @@ int run_compile(const CompileOptions& options) {
   AgentSettings settings;
   settings.learner.kind = options.learner;
   settings.relabel = options.relabel;
+  settings.replay = options.replay;
   check_agent_settings(settings);
   std::optional<Analyzed> analyzed = analyze_spec(options.spec, options.defines, options.analysis);
   if (!analyzed) {
@@ -141,6 +142,7 @@ int run_compile(const CompileOptions& options) {
   header_options.name_space = options.name_space;
   header_options.learner = options.learner;
   header_options.relabel = options.relabel;
+  header_options.replay = options.replay;
   header_options.source_name = spec->source.name();
   std::string header;
   try {

@@ -1,6 +1,7 @@
 // The subcommands of `rewardc`, each a function from its parsed options to an exit status.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,7 @@ struct CompileOptions {
   std::string name_space;  // empty: the task's name
   LearnerKind learner = LearnerKind::q_learning;
   bool relabel = false;  // the default configuration relabels
+  std::int32_t replay = 0;  // the default configuration's replay passes
   AnalysisOptions analysis;
 };
 

@@ -274,6 +274,7 @@ Json training_json(const Provenance& p) {
   j["exploration"] = training_record_detail::exploration_text(r.exploration);
   j["merge"] = merge_record_names[static_cast<std::size_t>(r.merge)];
   j["relabel"] = r.relabel;
+  j["replay"] = r.replay;
   j["approximate"] = r.approximate ? Json(*r.approximate) : Json();
   j["reward_fingerprint"] =
       r.reward_fingerprint ? Json(fmt::format("{:#x}", *r.reward_fingerprint)) : Json();
@@ -309,12 +310,13 @@ std::string provenance_lines(const Json& t, std::string_view arbiter) {
   const Json& approximate = t["approximate"];
   const std::string exploration = t["exploration"].get<std::string>();
   out += fmt::format(
-      "trained   learner {}, alpha {}, gamma {}, {}, merge {}, relabel {}{}\n",
+      "trained   learner {}, alpha {}, gamma {}, {}, merge {}, relabel {}, replay {}{}\n",
       t["learner"].get<std::string>(),
       alpha.is_string() ? alpha.get<std::string>() : fmt::format("{}", alpha.get<double>()),
       t["gamma"].get<double>(),
       exploration.rfind("Boltzmann", 0) == 0 ? exploration : "epsilon " + exploration,
       t["merge"].get<std::string>(), t["relabel"].get<bool>() ? "on" : "off",
+      t["replay"].get<std::int32_t>(),
       approximate.is_null()     ? ""
       : approximate.get<bool>() ? ", approximate decomposition"
                                 : ", exact decomposition");

@@ -164,6 +164,10 @@ int main(int argc, char** argv) {
                         "Each module that can relabel its static sensor also learns from every "
                         "transition as if that sensor had each of its other values (Hybrid "
                         "Reward Architecture's heads; with --learner q or mean; docs/run.md)");
+  add_integer_option(*run_command, "--replay", agent.replay, {.low = 0, .high = 100},
+                     "Learn each episode again N times when it ends, each pass from its last "
+                     "update to its first, at most 100 (with --learner q or mean, not with "
+                     "--merge or --arbitration-stats; docs/run.md; default 0)");
   run_command->add_flag("--preactivate", agent.preactivate,
                         "With --approximate and --merge: start with the residual pairs' merged "
                         "modules active where the residual is not zero (docs/merging.md)");
@@ -205,6 +209,9 @@ int main(int argc, char** argv) {
   compile_command->add_flag("--relabel", compile.relabel,
                             "The default configuration relabels (rewardc run --relabel; with "
                             "--learner q or mean)");
+  add_integer_option(*compile_command, "--replay", compile.replay, {.low = 0, .high = 100},
+                     "The default configuration replays each episode N times when it ends "
+                     "(rewardc run --replay; with --learner q or mean; default 0)");
   add_integer_option(*compile_command, "--max-states", compile.analysis.max_states, max_states,
                      "Largest module state count allowed (default 2^24)");
   add_integer_option(

@@ -297,6 +297,10 @@ int run_run(const RunOptions& options) {
       tail.interrupted = true;
     }
     length = tail.unfinished_steps;
+    // The last episode, unfinished or truncated, ends with training (as rewardc.train ends
+    // it): a replaying agent learns it again before it is evaluated and saved, since the
+    // checkpoint does not carry its log. Without replay this changes nothing.
+    agent->abandon_episode();
   } catch (const std::logic_error& e) {
     // The environment broke a promise of the spec (its end, a static sensor): nothing is
     // saved or written, since what was learned is not what the spec describes.
@@ -347,6 +351,7 @@ int run_run(const RunOptions& options) {
   agent_json["arbiter_recommended"] = config.arbiter == decomposition->recommended;
   agent_json["learner"] = learner_name(config.learner.kind);
   agent_json["relabel"] = config.relabel;
+  agent_json["replay"] = config.replay;
   if (config.learner.step_size == StepSizeKind::inverse_visits) {
     agent_json["alpha"] = "1/n";
   } else {

@@ -172,7 +172,11 @@ std::string text_summary(const Json& j) {
       agent["table_entries"].get<std::uint64_t>(), agent["arbiter"].get<std::string>(),
       agent["arbiter_recommended"].get<bool>() ? " (recommended)" : "",
       agent["learner"].get<std::string>() +
-          (agent.value("relabel", false) ? std::string(", relabelled") : std::string()),
+          (agent.value("relabel", false) ? std::string(", relabelled") : std::string()) +
+          (agent.value("replay", 0) != 0
+               ? fmt::format(", replayed {} time{}", agent["replay"].get<std::int32_t>(),
+                             agent["replay"].get<std::int32_t>() == 1 ? "" : "s")
+               : std::string()),
       agent["alpha"].dump(), agent["gamma"].dump(), agent["epsilon"].dump());
   if (j["approximation"].is_object()) {
     const Json& a = j["approximation"];

@@ -41,7 +41,7 @@ void bind_agent(py::module_& m) {
                        py::object merge, py::object max_merged_states, py::object arbitration_stats,
                        py::object relevance, py::object loss_threshold,
                        py::object surprise_threshold, py::object warmup, py::object preactivate,
-                       py::object relabel) {
+                       py::object relabel, py::object replay) {
              py::dict k;
              k["arbiter"] = arbiter.is_none() ? py::object(py::none())
                                               : py::object(py::str(arbiter.cast<std::string>()));
@@ -67,7 +67,9 @@ void bind_agent(py::module_& m) {
                                             : py::object(py::int_(warmup.cast<std::int64_t>()));
              k["preactivate"] = preactivate.cast<bool>();
              k["relabel"] = relabel.cast<bool>();
+             k["replay"] = replay;
              const driver::AgentSettings a = settings_from(k);
+             k["replay"] = py::int_(a.replay);
              // Kept as plain values, so that the state pickles whatever the caller passed.
              k["alpha"] = py::isinstance<py::str>(alpha) ? py::object(alpha)
                                                          : py::object(py::float_(a.learner.alpha));
@@ -87,14 +89,16 @@ void bind_agent(py::module_& m) {
            py::arg("max_merged_states") = py::none(), py::arg("arbitration_stats") = false,
            py::arg("relevance") = py::none(), py::arg("loss_threshold") = py::none(),
            py::arg("surprise_threshold") = py::none(), py::arg("warmup") = py::none(),
-           py::arg("preactivate") = false, py::arg("relabel") = false,
+           py::arg("preactivate") = false, py::arg("relabel") = false, py::arg("replay") = 0,
            "The dynamic agent of `spec` (a path, os.PathLike, or the spec's text), with `defines` "
            "(a dict of const overrides, {'N': 5}) and the settings of `rewardc run`: arbiter "
            "(None: the decomposition's recommendation), learner (q, sarsa, mean, global_greedy), "
            "alpha (a number in (0, 1] or '1/n'), gamma, epsilon, seed, max_states, approximate "
            "and fit_weights (the approximate decomposition), merge (off, auto, detected) and "
            "max_merged_states, arbitration_stats with relevance, loss_threshold, "
-           "surprise_threshold and warmup, preactivate, relabel. Raises rewardc.SpecError for a "
+           "surprise_threshold and warmup, preactivate, relabel, replay (an int in 0 .. 100: "
+           "passes over each episode's updates when it ends, as --replay). Raises "
+           "rewardc.SpecError for a "
            "spec with errors (its warnings are rewardc.SpecWarning), ValueError or TypeError for "
            "a setting, naming it.")
       .def("begin_episode", &PythonAgent::begin_episode, py::arg("obs"),
@@ -264,6 +268,10 @@ void bind_agent(py::module_& m) {
       .def_property_readonly(
           "relabel", [](const PythonAgent& a) { return a.config().relabel; },
           "Whether the agent also learns from each transition relabelled.")
+      .def_property_readonly(
+          "replay", [](const PythonAgent& a) { return a.config().replay; },
+          "How many times the agent learns each episode's updates again when it ends (0: "
+          "never).")
       .def_property_readonly("merged_modules", &PythonAgent::merged_modules,
                              "The merged modules in creation order, each a dict: modules (the "
                              "pair's names), created_step, trigger, active_states.")

@@ -98,6 +98,10 @@ driver::AgentSettings settings_from(const py::dict& k) {
   }
   a.preactivate = get("preactivate").cast<bool>();
   a.relabel = get("relabel").cast<bool>();
+  // A state pickled before replay has no such key: that agent did not replay.
+  if (k.contains("replay")) {
+    a.replay = replay_argument(get("replay"));
+  }
   return a;
 }
 

@@ -157,17 +157,20 @@ py::object analyze_function(py::handle spec, py::handle defines, std::optional<s
 std::string compile_function(py::handle spec, py::handle defines, std::string name_space,
                              std::optional<std::string> arbiter, std::string learner,
                              py::handle max_states, py::handle seed, bool approximate,
-                             std::vector<std::string> fit_weights, bool relabel) {
+                             std::vector<std::string> fit_weights, bool relabel,
+                             py::handle replay) {
   // The default configuration's settings, as Agent checks them.
   driver::AgentSettings settings;
   settings.learner.kind = learner_argument(learner);
   settings.relabel = relabel;
+  settings.replay = replay_argument(replay);
   raise_if_refused(driver::check_settings(settings), settings);
   const driver::Analyzed analyzed = analyzed_spec(spec, defines, std::move(arbiter), max_states,
                                                   seed, approximate, std::move(fit_weights));
   raise_if_refused(driver::check_settings(settings, analyzed.decomposition), settings);
   codegen::HeaderOptions options;
   options.relabel = relabel;
+  options.replay = settings.replay;
   options.name_space = std::move(name_space);
   options.learner = settings.learner.kind;
   options.source_name = analyzed.spec.source.name();
@@ -227,12 +230,13 @@ void bind_compiler(py::module_& m) {
         py::kw_only(), py::arg("namespace") = "", py::arg("arbiter") = py::none(),
         py::arg("learner") = "q", py::arg("max_states") = py::none(), py::arg("seed") = 0,
         py::arg("approximate") = false, py::arg("fit_weights") = std::vector<std::string>{},
-        py::arg("relabel") = false,
+        py::arg("relabel") = false, py::arg("replay") = 0,
         "The generated C++ agent header for a spec, a str: the bytes `rewardc compile` writes. "
         "spec, defines, arbiter, max_states, seed, approximate and fit_weights as for "
         "analyze(); namespace: the header's C++ namespace ('': the task's name); learner: 'q', "
         "'sarsa', 'global_greedy' or 'mean'; relabel: the header's default_config() relabels, "
-        "as --relabel. Issues the analysis' warnings as rewardc.SpecWarning. Raises "
+        "as --relabel; replay: the passes its default_config() replays, as --replay. Issues the "
+        "analysis' warnings as rewardc.SpecWarning. Raises "
         "rewardc.SpecError for a bad spec, ValueError or TypeError for a bad option.");
 }
 

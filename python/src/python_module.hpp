@@ -41,6 +41,9 @@ std::uint64_t seed_argument(py::handle seed);
 // The same for any count: `NAME V: expected an int in 0 .. 2^64 - 1`; None is nothing.
 std::uint64_t unsigned_argument(py::handle value, const char* name);
 std::optional<std::uint64_t> optional_unsigned_argument(py::handle value, const char* name);
+// Replay's passes: an int (TypeError else), as int32; beyond int32, ValueError `replay V:
+// expected an integer in 0 .. 100` (check_settings judges the range within it).
+std::int32_t replay_argument(py::handle value);
 
 // An arbiter or a learner by its name in the runtime's table, else ValueError naming the
 // keyword argument.

@@ -1,6 +1,7 @@
 // Spec arguments, const overrides and the errors they raise, in Python's terms.
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <string_view>
 
@@ -175,6 +176,23 @@ std::uint64_t unsigned_argument(py::handle value, const char* name) {
         fmt::format("{} {}: expected an int in 0 .. 2^64 - 1", name, std::string(py::str(index))));
   }
   return result;
+}
+
+std::int32_t replay_argument(py::handle value) {
+  if (py::isinstance<py::bool_>(value) || PyFloat_Check(value.ptr()) ||
+      !PyIndex_Check(value.ptr())) {
+    throw py::type_error(fmt::format("replay: {} is not an int", std::string(py::repr(value))));
+  }
+  const py::object index = py::reinterpret_steal<py::object>(PyNumber_Index(value.ptr()));
+  int overflow = 0;
+  const long long n = PyLong_AsLongLongAndOverflow(index.ptr(), &overflow);
+  // Beyond int32 the settings could not hold the value to show it; the message is the check's.
+  if (overflow != 0 || n < std::numeric_limits<std::int32_t>::min() ||
+      n > std::numeric_limits<std::int32_t>::max()) {
+    throw py::value_error(fmt::format("replay {}: expected {}", std::string(py::str(index)),
+                                      driver::expected_range(Setting::replay)));
+  }
+  return static_cast<std::int32_t>(n);
 }
 
 std::optional<std::uint64_t> optional_unsigned_argument(py::handle value, const char* name) {

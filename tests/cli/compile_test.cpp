@@ -417,4 +417,30 @@ TEST_CASE("compile --relabel: the default configuration relabels, where the spec
   CHECK(none.exit_code == 1);
   CHECK(none.out.empty());
   CHECK_THAT(none.err, Catch::Contains("--relabel: no module sees a static sensor"));
+
+  // --replay: the default configuration replays, with relabelling or without; the same
+  // checks as run's.
+  auto replayed = run_rewardc(
+      {"compile", relabel, "-o", "-", "--relabel", "--replay", "4", "--learner", "mean"});
+  INFO(replayed.err);
+  REQUIRE(replayed.exit_code == 0);
+  CHECK_THAT(replayed.out, Catch::Contains("  config.relabel = true;\n  config.replay = 4;\n"));
+  CHECK_THAT(replayed.out, Catch::Contains("the --learner, --relabel and --replay 4.\n"));
+  CHECK(plain.out.find("config.replay") == std::string::npos);
+  auto zero = run_rewardc({"compile", relabel, "-o", "-", "--replay", "0"});
+  REQUIRE(zero.exit_code == 0);
+  CHECK(zero.out == plain.out);
+  for (const auto& [args, message] :
+       {std::pair<std::vector<std::string>, std::string>{
+            {"--replay", "101"}, "rewardc: error: --replay 101: expected an integer in 0 .. 100\n"},
+        {{"--replay", "1", "--learner", "sarsa"},
+         "rewardc: error: --replay needs --learner q or mean, not sarsa: sarsa bootstraps on the "
+         "action the agent chose when it learned, which a replayed update does not have\n"}}) {
+    std::vector<std::string> full{"compile", relabel, "-o", "-"};
+    full.insert(full.end(), args.begin(), args.end());
+    auto refused = run_rewardc(full);
+    CHECK(refused.exit_code == 2);
+    CHECK(refused.out.empty());
+    CHECK(refused.err == message);
+  }
 }

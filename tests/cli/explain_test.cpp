@@ -565,13 +565,13 @@ TEST_CASE("explain --approximate: an approximate agent's checkpoint, its fitted 
 
 namespace {
 
-// `checkpoint` as a build before the training record wrote it: format version 3, the last 88
-// bytes (the record) cut and the header made anew.
+// `checkpoint` as a build before the training record wrote it: format version 3, the last 96
+// bytes (version 5's record) cut and the header made anew.
 std::string as_version_3(const std::string& checkpoint, const std::string& name) {
   std::ifstream in(checkpoint, std::ios::binary);
   std::vector<char> data{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-  REQUIRE(data.size() > 32 + 88);
-  data.resize(data.size() - 88);
+  REQUIRE(data.size() > 32 + 96);
+  data.resize(data.size() - 96);
   rewardc::checkpoint_detail::Fnv1a hash;
   hash.add(reinterpret_cast<const unsigned char*>(data.data()) + 32, data.size() - 32);
   auto put = [&](std::size_t at, std::uint64_t v, int bytes) {
@@ -592,10 +592,10 @@ std::string as_version_3(const std::string& checkpoint, const std::string& name)
 
 TEST_CASE("explain: the arbiter the checkpoint records, unless --arbiter says otherwise",
           "[explain]") {
-  // SID recommends greatest mass; this agent was trained with nearest neighbor.
+  // SID recommends greatest mass; this agent was trained with nearest neighbor, and replayed.
   const std::string checkpoint =
       trained("sid_nearest.ckpt", {"run", sid, "--env", "sid", "--steps", "3000", "--arbiter",
-                                   "nearest_neighbor", "--gamma", "0.8"});
+                                   "nearest_neighbor", "--gamma", "0.8", "--replay", "2"});
   std::vector<std::string> args{"explain", sid,           "--load", checkpoint,
                                 "--set",   "road=true",   "--set",  "obst=none",
                                 "--set",   "light=green", "--set",  "light_dist=1"};
@@ -613,7 +613,7 @@ TEST_CASE("explain: the arbiter the checkpoint records, unless --arbiter says ot
   }
   CHECK(j["greedy"]["decided_by"].is_array());
   const nlohmann::json& t = j["training"];
-  CHECK(t["format_version"] == 4);
+  CHECK(t["format_version"] == 5);
   CHECK(t["recorded"] == true);
   CHECK(t["arbiter_source"] == "checkpoint");
   CHECK(t["arbiter"] == "nearest_neighbor");
@@ -623,6 +623,7 @@ TEST_CASE("explain: the arbiter the checkpoint records, unless --arbiter says ot
   CHECK(t["exploration"] == "0.1");
   CHECK(t["merge"] == "off");
   CHECK(t["relabel"] == false);
+  CHECK(t["replay"] == 2);
   CHECK(t["approximate"] == false);
   CHECK(t["reward_fingerprint"].get<std::string>().rfind("0x", 0) == 0);
 
@@ -630,7 +631,7 @@ TEST_CASE("explain: the arbiter the checkpoint records, unless --arbiter says ot
   REQUIRE(text.exit_code == 0);
   CHECK_THAT(text.out, Catch::Contains("\narbiter   nearest_neighbor, recorded in the checkpoint\n"
                                        "trained   learner q, alpha 0.1, gamma 0.8, epsilon 0.1, "
-                                       "merge off, relabel off, exact decomposition\n"));
+                                       "merge off, relabel off, replay 2, exact decomposition\n"));
   CHECK_THAT(text.out, Catch::Contains("\nnearest_neighbor: the largest Q(a)"));
 
   // --arbiter wins, and the line says what the checkpoint was trained with.

@@ -565,6 +565,26 @@ TEST_CASE("run: usage errors are status 2 with a message") {
        "chooses in the real one\n"},
       {{"--env", "gridworld", "--relabel", "--merge", "auto"},
        "rewardc: error: --relabel and --merge: merged modules are not relabelled; use one\n"},
+      // Replay: a pass count in 0 .. 100, a learner that bootstraps on no choice, neither
+      // merging nor the statistics.
+      {{"--env", "gridworld", "--replay", "101"},
+       "rewardc: error: --replay 101: expected an integer in 0 .. 100\n"},
+      {{"--env", "gridworld", "--replay=-1"},
+       "rewardc: error: --replay -1: expected an integer in 0 .. 100\n"},
+      {{"--env", "gridworld", "--replay", "1.5"},
+       "rewardc: error: --replay 1.5: expected an integer in 0 .. 100\n"},
+      {{"--env", "gridworld", "--replay", "1", "--learner", "sarsa"},
+       "rewardc: error: --replay needs --learner q or mean, not sarsa: sarsa bootstraps on the "
+       "action the agent chose when it learned, which a replayed update does not have\n"},
+      {{"--env", "gridworld", "--replay", "2", "--learner", "global_greedy"},
+       "rewardc: error: --replay needs --learner q or mean, not global_greedy: global_greedy "
+       "bootstraps on the action the agent chose when it learned, which a replayed update does "
+       "not have\n"},
+      {{"--env", "gridworld", "--replay", "1", "--merge", "auto"},
+       "rewardc: error: --replay and --merge: merged modules are not replayed; use one\n"},
+      {{"--env", "gridworld", "--replay", "1", "--arbitration-stats"},
+       "rewardc: error: --replay and --arbitration-stats: the statistics judge the steps as "
+       "they are taken, and a replayed update is none; use one\n"},
       {{"--env", "gridworld", "--sed", "3"},
        "rewardc: error: unknown option '--sed' for run; did you mean '--seed'?\n"},
       {{"--env", "gridworld", "extra"}, "rewardc: error: unexpected argument 'extra' for run\n"},
@@ -1033,6 +1053,27 @@ TEST_CASE("run --approximate: the summary says approximate, and checkpoints keep
                                                    "load it without --approximate\n"));
 }
 
+TEST_CASE("run --replay: learns each episode again when it ends, and says so") {
+  const nlohmann::json with = run_json(small_grid({"--steps", "2000", "--replay", "2"}));
+  const nlohmann::json without = run_json(small_grid({"--steps", "2000"}));
+  const nlohmann::json zero = run_json(small_grid({"--steps", "2000", "--replay", "0"}));
+  CHECK(with["agent"]["replay"] == 2);
+  CHECK(without["agent"]["replay"] == 0);
+  // --replay 0 is no replay: the same run to the digit.
+  CHECK(zero == without);
+  // Replayed updates are not steps: the same step count, but the greedy choices that steer
+  // exploration follow other values, so the episodes differ: replay reaches the goals' values
+  // back to the start sooner, and the same steps finish more (shorter) episodes.
+  CHECK(with["training"]["steps"] == without["training"]["steps"]);
+  CHECK(with["training"] != without["training"]);
+  CHECK(with["training"]["all"]["episodes"].get<int>() >
+        without["training"]["all"]["episodes"].get<int>());
+  CommandResult text = run_rewardc(small_grid({"--steps", "2000", "--replay", "1"}));
+  REQUIRE(text.exit_code == 0);
+  CHECK_THAT(text.out, Catch::Contains("learner q, replayed 1 time, alpha 0.1"));
+  CHECK_THAT(run_rewardc(small_grid({"--steps", "2000"})).out, !Catch::Contains("replayed"));
+}
+
 TEST_CASE("run --relabel: learns from every transition where the spec allows it, else refuses") {
   const std::string relabel = source_path("examples/fruit_relabel.rwd");
   const std::vector<std::string> hra{"--env",   "fruit",   "--steps",   "20000",        "--learner",
@@ -1162,6 +1203,12 @@ TEST_CASE("run --load warns of each setting the checkpoint was trained otherwise
                            "alpha 0.1, this run uses 1/n\n" + prefix +
                            "epsilon 0.1, this run uses 0.2\n");
   CHECK(contains(several.out, "10 steps (agent total 510)"));
+  // Replay, recorded as the other settings are.
+  CommandResult replay =
+      run_rewardc(small_grid({"--steps", "10", "--load", checkpoint, "--eval-episodes", "0",
+                              "--arbiter", "greatest_mass", "--replay", "3"}));
+  CHECK(replay.exit_code == 0);
+  CHECK(replay.err == prefix + "replay 0, this run uses 3\n");
 }
 
 TEST_CASE("run --load warns when the checkpoint was trained for another reward") {
@@ -1191,9 +1238,10 @@ TEST_CASE("run --load of a version 3 checkpoint says its training was not record
   const std::string checkpoint = dir.file("grid.ckpt");
   REQUIRE(run_rewardc(small_grid({"--steps", "500", "--save", checkpoint, "--eval-episodes", "0"}))
               .exit_code == 0);
-  // As a build before the training record wrote it: its last 88 bytes cut, the header anew.
+  // As a build before the training record wrote it: its last 96 bytes (version 5's record)
+  // cut, the header anew.
   std::string bytes = read_bytes(checkpoint);
-  bytes.resize(bytes.size() - 88);
+  bytes.resize(bytes.size() - 96);
   rewardc::checkpoint_detail::Fnv1a hash;
   hash.add(reinterpret_cast<const unsigned char*>(bytes.data()) + 32, bytes.size() - 32);
   auto put = [&](std::size_t at, std::uint64_t v, int n) {

@@ -44,7 +44,8 @@ class PlainEnv:
     ("fruit", FRUIT_RELABEL, 20000, 5,
      ["--learner", "mean", "--relabel", "--epsilon", "1", "--gamma", "0.99"],
      dict(learner="mean", relabel=True, epsilon=1, gamma=0.99)),
-], ids=["gridworld", "fruit", "fruit_relabel"])
+    ("gridworld", GRID, 5000, 3, ["--replay", "2", "--epsilon", "0.3"], dict(replay=2, epsilon=0.3)),
+], ids=["gridworld", "fruit", "fruit_relabel", "gridworld_replay"])
 def test_training_equals_rewardc_run_bit_for_bit(tmp_path, case, path):
     env_name, spec, steps, seed, flags, kwargs = case
     expected, summary = cli_checkpoint(tmp_path, spec, env_name, steps, seed, *flags)
@@ -66,6 +67,8 @@ def test_training_equals_rewardc_run_bit_for_bit(tmp_path, case, path):
             next_obs, _, terminated, truncated, _ = env.step(action)
             agent.observe(obs, action, next_obs, terminated, truncated)
             obs = next_obs
+        # As train() and `rewardc run` end the last episode: a replaying agent learns it again.
+        agent.end_episode()
         result = None
     assert agent.steps == steps
     if result is not None:
@@ -139,6 +142,11 @@ def test_load_warns_of_each_setting_trained_otherwise(tmp_path):
         f"checkpoint '{path}' was trained with gamma 0.9, this agent uses 0.95",
     ]
     assert agent.steps == 300
+    replaying = rewardc.Agent(GRID, arbiter="greatest_mass", replay=4)
+    with pytest.warns(rewardc.CheckpointWarning) as caught:
+        replaying.load(path)
+    assert [str(w.message) for w in caught] == [
+        f"checkpoint '{path}' was trained with replay 0, this agent uses 4"]
     # Warnings turned into errors refuse the checkpoint before anything is loaded.
     strict = rewardc.Agent(GRID, gamma=0.5, arbiter="greatest_mass")
     with warnings.catch_warnings():
@@ -149,9 +157,9 @@ def test_load_warns_of_each_setting_trained_otherwise(tmp_path):
 
 
 def as_version_3(data):
-    """A version 4 checkpoint's bytes as a build before the training record wrote them: the
-    record (its last 88 bytes) cut, the header's version, size and checksum made anew."""
-    body = data[32:-88]
+    """A version 5 checkpoint's bytes as a build before the training record wrote them: the
+    record (its last 96 bytes) cut, the header's version, size and checksum made anew."""
+    body = data[32:-96]
     fnv = 0xcbf29ce484222325
     for b in body:
         fnv = ((fnv ^ b) * 0x100000001b3) & 0xFFFFFFFFFFFFFFFF
@@ -346,6 +354,9 @@ def test_bad_calls_raise_clear_errors():
     (dict(relabel=True), "relabel: no module sees a static sensor"),
     (dict(relabel=True, learner="sarsa"), "relabel needs learner q or mean, not sarsa"),
     (dict(relabel=True, merge="auto"), "relabel and merge: merged modules are not relabelled"),
+    (dict(replay=1.0), "^replay: 1.0 is not an int$"),
+    (dict(replay=True), "^replay: True is not an int$"),
+    (dict(replay="2"), "^replay: '2' is not an int$"),
 ])
 def test_bad_agent_options(kwargs, message):
     with pytest.raises((ValueError, TypeError), match=message):
@@ -371,6 +382,16 @@ def test_bad_agent_options(kwargs, message):
     (dict(merge="detected", gamma=1), "^merge='detected' needs a gamma below 1, not 1"),
     (dict(merge="on"), "^merge on: expected off, auto or detected$"),
     (dict(learner="td"), "^learner td: expected q, sarsa, global_greedy or mean$"),
+    (dict(replay=101), "^replay 101: expected an integer in 0 .. 100$"),
+    (dict(replay=-1), "^replay -1: expected an integer in 0 .. 100$"),
+    (dict(replay=2 ** 70), f"^replay {2 ** 70}: expected an integer in 0 .. 100$"),
+    (dict(replay=1, learner="sarsa"),
+     "^replay needs learner q or mean, not sarsa: sarsa bootstraps on the action the agent "
+     "chose when it learned, which a replayed update does not have$"),
+    (dict(replay=3, merge="auto"), "^replay and merge: merged modules are not replayed; use one$"),
+    (dict(replay=1, arbitration_stats=True),
+     "^replay and arbitration_stats: the statistics judge the steps as they are taken, and a "
+     "replayed update is none; use one$"),
 ])
 def test_agent_settings_errors_in_python_words(kwargs, message):
     with pytest.raises(ValueError, match=message) as caught:
@@ -394,6 +415,10 @@ def test_agent_options_reach_the_agent():
     assert agent.seed == 2 ** 64 - 1
     assert not agent.relabel
     assert rewardc.Agent(FRUIT_RELABEL, relabel=True).relabel
+    assert agent.replay == 0
+    assert rewardc.Agent(GRID, replay=100).replay == 100
+    with pytest.raises(AttributeError):
+        agent.replay = 2
     merging = rewardc.Agent(EXAMPLES / "gridworld_all.rwd", {"N": 3}, approximate=True,
                             merge="auto", alpha=1, epsilon=0.3)
     rewardc.train(rewardc.Environment("gridworld", EXAMPLES / "gridworld_all.rwd", {"N": 3}),

@@ -68,6 +68,14 @@ def test_compile_options():
     assert "config.relabel = true;" in cli
     with pytest.raises(ValueError, match="relabel needs learner q or mean, not sarsa"):
         rewardc.compile(relabel, learner="sarsa", relabel=True)
+    replayed = run_cli("compile", relabel, "-o", "-", "--relabel", "--learner", "mean",
+                       "--replay", "3").stdout
+    assert rewardc.compile(relabel, learner="mean", relabel=True, replay=3) == replayed
+    assert "config.replay = 3;" in replayed
+    with pytest.raises(ValueError, match="^replay 101: expected an integer in 0 .. 100$"):
+        rewardc.compile(relabel, replay=101)
+    with pytest.raises(ValueError, match="^replay needs learner q or mean, not sarsa"):
+        rewardc.compile(relabel, learner="sarsa", replay=1)
     with pytest.raises(ValueError, match="relabel: no module sees a static sensor"):
         rewardc.compile(spec, relabel=True)
 

@@ -26,8 +26,8 @@ def same_agent(a, b, env):
     assert a.steps == b.steps
     assert a.q_values(obs).tobytes() == b.q_values(obs).tobytes()
     assert a.merged_modules == b.merged_modules
-    assert (a.seed, a.epsilon, a.gamma, a.alpha, a.arbiter, a.learner, a.relabel) == (
-        b.seed, b.epsilon, b.gamma, b.alpha, b.arbiter, b.learner, b.relabel)
+    assert (a.seed, a.epsilon, a.gamma, a.alpha, a.arbiter, a.learner, a.relabel, a.replay) == (
+        b.seed, b.epsilon, b.gamma, b.alpha, b.arbiter, b.learner, b.relabel, b.replay)
     assert a.evaluate(env, 5) == b.evaluate(env, 5)
     # The tie stream and the exploration stream: greedy calls, then a short training.
     assert [a.greedy(o) for o in obs] == [b.greedy(o) for o in obs]
@@ -59,7 +59,8 @@ def test_an_agent_trained_in_a_worker_process_equals_one_trained_at_home():
     {},
     dict(learner="sarsa", arbiter="nearest_neighbor", alpha="1/n"),
     dict(merge="auto", warmup=0, loss_threshold=0.01),
-], ids=["q", "sarsa", "merging"])
+    dict(replay=2),
+], ids=["q", "sarsa", "merging", "replay"])
 @pytest.mark.parametrize("how", ["pickle", "copy", "deepcopy"])
 def test_a_copy_mid_training_goes_on_as_the_original(how, kwargs):
     env = rewardc.Environment("fruit", FRUIT)
@@ -78,6 +79,7 @@ def test_a_copy_mid_training_goes_on_as_the_original(how, kwargs):
     # The original did not move with its copy.
     assert original.steps == 1000
     same_agent(twin, straight, env)
+    assert twin.replay == kwargs.get("replay", 0)
     if "merge" in kwargs:
         assert twin.merged_modules
 

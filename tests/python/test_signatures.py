@@ -100,6 +100,8 @@ def test_agent_constructor():
     assert named["alpha"] == ("KEYWORD_ONLY", 0.1)
     assert named["fit_weights"] == ("KEYWORD_ONLY", [])
     assert named["relabel"] == ("KEYWORD_ONLY", False)
+    assert named["replay"] == ("KEYWORD_ONLY", 0)
+    assert list(named)[-1] == "replay"
     # The same as __init__'s, with self first and positional only.
     init = parameters(rewardc.Agent.__init__)
     assert init[0] == ("self", "POSITIONAL_ONLY", E) and init[1:] == params

@@ -87,7 +87,9 @@ def builtin(examples: pathlib.Path, steps: int) -> None:
 
 def by_hand(steps: int) -> None:
     """The loop train() runs, written out: begin_episode, then observe to each next state."""
-    agent = rewardc.Agent(CORRIDOR, alpha=0.5, epsilon=0.2, seed=4)
+    agent = rewardc.Agent(CORRIDOR, alpha=0.5, epsilon=0.2, seed=4, replay=1)
+    passes: int = agent.replay
+    assert passes == 1
     env = Corridor(5)
     episodes = 0
     obs, _ = env.reset(seed=0)

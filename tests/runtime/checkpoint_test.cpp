@@ -1,12 +1,14 @@
-// Checkpoints: round trip, the training record (version 4) and older versions, and every
-// refusal (another spec, other shapes, truncation, corruption, a missing file) leaves the agent
-// exactly as it was.
+// Checkpoints: round trip, the training record (version 5, with replay) and older versions, and
+// every
+// refusal (another spec, other shapes, truncation, corruption, a missing file) leaves the
+// agent exactly as it was.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <rewardc/checkpoint.hpp>
@@ -96,8 +98,8 @@ TEST_CASE("a checkpoint round trip restores tables, counts, steps and RNG") {
   // Nothing but the checkpoint is left in the directory.
   CHECK(std::distance(fs::directory_iterator(dir.path), fs::directory_iterator()) == 1);
   // 32 header + 8 fingerprint + 8 count + 16 shape + 8 steps + 32 RNG + 10 rows x 2 x 8 bytes
-  // + 16 for no merged module and no merged row + 88 of training record.
-  CHECK(fs::file_size(file) == 32 + 8 + 8 + 16 + 8 + 32 + 10 * 2 * 8 + 16 + 88);
+  // + 16 for no merged module and no merged row + 96 of training record.
+  CHECK(fs::file_size(file) == 32 + 8 + 8 + 16 + 8 + 32 + 10 * 2 * 8 + 16 + 96);
 
   MdpAgent restored = make_agent(99);
   CHECK_FALSE(snapshot(restored) == snapshot(trained));
@@ -216,9 +218,9 @@ TEST_CASE("truncated, corrupted and missing checkpoints are refused") {
   write_bytes(bad, magic);
   refused(bad, 0xfeedULL, "bad magic");
   std::vector<char> version = data;
-  version[8] = 5;
+  version[8] = 6;
   write_bytes(bad, version);
-  refused(bad, 0xfeedULL, "format version 5, this build reads 1 to 4");
+  refused(bad, 0xfeedULL, "format version 6, this build reads 1 to 5");
   version[8] = 0;
   write_bytes(bad, version);
   refused(bad, 0xfeedULL, "format version 0");
@@ -238,7 +240,7 @@ TEST_CASE("a checkpoint that cannot be written leaves no file behind") {
   CHECK(std::distance(fs::directory_iterator(dir.path), fs::directory_iterator()) == 0);
 }
 
-// A version 1 file, as builds before merging wrote it: version 4's without the training record
+// A version 1 file, as builds before merging wrote it: version 5's without the training record
 // and the merged section, its header's size and checksum made anew.
 TEST_CASE("a version 1 checkpoint still loads") {
   TempDir dir;
@@ -247,7 +249,7 @@ TEST_CASE("a version 1 checkpoint still loads") {
   train(trained, chain(5), 0, 1000, 30, 2);
   save_checkpoint(trained, file.string(), 0xfeedULL);
   std::vector<char> data = bytes_of(file);
-  data.resize(data.size() - 88 - 16);
+  data.resize(data.size() - 96 - 16);
   auto put = [&](std::size_t at, std::uint64_t v, int bytes) {
     for (int i = 0; i < bytes; ++i) {
       data[at + std::size_t(i)] = char((v >> (8 * i)) & 0xff);
@@ -266,7 +268,7 @@ TEST_CASE("a version 1 checkpoint still loads") {
   // Version 1 with the merged section's bytes is malformed.
   std::vector<char> both = bytes_of(file);
   data = both;
-  data.resize(data.size() - 88);
+  data.resize(data.size() - 96);
   checkpoint_detail::Fnv1a again;
   again.add(reinterpret_cast<const unsigned char*>(data.data()) + 32, data.size() - 32);
   put(8, 1, 4);
@@ -301,6 +303,7 @@ TrainingRecord unusual_record() {
   r.exploration = ExplorationConfig::boltzmann(Schedule::linear(2.0, 0.5, 1234));
   r.merge = MergeRecord::detected;
   r.relabel = true;
+  r.replay = 7;
   r.approximate = true;
   r.reward_fingerprint = 0x1234abcdULL;
   return r;
@@ -308,7 +311,7 @@ TrainingRecord unusual_record() {
 
 }  // namespace
 
-TEST_CASE("a version 4 checkpoint records how its agent was trained") {
+TEST_CASE("a version 5 checkpoint records how its agent was trained") {
   TempDir dir;
   const fs::path file = dir.path / "agent.ckpt";
   MdpAgent trained = make_agent(1);
@@ -317,7 +320,7 @@ TEST_CASE("a version 4 checkpoint records how its agent was trained") {
   save_checkpoint(trained, file.string(), 0xfeedULL, written);
 
   const CheckpointInfo info = read_checkpoint_info(file.string());
-  CHECK(info.version == 4);
+  CHECK(info.version == 5);
   CHECK(info.fingerprint == 0xfeedULL);
   CHECK(info.steps == 1000);
   MdpAgent restored = make_agent(9);
@@ -338,6 +341,7 @@ TEST_CASE("a version 4 checkpoint records how its agent was trained") {
     CHECK(r.exploration.parameter.steps == 1234);
     CHECK(r.merge == MergeRecord::detected);
     CHECK(r.relabel);
+    CHECK(r.replay == 7);
     CHECK(r.approximate == std::optional<bool>(true));
     CHECK(r.reward_fingerprint == std::optional<std::uint64_t>(0x1234abcdULL));
     // Nothing differs from what was written.
@@ -353,6 +357,62 @@ TEST_CASE("a version 4 checkpoint records how its agent was trained") {
   CHECK(plain.training->exploration.parameter.start == 0.3);
   CHECK_FALSE(plain.training->approximate);
   CHECK_FALSE(plain.training->reward_fingerprint);
+  CHECK(plain.training->replay == 0);
+  // A replaying agent's configuration records its passes.
+  AgentConfig replaying = config(1);
+  replaying.replay = 3;
+  MdpAgent replayer(MdpModules{5, 2, {right_end, left_end}}, {{"s", 5, 0}}, replaying);
+  train(replayer, chain(5), 0, 300, 30, 2);
+  save_checkpoint(replayer, file.string(), 0xfeedULL);
+  const CheckpointInfo replayed = read_checkpoint_info(file.string());
+  REQUIRE(replayed.training);
+  CHECK(replayed.training->replay == 3);
+  // Its tables load into an agent that does not replay, which the differences name.
+  MdpAgent plain_agent = make_agent(2);
+  const CheckpointInfo into = load_checkpoint(plain_agent, file.string(), 0xfeedULL);
+  CHECK(snapshot(plain_agent) == snapshot(replayer));
+  REQUIRE(into.training);
+  const std::vector<TrainingDifference> differences =
+      training_differences(*into.training, training_record(plain_agent.config()));
+  REQUIRE(differences.size() == 1);
+  CHECK(differences[0].setting == "replay");
+  CHECK(differences[0].recorded == "3");
+  CHECK(differences[0].current == "0");
+}
+
+// Version 4, as builds before replay wrote it: version 5's without the record's last 8 bytes
+// (replay and the reserved word). It loads, its record whole but for replay, which is 0: no
+// front end could replay when version 4 was written.
+TEST_CASE("a version 4 checkpoint still loads, its replay 0") {
+  TempDir dir;
+  const fs::path file = dir.path / "agent.ckpt";
+  MdpAgent trained = make_agent(1);
+  train(trained, chain(5), 0, 1000, 30, 2);
+  const TrainingRecord written = unusual_record();
+  save_checkpoint(trained, file.string(), 0xfeedULL, written);
+  std::vector<char> data = bytes_of(file);
+  data.resize(data.size() - 8);
+  reheader(data, 4);
+  const fs::path old = dir.path / "v4.ckpt";
+  write_bytes(old, data);
+  MdpAgent restored = make_agent(7);
+  const CheckpointInfo loaded = load_checkpoint(restored, old.string(), 0xfeedULL);
+  CHECK(snapshot(restored) == snapshot(trained));
+  const CheckpointInfo read = read_checkpoint_info(old.string());
+  for (const CheckpointInfo* i : {&loaded, &read}) {
+    CHECK(i->version == 4);
+    REQUIRE(i->training);
+    CHECK(i->training->replay == 0);
+    TrainingRecord expected = written;
+    expected.replay = 0;
+    CHECK(training_differences(*i->training, expected).empty());
+    CHECK(i->training->learner.kind == LearnerKind::sarsa);
+    CHECK(i->training->reward_fingerprint == std::optional<std::uint64_t>(0x1234abcdULL));
+  }
+  // Version 5 without those bytes is malformed: its record would start 8 bytes early.
+  reheader(data, 5);
+  write_bytes(old, data);
+  refused(old, 0xfeedULL, "malformed");
 }
 
 TEST_CASE("training differences name each setting with both values") {
@@ -371,13 +431,14 @@ TEST_CASE("training differences name each setting with both values") {
                      "exploration Boltzmann temperature 2 to 0.5 over 1234 steps / 0.3",
                      "merge detected / off",
                      "relabel on / off",
+                     "replay 7 / 0",
                      "approximate on / off",
                      "reward 0x1234abcd / 0x99",
                  });
   // What a side did not record is not compared.
   current.approximate.reset();
   current.reward_fingerprint.reset();
-  CHECK(training_differences(recorded, current).size() == 6);
+  CHECK(training_differences(recorded, current).size() == 7);
   // A constant step size that differs; epsilon against epsilon.
   TrainingRecord a = training_record(config(1));
   TrainingRecord b = a;
@@ -395,7 +456,7 @@ TEST_CASE("training differences name each setting with both values") {
   CHECK(two[1].current == "0.05");
 }
 
-// Version 3, as builds before the training record wrote it: version 4's without its last 88
+// Version 3, as builds before the training record wrote it: version 5's without its last 96
 // bytes. It loads, and says it recorded nothing.
 TEST_CASE("a version 3 checkpoint still loads, its training not recorded") {
   TempDir dir;
@@ -404,7 +465,7 @@ TEST_CASE("a version 3 checkpoint still loads, its training not recorded") {
   train(trained, chain(5), 0, 1000, 30, 2);
   save_checkpoint(trained, file.string(), 0xfeedULL, unusual_record());
   std::vector<char> data = bytes_of(file);
-  data.resize(data.size() - 88);
+  data.resize(data.size() - 96);
   reheader(data, 3);
   const fs::path old = dir.path / "v3.ckpt";
   write_bytes(old, data);
@@ -431,36 +492,38 @@ TEST_CASE("a training record out of its enumerations' ranges is refused") {
   train(trained, chain(5), 0, 500, 30, 2);
   save_checkpoint(trained, file.string(), 0xfeedULL, unusual_record());
   const std::vector<char> good = bytes_of(file);
-  const std::size_t record = good.size() - 88;
+  const std::size_t record = good.size() - 96;
   // The learner (the record's first u32), the arbiter (at 24), merge (at 36), approximate (at
-  // 76): each one past its last value.
-  for (const auto& [at, reason] :
-       {std::pair<std::size_t, std::string>{0, "the training record's learner is 9"},
-        {24, "the training record's arbiter is 9"},
-        {36, "the training record's merge is 9"},
-        {76, "the training record's approximate is 9"}}) {
+  // 76), replay (at 88): each one past its last value.
+  for (const auto& [at, value, reason] :
+       {std::tuple<std::size_t, char, std::string>{0, 9, "the training record's learner is 9"},
+        {24, 9, "the training record's arbiter is 9"},
+        {36, 9, "the training record's merge is 9"},
+        {76, 9, "the training record's approximate is 9"},
+        {88, 101, "the training record's replay is 101"}}) {
     std::vector<char> bad = good;
-    bad[record + at] = 9;
-    reheader(bad, 4);
+    bad[record + at] = value;
+    reheader(bad, 5);
     write_bytes(file, bad);
     refused(file, 0xfeedULL, "malformed: " + reason);
     CHECK_THROWS_WITH(read_checkpoint_info(file.string()), Catch::Contains(reason));
   }
 }
 
-TEST_CASE("a version 4 body too short for its training record is refused") {
+TEST_CASE("a version 4 or 5 body too short for its training record is refused") {
   TempDir dir;
   const fs::path file = dir.path / "short.ckpt";
-  // A header and a body of a fingerprint only: version 3 reads a field past it, version 4 has
-  // no room for its record.
+  // A header and a body of a fingerprint only: version 3 reads a field past it, versions 4 and 5
+  // have no room for their records.
   std::vector<char> data(32 + 8, 0);
   std::copy(checkpoint_detail::magic.begin(), checkpoint_detail::magic.end(), data.begin());
   data[32] = char(0xed);
   data[33] = char(0xfe);
   for (const auto& [version, reason] :
-       {std::pair<std::uint32_t, std::string>{4,
+       {std::pair<std::uint32_t, std::string>{5,
                                               "malformed: the body is too short for its "
                                               "training record"},
+        {4, "malformed: the body is too short for its training record"},
         {3, "malformed: the body ends inside a field"}}) {
     reheader(data, version);
     write_bytes(file, data);

@@ -303,10 +303,10 @@ TEST_CASE("pre-activation: checkpoints carry residual marks, and version 2 files
   // merged modules; the first one's residual marks are its record's last 8 of 72 bytes.
   const std::size_t merged_at = 32 + 8 + 8 + 16 + 8 + 32 + 2 * 6 * 2 * 8;
   const std::size_t residual_at = merged_at + 8 + 64;
-  // Version 3, as builds before the training record wrote it: version 4's without its last 88
+  // Version 3, as builds before the training record wrote it: version 5's without its last 96
   // bytes.
   std::vector<char> v3 = read(file);
-  v3.resize(v3.size() - 88);
+  v3.resize(v3.size() - 96);
   reheader(v3, 3);
   REQUIRE(v3[merged_at] == 1);  // one merged module
   REQUIRE(v3[residual_at] == 2);

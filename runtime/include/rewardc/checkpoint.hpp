@@ -56,9 +56,11 @@ class CheckpointError : public std::runtime_error {
 
 // The file, every integer little-endian:
 //   0   8 bytes  magic "RWDCCKPT"
-//   8   u32      format version (4; version 3, the same without the training record, version
-//                2, also without residual marks, and version 1, also without the merged
-//                section, load, their training "not recorded")
+//   8   u32      format version (5; version 4, the same with the training record's first
+//                88 bytes only, loads with replay 0, since it was written before a front end
+//                could replay; version 3, without the training record, version 2, also without
+//                residual marks, and version 1, also without the merged section, load, their
+//                training "not recorded")
 //   12  u32      0 (reserved)
 //   16  u64      body size in bytes (everything from offset 32)
 //   24  u64      FNV-1a 64 of the body
@@ -72,19 +74,24 @@ class CheckpointError : public std::runtime_error {
 //                R x (u32 merged module, u32 0, u64 first's state, u64 second's state),
 //                R*actions f32 Q-values, as many u32 visit counts (M = R = 0 for an agent that
 //                does not merge);
-//                then the training record (TrainingRecord, 88 bytes): u32 learner, u32 step
-//                size kind, f64 alpha, f64 gamma, u32 arbiter, u32 exploration kind, u32
-//                schedule kind, u32 merge (0 off, 1 auto, 2 detected), f64 schedule start,
-//                f64 end, u64 steps, f64 decay, u32 relabel (0, 1), u32 approximate (0, 1, or
-//                2: not recorded), u64 reward fingerprint (0: not recorded). Enumerations are
-//                their enum's ordinals.
+//                then the training record (TrainingRecord, 96 bytes; version 4's, 88): u32
+//                learner, u32 step size kind, f64 alpha, f64 gamma, u32 arbiter, u32
+//                exploration kind, u32 schedule kind, u32 merge (0 off, 1 auto, 2 detected),
+//                f64 schedule start, f64 end, u64 steps, f64 decay, u32 relabel (0, 1), u32
+//                approximate (0, 1, or 2: not recorded), u64 reward fingerprint (0: not
+//                recorded), then (version 5) u32 replay passes (0 .. 100), u32 0. Enumerations
+//                are their enum's ordinals.
 namespace checkpoint_detail {
 
 inline constexpr std::array<char, 8> magic{'R', 'W', 'D', 'C', 'C', 'K', 'P', 'T'};
-inline constexpr std::uint32_t version = 4;
+inline constexpr std::uint32_t version = 5;
 inline constexpr std::uint32_t oldest_version = 1;
 inline constexpr std::size_t header_bytes = 32;
-inline constexpr std::size_t training_bytes = 88;
+// The training record's bytes in a file of `file_version`: none before 4, 88 in 4, whose
+// record ends at the reward fingerprint, 96 from 5 on (replay and a reserved u32).
+constexpr std::size_t training_bytes(std::uint32_t file_version) {
+  return file_version >= 5 ? 96 : file_version == 4 ? 88 : 0;
+}
 
 struct Fnv1a {
   std::uint64_t hash = 0xcbf29ce484222325ULL;
@@ -255,7 +262,7 @@ inline CheckedFile check_bytes(std::vector<unsigned char> data_in, const std::st
   if (hash.hash != get_u64(data.data() + 24)) {
     throw CheckpointError(path, "corrupted: the checksum does not match the contents");
   }
-  if (file.version >= 4 && file.body_size < 8 + training_bytes) {
+  if (file.version >= 4 && file.body_size < 8 + training_bytes(file.version)) {
     throw CheckpointError(path, "malformed: the body is too short for its training record");
   }
   return file;
@@ -281,10 +288,14 @@ inline void write_training(BodyWriter& body, const TrainingRecord& r) {
   body.u32(r.relabel ? 1 : 0);
   body.u32(r.approximate ? (*r.approximate ? 1 : 0) : 2);
   body.u64(r.reward_fingerprint.value_or(0));
+  body.u32(std::uint32_t(r.replay));
+  body.u32(0);
 }
 
-// The record at `p` (training_bytes of a checked body), every enumeration checked.
-inline TrainingRecord read_training(const unsigned char* p, const std::string& path) {
+// The record at `p` (training_bytes(file_version) of a checked body), every enumeration and
+// replay's range checked.
+inline TrainingRecord read_training(const unsigned char* p, std::uint32_t file_version,
+                                    const std::string& path) {
   std::size_t at = 0;
   auto u32 = [&] {
     const std::uint32_t v = get_u32(p + at);
@@ -325,6 +336,9 @@ inline TrainingRecord read_training(const unsigned char* p, const std::string& p
   if (const std::uint64_t reward = u64(); reward != 0) {
     r.reward_fingerprint = reward;
   }
+  if (file_version >= 5) {
+    r.replay = std::int32_t(choice("replay", 101));
+  }
   return r;
 }
 
@@ -359,7 +373,8 @@ inline CheckpointInfo read_checkpoint_info(const std::string& path) {
   }
   info.steps = get_u64(file.body() + 16 + count * 16);
   if (file.version >= 4) {
-    info.training = read_training(file.body() + file.body_size - training_bytes, path);
+    info.training = read_training(file.body() + file.body_size - training_bytes(file.version),
+                                  file.version, path);
   }
   return info;
 }
@@ -556,12 +571,12 @@ CheckpointInfo load_checked(Agent& agent, const CheckedFile& file, const std::st
   const std::uint32_t file_version = file.version;
   const unsigned char* body = file.body();
   // The training record is the body's tail; the fields before it end where it begins.
-  const std::uint64_t body_size = file.body_size - (file_version >= 4 ? training_bytes : 0);
+  const std::uint64_t body_size = file.body_size - training_bytes(file_version);
   CheckpointInfo info;
   info.version = file_version;
   info.fingerprint = fingerprint;
   if (file_version >= 4) {
-    info.training = read_training(body + body_size, path);
+    info.training = read_training(body + body_size, file_version, path);
   }
   // The checksum vouches for the bytes; what follows checks they fit this agent.
   std::size_t at = 0;
@@ -613,7 +628,7 @@ CheckpointInfo load_checked(Agent& agent, const CheckedFile& file, const std::st
   }
   need(entries * 8);
   at += entries * 8;
-  // The merged section (versions 2 to 4), read whole and checked against the agent before
+  // The merged section (versions 2 to 5), read whole and checked against the agent before
   // anything is copied in.
   std::vector<MergedModule> merged;
   std::int32_t actions = tables.empty() ? 1 : tables.front().actions();

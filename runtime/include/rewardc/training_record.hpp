@@ -1,5 +1,6 @@
-// How a checkpoint's agent was trained (checkpoint format version 4): the settings beside the
-// spec that give its values their meaning, so that whoever loads it can say how it differs.
+// How a checkpoint's agent was trained (checkpoint format version 4; 5 adds replay): the
+// settings beside the spec that give its values their meaning, so that whoever loads it can say
+// how it differs.
 #pragma once
 
 #include <array>
@@ -26,6 +27,8 @@ struct TrainingRecord {
   ExplorationConfig exploration;
   MergeRecord merge = MergeRecord::off;
   bool relabel = false;
+  // Replay's passes (AgentConfig::replay); 0 for version 4, written before replay could be on.
+  std::int32_t replay = 0;
   // What an AgentConfig does not hold: whether the decomposition was the approximate one, and
   // a fingerprint of the spec's reward alone. Nothing when the writer did not know (an agent
   // saved with the three-argument save_checkpoint).
@@ -43,6 +46,7 @@ inline TrainingRecord training_record(const AgentConfig& config) {
             : config.merge.grow   ? MergeRecord::grow
                                   : MergeRecord::detected;
   r.relabel = config.relabel;
+  r.replay = config.replay;
   return r;
 }
 
@@ -131,6 +135,8 @@ inline std::vector<TrainingDifference> training_differences(const TrainingRecord
          std::string(merge_record_names[std::size_t(current.merge)]));
   differ(recorded.relabel != current.relabel, "relabel", on_off(recorded.relabel),
          on_off(current.relabel));
+  differ(recorded.replay != current.replay, "replay", std::to_string(recorded.replay),
+         std::to_string(current.replay));
   if (recorded.approximate && current.approximate) {
     differ(*recorded.approximate != *current.approximate, "approximate",
            on_off(*recorded.approximate), on_off(*current.approximate));
