@@ -120,6 +120,13 @@ def test_a_state_of_something_else_is_refused():
         return fresh
 
     assert rebuild(state).steps == 0
+    # Replay is in the settings; a state pickled before replay has no such key, and its agent
+    # did not replay.
+    replaying = rewardc.Agent(FRUIT, replay=2).__getstate__()
+    assert replaying[4]["replay"] == 2 and rebuild(replaying).replay == 2
+    older = dict(replaying[4])
+    del older["replay"]
+    assert rebuild(tuple(replaying[:4]) + (older,) + tuple(replaying[5:])).replay == 0
     with pytest.raises(ValueError, match="not the state of this version's Agent"):
         rebuild((99,) + tuple(state[1:]))
     damaged = bytearray(state[5])
