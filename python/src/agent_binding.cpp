@@ -98,9 +98,8 @@ void bind_agent(py::module_& m) {
            "max_merged_states, arbitration_stats with relevance, loss_threshold, "
            "surprise_threshold and warmup, preactivate, relabel, replay (an int in 0 .. 100: "
            "passes over each episode's updates when it ends, as --replay). Raises "
-           "rewardc.SpecError for a "
-           "spec with errors (its warnings are rewardc.SpecWarning), ValueError or TypeError for "
-           "a setting, naming it.")
+           "rewardc.SpecError for a spec with errors (its warnings are rewardc.SpecWarning), "
+           "ValueError or TypeError for a setting, naming it.")
       .def("begin_episode", &PythonAgent::begin_episode, py::arg("obs"),
            "Starts an episode in obs (lane 0), abandoning the one in progress; returns the action "
            "the agent takes there (exploring). Raises TypeError/ValueError for an observation "

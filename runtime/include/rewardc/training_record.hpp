@@ -27,7 +27,8 @@ struct TrainingRecord {
   ExplorationConfig exploration;
   MergeRecord merge = MergeRecord::off;
   bool relabel = false;
-  // Replay's passes (AgentConfig::replay); 0 for version 4, written before replay could be on.
+  // Replay's passes (AgentConfig::replay). A version 4 file does not hold it and reads as 0: no
+  // front end could replay when version 4 was current.
   std::int32_t replay = 0;
   // What an AgentConfig does not hold: whether the decomposition was the approximate one, and
   // a fingerprint of the spec's reward alone. Nothing when the writer did not know (an agent
