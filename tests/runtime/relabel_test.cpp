@@ -465,6 +465,22 @@ struct FruitTask {
 };
 using FruitModules = StaticModules<FruitTask, Fruit>;
 
+// Trains on episodes 0 .. count - 1 of the one-fruit world (300 steps at most), each whole.
+template <class Agent>
+void train_episodes(Agent& agent, std::uint64_t count) {
+  FruitWorld env(FruitConfig{1, 300, FruitSensors::visited});
+  for (std::uint64_t episode = 0; episode < count; ++episode) {
+    agent.begin_episode(env.reset(episode));
+    while (true) {
+      const StepResult r = env.step(agent.act());
+      agent.observe(r.observation, r.terminated);
+      if (r.terminated || r.truncated) {
+        break;
+      }
+    }
+  }
+}
+
 // Episodes the greedy agent finishes (its one fruit eaten) within 40 steps, of 200.
 template <class Agent>
 int greedy_finished(Agent& agent) {
@@ -527,17 +543,7 @@ TEST_CASE("relabel: with replay, the fruit world is learned in fewer episodes") 
     c.relabel = true;
     c.replay = replay;
     ModularAgent agent(FruitModules{}, FruitTask::layout(), c);
-    FruitWorld env(FruitConfig{1, 300, FruitSensors::visited});
-    for (std::uint64_t episode = 0; episode < 3; ++episode) {
-      agent.begin_episode(env.reset(episode));
-      while (true) {
-        const StepResult r = env.step(agent.act());
-        agent.observe(r.observation, r.terminated);
-        if (r.terminated || r.truncated) {
-          break;
-        }
-      }
-    }
+    train_episodes(agent, 3);
     finished[replay] = greedy_finished(agent);
   }
   INFO("finished without replay " << finished[0] << ", with " << finished[1]);
@@ -559,17 +565,7 @@ TEST_CASE("relabel: on a one-fruit world the relabelled values are the exact one
   c.seed = 3;
   c.relabel = true;
   ModularAgent agent(FruitModules{}, FruitTask::layout(), c);
-  FruitWorld env(FruitConfig{1, 300, FruitSensors::visited});
-  for (std::uint64_t episode = 0; episode < 2000; ++episode) {
-    agent.begin_episode(env.reset(episode));
-    while (true) {
-      const StepResult r = env.step(agent.act());
-      agent.observe(r.observation, r.terminated);
-      if (r.terminated || r.truncated) {
-        break;
-      }
-    }
-  }
+  train_episodes(agent, 2000);
   const auto& cells = FruitWorld::fruit_cells;
   const QTable& table = agent.tables()[0];
   double worst = 0;

@@ -150,20 +150,39 @@ TEST_CASE("replay: a truncated episode is replayed when the next begins or when 
 }
 
 TEST_CASE("replay: loading a checkpoint mid-episode discards the updates pending") {
-  CorridorAgent agent(CorridorModules{}, CorridorTask::layout(), corridor_config(1.0, 1));
-  const CorridorAgent untrained(CorridorModules{}, CorridorTask::layout(), corridor_config(1.0, 1));
+  // The agent without merging loads mid-episode; the one with it refuses, changing nothing.
+  using Lean = ModularAgent<CorridorModules, learning_only>;
+  Lean agent(CorridorModules{}, CorridorTask::layout(), corridor_config(1.0, 1));
+  const Lean untrained(CorridorModules{}, CorridorTask::layout(), corridor_config(1.0, 1));
   const std::vector<unsigned char> bytes =
       checkpoint_bytes(untrained, 7, training_record(untrained.config()));
-  walk_right(agent, 5, false);  // five updates pending
+  std::array<std::int32_t, 1> obs{0};
+  agent.begin_episode(obs);
+  for (std::int32_t x = 1; x <= 5; ++x) {  // five updates pending
+    agent.override_action(right);
+    obs[0] = x;
+    agent.observe(obs, false);
+  }
   load_checkpoint_bytes(agent, bytes, 7);
-  const std::array<std::int32_t, 1> start{0};
-  agent.begin_episode(start);
+  obs[0] = 0;
+  agent.begin_episode(obs);
   // Replayed on the loaded tables, the step onto the goal would have made Q(4, right) 1 again.
   for (std::int32_t x = 0; x < 5; ++x) {
     INFO("x = " << x);
-    CHECK(q_right(agent, x) == 0.0f);
-    CHECK(visits_right(agent, x) == 0);
+    CHECK(agent.tables()[0].q(0, std::uint64_t(x), right) == 0.0f);
+    CHECK(agent.tables()[0].visits(0, std::uint64_t(x), right) == 0);
   }
+
+  CorridorAgent full(CorridorModules{}, CorridorTask::layout(), corridor_config(1.0, 1));
+  walk_right(full, 5, false);
+  const std::uint64_t steps = full.steps();
+  CHECK_THROWS_WITH(load_checkpoint_bytes(full, bytes, 7),
+                    Contains("an episode is in progress: this agent loads a checkpoint between "
+                             "episodes only"));
+  CHECK(full.steps() == steps);
+  CHECK(q_right(full, 4) == 1.0f);  // the tables as they were
+  full.abandon_episode();           // and the episode's replay still to come
+  CHECK(q_right(full, 3) == Approx(0.9).epsilon(1e-6));
 }
 
 TEST_CASE("replay: a log smaller than the episode is replayed in chunks as it fills") {

@@ -714,6 +714,15 @@ CheckpointInfo load_checked(Agent& agent, const CheckedFile& file, const std::st
                                     " merged modules, and this agent has none");
   }
   at = tables_at;
+  // An agent whose merged modules are restored between episodes only would refuse them below,
+  // after its tables were replaced: refused here, before anything changes.
+  if constexpr (requires { Agent::restores_between_episodes_only; }) {
+    if (Agent::restores_between_episodes_only && agent.in_episode()) {
+      throw CheckpointError(path,
+                            "an episode is in progress: this agent loads a checkpoint between "
+                            "episodes only (end it, or abandon_episode(), first)");
+    }
+  }
   // Everything is checked; from here nothing can fail.
   for (QTable& t : tables) {
     for (float& q : t.values()) {

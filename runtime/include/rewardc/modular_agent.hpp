@@ -148,6 +148,9 @@ class ModularAgent {
   // Transitions observed so far: the t of the exploration schedule.
   std::uint64_t steps() const { return core_.steps; }
   void set_steps(std::uint64_t steps) { core_.steps = steps; }
+  // Whether load_checkpoint must wait for the episode's end: merged modules are replaced only
+  // between episodes (restore_merged), so an agent that carries them loads between episodes.
+  static constexpr bool restores_between_episodes_only = Features.merging;
   // Forgets the updates the episode in progress would replay (load_checkpoint, which replaces
   // the tables they were made on). The episode goes on.
   void discard_replay() { core_.replay_count = 0; }
