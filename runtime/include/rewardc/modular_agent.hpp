@@ -109,10 +109,7 @@ class ModularAgent {
   bool in_episode() const { return core_.in_episode; }
   // Abandons the episode in progress, learning nothing more from it but its replay: the next
   // is begun with begin_episode, and observe() is refused until then.
-  void abandon_episode() {
-    core_.end_episode();
-    core_.replay_episode();
-  }
+  void abandon_episode() { core_.end_episode(); }
 
   std::int32_t observe(Observation next, bool terminated);
 
@@ -290,7 +287,7 @@ class ModularAgent {
   [[gnu::always_inline]] inline std::int32_t learn_step(Observation next, bool terminated,
                                                         R rooms) {
     const LearnerKind kind = core_.config.learner.kind;
-    if constexpr (!R::Relabel::kRelabels && !R::kRecords) {
+    if constexpr (!R::Relabel::kRelabels) {
       if (kind == LearnerKind::sarsa) {
         return core_.with_arbiter([&]<ArbiterKind Arbiter>() {
           return core_.template td_step<LearnerKind::sarsa, Arbiter>(next, terminated, rooms);
@@ -319,9 +316,6 @@ class ModularAgent {
   // Relabelled learning's step, out of line like the measured one: the promise checked before
   // anything learns, the step counted, then the one-pass step with relabelling.
   [[gnu::noinline]] std::int32_t observe_relabelled(Observation next, bool terminated);
-  // Replay's step (AgentConfig::replay): the step's updates kept, the episode replayed when it
-  // ends. Without the statistics (AgentConfig::validate), relabelled or not.
-  [[gnu::noinline]] std::int32_t observe_replaying(Observation next, bool terminated);
 
   Core core_;
   modular::EpisodeEnd<Modules> episode_end_;
@@ -352,7 +346,9 @@ template <ModuleSet Modules, AgentFeatures Features>
 std::int32_t ModularAgent<Modules, Features>::begin_episode(Observation obs) {
   core_.check_size(obs);
   // The episode before, truncated, ends here.
-  core_.replay_episode();
+  if (core_.replay_count != 0) [[unlikely]] {
+    core_.replay_episode();
+  }
   core_.begin_states(obs);
   if (core_.config.relabel) [[unlikely]] {
     relabel_.begin_episode(obs);
@@ -379,19 +375,17 @@ std::int32_t ModularAgent<Modules, Features>::observe(Observation next, bool ter
       episode_end_.check(core_, next, terminated);
     }
   }
+  // With replay, a log that might not hold this step's updates is replayed first.
+  if (core_.records && core_.replay_full()) [[unlikely]] {
+    core_.replay_episode();
+  }
   if constexpr (Relabel::kRelabels) {
     if (core_.config.relabel) [[unlikely]] {
       if (terminated && !episode_end_.declared()) [[unlikely]] {
         episode_end_.undeclared_end(core_);
       }
-      if (core_.config.replay > 0) [[unlikely]] {
-        return observe_replaying(next, terminated);
-      }
       return observe_relabelled(next, terminated);
     }
-  }
-  if (core_.config.replay > 0) [[unlikely]] {
-    return observe_replaying(next, terminated);
   }
   ++core_.steps;
   if constexpr (Features.merging) {
@@ -458,35 +452,6 @@ std::int32_t ModularAgent<Modules, Features>::observe_relabelled(Observation nex
     }
   }
   return step(next, terminated, modular::Rooms{base_voters_, no_judge_, relabel_, payments_});
-}
-
-template <ModuleSet Modules, AgentFeatures Features>
-std::int32_t ModularAgent<Modules, Features>::observe_replaying(Observation next, bool terminated) {
-  if (core_.replay_full()) {
-    core_.replay_episode();
-  }
-  std::int32_t chosen = -1;
-  bool relabelled = false;
-  if constexpr (Relabel::kRelabels) {
-    if (core_.config.relabel) {
-      relabel_.take(core_, next);
-      ++core_.steps;
-      chosen =
-          step(next, terminated,
-               modular::recording(modular::Rooms{base_voters_, no_judge_, relabel_, payments_}));
-      relabelled = true;
-    }
-  }
-  if (!relabelled) {
-    ++core_.steps;
-    chosen =
-        step(next, terminated,
-             modular::recording(modular::Rooms{base_voters_, no_judge_, no_relabel_, payments_}));
-  }
-  if (!core_.in_episode) {
-    core_.replay_episode();
-  }
-  return chosen;
 }
 
 template <ModuleSet Modules, AgentFeatures Features>

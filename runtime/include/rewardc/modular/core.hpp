@@ -104,12 +104,10 @@ struct GroupTable {
 //             (relabelling.hpp). Interface: kRelabels, learn.
 //   payments  what the objective pays besides the module rewards (objective_payments.hpp).
 //             Interface: spec_reward, group_share, constant_share.
-// and whether the step keeps its updates for the episode's replay (Records, AgentConfig::replay).
-template <class VotersT, class JudgeT, class RelabelT, class PaymentsT, bool Records = false>
+template <class VotersT, class JudgeT, class RelabelT, class PaymentsT>
 struct Rooms {
   using Voters = VotersT;
   using Relabel = RelabelT;
-  static constexpr bool kRecords = Records;
   VotersT& voters;
   JudgeT& judge;
   RelabelT& relabel;
@@ -117,12 +115,6 @@ struct Rooms {
 };
 template <class V, class J, class R, class P>
 Rooms(V&, J&, R&, const P&) -> Rooms<V, J, R, P>;
-// The same rooms, with the step's updates kept for the replay.
-template <class V, class J, class R, class P>
-Rooms<V, J, R, P, true> recording(Rooms<V, J, R, P> rooms) {
-  return {rooms.voters, rooms.judge, rooms.relabel, rooms.payments};
-}
-
 // One update a module made in the episode, as its replay makes it again: the table (group)
 // and the entry it changed, the reward it learned (with the objective's payments, as it was
 // computed), and the entry of the row it bootstrapped on, or -1 where its episode ended.
@@ -223,6 +215,7 @@ class Core {
       replay_step_bound = refs.size() * (config.relabel ? 64 : 1);
       const auto capacity = std::max(std::size_t(config.replay_capacity), replay_step_bound);
       replay_log.assign(capacity, ReplayEntry{});
+      records = true;
     }
   }
 
@@ -409,9 +402,13 @@ class Core {
     });
     in_episode = true;
   }
+  // The episode's end: with replay, its updates made again (replay_episode).
   std::int32_t end_episode() {
     in_episode = false;
     action = -1;
+    if (replay_count != 0) [[unlikely]] {
+      replay_episode();
+    }
     return -1;
   }
 
@@ -454,7 +451,8 @@ class Core {
   // to the first, so that a reward reached late in the episode reaches its first states in one
   // pass; then the log is empty. Each target is computed anew from the tables as they are, with
   // the update's own reward and end. Draws nothing, counts no step.
-  void replay_episode() {
+  // Out of line: once an episode, and only with replay.
+  [[gnu::noinline]] void replay_episode() {
     const LearnerConfig& learner = config.learner;
     for (std::int32_t pass = 0; pass < config.replay; ++pass) {
       for (std::size_t k = replay_count; k-- > 0;) {
@@ -539,7 +537,6 @@ class Core {
       }
     } else {
       static_assert(!R::Relabel::kRelabels, "relabelling learns in the one-pass step only");
-      static_assert(!R::kRecords, "replay records in the one-pass step only");
       return staged<Kind, Arbiter>(next, terminated, rooms);
     }
   }
@@ -574,11 +571,11 @@ class Core {
         const bool next_active = !m.done && !ends && is_active(g, i, next);
         const float* next_row = table.row(i, next_state);
         if (m.active) {
-          learn<Kind, R::kRecords>(learner, rooms.payments, share, g, i, table, m.state, next,
-                                   taken, terminated || ends, ends, next_row, 0);
-          rooms.relabel.template learn<Kind, R::kRecords>(
-              *this, rooms.payments, share, g, i, first + std::size_t(i), table, m.state,
-              next_state, taken, terminated || ends, ends);
+          learn<Kind>(learner, rooms.payments, share, g, i, table, m.state, next, taken,
+                      terminated || ends, ends, next_row, 0);
+          rooms.relabel.template learn<Kind>(*this, rooms.payments, share, g, i,
+                                             first + std::size_t(i), table, m.state, next_state,
+                                             taken, terminated || ends, ends);
           m.done = m.done || ends;
         }
         m.state = next_state;
@@ -726,6 +723,7 @@ class Core {
   std::vector<ReplayEntry> replay_log;
   std::size_t replay_count = 0;
   std::size_t replay_step_bound = 0;
+  bool records = false;  // replay is on: learn keeps each update
   // With HasPayOnceAchievements only: per group, whether its achievement pays once.
   std::vector<std::uint8_t> group_pays_once;
   Rng rng;
@@ -737,8 +735,10 @@ class Core {
   // the transition to next (from `previous`), what the objective adds (`share`, the group's
   // share of the constant terms, share_of(payments, g)), and the bootstrap on next_row unless
   // `terminal`.
-  // With Records, the update is also kept for the episode's replay.
-  template <LearnerKind Kind, bool Records = false, class Payments>
+  // With replay on (records), the update is also kept for the episode's replay: a branch the
+  // agent without replay always predicts, where a template parameter cost every agent type a
+  // second copy of its one-pass steps (13% of the runtime tests' compile time).
+  template <LearnerKind Kind, class Payments>
   [[gnu::always_inline]] inline void learn(const LearnerConfig& learner, const Payments& payments,
                                            const auto& share, auto g, std::int64_t i,
                                            const auto& table, std::uint64_t state, Observation next,
@@ -755,7 +755,7 @@ class Core {
         td_target<Kind>(learner, reward, terminal, next_row, table.actions, bootstrap_action);
     const std::size_t at = table.offset(i, state) + std::size_t(taken);
     td_update(learner, table.q[at], table.visits[at], target);
-    if constexpr (Records) {
+    if (records) [[unlikely]] {
       replay_log[replay_count++] =
           ReplayEntry{at, terminal ? std::int64_t(-1) : std::int64_t(next_row - table.q), reward,
                       std::int32_t(g)};

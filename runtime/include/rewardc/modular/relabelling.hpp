@@ -152,7 +152,7 @@ class Relabelling {
   // transition rewards, on the core's observation before it with v at p too: the static slot
   // has one value in both, as take checks), each restored to what was observed after each
   // module.
-  template <LearnerKind Kind, bool Records, class Payments>
+  template <LearnerKind Kind, class Payments>
   [[gnu::always_inline]] inline void learn(Core<Modules>& core, const Payments& payments,
                                            const auto& share, auto g, std::int64_t i, std::size_t k,
                                            const auto& table, std::uint64_t state,
@@ -190,8 +190,8 @@ class Relabelling {
           relabelled_terminal = ends || core.modules.terminates(next);
         }
       }
-      core.template learn<Kind, Records>(learner, payments, share, g, i, table, s, next, taken,
-                                         relabelled_terminal, ends, table.row(i, s_next), 0);
+      core.template learn<Kind>(learner, payments, share, g, i, table, s, next, taken,
+                                relabelled_terminal, ends, table.row(i, s_next), 0);
     }
     next_[p] = observed;
     if constexpr (Core<Modules>::kTransitionRewards) {
@@ -252,7 +252,7 @@ struct NoRelabelling {
   static void swap_episode(Episode&) noexcept {}
   void begin_episode(Observation) {}
   void take(const auto&, Observation) {}
-  template <LearnerKind, bool, class Payments>
+  template <LearnerKind, class Payments>
   void learn(auto&, const Payments&, const auto&, auto, std::int64_t, std::size_t, const auto&,
              std::uint64_t, std::uint64_t, std::int32_t, bool, bool) {}
 };
