@@ -46,6 +46,7 @@ class Evaluator {
   }
 
   const Model& model() const { return *model_; }
+  const EvaluatorProgram& program() const { return program_; }
 
   // Binder values in scope, for evaluating a subexpression of a `sum` body.
   void set_binder(std::int32_t binder, std::int32_t value) {

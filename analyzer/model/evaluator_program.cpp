@@ -41,18 +41,91 @@ std::int32_t EvaluatorProgram::compile(ExprId expr) {
   if (entries_.size() <= k) {
     entries_.resize(k + 1, -1);
   }
+  shapes_.clear();
+  shape(expr);
   const std::int32_t start = here();
   emit(expr, 0);
   push(Code::end);
   entries_[k] = start;
+  shapes_.clear();
+  forget_since(0);
   // One more than the deepest: the bottom value is never read, it is where the top points
   // while the stack is empty.
   stack_.resize(static_cast<std::size_t>(deepest_) + 1);
   return start;
 }
 
+// Counts the edges into every node reachable from expr, over the DAG once (a let's value is
+// one node however often it is used), with the tree's code size and whether a binder is read
+// or bound below.
+EvaluatorProgram::Shape& EvaluatorProgram::shape(ExprId expr) {
+  const auto [at, fresh] = shapes_.try_emplace(expr);
+  Shape& mine = at->second;  // references into an unordered_map survive its rehashing
+  if (!fresh) {
+    return mine;
+  }
+  const Node& node = model_->node(expr);
+  mine.size = 1;
+  mine.loop_free = node.op != Op::binder && !binds_binder(node.op);
+  constexpr std::int64_t saturated = std::int64_t{1} << 40;
+  for (ExprId operand : node.operands) {
+    Shape& child = shape(operand);
+    ++child.parents;
+    // A loop's code holds its body twice (the first term, then the loop).
+    const std::int64_t copies = binds_binder(node.op) ? 2 : 1;
+    mine.size = std::min(saturated, mine.size + copies * child.size);
+    mine.loop_free = mine.loop_free && child.loop_free;
+  }
+  return mine;
+}
+
+// Whether expr gets a memo: it would be computed more than once per run (used by several
+// nodes, or inside a loop that does not change it), it is worth more than the memo's two
+// instructions, and skipping it skips no binder write (Evaluator::binder reads where the loops
+// left theirs).
+bool EvaluatorProgram::memoized(ExprId expr) {
+  const Shape& s = shapes_.at(expr);
+  return s.loop_free && s.size >= 4 && (s.parents >= 2 || loops_ > 0);
+}
+
 // Emits code that leaves expr's value on the stack, which holds `depth` values before it.
 void EvaluatorProgram::emit(ExprId expr, std::int32_t depth) {
+  if (!memoized(expr)) {
+    emit_node(expr, depth);
+    return;
+  }
+  const auto [at, fresh] =
+      memo_of_.try_emplace({expr, previous_}, static_cast<std::int32_t>(memo_values_.size()));
+  if (fresh) {
+    memo_values_.push_back(0.0);
+    memo_runs_.push_back(0);
+    computed_.push_back(0);
+  }
+  const std::int32_t memo = at->second;
+  deepest_ = std::max(deepest_, depth + 1);
+  const auto k = static_cast<std::size_t>(memo);
+  if (computed_[k] != 0) {
+    // Every path here has computed it: so a let used twice is compiled once.
+    push(Code::memo_read, memo);
+    return;
+  }
+  const std::int32_t load = here();
+  push(Code::memo_load, memo);
+  emit_node(expr, depth);
+  push(Code::memo_store, memo);
+  jump_from(load, here());
+  computed_[k] = 1;
+  marked_.push_back(memo);
+}
+
+void EvaluatorProgram::forget_since(std::size_t mark) {
+  while (marked_.size() > mark) {
+    computed_[static_cast<std::size_t>(marked_.back())] = 0;
+    marked_.pop_back();
+  }
+}
+
+void EvaluatorProgram::emit_node(ExprId expr, std::int32_t depth) {
   deepest_ = std::max(deepest_, depth + 1);
   const Node& node = model_->node(expr);
   const std::vector<ExprId>& operands = node.operands;
@@ -157,7 +230,9 @@ void EvaluatorProgram::emit(ExprId expr, std::int32_t depth) {
       emit(operands[0], depth);
       const std::int32_t test = here();
       push(node.op == Op::logical_and ? Code::and_test : Code::or_test);
+      const std::size_t mark = marks();  // the second operand may be skipped
       emit(operands[1], depth);
+      forget_since(mark);
       if (!exactly_truth(model_->node(operands[1]).op)) {
         push(Code::truth);
       }
@@ -168,11 +243,14 @@ void EvaluatorProgram::emit(ExprId expr, std::int32_t depth) {
       emit(operands[0], depth);
       const std::int32_t test = here();
       push(Code::jump_if_zero);
+      const std::size_t mark = marks();  // one branch runs, not both
       emit(operands[1], depth);
+      forget_since(mark);
       const std::int32_t skip = here();
       push(Code::jump);
       jump_from(test, here());
       emit(operands[2], depth);
+      forget_since(mark);
       jump_from(skip, here());
       return;
     }
@@ -187,11 +265,16 @@ void EvaluatorProgram::emit(ExprId expr, std::int32_t depth) {
       // The first term starts the sum, as in the tree (a one-term sum is its term, -0.0
       // included); each later one is added to it in binder order. The test at the bottom.
       push(Code::binder_first, node.index, low);
+      ++loops_;
       emit(operands[0], depth);
       const std::int32_t enter = here();
       push(Code::jump);
       const std::int32_t body = here();
+      // The loop runs only for a second value: what its copy alone computes may not be.
+      const std::size_t mark = marks();
       emit(operands[0], depth + 1);
+      forget_since(mark);
+      --loops_;
       push(Code::add);
       jump_from(enter, here());
       push(Code::binder_loop, node.index, high);
@@ -210,7 +293,9 @@ void EvaluatorProgram::emit(ExprId expr, std::int32_t depth) {
       const std::int32_t high = binder.high;
       push(Code::binder_first, node.index, low);
       const std::int32_t body = here();
+      ++loops_;
       emit(operands[0], depth);
+      --loops_;
       const std::int32_t decide = here();
       push(Code::decide, 0, 0, deciding);
       push(Code::binder_loop, node.index, high);
@@ -237,6 +322,10 @@ double EvaluatorProgram::run(std::int32_t entry, std::span<const std::int32_t> o
                              std::span<std::int32_t> binders) {
   const Instruction* const code = code_.data();
   const Instruction* pc = code + entry;
+  // A memo holds a value of this run only: the observation, previous and action are new.
+  const std::uint64_t run = ++run_;
+  double* const memo_values = memo_values_.data();
+  std::uint64_t* const memo_runs = memo_runs_.data();
   double* top = stack_.data();  // the top value
   const std::int32_t* const sources[2] = {observation.data(), previous.data()};
   std::int32_t* const binder = binders.data();
@@ -383,6 +472,19 @@ double EvaluatorProgram::run(std::int32_t entry, std::span<const std::int32_t> o
         // The resolver proved the index an in-range integer for every binder value.
         *top = model_->const_arrays[static_cast<std::size_t>(in.a)]
                    .values[static_cast<std::size_t>(*top)];
+        break;
+      case Code::memo_load:
+        if (memo_runs[in.a] == run) {
+          *++top = memo_values[in.a];
+          pc = code + in.target;
+        }
+        break;
+      case Code::memo_store:
+        memo_values[in.a] = *top;
+        memo_runs[in.a] = run;
+        break;
+      case Code::memo_read:
+        *++top = memo_values[in.a];
         break;
       case Code::end:
         return *top;

@@ -2,11 +2,16 @@
 // Evaluator::evaluate runs, so that a reward evaluated on every step costs no recursion, no
 // walk over the nodes' operand vectors and no allocation. The code performs the same
 // floating-point operations in the same order as the tree, and skips what the tree skips
-// (and, or, select, any, all), so the two agree bit for bit.
+// (and, or, select, any, all), so the two agree bit for bit. A subexpression that a `let` shares,
+// or that a loop's body holds without reading its binder, is computed once per run and then
+// read back (memo_load below): the same double, where the tree recomputes it.
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <span>
+#include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "analyzer/model/model.hpp"
@@ -34,6 +39,9 @@ class EvaluatorProgram {
   double run(std::int32_t entry, std::span<const std::int32_t> observation,
              std::span<const std::int32_t> previous, std::int32_t action,
              std::span<std::int32_t> binders);
+
+  // The instructions of every program compiled so far (tests: a shared let is compiled once).
+  std::size_t instructions() const { return code_.size(); }
 
  private:
   // What one instruction does; `a`, `b`, `target` and `value` as each case says. The reads of
@@ -73,6 +81,9 @@ class EvaluatorProgram {
     binder_loop,   // binder a's value != b (the last): step it and jump to target
     decide,        // pop x; (x != 0) == (value != 0): push value and jump to target
     element,       // top = const array a's values[top]
+    memo_load,     // memo a computed in this run: push its value and jump to target
+    memo_store,    // memo a = top, computed in this run
+    memo_read,     // push memo a, which the code before has computed in this run
     end,           // the program's value is the top
   };
 
@@ -85,8 +96,22 @@ class EvaluatorProgram {
     double value = 0;
   };
 
+  // What compile learns of each node reachable from the expression it compiles.
+  struct Shape {
+    std::int32_t parents = 0;  // edges into it from the nodes reachable
+    std::int64_t size = 0;     // instructions the tree's code would take (saturating)
+    bool loop_free = true;     // reads no binder and binds none: a memo skips no binder write
+  };
+
   std::int32_t compile(ExprId expr);
+  Shape& shape(ExprId expr);
+  bool memoized(ExprId expr);
   void emit(ExprId expr, std::int32_t depth);
+  void emit_node(ExprId expr, std::int32_t depth);
+  // The memos that every path to the code being emitted has computed, as a log of marks:
+  // what a conditional part computes is unmarked after it (forget_since).
+  std::size_t marks() const { return marked_.size(); }
+  void forget_since(std::size_t mark);
   std::int32_t here() const { return static_cast<std::int32_t>(code_.size()); }
   void push(Code code, std::int32_t a = 0, std::int32_t b = 0, double value = 0) {
     code_.push_back({code, previous_, a, b, 0, value});
@@ -104,7 +129,17 @@ class EvaluatorProgram {
   ExprId first_ = 0;
   std::vector<double> stack_;  // as deep as the deepest program needs
   std::int32_t deepest_ = 0;
-  bool previous_ = false;  // emitting the operand of a prev
+  bool previous_ = false;   // emitting the operand of a prev
+  std::int32_t loops_ = 0;  // the loops (sum, any, all) around what is being emitted
+  // Per compile: the shapes of the nodes reachable from the expression compiled.
+  std::unordered_map<ExprId, Shape> shapes_;
+  // A memo per (node, read on the previous observation): its value and the run it is of.
+  std::map<std::pair<ExprId, bool>, std::int32_t> memo_of_;
+  std::vector<double> memo_values_;
+  std::vector<std::uint64_t> memo_runs_;
+  std::vector<std::uint8_t> computed_;  // per memo, while a program is emitted
+  std::vector<std::int32_t> marked_;
+  std::uint64_t run_ = 0;  // this run's number: a memo of an earlier run is stale
 };
 
 }  // namespace rewardc::analyzer

@@ -292,3 +292,61 @@ TEST_CASE("compiled evaluation: any and all stop at the first deciding value", "
                     evaluator.reward_bounded(observation, 0).value));
   }
 }
+
+TEST_CASE("compiled evaluation: a shared let is computed once per run, loops read it back",
+          "[evaluator]") {
+  // a14 is x * 2^14 through a DAG of 15 nodes; the tree's code would take 2^17 instructions.
+  std::string text = "task t;\nsensor x : 0 .. 3;\nsensor y : 0 .. 3;\naction go;\nlet a0 = x;\n";
+  for (int k = 1; k <= 14; ++k) {
+    text += "let a" + std::to_string(k) + " = a" + std::to_string(k - 1) + " + a" +
+            std::to_string(k - 1) + ";\n";
+  }
+  // The loop's body reads a14 on each of its 200 values, and prev(a14) reads the observation
+  // before: the same let under prev is a value of its own.
+  text += "reward = sum(i : 0 .. 199) (a14 + i * y) + 3 * prev(a14) - a14;\n";
+  auto analysis = rewardc::testing::require_analysis(text);
+  Evaluator evaluator(analysis.model);
+  for (std::int32_t x = 0; x <= 3; ++x) {
+    for (std::int32_t y = 0; y <= 3; ++y) {
+      for (std::int32_t before = 0; before <= 3; ++before) {
+        const std::vector<std::int32_t> observation{x, y};
+        const std::vector<std::int32_t> previous{before, 0};
+        const double a14 = x * 16384.0;
+        const double expected = 200 * a14 + y * (199.0 * 200 / 2) + 3 * before * 16384.0 - a14;
+        INFO("x " << x << " y " << y << " previous x " << before);
+        CHECK(evaluator.reward(observation, 0, previous) == expected);
+        CHECK(same_bits(evaluator.reward(observation, 0, previous),
+                        evaluator.reward_bounded(observation, 0, previous).value));
+      }
+    }
+  }
+  CHECK(evaluator.program().instructions() < 400);
+}
+
+TEST_CASE("compiled evaluation: a let first used where a branch may skip it", "[evaluator]") {
+  // d's first uses are in a branch, in the skippable operand of `and`, and in a loop that may
+  // stop early: each later use computes it where no earlier one has.
+  auto analysis = rewardc::testing::require_analysis(
+      "task t;\nsensor x : 0 .. 3;\nsensor y : 0 .. 3;\naction go;\n"
+      "let d = x * y + x - y / 2;\n"
+      "reward = (if y > 1 then d else 0) + (if x > 1 and d > 2 then d else -d) + (if any(i : 0 .. "
+      "3) (i == x and d + i > 3) then d else 1) + (if y == 0 or d > 1 then 5 else d);\n");
+  const Model& model = analysis.model;
+  Evaluator evaluator(model);
+  for (std::int32_t x = 0; x <= 3; ++x) {
+    for (std::int32_t y = 0; y <= 3; ++y) {
+      const std::vector<std::int32_t> observation{x, y};
+      const double d = x * y + x - y / 2.0;
+      bool any = false;
+      for (int i = 0; i <= 3; ++i) {
+        any = any || (i == x && d + i > 3);
+      }
+      const double expected =
+          (y > 1 ? d : 0) + (x > 1 && d > 2 ? d : -d) + (any ? d : 1) + (y == 0 || d > 1 ? 5 : d);
+      INFO("x " << x << " y " << y);
+      CHECK(same_bits(evaluator.reward(observation, 0), expected));
+      CHECK(same_bits(evaluator.reward(observation, 0),
+                      evaluator.reward_bounded(observation, 0).value));
+    }
+  }
+}
