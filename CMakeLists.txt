@@ -64,6 +64,10 @@ include(cmake/rewardc_install.cmake)
 # corpus replay: ON everywhere but in the optimized pass of scripts/test.sh, which leaves them
 # to the sanitizer pass (docs/testing.md says why).
 option(REWARDC_UNIT_TESTS "Build the parts' unit tests and the fuzz corpus replay" ON)
+# The tests over random specs (the generator's coverage, compiled evaluation against the tree)
+# and the fuzz replay's mutations take half their inputs: ON in the sanitizer pass of
+# scripts/test.sh alone (tests/support/sample.hpp).
+option(REWARDC_TEST_SAMPLE "The tests over random inputs take half of them" OFF)
 # The generated agents' own tests (codegen_tests, docs/codegen.md's example program): ON
 # everywhere but in the sanitizer pass of scripts/test.sh, which leaves them to the optimized
 # pass and checks generated code under the sanitizers through the differential tests.

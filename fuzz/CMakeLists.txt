@@ -41,6 +41,8 @@ if(REWARDC_BUILD_TESTS AND REWARDC_UNIT_TESTS)
   foreach(name IN LISTS _fuzz_targets)
     add_executable(fuzz_replay_${name} replay_main.cpp)
     rewardc_fuzz_sources(fuzz_replay_${name} ${name})
+    target_compile_definitions(fuzz_replay_${name} PRIVATE
+      REWARDC_TEST_SAMPLE=$<BOOL:${REWARDC_TEST_SAMPLE}>)
     # Every corpus file through every target: a crash found by one target is replayed by all.
     add_test(NAME "fuzz: replay ${name}"
       COMMAND fuzz_replay_${name} ${CMAKE_CURRENT_SOURCE_DIR}/corpus)

@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "tests/support/sample.hpp"
+
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size);
 extern "C" __attribute__((weak)) std::size_t LLVMFuzzerCustomMutator(std::uint8_t* data,
                                                                      std::size_t size,
@@ -46,8 +48,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Mutations run per corpus file, each applied to the previous one's result.
-constexpr int mutations_per_file = 8;
+// Mutations run per corpus file, each applied to the previous one's result: the first 4 of the
+// 8 in the sanitizer pass (tests/support/sample.hpp).
+constexpr int mutations_per_file = rewardc::testing::sample_count(8);
 // Large enough for every corpus file and its growth by a few mutations.
 constexpr std::size_t max_mutated_size = 1 << 16;
 

@@ -38,12 +38,13 @@ case "$variant" in
     # learning loop they instantiate in runtime_core_tests), and the documents' sessions (they
     # quote training summaries digit for digit, which the optimized pass checks).
     # The differential tests' random specs are a sample here (40 of the optimized pass's 120):
-    # each is a generated header compiled into one unit, which the sanitizers make slow. The
+    # each is a generated header compiled into one unit, which the sanitizers make slow; so are
+    # the analyzer's tests over random specs and the fuzz replay's mutations (half). The
     # test programs themselves are compiled at -O0, the code they test at -O1.
     extra=(-DREWARDC_BUILD_BENCH=OFF -DREWARDC_BUILD_EXPERIMENTS=OFF
       -DREWARDC_BUILD_PACKAGE_TESTS=OFF -DREWARDC_BUILD_PYTHON=OFF -DREWARDC_COMPILE_CHECKS=OFF
       -DREWARDC_GENERATED_AGENT_TESTS=OFF -DREWARDC_DOCS_TESTS=OFF
-      -DREWARDC_DIFFERENTIAL_COUNT=40 -DREWARDC_DIFFERENTIAL_SAMPLE=ON
+      -DREWARDC_DIFFERENTIAL_COUNT=40 -DREWARDC_DIFFERENTIAL_SAMPLE=ON -DREWARDC_TEST_SAMPLE=ON
       -DREWARDC_TEST_COMPILE_OPTIONS=-O0 -DREWARDC_TEST_TIMEOUT=600)
     ;;
   *)

@@ -15,7 +15,8 @@ target_include_directories(rewardc_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rewardc_test_support PUBLIC rewardc::options PRIVATE rewardc::runtime_headers)
 target_compile_definitions(rewardc_test_support PUBLIC
   REWARDC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  REWARDC_BINARY="$<TARGET_FILE:rewardc>")
+  REWARDC_BINARY="$<TARGET_FILE:rewardc>"
+  REWARDC_TEST_SAMPLE=$<BOOL:${REWARDC_TEST_SAMPLE}>)
 
 # Checks that only compile (the generated headers at -O3; under g++ and clang++ in cli_tests'
 # compile tests) ask the same of the compiler whatever this build's flags, so the sanitizer pass
@@ -30,13 +31,19 @@ set(REWARDC_TEST_TIMEOUT 120 CACHE STRING "Seconds before ctest calls a test hun
 # the rewardc command the tests run) keeps the build's -O1.
 set(REWARDC_TEST_COMPILE_OPTIONS "" CACHE STRING "Compile options of the test programs only")
 
+# NEEDS_COMMAND: the tests run the rewardc command, which is then built first. Only those
+# wait for it: with Ninja a target's dependencies hold back the compiling of its sources too,
+# and the largest test unit started late behind the command and ran alone at the build's end.
 function(rewardc_add_test name)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(PARSE_ARGV 1 arg "NEEDS_COMMAND" "" "")
+  add_executable(${name} ${arg_UNPARSED_ARGUMENTS})
   target_compile_options(${name} PRIVATE ${REWARDC_TEST_COMPILE_OPTIONS})
   target_link_libraries(${name} PRIVATE
     rewardc_catch_main rewardc_test_support rewardc::analyzer rewardc::grammar rewardc::runtime
     rewardc::options)
-  add_dependencies(${name} rewardc)
+  if(arg_NEEDS_COMMAND)
+    add_dependencies(${name} rewardc)
+  endif()
   catch_discover_tests(${name} TEST_PREFIX "${name}: " PROPERTIES TIMEOUT ${REWARDC_TEST_TIMEOUT})
 endfunction()
 
@@ -52,14 +59,14 @@ if(REWARDC_UNIT_TESTS)
     analyzer/report_terms_test.cpp analyzer/report_signs_test.cpp analyzer/merge_candidates_test.cpp
     analyzer/approximation_test.cpp analyzer/report_approximation_test.cpp
     analyzer/preactivation_plan_test.cpp)
-  rewardc_add_test(bad_input_tests bad_input/bad_input_test.cpp)
+  rewardc_add_test(bad_input_tests bad_input/bad_input_test.cpp NEEDS_COMMAND)
   rewardc_add_test(runtime_tests runtime/observation_layout_test.cpp)
   rewardc_add_test(environment_tests runtime/gridworld_test.cpp runtime/fruit_test.cpp
     runtime/sid_test.cpp runtime/taxi_test.cpp)
 endif()
 rewardc_add_test(cli_tests cli/cli_test.cpp cli/analyze_test.cpp cli/run_test.cpp
   cli/compile_test.cpp cli/usage_test.cpp cli/integer_option_test.cpp cli/explain_test.cpp
-  cli/approximate_report_test.cpp cli/settings_test.cpp cli/output_safety_test.cpp)
+  cli/approximate_report_test.cpp cli/settings_test.cpp cli/output_safety_test.cpp NEEDS_COMMAND)
 target_link_libraries(cli_tests PRIVATE rewardc::command_line rewardc::driver)
 target_compile_definitions(cli_tests PRIVATE
   REWARDC_COMPILE_CHECKS=$<BOOL:${REWARDC_COMPILE_CHECKS}>)

@@ -19,6 +19,7 @@
 #include "tests/support/analysis.hpp"
 #include "tests/support/files.hpp"
 #include "tests/support/run_command.hpp"
+#include "tests/support/sample.hpp"
 #include "tests/support/spec_generator.hpp"
 
 using rewardc::analyzer::Binder;
@@ -260,7 +261,8 @@ TEST_CASE("compiled evaluation equals the tree's bit for bit on every example sp
 
 TEST_CASE("compiled evaluation equals the tree's bit for bit on generated specs",
           "[evaluator][generator]") {
-  for (std::uint64_t seed = 0; seed < 150; ++seed) {
+  const auto specs = static_cast<std::uint64_t>(rewardc::testing::sample_count(150));
+  for (std::uint64_t seed = 0; seed < specs; ++seed) {
     const std::string text = rewardc::testing::generate_spec(seed, "t" + std::to_string(seed));
     INFO("seed " << seed << "\n" << text);
     auto analysis = rewardc::testing::run_analysis(text);

@@ -1,5 +1,6 @@
 // The random spec generator: its specs are valid and decompose, it is deterministic, and across
-// 300 seeds it uses every construct of the language (counted in the IR and in the text).
+// 300 seeds (150 in the sanitizer pass, tests/support/sample.hpp) it uses every construct of
+// the language (counted in the IR and in the text), each in at least 3 specs.
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -11,6 +12,7 @@
 
 #include "tests/support/analysis.hpp"
 #include "tests/support/front_end.hpp"
+#include "tests/support/sample.hpp"
 #include "tests/support/spec_generator.hpp"
 
 using namespace rewardc::analyzer;
@@ -20,7 +22,7 @@ using rewardc::testing::run_front_end;
 
 namespace {
 
-constexpr int seed_count = 300;
+constexpr int seed_count = rewardc::testing::sample_count(300);
 
 // Counts, per construct, the specs that use it.
 class Coverage {
@@ -323,7 +325,8 @@ TEST_CASE("spec generator: the same seed gives the same spec, others differ", "[
   CHECK(generate_spec(7, "other").find("task other;") != std::string::npos);
 }
 
-TEST_CASE("spec generator: 300 specs resolve, decompose, and cover the language", "[generator]") {
+TEST_CASE("spec generator: random specs resolve, decompose, and cover the language",
+          "[generator]") {
   Coverage coverage;
   int small = 0, large = 0;
   std::uint64_t largest_module = 0;
