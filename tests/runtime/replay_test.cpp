@@ -258,7 +258,15 @@ TEST_CASE("replay: what it refuses, with messages that say why") {
   CHECK_THROWS_WITH(c.validate(), Contains("not 101"));
   c.replay = 1;
   c.replay_capacity = 0;
-  CHECK_THROWS_WITH(c.validate(), Contains("replay_capacity must be in 1 .. 2^32 updates, not 0"));
+  CHECK_THROWS_WITH(c.validate(), Contains("replay_capacity must be in 1 .. 2^24 updates (32 "
+                                           "bytes each, per episode context), not 0"));
+  // 2^32 updates were 128 GiB, refused only as std::bad_alloc when the agent was built.
+  c.replay_capacity = std::int64_t(1) << 32;
+  CHECK_THROWS_WITH(c.validate(), Contains("not 4294967296"));
+  c.replay_capacity = AgentConfig::max_replay_capacity + 1;
+  CHECK_THROWS_WITH(c.validate(), Contains("not 16777217"));
+  c.replay_capacity = AgentConfig::max_replay_capacity;
+  CHECK_NOTHROW(c.validate());
   c.replay = 0;  // the capacity means nothing without replay
   CHECK_NOTHROW(c.validate());
   CHECK(setting_name(Setting::replay) == "replay");

@@ -110,6 +110,7 @@ struct AgentConfig {
   // The updates one episode's replay holds (allocated once, per episode context); a longer
   // episode is replayed in chunks of this many, each as it fills.
   std::int64_t replay_capacity = 1 << 16;
+  static constexpr std::int64_t max_replay_capacity = std::int64_t(1) << 24;
 
   // The first rule that ties the settings together and is broken, if one is: the one place
   // these rules are written (the front ends' checks call it).
@@ -145,9 +146,14 @@ struct AgentConfig {
       throw std::invalid_argument("replay must be in 0 .. 100 passes, not " +
                                   std::to_string(replay));
     }
-    if (replay != 0 && (replay_capacity < 1 || replay_capacity > (std::int64_t(1) << 32))) {
-      throw std::invalid_argument("replay_capacity must be in 1 .. 2^32 updates, not " +
-                                  std::to_string(replay_capacity));
+    // Each update kept is 32 bytes, allocated per episode context when the agent is built: the
+    // bound keeps that a size that can be allocated (512 MiB), and a larger one an error that
+    // says so rather than std::bad_alloc.
+    if (replay != 0 && (replay_capacity < 1 || replay_capacity > max_replay_capacity)) {
+      throw std::invalid_argument(
+          "replay_capacity must be in 1 .. 2^24 updates (32 bytes each, per episode context), "
+          "not " +
+          std::to_string(replay_capacity));
     }
     exploration.validate();
     arbitration.validate();

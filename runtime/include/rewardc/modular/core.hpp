@@ -126,6 +126,8 @@ struct ReplayEntry {
   double reward = 0;
   std::int32_t group = 0;
 };
+// AgentConfig::max_replay_capacity's message counts 32 bytes an update.
+static_assert(sizeof(ReplayEntry) == 32);
 
 // The hot path. A step dispatches once on the learner and the arbiter (ModularAgent), to code
 // in which both are constants; with a FixedShape module set the groups are unrolled, so a
