@@ -3,7 +3,7 @@
 #   rewardc_add_agent(<target> SPEC <file.rwd>
 #                     [NAMESPACE <ns>] [DEFINES <NAME=VALUE>...]
 #                     [ARBITER nearest_neighbor|greatest_mass|min_worst_loss]
-#                     [LEARNER q|sarsa|global_greedy|mean] [RELABEL]
+#                     [LEARNER q|sarsa|global_greedy|mean] [RELABEL] [REPLAY <passes>]
 #                     [APPROXIMATE [FIT_WEIGHTS <W:NAME=VALUE,...>...]]
 #                     [OUTPUT_NAME <name>])
 #
@@ -22,7 +22,7 @@ include_guard(GLOBAL)
 
 function(rewardc_add_agent target)
   set(_options APPROXIMATE RELABEL)
-  set(_one SPEC NAMESPACE ARBITER LEARNER OUTPUT_NAME)
+  set(_one SPEC NAMESPACE ARBITER LEARNER REPLAY OUTPUT_NAME)
   set(_multi DEFINES FIT_WEIGHTS)
   cmake_parse_arguments(PARSE_ARGV 1 _arg "${_options}" "${_one}" "${_multi}")
 
@@ -32,14 +32,14 @@ function(rewardc_add_agent target)
     message(FATAL_ERROR "${_where}: unexpected arguments: ${_extra}\n"
       "Usage: rewardc_add_agent(<target> SPEC <file.rwd> [NAMESPACE <ns>] "
       "[DEFINES <NAME=VALUE>...] [ARBITER <arbiter>] [LEARNER <learner>] [RELABEL] "
-      "[APPROXIMATE [FIT_WEIGHTS <weight>...]] [OUTPUT_NAME <name>])")
+      "[REPLAY <passes>] [APPROXIMATE [FIT_WEIGHTS <weight>...]] [OUTPUT_NAME <name>])")
   endif()
   if(_arg_KEYWORDS_MISSING_VALUES)
     list(JOIN _arg_KEYWORDS_MISSING_VALUES ", " _missing)
     message(FATAL_ERROR "${_where}: no value given for ${_missing}")
   endif()
   if(target STREQUAL "" OR target MATCHES
-     "^(SPEC|NAMESPACE|DEFINES|ARBITER|LEARNER|OUTPUT_NAME|APPROXIMATE|FIT_WEIGHTS|RELABEL)$")
+     "^(SPEC|NAMESPACE|DEFINES|ARBITER|LEARNER|OUTPUT_NAME|APPROXIMATE|FIT_WEIGHTS|RELABEL|REPLAY)$")
     message(FATAL_ERROR "rewardc_add_agent: the first argument must be the name of the target "
       "to create, got '${target}'")
   endif()
@@ -96,6 +96,16 @@ function(rewardc_add_agent target)
   # with a learner that cannot relabel, or a spec whose modules have nothing to relabel.
   if(_arg_RELABEL)
     list(APPEND _args --relabel)
+  endif()
+  # Replay in the default configuration (docs/run.md, "Replay"): 0 to 100 passes, checked here
+  # so that a typo fails at configure time; rewardc compile refuses it with a learner that
+  # cannot replay.
+  if(DEFINED _arg_REPLAY)
+    if(NOT _arg_REPLAY MATCHES "^[0-9]+$" OR _arg_REPLAY GREATER 100)
+      message(FATAL_ERROR "${_where}: REPLAY must be a number of passes in 0 .. 100; got "
+        "'${_arg_REPLAY}'")
+    endif()
+    list(APPEND _args --replay "${_arg_REPLAY}")
   endif()
   # The approximate decomposition (docs/approximate.md): the header says so in its first lines.
   if(_arg_APPROXIMATE)

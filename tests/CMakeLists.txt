@@ -88,7 +88,7 @@ if(REWARDC_GENERATED_AGENT_TESTS OR REWARDC_COMPILE_CHECKS)
   rewardc_add_agent(codegen_fruit SPEC ${PROJECT_SOURCE_DIR}/examples/fruit.rwd
     NAMESPACE gen_fruit LEARNER sarsa)
   rewardc_add_agent(codegen_fruit_relabel SPEC ${PROJECT_SOURCE_DIR}/examples/fruit_relabel.rwd
-    NAMESPACE gen_fruit_relabel LEARNER mean RELABEL)
+    NAMESPACE gen_fruit_relabel LEARNER mean RELABEL REPLAY 2)
   rewardc_add_agent(codegen_names SPEC codegen/specs/names.rwd)
   rewardc_add_agent(codegen_constructs SPEC codegen/specs/constructs.rwd)
   rewardc_add_agent(codegen_ranges SPEC codegen/specs/ranges.rwd)

@@ -878,7 +878,7 @@ TEST_CASE("a generated approximate agent pre-activates and merges exactly as the
 
 TEST_CASE("a generated agent relabels exactly as the dynamic agent does", "[codegen]") {
   // The header names each member's static slot as the analysis does, and defaults to the
-  // RELABEL and LEARNER it was compiled with.
+  // RELABEL, REPLAY and LEARNER it was compiled with.
   STATIC_REQUIRE(gen_fruit_relabel::Module0::relabels);
   STATIC_REQUIRE(gen_fruit_relabel::Module0::relabel_slot(0) == 2);
   STATIC_REQUIRE(gen_fruit_relabel::Module0::relabel_slot(7) == 9);
@@ -886,6 +886,9 @@ TEST_CASE("a generated agent relabels exactly as the dynamic agent does", "[code
   CHECK(gen_fruit_relabel::default_config().relabel);
   CHECK_FALSE(gen_fruit::default_config().relabel);
   CHECK(gen_fruit_relabel::default_config().learner.kind == rewardc::LearnerKind::mean);
+  // REPLAY 2: rewardc compile --replay 2.
+  CHECK(gen_fruit_relabel::default_config().replay == 2);
+  CHECK(gen_fruit::default_config().replay == 0);
   auto fruit = require_analysis(read_source_file("examples/fruit_relabel.rwd"));
   DynamicModules modules(fruit.model, *fruit.decomposition);
   for (std::int64_t i = 0; i < 10; ++i) {

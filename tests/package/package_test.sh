@@ -209,6 +209,9 @@ EOF
     expect_error 'rewardc_add_agent(a SPEC nowhere.rwd)' "SPEC 'nowhere.rwd' is not a file"
     expect_error 'rewardc_add_agent(a SPEC t.rwd ARBITER fastest)' 'ARBITER must be one of nearest_neighbor, greatest_mass, min_worst_loss'
     expect_error 'rewardc_add_agent(a SPEC t.rwd LEARNER td)' 'LEARNER must be one of q, sarsa, global_greedy, mean'
+    expect_error 'rewardc_add_agent(a SPEC t.rwd REPLAY -1)' "REPLAY must be a number of passes in 0 .. 100; got '-1'"
+    expect_error 'rewardc_add_agent(a SPEC t.rwd REPLAY 101)' "REPLAY must be a number of passes in 0 .. 100; got '101'"
+    expect_error 'rewardc_add_agent(a SPEC t.rwd REPLAY)' 'no value given for REPLAY'
     expect_error 'rewardc_add_agent(a SPEC t.rwd DEFINES N)' "DEFINES entries are NAME=VALUE, got 'N'"
     expect_error 'rewardc_add_agent(a SPEC t.rwd NAMESPACE 1x)' 'NAMESPACE must be a C++ namespace name'
     expect_error 'rewardc_add_agent(a SPEC t.rwd OUTPUT_NAME sub/a)' 'OUTPUT_NAME must be a plain file name'
