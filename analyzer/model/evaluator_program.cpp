@@ -125,6 +125,40 @@ void EvaluatorProgram::forget_since(std::size_t mark) {
   }
 }
 
+// became(b) of a slot, or of a one-dimensional sensor's element indexed by a binder, the form
+// of most latched rewards (`sum(i : ...) became(visited[i])`): one instruction for the four of
+// `b and not prev(b)`, with the same value.
+bool EvaluatorProgram::emit_became(const Node& node) {
+  const ExprId value = node.operands[0];
+  const Node& was_not = model_->node(node.operands[1]);
+  if (previous_ || was_not.op != Op::logical_not) {
+    return false;
+  }
+  const Node& before = model_->node(was_not.operands[0]);
+  if (before.op != Op::previous || before.operands[0] != value) {
+    return false;
+  }
+  const Node& read = model_->node(value);
+  if (read.op == Op::slot) {
+    push(Code::became_slot, read.index);
+    return true;
+  }
+  if (read.op != Op::indexed_slot) {
+    return false;
+  }
+  const Sensor& sensor = model_->sensors[static_cast<std::size_t>(read.index)];
+  if (read.operands.empty()) {
+    push(Code::became_slot, sensor.first_slot);
+    return true;
+  }
+  if (read.operands.size() == 1 && model_->node(read.operands[0]).op == Op::binder) {
+    push(Code::became_binder_slot1, sensor.first_slot, sensor.dimensions[0].low);
+    code_.back().target = model_->node(read.operands[0]).index;
+    return true;
+  }
+  return false;
+}
+
 void EvaluatorProgram::emit_node(ExprId expr, std::int32_t depth) {
   deepest_ = std::max(deepest_, depth + 1);
   const Node& node = model_->node(expr);
@@ -227,6 +261,9 @@ void EvaluatorProgram::emit_node(ExprId expr, std::int32_t depth) {
     }
     case Op::logical_and:
     case Op::logical_or: {
+      if (node.op == Op::logical_and && emit_became(node)) {
+        return;
+      }
       emit(operands[0], depth);
       const std::int32_t test = here();
       push(node.op == Op::logical_and ? Code::and_test : Code::or_test);
@@ -263,22 +300,22 @@ void EvaluatorProgram::emit_node(ExprId expr, std::int32_t depth) {
       const std::int32_t low = binder.low;
       const std::int32_t high = binder.high;
       // The first term starts the sum, as in the tree (a one-term sum is its term, -0.0
-      // included); each later one is added to it in binder order. The test at the bottom.
+      // included); each later one is added to it in binder order, the bounds being constants:
+      // the body's copy runs for low + 1 .. high and ends with add_loop.
       push(Code::binder_first, node.index, low);
       ++loops_;
       emit(operands[0], depth);
-      const std::int32_t enter = here();
-      push(Code::jump);
-      const std::int32_t body = here();
-      // The loop runs only for a second value: what its copy alone computes may not be.
-      const std::size_t mark = marks();
-      emit(operands[0], depth + 1);
-      forget_since(mark);
+      if (low < high) {
+        push(Code::binder_first, node.index, low + 1);
+        const std::int32_t body = here();
+        // The loop runs only for a second value: what its copy alone computes may not be.
+        const std::size_t mark = marks();
+        emit(operands[0], depth + 1);
+        forget_since(mark);
+        push(Code::add_loop, node.index, high);
+        jump_from(here() - 1, body);
+      }
       --loops_;
-      push(Code::add);
-      jump_from(enter, here());
-      push(Code::binder_loop, node.index, high);
-      jump_from(here() - 1, body);
       return;
     }
     case Op::all:
@@ -333,6 +370,10 @@ double EvaluatorProgram::run(std::int32_t entry, std::span<const std::int32_t> o
     return double(sources[in.previous][s]);
   };
   auto truth = [](bool value) { return value ? 1.0 : 0.0; };
+  // `b and not prev(b)` as and_test and logical_not compute it: 0.0 where b is 0.
+  auto became = [](std::int32_t now, std::int32_t before) {
+    return now != 0 && before == 0 ? 1.0 : 0.0;
+  };
   for (;;) {
     const Instruction& in = *pc++;
     switch (in.code) {
@@ -460,6 +501,22 @@ double EvaluatorProgram::run(std::int32_t entry, std::span<const std::int32_t> o
           pc = code + in.target;
         }
         break;
+      case Code::add_loop:
+        --top;
+        *top = top[0] + top[1];
+        if (binder[in.a] != in.b) {
+          ++binder[in.a];
+          pc = code + in.target;
+        }
+        break;
+      case Code::became_slot:
+        *++top = became(sources[0][in.a], sources[1][in.a]);
+        break;
+      case Code::became_binder_slot1: {
+        const std::int64_t s = in.a + (std::int64_t{binder[in.target]} - in.b);
+        *++top = became(sources[0][s], sources[1][s]);
+        break;
+      }
       case Code::decide:
         if ((*top != 0) == (in.value != 0)) {
           *top = in.value;

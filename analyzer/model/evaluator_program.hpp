@@ -72,19 +72,22 @@ class EvaluatorProgram {
     min,  // pop v; top = v < top ? v : top
     max,  // pop v; top = v > top ? v : top
     abs,
-    truth,         // top = top != 0 ? 1 : 0
-    and_test,      // top == 0: top = 0 and jump to target; else pop
-    or_test,       // top != 0: top = 1 and jump to target; else pop
-    jump_if_zero,  // pop c; c == 0: jump to target
-    jump,          // to target
-    binder_first,  // binder a's value = b
-    binder_loop,   // binder a's value != b (the last): step it and jump to target
-    decide,        // pop x; (x != 0) == (value != 0): push value and jump to target
-    element,       // top = const array a's values[top]
-    memo_load,     // memo a computed in this run: push its value and jump to target
-    memo_store,    // memo a = top, computed in this run
-    memo_read,     // push memo a, which the code before has computed in this run
-    end,           // the program's value is the top
+    truth,                // top = top != 0 ? 1 : 0
+    and_test,             // top == 0: top = 0 and jump to target; else pop
+    or_test,              // top != 0: top = 1 and jump to target; else pop
+    jump_if_zero,         // pop c; c == 0: jump to target
+    jump,                 // to target
+    binder_first,         // binder a's value = b
+    binder_loop,          // binder a's value != b (the last): step it and jump to target
+    add_loop,             // add; then as binder_loop: a sum's body ends with both
+    became_slot,          // push became(slot a): slot a != 0 and the previous one == 0, as 1 or 0
+    became_binder_slot1,  // the same of slot a + (binder target's value - b)
+    decide,               // pop x; (x != 0) == (value != 0): push value and jump to target
+    element,              // top = const array a's values[top]
+    memo_load,            // memo a computed in this run: push its value and jump to target
+    memo_store,           // memo a = top, computed in this run
+    memo_read,            // push memo a, which the code before has computed in this run
+    end,                  // the program's value is the top
   };
 
   struct Instruction {
@@ -108,6 +111,7 @@ class EvaluatorProgram {
   bool memoized(ExprId expr);
   void emit(ExprId expr, std::int32_t depth);
   void emit_node(ExprId expr, std::int32_t depth);
+  bool emit_became(const Node& node);
   // The memos that every path to the code being emitted has computed, as a log of marks:
   // what a conditional part computes is unmarked after it (forget_since).
   std::size_t marks() const { return marked_.size(); }

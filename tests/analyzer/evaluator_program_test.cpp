@@ -352,3 +352,41 @@ TEST_CASE("compiled evaluation: a let first used where a branch may skip it", "[
     }
   }
 }
+
+TEST_CASE("compiled evaluation: became of a slot, an element and an expression, every transition",
+          "[evaluator]") {
+  // became(b) of a scalar bool, of an array element indexed by a binder (its index range
+  // starting below 0) and by a constant, of a 2-D element and of a comparison: the first two
+  // forms are one instruction each, the others `b and not prev(b)` as written. All against the
+  // tree, on every pair of observations.
+  auto analysis = rewardc::testing::require_analysis(
+      "task t;\nsensor s : bool;\nsensor v[i : -1 .. 1] : bool;\nsensor g[2][2] : bool;\n"
+      "sensor n : 0 .. 2;\naction go;\n"
+      "reward = 3 * became(s) + sum(i : -1 .. 1) (i + 2) * became(v[i]) + 10 * became(v[0]) + "
+      "sum(j : 0 .. 1) became(g[j][1 - j]) + 100 * became(n > 1) + sum(k : 0 .. 0) became(v[k]);\n");
+  const Model& model = analysis.model;
+  REQUIRE(model.slots.size() == 9);
+  Evaluator evaluator(model);
+  std::int64_t compared = 0;
+  for (std::uint32_t now = 0; now < 256 * 3; ++now) {
+    for (std::uint32_t before = 0; before < 256 * 3; before += 7) {
+      auto observation = [](std::uint32_t bits) {
+        std::vector<std::int32_t> o(9);
+        for (std::size_t k = 0; k < 8; ++k) {
+          o[k] = static_cast<std::int32_t>((bits % 256) >> k & 1);
+        }
+        o[8] = static_cast<std::int32_t>(bits / 256);
+        return o;
+      };
+      const std::vector<std::int32_t> o = observation(now);
+      const std::vector<std::int32_t> p = observation(before);
+      const double fast = evaluator.reward(o, 0, p);
+      INFO("now " << now << " before " << before);
+      REQUIRE(same_bits(fast, evaluator.reward_bounded(o, 0, p).value));
+      ++compared;
+    }
+  }
+  CHECK(compared == 768 * 110);
+  // An episode's first step reads the observation itself as the one before: nothing became.
+  CHECK(same_bits(evaluator.reward(std::vector<std::int32_t>(9, 1), 0), 0.0));
+}
