@@ -41,7 +41,13 @@ case "$variant" in
     # each is a generated header compiled into one unit, which the sanitizers make slow; so are
     # the analyzer's tests over random specs and the fuzz replay's mutations (half). The
     # test programs themselves are compiled at -O0, the code they test at -O1.
-    extra=(-DREWARDC_BUILD_BENCH=OFF -DREWARDC_BUILD_EXPERIMENTS=OFF
+    # Executables linked without PIE: a sanitized PIE binary spent a third of its start in
+    # the dynamic loader's relocations (perf: _dl_relocate_object and the page faults of the
+    # pages it writes), 130 ms of `rewardc --help` against 87 ms, and the pass starts the test
+    # programs and the rewardc command thousands of times. Nothing here is a shared library
+    # (the Python module, which is, is not built in this pass).
+    extra=(-DCMAKE_EXE_LINKER_FLAGS=-no-pie
+      -DREWARDC_BUILD_BENCH=OFF -DREWARDC_BUILD_EXPERIMENTS=OFF
       -DREWARDC_BUILD_PACKAGE_TESTS=OFF -DREWARDC_BUILD_PYTHON=OFF -DREWARDC_COMPILE_CHECKS=OFF
       -DREWARDC_GENERATED_AGENT_TESTS=OFF -DREWARDC_DOCS_TESTS=OFF
       -DREWARDC_DIFFERENTIAL_COUNT=40 -DREWARDC_DIFFERENTIAL_SAMPLE=ON -DREWARDC_TEST_SAMPLE=ON

@@ -297,15 +297,18 @@ TEST_CASE("compiled evaluation: any and all stop at the first deciding value", "
 
 TEST_CASE("compiled evaluation: a shared let is computed once per run, loops read it back",
           "[evaluator]") {
-  // a14 is x * 2^14 through a DAG of 15 nodes; the tree's code would take 2^17 instructions.
+  // a10 is x * 2^10 through a DAG of 11 nodes; the tree's code would take 2^11 instructions
+  // for each of its four places (the loop's body is compiled twice), which the memo makes one
+  // computation and three reads. (Deeper, the tree's own evaluation, which the analysis and
+  // reward_bounded run, costs more than this test should.)
   std::string text = "task t;\nsensor x : 0 .. 3;\nsensor y : 0 .. 3;\naction go;\nlet a0 = x;\n";
-  for (int k = 1; k <= 14; ++k) {
+  for (int k = 1; k <= 10; ++k) {
     text += "let a" + std::to_string(k) + " = a" + std::to_string(k - 1) + " + a" +
             std::to_string(k - 1) + ";\n";
   }
-  // The loop's body reads a14 on each of its 200 values, and prev(a14) reads the observation
+  // The loop's body reads a10 on each of its 20 values, and prev(a10) reads the observation
   // before: the same let under prev is a value of its own.
-  text += "reward = sum(i : 0 .. 199) (a14 + i * y) + 3 * prev(a14) - a14;\n";
+  text += "reward = sum(i : 0 .. 19) (a10 + i * y) + 3 * prev(a10) - a10;\n";
   auto analysis = rewardc::testing::require_analysis(text);
   Evaluator evaluator(analysis.model);
   for (std::int32_t x = 0; x <= 3; ++x) {
@@ -313,8 +316,8 @@ TEST_CASE("compiled evaluation: a shared let is computed once per run, loops rea
       for (std::int32_t before = 0; before <= 3; ++before) {
         const std::vector<std::int32_t> observation{x, y};
         const std::vector<std::int32_t> previous{before, 0};
-        const double a14 = x * 16384.0;
-        const double expected = 200 * a14 + y * (199.0 * 200 / 2) + 3 * before * 16384.0 - a14;
+        const double a10 = x * 1024.0;
+        const double expected = 20 * a10 + y * (19.0 * 20 / 2) + 3 * before * 1024.0 - a10;
         INFO("x " << x << " y " << y << " previous x " << before);
         CHECK(evaluator.reward(observation, 0, previous) == expected);
         CHECK(same_bits(evaluator.reward(observation, 0, previous),
@@ -322,7 +325,7 @@ TEST_CASE("compiled evaluation: a shared let is computed once per run, loops rea
       }
     }
   }
-  CHECK(evaluator.program().instructions() < 400);
+  CHECK(evaluator.program().instructions() < 300);
 }
 
 TEST_CASE("compiled evaluation: a let first used where a branch may skip it", "[evaluator]") {
@@ -363,7 +366,8 @@ TEST_CASE("compiled evaluation: became of a slot, an element and an expression, 
       "task t;\nsensor s : bool;\nsensor v[i : -1 .. 1] : bool;\nsensor g[2][2] : bool;\n"
       "sensor n : 0 .. 2;\naction go;\n"
       "reward = 3 * became(s) + sum(i : -1 .. 1) (i + 2) * became(v[i]) + 10 * became(v[0]) + "
-      "sum(j : 0 .. 1) became(g[j][1 - j]) + 100 * became(n > 1) + sum(k : 0 .. 0) became(v[k]);\n");
+      "sum(j : 0 .. 1) became(g[j][1 - j]) + 100 * became(n > 1) + sum(k : 0 .. 0) "
+      "became(v[k]);\n");
   const Model& model = analysis.model;
   REQUIRE(model.slots.size() == 9);
   Evaluator evaluator(model);
