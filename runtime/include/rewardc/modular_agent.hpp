@@ -150,7 +150,7 @@ class ModularAgent {
   static constexpr bool restores_between_episodes_only = Features.merging;
   // Forgets the updates the episode in progress would replay (load_checkpoint, which replaces
   // the tables they were made on). The episode goes on.
-  void discard_replay() { core_.replay_count = 0; }
+  void discard_replay() { core_.replay_log.clear(); }
 
   // What the arbitration statistics counted (all 0 when they are off). They are a measure of
   // this agent object's training, not part of its state: checkpoints do not carry them.
@@ -346,7 +346,7 @@ template <ModuleSet Modules, AgentFeatures Features>
 std::int32_t ModularAgent<Modules, Features>::begin_episode(Observation obs) {
   core_.check_size(obs);
   // The episode before, truncated, ends here.
-  if (core_.replay_count != 0) [[unlikely]] {
+  if (!core_.replay_log.empty()) [[unlikely]] {
     core_.replay_episode();
   }
   core_.begin_states(obs);
@@ -376,7 +376,7 @@ std::int32_t ModularAgent<Modules, Features>::observe(Observation next, bool ter
     }
   }
   // With replay, a log that might not hold this step's updates is replayed first.
-  if (core_.records && core_.replay_full()) [[unlikely]] {
+  if (core_.records && core_.replay_log.full()) [[unlikely]] {
     core_.replay_episode();
   }
   if constexpr (Relabel::kRelabels) {

@@ -19,6 +19,7 @@
 #include "rewardc/arbiter.hpp"
 #include "rewardc/exploration.hpp"
 #include "rewardc/learner.hpp"
+#include "rewardc/modular/replay_log.hpp"
 #include "rewardc/module_set.hpp"
 #include "rewardc/observation_layout.hpp"
 #include "rewardc/q_table.hpp"
@@ -115,19 +116,6 @@ struct Rooms {
 };
 template <class V, class J, class R, class P>
 Rooms(V&, J&, R&, const P&) -> Rooms<V, J, R, P>;
-// One update a module made in the episode, as its replay makes it again: the table (group)
-// and the entry it changed, the reward it learned (with the objective's payments, as it was
-// computed), and the entry of the row it bootstrapped on, or -1 where its episode ended.
-// Entries, not pointers: a checkpoint loaded between the update and the replay may replace
-// the tables' storage.
-struct ReplayEntry {
-  std::uint64_t at = 0;
-  std::int64_t next_row = -1;
-  double reward = 0;
-  std::int32_t group = 0;
-};
-// AgentConfig::max_replay_capacity's message counts 32 bytes an update.
-static_assert(sizeof(ReplayEntry) == 32);
 
 // The hot path. A step dispatches once on the learner and the arbiter (ModularAgent), to code
 // in which both are constants; with a FixedShape module set the groups are unrolled, so a
@@ -214,9 +202,8 @@ class Core {
     if (config.replay > 0) {
       // A step makes at most one update per module and per relabelled value (at most 64): the
       // log is emptied, replayed, before a step that might not fit.
-      replay_step_bound = refs.size() * (config.relabel ? 64 : 1);
-      const auto capacity = std::max(std::size_t(config.replay_capacity), replay_step_bound);
-      replay_log.assign(capacity, ReplayEntry{});
+      replay_log =
+          ReplayLog(std::size_t(config.replay_capacity), refs.size() * (config.relabel ? 64 : 1));
       records = true;
     }
   }
@@ -408,7 +395,7 @@ class Core {
   std::int32_t end_episode() {
     in_episode = false;
     action = -1;
-    if (replay_count != 0) [[unlikely]] {
+    if (!replay_log.empty()) [[unlikely]] {
       replay_episode();
     }
     return -1;
@@ -420,15 +407,14 @@ class Core {
   struct Episode {
     std::vector<ModuleState> states;
     std::vector<std::int32_t> previous;
-    std::vector<ReplayEntry> replay_log;
-    std::size_t replay_count = 0;
+    ReplayLog replay_log;
     std::int32_t action = -1;
     bool in_episode = false;
   };
   // A context not in an episode, sized like this core's so that swapping it in allocates
   // nothing. The achievement slots are copied: achieved() reads them from the states.
   Episode fresh_episode() const {
-    Episode e{states, previous, std::vector<ReplayEntry>(replay_log.size()), 0, -1, false};
+    Episode e{states, previous, replay_log.fresh(), -1, false};
     for (ModuleState& m : e.states) {
       m = ModuleState{0, 0, m.achievement_slot, false, false, false};
     }
@@ -440,36 +426,27 @@ class Core {
     states.swap(e.states);
     previous.swap(e.previous);
     replay_log.swap(e.replay_log);
-    std::swap(replay_count, e.replay_count);
     std::swap(action, e.action);
     std::swap(in_episode, e.in_episode);
   }
 
   // ---- Replay (AgentConfig::replay) ---------------------------------------------------
 
-  // Whether the next step's updates might not fit in the log.
-  bool replay_full() const { return replay_count + replay_step_bound > replay_log.size(); }
-  // The episode's updates so far learned again, config.replay times, each pass from the last
-  // to the first, so that a reward reached late in the episode reaches its first states in one
-  // pass; then the log is empty. Each target is computed anew from the tables as they are, with
-  // the update's own reward and end. Draws nothing, counts no step.
-  // Out of line: once an episode, and only with replay.
+  // The episode's updates so far learned again, config.replay times (ReplayLog::replay). Each
+  // target is computed anew from the tables as they are, with the update's own reward and end.
+  // Draws nothing, counts no step. Out of line: once an episode, and only with replay.
   [[gnu::noinline]] void replay_episode() {
     const LearnerConfig& learner = config.learner;
-    for (std::int32_t pass = 0; pass < config.replay; ++pass) {
-      for (std::size_t k = replay_count; k-- > 0;) {
-        const ReplayEntry& e = replay_log[k];
-        QTable& table = tables[std::size_t(e.group)];
-        const float* values = table.values().data();
-        double target = e.reward;
-        if (e.next_row >= 0) {
-          target +=
-              learner.gamma * bootstrap_value(learner.kind, values + e.next_row, action_count, 0);
-        }
-        td_update(learner, table.values()[e.at], table.visit_counts()[e.at], target);
+    replay_log.replay(config.replay, [&](const ReplayEntry& e) {
+      QTable& table = tables[std::size_t(e.group)];
+      const float* values = table.values().data();
+      double target = e.reward;
+      if (e.next_row >= 0) {
+        target +=
+            learner.gamma * bootstrap_value(learner.kind, values + e.next_row, action_count, 0);
       }
-    }
-    replay_count = 0;
+      td_update(learner, table.values()[e.at], table.visit_counts()[e.at], target);
+    });
   }
 
   // Starts the arbiter's scores and adds the rows of who votes in s (or s'); whether any did.
@@ -720,11 +697,8 @@ class Core {
   // slot while it learns, and restores it); empty where no module reads it.
   std::vector<std::int32_t> previous;
   bool keeps_previous = false;  // transition rewards that read it (reads_previous())
-  // With replay only: the episode's updates so far (the first replay_count of the log, which
-  // is allocated once), and the most one step can add.
-  std::vector<ReplayEntry> replay_log;
-  std::size_t replay_count = 0;
-  std::size_t replay_step_bound = 0;
+  // With replay only: the episode's updates so far.
+  ReplayLog replay_log;
   bool records = false;  // replay is on: learn keeps each update
   // With HasPayOnceAchievements only: per group, whether its achievement pays once.
   std::vector<std::uint8_t> group_pays_once;
@@ -758,9 +732,9 @@ class Core {
     const std::size_t at = table.offset(i, state) + std::size_t(taken);
     td_update(learner, table.q[at], table.visits[at], target);
     if (records) [[unlikely]] {
-      replay_log[replay_count++] =
-          ReplayEntry{at, terminal ? std::int64_t(-1) : std::int64_t(next_row - table.q), reward,
-                      std::int32_t(g)};
+      replay_log.keep(ReplayEntry{at,
+                                  terminal ? std::int64_t(-1) : std::int64_t(next_row - table.q),
+                                  reward, std::int32_t(g)});
     }
   }
 
