@@ -43,9 +43,9 @@ case "$variant" in
     # test programs themselves are compiled at -O0, the code they test at -O1.
     # Executables linked without PIE: a sanitized PIE binary spent a third of its start in
     # the dynamic loader's relocations (perf: _dl_relocate_object and the page faults of the
-    # pages it writes), 130 ms of `rewardc --help` against 87 ms, and the pass starts the test
-    # programs and the rewardc command thousands of times. Nothing here is a shared library
-    # (the Python module, which is, is not built in this pass).
+    # pages it writes), 130 ms of `rewardc --help` against 87 ms, and the pass starts about
+    # 1,100 programs (its 525 tests, and some 570 runs of rewardc by them). Nothing here is a
+    # shared library (the Python module, which is, is not built in this pass).
     extra=(-DCMAKE_EXE_LINKER_FLAGS=-no-pie
       -DREWARDC_BUILD_BENCH=OFF -DREWARDC_BUILD_EXPERIMENTS=OFF
       -DREWARDC_BUILD_PACKAGE_TESTS=OFF -DREWARDC_BUILD_PYTHON=OFF -DREWARDC_COMPILE_CHECKS=OFF

@@ -371,17 +371,17 @@ TEST_CASE("compiled evaluation: became of a slot, an element and an expression, 
   const Model& model = analysis.model;
   REQUIRE(model.slots.size() == 9);
   Evaluator evaluator(model);
+  auto observation = [](std::uint32_t bits) {
+    std::vector<std::int32_t> o(9);
+    for (std::size_t k = 0; k < 8; ++k) {
+      o[k] = static_cast<std::int32_t>((bits % 256) >> k & 1);
+    }
+    o[8] = static_cast<std::int32_t>(bits / 256);
+    return o;
+  };
   std::int64_t compared = 0;
   for (std::uint32_t now = 0; now < 256 * 3; ++now) {
     for (std::uint32_t before = 0; before < 256 * 3; before += 7) {
-      auto observation = [](std::uint32_t bits) {
-        std::vector<std::int32_t> o(9);
-        for (std::size_t k = 0; k < 8; ++k) {
-          o[k] = static_cast<std::int32_t>((bits % 256) >> k & 1);
-        }
-        o[8] = static_cast<std::int32_t>(bits / 256);
-        return o;
-      };
       const std::vector<std::int32_t> o = observation(now);
       const std::vector<std::int32_t> p = observation(before);
       const double fast = evaluator.reward(o, 0, p);
