@@ -2,6 +2,7 @@
 // training's bookkeeping that need the agent and the environment.
 #include "driver/run_training.hpp"
 
+#include "analyzer/model/value_memo.hpp"
 #include "driver/run_progress.hpp"
 
 #include <optional>
@@ -61,6 +62,8 @@ TrainingTail train(Agent& agent, AnyEnvironment& env, analyzer::Evaluator& spec_
   std::int64_t length = 0;
   // The observation before each transition, kept only when the reward reads it (prev).
   analyzer::PreviousObservation before(spec_reward.model());
+  // Most steps read the same reward slots as the step before (latched flags, a fixed world).
+  analyzer::ValueMemo memo(analyzer::read_set(spec_reward.model(), spec_reward.model().reward));
   for (std::int64_t step = 0; step < steps; ++step) {
     if (interrupted && step % interrupt_interval == interrupt_interval - 1 && interrupted()) {
       return {length, step, true};
@@ -75,7 +78,9 @@ TrainingTail train(Agent& agent, AnyEnvironment& env, analyzer::Evaluator& spec_
     }
     const std::int32_t action = agent.act();
     const StepResult r = env.step(action);
-    returns.spec += spec_reward.reward(r.observation, action, before.get());
+    returns.spec += memo.get(r.observation, before.get(), action, [&] {
+      return spec_reward.reward(r.observation, action, before.get());
+    });
     before.keep(r.observation);
     returns.environment += r.reward;
     ++length;

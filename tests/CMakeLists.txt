@@ -58,7 +58,7 @@ if(REWARDC_UNIT_TESTS)
     analyzer/dynamic_agent_test.cpp analyzer/objective_test.cpp analyzer/soundness_test.cpp
     analyzer/report_terms_test.cpp analyzer/report_signs_test.cpp analyzer/merge_candidates_test.cpp
     analyzer/approximation_test.cpp analyzer/report_approximation_test.cpp
-    analyzer/preactivation_plan_test.cpp)
+    analyzer/preactivation_plan_test.cpp analyzer/value_memo_test.cpp)
   rewardc_add_test(bad_input_tests bad_input/bad_input_test.cpp NEEDS_COMMAND)
   rewardc_add_test(runtime_tests runtime/observation_layout_test.cpp)
   rewardc_add_test(environment_tests runtime/gridworld_test.cpp runtime/fruit_test.cpp

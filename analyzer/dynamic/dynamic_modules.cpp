@@ -33,13 +33,23 @@ DynamicModules::DynamicModules(const Model& model, const Decomposition& decompos
   }
   for (const Module& m : modules) {
     reads_previous_ = reads_previous_ || !m.previous_slots.empty();
-    offsets_.push_back(digits_.size());
-    for (const SensorUse& use : m.sensors) {
-      const Domain& d = model.slots[static_cast<std::size_t>(use.slot)].domain;
-      digits_.push_back({use.slot, d.low, static_cast<std::uint64_t>(d.size())});
+    // The first sensor most significant: strides from the last digit back. Modulo 2^64, as
+    // the index is computed; the index itself is below the module's states.
+    StateDigits state{static_cast<std::uint32_t>(index_digits_.size()), 0, 0};
+    index_digits_.resize(index_digits_.size() + m.sensors.size());
+    std::uint64_t stride = 1;
+    std::uint64_t base = 0;
+    for (std::size_t u = m.sensors.size(); u-- > 0;) {
+      const SlotId slot = m.sensors[u].slot;
+      const Domain& d = model.slots[static_cast<std::size_t>(slot)].domain;
+      index_digits_[state.first + u] = {slot, stride};
+      base -= static_cast<std::uint64_t>(std::int64_t{d.low}) * stride;
+      stride *= static_cast<std::uint64_t>(d.size());
     }
+    state.end = static_cast<std::uint32_t>(index_digits_.size());
+    state.base = base;
+    state_digits_.push_back(state);
   }
-  offsets_.push_back(digits_.size());
   if (rewards == Rewards::tabulated) {
     tabulate_rewards();
   } else {
@@ -52,8 +62,8 @@ DynamicModules::DynamicModules(const DynamicModules& other)
       decomposition_(other.decomposition_),
       groups_(other.groups_),
       payer_group_(other.payer_group_),
-      digits_(other.digits_),
-      offsets_(other.offsets_),
+      state_digits_(other.state_digits_),
+      index_digits_(other.index_digits_),
       reward_tables_(other.reward_tables_),
       reward_digits_(other.reward_digits_),
       reward_values_(other.reward_values_),
@@ -142,17 +152,6 @@ void DynamicModules::tabulate_rewards() {
 double DynamicModules::interpreted(std::size_t k, Observation previous, Observation obs,
                                    std::int32_t action) {
   return evaluator_.module_at(decomposition_->modules[k], obs, action, previous);
-}
-
-std::uint64_t DynamicModules::index(std::int32_t g, std::int64_t i, Observation obs) const {
-  auto k = static_cast<std::size_t>(module_index(g, i));
-  std::uint64_t index = 0;
-  for (std::size_t d = offsets_[k]; d < offsets_[k + 1]; ++d) {
-    const Digit& digit = digits_[d];
-    index = index * digit.size +
-            static_cast<std::uint64_t>(obs[static_cast<std::size_t>(digit.slot)] - digit.low);
-  }
-  return index;
 }
 
 }  // namespace rewardc::analyzer

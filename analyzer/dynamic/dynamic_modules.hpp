@@ -74,6 +74,9 @@ class DynamicModules {
     }
     return TerminationKind::undeclared;
   }
+  // Interpreted: the agent remembers the last answer with its slots' values
+  // (module_set.hpp's TerminatesSlowly).
+  static constexpr bool terminates_slowly = true;
   bool terminates(Observation obs) {
     return model_->termination != no_expr &&
            termination_.evaluate(model_->termination, obs, 0) != 0;
@@ -81,7 +84,17 @@ class DynamicModules {
   std::span<const std::int32_t> termination_slots() const { return model_->termination_slots; }
 
   // The mixed-radix state: the module's sensors in slot order, the first most significant.
-  std::uint64_t index(std::int32_t g, std::int64_t i, Observation obs) const;
+  // Inline, with a stride a digit: the agent computes one for every module on every step.
+  std::uint64_t index(std::int32_t g, std::int64_t i, Observation obs) const {
+    const StateDigits& state = state_digits_[static_cast<std::size_t>(module_index(g, i))];
+    std::uint64_t index = state.base;
+    for (std::uint32_t d = state.first; d < state.end; ++d) {
+      const IndexDigit& digit = index_digits_[d];
+      index += static_cast<std::uint64_t>(std::int64_t{obs[static_cast<std::size_t>(digit.slot)]}) *
+               digit.stride;
+    }
+    return index;
+  }
   // From the module's reward table when it has one (tabulate_rewards), else interpreted:
   // the same values either way, bit for bit. A module that reads the previous observation
   // reads obs there (a transition without a predecessor).
@@ -208,13 +221,24 @@ class DynamicModules {
   // computed once here by the interpreter itself.
   void tabulate_rewards();
 
+  // A module's state index is base + the sum of slot value times stride over its digits,
+  // index_digits_[first .. end): the mixed radix of its sensors, without a chain of multiplies.
+  struct IndexDigit {
+    SlotId slot = 0;
+    std::uint64_t stride = 1;
+  };
+  struct StateDigits {
+    std::uint32_t first = 0;
+    std::uint32_t end = 0;
+    std::uint64_t base = 0;  // minus the sum of each digit's lowest value times its stride
+  };
+
   const Model* model_;
   const Decomposition* decomposition_;
   std::vector<Group> groups_;
   std::int32_t payer_group_ = -1;
-  // Each module's digits, contiguous: module k's are digits_[offsets_[k] .. offsets_[k+1]).
-  std::vector<Digit> digits_;
-  std::vector<std::size_t> offsets_;
+  std::vector<StateDigits> state_digits_;  // per module
+  std::vector<IndexDigit> index_digits_;
   std::vector<RewardTable> reward_tables_;  // per module
   std::vector<Digit> reward_digits_;
   std::vector<double> reward_values_;
@@ -224,7 +248,7 @@ class DynamicModules {
 };
 
 static_assert(ModuleSet<DynamicModules> && HasConstantOffset<DynamicModules> &&
-              HasRewardRanges<DynamicModules> && HasTermination<DynamicModules> &&
+              HasRewardRanges<DynamicModules> && TerminatesSlowly<DynamicModules> &&
               SaysWhetherItReadsPrevious<DynamicModules> && HasPayOnceAchievements<DynamicModules>);
 
 }  // namespace rewardc::analyzer

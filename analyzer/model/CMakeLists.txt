@@ -10,6 +10,7 @@ add_library(rewardc_analyzer_model STATIC
   index_check.cpp
   model.cpp
   operators.cpp
+  read_set.cpp
   resolve.cpp
 )
 add_library(rewardc::analyzer_model ALIAS rewardc_analyzer_model)

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "analyzer/model/evaluator.hpp"
+#include "analyzer/model/value_memo.hpp"
 #include "driver/run_progress.hpp"
 #include "driver/run_training.hpp"
 #include "rewardc/environment.hpp"
@@ -57,76 +58,116 @@ inline driver::run_detail::TrainingTail train_lanes(
     std::int64_t length = 0;
     std::uint64_t episodes = 0;
     analyzer::PreviousObservation before;
+    // Per lane: the lanes' worlds differ, and each lane's reward slots seldom change a step.
+    analyzer::ValueMemo spec_memo;
   };
   const std::size_t k_count = envs.size();
   const std::uint64_t start = agent.steps();
+  const analyzer::Model& model = spec_reward.model();
   std::vector<Lane> lanes(k_count,
-                          Lane{{}, 0, 0, analyzer::PreviousObservation(spec_reward.model())});
-  auto swap = [&](std::size_t k) {
-    if (k > 0) {
-      agent.swap_episode(contexts[k - 1]);
+                          Lane{{},
+                               0,
+                               0,
+                               analyzer::PreviousObservation(model),
+                               analyzer::ValueMemo(analyzer::read_set(model, model.reward))});
+  // Lane `here` is in the agent and lane k waits in contexts[holder[k]]: one swap a step brings
+  // the next lane in and leaves the last in the context it came from.
+  std::size_t here = 0;
+  std::vector<std::size_t> holder(k_count, 0);
+  for (std::size_t k = 1; k < k_count; ++k) {
+    holder[k] = k - 1;
+  }
+  auto bring = [&](std::size_t k) {
+    if (k != here) {
+      agent.swap_episode(contexts[holder[k]]);
+      holder[here] = holder[k];
+      here = k;
+    }
+  };
+  // Lane 0 back in the agent and lane k in contexts[k - 1], as they came, also when a step
+  // throws: the caller gives each context back to its lane.
+  auto restore = [&] {
+    bring(0);
+    for (std::size_t k = 1; k < k_count; ++k) {
+      while (holder[k] != k - 1) {
+        const std::size_t other = holder[k];
+        std::swap(contexts[other], contexts[k - 1]);
+        // The lane that was in contexts[k - 1] is now in contexts[other].
+        for (std::size_t j = 1; j < k_count; ++j) {
+          if (j != k && holder[j] == k - 1) {
+            holder[j] = other;
+            break;
+          }
+        }
+        holder[k] = k - 1;
+      }
     }
   };
   std::vector<std::int32_t> actions(k_count, 0);
   std::int64_t step = 0;
   bool stopped = false;
-  while (step < steps && !stopped) {
-    const auto rows = static_cast<std::size_t>(
-        std::min<std::int64_t>(static_cast<std::int64_t>(k_count), steps - step));
-    if (interrupted &&
-        step / driver::run_detail::interrupt_interval !=
-            (step + static_cast<std::int64_t>(rows)) / driver::run_detail::interrupt_interval &&
-        interrupted()) {
-      stopped = true;
-      break;
-    }
-    if (progress != nullptr) {
-      progress->update(step, steps, history);
-    }
-    // A round as a vectorized loop writes it with the batch forms: every lane's action (a new
-    // episode's first where one begins), then every environment's step and the lane's update.
-    // A lane in an episode already has its action (its last observe's): only a lane that
-    // begins one is swapped in here.
-    for (std::size_t k = 0; k < rows; ++k) {
-      Lane& lane = lanes[k];
-      if (lane.length == 0) {
-        swap(k);
-        const Observation first =
-            envs[k]->reset(lane_seed(seeding.seed, seeding.fixed_world, start, k, lane.episodes));
-        lane.before.keep(first);
-        actions[k] = agent.begin_episode(first);
-        swap(k);
+  try {
+    while (step < steps && !stopped) {
+      const auto rows = static_cast<std::size_t>(
+          std::min<std::int64_t>(static_cast<std::int64_t>(k_count), steps - step));
+      if (interrupted &&
+          step / driver::run_detail::interrupt_interval !=
+              (step + static_cast<std::int64_t>(rows)) / driver::run_detail::interrupt_interval &&
+          interrupted()) {
+        stopped = true;
+        break;
       }
-    }
-    for (std::size_t k = 0; k < rows; ++k) {
-      Lane& lane = lanes[k];
-      const std::int32_t action = actions[k];
-      const StepResult r = envs[k]->step(action);
-      swap(k);
-      lane.returns.spec += spec_reward.reward(r.observation, action, lane.before.get());
-      lane.before.keep(r.observation);
-      lane.returns.environment += r.reward;
-      ++lane.length;
-      // A truncated episode is observed as not terminated: it bootstraps (modular_agent.hpp).
-      actions[k] = agent.observe(r.observation, r.terminated);
-      if (r.terminated || r.truncated) {
-        history.add(lane.returns, lane.length, r.terminated, r.observation);
-        lane.returns = EpisodeReturns{};
-        lane.length = 0;
-        ++lane.episodes;
+      if (progress != nullptr) {
+        progress->update(step, steps, history);
       }
-      swap(k);
+      // A round as a vectorized loop writes it with the batch forms: every lane's action (a new
+      // episode's first where one begins), then every environment's step and the lane's update.
+      // A lane in an episode already has its action (its last observe's): only a lane that
+      // begins one is swapped in here.
+      for (std::size_t k = 0; k < rows; ++k) {
+        Lane& lane = lanes[k];
+        if (lane.length == 0) {
+          bring(k);
+          const Observation first =
+              envs[k]->reset(lane_seed(seeding.seed, seeding.fixed_world, start, k, lane.episodes));
+          lane.before.keep(first);
+          actions[k] = agent.begin_episode(first);
+        }
+      }
+      for (std::size_t k = 0; k < rows; ++k) {
+        Lane& lane = lanes[k];
+        const std::int32_t action = actions[k];
+        const StepResult r = envs[k]->step(action);
+        bring(k);
+        lane.returns.spec += lane.spec_memo.get(r.observation, lane.before.get(), action, [&] {
+          return spec_reward.reward(r.observation, action, lane.before.get());
+        });
+        lane.before.keep(r.observation);
+        lane.returns.environment += r.reward;
+        ++lane.length;
+        // A truncated episode is observed as not terminated: it bootstraps (modular_agent.hpp).
+        actions[k] = agent.observe(r.observation, r.terminated);
+        if (r.terminated || r.truncated) {
+          history.add(lane.returns, lane.length, r.terminated, r.observation);
+          lane.returns = EpisodeReturns{};
+          lane.length = 0;
+          ++lane.episodes;
+        }
+      }
+      step += static_cast<std::int64_t>(rows);
     }
-    step += static_cast<std::int64_t>(rows);
+  } catch (...) {
+    restore();
+    throw;
   }
   std::int64_t unfinished = 0;
   for (std::size_t k = 0; k < k_count; ++k) {
     unfinished += lanes[k].length;
     // Abandoned: a context left in an episode would begin the next call in the middle of one.
-    swap(k);
+    bring(k);
     agent.abandon_episode();
-    swap(k);
   }
+  restore();
   return {unfinished, step, stopped};
 }
 

@@ -223,6 +223,7 @@ class ModularAgent {
    private:
     friend class ModularAgent;
     typename Core::Episode core_;
+    typename modular::EpisodeEnd<Modules>::Episode end_;
     typename Arbitration::Episode judge_;
     typename Merged::Episode merged_;
     typename Relabel::Episode relabel_;
@@ -231,6 +232,7 @@ class ModularAgent {
   EpisodeContext episode_context() const {
     EpisodeContext c;
     c.core_ = core_.fresh_episode();
+    c.end_ = episode_end_.fresh_episode();
     c.judge_ = arbitration_.fresh_episode();
     c.merged_ = merged_.fresh_episode();
     c.relabel_ = relabel_.fresh_episode();
@@ -249,6 +251,7 @@ class ModularAgent {
                                   ")");
     }
     core_.swap_episode(c.core_);
+    episode_end_.swap_episode(c.end_);
     arbitration_.swap_episode(c.judge_);
     merged_.swap_episode(c.merged_);
     relabel_.swap_episode(c.relabel_);

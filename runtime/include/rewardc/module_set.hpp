@@ -178,6 +178,14 @@ concept HasTermination = requires(M& m, const M& cm, Observation obs) {
   { cm.termination_slots() } -> std::convertible_to<std::span<const std::int32_t>>;
 };
 
+// Optionally, M::terminates_slowly (a constant true): terminates() interprets the condition
+// (the dynamic agent's), so the agent keeps its last value with its slots' values and asks again
+// only when they change. Compiled conditions are asked every time: a compare costs what they do.
+template <class M>
+concept TerminatesSlowly = HasTermination<M> && requires {
+  requires M::terminates_slowly;
+};
+
 // What the code generator emits, one struct per module or module family:
 //
 //   struct VisitGoal {                                        // family `visited[i] / N`

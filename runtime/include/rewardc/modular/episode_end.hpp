@@ -4,8 +4,12 @@
 #pragma once
 
 #include <cstdint>
+#include <cstring>
+#include <span>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "rewardc/modular/core.hpp"
 #include "rewardc/module_set.hpp"
@@ -14,24 +18,62 @@ namespace rewardc::modular {
 
 // Interface: built from the core; declared(); check(core, next, terminated) on a step when
 // declared; undeclared_end(core), the refusal of relabelling in a world that ends episodes the
-// spec says nothing of.
+// spec says nothing of; an Episode (fresh_episode, swap_episode) like the other rooms'.
 template <ModuleSet Modules>
 class EpisodeEnd {
  public:
+  // The condition's last value with the values of its slots, per episode context, where the
+  // module set interprets it (TerminatesSlowly): most steps leave those slots as they were
+  // (latched flags, a fixed world), and a compare is cheaper than the interpreter. The value
+  // is a function of those slots alone, so what comes back is what terminates() would say.
+  struct Episode {
+    std::vector<std::int32_t> key;
+    bool known = false;
+    bool ends = false;
+  };
+
   EpisodeEnd() = default;
   explicit EpisodeEnd(const Core<Modules>& core) {
     if constexpr (HasTermination<Modules>) {
       kind_ = core.modules.termination_kind();
+      if constexpr (TerminatesSlowly<Modules>) {
+        if (kind_ == TerminationKind::when) {
+          const std::span<const std::int32_t> slots = core.modules.termination_slots();
+          memo_.key.assign(slots.size(), 0);
+          // Sorted: runs of consecutive slots (a sensor's elements), compared and copied whole.
+          for (std::size_t k = 0; k < slots.size();) {
+            std::size_t end = k + 1;
+            while (end < slots.size() && slots[end] == slots[end - 1] + 1) {
+              ++end;
+            }
+            runs_.push_back({std::size_t(slots[k]), end - k, k});
+            k = end;
+          }
+        }
+      }
     }
   }
 
   bool declared() const { return kind_ != TerminationKind::undeclared; }
 
+  Episode fresh_episode() const { return {memo_.key, false, false}; }
+  void swap_episode(Episode& e) noexcept {
+    memo_.key.swap(e.key);
+    std::swap(memo_.known, e.known);
+    std::swap(memo_.ends, e.ends);
+  }
+
   // Out of line: one call a step where the spec declares its end, none otherwise.
-  [[gnu::noinline]] void check(Core<Modules>& core, Observation next, bool terminated) const {
+  [[gnu::noinline]] void check(Core<Modules>& core, Observation next, bool terminated) {
     bool ends = false;
     if constexpr (HasTermination<Modules>) {
-      ends = kind_ == TerminationKind::when && core.modules.terminates(next);
+      if (kind_ == TerminationKind::when) {
+        if constexpr (TerminatesSlowly<Modules>) {
+          ends = remembered(core, next);
+        } else {
+          ends = core.modules.terminates(next);
+        }
+      }
     }
     if (ends != terminated) {
       mismatch(core, next, terminated);
@@ -47,6 +89,30 @@ class EpisodeEnd {
   }
 
  private:
+  struct Run {
+    std::size_t slot = 0;
+    std::size_t count = 0;
+    std::size_t key = 0;
+  };
+
+  bool remembered(Core<Modules>& core, Observation next) {
+    bool same = memo_.known;
+    for (const Run& run : runs_) {
+      std::int32_t* key = memo_.key.data() + run.key;
+      const std::int32_t* from = next.data() + run.slot;
+      const std::size_t bytes = run.count * sizeof(std::int32_t);
+      if (!same || std::memcmp(key, from, bytes) != 0) {
+        same = false;
+        std::memcpy(key, from, bytes);
+      }
+    }
+    if (!same) {
+      memo_.ends = core.modules.terminates(next);
+      memo_.known = true;
+    }
+    return memo_.ends;
+  }
+
   [[noreturn, gnu::noinline, gnu::cold]] void mismatch(const Core<Modules>& core, Observation next,
                                                        bool terminated) const {
     std::string state;
@@ -73,6 +139,8 @@ class EpisodeEnd {
   }
 
   TerminationKind kind_ = TerminationKind::undeclared;
+  std::vector<Run> runs_;
+  Episode memo_;
 };
 
 }  // namespace rewardc::modular
