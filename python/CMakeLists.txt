@@ -62,6 +62,9 @@ set_target_properties(rewardc_python PROPERTIES
   OUTPUT_NAME _rewardc
   LIBRARY_OUTPUT_DIRECTORY ${package_dir})
 target_link_libraries(rewardc_python PRIVATE rewardc::driver rewardc::options)
+# The libraries' symbols stay inside the module: the module exports PyInit alone, and calls
+# into the dynamic agent and the evaluator bind at link time, not through the PLT.
+target_link_options(rewardc_python PRIVATE LINKER:--exclude-libs,ALL)
 
 set(copied)
 foreach(file IN LISTS package_sources)

@@ -159,6 +159,30 @@ bool EvaluatorProgram::emit_became(const Node& node) {
   return false;
 }
 
+// `sum(i : low .. high) became(b[i])`, every latched reward's form, as one instruction: the
+// same additions in the same order (the first term starts the sum), the binder left at high as
+// the loop leaves it. Not where the body is memoized: its memo would never be stored.
+bool EvaluatorProgram::emit_sum_became(const Node& sum, std::int32_t low, std::int32_t high) {
+  const ExprId body = sum.operands[0];
+  const Node& node = model_->node(body);
+  if (previous_ || memoized(body) || node.op != Op::logical_and) {
+    return false;
+  }
+  const std::size_t size = code_.size();
+  if (!emit_became(node)) {
+    return false;
+  }
+  const Instruction became = code_.back();
+  if (became.code != Code::became_binder_slot1 || became.target != sum.index) {
+    code_.resize(size);
+    return false;
+  }
+  code_.resize(size);
+  push(Code::sum_became, became.a + (low - became.b), high - low, static_cast<double>(high));
+  code_.back().target = sum.index;
+  return true;
+}
+
 void EvaluatorProgram::emit_node(ExprId expr, std::int32_t depth) {
   deepest_ = std::max(deepest_, depth + 1);
   const Node& node = model_->node(expr);
@@ -299,6 +323,9 @@ void EvaluatorProgram::emit_node(ExprId expr, std::int32_t depth) {
       }
       const std::int32_t low = binder.low;
       const std::int32_t high = binder.high;
+      if (emit_sum_became(node, low, high)) {
+        return;
+      }
       // The first term starts the sum, as in the tree (a one-term sum is its term, -0.0
       // included); each later one is added to it in binder order, the bounds being constants:
       // the body's copy runs for low + 1 .. high and ends with add_loop.
@@ -515,6 +542,17 @@ double EvaluatorProgram::run(std::int32_t entry, std::span<const std::int32_t> o
       case Code::became_binder_slot1: {
         const std::int64_t s = in.a + (std::int64_t{binder[in.target]} - in.b);
         *++top = became(sources[0][s], sources[1][s]);
+        break;
+      }
+      case Code::sum_became: {
+        const std::int32_t* const now = sources[0] + in.a;
+        const std::int32_t* const before = sources[1] + in.a;
+        double total = became(now[0], before[0]);
+        for (std::int32_t j = 1; j <= in.b; ++j) {
+          total = total + became(now[j], before[j]);
+        }
+        binder[in.target] = static_cast<std::int32_t>(in.value);
+        *++top = total;
         break;
       }
       case Code::decide:

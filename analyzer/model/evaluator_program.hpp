@@ -82,12 +82,13 @@ class EvaluatorProgram {
     add_loop,             // add; then as binder_loop: a sum's body ends with both
     became_slot,          // push became(slot a): slot a != 0 and the previous one == 0, as 1 or 0
     became_binder_slot1,  // the same of slot a + (binder target's value - b)
-    decide,               // pop x; (x != 0) == (value != 0): push value and jump to target
-    element,              // top = const array a's values[top]
-    memo_load,            // memo a computed in this run: push its value and jump to target
-    memo_store,           // memo a = top, computed in this run
-    memo_read,            // push memo a, which the code before has computed in this run
-    end,                  // the program's value is the top
+    sum_became,  // push the sum of became(slot a + j), j = 0 .. b, in order; binder target = value
+    decide,      // pop x; (x != 0) == (value != 0): push value and jump to target
+    element,     // top = const array a's values[top]
+    memo_load,   // memo a computed in this run: push its value and jump to target
+    memo_store,  // memo a = top, computed in this run
+    memo_read,   // push memo a, which the code before has computed in this run
+    end,         // the program's value is the top
   };
 
   struct Instruction {
@@ -112,6 +113,7 @@ class EvaluatorProgram {
   void emit(ExprId expr, std::int32_t depth);
   void emit_node(ExprId expr, std::int32_t depth);
   bool emit_became(const Node& node);
+  bool emit_sum_became(const Node& sum, std::int32_t low, std::int32_t high);
   // The memos that every path to the code being emitted has computed, as a log of marks:
   // what a conditional part computes is unmarked after it (forget_since).
   std::size_t marks() const { return marked_.size(); }

@@ -394,3 +394,51 @@ TEST_CASE("compiled evaluation: became of a slot, an element and an expression, 
   // An episode's first step reads the observation itself as the one before: nothing became.
   CHECK(same_bits(evaluator.reward(std::vector<std::int32_t>(9, 1), 0), 0.0));
 }
+
+TEST_CASE("compiled evaluation: a sum of became over a binder is one instruction, the same sum",
+          "[evaluator]") {
+  // The latched rewards' form, over a sensor whose range starts below 0 and over part of one,
+  // beside a sum that reads prev (not fused: its became is of another form) and a sum whose body
+  // is not a became alone: every transition of 6 flags, against the tree, and where the loop
+  // leaves its binder.
+  auto analysis = rewardc::testing::require_analysis(
+      "task t;\nsensor v[i : -2 .. 3] : bool;\naction go;\n"
+      "reward = sum(i : -2 .. 3) became(v[i]) + 10 * sum(j : 0 .. 2) became(v[j]) + "
+      "100 * sum(k : 1 .. 1) became(v[k]) + 1000 * sum(m : -1 .. 0) (became(v[m]) * 2);\n");
+  const Model& model = analysis.model;
+  REQUIRE(model.slots.size() == 6);
+  Evaluator evaluator(model);
+  auto flags = [](std::uint32_t bits) {
+    std::vector<std::int32_t> o(6);
+    for (std::size_t k = 0; k < 6; ++k) {
+      o[k] = static_cast<std::int32_t>(bits >> k & 1);
+    }
+    return o;
+  };
+  for (std::uint32_t now = 0; now < 64; ++now) {
+    for (std::uint32_t before = 0; before < 64; ++before) {
+      const std::vector<std::int32_t> o = flags(now);
+      const std::vector<std::int32_t> p = flags(before);
+      double expected = 0;
+      for (std::size_t k = 0; k < 6; ++k) {
+        const double b = o[k] != 0 && p[k] == 0 ? 1 : 0;
+        expected += b + (k >= 2 && k <= 4 ? 10 * b : 0) + (k == 3 ? 100 * b : 0) +
+                    (k == 1 || k == 2 ? 2000 * b : 0);
+      }
+      const double fast = evaluator.reward(o, 0, p);
+      INFO("now " << now << " before " << before);
+      REQUIRE(same_bits(fast, evaluator.reward_bounded(o, 0, p).value));
+      REQUIRE(fast == expected);
+    }
+  }
+  // Each loop leaves its binder at its last value, as the tree's does.
+  for (const char* name : {"i", "j", "k", "m"}) {
+    for (std::size_t b = 0; b < model.binders.size(); ++b) {
+      if (model.binders[b].name == name) {
+        CHECK(evaluator.binder(static_cast<std::int32_t>(b)) == model.binders[b].high);
+      }
+    }
+  }
+  // Three sums of one instruction each and one loop.
+  CHECK(evaluator.program().instructions() < 25);  // 31 with the loops
+}
