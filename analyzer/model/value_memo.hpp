@@ -6,21 +6,21 @@
 #pragma once
 
 #include <cstdint>
-#include <cstring>
 #include <span>
 #include <vector>
 
 #include "analyzer/model/read_set.hpp"
+#include "rewardc/slot_runs.hpp"
 
 namespace rewardc::analyzer {
 
 class ValueMemo {
  public:
-  explicit ValueMemo(const ReadSet& reads) : action_(reads.action) {
-    add_runs(reads.now, false);
-    add_runs(reads.before, true);
-    key_.assign(size_ + 1, 0);
-  }
+  explicit ValueMemo(const ReadSet& reads)
+      : now_(reads.now),
+        before_(reads.before),
+        action_(reads.action),
+        key_(now_.size() + before_.size(), 0) {}
 
   // compute() is the expression's value on (observation, previous, action); previous empty
   // reads observation itself, as Evaluator::evaluate does.
@@ -28,19 +28,12 @@ class ValueMemo {
   double get(std::span<const std::int32_t> observation, std::span<const std::int32_t> previous,
              std::int32_t action, Compute&& compute) {
     const std::span<const std::int32_t> before = previous.empty() ? observation : previous;
-    bool same = known_ && (!action_ || key_[size_] == action);
-    for (const Run& run : runs_) {
-      const std::int32_t* from = (run.before ? before : observation).data() + run.slot;
-      std::int32_t* key = key_.data() + run.key;
-      const std::size_t bytes = run.count * sizeof(std::int32_t);
-      // Slots are runs of consecutive ones (a sensor's elements): compared and copied whole.
-      if (!same || std::memcmp(key, from, bytes) != 0) {
-        same = false;
-        std::memcpy(key, from, bytes);
-      }
-    }
-    if (!same) {
-      key_[size_] = action;
+    // Both parts are refreshed whatever the first says: on a miss the whole key is new.
+    const bool same_now = now_.refresh(key_.data(), observation);
+    const bool same_before = before_.refresh(key_.data() + now_.size(), before);
+    const bool same_action = !action_ || action == action_value_;
+    action_value_ = action;
+    if (!(known_ && same_now && same_before && same_action)) {
       value_ = compute();
       known_ = true;
     }
@@ -48,29 +41,11 @@ class ValueMemo {
   }
 
  private:
-  struct Run {
-    std::size_t slot = 0;
-    std::size_t count = 0;
-    std::size_t key = 0;
-    bool before = false;
-  };
-
-  void add_runs(const std::vector<SlotId>& slots, bool before) {
-    for (std::size_t k = 0; k < slots.size();) {
-      std::size_t end = k + 1;
-      while (end < slots.size() && slots[end] == slots[end - 1] + 1) {
-        ++end;
-      }
-      runs_.push_back({static_cast<std::size_t>(slots[k]), end - k, size_, before});
-      size_ += end - k;
-      k = end;
-    }
-  }
-
-  std::vector<Run> runs_;
-  std::size_t size_ = 0;
+  SlotRuns now_;
+  SlotRuns before_;
   bool action_ = false;
-  std::vector<std::int32_t> key_;  // the runs' values, then the action
+  std::vector<std::int32_t> key_;  // the values at now_'s slots, then at before_'s
+  std::int32_t action_value_ = 0;
   double value_ = 0;
   bool known_ = false;
 };

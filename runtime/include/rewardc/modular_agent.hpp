@@ -242,19 +242,24 @@ class ModularAgent {
   // nothing, but for a merged module created since c was last swapped (its activity entry).
   // restore_merged and preactivate are only for when no context is in an episode either: they
   // replace the merged modules the contexts' activity refers to.
+  // Once a step in lockstep training: inline, and the rooms a configuration leaves off, which
+  // never read their share of an episode, are not swapped (the configuration is fixed).
   void swap_episode(EpisodeContext& c) {
     if (c.core_.states.size() != core_.states.size() ||
         c.core_.previous.size() != core_.previous.size()) [[unlikely]] {
-      throw std::invalid_argument("swap_episode: the context was made for another agent (" +
-                                  std::to_string(c.core_.states.size()) +
-                                  " modules; this one has " + std::to_string(core_.states.size()) +
-                                  ")");
+      wrong_context(c);
     }
     core_.swap_episode(c.core_);
     episode_end_.swap_episode(c.end_);
-    arbitration_.swap_episode(c.judge_);
-    merged_.swap_episode(c.merged_);
-    relabel_.swap_episode(c.relabel_);
+    if (core_.config.arbitration.enabled) [[unlikely]] {
+      arbitration_.swap_episode(c.judge_);
+    }
+    if (core_.config.merge.enabled) [[unlikely]] {
+      merged_.swap_episode(c.merged_);
+    }
+    if (core_.config.relabel) [[unlikely]] {
+      relabel_.swap_episode(c.relabel_);
+    }
   }
 
  private:
@@ -263,6 +268,12 @@ class ModularAgent {
       throw std::invalid_argument(*why);
     }
     return config;
+  }
+
+  [[noreturn, gnu::noinline, gnu::cold]] void wrong_context(const EpisodeContext& c) const {
+    throw std::invalid_argument("swap_episode: the context was made for another agent (" +
+                                std::to_string(c.core_.states.size()) + " modules; this one has " +
+                                std::to_string(core_.states.size()) + ")");
   }
 
   // An episode's first choice, judged when the statistics are on.

@@ -425,7 +425,9 @@ class Core {
   void swap_episode(Episode& e) noexcept {
     states.swap(e.states);
     previous.swap(e.previous);
-    replay_log.swap(e.replay_log);
+    if (records) {  // without replay every log is empty
+      replay_log.swap(e.replay_log);
+    }
     std::swap(action, e.action);
     std::swap(in_episode, e.in_episode);
   }

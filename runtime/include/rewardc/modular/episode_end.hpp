@@ -4,8 +4,6 @@
 #pragma once
 
 #include <cstdint>
-#include <cstring>
-#include <span>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -13,6 +11,7 @@
 
 #include "rewardc/modular/core.hpp"
 #include "rewardc/module_set.hpp"
+#include "rewardc/slot_runs.hpp"
 
 namespace rewardc::modular {
 
@@ -38,17 +37,8 @@ class EpisodeEnd {
       kind_ = core.modules.termination_kind();
       if constexpr (TerminatesSlowly<Modules>) {
         if (kind_ == TerminationKind::when) {
-          const std::span<const std::int32_t> slots = core.modules.termination_slots();
-          memo_.key.assign(slots.size(), 0);
-          // Sorted: runs of consecutive slots (a sensor's elements), compared and copied whole.
-          for (std::size_t k = 0; k < slots.size();) {
-            std::size_t end = k + 1;
-            while (end < slots.size() && slots[end] == slots[end - 1] + 1) {
-              ++end;
-            }
-            runs_.push_back({std::size_t(slots[k]), end - k, k});
-            k = end;
-          }
+          runs_ = SlotRuns(core.modules.termination_slots());
+          memo_.key.assign(runs_.size(), 0);
         }
       }
     }
@@ -89,23 +79,8 @@ class EpisodeEnd {
   }
 
  private:
-  struct Run {
-    std::size_t slot = 0;
-    std::size_t count = 0;
-    std::size_t key = 0;
-  };
-
   bool remembered(Core<Modules>& core, Observation next) {
-    bool same = memo_.known;
-    for (const Run& run : runs_) {
-      std::int32_t* key = memo_.key.data() + run.key;
-      const std::int32_t* from = next.data() + run.slot;
-      const std::size_t bytes = run.count * sizeof(std::int32_t);
-      if (!same || std::memcmp(key, from, bytes) != 0) {
-        same = false;
-        std::memcpy(key, from, bytes);
-      }
-    }
+    const bool same = runs_.refresh(memo_.key.data(), next) && memo_.known;
     if (!same) {
       memo_.ends = core.modules.terminates(next);
       memo_.known = true;
@@ -139,7 +114,7 @@ class EpisodeEnd {
   }
 
   TerminationKind kind_ = TerminationKind::undeclared;
-  std::vector<Run> runs_;
+  SlotRuns runs_;  // the condition's slots
   Episode memo_;
 };
 
