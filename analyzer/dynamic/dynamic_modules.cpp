@@ -31,24 +31,73 @@ DynamicModules::DynamicModules(const Model& model, const Decomposition& decompos
     groups_.push_back(g);
     k += static_cast<std::size_t>(g.size);
   }
+  // Each module's digits (slot, stride): the first sensor most significant, strides from the
+  // last digit back.
+  std::vector<std::vector<IndexDigit>> digits;
+  std::vector<std::vector<std::int32_t>> lows;
   for (const Module& m : modules) {
     reads_previous_ = reads_previous_ || !m.previous_slots.empty();
-    // The first sensor most significant: strides from the last digit back. Modulo 2^64, as
-    // the index is computed; the index itself is below the module's states.
-    StateDigits state{static_cast<std::uint32_t>(index_digits_.size()), 0, 0};
-    index_digits_.resize(index_digits_.size() + m.sensors.size());
+    std::vector<IndexDigit> own(m.sensors.size());
+    std::vector<std::int32_t> low(m.sensors.size());
     std::uint64_t stride = 1;
-    std::uint64_t base = 0;
     for (std::size_t u = m.sensors.size(); u-- > 0;) {
       const SlotId slot = m.sensors[u].slot;
       const Domain& d = model.slots[static_cast<std::size_t>(slot)].domain;
-      index_digits_[state.first + u] = {slot, stride};
-      base -= static_cast<std::uint64_t>(std::int64_t{d.low}) * stride;
+      own[u] = {slot, stride};
+      low[u] = d.low;
       stride *= static_cast<std::uint64_t>(d.size());
     }
-    state.end = static_cast<std::uint32_t>(index_digits_.size());
-    state.base = base;
-    state_digits_.push_back(state);
+    digits.push_back(std::move(own));
+    lows.push_back(std::move(low));
+  }
+  // A family's members mostly read some sensors alike (the agent's position): those digits,
+  // the same slot with the same stride in every member, are summed once a group (shared_index),
+  // the rest a member (member_index). The bases make each sum modulo 2^64 what the mixed radix
+  // gives; the index itself is below the module's states.
+  auto add = [&](std::vector<IndexDigit>& to, std::uint64_t& base, const IndexDigit& digit,
+                 std::int32_t low) {
+    to.push_back(digit);
+    base -= static_cast<std::uint64_t>(std::int64_t{low}) * digit.stride;
+  };
+  for (const Group& g : groups_) {
+    const auto first = static_cast<std::size_t>(g.first);
+    const auto members = static_cast<std::size_t>(g.size);
+    auto shared_by_all = [&](const IndexDigit& digit) {
+      for (std::size_t k = first + 1; k < first + members; ++k) {
+        bool found = false;
+        for (const IndexDigit& other : digits[k]) {
+          found = found || (other.slot == digit.slot && other.stride == digit.stride);
+        }
+        if (!found) {
+          return false;
+        }
+      }
+      return true;
+    };
+    StateDigits shared{static_cast<std::uint32_t>(index_digits_.size()), 0, 0};
+    std::vector<bool> is_shared(digits[first].size(), false);
+    for (std::size_t u = 0; u < digits[first].size(); ++u) {
+      if (members > 1 && shared_by_all(digits[first][u])) {
+        is_shared[u] = true;
+        add(index_digits_, shared.base, digits[first][u], lows[first][u]);
+      }
+    }
+    shared.end = static_cast<std::uint32_t>(index_digits_.size());
+    shared_digits_.push_back(shared);
+    for (std::size_t k = first; k < first + members; ++k) {
+      StateDigits own{static_cast<std::uint32_t>(index_digits_.size()), 0, 0};
+      for (std::size_t u = 0; u < digits[k].size(); ++u) {
+        bool skip = false;
+        for (std::size_t v = 0; v < digits[first].size(); ++v) {
+          skip = skip || (is_shared[v] && digits[first][v].slot == digits[k][u].slot);
+        }
+        if (!skip) {
+          add(index_digits_, own.base, digits[k][u], lows[k][u]);
+        }
+      }
+      own.end = static_cast<std::uint32_t>(index_digits_.size());
+      state_digits_.push_back(own);
+    }
   }
   if (rewards == Rewards::tabulated) {
     tabulate_rewards();
@@ -62,6 +111,7 @@ DynamicModules::DynamicModules(const DynamicModules& other)
       decomposition_(other.decomposition_),
       groups_(other.groups_),
       payer_group_(other.payer_group_),
+      shared_digits_(other.shared_digits_),
       state_digits_(other.state_digits_),
       index_digits_(other.index_digits_),
       reward_tables_(other.reward_tables_),

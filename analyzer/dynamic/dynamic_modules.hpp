@@ -86,14 +86,16 @@ class DynamicModules {
   // The mixed-radix state: the module's sensors in slot order, the first most significant.
   // Inline, with a stride a digit: the agent computes one for every module on every step.
   std::uint64_t index(std::int32_t g, std::int64_t i, Observation obs) const {
-    const StateDigits& state = state_digits_[static_cast<std::size_t>(module_index(g, i))];
-    std::uint64_t index = state.base;
-    for (std::uint32_t d = state.first; d < state.end; ++d) {
-      const IndexDigit& digit = index_digits_[d];
-      index += static_cast<std::uint64_t>(std::int64_t{obs[static_cast<std::size_t>(digit.slot)]}) *
-               digit.stride;
-    }
-    return index;
+    return member_index(g, i, obs, shared_index(g, obs));
+  }
+  // The same in two parts (module_set.hpp's HasSharedIndex): what every member of group g
+  // adds alike, computed once a group, and member i's index from it.
+  std::uint64_t shared_index(std::int32_t g, Observation obs) const {
+    return digit_sum(shared_digits_[static_cast<std::size_t>(g)], obs);
+  }
+  std::uint64_t member_index(std::int32_t g, std::int64_t i, Observation obs,
+                             std::uint64_t shared) const {
+    return shared + digit_sum(state_digits_[static_cast<std::size_t>(module_index(g, i))], obs);
   }
   // From the module's reward table when it has one (tabulate_rewards), else interpreted:
   // the same values either way, bit for bit. A module that reads the previous observation
@@ -221,8 +223,9 @@ class DynamicModules {
   // computed once here by the interpreter itself.
   void tabulate_rewards();
 
-  // A module's state index is base + the sum of slot value times stride over its digits,
-  // index_digits_[first .. end): the mixed radix of its sensors, without a chain of multiplies.
+  // A module's state index is its group's shared sum plus its own, each a base plus the sum of
+  // slot value times stride over digits index_digits_[first .. end): the mixed radix of its
+  // sensors, without a chain of multiplies.
   struct IndexDigit {
     SlotId slot = 0;
     std::uint64_t stride = 1;
@@ -237,7 +240,18 @@ class DynamicModules {
   const Decomposition* decomposition_;
   std::vector<Group> groups_;
   std::int32_t payer_group_ = -1;
-  std::vector<StateDigits> state_digits_;  // per module
+  std::uint64_t digit_sum(const StateDigits& digits, Observation obs) const {
+    std::uint64_t sum = digits.base;
+    for (std::uint32_t d = digits.first; d < digits.end; ++d) {
+      const IndexDigit& digit = index_digits_[d];
+      sum += static_cast<std::uint64_t>(std::int64_t{obs[static_cast<std::size_t>(digit.slot)]}) *
+             digit.stride;
+    }
+    return sum;
+  }
+
+  std::vector<StateDigits> shared_digits_;  // per group: the digits all its members read alike
+  std::vector<StateDigits> state_digits_;   // per module: the others
   std::vector<IndexDigit> index_digits_;
   std::vector<RewardTable> reward_tables_;  // per module
   std::vector<Digit> reward_digits_;
@@ -248,8 +262,9 @@ class DynamicModules {
 };
 
 static_assert(ModuleSet<DynamicModules> && HasConstantOffset<DynamicModules> &&
-              HasRewardRanges<DynamicModules> && TerminatesSlowly<DynamicModules> &&
-              SaysWhetherItReadsPrevious<DynamicModules> && HasPayOnceAchievements<DynamicModules>);
+              HasSharedIndex<DynamicModules> && HasRewardRanges<DynamicModules> &&
+              TerminatesSlowly<DynamicModules> && SaysWhetherItReadsPrevious<DynamicModules> &&
+              HasPayOnceAchievements<DynamicModules>);
 
 }  // namespace rewardc::analyzer
 

@@ -379,3 +379,47 @@ TEST_CASE(
           (modules.reward_tabulated(0) ? 1 : 0));
   }
 }
+
+TEST_CASE("dynamic modules: an index is the mixed radix of the module's sensors, in two parts",
+          "[dynamic]") {
+  // Against the mixed radix computed here digit by digit (the first sensor most significant,
+  // each less its domain's low), on every example: the group's shared part plus the member's own
+  // is that index, and in the fruit world the shared part is the position, read once a group.
+  for (const char* file : {"examples/fruit.rwd", "examples/gridworld_latched.rwd",
+                           "examples/sid.rwd", "examples/taxi.rwd", "examples/key_door.rwd",
+                           "examples/robot_battery.rwd", "examples/weighted_grid.rwd"}) {
+    auto r = require_analysis(read_source_file(file));
+    DynamicModules modules(r.model, *r.decomposition);
+    SplitMix64 rng(21);
+    for (int round = 0; round < 200; ++round) {
+      const std::vector<std::int32_t> obs = random_observation(r.model, rng);
+      for (std::int32_t g = 0; g < modules.group_count(); ++g) {
+        const std::uint64_t shared = modules.shared_index(g, obs);
+        for (std::int64_t i = 0; i < modules.family_size(g); ++i) {
+          const Module& m =
+              r.decomposition->modules[static_cast<std::size_t>(modules.module_index(g, i))];
+          std::uint64_t expected = 0;
+          for (const SensorUse& use : m.sensors) {
+            const Domain& d = r.model.slots[static_cast<std::size_t>(use.slot)].domain;
+            expected = expected * static_cast<std::uint64_t>(d.size()) +
+                       static_cast<std::uint64_t>(obs[static_cast<std::size_t>(use.slot)] - d.low);
+          }
+          INFO(file << " group " << g << " member " << i);
+          REQUIRE(modules.index(g, i, obs) == expected);
+          REQUIRE(modules.member_index(g, i, obs, shared) == expected);
+        }
+      }
+    }
+  }
+  auto fruit = require_analysis(read_source_file("examples/fruit.rwd"));
+  DynamicModules modules(fruit.model, *fruit.decomposition);
+  REQUIRE(modules.group_count() == 1);
+  REQUIRE(modules.family_size(0) == 10);
+  std::vector<std::int32_t> obs(fruit.model.slots.size(), 0);
+  const std::uint64_t at_origin = modules.shared_index(0, obs);
+  obs[2 + 4] = 1;   // present[4]: one member's own
+  obs[12 + 4] = 1;  // eaten[4]
+  CHECK(modules.shared_index(0, obs) == at_origin);
+  obs[0] = 3;  // x
+  CHECK(modules.shared_index(0, obs) != at_origin);
+}

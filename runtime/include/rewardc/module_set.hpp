@@ -51,6 +51,17 @@ concept ModuleSet = requires(M& m, const M& cm, std::int32_t g, std::int64_t i, 
   { m.reward(g, i, obs, a) } -> std::convertible_to<double>;
 };
 
+// Optionally, a module set whose members' indices share a part (a family's members all read the
+// agent's position): m.shared_index(g, obs), computed once for group g, and
+// m.member_index(g, i, obs, shared), which equals m.index(g, i, obs). The agent's step then
+// computes the shared part once a group.
+template <class M>
+concept HasSharedIndex = requires(const M& m, std::int32_t g, std::int64_t i, Observation obs,
+                                  std::uint64_t shared) {
+  { m.shared_index(g, obs) } -> std::convertible_to<std::uint64_t>;
+  { m.member_index(g, i, obs, shared) } -> std::convertible_to<std::uint64_t>;
+};
+
 template <class M>
 concept HasActiveModules = requires(M& m, std::int32_t g, std::int64_t i, Observation obs) {
   { m.active(g, i, obs) } -> std::convertible_to<bool>;

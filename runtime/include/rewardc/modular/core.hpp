@@ -268,6 +268,25 @@ class Core {
     }
   }
 
+  // The part of group g's members' indices they share (HasSharedIndex), or 0.
+  std::uint64_t shared_index_of([[maybe_unused]] auto g, [[maybe_unused]] Observation obs) {
+    if constexpr (HasSharedIndex<Modules>) {
+      return std::uint64_t(modules.shared_index(g, obs));
+    } else {
+      return 0;
+    }
+  }
+  // Member i's index from its group's shared part (shared_index_of's, on the same obs).
+  std::uint64_t index_of(auto g, std::int64_t i, Observation obs,
+                         [[maybe_unused]] std::uint64_t shared) {
+    if constexpr (HasSharedIndex<Modules>) {
+      const auto s = std::uint64_t(modules.member_index(g, i, obs, shared));
+      assert(s < tables[std::size_t(g)].states() && "a module's index is below its states");
+      return s;
+    } else {
+      return index_of(g, i, obs);
+    }
+  }
   std::uint64_t index_of(auto g, std::int64_t i, Observation obs) {
     const auto s = std::uint64_t(modules.index(g, i, obs));
     if constexpr (kFixedShape) {
@@ -544,10 +563,11 @@ class Core {
       const auto table = table_of(g);
       const std::int64_t members = members_of(g);
       const auto share = share_of(rooms.payments, g);
+      const std::uint64_t shared = shared_index_of(g, next);
       ModuleState* state = states.data() + first;
       for (std::int64_t i = 0; i < members; ++i) {
         ModuleState& m = state[i];
-        const std::uint64_t next_state = index_of(g, i, next);
+        const std::uint64_t next_state = index_of(g, i, next, shared);
         const bool ends = achieved(g, i, m, next);
         const bool next_active = !m.done && !ends && is_active(g, i, next);
         const float* next_row = table.row(i, next_state);
