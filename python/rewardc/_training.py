@@ -394,33 +394,36 @@ def _world_argument(world, env) -> bool:
     return world == "fixed"
 
 
-def _records_of(result: Dict[str, Any]) -> List[dict]:
-    """The per-episode records of the C++ path's lists."""
-    records = []
-    step = 0
-    for length, env_return, spec_return, terminated in zip(
-            result["lengths"], result["returns"], result["spec_returns"], result["terminated"]):
-        step += length
-        records.append({"step": step, "length": length, "return": env_return,
-                        "spec_return": spec_return, "terminated": terminated})
-    return records
-
-
 def _result(steps_made: int, records: List[dict], unfinished: int, evaluations: List[dict],
             stopped: bool) -> Dict[str, Any]:
+    return _result_of_lists(steps_made, records, [r["return"] for r in records],
+                            [r["spec_return"] for r in records], [r["length"] for r in records],
+                            [r["terminated"] for r in records], unfinished, evaluations, stopped)
+
+
+def _result_of_lists(steps_made: int, records: List[dict], returns: List[float],
+                     spec_returns: List[float], lengths: List[int], terminated: List[bool],
+                     unfinished: int, evaluations: List[dict], stopped: bool) -> Dict[str, Any]:
     return {
         "steps": steps_made,
         "episodes": len(records),
-        "returns": [r["return"] for r in records],
-        "spec_returns": [r["spec_return"] for r in records],
-        "lengths": [r["length"] for r in records],
-        "terminated": [r["terminated"] for r in records],
+        "returns": returns,
+        "spec_returns": spec_returns,
+        "lengths": lengths,
+        "terminated": terminated,
         "unfinished_steps": unfinished,
         "records": records,
         "evaluations": evaluations,
         "stopped_early": stopped,
         "stopped_at": steps_made if stopped else None,
     }
+
+
+def _result_of_cpp(result: Dict[str, Any]) -> Dict[str, Any]:
+    """train's result from the C++ path's: its lists and records as they are."""
+    return _result_of_lists(result["steps"], result["records"], result["returns"],
+                            result["spec_returns"], result["lengths"], result["terminated"],
+                            result["unfinished_steps"], [], False)
 
 
 def _count_argument(name: str, value) -> int:
@@ -539,16 +542,12 @@ def train(env, agent: _rewardc.Agent, steps: int, *, observation: ObservationMap
                        observation, action)
     if isinstance(env, _rewardc.Environment) and observation is None and action is None \
             and reset_options is None and not monitor.active:
-        result = agent._train_builtin(env, steps, seed, world, progress is not False)
-        return _result(result["steps"], _records_of(result), result["unfinished_steps"], [],
-                       False)
+        return _result_of_cpp(agent._train_builtin(env, steps, seed, world, progress is not False))
     if isinstance(env, _VectorEnvironment) and observation is None and action is None \
             and reset_options is None and not monitor.active:
         # C++ lockstep training of lanes 0 .. K-1 (Agent._train_vector, the agent's episode
         # lanes), seeds and worlds as _train_builtin takes them.
-        result = agent._train_vector(env, steps, seed, world, progress is not False)
-        return _result(result["steps"], _records_of(result), result["unfinished_steps"], [],
-                       False)
+        return _result_of_cpp(agent._train_vector(env, steps, seed, world, progress is not False))
     fixed = _world_argument(world, env)
     seed = _seed_argument(seed, agent)
     if not isinstance(env, GymAdapter) and hasattr(env, "num_envs"):

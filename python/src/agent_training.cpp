@@ -202,6 +202,44 @@ driver::run_detail::Json PythonAgent::evaluate_exploring(
   return out;
 }
 
+namespace {
+
+// rewardc.train's per-episode records (one dict each: step, length, return, spec_return,
+// terminated) from the lists, sharing their values. Built here: the same comprehension in
+// Python took 70 ms of the vector path's 850 for the 120,000 episodes of 3M fruit steps.
+py::list episode_records(const py::list& returns, const py::list& spec_returns,
+                         const py::list& lengths, const py::list& terminated) {
+  const py::str step_key("step"), length_key("length"), return_key("return"),
+      spec_key("spec_return"), terminated_key("terminated");
+  const auto count = static_cast<std::size_t>(py::len(lengths));
+  py::list records(count);
+  std::int64_t step = 0;
+  // The C API's dict calls: pybind11's item assignment goes through the generic protocol.
+  auto set = [](PyObject* dict, const py::str& key, PyObject* value) {
+    if (value == nullptr || PyDict_SetItem(dict, key.ptr(), value) != 0) {
+      throw py::error_already_set();
+    }
+  };
+  for (std::size_t e = 0; e < count; ++e) {
+    PyObject* const length = PyList_GET_ITEM(lengths.ptr(), e);
+    step += PyLong_AsLongLong(length);
+    auto record = py::reinterpret_steal<py::dict>(PyDict_New());
+    if (!record) {
+      throw py::error_already_set();
+    }
+    const auto at = py::reinterpret_steal<py::object>(PyLong_FromLongLong(step));
+    set(record.ptr(), step_key, at.ptr());
+    set(record.ptr(), length_key, length);
+    set(record.ptr(), return_key, PyList_GET_ITEM(returns.ptr(), e));
+    set(record.ptr(), spec_key, PyList_GET_ITEM(spec_returns.ptr(), e));
+    set(record.ptr(), terminated_key, PyList_GET_ITEM(terminated.ptr(), e));
+    records[e] = std::move(record);
+  }
+  return records;
+}
+
+}  // namespace
+
 py::dict PythonAgent::training_result(const driver::run_detail::TrainingTail& tail,
                                       const driver::run_detail::EpisodeLog& history,
                                       std::uint64_t before) {
@@ -213,14 +251,18 @@ py::dict PythonAgent::training_result(const driver::run_detail::TrainingTail& ta
   py::dict out;
   out["steps"] = agent_->steps() - before;
   out["episodes"] = history.size();
-  out["returns"] = history.environment_returns();
-  out["spec_returns"] = history.spec_returns();
-  out["lengths"] = history.lengths();
+  const py::list returns = py::cast(history.environment_returns());
+  const py::list spec_returns = py::cast(history.spec_returns());
+  const py::list lengths = py::cast(history.lengths());
   py::list terminated;
   for (std::uint8_t t : history.terminated()) {
     terminated.append(py::bool_(t != 0));
   }
+  out["returns"] = returns;
+  out["spec_returns"] = spec_returns;
+  out["lengths"] = lengths;
   out["terminated"] = terminated;
+  out["records"] = episode_records(returns, spec_returns, lengths, terminated);
   out["unfinished_steps"] = tail.unfinished_steps;
   return out;
 }

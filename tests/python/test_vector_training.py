@@ -113,6 +113,17 @@ def test_a_builtin_vector_environment_trains_in_cpp():
     assert result["steps"] == agent.steps >= 4000
     assert len(result["records"]) == result["episodes"] > 0
     assert sum(result["lengths"]) + result["unfinished_steps"] == result["steps"]
+    # The records, built in C++ from the lists: the same values, the steps summed in order.
+    step = 0
+    for r, ret, spec, length, term in zip(result["records"], result["returns"],
+                                          result["spec_returns"], result["lengths"],
+                                          result["terminated"]):
+        step += length
+        assert r == {"step": step, "length": length, "return": ret, "spec_return": spec,
+                     "terminated": term}
+        assert list(r) == ["step", "length", "return", "spec_return", "terminated"]
+        assert type(r["step"]) is int and type(r["terminated"]) is bool
+        assert type(r["return"]) is float and type(r["spec_return"]) is float
 
 
 def test_a_stop_in_a_batch_calls_no_more():
