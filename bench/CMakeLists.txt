@@ -50,7 +50,11 @@ if(REWARDC_BUILD_TESTS)
       COMMAND ${REWARDC_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python_bench.py
               --rewardc $<TARGET_FILE:rewardc> --steps 2000 --batch-steps 20000 --repeats 1
               --out ${CMAKE_CURRENT_BINARY_DIR})
-    set_tests_properties("bench: python_bench smoke" PROPERTIES
+    add_test(NAME "bench: python_bench --vector-only smoke"
+      COMMAND ${REWARDC_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python_bench.py
+              --vector-only --steps 2000 --batch-steps 20000 --repeats 1)
+    set_tests_properties("bench: python_bench smoke" "bench: python_bench --vector-only smoke"
+      PROPERTIES
       ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1"
       TIMEOUT 120 LABELS bench)
   endif()

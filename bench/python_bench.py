@@ -18,7 +18,8 @@
 
 Each measurement is repeated and the median reported; the ratios are of medians taken in
 this one run. Usage: PYTHONPATH=build/python python3 bench/python_bench.py [--rewardc PATH]
-[--steps N] [--batch-steps N] [--repeats K]
+[--steps N] [--batch-steps N] [--repeats K] [--vector-only] (item 3 alone, interleaved with the
+Python loop)
 """
 
 import argparse
@@ -171,7 +172,23 @@ def main():
     parser.add_argument("--batch-steps", type=int, default=3000000)
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--out", default="/tmp", help="where the checkpoints are written")
+    parser.add_argument("--vector-only", action="store_true",
+                        help="only the vector path against the Python loop, interleaved")
     args = parser.parse_args()
+
+    if args.vector_only:
+        # The one ratio, quickly: each repetition runs both, so a slow moment hits both alike.
+        vector, loop = [], []
+        for _ in range(args.repeats):
+            vector.append(vector_path(args.batch_steps, 1))
+            loop.append(python_loop(args.steps, 1))
+        if vector[0] is None:
+            print("vector path: not in this build")
+            return 1
+        v, p = statistics.median(vector), statistics.median(loop)
+        print(f"vector path, 8 built-in fruit worlds: {v:,.0f} steps/s; python loop of one: "
+              f"{p:,.0f} steps/s; {v / p:.2f}x (target at least 4x)")
+        return 0
 
     loop = [python_loop(args.steps, 1) for _ in range(args.repeats)]
     alone = [agent_only_loop(args.steps, 1) for _ in range(args.repeats)]
