@@ -93,6 +93,28 @@ def test_lockstep_training_in_cpp_equals_the_batch_forms_by_hand(spec, kwargs):
     assert again["steps"] == 400 and cpp.steps == steps + 400
 
 
+def test_lockstep_training_that_breaks_the_spec_end_leaves_the_lanes_usable():
+    """A spec that ends an episode where the built-in world goes on: the lockstep loop stops at
+    the first such transition with the agent's message, keeping the steps before it, and the
+    agent (its lanes given back) can be trained again, up to the same kind of transition."""
+    text = FRUIT.read_text().replace("terminates when all(", "terminates when eaten[0] or all(")
+    assert text != FRUIT.read_text()
+    agent = rewardc.Agent(text, seed=3)
+    envs = [rewardc.Environment("fruit", FRUIT) for _ in range(3)]
+    with pytest.raises(RuntimeError, match="condition is true, but the environment went on"):
+        agent._train_lanes(envs, 200000)
+    made = agent.steps
+    assert 0 < made < 200000
+    with pytest.raises(RuntimeError, match="condition is true, but the environment went on"):
+        agent._train_lanes(envs, 200000)
+    assert agent.steps > made
+    # The worlds the failed calls left in mid-episode train an agent of the example's own spec
+    # to the end: each lane resets its world.
+    good = rewardc.Agent(FRUIT, seed=3)
+    result = good._train_lanes(envs, 3000)
+    assert result["steps"] == good.steps == 3000 and not good.in_episode
+
+
 def test_lockstep_training_is_reproducible_and_lanes_see_different_worlds():
     runs = []
     for _ in range(2):
