@@ -397,10 +397,9 @@ TEST_CASE("compiled evaluation: became of a slot, an element and an expression, 
 
 TEST_CASE("compiled evaluation: a sum of became over a binder is one instruction, the same sum",
           "[evaluator]") {
-  // The latched rewards' form, over a sensor whose range starts below 0 and over part of one,
-  // beside a sum that reads prev (not fused: its became is of another form) and a sum whose body
-  // is not a became alone: every transition of 6 flags, against the tree, and where the loop
-  // leaves its binder.
+  // The latched rewards' form, over a sensor whose range starts below 0, over part of it and
+  // over one element, beside a sum whose body is not a became alone (not fused): every
+  // transition of 6 flags, against the tree and by hand, and where each loop leaves its binder.
   auto analysis = rewardc::testing::require_analysis(
       "task t;\nsensor v[i : -2 .. 3] : bool;\naction go;\n"
       "reward = sum(i : -2 .. 3) became(v[i]) + 10 * sum(j : 0 .. 2) became(v[j]) + "
